@@ -1,10 +1,13 @@
-//! Arguments shared by several commands, and their validation.
+//! Arguments shared by several commands: each flag is an override of one
+//! scenario key (`dualctl_study::config`), applied with
+//! `Scenario::with_values`; an error on a key set by a flag names the flag.
 
 use crate::error::CliError;
 use clap::Args;
-use dualctl_sim::scenario::{NoiseName, SafetyName, Scenario, ScenarioError, TrajectoryName};
-use dualctl_sim::{ControllerSettings, NoiseMode, Trajectory, TrajectoryKind};
+use dualctl_sim::{NoiseMode, SafetyPreset, TrajectoryKind};
+use dualctl_study::config::{ConfigError, Scenario};
 use std::path::{Path, PathBuf};
+use toml::Value;
 
 /// Parses `A,B` into two numbers.
 pub fn parse_pair(s: &str) -> Result<(f64, f64), String> {
@@ -34,24 +37,12 @@ fn parse_list(s: &str, n: usize) -> Result<Vec<f64>, String> {
         .collect()
 }
 
-/// Parses a noise mode name.
-pub fn parse_noise_mode(s: &str) -> Result<NoiseMode, String> {
-    match s {
-        "wheel-speeds" => Ok(NoiseMode::WheelSpeeds),
-        "output" => Ok(NoiseMode::Output),
-        _ => Err(format!(
-            "unknown noise mode '{s}' (expected wheel-speeds or output)"
-        )),
-    }
-}
-
-/// Which protection layers the adaptive controllers use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum SafetyChoice {
-    /// The paper's algorithms unchanged (only non-finite data handled).
-    Paper,
-    /// NIS gate, frozen-sensor detection, covariance bounds, gain guard.
-    Robust,
+/// Parses an option enum by its one name (clap lists the allowed names).
+pub fn named<T: std::str::FromStr<Err = dualctl_sim::names::UnknownName>>(
+    s: &str,
+) -> Result<T, String> {
+    s.parse()
+        .map_err(|e: dualctl_sim::names::UnknownName| e.to_string())
 }
 
 /// The scenario and the run settings common to every command. Each flag
@@ -66,7 +57,7 @@ pub struct RunArgs {
     /// Reference trajectory: demanding (from rest to ~1 m/s, curving both
     /// ways, 40 s), line (0.1 m/s along x, 20 s), circle (r = 1.5 m, 0.5 m/s,
     /// 30 s) or figure-eight (30 s) [default: demanding].
-    #[arg(long)]
+    #[arg(long, value_parser = named::<TrajectoryKind>)]
     pub trajectory: Option<TrajectoryKind>,
     /// Seed of the run: measurement noise and initial estimate ẑ₀ (and, for
     /// `compare`, the robot's random load and friction) [default: 0].
@@ -87,13 +78,13 @@ pub struct RunArgs {
     pub noise_std: Option<f64>,
     /// Where the noise enters: wheel-speeds (on the measured ν_k) or output
     /// (white ε_k on y_k, as in (13)) [default: wheel-speeds].
-    #[arg(long, value_parser = parse_noise_mode)]
+    #[arg(long, value_parser = named::<NoiseMode>)]
     pub noise_mode: Option<NoiseMode>,
     /// Protection layers of the adaptive controllers: paper (the algorithms
     /// unchanged) or robust (NIS gate at chi2_2 99.9 %, frozen-sensor
     /// detection, covariance bounds, gain guard; see the README) [default: paper].
-    #[arg(long, value_enum)]
-    pub safety: Option<SafetyChoice>,
+    #[arg(long, value_parser = named::<SafetyPreset>)]
+    pub safety: Option<SafetyPreset>,
     /// Per-wheel torque limit in N m (saturation; the estimator is told the
     /// applied torque) [default: none, as in the paper's simulation].
     #[arg(long, value_name = "NM")]
@@ -113,72 +104,119 @@ pub struct RunArgs {
     pub force: bool,
 }
 
-/// Scenario keys set from flags, for error messages: `(key, flag)`.
-pub type Flagged = Vec<(&'static str, &'static str)>;
+/// Scenario keys set from flags: `(key, value, flag)`; an error on the key
+/// names the flag.
+pub type Overrides = Vec<(&'static str, Value, &'static str)>;
+
+/// A float as a TOML value.
+pub fn f(v: f64) -> Value {
+    Value::Float(v)
+}
+
+/// Floats as a TOML array.
+pub fn floats(v: &[f64]) -> Value {
+    Value::Array(v.iter().map(|x| Value::Float(*x)).collect())
+}
+
+/// A count as a TOML value (saturating at `i64::MAX`, which every range rejects).
+pub fn int(v: u64) -> Value {
+    Value::Integer(i64::try_from(v).unwrap_or(i64::MAX))
+}
+
+/// A name as a TOML value.
+pub fn name(v: impl std::fmt::Display) -> Value {
+    Value::String(v.to_string())
+}
+
+/// Reads the scenario file (or the defaults), validates it alone (errors
+/// located in the file), applies `overrides` and validates again (an error
+/// on a key set by a flag names the flag).
+pub fn load(scenario: Option<&Path>, overrides: &Overrides) -> Result<Scenario, CliError> {
+    let (sc, text) = match scenario {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| {
+                CliError::Usage(format!("cannot read scenario '{}': {e}", p.display()))
+            })?;
+            (load_scenario(p, &text)?, Some(text))
+        }
+        None => (Scenario::default(), None),
+    };
+    apply(&sc, scenario.zip(text.as_deref()), overrides)
+}
+
+/// Applies `overrides` to `sc` and validates (an error on a key set by a
+/// flag names the flag; others are located in `file` when given).
+pub fn apply(
+    sc: &Scenario,
+    file: Option<(&Path, &str)>,
+    overrides: &Overrides,
+) -> Result<Scenario, CliError> {
+    let flag_of = |key: &str| overrides.iter().find(|(k, _, _)| *k == key).map(|o| o.2);
+    let sc = sc
+        .with_values(overrides.iter().map(|(k, v, _)| (*k, v.clone())))
+        .map_err(|e| flag_error(&e, flag_of(&e.key)))?;
+    if let Err(e) = sc.validate() {
+        if let Some(flag) = flag_of(&e.key) {
+            return Err(flag_error(&e, Some(flag)));
+        }
+        return Err(match file {
+            Some((p, t)) => located(p, t, &e),
+            None => CliError::Usage(e.to_string()),
+        });
+    }
+    Ok(sc)
+}
+
+/// A study error in the CLI's words, naming the flag that set its key.
+pub fn flagged(e: dualctl_study::StudyError, overrides: &Overrides) -> CliError {
+    match e {
+        dualctl_study::StudyError::Config(c) => {
+            let flag = overrides.iter().find(|(k, _, _)| *k == c.key).map(|o| o.2);
+            flag_error(&c, flag)
+        }
+        other => other.into(),
+    }
+}
+
+fn flag_error(e: &ConfigError, flag: Option<&str>) -> CliError {
+    match flag {
+        Some(flag) => CliError::Usage(format!("invalid {flag} {}: must be {}", e.value, e.allowed)),
+        None => CliError::Usage(e.to_string()),
+    }
+}
 
 impl RunArgs {
-    /// Loads the scenario (or the defaults), applies these flags and the
-    /// command's own through `extra`, and validates. A bad file value is
-    /// reported with the file, line, column and key; a bad flag with the flag.
-    pub fn resolve(
-        &self,
-        extra: impl FnOnce(&mut Scenario, &mut Flagged),
-    ) -> Result<Scenario, CliError> {
-        let (mut sc, text) = match &self.scenario {
-            Some(p) => {
-                let text = std::fs::read_to_string(p).map_err(|e| {
-                    CliError::Usage(format!("cannot read scenario '{}': {e}", p.display()))
-                })?;
-                (load_scenario(p, &text)?, Some(text))
-            }
-            None => (Scenario::default(), None),
-        };
-        let mut flagged: Flagged = Vec::new();
-        let mut set = |key: &'static str, flag: &'static str| flagged.push((key, flag));
+    /// The overrides of these flags.
+    pub fn overrides(&self) -> Result<Overrides, CliError> {
+        let mut o: Overrides = Vec::new();
         if let Some(t) = self.trajectory {
-            sc.trajectory.kind = match t {
-                TrajectoryKind::Demanding => TrajectoryName::Demanding,
-                TrajectoryKind::Line => TrajectoryName::Line,
-                TrajectoryKind::Circle => TrajectoryName::Circle,
-                TrajectoryKind::FigureEight => TrajectoryName::FigureEight,
-            };
-            set("trajectory.kind", "--trajectory");
+            o.push(("trajectory.kind", name(t), "--trajectory"));
         }
         if let Some(v) = self.seed {
-            sc.simulation.seed = v;
+            o.push(("simulation.seed", int(v), "--seed"));
         }
         if let Some(v) = self.period {
-            sc.controller.period = v;
-            set("controller.period", "--period");
+            o.push(("controller.period", f(v), "--period"));
         }
         if let Some(v) = self.duration {
-            sc.trajectory.duration = v;
-            set("trajectory.duration", "--duration");
             if v == 0.0 {
                 return Err(CliError::Usage(
                     "invalid --duration 0: must be > 0 s".into(),
                 ));
             }
+            o.push(("trajectory.duration", f(v), "--duration"));
         }
         if let Some(v) = self.k_d {
-            sc.controller.k_d = v;
-            set("controller.k_d", "--k-d");
+            o.push(("controller.k_d", f(v), "--k-d"));
         }
         if let Some(v) = self.noise_std {
-            sc.simulation.noise_std = v;
-            set("simulation.noise_std", "--noise-std");
+            o.push(("simulation.noise_std", f(v), "--noise-std"));
         }
         if let Some(v) = self.noise_mode {
-            sc.simulation.noise_mode = match v {
-                NoiseMode::WheelSpeeds => NoiseName::WheelSpeeds,
-                NoiseMode::Output => NoiseName::Output,
-            };
+            o.push(("simulation.noise_mode", name(v), "--noise-mode"));
         }
         if let Some(v) = self.safety {
-            sc.controller.safety = match v {
-                SafetyChoice::Paper => SafetyName::Paper,
-                SafetyChoice::Robust => SafetyName::Robust,
-            };
+            o.push(("controller.safety", name(v), "--safety"));
         }
         if let Some(v) = self.torque_limit {
             if !(v > 0.0 && v.is_finite()) {
@@ -186,30 +224,22 @@ impl RunArgs {
                     "invalid --torque-limit {v}: must be > 0 N m"
                 )));
             }
-            sc.controller.torque_limit = v;
+            o.push(("controller.torque_limit", f(v), "--torque-limit"));
         }
         if let Some(v) = self.neurons {
-            sc.controller.neurons = v;
-            set("controller.neurons", "--neurons");
+            o.push(("controller.neurons", int(v as u64), "--neurons"));
         }
         if let Some(v) = self.substeps {
-            sc.simulation.substeps = v;
-            set("simulation.substeps", "--substeps");
+            o.push(("simulation.substeps", int(v as u64), "--substeps"));
         }
-        extra(&mut sc, &mut flagged);
-        if let Err(e) = sc.validate() {
-            if let Some((_, flag)) = flagged.iter().find(|(k, _)| *k == e.key) {
-                return Err(CliError::Usage(format!(
-                    "invalid {flag} {}: must be {}",
-                    e.value, e.allowed
-                )));
-            }
-            return Err(match (&self.scenario, &text) {
-                (Some(p), Some(t)) => located(p, t, &e),
-                _ => CliError::Usage(e.to_string()),
-            });
-        }
-        Ok(sc)
+        Ok(o)
+    }
+
+    /// The scenario with these flags and the command's `extra` overrides.
+    pub fn resolve(&self, extra: Overrides) -> Result<Scenario, CliError> {
+        let mut o = self.overrides()?;
+        o.extend(extra);
+        load(self.scenario.as_deref(), &o)
     }
 }
 
@@ -263,56 +293,26 @@ fn key_position(text: &str, key: &str) -> (usize, usize) {
     (section_line.unwrap_or(1), 1)
 }
 
-fn located(path: &Path, text: &str, e: &ScenarioError) -> CliError {
+fn located(path: &Path, text: &str, e: &ConfigError) -> CliError {
     let (line, col) = key_position(text, &e.key);
     CliError::Usage(format!("{}:{line}:{col}: {}", path.display(), e))
 }
 
-/// The `RunArgs` flags' `(key, flag)` for a robot load given on the command line.
-pub fn set_load(
-    sc: &mut Scenario,
-    flagged: &mut Flagged,
+/// The overrides of a robot load given on the command line.
+pub fn load_overrides(
     mass: Option<f64>,
     offset: Option<f64>,
     friction: Option<(f64, f64)>,
-) {
+) -> Overrides {
+    let mut o: Overrides = Vec::new();
     if let Some(m) = mass {
-        sc.robot.load_mass = m;
-        flagged.push(("robot.load_mass", "--load-mass"));
+        o.push(("robot.load_mass", f(m), "--load-mass"));
     }
-    if let Some(o) = offset {
-        sc.robot.load_offset = o;
-        flagged.push(("robot.load_offset", "--load-offset"));
+    if let Some(v) = offset {
+        o.push(("robot.load_offset", f(v), "--load-offset"));
     }
-    if let Some(f) = friction {
-        sc.robot.friction = [f.0, f.1];
-        flagged.push(("robot.friction", "--friction"));
+    if let Some((r, l)) = friction {
+        o.push(("robot.friction", floats(&[r, l]), "--friction"));
     }
-}
-
-/// Resolved settings of a scenario, as the simulator needs them.
-pub struct Resolved {
-    /// The scenario.
-    pub scenario: Scenario,
-    /// Controller settings.
-    pub settings: ControllerSettings,
-    /// The trajectory.
-    pub trajectory: Trajectory,
-    /// The run settings (duration: the trajectory's).
-    pub sim: dualctl_sim::SimConfig,
-}
-
-impl Resolved {
-    /// Builds the simulator's settings from a validated scenario.
-    pub fn new(scenario: Scenario) -> Result<Self, CliError> {
-        let settings = scenario.controller_settings()?;
-        let trajectory = scenario.trajectory().map_err(CliError::Usage)?;
-        let sim = scenario.sim_config(dualctl_core::ReferenceTrajectory::duration(&trajectory));
-        Ok(Self {
-            scenario,
-            settings,
-            trajectory,
-            sim,
-        })
-    }
+    o
 }

@@ -1,4 +1,7 @@
-//! The CLI's error type: bad input (exit code 2) or a failure while running (1).
+//! The CLI's error type: bad input (exit code 2) or a failure while running
+//! (1), and the CLI's words for the study layer's typed errors.
+
+use dualctl_study::{Refusal, StudyError};
 
 /// A CLI failure.
 #[derive(Debug, thiserror::Error)]
@@ -21,32 +24,38 @@ impl CliError {
     }
 }
 
-impl From<dualctl_core::ConfigError> for CliError {
-    fn from(e: dualctl_core::ConfigError) -> Self {
+impl From<StudyError> for CliError {
+    fn from(e: StudyError) -> Self {
+        match e {
+            StudyError::Refused { dir, kind } => {
+                let d = dir.display();
+                CliError::Usage(match kind {
+                    Refusal::NotADirectory => format!("--out '{d}' exists and is not a directory"),
+                    Refusal::Unusable(why) => format!("cannot use --out '{d}': {why}"),
+                    Refusal::NotEmpty => format!(
+                        "--out '{d}' is not empty (nothing was written; use --force to overwrite)"
+                    ),
+                    Refusal::HoldsStudy(what) => format!(
+                        "'{d}' already holds a {what} (nothing was changed; use --resume to continue it or --force to discard it)"
+                    ),
+                    Refusal::SettingsDiffer(what) => format!(
+                        "--resume: the settings differ from those of the {what} in '{d}'; nothing was changed"
+                    ),
+                    Refusal::Incomplete(p) => format!(
+                        "'{}' is incomplete or from another study; use --force to discard it",
+                        p.display()
+                    ),
+                    other => format!("'{d}': refused ({other:?})"),
+                })
+            }
+            e if e.is_input() => CliError::Usage(e.to_string()),
+            e => CliError::Runtime(e.to_string()),
+        }
+    }
+}
+
+impl From<dualctl_study::ConfigError> for CliError {
+    fn from(e: dualctl_study::ConfigError) -> Self {
         CliError::Usage(e.to_string())
-    }
-}
-
-impl From<dualctl_plot::PlotError> for CliError {
-    fn from(e: dualctl_plot::PlotError) -> Self {
-        CliError::Runtime(e.to_string())
-    }
-}
-
-impl From<std::io::Error> for CliError {
-    fn from(e: std::io::Error) -> Self {
-        CliError::Runtime(e.to_string())
-    }
-}
-
-impl From<csv::Error> for CliError {
-    fn from(e: csv::Error) -> Self {
-        CliError::Runtime(e.to_string())
-    }
-}
-
-impl From<serde_json::Error> for CliError {
-    fn from(e: serde_json::Error) -> Self {
-        CliError::Runtime(e.to_string())
     }
 }

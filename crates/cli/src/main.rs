@@ -1,14 +1,19 @@
 //! `dualctl`: dual adaptive neural control of a differential-drive robot
 //! (Bugeja & Fabri), from the command line.
+//!
+//! This crate is clap, progress and printing only: each flag is an
+//! override of a scenario key (`dualctl_study::config`), each command one
+//! call of `dualctl-study`, and each typed error of the study layer is put
+//! into the CLI's words (flags, `--force`, `--resume`) with exit code 2 for
+//! bad input and 1 for a failure while running. It holds no analysis, no
+//! file format and no figure.
 
 mod args;
 mod compare;
 mod error;
 mod experiment;
-mod figures;
 mod montecarlo;
-mod output;
-mod report;
+mod progress;
 mod reproduce;
 mod scenario_cmd;
 mod simulate;
@@ -57,23 +62,6 @@ enum Command {
     Experiment(experiment::ExperimentArgs),
 }
 
-/// Parses and runs one command line (without the program name); used by
-/// `reproduce` to run the other commands exactly as a user would.
-fn dispatch_args(args: &[String]) -> Result<(), CliError> {
-    let argv = std::iter::once("dualctl".to_string()).chain(args.iter().cloned());
-    let cli = Cli::try_parse_from(argv).map_err(|e| {
-        CliError::Usage(
-            e.render()
-                .to_string()
-                .lines()
-                .next()
-                .unwrap_or("bad arguments")
-                .to_string(),
-        )
-    })?;
-    dispatch(cli.command)
-}
-
 fn dispatch(command: Command) -> Result<(), CliError> {
     match command {
         Command::Simulate(a) => simulate::run(&a),
@@ -81,7 +69,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Montecarlo(a) => montecarlo::run(&a),
         Command::Scenario(c) => scenario_cmd::run(&c),
         Command::Sweep(c) => sweep::run(&c),
-        Command::Reproduce(a) => reproduce::run(&a, &dispatch_args),
+        Command::Reproduce(a) => reproduce::run(&a),
         Command::Experiment(a) => experiment::run(&a),
     }
 }

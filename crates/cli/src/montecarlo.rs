@@ -1,16 +1,11 @@
 //! `dualctl montecarlo`: Section IV-A2 end to end.
 
-use crate::args::{Resolved, RunArgs};
+use crate::args::{int, RunArgs};
 use crate::error::CliError;
-use crate::output::{prepare_out_dir, write_json};
-use crate::report::{analyse, write_outputs};
+use crate::progress::Progress;
 use clap::Args;
-use dualctl_core::ReferenceTrajectory;
-use dualctl_sim::montecarlo::{run_study, Existing, McError, MonteCarlo};
-use serde_json::json;
-use std::io::IsTerminal;
-use std::sync::Mutex;
-use std::time::Instant;
+use dualctl_study::journal::Existing;
+use dualctl_study::write::prepare_out_dir;
 
 /// Arguments of `dualctl montecarlo`.
 #[derive(Debug, Clone, Args)]
@@ -35,35 +30,12 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
     if a.threads == Some(0) {
         return Err(CliError::Usage("invalid --threads 0: must be >= 1".into()));
     }
-    let sc = a.run.resolve(|sc, flagged| {
-        if let Some(t) = a.trials {
-            sc.montecarlo.trials = t;
-            flagged.push(("montecarlo.trials", "--trials"));
-        }
-    })?;
-    let r = Resolved::new(sc)?;
-    let trials = r.scenario.montecarlo.trials;
-    let study = MonteCarlo {
-        trials,
-        seed: r.sim.seed,
-        trajectory: r.trajectory.clone(),
-        settings: r.settings,
-        sim: r.sim,
-        ranges: r.scenario.ranges(),
-    };
-    let meta = json!({
-        "command": "montecarlo",
-        "trials": trials,
-        "seed": r.sim.seed,
-        "trajectory": format!("{:?}", r.scenario.trajectory.kind).to_lowercase(),
-        "duration": study.trajectory.duration(),
-        "period": r.sim.period,
-        "noise_std": r.sim.noise_std,
-        "noise_mode": r.sim.noise_mode.name(),
-        "neurons": r.settings.neurons,
-        "scenario": serde_json::to_value(&r.scenario).map_err(CliError::from)?,
-    });
-    let meta_text = serde_json::to_string_pretty(&meta)?;
+    let mut extra = Vec::new();
+    if let Some(t) = a.trials {
+        extra.push(("montecarlo.trials", int(t), "--trials"));
+    }
+    let plan = a.run.resolve(extra)?.build()?;
+    let trials = plan.scenario.montecarlo.trials;
     let dir = prepare_out_dir(a.run.out.as_deref(), "montecarlo", a.run.force || a.resume)?;
     let existing = if a.resume {
         Existing::Resume
@@ -72,93 +44,17 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
     } else {
         Existing::Refuse
     };
-    let started = Instant::now();
-    let progress = Progress::new(trials);
-    let rows = run_study(
-        &study,
-        &dir,
-        &meta_text,
-        existing,
-        a.threads,
-        &|done, total| progress.update(done, total),
-    )
-    .map_err(|e| match e {
-        McError::Refused(m) => CliError::Usage(m),
-        McError::Config(c) => CliError::Usage(c.to_string()),
-        other => CliError::Runtime(other.to_string()),
+    let progress = Progress::new(trials, "montecarlo", "trials");
+    let out = dualctl_study::montecarlo::run(&plan, &dir, existing, a.threads, &|done, total| {
+        progress.update(done, total)
     })?;
     progress.finish();
-    let wall = started.elapsed().as_secs_f64();
-    let analysis = analyse(&rows)?;
-    write_outputs(&dir, &analysis, &meta)?;
-    write_json(
-        &dir.join("timing.json"),
-        &json!({"wall_seconds": wall, "threads": a.threads.unwrap_or_else(rayon_threads)}),
-    )?;
-    print!("{}", analysis.table_text());
+    print!("{}", out.analysis.table_text());
     println!(
-        "{} trials x 8 controllers in {wall:.1} s -> {}",
+        "{} trials x 8 controllers in {:.1} s -> {}",
         trials,
+        out.wall_seconds,
         dir.display()
     );
     Ok(())
-}
-
-fn rayon_threads() -> usize {
-    std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1)
-}
-
-/// A progress bar on a terminal, plain lines (every 10 %) otherwise.
-struct Progress {
-    bar: Option<indicatif::ProgressBar>,
-    last_decile: Mutex<u64>,
-    started: Instant,
-}
-
-impl Progress {
-    fn new(total: u64) -> Self {
-        let bar = std::io::stderr().is_terminal().then(|| {
-            let b = indicatif::ProgressBar::new(total);
-            b.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{bar:40} {pos}/{len} trials  {per_sec}  ETA {eta}",
-                )
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-            );
-            b
-        });
-        Self {
-            bar,
-            last_decile: Mutex::new(u64::MAX),
-            started: Instant::now(),
-        }
-    }
-
-    fn update(&self, done: u64, total: u64) {
-        if let Some(b) = &self.bar {
-            b.set_position(done);
-            return;
-        }
-        let decile = done * 10 / total.max(1);
-        let mut last = self
-            .last_decile
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
-        if *last != decile {
-            *last = decile;
-            let el = self.started.elapsed().as_secs_f64();
-            eprintln!(
-                "montecarlo: {done}/{total} trials ({:.0} %), {el:.1} s",
-                100.0 * done as f64 / total as f64
-            );
-        }
-    }
-
-    fn finish(&self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
-    }
 }

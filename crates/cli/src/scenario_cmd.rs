@@ -3,7 +3,7 @@
 use crate::args::load_scenario;
 use crate::error::CliError;
 use clap::Subcommand;
-use dualctl_sim::scenario::Scenario;
+use dualctl_study::Scenario;
 use std::path::PathBuf;
 
 /// Scenario file tools.
@@ -30,9 +30,9 @@ pub fn run(cmd: &ScenarioCmd) -> Result<(), CliError> {
                 CliError::Usage(format!("cannot read scenario '{}': {e}", file.display()))
             })?;
             let sc = load_scenario(file, &text)?;
-            sc.trajectory().map_err(CliError::Usage)?;
+            sc.build()?;
             println!(
-                "{}: ok ({} neurons, T = {} s, {:?} trajectory, {} trials, {} faults)",
+                "{}: ok ({} neurons, T = {} s, {} trajectory, {} trials, {} faults)",
                 file.display(),
                 sc.controller.neurons,
                 sc.controller.period,

@@ -167,6 +167,11 @@ fn results_are_those_of_the_golden_runs() {
             None => bad.push(format!("{f} [{c}]: missing")),
         }
     }
-    assert!(bad.is_empty(), "{} differences:\n{}", bad.len(), bad.join("\n"));
+    assert!(
+        bad.is_empty(),
+        "{} differences:\n{}",
+        bad.len(),
+        bad.join("\n")
+    );
     assert!(checked > 100, "only {checked} columns checked");
 }

@@ -1,7 +1,7 @@
 //! The computed-torque law (10) of Section III-B (NTNA and PTNA).
 
 use crate::controller::{DynamicController, DynamicInput, StepDiagnostics};
-use crate::error::{check, ConfigError};
+use crate::error::{check, check_bound, ConfigError};
 use crate::math::{all_finite, Wheels};
 use crate::robot::Robot;
 
@@ -20,30 +20,55 @@ use crate::robot::Robot;
 /// model's own one-step prediction `ν_{k−1} + f_{k−1} + G τ_{k−1}`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ComputedTorque {
-    /// The model the law cancels.
+    /// The model the law cancels. Range: [`Robot::validate`].
     pub model: Robot,
-    /// Control period `T` (s).
+    /// Control period `T` (s). Range: `period > 0`, finite.
     pub period: f64,
-    /// The design parameter `k_d ∈ (−1, 1)`.
+    /// The design parameter `k_d`. Range: `-1 < k_d < 1`.
     pub k_d: f64,
     /// Measurements with `|ν| >` this bound (rad/s) are rejected as absurd
-    /// (default: no bound; only non-finite values are rejected).
+    /// (default: no bound; only non-finite values are rejected). Range:
+    /// `max_wheel_speed > 0`, `+∞` allowed (no bound).
     pub max_wheel_speed: f64,
     previous: Option<(Wheels, Wheels)>,
 }
 
 impl ComputedTorque {
-    /// Validated constructor: `T > 0`, `−1 < k_d < 1`.
+    /// Validated constructor: `T > 0`, `−1 < k_d < 1`, and a valid model
+    /// (see [`validate`](Self::validate)); no wheel-speed bound.
     pub fn new(model: Robot, period: f64, k_d: f64) -> Result<Self, ConfigError> {
-        check(period > 0.0, "period", period, "> 0 s")?;
-        check(k_d > -1.0 && k_d < 1.0, "k_d", k_d, "in (-1, 1)")?;
-        Ok(Self {
+        let ct = Self {
             model,
             period,
             k_d,
             max_wheel_speed: f64::INFINITY,
             previous: None,
-        })
+        };
+        ct.validate()?;
+        Ok(ct)
+    }
+
+    /// Checks `period > 0` (key `period`), `-1 < k_d < 1` ([`validate_k_d`](Self::validate_k_d)),
+    /// the model ([`Robot::validate`]) and `max_wheel_speed > 0` (`+∞`
+    /// allowed), in this order.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check(self.period > 0.0, "period", "period", self.period, "> 0 s")?;
+        Self::validate_k_d(self.k_d)?;
+        self.model.validate()?;
+        check_bound(
+            self.max_wheel_speed > 0.0,
+            "max_wheel_speed",
+            "max_wheel_speed",
+            self.max_wheel_speed,
+            "> 0 rad/s (inf: no bound)",
+        )?;
+        Ok(())
+    }
+
+    /// The range of the design parameter alone, for front-ends that hold
+    /// `k_d` apart from a model: `-1 < k_d < 1` (key `k_d`).
+    pub fn validate_k_d(k_d: f64) -> Result<(), ConfigError> {
+        check(k_d > -1.0 && k_d < 1.0, "k_d", "k_d", k_d, "in (-1, 1)").map(|_| ())
     }
 }
 

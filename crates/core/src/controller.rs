@@ -11,6 +11,7 @@
 //! At `k = 0` there is no `p_{−1}`: the robot is taken to be at rest, i.e.
 //! `p_{−1} = p_0`, and `ν_{c,0}` is computed from `e_0` directly.
 
+use crate::error::{check, check_bound, ConfigError};
 use crate::kinematic::KinematicController;
 use crate::math::{all_finite, Pose, Wheels};
 use crate::tracking::{extrapolate_pose, tracking_error};
@@ -65,7 +66,12 @@ pub struct StepInput {
 }
 
 /// Why the estimator did or did not update at this step.
+///
+/// With the `serde` feature each variant is spelled as its
+/// [`name`](Self::name) (`"ran"`, `"bad-measurement"`, …).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum UpdateStatus {
     /// The controller has no estimator (computed torque).
     NotAdaptive,
@@ -76,17 +82,23 @@ pub enum UpdateStatus {
     /// The measurement was non-finite or beyond its physical bound: the update
     /// was skipped (`ẑ` kept, `P ← P + Q_ρ`) and the model's prediction of `ν_k`
     /// used in its place.
+    #[cfg_attr(feature = "serde", serde(rename = "bad-measurement"))]
     SkippedBadMeasurement,
     /// The update was refused for numerical reasons (non-PD innovation
     /// covariance or a failed Cholesky factorisation): `ẑ` kept, `P ← P + Q_ρ`.
+    #[cfg_attr(feature = "serde", serde(rename = "numerical"))]
     SkippedNumerical,
     /// No sample arrived (both wheel speeds NaN): predicted only.
+    #[cfg_attr(feature = "serde", serde(rename = "dropped"))]
     SkippedDropped,
     /// The sensor is frozen (see [`SafetyConfig`](crate::SafetyConfig)): predicted only.
+    #[cfg_attr(feature = "serde", serde(rename = "frozen"))]
     SkippedFrozen,
     /// The NIS gate rejected the measurement as an outlier: predicted only.
+    #[cfg_attr(feature = "serde", serde(rename = "gated"))]
     SkippedGated,
     /// The sample was not one period after the last: predicted only.
+    #[cfg_attr(feature = "serde", serde(rename = "timing"))]
     SkippedTiming,
     /// After a run of gate rejections `P` was inflated and the update ran ungated.
     GateReopened,
@@ -118,6 +130,7 @@ impl UpdateStatus {
 
 /// Per-step diagnostics.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StepDiagnostics {
     /// What happened to the estimator.
     pub update: UpdateStatus,
@@ -264,10 +277,13 @@ pub struct TrackingController<D> {
     /// The dynamic stage.
     pub dynamic: D,
     /// Per-wheel torque limit (N m); `None`: no saturation (the paper's simulation).
+    /// Range: `None`, or `Some(l)` with `l > 0` (`+∞` allowed).
     pub torque_limit: Option<f64>,
     /// Nominal period `T` (s) for the timing checks of [`Controller::step_at`].
+    /// Range: `None`, or `Some(t)` with `t > 0`, finite.
     pub period: Option<f64>,
-    /// Relative tolerance on `dt` (default 0.5).
+    /// Relative tolerance on `dt` (default 0.5). Range: `timing_tolerance >= 0`
+    /// (`+∞` allowed: no timing check beyond `dt > 0`).
     pub timing_tolerance: f64,
     previous_pose: Option<Pose>,
     predicted_pose: Option<Pose>,
@@ -294,6 +310,30 @@ impl<D: DynamicController> TrackingController<D> {
             last_output: None,
             counters: crate::safety::FaultCounters::default(),
         }
+    }
+
+    /// Checks the kinematic law ([`KinematicController::validate`]) and the
+    /// ranges of [`torque_limit`](Self::torque_limit) (key `torque_limit`),
+    /// [`period`](Self::period) (key `period`) and
+    /// [`timing_tolerance`](Self::timing_tolerance) (key `timing_tolerance`),
+    /// in this order. The dynamic stage validates itself (e.g.
+    /// [`ComputedTorque::validate`](crate::ComputedTorque::validate)).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.kinematic.validate()?;
+        if let Some(l) = self.torque_limit {
+            check_bound(l > 0.0, "torque_limit", "torque_limit", l, "> 0 N m")?;
+        }
+        if let Some(t) = self.period {
+            check(t > 0.0, "period", "period", t, "> 0 s")?;
+        }
+        check_bound(
+            self.timing_tolerance >= 0.0,
+            "timing_tolerance",
+            "timing_tolerance",
+            self.timing_tolerance,
+            ">= 0",
+        )?;
+        Ok(())
     }
 
     /// Sets the per-wheel torque limit (N m).
@@ -463,5 +503,53 @@ impl<D: DynamicController> Controller for TrackingController<D> {
         self.last_output = None;
         self.counters = crate::safety::FaultCounters::default();
         self.dynamic.reset();
+    }
+}
+
+#[cfg(all(test, feature = "serde"))]
+mod serde_tests {
+    use super::UpdateStatus;
+
+    #[derive(serde::Serialize, serde::Deserialize)]
+    struct Wrap {
+        v: UpdateStatus,
+    }
+
+    /// The serde spelling of every status is its [`UpdateStatus::name`].
+    #[test]
+    fn serde_names_are_the_log_names() {
+        use UpdateStatus::*;
+        for s in [
+            NotAdaptive,
+            FirstStep,
+            Ran,
+            SkippedBadMeasurement,
+            SkippedNumerical,
+            SkippedDropped,
+            SkippedFrozen,
+            SkippedGated,
+            SkippedTiming,
+            GateReopened,
+            Reanchored,
+        ] {
+            // Exhaustive: a new variant must be listed here.
+            match s {
+                NotAdaptive
+                | FirstStep
+                | Ran
+                | SkippedBadMeasurement
+                | SkippedNumerical
+                | SkippedDropped
+                | SkippedFrozen
+                | SkippedGated
+                | SkippedTiming
+                | GateReopened
+                | Reanchored => {}
+            }
+            let text = toml::to_string(&Wrap { v: s }).unwrap();
+            assert_eq!(text.trim(), format!("v = \"{}\"", s.name()));
+            let back: Wrap = toml::from_str(&text).unwrap();
+            assert_eq!(back.v, s);
+        }
     }
 }

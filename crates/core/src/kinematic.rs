@@ -11,24 +11,35 @@ use crate::robot::RobotParams;
 /// `ë₂ + k₃ v ė₂ + k₂ v² e₂ = 0` critically damped (`k₃ = 2√k₂`) with natural
 /// frequency `4 v` rad/s, i.e. 4 rad/s at 1 m/s: fast against the demanding
 /// trajectory yet slow against the 20 Hz control rate (`ω_n T = 0.2`).
+///
+/// [`validate`](Self::validate) checks the ranges given on each field; the
+/// error's key is the field name.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct KinematicGains {
-    /// `k₁`: longitudinal error gain (1/s).
+    /// `k₁`: longitudinal error gain (1/s). Range: `k1 > 0`, finite.
     pub k1: f64,
-    /// `k₂`: lateral error gain (1/m²).
+    /// `k₂`: lateral error gain (1/m²). Range: `k2 > 0`, finite.
     pub k2: f64,
-    /// `k₃`: heading error gain (1/m).
+    /// `k₃`: heading error gain (1/m). Range: `k3 > 0`, finite.
     pub k3: f64,
 }
 
 impl KinematicGains {
-    /// Validated constructor: all three gains finite and positive.
+    /// Validated constructor: all three gains finite and positive (see
+    /// [`validate`](Self::validate)).
     pub fn new(k1: f64, k2: f64, k3: f64) -> Result<Self, ConfigError> {
-        Ok(Self {
-            k1: check(k1 > 0.0, "k1", k1, "> 0 1/s")?,
-            k2: check(k2 > 0.0, "k2", k2, "> 0 1/m^2")?,
-            k3: check(k3 > 0.0, "k3", k3, "> 0 1/m")?,
-        })
+        let g = Self { k1, k2, k3 };
+        g.validate()?;
+        Ok(g)
+    }
+
+    /// Checks, in field order: `k1 > 0`, `k2 > 0`, `k3 > 0`, all finite.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check(self.k1 > 0.0, "k1", "k1", self.k1, "> 0 1/s")?;
+        check(self.k2 > 0.0, "k2", "k2", self.k2, "> 0 1/m^2")?;
+        check(self.k3 > 0.0, "k3", "k3", self.k3, "> 0 1/m")?;
+        Ok(())
     }
 }
 
@@ -50,11 +61,11 @@ impl Default for KinematicGains {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KinematicController {
-    /// The gains.
+    /// The gains (see [`KinematicGains::validate`]).
     pub gains: KinematicGains,
-    /// Wheel radius `r` used by `C` (m).
+    /// Wheel radius `r` used by `C` (m). Range: `r > 0`, finite.
     pub r: f64,
-    /// Half axle `b` used by `C` (m).
+    /// Half axle `b` used by `C` (m). Range: `b > 0`, finite.
     pub b: f64,
 }
 
@@ -67,6 +78,15 @@ impl KinematicController {
             r: geometry.r,
             b: geometry.b,
         }
+    }
+
+    /// Checks the gains ([`KinematicGains::validate`]), then `r > 0` and
+    /// `b > 0` (keys `r`, `b`, as for [`RobotParams`]).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.gains.validate()?;
+        check(self.r > 0.0, "r", "r", self.r, "> 0 m")?;
+        check(self.b > 0.0, "b", "b", self.b, "> 0 m")?;
+        Ok(())
     }
 
     /// The body-velocity command `[v_c, ω_c]` of (9) before conversion by `C`.

@@ -41,7 +41,12 @@ pub struct PredictiveMoments {
 }
 
 /// The caution–probing setting, `Q₃` of (17).
+///
+/// With the `serde` feature the variants are spelled in kebab-case: `"hce"`,
+/// `"cautious"`, `"dual"`, `{ weighted = c }`, `{ diagonal = [q₁, q₂] }`.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Mode {
     /// Heuristic certainty equivalence, `Q₃ = −Q₁`.
     Hce,
@@ -90,15 +95,38 @@ pub struct DualLaw {
 
 impl DualLaw {
     /// Validated constructor (Definition III.8): `Q₁ = diag(q1) > 0`,
-    /// `Q₂ = diag(q2) ≥ 0`, and `−Q₁ ≤ Q₃ ≤ 0` element-wise.
+    /// `Q₂ = diag(q2) ≥ 0`, and `−Q₁ ≤ Q₃ ≤ 0` element-wise (see
+    /// [`validate_weights`](Self::validate_weights)).
     pub fn new(q1: Vec2, q2: Vec2, mode: Mode) -> Result<Self, ConfigError> {
-        check(q1[0] > 0.0, "Q_1[0]", q1[0], "> 0")?;
-        check(q1[1] > 0.0, "Q_1[1]", q1[1], "> 0")?;
-        check(q2[0] >= 0.0, "Q_2[0]", q2[0], ">= 0")?;
-        check(q2[1] >= 0.0, "Q_2[1]", q2[1], ">= 0")?;
+        Self::validate_weights(q1, q2, mode)?;
+        Ok(Self {
+            q1,
+            q2,
+            q3: mode.q3(&q1),
+        })
+    }
+
+    /// The ranges of the law's inputs (Definition III.8), checked in this
+    /// order, all values finite:
+    ///
+    /// | key | symbol | range |
+    /// |---|---|---|
+    /// | `q1[0]`, `q1[1]` | `Q_1[i]` | `> 0` |
+    /// | `q2[0]`, `q2[1]` | `Q_2[i]` | `>= 0` |
+    /// | `mode` | `Q_3/Q_1` | for [`Mode::Weighted`]`(c)`: `c` in `[0, 1]` |
+    /// | `q3[0]`, `q3[1]` | `Q_3[i]` | in `[-Q_1[i], 0]` (the diagonal of [`Mode::q3`]) |
+    ///
+    /// A law with private, always-valid weights needs no `validate(&self)`;
+    /// front-ends holding `q1`, `q2` and a mode call this.
+    pub fn validate_weights(q1: Vec2, q2: Vec2, mode: Mode) -> Result<(), ConfigError> {
+        check(q1[0] > 0.0, "q1[0]", "Q_1[0]", q1[0], "> 0")?;
+        check(q1[1] > 0.0, "q1[1]", "Q_1[1]", q1[1], "> 0")?;
+        check(q2[0] >= 0.0, "q2[0]", "Q_2[0]", q2[0], ">= 0")?;
+        check(q2[1] >= 0.0, "q2[1]", "Q_2[1]", q2[1], ">= 0")?;
         if let Mode::Weighted(c) = mode {
             check(
                 (0.0..=1.0).contains(&c),
+                "mode",
                 "Q_3/Q_1",
                 c,
                 "in [0, 1] (Q_3 = -c Q_1)",
@@ -107,17 +135,19 @@ impl DualLaw {
         let q3 = mode.q3(&q1);
         check(
             q3[0] >= -q1[0] && q3[0] <= 0.0,
+            "q3[0]",
             "Q_3[0]",
             q3[0],
             "in [-Q_1[0], 0]",
         )?;
         check(
             q3[1] >= -q1[1] && q3[1] <= 0.0,
+            "q3[1]",
             "Q_3[1]",
             q3[1],
             "in [-Q_1[1], 0]",
         )?;
-        Ok(Self { q1, q2, q3 })
+        Ok(())
     }
 
     /// The paper's weights `Q₁ = I`, `Q₂ = 0` with the given mode.

@@ -21,25 +21,30 @@ use crate::math::{cos, sin, Mat2, Pose, Wheels};
 use nalgebra::{SMatrix, Vector5};
 
 /// The physical parameters of Table I (SI units).
+///
+/// [`validate`](Self::validate) checks the ranges given on each field (every
+/// value also finite); the error's key is the field name (`"r"`, …, `"I_m"`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[allow(non_snake_case)]
 pub struct RobotParams {
-    /// Wheel radius `r` (m).
+    /// Wheel radius `r` (m). Range: `r > 0`.
     pub r: f64,
-    /// Half the axle length `b`: wheel centre to `P_o` (m).
+    /// Half the axle length `b`: wheel centre to `P_o` (m). Range: `b > 0`.
     pub b: f64,
     /// Distance `d` from the axle midpoint `P_o` to the platform's centre of
     /// mass `P_c`, signed, positive forward along the longitudinal axis (m).
+    /// Range: any finite value.
     pub d: f64,
-    /// Platform mass without wheels `m_c` (kg).
+    /// Platform mass without wheels `m_c` (kg). Range: `m_c > 0`.
     pub m_c: f64,
-    /// Mass of each wheel `m_w` (kg).
+    /// Mass of each wheel `m_w` (kg). Range: `m_w >= 0`.
     pub m_w: f64,
-    /// Platform moment of inertia about `P_c`, `I_c` (kg m²).
+    /// Platform moment of inertia about `P_c`, `I_c` (kg m²). Range: `I_c > 0`.
     pub I_c: f64,
-    /// Wheel moment of inertia about the axle, `I_w` (kg m²).
+    /// Wheel moment of inertia about the axle, `I_w` (kg m²). Range: `I_w >= 0`.
     pub I_w: f64,
-    /// Wheel moment of inertia about its diameter, `I_m` (kg m²).
+    /// Wheel moment of inertia about its diameter, `I_m` (kg m²). Range: `I_m >= 0`.
     pub I_m: f64,
 }
 
@@ -72,7 +77,8 @@ impl RobotParams {
     }
 
     /// Validated constructor: every length and inertia positive (`d` any finite
-    /// value, `I_w`, `I_m` non-negative). Returns the first bad value.
+    /// value, `m_w`, `I_w`, `I_m` non-negative). Returns the first bad value
+    /// (see [`validate`](Self::validate)).
     #[allow(clippy::too_many_arguments, non_snake_case)]
     pub fn new(
         r: f64,
@@ -84,16 +90,32 @@ impl RobotParams {
         I_w: f64,
         I_m: f64,
     ) -> Result<Self, ConfigError> {
-        Ok(Self {
-            r: check(r > 0.0, "r", r, "> 0 m")?,
-            b: check(b > 0.0, "b", b, "> 0 m")?,
-            d: check(true, "d", d, "finite (m)")?,
-            m_c: check(m_c > 0.0, "m_c", m_c, "> 0 kg")?,
-            m_w: check(m_w >= 0.0, "m_w", m_w, ">= 0 kg")?,
-            I_c: check(I_c > 0.0, "I_c", I_c, "> 0 kg m^2")?,
-            I_w: check(I_w >= 0.0, "I_w", I_w, ">= 0 kg m^2")?,
-            I_m: check(I_m >= 0.0, "I_m", I_m, ">= 0 kg m^2")?,
-        })
+        let p = Self {
+            r,
+            b,
+            d,
+            m_c,
+            m_w,
+            I_c,
+            I_w,
+            I_m,
+        };
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// Checks every field against the range in its documentation, in field
+    /// order; the first bad value is returned, keyed by its field name.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check(self.r > 0.0, "r", "r", self.r, "> 0 m")?;
+        check(self.b > 0.0, "b", "b", self.b, "> 0 m")?;
+        check(true, "d", "d", self.d, "finite (m)")?;
+        check(self.m_c > 0.0, "m_c", "m_c", self.m_c, "> 0 kg")?;
+        check(self.m_w >= 0.0, "m_w", "m_w", self.m_w, ">= 0 kg")?;
+        check(self.I_c > 0.0, "I_c", "I_c", self.I_c, "> 0 kg m^2")?;
+        check(self.I_w >= 0.0, "I_w", "I_w", self.I_w, ">= 0 kg m^2")?;
+        check(self.I_m >= 0.0, "I_m", "I_m", self.I_m, ">= 0 kg m^2")?;
+        Ok(())
     }
 
     /// The robot loaded with a point mass `mass` (kg) at signed distance
@@ -102,47 +124,64 @@ impl RobotParams {
     /// The combined platform has `m_c' = m_c + m_p`, centre of mass
     /// `d' = (m_c d + m_p d_p) / m_c'`, and by the parallel-axis theorem
     /// `I_c' = I_c + m_c (d − d')² + m_p (d_p − d')²` about the new centre.
-    /// Returns an error for a negative or non-finite mass or offset.
+    /// Returns an error for a negative or non-finite mass (key `load_mass`)
+    /// or offset (key `load_offset`), and for parameters (`self` or the
+    /// result) that fail [`validate`](Self::validate).
     pub fn with_point_load(&self, mass: f64, offset: f64) -> Result<Self, ConfigError> {
-        check(mass >= 0.0, "load mass", mass, ">= 0 kg")?;
-        check(true, "load offset", offset, "finite (m)")?;
+        check(mass >= 0.0, "load_mass", "load mass", mass, ">= 0 kg")?;
+        check(true, "load_offset", "load offset", offset, "finite (m)")?;
+        self.validate()?;
         let m_new = self.m_c + mass;
         let d_new = (self.m_c * self.d + mass * offset) / m_new;
         let i_new = self.I_c
             + self.m_c * (self.d - d_new) * (self.d - d_new)
             + mass * (offset - d_new) * (offset - d_new);
-        Ok(Self {
+        let out = Self {
             m_c: m_new,
             d: d_new,
             I_c: i_new,
             ..*self
-        })
+        };
+        out.validate()?;
+        Ok(out)
     }
 
     /// The robot with a point mass `mass` (kg) at `offset` (m) taken off: the
     /// inverse of [`with_point_load`](Self::with_point_load). Errors if the
-    /// remaining platform would have no mass or no inertia.
+    /// remaining platform would have no mass or no inertia (key `load_mass`),
+    /// for a non-finite offset (key `load_offset`), and for parameters
+    /// (`self` or the result) that fail [`validate`](Self::validate).
     pub fn without_point_load(&self, mass: f64, offset: f64) -> Result<Self, ConfigError> {
-        check(mass >= 0.0, "removed mass", mass, ">= 0 kg")?;
-        check(true, "load offset", offset, "finite (m)")?;
+        check(mass >= 0.0, "load_mass", "removed mass", mass, ">= 0 kg")?;
+        check(true, "load_offset", "load offset", offset, "finite (m)")?;
+        self.validate()?;
         let m_new = self.m_c - mass;
-        check(m_new > 0.0, "removed mass", mass, "< the platform mass")?;
+        check(
+            m_new > 0.0,
+            "load_mass",
+            "removed mass",
+            mass,
+            "< the platform mass",
+        )?;
         let d_new = (self.m_c * self.d - mass * offset) / m_new;
         let i_new = self.I_c + self.m_c * (self.d - d_new) * (self.d - d_new)
             - mass * (offset - d_new) * (offset - d_new);
         // I about the new centre: I_c' = I_c + m_c (d − d')² − m (d_p − d')².
         check(
             i_new > 0.0,
+            "load_mass",
             "removed mass",
             mass,
             "small enough to leave I_c > 0",
         )?;
-        Ok(Self {
+        let out = Self {
             m_c: m_new,
             d: d_new,
             I_c: i_new,
             ..*self
-        })
+        };
+        out.validate()?;
+        Ok(out)
     }
 
     /// Total mass `m = m_c + 2 m_w`.
@@ -276,21 +315,46 @@ impl Default for RobotParams {
 }
 
 /// Viscous wheel friction `F̄(ν) = F_c ν`, `F_c = diag(F_r, F_l)` (N m s/rad).
+///
+/// Front-ends spell the pair `friction = [F_r, F_l]`, so the keys of
+/// [`validate`](Self::validate)'s errors are `"friction[0]"` (right) and
+/// `"friction[1]"` (left).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Friction {
-    /// Right-wheel coefficient `F_r`.
+    /// Right-wheel coefficient `F_r`. Range: `right >= 0`, finite.
     pub right: f64,
-    /// Left-wheel coefficient `F_l`.
+    /// Left-wheel coefficient `F_l`. Range: `left >= 0`, finite.
     pub left: f64,
 }
 
 impl Friction {
-    /// Validated constructor: both coefficients finite and non-negative.
+    /// Validated constructor: both coefficients finite and non-negative (see
+    /// [`validate`](Self::validate)).
     pub fn new(right: f64, left: f64) -> Result<Self, ConfigError> {
-        Ok(Self {
-            right: check(right >= 0.0, "friction_r", right, ">= 0 N m s/rad")?,
-            left: check(left >= 0.0, "friction_l", left, ">= 0 N m s/rad")?,
-        })
+        let f = Self { right, left };
+        f.validate()?;
+        Ok(f)
+    }
+
+    /// Checks both coefficients: finite and `>= 0` (keys `friction[0]` for
+    /// `right`, `friction[1]` for `left`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check(
+            self.right >= 0.0,
+            "friction[0]",
+            "friction_r",
+            self.right,
+            ">= 0 N m s/rad",
+        )?;
+        check(
+            self.left >= 0.0,
+            "friction[1]",
+            "friction_l",
+            self.left,
+            ">= 0 N m s/rad",
+        )?;
+        Ok(())
     }
 
     /// The nominal friction of the NTNA controller, `F̄_c = diag(0.25, 0.25)`.
@@ -312,6 +376,7 @@ impl Friction {
 /// A robot: physical parameters plus wheel friction. This is what the plant
 /// integrates and what a computed-torque controller models.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Robot {
     /// Physical parameters (after any loading).
     pub params: RobotParams,
@@ -327,6 +392,13 @@ impl Robot {
             params: RobotParams::nominal(),
             friction: Friction::nominal(),
         }
+    }
+
+    /// [`RobotParams::validate`] then [`Friction::validate`] (keys as there:
+    /// `"r"`, …, `"I_m"`, `"friction[0]"`, `"friction[1]"`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.params.validate()?;
+        self.friction.validate()
     }
 
     /// Wheel acceleration from (5): `ν̇ = M̄⁻¹ (τ − V̄(ν) − F̄(ν))`.

@@ -22,10 +22,18 @@
 //! | gain estimate | `Ĝ` not positive definite (true `G = T M̄⁻¹` is) | with `gain_floor`: eigenvalues `λ` of `Ĝ` replaced by `max(\|λ\|, floor·max\|λ\|)` for the law | `gain_suspect` |
 //! | torque | beyond `torque_limit` | saturated per wheel; the estimator gets the applied torque | `saturated` |
 
+use crate::error::{check, check_bound, ConfigError};
+
 /// Settings of the protection layers (see the module docs).
+///
+/// [`validate`](Self::validate) checks the range given on each field; the
+/// error's key is the field name. Counts (`u32`) other than
+/// `gate_reopen_after` accept any value.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SafetyConfig {
     /// Wheel-speed readings with `|ν| >` this (rad/s) are rejected.
+    /// Range: `max_wheel_speed > 0`; `+∞` (no bound) allowed.
     pub max_wheel_speed: f64,
     /// Gate on the normalised innovation squared (χ² with 2 degrees of
     /// freedom); `None` disables gating. The statistic is `iᵀ (S + C)⁻¹ i`
@@ -33,30 +41,40 @@ pub struct SafetyConfig {
     /// paper's filter is overconfident (with `Q_ρ = 10⁻⁸` its `S` falls far
     /// below the innovations' actual spread: median `iᵀS⁻¹i` ≈ 470 in our
     /// simulation), and a gate on `S` alone would reject almost every sample.
+    /// Range: `None`, or `Some(g)` with `g > 0`, finite.
     pub nis_gate: Option<f64>,
     /// Updates before the gate is armed: while the network is still far from
     /// the plant the filter's innovation covariance is not yet calibrated.
+    /// Range: any.
     pub gate_warmup: u32,
     /// Consecutive gate rejections after which the gate reopens.
+    /// Range: `gate_reopen_after >= 1` (0 would reopen the gate at every
+    /// update, i.e. never gate).
     pub gate_reopen_after: u32,
     /// Factor applied to `P` when the gate reopens, capped so that
     /// `trace(P)` does not exceed `trace(P₀)`.
+    /// Range: `reopen_inflation >= 1`, finite.
     pub reopen_inflation: f64,
     /// Consecutive repeats of a reading that count as a frozen sensor (0: off).
+    /// Range: any.
     pub freeze_samples: u32,
     /// A repeat counts only while the model predicts a change of the wheel
     /// speeds over the period larger than this (rad/s): at constant speed,
     /// repeated quantised readings are normal.
+    /// Range: `freeze_gap >= 0`, finite.
     pub freeze_gap: f64,
-    /// Floor on the diagonal of `P`.
+    /// Floor on the diagonal of `P`. Range: `p_floor >= 0`, finite.
     pub p_floor: f64,
     /// Ceiling on the diagonal of `P` (scales `P` down as a whole).
+    /// Range: `p_ceiling > 0` and `p_ceiling >= p_floor`; `+∞` (no ceiling)
+    /// allowed.
     pub p_ceiling: f64,
     /// Gain-estimate guard: when `Ĝ` is not positive definite, the law uses
     /// `Ĝ` with its eigenvalues `ĝ₁ ± ĝ₂` replaced by `max(|λ|, floor · max|λ|)`
     /// (the true `G = T M̄⁻¹` is positive definite, so a negative eigenvalue is
     /// a sign error, and a vanishing one would make the law divide by zero);
     /// `None`: use `Ĝ` as is.
+    /// Range: `None`, or `Some(f)` with `0 < f <= 1`.
     pub gain_floor: Option<f64>,
 }
 
@@ -104,6 +122,76 @@ impl SafetyConfig {
     }
 }
 
+impl SafetyConfig {
+    /// Checks every field against the range in its documentation, in field
+    /// order; the first bad value is returned, keyed by its field name.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check_bound(
+            self.max_wheel_speed > 0.0,
+            "max_wheel_speed",
+            "max_wheel_speed",
+            self.max_wheel_speed,
+            "> 0 rad/s (inf: no bound)",
+        )?;
+        if let Some(g) = self.nis_gate {
+            check(g > 0.0, "nis_gate", "nis_gate", g, "> 0 (or none)")?;
+        }
+        if self.gate_reopen_after == 0 {
+            return Err(ConfigError::keyed(
+                "gate_reopen_after",
+                "gate_reopen_after",
+                0.0,
+                ">= 1",
+            ));
+        }
+        check(
+            self.reopen_inflation >= 1.0,
+            "reopen_inflation",
+            "reopen_inflation",
+            self.reopen_inflation,
+            ">= 1",
+        )?;
+        check(
+            self.freeze_gap >= 0.0,
+            "freeze_gap",
+            "freeze_gap",
+            self.freeze_gap,
+            ">= 0 rad/s",
+        )?;
+        check(
+            self.p_floor >= 0.0,
+            "p_floor",
+            "p_floor",
+            self.p_floor,
+            ">= 0",
+        )?;
+        check_bound(
+            self.p_ceiling > 0.0,
+            "p_ceiling",
+            "p_ceiling",
+            self.p_ceiling,
+            "> 0 (inf: no ceiling)",
+        )?;
+        check_bound(
+            self.p_ceiling >= self.p_floor,
+            "p_ceiling",
+            "p_ceiling",
+            self.p_ceiling,
+            ">= p_floor",
+        )?;
+        if let Some(f) = self.gain_floor {
+            check(
+                f > 0.0 && f <= 1.0,
+                "gain_floor",
+                "gain_floor",
+                f,
+                "in (0, 1] (or none)",
+            )?;
+        }
+        Ok(())
+    }
+}
+
 impl Default for SafetyConfig {
     fn default() -> Self {
         Self::paper()
@@ -113,6 +201,7 @@ impl Default for SafetyConfig {
 /// Cumulative counts of each fault kind since the controller was built (or
 /// [`reset`](crate::Controller::reset)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FaultCounters {
     /// Non-finite or out-of-bound wheel-speed or pose readings.
     pub bad_measurement: u64,

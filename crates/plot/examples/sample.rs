@@ -6,19 +6,9 @@ use dualctl_plot::{
     QqPanel, Series, VLine,
 };
 
-/// Deterministic pseudo-normal numbers (sum of uniforms from an LCG).
-fn noise(n: usize, seed: u64) -> Vec<f64> {
-    let mut s = seed;
-    let mut u = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..n)
-        .map(|_| (0..12).map(|_| u()).sum::<f64>() - 6.0)
-        .collect()
-}
+#[path = "../tests/support/mod.rs"]
+mod support;
+use support::normal_sample;
 
 fn main() {
     let stem = std::env::args()
@@ -64,10 +54,10 @@ fn main() {
             "scatter",
             vec![(50.0, 0.01), (100.0, 0.0), (150.0, -1.0), (20.0, 0.3)],
         ));
-    let mut g1 = noise(60, 1);
+    let mut g1 = normal_sample(60, 1);
     g1.extend([4.0, 7.5]);
-    let g2: Vec<f64> = noise(60, 2).iter().map(|x| 1.0 + 0.5 * x).collect();
-    let mut g3: Vec<f64> = noise(60, 3).iter().map(|x| 2.0 + 2.0 * x).collect();
+    let g2: Vec<f64> = normal_sample(60, 2).iter().map(|x| 1.0 + 0.5 * x).collect();
+    let mut g3: Vec<f64> = normal_sample(60, 3).iter().map(|x| 2.0 + 2.0 * x).collect();
     g3.push(f64::NAN);
     let boxes = BoxPanel::new("Cost by controller", "J [-]")
         .with_group("dual", g1.clone())

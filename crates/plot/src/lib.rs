@@ -28,6 +28,16 @@
 //! let written = save(&fig, std::path::Path::new("/tmp/step")).unwrap();
 //! assert_eq!(written.len(), 2);
 //! ```
+//!
+//! # Scope
+//!
+//! This crate owns figures as data (a [`Figure`] and its panels are plain values that
+//! callers build and compare) and their rendering to SVG and PNG with the embedded font.
+//! It must not simulate anything, compute statistics beyond what a panel itself draws
+//! (a boxplot's hinges, whiskers and outliers, histogram bins, the mean and standard
+//! deviation behind a normal fit, Q-Q plotting positions; see [`stats`]), nor read or
+//! write any file other than the two that [`save`] writes. Running experiments and
+//! summarising their results belong to the crates that call it.
 #![deny(missing_docs)]
 
 mod axis;
@@ -213,31 +223,26 @@ pub enum Panel {
     QQ(QqPanel),
 }
 
-impl From<LinePanel> for Panel {
-    fn from(p: LinePanel) -> Self {
-        Panel::Lines(p)
-    }
+/// `impl From<$kind> for Panel`, wrapping the panel in `Panel::$variant`.
+macro_rules! panel_from {
+    ($($kind:ident => $variant:ident),+ $(,)?) => {
+        $(
+            impl From<$kind> for Panel {
+                fn from(p: $kind) -> Self {
+                    Panel::$variant(p)
+                }
+            }
+        )+
+    };
 }
-impl From<BoxPanel> for Panel {
-    fn from(p: BoxPanel) -> Self {
-        Panel::Box(p)
-    }
-}
-impl From<MeansPanel> for Panel {
-    fn from(p: MeansPanel) -> Self {
-        Panel::Means(p)
-    }
-}
-impl From<HistogramPanel> for Panel {
-    fn from(p: HistogramPanel) -> Self {
-        Panel::Histogram(p)
-    }
-}
-impl From<QqPanel> for Panel {
-    fn from(p: QqPanel) -> Self {
-        Panel::QQ(p)
-    }
-}
+
+panel_from!(
+    LinePanel => Lines,
+    BoxPanel => Box,
+    MeansPanel => Means,
+    HistogramPanel => Histogram,
+    QqPanel => QQ,
+);
 
 /// A line/scatter panel with a legend of series names.
 #[derive(Debug, Clone, PartialEq, Default)]

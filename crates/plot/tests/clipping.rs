@@ -8,6 +8,8 @@
 use dualctl_plot::{render_png, Figure, LinePanel, Marker, MarkerShape, Series};
 use image::RgbImage;
 
+mod support;
+
 /// The frame / axis colour of the renderer.
 const INK: [u8; 3] = [20, 20, 20];
 const GREEN: (u8, u8, u8) = (0, 170, 0);
@@ -161,13 +163,7 @@ fn single_sample_spikes_stay_inside_the_frame() {
 fn noisy_series_and_markers_stay_inside_the_frame() {
     // Dense, noisy data with isolated spikes both ways (like a control input under
     // estimation noise), several samples per pixel column.
-    let mut s = 7u64;
-    let mut u = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut u = support::uniform(7);
     let mut pts = smooth(4000);
     for (i, p) in pts.iter_mut().enumerate() {
         p.1 += 0.4 * (u() - 0.5);

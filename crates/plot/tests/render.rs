@@ -6,19 +6,8 @@ use dualctl_plot::{
 };
 use std::path::{Path, PathBuf};
 
-/// Deterministic, roughly normal sample.
-fn sample(n: usize, seed: u64) -> Vec<f64> {
-    let mut s = seed;
-    let mut u = move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    (0..n)
-        .map(|_| (0..12).map(|_| u()).sum::<f64>() - 6.0)
-        .collect()
-}
+mod support;
+use support::normal_sample;
 
 /// Decodes a PNG: (width, height, number of non-white pixels).
 fn png_stats(path: &Path) -> (u32, u32, usize) {
@@ -163,13 +152,13 @@ fn equal_axes_give_equal_pixels_per_unit() {
 
 #[test]
 fn box_panel() {
-    let mut a = sample(80, 1);
+    let mut a = normal_sample(80, 1);
     a.extend([3.5, 9.0, f64::NAN]);
     let st = dualctl_plot::box_stats(&a).unwrap();
     assert_eq!((st.outliers.len(), st.extremes.len()), (1, 1), "{st:?}");
     let p = BoxPanel::new("Cost by controller", "J [-]")
         .with_group("dual", a)
-        .with_group("cautious", sample(40, 2))
+        .with_group("cautious", normal_sample(40, 2))
         .with_group("empty group", vec![]);
     let (svg, ink) = check_saved(
         &one_panel("Boxplots", p),
@@ -211,7 +200,8 @@ fn means_panel() {
 
 #[test]
 fn histogram_panel() {
-    let p = HistogramPanel::new("Cost distribution", "J [-]", sample(300, 7)).normal_overlay(true);
+    let p = HistogramPanel::new("Cost distribution", "J [-]", normal_sample(300, 7))
+        .normal_overlay(true);
     let (_, ink) = check_saved(
         &one_panel("Hist", p),
         &[
@@ -229,7 +219,7 @@ fn histogram_panel() {
 
 #[test]
 fn qq_panel() {
-    let p = QqPanel::new("Normal Q-Q of J", sample(100, 3));
+    let p = QqPanel::new("Normal Q-Q of J", normal_sample(100, 3));
     let (_, ink) = check_saved(
         &one_panel("QQ", p),
         &[
@@ -310,7 +300,7 @@ fn nan_and_empty_data_still_save() {
 
 #[test]
 fn grid_size_and_columns() {
-    let p = || QqPanel::new("q", sample(10, 1));
+    let p = || QqPanel::new("q", normal_sample(10, 1));
     let fig = Figure::new("t")
         .with_columns(2)
         .with_panel_size(300, 200)
@@ -328,7 +318,7 @@ fn grid_size_and_columns() {
 #[test]
 fn save_paths_and_errors() {
     let dir = tempfile::tempdir().unwrap();
-    let fig = one_panel("x", QqPanel::new("q", sample(10, 1)));
+    let fig = one_panel("x", QqPanel::new("q", normal_sample(10, 1)));
     let paths = save(&fig, &dir.path().join("run_0.5")).unwrap();
     assert_eq!(
         paths,

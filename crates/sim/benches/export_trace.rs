@@ -55,7 +55,9 @@ fn parse() -> Result<Args, String> {
         let mut value = || it.next().ok_or_else(|| format!("{flag} needs a value"));
         match flag.as_str() {
             "--controller" => {
-                a.kind = value()?.parse()?;
+                a.kind = value()?
+                    .parse()
+                    .map_err(|e: dualctl_sim::names::UnknownName| e.to_string())?;
                 if !matches!(a.kind, ControllerKind::UtDua | ControllerKind::EkfDua) {
                     return Err(format!("--controller {}: ut-dua or ekf-dua", a.kind));
                 }
@@ -185,7 +187,7 @@ fn run<E: ParameterEstimator<27> + Clone>(args: &Args, fresh: E) -> Result<(), S
         write!(
             s,
             "{{\"controller\":\"{}\",\"L\":5,\"N\":27,\"period\":{},\"alpha\":{},\"beta\":{},\"kappa\":{},\"q_rho\":{},\"r_eps\":{},\"p0\":{},",
-            args.kind.name(),
+            args.kind.label(),
             scenario.sim.period,
             w.alpha,
             w.beta,
@@ -284,7 +286,7 @@ fn run<E: ParameterEstimator<27> + Clone>(args: &Args, fresh: E) -> Result<(), S
         }));
         println!(
             "{{\"controller\":\"{}\",\"steps\":{},\"estimator_law_us_per_step\":{est_med},\"estimator_law_us_per_step_min\":{est_min},\"estimator_law_passes\":{est_n},\"full_step_us_per_step\":{full_med},\"full_step_us_per_step_min\":{full_min},\"full_step_passes\":{full_n}}}",
-            args.kind.name(),
+            args.kind.label(),
             args.steps
         );
     }

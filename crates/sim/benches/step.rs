@@ -37,7 +37,7 @@ fn control_step(c: &mut Criterion) {
         assert!(rec.replay_matches(), "{kind}: replay differs from the run");
         assert!(!rec.result.diverged, "{kind} diverged on the bench trial");
         let mut replay = rec.replayer();
-        group.bench_function(kind.name(), |b| b.iter_custom(|iters| replay.run(iters)));
+        group.bench_function(kind.label(), |b| b.iter_custom(|iters| replay.run(iters)));
     }
     group.finish();
 }

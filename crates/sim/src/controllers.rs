@@ -8,45 +8,35 @@ use dualctl_core::{
     SafetyConfig, StepInput, StepOutput, TrackingController, UkfParams, UkfPredictor, UtController,
 };
 use rand_distr::{Distribution, Normal};
-use std::fmt;
-use std::str::FromStr;
 
 use crate::rng::{stream, Stream};
 
-/// The controllers compared in Section IV.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum ControllerKind {
-    /// EKF-based scheme, HCE mode.
-    EkfHce,
-    /// EKF-based scheme, cautious mode.
-    EkfCau,
-    /// EKF-based scheme, dual mode.
-    EkfDua,
-    /// UT-based scheme, HCE mode.
-    UtHce,
-    /// UT-based scheme, cautious mode.
-    UtCau,
-    /// UT-based scheme, dual mode.
-    UtDua,
-    /// Nominally tuned nonadaptive computed torque.
-    Ntna,
-    /// Perfectly tuned nonadaptive computed torque.
-    Ptna,
+crate::named_enum! {
+    /// The controllers compared in Section IV. The name is the command-line
+    /// and file name (`ekf-hce`, …); [`label`](Self::label) is the paper's
+    /// (`EKF-HCE`, …), its upper-case form.
+    #[derive(PartialOrd, Ord)]
+    pub enum ControllerKind ("controller") {
+        /// EKF-based scheme, HCE mode.
+        EkfHce = "ekf-hce",
+        /// EKF-based scheme, cautious mode.
+        EkfCau = "ekf-cau",
+        /// EKF-based scheme, dual mode.
+        EkfDua = "ekf-dua",
+        /// UT-based scheme, HCE mode.
+        UtHce = "ut-hce",
+        /// UT-based scheme, cautious mode.
+        UtCau = "ut-cau",
+        /// UT-based scheme, dual mode.
+        UtDua = "ut-dua",
+        /// Nominally tuned nonadaptive computed torque.
+        Ntna = "ntna",
+        /// Perfectly tuned nonadaptive computed torque.
+        Ptna = "ptna",
+    }
 }
 
 impl ControllerKind {
-    /// All eight, in the order of Table II.
-    pub const ALL: [ControllerKind; 8] = [
-        ControllerKind::EkfHce,
-        ControllerKind::EkfCau,
-        ControllerKind::EkfDua,
-        ControllerKind::UtHce,
-        ControllerKind::UtCau,
-        ControllerKind::UtDua,
-        ControllerKind::Ntna,
-        ControllerKind::Ptna,
-    ];
-
     /// The six adaptive controllers.
     pub const ADAPTIVE: [ControllerKind; 6] = [
         ControllerKind::EkfHce,
@@ -57,9 +47,10 @@ impl ControllerKind {
         ControllerKind::UtDua,
     ];
 
-    /// The paper's name (`EKF-HCE`, …, `PTNA`).
+    /// The paper's name (`EKF-HCE`, …, `PTNA`): the upper-case form of
+    /// [`name`](Self::name) (tested).
     #[must_use]
-    pub fn name(&self) -> &'static str {
+    pub fn label(&self) -> &'static str {
         match self {
             ControllerKind::EkfHce => "EKF-HCE",
             ControllerKind::EkfCau => "EKF-CAU",
@@ -72,10 +63,19 @@ impl ControllerKind {
         }
     }
 
-    /// The command-line name (`ekf-hce`, …, `ptna`).
+    /// The controller with the paper's name `label` (`EKF-HCE`, …).
     #[must_use]
-    pub fn cli_name(&self) -> String {
-        self.name().to_ascii_lowercase()
+    pub fn from_label(label: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.label() == label)
+    }
+
+    /// Whether this is an EKF-based controller.
+    #[must_use]
+    pub fn is_ekf(&self) -> bool {
+        matches!(
+            self,
+            ControllerKind::EkfHce | ControllerKind::EkfCau | ControllerKind::EkfDua
+        )
     }
 
     /// The mode of an adaptive controller.
@@ -96,23 +96,28 @@ impl ControllerKind {
     }
 }
 
-impl fmt::Display for ControllerKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+crate::named_enum! {
+    /// The protection layers of the adaptive controllers, by name.
+    #[derive(Default)]
+    pub enum SafetyPreset ("safety preset") {
+        /// [`SafetyConfig::paper`]: the paper's algorithms unchanged, only
+        /// non-finite data handled (default).
+        #[default]
+        Paper = "paper",
+        /// [`SafetyConfig::robust`]: NIS gate, frozen-sensor detection,
+        /// covariance bounds, gain guard (for a real loop).
+        Robust = "robust",
     }
 }
 
-impl FromStr for ControllerKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let lower = s.to_ascii_lowercase();
-        Self::ALL
-            .iter()
-            .copied()
-            .find(|k| k.cli_name() == lower)
-            .ok_or_else(|| {
-                format!("unknown controller '{s}' (expected one of: ekf-hce, ekf-cau, ekf-dua, ut-hce, ut-cau, ut-dua, ntna, ptna)")
-            })
+impl SafetyPreset {
+    /// The protection layers of this preset.
+    #[must_use]
+    pub fn config(&self) -> SafetyConfig {
+        match self {
+            SafetyPreset::Paper => SafetyConfig::paper(),
+            SafetyPreset::Robust => SafetyConfig::robust(),
+        }
     }
 }
 
@@ -152,6 +157,10 @@ pub struct ControllerSettings {
 /// [`with_neurons!`](crate::with_neurons)).
 pub const SUPPORTED_NEURONS: [usize; 11] = [1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20];
 
+/// The allowed-range text of the network size, for error messages
+/// (matches [`SUPPORTED_NEURONS`]; tested).
+pub const NEURONS_ALLOWED: &str = "one of 1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20";
+
 /// Calls the generic function `$f::<L, N>(args…)` for the runtime network
 /// size `$n`, or returns a [`ConfigError`] for an unsupported size.
 #[macro_export]
@@ -172,7 +181,7 @@ macro_rules! with_neurons {
             other => Err(dualctl_core::ConfigError::new(
                 "neurons",
                 other as f64,
-                "one of 1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20",
+                $crate::controllers::NEURONS_ALLOWED,
             )),
         }
     };
@@ -261,10 +270,7 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
             _ => {
                 let mode = mode.expect("adaptive kinds have a mode");
                 let law = DualLaw::new(settings.q1, settings.q2, mode)?;
-                if matches!(
-                    kind,
-                    ControllerKind::EkfHce | ControllerKind::EkfCau | ControllerKind::EkfDua
-                ) {
+                if kind.is_ekf() {
                     let est = EkfPredictor::<L, N>::new(settings.estimator, z0);
                     Self::Ekf(TrackingController::new(
                         kin,
@@ -395,4 +401,33 @@ pub fn loaded_robot(
         params: RobotParams::neurobot().with_point_load(mass, offset)?,
         friction,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_and_labels_agree() {
+        for k in ControllerKind::ALL {
+            assert_eq!(k.label(), k.name().to_ascii_uppercase());
+            assert_eq!(ControllerKind::from_label(k.label()), Some(k));
+            assert_eq!(k.name().parse::<ControllerKind>(), Ok(k));
+            assert_eq!(k.label().parse::<ControllerKind>(), Ok(k));
+        }
+    }
+
+    #[test]
+    fn neurons_text_lists_the_supported_sizes() {
+        let listed: Vec<String> = SUPPORTED_NEURONS.iter().map(|l| l.to_string()).collect();
+        assert_eq!(NEURONS_ALLOWED, format!("one of {}", listed.join(", ")));
+        fn n<const L: usize, const N: usize>() -> usize {
+            assert_eq!(N, 5 * L + 2);
+            L
+        }
+        for l in SUPPORTED_NEURONS {
+            assert_eq!(crate::with_neurons!(l, n()), Ok(l));
+        }
+        assert!(crate::with_neurons!(7, n()).is_err());
+    }
 }

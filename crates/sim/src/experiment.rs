@@ -58,8 +58,6 @@ use dualctl_core::{
 };
 use rand_distr::{Distribution, Normal};
 use rayon::prelude::*;
-use std::fmt;
-use std::str::FromStr;
 
 /// Neurons `L` of the network.
 pub const L: usize = 5;
@@ -68,54 +66,24 @@ pub const N: usize = 27;
 /// The controller type of the experiments.
 pub type ExperimentController = AnyController<L, N>;
 
-/// What the controller is told about the torque applied over the last period
-/// (`StepInput::applied_torque`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
-pub enum AppliedTorqueReport {
-    /// The mean torque actually delivered at the wheels over the period,
-    /// `(1/T) ∫ τ_a dt` (default). The estimator's model (13)/(6),
-    /// `ν_k − ν_{k−1} = f + G τ_{k−1}`, integrates the torque over the
-    /// period, so the mean delivered torque — saturation, back-EMF limit and
-    /// inner-loop lag included — is the value that makes it right; Neurobot
-    /// measures the motor currents at 10 kHz, so it is observable.
-    #[default]
-    MeanDelivered,
-    /// The saturated command fed to the inner loop (period mean), i.e. the
-    /// lag is ignored.
-    SaturatedCommand,
-    /// Nothing: the controller assumes its own request was applied.
-    Omitted,
-}
-
-impl AppliedTorqueReport {
-    /// The command-line name (`mean`, `command`, `none`).
-    #[must_use]
-    pub fn name(&self) -> &'static str {
-        match self {
-            AppliedTorqueReport::MeanDelivered => "mean",
-            AppliedTorqueReport::SaturatedCommand => "command",
-            AppliedTorqueReport::Omitted => "none",
-        }
-    }
-}
-
-impl fmt::Display for AppliedTorqueReport {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for AppliedTorqueReport {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "mean" => Ok(AppliedTorqueReport::MeanDelivered),
-            "command" => Ok(AppliedTorqueReport::SaturatedCommand),
-            "none" => Ok(AppliedTorqueReport::Omitted),
-            _ => Err(format!(
-                "unknown applied-torque report '{s}' (expected mean, command or none)"
-            )),
-        }
+crate::named_enum! {
+    /// What the controller is told about the torque applied over the last period
+    /// (`StepInput::applied_torque`).
+    #[derive(Default)]
+    pub enum AppliedTorqueReport ("applied-torque report") {
+        /// The mean torque actually delivered at the wheels over the period,
+        /// `(1/T) ∫ τ_a dt` (default). The estimator's model (13)/(6),
+        /// `ν_k − ν_{k−1} = f + G τ_{k−1}`, integrates the torque over the
+        /// period, so the mean delivered torque — saturation, back-EMF limit and
+        /// inner-loop lag included — is the value that makes it right; Neurobot
+        /// measures the motor currents at 10 kHz, so it is observable.
+        #[default]
+        MeanDelivered = "mean",
+        /// The saturated command fed to the inner loop (period mean), i.e. the
+        /// lag is ignored.
+        SaturatedCommand = "command",
+        /// Nothing: the controller assumes its own request was applied.
+        Omitted = "none",
     }
 }
 
@@ -535,7 +503,7 @@ where
         &s.run_settings(cfg.trajectory.duration, cfg.initial_error),
         hook,
     );
-    let summary = summarize(kind.name(), &outcome, plant.period(), 0.0, s.steady_window);
+    let summary = summarize(kind.label(), &outcome, plant.period(), 0.0, s.steady_window);
     Ok(ControllerRun {
         kind,
         outcome,
@@ -656,7 +624,7 @@ where
     );
     let event = k_reset as f64 * plant.period();
     let summary = summarize(
-        kind.name(),
+        kind.label(),
         &outcome,
         plant.period(),
         event,

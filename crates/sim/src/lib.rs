@@ -2,28 +2,39 @@
 //!
 //! The simulation side of dualctl: the continuous-time plant (1)+(5)
 //! integrated between control instants with the torque held (zero-order
-//! hold), the reference trajectories, the eight controllers of the paper as
-//! configurations, and closed-loop runs with seeded measurement noise.
+//! hold), the realistic Neurobot plant of Section IV-B, the reference
+//! trajectories, injected faults, the eight controllers of the paper as
+//! configurations, closed-loop runs with seeded measurement noise, and the
+//! per-trial draws of the Monte Carlo study and the sweeps.
+//!
+//! ## What this crate owns, and what it must not do
+//! It owns everything that *computes* a run: plants, trajectories, faults,
+//! controllers as configurations of `dualctl-core`, the closed loop, the
+//! seeded random streams and the trial draws. It does **no file I/O** and
+//! knows nothing of scenario files, output folders, statistics, figures or
+//! command-line flags: those belong to `dualctl-study` (configuration
+//! schema, journals, analysis, writers, figures) and `dualctl` (the CLI).
+//! Option enums get their names from one place ([`named_enum!`]).
 #![deny(missing_docs)]
 
 pub mod controllers;
 pub mod experiment;
 pub mod faults;
 pub mod montecarlo;
+pub mod names;
 pub mod plant;
 pub mod realistic;
 pub mod rng;
 pub mod run;
-pub mod scenario;
 pub mod sweep;
 pub mod trajectory;
 pub mod trial;
 
-pub use controllers::{AnyController, ControllerKind, ControllerSettings};
+pub use controllers::{AnyController, ControllerKind, ControllerSettings, SafetyPreset};
 pub use faults::{Fault, FaultKind};
 pub use plant::{Integrator, PlantState};
 pub use run::{
     simulate, simulate_observed, simulate_with, NoiseMode, SimConfig, SimResult, StepRecord,
 };
 pub use trajectory::{Trajectory, TrajectoryKind};
-pub use trial::{TrialParams, TrialRanges};
+pub use trial::{TrialParams, TrialRanges, TrialSetup};

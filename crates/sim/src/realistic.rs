@@ -90,8 +90,6 @@
 use crate::plant::{Integrator, PlantState};
 use dualctl_core::math::{sigmoid, wrap_angle, Pose, Wheels, PI};
 use dualctl_core::{ConfigError, Friction, Robot, RobotParams};
-use std::fmt;
-use std::str::FromStr;
 
 /// Electrical and mechanical data of one drive motor (at the motor shaft, SI).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -184,18 +182,20 @@ impl Default for DriveTrain {
     }
 }
 
-/// How the encoder interface counts the two quadrature channels.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
-pub enum EncoderMode {
-    /// Rising edges of channel A only: 500 counts per motor revolution.
-    X1,
-    /// Both edges of channel A: 1000 counts per motor revolution.
-    X2,
-    /// Both edges of both channels (quadrature ×4 decoding, as incremental
-    /// encoder interfaces such as the MicroAutoBox's do): 2000 counts per
-    /// motor revolution (default).
-    #[default]
-    X4,
+crate::named_enum! {
+    /// How the encoder interface counts the two quadrature channels.
+    #[derive(Default)]
+    pub enum EncoderMode ("encoder mode") {
+        /// Rising edges of channel A only: 500 counts per motor revolution.
+        X1 = "x1",
+        /// Both edges of channel A: 1000 counts per motor revolution.
+        X2 = "x2",
+        /// Both edges of both channels (quadrature ×4 decoding, as incremental
+        /// encoder interfaces such as the MicroAutoBox's do): 2000 counts per
+        /// motor revolution (default).
+        #[default]
+        X4 = "x4",
+    }
 }
 
 impl EncoderMode {
@@ -206,36 +206,6 @@ impl EncoderMode {
             EncoderMode::X1 => 1,
             EncoderMode::X2 => 2,
             EncoderMode::X4 => 4,
-        }
-    }
-
-    /// The command-line name (`x1`, `x2`, `x4`).
-    #[must_use]
-    pub fn name(&self) -> &'static str {
-        match self {
-            EncoderMode::X1 => "x1",
-            EncoderMode::X2 => "x2",
-            EncoderMode::X4 => "x4",
-        }
-    }
-}
-
-impl fmt::Display for EncoderMode {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for EncoderMode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s.to_ascii_lowercase().as_str() {
-            "x1" => Ok(EncoderMode::X1),
-            "x2" => Ok(EncoderMode::X2),
-            "x4" => Ok(EncoderMode::X4),
-            _ => Err(format!(
-                "unknown encoder mode '{s}' (expected x1, x2 or x4)"
-            )),
         }
     }
 }

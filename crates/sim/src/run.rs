@@ -10,28 +10,19 @@ use dualctl_core::{
 };
 use rand_distr::{Distribution, Normal};
 
-/// Where the velocity measurement noise enters (the paper is ambiguous; see
-/// PAPER-NOTES).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum NoiseMode {
-    /// White noise `N(0, σ² I)` on the measured wheel speeds `ν_k` (default);
-    /// `y_k = ν_k − ν_{k−1}` then carries noise of variance `2σ²`, correlated
-    /// from step to step.
-    #[default]
-    WheelSpeeds,
-    /// White noise `ε_k ~ N(0, σ² I)` added to `y_k` exactly as in (13); the
-    /// wheel speeds used as network input are noise-free.
-    Output,
-}
-
-impl NoiseMode {
-    /// The command-line name.
-    #[must_use]
-    pub fn name(&self) -> &'static str {
-        match self {
-            NoiseMode::WheelSpeeds => "wheel-speeds",
-            NoiseMode::Output => "output",
-        }
+crate::named_enum! {
+    /// Where the velocity measurement noise enters (the paper is ambiguous;
+    /// see the README's decisions).
+    #[derive(Default)]
+    pub enum NoiseMode ("noise mode") {
+        /// White noise `N(0, σ² I)` on the measured wheel speeds `ν_k` (default);
+        /// `y_k = ν_k − ν_{k−1}` then carries noise of variance `2σ²`, correlated
+        /// from step to step.
+        #[default]
+        WheelSpeeds = "wheel-speeds",
+        /// White noise `ε_k ~ N(0, σ² I)` added to `y_k` exactly as in (13); the
+        /// wheel speeds used as network input are noise-free.
+        Output = "output",
     }
 }
 

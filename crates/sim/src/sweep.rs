@@ -3,11 +3,10 @@
 //! network size `L`, the kinematic gains), each point a Monte Carlo study of
 //! the two adaptive schemes on common random numbers.
 
-use crate::controllers::{initial_estimate, AnyController, ControllerKind, ControllerSettings};
-use crate::rng::trial_seed;
+use crate::controllers::{AnyController, ControllerKind, ControllerSettings};
 use crate::run::{simulate, SimConfig};
 use crate::trajectory::Trajectory;
-use crate::trial::{TrialParams, TrialRanges};
+use crate::trial::{TrialRanges, TrialSetup};
 use dualctl_core::{ConfigError, DualLaw, Mode};
 use rayon::prelude::*;
 
@@ -90,24 +89,27 @@ fn trial<const L: usize, const N: usize>(
     point: &SweepPoint,
     index: u64,
 ) -> Result<[(f64, bool); 2], ConfigError> {
-    let seed = trial_seed(study.seed, index);
-    let robot = TrialParams::draw(seed, &study.ranges).robot()?;
-    let z0 = initial_estimate::<N>(seed, point.settings.z0_variance);
-    let cfg = SimConfig {
-        seed,
-        record: false,
-        duration: dualctl_core::ReferenceTrajectory::duration(&study.trajectory),
-        initial_error: dualctl_core::math::Pose::zeros(),
-        ..study.sim
-    };
+    let t = TrialSetup::<N>::new(
+        study.seed,
+        index,
+        &study.ranges,
+        point.settings.z0_variance,
+        &study.trajectory,
+        &study.sim,
+    )?;
     let mut out = [(0.0, false); 2];
     for (slot, kind) in [ControllerKind::EkfDua, ControllerKind::UtDua]
         .into_iter()
         .enumerate()
     {
-        let mut c =
-            AnyController::<L, N>::build_with_mode(kind, point.mode, &point.settings, &robot, z0)?;
-        let r = simulate(&robot, &mut c, &study.trajectory, &cfg);
+        let mut c = AnyController::<L, N>::build_with_mode(
+            kind,
+            point.mode,
+            &point.settings,
+            &t.robot,
+            t.z0,
+        )?;
+        let r = simulate(&t.robot, &mut c, &study.trajectory, &t.sim);
         out[slot] = (r.cost, r.diverged);
     }
     Ok(out)

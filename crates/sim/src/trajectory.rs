@@ -25,60 +25,33 @@
 
 use dualctl_core::math::{atan2, cos, sin, wrap_angle, Pose, PI};
 use dualctl_core::{RefSample, ReferenceTrajectory};
-use std::fmt;
-use std::str::FromStr;
 
-/// The built-in trajectories.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum TrajectoryKind {
-    /// The demanding default (accelerates from rest to ~1 m/s, curves both ways).
-    Demanding,
-    /// Straight line along x at 0.1 m/s (the line test of Section IV-B).
-    Line,
-    /// Circle of radius 1.5 m at 0.5 m/s.
-    Circle,
-    /// Figure-eight (Gerono lemniscate).
-    FigureEight,
+crate::named_enum! {
+    /// The kinds of reference trajectory: four built in, and a spline
+    /// through waypoints (which needs its points, so it has no
+    /// [`Trajectory::builtin`]).
+    pub enum TrajectoryKind ("trajectory") {
+        /// The demanding default (accelerates from rest to ~1 m/s, curves both ways).
+        Demanding = "demanding",
+        /// Straight line along x at 0.1 m/s (the line test of Section IV-B).
+        Line = "line",
+        /// Circle of radius 1.5 m at 0.5 m/s.
+        Circle = "circle",
+        /// Figure-eight (Gerono lemniscate).
+        FigureEight = "figure-eight",
+        /// Natural cubic spline through waypoints `[t, x, y]`.
+        Waypoints = "waypoints",
+    }
 }
 
 impl TrajectoryKind {
-    /// All built-in kinds.
-    pub const ALL: [TrajectoryKind; 4] = [
+    /// The four kinds with a [`Trajectory::builtin`].
+    pub const BUILTIN: [TrajectoryKind; 4] = [
         TrajectoryKind::Demanding,
         TrajectoryKind::Line,
         TrajectoryKind::Circle,
         TrajectoryKind::FigureEight,
     ];
-
-    /// The command-line name.
-    #[must_use]
-    pub fn name(&self) -> &'static str {
-        match self {
-            TrajectoryKind::Demanding => "demanding",
-            TrajectoryKind::Line => "line",
-            TrajectoryKind::Circle => "circle",
-            TrajectoryKind::FigureEight => "figure-eight",
-        }
-    }
-}
-
-impl fmt::Display for TrajectoryKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for TrajectoryKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Self::ALL
-            .iter()
-            .copied()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| {
-                format!("unknown trajectory '{s}' (expected one of: demanding, line, circle, figure-eight)")
-            })
-    }
 }
 
 /// Parameters of the demanding trajectory (see the module docs).
@@ -175,8 +148,15 @@ pub enum Trajectory {
 impl Trajectory {
     /// The built-in trajectory `kind` with its default parameters.
     #[must_use]
+    ///
+    /// # Panics
+    /// For [`TrajectoryKind::Waypoints`], which has no built-in points (a
+    /// scenario's `trajectory.waypoints` gives them).
     pub fn builtin(kind: TrajectoryKind) -> Self {
         match kind {
+            TrajectoryKind::Waypoints => {
+                panic!("the waypoints trajectory has no built-in points")
+            }
             TrajectoryKind::Demanding => Self::demanding(DemandingParams::default()),
             TrajectoryKind::Line => Trajectory::Line {
                 speed: 0.1,
@@ -439,7 +419,7 @@ mod tests {
     /// central differences equals (v cos φ, v sin φ, ω).
     #[test]
     fn kinematically_consistent() {
-        for kind in TrajectoryKind::ALL {
+        for kind in TrajectoryKind::BUILTIN {
             let tr = Trajectory::builtin(kind);
             for i in 1..60 {
                 let t = i as f64 * tr.duration() / 60.0;

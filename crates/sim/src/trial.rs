@@ -3,9 +3,11 @@
 //! longitudinal axis, and viscous friction `F_c = diag(F_r, F_l)` with each
 //! entry `~ U(0.001, 0.5)`.
 
-use crate::controllers::loaded_robot;
-use crate::rng::{stream, Stream};
-use dualctl_core::{ConfigError, Friction, Robot};
+use crate::controllers::{initial_estimate, loaded_robot};
+use crate::rng::{stream, trial_seed, Stream};
+use crate::run::SimConfig;
+use dualctl_core::math::{ParamVec, Pose};
+use dualctl_core::{ConfigError, Friction, ReferenceTrajectory, Robot};
 use rand::RngExt;
 
 /// Ranges of the per-trial randomisation (defaults: Section IV-A).
@@ -67,6 +69,52 @@ impl TrialParams {
             self.load_offset,
             Friction::new(self.friction_r, self.friction_l)?,
         )
+    }
+}
+
+/// Everything trial `index` of a study draws, shared by the Monte Carlo
+/// comparison and the sweeps: its seed [`trial_seed`]`(master, index)`, its
+/// robot, its `ẑ₀` and its run settings (zero initial tracking error, the
+/// trajectory's duration, no records).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialSetup<const N: usize> {
+    /// The trial's seed.
+    pub seed: u64,
+    /// Its robot's load and friction.
+    pub params: TrialParams,
+    /// Its robot.
+    pub robot: Robot,
+    /// Its initial estimate `ẑ₀ ~ N(0, z0_variance I)`.
+    pub z0: ParamVec<N>,
+    /// Its run settings.
+    pub sim: SimConfig,
+}
+
+impl<const N: usize> TrialSetup<N> {
+    /// The draws of trial `index` of the study with master seed `master`.
+    pub fn new(
+        master: u64,
+        index: u64,
+        ranges: &TrialRanges,
+        z0_variance: f64,
+        trajectory: &dyn ReferenceTrajectory,
+        sim: &SimConfig,
+    ) -> Result<Self, ConfigError> {
+        let seed = trial_seed(master, index);
+        let params = TrialParams::draw(seed, ranges);
+        Ok(Self {
+            seed,
+            params,
+            robot: params.robot()?,
+            z0: initial_estimate::<N>(seed, z0_variance),
+            sim: SimConfig {
+                seed,
+                record: false,
+                duration: trajectory.duration(),
+                initial_error: Pose::zeros(),
+                ..*sim
+            },
+        })
     }
 }
 

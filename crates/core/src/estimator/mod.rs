@@ -27,24 +27,37 @@ use crate::math::{NetInput, ParamCov, ParamVec, Vec2, Wheels};
 
 /// Noise and initial-uncertainty settings shared by both estimators
 /// (scalar multiples of the identity, as in the paper).
+///
+/// [`validate`](Self::validate) checks the ranges given on each field (every
+/// value also finite); the error's key is the field name.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct EstimatorConfig {
-    /// `P₀ = p0 · I` (default 0.5).
+    /// `P₀ = p0 · I` (default 0.5). Range: `p0 > 0`.
     pub p0: f64,
-    /// `Q_ρ = q_rho · I` (default 1e-8).
+    /// `Q_ρ = q_rho · I` (default 1e-8). Range: `q_rho >= 0`.
     pub q_rho: f64,
-    /// `R_ε = r_eps · I₂` (default 1e-4).
+    /// `R_ε = r_eps · I₂` (default 1e-4). Range: `r_eps > 0`.
     pub r_eps: f64,
 }
 
 impl EstimatorConfig {
-    /// Validated constructor: `p0 > 0`, `q_rho ≥ 0`, `r_eps > 0`.
+    /// Validated constructor: `p0 > 0`, `q_rho ≥ 0`, `r_eps > 0` (see
+    /// [`validate`](Self::validate)).
     pub fn new(p0: f64, q_rho: f64, r_eps: f64) -> Result<Self, ConfigError> {
-        Ok(Self {
-            p0: check(p0 > 0.0, "P_0", p0, "> 0")?,
-            q_rho: check(q_rho >= 0.0, "Q_rho", q_rho, ">= 0")?,
-            r_eps: check(r_eps > 0.0, "R_eps", r_eps, "> 0")?,
-        })
+        let c = Self { p0, q_rho, r_eps };
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Checks, in field order: `p0 > 0` (key `p0`, symbol `P_0`),
+    /// `q_rho >= 0` (`q_rho`, `Q_rho`), `r_eps > 0` (`r_eps`, `R_eps`), all
+    /// finite.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check(self.p0 > 0.0, "p0", "P_0", self.p0, "> 0")?;
+        check(self.q_rho >= 0.0, "q_rho", "Q_rho", self.q_rho, ">= 0")?;
+        check(self.r_eps > 0.0, "r_eps", "R_eps", self.r_eps, "> 0")?;
+        Ok(())
     }
 
     /// `P₀ = p0 · I_N`.

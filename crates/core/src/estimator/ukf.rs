@@ -21,13 +21,20 @@ fn factorise<const N: usize>(p: &ParamCov<N>, l: &mut ParamCov<N>) -> bool {
 }
 
 /// The scaling parameters `(α, β, κ)` of the scaled unscented transform.
+///
+/// The range of `κ` depends on the state dimension `N`, so
+/// [`validate`](Self::validate) takes it as an argument; the error's key is
+/// the field name.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct UkfParams {
-    /// `α`: spread of the sigma points (`0 < α`).
+    /// `α`: spread of the sigma points. Range: `alpha > 0`, finite.
     pub alpha: f64,
     /// `β`: prior knowledge of the distribution (2 is optimal for Gaussians).
+    /// Range: `beta >= 0`, finite.
     pub beta: f64,
-    /// `κ`: secondary scaling; needs `N + κ > 0`.
+    /// `κ`: secondary scaling. Range: `N + kappa > 0` (`N` the state
+    /// dimension, `5L + 2` for the MLP), finite.
     pub kappa: f64,
 }
 
@@ -51,11 +58,22 @@ impl UkfParams {
 
     /// Validated constructor for a state of dimension `n`: `α > 0`, `β ≥ 0`,
     /// `n + κ > 0` (so that `N + λ = α²(N + κ) > 0`).
+    /// See [`validate`](Self::validate).
     pub fn new(alpha: f64, beta: f64, kappa: f64, n: usize) -> Result<Self, ConfigError> {
-        check(alpha > 0.0, "alpha", alpha, "> 0")?;
-        check(beta >= 0.0, "beta", beta, ">= 0")?;
-        check(n as f64 + kappa > 0.0, "kappa", kappa, "> -N")?;
-        Ok(Self { alpha, beta, kappa })
+        let p = Self { alpha, beta, kappa };
+        p.validate(n)?;
+        Ok(p)
+    }
+
+    /// Checks the parameters for a state of dimension `n`, in field order:
+    /// `alpha > 0`, `beta >= 0`, `n + kappa > 0`, all finite (keys `alpha`,
+    /// `beta`, `kappa`).
+    pub fn validate(&self, n: usize) -> Result<(), ConfigError> {
+        let Self { alpha, beta, kappa } = *self;
+        check(alpha > 0.0, "alpha", "alpha", alpha, "> 0")?;
+        check(beta >= 0.0, "beta", "beta", beta, ">= 0")?;
+        check(n as f64 + kappa > 0.0, "kappa", "kappa", kappa, "> -N")?;
+        Ok(())
     }
 
     /// The weights for dimension `n`.

@@ -1,7 +1,11 @@
-//! The statistics, tables, figures and report of a Monte Carlo study.
+//! The Table II analysis of a Monte Carlo study: descriptive statistics of
+//! `C` and `ln C`, Levene, Welch, Brown–Forsythe, Kruskal–Wallis and
+//! Games–Howell (conventions as in `dualctl-stats`), the paper's claims
+//! checked against them, and the files: `summary.csv`, `stats.json`,
+//! Figs. 6-7, the normality figure and `report.md`.
 
-use crate::error::CliError;
-use crate::output::write_json;
+use crate::error::{Result, StudyError};
+use crate::write::{write_atomic, write_json};
 use dualctl_plot::{BoxPanel, Figure, HistogramPanel, MeanCi, MeansPanel, QqPanel};
 use dualctl_sim::montecarlo::CostRow;
 use dualctl_sim::ControllerKind;
@@ -74,12 +78,12 @@ pub struct Analysis {
     pub games_howell: Vec<PairTest>,
 }
 
-fn stats_err(e: dualctl_stats::StatsError) -> CliError {
-    CliError::Runtime(format!("statistics: {e}"))
+fn stats_err(e: dualctl_stats::StatsError) -> StudyError {
+    StudyError::Stats(e)
 }
 
 /// Computes the analysis from all rows.
-pub fn analyse(rows: &[CostRow]) -> Result<Analysis, CliError> {
+pub fn analyse(rows: &[CostRow]) -> Result<Analysis> {
     let mut controllers = Vec::new();
     for kind in ControllerKind::ALL {
         let costs: Vec<f64> = rows
@@ -175,7 +179,7 @@ fn decision(p: f64) -> &'static str {
 
 impl Analysis {
     fn name(&self, i: usize) -> &'static str {
-        self.controllers[i].kind.name()
+        self.controllers[i].kind.label()
     }
 
     /// Table II, ours beside the paper's, as plain text.
@@ -196,7 +200,7 @@ impl Analysis {
                 writeln!(
                 s,
                 "{:<8} {:>10} | {:>8} {:>10} | {:>8} {:>10} | {:>8} {:>11} | {:>9} {:>4}|{:<4}{}",
-                c.kind.name(),
+                c.kind.label(),
                 fmt_v(c.median),
                 fmt_v(p.1),
                 fmt_v(c.iqr),
@@ -246,12 +250,12 @@ impl Analysis {
         for (ut, ekf) in [(UtHce, EkfHce), (UtCau, EkfCau), (UtDua, EkfDua)] {
             let (lower, sig) = self.better(ut, ekf);
             out.push((
-                format!("{} beats {}", ut.name(), ekf.name()),
+                format!("{} beats {}", ut.label(), ekf.label()),
                 lower && sig,
                 format!(
                     "mean ln C {} vs {}; {}",
                     if lower { "lower" } else { "higher" },
-                    ekf.name(),
+                    ekf.label(),
                     if sig {
                         "significant"
                     } else {
@@ -264,7 +268,7 @@ impl Analysis {
             let (l1, s1) = self.better(dua, cau);
             let (l2, s2) = self.better(cau, hce);
             out.push((
-                format!("{} < {} < {}", dua.name(), cau.name(), hce.name()),
+                format!("{} < {} < {}", dua.label(), cau.label(), hce.label()),
                 l1 && s1 && l2 && s2,
                 format!(
                     "dual vs cautious: {} ({}); cautious vs HCE: {} ({})",
@@ -292,7 +296,7 @@ impl Analysis {
         let f = |t: &FTest| json!({"statistic": t.statistic, "df1": t.df1, "df2": t.df2, "p": t.p});
         json!({
             "controllers": self.controllers.iter().map(|c| json!({
-                "name": c.kind.name(), "n": c.n, "median": c.median, "iqr": c.iqr,
+                "name": c.kind.label(), "n": c.n, "median": c.median, "iqr": c.iqr,
                 "mean": c.mean, "variance": c.variance, "log_mean": c.log_mean,
                 "log_sd": c.log_sd, "log_skewness": c.log_skewness,
                 "log_kurtosis": c.log_kurtosis, "rank": c.rank, "diverged": c.diverged,
@@ -323,7 +327,7 @@ impl Analysis {
             let _ = writeln!(
                 s,
                 "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                c.kind.name(),
+                c.kind.label(),
                 c.n,
                 c.median,
                 c.iqr,
@@ -354,15 +358,15 @@ impl Analysis {
                     .map(|d| d.inverse_cdf(0.975))
                     .unwrap_or(1.96);
                 let h = t * c.log_sd / n.sqrt();
-                MeanCi::new(c.kind.name(), c.log_mean, c.log_mean - h, c.log_mean + h)
+                MeanCi::new(c.kind.label(), c.log_mean, c.log_mean - h, c.log_mean + h)
             })
             .collect()
     }
 
-    fn figures(&self, dir: &Path) -> Result<(), CliError> {
+    fn figures(&self, dir: &Path) -> Result<()> {
         let mut bx = BoxPanel::new("Cost distributions", "C(k_end) (log scale)").log_y(true);
         for c in &self.controllers {
-            bx = bx.with_group(c.kind.name(), c.costs.clone());
+            bx = bx.with_group(c.kind.label(), c.costs.clone());
         }
         dualctl_plot::save(
             &Figure::new("Fig. 6: boxplot of the cost distributions")
@@ -394,13 +398,16 @@ impl Analysis {
             fig = fig
                 .with_panel(
                     HistogramPanel::new(
-                        format!("{}: histogram", c.kind.name()),
+                        format!("{}: histogram", c.kind.label()),
                         "ln C",
                         logs.clone(),
                     )
                     .normal_overlay(true),
                 )
-                .with_panel(QqPanel::new(format!("{}: normal Q-Q", c.kind.name()), logs));
+                .with_panel(QqPanel::new(
+                    format!("{}: normal Q-Q", c.kind.label()),
+                    logs,
+                ));
         }
         dualctl_plot::save(&fig, &dir.join("normality"))?;
         Ok(())
@@ -429,7 +436,7 @@ impl Analysis {
             let _ = writeln!(
                 s,
                 "| {} | {} ({}) | {} ({}) | {} ({}) | {} ({}) | {} ({}) | {} |",
-                c.kind.name(),
+                c.kind.label(),
                 fmt_v(c.median),
                 p.1,
                 fmt_v(c.iqr),
@@ -460,7 +467,7 @@ impl Analysis {
             let _ = writeln!(
                 s,
                 "| {} | {:.3} | {:.3} | {} | {} |",
-                c.kind.name(),
+                c.kind.label(),
                 c.log_mean,
                 c.log_sd,
                 o(c.log_skewness),
@@ -567,10 +574,10 @@ impl Analysis {
 }
 
 /// Writes `summary.csv`, `stats.json`, the figures and `report.md`.
-pub fn write_outputs(dir: &Path, a: &Analysis, meta: &Value) -> Result<(), CliError> {
-    std::fs::write(dir.join("summary.csv"), a.summary_csv())?;
+pub fn write_outputs(dir: &Path, a: &Analysis, meta: &Value) -> Result<()> {
+    write_atomic(&dir.join("summary.csv"), a.summary_csv().as_bytes())?;
     write_json(&dir.join("stats.json"), &a.to_json())?;
     a.figures(dir)?;
-    std::fs::write(dir.join("report.md"), a.report(meta))?;
+    write_atomic(&dir.join("report.md"), a.report(meta).as_bytes())?;
     Ok(())
 }

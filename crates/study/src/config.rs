@@ -1,26 +1,46 @@
-//! Scenario files: everything a study needs, in TOML, so that a researcher
-//! can change the robot, the trajectory or the controller without writing
-//! Rust. Every section and key is optional; a missing key takes the
-//! built-in default (Section IV-A of the paper). Unknown keys are errors.
-//! [`Scenario::default_toml`] prints the complete default file with every
-//! key commented.
+//! The one configuration schema: everything a study needs, in TOML, so that
+//! a researcher can change the robot, the trajectory, the controller or an
+//! experiment without writing Rust. Every front-end (the CLI's flags,
+//! scenario files, and later Python and C) sets these keys; each key exists
+//! once here, with its range and message.
+//!
+//! Every section and key is optional; a missing key takes the built-in
+//! default (Section IV-A of the paper; Section IV-B for `[experiment]`).
+//! Unknown keys are errors. [`Scenario::default_toml`] prints the complete
+//! default file with every key commented (`default.toml`, kept equal to
+//! [`Scenario::default`] by a test).
+//!
+//! A rejected value is a [`ConfigError`] carrying its *key path*
+//! (`controller.q1`, `experiment.lag_ms`), so a front-end can point at the
+//! field (the CLI names the flag it came from, or the file, line and
+//! column). [`Scenario::with_values`] sets keys by path, as every front-end
+//! does for its overrides; [`Scenario::build`] turns a valid scenario into a
+//! ready-to-run [`Plan`].
 
-use crate::controllers::{ControllerSettings, SUPPORTED_NEURONS};
-use crate::faults::Fault;
-use crate::plant::Integrator;
-use crate::run::{NoiseMode, SimConfig};
-use crate::trajectory::{DemandingParams, Spline, Trajectory};
-use crate::trial::TrialRanges;
 use dualctl_core::math::{Pose, Vec2};
-use dualctl_core::{
-    EstimatorConfig, Friction, KinematicGains, Robot, RobotParams, SafetyConfig, UkfParams,
-};
+use dualctl_core::{EstimatorConfig, Friction, KinematicGains, Robot, RobotParams, UkfParams};
+use dualctl_sim::controllers::{ControllerSettings, NEURONS_ALLOWED, SUPPORTED_NEURONS};
+use dualctl_sim::faults::Fault;
+use dualctl_sim::plant::Integrator;
+use dualctl_sim::run::{NoiseMode, SimConfig};
+use dualctl_sim::trajectory::{DemandingParams, Spline, Trajectory, TrajectoryKind};
+use dualctl_sim::trial::TrialRanges;
+use dualctl_sim::SafetyPreset;
 use serde::{Deserialize, Serialize};
 
-/// A validation failure: the key (`section.key`), its value and the allowed range.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ScenarioError {
-    /// `section.key`.
+/// The longest run a scenario may ask for (s): ten hours.
+pub const MAX_DURATION: f64 = 36_000.0;
+/// The allowed number of Monte Carlo trials (inclusive).
+pub const TRIALS: std::ops::RangeInclusive<u64> = 2..=1_000_000;
+/// The allowed-range text of [`TRIALS`].
+pub const TRIALS_ALLOWED: &str = "in [2, 1000000]";
+
+/// A rejected setting: its key path (`section.key`), its value as written
+/// and the allowed range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{key} = {value}: must be {allowed}")]
+pub struct ConfigError {
+    /// The key path, `section.key` (e.g. `controller.k_d`).
     pub key: String,
     /// The rejected value, as written.
     pub value: String,
@@ -28,9 +48,16 @@ pub struct ScenarioError {
     pub allowed: String,
 }
 
-impl std::fmt::Display for ScenarioError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} = {}: must be {}", self.key, self.value, self.allowed)
+impl ConfigError {
+    /// A core configuration error, keyed below `section` (the core names the
+    /// field: `q1[0]` in `controller` is `controller.q1[0]`).
+    #[must_use]
+    pub fn from_core(section: &str, e: dualctl_core::ConfigError) -> Self {
+        Self {
+            key: format!("{section}.{}", e.key),
+            value: e.value.to_string(),
+            allowed: e.allowed.to_string(),
+        }
     }
 }
 
@@ -120,16 +147,6 @@ impl Default for RandomisationSection {
     }
 }
 
-/// Protection layers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SafetyName {
-    /// [`SafetyConfig::paper`].
-    Paper,
-    /// [`SafetyConfig::robust`].
-    Robust,
-}
-
 /// Controller settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -165,7 +182,7 @@ pub struct ControllerSection {
     /// Variance of `ẑ₀`.
     pub z0_variance: f64,
     /// Protection layers.
-    pub safety: SafetyName,
+    pub safety: SafetyPreset,
     /// Per-wheel torque limit (N m; 0 = none).
     pub torque_limit: f64,
 }
@@ -189,26 +206,10 @@ impl Default for ControllerSection {
             k3: c.gains.k3,
             k_d: c.k_d,
             z0_variance: c.z0_variance,
-            safety: SafetyName::Paper,
+            safety: SafetyPreset::Paper,
             torque_limit: 0.0,
         }
     }
-}
-
-/// Trajectory kinds of a scenario.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum TrajectoryName {
-    /// See [`DemandingParams`].
-    Demanding,
-    /// Straight line along x.
-    Line,
-    /// Circle.
-    Circle,
-    /// Gerono lemniscate.
-    FigureEight,
-    /// Spline through `waypoints`.
-    Waypoints,
 }
 
 /// The reference trajectory.
@@ -216,7 +217,7 @@ pub enum TrajectoryName {
 #[serde(default, deny_unknown_fields)]
 pub struct TrajectorySection {
     /// Which trajectory.
-    pub kind: TrajectoryName,
+    pub kind: TrajectoryKind,
     /// Duration (s; 0 = the trajectory's own).
     pub duration: f64,
     /// Demanding: initial speed (m/s).
@@ -247,7 +248,7 @@ impl Default for TrajectorySection {
     fn default() -> Self {
         let d = DemandingParams::default();
         Self {
-            kind: TrajectoryName::Demanding,
+            kind: TrajectoryKind::Demanding,
             duration: 0.0,
             v0: d.v0,
             v_max: d.v_max,
@@ -264,16 +265,6 @@ impl Default for TrajectorySection {
     }
 }
 
-/// Noise placement names.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum NoiseName {
-    /// On the measured wheel speeds.
-    WheelSpeeds,
-    /// White on `y_k`.
-    Output,
-}
-
 /// Run settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -283,7 +274,7 @@ pub struct SimulationSection {
     /// Noise standard deviation (rad/s).
     pub noise_std: f64,
     /// Noise placement.
-    pub noise_mode: NoiseName,
+    pub noise_mode: NoiseMode,
     /// RK4 substeps per period.
     pub substeps: usize,
     /// Initial tracking error `[Δx, Δy, Δφ]`.
@@ -295,7 +286,7 @@ impl Default for SimulationSection {
         Self {
             seed: 0,
             noise_std: 0.01,
-            noise_mode: NoiseName::WheelSpeeds,
+            noise_mode: NoiseMode::WheelSpeeds,
             substeps: 10,
             initial_error: [0.0; 3],
         }
@@ -334,12 +325,256 @@ pub struct Scenario {
     pub simulation: SimulationSection,
     /// Monte Carlo settings.
     pub montecarlo: MonteCarloSection,
+    /// The Section IV-B experiments on the realistic plant.
+    pub experiment: ExperimentSection,
     /// Faults, `KIND@T[,param=value...]`.
     pub faults: Vec<String>,
 }
 
-fn err(key: &str, value: impl std::fmt::Display, allowed: &str) -> ScenarioError {
-    ScenarioError {
+/// Which realistic effects of the Section IV-B plant are on (all by default).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EffectsSection {
+    /// The inner torque loop's first-order lag.
+    pub lag: bool,
+    /// The ±torque-limit saturation.
+    pub saturation: bool,
+    /// The back-EMF (supply voltage) limit.
+    pub back_emf: bool,
+    /// Coulomb wheel friction.
+    pub coulomb: bool,
+    /// Quantised encoder speeds.
+    pub encoder: bool,
+    /// The true robot differs from the nominal one.
+    pub mismatch: bool,
+}
+
+impl Default for EffectsSection {
+    fn default() -> Self {
+        let e = dualctl_sim::realistic::RealisticEffects::ALL;
+        Self {
+            lag: e.torque_lag,
+            saturation: e.saturation,
+            back_emf: e.back_emf,
+            coulomb: e.coulomb_friction,
+            encoder: e.encoder,
+            mismatch: e.parameter_mismatch,
+        }
+    }
+}
+
+/// The Section IV-B experiments (`dualctl experiment`): the realistic
+/// Neurobot plant and the two tests. The controllers use Section IV-B's
+/// settings (`T = 5 ms`, the experiment's UKF weights, see
+/// `dualctl_sim::experiment`) with the network size and protection layers
+/// given here.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExperimentSection {
+    /// Hidden neurons `L` of the controllers' MLP.
+    pub neurons: usize,
+    /// Protection layers of the adaptive controllers.
+    pub safety: SafetyPreset,
+    /// Seeds `seed .. seed + seeds − 1` are run for the per-seed summaries.
+    pub seeds: u64,
+    /// Duration (s; 0 = 40 for tracking, 20 for the line test).
+    pub duration: f64,
+    /// Line test: instant of the estimator reset (s).
+    pub reset_time: f64,
+    /// Line test: variance of each entry of the reset `ẑ`.
+    pub reset_variance: f64,
+    /// Tracking test: `p_r(0) − p(0)` `[Δx, Δy, Δφ]` (m, m, rad).
+    pub initial_error: [f64; 3],
+    /// Tracking test: peak speed of the scaled demanding trajectory (m/s).
+    pub v_max: f64,
+    /// Torque saturation at each wheel (N m).
+    pub torque_limit: f64,
+    /// Time constant of the inner torque loop (ms).
+    pub lag_ms: f64,
+    /// Coulomb friction `[F_C,r, F_C,l]` (N m).
+    pub coulomb: [f64; 2],
+    /// Encoder counting mode.
+    pub encoder_mode: dualctl_sim::realistic::EncoderMode,
+    /// What the controllers are told about the applied torque.
+    pub applied_torque: dualctl_sim::experiment::AppliedTorqueReport,
+    /// Extra white noise on each measured wheel speed (rad/s).
+    pub speed_noise_std: f64,
+    /// Which realistic effects are on.
+    pub effects: EffectsSection,
+}
+
+impl Default for ExperimentSection {
+    fn default() -> Self {
+        let p = dualctl_sim::realistic::RealisticConfig::default();
+        let line = dualctl_sim::experiment::LineResetConfig::new(0);
+        let track = dualctl_sim::experiment::TrackingConfig::new(0);
+        Self {
+            neurons: 5,
+            safety: SafetyPreset::Paper,
+            seeds: 1,
+            duration: 0.0,
+            reset_time: line.reset_time,
+            reset_variance: line.reset_variance,
+            initial_error: [
+                track.initial_error[0],
+                track.initial_error[1],
+                track.initial_error[2],
+            ],
+            v_max: track.trajectory.v_max,
+            torque_limit: p.torque_limit,
+            lag_ms: p.lag_time_constant * 1e3,
+            coulomb: [p.coulomb.0, p.coulomb.1],
+            encoder_mode: p.encoder_mode,
+            applied_torque: dualctl_sim::experiment::AppliedTorqueReport::MeanDelivered,
+            speed_noise_std: 0.0,
+            effects: EffectsSection::default(),
+        }
+    }
+}
+
+impl ExperimentSection {
+    /// Checks every key of the section (`experiment.…`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        need(
+            SUPPORTED_NEURONS.contains(&self.neurons),
+            "experiment.neurons",
+            self.neurons,
+            NEURONS_ALLOWED,
+        )?;
+        need(
+            (1..=10_000).contains(&self.seeds),
+            "experiment.seeds",
+            self.seeds,
+            "in [1, 10000]",
+        )?;
+        need(
+            nonneg(self.duration) && self.duration <= MAX_DURATION,
+            "experiment.duration",
+            self.duration,
+            "in [0, 36000] s (0 = 40 s tracking, 20 s line test)",
+        )?;
+        need(
+            self.reset_time > 0.0 && self.reset_time <= MAX_DURATION,
+            "experiment.reset_time",
+            self.reset_time,
+            "in (0, duration) s",
+        )?;
+        need(
+            self.reset_variance > 0.0 && self.reset_variance <= 10.0,
+            "experiment.reset_variance",
+            self.reset_variance,
+            "in (0, 10]",
+        )?;
+        let e = self.initial_error;
+        need(
+            e.iter().all(|v| v.is_finite()) && e[0].abs() <= 10.0 && e[1].abs() <= 10.0,
+            "experiment.initial_error",
+            format!("{},{},{}", e[0], e[1], e[2]),
+            "finite, |dx|, |dy| at most 10 m",
+        )?;
+        need(
+            self.v_max > 0.0 && self.v_max <= 2.0,
+            "experiment.v_max",
+            self.v_max,
+            "in (0, 2] m/s",
+        )?;
+        need(
+            self.torque_limit > 0.0 && self.torque_limit <= 1000.0,
+            "experiment.torque_limit",
+            self.torque_limit,
+            "in (0, 1000] N m",
+        )?;
+        need(
+            self.lag_ms > 0.0 && self.lag_ms <= 100.0,
+            "experiment.lag_ms",
+            self.lag_ms,
+            "in (0, 100] ms",
+        )?;
+        for v in self.coulomb {
+            need(
+                (0.0..=10.0).contains(&v),
+                "experiment.coulomb",
+                v,
+                "in [0, 10] N m for each wheel",
+            )?;
+        }
+        need(
+            (0.0..=1.0).contains(&self.speed_noise_std),
+            "experiment.speed_noise_std",
+            self.speed_noise_std,
+            "in [0, 1] rad/s",
+        )?;
+        Ok(())
+    }
+
+    /// Checks what only the line test needs: the reset within its duration.
+    pub fn validate_line_test(&self) -> Result<(), ConfigError> {
+        let line_duration = self.line_duration();
+        need(
+            self.reset_time > 0.0 && self.reset_time < line_duration,
+            "experiment.reset_time",
+            self.reset_time,
+            &format!("in (0, {line_duration}) s (the duration)"),
+        )
+    }
+
+    /// The tracking test's duration (s).
+    #[must_use]
+    pub fn tracking_duration(&self) -> f64 {
+        if self.duration > 0.0 {
+            self.duration
+        } else {
+            40.0
+        }
+    }
+
+    /// The line test's duration (s).
+    #[must_use]
+    pub fn line_duration(&self) -> f64 {
+        if self.duration > 0.0 {
+            self.duration
+        } else {
+            20.0
+        }
+    }
+
+    /// The realistic effects.
+    #[must_use]
+    pub fn effects(&self) -> dualctl_sim::realistic::RealisticEffects {
+        let e = &self.effects;
+        dualctl_sim::realistic::RealisticEffects {
+            torque_lag: e.lag,
+            saturation: e.saturation,
+            back_emf: e.back_emf,
+            coulomb_friction: e.coulomb,
+            encoder: e.encoder,
+            parameter_mismatch: e.mismatch,
+        }
+    }
+}
+
+/// A valid scenario turned into what the simulator needs: the ready-to-run
+/// settings of every command.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The scenario it was built from.
+    pub scenario: Scenario,
+    /// The simulated robot.
+    pub robot: Robot,
+    /// Controller settings.
+    pub settings: ControllerSettings,
+    /// The reference trajectory.
+    pub trajectory: Trajectory,
+    /// The run settings (duration: the trajectory's).
+    pub sim: SimConfig,
+    /// The Monte Carlo randomisation.
+    pub ranges: TrialRanges,
+    /// The injected faults.
+    pub faults: Vec<Fault>,
+}
+
+fn err(key: &str, value: impl std::fmt::Display, allowed: &str) -> ConfigError {
+    ConfigError {
         key: key.to_string(),
         value: value.to_string(),
         allowed: allowed.to_string(),
@@ -351,7 +586,7 @@ fn need(
     key: &str,
     value: impl std::fmt::Display,
     allowed: &str,
-) -> Result<(), ScenarioError> {
+) -> Result<(), ConfigError> {
     if ok {
         Ok(())
     } else {
@@ -368,13 +603,71 @@ fn nonneg(v: f64) -> bool {
 }
 
 impl Scenario {
+    /// Validates the scenario and builds every object a run needs.
+    pub fn build(&self) -> Result<Plan, ConfigError> {
+        self.validate()?;
+        let trajectory = self.trajectory()?;
+        let sim = self.sim_config(dualctl_core::ReferenceTrajectory::duration(&trajectory));
+        Ok(Plan {
+            scenario: self.clone(),
+            robot: self.robot()?,
+            settings: self.controller_settings()?,
+            trajectory,
+            sim,
+            ranges: self.ranges(),
+            faults: self.faults()?,
+        })
+    }
+
+    /// This scenario with the keys `path = value` set (paths as in the file,
+    /// `section.key`, or `key` for top-level keys), as every front-end's
+    /// overrides are applied; the result is *not* validated (see
+    /// [`validate`](Self::validate)). An unknown key or a value of the wrong
+    /// type is an error naming the key.
+    pub fn with_values<'a>(
+        &self,
+        values: impl IntoIterator<Item = (&'a str, toml::Value)>,
+    ) -> Result<Self, ConfigError> {
+        let mut doc =
+            toml::Value::try_from(self).map_err(|e| err("scenario", "?", &e.to_string()))?;
+        for (path, value) in values {
+            let shown = value.to_string();
+            let mut node = &mut doc;
+            let parts: Vec<&str> = path.split('.').collect();
+            for (i, part) in parts.iter().enumerate() {
+                let table = node
+                    .as_table_mut()
+                    .ok_or_else(|| err(path, &shown, "a known key"))?;
+                if i + 1 == parts.len() {
+                    if !table.contains_key(*part) {
+                        return Err(err(
+                            path,
+                            &shown,
+                            "a known key (see `dualctl scenario default`)",
+                        ));
+                    }
+                    table.insert((*part).to_string(), value.clone());
+                    break;
+                }
+                node = table.get_mut(*part).ok_or_else(|| {
+                    err(path, &shown, "a known key (see `dualctl scenario default`)")
+                })?;
+            }
+        }
+        doc.try_into().map_err(|e: toml::de::Error| {
+            let msg = e.message().trim().to_string();
+            let key = values_key(&msg).unwrap_or_else(|| "scenario".to_string());
+            err(&key, "?", &msg)
+        })
+    }
+
     /// Parses a TOML document (syntax and unknown keys only; see [`validate`](Self::validate)).
     pub fn from_toml(text: &str) -> Result<Self, toml::de::Error> {
         toml::from_str(text)
     }
 
     /// Checks every value against its allowed range; the error names the key.
-    pub fn validate(&self) -> Result<(), ScenarioError> {
+    pub fn validate(&self) -> Result<(), ConfigError> {
         let r = &self.robot;
         for (k, v) in [
             ("robot.r", r.r),
@@ -464,7 +757,7 @@ impl Scenario {
             SUPPORTED_NEURONS.contains(&c.neurons),
             "controller.neurons",
             c.neurons,
-            "one of 1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20",
+            NEURONS_ALLOWED,
         )?;
         need(pos(c.p0), "controller.p0", c.p0, "> 0")?;
         need(nonneg(c.q_rho), "controller.q_rho", c.q_rho, ">= 0")?;
@@ -517,13 +810,13 @@ impl Scenario {
         )?;
         let t = &self.trajectory;
         need(
-            nonneg(t.duration) && t.duration <= 36_000.0,
+            nonneg(t.duration) && t.duration <= MAX_DURATION,
             "trajectory.duration",
             t.duration,
             "in [0, 36000] s (0 = the trajectory's own)",
         )?;
         match t.kind {
-            TrajectoryName::Demanding => {
+            TrajectoryKind::Demanding => {
                 need(nonneg(t.v0), "trajectory.v0", t.v0, ">= 0 m/s")?;
                 need(pos(t.v_max), "trajectory.v_max", t.v_max, "> 0 m/s")?;
                 need(pos(t.ramp), "trajectory.ramp", t.ramp, "> 0 s")?;
@@ -546,7 +839,7 @@ impl Scenario {
                     "> 0 s",
                 )?;
             }
-            TrajectoryName::Line | TrajectoryName::Circle => {
+            TrajectoryKind::Line | TrajectoryKind::Circle => {
                 need(
                     nonneg(t.speed),
                     "trajectory.speed",
@@ -555,11 +848,11 @@ impl Scenario {
                 )?;
                 need(pos(t.radius), "trajectory.radius", t.radius, "> 0 m")?;
             }
-            TrajectoryName::FigureEight => {
+            TrajectoryKind::FigureEight => {
                 need(pos(t.size), "trajectory.size", t.size, "> 0 m")?;
                 need(pos(t.period), "trajectory.period", t.period, "> 0 s")?;
             }
-            TrajectoryName::Waypoints => {
+            TrajectoryKind::Waypoints => {
                 Spline::new(&t.waypoints, None).map_err(|e| {
                     err(
                         "trajectory.waypoints",
@@ -591,11 +884,12 @@ impl Scenario {
             "finite, each within ±100",
         )?;
         need(
-            (2..=1_000_000).contains(&self.montecarlo.trials),
+            TRIALS.contains(&self.montecarlo.trials),
             "montecarlo.trials",
             self.montecarlo.trials,
-            "in [2, 1000000]",
+            TRIALS_ALLOWED,
         )?;
+        self.experiment.validate()?;
         for f in &self.faults {
             f.parse::<Fault>()
                 .map_err(|e| err("faults", format!("\"{f}\""), &e))?;
@@ -604,7 +898,12 @@ impl Scenario {
     }
 
     /// The simulated robot.
-    pub fn robot(&self) -> Result<Robot, dualctl_core::ConfigError> {
+    pub fn robot(&self) -> Result<Robot, ConfigError> {
+        self.robot_core()
+            .map_err(|e| ConfigError::from_core("robot", e))
+    }
+
+    fn robot_core(&self) -> Result<Robot, dualctl_core::ConfigError> {
         let r = &self.robot;
         let params = RobotParams::new(r.r, r.b, r.d, r.m_c, r.m_w, r.I_c, r.I_w, r.I_m)?
             .with_point_load(r.load_mass, r.load_offset)?;
@@ -615,7 +914,12 @@ impl Scenario {
     }
 
     /// The NTNA model: the scenario's robot geometry with the nominal mass properties.
-    pub fn nominal(&self) -> Result<Robot, dualctl_core::ConfigError> {
+    pub fn nominal(&self) -> Result<Robot, ConfigError> {
+        self.nominal_core()
+            .map_err(|e| ConfigError::from_core("nominal", e))
+    }
+
+    fn nominal_core(&self) -> Result<Robot, dualctl_core::ConfigError> {
         let r = &self.robot;
         let n = &self.nominal;
         Ok(Robot {
@@ -625,7 +929,16 @@ impl Scenario {
     }
 
     /// The controller settings.
-    pub fn controller_settings(&self) -> Result<ControllerSettings, dualctl_core::ConfigError> {
+    pub fn controller_settings(&self) -> Result<ControllerSettings, ConfigError> {
+        let nominal = self.nominal()?;
+        self.controller_core(nominal)
+            .map_err(|e| ConfigError::from_core("controller", e))
+    }
+
+    fn controller_core(
+        &self,
+        nominal: Robot,
+    ) -> Result<ControllerSettings, dualctl_core::ConfigError> {
         let c = &self.controller;
         Ok(ControllerSettings {
             period: c.period,
@@ -636,21 +949,18 @@ impl Scenario {
             q1: Vec2::new(c.q1[0], c.q1[1]),
             q2: Vec2::new(c.q2[0], c.q2[1]),
             z0_variance: c.z0_variance,
-            nominal: self.nominal()?,
-            safety: match c.safety {
-                SafetyName::Paper => SafetyConfig::paper(),
-                SafetyName::Robust => SafetyConfig::robust(),
-            },
+            nominal,
+            safety: c.safety.config(),
             torque_limit: (c.torque_limit > 0.0).then_some(c.torque_limit),
             neurons: c.neurons,
         })
     }
 
     /// The reference trajectory.
-    pub fn trajectory(&self) -> Result<Trajectory, String> {
+    pub fn trajectory(&self) -> Result<Trajectory, ConfigError> {
         let t = &self.trajectory;
         let tr = match t.kind {
-            TrajectoryName::Demanding => Trajectory::demanding(DemandingParams {
+            TrajectoryKind::Demanding => Trajectory::demanding(DemandingParams {
                 v0: t.v0,
                 v_max: t.v_max,
                 ramp: t.ramp,
@@ -663,23 +973,31 @@ impl Scenario {
                     DemandingParams::default().duration
                 },
             }),
-            TrajectoryName::Line => Trajectory::Line {
+            TrajectoryKind::Line => Trajectory::Line {
                 speed: if t.speed > 0.0 { t.speed } else { 0.1 },
                 duration: 20.0,
             },
-            TrajectoryName::Circle => Trajectory::Circle {
+            TrajectoryKind::Circle => Trajectory::Circle {
                 radius: t.radius,
                 speed: if t.speed > 0.0 { t.speed } else { 0.5 },
                 duration: 30.0,
             },
-            TrajectoryName::FigureEight => Trajectory::FigureEight {
+            TrajectoryKind::FigureEight => Trajectory::FigureEight {
                 a: t.size,
                 period: t.period,
                 duration: t.period,
             },
-            TrajectoryName::Waypoints => Trajectory::Waypoints(Spline::new(&t.waypoints, None)?),
+            TrajectoryKind::Waypoints => {
+                Trajectory::Waypoints(Spline::new(&t.waypoints, None).map_err(|e| {
+                    err(
+                        "trajectory.waypoints",
+                        format!("{} points", t.waypoints.len()),
+                        &e,
+                    )
+                })?)
+            }
         };
-        Ok(if t.duration > 0.0 && t.kind != TrajectoryName::Demanding {
+        Ok(if t.duration > 0.0 && t.kind != TrajectoryKind::Demanding {
             tr.with_duration(t.duration)
         } else {
             tr
@@ -693,10 +1011,7 @@ impl Scenario {
             period: self.controller.period,
             duration,
             noise_std: s.noise_std,
-            noise_mode: match s.noise_mode {
-                NoiseName::WheelSpeeds => NoiseMode::WheelSpeeds,
-                NoiseName::Output => NoiseMode::Output,
-            },
+            noise_mode: s.noise_mode,
             integrator: Integrator {
                 substeps: s.substeps,
             },
@@ -718,8 +1033,14 @@ impl Scenario {
     }
 
     /// The parsed faults.
-    pub fn faults(&self) -> Result<Vec<Fault>, String> {
-        self.faults.iter().map(|f| f.parse()).collect()
+    pub fn faults(&self) -> Result<Vec<Fault>, ConfigError> {
+        self.faults
+            .iter()
+            .map(|f| {
+                f.parse()
+                    .map_err(|e: String| err("faults", format!("\"{f}\""), &e))
+            })
+            .collect()
     }
 
     /// The complete default scenario as TOML, every key commented.
@@ -729,83 +1050,15 @@ impl Scenario {
     }
 }
 
+/// The key a deserialisation message names, if any.
+fn values_key(msg: &str) -> Option<String> {
+    let start = msg.find('`')? + 1;
+    let end = msg[start..].find('`')? + start;
+    Some(msg[start..end].to_string())
+}
+
 /// The default scenario with every key documented (kept in sync by a test).
-const DEFAULT_TOML: &str = r#"# dualctl scenario: every key, with its default (Section IV-A of the paper).
-# Every section and key is optional; omitted keys keep these values.
-
-# Injected faults, KIND@T[,param=value...]: nan, spike, freeze, drop, jitter,
-# payload, friction, reset (see the README), e.g. ["spike@10,magnitude=40", "reset@20"].
-# (A top-level key: it must come before the first [section].)
-faults = []
-
-[robot]                 # the simulated robot, Table I (Neurobot without load), SI units
-r = 0.0625              # wheel radius (m), > 0
-b = 0.2295              # half axle length (m), > 0
-d = 0.0                 # P_o to the platform's centre of mass (m), in [-10, 10]
-m_c = 21.0              # platform mass (kg), > 0
-m_w = 1.5               # wheel mass (kg), >= 0
-I_c = 0.55              # platform inertia about P_c (kg m^2), > 0
-I_w = 0.0006            # wheel inertia about the axle (kg m^2), >= 0
-I_m = 0.01              # wheel inertia about its diameter (kg m^2), >= 0
-friction = [0.25, 0.25] # viscous friction F_r, F_l (N m s/rad), >= 0
-load_mass = 0.0         # point load (kg), in [0, 1000]
-load_offset = 0.0       # its offset from P_o on the longitudinal axis (m), in [-10, 10]
-
-[nominal]               # the model of the NTNA controller (the robot's geometry with these)
-d = 0.0                 # (m)
-m_c = 26.0              # (kg), > 0
-I_c = 0.87              # (kg m^2), > 0
-friction = [0.25, 0.25] # (N m s/rad), >= 0
-
-[randomisation]         # per Monte Carlo trial: uniform draws in [lo, hi]
-load_mass = [0.0, 10.0]     # point load (kg)
-load_offset = [-0.5, 0.5]   # its offset (m)
-friction = [0.001, 0.5]     # each wheel's viscous friction (N m s/rad)
-
-[controller]
-period = 0.05           # control period T (s), in (0, 1]
-neurons = 5             # hidden neurons L (N = 5L + 2): 1, 2, 3, 4, 5, 6, 8, 10, 12, 16 or 20
-p0 = 0.5                # P_0 = p0 I, > 0
-q_rho = 1e-8            # Q_rho = q_rho I, >= 0
-r_eps = 1e-4            # R_eps = r_eps I, > 0
-q1 = [1.0, 1.0]         # diagonal of Q_1, > 0
-q2 = [0.0, 0.0]         # diagonal of Q_2, >= 0
-alpha = 1.0             # UKF alpha, > 0
-beta = 2.0              # UKF beta, >= 0
-kappa = 0.0             # UKF kappa, > -N
-k1 = 3.0                # Kanayama k1 (1/s), > 0
-k2 = 16.0               # Kanayama k2 (1/m^2), > 0
-k3 = 8.0                # Kanayama k3 (1/m), > 0
-k_d = 0.0               # computed-torque k_d, in (-1, 1)
-z0_variance = 0.025     # z_0 ~ N(0, z0_variance I), >= 0
-safety = "paper"        # "paper" (the algorithms unchanged) or "robust" (see the README)
-torque_limit = 0.0      # per-wheel torque limit (N m), 0 = none
-
-[trajectory]
-kind = "demanding"      # "demanding", "line", "circle", "figure-eight" or "waypoints"
-duration = 0.0          # (s), 0 = the trajectory's own (40, 20, 30, period, last waypoint)
-v0 = 0.0                # demanding: initial speed (m/s), >= 0
-v_max = 1.0             # demanding: peak speed (m/s), > 0
-ramp = 5.0              # demanding: smoothstep ramp (s), > 0
-speed_period = 12.0     # demanding: speed modulation period (s), > 0
-kappa_max = 1.2         # demanding: peak curvature (1/m)
-curvature_period = 16.0 # demanding: curvature period (s), > 0
-speed = 0.0             # line / circle: speed (m/s), 0 = built in (0.1 / 0.5)
-radius = 1.5            # circle: radius (m), > 0
-size = 2.0              # figure-eight: half width (m), > 0
-period = 30.0           # figure-eight: period (s), > 0
-waypoints = []          # waypoints: [[t, x, y], ...] (s, m, m), t strictly increasing, >= 3 points
-
-[simulation]
-seed = 0                # noise, z_0 and (compare) the robot's draw
-noise_std = 0.01        # wheel-speed noise sigma (rad/s), >= 0
-noise_mode = "wheel-speeds" # "wheel-speeds" (on the measured speeds) or "output" (white on y_k)
-substeps = 10           # RK4 substeps per period, in [1, 100000]
-initial_error = [0.0, 0.0, 0.0] # p_r(0) - p(0): dx (m), dy (m), dphi (rad)
-
-[montecarlo]
-trials = 500            # in [2, 1000000]
-"#;
+const DEFAULT_TOML: &str = include_str!("default.toml");
 
 #[cfg(test)]
 mod tests {

@@ -1,0 +1,362 @@
+//! Line panels ([`LinePanel`]): series as lines, dots or dashes, labelled markers and
+//! vertical lines, log y and equal axes; and the polyline stroker ([`stroke`]) that the
+//! other panels use too.
+
+use super::layout::{
+    anchored, draw_frame, fit_text, font, layout, make_chart, pad_fraction, padded, pixel_area,
+    plot_height, rgb, text_width, to_local, x_ticks_for, y_ticks_for, Layout, FONT, INK, LEGEND_PX,
+};
+use super::legend::{draw_legend, Entry, Glyph, Occupancy};
+use super::{no_data, Area, Backend};
+use crate::axis::Axis;
+use crate::{LinePanel, MarkerShape, PlotError, SeriesStyle, PALETTE};
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, VPos};
+
+const VLINE_COLOR: RGBColor = RGBColor(190, 30, 30);
+
+/// Splits a series into runs of points that can be placed on the axes.
+pub(super) fn runs(points: &[(f64, f64)], x: &Axis, y: &Axis) -> Vec<Vec<(f64, f64)>> {
+    let mut out = Vec::new();
+    let mut cur = Vec::new();
+    for &(px, py) in points {
+        if x.accepts(px) && y.accepts(py) {
+            cur.push((px, py));
+        } else if !cur.is_empty() {
+            out.push(std::mem::take(&mut cur));
+        }
+    }
+    if !cur.is_empty() {
+        out.push(cur);
+    }
+    out
+}
+
+/// A vertex whose two segments meet at less than this angle's cosine (60°) ends one
+/// sub-path and starts the next in [`stroke`].
+const SHARP_COS: f64 = 0.5;
+
+/// Whether the polyline `a → b → c` turns so sharply at `b` that the angle between the
+/// segments is below 60° (a spike or a reversal).
+fn is_sharp(a: (i32, i32), b: (i32, i32), c: (i32, i32)) -> bool {
+    let u = (f64::from(a.0 - b.0), f64::from(a.1 - b.1));
+    let v = (f64::from(c.0 - b.0), f64::from(c.1 - b.1));
+    let dot = u.0 * v.0 + u.1 * v.1;
+    dot > SHARP_COS * u.0.hypot(u.1) * v.0.hypot(v.1)
+}
+
+/// Strokes a polyline given in pixel coordinates of `px`, optionally dashed
+/// (`(dash, gap)` in pixels).
+///
+/// plotters-backend (0.3.7) rasterises a path wider than 1 px as one polygon whose
+/// vertices at the joins are the intersections of the offset edges, and caps only the
+/// outer side of a join. At a sharp turn the *inner* intersection lies about as far beyond
+/// the vertex as the spike is long, so a single-sample spike grows a 1 px sliver reaching
+/// far outside the spike, and since plotters does not clip, outside the plotting area
+/// (into the axis labels or the title band). So on such backends the path is split at
+/// every vertex sharper than 60°: every join plotters then sees keeps the outline within
+/// two stroke half-widths of the vertex. SVG strokes natively (miter limit 4), so there
+/// the path stays whole.
+pub(super) fn stroke<DB: Backend>(
+    px: &Area<DB>,
+    pts: &[(i32, i32)],
+    style: ShapeStyle,
+    dash: Option<(u32, u32)>,
+) -> Result<(), PlotError> {
+    let mut v: Vec<(i32, i32)> = Vec::with_capacity(pts.len());
+    for &q in pts {
+        if v.last() != Some(&q) {
+            v.push(q);
+        }
+    }
+    let mut start = 0;
+    for i in 1..v.len() {
+        if i + 1 < v.len() && !(DB::POLYGON_STROKES && is_sharp(v[i - 1], v[i], v[i + 1])) {
+            continue;
+        }
+        let part = &v[start..=i];
+        match dash {
+            Some((d, g)) => px.draw(&DashedPathElement::new(part.iter().copied(), d, g, style))?,
+            None => px.draw(&PathElement::new(part.to_vec(), style))?,
+        }
+        start = i;
+    }
+    Ok(())
+}
+
+pub(super) fn draw_lines<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Result<(), PlotError> {
+    let probe_y = if p.log_y {
+        Axis::log(1.0, 10.0)
+    } else {
+        Axis::linear(0.0, 1.0)
+    };
+    let probe_x = Axis::linear(0.0, 1.0);
+    let ok = |(x, y): (f64, f64)| probe_x.accepts(x) && probe_y.accepts(y);
+    let pts = p
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter().copied())
+        .chain(p.markers.iter().map(|m| (m.x, m.y)))
+        .filter(|&q| ok(q));
+    let Some((xr, yr)) = pts.fold(None, |acc: Option<((f64, f64), (f64, f64))>, (x, y)| {
+        Some(match acc {
+            None => ((x, x), (y, y)),
+            Some(((a, b), (c, d))) => ((a.min(x), b.max(x)), (c.min(y), d.max(y))),
+        })
+    }) else {
+        return no_data(area);
+    };
+    let (mut x_lo, mut x_hi) = xr;
+    for v in p.vlines.iter().filter(|v| v.x.is_finite()) {
+        x_lo = x_lo.min(v.x);
+        x_hi = x_hi.max(v.x);
+    }
+    let (aw, ah) = area.dim_in_pixel();
+    let (xt, yt) = (x_ticks_for(aw), y_ticks_for(ah));
+    let mk_y = |lo, hi| {
+        if p.log_y {
+            Axis::log(lo, hi).with_max_ticks(yt)
+        } else {
+            Axis::linear(lo, hi).with_max_ticks(yt)
+        }
+    };
+    let descs = (!p.x_label.is_empty(), !p.y_label.is_empty());
+    // The plot height does not depend on the y range, the plot width does (through the
+    // width of the y tick labels), so pad y first, then lay out, then pad x.
+    let y_pad = pad_fraction(0.05, plot_height(area, descs.0));
+    let (mut y_lo, mut y_hi) = padded(yr.0, yr.1, y_pad, p.log_y);
+    let mut lay = layout(area, &mk_y(y_lo, y_hi), descs.0, descs.1);
+    let x_pad = pad_fraction(0.03, lay.plot_w);
+    let (mut x_lo, mut x_hi) = padded(x_lo, x_hi, x_pad, false);
+    if p.equal_axes && !p.log_y {
+        // Same units per pixel on both axes; iterate once because the y tick labels (and so
+        // the plot width) depend on the y range.
+        let equalise = |lay: &Layout| {
+            let sx = (x_hi - x_lo) / f64::from(lay.plot_w);
+            let sy = (y_hi - y_lo) / f64::from(lay.plot_h);
+            let s = sx.max(sy);
+            let (cx, cy) = ((x_lo + x_hi) / 2.0, (y_lo + y_hi) / 2.0);
+            let (hw, hh) = (
+                s * f64::from(lay.plot_w) / 2.0,
+                s * f64::from(lay.plot_h) / 2.0,
+            );
+            (cx - hw, cx + hw, cy - hh, cy + hh)
+        };
+        let (_, _, a, b) = equalise(&lay);
+        let lay2 = layout(area, &mk_y(a, b), descs.0, descs.1);
+        lay.left = lay.left.max(lay2.left);
+        lay.plot_w = lay.plot_w.min(lay2.plot_w);
+        (x_lo, x_hi, y_lo, y_hi) = equalise(&lay);
+    }
+    let x_axis = Axis::linear(x_lo, x_hi).with_max_ticks(xt);
+    let y_axis = mk_y(y_lo, y_hi);
+    let chart = make_chart(
+        area,
+        x_axis.clone(),
+        y_axis.clone(),
+        lay,
+        (&p.x_label, &p.y_label),
+        true,
+    )?;
+    let px = pixel_area(&chart);
+    let (pw, ph) = px.dim_in_pixel();
+    let mut occ = Occupancy::default();
+    let mut legend = Vec::new();
+    let mut palette_i = 0;
+    for s in &p.series {
+        let color = match s.color {
+            Some(c) => rgb(c),
+            None => {
+                palette_i += 1;
+                rgb(PALETTE[(palette_i - 1) % PALETTE.len()])
+            }
+        };
+        let rs = runs(&s.points, &x_axis, &y_axis);
+        let line = !matches!(s.style, SeriesStyle::Points);
+        let dots = matches!(s.style, SeriesStyle::Points | SeriesStyle::LineAndPoints);
+        let dash = (s.style == SeriesStyle::Dashed).then_some((7, 5));
+        for r in &rs {
+            let r: Vec<(i32, i32)> = r.iter().map(|&q| to_local(&chart, q)).collect();
+            if line && r.len() >= 2 {
+                stroke(&px, &r, color.stroke_width(2), dash)?;
+                for w in r.windows(2) {
+                    occ.segment(w[0], w[1]);
+                }
+            }
+            if dots || r.len() == 1 {
+                for &q in &r {
+                    px.draw(&Circle::new(q, 3, color.filled()))?;
+                    occ.point(q);
+                }
+            }
+        }
+        if !s.name.is_empty() {
+            legend.push(Entry {
+                glyph: match s.style {
+                    SeriesStyle::Points => Glyph::Dot,
+                    SeriesStyle::Line => Glyph::Line {
+                        dashed: false,
+                        dots: false,
+                    },
+                    SeriesStyle::LineAndPoints => Glyph::Line {
+                        dashed: false,
+                        dots: true,
+                    },
+                    SeriesStyle::Dashed => Glyph::Line {
+                        dashed: true,
+                        dots: false,
+                    },
+                },
+                color,
+                text: s.name.clone(),
+            });
+        }
+    }
+    let (pw, ph) = (pw as i32, ph as i32);
+    // Vertical lines first (ending a pixel inside the frame), then their labels at the top
+    // (on a light background, flipped to the left of the line near the right edge,
+    // staggered when they would overlap).
+    let vlines: Vec<_> = p.vlines.iter().filter(|v| x_axis.accepts(v.x)).collect();
+    for v in &vlines {
+        let (lx, _) = to_local(&chart, (v.x, y_hi));
+        stroke(
+            &px,
+            &[(lx, 1), (lx, ph - 2)],
+            VLINE_COLOR.stroke_width(1),
+            Some((6, 4)),
+        )?;
+        occ.segment((lx, 0), (lx, ph));
+    }
+    let mut label_boxes: Vec<(i32, i32, i32, i32)> = Vec::new();
+    for v in vlines.iter().filter(|v| !v.label.is_empty()) {
+        let (lx, _) = to_local(&chart, (v.x, y_hi));
+        let label = fit_text(&px, &v.label, LEGEND_PX, (pw - 10).max(1) as u32);
+        let tw = text_width(&px, &label, LEGEND_PX) as i32;
+        let x0 = if lx + 6 + tw > pw - 2 {
+            lx - 4 - tw
+        } else {
+            lx + 4
+        };
+        let x0 = x0.min(pw - 4 - tw).max(4);
+        let mut ty = 4;
+        while label_boxes
+            .iter()
+            .any(|&(a, b, c, d)| x0 <= c && x0 + tw >= a && ty <= d && ty + 14 >= b)
+        {
+            ty += 16;
+        }
+        label_boxes.push((x0, ty, x0 + tw, ty + 14));
+        occ.rect((x0, ty), (x0 + tw, ty + 14));
+        px.draw(&Rectangle::new(
+            [(x0 - 2, ty), (x0 + tw + 2, ty + 14)],
+            WHITE.mix(0.85).filled(),
+        ))?;
+        px.draw(&Text::new(
+            label,
+            (x0, ty + 7),
+            anchored(
+                (FONT, LEGEND_PX).into_font().color(&VLINE_COLOR),
+                HPos::Left,
+                VPos::Center,
+            ),
+        ))?;
+    }
+    for m in p
+        .markers
+        .iter()
+        .filter(|m| x_axis.accepts(m.x) && y_axis.accepts(m.y))
+    {
+        let c = to_local(&chart, (m.x, m.y));
+        draw_marker_shape(&px, m.shape, c, INK)?;
+        occ.rect((c.0 - 6, c.1 - 6), (c.0 + 6, c.1 + 6));
+        if !m.label.is_empty() {
+            // Above right of the marker; to its left / below it where that would leave
+            // the plotting area.
+            let label = fit_text(&px, &m.label, LEGEND_PX, (pw - 10).max(1) as u32);
+            let tw = text_width(&px, &label, LEGEND_PX) as i32;
+            let x0 = if c.0 + 8 + tw > pw - 4 {
+                c.0 - 8 - tw
+            } else {
+                c.0 + 8
+            };
+            let x0 = x0.min(pw - 4 - tw).max(4);
+            let cy = if c.1 - 16 < 3 { c.1 + 14 } else { c.1 - 9 };
+            let cy = cy.min(ph - 10).max(10);
+            px.draw(&Text::new(
+                label,
+                (x0, cy),
+                anchored(font(LEGEND_PX), HPos::Left, VPos::Center),
+            ))?;
+            occ.rect((x0, cy - 7), (x0 + tw, cy + 7));
+        }
+    }
+    draw_frame(&chart)?;
+    draw_legend(&chart, &legend, &occ)?;
+    Ok(())
+}
+
+fn draw_marker_shape<DB: Backend>(
+    px: &Area<DB>,
+    shape: MarkerShape,
+    (x, y): (i32, i32),
+    c: RGBColor,
+) -> Result<(), PlotError> {
+    match shape {
+        MarkerShape::Circle => px.draw(&Circle::new((x, y), 5, c.filled()))?,
+        MarkerShape::Cross => px.draw(&Cross::new((x, y), 5, c.stroke_width(2)))?,
+        MarkerShape::Square => px.draw(&Rectangle::new(
+            [(x - 5, y - 5), (x + 5, y + 5)],
+            c.filled(),
+        ))?,
+        MarkerShape::Triangle => px.draw(&Polygon::new(
+            vec![(x, y - 6), (x - 6, y + 5), (x + 6, y + 5)],
+            c.filled(),
+        ))?,
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runs_break_at_unplaceable_points() {
+        let lin = Axis::linear(0.0, 1.0);
+        let log = Axis::log(1.0, 10.0);
+        let nan = f64::NAN;
+        let pts = [
+            (0.0, 1.0),
+            (1.0, 2.0),
+            (2.0, nan),
+            (3.0, 3.0),
+            (4.0, -1.0),
+            (5.0, 4.0),
+        ];
+        assert_eq!(
+            runs(&pts, &lin, &lin),
+            vec![
+                vec![(0.0, 1.0), (1.0, 2.0)],
+                vec![(3.0, 3.0), (4.0, -1.0), (5.0, 4.0)]
+            ]
+        );
+        assert_eq!(
+            runs(&pts, &lin, &log),
+            vec![
+                vec![(0.0, 1.0), (1.0, 2.0)],
+                vec![(3.0, 3.0)],
+                vec![(5.0, 4.0)]
+            ]
+        );
+        assert!(runs(&[(nan, 1.0)], &lin, &lin).is_empty());
+    }
+    #[test]
+    fn sharp_turns() {
+        // A one-sample spike, a reversal and a right angle / gentle bend.
+        assert!(is_sharp((0, 100), (1, 0), (2, 100)));
+        assert!(is_sharp((0, 0), (0, 10), (0, 0)));
+        assert!(!is_sharp((0, 0), (10, 0), (10, 10)));
+        assert!(!is_sharp((0, 0), (10, 0), (20, 3)));
+    }
+}

@@ -1,0 +1,234 @@
+//! Fig. 5 (`dualctl compare`): one trial of the eight controllers on the
+//! same robot, noise and initial estimate, and the two dual controllers
+//! from a non-zero initial error.
+
+use crate::config::{Plan, Scenario};
+use crate::error::Result;
+use crate::figures::{path_panel, signal_panel, MODE_COLOURS, SCHEMES, SIGNALS};
+use crate::write::{write_json, write_timeseries, RobotJson};
+use dualctl_core::math::Pose;
+use dualctl_core::Robot;
+use dualctl_plot::Figure;
+use dualctl_sim::controllers::initial_estimate;
+use dualctl_sim::{simulate, with_neurons, AnyController, ControllerKind, SimResult, TrialParams};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The initial error of the Fig. 5 a runs, `[Δx, Δy, Δφ]` (m, m, rad).
+pub const DEFAULT_INITIAL_ERROR: Pose = Pose::new(0.3, 0.3, 0.3);
+
+/// `scenario` with the robot of the Monte Carlo trial drawn from its seed
+/// (`simulation.seed`, the scenario's randomisation ranges) and zero initial
+/// error: the robot of Fig. 5 unless a front-end then sets the load.
+pub fn trial_scenario(scenario: &Scenario) -> Result<Scenario> {
+    let mut sc = scenario.clone();
+    let trial = TrialParams::draw(sc.simulation.seed, &sc.ranges());
+    sc.robot.load_mass = trial.load_mass;
+    sc.robot.load_offset = trial.load_offset;
+    sc.robot.friction = [trial.friction_r, trial.friction_l];
+    sc.simulation.initial_error = [0.0; 3];
+    Ok(sc)
+}
+
+/// The outcome of `compare`.
+#[derive(Debug, Clone)]
+pub struct Comparison {
+    /// The eight runs from zero initial error.
+    pub results: Runs,
+    /// UT-DUA and EKF-DUA from the initial error (Fig. 5 a).
+    pub path_runs: Runs,
+}
+
+impl Comparison {
+    /// The printed table of the eight costs.
+    #[must_use]
+    pub fn table_text(&self) -> String {
+        let mut s = format!(
+            "{:<8} {:>12} {:>14} {:>12}\n",
+            "", "cost C", "max pose err", "max |tau|"
+        );
+        for (k, r) in &self.results {
+            let _ = writeln!(
+                s,
+                "{:<8} {:>12.5} {:>14.5} {:>12.3}{}",
+                k.label(),
+                r.cost,
+                r.max_pose_error,
+                r.max_torque,
+                if r.diverged { "  DIVERGED" } else { "" }
+            );
+        }
+        s
+    }
+}
+
+/// Runs the comparison of `plan` (its robot is the trial's) into `dir`:
+/// one `timeseries-<controller>.csv` each, `fig5.{svg,png}` and `run.json`.
+pub fn run(
+    plan: &Plan,
+    initial_error: Pose,
+    scenario_file: Option<&Path>,
+    dir: &Path,
+) -> Result<Comparison> {
+    let mut cfg_a = plan.sim;
+    cfg_a.initial_error = initial_error;
+    let (results, path_runs) =
+        with_neurons!(plan.settings.neurons, run_l(plan, &plan.robot, &cfg_a, dir))??;
+    dualctl_plot::save(&fig5(&path_runs, &results), &dir.join("fig5"))?;
+    let c = Comparison { results, path_runs };
+    write_json(
+        &dir.join("run.json"),
+        &compare_json(plan, initial_error, scenario_file, &c),
+    )?;
+    Ok(c)
+}
+
+/// Runs by controller.
+pub type Runs = Vec<(ControllerKind, SimResult)>;
+
+/// The eight runs from zero initial error and the two Fig. 5a runs.
+fn run_l<const L: usize, const N: usize>(
+    r: &Plan,
+    robot: &Robot,
+    cfg_a: &dualctl_sim::SimConfig,
+    dir: &std::path::Path,
+) -> Result<(Runs, Runs)> {
+    let z0 = initial_estimate::<N>(r.sim.seed, r.settings.z0_variance);
+    let mut results = Vec::new();
+    for kind in ControllerKind::ALL {
+        let mut c = AnyController::<L, N>::build(kind, &r.settings, robot, z0)?;
+        let run = simulate(robot, &mut c, &r.trajectory, &r.sim);
+        write_timeseries(
+            &dir.join(format!("timeseries-{}.csv", kind.name())),
+            &run.records,
+        )?;
+        results.push((kind, run));
+    }
+    let mut path_runs = Vec::new();
+    for kind in [ControllerKind::UtDua, ControllerKind::EkfDua] {
+        let mut c = AnyController::<L, N>::build(kind, &r.settings, robot, z0)?;
+        let run = simulate(robot, &mut c, &r.trajectory, cfg_a);
+        write_timeseries(
+            &dir.join(format!("timeseries-{}-initial-error.csv", kind.name())),
+            &run.records,
+        )?;
+        path_runs.push((kind, run));
+    }
+    Ok((results, path_runs))
+}
+
+fn fig5(
+    path_runs: &[(ControllerKind, SimResult)],
+    results: &[(ControllerKind, SimResult)],
+) -> Figure {
+    let get = |k: ControllerKind| {
+        &results
+            .iter()
+            .find(|(kk, _)| *kk == k)
+            .expect("ran")
+            .1
+            .records
+    };
+    let mut fig = Figure::new("Fig. 5: (i) UT-based and (ii) EKF-based schemes")
+        .with_columns(2)
+        .with_panel_size(620, 360);
+    for (k, r) in path_runs {
+        let label = if *k == ControllerKind::UtDua {
+            "(a.i)"
+        } else {
+            "(a.ii)"
+        };
+        fig = fig.with_panel(path_panel(
+            &format!("{label} {} from a non-zero initial error", k.label()),
+            &[(k.label(), &r.records)],
+        ));
+    }
+    let schemes = SCHEMES;
+    for (si, s) in SIGNALS.iter().enumerate() {
+        let letter = ["b", "c", "d", "e"][si];
+        for (tag, kinds) in &schemes {
+            let runs: Vec<_> = kinds
+                .iter()
+                .enumerate()
+                .map(|(i, k)| (k.label(), get(*k).as_slice(), Some(MODE_COLOURS[i])))
+                .collect();
+            fig = fig.with_panel(signal_panel(&format!("({letter}.{tag}) {}", s.0), s, &runs));
+        }
+    }
+    fig
+}
+
+#[derive(Serialize)]
+struct CostJson {
+    controller: &'static str,
+    cost: f64,
+    max_pose_error: f64,
+    max_torque: f64,
+    diverged: bool,
+}
+
+#[derive(Serialize)]
+struct InitialErrorRunJson {
+    controller: &'static str,
+    cost: f64,
+    diverged: bool,
+}
+
+#[derive(Serialize)]
+struct CompareJson {
+    dualctl_version: &'static str,
+    command: &'static str,
+    seed: u64,
+    scenario: Option<String>,
+    trajectory: dualctl_sim::TrajectoryKind,
+    period: f64,
+    neurons: usize,
+    noise_std: f64,
+    noise_mode: dualctl_sim::NoiseMode,
+    robot: RobotJson,
+    costs: Vec<CostJson>,
+    initial_error: [f64; 3],
+    initial_error_runs: Vec<InitialErrorRunJson>,
+}
+
+fn compare_json(
+    plan: &Plan,
+    initial_error: Pose,
+    scenario_file: Option<&Path>,
+    c: &Comparison,
+) -> CompareJson {
+    CompareJson {
+        dualctl_version: env!("CARGO_PKG_VERSION"),
+        command: "compare",
+        seed: plan.sim.seed,
+        scenario: scenario_file.map(|p| p.display().to_string()),
+        trajectory: plan.scenario.trajectory.kind,
+        period: plan.sim.period,
+        neurons: plan.settings.neurons,
+        noise_std: plan.sim.noise_std,
+        noise_mode: plan.sim.noise_mode,
+        robot: (&plan.robot).into(),
+        costs: c
+            .results
+            .iter()
+            .map(|(k, r)| CostJson {
+                controller: k.label(),
+                cost: r.cost,
+                max_pose_error: r.max_pose_error,
+                max_torque: r.max_torque,
+                diverged: r.diverged,
+            })
+            .collect(),
+        initial_error: [initial_error[0], initial_error[1], initial_error[2]],
+        initial_error_runs: c
+            .path_runs
+            .iter()
+            .map(|(k, r)| InitialErrorRunJson {
+                controller: k.label(),
+                cost: r.cost,
+                diverged: r.diverged,
+            })
+            .collect(),
+    }
+}

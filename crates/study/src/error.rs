@@ -1,0 +1,114 @@
+//! The one error type of the study layer.
+//!
+//! Modelled on `dualctl_stats::StatsError`: typed, `#[non_exhaustive]`,
+//! with the data a front-end needs to word its own message (the key of a
+//! bad setting, the path of a file, the kind of a refusal). Library
+//! messages name no command-line flag; the CLI maps each kind to its words
+//! (`--force`, `--resume`).
+
+use std::path::PathBuf;
+
+/// Why the study refused to touch an output folder (nothing was changed).
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Refusal {
+    /// The output path exists and is not a directory.
+    NotADirectory,
+    /// The output directory cannot be created, read or written.
+    Unusable(String),
+    /// The output directory is not empty and overwriting was not allowed.
+    NotEmpty,
+    /// The directory holds a finished or partial study and neither resuming
+    /// nor overwriting was asked for.
+    HoldsStudy(&'static str),
+    /// Resuming was asked for, but the directory's study has other settings.
+    SettingsDiffer(&'static str),
+    /// A finished result file is incomplete or belongs to another study.
+    Incomplete(PathBuf),
+}
+
+/// A failure of a study.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum StudyError {
+    /// A setting is out of range (the key path names it).
+    #[error(transparent)]
+    Config(#[from] crate::config::ConfigError),
+    /// A scenario file is not valid TOML or has an unknown key.
+    #[error("{}:{line}:{column}: {message}", path.display())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// The study refused to touch an output folder.
+    #[error("'{}': {}", dir.display(), refusal_text(kind))]
+    Refused {
+        /// The folder.
+        dir: PathBuf,
+        /// Why.
+        kind: Refusal,
+    },
+    /// The statistics could not be computed.
+    #[error("statistics: {0}")]
+    Stats(#[from] dualctl_stats::StatsError),
+    /// A figure could not be drawn.
+    #[error("figure: {0}")]
+    Plot(#[from] dualctl_plot::PlotError),
+    /// The worker thread pool could not be built.
+    #[error("thread pool: {0}")]
+    Pool(String),
+}
+
+fn refusal_text(kind: &Refusal) -> String {
+    match kind {
+        Refusal::NotADirectory => "exists and is not a directory".into(),
+        Refusal::Unusable(why) => format!("cannot be used: {why}"),
+        Refusal::NotEmpty => "is not empty (nothing was written)".into(),
+        Refusal::HoldsStudy(what) => format!("already holds a {what} (nothing was changed)"),
+        Refusal::SettingsDiffer(what) => {
+            format!("the settings differ from those of the {what} there (nothing was changed)")
+        }
+        Refusal::Incomplete(p) => format!("'{}' is incomplete or from another study", p.display()),
+    }
+}
+
+impl StudyError {
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> Self {
+        let path = path.into();
+        move |source| Self::Io { path, source }
+    }
+
+    /// Whether the error is the user's input (a setting, a file, a refused
+    /// folder) rather than a failure while running.
+    #[must_use]
+    pub fn is_input(&self) -> bool {
+        matches!(
+            self,
+            Self::Config(_) | Self::Parse { .. } | Self::Refused { .. }
+        )
+    }
+}
+
+impl From<dualctl_core::ConfigError> for StudyError {
+    fn from(e: dualctl_core::ConfigError) -> Self {
+        Self::Config(crate::config::ConfigError::from_core("controller", e))
+    }
+}
+
+/// The result type of the study layer.
+pub type Result<T, E = StudyError> = std::result::Result<T, E>;

@@ -1,0 +1,599 @@
+//! Section IV-B (Fig. 9) in simulation on the realistic Neurobot plant
+//! (`dualctl experiment`): the tracking test (Fig. 9 a, b) and the line test
+//! with an estimator reset (Fig. 9 c, d), configured by the scenario's
+//! `[experiment]` section, with their files and tables.
+
+use crate::config::{ConfigError, Plan};
+use crate::error::{Result, StudyError};
+use crate::figures::{MarkFaults, MODE_COLOURS, SCHEMES};
+use crate::write::{write_csv, write_json, RobotJson};
+use dualctl_core::math::Pose;
+use dualctl_plot::{Figure, LinePanel, Marker, MarkerShape, Series, VLine};
+use dualctl_sim::experiment::{
+    aggregate, line_reset, line_reset_seeds, tracking, tracking_seeds, tracking_trajectory,
+    ControllerRun, ExperimentRecord, ExperimentResult, ExperimentSettings, LineResetConfig,
+    SeedSummaries, TrackingConfig, LOST_ERROR,
+};
+use dualctl_sim::realistic::RealisticPlant;
+use dualctl_sim::{ControllerKind, FaultKind};
+use serde_json::{json, Value};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+dualctl_sim::named_enum! {
+    /// Which experiment to run.
+    pub enum Which ("experiment") {
+        /// Fig. 9 a, b: UT-DUA and EKF-DUA against nominal computed torque on a
+        /// demanding trajectory from a non-zero initial error.
+        Tracking = "tracking",
+        /// Fig. 9 c, d: the six adaptive controllers on a 0.1 m/s line, estimate
+        /// reset to random values at the reset time.
+        LineReset = "line-reset",
+        /// Both, into `tracking/` and `line-reset/` below the output directory.
+        All = "all",
+    }
+}
+
+/// The shared Section IV-B settings of `plan` (its `[experiment]` section,
+/// its seed and faults), validated.
+pub fn settings(plan: &Plan) -> Result<ExperimentSettings> {
+    let e = &plan.scenario.experiment;
+    e.validate()?;
+    let mut s = ExperimentSettings::section_iv_b(plan.sim.seed);
+    s.faults = plan.faults.clone();
+    if let Some(f) = s.faults.iter().find(|f| f.kind == FaultKind::Reset) {
+        return Err(StudyError::Config(ConfigError {
+            key: "faults".into(),
+            value: format!("\"{f}\""),
+            allowed: "no reset fault in an experiment (the line test resets the estimate itself; see experiment.reset_time)".into(),
+        }));
+    }
+    let p = &mut s.plant;
+    p.torque_limit = e.torque_limit;
+    p.lag_time_constant = e.lag_ms * 1e-3;
+    p.coulomb = (e.coulomb[0], e.coulomb[1]);
+    p.encoder_mode = e.encoder_mode;
+    p.effects = e.effects();
+    s.speed_noise_std = e.speed_noise_std;
+    s.report = e.applied_torque;
+    s.controller.safety = e.safety.config();
+    s.controller.neurons = e.neurons;
+    s.build_plant()?;
+    Ok(s)
+}
+
+/// The tracking experiment of `plan`.
+pub fn tracking_config(plan: &Plan, s: ExperimentSettings) -> TrackingConfig {
+    let e = &plan.scenario.experiment;
+    let ie = e.initial_error;
+    TrackingConfig {
+        settings: s,
+        trajectory: tracking_trajectory(e.v_max, e.tracking_duration()),
+        initial_error: Pose::new(ie[0], ie[1], ie[2]),
+    }
+}
+
+/// The line test of `plan`.
+pub fn line_config(plan: &Plan, s: ExperimentSettings) -> LineResetConfig {
+    let e = &plan.scenario.experiment;
+    LineResetConfig {
+        settings: s,
+        duration: e.line_duration(),
+        reset_time: e.reset_time,
+        reset_variance: e.reset_variance,
+        ..LineResetConfig::new(plan.sim.seed)
+    }
+}
+
+/// Checks that `which` can run on `plan` (before any output is written).
+pub fn check(which: Which, plan: &Plan) -> Result<()> {
+    settings(plan)?;
+    if which != Which::Tracking {
+        plan.scenario.experiment.validate_line_test()?;
+    }
+    Ok(())
+}
+
+/// The outcome of `experiment`: the printed tables.
+#[derive(Debug, Clone)]
+pub struct ExperimentOutcome {
+    /// Tables of seed `simulation.seed` and, with several seeds, the medians.
+    pub text: String,
+}
+
+/// Runs `which` of `plan` into `dir` (`tracking/` and `line-reset/` below
+/// it for [`Which::All`]).
+pub fn run(which: Which, plan: &Plan, dir: &Path) -> Result<ExperimentOutcome> {
+    check(which, plan)?;
+    let settings = settings(plan)?;
+    let e = &plan.scenario.experiment;
+    let seed = plan.sim.seed;
+    let seeds: Vec<u64> = (0..e.seeds).map(|i| seed.wrapping_add(i)).collect();
+    let plant = settings.build_plant()?;
+    let subdir = |name: &str| -> Result<PathBuf> {
+        if which == Which::All {
+            let d = dir.join(name);
+            std::fs::create_dir_all(&d).map_err(StudyError::io(&d))?;
+            Ok(d)
+        } else {
+            Ok(dir.to_path_buf())
+        }
+    };
+    let mut text = String::new();
+    let mut all = serde_json::Map::new();
+    if matches!(which, Which::Tracking | Which::All) {
+        let cfg = tracking_config(plan, settings.clone());
+        let sub = subdir("tracking")?;
+        let r = tracking(&cfg)?;
+        write_runs(&sub, &r)?;
+        dualctl_plot::save(&fig9ab(&r, &settings.faults), &sub.join("fig9ab"))?;
+        let mut j = common_json(seed, &settings, &plant, &r);
+        j["tracking"] = json!({
+            "trajectory": {
+                "kind": "demanding (scaled to Neurobot's drive)",
+                "v0": cfg.trajectory.v0, "v_max": cfg.trajectory.v_max,
+                "ramp": cfg.trajectory.ramp, "speed_period": cfg.trajectory.speed_period,
+                "kappa_max": cfg.trajectory.kappa_max,
+                "curvature_period": cfg.trajectory.curvature_period,
+                "duration": cfg.trajectory.duration,
+            },
+            "initial_error": [cfg.initial_error[0], cfg.initial_error[1], cfg.initial_error[2]],
+        });
+        text.push_str(&table_text(
+            &format!(
+                "Tracking (Fig. 9 a, b), seed {seed}, {} s, summaries from t = 0:",
+                cfg.trajectory.duration
+            ),
+            &r,
+        ));
+        if seeds.len() > 1 {
+            let per = tracking_seeds(&cfg, &seeds)?;
+            j["seeds"] = seeds_json(&sub, &per, &mut text)?;
+        }
+        write_json(&sub.join("summary.json"), &j)?;
+        all.insert("tracking".into(), j);
+    }
+    if matches!(which, Which::LineReset | Which::All) {
+        let cfg = line_config(plan, settings.clone());
+        let sub = subdir("line-reset")?;
+        let r = line_reset(&cfg)?;
+        write_runs(&sub, &r)?;
+        dualctl_plot::save(&fig9cd(&r, &settings.faults), &sub.join("fig9cd"))?;
+        let mut j = common_json(seed, &settings, &plant, &r);
+        j["line_reset"] = json!({
+            "trajectory": {"kind": "line along x", "speed": cfg.speed, "duration": cfg.duration},
+            "reset_time": r.event_time,
+            "reset_step": cfg.reset_step(),
+            "reset_variance": cfg.reset_variance,
+            "reset_estimate": r.reset_estimate.map(|z| z.iter().copied().collect::<Vec<_>>()),
+            "reset_covariance": format!("P0 = {} I", settings.controller.estimator.p0),
+            "initial_error": [cfg.initial_error[0], cfg.initial_error[1], cfg.initial_error[2]],
+        });
+        if !text.is_empty() {
+            text.push('\n');
+        }
+        text.push_str(&table_text(
+            &format!(
+                "Line test with estimator reset (Fig. 9 c, d), seed {seed}, {} s, summaries from the reset at t = {} s:",
+                cfg.duration, r.event_time
+            ),
+            &r,
+        ));
+        if seeds.len() > 1 {
+            let per = line_reset_seeds(&cfg, &seeds)?;
+            j["seeds"] = seeds_json(&sub, &per, &mut text)?;
+        }
+        write_json(&sub.join("summary.json"), &j)?;
+        all.insert("line_reset".into(), j);
+    }
+    if which == Which::All {
+        write_json(&dir.join("summary.json"), &Value::Object(all))?;
+    }
+    Ok(ExperimentOutcome { text })
+}
+
+/// Writes `seeds.csv` (one row per seed and controller), prints the
+/// per-controller medians and returns them as JSON.
+fn seeds_json(dir: &Path, per: &[SeedSummaries], text: &mut String) -> Result<Value> {
+    let mut rows = Vec::new();
+    for p in per {
+        for s in &p.summaries {
+            rows.push([
+                p.seed.to_string(),
+                s.controller.clone(),
+                s.peak_error.to_string(),
+                s.peak_error_time.to_string(),
+                opt(s.recovery_time),
+                s.steady_state_error.to_string(),
+                s.peak_applied_torque.to_string(),
+                s.peak_requested_torque.to_string(),
+                s.time_saturated.to_string(),
+                s.cost.to_string(),
+                s.diverged.to_string(),
+            ]);
+        }
+    }
+    write_csv(
+        &dir.join("seeds.csv"),
+        &[
+            "seed",
+            "controller",
+            "peak_error",
+            "peak_error_time",
+            "recovery_time",
+            "steady_state_error",
+            "peak_applied_torque",
+            "peak_requested_torque",
+            "time_saturated",
+            "cost",
+            "diverged",
+        ],
+        rows,
+    )?;
+    let agg = aggregate(per);
+    let (first, last) = (per[0].seed, per[per.len() - 1].seed);
+    let _ = writeln!(
+        text,
+        "Medians over seeds {first}..={last} ({} runs each; lost = steady-state error > {LOST_ERROR} m):",
+        per.len()
+    );
+    let _ = writeln!(
+        text,
+        "{:<8} {:>11} {:>11} {:>11} {:>11} {:>9} {:>5} {:>10}",
+        "", "peak err", "steady err", "cost", "peak |tau|", "saturated", "lost", "best peak"
+    );
+    let _ = writeln!(
+        text,
+        "{:<8} {:>11} {:>11} {:>11} {:>11} {:>9} {:>5} {:>10}",
+        "", "[m, rad]", "[m, rad]", "[m², rad²]", "[N m]", "[s]", "", "in scheme"
+    );
+    for g in &agg {
+        let _ = writeln!(
+            text,
+            "{:<8} {:>11.3e} {:>11.3e} {:>11.3e} {:>11.3} {:>9.3} {:>5} {:>10}",
+            g.controller,
+            g.median_peak_error,
+            g.median_steady_state_error,
+            g.median_cost,
+            g.median_peak_applied_torque,
+            g.median_time_saturated,
+            g.lost,
+            g.best_peak_in_scheme
+                .map_or_else(|| "-".to_string(), |b| b.to_string())
+        );
+    }
+    Ok(json!({
+        "seeds": per.iter().map(|p| p.seed).collect::<Vec<_>>(),
+        "lost_error": LOST_ERROR,
+        "medians": serde_json::to_value(&agg).unwrap_or(Value::Null),
+        "file": "seeds.csv",
+    }))
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map(|x| x.to_string()).unwrap_or_default()
+}
+
+/// The column header of the experiment's `timeseries-<controller>.csv`.
+pub const EXPERIMENT_HEADER: [&str; 23] = [
+    "t",
+    "x",
+    "y",
+    "phi",
+    "x_ref",
+    "y_ref",
+    "phi_ref",
+    "nu_r",
+    "nu_l",
+    "nu_r_meas",
+    "nu_l_meas",
+    "nu_c_r",
+    "nu_c_l",
+    "tau_req_r",
+    "tau_req_l",
+    "tau_cmd_r",
+    "tau_cmd_l",
+    "tau_r",
+    "tau_l",
+    "saturated",
+    "pose_error",
+    "trace_p",
+    "update",
+];
+
+fn write_records(path: &Path, recs: &[ExperimentRecord]) -> Result<()> {
+    write_csv(path, &EXPERIMENT_HEADER, recs.iter().map(experiment_row))
+}
+
+fn experiment_row(r: &ExperimentRecord) -> [String; 23] {
+    {
+        [
+            r.t.to_string(),
+            r.pose[0].to_string(),
+            r.pose[1].to_string(),
+            r.pose[2].to_string(),
+            r.reference[0].to_string(),
+            r.reference[1].to_string(),
+            r.reference[2].to_string(),
+            r.nu[0].to_string(),
+            r.nu[1].to_string(),
+            r.nu_meas[0].to_string(),
+            r.nu_meas[1].to_string(),
+            r.nu_command[0].to_string(),
+            r.nu_command[1].to_string(),
+            r.torque_requested[0].to_string(),
+            r.torque_requested[1].to_string(),
+            r.torque_command[0].to_string(),
+            r.torque_command[1].to_string(),
+            r.torque_applied[0].to_string(),
+            r.torque_applied[1].to_string(),
+            u8::from(r.saturated).to_string(),
+            r.pose_error.to_string(),
+            opt(r.diagnostics.trace_p),
+            r.diagnostics.update.name().to_string(),
+        ]
+    }
+}
+
+fn write_runs(dir: &Path, r: &ExperimentResult) -> Result<()> {
+    for run in &r.runs {
+        write_records(
+            &dir.join(format!("timeseries-{}.csv", run.kind.name())),
+            &run.outcome.records,
+        )?;
+    }
+    Ok(())
+}
+
+fn common_json(
+    seed: u64,
+    s: &ExperimentSettings,
+    plant: &RealisticPlant,
+    r: &ExperimentResult,
+) -> Value {
+    let c = &s.controller;
+    let p = &s.plant;
+    json!({
+        "dualctl_version": env!("CARGO_PKG_VERSION"),
+        "command": format!("experiment {}", r.name),
+        "seed": seed,
+        "controller_settings": {
+            "period": c.period,
+            "neurons": c.neurons,
+            "ukf": {"alpha": c.ukf.alpha, "beta": c.ukf.beta, "kappa": c.ukf.kappa},
+            "estimator": {"P0": c.estimator.p0, "Q_rho": c.estimator.q_rho, "R_eps": c.estimator.r_eps},
+            "Q1": [c.q1[0], c.q1[1]],
+            "Q2": [c.q2[0], c.q2[1]],
+            "k_d": c.k_d,
+            "kinematic_gains": {"k1": c.gains.k1, "k2": c.gains.k2, "k3": c.gains.k3},
+            "z0_variance": c.z0_variance,
+            "applied_torque_report": s.report.name(),
+            "safety": if c.safety == dualctl_core::SafetyConfig::robust() { "robust" } else { "paper" },
+            "nominal_robot (computed torque, labelled NTNA)": RobotJson::from(&c.nominal),
+        },
+        "plant": {
+            "effects": p.effects,
+            "drive_train": p.drive,
+            "torque_limit": p.torque_limit,
+            "no_load_wheel_speed": p.drive.no_load_wheel_speed(),
+            "lag_time_constant": p.lag_time_constant,
+            "inner_rate": p.inner_rate,
+            "coulomb": [p.coulomb.0, p.coulomb.1],
+            "coulomb_smoothing": p.coulomb_smoothing,
+            "encoder_mode": p.encoder_mode.name(),
+            "encoder_counts_per_wheel_rev": plant.counts_per_wheel_rev(),
+            "speed_quantum": plant.speed_quantum(),
+            "speed_noise_std": s.speed_noise_std,
+            "mismatch": p.mismatch,
+            "nominal_robot": RobotJson::from(&p.nominal),
+            "true_robot": RobotJson::from(&r.true_robot),
+        },
+        "steady_window": s.steady_window,
+        "summaries": r.runs.iter().map(|run| serde_json::to_value(&run.summary).unwrap_or(Value::Null)).collect::<Vec<_>>(),
+    })
+}
+
+fn fmt_opt(v: Option<f64>) -> String {
+    v.map_or_else(|| "never".to_string(), |x| format!("{x:.2}"))
+}
+
+fn table_text(title: &str, r: &ExperimentResult) -> String {
+    let mut t = String::new();
+    let _ = writeln!(t, "{title}");
+    let _ = writeln!(
+        t,
+        "{:<8} {:>11} {:>8} {:>9} {:>11} {:>11} {:>11} {:>9}",
+        "", "peak err", "t_peak", "recover", "steady err", "cost", "peak |tau|", "saturated"
+    );
+    let _ = writeln!(
+        t,
+        "{:<8} {:>11} {:>8} {:>9} {:>11} {:>11} {:>11} {:>9}",
+        "", "[m, rad]", "[s]", "[s]", "[m, rad]", "[m², rad²]", "[N m]", "[s]"
+    );
+    for run in &r.runs {
+        let s = &run.summary;
+        let _ = writeln!(
+            t,
+            "{:<8} {:>11.3e} {:>8.2} {:>9} {:>11.3e} {:>11.3e} {:>11.3} {:>9.3}{}",
+            s.controller,
+            s.peak_error,
+            s.peak_error_time,
+            fmt_opt(s.recovery_time),
+            s.steady_state_error,
+            s.cost,
+            s.peak_applied_torque,
+            s.time_saturated,
+            if s.diverged { "  DIVERGED" } else { "" }
+        );
+    }
+    t
+}
+
+/// At most this many points per plotted series.
+const MAX_POINTS: usize = 4000;
+
+/// `(t, value)` decimated to at most [`MAX_POINTS`] by keeping each chunk's
+/// maximum (the signals are norms, so peaks survive).
+fn signal(recs: &[ExperimentRecord], f: impl Fn(&ExperimentRecord) -> f64) -> Vec<(f64, f64)> {
+    let stride = recs.len().div_ceil(MAX_POINTS).max(1);
+    recs.chunks(stride)
+        .map(|c| {
+            let best = c
+                .iter()
+                .max_by(|a, b| f(a).total_cmp(&f(b)))
+                .expect("non-empty chunk");
+            (best.t, f(best))
+        })
+        .collect()
+}
+
+fn path_panel(title: &str, name: &str, recs: &[ExperimentRecord]) -> LinePanel {
+    let stride = recs.len().div_ceil(MAX_POINTS).max(1);
+    let pick = |f: &dyn Fn(&ExperimentRecord) -> (f64, f64)| -> Vec<(f64, f64)> {
+        recs.iter().step_by(stride).map(f).collect()
+    };
+    let mut p = LinePanel::new(title, "x [m]", "y [m]")
+        .equal_axes(true)
+        .with_series(
+            Series::dashed("reference", pick(&|r| (r.reference[0], r.reference[1])))
+                .with_color((0, 150, 0)),
+        )
+        .with_series(
+            Series::line(name, pick(&|r| (r.pose[0], r.pose[1]))).with_color((214, 39, 40)),
+        );
+    if let (Some(a), Some(b)) = (recs.first(), recs.last()) {
+        p = p
+            .with_marker(Marker::new(
+                a.reference[0],
+                a.reference[1],
+                "reference start",
+                MarkerShape::Square,
+            ))
+            .with_marker(Marker::new(
+                a.pose[0],
+                a.pose[1],
+                "robot start",
+                MarkerShape::Circle,
+            ))
+            .with_marker(Marker::new(
+                b.reference[0],
+                b.reference[1],
+                "end",
+                MarkerShape::Triangle,
+            ));
+    }
+    p
+}
+
+fn find(r: &ExperimentResult, k: ControllerKind) -> &ControllerRun {
+    r.run(k).expect("controller ran")
+}
+
+fn pose_err(r: &ExperimentRecord) -> f64 {
+    r.pose_error
+}
+
+/// Fig. 9 a, b: the x-y paths of UT-DUA and EKF-DUA, and their pose error
+/// against that of the nominal computed torque (linear and log scale).
+fn fig9ab(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Figure {
+    let ntna = &find(r, ControllerKind::Ntna).outcome.records;
+    let mut fig = Figure::new(
+        "Fig. 9 (a, b) in simulation: tracking on the realistic Neurobot plant (200 Hz)",
+    )
+    .with_columns(2)
+    .with_panel_size(640, 420);
+    let schemes = [("i", ControllerKind::UtDua), ("ii", ControllerKind::EkfDua)];
+    for (tag, k) in schemes {
+        fig = fig.with_panel(path_panel(
+            &format!("(a.{tag}) {}: reference and actual path", k.label()),
+            k.label(),
+            &find(r, k).outcome.records,
+        ));
+    }
+    for log in [false, true] {
+        for (tag, k) in schemes {
+            let recs = &find(r, k).outcome.records;
+            fig = fig.with_panel(
+                LinePanel::new(
+                    format!(
+                        "(b.{tag}) pose error, {} vs computed torque{}",
+                        k.label(),
+                        if log { " (log scale)" } else { "" }
+                    ),
+                    "t [s]",
+                    "‖p_r − p‖ [m, rad]",
+                )
+                .log_y(log)
+                .with_vlines_for(faults)
+                .with_series(
+                    Series::line(k.label(), signal(recs, pose_err)).with_color((214, 39, 40)),
+                )
+                .with_series(
+                    Series::line("computed torque (Table I)", signal(ntna, pose_err))
+                        .with_color((0, 0, 0)),
+                ),
+            );
+        }
+    }
+    fig
+}
+
+/// Fig. 9 c, d: pose error and applied torque norm of the three modes of
+/// each scheme in the line test, over the whole run and zoomed on the reset.
+fn fig9cd(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Figure {
+    let t_r = r.event_time;
+    let schemes = SCHEMES;
+    type Sig = (
+        &'static str,
+        &'static str,
+        &'static str,
+        fn(&ExperimentRecord) -> f64,
+    );
+    let signals: [Sig; 2] = [
+        ("c", "pose error", "‖p_r − p‖ [m, rad]", pose_err),
+        ("d", "applied torque", "‖τ_applied‖ [N m]", |r| {
+            r.torque_applied.norm()
+        }),
+    ];
+    let mut fig = Figure::new(format!(
+        "Fig. 9 (c, d) in simulation: line test at 0.1 m/s, estimate reset at t = {t_r} s"
+    ))
+    .with_columns(2)
+    .with_panel_size(640, 380);
+    for zoom in [false, true] {
+        for (letter, what, ylabel, f) in &signals {
+            for (tag, kinds) in &schemes {
+                let mut p = LinePanel::new(
+                    format!(
+                        "({letter}.{tag}) {what}{}",
+                        if zoom {
+                            format!(", zoom on [{:.1}, {:.1}] s", t_r - 0.5, t_r + 3.0)
+                        } else {
+                            String::new()
+                        }
+                    ),
+                    "t [s]",
+                    *ylabel,
+                )
+                .with_vline(VLine::new(t_r, "reset"))
+                .with_vlines_for(faults);
+                for (i, k) in kinds.iter().enumerate() {
+                    let recs = &find(r, *k).outcome.records;
+                    let recs: Vec<ExperimentRecord> = if zoom {
+                        recs.iter()
+                            .filter(|x| x.t >= t_r - 0.5 && x.t <= t_r + 3.0)
+                            .copied()
+                            .collect()
+                    } else {
+                        recs.clone()
+                    };
+                    p = p.with_series(
+                        Series::line(k.label(), signal(&recs, f)).with_color(MODE_COLOURS[i]),
+                    );
+                }
+                fig = fig.with_panel(p);
+            }
+        }
+    }
+    fig
+}

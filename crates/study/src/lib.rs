@@ -1,0 +1,43 @@
+//! # dualctl-study
+//!
+//! The layer between the simulator and the user: one configuration schema
+//! and the studies of the paper, as plain library calls that every
+//! front-end (the `dualctl` CLI today; Python and a C ABI next) shares.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`config`] | the scenario schema (TOML, serde): every key once, with its range; [`Scenario::with_values`] for overrides; [`Scenario::build`] into a ready-to-run [`Plan`] |
+//! | [`simulate`], [`compare`] | one run; Fig. 5 |
+//! | [`montecarlo`], [`journal`] | Section IV-A2: the resumable, journaled trials |
+//! | [`analysis`] | Table II and its statistics, the paper's claims, `stats.json`, `report.md` |
+//! | [`sweep`] | sweeps beyond the paper |
+//! | [`experiment`] | Section IV-B on the realistic plant (Fig. 9) |
+//! | [`reproduce`] | every result of the paper in one folder |
+//! | [`figures`], [`write`](mod@write) | the paper's figures; atomic CSV and JSON writers |
+//! | [`error`] | one typed error, [`StudyError`] |
+//!
+//! ## What this crate owns, and what it must not do
+//! It owns configuration, provenance, result files and their formats,
+//! analysis and figures. It computes no dynamics or control itself (that is
+//! `dualctl-sim` and `dualctl-core`), parses no command line, prints
+//! nothing and shows no progress (callbacks report it), and its messages
+//! name keys, files and folders, never a command-line flag: a front-end
+//! maps a key to its own words. Every file it writes is written to a
+//! temporary name and renamed when complete.
+#![deny(missing_docs)]
+
+pub mod analysis;
+pub mod compare;
+pub mod config;
+pub mod error;
+pub mod experiment;
+pub mod figures;
+pub mod journal;
+pub mod montecarlo;
+pub mod reproduce;
+pub mod simulate;
+pub mod sweep;
+pub mod write;
+
+pub use config::{ConfigError, Plan, Scenario};
+pub use error::{Refusal, StudyError};

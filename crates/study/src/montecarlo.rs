@@ -1,0 +1,104 @@
+//! The Monte Carlo comparison of Section IV-A2 end to end (`dualctl
+//! montecarlo`): the journaled trials, then Table II with its statistics,
+//! Figs. 6-7 and `report.md`.
+
+use crate::analysis::{analyse, write_outputs, Analysis};
+use crate::config::Plan;
+use crate::error::Result;
+use crate::journal::{run_study, Existing};
+use crate::write::write_json;
+use dualctl_core::ReferenceTrajectory;
+use dualctl_sim::montecarlo::{CostRow, MonteCarlo};
+use serde::Serialize;
+use serde_json::json;
+use std::path::Path;
+use std::time::Instant;
+
+/// The outcome of a Monte Carlo study.
+#[derive(Debug, Clone)]
+pub struct MonteCarloOutcome {
+    /// Every row, sorted by trial and controller.
+    pub rows: Vec<CostRow>,
+    /// The analysis.
+    pub analysis: Analysis,
+    /// Wall-clock time of the trials and the analysis (s).
+    pub wall_seconds: f64,
+    /// Worker threads used.
+    pub threads: usize,
+}
+
+/// The study of `plan`: its trials, seed, trajectory and settings.
+#[must_use]
+pub fn study(plan: &Plan) -> MonteCarlo {
+    MonteCarlo {
+        trials: plan.scenario.montecarlo.trials,
+        seed: plan.sim.seed,
+        trajectory: plan.trajectory.clone(),
+        settings: plan.settings,
+        sim: plan.sim,
+        ranges: plan.ranges,
+    }
+}
+
+/// The settings identity of a study (`montecarlo.json`), checked on resume.
+pub fn fingerprint(plan: &Plan) -> Result<serde_json::Value> {
+    let scenario = serde_json::to_value(&plan.scenario).map_err(|e| crate::StudyError::Io {
+        path: "montecarlo.json".into(),
+        source: e.into(),
+    })?;
+    Ok(json!({
+        "command": "montecarlo",
+        "trials": plan.scenario.montecarlo.trials,
+        "seed": plan.sim.seed,
+        "trajectory": plan.scenario.trajectory.kind.name(),
+        "duration": plan.trajectory.duration(),
+        "period": plan.sim.period,
+        "noise_std": plan.sim.noise_std,
+        "noise_mode": plan.sim.noise_mode.name(),
+        "neurons": plan.settings.neurons,
+        "scenario": scenario,
+    }))
+}
+
+#[derive(Serialize)]
+struct Timing {
+    wall_seconds: f64,
+    threads: usize,
+}
+
+/// Runs (or resumes) the Monte Carlo study of `plan` into `dir` and writes
+/// every output; `progress(done, total)` after each trial.
+pub fn run(
+    plan: &Plan,
+    dir: &Path,
+    existing: Existing,
+    threads: Option<usize>,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<MonteCarloOutcome> {
+    let study = study(plan);
+    let meta = fingerprint(plan)?;
+    let meta_text = serde_json::to_string_pretty(&meta).unwrap_or_default();
+    let started = Instant::now();
+    let rows = run_study(&study, dir, &meta_text, existing, threads, progress)?;
+    let wall_seconds = started.elapsed().as_secs_f64();
+    let analysis = analyse(&rows)?;
+    write_outputs(dir, &analysis, &meta)?;
+    let threads = threads.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    });
+    write_json(
+        &dir.join("timing.json"),
+        &Timing {
+            wall_seconds,
+            threads,
+        },
+    )?;
+    Ok(MonteCarloOutcome {
+        rows,
+        analysis,
+        wall_seconds,
+        threads,
+    })
+}

@@ -1,0 +1,228 @@
+//! Every result of the paper, regenerated with the built-in defaults into
+//! one folder (`dualctl reproduce`), by plain calls of the study functions,
+//! with a report tying them together.
+
+use crate::config::{ConfigError, Scenario, TRIALS, TRIALS_ALLOWED};
+use crate::error::{Result, StudyError};
+use crate::experiment::Which;
+use crate::journal::Existing;
+use crate::write::{prepare_out_dir, write_atomic};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Options of `reproduce`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReproduceOptions {
+    /// Monte Carlo trials (500 in the paper).
+    pub trials: u64,
+    /// Worker threads of the Monte Carlo.
+    pub threads: Option<usize>,
+    /// Replace the results of an earlier reproduction in the folder.
+    pub force: bool,
+}
+
+/// What `reproduce` did: each stage with its wall time, and the tables.
+#[derive(Debug, Clone)]
+pub struct Reproduction {
+    /// The folder.
+    pub dir: PathBuf,
+    /// `(stage, seconds)`.
+    pub timings: Vec<(String, f64)>,
+    /// Total wall time (s).
+    pub total: f64,
+    /// The printed tables of each stage.
+    pub text: String,
+}
+
+/// The stages of a reproduction, as reported to `on_stage`.
+pub const STAGES: [&str; 3] = [
+    "Fig. 5 (compare)",
+    "Table II, Figs. 6-7 (montecarlo)",
+    "Fig. 9 (experiment all)",
+];
+
+/// Regenerates Fig. 5, Table II with Figs. 6-7 and Fig. 9 into `fig5/`,
+/// `montecarlo/` and `experiments/` below `out` (default
+/// `runs/<timestamp>-reproduce`), then `report.md`. `on_stage(label)` is
+/// called before each stage, `progress` during the Monte Carlo.
+pub fn reproduce(
+    out: Option<&Path>,
+    options: &ReproduceOptions,
+    on_stage: &dyn Fn(&str),
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<Reproduction> {
+    if !TRIALS.contains(&options.trials) {
+        return Err(StudyError::Config(ConfigError {
+            key: "montecarlo.trials".into(),
+            value: options.trials.to_string(),
+            allowed: TRIALS_ALLOWED.into(),
+        }));
+    }
+    let dir = prepare_out_dir(out, "reproduce", options.force)?;
+    let started = Instant::now();
+    let mut timings = Vec::new();
+    let mut text = String::new();
+    let sub = |name: &str| -> Result<PathBuf> {
+        prepare_out_dir(Some(&dir.join(name)), name, options.force)
+    };
+
+    // Fig. 5: the compare command's defaults (the robot of the seed's trial).
+    on_stage(STAGES[0]);
+    let t0 = Instant::now();
+    let plan = crate::compare::trial_scenario(&Scenario::default())?.build()?;
+    let c = crate::compare::run(
+        &plan,
+        crate::compare::DEFAULT_INITIAL_ERROR,
+        None,
+        &sub("fig5")?,
+    )?;
+    text.push_str(&c.table_text());
+    timings.push((STAGES[0].to_string(), t0.elapsed().as_secs_f64()));
+
+    on_stage(STAGES[1]);
+    let t0 = Instant::now();
+    let mut sc = Scenario::default();
+    sc.montecarlo.trials = options.trials;
+    let plan = sc.build()?;
+    let existing = if options.force {
+        Existing::Overwrite
+    } else {
+        Existing::Refuse
+    };
+    let mc = crate::montecarlo::run(
+        &plan,
+        &sub("montecarlo")?,
+        existing,
+        options.threads,
+        progress,
+    )?;
+    text.push_str(&mc.analysis.table_text());
+    timings.push((STAGES[1].to_string(), t0.elapsed().as_secs_f64()));
+
+    on_stage(STAGES[2]);
+    let t0 = Instant::now();
+    let plan = Scenario::default().build()?;
+    let e = crate::experiment::run(Which::All, &plan, &sub("experiments")?)?;
+    text.push_str(&e.text);
+    timings.push((STAGES[2].to_string(), t0.elapsed().as_secs_f64()));
+
+    let total = started.elapsed().as_secs_f64();
+    write_atomic(
+        &dir.join("report.md"),
+        report(&dir, &timings, total).as_bytes(),
+    )?;
+    Ok(Reproduction {
+        dir,
+        timings,
+        total,
+        text,
+    })
+}
+
+fn read_json(path: &Path) -> Option<serde_json::Value> {
+    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
+}
+
+fn report(dir: &Path, timings: &[(String, f64)], total: f64) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# dualctl reproduce: Bugeja & Fabri, UT-based dual adaptive control\n"
+    );
+    let _ = writeln!(s, "Everything below was regenerated with the built-in defaults (the paper's Section IV settings; the choices the paper leaves open are listed in the README) in {total:.1} s:\n");
+    for (label, t) in timings {
+        let _ = writeln!(s, "- {label}: {t:.1} s");
+    }
+    let _ = writeln!(
+        s,
+        "\n## Fig. 5: one trial, the three modes of each scheme\n"
+    );
+    let _ = writeln!(s, "![Fig. 5](fig5/fig5.png)\n");
+    if let Some(j) = read_json(&dir.join("fig5/run.json")) {
+        let _ = writeln!(
+            s,
+            "| Controller | cost C | max pose error | max ‖τ‖ |\n|---|---|---|---|"
+        );
+        for c in j["costs"].as_array().into_iter().flatten() {
+            let _ = writeln!(
+                s,
+                "| {} | {:.4} | {:.4} | {:.2} |",
+                c["controller"].as_str().unwrap_or("?"),
+                c["cost"].as_f64().unwrap_or(f64::NAN),
+                c["max_pose_error"].as_f64().unwrap_or(f64::NAN),
+                c["max_torque"].as_f64().unwrap_or(f64::NAN)
+            );
+        }
+        let _ = writeln!(s, "\nThe paper's Fig. 5 story: HCE issues very high transient torques and has the largest transient errors; cautious is the most sluggish; dual strikes the balance; all modes converge to the same steady state.\n");
+    }
+    let _ = writeln!(s, "## Table II and Figs. 6-7: the Monte Carlo comparison\n");
+    let _ = writeln!(
+        s,
+        "The full analysis, each test in words: [montecarlo/report.md](montecarlo/report.md).\n"
+    );
+    let _ = writeln!(
+        s,
+        "![Fig. 6](montecarlo/boxplot.png)\n\n![Fig. 7](montecarlo/means.png)\n"
+    );
+    if let Some(j) = read_json(&dir.join("montecarlo/stats.json")) {
+        let _ = writeln!(
+            s,
+            "| Controller | median | IQR | mean | variance | rank |\n|---|---|---|---|---|---|"
+        );
+        for c in j["controllers"].as_array().into_iter().flatten() {
+            let f = |k: &str| c[k].as_f64().map_or("-".into(), |v| format!("{v:.4}"));
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} |",
+                c["name"].as_str().unwrap_or("?"),
+                f("median"),
+                f("iqr"),
+                f("mean"),
+                f("variance"),
+                c["rank"].as_u64().map_or("-".into(), |r| r.to_string())
+            );
+        }
+        let _ = writeln!(s, "\n### The paper's claims (Remark IV.1), checked\n");
+        for c in j["claims"].as_array().into_iter().flatten() {
+            let _ = writeln!(
+                s,
+                "- {} — **{}** ({})",
+                c["claim"].as_str().unwrap_or("?"),
+                if c["holds"].as_bool() == Some(true) {
+                    "holds"
+                } else {
+                    "does not hold"
+                },
+                c["detail"].as_str().unwrap_or("")
+            );
+        }
+    }
+    let _ = writeln!(s, "\n## Fig. 9: Section IV-B on the simulated Neurobot\n");
+    let _ = writeln!(s, "The realistic plant (torque lag, saturation, Coulomb friction, quantised encoders, parameter mismatch) and both experiments: [experiments/](experiments/).\n");
+    for (sub, title) in [
+        ("tracking", "Fig. 9 a, b: tracking"),
+        (
+            "line-reset",
+            "Fig. 9 c, d: the line test with the estimator reset",
+        ),
+    ] {
+        let base = dir.join("experiments").join(sub);
+        if let Ok(entries) = std::fs::read_dir(&base) {
+            let mut pngs: Vec<String> = entries
+                .filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().to_string())
+                .filter(|n| n.ends_with(".png"))
+                .collect();
+            pngs.sort();
+            let _ = writeln!(s, "### {title}\n");
+            for p in pngs {
+                let _ = writeln!(s, "![{p}](experiments/{sub}/{p})\n");
+            }
+            if let Ok(text) = std::fs::read_to_string(base.join("summary.txt")) {
+                let _ = writeln!(s, "```\n{}\n```\n", text.trim_end());
+            }
+        }
+    }
+    s
+}

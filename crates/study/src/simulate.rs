@@ -1,0 +1,261 @@
+//! One run of one controller (`dualctl simulate`): `timeseries.csv`,
+//! `run.json` and the trajectory and error figures.
+
+use crate::config::Plan;
+use crate::error::Result;
+use crate::figures::{errors_figure, trajectory_figure};
+use crate::write::{write_json, write_timeseries, RobotJson};
+use dualctl_core::Robot;
+use dualctl_sim::controllers::initial_estimate;
+use dualctl_sim::{simulate_with, with_neurons, AnyController, ControllerKind, Fault, SimResult};
+use serde::Serialize;
+use std::path::Path;
+
+/// Checks that `kind` can be built from `plan` (before any output is written).
+pub fn check(plan: &Plan, kind: ControllerKind) -> Result<()> {
+    with_neurons!(plan.settings.neurons, check_l(plan, kind))??;
+    Ok(())
+}
+
+fn check_l<const L: usize, const N: usize>(plan: &Plan, kind: ControllerKind) -> Result<()> {
+    let z0 = initial_estimate::<N>(plan.sim.seed, plan.settings.z0_variance);
+    AnyController::<L, N>::build(kind, &plan.settings, &plan.robot, z0)?;
+    Ok(())
+}
+
+/// Runs `kind` on the plan's robot and trajectory with `faults` (a `reset`
+/// fault redraws `ẑ` from the prior and sets `P = P₀`).
+pub fn run(plan: &Plan, kind: ControllerKind, faults: &[Fault]) -> Result<SimResult> {
+    with_neurons!(plan.settings.neurons, run_l(plan, kind, faults))?
+}
+
+fn run_l<const L: usize, const N: usize>(
+    plan: &Plan,
+    kind: ControllerKind,
+    faults: &[Fault],
+) -> Result<SimResult> {
+    let z0 = initial_estimate::<N>(plan.sim.seed, plan.settings.z0_variance);
+    let mut controller = AnyController::<L, N>::build(kind, &plan.settings, &plan.robot, z0)?;
+    Ok(simulate_with(
+        &plan.robot,
+        &mut controller,
+        &plan.trajectory,
+        &plan.sim,
+        faults,
+        &mut |c: &mut AnyController<L, N>, rng| {
+            c.reset_to_prior(&plan.settings, rng);
+        },
+    ))
+}
+
+/// The provenance of one run (`run.json`).
+#[derive(Debug, Serialize)]
+pub struct RunJson<'a> {
+    /// The program's version.
+    pub dualctl_version: &'static str,
+    /// `simulate`.
+    pub command: &'static str,
+    /// The paper's name of the controller.
+    pub controller: &'static str,
+    /// The scenario file, if any.
+    pub scenario: Option<String>,
+    /// The trajectory kind.
+    pub trajectory: dualctl_sim::TrajectoryKind,
+    /// The run's seed.
+    pub seed: u64,
+    /// The settings.
+    pub settings: SettingsJson,
+    /// The robot's point load.
+    pub load: LoadJson,
+    /// The injected faults.
+    pub faults: Vec<String>,
+    /// The simulated robot.
+    pub robot: RobotJson,
+    /// The NTNA model.
+    pub nominal_robot: RobotJson,
+    /// `C(k_end)`.
+    pub cost: f64,
+    /// Largest pose error norm.
+    pub max_pose_error: f64,
+    /// Largest torque norm (N m).
+    pub max_torque: f64,
+    /// Whether the run diverged.
+    pub diverged: bool,
+    /// The last step's fault counters.
+    pub fault_counters: Option<&'a dualctl_core::FaultCounters>,
+}
+
+/// The run's settings in `run.json`.
+#[derive(Debug, Serialize)]
+#[allow(non_snake_case, missing_docs)]
+pub struct SettingsJson {
+    pub period: f64,
+    pub duration: f64,
+    pub steps: usize,
+    pub noise_std: f64,
+    pub noise_mode: dualctl_sim::NoiseMode,
+    pub integrator: IntegratorJson,
+    pub initial_error: [f64; 3],
+    pub k_d: f64,
+    pub kinematic_gains: GainsJson,
+    pub estimator: EstimatorJson,
+    pub ukf: UkfJson,
+    pub Q1: [f64; 2],
+    pub Q2: [f64; 2],
+    pub Q3: Option<[f64; 2]>,
+    pub z0_variance: f64,
+    pub neurons: usize,
+    pub safety: dualctl_sim::SafetyPreset,
+    pub torque_limit: Option<f64>,
+}
+
+/// The plant integrator in provenance JSON.
+#[derive(Debug, Serialize)]
+#[allow(missing_docs)]
+pub struct IntegratorJson {
+    pub method: &'static str,
+    pub substeps: usize,
+}
+
+/// Kinematic gains in provenance JSON.
+#[derive(Debug, Serialize)]
+#[allow(missing_docs)]
+pub struct GainsJson {
+    pub k1: f64,
+    pub k2: f64,
+    pub k3: f64,
+}
+
+impl From<&dualctl_core::KinematicGains> for GainsJson {
+    fn from(g: &dualctl_core::KinematicGains) -> Self {
+        Self {
+            k1: g.k1,
+            k2: g.k2,
+            k3: g.k3,
+        }
+    }
+}
+
+/// `P₀`, `Q_ρ`, `R_ε` in provenance JSON.
+#[derive(Debug, Serialize)]
+#[allow(non_snake_case, missing_docs)]
+pub struct EstimatorJson {
+    pub P0: f64,
+    pub Q_rho: f64,
+    pub R_eps: f64,
+}
+
+impl From<&dualctl_core::EstimatorConfig> for EstimatorJson {
+    fn from(e: &dualctl_core::EstimatorConfig) -> Self {
+        Self {
+            P0: e.p0,
+            Q_rho: e.q_rho,
+            R_eps: e.r_eps,
+        }
+    }
+}
+
+/// The UKF scaling in provenance JSON.
+#[derive(Debug, Serialize)]
+#[allow(missing_docs)]
+pub struct UkfJson {
+    pub alpha: f64,
+    pub beta: f64,
+    pub kappa: f64,
+}
+
+impl From<&dualctl_core::UkfParams> for UkfJson {
+    fn from(u: &dualctl_core::UkfParams) -> Self {
+        Self {
+            alpha: u.alpha,
+            beta: u.beta,
+            kappa: u.kappa,
+        }
+    }
+}
+
+/// A point load in provenance JSON.
+#[derive(Debug, Serialize)]
+#[allow(missing_docs)]
+pub struct LoadJson {
+    pub mass: f64,
+    pub offset: f64,
+}
+
+/// Writes `timeseries.csv`, the `trajectory` and `errors` figures and
+/// `run.json` of a run into `dir`.
+#[allow(clippy::too_many_arguments)]
+pub fn write_outputs(
+    dir: &Path,
+    plan: &Plan,
+    scenario_file: Option<&Path>,
+    kind: ControllerKind,
+    robot: &Robot,
+    faults: &[Fault],
+    result: &SimResult,
+) -> Result<()> {
+    let settings = &plan.settings;
+    let cfg = &plan.sim;
+    write_timeseries(&dir.join("timeseries.csv"), &result.records)?;
+    let name = kind.label();
+    dualctl_plot::save(
+        &trajectory_figure(name, &result.records),
+        &dir.join("trajectory"),
+    )?;
+    dualctl_plot::save(
+        &errors_figure(name, &result.records, faults),
+        &dir.join("errors"),
+    )?;
+    let sc = &plan.scenario;
+    let summary = RunJson {
+        dualctl_version: env!("CARGO_PKG_VERSION"),
+        command: "simulate",
+        controller: name,
+        scenario: scenario_file.map(|p| p.display().to_string()),
+        trajectory: sc.trajectory.kind,
+        seed: cfg.seed,
+        settings: SettingsJson {
+            period: cfg.period,
+            duration: cfg.duration,
+            steps: result.steps,
+            noise_std: cfg.noise_std,
+            noise_mode: cfg.noise_mode,
+            integrator: IntegratorJson {
+                method: "rk4",
+                substeps: cfg.integrator.substeps,
+            },
+            initial_error: [
+                cfg.initial_error[0],
+                cfg.initial_error[1],
+                cfg.initial_error[2],
+            ],
+            k_d: settings.k_d,
+            kinematic_gains: (&settings.gains).into(),
+            estimator: (&settings.estimator).into(),
+            ukf: (&settings.ukf).into(),
+            Q1: [settings.q1[0], settings.q1[1]],
+            Q2: [settings.q2[0], settings.q2[1]],
+            Q3: kind.mode().map(|m| {
+                let q = m.q3(&settings.q1);
+                [q[0], q[1]]
+            }),
+            z0_variance: settings.z0_variance,
+            neurons: settings.neurons,
+            safety: sc.controller.safety,
+            torque_limit: settings.torque_limit,
+        },
+        load: LoadJson {
+            mass: sc.robot.load_mass,
+            offset: sc.robot.load_offset,
+        },
+        faults: faults.iter().map(ToString::to_string).collect(),
+        robot: robot.into(),
+        nominal_robot: (&settings.nominal).into(),
+        cost: result.cost,
+        max_pose_error: result.max_pose_error,
+        max_torque: result.max_torque,
+        diverged: result.diverged,
+        fault_counters: result.records.last().map(|r| &r.diagnostics.counters),
+    };
+    write_json(&dir.join("run.json"), &summary)
+}
