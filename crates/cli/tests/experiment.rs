@@ -245,3 +245,36 @@ fn experiment_takes_faults_from_flags_and_scenarios() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("reset@1"));
     assert!(!tmp.path().join("x").exists());
 }
+
+#[test]
+fn experiments_take_the_network_size() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("n3");
+    let o = out.to_str().unwrap();
+    let args = [
+        "experiment",
+        "line-reset",
+        "--neurons",
+        "3",
+        "--duration",
+        "1",
+        "--reset-time",
+        "0.5",
+        "--out",
+        o,
+    ];
+    let r = dualctl(&args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(j["controller_settings"]["neurons"], 3);
+    // N = 5 L + 2 parameters, and the UKF's kappa = 3 - N.
+    assert_eq!(
+        j["line_reset"]["reset_estimate"].as_array().unwrap().len(),
+        17
+    );
+    assert_eq!(j["controller_settings"]["ukf"]["kappa"], -14.0);
+    let bad = dualctl(&["experiment", "tracking", "--neurons", "7", "--out", o]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--neurons 7"));
+}

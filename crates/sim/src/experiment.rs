@@ -379,12 +379,27 @@ impl ExperimentSettings {
     /// Controller `kind`, with the seed's `ẑ₀`. The nominal robot gives the
     /// kinematic law its geometry (`r`, `b`, exact in the plant too) and the
     /// computed-torque law its model.
-    pub fn build_controller(
+    ///
+    /// The network has `L` neurons and `N = 5L + 2` parameters (they must
+    /// match `controller.neurons`); the UKF weights are
+    /// [`UkfParams::experiment`]`(N)`, `κ = 3 − N`.
+    pub fn build_controller<const L: usize, const N: usize>(
         &self,
         kind: ControllerKind,
-    ) -> Result<ExperimentController, ConfigError> {
+    ) -> Result<AnyController<L, N>, ConfigError> {
+        if self.controller.neurons != L {
+            return Err(ConfigError::new(
+                "neurons",
+                self.controller.neurons as f64,
+                "the network size the controller type is built for",
+            ));
+        }
         let z0 = initial_estimate::<N>(self.seed, self.controller.z0_variance);
-        ExperimentController::build(kind, &self.controller, &self.plant.nominal, z0)
+        let settings = ControllerSettings {
+            ukf: UkfParams::experiment(N),
+            ..self.controller
+        };
+        AnyController::build(kind, &settings, &self.plant.nominal, z0)
     }
 
     fn run_settings(&self, duration: f64, initial_error: Pose) -> RunSettings {
@@ -419,8 +434,8 @@ pub struct ExperimentResult {
     pub event_time: f64,
     /// The runs, in the order of the experiment's controller list.
     pub runs: Vec<ControllerRun>,
-    /// The reset value of `ẑ` (line test).
-    pub reset_estimate: Option<ParamVec<N>>,
+    /// The reset value of `ẑ` (line test), `N = 5L + 2` entries.
+    pub reset_estimate: Option<Vec<f64>>,
     /// The true robot of the plant.
     pub true_robot: Robot,
 }
@@ -492,9 +507,20 @@ pub fn tracking_run<H>(
 where
     H: FnMut(usize, &mut ExperimentController),
 {
+    tracking_run_l::<L, N, H>(cfg, kind, hook)
+}
+
+fn tracking_run_l<const L: usize, const N: usize, H>(
+    cfg: &TrackingConfig,
+    kind: ControllerKind,
+    hook: H,
+) -> Result<ControllerRun, ConfigError>
+where
+    H: FnMut(usize, &mut AnyController<L, N>),
+{
     let s = &cfg.settings;
     let plant = s.build_plant()?;
-    let mut c = s.build_controller(kind)?;
+    let mut c = s.build_controller::<L, N>(kind)?;
     let reference = Trajectory::demanding(cfg.trajectory);
     let outcome = run_realistic(
         &plant,
@@ -512,13 +538,10 @@ where
 }
 
 /// The tracking experiment (Fig. 9 a, b): [`TRACKING_CONTROLLERS`] in
-/// parallel, summaries from `t = 0`.
+/// parallel, summaries from `t = 0`, with `controller.neurons` neurons.
 pub fn tracking(cfg: &TrackingConfig) -> Result<ExperimentResult, ConfigError> {
     let plant = cfg.settings.build_plant()?;
-    let runs = TRACKING_CONTROLLERS
-        .par_iter()
-        .map(|k| tracking_run(cfg, *k, |_, _| {}))
-        .collect::<Result<Vec<_>, _>>()?;
+    let runs = crate::with_neurons!(cfg.settings.controller.neurons, tracking_runs(cfg))??;
     Ok(ExperimentResult {
         name: "tracking",
         event_time: 0.0,
@@ -568,23 +591,49 @@ impl LineResetConfig {
 
     /// The reset estimate: `N(0, σ² I)` from the seed's events stream.
     #[must_use]
-    pub fn reset_estimate(&self) -> ParamVec<N> {
+    pub fn reset_estimate<const N: usize>(&self) -> ParamVec<N> {
         reset_estimate_draw(self.settings.seed, self.reset_variance)
     }
 
     /// The reset covariance `P₀`.
     #[must_use]
-    pub fn reset_covariance(&self) -> ParamCov<N> {
+    pub fn reset_covariance<const N: usize>(&self) -> ParamCov<N> {
         self.settings.controller.estimator.initial_covariance::<N>()
     }
 }
 
+/// [`reset_estimate_draw`] with `n` entries, as plain numbers.
+#[must_use]
+pub fn reset_estimate_values(seed: u64, variance: f64, n: usize) -> Vec<f64> {
+    let mut rng = stream(seed, Stream::Events);
+    let normal = Normal::new(0.0, variance.max(0.0).sqrt()).expect("finite variance");
+    (0..n).map(|_| normal.sample(&mut rng)).collect()
+}
+
 /// `ẑ ~ N(0, variance · I)` from [`Stream::Events`] of `seed`.
 #[must_use]
-pub fn reset_estimate_draw(seed: u64, variance: f64) -> ParamVec<N> {
+pub fn reset_estimate_draw<const N: usize>(seed: u64, variance: f64) -> ParamVec<N> {
     let mut rng = stream(seed, Stream::Events);
     let normal = Normal::new(0.0, variance.max(0.0).sqrt()).expect("finite variance");
     ParamVec::<N>::from_fn(|_, _| normal.sample(&mut rng))
+}
+
+fn tracking_runs<const L: usize, const N: usize>(
+    cfg: &TrackingConfig,
+) -> Result<Vec<ControllerRun>, ConfigError> {
+    TRACKING_CONTROLLERS
+        .par_iter()
+        .map(|k| tracking_run_l::<L, N, _>(cfg, *k, |_, _| {}))
+        .collect()
+}
+
+fn line_reset_runs<const L: usize, const N: usize>(
+    cfg: &LineResetConfig,
+) -> Result<Vec<ControllerRun>, ConfigError> {
+    LINE_RESET_CONTROLLERS
+        .par_iter()
+        .map(|k| line_reset_run_l::<L, N, _>(cfg, *k, |_, _| {}))
+        .collect()
 }
 
 /// The controllers of the line test: the six adaptive ones.
@@ -596,26 +645,37 @@ pub const LINE_RESET_CONTROLLERS: [ControllerKind; 6] = ControllerKind::ADAPTIVE
 pub fn line_reset_run<H>(
     cfg: &LineResetConfig,
     kind: ControllerKind,
-    mut hook: H,
+    hook: H,
 ) -> Result<ControllerRun, ConfigError>
 where
     H: FnMut(usize, &mut ExperimentController),
 {
+    line_reset_run_l::<L, N, H>(cfg, kind, hook)
+}
+
+fn line_reset_run_l<const L: usize, const N: usize, H>(
+    cfg: &LineResetConfig,
+    kind: ControllerKind,
+    mut hook: H,
+) -> Result<ControllerRun, ConfigError>
+where
+    H: FnMut(usize, &mut AnyController<L, N>),
+{
     let s = &cfg.settings;
     let plant = s.build_plant()?;
-    let mut c = s.build_controller(kind)?;
+    let mut c = s.build_controller::<L, N>(kind)?;
     let reference = Trajectory::Line {
         speed: cfg.speed,
         duration: cfg.duration,
     };
-    let (z, p) = (cfg.reset_estimate(), cfg.reset_covariance());
+    let (z, p) = (cfg.reset_estimate::<N>(), cfg.reset_covariance::<N>());
     let k_reset = cfg.reset_step();
     let outcome = run_realistic(
         &plant,
         &mut c,
         &reference,
         &s.run_settings(cfg.duration, cfg.initial_error),
-        |k, c: &mut ExperimentController| {
+        |k, c: &mut AnyController<L, N>| {
             if k == k_reset {
                 c.reset_estimate(&z, &p);
             }
@@ -648,15 +708,18 @@ pub fn line_reset(cfg: &LineResetConfig) -> Result<ExperimentResult, ConfigError
             "in (0, duration) s",
         ));
     }
-    let runs = LINE_RESET_CONTROLLERS
-        .par_iter()
-        .map(|k| line_reset_run(cfg, *k, |_, _| {}))
-        .collect::<Result<Vec<_>, _>>()?;
+    let neurons = cfg.settings.controller.neurons;
+    let runs = crate::with_neurons!(neurons, line_reset_runs(cfg))??;
+    let n = 5 * neurons + 2;
     Ok(ExperimentResult {
         name: "line-reset",
         event_time: cfg.reset_step() as f64 * plant.period(),
         runs,
-        reset_estimate: Some(cfg.reset_estimate()),
+        reset_estimate: Some(reset_estimate_values(
+            cfg.settings.seed,
+            cfg.reset_variance,
+            n,
+        )),
         true_robot: *plant.true_robot(),
     })
 }

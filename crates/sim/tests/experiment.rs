@@ -146,8 +146,8 @@ fn spy_run(
         seen: Vec::new(),
     };
     let (z, p, kr) = (
-        cfg.reset_estimate(),
-        cfg.reset_covariance(),
+        cfg.reset_estimate::<27>(),
+        cfg.reset_covariance::<27>(),
         cfg.reset_step(),
     );
     let out = run_realistic(
@@ -316,7 +316,7 @@ fn reset_restores_p0_and_dual_mode_recovers() {
     let cfg = LineResetConfig::new(0);
     let kr = cfg.reset_step();
     assert_eq!(kr, 1000);
-    let (z_reset, p0) = (cfg.reset_estimate(), cfg.reset_covariance());
+    let (z_reset, p0) = (cfg.reset_estimate::<27>(), cfg.reset_covariance::<27>());
     assert_eq!(p0.trace(), 13.5);
     for kind in [ControllerKind::UtDua, ControllerKind::EkfDua] {
         let mut seen = false;

@@ -1147,3 +1147,49 @@ mod tests {
         assert!(Scenario::from_toml("[trajectory]\nkind = \"spiral\"\n").is_err());
     }
 }
+
+#[cfg(test)]
+mod override_tests {
+    use super::*;
+
+    #[test]
+    fn with_values_sets_keys_and_names_bad_ones() {
+        let s = Scenario::default()
+            .with_values([
+                ("trajectory.v0", toml::Value::Float(1.0)),
+                ("controller.neurons", toml::Value::Integer(8)),
+                ("experiment.effects.lag", toml::Value::Boolean(false)),
+            ])
+            .unwrap();
+        assert_eq!(s.trajectory.v0, 1.0);
+        assert_eq!(s.controller.neurons, 8);
+        assert!(!s.experiment.effects.lag);
+        s.build().unwrap();
+        let e = Scenario::default()
+            .with_values([("controller.gain", toml::Value::Float(1.0))])
+            .unwrap_err();
+        assert_eq!(e.key, "controller.gain");
+        let e = Scenario::default()
+            .with_values([("controller.k_d", toml::Value::Float(1.5))])
+            .unwrap()
+            .validate()
+            .unwrap_err();
+        assert_eq!(e.key, "controller.k_d");
+        assert_eq!(e.to_string(), "controller.k_d = 1.5: must be in (-1, 1)");
+        let e = Scenario::default()
+            .with_values([("experiment.lag_ms", toml::Value::Float(f64::NAN))])
+            .unwrap()
+            .validate()
+            .unwrap_err();
+        assert_eq!(e.key, "experiment.lag_ms");
+    }
+
+    #[test]
+    fn core_errors_carry_the_key_path() {
+        let mut s = Scenario::default();
+        s.robot.m_c = -1.0;
+        // The scenario's own check and the core's name the same key.
+        assert_eq!(s.validate().unwrap_err().key, "robot.m_c");
+        assert_eq!(s.robot().unwrap_err().key, "robot.m_c");
+    }
+}

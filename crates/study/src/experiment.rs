@@ -58,6 +58,7 @@ pub fn settings(plan: &Plan) -> Result<ExperimentSettings> {
     s.report = e.applied_torque;
     s.controller.safety = e.safety.config();
     s.controller.neurons = e.neurons;
+    s.controller.ukf = dualctl_core::UkfParams::experiment(5 * e.neurons + 2);
     s.build_plant()?;
     Ok(s)
 }
@@ -165,7 +166,7 @@ pub fn run(which: Which, plan: &Plan, dir: &Path) -> Result<ExperimentOutcome> {
             "reset_time": r.event_time,
             "reset_step": cfg.reset_step(),
             "reset_variance": cfg.reset_variance,
-            "reset_estimate": r.reset_estimate.map(|z| z.iter().copied().collect::<Vec<_>>()),
+            "reset_estimate": r.reset_estimate.clone(),
             "reset_covariance": format!("P0 = {} I", settings.controller.estimator.p0),
             "initial_error": [cfg.initial_error[0], cfg.initial_error[1], cfg.initial_error[2]],
         });
