@@ -151,7 +151,7 @@ pub fn apply(
     file: Option<(&Path, &str)>,
     overrides: &Overrides,
 ) -> Result<Scenario, CliError> {
-    let flag_of = |key: &str| overrides.iter().find(|(k, _, _)| *k == key).map(|o| o.2);
+    let flag_of = |key: &str| flag_for(overrides, key);
     let sc = sc
         .with_values(overrides.iter().map(|(k, v, _)| (*k, v.clone())))
         .map_err(|e| flag_error(&e, flag_of(&e.key)))?;
@@ -167,11 +167,21 @@ pub fn apply(
     Ok(sc)
 }
 
+/// The flag that set `key` (or the vector `key` is an element of:
+/// `robot.friction` for `robot.friction[0]`).
+fn flag_for(overrides: &Overrides, key: &str) -> Option<&'static str> {
+    let base = key.split('[').next().unwrap_or(key);
+    overrides
+        .iter()
+        .find(|(k, _, _)| *k == key || *k == base)
+        .map(|o| o.2)
+}
+
 /// A study error in the CLI's words, naming the flag that set its key.
 pub fn flagged(e: dualctl_study::StudyError, overrides: &Overrides) -> CliError {
     match e {
         dualctl_study::StudyError::Config(c) => {
-            let flag = overrides.iter().find(|(k, _, _)| *k == c.key).map(|o| o.2);
+            let flag = flag_for(overrides, &c.key);
             flag_error(&c, flag)
         }
         other => other.into(),
@@ -268,9 +278,20 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
-/// The position of `section.key` in the text (its line, or the section's, or 1:1).
+/// The position of `section.key` in the text (its line, or the section's, or
+/// 1:1). An element of a vector key (`controller.q1[0]`, as the core reports
+/// it) is at the line of the vector (`q1 = ...`).
 fn key_position(text: &str, key: &str) -> (usize, usize) {
     let (section, name) = key.rsplit_once('.').unwrap_or(("", key));
+    // The name without a trailing index suffix `[i]`.
+    let name = match name.strip_suffix(']').and_then(|n| n.rsplit_once('[')) {
+        Some((base, i))
+            if !base.is_empty() && !i.is_empty() && i.bytes().all(|b| b.is_ascii_digit()) =>
+        {
+            base
+        }
+        _ => name,
+    };
     let mut current = String::new();
     let mut section_line = None;
     for (i, line) in text.lines().enumerate() {

@@ -89,6 +89,18 @@ fn bad_input_is_one_line_exit_2_and_writes_nothing() {
         ]),
         "--period",
     );
+    // An element of a vector flag is named by the flag.
+    assert_usage_error(
+        &dualctl(&[
+            "simulate",
+            "--controller",
+            "ptna",
+            "--friction=-1,0.25",
+            "--out",
+            o,
+        ]),
+        "invalid --friction -1",
+    );
     assert!(!out.exists(), "an output directory was created");
     // Unwritable: a path below a regular file.
     let file = tmp.path().join("file");

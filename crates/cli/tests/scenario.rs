@@ -184,3 +184,37 @@ fn reproduce_writes_everything_into_one_folder() {
         assert!(report.contains(needle), "{needle} missing from report.md");
     }
 }
+
+#[test]
+fn element_errors_of_vector_keys_are_located_at_the_vector() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bad = tmp.path().join("bad.toml");
+    // The core reports vectors element-wise; the line is the vector's.
+    std::fs::write(
+        &bad,
+        "[controller]\nperiod = 0.05\n q1 = [1.0, -1.0]\n\n[robot]\nfriction = [0.2, 0.2]\n",
+    )
+    .unwrap();
+    let e = stderr_line(&dualctl(&["scenario", "check", bad.to_str().unwrap()]));
+    assert!(
+        e.contains("bad.toml:3:2:") && e.contains("controller.q1[1] = -1: must be > 0"),
+        "{e}"
+    );
+    std::fs::write(
+        &bad,
+        "[robot]\nr = 0.0625\nfriction = [-0.5, 0.25]\n\n[nominal]\nfriction = [0.25, 0.25]\n",
+    )
+    .unwrap();
+    let e = stderr_line(&dualctl(&["scenario", "check", bad.to_str().unwrap()]));
+    assert!(
+        e.contains("bad.toml:3:1:") && e.contains("robot.friction[0] = -0.5: must be >= 0"),
+        "{e}"
+    );
+    // A study bound, stricter than the core's range, is located too.
+    std::fs::write(&bad, "[nominal]\nm_c = 26.0\nd = 12.0\n").unwrap();
+    let e = stderr_line(&dualctl(&["scenario", "check", bad.to_str().unwrap()]));
+    assert!(
+        e.contains("bad.toml:3:1:") && e.contains("nominal.d = 12: must be in [-10, 10] m"),
+        "{e}"
+    );
+}

@@ -111,7 +111,7 @@ fn main() {
             initial_estimate::<27>(3, 0.025),
         )
         .expect("valid settings");
-        let r = simulate(&robot, &mut c, &track, &cfg);
+        let r = simulate(&robot, &mut c, &track, &cfg).expect("valid run settings");
         println!(
             "{kind}: cost {:.4}, max pose error {:.4} m",
             r.cost, r.max_pose_error

@@ -28,7 +28,8 @@ fn main() {
                         noise_std: 0.0,
                         ..SimConfig::default()
                     },
-                );
+                )
+                .expect("valid run settings");
                 let (z, _) = c.estimate().unwrap();
                 let g = Mlp5::g(z);
                 let gt = robot.discrete_g(0.05);

@@ -431,3 +431,221 @@ mod tests {
         assert!(crate::with_neurons!(7, n()).is_err());
     }
 }
+
+macro_rules! network_sizes {
+    ($($V:ident => $l:literal, $n:literal;)+) => {
+        /// Any of the eight controllers with a network size chosen at run
+        /// time (one of [`SUPPORTED_NEURONS`]): what front-ends without const
+        /// generics (Python, C) hold. Static dispatch inside; the controller
+        /// is boxed once when built (the sizes differ by two orders of
+        /// magnitude: `L = 20` carries 102 × 102 covariances), and the
+        /// control step allocates nothing.
+        #[derive(Debug, Clone)]
+        pub enum DynController {
+            $(
+                #[doc = concat!("`L = ", stringify!($l), "`, `N = ", stringify!($n), "`.")]
+                $V(Box<AnyController<$l, $n>>),
+            )+
+        }
+
+        impl DynController {
+            /// Builds controller `kind` with `settings.neurons` neurons for a
+            /// run on `robot`, with initial estimate `z0` (`N = 5L + 2`
+            /// entries; ignored by NTNA and PTNA).
+            pub fn build(
+                kind: ControllerKind,
+                settings: &ControllerSettings,
+                robot: &Robot,
+                z0: &[f64],
+            ) -> Result<Self, ConfigError> {
+                let n = 5 * settings.neurons + 2;
+                if z0.len() != n {
+                    return Err(ConfigError::keyed(
+                        "z0",
+                        "ẑ₀",
+                        z0.len() as f64,
+                        "N = 5 L + 2 entries",
+                    ));
+                }
+                match settings.neurons {
+                    $($l => Ok(Self::$V(Box::new(AnyController::build(
+                        kind,
+                        settings,
+                        robot,
+                        ParamVec::<$n>::from_column_slice(z0),
+                    )?))),)+
+                    other => Err(ConfigError::new("neurons", other as f64, NEURONS_ALLOWED)),
+                }
+            }
+
+            /// Builds controller `kind` with the seed's prior draw
+            /// `ẑ₀ ~ N(0, z0_variance I)` (as every run of the simulator).
+            pub fn build_seeded(
+                kind: ControllerKind,
+                settings: &ControllerSettings,
+                robot: &Robot,
+                seed: u64,
+            ) -> Result<Self, ConfigError> {
+                match settings.neurons {
+                    $($l => Ok(Self::$V(Box::new(AnyController::build(
+                        kind,
+                        settings,
+                        robot,
+                        initial_estimate::<$n>(seed, settings.z0_variance),
+                    )?))),)+
+                    other => Err(ConfigError::new("neurons", other as f64, NEURONS_ALLOWED)),
+                }
+            }
+
+            /// Hidden neurons `L`.
+            #[must_use]
+            pub fn neurons(&self) -> usize {
+                match self {
+                    $(Self::$V(_) => $l,)+
+                }
+            }
+
+            /// The cumulative fault counters.
+            #[must_use]
+            pub fn counters(&self) -> &dualctl_core::FaultCounters {
+                match self {
+                    $(Self::$V(c) => c.counters(),)+
+                }
+            }
+
+            /// The estimate `ẑ` (`N` entries) and the covariance `P`
+            /// (`N × N`, column-major) of an adaptive controller.
+            #[must_use]
+            pub fn estimate(&self) -> Option<(&[f64], &[f64])> {
+                match self {
+                    $(Self::$V(c) => c.estimate().map(|(z, p)| (z.as_slice(), p.as_slice())),)+
+                }
+            }
+
+            /// Resets `(ẑ, P)` of an adaptive controller (`P` column-major);
+            /// `Ok(false)` for NTNA and PTNA, an error for wrong sizes.
+            pub fn reset_estimate(&mut self, z: &[f64], p: &[f64]) -> Result<bool, ConfigError> {
+                let n = 5 * self.neurons() + 2;
+                if z.len() != n || p.len() != n * n {
+                    return Err(ConfigError::keyed(
+                        "z",
+                        "ẑ, P",
+                        z.len() as f64,
+                        "N = 5 L + 2 entries and an N × N covariance",
+                    ));
+                }
+                Ok(match self {
+                    $(Self::$V(c) => c.reset_estimate(
+                        &ParamVec::<$n>::from_column_slice(z),
+                        &ParamCov::<$n>::from_column_slice(p),
+                    ),)+
+                })
+            }
+
+            /// [`AnyController::reset_to_prior`].
+            pub fn reset_to_prior(
+                &mut self,
+                settings: &ControllerSettings,
+                rng: &mut rand_chacha::ChaCha8Rng,
+            ) -> bool {
+                match self {
+                    $(Self::$V(c) => c.reset_to_prior(settings, rng),)+
+                }
+            }
+        }
+
+        impl Controller for DynController {
+            fn step(&mut self, input: &StepInput) -> StepOutput {
+                match self {
+                    $(Self::$V(c) => c.step(input),)+
+                }
+            }
+
+            fn step_at(&mut self, t: f64, input: &StepInput) -> StepOutput {
+                match self {
+                    $(Self::$V(c) => c.step_at(t, input),)+
+                }
+            }
+
+            fn reset(&mut self) {
+                match self {
+                    $(Self::$V(c) => c.reset(),)+
+                }
+            }
+        }
+    };
+}
+
+network_sizes! {
+    L1 => 1, 7;
+    L2 => 2, 12;
+    L3 => 3, 17;
+    L4 => 4, 22;
+    L5 => 5, 27;
+    L6 => 6, 32;
+    L8 => 8, 42;
+    L10 => 10, 52;
+    L12 => 12, 62;
+    L16 => 16, 82;
+    L20 => 20, 102;
+}
+
+#[cfg(test)]
+mod dyn_tests {
+    use super::*;
+    use crate::run::{simulate, SimConfig};
+    use crate::trajectory::{Trajectory, TrajectoryKind};
+
+    /// The runtime-sized controller runs exactly as the const-generic one.
+    #[test]
+    fn dyn_controller_matches_the_generic_one() {
+        let robot = Robot::nominal();
+        let traj = Trajectory::builtin(TrajectoryKind::Line).with_duration(3.0);
+        let cfg = SimConfig::default();
+        for l in [3, 5] {
+            let settings = ControllerSettings {
+                neurons: l,
+                ..ControllerSettings::default()
+            };
+            let mut d =
+                DynController::build_seeded(ControllerKind::UtDua, &settings, &robot, 1).unwrap();
+            assert_eq!(d.neurons(), l);
+            let rd = simulate(&robot, &mut d, &traj, &cfg).unwrap();
+            fn generic<const L: usize, const N: usize>(
+                s: &ControllerSettings,
+                robot: &Robot,
+                traj: &Trajectory,
+                cfg: &SimConfig,
+            ) -> crate::run::SimResult {
+                let mut c = AnyController::<L, N>::build(
+                    ControllerKind::UtDua,
+                    s,
+                    robot,
+                    initial_estimate::<N>(1, s.z0_variance),
+                )
+                .unwrap();
+                simulate(robot, &mut c, traj, cfg).unwrap()
+            }
+            let rg = crate::with_neurons!(l, generic(&settings, &robot, &traj, &cfg)).unwrap();
+            assert_eq!(rd, rg);
+            let (z, p) = d.estimate().unwrap();
+            let n = 5 * l + 2;
+            assert_eq!((z.len(), p.len()), (n, n * n));
+            let (z, p) = (z.to_vec(), p.to_vec());
+            assert_eq!(d.reset_estimate(&z, &p), Ok(true));
+            assert!(d.reset_estimate(&z[1..], &p).is_err());
+        }
+        let bad = ControllerSettings {
+            neurons: 7,
+            ..ControllerSettings::default()
+        };
+        assert!(DynController::build_seeded(ControllerKind::UtDua, &bad, &robot, 0).is_err());
+        assert!(DynController::build(
+            ControllerKind::EkfDua,
+            &ControllerSettings::default(),
+            &robot,
+            &[0.0; 3]
+        )
+        .is_err());
+    }
+}

@@ -46,16 +46,14 @@
 //! [`aggregate`] gives medians over several seeds.
 
 use crate::controllers::{initial_estimate, AnyController, ControllerKind, ControllerSettings};
-use crate::faults::{apply_to_robot, Fault, FaultInjector};
-use crate::realistic::{RealisticConfig, RealisticPlant, RealisticState};
+use crate::faults::{Fault, FaultKind};
+use crate::realistic::{RealisticConfig, RealisticPlant};
 use crate::rng::{stream, Stream};
+use crate::run::{SimResult, StepRecord};
+use crate::session::{Hook, RealisticLoop, Session};
 use crate::trajectory::{DemandingParams, Trajectory};
-use dualctl_core::math::{ParamCov, ParamVec, Pose, Wheels};
-use dualctl_core::tracking::pose_error;
-use dualctl_core::{
-    ConfigError, Controller, Measurement, ReferenceTrajectory, Robot, StepDiagnostics, StepInput,
-    UkfParams,
-};
+use dualctl_core::math::{ParamCov, ParamVec, Pose};
+use dualctl_core::{ConfigError, Controller, ReferenceTrajectory, Robot, UkfParams};
 use rand_distr::{Distribution, Normal};
 use rayon::prelude::*;
 
@@ -106,128 +104,50 @@ pub struct RunSettings {
     pub faults: Vec<Fault>,
 }
 
-/// One control instant `k` of a realistic run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ExperimentRecord {
-    /// `t_k` (s).
-    pub t: f64,
-    /// True pose `p_k`.
-    pub pose: Pose,
-    /// Reference pose `p_{r,k}`.
-    pub reference: Pose,
-    /// True wheel speeds `ν_k` (rad/s).
-    pub nu: Wheels,
-    /// Measured wheel speeds (rad/s).
-    pub nu_meas: Wheels,
-    /// The command `ν_{c,k+1}` issued at `t_k` (rad/s).
-    pub nu_command: Wheels,
-    /// Torque requested by the controller at `t_k` (N m).
-    pub torque_requested: Wheels,
-    /// Mean saturated command over `[t_k, t_{k+1})` (N m).
-    pub torque_command: Wheels,
-    /// Mean torque delivered over `[t_k, t_{k+1})` (N m).
-    pub torque_applied: Wheels,
-    /// The request was clipped during `[t_k, t_{k+1})`.
-    pub saturated: bool,
-    /// `‖p_{r,k} − p_k‖` (heading wrapped).
-    pub pose_error: f64,
-    /// Controller diagnostics.
-    pub diagnostics: StepDiagnostics,
-}
-
-/// The outcome of one realistic run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RunOutcome {
-    /// Per-step records.
-    pub records: Vec<ExperimentRecord>,
-    /// Whether the plant state became non-finite or implausible (the run
-    /// was stopped there).
-    pub diverged: bool,
-}
-
-/// Runs `controller` on the realistic `plant` along `reference`.
+/// Runs `controller` on the realistic `plant` along `reference`, through
+/// the one closed-loop driver ([`Session`]) with the plant in the loop
+/// ([`RealisticLoop`]).
 ///
-/// At each instant `k` the `hook` is called first (with `k` and the
-/// controller, e.g. to reset its estimate); the controller then sees the true
-/// pose, the measured wheel speeds and the torque report of the last period,
-/// and the plant is advanced over one period with its request
-/// ([`RealisticPlant::advance`]). Modelled on [`crate::run::simulate`].
+/// At each instant `k`, just before the control step, `hook` is called
+/// with `k` and the controller (e.g. to reset its estimate); the controller
+/// sees the true pose, the measured wheel speeds and the torque report of
+/// the last period, and the plant is advanced over one period with its
+/// request ([`RealisticPlant::advance`]).
 pub fn run_realistic<C, H>(
     plant: &RealisticPlant,
     controller: &mut C,
     reference: &dyn ReferenceTrajectory,
     settings: &RunSettings,
     mut hook: H,
-) -> RunOutcome
+) -> Result<SimResult, ConfigError>
 where
     C: Controller + ?Sized,
     H: FnMut(usize, &mut C),
 {
-    let mut plant = *plant;
-    let period = plant.period();
-    let steps = (settings.duration / period).round() as usize;
-    let mut injector = FaultInjector::new(&settings.faults, period);
-    let mut events = stream(settings.seed, Stream::Events);
-    let mut rng = stream(settings.seed, Stream::Noise);
-    let normal = Normal::new(0.0, settings.speed_noise_std.max(0.0)).expect("finite noise std");
-    let r0 = reference.sample(0.0);
-    let mut state: RealisticState = plant.initial_state(r0.pose - settings.initial_error);
-    let mut records = Vec::with_capacity(steps + 1);
-    let mut applied: Option<Wheels> = None;
-    let mut diverged = false;
-    for k in 0..=steps {
-        let t = k as f64 * period;
-        hook(k, controller);
-        let ref_now = reference.sample(t);
-        let ref_next = reference.sample(t + period);
-        let mut nu_meas = plant.measure(&state);
-        if settings.speed_noise_std > 0.0 {
-            nu_meas += Wheels::new(normal.sample(&mut rng), normal.sample(&mut rng));
-        }
-        let t_ctrl = injector.sample(t, &mut nu_meas, &mut events, &mut |kind| {
-            apply_to_robot(kind, plant.true_robot_mut());
-        });
-        let out = controller.step_at(
-            t_ctrl,
-            &StepInput {
-                measurement: Measurement {
-                    pose: state.pose,
-                    nu: nu_meas,
-                    y: None,
-                },
-                reference_now: ref_now,
-                reference_next: ref_next,
-                applied_torque: applied,
-            },
-        );
-        let pose_k = state.pose;
-        let nu_k = state.nu;
-        let torque = plant.advance(&mut state, &out.torque);
-        applied = match settings.report {
-            AppliedTorqueReport::MeanDelivered => Some(torque.applied),
-            AppliedTorqueReport::SaturatedCommand => Some(torque.command),
-            AppliedTorqueReport::Omitted => None,
-        };
-        records.push(ExperimentRecord {
-            t,
-            pose: pose_k,
-            reference: ref_now.pose,
-            nu: nu_k,
-            nu_meas,
-            nu_command: out.nu_command,
-            torque_requested: torque.requested,
-            torque_command: torque.command,
-            torque_applied: torque.applied,
-            saturated: torque.saturated,
-            pose_error: pose_error(&ref_now.pose, &pose_k).norm(),
-            diagnostics: out.diagnostics,
-        });
-        if !state.is_sane() {
-            diverged = true;
-            break;
-        }
+    if let Some(f) = settings.faults.iter().find(|f| f.kind == FaultKind::Reset) {
+        return Err(ConfigError::keyed(
+            "faults",
+            "reset fault at t",
+            f.at,
+            "absent: experiments take no reset fault (the line test resets the estimate itself)",
+        ));
     }
-    RunOutcome { records, diverged }
+    let looped = RealisticLoop::new(*plant, settings.report, settings.speed_noise_std)?;
+    let session = Session::new(
+        looped,
+        controller,
+        reference,
+        plant.period(),
+        settings.duration,
+        settings.initial_error,
+        settings.seed,
+        &settings.faults,
+    )?;
+    Ok(session.run(
+        true,
+        &mut |h: Hook<'_, C>| hook(h.k, h.controller),
+        &mut |_, _| {},
+    ))
 }
 
 /// The per-controller figures of merit (see the module docs).
@@ -266,14 +186,14 @@ pub struct Summary {
 #[must_use]
 pub fn summarize(
     name: &str,
-    outcome: &RunOutcome,
+    outcome: &SimResult,
     period: f64,
     event_time: f64,
     steady_window: f64,
 ) -> Summary {
     let recs = &outcome.records;
     let t_end = recs.last().map_or(0.0, |r| r.t);
-    let after: Vec<&ExperimentRecord> = recs
+    let after: Vec<&StepRecord> = recs
         .iter()
         .filter(|r| r.t >= event_time - 1e-9 * period)
         .collect();
@@ -307,15 +227,12 @@ pub fn summarize(
         steady_state_error: steady,
         steady_window,
         recovery_time: if after.is_empty() { None } else { recovery },
-        peak_applied_torque: after
-            .iter()
-            .map(|r| r.torque_applied.norm())
-            .fold(0.0, f64::max),
+        peak_applied_torque: after.iter().map(|r| r.torque.norm()).fold(0.0, f64::max),
         peak_requested_torque: after
             .iter()
             .map(|r| r.torque_requested.norm())
             .fold(0.0, f64::max),
-        time_saturated: after.iter().filter(|r| r.saturated).count() as f64 * period,
+        time_saturated: after.iter().filter(|r| r.plant_saturated).count() as f64 * period,
         cost: after.iter().map(|r| r.pose_error * r.pose_error).sum(),
         diverged: outcome.diverged,
     }
@@ -420,7 +337,7 @@ pub struct ControllerRun {
     /// The controller.
     pub kind: ControllerKind,
     /// Its run.
-    pub outcome: RunOutcome,
+    pub outcome: SimResult,
     /// Its summary.
     pub summary: Summary,
 }
@@ -528,7 +445,7 @@ where
         &reference,
         &s.run_settings(cfg.trajectory.duration, cfg.initial_error),
         hook,
-    );
+    )?;
     let summary = summarize(kind.label(), &outcome, plant.period(), 0.0, s.steady_window);
     Ok(ControllerRun {
         kind,
@@ -681,7 +598,7 @@ where
             }
             hook(k, c);
         },
-    );
+    )?;
     let event = k_reset as f64 * plant.period();
     let summary = summarize(
         kind.label(),

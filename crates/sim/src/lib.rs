@@ -26,15 +26,19 @@ pub mod plant;
 pub mod realistic;
 pub mod rng;
 pub mod run;
+pub mod session;
 pub mod sweep;
 pub mod trajectory;
 pub mod trial;
 
-pub use controllers::{AnyController, ControllerKind, ControllerSettings, SafetyPreset};
+pub use controllers::{
+    AnyController, ControllerKind, ControllerSettings, DynController, SafetyPreset,
+};
 pub use faults::{Fault, FaultKind};
 pub use plant::{Integrator, PlantState};
 pub use run::{
     simulate, simulate_observed, simulate_with, NoiseMode, SimConfig, SimResult, StepRecord,
 };
+pub use session::{Delivered, Hook, IdealPlant, Plant, RealisticLoop, Session};
 pub use trajectory::{Trajectory, TrajectoryKind};
 pub use trial::{TrialParams, TrialRanges, TrialSetup};

@@ -120,7 +120,7 @@ fn trial_rows<const L: usize, const N: usize>(
     let mut rows = Vec::with_capacity(8);
     for kind in ControllerKind::ALL {
         let mut c = AnyController::<L, N>::build(kind, &study.settings, &t.robot, t.z0)?;
-        let r = simulate(&t.robot, &mut c, &study.trajectory, &t.sim);
+        let r = simulate(&t.robot, &mut c, &study.trajectory, &t.sim)?;
         rows.push(CostRow {
             trial: index,
             controller: kind,

@@ -1,14 +1,12 @@
-//! Closed-loop runs: plant, controller, reference and measurement noise.
+//! Runs on the ideal plant (1)+(5): the settings, the record of a control
+//! instant and the outcome, and the [`simulate`] entry points over the one
+//! closed-loop driver ([`crate::session`]).
 
-use crate::faults::{apply_to_robot, Fault, FaultInjector, FaultKind};
-use crate::plant::{Integrator, PlantState};
-use crate::rng::{stream, Stream};
+use crate::faults::Fault;
+use crate::plant::Integrator;
+use crate::session::{Hook, IdealPlant, Session};
 use dualctl_core::math::{Pose, Wheels};
-use dualctl_core::tracking::{pose_error, tracking_error};
-use dualctl_core::{
-    Controller, Measurement, ReferenceTrajectory, Robot, StepDiagnostics, StepInput,
-};
-use rand_distr::{Distribution, Normal};
+use dualctl_core::{ConfigError, Controller, ReferenceTrajectory, Robot, StepDiagnostics};
 
 crate::named_enum! {
     /// Where the velocity measurement noise enters (the paper is ambiguous;
@@ -63,7 +61,7 @@ impl Default for SimConfig {
     }
 }
 
-/// One control instant of a run.
+/// One control instant `k` of a run, on any plant ([`crate::session`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepRecord {
     /// `t_k` (s).
@@ -78,10 +76,21 @@ pub struct StepRecord {
     pub reference: Pose,
     /// The command `ν_{c,k+1}` issued at `t_k`.
     pub nu_command: Wheels,
-    /// Torque held on `[t_k, t_{k+1})`.
+    /// The (mean) torque delivered on `[t_k, t_{k+1})` (N m); on the ideal
+    /// plant the controller's torque, held.
     pub torque: Wheels,
+    /// The torque the controller requested at `t_k` (N m).
+    pub torque_requested: Wheels,
+    /// The mean saturated command fed to the drive over the period (N m;
+    /// the request on the ideal plant).
+    pub torque_command: Wheels,
+    /// Whether the plant clipped the request during the period (never on
+    /// the ideal plant).
+    pub plant_saturated: bool,
     /// Tracking error `e_k` (8).
     pub error: Pose,
+    /// `‖p_{r,k} − p_k‖` (heading wrapped).
+    pub pose_error: f64,
     /// Controller diagnostics.
     pub diagnostics: StepDiagnostics,
 }
@@ -89,7 +98,7 @@ pub struct StepRecord {
 /// The outcome of a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimResult {
-    /// Per-step records (empty unless `record`).
+    /// Per-step records (empty unless kept).
     pub records: Vec<StepRecord>,
     /// `C(k_end) = Σ_{k=1}^{k_end} ‖p_{r,k} − p_k‖²` (up to divergence).
     pub cost: f64,
@@ -99,23 +108,25 @@ pub struct SimResult {
     pub max_torque: f64,
     /// Whether the plant state became non-finite or implausible.
     pub diverged: bool,
-    /// Number of steps taken.
+    /// Number of control instants taken.
     pub steps: usize,
 }
 
-/// Runs `controller` on `robot` along `reference`.
+/// Runs `controller` on `robot` along `reference`: the ideal plant
+/// ([`IdealPlant`]) in the one closed-loop driver ([`Session`]).
 ///
 /// At each instant `k = 0..k_end` the controller sees the true pose and the
 /// wheel speeds with noise, the reference at `k` and `k + 1`, and the torque
 /// applied over the previous period; the plant is then integrated over one
 /// period with the torque held. The robot starts at rest at
-/// `p_r(0) − initial_error`.
+/// `p_r(0) − initial_error`. An invalid period, duration or noise level is
+/// an error naming it.
 pub fn simulate<C: Controller + ?Sized>(
     robot: &Robot,
     controller: &mut C,
     reference: &dyn ReferenceTrajectory,
     cfg: &SimConfig,
-) -> SimResult {
+) -> Result<SimResult, ConfigError> {
     simulate_with(robot, controller, reference, cfg, &[], &mut |_, _| {})
 }
 
@@ -132,7 +143,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
     cfg: &SimConfig,
     faults: &[Fault],
     on_reset: &mut dyn FnMut(&mut C, &mut rand_chacha::ChaCha8Rng),
-) -> SimResult {
+) -> Result<SimResult, ConfigError> {
     simulate_observed(
         robot,
         controller,
@@ -155,98 +166,31 @@ pub fn simulate_observed<C: Controller + ?Sized>(
     faults: &[Fault],
     on_reset: &mut dyn FnMut(&mut C, &mut rand_chacha::ChaCha8Rng),
     observe: &mut dyn FnMut(&StepRecord, &C),
-) -> SimResult {
-    let mut robot = *robot;
-    let mut events = stream(cfg.seed, Stream::Events);
-    let mut injector = FaultInjector::new(faults, cfg.period);
-    let steps = (cfg.duration / cfg.period).round() as usize;
-    let mut rng = stream(cfg.seed, Stream::Noise);
-    let normal = Normal::new(0.0, cfg.noise_std.max(0.0)).expect("finite noise std");
-    let r0 = reference.sample(0.0);
-    let mut state = PlantState {
-        pose: r0.pose - cfg.initial_error,
-        nu: Wheels::zeros(),
-    };
-    state.pose[2] = dualctl_core::math::wrap_angle(state.pose[2]);
-    let mut records = Vec::with_capacity(if cfg.record { steps + 1 } else { 0 });
-    let mut cost = 0.0;
-    let mut max_pose_error = 0.0f64;
-    let mut max_torque = 0.0f64;
-    let mut applied: Option<Wheels> = None;
-    let mut previous_true_nu = state.nu;
-    let mut diverged = false;
-    let mut taken = 0;
-    for k in 0..=steps {
-        let t = k as f64 * cfg.period;
-        let ref_now = reference.sample(t);
-        let ref_next = reference.sample(t + cfg.period);
-        let noise = Wheels::new(normal.sample(&mut rng), normal.sample(&mut rng));
-        let (mut nu_meas, y) = match cfg.noise_mode {
-            NoiseMode::WheelSpeeds => (state.nu + noise, None),
-            NoiseMode::Output => (state.nu, Some(state.nu - previous_true_nu + noise)),
-        };
-        let mut reset_now = false;
-        let t_ctrl = injector.sample(t, &mut nu_meas, &mut events, &mut |kind| match kind {
-            FaultKind::Reset => reset_now = true,
-            other => apply_to_robot(other, &mut robot),
-        });
-        if reset_now {
-            on_reset(controller, &mut events);
-        }
-        let out = controller.step_at(
-            t_ctrl,
-            &StepInput {
-                measurement: Measurement {
-                    pose: state.pose,
-                    nu: nu_meas,
-                    y: if k == 0 { None } else { y },
-                },
-                reference_now: ref_now,
-                reference_next: ref_next,
-                applied_torque: applied,
-            },
-        );
-        let perr = pose_error(&ref_now.pose, &state.pose).norm();
-        if k >= 1 {
-            cost += perr * perr;
-        }
-        max_pose_error = max_pose_error.max(perr);
-        max_torque = max_torque.max(out.torque.norm());
-        let record = StepRecord {
-            t,
-            pose: state.pose,
-            nu: state.nu,
-            nu_meas,
-            reference: ref_now.pose,
-            nu_command: out.nu_command,
-            torque: out.torque,
-            error: tracking_error(&ref_now.pose, &state.pose),
-            diagnostics: out.diagnostics,
-        };
-        observe(&record, controller);
-        if cfg.record {
-            records.push(record);
-        }
-        taken = k + 1;
-        if k == steps {
-            break;
-        }
-        previous_true_nu = state.nu;
-        state = cfg
-            .integrator
-            .advance(&robot, &state, &out.torque, cfg.period);
-        applied = Some(out.torque);
-        if !state.is_sane() {
-            diverged = true;
-            break;
-        }
-    }
-    SimResult {
-        records,
-        cost,
-        max_pose_error,
-        max_torque,
-        diverged,
-        steps: taken,
-    }
+) -> Result<SimResult, ConfigError> {
+    let plant = IdealPlant::new(
+        *robot,
+        cfg.integrator,
+        cfg.period,
+        cfg.noise_std,
+        cfg.noise_mode,
+    )?;
+    let session = Session::new(
+        plant,
+        controller,
+        reference,
+        cfg.period,
+        cfg.duration,
+        cfg.initial_error,
+        cfg.seed,
+        faults,
+    )?;
+    Ok(session.run(
+        cfg.record,
+        &mut |h: Hook<'_, C>| {
+            if h.reset_fault {
+                on_reset(h.controller, h.events);
+            }
+        },
+        observe,
+    ))
 }

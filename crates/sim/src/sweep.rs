@@ -109,7 +109,7 @@ fn trial<const L: usize, const N: usize>(
             &t.robot,
             t.z0,
         )?;
-        let r = simulate(&t.robot, &mut c, &study.trajectory, &t.sim);
+        let r = simulate(&t.robot, &mut c, &study.trajectory, &t.sim)?;
         out[slot] = (r.cost, r.diverged);
     }
     Ok(out)

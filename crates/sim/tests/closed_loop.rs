@@ -22,6 +22,7 @@ fn run(kind: ControllerKind, robot: &dualctl_core::Robot, seed: u64) -> dualctl_
             ..SimConfig::default()
         },
     )
+    .expect("valid run settings")
 }
 
 /// PTNA cancels the dynamics exactly up to the Euler error of (6) and the
@@ -68,7 +69,8 @@ fn estimation_converges_in_closed_loop() {
                 seed: 3,
                 ..SimConfig::default()
             },
-        );
+        )
+        .expect("valid run settings");
         let (z, _) = c.estimate().unwrap();
         let g_true = robot.discrete_g(0.05);
         let g_est = Mlp5::g(z);
@@ -143,4 +145,91 @@ fn runs_are_reproducible() {
     assert_eq!(a, b);
     let c = run(ControllerKind::UtDua, &robot, 10);
     assert_ne!(a.cost, c.cost);
+}
+
+/// The one driver: stepping a [`dualctl_sim::Session`] by hand (as a
+/// front-end's own loop would) gives exactly the records and cost of
+/// `simulate`; on the ideal plant the delivered torque is the request.
+#[test]
+fn session_steps_reproduce_simulate() {
+    use dualctl_sim::{IdealPlant, Session};
+    let robot = loaded_robot(4.0, -0.2, Friction::new(0.2, 0.3).unwrap()).unwrap();
+    let whole = run(ControllerKind::UtDua, &robot, 7);
+    let settings = ControllerSettings::default();
+    let traj = Trajectory::builtin(TrajectoryKind::Demanding);
+    let z0 = initial_estimate::<27>(7, settings.z0_variance);
+    let mut c =
+        AnyController::<5, 27>::build(ControllerKind::UtDua, &settings, &robot, z0).unwrap();
+    let cfg = SimConfig {
+        seed: 7,
+        ..SimConfig::default()
+    };
+    let plant = IdealPlant::new(
+        robot,
+        cfg.integrator,
+        cfg.period,
+        cfg.noise_std,
+        cfg.noise_mode,
+    )
+    .unwrap();
+    let mut s = Session::new(
+        plant,
+        &mut c,
+        &traj,
+        cfg.period,
+        traj.duration(),
+        cfg.initial_error,
+        cfg.seed,
+        &[],
+    )
+    .unwrap();
+    assert_eq!(s.steps(), 800);
+    let mut records = Vec::new();
+    while let Some(r) = s.step() {
+        assert_eq!(r.torque, r.torque_requested);
+        assert_eq!(r.torque, r.torque_command);
+        assert!(!r.plant_saturated);
+        records.push(r);
+    }
+    assert!(s.step().is_none(), "a finished session stays finished");
+    let by_hand = s.finish(records);
+    assert_eq!(by_hand, whole);
+    assert_eq!(by_hand.records.len(), 801);
+}
+
+/// A zero, negative or non-finite period or duration is an error naming
+/// it, not an unbounded run (`round(duration / 0)` would be `usize::MAX`).
+#[test]
+fn bad_period_or_duration_is_an_error() {
+    let robot = dualctl_core::Robot::nominal();
+    let settings = ControllerSettings::default();
+    let traj = Trajectory::builtin(TrajectoryKind::Line);
+    for (period, duration, key) in [
+        (0.0, 1.0, "period"),
+        (-0.05, 1.0, "period"),
+        (f64::NAN, 1.0, "period"),
+        (0.05, f64::INFINITY, "duration"),
+        (0.05, -1.0, "duration"),
+        (1e-12, 1e4, "duration"),
+    ] {
+        let mut c = AnyController::<5, 27>::build(
+            ControllerKind::Ntna,
+            &settings,
+            &robot,
+            initial_estimate::<27>(0, 0.025),
+        )
+        .unwrap();
+        let e = simulate(
+            &robot,
+            &mut c,
+            &traj,
+            &SimConfig {
+                period,
+                duration,
+                ..SimConfig::default()
+            },
+        )
+        .unwrap_err();
+        assert_eq!(e.key, key, "T = {period}, duration {duration}");
+    }
 }

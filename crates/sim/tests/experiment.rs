@@ -4,11 +4,10 @@ use dualctl_core::math::{ParamCov, Pose, Wheels};
 use dualctl_core::{Controller, StepInput, StepOutput, UpdateStatus};
 use dualctl_sim::experiment::{
     line_reset_run, run_realistic, tracking, tracking_run, tracking_trajectory,
-    AppliedTorqueReport, ExperimentController, ExperimentRecord, LineResetConfig, RunSettings,
-    TrackingConfig, N,
+    AppliedTorqueReport, ExperimentController, LineResetConfig, RunSettings, TrackingConfig, N,
 };
 use dualctl_sim::realistic::{EncoderMode, RealisticConfig, RealisticEffects, RealisticPlant};
-use dualctl_sim::{ControllerKind, Trajectory};
+use dualctl_sim::{ControllerKind, StepRecord, Trajectory};
 use nalgebra::{Cholesky, SymmetricEigen};
 
 /// Checks `(ẑ, P)` of an adaptive controller: finite, `P` exactly symmetric
@@ -34,7 +33,7 @@ fn check_estimate(c: &ExperimentController, k: usize, eig: bool) {
     }
 }
 
-fn check_records_finite(recs: &[ExperimentRecord]) {
+fn check_records_finite(recs: &[StepRecord]) {
     for r in recs {
         let vals = [
             r.pose[0],
@@ -46,8 +45,8 @@ fn check_records_finite(recs: &[ExperimentRecord]) {
             r.nu_meas[1],
             r.torque_requested[0],
             r.torque_requested[1],
-            r.torque_applied[0],
-            r.torque_applied[1],
+            r.torque[0],
+            r.torque[1],
             r.pose_error,
         ];
         assert!(
@@ -138,7 +137,7 @@ fn spy_run(
     cfg: &LineResetConfig,
     kind: ControllerKind,
     report: AppliedTorqueReport,
-) -> (Spy, Vec<ExperimentRecord>, f64) {
+) -> (Spy, Vec<StepRecord>, f64) {
     let s = &cfg.settings;
     let plant = s.build_plant().unwrap();
     let mut spy = Spy {
@@ -170,7 +169,8 @@ fn spy_run(
                 spy.inner.reset_estimate(&z, &p);
             }
         },
-    );
+    )
+    .expect("valid run settings");
     (spy, out.records, s.plant.torque_limit)
 }
 
@@ -187,9 +187,11 @@ fn saturated_torque_is_bounded_and_reaches_the_estimator() {
     for kind in [ControllerKind::EkfHce, ControllerKind::UtCau] {
         let (spy, recs, limit) = spy_run(&cfg, kind, AppliedTorqueReport::MeanDelivered);
         let tol = limit * (1.0 + 1e-12);
-        assert!(recs.iter().all(|r| r.torque_applied.amax() <= tol));
+        assert!(recs.iter().all(|r| r.torque.amax() <= tol));
         assert!(recs.iter().all(|r| r.torque_command.amax() <= tol));
-        let saturated: Vec<usize> = (0..recs.len()).filter(|&k| recs[k].saturated).collect();
+        let saturated: Vec<usize> = (0..recs.len())
+            .filter(|&k| recs[k].plant_saturated)
+            .collect();
         assert!(
             saturated.len() >= 10,
             "{kind}: only {} saturated",
@@ -199,11 +201,7 @@ fn saturated_torque_is_bounded_and_reaches_the_estimator() {
         assert_eq!(spy.seen.len(), recs.len());
         assert_eq!(spy.seen[0], None);
         for k in 1..recs.len() {
-            assert_eq!(
-                spy.seen[k],
-                Some(recs[k - 1].torque_applied),
-                "{kind} k = {k}"
-            );
+            assert_eq!(spy.seen[k], Some(recs[k - 1].torque), "{kind} k = {k}");
         }
         for &k in saturated.iter().filter(|&&k| k + 1 < recs.len()) {
             let told = spy.seen[k + 1].unwrap();
@@ -222,12 +220,15 @@ fn saturated_torque_is_bounded_and_reaches_the_estimator() {
         AppliedTorqueReport::MeanDelivered,
     );
     let (_, blind, _) = spy_run(&cfg, ControllerKind::EkfHce, AppliedTorqueReport::Omitted);
-    let first_sat = told.iter().position(|r| r.saturated).expect("saturates");
+    let first_sat = told
+        .iter()
+        .position(|r| r.plant_saturated)
+        .expect("saturates");
     // Unsaturated periods deliver what was requested (up to the rounding
     // of the period mean), so the blind run can only drift from the first
     // saturated period on.
     assert!(told[..first_sat].iter().all(|r| {
-        (r.torque_applied - r.torque_requested).amax() <= 1e-12 * (1.0 + r.torque_requested.amax())
+        (r.torque - r.torque_requested).amax() <= 1e-12 * (1.0 + r.torque_requested.amax())
     }));
     let first_diff = told
         .iter()

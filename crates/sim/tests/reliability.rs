@@ -48,7 +48,8 @@ fn run(
         &mut |c: &mut AnyController<5, 27>, rng| {
             c.reset_to_prior(&s, rng);
         },
-    );
+    )
+    .expect("valid run settings");
     (r, c)
 }
 
@@ -269,7 +270,8 @@ fn sign_flipped_gain_estimate() {
             seed: 1,
             ..SimConfig::default()
         };
-        let r = simulate_with(&robot, &mut c, &traj, &cfg, &[], &mut |_, _| {});
+        let r = simulate_with(&robot, &mut c, &traj, &cfg, &[], &mut |_, _| {})
+            .expect("valid run settings");
         assert!(r.records[0].diagnostics.gain_suspect);
         peak.push(r.max_torque);
         assert!(r

@@ -107,7 +107,8 @@ fn one_million_steps_with_random_faults() {
                 );
             }
         },
-    );
+    )
+    .expect("valid run settings");
     assert!(!r.diverged);
     assert_eq!(checked, steps + 1);
     eprintln!(

@@ -98,7 +98,7 @@ fn run_l<const L: usize, const N: usize>(
     let mut results = Vec::new();
     for kind in ControllerKind::ALL {
         let mut c = AnyController::<L, N>::build(kind, &r.settings, robot, z0)?;
-        let run = simulate(robot, &mut c, &r.trajectory, &r.sim);
+        let run = simulate(robot, &mut c, &r.trajectory, &r.sim)?;
         write_timeseries(
             &dir.join(format!("timeseries-{}.csv", kind.name())),
             &run.records,
@@ -108,7 +108,7 @@ fn run_l<const L: usize, const N: usize>(
     let mut path_runs = Vec::new();
     for kind in [ControllerKind::UtDua, ControllerKind::EkfDua] {
         let mut c = AnyController::<L, N>::build(kind, &r.settings, robot, z0)?;
-        let run = simulate(robot, &mut c, &r.trajectory, cfg_a);
+        let run = simulate(robot, &mut c, &r.trajectory, cfg_a)?;
         write_timeseries(
             &dir.join(format!("timeseries-{}-initial-error.csv", kind.name())),
             &run.records,

@@ -2,7 +2,13 @@
 //! a researcher can change the robot, the trajectory, the controller or an
 //! experiment without writing Rust. Every front-end (the CLI's flags,
 //! scenario files, and later Python and C) sets these keys; each key exists
-//! once here, with its range and message.
+//! once here. Its range and message exist once too: a key that a core type
+//! holds (`robot.*`, `nominal.*`, the estimator, UKF, gains, `k_d` and the
+//! weights of `[controller]`) is checked by that type's `validate()` in
+//! `dualctl_core`, keyed below the section (`controller.q1[0]`); the others,
+//! and the *study bounds* that are stricter than the core's ([`MAX_D`],
+//! [`MAX_LOAD_MASS`], [`MAX_LOAD_OFFSET`]), are checked here
+//! ([`Scenario::validate`]).
 //!
 //! Every section and key is optional; a missing key takes the built-in
 //! default (Section IV-A of the paper; Section IV-B for `[experiment]`).
@@ -11,14 +17,17 @@
 //! [`Scenario::default`] by a test).
 //!
 //! A rejected value is a [`ConfigError`] carrying its *key path*
-//! (`controller.q1`, `experiment.lag_ms`), so a front-end can point at the
+//! (`controller.q1[0]`, `experiment.lag_ms`), so a front-end can point at the
 //! field (the CLI names the flag it came from, or the file, line and
 //! column). [`Scenario::with_values`] sets keys by path, as every front-end
 //! does for its overrides; [`Scenario::build`] turns a valid scenario into a
 //! ready-to-run [`Plan`].
 
 use dualctl_core::math::{Pose, Vec2};
-use dualctl_core::{EstimatorConfig, Friction, KinematicGains, Robot, RobotParams, UkfParams};
+use dualctl_core::{
+    ComputedTorque, DualLaw, EstimatorConfig, Friction, KinematicGains, Mode, Robot, RobotParams,
+    UkfParams,
+};
 use dualctl_sim::controllers::{ControllerSettings, NEURONS_ALLOWED, SUPPORTED_NEURONS};
 use dualctl_sim::faults::Fault;
 use dualctl_sim::plant::Integrator;
@@ -594,6 +603,24 @@ fn need(
     }
 }
 
+/// Study bound on `robot.d` and `nominal.d` (m): the core accepts any finite
+/// offset of the centre of mass, but one more than 10 m from the axle is not
+/// a mobile robot the model is meant for.
+pub const MAX_D: f64 = 10.0;
+/// Study bound on `robot.load_mass` and `randomisation.load_mass` (kg): the
+/// core accepts any finite load `>= 0`, but a 1000 kg load is outside what
+/// the model (a rigid point load on a small platform) is meant for.
+pub const MAX_LOAD_MASS: f64 = 1000.0;
+/// Study bound on `|robot.load_offset|` and `randomisation.load_offset` (m):
+/// the core accepts any finite offset, the study a load on the platform.
+pub const MAX_LOAD_OFFSET: f64 = 10.0;
+
+/// The study bound [`MAX_D`] on a centre-of-mass offset (the core has
+/// already required it finite).
+fn study_d(key: &str, d: f64) -> Result<(), ConfigError> {
+    need(d.abs() <= MAX_D, key, d, "in [-10, 10] m")
+}
+
 fn pos(v: f64) -> bool {
     v > 0.0 && v.is_finite()
 }
@@ -667,75 +694,34 @@ impl Scenario {
     }
 
     /// Checks every value against its allowed range; the error names the key.
+    ///
+    /// The ranges of the core's types are the core's: the robot's and the
+    /// NTNA model's fields ([`RobotParams::validate`], [`Friction::validate`],
+    /// the load of [`RobotParams::with_point_load`]), the estimator
+    /// ([`EstimatorConfig::validate`]), the UKF ([`UkfParams::validate`] for
+    /// `N = 5 L + 2`), the Kanayama gains ([`KinematicGains::validate`]),
+    /// `k_d` ([`ComputedTorque::validate_k_d`]) and the law's weights
+    /// ([`DualLaw::validate_weights`]); their errors are keyed below the
+    /// section (`controller.q1[0]`, `robot.friction[1]`). What is checked
+    /// here is the scenario's own: the study bounds ([`MAX_D`],
+    /// [`MAX_LOAD_MASS`], [`MAX_LOAD_OFFSET`]) and the keys no core type
+    /// holds.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let r = &self.robot;
-        for (k, v) in [
-            ("robot.r", r.r),
-            ("robot.b", r.b),
-            ("robot.m_c", r.m_c),
-            ("robot.I_c", r.I_c),
-        ] {
-            need(pos(v), k, v, "> 0")?;
-        }
-        for (k, v) in [
-            ("robot.m_w", r.m_w),
-            ("robot.I_w", r.I_w),
-            ("robot.I_m", r.I_m),
-        ] {
-            need(nonneg(v), k, v, ">= 0")?;
-        }
-        need(
-            r.d.is_finite() && r.d.abs() <= 10.0,
-            "robot.d",
-            r.d,
-            "in [-10, 10] m",
-        )?;
-        need(
-            r.friction.iter().all(|&f| nonneg(f)),
-            "robot.friction",
-            format!("{:?}", r.friction),
-            ">= 0 (N m s/rad) for both wheels",
-        )?;
-        need(
-            (0.0..=1000.0).contains(&r.load_mass),
-            "robot.load_mass",
-            r.load_mass,
-            "in [0, 1000] kg",
-        )?;
-        need(
-            (-10.0..=10.0).contains(&r.load_offset),
-            "robot.load_offset",
-            r.load_offset,
-            "in [-10, 10] m",
-        )?;
-        let n = &self.nominal;
-        need(pos(n.m_c), "nominal.m_c", n.m_c, "> 0 kg")?;
-        need(pos(n.I_c), "nominal.I_c", n.I_c, "> 0 kg m^2")?;
-        need(
-            n.d.is_finite() && n.d.abs() <= 10.0,
-            "nominal.d",
-            n.d,
-            "in [-10, 10] m",
-        )?;
-        need(
-            n.friction.iter().all(|&f| nonneg(f)),
-            "nominal.friction",
-            format!("{:?}", n.friction),
-            ">= 0 for both wheels",
-        )?;
+        self.validate_robot()?;
+        self.validate_nominal()?;
         let rz = &self.randomisation;
         need(
             rz.load_mass[0] >= 0.0
                 && rz.load_mass[0] <= rz.load_mass[1]
-                && rz.load_mass[1] <= 1000.0,
+                && rz.load_mass[1] <= MAX_LOAD_MASS,
             "randomisation.load_mass",
             format!("{:?}", rz.load_mass),
             "[lo, hi] with 0 <= lo <= hi <= 1000 kg",
         )?;
         need(
             rz.load_offset[0] <= rz.load_offset[1]
-                && rz.load_offset[0] >= -10.0
-                && rz.load_offset[1] <= 10.0,
+                && rz.load_offset[0] >= -MAX_LOAD_OFFSET
+                && rz.load_offset[1] <= MAX_LOAD_OFFSET,
             "randomisation.load_offset",
             format!("{:?}", rz.load_offset),
             "[lo, hi] with -10 <= lo <= hi <= 10 m",
@@ -759,43 +745,14 @@ impl Scenario {
             c.neurons,
             NEURONS_ALLOWED,
         )?;
-        need(pos(c.p0), "controller.p0", c.p0, "> 0")?;
-        need(nonneg(c.q_rho), "controller.q_rho", c.q_rho, ">= 0")?;
-        need(pos(c.r_eps), "controller.r_eps", c.r_eps, "> 0")?;
-        need(
-            c.q1.iter().all(|&v| pos(v)),
-            "controller.q1",
-            format!("{:?}", c.q1),
-            "> 0 for both entries",
-        )?;
-        need(
-            c.q2.iter().all(|&v| nonneg(v)),
-            "controller.q2",
-            format!("{:?}", c.q2),
-            ">= 0 for both entries",
-        )?;
-        need(pos(c.alpha), "controller.alpha", c.alpha, "> 0")?;
-        need(nonneg(c.beta), "controller.beta", c.beta, ">= 0")?;
-        let nn = (5 * c.neurons + 2) as f64;
-        need(
-            c.kappa.is_finite() && nn + c.kappa > 0.0,
-            "controller.kappa",
-            c.kappa,
-            "> -N = -(5 L + 2)",
-        )?;
-        for (k, v) in [
-            ("controller.k1", c.k1),
-            ("controller.k2", c.k2),
-            ("controller.k3", c.k3),
-        ] {
-            need(pos(v), k, v, "> 0")?;
-        }
-        need(
-            c.k_d > -1.0 && c.k_d < 1.0,
-            "controller.k_d",
-            c.k_d,
-            "in (-1, 1)",
-        )?;
+        self.controller_checks().map_err(|e| {
+            let mut e = ConfigError::from_core("controller", e);
+            if e.key == "controller.kappa" {
+                // The core states `> -N`; the scenario knows `N`.
+                e.allowed = "> -N = -(5 L + 2)".to_string();
+            }
+            e
+        })?;
         need(
             nonneg(c.z0_variance),
             "controller.z0_variance",
@@ -897,6 +854,68 @@ impl Scenario {
         Ok(())
     }
 
+    /// `[robot]`: the core's ranges of the fields ([`RobotParams::validate`],
+    /// [`Friction::validate`]), the study bounds, then the core's ranges of
+    /// the load and of the loaded robot ([`RobotParams::with_point_load`]).
+    fn validate_robot(&self) -> Result<(), ConfigError> {
+        let r = &self.robot;
+        let core = |e| ConfigError::from_core("robot", e);
+        let params =
+            RobotParams::new(r.r, r.b, r.d, r.m_c, r.m_w, r.I_c, r.I_w, r.I_m).map_err(core)?;
+        study_d("robot.d", r.d)?;
+        Friction::new(r.friction[0], r.friction[1]).map_err(core)?;
+        // Study bounds first, so that an absurd load is named as such rather
+        // than by the loaded robot's overflowing `d` or `I_c`; NaN and
+        // negative values are left to the core.
+        need(
+            r.load_mass.is_nan() || r.load_mass <= MAX_LOAD_MASS,
+            "robot.load_mass",
+            r.load_mass,
+            "in [0, 1000] kg",
+        )?;
+        need(
+            r.load_offset.is_nan() || r.load_offset.abs() <= MAX_LOAD_OFFSET,
+            "robot.load_offset",
+            r.load_offset,
+            "in [-10, 10] m",
+        )?;
+        params
+            .with_point_load(r.load_mass, r.load_offset)
+            .map_err(core)?;
+        Ok(())
+    }
+
+    /// `[nominal]`: the core's ranges of the NTNA model (the robot's
+    /// geometry with the nominal `d`, `m_c`, `I_c`, friction), then the study
+    /// bound on `d`.
+    fn validate_nominal(&self) -> Result<(), ConfigError> {
+        let n = &self.nominal;
+        self.nominal_core()
+            .map_err(|e| ConfigError::from_core("nominal", e))?;
+        study_d("nominal.d", n.d)
+    }
+
+    /// The core's ranges of `[controller]`, in key order: `p0`, `q_rho`,
+    /// `r_eps` ([`EstimatorConfig::validate`]), `q1`, `q2`
+    /// ([`DualLaw::validate_weights`]), `alpha`, `beta`, `kappa`
+    /// ([`UkfParams::validate`] for `N = 5 L + 2`; `neurons` must be valid),
+    /// `k1`, `k2`, `k3` ([`KinematicGains::validate`]) and `k_d`
+    /// ([`ComputedTorque::validate_k_d`]).
+    fn controller_checks(&self) -> Result<(), dualctl_core::ConfigError> {
+        let c = &self.controller;
+        EstimatorConfig::new(c.p0, c.q_rho, c.r_eps)?;
+        // Every mode's `Q_3` is within `[-Q_1, 0]` once `Q_1 > 0` and
+        // `Q_2 >= 0`: the dual mode checks exactly those.
+        DualLaw::validate_weights(
+            Vec2::new(c.q1[0], c.q1[1]),
+            Vec2::new(c.q2[0], c.q2[1]),
+            Mode::Dual,
+        )?;
+        UkfParams::new(c.alpha, c.beta, c.kappa, 5 * c.neurons + 2)?;
+        KinematicGains::new(c.k1, c.k2, c.k3)?;
+        ComputedTorque::validate_k_d(c.k_d)
+    }
+
     /// The simulated robot.
     pub fn robot(&self) -> Result<Robot, ConfigError> {
         self.robot_core()
@@ -939,6 +958,7 @@ impl Scenario {
         &self,
         nominal: Robot,
     ) -> Result<ControllerSettings, dualctl_core::ConfigError> {
+        self.controller_checks()?;
         let c = &self.controller;
         Ok(ControllerSettings {
             period: c.period,
@@ -1145,6 +1165,238 @@ mod tests {
         .unwrap();
         assert_eq!(s.validate().unwrap_err().key, "trajectory.waypoints");
         assert!(Scenario::from_toml("[trajectory]\nkind = \"spiral\"\n").is_err());
+    }
+}
+
+#[cfg(test)]
+mod core_range_tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The core's own verdict on the scenario's robot: its fields, friction
+    /// and load, exactly as the core checks them.
+    fn core_robot(s: &Scenario) -> Result<(), dualctl_core::ConfigError> {
+        let r = &s.robot;
+        let p = RobotParams {
+            r: r.r,
+            b: r.b,
+            d: r.d,
+            m_c: r.m_c,
+            m_w: r.m_w,
+            I_c: r.I_c,
+            I_w: r.I_w,
+            I_m: r.I_m,
+        };
+        p.validate()?;
+        Friction {
+            right: r.friction[0],
+            left: r.friction[1],
+        }
+        .validate()?;
+        p.with_point_load(r.load_mass, r.load_offset).map(|_| ())
+    }
+
+    fn core_nominal(s: &Scenario) -> Result<(), dualctl_core::ConfigError> {
+        let (r, n) = (&s.robot, &s.nominal);
+        Robot {
+            params: RobotParams {
+                r: r.r,
+                b: r.b,
+                d: n.d,
+                m_c: n.m_c,
+                m_w: r.m_w,
+                I_c: n.I_c,
+                I_w: r.I_w,
+                I_m: r.I_m,
+            },
+            friction: Friction {
+                right: n.friction[0],
+                left: n.friction[1],
+            },
+        }
+        .validate()
+    }
+
+    fn core_controller(s: &Scenario) -> Result<(), dualctl_core::ConfigError> {
+        let c = &s.controller;
+        EstimatorConfig {
+            p0: c.p0,
+            q_rho: c.q_rho,
+            r_eps: c.r_eps,
+        }
+        .validate()?;
+        DualLaw::validate_weights(
+            Vec2::new(c.q1[0], c.q1[1]),
+            Vec2::new(c.q2[0], c.q2[1]),
+            Mode::Dual,
+        )?;
+        UkfParams {
+            alpha: c.alpha,
+            beta: c.beta,
+            kappa: c.kappa,
+        }
+        .validate(5 * c.neurons + 2)?;
+        KinematicGains {
+            k1: c.k1,
+            k2: c.k2,
+            k3: c.k3,
+        }
+        .validate()?;
+        ComputedTorque::validate_k_d(c.k_d)
+    }
+
+    type Case = (&'static str, fn(&mut Scenario));
+
+    /// One out-of-range value for every key whose range the core owns, with
+    /// the key path the scenario must report.
+    const CASES: &[Case] = &[
+        ("robot.r", |s| s.robot.r = 0.0),
+        ("robot.b", |s| s.robot.b = -0.1),
+        ("robot.d", |s| s.robot.d = f64::NAN),
+        ("robot.m_c", |s| s.robot.m_c = -1.0),
+        ("robot.m_w", |s| s.robot.m_w = -1.0),
+        ("robot.I_c", |s| s.robot.I_c = 0.0),
+        ("robot.I_w", |s| s.robot.I_w = f64::INFINITY),
+        ("robot.I_m", |s| s.robot.I_m = -1e-3),
+        ("robot.friction[0]", |s| s.robot.friction[0] = -0.1),
+        ("robot.friction[1]", |s| s.robot.friction[1] = f64::NAN),
+        ("robot.load_mass", |s| s.robot.load_mass = -1.0),
+        ("robot.load_offset", |s| s.robot.load_offset = f64::NAN),
+        ("nominal.d", |s| s.nominal.d = f64::INFINITY),
+        ("nominal.m_c", |s| s.nominal.m_c = 0.0),
+        ("nominal.I_c", |s| s.nominal.I_c = -0.5),
+        ("nominal.friction[0]", |s| s.nominal.friction[0] = -1.0),
+        ("nominal.friction[1]", |s| s.nominal.friction[1] = -1.0),
+        ("controller.p0", |s| s.controller.p0 = 0.0),
+        ("controller.q_rho", |s| s.controller.q_rho = -1e-9),
+        ("controller.r_eps", |s| s.controller.r_eps = 0.0),
+        ("controller.q1[0]", |s| s.controller.q1[0] = 0.0),
+        ("controller.q1[1]", |s| s.controller.q1[1] = -1.0),
+        ("controller.q2[0]", |s| s.controller.q2[0] = -1.0),
+        ("controller.q2[1]", |s| s.controller.q2[1] = f64::NAN),
+        ("controller.alpha", |s| s.controller.alpha = 0.0),
+        ("controller.beta", |s| s.controller.beta = -2.0),
+        ("controller.kappa", |s| s.controller.kappa = -27.0),
+        ("controller.k1", |s| s.controller.k1 = 0.0),
+        ("controller.k2", |s| s.controller.k2 = -16.0),
+        ("controller.k3", |s| s.controller.k3 = f64::NAN),
+        ("controller.k_d", |s| s.controller.k_d = 1.0),
+    ];
+
+    #[test]
+    fn core_owned_keys_are_the_cores_below_the_section() {
+        for (expected, set) in CASES {
+            let mut s = Scenario::default();
+            set(&mut s);
+            let (section, _) = expected.split_once('.').unwrap();
+            let core = match section {
+                "robot" => core_robot(&s),
+                "nominal" => core_nominal(&s),
+                _ => core_controller(&s),
+            }
+            .unwrap_err();
+            let e = s.validate().unwrap_err();
+            assert_eq!(e.key, format!("{section}.{}", core.key), "{expected}");
+            assert_eq!(e.key, *expected);
+            assert_eq!(e.value, core.value.to_string(), "{expected}");
+            if *expected != "controller.kappa" {
+                // The message is the core's (kappa's names N = 5 L + 2).
+                assert_eq!(e.allowed, core.allowed, "{expected}");
+            }
+            // Building reports the same key.
+            assert_eq!(s.build().unwrap_err().key, *expected);
+        }
+    }
+
+    #[test]
+    fn study_bounds_are_stricter_than_the_core() {
+        for (key, set, value) in [
+            (
+                "robot.d",
+                (|s| s.robot.d = 10.5) as fn(&mut Scenario),
+                "10.5",
+            ),
+            ("nominal.d", |s| s.nominal.d = -11.0, "-11"),
+            ("robot.load_mass", |s| s.robot.load_mass = 1000.5, "1000.5"),
+            (
+                "robot.load_offset",
+                |s| s.robot.load_offset = -10.5,
+                "-10.5",
+            ),
+        ] {
+            let mut s = Scenario::default();
+            set(&mut s);
+            // The core accepts it; the study does not.
+            core_robot(&s).unwrap();
+            core_nominal(&s).unwrap();
+            let e = s.validate().unwrap_err();
+            assert_eq!((e.key.as_str(), e.value.as_str()), (key, value));
+        }
+        let mut s = Scenario::default();
+        s.robot.d = 10.0;
+        s.nominal.d = -10.0;
+        s.robot.load_mass = 1000.0;
+        s.robot.load_offset = 10.0;
+        s.validate().unwrap();
+    }
+
+    /// A robot value: mostly plausible, sometimes zero, negative, huge or
+    /// not finite.
+    fn value(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
+        prop_oneof![
+            40 => lo..hi,
+            1 => Just(0.0),
+            1 => -hi..0.0,
+            1 => prop_oneof![
+                Just(f64::NAN),
+                Just(f64::INFINITY),
+                Just(f64::NEG_INFINITY),
+                Just(1e300),
+                Just(-1e300),
+            ],
+            1 => -2.0 * hi..2.0 * hi,
+        ]
+    }
+
+    proptest! {
+        /// The scenario accepts a robot exactly when the core does and the
+        /// study bounds hold.
+        #[test]
+        fn robot_validation_is_the_cores_and_the_study_bounds(
+            geometry in (value(0.01, 1.0), value(0.01, 1.0), value(-12.0, 12.0)),
+            masses in (value(0.1, 100.0), value(0.0, 10.0)),
+            inertias in (value(0.01, 10.0), value(0.0, 0.1), value(0.0, 0.1)),
+            friction in (value(0.0, 1.0), value(0.0, 1.0)),
+            load in (value(0.0, 1100.0), value(-11.0, 11.0)),
+        ) {
+            let mut s = Scenario::default();
+            let r = &mut s.robot;
+            (r.r, r.b, r.d) = geometry;
+            (r.m_c, r.m_w) = masses;
+            (r.I_c, r.I_w, r.I_m) = inertias;
+            r.friction = [friction.0, friction.1];
+            (r.load_mass, r.load_offset) = load;
+            let study = r.d.abs() <= MAX_D
+                && r.load_mass <= MAX_LOAD_MASS
+                && r.load_offset.abs() <= MAX_LOAD_OFFSET;
+            let core = core_robot(&s);
+            let got = s.validate();
+            prop_assert_eq!(got.is_ok(), core.is_ok() && study, "{:?} {:?}", got, core);
+            if let Err(e) = got {
+                prop_assert!(e.key.starts_with("robot."), "{}", e.key);
+                if let Err(c) = core {
+                    // A core rejection is reported with the core's key
+                    // unless a study bound failed first.
+                    let bound = ["robot.d", "robot.load_mass", "robot.load_offset"];
+                    prop_assert!(
+                        e.key == format!("robot.{}", c.key) || bound.contains(&e.key.as_str()),
+                        "{} vs {}", e.key, c.key
+                    );
+                }
+            } else {
+                prop_assert!(s.robot().is_ok());
+            }
+        }
     }
 }
 

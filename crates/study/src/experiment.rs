@@ -5,16 +5,17 @@
 
 use crate::config::{ConfigError, Plan};
 use crate::error::{Result, StudyError};
-use crate::figures::{MarkFaults, MODE_COLOURS, SCHEMES};
-use crate::write::{write_csv, write_json, RobotJson};
+use crate::figures::{path_panel, peak_signal, MarkFaults, MODE_COLOURS, SCHEMES};
+use crate::write::{write_csv, write_json, write_timeseries, RobotJson};
 use dualctl_core::math::Pose;
-use dualctl_plot::{Figure, LinePanel, Marker, MarkerShape, Series, VLine};
+use dualctl_plot::{Figure, LinePanel, Series, VLine};
 use dualctl_sim::experiment::{
     aggregate, line_reset, line_reset_seeds, tracking, tracking_seeds, tracking_trajectory,
-    ControllerRun, ExperimentRecord, ExperimentResult, ExperimentSettings, LineResetConfig,
-    SeedSummaries, TrackingConfig, LOST_ERROR,
+    ControllerRun, ExperimentResult, ExperimentSettings, LineResetConfig, SeedSummaries,
+    TrackingConfig, LOST_ERROR,
 };
 use dualctl_sim::realistic::RealisticPlant;
+use dualctl_sim::StepRecord;
 use dualctl_sim::{ControllerKind, FaultKind};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -275,70 +276,9 @@ fn opt(v: Option<f64>) -> String {
     v.map(|x| x.to_string()).unwrap_or_default()
 }
 
-/// The column header of the experiment's `timeseries-<controller>.csv`.
-pub const EXPERIMENT_HEADER: [&str; 23] = [
-    "t",
-    "x",
-    "y",
-    "phi",
-    "x_ref",
-    "y_ref",
-    "phi_ref",
-    "nu_r",
-    "nu_l",
-    "nu_r_meas",
-    "nu_l_meas",
-    "nu_c_r",
-    "nu_c_l",
-    "tau_req_r",
-    "tau_req_l",
-    "tau_cmd_r",
-    "tau_cmd_l",
-    "tau_r",
-    "tau_l",
-    "saturated",
-    "pose_error",
-    "trace_p",
-    "update",
-];
-
-fn write_records(path: &Path, recs: &[ExperimentRecord]) -> Result<()> {
-    write_csv(path, &EXPERIMENT_HEADER, recs.iter().map(experiment_row))
-}
-
-fn experiment_row(r: &ExperimentRecord) -> [String; 23] {
-    {
-        [
-            r.t.to_string(),
-            r.pose[0].to_string(),
-            r.pose[1].to_string(),
-            r.pose[2].to_string(),
-            r.reference[0].to_string(),
-            r.reference[1].to_string(),
-            r.reference[2].to_string(),
-            r.nu[0].to_string(),
-            r.nu[1].to_string(),
-            r.nu_meas[0].to_string(),
-            r.nu_meas[1].to_string(),
-            r.nu_command[0].to_string(),
-            r.nu_command[1].to_string(),
-            r.torque_requested[0].to_string(),
-            r.torque_requested[1].to_string(),
-            r.torque_command[0].to_string(),
-            r.torque_command[1].to_string(),
-            r.torque_applied[0].to_string(),
-            r.torque_applied[1].to_string(),
-            u8::from(r.saturated).to_string(),
-            r.pose_error.to_string(),
-            opt(r.diagnostics.trace_p),
-            r.diagnostics.update.name().to_string(),
-        ]
-    }
-}
-
 fn write_runs(dir: &Path, r: &ExperimentResult) -> Result<()> {
     for run in &r.runs {
-        write_records(
+        write_timeseries(
             &dir.join(format!("timeseries-{}.csv", run.kind.name())),
             &run.outcome.records,
         )?;
@@ -430,67 +370,11 @@ fn table_text(title: &str, r: &ExperimentResult) -> String {
     t
 }
 
-/// At most this many points per plotted series.
-const MAX_POINTS: usize = 4000;
-
-/// `(t, value)` decimated to at most [`MAX_POINTS`] by keeping each chunk's
-/// maximum (the signals are norms, so peaks survive).
-fn signal(recs: &[ExperimentRecord], f: impl Fn(&ExperimentRecord) -> f64) -> Vec<(f64, f64)> {
-    let stride = recs.len().div_ceil(MAX_POINTS).max(1);
-    recs.chunks(stride)
-        .map(|c| {
-            let best = c
-                .iter()
-                .max_by(|a, b| f(a).total_cmp(&f(b)))
-                .expect("non-empty chunk");
-            (best.t, f(best))
-        })
-        .collect()
-}
-
-fn path_panel(title: &str, name: &str, recs: &[ExperimentRecord]) -> LinePanel {
-    let stride = recs.len().div_ceil(MAX_POINTS).max(1);
-    let pick = |f: &dyn Fn(&ExperimentRecord) -> (f64, f64)| -> Vec<(f64, f64)> {
-        recs.iter().step_by(stride).map(f).collect()
-    };
-    let mut p = LinePanel::new(title, "x [m]", "y [m]")
-        .equal_axes(true)
-        .with_series(
-            Series::dashed("reference", pick(&|r| (r.reference[0], r.reference[1])))
-                .with_color((0, 150, 0)),
-        )
-        .with_series(
-            Series::line(name, pick(&|r| (r.pose[0], r.pose[1]))).with_color((214, 39, 40)),
-        );
-    if let (Some(a), Some(b)) = (recs.first(), recs.last()) {
-        p = p
-            .with_marker(Marker::new(
-                a.reference[0],
-                a.reference[1],
-                "reference start",
-                MarkerShape::Square,
-            ))
-            .with_marker(Marker::new(
-                a.pose[0],
-                a.pose[1],
-                "robot start",
-                MarkerShape::Circle,
-            ))
-            .with_marker(Marker::new(
-                b.reference[0],
-                b.reference[1],
-                "end",
-                MarkerShape::Triangle,
-            ));
-    }
-    p
-}
-
 fn find(r: &ExperimentResult, k: ControllerKind) -> &ControllerRun {
     r.run(k).expect("controller ran")
 }
 
-fn pose_err(r: &ExperimentRecord) -> f64 {
+fn pose_err(r: &StepRecord) -> f64 {
     r.pose_error
 }
 
@@ -507,8 +391,7 @@ fn fig9ab(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Figure {
     for (tag, k) in schemes {
         fig = fig.with_panel(path_panel(
             &format!("(a.{tag}) {}: reference and actual path", k.label()),
-            k.label(),
-            &find(r, k).outcome.records,
+            &[(k.label(), &find(r, k).outcome.records)],
         ));
     }
     for log in [false, true] {
@@ -527,10 +410,10 @@ fn fig9ab(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Figure {
                 .log_y(log)
                 .with_vlines_for(faults)
                 .with_series(
-                    Series::line(k.label(), signal(recs, pose_err)).with_color((214, 39, 40)),
+                    Series::line(k.label(), peak_signal(recs, pose_err)).with_color((214, 39, 40)),
                 )
                 .with_series(
-                    Series::line("computed torque (Table I)", signal(ntna, pose_err))
+                    Series::line("computed torque (Table I)", peak_signal(ntna, pose_err))
                         .with_color((0, 0, 0)),
                 ),
             );
@@ -548,12 +431,12 @@ fn fig9cd(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Figure {
         &'static str,
         &'static str,
         &'static str,
-        fn(&ExperimentRecord) -> f64,
+        fn(&StepRecord) -> f64,
     );
     let signals: [Sig; 2] = [
         ("c", "pose error", "‖p_r − p‖ [m, rad]", pose_err),
         ("d", "applied torque", "‖τ_applied‖ [N m]", |r| {
-            r.torque_applied.norm()
+            r.torque.norm()
         }),
     ];
     let mut fig = Figure::new(format!(
@@ -580,7 +463,7 @@ fn fig9cd(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Figure {
                 .with_vlines_for(faults);
                 for (i, k) in kinds.iter().enumerate() {
                     let recs = &find(r, *k).outcome.records;
-                    let recs: Vec<ExperimentRecord> = if zoom {
+                    let recs: Vec<StepRecord> = if zoom {
                         recs.iter()
                             .filter(|x| x.t >= t_r - 0.5 && x.t <= t_r + 3.0)
                             .copied()
@@ -589,7 +472,7 @@ fn fig9cd(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Figure {
                         recs.clone()
                     };
                     p = p.with_series(
-                        Series::line(k.label(), signal(&recs, f)).with_color(MODE_COLOURS[i]),
+                        Series::line(k.label(), peak_signal(&recs, f)).with_color(MODE_COLOURS[i]),
                     );
                 }
                 fig = fig.with_panel(p);

@@ -40,14 +40,36 @@ pub const SIGNALS: [Signal; 4] = [
     ("Control input", "‖τ‖ [N m]", torque_norm),
 ];
 
-/// The x-y path panel: reference and actual, start and end marked, equal axes.
+/// At most this many points per plotted path or signal.
+pub const MAX_POINTS: usize = 4000;
+
+/// Every `stride`-th record, the stride keeping at most [`MAX_POINTS`].
+fn thinned(recs: &[StepRecord]) -> impl Iterator<Item = &StepRecord> {
+    recs.iter().step_by(recs.len().div_ceil(MAX_POINTS).max(1))
+}
+
+/// `(t, f(record))` decimated to at most [`MAX_POINTS`] by keeping each
+/// chunk's maximum (the signals are norms, so peaks survive).
+pub fn peak_signal(recs: &[StepRecord], f: impl Fn(&StepRecord) -> f64) -> Vec<(f64, f64)> {
+    let stride = recs.len().div_ceil(MAX_POINTS).max(1);
+    recs.chunks(stride)
+        .filter_map(|c| {
+            c.iter()
+                .max_by(|a, b| f(a).total_cmp(&f(b)))
+                .map(|best| (best.t, f(best)))
+        })
+        .collect()
+}
+
+/// The x-y path panel of Figs. 5 and 9: reference and actual paths (at
+/// most [`MAX_POINTS`] points each), start and end marked, equal axes.
 pub fn path_panel(title: &str, runs: &[(&str, &[StepRecord])]) -> LinePanel {
     let mut p = LinePanel::new(title, "x [m]", "y [m]").equal_axes(true);
     if let Some((_, recs)) = runs.first() {
         p = p.with_series(
             Series::dashed(
                 "reference",
-                recs.iter()
+                thinned(recs)
                     .map(|r| (r.reference[0], r.reference[1]))
                     .collect(),
             )
@@ -72,8 +94,11 @@ pub fn path_panel(title: &str, runs: &[(&str, &[StepRecord])]) -> LinePanel {
     for (i, (name, recs)) in runs.iter().enumerate() {
         let colour = [(214, 39, 40), (31, 119, 180), (148, 103, 189)][i % 3];
         p = p.with_series(
-            Series::line(*name, recs.iter().map(|r| (r.pose[0], r.pose[1])).collect())
-                .with_color(colour),
+            Series::line(
+                *name,
+                thinned(recs).map(|r| (r.pose[0], r.pose[1])).collect(),
+            )
+            .with_color(colour),
         );
         if let Some(a) = recs.first() {
             p = p.with_marker(Marker::new(a.pose[0], a.pose[1], "", MarkerShape::Circle));

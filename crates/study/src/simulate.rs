@@ -45,7 +45,7 @@ fn run_l<const L: usize, const N: usize>(
         &mut |c: &mut AnyController<L, N>, rng| {
             c.reset_to_prior(&plan.settings, rng);
         },
-    ))
+    )?)
 }
 
 /// The provenance of one run (`run.json`).

@@ -121,12 +121,16 @@ pub fn prepare_out_dir(out: Option<&Path>, default_name: &str, force: bool) -> R
     Ok(dir)
 }
 
-/// The column header of `timeseries.csv`: the run (21 columns), then the
-/// per-step health record.
+/// The column header of every `timeseries*.csv`, on any plant: the run
+/// (21 columns), what the plant did with the torque (6: the request, the
+/// saturated command, whether it clipped, and `‖p_r − p‖`; on the ideal
+/// plant the request is what was delivered), then the per-step health
+/// record.
 #[rustfmt::skip]
-pub const TIMESERIES_HEADER: [&str; 40] = [
+pub const TIMESERIES_HEADER: [&str; 46] = [
     "t", "x", "y", "phi", "nu_r", "nu_l", "nu_r_meas", "nu_l_meas", "x_ref", "y_ref", "phi_ref",
     "nu_c_r", "nu_c_l", "tau_r", "tau_l", "e1", "e2", "e3", "trace_p", "innov_r", "innov_l",
+    "tau_req_r", "tau_req_l", "tau_cmd_r", "tau_cmd_l", "plant_saturated", "pose_error",
     "update", "nis", "nis_gate", "p_min_pivot", "gain_cond", "gain_suspect", "saturated",
     "timing_fault", "measurement_fault", "n_bad", "n_dropped", "n_frozen", "n_gated",
     "n_reopened", "n_numerical", "n_timing", "n_saturated", "n_covariance", "n_resets",
@@ -141,7 +145,7 @@ pub fn write_timeseries(path: &Path, records: &[StepRecord]) -> Result<()> {
     write_csv(path, &TIMESERIES_HEADER, records.iter().map(timeseries_row))
 }
 
-fn timeseries_row(r: &StepRecord) -> [String; 40] {
+fn timeseries_row(r: &StepRecord) -> [String; 46] {
     {
         let d = &r.diagnostics;
         [
@@ -166,6 +170,12 @@ fn timeseries_row(r: &StepRecord) -> [String; 40] {
             opt(d.trace_p),
             opt(d.innovation.map(|i| i[0])),
             opt(d.innovation.map(|i| i[1])),
+            r.torque_requested[0].to_string(),
+            r.torque_requested[1].to_string(),
+            r.torque_command[0].to_string(),
+            r.torque_command[1].to_string(),
+            u8::from(r.plant_saturated).to_string(),
+            r.pose_error.to_string(),
             d.update.name().to_string(),
             opt(d.nis),
             opt(d.nis_gate),

@@ -106,7 +106,8 @@ pub fn record<C: Controller + Clone>(controller: C, scenario: &Scenario) -> Reco
         &mut rec,
         &scenario.trajectory,
         &scenario.sim,
-    );
+    )
+    .expect("valid run settings");
     let (inputs, outputs) = (rec.inputs, rec.outputs);
     start.step(&inputs[0]);
     Recording {

@@ -1,0 +1,492 @@
+//! The one closed-loop driver: a [`Plant`] (the ideal model (1)+(5) or the
+//! realistic Neurobot plant), a [`Controller`], a reference and the seeded
+//! measurement noise and faults, advanced one control instant at a time by
+//! [`Session::step`].
+//!
+//! # One control instant `k` (`t_k = kT`)
+//! 1. the reference at `t_k` and `t_{k+1}`;
+//! 2. the plant's measurement of the wheel speeds (with its noise, drawn
+//!    from the run's [`Stream::Noise`]);
+//! 3. injected faults: sensor faults corrupt the reading, timing faults move
+//!    the timestamp, plant faults change the plant's robot;
+//! 4. the caller's hook (e.g. an estimator reset), told whether a `reset`
+//!    fault fires now, with the run's [`Stream::Events`];
+//! 5. the controller's step ([`Controller::step_at`]) with the true pose, the
+//!    reading and the torque the plant reported for the last period;
+//! 6. the plant advanced over `[t_k, t_{k+1})` with the torque held;
+//! 7. the record of instant `k` ([`StepRecord`]).
+//!
+//! The run has `k_end + 1 = round(duration / T) + 1` instants. It stops
+//! early, *diverged*, when the plant state leaves the plausible set
+//! ([`PlantState::is_sane`]) within the horizon (the advance after the
+//! last instant reaches beyond `t_end` and is not judged). The cost is
+//! `C(k_end) = Σ_{k=1}^{k_end} ‖p_{r,k} − p_k‖²` (heading wrapped).
+
+use crate::experiment::AppliedTorqueReport;
+use crate::faults::{apply_to_robot, Fault, FaultInjector, FaultKind};
+use crate::plant::{Integrator, PlantState};
+use crate::realistic::{RealisticPlant, RealisticState};
+use crate::rng::{stream, Stream};
+use crate::run::{NoiseMode, SimResult, StepRecord};
+use dualctl_core::math::{wrap_angle, Pose, Wheels};
+use dualctl_core::tracking::{pose_error, tracking_error};
+use dualctl_core::{ConfigError, Controller, Measurement, ReferenceTrajectory, Robot, StepInput};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+/// What the plant did with the torque over one period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Delivered {
+    /// The controller's request (N m).
+    pub requested: Wheels,
+    /// The mean saturated command fed to the drive (N m; the request for an
+    /// ideal plant).
+    pub command: Wheels,
+    /// The mean torque delivered at the wheels (N m).
+    pub applied: Wheels,
+    /// Whether the plant clipped the request during the period.
+    pub saturated: bool,
+}
+
+/// A plant the closed loop can drive.
+pub trait Plant {
+    /// Its state at a control instant.
+    type State: Copy;
+    /// The robot at rest at `pose`.
+    fn initial_state(&self, pose: Pose) -> Self::State;
+    /// The pose and the true wheel speeds.
+    fn kinematic_state(state: &Self::State) -> PlantState;
+    /// The reading of the wheel speeds at this instant and, where the noise
+    /// enters the output (13), `y_k` itself; `previous_nu` are the true
+    /// wheel speeds of the last instant. Noise is drawn from `noise`.
+    fn measure(
+        &self,
+        state: &Self::State,
+        previous_nu: &Wheels,
+        noise: &mut ChaCha8Rng,
+    ) -> (Wheels, Option<Wheels>);
+    /// Advances the plant over one period with `torque` held.
+    fn advance(&self, state: &mut Self::State, torque: &Wheels) -> Delivered;
+    /// What the controller is told about the torque of the last period.
+    fn report(&self, delivered: &Delivered) -> Option<Wheels>;
+    /// The simulated robot, for plant faults.
+    fn robot_mut(&mut self) -> &mut Robot;
+    /// Whether the state is finite and plausible.
+    fn is_sane(state: &Self::State) -> bool;
+}
+
+/// The ideal plant: the continuous-time model (1)+(5) integrated with the
+/// torque held, and white measurement noise placed by a [`NoiseMode`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IdealPlant {
+    /// The simulated robot.
+    pub robot: Robot,
+    /// The integrator.
+    pub integrator: Integrator,
+    /// The control period `T` (s).
+    pub period: f64,
+    noise: Normal<f64>,
+    noise_mode: NoiseMode,
+}
+
+impl IdealPlant {
+    /// The plant of `robot` with period `period` and measurement noise
+    /// `N(0, noise_std²)` entering as `noise_mode` says.
+    pub fn new(
+        robot: Robot,
+        integrator: Integrator,
+        period: f64,
+        noise_std: f64,
+        noise_mode: NoiseMode,
+    ) -> Result<Self, ConfigError> {
+        let noise = Normal::new(0.0, noise_std)
+            .ok()
+            .filter(|_| noise_std >= 0.0 && noise_std.is_finite())
+            .ok_or(ConfigError::keyed(
+                "noise_std",
+                "σ",
+                noise_std,
+                ">= 0 rad/s",
+            ))?;
+        Ok(Self {
+            robot,
+            integrator,
+            period,
+            noise,
+            noise_mode,
+        })
+    }
+}
+
+impl Plant for IdealPlant {
+    type State = PlantState;
+
+    fn initial_state(&self, pose: Pose) -> PlantState {
+        let mut state = PlantState {
+            pose,
+            nu: Wheels::zeros(),
+        };
+        state.pose[2] = wrap_angle(state.pose[2]);
+        state
+    }
+
+    fn kinematic_state(state: &PlantState) -> PlantState {
+        *state
+    }
+
+    fn measure(
+        &self,
+        state: &PlantState,
+        previous_nu: &Wheels,
+        noise: &mut ChaCha8Rng,
+    ) -> (Wheels, Option<Wheels>) {
+        // Two draws at every instant, whatever the mode, so that runs that
+        // differ only in the mode share the noise sequence.
+        let n = Wheels::new(self.noise.sample(noise), self.noise.sample(noise));
+        match self.noise_mode {
+            NoiseMode::WheelSpeeds => (state.nu + n, None),
+            NoiseMode::Output => (state.nu, Some(state.nu - previous_nu + n)),
+        }
+    }
+
+    fn advance(&self, state: &mut PlantState, torque: &Wheels) -> Delivered {
+        *state = self
+            .integrator
+            .advance(&self.robot, state, torque, self.period);
+        Delivered {
+            requested: *torque,
+            command: *torque,
+            applied: *torque,
+            saturated: false,
+        }
+    }
+
+    fn report(&self, delivered: &Delivered) -> Option<Wheels> {
+        Some(delivered.applied)
+    }
+
+    fn robot_mut(&mut self) -> &mut Robot {
+        &mut self.robot
+    }
+
+    fn is_sane(state: &PlantState) -> bool {
+        state.is_sane()
+    }
+}
+
+/// The realistic Neurobot plant of Section IV-B in the loop: its encoder
+/// readings (plus optional white noise) and what the controller is told
+/// about the delivered torque.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RealisticLoop {
+    /// The plant.
+    pub plant: RealisticPlant,
+    /// What the controller is told about the applied torque.
+    pub report: AppliedTorqueReport,
+    noise: Option<Normal<f64>>,
+}
+
+impl RealisticLoop {
+    /// The plant in the loop, with white noise `N(0, speed_noise_std²)` on
+    /// each reading (none for 0).
+    pub fn new(
+        plant: RealisticPlant,
+        report: AppliedTorqueReport,
+        speed_noise_std: f64,
+    ) -> Result<Self, ConfigError> {
+        if !(speed_noise_std >= 0.0 && speed_noise_std.is_finite()) {
+            return Err(ConfigError::keyed(
+                "speed_noise_std",
+                "σ",
+                speed_noise_std,
+                ">= 0 rad/s",
+            ));
+        }
+        Ok(Self {
+            plant,
+            report,
+            noise: (speed_noise_std > 0.0)
+                .then(|| Normal::new(0.0, speed_noise_std).ok())
+                .flatten(),
+        })
+    }
+}
+
+impl Plant for RealisticLoop {
+    type State = RealisticState;
+
+    fn initial_state(&self, pose: Pose) -> RealisticState {
+        self.plant.initial_state(pose)
+    }
+
+    fn kinematic_state(state: &RealisticState) -> PlantState {
+        state.plant_state()
+    }
+
+    fn measure(
+        &self,
+        state: &RealisticState,
+        _previous_nu: &Wheels,
+        noise: &mut ChaCha8Rng,
+    ) -> (Wheels, Option<Wheels>) {
+        let mut nu = self.plant.measure(state);
+        if let Some(n) = &self.noise {
+            nu += Wheels::new(n.sample(noise), n.sample(noise));
+        }
+        (nu, None)
+    }
+
+    fn advance(&self, state: &mut RealisticState, torque: &Wheels) -> Delivered {
+        let t = self.plant.advance(state, torque);
+        Delivered {
+            requested: t.requested,
+            command: t.command,
+            applied: t.applied,
+            saturated: t.saturated,
+        }
+    }
+
+    fn report(&self, d: &Delivered) -> Option<Wheels> {
+        match self.report {
+            AppliedTorqueReport::MeanDelivered => Some(d.applied),
+            AppliedTorqueReport::SaturatedCommand => Some(d.command),
+            AppliedTorqueReport::Omitted => None,
+        }
+    }
+
+    fn robot_mut(&mut self) -> &mut Robot {
+        self.plant.true_robot_mut()
+    }
+
+    fn is_sane(state: &RealisticState) -> bool {
+        state.is_sane()
+    }
+}
+
+/// What a [`Session::step_with`] hook sees just before the control step.
+pub struct Hook<'h, C: ?Sized> {
+    /// The instant `k`.
+    pub k: usize,
+    /// The controller, before its step at `k`.
+    pub controller: &'h mut C,
+    /// Whether a `reset` fault fires at this instant.
+    pub reset_fault: bool,
+    /// The run's events stream (e.g. for a redrawn estimate).
+    pub events: &'h mut ChaCha8Rng,
+}
+
+/// A closed-loop run in progress.
+pub struct Session<'a, P: Plant, C: Controller + ?Sized> {
+    plant: P,
+    controller: &'a mut C,
+    reference: &'a dyn ReferenceTrajectory,
+    injector: FaultInjector<'a>,
+    period: f64,
+    steps: usize,
+    k: usize,
+    state: P::State,
+    previous_nu: Wheels,
+    applied: Option<Wheels>,
+    noise: ChaCha8Rng,
+    events: ChaCha8Rng,
+    cost: f64,
+    max_pose_error: f64,
+    max_torque: f64,
+    diverged: bool,
+    finished: bool,
+}
+
+/// The number of control steps `k_end = round(duration / T)` of a run, or
+/// an error naming the bad setting (a zero or non-finite period would make
+/// it unbounded).
+pub fn step_count(period: f64, duration: f64) -> Result<usize, ConfigError> {
+    if !(period > 0.0 && period.is_finite()) {
+        return Err(ConfigError::keyed("period", "T", period, "> 0 s"));
+    }
+    if !(duration >= 0.0 && duration.is_finite()) {
+        return Err(ConfigError::keyed("duration", "t_end", duration, ">= 0 s"));
+    }
+    let steps = (duration / period).round();
+    if steps > 1e9 {
+        return Err(ConfigError::keyed(
+            "duration",
+            "t_end",
+            duration,
+            "at most 1e9 control periods",
+        ));
+    }
+    Ok(steps as usize)
+}
+
+impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
+    /// A run of `controller` on `plant` along `reference` for `duration`
+    /// seconds at period `period`, the robot at rest at
+    /// `p_r(0) − initial_error`, noise and events from `seed`'s streams.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        plant: P,
+        controller: &'a mut C,
+        reference: &'a dyn ReferenceTrajectory,
+        period: f64,
+        duration: f64,
+        initial_error: Pose,
+        seed: u64,
+        faults: &'a [Fault],
+    ) -> Result<Self, ConfigError> {
+        let steps = step_count(period, duration)?;
+        let r0 = reference.sample(0.0);
+        let state = plant.initial_state(r0.pose - initial_error);
+        let previous_nu = P::kinematic_state(&state).nu;
+        Ok(Self {
+            injector: FaultInjector::new(faults, period),
+            events: stream(seed, Stream::Events),
+            noise: stream(seed, Stream::Noise),
+            plant,
+            controller,
+            reference,
+            period,
+            steps,
+            k: 0,
+            state,
+            previous_nu,
+            applied: None,
+            cost: 0.0,
+            max_pose_error: 0.0,
+            max_torque: 0.0,
+            diverged: false,
+            finished: false,
+        })
+    }
+
+    /// `k_end`: the run has `k_end + 1` control instants.
+    #[must_use]
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// The controller.
+    pub fn controller(&mut self) -> &mut C {
+        self.controller
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &P {
+        &self.plant
+    }
+
+    /// The plant's current state.
+    pub fn state(&self) -> &P::State {
+        &self.state
+    }
+
+    /// One control instant (see the module docs); `None` once the run is
+    /// over.
+    pub fn step(&mut self) -> Option<StepRecord> {
+        self.step_with(&mut |_| {})
+    }
+
+    /// [`step`](Self::step) calling `hook` just before the control step.
+    pub fn step_with(&mut self, hook: &mut dyn FnMut(Hook<'_, C>)) -> Option<StepRecord> {
+        if self.finished {
+            return None;
+        }
+        let k = self.k;
+        let t = k as f64 * self.period;
+        let ref_now = self.reference.sample(t);
+        let ref_next = self.reference.sample(t + self.period);
+        let (mut nu_meas, y) = self
+            .plant
+            .measure(&self.state, &self.previous_nu, &mut self.noise);
+        let mut reset_fault = false;
+        let plant = &mut self.plant;
+        let t_ctrl =
+            self.injector
+                .sample(t, &mut nu_meas, &mut self.events, &mut |kind| match kind {
+                    FaultKind::Reset => reset_fault = true,
+                    other => apply_to_robot(other, plant.robot_mut()),
+                });
+        hook(Hook {
+            k,
+            controller: self.controller,
+            reset_fault,
+            events: &mut self.events,
+        });
+        let now = P::kinematic_state(&self.state);
+        let out = self.controller.step_at(
+            t_ctrl,
+            &StepInput {
+                measurement: Measurement {
+                    pose: now.pose,
+                    nu: nu_meas,
+                    y: if k == 0 { None } else { y },
+                },
+                reference_now: ref_now,
+                reference_next: ref_next,
+                applied_torque: self.applied,
+            },
+        );
+        let perr = pose_error(&ref_now.pose, &now.pose).norm();
+        if k >= 1 {
+            self.cost += perr * perr;
+        }
+        self.max_pose_error = self.max_pose_error.max(perr);
+        self.max_torque = self.max_torque.max(out.torque.norm());
+        self.previous_nu = now.nu;
+        let delivered = self.plant.advance(&mut self.state, &out.torque);
+        self.applied = self.plant.report(&delivered);
+        let record = StepRecord {
+            t,
+            pose: now.pose,
+            nu: now.nu,
+            nu_meas,
+            reference: ref_now.pose,
+            nu_command: out.nu_command,
+            torque: delivered.applied,
+            torque_requested: delivered.requested,
+            torque_command: delivered.command,
+            plant_saturated: delivered.saturated,
+            error: tracking_error(&ref_now.pose, &now.pose),
+            pose_error: perr,
+            diagnostics: out.diagnostics,
+        };
+        if k == self.steps {
+            self.finished = true;
+        } else if !P::is_sane(&self.state) {
+            self.diverged = true;
+            self.finished = true;
+        }
+        self.k += 1;
+        Some(record)
+    }
+
+    /// Runs to the end, keeping the records if `record`, calling `hook`
+    /// before each control step and `observe` after each instant.
+    pub fn run(
+        mut self,
+        record: bool,
+        hook: &mut dyn FnMut(Hook<'_, C>),
+        observe: &mut dyn FnMut(&StepRecord, &C),
+    ) -> SimResult {
+        let mut records = Vec::with_capacity(if record { self.steps + 1 } else { 0 });
+        while let Some(r) = self.step_with(hook) {
+            observe(&r, self.controller);
+            if record {
+                records.push(r);
+            }
+        }
+        self.finish(records)
+    }
+
+    /// The outcome so far, with `records`.
+    #[must_use]
+    pub fn finish(self, records: Vec<StepRecord>) -> SimResult {
+        SimResult {
+            records,
+            cost: self.cost,
+            max_pose_error: self.max_pose_error,
+            max_torque: self.max_torque,
+            diverged: self.diverged,
+            steps: self.k,
+        }
+    }
+}
