@@ -1,10 +1,11 @@
 //! `dualctl sweep q3 | neurons | gains`: cost against one setting, both schemes.
 
-use crate::args::RunArgs;
+use crate::args::{flagged, int, Overrides, RunArgs};
 use crate::error::CliError;
 use clap::{Args, Subcommand};
 use dualctl_study::sweep::{check_options, Sweep, SweepOptions};
 use dualctl_study::write::prepare_out_dir;
+use toml::Value;
 
 /// The swept setting.
 #[derive(Debug, Clone, Subcommand)]
@@ -83,20 +84,22 @@ pub fn run(cmd: &SweepCmd) -> Result<(), CliError> {
         resume: common.resume,
         force: common.run.force,
     };
-    let flag = |e: CliError| match e {
-        CliError::Usage(m) => CliError::Usage(
-            m.replace("sweep.trials = ", "invalid --trials ")
-                .replace("sweep.threads = ", "invalid --threads ")
-                .replace("sweep.points = ", "invalid --points ")
-                .replace("sweep.from = ", "invalid --from ")
-                .replace("sweep.to = ", "invalid --to ")
-                .replace("sweep.values = ", "invalid --values "),
+    // The sweep's own keys, for naming the flag in an error.
+    let flags: Overrides = vec![
+        ("sweep.trials", int(common.trials), "--trials"),
+        (
+            "sweep.threads",
+            int(common.threads.unwrap_or(0) as u64),
+            "--threads",
         ),
-        other => other,
-    };
-    check_options(&options).map_err(|e| flag(e.into()))?;
+        ("sweep.points", Value::Integer(0), "--points"),
+        ("sweep.from", Value::Float(0.0), "--from"),
+        ("sweep.to", Value::Float(0.0), "--to"),
+        ("sweep.values", Value::Float(0.0), "--values"),
+    ];
+    check_options(&options).map_err(|e| flagged(e, &flags))?;
     let plan = common.run.resolve(Vec::new())?.build()?;
-    sweep.points(&plan).map_err(|e| flag(e.into()))?;
+    sweep.points(&plan).map_err(|e| flagged(e, &flags))?;
     let name = sweep.name();
     let dir = prepare_out_dir(
         common.run.out.as_deref(),

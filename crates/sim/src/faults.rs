@@ -148,10 +148,29 @@ fn parse_wheel(v: &str) -> Result<Wheel, String> {
     }
 }
 
+/// A fault string that does not parse: the text and what is wrong with it.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{message}")]
+pub struct FaultParseError {
+    /// The rejected text.
+    pub text: String,
+    /// What is wrong, naming the text (`fault 'boom@1': unknown kind …`).
+    pub message: String,
+}
+
 impl FromStr for Fault {
-    type Err = String;
+    type Err = FaultParseError;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
+        parse_fault(s).map_err(|message| FaultParseError {
+            text: s.to_string(),
+            message,
+        })
+    }
+}
+
+fn parse_fault(s: &str) -> Result<Fault, String> {
+    {
         let mut parts = s.split(',');
         let head = parts.next().unwrap_or_default();
         let (kind, at) = head
@@ -437,8 +456,8 @@ mod tests {
             ("reset@1,x=1", "'x'"),
         ] {
             let e = s.parse::<Fault>().unwrap_err();
-            assert!(e.contains(needle), "{s}: {e}");
-            assert!(!e.contains('\n'));
+            assert!(e.message.contains(needle), "{s}: {e}");
+            assert!(!e.message.contains('\n'));
         }
     }
 
@@ -448,7 +467,7 @@ mod tests {
         fn never_panics(s in "\\\\PC{0,40}") {
             match s.parse::<Fault>() {
                 Ok(f) => prop_assert!(f.at.is_finite()),
-                Err(e) => prop_assert!(!e.is_empty() && !e.contains('\n')),
+                Err(e) => prop_assert!(!e.message.is_empty() && !e.message.contains('\n')),
             }
         }
 

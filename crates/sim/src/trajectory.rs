@@ -235,22 +235,52 @@ pub struct Spline {
     pub duration: f64,
 }
 
+/// Why waypoints cannot be fitted.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SplineError {
+    /// Fewer than three waypoints.
+    #[error("waypoints: need at least 3, got {0}")]
+    TooFew(usize),
+    /// A waypoint with a non-finite entry.
+    #[error("waypoint {index} = {point:?} is not finite")]
+    NotFinite {
+        /// Its index.
+        index: usize,
+        /// The waypoint `[t, x, y]`.
+        point: [f64; 3],
+    },
+    /// Times not strictly increasing.
+    #[error("waypoint {index}: t = {t} must exceed the previous t = {previous}")]
+    NotIncreasing {
+        /// Its index.
+        index: usize,
+        /// Its time.
+        t: f64,
+        /// The previous waypoint's time.
+        previous: f64,
+    },
+}
+
 impl Spline {
-    /// Fits the spline; `Err` names the first bad waypoint.
-    pub fn new(points: &[[f64; 3]], duration: Option<f64>) -> Result<Self, String> {
+    /// Fits the spline; the error names the first bad waypoint.
+    pub fn new(points: &[[f64; 3]], duration: Option<f64>) -> Result<Self, SplineError> {
         if points.len() < 3 {
-            return Err(format!("waypoints: need at least 3, got {}", points.len()));
+            return Err(SplineError::TooFew(points.len()));
         }
         for (i, p) in points.iter().enumerate() {
             if !p.iter().all(|v| v.is_finite()) {
-                return Err(format!("waypoint {i} = {p:?} is not finite"));
+                return Err(SplineError::NotFinite {
+                    index: i,
+                    point: *p,
+                });
             }
             if i > 0 && p[0] <= points[i - 1][0] {
-                return Err(format!(
-                    "waypoint {i}: t = {} must exceed the previous t = {}",
-                    p[0],
-                    points[i - 1][0]
-                ));
+                return Err(SplineError::NotIncreasing {
+                    index: i,
+                    t: p[0],
+                    previous: points[i - 1][0],
+                });
             }
         }
         let t: Vec<f64> = points.iter().map(|p| p[0]).collect();

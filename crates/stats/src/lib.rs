@@ -15,6 +15,12 @@
 //! * Distributions: [`ptukey`], [`ptukey_sf`], [`qtukey`] (studentized
 //!   range), and the survival functions [`f_sf`], [`chi2_sf`], [`t_sf`].
 //!
+//! # What this crate owns, and what it must not do
+//!
+//! It owns the statistical tests and nothing else: no I/O, no controller,
+//! no knowledge of Table II's layout (that is `dualctl-study`'s analysis).
+//! It depends on no other dualctl crate.
+//!
 //! # Conventions
 //!
 //! * Groups are passed as `&[&[f64]]`; results refer to groups by index.

@@ -814,7 +814,7 @@ impl Scenario {
                     err(
                         "trajectory.waypoints",
                         format!("{} points", t.waypoints.len()),
-                        &e,
+                        &e.to_string(),
                     )
                 })?;
             }
@@ -849,7 +849,7 @@ impl Scenario {
         self.experiment.validate()?;
         for f in &self.faults {
             f.parse::<Fault>()
-                .map_err(|e| err("faults", format!("\"{f}\""), &e))?;
+                .map_err(|e| err("faults", format!("\"{f}\""), &e.message))?;
         }
         Ok(())
     }
@@ -1012,7 +1012,7 @@ impl Scenario {
                     err(
                         "trajectory.waypoints",
                         format!("{} points", t.waypoints.len()),
-                        &e,
+                        &e.to_string(),
                     )
                 })?)
             }
@@ -1058,7 +1058,9 @@ impl Scenario {
             .iter()
             .map(|f| {
                 f.parse()
-                    .map_err(|e: String| err("faults", format!("\"{f}\""), &e))
+                    .map_err(|e: dualctl_sim::faults::FaultParseError| {
+                        err("faults", format!("\"{f}\""), &e.message)
+                    })
             })
             .collect()
     }
