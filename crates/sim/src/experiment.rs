@@ -415,19 +415,10 @@ pub const TRACKING_CONTROLLERS: [ControllerKind; 3] = [
     ControllerKind::Ntna,
 ];
 
-/// One controller of the tracking experiment; `hook` as in [`run_realistic`].
-pub fn tracking_run<H>(
-    cfg: &TrackingConfig,
-    kind: ControllerKind,
-    hook: H,
-) -> Result<ControllerRun, ConfigError>
-where
-    H: FnMut(usize, &mut ExperimentController),
-{
-    tracking_run_l::<L, N, H>(cfg, kind, hook)
-}
-
-fn tracking_run_l<const L: usize, const N: usize, H>(
+/// One controller of the tracking experiment with `L` neurons (they must
+/// match `controller.neurons`; [`ExperimentController`] is `L = 5`);
+/// `hook` as in [`run_realistic`].
+pub fn tracking_run<const L: usize, const N: usize, H>(
     cfg: &TrackingConfig,
     kind: ControllerKind,
     hook: H,
@@ -540,7 +531,7 @@ fn tracking_runs<const L: usize, const N: usize>(
 ) -> Result<Vec<ControllerRun>, ConfigError> {
     TRACKING_CONTROLLERS
         .par_iter()
-        .map(|k| tracking_run_l::<L, N, _>(cfg, *k, |_, _| {}))
+        .map(|k| tracking_run::<L, N, _>(cfg, *k, |_, _| {}))
         .collect()
 }
 
@@ -549,28 +540,18 @@ fn line_reset_runs<const L: usize, const N: usize>(
 ) -> Result<Vec<ControllerRun>, ConfigError> {
     LINE_RESET_CONTROLLERS
         .par_iter()
-        .map(|k| line_reset_run_l::<L, N, _>(cfg, *k, |_, _| {}))
+        .map(|k| line_reset_run::<L, N, _>(cfg, *k, |_, _| {}))
         .collect()
 }
 
 /// The controllers of the line test: the six adaptive ones.
 pub const LINE_RESET_CONTROLLERS: [ControllerKind; 6] = ControllerKind::ADAPTIVE;
 
-/// One controller of the line test. At step [`LineResetConfig::reset_step`]
-/// the estimate is reset, then `hook` is called (at every step, after any
-/// reset, before the control step).
-pub fn line_reset_run<H>(
-    cfg: &LineResetConfig,
-    kind: ControllerKind,
-    hook: H,
-) -> Result<ControllerRun, ConfigError>
-where
-    H: FnMut(usize, &mut ExperimentController),
-{
-    line_reset_run_l::<L, N, H>(cfg, kind, hook)
-}
-
-fn line_reset_run_l<const L: usize, const N: usize, H>(
+/// One controller of the line test with `L` neurons (as for
+/// [`tracking_run`]). At step [`LineResetConfig::reset_step`] the estimate
+/// is reset, then `hook` is called (at every step, after any reset, before
+/// the control step).
+pub fn line_reset_run<const L: usize, const N: usize, H>(
     cfg: &LineResetConfig,
     kind: ControllerKind,
     mut hook: H,

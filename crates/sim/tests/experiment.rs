@@ -75,7 +75,7 @@ fn ukf_with_experimental_weights_stays_psd_for_60_s() {
     let p0: ParamCov<N> = cfg.settings.controller.estimator.initial_covariance();
     let z_reset = dualctl_sim::experiment::reset_estimate_draw(7, 0.025);
     let mut checked = 0usize;
-    let run = tracking_run(&cfg, ControllerKind::UtDua, |k, c| {
+    let run = tracking_run::<5, 27, _>(&cfg, ControllerKind::UtDua, |k, c| {
         if k == 0 {
             let ExperimentController::Ut(u) = c else {
                 panic!("not a UT controller")
@@ -104,7 +104,7 @@ fn ukf_with_experimental_weights_stays_psd_for_60_s() {
     let mut line = LineResetConfig::new(1);
     line.duration = 60.0;
     let mut checked = 0usize;
-    let run = line_reset_run(&line, ControllerKind::UtHce, |k, c| {
+    let run = line_reset_run::<5, 27, _>(&line, ControllerKind::UtHce, |k, c| {
         check_estimate(c, k, k % 100 == 0);
         checked += 1;
     })
@@ -321,7 +321,7 @@ fn reset_restores_p0_and_dual_mode_recovers() {
     assert_eq!(p0.trace(), 13.5);
     for kind in [ControllerKind::UtDua, ControllerKind::EkfDua] {
         let mut seen = false;
-        let run = line_reset_run(&cfg, kind, |k, c| {
+        let run = line_reset_run::<5, 27, _>(&cfg, kind, |k, c| {
             let (z, p) = c.estimate().unwrap();
             if k == kr {
                 assert_eq!(*z, z_reset);
@@ -373,7 +373,7 @@ fn tracking_adaptive_beats_nominal_computed_torque_in_steady_state() {
     }
     let mut ideal = TrackingConfig::new(0);
     ideal.settings.plant.effects = RealisticEffects::NONE;
-    let run = tracking_run(&ideal, ControllerKind::Ntna, |_, _| {}).unwrap();
+    let run = tracking_run::<5, 27, _>(&ideal, ControllerKind::Ntna, |_, _| {}).unwrap();
     assert!(
         run.summary.steady_state_error < ct / 20.0,
         "ideal {} vs realistic {ct}",

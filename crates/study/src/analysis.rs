@@ -13,7 +13,8 @@ use dualctl_stats::{
     brown_forsythe_means, describe, games_howell, kruskal_wallis, levene, quantile_type6,
     welch_anova, ChiSquareTest, FTest, PairTest,
 };
-use serde_json::{json, Value};
+use serde::Serialize;
+use serde_json::Value;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -30,12 +31,16 @@ pub const PAPER_TABLE_II: [(ControllerKind, f64, f64, f64, f64, Option<u32>); 8]
     (ControllerKind::Ptna, 0.003, 0.004, 0.004, 0.0, None),
 ];
 
-/// Descriptive statistics of one controller's costs.
-#[derive(Debug, Clone)]
+/// Descriptive statistics of one controller's costs; serialized as an entry
+/// of `stats.json`'s `controllers` (the controller as `name`, its label; the
+/// costs left out).
+#[derive(Debug, Clone, Serialize)]
 pub struct ControllerStats {
     /// The controller.
+    #[serde(rename = "name", serialize_with = "serialize_label")]
     pub kind: ControllerKind,
     /// Its costs, by trial.
+    #[serde(skip)]
     pub costs: Vec<f64>,
     /// Number of trials.
     pub n: usize,
@@ -292,31 +297,38 @@ impl Analysis {
     }
 
     /// `stats.json`.
-    pub fn to_json(&self) -> Value {
-        let f = |t: &FTest| json!({"statistic": t.statistic, "df1": t.df1, "df2": t.df2, "p": t.p});
-        json!({
-            "controllers": self.controllers.iter().map(|c| json!({
-                "name": c.kind.label(), "n": c.n, "median": c.median, "iqr": c.iqr,
-                "mean": c.mean, "variance": c.variance, "log_mean": c.log_mean,
-                "log_sd": c.log_sd, "log_skewness": c.log_skewness,
-                "log_kurtosis": c.log_kurtosis, "rank": c.rank, "diverged": c.diverged,
-            })).collect::<Vec<_>>(),
-            "levene": f(&self.levene),
-            "welch": f(&self.welch),
-            "brown_forsythe": f(&self.brown_forsythe),
-            "kruskal_wallis": {"statistic": self.kruskal_wallis.statistic, "df": self.kruskal_wallis.df, "p": self.kruskal_wallis.p},
-            "games_howell": self.games_howell.iter().map(|p| json!({
-                "a": self.name(p.a), "b": self.name(p.b), "mean_diff": p.mean_diff,
-                "se": p.se, "t": p.t, "df": p.df, "p": p.p,
-            })).collect::<Vec<_>>(),
-            "claims": self.claims().iter().map(|(c, ok, why)| json!({"claim": c, "holds": ok, "detail": why})).collect::<Vec<_>>(),
-            "conventions": {
-                "quantiles": "SPSS HAVERAGE (R type 6)",
-                "log": "natural",
-                "levene": "mean-centred",
-                "tests_on": "the six adaptive controllers; Levene, Welch, Brown-Forsythe and Games-Howell on ln C, Kruskal-Wallis on C",
-            },
-        })
+    #[must_use]
+    pub fn to_json(&self) -> StatsJson<'_> {
+        StatsJson {
+            controllers: &self.controllers,
+            levene: self.levene,
+            welch: self.welch,
+            brown_forsythe: self.brown_forsythe,
+            kruskal_wallis: self.kruskal_wallis,
+            games_howell: self
+                .games_howell
+                .iter()
+                .map(|p| PairJson {
+                    a: self.name(p.a),
+                    b: self.name(p.b),
+                    mean_diff: p.mean_diff,
+                    se: p.se,
+                    t: p.t,
+                    df: p.df,
+                    p: p.p,
+                })
+                .collect(),
+            claims: self
+                .claims()
+                .into_iter()
+                .map(|(claim, holds, detail)| ClaimJson {
+                    claim,
+                    holds,
+                    detail,
+                })
+                .collect(),
+            conventions: Conventions::STATS,
+        }
     }
 
     /// `summary.csv`.
@@ -571,6 +583,89 @@ impl Analysis {
         }
         s
     }
+}
+
+fn serialize_label<S: serde::Serializer>(
+    kind: &ControllerKind,
+    serializer: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    serializer.serialize_str(kind.label())
+}
+
+/// `stats.json`: the per-controller statistics, the tests, the paper's
+/// claims and the conventions used.
+#[derive(Debug, Clone, Serialize)]
+pub struct StatsJson<'a> {
+    /// Per controller, in Table II order.
+    pub controllers: &'a [ControllerStats],
+    /// Levene's test (mean-centred) on ln C.
+    pub levene: FTest,
+    /// Welch's F on ln C.
+    pub welch: FTest,
+    /// Brown–Forsythe F* on ln C.
+    pub brown_forsythe: FTest,
+    /// Kruskal–Wallis H on the raw costs.
+    pub kruskal_wallis: ChiSquareTest,
+    /// Games–Howell on ln C, the controllers by label.
+    pub games_howell: Vec<PairJson>,
+    /// The paper's claims ([`Analysis::claims`]).
+    pub claims: Vec<ClaimJson>,
+    /// How the statistics are computed.
+    pub conventions: Conventions,
+}
+
+/// One Games–Howell pair of `stats.json` ([`PairTest`] with the
+/// controllers' labels in place of their indices).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct PairJson {
+    /// Label of the first controller.
+    pub a: &'static str,
+    /// Label of the second controller.
+    pub b: &'static str,
+    /// Difference of the mean ln C, `a − b`.
+    pub mean_diff: f64,
+    /// Standard error of the difference.
+    pub se: f64,
+    /// The `t` statistic.
+    pub t: f64,
+    /// Welch–Satterthwaite degrees of freedom.
+    pub df: f64,
+    /// The p-value.
+    pub p: f64,
+}
+
+/// One of the paper's claims in `stats.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct ClaimJson {
+    /// The claim.
+    pub claim: String,
+    /// Whether it holds here.
+    pub holds: bool,
+    /// Why.
+    pub detail: String,
+}
+
+/// The conventions of `stats.json`.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Conventions {
+    /// Quantile definition.
+    pub quantiles: &'static str,
+    /// Logarithm.
+    pub log: &'static str,
+    /// Levene's centring.
+    pub levene: &'static str,
+    /// Which tests run on which data.
+    pub tests_on: &'static str,
+}
+
+impl Conventions {
+    /// The conventions of this analysis.
+    pub const STATS: Self = Self {
+        quantiles: "SPSS HAVERAGE (R type 6)",
+        log: "natural",
+        levene: "mean-centred",
+        tests_on: "the six adaptive controllers; Levene, Welch, Brown-Forsythe and Games-Howell on ln C, Kruskal-Wallis on C",
+    };
 }
 
 /// Writes `summary.csv`, `stats.json`, the figures and `report.md`.

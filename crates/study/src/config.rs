@@ -993,15 +993,23 @@ impl Scenario {
                     DemandingParams::default().duration
                 },
             }),
-            TrajectoryKind::Line => Trajectory::Line {
-                speed: if t.speed > 0.0 { t.speed } else { 0.1 },
-                duration: 20.0,
-            },
-            TrajectoryKind::Circle => Trajectory::Circle {
-                radius: t.radius,
-                speed: if t.speed > 0.0 { t.speed } else { 0.5 },
-                duration: 30.0,
-            },
+            // Line and circle: the built-in speed (and duration) unless given.
+            kind @ (TrajectoryKind::Line | TrajectoryKind::Circle) => {
+                match Trajectory::builtin(kind) {
+                    Trajectory::Line { speed, duration } => Trajectory::Line {
+                        speed: if t.speed > 0.0 { t.speed } else { speed },
+                        duration,
+                    },
+                    Trajectory::Circle {
+                        speed, duration, ..
+                    } => Trajectory::Circle {
+                        radius: t.radius,
+                        speed: if t.speed > 0.0 { t.speed } else { speed },
+                        duration,
+                    },
+                    other => other,
+                }
+            }
             TrajectoryKind::FigureEight => Trajectory::FigureEight {
                 a: t.size,
                 period: t.period,

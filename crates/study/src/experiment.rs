@@ -11,13 +11,16 @@ use dualctl_core::math::Pose;
 use dualctl_plot::{Figure, LinePanel, Series, VLine};
 use dualctl_sim::experiment::{
     aggregate, line_reset, line_reset_seeds, tracking, tracking_seeds, tracking_trajectory,
-    ControllerRun, ExperimentResult, ExperimentSettings, LineResetConfig, SeedSummaries,
-    TrackingConfig, LOST_ERROR,
+    Aggregate, AppliedTorqueReport, ControllerRun, ExperimentResult, ExperimentSettings,
+    LineResetConfig, SeedSummaries, Summary, TrackingConfig, LOST_ERROR,
 };
-use dualctl_sim::realistic::RealisticPlant;
+use dualctl_sim::realistic::{
+    DriveTrain, EncoderMode, ParameterMismatch, RealisticEffects, RealisticPlant,
+};
+use dualctl_sim::trajectory::DemandingParams;
 use dualctl_sim::StepRecord;
 use dualctl_sim::{ControllerKind, FaultKind};
-use serde_json::{json, Value};
+use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -122,24 +125,20 @@ pub fn run(which: Which, plan: &Plan, dir: &Path) -> Result<ExperimentOutcome> {
         }
     };
     let mut text = String::new();
-    let mut all = serde_json::Map::new();
+    let mut all = AllSummaries::default();
     if matches!(which, Which::Tracking | Which::All) {
         let cfg = tracking_config(plan, settings.clone());
         let sub = subdir("tracking")?;
         let r = tracking(&cfg)?;
         write_runs(&sub, &r)?;
         dualctl_plot::save(&fig9ab(&r, &settings.faults), &sub.join("fig9ab"))?;
-        let mut j = common_json(seed, &settings, &plant, &r);
-        j["tracking"] = json!({
-            "trajectory": {
-                "kind": "demanding (scaled to Neurobot's drive)",
-                "v0": cfg.trajectory.v0, "v_max": cfg.trajectory.v_max,
-                "ramp": cfg.trajectory.ramp, "speed_period": cfg.trajectory.speed_period,
-                "kappa_max": cfg.trajectory.kappa_max,
-                "curvature_period": cfg.trajectory.curvature_period,
-                "duration": cfg.trajectory.duration,
+        let mut j = ExperimentJson::new(seed, &settings, &plant, &r);
+        j.tracking = Some(TrackingJson {
+            trajectory: DemandingJson {
+                kind: "demanding (scaled to Neurobot's drive)",
+                params: cfg.trajectory,
             },
-            "initial_error": [cfg.initial_error[0], cfg.initial_error[1], cfg.initial_error[2]],
+            initial_error: pose_array(&cfg.initial_error),
         });
         text.push_str(&table_text(
             &format!(
@@ -150,10 +149,10 @@ pub fn run(which: Which, plan: &Plan, dir: &Path) -> Result<ExperimentOutcome> {
         ));
         if seeds.len() > 1 {
             let per = tracking_seeds(&cfg, &seeds)?;
-            j["seeds"] = seeds_json(&sub, &per, &mut text)?;
+            j.seeds = Some(seeds_json(&sub, &per, &mut text)?);
         }
         write_json(&sub.join("summary.json"), &j)?;
-        all.insert("tracking".into(), j);
+        all.tracking = Some(j);
     }
     if matches!(which, Which::LineReset | Which::All) {
         let cfg = line_config(plan, settings.clone());
@@ -161,15 +160,19 @@ pub fn run(which: Which, plan: &Plan, dir: &Path) -> Result<ExperimentOutcome> {
         let r = line_reset(&cfg)?;
         write_runs(&sub, &r)?;
         dualctl_plot::save(&fig9cd(&r, &settings.faults), &sub.join("fig9cd"))?;
-        let mut j = common_json(seed, &settings, &plant, &r);
-        j["line_reset"] = json!({
-            "trajectory": {"kind": "line along x", "speed": cfg.speed, "duration": cfg.duration},
-            "reset_time": r.event_time,
-            "reset_step": cfg.reset_step(),
-            "reset_variance": cfg.reset_variance,
-            "reset_estimate": r.reset_estimate.clone(),
-            "reset_covariance": format!("P0 = {} I", settings.controller.estimator.p0),
-            "initial_error": [cfg.initial_error[0], cfg.initial_error[1], cfg.initial_error[2]],
+        let mut j = ExperimentJson::new(seed, &settings, &plant, &r);
+        j.line_reset = Some(LineResetJson {
+            trajectory: LineJson {
+                kind: "line along x",
+                speed: cfg.speed,
+                duration: cfg.duration,
+            },
+            reset_time: r.event_time,
+            reset_step: cfg.reset_step(),
+            reset_variance: cfg.reset_variance,
+            reset_estimate: r.reset_estimate.as_deref(),
+            reset_covariance: format!("P0 = {} I", settings.controller.estimator.p0),
+            initial_error: pose_array(&cfg.initial_error),
         });
         if !text.is_empty() {
             text.push('\n');
@@ -183,20 +186,20 @@ pub fn run(which: Which, plan: &Plan, dir: &Path) -> Result<ExperimentOutcome> {
         ));
         if seeds.len() > 1 {
             let per = line_reset_seeds(&cfg, &seeds)?;
-            j["seeds"] = seeds_json(&sub, &per, &mut text)?;
+            j.seeds = Some(seeds_json(&sub, &per, &mut text)?);
         }
         write_json(&sub.join("summary.json"), &j)?;
-        all.insert("line_reset".into(), j);
+        all.line_reset = Some(j);
     }
     if which == Which::All {
-        write_json(&dir.join("summary.json"), &Value::Object(all))?;
+        write_json(&dir.join("summary.json"), &all)?;
     }
     Ok(ExperimentOutcome { text })
 }
 
 /// Writes `seeds.csv` (one row per seed and controller), prints the
 /// per-controller medians and returns them as JSON.
-fn seeds_json(dir: &Path, per: &[SeedSummaries], text: &mut String) -> Result<Value> {
+fn seeds_json(dir: &Path, per: &[SeedSummaries], text: &mut String) -> Result<SeedsJson> {
     let mut rows = Vec::new();
     for p in per {
         for s in &p.summaries {
@@ -264,12 +267,12 @@ fn seeds_json(dir: &Path, per: &[SeedSummaries], text: &mut String) -> Result<Va
                 .map_or_else(|| "-".to_string(), |b| b.to_string())
         );
     }
-    Ok(json!({
-        "seeds": per.iter().map(|p| p.seed).collect::<Vec<_>>(),
-        "lost_error": LOST_ERROR,
-        "medians": serde_json::to_value(&agg).unwrap_or(Value::Null),
-        "file": "seeds.csv",
-    }))
+    Ok(SeedsJson {
+        seeds: per.iter().map(|p| p.seed).collect(),
+        lost_error: LOST_ERROR,
+        medians: agg,
+        file: "seeds.csv",
+    })
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -286,52 +289,183 @@ fn write_runs(dir: &Path, r: &ExperimentResult) -> Result<()> {
     Ok(())
 }
 
-fn common_json(
+fn pose_array(p: &Pose) -> [f64; 3] {
+    [p[0], p[1], p[2]]
+}
+
+/// `summary.json` of an experiment: its settings (common to both tests),
+/// the test's own block and, with several seeds, their medians.
+#[derive(Debug, Clone, Serialize)]
+struct ExperimentJson<'a> {
+    dualctl_version: &'static str,
+    command: String,
     seed: u64,
-    s: &ExperimentSettings,
-    plant: &RealisticPlant,
-    r: &ExperimentResult,
-) -> Value {
-    let c = &s.controller;
-    let p = &s.plant;
-    json!({
-        "dualctl_version": env!("CARGO_PKG_VERSION"),
-        "command": format!("experiment {}", r.name),
-        "seed": seed,
-        "controller_settings": {
-            "period": c.period,
-            "neurons": c.neurons,
-            "ukf": {"alpha": c.ukf.alpha, "beta": c.ukf.beta, "kappa": c.ukf.kappa},
-            "estimator": {"P0": c.estimator.p0, "Q_rho": c.estimator.q_rho, "R_eps": c.estimator.r_eps},
-            "Q1": [c.q1[0], c.q1[1]],
-            "Q2": [c.q2[0], c.q2[1]],
-            "k_d": c.k_d,
-            "kinematic_gains": {"k1": c.gains.k1, "k2": c.gains.k2, "k3": c.gains.k3},
-            "z0_variance": c.z0_variance,
-            "applied_torque_report": s.report.name(),
-            "safety": if c.safety == dualctl_core::SafetyConfig::robust() { "robust" } else { "paper" },
-            "nominal_robot (computed torque, labelled NTNA)": RobotJson::from(&c.nominal),
-        },
-        "plant": {
-            "effects": p.effects,
-            "drive_train": p.drive,
-            "torque_limit": p.torque_limit,
-            "no_load_wheel_speed": p.drive.no_load_wheel_speed(),
-            "lag_time_constant": p.lag_time_constant,
-            "inner_rate": p.inner_rate,
-            "coulomb": [p.coulomb.0, p.coulomb.1],
-            "coulomb_smoothing": p.coulomb_smoothing,
-            "encoder_mode": p.encoder_mode.name(),
-            "encoder_counts_per_wheel_rev": plant.counts_per_wheel_rev(),
-            "speed_quantum": plant.speed_quantum(),
-            "speed_noise_std": s.speed_noise_std,
-            "mismatch": p.mismatch,
-            "nominal_robot": RobotJson::from(&p.nominal),
-            "true_robot": RobotJson::from(&r.true_robot),
-        },
-        "steady_window": s.steady_window,
-        "summaries": r.runs.iter().map(|run| serde_json::to_value(&run.summary).unwrap_or(Value::Null)).collect::<Vec<_>>(),
-    })
+    controller_settings: ControllerSettingsJson,
+    plant: PlantJson,
+    steady_window: f64,
+    summaries: Vec<&'a Summary>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tracking: Option<TrackingJson>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    line_reset: Option<LineResetJson<'a>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    seeds: Option<SeedsJson>,
+}
+
+/// The top-level `summary.json` of `experiment all`.
+#[derive(Debug, Clone, Default, Serialize)]
+struct AllSummaries<'a> {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tracking: Option<ExperimentJson<'a>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    line_reset: Option<ExperimentJson<'a>>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+#[allow(non_snake_case)]
+struct ControllerSettingsJson {
+    period: f64,
+    neurons: usize,
+    ukf: dualctl_core::UkfParams,
+    estimator: EstimatorJson,
+    Q1: [f64; 2],
+    Q2: [f64; 2],
+    k_d: f64,
+    kinematic_gains: dualctl_core::KinematicGains,
+    z0_variance: f64,
+    applied_torque_report: AppliedTorqueReport,
+    /// `"robust"` or `"paper"`.
+    safety: &'static str,
+    #[serde(rename = "nominal_robot (computed torque, labelled NTNA)")]
+    nominal_robot: RobotJson,
+}
+
+/// `P₀`, `Q_ρ`, `R_ε` under the paper's symbols.
+#[derive(Debug, Clone, Copy, Serialize)]
+#[allow(non_snake_case)]
+struct EstimatorJson {
+    P0: f64,
+    Q_rho: f64,
+    R_eps: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct PlantJson {
+    effects: RealisticEffects,
+    drive_train: DriveTrain,
+    torque_limit: f64,
+    no_load_wheel_speed: f64,
+    lag_time_constant: f64,
+    inner_rate: f64,
+    coulomb: [f64; 2],
+    coulomb_smoothing: f64,
+    encoder_mode: EncoderMode,
+    encoder_counts_per_wheel_rev: f64,
+    speed_quantum: f64,
+    speed_noise_std: f64,
+    mismatch: ParameterMismatch,
+    nominal_robot: RobotJson,
+    true_robot: RobotJson,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct TrackingJson {
+    trajectory: DemandingJson,
+    initial_error: [f64; 3],
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct DemandingJson {
+    kind: &'static str,
+    #[serde(flatten)]
+    params: DemandingParams,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct LineResetJson<'a> {
+    trajectory: LineJson,
+    reset_time: f64,
+    reset_step: usize,
+    reset_variance: f64,
+    reset_estimate: Option<&'a [f64]>,
+    reset_covariance: String,
+    initial_error: [f64; 3],
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct LineJson {
+    kind: &'static str,
+    speed: f64,
+    duration: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct SeedsJson {
+    seeds: Vec<u64>,
+    lost_error: f64,
+    medians: Vec<Aggregate>,
+    file: &'static str,
+}
+
+impl<'a> ExperimentJson<'a> {
+    fn new(
+        seed: u64,
+        s: &ExperimentSettings,
+        plant: &RealisticPlant,
+        r: &'a ExperimentResult,
+    ) -> Self {
+        let c = &s.controller;
+        let p = &s.plant;
+        Self {
+            dualctl_version: env!("CARGO_PKG_VERSION"),
+            command: format!("experiment {}", r.name),
+            seed,
+            controller_settings: ControllerSettingsJson {
+                period: c.period,
+                neurons: c.neurons,
+                ukf: c.ukf,
+                estimator: EstimatorJson {
+                    P0: c.estimator.p0,
+                    Q_rho: c.estimator.q_rho,
+                    R_eps: c.estimator.r_eps,
+                },
+                Q1: [c.q1[0], c.q1[1]],
+                Q2: [c.q2[0], c.q2[1]],
+                k_d: c.k_d,
+                kinematic_gains: c.gains,
+                z0_variance: c.z0_variance,
+                applied_torque_report: s.report,
+                safety: if c.safety == dualctl_core::SafetyConfig::robust() {
+                    "robust"
+                } else {
+                    "paper"
+                },
+                nominal_robot: RobotJson::from(&c.nominal),
+            },
+            plant: PlantJson {
+                effects: p.effects,
+                drive_train: p.drive,
+                torque_limit: p.torque_limit,
+                no_load_wheel_speed: p.drive.no_load_wheel_speed(),
+                lag_time_constant: p.lag_time_constant,
+                inner_rate: p.inner_rate,
+                coulomb: [p.coulomb.0, p.coulomb.1],
+                coulomb_smoothing: p.coulomb_smoothing,
+                encoder_mode: p.encoder_mode,
+                encoder_counts_per_wheel_rev: plant.counts_per_wheel_rev(),
+                speed_quantum: plant.speed_quantum(),
+                speed_noise_std: s.speed_noise_std,
+                mismatch: p.mismatch,
+                nominal_robot: RobotJson::from(&p.nominal),
+                true_robot: RobotJson::from(&r.true_robot),
+            },
+            steady_window: s.steady_window,
+            summaries: r.runs.iter().map(|run| &run.summary).collect(),
+            tracking: None,
+            line_reset: None,
+            seeds: None,
+        }
+    }
 }
 
 fn fmt_opt(v: Option<f64>) -> String {

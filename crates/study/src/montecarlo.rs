@@ -3,14 +3,14 @@
 //! Figs. 6-7 and `report.md`.
 
 use crate::analysis::{analyse, write_outputs, Analysis};
-use crate::config::Plan;
+use crate::config::{Plan, Scenario};
 use crate::error::Result;
 use crate::journal::{run_study, Existing};
 use crate::write::write_json;
 use dualctl_core::ReferenceTrajectory;
 use dualctl_sim::montecarlo::{CostRow, MonteCarlo};
+use dualctl_sim::{NoiseMode, TrajectoryKind};
 use serde::Serialize;
-use serde_json::json;
 use std::path::Path;
 use std::time::Instant;
 
@@ -40,24 +40,58 @@ pub fn study(plan: &Plan) -> MonteCarlo {
     }
 }
 
-/// The settings identity of a study (`montecarlo.json`), checked on resume.
+/// The settings identity of a study: `montecarlo.json`, checked on resume.
+#[derive(Debug, Clone, Serialize)]
+pub struct MonteCarloJson<'a> {
+    /// Always `"montecarlo"`.
+    pub command: &'static str,
+    /// Trials.
+    pub trials: u64,
+    /// Seed of the study.
+    pub seed: u64,
+    /// The reference trajectory's kind.
+    pub trajectory: TrajectoryKind,
+    /// Its duration (s).
+    pub duration: f64,
+    /// Control period (s).
+    pub period: f64,
+    /// Measurement noise standard deviation.
+    pub noise_std: f64,
+    /// How the noise enters.
+    pub noise_mode: NoiseMode,
+    /// Hidden neurons `L`.
+    pub neurons: usize,
+    /// The whole scenario.
+    pub scenario: &'a Scenario,
+}
+
+impl<'a> MonteCarloJson<'a> {
+    /// The identity of the study of `plan`.
+    #[must_use]
+    pub fn new(plan: &'a Plan) -> Self {
+        Self {
+            command: "montecarlo",
+            trials: plan.scenario.montecarlo.trials,
+            seed: plan.sim.seed,
+            trajectory: plan.scenario.trajectory.kind,
+            duration: plan.trajectory.duration(),
+            period: plan.sim.period,
+            noise_std: plan.sim.noise_std,
+            noise_mode: plan.sim.noise_mode,
+            neurons: plan.settings.neurons,
+            scenario: &plan.scenario,
+        }
+    }
+}
+
+/// The settings identity of a study ([`MonteCarloJson`] as a JSON value,
+/// keys sorted at every level, so `montecarlo.json`'s text, which a resume
+/// compares, does not depend on field order).
 pub fn fingerprint(plan: &Plan) -> Result<serde_json::Value> {
-    let scenario = serde_json::to_value(&plan.scenario).map_err(|e| crate::StudyError::Io {
+    serde_json::to_value(MonteCarloJson::new(plan)).map_err(|e| crate::StudyError::Io {
         path: "montecarlo.json".into(),
         source: e.into(),
-    })?;
-    Ok(json!({
-        "command": "montecarlo",
-        "trials": plan.scenario.montecarlo.trials,
-        "seed": plan.sim.seed,
-        "trajectory": plan.scenario.trajectory.kind.name(),
-        "duration": plan.trajectory.duration(),
-        "period": plan.sim.period,
-        "noise_std": plan.sim.noise_std,
-        "noise_mode": plan.sim.noise_mode.name(),
-        "neurons": plan.settings.neurons,
-        "scenario": scenario,
-    }))
+    })
 }
 
 #[derive(Serialize)]

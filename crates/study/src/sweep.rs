@@ -3,7 +3,7 @@
 //! trials at every point, each point kept in `points/` so a resumed sweep
 //! keeps what is finished.
 
-use crate::config::{ConfigError, Plan, TRIALS, TRIALS_ALLOWED};
+use crate::config::{ConfigError, Plan, Scenario, TRIALS, TRIALS_ALLOWED};
 use crate::error::{Refusal, Result, StudyError};
 use crate::write::{write_atomic, write_json};
 use dualctl_core::{KinematicGains, Mode};
@@ -11,7 +11,7 @@ use dualctl_plot::{Figure, LinePanel, Series};
 use dualctl_sim::controllers::{NEURONS_ALLOWED, SUPPORTED_NEURONS};
 use dualctl_sim::sweep::{PointResult, SweepPoint, SweepStudy};
 use dualctl_stats::{describe, quantile_type6};
-use serde_json::json;
+use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -171,6 +171,20 @@ pub struct SweepOutcome {
     pub points: usize,
 }
 
+/// `sweep.json`: the settings identity of a sweep, checked on resume (as
+/// a JSON value, so key order does not matter).
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepJson<'a> {
+    /// `"sweep q3"`, `"sweep neurons"` or `"sweep gains"`.
+    pub command: &'a str,
+    /// Trials per point.
+    pub trials: u64,
+    /// The swept values.
+    pub points: Vec<f64>,
+    /// The whole scenario.
+    pub scenario: &'a Scenario,
+}
+
 /// Runs `sweep` of `plan` into `dir`; `progress(i, n, value)` after each point.
 pub fn run(
     sweep: &Sweep,
@@ -189,20 +203,23 @@ pub fn run(
         sim: plan.sim,
         ranges: plan.ranges,
     };
-    let scenario = serde_json::to_value(&plan.scenario).map_err(|e| StudyError::Io {
-        path: dir.join("sweep.json"),
-        source: e.into(),
-    })?;
-    let meta = json!({
-        "command": format!("sweep {name}"),
-        "trials": options.trials,
-        "points": points.iter().map(|p| p.value).collect::<Vec<_>>(),
-        "scenario": scenario,
-    });
+    let command = format!("sweep {name}");
+    let meta = SweepJson {
+        command: &command,
+        trials: options.trials,
+        points: points.iter().map(|p| p.value).collect(),
+        scenario: &plan.scenario,
+    };
     let meta_path = dir.join("sweep.json");
     if meta_path.exists() {
         let old = std::fs::read_to_string(&meta_path).map_err(StudyError::io(&meta_path))?;
-        let same = serde_json::from_str::<serde_json::Value>(&old).ok() == Some(meta.clone());
+        let same = match (
+            serde_json::from_str::<serde_json::Value>(&old),
+            serde_json::to_value(&meta),
+        ) {
+            (Ok(old), Ok(new)) => old == new,
+            _ => false,
+        };
         if !options.resume && !options.force {
             return Err(StudyError::Refused {
                 dir: dir.to_path_buf(),

@@ -199,35 +199,22 @@ fn timeseries_row(r: &StepRecord) -> [String; 46] {
     }
 }
 
-/// The robot as written in provenance JSON:
-/// `{"r", "b", "d", "m_c", "m_w", "I_c", "I_w", "I_m", "friction": [F_r, F_l]}`.
+/// The robot as written in provenance JSON: the fields of
+/// [`RobotParams`](dualctl_core::RobotParams) (`r`, `b`, `d`, `m_c`, `m_w`,
+/// `I_c`, `I_w`, `I_m`) beside `"friction": [F_r, F_l]`.
 #[derive(Debug, Clone, Copy, Serialize)]
-#[allow(non_snake_case, missing_docs)]
 pub struct RobotJson {
-    pub r: f64,
-    pub b: f64,
-    pub d: f64,
-    pub m_c: f64,
-    pub m_w: f64,
-    pub I_c: f64,
-    pub I_w: f64,
-    pub I_m: f64,
+    /// The physical parameters, flattened into the object.
+    #[serde(flatten)]
+    pub params: dualctl_core::RobotParams,
     /// `[F_r, F_l]`.
     pub friction: [f64; 2],
 }
 
 impl From<&Robot> for RobotJson {
     fn from(robot: &Robot) -> Self {
-        let p = &robot.params;
         Self {
-            r: p.r,
-            b: p.b,
-            d: p.d,
-            m_c: p.m_c,
-            m_w: p.m_w,
-            I_c: p.I_c,
-            I_w: p.I_w,
-            I_m: p.I_m,
+            params: robot.params,
             friction: [robot.friction.right, robot.friction.left],
         }
     }
