@@ -17,9 +17,9 @@ fn main() {
         settings: ControllerSettings::default(),
         sim: SimConfig::default(),
         ranges: TrialRanges {
-            mass: (0.0, 3.0),
-            offset: (-0.2, 0.2),
-            friction: (0.05, 0.3),
+            load_mass: [0.0, 3.0],
+            load_offset: [-0.2, 0.2],
+            friction: [0.05, 0.3],
         },
     };
     let mut costs: Vec<Vec<f64>> = vec![Vec::new(); 3];

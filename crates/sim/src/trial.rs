@@ -10,23 +10,25 @@ use dualctl_core::math::{ParamVec, Pose};
 use dualctl_core::{ConfigError, Friction, ReferenceTrajectory, Robot};
 use rand::RngExt;
 
-/// Ranges of the per-trial randomisation (defaults: Section IV-A).
+/// Ranges `[lo, hi]` of the per-trial uniform draws (defaults: Section
+/// IV-A); also the `[randomisation]` section of a scenario file.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct TrialRanges {
     /// Load mass range (kg).
-    pub mass: (f64, f64),
+    pub load_mass: [f64; 2],
     /// Load offset range (m).
-    pub offset: (f64, f64),
-    /// Friction coefficient range (N m s/rad).
-    pub friction: (f64, f64),
+    pub load_offset: [f64; 2],
+    /// Friction coefficient range (N m s/rad), each wheel.
+    pub friction: [f64; 2],
 }
 
 impl Default for TrialRanges {
     fn default() -> Self {
         Self {
-            mass: (0.0, 10.0),
-            offset: (-0.5, 0.5),
-            friction: (0.001, 0.5),
+            load_mass: [0.0, 10.0],
+            load_offset: [-0.5, 0.5],
+            friction: [0.001, 0.5],
         }
     }
 }
@@ -49,9 +51,9 @@ impl TrialParams {
     #[must_use]
     pub fn draw(seed: u64, ranges: &TrialRanges) -> Self {
         let mut rng = stream(seed, Stream::Trial);
-        let mut u = |(lo, hi): (f64, f64)| lo + (hi - lo) * rng.random::<f64>();
-        let load_mass = u(ranges.mass);
-        let load_offset = u(ranges.offset);
+        let mut u = |[lo, hi]: [f64; 2]| lo + (hi - lo) * rng.random::<f64>();
+        let load_mass = u(ranges.load_mass);
+        let load_offset = u(ranges.load_offset);
         let friction_r = u(ranges.friction);
         let friction_l = u(ranges.friction);
         Self {

@@ -133,29 +133,6 @@ impl Default for NominalSection {
     }
 }
 
-/// Per-trial randomisation of the Monte Carlo study.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct RandomisationSection {
-    /// Load mass range (kg).
-    pub load_mass: [f64; 2],
-    /// Load offset range (m).
-    pub load_offset: [f64; 2],
-    /// Friction coefficient range (N m s/rad).
-    pub friction: [f64; 2],
-}
-
-impl Default for RandomisationSection {
-    fn default() -> Self {
-        let r = TrialRanges::default();
-        Self {
-            load_mass: [r.mass.0, r.mass.1],
-            load_offset: [r.offset.0, r.offset.1],
-            friction: [r.friction.0, r.friction.1],
-        }
-    }
-}
-
 /// Controller settings.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -325,7 +302,7 @@ pub struct Scenario {
     /// The NTNA model.
     pub nominal: NominalSection,
     /// Monte Carlo randomisation.
-    pub randomisation: RandomisationSection,
+    pub randomisation: TrialRanges,
     /// Controller settings.
     pub controller: ControllerSection,
     /// Reference trajectory.
@@ -1052,12 +1029,7 @@ impl Scenario {
     /// The Monte Carlo randomisation.
     #[must_use]
     pub fn ranges(&self) -> TrialRanges {
-        let r = &self.randomisation;
-        TrialRanges {
-            mass: (r.load_mass[0], r.load_mass[1]),
-            offset: (r.load_offset[0], r.load_offset[1]),
-            friction: (r.friction[0], r.friction[1]),
-        }
+        self.randomisation
     }
 
     /// The parsed faults.

@@ -170,7 +170,7 @@ pub fn run(which: Which, plan: &Plan, dir: &Path) -> Result<ExperimentOutcome> {
             reset_time: r.event_time,
             reset_step: cfg.reset_step(),
             reset_variance: cfg.reset_variance,
-            reset_estimate: r.reset_estimate.as_deref(),
+            reset_estimate: r.reset_estimate.clone(),
             reset_covariance: format!("P0 = {} I", settings.controller.estimator.p0),
             initial_error: pose_array(&cfg.initial_error),
         });
@@ -296,29 +296,29 @@ fn pose_array(p: &Pose) -> [f64; 3] {
 /// `summary.json` of an experiment: its settings (common to both tests),
 /// the test's own block and, with several seeds, their medians.
 #[derive(Debug, Clone, Serialize)]
-struct ExperimentJson<'a> {
+struct ExperimentJson {
     dualctl_version: &'static str,
     command: String,
     seed: u64,
     controller_settings: ControllerSettingsJson,
     plant: PlantJson,
     steady_window: f64,
-    summaries: Vec<&'a Summary>,
+    summaries: Vec<Summary>,
     #[serde(skip_serializing_if = "Option::is_none")]
     tracking: Option<TrackingJson>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    line_reset: Option<LineResetJson<'a>>,
+    line_reset: Option<LineResetJson>,
     #[serde(skip_serializing_if = "Option::is_none")]
     seeds: Option<SeedsJson>,
 }
 
 /// The top-level `summary.json` of `experiment all`.
 #[derive(Debug, Clone, Default, Serialize)]
-struct AllSummaries<'a> {
+struct AllSummaries {
     #[serde(skip_serializing_if = "Option::is_none")]
-    tracking: Option<ExperimentJson<'a>>,
+    tracking: Option<ExperimentJson>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    line_reset: Option<ExperimentJson<'a>>,
+    line_reset: Option<ExperimentJson>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -382,12 +382,12 @@ struct DemandingJson {
 }
 
 #[derive(Debug, Clone, Serialize)]
-struct LineResetJson<'a> {
+struct LineResetJson {
     trajectory: LineJson,
     reset_time: f64,
     reset_step: usize,
     reset_variance: f64,
-    reset_estimate: Option<&'a [f64]>,
+    reset_estimate: Option<Vec<f64>>,
     reset_covariance: String,
     initial_error: [f64; 3],
 }
@@ -407,12 +407,12 @@ struct SeedsJson {
     file: &'static str,
 }
 
-impl<'a> ExperimentJson<'a> {
+impl ExperimentJson {
     fn new(
         seed: u64,
         s: &ExperimentSettings,
         plant: &RealisticPlant,
-        r: &'a ExperimentResult,
+        r: &ExperimentResult,
     ) -> Self {
         let c = &s.controller;
         let p = &s.plant;
@@ -460,7 +460,7 @@ impl<'a> ExperimentJson<'a> {
                 true_robot: RobotJson::from(&r.true_robot),
             },
             steady_window: s.steady_window,
-            summaries: r.runs.iter().map(|run| &run.summary).collect(),
+            summaries: r.runs.iter().map(|run| run.summary.clone()).collect(),
             tracking: None,
             line_reset: None,
             seeds: None,
