@@ -1,9 +1,10 @@
 //! The computed-torque law (10) of Section III-B (NTNA and PTNA).
 
 use crate::controller::{DynamicController, DynamicInput, StepDiagnostics};
-use crate::error::{check, check_bound, ConfigError};
+use crate::error::{check, ConfigError};
 use crate::math::{all_finite, Wheels};
 use crate::robot::Robot;
+use crate::safety::check_max_wheel_speed;
 
 /// Computed torque (10) on a model robot:
 ///
@@ -55,13 +56,7 @@ impl ComputedTorque {
         check(self.period > 0.0, "period", "period", self.period, "> 0 s")?;
         Self::validate_k_d(self.k_d)?;
         self.model.validate()?;
-        check_bound(
-            self.max_wheel_speed > 0.0,
-            "max_wheel_speed",
-            "max_wheel_speed",
-            self.max_wheel_speed,
-            "> 0 rad/s (inf: no bound)",
-        )?;
+        check_max_wheel_speed(self.max_wheel_speed)?;
         Ok(())
     }
 

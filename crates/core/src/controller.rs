@@ -321,14 +321,13 @@ impl<D: DynamicController> TrackingController<D> {
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.kinematic.validate()?;
         if let Some(l) = self.torque_limit {
-            check_bound(l > 0.0, "torque_limit", "torque_limit", l, "> 0 N m")?;
+            check_bound(l > 0.0, "torque_limit", l, "> 0 N m")?;
         }
         if let Some(t) = self.period {
             check(t > 0.0, "period", "period", t, "> 0 s")?;
         }
         check_bound(
             self.timing_tolerance >= 0.0,
-            "timing_tolerance",
             "timing_tolerance",
             self.timing_tolerance,
             ">= 0",

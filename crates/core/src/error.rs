@@ -93,19 +93,19 @@ pub(crate) fn check(
     }
 }
 
-/// Like [`check`], but `v = +∞` is accepted when `ok` holds (for bounds
-/// where infinity means "no bound"); NaN always fails.
+/// Like [`check`] for a field whose key is also its symbol, but `v = +∞` is
+/// accepted when `ok` holds (for bounds where infinity means "no bound");
+/// NaN always fails.
 pub(crate) fn check_bound(
     ok: bool,
     key: &'static str,
-    name: &'static str,
     v: f64,
     allowed: &'static str,
 ) -> Result<f64, ConfigError> {
-    if ok && !v.is_nan() && v != f64::NEG_INFINITY {
+    if ok && v == f64::INFINITY {
         Ok(v)
     } else {
-        Err(ConfigError::keyed(key, name, v, allowed))
+        check(ok, key, key, v, allowed)
     }
 }
 
@@ -128,8 +128,8 @@ mod tests {
     #[test]
     fn bounds_accept_infinity_only_where_asked() {
         assert!(check(true, "a", "a", f64::INFINITY, "").is_err());
-        assert!(check_bound(true, "a", "a", f64::INFINITY, "").is_ok());
-        assert!(check_bound(true, "a", "a", f64::NAN, "").is_err());
-        assert!(check_bound(true, "a", "a", f64::NEG_INFINITY, "").is_err());
+        assert!(check_bound(true, "a", f64::INFINITY, "").is_ok());
+        assert!(check_bound(true, "a", f64::NAN, "").is_err());
+        assert!(check_bound(true, "a", f64::NEG_INFINITY, "").is_err());
     }
 }

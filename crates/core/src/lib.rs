@@ -31,6 +31,15 @@
 //! - `Q₁`, `Q₂`, `Q₃` the weights of the innovation cost (17), `Q₄ = Q₁ + Q₃`.
 //!
 //! All quantities are SI; angles are radians, wrapped to `(−π, π]`.
+//!
+//! ## What this crate owns, and what it must not do
+//! It owns the control mathematics of one step: the model, the network,
+//! the estimators, the laws, the protection layers and the configuration
+//! types with their ranges (`validate()` on each, the field named in
+//! [`ConfigError::key`]). It must not allocate, do I/O, draw random numbers
+//! or know of files, scenarios or front-ends: it builds `no_std`, and its
+//! optional `serde` feature only derives (de)serialisation of the
+//! configuration and diagnostic types.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 #![warn(clippy::std_instead_of_core, clippy::std_instead_of_alloc)]

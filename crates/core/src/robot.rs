@@ -128,22 +128,13 @@ impl RobotParams {
     /// or offset (key `load_offset`), and for parameters (`self` or the
     /// result) that fail [`validate`](Self::validate).
     pub fn with_point_load(&self, mass: f64, offset: f64) -> Result<Self, ConfigError> {
-        check(mass >= 0.0, "load_mass", "load mass", mass, ">= 0 kg")?;
-        check(true, "load_offset", "load offset", offset, "finite (m)")?;
-        self.validate()?;
+        self.check_point_load(mass, "load mass", offset)?;
         let m_new = self.m_c + mass;
         let d_new = (self.m_c * self.d + mass * offset) / m_new;
         let i_new = self.I_c
             + self.m_c * (self.d - d_new) * (self.d - d_new)
             + mass * (offset - d_new) * (offset - d_new);
-        let out = Self {
-            m_c: m_new,
-            d: d_new,
-            I_c: i_new,
-            ..*self
-        };
-        out.validate()?;
-        Ok(out)
+        self.with_platform(m_new, d_new, i_new)
     }
 
     /// The robot with a point mass `mass` (kg) at `offset` (m) taken off: the
@@ -152,9 +143,7 @@ impl RobotParams {
     /// for a non-finite offset (key `load_offset`), and for parameters
     /// (`self` or the result) that fail [`validate`](Self::validate).
     pub fn without_point_load(&self, mass: f64, offset: f64) -> Result<Self, ConfigError> {
-        check(mass >= 0.0, "load_mass", "removed mass", mass, ">= 0 kg")?;
-        check(true, "load_offset", "load offset", offset, "finite (m)")?;
-        self.validate()?;
+        self.check_point_load(mass, "removed mass", offset)?;
         let m_new = self.m_c - mass;
         check(
             m_new > 0.0,
@@ -174,10 +163,31 @@ impl RobotParams {
             mass,
             "small enough to leave I_c > 0",
         )?;
+        self.with_platform(m_new, d_new, i_new)
+    }
+
+    /// The checks common to [`with_point_load`](Self::with_point_load) and
+    /// [`without_point_load`](Self::without_point_load), in this order:
+    /// `mass >= 0` (key `load_mass`, symbol `mass_name`), a finite `offset`
+    /// (key `load_offset`), and `self` valid.
+    fn check_point_load(
+        &self,
+        mass: f64,
+        mass_name: &'static str,
+        offset: f64,
+    ) -> Result<(), ConfigError> {
+        check(mass >= 0.0, "load_mass", mass_name, mass, ">= 0 kg")?;
+        check(true, "load_offset", "load offset", offset, "finite (m)")?;
+        self.validate()
+    }
+
+    /// The robot with the platform's `m_c`, `d` and `I_c` replaced, if it
+    /// passes [`validate`](Self::validate).
+    fn with_platform(&self, m_c: f64, d: f64, i_c: f64) -> Result<Self, ConfigError> {
         let out = Self {
-            m_c: m_new,
-            d: d_new,
-            I_c: i_new,
+            m_c,
+            d,
+            I_c: i_c,
             ..*self
         };
         out.validate()?;

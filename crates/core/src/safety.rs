@@ -24,6 +24,12 @@
 
 use crate::error::{check, check_bound, ConfigError};
 
+/// The range of a wheel-speed bound (key `max_wheel_speed`): `> 0`, `+∞`
+/// (no bound) allowed.
+pub(crate) fn check_max_wheel_speed(v: f64) -> Result<f64, ConfigError> {
+    check_bound(v > 0.0, "max_wheel_speed", v, "> 0 rad/s (inf: no bound)")
+}
+
 /// Settings of the protection layers (see the module docs).
 ///
 /// [`validate`](Self::validate) checks the range given on each field; the
@@ -126,13 +132,7 @@ impl SafetyConfig {
     /// Checks every field against the range in its documentation, in field
     /// order; the first bad value is returned, keyed by its field name.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        check_bound(
-            self.max_wheel_speed > 0.0,
-            "max_wheel_speed",
-            "max_wheel_speed",
-            self.max_wheel_speed,
-            "> 0 rad/s (inf: no bound)",
-        )?;
+        check_max_wheel_speed(self.max_wheel_speed)?;
         if let Some(g) = self.nis_gate {
             check(g > 0.0, "nis_gate", "nis_gate", g, "> 0 (or none)")?;
         }
@@ -168,13 +168,11 @@ impl SafetyConfig {
         check_bound(
             self.p_ceiling > 0.0,
             "p_ceiling",
-            "p_ceiling",
             self.p_ceiling,
             "> 0 (inf: no ceiling)",
         )?;
         check_bound(
             self.p_ceiling >= self.p_floor,
-            "p_ceiling",
             "p_ceiling",
             self.p_ceiling,
             ">= p_floor",

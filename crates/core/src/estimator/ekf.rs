@@ -2,11 +2,10 @@
 //! EKF-based law (Lemma III.2, Definition III.9).
 
 use super::{
-    bound_cov, gate_test, spd_inverse2, symmetrise_add, EstimatorConfig, Gate, ParameterEstimator,
-    UpdateOutcome,
+    symmetrise_add, EstimatorConfig, FilterState, Gate, ParameterEstimator, UpdateOutcome,
 };
 use crate::law::PredictiveMoments;
-use crate::math::{all_finite, Jacobian, Mat2, NetInput, ParamCov, ParamVec, Vec2, Wheels};
+use crate::math::{Jacobian, Mat2, NetInput, ParamVec, Vec2, Wheels};
 use crate::mlp::Mlp;
 use nalgebra::SMatrix;
 
@@ -27,11 +26,8 @@ use nalgebra::SMatrix;
 /// Bugeja & Fabri, Algorithm III.1; Maybeck (1979) for the EKF.
 #[derive(Debug, Clone)]
 pub struct EkfPredictor<const L: usize, const N: usize> {
-    config: EstimatorConfig,
-    z: ParamVec<N>,
-    p: ParamCov<N>,
+    state: FilterState<N>,
     cache: Option<(NetInput, Vec2, Jacobian<N>)>,
-    last_nis: Option<f64>,
 }
 
 impl<const L: usize, const N: usize> EkfPredictor<L, N> {
@@ -39,12 +35,14 @@ impl<const L: usize, const N: usize> EkfPredictor<L, N> {
     #[must_use]
     pub fn new(config: EstimatorConfig, z0: ParamVec<N>) -> Self {
         Self {
-            config,
-            z: z0,
-            p: config.initial_covariance(),
+            state: FilterState::new(config, z0),
             cache: None,
-            last_nis: None,
         }
+    }
+
+    /// Empties the cache (after every change of `(ẑ, P)`).
+    fn invalidate(&mut self) {
+        self.cache = None;
     }
 
     /// `f̃(x, ẑ)` and `∇_f` at `(x, ẑ)`, from the cache when it is for `x`.
@@ -54,7 +52,7 @@ impl<const L: usize, const N: usize> EkfPredictor<L, N> {
                 return (*f, *j);
             }
         }
-        let (f, j) = Mlp::<L, N>::f_and_jacobian(&self.z, x);
+        let (f, j) = Mlp::<L, N>::f_and_jacobian(&self.state.z, x);
         self.cache = Some((*x, f, j));
         (f, j)
     }
@@ -69,36 +67,17 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N
         gate: Option<Gate>,
     ) -> UpdateOutcome {
         let (f, mut jac) = self.f_jac(x_prev);
-        self.cache = None;
+        self.invalidate();
         Mlp::<L, N>::set_gamma_columns(&mut jac, tau_prev);
-        let innovation = y - (f + Mlp::<L, N>::g(&self.z) * tau_prev);
-        let pht: SMatrix<f64, N, 2> = self.p * jac.transpose();
+        let innovation = y - (f + Mlp::<L, N>::g(&self.state.z) * tau_prev);
+        let pht: SMatrix<f64, N, 2> = self.state.p * jac.transpose();
         let mut s = jac * pht;
-        s[(0, 0)] += self.config.r_eps;
-        s[(1, 1)] += self.config.r_eps;
-        let (nis_value, rejected) = gate_test(&innovation, &s, gate);
-        self.last_nis = nis_value;
-        if rejected {
-            self.predict_only();
-            return UpdateOutcome::Gated(innovation);
-        }
-        match spd_inverse2(&s).map(|si| pht * si) {
-            Some(k) if all_finite(&k) && all_finite(&innovation) => {
-                self.z += k * innovation;
-                self.p -= k * pht.transpose();
-                symmetrise_add(&mut self.p, self.config.q_rho);
-                UpdateOutcome::Ran(innovation)
-            }
-            _ => {
-                self.predict_only();
-                UpdateOutcome::Refused
-            }
-        }
-    }
-
-    fn predict_only(&mut self) {
-        self.cache = None;
-        symmetrise_add(&mut self.p, self.config.q_rho);
+        self.state.add_measurement_noise(&mut s);
+        self.state
+            .correct(innovation, &s, &pht, gate, |p, k, q_rho| {
+                *p -= k * pht.transpose();
+                symmetrise_add(p, q_rho);
+            })
     }
 
     /// Lemma III.2 and Definition III.9 at `(x_k, ẑ_{k+1}, P_{k+1})`:
@@ -116,7 +95,7 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N
             for b in 0..2 {
                 let mut acc = 0.0;
                 for c in 0..nf {
-                    acc += self.p[(g1 + a, c)] * jac[(b, c)];
+                    acc += self.state.p[(g1 + a, c)] * jac[(b, c)];
                 }
                 m[(a, b)] = acc;
             }
@@ -128,54 +107,18 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N
             m[(1, 1)] * q4[1],
         );
         let kappa = Vec2::new(bm[(0, 0)] + bm[(1, 1)], bm[(0, 1)] + bm[(1, 0)]);
-        let pgg = self.p.fixed_view::<2, 2>(g1, g1);
+        let pgg = self.state.p.fixed_view::<2, 2>(g1, g1);
         let n11 = q4[0] * pgg[(0, 0)] + q4[1] * pgg[(1, 1)];
         let n22 = q4[0] * pgg[(1, 1)] + q4[1] * pgg[(0, 0)];
         let n12 = 0.5 * (q4[0] + q4[1]) * (pgg[(0, 1)] + pgg[(1, 0)]);
         PredictiveMoments {
             f_hat: f,
-            g_hat: Mlp::<L, N>::g(&self.z),
+            g_hat: Mlp::<L, N>::g(&self.state.z),
             n_gg: Mat2::new(n11, n12, n12, n22),
             n_gf: kappa,
             exact: true,
         }
     }
 
-    fn estimate(&self) -> &ParamVec<N> {
-        &self.z
-    }
-
-    fn covariance(&self) -> &ParamCov<N> {
-        &self.p
-    }
-
-    fn reset(&mut self, z: &ParamVec<N>, p: &ParamCov<N>) {
-        self.z = *z;
-        self.p = *p;
-        self.cache = None;
-    }
-
-    fn last_nis(&self) -> Option<f64> {
-        self.last_nis
-    }
-
-    fn inflate(&mut self, factor: f64) {
-        if factor.is_finite() && factor > 1.0 {
-            self.p *= factor;
-            self.cache = None;
-        }
-    }
-
-    fn bound_covariance(&mut self, floor: f64, ceiling: f64) -> bool {
-        let fallback = self.config.initial_covariance();
-        let changed = bound_cov(&mut self.p, floor, ceiling, &fallback);
-        if changed {
-            self.cache = None;
-        }
-        changed
-    }
-
-    fn config(&self) -> &EstimatorConfig {
-        &self.config
-    }
+    shared_estimator_methods!();
 }

@@ -15,6 +15,54 @@
 //! evaluates it. The cache is keyed by the input `x` and invalidated by every
 //! change of `(ẑ, P)`, so results are identical with or without it.
 
+/// The [`ParameterEstimator`] methods both predictors implement alike,
+/// expanded inside their `impl ParameterEstimator<N>` blocks: they act on the
+/// predictor's `state: FilterState<N>` and empty its network cache with its
+/// own `invalidate(&mut self)` whenever `(ẑ, P)` change.
+macro_rules! shared_estimator_methods {
+    () => {
+        fn predict_only(&mut self) {
+            self.invalidate();
+            self.state.predict();
+        }
+
+        fn estimate(&self) -> &$crate::math::ParamVec<N> {
+            &self.state.z
+        }
+
+        fn covariance(&self) -> &$crate::math::ParamCov<N> {
+            &self.state.p
+        }
+
+        fn reset(&mut self, z: &$crate::math::ParamVec<N>, p: &$crate::math::ParamCov<N>) {
+            self.state.reset(z, p);
+            self.invalidate();
+        }
+
+        fn last_nis(&self) -> Option<f64> {
+            self.state.last_nis
+        }
+
+        fn inflate(&mut self, factor: f64) {
+            if self.state.inflate(factor) {
+                self.invalidate();
+            }
+        }
+
+        fn bound_covariance(&mut self, floor: f64, ceiling: f64) -> bool {
+            let changed = self.state.bound_covariance(floor, ceiling);
+            if changed {
+                self.invalidate();
+            }
+            changed
+        }
+
+        fn config(&self) -> &$crate::estimator::EstimatorConfig {
+            &self.state.config
+        }
+    };
+}
+
 mod ekf;
 mod ukf;
 
@@ -23,7 +71,8 @@ pub use ukf::{unscented_transform, UkfParams, UkfPredictor, UkfWeights};
 
 use crate::error::{check, ConfigError};
 use crate::law::PredictiveMoments;
-use crate::math::{NetInput, ParamCov, ParamVec, Vec2, Wheels};
+use crate::math::{all_finite, Mat2, NetInput, ParamCov, ParamVec, Vec2, Wheels};
+use nalgebra::SMatrix;
 
 /// Noise and initial-uncertainty settings shared by both estimators
 /// (scalar multiples of the identity, as in the paper).
@@ -154,6 +203,98 @@ pub trait ParameterEstimator<const N: usize> {
     fn reset(&mut self, z: &ParamVec<N>, p: &ParamCov<N>);
     /// The noise settings.
     fn config(&self) -> &EstimatorConfig;
+}
+
+/// What both predictors hold and do alike: the noise settings, `(ẑ, P)`
+/// and the last NIS, with the filter-independent steps of
+/// [`ParameterEstimator`]. Each predictor keeps its own network cache and
+/// invalidates it whenever `(ẑ, P)` change here (the methods that may leave
+/// them unchanged say whether they did).
+#[derive(Debug, Clone)]
+pub(crate) struct FilterState<const N: usize> {
+    pub(crate) config: EstimatorConfig,
+    pub(crate) z: ParamVec<N>,
+    pub(crate) p: ParamCov<N>,
+    pub(crate) last_nis: Option<f64>,
+}
+
+impl<const N: usize> FilterState<N> {
+    /// `ẑ₀ = z0`, `P₀ = config.p0 · I`.
+    pub(crate) fn new(config: EstimatorConfig, z0: ParamVec<N>) -> Self {
+        Self {
+            config,
+            z: z0,
+            p: config.initial_covariance(),
+            last_nis: None,
+        }
+    }
+
+    /// Adds `R_ε = r_eps · I₂` to the innovation covariance `s`.
+    pub(crate) fn add_measurement_noise(&self, s: &mut Mat2) {
+        s[(0, 0)] += self.config.r_eps;
+        s[(1, 1)] += self.config.r_eps;
+    }
+
+    /// The time update without measurement: `P ← sym(P) + Q_ρ`.
+    pub(crate) fn predict(&mut self) {
+        symmetrise_add(&mut self.p, self.config.q_rho);
+    }
+
+    /// The measurement update from the innovation `i`, its covariance `s`
+    /// (with `R_ε`) and the cross covariance `c = P_zy`: the gate test
+    /// (recorded in `last_nis`), then `K = c s⁻¹` and `ẑ ← ẑ + K i`, with
+    /// `update_p(P, K, q_rho)` forming the filter's `P_{k+1}`. A gated or
+    /// refused measurement leaves `ẑ` and takes the time update only.
+    #[inline(always)]
+    pub(crate) fn correct(
+        &mut self,
+        innovation: Vec2,
+        s: &Mat2,
+        cross: &SMatrix<f64, N, 2>,
+        gate: Option<Gate>,
+        update_p: impl FnOnce(&mut ParamCov<N>, &SMatrix<f64, N, 2>, f64),
+    ) -> UpdateOutcome {
+        let (nis_value, rejected) = gate_test(&innovation, s, gate);
+        self.last_nis = nis_value;
+        if rejected {
+            self.predict();
+            return UpdateOutcome::Gated(innovation);
+        }
+        match spd_inverse2(s).map(|si| cross * si) {
+            Some(k) if all_finite(&k) && all_finite(&innovation) => {
+                self.z += k * innovation;
+                update_p(&mut self.p, &k, self.config.q_rho);
+                UpdateOutcome::Ran(innovation)
+            }
+            _ => {
+                self.predict();
+                UpdateOutcome::Refused
+            }
+        }
+    }
+
+    /// See [`ParameterEstimator::reset`].
+    pub(crate) fn reset(&mut self, z: &ParamVec<N>, p: &ParamCov<N>) {
+        self.z = *z;
+        self.p = *p;
+    }
+
+    /// See [`ParameterEstimator::inflate`]; whether `P` changed.
+    pub(crate) fn inflate(&mut self, factor: f64) -> bool {
+        let inflate = factor.is_finite() && factor > 1.0;
+        if inflate {
+            self.p *= factor;
+        }
+        inflate
+    }
+
+    /// See [`ParameterEstimator::bound_covariance`], with `P₀` as the
+    /// fallback for a non-finite `P`.
+    #[inline(always)]
+    pub(crate) fn bound_covariance(&mut self, floor: f64, ceiling: f64) -> bool {
+        let fallback = self.config.initial_covariance();
+        bound_cov(&mut self.p, floor, ceiling, &fallback)
+    }
 }
 
 /// See [`ParameterEstimator::bound_covariance`]. A non-finite `P` is

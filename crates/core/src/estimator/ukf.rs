@@ -2,8 +2,7 @@
 //! UT-based law (Lemma III.4, (26)).
 
 use super::{
-    bound_cov, gate_test, spd_inverse2, symmetrise_add, EstimatorConfig, Gate, ParameterEstimator,
-    UpdateOutcome,
+    symmetrise_add, EstimatorConfig, FilterState, Gate, ParameterEstimator, UpdateOutcome,
 };
 use crate::error::{check, ConfigError};
 use crate::law::PredictiveMoments;
@@ -159,13 +158,10 @@ impl<const N: usize> SigmaCache<N> {
 /// Kalman filter" (2001), for the scaled UT.
 #[derive(Debug, Clone)]
 pub struct UkfPredictor<const L: usize, const N: usize> {
-    config: EstimatorConfig,
+    state: FilterState<N>,
     params: UkfParams,
     weights: UkfWeights,
-    z: ParamVec<N>,
-    p: ParamCov<N>,
     cache: SigmaCache<N>,
-    last_nis: Option<f64>,
     repairs: u64,
 }
 
@@ -174,13 +170,10 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
     #[must_use]
     pub fn new(config: EstimatorConfig, params: UkfParams, z0: ParamVec<N>) -> Self {
         Self {
-            config,
+            state: FilterState::new(config, z0),
             params,
             weights: params.weights(N),
-            z: z0,
-            p: config.initial_covariance(),
             cache: SigmaCache::empty(),
-            last_nis: None,
             repairs: 0,
         }
     }
@@ -213,11 +206,11 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
             return true;
         }
         self.cache.valid = false;
-        if !factorise(&self.p, &mut self.cache.sqrt_p) && !self.repair() {
+        if !factorise(&self.state.p, &mut self.cache.sqrt_p) && !self.repair() {
             return false;
         }
         let gamma = self.weights.gamma;
-        let z = &self.z;
+        let z = &self.state.z;
         let mut u = [0.0; L];
         let mut e = [0.0; L];
         let mut phi = [0.0; L];
@@ -276,23 +269,29 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
     /// Counted in [`ParameterEstimator::covariance_repairs`].
     fn repair(&mut self) -> bool {
         self.repairs += 1;
-        if !all_finite(&self.p) {
-            self.p = self.config.initial_covariance();
+        let p = &mut self.state.p;
+        if !all_finite(p) {
+            *p = self.state.config.initial_covariance();
         }
-        symmetrise_add(&mut self.p, 0.0);
-        let mean_diag = (self.p.trace() / N as f64).abs().max(f64::MIN_POSITIVE);
+        symmetrise_add(p, 0.0);
+        let mean_diag = (p.trace() / N as f64).abs().max(f64::MIN_POSITIVE);
         let mut delta = 1e-12 * mean_diag;
         for _ in 0..12 {
             for i in 0..N {
-                self.p[(i, i)] += delta;
+                p[(i, i)] += delta;
             }
-            if factorise(&self.p, &mut self.cache.sqrt_p) {
+            if factorise(p, &mut self.cache.sqrt_p) {
                 return true;
             }
             delta *= 10.0;
         }
-        self.p = self.config.initial_covariance();
-        factorise(&self.p, &mut self.cache.sqrt_p)
+        *p = self.state.config.initial_covariance();
+        factorise(p, &mut self.cache.sqrt_p)
+    }
+
+    /// Empties the sigma cache (after every change of `(ẑ, P)`).
+    fn invalidate(&mut self) {
+        self.cache.valid = false;
     }
 
     /// `G̃(γ √P_j[g])`, the deviation of the gain matrix along sigma direction `j`.
@@ -316,10 +315,10 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for UkfPredictor<L, N
             self.predict_only();
             return UpdateOutcome::Refused;
         }
-        self.cache.valid = false;
+        self.invalidate();
         let c = &self.cache;
         let w = self.weights;
-        let g_hat = Mlp::<L, N>::g(&self.z);
+        let g_hat = Mlp::<L, N>::g(&self.state.z);
         let y0 = c.f0 + g_hat * tau_prev;
         // Differences d_j± = 𝕐_j± − 𝕐_0 and their sum / difference.
         let mut delta = Vec2::zeros();
@@ -339,8 +338,7 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for UkfPredictor<L, N
         let y_hat = y0 + delta;
         let ab = self.params.beta - self.params.alpha * self.params.alpha;
         let mut pyy = syy * w.wi + delta * delta.transpose() * ab;
-        pyy[(0, 0)] += self.config.r_eps;
-        pyy[(1, 1)] += self.config.r_eps;
+        self.state.add_measurement_noise(&mut pyy);
         // P_zy = W γ √P D, with √P lower triangular.
         let scale = w.wi * w.gamma;
         let mut pzy = SMatrix::<f64, N, 2>::zeros();
@@ -353,39 +351,19 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for UkfPredictor<L, N
             }
         }
         let innovation = y - y_hat;
-        let (nis_value, rejected) = gate_test(&innovation, &pyy, gate);
-        self.last_nis = nis_value;
-        if rejected {
-            self.predict_only();
-            return UpdateOutcome::Gated(innovation);
-        }
-        match spd_inverse2(&pyy).map(|inv| pzy * inv) {
-            Some(k) if all_finite(&k) && all_finite(&innovation) => {
-                self.z += k * innovation;
-                // P ← P − K P_zyᵀ (= P − K P_yy Kᵀ) + Q_ρ, formed on the lower
-                // triangle and mirrored, so P stays exactly symmetric.
-                let q = self.config.q_rho;
-                for col in 0..N {
-                    for row in col..N {
-                        let v = self.p[(row, col)]
-                            - (k[(row, 0)] * pzy[(col, 0)] + k[(row, 1)] * pzy[(col, 1)])
-                            + if row == col { q } else { 0.0 };
-                        self.p[(row, col)] = v;
-                        self.p[(col, row)] = v;
-                    }
+        self.state.correct(innovation, &pyy, &pzy, gate, |p, k, q| {
+            // P ← P − K P_zyᵀ (= P − K P_yy Kᵀ) + Q_ρ, formed on the lower
+            // triangle and mirrored, so P stays exactly symmetric.
+            for col in 0..N {
+                for row in col..N {
+                    let v = p[(row, col)]
+                        - (k[(row, 0)] * pzy[(col, 0)] + k[(row, 1)] * pzy[(col, 1)])
+                        + if row == col { q } else { 0.0 };
+                    p[(row, col)] = v;
+                    p[(col, row)] = v;
                 }
-                UpdateOutcome::Ran(innovation)
             }
-            _ => {
-                self.predict_only();
-                UpdateOutcome::Refused
-            }
-        }
-    }
-
-    fn predict_only(&mut self) {
-        self.cache.valid = false;
-        symmetrise_add(&mut self.p, self.config.q_rho);
+        })
     }
 
     /// Lemma III.4 and (26) at `(x_k, ẑ_{k+1}, P_{k+1})`:
@@ -393,10 +371,10 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for UkfPredictor<L, N
     /// `n_Gf = Σ W_ci D_Giᵀ Q₄ D_fi`, evaluated in centred-difference form
     /// (`D_G0 = 0` since `G̃` is linear in `g`).
     fn moments(&mut self, x: &NetInput, q4: &Vec2) -> PredictiveMoments {
-        let g_hat = Mlp::<L, N>::g(&self.z);
+        let g_hat = Mlp::<L, N>::g(&self.state.z);
         if !self.prepare(x) {
             return PredictiveMoments {
-                f_hat: Mlp::<L, N>::f(&self.z, x),
+                f_hat: Mlp::<L, N>::f(&self.state.z, x),
                 g_hat,
                 n_gg: Mat2::zeros(),
                 n_gf: Vec2::zeros(),
@@ -427,24 +405,6 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for UkfPredictor<L, N
         }
     }
 
-    fn estimate(&self) -> &ParamVec<N> {
-        &self.z
-    }
-
-    fn covariance(&self) -> &ParamCov<N> {
-        &self.p
-    }
-
-    fn reset(&mut self, z: &ParamVec<N>, p: &ParamCov<N>) {
-        self.z = *z;
-        self.p = *p;
-        self.cache.valid = false;
-    }
-
-    fn last_nis(&self) -> Option<f64> {
-        self.last_nis
-    }
-
     fn min_pivot(&self) -> Option<f64> {
         let l = &self.cache.sqrt_p;
         let m = (0..N)
@@ -457,25 +417,7 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for UkfPredictor<L, N
         self.repairs
     }
 
-    fn inflate(&mut self, factor: f64) {
-        if factor.is_finite() && factor > 1.0 {
-            self.p *= factor;
-            self.cache.valid = false;
-        }
-    }
-
-    fn bound_covariance(&mut self, floor: f64, ceiling: f64) -> bool {
-        let fallback = self.config.initial_covariance();
-        let changed = bound_cov(&mut self.p, floor, ceiling, &fallback);
-        if changed {
-            self.cache.valid = false;
-        }
-        changed
-    }
-
-    fn config(&self) -> &EstimatorConfig {
-        &self.config
-    }
+    shared_estimator_methods!();
 }
 
 /// The scaled unscented transform of `(mean, cov)` through `g`, in the
