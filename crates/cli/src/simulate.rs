@@ -64,12 +64,11 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
         &result,
     )?;
     println!(
-        "{}: cost C = {:.6}, max pose error {:.4}, max |tau| {:.3} N m{} -> {}",
+        "{}: cost {}, max pose error {:.4}, max |tau| {:.3} N m -> {}",
         a.controller.label(),
-        result.cost,
+        dualctl_study::simulate::cost_text(&result),
         result.max_pose_error,
         result.max_torque,
-        if result.diverged { " (DIVERGED)" } else { "" },
         dir.display()
     );
     Ok(())

@@ -350,3 +350,37 @@ fn compare_draws_fig5_and_prints_eight_costs() {
     let svg = std::fs::read_to_string(dir.join("fig5.svg")).unwrap();
     assert!(svg.contains("UT-DUA") && svg.contains("Control input"));
 }
+
+/// A diverged run is never a cheap run (issue 12): with a reference that
+/// starts at 1 m/s from a robot at rest, EKF-HCE of seed 32 diverges in the
+/// first period; its cost is +∞, not the 0 summed so far.
+#[test]
+fn a_diverged_run_costs_infinity() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = tmp.path().join("v0.toml");
+    std::fs::write(&sc, "[trajectory]\nv0 = 1.0\n").unwrap();
+    let out = tmp.path().join("run");
+    let o = dualctl(&[
+        "simulate",
+        "--controller",
+        "ekf-hce",
+        "--seed",
+        "32",
+        "--scenario",
+        sc.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("cost C = inf (diverged at t = 0.05 s)"),
+        "{stdout}"
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert!(j["cost"].is_null());
+    assert_eq!(j["diverged"], true);
+    assert_eq!(j["diverged_at"], 0.05);
+    assert_eq!(j["partial_cost"], 0.0);
+}

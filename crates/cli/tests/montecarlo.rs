@@ -44,7 +44,7 @@ fn outputs_thread_independence_and_no_overwrite() {
     let lines: Vec<&str> = costs.lines().collect();
     assert_eq!(
         lines[0],
-        "trial,controller,cost,load_mass,load_offset,friction_r,friction_l,max_torque,diverged"
+        "trial,controller,cost,load_mass,load_offset,friction_r,friction_l,max_torque,diverged,diverged_at,partial_cost"
     );
     assert_eq!(lines.len(), 1 + 8 * 8);
     let names: Vec<&str> = lines[1..9]

@@ -233,7 +233,12 @@ pub fn summarize(
             .map(|r| r.torque_requested.norm())
             .fold(0.0, f64::max),
         time_saturated: after.iter().filter(|r| r.plant_saturated).count() as f64 * period,
-        cost: after.iter().map(|r| r.pose_error * r.pose_error).sum(),
+        // A diverged run is never a cheap run.
+        cost: if outcome.diverged {
+            f64::INFINITY
+        } else {
+            after.iter().map(|r| r.pose_error * r.pose_error).sum()
+        },
         diverged: outcome.diverged,
     }
 }

@@ -19,7 +19,7 @@ use crate::trial::{TrialParams, TrialRanges, TrialSetup};
 
 /// The header of `costs.csv`.
 pub const COSTS_HEADER: &str =
-    "trial,controller,cost,load_mass,load_offset,friction_r,friction_l,max_torque,diverged";
+    "trial,controller,cost,load_mass,load_offset,friction_r,friction_l,max_torque,diverged,diverged_at,partial_cost";
 
 /// One controller's result in one trial.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,7 +28,7 @@ pub struct CostRow {
     pub trial: u64,
     /// Controller.
     pub controller: ControllerKind,
-    /// `C(k_end)` (up to the divergence instant for a diverged run).
+    /// `C(k_end)`, `+∞` (written `inf`) for a diverged run.
     pub cost: f64,
     /// The trial's robot.
     pub params: TrialParams,
@@ -36,6 +36,10 @@ pub struct CostRow {
     pub max_torque: f64,
     /// Whether the run diverged (its plant state became non-finite or implausible).
     pub diverged: bool,
+    /// When it diverged (s).
+    pub diverged_at: Option<f64>,
+    /// The cost summed up to the divergence (the cost itself otherwise).
+    pub partial_cost: f64,
 }
 
 impl CostRow {
@@ -43,7 +47,7 @@ impl CostRow {
     #[must_use]
     pub fn to_csv(&self) -> String {
         format!(
-            "{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{}",
             self.trial,
             self.controller.label(),
             self.cost,
@@ -52,14 +56,16 @@ impl CostRow {
             self.params.friction_r,
             self.params.friction_l,
             self.max_torque,
-            self.diverged
+            self.diverged,
+            self.diverged_at.map(|t| t.to_string()).unwrap_or_default(),
+            self.partial_cost
         )
     }
 
     /// Parses a CSV line written by [`to_csv`](Self::to_csv).
     pub fn from_csv(line: &str) -> Option<Self> {
         let f: Vec<&str> = line.trim_end().split(',').collect();
-        if f.len() != 9 {
+        if f.len() != 11 {
             return None;
         }
         let num = |i: usize| f[i].parse::<f64>().ok();
@@ -75,7 +81,14 @@ impl CostRow {
             },
             max_torque: num(7)?,
             diverged: f[8].parse().ok()?,
+            diverged_at: if f[9].is_empty() {
+                None
+            } else {
+                Some(f[9].parse().ok()?)
+            },
+            partial_cost: num(10)?,
         })
+        .filter(|r| r.diverged == r.diverged_at.is_some() && (r.diverged || r.cost.is_finite()))
     }
 }
 
@@ -128,6 +141,8 @@ fn trial_rows<const L: usize, const N: usize>(
             params: t.params,
             max_torque: r.max_torque,
             diverged: r.diverged,
+            diverged_at: r.diverged_at,
+            partial_cost: r.partial_cost,
         });
     }
     Ok(rows)
@@ -156,5 +171,34 @@ mod tests {
         assert_eq!(study.run_trial(0).unwrap(), rows);
         assert_ne!(study.run_trial(1).unwrap()[0].cost, rows[0].cost);
         assert!(CostRow::from_csv("1,EKF-HCE,0.5").is_none());
+        // A diverged row: cost inf, when and the partial sum kept.
+        let d = CostRow {
+            cost: f64::INFINITY,
+            diverged: true,
+            diverged_at: Some(0.05),
+            partial_cost: 0.0,
+            ..rows[0]
+        };
+        let line = d.to_csv();
+        assert!(
+            line.contains(",inf,") && line.ends_with(",true,0.05,0"),
+            "{line}"
+        );
+        assert_eq!(CostRow::from_csv(&line), Some(d));
+        // Inconsistent rows are refused: a finite cost marked diverged, an
+        // infinite cost not marked.
+        let bad = CostRow {
+            diverged_at: None,
+            ..d
+        }
+        .to_csv();
+        assert!(CostRow::from_csv(&bad).is_none());
+        let bad = CostRow {
+            diverged: false,
+            diverged_at: None,
+            ..d
+        }
+        .to_csv();
+        assert!(CostRow::from_csv(&bad).is_none());
     }
 }

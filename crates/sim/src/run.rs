@@ -100,8 +100,16 @@ pub struct StepRecord {
 pub struct SimResult {
     /// Per-step records (empty unless kept).
     pub records: Vec<StepRecord>,
-    /// `C(k_end) = Σ_{k=1}^{k_end} ‖p_{r,k} − p_k‖²` (up to divergence).
+    /// `C(k_end) = Σ_{k=1}^{k_end} ‖p_{r,k} − p_k‖²`; **+∞ for a run that
+    /// diverged** (a diverged run is never a cheap run; the sum up to the
+    /// divergence is [`partial_cost`](Self::partial_cost)).
     pub cost: f64,
+    /// The sum up to the last instant taken (equal to `cost` unless the run
+    /// diverged).
+    pub partial_cost: f64,
+    /// When the plant state left the plausible set (s): `t_{k+1}` after the
+    /// period from the last instant `t_k` taken; `None` unless diverged.
+    pub diverged_at: Option<f64>,
     /// Largest pose error norm over the run.
     pub max_pose_error: f64,
     /// Largest torque norm over the run (N m).

@@ -20,7 +20,8 @@
 //! early, *diverged*, when the plant state leaves the plausible set
 //! ([`PlantState::is_sane`]) within the horizon (the advance after the
 //! last instant reaches beyond `t_end` and is not judged). The cost is
-//! `C(k_end) = Σ_{k=1}^{k_end} ‖p_{r,k} − p_k‖²` (heading wrapped).
+//! `C(k_end) = Σ_{k=1}^{k_end} ‖p_{r,k} − p_k‖²` (heading wrapped), and
+//! `+∞` for a run that diverged (its partial sum is kept apart).
 
 use crate::experiment::AppliedTorqueReport;
 use crate::faults::{apply_to_robot, Fault, FaultInjector, FaultKind};
@@ -293,6 +294,7 @@ pub struct Session<'a, P: Plant, C: Controller + ?Sized> {
     max_pose_error: f64,
     max_torque: f64,
     diverged: bool,
+    diverged_at: Option<f64>,
     finished: bool,
 }
 
@@ -354,6 +356,7 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
             max_pose_error: 0.0,
             max_torque: 0.0,
             diverged: false,
+            diverged_at: None,
             finished: false,
         })
     }
@@ -453,6 +456,7 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
             self.finished = true;
         } else if !P::is_sane(&self.state) {
             self.diverged = true;
+            self.diverged_at = Some(t + self.period);
             self.finished = true;
         }
         self.k += 1;
@@ -482,7 +486,13 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
     pub fn finish(self, records: Vec<StepRecord>) -> SimResult {
         SimResult {
             records,
-            cost: self.cost,
+            cost: if self.diverged {
+                f64::INFINITY
+            } else {
+                self.cost
+            },
+            partial_cost: self.cost,
+            diverged_at: self.diverged_at,
             max_pose_error: self.max_pose_error,
             max_torque: self.max_torque,
             diverged: self.diverged,

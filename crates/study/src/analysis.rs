@@ -34,6 +34,13 @@ pub const PAPER_TABLE_II: [(ControllerKind, f64, f64, f64, f64, Option<u32>); 8]
 /// Descriptive statistics of one controller's costs; serialized as an entry
 /// of `stats.json`'s `controllers` (the controller as `name`, its label; the
 /// costs left out).
+///
+/// # Diverged runs
+/// A diverged run's cost is `+∞`. The order statistics (median, IQR) and
+/// the median rank count it as the worst cost, so a median or quartile
+/// that falls on a diverged run is `+∞` (`null` in JSON, `∞` in tables);
+/// the mean, the variance and the moments of `ln C` use only the runs that
+/// did not diverge (`NaN`, `null` in JSON, when fewer than two did not).
 #[derive(Debug, Clone, Serialize)]
 pub struct ControllerStats {
     /// The controller.
@@ -42,19 +49,19 @@ pub struct ControllerStats {
     /// Its costs, by trial.
     #[serde(skip)]
     pub costs: Vec<f64>,
-    /// Number of trials.
+    /// Number of trials (diverged or not).
     pub n: usize,
-    /// Median (SPSS HAVERAGE quantile).
+    /// Median (SPSS HAVERAGE quantile), diverged runs as `+∞`.
     pub median: f64,
-    /// Interquartile range.
+    /// Interquartile range, diverged runs as `+∞`.
     pub iqr: f64,
-    /// Mean.
+    /// Mean of the runs that did not diverge.
     pub mean: f64,
-    /// Variance (n − 1).
+    /// Variance (n − 1) of the runs that did not diverge.
     pub variance: f64,
-    /// Mean of ln C.
+    /// Mean of ln C of the runs that did not diverge.
     pub log_mean: f64,
-    /// SD of ln C.
+    /// SD of ln C of the runs that did not diverge.
     pub log_sd: f64,
     /// Skewness G1 of ln C.
     pub log_skewness: Option<f64>,
@@ -62,8 +69,11 @@ pub struct ControllerStats {
     pub log_kurtosis: Option<f64>,
     /// Rank among the six adaptive controllers by mean ln C (1 = best).
     pub rank: Option<usize>,
+    /// Rank among the six adaptive controllers by median cost (1 = best;
+    /// diverged runs are the worst costs).
+    pub median_rank: Option<usize>,
     /// Trials in which the run diverged.
-    pub diverged: usize,
+    pub n_diverged: usize,
 }
 
 /// Everything `montecarlo` reports.
@@ -71,16 +81,90 @@ pub struct ControllerStats {
 pub struct Analysis {
     /// Per controller, in Table II order.
     pub controllers: Vec<ControllerStats>,
-    /// Levene's test (mean-centred) on ln C of the six adaptive controllers.
-    pub levene: FTest,
-    /// Welch's F on ln C.
-    pub welch: FTest,
-    /// Brown–Forsythe F* on ln C.
-    pub brown_forsythe: FTest,
-    /// Kruskal–Wallis H on the raw costs.
-    pub kruskal_wallis: ChiSquareTest,
-    /// Games–Howell on ln C, 15 pairs (indices into the adaptive six).
+    /// Levene's test (mean-centred) on ln C of the six adaptive
+    /// controllers' runs that did not diverge (`None` when a group has fewer
+    /// than two).
+    pub levene: Option<FTest>,
+    /// Welch's F on ln C (runs that did not diverge).
+    pub welch: Option<FTest>,
+    /// Brown–Forsythe F* on ln C (runs that did not diverge).
+    pub brown_forsythe: Option<FTest>,
+    /// Kruskal–Wallis H on the raw costs, diverged runs tied as the worst.
+    pub kruskal_wallis: Option<ChiSquareTest>,
+    /// Games–Howell on ln C (runs that did not diverge), 15 pairs (indices
+    /// into the adaptive six; empty when not computable).
     pub games_howell: Vec<PairTest>,
+}
+
+/// The type-6 (SPSS HAVERAGE) quantile of costs that may hold `+∞`
+/// (diverged runs, sorted last): `+∞` when the quantile's interpolation
+/// touches a diverged run; the all-finite case is
+/// [`quantile_type6`] itself.
+pub fn quantile_with_divergence(costs: &[f64], p: f64) -> Result<f64> {
+    if costs.iter().all(|c| c.is_finite()) {
+        return quantile_type6(costs, p).map_err(stats_err);
+    }
+    let n = costs.len();
+    let h = (n as f64 + 1.0) * p;
+    // The (0-based) order statistics the interpolation uses.
+    let (lo, hi) = if h < 1.0 {
+        (0, 0)
+    } else if h >= n as f64 {
+        (n - 1, n - 1)
+    } else {
+        let j = (h - 1.0).floor() as usize;
+        let frac = (h - 1.0) - j as f64;
+        (j, if frac == 0.0 { j } else { j + 1 })
+    };
+    finite_or_infinite(costs, hi.max(lo), |x| quantile_type6(x, p))
+}
+
+/// `f` of `costs` with the diverged runs (`+∞`, sorted last) replaced by
+/// the largest finite `f64`, unless order statistic `highest` (0-based)
+/// that `f` uses is a diverged run: then `+∞`. The replacement keeps every
+/// order statistic below `highest` in place, so `f`'s arithmetic is the
+/// stats crate's own.
+fn finite_or_infinite(
+    costs: &[f64],
+    highest: usize,
+    f: impl Fn(&[f64]) -> dualctl_stats::Result<f64>,
+) -> Result<f64> {
+    let n_finite = costs.iter().filter(|c| c.is_finite()).count();
+    if highest >= n_finite {
+        return Ok(f64::INFINITY);
+    }
+    let replaced: Vec<f64> = costs
+        .iter()
+        .map(|&c| if c.is_finite() { c } else { f64::MAX })
+        .collect();
+    f(&replaced).map_err(stats_err)
+}
+
+/// Average ranks (1-based, ties averaged) of all values of all groups, in
+/// the groups' shape: Kruskal–Wallis on these equals Kruskal–Wallis on the
+/// values, and `+∞` (diverged runs) are tied as the worst.
+fn pooled_ranks(groups: &[&[f64]]) -> Vec<Vec<f64>> {
+    let mut all: Vec<(f64, usize, usize)> = Vec::new();
+    for (g, v) in groups.iter().enumerate() {
+        for (i, x) in v.iter().enumerate() {
+            all.push((*x, g, i));
+        }
+    }
+    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut out: Vec<Vec<f64>> = groups.iter().map(|g| vec![0.0; g.len()]).collect();
+    let mut i = 0;
+    while i < all.len() {
+        let mut j = i + 1;
+        while j < all.len() && all[j].0 == all[i].0 {
+            j += 1;
+        }
+        let rank = (i + 1 + j) as f64 / 2.0;
+        for e in &all[i..j] {
+            out[e.1][e.2] = rank;
+        }
+        i = j;
+    }
+    out
 }
 
 fn stats_err(e: dualctl_stats::StatsError) -> StudyError {
@@ -96,47 +180,84 @@ pub fn analyse(rows: &[CostRow]) -> Result<Analysis> {
             .filter(|r| r.controller == kind)
             .map(|r| r.cost)
             .collect();
-        let diverged = rows
+        let n_diverged = rows
             .iter()
             .filter(|r| r.controller == kind && r.diverged)
             .count();
-        let d = describe(&costs).map_err(stats_err)?;
-        // SPSS Explore's HAVERAGE quartiles (R type 6), as in Table II.
-        let q1 = quantile_type6(&costs, 0.25).map_err(stats_err)?;
-        let q3 = quantile_type6(&costs, 0.75).map_err(stats_err)?;
-        let logs: Vec<f64> = costs
+        if costs.is_empty() {
+            return Err(StudyError::Stats(
+                dualctl_stats::StatsError::GroupTooSmall {
+                    test: "Table II",
+                    group: controllers.len(),
+                    n: 0,
+                    required: 1,
+                },
+            ));
+        }
+        // SPSS Explore's HAVERAGE quartiles (R type 6), as in Table II;
+        // diverged runs count as +∞.
+        let q1 = quantile_with_divergence(&costs, 0.25)?;
+        let q3 = quantile_with_divergence(&costs, 0.75)?;
+        // The moments: the runs that did not diverge.
+        let finite: Vec<f64> = costs.iter().copied().filter(|c| c.is_finite()).collect();
+        let d = describe(&finite).ok();
+        let logs: Vec<f64> = finite
             .iter()
             .map(|c| c.max(f64::MIN_POSITIVE).ln())
             .collect();
-        let ld = describe(&logs).map_err(stats_err)?;
+        let ld = describe(&logs).ok();
+        let get = |d: &Option<dualctl_stats::Describe>, f: fn(&dualctl_stats::Describe) -> f64| {
+            d.as_ref().map_or(f64::NAN, f)
+        };
+        // The usual median (R type 7 at ½); with divergences the order
+        // statistics it averages may be +∞.
+        let median = match (&d, n_diverged) {
+            (Some(d), 0) => d.median,
+            _ => finite_or_infinite(&costs, costs.len() / 2, |x| dualctl_stats::quantile(x, 0.5))?,
+        };
         controllers.push(ControllerStats {
             kind,
-            n: d.n,
-            median: d.median,
-            iqr: q3 - q1,
-            mean: d.mean,
-            variance: d.variance,
-            log_mean: ld.mean,
-            log_sd: ld.sd,
-            log_skewness: ld.skewness,
-            log_kurtosis: ld.kurtosis,
+            n: costs.len(),
+            median,
+            // An infinite upper quartile makes the spread unbounded.
+            iqr: if q3.is_infinite() {
+                f64::INFINITY
+            } else {
+                q3 - q1
+            },
+            mean: get(&d, |d| d.mean),
+            variance: get(&d, |d| d.variance),
+            log_mean: get(&ld, |d| d.mean),
+            log_sd: get(&ld, |d| d.sd),
+            log_skewness: ld.as_ref().and_then(|d| d.skewness),
+            log_kurtosis: ld.as_ref().and_then(|d| d.kurtosis),
             rank: None,
-            diverged,
+            median_rank: None,
+            n_diverged,
             costs,
         });
     }
     let adaptive: Vec<usize> = (0..6).collect();
     let mut order = adaptive.clone();
+    // NaN (no run survived) sorts last.
     order.sort_by(|&a, &b| controllers[a].log_mean.total_cmp(&controllers[b].log_mean));
     for (r, &i) in order.iter().enumerate() {
-        controllers[i].rank = Some(r + 1);
+        // No rank by mean ln C for a controller none of whose runs survived.
+        controllers[i].rank = (!controllers[i].log_mean.is_nan()).then_some(r + 1);
     }
+    let mut order = adaptive.clone();
+    order.sort_by(|&a, &b| controllers[a].median.total_cmp(&controllers[b].median));
+    for (r, &i) in order.iter().enumerate() {
+        controllers[i].median_rank = Some(r + 1);
+    }
+    // ln C of the runs that did not diverge.
     let logs: Vec<Vec<f64>> = adaptive
         .iter()
         .map(|&i| {
             controllers[i]
                 .costs
                 .iter()
+                .filter(|c| c.is_finite())
                 .map(|c| c.max(f64::MIN_POSITIVE).ln())
                 .collect()
         })
@@ -146,12 +267,20 @@ pub fn analyse(rows: &[CostRow]) -> Result<Analysis> {
         .iter()
         .map(|&i| controllers[i].costs.as_slice())
         .collect();
+    let any_diverged = raw_refs.iter().any(|g| g.iter().any(|c| !c.is_finite()));
+    let kruskal = if any_diverged {
+        let ranks = pooled_ranks(&raw_refs);
+        let refs: Vec<&[f64]> = ranks.iter().map(Vec::as_slice).collect();
+        kruskal_wallis(&refs).ok()
+    } else {
+        Some(kruskal_wallis(&raw_refs).map_err(stats_err)?)
+    };
     Ok(Analysis {
-        levene: levene(&log_refs).map_err(stats_err)?,
-        welch: welch_anova(&log_refs).map_err(stats_err)?,
-        brown_forsythe: brown_forsythe_means(&log_refs).map_err(stats_err)?,
-        kruskal_wallis: kruskal_wallis(&raw_refs).map_err(stats_err)?,
-        games_howell: games_howell(&log_refs).map_err(stats_err)?,
+        levene: levene(&log_refs).ok(),
+        welch: welch_anova(&log_refs).ok(),
+        brown_forsythe: brown_forsythe_means(&log_refs).ok(),
+        kruskal_wallis: kruskal,
+        games_howell: games_howell(&log_refs).unwrap_or_default(),
         controllers,
     })
 }
@@ -167,6 +296,12 @@ fn fmt_p(p: f64) -> String {
 }
 
 fn fmt_v(v: f64) -> String {
+    if v == f64::INFINITY {
+        return "∞".into();
+    }
+    if v.is_nan() {
+        return "-".into();
+    }
     if v != 0.0 && (v.abs() < 0.01 || v.abs() >= 1e4) {
         format!("{v:.3e}")
     } else {
@@ -201,8 +336,7 @@ impl Analysis {
         );
         for (c, p) in self.controllers.iter().zip(PAPER_TABLE_II.iter()) {
             let rank = |r: Option<usize>| r.map_or("-".to_string(), |r| r.to_string());
-            let _ =
-                writeln!(
+            let _ = writeln!(
                 s,
                 "{:<8} {:>10} | {:>8} {:>10} | {:>8} {:>10} | {:>8} {:>11} | {:>9} {:>4}|{:<4}{}",
                 c.kind.label(),
@@ -216,7 +350,11 @@ impl Analysis {
                 fmt_v(p.4),
                 rank(c.rank),
                 rank(p.5.map(|r| r as usize)),
-                if c.diverged > 0 { format!("  ({} diverged)", c.diverged) } else { String::new() }
+                if c.n_diverged > 0 {
+                    format!("  ({} diverged)", c.n_diverged)
+                } else {
+                    String::new()
+                }
             );
         }
         s
@@ -350,7 +488,7 @@ impl Analysis {
                 o(c.log_skewness),
                 o(c.log_kurtosis),
                 c.rank.map(|r| r.to_string()).unwrap_or_default(),
-                c.diverged,
+                c.n_diverged,
                 p.1,
                 p.2,
                 p.3,
@@ -459,12 +597,12 @@ impl Analysis {
                 p.4,
                 c.rank.map_or("-".into(), |r| r.to_string()),
                 p.5.map_or("-".into(), |r| r.to_string()),
-                c.diverged
+                c.n_diverged
             );
         }
-        let div: usize = self.controllers.iter().map(|c| c.diverged).sum();
+        let div: usize = self.controllers.iter().map(|c| c.n_diverged).sum();
         if div > 0 {
-            let _ = writeln!(s, "\nA diverged run (wheel speed beyond 2000 rad/s or the robot 10 km away) is stopped, kept and marked; its cost is the cost accumulated until then, so its true cost is higher still.");
+            let _ = writeln!(s, "\nA diverged run (wheel speed beyond the divergence threshold or the robot 10 km away) is stopped and marked; its cost is +∞ (∞ above). Medians, quartiles and the Kruskal–Wallis ranks count it as the worst cost; means, variances, the moments of ln C and the parametric tests use only the runs that did not diverge.");
         }
         let _ = writeln!(s, "\n![boxplot](boxplot.png)\n\n*Fig. 6: boxplot of the cost distributions (log axis; ○ outliers beyond 1.5, ✱ extremes beyond 3 box lengths).*\n");
         let _ = writeln!(s, "## Normality of the log costs\n");
@@ -488,15 +626,20 @@ impl Analysis {
         }
         let _ = writeln!(s, "\n![normality](normality.png)\n");
         let _ = writeln!(s, "## Tests on the six adaptive controllers (α = 0.05)\n");
-        let ft = |name: &str, h0: &str, t: &FTest| {
-            format!(
+        let ft = |name: &str, h0: &str, t: &Option<FTest>| {
+            match t {
+            Some(t) => format!(
                 "- **{name}**. H0: {h0}. F({:.0}, {:.2}) = {:.4}, p = {}: {}.\n",
                 t.df1,
                 t.df2,
                 t.statistic,
                 fmt_p(t.p),
                 decision(t.p)
-            )
+            ),
+            None => format!(
+                "- **{name}**: not computable (a controller has fewer than two runs that did not diverge).\n"
+            ),
+        }
         };
         s.push_str(&ft(
             "Levene's test (mean-centred, on ln C)",
@@ -513,8 +656,14 @@ impl Analysis {
             "the six controllers have the same mean ln C",
             &self.brown_forsythe,
         ));
-        let kw = &self.kruskal_wallis;
-        let _ = writeln!(s, "- **Kruskal–Wallis H (on C)**. H0: the six cost distributions are identical. H({:.0}) = {:.4}, p = {}: {}.\n", kw.df, kw.statistic, fmt_p(kw.p), decision(kw.p));
+        match &self.kruskal_wallis {
+            Some(kw) => {
+                let _ = writeln!(s, "- **Kruskal–Wallis H (on C)**. H0: the six cost distributions are identical. H({:.0}) = {:.4}, p = {}: {}.\n", kw.df, kw.statistic, fmt_p(kw.p), decision(kw.p));
+            }
+            None => {
+                let _ = writeln!(s, "- **Kruskal–Wallis H (on C)**: not computable.\n");
+            }
+        }
         let _ = writeln!(s, "### Games–Howell post hoc (on ln C)\n");
         let _ = writeln!(
             s,
@@ -599,13 +748,13 @@ pub struct StatsJson<'a> {
     /// Per controller, in Table II order.
     pub controllers: &'a [ControllerStats],
     /// Levene's test (mean-centred) on ln C.
-    pub levene: FTest,
+    pub levene: Option<FTest>,
     /// Welch's F on ln C.
-    pub welch: FTest,
+    pub welch: Option<FTest>,
     /// Brown–Forsythe F* on ln C.
-    pub brown_forsythe: FTest,
+    pub brown_forsythe: Option<FTest>,
     /// Kruskal–Wallis H on the raw costs.
-    pub kruskal_wallis: ChiSquareTest,
+    pub kruskal_wallis: Option<ChiSquareTest>,
     /// Games–Howell on ln C, the controllers by label.
     pub games_howell: Vec<PairJson>,
     /// The paper's claims ([`Analysis::claims`]).

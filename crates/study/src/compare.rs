@@ -56,7 +56,10 @@ impl Comparison {
                 r.cost,
                 r.max_pose_error,
                 r.max_torque,
-                if r.diverged { "  DIVERGED" } else { "" }
+                match r.diverged_at {
+                    Some(t) => format!("  diverged at t = {t} s"),
+                    None => String::new(),
+                }
             );
         }
         s
@@ -163,6 +166,8 @@ fn fig5(
 struct CostJson {
     controller: &'static str,
     cost: f64,
+    partial_cost: f64,
+    diverged_at: Option<f64>,
     max_pose_error: f64,
     max_torque: f64,
     diverged: bool,
@@ -215,6 +220,8 @@ fn compare_json(
             .map(|(k, r)| CostJson {
                 controller: k.label(),
                 cost: r.cost,
+                partial_cost: r.partial_cost,
+                diverged_at: r.diverged_at,
                 max_pose_error: r.max_pose_error,
                 max_torque: r.max_torque,
                 diverged: r.diverged,

@@ -147,9 +147,11 @@ fn report(dir: &Path, timings: &[(String, f64)], total: f64) -> String {
         for c in j["costs"].as_array().into_iter().flatten() {
             let _ = writeln!(
                 s,
-                "| {} | {:.4} | {:.4} | {:.2} |",
+                "| {} | {} | {:.4} | {:.2} |",
                 c["controller"].as_str().unwrap_or("?"),
-                c["cost"].as_f64().unwrap_or(f64::NAN),
+                c["cost"]
+                    .as_f64()
+                    .map_or_else(|| "∞ (diverged)".to_string(), |v| format!("{v:.4}")),
                 c["max_pose_error"].as_f64().unwrap_or(f64::NAN),
                 c["max_torque"].as_f64().unwrap_or(f64::NAN)
             );

@@ -48,6 +48,16 @@ fn run_l<const L: usize, const N: usize>(
     )?)
 }
 
+/// The cost of a run for people: `C = 0.012345`, or
+/// `C = inf (diverged at t = 0.05 s)`.
+#[must_use]
+pub fn cost_text(result: &SimResult) -> String {
+    match result.diverged_at {
+        Some(t) => format!("C = inf (diverged at t = {t} s)"),
+        None => format!("C = {:.6}", result.cost),
+    }
+}
+
 /// The provenance of one run (`run.json`).
 #[derive(Debug, Serialize)]
 pub struct RunJson<'a> {
@@ -73,8 +83,12 @@ pub struct RunJson<'a> {
     pub robot: RobotJson,
     /// The NTNA model.
     pub nominal_robot: RobotJson,
-    /// `C(k_end)`.
+    /// `C(k_end)`; `null` for a diverged run (its cost is +∞).
     pub cost: f64,
+    /// The sum up to the divergence (the cost itself otherwise).
+    pub partial_cost: f64,
+    /// When the run diverged (s), `null` otherwise.
+    pub diverged_at: Option<f64>,
     /// Largest pose error norm.
     pub max_pose_error: f64,
     /// Largest torque norm (N m).
@@ -198,12 +212,16 @@ pub fn write_outputs(
     let cfg = &plan.sim;
     write_timeseries(&dir.join("timeseries.csv"), &result.records)?;
     let name = kind.label();
+    let title = match result.diverged_at {
+        Some(t) => format!("{name} (diverged at t = {t} s)"),
+        None => name.to_string(),
+    };
     dualctl_plot::save(
-        &trajectory_figure(name, &result.records),
+        &trajectory_figure(&title, &result.records),
         &dir.join("trajectory"),
     )?;
     dualctl_plot::save(
-        &errors_figure(name, &result.records, faults),
+        &errors_figure(&title, &result.records, faults),
         &dir.join("errors"),
     )?;
     let sc = &plan.scenario;
@@ -252,6 +270,8 @@ pub fn write_outputs(
         robot: robot.into(),
         nominal_robot: (&settings.nominal).into(),
         cost: result.cost,
+        partial_cost: result.partial_cost,
+        diverged_at: result.diverged_at,
         max_pose_error: result.max_pose_error,
         max_torque: result.max_torque,
         diverged: result.diverged,

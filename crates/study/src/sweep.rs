@@ -3,6 +3,7 @@
 //! trials at every point, each point kept in `points/` so a resumed sweep
 //! keeps what is finished.
 
+use crate::analysis::quantile_with_divergence;
 use crate::config::{ConfigError, Plan, Scenario, TRIALS, TRIALS_ALLOWED};
 use crate::error::{Refusal, Result, StudyError};
 use crate::write::{write_atomic, write_json};
@@ -10,7 +11,7 @@ use dualctl_core::{KinematicGains, Mode};
 use dualctl_plot::{Figure, LinePanel, Series};
 use dualctl_sim::controllers::{NEURONS_ALLOWED, SUPPORTED_NEURONS};
 use dualctl_sim::sweep::{PointResult, SweepPoint, SweepStudy};
-use dualctl_stats::{describe, quantile_type6};
+use dualctl_stats::describe;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -303,7 +304,6 @@ struct Table {
 }
 
 fn summarise(name: &str, results: &[(f64, PointResult)]) -> Result<Table> {
-    let st = StudyError::Stats;
     let mut rows = Vec::new();
     let mut csv =
         String::from("parameter,value,scheme,n,median,q1,q3,iqr,mean_log,sd_log,diverged\n");
@@ -314,23 +314,27 @@ fn summarise(name: &str, results: &[(f64, PointResult)]) -> Result<Table> {
     for (v, r) in results {
         let mut line = format!("{v:>10.4}");
         for (scheme, costs, div) in [("EKF", &r.ekf, r.diverged.0), ("UT", &r.ut, r.diverged.1)] {
+            // Diverged runs are +∞ in the quartiles; the log moments use
+            // the runs that did not diverge.
             let (q1, med, q3) = (
-                quantile_type6(costs, 0.25).map_err(st)?,
-                quantile_type6(costs, 0.5).map_err(st)?,
-                quantile_type6(costs, 0.75).map_err(st)?,
+                quantile_with_divergence(costs, 0.25)?,
+                quantile_with_divergence(costs, 0.5)?,
+                quantile_with_divergence(costs, 0.75)?,
             );
             let logs: Vec<f64> = costs
                 .iter()
+                .filter(|c| c.is_finite())
                 .map(|c| c.max(f64::MIN_POSITIVE).ln())
                 .collect();
-            let d = describe(&logs).map_err(st)?;
+            let d = describe(&logs).ok();
+            let (mean_log, sd_log) = d.map_or((f64::NAN, f64::NAN), |d| (d.mean, d.sd));
             let _ = writeln!(
                 csv,
                 "{name},{v},{scheme},{},{med},{q1},{q3},{},{},{},{div}",
                 costs.len(),
                 q3 - q1,
-                d.mean,
-                d.sd
+                mean_log,
+                sd_log
             );
             let _ = write!(line, "   {med:>10.4e} [{q1:>9.3e}, {q3:>9.3e}]");
             rows.push(Row {
