@@ -113,10 +113,12 @@ fn montecarlo_stats_and_identity() {
                 "log_skewness",
                 "log_kurtosis",
                 "rank",
-                "diverged",
+                "median_rank",
+                "n_diverged",
             ],
         );
         assert_eq!(c["n"], 3);
+        assert_eq!(c["n_diverged"], 0);
     }
     for t in ["levene", "welch", "brown_forsythe"] {
         has_keys(&stats[t], &["statistic", "df1", "df2", "p"]);
