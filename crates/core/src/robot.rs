@@ -310,6 +310,14 @@ impl RobotParams {
         )
     }
 
+    /// Wheel speeds from body velocities, the inverse of
+    /// [`body_velocity`](Self::body_velocity): `ν_r = (v + bω)/r`,
+    /// `ν_l = (v − bω)/r`.
+    #[must_use]
+    pub fn wheel_speeds(&self, v: f64, omega: f64) -> Wheels {
+        Wheels::new((v + self.b * omega) / self.r, (v - self.b * omega) / self.r)
+    }
+
     /// Pose rate `ṗ` from (1).
     #[must_use]
     pub fn pose_rate(&self, pose: &Pose, nu: &Wheels) -> Pose {

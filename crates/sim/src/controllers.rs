@@ -138,8 +138,14 @@ pub struct ControllerSettings {
     pub q1: Vec2,
     /// Diagonal of `Q₂` (default `0`).
     pub q2: Vec2,
-    /// Variance of each entry of `ẑ₀ ~ N(0, σ² I)` (default 0.025).
+    /// Variance of each entry of `ẑ₀ ~ N(μ, σ² I)` (default 0.025).
     pub z0_variance: f64,
+    /// Mean `μ` of each entry of `ẑ₀` (default 0; the paper gives only the
+    /// spread).
+    pub z0_mean: f64,
+    /// Dual mode's `Q₃ = q3_ratio · Q₁` (default −0.8, the paper's; in
+    /// `[−1, 0]`: −1 is HCE, 0 cautious).
+    pub q3_ratio: f64,
     /// The model of the NTNA controller (default [`Robot::nominal`]).
     pub nominal: Robot,
     /// Protection layers of the adaptive controllers (default
@@ -198,10 +204,40 @@ impl Default for ControllerSettings {
             q1: Vec2::new(1.0, 1.0),
             q2: Vec2::zeros(),
             z0_variance: 0.025,
+            z0_mean: 0.0,
+            q3_ratio: DUAL_Q3_RATIO,
             nominal: Robot::nominal(),
             safety: SafetyConfig::paper(),
             torque_limit: None,
             neurons: 5,
+        }
+    }
+}
+
+/// The paper's dual-mode weight, `Q₃ = −0.8 Q₁` ([`Mode::Dual`]).
+pub const DUAL_Q3_RATIO: f64 = -0.8;
+
+impl ControllerSettings {
+    /// The prior draw `ẑ₀ ~ N(z0_mean, z0_variance I)` of a run with `seed`
+    /// (the initial-estimate stream; [`initial_estimate`] plus the mean).
+    #[must_use]
+    pub fn prior_draw<const N: usize>(&self, seed: u64) -> ParamVec<N> {
+        let z = initial_estimate::<N>(seed, self.z0_variance);
+        if self.z0_mean == 0.0 {
+            z
+        } else {
+            z.add_scalar(self.z0_mean)
+        }
+    }
+
+    /// The mode of dual control with these settings' `Q₃` ratio:
+    /// [`Mode::Dual`] for the paper's −0.8, `Weighted(−q3_ratio)` otherwise.
+    #[must_use]
+    pub fn dual_mode(&self) -> Mode {
+        if self.q3_ratio == DUAL_Q3_RATIO {
+            Mode::Dual
+        } else {
+            Mode::Weighted(-self.q3_ratio)
         }
     }
 }
@@ -235,7 +271,14 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
         robot: &Robot,
         z0: ParamVec<N>,
     ) -> Result<Self, ConfigError> {
-        Self::build_inner(kind, kind.mode(), settings, robot, z0)
+        let mode = kind.mode().map(|m| {
+            if m == Mode::Dual {
+                settings.dual_mode()
+            } else {
+                m
+            }
+        });
+        Self::build_inner(kind, mode, settings, robot, z0)
     }
 
     /// [`build`](Self::build) with the adaptive scheme of `kind` in `mode`
@@ -328,8 +371,9 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
         }
     }
 
-    /// Resets an adaptive controller to a fresh prior draw: `ẑ ~ N(0, σ² I)`
-    /// with `σ² = settings.z0_variance` drawn from `rng`, and `P = P₀` (the
+    /// Resets an adaptive controller to a fresh prior draw:
+    /// `ẑ ~ N(μ, σ² I)` with `μ = settings.z0_mean`,
+    /// `σ² = settings.z0_variance`, drawn from `rng`, and `P = P₀` (the
     /// `reset` fault and the line test); `false` for the others.
     pub fn reset_to_prior(
         &mut self,
@@ -337,7 +381,10 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
         rng: &mut rand_chacha::ChaCha8Rng,
     ) -> bool {
         let n = Normal::new(0.0, settings.z0_variance.max(0.0).sqrt()).expect("finite variance");
-        let z = ParamVec::<N>::from_fn(|_, _| n.sample(rng));
+        let mut z = ParamVec::<N>::from_fn(|_, _| n.sample(rng));
+        if settings.z0_mean != 0.0 {
+            z.add_scalar_mut(settings.z0_mean);
+        }
         self.reset_estimate(&z, &settings.estimator.initial_covariance())
     }
 
@@ -479,7 +526,8 @@ macro_rules! network_sizes {
             }
 
             /// Builds controller `kind` with the seed's prior draw
-            /// `ẑ₀ ~ N(0, z0_variance I)` (as every run of the simulator).
+            /// ([`ControllerSettings::prior_draw`], as every run of the
+            /// simulator).
             pub fn build_seeded(
                 kind: ControllerKind,
                 settings: &ControllerSettings,
@@ -491,7 +539,7 @@ macro_rules! network_sizes {
                         kind,
                         settings,
                         robot,
-                        initial_estimate::<$n>(seed, settings.z0_variance),
+                        settings.prior_draw::<$n>(seed),
                     )?))),)+
                     other => Err(ConfigError::new("neurons", other as f64, NEURONS_ALLOWED)),
                 }

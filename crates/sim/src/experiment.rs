@@ -6,7 +6,7 @@
 //! `T = 5 ms` (200 Hz); UKF `α = 10⁻³`, `κ = 3 − N`, `β = 2`
 //! ([`UkfParams::experiment`]); `P₀ = 0.5 I`, `Q_ρ = 10⁻⁸ I`,
 //! `R_ε = 10⁻⁴ I`, `Q₁ = I`, `Q₂ = 0`, `L = 5` (`N = 27`); `ẑ₀ ~ N(0, 0.025 I)`
-//! drawn from the seed ([`initial_estimate`]), the same for every controller
+//! drawn from the seed ([`ControllerSettings::prior_draw`]), the same for every controller
 //! of an experiment. The controllers only know the discrete model (6); they
 //! measure the true pose and the encoder wheel speeds and are told the torque
 //! actually delivered ([`AppliedTorqueReport`]).
@@ -45,7 +45,7 @@
 //! `‖τ_applied‖`, the time spent saturated and the cost `Σ ‖p_r − p‖²`.
 //! [`aggregate`] gives medians over several seeds.
 
-use crate::controllers::{initial_estimate, AnyController, ControllerKind, ControllerSettings};
+use crate::controllers::{AnyController, ControllerKind, ControllerSettings};
 use crate::faults::{Fault, FaultKind};
 use crate::realistic::{RealisticConfig, RealisticPlant};
 use crate::rng::{stream, Stream};
@@ -316,7 +316,7 @@ impl ExperimentSettings {
                 "the network size the controller type is built for",
             ));
         }
-        let z0 = initial_estimate::<N>(self.seed, self.controller.z0_variance);
+        let z0 = self.controller.prior_draw::<N>(self.seed);
         let settings = ControllerSettings {
             ukf: UkfParams::experiment(N),
             ..self.controller

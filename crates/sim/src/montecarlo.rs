@@ -126,7 +126,7 @@ fn trial_rows<const L: usize, const N: usize>(
         study.seed,
         index,
         &study.ranges,
-        study.settings.z0_variance,
+        &study.settings,
         &study.trajectory,
         &study.sim,
     )?;

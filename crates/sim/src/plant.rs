@@ -44,11 +44,18 @@ impl PlantState {
     /// diverged; it is stopped and marked.
     #[must_use]
     pub fn is_sane(&self) -> bool {
+        self.is_sane_below(MAX_WHEEL_SPEED)
+    }
+
+    /// [`is_sane`](Self::is_sane) with the wheel-speed threshold
+    /// `max_wheel_speed` (rad/s) in place of [`MAX_WHEEL_SPEED`].
+    #[must_use]
+    pub fn is_sane_below(&self, max_wheel_speed: f64) -> bool {
         self.pose
             .iter()
             .chain(self.nu.iter())
             .all(|v| v.is_finite())
-            && self.nu.amax() < MAX_WHEEL_SPEED
+            && self.nu.amax() < max_wheel_speed
             && self.pose[0].abs() < 1e4
             && self.pose[1].abs() < 1e4
     }

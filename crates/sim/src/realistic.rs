@@ -412,7 +412,15 @@ impl RealisticState {
     /// plus a finite delivered torque).
     #[must_use]
     pub fn is_sane(&self) -> bool {
-        self.plant_state().is_sane() && self.torque.iter().all(|v| v.is_finite())
+        self.is_sane_below(crate::plant::MAX_WHEEL_SPEED)
+    }
+
+    /// [`is_sane`](Self::is_sane) with the wheel-speed threshold
+    /// `max_wheel_speed` (rad/s).
+    #[must_use]
+    pub fn is_sane_below(&self, max_wheel_speed: f64) -> bool {
+        self.plant_state().is_sane_below(max_wheel_speed)
+            && self.torque.iter().all(|v| v.is_finite())
     }
 }
 

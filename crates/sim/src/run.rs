@@ -24,6 +24,21 @@ crate::named_enum! {
     }
 }
 
+crate::named_enum! {
+    /// The robot's wheel speeds at `t = 0` (the paper does not say).
+    #[derive(Default)]
+    pub enum InitialSpeed ("initial speed") {
+        /// At rest (default): a reference that starts at speed then begins
+        /// with a velocity error.
+        #[default]
+        Rest = "rest",
+        /// The reference's own wheel speeds at `t = 0`
+        /// (`ν = [(v + bω)/r, (v − bω)/r]` of `p_r(0)`), so a run can start
+        /// at speed without a velocity error.
+        Reference = "reference",
+    }
+}
+
 /// Settings of one run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimConfig {
@@ -40,6 +55,11 @@ pub struct SimConfig {
     pub integrator: Integrator,
     /// Initial tracking error `p_r(0) − p_0` in the world frame `[Δx, Δy, Δφ]`.
     pub initial_error: Pose,
+    /// The wheel speeds at `t = 0`.
+    pub initial_speed: InitialSpeed,
+    /// Wheel speed (rad/s) beyond which a run has diverged (default
+    /// [`MAX_WHEEL_SPEED`](crate::plant::MAX_WHEEL_SPEED) = 2000).
+    pub divergence_speed: f64,
     /// Seed of the noise stream.
     pub seed: u64,
     /// Whether to keep the per-step records.
@@ -55,6 +75,8 @@ impl Default for SimConfig {
             noise_mode: NoiseMode::WheelSpeeds,
             integrator: Integrator::default(),
             initial_error: Pose::zeros(),
+            initial_speed: InitialSpeed::Rest,
+            divergence_speed: crate::plant::MAX_WHEEL_SPEED,
             seed: 0,
             record: true,
         }
@@ -181,7 +203,8 @@ pub fn simulate_observed<C: Controller + ?Sized>(
         cfg.period,
         cfg.noise_std,
         cfg.noise_mode,
-    )?;
+    )?
+    .with_divergence_speed(cfg.divergence_speed)?;
     let session = Session::new(
         plant,
         controller,
@@ -191,7 +214,8 @@ pub fn simulate_observed<C: Controller + ?Sized>(
         cfg.initial_error,
         cfg.seed,
         faults,
-    )?;
+    )?
+    .with_initial_speed(cfg.initial_speed);
     Ok(session.run(
         cfg.record,
         &mut |h: Hook<'_, C>| {

@@ -53,8 +53,8 @@ pub struct Delivered {
 pub trait Plant {
     /// Its state at a control instant.
     type State: Copy;
-    /// The robot at rest at `pose`.
-    fn initial_state(&self, pose: Pose) -> Self::State;
+    /// The robot at `pose` with wheel speeds `nu` (no torque yet).
+    fn initial_state(&self, pose: Pose, nu: Wheels) -> Self::State;
     /// The pose and the true wheel speeds.
     fn kinematic_state(state: &Self::State) -> PlantState;
     /// The reading of the wheel speeds at this instant and, where the noise
@@ -70,10 +70,26 @@ pub trait Plant {
     fn advance(&self, state: &mut Self::State, torque: &Wheels) -> Delivered;
     /// What the controller is told about the torque of the last period.
     fn report(&self, delivered: &Delivered) -> Option<Wheels>;
+    /// The simulated robot.
+    fn robot(&self) -> &Robot;
     /// The simulated robot, for plant faults.
     fn robot_mut(&mut self) -> &mut Robot;
-    /// Whether the state is finite and plausible.
-    fn is_sane(state: &Self::State) -> bool;
+    /// Whether the state is finite and plausible (the run has not diverged).
+    fn is_sane(&self, state: &Self::State) -> bool;
+}
+
+/// Checks a divergence threshold (rad/s).
+fn divergence_speed(v: f64) -> Result<f64, ConfigError> {
+    if v > 0.0 && !v.is_nan() {
+        Ok(v)
+    } else {
+        Err(ConfigError::keyed(
+            "divergence_speed",
+            "ν_max",
+            v,
+            "> 0 rad/s",
+        ))
+    }
 }
 
 /// The ideal plant: the continuous-time model (1)+(5) integrated with the
@@ -88,6 +104,7 @@ pub struct IdealPlant {
     pub period: f64,
     noise: Normal<f64>,
     noise_mode: NoiseMode,
+    divergence_speed: f64,
 }
 
 impl IdealPlant {
@@ -115,6 +132,16 @@ impl IdealPlant {
             period,
             noise,
             noise_mode,
+            divergence_speed: crate::plant::MAX_WHEEL_SPEED,
+        })
+    }
+
+    /// The same plant with divergence declared beyond `speed` rad/s
+    /// (default [`MAX_WHEEL_SPEED`](crate::plant::MAX_WHEEL_SPEED)).
+    pub fn with_divergence_speed(self, speed: f64) -> Result<Self, ConfigError> {
+        Ok(Self {
+            divergence_speed: divergence_speed(speed)?,
+            ..self
         })
     }
 }
@@ -122,11 +149,8 @@ impl IdealPlant {
 impl Plant for IdealPlant {
     type State = PlantState;
 
-    fn initial_state(&self, pose: Pose) -> PlantState {
-        let mut state = PlantState {
-            pose,
-            nu: Wheels::zeros(),
-        };
+    fn initial_state(&self, pose: Pose, nu: Wheels) -> PlantState {
+        let mut state = PlantState { pose, nu };
         state.pose[2] = wrap_angle(state.pose[2]);
         state
     }
@@ -166,12 +190,16 @@ impl Plant for IdealPlant {
         Some(delivered.applied)
     }
 
+    fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
     fn robot_mut(&mut self) -> &mut Robot {
         &mut self.robot
     }
 
-    fn is_sane(state: &PlantState) -> bool {
-        state.is_sane()
+    fn is_sane(&self, state: &PlantState) -> bool {
+        state.is_sane_below(self.divergence_speed)
     }
 }
 
@@ -185,6 +213,7 @@ pub struct RealisticLoop {
     /// What the controller is told about the applied torque.
     pub report: AppliedTorqueReport,
     noise: Option<Normal<f64>>,
+    divergence_speed: f64,
 }
 
 impl RealisticLoop {
@@ -209,6 +238,15 @@ impl RealisticLoop {
             noise: (speed_noise_std > 0.0)
                 .then(|| Normal::new(0.0, speed_noise_std).ok())
                 .flatten(),
+            divergence_speed: crate::plant::MAX_WHEEL_SPEED,
+        })
+    }
+
+    /// The same plant with divergence declared beyond `speed` rad/s.
+    pub fn with_divergence_speed(self, speed: f64) -> Result<Self, ConfigError> {
+        Ok(Self {
+            divergence_speed: divergence_speed(speed)?,
+            ..self
         })
     }
 }
@@ -216,8 +254,11 @@ impl RealisticLoop {
 impl Plant for RealisticLoop {
     type State = RealisticState;
 
-    fn initial_state(&self, pose: Pose) -> RealisticState {
-        self.plant.initial_state(pose)
+    fn initial_state(&self, pose: Pose, nu: Wheels) -> RealisticState {
+        RealisticState {
+            nu,
+            ..self.plant.initial_state(pose)
+        }
     }
 
     fn kinematic_state(state: &RealisticState) -> PlantState {
@@ -255,12 +296,16 @@ impl Plant for RealisticLoop {
         }
     }
 
+    fn robot(&self) -> &Robot {
+        self.plant.true_robot()
+    }
+
     fn robot_mut(&mut self) -> &mut Robot {
         self.plant.true_robot_mut()
     }
 
-    fn is_sane(state: &RealisticState) -> bool {
-        state.is_sane()
+    fn is_sane(&self, state: &RealisticState) -> bool {
+        state.is_sane_below(self.divergence_speed)
     }
 }
 
@@ -337,7 +382,7 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
     ) -> Result<Self, ConfigError> {
         let steps = step_count(period, duration)?;
         let r0 = reference.sample(0.0);
-        let state = plant.initial_state(r0.pose - initial_error);
+        let state = plant.initial_state(r0.pose - initial_error, Wheels::zeros());
         let previous_nu = P::kinematic_state(&state).nu;
         Ok(Self {
             injector: FaultInjector::new(faults, period),
@@ -359,6 +404,20 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
             diverged_at: None,
             finished: false,
         })
+    }
+
+    /// The same run starting with the wheel speeds of `initial` (at rest,
+    /// or the reference's at `t = 0`). Only before the first step.
+    #[must_use]
+    pub fn with_initial_speed(mut self, initial: crate::run::InitialSpeed) -> Self {
+        if self.k == 0 && initial == crate::run::InitialSpeed::Reference {
+            let r0 = self.reference.sample(0.0);
+            let nu = self.plant.robot().params.wheel_speeds(r0.v, r0.omega);
+            let pose = P::kinematic_state(&self.state).pose;
+            self.state = self.plant.initial_state(pose, nu);
+            self.previous_nu = nu;
+        }
+        self
     }
 
     /// `k_end`: the run has `k_end + 1` control instants.
@@ -454,7 +513,7 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
         };
         if k == self.steps {
             self.finished = true;
-        } else if !P::is_sane(&self.state) {
+        } else if !self.plant.is_sane(&self.state) {
             self.diverged = true;
             self.diverged_at = Some(t + self.period);
             self.finished = true;

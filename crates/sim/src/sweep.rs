@@ -93,7 +93,7 @@ fn trial<const L: usize, const N: usize>(
         study.seed,
         index,
         &study.ranges,
-        point.settings.z0_variance,
+        &point.settings,
         &study.trajectory,
         &study.sim,
     )?;

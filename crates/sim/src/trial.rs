@@ -3,7 +3,7 @@
 //! longitudinal axis, and viscous friction `F_c = diag(F_r, F_l)` with each
 //! entry `~ U(0.001, 0.5)`.
 
-use crate::controllers::{initial_estimate, loaded_robot};
+use crate::controllers::{loaded_robot, ControllerSettings};
 use crate::rng::{stream, trial_seed, Stream};
 use crate::run::SimConfig;
 use dualctl_core::math::{ParamVec, Pose};
@@ -86,7 +86,7 @@ pub struct TrialSetup<const N: usize> {
     pub params: TrialParams,
     /// Its robot.
     pub robot: Robot,
-    /// Its initial estimate `ẑ₀ ~ N(0, z0_variance I)`.
+    /// Its initial estimate ([`ControllerSettings::prior_draw`]).
     pub z0: ParamVec<N>,
     /// Its run settings.
     pub sim: SimConfig,
@@ -98,7 +98,7 @@ impl<const N: usize> TrialSetup<N> {
         master: u64,
         index: u64,
         ranges: &TrialRanges,
-        z0_variance: f64,
+        settings: &ControllerSettings,
         trajectory: &dyn ReferenceTrajectory,
         sim: &SimConfig,
     ) -> Result<Self, ConfigError> {
@@ -108,7 +108,7 @@ impl<const N: usize> TrialSetup<N> {
             seed,
             params,
             robot: params.robot()?,
-            z0: initial_estimate::<N>(seed, z0_variance),
+            z0: settings.prior_draw::<N>(seed),
             sim: SimConfig {
                 seed,
                 record: false,

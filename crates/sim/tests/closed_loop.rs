@@ -233,3 +233,80 @@ fn bad_period_or_duration_is_an_error() {
         assert_eq!(e.key, key, "T = {period}, duration {duration}");
     }
 }
+
+/// The settings the paper leaves open, as keys (issue 12).
+#[test]
+fn initial_speed_divergence_speed_z0_mean_and_q3_ratio() {
+    use dualctl_sim::run::InitialSpeed;
+    use dualctl_sim::trajectory::DemandingParams;
+    let robot = dualctl_core::Robot::nominal();
+    let traj = Trajectory::demanding(DemandingParams {
+        v0: 1.0,
+        duration: 5.0,
+        ..DemandingParams::default()
+    });
+    let settings = ControllerSettings::default();
+    let build = |kind, s: &ControllerSettings| {
+        AnyController::<5, 27>::build(kind, s, &robot, s.prior_draw::<27>(3)).unwrap()
+    };
+    // At rest the wheels start still; "reference" starts them at the
+    // reference's wheel speeds (v0 = 1 m/s, no turn yet: ν = v/r both).
+    for (initial, expect) in [
+        (InitialSpeed::Rest, 0.0),
+        (InitialSpeed::Reference, 1.0 / robot.params.r),
+    ] {
+        let mut c = build(ControllerKind::Ptna, &settings);
+        let cfg = SimConfig {
+            initial_speed: initial,
+            ..SimConfig::default()
+        };
+        let r = simulate(&robot, &mut c, &traj, &cfg).unwrap();
+        let nu0 = r.records[0].nu;
+        let omega0 = traj.sample(0.0).omega;
+        let want = robot.params.wheel_speeds(1.0, omega0);
+        if expect == 0.0 {
+            assert_eq!(nu0, dualctl_core::math::Wheels::zeros());
+        } else {
+            assert_eq!(nu0, want);
+            // The wheels move the body at the reference's (v, ω).
+            let (v, w) = robot.params.body_velocity(&nu0);
+            assert!((v - 1.0).abs() < 1e-12 && (w - omega0).abs() < 1e-12);
+            assert!((0.5 * (nu0[0] + nu0[1]) - expect).abs() < 1e-12 * expect);
+        }
+        assert!(!r.diverged);
+    }
+    // A threshold of 1 rad/s: the same run has diverged.
+    let mut c = build(ControllerKind::Ptna, &settings);
+    let cfg = SimConfig {
+        divergence_speed: 1.0,
+        ..SimConfig::default()
+    };
+    let r = simulate(&robot, &mut c, &traj, &cfg).unwrap();
+    assert!(r.diverged && r.cost == f64::INFINITY && r.diverged_at.is_some());
+    // ẑ₀'s mean shifts every entry of the same draw.
+    let shifted = ControllerSettings {
+        z0_mean: 0.3,
+        ..settings
+    };
+    let (a, b) = (settings.prior_draw::<27>(9), shifted.prior_draw::<27>(9));
+    assert!(a.iter().zip(b.iter()).all(|(x, y)| *y == *x + 0.3));
+    // Dual mode's Q₃ = q3_ratio Q₁: −1 is HCE's Q₃, so UT-DUA with −1 runs
+    // as UT-HCE; −0.8 is the paper's dual.
+    let hce_like = ControllerSettings {
+        q3_ratio: -1.0,
+        ..settings
+    };
+    let cfg = SimConfig::default();
+    let run = |kind, s: &ControllerSettings| {
+        let mut c = build(kind, s);
+        simulate(&robot, &mut c, &traj, &cfg).unwrap()
+    };
+    assert_eq!(
+        run(ControllerKind::UtDua, &hce_like).records,
+        run(ControllerKind::UtHce, &settings).records
+    );
+    assert_ne!(
+        run(ControllerKind::UtDua, &settings).records,
+        run(ControllerKind::UtHce, &settings).records
+    );
+}

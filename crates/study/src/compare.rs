@@ -9,7 +9,6 @@ use crate::write::{write_json, write_timeseries, RobotJson};
 use dualctl_core::math::Pose;
 use dualctl_core::Robot;
 use dualctl_plot::Figure;
-use dualctl_sim::controllers::initial_estimate;
 use dualctl_sim::{simulate, with_neurons, AnyController, ControllerKind, SimResult, TrialParams};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -97,7 +96,7 @@ fn run_l<const L: usize, const N: usize>(
     cfg_a: &dualctl_sim::SimConfig,
     dir: &std::path::Path,
 ) -> Result<(Runs, Runs)> {
-    let z0 = initial_estimate::<N>(r.sim.seed, r.settings.z0_variance);
+    let z0 = r.settings.prior_draw::<N>(r.sim.seed);
     let mut results = Vec::new();
     for kind in ControllerKind::ALL {
         let mut c = AnyController::<L, N>::build(kind, &r.settings, robot, z0)?;

@@ -31,7 +31,7 @@ use dualctl_core::{
 use dualctl_sim::controllers::{ControllerSettings, NEURONS_ALLOWED, SUPPORTED_NEURONS};
 use dualctl_sim::faults::Fault;
 use dualctl_sim::plant::Integrator;
-use dualctl_sim::run::{NoiseMode, SimConfig};
+use dualctl_sim::run::{InitialSpeed, NoiseMode, SimConfig};
 use dualctl_sim::trajectory::{DemandingParams, Spline, Trajectory, TrajectoryKind};
 use dualctl_sim::trial::TrialRanges;
 use dualctl_sim::SafetyPreset;
@@ -167,6 +167,10 @@ pub struct ControllerSection {
     pub k_d: f64,
     /// Variance of `ẑ₀`.
     pub z0_variance: f64,
+    /// Mean of each entry of `ẑ₀`.
+    pub z0_mean: f64,
+    /// Dual mode's `Q₃ = q3_ratio · Q₁`.
+    pub q3_ratio: f64,
     /// Protection layers.
     pub safety: SafetyPreset,
     /// Per-wheel torque limit (N m; 0 = none).
@@ -192,6 +196,8 @@ impl Default for ControllerSection {
             k3: c.gains.k3,
             k_d: c.k_d,
             z0_variance: c.z0_variance,
+            z0_mean: c.z0_mean,
+            q3_ratio: c.q3_ratio,
             safety: SafetyPreset::Paper,
             torque_limit: 0.0,
         }
@@ -265,16 +271,23 @@ pub struct SimulationSection {
     pub substeps: usize,
     /// Initial tracking error `[Δx, Δy, Δφ]`.
     pub initial_error: [f64; 3],
+    /// The robot's wheel speeds at `t = 0`.
+    pub initial_speed: InitialSpeed,
+    /// Wheel speed beyond which a run has diverged (rad/s).
+    pub divergence_speed: f64,
 }
 
 impl Default for SimulationSection {
     fn default() -> Self {
+        let d = SimConfig::default();
         Self {
-            seed: 0,
-            noise_std: 0.01,
-            noise_mode: NoiseMode::WheelSpeeds,
-            substeps: 10,
+            seed: d.seed,
+            noise_std: d.noise_std,
+            noise_mode: d.noise_mode,
+            substeps: d.integrator.substeps,
             initial_error: [0.0; 3],
+            initial_speed: d.initial_speed,
+            divergence_speed: d.divergence_speed,
         }
     }
 }
@@ -737,6 +750,18 @@ impl Scenario {
             ">= 0",
         )?;
         need(
+            c.z0_mean.is_finite() && c.z0_mean.abs() <= 10.0,
+            "controller.z0_mean",
+            c.z0_mean,
+            "in [-10, 10]",
+        )?;
+        need(
+            (-1.0..=0.0).contains(&c.q3_ratio),
+            "controller.q3_ratio",
+            c.q3_ratio,
+            "in [-1, 0] (-1 = HCE, 0 = cautious)",
+        )?;
+        need(
             nonneg(c.torque_limit),
             "controller.torque_limit",
             c.torque_limit,
@@ -808,6 +833,12 @@ impl Scenario {
             "simulation.substeps",
             s.substeps,
             "in [1, 100000]",
+        )?;
+        need(
+            s.divergence_speed > 0.0 && s.divergence_speed <= 1e6,
+            "simulation.divergence_speed",
+            s.divergence_speed,
+            "in (0, 1e6] rad/s",
         )?;
         need(
             s.initial_error
@@ -946,6 +977,8 @@ impl Scenario {
             q1: Vec2::new(c.q1[0], c.q1[1]),
             q2: Vec2::new(c.q2[0], c.q2[1]),
             z0_variance: c.z0_variance,
+            z0_mean: c.z0_mean,
+            q3_ratio: c.q3_ratio,
             nominal,
             safety: c.safety.config(),
             torque_limit: (c.torque_limit > 0.0).then_some(c.torque_limit),
@@ -1021,6 +1054,8 @@ impl Scenario {
                 substeps: s.substeps,
             },
             initial_error: Pose::new(s.initial_error[0], s.initial_error[1], s.initial_error[2]),
+            initial_speed: s.initial_speed,
+            divergence_speed: s.divergence_speed,
             seed: s.seed,
             record: true,
         }
@@ -1416,6 +1451,35 @@ mod override_tests {
             .validate()
             .unwrap_err();
         assert_eq!(e.key, "experiment.lag_ms");
+    }
+
+    #[test]
+    fn the_open_settings_are_keys() {
+        let s = Scenario::from_toml(
+            "[simulation]\ninitial_speed = \"reference\"\ndivergence_speed = 500.0\n[controller]\nz0_mean = 0.1\nq3_ratio = -0.5\n",
+        )
+        .unwrap();
+        let plan = s.build().unwrap();
+        assert_eq!(plan.sim.initial_speed, InitialSpeed::Reference);
+        assert_eq!(plan.sim.divergence_speed, 500.0);
+        assert_eq!(plan.settings.z0_mean, 0.1);
+        assert_eq!(plan.settings.dual_mode(), dualctl_core::Mode::Weighted(0.5));
+        assert_eq!(
+            Scenario::default().build().unwrap().settings.dual_mode(),
+            dualctl_core::Mode::Dual
+        );
+        for (text, key) in [
+            ("[controller]\nq3_ratio = 0.5\n", "controller.q3_ratio"),
+            ("[controller]\nz0_mean = nan\n", "controller.z0_mean"),
+            (
+                "[simulation]\ndivergence_speed = 0.0\n",
+                "simulation.divergence_speed",
+            ),
+        ] {
+            let e = Scenario::from_toml(text).unwrap().validate().unwrap_err();
+            assert_eq!(e.key, key);
+        }
+        assert!(Scenario::from_toml("[simulation]\ninitial_speed = \"fast\"\n").is_err());
     }
 
     #[test]

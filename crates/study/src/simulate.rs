@@ -6,7 +6,6 @@ use crate::error::Result;
 use crate::figures::{errors_figure, trajectory_figure};
 use crate::write::{write_json, write_timeseries, RobotJson};
 use dualctl_core::Robot;
-use dualctl_sim::controllers::initial_estimate;
 use dualctl_sim::{simulate_with, with_neurons, AnyController, ControllerKind, Fault, SimResult};
 use serde::Serialize;
 use std::path::Path;
@@ -18,7 +17,7 @@ pub fn check(plan: &Plan, kind: ControllerKind) -> Result<()> {
 }
 
 fn check_l<const L: usize, const N: usize>(plan: &Plan, kind: ControllerKind) -> Result<()> {
-    let z0 = initial_estimate::<N>(plan.sim.seed, plan.settings.z0_variance);
+    let z0 = plan.settings.prior_draw::<N>(plan.sim.seed);
     AnyController::<L, N>::build(kind, &plan.settings, &plan.robot, z0)?;
     Ok(())
 }
@@ -34,7 +33,7 @@ fn run_l<const L: usize, const N: usize>(
     kind: ControllerKind,
     faults: &[Fault],
 ) -> Result<SimResult> {
-    let z0 = initial_estimate::<N>(plan.sim.seed, plan.settings.z0_variance);
+    let z0 = plan.settings.prior_draw::<N>(plan.sim.seed);
     let mut controller = AnyController::<L, N>::build(kind, &plan.settings, &plan.robot, z0)?;
     Ok(simulate_with(
         &plan.robot,

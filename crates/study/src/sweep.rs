@@ -119,7 +119,7 @@ impl Sweep {
                     v.push(SweepPoint {
                         value: l as f64,
                         settings: s,
-                        mode: Mode::Dual,
+                        mode: s.dual_mode(),
                     });
                 }
                 v
@@ -139,7 +139,7 @@ impl Sweep {
                     v.push(SweepPoint {
                         value: f,
                         settings: s,
-                        mode: Mode::Dual,
+                        mode: s.dual_mode(),
                     });
                 }
                 v
