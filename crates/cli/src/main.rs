@@ -17,6 +17,7 @@ mod progress;
 mod reproduce;
 mod scenario_cmd;
 mod simulate;
+mod study_cmd;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -52,6 +53,10 @@ enum Command {
     /// one folder: Fig. 5, Table II with its statistics and Figs. 6-7, Fig. 9,
     /// and report.md tying them together.
     Reproduce(reproduce::ReproduceArgs),
+    /// A what-if study: points in scenario space (a full factorial or one
+    /// factor at a time), each a Monte Carlo on the same trials; study.csv,
+    /// pairs.csv (sign tests), claims.csv, report.md and a figure per factor.
+    Study(study_cmd::StudyArgs),
     /// Scenario files: print the default (every key, commented) or check one.
     #[command(subcommand)]
     Scenario(scenario_cmd::ScenarioCmd),
@@ -71,6 +76,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Sweep(c) => sweep::run(&c),
         Command::Reproduce(a) => reproduce::run(&a),
         Command::Experiment(a) => experiment::run(&a),
+        Command::Study(a) => study_cmd::run(&a),
     }
 }
 

@@ -11,6 +11,7 @@
 //! | [`montecarlo`], [`journal`] | Section IV-A2: the resumable, journaled trials |
 //! | [`analysis`] | Table II and its statistics, the paper's claims, `stats.json`, `report.md` |
 //! | [`sweep`] | sweeps beyond the paper |
+//! | [`design`] | what-if studies: points in scenario space, each a Monte Carlo on the same trials, with paired comparisons and the claims |
 //! | [`experiment`] | Section IV-B on the realistic plant (Fig. 9) |
 //! | [`reproduce`] | every result of the paper in one folder |
 //! | [`figures`], [`write`](mod@write) | the paper's figures; atomic CSV and JSON writers |
@@ -29,6 +30,7 @@
 pub mod analysis;
 pub mod compare;
 pub mod config;
+pub mod design;
 pub mod error;
 pub mod experiment;
 pub mod figures;

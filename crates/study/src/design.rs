@@ -1,0 +1,825 @@
+//! What-if studies (`dualctl study FILE.toml`): a set of points in scenario
+//! space, each a Monte Carlo comparison over the *same* trials (one master
+//! seed, so common random numbers across points), with per-point
+//! statistics, paired comparisons and the paper's claims.
+//!
+//! # The study file
+//! ```toml
+//! base = "paper-simulation.toml"   # optional scenario, relative to this file
+//! trials = 200
+//! seed = 0
+//! design = "full"                  # "full" factorial or "one-at-a-time"
+//! [[factor]]
+//! key = "trajectory.v0"            # any scenario key
+//! levels = [0.0, 0.5, 1.0]
+//! [[factor]]
+//! key = "controller.alpha"
+//! levels = [1.0, 0.1, 0.001]
+//! ```
+//! A full factorial runs every combination of levels; one-at-a-time runs
+//! the base point and each level of each factor with the others at the
+//! base. Every level is checked against the scenario schema before
+//! anything runs (errors name the study file and the factor's line).
+//!
+//! # Files
+//! `points/NNN/` holds each point's Monte Carlo (its journal, so a study
+//! resumes point by point and within a point), `study.json` the study's
+//! identity, and:
+//! - `study.csv`: one row per point and controller: the factor values, `n`,
+//!   `diverged`, median, IQR, mean `ln C` (the conventions of
+//!   [`crate::analysis`]: diverged runs cost `+∞`);
+//! - `pairs.csv`: one row per point and pair (UT vs EKF per mode; dual vs
+//!   cautious and cautious vs HCE per scheme): wins of the first (trials in
+//!   which its cost is lower; ties, such as two diverged runs, are left
+//!   out), `n` (trials that are not ties), the two-sided exact sign-test
+//!   `p` and the median paired cost ratio (first / second, over trials in
+//!   which neither diverged);
+//! - `claims.csv`: per point, each claim of the paper: `holds`, `fails`
+//!   (the opposite is significant) or `not significant`;
+//! - `report.md` and one figure per factor, `study-<factor>.{svg,png}`:
+//!   the median cost (and quartiles) per adaptive controller against the
+//!   level, the other factors at their base values.
+
+use crate::analysis::Analysis;
+use crate::config::{ConfigError, Scenario, TRIALS, TRIALS_ALLOWED};
+use crate::error::{Refusal, Result, StudyError};
+use crate::journal::Existing;
+use crate::write::{write_atomic, write_json};
+use dualctl_plot::{Figure, LinePanel, Series};
+use dualctl_sim::montecarlo::CostRow;
+use dualctl_sim::ControllerKind;
+use serde::{Deserialize, Serialize};
+use statrs::distribution::{Binomial, DiscreteCDF};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+dualctl_sim::named_enum! {
+    /// How the points of a study are laid out.
+    #[derive(Default)]
+    pub enum Design ("design") {
+        /// Every combination of the factors' levels.
+        #[default]
+        Full = "full",
+        /// The base point, then each level of each factor with the others
+        /// at the base.
+        OneAtATime = "one-at-a-time",
+    }
+}
+
+/// One factor: a scenario key and its levels.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Factor {
+    /// The scenario key (`section.key`).
+    pub key: String,
+    /// Its levels (values as in a scenario file).
+    pub levels: Vec<toml::Value>,
+}
+
+fn default_trials() -> u64 {
+    200
+}
+
+/// A study file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyFile {
+    /// The base scenario (relative to the study file), or the defaults.
+    #[serde(default)]
+    pub base: Option<PathBuf>,
+    /// Monte Carlo trials per point.
+    #[serde(default = "default_trials")]
+    pub trials: u64,
+    /// Master seed (the same trials at every point).
+    #[serde(default)]
+    pub seed: u64,
+    /// The layout of the points.
+    #[serde(default)]
+    pub design: Design,
+    /// The factors.
+    #[serde(rename = "factor", default)]
+    pub factors: Vec<Factor>,
+}
+
+/// One point of a study: the factor values and its scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Point {
+    /// `(key, value)` of every factor at this point.
+    pub values: Vec<(String, toml::Value)>,
+    /// The scenario of the point (trials and seed the study's).
+    pub scenario: Scenario,
+}
+
+/// A validated study: its file, base scenario and points.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// The file as read.
+    pub file: StudyFile,
+    /// The base scenario.
+    pub base: Scenario,
+    /// The points, in order.
+    pub points: Vec<Point>,
+}
+
+fn parse_error(path: &Path, text: &str, offset: usize, message: String) -> StudyError {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before
+        .rfind('\n')
+        .map_or(before.len(), |i| before.len() - i - 1)
+        + 1;
+    StudyError::Parse {
+        path: path.to_path_buf(),
+        line,
+        column,
+        message,
+    }
+}
+
+/// The byte offset of the `i`-th `[[factor]]` table's `key` line (or the
+/// table header, or the start).
+fn factor_offset(text: &str, i: usize) -> usize {
+    let mut seen = 0;
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let t = line.trim_start();
+        if t.starts_with("[[factor]]") {
+            let this = seen == i;
+            seen += 1;
+            if this {
+                let header = offset;
+                // The key line follows; fall back to the header.
+                let rest = &text[offset + line.len()..];
+                let mut o = offset + line.len();
+                for l in rest.split_inclusive('\n') {
+                    let lt = l.trim_start();
+                    if lt.starts_with('[') {
+                        break;
+                    }
+                    if lt.starts_with("key") {
+                        return o + (l.len() - lt.len());
+                    }
+                    o += l.len();
+                }
+                return header;
+            }
+        }
+        offset += line.len();
+    }
+    0
+}
+
+/// The value of scenario `key` in `sc`.
+fn value_of(sc: &Scenario, key: &str) -> Option<toml::Value> {
+    let mut v = toml::Value::try_from(sc).ok()?;
+    for part in key.split('.') {
+        v = v.as_table()?.get(part)?.clone();
+    }
+    Some(v)
+}
+
+impl Study {
+    /// Reads and validates a study file: syntax, unknown keys, `trials`,
+    /// every factor's key and every level (against the base scenario);
+    /// errors name the file and line.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(StudyError::io(path))?;
+        Self::from_text(path, &text)
+    }
+
+    /// [`load`](Self::load) from the file's text (`path` for messages and
+    /// to resolve `base`).
+    pub fn from_text(path: &Path, text: &str) -> Result<Self> {
+        let file: StudyFile = toml::from_str(text).map_err(|e| {
+            let offset = e.span().map_or(0, |s| s.start);
+            parse_error(path, text, offset, e.message().trim().to_string())
+        })?;
+        let at = |needle: &str| text.find(needle).unwrap_or(0);
+        if !TRIALS.contains(&file.trials) {
+            return Err(parse_error(
+                path,
+                text,
+                at("trials"),
+                format!("trials = {}: must be {TRIALS_ALLOWED}", file.trials),
+            ));
+        }
+        if file.factors.is_empty() {
+            return Err(parse_error(
+                path,
+                text,
+                0,
+                "a study needs at least one [[factor]] with a key and levels".into(),
+            ));
+        }
+        let base = match &file.base {
+            None => Scenario::default(),
+            Some(b) => {
+                let p = path.parent().unwrap_or(Path::new(".")).join(b);
+                let btext = std::fs::read_to_string(&p).map_err(|e| {
+                    parse_error(
+                        path,
+                        text,
+                        at("base"),
+                        format!(
+                            "base = \"{}\": cannot read '{}': {e}",
+                            b.display(),
+                            p.display()
+                        ),
+                    )
+                })?;
+                let sc = Scenario::from_toml(&btext).map_err(|e| {
+                    let offset = e.span().map_or(0, |s| s.start);
+                    parse_error(&p, &btext, offset, e.message().trim().to_string())
+                })?;
+                sc.validate()
+                    .map_err(|e| parse_error(&p, &btext, 0, e.to_string()))?;
+                sc
+            }
+        };
+        let mut seen = Vec::new();
+        for (i, f) in file.factors.iter().enumerate() {
+            let here = |message: String| parse_error(path, text, factor_offset(text, i), message);
+            if f.levels.is_empty() {
+                return Err(here(format!("factor {}: no levels", f.key)));
+            }
+            if seen.contains(&f.key) {
+                return Err(here(format!("factor {}: the key is given twice", f.key)));
+            }
+            if f.key == "montecarlo.trials" || f.key == "simulation.seed" {
+                return Err(here(format!(
+                    "factor {}: trials and seed are the study's own (`trials`, `seed`)",
+                    f.key
+                )));
+            }
+            seen.push(f.key.clone());
+            for level in &f.levels {
+                base.with_values([(f.key.as_str(), level.clone())])
+                    .and_then(|s| s.validate().map(|()| s))
+                    .and_then(|s| s.build().map(|_| ()))
+                    .map_err(|e: ConfigError| here(format!("factor {}: {e}", f.key)))?;
+            }
+        }
+        let mut base = base;
+        base.montecarlo.trials = file.trials;
+        base.simulation.seed = file.seed;
+        let points = Self::layout(&file, &base)?;
+        Ok(Self { file, base, points })
+    }
+
+    fn layout(file: &StudyFile, base: &Scenario) -> Result<Vec<Point>> {
+        let make = |values: Vec<(String, toml::Value)>| -> Result<Point> {
+            let scenario = base.with_values(values.iter().map(|(k, v)| (k.as_str(), v.clone())))?;
+            scenario.validate()?;
+            Ok(Point { values, scenario })
+        };
+        let base_values: Vec<(String, toml::Value)> = file
+            .factors
+            .iter()
+            .map(|f| {
+                let v = value_of(base, &f.key).unwrap_or_else(|| f.levels[0].clone());
+                (f.key.clone(), v)
+            })
+            .collect();
+        let mut points = Vec::new();
+        match file.design {
+            Design::Full => {
+                let mut idx = vec![0usize; file.factors.len()];
+                loop {
+                    points.push(make(
+                        file.factors
+                            .iter()
+                            .zip(&idx)
+                            .map(|(f, &i)| (f.key.clone(), f.levels[i].clone()))
+                            .collect(),
+                    )?);
+                    // Odometer over the levels, last factor fastest.
+                    let mut d = file.factors.len();
+                    loop {
+                        if d == 0 {
+                            return Ok(points);
+                        }
+                        d -= 1;
+                        idx[d] += 1;
+                        if idx[d] < file.factors[d].levels.len() {
+                            break;
+                        }
+                        idx[d] = 0;
+                    }
+                }
+            }
+            Design::OneAtATime => {
+                points.push(make(base_values.clone())?);
+                for (i, f) in file.factors.iter().enumerate() {
+                    for level in &f.levels {
+                        if *level == base_values[i].1 {
+                            continue;
+                        }
+                        let mut v = base_values.clone();
+                        v[i].1 = level.clone();
+                        points.push(make(v)?);
+                    }
+                }
+                Ok(points)
+            }
+        }
+    }
+}
+
+/// The pairs of `pairs.csv`: UT vs EKF per mode, then dual vs cautious and
+/// cautious vs HCE per scheme (the paper's claims).
+pub const PAIRS: [(ControllerKind, ControllerKind); 7] = {
+    use ControllerKind::*;
+    [
+        (UtHce, EkfHce),
+        (UtCau, EkfCau),
+        (UtDua, EkfDua),
+        (UtDua, UtCau),
+        (UtCau, UtHce),
+        (EkfDua, EkfCau),
+        (EkfCau, EkfHce),
+    ]
+};
+
+/// The two-sided exact sign test: `wins` successes in `n` trials under
+/// `H0: p = ½`, `p = min(1, 2 P(X ≤ min(wins, n − wins)))` (scipy's
+/// `binomtest` for `p = ½`); 1 for `n = 0`.
+#[must_use]
+pub fn sign_test(wins: u64, n: u64) -> f64 {
+    if n == 0 {
+        return 1.0;
+    }
+    let k = wins.min(n - wins);
+    match Binomial::new(0.5, n) {
+        Ok(b) => (2.0 * b.cdf(k)).min(1.0),
+        Err(_) => f64::NAN,
+    }
+}
+
+/// One paired comparison of two controllers over the same trials.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Paired {
+    /// Trials in which the first has the lower cost.
+    pub wins: u64,
+    /// Trials that are not ties.
+    pub n: u64,
+    /// Two-sided sign-test p.
+    pub p: f64,
+    /// Median of first / second over trials in which neither diverged
+    /// (`NaN` if none).
+    pub median_ratio: f64,
+}
+
+/// The paired comparison of `a` against `b` in `rows`.
+#[must_use]
+pub fn paired(rows: &[CostRow], a: ControllerKind, b: ControllerKind) -> Paired {
+    let cost = |k: ControllerKind| -> Vec<(u64, f64)> {
+        rows.iter()
+            .filter(|r| r.controller == k)
+            .map(|r| (r.trial, r.cost))
+            .collect()
+    };
+    let (ca, cb) = (cost(a), cost(b));
+    let (mut wins, mut n) = (0u64, 0u64);
+    let mut ratios = Vec::new();
+    for (t, x) in &ca {
+        let Some((_, y)) = cb.iter().find(|(u, _)| u == t) else {
+            continue;
+        };
+        if x != y {
+            n += 1;
+            if x < y {
+                wins += 1;
+            }
+        }
+        if x.is_finite() && y.is_finite() && *y > 0.0 {
+            ratios.push(x / y);
+        }
+    }
+    let median_ratio = dualctl_stats::quantile(&ratios, 0.5).unwrap_or(f64::NAN);
+    Paired {
+        wins,
+        n,
+        p: sign_test(wins, n),
+        median_ratio,
+    }
+}
+
+/// The verdict on one claim at one point.
+#[must_use]
+pub fn verdict(holds: bool, detail: &str) -> &'static str {
+    if holds {
+        "holds"
+    } else if detail.contains("not significant") || detail.contains("n.s.") {
+        "not significant"
+    } else {
+        "fails"
+    }
+}
+
+/// Options of a study run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StudyOptions {
+    /// Worker threads (results do not depend on it).
+    pub threads: Option<usize>,
+    /// Continue an interrupted study in the folder.
+    pub resume: bool,
+    /// Discard the folder's earlier study.
+    pub force: bool,
+}
+
+/// The outcome of a study.
+#[derive(Debug, Clone)]
+pub struct StudyOutcome {
+    /// Per point, its analysis and rows.
+    pub points: Vec<(Analysis, Vec<CostRow>)>,
+    /// The printed summary.
+    pub text: String,
+}
+
+#[derive(Serialize)]
+struct StudyJson<'a> {
+    command: &'static str,
+    file: &'a StudyFile,
+    base: &'a Scenario,
+    points: Vec<&'a [(String, toml::Value)]>,
+}
+
+fn csv_value(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// Runs `study` into `dir`; `progress(point, points)` after each point.
+pub fn run(
+    study: &Study,
+    dir: &Path,
+    options: &StudyOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<StudyOutcome> {
+    let meta = StudyJson {
+        command: "study",
+        file: &study.file,
+        base: &study.base,
+        points: study.points.iter().map(|p| p.values.as_slice()).collect(),
+    };
+    let meta_value = serde_json::to_value(&meta).map_err(|e| StudyError::Io {
+        path: dir.join("study.json"),
+        source: e.into(),
+    })?;
+    let meta_path = dir.join("study.json");
+    if meta_path.exists() {
+        let old = std::fs::read_to_string(&meta_path).map_err(StudyError::io(&meta_path))?;
+        let same = serde_json::from_str::<serde_json::Value>(&old).ok() == Some(meta_value.clone());
+        if !options.resume && !options.force {
+            return Err(StudyError::Refused {
+                dir: dir.to_path_buf(),
+                kind: Refusal::HoldsStudy("study"),
+            });
+        }
+        if options.resume && !same {
+            return Err(StudyError::Refused {
+                dir: dir.to_path_buf(),
+                kind: Refusal::SettingsDiffer("study"),
+            });
+        }
+        if options.force {
+            let _ = std::fs::remove_dir_all(dir.join("points"));
+        }
+    }
+    write_json(&meta_path, &meta_value)?;
+    let existing = if options.resume {
+        Existing::Resume
+    } else {
+        Existing::Overwrite
+    };
+    let mut results = Vec::new();
+    for (i, p) in study.points.iter().enumerate() {
+        let pdir = dir.join("points").join(format!("{i:03}"));
+        std::fs::create_dir_all(&pdir).map_err(StudyError::io(&pdir))?;
+        let plan = p.scenario.build()?;
+        // A resumed point with no journal yet starts fresh.
+        let mode = if existing == Existing::Resume
+            && !pdir.join("costs.csv").exists()
+            && !pdir.join("costs.partial.csv").exists()
+        {
+            Existing::Overwrite
+        } else {
+            existing
+        };
+        let out = crate::montecarlo::run(&plan, &pdir, mode, options.threads, &|_, _| {})?;
+        results.push((out.analysis, out.rows));
+        progress(i + 1, study.points.len());
+    }
+    let text = write_outputs(study, &results, dir)?;
+    Ok(StudyOutcome {
+        points: results,
+        text,
+    })
+}
+
+fn write_outputs(
+    study: &Study,
+    results: &[(Analysis, Vec<CostRow>)],
+    dir: &Path,
+) -> Result<String> {
+    let keys: Vec<&str> = study.file.factors.iter().map(|f| f.key.as_str()).collect();
+    let head = |rest: &str| {
+        let mut h = String::from("point");
+        for k in &keys {
+            h.push(',');
+            h.push_str(k);
+        }
+        h.push(',');
+        h.push_str(rest);
+        h.push('\n');
+        h
+    };
+    let prefix = |i: usize, p: &Point| {
+        let mut s = i.to_string();
+        for (_, v) in &p.values {
+            s.push(',');
+            s.push_str(&csv_value(v));
+        }
+        s
+    };
+    let mut study_csv = head("controller,n,diverged,median,iqr,mean_log");
+    let mut pairs_csv = head("first,second,wins_first,n,p_sign,median_ratio");
+    let mut claims_csv = head("claim,verdict,detail");
+    let mut report = String::from("# dualctl study\n\n");
+    let _ = writeln!(
+        report,
+        "{} points ({} design), {} trials each, master seed {} (the same trials at every point).\n",
+        study.points.len(),
+        study.file.design,
+        study.file.trials,
+        study.file.seed
+    );
+    let _ = writeln!(
+        report,
+        "| point | {} | UT-HCE < EKF-HCE | UT-CAU < EKF-CAU | UT-DUA < EKF-DUA | claims holding |",
+        keys.join(" | ")
+    );
+    let _ = writeln!(report, "|---|{}---|---|---|---|", "---|".repeat(keys.len()));
+    let mut text = String::new();
+    for (i, ((a, rows), p)) in results.iter().zip(&study.points).enumerate() {
+        let pre = prefix(i, p);
+        for c in &a.controllers {
+            let _ = writeln!(
+                study_csv,
+                "{pre},{},{},{},{},{},{}",
+                c.kind.label(),
+                c.n,
+                c.n_diverged,
+                c.median,
+                c.iqr,
+                c.log_mean
+            );
+        }
+        let mut cells = Vec::new();
+        for (x, y) in PAIRS {
+            let pr = paired(rows, x, y);
+            let _ = writeln!(
+                pairs_csv,
+                "{pre},{},{},{},{},{},{}",
+                x.label(),
+                y.label(),
+                pr.wins,
+                pr.n,
+                pr.p,
+                pr.median_ratio
+            );
+            if x.is_ekf() != y.is_ekf() {
+                cells.push(format!(
+                    "{}/{} (p = {:.2e}, ratio {:.3})",
+                    pr.wins, pr.n, pr.p, pr.median_ratio
+                ));
+            }
+        }
+        let claims = a.claims();
+        let holding = claims.iter().filter(|c| c.1).count();
+        for (claim, holds, detail) in &claims {
+            let _ = writeln!(
+                claims_csv,
+                "{pre},\"{claim}\",{},\"{}\"",
+                verdict(*holds, detail),
+                detail.replace('"', "'")
+            );
+        }
+        let vals: Vec<String> = p.values.iter().map(|(_, v)| csv_value(v)).collect();
+        let _ = writeln!(
+            report,
+            "| {i} | {} | {} | {holding} of {} |",
+            vals.join(" | "),
+            cells.join(" | "),
+            claims.len()
+        );
+        let _ = writeln!(
+            text,
+            "point {i} ({}): UT < EKF in {} ; {holding} of {} claims hold",
+            p.values
+                .iter()
+                .map(|(k, v)| format!("{k} = {}", csv_value(v)))
+                .collect::<Vec<_>>()
+                .join(", "),
+            cells.join(", "),
+            claims.len()
+        );
+    }
+    let _ = writeln!(report, "\nPer point and controller: `study.csv`; paired comparisons (wins of the first over the trials that are not ties, the two-sided sign test, the median paired cost ratio over trials in which neither diverged): `pairs.csv`; every claim's verdict: `claims.csv`.\n");
+    for f in &study.file.factors {
+        let name = format!("study-{}", f.key.replace(['.', '[', ']'], "-"));
+        let _ = writeln!(report, "![{}]({name}.png)\n", f.key);
+    }
+    write_atomic(&dir.join("study.csv"), study_csv.as_bytes())?;
+    write_atomic(&dir.join("pairs.csv"), pairs_csv.as_bytes())?;
+    write_atomic(&dir.join("claims.csv"), claims_csv.as_bytes())?;
+    write_atomic(&dir.join("report.md"), report.as_bytes())?;
+    factor_figures(study, results, dir)?;
+    Ok(text)
+}
+
+/// One figure per factor: median and quartiles of each adaptive controller
+/// against the factor's level, the other factors at their base values
+/// (the first point with that level if the base value is not a level).
+fn factor_figures(study: &Study, results: &[(Analysis, Vec<CostRow>)], dir: &Path) -> Result<()> {
+    let base_of = |key: &str| value_of(&study.base, key);
+    for (fi, f) in study.file.factors.iter().enumerate() {
+        let numeric: Option<Vec<f64>> = f
+            .levels
+            .iter()
+            .map(|l| l.as_float().or_else(|| l.as_integer().map(|i| i as f64)))
+            .collect();
+        let x_of = |li: usize| numeric.as_ref().map_or(li as f64, |v| v[li]);
+        let mut picks: Vec<(f64, usize)> = Vec::new();
+        for (li, level) in f.levels.iter().enumerate() {
+            let at_base = |p: &Point| {
+                p.values
+                    .iter()
+                    .enumerate()
+                    .all(|(j, (k, v))| j == fi || base_of(k).as_ref().is_none_or(|b| b == v))
+            };
+            let found = study
+                .points
+                .iter()
+                .position(|p| p.values[fi].1 == *level && at_base(p))
+                .or_else(|| study.points.iter().position(|p| p.values[fi].1 == *level));
+            if let Some(pi) = found {
+                picks.push((x_of(li), pi));
+            }
+        }
+        let levels_note = if numeric.is_none() {
+            format!(
+                " (levels: {})",
+                f.levels
+                    .iter()
+                    .map(csv_value)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        } else {
+            String::new()
+        };
+        let mut fig = Figure::new(format!(
+            "dualctl study: median cost and quartiles against {}{levels_note}",
+            f.key
+        ))
+        .with_columns(2)
+        .with_panel_size(620, 460);
+        for (tag, kinds) in crate::figures::SCHEMES {
+            let scheme = if tag == "i" { "UT-based" } else { "EKF-based" };
+            let mut panel = LinePanel::new(
+                format!("({tag}) {scheme} scheme"),
+                f.key.clone(),
+                "C(k_end)",
+            )
+            .log_y(true);
+            for (ci, kind) in kinds.iter().enumerate() {
+                let pick = |q: f64| -> Vec<(f64, f64)> {
+                    picks
+                        .iter()
+                        .filter_map(|(x, pi)| {
+                            let costs: Vec<f64> = results[*pi]
+                                .1
+                                .iter()
+                                .filter(|r| r.controller == *kind)
+                                .map(|r| r.cost)
+                                .collect();
+                            crate::analysis::quantile_with_divergence(&costs, q)
+                                .ok()
+                                .filter(|v| v.is_finite() && *v > 0.0)
+                                .map(|v| (*x, v))
+                        })
+                        .collect()
+                };
+                let colour = crate::figures::MODE_COLOURS[ci];
+                panel = panel
+                    .with_series(
+                        Series::line_and_points(kind.label(), pick(0.5)).with_color(colour),
+                    )
+                    .with_series(
+                        Series::dashed(format!("{} Q1, Q3", kind.label()), pick(0.25))
+                            .with_color(colour),
+                    )
+                    .with_series(Series::dashed("", pick(0.75)).with_color(colour));
+            }
+            fig = fig.with_panel(panel);
+        }
+        let name = format!("study-{}", f.key.replace(['.', '[', ']'], "-"));
+        dualctl_plot::save(&fig, &dir.join(name))?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// scipy.stats.binomtest(k, n, 0.5).pvalue (scipy 1.17.1).
+    #[test]
+    fn sign_test_matches_scipy() {
+        for (k, n, p) in [
+            (135, 200, 8.327913048391357e-07),
+            (120, 200, 0.005685155996750306),
+            (7, 10, 0.34375),
+            (0, 5, 0.0625),
+            (10, 20, 1.0),
+            (1, 1, 1.0),
+            (3, 12, 0.14599609375),
+        ] {
+            let ours = sign_test(k, n);
+            assert!((ours - p).abs() <= 1e-9 * p, "{k}/{n}: {ours} vs {p}");
+        }
+        assert_eq!(sign_test(0, 0), 1.0);
+    }
+
+    #[test]
+    fn layouts() {
+        let text = "trials = 3\n[[factor]]\nkey = \"trajectory.v0\"\nlevels = [0.0, 0.5]\n[[factor]]\nkey = \"controller.alpha\"\nlevels = [1.0, 0.1, 0.001]\n";
+        let s = Study::from_text(Path::new("s.toml"), text).unwrap();
+        assert_eq!(s.points.len(), 6);
+        assert_eq!(s.points[1].scenario.controller.alpha, 0.1);
+        assert_eq!(s.points[3].scenario.trajectory.v0, 0.5);
+        let one = text.replace("trials = 3", "trials = 3\ndesign = \"one-at-a-time\"");
+        let s = Study::from_text(Path::new("s.toml"), &one).unwrap();
+        // base (v0 = 0, alpha = 1), v0 = 0.5, alpha = 0.1, alpha = 0.001.
+        assert_eq!(s.points.len(), 4);
+        assert!(s.points.iter().all(|p| p.scenario.montecarlo.trials == 3));
+        // A bad level is named with the factor's line.
+        let bad = text.replace("[0.0, 0.5]", "[0.0, -1.0]");
+        let e = Study::from_text(Path::new("s.toml"), &bad)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("s.toml:3:1: factor trajectory.v0"), "{e}");
+        let bad = text.replace("controller.alpha", "controller.alfa");
+        let e = Study::from_text(Path::new("s.toml"), &bad)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("s.toml:6:1:") && e.contains("controller.alfa"),
+            "{e}"
+        );
+        let e = Study::from_text(Path::new("s.toml"), "trials = 1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("trials = 1"), "{e}");
+    }
+
+    #[test]
+    fn paired_counts_ties_and_divergence() {
+        let p = dualctl_sim::TrialParams {
+            load_mass: 0.0,
+            load_offset: 0.0,
+            friction_r: 0.1,
+            friction_l: 0.1,
+        };
+        let row = |trial, controller, cost: f64| CostRow {
+            trial,
+            controller,
+            cost,
+            params: p,
+            max_torque: 0.0,
+            diverged: cost.is_infinite(),
+            diverged_at: cost.is_infinite().then_some(0.05),
+            partial_cost: if cost.is_infinite() { 0.0 } else { cost },
+        };
+        use ControllerKind::{EkfDua, UtDua};
+        let rows = vec![
+            row(0, UtDua, 1.0),
+            row(0, EkfDua, 2.0),
+            row(1, UtDua, 3.0),
+            row(1, EkfDua, 1.0),
+            row(2, UtDua, f64::INFINITY),
+            row(2, EkfDua, f64::INFINITY),
+            row(3, UtDua, 1.0),
+            row(3, EkfDua, f64::INFINITY),
+        ];
+        let pr = paired(&rows, UtDua, EkfDua);
+        // Trial 2 is a tie (both diverged); UT wins 0 and 3.
+        assert_eq!((pr.wins, pr.n), (2, 3));
+        // Ratios over trials 0 and 1 only: 0.5 and 3 → median 1.75.
+        assert_eq!(pr.median_ratio, 1.75);
+        assert_eq!(pr.p, 1.0);
+    }
+}
