@@ -66,14 +66,64 @@ dualctl_sim::named_enum! {
     }
 }
 
-/// One factor: a scenario key and its levels.
+/// The scenario key or keys a factor sets.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Keys {
+    /// One key (`section.key`); each level is its value.
+    One(String),
+    /// Several keys set together (e.g. `["controller.alpha",
+    /// "controller.kappa"]`); each level is an array of their values.
+    Many(Vec<String>),
+}
+
+impl Keys {
+    /// The keys.
+    #[must_use]
+    pub fn list(&self) -> Vec<&str> {
+        match self {
+            Keys::One(k) => vec![k.as_str()],
+            Keys::Many(v) => v.iter().map(String::as_str).collect(),
+        }
+    }
+
+    /// The factor's name in files and figures: the keys joined with `+`.
+    #[must_use]
+    pub fn label(&self) -> String {
+        self.list().join("+")
+    }
+}
+
+/// One factor: a scenario key (or keys set together) and its levels.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Factor {
-    /// The scenario key (`section.key`).
-    pub key: String,
-    /// Its levels (values as in a scenario file).
+    /// The scenario key or keys.
+    pub key: Keys,
+    /// Its levels (values as in a scenario file; for several keys, an
+    /// array of their values each).
     pub levels: Vec<toml::Value>,
+}
+
+impl Factor {
+    /// The `(key, value)` pairs that `level` sets, or why it cannot.
+    fn assignments(
+        &self,
+        level: &toml::Value,
+    ) -> std::result::Result<Vec<(String, toml::Value)>, String> {
+        match &self.key {
+            Keys::One(k) => Ok(vec![(k.clone(), level.clone())]),
+            Keys::Many(keys) => match level.as_array() {
+                Some(values) if values.len() == keys.len() => {
+                    Ok(keys.iter().cloned().zip(values.iter().cloned()).collect())
+                }
+                _ => Err(format!(
+                    "level {level} must be an array of {} values (one per key)",
+                    keys.len()
+                )),
+            },
+        }
+    }
 }
 
 fn default_trials() -> u64 {
@@ -104,7 +154,7 @@ pub struct StudyFile {
 /// One point of a study: the factor values and its scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Point {
-    /// `(key, value)` of every factor at this point.
+    /// `(factor label, level)` of every factor at this point.
     pub values: Vec<(String, toml::Value)>,
     /// The scenario of the point (trials and seed the study's).
     pub scenario: Scenario,
@@ -167,6 +217,18 @@ fn factor_offset(text: &str, i: usize) -> usize {
         offset += line.len();
     }
     0
+}
+
+/// The level of factor `f` in `sc` (an array for several keys).
+fn level_of(sc: &Scenario, f: &Factor) -> Option<toml::Value> {
+    match &f.key {
+        Keys::One(k) => value_of(sc, k),
+        Keys::Many(keys) => keys
+            .iter()
+            .map(|k| value_of(sc, k))
+            .collect::<Option<Vec<_>>>()
+            .map(toml::Value::Array),
+    }
 }
 
 /// The value of scenario `key` in `sc`.
@@ -236,27 +298,32 @@ impl Study {
                 sc
             }
         };
-        let mut seen = Vec::new();
+        let mut seen: Vec<String> = Vec::new();
         for (i, f) in file.factors.iter().enumerate() {
+            let label = f.key.label();
             let here = |message: String| parse_error(path, text, factor_offset(text, i), message);
             if f.levels.is_empty() {
-                return Err(here(format!("factor {}: no levels", f.key)));
+                return Err(here(format!("factor {label}: no levels")));
             }
-            if seen.contains(&f.key) {
-                return Err(here(format!("factor {}: the key is given twice", f.key)));
+            for k in f.key.list() {
+                if seen.iter().any(|s| s == k) {
+                    return Err(here(format!("factor {label}: the key {k} is given twice")));
+                }
+                if k == "montecarlo.trials" || k == "simulation.seed" {
+                    return Err(here(format!(
+                        "factor {label}: trials and seed are the study's own (`trials`, `seed`)"
+                    )));
+                }
+                seen.push(k.to_string());
             }
-            if f.key == "montecarlo.trials" || f.key == "simulation.seed" {
-                return Err(here(format!(
-                    "factor {}: trials and seed are the study's own (`trials`, `seed`)",
-                    f.key
-                )));
-            }
-            seen.push(f.key.clone());
             for level in &f.levels {
-                base.with_values([(f.key.as_str(), level.clone())])
+                let pairs = f
+                    .assignments(level)
+                    .map_err(|e| here(format!("factor {label}: {e}")))?;
+                base.with_values(pairs.iter().map(|(k, v)| (k.as_str(), v.clone())))
                     .and_then(|s| s.validate().map(|()| s))
                     .and_then(|s| s.build().map(|_| ()))
-                    .map_err(|e: ConfigError| here(format!("factor {}: {e}", f.key)))?;
+                    .map_err(|e: ConfigError| here(format!("factor {label}: {e}")))?;
             }
         }
         let mut base = base;
@@ -268,7 +335,12 @@ impl Study {
 
     fn layout(file: &StudyFile, base: &Scenario) -> Result<Vec<Point>> {
         let make = |values: Vec<(String, toml::Value)>| -> Result<Point> {
-            let scenario = base.with_values(values.iter().map(|(k, v)| (k.as_str(), v.clone())))?;
+            let mut pairs = Vec::new();
+            for (f, (_, level)) in file.factors.iter().zip(&values) {
+                // Checked in `from_text`.
+                pairs.extend(f.assignments(level).unwrap_or_default());
+            }
+            let scenario = base.with_values(pairs.iter().map(|(k, v)| (k.as_str(), v.clone())))?;
             scenario.validate()?;
             Ok(Point { values, scenario })
         };
@@ -276,8 +348,8 @@ impl Study {
             .factors
             .iter()
             .map(|f| {
-                let v = value_of(base, &f.key).unwrap_or_else(|| f.levels[0].clone());
-                (f.key.clone(), v)
+                let v = level_of(base, f).unwrap_or_else(|| f.levels[0].clone());
+                (f.key.label(), v)
             })
             .collect();
         let mut points = Vec::new();
@@ -289,7 +361,7 @@ impl Study {
                         file.factors
                             .iter()
                             .zip(&idx)
-                            .map(|(f, &i)| (f.key.clone(), f.levels[i].clone()))
+                            .map(|(f, &i)| (f.key.label(), f.levels[i].clone()))
                             .collect(),
                     )?);
                     // Odometer over the levels, last factor fastest.
@@ -444,6 +516,15 @@ struct StudyJson<'a> {
     points: Vec<&'a [(String, toml::Value)]>,
 }
 
+/// A CSV field: quoted when it holds a comma or a quote.
+fn csv_field(v: &str) -> String {
+    if v.contains(',') || v.contains('"') {
+        format!("\"{}\"", v.replace('"', "\"\""))
+    } else {
+        v.to_string()
+    }
+}
+
 fn csv_value(v: &toml::Value) -> String {
     match v {
         toml::Value::String(s) => s.clone(),
@@ -524,7 +605,8 @@ fn write_outputs(
     results: &[(Analysis, Vec<CostRow>)],
     dir: &Path,
 ) -> Result<String> {
-    let keys: Vec<&str> = study.file.factors.iter().map(|f| f.key.as_str()).collect();
+    let labels: Vec<String> = study.file.factors.iter().map(|f| f.key.label()).collect();
+    let keys: Vec<&str> = labels.iter().map(String::as_str).collect();
     let head = |rest: &str| {
         let mut h = String::from("point");
         for k in &keys {
@@ -540,7 +622,7 @@ fn write_outputs(
         let mut s = i.to_string();
         for (_, v) in &p.values {
             s.push(',');
-            s.push_str(&csv_value(v));
+            s.push_str(&csv_field(&csv_value(v)));
         }
         s
     };
@@ -629,8 +711,8 @@ fn write_outputs(
     }
     let _ = writeln!(report, "\nPer point and controller: `study.csv`; paired comparisons (wins of the first over the trials that are not ties, the two-sided sign test, the median paired cost ratio over trials in which neither diverged): `pairs.csv`; every claim's verdict: `claims.csv`.\n");
     for f in &study.file.factors {
-        let name = format!("study-{}", f.key.replace(['.', '[', ']'], "-"));
-        let _ = writeln!(report, "![{}]({name}.png)\n", f.key);
+        let name = figure_name(f);
+        let _ = writeln!(report, "![{}]({name}.png)\n", f.key.label());
     }
     write_atomic(&dir.join("study.csv"), study_csv.as_bytes())?;
     write_atomic(&dir.join("pairs.csv"), pairs_csv.as_bytes())?;
@@ -638,6 +720,11 @@ fn write_outputs(
     write_atomic(&dir.join("report.md"), report.as_bytes())?;
     factor_figures(study, results, dir)?;
     Ok(text)
+}
+
+/// `study-<key>` (keys joined with `+`; `.` and brackets as `-`).
+fn figure_name(f: &Factor) -> String {
+    format!("study-{}", f.key.label().replace(['.', '[', ']'], "-"))
 }
 
 /// One figure per factor: median and quartiles of each adaptive controller
@@ -683,7 +770,7 @@ fn factor_figures(study: &Study, results: &[(Analysis, Vec<CostRow>)], dir: &Pat
         };
         let mut fig = Figure::new(format!(
             "dualctl study: median cost and quartiles against {}{levels_note}",
-            f.key
+            f.key.label()
         ))
         .with_columns(2)
         .with_panel_size(620, 460);
@@ -691,7 +778,7 @@ fn factor_figures(study: &Study, results: &[(Analysis, Vec<CostRow>)], dir: &Pat
             let scheme = if tag == "i" { "UT-based" } else { "EKF-based" };
             let mut panel = LinePanel::new(
                 format!("({tag}) {scheme} scheme"),
-                f.key.clone(),
+                f.key.label(),
                 "C(k_end)",
             )
             .log_y(true);
@@ -726,8 +813,7 @@ fn factor_figures(study: &Study, results: &[(Analysis, Vec<CostRow>)], dir: &Pat
             }
             fig = fig.with_panel(panel);
         }
-        let name = format!("study-{}", f.key.replace(['.', '[', ']'], "-"));
-        dualctl_plot::save(&fig, &dir.join(name))?;
+        dualctl_plot::save(&fig, &dir.join(figure_name(f)))?;
     }
     Ok(())
 }
@@ -784,6 +870,31 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("trials = 1"), "{e}");
+    }
+
+    #[test]
+    fn factors_with_several_keys() {
+        let text = "trials = 3\ndesign = \"one-at-a-time\"\n[[factor]]\nkey = [\"controller.alpha\", \"controller.kappa\"]\nlevels = [[1.0, 0.0], [0.001, -24.0]]\n[[factor]]\nkey = [\"controller.k1\", \"controller.k2\", \"controller.k3\"]\nlevels = [[1.5, 8.0, 4.0], [3.0, 16.0, 8.0]]\n";
+        let s = Study::from_text(Path::new("m.toml"), text).unwrap();
+        // base (alpha 1, kappa 0, gains 3/16/8), alpha 1e-3 with kappa −24,
+        // the halved gains.
+        assert_eq!(s.points.len(), 3);
+        assert_eq!(s.points[0].values[0].0, "controller.alpha+controller.kappa");
+        let c = &s.points[1].scenario.controller;
+        assert_eq!((c.alpha, c.kappa), (0.001, -24.0));
+        let c = &s.points[2].scenario.controller;
+        assert_eq!((c.k1, c.k2, c.k3), (1.5, 8.0, 4.0));
+        let bad = text.replace("[0.001, -24.0]", "[0.001]");
+        let e = Study::from_text(Path::new("m.toml"), &bad)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("must be an array of 2 values"), "{e}");
+        let bad = text.replace("-24.0]", "-27.0]");
+        let e = Study::from_text(Path::new("m.toml"), &bad)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("controller.kappa"), "{e}");
+        assert_eq!(csv_field("[1.5, 8.0]"), "\"[1.5, 8.0]\"");
     }
 
     #[test]
