@@ -218,3 +218,24 @@ fn element_errors_of_vector_keys_are_located_at_the_vector() {
         "{e}"
     );
 }
+
+/// The calibrated reading's scenario file is `Scenario::paper_calibrated()`
+/// and differs from the defaults only in settings the paper leaves open.
+#[test]
+fn the_calibrated_scenario_file_is_the_library_reading() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/scenarios/paper-calibrated.toml"
+    );
+    let text = std::fs::read_to_string(path).unwrap();
+    let sc = dualctl_study::Scenario::from_toml(&text).unwrap();
+    assert_eq!(sc, dualctl_study::Scenario::paper_calibrated());
+    let d = dualctl_study::Scenario::default();
+    // Section IV-A's settings stay as given.
+    assert_eq!(sc.controller, d.controller);
+    assert_eq!(sc.randomisation, d.randomisation);
+    assert_eq!(sc.robot, d.robot);
+    assert_eq!(sc.nominal, d.nominal);
+    assert_eq!(sc.simulation.noise_std, d.simulation.noise_std);
+    assert_ne!(sc, d);
+}

@@ -620,6 +620,21 @@ fn nonneg(v: f64) -> bool {
 }
 
 impl Scenario {
+    /// The calibrated reading of the paper's simulation
+    /// (`examples/scenarios/paper-calibrated.toml`, kept equal by a test):
+    /// the defaults, with the demanding trajectory starting at
+    /// `v0 = 2 m/s` and the robot at the reference's speed at `t = 0`.
+    /// Only settings the paper leaves open differ from the defaults; the
+    /// calibration studies in `examples/studies/` chose them (README, "Why
+    /// UT does not beat EKF here, and when it does").
+    #[must_use]
+    pub fn paper_calibrated() -> Self {
+        let mut s = Self::default();
+        s.trajectory.v0 = 2.0;
+        s.simulation.initial_speed = InitialSpeed::Reference;
+        s
+    }
+
     /// Validates the scenario and builds every object a run needs.
     pub fn build(&self) -> Result<Plan, ConfigError> {
         self.validate()?;

@@ -36,9 +36,10 @@ pub struct Reproduction {
 }
 
 /// The stages of a reproduction, as reported to `on_stage`.
-pub const STAGES: [&str; 3] = [
+pub const STAGES: [&str; 4] = [
     "Fig. 5 (compare)",
     "Table II, Figs. 6-7 (montecarlo)",
+    "Table II, the calibrated reading (montecarlo-calibrated)",
     "Fig. 9 (experiment all)",
 ];
 
@@ -102,10 +103,26 @@ pub fn reproduce(
 
     on_stage(STAGES[2]);
     let t0 = Instant::now();
+    let mut sc = Scenario::paper_calibrated();
+    sc.montecarlo.trials = options.trials;
+    let plan = sc.build()?;
+    let mc = crate::montecarlo::run(
+        &plan,
+        &sub("montecarlo-calibrated")?,
+        existing,
+        options.threads,
+        progress,
+    )?;
+    text.push_str("Calibrated reading (examples/scenarios/paper-calibrated.toml):\n");
+    text.push_str(&mc.analysis.table_text());
+    timings.push((STAGES[2].to_string(), t0.elapsed().as_secs_f64()));
+
+    on_stage(STAGES[3]);
+    let t0 = Instant::now();
     let plan = Scenario::default().build()?;
     let e = crate::experiment::run(Which::All, &plan, &sub("experiments")?)?;
     text.push_str(&e.text);
-    timings.push((STAGES[2].to_string(), t0.elapsed().as_secs_f64()));
+    timings.push((STAGES[3].to_string(), t0.elapsed().as_secs_f64()));
 
     let total = started.elapsed().as_secs_f64();
     write_atomic(
@@ -167,36 +184,67 @@ fn report(dir: &Path, timings: &[(String, f64)], total: f64) -> String {
         s,
         "![Fig. 6](montecarlo/boxplot.png)\n\n![Fig. 7](montecarlo/means.png)\n"
     );
-    if let Some(j) = read_json(&dir.join("montecarlo/stats.json")) {
+    let default = read_json(&dir.join("montecarlo/stats.json"));
+    let calibrated = read_json(&dir.join("montecarlo-calibrated/stats.json"));
+    if let (Some(d), Some(c)) = (&default, &calibrated) {
         let _ = writeln!(
             s,
-            "| Controller | median | IQR | mean | variance | rank |\n|---|---|---|---|---|---|"
+            "Two readings of what the paper leaves open: the built-in defaults (a demanding trajectory from rest) and the calibrated reading (`examples/scenarios/paper-calibrated.toml`: the trajectory starts at 2 m/s and the robot at the reference's speed; the analysis of [montecarlo-calibrated/report.md](montecarlo-calibrated/report.md)). Medians (∞ where half the runs diverged), rank by mean ln C, diverged runs:\n"
         );
-        for c in j["controllers"].as_array().into_iter().flatten() {
-            let f = |k: &str| c[k].as_f64().map_or("-".into(), |v| format!("{v:.4}"));
+        let _ = writeln!(
+            s,
+            "| Controller | median, default | median, calibrated | median, paper | rank, default | rank, calibrated | rank, paper | diverged, default | diverged, calibrated |\n|---|---|---|---|---|---|---|---|---|"
+        );
+        let cs = |j: &serde_json::Value| j["controllers"].as_array().cloned().unwrap_or_default();
+        let med = |v: &serde_json::Value| {
+            v["median"]
+                .as_f64()
+                .map_or("∞".into(), |x| format!("{x:.4}"))
+        };
+        let rank = |v: &serde_json::Value| v["rank"].as_u64().map_or("-".into(), |r| r.to_string());
+        for ((a, b), p) in cs(d)
+            .iter()
+            .zip(cs(c).iter())
+            .zip(crate::analysis::PAPER_TABLE_II.iter())
+        {
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | {} | {} |",
-                c["name"].as_str().unwrap_or("?"),
-                f("median"),
-                f("iqr"),
-                f("mean"),
-                f("variance"),
-                c["rank"].as_u64().map_or("-".into(), |r| r.to_string())
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                a["name"].as_str().unwrap_or("?"),
+                med(a),
+                med(b),
+                p.1,
+                rank(a),
+                rank(b),
+                p.5.map_or("-".into(), |r| r.to_string()),
+                a["n_diverged"],
+                b["n_diverged"]
             );
         }
-        let _ = writeln!(s, "\n### The paper's claims (Remark IV.1), checked\n");
-        for c in j["claims"].as_array().into_iter().flatten() {
-            let _ = writeln!(
-                s,
-                "- {} — **{}** ({})",
-                c["claim"].as_str().unwrap_or("?"),
-                if c["holds"].as_bool() == Some(true) {
+        let _ = writeln!(
+            s,
+            "\n### The paper's claims (Remark IV.1), checked in both readings\n"
+        );
+        let _ = writeln!(s, "| claim | default | calibrated |\n|---|---|---|");
+        let verdict = |v: &serde_json::Value| {
+            format!(
+                "**{}** ({})",
+                if v["holds"].as_bool() == Some(true) {
                     "holds"
                 } else {
                     "does not hold"
                 },
-                c["detail"].as_str().unwrap_or("")
+                v["detail"].as_str().unwrap_or("")
+            )
+        };
+        let claims = |j: &serde_json::Value| j["claims"].as_array().cloned().unwrap_or_default();
+        for (a, b) in claims(d).iter().zip(claims(c).iter()) {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} |",
+                a["claim"].as_str().unwrap_or("?"),
+                verdict(a),
+                verdict(b)
             );
         }
     }
