@@ -1,9 +1,12 @@
-//! `dualctl sweep q3 | neurons | gains`: cost against one setting, both schemes.
+//! `dualctl sweep q3 | neurons | gains`: predefined studies of one factor
+//! (`dualctl_study::sweep`), with the files of `dualctl study`.
 
 use crate::args::{flagged, int, Overrides, RunArgs};
 use crate::error::CliError;
+use crate::progress::Progress;
 use clap::{Args, Subcommand};
-use dualctl_study::sweep::{check_options, Sweep, SweepOptions};
+use dualctl_study::design::StudyOptions;
+use dualctl_study::sweep::Sweep;
 use dualctl_study::write::prepare_out_dir;
 use toml::Value;
 
@@ -59,7 +62,7 @@ pub struct SweepArgs {
     pub run: RunArgs,
 }
 
-/// Runs `sweep`.
+/// Runs `sweep`: the predefined study of one factor.
 pub fn run(cmd: &SweepCmd) -> Result<(), CliError> {
     let (sweep, common) = match cmd {
         SweepCmd::Q3 {
@@ -78,46 +81,49 @@ pub fn run(cmd: &SweepCmd) -> Result<(), CliError> {
         SweepCmd::Neurons { values, common } => (Sweep::Neurons(values.clone()), common),
         SweepCmd::Gains { values, common } => (Sweep::Gains(values.clone()), common),
     };
-    let options = SweepOptions {
-        trials: common.trials,
-        threads: common.threads,
-        resume: common.resume,
-        force: common.run.force,
-    };
+    if common.threads == Some(0) {
+        return Err(CliError::Usage("invalid --threads 0: must be >= 1".into()));
+    }
     // The sweep's own keys, for naming the flag in an error.
     let flags: Overrides = vec![
-        ("sweep.trials", int(common.trials), "--trials"),
-        (
-            "sweep.threads",
-            int(common.threads.unwrap_or(0) as u64),
-            "--threads",
-        ),
+        ("study.trials", int(common.trials), "--trials"),
         ("sweep.points", Value::Integer(0), "--points"),
         ("sweep.from", Value::Float(0.0), "--from"),
         ("sweep.to", Value::Float(0.0), "--to"),
         ("sweep.values", Value::Float(0.0), "--values"),
     ];
-    check_options(&options).map_err(|e| flagged(e, &flags))?;
-    let plan = common.run.resolve(Vec::new())?.build()?;
-    sweep.points(&plan).map_err(|e| flagged(e, &flags))?;
+    let base = common.run.resolve(Vec::new())?;
+    let study = sweep
+        .study(&base, common.trials)
+        .map_err(|e| flagged(e, &flags))?;
     let name = sweep.name();
+    let holds_study = common
+        .run
+        .out
+        .as_ref()
+        .is_some_and(|d| d.join("study.json").exists());
     let dir = prepare_out_dir(
         common.run.out.as_deref(),
         &format!("sweep-{name}"),
-        common.run.force || common.resume,
+        common.run.force || common.resume || holds_study,
     )?;
     let started = std::time::Instant::now();
-    let label = sweep.label();
-    let out = dualctl_study::sweep::run(&sweep, &plan, &options, &dir, &|i, n, v| {
-        eprintln!(
-            "sweep {name}: point {i}/{n} ({label} = {v}) done, {:.1} s",
-            started.elapsed().as_secs_f64()
-        );
-    })?;
+    let progress = Progress::new(study.points.len() as u64, "sweep", "points");
+    let out = dualctl_study::design::run(
+        &study,
+        &dir,
+        &StudyOptions {
+            threads: common.threads,
+            resume: common.resume,
+            force: common.run.force,
+        },
+        &|done, total| progress.update(done as u64, total as u64),
+    )?;
+    progress.finish();
     print!("{}", out.text);
     println!(
-        "{} points x {} trials x 2 schemes in {:.1} s -> {}",
-        out.points,
+        "sweep {name}: {} points x {} trials x 8 controllers in {:.1} s -> {}",
+        study.points.len(),
         common.trials,
         started.elapsed().as_secs_f64(),
         dir.display()

@@ -140,17 +140,23 @@ fn sweep_writes_resumes_and_refuses_to_overwrite() {
     ];
     let o = dualctl(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 3 * 2);
-    assert!(csv.lines().nth(1).unwrap().starts_with("q3,-1,EKF,4,"));
-    assert!(dir.join("sweep.svg").exists() && dir.join("sweep.png").exists());
+    // A predefined study of controller.q3_ratio: 3 points x 8 controllers.
+    let csv = std::fs::read_to_string(dir.join("study.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 3 * 8);
+    assert!(
+        csv.lines().nth(1).unwrap().starts_with("0,-1.0,EKF-HCE,4,"),
+        "{csv}"
+    );
+    assert!(dir.join("study-controller-q3_ratio.svg").exists());
+    assert!(dir.join("pairs.csv").exists() && dir.join("claims.csv").exists());
     stderr_line(&dualctl(&args));
-    // Resume: a missing point is recomputed, identical to the first run.
-    std::fs::remove_file(dir.join("points/001.csv")).unwrap();
+    // Resume: a point whose journal is gone is recomputed, identical.
+    std::fs::remove_dir_all(dir.join("points/001")).unwrap();
     let mut resume = args.to_vec();
     resume.push("--resume");
-    assert!(dualctl(&resume).status.success());
-    assert_eq!(std::fs::read_to_string(dir.join("sweep.csv")).unwrap(), csv);
+    let r = dualctl(&resume);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert_eq!(std::fs::read_to_string(dir.join("study.csv")).unwrap(), csv);
     let e = stderr_line(&dualctl(&[
         "sweep",
         "neurons",

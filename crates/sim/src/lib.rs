@@ -27,7 +27,6 @@ pub mod realistic;
 pub mod rng;
 pub mod run;
 pub mod session;
-pub mod sweep;
 pub mod trajectory;
 pub mod trial;
 

@@ -503,7 +503,8 @@ impl Analysis {
         self.controllers[..6]
             .iter()
             .map(|c| {
-                let n = c.n as f64;
+                // The runs that did not diverge, as for the mean itself.
+                let n = (c.n - c.n_diverged) as f64;
                 let t = StudentsT::new(0.0, 1.0, n - 1.0)
                     .map(|d| d.inverse_cdf(0.975))
                     .unwrap_or(1.96);
@@ -514,9 +515,22 @@ impl Analysis {
     }
 
     fn figures(&self, dir: &Path) -> Result<()> {
-        let mut bx = BoxPanel::new("Cost distributions", "C(k_end) (log scale)").log_y(true);
+        let diverged: usize = self.controllers.iter().map(|c| c.n_diverged).sum();
+        let title = if diverged > 0 {
+            "Cost distributions (a diverged run costs +∞: not drawn, counted in the label)"
+        } else {
+            "Cost distributions"
+        };
+        let label = |c: &ControllerStats| {
+            if c.n_diverged > 0 {
+                format!("{} ({} diverged)", c.kind.label(), c.n_diverged)
+            } else {
+                c.kind.label().to_string()
+            }
+        };
+        let mut bx = BoxPanel::new(title, "C(k_end) (log scale)").log_y(true);
         for c in &self.controllers {
-            bx = bx.with_group(c.kind.label(), c.costs.clone());
+            bx = bx.with_group(label(c), c.costs.clone());
         }
         dualctl_plot::save(
             &Figure::new("Fig. 6: boxplot of the cost distributions")
@@ -540,19 +554,17 @@ impl Analysis {
             .with_columns(4)
             .with_panel_size(420, 320);
         for c in &self.controllers {
+            // ln C of the runs that did not diverge.
             let logs: Vec<f64> = c
                 .costs
                 .iter()
+                .filter(|x| x.is_finite())
                 .map(|x| x.max(f64::MIN_POSITIVE).ln())
                 .collect();
             fig = fig
                 .with_panel(
-                    HistogramPanel::new(
-                        format!("{}: histogram", c.kind.label()),
-                        "ln C",
-                        logs.clone(),
-                    )
-                    .normal_overlay(true),
+                    HistogramPanel::new(format!("{}: histogram", label(c)), "ln C", logs.clone())
+                        .normal_overlay(true),
                 )
                 .with_panel(QqPanel::new(
                     format!("{}: normal Q-Q", c.kind.label()),

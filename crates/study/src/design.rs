@@ -298,10 +298,46 @@ impl Study {
                 sc
             }
         };
+        Self::checked(file, base, &|i, message| {
+            parse_error(path, text, factor_offset(text, i), message)
+        })
+    }
+
+    /// A study of `file`'s factors from the scenario `base` (its `base`
+    /// field is ignored), as the predefined studies (`dualctl sweep`) build
+    /// it: every level checked, errors naming the factor's key.
+    pub fn from_scenario(base: Scenario, file: StudyFile) -> Result<Self> {
+        if !TRIALS.contains(&file.trials) {
+            return Err(StudyError::Config(ConfigError {
+                key: "study.trials".into(),
+                value: file.trials.to_string(),
+                allowed: TRIALS_ALLOWED.into(),
+            }));
+        }
+        let keys: Vec<String> = file.factors.iter().map(|f| f.key.label()).collect();
+        Self::checked(file, base, &|i, message| {
+            StudyError::Config(ConfigError {
+                key: keys.get(i).cloned().unwrap_or_else(|| "study".into()),
+                value: String::new(),
+                allowed: message,
+            })
+        })
+    }
+
+    /// Checks every factor and level against `base` (`locate(i, message)`
+    /// words an error of factor `i`), then lays out the points.
+    fn checked(
+        file: StudyFile,
+        base: Scenario,
+        locate: &dyn Fn(usize, String) -> StudyError,
+    ) -> Result<Self> {
+        if file.factors.is_empty() {
+            return Err(locate(0, "a study needs at least one factor".into()));
+        }
         let mut seen: Vec<String> = Vec::new();
         for (i, f) in file.factors.iter().enumerate() {
             let label = f.key.label();
-            let here = |message: String| parse_error(path, text, factor_offset(text, i), message);
+            let here = |message: String| locate(i, message);
             if f.levels.is_empty() {
                 return Err(here(format!("factor {label}: no levels")));
             }

@@ -4,9 +4,10 @@
 //! `summary.json` files of `experiment all`, `sweep.json`, and the robot
 //! object of `RobotJson`. Small settings throughout (short runs, 3 trials).
 
+use dualctl_study::design::StudyOptions;
 use dualctl_study::experiment::{self, Which};
 use dualctl_study::journal::Existing;
-use dualctl_study::sweep::{self, Sweep, SweepOptions};
+use dualctl_study::sweep::{self, Sweep};
 use dualctl_study::write::RobotJson;
 use dualctl_study::{montecarlo, Plan, Refusal, Scenario, StudyError};
 use serde_json::Value;
@@ -314,32 +315,31 @@ fn sweep_identity() {
         to: 0.0,
         points: 2,
     };
-    let mut options = SweepOptions {
-        trials: 3,
+    let mut options = StudyOptions {
         threads: Some(1),
         resume: false,
         force: false,
     };
-    sweep::run(&sw, &plan, &options, dir.path(), &|_, _, _| {}).unwrap();
-    let meta = read(&dir.path().join("sweep.json"));
-    has_keys(&meta, &["command", "trials", "points", "scenario"]);
-    assert_eq!(meta["command"], "sweep q3");
-    assert_eq!(meta["trials"], 3);
-    assert_eq!(meta["points"], serde_json::json!([-1.0, 0.0]));
+    sweep::run(&sw, &plan.scenario, 3, &options, dir.path(), &|_, _| {}).unwrap();
+    // A sweep is a predefined study: study.json names its factor and points.
+    let meta = read(&dir.path().join("study.json"));
+    has_keys(&meta, &["command", "file", "base", "points"]);
+    assert_eq!(meta["command"], "study");
+    assert_eq!(meta["file"]["trials"], 3);
+    assert_eq!(meta["file"]["factor"][0]["key"], "controller.q3_ratio");
     assert_eq!(
-        meta["scenario"],
-        serde_json::to_value(&plan.scenario).unwrap()
+        meta["file"]["factor"][0]["levels"],
+        serde_json::json!([-1.0, 0.0])
     );
     // The same sweep resumes; a different one is refused.
     options.resume = true;
-    sweep::run(&sw, &plan, &options, dir.path(), &|_, _, _| {}).unwrap();
-    options.trials = 4;
-    let err = sweep::run(&sw, &plan, &options, dir.path(), &|_, _, _| {}).unwrap_err();
+    sweep::run(&sw, &plan.scenario, 3, &options, dir.path(), &|_, _| {}).unwrap();
+    let err = sweep::run(&sw, &plan.scenario, 4, &options, dir.path(), &|_, _| {}).unwrap_err();
     assert!(
         matches!(
             err,
             StudyError::Refused {
-                kind: Refusal::SettingsDiffer("sweep"),
+                kind: Refusal::SettingsDiffer("study"),
                 ..
             }
         ),
