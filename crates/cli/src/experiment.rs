@@ -21,50 +21,54 @@ pub struct ExperimentArgs {
     #[arg(value_parser = named::<Which>)]
     pub which: Which,
     /// Seed: initial estimate ẑ₀, the reset values (events stream) and the
-    /// optional speed noise.
+    /// optional speed noise [default: 0].
     #[arg(long)]
     pub seed: Option<u64>,
     /// Also run seeds SEED..SEED+N−1 and write their summaries to seeds.csv
-    /// with per-controller medians (figures and time series are of SEED).
+    /// with per-controller medians (figures and time series are of SEED)
+    /// [default: 1].
     #[arg(long, value_name = "N")]
     pub seeds: Option<u64>,
     /// Duration in seconds [default: 40 for tracking, 20 for line-reset].
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
-    /// Line test: instant of the estimator reset, s (ẑ ← N(0, σ² I) draw, P ← P₀).
+    /// Line test: instant of the estimator reset, s (ẑ ← N(0, σ² I) draw, P ← P₀)
+    /// [default: 5].
     #[arg(long, value_name = "S")]
     pub reset_time: Option<f64>,
-    /// Line test: variance σ² of each entry of the reset ẑ.
+    /// Line test: variance σ² of each entry of the reset ẑ [default: 0.025].
     #[arg(long, value_name = "VAR")]
     pub reset_variance: Option<f64>,
-    /// Tracking test: initial error p_r(0) − p(0) in the world frame, Δx,Δy in m, Δφ in rad.
+    /// Tracking test: initial error p_r(0) − p(0) in the world frame, Δx,Δy in m, Δφ in rad
+    /// [default: 0.2,0.2,0.3].
     #[arg(long, value_parser = parse_triple, allow_hyphen_values = true, value_name = "DX,DY,DPHI")]
     pub initial_error: Option<(f64, f64, f64)>,
     /// Tracking test: peak speed of the demanding trajectory, m/s (Neurobot's
-    /// no-load speed is 0.36 m/s at the rim).
+    /// no-load speed is 0.36 m/s at the rim) [default: 0.2].
     #[arg(long, value_name = "M_PER_S")]
     pub v_max: Option<f64>,
     /// Torque saturation at each wheel, N m [default: 6.24 = maxon RE 36
     /// continuous torque 76.7 mN m × 113 × 72 % gearbox efficiency].
     #[arg(long, value_name = "NM")]
     pub torque_limit: Option<f64>,
-    /// Time constant of the inner torque loop (first-order lag), ms.
+    /// Time constant of the inner torque loop (first-order lag), ms [default: 1].
     #[arg(long, value_name = "MS")]
     pub lag_ms: Option<f64>,
-    /// Coulomb friction F_C of the right and left wheels, N m.
+    /// Coulomb friction F_C of the right and left wheels, N m [default: 0.35,0.30].
     #[arg(long, value_parser = parse_pair, value_name = "R,L")]
     pub coulomb: Option<(f64, f64)>,
     /// Encoder counting mode: x4 (quadrature, 2000 counts per motor
-    /// revolution, speed quantum 5.56e-3 rad/s), x2 or x1 (500 counts, 2.22e-2 rad/s).
+    /// revolution, speed quantum 5.56e-3 rad/s), x2 or x1 (500 counts, 2.22e-2 rad/s)
+    /// [default: x4].
     #[arg(long, value_name = "MODE", value_parser = named::<EncoderMode>)]
     pub encoder_mode: Option<EncoderMode>,
     /// Torque reported to the estimator: mean (mean delivered torque over the
     /// period), command (saturated command, lag ignored) or none (the
-    /// controller assumes its own request).
+    /// controller assumes its own request) [default: mean].
     #[arg(long, value_name = "REPORT", value_parser = named::<AppliedTorqueReport>)]
     pub applied_torque: Option<AppliedTorqueReport>,
     /// Extra white noise on each measured wheel speed, rad/s (0: the encoder
-    /// quantisation is the only measurement error).
+    /// quantisation is the only measurement error) [default: 0].
     #[arg(long, value_name = "RAD_PER_S")]
     pub speed_noise_std: Option<f64>,
     /// Switch off the inner torque loop lag (torque delivered instantly).
