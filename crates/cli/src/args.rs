@@ -177,6 +177,25 @@ fn flag_for(overrides: &Overrides, key: &str) -> Option<&'static str> {
         .map(|o| o.2)
 }
 
+/// `--duration 0` is refused: on the command line a duration is given to
+/// be run (in a scenario file, `0` means the trajectory's own).
+pub fn nonzero_duration(d: Option<f64>) -> Result<(), CliError> {
+    if d == Some(0.0) {
+        return Err(CliError::Usage(
+            "invalid --duration 0: must be > 0 s".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// `--threads N`: at least one worker.
+pub fn threads(n: Option<usize>) -> Result<Option<usize>, CliError> {
+    if n == Some(0) {
+        return Err(CliError::Usage("invalid --threads 0: must be >= 1".into()));
+    }
+    Ok(n)
+}
+
 /// A study error in the CLI's words, naming the flag that set its key.
 pub fn flagged(e: dualctl_study::StudyError, overrides: &Overrides) -> CliError {
     match e {
@@ -209,11 +228,7 @@ impl RunArgs {
             o.push(("controller.period", f(v), "--period"));
         }
         if let Some(v) = self.duration {
-            if v == 0.0 {
-                return Err(CliError::Usage(
-                    "invalid --duration 0: must be > 0 s".into(),
-                ));
-            }
+            nonzero_duration(Some(v))?;
             o.push(("trajectory.duration", f(v), "--duration"));
         }
         if let Some(v) = self.k_d {

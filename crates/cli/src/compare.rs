@@ -1,6 +1,6 @@
 //! `dualctl compare`: one trial of the eight controllers and the paper's Fig. 5.
 
-use crate::args::{apply, load_overrides, parse_pair, parse_triple, RunArgs};
+use crate::args::{apply, floats, load_overrides, parse_pair, parse_triple, RunArgs};
 use crate::error::CliError;
 use clap::Args;
 use dualctl_core::math::Pose;
@@ -39,12 +39,17 @@ pub fn run(a: &CompareArgs) -> Result<(), CliError> {
     )?;
     let plan = sc.build()?;
     let e = a.initial_error;
-    if ![e.0, e.1, e.2].iter().all(|v| v.abs() <= 100.0) {
-        return Err(CliError::Usage(format!(
-            "invalid --initial-error {:?}: each within ±100",
-            a.initial_error
-        )));
-    }
+    // The Fig. 5 a runs' initial error has the range of
+    // `simulation.initial_error` (the other runs start on the trajectory).
+    apply(
+        &sc,
+        None,
+        &vec![(
+            "simulation.initial_error",
+            floats(&[e.0, e.1, e.2]),
+            "--initial-error",
+        )],
+    )?;
     let dir = prepare_out_dir(a.run.out.as_deref(), "compare", a.run.force)?;
     let c = dualctl_study::compare::run(
         &plan,

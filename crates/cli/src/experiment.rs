@@ -221,11 +221,7 @@ impl ExperimentArgs {
 /// Runs `experiment`.
 pub fn run(a: &ExperimentArgs) -> Result<(), CliError> {
     // Validate everything before touching the file system.
-    if a.duration == Some(0.0) {
-        return Err(CliError::Usage(
-            "invalid --duration 0: must be > 0 s".into(),
-        ));
-    }
+    crate::args::nonzero_duration(a.duration)?;
     let overrides = a.overrides();
     let sc = load(a.scenario.as_deref(), &overrides)?;
     let mut plan = sc.build()?;

@@ -27,9 +27,7 @@ pub struct MonteCarloArgs {
 
 /// Runs `montecarlo`.
 pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
-    if a.threads == Some(0) {
-        return Err(CliError::Usage("invalid --threads 0: must be >= 1".into()));
-    }
+    crate::args::threads(a.threads)?;
     let mut extra = Vec::new();
     if let Some(t) = a.trials {
         extra.push(("montecarlo.trials", int(t), "--trials"));

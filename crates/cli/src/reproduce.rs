@@ -26,9 +26,7 @@ pub struct ReproduceArgs {
 
 /// Runs `reproduce`.
 pub fn run(a: &ReproduceArgs) -> Result<(), CliError> {
-    if a.threads == Some(0) {
-        return Err(CliError::Usage("invalid --threads 0: must be >= 1".into()));
-    }
+    crate::args::threads(a.threads)?;
     let options = ReproduceOptions {
         trials: a.trials,
         threads: a.threads,

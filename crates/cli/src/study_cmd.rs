@@ -33,9 +33,7 @@ pub struct StudyArgs {
 
 /// Runs `study`.
 pub fn run(a: &StudyArgs) -> Result<(), CliError> {
-    if a.threads == Some(0) {
-        return Err(CliError::Usage("invalid --threads 0: must be >= 1".into()));
-    }
+    crate::args::threads(a.threads)?;
     let study = Study::load(&a.file)?;
     // A folder holding a study is left to the study's own refusal, which
     // names --resume and --force.

@@ -81,9 +81,7 @@ pub fn run(cmd: &SweepCmd) -> Result<(), CliError> {
         SweepCmd::Neurons { values, common } => (Sweep::Neurons(values.clone()), common),
         SweepCmd::Gains { values, common } => (Sweep::Gains(values.clone()), common),
     };
-    if common.threads == Some(0) {
-        return Err(CliError::Usage("invalid --threads 0: must be >= 1".into()));
-    }
+    crate::args::threads(common.threads)?;
     // The sweep's own keys, for naming the flag in an error.
     let flags: Overrides = vec![
         ("study.trials", int(common.trials), "--trials"),

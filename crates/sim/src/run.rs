@@ -117,10 +117,12 @@ pub struct StepRecord {
     pub diagnostics: StepDiagnostics,
 }
 
-/// The outcome of a run.
-#[derive(Debug, Clone, PartialEq)]
+/// The outcome of a run; serialized (for provenance) without its records,
+/// a `+∞` cost as `null`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SimResult {
     /// Per-step records (empty unless kept).
+    #[serde(skip)]
     pub records: Vec<StepRecord>,
     /// `C(k_end) = Σ_{k=1}^{k_end} ‖p_{r,k} − p_k‖²`; **+∞ for a run that
     /// diverged** (a diverged run is never a cheap run; the sum up to the

@@ -386,16 +386,29 @@ impl Analysis {
         (lower, sig)
     }
 
-    /// The paper's claims, each with whether it holds here.
-    pub fn claims(&self) -> Vec<(String, bool, String)> {
+    /// The verdict on "`a` is better than `b`": `Holds` if its mean ln C
+    /// is lower and the Games–Howell difference significant, `Fails` if it
+    /// is significantly higher, `NotSignificant` otherwise.
+    fn compare(&self, a: ControllerKind, b: ControllerKind) -> (bool, bool, Verdict) {
+        let (lower, sig) = self.better(a, b);
+        let v = match (lower, sig) {
+            (true, true) => Verdict::Holds,
+            (false, true) => Verdict::Fails,
+            _ => Verdict::NotSignificant,
+        };
+        (lower, sig, v)
+    }
+
+    /// The paper's claims, each with its verdict here.
+    pub fn claims(&self) -> Vec<Claim> {
         use ControllerKind::*;
         let mut out = Vec::new();
         for (ut, ekf) in [(UtHce, EkfHce), (UtCau, EkfCau), (UtDua, EkfDua)] {
-            let (lower, sig) = self.better(ut, ekf);
-            out.push((
-                format!("{} beats {}", ut.label(), ekf.label()),
-                lower && sig,
-                format!(
+            let (lower, sig, verdict) = self.compare(ut, ekf);
+            out.push(Claim {
+                claim: format!("{} beats {}", ut.label(), ekf.label()),
+                verdict,
+                detail: format!(
                     "mean ln C {} vs {}; {}",
                     if lower { "lower" } else { "higher" },
                     ekf.label(),
@@ -405,32 +418,44 @@ impl Analysis {
                         "not significant"
                     }
                 ),
-            ));
+            });
         }
         for (dua, cau, hce) in [(UtDua, UtCau, UtHce), (EkfDua, EkfCau, EkfHce)] {
-            let (l1, s1) = self.better(dua, cau);
-            let (l2, s2) = self.better(cau, hce);
-            out.push((
-                format!("{} < {} < {}", dua.label(), cau.label(), hce.label()),
-                l1 && s1 && l2 && s2,
-                format!(
+            let (l1, s1, v1) = self.compare(dua, cau);
+            let (l2, s2, v2) = self.compare(cau, hce);
+            // Both steps must hold; one significantly reversed step fails it.
+            let verdict = if v1 == Verdict::Fails || v2 == Verdict::Fails {
+                Verdict::Fails
+            } else if v1 == Verdict::Holds && v2 == Verdict::Holds {
+                Verdict::Holds
+            } else {
+                Verdict::NotSignificant
+            };
+            out.push(Claim {
+                claim: format!("{} < {} < {}", dua.label(), cau.label(), hce.label()),
+                verdict,
+                detail: format!(
                     "dual vs cautious: {} ({}); cautious vs HCE: {} ({})",
                     if l1 { "lower" } else { "higher" },
                     if s1 { "significant" } else { "n.s." },
                     if l2 { "lower" } else { "higher" },
                     if s2 { "significant" } else { "n.s." }
                 ),
-            ));
+            });
         }
         let nsig = self.games_howell.iter().filter(|p| p.p < 0.05).count();
-        out.push((
-            "all 15 pairwise differences of ln C significant".into(),
-            nsig == self.games_howell.len(),
-            format!(
+        out.push(Claim {
+            claim: "all 15 pairwise differences of ln C significant".into(),
+            verdict: if nsig == self.games_howell.len() {
+                Verdict::Holds
+            } else {
+                Verdict::Fails
+            },
+            detail: format!(
                 "{nsig} of {} pairs significant at 0.05",
                 self.games_howell.len()
             ),
-        ));
+        });
         out
     }
 
@@ -459,10 +484,10 @@ impl Analysis {
             claims: self
                 .claims()
                 .into_iter()
-                .map(|(claim, holds, detail)| ClaimJson {
-                    claim,
-                    holds,
-                    detail,
+                .map(|c| ClaimJson {
+                    holds: c.holds(),
+                    claim: c.claim,
+                    detail: c.detail,
                 })
                 .collect(),
             conventions: Conventions::STATS,
@@ -734,12 +759,13 @@ impl Analysis {
         let _ = writeln!(s, "Neighbours in the ranking: {}.\n", neigh.join("; "));
         let _ = writeln!(s, "![means](means.png)\n\n*Fig. 7: mean of ln C with its 95 % confidence interval (x̄ ± t₀.₉₇₅,ₙ₋₁ s/√n).*\n");
         let _ = writeln!(s, "## The paper's claims, checked\n");
-        for (claim, ok, why) in self.claims() {
+        for c in self.claims() {
             let _ = writeln!(
                 s,
-                "- {} — **{}** ({why}).",
-                claim,
-                if ok { "holds" } else { "does not hold" }
+                "- {} — **{}** ({}).",
+                c.claim,
+                if c.holds() { "holds" } else { "does not hold" },
+                c.detail
             );
         }
         s
@@ -751,6 +777,38 @@ fn serialize_label<S: serde::Serializer>(
     serializer: S,
 ) -> std::result::Result<S::Ok, S::Error> {
     serializer.serialize_str(kind.label())
+}
+
+dualctl_sim::named_enum! {
+    /// The verdict on one of the paper's claims.
+    pub enum Verdict ("verdict") {
+        /// The claimed difference is there and significant (Games–Howell,
+        /// α = 0.05).
+        Holds = "holds",
+        /// The opposite is significant.
+        Fails = "fails",
+        /// Neither is significant.
+        NotSignificant = "not significant",
+    }
+}
+
+/// One of the paper's claims, checked.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Claim {
+    /// The claim.
+    pub claim: String,
+    /// Its verdict here.
+    pub verdict: Verdict,
+    /// The evidence, in words.
+    pub detail: String,
+}
+
+impl Claim {
+    /// Whether the claim holds here.
+    #[must_use]
+    pub fn holds(&self) -> bool {
+        self.verdict == Verdict::Holds
+    }
 }
 
 /// `stats.json`: the per-controller statistics, the tests, the paper's
@@ -836,4 +894,64 @@ pub fn write_outputs(dir: &Path, a: &Analysis, meta: &Value) -> Result<()> {
     a.figures(dir)?;
     write_atomic(&dir.join("report.md"), a.report(meta).as_bytes())?;
     Ok(())
+}
+
+#[cfg(test)]
+mod claim_tests {
+    use super::*;
+    use dualctl_sim::TrialParams;
+
+    /// Costs `exp(μ + spread)` per controller, 30 trials each.
+    fn rows(mu: [f64; 8]) -> Vec<CostRow> {
+        let params = TrialParams {
+            load_mass: 0.0,
+            load_offset: 0.0,
+            friction_r: 0.1,
+            friction_l: 0.1,
+        };
+        let mut out = Vec::new();
+        for (k, kind) in ControllerKind::ALL.into_iter().enumerate() {
+            for t in 0..30u64 {
+                let cost = (mu[k] + 0.1 * ((t * 7 + k as u64) % 11) as f64 - 0.5).exp();
+                out.push(CostRow {
+                    trial: t,
+                    controller: kind,
+                    cost,
+                    params,
+                    max_torque: 0.0,
+                    diverged: false,
+                    diverged_at: None,
+                    partial_cost: cost,
+                });
+            }
+        }
+        out
+    }
+
+    /// A claim holds when its difference is significant in its direction,
+    /// fails when a step is significant the other way, and is not
+    /// significant otherwise.
+    #[test]
+    fn verdicts_follow_direction_and_significance() {
+        // EKF-HCE, EKF-CAU, EKF-DUA, UT-HCE, UT-CAU, UT-DUA, NTNA, PTNA.
+        let a = analyse(&rows([-2.0, -2.0, -2.0, -3.0, -1.0, -4.0, 0.0, -6.0])).unwrap();
+        let v: Vec<(String, Verdict)> = a
+            .claims()
+            .into_iter()
+            .map(|c| (c.claim, c.verdict))
+            .collect();
+        let get = |name: &str| v.iter().find(|(c, _)| c == name).unwrap().1;
+        assert_eq!(get("UT-HCE beats EKF-HCE"), Verdict::Holds);
+        assert_eq!(get("UT-CAU beats EKF-CAU"), Verdict::Fails);
+        assert_eq!(get("UT-DUA beats EKF-DUA"), Verdict::Holds);
+        // Dual < cautious holds, but cautious is significantly worse than HCE.
+        assert_eq!(get("UT-DUA < UT-CAU < UT-HCE"), Verdict::Fails);
+        // Three identical EKF groups: no difference either way.
+        assert_eq!(get("EKF-DUA < EKF-CAU < EKF-HCE"), Verdict::NotSignificant);
+        assert_eq!(
+            get("all 15 pairwise differences of ln C significant"),
+            Verdict::Fails
+        );
+        assert_eq!(Verdict::NotSignificant.to_string(), "not significant");
+    }
 }

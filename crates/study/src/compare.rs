@@ -162,14 +162,10 @@ fn fig5(
 }
 
 #[derive(Serialize)]
-struct CostJson {
+struct CostJson<'a> {
     controller: &'static str,
-    cost: f64,
-    partial_cost: f64,
-    diverged_at: Option<f64>,
-    max_pose_error: f64,
-    max_torque: f64,
-    diverged: bool,
+    #[serde(flatten)]
+    outcome: &'a SimResult,
 }
 
 #[derive(Serialize)]
@@ -180,7 +176,7 @@ struct InitialErrorRunJson {
 }
 
 #[derive(Serialize)]
-struct CompareJson {
+struct CompareJson<'a> {
     dualctl_version: &'static str,
     command: &'static str,
     seed: u64,
@@ -191,17 +187,17 @@ struct CompareJson {
     noise_std: f64,
     noise_mode: dualctl_sim::NoiseMode,
     robot: RobotJson,
-    costs: Vec<CostJson>,
+    costs: Vec<CostJson<'a>>,
     initial_error: [f64; 3],
     initial_error_runs: Vec<InitialErrorRunJson>,
 }
 
-fn compare_json(
+fn compare_json<'a>(
     plan: &Plan,
     initial_error: Pose,
     scenario_file: Option<&Path>,
-    c: &Comparison,
-) -> CompareJson {
+    c: &'a Comparison,
+) -> CompareJson<'a> {
     CompareJson {
         dualctl_version: env!("CARGO_PKG_VERSION"),
         command: "compare",
@@ -218,12 +214,7 @@ fn compare_json(
             .iter()
             .map(|(k, r)| CostJson {
                 controller: k.label(),
-                cost: r.cost,
-                partial_cost: r.partial_cost,
-                diverged_at: r.diverged_at,
-                max_pose_error: r.max_pose_error,
-                max_torque: r.max_torque,
-                diverged: r.diverged,
+                outcome: r,
             })
             .collect(),
         initial_error: [initial_error[0], initial_error[1], initial_error[2]],

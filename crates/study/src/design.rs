@@ -512,18 +512,6 @@ pub fn paired(rows: &[CostRow], a: ControllerKind, b: ControllerKind) -> Paired 
     }
 }
 
-/// The verdict on one claim at one point.
-#[must_use]
-pub fn verdict(holds: bool, detail: &str) -> &'static str {
-    if holds {
-        "holds"
-    } else if detail.contains("not significant") || detail.contains("n.s.") {
-        "not significant"
-    } else {
-        "fails"
-    }
-}
-
 /// Options of a study run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StudyOptions {
@@ -716,13 +704,14 @@ fn write_outputs(
             }
         }
         let claims = a.claims();
-        let holding = claims.iter().filter(|c| c.1).count();
-        for (claim, holds, detail) in &claims {
+        let holding = claims.iter().filter(|c| c.holds()).count();
+        for c in &claims {
             let _ = writeln!(
                 claims_csv,
-                "{pre},\"{claim}\",{},\"{}\"",
-                verdict(*holds, detail),
-                detail.replace('"', "'")
+                "{pre},\"{}\",{},\"{}\"",
+                c.claim,
+                c.verdict,
+                c.detail.replace('"', "'")
             );
         }
         let vals: Vec<String> = p.values.iter().map(|(_, v)| csv_value(v)).collect();

@@ -104,9 +104,17 @@ impl StudyError {
     }
 }
 
+/// A core error met while building from settings the schema has already
+/// checked (e.g. a controller of a validated plan): its key is the core's
+/// field name, with no section guessed for it. Where the section is known,
+/// [`ConfigError::from_core`](crate::config::ConfigError::from_core) names it.
 impl From<dualctl_core::ConfigError> for StudyError {
     fn from(e: dualctl_core::ConfigError) -> Self {
-        Self::Config(crate::config::ConfigError::from_core("controller", e))
+        Self::Config(crate::config::ConfigError {
+            key: e.key.to_string(),
+            value: e.value.to_string(),
+            allowed: e.allowed.to_string(),
+        })
     }
 }
 

@@ -82,18 +82,10 @@ pub struct RunJson<'a> {
     pub robot: RobotJson,
     /// The NTNA model.
     pub nominal_robot: RobotJson,
-    /// `C(k_end)`; `null` for a diverged run (its cost is +∞).
-    pub cost: f64,
-    /// The sum up to the divergence (the cost itself otherwise).
-    pub partial_cost: f64,
-    /// When the run diverged (s), `null` otherwise.
-    pub diverged_at: Option<f64>,
-    /// Largest pose error norm.
-    pub max_pose_error: f64,
-    /// Largest torque norm (N m).
-    pub max_torque: f64,
-    /// Whether the run diverged.
-    pub diverged: bool,
+    /// The outcome: cost (`null` when diverged: +∞), partial cost,
+    /// divergence time, largest pose error and torque, steps.
+    #[serde(flatten)]
+    pub outcome: &'a SimResult,
     /// The last step's fault counters.
     pub fault_counters: Option<&'a dualctl_core::FaultCounters>,
 }
@@ -268,12 +260,7 @@ pub fn write_outputs(
         faults: faults.iter().map(ToString::to_string).collect(),
         robot: robot.into(),
         nominal_robot: (&settings.nominal).into(),
-        cost: result.cost,
-        partial_cost: result.partial_cost,
-        diverged_at: result.diverged_at,
-        max_pose_error: result.max_pose_error,
-        max_torque: result.max_torque,
-        diverged: result.diverged,
+        outcome: result,
         fault_counters: result.records.last().map(|r| &r.diagnostics.counters),
     };
     write_json(&dir.join("run.json"), &summary)
