@@ -542,13 +542,13 @@ impl Analysis {
     fn figures(&self, dir: &Path) -> Result<()> {
         let diverged: usize = self.controllers.iter().map(|c| c.n_diverged).sum();
         let title = if diverged > 0 {
-            "Cost distributions (a diverged run costs +∞: not drawn, counted in the label)"
+            "Cost distributions (a diverged run costs +∞: not drawn; \"div.\" counts them)"
         } else {
             "Cost distributions"
         };
         let label = |c: &ControllerStats| {
             if c.n_diverged > 0 {
-                format!("{} ({} diverged)", c.kind.label(), c.n_diverged)
+                format!("{} ({} div.)", c.kind.label(), c.n_diverged)
             } else {
                 c.kind.label().to_string()
             }
