@@ -188,12 +188,10 @@ pub fn nonzero_duration(d: Option<f64>) -> Result<(), CliError> {
     Ok(())
 }
 
-/// `--threads N`: at least one worker.
+/// `--threads N`: the study's range
+/// ([`check_threads`](dualctl_study::config::check_threads)).
 pub fn threads(n: Option<usize>) -> Result<Option<usize>, CliError> {
-    if n == Some(0) {
-        return Err(CliError::Usage("invalid --threads 0: must be >= 1".into()));
-    }
-    Ok(n)
+    dualctl_study::config::check_threads(n).map_err(|e| flag_error(&e, Some("--threads")))
 }
 
 /// A study error in the CLI's words, naming the flag that set its key.

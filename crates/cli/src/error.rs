@@ -45,6 +45,14 @@ impl From<StudyError> for CliError {
                         "'{}' is incomplete or from another study; use --force to discard it",
                         p.display()
                     ),
+                    Refusal::NoSpace {
+                        file,
+                        needed,
+                        available,
+                    } => format!(
+                        "--out '{d}': {}",
+                        dualctl_study::error::no_space_text(&file, needed, available)
+                    ),
                     other => format!("'{d}': refused ({other:?})"),
                 })
             }

@@ -52,6 +52,13 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     let mut faults = plan.faults.clone();
     faults.extend(a.faults.iter().copied());
     dualctl_study::simulate::check(&plan, a.controller)?;
+    let steps = dualctl_sim::session::step_count(plan.sim.period, plan.sim.duration)
+        .map_err(dualctl_study::StudyError::from)?;
+    dualctl_study::space::check_space(
+        a.run.out.as_deref().unwrap_or(std::path::Path::new("runs")),
+        "timeseries.csv",
+        dualctl_study::space::timeseries_bytes(steps),
+    )?;
     let dir = prepare_out_dir(a.run.out.as_deref(), a.controller.name(), a.run.force)?;
     let result = dualctl_study::simulate::run(&plan, a.controller, &faults)?;
     dualctl_study::simulate::write_outputs(

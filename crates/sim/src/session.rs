@@ -343,9 +343,13 @@ pub struct Session<'a, P: Plant, C: Controller + ?Sized> {
     finished: bool,
 }
 
+/// The most control steps a run may have: `10⁷` (at `T = 5 ms`, 13.9 hours;
+/// a 10⁷-step `timeseries.csv` is about 2.5 GB).
+pub const MAX_STEPS: usize = 10_000_000;
+
 /// The number of control steps `k_end = round(duration / T)` of a run, or
 /// an error naming the bad setting (a zero or non-finite period would make
-/// it unbounded).
+/// it unbounded; more than [`MAX_STEPS`] steps are refused, key `duration`).
 pub fn step_count(period: f64, duration: f64) -> Result<usize, ConfigError> {
     if !(period > 0.0 && period.is_finite()) {
         return Err(ConfigError::keyed("period", "T", period, "> 0 s"));
@@ -354,12 +358,12 @@ pub fn step_count(period: f64, duration: f64) -> Result<usize, ConfigError> {
         return Err(ConfigError::keyed("duration", "t_end", duration, ">= 0 s"));
     }
     let steps = (duration / period).round();
-    if steps > 1e9 {
+    if steps > MAX_STEPS as f64 {
         return Err(ConfigError::keyed(
             "duration",
             "t_end",
             duration,
-            "at most 1e9 control periods",
+            "at most 1e7 control periods",
         ));
     }
     Ok(steps as usize)

@@ -64,7 +64,7 @@ impl ConfigError {
     pub fn from_core(section: &str, e: dualctl_core::ConfigError) -> Self {
         Self {
             key: format!("{section}.{}", e.key),
-            value: e.value.to_string(),
+            value: show_number(e.value),
             allowed: e.allowed.to_string(),
         }
     }
@@ -572,20 +572,50 @@ pub struct Plan {
     pub faults: Vec<Fault>,
 }
 
-fn err(key: &str, value: impl std::fmt::Display, allowed: &str) -> ConfigError {
+/// A rejected value as an error shows it: numbers beyond `[1e-4, 1e6)` in
+/// magnitude in exponent form (`1e300`, not three hundred digits), others
+/// as written (`0.05`, `40`).
+#[must_use]
+pub fn show_number(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
+/// How a rejected value is shown: [`show_number`] for floats, as written
+/// otherwise.
+trait Shown {
+    fn shown(&self) -> String;
+}
+
+impl Shown for f64 {
+    fn shown(&self) -> String {
+        show_number(*self)
+    }
+}
+
+macro_rules! shown_as_display {
+    ($($t:ty),*) => {$(
+        impl Shown for $t {
+            fn shown(&self) -> String {
+                self.to_string()
+            }
+        }
+    )*};
+}
+shown_as_display!(u64, usize, u32, String, &str, &String);
+
+fn err(key: &str, value: impl Shown, allowed: &str) -> ConfigError {
     ConfigError {
         key: key.to_string(),
-        value: value.to_string(),
+        value: value.shown(),
         allowed: allowed.to_string(),
     }
 }
 
-fn need(
-    ok: bool,
-    key: &str,
-    value: impl std::fmt::Display,
-    allowed: &str,
-) -> Result<(), ConfigError> {
+fn need(ok: bool, key: &str, value: impl Shown, allowed: &str) -> Result<(), ConfigError> {
     if ok {
         Ok(())
     } else {
@@ -604,6 +634,161 @@ pub const MAX_LOAD_MASS: f64 = 1000.0;
 /// Study bound on `|robot.load_offset|` and `randomisation.load_offset` (m):
 /// the core accepts any finite offset, the study a load on the platform.
 pub const MAX_LOAD_OFFSET: f64 = 10.0;
+
+/// A *study bound*: the physical range of a numeric key, stricter than the
+/// core's range of validity (the core accepts any finite friction, the study
+/// a wheel's). Every numeric key of a scenario has either such a bound, a
+/// range of its own in [`Scenario::validate`], or a core range that is
+/// already bounded (`k_d`, `q3_ratio`, …), so that no absurd value (a
+/// friction of `1e308`, `P₀ = 1e300`, `α = 1e-300`) runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StudyBound {
+    /// The key path (`robot.friction`; every entry of an array is checked,
+    /// and an error names the entry: `robot.friction[1]`).
+    pub key: &'static str,
+    /// Smallest allowed value (inclusive; the core's own check excludes it
+    /// where the range is open, e.g. `r > 0`).
+    pub lo: f64,
+    /// Largest allowed value (inclusive).
+    pub hi: f64,
+    /// The whole allowed range as the error states it (core range included).
+    pub allowed: &'static str,
+}
+
+const fn bound(key: &'static str, lo: f64, hi: f64, allowed: &'static str) -> StudyBound {
+    StudyBound {
+        key,
+        lo,
+        hi,
+        allowed,
+    }
+}
+
+/// The study bounds of [`Scenario::validate`], checked after the core's
+/// ranges (so a negative mass is named by the core's `> 0 kg`, a mass of
+/// `1e9` kg by the bound). The bounds are generous: ten to a thousand
+/// times the Neurobot's values, so that a sweep can explore but a typo
+/// cannot run.
+pub const STUDY_BOUNDS: &[StudyBound] = &[
+    bound("robot.r", 0.0, 1.0, "in (0, 1] m"),
+    bound("robot.b", 0.0, 5.0, "in (0, 5] m"),
+    bound("robot.m_c", 0.0, 1000.0, "in (0, 1000] kg"),
+    bound("robot.m_w", 0.0, 100.0, "in [0, 100] kg"),
+    bound("robot.I_c", 0.0, 1000.0, "in (0, 1000] kg m^2"),
+    bound("robot.I_w", 0.0, 10.0, "in [0, 10] kg m^2"),
+    bound("robot.I_m", 0.0, 10.0, "in [0, 10] kg m^2"),
+    bound("robot.friction", 0.0, 100.0, "in [0, 100] N m s/rad"),
+    bound("nominal.m_c", 0.0, 1000.0, "in (0, 1000] kg"),
+    bound("nominal.I_c", 0.0, 1000.0, "in (0, 1000] kg m^2"),
+    bound("nominal.friction", 0.0, 100.0, "in [0, 100] N m s/rad"),
+    bound(
+        "randomisation.friction",
+        0.0,
+        100.0,
+        "in [0, 100] N m s/rad",
+    ),
+    bound("controller.p0", 0.0, 1e4, "in (0, 1e4]"),
+    bound("controller.q_rho", 0.0, 100.0, "in [0, 100]"),
+    bound("controller.r_eps", 0.0, 100.0, "in (0, 100]"),
+    bound("controller.q1", 0.0, 1e6, "in (0, 1e6]"),
+    bound("controller.q2", 0.0, 1e6, "in [0, 1e6]"),
+    bound("controller.alpha", 1e-4, 1.0, "in [1e-4, 1]"),
+    bound("controller.beta", 0.0, 10.0, "in [0, 10]"),
+    bound("controller.kappa", f64::NEG_INFINITY, 100.0, "in (-N, 100]"),
+    bound("controller.k1", 0.0, 1000.0, "in (0, 1000] 1/s"),
+    bound("controller.k2", 0.0, 1000.0, "in (0, 1000] 1/m^2"),
+    bound("controller.k3", 0.0, 1000.0, "in (0, 1000] 1/m"),
+    bound("controller.z0_variance", 0.0, 100.0, "in [0, 100]"),
+    bound(
+        "controller.torque_limit",
+        0.0,
+        1e4,
+        "in [0, 1e4] N m (0 = none)",
+    ),
+    bound("trajectory.v0", 0.0, 10.0, "in [0, 10] m/s"),
+    bound("trajectory.v_max", 0.0, 10.0, "in (0, 10] m/s"),
+    bound("trajectory.ramp", 0.0, MAX_DURATION, "in (0, 36000] s"),
+    bound(
+        "trajectory.speed_period",
+        0.0,
+        MAX_DURATION,
+        "in (0, 36000] s",
+    ),
+    bound("trajectory.kappa_max", -100.0, 100.0, "in [-100, 100] 1/m"),
+    bound(
+        "trajectory.curvature_period",
+        0.0,
+        MAX_DURATION,
+        "in (0, 36000] s",
+    ),
+    bound(
+        "trajectory.speed",
+        0.0,
+        10.0,
+        "in [0, 10] m/s (0 = the built-in speed)",
+    ),
+    bound("trajectory.radius", 0.0, 1e4, "in (0, 1e4] m"),
+    bound("trajectory.size", 0.0, 1e4, "in (0, 1e4] m"),
+    bound("trajectory.period", 0.0, MAX_DURATION, "in (0, 36000] s"),
+    bound("simulation.noise_std", 0.0, 10.0, "in [0, 10] rad/s"),
+];
+
+/// Largest `|x|`, `|y|` of a waypoint (m): a 100 km course.
+pub const MAX_WAYPOINT_DISTANCE: f64 = 1e5;
+
+/// `--threads`, and the `threads` of every study call: at least one worker,
+/// and at most four per core of this machine (more would only add threads
+/// that wait; a typo of `1000000000` would start one per trial until the
+/// system refuses). Key `threads`.
+pub fn check_threads(threads: Option<usize>) -> Result<Option<usize>, ConfigError> {
+    let Some(n) = threads else {
+        return Ok(None);
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let max = 4 * cores;
+    need(
+        (1..=max).contains(&n),
+        "threads",
+        n,
+        &format!("in [1, {max}] (4 x the {cores} cores of this machine)"),
+    )?;
+    Ok(Some(n))
+}
+
+/// Checks `doc`'s values against [`STUDY_BOUNDS`].
+fn check_study_bounds(doc: &toml::Value) -> Result<(), ConfigError> {
+    for b in STUDY_BOUNDS {
+        let mut node = Some(doc);
+        for part in b.key.split('.') {
+            node = node.and_then(|n| n.get(part));
+        }
+        let in_range = |v: f64| v >= b.lo && v <= b.hi;
+        match node {
+            Some(toml::Value::Array(items)) => {
+                for (i, item) in items.iter().enumerate() {
+                    if let Some(v) = number(item) {
+                        need(in_range(v), &format!("{}[{i}]", b.key), v, b.allowed)?;
+                    }
+                }
+            }
+            Some(item) => {
+                if let Some(v) = number(item) {
+                    need(in_range(v), b.key, v, b.allowed)?;
+                }
+            }
+            None => {}
+        }
+    }
+    Ok(())
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Float(f) => Some(*f),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
 
 /// The study bound [`MAX_D`] on a centre-of-mass offset (the core has
 /// already required it finite).
@@ -827,6 +1012,20 @@ impl Scenario {
                 need(pos(t.period), "trajectory.period", t.period, "> 0 s")?;
             }
             TrajectoryKind::Waypoints => {
+                for (i, w) in t.waypoints.iter().enumerate() {
+                    need(
+                        w[0] <= MAX_DURATION,
+                        "trajectory.waypoints",
+                        format!("t = {} (point {i})", w[0]),
+                        "t in [0, 36000] s",
+                    )?;
+                    need(
+                        w[1].abs() <= MAX_WAYPOINT_DISTANCE && w[2].abs() <= MAX_WAYPOINT_DISTANCE,
+                        "trajectory.waypoints",
+                        format!("[{}, {}] (point {i})", w[1], w[2]),
+                        "x, y in [-1e5, 1e5] m",
+                    )?;
+                }
                 Spline::new(&t.waypoints, None).map_err(|e| {
                     err(
                         "trajectory.waypoints",
@@ -870,11 +1069,47 @@ impl Scenario {
             TRIALS_ALLOWED,
         )?;
         self.experiment.validate()?;
+        let doc = toml::Value::try_from(self).map_err(|e| err("scenario", "?", &e.to_string()))?;
+        check_study_bounds(&doc)?;
+        self.check_run_length()?;
         for f in &self.faults {
             f.parse::<Fault>()
                 .map_err(|e| err("faults", format!("\"{f}\""), &e.message))?;
         }
         Ok(())
+    }
+
+    /// The run's length: the trajectory's duration (its own, or
+    /// `trajectory.duration`) at most [`MAX_DURATION`], and at most
+    /// [`MAX_STEPS`](dualctl_sim::session::MAX_STEPS) control periods, named
+    /// by `controller.period`. Exactly what [`build`](Self::build) and every
+    /// run check, so `scenario check` accepts only what runs.
+    fn check_run_length(&self) -> Result<(), ConfigError> {
+        let trajectory = self.trajectory()?;
+        let duration = dualctl_core::ReferenceTrajectory::duration(&trajectory);
+        let key = match self.trajectory.kind {
+            _ if self.trajectory.duration > 0.0 => "trajectory.duration",
+            TrajectoryKind::FigureEight => "trajectory.period",
+            TrajectoryKind::Waypoints => "trajectory.waypoints",
+            _ => "trajectory.duration",
+        };
+        need(
+            duration.is_finite() && (0.0..=MAX_DURATION).contains(&duration),
+            key,
+            format!("{duration} s run"),
+            "a run of at most 36000 s",
+        )?;
+        let period = self.controller.period;
+        let max_steps = dualctl_sim::session::MAX_STEPS;
+        need(
+            dualctl_sim::session::step_count(period, duration).is_ok(),
+            "controller.period",
+            period,
+            &format!(
+                "at least {:.3e} s: a {duration} s run may have at most {max_steps} control periods",
+                duration / max_steps as f64
+            ),
+        )
     }
 
     /// `[robot]`: the core's ranges of the fields ([`RobotParams::validate`],
@@ -1330,7 +1565,7 @@ mod core_range_tests {
             let e = s.validate().unwrap_err();
             assert_eq!(e.key, format!("{section}.{}", core.key), "{expected}");
             assert_eq!(e.key, *expected);
-            assert_eq!(e.value, core.value.to_string(), "{expected}");
+            assert_eq!(e.value, show_number(core.value), "{expected}");
             if *expected != "controller.kappa" {
                 // The message is the core's (kappa's names N = 5 L + 2).
                 assert_eq!(e.allowed, core.allowed, "{expected}");
@@ -1408,9 +1643,21 @@ mod core_range_tests {
             (r.I_c, r.I_w, r.I_m) = inertias;
             r.friction = [friction.0, friction.1];
             (r.load_mass, r.load_offset) = load;
+            let within = |key: &str, v: f64| {
+                let b = STUDY_BOUNDS.iter().find(|b| b.key == key).unwrap();
+                v >= b.lo && v <= b.hi
+            };
             let study = r.d.abs() <= MAX_D
                 && r.load_mass <= MAX_LOAD_MASS
-                && r.load_offset.abs() <= MAX_LOAD_OFFSET;
+                && r.load_offset.abs() <= MAX_LOAD_OFFSET
+                && within("robot.r", r.r)
+                && within("robot.b", r.b)
+                && within("robot.m_c", r.m_c)
+                && within("robot.m_w", r.m_w)
+                && within("robot.I_c", r.I_c)
+                && within("robot.I_w", r.I_w)
+                && within("robot.I_m", r.I_m)
+                && r.friction.iter().all(|&f| within("robot.friction", f));
             let core = core_robot(&s);
             let got = s.validate();
             prop_assert_eq!(got.is_ok(), core.is_ok() && study, "{:?} {:?}", got, core);
@@ -1504,5 +1751,139 @@ mod override_tests {
         // The scenario's own check and the core's name the same key.
         assert_eq!(s.validate().unwrap_err().key, "robot.m_c");
         assert_eq!(s.robot().unwrap_err().key, "robot.m_c");
+    }
+}
+
+#[cfg(test)]
+mod bound_tests {
+    use super::*;
+
+    fn rejected(text: &str) -> ConfigError {
+        Scenario::from_toml(text).unwrap().validate().unwrap_err()
+    }
+
+    /// Issue 13, item 9: absurd values that used to run.
+    #[test]
+    fn absurd_values_are_refused_with_their_physical_range() {
+        for (text, key, value) in [
+            (
+                "[robot]\nfriction = [1e308, 0.25]",
+                "robot.friction[0]",
+                "1e308",
+            ),
+            (
+                "[simulation]\nnoise_std = 1e300",
+                "simulation.noise_std",
+                "1e300",
+            ),
+            ("[controller]\nalpha = 1e-300", "controller.alpha", "1e-300"),
+            ("[controller]\np0 = 1e300", "controller.p0", "1e300"),
+            ("[controller]\nq_rho = 1e300", "controller.q_rho", "1e300"),
+            (
+                "[randomisation]\nfriction = [0.0, 1e308]",
+                "randomisation.friction[1]",
+                "1e308",
+            ),
+            ("[robot]\nm_c = 1e9", "robot.m_c", "1e9"),
+            ("[trajectory]\nv_max = 1e3", "trajectory.v_max", "1000"),
+        ] {
+            let e = rejected(text);
+            assert_eq!((e.key.as_str(), e.value.as_str()), (key, value), "{text}");
+            let b = STUDY_BOUNDS
+                .iter()
+                .find(|b| key.starts_with(b.key))
+                .unwrap();
+            assert_eq!(e.allowed, b.allowed);
+        }
+    }
+
+    /// Every study bound admits the default and refuses a value beyond it;
+    /// every bound names a key of the schema.
+    #[test]
+    fn every_bound_admits_the_default_and_names_a_real_key() {
+        Scenario::default().validate().unwrap();
+        for b in STUDY_BOUNDS {
+            let beyond = if b.hi.is_finite() {
+                b.hi * 2.0 + 1.0
+            } else {
+                b.lo - 1.0
+            };
+            let default = toml::Value::try_from(Scenario::default()).unwrap();
+            let mut node = Some(&default);
+            for part in b.key.split('.') {
+                node = node.and_then(|n| n.get(part));
+            }
+            let value = match node.unwrap_or_else(|| panic!("{} is not a key", b.key)) {
+                toml::Value::Array(a) => {
+                    toml::Value::Array(vec![toml::Value::Float(beyond); a.len()])
+                }
+                _ => toml::Value::Float(beyond),
+            };
+            let s = Scenario::default().with_values([(b.key, value)]).unwrap();
+            let e = s.validate().unwrap_err();
+            assert!(e.key.starts_with(b.key), "{}: {e}", b.key);
+        }
+    }
+
+    /// Issue 13, items 5 and 6: `scenario check` (which is `validate`) runs
+    /// exactly the checks a run runs: a run too long in time or in steps is
+    /// refused by `validate`, and `build` refuses nothing `validate` passed.
+    #[test]
+    fn run_length_is_checked_by_validate() {
+        for (text, key) in [
+            ("[controller]\nperiod = 1e-9", "controller.period"),
+            ("[controller]\nperiod = 1e-6", "controller.period"),
+            ("[trajectory]\nkind = \"figure-eight\"\nperiod = 1e9", "trajectory.period"),
+            (
+                "[trajectory]\nkind = \"waypoints\"\nwaypoints = [[0,0,0],[1e11,1,0],[2e11,2,1]]",
+                "trajectory.waypoints",
+            ),
+            (
+                "[trajectory]\nkind = \"waypoints\"\nwaypoints = [[0,0,0],[50000,1,0],[100000,2,1]]",
+                "trajectory.waypoints",
+            ),
+            (
+                "[trajectory]\nkind = \"waypoints\"\nwaypoints = [[0,0,0],[1,1e9,0],[2,2,1]]",
+                "trajectory.waypoints",
+            ),
+            ("[trajectory]\nduration = 36000\n[controller]\nperiod = 0.001", "controller.period"),
+        ] {
+            let e = rejected(text);
+            assert_eq!(e.key, key, "{text}: {e}");
+        }
+        // 10⁷ steps exactly is allowed; one more period is not.
+        let ok =
+            Scenario::from_toml("[trajectory]\nduration = 36000\n[controller]\nperiod = 0.0036")
+                .unwrap();
+        ok.validate().unwrap();
+        ok.build().unwrap();
+        let e = rejected("[trajectory]\nduration = 36000\n[controller]\nperiod = 0.0035");
+        assert!(e.allowed.contains("10000000 control periods"), "{e}");
+    }
+
+    /// Issue 13, item 7: `--threads` is bounded by the machine.
+    #[test]
+    fn threads_are_bounded_by_the_machine() {
+        let cores = std::thread::available_parallelism().unwrap().get();
+        assert_eq!(check_threads(None).unwrap(), None);
+        assert_eq!(check_threads(Some(1)).unwrap(), Some(1));
+        assert_eq!(check_threads(Some(4 * cores)).unwrap(), Some(4 * cores));
+        for n in [0, 4 * cores + 1, 1_000_000_000] {
+            let e = check_threads(Some(n)).unwrap_err();
+            assert_eq!(
+                (e.key.as_str(), e.value.clone()),
+                ("threads", n.to_string())
+            );
+        }
+    }
+
+    #[test]
+    fn numbers_are_shown_short() {
+        assert_eq!(show_number(1e300), "1e300");
+        assert_eq!(show_number(-1e-9), "-1e-9");
+        assert_eq!(show_number(0.05), "0.05");
+        assert_eq!(show_number(40.0), "40");
+        assert_eq!(show_number(0.0), "0");
+        assert_eq!(show_number(f64::NAN), "NaN");
     }
 }

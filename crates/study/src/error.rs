@@ -25,6 +25,15 @@ pub enum Refusal {
     SettingsDiffer(&'static str),
     /// A finished result file is incomplete or belongs to another study.
     Incomplete(PathBuf),
+    /// The predicted outputs do not fit in the folder's free disk space.
+    NoSpace {
+        /// The file that would not fit (the largest output).
+        file: String,
+        /// Its predicted size (bytes).
+        needed: u64,
+        /// The free space (bytes).
+        available: u64,
+    },
 }
 
 /// A failure of a study.
@@ -83,7 +92,23 @@ fn refusal_text(kind: &Refusal) -> String {
             format!("the settings differ from those of the {what} there (nothing was changed)")
         }
         Refusal::Incomplete(p) => format!("'{}' is incomplete or from another study", p.display()),
+        Refusal::NoSpace {
+            file,
+            needed,
+            available,
+        } => no_space_text(file, *needed, *available),
     }
+}
+
+/// The words of [`Refusal::NoSpace`] (also the CLI's).
+#[must_use]
+pub fn no_space_text(file: &str, needed: u64, available: u64) -> String {
+    let mb = |b: u64| b as f64 / 1e6;
+    format!(
+        "{file} would take about {:.0} MB but only {:.0} MB are free there (nothing was written; shorten the run or lengthen the period)",
+        mb(needed),
+        mb(available)
+    )
 }
 
 impl StudyError {
@@ -112,7 +137,7 @@ impl From<dualctl_core::ConfigError> for StudyError {
     fn from(e: dualctl_core::ConfigError) -> Self {
         Self::Config(crate::config::ConfigError {
             key: e.key.to_string(),
-            value: e.value.to_string(),
+            value: crate::config::show_number(e.value),
             allowed: e.allowed.to_string(),
         })
     }

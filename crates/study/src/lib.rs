@@ -38,6 +38,7 @@ pub mod journal;
 pub mod montecarlo;
 pub mod reproduce;
 pub mod simulate;
+pub mod space;
 pub mod sweep;
 pub mod write;
 

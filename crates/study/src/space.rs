@@ -1,0 +1,140 @@
+//! Disk space: the predicted size of a run's outputs, checked against the
+//! free space of the output folder's file system before anything is written.
+//!
+//! Only the per-step files grow with the run (`timeseries.csv`: one row per
+//! control period); everything else is a few kilobytes. The prediction uses
+//! [`TIMESERIES_ROW_BYTES`], a measured upper bound of a row, so a run that
+//! passes the check does not fill the disk with its own time series.
+
+use crate::error::{Refusal, Result, StudyError};
+use std::path::Path;
+
+/// Upper bound of the bytes of one `timeseries.csv` row (46 columns): a
+/// row of the default run is about 450 bytes, floats printed in their
+/// shortest round-trip form are at most 24 characters, and 30 of the
+/// columns are floats.
+pub const TIMESERIES_ROW_BYTES: u64 = 800;
+
+/// Room left on the file system beside the predicted outputs (bytes): a run
+/// does not leave the disk completely full.
+pub const SPACE_MARGIN: u64 = 64 * 1024 * 1024;
+
+/// The predicted bytes of a `timeseries.csv` of `steps` control periods
+/// (header and the `k = 0` row included).
+#[must_use]
+pub fn timeseries_bytes(steps: usize) -> u64 {
+    (steps as u64 + 2).saturating_mul(TIMESERIES_ROW_BYTES)
+}
+
+/// Free bytes available to this user on the file system holding `path`
+/// (or its nearest existing ancestor), where the platform tells.
+#[must_use]
+pub fn available_bytes(path: &Path) -> Option<u64> {
+    let mut probe = if path.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        path
+    };
+    while !probe.exists() {
+        probe = match probe.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+    }
+    available_on(probe)
+}
+
+#[cfg(unix)]
+fn available_on(path: &Path) -> Option<u64> {
+    let s = rustix::fs::statvfs(path).ok()?;
+    Some(s.f_bavail.saturating_mul(s.f_frsize))
+}
+
+#[cfg(not(unix))]
+fn available_on(_path: &Path) -> Option<u64> {
+    None
+}
+
+/// Refuses ([`Refusal::NoSpace`]) when `needed` bytes of `file` plus
+/// [`SPACE_MARGIN`] do not fit in the free space of `dir`'s file system.
+/// Where the free space cannot be read, the run goes ahead (a write that
+/// then fails still names its file and leaves no partial file).
+pub fn check_space(dir: &Path, file: &str, needed: u64) -> Result<()> {
+    match available_bytes(dir) {
+        Some(available) if needed.saturating_add(SPACE_MARGIN) > available => {
+            Err(StudyError::Refused {
+                dir: dir.to_path_buf(),
+                kind: Refusal::NoSpace {
+                    file: file.to_string(),
+                    needed,
+                    available,
+                },
+            })
+        }
+        _ => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_run_larger_than_the_disk_is_refused_naming_its_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let free = available_bytes(dir.path()).expect("statvfs works here");
+        assert!(free > 0);
+        check_space(dir.path(), "timeseries.csv", 1000).unwrap();
+        match check_space(dir.path(), "timeseries.csv", free) {
+            Err(StudyError::Refused {
+                kind: Refusal::NoSpace { file, needed, .. },
+                ..
+            }) => {
+                assert_eq!(file, "timeseries.csv");
+                assert_eq!(needed, free);
+            }
+            other => panic!("expected a refusal, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_folder_not_yet_created_is_measured_on_its_ancestor() {
+        let dir = tempfile::tempdir().unwrap();
+        let deep = dir.path().join("a/b/c");
+        assert_eq!(
+            available_bytes(&deep).map(|b| b > 0),
+            Some(true),
+            "the nearest existing ancestor is measured"
+        );
+        assert!(!deep.exists());
+    }
+
+    #[test]
+    fn the_row_bound_holds_for_the_rows_of_a_real_run() {
+        // Every adaptive controller on the default run, robust layers on
+        // (every diagnostics column filled): the longest row is within the
+        // bound the prediction uses.
+        let s = crate::config::Scenario::default()
+            .with_values([("controller.safety", toml::Value::String("robust".into()))])
+            .unwrap();
+        let plan = s.build().unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("timeseries.csv");
+        let mut longest = 0;
+        for kind in [
+            dualctl_sim::ControllerKind::UtDua,
+            dualctl_sim::ControllerKind::EkfHce,
+        ] {
+            let result = crate::simulate::run(&plan, kind, &[]).unwrap();
+            crate::write::write_timeseries(&path, &result.records).unwrap();
+            let text = std::fs::read_to_string(&path).unwrap();
+            longest = longest.max(text.lines().map(str::len).max().unwrap());
+        }
+        assert!(
+            (longest as u64) < TIMESERIES_ROW_BYTES,
+            "longest row {longest} bytes"
+        );
+        assert!(longest > 200, "the rows were written: {longest}");
+        assert_eq!(timeseries_bytes(0), 2 * TIMESERIES_ROW_BYTES);
+    }
+}
