@@ -60,6 +60,17 @@ pub fn reproduce(
             allowed: TRIALS_ALLOWED.into(),
         }));
     }
+    crate::config::check_threads(options.threads)?;
+    // Every stage's settings are built before the first file is written
+    // (issue 13: a bad setting of a later stage used to leave `fig5/`).
+    let fig5_plan = crate::compare::trial_scenario(&Scenario::default())?.build()?;
+    let mut sc = Scenario::default();
+    sc.montecarlo.trials = options.trials;
+    let mc_plan = sc.build()?;
+    let mut sc = Scenario::paper_calibrated();
+    sc.montecarlo.trials = options.trials;
+    let calibrated_plan = sc.build()?;
+    let experiment_plan = Scenario::default().build()?;
     let dir = prepare_out_dir(out, "reproduce", options.force)?;
     let started = Instant::now();
     let mut timings = Vec::new();
@@ -71,9 +82,8 @@ pub fn reproduce(
     // Fig. 5: the compare command's defaults (the robot of the seed's trial).
     on_stage(STAGES[0]);
     let t0 = Instant::now();
-    let plan = crate::compare::trial_scenario(&Scenario::default())?.build()?;
     let c = crate::compare::run(
-        &plan,
+        &fig5_plan,
         crate::compare::DEFAULT_INITIAL_ERROR,
         None,
         &sub("fig5")?,
@@ -83,16 +93,13 @@ pub fn reproduce(
 
     on_stage(STAGES[1]);
     let t0 = Instant::now();
-    let mut sc = Scenario::default();
-    sc.montecarlo.trials = options.trials;
-    let plan = sc.build()?;
     let existing = if options.force {
         Existing::Overwrite
     } else {
         Existing::Refuse
     };
     let mc = crate::montecarlo::run(
-        &plan,
+        &mc_plan,
         &sub("montecarlo")?,
         existing,
         options.threads,
@@ -103,11 +110,8 @@ pub fn reproduce(
 
     on_stage(STAGES[2]);
     let t0 = Instant::now();
-    let mut sc = Scenario::paper_calibrated();
-    sc.montecarlo.trials = options.trials;
-    let plan = sc.build()?;
     let mc = crate::montecarlo::run(
-        &plan,
+        &calibrated_plan,
         &sub("montecarlo-calibrated")?,
         existing,
         options.threads,
@@ -119,8 +123,7 @@ pub fn reproduce(
 
     on_stage(STAGES[3]);
     let t0 = Instant::now();
-    let plan = Scenario::default().build()?;
-    let e = crate::experiment::run(Which::All, &plan, &sub("experiments")?)?;
+    let e = crate::experiment::run(Which::All, &experiment_plan, &sub("experiments")?)?;
     text.push_str(&e.text);
     timings.push((STAGES[3].to_string(), t0.elapsed().as_secs_f64()));
 
@@ -275,4 +278,33 @@ fn report(dir: &Path, timings: &[(String, f64)], total: f64) -> String {
         }
     }
     s
+}
+
+#[cfg(test)]
+mod validation_tests {
+    use super::*;
+
+    /// Issue 13, item 8: a bad argument of any stage is refused before the
+    /// first file (the library call, not only the CLI's flag check).
+    #[test]
+    fn bad_arguments_are_refused_before_any_file() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("o");
+        for (trials, threads, key) in [
+            (2, Some(0), "threads"),
+            (2, Some(1_000_000_000), "threads"),
+            (1, None, "montecarlo.trials"),
+        ] {
+            let options = ReproduceOptions {
+                trials,
+                threads,
+                force: false,
+            };
+            match reproduce(Some(&out), &options, &|_| {}, &|_, _| {}) {
+                Err(StudyError::Config(e)) => assert_eq!(e.key, key),
+                other => panic!("expected a config error, got {:?}", other.map(|r| r.dir)),
+            }
+            assert!(!out.exists(), "{key}: wrote {}", out.display());
+        }
+    }
 }
