@@ -2,7 +2,8 @@
 //!
 //! A [`Figure`] is a grid of [`Panel`]s: line/trajectory plots ([`LinePanel`]), Tukey
 //! boxplots ([`BoxPanel`]), means with error bars ([`MeansPanel`]), histograms with an
-//! optional normal overlay ([`HistogramPanel`]) and normal Q-Q plots ([`QqPanel`]).
+//! optional normal overlay ([`HistogramPanel`]), normal Q-Q plots ([`QqPanel`]) and
+//! tables of coloured cells ([`HeatmapPanel`]).
 //! [`save`] writes `stem.svg` and `stem.png`.
 //!
 //! The statistical figures follow SPSS's conventions (see [`stats`]): boxplots use
@@ -221,6 +222,8 @@ pub enum Panel {
     Histogram(HistogramPanel),
     /// Normal Q-Q plot.
     QQ(QqPanel),
+    /// A table of coloured cells with text.
+    Heatmap(HeatmapPanel),
 }
 
 /// `impl From<$kind> for Panel`, wrapping the panel in `Panel::$variant`.
@@ -242,6 +245,7 @@ panel_from!(
     MeansPanel => Means,
     HistogramPanel => Histogram,
     QqPanel => QQ,
+    HeatmapPanel => Heatmap,
 );
 
 /// A line/scatter panel with a legend of series names.
@@ -582,6 +586,70 @@ impl QqPanel {
     }
 }
 
+/// A heat map: a table of cells, each coloured by a value in `[0, 1]` on a
+/// green (0) – yellow (0.5) – red (1) scale and labelled with its own text;
+/// row names on the left, column names on top, an optional caption of the
+/// colour scale below. A non-finite value is a grey cell ("no data"), a
+/// value outside `[0, 1]` is clamped.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct HeatmapPanel {
+    /// Panel title.
+    pub title: String,
+    /// Row names, top to bottom.
+    pub rows: Vec<String>,
+    /// Column names, left to right.
+    pub columns: Vec<String>,
+    /// `values[row][column]` in `[0, 1]`; a missing entry is no data.
+    pub values: Vec<Vec<f64>>,
+    /// `labels[row][column]`, drawn centred in the cell; a missing entry is blank.
+    pub labels: Vec<Vec<String>>,
+    /// What the colours mean (drawn under the table).
+    pub caption: String,
+}
+
+impl HeatmapPanel {
+    /// A heat map with the given row and column names and no cells yet.
+    pub fn new(title: impl Into<String>, rows: Vec<String>, columns: Vec<String>) -> Self {
+        HeatmapPanel {
+            title: title.into(),
+            rows,
+            columns,
+            ..Self::default()
+        }
+    }
+
+    /// Sets the cell values and labels (`[row][column]`).
+    #[must_use]
+    pub fn with_cells(mut self, values: Vec<Vec<f64>>, labels: Vec<Vec<String>>) -> Self {
+        self.values = values;
+        self.labels = labels;
+        self
+    }
+
+    /// Sets the caption of the colour scale.
+    #[must_use]
+    pub fn with_caption(mut self, caption: impl Into<String>) -> Self {
+        self.caption = caption.into();
+        self
+    }
+
+    /// The colour of a cell value (see the type's docs).
+    #[must_use]
+    pub fn color(value: f64) -> Rgb {
+        if !value.is_finite() {
+            return (200, 200, 200);
+        }
+        let v = value.clamp(0.0, 1.0);
+        let (a, b, t) = if v <= 0.5 {
+            ((102u8, 189u8, 99u8), (254u8, 224u8, 139u8), v / 0.5)
+        } else {
+            ((254, 224, 139), (215, 48, 39), (v - 0.5) / 0.5)
+        };
+        let mix = |x: u8, y: u8| (f64::from(x) + (f64::from(y) - f64::from(x)) * t).round() as u8;
+        (mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+    }
+}
+
 /// Renders the figure as an SVG document.
 pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
     render::svg(fig)
@@ -616,10 +684,30 @@ pub fn save(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, PlotError> {
     let svg_path = with_ext("svg");
     let png_path = with_ext("png");
     for (path, bytes) in [(&svg_path, svg.as_bytes()), (&png_path, png.as_slice())] {
-        std::fs::write(path, bytes).map_err(|source| PlotError::Io {
+        write_replacing(path, bytes).map_err(|source| PlotError::Io {
             path: path.clone(),
             source,
         })?;
     }
     Ok(vec![svg_path, png_path])
+}
+
+/// Writes `bytes` to a temporary file beside `path`, syncs it and renames it
+/// over `path`: a reader (or a crash) sees the old file or the whole new
+/// one, never a truncated image. The temporary file is removed on error.
+fn write_replacing(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write as _;
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(format!(".{}.tmp", std::process::id()));
+    let tmp = PathBuf::from(tmp);
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
 }

@@ -1,8 +1,8 @@
 //! Rendering every panel kind to SVG + PNG files and checking the results.
 
 use dualctl_plot::{
-    render_svg, save, BoxPanel, Figure, HistogramPanel, LinePanel, Marker, MarkerShape, MeanCi,
-    MeansPanel, Panel, PlotError, QqPanel, Series, VLine,
+    render_svg, save, BoxPanel, Figure, HeatmapPanel, HistogramPanel, LinePanel, Marker,
+    MarkerShape, MeanCi, MeansPanel, Panel, PlotError, QqPanel, Series, VLine,
 };
 use std::path::{Path, PathBuf};
 
@@ -348,4 +348,60 @@ fn save_paths_and_errors() {
         render_svg(&huge),
         Err(PlotError::InvalidFigure(_))
     ));
+}
+
+#[test]
+fn heatmap_panel() {
+    let rows = vec!["spike, moderate".to_string(), "freeze, extreme".to_string()];
+    let cols = vec![
+        "EKF-DUA".to_string(),
+        "UT-DUA".to_string(),
+        "UT-HCE".to_string(),
+    ];
+    let values = vec![vec![0.0, 0.5, 1.0], vec![f64::NAN, 0.25, 0.75]];
+    let labels = vec![
+        vec!["ok".to_string(), "late".to_string(), "3/20".to_string()],
+        vec![String::new(), "a".to_string(), "b".to_string()],
+    ];
+    let fig = one_panel(
+        "Fault bench",
+        HeatmapPanel::new("cells", rows, cols)
+            .with_cells(values, labels)
+            .with_caption("green: recovered and flagged; red: diverged"),
+    );
+    let (svg, ink) = check_saved(
+        &fig,
+        &["spike, moderate", "UT-HCE", "3/20", "green: recovered"],
+    );
+    assert!(ink > 10_000, "cells are filled: {ink}");
+    // The three scale colours appear as fills.
+    for v in [0.0, 0.5, 1.0, f64::NAN] {
+        let (r, g, b) = HeatmapPanel::color(v);
+        let hex = format!("#{r:02X}{g:02X}{b:02X}");
+        assert!(svg.to_uppercase().contains(&hex), "{v}: {hex}");
+    }
+    assert_eq!(HeatmapPanel::color(-1.0), HeatmapPanel::color(0.0));
+    assert_eq!(HeatmapPanel::color(7.0), HeatmapPanel::color(1.0));
+}
+
+#[test]
+fn save_leaves_no_temporary_file_and_replaces_whole_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let stem = dir.path().join("fig");
+    let fig = one_panel("one", QqPanel::new("q", vec![1.0, 2.0, 3.0]));
+    save(&fig, &stem).unwrap();
+    let first = std::fs::read(dir.path().join("fig.png")).unwrap();
+    let fig2 = one_panel("two", QqPanel::new("q", vec![1.0, 5.0, 3.0, 8.0]));
+    save(&fig2, &stem).unwrap();
+    let second = std::fs::read(dir.path().join("fig.png")).unwrap();
+    assert_ne!(first, second);
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+    // A folder that cannot be written leaves nothing behind and names the file.
+    let missing = dir.path().join("no/such/dir/fig");
+    let e = save(&fig, &missing).unwrap_err().to_string();
+    assert!(e.contains("fig.svg"), "{e}");
 }

@@ -10,10 +10,12 @@
 //! - [`lines`] draws [`LinePanel`](crate::LinePanel)s (series, markers, vertical lines,
 //!   log and equal axes) and holds the polyline stroker the other panels share;
 //! - [`boxplot`] draws [`BoxPanel`](crate::BoxPanel)s;
+//! - [`heatmap`] draws [`HeatmapPanel`](crate::HeatmapPanel)s;
 //! - [`stats`] draws [`MeansPanel`](crate::MeansPanel)s,
 //!   [`HistogramPanel`](crate::HistogramPanel)s and [`QqPanel`](crate::QqPanel)s.
 
 mod boxplot;
+mod heatmap;
 mod layout;
 mod legend;
 mod lines;
@@ -112,6 +114,7 @@ fn panel_title(p: &Panel) -> &str {
         Panel::Means(p) => &p.title,
         Panel::Histogram(p) => &p.title,
         Panel::QQ(p) => &p.title,
+        Panel::Heatmap(p) => &p.title,
     }
 }
 
@@ -136,6 +139,7 @@ fn draw_panel<DB: Backend>(cell: &Area<DB>, panel: &Panel) -> Result<(), PlotErr
         Panel::Means(p) => draw_means(&area, p),
         Panel::Histogram(p) => draw_histogram(&area, p),
         Panel::QQ(p) => draw_qq(&area, p),
+        Panel::Heatmap(p) => heatmap::draw_heatmap(&area, p),
     }
 }
 
