@@ -12,6 +12,7 @@ mod args;
 mod compare;
 mod error;
 mod experiment;
+mod faultbench;
 mod montecarlo;
 mod progress;
 mod reproduce;
@@ -65,6 +66,11 @@ enum Command {
     /// quantisation, parameter mismatch): the tracking test, the line test
     /// with an estimator reset, or both.
     Experiment(experiment::ExperimentArgs),
+    /// The fault bench: spikes, freezes, drops, jitter, payload and friction
+    /// changes, clock jumps, resets and a storm, each moderate and extreme,
+    /// against the six adaptive controllers under the robust layers;
+    /// faultbench.csv, a heat map and faultbench.md.
+    Faultbench(faultbench::FaultbenchArgs),
 }
 
 fn dispatch(command: Command) -> Result<(), CliError> {
@@ -77,6 +83,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Reproduce(a) => reproduce::run(&a),
         Command::Experiment(a) => experiment::run(&a),
         Command::Study(a) => study_cmd::run(&a),
+        Command::Faultbench(a) => faultbench::run(&a),
     }
 }
 

@@ -33,6 +33,7 @@ pub mod config;
 pub mod design;
 pub mod error;
 pub mod experiment;
+pub mod faultbench;
 pub mod figures;
 pub mod journal;
 pub mod montecarlo;

@@ -1,0 +1,79 @@
+//! `dualctl faultbench`: the fault matrix × the adaptive controllers under
+//! the robust layers (`dualctl_study::faultbench`).
+
+use crate::error::CliError;
+use crate::progress::Progress;
+use clap::Args;
+use dualctl_sim::ControllerKind;
+use dualctl_study::faultbench::{self, Level};
+use dualctl_study::write::prepare_out_dir;
+use std::path::PathBuf;
+
+/// Arguments of `dualctl faultbench`.
+#[derive(Debug, Clone, Args)]
+pub struct FaultbenchArgs {
+    /// Controllers, comma-separated (adaptive ones: ekf-hce, ekf-cau,
+    /// ekf-dua, ut-hce, ut-cau, ut-dua) [default: all six].
+    #[arg(long, value_delimiter = ',', value_parser = crate::args::named::<ControllerKind>)]
+    pub controllers: Vec<ControllerKind>,
+    /// Seeds per cell (seed s: the robot of Monte Carlo trial s) [default: 20].
+    #[arg(long, default_value_t = faultbench::SEEDS, value_name = "N")]
+    pub seeds: u64,
+    /// Scenario file the bench starts from (its safety is set to robust)
+    /// [default: the built-in defaults: the demanding trajectory].
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// Worker threads [default: all cores]. Results do not depend on it.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Output folder (default: `runs/<timestamp>-faultbench`).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Allow writing into a non-empty folder (its results are replaced).
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Runs `faultbench`.
+pub fn run(a: &FaultbenchArgs) -> Result<(), CliError> {
+    crate::args::threads(a.threads)?;
+    let controllers = if a.controllers.is_empty() {
+        ControllerKind::ADAPTIVE.to_vec()
+    } else {
+        a.controllers.clone()
+    };
+    if let Some(k) = controllers
+        .iter()
+        .find(|k| !ControllerKind::ADAPTIVE.contains(k))
+    {
+        return Err(CliError::Usage(format!(
+            "invalid --controllers {}: must be adaptive (ekf-hce, ekf-cau, ekf-dua, ut-hce, ut-cau, ut-dua)",
+            k.name()
+        )));
+    }
+    if !(1..=1000).contains(&a.seeds) {
+        return Err(CliError::Usage(format!(
+            "invalid --seeds {}: must be in [1, 1000]",
+            a.seeds
+        )));
+    }
+    let base = crate::args::load(a.scenario.as_deref(), &Vec::new())?;
+    // The whole matrix (faults, plans) is checked before the folder is touched.
+    let plan = faultbench::prepare(&base, &controllers, a.seeds, a.threads)?;
+    let dir = prepare_out_dir(a.out.as_deref(), "faultbench", a.force)?;
+    let progress = Progress::new(plan.runs(), "faultbench", "runs");
+    let bench = plan.run(&|d, t| progress.update(d, t))?;
+    progress.finish();
+    bench.write(&dir)?;
+    print!("{}", bench.table_markdown());
+    let missed = bench
+        .cells
+        .iter()
+        .filter(|c| c.level == Level::Moderate && !c.meets_goal())
+        .count();
+    println!(
+        "moderate cells missing the goal (no divergence, every run flagged): {missed} -> {}",
+        dir.display()
+    );
+    Ok(())
+}
