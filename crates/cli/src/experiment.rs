@@ -227,6 +227,11 @@ pub fn run(a: &ExperimentArgs) -> Result<(), CliError> {
     let mut plan = sc.build()?;
     plan.faults.extend(a.faults.iter().copied());
     dualctl_study::experiment::check(a.which, &plan).map_err(|e| flagged(e, &overrides))?;
+    dualctl_study::space::check_space(
+        a.out.as_deref().unwrap_or(std::path::Path::new("runs")),
+        "timeseries-*.csv",
+        dualctl_study::space::experiment_bytes(a.which, &plan),
+    )?;
     let dir = prepare_out_dir(
         a.out.as_deref(),
         &format!("experiment-{}", a.which.name()),

@@ -26,6 +26,29 @@ pub fn timeseries_bytes(steps: usize) -> u64 {
     (steps as u64 + 2).saturating_mul(TIMESERIES_ROW_BYTES)
 }
 
+/// The predicted bytes of the `timeseries-*.csv` files of `experiment`
+/// `which` on `plan` (one per controller of each test, at the
+/// experiments' period `T = 5 ms`).
+#[must_use]
+pub fn experiment_bytes(which: crate::experiment::Which, plan: &crate::config::Plan) -> u64 {
+    use crate::experiment::Which;
+    use dualctl_sim::experiment::{
+        section_iv_b_controller, LINE_RESET_CONTROLLERS, TRACKING_CONTROLLERS,
+    };
+    let period = section_iv_b_controller(plan.robot).period;
+    let e = &plan.scenario.experiment;
+    let bytes = |duration: f64, runs: usize| {
+        timeseries_bytes((duration / period).round() as usize).saturating_mul(runs as u64)
+    };
+    let tracking = bytes(e.tracking_duration(), TRACKING_CONTROLLERS.len());
+    let line = bytes(e.line_duration(), LINE_RESET_CONTROLLERS.len());
+    match which {
+        Which::Tracking => tracking,
+        Which::LineReset => line,
+        Which::All => tracking.saturating_add(line),
+    }
+}
+
 /// Free bytes available to this user on the file system holding `path`
 /// (or its nearest existing ancestor), where the platform tells.
 #[must_use]
