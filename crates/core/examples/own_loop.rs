@@ -20,12 +20,14 @@ fn main() {
     let kinematic = KinematicController::new(KinematicGains::default(), &geometry);
     let z0 = ParamVec::<27>::from_fn(|i, _| 0.05 * ((i as f64) * 2.3).sin());
     let estimator =
-        UkfPredictor::<5, 27>::new(EstimatorConfig::default(), UkfParams::experiment(27), z0);
+        UkfPredictor::<5, 27>::new(EstimatorConfig::default(), UkfParams::experiment(27), z0)
+            .expect("valid estimator");
     let law = DualLaw::paper(Mode::Dual).expect("valid weights");
     let dynamics = AdaptiveDynamics::new(estimator, law).with_safety(SafetyConfig::robust());
     let mut controller = TrackingController::new(kinematic, dynamics)
         .with_torque_limit(Some(6.0))
-        .with_period(period);
+        .and_then(|c| c.with_period(period))
+        .expect("valid limit and period");
 
     // "Your" robot: a loaded Neurobot, advanced by Euler steps of the
     // dynamics at 1 kHz between control instants.

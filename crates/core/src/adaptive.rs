@@ -53,6 +53,8 @@ pub struct AdaptiveDynamics<E, const N: usize> {
     initial: (ParamVec<N>, ParamCov<N>),
     previous: Option<Previous>,
     last_reading: Option<Wheels>,
+    /// The command `ν_{c,k+1}` when the current reading was first seen.
+    freeze_anchor: Option<Wheels>,
     repeats: u32,
     rejections: u32,
     updates: u32,
@@ -72,6 +74,7 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
             initial,
             previous: None,
             last_reading: None,
+            freeze_anchor: None,
             repeats: 0,
             rejections: 0,
             updates: 0,
@@ -108,15 +111,20 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
         if nu[0].is_nan() && nu[1].is_nan() {
             return Err(UpdateStatus::SkippedDropped);
         }
+        // `y_k = ν_k − ν_{k−1}` is bounded by twice the wheel-speed bound.
         if !(measurement_ok(nu, self.safety.max_wheel_speed)
-            && input.y.is_none_or(|y| all_finite(&y)))
+            && input
+                .y
+                .is_none_or(|y| measurement_ok(&y, 2.0 * self.safety.max_wheel_speed)))
         {
             return Err(UpdateStatus::SkippedBadMeasurement);
         }
         if self.safety.freeze_samples > 0 {
-            // The model's predicted change of the wheel speeds over the last
-            // period: a sensor that repeats its reading while the model says
-            // the wheels accelerate is frozen.
+            // A repeat counts when the wheels should have changed speed:
+            // the model predicts a change over the last period, or the
+            // command has moved away from where it was when the reading was
+            // first seen (this catches a sensor frozen from the first
+            // sample, before the model has learned anything).
             let predicted_change = self
                 .previous
                 .map(|p| {
@@ -124,10 +132,18 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
                     (p.f_hat + p.g_hat * tau).amax()
                 })
                 .unwrap_or(0.0);
-            if self.last_reading == Some(*nu) && predicted_change > self.safety.freeze_gap {
-                self.repeats = self.repeats.saturating_add(1);
-            } else if self.last_reading != Some(*nu) {
+            if self.last_reading == Some(*nu) {
+                let command_moved = self
+                    .freeze_anchor
+                    .map_or(0.0, |c| (input.nu_c_next - c).amax());
+                if predicted_change > self.safety.freeze_gap
+                    || command_moved > self.safety.freeze_gap
+                {
+                    self.repeats = self.repeats.saturating_add(1);
+                }
+            } else {
                 self.repeats = 0;
+                self.freeze_anchor = Some(input.nu_c_next).filter(all_finite);
             }
             self.last_reading = Some(*nu);
             if self.repeats >= self.safety.freeze_samples {
@@ -138,6 +154,40 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
             return Err(UpdateStatus::SkippedTiming);
         }
         Ok(())
+    }
+
+    /// Folds the innovation `i` into the running innovation covariance `C`
+    /// of the gate: an exponentially weighted mean of `i iᵀ` with weight
+    /// `1 / min(n, gate_window)`, `n` the updates so far.
+    fn track_innovation(&mut self, i: &Vec2) {
+        if all_finite(i) {
+            let window = self.safety.gate_window.max(1);
+            let w = 1.0 / f64::from(self.updates.clamp(1, window));
+            self.innovation_cov = self.innovation_cov * (1.0 - w) + i * i.transpose() * w;
+        }
+    }
+
+    /// With a finite [`SafetyConfig::max_estimate`]: when an entry of `ẑ` is
+    /// beyond it or non-finite, or a diagonal entry of `P` is non-finite,
+    /// resets `(ẑ, P)` to the prior `(ẑ₀, P₀)` and restarts the gate's
+    /// warm-up. Returns whether it did.
+    fn reset_if_insane(&mut self) -> bool {
+        let bound = self.safety.max_estimate;
+        if !bound.is_finite() {
+            return false;
+        }
+        let z = self.estimator.estimate();
+        let p = self.estimator.covariance();
+        let insane =
+            z.iter().any(|v| !(v.abs() <= bound)) || (0..N).any(|i| !p[(i, i)].is_finite());
+        if insane {
+            let (z0, p0) = self.initial;
+            self.estimator.reset(&z0, &p0);
+            self.rejections = 0;
+            self.updates = 0;
+            self.innovation_cov = Mat2::zeros();
+        }
+        insane
     }
 
     /// The gain matrix the law uses: `Ĝ`, or with a gain floor its eigenvalues
@@ -208,6 +258,7 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
                             Some(threshold) if armed && !reopen => Some(Gate {
                                 threshold,
                                 extra: self.innovation_cov,
+                                clip: GROSS_OUTLIER,
                             }),
                             _ => None,
                         };
@@ -218,16 +269,26 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
                             UpdateOutcome::Ran(i) => {
                                 self.rejections = 0;
                                 self.updates = self.updates.saturating_add(1);
-                                if self.safety.nis_gate.is_some() && all_finite(&i) {
-                                    let w = 1.0 / f64::from(self.updates.clamp(1, 200));
-                                    self.innovation_cov =
-                                        self.innovation_cov * (1.0 - w) + i * i.transpose() * w;
+                                if self.safety.nis_gate.is_some() {
+                                    self.track_innovation(&i);
                                 }
                                 diag.update = if reopen {
                                     UpdateStatus::GateReopened
                                 } else {
                                     UpdateStatus::Ran
                                 };
+                                diag.innovation = Some(i);
+                                input.nu
+                            }
+                            UpdateOutcome::Clipped(i) => {
+                                // Most often the model error of a manoeuvre,
+                                // not a sensor fault: learned from with bounded
+                                // influence, and it widens `C`. A run of them
+                                // still reopens the gate (a real change).
+                                self.rejections += 1;
+                                self.updates = self.updates.saturating_add(1);
+                                self.track_innovation(&i);
+                                diag.update = UpdateStatus::Clipped;
                                 diag.innovation = Some(i);
                                 input.nu
                             }
@@ -269,6 +330,7 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
         };
         let measured = all_finite(&nu) && nu == input.nu;
         let nu = if all_finite(&nu) { nu } else { Wheels::zeros() };
+        diag.estimate_reset = self.reset_if_insane();
         diag.covariance_bounded = self
             .estimator
             .bound_covariance(self.safety.p_floor, self.safety.p_ceiling);
@@ -309,11 +371,16 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
         (tau, diag)
     }
 
+    fn safety(&self) -> Option<&SafetyConfig> {
+        Some(&self.safety)
+    }
+
     fn reset(&mut self) {
         let (z, p) = self.initial;
         self.estimator.reset(&z, &p);
         self.previous = None;
         self.last_reading = None;
+        self.freeze_anchor = None;
         self.repeats = 0;
         self.rejections = 0;
         self.updates = 0;
@@ -321,9 +388,10 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
     }
 }
 
-/// A gated reading whose statistic exceeds this multiple of the gate is
-/// replaced by the model's prediction for control, not only skipped by the
-/// estimator.
+/// A reading whose statistic exceeds this multiple of the gate is rejected
+/// (not learned from) and replaced by the model's prediction for control;
+/// below it, an exceedance is learned from with its innovation clipped to
+/// the gate's boundary ([`Gate::clip`]).
 const GROSS_OUTLIER: f64 = 100.0;
 
 /// The 2-norm condition number of a symmetric 2 × 2 matrix (∞ if singular).

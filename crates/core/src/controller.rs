@@ -102,6 +102,11 @@ pub enum UpdateStatus {
     SkippedTiming,
     /// After a run of gate rejections `P` was inflated and the update ran ungated.
     GateReopened,
+    /// The statistic exceeded the gate, but by less than the gross-outlier
+    /// factor (100): the update ran with the innovation scaled onto the
+    /// gate's boundary (bounded influence), and the reading drives the law.
+    #[cfg_attr(feature = "serde", serde(rename = "clipped"))]
+    Clipped,
     /// The first reading after a gap (dropped, frozen, bad or grossly gated
     /// samples): `y_k` would span the gap, so it is not learned from; the
     /// reading re-anchors the difference for the next step.
@@ -124,6 +129,7 @@ impl UpdateStatus {
             UpdateStatus::SkippedTiming => "timing",
             UpdateStatus::GateReopened => "gate-reopened",
             UpdateStatus::Reanchored => "reanchored",
+            UpdateStatus::Clipped => "clipped",
         }
     }
 }
@@ -161,6 +167,22 @@ pub struct StepDiagnostics {
     pub saturated: bool,
     /// The sample time was bad (`dt ≤ 0`: step rejected; far from `T`: update skipped).
     pub timing_fault: bool,
+    /// The controller re-anchored on a new clock after
+    /// [`resync_after`](TrackingController::resync_after) consecutive rejected
+    /// timestamps (see [`TrackingController`]).
+    pub resynced: bool,
+    /// The step was rejected and the previous torque had been held for
+    /// [`hold_timeout`](TrackingController::hold_timeout): the torque is zero.
+    pub hold_expired: bool,
+    /// The pose reading was rejected (beyond
+    /// [`max_position`](crate::SafetyConfig::max_position), or a jump larger
+    /// than the robot can make in one period) and replaced by the
+    /// extrapolated pose.
+    pub pose_rejected: bool,
+    /// `ẑ` or `P` left their sane bounds
+    /// ([`max_estimate`](crate::SafetyConfig::max_estimate)) and were reset
+    /// to the prior `(ẑ₀, P₀)`.
+    pub estimate_reset: bool,
     /// Cumulative fault counts.
     pub counters: crate::safety::FaultCounters,
 }
@@ -184,6 +206,10 @@ impl StepDiagnostics {
             covariance_bounded: false,
             saturated: false,
             timing_fault: false,
+            resynced: false,
+            hold_expired: false,
+            pose_rejected: false,
+            estimate_reset: false,
             counters: crate::safety::FaultCounters {
                 bad_measurement: 0,
                 dropped: 0,
@@ -198,6 +224,11 @@ impl StepDiagnostics {
                 torque_fault: 0,
                 covariance: 0,
                 resets: 0,
+                resyncs: 0,
+                hold_expired: 0,
+                pose_rejected: 0,
+                estimate_resets: 0,
+                clipped: 0,
             },
         }
     }
@@ -256,6 +287,14 @@ pub trait DynamicController {
     fn torque(&mut self, input: &DynamicInput) -> (Wheels, StepDiagnostics);
     /// Forgets all history.
     fn reset(&mut self);
+    /// The protection layers of this stage, if it has any: the
+    /// [`TrackingController`] applies their pose checks
+    /// ([`max_position`](crate::SafetyConfig::max_position),
+    /// [`pose_jump_margin`](crate::SafetyConfig::pose_jump_margin)). `None`
+    /// (the default): only non-finite poses are rejected.
+    fn safety(&self) -> Option<&crate::safety::SafetyConfig> {
+        None
+    }
 }
 
 /// The cascade of Fig. 3: [`KinematicController`] feeding a
@@ -270,6 +309,30 @@ pub trait DynamicController {
 ///   `dt ≤ 0` (duplicate or out of order) is rejected and the previous torque
 ///   held; a sample with `|dt − T| > timing_tolerance · T` is used for the
 ///   law but not for the estimator, whose model (6) assumes period `T`.
+/// - Re-synchronisation: after [`resync_after`](Self::resync_after) (`K`,
+///   default 5) consecutive rejected samples with finite timestamps, the
+///   controller re-anchors on the new clock: the `K`-th such sample is
+///   accepted (it drives the law, the estimator update is skipped because
+///   its `dt` is unknown) and the next sample one period later updates
+///   normally. One timestamp in the future (`t + 10⁹`) therefore costs `K`
+///   samples, not the rest of the run.
+/// - Hold timeout: while samples are rejected the previous torque is held;
+///   once it has been held for [`hold_timeout`](Self::hold_timeout)
+///   (default 0.5 s, measured as rejected samples × `T`) the torque is
+///   **zero at once** (no ramp), as ros2_control's `diff_drive_controller`
+///   sets its command to zero when the last one is older than its
+///   `cmd_vel_timeout` (default 0.5 s): a command computed from a state
+///   that old is not known to be safe, and zero torque is the one command
+///   that adds no energy (a ramp would keep pushing in a direction chosen
+///   blind). Needs a valid [`period`](Self::period); flagged
+///   [`hold_expired`](StepDiagnostics::hold_expired).
+///
+/// A public field set directly to a value outside its range never makes
+/// [`step`](Controller::step) panic: a torque limit that is NaN or `≤ 0`
+/// saturates to zero torque, a period that is not finite and positive is
+/// ignored (no timing check), a NaN or negative timing tolerance counts as
+/// 0. The builders ([`with_torque_limit`](Self::with_torque_limit), …)
+/// reject such values with a [`ConfigError`].
 #[derive(Debug, Clone)]
 pub struct TrackingController<D> {
     /// The kinematic law (9).
@@ -285,7 +348,17 @@ pub struct TrackingController<D> {
     /// Relative tolerance on `dt` (default 0.5). Range: `timing_tolerance >= 0`
     /// (`+∞` allowed: no timing check beyond `dt > 0`).
     pub timing_tolerance: f64,
+    /// How long a held torque may be applied before it is replaced by zero
+    /// (s; default [`DEFAULT_HOLD_TIMEOUT`] = 0.5 s, see the type docs).
+    /// Range: `hold_timeout > 0`; `+∞` (hold forever) allowed.
+    pub hold_timeout: f64,
+    /// `K`: consecutive rejected timestamps after which the controller
+    /// re-anchors on the new clock (default [`DEFAULT_RESYNC_AFTER`] = 5).
+    /// Range: `resync_after >= 1`.
+    pub resync_after: u32,
     previous_pose: Option<Pose>,
+    rejected_run: u32,
+    pose_rejections: u32,
     predicted_pose: Option<Pose>,
     nu_c_now: Option<Wheels>,
     last_time: Option<f64>,
@@ -303,7 +376,11 @@ impl<D: DynamicController> TrackingController<D> {
             torque_limit: None,
             period: None,
             timing_tolerance: 0.5,
+            hold_timeout: DEFAULT_HOLD_TIMEOUT,
+            resync_after: DEFAULT_RESYNC_AFTER,
             previous_pose: None,
+            rejected_run: 0,
+            pose_rejections: 0,
             predicted_pose: None,
             nu_c_now: None,
             last_time: None,
@@ -314,17 +391,19 @@ impl<D: DynamicController> TrackingController<D> {
 
     /// Checks the kinematic law ([`KinematicController::validate`]) and the
     /// ranges of [`torque_limit`](Self::torque_limit) (key `torque_limit`),
-    /// [`period`](Self::period) (key `period`) and
+    /// [`period`](Self::period) (key `period`),
     /// [`timing_tolerance`](Self::timing_tolerance) (key `timing_tolerance`),
-    /// in this order. The dynamic stage validates itself (e.g.
+    /// [`hold_timeout`](Self::hold_timeout) (key `hold_timeout`) and
+    /// [`resync_after`](Self::resync_after) (key `resync_after`), in this
+    /// order. The dynamic stage validates itself (e.g.
     /// [`ComputedTorque::validate`](crate::ComputedTorque::validate)).
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.kinematic.validate()?;
         if let Some(l) = self.torque_limit {
-            check_bound(l > 0.0, "torque_limit", l, "> 0 N m")?;
+            check_torque_limit(l)?;
         }
         if let Some(t) = self.period {
-            check(t > 0.0, "period", "period", t, "> 0 s")?;
+            check_period(t)?;
         }
         check_bound(
             self.timing_tolerance >= 0.0,
@@ -332,21 +411,46 @@ impl<D: DynamicController> TrackingController<D> {
             self.timing_tolerance,
             ">= 0",
         )?;
+        check_hold_timeout(self.hold_timeout)?;
+        check_resync_after(self.resync_after)?;
         Ok(())
     }
 
-    /// Sets the per-wheel torque limit (N m).
-    #[must_use]
-    pub fn with_torque_limit(mut self, limit: Option<f64>) -> Self {
+    /// Sets the per-wheel torque limit (N m; `None`: no saturation).
+    /// Errors (key `torque_limit`) unless `None` or `Some(l)` with `l > 0`
+    /// (`+∞` allowed).
+    pub fn with_torque_limit(mut self, limit: Option<f64>) -> Result<Self, ConfigError> {
+        if let Some(l) = limit {
+            check_torque_limit(l)?;
+        }
         self.torque_limit = limit;
-        self
+        Ok(self)
     }
 
-    /// Sets the nominal period for the timing checks.
-    #[must_use]
-    pub fn with_period(mut self, period: f64) -> Self {
-        self.period = Some(period);
-        self
+    /// Sets the nominal period `T` for the timing checks. Errors (key
+    /// `period`) unless `T > 0` and finite.
+    pub fn with_period(mut self, period: f64) -> Result<Self, ConfigError> {
+        self.period = Some(check_period(period)?);
+        Ok(self)
+    }
+
+    /// Sets the [`hold_timeout`](Self::hold_timeout) (s). Errors (key
+    /// `hold_timeout`) unless `> 0` (`+∞` allowed).
+    pub fn with_hold_timeout(mut self, timeout: f64) -> Result<Self, ConfigError> {
+        self.hold_timeout = check_hold_timeout(timeout)?;
+        Ok(self)
+    }
+
+    /// Sets [`resync_after`](Self::resync_after) (`K`). Errors (key
+    /// `resync_after`) for 0.
+    pub fn with_resync_after(mut self, k: u32) -> Result<Self, ConfigError> {
+        self.resync_after = check_resync_after(k)?;
+        Ok(self)
+    }
+
+    /// The period if it is usable (finite, positive).
+    fn valid_period(&self) -> Option<f64> {
+        self.period.filter(|t| *t > 0.0 && t.is_finite())
     }
 
     /// The cumulative fault counters.
@@ -360,12 +464,55 @@ impl<D: DynamicController> TrackingController<D> {
         self.counters.resets += 1;
     }
 
+    /// Whether the pose reading is plausible: finite, within
+    /// `max_position`, and (with a jump margin, a bound on the wheel speeds
+    /// and a period) no farther from the last pose than the robot can
+    /// travel in the periods since (see
+    /// [`SafetyConfig::pose_jump_margin`](crate::SafetyConfig::pose_jump_margin)).
+    fn pose_ok(&self, pose: &Pose) -> bool {
+        if !all_finite(pose) {
+            return false;
+        }
+        let Some(s) = self.dynamic.safety() else {
+            return true;
+        };
+        if !(pose[0].abs() <= s.max_position && pose[1].abs() <= s.max_position) {
+            return false;
+        }
+        let (Some(margin), Some(t), Some(last)) =
+            (s.pose_jump_margin, self.valid_period(), self.previous_pose)
+        else {
+            return true;
+        };
+        if !s.max_wheel_speed.is_finite()
+            || self.pose_rejections >= s.gate_reopen_after
+            || !(self.kinematic.r > 0.0 && self.kinematic.b > 0.0)
+        {
+            // No physical bound, or the pose has been rejected often enough
+            // that it is the last accepted pose that is wrong: re-anchor.
+            return true;
+        }
+        // The farthest the robot can go since the last accepted pose: each
+        // wheel's rim at most `r · max_wheel_speed`, for as many periods as
+        // readings were rejected plus one.
+        let periods = f64::from(self.pose_rejections) + 1.0;
+        let reach = margin * periods * t * self.kinematic.r * s.max_wheel_speed;
+        let turn = reach / self.kinematic.b;
+        let d = *pose - last;
+        let dphi = crate::math::wrap_angle(d[2]).abs();
+        libm::hypot(d[0], d[1]) <= reach && dphi <= turn
+    }
+
     fn run_step(&mut self, input: &StepInput, timing_ok: bool) -> StepOutput {
         let mut pose_fault = false;
-        let pose = if all_finite(&input.measurement.pose) {
+        let mut pose_rejected = false;
+        let pose = if self.pose_ok(&input.measurement.pose) {
+            self.pose_rejections = 0;
             input.measurement.pose
         } else {
             pose_fault = true;
+            pose_rejected = all_finite(&input.measurement.pose);
+            self.pose_rejections = self.pose_rejections.saturating_add(1);
             self.predicted_pose
                 .or(self.previous_pose)
                 .unwrap_or_else(Pose::zeros)
@@ -406,12 +553,16 @@ impl<D: DynamicController> TrackingController<D> {
             timing_ok,
         });
         diagnostics.measurement_fault |= pose_fault;
+        diagnostics.pose_rejected = pose_rejected;
         diagnostics.timing_fault |= !timing_ok;
         if !all_finite(&torque) {
             torque = Wheels::zeros();
             diagnostics.torque_fault = true;
         }
         if let Some(limit) = self.torque_limit {
+            // A limit outside its range (set directly on the field) is the
+            // safe side: zero torque. `clamp` would panic on NaN or `< 0`.
+            let limit = if limit > 0.0 { limit } else { 0.0 };
             let clamped = Wheels::new(
                 torque[0].clamp(-limit, limit),
                 torque[1].clamp(-limit, limit),
@@ -446,6 +597,7 @@ impl<D: DynamicController> TrackingController<D> {
         inc(&mut c.dropped, d.update == UpdateStatus::SkippedDropped);
         inc(&mut c.frozen, d.update == UpdateStatus::SkippedFrozen);
         inc(&mut c.gated, d.update == UpdateStatus::SkippedGated);
+        inc(&mut c.clipped, d.update == UpdateStatus::Clipped);
         inc(&mut c.gate_reopened, d.update == UpdateStatus::GateReopened);
         inc(&mut c.numerical, d.update == UpdateStatus::SkippedNumerical);
         inc(&mut c.timing, d.timing_fault);
@@ -454,7 +606,35 @@ impl<D: DynamicController> TrackingController<D> {
         inc(&mut c.law_singular, d.law_singular);
         inc(&mut c.torque_fault, d.torque_fault);
         inc(&mut c.covariance, d.covariance_bounded);
+        inc(&mut c.pose_rejected, d.pose_rejected);
+        inc(&mut c.estimate_resets, d.estimate_reset);
     }
+}
+
+/// Default of [`TrackingController::hold_timeout`] (s): ros2_control's
+/// `diff_drive_controller` default `cmd_vel_timeout`.
+pub const DEFAULT_HOLD_TIMEOUT: f64 = 0.5;
+
+/// Default of [`TrackingController::resync_after`] (`K`).
+pub const DEFAULT_RESYNC_AFTER: u32 = 5;
+
+fn check_torque_limit(l: f64) -> Result<f64, ConfigError> {
+    check_bound(l > 0.0, "torque_limit", l, "> 0 N m (or none)")
+}
+
+fn check_period(t: f64) -> Result<f64, ConfigError> {
+    check(t > 0.0, "period", "period", t, "> 0 s, finite")
+}
+
+fn check_hold_timeout(t: f64) -> Result<f64, ConfigError> {
+    check_bound(t > 0.0, "hold_timeout", t, "> 0 s (inf: hold forever)")
+}
+
+fn check_resync_after(k: u32) -> Result<u32, ConfigError> {
+    if k == 0 {
+        return Err(ConfigError::keyed("resync_after", "K", 0.0, ">= 1"));
+    }
+    Ok(k)
 }
 
 fn finite_ref(r: &RefSample) -> bool {
@@ -468,34 +648,70 @@ impl<D: DynamicController> Controller for TrackingController<D> {
 
     fn step_at(&mut self, t: f64, input: &StepInput) -> StepOutput {
         let dt = self.last_time.map(|last| t - last);
-        let bad_order = !t.is_finite() || dt.is_some_and(|d| d <= 0.0 || !d.is_finite());
+        let bad_order = !t.is_finite() || dt.is_some_and(|d| !(d > 0.0) || !d.is_finite());
+        let mut resynced = false;
         if bad_order {
             if let Some(mut out) = self.last_output {
-                // Rejected: hold the previous torque, leave every state untouched.
+                self.rejected_run = self.rejected_run.saturating_add(1);
                 self.counters.timing += 1;
-                out.diagnostics.timing_fault = true;
-                out.diagnostics.update = if out.diagnostics.update == UpdateStatus::NotAdaptive {
-                    UpdateStatus::NotAdaptive
+                if t.is_finite() && self.rejected_run >= self.resync_after.max(1) {
+                    // K rejections in a row: it is the clock that moved, not
+                    // the samples. Re-anchor on this one.
+                    resynced = true;
+                    self.counters.resyncs += 1;
                 } else {
-                    UpdateStatus::SkippedTiming
-                };
-                out.diagnostics.innovation = None;
-                out.diagnostics.counters = self.counters;
-                return out;
+                    // Rejected: hold the previous torque, leave every state
+                    // untouched; past the hold timeout, zero torque.
+                    let held = self
+                        .valid_period()
+                        .map_or(0.0, |p| f64::from(self.rejected_run) * p);
+                    out.diagnostics.hold_expired = false;
+                    if held >= self.hold_timeout {
+                        out.torque = Wheels::zeros();
+                        out.diagnostics.hold_expired = true;
+                        self.counters.hold_expired += 1;
+                    }
+                    out.diagnostics.timing_fault = true;
+                    out.diagnostics.resynced = false;
+                    out.diagnostics.update = if out.diagnostics.update == UpdateStatus::NotAdaptive
+                    {
+                        UpdateStatus::NotAdaptive
+                    } else {
+                        UpdateStatus::SkippedTiming
+                    };
+                    out.diagnostics.innovation = None;
+                    out.diagnostics.counters = self.counters;
+                    self.last_output = Some(out);
+                    return out;
+                }
             }
         }
-        let timing_ok = match (dt, self.period) {
-            (Some(d), Some(p)) => (d - p).abs() <= self.timing_tolerance * p,
+        self.rejected_run = 0;
+        let timing_ok = match (dt, self.valid_period()) {
+            (Some(d), Some(p)) => !((d - p).abs() > self.timing_tolerance.max(0.0) * p),
             _ => true,
         };
         if t.is_finite() {
             self.last_time = Some(t);
         }
-        self.run_step(input, timing_ok && !bad_order)
+        // A re-anchored sample's `dt` is meaningless: the law runs, the
+        // estimator update does not (counted as a timing fault above).
+        let mut out = self.run_step(input, timing_ok && !bad_order);
+        if resynced {
+            out.diagnostics.resynced = true;
+            out.diagnostics.timing_fault = true;
+            out.diagnostics.counters = self.counters;
+            if let Some(o) = self.last_output.as_mut() {
+                o.diagnostics = out.diagnostics;
+            }
+        }
+        out
     }
 
     fn reset(&mut self) {
         self.previous_pose = None;
+        self.rejected_run = 0;
+        self.pose_rejections = 0;
         self.predicted_pose = None;
         self.nu_c_now = None;
         self.last_time = None;
@@ -530,6 +746,7 @@ mod serde_tests {
             SkippedTiming,
             GateReopened,
             Reanchored,
+            Clipped,
         ] {
             // Exhaustive: a new variant must be listed here.
             match s {
@@ -543,7 +760,8 @@ mod serde_tests {
                 | SkippedGated
                 | SkippedTiming
                 | GateReopened
-                | Reanchored => {}
+                | Reanchored
+                | Clipped => {}
             }
             let text = toml::to_string(&Wrap { v: s }).unwrap();
             assert_eq!(text.trim(), format!("v = \"{}\"", s.name()));

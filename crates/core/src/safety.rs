@@ -53,6 +53,11 @@ pub struct SafetyConfig {
     /// the plant the filter's innovation covariance is not yet calibrated.
     /// Range: any.
     pub gate_warmup: u32,
+    /// Window `W` (updates) of the running innovation covariance `C` of the
+    /// gate: `C ← (1 − w) C + w i iᵀ`, `w = 1 / min(n, W)`, over the accepted
+    /// innovations and the gated ones below the gross-outlier level (100 ×
+    /// the gate). Range: `gate_window >= 1`.
+    pub gate_window: u32,
     /// Consecutive gate rejections after which the gate reopens.
     /// Range: `gate_reopen_after >= 1` (0 would reopen the gate at every
     /// update, i.e. never gate).
@@ -82,6 +87,30 @@ pub struct SafetyConfig {
     /// `None`: use `Ĝ` as is.
     /// Range: `None`, or `Some(f)` with `0 < f <= 1`.
     pub gain_floor: Option<f64>,
+    /// Pose readings with `|x|` or `|y|` beyond this (m) are rejected like a
+    /// non-finite pose (the extrapolated pose replaces them).
+    /// Range: `max_position > 0`; `+∞` (no bound) allowed.
+    pub max_position: f64,
+    /// Pose jump gate: a pose reading farther from the last accepted pose
+    /// than `margin · n · T · r · max_wheel_speed` (m; heading: that over
+    /// `b`, rad) is rejected, `n` the number of periods since the last
+    /// accepted pose, `r`, `b` the wheel radius and half axle of the
+    /// kinematic law. `r · max_wheel_speed` bounds the speed of every point
+    /// of the rim, so no real motion exceeds it with `margin >= 1`; the margin
+    /// absorbs pose noise and timing jitter. After `gate_reopen_after`
+    /// consecutive rejections the reading is accepted (a real relocation,
+    /// e.g. a localisation reset). Needs a finite `max_wheel_speed` and a
+    /// period; `None` disables it.
+    /// Range: `None`, or `Some(m)` with `m >= 1`, finite.
+    pub pose_jump_margin: Option<f64>,
+    /// Sanity bound on the estimate: when an entry of `ẑ` exceeds this in
+    /// magnitude or is non-finite, or `P` has a non-finite diagonal, `(ẑ, P)`
+    /// are reset to the prior `(ẑ₀, P₀)`, counted
+    /// ([`estimate_resets`](FaultCounters::estimate_resets)) and flagged
+    /// ([`estimate_reset`](crate::StepDiagnostics::estimate_reset)).
+    /// `+∞`: no check (the paper's setting).
+    /// Range: `max_estimate > 0`; `+∞` allowed.
+    pub max_estimate: f64,
 }
 
 /// `χ²₂` quantile at 99.9 %: `−2 ln(0.001)`.
@@ -95,6 +124,7 @@ impl SafetyConfig {
             max_wheel_speed: f64::INFINITY,
             nis_gate: None,
             gate_warmup: 0,
+            gate_window: 200,
             gate_reopen_after: 5,
             reopen_inflation: 10.0,
             freeze_samples: 0,
@@ -102,6 +132,9 @@ impl SafetyConfig {
             p_floor: 0.0,
             p_ceiling: f64::INFINITY,
             gain_floor: None,
+            max_position: f64::INFINITY,
+            pose_jump_margin: None,
+            max_estimate: f64::INFINITY,
         }
     }
 
@@ -117,6 +150,7 @@ impl SafetyConfig {
             max_wheel_speed: 100.0,
             nis_gate: Some(CHI2_2_999),
             gate_warmup: 400,
+            gate_window: 10,
             gate_reopen_after: 5,
             reopen_inflation: 10.0,
             freeze_samples: 5,
@@ -124,6 +158,9 @@ impl SafetyConfig {
             p_floor: 1e-12,
             p_ceiling: 10.0,
             gain_floor: Some(0.05),
+            max_position: 1e4,
+            pose_jump_margin: Some(2.0),
+            max_estimate: 1e3,
         }
     }
 }
@@ -135,6 +172,14 @@ impl SafetyConfig {
         check_max_wheel_speed(self.max_wheel_speed)?;
         if let Some(g) = self.nis_gate {
             check(g > 0.0, "nis_gate", "nis_gate", g, "> 0 (or none)")?;
+        }
+        if self.gate_window == 0 {
+            return Err(ConfigError::keyed(
+                "gate_window",
+                "gate_window",
+                0.0,
+                ">= 1",
+            ));
         }
         if self.gate_reopen_after == 0 {
             return Err(ConfigError::keyed(
@@ -186,6 +231,27 @@ impl SafetyConfig {
                 "in (0, 1] (or none)",
             )?;
         }
+        check_bound(
+            self.max_position > 0.0,
+            "max_position",
+            self.max_position,
+            "> 0 m (inf: no bound)",
+        )?;
+        if let Some(m) = self.pose_jump_margin {
+            check(
+                m >= 1.0,
+                "pose_jump_margin",
+                "pose_jump_margin",
+                m,
+                ">= 1 (or none)",
+            )?;
+        }
+        check_bound(
+            self.max_estimate > 0.0,
+            "max_estimate",
+            self.max_estimate,
+            "> 0 (inf: no check)",
+        )?;
         Ok(())
     }
 }
@@ -227,4 +293,17 @@ pub struct FaultCounters {
     pub covariance: u64,
     /// Estimator resets.
     pub resets: u64,
+    /// Re-anchorings on a new clock after consecutive rejected timestamps.
+    pub resyncs: u64,
+    /// Rejected steps whose held torque had passed the hold timeout (zero
+    /// torque).
+    pub hold_expired: u64,
+    /// Pose readings rejected as out of range or as an impossible jump
+    /// (finite ones; a non-finite pose counts in `bad_measurement` only).
+    pub pose_rejected: u64,
+    /// Resets of `(ẑ, P)` to the prior because they left their sane bounds.
+    pub estimate_resets: u64,
+    /// Updates whose innovation exceeded the gate moderately and was clipped
+    /// onto its boundary.
+    pub clipped: u64,
 }

@@ -51,7 +51,8 @@ fn defaults_pass() {
     kin.validate().unwrap();
     let tc = TrackingController::new(kin, ct())
         .with_torque_limit(Some(2.0))
-        .with_period(0.05);
+        .and_then(|c| c.with_period(0.05))
+        .unwrap();
     tc.validate().unwrap();
     for mode in [
         Mode::Hce,
@@ -251,12 +252,57 @@ fn tracking_controller_keys() {
     let kin = KinematicController::new(KinematicGains::default(), &RobotParams::neurobot());
     let tc = TrackingController::new(kin, ct());
     tc.validate().unwrap();
-    for bad in [0.0, -1.0, NAN] {
-        let t = tc.clone().with_torque_limit(Some(bad));
+    for bad in [0.0, -1.0, NAN, -INF] {
+        let mut t = tc.clone();
+        t.torque_limit = Some(bad);
         assert_eq!(key(t.validate()), "torque_limit");
+        // The builder refuses it (issue 13, item 11: it used to accept it
+        // and the next step panicked in `f64::clamp`).
+        let e = tc.clone().with_torque_limit(Some(bad)).unwrap_err();
+        assert_eq!(e.key, "torque_limit");
+        assert!(e.value.is_nan() || e.value == bad);
     }
-    tc.clone().with_torque_limit(Some(INF)).validate().unwrap();
-    assert_eq!(key(tc.clone().with_period(0.0).validate()), "period");
+    tc.clone()
+        .with_torque_limit(Some(INF))
+        .unwrap()
+        .validate()
+        .unwrap();
+    tc.clone()
+        .with_torque_limit(None)
+        .unwrap()
+        .validate()
+        .unwrap();
+    for bad in [0.0, -0.05, NAN, INF] {
+        assert_eq!(
+            tc.clone().with_period(bad).unwrap_err().key,
+            "period",
+            "period {bad}"
+        );
+        let mut t = tc.clone();
+        t.period = Some(bad);
+        assert_eq!(key(t.validate()), "period");
+    }
+    for bad in [0.0, -1.0, NAN] {
+        assert_eq!(
+            tc.clone().with_hold_timeout(bad).unwrap_err().key,
+            "hold_timeout"
+        );
+    }
+    tc.clone()
+        .with_hold_timeout(INF)
+        .unwrap()
+        .validate()
+        .unwrap();
+    assert_eq!(
+        tc.clone().with_resync_after(0).unwrap_err().key,
+        "resync_after"
+    );
+    let mut t = tc.clone();
+    t.hold_timeout = -1.0;
+    assert_eq!(key(t.validate()), "hold_timeout");
+    let mut t = tc.clone();
+    t.resync_after = 0;
+    assert_eq!(key(t.validate()), "resync_after");
     let mut t = tc.clone();
     t.timing_tolerance = -0.1;
     assert_eq!(key(t.validate()), "timing_tolerance");
@@ -302,7 +348,7 @@ fn dual_law_keys() {
 fn safety_keys() {
     let ok = SafetyConfig::robust();
     type Set = fn(&mut SafetyConfig);
-    let cases: [(&str, Set); 14] = [
+    let cases: [(&str, Set); 20] = [
         ("max_wheel_speed", |s| s.max_wheel_speed = 0.0),
         ("max_wheel_speed", |s| s.max_wheel_speed = NAN),
         ("nis_gate", |s| s.nis_gate = Some(0.0)),
@@ -317,6 +363,12 @@ fn safety_keys() {
         ("p_ceiling", |s| s.p_ceiling = 1e-13),
         ("gain_floor", |s| s.gain_floor = Some(0.0)),
         ("gain_floor", |s| s.gain_floor = Some(1.5)),
+        ("max_position", |s| s.max_position = 0.0),
+        ("max_position", |s| s.max_position = NAN),
+        ("pose_jump_margin", |s| s.pose_jump_margin = Some(0.5)),
+        ("pose_jump_margin", |s| s.pose_jump_margin = Some(INF)),
+        ("max_estimate", |s| s.max_estimate = -1.0),
+        ("max_estimate", |s| s.max_estimate = NAN),
     ];
     for (k, set) in cases {
         let mut s = ok;
@@ -331,7 +383,49 @@ fn safety_keys() {
     s.gate_warmup = 0;
     s.freeze_samples = 0;
     s.reopen_inflation = 1.0;
+    s.max_position = INF;
+    s.pose_jump_margin = None;
+    s.max_estimate = INF;
     s.validate().unwrap();
+}
+
+/// Issue 13, item 17: a zero `ẑ₀` (or its gain part) makes `Ĝ = 0` and the
+/// law inert for good; both estimators refuse it, keyed `z0`, and check
+/// their noise settings (they used to accept anything).
+#[test]
+fn zero_initial_estimate_is_refused() {
+    use dualctl_core::math::ParamVec;
+    use dualctl_core::{EkfPredictor, UkfPredictor};
+    let cfg = EstimatorConfig::default();
+    let zero = ParamVec::<27>::zeros();
+    let e = EkfPredictor::<5, 27>::new(cfg, zero).unwrap_err();
+    assert_eq!(e.key, "z0");
+    assert!(e.to_string().contains("G = 0"), "{e}");
+    let u = UkfPredictor::<5, 27>::new(cfg, UkfParams::SIMULATION, zero).unwrap_err();
+    assert_eq!(u.key, "z0");
+    // Only the gain part matters: a zero network with a nonzero gain is fine.
+    let mut z = zero;
+    z[25] = 0.05;
+    EkfPredictor::<5, 27>::new(cfg, z).unwrap();
+    let mut z = ParamVec::<27>::repeat(0.1);
+    z[25] = 0.0;
+    z[26] = 0.0;
+    assert_eq!(EkfPredictor::<5, 27>::new(cfg, z).unwrap_err().key, "z0");
+    let mut z = ParamVec::<27>::repeat(0.1);
+    z[3] = NAN;
+    assert_eq!(EkfPredictor::<5, 27>::new(cfg, z).unwrap_err().key, "z0");
+    // The settings are validated too.
+    let z = ParamVec::<27>::repeat(0.1);
+    let bad = EstimatorConfig { p0: -1.0, ..cfg };
+    assert_eq!(EkfPredictor::<5, 27>::new(bad, z).unwrap_err().key, "p0");
+    let bad_ukf = UkfParams {
+        alpha: 0.0,
+        ..UkfParams::SIMULATION
+    };
+    assert_eq!(
+        UkfPredictor::<5, 27>::new(cfg, bad_ukf, z).unwrap_err().key,
+        "alpha"
+    );
 }
 
 /// Finite values around the boundaries, plus the non-finite ones.

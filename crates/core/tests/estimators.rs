@@ -160,7 +160,7 @@ fn ukf_matches_literal_algorithm() {
     ] {
         let z0 = random_z(seed, 0.5);
         let p0 = random_spd(seed + 10, 0.3);
-        let mut ukf = UkfPredictor::<5, 27>::new(cfg, params, z0);
+        let mut ukf = UkfPredictor::<5, 27>::new(cfg, params, z0).unwrap();
         ukf.reset(&z0, &p0);
         let x = Mlp5::input(&Wheels::new(3.0, -1.5));
         let tau = Wheels::new(0.7, -0.2);
@@ -187,7 +187,7 @@ fn ukf_experimental_weights_sound() {
     let w = params.weights(27);
     assert!(w.wm0 < -8.9e6 && w.wm0 > -9.1e6, "W_m0 = {}", w.wm0);
     let z0 = random_z(3, 0.16);
-    let mut ukf = UkfPredictor::<5, 27>::new(cfg, params, z0);
+    let mut ukf = UkfPredictor::<5, 27>::new(cfg, params, z0).unwrap();
     let x = Mlp5::input(&Wheels::new(2.0, 1.0));
     let tau = Wheels::new(0.5, 0.4);
     let y = Wheels::new(0.01, 0.02);
@@ -216,9 +216,9 @@ fn linear_model_reduces_to_kalman_filter() {
     let lin_idx: Vec<usize> = (0..10).chain(25..27).collect();
     let mut zk = SVector::<f64, 12>::from_fn(|i, _| z0[lin_idx[i]]);
     let mut pk = SMatrix::<f64, 12, 12>::identity() * 0.5;
-    let mut ekf = EkfPredictor::<5, 27>::new(cfg, z0);
+    let mut ekf = EkfPredictor::<5, 27>::new(cfg, z0).unwrap();
     ekf.reset(&z0, &p0);
-    let mut ukf = UkfPredictor::<5, 27>::new(cfg, UkfParams::SIMULATION, z0);
+    let mut ukf = UkfPredictor::<5, 27>::new(cfg, UkfParams::SIMULATION, z0).unwrap();
     ukf.reset(&z0, &p0);
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let u = Normal::new(0.0, 2.0).unwrap();
@@ -280,7 +280,7 @@ fn linear_model_reduces_to_kalman_filter() {
 fn sigma_cache_is_exact() {
     let cfg = EstimatorConfig::default();
     let z0 = random_z(4, 0.16);
-    let mut a = UkfPredictor::<5, 27>::new(cfg, UkfParams::SIMULATION, z0);
+    let mut a = UkfPredictor::<5, 27>::new(cfg, UkfParams::SIMULATION, z0).unwrap();
     let mut b = a.clone();
     let x = Mlp5::input(&Wheels::new(4.0, 3.0));
     let q4 = Vector2::new(0.2, 0.2);

@@ -135,7 +135,7 @@ fn ekf_law_is_exact_minimiser_of_20() {
         let c = case(seed);
         for (mode, q2) in modes() {
             let law = DualLaw::new(Vec2::new(1.0, 0.7), q2, mode).unwrap();
-            let mut ekf = EkfPredictor::<5, 27>::new(cfg, c.z);
+            let mut ekf = EkfPredictor::<5, 27>::new(cfg, c.z).unwrap();
             ekf.reset(&c.z, &c.p);
             let m = ekf.moments(&c.x, &law.q4());
             let (tau, singular) = law.torque(&m, &c.y_d).unwrap();
@@ -160,7 +160,7 @@ fn ut_law_is_exact_minimiser_of_27() {
             let c = case(seed);
             for (mode, q2) in modes() {
                 let law = DualLaw::new(Vec2::new(1.0, 0.7), q2, mode).unwrap();
-                let mut ukf = UkfPredictor::<5, 27>::new(cfg, params, c.z);
+                let mut ukf = UkfPredictor::<5, 27>::new(cfg, params, c.z).unwrap();
                 ukf.reset(&c.z, &c.p);
                 let m = ukf.moments(&c.x, &law.q4());
                 let (tau, _) = law.torque(&m, &c.y_d).unwrap();
@@ -182,7 +182,7 @@ fn hce_is_certainty_equivalent_computed_torque() {
     let law = DualLaw::paper(Mode::Hce).unwrap();
     for seed in 0..8 {
         let c = case(seed);
-        let mut ekf = EkfPredictor::<5, 27>::new(cfg, c.z);
+        let mut ekf = EkfPredictor::<5, 27>::new(cfg, c.z).unwrap();
         ekf.reset(&c.z, &c.p);
         let m = ekf.moments(&c.x, &law.q4());
         let (tau, _) = law.torque(&m, &c.y_d).unwrap();
@@ -192,7 +192,7 @@ fn hce_is_certainty_equivalent_computed_torque() {
             (tau - ct).norm() < 1e-9 * (1.0 + ct.norm()),
             "EKF seed {seed}"
         );
-        let mut ukf = UkfPredictor::<5, 27>::new(cfg, UkfParams::SIMULATION, c.z);
+        let mut ukf = UkfPredictor::<5, 27>::new(cfg, UkfParams::SIMULATION, c.z).unwrap();
         ukf.reset(&c.z, &c.p);
         let m = ukf.moments(&c.x, &law.q4());
         let (tau, _) = law.torque(&m, &c.y_d).unwrap();
@@ -214,7 +214,7 @@ fn singular_hessian_gives_finite_min_norm_torque() {
     let mut c = case(3);
     c.z[25] = 0.04;
     c.z[26] = 0.04;
-    let mut ekf = EkfPredictor::<5, 27>::new(cfg, c.z);
+    let mut ekf = EkfPredictor::<5, 27>::new(cfg, c.z).unwrap();
     ekf.reset(&c.z, &c.p);
     let m = ekf.moments(&c.x, &law.q4());
     let (tau, singular) = law.torque(&m, &c.y_d).unwrap();

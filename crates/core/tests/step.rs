@@ -49,7 +49,7 @@ fn z0() -> ParamVec<27> {
 
 fn ekf(mode: Mode) -> EkfController<5, 27> {
     let kin = KinematicController::new(KinematicGains::default(), &RobotParams::neurobot());
-    let est = EkfPredictor::<5, 27>::new(EstimatorConfig::default(), z0());
+    let est = EkfPredictor::<5, 27>::new(EstimatorConfig::default(), z0()).unwrap();
     let mut d = AdaptiveDynamics::new(est, DualLaw::paper(mode).unwrap());
     d.safety.max_wheel_speed = 1e6;
     TrackingController::new(kin, d)
@@ -57,7 +57,7 @@ fn ekf(mode: Mode) -> EkfController<5, 27> {
 
 fn ut(mode: Mode, params: UkfParams) -> UtController<5, 27> {
     let kin = KinematicController::new(KinematicGains::default(), &RobotParams::neurobot());
-    let est = UkfPredictor::<5, 27>::new(EstimatorConfig::default(), params, z0());
+    let est = UkfPredictor::<5, 27>::new(EstimatorConfig::default(), params, z0()).unwrap();
     let mut d = AdaptiveDynamics::new(est, DualLaw::paper(mode).unwrap());
     d.safety.max_wheel_speed = 1e6;
     TrackingController::new(kin, d)
@@ -213,7 +213,9 @@ impl dualctl_core::DynamicController for Spy {
 #[test]
 fn saturation_reports_the_applied_torque_to_the_dynamic_stage() {
     let kin = KinematicController::new(KinematicGains::default(), &RobotParams::neurobot());
-    let mut c = TrackingController::new(kin, Spy::default()).with_torque_limit(Some(5.0));
+    let mut c = TrackingController::new(kin, Spy::default())
+        .with_torque_limit(Some(5.0))
+        .unwrap();
     let out = c.step(&input(0, Wheels::new(1.0, 1.0)));
     assert_eq!(out.torque, Wheels::new(5.0, -5.0));
     assert!(out.diagnostics.saturated);
@@ -282,7 +284,10 @@ mod properties {
         let mut robust = ut(Mode::Cautious, UkfParams::SIMULATION);
         robust.dynamic.safety = SafetyConfig::robust();
         v.push(Box::new(
-            robust.with_torque_limit(Some(10.0)).with_period(0.05),
+            robust
+                .with_torque_limit(Some(10.0))
+                .and_then(|c| c.with_period(0.05))
+                .unwrap(),
         ));
         v
     }

@@ -307,8 +307,14 @@ fn main() -> ExitCode {
     let s = ControllerSettings::default();
     let z0 = Scenario::trial(0).z0::<27>();
     let result = match args.kind {
-        ControllerKind::EkfDua => run(&args, EkfPredictor::<5, 27>::new(s.estimator, z0)),
-        _ => run(&args, UkfPredictor::<5, 27>::new(s.estimator, s.ukf, z0)),
+        ControllerKind::EkfDua => run(
+            &args,
+            EkfPredictor::<5, 27>::new(s.estimator, z0).expect("valid estimator"),
+        ),
+        _ => run(
+            &args,
+            UkfPredictor::<5, 27>::new(s.estimator, s.ukf, z0).expect("valid estimator"),
+        ),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -56,7 +56,7 @@ fn bench_l<const L: usize, const N: usize>(
     let kin = KinematicController::new(s.gains, &scenario.robot.params);
     let law = DualLaw::new(s.q1, s.q2, Mode::Dual).expect("valid law");
     let z0 = scenario.z0::<N>();
-    let ekf = EkfPredictor::<L, N>::new(s.estimator, z0);
+    let ekf = EkfPredictor::<L, N>::new(s.estimator, z0).expect("valid estimator");
     bench_steps(
         group,
         "ekf",
@@ -64,7 +64,7 @@ fn bench_l<const L: usize, const N: usize>(
         TrackingController::new(kin, AdaptiveDynamics::new(ekf, law)),
         scenario,
     );
-    let ukf = UkfPredictor::<L, N>::new(s.estimator, s.ukf, z0);
+    let ukf = UkfPredictor::<L, N>::new(s.estimator, s.ukf, z0).expect("valid estimator");
     bench_steps(
         group,
         "ukf",

@@ -134,10 +134,10 @@ where
 
 fn estimators(c: &mut Criterion) {
     estimator_benches(c, "ukf", ControllerKind::UtDua, |s, z0| {
-        UkfPredictor::<5, 27>::new(s.estimator, s.ukf, z0)
+        UkfPredictor::<5, 27>::new(s.estimator, s.ukf, z0).expect("valid estimator")
     });
     estimator_benches(c, "ekf", ControllerKind::EkfDua, |s, z0| {
-        EkfPredictor::<5, 27>::new(s.estimator, z0)
+        EkfPredictor::<5, 27>::new(s.estimator, z0).expect("valid estimator")
     });
 }
 

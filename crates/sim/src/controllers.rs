@@ -314,14 +314,13 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
                 let mode = mode.expect("adaptive kinds have a mode");
                 let law = DualLaw::new(settings.q1, settings.q2, mode)?;
                 if kind.is_ekf() {
-                    let est = EkfPredictor::<L, N>::new(settings.estimator, z0);
+                    let est = EkfPredictor::<L, N>::new(settings.estimator, z0)?;
                     Self::Ekf(TrackingController::new(
                         kin,
                         AdaptiveDynamics::new(est, law).with_safety(settings.safety),
                     ))
                 } else {
-                    UkfParams::new(settings.ukf.alpha, settings.ukf.beta, settings.ukf.kappa, N)?;
-                    let est = UkfPredictor::<L, N>::new(settings.estimator, settings.ukf, z0);
+                    let est = UkfPredictor::<L, N>::new(settings.estimator, settings.ukf, z0)?;
                     Self::Ut(TrackingController::new(
                         kin,
                         AdaptiveDynamics::new(est, law).with_safety(settings.safety),
@@ -332,17 +331,17 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
         if let Some(l) = settings.torque_limit {
             check_positive(l, "torque limit")?;
         }
-        Ok(built.configure(settings.torque_limit, settings.period))
+        built.configure(settings.torque_limit, settings.period)
     }
 
-    fn configure(self, limit: Option<f64>, period: f64) -> Self {
-        match self {
+    fn configure(self, limit: Option<f64>, period: f64) -> Result<Self, ConfigError> {
+        Ok(match self {
             Self::ComputedTorque(c) => {
-                Self::ComputedTorque(c.with_torque_limit(limit).with_period(period))
+                Self::ComputedTorque(c.with_torque_limit(limit)?.with_period(period)?)
             }
-            Self::Ekf(c) => Self::Ekf(c.with_torque_limit(limit).with_period(period)),
-            Self::Ut(c) => Self::Ut(c.with_torque_limit(limit).with_period(period)),
-        }
+            Self::Ekf(c) => Self::Ekf(c.with_torque_limit(limit)?.with_period(period)?),
+            Self::Ut(c) => Self::Ut(c.with_torque_limit(limit)?.with_period(period)?),
+        })
     }
 
     /// The cumulative fault counters.

@@ -8,11 +8,22 @@
 //! | `freeze` | the reading repeats its value at `T` | `duration` (1 s) |
 //! | `drop` | no sample: both readings NaN | `duration` (one period) |
 //! | `jitter` | the sample timestamps move by `U(−amount, amount)·T`; with `duplicate=1` one sample repeats the previous timestamp | `amount` (0.8), `duration` (1 s), `duplicate` (0) |
+//! | `clock` | the timestamps the controller sees jump by `offset` seconds (a clock step: positive into the future, negative into the past) for `duration` (0: one sample), by default for the rest of the run | `offset` (s, required, finite), `duration` (rest of the run) |
 //! | `payload` | a point mass joins the robot (plant only); a negative `mass` takes one off | `mass` (5 kg), `offset` (0 m) |
 //! | `friction` | the plant's wheel friction changes | `right` (0.5), `left` (0.5) |
 //! | `reset` | the estimate is reset to a random `ẑ ~ N(0, 0.025 I)` and `P₀` | — |
 //!
-//! Random draws (jitter, reset values) come from the run seed's events stream.
+//! Each parameter may be given at most once. Random draws (jitter, reset
+//! values) come from the run seed's events stream.
+//!
+//! # Validation against the run
+//! The parser knows neither the robot nor the run, so [`check_schedule`]
+//! (called by [`Session::new`](crate::Session::new) before the first step)
+//! checks what needs them: every fault starts before the end of the run
+//! (a fault at or after it would never fire), and the payload changes,
+//! applied in time order, keep the robot's platform mass and inertia
+//! positive (taking off more mass than the robot carries is an error, not a
+//! silently skipped fault).
 
 use std::fmt;
 use std::str::FromStr;
@@ -82,6 +93,13 @@ pub enum FaultKind {
     },
     /// Estimator reset.
     Reset,
+    /// Timestamp jump.
+    Clock {
+        /// The jump (s) added to the timestamps.
+        offset: f64,
+        /// Duration (s; 0 = one sample, `+∞` = the rest of the run).
+        duration: f64,
+    },
 }
 
 /// A fault at a time.
@@ -106,6 +124,7 @@ impl FaultKind {
             FaultKind::Payload { .. } => "payload",
             FaultKind::Friction { .. } => "friction",
             FaultKind::Reset => "reset",
+            FaultKind::Clock { .. } => "clock",
         }
     }
 
@@ -117,7 +136,8 @@ impl FaultKind {
             | FaultKind::Spike { duration, .. }
             | FaultKind::Freeze { duration }
             | FaultKind::Drop { duration }
-            | FaultKind::Jitter { duration, .. } => duration,
+            | FaultKind::Jitter { duration, .. }
+            | FaultKind::Clock { duration, .. } => duration,
             _ => 0.0,
         }
     }
@@ -186,7 +206,13 @@ fn parse_fault(s: &str) -> Result<Fault, String> {
             let (k, v) = p
                 .split_once('=')
                 .ok_or_else(|| format!("fault '{s}': parameter '{p}' must be name=value"))?;
-            params.push((k.trim(), v.trim()));
+            let (k, v) = (k.trim(), v.trim());
+            if let Some((_, first)) = params.iter().find(|(name, _)| *name == k) {
+                return Err(format!(
+                    "fault '{s}': parameter '{k}' given twice ({k}={first}, {k}={v}); each parameter at most once"
+                ));
+            }
+            params.push((k, v));
         }
         let allowed: &[&str] = match kind {
             "nan" => &["duration", "wheel"],
@@ -196,9 +222,10 @@ fn parse_fault(s: &str) -> Result<Fault, String> {
             "payload" => &["mass", "offset"],
             "friction" => &["right", "left"],
             "reset" => &[],
+            "clock" => &["offset", "duration"],
             _ => {
                 return Err(format!(
-                    "fault '{s}': unknown kind '{kind}' (expected nan, spike, freeze, drop, jitter, payload, friction or reset)"
+                    "fault '{s}': unknown kind '{kind}' (expected nan, spike, freeze, drop, jitter, payload, friction, reset or clock)"
                 ))
             }
         };
@@ -272,6 +299,17 @@ fn parse_fault(s: &str) -> Result<Fault, String> {
                 right: num("right", 0.5, &nonneg, ">= 0 N m s/rad")?,
                 left: num("left", 0.5, &nonneg, ">= 0 N m s/rad")?,
             },
+            "clock" => {
+                if !params.iter().any(|(k, _)| *k == "offset") {
+                    return Err(format!(
+                        "fault '{s}': clock needs offset=S (the jump in s, finite, nonzero)"
+                    ));
+                }
+                FaultKind::Clock {
+                    offset: num("offset", 0.0, &|x| x != 0.0, "finite and nonzero (s)")?,
+                    duration: num("duration", f64::INFINITY, &nonneg, ">= 0 s")?,
+                }
+            }
             _ => FaultKind::Reset,
         };
         Ok(Fault { at, kind })
@@ -349,6 +387,7 @@ impl<'a> FaultInjector<'a> {
                 FaultKind::Drop { .. } => {
                     *nu_meas = dualctl_core::math::Wheels::new(f64::NAN, f64::NAN)
                 }
+                FaultKind::Clock { offset, .. } => t_ctrl += offset,
                 FaultKind::Jitter {
                     amount, duplicate, ..
                 } => {
@@ -364,6 +403,78 @@ impl<'a> FaultInjector<'a> {
         self.last_t_ctrl = t_ctrl;
         t_ctrl
     }
+}
+
+/// A fault schedule that cannot run on this robot or within this run: the
+/// fault and what is wrong, naming the value and what is allowed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct FaultScheduleError {
+    /// The fault, as `KIND@T`.
+    pub fault: String,
+    /// What is wrong (one line).
+    pub message: String,
+    /// The same as a [`ConfigError`](dualctl_core::ConfigError) (key
+    /// `faults`), for callers that report those.
+    pub config: dualctl_core::ConfigError,
+}
+
+/// Checks a fault schedule against the run it is for (see the module
+/// docs): every fault starts before `duration` (s), and the payload
+/// changes, applied to `robot` in time order, leave a valid robot.
+pub fn check_schedule(
+    faults: &[Fault],
+    robot: &dualctl_core::Robot,
+    duration: f64,
+) -> Result<(), FaultScheduleError> {
+    for f in faults {
+        if f.at >= duration - 1e-9 {
+            return Err(FaultScheduleError {
+                fault: f.to_string(),
+                message: format!(
+                    "fault '{f}': time {} s is at or after the end of the run ({duration} s); a fault must start before the end (t < {duration} s)",
+                    f.at
+                ),
+                config: dualctl_core::ConfigError::keyed(
+                    "faults",
+                    "fault time (s)",
+                    f.at,
+                    "< the run's duration (a fault at or after the end never fires)",
+                ),
+            });
+        }
+    }
+    let mut order: Vec<&Fault> = faults.iter().collect();
+    order.sort_by(|a, b| a.at.total_cmp(&b.at));
+    let mut r = *robot;
+    for f in order {
+        if let FaultKind::Payload { mass, offset } = f.kind {
+            let changed = if mass >= 0.0 {
+                r.params.with_point_load(mass, offset)
+            } else {
+                r.params.without_point_load(-mass, offset)
+            };
+            match changed {
+                Ok(p) => r.params = p,
+                Err(e) => {
+                    return Err(FaultScheduleError {
+                        fault: f.to_string(),
+                        message: format!(
+                            "fault '{f}': mass={mass} kg cannot be applied to the robot (platform mass {} kg then): {e}; a removed mass must leave the platform's mass and inertia positive (mass > -{} kg here)",
+                            r.params.m_c, r.params.m_c
+                        ),
+                        config: dualctl_core::ConfigError::keyed(
+                            "faults",
+                            "payload mass (kg)",
+                            mass,
+                            "> -(the robot's platform mass at that time): the mass and inertia must stay positive",
+                        ),
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Applies a plant fault to a robot (payload added or removed, friction set).
@@ -459,6 +570,98 @@ mod tests {
             assert!(e.message.contains(needle), "{s}: {e}");
             assert!(!e.message.contains('\n'));
         }
+    }
+
+    /// Issue 13, items 10 and 16: the clock kind, and a parameter given twice.
+    #[test]
+    fn clock_faults_and_repeated_parameters() {
+        assert_eq!(
+            "clock@3,offset=1e9".parse::<Fault>().unwrap().kind,
+            FaultKind::Clock {
+                offset: 1e9,
+                duration: f64::INFINITY
+            }
+        );
+        assert_eq!(
+            "clock@3,offset=-10,duration=0"
+                .parse::<Fault>()
+                .unwrap()
+                .kind,
+            FaultKind::Clock {
+                offset: -10.0,
+                duration: 0.0
+            }
+        );
+        for (s, needle) in [
+            ("clock@3", "offset=S"),
+            ("clock@3,offset=0", "offset=0"),
+            ("clock@3,offset=inf", "offset=inf"),
+            ("clock@3,amount=1", "'amount'"),
+            ("freeze@1,duration=1,duration=2", "'duration' given twice"),
+            ("nan@1,wheel=left,wheel=right", "wheel=left, wheel=right"),
+        ] {
+            let e = s.parse::<Fault>().unwrap_err();
+            assert!(e.message.contains(needle), "{s}: {e}");
+            assert!(!e.message.contains('\n'));
+        }
+        // The jump acts on the timestamps, from its onset, for its duration.
+        let faults = ["clock@1,offset=1e9,duration=0".parse::<Fault>().unwrap()];
+        let mut inj = FaultInjector::new(&faults, 0.5);
+        let mut rng = crate::rng::stream(0, crate::rng::Stream::Events);
+        let mut nu = dualctl_core::math::Wheels::zeros();
+        let seen: Vec<f64> = [0.0, 0.5, 1.0, 1.5, 2.0]
+            .iter()
+            .map(|&t| inj.sample(t, &mut nu, &mut rng, &mut |_| {}))
+            .collect();
+        assert_eq!(seen, vec![0.0, 0.5, 1.0 + 1e9, 1.5, 2.0]);
+        let faults = ["clock@1,offset=-10".parse::<Fault>().unwrap()];
+        let mut inj = FaultInjector::new(&faults, 0.5);
+        let late: Vec<f64> = [0.5, 1.0, 1.5]
+            .iter()
+            .map(|&t| inj.sample(t, &mut nu, &mut rng, &mut |_| {}))
+            .collect();
+        assert_eq!(late, vec![0.5, -9.0, -8.5]);
+    }
+
+    /// Issue 13, item 16: a fault at or after the end of the run and a payload
+    /// removal larger than the robot can take are errors before the run,
+    /// naming the value and what is allowed.
+    #[test]
+    fn schedules_are_checked_against_the_run() {
+        let robot = dualctl_core::Robot {
+            params: dualctl_core::RobotParams::neurobot(),
+            friction: dualctl_core::Friction::nominal(),
+        };
+        let m_c = robot.params.m_c;
+        assert_eq!(m_c, 21.0);
+        let f = |s: &str| vec![s.parse::<Fault>().unwrap()];
+        check_schedule(&f("payload@5,mass=-1"), &robot, 40.0).unwrap();
+        check_schedule(&f("nan@39.9"), &robot, 40.0).unwrap();
+        let e = check_schedule(&f("nan@40"), &robot, 40.0).unwrap_err();
+        assert!(
+            e.message.contains("40 s") && e.message.contains("t < 40"),
+            "{e}"
+        );
+        assert_eq!((e.config.key, e.config.value), ("faults", 40.0));
+        let e = check_schedule(&f("reset@50"), &robot, 40.0).unwrap_err();
+        assert!(e.message.contains("time 50 s"), "{e}");
+        let e = check_schedule(&f("payload@5,mass=-21"), &robot, 40.0).unwrap_err();
+        assert!(e.message.contains("mass=-21"), "{e}");
+        assert!(e.message.contains(&format!("> -{m_c} kg")), "{e}");
+        assert_eq!((e.config.key, e.config.value), ("faults", -21.0));
+        assert!(!e.message.contains('\n'));
+        // In time order: a load added first can be taken off again, but not
+        // more than the robot then carries.
+        let both = vec![
+            "payload@10,mass=-8".parse::<Fault>().unwrap(),
+            "payload@5,mass=8".parse::<Fault>().unwrap(),
+        ];
+        check_schedule(&both, &robot, 40.0).unwrap();
+        let too_much = vec![
+            "payload@5,mass=8".parse::<Fault>().unwrap(),
+            format!("payload@10,mass=-{}", m_c + 8.0).parse().unwrap(),
+        ];
+        assert!(check_schedule(&too_much, &robot, 40.0).is_err());
     }
 
     proptest! {

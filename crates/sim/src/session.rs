@@ -369,6 +369,12 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
     /// A run of `controller` on `plant` along `reference` for `duration`
     /// seconds at period `period`, the robot at rest at
     /// `p_r(0) − initial_error`, noise and events from `seed`'s streams.
+    ///
+    /// # Errors
+    /// A bad period or duration ([`step_count`]), or a fault schedule that
+    /// cannot run ([`check_schedule`](crate::faults::check_schedule): a
+    /// fault at or after the end, a payload removal the robot cannot
+    /// take), keyed `faults`.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         plant: P,
@@ -381,6 +387,7 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
         faults: &'a [Fault],
     ) -> Result<Self, ConfigError> {
         let steps = step_count(period, duration)?;
+        crate::faults::check_schedule(faults, plant.robot(), duration).map_err(|e| e.config)?;
         let r0 = reference.sample(0.0);
         let state = plant.initial_state(r0.pose - initial_error, Wheels::zeros());
         let previous_nu = P::kinematic_state(&state).nu;

@@ -141,8 +141,10 @@ fn frozen_sensor_and_dropped_samples() {
 }
 
 /// Case 3: An outlier spike is gated (χ²₂ 99.9 % on S + the empirical innovation
-/// covariance); a real payload change makes the gate reopen with P inflated,
-/// and the controller relearns.
+/// covariance, beyond 100 × the gate: rejected); moderate exceedances (the
+/// model error of a manoeuvre or of a real payload change) are learned from
+/// with the innovation clipped onto the gate's boundary, and the controller
+/// relearns; a run of exceedances reopens the gate with P inflated.
 #[test]
 fn outliers_are_gated_and_payload_change_reopens_the_gate() {
     let (_, base) = run(ControllerKind::UtDua, &[], None);
@@ -150,21 +152,38 @@ fn outliers_are_gated_and_payload_change_reopens_the_gate() {
     let s = window(&r, 20.0, 20.01).next().unwrap();
     assert_eq!(s.diagnostics.update, UpdateStatus::SkippedGated);
     assert!(s.diagnostics.nis.unwrap() > 100.0 * s.diagnostics.nis_gate.unwrap());
-    // The few false alarms of the clean run (the innovations are heavy-tailed)
-    // plus the spike.
+    // No rejection in the clean run (its exceedances are clipped, not
+    // rejected), the spike is.
+    assert_eq!(base.counters().gated, 0, "{:?}", base.counters());
     assert!(c.counters().gated > base.counters().gated);
     assert!(
-        base.counters().gated < 20,
-        "{} false alarms",
-        base.counters().gated
+        base.counters().clipped < 20,
+        "{} exceedances",
+        base.counters().clipped
     );
     assert!(max_err(&r, 20.0, 40.0) < 0.05);
 
+    // A heavy payload: learned from (clipped updates), tracked again.
     let (p, c) = run(
         ControllerKind::UtDua,
         &["payload@20,mass=20,offset=0.4"],
         None,
     );
+    assert!(
+        c.counters().clipped > base.counters().clipped || c.counters().gate_reopened >= 1,
+        "{:?}",
+        c.counters()
+    );
+    assert!(
+        max_err(&p, 30.0, 40.0) < 0.05,
+        "late error {}",
+        max_err(&p, 30.0, 40.0)
+    );
+
+    // Friction ten times the largest of the study (every sample exceeds):
+    // after `gate_reopen_after` rejections in a row the gate reopens with P
+    // inflated.
+    let (p, c) = run(ControllerKind::UtDua, &["friction@20,right=5,left=5"], None);
     assert!(c.counters().gate_reopened >= 1, "{:?}", c.counters());
     let reopened = p
         .records
@@ -172,15 +191,8 @@ fn outliers_are_gated_and_payload_change_reopens_the_gate() {
         .find(|x| x.diagnostics.update == UpdateStatus::GateReopened)
         .unwrap();
     assert!(reopened.t >= 20.0);
-    // P was inflated at the reopening.
     let before = p.records.iter().rev().find(|x| x.t < reopened.t).unwrap();
     assert!(reopened.diagnostics.trace_p.unwrap() > 2.0 * before.diagnostics.trace_p.unwrap());
-    // It relearns: the last 10 s are tracked to within 5 cm.
-    assert!(
-        max_err(&p, 30.0, 40.0) < 0.05,
-        "late error {}",
-        max_err(&p, 30.0, 40.0)
-    );
 }
 
 /// Case 4: Timing: a duplicate timestamp (dt = 0) is rejected and the previous

@@ -4,6 +4,7 @@
 use super::{
     symmetrise_add, EstimatorConfig, FilterState, Gate, ParameterEstimator, UpdateOutcome,
 };
+use crate::error::ConfigError;
 use crate::law::PredictiveMoments;
 use crate::math::{Jacobian, Mat2, NetInput, ParamVec, Vec2, Wheels};
 use crate::mlp::Mlp;
@@ -32,12 +33,16 @@ pub struct EkfPredictor<const L: usize, const N: usize> {
 
 impl<const L: usize, const N: usize> EkfPredictor<L, N> {
     /// A predictor starting from `ẑ₀ = z0`, `P₀ = config.p0 · I`.
-    #[must_use]
-    pub fn new(config: EstimatorConfig, z0: ParamVec<N>) -> Self {
-        Self {
-            state: FilterState::new(config, z0),
+    ///
+    /// # Errors
+    /// The first bad setting: [`EstimatorConfig::validate`], then `z0`
+    /// ([`check_initial_estimate`](super::check_initial_estimate), key `z0`:
+    /// finite, and a gain part `ĝ` not zero).
+    pub fn new(config: EstimatorConfig, z0: ParamVec<N>) -> Result<Self, ConfigError> {
+        Ok(Self {
+            state: FilterState::new(config, z0)?,
             cache: None,
-        }
+        })
     }
 
     /// Empties the cache (after every change of `(ẑ, P)`).

@@ -71,7 +71,7 @@ pub use ukf::{unscented_transform, UkfParams, UkfPredictor, UkfWeights};
 
 use crate::error::{check, ConfigError};
 use crate::law::PredictiveMoments;
-use crate::math::{all_finite, Mat2, NetInput, ParamCov, ParamVec, Vec2, Wheels};
+use crate::math::{all_finite, sqrt, Mat2, NetInput, ParamCov, ParamVec, Vec2, Wheels};
 use nalgebra::SMatrix;
 
 /// Noise and initial-uncertainty settings shared by both estimators
@@ -127,13 +127,19 @@ impl Default for EstimatorConfig {
     }
 }
 
-/// An innovation gate: reject when `iᵀ (S + extra)⁻¹ i > threshold`.
+/// An innovation gate on `v = iᵀ (S + extra)⁻¹ i`: up to `threshold` the
+/// update runs; up to `clip · threshold` it runs with the innovation scaled
+/// by `√(threshold / v)` onto the gate's boundary (a Huber-type,
+/// bounded-influence update); beyond, the measurement is rejected.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gate {
     /// The threshold (a χ²₂ quantile).
     pub threshold: f64,
     /// Covariance added to `S` (e.g. the empirical innovation covariance).
     pub extra: nalgebra::Matrix2<f64>,
+    /// Multiple of `threshold` up to which an exceedance is clipped rather
+    /// than rejected (`<= 1`: every exceedance is rejected).
+    pub clip: f64,
 }
 
 /// The outcome of one measurement update.
@@ -141,6 +147,10 @@ pub struct Gate {
 pub enum UpdateOutcome {
     /// The update ran; the innovation `i_k = y_k − ŷ_k`.
     Ran(Vec2),
+    /// The statistic exceeded the gate but not `clip ×` it: the update ran
+    /// with the innovation scaled onto the gate's boundary; the raw
+    /// innovation.
+    Clipped(Vec2),
     /// The normalised innovation squared `iᵀ S⁻¹ i` exceeded the gate: the
     /// measurement was rejected as an outlier (`ẑ` kept, `P ← P + Q_ρ`).
     Gated(Vec2),
@@ -219,14 +229,17 @@ pub(crate) struct FilterState<const N: usize> {
 }
 
 impl<const N: usize> FilterState<N> {
-    /// `ẑ₀ = z0`, `P₀ = config.p0 · I`.
-    pub(crate) fn new(config: EstimatorConfig, z0: ParamVec<N>) -> Self {
-        Self {
+    /// `ẑ₀ = z0`, `P₀ = config.p0 · I`, after [`EstimatorConfig::validate`]
+    /// and [`check_initial_estimate`].
+    pub(crate) fn new(config: EstimatorConfig, z0: ParamVec<N>) -> Result<Self, ConfigError> {
+        config.validate()?;
+        check_initial_estimate(&z0)?;
+        Ok(Self {
             config,
             z: z0,
             p: config.initial_covariance(),
             last_nis: None,
-        }
+        })
     }
 
     /// Adds `R_ε = r_eps · I₂` to the innovation covariance `s`.
@@ -256,15 +269,27 @@ impl<const N: usize> FilterState<N> {
     ) -> UpdateOutcome {
         let (nis_value, rejected) = gate_test(&innovation, s, gate);
         self.last_nis = nis_value;
+        let mut used = innovation;
         if rejected {
-            self.predict();
-            return UpdateOutcome::Gated(innovation);
+            match (gate, nis_value) {
+                (Some(g), Some(v)) if v <= g.clip * g.threshold => {
+                    used = innovation * sqrt(g.threshold / v);
+                }
+                _ => {
+                    self.predict();
+                    return UpdateOutcome::Gated(innovation);
+                }
+            }
         }
         match spd_inverse2(s).map(|si| cross * si) {
-            Some(k) if all_finite(&k) && all_finite(&innovation) => {
-                self.z += k * innovation;
+            Some(k) if all_finite(&k) && all_finite(&used) => {
+                self.z += k * used;
                 update_p(&mut self.p, &k, self.config.q_rho);
-                UpdateOutcome::Ran(innovation)
+                if rejected {
+                    UpdateOutcome::Clipped(innovation)
+                } else {
+                    UpdateOutcome::Ran(innovation)
+                }
             }
             _ => {
                 self.predict();
@@ -295,6 +320,26 @@ impl<const N: usize> FilterState<N> {
         let fallback = self.config.initial_covariance();
         bound_cov(&mut self.p, floor, ceiling, &fallback)
     }
+}
+
+/// Checks an initial estimate `ẑ₀` (key `z0`): every entry finite, and the
+/// gain parameters `ĝ₁, ĝ₂` (the last two entries) not both zero. A zero
+/// `ĝ` makes `Ĝ = 0`: the law's torque is then zero, the Jacobian of the
+/// output in `ĝ` is the torque (zero), so `ĝ` never learns and the law stays
+/// inert for good (e.g. `ParamVec::zeros()`).
+pub fn check_initial_estimate<const N: usize>(z0: &ParamVec<N>) -> Result<(), ConfigError> {
+    if let Some(v) = z0.iter().find(|v| !v.is_finite()) {
+        return Err(ConfigError::keyed("z0", "z_0", *v, "finite entries"));
+    }
+    if N >= 2 && z0[N - 2] == 0.0 && z0[N - 1] == 0.0 {
+        return Err(ConfigError::keyed(
+            "z0",
+            "z_0 gain entries (g_1, g_2)",
+            0.0,
+            "not both zero: a zero z_0 gain makes G = 0 and the law inert (zero torque, nothing learned)",
+        ));
+    }
+    Ok(())
 }
 
 /// See [`ParameterEstimator::bound_covariance`]. A non-finite `P` is

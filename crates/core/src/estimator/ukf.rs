@@ -167,15 +167,26 @@ pub struct UkfPredictor<const L: usize, const N: usize> {
 
 impl<const L: usize, const N: usize> UkfPredictor<L, N> {
     /// A predictor starting from `ẑ₀ = z0`, `P₀ = config.p0 · I`.
-    #[must_use]
-    pub fn new(config: EstimatorConfig, params: UkfParams, z0: ParamVec<N>) -> Self {
-        Self {
-            state: FilterState::new(config, z0),
+    ///
+    /// # Errors
+    /// The first bad setting: [`EstimatorConfig::validate`],
+    /// [`UkfParams::validate`] for dimension `N`, then `z0`
+    /// ([`check_initial_estimate`](super::check_initial_estimate), key `z0`:
+    /// finite, and a gain part `ĝ` not zero).
+    pub fn new(
+        config: EstimatorConfig,
+        params: UkfParams,
+        z0: ParamVec<N>,
+    ) -> Result<Self, ConfigError> {
+        config.validate()?;
+        params.validate(N)?;
+        Ok(Self {
+            state: FilterState::new(config, z0)?,
             params,
             weights: params.weights(N),
             cache: SigmaCache::empty(),
             repairs: 0,
-        }
+        })
     }
 
     /// The UT weights in use.
