@@ -193,12 +193,21 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
     /// The gain matrix the law uses: `Ĝ`, or with a gain floor its eigenvalues
     /// `ĝ₁ ± ĝ₂` raised to at least the floor. Returns whether `Ĝ` was not
     /// positive definite.
+    ///
+    /// The floor acts only for a law without caution (`Q₄ = Q₁ + Q₃ = 0`,
+    /// HCE): the cautious and dual laws' `P_GG` term keeps their 2 × 2
+    /// system regular on its own, and in a 100-trial Monte Carlo with no
+    /// fault the floor changed their cost by chance (median ±30 % over 20
+    /// trials) more than it helped, while for HCE it prevents divergence and
+    /// lowers the median cost by 15–30 % (see the example
+    /// `robust_overhead` of dualctl-sim).
     fn safe_gain(&self, g: &Mat2) -> (Mat2, bool) {
         let (g1, g2) = (g[(0, 0)], g[(0, 1)]);
         let (l1, l2) = (g1 + g2, g1 - g2);
         let suspect = !(l1 > 0.0 && l2 > 0.0);
+        let cautious = self.law.q4().iter().any(|q| *q != 0.0);
         match self.safety.gain_floor {
-            Some(floor) if suspect => {
+            Some(floor) if suspect && !cautious => {
                 let m = l1.abs().max(l2.abs());
                 let lo = if m > 0.0 { floor * m } else { floor };
                 let (l1, l2) = (l1.abs().max(lo), l2.abs().max(lo));

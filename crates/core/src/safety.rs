@@ -11,16 +11,28 @@
 //!
 //! | fault | detection | action | status |
 //! |---|---|---|---|
-//! | NaN / ±∞ / beyond `max_wheel_speed` wheel speed (one or both wheels, not both NaN) | finiteness and bound | update skipped, `P ← P + Q_ρ`, model prediction of `ν_k` used | [`SkippedBadMeasurement`](crate::UpdateStatus::SkippedBadMeasurement) |
+//! | NaN / ±∞ / beyond `max_wheel_speed` wheel speed (one or both wheels, not both NaN); a sensor's own `y` beyond `2 · max_wheel_speed` | finiteness and bound | update skipped, `P ← P + Q_ρ`, model prediction of `ν_k` used | [`SkippedBadMeasurement`](crate::UpdateStatus::SkippedBadMeasurement) |
 //! | dropped sample | both wheel speeds NaN | as above | [`SkippedDropped`](crate::UpdateStatus::SkippedDropped) |
-//! | frozen sensor | the reading repeats `freeze_samples` times while the model predicts a change of more than `freeze_gap` | as above (the repeated reading never drives the law once frozen) | [`SkippedFrozen`](crate::UpdateStatus::SkippedFrozen) |
-//! | outlier | `iᵀ(S + C)⁻¹i > nis_gate` (χ²₂), `C` the running (last ~200 accepted) innovation covariance, after `gate_warmup` updates | update skipped; the reading still drives the law unless the statistic exceeds 100 × the gate, when the model prediction replaces it | [`SkippedGated`](crate::UpdateStatus::SkippedGated) |
-//! | real change (payload) | `gate_reopen_after` consecutive rejections | `P ← c · P`, `c = min(reopen_inflation, tr P₀ / tr P)`, then the update runs ungated | [`GateReopened`](crate::UpdateStatus::GateReopened) |
+//! | frozen sensor | the reading repeats `freeze_samples` times while the model predicts a change of more than `freeze_gap`, or while the command moves more than `freeze_gap` away from its value when the reading was first seen (this catches a sensor frozen from the first sample) | as above (the repeated reading never drives the law once frozen) | [`SkippedFrozen`](crate::UpdateStatus::SkippedFrozen) |
+//! | outlier | `iᵀ(S + C)⁻¹i > 100 · nis_gate` (χ²₂), `C` the running innovation covariance (window `gate_window`), after `gate_warmup` updates | update skipped; the model prediction replaces the reading for control | [`SkippedGated`](crate::UpdateStatus::SkippedGated) |
+//! | moderate exceedance (a manoeuvre's model error, a real change) | `nis_gate < iᵀ(S + C)⁻¹i ≤ 100 · nis_gate` | update runs with `i` scaled onto the gate's boundary (Huber-type, bounded influence); `i` widens `C`; the reading drives the law | [`Clipped`](crate::UpdateStatus::Clipped) |
+//! | real change (payload) | `gate_reopen_after` consecutive exceedances (clipped or rejected) | `P ← c · P`, `c = min(reopen_inflation, tr P₀ / tr P)`, then the update runs ungated | [`GateReopened`](crate::UpdateStatus::GateReopened) |
 //! | timing | `dt ≤ 0` | step rejected, previous torque held | `timing_fault` |
+//! | clock jump | `resync_after` (`K`) consecutive `dt ≤ 0` rejections ([`TrackingController`](crate::TrackingController)) | re-anchored on the new clock: that sample drives the law, the next updates | `resynced`, `resyncs` |
+//! | stale torque | a torque held for `hold_timeout` (default 0.5 s) | torque zero at once (as ros2_control's `diff_drive_controller` on `cmd_vel_timeout`) | `hold_expired` |
 //! | timing | `\|dt − T\| > timing_tolerance · T` | update skipped (the model assumes period `T`), law runs | [`SkippedTiming`](crate::UpdateStatus::SkippedTiming) |
+//! | pose out of range | `\|x\|` or `\|y\|` beyond `max_position` | extrapolated pose used | `pose_rejected`, `measurement_fault` |
+//! | pose jump | farther from the last accepted pose than `pose_jump_margin · n · T · r · max_wheel_speed` (heading: that over `b`); accepted after `gate_reopen_after` in a row | extrapolated pose used | `pose_rejected`, `measurement_fault` |
+//! | estimate | an entry of `ẑ` beyond `max_estimate` or non-finite, or a non-finite diagonal of `P` | `(ẑ, P) ← (ẑ₀, P₀)`, gate warm-up restarted | `estimate_reset`, `estimate_resets` |
 //! | covariance | diagonal beyond `[p_floor, p_ceiling]`; failed factorisation (UKF) | scaled / raised / diagonal loading | `covariance_bounded`, repairs counter |
-//! | gain estimate | `Ĝ` not positive definite (true `G = T M̄⁻¹` is) | with `gain_floor`: eigenvalues `λ` of `Ĝ` replaced by `max(\|λ\|, floor·max\|λ\|)` for the law | `gain_suspect` |
+//! | gain estimate | `Ĝ` not positive definite (true `G = T M̄⁻¹` is) | with `gain_floor`, for the HCE law: eigenvalues `λ` of `Ĝ` replaced by `max(\|λ\|, floor·max\|λ\|)` for the law | `gain_suspect` |
 //! | torque | beyond `torque_limit` | saturated per wheel; the estimator gets the applied torque | `saturated` |
+//!
+//! Configuration errors are caught at construction: the builders of
+//! [`TrackingController`](crate::TrackingController) and the predictors'
+//! constructors (including a zero `ẑ₀` gain, key `z0`) return a
+//! [`ConfigError`]; fields set directly to bad values never make a step
+//! panic.
 
 use crate::error::{check, check_bound, ConfigError};
 
@@ -84,7 +96,9 @@ pub struct SafetyConfig {
     /// `Ĝ` with its eigenvalues `ĝ₁ ± ĝ₂` replaced by `max(|λ|, floor · max|λ|)`
     /// (the true `G = T M̄⁻¹` is positive definite, so a negative eigenvalue is
     /// a sign error, and a vanishing one would make the law divide by zero);
-    /// `None`: use `Ĝ` as is.
+    /// `None`: use `Ĝ` as is. It acts for the certainty-equivalence law only
+    /// (`Q₁ + Q₃ = 0`, HCE): the cautious and dual laws are regularised by
+    /// their `P_GG` term already (`gain_suspect` is flagged for all).
     /// Range: `None`, or `Some(f)` with `0 < f <= 1`.
     pub gain_floor: Option<f64>,
     /// Pose readings with `|x|` or `|y|` beyond this (m) are rejected like a
@@ -140,10 +154,17 @@ impl SafetyConfig {
 
     /// The protections for a real control loop: wheel speeds beyond
     /// 100 rad/s rejected (6 m/s at the rim of a 6.25 cm wheel), NIS gate at
-    /// χ²₂ 99.9 % armed after 400 updates and reopening after 5 rejections
-    /// with `P` inflated tenfold (at most back to `trace(P₀)`), frozen after 5
-    /// repeats while a change above 0.02 rad/s is predicted, `P` diagonal
-    /// within `[10⁻¹², 10]`, gain guard at 5 %.
+    /// χ²₂ 99.9 % on a 10-update innovation window, armed after 400 updates
+    /// and reopening after 5 exceedances with `P` inflated tenfold (at most
+    /// back to `trace(P₀)`), frozen after 5 repeats while a change above
+    /// 0.02 rad/s is predicted or commanded, `P` diagonal within
+    /// `[10⁻¹², 10]`, gain guard at 5 % (HCE), positions within 10⁴ m, pose
+    /// jumps gated at twice the reach of the wheels, `ẑ` within ±10³.
+    ///
+    /// With no fault it costs at most ~1.06 × the paper setting (median of
+    /// 100 trials, every adaptive controller; the HCE laws gain 15–30 %),
+    /// rejects 0–0.01 % of the samples and clips 0.2–0.5 % (the example
+    /// `robust_overhead` of dualctl-sim).
     #[must_use]
     pub const fn robust() -> Self {
         Self {

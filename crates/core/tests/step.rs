@@ -320,3 +320,225 @@ mod properties {
         }
     }
 }
+
+/// Issue 13: hostile inputs to the timing, limits, output and pose.
+mod hostile {
+    use super::*;
+    use dualctl_core::math::ParamCov;
+    use dualctl_core::SafetyConfig;
+
+    const T: f64 = 0.05;
+
+    fn robust_ut() -> UtController<5, 27> {
+        let mut c = ut(Mode::Dual, UkfParams::SIMULATION);
+        c.dynamic.safety = SafetyConfig::robust();
+        c.with_period(T).unwrap()
+    }
+
+    fn nu(k: usize) -> Wheels {
+        Wheels::new(8.0 + 0.01 * (k as f64).sin(), 8.0 - 0.01 * (k as f64).cos())
+    }
+
+    /// Item 10: one timestamp 10⁹ s in the future used to freeze the
+    /// controller for good (every later sample rejected as dt ≤ 0). After
+    /// `resync_after` (K) rejections it re-anchors: the law runs at the K-th
+    /// sample, the update at the next.
+    #[test]
+    fn a_future_timestamp_resynchronises_within_k_steps() {
+        let mut c = robust_ut();
+        let k_resync = c.resync_after as usize;
+        assert_eq!(k_resync, 5);
+        for k in 0..20 {
+            c.step_at(k as f64 * T, &input(k, nu(k)));
+        }
+        let jump = c.step_at(20.0 * T + 1e9, &input(20, nu(20)));
+        assert!(jump.diagnostics.timing_fault);
+        let mut statuses = Vec::new();
+        for k in 21..21 + 2 * k_resync {
+            let out = c.step_at(k as f64 * T, &input(k, nu(k)));
+            assert!(out.torque.iter().all(|v| v.is_finite()));
+            statuses.push((out.diagnostics.update, out.diagnostics.resynced));
+        }
+        // K − 1 samples held, the K-th re-anchors, then normal updates.
+        for s in &statuses[..k_resync - 1] {
+            assert_eq!(*s, (UpdateStatus::SkippedTiming, false));
+        }
+        assert_eq!(statuses[k_resync - 1], (UpdateStatus::SkippedTiming, true));
+        for s in &statuses[k_resync..] {
+            assert_eq!(*s, (UpdateStatus::Ran, false), "{statuses:?}");
+        }
+        assert_eq!(c.counters().resyncs, 1);
+        // A clock that steps 10 s back is caught the same way.
+        let t0 = 31.0 * T;
+        for k in 0..2 * k_resync {
+            c.step_at(t0 - 10.0 + k as f64 * T, &input(31 + k, nu(31 + k)));
+        }
+        let out = c.step_at(t0 - 10.0 + 10.0 * T, &input(41, nu(41)));
+        assert_eq!(out.diagnostics.update, UpdateStatus::Ran);
+        assert_eq!(c.counters().resyncs, 2);
+    }
+
+    /// Item 10: a torque held past `hold_timeout` (0.5 s) is zero.
+    #[test]
+    fn a_held_torque_is_zero_after_the_hold_timeout() {
+        let mut c = robust_ut();
+        assert_eq!(c.hold_timeout, 0.5);
+        for k in 0..20 {
+            c.step_at(k as f64 * T, &input(k, nu(k)));
+        }
+        let last = c.step_at(20.0 * T, &input(20, nu(20))).torque;
+        assert!(last.amax() > 0.0);
+        // NaN timestamps can never re-anchor: held, then zero after 0.5 s.
+        let held: Vec<(Wheels, bool)> = (21..40)
+            .map(|k| {
+                let o = c.step_at(f64::NAN, &input(k, nu(k)));
+                (o.torque, o.diagnostics.hold_expired)
+            })
+            .collect();
+        let n = (0.5 / T).round() as usize; // 10 samples = 0.5 s
+        for (tau, expired) in &held[..n - 1] {
+            assert_eq!((*tau, *expired), (last, false));
+        }
+        for (tau, expired) in &held[n - 1..] {
+            assert_eq!((*tau, *expired), (Wheels::zeros(), true));
+        }
+        assert_eq!(c.counters().hold_expired as usize, held.len() - (n - 1));
+        // With a large K the same holds for finite, backward timestamps.
+        let mut c = robust_ut().with_resync_after(1000).unwrap();
+        for k in 0..20 {
+            c.step_at(k as f64 * T, &input(k, nu(k)));
+        }
+        for k in 0..n {
+            let o = c.step_at(0.0, &input(20 + k, nu(20 + k)));
+            assert_eq!(o.torque == Wheels::zeros(), k + 1 >= n, "k = {k}");
+        }
+    }
+
+    /// Item 11: fields set directly to out-of-range values never make
+    /// `step` panic (a negative or NaN limit used to panic in `f64::clamp`),
+    /// and a bad period does not stop the updates.
+    #[test]
+    fn bad_public_fields_never_panic() {
+        for limit in [-1.0, f64::NAN, 0.0, f64::NEG_INFINITY] {
+            let mut c = robust_ut();
+            c.torque_limit = Some(limit);
+            for k in 0..5 {
+                let o = c.step_at(k as f64 * T, &input(k, nu(k)));
+                assert_eq!(o.torque, Wheels::zeros(), "limit {limit}");
+            }
+        }
+        for period in [f64::NAN, 0.0, -T, f64::INFINITY] {
+            let mut c = robust_ut();
+            c.period = Some(period);
+            c.timing_tolerance = f64::NAN;
+            let mut ran = 0;
+            for k in 0..10 {
+                let o = c.step_at(k as f64 * T, &input(k, nu(k)));
+                assert!(o.torque.iter().all(|v| v.is_finite()));
+                ran += usize::from(o.diagnostics.update == UpdateStatus::Ran);
+            }
+            assert!(ran >= 8, "period {period}: {ran} updates");
+        }
+        let mut c = robust_ut();
+        c.hold_timeout = f64::NAN;
+        c.resync_after = 0;
+        for k in 0..5 {
+            c.step_at(1.0, &input(k, nu(k)));
+        }
+    }
+
+    /// Item 13: y = 10³⁰⁰ for 400 steps used to reopen the gate and drive ẑ
+    /// to 10³⁰¹. y is bounded like ν (|y| ≤ 2 max_wheel_speed) and ẑ, P stay
+    /// finite and bounded.
+    #[test]
+    fn absurd_y_is_rejected_and_the_estimate_stays_sane() {
+        let mut c = robust_ut();
+        for k in 0..20 {
+            c.step_at(k as f64 * T, &input(k, nu(k)));
+        }
+        for k in 20..420 {
+            let mut inp = input(k, nu(k));
+            inp.measurement.y = Some(Wheels::new(1e300, -1e300));
+            let o = c.step_at(k as f64 * T, &inp);
+            assert_eq!(o.diagnostics.update, UpdateStatus::SkippedBadMeasurement);
+            assert!(o.torque.iter().all(|v| v.is_finite()));
+        }
+        let z = c.dynamic.estimator.estimate();
+        assert!(z.iter().all(|v| v.abs() <= 1e3), "{z}");
+        assert_eq!(c.counters().gate_reopened, 0);
+        let o = c.step_at(420.0 * T, &input(420, nu(420)));
+        assert!(o.torque.amax() < 100.0, "{}", o.torque);
+    }
+
+    /// Item 13: an estimate driven beyond its sane bound is reset to the
+    /// prior, counted and flagged.
+    #[test]
+    fn an_insane_estimate_is_reset_to_the_prior() {
+        let mut c = robust_ut();
+        for k in 0..5 {
+            c.step_at(k as f64 * T, &input(k, nu(k)));
+        }
+        let z_bad = ParamVec::<27>::repeat(1e301);
+        c.reset_estimate(&z_bad, &(ParamCov::<27>::identity() * 0.5));
+        let o = c.step_at(5.0 * T, &input(5, nu(5)));
+        assert!(o.diagnostics.estimate_reset);
+        assert_eq!(c.counters().estimate_resets, 1);
+        assert_eq!(*c.dynamic.estimator.estimate(), z0());
+        assert!(o.torque.iter().all(|v| v.is_finite()));
+        // The paper's setting has no such check.
+        let mut p = ut(Mode::Dual, UkfParams::SIMULATION);
+        p.reset_estimate(
+            &ParamVec::<27>::repeat(1e4),
+            &(ParamCov::<27>::identity() * 0.5),
+        );
+        let o = p.step(&input(0, nu(0)));
+        assert!(!o.diagnostics.estimate_reset);
+    }
+
+    /// Item 14: one pose sample of 10⁶ m used to give 1.4·10⁹ N m. It is
+    /// out of range; a jump of 5 m in one period is beyond what the wheels
+    /// can do; both are replaced by the extrapolated pose and flagged, and a
+    /// real relocation is accepted after `gate_reopen_after` samples.
+    #[test]
+    fn absurd_poses_are_rejected() {
+        for bad in [Pose::new(1e6, 0.0, 0.0), Pose::new(5.0, 0.0, 0.0)] {
+            let mut c = robust_ut();
+            let mut normal = robust_ut();
+            for k in 0..20 {
+                c.step_at(k as f64 * T, &input(k, nu(k)));
+                normal.step_at(k as f64 * T, &input(k, nu(k)));
+            }
+            let mut inp = input(20, nu(20));
+            inp.measurement.pose += bad;
+            let o = c.step_at(20.0 * T, &inp);
+            let n = normal.step_at(20.0 * T, &input(20, nu(20)));
+            assert!(o.diagnostics.pose_rejected && o.diagnostics.measurement_fault);
+            assert!(
+                (o.torque - n.torque).amax() < 1.0,
+                "{} vs {}",
+                o.torque,
+                n.torque
+            );
+            assert_eq!(c.counters().pose_rejected, 1);
+        }
+        // A relocation by 5 m that persists is accepted after 5 samples.
+        let mut c = robust_ut();
+        for k in 0..20 {
+            c.step_at(k as f64 * T, &input(k, nu(k)));
+        }
+        let rejected: Vec<bool> = (20..30)
+            .map(|k| {
+                let mut inp = input(k, nu(k));
+                inp.measurement.pose[1] += 5.0;
+                c.step_at(k as f64 * T, &inp).diagnostics.pose_rejected
+            })
+            .collect();
+        assert_eq!(&rejected[..5], &[true; 5]);
+        assert!(rejected[5..].iter().all(|r| !r), "{rejected:?}");
+        // The paper's setting only checks finiteness.
+        let mut p = ut(Mode::Dual, UkfParams::SIMULATION);
+        let mut inp = input(0, nu(0));
+        inp.measurement.pose[0] = 1e6;
+        assert!(!p.step(&inp).diagnostics.pose_rejected);
+    }
+}

@@ -3,9 +3,14 @@
 //! [`SafetyConfig::paper`] and [`SafetyConfig::robust`] on the same trials
 //! (Section IV-A: random load and friction, one noise sequence and one `ẑ₀`
 //! per trial, the demanding trajectory, [`TrialSetup`]), reporting per
-//! controller the median cost of each, their ratio, and the gate's
-//! false-alarm rate (gated samples per gate-armed sample; the gate's nominal
-//! rate is 0.1 %, χ²₂ at 99.9 %).
+//! controller the median cost of each, their ratio, the gate's false-alarm
+//! rate (`alarm %`: rejected samples per gate-armed sample; the gate's
+//! nominal rate is 0.1 %, χ²₂ at 99.9 %), the rate of moderate exceedances
+//! learned from with a clipped innovation (`clip %`), the steps with a
+//! suspect gain estimate (`gsusp`) and the diverged runs (paper/robust).
+//!
+//! Measured (seed 0, 100 trials): ratios 0.71 (EKF-HCE) to 1.06 (UT-DUA),
+//! rejections 0–0.01 %, exceedances 0.2–0.5 %, no divergence.
 //!
 //! ```text
 //! cargo run -p dualctl-sim --example robust_overhead [TRIALS] [SEED]
@@ -97,7 +102,10 @@ fn main() {
         "{:<8} {:>10} {:>10} {:>6} {:>7} {:>8} {:>8} {:>7} {:>7} {:>5}",
         "", "paper", "robust", "ratio", "gated", "armed", "alarm %", "clip %", "gsusp", "div"
     );
-    let robust = SafetyConfig::robust();
+    let mut robust = SafetyConfig::robust();
+    if std::env::var("NOFLOOR").is_ok() {
+        robust.gain_floor = None;
+    }
     for kind in ControllerKind::ADAPTIVE {
         let mut p = tally(kind, SafetyConfig::paper(), seed, trials);
         let mut r = tally(kind, robust, seed, trials);

@@ -7,7 +7,7 @@ use dualctl_core::{ParameterEstimator, SafetyConfig, UpdateStatus};
 use dualctl_sim::controllers::initial_estimate;
 use dualctl_sim::{
     simulate_with, AnyController, ControllerKind, ControllerSettings, Fault, SimConfig, SimResult,
-    StepRecord, Trajectory, TrajectoryKind, TrialParams, TrialRanges,
+    StepRecord, Trajectory, TrajectoryKind, TrialParams, TrialRanges, TrialSetup,
 };
 
 const T: f64 = 0.02;
@@ -328,4 +328,167 @@ fn reset_mid_run() {
         "late error {}",
         max_err(&r, 30.0, 40.0)
     );
+}
+
+/// Case 9 (issue 13, item 10): a clock jump, from the command line's
+/// `--fault clock@T,offset=S`: one sample 10⁹ s ahead used to make every
+/// later sample a dt ≤ 0 rejection (the torque held for the rest of the
+/// run); a clock stepping 10 s back used to blind the controller for 10 s.
+/// Both re-anchor within `resync_after` samples and keep tracking.
+#[test]
+fn clock_jumps_resynchronise() {
+    for fault in ["clock@20,offset=1e9,duration=0", "clock@20,offset=-10"] {
+        let (r, c) = run(ControllerKind::UtDua, &[fault], None);
+        assert_eq!(c.counters().resyncs, 1, "{fault}: {:?}", c.counters());
+        let updated_after = window(&r, 20.0, 40.0)
+            .position(|x| {
+                matches!(
+                    x.diagnostics.update,
+                    UpdateStatus::Ran | UpdateStatus::Clipped
+                )
+            })
+            .unwrap();
+        // The jump, K − 1 = 4 held samples, the re-anchoring sample, then
+        // the estimator updates again.
+        let seen: Vec<_> = window(&r, 20.0, 20.6)
+            .map(|x| x.diagnostics.update)
+            .collect();
+        assert!(
+            updated_after <= 6,
+            "{fault}: first update {updated_after}: {seen:?}"
+        );
+        let late = window(&r, 21.0, 40.0)
+            .filter(|x| x.diagnostics.update == UpdateStatus::SkippedTiming)
+            .count();
+        assert_eq!(late, 0, "{fault}");
+        assert!(max_err(&r, 20.0, 40.0) < 0.05, "{fault}");
+    }
+}
+
+/// Case 10 (issue 13, item 12): a sensor frozen from the first sample
+/// (`freeze@0,duration=40`) used to go undetected (`n_frozen = 0`): the
+/// model had not learned anything, so it predicted no change. The command
+/// moving away while the reading stays put is detected within a second.
+#[test]
+fn a_sensor_frozen_from_the_start_is_detected() {
+    for kind in [ControllerKind::UtDua, ControllerKind::EkfDua] {
+        let (r, c) = run(kind, &["freeze@0,duration=40"], None);
+        assert!(c.counters().frozen > 0, "{kind:?}: {:?}", c.counters());
+        let first = r
+            .records
+            .iter()
+            .find(|x| x.diagnostics.update == UpdateStatus::SkippedFrozen)
+            .unwrap();
+        assert!(
+            first.t < 1.0,
+            "{kind:?}: first frozen verdict at {}",
+            first.t
+        );
+        assert!(r
+            .records
+            .iter()
+            .all(|x| x.torque.iter().all(|v| v.is_finite())));
+    }
+}
+
+/// Case 11 (issue 13, item 16): fault schedules that cannot run are errors
+/// before the run, naming the value: taking off the whole platform mass
+/// (21 kg on Table I's robot), a fault at or after the end of the run.
+#[test]
+fn impossible_fault_schedules_are_refused() {
+    let robot = dualctl_core::Robot {
+        params: dualctl_core::RobotParams::neurobot(),
+        friction: dualctl_core::Friction::nominal(),
+    };
+    let s = settings(None);
+    let traj = Trajectory::builtin(TrajectoryKind::Demanding);
+    let cfg = SimConfig {
+        period: T,
+        duration: 10.0,
+        ..SimConfig::default()
+    };
+    for (fault, value) in [
+        ("payload@5,mass=-21", -21.0),
+        ("nan@10", 10.0),
+        ("spike@12", 12.0),
+    ] {
+        let mut c = AnyController::<5, 27>::build(
+            ControllerKind::UtDua,
+            &s,
+            &robot,
+            initial_estimate::<27>(4, 0.025),
+        )
+        .unwrap();
+        let faults = vec![fault.parse::<Fault>().unwrap()];
+        let e = simulate_with(&robot, &mut c, &traj, &cfg, &faults, &mut |_, _| {}).unwrap_err();
+        assert_eq!((e.key, e.value), ("faults", value), "{fault}: {e}");
+    }
+}
+
+/// Case 12 (issue 13, item 15): with no fault, `robust` used to cost up to
+/// 5 × the paper setting (false gate alarms made the filter skip the very
+/// samples it had to learn from). Now: the median cost of a Monte Carlo
+/// (here 12 trials; the 100-trial measurement is the example
+/// `robust_overhead`) is at most 1.2 × the paper's for every adaptive
+/// controller, no robust run diverges, measurements are rejected at far
+/// below the gate's nominal 0.1 %, and moderate exceedances (clipped,
+/// learned from) stay near that rate.
+#[test]
+fn robust_costs_at_most_the_paper_setting_with_no_fault() {
+    use dualctl_sim::simulate_observed;
+    let traj = Trajectory::builtin(TrajectoryKind::Demanding);
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2])
+    };
+    for kind in ControllerKind::ADAPTIVE {
+        let mut costs = [Vec::new(), Vec::new()];
+        let (mut armed, mut gated, mut clipped) = (0u64, 0u64, 0u64);
+        for (j, safety) in [SafetyConfig::paper(), SafetyConfig::robust()]
+            .into_iter()
+            .enumerate()
+        {
+            let s = ControllerSettings {
+                safety,
+                ..ControllerSettings::default()
+            };
+            for i in 0..12 {
+                let t = TrialSetup::<27>::new(
+                    0,
+                    i,
+                    &TrialRanges::default(),
+                    &s,
+                    &traj,
+                    &SimConfig::default(),
+                )
+                .unwrap();
+                let mut c = AnyController::<5, 27>::build(kind, &s, &t.robot, t.z0).unwrap();
+                let r = simulate_observed(
+                    &t.robot,
+                    &mut c,
+                    &traj,
+                    &t.sim,
+                    &[],
+                    &mut |_, _| {},
+                    &mut |rec, _| {
+                        let d = &rec.diagnostics;
+                        if d.nis_gate.is_some() {
+                            armed += 1;
+                            gated += u64::from(d.update == UpdateStatus::SkippedGated);
+                            clipped += u64::from(d.update == UpdateStatus::Clipped);
+                        }
+                    },
+                )
+                .unwrap();
+                assert!(!r.diverged, "{kind:?} trial {i} diverged");
+                costs[j].push(r.cost);
+            }
+        }
+        let (p, q) = (median(&mut costs[0]), median(&mut costs[1]));
+        assert!(q <= 1.2 * p, "{kind:?}: robust {q} vs paper {p}");
+        assert!(armed > 4000, "{kind:?}: gate armed {armed} samples");
+        let (rejected, exceeded) = (gated as f64 / armed as f64, clipped as f64 / armed as f64);
+        assert!(rejected <= 0.001, "{kind:?}: {rejected} rejected");
+        assert!(exceeded <= 0.006, "{kind:?}: {exceeded} clipped");
+    }
 }
