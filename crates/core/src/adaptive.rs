@@ -178,8 +178,8 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
         }
         let z = self.estimator.estimate();
         let p = self.estimator.covariance();
-        let insane =
-            z.iter().any(|v| !(v.abs() <= bound)) || (0..N).any(|i| !p[(i, i)].is_finite());
+        let insane = z.iter().any(|v| v.is_nan() || v.abs() > bound)
+            || (0..N).any(|i| !p[(i, i)].is_finite());
         if insane {
             let (z0, p0) = self.initial;
             self.estimator.reset(&z0, &p0);

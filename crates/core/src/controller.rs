@@ -648,7 +648,7 @@ impl<D: DynamicController> Controller for TrackingController<D> {
 
     fn step_at(&mut self, t: f64, input: &StepInput) -> StepOutput {
         let dt = self.last_time.map(|last| t - last);
-        let bad_order = !t.is_finite() || dt.is_some_and(|d| !(d > 0.0) || !d.is_finite());
+        let bad_order = !t.is_finite() || dt.is_some_and(|d| d <= 0.0 || !d.is_finite());
         let mut resynced = false;
         if bad_order {
             if let Some(mut out) = self.last_output {
@@ -688,7 +688,7 @@ impl<D: DynamicController> Controller for TrackingController<D> {
         }
         self.rejected_run = 0;
         let timing_ok = match (dt, self.valid_period()) {
-            (Some(d), Some(p)) => !((d - p).abs() > self.timing_tolerance.max(0.0) * p),
+            (Some(d), Some(p)) => (d - p).abs() <= self.timing_tolerance.max(0.0) * p,
             _ => true,
         };
         if t.is_finite() {
