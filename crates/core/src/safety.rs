@@ -11,16 +11,28 @@
 //!
 //! | fault | detection | action | status |
 //! |---|---|---|---|
-//! | NaN / ±∞ / beyond `max_wheel_speed` wheel speed (one or both wheels, not both NaN) | finiteness and bound | update skipped, `P ← P + Q_ρ`, model prediction of `ν_k` used | [`SkippedBadMeasurement`](crate::UpdateStatus::SkippedBadMeasurement) |
+//! | NaN / ±∞ / beyond `max_wheel_speed` wheel speed (one or both wheels, not both NaN); a sensor's own `y` beyond `2 · max_wheel_speed` | finiteness and bound | update skipped, `P ← P + Q_ρ`, model prediction of `ν_k` used | [`SkippedBadMeasurement`](crate::UpdateStatus::SkippedBadMeasurement) |
 //! | dropped sample | both wheel speeds NaN | as above | [`SkippedDropped`](crate::UpdateStatus::SkippedDropped) |
-//! | frozen sensor | the reading repeats `freeze_samples` times while the model predicts a change of more than `freeze_gap` | as above (the repeated reading never drives the law once frozen) | [`SkippedFrozen`](crate::UpdateStatus::SkippedFrozen) |
-//! | outlier | `iᵀ(S + C)⁻¹i > nis_gate` (χ²₂), `C` the running (last ~200 accepted) innovation covariance, after `gate_warmup` updates | update skipped; the reading still drives the law unless the statistic exceeds 100 × the gate, when the model prediction replaces it | [`SkippedGated`](crate::UpdateStatus::SkippedGated) |
-//! | real change (payload) | `gate_reopen_after` consecutive rejections | `P ← c · P`, `c = min(reopen_inflation, tr P₀ / tr P)`, then the update runs ungated | [`GateReopened`](crate::UpdateStatus::GateReopened) |
+//! | frozen sensor | the reading repeats `freeze_samples` times while the model predicts a change of more than `freeze_gap`, or while the command moves more than `freeze_gap` away from its value when the reading was first seen (this catches a sensor frozen from the first sample) | as above (the repeated reading never drives the law once frozen) | [`SkippedFrozen`](crate::UpdateStatus::SkippedFrozen) |
+//! | outlier | `iᵀ(S + C)⁻¹i > 100 · nis_gate` (χ²₂), `C` the running innovation covariance (window `gate_window`), after `gate_warmup` updates | update skipped; the model prediction replaces the reading for control | [`SkippedGated`](crate::UpdateStatus::SkippedGated) |
+//! | moderate exceedance (a manoeuvre's model error, a real change) | `nis_gate < iᵀ(S + C)⁻¹i ≤ 100 · nis_gate` | update runs with `i` scaled onto the gate's boundary (Huber-type, bounded influence); `i` widens `C`; the reading drives the law | [`Clipped`](crate::UpdateStatus::Clipped) |
+//! | real change (payload) | `gate_reopen_after` consecutive exceedances (clipped or rejected) | `P ← c · P`, `c = min(reopen_inflation, tr P₀ / tr P)`, then the update runs ungated | [`GateReopened`](crate::UpdateStatus::GateReopened) |
 //! | timing | `dt ≤ 0` | step rejected, previous torque held | `timing_fault` |
+//! | clock jump | `resync_after` (`K`) consecutive `dt ≤ 0` rejections ([`TrackingController`](crate::TrackingController)) | re-anchored on the new clock: that sample drives the law, the next updates | `resynced`, `resyncs` |
+//! | stale torque | a torque held for `hold_timeout` (default 0.5 s) | torque zero at once (as ros2_control's `diff_drive_controller` on `cmd_vel_timeout`) | `hold_expired` |
 //! | timing | `\|dt − T\| > timing_tolerance · T` | update skipped (the model assumes period `T`), law runs | [`SkippedTiming`](crate::UpdateStatus::SkippedTiming) |
+//! | pose out of range | `\|x\|` or `\|y\|` beyond `max_position` | extrapolated pose used | `pose_rejected`, `measurement_fault` |
+//! | pose jump | farther from the last accepted pose than `pose_jump_margin · n · T · r · max_wheel_speed` (heading: that over `b`); accepted after `gate_reopen_after` in a row | extrapolated pose used | `pose_rejected`, `measurement_fault` |
+//! | estimate | an entry of `ẑ` beyond `max_estimate` or non-finite, or a non-finite diagonal of `P` | `(ẑ, P) ← (ẑ₀, P₀)`, gate warm-up restarted | `estimate_reset`, `estimate_resets` |
 //! | covariance | diagonal beyond `[p_floor, p_ceiling]`; failed factorisation (UKF) | scaled / raised / diagonal loading | `covariance_bounded`, repairs counter |
-//! | gain estimate | `Ĝ` not positive definite (true `G = T M̄⁻¹` is) | with `gain_floor`: eigenvalues `λ` of `Ĝ` replaced by `max(\|λ\|, floor·max\|λ\|)` for the law | `gain_suspect` |
+//! | gain estimate | `Ĝ` not positive definite (true `G = T M̄⁻¹` is) | with `gain_floor`, for the HCE law: eigenvalues `λ` of `Ĝ` replaced by `max(\|λ\|, floor·max\|λ\|)` for the law | `gain_suspect` |
 //! | torque | beyond `torque_limit` | saturated per wheel; the estimator gets the applied torque | `saturated` |
+//!
+//! Configuration errors are caught at construction: the builders of
+//! [`TrackingController`](crate::TrackingController) and the predictors'
+//! constructors (including a zero `ẑ₀` gain, key `z0`) return a
+//! [`ConfigError`]; fields set directly to bad values never make a step
+//! panic.
 
 use crate::error::{check, check_bound, ConfigError};
 
@@ -53,6 +65,11 @@ pub struct SafetyConfig {
     /// the plant the filter's innovation covariance is not yet calibrated.
     /// Range: any.
     pub gate_warmup: u32,
+    /// Window `W` (updates) of the running innovation covariance `C` of the
+    /// gate: `C ← (1 − w) C + w i iᵀ`, `w = 1 / min(n, W)`, over the accepted
+    /// innovations and the gated ones below the gross-outlier level (100 ×
+    /// the gate). Range: `gate_window >= 1`.
+    pub gate_window: u32,
     /// Consecutive gate rejections after which the gate reopens.
     /// Range: `gate_reopen_after >= 1` (0 would reopen the gate at every
     /// update, i.e. never gate).
@@ -79,9 +96,35 @@ pub struct SafetyConfig {
     /// `Ĝ` with its eigenvalues `ĝ₁ ± ĝ₂` replaced by `max(|λ|, floor · max|λ|)`
     /// (the true `G = T M̄⁻¹` is positive definite, so a negative eigenvalue is
     /// a sign error, and a vanishing one would make the law divide by zero);
-    /// `None`: use `Ĝ` as is.
+    /// `None`: use `Ĝ` as is. It acts for the certainty-equivalence law only
+    /// (`Q₁ + Q₃ = 0`, HCE): the cautious and dual laws are regularised by
+    /// their `P_GG` term already (`gain_suspect` is flagged for all).
     /// Range: `None`, or `Some(f)` with `0 < f <= 1`.
     pub gain_floor: Option<f64>,
+    /// Pose readings with `|x|` or `|y|` beyond this (m) are rejected like a
+    /// non-finite pose (the extrapolated pose replaces them).
+    /// Range: `max_position > 0`; `+∞` (no bound) allowed.
+    pub max_position: f64,
+    /// Pose jump gate: a pose reading farther from the last accepted pose
+    /// than `margin · n · T · r · max_wheel_speed` (m; heading: that over
+    /// `b`, rad) is rejected, `n` the number of periods since the last
+    /// accepted pose, `r`, `b` the wheel radius and half axle of the
+    /// kinematic law. `r · max_wheel_speed` bounds the speed of every point
+    /// of the rim, so no real motion exceeds it with `margin >= 1`; the margin
+    /// absorbs pose noise and timing jitter. After `gate_reopen_after`
+    /// consecutive rejections the reading is accepted (a real relocation,
+    /// e.g. a localisation reset). Needs a finite `max_wheel_speed` and a
+    /// period; `None` disables it.
+    /// Range: `None`, or `Some(m)` with `m >= 1`, finite.
+    pub pose_jump_margin: Option<f64>,
+    /// Sanity bound on the estimate: when an entry of `ẑ` exceeds this in
+    /// magnitude or is non-finite, or `P` has a non-finite diagonal, `(ẑ, P)`
+    /// are reset to the prior `(ẑ₀, P₀)`, counted
+    /// ([`estimate_resets`](FaultCounters::estimate_resets)) and flagged
+    /// ([`estimate_reset`](crate::StepDiagnostics::estimate_reset)).
+    /// `+∞`: no check (the paper's setting).
+    /// Range: `max_estimate > 0`; `+∞` allowed.
+    pub max_estimate: f64,
 }
 
 /// `χ²₂` quantile at 99.9 %: `−2 ln(0.001)`.
@@ -95,6 +138,7 @@ impl SafetyConfig {
             max_wheel_speed: f64::INFINITY,
             nis_gate: None,
             gate_warmup: 0,
+            gate_window: 200,
             gate_reopen_after: 5,
             reopen_inflation: 10.0,
             freeze_samples: 0,
@@ -102,21 +146,32 @@ impl SafetyConfig {
             p_floor: 0.0,
             p_ceiling: f64::INFINITY,
             gain_floor: None,
+            max_position: f64::INFINITY,
+            pose_jump_margin: None,
+            max_estimate: f64::INFINITY,
         }
     }
 
     /// The protections for a real control loop: wheel speeds beyond
     /// 100 rad/s rejected (6 m/s at the rim of a 6.25 cm wheel), NIS gate at
-    /// χ²₂ 99.9 % armed after 400 updates and reopening after 5 rejections
-    /// with `P` inflated tenfold (at most back to `trace(P₀)`), frozen after 5
-    /// repeats while a change above 0.02 rad/s is predicted, `P` diagonal
-    /// within `[10⁻¹², 10]`, gain guard at 5 %.
+    /// χ²₂ 99.9 % on a 10-update innovation window, armed after 400 updates
+    /// and reopening after 5 exceedances with `P` inflated tenfold (at most
+    /// back to `trace(P₀)`), frozen after 5 repeats while a change above
+    /// 0.02 rad/s is predicted or commanded, `P` diagonal within
+    /// `[10⁻¹², 10]`, gain guard at 5 % (HCE), positions within 10⁴ m, pose
+    /// jumps gated at twice the reach of the wheels, `ẑ` within ±10³.
+    ///
+    /// With no fault it costs at most ~1.06 × the paper setting (median of
+    /// 100 trials, every adaptive controller; the HCE laws gain 15–30 %),
+    /// rejects 0–0.01 % of the samples and clips 0.2–0.5 % (the example
+    /// `robust_overhead` of dualctl-sim).
     #[must_use]
     pub const fn robust() -> Self {
         Self {
             max_wheel_speed: 100.0,
             nis_gate: Some(CHI2_2_999),
             gate_warmup: 400,
+            gate_window: 10,
             gate_reopen_after: 5,
             reopen_inflation: 10.0,
             freeze_samples: 5,
@@ -124,6 +179,9 @@ impl SafetyConfig {
             p_floor: 1e-12,
             p_ceiling: 10.0,
             gain_floor: Some(0.05),
+            max_position: 1e4,
+            pose_jump_margin: Some(2.0),
+            max_estimate: 1e3,
         }
     }
 }
@@ -135,6 +193,14 @@ impl SafetyConfig {
         check_max_wheel_speed(self.max_wheel_speed)?;
         if let Some(g) = self.nis_gate {
             check(g > 0.0, "nis_gate", "nis_gate", g, "> 0 (or none)")?;
+        }
+        if self.gate_window == 0 {
+            return Err(ConfigError::keyed(
+                "gate_window",
+                "gate_window",
+                0.0,
+                ">= 1",
+            ));
         }
         if self.gate_reopen_after == 0 {
             return Err(ConfigError::keyed(
@@ -186,6 +252,27 @@ impl SafetyConfig {
                 "in (0, 1] (or none)",
             )?;
         }
+        check_bound(
+            self.max_position > 0.0,
+            "max_position",
+            self.max_position,
+            "> 0 m (inf: no bound)",
+        )?;
+        if let Some(m) = self.pose_jump_margin {
+            check(
+                m >= 1.0,
+                "pose_jump_margin",
+                "pose_jump_margin",
+                m,
+                ">= 1 (or none)",
+            )?;
+        }
+        check_bound(
+            self.max_estimate > 0.0,
+            "max_estimate",
+            self.max_estimate,
+            "> 0 (inf: no check)",
+        )?;
         Ok(())
     }
 }
@@ -227,4 +314,17 @@ pub struct FaultCounters {
     pub covariance: u64,
     /// Estimator resets.
     pub resets: u64,
+    /// Re-anchorings on a new clock after consecutive rejected timestamps.
+    pub resyncs: u64,
+    /// Rejected steps whose held torque had passed the hold timeout (zero
+    /// torque).
+    pub hold_expired: u64,
+    /// Pose readings rejected as out of range or as an impossible jump
+    /// (finite ones; a non-finite pose counts in `bad_measurement` only).
+    pub pose_rejected: u64,
+    /// Resets of `(ẑ, P)` to the prior because they left their sane bounds.
+    pub estimate_resets: u64,
+    /// Updates whose innovation exceeded the gate moderately and was clipped
+    /// onto its boundary.
+    pub clipped: u64,
 }
