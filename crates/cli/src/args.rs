@@ -205,7 +205,9 @@ pub fn flagged(e: dualctl_study::StudyError, overrides: &Overrides) -> CliError 
     }
 }
 
-fn flag_error(e: &ConfigError, flag: Option<&str>) -> CliError {
+/// A configuration error in the CLI's words: `invalid FLAG VALUE: must be …`
+/// when a flag set the key.
+pub fn flag_error(e: &ConfigError, flag: Option<&str>) -> CliError {
     match flag {
         Some(flag) => CliError::Usage(format!("invalid {flag} {}: must be {}", e.value, e.allowed)),
         None => CliError::Usage(e.to_string()),

@@ -227,6 +227,17 @@ pub fn run(a: &ExperimentArgs) -> Result<(), CliError> {
     let mut plan = sc.build()?;
     plan.faults.extend(a.faults.iter().copied());
     dualctl_study::experiment::check(a.which, &plan).map_err(|e| flagged(e, &overrides))?;
+    let e = &plan.scenario.experiment;
+    for (test, duration) in [
+        (Which::Tracking, e.tracking_duration()),
+        (Which::LineReset, e.line_duration()),
+    ] {
+        if a.which == test || a.which == Which::All {
+            plan.scenario
+                .check_faults_within(&plan.faults, duration)
+                .map_err(|e| crate::args::flag_error(&e, Some("--fault")))?;
+        }
+    }
     dualctl_study::space::check_space(
         a.out.as_deref().unwrap_or(std::path::Path::new("runs")),
         "timeseries-*.csv",

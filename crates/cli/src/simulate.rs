@@ -51,6 +51,9 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     let plan = a.run.resolve(extra)?.build()?;
     let mut faults = plan.faults.clone();
     faults.extend(a.faults.iter().copied());
+    plan.scenario
+        .check_faults(&faults)
+        .map_err(|e| crate::args::flag_error(&e, Some("--fault")))?;
     dualctl_study::simulate::check(&plan, a.controller)?;
     let steps = dualctl_sim::session::step_count(plan.sim.period, plan.sim.duration)
         .map_err(dualctl_study::StudyError::from)?;

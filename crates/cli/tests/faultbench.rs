@@ -19,7 +19,10 @@ fn faultbench_writes_the_matrix_and_refuses_bad_input_before_any_file() {
             "--controllers ntna",
         ),
         (&["faultbench", "--seeds", "0", "--out", o][..], "--seeds 0"),
-        (&["faultbench", "--threads", "0", "--out", o][..], "--threads 0"),
+        (
+            &["faultbench", "--threads", "0", "--out", o][..],
+            "--threads 0",
+        ),
     ] {
         let r = run(args);
         let err = String::from_utf8_lossy(&r.stderr);
@@ -55,7 +58,10 @@ fn faultbench_writes_the_matrix_and_refuses_bad_input_before_any_file() {
     // Every run of a reset row raised the `resets` flag (the counter is
     // the controller's own record of the reset).
     for line in runs.lines().filter(|l| l.starts_with("resets,")) {
-        assert!(line.ends_with("resets") || line.contains("+resets"), "{line}");
+        assert!(
+            line.ends_with("resets") || line.contains("+resets"),
+            "{line}"
+        );
     }
     let md = std::fs::read_to_string(out.join("faultbench.md")).unwrap();
     assert!(md.contains("| storm | extreme |"), "{md}");

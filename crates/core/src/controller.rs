@@ -416,6 +416,16 @@ impl<D: DynamicController> TrackingController<D> {
         Ok(())
     }
 
+    /// The ranges of the loop settings alone, for front-ends that hold
+    /// them apart from a controller: [`hold_timeout`](Self::hold_timeout)
+    /// (key `hold_timeout`) then [`resync_after`](Self::resync_after) (key
+    /// `resync_after`).
+    pub fn validate_loop_settings(hold_timeout: f64, resync_after: u32) -> Result<(), ConfigError> {
+        check_hold_timeout(hold_timeout)?;
+        check_resync_after(resync_after)?;
+        Ok(())
+    }
+
     /// Sets the per-wheel torque limit (N m; `None`: no saturation).
     /// Errors (key `torque_limit`) unless `None` or `Some(l)` with `l > 0`
     /// (`+∞` allowed).

@@ -156,6 +156,14 @@ pub struct ControllerSettings {
     pub torque_limit: Option<f64>,
     /// Hidden neurons `L` of the MLP (default 5; one of [`SUPPORTED_NEURONS`]).
     pub neurons: usize,
+    /// How long a held torque is kept while samples are rejected before it
+    /// becomes zero (s; default 0.5, ros2_control's `cmd_vel_timeout`; see
+    /// [`TrackingController::hold_timeout`](dualctl_core::TrackingController::hold_timeout)).
+    pub hold_timeout: f64,
+    /// Consecutive rejected timestamps after which the controller
+    /// re-anchors on the new clock (default 5; see
+    /// [`TrackingController::resync_after`](dualctl_core::TrackingController::resync_after)).
+    pub resync_after: u32,
 }
 
 /// The network sizes `L` that are compiled in (`N = 5L + 2` must be a
@@ -210,6 +218,8 @@ impl Default for ControllerSettings {
             safety: SafetyConfig::paper(),
             torque_limit: None,
             neurons: 5,
+            hold_timeout: dualctl_core::controller::DEFAULT_HOLD_TIMEOUT,
+            resync_after: dualctl_core::controller::DEFAULT_RESYNC_AFTER,
         }
     }
 }
@@ -331,16 +341,24 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
         if let Some(l) = settings.torque_limit {
             check_positive(l, "torque limit")?;
         }
-        built.configure(settings.torque_limit, settings.period)
+        built.configure(settings)
     }
 
-    fn configure(self, limit: Option<f64>, period: f64) -> Result<Self, ConfigError> {
+    /// Applies the loop settings every controller shares: torque limit,
+    /// period, hold timeout and re-synchronisation.
+    fn configure(self, s: &ControllerSettings) -> Result<Self, ConfigError> {
+        macro_rules! loop_settings {
+            ($c:expr) => {
+                $c.with_torque_limit(s.torque_limit)?
+                    .with_period(s.period)?
+                    .with_hold_timeout(s.hold_timeout)?
+                    .with_resync_after(s.resync_after)?
+            };
+        }
         Ok(match self {
-            Self::ComputedTorque(c) => {
-                Self::ComputedTorque(c.with_torque_limit(limit)?.with_period(period)?)
-            }
-            Self::Ekf(c) => Self::Ekf(c.with_torque_limit(limit)?.with_period(period)?),
-            Self::Ut(c) => Self::Ut(c.with_torque_limit(limit)?.with_period(period)?),
+            Self::ComputedTorque(c) => Self::ComputedTorque(loop_settings!(c)),
+            Self::Ekf(c) => Self::Ekf(loop_settings!(c)),
+            Self::Ut(c) => Self::Ut(loop_settings!(c)),
         })
     }
 

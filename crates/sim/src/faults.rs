@@ -414,6 +414,11 @@ pub struct FaultScheduleError {
     pub fault: String,
     /// What is wrong (one line).
     pub message: String,
+    /// The fault as an error shows it (`payload@5 (mass = -21 kg)`).
+    pub value: String,
+    /// What is allowed, phrased to follow "must be" (`before the end of
+    /// the run (t < 40 s)`).
+    pub allowed: String,
     /// The same as a [`ConfigError`](dualctl_core::ConfigError) (key
     /// `faults`), for callers that report those.
     pub config: dualctl_core::ConfigError,
@@ -434,6 +439,10 @@ pub fn check_schedule(
                 message: format!(
                     "fault '{f}': time {} s is at or after the end of the run ({duration} s); a fault must start before the end (t < {duration} s)",
                     f.at
+                ),
+                value: f.to_string(),
+                allowed: format!(
+                    "before the end of the run (t < {duration} s; a fault at or after the end never fires)"
                 ),
                 config: dualctl_core::ConfigError::keyed(
                     "faults",
@@ -462,6 +471,11 @@ pub fn check_schedule(
                         message: format!(
                             "fault '{f}': mass={mass} kg cannot be applied to the robot (platform mass {} kg then): {e}; a removed mass must leave the platform's mass and inertia positive (mass > -{} kg here)",
                             r.params.m_c, r.params.m_c
+                        ),
+                        value: format!("{f} (mass = {mass} kg)"),
+                        allowed: format!(
+                            "a change that leaves the platform's mass and inertia positive (mass > -{} kg here)",
+                            r.params.m_c
                         ),
                         config: dualctl_core::ConfigError::keyed(
                             "faults",

@@ -175,6 +175,11 @@ pub struct ControllerSection {
     pub safety: SafetyPreset,
     /// Per-wheel torque limit (N m; 0 = none).
     pub torque_limit: f64,
+    /// A torque held while samples are rejected becomes zero after this (s).
+    pub hold_timeout: f64,
+    /// Consecutive rejected timestamps before the controller re-anchors on
+    /// the new clock.
+    pub resync_after: u32,
 }
 
 impl Default for ControllerSection {
@@ -200,6 +205,8 @@ impl Default for ControllerSection {
             q3_ratio: c.q3_ratio,
             safety: SafetyPreset::Paper,
             torque_limit: 0.0,
+            hold_timeout: c.hold_timeout,
+            resync_after: c.resync_after,
         }
     }
 }
@@ -1072,11 +1079,36 @@ impl Scenario {
         let doc = toml::Value::try_from(self).map_err(|e| err("scenario", "?", &e.to_string()))?;
         check_study_bounds(&doc)?;
         self.check_run_length()?;
+        let mut faults = Vec::with_capacity(self.faults.len());
         for f in &self.faults {
-            f.parse::<Fault>()
-                .map_err(|e| err("faults", format!("\"{f}\""), &e.message))?;
+            faults.push(
+                f.parse::<Fault>()
+                    .map_err(|e| err("faults", format!("\"{f}\""), &e.message))?,
+            );
         }
+        self.check_faults(&faults)?;
         Ok(())
+    }
+
+    /// Checks a fault schedule against this scenario's run
+    /// ([`check_schedule`](dualctl_sim::faults::check_schedule): every
+    /// fault starts before the end, payload changes leave a valid robot),
+    /// for the scenario's own `faults` and for those a front-end adds (the
+    /// CLI's `--fault`). Key `faults`.
+    pub fn check_faults(&self, faults: &[Fault]) -> Result<(), ConfigError> {
+        let trajectory = self.trajectory()?;
+        self.check_faults_within(
+            faults,
+            dualctl_core::ReferenceTrajectory::duration(&trajectory),
+        )
+    }
+
+    /// [`check_faults`](Self::check_faults) for a run of `duration` s (an
+    /// experiment's test).
+    pub fn check_faults_within(&self, faults: &[Fault], duration: f64) -> Result<(), ConfigError> {
+        let robot = self.robot()?;
+        dualctl_sim::faults::check_schedule(faults, &robot, duration)
+            .map_err(|e| err("faults", e.value, &e.allowed))
     }
 
     /// The run's length: the trajectory's duration (its own, or
@@ -1171,7 +1203,11 @@ impl Scenario {
         )?;
         UkfParams::new(c.alpha, c.beta, c.kappa, 5 * c.neurons + 2)?;
         KinematicGains::new(c.k1, c.k2, c.k3)?;
-        ComputedTorque::validate_k_d(c.k_d)
+        ComputedTorque::validate_k_d(c.k_d)?;
+        dualctl_core::TrackingController::<ComputedTorque>::validate_loop_settings(
+            c.hold_timeout,
+            c.resync_after,
+        )
     }
 
     /// The simulated robot.
@@ -1233,6 +1269,8 @@ impl Scenario {
             safety: c.safety.config(),
             torque_limit: (c.torque_limit > 0.0).then_some(c.torque_limit),
             neurons: c.neurons,
+            hold_timeout: c.hold_timeout,
+            resync_after: c.resync_after,
         })
     }
 

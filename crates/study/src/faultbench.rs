@@ -119,7 +119,13 @@ fn drops(period: f64, every: u64, keep: u64) -> Vec<String> {
 /// The faults of `row` at `level` for a robot with viscous friction
 /// `friction` (right, left), a run of `duration` s at period `period`.
 #[must_use]
-pub fn case(row: &'static str, level: Level, friction: [f64; 2], period: f64, duration: f64) -> Case {
+pub fn case(
+    row: &'static str,
+    level: Level,
+    friction: [f64; 2],
+    period: f64,
+    duration: f64,
+) -> Case {
     let moderate = level == Level::Moderate;
     let t = ONSET;
     let mut onset = t;
@@ -632,9 +638,12 @@ impl FaultBench {
         let mut s = if c.diverged > 0 {
             format!("{}/{} div", c.diverged, c.seeds)
         } else {
-            let peak = c.peak_error_median.map_or("-".into(), |p| format!("{p:.2} m"));
+            let peak = c
+                .peak_error_median
+                .map_or("-".into(), |p| format!("{p:.2} m"));
             let rec = if 2 * c.recovered >= c.seeds {
-                c.recovery_median.map_or("-".into(), |r| format!("{r:.1} s"))
+                c.recovery_median
+                    .map_or("-".into(), |r| format!("{r:.1} s"))
             } else {
                 "never".to_string()
             };
@@ -834,9 +843,24 @@ mod tests {
             }
         }
         // The drop rows drop 20 % and 90 % of the 200 samples of 10 s.
-        assert_eq!(case("drop", Level::Moderate, [0.1; 2], 0.05, 40.0).specs.len(), 40);
-        assert_eq!(case("drop", Level::Extreme, [0.1; 2], 0.05, 40.0).specs.len(), 180);
-        assert_eq!(case("resets", Level::Extreme, [0.1; 2], 0.05, 40.0).specs.len(), 30);
+        assert_eq!(
+            case("drop", Level::Moderate, [0.1; 2], 0.05, 40.0)
+                .specs
+                .len(),
+            40
+        );
+        assert_eq!(
+            case("drop", Level::Extreme, [0.1; 2], 0.05, 40.0)
+                .specs
+                .len(),
+            180
+        );
+        assert_eq!(
+            case("resets", Level::Extreme, [0.1; 2], 0.05, 40.0)
+                .specs
+                .len(),
+            30
+        );
         let f = case("friction", Level::Extreme, [0.1, 0.2], 0.05, 40.0);
         assert_eq!(f.specs, vec!["friction@25,right=1,left=2".to_string()]);
     }
