@@ -45,6 +45,29 @@ impl From<StudyError> for CliError {
                         "'{}' is incomplete or from another study; use --force to discard it",
                         p.display()
                     ),
+                    Refusal::InUse(pid) => format!(
+                        "{d} is in use by pid {} (another dualctl writes there; nothing was changed)",
+                        dualctl_study::error::pid_text(pid)
+                    ),
+                    Refusal::NotOurs(p) => format!(
+                        "refusing to overwrite '{}': dualctl did not write it (not in {d}/.dualctl-manifest.json); move it away or use --force",
+                        p.display()
+                    ),
+                    Refusal::SettingDiffers {
+                        key,
+                        journal,
+                        this_run,
+                    } => format!(
+                        "--resume: the settings differ from those of the run in '{d}': {key}: journal has {journal}, this run {this_run}; nothing was changed"
+                    ),
+                    Refusal::ForeignJournal {
+                        journal,
+                        found,
+                        expected,
+                    } => format!(
+                        "--resume: '{}' belongs to another run (settings hash {found}, this run {expected}) and its montecarlo.json is missing; nothing was changed (use --force to discard it)",
+                        journal.display()
+                    ),
                     other => format!("'{d}': refused ({other:?})"),
                 })
             }

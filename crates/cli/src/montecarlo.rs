@@ -5,7 +5,7 @@ use crate::error::CliError;
 use crate::progress::Progress;
 use clap::Args;
 use dualctl_study::journal::Existing;
-use dualctl_study::write::prepare_out_dir;
+use dualctl_study::write::{prepare_out, OutMode};
 
 /// Arguments of `dualctl montecarlo`.
 #[derive(Debug, Clone, Args)]
@@ -34,7 +34,14 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
     }
     let plan = a.run.resolve(extra)?.build()?;
     let trials = plan.scenario.montecarlo.trials;
-    let dir = prepare_out_dir(a.run.out.as_deref(), "montecarlo", a.run.force || a.resume)?;
+    let mode = if a.resume {
+        OutMode::Resume
+    } else if a.run.force {
+        OutMode::Force
+    } else {
+        OutMode::Fresh
+    };
+    let dir = prepare_out(a.run.out.as_deref(), "montecarlo", mode)?;
     let existing = if a.resume {
         Existing::Resume
     } else if a.run.force {
@@ -47,6 +54,7 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
         progress.update(done, total)
     })?;
     progress.finish();
+    crate::progress::print_warnings(&out.warnings);
     print!("{}", out.analysis.table_text());
     println!(
         "{} trials x 8 controllers in {:.1} s -> {}",

@@ -66,3 +66,18 @@ impl Progress {
         }
     }
 }
+
+/// Prints the journal lines dropped on resume (at most 20, then a count)
+/// to standard error.
+pub fn print_warnings(warnings: &[dualctl_study::journal::JournalWarning]) {
+    const SHOWN: usize = 20;
+    for w in warnings.iter().take(SHOWN) {
+        eprintln!("dualctl: warning: {w}");
+    }
+    if warnings.len() > SHOWN {
+        eprintln!(
+            "dualctl: warning: ... and {} more dropped journal lines",
+            warnings.len() - SHOWN
+        );
+    }
+}

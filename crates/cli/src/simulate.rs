@@ -53,15 +53,12 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     faults.extend(a.faults.iter().copied());
     dualctl_study::simulate::check(&plan, a.controller)?;
     let dir = prepare_out_dir(a.run.out.as_deref(), a.controller.name(), a.run.force)?;
-    let result = dualctl_study::simulate::run(&plan, a.controller, &faults)?;
-    dualctl_study::simulate::write_outputs(
+    let result = dualctl_study::simulate::run_into(
         &dir,
         &plan,
         a.run.scenario.as_deref(),
         a.controller,
-        &plan.robot,
         &faults,
-        &result,
     )?;
     println!(
         "{}: cost {}, max pose error {:.4}, max |tau| {:.3} N m -> {}",

@@ -4,7 +4,7 @@ use crate::error::CliError;
 use crate::progress::Progress;
 use clap::Args;
 use dualctl_study::design::{Study, StudyOptions};
-use dualctl_study::write::prepare_out_dir;
+use dualctl_study::write::{prepare_out, OutMode};
 use std::path::PathBuf;
 
 /// Arguments of `dualctl study`.
@@ -41,11 +41,14 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
         .out
         .as_ref()
         .is_some_and(|d| d.join("study.json").exists());
-    let dir = prepare_out_dir(
-        a.out.as_deref(),
-        "study",
-        a.force || a.resume || holds_study,
-    )?;
+    let mode = if a.force {
+        OutMode::Force
+    } else if a.resume || holds_study {
+        OutMode::Resume
+    } else {
+        OutMode::Fresh
+    };
+    let dir = prepare_out(a.out.as_deref(), "study", mode)?;
     let started = std::time::Instant::now();
     let progress = Progress::new(study.points.len() as u64, "study", "points");
     let out = dualctl_study::design::run(
@@ -59,6 +62,7 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
         &|done, total| progress.update(done as u64, total as u64),
     )?;
     progress.finish();
+    crate::progress::print_warnings(&out.warnings);
     print!("{}", out.text);
     println!(
         "{} points x {} trials x 8 controllers in {:.1} s -> {}",

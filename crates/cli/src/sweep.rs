@@ -7,7 +7,7 @@ use crate::progress::Progress;
 use clap::{Args, Subcommand};
 use dualctl_study::design::StudyOptions;
 use dualctl_study::sweep::Sweep;
-use dualctl_study::write::prepare_out_dir;
+use dualctl_study::write::{prepare_out, OutMode};
 use toml::Value;
 
 /// The swept setting.
@@ -95,16 +95,21 @@ pub fn run(cmd: &SweepCmd) -> Result<(), CliError> {
         .study(&base, common.trials)
         .map_err(|e| flagged(e, &flags))?;
     let name = sweep.name();
+    // A folder holding a study is left to the study's own refusal, which
+    // names --resume and --force.
     let holds_study = common
         .run
         .out
         .as_ref()
         .is_some_and(|d| d.join("study.json").exists());
-    let dir = prepare_out_dir(
-        common.run.out.as_deref(),
-        &format!("sweep-{name}"),
-        common.run.force || common.resume || holds_study,
-    )?;
+    let mode = if common.run.force {
+        OutMode::Force
+    } else if common.resume || holds_study {
+        OutMode::Resume
+    } else {
+        OutMode::Fresh
+    };
+    let dir = prepare_out(common.run.out.as_deref(), &format!("sweep-{name}"), mode)?;
     let started = std::time::Instant::now();
     let progress = Progress::new(study.points.len() as u64, "sweep", "points");
     let out = dualctl_study::design::run(
@@ -118,6 +123,7 @@ pub fn run(cmd: &SweepCmd) -> Result<(), CliError> {
         &|done, total| progress.update(done as u64, total as u64),
     )?;
     progress.finish();
+    crate::progress::print_warnings(&out.warnings);
     print!("{}", out.text);
     println!(
         "sweep {name}: {} points x {} trials x 8 controllers in {:.1} s -> {}",

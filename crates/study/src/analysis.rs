@@ -557,7 +557,7 @@ impl Analysis {
         for c in &self.controllers {
             bx = bx.with_group(label(c), c.costs.clone());
         }
-        dualctl_plot::save(
+        crate::write::save_figure(
             &Figure::new("Fig. 6: boxplot of the cost distributions")
                 .with_columns(1)
                 .with_panel_size(1000, 560)
@@ -568,7 +568,7 @@ impl Analysis {
         for m in self.means_ci() {
             mp = mp.with_group(m);
         }
-        dualctl_plot::save(
+        crate::write::save_figure(
             &Figure::new("Fig. 7: means plot of the log-transformed costs")
                 .with_columns(1)
                 .with_panel_size(900, 520)
@@ -596,7 +596,7 @@ impl Analysis {
                     logs,
                 ));
         }
-        dualctl_plot::save(&fig, &dir.join("normality"))?;
+        crate::write::save_figure(&fig, &dir.join("normality"))?;
         Ok(())
     }
 

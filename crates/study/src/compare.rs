@@ -77,7 +77,7 @@ pub fn run(
     cfg_a.initial_error = initial_error;
     let (results, path_runs) =
         with_neurons!(plan.settings.neurons, run_l(plan, &plan.robot, &cfg_a, dir))??;
-    dualctl_plot::save(&fig5(&path_runs, &results), &dir.join("fig5"))?;
+    crate::write::save_figure(&fig5(&path_runs, &results), &dir.join("fig5"))?;
     let c = Comparison { results, path_runs };
     write_json(
         &dir.join("run.json"),

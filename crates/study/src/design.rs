@@ -530,6 +530,9 @@ pub struct StudyOutcome {
     pub points: Vec<(Analysis, Vec<CostRow>)>,
     /// The printed summary.
     pub text: String,
+    /// Journal lines dropped on resume, over all points (their trials were
+    /// run again).
+    pub warnings: Vec<crate::journal::JournalWarning>,
 }
 
 #[derive(Serialize)]
@@ -574,6 +577,18 @@ pub fn run(
         source: e.into(),
     })?;
     let meta_path = dir.join("study.json");
+    // Refuse before anything runs if an output would overwrite a file
+    // dualctl did not write.
+    crate::write::check_claimable(
+        dir,
+        &[
+            "study.json",
+            "study.csv",
+            "pairs.csv",
+            "claims.csv",
+            "report.md",
+        ],
+    )?;
     if meta_path.exists() {
         let old = std::fs::read_to_string(&meta_path).map_err(StudyError::io(&meta_path))?;
         let same = serde_json::from_str::<serde_json::Value>(&old).ok() == Some(meta_value.clone());
@@ -593,6 +608,11 @@ pub fn run(
             let _ = std::fs::remove_dir_all(dir.join("points"));
         }
     }
+    crate::write::set_identity(
+        dir,
+        "study",
+        Some(crate::journal::settings_hash(&meta_value.to_string())),
+    )?;
     write_json(&meta_path, &meta_value)?;
     let existing = if options.resume {
         Existing::Resume
@@ -600,6 +620,7 @@ pub fn run(
         Existing::Overwrite
     };
     let mut results = Vec::new();
+    let mut warnings = Vec::new();
     for (i, p) in study.points.iter().enumerate() {
         let pdir = dir.join("points").join(format!("{i:03}"));
         std::fs::create_dir_all(&pdir).map_err(StudyError::io(&pdir))?;
@@ -614,6 +635,7 @@ pub fn run(
             existing
         };
         let out = crate::montecarlo::run(&plan, &pdir, mode, options.threads, &|_, _| {})?;
+        warnings.extend(out.warnings);
         results.push((out.analysis, out.rows));
         progress(i + 1, study.points.len());
     }
@@ -621,6 +643,7 @@ pub fn run(
     Ok(StudyOutcome {
         points: results,
         text,
+        warnings,
     })
 }
 
@@ -838,7 +861,7 @@ fn factor_figures(study: &Study, results: &[(Analysis, Vec<CostRow>)], dir: &Pat
             }
             fig = fig.with_panel(panel);
         }
-        dualctl_plot::save(&fig, &dir.join(figure_name(f)))?;
+        crate::write::save_figure(&fig, &dir.join(figure_name(f)))?;
     }
     Ok(())
 }

@@ -25,6 +25,33 @@ pub enum Refusal {
     SettingsDiffer(&'static str),
     /// A finished result file is incomplete or belongs to another study.
     Incomplete(PathBuf),
+    /// Another process holds the folder's lock (its pid, if it could be
+    /// read).
+    InUse(Option<u32>),
+    /// The file exists and is not in the folder's manifest: dualctl did not
+    /// write it and does not overwrite it.
+    NotOurs(PathBuf),
+    /// Resuming was asked for, but a setting differs from the one the
+    /// folder's study was run with.
+    SettingDiffers {
+        /// The setting (a scenario key such as `simulation.seed`, or a field
+        /// of the study's settings file).
+        key: String,
+        /// Its value in the folder's study.
+        journal: String,
+        /// Its value in this run.
+        this_run: String,
+    },
+    /// The journal's rows belong to another study and the folder's
+    /// settings file is missing, so the study cannot be identified.
+    ForeignJournal {
+        /// The journal.
+        journal: PathBuf,
+        /// The settings hash of its rows (16 hex digits).
+        found: String,
+        /// This run's settings hash.
+        expected: String,
+    },
 }
 
 /// A failure of a study.
@@ -83,7 +110,25 @@ fn refusal_text(kind: &Refusal) -> String {
             format!("the settings differ from those of the {what} there (nothing was changed)")
         }
         Refusal::Incomplete(p) => format!("'{}' is incomplete or from another study", p.display()),
+        Refusal::InUse(pid) => format!("is in use by pid {}", pid_text(*pid)),
+        Refusal::NotOurs(p) => format!(
+            "'{}' was not written by dualctl (it is not in the folder's manifest); it is left as it is and nothing is overwritten",
+            p.display()
+        ),
+        Refusal::SettingDiffers { key, journal, this_run } => format!(
+            "the settings differ from those of the study there: {key}: journal has {journal}, this run {this_run} (nothing was changed)"
+        ),
+        Refusal::ForeignJournal { journal, found, expected } => format!(
+            "'{}' belongs to another study (settings hash {found}, this run {expected}) and its settings file is missing (nothing was changed)",
+            journal.display()
+        ),
     }
+}
+
+/// `N`, or `?` when the pid could not be read.
+#[must_use]
+pub fn pid_text(pid: Option<u32>) -> String {
+    pid.map_or_else(|| "?".to_string(), |p| p.to_string())
 }
 
 impl StudyError {

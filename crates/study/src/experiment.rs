@@ -131,7 +131,7 @@ pub fn run(which: Which, plan: &Plan, dir: &Path) -> Result<ExperimentOutcome> {
         let sub = subdir("tracking")?;
         let r = tracking(&cfg)?;
         write_runs(&sub, &r)?;
-        dualctl_plot::save(&fig9ab(&r, &settings.faults), &sub.join("fig9ab"))?;
+        crate::write::save_figure(&fig9ab(&r, &settings.faults), &sub.join("fig9ab"))?;
         let mut j = ExperimentJson::new(seed, &settings, &plant, &r);
         j.tracking = Some(TrackingJson {
             trajectory: DemandingJson {
@@ -159,7 +159,7 @@ pub fn run(which: Which, plan: &Plan, dir: &Path) -> Result<ExperimentOutcome> {
         let sub = subdir("line-reset")?;
         let r = line_reset(&cfg)?;
         write_runs(&sub, &r)?;
-        dualctl_plot::save(&fig9cd(&r, &settings.faults), &sub.join("fig9cd"))?;
+        crate::write::save_figure(&fig9cd(&r, &settings.faults), &sub.join("fig9cd"))?;
         let mut j = ExperimentJson::new(seed, &settings, &plant, &r);
         j.line_reset = Some(LineResetJson {
             trajectory: LineJson {

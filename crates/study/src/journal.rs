@@ -2,23 +2,41 @@
 //! killed and resumes bit-identically, on any thread count.
 //!
 //! # Files
-//! - `costs.partial.csv`: the journal. Each finished trial appends its eight
-//!   rows in one write, flushed and synced to disk, so a kill loses at most
-//!   the trials in flight. A torn last line is ignored on resume; the
-//!   journal is only ever appended to or atomically replaced.
+//! - `costs.partial.csv`: the journal. A first line `# dualctl journal 2
+//!   ...` ([`JOURNAL_HEADER`]), then each finished trial's eight rows,
+//!   appended in one write, flushed and synced to disk, so a kill loses at
+//!   most the trials in flight. The journal is only ever appended to or
+//!   atomically replaced ([`write_atomic`]); a torn last line is ignored on
+//!   resume.
 //! - `costs.csv`: written (atomically, sorted by trial) when every trial is
-//!   done; the journal is then removed.
+//!   done; the journal is then removed. Its rows carry no checksum.
 //! - `montecarlo.json`: the study's settings, checked on resume.
+//!
+//! # Integrity
+//! Each journal row is the [`CostRow::to_csv`] text followed by two
+//! fields: the study's settings hash ([`settings_hash`]) and a checksum
+//! over both, each 16 hex digits ([`journal_line`]). Both are 64-bit
+//! FNV-1a ([`fnv1a64`]): deterministic and the same on every platform. On
+//! resume a row that fails its checksum (an edited cost or load), that
+//! belongs to another study (its settings hash differs), that is not UTF-8
+//! or cannot be parsed is dropped with a [`JournalWarning`] (returned, not
+//! printed) and its trial is run again. A study whose `montecarlo.json`
+//! differs from this run's is refused naming the first differing setting
+//! ([`Refusal::SettingDiffers`]); one whose `montecarlo.json` is missing is
+//! identified by its rows' settings hash, and refused
+//! ([`Refusal::ForeignJournal`]) if no row belongs to this run.
 
 use crate::error::{Refusal, Result, StudyError};
-use crate::write::write_atomic;
+use crate::write::{claim, fnv1a64, remove, write_atomic};
 use dualctl_sim::montecarlo::{CostRow, MonteCarlo, COSTS_HEADER};
 use dualctl_sim::ControllerKind;
 use rayon::prelude::*;
+use serde_json::Value;
 use std::collections::BTreeMap;
+use std::fmt;
 use std::fs::{self, File, OpenOptions};
 use std::io::{BufRead, BufReader, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 
@@ -33,30 +51,335 @@ pub enum Existing {
     Overwrite,
 }
 
-/// Reads the journal: complete trials only (eight valid rows each).
-fn read_journal(path: &Path) -> Result<BTreeMap<u64, Vec<CostRow>>> {
-    let mut done: BTreeMap<u64, Vec<CostRow>> = BTreeMap::new();
-    if !path.exists() {
-        return Ok(done);
+/// The first line of a journal (format 2: rows with a settings hash and a
+/// checksum).
+pub const JOURNAL_HEADER: &str = "# dualctl journal 2: trial,controller,cost,load_mass,load_offset,friction_r,friction_l,max_torque,diverged,diverged_at,partial_cost,settings_hash,checksum";
+
+/// The settings hash of a study: 64-bit FNV-1a of its settings JSON
+/// (`montecarlo.json`'s text) in canonical form (keys sorted, no
+/// whitespace, serde_json's shortest round-trip numbers), with the number
+/// of trials left out (a trial's result does not depend on how many there
+/// are). Text that is not JSON is hashed as it is.
+#[must_use]
+pub fn settings_hash(meta: &str) -> u64 {
+    match serde_json::from_str::<Value>(meta) {
+        Ok(mut v) => {
+            if let Some(o) = v.as_object_mut() {
+                o.remove("trials");
+                if let Some(mc) = o
+                    .get_mut("scenario")
+                    .and_then(|s| s.get_mut("montecarlo"))
+                    .and_then(Value::as_object_mut)
+                {
+                    mc.remove("trials");
+                }
+            }
+            fnv1a64(canonical(&v).as_bytes())
+        }
+        Err(_) => fnv1a64(meta.trim().as_bytes()),
     }
-    let file = File::open(path).map_err(StudyError::io(path))?;
-    for line in BufReader::new(file).lines() {
-        let line = line.map_err(StudyError::io(path))?;
-        if let Some(row) = CostRow::from_csv(&line) {
-            done.entry(row.trial).or_default().push(row);
+}
+
+/// `v` as compact JSON with the keys of every object sorted.
+fn canonical(v: &Value) -> String {
+    match v {
+        Value::Object(o) => {
+            let mut keys: Vec<&String> = o.keys().collect();
+            keys.sort();
+            let inner: Vec<String> = keys
+                .iter()
+                .map(|k| format!("{}:{}", Value::String((*k).clone()), canonical(&o[*k])))
+                .collect();
+            format!("{{{}}}", inner.join(","))
+        }
+        Value::Array(a) => format!(
+            "[{}]",
+            a.iter().map(canonical).collect::<Vec<_>>().join(",")
+        ),
+        other => other.to_string(),
+    }
+}
+
+/// The checksum of a journal row: FNV-1a 64 of `<hash>,<row>` (the settings
+/// hash in 16 hex digits, then the row's CSV text).
+fn checksum(identity: &str, csv: &str) -> u64 {
+    fnv1a64(format!("{identity},{csv}").as_bytes())
+}
+
+/// The journal line of `row` (no newline): its CSV text, the settings hash
+/// and the checksum.
+#[must_use]
+pub fn journal_line(row: &CostRow, identity: u64) -> String {
+    let csv = row.to_csv();
+    let id = format!("{identity:016x}");
+    let sum = checksum(&id, &csv);
+    format!("{csv},{id},{sum:016x}")
+}
+
+/// What is wrong with a journal line that was dropped.
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum RowProblem {
+    /// Not valid UTF-8.
+    NotUtf8,
+    /// Not a journal row (wrong number of fields, no checksum: e.g. a row
+    /// of an older journal format).
+    Malformed,
+    /// The checksum does not match the row (the row was changed).
+    Checksum,
+    /// The row belongs to another study (its settings hash, 16 hex digits).
+    OtherStudy(String),
+    /// The checksum matches but a value is not valid (e.g. a cost `NaN`).
+    Invalid,
+    /// The trial is beyond the study's number of trials.
+    BeyondTrials(u64),
+    /// Another row of this trial was dropped, or the trial has a duplicate
+    /// or missing controller: the whole trial is run again.
+    IncompleteTrial(u64),
+}
+
+/// A journal line dropped on resume (its trial is run again).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct JournalWarning {
+    /// The journal.
+    pub path: PathBuf,
+    /// 1-based line number (0 for a trial as a whole).
+    pub line: usize,
+    /// What is wrong.
+    pub problem: RowProblem,
+}
+
+impl fmt::Display for JournalWarning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let what = match &self.problem {
+            RowProblem::NotUtf8 => "not valid UTF-8".to_string(),
+            RowProblem::Malformed => "not a journal row (wrong fields or no checksum)".to_string(),
+            RowProblem::Checksum => "checksum mismatch (the row was changed)".to_string(),
+            RowProblem::OtherStudy(h) => {
+                format!("belongs to another study (settings hash {h})")
+            }
+            RowProblem::Invalid => "invalid value".to_string(),
+            RowProblem::BeyondTrials(t) => format!("trial {t} is beyond the study's trials"),
+            RowProblem::IncompleteTrial(t) => {
+                return write!(
+                    f,
+                    "{}: trial {t} is incomplete after dropping bad rows; it is run again",
+                    self.path.display()
+                )
+            }
+        };
+        write!(
+            f,
+            "{}:{}: {what}; dropped, its trial is run again",
+            self.path.display(),
+            self.line
+        )
+    }
+}
+
+/// What a journal holds.
+#[derive(Debug, Clone, Default)]
+pub struct JournalRead {
+    /// The complete trials (eight valid rows each), by trial.
+    pub done: BTreeMap<u64, Vec<CostRow>>,
+    /// The lines dropped.
+    pub warnings: Vec<JournalWarning>,
+    /// Rows with a valid checksum of this study.
+    pub own_rows: usize,
+    /// Rows with a valid checksum of another study.
+    pub foreign_rows: usize,
+    /// The settings hash of the first foreign row.
+    pub foreign_hash: Option<String>,
+    /// Whether the file must be rewritten (a torn tail, a dropped line, no
+    /// header).
+    pub needs_rewrite: bool,
+}
+
+/// Parses one journal line against `identity`.
+fn parse_line(line: &str, identity: &str) -> std::result::Result<CostRow, RowProblem> {
+    let mut parts = line.rsplitn(3, ',');
+    let (Some(sum), Some(id), Some(csv)) = (parts.next(), parts.next(), parts.next()) else {
+        return Err(RowProblem::Malformed);
+    };
+    let (Ok(sum), true) = (
+        u64::from_str_radix(sum, 16),
+        sum.len() == 16 && id.len() == 16,
+    ) else {
+        return Err(RowProblem::Malformed);
+    };
+    if csv.split(',').count() != 11 {
+        return Err(RowProblem::Malformed);
+    }
+    if checksum(id, csv) != sum {
+        return Err(RowProblem::Checksum);
+    }
+    if id != identity {
+        return Err(RowProblem::OtherStudy(id.to_string()));
+    }
+    CostRow::from_csv(csv).ok_or(RowProblem::Invalid)
+}
+
+/// Reads the journal at `path` for the study of settings hash `identity`
+/// with `trials` trials: complete trials only, every dropped line a
+/// warning.
+pub fn read_journal(path: &Path, identity: u64, trials: u64) -> Result<JournalRead> {
+    let mut out = JournalRead::default();
+    let file = match File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(out),
+        Err(e) => return Err(StudyError::io(path)(e)),
+    };
+    let id = format!("{identity:016x}");
+    let mut rows: BTreeMap<u64, Vec<CostRow>> = BTreeMap::new();
+    let mut bad_trials: Vec<u64> = Vec::new();
+    let mut reader = BufReader::new(file);
+    let mut buf = Vec::new();
+    let mut n = 0;
+    let mut header = false;
+    loop {
+        buf.clear();
+        let read = reader
+            .read_until(b'\n', &mut buf)
+            .map_err(StudyError::io(path))?;
+        if read == 0 {
+            break;
+        }
+        n += 1;
+        if buf.last() != Some(&b'\n') {
+            // A torn last line (a kill mid-write): ignored.
+            out.needs_rewrite = true;
+            break;
+        }
+        let warn = |problem| JournalWarning {
+            path: path.to_path_buf(),
+            line: n,
+            problem,
+        };
+        let Ok(line) = std::str::from_utf8(&buf[..buf.len() - 1]) else {
+            out.warnings.push(warn(RowProblem::NotUtf8));
+            continue;
+        };
+        let line = line.trim_end_matches('\r');
+        if n == 1 && line == JOURNAL_HEADER {
+            header = true;
+            continue;
+        }
+        if line.is_empty() {
+            continue;
+        }
+        match parse_line(line, &id) {
+            Ok(row) if row.trial >= trials => {
+                out.own_rows += 1;
+                out.warnings.push(warn(RowProblem::BeyondTrials(row.trial)));
+            }
+            Ok(row) => {
+                out.own_rows += 1;
+                rows.entry(row.trial).or_default().push(row);
+            }
+            Err(p) => {
+                if let RowProblem::OtherStudy(h) = &p {
+                    out.foreign_rows += 1;
+                    out.foreign_hash.get_or_insert_with(|| h.clone());
+                }
+                // The trial of a changed row, if its first field says.
+                if let Some(t) = line.split(',').next().and_then(|t| t.parse::<u64>().ok()) {
+                    bad_trials.push(t);
+                }
+                out.warnings.push(warn(p));
+            }
         }
     }
-    done.retain(|_, rows| {
-        rows.len() == 8
+    if !header || !out.warnings.is_empty() {
+        out.needs_rewrite = true;
+    }
+    for (t, rs) in rows {
+        let complete = rs.len() == 8
             && ControllerKind::ALL
                 .iter()
-                .all(|k| rows.iter().any(|r| r.controller == *k))
-    });
-    Ok(done)
+                .all(|k| rs.iter().filter(|r| r.controller == *k).count() == 1);
+        if complete {
+            out.done.insert(t, rs);
+        } else {
+            out.needs_rewrite = true;
+            if bad_trials.contains(&t) || rs.len() > 8 {
+                out.warnings.push(JournalWarning {
+                    path: path.to_path_buf(),
+                    line: 0,
+                    problem: RowProblem::IncompleteTrial(t),
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The first setting in which `old` and `new` (settings JSON) differ: the
+/// scenario key (e.g. `simulation.seed`) when the difference is in the
+/// scenario, otherwise the field; with both values.
+#[must_use]
+pub fn first_difference(old: &Value, new: &Value) -> Option<(String, String, String)> {
+    if let (Some(a), Some(b)) = (old.get("scenario"), new.get("scenario")) {
+        if let Some(d) = diff(a, b, "") {
+            return Some(d);
+        }
+    }
+    diff(old, new, "")
+}
+
+fn diff(a: &Value, b: &Value, path: &str) -> Option<(String, String, String)> {
+    let show = |v: Option<&Value>| match v {
+        None => "(absent)".to_string(),
+        Some(Value::String(s)) => s.clone(),
+        Some(v) => v.to_string(),
+    };
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            for k in keys {
+                let p = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
+                match (x.get(k), y.get(k)) {
+                    (Some(u), Some(v)) => {
+                        if let Some(d) = diff(u, v, &p) {
+                            return Some(d);
+                        }
+                    }
+                    (u, v) => return Some((p, show(u), show(v))),
+                }
+            }
+            None
+        }
+        _ if a == b => None,
+        _ => Some((
+            if path.is_empty() {
+                "settings".into()
+            } else {
+                path.to_string()
+            },
+            show(Some(a)),
+            show(Some(b)),
+        )),
+    }
+}
+
+/// The rows of a study and the journal lines dropped on the way.
+#[derive(Debug, Clone)]
+pub struct StudyRun {
+    /// Every row, sorted by trial and controller.
+    pub rows: Vec<CostRow>,
+    /// Journal lines dropped on resume (their trials were run again).
+    pub warnings: Vec<JournalWarning>,
 }
 
 /// Runs (or resumes) `study` into `dir`, calling `progress(done, total)`
-/// after each trial. Returns all rows sorted by trial and controller.
+/// after each trial. `meta` is the study's settings JSON
+/// (`montecarlo.json`); see the [module docs](self) for what a resume
+/// checks.
 pub fn run_study(
     study: &MonteCarlo,
     dir: &Path,
@@ -64,63 +387,101 @@ pub fn run_study(
     existing: Existing,
     threads: Option<usize>,
     progress: &(dyn Fn(u64, u64) + Sync),
-) -> Result<Vec<CostRow>> {
+) -> Result<StudyRun> {
     let final_path = dir.join("costs.csv");
     let journal_path = dir.join("costs.partial.csv");
     let meta_path = dir.join("montecarlo.json");
     let has_any = final_path.exists() || journal_path.exists();
+    let refused = |kind| StudyError::Refused {
+        dir: dir.to_path_buf(),
+        kind,
+    };
     match existing {
-        Existing::Refuse if has_any => {
-            return Err(StudyError::Refused {
-                dir: dir.to_path_buf(),
-                kind: Refusal::HoldsStudy("Monte Carlo run"),
-            })
-        }
+        Existing::Refuse if has_any => return Err(refused(Refusal::HoldsStudy("Monte Carlo run"))),
         Existing::Overwrite => {
             for p in [&final_path, &journal_path] {
                 if p.exists() {
-                    fs::remove_file(p).map_err(StudyError::io(p.as_path()))?;
+                    remove(p)?;
                 }
             }
         }
         _ => {}
     }
+    let identity = settings_hash(meta);
+    let mut identified = false;
     if existing == Existing::Resume && meta_path.exists() {
         let old = fs::read_to_string(&meta_path).map_err(StudyError::io(&meta_path))?;
         if old.trim() != meta.trim() {
-            return Err(StudyError::Refused {
-                dir: dir.to_path_buf(),
-                kind: Refusal::SettingsDiffer("Monte Carlo run (see its montecarlo.json)"),
-            });
+            match (
+                serde_json::from_str::<Value>(&old),
+                serde_json::from_str::<Value>(meta),
+            ) {
+                (Ok(a), Ok(b)) => match first_difference(&a, &b) {
+                    Some((key, journal, this_run)) => {
+                        return Err(refused(Refusal::SettingDiffers {
+                            key,
+                            journal,
+                            this_run,
+                        }))
+                    }
+                    None => identified = true,
+                },
+                // An unreadable settings file: identify by the rows.
+                (Err(_), Ok(_)) => {}
+                _ => {
+                    return Err(refused(Refusal::SettingsDiffer(
+                        "Monte Carlo run (see its montecarlo.json)",
+                    )))
+                }
+            }
+        } else {
+            identified = true;
         }
     }
     if existing == Existing::Resume && final_path.exists() {
         // A finished run: re-use it.
         let text = fs::read_to_string(&final_path).map_err(StudyError::io(&final_path))?;
         let rows: Vec<CostRow> = text.lines().skip(1).filter_map(CostRow::from_csv).collect();
-        if rows.len() as u64 == study.trials * 8 {
+        if identified && rows.len() as u64 == study.trials * 8 {
             progress(study.trials, study.trials);
-            return Ok(rows);
+            return Ok(StudyRun {
+                rows,
+                warnings: Vec::new(),
+            });
         }
-        return Err(StudyError::Refused {
-            dir: dir.to_path_buf(),
-            kind: Refusal::Incomplete(final_path),
-        });
+        return Err(refused(Refusal::Incomplete(final_path)));
     }
+    let read = read_journal(&journal_path, identity, study.trials)?;
+    if !identified && read.own_rows == 0 && read.foreign_rows > 0 {
+        return Err(refused(Refusal::ForeignJournal {
+            journal: journal_path,
+            found: read.foreign_hash.unwrap_or_default(),
+            expected: format!("{identity:016x}"),
+        }));
+    }
+    crate::write::check_claimable(dir, &["costs.partial.csv", "costs.csv"])?;
     write_atomic(&meta_path, format!("{}\n", meta.trim()).as_bytes())?;
-    let mut done = read_journal(&journal_path)?;
-    done.retain(|t, _| *t < study.trials);
-    // Rewrite the journal with complete trials only (drops a torn tail).
-    {
-        let mut text = String::new();
+    let JournalRead {
+        mut done,
+        warnings,
+        needs_rewrite,
+        ..
+    } = read;
+    if needs_rewrite || !journal_path.exists() {
+        // Complete, valid trials only, replaced atomically: a kill here
+        // leaves the old journal or the new, never less.
+        let mut text = String::with_capacity(done.len() * 8 * 160);
+        text.push_str(JOURNAL_HEADER);
+        text.push('\n');
         for rows in done.values() {
             for r in rows {
-                text.push_str(&r.to_csv());
+                text.push_str(&journal_line(r, identity));
                 text.push('\n');
             }
         }
-        // Replaced atomically: a kill here leaves the old journal or the new.
         write_atomic(&journal_path, text.as_bytes())?;
+    } else {
+        claim(&journal_path)?;
     }
     let missing: Vec<u64> = (0..study.trials)
         .filter(|t| !done.contains_key(t))
@@ -147,7 +508,7 @@ pub fn run_study(
                 let rows = study.run_trial(t).map_err(StudyError::from)?;
                 let mut text = String::new();
                 for r in &rows {
-                    text.push_str(&r.to_csv());
+                    text.push_str(&journal_line(r, identity));
                     text.push('\n');
                 }
                 {
@@ -177,8 +538,11 @@ pub fn run_study(
         text.push('\n');
     }
     write_atomic(&final_path, text.as_bytes())?;
-    fs::remove_file(&journal_path).map_err(StudyError::io(&journal_path))?;
-    Ok(all)
+    remove(&journal_path)?;
+    Ok(StudyRun {
+        rows: all,
+        warnings,
+    })
 }
 
 #[cfg(test)]
@@ -205,8 +569,12 @@ mod tests {
         let s = study(6);
         let a = tempfile::tempdir().unwrap();
         let b = tempfile::tempdir().unwrap();
-        let ra = run_study(&s, a.path(), "{}", Existing::Refuse, Some(1), &|_, _| {}).unwrap();
-        let rb = run_study(&s, b.path(), "{}", Existing::Refuse, Some(2), &|_, _| {}).unwrap();
+        let ra = run_study(&s, a.path(), "{}", Existing::Refuse, Some(1), &|_, _| {})
+            .unwrap()
+            .rows;
+        let rb = run_study(&s, b.path(), "{}", Existing::Refuse, Some(2), &|_, _| {})
+            .unwrap()
+            .rows;
         assert_eq!(ra, rb);
         let ca = fs::read(a.path().join("costs.csv")).unwrap();
         assert_eq!(ca, fs::read(b.path().join("costs.csv")).unwrap());
@@ -217,9 +585,9 @@ mod tests {
         ));
         // A partial journal (3 complete trials and a torn line) resumes to the same file.
         let c = tempfile::tempdir().unwrap();
-        let mut journal = String::new();
+        let mut journal = format!("{JOURNAL_HEADER}\n");
         for r in ra.iter().filter(|r| r.trial < 3) {
-            journal.push_str(&r.to_csv());
+            journal.push_str(&journal_line(r, settings_hash("{}")));
             journal.push('\n');
         }
         journal.push_str("3,EKF-HCE,0.12");
@@ -229,7 +597,8 @@ mod tests {
         let rc = run_study(&s, c.path(), "{}", Existing::Resume, Some(2), &|_, _| {
             ran.fetch_add(1, Ordering::SeqCst);
         })
-        .unwrap();
+        .unwrap()
+        .rows;
         assert_eq!(rc, ra);
         assert_eq!(fs::read(c.path().join("costs.csv")).unwrap(), ca);
         // 1 initial report + 3 trials run.

@@ -5,8 +5,8 @@
 use crate::analysis::{analyse, write_outputs, Analysis};
 use crate::config::{Plan, Scenario};
 use crate::error::Result;
-use crate::journal::{run_study, Existing};
-use crate::write::write_json;
+use crate::journal::{run_study, settings_hash, Existing, JournalWarning};
+use crate::write::{check_claimable, set_identity, write_json};
 use dualctl_core::ReferenceTrajectory;
 use dualctl_sim::montecarlo::{CostRow, MonteCarlo};
 use dualctl_sim::{NoiseMode, TrajectoryKind};
@@ -25,7 +25,28 @@ pub struct MonteCarloOutcome {
     pub wall_seconds: f64,
     /// Worker threads used.
     pub threads: usize,
+    /// Journal lines dropped on resume (their trials were run again), for
+    /// the front-end to show.
+    pub warnings: Vec<JournalWarning>,
 }
+
+/// The files a Monte Carlo study writes into its folder (the figures as
+/// `<stem>.svg` and `<stem>.png`).
+pub const OUTPUT_FILES: [&str; 13] = [
+    "montecarlo.json",
+    "costs.partial.csv",
+    "costs.csv",
+    "summary.csv",
+    "stats.json",
+    "report.md",
+    "timing.json",
+    "boxplot.svg",
+    "boxplot.png",
+    "means.svg",
+    "means.png",
+    "normality.svg",
+    "normality.png",
+];
 
 /// The study of `plan`: its trials, seed, trajectory and settings.
 #[must_use]
@@ -112,8 +133,13 @@ pub fn run(
     let study = study(plan);
     let meta = fingerprint(plan)?;
     let meta_text = serde_json::to_string_pretty(&meta).unwrap_or_default();
+    // Refuse before any trial runs if an output would overwrite a file
+    // dualctl did not write.
+    check_claimable(dir, &OUTPUT_FILES)?;
+    set_identity(dir, "montecarlo", Some(settings_hash(&meta_text)))?;
     let started = Instant::now();
-    let rows = run_study(&study, dir, &meta_text, existing, threads, progress)?;
+    let run = run_study(&study, dir, &meta_text, existing, threads, progress)?;
+    let rows = run.rows;
     let wall_seconds = started.elapsed().as_secs_f64();
     let analysis = analyse(&rows)?;
     write_outputs(dir, &analysis, &meta)?;
@@ -134,5 +160,6 @@ pub fn run(
         analysis,
         wall_seconds,
         threads,
+        warnings: run.warnings,
     })
 }

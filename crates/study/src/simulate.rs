@@ -4,9 +4,12 @@
 use crate::config::Plan;
 use crate::error::Result;
 use crate::figures::{errors_figure, trajectory_figure};
-use crate::write::{write_json, write_timeseries, RobotJson};
+use crate::write::{write_json, write_timeseries, RobotJson, TimeseriesFile};
 use dualctl_core::Robot;
-use dualctl_sim::{simulate_with, with_neurons, AnyController, ControllerKind, Fault, SimResult};
+use dualctl_sim::run::simulate_observed;
+use dualctl_sim::{
+    simulate_with, with_neurons, AnyController, ControllerKind, Fault, SimResult, StepRecord,
+};
 use serde::Serialize;
 use std::path::Path;
 
@@ -45,6 +48,81 @@ fn run_l<const L: usize, const N: usize>(
             c.reset_to_prior(&plan.settings, rng);
         },
     )?)
+}
+
+/// The most step records a streamed run ([`run_into`]) keeps for its
+/// figures: every `⌈(k_end + 1) / FIGURE_RECORDS⌉`-th record and the last
+/// one (all of them for a run of at most this many instants).
+pub const FIGURE_RECORDS: usize = 20_001;
+
+/// Runs `kind` like [`run`] and writes every output of a run into `dir`
+/// like [`write_outputs`], streaming `timeseries.csv` row by row: memory
+/// does not grow with the number of steps. The returned result's
+/// `records` are those kept for the figures ([`FIGURE_RECORDS`]); the
+/// cost, maxima and step count are the whole run's.
+pub fn run_into(
+    dir: &Path,
+    plan: &Plan,
+    scenario_file: Option<&Path>,
+    kind: ControllerKind,
+    faults: &[Fault],
+) -> Result<SimResult> {
+    let result = with_neurons!(plan.settings.neurons, stream_l(plan, kind, faults, dir))??;
+    write_figures_and_json(dir, plan, scenario_file, kind, &plan.robot, faults, &result)?;
+    Ok(result)
+}
+
+fn stream_l<const L: usize, const N: usize>(
+    plan: &Plan,
+    kind: ControllerKind,
+    faults: &[Fault],
+    dir: &Path,
+) -> Result<SimResult> {
+    let z0 = plan.settings.prior_draw::<N>(plan.sim.seed);
+    let mut controller = AnyController::<L, N>::build(kind, &plan.settings, &plan.robot, z0)?;
+    let mut cfg = plan.sim;
+    cfg.record = false;
+    let steps = dualctl_sim::session::step_count(cfg.period, cfg.duration)?;
+    let stride = (steps + 1).div_ceil(FIGURE_RECORDS).max(1);
+    let mut file = TimeseriesFile::create(&dir.join("timeseries.csv"))?;
+    let mut failed = None;
+    let mut kept: Vec<StepRecord> = Vec::with_capacity((steps + 1).min(FIGURE_RECORDS) + 1);
+    let mut last: Option<StepRecord> = None;
+    let mut k = 0usize;
+    let mut result = simulate_observed(
+        &plan.robot,
+        &mut controller,
+        &plan.trajectory,
+        &cfg,
+        faults,
+        &mut |c: &mut AnyController<L, N>, rng| {
+            c.reset_to_prior(&plan.settings, rng);
+        },
+        &mut |r: &StepRecord, _: &AnyController<L, N>| {
+            if failed.is_none() {
+                if let Err(e) = file.push(r) {
+                    failed = Some(e);
+                }
+            }
+            if k % stride == 0 {
+                kept.push(*r);
+            }
+            last = Some(*r);
+            k += 1;
+        },
+    )?;
+    if let Some(e) = failed {
+        // The temporary file is removed when `file` drops.
+        return Err(e);
+    }
+    file.commit()?;
+    if let Some(l) = last {
+        if kept.last().map(|r| r.t) != Some(l.t) {
+            kept.push(l);
+        }
+    }
+    result.records = kept;
+    Ok(result)
 }
 
 /// The cost of a run for people: `C = 0.012345`, or
@@ -199,19 +277,33 @@ pub fn write_outputs(
     faults: &[Fault],
     result: &SimResult,
 ) -> Result<()> {
+    write_timeseries(&dir.join("timeseries.csv"), &result.records)?;
+    write_figures_and_json(dir, plan, scenario_file, kind, robot, faults, result)
+}
+
+/// The figures and `run.json` of [`write_outputs`].
+#[allow(clippy::too_many_arguments)]
+fn write_figures_and_json(
+    dir: &Path,
+    plan: &Plan,
+    scenario_file: Option<&Path>,
+    kind: ControllerKind,
+    robot: &Robot,
+    faults: &[Fault],
+    result: &SimResult,
+) -> Result<()> {
     let settings = &plan.settings;
     let cfg = &plan.sim;
-    write_timeseries(&dir.join("timeseries.csv"), &result.records)?;
     let name = kind.label();
     let title = match result.diverged_at {
         Some(t) => format!("{name} (diverged at t = {t} s)"),
         None => name.to_string(),
     };
-    dualctl_plot::save(
+    crate::write::save_figure(
         &trajectory_figure(&title, &result.records),
         &dir.join("trajectory"),
     )?;
-    dualctl_plot::save(
+    crate::write::save_figure(
         &errors_figure(&title, &result.records, faults),
         &dir.join("errors"),
     )?;

@@ -1,35 +1,95 @@
 //! Output folders and the writers of every result file: CSV time series,
-//! JSON provenance, all written to a temporary name and renamed when
-//! complete (never a half-written file under its real name).
+//! JSON provenance and figures, all written to a temporary name and renamed
+//! when complete (never a half-written file under its real name).
+//!
+//! # Output folders
+//! [`prepare_out`] (and its short form [`prepare_out_dir`]) takes an
+//! advisory lock on the folder (`.dualctl-lock`, holding the owner's pid)
+//! for the rest of the process or until [`release`]: a second process on
+//! the same folder is refused with [`Refusal::InUse`]. The operating system
+//! drops the lock when the process ends, however it ends (exit, panic,
+//! SIGKILL). A folder inside a locked one (e.g. `reproduce`'s `fig5/`)
+//! shares its lock.
+//!
+//! Each locked folder carries a manifest, `.dualctl-manifest.json`
+//! ([`Manifest`]): the files dualctl wrote there (paths relative to the
+//! folder), the command and its settings hash. Every writer of this module
+//! claims its file in the manifest before writing it; unless the folder was
+//! opened with [`OutMode::Force`], a file that exists and is not in the
+//! manifest (a user's `report.md`) is never overwritten: the write is
+//! refused with [`Refusal::NotOurs`] naming it. The lock and manifest are
+//! kept in a table of this process (the one piece of global state of the
+//! crate), so every writer sees them without a handle being passed around.
+//!
+//! # Atomic writes
+//! [`write_atomic`] and [`AtomicFile`] write to `.<name>.tmp-<pid>` beside
+//! the target, `fsync` it, rename it over the target and `fsync` the
+//! folder: the target holds its old content or the new, never a part. On
+//! an error (a full disk) the temporary file is removed, the target is left
+//! as it was, and the error ([`StudyError::Io`]) names the target. Temporary
+//! files left by a killed process are removed when the folder is next
+//! locked.
 
 use crate::error::{Refusal, Result, StudyError};
 use dualctl_core::Robot;
 use dualctl_sim::StepRecord;
-use serde::Serialize;
-use std::fs;
-use std::io::Write as _;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeSet;
+use std::fs::{self, File};
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
-/// Writes `bytes` to `path` atomically: a temporary file beside it, synced,
-/// then renamed over `path` (and the folder synced), so `path` holds either
-/// its old content or the new, never a part.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+/// The name of the lock file of an output folder.
+pub const LOCK_FILE: &str = ".dualctl-lock";
+/// The name of the manifest of an output folder.
+pub const MANIFEST_FILE: &str = ".dualctl-manifest.json";
+
+/// 64-bit FNV-1a of `bytes` (offset basis `0xcbf29ce484222325`, prime
+/// `0x100000001b3`, via the `fnv` crate): the deterministic, portable hash
+/// of the journal's rows and of a study's settings (identity, not
+/// security).
+#[must_use]
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    use std::hash::Hasher as _;
+    let mut h = fnv::FnvHasher::default();
+    h.write(bytes);
+    h.finish()
+}
+
+/// The temporary name beside `path` that the atomic writers use.
+fn temp_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().to_string())
         .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}
+
+/// Whether `name` is a temporary file of the atomic writers.
+fn is_temp_name(name: &str) -> bool {
+    name.starts_with('.') && name.contains(".tmp-")
+}
+
+/// Syncs the folder of `path` so a rename or a new file in it is durable
+/// (best effort: not every platform can open a directory).
+fn sync_parent(path: &Path) {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if let Ok(d) = File::open(dir) {
+            let _ = d.sync_all();
+        }
+    }
+}
+
+/// [`write_atomic`] without the manifest check (the manifest itself).
+fn write_atomic_unchecked(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = temp_path(path);
     let write = || -> std::io::Result<()> {
-        let mut f = fs::File::create(&tmp)?;
+        let mut f = File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
         fs::rename(&tmp, path)?;
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            // Persist the rename; not every platform can open a directory.
-            if let Ok(d) = fs::File::open(dir) {
-                let _ = d.sync_all();
-            }
-        }
+        sync_parent(path);
         Ok(())
     };
     write().map_err(|e| {
@@ -41,27 +101,504 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     })
 }
 
-/// Writes CSV rows (header first) atomically.
+/// Writes `bytes` to `path` atomically: a temporary file beside it, synced,
+/// then renamed over `path` and the folder synced, so `path` holds either
+/// its old content or the new, never a part. The file is first claimed in
+/// its output folder's manifest ([`claim`]); on an error the temporary file
+/// is removed and the error names `path`.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    claim(path)?;
+    write_atomic_unchecked(path, bytes)
+}
+
+/// A file being written under a temporary name, buffered, renamed over its
+/// real name by [`commit`](Self::commit). Dropped without a commit (an
+/// error, a panic), the temporary file is removed and the target is left as
+/// it was. Write errors name the target.
+#[derive(Debug)]
+pub struct AtomicFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    file: Option<BufWriter<File>>,
+}
+
+impl AtomicFile {
+    /// Claims `path` ([`claim`]) and opens its temporary file.
+    pub fn create(path: &Path) -> Result<Self> {
+        claim(path)?;
+        let tmp = temp_path(path);
+        let file = File::create(&tmp).map_err(StudyError::io(path))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            tmp,
+            file: Some(BufWriter::with_capacity(1 << 16, file)),
+        })
+    }
+
+    /// The target path.
+    #[must_use]
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Flushes, syncs and renames the file over its target, then syncs the
+    /// folder.
+    pub fn commit(mut self) -> Result<()> {
+        let w = self.file.take().expect("not yet committed");
+        let done = (|| -> std::io::Result<()> {
+            let f = w
+                .into_inner()
+                .map_err(std::io::IntoInnerError::into_error)?;
+            f.sync_all()?;
+            drop(f);
+            fs::rename(&self.tmp, &self.path)?;
+            sync_parent(&self.path);
+            Ok(())
+        })();
+        done.map_err(|e| {
+            let _ = fs::remove_file(&self.tmp);
+            StudyError::Io {
+                path: self.path.clone(),
+                source: e,
+            }
+        })
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match &mut self.file {
+            Some(f) => f.write(buf),
+            None => Err(std::io::Error::other("already committed")),
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        match &mut self.file {
+            Some(f) => f.flush(),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if let Some(f) = self.file.take() {
+            // Not committed: discard the buffer and the temporary file.
+            let (f, _) = f.into_parts();
+            drop(f);
+            let _ = fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Writes CSV rows (header first) atomically, streamed to the temporary
+/// file.
 pub fn write_csv<R, I>(path: &Path, header: &[&str], rows: I) -> Result<()>
 where
     I: IntoIterator<Item = R>,
     R: IntoIterator,
     R::Item: AsRef<[u8]>,
 {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let io = |e: csv::Error| StudyError::Io {
+    let mut w = CsvFile::create(path, header)?;
+    for r in rows {
+        w.row(r)?;
+    }
+    w.commit()
+}
+
+/// A CSV file written row by row under a temporary name
+/// ([`AtomicFile`]): memory does not grow with the rows.
+#[derive(Debug)]
+pub struct CsvFile {
+    w: csv::Writer<AtomicFile>,
+    path: PathBuf,
+}
+
+impl CsvFile {
+    /// Claims `path`, opens its temporary file and writes `header`.
+    pub fn create(path: &Path, header: &[&str]) -> Result<Self> {
+        let mut w = csv::Writer::from_writer(AtomicFile::create(path)?);
+        w.write_record(header).map_err(csv_io(path))?;
+        Ok(Self {
+            w,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Writes one row.
+    pub fn row<R>(&mut self, row: R) -> Result<()>
+    where
+        R: IntoIterator,
+        R::Item: AsRef<[u8]>,
+    {
+        self.w.write_record(row).map_err(csv_io(&self.path))
+    }
+
+    /// Flushes and renames the file over its target.
+    pub fn commit(self) -> Result<()> {
+        let path = self.path;
+        let file = self.w.into_inner().map_err(|e| StudyError::Io {
+            path: path.clone(),
+            source: e.into_error(),
+        })?;
+        file.commit()
+    }
+}
+
+fn csv_io(path: &Path) -> impl FnOnce(csv::Error) -> StudyError + '_ {
+    move |e| StudyError::Io {
         path: path.to_path_buf(),
         source: e.into(),
-    };
-    w.write_record(header).map_err(io)?;
-    for r in rows {
-        w.write_record(r).map_err(io)?;
     }
-    let bytes = w.into_inner().map_err(|e| StudyError::Io {
-        path: path.to_path_buf(),
-        source: e.into_error(),
-    })?;
-    write_atomic(path, &bytes)
+}
+
+/// Renders `fig` and writes `<stem>.svg` and `<stem>.png` atomically (the
+/// study's replacement for [`dualctl_plot::save`], which writes in place).
+/// Returns the two paths.
+pub fn save_figure(fig: &dualctl_plot::Figure, stem: &Path) -> Result<Vec<PathBuf>> {
+    let svg = dualctl_plot::render_svg(fig)?;
+    let png = dualctl_plot::render_png(fig)?;
+    let base = match stem.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("svg") || e.eq_ignore_ascii_case("png") => {
+            stem.with_extension("")
+        }
+        _ => stem.to_path_buf(),
+    };
+    let with_ext = |ext: &str| {
+        let mut s = base.clone().into_os_string();
+        s.push(".");
+        s.push(ext);
+        PathBuf::from(s)
+    };
+    let (svg_path, png_path) = (with_ext("svg"), with_ext("png"));
+    write_atomic(&svg_path, svg.as_bytes())?;
+    write_atomic(&png_path, &png)?;
+    Ok(vec![svg_path, png_path])
+}
+
+/// Removes `path` (if it exists) and its entry in its folder's manifest.
+pub fn remove(path: &Path) -> Result<()> {
+    match fs::remove_file(path) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(StudyError::io(path)(e)),
+    }
+    let mut held = lock_table();
+    if let Some((h, rel)) = find_held(&mut held, path) {
+        if h.manifest.files.remove(&rel) {
+            h.save()?;
+        }
+    }
+    Ok(())
+}
+
+/// The manifest of an output folder, `.dualctl-manifest.json`.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// The last command that wrote here (`montecarlo`, `simulate`, ...;
+    /// empty until one says so).
+    #[serde(default)]
+    pub command: String,
+    /// That command's settings hash (FNV-1a 64 of its canonical settings
+    /// JSON, 16 hex digits), if it has one.
+    #[serde(default)]
+    pub settings_hash: Option<String>,
+    /// The files dualctl wrote, relative to the folder (`/`-separated).
+    #[serde(default)]
+    pub files: BTreeSet<String>,
+}
+
+/// How an output folder may be used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OutMode {
+    /// A new run: the folder must be empty (or not exist); files not in
+    /// the manifest are never overwritten.
+    Fresh,
+    /// Continue a run: the folder may hold results; only files in its
+    /// manifest are overwritten.
+    Resume,
+    /// Anything in the folder may be overwritten.
+    Force,
+}
+
+#[derive(Debug)]
+struct Held {
+    root: PathBuf,
+    _lock: File,
+    manifest: Manifest,
+    strict: bool,
+}
+
+impl Held {
+    fn save(&self) -> Result<()> {
+        let mut s = serde_json::to_string_pretty(&self.manifest).map_err(|e| StudyError::Io {
+            path: self.root.join(MANIFEST_FILE),
+            source: e.into(),
+        })?;
+        s.push('\n');
+        write_atomic_unchecked(&self.root.join(MANIFEST_FILE), s.as_bytes())
+    }
+}
+
+static HELD: Mutex<Vec<Held>> = Mutex::new(Vec::new());
+
+fn lock_table() -> std::sync::MutexGuard<'static, Vec<Held>> {
+    HELD.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// The held folder containing `path` (the innermost) and `path` relative
+/// to it.
+fn find_held<'a>(held: &'a mut [Held], path: &Path) -> Option<(&'a mut Held, String)> {
+    let h = held
+        .iter_mut()
+        .filter(|h| path.starts_with(&h.root))
+        .max_by_key(|h| h.root.components().count())?;
+    let rel = path
+        .strip_prefix(&h.root)
+        .ok()?
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy().to_string())
+        .collect::<Vec<_>>()
+        .join("/");
+    Some((h, rel))
+}
+
+/// Claims `path` for writing in its output folder's manifest: refused
+/// ([`Refusal::NotOurs`]) if the folder is not forced, `path` exists and
+/// dualctl did not write it. The entry is saved before the file is
+/// written, so a kill never leaves a file of dualctl's unlisted. A path
+/// outside every locked folder is not checked.
+pub fn claim(path: &Path) -> Result<()> {
+    let mut held = lock_table();
+    let Some((h, rel)) = find_held(&mut held, path) else {
+        return Ok(());
+    };
+    if rel.is_empty() || h.manifest.files.contains(&rel) {
+        return Ok(());
+    }
+    if h.strict && fs::symlink_metadata(path).is_ok() {
+        return Err(StudyError::Refused {
+            dir: h.root.clone(),
+            kind: Refusal::NotOurs(path.to_path_buf()),
+        });
+    }
+    h.manifest.files.insert(rel);
+    h.save()
+}
+
+/// Checks, without writing, that each of `names` (relative to `dir`) could
+/// be written: for a command to refuse before it runs rather than after.
+pub fn check_claimable(dir: &Path, names: &[&str]) -> Result<()> {
+    let mut held = lock_table();
+    for name in names {
+        let path = dir.join(name);
+        if let Some((h, rel)) = find_held(&mut held, &path) {
+            if h.strict && !h.manifest.files.contains(&rel) && fs::symlink_metadata(&path).is_ok() {
+                return Err(StudyError::Refused {
+                    dir: h.root.clone(),
+                    kind: Refusal::NotOurs(path),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Records the command and its settings hash in the manifest of the
+/// locked folder `dir` (no-op for a folder this process has not locked,
+/// such as a folder inside one).
+pub fn set_identity(dir: &Path, command: &str, settings_hash: Option<u64>) -> Result<()> {
+    let mut held = lock_table();
+    if let Some(h) = held.iter_mut().find(|h| h.root == dir) {
+        let hash = settings_hash.map(|x| format!("{x:016x}"));
+        if h.manifest.command != command || h.manifest.settings_hash != hash {
+            h.manifest.command = command.to_string();
+            h.manifest.settings_hash = hash;
+            h.save()?;
+        }
+    }
+    Ok(())
+}
+
+/// The manifest of the locked folder `dir`, if this process holds it.
+#[must_use]
+pub fn manifest(dir: &Path) -> Option<Manifest> {
+    let held = lock_table();
+    held.iter()
+        .find(|h| h.root == dir)
+        .map(|h| h.manifest.clone())
+}
+
+/// Releases this process's lock on `dir` (a no-op if it holds none); the
+/// lock is otherwise held until the process ends.
+pub fn release(dir: &Path) {
+    lock_table().retain(|h| h.root != dir);
+}
+
+/// Whether `dir` holds anything but dualctl's own bookkeeping files (lock,
+/// manifest, temporary files).
+fn has_results(dir: &Path) -> std::io::Result<bool> {
+    for e in fs::read_dir(dir)? {
+        let name = e?.file_name().to_string_lossy().to_string();
+        if name != LOCK_FILE && name != MANIFEST_FILE && !is_temp_name(&name) {
+            return Ok(true);
+        }
+    }
+    Ok(false)
+}
+
+/// Removes the temporary files of the atomic writers below `dir` (left by
+/// a killed process; only called with the folder locked).
+fn remove_stale_temps(dir: &Path, depth: usize) {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        let name = e.file_name().to_string_lossy().to_string();
+        match e.file_type() {
+            Ok(t) if t.is_dir() && depth > 0 => remove_stale_temps(&p, depth - 1),
+            Ok(t) if t.is_file() && is_temp_name(&name) => {
+                let _ = fs::remove_file(&p);
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Takes the advisory lock of `dir` (creating its lock file), or says who
+/// holds it.
+fn lock_dir(dir: &Path) -> Result<File> {
+    let path = dir.join(LOCK_FILE);
+    let unusable = |e: std::io::Error| StudyError::Refused {
+        dir: dir.to_path_buf(),
+        kind: Refusal::Unusable(format!("not writable: {e}")),
+    };
+    let f = fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .map_err(unusable)?;
+    match f.try_lock() {
+        Ok(()) => {}
+        Err(fs::TryLockError::WouldBlock) => {
+            // The holder writes its pid right after locking: wait briefly
+            // for it.
+            let mut pid = None;
+            for _ in 0..50 {
+                pid = fs::read_to_string(&path)
+                    .ok()
+                    .and_then(|s| s.trim().parse::<u32>().ok());
+                if pid.is_some() {
+                    break;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(10));
+            }
+            return Err(StudyError::Refused {
+                dir: dir.to_path_buf(),
+                kind: Refusal::InUse(pid),
+            });
+        }
+        Err(fs::TryLockError::Error(e)) => return Err(unusable(e)),
+    }
+    Ok(f)
+}
+
+/// Writes this process's pid into the lock file `f` (once the lock is
+/// ours and the folder accepted).
+fn write_pid(dir: &Path, f: &mut File) -> Result<()> {
+    let unusable = |e: std::io::Error| StudyError::Refused {
+        dir: dir.to_path_buf(),
+        kind: Refusal::Unusable(format!("not writable: {e}")),
+    };
+    let pid = format!("{}\n", std::process::id());
+    (|| -> std::io::Result<()> {
+        f.set_len(0)?;
+        std::io::Seek::seek(f, std::io::SeekFrom::Start(0))?;
+        f.write_all(pid.as_bytes())?;
+        f.sync_all()
+    })()
+    .map_err(unusable)
+}
+
+/// Resolves, creates and locks the output directory (`runs/<timestamp>-<name>`
+/// by default) for `mode`. Refuses a path that is not a directory, a
+/// directory in use by another process ([`Refusal::InUse`]) and, for
+/// [`OutMode::Fresh`], a directory holding results; a refusal leaves the
+/// file system untouched. See the [module docs](self) for the lock and the
+/// manifest.
+pub fn prepare_out(out: Option<&Path>, default_name: &str, mode: OutMode) -> Result<PathBuf> {
+    let dir = match out {
+        Some(p) => p.to_path_buf(),
+        None => PathBuf::from("runs").join(format!("{}-{default_name}", timestamp())),
+    };
+    let refuse = |kind| StudyError::Refused {
+        dir: dir.clone(),
+        kind,
+    };
+    let unusable = |e: std::io::Error| refuse(Refusal::Unusable(e.to_string()));
+    if dir.exists() {
+        if !dir.is_dir() {
+            return Err(refuse(Refusal::NotADirectory));
+        }
+        let lock_exists = dir.join(LOCK_FILE).exists();
+        let nested = {
+            let mut held = lock_table();
+            find_held(&mut held, &dir).is_some()
+        };
+        if (!lock_exists || nested)
+            && mode == OutMode::Fresh
+            && has_results(&dir).map_err(unusable)?
+        {
+            return Err(refuse(Refusal::NotEmpty));
+        }
+    }
+    {
+        // Inside a folder this process holds: its lock covers this one.
+        let mut held = lock_table();
+        if find_held(&mut held, &dir).is_some() {
+            fs::create_dir_all(&dir).map_err(unusable)?;
+            return Ok(dir);
+        }
+    }
+    fs::create_dir_all(&dir).map_err(unusable)?;
+    let mut lock = lock_dir(&dir)?;
+    if mode == OutMode::Fresh && has_results(&dir).map_err(unusable)? {
+        return Err(refuse(Refusal::NotEmpty));
+    }
+    write_pid(&dir, &mut lock)?;
+    remove_stale_temps(&dir, 3);
+    let manifest = fs::read_to_string(dir.join(MANIFEST_FILE))
+        .ok()
+        .and_then(|s| serde_json::from_str(&s).ok())
+        .unwrap_or_default();
+    let h = Held {
+        root: dir.clone(),
+        _lock: lock,
+        manifest,
+        strict: mode != OutMode::Force,
+    };
+    h.save()?;
+    lock_table().push(h);
+    Ok(dir)
+}
+
+/// [`prepare_out`] for a new run ([`OutMode::Fresh`]), or with `force`
+/// one that may overwrite anything ([`OutMode::Force`]).
+pub fn prepare_out_dir(out: Option<&Path>, default_name: &str, force: bool) -> Result<PathBuf> {
+    prepare_out(
+        out,
+        default_name,
+        if force {
+            OutMode::Force
+        } else {
+            OutMode::Fresh
+        },
+    )
 }
 
 /// `YYYYmmdd-HHMMSS` (UTC) of the current time.
@@ -89,38 +626,6 @@ pub fn timestamp() -> String {
     )
 }
 
-/// Resolves and creates the output directory (`runs/<timestamp>-<name>`
-/// by default). Refuses a non-empty directory unless `force`, and a path
-/// that is not a directory; a refusal leaves the file system untouched.
-pub fn prepare_out_dir(out: Option<&Path>, default_name: &str, force: bool) -> Result<PathBuf> {
-    let dir = match out {
-        Some(p) => p.to_path_buf(),
-        None => PathBuf::from("runs").join(format!("{}-{default_name}", timestamp())),
-    };
-    let refuse = |kind| StudyError::Refused {
-        dir: dir.clone(),
-        kind,
-    };
-    if dir.exists() {
-        if !dir.is_dir() {
-            return Err(refuse(Refusal::NotADirectory));
-        }
-        let non_empty = fs::read_dir(&dir)
-            .map_err(|e| refuse(Refusal::Unusable(e.to_string())))?
-            .next()
-            .is_some();
-        if non_empty && !force {
-            return Err(refuse(Refusal::NotEmpty));
-        }
-    }
-    fs::create_dir_all(&dir).map_err(|e| refuse(Refusal::Unusable(e.to_string())))?;
-    // Probe that the directory is writable before any real output.
-    let probe = dir.join(".dualctl-write-test");
-    fs::write(&probe, b"").map_err(|e| refuse(Refusal::Unusable(format!("not writable: {e}"))))?;
-    let _ = fs::remove_file(&probe);
-    Ok(dir)
-}
-
 /// The column header of every `timeseries*.csv`, on any plant: the run
 /// (21 columns), what the plant did with the torque (6: the request, the
 /// saturated command, whether it clipped, and `‖p_r − p‖`; on the ideal
@@ -142,7 +647,33 @@ fn opt(v: Option<f64>) -> String {
 
 /// Writes the per-step records as CSV (floats in shortest round-trip form).
 pub fn write_timeseries(path: &Path, records: &[StepRecord]) -> Result<()> {
-    write_csv(path, &TIMESERIES_HEADER, records.iter().map(timeseries_row))
+    let mut w = TimeseriesFile::create(path)?;
+    for r in records {
+        w.push(r)?;
+    }
+    w.commit()
+}
+
+/// A `timeseries*.csv` written step by step (memory does not grow with the
+/// steps), under a temporary name until [`commit`](Self::commit).
+#[derive(Debug)]
+pub struct TimeseriesFile(CsvFile);
+
+impl TimeseriesFile {
+    /// Claims `path` and writes the header ([`TIMESERIES_HEADER`]).
+    pub fn create(path: &Path) -> Result<Self> {
+        Ok(Self(CsvFile::create(path, &TIMESERIES_HEADER)?))
+    }
+
+    /// Writes the row of one step.
+    pub fn push(&mut self, r: &StepRecord) -> Result<()> {
+        self.0.row(timeseries_row(r))
+    }
+
+    /// Flushes and renames the file over its target.
+    pub fn commit(self) -> Result<()> {
+        self.0.commit()
+    }
 }
 
 fn timeseries_row(r: &StepRecord) -> [String; 46] {
