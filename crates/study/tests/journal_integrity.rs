@@ -85,7 +85,13 @@ fn a_cost_times_1000_is_dropped_and_rerun() {
     let p = plan(0);
     let (want, _d) = clean(&p);
     let dir = interrupted(&p, |l| {
-        let cost: f64 = String::from_utf8(l[9].clone()).unwrap().split(',').nth(2).unwrap().parse().unwrap();
+        let cost: f64 = String::from_utf8(l[9].clone())
+            .unwrap()
+            .split(',')
+            .nth(2)
+            .unwrap()
+            .parse()
+            .unwrap();
         set_field(&mut l[9], 2, &(cost * 1000.0).to_string());
     });
     resumes_clean(dir.path(), &p, &want, |w| *w == RowProblem::Checksum);
@@ -167,8 +173,8 @@ fn a_deleted_settings_file_and_another_seed_is_refused() {
     let dir = interrupted(&p, |l| l.truncate(16));
     fs::remove_file(dir.path().join("montecarlo.json")).unwrap();
     let journal = fs::read(dir.path().join("costs.partial.csv")).unwrap();
-    let err = montecarlo::run(&plan(7), dir.path(), Existing::Resume, Some(1), &|_, _| {})
-        .unwrap_err();
+    let err =
+        montecarlo::run(&plan(7), dir.path(), Existing::Resume, Some(1), &|_, _| {}).unwrap_err();
     assert!(
         matches!(
             &err,
@@ -180,7 +186,10 @@ fn a_deleted_settings_file_and_another_seed_is_refused() {
         "{err}"
     );
     // Nothing changed: no seed-7 trial joined the seed-0 journal.
-    assert_eq!(fs::read(dir.path().join("costs.partial.csv")).unwrap(), journal);
+    assert_eq!(
+        fs::read(dir.path().join("costs.partial.csv")).unwrap(),
+        journal
+    );
     assert!(!dir.path().join("costs.csv").exists());
     // With its own seed the study is identified by its rows and resumes.
     let (want, _d) = clean(&p);
@@ -193,8 +202,8 @@ fn a_deleted_settings_file_and_another_seed_is_refused() {
 fn other_settings_are_refused_naming_the_setting() {
     let p = plan(0);
     let dir = interrupted(&p, |l| l.truncate(16));
-    let err = montecarlo::run(&plan(7), dir.path(), Existing::Resume, Some(1), &|_, _| {})
-        .unwrap_err();
+    let err =
+        montecarlo::run(&plan(7), dir.path(), Existing::Resume, Some(1), &|_, _| {}).unwrap_err();
     match &err {
         StudyError::Refused {
             kind:
@@ -212,7 +221,11 @@ fn other_settings_are_refused_naming_the_setting() {
         }
         other => panic!("{other}"),
     }
-    assert!(err.to_string().contains("simulation.seed: journal has 0, this run 7"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("simulation.seed: journal has 0, this run 7"),
+        "{err}"
+    );
 }
 
 #[test]
