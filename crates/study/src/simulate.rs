@@ -67,6 +67,12 @@ pub fn run_into(
     kind: ControllerKind,
     faults: &[Fault],
 ) -> Result<SimResult> {
+    let scenario = serde_json::to_string(&plan.scenario).unwrap_or_default();
+    crate::write::set_identity(
+        dir,
+        "simulate",
+        Some(crate::journal::settings_hash(&scenario)),
+    )?;
     let result = with_neurons!(plan.settings.neurons, stream_l(plan, kind, faults, dir))??;
     write_figures_and_json(dir, plan, scenario_file, kind, &plan.robot, faults, &result)?;
     Ok(result)
@@ -104,7 +110,7 @@ fn stream_l<const L: usize, const N: usize>(
                     failed = Some(e);
                 }
             }
-            if k % stride == 0 {
+            if k.is_multiple_of(stride) {
                 kept.push(*r);
             }
             last = Some(*r);

@@ -760,3 +760,85 @@ pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<()> {
     s.push('\n');
     write_atomic(path, s.as_bytes())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_uncommitted_file_leaves_the_target_and_no_temporary() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("a.csv");
+        fs::write(&p, "old\n").unwrap();
+        {
+            let mut f = AtomicFile::create(&p).unwrap();
+            f.write_all(b"new, half").unwrap();
+            // Dropped without commit (an error on the way).
+        }
+        assert_eq!(fs::read_to_string(&p).unwrap(), "old\n");
+        assert_eq!(fs::read_dir(d.path()).unwrap().count(), 1);
+        let mut f = AtomicFile::create(&p).unwrap();
+        f.write_all(b"new\n").unwrap();
+        f.commit().unwrap();
+        assert_eq!(fs::read_to_string(&p).unwrap(), "new\n");
+        assert_eq!(fs::read_dir(d.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn a_failed_write_names_the_target_and_removes_the_temporary() {
+        let d = tempfile::tempdir().unwrap();
+        // The target is a directory: the rename fails after the data is
+        // written.
+        let p = d.path().join("x");
+        fs::create_dir(&p).unwrap();
+        fs::write(p.join("inner"), "").unwrap();
+        let e = write_atomic(&p, b"data").unwrap_err();
+        assert!(e.to_string().starts_with(&p.display().to_string()), "{e}");
+        let names: Vec<String> = fs::read_dir(d.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+            .collect();
+        assert_eq!(names, vec!["x".to_string()]);
+    }
+
+    #[test]
+    fn the_manifest_guards_files_dualctl_did_not_write() {
+        let d = tempfile::tempdir().unwrap();
+        let dir = d.path().join("out");
+        fs::create_dir(&dir).unwrap();
+        fs::write(dir.join("report.md"), "notes\n").unwrap();
+        let dir = prepare_out(Some(&dir), "t", OutMode::Resume).unwrap();
+        let e = write_atomic(&dir.join("report.md"), b"x").unwrap_err();
+        assert!(
+            matches!(
+                e,
+                StudyError::Refused {
+                    kind: Refusal::NotOurs(_),
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert_eq!(
+            fs::read_to_string(dir.join("report.md")).unwrap(),
+            "notes\n"
+        );
+        assert!(check_claimable(&dir, &["report.md"]).is_err());
+        // A new file is claimed and may then be rewritten.
+        write_atomic(&dir.join("a.txt"), b"1").unwrap();
+        write_atomic(&dir.join("a.txt"), b"2").unwrap();
+        let m = manifest(&dir).unwrap();
+        assert!(m.files.contains("a.txt") && !m.files.contains("report.md"));
+        // The same process may prepare it again; another refusal is by pid.
+        release(&dir);
+        let again = prepare_out(Some(&dir), "t", OutMode::Fresh).unwrap_err();
+        assert!(matches!(
+            again,
+            StudyError::Refused {
+                kind: Refusal::NotEmpty,
+                ..
+            }
+        ));
+        release(&dir);
+    }
+}
