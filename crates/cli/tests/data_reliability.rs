@@ -116,6 +116,13 @@ fn killing_a_resume_start_up_never_loses_a_finished_trial() {
     assert_eq!(before.len(), 9_500);
     let mut rng = Rng(0x5eed_0013);
     for i in 0..20 {
+        // A torn last line, as a kill mid-append leaves it: the start-up
+        // then replaces the whole ~10 MB journal, the window of the bug.
+        let journal = dir.join("costs.partial.csv");
+        if journal.exists() {
+            let mut f = fs::OpenOptions::new().append(true).open(&journal).unwrap();
+            std::io::Write::write_all(&mut f, b"9999,EKF-HCE,0.1").unwrap();
+        }
         let mut child = bin()
             .args(MC)
             .args(["--trials", &TRIALS.to_string(), "--resume", "--out"])
