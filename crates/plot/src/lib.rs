@@ -669,6 +669,20 @@ pub fn render_png(fig: &Figure) -> Result<Vec<u8>, PlotError> {
 pub fn save(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, PlotError> {
     let svg = render_svg(fig)?;
     let png = render_png(fig)?;
+    let (svg_path, png_path) = figure_paths(stem);
+    for (path, bytes) in [(&svg_path, svg.as_bytes()), (&png_path, png.as_slice())] {
+        write_replacing(path, bytes).map_err(|source| PlotError::Io {
+            path: path.clone(),
+            source,
+        })?;
+    }
+    Ok(vec![svg_path, png_path])
+}
+
+/// The two files [`save`] writes for `stem`: `stem.svg` and `stem.png`
+/// (extensions appended, a trailing `.svg` or `.png` on `stem` dropped first).
+#[must_use]
+pub fn figure_paths(stem: &Path) -> (PathBuf, PathBuf) {
     let base = match stem.extension().and_then(|e| e.to_str()) {
         Some(e) if e.eq_ignore_ascii_case("svg") || e.eq_ignore_ascii_case("png") => {
             stem.with_extension("")
@@ -681,15 +695,7 @@ pub fn save(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, PlotError> {
         s.push(ext);
         PathBuf::from(s)
     };
-    let svg_path = with_ext("svg");
-    let png_path = with_ext("png");
-    for (path, bytes) in [(&svg_path, svg.as_bytes()), (&png_path, png.as_slice())] {
-        write_replacing(path, bytes).map_err(|source| PlotError::Io {
-            path: path.clone(),
-            source,
-        })?;
-    }
-    Ok(vec![svg_path, png_path])
+    (with_ext("svg"), with_ext("png"))
 }
 
 /// Writes `bytes` to a temporary file beside `path`, syncs it and renames it

@@ -820,7 +820,7 @@ impl FaultBench {
             "\nModerate cells missing the goal (no divergence, every run flagged): {goal}.\n\n![heat map](faultbench.png)"
         );
         write_atomic(&dir.join("faultbench.md"), md.as_bytes())?;
-        dualctl_plot::save(&self.figure(), &dir.join("faultbench"))?;
+        crate::write::save_figure(&self.figure(), &dir.join("faultbench"))?;
         Ok(())
     }
 }
