@@ -50,11 +50,11 @@ fn faultbench_writes_the_matrix_and_refuses_bad_input_before_any_file() {
         assert!(out.join(f).is_file(), "{f}");
     }
     let cells = std::fs::read_to_string(out.join("faultbench.csv")).unwrap();
-    // Header + 9 rows x 2 levels x 2 controllers.
-    assert_eq!(cells.lines().count(), 1 + 9 * 2 * 2);
+    // Header + (the fault-free row + 9 rows x 2 levels) x 2 controllers.
+    assert_eq!(cells.lines().count(), 1 + (1 + 9 * 2) * 2);
     assert!(cells.starts_with("fault,level,controller,seeds,diverged,"));
     let runs = std::fs::read_to_string(out.join("faultbench-runs.csv")).unwrap();
-    assert_eq!(runs.lines().count(), 1 + 9 * 2 * 2);
+    assert_eq!(runs.lines().count(), 1 + (1 + 9 * 2) * 2);
     // Every run of a reset row raised the `resets` flag (the counter is
     // the controller's own record of the reset).
     for line in runs.lines().filter(|l| l.starts_with("resets,")) {
@@ -65,6 +65,7 @@ fn faultbench_writes_the_matrix_and_refuses_bad_input_before_any_file() {
     }
     let md = std::fs::read_to_string(out.join("faultbench.md")).unwrap();
     assert!(md.contains("| storm | extreme |"), "{md}");
+    assert!(md.contains("| none | fault-free |"), "{md}");
     // A second run into the same folder is refused.
     let r = run(&["faultbench", "--seeds", "1", "--out", o]);
     assert_eq!(r.status.code(), Some(2));

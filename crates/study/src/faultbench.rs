@@ -10,6 +10,7 @@
 //!
 //! | row | moderate | extreme |
 //! |---|---|---|
+//! | none | each controller's fault-free run on the seed (one level, `fault-free`) | |
 //! | spike | `spike@25,magnitude=40` (one sample) | `spike@25,magnitude=1e6,duration=2` |
 //! | freeze | `freeze@25,duration=2` | `freeze@0,duration=40` (the whole run) |
 //! | drop | every 5th sample dropped over 25-35 s (20 %) | 9 samples of every 10 dropped over 25-35 s (90 %) |
@@ -71,6 +72,9 @@ pub enum Level {
     Moderate,
     /// A fault beyond what the protections are built for.
     Extreme,
+    /// No fault: the row `none`, each controller's fault-free run (the
+    /// reference the flags are measured against).
+    FaultFree,
 }
 
 impl Level {
@@ -80,8 +84,21 @@ impl Level {
         match self {
             Level::Moderate => "moderate",
             Level::Extreme => "extreme",
+            Level::FaultFree => "fault-free",
         }
     }
+}
+
+/// Every row of the bench in order, with its level: `none` (fault-free)
+/// first, then each of [`ROWS`] moderate and extreme.
+#[must_use]
+pub fn rows_and_levels() -> Vec<(&'static str, Level)> {
+    let mut v = vec![("none", Level::FaultFree)];
+    for row in ROWS {
+        v.push((row, Level::Moderate));
+        v.push((row, Level::Extreme));
+    }
+    v
 }
 
 /// The rows of the matrix, in order.
@@ -262,7 +279,7 @@ impl BenchCell {
     /// flag on every seed.
     #[must_use]
     pub fn meets_goal(&self) -> bool {
-        self.diverged == 0 && self.flagged == self.seeds
+        self.diverged == 0 && (self.level == Level::FaultFree || self.flagged == self.seeds)
     }
 }
 
@@ -280,7 +297,7 @@ pub struct FaultBench {
 }
 
 /// The health counters that flag a fault (all but `saturated`), by name.
-pub const FLAG_COUNTERS: [&str; 12] = [
+pub const FLAG_COUNTERS: [&str; 17] = [
     "bad_measurement",
     "dropped",
     "frozen",
@@ -293,33 +310,65 @@ pub const FLAG_COUNTERS: [&str; 12] = [
     "torque_fault",
     "covariance",
     "resets",
+    "resyncs",
+    "hold_expired",
+    "pose_rejected",
+    "estimate_resets",
+    "clipped",
 ];
 
-fn flag_counts(c: &FaultCounters) -> [u64; 12] {
+/// The counts of [`FLAG_COUNTERS`], in order (an exhaustive destructuring:
+/// a new counter must be listed).
+fn flag_counts(c: &FaultCounters) -> [u64; 17] {
+    let FaultCounters {
+        bad_measurement,
+        dropped,
+        frozen,
+        gated,
+        gate_reopened,
+        numerical,
+        timing,
+        saturated: _,
+        gain_suspect,
+        law_singular,
+        torque_fault,
+        covariance,
+        resets,
+        resyncs,
+        hold_expired,
+        pose_rejected,
+        estimate_resets,
+        clipped,
+    } = *c;
     [
-        c.bad_measurement,
-        c.dropped,
-        c.frozen,
-        c.gated,
-        c.gate_reopened,
-        c.numerical,
-        c.timing,
-        c.gain_suspect,
-        c.law_singular,
-        c.torque_fault,
-        c.covariance,
-        c.resets,
+        bad_measurement,
+        dropped,
+        frozen,
+        gated,
+        gate_reopened,
+        numerical,
+        timing,
+        gain_suspect,
+        law_singular,
+        torque_fault,
+        covariance,
+        resets,
+        resyncs,
+        hold_expired,
+        pose_rejected,
+        estimate_resets,
+        clipped,
     ]
 }
 
 /// The rise of each of [`FLAG_COUNTERS`] from `onset` to the end of `r`.
-fn rise_after(r: &SimResult, onset: f64) -> [u64; 12] {
+fn rise_after(r: &SimResult, onset: f64) -> [u64; 17] {
     let at = |pred: &dyn Fn(f64) -> bool| {
         r.records
             .iter()
             .rev()
             .find(|s| pred(s.t))
-            .map_or([0; 12], |s| flag_counts(&s.diagnostics.counters))
+            .map_or([0; 17], |s| flag_counts(&s.diagnostics.counters))
     };
     let before = at(&|t| t < onset - 1e-9);
     let end = at(&|_| true);
@@ -327,7 +376,7 @@ fn rise_after(r: &SimResult, onset: f64) -> [u64; 12] {
 }
 
 /// The counters that rose more in `fault` than in `baseline`, joined by `+`.
-fn raised(fault: &[u64; 12], baseline: &[u64; 12]) -> String {
+fn raised(fault: &[u64; 17], baseline: &[u64; 17]) -> String {
     FLAG_COUNTERS
         .iter()
         .zip(fault.iter().zip(baseline))
@@ -530,10 +579,25 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
             .unwrap_or(0);
         &base_runs[i]
     };
-    let runs: Vec<BenchRun> = jobs
-        .iter()
-        .zip(&fault_runs)
-        .map(|((seed, c, _, kind), r)| {
+    let fault_free = baselines.iter().zip(&base_runs).map(|(&(seed, kind), r)| {
+        let end = plans[seed as usize].sim.duration;
+        let (peak_error, recovery) = after_clearing(r, 0.0, end);
+        BenchRun {
+            row: "none",
+            level: Level::FaultFree,
+            controller: kind.name(),
+            seed,
+            diverged: r.diverged,
+            peak_error,
+            recovery,
+            flagged: false,
+            flags: String::new(),
+        }
+    });
+    let runs: Vec<BenchRun> = fault_free.collect::<Vec<_>>();
+    let runs: Vec<BenchRun> = runs
+        .into_iter()
+        .chain(jobs.iter().zip(&fault_runs).map(|((seed, c, _, kind), r)| {
             let end = plans[*seed as usize].sim.duration;
             let (peak_error, recovery) = after_clearing(r, c.clears, end);
             let flags = raised(
@@ -551,11 +615,11 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
                 flagged: !flags.is_empty(),
                 flags,
             }
-        })
+        }))
         .collect();
     let mut cells = Vec::new();
-    for row in ROWS {
-        for level in [Level::Moderate, Level::Extreme] {
+    for (row, level) in rows_and_levels() {
+        {
             for kind in controllers {
                 let mine: Vec<&BenchRun> = runs
                     .iter()
@@ -649,7 +713,7 @@ impl FaultBench {
             };
             format!("{peak}, {rec}")
         };
-        if c.flagged < c.seeds {
+        if c.flagged < c.seeds && c.level != Level::FaultFree {
             let _ = write!(s, ", flag {}/{}", c.flagged, c.seeds);
         }
         s
@@ -661,7 +725,8 @@ impl FaultBench {
     pub fn severity(c: &BenchCell) -> f64 {
         if c.diverged > 0 {
             1.0
-        } else if c.flagged < c.seeds || 2 * c.recovered < c.seeds {
+        } else if (c.flagged < c.seeds && c.level != Level::FaultFree) || 2 * c.recovered < c.seeds
+        {
             0.5
         } else {
             0.0
@@ -682,8 +747,8 @@ impl FaultBench {
         s.push_str("\n|---|---|");
         s.push_str(&"---|".repeat(self.controllers.len()));
         s.push('\n');
-        for row in ROWS {
-            for level in [Level::Moderate, Level::Extreme] {
+        for (row, level) in rows_and_levels() {
+            {
                 let _ = write!(s, "| {row} | {} |", level.name());
                 for c in &self.controllers {
                     let text = self
@@ -700,9 +765,9 @@ impl FaultBench {
     /// The heat map figure.
     #[must_use]
     pub fn figure(&self) -> Figure {
-        let rows: Vec<String> = ROWS
+        let rows: Vec<String> = rows_and_levels()
             .iter()
-            .flat_map(|r| [format!("{r}, moderate"), format!("{r}, extreme")])
+            .map(|(r, l)| format!("{r}, {}", l.name()))
             .collect();
         let columns: Vec<String> = self
             .controllers
@@ -716,8 +781,8 @@ impl FaultBench {
             .collect();
         let mut values = Vec::new();
         let mut labels = Vec::new();
-        for row in ROWS {
-            for level in [Level::Moderate, Level::Extreme] {
+        for (row, level) in rows_and_levels() {
+            {
                 let cells: Vec<Option<&BenchCell>> = self
                     .controllers
                     .iter()
@@ -917,11 +982,11 @@ mod tests {
         // Never cleared: whole run, no recovery.
         assert_eq!(after_clearing(&r, 20.0, 20.0), (0.2, None));
         assert_eq!(rise_after(&r, 11.0)[3], 1);
-        assert_eq!(rise_after(&r, 12.0), [0; 12]);
-        let mut more = [0; 12];
+        assert_eq!(rise_after(&r, 12.0), [0; 17]);
+        let mut more = [0; 17];
         more[3] = 2;
         more[11] = 1;
-        let mut base = [0; 12];
+        let mut base = [0; 17];
         base[3] = 2;
         assert_eq!(raised(&more, &base), "resets");
         assert_eq!(raised(&base, &base), "");
