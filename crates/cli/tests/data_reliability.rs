@@ -398,18 +398,23 @@ fn a_full_disk_names_the_file_and_leaves_no_half_written_one() {
     let Some(disk) = SmallDisk::mount("64k") else {
         return;
     };
+    // The predicted size of the time series (400 steps, about 320 kB) does
+    // not fit in 64 kB: refused before anything is written (exit 2, the
+    // file named). A write that fails later (the disk filled by someone
+    // else) is the next test's.
     let dir = disk.0.join("o");
     let o = simulate(&dir, "20").output().unwrap();
     let msg = stderr(&o);
-    assert_eq!(o.status.code(), Some(1), "{msg}");
+    assert_eq!(o.status.code(), Some(2), "{msg}");
     assert!(
-        msg.contains("timeseries.csv") && msg.contains("No space left on device"),
+        msg.contains("timeseries.csv") && msg.contains("free"),
         "{msg}"
     );
-    let names: Vec<String> = fs::read_dir(&dir)
+    let names: Vec<String> = fs::read_dir(&disk.0)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
         .collect();
+    assert!(names.is_empty(), "{names:?}");
     assert!(
         !names
             .iter()

@@ -142,12 +142,26 @@ fn refusal_text(kind: &Refusal) -> String {
 /// The words of [`Refusal::NoSpace`] (also the CLI's).
 #[must_use]
 pub fn no_space_text(file: &str, needed: u64, available: u64) -> String {
-    let mb = |b: u64| b as f64 / 1e6;
     format!(
-        "{file} would take about {:.0} MB but only {:.0} MB are free there (nothing was written; shorten the run or lengthen the period)",
-        mb(needed),
-        mb(available)
+        "{file} would take about {} but only {} are free there (nothing was written; shorten the run or lengthen the period)",
+        bytes_text(needed),
+        bytes_text(available)
     )
+}
+
+/// `512 B`, `320 kB`, `1.5 MB`, `2.0 GB` (decimal units).
+#[must_use]
+pub fn bytes_text(b: u64) -> String {
+    let f = b as f64;
+    if b < 1000 {
+        format!("{b} B")
+    } else if f < 1e6 {
+        format!("{:.0} kB", f / 1e3)
+    } else if f < 1e9 {
+        format!("{:.1} MB", f / 1e6)
+    } else {
+        format!("{:.1} GB", f / 1e9)
+    }
 }
 
 /// `N`, or `?` when the pid could not be read.

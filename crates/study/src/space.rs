@@ -16,8 +16,9 @@ use std::path::Path;
 pub const TIMESERIES_ROW_BYTES: u64 = 800;
 
 /// Room left on the file system beside the predicted outputs (bytes): a run
-/// does not leave the disk completely full.
-pub const SPACE_MARGIN: u64 = 64 * 1024 * 1024;
+/// does not leave the disk completely full (the small files of a run, its
+/// manifest and figures, fit in it).
+pub const SPACE_MARGIN: u64 = 1024 * 1024;
 
 /// The predicted bytes of a `timeseries.csv` of `steps` control periods
 /// (header and the `k = 0` row included).
