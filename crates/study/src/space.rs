@@ -9,10 +9,10 @@
 use crate::error::{Refusal, Result, StudyError};
 use std::path::Path;
 
-/// Upper bound of the bytes of one `timeseries.csv` row (46 columns): a
+/// Upper bound of the bytes of one `timeseries.csv` row (51 columns): a
 /// row of the default run is about 450 bytes, floats printed in their
 /// shortest round-trip form are at most 24 characters, and 30 of the
-/// columns are floats.
+/// columns are floats (the rest are counters and flags of a few digits).
 pub const TIMESERIES_ROW_BYTES: u64 = 800;
 
 /// Room left on the file system beside the predicted outputs (bytes): a run

@@ -621,13 +621,14 @@ pub fn timestamp() -> String {
 /// plant the request is what was delivered), then the per-step health
 /// record.
 #[rustfmt::skip]
-pub const TIMESERIES_HEADER: [&str; 46] = [
+pub const TIMESERIES_HEADER: [&str; 51] = [
     "t", "x", "y", "phi", "nu_r", "nu_l", "nu_r_meas", "nu_l_meas", "x_ref", "y_ref", "phi_ref",
     "nu_c_r", "nu_c_l", "tau_r", "tau_l", "e1", "e2", "e3", "trace_p", "innov_r", "innov_l",
     "tau_req_r", "tau_req_l", "tau_cmd_r", "tau_cmd_l", "plant_saturated", "pose_error",
     "update", "nis", "nis_gate", "p_min_pivot", "gain_cond", "gain_suspect", "saturated",
     "timing_fault", "measurement_fault", "n_bad", "n_dropped", "n_frozen", "n_gated",
     "n_reopened", "n_numerical", "n_timing", "n_saturated", "n_covariance", "n_resets",
+    "n_clipped", "n_pose_rejected", "n_estimate_resets", "n_resyncs", "n_hold_expired",
 ];
 
 fn opt(v: Option<f64>) -> String {
@@ -665,7 +666,7 @@ impl TimeseriesFile {
     }
 }
 
-fn timeseries_row(r: &StepRecord) -> [String; 46] {
+fn timeseries_row(r: &StepRecord) -> [String; 51] {
     {
         let d = &r.diagnostics;
         [
@@ -715,6 +716,11 @@ fn timeseries_row(r: &StepRecord) -> [String; 46] {
             d.counters.saturated.to_string(),
             d.counters.covariance.to_string(),
             d.counters.resets.to_string(),
+            d.counters.clipped.to_string(),
+            d.counters.pose_rejected.to_string(),
+            d.counters.estimate_resets.to_string(),
+            d.counters.resyncs.to_string(),
+            d.counters.hold_expired.to_string(),
         ]
     }
 }
