@@ -21,6 +21,54 @@
 //! | dual laws (18), (25) and modes (Remark III.4) | [`law`] |
 //! | the composed adaptive controller | [`adaptive`], [`controller`] |
 //!
+//! ## Quick start
+//! A UT-DUA controller (Kanayama kinematics, the UKF predictor of
+//! Algorithm III.2, the dual law (25)) in your own 200 Hz loop, here on a
+//! toy plant (Euler steps of the Lagrangian model (1)+(5) of a loaded
+//! Neurobot) tracking a 1 m circle at 0.3 m/s:
+//!
+//! ```
+//! use dualctl_core::math::{ParamVec, Pose, Wheels};
+//! use dualctl_core::*;
+//!
+//! let period = 0.005;
+//! let geometry = RobotParams::neurobot();
+//! let z0 = ParamVec::<27>::from_fn(|i, _| 0.05 * (i as f64 * 2.3).sin());
+//! let estimator = UkfPredictor::<5, 27>::new(EstimatorConfig::default(), UkfParams::experiment(27), z0)?;
+//! let dynamics = AdaptiveDynamics::new(estimator, DualLaw::paper(Mode::Dual)?)
+//!     .with_safety(SafetyConfig::robust());
+//! let kinematic = KinematicController::new(KinematicGains::default(), &geometry);
+//! let mut controller = TrackingController::new(kinematic, dynamics)
+//!     .with_torque_limit(Some(6.0))?
+//!     .with_period(period)?;
+//!
+//! // The plant: the Neurobot with a 4 kg load (your hardware in a real loop).
+//! let robot = Robot { params: geometry.with_point_load(4.0, 0.1)?, friction: Friction::new(0.2, 0.3)? };
+//! let reference = |t: f64| RefSample {
+//!     pose: Pose::new((0.3 * t).sin(), 1.0 - (0.3 * t).cos(), 0.3 * t),
+//!     v: 0.3,
+//!     omega: 0.3,
+//! };
+//! let (mut pose, mut nu) = (Pose::new(0.0, -0.1, 0.0), Wheels::zeros());
+//! for k in 0..4000 {
+//!     let t = k as f64 * period;
+//!     let measurement = Measurement { pose, nu, y: None };
+//!     let input = StepInput { measurement, reference_now: reference(t), reference_next: reference(t + period), applied_torque: None };
+//!     let tau = controller.step_at(t, &input).torque; // always finite
+//!     for _ in 0..5 {
+//!         pose += robot.params.pose_rate(&pose, &nu) * (period / 5.0);
+//!         nu += robot.wheel_acceleration(&nu, &tau) * (period / 5.0);
+//!     }
+//! }
+//! let error = (reference(20.0).pose - pose).xy().norm();
+//! assert!(error < 0.05, "tracking error after 20 s: {error} m");
+//! # Ok::<(), dualctl_core::ConfigError>(())
+//! ```
+//!
+//! `cargo run -p dualctl-core --example own_loop` is the same loop with
+//! printing; the simulator, scenarios and studies are in `dualctl-sim` and
+//! `dualctl-study`.
+//!
 //! ## Glossary of symbols
 //! - `ν = [ν_r, ν_l]ᵀ` wheel angular velocities (rad/s), `τ` wheel torques (N m);
 //! - `p = [x, y, φ]ᵀ` pose (m, m, rad), `e` tracking error (8);
