@@ -1,6 +1,6 @@
 //! Type aliases and scalar helpers.
 //!
-//! Every transcendental function goes through [`libm`], a pure-Rust port of
+//! Every transcendental function goes through [`libm`](https://docs.rs/libm), a pure-Rust port of
 //! musl's libm, so a run is bit-for-bit identical on every platform and with
 //! or without the `std` feature.
 

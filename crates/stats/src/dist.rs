@@ -2,7 +2,7 @@
 //!
 //! All p-values in this crate come from *survival functions* computed
 //! directly from the regularised incomplete beta / gamma functions of
-//! [`statrs`], never as `1 − cdf`, so small upper-tail probabilities keep their
+//! [`statrs`](https://docs.rs/statrs), never as `1 − cdf`, so small upper-tail probabilities keep their
 //! relative accuracy down to the underflow threshold (≈ 1e-308). Below that
 //! the result is floored at `0.0`; it is never `NaN`.
 
