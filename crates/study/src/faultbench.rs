@@ -122,15 +122,52 @@ pub struct Case {
     pub clears: f64,
 }
 
-/// A drop of `keep` samples out of every `every`... expressed as single
-/// dropped samples: sample `k` of the window `[ONSET, ONSET + 10 s)` is
-/// dropped when `k mod every` is not below `keep`.
-fn drops(period: f64, every: u64, keep: u64) -> Vec<String> {
+/// Dropped samples over the 10 s from `at`: sample `k` (period `period`)
+/// is dropped when `k mod every` is not below `keep`.
+fn drops(at: f64, period: f64, every: u64, keep: u64) -> Vec<String> {
     let n = (10.0 / period).round() as u64;
     (0..n)
         .filter(|k| k % every >= keep)
-        .map(|k| format!("drop@{}", ONSET + k as f64 * period))
+        .map(|k| format!("drop@{}", at + k as f64 * period))
         .collect()
+}
+
+/// The faults of one fault row at `level` starting at `at` (s), and when
+/// their last effect ends: the building block of every row and of the
+/// storm. `friction` is the robot's (right, left) viscous friction.
+fn row_faults(
+    row: &str,
+    moderate: bool,
+    at: f64,
+    friction: [f64; 2],
+    period: f64,
+) -> (Vec<String>, f64) {
+    let one = |s: String, clears: f64| (vec![s], clears);
+    match (row, moderate) {
+        ("spike", true) => one(format!("spike@{at},magnitude=40"), at + period),
+        ("spike", false) => one(format!("spike@{at},magnitude=1e6,duration=2"), at + 2.0),
+        ("freeze", _) => one(format!("freeze@{at},duration=2"), at + 2.0),
+        ("drop", true) => (drops(at, period, 5, 4), at + 10.0),
+        ("drop", false) => (drops(at, period, 10, 1), at + 10.0),
+        ("jitter", true) => one(format!("jitter@{at},amount=0.6,duration=10"), at + 10.0),
+        ("jitter", false) => one(format!("jitter@{at},amount=2,duration=10"), at + 10.0),
+        ("payload", true) => one(format!("payload@{at},mass=10"), at),
+        ("payload", false) => one(format!("payload@{at},mass=100"), at),
+        ("friction", m) => {
+            let f = if m { 4.0 } else { 10.0 };
+            one(
+                format!(
+                    "friction@{at},right={},left={}",
+                    f * friction[0],
+                    f * friction[1]
+                ),
+                at,
+            )
+        }
+        ("clock", true) => one(format!("clock@{at},offset=10"), at),
+        ("clock", false) => one(format!("clock@{at},offset=1e9"), at),
+        _ => one(format!("reset@{at}"), at),
+    }
 }
 
 /// The faults of `row` at `level` for a robot with viscous friction
@@ -145,76 +182,40 @@ pub fn case(
 ) -> Case {
     let moderate = level == Level::Moderate;
     let t = ONSET;
-    let mut onset = t;
-    let (specs, clears): (Vec<String>, f64) = match row {
-        "spike" if moderate => (vec![format!("spike@{t},magnitude=40")], t + period),
-        "spike" => (vec![format!("spike@{t},magnitude=1e6,duration=2")], t + 2.0),
-        "freeze" if moderate => (vec![format!("freeze@{t},duration=2")], t + 2.0),
-        "freeze" => {
-            onset = 0.0;
-            (vec![format!("freeze@0,duration={duration}")], duration)
-        }
-        "drop" if moderate => (drops(period, 5, 4), t + 10.0),
-        "drop" => (drops(period, 10, 1), t + 10.0),
-        "jitter" if moderate => (vec![format!("jitter@{t},amount=0.6,duration=10")], t + 10.0),
-        "jitter" => (vec![format!("jitter@{t},amount=2,duration=10")], t + 10.0),
-        "payload" if moderate => (vec![format!("payload@{t},mass=10")], t),
-        "payload" => (vec![format!("payload@{t},mass=100")], t),
-        "friction" => {
-            let f = if moderate { 4.0 } else { 10.0 };
-            (
-                vec![format!(
-                    "friction@{t},right={},left={}",
-                    f * friction[0],
-                    f * friction[1]
-                )],
-                t,
-            )
-        }
-        "clock" if moderate => (vec![format!("clock@{t},offset=10")], t),
-        "clock" => (vec![format!("clock@{t},offset=1e9")], t),
-        "resets" if moderate => {
-            onset = 1.0;
-            (vec!["reset@1".to_string()], 1.0)
-        }
-        "resets" => {
-            onset = 1.0;
-            ((1..=30).map(|k| format!("reset@{k}")).collect(), 30.0)
-        }
-        _ => {
-            // The storm: every row's fault of this level, staggered.
+    let (onset, (specs, clears)) = match (row, moderate) {
+        ("freeze", false) => (
+            0.0,
+            (vec![format!("freeze@0,duration={duration}")], duration),
+        ),
+        ("resets", true) => (1.0, row_faults("resets", true, 1.0, friction, period)),
+        ("resets", false) => (
+            1.0,
+            ((1..=30).map(|k| format!("reset@{k}")).collect(), 30.0),
+        ),
+        ("storm", _) => {
+            // Every row's fault of this level, staggered over 25-35 s (a
+            // 2 s freeze at either level; ten resets a second apart when
+            // extreme).
             let mut specs = Vec::new();
+            for (r, dt) in [
+                ("spike", 0.0),
+                ("drop", 0.0),
+                ("jitter", 0.0),
+                ("payload", 2.0),
+                ("friction", 2.0),
+                ("freeze", 4.0),
+                ("clock", 6.0),
+            ] {
+                specs.extend(row_faults(r, moderate, t + dt, friction, period).0);
+            }
             if moderate {
-                specs.push(format!("spike@{t},magnitude=40"));
-                specs.extend(drops(period, 5, 4));
-                specs.push(format!("jitter@{t},amount=0.6,duration=10"));
-                specs.push(format!("payload@{},mass=10", t + 2.0));
-                specs.push(format!(
-                    "friction@{},right={},left={}",
-                    t + 2.0,
-                    4.0 * friction[0],
-                    4.0 * friction[1]
-                ));
-                specs.push(format!("freeze@{},duration=2", t + 4.0));
-                specs.push(format!("clock@{},offset=10", t + 6.0));
-                specs.push(format!("reset@{}", t + 8.0));
+                specs.extend(row_faults("resets", true, t + 8.0, friction, period).0);
             } else {
-                specs.push(format!("spike@{t},magnitude=1e6,duration=2"));
-                specs.extend(drops(period, 10, 1));
-                specs.push(format!("jitter@{t},amount=2,duration=10"));
-                specs.push(format!("payload@{},mass=100", t + 2.0));
-                specs.push(format!(
-                    "friction@{},right={},left={}",
-                    t + 2.0,
-                    10.0 * friction[0],
-                    10.0 * friction[1]
-                ));
-                specs.push(format!("freeze@{},duration=2", t + 4.0));
-                specs.push(format!("clock@{},offset=1e9", t + 6.0));
                 specs.extend((0..10).map(|k| format!("reset@{}", t + k as f64)));
             }
-            (specs, t + 10.0)
+            (t, (specs, t + 10.0))
         }
+        (r, m) => (t, row_faults(r, m, t, friction, period)),
     };
     Case {
         row,
@@ -546,13 +547,7 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
     let total = (jobs.len() + baselines.len()) as u64;
     let done = AtomicU64::new(0);
     let tick = || progress(done.fetch_add(1, Ordering::SeqCst) + 1, total);
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = threads {
-        builder = builder.num_threads(n);
-    }
-    let pool = builder
-        .build()
-        .map_err(|e| StudyError::Pool(e.to_string()))?;
+    let pool = crate::journal::thread_pool(threads)?;
     let (base_runs, fault_runs) = pool.install(|| -> Result<_> {
         let base_runs: Vec<SimResult> = baselines
             .par_iter()

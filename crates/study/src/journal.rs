@@ -494,13 +494,7 @@ pub fn run_study(
     );
     let counter = AtomicU64::new(done.len() as u64);
     progress(counter.load(Ordering::SeqCst), study.trials);
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = threads {
-        builder = builder.num_threads(n);
-    }
-    let pool = builder
-        .build()
-        .map_err(|e| StudyError::Pool(e.to_string()))?;
+    let pool = thread_pool(threads)?;
     let fresh: Result<Vec<Vec<CostRow>>> = pool.install(|| {
         missing
             .par_iter()
@@ -617,4 +611,14 @@ mod tests {
             Err(StudyError::Refused { .. })
         ));
     }
+}
+
+/// A pool of `threads` workers (all cores when `None`), for the studies'
+/// parallel runs (results never depend on it).
+pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        builder = builder.num_threads(n);
+    }
+    builder.build().map_err(|e| StudyError::Pool(e.to_string()))
 }
