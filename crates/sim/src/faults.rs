@@ -420,8 +420,9 @@ pub struct FaultScheduleError {
     /// the run (t < 40 s)`).
     pub allowed: String,
     /// The same as a [`ConfigError`](dualctl_core::ConfigError) (key
-    /// `faults`), for callers that report those.
-    pub config: dualctl_core::ConfigError,
+    /// `faults`), for callers that report those (boxed: the error stays
+    /// small on the `Ok` path).
+    pub config: Box<dualctl_core::ConfigError>,
 }
 
 /// Checks a fault schedule against the run it is for (see the module
@@ -444,12 +445,12 @@ pub fn check_schedule(
                 allowed: format!(
                     "before the end of the run (t < {duration} s; a fault at or after the end never fires)"
                 ),
-                config: dualctl_core::ConfigError::keyed(
+                config: Box::new(dualctl_core::ConfigError::keyed(
                     "faults",
                     "fault time (s)",
                     f.at,
                     "< the run's duration (a fault at or after the end never fires)",
-                ),
+                )),
             });
         }
     }
@@ -477,12 +478,12 @@ pub fn check_schedule(
                             "a change that leaves the platform's mass and inertia positive (mass > -{} kg here)",
                             r.params.m_c
                         ),
-                        config: dualctl_core::ConfigError::keyed(
+                        config: Box::new(dualctl_core::ConfigError::keyed(
                             "faults",
                             "payload mass (kg)",
                             mass,
                             "> -(the robot's platform mass at that time): the mass and inertia must stay positive",
-                        ),
+                        )),
                     });
                 }
             }

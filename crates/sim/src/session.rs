@@ -391,7 +391,7 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
         faults: &'a [Fault],
     ) -> Result<Self, ConfigError> {
         let steps = step_count(period, duration)?;
-        crate::faults::check_schedule(faults, plant.robot(), duration).map_err(|e| e.config)?;
+        crate::faults::check_schedule(faults, plant.robot(), duration).map_err(|e| *e.config)?;
         let r0 = reference.sample(0.0);
         let state = plant.initial_state(r0.pose - initial_error, Wheels::zeros());
         let previous_nu = P::kinematic_state(&state).nu;

@@ -407,9 +407,9 @@ fn after_clearing(r: &SimResult, clears: f64, end: f64) -> (f64, Option<f64>) {
         return (peak, None);
     }
     // The last instant outside the band; recovered if it is not the end.
-    let last_out = after
-        .iter()
-        .rposition(|s| !(position_error(s) < RECOVERY_BAND));
+    let last_out = after.iter().rposition(|s| {
+        position_error(s).partial_cmp(&RECOVERY_BAND) != Some(std::cmp::Ordering::Less)
+    });
     let recovery = match last_out {
         None => Some(0.0),
         Some(i) if i + 1 < after.len() => Some(after[i + 1].t - clears),

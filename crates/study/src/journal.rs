@@ -539,6 +539,16 @@ pub fn run_study(
     })
 }
 
+/// A pool of `threads` workers (all cores when `None`), for the studies'
+/// parallel runs (results never depend on it).
+pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        builder = builder.num_threads(n);
+    }
+    builder.build().map_err(|e| StudyError::Pool(e.to_string()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -611,14 +621,4 @@ mod tests {
             Err(StudyError::Refused { .. })
         ));
     }
-}
-
-/// A pool of `threads` workers (all cores when `None`), for the studies'
-/// parallel runs (results never depend on it).
-pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = threads {
-        builder = builder.num_threads(n);
-    }
-    builder.build().map_err(|e| StudyError::Pool(e.to_string()))
 }
