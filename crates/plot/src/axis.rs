@@ -151,7 +151,17 @@ impl Axis {
                 let (_, step) = linear_ticks(self.lo, self.hi, self.max_ticks.max(2));
                 format_linear(v, step, self.lo.abs().max(self.hi.abs()))
             }
-            AxisKind::Log => format_sig(v, 3),
+            AxisKind::Log => {
+                let k = log_label_stride(self.lo, self.hi, self.max_ticks.max(2));
+                let e = v.log10();
+                let d0 = self.lo.log10().ceil() as i32;
+                let is_decade = (e - e.round()).abs() < 1e-9;
+                if k > 1 && !(is_decade && (e.round() as i32 - d0) % k == 0) {
+                    String::new()
+                } else {
+                    format_sig(v, 3)
+                }
+            }
             AxisKind::Category(labels) => {
                 let i = v.round();
                 if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < labels.len() {
@@ -249,33 +259,41 @@ fn linear_ticks(lo: f64, hi: f64, max: usize) -> (Vec<f64>, f64) {
     }
 }
 
-/// Log ticks: powers of ten (every k-th decade to respect `max`), filled with 2 and 5
-/// multiples when there are few decades; falls back to linear ticks within a decade.
+/// Log ticks: every power of ten in range (tick marks and grid lines on each decade; only
+/// every k-th decade is *labelled* when there are more than `max`, see [`log_label_stride`]),
+/// plus the 2 and 5 multiples in the partial decades at either end (or everywhere when
+/// there are few decades) while the total stays within `max`, so the data's ends always
+/// have a labelled tick near them; falls back to linear ticks within a decade.
 fn log_ticks(lo: f64, hi: f64, max: usize) -> Vec<f64> {
     let d0 = lo.log10().ceil() as i32;
     let d1 = hi.log10().floor() as i32;
     let decades = d1 - d0 + 1;
     if decades >= 2 {
-        let k = (decades as usize).div_ceil(max).max(1) as i32;
-        let mut v: Vec<f64> = (d0..=d1)
-            .filter(|d| (d - d0) % k == 0)
-            .map(|d| 10f64.powi(d))
+        let mut v: Vec<f64> = (d0..=d1).map(|d| 10f64.powi(d)).collect();
+        let in_range = |x: f64| x >= lo * (1.0 - 1e-12) && x <= hi * (1.0 + 1e-12);
+        let mults = |d: i32| [2.0, 5.0].map(|m| m * 10f64.powi(d));
+        // The partial decades at the ends first (they hold the data's extremes),
+        // then the inner ones when there is room.
+        let mut ends: Vec<f64> = mults(d0 - 1)
+            .into_iter()
+            .chain(mults(d1))
+            .filter(|&x| in_range(x))
             .collect();
-        if decades <= 2 {
-            let mut more = Vec::new();
-            for d in (d0 - 1)..=d1 {
-                for m in [2.0, 5.0] {
-                    let x = m * 10f64.powi(d);
-                    if x >= lo && x <= hi {
-                        more.push(x);
-                    }
-                }
+        ends.sort_by(f64::total_cmp);
+        if v.len() + ends.len() <= max {
+            v.extend(ends);
+            let inner: Vec<f64> = (d0..d1).flat_map(mults).filter(|&x| in_range(x)).collect();
+            if v.len() + inner.len() <= max {
+                v.extend(inner);
             }
-            if v.len() + more.len() <= max {
-                v.extend(more);
-                v.sort_by(f64::total_cmp);
+        } else if v.len() < max {
+            // Room for one: the multiple nearest the lower end (the small values of an
+            // error plot are what a reader looks up).
+            if let Some(&x) = ends.iter().find(|&&x| x < 10f64.powi(d0)) {
+                v.push(x);
             }
         }
+        v.sort_by(f64::total_cmp);
         v
     } else {
         let (mut v, _) = linear_ticks(lo, hi, max.min(6));
@@ -287,6 +305,15 @@ fn log_ticks(lo: f64, hi: f64, max: usize) -> Vec<f64> {
             v
         }
     }
+}
+
+/// With more decades in `[lo, hi]` than `max` labels, only every k-th decade (counted from
+/// the lowest) is labelled; this is k (1 when all fit).
+fn log_label_stride(lo: f64, hi: f64, max: usize) -> i32 {
+    let d0 = lo.log10().ceil() as i32;
+    let d1 = hi.log10().floor() as i32;
+    let decades = (d1 - d0 + 1).max(1) as usize;
+    decades.div_ceil(max.max(1)).max(1) as i32
 }
 
 /// Formats a linear tick value `v` on an axis with tick spacing `step` and largest
@@ -362,6 +389,45 @@ mod tests {
         assert_eq!(t.len(), 7);
         let t = log_ticks(2.0, 8.0, 8);
         assert!(t.len() >= 2 && t.iter().all(|&x| (2.0..=8.0).contains(&x)));
+    }
+
+    /// Issue 14, item 11: every decade in range has a tick (the (b.i) panel of Fig. 9
+    /// had none below 1e-3 though its data reached 1.5e-4), and the partial decade
+    /// at the low end gets a labelled tick too.
+    #[test]
+    fn log_ticks_cover_every_decade() {
+        for (lo, hi, max) in [
+            (1.2e-4, 0.5, 4),
+            (1.2e-4, 0.5, 8),
+            (3e-9, 2e2, 5),
+            (1e-6, 1.0, 10),
+            (0.7, 300.0, 3),
+        ] {
+            let t = log_ticks(lo, hi, max);
+            let d0 = (lo as f64).log10().ceil() as i32;
+            let d1 = (hi as f64).log10().floor() as i32;
+            for d in d0..=d1 {
+                let x = 10f64.powi(d);
+                assert!(
+                    t.iter().any(|&v| (v / x - 1.0).abs() < 1e-9),
+                    "[{lo}, {hi}] max {max}: no tick at 1e{d}: {t:?}"
+                );
+            }
+            assert!(t.iter().all(|&v| v >= lo && v <= hi), "{t:?}");
+        }
+        // The data's low end (1.5e-4) has a tick below 1e-3.
+        let t = log_ticks(1.2e-4, 0.5, 6);
+        assert!(t.iter().any(|&v| v < 1e-3), "{t:?}");
+        // Many decades: all ticked, every k-th labelled, the rest blank.
+        let a = Axis::log(1e-12, 1e3).with_max_ticks(5);
+        let t = a.major_ticks();
+        assert_eq!(t.len(), 16, "{t:?}");
+        let labelled: Vec<String> = t
+            .iter()
+            .map(|&v| a.label(v))
+            .filter(|s| !s.is_empty())
+            .collect();
+        assert!(labelled.len() <= 5 && labelled.len() >= 4, "{labelled:?}");
     }
 
     #[test]

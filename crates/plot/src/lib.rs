@@ -47,7 +47,7 @@ pub mod stats;
 
 use std::path::{Path, PathBuf};
 
-pub use stats::{box_stats, normal_quantile, BoxStats};
+pub use stats::{box_stats, box_stats_log10, normal_quantile, BoxStats};
 
 /// Errors from building or writing a figure.
 #[derive(Debug, thiserror::Error)]
@@ -268,6 +268,11 @@ pub struct LinePanel {
     pub markers: Vec<Marker>,
     /// Labelled dashed vertical lines (e.g. fault injection times).
     pub vlines: Vec<VLine>,
+    /// A fixed y extent `(lo, hi)` used in place of the data's (then padded as the
+    /// data's would be): to give panels the same scale, or to zoom in. Whatever lies
+    /// outside is clipped at the frame. `None` (the default): the data's extent. Ignored
+    /// unless `lo < hi`, both finite (and positive with `log_y`).
+    pub y_range: Option<(f64, f64)>,
 }
 
 impl LinePanel {
@@ -313,6 +318,27 @@ impl LinePanel {
     pub fn equal_axes(mut self, on: bool) -> Self {
         self.equal_axes = on;
         self
+    }
+
+    /// Sets a fixed y extent (see [`LinePanel::y_range`]).
+    pub fn with_y_range(mut self, lo: f64, hi: f64) -> Self {
+        self.y_range = Some((lo, hi));
+        self
+    }
+
+    /// The y extent of the data (series and markers) that a log or linear axis can
+    /// show, before padding; `None` without such data.
+    #[must_use]
+    pub fn data_y_extent(&self) -> Option<(f64, f64)> {
+        self.series
+            .iter()
+            .flat_map(|s| s.points.iter().copied())
+            .chain(self.markers.iter().map(|m| (m.x, m.y)))
+            .filter(|&(x, y)| x.is_finite() && y.is_finite() && (!self.log_y || y > 0.0))
+            .fold(None, |acc, (_, y)| match acc {
+                None => Some((y, y)),
+                Some((a, b)) => Some((f64::min(a, y), f64::max(b, y))),
+            })
     }
 }
 
@@ -448,7 +474,9 @@ pub struct BoxPanel {
     pub y_label: String,
     /// `(group name, values)`, one box each, left to right.
     pub groups: Vec<(String, Vec<f64>)>,
-    /// Logarithmic y axis; values ≤ 0 are dropped before the statistics are computed.
+    /// Logarithmic y axis; values ≤ 0 are dropped and the statistics are computed on
+    /// the axis' scale, log10 of the values ([`box_stats_log10`]), so the fences drawn
+    /// are 1.5 and 3 box lengths *as seen on the axis*.
     pub log_y: bool,
 }
 
@@ -471,17 +499,40 @@ impl BoxPanel {
         self.log_y = on;
         self
     }
+
+    /// The statistics each box is drawn from, one per group: [`box_stats`] on a linear
+    /// axis, [`box_stats_log10`] on a log axis.
+    #[must_use]
+    pub fn box_stats(&self) -> Vec<Option<BoxStats>> {
+        self.groups
+            .iter()
+            .map(|(_, v)| {
+                if self.log_y {
+                    box_stats_log10(v)
+                } else {
+                    box_stats(v)
+                }
+            })
+            .collect()
+    }
 }
 
-/// A means plot (SPSS style): group means joined by a line, with error bars `lo..hi`.
+/// A means plot (SPSS style): group means with error bars `lo..hi`, the groups listed
+/// in each of [`MeansPanel::lines`] joined by a line (e.g. one line per family of
+/// groups; none by default: a line between unrelated groups suggests a trend).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct MeansPanel {
     /// Panel title.
     pub title: String,
+    /// x-axis label (what the groups are; empty for none).
+    pub x_label: String,
     /// y-axis label, with units.
     pub y_label: String,
     /// One point per group, left to right.
     pub groups: Vec<MeanCi>,
+    /// Lines to draw, each the indices (into `groups`) it joins, in order; an index out
+    /// of range or a group without a finite mean breaks the line there.
+    pub lines: Vec<Vec<usize>>,
 }
 
 impl MeansPanel {
@@ -490,12 +541,22 @@ impl MeansPanel {
         MeansPanel {
             title: title.into(),
             y_label: y_label.into(),
-            groups: Vec::new(),
+            ..MeansPanel::default()
         }
     }
     /// Appends a group.
     pub fn with_group(mut self, g: MeanCi) -> Self {
         self.groups.push(g);
+        self
+    }
+    /// Sets the x-axis label.
+    pub fn with_x_label(mut self, label: impl Into<String>) -> Self {
+        self.x_label = label.into();
+        self
+    }
+    /// Appends a line joining the groups `indices`, in that order.
+    pub fn with_line(mut self, indices: Vec<usize>) -> Self {
+        self.lines.push(indices);
         self
     }
 }

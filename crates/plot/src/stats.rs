@@ -127,6 +127,35 @@ pub fn box_stats(data: &[f64]) -> Option<BoxStats> {
     })
 }
 
+/// Boxplot statistics of the positive finite values of `data` computed on the base-10
+/// logarithmic scale, as a log axis shows them, and returned in data units: hinges,
+/// median, fences, whiskers, outliers and extremes are those of [`box_stats`] on
+/// `log10(x)`, mapped back by `10^v` (so the box length `iqr` is `q3 - q1` in data
+/// units, while the fences are 1.5 and 3 box lengths *of log10 x*). Values ≤ 0 cannot be
+/// placed on a log axis and are dropped; `None` when no value is left.
+pub fn box_stats_log10(data: &[f64]) -> Option<BoxStats> {
+    let logs: Vec<f64> = data
+        .iter()
+        .copied()
+        .filter(|&x| x > 0.0 && x.is_finite())
+        .map(f64::log10)
+        .collect();
+    let s = box_stats(&logs)?;
+    let back = |v: f64| 10f64.powf(v);
+    let (q1, q3) = (back(s.q1), back(s.q3));
+    Some(BoxStats {
+        n: s.n,
+        q1,
+        median: back(s.median),
+        q3,
+        iqr: q3 - q1,
+        whisker_lo: back(s.whisker_lo),
+        whisker_hi: back(s.whisker_hi),
+        outliers: s.outliers.into_iter().map(back).collect(),
+        extremes: s.extremes.into_iter().map(back).collect(),
+    })
+}
+
 /// Sample mean and standard deviation (n-1 denominator) of the finite values.
 /// Returns `None` when there are no finite values; the sd is 0 for a single value.
 pub fn mean_sd(data: &[f64]) -> Option<(f64, f64)> {

@@ -222,3 +222,37 @@ fn histogram_bins_and_counts() {
     let (m, sd) = mean_sd(&[1.0, 2.0, 3.0, f64::INFINITY]).unwrap();
     assert_eq!((m, sd), (2.0, 1.0));
 }
+
+/// Issue 14, item 9: on a log axis the box statistics are those of log10 x, so the
+/// fences drawn are 1.5 / 3 box lengths as the axis shows them. These samples are
+/// flagged differently on the two scales.
+#[test]
+fn log_axis_box_stats_use_the_log_scale() {
+    use dualctl_plot::{box_stats_log10, BoxPanel};
+    // Doubling values: evenly spaced on the log axis (no outlier there), but the
+    // linear fences flag 64.
+    let doubling = vec![1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0];
+    let lin = box_stats(&doubling).unwrap();
+    assert_eq!(lin.outliers, vec![64.0]);
+    let log = box_stats_log10(&doubling).unwrap();
+    assert!(
+        log.outliers.is_empty() && log.extremes.is_empty(),
+        "{log:?}"
+    );
+    assert!(close(log.median, 8.0, 1e-9) && close(log.whisker_hi, 64.0, 1e-9));
+    // A tiny value: inside the linear fences, an extreme three decades below on the log axis.
+    let tiny = vec![0.001, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0];
+    assert!(box_stats(&tiny).unwrap().extremes.is_empty());
+    let log = box_stats_log10(&tiny).unwrap();
+    assert_eq!(log.extremes.len(), 1);
+    assert!(close(log.extremes[0], 0.001, 1e-12));
+    // Non-positive values cannot be placed on a log axis.
+    assert_eq!(box_stats_log10(&[-1.0, 0.0, 2.0]).unwrap().n, 1);
+    // The panel draws what it computes: log statistics on a log panel.
+    let p = BoxPanel::new("", "C")
+        .log_y(true)
+        .with_group("a", doubling.clone());
+    assert_eq!(p.box_stats(), vec![box_stats_log10(&doubling)]);
+    let p = p.log_y(false);
+    assert_eq!(p.box_stats(), vec![box_stats(&doubling)]);
+}

@@ -12,18 +12,7 @@ use crate::{BoxPanel, PlotError, PALETTE};
 use plotters::prelude::*;
 
 pub(super) fn draw_box<DB: Backend>(area: &Area<DB>, p: &BoxPanel) -> Result<(), PlotError> {
-    let stats: Vec<Option<stats::BoxStats>> = p
-        .groups
-        .iter()
-        .map(|(_, v)| {
-            if p.log_y {
-                let pos: Vec<f64> = v.iter().copied().filter(|&x| x > 0.0).collect();
-                stats::box_stats(&pos)
-            } else {
-                stats::box_stats(v)
-            }
-        })
-        .collect();
+    let stats: Vec<Option<stats::BoxStats>> = p.box_stats();
     let all = stats.iter().flatten().flat_map(|s| {
         [s.whisker_lo, s.whisker_hi, s.q1, s.q3]
             .into_iter()

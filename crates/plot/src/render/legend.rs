@@ -64,7 +64,7 @@ impl Occupancy {
         }
     }
 
-    fn count_in(&self, x0: i32, y0: i32, x1: i32, y1: i32) -> usize {
+    pub(super) fn count_in(&self, x0: i32, y0: i32, x1: i32, y1: i32) -> usize {
         self.pts
             .iter()
             .filter(|p| p.0 >= x0 && p.0 <= x1 && p.1 >= y0 && p.1 <= y1)

@@ -85,6 +85,58 @@ pub(super) fn stroke<DB: Backend>(
     Ok(())
 }
 
+/// Clips a polyline in pixel coordinates to the rectangle `[0, max.0] × [0, max.1]`
+/// (Liang–Barsky per segment): the parts inside, each a polyline of at least two points.
+pub(super) fn clip_polyline(pts: &[(i32, i32)], max: (i32, i32)) -> Vec<Vec<(i32, i32)>> {
+    let (w, h) = (f64::from(max.0), f64::from(max.1));
+    let mut out: Vec<Vec<(i32, i32)>> = Vec::new();
+    let mut cur: Vec<(i32, i32)> = Vec::new();
+    let flush = |cur: &mut Vec<(i32, i32)>, out: &mut Vec<Vec<(i32, i32)>>| {
+        if cur.len() >= 2 {
+            out.push(std::mem::take(cur));
+        } else {
+            cur.clear();
+        }
+    };
+    for seg in pts.windows(2) {
+        let (a, b) = (seg[0], seg[1]);
+        let (x0, y0) = (f64::from(a.0), f64::from(a.1));
+        let (dx, dy) = (f64::from(b.0) - x0, f64::from(b.1) - y0);
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        let mut visible = true;
+        for (pv, qv) in [(-dx, x0), (dx, w - x0), (-dy, y0), (dy, h - y0)] {
+            if pv == 0.0 {
+                if qv < 0.0 {
+                    visible = false;
+                }
+            } else {
+                let r = qv / pv;
+                if pv < 0.0 {
+                    t0 = t0.max(r);
+                } else {
+                    t1 = t1.min(r);
+                }
+            }
+        }
+        if !visible || t0 > t1 {
+            flush(&mut cur, &mut out);
+            continue;
+        }
+        let at = |t: f64| ((x0 + t * dx).round() as i32, (y0 + t * dy).round() as i32);
+        let (p, q) = (at(t0), at(t1));
+        if t0 > 0.0 || cur.last() != Some(&p) {
+            flush(&mut cur, &mut out);
+            cur.push(p);
+        }
+        cur.push(q);
+        if t1 < 1.0 {
+            flush(&mut cur, &mut out);
+        }
+    }
+    flush(&mut cur, &mut out);
+    out
+}
+
 pub(super) fn draw_lines<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Result<(), PlotError> {
     let probe_y = if p.log_y {
         Axis::log(1.0, 10.0)
@@ -112,6 +164,12 @@ pub(super) fn draw_lines<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Result<
         x_lo = x_lo.min(v.x);
         x_hi = x_hi.max(v.x);
     }
+    let yr = match p.y_range {
+        Some((lo, hi)) if lo.is_finite() && hi.is_finite() && lo < hi && (!p.log_y || lo > 0.0) => {
+            (lo, hi)
+        }
+        _ => yr,
+    };
     let (aw, ah) = area.dim_in_pixel();
     let (xt, yt) = (x_ticks_for(aw), y_ticks_for(ah));
     let mk_y = |lo, hi| {
@@ -176,18 +234,21 @@ pub(super) fn draw_lines<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Result<
         let line = !matches!(s.style, SeriesStyle::Points);
         let dots = matches!(s.style, SeriesStyle::Points | SeriesStyle::LineAndPoints);
         let dash = (s.style == SeriesStyle::Dashed).then_some((7, 5));
+        let inside = |q: &(i32, i32)| q.0 >= 0 && q.0 < pw as i32 && q.1 >= 0 && q.1 < ph as i32;
         for r in &rs {
             let r: Vec<(i32, i32)> = r.iter().map(|&q| to_local(&chart, q)).collect();
             if line && r.len() >= 2 {
-                stroke(&px, &r, color.stroke_width(2), dash)?;
-                for w in r.windows(2) {
-                    occ.segment(w[0], w[1]);
+                for part in clip_polyline(&r, (pw as i32 - 1, ph as i32 - 1)) {
+                    stroke(&px, &part, color.stroke_width(2), dash)?;
+                    for w in part.windows(2) {
+                        occ.segment(w[0], w[1]);
+                    }
                 }
             }
             if dots || r.len() == 1 {
-                for &q in &r {
-                    px.draw(&Circle::new(q, 3, color.filled()))?;
-                    occ.point(q);
+                for q in r.iter().filter(|q| inside(q)) {
+                    px.draw(&Circle::new(*q, 3, color.filled()))?;
+                    occ.point(*q);
                 }
             }
         }
@@ -271,24 +332,35 @@ pub(super) fn draw_lines<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Result<
         draw_marker_shape(&px, m.shape, c, INK)?;
         occ.rect((c.0 - 6, c.1 - 6), (c.0 + 6, c.1 + 6));
         if !m.label.is_empty() {
-            // Above right of the marker; to its left / below it where that would leave
-            // the plotting area.
+            // Beside the marker, at whichever of eight spots (above right first) inside the
+            // plotting area covers the fewest drawn pixels (paths, other labels).
             let label = fit_text(&px, &m.label, LEGEND_PX, (pw - 10).max(1) as u32);
             let tw = text_width(&px, &label, LEGEND_PX) as i32;
-            let x0 = if c.0 + 8 + tw > pw - 4 {
-                c.0 - 8 - tw
-            } else {
-                c.0 + 8
-            };
-            let x0 = x0.min(pw - 4 - tw).max(4);
-            let cy = if c.1 - 16 < 3 { c.1 + 14 } else { c.1 - 9 };
-            let cy = cy.min(ph - 10).max(10);
+            let spots = [
+                (c.0 + 9, c.1 - 12),
+                (c.0 - 9 - tw, c.1 - 12),
+                (c.0 + 9, c.1 + 12),
+                (c.0 - 9 - tw, c.1 + 12),
+                (c.0 - tw / 2, c.1 - 18),
+                (c.0 - tw / 2, c.1 + 18),
+                (c.0 + 10, c.1),
+                (c.0 - 10 - tw, c.1),
+            ];
+            let (x0, cy) = spots
+                .iter()
+                .map(|&(x, y)| (x.min(pw - 4 - tw).max(4), y.min(ph - 10).max(10)))
+                .min_by_key(|&(x, y)| occ.count_in(x - 2, y - 8, x + tw + 2, y + 8))
+                .unwrap_or((c.0 + 9, c.1 - 12));
+            px.draw(&Rectangle::new(
+                [(x0 - 2, cy - 7), (x0 + tw + 2, cy + 7)],
+                WHITE.mix(0.75).filled(),
+            ))?;
             px.draw(&Text::new(
                 label,
                 (x0, cy),
                 anchored(font(LEGEND_PX), HPos::Left, VPos::Center),
             ))?;
-            occ.rect((x0, cy - 7), (x0 + tw, cy + 7));
+            occ.rect((x0 - 2, cy - 7), (x0 + tw + 2, cy + 7));
         }
     }
     draw_frame(&chart)?;
@@ -351,6 +423,29 @@ mod tests {
         );
         assert!(runs(&[(nan, 1.0)], &lin, &lin).is_empty());
     }
+    #[test]
+    fn clipping_keeps_the_inside_parts() {
+        // Inside, then out through the top and back: two parts, cut at the edge.
+        let parts = clip_polyline(
+            &[(0, 50), (10, 50), (20, -50), (30, 50), (40, 50)],
+            (100, 100),
+        );
+        assert_eq!(
+            parts,
+            vec![
+                vec![(0, 50), (10, 50), (15, 0)],
+                vec![(25, 0), (30, 50), (40, 50)]
+            ]
+        );
+        // Wholly outside: nothing.
+        assert!(clip_polyline(&[(0, -5), (50, -9)], (100, 100)).is_empty());
+        // Crossing the whole area.
+        assert_eq!(
+            clip_polyline(&[(-50, 50), (150, 50)], (100, 100)),
+            vec![vec![(0, 50), (100, 50)]]
+        );
+    }
+
     #[test]
     fn sharp_turns() {
         // A one-sample spike, a reversal and a right angle / gentle bend.

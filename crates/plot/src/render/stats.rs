@@ -30,23 +30,24 @@ pub(super) fn draw_means<DB: Backend>(area: &Area<DB>, p: &MeansPanel) -> Result
     let pad = pad_fraction(0.08, plot_height(area, false));
     let (y_lo, y_hi) = padded(lo, hi, pad, false);
     let y_axis = Axis::linear(y_lo, y_hi).with_max_ticks(y_ticks_for(ah));
-    let lay = layout(area, &y_axis, false, !p.y_label.is_empty());
+    let x_desc = !p.x_label.is_empty();
+    let lay = layout(area, &y_axis, x_desc, !p.y_label.is_empty());
     let names: Vec<String> = p.groups.iter().map(|g| g.name.clone()).collect();
     let x_axis = category_axis(area, &names, &lay);
-    let chart = make_chart(area, x_axis, y_axis, lay, ("", &p.y_label), false)?;
+    let chart = make_chart(area, x_axis, y_axis, lay, (&p.x_label, &p.y_label), false)?;
     let color = rgb(PALETTE[0]);
-    // Connecting line, broken at groups without a finite mean.
-    let pts: Vec<(f64, f64)> = p
-        .groups
-        .iter()
-        .enumerate()
-        .map(|(i, g)| (i as f64, g.mean))
-        .collect();
+    // The requested lines, each broken at groups without a finite mean.
     let y_any = Axis::linear(0.0, 1.0);
     let px = pixel_area(&chart);
-    for r in runs(&pts, &y_any, &y_any) {
-        let r: Vec<(i32, i32)> = r.iter().map(|&q| to_local(&chart, q)).collect();
-        stroke(&px, &r, color.stroke_width(2), None)?;
+    for line in &p.lines {
+        let pts: Vec<(f64, f64)> = line
+            .iter()
+            .map(|&i| (i as f64, p.groups.get(i).map_or(f64::NAN, |g| g.mean)))
+            .collect();
+        for r in runs(&pts, &y_any, &y_any) {
+            let r: Vec<(i32, i32)> = r.iter().map(|&q| to_local(&chart, q)).collect();
+            stroke(&px, &r, color.stroke_width(2), None)?;
+        }
     }
     for (i, g) in p.groups.iter().enumerate() {
         if !g.mean.is_finite() {
