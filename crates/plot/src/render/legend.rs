@@ -75,6 +75,74 @@ impl Occupancy {
 const ROW_H: i32 = 18;
 const GLYPH_W: i32 = 26;
 
+/// The fitted texts, the text's x offset and the box size of a legend in a plotting
+/// area `w` pixels wide.
+fn measure<DB: Backend>(px: &Area<DB>, entries: &[Entry], w: i32) -> (Vec<String>, i32, i32, i32) {
+    let has_glyphs = entries.iter().any(|e| !matches!(e.glyph, Glyph::None));
+    let text_x = if has_glyphs { 8 + GLYPH_W + 6 } else { 8 };
+    let max_text = (w - text_x - 16).max(20) as u32;
+    let texts: Vec<String> = entries
+        .iter()
+        .map(|e| fit_text(px, &e.text, LEGEND_PX, max_text))
+        .collect();
+    let tw = texts
+        .iter()
+        .map(|t| text_width(px, t, LEGEND_PX) as i32)
+        .max()
+        .unwrap_or(0);
+    let bw = text_x + tw + 8;
+    let bh = ROW_H * entries.len() as i32 + 8;
+    (texts, text_x, bw, bh)
+}
+
+/// Size `(width, height)` in pixels of the legend box of `entries` in a plotting area
+/// `plot_w` pixels wide (`(0, 0)` for no entries).
+pub(super) fn legend_size<DB: Backend>(
+    area: &Area<DB>,
+    entries: &[Entry],
+    plot_w: i32,
+) -> (i32, i32) {
+    if entries.is_empty() {
+        return (0, 0);
+    }
+    let (_, _, bw, bh) = measure(area, entries, plot_w);
+    (bw, bh)
+}
+
+/// Distance of a legend box from the frame.
+pub(super) const LEGEND_INSET: i32 = 8;
+
+/// The spot (top-left corner) of a `bw × bh` legend in a `w × h` plotting area covering
+/// the fewest occupied samples, and how many it covers (corners first, then edge
+/// midpoints).
+pub(super) fn best_spot(
+    occ: &Occupancy,
+    (w, h): (i32, i32),
+    (bw, bh): (i32, i32),
+) -> ((i32, i32), usize) {
+    let inset = LEGEND_INSET;
+    let candidates = [
+        (w - bw - inset, inset),
+        (inset, inset),
+        (w - bw - inset, h - bh - inset),
+        (inset, h - bh - inset),
+        ((w - bw) / 2, inset),
+        ((w - bw) / 2, h - bh - inset),
+        (w - bw - inset, (h - bh) / 2),
+        (inset, (h - bh) / 2),
+    ];
+    let mut spot = candidates[0];
+    let mut best = usize::MAX;
+    for &(x, y) in &candidates {
+        let c = occ.count_in(x - 3, y - 3, x + bw + 3, y + bh + 3);
+        if c < best {
+            best = c;
+            spot = (x, y);
+        }
+    }
+    (spot, best)
+}
+
 /// Draws a legend box in the corner of the plotting area that covers the fewest data.
 pub(super) fn draw_legend<DB: Backend>(
     chart: &Chart<'_, DB>,
@@ -87,40 +155,8 @@ pub(super) fn draw_legend<DB: Backend>(
     let px = pixel_area(chart);
     let (w, h) = px.dim_in_pixel();
     let (w, h) = (w as i32, h as i32);
-    let has_glyphs = entries.iter().any(|e| !matches!(e.glyph, Glyph::None));
-    let text_x = if has_glyphs { 8 + GLYPH_W + 6 } else { 8 };
-    let max_text = (w - text_x - 16).max(20) as u32;
-    let texts: Vec<String> = entries
-        .iter()
-        .map(|e| fit_text(&px, &e.text, LEGEND_PX, max_text))
-        .collect();
-    let tw = texts
-        .iter()
-        .map(|t| text_width(&px, t, LEGEND_PX) as i32)
-        .max()
-        .unwrap_or(0);
-    let bw = text_x + tw + 8;
-    let bh = ROW_H * entries.len() as i32 + 8;
-    let inset = 8;
-    let candidates = [
-        (w - bw - inset, inset),
-        (inset, inset),
-        (w - bw - inset, h - bh - inset),
-        (inset, h - bh - inset),
-        ((w - bw) / 2, inset),
-        ((w - bw) / 2, h - bh - inset),
-        (w - bw - inset, (h - bh) / 2),
-        (inset, (h - bh) / 2),
-    ];
-    let (mut bx, mut by) = candidates[0];
-    let mut best = usize::MAX;
-    for &(x, y) in &candidates {
-        let c = occ.count_in(x - 3, y - 3, x + bw + 3, y + bh + 3);
-        if c < best {
-            best = c;
-            (bx, by) = (x, y);
-        }
-    }
+    let (texts, text_x, bw, bh) = measure(&px, entries, w);
+    let ((bx, by), _) = best_spot(occ, (w, h), (bw, bh));
     px.draw(&Rectangle::new(
         [(bx, by), (bx + bw, by + bh)],
         WHITE.mix(0.88).filled(),

@@ -6,7 +6,7 @@ use super::layout::{
     anchored, draw_frame, fit_text, font, layout, make_chart, pad_fraction, padded, pixel_area,
     plot_height, rgb, text_width, to_local, x_ticks_for, y_ticks_for, Layout, FONT, INK, LEGEND_PX,
 };
-use super::legend::{draw_legend, Entry, Glyph, Occupancy};
+use super::legend::{best_spot, draw_legend, legend_size, Entry, Glyph, Occupancy, LEGEND_INSET};
 use super::{no_data, Area, Backend};
 use crate::axis::Axis;
 use crate::{LinePanel, MarkerShape, PlotError, SeriesStyle, PALETTE};
@@ -207,6 +207,40 @@ pub(super) fn draw_lines<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Result<
         lay.plot_w = lay.plot_w.min(lay2.plot_w);
         (x_lo, x_hi, y_lo, y_hi) = equalise(&lay);
     }
+    // Keep the legend off the data: when every legend spot would cover some of the
+    // series, raise the top of the y axis so the data leave a band for it.
+    let entries = legend_entries(p);
+    if !entries.is_empty() && !p.equal_axes {
+        let (w, h) = (lay.plot_w as i32, lay.plot_h as i32);
+        let (bw, bh) = legend_size(area, &entries, w);
+        let x_dry = Axis::linear(x_lo, x_hi);
+        let mut occ = Occupancy::default();
+        let y_dry = mk_y(y_lo, y_hi);
+        for s in &p.series {
+            for r in runs(&s.points, &x_dry, &y_dry) {
+                let r: Vec<(i32, i32)> = r
+                    .iter()
+                    .map(|&(x, y)| (x_dry.to_pixel(x, (0, w)), y_dry.to_pixel(y, (h, 0))))
+                    .collect();
+                if r.len() == 1 {
+                    occ.point(r[0]);
+                }
+                for seg in r.windows(2) {
+                    occ.segment(seg[0], seg[1]);
+                }
+            }
+        }
+        let room = bh + 2 * LEGEND_INSET;
+        if best_spot(&occ, (w, h), (bw, bh)).1 > 0 && room < h / 2 {
+            let f = f64::from(h) / f64::from(h - room);
+            y_hi = if p.log_y {
+                10f64.powf(y_lo.log10() + (y_hi.log10() - y_lo.log10()) * f)
+            } else {
+                y_lo + (y_hi - y_lo) * f
+            };
+            lay = layout(area, &mk_y(y_lo, y_hi), descs.0, descs.1);
+        }
+    }
     let x_axis = Axis::linear(x_lo, x_hi).with_max_ticks(xt);
     let y_axis = mk_y(y_lo, y_hi);
     let chart = make_chart(
@@ -220,7 +254,7 @@ pub(super) fn draw_lines<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Result<
     let px = pixel_area(&chart);
     let (pw, ph) = px.dim_in_pixel();
     let mut occ = Occupancy::default();
-    let mut legend = Vec::new();
+    let legend = entries;
     let mut palette_i = 0;
     for s in &p.series {
         let color = match s.color {
@@ -251,27 +285,6 @@ pub(super) fn draw_lines<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Result<
                     occ.point(*q);
                 }
             }
-        }
-        if !s.name.is_empty() {
-            legend.push(Entry {
-                glyph: match s.style {
-                    SeriesStyle::Points => Glyph::Dot,
-                    SeriesStyle::Line => Glyph::Line {
-                        dashed: false,
-                        dots: false,
-                    },
-                    SeriesStyle::LineAndPoints => Glyph::Line {
-                        dashed: false,
-                        dots: true,
-                    },
-                    SeriesStyle::Dashed => Glyph::Line {
-                        dashed: true,
-                        dots: false,
-                    },
-                },
-                color,
-                text: s.name.clone(),
-            });
         }
     }
     let (pw, ph) = (pw as i32, ph as i32);
@@ -366,6 +379,44 @@ pub(super) fn draw_lines<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Result<
     draw_frame(&chart)?;
     draw_legend(&chart, &legend, &occ)?;
     Ok(())
+}
+
+/// The legend entries of a line panel's named series, coloured as they are drawn.
+fn legend_entries(p: &LinePanel) -> Vec<Entry> {
+    let mut palette_i = 0;
+    let mut out = Vec::new();
+    for s in &p.series {
+        let color = match s.color {
+            Some(c) => rgb(c),
+            None => {
+                palette_i += 1;
+                rgb(PALETTE[(palette_i - 1) % PALETTE.len()])
+            }
+        };
+        if s.name.is_empty() {
+            continue;
+        }
+        out.push(Entry {
+            glyph: match s.style {
+                SeriesStyle::Points => Glyph::Dot,
+                SeriesStyle::Line => Glyph::Line {
+                    dashed: false,
+                    dots: false,
+                },
+                SeriesStyle::LineAndPoints => Glyph::Line {
+                    dashed: false,
+                    dots: true,
+                },
+                SeriesStyle::Dashed => Glyph::Line {
+                    dashed: true,
+                    dots: false,
+                },
+            },
+            color,
+            text: s.name.clone(),
+        });
+    }
+    out
 }
 
 fn draw_marker_shape<DB: Backend>(
