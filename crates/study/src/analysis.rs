@@ -539,42 +539,65 @@ impl Analysis {
             .collect()
     }
 
-    fn figures(&self, dir: &Path) -> Result<()> {
+    /// Fig. 6: Tukey boxplots of C per controller on a log axis (the box statistics
+    /// on that scale, see [`dualctl_plot::box_stats_log10`]).
+    #[must_use]
+    pub fn boxplot_figure(&self) -> Figure {
         let diverged: usize = self.controllers.iter().map(|c| c.n_diverged).sum();
         let title = if diverged > 0 {
-            "Cost distributions (a diverged run costs +∞: not drawn; \"div.\" counts them)"
+            "Fig. 6: boxplot of the cost distributions (a diverged run costs +∞: not drawn; \"div.\" counts them)"
         } else {
-            "Cost distributions"
+            "Fig. 6: boxplot of the cost distributions"
         };
-        let label = |c: &ControllerStats| {
-            if c.n_diverged > 0 {
-                format!("{} ({} div.)", c.kind.label(), c.n_diverged)
-            } else {
-                c.kind.label().to_string()
-            }
-        };
-        let mut bx = BoxPanel::new(title, "C(k_end) (log scale)").log_y(true);
+        let mut bx = BoxPanel::new(
+            "",
+            "cost C(k_end) = Σₖ ‖pᵣ(k) − p(k)‖² [m² + rad²], log scale",
+        )
+        .log_y(true);
         for c in &self.controllers {
-            bx = bx.with_group(label(c), c.costs.clone());
+            bx = bx.with_group(Self::group_label(c), c.costs.clone());
         }
-        crate::write::save_figure(
-            &Figure::new("Fig. 6: boxplot of the cost distributions")
-                .with_columns(1)
-                .with_panel_size(1000, 560)
-                .with_panel(bx),
-            &dir.join("boxplot"),
-        )?;
-        let mut mp = MeansPanel::new("Mean of ln C with 95 % confidence interval", "ln C(k_end)");
+        Figure::new(title)
+            .with_columns(1)
+            .with_panel_size(1000, 560)
+            .with_panel(bx)
+    }
+
+    fn group_label(c: &ControllerStats) -> String {
+        if c.n_diverged > 0 {
+            format!("{} ({} div.)", c.kind.label(), c.n_diverged)
+        } else {
+            c.kind.label().to_string()
+        }
+    }
+
+    /// Fig. 7: the mean of ln C of the six adaptive controllers with its 95 %
+    /// confidence interval, one line per scheme (EKF-based, UT-based), none across.
+    #[must_use]
+    pub fn means_figure(&self) -> Figure {
+        let mut mp = MeansPanel::new("", "mean of ln C(k_end), C in m² + rad²")
+            .with_x_label("controller (a line joins the three modes of one scheme)");
         for m in self.means_ci() {
             mp = mp.with_group(m);
         }
-        crate::write::save_figure(
-            &Figure::new("Fig. 7: means plot of the log-transformed costs")
-                .with_columns(1)
-                .with_panel_size(900, 520)
-                .with_panel(mp),
-            &dir.join("means"),
-        )?;
+        for ut in [false, true] {
+            let line: Vec<usize> = self.controllers[..6]
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.kind.label().starts_with("UT-") == ut)
+                .map(|(i, _)| i)
+                .collect();
+            mp = mp.with_line(line);
+        }
+        Figure::new("Fig. 7: mean of ln C with its 95 % confidence interval")
+            .with_columns(1)
+            .with_panel_size(900, 520)
+            .with_panel(mp)
+    }
+
+    /// Histograms with a normal fit and normal Q-Q plots of ln C per controller.
+    #[must_use]
+    pub fn normality_figure(&self) -> Figure {
         let mut fig = Figure::new("Normality of ln C: histograms and normal Q-Q plots")
             .with_columns(4)
             .with_panel_size(420, 320);
@@ -588,15 +611,25 @@ impl Analysis {
                 .collect();
             fig = fig
                 .with_panel(
-                    HistogramPanel::new(format!("{}: histogram", label(c)), "ln C", logs.clone())
-                        .normal_overlay(true),
+                    HistogramPanel::new(
+                        format!("{}: histogram", Self::group_label(c)),
+                        "ln C",
+                        logs.clone(),
+                    )
+                    .normal_overlay(true),
                 )
                 .with_panel(QqPanel::new(
                     format!("{}: normal Q-Q", c.kind.label()),
                     logs,
                 ));
         }
-        crate::write::save_figure(&fig, &dir.join("normality"))?;
+        fig
+    }
+
+    fn figures(&self, dir: &Path) -> Result<()> {
+        crate::write::save_figure(&self.boxplot_figure(), &dir.join("boxplot"))?;
+        crate::write::save_figure(&self.means_figure(), &dir.join("means"))?;
+        crate::write::save_figure(&self.normality_figure(), &dir.join("normality"))?;
         Ok(())
     }
 
@@ -953,5 +986,38 @@ mod claim_tests {
             Verdict::Fails
         );
         assert_eq!(Verdict::NotSignificant.to_string(), "not significant");
+    }
+
+    /// Issue 14, item 10: the means figure joins the modes of one scheme only
+    /// (no segment from EKF-DUA to UT-HCE) and names its x axis; item 9: the
+    /// boxplot's axis says what C is, and no label has a literal underscore
+    /// other than C(k_end)'s.
+    #[test]
+    fn means_lines_stay_within_a_scheme() {
+        let a = analyse(&rows([-2.0, -2.0, -2.0, -3.0, -1.0, -4.0, 0.0, -6.0])).unwrap();
+        let fig = a.means_figure();
+        let dualctl_plot::Panel::Means(p) = &fig.panels[0] else {
+            panic!("a means panel")
+        };
+        assert!(!p.x_label.is_empty());
+        assert_eq!(p.lines.len(), 2, "{:?}", p.lines);
+        for line in &p.lines {
+            let schemes: std::collections::BTreeSet<bool> = line
+                .iter()
+                .map(|&i| p.groups[i].name.starts_with("UT-"))
+                .collect();
+            assert_eq!(schemes.len(), 1, "a line across schemes: {line:?}");
+            // Consecutive groups: the line never jumps over another group.
+            assert!(line.windows(2).all(|w| w[1] == w[0] + 1), "{line:?}");
+        }
+        let covered: usize = p.lines.iter().map(Vec::len).sum();
+        assert_eq!(covered, 6);
+        let fig = a.boxplot_figure();
+        let dualctl_plot::Panel::Box(b) = &fig.panels[0] else {
+            panic!("a box panel")
+        };
+        assert!(b.log_y && b.y_label.contains("Σ") && b.y_label.contains("log scale"));
+        // The figure title is not repeated as the panel title.
+        assert!(b.title.is_empty() || b.title != fig.title);
     }
 }

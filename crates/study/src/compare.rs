@@ -4,7 +4,7 @@
 
 use crate::config::{Plan, Scenario};
 use crate::error::Result;
-use crate::figures::{path_panel, signal_panel, MODE_COLOURS, SCHEMES, SIGNALS};
+use crate::figures::{path_panel, share_y, signal_panel, MODE_COLOURS, SCHEMES, SIGNALS};
 use crate::write::{write_json, write_timeseries, RobotJson};
 use dualctl_core::math::Pose;
 use dualctl_core::Robot;
@@ -120,21 +120,31 @@ fn run_l<const L: usize, const N: usize>(
     Ok((results, path_runs))
 }
 
-fn fig5(
+/// The reference controllers drawn with the three modes in Fig. 5 b-e:
+/// computed torque on the nominal model (NTNA) and on the true robot (PTNA).
+const REFERENCES: [(ControllerKind, (u8, u8, u8)); 2] = [
+    (ControllerKind::Ntna, (0, 0, 0)),
+    (ControllerKind::Ptna, (150, 150, 150)),
+];
+
+/// Fig. 5: (a) the two dual controllers' paths from the initial error,
+/// (b-e) the errors and torque of the three modes of each scheme with NTNA
+/// and PTNA, the two columns of a row on the same y scale.
+pub(crate) fn fig5(
     path_runs: &[(ControllerKind, SimResult)],
     results: &[(ControllerKind, SimResult)],
 ) -> Figure {
     let get = |k: ControllerKind| {
-        &results
+        results
             .iter()
             .find(|(kk, _)| *kk == k)
-            .expect("ran")
-            .1
-            .records
+            .map_or(&[][..], |r| r.1.records.as_slice())
     };
-    let mut fig = Figure::new("Fig. 5: (i) UT-based and (ii) EKF-based schemes")
-        .with_columns(2)
-        .with_panel_size(620, 360);
+    let mut fig = Figure::new(
+        "Fig. 5: (i) UT-based and (ii) EKF-based schemes, with computed torque on the nominal (NTNA) and true (PTNA) model",
+    )
+    .with_columns(2)
+    .with_panel_size(620, 360);
     for (k, r) in path_runs {
         let label = if *k == ControllerKind::UtDua {
             "(a.i)"
@@ -149,13 +159,25 @@ fn fig5(
     let schemes = SCHEMES;
     for (si, s) in SIGNALS.iter().enumerate() {
         let letter = ["b", "c", "d", "e"][si];
-        for (tag, kinds) in &schemes {
-            let runs: Vec<_> = kinds
-                .iter()
-                .enumerate()
-                .map(|(i, k)| (k.label(), get(*k).as_slice(), Some(MODE_COLOURS[i])))
-                .collect();
-            fig = fig.with_panel(signal_panel(&format!("({letter}.{tag}) {}", s.0), s, &runs));
+        let mut row: Vec<_> = schemes
+            .iter()
+            .map(|(tag, kinds)| {
+                let runs: Vec<_> = REFERENCES
+                    .iter()
+                    .map(|(k, c)| (k.label(), get(*k), Some(*c)))
+                    .chain(
+                        kinds
+                            .iter()
+                            .enumerate()
+                            .map(|(i, k)| (k.label(), get(*k), Some(MODE_COLOURS[i]))),
+                    )
+                    .collect();
+                signal_panel(&format!("({letter}.{tag}) {}", s.0), s, &runs)
+            })
+            .collect();
+        share_y(&mut row);
+        for p in row {
+            fig = fig.with_panel(p);
         }
     }
     fig

@@ -827,7 +827,7 @@ fn factor_figures(study: &Study, results: &[(Analysis, Vec<CostRow>)], dir: &Pat
             let mut panel = LinePanel::new(
                 format!("({tag}) {scheme} scheme"),
                 f.key.label(),
-                "C(k_end)",
+                "C(k_end) [m² + rad²], log scale",
             )
             .log_y(true);
             for (ci, kind) in kinds.iter().enumerate() {
@@ -854,8 +854,11 @@ fn factor_figures(study: &Study, results: &[(Analysis, Vec<CostRow>)], dir: &Pat
                         Series::line_and_points(kind.label(), pick(0.5)).with_color(colour),
                     )
                     .with_series(
-                        Series::dashed(format!("{} Q1, Q3", kind.label()), pick(0.25))
-                            .with_color(colour),
+                        Series::dashed(
+                            format!("{} lower, upper quartile", kind.label()),
+                            pick(0.25),
+                        )
+                        .with_color(colour),
                     )
                     .with_series(Series::dashed("", pick(0.75)).with_color(colour));
             }

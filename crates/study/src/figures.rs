@@ -35,8 +35,8 @@ type Signal = (&'static str, &'static str, fn(&StepRecord) -> f64);
 /// ‖xy error‖, |heading error|, pose error, ‖τ‖ (Fig. 5 b–e).
 pub const SIGNALS: [Signal; 4] = [
     ("Position error", "‖xy error‖ [m]", xy_err),
-    ("Orientation error", "|φ_r − φ| [rad]", heading_err),
-    ("Pose error", "‖p_r − p‖ [m, rad]", pose_err),
+    ("Orientation error", "|φᵣ − φ| [rad]", heading_err),
+    ("Pose error", "‖pᵣ − p‖ [m, rad]", pose_err),
     ("Control input", "‖τ‖ [N m]", torque_norm),
 ];
 
@@ -80,13 +80,13 @@ pub fn path_panel(title: &str, runs: &[(&str, &[StepRecord])]) -> LinePanel {
                 .with_marker(Marker::new(
                     a.reference[0],
                     a.reference[1],
-                    "start",
+                    "reference start",
                     MarkerShape::Square,
                 ))
                 .with_marker(Marker::new(
                     b.reference[0],
                     b.reference[1],
-                    "end",
+                    "reference end",
                     MarkerShape::Triangle,
                 ));
         }
@@ -101,10 +101,59 @@ pub fn path_panel(title: &str, runs: &[(&str, &[StepRecord])]) -> LinePanel {
             .with_color(colour),
         );
         if let Some(a) = recs.first() {
-            p = p.with_marker(Marker::new(a.pose[0], a.pose[1], "", MarkerShape::Circle));
+            let label = if runs.len() == 1 {
+                "robot start".to_string()
+            } else {
+                format!("{name} start")
+            };
+            p = p.with_marker(Marker::new(
+                a.pose[0],
+                a.pose[1],
+                label,
+                MarkerShape::Circle,
+            ));
         }
     }
     p
+}
+
+/// Gives every panel of `panels` the same y extent, the union of their data's
+/// (so that the columns of one row compare at a glance).
+pub fn share_y(panels: &mut [LinePanel]) {
+    let union = panels
+        .iter()
+        .filter_map(LinePanel::data_y_extent)
+        .reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)));
+    if let Some((lo, hi)) = union {
+        for p in panels {
+            p.y_range = Some((lo, hi));
+        }
+    }
+}
+
+/// Every text of a figure a reader sees as a label: the title, and each
+/// panel's title, axis labels, series names, marker and line labels.
+#[must_use]
+pub fn figure_labels(fig: &Figure) -> Vec<String> {
+    use dualctl_plot::Panel;
+    let mut out = vec![fig.title.clone()];
+    for p in &fig.panels {
+        match p {
+            Panel::Lines(l) => {
+                out.extend([l.title.clone(), l.x_label.clone(), l.y_label.clone()]);
+                out.extend(l.series.iter().map(|s| s.name.clone()));
+                out.extend(l.markers.iter().map(|m| m.label.clone()));
+                out.extend(l.vlines.iter().map(|v| v.label.clone()));
+            }
+            Panel::Box(b) => out.extend([b.title.clone(), b.y_label.clone()]),
+            Panel::Means(m) => out.extend([m.title.clone(), m.x_label.clone(), m.y_label.clone()]),
+            Panel::Histogram(h) => out.extend([h.title.clone(), h.x_label.clone()]),
+            Panel::QQ(q) => out.push(q.title.clone()),
+            Panel::Heatmap(h) => out.extend([h.title.clone(), h.caption.clone()]),
+        }
+    }
+    out.retain(|s| !s.is_empty());
+    out
 }
 
 /// A named run with an optional colour.
