@@ -89,6 +89,7 @@ pub fn reproduce(
         &sub("fig5")?,
     )?;
     text.push_str(&c.table_text());
+    let fig5_claims = crate::analysis::fig5_claims(&c.results);
     timings.push((STAGES[0].to_string(), t0.elapsed().as_secs_f64()));
 
     on_stage(STAGES[1]);
@@ -130,7 +131,7 @@ pub fn reproduce(
     let total = started.elapsed().as_secs_f64();
     write_atomic(
         &dir.join("report.md"),
-        report(&dir, &timings, total).as_bytes(),
+        report(&dir, &timings, total, &fig5_claims).as_bytes(),
     )?;
     Ok(Reproduction {
         dir,
@@ -144,7 +145,47 @@ fn read_json(path: &Path) -> Option<serde_json::Value> {
     serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
 }
 
-fn report(dir: &Path, timings: &[(String, f64)], total: f64) -> String {
+/// The claims as a markdown list with their verdicts.
+fn claims_list(s: &mut String, claims: &[crate::analysis::Claim]) {
+    for c in claims {
+        let _ = writeln!(s, "- {} — **{}** ({}).", c.claim, c.verdict, c.detail);
+    }
+    let _ = writeln!(s);
+}
+
+/// The per-controller summaries of an experiment's `summary.json`.
+fn summaries(path: &Path) -> Vec<dualctl_sim::experiment::Summary> {
+    let Some(j) = read_json(path) else {
+        return Vec::new();
+    };
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+    j["summaries"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(|v| dualctl_sim::experiment::Summary {
+            controller: v["controller"].as_str().unwrap_or("?").to_string(),
+            event_time: f(v, "event_time"),
+            peak_error: f(v, "peak_error"),
+            peak_error_time: f(v, "peak_error_time"),
+            steady_state_error: f(v, "steady_state_error"),
+            steady_window: f(v, "steady_window"),
+            recovery_time: v["recovery_time"].as_f64(),
+            peak_applied_torque: f(v, "peak_applied_torque"),
+            peak_requested_torque: f(v, "peak_requested_torque"),
+            time_saturated: f(v, "time_saturated"),
+            cost: f(v, "cost"),
+            diverged: v["diverged"].as_bool().unwrap_or(false),
+        })
+        .collect()
+}
+
+fn report(
+    dir: &Path,
+    timings: &[(String, f64)],
+    total: f64,
+    fig5_claims: &[crate::analysis::Claim],
+) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -176,8 +217,9 @@ fn report(dir: &Path, timings: &[(String, f64)], total: f64) -> String {
                 c["max_torque"].as_f64().unwrap_or(f64::NAN)
             );
         }
-        let _ = writeln!(s, "\nThe paper's Fig. 5 story: HCE issues very high transient torques and has the largest transient errors; cautious is the most sluggish; dual strikes the balance; all modes converge to the same steady state.\n");
+        let _ = writeln!(s, "\nThe paper's Fig. 5 story: HCE issues very high transient torques and has the largest transient errors; cautious is the most sluggish; dual strikes the balance; all modes converge to the same steady state. Checked on these runs (one run each: holds or fails, no significance; settling = the first time from which ‖pᵣ − p‖ stays within twice its steady state, the mean over the last quarter of the run):\n");
     }
+    claims_list(&mut s, fig5_claims);
     let _ = writeln!(s, "## Table II and Figs. 6-7: the Monte Carlo comparison\n");
     let _ = writeln!(
         s,
@@ -253,6 +295,14 @@ fn report(dir: &Path, timings: &[(String, f64)], total: f64) -> String {
     }
     let _ = writeln!(s, "\n## Fig. 9: Section IV-B on the simulated Neurobot\n");
     let _ = writeln!(s, "The realistic plant (torque lag, saturation, Coulomb friction, quantised encoders, parameter mismatch) and both experiments: [experiments/](experiments/).\n");
+    let fig9 = crate::analysis::fig9_claims(
+        &summaries(&dir.join("experiments/tracking/summary.json")),
+        &summaries(&dir.join("experiments/line-reset/summary.json")),
+    );
+    if !fig9.is_empty() {
+        let _ = writeln!(s, "The README's Fig. 9 statements, checked on the drawn run (seed 0; the README's medians over seeds are `experiment --seeds 20`):\n");
+        claims_list(&mut s, &fig9);
+    }
     for (sub, title) in [
         ("tracking", "Fig. 9 a, b: tracking"),
         (
