@@ -539,42 +539,65 @@ impl Analysis {
             .collect()
     }
 
-    fn figures(&self, dir: &Path) -> Result<()> {
+    /// Fig. 6: Tukey boxplots of C per controller on a log axis (the box statistics
+    /// on that scale, see [`dualctl_plot::box_stats_log10`]).
+    #[must_use]
+    pub fn boxplot_figure(&self) -> Figure {
         let diverged: usize = self.controllers.iter().map(|c| c.n_diverged).sum();
         let title = if diverged > 0 {
-            "Cost distributions (a diverged run costs +∞: not drawn; \"div.\" counts them)"
+            "Fig. 6: boxplot of the cost distributions (a diverged run costs +∞: not drawn; \"div.\" counts them)"
         } else {
-            "Cost distributions"
+            "Fig. 6: boxplot of the cost distributions"
         };
-        let label = |c: &ControllerStats| {
-            if c.n_diverged > 0 {
-                format!("{} ({} div.)", c.kind.label(), c.n_diverged)
-            } else {
-                c.kind.label().to_string()
-            }
-        };
-        let mut bx = BoxPanel::new(title, "C(k_end) (log scale)").log_y(true);
+        let mut bx = BoxPanel::new(
+            "",
+            "cost C(k_end) = Σₖ ‖pᵣ(k) − p(k)‖² [m² + rad²], log scale",
+        )
+        .log_y(true);
         for c in &self.controllers {
-            bx = bx.with_group(label(c), c.costs.clone());
+            bx = bx.with_group(Self::group_label(c), c.costs.clone());
         }
-        crate::write::save_figure(
-            &Figure::new("Fig. 6: boxplot of the cost distributions")
-                .with_columns(1)
-                .with_panel_size(1000, 560)
-                .with_panel(bx),
-            &dir.join("boxplot"),
-        )?;
-        let mut mp = MeansPanel::new("Mean of ln C with 95 % confidence interval", "ln C(k_end)");
+        Figure::new(title)
+            .with_columns(1)
+            .with_panel_size(1000, 560)
+            .with_panel(bx)
+    }
+
+    fn group_label(c: &ControllerStats) -> String {
+        if c.n_diverged > 0 {
+            format!("{} ({} div.)", c.kind.label(), c.n_diverged)
+        } else {
+            c.kind.label().to_string()
+        }
+    }
+
+    /// Fig. 7: the mean of ln C of the six adaptive controllers with its 95 %
+    /// confidence interval, one line per scheme (EKF-based, UT-based), none across.
+    #[must_use]
+    pub fn means_figure(&self) -> Figure {
+        let mut mp = MeansPanel::new("", "mean of ln C(k_end), C in m² + rad²")
+            .with_x_label("controller (a line joins the three modes of one scheme)");
         for m in self.means_ci() {
             mp = mp.with_group(m);
         }
-        crate::write::save_figure(
-            &Figure::new("Fig. 7: means plot of the log-transformed costs")
-                .with_columns(1)
-                .with_panel_size(900, 520)
-                .with_panel(mp),
-            &dir.join("means"),
-        )?;
+        for ut in [false, true] {
+            let line: Vec<usize> = self.controllers[..6]
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.kind.label().starts_with("UT-") == ut)
+                .map(|(i, _)| i)
+                .collect();
+            mp = mp.with_line(line);
+        }
+        Figure::new("Fig. 7: mean of ln C with its 95 % confidence interval")
+            .with_columns(1)
+            .with_panel_size(900, 520)
+            .with_panel(mp)
+    }
+
+    /// Histograms with a normal fit and normal Q-Q plots of ln C per controller.
+    #[must_use]
+    pub fn normality_figure(&self) -> Figure {
         let mut fig = Figure::new("Normality of ln C: histograms and normal Q-Q plots")
             .with_columns(4)
             .with_panel_size(420, 320);
@@ -588,15 +611,25 @@ impl Analysis {
                 .collect();
             fig = fig
                 .with_panel(
-                    HistogramPanel::new(format!("{}: histogram", label(c)), "ln C", logs.clone())
-                        .normal_overlay(true),
+                    HistogramPanel::new(
+                        format!("{}: histogram", Self::group_label(c)),
+                        "ln C",
+                        logs.clone(),
+                    )
+                    .normal_overlay(true),
                 )
                 .with_panel(QqPanel::new(
                     format!("{}: normal Q-Q", c.kind.label()),
                     logs,
                 ));
         }
-        crate::write::save_figure(&fig, &dir.join("normality"))?;
+        fig
+    }
+
+    fn figures(&self, dir: &Path) -> Result<()> {
+        crate::write::save_figure(&self.boxplot_figure(), &dir.join("boxplot"))?;
+        crate::write::save_figure(&self.means_figure(), &dir.join("means"))?;
+        crate::write::save_figure(&self.normality_figure(), &dir.join("normality"))?;
         Ok(())
     }
 
@@ -953,5 +986,288 @@ mod claim_tests {
             Verdict::Fails
         );
         assert_eq!(Verdict::NotSignificant.to_string(), "not significant");
+    }
+
+    /// Issue 14, item 10: the means figure joins the modes of one scheme only
+    /// (no segment from EKF-DUA to UT-HCE) and names its x axis; item 9: the
+    /// boxplot's axis says what C is, and no label has a literal underscore
+    /// other than C(k_end)'s.
+    #[test]
+    fn means_lines_stay_within_a_scheme() {
+        let a = analyse(&rows([-2.0, -2.0, -2.0, -3.0, -1.0, -4.0, 0.0, -6.0])).unwrap();
+        let fig = a.means_figure();
+        let dualctl_plot::Panel::Means(p) = &fig.panels[0] else {
+            panic!("a means panel")
+        };
+        assert!(!p.x_label.is_empty());
+        assert_eq!(p.lines.len(), 2, "{:?}", p.lines);
+        for line in &p.lines {
+            let schemes: std::collections::BTreeSet<bool> = line
+                .iter()
+                .map(|&i| p.groups[i].name.starts_with("UT-"))
+                .collect();
+            assert_eq!(schemes.len(), 1, "a line across schemes: {line:?}");
+            // Consecutive groups: the line never jumps over another group.
+            assert!(line.windows(2).all(|w| w[1] == w[0] + 1), "{line:?}");
+        }
+        let covered: usize = p.lines.iter().map(Vec::len).sum();
+        assert_eq!(covered, 6);
+        let fig = a.boxplot_figure();
+        let dualctl_plot::Panel::Box(b) = &fig.panels[0] else {
+            panic!("a box panel")
+        };
+        assert!(b.log_y && b.y_label.contains("Σ") && b.y_label.contains("log scale"));
+        // The figure title is not repeated as the panel title.
+        assert!(b.title.is_empty() || b.title != fig.title);
+    }
+}
+
+/// Steady state of a run for the figure claims: the mean `‖pᵣ − p‖` over its
+/// last quarter.
+fn steady_error(recs: &[dualctl_sim::StepRecord]) -> f64 {
+    let tail = &recs[recs.len() - recs.len() / 4..];
+    if tail.is_empty() {
+        return f64::NAN;
+    }
+    tail.iter().map(|r| r.pose_error).sum::<f64>() / tail.len() as f64
+}
+
+/// Settling time of a run for the figure claims (s): the first `t` from which
+/// `‖pᵣ − p‖` stays within twice its steady state ([`steady_error`]).
+fn settling_time(recs: &[dualctl_sim::StepRecord]) -> f64 {
+    let band = 2.0 * steady_error(recs);
+    recs.iter()
+        .rposition(|r| r.pose_error > band)
+        .and_then(|i| recs.get(i + 1))
+        .map_or(0.0, |r| r.t)
+}
+
+/// The modes of one scheme "converge to the same steady state" when their
+/// steady-state errors are within this factor of one another.
+pub const SAME_STEADY_STATE_RATIO: f64 = 3.0;
+
+fn verdict(holds: bool) -> Verdict {
+    if holds {
+        Verdict::Holds
+    } else {
+        Verdict::Fails
+    }
+}
+
+/// The paper's Fig. 5 story checked on the runs of `compare` (from zero
+/// initial error), per scheme: HCE has the highest peak torque and the
+/// largest peak pose error; cautious is the most sluggish (the latest
+/// settling time, [`settling_time`]); dual lies in between (peak torque
+/// below HCE's, settling no later than cautious); all three modes converge
+/// to the same steady state (within [`SAME_STEADY_STATE_RATIO`]). One run
+/// each, so a verdict is holds or fails (no significance).
+#[must_use]
+pub fn fig5_claims(results: &[(ControllerKind, dualctl_sim::SimResult)]) -> Vec<Claim> {
+    use ControllerKind::*;
+    let mut out = Vec::new();
+    for [hce, cau, dua] in [[UtHce, UtCau, UtDua], [EkfHce, EkfCau, EkfDua]] {
+        let get = |k: ControllerKind| results.iter().find(|(kk, _)| *kk == k).map(|r| &r.1);
+        let (Some(h), Some(c), Some(d)) = (get(hce), get(cau), get(dua)) else {
+            continue;
+        };
+        let (lh, lc, ld) = (hce.label(), cau.label(), dua.label());
+        out.push(Claim {
+            claim: format!("{lh} has the highest transient torque of {lh}, {lc}, {ld}"),
+            verdict: verdict(h.max_torque > c.max_torque && h.max_torque > d.max_torque),
+            detail: format!(
+                "peak ‖τ‖ {:.2} vs {:.2} and {:.2} N m",
+                h.max_torque, c.max_torque, d.max_torque
+            ),
+        });
+        out.push(Claim {
+            claim: format!("{lh} has the largest transient error of {lh}, {lc}, {ld}"),
+            verdict: verdict(
+                h.max_pose_error > c.max_pose_error && h.max_pose_error > d.max_pose_error,
+            ),
+            detail: format!(
+                "peak ‖pᵣ − p‖ {:.4} vs {:.4} and {:.4} m, rad",
+                h.max_pose_error, c.max_pose_error, d.max_pose_error
+            ),
+        });
+        let [sh, sc, sd] = [h, c, d].map(|r| settling_time(&r.records));
+        out.push(Claim {
+            claim: format!("{lc} is the most sluggish of {lh}, {lc}, {ld}"),
+            verdict: verdict(sc > sh && sc > sd),
+            detail: format!(
+                "settled (within 2× the steady state for good) at {sc:.2} s vs {sh:.2} and {sd:.2} s"
+            ),
+        });
+        out.push(Claim {
+            claim: format!("{ld} lies in between: less torque than {lh}, settled before {lc}"),
+            verdict: verdict(d.max_torque < h.max_torque && sd <= sc),
+            detail: format!(
+                "peak ‖τ‖ {:.2} vs {:.2} N m; settled at {sd:.2} vs {sc:.2} s",
+                d.max_torque, h.max_torque
+            ),
+        });
+        let ss = [h, c, d].map(|r| steady_error(&r.records));
+        let (lo, hi) = ss
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+        out.push(Claim {
+            claim: format!("{lh}, {lc}, {ld} converge to the same steady state"),
+            verdict: verdict(hi.is_finite() && lo > 0.0 && hi / lo <= SAME_STEADY_STATE_RATIO),
+            detail: format!(
+                "mean ‖pᵣ − p‖ over the last quarter {:.2e}, {:.2e}, {:.2e} m, rad (ratio {:.1}, at most {SAME_STEADY_STATE_RATIO} allowed)",
+                ss[0], ss[1], ss[2], hi / lo
+            ),
+        });
+    }
+    out
+}
+
+/// The Fig. 9 statements of the README ("What holds") checked on the drawn
+/// run (seed 0) of each experiment, from their summaries: the dual
+/// controllers beat the nominal computed torque (NTNA) in steady state in the
+/// tracking test; dual has the best transient after the reset in each scheme
+/// (lowest peak error and cost of its three modes); UT is below EKF (lower
+/// line-test cost in every mode and lower tracking steady-state error).
+#[must_use]
+pub fn fig9_claims(
+    tracking: &[dualctl_sim::experiment::Summary],
+    line: &[dualctl_sim::experiment::Summary],
+) -> Vec<Claim> {
+    use ControllerKind::*;
+    let find = |s: &'_ [dualctl_sim::experiment::Summary], k: ControllerKind| {
+        s.iter().find(|x| x.controller == k.label()).cloned()
+    };
+    let mut out = Vec::new();
+    if let (Some(u), Some(e), Some(n)) = (
+        find(tracking, UtDua),
+        find(tracking, EkfDua),
+        find(tracking, Ntna),
+    ) {
+        out.push(Claim {
+            claim: "UT-DUA and EKF-DUA beat the nominal computed torque (NTNA) in steady state (tracking)".into(),
+            verdict: verdict(
+                u.steady_state_error < n.steady_state_error
+                    && e.steady_state_error < n.steady_state_error,
+            ),
+            detail: format!(
+                "steady-state ‖pᵣ − p‖ {:.2e} and {:.2e} vs {:.2e} m, rad",
+                u.steady_state_error, e.steady_state_error, n.steady_state_error
+            ),
+        });
+    }
+    for kinds in [[UtHce, UtCau, UtDua], [EkfHce, EkfCau, EkfDua]] {
+        let s: Vec<_> = kinds.iter().filter_map(|&k| find(line, k)).collect();
+        if s.len() < 3 {
+            continue;
+        }
+        let best_peak = s[2].peak_error <= s[0].peak_error && s[2].peak_error <= s[1].peak_error;
+        let best_cost = s[2].cost <= s[0].cost && s[2].cost <= s[1].cost;
+        out.push(Claim {
+            claim: format!(
+                "{} has the best transient after the reset of {}, {}, {}",
+                kinds[2].label(),
+                kinds[0].label(),
+                kinds[1].label(),
+                kinds[2].label()
+            ),
+            verdict: verdict(best_peak && best_cost),
+            detail: format!(
+                "peak error {:.2e} vs {:.2e}, {:.2e} m, rad; cost {:.2e} vs {:.2e}, {:.2e} m² + rad²",
+                s[2].peak_error, s[0].peak_error, s[1].peak_error, s[2].cost, s[0].cost, s[1].cost
+            ),
+        });
+    }
+    let pairs = [(UtHce, EkfHce), (UtCau, EkfCau), (UtDua, EkfDua)];
+    let mut parts = Vec::new();
+    let mut all = true;
+    for (u, e) in pairs {
+        if let (Some(a), Some(b)) = (find(line, u), find(line, e)) {
+            all &= a.cost < b.cost;
+            parts.push(format!("{} {:.2e} vs {:.2e}", u.label(), a.cost, b.cost));
+        }
+    }
+    if let (Some(a), Some(b)) = (find(tracking, UtDua), find(tracking, EkfDua)) {
+        all &= a.steady_state_error < b.steady_state_error;
+        parts.push(format!(
+            "tracking steady state {:.2e} vs {:.2e}",
+            a.steady_state_error, b.steady_state_error
+        ));
+    }
+    if !parts.is_empty() {
+        out.push(Claim {
+            claim: "UT below EKF (line-test cost of each mode, tracking steady state)".into(),
+            verdict: verdict(all),
+            detail: parts.join("; "),
+        });
+    }
+    out
+}
+
+#[cfg(test)]
+mod figure_claim_tests {
+    use super::*;
+    use dualctl_sim::experiment::Summary;
+
+    fn summary(name: &str, peak: f64, steady: f64, cost: f64) -> Summary {
+        Summary {
+            controller: name.into(),
+            event_time: 0.0,
+            peak_error: peak,
+            peak_error_time: 0.0,
+            steady_state_error: steady,
+            steady_window: 5.0,
+            recovery_time: None,
+            peak_applied_torque: 1.0,
+            peak_requested_torque: 1.0,
+            time_saturated: 0.0,
+            cost,
+            diverged: false,
+        }
+    }
+
+    /// Issue 14, item 13: each Fig. 9 verdict follows the numbers it is
+    /// computed from (and flips when they do).
+    #[test]
+    fn fig9_verdicts_follow_the_data() {
+        let tracking = vec![
+            summary("UT-DUA", 0.4, 1e-4, 1.0),
+            summary("EKF-DUA", 0.4, 2e-4, 1.0),
+            summary("NTNA", 0.4, 5e-3, 1.0),
+        ];
+        let line: Vec<Summary> = [
+            ("UT-HCE", 4e-4, 1e-5),
+            ("UT-CAU", 8e-4, 7e-5),
+            ("UT-DUA", 2e-4, 5e-6),
+            ("EKF-HCE", 3e-4, 9e-6),
+            ("EKF-CAU", 2e-4, 3e-5),
+            ("EKF-DUA", 4e-4, 8e-6),
+        ]
+        .iter()
+        .map(|&(n, p, c)| summary(n, p, 1e-6, c))
+        .collect();
+        let v = |t: &[Summary], l: &[Summary]| -> Vec<(String, Verdict)> {
+            fig9_claims(t, l)
+                .into_iter()
+                .map(|c| (c.claim, c.verdict))
+                .collect()
+        };
+        let got = v(&tracking, &line);
+        assert_eq!(got.len(), 4, "{got:?}");
+        assert_eq!(got[0].1, Verdict::Holds, "dual beat NTNA");
+        assert_eq!(got[1].1, Verdict::Holds, "UT-DUA best after the reset");
+        assert_eq!(got[2].1, Verdict::Fails, "EKF-DUA's peak is the highest");
+        assert_eq!(got[3].1, Verdict::Fails, "UT-HCE costs more than EKF-HCE");
+        // Flip the data, flip the verdicts.
+        let mut t2 = tracking.clone();
+        t2[2].steady_state_error = 1e-5;
+        let mut l2 = line.clone();
+        l2[5].peak_error = 1e-4;
+        l2[0].cost = 1e-6;
+        l2[1].cost = 1e-6;
+        l2[2].cost = 1e-6;
+        l2[0].cost = 2e-6;
+        let got = v(&t2, &l2);
+        assert_eq!(got[0].1, Verdict::Fails);
+        assert_eq!(got[2].1, Verdict::Holds);
+        assert_eq!(got[3].1, Verdict::Holds, "{got:?}");
     }
 }
