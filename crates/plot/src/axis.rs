@@ -404,8 +404,8 @@ mod tests {
             (0.7, 300.0, 3),
         ] {
             let t = log_ticks(lo, hi, max);
-            let d0 = (lo as f64).log10().ceil() as i32;
-            let d1 = (hi as f64).log10().floor() as i32;
+            let d0 = lo.log10().ceil() as i32;
+            let d1 = hi.log10().floor() as i32;
             for d in d0..=d1 {
                 let x = 10f64.powi(d);
                 assert!(
