@@ -27,6 +27,19 @@ struct Previous {
     measured: bool,
 }
 
+/// A reading rejected as a gross outlier, kept for one step: if the next
+/// reading continues it, it was a real change of the plant and is learned
+/// from after all (see [`AdaptiveDynamics::change_confirmed`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Pending {
+    /// The update's input `x_{k−1}`, torque `τ_{k−1}` and `y_k`.
+    x: NetInput,
+    tau: Wheels,
+    y: Wheels,
+    /// The rejected reading `ν_k`.
+    nu: Wheels,
+}
+
 /// The dual adaptive dynamic stage: estimator `E` + [`DualLaw`].
 ///
 /// One step at instant `k`:
@@ -60,6 +73,9 @@ pub struct AdaptiveDynamics<E, const N: usize> {
     updates: u32,
     innovation_cov: Mat2,
     resets: u64,
+    pending: Option<Pending>,
+    /// Updates left with the gate open after a confirmed plant change.
+    open_for: u32,
 }
 
 impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
@@ -80,6 +96,8 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
             updates: 0,
             innovation_cov: Mat2::zeros(),
             resets: 0,
+            pending: None,
+            open_for: 0,
         }
     }
 
@@ -112,7 +130,7 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
             return Err(UpdateStatus::SkippedDropped);
         }
         // `y_k = ν_k − ν_{k−1}` is bounded by twice the wheel-speed bound.
-        if !(measurement_ok(nu, self.safety.max_wheel_speed)
+        if !((measurement_ok(nu, self.safety.max_wheel_speed) || self.motion_confirms(input))
             && input
                 .y
                 .is_none_or(|y| measurement_ok(&y, 2.0 * self.safety.max_wheel_speed)))
@@ -156,6 +174,41 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
         Ok(())
     }
 
+    /// Whether the robot's motion confirms a finite wheel-speed reading
+    /// beyond [`SafetyConfig::max_wheel_speed`]: for each wheel beyond it,
+    /// the speed implied by the pose readings over the last period
+    /// ([`DynamicInput::pose_nu`]) is at least half the bound and the reading
+    /// lies within `[−p, 3p]` of it (`p` the pose's speed; the pose gives the
+    /// period's average, the reading the speed at its end). The bound then
+    /// stops single-sample spikes and sensor offsets, not the readings of a
+    /// robot that really moves that fast (rejecting those would blind the
+    /// controller just when it must act).
+    fn motion_confirms(&self, input: &DynamicInput) -> bool {
+        let bound = self.safety.max_wheel_speed;
+        let Some(p) = input.pose_nu else {
+            return false;
+        };
+        all_finite(&input.nu)
+            && (0..2).all(|j| {
+                let (v, q) = (input.nu[j], p[j]);
+                v.abs() <= bound || (q.abs() >= 0.5 * bound && (v - q).abs() <= 2.0 * q.abs())
+            })
+    }
+
+    /// Whether the reading `nu` continues the gross outlier `pending`
+    /// rejected at the last step rather than the model's substitute for it:
+    /// with `d = ν_pending − ν̂` (the rejected reading minus the prediction
+    /// that replaced it) and `e = ν − ν̂'` (this reading minus the model's
+    /// prediction from the substitute), the change is real when
+    /// `‖e − d‖ < ½ ‖e‖`. A spike returns to the trend (`e ≈ 0`); a change of
+    /// the plant (friction, a collision) stays where the rejected reading
+    /// went (`e ≈ d`).
+    fn change_confirmed(pending: &Pending, substitute: &Wheels, predicted: &Wheels, nu: &Wheels) -> bool {
+        let d = pending.nu - substitute;
+        let e = nu - predicted;
+        all_finite(&d) && all_finite(&e) && (e - d).norm() < 0.5 * e.norm()
+    }
+
     /// Folds the innovation `i` into the running innovation covariance `C`
     /// of the gate: an exponentially weighted mean of `i iᵀ` with weight
     /// `1 / min(n, gate_window)`, `n` the updates so far.
@@ -186,6 +239,8 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
             self.rejections = 0;
             self.updates = 0;
             self.innovation_cov = Mat2::zeros();
+            self.pending = None;
+            self.open_for = 0;
         }
         insane
     }
@@ -242,16 +297,41 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
                 } else {
                     prev.nu
                 };
-                match verdict {
+                let confirmed = self.pending.take().filter(|pd| {
+                    verdict.is_ok()
+                        && !prev.measured
+                        && input.y.is_none()
+                        && Self::change_confirmed(pd, &prev.nu, &predicted, &input.nu)
+                });
+                match (verdict, confirmed) {
+                    // The gross outlier of the last step was a real change:
+                    // learn from it and from this reading (the difference to
+                    // it), and keep the gate open while the model catches up.
+                    (Ok(()), Some(pd)) => {
+                        let _ = self.estimator.update_gated(&pd.x, &pd.tau, &pd.y, None);
+                        let x_real = NetInput::new(pd.nu[0], pd.nu[1], 1.0);
+                        let y = input.nu - pd.nu;
+                        let outcome = self.estimator.update_gated(&x_real, &tau_prev, &y, None);
+                        diag.nis = self.estimator.last_nis();
+                        self.rejections = 0;
+                        self.updates = self.updates.saturating_add(2);
+                        self.open_for = self.safety.gate_reopen_after;
+                        diag.update = UpdateStatus::GateReopened;
+                        if let UpdateOutcome::Ran(i) = outcome {
+                            self.track_innovation(&i);
+                            diag.innovation = Some(i);
+                        }
+                        input.nu
+                    }
                     // The first reading after a gap: `y_k = ν_k − ν_{k−1}` would
                     // span the gap with a predicted `ν_{k−1}`, so it is not
                     // learned from; the reading re-anchors the difference.
-                    Ok(()) if !prev.measured && input.y.is_none() => {
+                    (Ok(()), None) if !prev.measured && input.y.is_none() => {
                         self.estimator.predict_only();
                         diag.update = UpdateStatus::Reanchored;
                         input.nu
                     }
-                    Ok(()) => {
+                    (Ok(()), None) => {
                         let y = input.y.unwrap_or(input.nu - prev.nu);
                         let reopen = self.rejections >= self.safety.gate_reopen_after
                             && self.safety.nis_gate.is_some();
@@ -263,17 +343,33 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
                                 .inflate(self.safety.reopen_inflation.min(cap));
                         }
                         let armed = self.updates >= self.safety.gate_warmup;
+                        let open = self.open_for > 0;
                         let gate = match self.safety.nis_gate {
-                            Some(threshold) if armed && !reopen => Some(Gate {
+                            Some(threshold) if armed && !reopen && !open => Some(Gate {
                                 threshold,
                                 extra: self.innovation_cov,
                                 clip: GROSS_OUTLIER,
                             }),
+                            // Open after a confirmed change: the statistic
+                            // is measured (it closes the gate) but never
+                            // rejects.
+                            Some(_) if open => Some(Gate {
+                                threshold: f64::INFINITY,
+                                extra: self.innovation_cov,
+                                clip: 1.0,
+                            }),
                             _ => None,
                         };
-                        diag.nis_gate = gate.map(|g| g.threshold);
+                        diag.nis_gate = gate.map(|g| g.threshold).filter(|g| g.is_finite());
                         let outcome = self.estimator.update_gated(&prev.x, &tau_prev, &y, gate);
                         diag.nis = self.estimator.last_nis();
+                        if open {
+                            let caught_up = match (diag.nis, self.safety.nis_gate) {
+                                (Some(v), Some(g)) => v <= g,
+                                _ => true,
+                            };
+                            self.open_for = if caught_up { 0 } else { self.open_for - 1 };
+                        }
                         match outcome {
                             UpdateOutcome::Ran(i) => {
                                 self.rejections = 0;
@@ -303,6 +399,12 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
                             }
                             UpdateOutcome::Gated(_) => {
                                 self.rejections += 1;
+                                self.pending = Some(Pending {
+                                    x: prev.x,
+                                    tau: tau_prev,
+                                    y,
+                                    nu: input.nu,
+                                });
                                 diag.update = UpdateStatus::SkippedGated;
                                 diag.measurement_fault = true;
                                 // Not learned from; kept for control unless
@@ -324,7 +426,7 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
                             }
                         }
                     }
-                    Err(status) => {
+                    (Err(status), _) => {
                         self.estimator.predict_only();
                         diag.update = status;
                         if status == UpdateStatus::SkippedTiming {
@@ -394,6 +496,8 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
         self.rejections = 0;
         self.updates = 0;
         self.innovation_cov = Mat2::zeros();
+        self.pending = None;
+        self.open_for = 0;
     }
 }
 

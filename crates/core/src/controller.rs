@@ -277,6 +277,14 @@ pub struct DynamicInput {
     /// Whether this sample came one period after the last (the estimator
     /// update is skipped otherwise).
     pub timing_ok: bool,
+    /// The wheel speeds the pose readings imply over the last period,
+    /// `C [v, ω]ᵀ` with `(v, ω)` from the displacement between the last two
+    /// accepted poses over `T` (the average over the period, not the speed
+    /// at `t_k`); `None` when either pose was rejected, the timing is off or
+    /// no period is set. It lets a wheel-speed reading beyond
+    /// [`max_wheel_speed`](crate::SafetyConfig::max_wheel_speed) that the
+    /// robot's motion confirms be accepted (see [`crate::safety`]).
+    pub pose_nu: Option<Wheels>,
 }
 
 /// The dynamic (torque) stage of Fig. 3: computed torque (10) or a dual
@@ -513,9 +521,22 @@ impl<D: DynamicController> TrackingController<D> {
         libm::hypot(d[0], d[1]) <= reach && dphi <= turn
     }
 
+    /// The wheel speeds implied by the motion from `last` to `pose` over
+    /// one period `t`: the body speeds at the mid heading, through `C`.
+    fn wheels_from_motion(&self, last: &Pose, pose: &Pose, t: f64) -> Wheels {
+        let d = *pose - *last;
+        let dphi = crate::math::wrap_angle(d[2]);
+        let mid = last[2] + 0.5 * dphi;
+        let v = (d[0] * libm::cos(mid) + d[1] * libm::sin(mid)) / t;
+        let w = dphi / t;
+        let (r, b) = (self.kinematic.r, self.kinematic.b);
+        Wheels::new((v + b * w) / r, (v - b * w) / r)
+    }
+
     fn run_step(&mut self, input: &StepInput, timing_ok: bool) -> StepOutput {
         let mut pose_fault = false;
         let mut pose_rejected = false;
+        let last_pose_accepted = self.pose_rejections == 0;
         let pose = if self.pose_ok(&input.measurement.pose) {
             self.pose_rejections = 0;
             input.measurement.pose
@@ -554,6 +575,12 @@ impl<D: DynamicController> TrackingController<D> {
             .applied_torque
             .filter(all_finite)
             .or(self.last_output.map(|o| o.torque));
+        let pose_nu = match (self.valid_period(), self.previous_pose) {
+            (Some(t), Some(last)) if timing_ok && !pose_fault && last_pose_accepted => {
+                Some(self.wheels_from_motion(&last, &pose, t)).filter(all_finite)
+            }
+            _ => None,
+        };
         let (mut torque, mut diagnostics) = self.dynamic.torque(&DynamicInput {
             nu: input.measurement.nu,
             y: input.measurement.y,
@@ -561,6 +588,7 @@ impl<D: DynamicController> TrackingController<D> {
             nu_c_next,
             applied_torque: applied,
             timing_ok,
+            pose_nu,
         });
         diagnostics.measurement_fault |= pose_fault;
         diagnostics.pose_rejected = pose_rejected;

@@ -1,0 +1,144 @@
+//! A quick probe of the fault bench's plant-change cells (`dualctl
+//! faultbench`, issue 13) from the library: for each adaptive controller and
+//! seeds `0..SEEDS` (the robot of Monte Carlo trial `s`, `ẑ₀` and noise of
+//! seed `s`, the demanding trajectory, `T = 50 ms`), the runs of one case
+//! under [`SafetyConfig::robust`] that diverge, and the clipped updates and
+//! gate reopenings (a plant change's trace) from 25 s on.
+//!
+//! ```text
+//! cargo run --release -p dualctl-sim --example fault_probe -- CASE [SEEDS]
+//! ```
+//! `CASE`: `none`, `friction` (× 4 at 25 s), `friction10`, `payload`
+//! (+10 kg at 25 s), `payload100`, `storm` (the bench's moderate storm).
+
+use dualctl_core::{ReferenceTrajectory, SafetyConfig};
+use dualctl_sim::{
+    simulate_with, AnyController, ControllerKind, ControllerSettings, Fault, SimConfig, Trajectory,
+    TrajectoryKind, TrialParams, TrialRanges,
+};
+
+fn specs(case: &str, fr: [f64; 2]) -> Vec<String> {
+    let t = 25.0;
+    match case {
+        "none" => vec![],
+        "friction" => vec![format!(
+            "friction@{t},right={},left={}",
+            4.0 * fr[0],
+            4.0 * fr[1]
+        )],
+        "friction10" => vec![format!(
+            "friction@{t},right={},left={}",
+            10.0 * fr[0],
+            10.0 * fr[1]
+        )],
+        "payload" => vec![format!("payload@{t},mass=10")],
+        "payload100" => vec![format!("payload@{t},mass=100")],
+        "storm" => {
+            let mut s = vec![format!("spike@{t},magnitude=40")];
+            s.extend((0..200u32).filter(|k| k % 5 == 0).map(|k| {
+                let at = t + f64::from(k) * 0.05;
+                format!("drop@{at}")
+            }));
+            s.push(format!("jitter@{t},amount=0.6,duration=10"));
+            s.push(format!("payload@{},mass=10", t + 2.0));
+            s.push(format!(
+                "friction@{},right={},left={}",
+                t + 2.0,
+                4.0 * fr[0],
+                4.0 * fr[1]
+            ));
+            s.push(format!("freeze@{},duration=2", t + 4.0));
+            s.push(format!("clock@{},offset=10", t + 6.0));
+            s.push(format!("reset@{}", t + 8.0));
+            s
+        }
+        other => panic!("unknown case {other}"),
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let case = args.get(1).map_or("friction", String::as_str);
+    let seeds: u64 = args.get(2).map_or(20, |s| s.parse().expect("SEEDS"));
+    let mut safety = if std::env::var("PAPER").is_ok() {
+        SafetyConfig::paper()
+    } else {
+        SafetyConfig::robust()
+    };
+    let env = |k: &str| std::env::var(k).ok().map(|v| v.parse::<f64>().expect(k));
+    if let Some(v) = env("REOPEN_AFTER") {
+        safety.gate_reopen_after = v as u32;
+    }
+    if let Some(v) = env("REOPEN_INFLATION") {
+        safety.reopen_inflation = v;
+    }
+    if let Some(v) = env("MAX_WHEEL_SPEED") {
+        safety.max_wheel_speed = v;
+    }
+    if let Some(v) = env("NIS_GATE") {
+        safety.nis_gate = Some(v);
+    }
+    if let Some(v) = env("FREEZE") {
+        safety.freeze_samples = v as u32;
+    }
+    if let Some(v) = env("P_CEILING") {
+        safety.p_ceiling = v;
+    }
+    if let Some(v) = env("P_FLOOR") {
+        safety.p_floor = v;
+    }
+    if let Some(v) = env("GAIN_FLOOR") {
+        safety.gain_floor = (v > 0.0).then_some(v);
+    }
+    if let Some(v) = env("POSE_JUMP") {
+        safety.pose_jump_margin = (v > 0.0).then_some(v);
+    }
+    let settings = ControllerSettings {
+        safety,
+        ..ControllerSettings::default()
+    };
+    let traj = Trajectory::builtin(TrajectoryKind::Demanding);
+    println!("case {case}, {seeds} seeds: diverged seeds; clipped / reopened after 25 s (sum)");
+    for kind in ControllerKind::ADAPTIVE {
+        let mut diverged = Vec::new();
+        let (mut clipped, mut reopened, mut cost) = (0u64, 0u64, Vec::new());
+        for seed in 0..seeds {
+            let p = TrialParams::draw(seed, &TrialRanges::default());
+            let robot = p.robot().expect("robot");
+            let faults: Vec<Fault> = specs(case, [p.friction_r, p.friction_l])
+                .iter()
+                .map(|f| f.parse().expect("fault"))
+                .collect();
+            let z0 = settings.prior_draw::<27>(seed);
+            let mut c = AnyController::<5, 27>::build(kind, &settings, &robot, z0).expect("ctl");
+            let cfg = SimConfig {
+                seed,
+                duration: traj.duration(),
+                ..SimConfig::default()
+            };
+            let r = simulate_with(&robot, &mut c, &traj, &cfg, &faults, &mut |c, rng| {
+                c.reset_to_prior(&settings, rng);
+            })
+            .expect("run");
+            if r.diverged {
+                diverged.push(seed);
+            } else {
+                cost.push(r.cost);
+            }
+            let late = r.records.iter().filter(|x| x.t >= 25.0);
+            for x in late {
+                clipped += u64::from(x.diagnostics.update == dualctl_core::UpdateStatus::Clipped);
+                reopened +=
+                    u64::from(x.diagnostics.update == dualctl_core::UpdateStatus::GateReopened);
+            }
+        }
+        cost.sort_by(f64::total_cmp);
+        let med = cost.get(cost.len() / 2).copied().unwrap_or(f64::NAN);
+        println!(
+            "{:8} diverged {:2} {:?}  clipped {clipped:5} reopened {reopened:4} median C {med:.4}",
+            kind.name(),
+            diverged.len(),
+            diverged
+        );
+    }
+}
