@@ -175,23 +175,24 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
     }
 
     /// Whether the robot's motion confirms a finite wheel-speed reading
-    /// beyond [`SafetyConfig::max_wheel_speed`]: for each wheel beyond it,
-    /// the speed implied by the pose readings over the last period
-    /// ([`DynamicInput::pose_nu`]) is at least half the bound and the reading
-    /// lies within `[−p, 3p]` of it (`p` the pose's speed; the pose gives the
-    /// period's average, the reading the speed at its end). The bound then
-    /// stops single-sample spikes and sensor offsets, not the readings of a
-    /// robot that really moves that fast (rejecting those would blind the
-    /// controller just when it must act).
+    /// beyond [`SafetyConfig::max_wheel_speed`]: the pose readings give the
+    /// average speed `p` of each wheel over the last period
+    /// ([`DynamicInput::pose_nu`]); with the speed `ν_{k−1}` the controller
+    /// used at the last step, a reading `ν_k` of a wheel beyond the bound is
+    /// confirmed when `|ν_k − (2p − ν_{k−1})| ≤ ½ |ν_k|` (the end point of a
+    /// change at constant acceleration, with room for any other shape). A
+    /// spike or a sensor offset does not move the robot and is rejected;
+    /// the readings of a robot that really moves that fast are not (rejecting
+    /// them would blind the controller just when it must act).
     fn motion_confirms(&self, input: &DynamicInput) -> bool {
         let bound = self.safety.max_wheel_speed;
-        let Some(p) = input.pose_nu else {
+        let (Some(p), Some(prev)) = (input.pose_nu, self.previous) else {
             return false;
         };
         all_finite(&input.nu)
             && (0..2).all(|j| {
-                let (v, q) = (input.nu[j], p[j]);
-                v.abs() <= bound || (q.abs() >= 0.5 * bound && (v - q).abs() <= 2.0 * q.abs())
+                let v = input.nu[j];
+                v.abs() <= bound || (v - (2.0 * p[j] - prev.nu[j])).abs() <= 0.5 * v.abs()
             })
     }
 
@@ -203,7 +204,12 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
     /// `‖e − d‖ < ½ ‖e‖`. A spike returns to the trend (`e ≈ 0`); a change of
     /// the plant (friction, a collision) stays where the rejected reading
     /// went (`e ≈ d`).
-    fn change_confirmed(pending: &Pending, substitute: &Wheels, predicted: &Wheels, nu: &Wheels) -> bool {
+    fn change_confirmed(
+        pending: &Pending,
+        substitute: &Wheels,
+        predicted: &Wheels,
+        nu: &Wheels,
+    ) -> bool {
         let d = pending.nu - substitute;
         let e = nu - predicted;
         all_finite(&d) && all_finite(&e) && (e - d).norm() < 0.5 * e.norm()

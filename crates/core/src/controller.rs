@@ -487,7 +487,7 @@ impl<D: DynamicController> TrackingController<D> {
     /// and a period) no farther from the last pose than the robot can
     /// travel in the periods since (see
     /// [`SafetyConfig::pose_jump_margin`](crate::SafetyConfig::pose_jump_margin)).
-    fn pose_ok(&self, pose: &Pose) -> bool {
+    fn pose_ok(&self, pose: &Pose, nu: &Wheels) -> bool {
         if !all_finite(pose) {
             return false;
         }
@@ -513,8 +513,16 @@ impl<D: DynamicController> TrackingController<D> {
         // The farthest the robot can go since the last accepted pose: each
         // wheel's rim at most `r · max_wheel_speed`, for as many periods as
         // readings were rejected plus one.
+        // A wheel-speed reading beyond the bound widens the reach: the two
+        // sensors are independent, and a pose that follows the wheels'
+        // reading confirms it (see `DynamicInput::pose_nu`).
         let periods = f64::from(self.pose_rejections) + 1.0;
-        let reach = margin * periods * t * self.kinematic.r * s.max_wheel_speed;
+        let speed = if all_finite(nu) {
+            s.max_wheel_speed.max(nu.amax())
+        } else {
+            s.max_wheel_speed
+        };
+        let reach = margin * periods * t * self.kinematic.r * speed;
         let turn = reach / self.kinematic.b;
         let d = *pose - last;
         let dphi = crate::math::wrap_angle(d[2]).abs();
@@ -537,7 +545,7 @@ impl<D: DynamicController> TrackingController<D> {
         let mut pose_fault = false;
         let mut pose_rejected = false;
         let last_pose_accepted = self.pose_rejections == 0;
-        let pose = if self.pose_ok(&input.measurement.pose) {
+        let pose = if self.pose_ok(&input.measurement.pose, &input.measurement.nu) {
             self.pose_rejections = 0;
             input.measurement.pose
         } else {

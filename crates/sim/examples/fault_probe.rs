@@ -120,6 +120,20 @@ fn main() {
                 c.reset_to_prior(&settings, rng);
             })
             .expect("run");
+            if let Ok(tr) = std::env::var("TRACE") {
+                let v: Vec<&str> = tr.split(',').collect();
+                let (from, to): (f64, f64) = (v[2].parse().unwrap(), v[3].parse().unwrap());
+                if v[0] == kind.name() && v[1].parse::<u64>().unwrap() == seed {
+                    for x in r.records.iter().filter(|x| x.t >= from && x.t <= to) {
+                        let d = &x.diagnostics;
+                        println!(
+                            "{:.2} nu {:8.3} {:8.3} tau {:9.3} {:9.3} {:?} nis {:?} trP {:.4} gs {} cond {:.1}",
+                            x.t, x.nu_meas[0], x.nu_meas[1], x.torque[0], x.torque[1],
+                            d.update, d.nis.map(|v| v as f32), d.trace_p.unwrap_or(f64::NAN), d.gain_suspect, d.gain_condition.unwrap_or(f64::NAN)
+                        );
+                    }
+                }
+            }
             if r.diverged {
                 diverged.push(seed);
             } else {
