@@ -492,3 +492,87 @@ fn robust_costs_at_most_the_paper_setting_with_no_fault() {
         assert!(exceeded <= 0.006, "{kind:?}: {exceeded} clipped");
     }
 }
+
+/// The robot, `ẑ₀` and noise of the fault bench's seed `seed` (Monte Carlo
+/// trial `seed`, `T = 50 ms`, the demanding trajectory) under `robust`.
+fn bench_run(kind: ControllerKind, seed: u64, faults: &[String]) -> SimResult {
+    use dualctl_core::ReferenceTrajectory;
+    let s = ControllerSettings {
+        safety: SafetyConfig::robust(),
+        ..ControllerSettings::default()
+    };
+    let robot = TrialParams::draw(seed, &TrialRanges::default())
+        .robot()
+        .unwrap();
+    let mut c = AnyController::<5, 27>::build(kind, &s, &robot, s.prior_draw::<27>(seed)).unwrap();
+    let faults: Vec<Fault> = faults.iter().map(|f| f.parse().unwrap()).collect();
+    let traj = Trajectory::builtin(TrajectoryKind::Demanding);
+    let cfg = SimConfig {
+        seed,
+        duration: traj.duration(),
+        ..SimConfig::default()
+    };
+    simulate_with(&robot, &mut c, &traj, &cfg, &faults, &mut |c, rng| {
+        c.reset_to_prior(&s, rng);
+    })
+    .unwrap()
+}
+
+/// Issue 13, fault bench: friction × 4 at 25 s on the robot of trial 17.
+/// Before: the first sample after the change was rejected as a gross
+/// outlier, the next ones clipped, the gate reopened late with `P`
+/// inflated, the torques oscillated and the wheel speeds beyond
+/// `max_wheel_speed` were rejected: EKF-CAU diverged (C = 420; the paper's
+/// algorithm: C = 0.066). Now the rejected sample, continued by the next
+/// reading, is a confirmed change (learned from, the gate kept open), and
+/// readings beyond the bound that the pose's motion confirms are used.
+#[test]
+fn a_real_friction_change_is_learned_from_not_gated() {
+    let p = TrialParams::draw(17, &TrialRanges::default());
+    let fault = format!(
+        "friction@25,right={},left={}",
+        4.0 * p.friction_r,
+        4.0 * p.friction_l
+    );
+    for kind in [ControllerKind::EkfCau, ControllerKind::UtCau, ControllerKind::UtDua] {
+        let r = bench_run(kind, 17, std::slice::from_ref(&fault));
+        assert!(!r.diverged, "{kind:?} diverged, C = {}", r.cost);
+        assert!(r.cost < 1.0, "{kind:?}: C = {}", r.cost);
+        // The change leaves a trace: a confirmed change reopens the gate.
+        let reopened = r
+            .records
+            .iter()
+            .filter(|x| x.t >= 25.0)
+            .any(|x| x.diagnostics.update == UpdateStatus::GateReopened);
+        assert!(reopened, "{kind:?}: no gate reopening after the change");
+    }
+}
+
+/// Issue 13, fault bench, fault-free row: UT-DUA on seed 17 diverged at
+/// 11.5 s under `robust` (the paper's algorithm: C = 0.43): a transient
+/// took a wheel to 147 rad/s, beyond `max_wheel_speed`; the reading was
+/// rejected and the controller ran blind. Now the pose's motion confirms
+/// it.
+#[test]
+fn seed_17_ut_dua_does_not_diverge_without_faults() {
+    let r = bench_run(ControllerKind::UtDua, 17, &[]);
+    assert!(!r.diverged, "diverged, C = {}", r.cost);
+    assert!(r.cost < 1.0, "C = {}", r.cost);
+}
+
+/// A spike beyond `max_wheel_speed` that the pose does not follow is still
+/// rejected (the bound's purpose), also for the 2 s offset of the bench's
+/// extreme spike.
+#[test]
+fn a_spike_beyond_the_bound_is_still_rejected() {
+    let r = bench_run(
+        ControllerKind::UtDua,
+        3,
+        &["spike@25,magnitude=1e6,duration=2".to_string()],
+    );
+    let w: Vec<_> = window(&r, 25.0, 27.0).collect();
+    assert!(w
+        .iter()
+        .all(|x| x.diagnostics.update == UpdateStatus::SkippedBadMeasurement));
+    assert!(!r.diverged);
+}
