@@ -196,6 +196,22 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
             })
     }
 
+    /// Whether the robot's motion confirms the jump of a reading the gate
+    /// rejects as a gross outlier: with `p` the wheels' average speed over
+    /// the period from the pose and `ν_{k−1}` the speed used at the last
+    /// step, `|ν_k − (2p − ν_{k−1})| ≤ ½ |ν_k − ν_{k−1}|` for both wheels. A
+    /// spike does not move the robot (`2p − ν_{k−1} ≈ ν_{k−1}`).
+    fn motion_confirms_jump(&self, input: &DynamicInput, prev_nu: &Wheels) -> bool {
+        let Some(p) = input.pose_nu else {
+            return false;
+        };
+        all_finite(&input.nu)
+            && (0..2).all(|j| {
+                let (v, u) = (input.nu[j], prev_nu[j]);
+                (v - (2.0 * p[j] - u)).abs() <= 0.5 * (v - u).abs()
+            })
+    }
+
     /// Whether the reading `nu` continues the gross outlier `pending`
     /// rejected at the last step rather than the model's substitute for it:
     /// with `d = ν_pending − ν̂` (the rejected reading minus the prediction
@@ -401,6 +417,18 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
                                 self.track_innovation(&i);
                                 diag.update = UpdateStatus::Clipped;
                                 diag.innovation = Some(i);
+                                input.nu
+                            }
+                            UpdateOutcome::Gated(_)
+                                if self.motion_confirms_jump(input, &prev.nu) =>
+                            {
+                                // The pose moved with the reading: a real
+                                // change of the plant, learned from at once.
+                                let _ = self.estimator.update_gated(&prev.x, &tau_prev, &y, None);
+                                self.rejections = 0;
+                                self.updates = self.updates.saturating_add(1);
+                                self.open_for = self.safety.gate_reopen_after;
+                                diag.update = UpdateStatus::GateReopened;
                                 input.nu
                             }
                             UpdateOutcome::Gated(_) => {

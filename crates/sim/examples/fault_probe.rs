@@ -32,6 +32,7 @@ fn specs(case: &str, fr: [f64; 2]) -> Vec<String> {
             10.0 * fr[1]
         )],
         "payload" => vec![format!("payload@{t},mass=10")],
+        "freeze" => vec![format!("freeze@{t},duration=2")],
         "payload100" => vec![format!("payload@{t},mass=100")],
         "storm" => {
             let mut s = vec![format!("spike@{t},magnitude=40")];

@@ -534,7 +534,11 @@ fn a_real_friction_change_is_learned_from_not_gated() {
         4.0 * p.friction_r,
         4.0 * p.friction_l
     );
-    for kind in [ControllerKind::EkfCau, ControllerKind::UtCau, ControllerKind::UtDua] {
+    for kind in [
+        ControllerKind::EkfCau,
+        ControllerKind::UtCau,
+        ControllerKind::UtDua,
+    ] {
         let r = bench_run(kind, 17, std::slice::from_ref(&fault));
         assert!(!r.diverged, "{kind:?} diverged, C = {}", r.cost);
         assert!(r.cost < 1.0, "{kind:?}: C = {}", r.cost);
