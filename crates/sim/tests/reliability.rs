@@ -180,9 +180,11 @@ fn outliers_are_gated_and_payload_change_reopens_the_gate() {
         max_err(&p, 30.0, 40.0)
     );
 
-    // Friction ten times the largest of the study (every sample exceeds):
-    // after `gate_reopen_after` rejections in a row the gate reopens with P
-    // inflated.
+    // Friction ten times the largest of the study: a real change, confirmed
+    // within a sample or two (the pose moves with the rejected reading, or
+    // the next reading continues it) and learned from at once; the gate
+    // reopens. (Before issue 13's fault bench the change was detected only
+    // after `gate_reopen_after` consecutive exceedances, with `P` inflated.)
     let (p, c) = run(ControllerKind::UtDua, &["friction@20,right=5,left=5"], None);
     assert!(c.counters().gate_reopened >= 1, "{:?}", c.counters());
     let reopened = p
@@ -190,9 +192,12 @@ fn outliers_are_gated_and_payload_change_reopens_the_gate() {
         .iter()
         .find(|x| x.diagnostics.update == UpdateStatus::GateReopened)
         .unwrap();
-    assert!(reopened.t >= 20.0);
-    let before = p.records.iter().rev().find(|x| x.t < reopened.t).unwrap();
-    assert!(reopened.diagnostics.trace_p.unwrap() > 2.0 * before.diagnostics.trace_p.unwrap());
+    assert!(
+        reopened.t >= 20.0 && reopened.t <= 20.0 + 3.0 * T + 1e-9,
+        "reopened at {}",
+        reopened.t
+    );
+    assert!(!p.diverged);
 }
 
 /// Case 4: Timing: a duplicate timestamp (dt = 0) is rejected and the previous
