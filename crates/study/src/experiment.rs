@@ -636,7 +636,7 @@ pub(crate) fn fig9cd(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Fig
                 }
                 row.push(p);
             }
-            if !(!zoom && *letter == "c") {
+            if zoom || *letter != "c" {
                 share_y(&mut row);
             }
             for p in row {
