@@ -70,7 +70,9 @@ pub struct KinematicController {
 }
 
 impl KinematicController {
-    /// A law for a robot with the given geometry.
+    /// A law for a robot with the given geometry (only its wheel radius
+    /// `r` and half axle `b` are used; see [`with_geometry`](Self::with_geometry)
+    /// to give them alone).
     #[must_use]
     pub fn new(gains: KinematicGains, geometry: &RobotParams) -> Self {
         Self {
@@ -78,6 +80,14 @@ impl KinematicController {
             r: geometry.r,
             b: geometry.b,
         }
+    }
+
+    /// A law for wheel radius `r` and half axle `b` (m), validated
+    /// ([`validate`](Self::validate): keys `k1`…`k3`, `r`, `b`).
+    pub fn with_geometry(gains: KinematicGains, r: f64, b: f64) -> Result<Self, ConfigError> {
+        let law = Self { gains, r, b };
+        law.validate()?;
+        Ok(law)
     }
 
     /// Checks the gains ([`KinematicGains::validate`]), then `r > 0` and

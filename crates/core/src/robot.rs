@@ -79,6 +79,18 @@ impl RobotParams {
     /// Validated constructor: every length and inertia positive (`d` any finite
     /// value, `m_w`, `I_w`, `I_m` non-negative). Returns the first bad value
     /// (see [`validate`](Self::validate)).
+    ///
+    /// Eight positional floats are easy to swap; the fields are public, so
+    /// the same robot can be written with named fields and checked with
+    /// [`checked`](Self::checked):
+    ///
+    /// ```
+    /// use dualctl_core::RobotParams;
+    /// let robot = RobotParams { m_c: 30.0, I_c: 0.8, ..RobotParams::neurobot() }.checked()?;
+    /// assert_eq!(robot.r, 0.0625);
+    /// assert!(RobotParams { r: -1.0, ..RobotParams::neurobot() }.checked().is_err());
+    /// # Ok::<(), dualctl_core::ConfigError>(())
+    /// ```
     #[allow(clippy::too_many_arguments, non_snake_case)]
     pub fn new(
         r: f64,
@@ -102,6 +114,13 @@ impl RobotParams {
         };
         p.validate()?;
         Ok(p)
+    }
+
+    /// `self` if it passes [`validate`](Self::validate): the named-field
+    /// alternative to [`new`](Self::new).
+    pub fn checked(self) -> Result<Self, ConfigError> {
+        self.validate()?;
+        Ok(self)
     }
 
     /// Checks every field against the range in its documentation, in field

@@ -618,3 +618,36 @@ mod serde_round_trip {
         assert!(text.contains("update = \"gated\""), "{text}");
     }
 }
+
+/// Issue 14, item 16: the named-field robot and the geometry-only
+/// kinematic law validate like their positional constructors.
+#[test]
+fn named_field_constructors_validate() {
+    use dualctl_core::{KinematicController, KinematicGains, RobotParams};
+    let p = RobotParams {
+        m_c: 30.0,
+        ..RobotParams::neurobot()
+    }
+    .checked()
+    .unwrap();
+    assert_eq!(
+        p,
+        RobotParams::new(p.r, p.b, p.d, 30.0, p.m_w, p.I_c, p.I_w, p.I_m).unwrap()
+    );
+    let e = RobotParams {
+        I_c: -1.0,
+        ..RobotParams::neurobot()
+    }
+    .checked()
+    .unwrap_err();
+    assert_eq!(e.key, "I_c");
+    let g = KinematicGains::default();
+    let law = KinematicController::with_geometry(g, p.r, p.b).unwrap();
+    assert_eq!(law, KinematicController::new(g, &p));
+    assert_eq!(
+        KinematicController::with_geometry(g, 0.0, p.b)
+            .unwrap_err()
+            .key,
+        "r"
+    );
+}

@@ -273,8 +273,15 @@ pub enum AnyController<const L: usize, const N: usize> {
 }
 
 impl<const L: usize, const N: usize> AnyController<L, N> {
-    /// Builds controller `kind` for a run on `robot` (PTNA models it exactly),
-    /// with initial estimate `z0` for the adaptive ones.
+    /// Builds controller `kind` for a run on `robot`, with initial estimate
+    /// `z0` for the adaptive ones.
+    ///
+    /// `robot` is the plant the run simulates, and it sets two things: the
+    /// kinematic law's geometry (its wheel radius `r` and half axle `b`,
+    /// for every kind: the geometry is measured, not estimated), and PTNA's
+    /// model (all of it). NTNA models `settings.nominal` (a scenario makes
+    /// it the robot's geometry with the nominal mass properties); the
+    /// adaptive kinds model nothing beyond `r` and `b`.
     pub fn build(
         kind: ControllerKind,
         settings: &ControllerSettings,
