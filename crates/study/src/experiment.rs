@@ -10,7 +10,7 @@ use crate::write::{write_csv, write_json, write_timeseries, RobotJson};
 use dualctl_core::math::Pose;
 use dualctl_plot::{Figure, LinePanel, Series, VLine};
 use dualctl_sim::experiment::{
-    aggregate, line_reset, line_reset_seeds, tracking, tracking_seeds, tracking_trajectory,
+    aggregate, line_reset, tracking, tracking_trajectory,
     Aggregate, AppliedTorqueReport, ControllerRun, ExperimentResult, ExperimentSettings,
     LineResetConfig, SeedSummaries, Summary, TrackingConfig, LOST_ERROR,
 };
@@ -106,9 +106,89 @@ pub struct ExperimentOutcome {
     pub text: String,
 }
 
+/// Checks that `sc` sets nothing an experiment would ignore: the
+/// experiment runs Section IV-B's controllers on its realistic plant,
+/// configured by `[experiment]`, with `simulation.seed` and `faults`; any
+/// other section (`[robot]`, `[controller]`, …) or `[simulation]` key that
+/// differs from the default is refused, naming the section, rather than
+/// silently ignored.
+pub fn check_unused_sections(sc: &crate::config::Scenario) -> Result<()> {
+    let d = crate::config::Scenario::default();
+    let mut sim = sc.simulation;
+    sim.seed = d.simulation.seed;
+    let unused = [
+        ("robot", sc.robot != d.robot),
+        ("nominal", sc.nominal != d.nominal),
+        ("randomisation", sc.randomisation != d.randomisation),
+        ("controller", sc.controller != d.controller),
+        ("trajectory", sc.trajectory != d.trajectory),
+        ("montecarlo", sc.montecarlo != d.montecarlo),
+        ("simulation", sim != d.simulation),
+    ];
+    match unused.iter().find(|u| u.1) {
+        Some((name, _)) => Err(StudyError::Config(ConfigError {
+            key: (*name).into(),
+            value: format!("[{name}]"),
+            allowed: format!(
+                "not set in an experiment's scenario: the experiment ignores [{name}] (it runs Section IV-B's controllers on its realistic Neurobot plant; only [experiment], simulation.seed and faults apply)"
+            ),
+        })),
+        None => Ok(()),
+    }
+}
+
+/// The per-seed journal of a multi-seed experiment, in the test's folder:
+/// a header with the settings hash, then each finished seed's rows (one
+/// per controller, every field of its [`Summary`], and a checksum),
+/// appended in one write and synced, so a kill loses at most the seeds in
+/// flight. Removed once `seeds.csv` is written.
+pub const SEED_JOURNAL: &str = "seeds.partial.csv";
+
+/// How [`run_with`] runs.
+#[derive(Clone, Copy)]
+pub struct RunOptions<'a> {
+    /// Continue an interrupted multi-seed run: the seeds in the folder's
+    /// [`SEED_JOURNAL`] (with the same settings) are not run again; the
+    /// results are bit-identical to an uninterrupted run.
+    pub resume: bool,
+    /// Called with the test (`tracking`, `line-reset`), the seeds done and
+    /// their number, after each seed of a multi-seed run.
+    pub progress: &'a (dyn Fn(&str, u64, u64) + Sync),
+}
+
+fn no_progress(_: &str, _: u64, _: u64) {}
+
+impl Default for RunOptions<'static> {
+    fn default() -> Self {
+        Self {
+            resume: false,
+            progress: &no_progress,
+        }
+    }
+}
+
+impl std::fmt::Debug for RunOptions<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RunOptions")
+            .field("resume", &self.resume)
+            .finish_non_exhaustive()
+    }
+}
+
 /// Runs `which` of `plan` into `dir` (`tracking/` and `line-reset/` below
-/// it for [`Which::All`]).
+/// it for [`Which::All`]), without progress or resuming.
 pub fn run(which: Which, plan: &Plan, dir: &Path) -> Result<ExperimentOutcome> {
+    run_with(which, plan, dir, &RunOptions::default())
+}
+
+/// Runs `which` of `plan` into `dir` (`tracking/` and `line-reset/` below
+/// it for [`Which::All`]) with `options` (progress, per-seed resume).
+pub fn run_with(
+    which: Which,
+    plan: &Plan,
+    dir: &Path,
+    options: &RunOptions<'_>,
+) -> Result<ExperimentOutcome> {
     check(which, plan)?;
     let settings = settings(plan)?;
     let e = &plan.scenario.experiment;
@@ -129,6 +209,7 @@ pub fn run(which: Which, plan: &Plan, dir: &Path) -> Result<ExperimentOutcome> {
     if matches!(which, Which::Tracking | Which::All) {
         let cfg = tracking_config(plan, settings.clone());
         let sub = subdir("tracking")?;
+        let journal = SeedJournal::open(&sub, &cfg, seeds.len(), options.resume)?;
         let r = tracking(&cfg)?;
         write_runs(&sub, &r)?;
         crate::write::save_figure(&fig9ab(&r, &settings.faults), &sub.join("fig9ab"))?;
@@ -147,9 +228,17 @@ pub fn run(which: Which, plan: &Plan, dir: &Path) -> Result<ExperimentOutcome> {
             ),
             &r,
         ));
-        if seeds.len() > 1 {
-            let per = tracking_seeds(&cfg, &seeds)?;
-            j.seeds = Some(seeds_json(&sub, &per, &mut text)?);
+        if let Some(journal) = journal {
+            let per = run_seeds(
+                journal,
+                &cfg,
+                &seeds,
+                r.runs.len(),
+                tracking,
+                &|done, total| (options.progress)("tracking", done, total),
+            )?;
+            j.seeds = Some(seeds_json(&sub, &per, &mut text, Which::Tracking)?);
+            crate::write::remove(&sub.join(SEED_JOURNAL))?;
         }
         write_json(&sub.join("summary.json"), &j)?;
         all.tracking = Some(j);
@@ -157,6 +246,7 @@ pub fn run(which: Which, plan: &Plan, dir: &Path) -> Result<ExperimentOutcome> {
     if matches!(which, Which::LineReset | Which::All) {
         let cfg = line_config(plan, settings.clone());
         let sub = subdir("line-reset")?;
+        let journal = SeedJournal::open(&sub, &cfg, seeds.len(), options.resume)?;
         let r = line_reset(&cfg)?;
         write_runs(&sub, &r)?;
         crate::write::save_figure(&fig9cd(&r, &settings.faults), &sub.join("fig9cd"))?;
@@ -184,9 +274,17 @@ pub fn run(which: Which, plan: &Plan, dir: &Path) -> Result<ExperimentOutcome> {
             ),
             &r,
         ));
-        if seeds.len() > 1 {
-            let per = line_reset_seeds(&cfg, &seeds)?;
-            j.seeds = Some(seeds_json(&sub, &per, &mut text)?);
+        if let Some(journal) = journal {
+            let per = run_seeds(
+                journal,
+                &cfg,
+                &seeds,
+                r.runs.len(),
+                line_reset,
+                &|done, total| (options.progress)("line-reset", done, total),
+            )?;
+            j.seeds = Some(seeds_json(&sub, &per, &mut text, Which::LineReset)?);
+            crate::write::remove(&sub.join(SEED_JOURNAL))?;
         }
         write_json(&sub.join("summary.json"), &j)?;
         all.line_reset = Some(j);
@@ -197,9 +295,210 @@ pub fn run(which: Which, plan: &Plan, dir: &Path) -> Result<ExperimentOutcome> {
     Ok(ExperimentOutcome { text })
 }
 
+/// The header line of [`SEED_JOURNAL`] (then `settings_hash=<16 hex>`).
+const SEED_JOURNAL_HEADER: &str = "# dualctl seed journal 1: seed,controller,event_time,peak_error,peak_error_time,steady_state_error,steady_window,recovery_time,peak_applied_torque,peak_requested_torque,time_saturated,cost,diverged,checksum";
+
+/// An open [`SEED_JOURNAL`]: the seeds already done and the file to
+/// append to (none for a single-seed run).
+struct SeedJournal {
+    path: PathBuf,
+    done: std::collections::BTreeMap<u64, Vec<Summary>>,
+}
+
+/// The settings hash of a test's configuration: its `Debug` text with the
+/// seed set to 0 (each seed of the run differs only by it).
+fn config_identity<C: std::fmt::Debug>(cfg: &C) -> u64 {
+    crate::write::fnv1a64(format!("{cfg:?}").as_bytes())
+}
+
+fn summary_line(seed: u64, s: &Summary) -> String {
+    let body = format!(
+        "{seed},{},{},{},{},{},{},{},{},{},{},{},{}",
+        s.controller,
+        s.event_time,
+        s.peak_error,
+        s.peak_error_time,
+        s.steady_state_error,
+        s.steady_window,
+        opt(s.recovery_time),
+        s.peak_applied_torque,
+        s.peak_requested_torque,
+        s.time_saturated,
+        s.cost,
+        s.diverged
+    );
+    let sum = crate::write::fnv1a64(body.as_bytes());
+    format!("{body},{sum:016x}\n")
+}
+
+/// A journal line back into its seed and summary (`None`: torn or
+/// corrupt; the seed is run again). Floats are written by `Display`,
+/// which round-trips exactly.
+fn parse_summary_line(line: &str) -> Option<(u64, Summary)> {
+    let (body, sum) = line.rsplit_once(',')?;
+    if format!("{:016x}", crate::write::fnv1a64(body.as_bytes())) != sum {
+        return None;
+    }
+    let c: Vec<&str> = body.split(',').collect();
+    if c.len() != 13 {
+        return None;
+    }
+    let f = |i: usize| c[i].parse::<f64>().ok();
+    Some((
+        c[0].parse().ok()?,
+        Summary {
+            controller: c[1].to_string(),
+            event_time: f(2)?,
+            peak_error: f(3)?,
+            peak_error_time: f(4)?,
+            steady_state_error: f(5)?,
+            steady_window: f(6)?,
+            recovery_time: if c[7].is_empty() { None } else { Some(f(7)?) },
+            peak_applied_torque: f(8)?,
+            peak_requested_torque: f(9)?,
+            time_saturated: f(10)?,
+            cost: f(11)?,
+            diverged: c[12].parse().ok()?,
+        },
+    ))
+}
+
+impl SeedJournal {
+    /// Reads (with `resume`) and (re)starts the journal of a run of
+    /// `seeds` seeds in `dir`, before anything else is written there: an
+    /// interrupted run always leaves it. `None` for a single seed.
+    fn open<C: Clone + std::fmt::Debug + SeedConfig>(
+        dir: &Path,
+        cfg: &C,
+        seeds: usize,
+        resume: bool,
+    ) -> Result<Option<Self>> {
+        if seeds <= 1 {
+            return Ok(None);
+        }
+        let mut zero = cfg.clone();
+        zero.set_seed(0);
+        let identity = config_identity(&zero);
+        let path = dir.join(SEED_JOURNAL);
+        let mut done: std::collections::BTreeMap<u64, Vec<Summary>> = Default::default();
+        if resume && path.exists() {
+            let text = std::fs::read_to_string(&path).map_err(StudyError::io(&path))?;
+            let mut lines = text.lines();
+            let header = lines.next().unwrap_or("");
+            let hash = lines.next().unwrap_or("");
+            if header != SEED_JOURNAL_HEADER
+                || hash != format!("# settings_hash={identity:016x}")
+            {
+                return Err(StudyError::Refused {
+                    dir: dir.to_path_buf(),
+                    kind: crate::error::Refusal::SettingsDiffer(
+                        "multi-seed experiment (its seeds.partial.csv)",
+                    ),
+                });
+            }
+            for (seed, s) in lines.filter_map(parse_summary_line) {
+                done.entry(seed).or_default().push(s);
+            }
+        }
+        let mut text = format!("{SEED_JOURNAL_HEADER}\n# settings_hash={identity:016x}\n");
+        for (seed, rows) in &done {
+            for s in rows {
+                text.push_str(&summary_line(*seed, s));
+            }
+        }
+        crate::write::write_atomic(&path, text.as_bytes())?;
+        Ok(Some(Self { path, done }))
+    }
+}
+
+/// A test configuration whose seed can be set.
+trait SeedConfig {
+    fn set_seed(&mut self, seed: u64);
+}
+
+impl SeedConfig for TrackingConfig {
+    fn set_seed(&mut self, seed: u64) {
+        self.settings.seed = seed;
+    }
+}
+
+impl SeedConfig for LineResetConfig {
+    fn set_seed(&mut self, seed: u64) {
+        self.settings.seed = seed;
+    }
+}
+
+/// The summaries of `experiment` for each of `seeds` (in parallel), the
+/// seeds of `journal` with all `runs` controllers taken from it and the
+/// others run and appended to it; `progress(done, total)` after each.
+fn run_seeds<C: Clone + Sync + SeedConfig>(
+    journal: SeedJournal,
+    cfg: &C,
+    seeds: &[u64],
+    runs: usize,
+    experiment: fn(&C) -> std::result::Result<ExperimentResult, dualctl_core::ConfigError>,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<Vec<SeedSummaries>> {
+    use rayon::prelude::*;
+    use std::io::Write as _;
+    let total = seeds.len() as u64;
+    let kept: std::collections::BTreeMap<u64, Vec<Summary>> = journal
+        .done
+        .into_iter()
+        .filter(|(seed, rows)| rows.len() == runs && seeds.contains(seed))
+        .collect();
+    let file = std::sync::Mutex::new(
+        std::fs::OpenOptions::new()
+            .append(true)
+            .open(&journal.path)
+            .map_err(StudyError::io(&journal.path))?,
+    );
+    let counter = std::sync::atomic::AtomicU64::new(kept.len() as u64);
+    progress(kept.len() as u64, total);
+    let path = &journal.path;
+    let fresh: Result<Vec<SeedSummaries>> = seeds
+        .par_iter()
+        .filter(|s| !kept.contains_key(s))
+        .map(|&seed| {
+            let mut c = cfg.clone();
+            c.set_seed(seed);
+            let summaries: Vec<Summary> =
+                experiment(&c)?.runs.into_iter().map(|r| r.summary).collect();
+            let text: String = summaries.iter().map(|s| summary_line(seed, s)).collect();
+            {
+                let mut f = file
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner);
+                f.write_all(text.as_bytes()).map_err(StudyError::io(path))?;
+                f.flush().map_err(StudyError::io(path))?;
+                f.sync_data().map_err(StudyError::io(path))?;
+            }
+            let done = counter.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+            progress(done, total);
+            Ok(SeedSummaries { seed, summaries })
+        })
+        .collect();
+    let mut all: std::collections::BTreeMap<u64, Vec<Summary>> = kept;
+    for s in fresh? {
+        all.insert(s.seed, s.summaries);
+    }
+    Ok(seeds
+        .iter()
+        .map(|&seed| SeedSummaries {
+            seed,
+            summaries: all.remove(&seed).unwrap_or_default(),
+        })
+        .collect())
+}
+
 /// Writes `seeds.csv` (one row per seed and controller), prints the
 /// per-controller medians and returns them as JSON.
-fn seeds_json(dir: &Path, per: &[SeedSummaries], text: &mut String) -> Result<SeedsJson> {
+fn seeds_json(
+    dir: &Path,
+    per: &[SeedSummaries],
+    text: &mut String,
+    which: Which,
+) -> Result<SeedsJson> {
     let mut rows = Vec::new();
     for p in per {
         for s in &p.summaries {
@@ -224,8 +523,11 @@ fn seeds_json(dir: &Path, per: &[SeedSummaries], text: &mut String) -> Result<Se
             "seed",
             "controller",
             "peak_error",
-            "peak_error_time",
-            "recovery_time",
+            "peak_error_time_s",
+            match which {
+                Which::LineReset => "recovery_after_reset_s",
+                _ => "recovery_time_s",
+            },
             "steady_state_error",
             "peak_applied_torque",
             "peak_requested_torque",
@@ -472,24 +774,35 @@ fn fmt_opt(v: Option<f64>) -> String {
     v.map_or_else(|| "never".to_string(), |x| format!("{x:.2}"))
 }
 
+/// The console table of one test: `t_peak` is the time of the peak from
+/// the start of the run; `recover` is measured from the event (the reset of
+/// the line test, t = 0 of the tracking test), and both say so.
 fn table_text(title: &str, r: &ExperimentResult) -> String {
     let mut t = String::new();
     let _ = writeln!(t, "{title}");
+    let reset = r.runs.first().is_some_and(|x| x.summary.event_time > 0.0);
     let _ = writeln!(
         t,
-        "{:<8} {:>11} {:>8} {:>9} {:>11} {:>11} {:>11} {:>9}",
+        "{:<8} {:>11} {:>10} {:>16} {:>11} {:>11} {:>11} {:>9}",
         "", "peak err", "t_peak", "recover", "steady err", "cost", "peak |tau|", "saturated"
     );
     let _ = writeln!(
         t,
-        "{:<8} {:>11} {:>8} {:>9} {:>11} {:>11} {:>11} {:>9}",
-        "", "[m, rad]", "[s]", "[s]", "[m, rad]", "[m², rad²]", "[N m]", "[s]"
+        "{:<8} {:>11} {:>10} {:>16} {:>11} {:>11} {:>11} {:>9}",
+        "",
+        "[m, rad]",
+        "[s, abs]",
+        if reset { "[s, after reset]" } else { "[s]" },
+        "[m, rad]",
+        "[m², rad²]",
+        "[N m]",
+        "[s]"
     );
     for run in &r.runs {
         let s = &run.summary;
         let _ = writeln!(
             t,
-            "{:<8} {:>11.3e} {:>8.2} {:>9} {:>11.3e} {:>11.3e} {:>11.3} {:>9.3}{}",
+            "{:<8} {:>11.3e} {:>10.2} {:>16} {:>11.3e} {:>11.3e} {:>11.3} {:>9.3}{}",
             s.controller,
             s.peak_error,
             s.peak_error_time,

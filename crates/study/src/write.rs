@@ -514,8 +514,10 @@ fn write_pid(dir: &Path, f: &mut File) -> Result<()> {
     .map_err(unusable)
 }
 
-/// Resolves, creates and locks the output directory (`runs/<timestamp>-<name>`
-/// by default) for `mode`. Refuses a path that is not a directory, a
+/// Resolves, creates and locks the output directory (by default a new
+/// `runs/<timestamp>-<name>`, with `-2`, `-3`, … appended when that exists)
+/// for `mode`. A fresh run in a folder holding an interrupted run's journal
+/// is refused with [`Refusal::HoldsStudy`] (the way on is to resume it). Refuses a path that is not a directory, a
 /// directory in use by another process ([`Refusal::InUse`]) and, for
 /// [`OutMode::Fresh`], a directory holding results; a refusal leaves the
 /// file system untouched. See the [module docs](self) for the lock and the
@@ -523,13 +525,23 @@ fn write_pid(dir: &Path, f: &mut File) -> Result<()> {
 pub fn prepare_out(out: Option<&Path>, default_name: &str, mode: OutMode) -> Result<PathBuf> {
     let dir = match out {
         Some(p) => p.to_path_buf(),
-        None => PathBuf::from("runs").join(format!("{}-{default_name}", timestamp())),
+        None => new_default_dir(Path::new("runs"), &format!("{}-{default_name}", timestamp()))?,
     };
     let refuse = |kind| StudyError::Refused {
         dir: dir.clone(),
         kind,
     };
     let unusable = |e: std::io::Error| refuse(Refusal::Unusable(e.to_string()));
+    if mode == OutMode::Fresh && dir.is_dir() {
+        // An interrupted run's journal: the way on is --resume, not a new run.
+        if let Some(what) = JOURNALS
+            .iter()
+            .find(|(name, _)| dir.join(name).is_file())
+            .map(|(_, what)| *what)
+        {
+            return Err(refuse(Refusal::HoldsStudy(what)));
+        }
+    }
     if dir.exists() {
         if !dir.is_dir() {
             return Err(refuse(Refusal::NotADirectory));
@@ -588,6 +600,45 @@ pub fn prepare_out_dir(out: Option<&Path>, default_name: &str, force: bool) -> R
             OutMode::Fresh
         },
     )
+}
+
+/// The journals of the resumable commands (the file and what it holds):
+/// [`prepare_out`] refuses a fresh run in a folder holding one with
+/// [`Refusal::HoldsStudy`], whose words name resuming.
+const JOURNALS: [(&str, &str); 4] = [
+    ("costs.partial.csv", "partial Monte Carlo run"),
+    ("seeds.partial.csv", "partial multi-seed experiment"),
+    ("tracking/seeds.partial.csv", "partial multi-seed experiment"),
+    ("line-reset/seeds.partial.csv", "partial multi-seed experiment"),
+];
+
+/// Creates and returns `parent/stem`, or `parent/stem-2`, `-3`, … when it
+/// exists: the default output folder of a run is always a new one (two
+/// runs in the same second, or two processes at once, get two folders;
+/// `create_dir` is atomic, so the first to create a name owns it).
+fn new_default_dir(parent: &Path, stem: &str) -> Result<PathBuf> {
+    fs::create_dir_all(parent).map_err(|e| StudyError::Refused {
+        dir: parent.to_path_buf(),
+        kind: Refusal::Unusable(e.to_string()),
+    })?;
+    for n in 1u32.. {
+        let dir = if n == 1 {
+            parent.join(stem)
+        } else {
+            parent.join(format!("{stem}-{n}"))
+        };
+        match fs::create_dir(&dir) {
+            Ok(()) => return Ok(dir),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+            Err(e) => {
+                return Err(StudyError::Refused {
+                    dir,
+                    kind: Refusal::Unusable(e.to_string()),
+                })
+            }
+        }
+    }
+    unreachable!("u32 folder counter exhausted")
 }
 
 /// `YYYYmmdd-HHMMSS` (UTC) of the current time.
