@@ -37,12 +37,15 @@ fn parse_list(s: &str, n: usize) -> Result<Vec<f64>, String> {
         .collect()
 }
 
-/// Parses an option enum by its one name (clap lists the allowed names).
+/// Parses an option enum by its one name, case-insensitively (`Robust`,
+/// `ROBUST` and `robust` are one value; every name is lower-case
+/// kebab-case); the error lists the allowed names.
 pub fn named<T: std::str::FromStr<Err = dualctl_sim::names::UnknownName>>(
     s: &str,
 ) -> Result<T, String> {
-    s.parse()
-        .map_err(|e: dualctl_sim::names::UnknownName| e.to_string())
+    s.parse().or_else(|e: dualctl_sim::names::UnknownName| {
+        s.to_ascii_lowercase().parse().map_err(|_| e.to_string())
+    })
 }
 
 /// The scenario and the run settings common to every command. Each flag
@@ -59,8 +62,8 @@ pub struct RunArgs {
     /// 30 s) or figure-eight (30 s) [default: demanding].
     #[arg(long, value_parser = named::<TrajectoryKind>)]
     pub trajectory: Option<TrajectoryKind>,
-    /// Seed of the run: measurement noise and initial estimate ẑ₀ (and, for
-    /// `compare`, the robot's random load and friction) [default: 0].
+    /// Seed of the run: its measurement noise and initial estimate ẑ₀
+    /// [default: 0] (each command words its own: see `seed_help` in main.rs).
     #[arg(long)]
     pub seed: Option<u64>,
     /// Control period T in seconds [default: 0.05].
@@ -177,15 +180,16 @@ fn flag_for(overrides: &Overrides, key: &str) -> Option<&'static str> {
         .map(|o| o.2)
 }
 
-/// `--duration 0` is refused: on the command line a duration is given to
-/// be run (in a scenario file, `0` means the trajectory's own).
+/// `--duration S` must be in (0, 36000] s: on the command line a duration
+/// is given to be run (in a scenario file, `0` means the trajectory's own,
+/// hence the key's range [0, 36000]); one range, whatever the bad value.
 pub fn nonzero_duration(d: Option<f64>) -> Result<(), CliError> {
-    if d == Some(0.0) {
-        return Err(CliError::Usage(
-            "invalid --duration 0: must be > 0 s".into(),
-        ));
+    match d {
+        Some(v) if !(v > 0.0 && v <= dualctl_study::config::MAX_DURATION) => Err(CliError::Usage(
+            format!("invalid --duration {v}: must be in (0, 36000] s"),
+        )),
+        _ => Ok(()),
     }
-    Ok(())
 }
 
 /// `--threads N`: the study's range

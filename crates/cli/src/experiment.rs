@@ -6,12 +6,13 @@ use crate::args::{
     f, flagged, floats, int, load, name, named, parse_pair, parse_triple, Overrides,
 };
 use crate::error::CliError;
+use crate::progress::Progress;
 use clap::Args;
 use dualctl_sim::experiment::AppliedTorqueReport;
 use dualctl_sim::realistic::EncoderMode;
 use dualctl_sim::SafetyPreset;
 use dualctl_study::experiment::Which;
-use dualctl_study::write::prepare_out_dir;
+use dualctl_study::write::{prepare_out, OutMode};
 use toml::Value;
 
 /// Arguments of `dualctl experiment`.
@@ -107,11 +108,21 @@ pub struct ExperimentArgs {
     /// 16 or 20 [default: 5].
     #[arg(long, value_name = "L")]
     pub neurons: Option<usize>,
-    /// Run the adaptive controllers with the core's robust protection layers
-    /// (SafetyConfig::robust: NIS gate, gain guard, covariance bounds, …)
-    /// instead of the paper's algorithms unchanged.
-    #[arg(long)]
+    /// Protection layers of the adaptive controllers, as for the other
+    /// commands: paper (the algorithms unchanged) or robust (the core's
+    /// SafetyConfig::robust: NIS gate, gain guard, covariance bounds, …)
+    /// [default: paper].
+    #[arg(long, value_parser = named::<SafetyPreset>)]
+    pub safety: Option<SafetyPreset>,
+    /// The former spelling of `--safety robust` (hidden; kept so old
+    /// scripts run).
+    #[arg(long, hide = true, conflicts_with = "safety")]
     pub robust: bool,
+    /// Continue an interrupted multi-seed run in --out: the seeds in its
+    /// seeds.partial.csv are not run again (results identical to an
+    /// uninterrupted run).
+    #[arg(long, conflicts_with = "force")]
+    pub resume: bool,
     /// Write into this directory (default: `runs/<timestamp>-experiment-<which>`).
     #[arg(long, value_name = "DIR")]
     pub out: Option<std::path::PathBuf>,
@@ -181,6 +192,9 @@ impl ExperimentArgs {
         if self.robust {
             o.push(("experiment.safety", name(SafetyPreset::Robust), "--robust"));
         }
+        if let Some(v) = self.safety {
+            o.push(("experiment.safety", name(v), "--safety"));
+        }
         let on = |off: bool| Value::Boolean(!(off || self.ideal));
         for (key, off, flag) in [
             ("experiment.effects.lag", self.no_lag, "--no-lag"),
@@ -224,6 +238,14 @@ pub fn run(a: &ExperimentArgs) -> Result<(), CliError> {
     crate::args::nonzero_duration(a.duration)?;
     let overrides = a.overrides();
     let sc = load(a.scenario.as_deref(), &overrides)?;
+    if let Some(file) = &a.scenario {
+        dualctl_study::experiment::check_unused_sections(&sc).map_err(|e| match e {
+            dualctl_study::StudyError::Config(c) => {
+                CliError::Usage(format!("{}: {}", file.display(), c))
+            }
+            other => other.into(),
+        })?;
+    }
     let mut plan = sc.build()?;
     plan.faults.extend(a.faults.iter().copied());
     dualctl_study::experiment::check(a.which, &plan).map_err(|e| flagged(e, &overrides))?;
@@ -243,12 +265,46 @@ pub fn run(a: &ExperimentArgs) -> Result<(), CliError> {
         "timeseries-*.csv",
         dualctl_study::space::experiment_bytes(a.which, &plan),
     )?;
-    let dir = prepare_out_dir(
+    let mode = if a.resume {
+        OutMode::Resume
+    } else if a.force {
+        OutMode::Force
+    } else {
+        OutMode::Fresh
+    };
+    let dir = prepare_out(
         a.out.as_deref(),
         &format!("experiment-{}", a.which.name()),
-        a.force,
+        mode,
     )?;
-    let out = dualctl_study::experiment::run(a.which, &plan, &dir)?;
+    let seeds = plan.scenario.experiment.seeds;
+    let bars: [(&str, Progress); 2] = [
+        (
+            "tracking",
+            Progress::new(seeds, "experiment tracking", "seeds"),
+        ),
+        (
+            "line-reset",
+            Progress::new(seeds, "experiment line-reset", "seeds"),
+        ),
+    ];
+    let progress = |test: &str, done: u64, total: u64| {
+        if let Some((_, p)) = bars.iter().find(|(t, _)| *t == test) {
+            p.update(done, total);
+            if done == total {
+                p.finish();
+            }
+        }
+    };
+    let out = dualctl_study::experiment::run_with(
+        a.which,
+        &plan,
+        &dir,
+        &dualctl_study::experiment::RunOptions {
+            resume: a.resume,
+            progress: &progress,
+        },
+    )?;
     print!("{}", out.text);
     println!("wrote {}", dir.display());
     Ok(())

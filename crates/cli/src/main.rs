@@ -21,14 +21,14 @@ mod simulate;
 mod study_cmd;
 mod sweep;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use error::CliError;
 use std::process::ExitCode;
 
 /// Dual adaptive neural control of wheeled mobile robots (Bugeja & Fabri,
 /// "Unscented Transform-based Dual Adaptive Control for Mobile Robots").
 #[derive(Debug, Parser)]
-#[command(name = "dualctl", version, about, long_about = None)]
+#[command(name = "dualctl", version, arg_required_else_help = true)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -87,25 +87,73 @@ fn dispatch(command: Command) -> Result<(), CliError> {
     }
 }
 
-fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
-        Err(e) => {
-            use clap::error::ErrorKind;
-            return match e.kind() {
-                ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
-                    let _ = e.print();
-                    ExitCode::SUCCESS
-                }
-                _ => {
-                    let text = e.render().to_string();
-                    let first = text.lines().next().unwrap_or("invalid arguments");
-                    let first = first.strip_prefix("error: ").unwrap_or(first);
-                    eprintln!("dualctl: error: {first}");
-                    ExitCode::from(2)
-                }
-            };
+/// `cmd` and all its subcommands with negative numbers accepted as values
+/// (`--period -0.05` is a value, refused by its range check, not an
+/// unknown flag `-0`).
+fn negative_numbers(cmd: clap::Command) -> clap::Command {
+    let names: Vec<String> = cmd
+        .get_subcommands()
+        .map(|c| c.get_name().to_string())
+        .collect();
+    let mut cmd = cmd.allow_negative_numbers(true);
+    for n in names {
+        cmd = cmd.mut_subcommand(n, negative_numbers);
+    }
+    cmd
+}
+
+/// The `--seed` help of each command that shares [`args::RunArgs`]: what
+/// the seed draws differs between one run, one trial and many trials.
+fn seed_help(cmd: clap::Command) -> clap::Command {
+    const RUN: &str = "Seed of the run: its measurement noise and initial estimate ẑ₀ [default: 0]";
+    const TRIAL: &str = "Seed of the trial: the robot's random load and friction (unless given by the flags above), the measurement noise and the initial estimate ẑ₀, as in Monte Carlo trial 0 of this seed [default: 0]";
+    const TRIALS: &str = "Master seed of the trials: trial k's robot, noise and initial estimate are drawn from the seed and k, so a seed names one set of trials [default: 0]";
+    let set = |text: &'static str| move |c: clap::Command| c.mut_arg("seed", |a| a.help(text));
+    cmd.mut_subcommand("simulate", set(RUN))
+        .mut_subcommand("compare", set(TRIAL))
+        .mut_subcommand("montecarlo", set(TRIALS))
+        .mut_subcommand("sweep", move |s| {
+            s.mut_subcommand("q3", set(TRIALS))
+                .mut_subcommand("neurons", set(TRIALS))
+                .mut_subcommand("gains", set(TRIALS))
+        })
+}
+
+/// Parses the command line. A clap error (an unknown or missing argument,
+/// a value not among the allowed) is printed in full: its first line says
+/// what is wrong, the next ones the fix (a similar argument, the possible
+/// values, the usage line); our own validation errors are one line.
+fn parse() -> Result<Cli, ExitCode> {
+    let e = match negative_numbers(seed_help(Cli::command()))
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m))
+    {
+        Ok(cli) => return Ok(cli),
+        Err(e) => e,
+    };
+    use clap::error::ErrorKind;
+    match e.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+            let _ = e.print();
+            Err(ExitCode::SUCCESS)
         }
+        ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            // `dualctl` or `dualctl sweep` alone: the help, on stderr.
+            eprint!("{}", e.render());
+            Err(ExitCode::from(2))
+        }
+        _ => {
+            let text = e.render().to_string();
+            eprint!("dualctl: {text}");
+            Err(ExitCode::from(2))
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match parse() {
+        Ok(cli) => cli,
+        Err(code) => return code,
     };
     let result = dispatch(cli.command);
     match result {

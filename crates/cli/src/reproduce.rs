@@ -16,7 +16,7 @@ pub struct ReproduceArgs {
     /// Allow writing into a non-empty folder (its results are replaced).
     #[arg(long)]
     pub force: bool,
-    /// Monte Carlo trials [default: 500, as in the paper].
+    /// Monte Carlo trials (the paper's 500 by default).
     #[arg(long, default_value_t = 500, value_name = "N")]
     pub trials: u64,
     /// Worker threads for the Monte Carlo [default: all cores].

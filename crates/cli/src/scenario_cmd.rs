@@ -31,14 +31,17 @@ pub fn run(cmd: &ScenarioCmd) -> Result<(), CliError> {
             })?;
             let sc = load_scenario(file, &text)?;
             sc.build()?;
+            let plural = |n: usize, one: &str, many: &str| {
+                format!("{n} {}", if n == 1 { one } else { many })
+            };
             println!(
-                "{}: ok ({} neurons, T = {} s, {} trajectory, {} trials, {} faults)",
+                "{}: ok ({}, T = {} s, {} trajectory, {}, {})",
                 file.display(),
-                sc.controller.neurons,
+                plural(sc.controller.neurons, "neuron", "neurons"),
                 sc.controller.period,
-                sc.trajectory.kind,
-                sc.montecarlo.trials,
-                sc.faults.len()
+                sc.trajectory.kind.name(),
+                plural(sc.montecarlo.trials as usize, "trial", "trials"),
+                plural(sc.faults.len(), "fault", "faults")
             );
             Ok(())
         }

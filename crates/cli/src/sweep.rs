@@ -82,6 +82,11 @@ pub fn run(cmd: &SweepCmd) -> Result<(), CliError> {
         SweepCmd::Gains { values, common } => (Sweep::Gains(values.clone()), common),
     };
     crate::args::threads(common.threads)?;
+    if let (Sweep::Neurons(_), Some(n)) = (&sweep, common.run.neurons) {
+        return Err(CliError::Usage(format!(
+            "invalid --neurons {n}: not used by `sweep neurons`, which sweeps the number of neurons (give the values with --values)"
+        )));
+    }
     // The sweep's own keys, for naming the flag in an error.
     let flags: Overrides = vec![
         ("study.trials", int(common.trials), "--trials"),

@@ -10,9 +10,9 @@ use crate::write::{write_csv, write_json, write_timeseries, RobotJson};
 use dualctl_core::math::Pose;
 use dualctl_plot::{Figure, LinePanel, Series, VLine};
 use dualctl_sim::experiment::{
-    aggregate, line_reset, tracking, tracking_trajectory,
-    Aggregate, AppliedTorqueReport, ControllerRun, ExperimentResult, ExperimentSettings,
-    LineResetConfig, SeedSummaries, Summary, TrackingConfig, LOST_ERROR,
+    aggregate, line_reset, tracking, tracking_trajectory, Aggregate, AppliedTorqueReport,
+    ControllerRun, ExperimentResult, ExperimentSettings, LineResetConfig, SeedSummaries, Summary,
+    TrackingConfig, LOST_ERROR,
 };
 use dualctl_sim::realistic::{
     DriveTrain, EncoderMode, ParameterMismatch, RealisticEffects, RealisticPlant,
@@ -386,9 +386,7 @@ impl SeedJournal {
             let mut lines = text.lines();
             let header = lines.next().unwrap_or("");
             let hash = lines.next().unwrap_or("");
-            if header != SEED_JOURNAL_HEADER
-                || hash != format!("# settings_hash={identity:016x}")
-            {
+            if header != SEED_JOURNAL_HEADER || hash != format!("# settings_hash={identity:016x}") {
                 return Err(StudyError::Refused {
                     dir: dir.to_path_buf(),
                     kind: crate::error::Refusal::SettingsDiffer(
@@ -462,8 +460,11 @@ fn run_seeds<C: Clone + Sync + SeedConfig>(
         .map(|&seed| {
             let mut c = cfg.clone();
             c.set_seed(seed);
-            let summaries: Vec<Summary> =
-                experiment(&c)?.runs.into_iter().map(|r| r.summary).collect();
+            let summaries: Vec<Summary> = experiment(&c)?
+                .runs
+                .into_iter()
+                .map(|r| r.summary)
+                .collect();
             let text: String = summaries.iter().map(|s| summary_line(seed, s)).collect();
             {
                 let mut f = file

@@ -525,7 +525,10 @@ fn write_pid(dir: &Path, f: &mut File) -> Result<()> {
 pub fn prepare_out(out: Option<&Path>, default_name: &str, mode: OutMode) -> Result<PathBuf> {
     let dir = match out {
         Some(p) => p.to_path_buf(),
-        None => new_default_dir(Path::new("runs"), &format!("{}-{default_name}", timestamp()))?,
+        None => new_default_dir(
+            Path::new("runs"),
+            &format!("{}-{default_name}", timestamp()),
+        )?,
     };
     let refuse = |kind| StudyError::Refused {
         dir: dir.clone(),
@@ -608,8 +611,14 @@ pub fn prepare_out_dir(out: Option<&Path>, default_name: &str, force: bool) -> R
 const JOURNALS: [(&str, &str); 4] = [
     ("costs.partial.csv", "partial Monte Carlo run"),
     ("seeds.partial.csv", "partial multi-seed experiment"),
-    ("tracking/seeds.partial.csv", "partial multi-seed experiment"),
-    ("line-reset/seeds.partial.csv", "partial multi-seed experiment"),
+    (
+        "tracking/seeds.partial.csv",
+        "partial multi-seed experiment",
+    ),
+    (
+        "line-reset/seeds.partial.csv",
+        "partial multi-seed experiment",
+    ),
 ];
 
 /// Creates and returns `parent/stem`, or `parent/stem-2`, `-3`, … when it
