@@ -20,10 +20,14 @@ fn assert_usage_error(out: &Output, needle: &str) {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "stderr: {err}");
     let first = err.lines().next().unwrap_or("");
-    assert!(first.contains(needle), "'{needle}' not in the first line: {err}");
+    assert!(
+        first.contains(needle),
+        "'{needle}' not in the first line: {err}"
+    );
     if err.contains("For more information, try '--help'") {
         assert!(
-            err.trim_end().ends_with("For more information, try '--help'."),
+            err.trim_end()
+                .ends_with("For more information, try '--help'."),
             "clap error cut: {err}"
         );
     } else {
