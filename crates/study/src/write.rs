@@ -535,16 +535,14 @@ pub fn prepare_out(out: Option<&Path>, default_name: &str, mode: OutMode) -> Res
         kind,
     };
     let unusable = |e: std::io::Error| refuse(Refusal::Unusable(e.to_string()));
-    if mode == OutMode::Fresh && dir.is_dir() {
-        // An interrupted run's journal: the way on is --resume, not a new run.
-        if let Some(what) = JOURNALS
+    // An interrupted run's journal: the way on is to resume it, not a new
+    // run (checked once the folder is known not to be in use).
+    let journal = || {
+        JOURNALS
             .iter()
-            .find(|(name, _)| dir.join(name).is_file())
-            .map(|(_, what)| *what)
-        {
-            return Err(refuse(Refusal::HoldsStudy(what)));
-        }
-    }
+            .find(|(name, _)| mode == OutMode::Fresh && dir.join(name).is_file())
+            .map(|(_, what)| refuse(Refusal::HoldsStudy(what)))
+    };
     if dir.exists() {
         if !dir.is_dir() {
             return Err(refuse(Refusal::NotADirectory));
@@ -554,11 +552,13 @@ pub fn prepare_out(out: Option<&Path>, default_name: &str, mode: OutMode) -> Res
             let mut held = lock_table();
             find_held(&mut held, &dir).is_some()
         };
-        if (!lock_exists || nested)
-            && mode == OutMode::Fresh
-            && has_results(&dir).map_err(unusable)?
-        {
-            return Err(refuse(Refusal::NotEmpty));
+        if !lock_exists || nested {
+            if let Some(e) = journal() {
+                return Err(e);
+            }
+            if mode == OutMode::Fresh && has_results(&dir).map_err(unusable)? {
+                return Err(refuse(Refusal::NotEmpty));
+            }
         }
     }
     {
@@ -571,6 +571,9 @@ pub fn prepare_out(out: Option<&Path>, default_name: &str, mode: OutMode) -> Res
     }
     fs::create_dir_all(&dir).map_err(unusable)?;
     let mut lock = lock_dir(&dir)?;
+    if let Some(e) = journal() {
+        return Err(e);
+    }
     if mode == OutMode::Fresh && has_results(&dir).map_err(unusable)? {
         return Err(refuse(Refusal::NotEmpty));
     }
