@@ -1057,7 +1057,7 @@ fn verdict(holds: bool) -> Verdict {
 /// The paper's Fig. 5 story checked on the runs of `compare` (from zero
 /// initial error), per scheme: HCE has the highest peak torque and the
 /// largest peak pose error; cautious is the most sluggish (the latest
-/// settling time, [`settling_time`]); dual lies in between (peak torque
+/// settling time, `settling_time`); dual lies in between (peak torque
 /// below HCE's, settling no later than cautious); all three modes converge
 /// to the same steady state (within [`SAME_STEADY_STATE_RATIO`]). One run
 /// each, so a verdict is holds or fails (no significance).

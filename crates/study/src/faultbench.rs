@@ -34,7 +34,7 @@
 //!   below [`RECOVERY_BAND`] = 5 cm for the rest of the run (none if it never
 //!   settles);
 //! - *flagged*: one of the controller's health counters ([`FLAG_COUNTERS`]:
-//!   every counter of [`FaultCounters`](dualctl_core::FaultCounters) but
+//!   every counter of [`FaultCounters`] but
 //!   `saturated`) rose more from the onset to the end than in the same
 //!   controller's fault-free run on the same seed (so the false alarms of a
 //!   fault-free run do not count as a flag); `faultbench-runs.csv` names
