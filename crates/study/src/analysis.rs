@@ -295,7 +295,9 @@ fn fmt_p(p: f64) -> String {
     }
 }
 
-fn fmt_v(v: f64) -> String {
+/// A statistic for a table: three significant digits (`9.516e-3`,
+/// `0.028`, `445.741`), `∞` and `-` for infinite and missing values.
+pub(crate) fn fmt_v(v: f64) -> String {
     if v == f64::INFINITY {
         return "∞".into();
     }
@@ -327,7 +329,7 @@ impl Analysis {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "Table II: statistics of the cost C(k_end) (ours | paper)"
+            "Table II: statistics of the cost C(k_end) [m^2; heading errors in rad count alike] (ours | paper)"
         );
         let _ = writeln!(
             s,
@@ -646,10 +648,10 @@ impl Analysis {
             meta["noise_std"], meta["noise_mode"].as_str().unwrap_or("?")
         );
         let _ = writeln!(s, "## Table II\n");
-        let _ = writeln!(s, "Ours, with the paper's values in brackets. Quantiles are SPSS's HAVERAGE (R type 6); the variance uses n − 1; the rank orders the six adaptive controllers by the mean of ln C.\n");
+        let _ = writeln!(s, "Ours, with the paper's values in brackets. C(k_end) = Σₖ ‖pᵣ(k) − p(k)‖² over the run's control instants, in m² (the heading error, in rad, counts alike); its variance in m⁴. Quantiles are SPSS's HAVERAGE (R type 6); the variance uses n − 1; the rank orders the six adaptive controllers by the mean of ln C.\n");
         let _ = writeln!(
             s,
-            "| Controller | Median | IQR | Mean | Variance | Rank | diverged runs |"
+            "| Controller | Median [m²] | IQR [m²] | Mean [m²] | Variance [m⁴] | Rank | diverged runs |"
         );
         let _ = writeln!(s, "|---|---|---|---|---|---|---|");
         for (c, p) in self.controllers.iter().zip(PAPER_TABLE_II.iter()) {

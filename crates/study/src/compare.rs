@@ -44,8 +44,8 @@ impl Comparison {
     #[must_use]
     pub fn table_text(&self) -> String {
         let mut s = format!(
-            "{:<8} {:>12} {:>14} {:>12}\n",
-            "", "cost C", "max pose err", "max |tau|"
+            "{:<8} {:>12} {:>14} {:>12}\n{:<8} {:>12} {:>14} {:>12}\n",
+            "", "cost C", "max pose err", "max |tau|", "", "[m^2]", "[m, rad]", "[N m]"
         );
         for (k, r) in &self.results {
             let _ = writeln!(

@@ -203,18 +203,19 @@ fn report(
     if let Some(j) = read_json(&dir.join("fig5/run.json")) {
         let _ = writeln!(
             s,
-            "| Controller | cost C | max pose error | max ‖τ‖ |\n|---|---|---|---|"
+            "| Controller | cost C [m²] | max ‖pᵣ − p‖ [m, rad] | max ‖τ‖ [N m] |\n|---|---|---|---|"
         );
         for c in j["costs"].as_array().into_iter().flatten() {
             let _ = writeln!(
                 s,
-                "| {} | {} | {:.4} | {:.2} |",
+                "| {} | {} | {} | {} |",
                 c["controller"].as_str().unwrap_or("?"),
-                c["cost"]
-                    .as_f64()
-                    .map_or_else(|| "∞ (diverged)".to_string(), |v| format!("{v:.4}")),
-                c["max_pose_error"].as_f64().unwrap_or(f64::NAN),
-                c["max_torque"].as_f64().unwrap_or(f64::NAN)
+                c["cost"].as_f64().map_or_else(
+                    || "∞ (diverged)".to_string(),
+                    crate::analysis::fmt_v
+                ),
+                crate::analysis::fmt_v(c["max_pose_error"].as_f64().unwrap_or(f64::NAN)),
+                crate::analysis::fmt_v(c["max_torque"].as_f64().unwrap_or(f64::NAN))
             );
         }
         let _ = writeln!(s, "\nThe paper's Fig. 5 story: HCE issues very high transient torques and has the largest transient errors; cautious is the most sluggish; dual strikes the balance; all modes converge to the same steady state. Checked on these runs (one run each: holds or fails, no significance; settling = the first time from which ‖pᵣ − p‖ stays within twice its steady state, the mean over the last quarter of the run):\n");
@@ -238,13 +239,13 @@ fn report(
         );
         let _ = writeln!(
             s,
-            "| Controller | median, default | median, calibrated | median, paper | rank, default | rank, calibrated | rank, paper | diverged, default | diverged, calibrated |\n|---|---|---|---|---|---|---|---|---|"
+            "| Controller | median [m²], default | median [m²], calibrated | median [m²], paper | rank, default | rank, calibrated | rank, paper | diverged, default | diverged, calibrated |\n|---|---|---|---|---|---|---|---|---|"
         );
         let cs = |j: &serde_json::Value| j["controllers"].as_array().cloned().unwrap_or_default();
         let med = |v: &serde_json::Value| {
             v["median"]
                 .as_f64()
-                .map_or("∞".into(), |x| format!("{x:.4}"))
+                .map_or("∞".into(), crate::analysis::fmt_v)
         };
         let rank = |v: &serde_json::Value| v["rank"].as_u64().map_or("-".into(), |r| r.to_string());
         for ((a, b), p) in cs(d)
