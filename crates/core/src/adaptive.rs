@@ -110,9 +110,21 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
 
     /// Replaces the estimate `(ẑ_{k+1}, P_{k+1})` mid-run (the line test of
     /// Section IV-B); the controller carries on from the next step.
+    ///
+    /// The gate's warm-up restarts, as after the sanity reset of
+    /// [`SafetyConfig::max_estimate`]: its innovation window was calibrated
+    /// on the filter before the reset, and the fresh estimate's innovations
+    /// would be clipped and rejected as outliers while it relearns (in the
+    /// fault bench's moderate storm, a reset after a plant change then
+    /// diverged where the paper's ungated filter did not). No effect
+    /// without a gate ([`SafetyConfig::paper`]).
     pub fn reset_estimate(&mut self, z: &ParamVec<N>, p: &ParamCov<N>) {
         self.estimator.reset(z, p);
         self.rejections = 0;
+        self.updates = 0;
+        self.innovation_cov = Mat2::zeros();
+        self.pending = None;
+        self.open_for = 0;
         self.resets += 1;
     }
 

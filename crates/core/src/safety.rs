@@ -25,6 +25,7 @@
 //! | pose out of range | `\|x\|` or `\|y\|` beyond `max_position` | extrapolated pose used | `pose_rejected`, `measurement_fault` |
 //! | pose jump | farther from the last accepted pose than `pose_jump_margin · n · T · r · max(max_wheel_speed, \|ν_k\|∞)` (heading: that over `b`; the wheel reading, an independent sensor, widens the reach); accepted after `gate_reopen_after` in a row | extrapolated pose used | `pose_rejected`, `measurement_fault` |
 //! | estimate | an entry of `ẑ` beyond `max_estimate` or non-finite, or a non-finite diagonal of `P` | `(ẑ, P) ← (ẑ₀, P₀)`, gate warm-up restarted | `estimate_reset`, `estimate_resets` |
+//! | estimate replaced from outside (a reset: [`AdaptiveDynamics::reset_estimate`](crate::AdaptiveDynamics::reset_estimate)) | the call | gate warm-up restarted (the fresh estimate relearns ungated, its innovations not judged by the old filter's window) | `resets` |
 //! | covariance | diagonal beyond `[p_floor, p_ceiling]`; failed factorisation (UKF) | scaled / raised / diagonal loading | `covariance_bounded`, repairs counter |
 //! | gain estimate | `Ĝ` not positive definite (true `G = T M̄⁻¹` is) | with `gain_floor`, for the HCE law: eigenvalues `λ` of `Ĝ` replaced by `max(\|λ\|, floor·max\|λ\|)` for the law | `gain_suspect` |
 //! | torque | beyond `torque_limit` | saturated per wheel; the estimator gets the applied torque | `saturated` |

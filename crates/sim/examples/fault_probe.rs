@@ -9,7 +9,11 @@
 //! cargo run --release -p dualctl-sim --example fault_probe -- CASE [SEEDS]
 //! ```
 //! `CASE`: `none`, `friction` (× 4 at 25 s), `friction10`, `payload`
-//! (+10 kg at 25 s), `payload100`, `storm` (the bench's moderate storm).
+//! (+10 kg at 25 s), `payload100`, `storm` (the bench's moderate storm),
+//! `storm-A+B` (the storm without components `A` and `B`: `spike`, `drop`,
+//! `jitter`, `payload`, `friction`, `freeze`, `clock`, `reset`).
+//! `PAPER=1` runs under [`SafetyConfig::paper`]; `ONLY=ekf-cau,ut-dua`
+//! restricts the controllers.
 
 use dualctl_core::{ReferenceTrajectory, SafetyConfig};
 use dualctl_sim::{
@@ -34,27 +38,56 @@ fn specs(case: &str, fr: [f64; 2]) -> Vec<String> {
         "payload" => vec![format!("payload@{t},mass=10")],
         "freeze" => vec![format!("freeze@{t},duration=2")],
         "payload100" => vec![format!("payload@{t},mass=100")],
-        "storm" => {
-            let mut s = vec![format!("spike@{t},magnitude=40")];
-            s.extend((0..200u32).filter(|k| k % 5 == 0).map(|k| {
-                let at = t + f64::from(k) * 0.05;
-                format!("drop@{at}")
-            }));
-            s.push(format!("jitter@{t},amount=0.6,duration=10"));
-            s.push(format!("payload@{},mass=10", t + 2.0));
-            s.push(format!(
-                "friction@{},right={},left={}",
-                t + 2.0,
-                4.0 * fr[0],
-                4.0 * fr[1]
-            ));
-            s.push(format!("freeze@{},duration=2", t + 4.0));
-            s.push(format!("clock@{},offset=10", t + 6.0));
-            s.push(format!("reset@{}", t + 8.0));
-            s
+        "storm" => storm(t, fr, &[]),
+        c if c.starts_with("storm-") => {
+            // `storm-A+B`: the storm without components A and B.
+            let without: Vec<&str> = c["storm-".len()..].split('+').collect();
+            storm(t, fr, &without)
         }
         other => panic!("unknown case {other}"),
     }
+}
+
+/// The bench's moderate storm (`crates/study/src/faultbench.rs`, `case`)
+/// from `t`, without the components named in `without` (`spike`, `drop`,
+/// `jitter`, `payload`, `friction`, `freeze`, `clock`, `reset`).
+fn storm(t: f64, fr: [f64; 2], without: &[&str]) -> Vec<String> {
+    let on = |c: &str| !without.contains(&c);
+    let mut s = Vec::new();
+    if on("spike") {
+        s.push(format!("spike@{t},magnitude=40"));
+    }
+    if on("drop") {
+        // As the bench: sample k of the 10 s is dropped when k mod 5 = 4.
+        s.extend((0..200u32).filter(|k| k % 5 >= 4).map(|k| {
+            let at = t + f64::from(k) * 0.05;
+            format!("drop@{at}")
+        }));
+    }
+    if on("jitter") {
+        s.push(format!("jitter@{t},amount=0.6,duration=10"));
+    }
+    if on("payload") {
+        s.push(format!("payload@{},mass=10", t + 2.0));
+    }
+    if on("friction") {
+        s.push(format!(
+            "friction@{},right={},left={}",
+            t + 2.0,
+            4.0 * fr[0],
+            4.0 * fr[1]
+        ));
+    }
+    if on("freeze") {
+        s.push(format!("freeze@{},duration=2", t + 4.0));
+    }
+    if on("clock") {
+        s.push(format!("clock@{},offset=10", t + 6.0));
+    }
+    if on("reset") {
+        s.push(format!("reset@{}", t + 8.0));
+    }
+    s
 }
 
 fn main() {
@@ -100,7 +133,13 @@ fn main() {
     };
     let traj = Trajectory::builtin(TrajectoryKind::Demanding);
     println!("case {case}, {seeds} seeds: diverged seeds; clipped / reopened after 25 s (sum)");
+    let only = std::env::var("ONLY").ok();
     for kind in ControllerKind::ADAPTIVE {
+        if let Some(o) = &only {
+            if !o.split(',').any(|n| n == kind.name()) {
+                continue;
+            }
+        }
         let mut diverged = Vec::new();
         let (mut clipped, mut reopened, mut cost) = (0u64, 0u64, Vec::new());
         for seed in 0..seeds {

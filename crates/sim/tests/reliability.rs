@@ -585,3 +585,43 @@ fn a_spike_beyond_the_bound_is_still_rejected() {
         .all(|x| x.diagnostics.update == UpdateStatus::SkippedBadMeasurement));
     assert!(!r.diverged);
 }
+
+/// Issue 13, fault bench, moderate storm: friction × 4 at 27 s, then the
+/// estimate reset to a fresh prior draw at 33 s (the storm's `reset`).
+/// Before: the reset kept the gate's state (armed, its innovation window
+/// calibrated on the converged filter), so the relearning of the fresh `ẑ`
+/// was clipped and rejected as outliers: EKF-HCE diverged on seeds 0 and
+/// 16, EKF-DUA on 4, 11 and 16, UT-CAU on 4, 5, 10 and 12 (the paper's
+/// setting: none of these). Now a reset of the estimate restarts the gate's
+/// warm-up, as the sanity reset does: the fresh filter learns ungated.
+#[test]
+fn a_reset_after_a_plant_change_relearns_ungated() {
+    for (kind, seeds) in [
+        (ControllerKind::EkfHce, &[0u64, 16][..]),
+        (ControllerKind::EkfDua, &[4, 11, 16][..]),
+        (ControllerKind::UtCau, &[4, 5, 10, 12][..]),
+    ] {
+        for &seed in seeds {
+            let p = TrialParams::draw(seed, &TrialRanges::default());
+            let faults = [
+                format!(
+                    "friction@27,right={},left={}",
+                    4.0 * p.friction_r,
+                    4.0 * p.friction_l
+                ),
+                "reset@33".to_string(),
+            ];
+            let r = bench_run(kind, seed, &faults);
+            assert!(!r.diverged, "{kind:?} seed {seed} diverged, C = {}", r.cost);
+            let gated = window(&r, 33.0, 43.0)
+                .filter(|x| {
+                    matches!(
+                        x.diagnostics.update,
+                        UpdateStatus::Clipped | UpdateStatus::SkippedGated
+                    )
+                })
+                .count();
+            assert_eq!(gated, 0, "{kind:?} seed {seed}: the relearning was gated");
+        }
+    }
+}
