@@ -13,7 +13,8 @@
 //! `storm-A+B` (the storm without components `A` and `B`: `spike`, `drop`,
 //! `jitter`, `payload`, `friction`, `freeze`, `clock`, `reset`).
 //! `PAPER=1` runs under [`SafetyConfig::paper`]; `ONLY=ekf-cau,ut-dua`
-//! restricts the controllers.
+//! restricts the controllers; `TIMING_TOL=0.2` sets the controllers'
+//! `timing_tolerance`.
 
 use dualctl_core::{ReferenceTrajectory, SafetyConfig};
 use dualctl_sim::{
@@ -151,6 +152,13 @@ fn main() {
                 .collect();
             let z0 = settings.prior_draw::<27>(seed);
             let mut c = AnyController::<5, 27>::build(kind, &settings, &robot, z0).expect("ctl");
+            if let Some(v) = env("TIMING_TOL") {
+                match &mut c {
+                    AnyController::Ekf(t) => t.timing_tolerance = v,
+                    AnyController::Ut(t) => t.timing_tolerance = v,
+                    AnyController::ComputedTorque(_) => {}
+                }
+            }
             let cfg = SimConfig {
                 seed,
                 duration: traj.duration(),
