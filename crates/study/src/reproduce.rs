@@ -210,10 +210,9 @@ fn report(
                 s,
                 "| {} | {} | {} | {} |",
                 c["controller"].as_str().unwrap_or("?"),
-                c["cost"].as_f64().map_or_else(
-                    || "∞ (diverged)".to_string(),
-                    crate::analysis::fmt_v
-                ),
+                c["cost"]
+                    .as_f64()
+                    .map_or_else(|| "∞ (diverged)".to_string(), crate::analysis::fmt_v),
                 crate::analysis::fmt_v(c["max_pose_error"].as_f64().unwrap_or(f64::NAN)),
                 crate::analysis::fmt_v(c["max_torque"].as_f64().unwrap_or(f64::NAN))
             );
