@@ -17,7 +17,7 @@
 //! `montecarlo.json`: settings, not results), timings, figures and
 //! reports.
 //!
-//! `DUALCTL_BLESS=1 cargo test -p dualctl --test byte_identity` rewrites
+//! `DUALCTL_BLESS=1 cargo test -p dualctl --test cli byte_identity::` rewrites
 //! the golden file (only ever on purpose, with the reason in the commit).
 
 use std::collections::BTreeMap;

@@ -8,7 +8,7 @@
 use dualctl_plot::{render_png, Figure, LinePanel, Marker, MarkerShape, Series};
 use image::RgbImage;
 
-mod support;
+use crate::support;
 
 /// The frame / axis colour of the renderer.
 const INK: [u8; 3] = [20, 20, 20];

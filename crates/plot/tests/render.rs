@@ -6,7 +6,7 @@ use dualctl_plot::{
 };
 use std::path::{Path, PathBuf};
 
-mod support;
+use crate::support;
 use support::normal_sample;
 
 /// Decodes a PNG: (width, height, number of non-white pixels).

@@ -1,0 +1,16 @@
+//! The integration tests of `dualctl`, one test binary for the crate
+//! (one module per file beside this one): a binary links the whole
+//! dependency tree, so one per file multiplied the link time of
+//! `cargo test`. Run one file's tests with
+//! `cargo test -p dualctl --test cli <module>::`.
+
+mod bounds;
+mod byte_identity;
+mod cli;
+mod data_reliability;
+mod experiment;
+mod faultbench;
+mod first_hour;
+mod montecarlo;
+mod scenario;
+mod study;

@@ -1,0 +1,10 @@
+//! The integration tests of `dualctl-plot`, one test binary for the crate
+//! (one module per file beside this one): a binary links the whole
+//! dependency tree, so one per file multiplied the link time of
+//! `cargo test`. Run one file's tests with
+//! `cargo test -p dualctl-plot --test plot <module>::`.
+
+mod clipping;
+mod render;
+mod stats;
+mod support;

@@ -1,0 +1,9 @@
+//! The integration tests of `dualctl-sim`, one test binary for the crate
+//! (one module per file beside this one): a binary links the whole
+//! dependency tree, so one per file multiplied the link time of
+//! `cargo test`. Run one file's tests with
+//! `cargo test -p dualctl-sim --test sim <module>::`.
+
+mod closed_loop;
+mod experiment;
+mod reliability;
