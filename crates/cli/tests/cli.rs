@@ -16,7 +16,7 @@ fn dualctl(args: &[&str]) -> Output {
 /// Our own validation errors are that one line; clap's usage errors (an
 /// unknown flag, a value not among the allowed) keep their fix lines and end
 /// with the pointer to `--help` (issue 14, item 1).
-fn assert_usage_error(out: &Output, needle: &str) {
+pub(crate) fn assert_usage_error(out: &Output, needle: &str) {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "stderr: {err}");
     let first = err.lines().next().unwrap_or("");

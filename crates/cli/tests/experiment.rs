@@ -1,5 +1,6 @@
 //! End-to-end tests of `dualctl experiment` (Section IV-B in simulation).
 
+use crate::cli::assert_usage_error;
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -17,30 +18,6 @@ fn assert_ok(out: &Output) -> String {
         String::from_utf8_lossy(&out.stderr)
     );
     String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-/// Exit 2, nothing on stdout, `needle` in the first line (what is wrong).
-/// Our own validation errors are that one line; clap's usage errors (an
-/// unknown flag, a value not among the allowed) keep their fix lines and end
-/// with the pointer to `--help` (issue 14, item 1).
-fn assert_usage_error(out: &Output, needle: &str) {
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "stderr: {err}");
-    let first = err.lines().next().unwrap_or("");
-    assert!(
-        first.contains(needle),
-        "'{needle}' not in the first line: {err}"
-    );
-    if err.contains("For more information, try '--help'") {
-        assert!(
-            err.trim_end()
-                .ends_with("For more information, try '--help'."),
-            "clap error cut: {err}"
-        );
-    } else {
-        assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
-    }
-    assert!(out.stdout.is_empty());
 }
 
 fn csv_rows(path: &Path) -> (Vec<String>, usize) {
