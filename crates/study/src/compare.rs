@@ -251,3 +251,79 @@ fn compare_json<'a>(
             .collect(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::{fig5_claims, Verdict};
+    use crate::config::Scenario;
+
+    fn comparison() -> Comparison {
+        let plan = trial_scenario(&Scenario::default())
+            .unwrap()
+            .build()
+            .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        run(&plan, DEFAULT_INITIAL_ERROR, None, dir.path()).unwrap()
+    }
+
+    /// Issue 14, item 8: Fig. 5's labels render their subscripts (no
+    /// literal `_`), and NTNA and PTNA are drawn.
+    #[test]
+    fn fig5_labels_have_no_underscores_and_show_the_references() {
+        let c = comparison();
+        let labels = crate::figures::figure_labels(&fig5(&c.path_runs, &c.results));
+        assert!(labels.len() > 20, "{labels:?}");
+        for l in &labels {
+            assert!(!l.contains('_'), "literal underscore in {l:?}");
+        }
+        for name in ["NTNA", "PTNA"] {
+            assert!(
+                labels.iter().any(|l| l == name),
+                "{name} not drawn: {labels:?}"
+            );
+        }
+    }
+
+    /// Issue 14, item 13: each Fig. 5 claim's verdict is what the runs say,
+    /// recomputed here from the results.
+    #[test]
+    fn fig5_verdicts_follow_the_runs() {
+        let c = comparison();
+        let claims = fig5_claims(&c.results);
+        assert_eq!(claims.len(), 10, "five claims per scheme");
+        let get = |k: ControllerKind| &c.results.iter().find(|(kk, _)| *kk == k).unwrap().1;
+        for (i, [h, ca, d]) in [
+            [
+                ControllerKind::UtHce,
+                ControllerKind::UtCau,
+                ControllerKind::UtDua,
+            ],
+            [
+                ControllerKind::EkfHce,
+                ControllerKind::EkfCau,
+                ControllerKind::EkfDua,
+            ],
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let (h, ca, d) = (get(h), get(ca), get(d));
+            let torque = h.max_torque > ca.max_torque && h.max_torque > d.max_torque;
+            let error = h.max_pose_error > ca.max_pose_error && h.max_pose_error > d.max_pose_error;
+            let want = |b: bool| if b { Verdict::Holds } else { Verdict::Fails };
+            assert_eq!(
+                claims[5 * i].verdict,
+                want(torque),
+                "{}",
+                claims[5 * i].claim
+            );
+            assert_eq!(
+                claims[5 * i + 1].verdict,
+                want(error),
+                "{}",
+                claims[5 * i + 1].claim
+            );
+        }
+    }
+}
