@@ -42,24 +42,22 @@ pub fn run(a: &FaultbenchArgs) -> Result<(), CliError> {
     } else {
         a.controllers.clone()
     };
-    if let Some(k) = controllers
-        .iter()
-        .find(|k| !ControllerKind::ADAPTIVE.contains(k))
-    {
-        return Err(CliError::Usage(format!(
-            "invalid --controllers {}: must be adaptive (ekf-hce, ekf-cau, ekf-dua, ut-hce, ut-cau, ut-dua)",
-            k.name()
-        )));
-    }
-    if !(1..=1000).contains(&a.seeds) {
-        return Err(CliError::Usage(format!(
-            "invalid --seeds {}: must be in [1, 1000]",
-            a.seeds
-        )));
-    }
     let base = crate::args::load(a.scenario.as_deref(), &Vec::new())?;
     // The whole matrix (faults, plans) is checked before the folder is touched.
-    let plan = faultbench::prepare(&base, &controllers, a.seeds, a.threads)?;
+    let plan =
+        faultbench::prepare(&base, &controllers, a.seeds, a.threads).map_err(|e| match e {
+            dualctl_study::StudyError::Config(c) if c.key == "controllers" || c.key == "seeds" => {
+                crate::args::flag_error(
+                    &c,
+                    Some(if c.key == "seeds" {
+                        "--seeds"
+                    } else {
+                        "--controllers"
+                    }),
+                )
+            }
+            other => other.into(),
+        })?;
     let dir = prepare_out_dir(a.out.as_deref(), "faultbench", a.force)?;
     let progress = Progress::new(plan.runs(), "faultbench", "runs");
     let bench = plan.run(&|d, t| progress.update(d, t))?;

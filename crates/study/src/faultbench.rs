@@ -462,6 +462,16 @@ pub fn prepare(
     threads: Option<usize>,
 ) -> Result<BenchPlan> {
     crate::config::check_threads(threads)?;
+    if let Some(k) = controllers
+        .iter()
+        .find(|k| !ControllerKind::ADAPTIVE.contains(k))
+    {
+        return Err(StudyError::Config(crate::config::ConfigError {
+            key: "controllers".into(),
+            value: k.name().into(),
+            allowed: "adaptive (ekf-hce, ekf-cau, ekf-dua, ut-hce, ut-cau, ut-dua)".into(),
+        }));
+    }
     if !(1..=1000).contains(&seeds) {
         return Err(StudyError::Config(crate::config::ConfigError {
             key: "seeds".into(),
