@@ -19,79 +19,9 @@
 //! the test `robust_costs_at_most_the_paper_setting_with_no_fault` in
 //! `crates/sim/tests/reliability.rs`.
 
-use dualctl_core::{SafetyConfig, UpdateStatus};
-use dualctl_sim::{
-    simulate_observed, AnyController, ControllerKind, ControllerSettings, SimConfig, Trajectory,
-    TrajectoryKind, TrialRanges, TrialSetup,
-};
-
-/// One controller's runs under one safety setting.
-#[derive(Default)]
-struct Tally {
-    costs: Vec<f64>,
-    gated: u64,
-    clipped: u64,
-    armed: u64,
-    diverged: u64,
-    gain_suspect: u64,
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
-fn tally(kind: ControllerKind, safety: SafetyConfig, seed: u64, trials: u64) -> Tally {
-    let settings = ControllerSettings {
-        safety,
-        ..ControllerSettings::default()
-    };
-    let traj = Trajectory::builtin(TrajectoryKind::Demanding);
-    let mut t = Tally::default();
-    for i in 0..trials {
-        let setup = TrialSetup::<27>::new(
-            seed,
-            i,
-            &TrialRanges::default(),
-            &settings,
-            &traj,
-            &SimConfig::default(),
-        )
-        .expect("valid trial");
-        let mut c = AnyController::<5, 27>::build(kind, &settings, &setup.robot, setup.z0)
-            .expect("valid controller");
-        let (mut gated, mut armed, mut clipped) = (0, 0, 0);
-        let r = simulate_observed(
-            &setup.robot,
-            &mut c,
-            &traj,
-            &setup.sim,
-            &[],
-            &mut |_, _| {},
-            &mut |rec, _| {
-                let d = &rec.diagnostics;
-                if d.nis_gate.is_some() {
-                    armed += 1;
-                    gated += u64::from(d.update == UpdateStatus::SkippedGated);
-                    clipped += u64::from(d.update == UpdateStatus::Clipped);
-                }
-            },
-        )
-        .expect("valid run");
-        t.costs.push(r.cost);
-        t.gated += gated;
-        t.clipped += clipped;
-        t.armed += armed;
-        t.diverged += u64::from(r.diverged);
-        t.gain_suspect += c.counters().gain_suspect;
-    }
-    t
-}
+use dualctl_core::SafetyConfig;
+use dualctl_sim::overhead::safety_tally;
+use dualctl_sim::ControllerKind;
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -107,9 +37,9 @@ fn main() {
         robust.gain_floor = None;
     }
     for kind in ControllerKind::ADAPTIVE {
-        let mut p = tally(kind, SafetyConfig::paper(), seed, trials);
-        let mut r = tally(kind, robust, seed, trials);
-        let (mp, mr) = (median(&mut p.costs), median(&mut r.costs));
+        let p = safety_tally(kind, SafetyConfig::paper(), seed, trials).expect("valid runs");
+        let r = safety_tally(kind, robust, seed, trials).expect("valid runs");
+        let (mp, mr) = (p.median_cost(), r.median_cost());
         println!(
             "{:<8} {:>10.6} {:>10.6} {:>6.3} {:>7} {:>8} {:>8.4} {:>7.3} {:>7} {:>2}/{:<2}",
             kind.label(),
@@ -118,8 +48,8 @@ fn main() {
             mr / mp,
             r.gated,
             r.armed,
-            100.0 * r.gated as f64 / r.armed.max(1) as f64,
-            100.0 * r.clipped as f64 / r.armed.max(1) as f64,
+            100.0 * r.rejected_rate(),
+            100.0 * r.clipped_rate(),
             r.gain_suspect,
             p.diverged,
             r.diverged,

@@ -22,6 +22,7 @@ pub mod experiment;
 pub mod faults;
 pub mod montecarlo;
 pub mod names;
+pub mod overhead;
 pub mod plant;
 pub mod realistic;
 pub mod rng;

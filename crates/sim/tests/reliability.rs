@@ -7,7 +7,7 @@ use dualctl_core::{ParameterEstimator, SafetyConfig, UpdateStatus};
 use dualctl_sim::controllers::initial_estimate;
 use dualctl_sim::{
     simulate_with, AnyController, ControllerKind, ControllerSettings, Fault, SimConfig, SimResult,
-    StepRecord, Trajectory, TrajectoryKind, TrialParams, TrialRanges, TrialSetup,
+    StepRecord, Trajectory, TrajectoryKind, TrialParams, TrialRanges,
 };
 
 const T: f64 = 0.02;
@@ -440,59 +440,15 @@ fn impossible_fault_schedules_are_refused() {
 /// learned from) stay near that rate.
 #[test]
 fn robust_costs_at_most_the_paper_setting_with_no_fault() {
-    use dualctl_sim::simulate_observed;
-    let traj = Trajectory::builtin(TrajectoryKind::Demanding);
-    let median = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2])
-    };
+    use dualctl_sim::overhead::safety_tally;
     for kind in ControllerKind::ADAPTIVE {
-        let mut costs = [Vec::new(), Vec::new()];
-        let (mut armed, mut gated, mut clipped) = (0u64, 0u64, 0u64);
-        for (j, safety) in [SafetyConfig::paper(), SafetyConfig::robust()]
-            .into_iter()
-            .enumerate()
-        {
-            let s = ControllerSettings {
-                safety,
-                ..ControllerSettings::default()
-            };
-            for i in 0..12 {
-                let t = TrialSetup::<27>::new(
-                    0,
-                    i,
-                    &TrialRanges::default(),
-                    &s,
-                    &traj,
-                    &SimConfig::default(),
-                )
-                .unwrap();
-                let mut c = AnyController::<5, 27>::build(kind, &s, &t.robot, t.z0).unwrap();
-                let r = simulate_observed(
-                    &t.robot,
-                    &mut c,
-                    &traj,
-                    &t.sim,
-                    &[],
-                    &mut |_, _| {},
-                    &mut |rec, _| {
-                        let d = &rec.diagnostics;
-                        if d.nis_gate.is_some() {
-                            armed += 1;
-                            gated += u64::from(d.update == UpdateStatus::SkippedGated);
-                            clipped += u64::from(d.update == UpdateStatus::Clipped);
-                        }
-                    },
-                )
-                .unwrap();
-                assert!(!r.diverged, "{kind:?} trial {i} diverged");
-                costs[j].push(r.cost);
-            }
-        }
-        let (p, q) = (median(&mut costs[0]), median(&mut costs[1]));
+        let p = safety_tally(kind, SafetyConfig::paper(), 0, 12).unwrap();
+        let r = safety_tally(kind, SafetyConfig::robust(), 0, 12).unwrap();
+        assert_eq!((p.diverged, r.diverged), (0, 0), "{kind:?} diverged");
+        let (p, q) = (p.median_cost(), r.median_cost());
         assert!(q <= 1.2 * p, "{kind:?}: robust {q} vs paper {p}");
-        assert!(armed > 4000, "{kind:?}: gate armed {armed} samples");
-        let (rejected, exceeded) = (gated as f64 / armed as f64, clipped as f64 / armed as f64);
+        assert!(r.armed > 4000, "{kind:?}: gate armed {} samples", r.armed);
+        let (rejected, exceeded) = (r.rejected_rate(), r.clipped_rate());
         assert!(rejected <= 0.001, "{kind:?}: {rejected} rejected");
         assert!(exceeded <= 0.006, "{kind:?}: {exceeded} clipped");
     }
