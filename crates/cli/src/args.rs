@@ -185,9 +185,13 @@ fn flag_for(overrides: &Overrides, key: &str) -> Option<&'static str> {
 /// hence the key's range [0, 36000]); one range, whatever the bad value.
 pub fn nonzero_duration(d: Option<f64>) -> Result<(), CliError> {
     match d {
-        Some(v) if !(v > 0.0 && v <= dualctl_study::config::MAX_DURATION) => Err(CliError::Usage(
-            format!("invalid --duration {v}: must be in (0, 36000] s"),
-        )),
+        Some(v) if !(v > 0.0 && v <= dualctl_study::config::MAX_DURATION) => {
+            Err(CliError::Usage(format!(
+                "invalid --duration {}: must be in (0, {}] s",
+                dualctl_study::config::show_number(v),
+                dualctl_study::config::MAX_DURATION
+            )))
+        }
         _ => Ok(()),
     }
 }

@@ -119,13 +119,20 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
     /// diverged where the paper's ungated filter did not). No effect
     /// without a gate ([`SafetyConfig::paper`]).
     pub fn reset_estimate(&mut self, z: &ParamVec<N>, p: &ParamCov<N>) {
+        self.restart(z, p);
+        self.resets += 1;
+    }
+
+    /// `(ẑ, P) ← (z, p)` with the gate restarted: warm-up, innovation
+    /// window, pending reading and open-gate count (a fresh estimate is not
+    /// judged by the window of the old one).
+    fn restart(&mut self, z: &ParamVec<N>, p: &ParamCov<N>) {
         self.estimator.reset(z, p);
         self.rejections = 0;
         self.updates = 0;
         self.innovation_cov = Mat2::zeros();
         self.pending = None;
         self.open_for = 0;
-        self.resets += 1;
     }
 
     /// How many times [`reset_estimate`](Self::reset_estimate) was called.
@@ -269,12 +276,7 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
             || (0..N).any(|i| !p[(i, i)].is_finite());
         if insane {
             let (z0, p0) = self.initial;
-            self.estimator.reset(&z0, &p0);
-            self.rejections = 0;
-            self.updates = 0;
-            self.innovation_cov = Mat2::zeros();
-            self.pending = None;
-            self.open_for = 0;
+            self.restart(&z0, &p0);
         }
         insane
     }

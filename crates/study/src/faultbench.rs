@@ -469,7 +469,10 @@ pub fn prepare(
         return Err(StudyError::Config(crate::config::ConfigError {
             key: "controllers".into(),
             value: k.name().into(),
-            allowed: "adaptive (ekf-hce, ekf-cau, ekf-dua, ut-hce, ut-cau, ut-dua)".into(),
+            allowed: format!(
+                "adaptive ({})",
+                ControllerKind::ADAPTIVE.map(|k| k.name()).join(", ")
+            ),
         }));
     }
     if !(1..=1000).contains(&seeds) {
@@ -624,31 +627,29 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
         .collect();
     let mut cells = Vec::new();
     for (row, level) in rows_and_levels() {
-        {
-            for kind in controllers {
-                let mine: Vec<&BenchRun> = runs
-                    .iter()
-                    .filter(|r| r.row == row && r.level == level && r.controller == kind.name())
-                    .collect();
-                let alive: Vec<f64> = mine
-                    .iter()
-                    .filter(|r| !r.diverged)
-                    .map(|r| r.peak_error)
-                    .collect();
-                let recoveries: Vec<f64> = mine.iter().filter_map(|r| r.recovery).collect();
-                cells.push(BenchCell {
-                    row,
-                    level,
-                    controller: kind.name(),
-                    seeds: mine.len() as u64,
-                    diverged: mine.iter().filter(|r| r.diverged).count() as u64,
-                    peak_error_max: alive.iter().copied().reduce(f64::max),
-                    peak_error_median: median(alive),
-                    recovered: recoveries.len() as u64,
-                    recovery_median: median(recoveries),
-                    flagged: mine.iter().filter(|r| r.flagged).count() as u64,
-                });
-            }
+        for kind in controllers {
+            let mine: Vec<&BenchRun> = runs
+                .iter()
+                .filter(|r| r.row == row && r.level == level && r.controller == kind.name())
+                .collect();
+            let alive: Vec<f64> = mine
+                .iter()
+                .filter(|r| !r.diverged)
+                .map(|r| r.peak_error)
+                .collect();
+            let recoveries: Vec<f64> = mine.iter().filter_map(|r| r.recovery).collect();
+            cells.push(BenchCell {
+                row,
+                level,
+                controller: kind.name(),
+                seeds: mine.len() as u64,
+                diverged: mine.iter().filter(|r| r.diverged).count() as u64,
+                peak_error_max: alive.iter().copied().reduce(f64::max),
+                peak_error_median: median(alive),
+                recovered: recoveries.len() as u64,
+                recovery_median: median(recoveries),
+                flagged: mine.iter().filter(|r| r.flagged).count() as u64,
+            });
         }
     }
     Ok(FaultBench {
@@ -685,6 +686,11 @@ pub const RUNS_HEADER: [&str; 9] = [
     "flagged",
     "flags",
 ];
+
+/// The paper's name (`UT-DUA`) of a controller named `ut-dua`.
+fn label(name: &str) -> &str {
+    name.parse::<ControllerKind>().map_or(name, |k| k.label())
+}
 
 fn opt(v: Option<f64>) -> String {
     v.map(|x| x.to_string()).unwrap_or_default()
@@ -743,26 +749,20 @@ impl FaultBench {
     pub fn table_markdown(&self) -> String {
         let mut s = String::from("| fault | level |");
         for c in &self.controllers {
-            let label = ControllerKind::ALL
-                .iter()
-                .find(|k| k.name() == *c)
-                .map_or(*c, ControllerKind::label);
-            let _ = write!(s, " {label} |");
+            let _ = write!(s, " {} |", label(c));
         }
         s.push_str("\n|---|---|");
         s.push_str(&"---|".repeat(self.controllers.len()));
         s.push('\n');
         for (row, level) in rows_and_levels() {
-            {
-                let _ = write!(s, "| {row} | {} |", level.name());
-                for c in &self.controllers {
-                    let text = self
-                        .cell(row, level, c)
-                        .map_or_else(String::new, Self::cell_text);
-                    let _ = write!(s, " {text} |");
-                }
-                s.push('\n');
+            let _ = write!(s, "| {row} | {} |", level.name());
+            for c in &self.controllers {
+                let text = self
+                    .cell(row, level, c)
+                    .map_or_else(String::new, Self::cell_text);
+                let _ = write!(s, " {text} |");
             }
+            s.push('\n');
         }
         s
     }
@@ -777,35 +777,28 @@ impl FaultBench {
         let columns: Vec<String> = self
             .controllers
             .iter()
-            .map(|c| {
-                ControllerKind::ALL
-                    .iter()
-                    .find(|k| k.name() == *c)
-                    .map_or_else(|| c.to_string(), |k| k.label().to_string())
-            })
+            .map(|c| label(c).to_string())
             .collect();
         let mut values = Vec::new();
         let mut labels = Vec::new();
         for (row, level) in rows_and_levels() {
-            {
-                let cells: Vec<Option<&BenchCell>> = self
-                    .controllers
+            let cells: Vec<Option<&BenchCell>> = self
+                .controllers
+                .iter()
+                .map(|c| self.cell(row, level, c))
+                .collect();
+            values.push(
+                cells
                     .iter()
-                    .map(|c| self.cell(row, level, c))
-                    .collect();
-                values.push(
-                    cells
-                        .iter()
-                        .map(|c| c.map_or(f64::NAN, Self::severity))
-                        .collect(),
-                );
-                labels.push(
-                    cells
-                        .iter()
-                        .map(|c| c.map_or_else(String::new, Self::cell_text))
-                        .collect(),
-                );
-            }
+                    .map(|c| c.map_or(f64::NAN, Self::severity))
+                    .collect(),
+            );
+            labels.push(
+                cells
+                    .iter()
+                    .map(|c| c.map_or_else(String::new, Self::cell_text))
+                    .collect(),
+            );
         }
         Figure::new(format!(
             "Fault bench: robust layers, demanding trajectory, {} seeds per cell",
