@@ -5,6 +5,10 @@
 #   docs/fig9ab.png      dualctl experiment all  (tracking/fig9ab.png)
 #   docs/fig9cd.png      dualctl experiment all  (line-reset/fig9cd.png)
 #   docs/faultbench.png  dualctl faultbench      (and the README's table)
+# and the README's generated tables (between `<!-- generated: FILE ... -->`
+# and `<!-- end generated -->`):
+#   Table II             dualctl montecarlo      (montecarlo/report.md)
+#   Fig. 9's tables      dualctl experiment all --seeds 20 (experiment/report.md)
 #
 #   bash scripts/docs.sh           regenerate them in place
 #   bash scripts/docs.sh --check   fail (exit 1) if any is stale (CI runs this)
@@ -23,7 +27,8 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 run() { cargo run -q -p dualctl -- "$@" > /dev/null; }
 run compare --out "$tmp/compare"
-run experiment all --out "$tmp/experiment"
+run experiment all --seeds 20 --out "$tmp/experiment"
+run montecarlo --out "$tmp/montecarlo"
 run faultbench --out "$tmp/faultbench"
 stale=0
 for pair in \
@@ -43,25 +48,49 @@ for pair in \
     fi
   fi
 done
-# The fault-bench table of the README is the one faultbench.md holds.
-table() { sed -n '/^| fault | level |/,/^$/p' "$1" | sed '/^$/d'; }
-if [ "$(table "$tmp/faultbench/faultbench.md")" != "$(table README.md)" ]; then
-  if [ "$check" = 1 ]; then
-    echo "stale: the fault-bench table in README.md (regenerate with: bash scripts/docs.sh)" >&2
-    stale=1
-  else
-    python3 - "$tmp/faultbench/faultbench.md" <<'PY'
-import sys
-new = open(sys.argv[1]).read()
-new = new[new.index("| fault | level |"):]
-new = new[: new.index("\n\n")]
-readme = open("README.md").read()
-a = readme.index("| fault | level |")
-b = readme.index("\n\n", a)
-open("README.md.tmp", "w").write(readme[:a] + new + readme[b:])
+# The README's tables are those the runs wrote: the fault-bench table of
+# faultbench.md, Table II of montecarlo/report.md, the experiment tables of
+# experiment/report.md.
+python3 - "$tmp" "$check" <<'PY' || stale=1
+import re, sys
+tmp, check = sys.argv[1], sys.argv[2] == "1"
+readme = open("README.md", encoding="utf-8").read()
+
+def table(text, head):
+    a = text.index(head)
+    b = text.find("\n\n", a)
+    return text[a : b if b >= 0 else len(text)].rstrip("\n")
+
+fresh = readme
+# The fault-bench table (it starts with its header; no markers).
+fb = table(open(f"{tmp}/faultbench/faultbench.md", encoding="utf-8").read(), "| fault | level |")
+a = fresh.index("| fault | level |")
+b = fresh.index("\n\n", a)
+fresh = fresh[:a] + fb + fresh[b:]
+# The marked blocks.
+sources = {
+    "montecarlo/report.md table-ii": lambda: table(
+        open(f"{tmp}/montecarlo/report.md", encoding="utf-8").read(), "| Controller | Median"
+    ),
+    "experiment/report.md": lambda: open(f"{tmp}/experiment/report.md", encoding="utf-8").read().rstrip("\n"),
+}
+def fill(m):
+    name = m.group(1)
+    if name not in sources:
+        sys.exit(f"README.md: unknown generated block {name!r}")
+    return f"{m.group(0).splitlines()[0]}\n{sources[name]()}\n<!-- end generated -->"
+fresh = re.sub(
+    r"<!-- generated: (.+?) \(bash scripts/docs.sh\) -->\n(?:.*?\n)??<!-- end generated -->",
+    fill, fresh, flags=re.S,
+)
+if fresh == readme:
+    sys.exit(0)
+if check:
+    print("stale: the generated tables in README.md (regenerate with: bash scripts/docs.sh)", file=sys.stderr)
+    sys.exit(1)
+open("README.md.tmp", "w", encoding="utf-8").write(fresh)
+import os
+os.replace("README.md.tmp", "README.md")
+print("updated the generated tables in README.md")
 PY
-    mv README.md.tmp README.md
-    echo "updated the fault-bench table in README.md"
-  fi
-fi
 exit "$stale"

@@ -19,9 +19,9 @@ mkdir -p "$out"
 echo "== machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1)"
 
 echo "== dualctl: exporting $steps steps of UT-DUA and timing dualctl on them"
-# export_trace is a harness-less bench target of dualctl-sim (built in the
+# export_trace is a harness-less bench target of dualctl-bench (built in the
 # bench profile, i.e. optimised; `cargo test` does not build it).
-(cd "$root" && cargo bench -q -p dualctl-sim --bench export_trace -- \
+(cd "$root" && cargo bench -q -p dualctl-bench --bench export_trace -- \
     --controller ut-dua --steps "$steps" --out "$out/trace-ut-dua.json" --time "$seconds") \
     | tee "$out/dualctl-timing.json"
 

@@ -3,7 +3,7 @@
 //! slopes of the scaling benchmarks and draws them:
 //!
 //! ```sh
-//! CARGO_TARGET_DIR=/tmp/target-bench cargo bench -p dualctl-sim --bench scaling -- --warm-up-time 1 --measurement-time 3
+//! CARGO_TARGET_DIR=/tmp/target-bench cargo bench -p dualctl-bench --bench scaling -- --warm-up-time 1 --measurement-time 3
 //! CARGO_TARGET_DIR=/tmp/target-bench cargo run --release -p dualctl --example perf_figure [-- --criterion DIR --out docs/perf]
 //! ```
 //!
@@ -188,7 +188,9 @@ fn run() -> Result<(), String> {
     let ukf_p10 = to_n(series_of("scaling/ukf/", true));
     let trial_p10 = series_of("trial/", true);
     if ekf.is_empty() && ukf.is_empty() && trial.is_empty() {
-        return Err("no scaling results (run `cargo bench -p dualctl-sim --bench scaling`)".into());
+        return Err(
+            "no scaling results (run `cargo bench -p dualctl-bench --bench scaling`)".into(),
+        );
     }
 
     let mut csv = String::from("benchmark,parameter,n,median_ns,p10_ns\n");

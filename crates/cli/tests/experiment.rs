@@ -135,6 +135,44 @@ fn experiment_commands_write_their_files() {
     assert_eq!(rows, 2 * 3);
     let (_, rows) = csv_rows(&both.join("line-reset").join("seeds.csv"));
     assert_eq!(rows, 2 * 6);
+    report_tables_match_the_summaries(&both);
+}
+
+/// Each test's `report.md` holds its tables with units, one row per
+/// controller, with the values of its `summary.json`; `experiment all`'s
+/// own `report.md` is the two in order (the README embeds it).
+fn report_tables_match_the_summaries(dir: &Path) {
+    let mut joined = String::new();
+    for test in ["tracking", "line-reset"] {
+        let md = std::fs::read_to_string(dir.join(test).join("report.md")).unwrap();
+        let j = summary(&dir.join(test).join("summary.json"));
+        for s in j["summaries"].as_array().unwrap() {
+            let name = s["controller"].as_str().unwrap();
+            let row = md
+                .lines()
+                .find(|l| l.starts_with(&format!("| {name} |")))
+                .unwrap_or_else(|| panic!("{test}: no row for {name} in\n{md}"));
+            let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+            let peak: f64 = cells[2].parse().unwrap();
+            let want = s["peak_error"].as_f64().unwrap();
+            assert!(
+                (peak - want).abs() <= 5e-4 * want.abs(),
+                "{test} {name}: report {peak} vs summary {want}"
+            );
+        }
+        for unit in ["peak err [m, rad]", "cost [m², rad²]", "peak ‖τ‖ [N m]"] {
+            assert!(md.contains(unit), "{test}: no {unit:?} in\n{md}");
+        }
+        assert!(md.contains("Medians over seeds 0..=1"), "{md}");
+        if !joined.is_empty() {
+            joined.push('\n');
+        }
+        joined.push_str(&md);
+    }
+    assert_eq!(
+        std::fs::read_to_string(dir.join("report.md")).unwrap(),
+        joined
+    );
 }
 
 #[test]

@@ -68,6 +68,12 @@ fn outputs_thread_independence_and_no_overwrite() {
     ] {
         assert!(a.join(f).exists(), "{f} missing");
     }
+    // Table II in report.md: the paper's "< 0.001" (PTNA's variance) is
+    // printed as the paper prints it, not as 0.
+    let report = std::fs::read_to_string(a.join("report.md")).unwrap();
+    let ptna = report.lines().find(|l| l.starts_with("| PTNA |")).unwrap();
+    assert!(ptna.contains("(<0.001)"), "{ptna}");
+    assert!(!ptna.contains("(0)"), "{ptna}");
     let stats: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(a.join("stats.json")).unwrap()).unwrap();
     let ctrl = stats["controllers"].as_array().unwrap();

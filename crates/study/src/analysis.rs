@@ -19,7 +19,9 @@ use statrs::distribution::{ContinuousCDF, StudentsT};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// Table II of the paper: median, IQR, mean, variance, rank.
+/// Table II of the paper: median, IQR, mean, variance, rank. The paper
+/// prints PTNA's variance as "< 0.001"; it is 0.0 here and reported as
+/// `<0.001` ([`paper_value`]).
 pub const PAPER_TABLE_II: [(ControllerKind, f64, f64, f64, f64, Option<u32>); 8] = [
     (ControllerKind::EkfHce, 1.20, 4.16, 7.24, 471.12, Some(6)),
     (ControllerKind::EkfCau, 0.37, 0.87, 1.18, 14.07, Some(4)),
@@ -30,6 +32,17 @@ pub const PAPER_TABLE_II: [(ControllerKind, f64, f64, f64, f64, Option<u32>); 8]
     (ControllerKind::Ntna, 6.36, 7.38, 6.86, 21.06, None),
     (ControllerKind::Ptna, 0.003, 0.004, 0.004, 0.0, None),
 ];
+
+/// A value of [`PAPER_TABLE_II`] as the paper prints it: `<0.001` for the
+/// 0.0 that stands for it, the number otherwise.
+#[must_use]
+pub fn paper_value(v: f64) -> String {
+    if v == 0.0 {
+        "<0.001".into()
+    } else {
+        v.to_string()
+    }
+}
 
 /// Descriptive statistics of one controller's costs; serialized as an entry
 /// of `stats.json`'s `controllers` (the controller as `name`, its label; the
@@ -660,13 +673,13 @@ impl Analysis {
                 "| {} | {} ({}) | {} ({}) | {} ({}) | {} ({}) | {} ({}) | {} |",
                 c.kind.label(),
                 fmt_v(c.median),
-                p.1,
+                paper_value(p.1),
                 fmt_v(c.iqr),
-                p.2,
+                paper_value(p.2),
                 fmt_v(c.mean),
-                p.3,
+                paper_value(p.3),
                 fmt_v(c.variance),
-                p.4,
+                paper_value(p.4),
                 c.rank.map_or("-".into(), |r| r.to_string()),
                 p.5.map_or("-".into(), |r| r.to_string()),
                 c.n_diverged

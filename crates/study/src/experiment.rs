@@ -205,6 +205,7 @@ pub fn run_with(
         }
     };
     let mut text = String::new();
+    let mut markdown = String::new();
     let mut all = AllSummaries::default();
     if matches!(which, Which::Tracking | Which::All) {
         let cfg = tracking_config(plan, settings.clone());
@@ -221,13 +222,13 @@ pub fn run_with(
             },
             initial_error: pose_array(&cfg.initial_error),
         });
-        text.push_str(&table_text(
+        let mut tables = vec![run_table(
             &format!(
                 "Tracking (Fig. 9 a, b), seed {seed}, {} s, summaries from t = 0:",
                 cfg.trajectory.duration
             ),
             &r,
-        ));
+        )];
         if let Some(journal) = journal {
             let per = run_seeds(
                 journal,
@@ -237,9 +238,10 @@ pub fn run_with(
                 tracking,
                 &|done, total| (options.progress)("tracking", done, total),
             )?;
-            j.seeds = Some(seeds_json(&sub, &per, &mut text, Which::Tracking)?);
+            j.seeds = Some(seeds_json(&sub, &per, &mut tables, Which::Tracking)?);
             crate::write::remove(&sub.join(SEED_JOURNAL))?;
         }
+        report(&sub, &tables, &mut text, &mut markdown)?;
         write_json(&sub.join("summary.json"), &j)?;
         all.tracking = Some(j);
     }
@@ -264,16 +266,13 @@ pub fn run_with(
             reset_covariance: format!("P0 = {} I", settings.controller.estimator.p0),
             initial_error: pose_array(&cfg.initial_error),
         });
-        if !text.is_empty() {
-            text.push('\n');
-        }
-        text.push_str(&table_text(
+        let mut tables = vec![run_table(
             &format!(
                 "Line test with estimator reset (Fig. 9 c, d), seed {seed}, {} s, summaries from the reset at t = {} s:",
                 cfg.duration, r.event_time
             ),
             &r,
-        ));
+        )];
         if let Some(journal) = journal {
             let per = run_seeds(
                 journal,
@@ -283,14 +282,16 @@ pub fn run_with(
                 line_reset,
                 &|done, total| (options.progress)("line-reset", done, total),
             )?;
-            j.seeds = Some(seeds_json(&sub, &per, &mut text, Which::LineReset)?);
+            j.seeds = Some(seeds_json(&sub, &per, &mut tables, Which::LineReset)?);
             crate::write::remove(&sub.join(SEED_JOURNAL))?;
         }
+        report(&sub, &tables, &mut text, &mut markdown)?;
         write_json(&sub.join("summary.json"), &j)?;
         all.line_reset = Some(j);
     }
     if which == Which::All {
         write_json(&dir.join("summary.json"), &all)?;
+        crate::write::write_atomic(&dir.join("report.md"), markdown.as_bytes())?;
     }
     Ok(ExperimentOutcome { text })
 }
@@ -492,12 +493,12 @@ fn run_seeds<C: Clone + Sync + SeedConfig>(
         .collect())
 }
 
-/// Writes `seeds.csv` (one row per seed and controller), prints the
-/// per-controller medians and returns them as JSON.
+/// Writes `seeds.csv` (one row per seed and controller), adds the table
+/// of per-controller medians to `tables` and returns them as JSON.
 fn seeds_json(
     dir: &Path,
     per: &[SeedSummaries],
-    text: &mut String,
+    tables: &mut Vec<Table>,
     which: Which,
 ) -> Result<SeedsJson> {
     let mut rows = Vec::new();
@@ -540,42 +541,65 @@ fn seeds_json(
     )?;
     let agg = aggregate(per);
     let (first, last) = (per[0].seed, per[per.len() - 1].seed);
-    let _ = writeln!(
-        text,
-        "Medians over seeds {first}..={last} ({} runs each; lost = steady-state error > {LOST_ERROR} m):",
-        per.len()
-    );
-    let _ = writeln!(
-        text,
-        "{:<8} {:>11} {:>11} {:>11} {:>11} {:>9} {:>5} {:>10}",
-        "", "peak err", "steady err", "cost", "peak |tau|", "saturated", "lost", "best peak"
-    );
-    let _ = writeln!(
-        text,
-        "{:<8} {:>11} {:>11} {:>11} {:>11} {:>9} {:>5} {:>10}",
-        "", "[m, rad]", "[m, rad]", "[m², rad²]", "[N m]", "[s]", "", "in scheme"
-    );
-    for g in &agg {
-        let _ = writeln!(
-            text,
-            "{:<8} {:>11.3e} {:>11.3e} {:>11.3e} {:>11.3} {:>9.3} {:>5} {:>10}",
-            g.controller,
-            g.median_peak_error,
-            g.median_steady_state_error,
-            g.median_cost,
-            g.median_peak_applied_torque,
-            g.median_time_saturated,
-            g.lost,
-            g.best_peak_in_scheme
-                .map_or_else(|| "-".to_string(), |b| b.to_string())
-        );
-    }
+    tables.push(Table {
+        title: format!(
+            "Medians over seeds {first}..={last} ({} runs each; lost = steady-state error > {LOST_ERROR} m):",
+            per.len()
+        ),
+        columns: vec![
+            ("", ""),
+            ("peak err", "[m, rad]"),
+            ("steady err", "[m, rad]"),
+            ("cost", "[m², rad²]"),
+            ("peak ‖τ‖", "[N m]"),
+            ("saturated", "[s]"),
+            ("lost", ""),
+            ("best peak", "in scheme"),
+        ],
+        rows: agg
+            .iter()
+            .map(|g| {
+                vec![
+                    g.controller.clone(),
+                    format!("{:.3e}", g.median_peak_error),
+                    format!("{:.3e}", g.median_steady_state_error),
+                    format!("{:.3e}", g.median_cost),
+                    format!("{:.3}", g.median_peak_applied_torque),
+                    format!("{:.3}", g.median_time_saturated),
+                    g.lost.to_string(),
+                    g.best_peak_in_scheme
+                        .map_or_else(|| "-".to_string(), |b| b.to_string()),
+                ]
+            })
+            .collect(),
+    });
     Ok(SeedsJson {
         seeds: per.iter().map(|p| p.seed).collect(),
         lost_error: LOST_ERROR,
         medians: agg,
         file: "seeds.csv",
     })
+}
+
+/// Appends a test's tables to the console text and to the markdown of
+/// `experiment all`, and writes them to the test's `report.md`.
+fn report(dir: &Path, tables: &[Table], text: &mut String, markdown: &mut String) -> Result<()> {
+    if !text.is_empty() {
+        text.push('\n');
+    }
+    let mut md = String::new();
+    for t in tables {
+        text.push_str(&t.text());
+        if !md.is_empty() {
+            md.push('\n');
+        }
+        md.push_str(&t.markdown());
+    }
+    if !markdown.is_empty() {
+        markdown.push('\n');
+    }
+    markdown.push_str(&md);
+    crate::write::write_atomic(&dir.join("report.md"), md.as_bytes())
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -775,47 +799,118 @@ fn fmt_opt(v: Option<f64>) -> String {
     v.map_or_else(|| "never".to_string(), |x| format!("{x:.2}"))
 }
 
-/// The console table of one test: `t_peak` is the time of the peak from
-/// the start of the run; `recover` is measured from the event (the reset of
-/// the line test, t = 0 of the tracking test), and both say so.
-fn table_text(title: &str, r: &ExperimentResult) -> String {
-    let mut t = String::new();
-    let _ = writeln!(t, "{title}");
-    let reset = r.runs.first().is_some_and(|x| x.summary.event_time > 0.0);
-    let _ = writeln!(
-        t,
-        "{:<8} {:>11} {:>10} {:>16} {:>11} {:>11} {:>11} {:>9}",
-        "", "peak err", "t_peak", "recover", "steady err", "cost", "peak |tau|", "saturated"
-    );
-    let _ = writeln!(
-        t,
-        "{:<8} {:>11} {:>10} {:>16} {:>11} {:>11} {:>11} {:>9}",
-        "",
-        "[m, rad]",
-        "[s, abs]",
-        if reset { "[s, after reset]" } else { "[s]" },
-        "[m, rad]",
-        "[m², rad²]",
-        "[N m]",
-        "[s]"
-    );
-    for run in &r.runs {
-        let s = &run.summary;
-        let _ = writeln!(
-            t,
-            "{:<8} {:>11.3e} {:>10.2} {:>16} {:>11.3e} {:>11.3e} {:>11.3} {:>9.3}{}",
-            s.controller,
-            s.peak_error,
-            s.peak_error_time,
-            fmt_opt(s.recovery_time),
-            s.steady_state_error,
-            s.cost,
-            s.peak_applied_torque,
-            s.time_saturated,
-            if s.diverged { "  DIVERGED" } else { "" }
-        );
+/// A table of an experiment, printed on the console ([`Table::text`],
+/// aligned) and written to the test's `report.md` ([`Table::markdown`]):
+/// one header and one set of units for both.
+struct Table {
+    title: String,
+    /// Column names and units (the first column, the controller, has none).
+    columns: Vec<(&'static str, &'static str)>,
+    rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    fn text(&self) -> String {
+        let mut width: Vec<usize> = self
+            .columns
+            .iter()
+            .map(|(n, u)| n.chars().count().max(u.chars().count()))
+            .collect();
+        width[0] = width[0].max(8);
+        for r in &self.rows {
+            for (w, c) in width.iter_mut().zip(r) {
+                *w = (*w).max(c.chars().count());
+            }
+        }
+        let line = |cells: &mut dyn Iterator<Item = &str>| -> String {
+            let mut l = String::new();
+            for (i, (c, w)) in cells.zip(&width).enumerate() {
+                let pad = w.saturating_sub(c.chars().count());
+                if i == 0 {
+                    l.push_str(c);
+                    l.push_str(&" ".repeat(pad));
+                } else {
+                    l.push(' ');
+                    l.push_str(&" ".repeat(pad));
+                    l.push_str(c);
+                }
+            }
+            l.trim_end().to_string()
+        };
+        let mut t = format!("{}\n", self.title);
+        t.push_str(&line(&mut self.columns.iter().map(|c| c.0)));
+        t.push('\n');
+        t.push_str(&line(&mut self.columns.iter().map(|c| c.1)));
+        t.push('\n');
+        for r in &self.rows {
+            t.push_str(&line(&mut r.iter().map(String::as_str)));
+            t.push('\n');
+        }
+        t
     }
-    t
+
+    fn markdown(&self) -> String {
+        let head: Vec<String> = self
+            .columns
+            .iter()
+            .map(|(n, u)| {
+                if u.is_empty() {
+                    (*n).to_string()
+                } else {
+                    format!("{n} {u}")
+                }
+            })
+            .collect();
+        let mut t = format!("{}\n\n| {} |\n|", self.title, head.join(" | "));
+        t.push_str(&"---|".repeat(head.len()));
+        t.push('\n');
+        for r in &self.rows {
+            let _ = writeln!(t, "| {} |", r.join(" | "));
+        }
+        t
+    }
+}
+
+/// The table of one test: `t_peak` is the time of the peak from the start
+/// of the run; `recover` is measured from the event (the reset of the line
+/// test, t = 0 of the tracking test), and both say so.
+fn run_table(title: &str, r: &ExperimentResult) -> Table {
+    let reset = r.runs.first().is_some_and(|x| x.summary.event_time > 0.0);
+    Table {
+        title: title.to_string(),
+        columns: vec![
+            ("", ""),
+            ("peak err", "[m, rad]"),
+            ("t_peak", "[s, abs]"),
+            ("recover", if reset { "[s, after reset]" } else { "[s]" }),
+            ("steady err", "[m, rad]"),
+            ("cost", "[m², rad²]"),
+            ("peak ‖τ‖", "[N m]"),
+            ("saturated", "[s]"),
+        ],
+        rows: r
+            .runs
+            .iter()
+            .map(|run| {
+                let s = &run.summary;
+                let name = if s.diverged {
+                    format!("{} (DIVERGED)", s.controller)
+                } else {
+                    s.controller.clone()
+                };
+                vec![
+                    name,
+                    format!("{:.3e}", s.peak_error),
+                    format!("{:.2}", s.peak_error_time),
+                    fmt_opt(s.recovery_time),
+                    format!("{:.3e}", s.steady_state_error),
+                    format!("{:.3e}", s.cost),
+                    format!("{:.3}", s.peak_applied_torque),
+                    format!("{:.3}", s.time_saturated),
+                ]
+            })
+            .collect(),
+    }
 }
 
 fn pose_err(r: &StepRecord) -> f64 {

@@ -8,7 +8,7 @@
 //!   the plant) against the length of the demanding trajectory.
 //!
 //! ```sh
-//! CARGO_TARGET_DIR=/tmp/target-bench cargo bench -p dualctl-sim --bench scaling -- --warm-up-time 1 --measurement-time 3
+//! CARGO_TARGET_DIR=/tmp/target-bench cargo bench -p dualctl-bench --bench scaling -- --warm-up-time 1 --measurement-time 3
 //! CARGO_TARGET_DIR=/tmp/target-bench cargo run --release -p dualctl --example perf_figure
 //! ```
 //!

@@ -3,7 +3,7 @@
 //! peer in `bench/peer/` to replay, and times the same work in Rust.
 //!
 //! ```sh
-//! cargo bench -p dualctl-sim --bench export_trace -- \
+//! cargo bench -p dualctl-bench --bench export_trace -- \
 //!     [--controller ut-dua|ekf-dua] [--steps 400] [--out bench/peer/out/trace-ut-dua.json] [--time SECONDS]
 //! ```
 //!

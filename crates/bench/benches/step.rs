@@ -10,7 +10,7 @@
 //! - `plant/advance`: the RK4 plant over one period.
 //!
 //! ```sh
-//! CARGO_TARGET_DIR=/tmp/target-bench cargo bench -p dualctl-sim --bench step -- --warm-up-time 1 --measurement-time 3
+//! CARGO_TARGET_DIR=/tmp/target-bench cargo bench -p dualctl-bench --bench step -- --warm-up-time 1 --measurement-time 3
 //! ```
 //!
 //! See `docs/perf/README.md` for what each id measures.
