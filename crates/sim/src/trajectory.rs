@@ -20,11 +20,19 @@
 //! Defaults: `v₀ = 0` (start from rest), `v_max = 1 m/s`, `t_r = 5 s`,
 //! `P_v = 12 s`, `κ_max = 1.2 m⁻¹`, `P_κ = 16 s`, 40 s: it accelerates from
 //! rest to about 1 m/s and curves left and right (2.5 times each way).
-//! Its pose is integrated once at construction (RK4, 10 ms nodes) and sampled
-//! by a final RK4 step from the nearest node, to about 1e-10 m.
+//! Its pose is integrated once at construction (RK4, 10 ms nodes, up to
+//! 2 s past its duration) and sampled by a final RK4 step from the nearest
+//! node, to about 1e-10 m. Past the nodes it is integrated on for at most
+//! [`EXTRAPOLATION_LIMIT`]; later than that the reference is at rest where
+//! that left it (`v = ω = 0`), so one sample costs a bounded time whatever
+//! `t` a caller passes (a clock in ms or in epoch seconds cannot hang a loop).
 
 use dualctl_core::math::{atan2, cos, sin, wrap_angle, Pose, PI};
 use dualctl_core::{RefSample, ReferenceTrajectory};
+
+/// How far past its stored nodes the demanding trajectory is integrated
+/// on when sampled (s); later samples are at rest (module docs).
+pub const EXTRAPOLATION_LIMIT: f64 = 60.0;
 
 crate::named_enum! {
     /// The kinds of reference trajectory: four built in, and a spline
@@ -363,6 +371,9 @@ impl ReferenceTrajectory for Trajectory {
         let t = t.max(0.0);
         match self {
             Trajectory::Demanding { params, h, nodes } => {
+                let last = (nodes.len() - 1) as f64 * h;
+                let at_rest = t > last + EXTRAPOLATION_LIMIT;
+                let t = t.min(last + EXTRAPOLATION_LIMIT);
                 let i = ((t / h).floor() as usize).min(nodes.len() - 1);
                 let mut p = nodes[i];
                 let mut ti = i as f64 * h;
@@ -374,7 +385,11 @@ impl ReferenceTrajectory for Trajectory {
                 if t > ti {
                     p = unicycle_rk4(params, &p, ti, t - ti);
                 }
-                let (v, w) = params.velocities(t);
+                let (v, w) = if at_rest {
+                    (0.0, 0.0)
+                } else {
+                    params.velocities(t)
+                };
                 RefSample {
                     pose: Pose::new(p[0], p[1], wrap_angle(p[2])),
                     v,
@@ -518,6 +533,17 @@ mod tests {
         // Sampling past the stored nodes continues smoothly.
         let a = tr.sample(45.0);
         assert!(a.pose.iter().all(|v| v.is_finite()));
+        assert!(a.v > 0.5, "still moving 3 s past the nodes: {}", a.v);
+        // Far past them (a clock in epoch seconds) the reference is at rest
+        // where the extrapolation limit left it, and a sample is cheap
+        // (before, sampling at 1.7e9 s integrated 1.7e11 RK4 steps).
+        let end = 42.0 + EXTRAPOLATION_LIMIT;
+        let far = tr.sample(1.7e9);
+        assert_eq!((far.v, far.omega), (0.0, 0.0));
+        assert_eq!(far.pose, tr.sample(end + 1.0).pose);
+        let near = tr.sample(end);
+        assert!(near.v > 0.5);
+        assert!((far.pose - near.pose).norm() < 1e-9);
         assert_eq!(
             "figure-eight".parse::<TrajectoryKind>(),
             Ok(TrajectoryKind::FigureEight)
