@@ -1,0 +1,393 @@
+"""Type stubs of dualctl's compiled core (``dualctl._dualctl``).
+
+This file is the API contract of the Python package: every public name of
+``dualctl`` is declared here (``dualctl/__init__.py`` re-exports them and adds
+only the pure-Python conveniences ``to_pandas`` and the progress bar).
+
+Units are SI throughout: metres, radians, seconds, newton metres, rad/s for
+wheel speeds, kilograms. Poses are ``(x, y, phi)``; wheel pairs are
+``(right, left)``. Arrays are ``float64`` numpy arrays, always copies.
+
+Every misuse raises a Python exception carrying the Rust core's message
+(``ConfigError`` -- a ``ValueError`` -- for a bad setting; ``ValueError`` for a
+wrong shape or a non-finite number where one is not allowed; ``TypeError`` for
+a wrong type or dtype). A Rust panic never crosses into Python.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Callable, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+_Path = Union[str, "os.PathLike[str]"]
+_Vec = Union[npt.ArrayLike, Sequence[float]]
+
+__version__: str
+
+#: The eight controller kinds, by their command-line / file names:
+#: ``("ekf-hce", "ekf-cau", "ekf-dua", "ut-hce", "ut-cau", "ut-dua", "ntna", "ptna")``.
+KINDS: Tuple[str, ...]
+#: The protection presets of the adaptive controllers: ``("paper", "robust")``.
+SAFETY_PRESETS: Tuple[str, ...]
+#: The column names of ``timeseries.csv`` (and of ``Run.timeseries``), in order.
+TIMESERIES_COLUMNS: Tuple[str, ...]
+#: The column names of ``costs.csv`` (and of ``MonteCarloResult.costs``), in order.
+COSTS_COLUMNS: Tuple[str, ...]
+
+class ConfigError(ValueError):
+    """A rejected setting, with the study layer's message.
+
+    ``str(e)`` is the message the CLI prints, e.g.
+    ``"scenario.toml:12:1: controller.k_d = 3: must be in (-1, 1)"``.
+    """
+
+    #: The key path (``"controller.k_d"``, ``"robot.friction[1]"``), or ``None``.
+    key: Optional[str]
+    #: The rejected value as written, or ``None``.
+    value: Optional[str]
+    #: The allowed range, or ``None``.
+    allowed: Optional[str]
+    #: The scenario file the setting came from (``None`` for a dict or overrides).
+    file: Optional[str]
+
+class Scenario:
+    """A scenario: every setting of a study (the TOML schema of ``dualctl scenario
+    default``), validated with the same ranges and messages as the CLI.
+
+    Immutable: ``with_values`` returns a new scenario.
+    """
+
+    @staticmethod
+    def default() -> Scenario:
+        """The built-in defaults (Section IV-A of the paper)."""
+    @staticmethod
+    def paper_calibrated() -> Scenario:
+        """The calibrated reading of the paper's simulation
+        (``examples/scenarios/paper-calibrated.toml``)."""
+    @staticmethod
+    def from_toml(path: _Path) -> Scenario:
+        """Reads and validates a scenario file.
+
+        Raises ``ConfigError`` naming the file, line, column, key and the
+        allowed range (the CLI's message), ``OSError`` if unreadable.
+        """
+    @staticmethod
+    def from_toml_str(text: str, name: str = "<string>") -> Scenario:
+        """Parses and validates TOML text; errors name ``name`` as the file."""
+    @staticmethod
+    def from_dict(d: Mapping[str, Any]) -> Scenario:
+        """A scenario from a nested dict shaped like the TOML file
+        (``{"trajectory": {"v0": 2.0}, "controller": {"k_d": 0.1}}``);
+        missing keys take their defaults, unknown keys are errors."""
+    def with_values(self, values: Mapping[str, Any]) -> Scenario:
+        """This scenario with keys set by path (``{"trajectory.v0": 1.0,
+        "controller.q1": [1.0, 1.0]}``), validated. Unknown keys and values
+        out of range raise ``ConfigError`` naming the key and range."""
+    def to_toml(self) -> str:
+        """The scenario as a TOML document (``from_toml_str`` reads it back equal)."""
+    def to_dict(self) -> dict[str, Any]:
+        """The scenario as a nested dict (``from_dict`` reads it back equal)."""
+    def robot(self) -> Robot:
+        """The simulated robot (``[robot]``: Table I with its load and friction)."""
+    def nominal(self) -> Robot:
+        """NTNA's nominal model (``[nominal]``)."""
+    def reference(self, t: float) -> np.ndarray:
+        """The reference trajectory at time ``t`` (s):
+        ``[x_r m, y_r m, phi_r rad, v_r m/s, omega_r rad/s]``, shape ``(5,)``."""
+    @property
+    def period(self) -> float:
+        """The control period ``T`` (s), ``controller.period``."""
+    @property
+    def duration(self) -> float:
+        """The run's duration (s): ``trajectory.duration`` or the trajectory's own."""
+    @property
+    def steps(self) -> int:
+        """``k_end``: a run has ``steps + 1`` control instants."""
+    @property
+    def seed(self) -> int:
+        """``simulation.seed``."""
+    @property
+    def neurons(self) -> int:
+        """Hidden neurons ``L`` (``controller.neurons``); ``N = 5 L + 2`` parameters."""
+    def __eq__(self, other: object) -> bool: ...
+
+class Robot:
+    """A differential-drive robot: the parameters of Table I (SI units) and
+    viscous wheel friction. Immutable."""
+
+    def __init__(
+        self,
+        r: float = 0.0625,
+        b: float = 0.2295,
+        d: float = 0.0,
+        m_c: float = 21.0,
+        m_w: float = 1.5,
+        I_c: float = 0.55,
+        I_w: float = 0.0006,
+        I_m: float = 0.01,
+        friction: Tuple[float, float] = (0.25, 0.25),
+    ) -> None:
+        """Validated by the core (``ConfigError`` naming the field and range)."""
+    @staticmethod
+    def neurobot() -> Robot:
+        """Neurobot without load (Table I), friction ``(0.25, 0.25)`` N m s/rad."""
+    @staticmethod
+    def nominal() -> Robot:
+        """The nominal model of the NTNA controller (Section IV-A)."""
+    def with_point_load(self, mass: float, offset: float) -> Robot:
+        """This robot with a point mass ``mass`` kg at ``offset`` m ahead of the axle midpoint."""
+    #: Wheel radius (m).
+    r: float
+    #: Half axle length (m).
+    b: float
+    #: Axle midpoint to centre of mass, forward positive (m).
+    d: float
+    #: Platform mass (kg).
+    m_c: float
+    #: Mass of each wheel (kg).
+    m_w: float
+    #: Platform inertia about its centre of mass (kg m^2).
+    I_c: float
+    #: Wheel inertia about the axle (kg m^2).
+    I_w: float
+    #: Wheel inertia about a diameter (kg m^2).
+    I_m: float
+    #: Viscous friction ``(F_r, F_l)`` (N m s/rad).
+    friction: Tuple[float, float]
+    def to_dict(self) -> dict[str, Any]: ...
+    def __eq__(self, other: object) -> bool: ...
+
+class Diagnostics:
+    """What one control step did (read-only; fields from the core's
+    ``StepDiagnostics``)."""
+
+    #: Estimator update status: ``"not-adaptive"``, ``"first-step"``, ``"ran"``,
+    #: ``"bad-measurement"``, ``"numerical"``, ``"dropped"``, ``"frozen"``,
+    #: ``"gated"``, ``"timing"``, ``"gate-reopened"``, ``"reanchored"``, ``"clipped"``
+    #: (the ``update`` column of timeseries.csv).
+    update: str
+    #: Normalised innovation squared of this step's update attempt, or ``None``.
+    nis: Optional[float]
+    #: The NIS gate in force, or ``None``.
+    nis_gate: Optional[float]
+    #: ``trace(P_{k+1})`` of an adaptive controller, or ``None``.
+    trace_p: Optional[float]
+    #: The innovation ``y_k - yhat_k`` (rad/s), shape ``(2,)``, or ``None``.
+    innovation: Optional[np.ndarray]
+    #: Smallest Cholesky pivot of ``P`` (UKF), or ``None``.
+    p_min_pivot: Optional[float]
+    #: Condition number of the law's 2x2 matrix, or ``None``.
+    gain_condition: Optional[float]
+    #: Flags of this step.
+    measurement_fault: bool
+    law_singular: bool
+    torque_fault: bool
+    gain_suspect: bool
+    covariance_bounded: bool
+    saturated: bool
+    timing_fault: bool
+    resynced: bool
+    hold_expired: bool
+    pose_rejected: bool
+    estimate_reset: bool
+    #: The cumulative fault counters, by the field names of the core's
+    #: ``FaultCounters`` (``bad_measurement``, ``dropped``, ``frozen``, ``gated``,
+    #: ``gate_reopened``, ``numerical``, ``timing``, ``saturated``, ...).
+    counters: dict[str, int]
+    def to_dict(self) -> dict[str, Any]: ...
+
+class Controller:
+    """One of the paper's eight controllers, for a loop you write yourself
+    (your plant, your clock). Not thread-safe to share; one per thread.
+
+    ``Controller(kind, scenario=None, safety=None, seed=None)``:
+    ``kind`` one of ``KINDS``; the settings (gains, estimator, neurons,
+    period, torque limit, NTNA's nominal model, the reference trajectory)
+    come from ``scenario`` (default: ``Scenario.default()``); ``safety``
+    (``"paper"`` or ``"robust"``) overrides ``controller.safety`` (whose
+    default is ``"paper"``); the initial estimate is the prior draw of
+    ``seed`` (default ``simulation.seed``, 0), as in ``simulate``.
+    """
+
+    def __init__(
+        self,
+        kind: str,
+        scenario: Optional[Scenario] = None,
+        safety: Optional[str] = None,
+        seed: Optional[int] = None,
+    ) -> None: ...
+    def step(
+        self,
+        t: float,
+        pose: _Vec,
+        nu_measured: _Vec,
+        reference: Optional[_Vec] = None,
+        *,
+        applied_torque: Optional[_Vec] = None,
+        y: Optional[_Vec] = None,
+    ) -> Tuple[np.ndarray, Diagnostics]:
+        """One control step at time ``t`` (s).
+
+        ``pose``: measured ``(x m, y m, phi rad)``; ``nu_measured``: measured
+        wheel speeds ``(right, left)`` rad/s (NaN = no sample: the controller
+        handles it). ``reference``: ``None`` samples the scenario's trajectory
+        at ``t`` and ``t + T``; otherwise shape ``(2, 5)``: rows ``t`` and
+        ``t + T``, columns ``x_r, y_r, phi_r, v_r, omega_r``.
+        ``applied_torque``: the torque your plant really applied over the last
+        period (N m; default: the last torque this controller returned).
+        ``y``: a direct output measurement ``nu_k - nu_{k-1}`` (rad/s) if your
+        sensor gives it (default: formed from consecutive readings).
+
+        Returns the torque ``(tau_r, tau_l)`` N m to hold until the next step
+        (shape ``(2,)``, always finite) and the step's ``Diagnostics``.
+        """
+    def reset_estimate(
+        self, z: Optional[_Vec] = None, P: Optional[npt.ArrayLike] = None
+    ) -> bool:
+        """Resets the estimate of an adaptive controller to ``(z, P)``
+        (default: its initial ``z_0`` and ``P_0``); ``False`` for NTNA/PTNA."""
+    def reset(self) -> None:
+        """Forgets all history (back to the state before the first step)."""
+    @property
+    def estimate(self) -> Optional[np.ndarray]:
+        """The parameter estimate ``z`` (shape ``(N,)``, a copy), ``None`` for NTNA/PTNA."""
+    @property
+    def covariance(self) -> Optional[np.ndarray]:
+        """The covariance ``P`` (shape ``(N, N)``, a copy), ``None`` for NTNA/PTNA."""
+    @property
+    def kind(self) -> str: ...
+    @property
+    def label(self) -> str:
+        """The paper's name (``"UT-DUA"``)."""
+    @property
+    def period(self) -> float:
+        """The control period ``T`` (s)."""
+    @property
+    def neurons(self) -> int: ...
+    @property
+    def counters(self) -> dict[str, int]: ...
+    @property
+    def scenario(self) -> Scenario: ...
+
+class Plant:
+    """The ideal Lagrangian plant (1)+(5) of the paper, integrated with RK4 and
+    the torque held (zero-order hold), for a controller you write yourself.
+
+    ``Plant(robot, pose=(0, 0, 0), nu=(0, 0), substeps=10)``.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        pose: _Vec = (0.0, 0.0, 0.0),
+        nu: _Vec = (0.0, 0.0),
+        substeps: int = 10,
+    ) -> None: ...
+    @staticmethod
+    def for_scenario(scenario: Optional[Scenario] = None) -> Plant:
+        """The plant ``simulate`` runs: the scenario's robot, substeps, and the
+        start (``p_r(0) - initial_error``, at rest or at the reference's speed)."""
+    def advance(self, torque: _Vec, dt: float) -> None:
+        """Advances the plant by ``dt`` s (> 0) with ``torque`` (N m, finite) held."""
+    @property
+    def state(self) -> Tuple[np.ndarray, np.ndarray]:
+        """``(pose (3,), nu (2,))``: pose (m, m, rad) and true wheel speeds (rad/s)."""
+    @property
+    def pose(self) -> np.ndarray: ...
+    @property
+    def nu(self) -> np.ndarray: ...
+    @property
+    def robot(self) -> Robot: ...
+    def reset(self, pose: _Vec, nu: _Vec = (0.0, 0.0)) -> None: ...
+    def is_sane(self) -> bool:
+        """Whether the state is finite and plausible (``simulate``'s divergence test)."""
+
+class Run:
+    """One closed-loop run (``dualctl simulate``)."""
+
+    kind: str
+    label: str
+    #: ``C(k_end)``, ``inf`` if the run diverged.
+    cost: float
+    #: The cost summed up to the divergence (the cost itself otherwise).
+    partial_cost: float
+    diverged: bool
+    #: When it diverged (s), or ``None``.
+    diverged_at: Optional[float]
+    #: Largest pose error norm (m, rad).
+    max_pose_error: float
+    #: Largest torque norm (N m).
+    max_torque: float
+    #: ``k_end``.
+    steps: int
+    #: The simulated robot.
+    robot: Robot
+    #: Column name (as timeseries.csv) -> numpy array: float64 (NaN for an empty
+    #: cell), int64 for flags and counters, str for ``update``.
+    timeseries: dict[str, np.ndarray]
+    def to_pandas(self) -> Any:
+        """``timeseries`` as a ``pandas.DataFrame`` (pandas imported only here)."""
+
+class MonteCarloResult:
+    """A Monte Carlo study (``dualctl montecarlo``)."""
+
+    trials: int
+    #: Column name (as costs.csv) -> numpy array.
+    costs: dict[str, np.ndarray]
+    #: The contents of stats.json.
+    stats: dict[str, Any]
+    #: Table II as the CLI prints it.
+    table: str
+    wall_seconds: float
+    def to_pandas(self) -> Any:
+        """``costs`` as a ``pandas.DataFrame``."""
+
+class StudyResult:
+    """A what-if study (``dualctl study``)."""
+
+    #: Per point: ``{"values": {factor: level}, "stats": {...}, "costs": {...}}``.
+    points: list[dict[str, Any]]
+    #: The summary the CLI prints.
+    text: str
+    #: The output folder.
+    out: str
+
+def simulate(
+    kind: str,
+    scenario: Optional[Scenario] = None,
+    seed: Optional[int] = None,
+    faults: Sequence[str] = (),
+) -> Run:
+    """One run of controller ``kind`` on ``scenario`` (default: the defaults),
+    bit-identical to ``dualctl simulate``. ``seed`` overrides ``simulation.seed``;
+    ``faults`` are added to the scenario's (``"spike@10,magnitude=40"``, as
+    ``--fault``). Releases the GIL."""
+
+def montecarlo(
+    scenario: Optional[Scenario] = None,
+    trials: Optional[int] = None,
+    seed: Optional[int] = None,
+    threads: Optional[int] = None,
+    progress: bool = False,
+) -> MonteCarloResult:
+    """The Monte Carlo study of Section IV-A2 (every trial runs the eight
+    controllers on one random robot), equal to ``dualctl montecarlo``.
+    ``trials`` overrides ``montecarlo.trials`` (default 500), ``seed``
+    ``simulation.seed``; ``threads`` workers (default: all cores; results do
+    not depend on it). Releases the GIL; Ctrl-C stops between trials with
+    ``KeyboardInterrupt`` (nothing kept); ``progress=True`` shows a tqdm bar
+    if tqdm is installed."""
+
+def study(
+    file: _Path,
+    out: _Path,
+    threads: Optional[int] = None,
+    resume: bool = False,
+    force: bool = False,
+    progress: bool = False,
+) -> StudyResult:
+    """A what-if study file (``examples/studies/*.toml``), run into folder
+    ``out`` exactly as ``dualctl study FILE --out OUT``."""
