@@ -277,69 +277,14 @@ impl RunArgs {
 }
 
 /// Parses and validates a scenario file; errors name the file, line,
-/// column, key and allowed range.
+/// column, key and allowed range
+/// ([`Scenario::from_file_text`]).
 pub fn load_scenario(path: &Path, text: &str) -> Result<Scenario, CliError> {
-    let sc = Scenario::from_toml(text).map_err(|e| {
-        let (line, col) = e.span().map_or((1, 1), |s| line_col(text, s.start));
-        CliError::Usage(format!(
-            "{}:{line}:{col}: {}",
-            path.display(),
-            e.message().trim()
-        ))
-    })?;
-    sc.validate().map_err(|e| located(path, text, &e))?;
-    Ok(sc)
-}
-
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before
-        .rfind('\n')
-        .map_or(before.chars().count(), |i| before[i + 1..].chars().count())
-        + 1;
-    (line, col)
-}
-
-/// The position of `section.key` in the text (its line, or the section's, or
-/// 1:1). An element of a vector key (`controller.q1[0]`, as the core reports
-/// it) is at the line of the vector (`q1 = ...`).
-fn key_position(text: &str, key: &str) -> (usize, usize) {
-    let (section, name) = key.rsplit_once('.').unwrap_or(("", key));
-    // The name without a trailing index suffix `[i]`.
-    let name = match name.strip_suffix(']').and_then(|n| n.rsplit_once('[')) {
-        Some((base, i))
-            if !base.is_empty() && !i.is_empty() && i.bytes().all(|b| b.is_ascii_digit()) =>
-        {
-            base
-        }
-        _ => name,
-    };
-    let mut current = String::new();
-    let mut section_line = None;
-    for (i, line) in text.lines().enumerate() {
-        let t = line.trim_start();
-        if let Some(h) = t.strip_prefix('[') {
-            current = h.split(']').next().unwrap_or("").trim().to_string();
-            if current == section {
-                section_line = Some(i + 1);
-            }
-            continue;
-        }
-        if current == section {
-            if let Some(rest) = t.strip_prefix(name) {
-                if rest.trim_start().starts_with('=') {
-                    return (i + 1, line.len() - t.len() + 1);
-                }
-            }
-        }
-    }
-    (section_line.unwrap_or(1), 1)
+    Scenario::from_file_text(path, text).map_err(|e| CliError::Usage(e.to_string()))
 }
 
 fn located(path: &Path, text: &str, e: &ConfigError) -> CliError {
-    let (line, col) = key_position(text, &e.key);
-    CliError::Usage(format!("{}:{line}:{col}: {}", path.display(), e))
+    CliError::Usage(dualctl_study::config::locate(path, text, e).to_string())
 }
 
 /// The overrides of a robot load given on the command line.

@@ -1357,15 +1357,7 @@ impl Scenario {
 
     /// The parsed faults.
     pub fn faults(&self) -> Result<Vec<Fault>, ConfigError> {
-        self.faults
-            .iter()
-            .map(|f| {
-                f.parse()
-                    .map_err(|e: dualctl_sim::faults::FaultParseError| {
-                        err("faults", format!("\"{f}\""), &e.message)
-                    })
-            })
-            .collect()
+        self.faults.iter().map(|f| parse_fault(f)).collect()
     }
 
     /// The complete default scenario as TOML, every key commented.
@@ -1373,6 +1365,113 @@ impl Scenario {
     pub fn default_toml() -> String {
         DEFAULT_TOML.to_string()
     }
+}
+
+/// A scenario file that does not parse or validate, located in the file:
+/// shown as `FILE:LINE:COLUMN: MESSAGE`, the message every front-end
+/// prints. A rejected value keeps its [`ConfigError`] (key, value, range).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}:{line}:{column}: {message}", path.display())]
+pub struct FileError {
+    /// The file.
+    pub path: std::path::PathBuf,
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+    /// What is wrong (a TOML message, or the [`ConfigError`]'s text).
+    pub message: String,
+    /// The rejected setting, when a value (not the syntax) is wrong.
+    pub config: Option<ConfigError>,
+}
+
+impl Scenario {
+    /// Parses and validates the text of scenario file `path`; an error names
+    /// the file, line, column, key and allowed range ([`FileError`]).
+    pub fn from_file_text(path: &std::path::Path, text: &str) -> Result<Self, FileError> {
+        let sc = Self::from_toml(text).map_err(|e| {
+            let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
+            FileError {
+                path: path.to_path_buf(),
+                line,
+                column,
+                message: e.message().trim().to_string(),
+                config: None,
+            }
+        })?;
+        sc.validate().map_err(|e| locate(path, text, &e))?;
+        Ok(sc)
+    }
+}
+
+/// `e` located in scenario file `path` with text `text`: at the line of its
+/// key (an element `controller.q1[0]` at the line of `q1`), or its
+/// section's, or 1:1.
+#[must_use]
+pub fn locate(path: &std::path::Path, text: &str, e: &ConfigError) -> FileError {
+    let (line, column) = key_position(text, &e.key);
+    FileError {
+        path: path.to_path_buf(),
+        line,
+        column,
+        message: e.to_string(),
+        config: Some(e.clone()),
+    }
+}
+
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before
+        .rfind('\n')
+        .map_or(before.chars().count(), |i| before[i + 1..].chars().count())
+        + 1;
+    (line, col)
+}
+
+/// The position of `section.key` in the text (its line, or the section's, or
+/// 1:1). An element of a vector key (`controller.q1[0]`, as the core reports
+/// it) is at the line of the vector (`q1 = ...`).
+fn key_position(text: &str, key: &str) -> (usize, usize) {
+    let (section, name) = key.rsplit_once('.').unwrap_or(("", key));
+    // The name without a trailing index suffix `[i]`.
+    let name = match name.strip_suffix(']').and_then(|n| n.rsplit_once('[')) {
+        Some((base, i))
+            if !base.is_empty() && !i.is_empty() && i.bytes().all(|b| b.is_ascii_digit()) =>
+        {
+            base
+        }
+        _ => name,
+    };
+    let mut current = String::new();
+    let mut section_line = None;
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim_start();
+        if let Some(h) = t.strip_prefix('[') {
+            current = h.split(']').next().unwrap_or("").trim().to_string();
+            if current == section {
+                section_line = Some(i + 1);
+            }
+            continue;
+        }
+        if current == section {
+            if let Some(rest) = t.strip_prefix(name) {
+                if rest.trim_start().starts_with('=') {
+                    return (i + 1, line.len() - t.len() + 1);
+                }
+            }
+        }
+    }
+    (section_line.unwrap_or(1), 1)
+}
+
+/// Parses one fault specification `KIND@T[,param=value...]` (a scenario's
+/// `faults` entry, the CLI's `--fault`); an error is keyed `faults`.
+pub fn parse_fault(text: &str) -> Result<Fault, ConfigError> {
+    text.parse()
+        .map_err(|e: dualctl_sim::faults::FaultParseError| {
+            err("faults", format!("\"{text}\""), &e.message)
+        })
 }
 
 /// The key a deserialisation message names, if any.
@@ -1388,6 +1487,27 @@ const DEFAULT_TOML: &str = include_str!("default.toml");
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A file's bad value is located at its key's line, keeps the
+    /// [`ConfigError`], and shows as `FILE:LINE:COL: key = v: must be …`.
+    #[test]
+    fn file_errors_are_located_and_keyed() {
+        let p = std::path::Path::new("s.toml");
+        let e = Scenario::from_file_text(p, "[controller]\nperiod = 0.05\nk_d = 3\n").unwrap_err();
+        assert_eq!((e.line, e.column), (3, 1));
+        let c = e.config.clone().unwrap();
+        assert_eq!(c.key, "controller.k_d");
+        assert_eq!(e.to_string(), format!("s.toml:3:1: {c}"));
+        let e = Scenario::from_file_text(p, "[controller]\nnope = 1\n").unwrap_err();
+        assert!(e.config.is_none());
+        assert!(
+            e.to_string()
+                .starts_with("s.toml:2:1: unknown field `nope`"),
+            "{e}"
+        );
+        assert_eq!(parse_fault("boom@1").unwrap_err().key, "faults");
+        assert!(parse_fault("spike@10,magnitude=40").is_ok());
+    }
 
     #[test]
     fn default_text_is_the_default_scenario() {

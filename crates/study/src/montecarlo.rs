@@ -12,6 +12,7 @@ use dualctl_sim::montecarlo::{CostRow, MonteCarlo};
 use dualctl_sim::{NoiseMode, TrajectoryKind};
 use serde::Serialize;
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Instant;
 
 /// The outcome of a Monte Carlo study.
@@ -162,4 +163,84 @@ pub fn run(
         threads,
         warnings: run.warnings,
     })
+}
+
+/// The trials of `plan`'s study in memory, without files (the journal-free
+/// run of a front-end that keeps the rows itself, e.g. Python): the same
+/// rows as [`run`] writes to `costs.csv`, sorted by trial and controller.
+/// `progress(done, total)` after each trial. Once `cancel` is set no
+/// further trial starts and the call returns `Ok(None)` (nothing kept).
+pub fn run_rows(
+    plan: &Plan,
+    threads: Option<usize>,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<Option<Vec<CostRow>>> {
+    use rayon::prelude::*;
+    let study = study(plan);
+    let done = AtomicU64::new(0);
+    progress(0, study.trials);
+    let pool = crate::journal::thread_pool(threads)?;
+    let trials: Vec<Option<Vec<CostRow>>> = pool.install(|| {
+        (0..study.trials)
+            .into_par_iter()
+            .map(|t| {
+                if cancel.load(Ordering::Relaxed) {
+                    return Ok(None);
+                }
+                let rows = study.run_trial(t)?;
+                let n = done.fetch_add(1, Ordering::SeqCst) + 1;
+                progress(n, study.trials);
+                Ok(Some(rows))
+            })
+            .collect::<Result<_>>()
+    })?;
+    if cancel.load(Ordering::SeqCst) {
+        return Ok(None);
+    }
+    let mut rows: Vec<CostRow> = trials.into_iter().flatten().flatten().collect();
+    rows.sort_by_key(|r| (r.trial, r.controller));
+    Ok(Some(rows))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(trials: u64) -> Plan {
+        Scenario::default()
+            .with_values([
+                ("montecarlo.trials", toml::Value::Integer(trials as i64)),
+                ("trajectory.duration", toml::Value::Float(2.0)),
+            ])
+            .unwrap()
+            .build()
+            .unwrap()
+    }
+
+    /// The in-memory rows are the journaled run's (`costs.csv`), whatever the threads.
+    #[test]
+    fn run_rows_equals_the_journaled_run() {
+        let p = plan(3);
+        let d = tempfile::tempdir().unwrap();
+        let out = run(&p, d.path(), Existing::Refuse, Some(2), &|_, _| {}).unwrap();
+        let cancel = AtomicBool::new(false);
+        for threads in [Some(1), Some(2)] {
+            let rows = run_rows(&p, threads, &cancel, &|_, _| {}).unwrap().unwrap();
+            assert_eq!(rows, out.rows);
+        }
+    }
+
+    /// A set cancel flag runs nothing and keeps nothing.
+    #[test]
+    fn run_rows_cancelled_returns_none() {
+        let cancel = AtomicBool::new(true);
+        let calls = AtomicU64::new(0);
+        let r = run_rows(&plan(4), Some(1), &cancel, &|n, _| {
+            calls.fetch_add(n, Ordering::SeqCst);
+        })
+        .unwrap();
+        assert!(r.is_none());
+        assert_eq!(calls.load(Ordering::SeqCst), 0);
+    }
 }

@@ -694,6 +694,37 @@ pub const TIMESERIES_HEADER: [&str; 51] = [
     "n_clipped", "n_pose_rejected", "n_estimate_resets", "n_resyncs", "n_hold_expired",
 ];
 
+/// What a column of `timeseries*.csv` holds, for front-ends that load it
+/// into typed arrays (Python): [`TIMESERIES_KINDS`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColumnKind {
+    /// A float in shortest round-trip form; empty when absent (NaN).
+    Float,
+    /// `0` or `1`.
+    Flag,
+    /// A non-negative integer count.
+    Count,
+    /// A name (the `update` status).
+    Text,
+}
+
+/// The kind of each column of [`TIMESERIES_HEADER`], in order.
+pub const TIMESERIES_KINDS: [ColumnKind; 51] = {
+    use ColumnKind::{Count as C, Flag as B, Float as F, Text as S};
+    [
+        F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, // the run
+        F, F, F, F, B, F, // the plant
+        S, F, F, F, F, B, B, B, B, // the step's health
+        C, C, C, C, C, C, C, C, C, C, C, C, C, C, C, // the counters
+    ]
+};
+
+/// The cells of one `timeseries*.csv` row (see [`TIMESERIES_HEADER`]).
+#[must_use]
+pub fn timeseries_cells(r: &StepRecord) -> [String; 51] {
+    timeseries_row(r)
+}
+
 fn opt(v: Option<f64>) -> String {
     v.map(|x| x.to_string()).unwrap_or_default()
 }
@@ -822,6 +853,36 @@ pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every cell of a real run parses as its column's kind.
+    #[test]
+    fn timeseries_cells_parse_as_their_kinds() {
+        let plan = crate::Scenario::default()
+            .with_values([("trajectory.duration", toml::Value::Float(1.0))])
+            .unwrap()
+            .build()
+            .unwrap();
+        for kind in [
+            dualctl_sim::ControllerKind::UtDua,
+            dualctl_sim::ControllerKind::Ntna,
+        ] {
+            let r = crate::simulate::run(&plan, kind, &[]).unwrap();
+            for rec in &r.records {
+                for (cell, k) in timeseries_cells(rec).iter().zip(TIMESERIES_KINDS) {
+                    match k {
+                        ColumnKind::Float => {
+                            assert!(cell.is_empty() || cell.parse::<f64>().is_ok(), "{cell}")
+                        }
+                        ColumnKind::Flag => assert!(cell == "0" || cell == "1", "{cell}"),
+                        ColumnKind::Count => assert!(cell.parse::<u64>().is_ok(), "{cell}"),
+                        ColumnKind::Text => {
+                            assert!(!cell.is_empty() && cell.parse::<f64>().is_err(), "{cell}")
+                        }
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn an_uncommitted_file_leaves_the_target_and_no_temporary() {

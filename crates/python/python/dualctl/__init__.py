@@ -1,0 +1,142 @@
+"""dualctl: UT/EKF dual adaptive control of mobile robots (Bugeja & Fabri),
+the Rust controllers, plant and studies from Python.
+
+Units are SI throughout (m, rad, s, N m, rad/s, kg); poses are
+``(x, y, phi)`` and wheel pairs ``(right, left)``; arrays are float64 numpy
+copies. The API mirrors the Rust crates and the scenario keys of
+``dualctl scenario default``:
+
+- ``Scenario``: the configuration (``default``, ``from_toml``, ``from_dict``,
+  ``with_values``, ``to_toml``), validated with the CLI's ranges and messages
+  (``ConfigError``, a ``ValueError``).
+- ``Controller(kind, scenario=None)``: one of ``KINDS`` for your own loop;
+  ``step(t, pose, nu_measured)`` -> ``(torque (2,), Diagnostics)``.
+- ``Plant(robot)``: the ideal plant (1)+(5); ``advance(torque, dt)``, ``state``.
+- ``simulate(kind, scenario=None, seed=None, faults=())`` -> ``Run``.
+- ``montecarlo(scenario=None, trials=None, ...)`` -> ``MonteCarloResult``.
+- ``study(file, out)`` -> ``StudyResult`` (the what-if studies).
+
+See ``help(dualctl.Controller)`` and the stub file ``_dualctl.pyi``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+from . import _dualctl
+from ._dualctl import (
+    COSTS_COLUMNS,
+    KINDS,
+    SAFETY_PRESETS,
+    TIMESERIES_COLUMNS,
+    ConfigError,
+    Controller,
+    Diagnostics,
+    MonteCarloResult,
+    Plant,
+    Robot,
+    Run,
+    Scenario,
+    StudyResult,
+    __version__,
+    simulate,
+)
+
+__all__ = [
+    "COSTS_COLUMNS",
+    "KINDS",
+    "SAFETY_PRESETS",
+    "TIMESERIES_COLUMNS",
+    "ConfigError",
+    "Controller",
+    "Diagnostics",
+    "MonteCarloResult",
+    "Plant",
+    "Robot",
+    "Run",
+    "Scenario",
+    "StudyResult",
+    "__version__",
+    "montecarlo",
+    "simulate",
+    "study",
+]
+
+
+class _Bar:
+    """A tqdm bar if tqdm is installed, else nothing."""
+
+    def __init__(self, total: int, desc: str, unit: str) -> None:
+        try:
+            from tqdm.auto import tqdm
+        except ImportError:
+            self._bar = None
+        else:
+            self._bar = tqdm(total=total, desc=desc, unit=unit)
+        self._n = 0
+
+    def __call__(self, done: int) -> None:
+        if self._bar is not None and done > self._n:
+            self._bar.update(done - self._n)
+            self._n = done
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+
+
+def montecarlo(
+    scenario: Optional[Scenario] = None,
+    trials: Optional[int] = None,
+    seed: Optional[int] = None,
+    threads: Optional[int] = None,
+    progress: bool = False,
+) -> MonteCarloResult:
+    """The Monte Carlo study of Section IV-A2, equal to ``dualctl montecarlo``.
+
+    Every trial runs the eight controllers on one random robot (load mass kg,
+    offset m, friction N m s/rad drawn from ``[randomisation]``). ``trials``
+    overrides ``montecarlo.trials`` (default 500), ``seed`` overrides
+    ``simulation.seed`` (default 0); ``threads`` workers (default: all
+    cores; results do not depend on it). Releases the GIL while it runs;
+    Ctrl-C stops it between trials with ``KeyboardInterrupt`` (nothing is
+    kept). ``progress=True`` shows a tqdm bar when tqdm is installed.
+
+    Returns a ``MonteCarloResult``: ``.costs`` (the columns of costs.csv as
+    numpy arrays; cost is the sum of squared pose errors, ``inf`` when
+    diverged), ``.stats`` (the dict of stats.json), ``.table`` (Table II),
+    ``.to_pandas()``.
+    """
+    bar = None
+    if progress:
+        sc = scenario if scenario is not None else Scenario.default()
+        total = trials if trials is not None else sc.to_dict()["montecarlo"]["trials"]
+        bar = _Bar(int(total), "montecarlo", "trials")
+    try:
+        return _dualctl.montecarlo(scenario, trials, seed, threads, bar)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def study(
+    file: Any,
+    out: Any,
+    threads: Optional[int] = None,
+    resume: bool = False,
+    force: bool = False,
+    progress: bool = False,
+) -> StudyResult:
+    """A what-if study file (``examples/studies/*.toml``: factors over scenario
+    keys, a Monte Carlo at each point on the same trials), run into folder
+    ``out`` exactly as ``dualctl study FILE --out OUT`` (journaled;
+    ``resume=True`` continues an interrupted study, ``force=True`` discards
+    the folder's earlier one). Releases the GIL. Returns a ``StudyResult``:
+    ``.points`` (per point its factor values, stats.json dict and costs
+    columns), ``.text`` (the CLI's summary), ``.out``."""
+    bar = _Bar(0, "study", "points") if progress else None
+    try:
+        return _dualctl.study(file, out, threads, resume, force, bar)
+    finally:
+        if bar is not None:
+            bar.close()

@@ -1,0 +1,1579 @@
+//! # dualctl-python
+//!
+//! The `dualctl` Python package's compiled core (`dualctl._dualctl`): the
+//! paper's eight controllers, the ideal plant (1)+(5), one run, the Monte
+//! Carlo study and the what-if studies, as Python classes and functions
+//! with numpy arrays in and out. Its API contract is the stub file
+//! `python/dualctl/_dualctl.pyi`.
+//!
+//! ## What this crate owns, and what it must not do
+//! It converts: Python objects to the study layer's types and back, study
+//! errors to Python exceptions. Every setting is built and validated by
+//! `dualctl_study` (the same [`Scenario`] keys, ranges and messages as the
+//! CLI); every run is `dualctl_study`'s or `dualctl_sim`'s. It keeps no
+//! second copy of a key, a range, a message or a column name. No Rust
+//! panic crosses into Python: every entry point runs under [`guard`].
+#![deny(missing_docs)]
+
+use dualctl_core::math::{Pose, Wheels};
+use dualctl_core::{
+    Controller as _, Measurement, RefSample, ReferenceTrajectory, Robot as CoreRobot, RobotParams,
+    StepDiagnostics, StepInput,
+};
+use dualctl_sim::plant::{Integrator, PlantState};
+use dualctl_sim::run::InitialSpeed;
+use dualctl_sim::{ControllerKind, DynController, Fault, SafetyPreset};
+use dualctl_study::config::{check_threads, parse_fault, FileError, Plan};
+use dualctl_study::write::{timeseries_cells, ColumnKind, TIMESERIES_HEADER, TIMESERIES_KINDS};
+use dualctl_study::{ConfigError as StudyConfigError, Scenario as StudyScenario, StudyError};
+use numpy::{
+    PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
+};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::Duration;
+
+create_exception!(
+    _dualctl,
+    ConfigError,
+    PyValueError,
+    "A rejected setting, with the study layer's message (attributes key, value, allowed, file)."
+);
+
+/// Runs `f`, turning a Rust panic (a bug) into a `RuntimeError` so that it
+/// never crosses into Python as a `PanicException`.
+fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(p) => {
+            let what = p
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".into());
+            Err(PyRuntimeError::new_err(format!(
+                "internal error in dualctl (please report): {what}"
+            )))
+        }
+    }
+}
+
+/// A `ConfigError` exception with its attributes.
+fn config_error(message: String, c: Option<&StudyConfigError>, file: Option<&Path>) -> PyErr {
+    Python::attach(|py| {
+        let e = ConfigError::new_err(message);
+        let v = e.value(py);
+        let _ = v.setattr("key", c.map(|c| c.key.clone()));
+        let _ = v.setattr("value", c.map(|c| c.value.clone()));
+        let _ = v.setattr("allowed", c.map(|c| c.allowed.clone()));
+        let _ = v.setattr("file", file.map(|p| p.display().to_string()));
+        e
+    })
+}
+
+fn from_config(e: StudyConfigError) -> PyErr {
+    config_error(e.to_string(), Some(&e), None)
+}
+
+fn from_core_config(e: dualctl_core::ConfigError) -> PyErr {
+    from_config(StudyConfigError::from_core("robot", e))
+}
+
+fn from_file(e: FileError) -> PyErr {
+    config_error(e.to_string(), e.config.as_ref(), Some(&e.path))
+}
+
+fn from_study(e: StudyError) -> PyErr {
+    match e {
+        StudyError::Config(c) => from_config(c),
+        e @ StudyError::Parse { .. } => {
+            let path = match &e {
+                StudyError::Parse { path, .. } => path.clone(),
+                _ => PathBuf::new(),
+            };
+            config_error(e.to_string(), None, Some(&path))
+        }
+        e @ StudyError::Io { .. } => PyOSError::new_err(e.to_string()),
+        e if e.is_input() => PyValueError::new_err(e.to_string()),
+        e => PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+fn from_sim_config(e: dualctl_core::ConfigError) -> PyErr {
+    from_study(StudyError::from(e))
+}
+
+/// A name of an option enum (case-insensitive), as the CLI parses it.
+fn named<T: std::str::FromStr<Err = dualctl_sim::names::UnknownName>>(s: &str) -> PyResult<T> {
+    s.parse()
+        .map_err(|e: dualctl_sim::names::UnknownName| PyValueError::new_err(e.to_string()))
+}
+
+/// `n` real numbers from a numpy array or a sequence; `what` names them.
+fn reals(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<[f64; 3]> {
+    let mut out = [0.0; 3];
+    if let Ok(a) = obj.cast::<PyArray1<f64>>() {
+        let ro = a.readonly();
+        let s = ro
+            .as_slice()
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        if s.len() != n {
+            return Err(PyValueError::new_err(format!(
+                "{what}: expected shape ({n},), got shape ({},)",
+                s.len()
+            )));
+        }
+        out[..n].copy_from_slice(s);
+        return Ok(out);
+    }
+    if let Ok(a) = obj.cast::<PyUntypedArray>() {
+        let kind = a.dtype().kind();
+        if !matches!(kind, b'f' | b'i' | b'u' | b'b') {
+            return Err(PyTypeError::new_err(format!(
+                "{what}: expected real numbers, got an array of dtype {}",
+                a.dtype()
+            )));
+        }
+        if a.shape() != [n] {
+            return Err(PyValueError::new_err(format!(
+                "{what}: expected shape ({n},), got shape {:?}",
+                a.shape()
+            )));
+        }
+        let f = obj.call_method1("astype", ("float64",))?;
+        return reals(&f, n, what);
+    }
+    if obj.is_instance_of::<PyString>() {
+        return Err(PyTypeError::new_err(format!(
+            "{what}: expected {n} real numbers, got a str"
+        )));
+    }
+    let v: Vec<f64> = obj.extract().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{what}: expected {n} real numbers, got {}",
+            obj.get_type()
+                .name()
+                .map(|s| s.to_string())
+                .unwrap_or_else(|_| "?".into())
+        ))
+    })?;
+    if v.len() != n {
+        return Err(PyValueError::new_err(format!(
+            "{what}: expected {n} values, got {}",
+            v.len()
+        )));
+    }
+    out[..n].copy_from_slice(&v);
+    Ok(out)
+}
+
+fn wheels(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Wheels> {
+    let v = reals(obj, 2, what)?;
+    Ok(Wheels::new(v[0], v[1]))
+}
+
+fn pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Pose> {
+    let v = reals(obj, 3, what)?;
+    Ok(Pose::new(v[0], v[1], v[2]))
+}
+
+/// A finite number, or a `ValueError` naming it and its range.
+fn finite(v: f64, what: &str, allowed: &str) -> PyResult<f64> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(PyValueError::new_err(format!(
+            "{what} = {v}: must be {allowed}"
+        )))
+    }
+}
+
+/// A Python value as a TOML value (dict, list, bool, int, float, str).
+fn to_toml(obj: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
+    if obj.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(obj.extract()?));
+    }
+    if obj.is_instance_of::<PyInt>() {
+        let i: i64 = obj.extract().map_err(|_| {
+            from_config(StudyConfigError {
+                key: key.into(),
+                value: obj.to_string(),
+                allowed: "an integer that fits in 64 bits".into(),
+            })
+        })?;
+        return Ok(toml::Value::Integer(i));
+    }
+    if obj.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(obj.extract()?));
+    }
+    if let Ok(s) = obj.cast::<PyString>() {
+        return Ok(toml::Value::String(s.extract::<String>()?));
+    }
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let mut t = toml::map::Map::new();
+        for (k, v) in d.iter() {
+            let k: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err(format!("{key}: keys must be str")))?;
+            let sub = if key.is_empty() {
+                k.clone()
+            } else {
+                format!("{key}.{k}")
+            };
+            t.insert(k, to_toml(&v, &sub)?);
+        }
+        return Ok(toml::Value::Table(t));
+    }
+    if let Ok(a) = obj.cast::<PyUntypedArray>() {
+        let l = a.call_method0("tolist")?;
+        return to_toml(&l, key);
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        let items: Vec<Bound<'_, PyAny>> = obj.extract()?;
+        return items
+            .iter()
+            .enumerate()
+            .map(|(i, v)| to_toml(v, &format!("{key}[{i}]")))
+            .collect::<PyResult<Vec<_>>>()
+            .map(toml::Value::Array);
+    }
+    // numpy scalars and other numbers.
+    if let Ok(f) = obj.extract::<f64>() {
+        return Ok(toml::Value::Float(f));
+    }
+    Err(PyTypeError::new_err(format!(
+        "{key}: a {} is not a scenario value (bool, int, float, str, list or dict)",
+        obj.get_type()
+            .name()
+            .map(|s| s.to_string())
+            .unwrap_or_default()
+    )))
+}
+
+/// A JSON value as a Python object (via `json.loads`, exact for floats).
+fn json_to_py<'py>(py: Python<'py>, v: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(v).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+// ---------------------------------------------------------------- Scenario
+
+/// A scenario: every setting of a study (the TOML schema of `dualctl
+/// scenario default`), validated with the same ranges and messages as the
+/// CLI. Immutable: `with_values` returns a new scenario.
+#[pyclass(module = "dualctl._dualctl", frozen, eq)]
+#[derive(Clone, PartialEq)]
+pub struct Scenario {
+    inner: StudyScenario,
+}
+
+impl Scenario {
+    fn plan(&self) -> PyResult<Plan> {
+        self.inner.build().map_err(from_config)
+    }
+
+    fn of(s: Option<&Scenario>) -> StudyScenario {
+        s.map(|s| s.inner.clone()).unwrap_or_default()
+    }
+}
+
+fn validated(sc: StudyScenario) -> PyResult<Scenario> {
+    sc.validate().map_err(from_config)?;
+    Ok(Scenario { inner: sc })
+}
+
+#[pymethods]
+impl Scenario {
+    /// The built-in defaults (Section IV-A of the paper).
+    #[staticmethod]
+    fn default() -> Self {
+        Self {
+            inner: StudyScenario::default(),
+        }
+    }
+
+    /// The calibrated reading of the paper's simulation
+    /// (examples/scenarios/paper-calibrated.toml).
+    #[staticmethod]
+    fn paper_calibrated() -> Self {
+        Self {
+            inner: StudyScenario::paper_calibrated(),
+        }
+    }
+
+    /// Reads and validates a scenario file; ConfigError names the file,
+    /// line, column, key and allowed range (the CLI's message).
+    #[staticmethod]
+    fn from_toml(path: PathBuf) -> PyResult<Self> {
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            PyOSError::new_err(format!("cannot read scenario '{}': {e}", path.display()))
+        })?;
+        guard(|| {
+            StudyScenario::from_file_text(&path, &text)
+                .map(|inner| Self { inner })
+                .map_err(from_file)
+        })
+    }
+
+    /// Parses and validates TOML text; errors name `name` as the file.
+    #[staticmethod]
+    #[pyo3(signature = (text, name = "<string>"))]
+    fn from_toml_str(text: &str, name: &str) -> PyResult<Self> {
+        guard(|| {
+            StudyScenario::from_file_text(Path::new(name), text)
+                .map(|inner| Self { inner })
+                .map_err(from_file)
+        })
+    }
+
+    /// A scenario from a nested dict shaped like the TOML file; missing keys
+    /// take their defaults, unknown keys are errors.
+    #[staticmethod]
+    fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let v = to_toml(d.as_any(), "")?;
+        // Through the TOML text, so that the messages are a file's.
+        let text = toml::to_string(&v).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        guard(|| {
+            StudyScenario::from_file_text(Path::new("<dict>"), &text)
+                .map(|inner| Self { inner })
+                .map_err(from_file)
+        })
+    }
+
+    /// This scenario with keys set by path ({"trajectory.v0": 1.0}),
+    /// validated; unknown keys and values out of range raise ConfigError
+    /// naming the key and range.
+    fn with_values(&self, values: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let mut pairs: Vec<(String, toml::Value)> = Vec::new();
+        for (k, v) in values.iter() {
+            let k: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err("with_values: keys must be str"))?;
+            let tv = to_toml(&v, &k)?;
+            pairs.push((k, tv));
+        }
+        guard(|| {
+            let sc = self
+                .inner
+                .with_values(pairs.iter().map(|(k, v)| (k.as_str(), v.clone())))
+                .map_err(from_config)?;
+            validated(sc)
+        })
+    }
+
+    /// The scenario as a TOML document.
+    fn to_toml(&self) -> PyResult<String> {
+        toml::to_string(&self.inner).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
+    /// The scenario as a nested dict (from_dict reads it back equal).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.inner)
+    }
+
+    /// The simulated robot ([robot]).
+    fn robot(&self) -> PyResult<Robot> {
+        Ok(Robot {
+            inner: self.inner.robot().map_err(from_config)?,
+        })
+    }
+
+    /// NTNA's nominal model ([nominal]).
+    fn nominal(&self) -> PyResult<Robot> {
+        Ok(Robot {
+            inner: self.inner.nominal().map_err(from_config)?,
+        })
+    }
+
+    /// The reference at time t (s): [x_r m, y_r m, phi_r rad, v_r m/s,
+    /// omega_r rad/s].
+    fn reference<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        finite(t, "t", "a finite time in s")?;
+        let traj = self.inner.trajectory().map_err(from_config)?;
+        let r = traj.sample(t);
+        Ok(PyArray1::from_slice(
+            py,
+            &[r.pose[0], r.pose[1], r.pose[2], r.v, r.omega],
+        ))
+    }
+
+    /// The control period T (s).
+    #[getter]
+    fn period(&self) -> f64 {
+        self.inner.controller.period
+    }
+
+    /// The run's duration (s).
+    #[getter]
+    fn duration(&self) -> PyResult<f64> {
+        Ok(self.plan()?.sim.duration)
+    }
+
+    /// k_end: a run has steps + 1 control instants.
+    #[getter]
+    fn steps(&self) -> PyResult<usize> {
+        let p = self.plan()?;
+        dualctl_sim::session::step_count(p.sim.period, p.sim.duration).map_err(from_sim_config)
+    }
+
+    /// simulation.seed.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.inner.simulation.seed
+    }
+
+    /// Hidden neurons L (N = 5 L + 2 parameters).
+    #[getter]
+    fn neurons(&self) -> usize {
+        self.inner.controller.neurons
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario(trajectory={}, period={}, neurons={}, seed={})",
+            self.inner.trajectory.kind,
+            self.inner.controller.period,
+            self.inner.controller.neurons,
+            self.inner.simulation.seed
+        )
+    }
+}
+
+// ------------------------------------------------------------------- Robot
+
+/// A differential-drive robot: the parameters of Table I (m, kg, kg m^2)
+/// and viscous wheel friction (N m s/rad). Immutable.
+#[pyclass(module = "dualctl._dualctl", frozen, eq)]
+#[derive(Clone, PartialEq)]
+pub struct Robot {
+    inner: CoreRobot,
+}
+
+#[pymethods]
+impl Robot {
+    #[new]
+    #[allow(non_snake_case, clippy::too_many_arguments)]
+    #[pyo3(signature = (r=0.0625, b=0.2295, d=0.0, m_c=21.0, m_w=1.5, I_c=0.55, I_w=0.0006, I_m=0.01, friction=(0.25, 0.25)))]
+    fn new(
+        r: f64,
+        b: f64,
+        d: f64,
+        m_c: f64,
+        m_w: f64,
+        I_c: f64,
+        I_w: f64,
+        I_m: f64,
+        friction: (f64, f64),
+    ) -> PyResult<Self> {
+        let params = RobotParams {
+            r,
+            b,
+            d,
+            m_c,
+            m_w,
+            I_c,
+            I_w,
+            I_m,
+        };
+        params.validate().map_err(from_core_config)?;
+        let friction = dualctl_core::Friction::new(friction.0, friction.1)
+            .map_err(|e| from_config(StudyConfigError::from_core("robot", e)))?;
+        Ok(Self {
+            inner: CoreRobot { params, friction },
+        })
+    }
+
+    /// Neurobot without load (Table I).
+    #[staticmethod]
+    fn neurobot() -> Self {
+        Self {
+            inner: StudyScenario::default()
+                .robot()
+                .unwrap_or_else(|_| CoreRobot::nominal()),
+        }
+    }
+
+    /// The nominal model of the NTNA controller (Section IV-A).
+    #[staticmethod]
+    fn nominal() -> Self {
+        Self {
+            inner: CoreRobot::nominal(),
+        }
+    }
+
+    /// This robot with a point mass `mass` kg at `offset` m ahead of the
+    /// axle midpoint.
+    fn with_point_load(&self, mass: f64, offset: f64) -> PyResult<Self> {
+        let params = self
+            .inner
+            .params
+            .with_point_load(mass, offset)
+            .map_err(from_core_config)?;
+        Ok(Self {
+            inner: CoreRobot {
+                params,
+                friction: self.inner.friction,
+            },
+        })
+    }
+
+    /// Wheel radius (m).
+    #[getter]
+    fn r(&self) -> f64 {
+        self.inner.params.r
+    }
+    /// Half axle length (m).
+    #[getter]
+    fn b(&self) -> f64 {
+        self.inner.params.b
+    }
+    /// Axle midpoint to centre of mass, forward positive (m).
+    #[getter]
+    fn d(&self) -> f64 {
+        self.inner.params.d
+    }
+    /// Platform mass (kg).
+    #[getter]
+    fn m_c(&self) -> f64 {
+        self.inner.params.m_c
+    }
+    /// Mass of each wheel (kg).
+    #[getter]
+    fn m_w(&self) -> f64 {
+        self.inner.params.m_w
+    }
+    /// Platform inertia about its centre of mass (kg m^2).
+    #[getter]
+    #[allow(non_snake_case)]
+    fn I_c(&self) -> f64 {
+        self.inner.params.I_c
+    }
+    /// Wheel inertia about the axle (kg m^2).
+    #[getter]
+    #[allow(non_snake_case)]
+    fn I_w(&self) -> f64 {
+        self.inner.params.I_w
+    }
+    /// Wheel inertia about a diameter (kg m^2).
+    #[getter]
+    #[allow(non_snake_case)]
+    fn I_m(&self) -> f64 {
+        self.inner.params.I_m
+    }
+    /// Viscous friction (F_r, F_l) (N m s/rad).
+    #[getter]
+    fn friction(&self) -> (f64, f64) {
+        let f = self.inner.friction;
+        (f.right, f.left)
+    }
+
+    /// The robot as a dict (the fields of run.json's robot).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &dualctl_study::write::RobotJson::from(&self.inner))
+    }
+
+    fn __repr__(&self) -> String {
+        let p = &self.inner.params;
+        let (fr, fl) = self.friction();
+        format!(
+            "Robot(r={}, b={}, d={}, m_c={}, m_w={}, I_c={}, I_w={}, I_m={}, friction=({fr}, {fl}))",
+            p.r, p.b, p.d, p.m_c, p.m_w, p.I_c, p.I_w, p.I_m
+        )
+    }
+}
+
+// ------------------------------------------------------------- Diagnostics
+
+/// What one control step did (read-only; the core's StepDiagnostics).
+#[pyclass(module = "dualctl._dualctl", frozen)]
+pub struct Diagnostics {
+    d: StepDiagnostics,
+}
+
+#[pymethods]
+impl Diagnostics {
+    /// The estimator's update status (the `update` column of timeseries.csv).
+    #[getter]
+    fn update(&self) -> &'static str {
+        self.d.update.name()
+    }
+    /// Normalised innovation squared of this step's update attempt.
+    #[getter]
+    fn nis(&self) -> Option<f64> {
+        self.d.nis
+    }
+    /// The NIS gate in force.
+    #[getter]
+    fn nis_gate(&self) -> Option<f64> {
+        self.d.nis_gate
+    }
+    /// trace(P_{k+1}) of an adaptive controller.
+    #[getter]
+    fn trace_p(&self) -> Option<f64> {
+        self.d.trace_p
+    }
+    /// The innovation y_k - yhat_k (rad/s), shape (2,).
+    #[getter]
+    fn innovation<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.d
+            .innovation
+            .map(|i| PyArray1::from_slice(py, &[i[0], i[1]]))
+    }
+    /// Smallest Cholesky pivot of P (UKF).
+    #[getter]
+    fn p_min_pivot(&self) -> Option<f64> {
+        self.d.p_min_pivot
+    }
+    /// Condition number of the law's 2x2 matrix.
+    #[getter]
+    fn gain_condition(&self) -> Option<f64> {
+        self.d.gain_condition
+    }
+    /// The measurement was rejected and replaced by a prediction.
+    #[getter]
+    fn measurement_fault(&self) -> bool {
+        self.d.measurement_fault
+    }
+    /// The law's 2x2 system was singular (minimum-norm solution used).
+    #[getter]
+    fn law_singular(&self) -> bool {
+        self.d.law_singular
+    }
+    /// The torque came out non-finite and was replaced by zero.
+    #[getter]
+    fn torque_fault(&self) -> bool {
+        self.d.torque_fault
+    }
+    /// The gain estimate was not positive definite.
+    #[getter]
+    fn gain_suspect(&self) -> bool {
+        self.d.gain_suspect
+    }
+    /// The covariance was bounded or repaired this step.
+    #[getter]
+    fn covariance_bounded(&self) -> bool {
+        self.d.covariance_bounded
+    }
+    /// The torque was saturated to the limit.
+    #[getter]
+    fn saturated(&self) -> bool {
+        self.d.saturated
+    }
+    /// The sample time was bad.
+    #[getter]
+    fn timing_fault(&self) -> bool {
+        self.d.timing_fault
+    }
+    /// The controller re-anchored on a new clock.
+    #[getter]
+    fn resynced(&self) -> bool {
+        self.d.resynced
+    }
+    /// The held torque passed the hold timeout (zero torque).
+    #[getter]
+    fn hold_expired(&self) -> bool {
+        self.d.hold_expired
+    }
+    /// The pose reading was rejected.
+    #[getter]
+    fn pose_rejected(&self) -> bool {
+        self.d.pose_rejected
+    }
+    /// The estimate left its sane bounds and was reset to the prior.
+    #[getter]
+    fn estimate_reset(&self) -> bool {
+        self.d.estimate_reset
+    }
+    /// The cumulative fault counters (the core's FaultCounters fields).
+    #[getter]
+    fn counters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.d.counters)
+    }
+    /// Every field as a dict.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.d)
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Diagnostics(update={:?}, nis={}, trace_p={})",
+            self.d.update.name(),
+            py_opt(self.d.nis),
+            py_opt(self.d.trace_p)
+        )
+    }
+}
+
+fn py_opt(v: Option<f64>) -> String {
+    v.map_or_else(|| "None".into(), |x| x.to_string())
+}
+
+// -------------------------------------------------------------- Controller
+
+/// One of the paper's eight controllers, for a loop you write yourself.
+///
+/// Controller(kind, scenario=None, safety=None, seed=None): kind one of
+/// KINDS; settings, period and reference trajectory from scenario
+/// (default Scenario.default()); safety ("paper" or "robust") overrides
+/// controller.safety (default "paper"); the initial estimate is the prior
+/// draw of seed (default simulation.seed), as in simulate.
+///
+/// step(t, pose, nu_measured, reference=None) -> (torque, Diagnostics):
+/// t in s, pose (x m, y m, phi rad), nu_measured (right, left) rad/s;
+/// returns the torque (tau_r, tau_l) N m to hold until the next step.
+#[pyclass(module = "dualctl._dualctl")]
+pub struct Controller {
+    inner: DynController,
+    kind: ControllerKind,
+    plan: Plan,
+    z0: Vec<f64>,
+    p0: Vec<f64>,
+    last_torque: Option<Wheels>,
+}
+
+#[pymethods]
+impl Controller {
+    #[new]
+    #[pyo3(signature = (kind, scenario = None, safety = None, seed = None))]
+    fn new(
+        kind: &str,
+        scenario: Option<&Scenario>,
+        safety: Option<&str>,
+        seed: Option<u64>,
+    ) -> PyResult<Self> {
+        let kind: ControllerKind = named(kind)?;
+        let mut sc = Scenario::of(scenario);
+        if let Some(s) = safety {
+            sc.controller.safety = named::<SafetyPreset>(s)?;
+        }
+        if let Some(s) = seed {
+            sc.simulation.seed = s;
+        }
+        guard(|| {
+            let plan = sc.build().map_err(from_config)?;
+            let inner =
+                DynController::build_seeded(kind, &plan.settings, &plan.robot, plan.sim.seed)
+                    .map_err(from_sim_config)?;
+            let (z0, p0) = inner
+                .estimate()
+                .map(|(z, p)| (z.to_vec(), p.to_vec()))
+                .unwrap_or_default();
+            Ok(Self {
+                inner,
+                kind,
+                plan,
+                z0,
+                p0,
+                last_torque: None,
+            })
+        })
+    }
+
+    /// One control step at time t (s). pose: measured (x m, y m, phi rad);
+    /// nu_measured: measured wheel speeds (right, left) rad/s (NaN: no
+    /// sample). reference: None samples the scenario's trajectory at t and
+    /// t + T, else shape (2, 5): rows t and t + T, columns x_r, y_r, phi_r,
+    /// v_r, omega_r. applied_torque: the torque really applied over the
+    /// last period (N m; default: the last torque returned). y: a direct
+    /// output measurement nu_k - nu_{k-1} (rad/s). Returns the torque
+    /// (tau_r, tau_l) N m, shape (2,), always finite, and the Diagnostics.
+    #[pyo3(signature = (t, pose, nu_measured, reference = None, *, applied_torque = None, y = None))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        pose: &Bound<'py, PyAny>,
+        nu_measured: &Bound<'py, PyAny>,
+        reference: Option<&Bound<'py, PyAny>>,
+        applied_torque: Option<&Bound<'py, PyAny>>,
+        y: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Diagnostics)> {
+        let p = self::pose(pose, "pose")?;
+        let nu = wheels(nu_measured, "nu_measured")?;
+        let (now, next) = match reference {
+            None => {
+                if !t.is_finite() {
+                    return Err(PyValueError::new_err(format!(
+                        "t = {t}: must be a finite time in s to sample the scenario's reference"
+                    )));
+                }
+                (
+                    self.plan.trajectory.sample(t),
+                    self.plan.trajectory.sample(t + self.plan.settings.period),
+                )
+            }
+            Some(r) => reference_rows(r)?,
+        };
+        let applied = match applied_torque {
+            Some(a) => Some(wheels(a, "applied_torque")?),
+            None => self.last_torque,
+        };
+        let y = y.map(|v| wheels(v, "y")).transpose()?;
+        let input = StepInput {
+            measurement: Measurement { pose: p, nu, y },
+            reference_now: now,
+            reference_next: next,
+            applied_torque: applied,
+        };
+        let out = guard(|| Ok(self.inner.step_at(t, &input)))?;
+        self.last_torque = Some(out.torque);
+        Ok((
+            PyArray1::from_slice(py, &[out.torque[0], out.torque[1]]),
+            Diagnostics { d: out.diagnostics },
+        ))
+    }
+
+    /// Resets the estimate of an adaptive controller to (z, P) (default:
+    /// its initial z_0 and P_0); False for NTNA and PTNA.
+    #[pyo3(signature = (z = None, P = None))]
+    #[allow(non_snake_case)]
+    fn reset_estimate(
+        &mut self,
+        z: Option<&Bound<'_, PyAny>>,
+        P: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<bool> {
+        if self.z0.is_empty() {
+            return Ok(false);
+        }
+        let n = self.z0.len();
+        let z = match z {
+            Some(z) => vector(z, n, "z")?,
+            None => self.z0.clone(),
+        };
+        let p = match P {
+            Some(p) => matrix(p, n, "P")?,
+            None => self.p0.clone(),
+        };
+        if let Some(bad) = z.iter().chain(p.iter()).find(|v| !v.is_finite()) {
+            return Err(PyValueError::new_err(format!(
+                "reset_estimate: {bad} is not finite (z and P must be finite)"
+            )));
+        }
+        guard(|| self.inner.reset_estimate(&z, &p).map_err(from_sim_config))
+    }
+
+    /// Forgets all history (back to the state before the first step).
+    fn reset(&mut self) {
+        self.inner.reset();
+        self.last_torque = None;
+    }
+
+    /// The parameter estimate z (shape (N,), a copy); None for NTNA/PTNA.
+    #[getter]
+    fn estimate<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.inner
+            .estimate()
+            .map(|(z, _)| PyArray1::from_slice(py, z))
+    }
+
+    /// The covariance P (shape (N, N), a copy); None for NTNA/PTNA.
+    #[getter]
+    fn covariance<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
+        let Some((z, p)) = self.inner.estimate() else {
+            return Ok(None);
+        };
+        let n = z.len();
+        // Column-major N x N; P is symmetric but copy it exactly.
+        let rows: Vec<Vec<f64>> = (0..n)
+            .map(|i| (0..n).map(|j| p[j * n + i]).collect())
+            .collect();
+        PyArray2::from_vec2(py, &rows)
+            .map(Some)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
+    /// The kind's name ("ut-dua").
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.kind.name()
+    }
+    /// The paper's name ("UT-DUA").
+    #[getter]
+    fn label(&self) -> &'static str {
+        self.kind.label()
+    }
+    /// The control period T (s).
+    #[getter]
+    fn period(&self) -> f64 {
+        self.plan.settings.period
+    }
+    /// Hidden neurons L.
+    #[getter]
+    fn neurons(&self) -> usize {
+        self.inner.neurons()
+    }
+    /// The cumulative fault counters.
+    #[getter]
+    fn counters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, self.inner.counters())
+    }
+    /// The scenario it was built from.
+    #[getter]
+    fn scenario(&self) -> Scenario {
+        Scenario {
+            inner: self.plan.scenario.clone(),
+        }
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Controller({:?}, neurons={}, period={})",
+            self.kind.name(),
+            self.inner.neurons(),
+            self.plan.settings.period
+        )
+    }
+}
+
+fn reference_rows(r: &Bound<'_, PyAny>) -> PyResult<(RefSample, RefSample)> {
+    let flat = r.call_method0("__iter__").ok().and_then(|_| {
+        let rows: Option<Vec<Bound<'_, PyAny>>> = r.extract().ok();
+        rows
+    });
+    let rows = flat.ok_or_else(|| {
+        PyTypeError::new_err("reference: expected shape (2, 5): rows t and t + T, columns x_r, y_r, phi_r, v_r, omega_r")
+    })?;
+    if rows.len() != 2 {
+        return Err(PyValueError::new_err(format!(
+            "reference: expected shape (2, 5), got {} rows",
+            rows.len()
+        )));
+    }
+    let row = |o: &Bound<'_, PyAny>| -> PyResult<RefSample> {
+        let v = vector(o, 5, "reference row")?;
+        Ok(RefSample {
+            pose: Pose::new(v[0], v[1], v[2]),
+            v: v[3],
+            omega: v[4],
+        })
+    };
+    Ok((row(&rows[0])?, row(&rows[1])?))
+}
+
+/// `n` real numbers (any length check included).
+fn vector(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<f64>> {
+    if let Ok(a) = obj.cast::<PyUntypedArray>() {
+        let kind = a.dtype().kind();
+        if !matches!(kind, b'f' | b'i' | b'u' | b'b') {
+            return Err(PyTypeError::new_err(format!(
+                "{what}: expected real numbers, got an array of dtype {}",
+                a.dtype()
+            )));
+        }
+        if a.shape() != [n] {
+            return Err(PyValueError::new_err(format!(
+                "{what}: expected shape ({n},), got shape {:?}",
+                a.shape()
+            )));
+        }
+        return obj
+            .call_method1("astype", ("float64",))?
+            .call_method0("tolist")?
+            .extract();
+    }
+    let v: Vec<f64> = obj
+        .extract()
+        .map_err(|_| PyTypeError::new_err(format!("{what}: expected {n} real numbers")))?;
+    if v.len() != n {
+        return Err(PyValueError::new_err(format!(
+            "{what}: expected {n} values, got {}",
+            v.len()
+        )));
+    }
+    Ok(v)
+}
+
+/// An `n x n` matrix, returned column-major.
+fn matrix(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<f64>> {
+    let np = obj.py().import("numpy")?;
+    let a = np.call_method1("asarray", (obj, "float64")).map_err(|_| {
+        PyTypeError::new_err(format!(
+            "{what}: expected an {n} x {n} array of real numbers"
+        ))
+    })?;
+    let shape: Vec<usize> = a.getattr("shape")?.extract()?;
+    if shape != [n, n] {
+        return Err(PyValueError::new_err(format!(
+            "{what}: expected shape ({n}, {n}), got shape {shape:?}"
+        )));
+    }
+    // Fortran order is column-major.
+    a.call_method1("flatten", ("F",))?
+        .call_method0("tolist")?
+        .extract()
+}
+
+// ------------------------------------------------------------------- Plant
+
+/// The ideal Lagrangian plant (1)+(5), integrated with RK4 and the torque
+/// held: Plant(robot, pose=(0, 0, 0), nu=(0, 0), substeps=10). Pose in
+/// (m, m, rad), wheel speeds (right, left) in rad/s.
+#[pyclass(module = "dualctl._dualctl")]
+pub struct Plant {
+    robot: CoreRobot,
+    integrator: Integrator,
+    state: PlantState,
+    divergence_speed: f64,
+}
+
+fn plant_state(p: Pose, nu: Wheels) -> PyResult<PlantState> {
+    for v in p.iter().chain(nu.iter()) {
+        finite(*v, "plant state", "finite")?;
+    }
+    let mut s = PlantState { pose: p, nu };
+    s.pose[2] = dualctl_core::math::wrap_angle(s.pose[2]);
+    Ok(s)
+}
+
+#[pymethods]
+impl Plant {
+    #[new]
+    #[pyo3(signature = (robot, pose = None, nu = None, substeps = 10))]
+    fn new(
+        robot: &Robot,
+        pose: Option<&Bound<'_, PyAny>>,
+        nu: Option<&Bound<'_, PyAny>>,
+        substeps: usize,
+    ) -> PyResult<Self> {
+        let p = pose
+            .map(|p| self::pose(p, "pose"))
+            .transpose()?
+            .unwrap_or_else(Pose::zeros);
+        let n = nu
+            .map(|n| wheels(n, "nu"))
+            .transpose()?
+            .unwrap_or_else(Wheels::zeros);
+        let sc = StudyScenario::default()
+            .with_values([("simulation.substeps", toml::Value::Integer(substeps as i64))])
+            .map_err(from_config)?;
+        sc.validate().map_err(from_config)?;
+        Ok(Self {
+            robot: robot.inner,
+            integrator: Integrator { substeps },
+            state: plant_state(p, n)?,
+            divergence_speed: sc.simulation.divergence_speed,
+        })
+    }
+
+    /// The plant simulate runs: the scenario's robot and substeps, starting
+    /// at p_r(0) - initial_error, at rest or at the reference's speed.
+    #[staticmethod]
+    #[pyo3(signature = (scenario = None))]
+    fn for_scenario(scenario: Option<&Scenario>) -> PyResult<Self> {
+        let plan = Scenario::of(scenario).build().map_err(from_config)?;
+        let r0 = plan.trajectory.sample(0.0);
+        let nu = match plan.sim.initial_speed {
+            InitialSpeed::Rest => Wheels::zeros(),
+            InitialSpeed::Reference => plan.robot.params.wheel_speeds(r0.v, r0.omega),
+        };
+        Ok(Self {
+            robot: plan.robot,
+            integrator: plan.sim.integrator,
+            state: plant_state(r0.pose - plan.sim.initial_error, nu)?,
+            divergence_speed: plan.sim.divergence_speed,
+        })
+    }
+
+    /// Advances the plant by dt s (> 0) with torque (tau_r, tau_l) N m held.
+    fn advance(&mut self, torque: &Bound<'_, PyAny>, dt: f64) -> PyResult<()> {
+        let tau = wheels(torque, "torque")?;
+        for v in tau.iter() {
+            finite(*v, "torque", "finite (N m)")?;
+        }
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(PyValueError::new_err(format!(
+                "dt = {dt}: must be > 0 s and finite"
+            )));
+        }
+        let next = guard(|| Ok(self.integrator.advance(&self.robot, &self.state, &tau, dt)))?;
+        self.state = next;
+        Ok(())
+    }
+
+    /// (pose (3,), nu (2,)): pose (m, m, rad) and true wheel speeds (rad/s).
+    #[getter]
+    fn state<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        (self.pose(py), self.nu(py))
+    }
+    /// The pose (x m, y m, phi rad), shape (3,).
+    #[getter]
+    fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.state.pose.as_slice())
+    }
+    /// The true wheel speeds (right, left) rad/s, shape (2,).
+    #[getter]
+    fn nu<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.state.nu.as_slice())
+    }
+    /// The simulated robot.
+    #[getter]
+    fn robot(&self) -> Robot {
+        Robot { inner: self.robot }
+    }
+    /// Puts the robot at pose with wheel speeds nu.
+    #[pyo3(signature = (pose, nu = None))]
+    fn reset(&mut self, pose: &Bound<'_, PyAny>, nu: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let p = self::pose(pose, "pose")?;
+        let n = nu
+            .map(|n| wheels(n, "nu"))
+            .transpose()?
+            .unwrap_or_else(Wheels::zeros);
+        self.state = plant_state(p, n)?;
+        Ok(())
+    }
+    /// Whether the state is finite and plausible (simulate's divergence test).
+    fn is_sane(&self) -> bool {
+        self.state.is_sane_below(self.divergence_speed)
+    }
+}
+
+// --------------------------------------------------------------------- Run
+
+/// One closed-loop run (dualctl simulate).
+#[pyclass(module = "dualctl._dualctl", frozen, get_all)]
+pub struct Run {
+    /// The kind's name.
+    kind: String,
+    /// The paper's name.
+    label: String,
+    /// C(k_end), inf if diverged.
+    cost: f64,
+    /// The cost up to the divergence.
+    partial_cost: f64,
+    /// Whether the run diverged.
+    diverged: bool,
+    /// When (s).
+    diverged_at: Option<f64>,
+    /// Largest pose error norm.
+    max_pose_error: f64,
+    /// Largest torque norm (N m).
+    max_torque: f64,
+    /// k_end.
+    steps: usize,
+    /// The simulated robot.
+    robot: Robot,
+    /// Column -> numpy array.
+    timeseries: Py<PyDict>,
+}
+
+/// The timeseries columns of `records` as numpy arrays.
+fn timeseries_dict<'py>(
+    py: Python<'py>,
+    records: &[dualctl_sim::StepRecord],
+) -> PyResult<Bound<'py, PyDict>> {
+    let n = records.len();
+    let mut floats: Vec<Vec<f64>> = vec![Vec::with_capacity(n); TIMESERIES_HEADER.len()];
+    let mut ints: Vec<Vec<i64>> = vec![Vec::new(); TIMESERIES_HEADER.len()];
+    let mut texts: Vec<Vec<String>> = vec![Vec::new(); TIMESERIES_HEADER.len()];
+    for r in records {
+        for (i, cell) in timeseries_cells(r).into_iter().enumerate() {
+            match TIMESERIES_KINDS[i] {
+                ColumnKind::Float => floats[i].push(if cell.is_empty() {
+                    f64::NAN
+                } else {
+                    cell.parse().unwrap_or(f64::NAN)
+                }),
+                ColumnKind::Flag | ColumnKind::Count => ints[i].push(cell.parse().unwrap_or(-1)),
+                ColumnKind::Text => texts[i].push(cell),
+            }
+        }
+    }
+    let d = PyDict::new(py);
+    let np = py.import("numpy")?;
+    for (i, name) in TIMESERIES_HEADER.iter().enumerate() {
+        match TIMESERIES_KINDS[i] {
+            ColumnKind::Float => {
+                d.set_item(name, PyArray1::from_vec(py, std::mem::take(&mut floats[i])))?
+            }
+            ColumnKind::Flag | ColumnKind::Count => {
+                d.set_item(name, PyArray1::from_vec(py, std::mem::take(&mut ints[i])))?
+            }
+            ColumnKind::Text => {
+                let list = PyList::new(py, std::mem::take(&mut texts[i]))?;
+                d.set_item(name, np.call_method1("array", (list, "U"))?)?
+            }
+        }
+    }
+    Ok(d)
+}
+
+/// `columns` as a pandas DataFrame (pandas imported only here).
+fn data_frame<'py>(py: Python<'py>, columns: &Py<PyDict>) -> PyResult<Bound<'py, PyAny>> {
+    py.import("pandas")?
+        .call_method1("DataFrame", (columns.bind(py).copy()?,))
+}
+
+#[pymethods]
+impl Run {
+    /// timeseries as a pandas.DataFrame (pandas imported only here).
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        data_frame(py, &self.timeseries)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Run({:?}, cost={}, diverged={}, steps={})",
+            self.kind,
+            self.cost,
+            if self.diverged { "True" } else { "False" },
+            self.steps
+        )
+    }
+}
+
+/// Waits for `work` on a worker thread with the GIL released, checking
+/// Python's signals (Ctrl-C) every 50 ms and reporting `done` to
+/// `progress`; on a signal or a progress error sets `cancel`, waits for the
+/// worker to stop and returns the error.
+fn run_detached<T: Send>(
+    py: Python<'_>,
+    cancel: &AtomicBool,
+    done: &AtomicU64,
+    progress: Option<&Bound<'_, PyAny>>,
+    work: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    std::thread::scope(|s| {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let rx = std::sync::Mutex::new(rx);
+        let handle = s.spawn(move || {
+            let r = catch_unwind(AssertUnwindSafe(work));
+            let _ = tx.send(());
+            r
+        });
+        let mut failure: Option<PyErr> = None;
+        let mut reported = u64::MAX;
+        loop {
+            let finished = py.detach(|| {
+                rx.lock()
+                    .map(|r| r.recv_timeout(Duration::from_millis(50)).is_ok())
+                    .unwrap_or(true)
+            });
+            if failure.is_none() {
+                if let Some(cb) = progress {
+                    let n = done.load(Ordering::SeqCst);
+                    if n != reported {
+                        reported = n;
+                        if let Err(e) = cb.call1((n,)) {
+                            failure = Some(e);
+                        }
+                    }
+                }
+                if let Err(e) = py.check_signals() {
+                    failure = Some(e);
+                }
+                if failure.is_some() {
+                    cancel.store(true, Ordering::SeqCst);
+                }
+            }
+            if finished || handle.is_finished() {
+                break;
+            }
+        }
+        let joined = py.detach(|| handle.join());
+        if let Some(e) = failure {
+            return Err(e);
+        }
+        match joined {
+            Ok(Ok(v)) => Ok(v),
+            _ => Err(PyRuntimeError::new_err(
+                "internal error in dualctl (please report): a worker panicked",
+            )),
+        }
+    })
+}
+
+/// One run of controller `kind` on `scenario`, bit-identical to `dualctl
+/// simulate`; seed overrides simulation.seed; faults ("spike@10,magnitude=40",
+/// as --fault) are added to the scenario's. Releases the GIL.
+#[pyfunction]
+#[pyo3(signature = (kind, scenario = None, seed = None, faults = Vec::new()))]
+fn simulate(
+    py: Python<'_>,
+    kind: &str,
+    scenario: Option<&Scenario>,
+    seed: Option<u64>,
+    faults: Vec<String>,
+) -> PyResult<Run> {
+    let kind: ControllerKind = named(kind)?;
+    let mut sc = Scenario::of(scenario);
+    if let Some(s) = seed {
+        sc.simulation.seed = s;
+    }
+    let plan = guard(|| sc.build().map_err(from_config))?;
+    let mut all: Vec<Fault> = plan.faults.clone();
+    for f in &faults {
+        all.push(parse_fault(f).map_err(from_config)?);
+    }
+    guard(|| {
+        plan.scenario.check_faults(&all).map_err(from_config)?;
+        dualctl_study::simulate::check(&plan, kind).map_err(from_study)
+    })?;
+    let cancel = AtomicBool::new(false);
+    let done = AtomicU64::new(0);
+    let result = run_detached(py, &cancel, &done, None, || {
+        dualctl_study::simulate::run(&plan, kind, &all)
+    })?
+    .map_err(from_study)?;
+    let ts = timeseries_dict(py, &result.records)?;
+    Ok(Run {
+        kind: kind.name().into(),
+        label: kind.label().into(),
+        cost: result.cost,
+        partial_cost: result.partial_cost,
+        diverged: result.diverged_at.is_some(),
+        diverged_at: result.diverged_at,
+        max_pose_error: result.max_pose_error,
+        max_torque: result.max_torque,
+        steps: result.records.len().saturating_sub(1),
+        robot: Robot { inner: plan.robot },
+        timeseries: ts.unbind(),
+    })
+}
+
+// -------------------------------------------------------------- Monte Carlo
+
+/// A Monte Carlo study (dualctl montecarlo).
+#[pyclass(module = "dualctl._dualctl", frozen, get_all)]
+pub struct MonteCarloResult {
+    /// Trials.
+    trials: u64,
+    /// Column (as costs.csv) -> numpy array.
+    costs: Py<PyDict>,
+    /// stats.json as a dict.
+    stats: Py<PyAny>,
+    /// Table II as the CLI prints it.
+    table: String,
+    /// Wall-clock seconds.
+    wall_seconds: f64,
+}
+
+#[pymethods]
+impl MonteCarloResult {
+    /// costs as a pandas.DataFrame (the rows of costs.csv).
+    fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        data_frame(py, &self.costs)
+    }
+
+    fn __repr__(&self) -> String {
+        format!("MonteCarloResult(trials={})", self.trials)
+    }
+}
+
+/// The costs.csv columns of `rows` (names from the header).
+fn costs_dict<'py>(
+    py: Python<'py>,
+    rows: &[dualctl_sim::montecarlo::CostRow],
+) -> PyResult<Bound<'py, PyDict>> {
+    let names: Vec<&str> = dualctl_sim::montecarlo::COSTS_HEADER.split(',').collect();
+    let d = PyDict::new(py);
+    let f = |g: &dyn Fn(&dualctl_sim::montecarlo::CostRow) -> f64| -> Vec<f64> {
+        rows.iter().map(g).collect()
+    };
+    let labels: Vec<&str> = rows.iter().map(|r| r.controller.label()).collect();
+    let np = py.import("numpy")?;
+    for name in names {
+        let v: Bound<'py, PyAny> = match name {
+            "trial" => {
+                PyArray1::from_vec(py, rows.iter().map(|r| r.trial as i64).collect()).into_any()
+            }
+            "controller" => np.call_method1("array", (PyList::new(py, &labels)?, "U"))?,
+            "cost" => PyArray1::from_vec(py, f(&|r| r.cost)).into_any(),
+            "load_mass" => PyArray1::from_vec(py, f(&|r| r.params.load_mass)).into_any(),
+            "load_offset" => PyArray1::from_vec(py, f(&|r| r.params.load_offset)).into_any(),
+            "friction_r" => PyArray1::from_vec(py, f(&|r| r.params.friction_r)).into_any(),
+            "friction_l" => PyArray1::from_vec(py, f(&|r| r.params.friction_l)).into_any(),
+            "max_torque" => PyArray1::from_vec(py, f(&|r| r.max_torque)).into_any(),
+            "diverged" => {
+                PyArray1::from_vec(py, rows.iter().map(|r| r.diverged).collect()).into_any()
+            }
+            "diverged_at" => {
+                PyArray1::from_vec(py, f(&|r| r.diverged_at.unwrap_or(f64::NAN))).into_any()
+            }
+            "partial_cost" => PyArray1::from_vec(py, f(&|r| r.partial_cost)).into_any(),
+            other => {
+                return Err(PyRuntimeError::new_err(format!(
+                    "internal error: unknown costs.csv column {other}"
+                )))
+            }
+        };
+        d.set_item(name, v)?;
+    }
+    Ok(d)
+}
+
+/// The Monte Carlo study of Section IV-A2, equal to dualctl montecarlo.
+/// trials overrides montecarlo.trials (default 500), seed simulation.seed;
+/// threads workers (default all cores). Releases the GIL; Ctrl-C stops
+/// between trials (KeyboardInterrupt, nothing kept); progress(done) is
+/// called with the number of finished trials.
+#[pyfunction]
+#[pyo3(signature = (scenario = None, trials = None, seed = None, threads = None, progress = None))]
+fn montecarlo(
+    py: Python<'_>,
+    scenario: Option<&Scenario>,
+    trials: Option<u64>,
+    seed: Option<u64>,
+    threads: Option<usize>,
+    progress: Option<&Bound<'_, PyAny>>,
+) -> PyResult<MonteCarloResult> {
+    let mut values = Vec::new();
+    if let Some(t) = trials {
+        values.push((
+            "montecarlo.trials",
+            toml::Value::Integer(t.min(i64::MAX as u64) as i64),
+        ));
+    }
+    if let Some(s) = seed {
+        values.push((
+            "simulation.seed",
+            toml::Value::Integer(s.min(i64::MAX as u64) as i64),
+        ));
+    }
+    let plan = guard(|| {
+        let sc = Scenario::of(scenario)
+            .with_values(values)
+            .map_err(from_config)?;
+        sc.build().map_err(from_config)
+    })?;
+    let threads = check_threads(threads).map_err(from_config)?;
+    let cancel = AtomicBool::new(false);
+    let done = AtomicU64::new(0);
+    let started = std::time::Instant::now();
+    let rows = run_detached(py, &cancel, &done, progress, || {
+        dualctl_study::montecarlo::run_rows(&plan, threads, &cancel, &|n, _| {
+            done.store(n, Ordering::SeqCst)
+        })
+    })?
+    .map_err(from_study)?;
+    let Some(rows) = rows else {
+        return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(
+            "montecarlo cancelled",
+        ));
+    };
+    if let Some(cb) = progress {
+        cb.call1((plan.scenario.montecarlo.trials,))?;
+    }
+    let analysis = guard(|| dualctl_study::analysis::analyse(&rows).map_err(from_study))?;
+    let wall_seconds = started.elapsed().as_secs_f64();
+    Ok(MonteCarloResult {
+        trials: plan.scenario.montecarlo.trials,
+        costs: costs_dict(py, &rows)?.unbind(),
+        stats: json_to_py(py, &analysis.to_json())?.unbind(),
+        table: analysis.table_text(),
+        wall_seconds,
+    })
+}
+
+// ------------------------------------------------------------------- Study
+
+/// A what-if study (dualctl study).
+#[pyclass(module = "dualctl._dualctl", frozen, get_all)]
+pub struct StudyResult {
+    /// Per point: {"values", "stats", "costs"}.
+    points: Py<PyList>,
+    /// The summary the CLI prints.
+    text: String,
+    /// The output folder.
+    out: String,
+}
+
+/// A what-if study file run into folder out, as dualctl study FILE --out
+/// OUT (journaled: resume=True continues it). Releases the GIL; Ctrl-C is
+/// seen when the study returns (its journal keeps the finished trials).
+#[pyfunction]
+#[pyo3(signature = (file, out, threads = None, resume = false, force = false, progress = None))]
+fn study(
+    py: Python<'_>,
+    file: PathBuf,
+    out: PathBuf,
+    threads: Option<usize>,
+    resume: bool,
+    force: bool,
+    progress: Option<&Bound<'_, PyAny>>,
+) -> PyResult<StudyResult> {
+    use dualctl_study::design::{Study, StudyOptions};
+    use dualctl_study::write::{prepare_out, OutMode};
+    let threads = check_threads(threads).map_err(from_config)?;
+    let st = guard(|| Study::load(&file).map_err(from_study))?;
+    let holds_study = out.join("study.json").exists();
+    let mode = if force {
+        OutMode::Force
+    } else if resume || holds_study {
+        OutMode::Resume
+    } else {
+        OutMode::Fresh
+    };
+    let dir = guard(|| prepare_out(Some(&out), "study", mode).map_err(from_study))?;
+    let cancel = AtomicBool::new(false);
+    let done = AtomicU64::new(0);
+    let outcome = run_detached(py, &cancel, &done, progress, || {
+        dualctl_study::design::run(
+            &st,
+            &dir,
+            &StudyOptions {
+                threads,
+                resume,
+                force,
+            },
+            &|n, _| done.store(n as u64, Ordering::SeqCst),
+        )
+    })?
+    .map_err(from_study)?;
+    let points = PyList::empty(py);
+    for (p, (analysis, rows)) in st.points.iter().zip(&outcome.points) {
+        let d = PyDict::new(py);
+        let values = PyDict::new(py);
+        for (k, v) in &p.values {
+            values.set_item(k, json_to_py(py, v)?)?;
+        }
+        d.set_item("values", values)?;
+        d.set_item("stats", json_to_py(py, &analysis.to_json())?)?;
+        d.set_item("costs", costs_dict(py, rows)?)?;
+        points.append(d)?;
+    }
+    Ok(StudyResult {
+        points: points.unbind(),
+        text: outcome.text,
+        out: dir.display().to_string(),
+    })
+}
+
+// ------------------------------------------------------------------ module
+
+/// dualctl's compiled core.
+#[pymodule]
+fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("KINDS", PyTuple::new(py, ControllerKind::NAMES)?)?;
+    m.add("SAFETY_PRESETS", PyTuple::new(py, SafetyPreset::NAMES)?)?;
+    m.add("TIMESERIES_COLUMNS", PyTuple::new(py, TIMESERIES_HEADER)?)?;
+    m.add(
+        "COSTS_COLUMNS",
+        PyTuple::new(
+            py,
+            dualctl_sim::montecarlo::COSTS_HEADER
+                .split(',')
+                .collect::<Vec<_>>(),
+        )?,
+    )?;
+    m.add("ConfigError", py.get_type::<ConfigError>())?;
+    m.add_class::<Scenario>()?;
+    m.add_class::<Robot>()?;
+    m.add_class::<Diagnostics>()?;
+    m.add_class::<Controller>()?;
+    m.add_class::<Plant>()?;
+    m.add_class::<Run>()?;
+    m.add_class::<MonteCarloResult>()?;
+    m.add_class::<StudyResult>()?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
+    m.add_function(wrap_pyfunction!(study, m)?)?;
+    Ok(())
+}
