@@ -796,9 +796,15 @@ impl Controller {
         let nu = wheels(nu_measured, "nu_measured")?;
         let (now, next) = match reference {
             None => {
-                if !t.is_finite() {
+                // The scenario's reference is known over its run (sampling far
+                // beyond it integrates the trajectory up to t); a clock in
+                // other units (ms, epoch seconds) is an error, not a hang.
+                let end = self.plan.sim.duration + self.plan.settings.period;
+                let slack = 1e-9 * end.max(1.0);
+                if !(t.is_finite() && t <= end + slack) {
                     return Err(PyValueError::new_err(format!(
-                        "t = {t}: must be a finite time in s to sample the scenario's reference"
+                        "t = {}: must be a finite time <= {end} s (the scenario's run) to sample the scenario's reference; pass reference= beyond it",
+                        dualctl_study::config::show_number(t)
                     )));
                 }
                 (
@@ -1544,6 +1550,60 @@ fn study(
     })
 }
 
+// ------------------------------------------------------------------- bench
+
+/// For bench/python: the Rust-only time of `Controller.step` (s per call,
+/// the median over `repeats` passes) on `inputs`, shape (n, 6): rows
+/// [t, x, y, phi, nu_r, nu_l], each pass a fresh controller of `kind`
+/// (built outside the timing), the reference sampled from the scenario and
+/// the last torque taken as applied, exactly as `Controller.step` does.
+#[pyfunction]
+#[pyo3(signature = (kind, inputs, repeats = 5, scenario = None))]
+fn _time_steps(
+    py: Python<'_>,
+    kind: &str,
+    inputs: &Bound<'_, PyAny>,
+    repeats: usize,
+    scenario: Option<&Scenario>,
+) -> PyResult<f64> {
+    let kind: ControllerKind = named(kind)?;
+    let plan = Scenario::of(scenario).build().map_err(from_config)?;
+    let rows: Vec<Vec<f64>> = inputs.call_method0("tolist")?.extract()?;
+    if rows.iter().any(|r| r.len() != 6) || rows.is_empty() {
+        return Err(PyValueError::new_err("inputs: expected shape (n, 6)"));
+    }
+    let build = || {
+        DynController::build_seeded(kind, &plan.settings, &plan.robot, plan.sim.seed)
+            .map_err(from_sim_config)
+    };
+    let mut times = Vec::with_capacity(repeats.max(1));
+    for _ in 0..repeats.max(1) {
+        let mut c = build()?;
+        let t = py.detach(|| {
+            let started = std::time::Instant::now();
+            let mut last: Option<Wheels> = None;
+            for r in &rows {
+                let input = StepInput {
+                    measurement: Measurement {
+                        pose: Pose::new(r[1], r[2], r[3]),
+                        nu: Wheels::new(r[4], r[5]),
+                        y: None,
+                    },
+                    reference_now: plan.trajectory.sample(r[0]),
+                    reference_next: plan.trajectory.sample(r[0] + plan.settings.period),
+                    applied_torque: last,
+                };
+                let out = c.step_at(r[0], &input);
+                last = Some(std::hint::black_box(out).torque);
+            }
+            started.elapsed().as_secs_f64() / rows.len() as f64
+        });
+        times.push(t);
+    }
+    times.sort_by(f64::total_cmp);
+    Ok(times[times.len() / 2])
+}
+
 // ------------------------------------------------------------------ module
 
 /// dualctl's compiled core.
@@ -1575,5 +1635,6 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(study, m)?)?;
+    m.add_function(wrap_pyfunction!(_time_steps, m)?)?;
     Ok(())
 }

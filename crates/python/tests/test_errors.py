@@ -1,0 +1,191 @@
+"""Bad input -> the right exception and the core's message; a fault-injected
+loop never returns a non-finite torque; no Rust panic reaches Python."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import threading
+import _thread
+
+import numpy as np
+import pytest
+
+import dualctl
+from dualctl import _dualctl
+
+
+def test_unknown_kind_and_safety():
+    with pytest.raises(ValueError, match=r"unknown controller 'foo' \(expected one of: ekf-hce"):
+        dualctl.Controller("foo")
+    with pytest.raises(ValueError, match="unknown controller 'bar'"):
+        dualctl.simulate("bar")
+    with pytest.raises(ValueError, match="unknown safety preset 'tight'"):
+        dualctl.Controller("ut-dua", safety="tight")
+    assert dualctl.Controller("UT-DUA").kind == "ut-dua"
+
+
+def test_unknown_and_out_of_range_keys():
+    s = dualctl.Scenario.default()
+    with pytest.raises(dualctl.ConfigError) as e:
+        s.with_values({"controller.nope": 1.0})
+    assert e.value.key == "controller.nope" and "a known key" in str(e.value)
+    with pytest.raises(dualctl.ConfigError) as e:
+        s.with_values({"controller.k_d": 3.0})
+    assert str(e.value) == "controller.k_d = 3: must be in (-1, 1)"
+    assert (e.value.key, e.value.value, e.value.allowed) == ("controller.k_d", "3", "in (-1, 1)")
+    with pytest.raises(dualctl.ConfigError, match=r"controller\.k_d = NaN"):
+        s.with_values({"controller.k_d": math.nan})
+    with pytest.raises(dualctl.ConfigError, match="unknown field `nope`"):
+        dualctl.Scenario.from_dict({"controller": {"nope": 1}})
+    with pytest.raises(dualctl.ConfigError, match="montecarlo.trials"):
+        dualctl.montecarlo(trials=1)
+    with pytest.raises(dualctl.ConfigError, match="threads"):
+        dualctl.montecarlo(trials=2, threads=0)
+    with pytest.raises(TypeError):
+        s.with_values({"controller.k_d": object()})
+    # Round trips.
+    t = s.with_values({"trajectory.v0": 1.5})
+    assert dualctl.Scenario.from_toml_str(t.to_toml()) == t
+    assert dualctl.Scenario.from_dict(t.to_dict()) == t
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "[controller]\nperiod = 0.05\nk_d = 3\n",
+        "[robot]\nfriction = [0.1, -1.0]\n",
+        "[controller]\nnope = 1\n",
+        "[trajectory\n",
+    ],
+)
+def test_bad_scenario_files_give_the_clis_message(text, cli, tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    with pytest.raises(dualctl.ConfigError) as e:
+        dualctl.Scenario.from_toml(p)
+    r = subprocess.run([cli, "scenario", "check", str(p)], capture_output=True, text=True)
+    assert r.returncode == 2
+    assert str(e.value) in r.stderr
+    assert str(e.value).startswith(f"{p}:")
+    assert e.value.file == str(p)
+    with pytest.raises(OSError, match="cannot read scenario"):
+        dualctl.Scenario.from_toml(tmp_path / "missing.toml")
+
+
+def test_wrong_shapes_and_dtypes():
+    c = dualctl.Controller("ut-dua")
+    with pytest.raises(ValueError, match=r"pose: expected shape \(3,\)"):
+        c.step(0.0, np.zeros(2), np.zeros(2))
+    with pytest.raises(ValueError, match=r"pose: expected shape \(3,\)"):
+        c.step(0.0, np.zeros((3, 1)), np.zeros(2))
+    with pytest.raises(ValueError, match="nu_measured: expected 2 values"):
+        c.step(0.0, [0, 0, 0], [0, 0, 0])
+    with pytest.raises(TypeError, match="dtype complex128"):
+        c.step(0.0, np.zeros(3, dtype=complex), np.zeros(2))
+    with pytest.raises(TypeError, match="got a str"):
+        c.step(0.0, "abc", np.zeros(2))
+    with pytest.raises(TypeError):
+        c.step("now", np.zeros(3), np.zeros(2))
+    with pytest.raises(ValueError, match="reference: expected shape"):
+        c.step(0.0, np.zeros(3), np.zeros(2), reference=np.zeros((3, 5)))
+    with pytest.raises(ValueError, match="t = NaN"):
+        c.step(math.nan, np.zeros(3), np.zeros(2))
+    # A clock in other units would make the reference integrate for hours.
+    with pytest.raises(ValueError, match=r"t = 1.7e9: must be a finite time <= 40.05 s"):
+        c.step(1.7e9, np.zeros(3), np.zeros(2))
+    # int arrays are real numbers
+    tau, _ = c.step(0.0, np.zeros(3, dtype=np.int32), [0, 0])
+    assert tau.shape == (2,) and tau.dtype == np.float64
+    with pytest.raises(ValueError, match=r"z: expected shape \(27,\)"):
+        c.reset_estimate(np.zeros(3))
+    with pytest.raises(ValueError, match=r"P: expected shape \(27, 27\)"):
+        c.reset_estimate(None, np.eye(3))
+    with pytest.raises(ValueError, match="not finite"):
+        c.reset_estimate(np.full(27, math.nan))
+    assert c.reset_estimate() is True
+    assert dualctl.Controller("ntna").reset_estimate() is False
+    p = dualctl.Plant(dualctl.Robot.neurobot())
+    with pytest.raises(ValueError, match="torque = NaN"):
+        p.advance([math.nan, 0.0], 0.05)
+    with pytest.raises(ValueError, match="dt = 0"):
+        p.advance([0.0, 0.0], 0.0)
+    with pytest.raises(dualctl.ConfigError, match=r"robot\.r = -1"):
+        dualctl.Robot(r=-1.0)
+    with pytest.raises(dualctl.ConfigError, match="simulation.substeps"):
+        dualctl.Plant(dualctl.Robot.neurobot(), substeps=0)
+
+
+def test_bad_faults():
+    with pytest.raises(dualctl.ConfigError) as e:
+        dualctl.simulate("ut-dua", faults=["boom@1"])
+    assert e.value.key == "faults" and "boom@1" in str(e.value)
+    with pytest.raises(dualctl.ConfigError, match="faults"):
+        dualctl.simulate("ut-dua", faults=["spike@1000,magnitude=40"])
+
+
+def test_fault_injected_loops_never_return_a_non_finite_torque(short):
+    rng = np.random.default_rng(7)  # seeded
+    bad = [math.nan, math.inf, -math.inf, 1e300, -1e300, 0.0]
+    for kind in dualctl.KINDS:
+        for safety in dualctl.SAFETY_PRESETS:
+            c = dualctl.Controller(kind, short, safety=safety)
+            T = c.period
+            plant = dualctl.Plant.for_scenario(short)
+            for k in range(300):
+                pose, nu = plant.state
+                if rng.random() < 0.2:
+                    pose = pose.copy()
+                    pose[rng.integers(3)] = bad[rng.integers(len(bad))]
+                if rng.random() < 0.2:
+                    nu = nu.copy()
+                    nu[rng.integers(2)] = bad[rng.integers(len(bad))]
+                t = k * T if rng.random() > 0.05 else bad[rng.integers(len(bad))]
+                ref = None
+                if rng.random() < 0.05:
+                    ref = np.full((2, 5), bad[rng.integers(len(bad))])
+                if ref is None and not (math.isfinite(t) and t <= short.duration + T):
+                    with pytest.raises(ValueError, match="must be a finite time"):
+                        c.step(t, pose, nu, ref)
+                else:
+                    tau, d = c.step(t, pose, nu, ref)
+                    assert np.isfinite(tau).all(), (kind, safety, k, tau, d)
+                    if plant.is_sane():
+                        plant.advance(np.clip(tau, -50, 50), T)
+    for kind in dualctl.KINDS:
+        r = dualctl.simulate(
+            kind, short,
+            faults=["nan@1", "spike@2,magnitude=40", "freeze@3", "reset@4", "drop@5"],
+        )
+        assert np.isfinite(r.timeseries["tau_r"]).all()
+        assert np.isfinite(r.timeseries["tau_l"]).all()
+
+
+def test_montecarlo_interrupt_leaves_no_half_state(short):
+    calls = []
+
+    def progress(n):
+        calls.append(n)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        _dualctl.montecarlo(short, 40, 0, 1, progress)
+    # A real Ctrl-C (SIGINT delivered to the main thread) while it runs.
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        dualctl.montecarlo(short, trials=200, threads=1)
+    timer.join()
+    a = dualctl.montecarlo(short, trials=3, threads=1)
+    b = dualctl.montecarlo(short, trials=3, threads=2)
+    assert a.stats == b.stats
+    np.testing.assert_array_equal(a.costs["cost"], b.costs["cost"])
+
+
+def test_progress_bar_and_help(short, capsys):
+    r = dualctl.montecarlo(short, trials=2, progress=True)
+    assert r.trials == 2
+    assert "trials" in capsys.readouterr().err
+    assert "pose: measured (x m, y m, phi rad)" in dualctl.Controller.step.__doc__
+    assert "N m" in dualctl.Controller.__doc__ or "torque" in dualctl.Controller.__doc__
