@@ -85,7 +85,7 @@ fn from_core_config(e: dualctl_core::ConfigError) -> PyErr {
 }
 
 fn from_file(e: FileError) -> PyErr {
-    config_error(e.to_string(), e.config.as_ref(), Some(&e.path))
+    config_error(e.to_string(), e.config.as_deref(), Some(&e.path))
 }
 
 fn from_study(e: StudyError) -> PyErr {
@@ -782,6 +782,7 @@ impl Controller {
     /// output measurement nu_k - nu_{k-1} (rad/s). Returns the torque
     /// (tau_r, tau_l) N m, shape (2,), always finite, and the Diagnostics.
     #[pyo3(signature = (t, pose, nu_measured, reference = None, *, applied_torque = None, y = None))]
+    #[allow(clippy::too_many_arguments)]
     fn step<'py>(
         &mut self,
         py: Python<'py>,

@@ -1382,7 +1382,7 @@ pub struct FileError {
     /// What is wrong (a TOML message, or the [`ConfigError`]'s text).
     pub message: String,
     /// The rejected setting, when a value (not the syntax) is wrong.
-    pub config: Option<ConfigError>,
+    pub config: Option<Box<ConfigError>>,
 }
 
 impl Scenario {
@@ -1415,7 +1415,7 @@ pub fn locate(path: &std::path::Path, text: &str, e: &ConfigError) -> FileError 
         line,
         column,
         message: e.to_string(),
-        config: Some(e.clone()),
+        config: Some(Box::new(e.clone())),
     }
 }
 
