@@ -12,7 +12,7 @@
 //! `dualctl_study` (the same [`Scenario`] keys, ranges and messages as the
 //! CLI); every run is `dualctl_study`'s or `dualctl_sim`'s. It keeps no
 //! second copy of a key, a range, a message or a column name. No Rust
-//! panic crosses into Python: every entry point runs under [`guard`].
+//! panic crosses into Python: every entry point runs under `guard` (a panic becomes a `RuntimeError`).
 #![deny(missing_docs)]
 
 use dualctl_core::math::{Pose, Wheels};
