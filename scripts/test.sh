@@ -10,8 +10,10 @@
 # the workspace's target/ (release profile), so a second run only relinks.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# dualctl-python has no Rust tests (pytest tests it below, through the
+# wheel); excluding it keeps pyo3 out of the test build (95 s cold).
 if [ -z "${SKIP_CARGO:-}" ]; then
-    cargo test --workspace
+    cargo test --workspace --exclude dualctl-python
 fi
 # The CLI binary the identity tests compare against (built by cargo test).
 cargo build -q -p dualctl
