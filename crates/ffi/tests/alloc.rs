@@ -1,0 +1,107 @@
+//! `dualctl_controller_step` (and reset, reset_estimate, and the error
+//! paths with their messages) allocates nothing: a counting global
+//! allocator, in a test binary of its own.
+#![allow(unsafe_code)]
+
+use dualctl_ffi::dualctl_status::*;
+use dualctl_ffi::*;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::ptr::{null, null_mut};
+
+/// Counts allocations made by the current thread.
+struct Counting;
+
+thread_local! {
+    static ALLOCS: Cell<u64> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> u64 {
+    ALLOCS.with(Cell::get)
+}
+
+#[test]
+fn step_reset_and_errors_allocate_nothing() {
+    for kind in [
+        dualctl_kind::DUALCTL_KIND_UT_DUA,
+        dualctl_kind::DUALCTL_KIND_EKF_DUA,
+        dualctl_kind::DUALCTL_KIND_NTNA,
+    ] {
+        for safety in [0, 1] {
+            // SAFETY (all calls): valid pointers, sizes set.
+            unsafe {
+                let mut cfg: dualctl_config = std::mem::zeroed();
+                cfg.size = std::mem::size_of::<dualctl_config>();
+                assert_eq!(dualctl_config_default(&mut cfg), DUALCTL_OK);
+                cfg.kind = kind as u32;
+                cfg.safety = safety;
+                cfg.torque_limit = 5.0;
+                let mut c = null_mut();
+                let building = allocations();
+                assert_eq!(dualctl_controller_new(&cfg, &mut c), DUALCTL_OK);
+                assert!(allocations() > building, "the counter counts (new allocates)");
+                let mut m: dualctl_measurement = std::mem::zeroed();
+                m.size = std::mem::size_of::<dualctl_measurement>();
+                let mut r: dualctl_reference = std::mem::zeroed();
+                r.size = std::mem::size_of::<dualctl_reference>();
+                let mut o: dualctl_output = std::mem::zeroed();
+                o.size = std::mem::size_of::<dualctl_output>();
+                let mut bad = o;
+                bad.size = 3;
+                let mut buf = [0 as std::ffi::c_char; 64];
+                let before = allocations();
+                for k in 0..3000 {
+                    let t = k as f64 * cfg.period;
+                    r.now.pose = [0.3 * t, 0.0, 0.0];
+                    r.now.v = 0.3;
+                    r.next = r.now;
+                    r.next.pose[0] += 0.3 * cfg.period;
+                    m.pose = [0.3 * t - 0.01, 0.01, 0.0];
+                    m.nu = if k % 40 == 5 {
+                        [f64::NAN, f64::NAN]
+                    } else {
+                        [4.8 + 0.01 * (k as f64).sin(), 4.8]
+                    };
+                    m.has_applied_torque = (k % 7 == 0) as u32;
+                    assert_eq!(dualctl_controller_step(c, t, &m, &r, &mut o), DUALCTL_OK);
+                    assert!(o.torque[0].is_finite());
+                    // The error paths format their message into a fixed buffer.
+                    assert_eq!(dualctl_controller_step(c, t, &m, &r, &mut bad), DUALCTL_ERR_SIZE);
+                    assert_eq!(dualctl_controller_step(null_mut(), t, &m, &r, &mut o), DUALCTL_ERR_NULL);
+                    assert!(dualctl_last_error(buf.as_mut_ptr(), buf.len()) > 0);
+                    if k % 1000 == 999 {
+                        let s = dualctl_controller_reset_estimate(c, null(), 0, null(), 0);
+                        assert!(s == DUALCTL_OK || s == DUALCTL_ERR_NOT_ADAPTIVE);
+                        assert_eq!(dualctl_controller_reset(c), DUALCTL_OK);
+                    }
+                }
+                assert_eq!(
+                    allocations() - before,
+                    0,
+                    "kind {kind:?}, safety {safety}: the control loop allocated"
+                );
+                assert_eq!(dualctl_controller_free(&mut c), DUALCTL_OK);
+            }
+        }
+    }
+}
