@@ -5,8 +5,9 @@
 // the hardware (a loaded Neurobot, the discrete model (6) of the paper).
 //
 // Build (after `cargo build --release -p dualctl-ffi`):
-//   g++ -std=c++17 -Wall -Wextra -Werror -Iinclude examples/c/ros2_like_controller.cpp \
+//   g++ -std=c++17 -Wall -Wextra -Werror -Iinclude examples/c/ros2_like_controller.cpp
 //       target/release/libdualctl_ffi.a -lm -lpthread -ldl -o ros2_like_controller
+// (one line), or with CMake / pkg-config (crates/ffi/README.md).
 //
 // In a ROS 2 package (crates/ffi/README.md, "ros2_control") the class derives
 // from controller_interface::ControllerInterface and
