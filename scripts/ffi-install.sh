@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs the C ABI of dualctl into PREFIX (after `cargo build --release -p
+# dualctl-ffi`): PREFIX/include/dualctl.h and dualctl.hpp, PREFIX/lib/
+# libdualctl_ffi.a and .so, PREFIX/lib/pkgconfig/dualctl.pc and
+# PREFIX/lib/cmake/dualctl/ (find_package(dualctl)). Each file is written to a
+# temporary name and renamed when complete.
+#   scripts/ffi-install.sh PREFIX [LIBDIR]   (LIBDIR default target/release)
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+if [ $# -lt 1 ] || [ $# -gt 2 ]; then
+  echo "usage: scripts/ffi-install.sh PREFIX [LIBDIR]" >&2
+  exit 2
+fi
+prefix="$(mkdir -p "$1" && cd "$1" && pwd)"
+libdir="${2:-$root/target/release}"
+for f in "$libdir/libdualctl_ffi.a" "$libdir/libdualctl_ffi.so"; do
+  if [ ! -f "$f" ]; then
+    echo "ffi-install: no $f: run cargo build --release -p dualctl-ffi first" >&2
+    exit 2
+  fi
+done
+version="$(sed -n 's/^version = "\(.*\)"/\1/p' "$root/Cargo.toml" | head -1)"
+put() { # put SRC DEST: copy via a temporary name
+  mkdir -p "$(dirname "$2")"
+  cp "$1" "$2.tmp.$$" && mv -f "$2.tmp.$$" "$2"
+}
+put "$root/include/dualctl.h" "$prefix/include/dualctl.h"
+put "$root/include/dualctl.hpp" "$prefix/include/dualctl.hpp"
+put "$libdir/libdualctl_ffi.a" "$prefix/lib/libdualctl_ffi.a"
+put "$libdir/libdualctl_ffi.so" "$prefix/lib/libdualctl_ffi.so"
+put "$root/cmake/dualctlConfig.cmake" "$prefix/lib/cmake/dualctl/dualctlConfig.cmake"
+put "$root/cmake/dualctlConfigVersion.cmake" "$prefix/lib/cmake/dualctl/dualctlConfigVersion.cmake"
+mkdir -p "$prefix/lib/pkgconfig"
+sed -e "s|@PREFIX@|$prefix|" -e "s|@VERSION@|$version|" "$root/cmake/dualctl.pc.in" \
+  > "$prefix/lib/pkgconfig/dualctl.pc.tmp.$$"
+mv -f "$prefix/lib/pkgconfig/dualctl.pc.tmp.$$" "$prefix/lib/pkgconfig/dualctl.pc"
+echo "installed dualctl $version into $prefix"
