@@ -243,7 +243,9 @@ static void test_threads(void) {
     CHECK(ok);
 }
 
-/* 10^6 steps of UT-DUA (robust) on a noisy, drifting stream: finite torques. */
+/* 10^6 steps of UT-DUA (robust) on a noisy open-loop stream (the wheel speeds do not
+ * answer the torque, so the estimate learns a tiny gain and the torque mostly sits at
+ * the limit): finite torques within the limit throughout. */
 static void test_million_steps(void) {
     dualctl_config cfg = defaults();
     cfg.safety = DUALCTL_SAFETY_ROBUST;
