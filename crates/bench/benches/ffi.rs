@@ -83,8 +83,9 @@ fn ffi_step(c: &mut Criterion) {
         let trace = trace(kind);
         let ctrace: Vec<_> = trace.iter().map(|(t, i)| (*t, c_structs(i))).collect();
         let plan = Scenario::default().build().expect("default scenario");
-        let mut rust = DynController::build_seeded(kind, &plan.settings, &plan.robot, plan.sim.seed)
-            .expect("valid settings");
+        let mut rust =
+            DynController::build_seeded(kind, &plan.settings, &plan.robot, plan.sim.seed)
+                .expect("valid settings");
         let (z0, p0) = rust
             .estimate()
             .map(|(z, p)| (z.to_vec(), p.to_vec()))
@@ -97,7 +98,10 @@ fn ffi_step(c: &mut Criterion) {
             assert_eq!(dualctl_config_default(&mut cfg), dualctl_status::DUALCTL_OK);
             cfg.kind = code as u32;
             let mut h = std::ptr::null_mut();
-            assert_eq!(dualctl_controller_new(&cfg, &mut h), dualctl_status::DUALCTL_OK);
+            assert_eq!(
+                dualctl_controller_new(&cfg, &mut h),
+                dualctl_status::DUALCTL_OK
+            );
             let mut out: dualctl_output = std::mem::zeroed();
             out.size = std::mem::size_of::<dualctl_output>();
             (h, out)
@@ -119,7 +123,13 @@ fn ffi_step(c: &mut Criterion) {
                 unsafe {
                     dualctl_controller_reset(handle);
                     for (t, (m, r)) in &ctrace {
-                        dualctl_controller_step(handle, black_box(*t), black_box(m), black_box(r), &mut out);
+                        dualctl_controller_step(
+                            handle,
+                            black_box(*t),
+                            black_box(m),
+                            black_box(r),
+                            &mut out,
+                        );
                         black_box(&out);
                     }
                 }

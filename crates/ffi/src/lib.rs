@@ -17,13 +17,13 @@
 //! message.
 //!
 //! ## Contract of every function
-//! - Every fallible call returns a [`dualctl_status`]; [`DUALCTL_OK`](dualctl_status::DUALCTL_OK)
+//! - Every fallible call returns a [`dualctl_status`]; [`DUALCTL_OK`]
 //!   is 0. On an error, [`dualctl_last_error`] gives this thread's message
 //!   (thread-local; a successful call leaves it as it was).
 //! - A NULL pointer, a struct whose `size` is not `sizeof` of this
 //!   version's struct, or a rejected setting is an error code, never a
 //!   crash. No Rust panic crosses the boundary: a panic (a bug) becomes
-//!   [`DUALCTL_ERR_INTERNAL`](dualctl_status::DUALCTL_ERR_INTERNAL), and the handle it happened on refuses
+//!   [`DUALCTL_ERR_INTERNAL`], and the handle it happened on refuses
 //!   every later step.
 //! - Outputs are written only on `DUALCTL_OK`.
 //!
@@ -481,19 +481,19 @@ fn guarded(what: &str, f: impl FnOnce() -> dualctl_status) -> dualctl_status {
 }
 
 /// A struct carrying `size` as its first field.
-trait Sized_ {
+trait SizedStruct {
     const NAME: &'static str;
 }
-impl Sized_ for dualctl_config {
+impl SizedStruct for dualctl_config {
     const NAME: &'static str = "dualctl_config";
 }
-impl Sized_ for dualctl_measurement {
+impl SizedStruct for dualctl_measurement {
     const NAME: &'static str = "dualctl_measurement";
 }
-impl Sized_ for dualctl_reference {
+impl SizedStruct for dualctl_reference {
     const NAME: &'static str = "dualctl_reference";
 }
-impl Sized_ for dualctl_output {
+impl SizedStruct for dualctl_output {
     const NAME: &'static str = "dualctl_output";
 }
 
@@ -503,7 +503,11 @@ impl Sized_ for dualctl_output {
 /// # Safety
 /// `p` is NULL or points to at least a `size_t` that is readable, and, if
 /// that field equals `sizeof(T)`, to a whole readable `T`.
-unsafe fn checked<T: Sized_>(p: *const T, arg: &str, call: &str) -> Result<(), dualctl_status> {
+unsafe fn checked<T: SizedStruct>(
+    p: *const T,
+    arg: &str,
+    call: &str,
+) -> Result<(), dualctl_status> {
     if p.is_null() {
         return Err(fail(
             DUALCTL_ERR_NULL,
@@ -536,11 +540,13 @@ fn scenario(cfg: &dualctl_config) -> Result<(ControllerKind, Scenario), ConfigEr
         value: cfg.kind.to_string(),
         allowed: allowed_list(&KINDS.map(|k| k.name())),
     })?;
-    let safety = *SAFETIES.get(cfg.safety as usize).ok_or_else(|| ConfigError {
-        key: "controller.safety".into(),
-        value: cfg.safety.to_string(),
-        allowed: allowed_list(&SAFETIES.map(|s| s.name())),
-    })?;
+    let safety = *SAFETIES
+        .get(cfg.safety as usize)
+        .ok_or_else(|| ConfigError {
+            key: "controller.safety".into(),
+            value: cfg.safety.to_string(),
+            allowed: allowed_list(&SAFETIES.map(|s| s.name())),
+        })?;
     let mut sc = Scenario::default();
     let c = &mut sc.controller;
     c.period = cfg.period;
@@ -708,7 +714,10 @@ unsafe fn handle<'a>(
 ) -> Result<&'a mut dualctl_controller, dualctl_status> {
     // SAFETY: the caller's contract: NULL or a live, unshared handle.
     let Some(h) = (unsafe { c.as_mut() }) else {
-        return Err(fail(DUALCTL_ERR_NULL, format_args!("{call}: controller is NULL")));
+        return Err(fail(
+            DUALCTL_ERR_NULL,
+            format_args!("{call}: controller is NULL"),
+        ));
     };
     if h.poisoned {
         return Err(fail(
@@ -856,7 +865,9 @@ pub unsafe extern "C" fn dualctl_controller_step(
             h.poisoned = true;
             fail(
                 DUALCTL_ERR_INTERNAL,
-                format_args!("{CALL}: internal error in dualctl (please report); free this controller"),
+                format_args!(
+                    "{CALL}: internal error in dualctl (please report); free this controller"
+                ),
             )
         }
     }
@@ -971,7 +982,9 @@ pub unsafe extern "C" fn dualctl_controller_reset_estimate(
         _ => {
             return fail(
                 DUALCTL_ERR_NULL,
-                format_args!("{CALL}: z and p must be both NULL (the initial estimate) or both given"),
+                format_args!(
+                    "{CALL}: z and p must be both NULL (the initial estimate) or both given"
+                ),
             )
         }
     };
@@ -1087,7 +1100,9 @@ mod tests {
         ];
         for (i, k) in c.iter().enumerate() {
             assert_eq!(*k as usize, i);
-            let name = format!("{k:?}").trim_start_matches("DUALCTL_KIND_").replace('_', "-");
+            let name = format!("{k:?}")
+                .trim_start_matches("DUALCTL_KIND_")
+                .replace('_', "-");
             assert_eq!(KINDS[i].name(), name.to_lowercase());
         }
         assert_eq!(KINDS.len(), ControllerKind::ALL.len());

@@ -59,7 +59,10 @@ fn step_reset_and_errors_allocate_nothing() {
                 let mut c = null_mut();
                 let building = allocations();
                 assert_eq!(dualctl_controller_new(&cfg, &mut c), DUALCTL_OK);
-                assert!(allocations() > building, "the counter counts (new allocates)");
+                assert!(
+                    allocations() > building,
+                    "the counter counts (new allocates)"
+                );
                 let mut m: dualctl_measurement = std::mem::zeroed();
                 m.size = std::mem::size_of::<dualctl_measurement>();
                 let mut r: dualctl_reference = std::mem::zeroed();
@@ -86,8 +89,14 @@ fn step_reset_and_errors_allocate_nothing() {
                     assert_eq!(dualctl_controller_step(c, t, &m, &r, &mut o), DUALCTL_OK);
                     assert!(o.torque[0].is_finite());
                     // The error paths format their message into a fixed buffer.
-                    assert_eq!(dualctl_controller_step(c, t, &m, &r, &mut bad), DUALCTL_ERR_SIZE);
-                    assert_eq!(dualctl_controller_step(null_mut(), t, &m, &r, &mut o), DUALCTL_ERR_NULL);
+                    assert_eq!(
+                        dualctl_controller_step(c, t, &m, &r, &mut bad),
+                        DUALCTL_ERR_SIZE
+                    );
+                    assert_eq!(
+                        dualctl_controller_step(null_mut(), t, &m, &r, &mut o),
+                        DUALCTL_ERR_NULL
+                    );
                     assert!(dualctl_last_error(buf.as_mut_ptr(), buf.len()) > 0);
                     if k % 1000 == 999 {
                         let s = dualctl_controller_reset_estimate(c, null(), 0, null(), 0);

@@ -221,12 +221,7 @@ fn the_c_api_returns_the_rust_apis_torques_bit_for_bit() {
                     "{at}"
                 );
                 assert_eq!(o.flags & DUALCTL_FLAG_SATURATED != 0, d.saturated, "{at}");
-                assert_eq!(
-                    o.update,
-                    update_of(d.update) as u32,
-                    "{at}: {:?}",
-                    d.update
-                );
+                assert_eq!(o.update, update_of(d.update) as u32, "{at}: {:?}", d.update);
             }
             free(c);
         }
@@ -270,7 +265,10 @@ fn the_default_config_holds_the_scenario_defaults() {
         (cfg.z0_variance, cfg.z0_mean, cfg.q3_ratio),
         (c.z0_variance, c.z0_mean, c.q3_ratio)
     );
-    assert_eq!((cfg.torque_limit, cfg.hold_timeout), (c.torque_limit, c.hold_timeout));
+    assert_eq!(
+        (cfg.torque_limit, cfg.hold_timeout),
+        (c.torque_limit, c.hold_timeout)
+    );
     assert_eq!(cfg.safety, dualctl_safety::DUALCTL_SAFETY_PAPER as u32);
     assert_eq!(cfg.resync_after, c.resync_after);
     assert_eq!((cfg.robot_r, cfg.robot_b), (sc.robot.r, sc.robot.b));
@@ -450,7 +448,10 @@ fn null_pointers_and_wrong_sizes_are_errors() {
             dualctl_controller_parameters(null_mut(), null_mut()),
             DUALCTL_ERR_NULL
         );
-        assert_eq!(dualctl_controller_parameters(c, null_mut()), DUALCTL_ERR_NULL);
+        assert_eq!(
+            dualctl_controller_parameters(c, null_mut()),
+            DUALCTL_ERR_NULL
+        );
         assert_eq!(dualctl_controller_free(null_mut()), DUALCTL_OK);
         let mut none: *mut dualctl_controller = null_mut();
         assert_eq!(dualctl_controller_free(&mut none), DUALCTL_OK);
@@ -472,7 +473,9 @@ fn null_pointers_and_wrong_sizes_are_errors() {
             &full[..4]
         );
         assert_eq!(
-            std::ffi::CStr::from_ptr(dualctl_version()).to_str().unwrap(),
+            std::ffi::CStr::from_ptr(dualctl_version())
+                .to_str()
+                .unwrap(),
             env!("CARGO_PKG_VERSION")
         );
     }
@@ -489,7 +492,10 @@ fn reset_estimate_checks_its_arguments_and_restores_the_prior() {
     let c = new(&cfg).unwrap();
     let mut n = 0usize;
     // SAFETY: valid pointers.
-    assert_eq!(unsafe { dualctl_controller_parameters(c, &mut n) }, DUALCTL_OK);
+    assert_eq!(
+        unsafe { dualctl_controller_parameters(c, &mut n) },
+        DUALCTL_OK
+    );
     assert_eq!(n, 12);
     let record = rust_closed_loop(ControllerKind::UtDua, &Scenario::default(), 60);
     let run = |c| -> Vec<u64> {
@@ -569,7 +575,14 @@ fn non_finite_inputs_give_finite_torques() {
     cfg.safety = dualctl_safety::DUALCTL_SAFETY_ROBUST as u32;
     let c = new(&cfg).unwrap();
     let record = rust_closed_loop(ControllerKind::UtDua, &Scenario::default(), 20);
-    let weird = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e308, -1e308, 0.0];
+    let weird = [
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        1e308,
+        -1e308,
+        0.0,
+    ];
     for (k, (t, i, _)) in record.iter().enumerate() {
         let (mut m, mut r) = c_input(i);
         let w = weird[k % weird.len()];
@@ -577,9 +590,17 @@ fn non_finite_inputs_give_finite_torques() {
         m.nu[k % 2] = w;
         r.next.v = w;
         r.now.pose[(k + 1) % 3] = w;
-        let t = if k % 5 == 4 { f64::NAN } else { *t - (k % 3) as f64 };
+        let t = if k % 5 == 4 {
+            f64::NAN
+        } else {
+            *t - (k % 3) as f64
+        };
         let o = step(c, t, &m, &r);
-        assert!(o.torque.iter().all(|x| x.is_finite()), "step {k}: {:?}", o.torque);
+        assert!(
+            o.torque.iter().all(|x| x.is_finite()),
+            "step {k}: {:?}",
+            o.torque
+        );
     }
     free(c);
 }
