@@ -1119,6 +1119,65 @@ mod tests {
         assert_eq!(sc, Scenario::default());
     }
 
+    fn message() -> String {
+        let mut buf = [0 as c_char; 256];
+        // SAFETY: 256 writable bytes.
+        unsafe { dualctl_last_error(buf.as_mut_ptr(), buf.len()) };
+        // SAFETY: NUL-terminated by dualctl_last_error.
+        let s = unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) };
+        s.to_str().unwrap().to_string()
+    }
+
+    /// A panic inside an entry point is an error code with its message,
+    /// and the handle it happened on refuses every later call.
+    #[test]
+    fn a_panic_is_an_internal_error_and_poisons_the_handle() {
+        let s = guarded("dualctl_test", || panic!("boom"));
+        assert_eq!(s, DUALCTL_ERR_INTERNAL);
+        assert_eq!(
+            message(),
+            "dualctl_test: internal error in dualctl (please report): boom"
+        );
+        let plan = Scenario::default().build().unwrap();
+        let inner = DynController::build_seeded(
+            ControllerKind::UtDua,
+            &plan.settings,
+            &plan.robot,
+            plan.sim.seed,
+        )
+        .unwrap();
+        let mut h = Box::into_raw(Box::new(dualctl_controller {
+            inner,
+            z0: vec![0.0; 27],
+            p0: vec![0.0; 27 * 27],
+            poisoned: true,
+        }));
+        // SAFETY: all-zero structs of plain numbers, sizes set; `h` is live.
+        unsafe {
+            let mut m: dualctl_measurement = std::mem::zeroed();
+            m.size = std::mem::size_of::<dualctl_measurement>();
+            let mut r: dualctl_reference = std::mem::zeroed();
+            r.size = std::mem::size_of::<dualctl_reference>();
+            let mut o: dualctl_output = std::mem::zeroed();
+            o.size = std::mem::size_of::<dualctl_output>();
+            assert_eq!(
+                dualctl_controller_step(h, 0.0, &m, &r, &mut o),
+                DUALCTL_ERR_INTERNAL
+            );
+            assert_eq!(
+                message(),
+                "dualctl_controller_step: this controller had an internal error; free it"
+            );
+            assert_eq!(dualctl_controller_reset(h), DUALCTL_ERR_INTERNAL);
+            assert_eq!(
+                dualctl_controller_reset_estimate(h, std::ptr::null(), 0, std::ptr::null(), 0),
+                DUALCTL_ERR_INTERNAL
+            );
+            assert_eq!(dualctl_controller_free(&mut h), DUALCTL_OK);
+        }
+        assert!(h.is_null());
+    }
+
     #[test]
     fn an_error_longer_than_the_buffer_is_cut_at_a_character() {
         let long = "ẑ".repeat(ERROR_CAPACITY);
