@@ -80,8 +80,8 @@ def fill(m):
         sys.exit(f"README.md: unknown generated block {name!r}")
     return f"{m.group(0).splitlines()[0]}\n{sources[name]()}\n<!-- end generated -->"
 fresh = re.sub(
-    r"<!-- generated: (.+?) \(bash scripts/docs.sh\) -->\n(?:.*?\n)??<!-- end generated -->",
-    fill, fresh, flags=re.S,
+    r"^<!-- generated: ([^\n>]+?) \(bash scripts/docs.sh\) -->\n(?:.*?\n)??<!-- end generated -->$",
+    fill, fresh, flags=re.S | re.M,
 )
 if fresh == readme:
     sys.exit(0)

@@ -35,8 +35,8 @@ impl From<StudyError> for CliError {
                     Refusal::NotEmpty => format!(
                         "--out '{d}' is not empty (nothing was written; use --force to overwrite)"
                     ),
-                    Refusal::HoldsStudy(what) => format!(
-                        "'{d}' already holds a {what} (nothing was changed; use --resume to continue it or --force to discard it)"
+                    Refusal::HoldsStudy { what, command } => format!(
+                        "'{d}' already holds a {what} (nothing was changed; continue it with `dualctl {command} --resume` and its settings, or use --force to discard it)"
                     ),
                     Refusal::SettingsDiffer(what) => format!(
                         "--resume: the settings differ from those of the {what} in '{d}'; nothing was changed"

@@ -199,8 +199,13 @@ fn an_interrupted_montecarlo_suggests_resume() {
     let o = dualctl(&args);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("--resume"), "{err}");
+    assert!(err.contains("dualctl montecarlo --resume"), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    // A command that cannot resume it names the one that can.
+    let o = dualctl(&["compare", "--out", ms]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("`dualctl montecarlo --resume`"), "{err}");
 }
 
 #[test]
@@ -265,6 +270,46 @@ fn experiment_shows_progress_and_resumes_per_seed() {
     assert!(done >= 3, "resume ran every seed again: {first}");
     let read = |dir: &str| std::fs::read_to_string(Path::new(dir).join("seeds.csv")).unwrap();
     assert_eq!(read(&full), read(&part), "resumed seeds.csv differs");
+}
+
+/// `experiment all` interrupted in the line test resumes without running
+/// the tracking seeds again (its journal is kept until the run is done).
+#[test]
+fn experiment_all_resumed_in_the_line_test_keeps_the_tracking_seeds() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("all");
+    let o = out.to_str().unwrap();
+    let args = [
+        "experiment",
+        "all",
+        "--seeds",
+        "30",
+        "--duration",
+        "1",
+        "--reset-time",
+        "0.5",
+        "--out",
+        o,
+    ];
+    kill_when(&args, &out.join("line-reset/seeds.partial.csv"), 2 + 7);
+    let mut resume = args.to_vec();
+    resume.push("--resume");
+    let r = dualctl(&resume);
+    assert!(r.status.success(), "{}", stderr(&r));
+    let first = stderr(&r)
+        .lines()
+        .find(|l| l.starts_with("experiment tracking: "))
+        .map(str::to_string)
+        .unwrap_or_default();
+    assert!(
+        first.starts_with("experiment tracking: 30/30"),
+        "the tracking seeds ran again: {first:?}\n{}",
+        stderr(&r)
+    );
+    for test in ["tracking", "line-reset"] {
+        assert!(!out.join(test).join("seeds.partial.csv").exists(), "{test}");
+        assert!(out.join(test).join("seeds.csv").exists(), "{test}");
+    }
 }
 
 #[test]

@@ -595,7 +595,10 @@ pub fn run(
         if !options.resume && !options.force {
             return Err(StudyError::Refused {
                 dir: dir.to_path_buf(),
-                kind: Refusal::HoldsStudy("study"),
+                kind: Refusal::HoldsStudy {
+                    what: "study",
+                    command: "study",
+                },
             });
         }
         if options.resume && !same {

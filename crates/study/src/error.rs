@@ -19,8 +19,14 @@ pub enum Refusal {
     /// The output directory is not empty and overwriting was not allowed.
     NotEmpty,
     /// The directory holds a finished or partial study and neither resuming
-    /// nor overwriting was asked for.
-    HoldsStudy(&'static str),
+    /// nor overwriting was asked for: `what` it holds, and the `command`
+    /// (`montecarlo`, `experiment`, `study`) that resumes it.
+    HoldsStudy {
+        /// What the folder holds ("partial Monte Carlo run").
+        what: &'static str,
+        /// The command that continues it.
+        command: &'static str,
+    },
     /// Resuming was asked for, but the directory's study has other settings.
     SettingsDiffer(&'static str),
     /// A finished result file is incomplete or belongs to another study.
@@ -114,7 +120,9 @@ fn refusal_text(kind: &Refusal) -> String {
         Refusal::NotADirectory => "exists and is not a directory".into(),
         Refusal::Unusable(why) => format!("cannot be used: {why}"),
         Refusal::NotEmpty => "is not empty (nothing was written)".into(),
-        Refusal::HoldsStudy(what) => format!("already holds a {what} (nothing was changed)"),
+        Refusal::HoldsStudy { what, command } => {
+            format!("already holds a {what} (nothing was changed; {command} resumes it)")
+        }
         Refusal::SettingsDiffer(what) => {
             format!("the settings differ from those of the {what} there (nothing was changed)")
         }

@@ -207,6 +207,10 @@ pub fn run_with(
     let mut text = String::new();
     let mut markdown = String::new();
     let mut all = AllSummaries::default();
+    // Each test's seed journal is removed only when the whole run is done,
+    // so resuming `all` interrupted in the line test does not run the
+    // tracking seeds again.
+    let mut finished_journals = Vec::new();
     if matches!(which, Which::Tracking | Which::All) {
         let cfg = tracking_config(plan, settings.clone());
         let sub = subdir("tracking")?;
@@ -239,7 +243,7 @@ pub fn run_with(
                 &|done, total| (options.progress)("tracking", done, total),
             )?;
             j.seeds = Some(seeds_json(&sub, &per, &mut tables, Which::Tracking)?);
-            crate::write::remove(&sub.join(SEED_JOURNAL))?;
+            finished_journals.push(sub.join(SEED_JOURNAL));
         }
         report(&sub, &tables, &mut text, &mut markdown)?;
         write_json(&sub.join("summary.json"), &j)?;
@@ -283,7 +287,7 @@ pub fn run_with(
                 &|done, total| (options.progress)("line-reset", done, total),
             )?;
             j.seeds = Some(seeds_json(&sub, &per, &mut tables, Which::LineReset)?);
-            crate::write::remove(&sub.join(SEED_JOURNAL))?;
+            finished_journals.push(sub.join(SEED_JOURNAL));
         }
         report(&sub, &tables, &mut text, &mut markdown)?;
         write_json(&sub.join("summary.json"), &j)?;
@@ -292,6 +296,9 @@ pub fn run_with(
     if which == Which::All {
         write_json(&dir.join("summary.json"), &all)?;
         crate::write::write_atomic(&dir.join("report.md"), markdown.as_bytes())?;
+    }
+    for j in finished_journals {
+        crate::write::remove(&j)?;
     }
     Ok(ExperimentOutcome { text })
 }
@@ -1054,4 +1061,87 @@ pub(crate) fn fig9cd(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Fig
         }
     }
     fig
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Scenario;
+    use dualctl_plot::Panel;
+
+    fn plan(duration: f64) -> Plan {
+        Scenario::default()
+            .with_values([
+                ("experiment.duration", toml::Value::Float(duration)),
+                ("experiment.reset_time", toml::Value::Float(1.0)),
+            ])
+            .unwrap()
+            .build()
+            .unwrap()
+    }
+
+    /// The panel titles of a figure, and every label of each line panel.
+    fn titles(fig: &Figure) -> Vec<String> {
+        fig.panels
+            .iter()
+            .map(|p| match p {
+                Panel::Lines(l) => l.title.clone(),
+                _ => String::new(),
+            })
+            .collect()
+    }
+
+    /// Issue 14, item 11: Fig. 9's panels have distinct labels, no literal
+    /// underscores, the line test marks its reset, and the path panels
+    /// label both starts.
+    #[test]
+    fn fig9_panels_are_labelled_distinctly_and_mark_the_reset() {
+        let p = plan(2.0);
+        let s = settings(&p).unwrap();
+        let track = tracking(&tracking_config(&p, s.clone())).unwrap();
+        let line = line_reset(&line_config(&p, s.clone())).unwrap();
+        for (fig, name) in [
+            (fig9ab(&track, &s.faults), "fig9ab"),
+            (fig9cd(&line, &s.faults), "fig9cd"),
+        ] {
+            let t = titles(&fig);
+            let mut tags: Vec<&str> = t
+                .iter()
+                .map(|x| x.split(')').next().unwrap_or(""))
+                .collect();
+            tags.sort_unstable();
+            let n = tags.len();
+            tags.dedup();
+            assert_eq!(tags.len(), n, "{name}: a panel label appears twice: {t:?}");
+            for l in crate::figures::figure_labels(&fig) {
+                assert!(!l.contains('_'), "{name}: literal underscore in {l:?}");
+            }
+        }
+        let cd = fig9cd(&line, &s.faults);
+        let resets = cd
+            .panels
+            .iter()
+            .filter(|p| {
+                matches!(p, Panel::Lines(l) if l.vlines.iter().any(|v| v.label.contains("reset") && (v.x - line.event_time).abs() < 1e-9))
+            })
+            .count();
+        assert_eq!(
+            resets,
+            cd.panels.len(),
+            "every Fig. 9 c, d panel marks the reset"
+        );
+        let ab = fig9ab(&track, &s.faults);
+        let starts: Vec<String> = ab
+            .panels
+            .iter()
+            .filter_map(|p| match p {
+                Panel::Lines(l) => Some(l.markers.iter().map(|m| m.label.clone())),
+                _ => None,
+            })
+            .flatten()
+            .collect();
+        for want in ["reference start", "robot start"] {
+            assert!(starts.iter().any(|m| m == want), "{want}: {starts:?}");
+        }
+    }
 }

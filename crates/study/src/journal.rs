@@ -397,7 +397,12 @@ pub fn run_study(
         kind,
     };
     match existing {
-        Existing::Refuse if has_any => return Err(refused(Refusal::HoldsStudy("Monte Carlo run"))),
+        Existing::Refuse if has_any => {
+            return Err(refused(Refusal::HoldsStudy {
+                what: "Monte Carlo run",
+                command: "montecarlo",
+            }))
+        }
         Existing::Overwrite => {
             for p in [&final_path, &journal_path] {
                 if p.exists() {

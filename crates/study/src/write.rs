@@ -540,8 +540,8 @@ pub fn prepare_out(out: Option<&Path>, default_name: &str, mode: OutMode) -> Res
     let journal = || {
         JOURNALS
             .iter()
-            .find(|(name, _)| mode == OutMode::Fresh && dir.join(name).is_file())
-            .map(|(_, what)| refuse(Refusal::HoldsStudy(what)))
+            .find(|(name, _, _)| mode == OutMode::Fresh && dir.join(name).is_file())
+            .map(|&(_, what, command)| refuse(Refusal::HoldsStudy { what, command }))
     };
     if dir.exists() {
         if !dir.is_dir() {
@@ -611,16 +611,22 @@ pub fn prepare_out_dir(out: Option<&Path>, default_name: &str, force: bool) -> R
 /// The journals of the resumable commands (the file and what it holds):
 /// [`prepare_out`] refuses a fresh run in a folder holding one with
 /// [`Refusal::HoldsStudy`], whose words name resuming.
-const JOURNALS: [(&str, &str); 4] = [
-    ("costs.partial.csv", "partial Monte Carlo run"),
-    ("seeds.partial.csv", "partial multi-seed experiment"),
+const JOURNALS: [(&str, &str, &str); 4] = [
+    ("costs.partial.csv", "partial Monte Carlo run", "montecarlo"),
+    (
+        "seeds.partial.csv",
+        "partial multi-seed experiment",
+        "experiment",
+    ),
     (
         "tracking/seeds.partial.csv",
         "partial multi-seed experiment",
+        "experiment",
     ),
     (
         "line-reset/seeds.partial.csv",
         "partial multi-seed experiment",
+        "experiment",
     ),
 ];
 

@@ -109,6 +109,10 @@ pub(super) fn legend_size<DB: Backend>(
     (bw, bh)
 }
 
+/// Free pixels a legend spot needs around its box: a line passing closer
+/// (a one-sample spike beside the box, a 2-pixel stroke) counts as covered.
+pub(super) const LEGEND_CLEARANCE: i32 = 10;
+
 /// Distance of a legend box from the frame.
 pub(super) const LEGEND_INSET: i32 = 8;
 
@@ -134,7 +138,8 @@ pub(super) fn best_spot(
     let mut spot = candidates[0];
     let mut best = usize::MAX;
     for &(x, y) in &candidates {
-        let c = occ.count_in(x - 3, y - 3, x + bw + 3, y + bh + 3);
+        let m = LEGEND_CLEARANCE;
+        let c = occ.count_in(x - m, y - m, x + bw + m, y + bh + m);
         if c < best {
             best = c;
             spot = (x, y);

@@ -137,7 +137,28 @@ pub(super) fn clip_polyline(pts: &[(i32, i32)], max: (i32, i32)) -> Vec<Vec<(i32
     out
 }
 
-pub(super) fn draw_lines<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Result<(), PlotError> {
+/// The y limits `(lo, hi)` a line panel is drawn with in `area` (its data's or
+/// `y_range`, padded, raised for the legend when needed); `None` with no data.
+pub(super) fn y_limits<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Option<(f64, f64)> {
+    limits(area, p, None).map(|l| (l.y_lo, l.y_hi))
+}
+
+/// Where a line panel's axes go: the x and y limits and the layout.
+struct Limits {
+    x_lo: f64,
+    x_hi: f64,
+    y_lo: f64,
+    y_hi: f64,
+    lay: Layout,
+}
+
+/// The limits of `p` in `area`; with `forced_y`, those y limits exactly (no
+/// padding, no headroom: a group of panels drawn on one scale).
+fn limits<DB: Backend>(
+    area: &Area<DB>,
+    p: &LinePanel,
+    forced_y: Option<(f64, f64)>,
+) -> Option<Limits> {
     let probe_y = if p.log_y {
         Axis::log(1.0, 10.0)
     } else {
@@ -151,14 +172,12 @@ pub(super) fn draw_lines<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Result<
         .flat_map(|s| s.points.iter().copied())
         .chain(p.markers.iter().map(|m| (m.x, m.y)))
         .filter(|&q| ok(q));
-    let Some((xr, yr)) = pts.fold(None, |acc: Option<((f64, f64), (f64, f64))>, (x, y)| {
+    let (xr, yr) = pts.fold(None, |acc: Option<((f64, f64), (f64, f64))>, (x, y)| {
         Some(match acc {
             None => ((x, x), (y, y)),
             Some(((a, b), (c, d))) => ((a.min(x), b.max(x)), (c.min(y), d.max(y))),
         })
-    }) else {
-        return no_data(area);
-    };
+    })?;
     let (mut x_lo, mut x_hi) = xr;
     for v in p.vlines.iter().filter(|v| v.x.is_finite()) {
         x_lo = x_lo.min(v.x);
@@ -170,8 +189,8 @@ pub(super) fn draw_lines<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Result<
         }
         _ => yr,
     };
-    let (aw, ah) = area.dim_in_pixel();
-    let (xt, yt) = (x_ticks_for(aw), y_ticks_for(ah));
+    let (_, ah) = area.dim_in_pixel();
+    let yt = y_ticks_for(ah);
     let mk_y = |lo, hi| {
         if p.log_y {
             Axis::log(lo, hi).with_max_ticks(yt)
@@ -183,7 +202,7 @@ pub(super) fn draw_lines<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Result<
     // The plot height does not depend on the y range, the plot width does (through the
     // width of the y tick labels), so pad y first, then lay out, then pad x.
     let y_pad = pad_fraction(0.05, plot_height(area, descs.0));
-    let (mut y_lo, mut y_hi) = padded(yr.0, yr.1, y_pad, p.log_y);
+    let (mut y_lo, mut y_hi) = forced_y.unwrap_or_else(|| padded(yr.0, yr.1, y_pad, p.log_y));
     let mut lay = layout(area, &mk_y(y_lo, y_hi), descs.0, descs.1);
     let x_pad = pad_fraction(0.03, lay.plot_w);
     let (mut x_lo, mut x_hi) = padded(x_lo, x_hi, x_pad, false);
@@ -210,7 +229,7 @@ pub(super) fn draw_lines<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Result<
     // Keep the legend off the data: when every legend spot would cover some of the
     // series, raise the top of the y axis so the data leave a band for it.
     let entries = legend_entries(p);
-    if !entries.is_empty() && !p.equal_axes {
+    if !entries.is_empty() && !p.equal_axes && forced_y.is_none() {
         let (w, h) = (lay.plot_w as i32, lay.plot_h as i32);
         let (bw, bh) = legend_size(area, &entries, w);
         let x_dry = Axis::linear(x_lo, x_hi);
@@ -241,6 +260,42 @@ pub(super) fn draw_lines<DB: Backend>(area: &Area<DB>, p: &LinePanel) -> Result<
             lay = layout(area, &mk_y(y_lo, y_hi), descs.0, descs.1);
         }
     }
+    Some(Limits {
+        x_lo,
+        x_hi,
+        y_lo,
+        y_hi,
+        lay,
+    })
+}
+
+/// Draws a line panel in `area`, on the y limits `forced_y` when given (see
+/// [`y_limits`]).
+pub(super) fn draw_lines<DB: Backend>(
+    area: &Area<DB>,
+    p: &LinePanel,
+    forced_y: Option<(f64, f64)>,
+) -> Result<(), PlotError> {
+    let Some(Limits {
+        x_lo,
+        x_hi,
+        y_lo,
+        y_hi,
+        lay,
+    }) = limits(area, p, forced_y)
+    else {
+        return no_data(area);
+    };
+    let (aw, ah) = area.dim_in_pixel();
+    let (xt, yt) = (x_ticks_for(aw), y_ticks_for(ah));
+    let mk_y = |lo, hi| {
+        if p.log_y {
+            Axis::log(lo, hi).with_max_ticks(yt)
+        } else {
+            Axis::linear(lo, hi).with_max_ticks(yt)
+        }
+    };
+    let entries = legend_entries(p);
     let x_axis = Axis::linear(x_lo, x_hi).with_max_ticks(xt);
     let y_axis = mk_y(y_lo, y_hi);
     let chart = make_chart(

@@ -29,7 +29,7 @@ use layout::{
     anchored, ensure_font, fit_text, font, FIG_TITLE_PX, FONT, M_BOTTOM, M_LEFT, M_RIGHT, M_TOP,
     PANEL_TITLE_BAND, PANEL_TITLE_PX,
 };
-use lines::draw_lines;
+use lines::{draw_lines, y_limits};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
@@ -101,10 +101,20 @@ fn draw_figure<DB: Backend>(root: &Area<DB>, fig: &Figure) -> Result<(), PlotErr
     if fig.panels.is_empty() {
         no_data(&cells[0])?;
     }
-    for (panel, cell) in fig.panels.iter().zip(cells.iter()) {
-        draw_panel(cell, panel)?;
+    let forced = shared_y_limits(fig, &cells);
+    for ((panel, cell), forced) in fig.panels.iter().zip(cells.iter()).zip(forced) {
+        draw_panel(cell, panel, forced)?;
     }
     Ok(())
+}
+
+/// The part of a panel's cell below its title.
+fn body_area<DB: Backend>(cell: &Area<DB>, title: &str) -> Area<DB> {
+    if title.is_empty() {
+        cell.clone()
+    } else {
+        cell.split_vertically(PANEL_TITLE_BAND).1
+    }
 }
 
 fn panel_title(p: &Panel) -> &str {
@@ -118,7 +128,11 @@ fn panel_title(p: &Panel) -> &str {
     }
 }
 
-fn draw_panel<DB: Backend>(cell: &Area<DB>, panel: &Panel) -> Result<(), PlotError> {
+fn draw_panel<DB: Backend>(
+    cell: &Area<DB>,
+    panel: &Panel,
+    forced_y: Option<(f64, f64)>,
+) -> Result<(), PlotError> {
     let title = panel_title(panel);
     let area = if title.is_empty() {
         cell.clone()
@@ -134,7 +148,7 @@ fn draw_panel<DB: Backend>(cell: &Area<DB>, panel: &Panel) -> Result<(), PlotErr
         rest
     };
     match panel {
-        Panel::Lines(p) => draw_lines(&area, p),
+        Panel::Lines(p) => draw_lines(&area, p, forced_y),
         Panel::Box(p) => draw_box(&area, p),
         Panel::Means(p) => draw_means(&area, p),
         Panel::Histogram(p) => draw_histogram(&area, p),
@@ -161,4 +175,93 @@ fn no_data<DB: Backend>(area: &Area<DB>) -> Result<(), PlotError> {
         ),
     ))?;
     Ok(())
+}
+
+/// The y limits each panel is drawn with when it shares them: line panels
+/// given one `y_range` (`share_y`) keep one scale after each has padded it
+/// and made room for its legend, so all are drawn on the union of their
+/// final limits (`None`: the panel's own).
+fn shared_y_limits<DB: Backend>(fig: &Figure, cells: &[Area<DB>]) -> Vec<Option<(f64, f64)>> {
+    let own: Vec<Option<(f64, f64)>> = fig
+        .panels
+        .iter()
+        .zip(cells.iter())
+        .map(|(panel, cell)| match panel {
+            Panel::Lines(p) if p.y_range.is_some() => y_limits(&body_area(cell, &p.title), p),
+            _ => None,
+        })
+        .collect();
+    let key = |panel: &Panel| match panel {
+        Panel::Lines(p) => p.y_range.map(|r| (r, p.log_y)),
+        _ => None,
+    };
+    fig.panels
+        .iter()
+        .zip(&own)
+        .map(|(panel, mine)| {
+            mine.and_then(|_| {
+                fig.panels
+                    .iter()
+                    .zip(&own)
+                    .filter(|(q, _)| key(q) == key(panel))
+                    .filter_map(|(_, l)| *l)
+                    .reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)))
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{LinePanel, Series};
+
+    /// A panel whose five legend entries cover data in every spot (so its
+    /// legend needs headroom), and a quiet one, both on `y_range` (0, 1).
+    fn pair() -> Figure {
+        let wave = |f: f64, a: f64| -> Vec<(f64, f64)> {
+            (0..=400)
+                .map(|i| {
+                    let t = f64::from(i) / 10.0;
+                    (t, a * (0.5 + 0.5 * (f * t).sin()))
+                })
+                .collect()
+        };
+        let mut busy = LinePanel::new("busy", "t", "y");
+        for (k, f) in [0.3, 0.7, 1.1, 1.9, 2.3].into_iter().enumerate() {
+            busy = busy.with_series(Series::line(format!("s{k}"), wave(f, 1.0)));
+        }
+        busy.y_range = Some((0.0, 1.0));
+        let mut quiet =
+            LinePanel::new("quiet", "t", "y").with_series(Series::line("q", wave(0.2, 0.1)));
+        quiet.y_range = Some((0.0, 1.0));
+        Figure::new("pair")
+            .with_columns(2)
+            .with_panel(busy)
+            .with_panel(quiet)
+    }
+
+    #[test]
+    fn panels_sharing_a_y_range_keep_one_scale_after_legend_headroom() {
+        let fig = pair();
+        let (w, h) = fig.validate().unwrap();
+        let mut out = String::new();
+        let root = SVGBackend::with_string(&mut out, (w, h)).into_drawing_area();
+        let body = root.split_vertically(Figure::TITLE_HEIGHT).1;
+        let cells = body.split_evenly((1, 2));
+        let own: Vec<(f64, f64)> = fig
+            .panels
+            .iter()
+            .zip(&cells)
+            .map(|(p, c)| match p {
+                Panel::Lines(p) => y_limits(&body_area(c, &p.title), p).unwrap(),
+                _ => unreachable!(),
+            })
+            .collect();
+        // The busy panel raised its top for the legend, the quiet one did not...
+        assert!(own[0].1 > own[1].1 + 0.05, "{own:?}");
+        // ...and both are drawn on the busy one's limits.
+        let shared = shared_y_limits(&fig, &cells);
+        assert_eq!(shared, vec![Some(own[0]), Some(own[0])]);
+    }
 }
