@@ -458,28 +458,33 @@ pub struct Robot {
 impl Robot {
     #[new]
     #[allow(non_snake_case, clippy::too_many_arguments)]
-    #[pyo3(signature = (r=0.0625, b=0.2295, d=0.0, m_c=21.0, m_w=1.5, I_c=0.55, I_w=0.0006, I_m=0.01, friction=(0.25, 0.25)))]
+    #[pyo3(signature = (r=None, b=None, d=None, m_c=None, m_w=None, I_c=None, I_w=None, I_m=None, friction=None))]
     fn new(
-        r: f64,
-        b: f64,
-        d: f64,
-        m_c: f64,
-        m_w: f64,
-        I_c: f64,
-        I_w: f64,
-        I_m: f64,
-        friction: (f64, f64),
+        r: Option<f64>,
+        b: Option<f64>,
+        d: Option<f64>,
+        m_c: Option<f64>,
+        m_w: Option<f64>,
+        I_c: Option<f64>,
+        I_w: Option<f64>,
+        I_m: Option<f64>,
+        friction: Option<(f64, f64)>,
     ) -> PyResult<Self> {
+        // A parameter left out is Neurobot's (the default scenario's robot):
+        // Table I is written once, in the core and the scenario defaults.
+        let base = Self::neurobot().inner;
+        let p = base.params;
         let params = RobotParams {
-            r,
-            b,
-            d,
-            m_c,
-            m_w,
-            I_c,
-            I_w,
-            I_m,
+            r: r.unwrap_or(p.r),
+            b: b.unwrap_or(p.b),
+            d: d.unwrap_or(p.d),
+            m_c: m_c.unwrap_or(p.m_c),
+            m_w: m_w.unwrap_or(p.m_w),
+            I_c: I_c.unwrap_or(p.I_c),
+            I_w: I_w.unwrap_or(p.I_w),
+            I_m: I_m.unwrap_or(p.I_m),
         };
+        let friction = friction.unwrap_or((base.friction.right, base.friction.left));
         params.validate().map_err(from_core_config)?;
         let friction = dualctl_core::Friction::new(friction.0, friction.1)
             .map_err(|e| from_config(StudyConfigError::from_core("robot", e)))?;

@@ -93,3 +93,14 @@ def test_step_calls_do_not_grow_memory(kind, calls):
     after = _rss_kib()
     assert after - before < 4096, f"RSS grew by {after - before} KiB over {calls} steps"
     assert np.isfinite(tau).all()
+
+
+def test_robot_defaults_are_neurobots():
+    """A parameter left out of Robot(...) is Neurobot's (Table I, written
+    once in the core), and one given replaces only itself."""
+    n = dualctl.Robot.neurobot()
+    assert dualctl.Robot() == n
+    heavy = dualctl.Robot(m_c=30.0)
+    assert heavy.m_c == 30.0 and heavy.r == n.r and heavy.I_w == n.I_w
+    with pytest.raises(ValueError, match="robot.r"):
+        dualctl.Robot(r=-1.0)

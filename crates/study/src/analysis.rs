@@ -37,10 +37,15 @@ pub const PAPER_TABLE_II: [(ControllerKind, f64, f64, f64, f64, Option<u32>); 8]
 /// 0.0 that stands for it, the number otherwise.
 #[must_use]
 pub fn paper_value(v: f64) -> String {
+    paper_value_with(v, |x| x.to_string())
+}
+
+/// [`paper_value`] with the number formatted by `f`.
+fn paper_value_with(v: f64, f: impl Fn(f64) -> String) -> String {
     if v == 0.0 {
         "<0.001".into()
     } else {
-        v.to_string()
+        f(v)
     }
 }
 
@@ -362,7 +367,7 @@ impl Analysis {
                 fmt_v(c.mean),
                 fmt_v(p.3),
                 fmt_v(c.variance),
-                fmt_v(p.4),
+                paper_value_with(p.4, fmt_v),
                 rank(c.rank),
                 rank(p.5.map(|r| r as usize)),
                 if c.n_diverged > 0 {

@@ -120,17 +120,20 @@ class Robot:
 
     def __init__(
         self,
-        r: float = 0.0625,
-        b: float = 0.2295,
-        d: float = 0.0,
-        m_c: float = 21.0,
-        m_w: float = 1.5,
-        I_c: float = 0.55,
-        I_w: float = 0.0006,
-        I_m: float = 0.01,
-        friction: Tuple[float, float] = (0.25, 0.25),
+        r: Optional[float] = None,
+        b: Optional[float] = None,
+        d: Optional[float] = None,
+        m_c: Optional[float] = None,
+        m_w: Optional[float] = None,
+        I_c: Optional[float] = None,
+        I_w: Optional[float] = None,
+        I_m: Optional[float] = None,
+        friction: Optional[Tuple[float, float]] = None,
     ) -> None:
-        """Validated by the core (``ConfigError`` naming the field and range)."""
+        """r, b, d in m; m_c, m_w in kg; I_c, I_w, I_m in kg m^2; friction
+        (right, left) in N m s/rad. A parameter left out is Neurobot's
+        (``Robot.neurobot()``, Table I). Validated by the core
+        (``ConfigError`` naming the field and range)."""
     @staticmethod
     def neurobot() -> Robot:
         """Neurobot without load (Table I), friction ``(0.25, 0.25)`` N m s/rad."""
