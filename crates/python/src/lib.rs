@@ -433,6 +433,42 @@ impl Scenario {
         self.inner.controller.neurons
     }
 
+    /// The [mujoco] section with every key (defaults filled in), as a dict
+    /// (issue 16; read by dualctl.mujoco).
+    #[getter]
+    fn mujoco<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.inner.mujoco)
+    }
+
+    /// Section IV-B test `which` ("tracking" or "line-reset") of this
+    /// scenario with seed `seed` (default simulation.seed), as the MuJoCo
+    /// plant needs it: a dict (see mujoco_experiment_dict).
+    #[pyo3(signature = (which, seed = None))]
+    fn experiment_setup<'py>(
+        &self,
+        py: Python<'py>,
+        which: &str,
+        seed: Option<u64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        mujoco_experiment_dict(py, &self.inner, which, seed)
+    }
+
+    /// Monte Carlo trial `index`: a dict with its seed and its robot's load
+    /// and friction (keys of costs.csv), as `dualctl montecarlo` draws them.
+    fn trial<'py>(&self, py: Python<'py>, index: u64) -> PyResult<Bound<'py, PyDict>> {
+        let plan = self.plan()?;
+        let seed = dualctl_sim::rng::trial_seed(plan.sim.seed, index);
+        let t = dualctl_sim::TrialParams::draw(seed, &plan.ranges);
+        let d = PyDict::new(py);
+        d.set_item("trial", index)?;
+        d.set_item("seed", seed)?;
+        d.set_item("load_mass", t.load_mass)?;
+        d.set_item("load_offset", t.load_offset)?;
+        d.set_item("friction_r", t.friction_r)?;
+        d.set_item("friction_l", t.friction_l)?;
+        Ok(d)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Scenario(trajectory={}, period={}, neurons={}, seed={})",
@@ -442,6 +478,54 @@ impl Scenario {
             self.inner.simulation.seed
         )
     }
+}
+
+/// The dict of `Scenario.experiment_setup` (issue 16): the keys of
+/// `dualctl_study::mujoco::MujocoExperiment`, with `scenario` a Scenario,
+/// `controllers` kind names, `true_robot` a Robot and `reset_estimate` a
+/// numpy array (or None).
+fn mujoco_experiment_dict<'py>(
+    py: Python<'py>,
+    sc: &StudyScenario,
+    which: &str,
+    seed: Option<u64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use dualctl_study::experiment::Which;
+    let w: Which = named(which)?;
+    if w == Which::All {
+        return Err(PyValueError::new_err(
+            "experiment_setup: which must be 'tracking' or 'line-reset'",
+        ));
+    }
+    let e = guard(|| {
+        dualctl_study::mujoco::experiment_setup(sc, w, seed.unwrap_or(sc.simulation.seed))
+            .map_err(from_study)
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("scenario", Scenario { inner: e.scenario }.into_pyobject(py)?)?;
+    let kinds: Vec<&str> = e.controllers.iter().map(|k| k.name()).collect();
+    d.set_item("controllers", kinds)?;
+    d.set_item(
+        "true_robot",
+        Robot {
+            inner: e.true_robot,
+        }
+        .into_pyobject(py)?,
+    )?;
+    d.set_item("torque_limit", e.torque_limit)?;
+    d.set_item("coulomb", (e.coulomb[0], e.coulomb[1]))?;
+    d.set_item("counts_per_rev", e.counts_per_rev)?;
+    d.set_item("duration", e.duration)?;
+    d.set_item("period", e.period)?;
+    d.set_item("event_time", e.event_time)?;
+    d.set_item("reset_step", e.reset_step)?;
+    d.set_item(
+        "reset_estimate",
+        e.reset_estimate.map(|z| PyArray1::from_vec(py, z)),
+    )?;
+    d.set_item("steady_window", e.steady_window)?;
+    d.set_item("speed_noise_std", e.speed_noise_std)?;
+    Ok(d)
 }
 
 // ------------------------------------------------------------------- Robot

@@ -335,6 +335,11 @@ pub struct Scenario {
     pub experiment: ExperimentSection,
     /// Faults, `KIND@T[,param=value...]`.
     pub faults: Vec<String>,
+    /// The MuJoCo plant of the Python package (issue 16; see
+    /// [`crate::mujoco`]); ignored by every CLI command, not written when
+    /// it is the default.
+    #[serde(skip_serializing_if = "crate::mujoco::MujocoSection::is_default")]
+    pub mujoco: crate::mujoco::MujocoSection,
 }
 
 /// Which realistic effects of the Section IV-B plant are on (all by default).
@@ -1087,6 +1092,7 @@ impl Scenario {
             );
         }
         self.check_faults(&faults)?;
+        self.mujoco.validate(self.controller.period)?;
         Ok(())
     }
 

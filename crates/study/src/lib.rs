@@ -13,6 +13,7 @@
 //! | [`sweep`] | sweeps beyond the paper |
 //! | [`design`] | what-if studies: points in scenario space, each a Monte Carlo on the same trials, with paired comparisons and the claims |
 //! | [`experiment`] | Section IV-B on the realistic plant (Fig. 9) |
+//! | [`mujoco`] | the `[mujoco]` section and the Section IV-B setup of the Python MuJoCo plant |
 //! | [`reproduce`] | every result of the paper in one folder |
 //! | [`figures`], [`write`](mod@write) | the paper's figures; atomic CSV and JSON writers |
 //! | [`error`] | one typed error, [`StudyError`] |
@@ -37,6 +38,7 @@ pub mod faultbench;
 pub mod figures;
 pub mod journal;
 pub mod montecarlo;
+pub mod mujoco;
 pub mod reproduce;
 pub mod simulate;
 pub mod space;
