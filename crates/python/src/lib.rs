@@ -402,6 +402,27 @@ impl Scenario {
         ))
     }
 
+    /// The reference at each of `times` (s), shape (n, 5), the rows of
+    /// `reference` (the trajectory is built once: issue 16's loops).
+    fn references<'py>(
+        &self,
+        py: Python<'py>,
+        times: Vec<f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        for t in &times {
+            finite(*t, "t", "a finite time in s")?;
+        }
+        let traj = self.inner.trajectory().map_err(from_config)?;
+        let rows: Vec<Vec<f64>> = times
+            .iter()
+            .map(|&t| {
+                let r = traj.sample(t);
+                vec![r.pose[0], r.pose[1], r.pose[2], r.v, r.omega]
+            })
+            .collect();
+        PyArray2::from_vec2(py, &rows).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
     /// The control period T (s).
     #[getter]
     fn period(&self) -> f64 {

@@ -119,11 +119,18 @@ def neurobot_xml(
         for i, x in enumerate(casters)
     )
 
+    # I_w about the axle: up to I_m in the wheel body (a body's inertia must
+    # satisfy A + B >= C), the rest as the hinge's armature (the reflected
+    # rotor inertia is one: it only acts on the wheel's own rotation, as
+    # I_w does in (1)).
+    axle = min(robot.I_w, robot.I_m)
+    arm = robot.I_w - axle
+
     def wheel(name, joint, y, damping, fric):
         # Wheel friction 0: the floor's (max) is the contact's.
         return f"""<body name="{name}" pos="0 {_f(y)} 0">
-        <joint name="{joint}" type="hinge" axis="0 1 0" damping="{_f(damping)}" frictionloss="{_f(fric)}"/>
-        <inertial pos="0 0 0" mass="{_f(robot.m_w)}" diaginertia="{_f(robot.I_m)} {_f(robot.I_w)} {_f(robot.I_m)}"/>
+        <joint name="{joint}" type="hinge" axis="0 1 0" damping="{_f(damping)}" frictionloss="{_f(fric)}" armature="{_f(arm)}"/>
+        <inertial pos="0 0 0" mass="{_f(robot.m_w)}" diaginertia="{_f(robot.I_m)} {_f(axle)} {_f(robot.I_m)}"/>
         <geom type="sphere" size="{_f(r)}" friction="0 0 0" condim="3" rgba="0.1 0.1 0.1 1"/>
       </body>"""
 

@@ -1,0 +1,235 @@
+"""``python -m dualctl.mujoco``: the CLI's ``experiment`` and ``montecarlo``
+on the MuJoCo plant.
+
+    python -m dualctl.mujoco experiment tracking|line-reset|all --out DIR
+           [--scenario FILE] [--seed S] [--seeds N] [--duration S] [--controllers a,b]
+    python -m dualctl.mujoco montecarlo --trials N --out DIR [--scenario FILE]
+           [--seed S] [--duration S] [--threads N]
+    python -m dualctl.mujoco model [--scenario FILE] --out neurobot.xml
+
+Bad settings print the scenario layer's one-line message and exit with 2,
+writing nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+from typing import Any, Dict, List, Optional
+
+import numpy as np
+
+import dualctl
+
+from . import report
+from .mjcf import neurobot_xml, write_atomic
+from .run import aggregate, experiment_runs, montecarlo_trial
+
+
+def _scenario(args) -> dualctl.Scenario:
+    s = dualctl.Scenario.from_toml(args.scenario) if args.scenario else dualctl.Scenario.default()
+    if getattr(args, "seed", None) is not None:
+        s = s.with_values({"simulation.seed": args.seed})
+    return s
+
+
+def _experiment_one(s: dualctl.Scenario, which: str, out: str, args) -> Dict[str, Any]:
+    seed = s.seed
+    kinds = args.controllers.split(",") if args.controllers else None
+    t0 = time.perf_counter()
+    setup, runs, sums = experiment_runs(s, which, seed, controllers=kinds, duration=args.duration)
+    wall = time.perf_counter() - t0
+    labels = {k: dualctl.Controller(k, setup["scenario"]).label for k in runs}
+    per_seed = [sums]
+    extra = []
+    n_seeds = args.seeds or s.to_dict()["experiment"]["seeds"]
+    for sd in range(seed + 1, seed + n_seeds):
+        _, _, ss = experiment_runs(s, which, sd, controllers=kinds, duration=args.duration)
+        per_seed.append(ss)
+        extra.append(sd)
+    os.makedirs(out, exist_ok=True)
+    for k, r in runs.items():
+        report.write_timeseries(os.path.join(out, f"timeseries-{k}.csv"), r.columns)
+    agg = aggregate(per_seed)
+    steps = sum(r.steps for r in runs.values())
+    timing = {
+        "wall_seconds": wall,
+        "mujoco_seconds": sum(r.mujoco_seconds for r in runs.values()),
+        "controller_seconds": sum(r.controller_seconds for r in runs.values()),
+        "control_steps": steps,
+        "mujoco_steps": steps * int(round(setup["period"] / s.mujoco["timestep"])),
+    }
+    summary = {
+        "dualctl_version": dualctl.__version__,
+        "command": f"mujoco experiment {which}",
+        "plant": "mujoco",
+        "seed": seed,
+        "mujoco": s.mujoco,
+        "true_robot": setup["true_robot"].to_dict(),
+        "torque_limit": setup["torque_limit"],
+        "coulomb": setup["coulomb"],
+        "counts_per_rev": setup["counts_per_rev"] if s.mujoco["encoder"] else None,
+        "duration": args.duration or setup["duration"],
+        "event_time": setup["event_time"],
+        "summaries": sums,
+        "seeds": [seed] + extra,
+        "aggregate": agg if len(per_seed) > 1 else None,
+        "timing": timing,
+    }
+    report.write_json(os.path.join(out, "summary.json"), summary)
+    if len(per_seed) > 1:
+        rows = [[sd] + r for sd, ss in zip([seed] + extra, per_seed) for r in report.summary_rows(ss)]
+        report.write_rows(os.path.join(out, "seeds.csv"), ("seed",) + report.SUMMARY_HEADER, rows)
+    fig = "fig9ab.png" if which == "tracking" else "fig9cd.png"
+    title = ("Tracking (Fig. 9 a, b)" if which == "tracking" else "Line test with estimator reset (Fig. 9 c, d)") + f" on MuJoCo, seed {seed}"
+    report.fig9(os.path.join(out, fig), runs, labels, title, setup["event_time"])
+    md = [f"# {title}\n", report.md_table(report.SUMMARY_HEADER, report.summary_rows(sums))]
+    if len(per_seed) > 1:
+        md.append(f"\nMedians over seeds {seed}..{seed + n_seeds - 1}:\n\n")
+        md.append(report.md_table(
+            ("controller", "runs", "median peak err", "median steady err", "median cost", "median peak |tau|", "median saturated [s]", "lost"),
+            [[a["controller"], a["runs"], a["median_peak_error"], a["median_steady_state_error"], a["median_cost"],
+              a["median_peak_applied_torque"], a["median_time_saturated"], a["lost"]] for a in agg]))
+    md.append(f"\nTiming: {timing}\n")
+    text = "".join(md)
+    write_atomic(os.path.join(out, "report.md"), text)
+    print(text)
+    return summary
+
+
+def experiment(args) -> int:
+    s = _scenario(args)
+    if args.duration is not None:
+        s = s.with_values({"experiment.duration": args.duration})
+        args.duration = None
+    # Validate everything before writing anything.
+    whiches = ["tracking", "line-reset"] if args.which == "all" else [args.which]
+    for w in whiches:
+        s.experiment_setup(w, s.seed)
+    if args.controllers:
+        for k in args.controllers.split(","):
+            if k not in dualctl.KINDS:
+                raise dualctl.ConfigError(f"--controllers = {k}: must be one of {', '.join(dualctl.KINDS)}")
+    out = {}
+    for w in whiches:
+        d = os.path.join(args.out, w) if args.which == "all" else args.out
+        out[w] = _experiment_one(s, w, d, args)
+    if args.which == "all":
+        report.write_json(os.path.join(args.out, "summary.json"), out)
+    print(f"wrote {args.out}")
+    return 0
+
+
+def _trial(job):
+    s_toml, i = job
+    s = dualctl.Scenario.from_toml_str(s_toml)
+    return montecarlo_trial(s, i)
+
+
+def montecarlo(args) -> int:
+    s = _scenario(args)
+    if args.duration is not None:
+        s = s.with_values({"trajectory.duration": args.duration})
+    trials = args.trials if args.trials is not None else s.to_dict()["montecarlo"]["trials"]
+    if not (1 <= trials <= 1_000_000):
+        raise dualctl.ConfigError(f"--trials = {trials}: must be in [1, 1000000]")
+    s.trial(0)  # validates
+    t0 = time.perf_counter()
+    jobs = [(s.to_toml(), i) for i in range(trials)]
+    threads = args.threads or os.cpu_count() or 1
+    if threads > 1 and trials > 1:
+        import multiprocessing as mp
+
+        with mp.get_context("fork").Pool(min(threads, trials)) as pool:
+            results = pool.map(_trial, jobs, chunksize=1)
+    else:
+        results = [_trial(j) for j in jobs]
+    wall = time.perf_counter() - t0
+    rows = [r for rs in results for r in rs]
+    os.makedirs(args.out, exist_ok=True)
+    header = list(dualctl.COSTS_COLUMNS) + ["mujoco_seconds", "controller_seconds"]
+    report.write_rows(os.path.join(args.out, "costs.csv"), header,
+                      [[("" if r.get(h) is None else r.get(h)) for h in header] for r in rows])
+    labels = [dualctl.Controller(k).label for k in dualctl.KINDS]
+    costs = {l: [r["cost"] for r in rows if r["controller"] == l] for l in labels}
+    per = {}
+    for l, c in costs.items():
+        fin = np.array([x for x in c if math.isfinite(x)])
+        per[l] = {"trials": len(c), "diverged": len(c) - len(fin),
+                  "mean": float(fin.mean()) if len(fin) else None,
+                  "std": float(fin.std(ddof=1)) if len(fin) > 1 else None,
+                  "median": float(np.median(fin)) if len(fin) else None}
+
+    def paired(a, b):
+        x, y = np.array(costs[a]), np.array(costs[b])
+        return float(np.mean(x < y))
+
+    med = lambda l: per[l]["median"] if per[l]["median"] is not None else math.inf  # noqa: E731
+    claims = {
+        "dual beats cautious and certainty equivalence (median), UT": med("UT-DUA") < min(med("UT-CAU"), med("UT-HCE")),
+        "dual beats cautious and certainty equivalence (median), EKF": med("EKF-DUA") < min(med("EKF-CAU"), med("EKF-HCE")),
+        "every adaptive controller beats NTNA (median)": all(med(l) < med("NTNA") for l in labels if l not in ("NTNA", "PTNA")),
+        "fraction of trials UT-DUA < EKF-DUA": paired("UT-DUA", "EKF-DUA"),
+        "fraction of trials UT-DUA < NTNA": paired("UT-DUA", "NTNA"),
+    }
+    timing = {"wall_seconds": wall, "threads": threads,
+              "mujoco_seconds": sum(r["mujoco_seconds"] for r in rows),
+              "controller_seconds": sum(r["controller_seconds"] for r in rows)}
+    stats = {"command": "mujoco montecarlo", "plant": "mujoco", "trials": trials, "seed": s.seed,
+             "duration": s.duration, "mujoco": s.mujoco, "controllers": per, "claims": claims, "timing": timing}
+    report.write_json(os.path.join(args.out, "stats.json"), stats)
+    report.table2(os.path.join(args.out, "table2.png"), costs, f"Table II on MuJoCo: {trials} trials, {s.duration:g} s")
+    text = (f"# Table II on MuJoCo ({trials} trials, {s.duration:g} s, seed {s.seed})\n\n"
+            + report.md_table(("controller", "trials", "diverged", "mean cost", "std", "median"),
+                              [[l, p["trials"], p["diverged"], p["mean"], p["std"], p["median"]] for l, p in per.items()])
+            + "\nClaims:\n\n" + "".join(f"- {k}: {v}\n" for k, v in claims.items())
+            + f"\nTiming: {timing}\n")
+    write_atomic(os.path.join(args.out, "report.md"), text)
+    print(text)
+    print(f"wrote {args.out}")
+    return 0
+
+
+def model(args) -> int:
+    s = _scenario(args)
+    setup = s.experiment_setup("tracking", s.seed)
+    xml = neurobot_xml(setup["true_robot"], s.mujoco, torque_limit=setup["torque_limit"], coulomb=setup["coulomb"])
+    write_atomic(args.out, xml)
+    print(f"wrote {args.out}")
+    return 0
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m dualctl.mujoco", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="cmd", required=True)
+    e = sub.add_parser("experiment", help="Section IV-B's tests on MuJoCo")
+    e.add_argument("which", choices=["tracking", "line-reset", "all"])
+    m = sub.add_parser("montecarlo", help="Section IV-A's Monte Carlo on MuJoCo")
+    m.add_argument("--trials", type=int)
+    m.add_argument("--threads", type=int)
+    g = sub.add_parser("model", help="write neurobot.xml (the experiment's true robot)")
+    for q in (e, m, g):
+        q.add_argument("--out", required=True)
+        q.add_argument("--scenario")
+        q.add_argument("--seed", type=int)
+    for q in (e, m):
+        q.add_argument("--duration", type=float, help="override the run's duration (s)")
+    e.add_argument("--seeds", type=int, help="seeds seed..seed+N-1 (default experiment.seeds)")
+    e.add_argument("--controllers", help="comma-separated kinds (default: the CLI's)")
+    args = p.parse_args(argv)
+    try:
+        return {"experiment": experiment, "montecarlo": montecarlo, "model": model}[args.cmd](args)
+    except dualctl.ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    except OSError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

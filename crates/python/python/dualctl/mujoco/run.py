@@ -1,0 +1,254 @@
+"""Closed loops of dualctl's controllers on the MuJoCo plant, the Section
+IV-B tests and the Monte Carlo of Section IV-A, with the CLI's figures of
+merit (``Summary`` of ``dualctl_sim::experiment``, Table II's costs)."""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any, Callable, Dict, List, Optional, Sequence
+
+import numpy as np
+
+import dualctl
+
+from .plant import MujocoPlant
+
+#: Columns of the MuJoCo timeseries CSVs: the CLI's names where they exist,
+#: then ``x_true, y_true, phi_true`` (ground truth, differs from x, y, phi
+#: with odometry) and ``diverged``.
+COLUMNS = (
+    "t", "x", "y", "phi", "nu_r", "nu_l", "nu_r_meas", "nu_l_meas",
+    "x_ref", "y_ref", "phi_ref", "tau_r", "tau_l", "trace_p",
+    "tau_req_r", "tau_req_l", "plant_saturated", "pose_error", "update", "nis",
+    "x_true", "y_true", "phi_true",
+)
+
+
+def _wrap(a: float) -> float:
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+class LoopResult:
+    """One controller's run: ``columns`` (name -> numpy array), ``diverged``,
+    ``diverged_at``, ``cost`` (``inf`` when diverged), ``partial_cost``,
+    ``max_torque``, the wall time of the MuJoCo steps and of the controller
+    steps (s)."""
+
+    def __init__(self) -> None:
+        self.columns: Dict[str, np.ndarray] = {}
+        self.diverged = False
+        self.diverged_at: Optional[float] = None
+        self.cost = 0.0
+        self.partial_cost = 0.0
+        self.max_torque = 0.0
+        self.mujoco_seconds = 0.0
+        self.controller_seconds = 0.0
+        self.steps = 0
+
+
+def run_loop(
+    kind: str,
+    scenario: "dualctl.Scenario",
+    plant: MujocoPlant,
+    *,
+    seed: int,
+    duration: float,
+    hook: Optional[Callable[[int, "dualctl.Controller"], None]] = None,
+    record: bool = True,
+    divergence_speed: float = 1e3,
+) -> LoopResult:
+    """Controller ``kind`` (settings and reference from ``scenario``, prior
+    draw of ``seed``) on ``plant`` for ``duration`` s: ``round(duration/T)+1``
+    control instants; at each, ``hook(k, controller)`` runs first (the line
+    test's reset), the controller sees ``plant.measure()`` and is told the
+    torque MuJoCo applied over the last period. Cost ``sum ||p_r - p||^2``
+    over the instants (true pose, angle wrapped), as the CLI's."""
+    ctrl = dualctl.Controller(kind, scenario, seed=seed)
+    T = ctrl.period
+    steps = int(round(duration / T))
+    out = LoopResult()
+    out.steps = steps
+    rows: List[tuple] = []
+    applied = None
+    tc = 0.0
+    refs = scenario.references([k * T for k in range(steps + 2)])
+    for k in range(steps + 1):
+        t = k * T
+        pose_m, nu_m = plant.measure()
+        true = plant.true_pose
+        nu = plant.nu
+        if hook is not None:
+            hook(k, ctrl)
+        ref = refs[k]
+        t0 = time.perf_counter()
+        if applied is None:
+            tau, diag = ctrl.step(t, pose_m, nu_m, refs[k:k + 2])
+        else:
+            tau, diag = ctrl.step(t, pose_m, nu_m, refs[k:k + 2], applied_torque=applied)
+        tc += time.perf_counter() - t0
+        e = (ref[0] - true[0], ref[1] - true[1], _wrap(ref[2] - true[2]))
+        err = math.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
+        sane = plant.is_sane() and abs(nu[0]) < divergence_speed and abs(nu[1]) < divergence_speed
+        if not sane:
+            out.diverged, out.diverged_at = True, t
+            break
+        out.partial_cost += err * err
+        lim = plant.torque_limit
+        tau_c = np.clip(tau, -lim, lim) if lim is not None else tau
+        out.max_torque = max(out.max_torque, float(np.hypot(*tau_c)))
+        if record:
+            rows.append((
+                t, pose_m[0], pose_m[1], pose_m[2], nu[0], nu[1], nu_m[0], nu_m[1],
+                ref[0], ref[1], ref[2], tau_c[0], tau_c[1],
+                diag.trace_p if diag.trace_p is not None else math.nan,
+                tau[0], tau[1], int(lim is not None and bool(np.any(np.abs(tau) > lim))),
+                err, diag.update, diag.nis if diag.nis is not None else math.nan,
+                true[0], true[1], true[2],
+            ))
+        if k < steps:
+            applied = plant.advance(tau)
+    out.cost = math.inf if out.diverged else out.partial_cost
+    out.mujoco_seconds = plant.mujoco_seconds
+    out.controller_seconds = tc
+    if record:
+        cols = list(zip(*rows)) if rows else [[] for _ in COLUMNS]
+        for name, c in zip(COLUMNS, cols):
+            out.columns[name] = np.array(c, dtype=object if name == "update" else float)
+    return out
+
+
+def summarize(name: str, r: LoopResult, period: float, event_time: float, steady_window: float) -> Dict[str, Any]:
+    """The CLI's ``Summary`` (``dualctl_sim::experiment::summarize``) of a run."""
+    c = r.columns
+    t = c["t"].astype(float)
+    err = c["pose_error"].astype(float)
+    t_end = t[-1] if len(t) else 0.0
+    after = t >= event_time - 1e-9 * period
+    win = t > t_end - steady_window + 1e-9 * period
+    steady = float(np.mean(err[win])) if np.any(win) else math.nan
+    ta, ea = t[after], err[after]
+    if len(ea):
+        i = int(np.argmax(ea))
+        peak, peak_t = float(ea[i]), float(ta[i])
+        below = np.nonzero(ea[i:] <= 2 * steady)[0]
+        recovery = float(ta[i + below[0]] - event_time) if len(below) else None
+    else:
+        peak, peak_t, recovery = 0.0, math.nan, None
+    tau = np.hypot(c["tau_r"].astype(float), c["tau_l"].astype(float))[after]
+    req = np.hypot(c["tau_req_r"].astype(float), c["tau_req_l"].astype(float))[after]
+    return {
+        "controller": name,
+        "event_time": event_time,
+        "peak_error": peak,
+        "peak_error_time": peak_t,
+        "steady_state_error": steady,
+        "steady_window": steady_window,
+        "recovery_time": recovery,
+        "peak_applied_torque": float(tau.max()) if len(tau) else 0.0,
+        "peak_requested_torque": float(req.max()) if len(req) else 0.0,
+        "time_saturated": float(c["plant_saturated"].astype(float)[after].sum() * period),
+        "cost": math.inf if r.diverged else float(np.sum(ea * ea)),
+        "diverged": r.diverged,
+    }
+
+
+#: A run is "lost" when it diverged or its steady error exceeds this (m, rad)
+#: — the CLI's LOST_ERROR.
+LOST_ERROR = 0.01
+
+
+def aggregate(per_seed: List[List[Dict[str, Any]]]) -> List[Dict[str, Any]]:
+    """Medians over seeds per controller (the CLI's ``aggregate``)."""
+    out = []
+    if not per_seed:
+        return out
+    for s0 in per_seed[0]:
+        name = s0["controller"]
+        mine = [s for p in per_seed for s in p if s["controller"] == name]
+        med = lambda k: float(np.median([s[k] for s in mine]))  # noqa: E731
+        out.append({
+            "controller": name,
+            "runs": len(mine),
+            "median_peak_error": med("peak_error"),
+            "median_steady_state_error": med("steady_state_error"),
+            "median_cost": med("cost"),
+            "median_peak_applied_torque": med("peak_applied_torque"),
+            "median_time_saturated": med("time_saturated"),
+            "lost": sum(
+                1 for s in mine
+                if s["diverged"] or not (s["steady_state_error"] <= LOST_ERROR)
+            ),
+        })
+    return out
+
+
+def experiment_plant(scenario: "dualctl.Scenario", setup: Dict[str, Any], *, seed: int) -> MujocoPlant:
+    """The MuJoCo plant of a Section IV-B test: the realistic plant's true
+    robot, motor limit and Coulomb friction; its encoder when
+    ``[mujoco] encoder`` is on; starting at rest at ``p_r(0) - initial_error``."""
+    mj = scenario.mujoco
+    cs = setup["scenario"]
+    ie = cs.to_dict()["simulation"]["initial_error"]
+    r0 = cs.reference(0.0)
+    pose0 = (r0[0] - ie[0], r0[1] - ie[1], _wrap(r0[2] - ie[2]))
+    return MujocoPlant(
+        setup["true_robot"], mj, period=setup["period"], pose=pose0,
+        torque_limit=setup["torque_limit"], coulomb=setup["coulomb"],
+        counts_per_rev=setup["counts_per_rev"] if mj["encoder"] else None,
+        speed_noise_std=setup["speed_noise_std"], seed=seed,
+    )
+
+
+def experiment_runs(scenario: "dualctl.Scenario", which: str, seed: int, *, record: bool = True,
+                    controllers: Optional[Sequence[str]] = None, duration: Optional[float] = None):
+    """One seed of test ``which``: ``(setup, {kind: LoopResult}, [summary])``."""
+    setup = scenario.experiment_setup(which, seed)
+    cs = setup["scenario"]
+    dur = setup["duration"] if duration is None else duration
+    kinds = list(controllers) if controllers else setup["controllers"]
+    runs, sums = {}, []
+    k_reset, z = setup["reset_step"], setup["reset_estimate"]
+
+    def hook(k, c):
+        if k_reset is not None and k == k_reset:
+            c.reset_estimate(z)
+
+    for kind in kinds:
+        plant = experiment_plant(scenario, setup, seed=seed)
+        r = run_loop(kind, cs, plant, seed=seed, duration=dur, hook=hook, record=True)
+        runs[kind] = r
+        sums.append(summarize(dualctl.Controller(kind, cs).label, r, setup["period"],
+                              setup["event_time"], setup["steady_window"]))
+    return setup, runs, sums
+
+
+def montecarlo_trial(scenario: "dualctl.Scenario", index: int) -> List[Dict[str, Any]]:
+    """Trial ``index``: the eight controllers on the trial's robot (payload
+    and friction as ``dualctl montecarlo`` draws them) in MuJoCo, from the
+    start ``dualctl.Plant.for_scenario`` gives; rows of costs.csv."""
+    tr = scenario.trial(index)
+    s = scenario.with_values({
+        "robot.load_mass": tr["load_mass"], "robot.load_offset": tr["load_offset"],
+        "robot.friction": [tr["friction_r"], tr["friction_l"]],
+    })
+    base = scenario.with_values({"robot.load_mass": 0.0, "robot.load_offset": 0.0,
+                                 "robot.friction": [tr["friction_r"], tr["friction_l"]]}).robot()
+    pose0, nu0 = dualctl.Plant.for_scenario(s).state
+    sim = s.to_dict()["simulation"]
+    rows = []
+    for kind in dualctl.KINDS:
+        plant = MujocoPlant(base, s.mujoco, period=s.period, pose=pose0, nu=nu0,
+                            payload=(tr["load_mass"], tr["load_offset"]),
+                            speed_noise_std=sim["noise_std"], seed=tr["seed"] % 2**63)
+        r = run_loop(kind, s, plant, seed=tr["seed"], duration=s.duration, record=False,
+                     divergence_speed=sim["divergence_speed"])
+        rows.append({
+            "trial": index, "controller": dualctl.Controller(kind, s).label, "cost": r.cost,
+            "load_mass": tr["load_mass"], "load_offset": tr["load_offset"],
+            "friction_r": tr["friction_r"], "friction_l": tr["friction_l"],
+            "max_torque": r.max_torque, "diverged": r.diverged,
+            "diverged_at": r.diverged_at, "partial_cost": r.partial_cost,
+            "mujoco_seconds": r.mujoco_seconds, "controller_seconds": r.controller_seconds,
+        })
+    return rows
