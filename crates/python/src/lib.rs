@@ -487,6 +487,14 @@ impl Scenario {
         d.set_item("load_offset", t.load_offset)?;
         d.set_item("friction_r", t.friction_r)?;
         d.set_item("friction_l", t.friction_l)?;
+        // The trial's z0 (the prior draw of its seed, the same for every
+        // adaptive controller): a seed above 2^63 - 1 is no TOML integer,
+        // so `Controller(seed=...)` cannot take it.
+        let c =
+            DynController::build_seeded(ControllerKind::UtDua, &plan.settings, &plan.robot, seed)
+                .map_err(from_sim_config)?;
+        let z0 = c.estimate().map(|(z, _)| z.to_vec()).unwrap_or_default();
+        d.set_item("z0", PyArray1::from_vec(py, z0))?;
         Ok(d)
     }
 
@@ -523,7 +531,10 @@ fn mujoco_experiment_dict<'py>(
             .map_err(from_study)
     })?;
     let d = PyDict::new(py);
-    d.set_item("scenario", Scenario { inner: e.scenario }.into_pyobject(py)?)?;
+    d.set_item(
+        "scenario",
+        Scenario { inner: e.scenario }.into_pyobject(py)?,
+    )?;
     let kinds: Vec<&str> = e.controllers.iter().map(|k| k.name()).collect();
     d.set_item("controllers", kinds)?;
     d.set_item(

@@ -57,6 +57,7 @@ def run_loop(
     hook: Optional[Callable[[int, "dualctl.Controller"], None]] = None,
     record: bool = True,
     divergence_speed: float = 1e3,
+    z0: Optional[np.ndarray] = None,
 ) -> LoopResult:
     """Controller ``kind`` (settings and reference from ``scenario``, prior
     draw of ``seed``) on ``plant`` for ``duration`` s: ``round(duration/T)+1``
@@ -64,7 +65,11 @@ def run_loop(
     test's reset), the controller sees ``plant.measure()`` and is told the
     torque MuJoCo applied over the last period. Cost ``sum ||p_r - p||^2``
     over the instants (true pose, angle wrapped), as the CLI's."""
-    ctrl = dualctl.Controller(kind, scenario, seed=seed)
+    if z0 is None:
+        ctrl = dualctl.Controller(kind, scenario, seed=seed)
+    else:  # a Monte Carlo trial's seed (> 2^63) as its prior draw
+        ctrl = dualctl.Controller(kind, scenario)
+        ctrl.reset_estimate(z0)
     T = ctrl.period
     steps = int(round(duration / T))
     out = LoopResult()
@@ -241,8 +246,8 @@ def montecarlo_trial(scenario: "dualctl.Scenario", index: int) -> List[Dict[str,
         plant = MujocoPlant(base, s.mujoco, period=s.period, pose=pose0, nu=nu0,
                             payload=(tr["load_mass"], tr["load_offset"]),
                             speed_noise_std=sim["noise_std"], seed=tr["seed"] % 2**63)
-        r = run_loop(kind, s, plant, seed=tr["seed"], duration=s.duration, record=False,
-                     divergence_speed=sim["divergence_speed"])
+        r = run_loop(kind, s, plant, seed=0, duration=s.duration, record=False,
+                     divergence_speed=sim["divergence_speed"], z0=tr["z0"])
         rows.append({
             "trial": index, "controller": dualctl.Controller(kind, s).label, "cost": r.cost,
             "load_mass": tr["load_mass"], "load_offset": tr["load_offset"],
