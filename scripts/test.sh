@@ -24,6 +24,18 @@ fi
 .venv/bin/pip install -q -r crates/python/requirements-test.txt
 .venv/bin/pip install -q ./crates/python
 .venv/bin/python -m pytest -q crates/python/tests
+# Issue 16: the MuJoCo commands from the command line, a few simulated
+# seconds each (MuJoCo comes with the package; ~10 s in all).
+MJ_OUT="$(mktemp -d)"
+trap 'rm -rf "$MJ_OUT"' EXIT
+printf '[experiment]\nduration = 2.0\nreset_time = 1.0\n' > "$MJ_OUT/short.toml"
+.venv/bin/python -m dualctl.mujoco experiment all --scenario "$MJ_OUT/short.toml" --out "$MJ_OUT/exp" > /dev/null
+.venv/bin/python -m dualctl.mujoco montecarlo --trials 2 --duration 2 --threads 1 --out "$MJ_OUT/mc" > /dev/null
+for f in examples/scenarios/mujoco-slip.toml examples/scenarios/mujoco-bump.toml; do
+    cat "$f" "$MJ_OUT/short.toml" > "$MJ_OUT/s.toml"
+    .venv/bin/python -m dualctl.mujoco experiment line-reset --scenario "$MJ_OUT/s.toml" --out "$MJ_OUT/$(basename "$f" .toml)" > /dev/null
+done
+echo "dualctl.mujoco: short runs of experiment, montecarlo, slip and bump passed"
 # The tour notebook runs top to bottom (it cannot rot).
 .venv/bin/python - <<'PY'
 import nbformat
