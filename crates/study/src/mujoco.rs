@@ -143,7 +143,12 @@ impl Default for MujocoSection {
     }
 }
 
-fn check(ok: bool, key: &str, value: String, allowed: &str) -> std::result::Result<(), ConfigError> {
+fn check(
+    ok: bool,
+    key: &str,
+    value: String,
+    allowed: &str,
+) -> std::result::Result<(), ConfigError> {
     if ok {
         Ok(())
     } else {
