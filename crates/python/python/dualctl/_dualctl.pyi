@@ -97,6 +97,20 @@ class Scenario:
     def reference(self, t: float) -> np.ndarray:
         """The reference trajectory at time ``t`` (s):
         ``[x_r m, y_r m, phi_r rad, v_r m/s, omega_r rad/s]``, shape ``(5,)``."""
+    def references(self, times: Sequence[float]) -> np.ndarray:
+        """The reference at each of ``times`` (s), shape ``(n, 5)`` (the trajectory built once)."""
+    @property
+    def mujoco(self) -> dict[str, Any]:
+        """The ``[mujoco]`` section with every key, defaults filled in (issue 16)."""
+    def experiment_setup(self, which: str, seed: Optional[int] = None) -> dict[str, Any]:
+        """Section IV-B test ``which`` (``"tracking"``/``"line-reset"``) as the MuJoCo plant
+        needs it: ``scenario`` (the controllers' settings and reference), ``controllers``,
+        ``true_robot``, ``torque_limit``, ``coulomb``, ``counts_per_rev``, ``duration``,
+        ``period``, ``event_time``, ``reset_step``, ``reset_estimate``, ``steady_window``,
+        ``speed_noise_std``."""
+    def trial(self, index: int) -> dict[str, Any]:
+        """Monte Carlo trial ``index``: ``trial``, ``seed``, ``load_mass``, ``load_offset``,
+        ``friction_r``, ``friction_l`` and its prior draw ``z0``, as ``dualctl montecarlo``."""
     @property
     def period(self) -> float:
         """The control period ``T`` (s), ``controller.period``."""
