@@ -20,8 +20,8 @@ SCEN = os.path.join(ROOT, "examples", "scenarios")
 # Tolerances of the model-vs-plant test over 10 s of the demanding
 # trajectory (peak 1 m/s, wheel speeds up to 17 rad/s), measured
 # 0.018 m, 0.0052 rad, 0.10 rad/s: what limits them is MuJoCo's soft contact
-# (the wheel sphere sinks about a millimetre, so the rolling radius is
-# slightly less than r) and the chassis' pitching on four soft supports
+# (the wheel spheres sink about 0.15 mm, so the rolling radius is
+# about 0.12 % less than r: test_contact_timeconst_sets_the_rolling_radius) and the chassis' pitching on four soft supports
 # under acceleration (the casters take load; the planar model has none).
 POS_TOL, PHI_TOL, NU_TOL = 0.03, 0.01, 0.2
 
@@ -45,6 +45,59 @@ def test_model_against_plant_open_loop():
                                    np.abs(pn - mn).max()])
     assert np.abs(plant.nu).max() > 5.0  # the profile really drove the robot
     assert worst[0] < POS_TOL and worst[1] < PHI_TOL and worst[2] < NU_TOL, worst
+
+
+def _rolling_radius(timeconst):
+    """Distance travelled / mean wheel angle, driving straight at ~7 rad/s."""
+    s = dualctl.Scenario.from_toml_str(f"[mujoco]\ncontact_timeconst = {timeconst}\n")
+    r = s.robot()
+    mj = MujocoPlant(r, s.mujoco, period=0.005)
+    th0 = np.array([mj.data.qpos[mj._qr], mj.data.qpos[mj._ql]])
+    p0 = mj.true_pose
+    for _ in range(1000):
+        mj.advance(2.0 * (7.0 - mj.nu))
+    th = np.array([mj.data.qpos[mj._qr], mj.data.qpos[mj._ql]]) - th0
+    assert th.mean() > 30.0 and abs(mj.true_pose[2] - p0[2]) < 1e-3  # straight, really driven
+    return np.hypot(*(mj.true_pose[:2] - p0[:2])) / th.mean() / r.r
+
+
+def test_contact_timeconst_sets_the_rolling_radius():
+    # MuJoCo's default soft contact (0.02 s) sinks the wheels under load: the
+    # rolling radius is measurably below r, a kinematic mismatch that leaves
+    # the adaptive controllers' steady error 10x larger (docs/mujoco.md).
+    soft, stiff = _rolling_radius(0.02), _rolling_radius(0.002)
+    assert 0.9975 < soft < 0.9995, soft
+    assert 0.9997 < stiff <= 1.0 + 1e-6, stiff
+    assert 'solref="0.002 1"' in neurobot_xml(
+        dualctl.Scenario.default().robot(),
+        dualctl.Scenario.from_toml_str("[mujoco]\ncontact_timeconst = 0.002\n").mujoco,
+    )
+    with pytest.raises(dualctl.ConfigError, match=r"mujoco.contact_timeconst = 0.001: must be in \[2 x timestep"):
+        dualctl.Scenario.from_toml_str("[mujoco]\ncontact_timeconst = 0.001\n")
+
+
+def _over_the_step(stiffness):
+    """x reached in 8 s creeping at 0.1 m/s (a speed loop, +-6.24 N m) at a
+    1 cm step starting 0.4 m ahead of the axle (the front caster meets it
+    at x ~ 0.07 m, the wheels at x ~ 0.34 m)."""
+    s = dualctl.Scenario.from_toml_str(
+        f"[mujoco]\nbump_x = 0.4\nbump_length = 0.5\nbump_height = 0.01\ncaster_stiffness = {stiffness}\n")
+    mj = MujocoPlant(s.robot(), s.mujoco, period=0.005, torque_limit=6.24)
+    for _ in range(1600):
+        mj.advance(5.0 * (1.6 - mj.nu))
+    assert mj.is_sane()
+    return mj.true_pose[0]
+
+
+def test_rigid_casters_stall_at_a_step_sprung_ones_climb():
+    # Two rigid casters and two wheels are four fixed supports: lifting the
+    # front caster onto the step lifts the wheels off the floor (docs/mujoco.md).
+    assert _over_the_step(0.0) < 0.1
+    assert _over_the_step(1e4) > 0.6
+    xml = neurobot_xml(dualctl.Scenario.default().robot(),
+                       dualctl.Scenario.from_toml_str("[mujoco]\ncaster_stiffness = 1e4\n").mujoco)
+    assert 'type="slide"' in xml and 'stiffness="10000.0"' in xml
+    assert 'type="slide"' not in neurobot_xml(dualctl.Scenario.default().robot())
 
 
 def test_mjcf_comes_from_the_robot_and_the_trial():

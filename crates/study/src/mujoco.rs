@@ -84,6 +84,13 @@ pub struct MujocoSection {
     /// frictionless, a swivel caster's drag neglected; the geom has
     /// `priority` so that its friction, not the floor's, is used).
     pub caster_friction: f64,
+    /// Vertical spring of each caster (N/m; in [0, 1e6]; default 0 = the
+    /// casters are rigid on the chassis). Rigid, two casters and two wheels
+    /// are four fixed supports: a front caster lifted by a step lifts the
+    /// wheels off the floor and the robot stalls at any torque
+    /// (docs/mujoco.md). Sprung: each caster ball is on a vertical slide
+    /// joint of this stiffness, damping 0.005 s x stiffness.
+    pub caster_stiffness: f64,
     /// MuJoCo time step (s; in [1e-4, 5e-3], and every control period, 5 ms
     /// in an experiment, `controller.period` in a Monte Carlo, must be a
     /// whole number of steps; default 1e-3).
@@ -99,6 +106,13 @@ pub struct MujocoSection {
     /// Ratio of frictional to normal constraint impedance (in [1, 1000];
     /// default 1).
     pub impratio: f64,
+    /// Time constant of the soft contacts (s): `solref = "contact_timeconst 1"`
+    /// on every geom (in [2 x timestep, 1] s; default 0.02, MuJoCo's own).
+    /// The contact sinks under load and the rolling radius shrinks: about
+    /// 0.12 % at the default, 0.01 % at 0.002 (docs/mujoco.md), a kinematic
+    /// error the adaptive controllers (which learn dynamics only) cannot
+    /// remove.
+    pub contact_timeconst: f64,
     /// Where the controllers' pose comes from.
     pub pose: PoseSource,
     /// Experiments only: measure wheel speeds through the realistic plant's
@@ -126,12 +140,14 @@ impl Default for MujocoSection {
             casters: 2,
             caster_offset: 0.3,
             caster_friction: 0.0,
+            caster_stiffness: 0.0,
             timestep: 1e-3,
             solver: MujocoSolver::Newton,
             iterations: 100,
             noslip_iterations: 0,
             cone: FrictionCone::Elliptic,
             impratio: 1.0,
+            contact_timeconst: 0.02,
             pose: PoseSource::GroundTruth,
             encoder: true,
             slip_patch: Vec::new(),
@@ -201,6 +217,12 @@ impl MujocoSection {
             "in [0, 10]",
         )?;
         check(
+            (0.0..=1e6).contains(&self.caster_stiffness),
+            "caster_stiffness",
+            s(self.caster_stiffness),
+            "in [0, 1000000] N/m (0 = rigid)",
+        )?;
+        check(
             (1e-4..=5e-3).contains(&self.timestep),
             "timestep",
             s(self.timestep),
@@ -237,6 +259,15 @@ impl MujocoSection {
             "impratio",
             s(self.impratio),
             "in [1, 1000]",
+        )?;
+        check(
+            self.contact_timeconst >= 2.0 * self.timestep && self.contact_timeconst <= 1.0,
+            "contact_timeconst",
+            s(self.contact_timeconst),
+            &format!(
+                "in [2 x timestep, 1] s = [{}, 1] s (MuJoCo resolves no faster contact)",
+                s(2.0 * self.timestep)
+            ),
         )?;
         let p = &self.slip_patch;
         check(
@@ -399,4 +430,69 @@ pub fn experiment_setup(sc: &Scenario, which: Which, seed: u64) -> Result<Mujoco
         steady_window: s.steady_window,
         speed_noise_std: s.speed_noise_std,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn contact_timeconst_is_checked_against_the_time_step() {
+        let ok = MujocoSection::default();
+        assert_eq!(ok.contact_timeconst, 0.02);
+        ok.validate(0.05).unwrap();
+        let stiff = MujocoSection {
+            contact_timeconst: 0.002,
+            ..MujocoSection::default()
+        };
+        stiff.validate(0.05).unwrap();
+        for bad in [0.0019, 0.0, -1.0, f64::NAN, 1.5] {
+            let e = MujocoSection {
+                contact_timeconst: bad,
+                ..MujocoSection::default()
+            }
+            .validate(0.05)
+            .unwrap_err();
+            assert_eq!(e.key, "mujoco.contact_timeconst", "{bad}");
+            assert!(e.allowed.contains("2 x timestep"), "{}", e.allowed);
+        }
+    }
+
+    #[test]
+    fn caster_stiffness_is_checked() {
+        for bad in [-1.0, 2e6, f64::NAN] {
+            let e = MujocoSection {
+                caster_stiffness: bad,
+                ..MujocoSection::default()
+            }
+            .validate(0.05)
+            .unwrap_err();
+            assert_eq!(e.key, "mujoco.caster_stiffness", "{bad}");
+        }
+        MujocoSection {
+            caster_stiffness: 1e4,
+            ..MujocoSection::default()
+        }
+        .validate(0.05)
+        .unwrap();
+    }
+
+    #[test]
+    fn every_key_is_in_the_default_text() {
+        let text = crate::config::Scenario::default_toml();
+        assert!(text.contains("\n[mujoco]"), "no [mujoco] section");
+        let ser = toml::to_string(&MujocoSection::default()).unwrap();
+        let section = text.split("\n[mujoco]").nth(1).unwrap_or("");
+        for line in ser.lines().filter(|l| l.contains(" = ")) {
+            let key = line.split(" = ").next().unwrap().trim();
+            assert!(
+                section
+                    .lines()
+                    .any(|l| l.trim_start().starts_with(&format!("{key} "))),
+                "mujoco.{key} undocumented"
+            );
+        }
+        let sc = crate::config::Scenario::from_toml(&text).unwrap();
+        assert!(sc.mujoco.is_default());
+    }
 }

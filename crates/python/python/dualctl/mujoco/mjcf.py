@@ -19,11 +19,16 @@ wheel-centre height, x forward, y left):
 * casters: frictionless spheres of radius ``r/2`` on the chassis, ahead of
   (and behind) the axle by ``caster_offset``, with ``priority="1"`` so that
   their friction (``caster_friction``), not the floor's, is used (contact
-  parameters of two geoms mix by maximum otherwise).
+  parameters of two geoms mix by maximum otherwise). Rigid on the chassis
+  (``caster_stiffness = 0``), or each on a vertical slide joint with that
+  spring (N/m) and damping ``0.005 s x caster_stiffness``.
 * ``payload`` (a trial's point mass): ``mass`` kg at ``offset`` m ahead of P_o.
 * the floor: a plane of friction ``floor_friction``; with a slip patch the
   floor is five boxes whose tops are at z = 0, the patch one of them with
   ``slip_friction``; a bump is a box of height ``bump_height``.
+* contacts: ``solref = "contact_timeconst 1"`` on every geom (MuJoCo's
+  soft contacts; the default 0.02 s is MuJoCo's own; the wheels then sink
+  about 0.15 mm under load and roll on a radius about 0.12 % below ``r``).
 * actuators: ``motor`` on each hinge, ``ctrlrange = ±torque_limit`` (the
   motors' continuous wheel torque, 6.24 N m, from ``experiment_setup``).
 """
@@ -113,11 +118,24 @@ def neurobot_xml(
         if pm > 0
         else ""
     )
-    cast = "\n      ".join(
-        f'<geom name="caster{i}" type="sphere" size="{_f(rc)}" pos="{_f(x)} 0 {_f(rc - r)}" '
-        f'friction="{_f(m["caster_friction"])} 0 0" priority="1" condim="3" rgba="0.2 0.2 0.2 1"/>'
-        for i, x in enumerate(casters)
-    )
+    def caster_geom(i, x):
+        return (f'<geom name="caster{i}" type="sphere" size="{_f(rc)}" pos="{_f(x)} 0 {_f(rc - r)}" '
+                f'friction="{_f(m["caster_friction"])} 0 0" priority="1" condim="3" rgba="0.2 0.2 0.2 1"/>')
+
+    k_c = m["caster_stiffness"]
+    if k_c > 0:
+        # A sprung caster: the ball on a vertical slide joint (spring
+        # k_c, damping 0.005 s x k_c, +-r/2 of travel), a 50 g fork.
+        cast = "\n      ".join(
+            f'<body name="caster{i}_fork" pos="{_f(x)} 0 0">'
+            f'<joint name="caster{i}_spring" type="slide" axis="0 0 1" stiffness="{_f(k_c)}" '
+            f'damping="{_f(0.005 * k_c)}" limited="true" range="{_f(-rc)} {_f(rc)}"/>'
+            f'<inertial pos="0 0 0" mass="0.05" diaginertia="1e-5 1e-5 1e-5"/>'
+            + caster_geom(i, 0.0) + "</body>"
+            for i, x in enumerate(casters)
+        )
+    else:
+        cast = "\n      ".join(caster_geom(i, x) for i, x in enumerate(casters))
 
     # I_w about the axle: up to I_m in the wheel body (a body's inertia must
     # satisfy A + B >= C), the rest as the hinge's armature (the reflected
@@ -140,6 +158,10 @@ def neurobot_xml(
   <option timestep="{_f(m["timestep"])}" solver="{m["solver"].upper() if m["solver"] != "newton" else "Newton"}"
           iterations="{int(m["iterations"])}" noslip_iterations="{int(m["noslip_iterations"])}"
           cone="{m["cone"]}" impratio="{_f(m["impratio"])}" integrator="implicitfast"/>
+  <default>
+    <!-- [mujoco] contact_timeconst: the soft contacts' time constant -->
+    <geom solref="{_f(m["contact_timeconst"])} 1"/>
+  </default>
   <worldbody>
     {chr(10).join("    " + g for g in floor).lstrip()}
     <body name="chassis" pos="0 0 {_f(r)}">
