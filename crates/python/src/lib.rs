@@ -461,6 +461,15 @@ impl Scenario {
         json_to_py(py, &self.inner.mujoco)
     }
 
+    /// The MuJoCo Monte Carlo's check: controller.period a whole number of
+    /// `[mujoco] timestep`s (ConfigError otherwise; the CLI does not need it).
+    fn check_mujoco_period(&self) -> PyResult<()> {
+        self.inner
+            .mujoco
+            .check_period(self.inner.controller.period)
+            .map_err(from_config)
+    }
+
     /// Section IV-B test `which` ("tracking" or "line-reset") of this
     /// scenario with seed `seed` (default simulation.seed), as the MuJoCo
     /// plant needs it: a dict (see mujoco_experiment_dict).

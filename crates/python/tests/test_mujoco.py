@@ -191,6 +191,18 @@ def test_bad_mujoco_names_and_exit_code(tmp_path, capsys):
     assert not out.exists()
 
 
+def test_a_period_mujoco_cannot_hold_refuses_only_the_mujoco_montecarlo(tmp_path, capsys):
+    bad = tmp_path / "p.toml"
+    bad.write_text("[controller]\nperiod = 0.0036\n")
+    s = dualctl.Scenario.from_toml(str(bad))  # the CLI's scenario: valid
+    with pytest.raises(dualctl.ConfigError, match=r"mujoco.timestep = 0.001: must be a whole fraction"):
+        s.check_mujoco_period()
+    out = tmp_path / "never"
+    assert main(["montecarlo", "--trials", "2", "--scenario", str(bad), "--out", str(out)]) == 2
+    assert "controller.period = 0.0036 s" in capsys.readouterr().err
+    assert not out.exists()
+
+
 def test_scenario_files_parse_and_round_trip():
     for f in ("mujoco-slip.toml", "mujoco-bump.toml"):
         s = dualctl.Scenario.from_toml(os.path.join(SCEN, f))

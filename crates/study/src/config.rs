@@ -1092,7 +1092,7 @@ impl Scenario {
             );
         }
         self.check_faults(&faults)?;
-        self.mujoco.validate(self.controller.period)?;
+        self.mujoco.validate()?;
         Ok(())
     }
 

@@ -189,8 +189,12 @@ impl MujocoSection {
         *self == Self::default()
     }
 
-    /// Checks every key (`mujoco.…`); `period` is `controller.period`.
-    pub fn validate(&self, period: f64) -> std::result::Result<(), ConfigError> {
+    /// Checks every key (`mujoco.…`), the time step against the
+    /// experiments' 5 ms control period included. Part of
+    /// [`Scenario::validate`]; `controller.period` is not checked here (the
+    /// CLI ignores the section, so a period MuJoCo cannot hold must not
+    /// refuse a CLI run): the MuJoCo Monte Carlo calls [`Self::check_period`].
+    pub fn validate(&self) -> std::result::Result<(), ConfigError> {
         let s = |v: f64| crate::config::show_number(v);
         check(
             self.floor_friction > 0.0 && self.floor_friction <= 10.0,
@@ -233,13 +237,12 @@ impl MujocoSection {
         )
         .period;
         check(
-            whole_steps(exp_period, self.timestep) && whole_steps(period, self.timestep),
+            whole_steps(exp_period, self.timestep),
             "timestep",
             s(self.timestep),
             &format!(
-                "a whole fraction of the control periods ({} s in an experiment, controller.period = {} s)",
-                s(exp_period),
-                s(period)
+                "a whole fraction of the control periods ({} s in an experiment)",
+                s(exp_period)
             ),
         )?;
         check(
@@ -303,6 +306,24 @@ impl MujocoSection {
             "bump_height",
             s(self.bump_height),
             "in [0, 0.03] m",
+        )
+    }
+}
+
+impl MujocoSection {
+    /// The MuJoCo Monte Carlo's check: control period `period`
+    /// (`controller.period`) must be a whole number of MuJoCo time steps
+    /// (the torque is held over whole steps).
+    pub fn check_period(&self, period: f64) -> std::result::Result<(), ConfigError> {
+        let s = |v: f64| crate::config::show_number(v);
+        check(
+            whole_steps(period, self.timestep),
+            "timestep",
+            s(self.timestep),
+            &format!(
+                "a whole fraction of the control periods (controller.period = {} s in a Monte Carlo)",
+                s(period)
+            ),
         )
     }
 }
@@ -440,22 +461,42 @@ mod tests {
     fn contact_timeconst_is_checked_against_the_time_step() {
         let ok = MujocoSection::default();
         assert_eq!(ok.contact_timeconst, 0.02);
-        ok.validate(0.05).unwrap();
+        ok.validate().unwrap();
         let stiff = MujocoSection {
             contact_timeconst: 0.002,
             ..MujocoSection::default()
         };
-        stiff.validate(0.05).unwrap();
+        stiff.validate().unwrap();
         for bad in [0.0019, 0.0, -1.0, f64::NAN, 1.5] {
             let e = MujocoSection {
                 contact_timeconst: bad,
                 ..MujocoSection::default()
             }
-            .validate(0.05)
+            .validate()
             .unwrap_err();
             assert_eq!(e.key, "mujoco.contact_timeconst", "{bad}");
             assert!(e.allowed.contains("2 x timestep"), "{}", e.allowed);
         }
+    }
+
+    #[test]
+    fn the_control_period_is_checked_only_for_the_monte_carlo() {
+        // A period MuJoCo cannot hold does not refuse a CLI run (the CLI
+        // ignores [mujoco]); the MuJoCo Monte Carlo refuses it.
+        let sc = crate::config::Scenario::from_toml("[controller]\nperiod = 0.0036\n").unwrap();
+        sc.validate().unwrap();
+        let e = sc.mujoco.check_period(sc.controller.period).unwrap_err();
+        assert_eq!(e.key, "mujoco.timestep");
+        assert!(e.allowed.contains("controller.period = 0.0036 s"), "{}", e.allowed);
+        sc.mujoco.check_period(0.05).unwrap();
+        // The experiments' 5 ms is checked by validate.
+        let e = MujocoSection {
+            timestep: 0.003,
+            ..MujocoSection::default()
+        }
+        .validate()
+        .unwrap_err();
+        assert!(e.allowed.contains("0.005 s in an experiment"), "{}", e.allowed);
     }
 
     #[test]
@@ -465,7 +506,7 @@ mod tests {
                 caster_stiffness: bad,
                 ..MujocoSection::default()
             }
-            .validate(0.05)
+            .validate()
             .unwrap_err();
             assert_eq!(e.key, "mujoco.caster_stiffness", "{bad}");
         }
@@ -473,7 +514,7 @@ mod tests {
             caster_stiffness: 1e4,
             ..MujocoSection::default()
         }
-        .validate(0.05)
+        .validate()
         .unwrap();
     }
 

@@ -137,6 +137,7 @@ def montecarlo(args) -> int:
     if not (1 <= trials <= 1_000_000):
         raise dualctl.ConfigError(f"--trials = {trials}: must be in [1, 1000000]")
     s.trial(0)  # validates
+    s.check_mujoco_period()
     t0 = time.perf_counter()
     jobs = [(s.to_toml(), i) for i in range(trials)]
     threads = args.threads or os.cpu_count() or 1
