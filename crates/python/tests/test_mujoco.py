@@ -18,12 +18,14 @@ ROOT = os.path.join(os.path.dirname(__file__), "..", "..", "..")
 SCEN = os.path.join(ROOT, "examples", "scenarios")
 
 # Tolerances of the model-vs-plant test over 10 s of the demanding
-# trajectory (peak 1 m/s, wheel speeds up to 17 rad/s), measured
-# 0.018 m, 0.0052 rad, 0.10 rad/s: what limits them is MuJoCo's soft contact
-# (the wheel spheres sink about 0.15 mm, so the rolling radius is
-# about 0.12 % less than r: test_contact_timeconst_sets_the_rolling_radius) and the chassis' pitching on four soft supports
-# under acceleration (the casters take load; the planar model has none).
-POS_TOL, PHI_TOL, NU_TOL = 0.03, 0.01, 0.2
+# trajectory (peak 1 m/s, wheel speeds up to 17 rad/s), measured 0.0014 m,
+# 0.0006 rad, 0.013 rad/s at the default contact_timeconst = 0.002 s (0.018 m,
+# 0.0052 rad, 0.10 rad/s at MuJoCo's own 0.02 s). What limits them is
+# MuJoCo's soft contact: the wheel spheres sink under load, so the rolling
+# radius is slightly less than r (test_contact_timeconst_sets_the_rolling_radius),
+# and the four supports (two wheels, two rigid casters) share the weight
+# through soft contacts (the planar model has no normal forces).
+POS_TOL, PHI_TOL, NU_TOL = 0.005, 0.002, 0.05
 
 
 def test_model_against_plant_open_loop():
@@ -51,7 +53,9 @@ def _rolling_radius(timeconst):
     """Distance travelled / mean wheel angle, driving straight at ~7 rad/s."""
     s = dualctl.Scenario.from_toml_str(f"[mujoco]\ncontact_timeconst = {timeconst}\n")
     r = s.robot()
-    mj = MujocoPlant(r, s.mujoco, period=0.005)
+    # The motors' limit: an unlimited 5 ms speed loop of this gain is
+    # unstable while a wheel slips (only its own 0.0006 kg m^2 inertia).
+    mj = MujocoPlant(r, s.mujoco, period=0.005, torque_limit=6.24)
     th0 = np.array([mj.data.qpos[mj._qr], mj.data.qpos[mj._ql]])
     p0 = mj.true_pose
     for _ in range(1000):

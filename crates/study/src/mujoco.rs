@@ -107,10 +107,14 @@ pub struct MujocoSection {
     /// default 1).
     pub impratio: f64,
     /// Time constant of the soft contacts (s): `solref = "contact_timeconst 1"`
-    /// on every geom (in [2 x timestep, 1] s; default 0.02, MuJoCo's own).
-    /// The contact sinks under load and the rolling radius shrinks: about
-    /// 0.12 % at the default, 0.01 % at 0.002 (docs/mujoco.md), a kinematic
-    /// error the adaptive controllers (which learn dynamics only) cannot
+    /// on every geom (in [2 x timestep, 1] s; default 0.002, the stiffest
+    /// MuJoCo resolves at the 1 ms step). A MuJoCo setting the paper does not
+    /// fix: the default is the one at which MuJoCo agrees best with the rigid
+    /// rolling wheel of the model (1)+(5) (docs/mujoco.md: open loop 0.0014 m
+    /// against 0.018 m at MuJoCo's own 0.02 s). At 0.02 the wheels sink
+    /// 0.15 mm and roll on a radius 0.1 % short of `r`, and the adaptive
+    /// controllers' steady tracking error is 18x larger (2.6e-3 m against
+    /// 1.4e-4 m): a kinematic error they, learning dynamics only, cannot
     /// remove.
     pub contact_timeconst: f64,
     /// Where the controllers' pose comes from.
@@ -147,7 +151,7 @@ impl Default for MujocoSection {
             noslip_iterations: 0,
             cone: FrictionCone::Elliptic,
             impratio: 1.0,
-            contact_timeconst: 0.02,
+            contact_timeconst: 0.002,
             pose: PoseSource::GroundTruth,
             encoder: true,
             slip_patch: Vec::new(),
@@ -460,10 +464,10 @@ mod tests {
     #[test]
     fn contact_timeconst_is_checked_against_the_time_step() {
         let ok = MujocoSection::default();
-        assert_eq!(ok.contact_timeconst, 0.02);
+        assert_eq!(ok.contact_timeconst, 0.002);
         ok.validate().unwrap();
         let stiff = MujocoSection {
-            contact_timeconst: 0.002,
+            contact_timeconst: 0.02,
             ..MujocoSection::default()
         };
         stiff.validate().unwrap();

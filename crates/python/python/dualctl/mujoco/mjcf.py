@@ -27,8 +27,9 @@ wheel-centre height, x forward, y left):
   floor is five boxes whose tops are at z = 0, the patch one of them with
   ``slip_friction``; a bump is a box of height ``bump_height``.
 * contacts: ``solref = "contact_timeconst 1"`` on every geom (MuJoCo's
-  soft contacts; the default 0.02 s is MuJoCo's own; the wheels then sink
-  about 0.15 mm under load and roll on a radius about 0.12 % below ``r``).
+  soft contacts; default 0.002 s, the stiffest at the 1 ms step: the wheels
+  sink 0.0015 mm and roll on ``r`` within 0.02 %; at MuJoCo's own 0.02 s they
+  sink 0.15 mm and roll on a radius 0.1 % short of ``r``).
 * actuators: ``motor`` on each hinge, ``ctrlrange = ±torque_limit`` (the
   motors' continuous wheel torque, 6.24 N m, from ``experiment_setup``).
 """
