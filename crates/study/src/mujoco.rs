@@ -491,7 +491,11 @@ mod tests {
         sc.validate().unwrap();
         let e = sc.mujoco.check_period(sc.controller.period).unwrap_err();
         assert_eq!(e.key, "mujoco.timestep");
-        assert!(e.allowed.contains("controller.period = 0.0036 s"), "{}", e.allowed);
+        assert!(
+            e.allowed.contains("controller.period = 0.0036 s"),
+            "{}",
+            e.allowed
+        );
         sc.mujoco.check_period(0.05).unwrap();
         // The experiments' 5 ms is checked by validate.
         let e = MujocoSection {
@@ -500,7 +504,11 @@ mod tests {
         }
         .validate()
         .unwrap_err();
-        assert!(e.allowed.contains("0.005 s in an experiment"), "{}", e.allowed);
+        assert!(
+            e.allowed.contains("0.005 s in an experiment"),
+            "{}",
+            e.allowed
+        );
     }
 
     #[test]
