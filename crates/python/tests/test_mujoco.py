@@ -66,16 +66,17 @@ def _rolling_radius(timeconst):
 
 
 def test_contact_timeconst_sets_the_rolling_radius():
-    # MuJoCo's default soft contact (0.02 s) sinks the wheels under load: the
+    # MuJoCo's own soft contact (0.02 s) sinks the wheels under load: the
     # rolling radius is measurably below r, a kinematic mismatch that leaves
-    # the adaptive controllers' steady error 10x larger (docs/mujoco.md).
+    # the adaptive controllers' steady tracking error 18x larger than at the
+    # default 0.002 s (docs/mujoco.md).
     soft, stiff = _rolling_radius(0.02), _rolling_radius(0.002)
     assert 0.9975 < soft < 0.9995, soft
     assert 0.9997 < stiff <= 1.0 + 1e-6, stiff
-    assert 'solref="0.002 1"' in neurobot_xml(
-        dualctl.Scenario.default().robot(),
-        dualctl.Scenario.from_toml_str("[mujoco]\ncontact_timeconst = 0.002\n").mujoco,
-    )
+    robot = dualctl.Scenario.default().robot()
+    assert 'solref="0.002 1"' in neurobot_xml(robot)  # the default
+    assert 'solref="0.02 1"' in neurobot_xml(
+        robot, dualctl.Scenario.from_toml_str("[mujoco]\ncontact_timeconst = 0.02\n").mujoco)
     with pytest.raises(dualctl.ConfigError, match=r"mujoco.contact_timeconst = 0.001: must be in \[2 x timestep"):
         dualctl.Scenario.from_toml_str("[mujoco]\ncontact_timeconst = 0.001\n")
 
