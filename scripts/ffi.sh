@@ -21,11 +21,19 @@ lib="${CARGO_TARGET_DIR:-$root/target}/release"
 syslibs="-lm -lpthread -ldl"
 warn="-Wall -Wextra -Werror"
 
-echo "== ffi: Rust tests"
-cargo test -p dualctl-ffi
+# SKIP_CARGO=1: the Rust tests already ran (.ci/run: in the workspace test).
+if [ -z "${SKIP_CARGO:-}" ]; then
+  echo "== ffi: Rust tests"
+  cargo test -p dualctl-ffi
+fi
 
 echo "== ffi: release build"
-cargo build --release -p dualctl-ffi
+# DUALCTL_FFI_WITH_PYTHON=1 (.ci/run): built together with the Python
+# extension, whose dependencies' features are a superset of ours, so both
+# share one release build of the dependencies with `pip install
+# ./crates/python` (alone, `-p dualctl-ffi` resolves other features and
+# rebuilds the tree: about 5 min of CPU).
+cargo build --release -p dualctl-ffi ${DUALCTL_FFI_WITH_PYTHON:+-p dualctl-python}
 version="$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -1)"
 grep -q "set(PACKAGE_VERSION \"$version\")" cmake/dualctlConfigVersion.cmake || {
   echo "cmake/dualctlConfigVersion.cmake does not say version $version" >&2
