@@ -13,6 +13,7 @@ mod compare;
 mod error;
 mod experiment;
 mod faultbench;
+mod merge;
 mod montecarlo;
 mod progress;
 mod reproduce;
@@ -46,6 +47,10 @@ enum Command {
     /// Table II (summary.csv), the statistics (stats.json), Figs. 6-7 and
     /// report.md.
     Montecarlo(montecarlo::MonteCarloArgs),
+    /// Join the shards of a Monte Carlo study (`montecarlo --shard I/N`, e.g.
+    /// a Slurm job array) into the outputs of the whole run, byte-identical
+    /// to an unsharded run; refuses a missing, duplicate or foreign shard.
+    Merge(merge::MergeArgs),
     /// Sweeps beyond the paper: median and IQR of the cost of both schemes
     /// against Q3/Q1, the network size or the kinematic gains.
     #[command(subcommand)]
@@ -78,6 +83,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Simulate(a) => simulate::run(&a),
         Command::Compare(a) => compare::run(&a),
         Command::Montecarlo(a) => montecarlo::run(&a),
+        Command::Merge(a) => merge::run(&a),
         Command::Scenario(c) => scenario_cmd::run(&c),
         Command::Sweep(c) => sweep::run(&c),
         Command::Reproduce(a) => reproduce::run(&a),

@@ -5,6 +5,7 @@ use crate::error::CliError;
 use crate::progress::Progress;
 use clap::Args;
 use dualctl_study::journal::Existing;
+use dualctl_study::shard::Shard;
 use dualctl_study::write::{prepare_out, OutMode};
 
 /// Arguments of `dualctl montecarlo`.
@@ -21,8 +22,23 @@ pub struct MonteCarloArgs {
     /// finished run is re-analysed without simulating).
     #[arg(long, conflicts_with = "force")]
     pub resume: bool,
+    /// Run only shard I of N (0 ≤ I < N): the trials t with t mod N = I,
+    /// into --out, which then holds their costs.csv and shard.json; `dualctl
+    /// merge` joins the N folders into the outputs of the whole run, byte
+    /// for byte. Modulo rather than contiguous blocks: shards differ by at
+    /// most one trial, and more --trials later keep each shard's earlier
+    /// trials in that shard (--resume runs only the new ones).
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
     #[command(flatten)]
     pub run: RunArgs,
+}
+
+/// `--shard I/N`, checked.
+pub fn parse_shard(text: Option<&str>) -> Result<Option<Shard>, CliError> {
+    text.map(Shard::parse)
+        .transpose()
+        .map_err(|e| CliError::Usage(format!("--shard {}: must be {}", e.value, e.allowed)))
 }
 
 /// Runs `montecarlo`.
@@ -32,6 +48,7 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
     if let Some(t) = a.trials {
         extra.push(("montecarlo.trials", int(t), "--trials"));
     }
+    let shard = parse_shard(a.shard.as_deref())?;
     let plan = a.run.resolve(extra)?.build()?;
     let trials = plan.scenario.montecarlo.trials;
     let mode = if a.resume {
@@ -41,7 +58,11 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
     } else {
         OutMode::Fresh
     };
-    let dir = prepare_out(a.run.out.as_deref(), "montecarlo", mode)?;
+    let default_name = match shard {
+        Some(s) => format!("montecarlo-shard-{}-of-{}", s.index, s.count),
+        None => "montecarlo".to_string(),
+    };
+    let dir = prepare_out(a.run.out.as_deref(), &default_name, mode)?;
     let existing = if a.resume {
         Existing::Resume
     } else if a.run.force {
@@ -49,6 +70,26 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
     } else {
         Existing::Refuse
     };
+    if let Some(shard) = shard {
+        let n = shard.trials(trials).len() as u64;
+        let progress = Progress::new(n, "montecarlo", "trials");
+        let out = dualctl_study::montecarlo::run_shard(
+            &plan,
+            &dir,
+            shard,
+            existing,
+            a.threads,
+            &|done, total| progress.update(done, total),
+        )?;
+        progress.finish();
+        crate::progress::print_warnings(&out.warnings);
+        println!(
+            "shard {shard}: {n} of {trials} trials x 8 controllers in {:.1} s -> {} (join the shards with `dualctl merge`)",
+            out.wall_seconds,
+            dir.display()
+        );
+        return Ok(());
+    }
     let progress = Progress::new(trials, "montecarlo", "trials");
     let out = dualctl_study::montecarlo::run(&plan, &dir, existing, a.threads, &|done, total| {
         progress.update(done, total)

@@ -29,11 +29,17 @@ pub struct StudyArgs {
     /// there is discarded).
     #[arg(long)]
     pub force: bool,
+    /// Run only shard I of N (0 ≤ I < N) of every point: the trials t with t
+    /// mod N = I (as `montecarlo --shard`); `dualctl merge` joins the N
+    /// folders into the whole study, byte for byte.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
 }
 
 /// Runs `study`.
 pub fn run(a: &StudyArgs) -> Result<(), CliError> {
     crate::args::threads(a.threads)?;
+    let shard = crate::montecarlo::parse_shard(a.shard.as_deref())?;
     let study = Study::load(&a.file)?;
     // A folder holding a study is left to the study's own refusal, which
     // names --resume and --force.
@@ -51,14 +57,33 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
     let dir = prepare_out(a.out.as_deref(), "study", mode)?;
     let started = std::time::Instant::now();
     let progress = Progress::new(study.points.len() as u64, "study", "points");
+    let options = StudyOptions {
+        threads: a.threads,
+        resume: a.resume,
+        force: a.force,
+    };
+    if let Some(shard) = shard {
+        let out = dualctl_study::design::run_shard(&study, &dir, &options, shard, &|done, total| {
+            progress.update(done as u64, total as u64)
+        })?;
+        progress.finish();
+        for o in &out {
+            crate::progress::print_warnings(&o.warnings);
+        }
+        println!(
+            "shard {shard}: {} points x {} of {} trials x 8 controllers in {:.1} s -> {} (join the shards with `dualctl merge`)",
+            study.points.len(),
+            shard.trials(study.file.trials).len(),
+            study.file.trials,
+            started.elapsed().as_secs_f64(),
+            dir.display()
+        );
+        return Ok(());
+    }
     let out = dualctl_study::design::run(
         &study,
         &dir,
-        &StudyOptions {
-            threads: a.threads,
-            resume: a.resume,
-            force: a.force,
-        },
+        &options,
         &|done, total| progress.update(done as u64, total as u64),
     )?;
     progress.finish();

@@ -13,4 +13,5 @@ mod faultbench;
 mod first_hour;
 mod montecarlo;
 mod scenario;
+mod shard;
 mod study;

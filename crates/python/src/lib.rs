@@ -366,6 +366,15 @@ impl Scenario {
         })
     }
 
+    /// Pickling (e.g. to a Ray task): through the TOML text, read back
+    /// equal.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (String, &'static str))> {
+        let f = slf.get_type().getattr("from_toml_str")?;
+        Ok((f, (slf.get().to_toml()?, "<pickle>")))
+    }
+
     /// The scenario as a TOML document.
     fn to_toml(&self) -> PyResult<String> {
         toml::to_string(&self.inner).map_err(|e| PyRuntimeError::new_err(e.to_string()))
@@ -1434,25 +1443,7 @@ fn montecarlo(
     threads: Option<usize>,
     progress: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<MonteCarloResult> {
-    let mut values = Vec::new();
-    if let Some(t) = trials {
-        values.push((
-            "montecarlo.trials",
-            toml::Value::Integer(t.min(i64::MAX as u64) as i64),
-        ));
-    }
-    if let Some(s) = seed {
-        values.push((
-            "simulation.seed",
-            toml::Value::Integer(s.min(i64::MAX as u64) as i64),
-        ));
-    }
-    let plan = guard(|| {
-        let sc = Scenario::of(scenario)
-            .with_values(values)
-            .map_err(from_config)?;
-        sc.build().map_err(from_config)
-    })?;
+    let plan = mc_plan(scenario, trials, seed)?;
     let threads = check_threads(threads).map_err(from_config)?;
     let cancel = AtomicBool::new(false);
     let done = AtomicU64::new(0);
@@ -1473,13 +1464,293 @@ fn montecarlo(
     }
     let analysis = guard(|| dualctl_study::analysis::analyse(&rows).map_err(from_study))?;
     let wall_seconds = started.elapsed().as_secs_f64();
+    mc_result(py, plan.scenario.montecarlo.trials, &rows, &analysis, wall_seconds)
+}
+
+/// The result object of a Monte Carlo study.
+fn mc_result(
+    py: Python<'_>,
+    trials: u64,
+    rows: &[dualctl_sim::montecarlo::CostRow],
+    analysis: &dualctl_study::analysis::Analysis,
+    wall_seconds: f64,
+) -> PyResult<MonteCarloResult> {
     Ok(MonteCarloResult {
-        trials: plan.scenario.montecarlo.trials,
-        costs: costs_dict(py, &rows)?.unbind(),
+        trials,
+        costs: costs_dict(py, rows)?.unbind(),
         stats: json_to_py(py, &analysis.to_json())?.unbind(),
         table: analysis.table_text(),
         wall_seconds,
     })
+}
+
+/// The plan of a Monte Carlo study: `scenario` (default: the default
+/// scenario) with trials and seed overriding montecarlo.trials and
+/// simulation.seed.
+fn mc_plan(scenario: Option<&Scenario>, trials: Option<u64>, seed: Option<u64>) -> PyResult<Plan> {
+    let mut values = Vec::new();
+    if let Some(t) = trials {
+        values.push((
+            "montecarlo.trials",
+            toml::Value::Integer(t.min(i64::MAX as u64) as i64),
+        ));
+    }
+    if let Some(s) = seed {
+        values.push((
+            "simulation.seed",
+            toml::Value::Integer(s.min(i64::MAX as u64) as i64),
+        ));
+    }
+    let plan = guard(|| {
+        let sc = Scenario::of(scenario)
+            .with_values(values)
+            .map_err(from_config)?;
+        sc.build().map_err(from_config)
+    })
+}
+
+// ------------------------------------------------------------ distributed
+
+/// For dualctl.distributed (one Ray task): runs trials `indices` of the
+/// Monte Carlo study of scenario/trials/seed (as montecarlo) on `threads`
+/// workers; returns (dualctl version, settings hash in 16 hex digits, the
+/// trials' costs.csv rows without header), for MonteCarloJournal.append.
+/// Releases the GIL.
+#[pyfunction]
+#[pyo3(signature = (scenario, trials, seed, indices, threads = Some(1)))]
+fn _run_trials(
+    py: Python<'_>,
+    scenario: Option<&Scenario>,
+    trials: Option<u64>,
+    seed: Option<u64>,
+    indices: Vec<u64>,
+    threads: Option<usize>,
+) -> PyResult<(String, String, String)> {
+    use rayon::prelude::*;
+    let plan = mc_plan(scenario, trials, seed)?;
+    let threads = check_threads(threads).map_err(from_config)?;
+    let study = dualctl_study::montecarlo::study(&plan);
+    if let Some(t) = indices.iter().find(|t| **t >= study.trials) {
+        return Err(PyValueError::new_err(format!(
+            "indices: trial {t} is beyond the study's {} trials",
+            study.trials
+        )));
+    }
+    let meta = dualctl_study::montecarlo::fingerprint(&plan).map_err(from_study)?;
+    let hash = dualctl_study::journal::settings_hash(
+        &serde_json::to_string_pretty(&meta).unwrap_or_default(),
+    );
+    let cancel = AtomicBool::new(false);
+    let done = AtomicU64::new(0);
+    let rows = run_detached(py, &cancel, &done, None, || {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.unwrap_or(0))
+            .build()
+            .map_err(|e| StudyError::Pool(e.to_string()))?;
+        pool.install(|| {
+            indices
+                .par_iter()
+                .map(|&t| {
+                    if cancel.load(Ordering::Relaxed) {
+                        return Ok(Vec::new());
+                    }
+                    study.run_trial(t).map_err(StudyError::from)
+                })
+                .collect::<Result<Vec<_>, StudyError>>()
+        })
+    })?
+    .map_err(from_study)?;
+    let mut text = String::new();
+    for r in rows.iter().flatten() {
+        text.push_str(&r.to_csv());
+        text.push('\n');
+    }
+    Ok((
+        env!("CARGO_PKG_VERSION").to_string(),
+        format!("{hash:016x}"),
+        text,
+    ))
+}
+
+/// The journal of a Monte Carlo study in folder out, the one dualctl
+/// montecarlo --out OUT writes (costs.partial.csv, then every output): for
+/// a front-end whose own workers run the trials (dualctl.distributed).
+/// resume=True continues the folder's run (only missing() trials are left),
+/// force=True discards it. append() records finished trials (one synced
+/// write each); finish() writes costs.csv, summary.csv, stats.json, the
+/// figures and report.md, byte-identical to the CLI's, and returns the
+/// MonteCarloResult. The folder is locked until finish() or close().
+#[pyclass(module = "dualctl._dualctl", frozen)]
+pub struct MonteCarloJournal {
+    run: std::sync::Mutex<Option<dualctl_study::montecarlo::MonteCarloRun>>,
+    dir: PathBuf,
+    trials: u64,
+    hash: u64,
+}
+
+impl MonteCarloJournal {
+    fn with_run<T>(
+        &self,
+        f: impl FnOnce(&dualctl_study::montecarlo::MonteCarloRun) -> PyResult<T>,
+    ) -> PyResult<T> {
+        let guard = self
+            .run
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        match guard.as_ref() {
+            Some(r) => f(r),
+            None => Err(PyValueError::new_err(
+                "the journal is closed (finish() or close() was called)",
+            )),
+        }
+    }
+}
+
+#[pymethods]
+impl MonteCarloJournal {
+    #[new]
+    #[pyo3(signature = (out, scenario = None, trials = None, seed = None, resume = false, force = false))]
+    fn new(
+        out: PathBuf,
+        scenario: Option<&Scenario>,
+        trials: Option<u64>,
+        seed: Option<u64>,
+        resume: bool,
+        force: bool,
+    ) -> PyResult<Self> {
+        use dualctl_study::journal::Existing;
+        use dualctl_study::write::{prepare_out, OutMode};
+        if resume && force {
+            return Err(PyValueError::new_err(
+                "resume and force exclude each other (continue the folder's run, or discard it)",
+            ));
+        }
+        let plan = mc_plan(scenario, trials, seed)?;
+        let (mode, existing) = if resume {
+            (OutMode::Resume, Existing::Resume)
+        } else if force {
+            (OutMode::Force, Existing::Overwrite)
+        } else {
+            (OutMode::Fresh, Existing::Refuse)
+        };
+        guard(|| {
+            let dir = prepare_out(Some(&out), "montecarlo", mode).map_err(from_study)?;
+            let run = dualctl_study::montecarlo::MonteCarloRun::open(&plan, &dir, existing, None)
+                .map_err(|e| {
+                    dualctl_study::write::release(&dir);
+                    from_study(e)
+                })?;
+            Ok(Self {
+                trials: run.total(),
+                hash: run.settings_hash(),
+                run: std::sync::Mutex::new(Some(run)),
+                dir,
+            })
+        })
+    }
+
+    /// The trials still to run, ascending.
+    fn missing(&self) -> PyResult<Vec<u64>> {
+        self.with_run(|r| Ok(r.missing()))
+    }
+
+    /// The journal lines dropped on opening (their trials are missing), as
+    /// the CLI's warnings.
+    fn warnings(&self) -> PyResult<Vec<String>> {
+        self.with_run(|r| Ok(r.warnings().iter().map(ToString::to_string).collect()))
+    }
+
+    /// The study's trials.
+    #[getter]
+    fn trials(&self) -> u64 {
+        self.trials
+    }
+
+    /// The study's settings hash (16 hex digits), as _run_trials returns it.
+    #[getter]
+    fn settings_hash(&self) -> String {
+        format!("{:016x}", self.hash)
+    }
+
+    /// The folder.
+    #[getter]
+    fn out(&self) -> String {
+        self.dir.display().to_string()
+    }
+
+    /// Records the trials of costs.csv rows `rows` (text, no header, whole
+    /// trials of eight rows) computed by _run_trials with settings hash
+    /// `settings_hash`; a trial already recorded is ignored. Returns the
+    /// number of trials in `rows`.
+    fn append(&self, py: Python<'_>, settings_hash: &str, rows: &str) -> PyResult<usize> {
+        if settings_hash != format!("{:016x}", self.hash) {
+            return Err(PyValueError::new_err(format!(
+                "rows of another study (settings hash {settings_hash}, this journal {:016x}): a worker runs another scenario or dualctl version",
+                self.hash
+            )));
+        }
+        let mut parsed: Vec<dualctl_sim::montecarlo::CostRow> = Vec::new();
+        for (i, line) in rows.lines().enumerate() {
+            let r = dualctl_sim::montecarlo::CostRow::from_csv(line).ok_or_else(|| {
+                PyValueError::new_err(format!("rows: line {} is not a costs.csv row", i + 1))
+            })?;
+            parsed.push(r);
+        }
+        self.with_run(|run| {
+            py.detach(|| {
+                let mut n = 0;
+                for trial in parsed.chunk_by(|a, b| a.trial == b.trial) {
+                    run.append(trial)?;
+                    n += 1;
+                }
+                Ok(n)
+            })
+            .map_err(from_study)
+        })
+    }
+
+    /// Writes every output once all trials are recorded and returns the
+    /// MonteCarloResult (as montecarlo); `threads`: the workers that ran
+    /// the trials, for timing.json. Closes the journal.
+    #[pyo3(signature = (threads = 1))]
+    fn finish(&self, py: Python<'_>, threads: usize) -> PyResult<MonteCarloResult> {
+        let run = self
+            .run
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .take()
+            .ok_or_else(|| PyValueError::new_err("the journal is closed"))?;
+        let finished = py.detach(|| guard(|| run.finish(threads).map_err(from_study)));
+        dualctl_study::write::release(&self.dir);
+        match finished? {
+            dualctl_study::montecarlo::Finished::Study(out) => {
+                mc_result(py, self.trials, &out.rows, &out.analysis, out.wall_seconds)
+            }
+            dualctl_study::montecarlo::Finished::Shard(_) => Err(PyRuntimeError::new_err(
+                "internal error in dualctl (please report): a journal opened as a study finished as a shard",
+            )),
+        }
+    }
+
+    /// Releases the folder without finishing (the journal keeps the
+    /// recorded trials for a resume).
+    fn close(&self) {
+        let run = self
+            .run
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .take();
+        drop(run);
+        dualctl_study::write::release(&self.dir);
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "MonteCarloJournal(out={:?}, trials={})",
+            self.dir.display().to_string(),
+            self.trials
+        )
+    }
 }
 
 // ------------------------------------------------------------------- Study
@@ -1638,6 +1909,8 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Run>()?;
     m.add_class::<MonteCarloResult>()?;
     m.add_class::<StudyResult>()?;
+    m.add_class::<MonteCarloJournal>()?;
+    m.add_function(wrap_pyfunction!(_run_trials, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(study, m)?)?;

@@ -44,6 +44,7 @@ use crate::analysis::Analysis;
 use crate::config::{ConfigError, Scenario, TRIALS, TRIALS_ALLOWED};
 use crate::error::{Refusal, Result, StudyError};
 use crate::journal::Existing;
+use crate::shard::Shard;
 use crate::write::{write_atomic, write_json};
 use dualctl_plot::{Figure, LinePanel, Series};
 use dualctl_sim::montecarlo::CostRow;
@@ -559,23 +560,25 @@ fn csv_value(v: &toml::Value) -> String {
     }
 }
 
-/// Runs `study` into `dir`; `progress(point, points)` after each point.
-pub fn run(
-    study: &Study,
-    dir: &Path,
-    options: &StudyOptions,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<StudyOutcome> {
+/// `study.json`: the study's settings, checked on resume and by a merge.
+fn study_json(study: &Study, dir: &Path) -> Result<serde_json::Value> {
     let meta = StudyJson {
         command: "study",
         file: &study.file,
         base: &study.base,
         points: study.points.iter().map(|p| p.values.as_slice()).collect(),
     };
-    let meta_value = serde_json::to_value(&meta).map_err(|e| StudyError::Io {
+    serde_json::to_value(&meta).map_err(|e| StudyError::Io {
         path: dir.join("study.json"),
         source: e.into(),
-    })?;
+    })
+}
+
+/// Checks `dir` for `study` under `options` (a folder holding a study is
+/// refused unless resumed with the same settings or forced) and writes
+/// `study.json`; the journal mode of its points.
+fn open_study(study: &Study, dir: &Path, options: &StudyOptions) -> Result<Existing> {
+    let meta_value = study_json(study, dir)?;
     let meta_path = dir.join("study.json");
     // Refuse before anything runs if an output would overwrite a file
     // dualctl did not write.
@@ -617,26 +620,42 @@ pub fn run(
         Some(crate::journal::settings_hash(&meta_value.to_string())),
     )?;
     write_json(&meta_path, &meta_value)?;
-    let existing = if options.resume {
+    Ok(if options.resume {
         Existing::Resume
     } else {
         Existing::Overwrite
+    })
+}
+
+/// The folder of point `i` of the study in `dir`, created, and the journal
+/// mode of its run (a resumed point with no journal yet starts fresh).
+fn point_dir(dir: &Path, i: usize, existing: Existing) -> Result<(std::path::PathBuf, Existing)> {
+    let pdir = dir.join("points").join(format!("{i:03}"));
+    std::fs::create_dir_all(&pdir).map_err(StudyError::io(&pdir))?;
+    let mode = if existing == Existing::Resume
+        && !pdir.join("costs.csv").exists()
+        && !pdir.join("costs.partial.csv").exists()
+    {
+        Existing::Overwrite
+    } else {
+        existing
     };
+    Ok((pdir, mode))
+}
+
+/// Runs `study` into `dir`; `progress(point, points)` after each point.
+pub fn run(
+    study: &Study,
+    dir: &Path,
+    options: &StudyOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<StudyOutcome> {
+    let existing = open_study(study, dir, options)?;
     let mut results = Vec::new();
     let mut warnings = Vec::new();
     for (i, p) in study.points.iter().enumerate() {
-        let pdir = dir.join("points").join(format!("{i:03}"));
-        std::fs::create_dir_all(&pdir).map_err(StudyError::io(&pdir))?;
+        let (pdir, mode) = point_dir(dir, i, existing)?;
         let plan = p.scenario.build()?;
-        // A resumed point with no journal yet starts fresh.
-        let mode = if existing == Existing::Resume
-            && !pdir.join("costs.csv").exists()
-            && !pdir.join("costs.partial.csv").exists()
-        {
-            Existing::Overwrite
-        } else {
-            existing
-        };
         let out = crate::montecarlo::run(&plan, &pdir, mode, options.threads, &|_, _| {})?;
         warnings.extend(out.warnings);
         results.push((out.analysis, out.rows));
@@ -647,6 +666,127 @@ pub fn run(
         points: results,
         text,
         warnings,
+    })
+}
+
+/// Runs shard `shard` of `study` into `dir` (`dualctl study --shard
+/// I/N`): `study.json`, and at every point the trials `t mod N = I` as a
+/// Monte Carlo shard (`points/NNN/`: its `costs.csv` and `shard.json`, see
+/// [`crate::shard`]); [`merge_checked`] joins the shards. `progress(point,
+/// points)` after each point.
+pub fn run_shard(
+    study: &Study,
+    dir: &Path,
+    options: &StudyOptions,
+    shard: Shard,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<crate::montecarlo::ShardOutcome>> {
+    let existing = open_study(study, dir, options)?;
+    let mut out = Vec::new();
+    for (i, p) in study.points.iter().enumerate() {
+        let (pdir, mode) = point_dir(dir, i, existing)?;
+        let plan = p.scenario.build()?;
+        out.push(crate::montecarlo::run_shard(
+            &plan,
+            &pdir,
+            shard,
+            mode,
+            options.threads,
+            &|_, _| {},
+        )?);
+        progress(i + 1, study.points.len());
+    }
+    Ok(out)
+}
+
+/// Whether `dir` holds a study (its `study.json`) rather than one Monte
+/// Carlo run.
+#[must_use]
+pub fn is_study(dir: &Path) -> bool {
+    dir.join("study.json").exists()
+}
+
+/// The shards of one study (folders written by [`run_shard`]), checked
+/// (one `study.json`; at every point one Monte Carlo study, every trial
+/// exactly once, see [`crate::shard::check`]) before anything is written,
+/// then merged into the folder `prepare()` returns (called once every
+/// check has passed, e.g. [`crate::write::prepare_out`]): the same files as
+/// [`run`] writes, byte for byte but `timing.json`.
+pub fn merge_checked(
+    dirs: &[std::path::PathBuf],
+    prepare: &dyn Fn() -> Result<std::path::PathBuf>,
+) -> Result<StudyOutcome> {
+    let refuse = |m: String| StudyError::Merge(m);
+    let Some(first) = dirs.first() else {
+        return Err(refuse("no shard folders given".into()));
+    };
+    let read = |d: &Path| -> Result<serde_json::Value> {
+        let p = d.join("study.json");
+        let text = std::fs::read_to_string(&p).map_err(|_| {
+            refuse(format!(
+                "'{}' is not a study shard's folder (no readable study.json)",
+                d.display()
+            ))
+        })?;
+        serde_json::from_str(&text)
+            .map_err(|e| refuse(format!("'{}' is not a study's settings: {e}", p.display())))
+    };
+    let meta = read(first)?;
+    for d in &dirs[1..] {
+        let other = read(d)?;
+        if other != meta {
+            let what = crate::journal::first_difference(&meta, &other)
+                .map(|(k, a, b)| format!(": {k} is {b} there, {a} in '{}'", first.display()))
+                .unwrap_or_default();
+            return Err(refuse(format!(
+                "'{}' is a shard of another study{what}; nothing was written",
+                d.display()
+            )));
+        }
+    }
+    let file: StudyFile = serde_json::from_value(meta["file"].clone())
+        .map_err(|e| refuse(format!("'{}/study.json': file: {e}", first.display())))?;
+    let base: Scenario = serde_json::from_value(meta["base"].clone())
+        .map_err(|e| refuse(format!("'{}/study.json': base: {e}", first.display())))?;
+    let study = Study::from_scenario(base, file)?;
+    if study_json(&study, first)? != meta {
+        return Err(refuse(format!(
+            "'{}/study.json' does not read back as the same study (written by another dualctl?)",
+            first.display()
+        )));
+    }
+    let mut merged = Vec::with_capacity(study.points.len());
+    for i in 0..study.points.len() {
+        let pdirs: Vec<std::path::PathBuf> = dirs
+            .iter()
+            .map(|d| d.join("points").join(format!("{i:03}")))
+            .collect();
+        merged.push(crate::shard::check(&pdirs)?);
+    }
+    let out_dir = prepare()?;
+    let out = out_dir.as_path();
+    crate::write::check_claimable(
+        out,
+        &["study.json", "study.csv", "pairs.csv", "claims.csv", "report.md"],
+    )?;
+    crate::write::set_identity(
+        out,
+        "study",
+        Some(crate::journal::settings_hash(&meta.to_string())),
+    )?;
+    write_json(&out.join("study.json"), &meta)?;
+    let mut results = Vec::with_capacity(merged.len());
+    for (i, m) in merged.iter().enumerate() {
+        let pdir = out.join("points").join(format!("{i:03}"));
+        std::fs::create_dir_all(&pdir).map_err(StudyError::io(&pdir))?;
+        let o = m.write(&pdir)?;
+        results.push((o.analysis, o.rows));
+    }
+    let text = write_outputs(&study, &results, out)?;
+    Ok(StudyOutcome {
+        points: results,
+        text,
+        warnings: Vec::new(),
     })
 }
 

@@ -113,6 +113,14 @@ pub enum StudyError {
     /// The worker thread pool could not be built.
     #[error("thread pool: {0}")]
     Pool(String),
+    /// Rows handed to a journal are not whole trials of its run (a
+    /// front-end's worker returned something else).
+    #[error("journal: {0}")]
+    Rows(String),
+    /// Shards cannot be merged (nothing was written): the shard or trial
+    /// named is missing, duplicated or of another study.
+    #[error("merge: {0}")]
+    Merge(String),
 }
 
 fn refusal_text(kind: &Refusal) -> String {
@@ -191,7 +199,7 @@ impl StudyError {
     pub fn is_input(&self) -> bool {
         matches!(
             self,
-            Self::Config(_) | Self::Parse { .. } | Self::Refused { .. }
+            Self::Config(_) | Self::Parse { .. } | Self::Refused { .. } | Self::Merge(_)
         )
     }
 }

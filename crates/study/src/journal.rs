@@ -136,6 +136,9 @@ pub enum RowProblem {
     /// Another row of this trial was dropped, or the trial has a duplicate
     /// or missing controller: the whole trial is run again.
     IncompleteTrial(u64),
+    /// The trial belongs to another shard of the study (this folder runs
+    /// a shard that does not hold it).
+    OtherShard(u64),
 }
 
 /// A journal line dropped on resume (its trial is run again).
@@ -160,6 +163,13 @@ impl fmt::Display for JournalWarning {
             }
             RowProblem::Invalid => "invalid value".to_string(),
             RowProblem::BeyondTrials(t) => format!("trial {t} is beyond the study's trials"),
+            RowProblem::OtherShard(t) => {
+                return write!(
+                    f,
+                    "{}: trial {t} belongs to another shard; dropped",
+                    self.path.display()
+                )
+            }
             RowProblem::IncompleteTrial(t) => {
                 return write!(
                     f,
@@ -388,160 +398,362 @@ pub fn run_study(
     threads: Option<usize>,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<StudyRun> {
-    let final_path = dir.join("costs.csv");
-    let journal_path = dir.join("costs.partial.csv");
-    let meta_path = dir.join("montecarlo.json");
-    let has_any = final_path.exists() || journal_path.exists();
-    let refused = |kind| StudyError::Refused {
-        dir: dir.to_path_buf(),
-        kind,
+    let all: Vec<u64> = (0..study.trials).collect();
+    run_trials(study, &all, dir, meta, existing, threads, progress)
+}
+
+/// [`run_study`] for the trials `trials` of `study` only (a shard, see
+/// [`crate::shard`]): the same journal and checks, `costs.csv` holding
+/// these trials' rows. `progress(done, total)` counts these trials.
+pub fn run_trials(
+    study: &MonteCarlo,
+    trials: &[u64],
+    dir: &Path,
+    meta: &str,
+    existing: Existing,
+    threads: Option<usize>,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<StudyRun> {
+    let total = trials.len() as u64;
+    let (journal, done) = match Journal::open(dir, meta, study.trials, trials, existing)? {
+        Opened::Finished(run) => {
+            progress(total, total);
+            return Ok(run);
+        }
+        Opened::Journal(j) => {
+            let done = j.done_trials().len() as u64;
+            (j, done)
+        }
     };
-    match existing {
-        Existing::Refuse if has_any => {
-            return Err(refused(Refusal::HoldsStudy {
-                what: "Monte Carlo run",
-                command: "montecarlo",
-            }))
-        }
-        Existing::Overwrite => {
-            for p in [&final_path, &journal_path] {
-                if p.exists() {
-                    remove(p)?;
-                }
-            }
-        }
-        _ => {}
-    }
-    let identity = settings_hash(meta);
-    let mut identified = false;
-    if existing == Existing::Resume && meta_path.exists() {
-        let old = fs::read_to_string(&meta_path).map_err(StudyError::io(&meta_path))?;
-        if old.trim() != meta.trim() {
-            match (
-                serde_json::from_str::<Value>(&old),
-                serde_json::from_str::<Value>(meta),
-            ) {
-                (Ok(a), Ok(b)) => match first_difference(&a, &b) {
-                    Some((key, journal, this_run)) => {
-                        return Err(refused(Refusal::SettingDiffers {
-                            key,
-                            journal,
-                            this_run,
-                        }))
-                    }
-                    None => identified = true,
-                },
-                // An unreadable settings file: identify by the rows.
-                (Err(_), Ok(_)) => {}
-                _ => {
-                    return Err(refused(Refusal::SettingsDiffer(
-                        "Monte Carlo run (see its montecarlo.json)",
-                    )))
-                }
-            }
-        } else {
-            identified = true;
-        }
-    }
-    if existing == Existing::Resume && final_path.exists() {
-        // A finished run: re-use it.
-        let text = fs::read_to_string(&final_path).map_err(StudyError::io(&final_path))?;
-        let rows: Vec<CostRow> = text.lines().skip(1).filter_map(CostRow::from_csv).collect();
-        if identified && rows.len() as u64 == study.trials * 8 {
-            progress(study.trials, study.trials);
-            return Ok(StudyRun {
-                rows,
-                warnings: Vec::new(),
-            });
-        }
-        return Err(refused(Refusal::Incomplete(final_path)));
-    }
-    let read = read_journal(&journal_path, identity, study.trials)?;
-    if !identified && read.own_rows == 0 && read.foreign_rows > 0 {
-        return Err(refused(Refusal::ForeignJournal {
-            journal: journal_path,
-            found: read.foreign_hash.unwrap_or_default(),
-            expected: format!("{identity:016x}"),
-        }));
-    }
-    crate::write::check_claimable(dir, &["costs.partial.csv", "costs.csv"])?;
-    write_atomic(&meta_path, format!("{}\n", meta.trim()).as_bytes())?;
-    let JournalRead {
-        mut done,
-        warnings,
-        needs_rewrite,
-        ..
-    } = read;
-    if needs_rewrite || !journal_path.exists() {
-        // Complete, valid trials only, replaced atomically: a kill here
-        // leaves the old journal or the new, never less.
-        let mut text = String::with_capacity(done.len() * 8 * 160);
-        text.push_str(JOURNAL_HEADER);
-        text.push('\n');
-        for rows in done.values() {
-            for r in rows {
-                text.push_str(&journal_line(r, identity));
-                text.push('\n');
-            }
-        }
-        write_atomic(&journal_path, text.as_bytes())?;
-    } else {
-        claim(&journal_path)?;
-    }
-    let missing: Vec<u64> = (0..study.trials)
-        .filter(|t| !done.contains_key(t))
-        .collect();
-    let journal = Mutex::new(
-        OpenOptions::new()
-            .append(true)
-            .open(&journal_path)
-            .map_err(StudyError::io(&journal_path))?,
-    );
-    let counter = AtomicU64::new(done.len() as u64);
-    progress(counter.load(Ordering::SeqCst), study.trials);
+    let missing = journal.missing();
+    let counter = AtomicU64::new(done);
+    progress(done, total);
     let pool = thread_pool(threads)?;
-    let fresh: Result<Vec<Vec<CostRow>>> = pool.install(|| {
+    pool.install(|| {
         missing
             .par_iter()
             .map(|&t| {
                 let rows = study.run_trial(t).map_err(StudyError::from)?;
-                let mut text = String::new();
-                for r in &rows {
+                journal.append(&rows)?;
+                let n = counter.fetch_add(1, Ordering::SeqCst) + 1;
+                progress(n, total);
+                Ok(())
+            })
+            .collect::<Result<()>>()
+    })?;
+    journal.finish()
+}
+
+/// What [`Journal::open`] found.
+#[derive(Debug)]
+pub enum Opened {
+    /// The folder holds this study's finished `costs.csv` (resumed): its
+    /// rows, nothing to run.
+    Finished(StudyRun),
+    /// The journal, open for appending.
+    Journal(Journal),
+}
+
+/// An open Monte Carlo journal (`costs.partial.csv`): the trials done so
+/// far, appended to by whoever runs the missing ones (the thread pool of
+/// [`run_trials`], or a front-end's own workers, e.g. Ray tasks), then
+/// [`finish`](Journal::finish)ed into `costs.csv`. Appends from several
+/// threads are safe (one locked write per trial, synced to disk).
+#[derive(Debug)]
+pub struct Journal {
+    dir: PathBuf,
+    path: PathBuf,
+    identity: u64,
+    study_trials: u64,
+    trials: Vec<u64>,
+    file: Mutex<File>,
+    done: Mutex<BTreeMap<u64, Vec<CostRow>>>,
+    warnings: Vec<JournalWarning>,
+}
+
+impl Journal {
+    /// Opens (or creates) the journal of the study with settings JSON
+    /// `meta` and `study_trials` trials in `dir`, for the trials `trials`
+    /// (all of `0..study_trials`, or a shard's), with the checks of
+    /// [`run_study`]: refuses a folder holding results unless `existing`
+    /// allows it, a resume with other settings, a foreign journal. Rows of
+    /// trials not in `trials` are dropped with a warning.
+    pub fn open(
+        dir: &Path,
+        meta: &str,
+        study_trials: u64,
+        trials: &[u64],
+        existing: Existing,
+    ) -> Result<Opened> {
+        let final_path = dir.join("costs.csv");
+        let journal_path = dir.join("costs.partial.csv");
+        let meta_path = dir.join("montecarlo.json");
+        let has_any = final_path.exists() || journal_path.exists();
+        let refused = |kind| StudyError::Refused {
+            dir: dir.to_path_buf(),
+            kind,
+        };
+        match existing {
+            Existing::Refuse if has_any => {
+                return Err(refused(Refusal::HoldsStudy {
+                    what: "Monte Carlo run",
+                    command: "montecarlo",
+                }))
+            }
+            Existing::Overwrite => {
+                for p in [&final_path, &journal_path] {
+                    if p.exists() {
+                        remove(p)?;
+                    }
+                }
+            }
+            _ => {}
+        }
+        let identity = settings_hash(meta);
+        let mut identified = false;
+        if existing == Existing::Resume && meta_path.exists() {
+            let old = fs::read_to_string(&meta_path).map_err(StudyError::io(&meta_path))?;
+            if old.trim() != meta.trim() {
+                match (
+                    serde_json::from_str::<Value>(&old),
+                    serde_json::from_str::<Value>(meta),
+                ) {
+                    (Ok(a), Ok(b)) => match first_difference(&a, &b) {
+                        Some((key, journal, this_run)) => {
+                            return Err(refused(Refusal::SettingDiffers {
+                                key,
+                                journal,
+                                this_run,
+                            }))
+                        }
+                        None => identified = true,
+                    },
+                    // An unreadable settings file: identify by the rows.
+                    (Err(_), Ok(_)) => {}
+                    _ => {
+                        return Err(refused(Refusal::SettingsDiffer(
+                            "Monte Carlo run (see its montecarlo.json)",
+                        )))
+                    }
+                }
+            } else {
+                identified = true;
+            }
+        }
+        let wanted: std::collections::BTreeSet<u64> = trials.iter().copied().collect();
+        if existing == Existing::Resume && final_path.exists() {
+            // A finished run: re-use it.
+            let text = fs::read_to_string(&final_path).map_err(StudyError::io(&final_path))?;
+            let rows: Vec<CostRow> = text.lines().skip(1).filter_map(CostRow::from_csv).collect();
+            if identified
+                && rows.len() == wanted.len() * 8
+                && rows.iter().all(|r| wanted.contains(&r.trial))
+            {
+                return Ok(Opened::Finished(StudyRun {
+                    rows,
+                    warnings: Vec::new(),
+                }));
+            }
+            return Err(refused(Refusal::Incomplete(final_path)));
+        }
+        let mut read = read_journal(&journal_path, identity, study_trials)?;
+        if !identified && read.own_rows == 0 && read.foreign_rows > 0 {
+            return Err(refused(Refusal::ForeignJournal {
+                journal: journal_path,
+                found: read.foreign_hash.unwrap_or_default(),
+                expected: format!("{identity:016x}"),
+            }));
+        }
+        // Trials of another shard: dropped (a journal only holds its own).
+        let others: Vec<u64> = read
+            .done
+            .keys()
+            .copied()
+            .filter(|t| !wanted.contains(t))
+            .collect();
+        for t in others {
+            read.done.remove(&t);
+            read.needs_rewrite = true;
+            read.warnings.push(JournalWarning {
+                path: journal_path.clone(),
+                line: 0,
+                problem: RowProblem::OtherShard(t),
+            });
+        }
+        crate::write::check_claimable(dir, &["costs.partial.csv", "costs.csv"])?;
+        write_atomic(&meta_path, format!("{}\n", meta.trim()).as_bytes())?;
+        let JournalRead {
+            done,
+            warnings,
+            needs_rewrite,
+            ..
+        } = read;
+        if needs_rewrite || !journal_path.exists() {
+            // Complete, valid trials only, replaced atomically: a kill here
+            // leaves the old journal or the new, never less.
+            let mut text = String::with_capacity(done.len() * 8 * 160);
+            text.push_str(JOURNAL_HEADER);
+            text.push('\n');
+            for rows in done.values() {
+                for r in rows {
                     text.push_str(&journal_line(r, identity));
                     text.push('\n');
                 }
-                {
-                    let mut f = journal
-                        .lock()
-                        .unwrap_or_else(std::sync::PoisonError::into_inner);
-                    f.write_all(text.as_bytes())
-                        .map_err(StudyError::io(&journal_path))?;
-                    f.flush().map_err(StudyError::io(&journal_path))?;
-                    f.sync_data().map_err(StudyError::io(&journal_path))?;
-                }
-                let n = counter.fetch_add(1, Ordering::SeqCst) + 1;
-                progress(n, study.trials);
-                Ok(rows)
-            })
-            .collect()
-    });
-    for rows in fresh? {
-        done.insert(rows[0].trial, rows);
+            }
+            write_atomic(&journal_path, text.as_bytes())?;
+        } else {
+            claim(&journal_path)?;
+        }
+        let file = OpenOptions::new()
+            .append(true)
+            .open(&journal_path)
+            .map_err(StudyError::io(&journal_path))?;
+        Ok(Opened::Journal(Journal {
+            dir: dir.to_path_buf(),
+            path: journal_path,
+            identity,
+            study_trials,
+            trials: wanted.into_iter().collect(),
+            file: Mutex::new(file),
+            done: Mutex::new(done),
+            warnings,
+        }))
     }
-    let mut all: Vec<CostRow> = done.into_values().flatten().collect();
-    all.sort_by_key(|r| (r.trial, r.controller));
-    let mut text = String::from(COSTS_HEADER);
+
+    /// The trials already done, ascending.
+    #[must_use]
+    pub fn done_trials(&self) -> Vec<u64> {
+        self.lock_done().keys().copied().collect()
+    }
+
+    /// The trials still to run, ascending.
+    #[must_use]
+    pub fn missing(&self) -> Vec<u64> {
+        let done = self.lock_done();
+        self.trials
+            .iter()
+            .copied()
+            .filter(|t| !done.contains_key(t))
+            .collect()
+    }
+
+    /// The journal lines dropped on opening.
+    #[must_use]
+    pub fn warnings(&self) -> &[JournalWarning] {
+        &self.warnings
+    }
+
+    /// The settings hash of the study.
+    #[must_use]
+    pub fn identity(&self) -> u64 {
+        self.identity
+    }
+
+    /// The folder.
+    #[must_use]
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    fn lock_done(&self) -> std::sync::MutexGuard<'_, BTreeMap<u64, Vec<CostRow>>> {
+        self.done
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// Appends one finished trial (its eight rows, one per controller, of
+    /// a trial of this journal) in one synced write. A trial already done
+    /// is ignored (a retried task that finished twice). Rows that are not
+    /// one whole trial of this journal are refused ([`StudyError::Rows`]).
+    pub fn append(&self, rows: &[CostRow]) -> Result<()> {
+        let bad = |why: String| StudyError::Rows(why);
+        let Some(first) = rows.first() else {
+            return Err(bad("no rows (a trial has eight)".into()));
+        };
+        let t = first.trial;
+        if rows.len() != 8
+            || rows.iter().any(|r| r.trial != t)
+            || !ControllerKind::ALL
+                .iter()
+                .all(|k| rows.iter().filter(|r| r.controller == *k).count() == 1)
+        {
+            return Err(bad(format!(
+                "trial {t}: {} rows; a trial has one row of each of the eight controllers",
+                rows.len()
+            )));
+        }
+        if t >= self.study_trials || self.trials.binary_search(&t).is_err() {
+            return Err(bad(format!(
+                "trial {t} is not one of this run's trials (the study has {})",
+                self.study_trials
+            )));
+        }
+        if self.lock_done().contains_key(&t) {
+            return Ok(());
+        }
+        let mut text = String::new();
+        for r in rows {
+            text.push_str(&journal_line(r, self.identity));
+            text.push('\n');
+        }
+        {
+            let mut f = self
+                .file
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            let mut done = self.lock_done();
+            if done.contains_key(&t) {
+                return Ok(());
+            }
+            f.write_all(text.as_bytes())
+                .map_err(StudyError::io(&self.path))?;
+            f.flush().map_err(StudyError::io(&self.path))?;
+            f.sync_data().map_err(StudyError::io(&self.path))?;
+            let mut rows = rows.to_vec();
+            rows.sort_by_key(|r| r.controller);
+            done.insert(t, rows);
+        }
+        Ok(())
+    }
+
+    /// Writes `costs.csv` (sorted by trial and controller) once every trial
+    /// is done, and removes the journal; refuses ([`StudyError::Rows`])
+    /// while a trial is missing.
+    pub fn finish(self) -> Result<StudyRun> {
+        let missing = self.missing();
+        if let Some(t) = missing.first() {
+            return Err(StudyError::Rows(format!(
+                "{} trials are not done yet (the first: trial {t})",
+                missing.len()
+            )));
+        }
+        let done = self
+            .done
+            .into_inner()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let mut all: Vec<CostRow> = done.into_values().flatten().collect();
+        all.sort_by_key(|r| (r.trial, r.controller));
+        write_atomic(&self.dir.join("costs.csv"), costs_csv(&all).as_bytes())?;
+        remove(&self.path)?;
+        Ok(StudyRun {
+            rows: all,
+            warnings: self.warnings,
+        })
+    }
+}
+
+/// The text of `costs.csv` for `rows` (in their order): the header, then
+/// one [`CostRow::to_csv`] line each.
+#[must_use]
+pub fn costs_csv(rows: &[CostRow]) -> String {
+    let mut text = String::with_capacity(rows.len() * 120 + 128);
+    text.push_str(COSTS_HEADER);
     text.push('\n');
-    for r in &all {
+    for r in rows {
         text.push_str(&r.to_csv());
         text.push('\n');
     }
-    write_atomic(&final_path, text.as_bytes())?;
-    remove(&journal_path)?;
-    Ok(StudyRun {
-        rows: all,
-        warnings,
-    })
+    text
 }
 
 /// A pool of `threads` workers (all cores when `None`), for the studies'

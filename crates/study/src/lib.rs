@@ -9,6 +9,7 @@
 //! | [`config`] | the scenario schema (TOML, serde): every key once, with its range; [`Scenario::with_values`] for overrides; [`Scenario::build`] into a ready-to-run [`Plan`] |
 //! | [`simulate`], [`compare`] | one run; Fig. 5 |
 //! | [`montecarlo`], [`journal`] | Section IV-A2: the resumable, journaled trials |
+//! | [`shard`] | one Monte Carlo study split into shards (`t mod N = I`) and merged back, byte-identical |
 //! | [`analysis`] | Table II and its statistics, the paper's claims, `stats.json`, `report.md` |
 //! | [`sweep`] | sweeps beyond the paper |
 //! | [`design`] | what-if studies: points in scenario space, each a Monte Carlo on the same trials, with paired comparisons and the claims |
@@ -38,6 +39,7 @@ pub mod figures;
 pub mod journal;
 pub mod montecarlo;
 pub mod reproduce;
+pub mod shard;
 pub mod simulate;
 pub mod space;
 pub mod sweep;

@@ -5,7 +5,8 @@
 use crate::analysis::{analyse, write_outputs, Analysis};
 use crate::config::{Plan, Scenario};
 use crate::error::Result;
-use crate::journal::{run_study, settings_hash, Existing, JournalWarning};
+use crate::journal::{settings_hash, Existing, Journal, JournalWarning, Opened};
+use crate::shard::{Shard, ShardRecord};
 use crate::write::{check_claimable, set_identity, write_json};
 use dualctl_core::ReferenceTrajectory;
 use dualctl_sim::montecarlo::{CostRow, MonteCarlo};
@@ -122,6 +123,227 @@ struct Timing {
     threads: usize,
 }
 
+/// The files a shard of a Monte Carlo study writes into its folder
+/// (`dualctl montecarlo --shard I/N`): the journal, its trials' `costs.csv`
+/// and the shard record [`crate::shard::SHARD_FILE`].
+pub const SHARD_FILES: [&str; 5] = [
+    "montecarlo.json",
+    "costs.partial.csv",
+    "costs.csv",
+    crate::shard::SHARD_FILE,
+    "timing.json",
+];
+
+/// The outcome of one shard of a Monte Carlo study.
+#[derive(Debug, Clone)]
+pub struct ShardOutcome {
+    /// The shard's rows, sorted by trial and controller.
+    pub rows: Vec<CostRow>,
+    /// The shard's record (also `shard.json`).
+    pub record: ShardRecord,
+    /// Wall-clock time of the trials (s).
+    pub wall_seconds: f64,
+    /// Journal lines dropped on resume.
+    pub warnings: Vec<JournalWarning>,
+}
+
+/// What [`MonteCarloRun::finish`] wrote.
+#[derive(Debug, Clone)]
+pub enum Finished {
+    /// The whole study: every output.
+    Study(MonteCarloOutcome),
+    /// One shard: its `costs.csv` and `shard.json`.
+    Shard(ShardOutcome),
+}
+
+/// A Monte Carlo study (or one shard of it) open in its folder: the
+/// journal's trials done so far, the missing ones run by
+/// [`run_missing`](Self::run_missing) on this machine's threads or by a
+/// front-end's own workers (Ray tasks) through [`append`](Self::append),
+/// then [`finish`](Self::finish)ed into the outputs. This is the one path
+/// of `dualctl montecarlo`, its `--shard` and the Python front-ends, so
+/// their files are byte-identical.
+#[derive(Debug)]
+pub struct MonteCarloRun {
+    study: MonteCarlo,
+    meta: serde_json::Value,
+    hash: u64,
+    dir: std::path::PathBuf,
+    shard: Option<Shard>,
+    trials: u64,
+    opened: Opened,
+    started: Instant,
+}
+
+impl MonteCarloRun {
+    /// Opens the study of `plan` (all its trials, or `shard`'s) in the
+    /// prepared folder `dir`: refuses before any trial runs if an output
+    /// would overwrite a file dualctl did not write, a resume with other
+    /// settings, a foreign journal (see [`crate::journal`]).
+    pub fn open(plan: &Plan, dir: &Path, existing: Existing, shard: Option<Shard>) -> Result<Self> {
+        let study = study(plan);
+        let meta = fingerprint(plan)?;
+        let meta_text = serde_json::to_string_pretty(&meta).unwrap_or_default();
+        let hash = settings_hash(&meta_text);
+        match shard {
+            Some(_) => check_claimable(dir, &SHARD_FILES)?,
+            None => check_claimable(dir, &OUTPUT_FILES)?,
+        }
+        set_identity(dir, "montecarlo", Some(hash))?;
+        let trials: Vec<u64> = match shard {
+            Some(s) => s.trials(study.trials),
+            None => (0..study.trials).collect(),
+        };
+        let opened = Journal::open(dir, &meta_text, study.trials, &trials, existing)?;
+        Ok(Self {
+            study,
+            meta,
+            hash,
+            dir: dir.to_path_buf(),
+            shard,
+            trials: trials.len() as u64,
+            opened,
+            started: Instant::now(),
+        })
+    }
+
+    /// The study (its trials run with [`MonteCarlo::run_trial`]).
+    #[must_use]
+    pub fn study(&self) -> &MonteCarlo {
+        &self.study
+    }
+
+    /// The settings hash of the study ([`settings_hash`] of
+    /// `montecarlo.json`).
+    #[must_use]
+    pub fn settings_hash(&self) -> u64 {
+        self.hash
+    }
+
+    /// The number of trials of this run (the study's, or the shard's).
+    #[must_use]
+    pub fn total(&self) -> u64 {
+        self.trials
+    }
+
+    /// The trials still to run, ascending (none for a finished folder).
+    #[must_use]
+    pub fn missing(&self) -> Vec<u64> {
+        match &self.opened {
+            Opened::Finished(_) => Vec::new(),
+            Opened::Journal(j) => j.missing(),
+        }
+    }
+
+    /// The journal lines dropped on opening (their trials are missing).
+    #[must_use]
+    pub fn warnings(&self) -> &[JournalWarning] {
+        match &self.opened {
+            Opened::Finished(_) => &[],
+            Opened::Journal(j) => j.warnings(),
+        }
+    }
+
+    /// Records one finished trial's eight rows in the journal (one synced
+    /// write; a trial already done is ignored). See [`Journal::append`].
+    pub fn append(&self, rows: &[CostRow]) -> Result<()> {
+        match &self.opened {
+            Opened::Finished(_) => Err(crate::StudyError::Rows(
+                "the folder's run is finished; there is nothing to append".into(),
+            )),
+            Opened::Journal(j) => j.append(rows),
+        }
+    }
+
+    /// Runs the missing trials on `threads` workers (all cores when
+    /// `None`), each appended as it finishes; `progress(done, total)` after
+    /// each trial.
+    pub fn run_missing(
+        &self,
+        threads: Option<usize>,
+        progress: &(dyn Fn(u64, u64) + Sync),
+    ) -> Result<()> {
+        use rayon::prelude::*;
+        let missing = self.missing();
+        let total = self.trials;
+        let counter = AtomicU64::new(total - missing.len() as u64);
+        progress(counter.load(Ordering::SeqCst), total);
+        if missing.is_empty() {
+            return Ok(());
+        }
+        let pool = crate::journal::thread_pool(threads)?;
+        pool.install(|| {
+            missing
+                .par_iter()
+                .map(|&t| {
+                    let rows = self.study.run_trial(t)?;
+                    self.append(&rows)?;
+                    let n = counter.fetch_add(1, Ordering::SeqCst) + 1;
+                    progress(n, total);
+                    Ok(())
+                })
+                .collect::<Result<()>>()
+        })
+    }
+
+    /// Once every trial is done: writes `costs.csv` and removes the
+    /// journal, then, for the whole study, the analysis and every output
+    /// (`summary.csv`, `stats.json`, the figures, `report.md`), for a shard
+    /// its record `shard.json`; and `timing.json` (`threads`: the workers
+    /// that ran the trials, for the record). Refuses while a trial is
+    /// missing.
+    pub fn finish(self, threads: usize) -> Result<Finished> {
+        let run = match self.opened {
+            Opened::Finished(run) => run,
+            Opened::Journal(j) => j.finish()?,
+        };
+        let wall_seconds = self.started.elapsed().as_secs_f64();
+        if let Some(shard) = self.shard {
+            let record = ShardRecord::new(self.hash, shard, self.study.trials, &run.rows);
+            write_json(&self.dir.join(crate::shard::SHARD_FILE), &record)?;
+            write_json(
+                &self.dir.join("timing.json"),
+                &Timing {
+                    wall_seconds,
+                    threads,
+                },
+            )?;
+            return Ok(Finished::Shard(ShardOutcome {
+                rows: run.rows,
+                record,
+                wall_seconds,
+                warnings: run.warnings,
+            }));
+        }
+        let analysis = analyse(&run.rows)?;
+        write_outputs(&self.dir, &analysis, &self.meta)?;
+        let wall_seconds = self.started.elapsed().as_secs_f64();
+        write_json(
+            &self.dir.join("timing.json"),
+            &Timing {
+                wall_seconds,
+                threads,
+            },
+        )?;
+        Ok(Finished::Study(MonteCarloOutcome {
+            rows: run.rows,
+            analysis,
+            wall_seconds,
+            threads,
+            warnings: run.warnings,
+        }))
+    }
+}
+
+/// The workers of `threads` (all cores when `None`).
+fn threads_used(threads: Option<usize>) -> usize {
+    threads.unwrap_or_else(|| {
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    })
+}
+
 /// Runs (or resumes) the Monte Carlo study of `plan` into `dir` and writes
 /// every output; `progress(done, total)` after each trial.
 pub fn run(
@@ -131,38 +353,36 @@ pub fn run(
     threads: Option<usize>,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<MonteCarloOutcome> {
-    let study = study(plan);
-    let meta = fingerprint(plan)?;
-    let meta_text = serde_json::to_string_pretty(&meta).unwrap_or_default();
-    // Refuse before any trial runs if an output would overwrite a file
-    // dualctl did not write.
-    check_claimable(dir, &OUTPUT_FILES)?;
-    set_identity(dir, "montecarlo", Some(settings_hash(&meta_text)))?;
-    let started = Instant::now();
-    let run = run_study(&study, dir, &meta_text, existing, threads, progress)?;
-    let rows = run.rows;
-    let wall_seconds = started.elapsed().as_secs_f64();
-    let analysis = analyse(&rows)?;
-    write_outputs(dir, &analysis, &meta)?;
-    let threads = threads.unwrap_or_else(|| {
-        std::thread::available_parallelism()
-            .map(|n| n.get())
-            .unwrap_or(1)
-    });
-    write_json(
-        &dir.join("timing.json"),
-        &Timing {
-            wall_seconds,
-            threads,
-        },
-    )?;
-    Ok(MonteCarloOutcome {
-        rows,
-        analysis,
-        wall_seconds,
-        threads,
-        warnings: run.warnings,
-    })
+    let run = MonteCarloRun::open(plan, dir, existing, None)?;
+    run.run_missing(threads, progress)?;
+    match run.finish(threads_used(threads))? {
+        Finished::Study(out) => Ok(out),
+        Finished::Shard(_) => Err(crate::StudyError::Rows(
+            "a run opened without a shard finished as one".into(),
+        )),
+    }
+}
+
+/// Runs (or resumes) shard `shard` of the Monte Carlo study of `plan` into
+/// `dir`: its trials' `costs.csv` and `shard.json`, for
+/// [`crate::shard::merge`]. `progress(done, total)` counts the shard's
+/// trials.
+pub fn run_shard(
+    plan: &Plan,
+    dir: &Path,
+    shard: Shard,
+    existing: Existing,
+    threads: Option<usize>,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<ShardOutcome> {
+    let run = MonteCarloRun::open(plan, dir, existing, Some(shard))?;
+    run.run_missing(threads, progress)?;
+    match run.finish(threads_used(threads))? {
+        Finished::Shard(out) => Ok(out),
+        Finished::Study(_) => Err(crate::StudyError::Rows(
+            "a run opened as a shard finished as a whole study".into(),
+        )),
+    }
 }
 
 /// The trials of `plan`'s study in memory, without files (the journal-free
