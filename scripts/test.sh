@@ -18,6 +18,9 @@ fi
 # The CLI binary the identity tests compare against (built by cargo test).
 cargo build -q -p dualctl
 export DUALCTL_BIN="$PWD/target/debug/dualctl"
+# The Slurm example (examples/slurm) with a stand-in sbatch: shards + merge
+# equal an unsharded run.
+bash examples/slurm/dry-run.sh "$DUALCTL_BIN"
 if [ ! -x .venv/bin/python ]; then
     python3 -m venv .venv
 fi

@@ -9,7 +9,7 @@
 # (e.g. --partition=short --account=myproj).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
-: "${STUDY_DIR:?STUDY_DIR: the study's folder (on a file system every node sees)}"
+: "${STUDY_DIR:?STUDY_DIR: the folder of the study, on a file system every node sees}"
 TRIALS=${TRIALS:-500}
 SHARDS=${SHARDS:-8}
 mkdir -p "$STUDY_DIR"

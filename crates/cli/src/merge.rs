@@ -30,7 +30,10 @@ pub fn run(a: &MergeArgs) -> Result<(), CliError> {
     } else {
         OutMode::Fresh
     };
-    if a.dirs.first().is_some_and(|d| dualctl_study::design::is_study(d)) {
+    if a.dirs
+        .first()
+        .is_some_and(|d| dualctl_study::design::is_study(d))
+    {
         // Each point's shards are checked inside, before anything is written.
         let out = dualctl_study::design::merge_checked(&a.dirs, &|| {
             prepare_out(Some(&a.out), "study", mode)

@@ -63,9 +63,10 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
         force: a.force,
     };
     if let Some(shard) = shard {
-        let out = dualctl_study::design::run_shard(&study, &dir, &options, shard, &|done, total| {
-            progress.update(done as u64, total as u64)
-        })?;
+        let out =
+            dualctl_study::design::run_shard(&study, &dir, &options, shard, &|done, total| {
+                progress.update(done as u64, total as u64)
+            })?;
         progress.finish();
         for o in &out {
             crate::progress::print_warnings(&o.warnings);
@@ -80,12 +81,9 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
         );
         return Ok(());
     }
-    let out = dualctl_study::design::run(
-        &study,
-        &dir,
-        &options,
-        &|done, total| progress.update(done as u64, total as u64),
-    )?;
+    let out = dualctl_study::design::run(&study, &dir, &options, &|done, total| {
+        progress.update(done as u64, total as u64)
+    })?;
     progress.finish();
     crate::progress::print_warnings(&out.warnings);
     print!("{}", out.text);

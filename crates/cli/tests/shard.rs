@@ -138,7 +138,10 @@ fn merge_refuses_missing_duplicate_and_foreign_shards() {
     let o = merge(&[&dirs[0], &dirs[1], &dirs[2], &copy], &out);
     assert_usage_error(&o, "trial 1 is in two shards");
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("shard1") && err.contains("copy-of-shard1"), "{err}");
+    assert!(
+        err.contains("shard1") && err.contains("copy-of-shard1"),
+        "{err}"
+    );
     assert!(!out.exists());
     // A shard of another study (seed 6): named, with the differing setting.
     let other = tmp.path().join("seed6");
@@ -173,4 +176,78 @@ fn merge_refuses_missing_duplicate_and_foreign_shards() {
     ]);
     assert_usage_error(&o, "--shard 3/3: must be I/N");
     assert!(!tmp.path().join("x").exists());
+}
+
+/// `study --shard I/N` at every point, merged: the unsharded study's files,
+/// byte for byte (but timing.json); a shard of another study is refused.
+#[test]
+fn study_shards_merged_equal_the_unsharded_study() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("st.toml");
+    fs::write(
+        &file,
+        "trials = 9\nseed = 1\n[[factor]]\nkey = \"trajectory.v0\"\nlevels = [0.0, 0.5]\n[[factor]]\nkey = \"trajectory.duration\"\nlevels = [3.0]\n",
+    )
+    .unwrap();
+    let f = file.to_str().unwrap();
+    let run = |out: &Path, extra: &[&str]| {
+        let mut args = vec!["study", f, "--threads", "2", "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let o = dualctl(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let whole = tmp.path().join("whole");
+    run(&whole, &[]);
+    let dirs: Vec<PathBuf> = (0..3)
+        .map(|i| {
+            let d = tmp.path().join(format!("s{i}"));
+            run(&d, &["--shard", &format!("{i}/3")]);
+            d
+        })
+        .collect();
+    let merged = tmp.path().join("merged");
+    let refs: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
+    let o = merge(&refs, &merged);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut compared = 0;
+    for f in [
+        "study.json",
+        "study.csv",
+        "pairs.csv",
+        "claims.csv",
+        "report.md",
+    ] {
+        assert_eq!(
+            fs::read(whole.join(f)).unwrap(),
+            fs::read(merged.join(f)).unwrap(),
+            "{f}"
+        );
+        compared += 1;
+    }
+    for p in ["000", "001"] {
+        for f in ["costs.csv", "stats.json", "summary.csv", "report.md"] {
+            let (a, b) = (
+                whole.join("points").join(p).join(f),
+                merged.join("points").join(p).join(f),
+            );
+            assert_eq!(fs::read(a).unwrap(), fs::read(b).unwrap(), "points/{p}/{f}");
+            compared += 1;
+        }
+    }
+    assert_eq!(compared, 13);
+    // Another study's shard (another seed): refused, named, nothing written.
+    fs::write(
+        &file,
+        fs::read_to_string(&file)
+            .unwrap()
+            .replace("seed = 1", "seed = 2"),
+    )
+    .unwrap();
+    let other = tmp.path().join("other");
+    run(&other, &["--shard", "1/3"]);
+    let out = tmp.path().join("out");
+    let o = merge(&[&dirs[0], &other, &dirs[2]], &out);
+    assert_usage_error(&o, "is a shard of another study");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("other"));
+    assert!(!out.exists());
 }

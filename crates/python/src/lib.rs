@@ -1464,7 +1464,13 @@ fn montecarlo(
     }
     let analysis = guard(|| dualctl_study::analysis::analyse(&rows).map_err(from_study))?;
     let wall_seconds = started.elapsed().as_secs_f64();
-    mc_result(py, plan.scenario.montecarlo.trials, &rows, &analysis, wall_seconds)
+    mc_result(
+        py,
+        plan.scenario.montecarlo.trials,
+        &rows,
+        &analysis,
+        wall_seconds,
+    )
 }
 
 /// The result object of a Monte Carlo study.
@@ -1501,7 +1507,7 @@ fn mc_plan(scenario: Option<&Scenario>, trials: Option<u64>, seed: Option<u64>) 
             toml::Value::Integer(s.min(i64::MAX as u64) as i64),
         ));
     }
-    let plan = guard(|| {
+    guard(|| {
         let sc = Scenario::of(scenario)
             .with_values(values)
             .map_err(from_config)?;
@@ -1637,9 +1643,9 @@ impl MonteCarloJournal {
             let dir = prepare_out(Some(&out), "montecarlo", mode).map_err(from_study)?;
             let run = dualctl_study::montecarlo::MonteCarloRun::open(&plan, &dir, existing, None)
                 .map_err(|e| {
-                    dualctl_study::write::release(&dir);
-                    from_study(e)
-                })?;
+                dualctl_study::write::release(&dir);
+                from_study(e)
+            })?;
             Ok(Self {
                 trials: run.total(),
                 hash: run.settings_hash(),

@@ -767,7 +767,13 @@ pub fn merge_checked(
     let out = out_dir.as_path();
     crate::write::check_claimable(
         out,
-        &["study.json", "study.csv", "pairs.csv", "claims.csv", "report.md"],
+        &[
+            "study.json",
+            "study.csv",
+            "pairs.csv",
+            "claims.csv",
+            "report.md",
+        ],
     )?;
     crate::write::set_identity(
         out,

@@ -194,7 +194,10 @@ fn read_shard(dir: &Path) -> Result<Read> {
             record_path.display()
         ))
     })?;
-    if record.command != "montecarlo" || record.rule != RULE || Shard::new(record.index, record.count).is_err() {
+    if record.command != "montecarlo"
+        || record.rule != RULE
+        || Shard::new(record.index, record.count).is_err()
+    {
         return Err(merge_error(format!(
             "'{}' is not a shard record of this dualctl (command {}, rule '{}', shard {}/{})",
             record_path.display(),
@@ -309,7 +312,9 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
                 serde_json::from_str::<serde_json::Value>(&read.meta_text).ok(),
             ) {
                 (Some(a), Some(b)) => first_difference(a, &b)
-                    .map(|(k, x, y)| format!(": {k} is {y} there, {x} in '{}'", first.dir.display()))
+                    .map(|(k, x, y)| {
+                        format!(": {k} is {y} there, {x} in '{}'", first.dir.display())
+                    })
                     .unwrap_or_default(),
                 _ => String::new(),
             };

@@ -1,0 +1,130 @@
+//! The cost of `dualctl merge` and of the statistics at scale (issue 18): a
+//! synthetic study of `MERGE_TRIALS` trials (default 10⁶, eight rows each:
+//! lognormal costs, random robots) written as `MERGE_SHARDS` (default 4)
+//! finished shards, then timed: the checks and parsing
+//! (`shard::check`), the statistics alone (`analysis::analyse`), and the
+//! whole write (costs.csv, summary.csv, stats.json, figures, report.md).
+//!
+//! ```sh
+//! MERGE_KEEP=/tmp/merge1e6 cargo bench -p dualctl-bench --bench merge_scale
+//! # the shards stay in $MERGE_KEEP/shard-*; time the CLI on them:
+//! /usr/bin/time -v target/release/dualctl merge /tmp/merge1e6/shard-* --out /tmp/merge1e6/out
+//! ```
+
+use dualctl_sim::montecarlo::CostRow;
+use dualctl_sim::trial::TrialParams;
+use dualctl_sim::ControllerKind;
+use dualctl_study::journal::{costs_csv, settings_hash};
+use dualctl_study::shard::{Shard, ShardRecord, SHARD_FILE};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// A small deterministic generator (SplitMix64) for the synthetic costs.
+struct Mix(u64);
+
+impl Mix {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// A standard normal (Box-Muller).
+    fn normal(&mut self) -> f64 {
+        let (u, v) = (self.next().max(1e-300), self.next());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+}
+
+fn env(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+fn main() {
+    let trials = env("MERGE_TRIALS", 1_000_000);
+    let count = env("MERGE_SHARDS", 4);
+    let keep = std::env::var_os("MERGE_KEEP").map(PathBuf::from);
+    let tmp = tempfile::tempdir().expect("temporary folder");
+    let root = keep.clone().unwrap_or_else(|| tmp.path().to_path_buf());
+    let meta = format!(
+        "{{\n  \"command\": \"montecarlo\",\n  \"synthetic\": true,\n  \"trials\": {trials}\n}}"
+    );
+    let hash = settings_hash(&meta);
+    let started = Instant::now();
+    let mut dirs = Vec::new();
+    let mut bytes = 0;
+    for i in 0..count {
+        let shard = Shard::new(i, count).expect("shard");
+        let mut mix = Mix(i + 1);
+        let mut rows = Vec::new();
+        for t in shard.trials(trials) {
+            let params = TrialParams {
+                load_mass: 0.1 * mix.next(),
+                load_offset: 0.01 * mix.next(),
+                friction_r: 0.1 + 0.05 * mix.next(),
+                friction_l: 0.1 + 0.05 * mix.next(),
+            };
+            for (k, c) in ControllerKind::ALL.into_iter().enumerate() {
+                let cost = (-4.0 + 0.3 * k as f64 + mix.normal()).exp();
+                rows.push(CostRow {
+                    trial: t,
+                    controller: c,
+                    cost,
+                    params,
+                    max_torque: 2.0 + mix.next(),
+                    diverged: false,
+                    diverged_at: None,
+                    partial_cost: cost,
+                });
+            }
+        }
+        let dir = root.join(format!("shard-{i}"));
+        std::fs::create_dir_all(&dir).expect("shard folder");
+        let text = costs_csv(&rows);
+        bytes += text.len();
+        std::fs::write(dir.join("costs.csv"), text).expect("costs.csv");
+        std::fs::write(dir.join("montecarlo.json"), format!("{meta}\n")).expect("montecarlo.json");
+        let record = ShardRecord::new(hash, shard, trials, &rows);
+        std::fs::write(
+            dir.join(SHARD_FILE),
+            serde_json::to_string_pretty(&record).expect("record"),
+        )
+        .expect("shard.json");
+        dirs.push(dir);
+    }
+    println!(
+        "synthetic: {trials} trials in {count} shards, {:.0} MB of costs.csv, written in {:.1} s",
+        bytes as f64 / 1e6,
+        started.elapsed().as_secs_f64()
+    );
+    let t = Instant::now();
+    let merged = dualctl_study::shard::check(&dirs).expect("check");
+    println!(
+        "merge: read + check {} rows: {:.2} s",
+        merged.rows.len(),
+        t.elapsed().as_secs_f64()
+    );
+    let t = Instant::now();
+    let analysis = dualctl_study::analysis::analyse(&merged.rows).expect("analyse");
+    println!(
+        "statistics (analyse: Table II, Levene, Welch, Brown-Forsythe, Kruskal-Wallis, Games-Howell): {:.2} s",
+        t.elapsed().as_secs_f64()
+    );
+    drop(analysis);
+    let out = root.join("merged");
+    std::fs::create_dir_all(&out).expect("out");
+    let t = Instant::now();
+    merged.write(&out).expect("write");
+    println!(
+        "merge: write (costs.csv, statistics, figures, report.md): {:.2} s",
+        t.elapsed().as_secs_f64()
+    );
+    if keep.is_none() {
+        drop(tmp);
+    }
+}
