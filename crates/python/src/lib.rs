@@ -1686,8 +1686,8 @@ impl MonteCarloJournal {
 
     /// Records the trials of costs.csv rows `rows` (text, no header, whole
     /// trials of eight rows) computed by _run_trials with settings hash
-    /// `settings_hash`; a trial already recorded is ignored. Returns the
-    /// number of trials in `rows`.
+    /// `settings_hash`, in one synced write; a trial already recorded is
+    /// ignored. Returns the number of trials in `rows`.
     fn append(&self, py: Python<'_>, settings_hash: &str, rows: &str) -> PyResult<usize> {
         if settings_hash != format!("{:016x}", self.hash) {
             return Err(PyValueError::new_err(format!(
@@ -1704,12 +1704,9 @@ impl MonteCarloJournal {
         }
         self.with_run(|run| {
             py.detach(|| {
-                let mut n = 0;
-                for trial in parsed.chunk_by(|a, b| a.trial == b.trial) {
-                    run.append(trial)?;
-                    n += 1;
-                }
-                Ok(n)
+                let trials: Vec<&[dualctl_sim::montecarlo::CostRow]> =
+                    parsed.chunk_by(|a, b| a.trial == b.trial).collect();
+                run.append_many(&trials).map(|()| trials.len())
             })
             .map_err(from_study)
         })

@@ -666,52 +666,69 @@ impl Journal {
     /// is ignored (a retried task that finished twice). Rows that are not
     /// one whole trial of this journal are refused ([`StudyError::Rows`]).
     pub fn append(&self, rows: &[CostRow]) -> Result<()> {
+        self.append_many(&[rows])
+    }
+
+    /// Appends finished trials (each its eight rows) in one synced write:
+    /// a front-end's chunk of trials costs one `fsync`, not one per trial.
+    /// A kill mid-write leaves a torn tail, dropped on resume with the
+    /// trials it cut. Trials already done are ignored; nothing is written
+    /// if any trial is not a whole trial of this journal
+    /// ([`StudyError::Rows`]).
+    pub fn append_many(&self, trials: &[&[CostRow]]) -> Result<()> {
         let bad = |why: String| StudyError::Rows(why);
-        let Some(first) = rows.first() else {
-            return Err(bad("no rows (a trial has eight)".into()));
-        };
-        let t = first.trial;
-        if rows.len() != 8
-            || rows.iter().any(|r| r.trial != t)
-            || !ControllerKind::ALL
-                .iter()
-                .all(|k| rows.iter().filter(|r| r.controller == *k).count() == 1)
-        {
-            return Err(bad(format!(
-                "trial {t}: {} rows; a trial has one row of each of the eight controllers",
-                rows.len()
-            )));
+        for rows in trials {
+            let Some(first) = rows.first() else {
+                return Err(bad("no rows (a trial has eight)".into()));
+            };
+            let t = first.trial;
+            if rows.len() != 8
+                || rows.iter().any(|r| r.trial != t)
+                || !ControllerKind::ALL
+                    .iter()
+                    .all(|k| rows.iter().filter(|r| r.controller == *k).count() == 1)
+            {
+                return Err(bad(format!(
+                    "trial {t}: {} rows; a trial has one row of each of the eight controllers",
+                    rows.len()
+                )));
+            }
+            if t >= self.study_trials || self.trials.binary_search(&t).is_err() {
+                return Err(bad(format!(
+                    "trial {t} is not one of this run's trials (the study has {})",
+                    self.study_trials
+                )));
+            }
         }
-        if t >= self.study_trials || self.trials.binary_search(&t).is_err() {
-            return Err(bad(format!(
-                "trial {t} is not one of this run's trials (the study has {})",
-                self.study_trials
-            )));
+        let mut f = self
+            .file
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let mut done = self.lock_done();
+        let mut text = String::new();
+        let mut fresh: Vec<&[CostRow]> = Vec::with_capacity(trials.len());
+        for rows in trials {
+            let t = rows[0].trial;
+            if done.contains_key(&t) || fresh.iter().any(|r| r[0].trial == t) {
+                continue;
+            }
+            for r in *rows {
+                text.push_str(&journal_line(r, self.identity));
+                text.push('\n');
+            }
+            fresh.push(rows);
         }
-        if self.lock_done().contains_key(&t) {
+        if fresh.is_empty() {
             return Ok(());
         }
-        let mut text = String::new();
-        for r in rows {
-            text.push_str(&journal_line(r, self.identity));
-            text.push('\n');
-        }
-        {
-            let mut f = self
-                .file
-                .lock()
-                .unwrap_or_else(std::sync::PoisonError::into_inner);
-            let mut done = self.lock_done();
-            if done.contains_key(&t) {
-                return Ok(());
-            }
-            f.write_all(text.as_bytes())
-                .map_err(StudyError::io(&self.path))?;
-            f.flush().map_err(StudyError::io(&self.path))?;
-            f.sync_data().map_err(StudyError::io(&self.path))?;
+        f.write_all(text.as_bytes())
+            .map_err(StudyError::io(&self.path))?;
+        f.flush().map_err(StudyError::io(&self.path))?;
+        f.sync_data().map_err(StudyError::io(&self.path))?;
+        for rows in fresh {
             let mut rows = rows.to_vec();
             rows.sort_by_key(|r| r.controller);
-            done.insert(t, rows);
+            done.insert(rows[0].trial, rows);
         }
         Ok(())
     }
@@ -837,5 +854,49 @@ mod tests {
             ),
             Err(StudyError::Refused { .. })
         ));
+    }
+
+    /// A front-end's own workers (here: this thread, out of order, a trial
+    /// twice) appending to an open journal give the thread pool's file.
+    #[test]
+    fn external_appends_equal_the_pool_run() {
+        let s = study(5);
+        let a = tempfile::tempdir().unwrap();
+        let ra = run_study(&s, a.path(), "{}", Existing::Refuse, Some(2), &|_, _| {})
+            .unwrap()
+            .rows;
+        let b = tempfile::tempdir().unwrap();
+        let all: Vec<u64> = (0..5).collect();
+        let Opened::Journal(j) = Journal::open(b.path(), "{}", 5, &all, Existing::Refuse).unwrap()
+        else {
+            panic!("a fresh folder opens a journal");
+        };
+        let trial = |t: u64| s.run_trial(t).unwrap();
+        let (t4, t1, t0) = (trial(4), trial(1), trial(0));
+        j.append_many(&[&t4, &t1, &t4]).unwrap();
+        assert_eq!(j.missing(), vec![0, 2, 3]);
+        // Not a whole trial, or not this run's: refused, nothing written.
+        assert!(matches!(j.append(&t0[..7]), Err(StudyError::Rows(_))));
+        let mut beyond = t0.clone();
+        for r in &mut beyond {
+            r.trial = 9;
+        }
+        assert!(matches!(j.append_many(&[&t0, &beyond]), Err(StudyError::Rows(_))));
+        assert_eq!(j.missing(), vec![0, 2, 3]);
+        assert!(matches!(j.finish(), Err(StudyError::Rows(_))));
+        let Opened::Journal(j) = Journal::open(b.path(), "{}", 5, &all, Existing::Resume).unwrap()
+        else {
+            panic!("a partial folder opens its journal");
+        };
+        assert_eq!(j.missing(), vec![0, 2, 3]);
+        for t in [3, 0, 2] {
+            j.append(&trial(t)).unwrap();
+        }
+        let rb = j.finish().unwrap().rows;
+        assert_eq!(rb, ra);
+        assert_eq!(
+            fs::read(a.path().join("costs.csv")).unwrap(),
+            fs::read(b.path().join("costs.csv")).unwrap()
+        );
     }
 }

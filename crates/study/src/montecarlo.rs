@@ -255,6 +255,17 @@ impl MonteCarloRun {
         }
     }
 
+    /// Records finished trials (each its eight rows) in one synced write.
+    /// See [`Journal::append_many`].
+    pub fn append_many(&self, trials: &[&[CostRow]]) -> Result<()> {
+        match &self.opened {
+            Opened::Finished(_) => Err(crate::StudyError::Rows(
+                "the folder's run is finished; there is nothing to append".into(),
+            )),
+            Opened::Journal(j) => j.append_many(trials),
+        }
+    }
+
     /// Runs the missing trials on `threads` workers (all cores when
     /// `None`), each appended as it finishes; `progress(done, total)` after
     /// each trial.
