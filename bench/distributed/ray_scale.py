@@ -38,9 +38,9 @@ def median_time(f, repeats):
     return statistics.median(ts)
 
 
-def ray_run(trials, chunk, seed=0):
+def ray_run(trials, chunk, seed=0, scenario=None):
     with tempfile.TemporaryDirectory() as d:
-        distributed.montecarlo(None, trials=trials, seed=seed, chunk=chunk, out=os.path.join(d, "mc"))
+        distributed.montecarlo(scenario, trials=trials, seed=seed, chunk=chunk, out=os.path.join(d, "mc"))
 
 
 def main():
@@ -59,6 +59,17 @@ def main():
         ray.init(num_cpus=cpus, include_dashboard=False, _node_ip_address="127.0.0.1", log_to_driver=False)
         try:
             ray_run(20, 10)  # warm the workers
+            if cpus == 1:
+                # The overhead alone: 200 one-trial chunks of a 0.5 s trajectory
+                # (a trial's work is then ~1/80 of the default's).
+                tiny = dualctl.Scenario.default().with_values({"trajectory.duration": 0.5})
+                m = 200
+                d_tiny = median_time(lambda: _dualctl._run_trials(tiny, m, 0, list(range(m)), 1), a.repeats)
+                w_tiny = median_time(lambda: ray_run(m, 1, scenario=tiny), a.repeats)
+                over_tiny = (w_tiny - d_tiny) / m
+                print(f"Ray overhead per chunk (200 one-trial chunks of a 0.5 s trajectory, 1 worker): "
+                      f"{over_tiny * 1e3:.2f} ms (Ray {w_tiny:.2f} s, in-process {d_tiny:.2f} s); under 5 % of a "
+                      f"default trial's work from chunks of {int(over_tiny / (0.05 * per_trial)) + 1} trials")
             wall = median_time(lambda: ray_run(n, 20), a.repeats)
             rows.append((cpus, wall))
             if cpus == 1:

@@ -1811,6 +1811,131 @@ fn study(
         )
     })?
     .map_err(from_study)?;
+    study_result(py, &st, &outcome, &dir)
+}
+
+/// A what-if study in folder out whose points' trials a front-end runs on
+/// its own workers (dualctl.distributed.study): as dualctl study FILE --out
+/// OUT, each point a MonteCarloJournal (open_point) in points/NNN, then
+/// finish() writes study.csv, pairs.csv, claims.csv, report.md and the
+/// figures, byte-identical to the CLI's.
+#[pyclass(module = "dualctl._dualctl", frozen)]
+pub struct StudyJournal {
+    study: dualctl_study::design::Study,
+    dir: PathBuf,
+    existing: dualctl_study::journal::Existing,
+}
+
+#[pymethods]
+impl StudyJournal {
+    #[new]
+    #[pyo3(signature = (file, out, resume = false, force = false))]
+    fn new(file: PathBuf, out: PathBuf, resume: bool, force: bool) -> PyResult<Self> {
+        use dualctl_study::design::{Study, StudyOptions};
+        use dualctl_study::write::{prepare_out, OutMode};
+        if resume && force {
+            return Err(PyValueError::new_err(
+                "resume and force exclude each other (continue the folder's study, or discard it)",
+            ));
+        }
+        let study = guard(|| Study::load(&file).map_err(from_study))?;
+        let holds_study = out.join("study.json").exists();
+        let mode = if force {
+            OutMode::Force
+        } else if resume || holds_study {
+            OutMode::Resume
+        } else {
+            OutMode::Fresh
+        };
+        guard(|| {
+            let dir = prepare_out(Some(&out), "study", mode).map_err(from_study)?;
+            let options = StudyOptions {
+                threads: None,
+                resume,
+                force,
+            };
+            let existing =
+                dualctl_study::design::open_study(&study, &dir, &options).map_err(|e| {
+                    dualctl_study::write::release(&dir);
+                    from_study(e)
+                })?;
+            Ok(Self {
+                study,
+                dir,
+                existing,
+            })
+        })
+    }
+
+    /// The number of points.
+    #[getter]
+    fn points(&self) -> usize {
+        self.study.points.len()
+    }
+
+    /// The scenario of point `i` (its trials and seed the study's).
+    fn point_scenario(&self, i: usize) -> PyResult<Scenario> {
+        self.study
+            .points
+            .get(i)
+            .map(|p| Scenario {
+                inner: p.scenario.clone(),
+            })
+            .ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "point {i}: the study has {}",
+                    self.study.points.len()
+                ))
+            })
+    }
+
+    /// The Monte Carlo journal of point `i` (points/NNN), resumed when the
+    /// study is.
+    fn open_point(&self, i: usize) -> PyResult<MonteCarloJournal> {
+        let p = self.study.points.get(i).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "point {i}: the study has {}",
+                self.study.points.len()
+            ))
+        })?;
+        guard(|| {
+            let (pdir, mode) = dualctl_study::design::point_dir(&self.dir, i, self.existing)
+                .map_err(from_study)?;
+            let plan = p.scenario.build().map_err(from_config)?;
+            let run = dualctl_study::montecarlo::MonteCarloRun::open(&plan, &pdir, mode, None)
+                .map_err(from_study)?;
+            Ok(MonteCarloJournal {
+                trials: run.total(),
+                hash: run.settings_hash(),
+                run: std::sync::Mutex::new(Some(run)),
+                dir: pdir,
+            })
+        })
+    }
+
+    /// Once every point is finished: the study's outputs; returns a
+    /// StudyResult (as study). Releases the folder.
+    fn finish(&self, py: Python<'_>) -> PyResult<StudyResult> {
+        let outcome = py.detach(|| {
+            guard(|| dualctl_study::design::finish(&self.study, &self.dir).map_err(from_study))
+        });
+        dualctl_study::write::release(&self.dir);
+        study_result(py, &self.study, &outcome?, &self.dir)
+    }
+
+    /// Releases the folder without finishing (the points' journals stay).
+    fn close(&self) {
+        dualctl_study::write::release(&self.dir);
+    }
+}
+
+/// The StudyResult of `outcome`.
+fn study_result(
+    py: Python<'_>,
+    st: &dualctl_study::design::Study,
+    outcome: &dualctl_study::design::StudyOutcome,
+    dir: &Path,
+) -> PyResult<StudyResult> {
     let points = PyList::empty(py);
     for (p, (analysis, rows)) in st.points.iter().zip(&outcome.points) {
         let d = PyDict::new(py);
@@ -1825,7 +1950,7 @@ fn study(
     }
     Ok(StudyResult {
         points: points.unbind(),
-        text: outcome.text,
+        text: outcome.text.clone(),
         out: dir.display().to_string(),
     })
 }
@@ -1913,6 +2038,7 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<MonteCarloResult>()?;
     m.add_class::<StudyResult>()?;
     m.add_class::<MonteCarloJournal>()?;
+    m.add_class::<StudyJournal>()?;
     m.add_function(wrap_pyfunction!(_run_trials, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo, m)?)?;

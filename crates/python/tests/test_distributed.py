@@ -153,6 +153,30 @@ def test_a_killed_driver_resumes_to_the_same_files(cli, cluster, tmp_path):
     assert r.trials == trials
 
 
+STUDY = """trials = 12
+seed = 2
+[[factor]]
+key = "trajectory.v0"
+levels = [0.0, 0.5]
+[[factor]]
+key = "trajectory.duration"
+levels = [10.0]
+"""
+
+
+def test_study_equals_the_cli(cli, cluster, tmp_path):
+    f = tmp_path / "st.toml"
+    f.write_text(STUDY)
+    subprocess.run([cli, "study", str(f), "--out", str(tmp_path / "cli")], check=True, capture_output=True)
+    r = distributed.study(f, tmp_path / "ray", chunk=5)
+    for name in ["study.json", "study.csv", "pairs.csv", "claims.csv", "report.md"]:
+        assert (tmp_path / "cli" / name).read_bytes() == (tmp_path / "ray" / name).read_bytes(), name
+    for p in ["000", "001"]:
+        _assert_same(tmp_path / "cli" / "points" / p, tmp_path / "ray" / "points" / p)
+    assert len(r.points) == 2
+    assert r.text == dualctl.study(f, tmp_path / "py").text
+
+
 def test_bad_arguments_name_the_value(tmp_path):
     with pytest.raises(ValueError, match="chunk = 0"):
         distributed.montecarlo(None, trials=4, chunk=0, out=tmp_path / "x")

@@ -576,8 +576,11 @@ fn study_json(study: &Study, dir: &Path) -> Result<serde_json::Value> {
 
 /// Checks `dir` for `study` under `options` (a folder holding a study is
 /// refused unless resumed with the same settings or forced) and writes
-/// `study.json`; the journal mode of its points.
-fn open_study(study: &Study, dir: &Path, options: &StudyOptions) -> Result<Existing> {
+/// `study.json`; the journal mode of its points (for [`point_dir`]). The
+/// first step of [`run`], public for a front-end that runs the points'
+/// trials on its own workers (Python's Ray driver), then calls
+/// [`finish`].
+pub fn open_study(study: &Study, dir: &Path, options: &StudyOptions) -> Result<Existing> {
     let meta_value = study_json(study, dir)?;
     let meta_path = dir.join("study.json");
     // Refuse before anything runs if an output would overwrite a file
@@ -628,8 +631,13 @@ fn open_study(study: &Study, dir: &Path, options: &StudyOptions) -> Result<Exist
 }
 
 /// The folder of point `i` of the study in `dir`, created, and the journal
-/// mode of its run (a resumed point with no journal yet starts fresh).
-fn point_dir(dir: &Path, i: usize, existing: Existing) -> Result<(std::path::PathBuf, Existing)> {
+/// mode of its Monte Carlo run (a resumed point with no journal yet starts
+/// fresh).
+pub fn point_dir(
+    dir: &Path,
+    i: usize,
+    existing: Existing,
+) -> Result<(std::path::PathBuf, Existing)> {
     let pdir = dir.join("points").join(format!("{i:03}"));
     std::fs::create_dir_all(&pdir).map_err(StudyError::io(&pdir))?;
     let mode = if existing == Existing::Resume
@@ -666,6 +674,32 @@ pub fn run(
         points: results,
         text,
         warnings,
+    })
+}
+
+/// The last step of [`run`] for a front-end that ran every point's Monte
+/// Carlo itself (into [`point_dir`]'s folders): reads each point's
+/// `costs.csv`, analyses it and writes `study.csv`, `pairs.csv`,
+/// `claims.csv`, `report.md` and the figures.
+pub fn finish(study: &Study, dir: &Path) -> Result<StudyOutcome> {
+    let mut results = Vec::with_capacity(study.points.len());
+    for i in 0..study.points.len() {
+        let path = dir.join("points").join(format!("{i:03}")).join("costs.csv");
+        let text = std::fs::read_to_string(&path).map_err(StudyError::io(&path))?;
+        let rows: Vec<CostRow> = text.lines().skip(1).filter_map(CostRow::from_csv).collect();
+        if rows.len() as u64 != study.file.trials * 8 {
+            return Err(StudyError::Refused {
+                dir: dir.to_path_buf(),
+                kind: Refusal::Incomplete(path),
+            });
+        }
+        results.push((crate::analysis::analyse(&rows)?, rows));
+    }
+    let text = write_outputs(study, &results, dir)?;
+    Ok(StudyOutcome {
+        points: results,
+        text,
+        warnings: Vec::new(),
     })
 }
 

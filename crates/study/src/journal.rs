@@ -881,7 +881,10 @@ mod tests {
         for r in &mut beyond {
             r.trial = 9;
         }
-        assert!(matches!(j.append_many(&[&t0, &beyond]), Err(StudyError::Rows(_))));
+        assert!(matches!(
+            j.append_many(&[&t0, &beyond]),
+            Err(StudyError::Rows(_))
+        ));
         assert_eq!(j.missing(), vec![0, 2, 3]);
         assert!(matches!(j.finish(), Err(StudyError::Rows(_))));
         let Opened::Journal(j) = Journal::open(b.path(), "{}", 5, &all, Existing::Resume).unwrap()

@@ -30,9 +30,9 @@ import tempfile
 from typing import Any, List, Optional, Sequence
 
 from . import _Bar, _dualctl
-from ._dualctl import MonteCarloResult, Scenario
+from ._dualctl import MonteCarloResult, Scenario, StudyResult
 
-__all__ = ["montecarlo", "main"]
+__all__ = ["montecarlo", "study", "main"]
 
 
 def _run_chunk(
@@ -77,10 +77,7 @@ def montecarlo(
     when ``address`` is None (default: all). ``progress=True`` shows a tqdm
     bar (finished trials). Returns a ``MonteCarloResult``.
     """
-    if not isinstance(chunk, int) or isinstance(chunk, bool) or chunk < 1:
-        raise ValueError(f"chunk = {chunk!r}: must be an integer >= 1 (trials per Ray task)")
-    if not isinstance(max_retries, int) or isinstance(max_retries, bool) or max_retries < 0:
-        raise ValueError(f"max_retries = {max_retries!r}: must be an integer >= 0")
+    _check(chunk, max_retries)
     ray = _ray()
     tmp = None
     if out is None:
@@ -91,48 +88,105 @@ def montecarlo(
     journal = _dualctl.MonteCarloJournal(
         os.fspath(out), scenario, trials, seed, resume=resume, force=force
     )
+    try:
+        workers = _drive(
+            ray, [(journal, scenario, trials, seed)], address, chunk, max_retries, num_cpus,
+            "montecarlo (ray)" if progress else None,
+        )
+        return journal.finish(threads=workers)
+    finally:
+        journal.close()
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _check(chunk, max_retries):
+    if not isinstance(chunk, int) or isinstance(chunk, bool) or chunk < 1:
+        raise ValueError(f"chunk = {chunk!r}: must be an integer >= 1 (trials per Ray task)")
+    if not isinstance(max_retries, int) or isinstance(max_retries, bool) or max_retries < 0:
+        raise ValueError(f"max_retries = {max_retries!r}: must be an integer >= 0")
+
+
+def _drive(ray, jobs, address, chunk, max_retries, num_cpus, bar_name):
+    """Runs the missing trials of each (journal, scenario, trials, seed) of
+    `jobs` as Ray tasks of `chunk` trials, all submitted at once, appending
+    every finished chunk to its journal. Connects to Ray (and disconnects)
+    unless this process already is. Returns the cluster's CPUs."""
     connected = False
     bar = None
     try:
-        for w in journal.warnings():
-            print(f"dualctl: warning: {w}", file=sys.stderr)
+        for j, *_ in jobs:
+            for w in j.warnings():
+                print(f"dualctl: warning: {w}", file=sys.stderr)
         if not ray.is_initialized():
             if address is None:
                 ray.init(num_cpus=num_cpus, include_dashboard=False, log_to_driver=False)
             else:
                 ray.init(address=address, log_to_driver=False)
             connected = True
-        missing = journal.missing()
-        total = journal.trials
-        if progress:
-            bar = _Bar(total, "montecarlo (ray)", "trials")
-            bar(total - len(missing))
         task = ray.remote(num_cpus=1, max_retries=max_retries)(_run_chunk)
-        sc = ray.put(scenario)
+        total = sum(j.trials for j, *_ in jobs)
         pending = {}
-        for i in range(0, len(missing), chunk):
-            part = missing[i : i + chunk]
-            pending[task.remote(sc, trials, seed, part)] = part
-        done = total - len(missing)
+        done = 0
+        for j, sc, trials, seed in jobs:
+            missing = j.missing()
+            done += j.trials - len(missing)
+            ref = ray.put(sc)
+            for i in range(0, len(missing), chunk):
+                part = missing[i : i + chunk]
+                pending[task.remote(ref, trials, seed, part)] = (j, part)
+        if bar_name is not None:
+            bar = _Bar(total, bar_name, "trials")
+            bar(done)
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1)
             for ref in ready:
-                part = pending.pop(ref)
+                j, part = pending.pop(ref)
                 _version, settings_hash, rows = ray.get(ref)
-                journal.append(settings_hash, rows)
+                j.append(settings_hash, rows)
                 done += len(part)
                 if bar is not None:
                     bar(done)
-        workers = int(ray.cluster_resources().get("CPU", 1))
-        return journal.finish(threads=workers)
+        return int(ray.cluster_resources().get("CPU", 1))
     finally:
-        journal.close()
         if bar is not None:
             bar.close()
         if connected:
             ray.shutdown()
-        if tmp is not None:
-            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def study(
+    file: Any,
+    out: Any,
+    address: Optional[str] = None,
+    chunk: int = 50,
+    resume: bool = False,
+    force: bool = False,
+    max_retries: int = 3,
+    num_cpus: Optional[int] = None,
+    progress: bool = False,
+) -> StudyResult:
+    """A what-if study file run into folder ``out`` as ``dualctl study FILE
+    --out OUT``, every point's trials as Ray tasks of ``chunk`` trials (all
+    points' chunks submitted at once), each point journaled in
+    ``points/NNN`` as the CLI's (``resume=True`` continues it). The files are
+    the CLI's bytes; returns ``dualctl.study``'s ``StudyResult``. See
+    ``montecarlo`` for ``address``, ``max_retries``, ``num_cpus``."""
+    _check(chunk, max_retries)
+    ray = _ray()
+    sj = _dualctl.StudyJournal(os.fspath(file), os.fspath(out), resume=resume, force=force)
+    journals = []
+    try:
+        for i in range(sj.points):
+            journals.append((sj.open_point(i), sj.point_scenario(i), None, None))
+        _drive(ray, journals, address, chunk, max_retries, num_cpus, "study (ray)" if progress else None)
+        for j, *_ in journals:
+            j.finish()
+        return sj.finish()
+    finally:
+        for j, *_ in journals:
+            j.close()
+        sj.close()
 
 
 def _parse_set(values: Sequence[str]) -> dict:
@@ -151,7 +205,8 @@ def _parse_set(values: Sequence[str]) -> dict:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """``dualctl-ray montecarlo ...``: ``dualctl montecarlo`` on Ray."""
+    """``dualctl-ray montecarlo|study ...``: ``dualctl montecarlo`` and
+    ``dualctl study`` on Ray."""
     p = argparse.ArgumentParser(
         prog="dualctl-ray",
         description="dualctl studies on a Ray cluster, byte-identical to the CLI's.",
@@ -174,17 +229,42 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     g = m.add_mutually_exclusive_group()
     g.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
     g.add_argument("--force", action="store_true", help="discard existing results in --out")
-    m.add_argument(
-        "--address",
-        help="Ray cluster: auto or ray://host:port [default: start a local Ray]",
+    st = sub.add_parser(
+        "study",
+        help="a what-if study of dualctl study, every point's trials as Ray tasks",
+        description="dualctl study FILE with every point's trials run as Ray tasks; "
+        "the same journals, outputs and bytes.",
     )
-    m.add_argument("--chunk", type=int, default=50, metavar="N", help="trials per Ray task [default: 50]")
-    m.add_argument(
-        "--max-retries", type=int, default=3, metavar="N", help="retries of a task whose worker died [default: 3]"
-    )
-    m.add_argument("--num-cpus", type=int, metavar="N", help="CPUs of the local Ray [default: all]")
-    m.add_argument("--quiet", action="store_true", help="no progress bar")
+    st.add_argument("file", metavar="FILE", help="the study file (TOML)")
+    st.add_argument("--out", metavar="DIR", required=True, help="output folder")
+    g = st.add_mutually_exclusive_group()
+    g.add_argument("--resume", action="store_true", help="continue an interrupted study in --out")
+    g.add_argument("--force", action="store_true", help="discard an earlier study in --out")
+    for q in (m, st):
+        q.add_argument(
+            "--address",
+            help="Ray cluster: auto or ray://host:port [default: start a local Ray]",
+        )
+        q.add_argument("--chunk", type=int, default=50, metavar="N", help="trials per Ray task [default: 50]")
+        q.add_argument(
+            "--max-retries", type=int, default=3, metavar="N",
+            help="retries of a task whose worker died [default: 3]",
+        )
+        q.add_argument("--num-cpus", type=int, metavar="N", help="CPUs of the local Ray [default: all]")
+        q.add_argument("--quiet", action="store_true", help="no progress bar")
     a = p.parse_args(argv)
+    if a.command == "study":
+        try:
+            r = study(
+                a.file, a.out, address=a.address, chunk=a.chunk, resume=a.resume, force=a.force,
+                max_retries=a.max_retries, num_cpus=a.num_cpus, progress=not a.quiet,
+            )
+        except (ValueError, OSError) as e:
+            print(f"dualctl-ray: error: {e}", file=sys.stderr)
+            return 2
+        print(r.text, end="")
+        print(f"{len(r.points)} points -> {r.out}")
+        return 0
     try:
         sc = Scenario.from_toml(a.scenario) if a.scenario else Scenario.default()
         if a.set:
