@@ -444,7 +444,7 @@ mod tests {
         }
         // Every trial in exactly one shard.
         let n = 7;
-        let mut seen = vec![0; 23];
+        let mut seen = [0; 23];
         for i in 0..n {
             for t in Shard::new(i, n).unwrap().trials(23) {
                 seen[t as usize] += 1;
