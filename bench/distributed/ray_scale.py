@@ -6,9 +6,11 @@
    study's trials: eight controllers on the 40 s demanding trajectory) run
    in-process (`_run_trials`, one thread), and through Ray with 1 and 2
    workers (chunks of 20), with the scaling efficiency.
-2. Ray overhead per chunk: on 1 worker, (wall of the Ray run - wall of the
-   same trials in-process) / chunks, for chunk sizes 1..50; and the chunk
-   size that keeps the overhead under 5 % of a chunk's work.
+2. Ray overhead per chunk: on 1 worker, 200 one-trial chunks against one
+   200-trial chunk of a short (0.5 s) trajectory; and, on the default
+   trials, (wall of the Ray run - wall in-process) / chunks for chunk sizes
+   1..50 (noisy on a loaded machine); the chunk size that keeps the
+   overhead under 5 % of a chunk's work.
 3. The driver's journal: appends per second of a chunk (one synced write per
    chunk) and of single trials (one per trial).
 
@@ -60,19 +62,17 @@ def main():
         try:
             ray_run(20, 10)  # warm the workers
             if cpus == 1:
-                # The overhead alone: 200 one-trial chunks of a 0.5 s trajectory
-                # (a trial's work is then ~1/80 of the default's).
+                # The overhead alone: 200 one-trial chunks against one
+                # 200-trial chunk of a 0.5 s trajectory (~1/80 of a default
+                # trial's work), so the difference is the 199 extra tasks.
                 tiny = dualctl.Scenario.default().with_values({"trajectory.duration": 0.5})
                 m = 200
-                d_tiny = median_time(lambda: _dualctl._run_trials(tiny, m, 0, list(range(m)), 1), a.repeats)
-                w_tiny = median_time(lambda: ray_run(m, 1, scenario=tiny), a.repeats)
-                over_tiny = (w_tiny - d_tiny) / m
-                print(f"Ray overhead per chunk (200 one-trial chunks of a 0.5 s trajectory, 1 worker): "
-                      f"{over_tiny * 1e3:.2f} ms (Ray {w_tiny:.2f} s, in-process {d_tiny:.2f} s); under 5 % of a "
-                      f"default trial's work from chunks of {int(over_tiny / (0.05 * per_trial)) + 1} trials")
-            wall = median_time(lambda: ray_run(n, 20), a.repeats)
-            rows.append((cpus, wall))
-            if cpus == 1:
+                w_many = median_time(lambda: ray_run(m, 1, scenario=tiny), a.repeats)
+                w_one = median_time(lambda: ray_run(m, m, scenario=tiny), a.repeats)
+                over_tiny = (w_many - w_one) / (m - 1)
+                print(f"Ray overhead per chunk (200 one-trial chunks vs one 200-trial chunk of a "
+                      f"0.5 s trajectory, 1 worker): {over_tiny * 1e3:.2f} ms; under 5 % of a default "
+                      f"trial's work from chunks of {int(over_tiny / (0.05 * per_trial)) + 1} trials")
                 print("| chunk | chunks | Ray wall (s) | in-process (s) | overhead per chunk (ms) | overhead |")
                 print("|---|---|---|---|---|---|")
                 overheads = {}
