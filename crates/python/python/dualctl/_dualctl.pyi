@@ -17,7 +17,7 @@ a wrong type or dtype). A Rust panic never crosses into Python.
 from __future__ import annotations
 
 import os
-from typing import Any, Callable, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -394,3 +394,55 @@ def study(
 ) -> StudyResult:
     """A what-if study file (``examples/studies/*.toml``), run into folder
     ``out`` exactly as ``dualctl study FILE --out OUT``."""
+
+# ------------------------------------------------ for dualctl.distributed
+
+def _run_trials(
+    scenario: Optional[Scenario],
+    trials: Optional[int],
+    seed: Optional[int],
+    indices: Sequence[int],
+    threads: Optional[int] = 1,
+) -> Tuple[str, str, str]:
+    """One Ray task: trials ``indices`` of the Monte Carlo study; returns
+    (dualctl version, settings hash, the trials' costs.csv rows)."""
+
+class MonteCarloJournal:
+    """The CLI's Monte Carlo journal in folder ``out`` for trials run by a
+    front-end's own workers; ``finish()`` writes the CLI's outputs."""
+
+    def __init__(
+        self,
+        out: _Path,
+        scenario: Optional[Scenario] = None,
+        trials: Optional[int] = None,
+        seed: Optional[int] = None,
+        resume: bool = False,
+        force: bool = False,
+    ) -> None: ...
+    @property
+    def trials(self) -> int: ...
+    @property
+    def settings_hash(self) -> str: ...
+    @property
+    def out(self) -> str: ...
+    def missing(self) -> List[int]: ...
+    def warnings(self) -> List[str]: ...
+    def append(self, settings_hash: str, rows: str) -> int:
+        """Records whole trials (costs.csv rows from ``_run_trials``) in one
+        synced write; returns the number of trials."""
+    def finish(self, threads: int = 1) -> MonteCarloResult: ...
+    def close(self) -> None: ...
+
+class StudyJournal:
+    """A what-if study in folder ``out`` whose points a front-end runs
+    (each ``open_point(i)`` a MonteCarloJournal); ``finish()`` writes the
+    CLI's study outputs."""
+
+    def __init__(self, file: _Path, out: _Path, resume: bool = False, force: bool = False) -> None: ...
+    @property
+    def points(self) -> int: ...
+    def point_scenario(self, i: int) -> Scenario: ...
+    def open_point(self, i: int) -> MonteCarloJournal: ...
+    def finish(self) -> StudyResult: ...
+    def close(self) -> None: ...

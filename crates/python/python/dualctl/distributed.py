@@ -12,7 +12,9 @@ outputs (``costs.csv``, ``summary.csv``, ``stats.json``, the figures,
 ``report.md``) are written by the same Rust code as the CLI's and are
 byte-identical to them; the return value is ``dualctl.montecarlo``'s.
 
-``address=None`` starts a local Ray for the call (and stops it after);
+If this process is already connected to Ray (``ray.init`` was called), that
+connection is used and ``address`` is ignored. Otherwise ``address=None``
+starts a local Ray for the call (and stops it after);
 ``"auto"`` joins the cluster of this machine (``ray start``), ``"ray://host:port"``
 a remote one through Ray Client. Every node needs the same ``dualctl``
 installed (a chunk's rows carry the settings hash; rows of another scenario
