@@ -20,6 +20,10 @@ a remote one through Ray Client. Every node needs the same ``dualctl``
 installed (a chunk's rows carry the settings hash; rows of another scenario
 or version are refused). Requires the ``ray`` extra: ``pip install
 './crates/python[ray]'``.
+
+``study(file, out, ...)`` does the same for a what-if study: every point's
+missing trials (all points' chunks submitted at once), each point journaled
+in ``points/NNN`` as ``dualctl study`` does, the same files.
 """
 
 from __future__ import annotations
