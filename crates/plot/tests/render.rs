@@ -232,6 +232,29 @@ fn qq_panel() {
     assert!(ink > 5_000);
 }
 
+/// A Q-Q panel of 10^5 points draws a dot only where the pixel changes
+/// (10^6 trials made a 742 MB SVG), and up to 10^4 points every one.
+#[test]
+fn qq_panel_of_a_huge_sample_draws_each_pixel_once() {
+    let circles = |svg: &str| svg.matches("<circle").count();
+    let big = normal_sample(100_000, 7);
+    let (svg, ink) = check_saved(&one_panel("QQ", QqPanel::new("big", big)), &["n = 100000"]);
+    // A monotone path through a 640 x 400 panel visits at most w + h
+    // pixels (plus the legend's dot).
+    assert!(circles(&svg) < 640 + 400, "{} dots", circles(&svg));
+    assert!(circles(&svg) > 100, "{} dots", circles(&svg));
+    assert!(svg.len() < 1_000_000, "{} bytes", svg.len());
+    assert!(ink > 5_000);
+    let (svg, _) = check_saved(
+        &one_panel(
+            "QQ",
+            QqPanel::new("at the threshold", normal_sample(10_000, 7)),
+        ),
+        &["n = 10000"],
+    );
+    assert!(circles(&svg) >= 10_000, "{} dots", circles(&svg));
+}
+
 #[test]
 fn nan_and_empty_data_still_save() {
     let nan = f64::NAN;

@@ -171,6 +171,10 @@ pub(super) fn draw_histogram<DB: Backend>(
     Ok(())
 }
 
+/// Sample size above which a Q-Q panel draws a dot only where the pixel
+/// changes (see [`draw_qq`]).
+pub(crate) const QQ_DEDUP_ABOVE: usize = 10_000;
+
 pub(super) fn draw_qq<DB: Backend>(area: &Area<DB>, p: &QqPanel) -> Result<(), PlotError> {
     let pts = stats::qq_points(&p.data);
     let Some((mean, sd)) = stats::mean_sd(&p.data) else {
@@ -214,8 +218,20 @@ pub(super) fn draw_qq<DB: Backend>(area: &Area<DB>, p: &QqPanel) -> Result<(), P
     stroke(&px, &ends, FIT_COLOR.stroke_width(2), None)?;
     occ.segment(ends[0], ends[1]);
     let color = rgb(PALETTE[0]);
+    // Beyond QQ_DEDUP_ABOVE points, a point that falls on the pixel of the
+    // one drawn before it is not drawn again: the sorted sample is a
+    // monotone path, so at most about (width + height) of its points are
+    // distinct pixels, and an opaque dot drawn twice on one pixel is the
+    // same picture. 10^6 trials made a 742 MB SVG without it; at or below
+    // the threshold every point is drawn (the files stay as they were).
+    let dedup = pts.len() > QQ_DEDUP_ABOVE;
+    let mut last = None;
     for &q in &pts {
         let c = to_local(&chart, q);
+        if dedup && last == Some(c) {
+            continue;
+        }
+        last = Some(c);
         px.draw(&Circle::new(c, 3, color.filled()))?;
         occ.point(c);
     }
