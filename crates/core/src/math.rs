@@ -201,10 +201,20 @@ mod tests {
 /// The lower Cholesky factor `L` of a symmetric positive-definite `A`
 /// (`A = L Lᵀ`), written into `l` (its strict upper triangle is zeroed).
 ///
-/// Right-looking column-major algorithm, reading only the lower triangle of
-/// `a`; about `N³/6` multiply-adds, no allocation. Returns `false` (and
-/// leaves `l` unspecified) if a pivot is not strictly positive and finite,
-/// i.e. `A` is not numerically positive definite.
+/// Reads only the lower triangle of `a`; about `N³/6` multiply-adds, no
+/// allocation. Returns `false` (and leaves `l` unspecified) if a pivot is not
+/// strictly positive and finite, i.e. `A` is not numerically positive
+/// definite.
+///
+/// Left-looking and blocked over rows: column `k` is formed as
+/// `l_ik = (a_ik − l_i0 l_k0 − l_i1 l_k1 − … − l_i,k−1 l_k,k−1) / l_kk` with
+/// the subtractions in that order for every entry, on blocks of up to 8 rows
+/// held in registers while the earlier columns stream past (the columns are
+/// contiguous in nalgebra's column-major storage). Every entry sees exactly
+/// the operations, in the same order, of the textbook right-looking
+/// algorithm (subtract `l_ij l_kj` for `j = 0, 1, …`, skipping `l_kj = 0`,
+/// then scale by `1 / l_kk`), so the factor is bit-identical to it (tested
+/// against that algorithm); only the memory traffic differs.
 pub fn cholesky_lower<const N: usize>(a: &SMatrix<f64, N, N>, l: &mut SMatrix<f64, N, N>) -> bool {
     let s = l.as_mut_slice();
     let src = a.as_slice();
@@ -215,38 +225,132 @@ pub fn cholesky_lower<const N: usize>(a: &SMatrix<f64, N, N>, l: &mut SMatrix<f6
         }
         s[j * N + j..(j + 1) * N].copy_from_slice(&src[j * N + j..(j + 1) * N]);
     }
-    for j in 0..N {
-        let pivot = s[j * N + j];
+    let mut row_k = [0.0; N];
+    for k in 0..N {
+        let (done, rest) = s.split_at_mut(k * N);
+        let col_k = &mut rest[..N];
+        // Row k of the finished columns, l_kj for j < k.
+        for (j, r) in row_k.iter_mut().enumerate().take(k) {
+            *r = done[j * N + k];
+        }
+        let row = &row_k[..k];
+        let mut i = k;
+        while i + 16 <= N {
+            subtract_block::<16, N>(done, row, col_k, i);
+            i += 16;
+        }
+        if i + 8 <= N {
+            subtract_block::<8, N>(done, row, col_k, i);
+            i += 8;
+        }
+        if i + 4 <= N {
+            subtract_block::<4, N>(done, row, col_k, i);
+            i += 4;
+        }
+        if i + 2 <= N {
+            subtract_block::<2, N>(done, row, col_k, i);
+            i += 2;
+        }
+        if i < N {
+            subtract_block::<1, N>(done, row, col_k, i);
+        }
+        let pivot = col_k[k];
         if !(pivot > 0.0 && pivot.is_finite()) {
             return false;
         }
         let d = libm::sqrt(pivot);
-        s[j * N + j] = d;
+        col_k[k] = d;
         let inv = 1.0 / d;
-        for v in &mut s[j * N + j + 1..(j + 1) * N] {
+        for v in &mut col_k[k + 1..] {
             *v *= inv;
-        }
-        // Trailing update of columns k > j: L[i, k] −= L[i, j] L[k, j], i ≥ k.
-        let (head, tail) = s.split_at_mut((j + 1) * N);
-        let colj = &head[j * N..(j + 1) * N];
-        for k in j + 1..N {
-            let lkj = colj[k];
-            if lkj == 0.0 {
-                continue;
-            }
-            let colk = &mut tail[(k - j - 1) * N + k..(k - j) * N];
-            for (t, &c) in colk.iter_mut().zip(&colj[k..]) {
-                *t -= c * lkj;
-            }
         }
     }
     true
+}
+
+/// `col_k[i..i + B] −= Σ_j done[j][i..i + B] · row[j]`, one `j` after the
+/// other (skipping `row[j] = 0`), with the `B` entries in registers; only
+/// the block is stored back.
+#[inline(always)]
+fn subtract_block<const B: usize, const N: usize>(
+    done: &[f64],
+    row: &[f64],
+    col_k: &mut [f64],
+    i: usize,
+) {
+    let mut acc = [0.0; B];
+    acc.copy_from_slice(&col_k[i..i + B]);
+    for (col, &lkj) in done.chunks_exact(N).zip(row) {
+        if lkj == 0.0 {
+            continue;
+        }
+        let c = &col[i..i + B];
+        for r in 0..B {
+            acc[r] -= c[r] * lkj;
+        }
+    }
+    col_k[i..i + B].copy_from_slice(&acc);
 }
 
 #[cfg(test)]
 mod cholesky_tests {
     use super::*;
     use proptest::prelude::*;
+
+    /// The textbook right-looking algorithm (the previous implementation):
+    /// for each column `j`, scale it by `1 / l_jj`, then subtract
+    /// `l_ij l_kj` from every trailing entry `(i, k)`, `i ≥ k > j`.
+    fn right_looking<const N: usize>(a: &SMatrix<f64, N, N>, l: &mut SMatrix<f64, N, N>) -> bool {
+        *l = a.lower_triangle();
+        for j in 0..N {
+            let pivot = l[(j, j)];
+            if !(pivot > 0.0 && pivot.is_finite()) {
+                return false;
+            }
+            let d = libm::sqrt(pivot);
+            l[(j, j)] = d;
+            let inv = 1.0 / d;
+            for i in j + 1..N {
+                l[(i, j)] *= inv;
+            }
+            for k in j + 1..N {
+                let lkj = l[(k, j)];
+                if lkj == 0.0 {
+                    continue;
+                }
+                for i in k..N {
+                    l[(i, k)] -= l[(i, j)] * lkj;
+                }
+            }
+        }
+        true
+    }
+
+    fn bits<const N: usize>(m: &SMatrix<f64, N, N>) -> Vec<u64> {
+        m.iter().map(|v| v.to_bits()).collect()
+    }
+
+    proptest! {
+        /// Bit for bit the right-looking algorithm, at the filter's size
+        /// (every block size occurs) and with exact zeros in the factor.
+        #[test]
+        fn bit_identical_to_right_looking(v in proptest::collection::vec(-1.0f64..1.0, 27 * 27),
+                                          eps in 1e-6f64..1.0, zero_from in 0usize..27) {
+            let mut b = SMatrix::<f64, 27, 27>::from_column_slice(&v);
+            // A block of exact zeros below the diagonal of B's lower part.
+            for j in 0..zero_from.min(5) {
+                for i in zero_from..27 {
+                    b[(i, j)] = 0.0;
+                }
+            }
+            let b = b.lower_triangle();
+            let a = b * b.transpose() + SMatrix::<f64, 27, 27>::identity() * eps;
+            let (mut fast, mut slow) = (SMatrix::<f64, 27, 27>::zeros(), SMatrix::<f64, 27, 27>::zeros());
+            prop_assert!(cholesky_lower(&a, &mut fast));
+            prop_assert!(right_looking(&a, &mut slow));
+            prop_assert_eq!(bits(&fast), bits(&slow));
+        }
+    }
 
     proptest! {
         /// Agrees with nalgebra's Cholesky and reconstructs A.

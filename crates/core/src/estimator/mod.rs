@@ -317,8 +317,8 @@ impl<const N: usize> FilterState<N> {
     /// fallback for a non-finite `P`.
     #[inline(always)]
     pub(crate) fn bound_covariance(&mut self, floor: f64, ceiling: f64) -> bool {
-        let fallback = self.config.initial_covariance();
-        bound_cov(&mut self.p, floor, ceiling, &fallback)
+        let config = self.config;
+        bound_cov(&mut self.p, floor, ceiling, || config.initial_covariance())
     }
 }
 
@@ -343,12 +343,12 @@ pub fn check_initial_estimate<const N: usize>(z0: &ParamVec<N>) -> Result<(), Co
 }
 
 /// See [`ParameterEstimator::bound_covariance`]. A non-finite `P` is
-/// replaced by `fallback`.
+/// replaced by `fallback()` (built only then: it is `N²` stores).
 pub(crate) fn bound_cov<const N: usize>(
     p: &mut ParamCov<N>,
     floor: f64,
     ceiling: f64,
-    fallback: &ParamCov<N>,
+    fallback: impl FnOnce() -> ParamCov<N>,
 ) -> bool {
     // A non-finite entry cannot appear off the diagonal alone: every update
     // is refused unless its gain is finite, so checking the diagonal suffices
@@ -358,7 +358,7 @@ pub(crate) fn bound_cov<const N: usize>(
     for i in 0..N {
         let d = p[(i, i)];
         if !d.is_finite() {
-            *p = *fallback;
+            *p = fallback();
             return true;
         }
         max_d = max_d.max(d);
