@@ -364,14 +364,26 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for UkfPredictor<L, N
         let innovation = y - y_hat;
         self.state.correct(innovation, &pyy, &pzy, gate, |p, k, q| {
             // P ← P − K P_zyᵀ (= P − K P_yy Kᵀ) + Q_ρ, formed on the lower
-            // triangle and mirrored, so P stays exactly symmetric.
+            // triangle (column by column, contiguous) and mirrored, so P
+            // stays exactly symmetric: entry (r, c), r ≥ c, is
+            // `p − (k_r0 pzy_c0 + k_r1 pzy_c1) + (q if r = c else 0)`.
+            let (k0, k1) = k.as_slice().split_at(N);
+            let ps = p.as_mut_slice();
             for col in 0..N {
-                for row in col..N {
-                    let v = p[(row, col)]
-                        - (k[(row, 0)] * pzy[(col, 0)] + k[(row, 1)] * pzy[(col, 1)])
-                        + if row == col { q } else { 0.0 };
-                    p[(row, col)] = v;
-                    p[(col, row)] = v;
+                let (a, b) = (pzy[(col, 0)], pzy[(col, 1)]);
+                let pc = &mut ps[col * N..(col + 1) * N];
+                pc[col] = pc[col] - (k0[col] * a + k1[col] * b) + q;
+                for ((v, &x0), &x1) in pc[col + 1..]
+                    .iter_mut()
+                    .zip(&k0[col + 1..])
+                    .zip(&k1[col + 1..])
+                {
+                    *v = *v - (x0 * a + x1 * b) + 0.0;
+                }
+            }
+            for col in 0..N {
+                for row in col + 1..N {
+                    ps[row * N + col] = ps[col * N + row];
                 }
             }
         })
