@@ -6,7 +6,7 @@ use super::{
 };
 use crate::error::ConfigError;
 use crate::law::PredictiveMoments;
-use crate::math::{Jacobian, Mat2, NetInput, ParamVec, Vec2, Wheels};
+use crate::math::{Jacobian, Mat2, NetInput, ParamCov, ParamVec, Vec2, Wheels};
 use crate::mlp::Mlp;
 use nalgebra::SMatrix;
 
@@ -63,6 +63,27 @@ impl<const L: usize, const N: usize> EkfPredictor<L, N> {
     }
 }
 
+/// `P ← sym(P − K Hᵀ) + Q_ρ` with `H = P∇ᵀ` (`N × 2`), `sym(A) = (A + Aᵀ)/2`
+/// off the diagonal: `P − K Hᵀ` column by column in place (without forming
+/// `K Hᵀ`; each entry `p − (k_r0 h_c0 + k_r1 h_c1)`, as nalgebra's product),
+/// then [`symmetrise_add`]; bit-identical to `P −= K Hᵀ` followed by
+/// `symmetrise_add` (tested).
+fn downdate_symmetrise<const N: usize>(
+    p: &mut ParamCov<N>,
+    k: &SMatrix<f64, N, 2>,
+    h: &SMatrix<f64, N, 2>,
+    q: f64,
+) {
+    let (k0, k1) = k.as_slice().split_at(N);
+    let (h0, h1) = h.as_slice().split_at(N);
+    for (pc, (&a, &b)) in p.as_mut_slice().chunks_exact_mut(N).zip(h0.iter().zip(h1)) {
+        for ((v, &x0), &x1) in pc.iter_mut().zip(k0).zip(k1) {
+            *v -= x0 * a + x1 * b;
+        }
+    }
+    symmetrise_add(p, q);
+}
+
 impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N> {
     fn update_gated(
         &mut self,
@@ -80,8 +101,7 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N
         self.state.add_measurement_noise(&mut s);
         self.state
             .correct(innovation, &s, &pht, gate, |p, k, q_rho| {
-                *p -= k * pht.transpose();
-                symmetrise_add(p, q_rho);
+                downdate_symmetrise(p, k, &pht, q_rho);
             })
     }
 
@@ -126,4 +146,28 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N
     }
 
     shared_estimator_methods!();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Bit for bit `P −= K Hᵀ` then `symmetrise_add`.
+        #[test]
+        fn fused_downdate_is_bit_identical(v in proptest::collection::vec(-1.0f64..1.0, 27 * 27 + 4 * 27),
+                                           q in 0.0f64..1e-6) {
+            let p0 = ParamCov::<27>::from_column_slice(&v[..27 * 27]);
+            let k = SMatrix::<f64, 27, 2>::from_column_slice(&v[27 * 27..27 * 29]);
+            let h = SMatrix::<f64, 27, 2>::from_column_slice(&v[27 * 29..]);
+            let mut reference = p0;
+            reference -= k * h.transpose();
+            symmetrise_add(&mut reference, q);
+            let mut fused = p0;
+            downdate_symmetrise(&mut fused, &k, &h, q);
+            let bits = |m: &ParamCov<27>| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(bits(&fused), bits(&reference));
+        }
+    }
 }
