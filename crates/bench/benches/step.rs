@@ -5,8 +5,9 @@
 //!   update, moments, dual law) of each of the eight controllers;
 //! - `estimator/<ukf|ekf>/...`: `ParameterEstimator::update` and
 //!   `ParameterEstimator::moments` alone;
-//! - `parts/*`: the Cholesky factorisation of a 27 × 27 `P` and one
-//!   evaluation of the network, for the breakdown of the UKF's cost;
+//! - `parts/*`: the Cholesky factorisation of a 27 × 27 `P` (nalgebra's
+//!   and the UKF's own `cholesky_lower`) and one evaluation of the network,
+//!   for the breakdown of the UKF's cost;
 //! - `plant/advance`: the RK4 plant over one period.
 //!
 //! ```sh
@@ -123,6 +124,11 @@ where
         let p = *mid.covariance();
         parts.bench_function("cholesky_27", |b| {
             b.iter(|| black_box(nalgebra::Cholesky::new(black_box(p))))
+        });
+        // The factorisation the UKF uses.
+        let mut l = p;
+        parts.bench_function("cholesky_lower_27", |b| {
+            b.iter(|| black_box(dualctl_core::math::cholesky_lower(black_box(&p), &mut l)))
         });
         let z = *mid.estimate();
         parts.bench_function("mlp_f", |b| {
