@@ -210,8 +210,12 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
     /// activations need the single exponential `e^{δ_ij}`:
     /// `φ_i^± = 1 / (1 + E_i e^{∓δ_ij})`. Since `√P` is lower triangular,
     /// `δ_ij = 0` exactly for the neurons whose rows precede column `j`, and
-    /// for the two `g` columns; those reuse `φ_i` unchanged. (Should a
-    /// product overflow, the sigmoid is evaluated directly.)
+    /// for the two `g` columns; those need no exponential and give `φ_i`
+    /// unchanged (95 exponentials at `L = 5` besides the centre's 5). (Should
+    /// a product overflow, the sigmoid is evaluated directly.) The pass is
+    /// laid out over the sigma directions (structure of arrays) so that the
+    /// divisions and sums vectorise; every `f̃` value is the per-point
+    /// evaluation's, bit for bit.
     fn prepare(&mut self, x: &NetInput) -> bool {
         if self.cache.valid && self.cache.x == *x {
             return true;
@@ -234,38 +238,62 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
             f0[0] += phi[i] * z[Mlp::<L, N>::w_index(0, i)];
             f0[1] += phi[i] * z[Mlp::<L, N>::w_index(1, i)];
         }
+        // Structure of arrays over the sigma directions j, so that the
+        // divisions and sums below run on all directions at once (SIMD):
+        // du[i][j] = δ_ij and dw[o][i][j] = γ (√P_j)[ŵ_{o,i}].
         let c = &mut self.cache;
-        for j in 0..N {
-            let col = c.sqrt_p.column(j);
-            let (mut fp, mut fm) = ([0.0; 2], [0.0; 2]);
+        let mut du = [[0.0; N]; L];
+        let mut dw = [[[0.0; N]; L]; 2];
+        for (j, col) in c.sqrt_p.as_slice().chunks_exact(N).enumerate() {
             for i in 0..L {
                 let s = Mlp::<L, N>::s_index(i);
-                let du = gamma * (col[s] * x[0] + col[s + 1] * x[1] + col[s + 2] * x[2]);
-                let (pp, pm) = if du == 0.0 {
-                    (phi[i], phi[i])
-                } else {
-                    let ed = libm::exp(du);
-                    let (ep, em) = (e[i] / ed, e[i] * ed);
-                    if ep.is_finite() && em.is_finite() {
-                        (1.0 / (1.0 + ep), 1.0 / (1.0 + em))
-                    } else {
-                        (
-                            crate::math::sigmoid(u[i] + du),
-                            crate::math::sigmoid(u[i] - du),
-                        )
-                    }
-                };
-                for out in 0..2 {
-                    let wi = Mlp::<L, N>::w_index(out, i);
-                    let dw = gamma * col[wi];
-                    fp[out] += pp * (z[wi] + dw);
-                    fm[out] += pm * (z[wi] - dw);
+                du[i][j] = gamma * (col[s] * x[0] + col[s + 1] * x[1] + col[s + 2] * x[2]);
+                for (o, dwo) in dw.iter_mut().enumerate() {
+                    dwo[i][j] = gamma * col[Mlp::<L, N>::w_index(o, i)];
                 }
             }
-            c.f_plus[(0, j)] = fp[0];
-            c.f_plus[(1, j)] = fp[1];
-            c.f_minus[(0, j)] = fm[0];
-            c.f_minus[(1, j)] = fm[1];
+        }
+        // Per neuron, in order (each sum over i keeps the order of the
+        // per-point evaluation): e^{δ_ij} (1 exactly where δ_ij = 0, which
+        // gives φ_i^± = φ_i bit for bit), then φ_i^± and the sums.
+        let (mut fp, mut fm) = ([[0.0; N]; 2], [[0.0; N]; 2]);
+        let mut ed = [1.0; N];
+        let (mut pp, mut pm) = ([0.0; N], [0.0; N]);
+        for i in 0..L {
+            for (d, &v) in ed.iter_mut().zip(&du[i]) {
+                *d = if v == 0.0 { 1.0 } else { libm::exp(v) };
+            }
+            let ei = e[i];
+            let mut finite = true;
+            for ((a, b), &d) in pp.iter_mut().zip(pm.iter_mut()).zip(&ed) {
+                let (ep, em) = (ei / d, ei * d);
+                finite &= ep.is_finite() & em.is_finite();
+                *a = 1.0 / (1.0 + ep);
+                *b = 1.0 / (1.0 + em);
+            }
+            if !finite {
+                for j in 0..N {
+                    let (ep, em) = (ei / ed[j], ei * ed[j]);
+                    if !(ep.is_finite() && em.is_finite()) {
+                        pp[j] = crate::math::sigmoid(u[i] + du[i][j]);
+                        pm[j] = crate::math::sigmoid(u[i] - du[i][j]);
+                    }
+                }
+            }
+            for o in 0..2 {
+                let zw = z[Mlp::<L, N>::w_index(o, i)];
+                let dwi = &dw[o][i];
+                for j in 0..N {
+                    fp[o][j] += pp[j] * (zw + dwi[j]);
+                    fm[o][j] += pm[j] * (zw - dwi[j]);
+                }
+            }
+        }
+        for j in 0..N {
+            c.f_plus[(0, j)] = fp[0][j];
+            c.f_plus[(1, j)] = fp[1][j];
+            c.f_minus[(0, j)] = fm[0][j];
+            c.f_minus[(1, j)] = fm[1][j];
         }
         c.f0 = f0;
         c.x = *x;
