@@ -6,7 +6,8 @@
 //! - `estimator/<ukf|ekf>/...`: `ParameterEstimator::update` and
 //!   `ParameterEstimator::moments` alone;
 //! - `parts/*`: the Cholesky factorisation of a 27 × 27 `P` (nalgebra's
-//!   and the UKF's own `cholesky_lower`) and one evaluation of the network,
+//!   and the UKF's own `cholesky_lower`), the 95 `libm::exp` of one
+//!   sigma-point pass and one evaluation of the network,
 //!   for the breakdown of the UKF's cost;
 //! - `plant/advance`: the RK4 plant over one period.
 //!
@@ -129,6 +130,18 @@ where
         let mut l = p;
         parts.bench_function("cholesky_lower_27", |b| {
             b.iter(|| black_box(dualctl_core::math::cholesky_lower(black_box(&p), &mut l)))
+        });
+        // The exponentials of one sigma-point pass: 95 `libm::exp` on the
+        // δ_ij of the mid-run state's range (|δ| < 2).
+        let args: Vec<f64> = (0..95).map(|i| -1.9 + 0.04 * i as f64).collect();
+        parts.bench_function("libm_exp_95", |b| {
+            b.iter(|| {
+                let mut acc = 0.0;
+                for &a in black_box(&args) {
+                    acc += libm::exp(a);
+                }
+                black_box(acc)
+            })
         });
         let z = *mid.estimate();
         parts.bench_function("mlp_f", |b| {
