@@ -61,7 +61,10 @@ fn main() -> ExitCode {
     while let Some(flag) = it.next() {
         let value = it.next();
         let bad = |what: &str| {
-            eprintln!("callgrind_step: {flag} {}: {what}", value.as_deref().unwrap_or(""));
+            eprintln!(
+                "callgrind_step: {flag} {}: {what}",
+                value.as_deref().unwrap_or("")
+            );
             ExitCode::from(2)
         };
         match (flag.as_str(), value.as_deref()) {
