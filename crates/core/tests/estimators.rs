@@ -177,6 +177,46 @@ fn ukf_matches_literal_algorithm() {
     }
 }
 
+/// Step by step along a run of 60 updates with the moments and law in
+/// between (so that every update reuses the sigma points the moments cached,
+/// as in a control step): each update agrees with the literal Algorithm III.2
+/// started from the predictor's own `(ẑ_k, P_k)` to 1e-10 (relative).
+#[test]
+fn ukf_matches_literal_algorithm_step_by_step() {
+    let cfg = EstimatorConfig::default();
+    let params = UkfParams::SIMULATION;
+    let law = dualctl_core::DualLaw::paper(dualctl_core::Mode::Dual).unwrap();
+    let z0 = random_z(21, 0.3);
+    let mut ukf = UkfPredictor::<5, 27>::new(cfg, params, z0).unwrap();
+    ukf.reset(&z0, &random_spd(22, 0.2));
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let n = Normal::new(0.0, 1.0).unwrap();
+    let mut x = Mlp5::input(&Wheels::new(1.0, 0.5));
+    let mut worst = (0.0f64, 0.0f64);
+    for _ in 0..60 {
+        let _ = ukf.moments(&x, &law.q4());
+        let tau = Wheels::new(n.sample(&mut rng), n.sample(&mut rng));
+        let y = Wheels::new(0.05 * n.sample(&mut rng), 0.05 * n.sample(&mut rng));
+        let (z, p) = (*ukf.estimate(), *ukf.covariance());
+        let (z_ref, p_ref) = naive_ukf_update(&z, &p, &params, &cfg, &x, &tau, &y);
+        assert!(matches!(ukf.update(&x, &tau, &y), UpdateOutcome::Ran(_)));
+        worst.0 = worst.0.max((ukf.estimate() - z_ref).amax() / z_ref.amax());
+        worst.1 = worst
+            .1
+            .max((ukf.covariance() - p_ref).amax() / p_ref.amax());
+        x = Mlp5::input(&Wheels::new(
+            2.0 * n.sample(&mut rng),
+            2.0 * n.sample(&mut rng),
+        ));
+    }
+    assert!(
+        worst.0 < 1e-10 && worst.1 < 1e-10,
+        "worst relative difference z {}, P {}",
+        worst.0,
+        worst.1
+    );
+}
+
 /// The experimental weights (α = 10⁻³, κ = 3 − N: W_m0 ≈ −9·10⁶): the
 /// centred form still agrees with the literal algorithm (which itself loses
 /// about seven digits to cancellation), and keeps P symmetric PSD.

@@ -1,0 +1,160 @@
+// This machine's floating-point throughput for the roofline of one control
+// step (docs/perf/roofline.md): double-precision add/mul, divisions and exp,
+// scalar and SIMD, with enough independent chains to hide latencies.
+//
+//   g++ -std=c++17 -O2 -march=native -I/usr/include/eigen3 throughput.cpp -o throughput && ./throughput
+//
+// (built and run by bench/peer-cpp/run.sh with ROOFLINE=1). Each kernel runs
+// for ~0.2 s, 5 times; the best run is reported (the least disturbed on a
+// shared machine). No FMA is used by the add/mul kernels (explicit
+// intrinsics), as in dualctl's Rust code; the "fma" line is the hardware's
+// peak for reference.
+
+#include <Eigen/Dense>
+#include <immintrin.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+namespace {
+
+using clock_type = std::chrono::steady_clock;
+
+// Best of 5 runs of `ops_per_call / time` (G per second).
+double rate(const std::function<double(long)>& kernel, double ops_per_iter) {
+  long iters = 1 << 16;
+  for (;;) {
+    const auto t0 = clock_type::now();
+    volatile double s = kernel(iters);
+    (void)s;
+    const double dt = std::chrono::duration<double>(clock_type::now() - t0).count();
+    if (dt > 0.05) break;
+    iters *= 2;
+  }
+  double best = 0;
+  for (int r = 0; r < 5; ++r) {
+    const auto t0 = clock_type::now();
+    volatile double s = kernel(iters);
+    (void)s;
+    const double dt = std::chrono::duration<double>(clock_type::now() - t0).count();
+    best = std::max(best, ops_per_iter * double(iters) / dt / 1e9);
+  }
+  return best;
+}
+
+// add + mul, no FMA: x = x * m + c on K independent chains, as separate ops.
+double scalar_addmul(long n) {
+  __m128d x[16], m = _mm_set_sd(0.999999), c = _mm_set_sd(1e-7);
+  for (int k = 0; k < 16; ++k) x[k] = _mm_set_sd(1.0 + k);
+  for (long i = 0; i < n; ++i)
+    for (int k = 0; k < 16; ++k) x[k] = _mm_add_sd(_mm_mul_sd(x[k], m), c);
+  double s = 0;
+  for (int k = 0; k < 16; ++k) s += _mm_cvtsd_f64(x[k]);
+  return s;
+}
+
+double sse2_addmul(long n) {
+  __m128d x[16], m = _mm_set1_pd(0.999999), c = _mm_set1_pd(1e-7);
+  for (int k = 0; k < 16; ++k) x[k] = _mm_set1_pd(1.0 + k);
+  for (long i = 0; i < n; ++i)
+    for (int k = 0; k < 16; ++k) x[k] = _mm_add_pd(_mm_mul_pd(x[k], m), c);
+  double s = 0;
+  for (int k = 0; k < 16; ++k) s += _mm_cvtsd_f64(x[k]);
+  return s;
+}
+
+#ifdef __AVX2__
+double avx2_addmul(long n) {
+  __m256d x[16], m = _mm256_set1_pd(0.999999), c = _mm256_set1_pd(1e-7);
+  for (int k = 0; k < 16; ++k) x[k] = _mm256_set1_pd(1.0 + k);
+  for (long i = 0; i < n; ++i)
+    for (int k = 0; k < 16; ++k) x[k] = _mm256_add_pd(_mm256_mul_pd(x[k], m), c);
+  double s = 0;
+  for (int k = 0; k < 16; ++k) s += _mm256_cvtsd_f64(x[k]);
+  return s;
+}
+#endif
+
+#ifdef __AVX512F__
+double avx512_addmul(long n) {
+  __m512d x[16], m = _mm512_set1_pd(0.999999), c = _mm512_set1_pd(1e-7);
+  for (int k = 0; k < 16; ++k) x[k] = _mm512_set1_pd(1.0 + k);
+  for (long i = 0; i < n; ++i)
+    for (int k = 0; k < 16; ++k) x[k] = _mm512_add_pd(_mm512_mul_pd(x[k], m), c);
+  double s = 0;
+  for (int k = 0; k < 16; ++k) s += _mm512_cvtsd_f64(x[k]);
+  return s;
+}
+double avx512_fma(long n) {
+  __m512d x[16], m = _mm512_set1_pd(0.999999), c = _mm512_set1_pd(1e-7);
+  for (int k = 0; k < 16; ++k) x[k] = _mm512_set1_pd(1.0 + k);
+  for (long i = 0; i < n; ++i)
+    for (int k = 0; k < 16; ++k) x[k] = _mm512_fmadd_pd(x[k], m, c);
+  double s = 0;
+  for (int k = 0; k < 16; ++k) s += _mm512_cvtsd_f64(x[k]);
+  return s;
+}
+#endif
+
+double scalar_div(long n) {
+  __m128d x[16], d = _mm_set_sd(1.0000001);
+  for (int k = 0; k < 16; ++k) x[k] = _mm_set_sd(1.0 + k);
+  for (long i = 0; i < n; ++i)
+    for (int k = 0; k < 16; ++k) x[k] = _mm_div_sd(x[k], d);
+  double s = 0;
+  for (int k = 0; k < 16; ++k) s += _mm_cvtsd_f64(x[k]);
+  return s;
+}
+
+double sse2_div(long n) {
+  __m128d x[16], d = _mm_set1_pd(1.0000001);
+  for (int k = 0; k < 16; ++k) x[k] = _mm_set1_pd(1.0 + k);
+  for (long i = 0; i < n; ++i)
+    for (int k = 0; k < 16; ++k) x[k] = _mm_div_pd(x[k], d);
+  double s = 0;
+  for (int k = 0; k < 16; ++k) s += _mm_cvtsd_f64(x[k]);
+  return s;
+}
+
+// exp on independent arguments in [-2, 2] (the range of the sigma-point
+// exponentials, see the roofline note): libm's scalar exp, and Eigen's SIMD
+// exp on a 32-vector.
+double libm_exp(long n) {
+  double acc = 0, x = -2.0;
+  for (long i = 0; i < n; ++i) {
+    for (int k = 0; k < 8; ++k) acc += std::exp(x + 0.5 * k);
+    x = x < 2.0 ? x + 1e-6 : -2.0;
+  }
+  return acc;
+}
+
+double eigen_exp(long n) {
+  Eigen::Array<double, 32, 1> v = Eigen::Array<double, 32, 1>::LinSpaced(-2.0, 2.0), acc;
+  acc.setZero();
+  for (long i = 0; i < n; ++i) {
+    acc += (v + 1e-9 * double(i & 7)).exp();
+  }
+  return acc.sum();
+}
+
+}  // namespace
+
+int main() {
+  std::printf("throughput (best of 5 runs, G per second; add+mul counts 2 flops):\n");
+  std::printf("  scalar add+mul (no FMA): %6.2f GFlop/s\n", rate(scalar_addmul, 32));
+  std::printf("  SSE2   add+mul (no FMA): %6.2f GFlop/s\n", rate(sse2_addmul, 64));
+#ifdef __AVX2__
+  std::printf("  AVX2   add+mul (no FMA): %6.2f GFlop/s\n", rate(avx2_addmul, 128));
+#endif
+#ifdef __AVX512F__
+  std::printf("  AVX512 add+mul (no FMA): %6.2f GFlop/s\n", rate(avx512_addmul, 256));
+  std::printf("  AVX512 FMA (peak)      : %6.2f GFlop/s\n", rate(avx512_fma, 256));
+#endif
+  std::printf("  scalar division        : %6.3f G/s\n", rate(scalar_div, 16));
+  std::printf("  SSE2 division (2 lanes): %6.3f G/s\n", rate(sse2_div, 32));
+  std::printf("  libm exp (scalar)      : %6.3f G/s\n", rate(libm_exp, 8));
+  std::printf("  Eigen SIMD exp         : %6.3f G/s\n", rate(eigen_exp, 32));
+  return 0;
+}
