@@ -10,6 +10,7 @@
 #
 #   bash bench/peer-cpp/run.sh            # 400 steps, ~4 s of timing per side
 #   STEPS=300 SECONDS_PER_SIDE=10 bash bench/peer-cpp/run.sh
+#   ROOFLINE=1 bash bench/peer-cpp/run.sh   # also the throughput of throughput.cpp
 #
 # Needs g++ (C++17) and Eigen 3 (Debian's libeigen3-dev, installed here with
 # apt-get when /usr/include/eigen3 is missing and we may). Honours
@@ -46,6 +47,14 @@ for scheme in ut-dua ekf-dua; do
         --controller "$scheme" --steps "$steps" --out "$out/trace-$scheme.json" --time "$(awk "BEGIN { print 2 * $seconds }")") \
         | tee "$out/dualctl-timing-$scheme.json"
 done
+
+# ROOFLINE=1: also this machine's floating-point throughput (throughput.cpp,
+# docs/perf/roofline.md).
+if [ "${ROOFLINE:-0}" = 1 ]; then
+    echo "== throughput"
+    "$cxx" -std=c++17 -O2 -march=native -I/usr/include/eigen3 -o "$out/throughput" "$here/throughput.cpp"
+    "$out/throughput"
+fi
 
 echo "== peer: check and timing"
 "$out/peer" --ut "$out/trace-ut-dua.json" --ut-timing "$out/dualctl-timing-ut-dua.json" \
