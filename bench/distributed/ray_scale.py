@@ -85,6 +85,8 @@ def main():
                         f"| {chunk} | {chunks} | {w:.2f} | {direct:.2f} | {per_chunk * 1e3:.1f} | "
                         f"{100 * per_chunk / (chunk * per_trial):.1f} % |"
                     )
+            # Throughput on `cpus` workers, chunks of 20.
+            rows.append((cpus, median_time(lambda: ray_run(n, 20), a.repeats)))
         finally:
             ray.shutdown()
     base = rows[0][1]
