@@ -255,7 +255,7 @@ typedef struct dualctl_config {
      */
     uint32_t neurons;
     /**
-     * `controller.period`: control period T (s), in (0, 1].
+     * `controller.period`: control period T (s).
      */
     double period;
     /**
@@ -315,7 +315,7 @@ typedef struct dualctl_config {
      */
     double z0_mean;
     /**
-     * `controller.q3_ratio`: the dual mode's Q₃ = q3_ratio Q₁, in [-1, 0].
+     * `controller.q3_ratio`: the dual mode's Q₃ = q3_ratio Q₁.
      */
     double q3_ratio;
     /**

@@ -234,7 +234,7 @@ pub struct dualctl_config {
     /// `controller.neurons`: hidden neurons L, one of 1, 2, 3, 4, 5, 6, 8,
     /// 10, 12, 16, 20 (N = 5 L + 2 parameters).
     pub neurons: u32,
-    /// `controller.period`: control period T (s), in (0, 1].
+    /// `controller.period`: control period T (s).
     pub period: f64,
     /// `controller.p0`: P₀ = p0 I.
     pub p0: f64,
@@ -264,7 +264,7 @@ pub struct dualctl_config {
     pub z0_variance: f64,
     /// `controller.z0_mean`: mean of ẑ₀'s entries.
     pub z0_mean: f64,
-    /// `controller.q3_ratio`: the dual mode's Q₃ = q3_ratio Q₁, in [-1, 0].
+    /// `controller.q3_ratio`: the dual mode's Q₃ = q3_ratio Q₁.
     pub q3_ratio: f64,
     /// `controller.torque_limit`: per-wheel torque limit (N m; 0 = none).
     pub torque_limit: f64,

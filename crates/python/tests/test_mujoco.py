@@ -215,3 +215,11 @@ def test_scenario_files_parse_and_round_trip():
         assert dualctl.Scenario.from_toml_str(s.to_toml()) == s
     # A scenario without [mujoco] does not write one (CLI outputs unchanged).
     assert "[mujoco]" not in dualctl.Scenario.default().to_toml()
+
+
+def test_plant_refuses_a_period_of_no_whole_steps():
+    # The study layer's rule and message (Scenario.check_mujoco_period).
+    s = dualctl.Scenario.default()
+    with pytest.raises(dualctl.ConfigError, match=r"^mujoco.timestep = 0.001: must be a whole fraction"):
+        MujocoPlant(s.robot(), s.mujoco, period=0.0036)
+    assert MujocoPlant(s.robot(), s.mujoco, period=0.005).nstep == 5

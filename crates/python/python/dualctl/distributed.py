@@ -226,8 +226,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         "set in --scenario or with --set KEY=VALUE (e.g. --set controller.period=0.02).",
     )
     m.add_argument("--scenario", metavar="FILE", help="scenario file (TOML)")
-    m.add_argument("--trials", type=int, metavar="N", help="number of trials [default: 500]")
-    m.add_argument("--seed", type=int, help="master seed of the trials [default: 0]")
+    m.add_argument("--trials", type=int, metavar="N", help="number of trials [default: the scenario's montecarlo.trials]")
+    m.add_argument("--seed", type=int, help="master seed of the trials [default: the scenario's simulation.seed]")
     m.add_argument(
         "--set", action="append", default=[], metavar="KEY=VALUE", help="a scenario key (repeatable)"
     )

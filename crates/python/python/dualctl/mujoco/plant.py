@@ -66,14 +66,15 @@ class MujocoPlant:
         self.xml = neurobot_xml(
             robot, m, payload=payload, torque_limit=torque_limit, coulomb=coulomb
         )
+        self.period = float(period)
+        # The period must be a whole number of MuJoCo steps: the study
+        # layer's rule and message (ConfigError, a ValueError), not a copy.
+        dualctl.Scenario.from_dict({"mujoco": m}).with_values(
+            {"controller.period": self.period}
+        ).check_mujoco_period()
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
-        self.period = float(period)
         self.nstep = int(round(self.period / self.model.opt.timestep))
-        if self.nstep < 1 or abs(self.nstep * self.model.opt.timestep - self.period) > 1e-9 * self.period:
-            raise ValueError(
-                f"period = {period}: must be a whole number of MuJoCo steps ({self.model.opt.timestep} s)"
-            )
         self.torque_limit = torque_limit
         self.counts_per_rev = counts_per_rev
         self.odometry = m["pose"] == "odometry"
