@@ -16,6 +16,6 @@ fi
 "$root/.venv/bin/pip" install -q "$root/crates/python"
 mkdir -p "$here/out"
 echo "== machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1)"
-(cd "$root" && cargo bench -q -p dualctl-sim --bench export_trace -- \
+(cd "$root" && cargo bench -q -p dualctl-bench --bench export_trace -- \
     --controller ut-dua --steps "${STEPS:-400}" --out "$here/out/trace-ut-dua.json" > /dev/null)
 "$py" "$here/bench.py" --trace "$here/out/trace-ut-dua.json" "$@"
