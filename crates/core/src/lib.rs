@@ -118,5 +118,5 @@ pub use estimator::{
 pub use kinematic::{KinematicController, KinematicGains};
 pub use law::{DualLaw, Mode, PredictiveMoments};
 pub use mlp::Mlp;
-pub use robot::{Friction, Robot, RobotParams};
+pub use robot::{Dynamics, Friction, Robot, RobotParams};
 pub use safety::{FaultCounters, SafetyConfig};

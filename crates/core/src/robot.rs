@@ -248,11 +248,13 @@ impl RobotParams {
     /// The Coriolis/centripetal term `V̄(ν) = m_c d r³/(4b²) [ν_rν_l − ν_l², ν_rν_l − ν_r²]ᵀ`.
     #[must_use]
     pub fn coriolis(&self, nu: &Wheels) -> Wheels {
-        let k = self.m_c * self.d * self.r * self.r * self.r / (4.0 * self.b * self.b);
-        Wheels::new(
-            k * (nu[0] * nu[1] - nu[1] * nu[1]),
-            k * (nu[0] * nu[1] - nu[0] * nu[0]),
-        )
+        coriolis_term(self.coriolis_coefficient(), nu)
+    }
+
+    /// The coefficient `m_c d r³/(4b²)` of [`coriolis`](Self::coriolis).
+    #[must_use]
+    pub fn coriolis_coefficient(&self) -> f64 {
+        self.m_c * self.d * self.r * self.r * self.r / (4.0 * self.b * self.b)
     }
 
     /// The kinematic matrix `S(q)` of (1) (5 × 2), with the corrected first row.
@@ -323,10 +325,7 @@ impl RobotParams {
     /// `ω = r(ν_r − ν_l)/(2b)`.
     #[must_use]
     pub fn body_velocity(&self, nu: &Wheels) -> (f64, f64) {
-        (
-            0.5 * self.r * (nu[0] + nu[1]),
-            0.5 * self.r * (nu[0] - nu[1]) / self.b,
-        )
+        body_velocity(0.5 * self.r, self.b, nu)
     }
 
     /// Wheel speeds from body velocities, the inverse of
@@ -343,6 +342,23 @@ impl RobotParams {
         let (v, w) = self.body_velocity(nu);
         Pose::new(v * cos(pose[2]), v * sin(pose[2]), w)
     }
+}
+
+/// `V̄(ν)` of (5) with its coefficient `k = m_c d r³/(4b²)` given: the one
+/// formula behind [`RobotParams::coriolis`] and [`Dynamics::coriolis`].
+#[inline]
+fn coriolis_term(k: f64, nu: &Wheels) -> Wheels {
+    Wheels::new(
+        k * (nu[0] * nu[1] - nu[1] * nu[1]),
+        k * (nu[0] * nu[1] - nu[0] * nu[0]),
+    )
+}
+
+/// `(v, ω)` of (1) with `half_r = r/2` given: the one formula behind
+/// [`RobotParams::body_velocity`] and [`Dynamics::pose_rate`].
+#[inline]
+fn body_velocity(half_r: f64, b: f64, nu: &Wheels) -> (f64, f64) {
+    (half_r * (nu[0] + nu[1]), half_r * (nu[0] - nu[1]) / b)
 }
 
 impl Default for RobotParams {
@@ -439,10 +455,20 @@ impl Robot {
     }
 
     /// Wheel acceleration from (5): `ν̇ = M̄⁻¹ (τ − V̄(ν) − F̄(ν))`.
+    ///
+    /// This recomputes `M̄⁻¹` on every call; a loop that evaluates (5) many
+    /// times for one robot should use [`dynamics`](Self::dynamics) once and
+    /// [`Dynamics::wheel_acceleration`] (bit-identical).
     #[must_use]
     pub fn wheel_acceleration(&self, nu: &Wheels, tau: &Wheels) -> Wheels {
-        self.params.mass_matrix_inverse()
-            * (tau - self.params.coriolis(nu) - self.friction.torque(nu))
+        self.dynamics().wheel_acceleration(nu, tau)
+    }
+
+    /// The robot's right-hand side of (1) and (5) with the coefficients
+    /// precomputed ([`Dynamics`]).
+    #[must_use]
+    pub fn dynamics(&self) -> Dynamics {
+        Dynamics::new(self)
     }
 
     /// `f(ν) = −T M̄⁻¹ (V̄(ν) + F̄(ν))` of (7).
@@ -468,6 +494,81 @@ impl Robot {
     #[must_use]
     pub fn kinetic_energy(&self, nu: &Wheels) -> f64 {
         0.5 * nu.dot(&(self.params.mass_matrix() * nu))
+    }
+}
+
+/// The continuous-time model (1)+(5) of one [`Robot`] with its
+/// state-independent coefficients computed once: `r/2` and `b` of the
+/// kinematics (1), `M̄⁻¹` and the Coriolis coefficient `m_c d r³/(4b²)` of
+/// the dynamics (5), and the friction `F_c`.
+///
+/// [`pose_rate`](Self::pose_rate) and
+/// [`wheel_acceleration`](Self::wheel_acceleration) are bit-identical to
+/// [`RobotParams::pose_rate`] and [`Robot::wheel_acceleration`]: every
+/// coefficient is computed by the same expression, and every operation on
+/// the state is the same, in the same order (tested). They save the
+/// divisions of `M̄⁻¹` and of the Coriolis coefficient, and one argument
+/// reduction (`libm::sincos` in place of `sin` and `cos`, which return the
+/// same bits; tested), on each evaluation.
+///
+/// A plain value (`Copy`, no allocation); rebuild it when the robot changes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dynamics {
+    /// `r/2` (m).
+    half_r: f64,
+    /// `b` (m).
+    b: f64,
+    /// `M̄⁻¹` ([`RobotParams::mass_matrix_inverse`]).
+    mass_inverse: Mat2,
+    /// `m_c d r³/(4b²)` ([`RobotParams::coriolis_coefficient`]).
+    coriolis: f64,
+    /// `F_c`.
+    friction: Friction,
+}
+
+impl Dynamics {
+    /// The coefficients of `robot`.
+    #[must_use]
+    pub fn new(robot: &Robot) -> Self {
+        let p = &robot.params;
+        Self {
+            half_r: 0.5 * p.r,
+            b: p.b,
+            mass_inverse: p.mass_matrix_inverse(),
+            coriolis: p.coriolis_coefficient(),
+            friction: robot.friction,
+        }
+    }
+
+    /// `M̄⁻¹`.
+    #[must_use]
+    pub fn mass_matrix_inverse(&self) -> &Mat2 {
+        &self.mass_inverse
+    }
+
+    /// `V̄(ν)` of (5), as [`RobotParams::coriolis`].
+    #[must_use]
+    #[inline]
+    pub fn coriolis(&self, nu: &Wheels) -> Wheels {
+        coriolis_term(self.coriolis, nu)
+    }
+
+    /// Pose rate `ṗ = [v cos φ, v sin φ, ω]` of (1) at heading `phi`, as
+    /// [`RobotParams::pose_rate`].
+    #[must_use]
+    #[inline]
+    pub fn pose_rate(&self, phi: f64, nu: &Wheels) -> Pose {
+        let (v, w) = body_velocity(self.half_r, self.b, nu);
+        let (s, c) = libm::sincos(phi);
+        Pose::new(v * c, v * s, w)
+    }
+
+    /// Wheel acceleration `ν̇ = M̄⁻¹ (τ − V̄(ν) − F̄(ν))` of (5), as
+    /// [`Robot::wheel_acceleration`].
+    #[must_use]
+    #[inline]
+    pub fn wheel_acceleration(&self, nu: &Wheels, tau: &Wheels) -> Wheels {
+        self.mass_inverse * (tau - self.coriolis(nu) - self.friction.torque(nu))
     }
 }
 
@@ -530,6 +631,157 @@ mod tests {
             let p = loaded(5.0, off);
             let nu = Wheels::new(nr, nl);
             prop_assert!(nu.dot(&p.coriolis(&nu)).abs() < 1e-12 * (1.0 + nu.norm_squared() * nu.norm()));
+        }
+    }
+
+    /// `libm::sincos(x)` returns the bits of `(libm::sin(x), libm::cos(x))`
+    /// ([`Dynamics::pose_rate`] relies on it). By the source of libm 0.2:
+    /// the same `rem_pio2`, `k_sin`, `k_cos` and quadrant table; below
+    /// `|x| < 2^-27 √2` `(x, 1)`; between that and `2^-26`, where `sin`
+    /// returns `x` and `sincos` `k_sin(x, 0, 0)`, the correction `x³/6` is
+    /// below half an ulp of `x`, so both are `x`.
+    fn assert_sincos_bits(x: f64) {
+        let (s, c) = libm::sincos(x);
+        assert_eq!(
+            (s.to_bits(), c.to_bits()),
+            (libm::sin(x).to_bits(), libm::cos(x).to_bits()),
+            "x = {x:e} ({:#018x})",
+            x.to_bits()
+        );
+    }
+
+    /// `x` and its neighbours within `ulps` representable values.
+    fn around(x: f64, ulps: u64, mut f: impl FnMut(f64)) {
+        let b = x.to_bits();
+        for d in 0..=ulps {
+            f(f64::from_bits(b.wrapping_add(d)));
+            f(f64::from_bits(b.wrapping_sub(d)));
+        }
+    }
+
+    #[test]
+    fn sincos_is_bitwise_sin_and_cos_at_the_edges() {
+        for x in [
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            f64::EPSILON,
+            1e6,
+            -1e6,
+        ] {
+            assert_sincos_bits(x);
+        }
+        // Subnormals and every binade below 2^-26, both signs.
+        around(f64::from_bits(1), 1000, assert_sincos_bits);
+        for e in 26..=1074 {
+            let x = libm::ldexp(1.0, -e);
+            around(x, 64, assert_sincos_bits);
+            around(-x, 64, assert_sincos_bits);
+        }
+        // The branch thresholds of sin, cos and sincos (high words
+        // 0x3e46a09e = 2^-27 √2, 0x3e500000 = 2^-26, 0x3fe921fb ≈ π/4,
+        // 0x7ff00000 = inf), crossed from below and above.
+        for hi in [
+            0x3e46_a09e_u64,
+            0x3e50_0000,
+            0x3fe9_21fb,
+            0x3fe9_21fc,
+            0x7fef_ffff,
+        ] {
+            for sign in [0, 1u64 << 63] {
+                let x = f64::from_bits(sign | hi << 32);
+                around(x, 4096, assert_sincos_bits);
+                around(
+                    f64::from_bits(sign | hi << 32 | 0xffff_ffff),
+                    4096,
+                    assert_sincos_bits,
+                );
+            }
+        }
+        // Multiples of π/4 (every quadrant and octant boundary of the
+        // reduction) up to |x| ≈ 1.6e6, and beyond where rem_pio2 switches
+        // to its large-argument path (|x| ≥ 2^20 π/2).
+        for k in -20_000..=20_000 {
+            let x = f64::from(k) * core::f64::consts::FRAC_PI_4;
+            around(x, 8, assert_sincos_bits);
+        }
+        for k in 0..2000 {
+            let x = 1e6 * libm::pow(1.01, f64::from(k));
+            around(x, 2, assert_sincos_bits);
+            around(-x, 2, assert_sincos_bits);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+
+        #[test]
+        fn sincos_is_bitwise_sin_and_cos_on_any_bits(bits in any::<u64>()) {
+            assert_sincos_bits(f64::from_bits(bits));
+        }
+
+        #[test]
+        fn sincos_is_bitwise_sin_and_cos_up_to_1e6(x in -1e6f64..1e6) {
+            assert_sincos_bits(x);
+        }
+
+        #[test]
+        fn sincos_is_bitwise_sin_and_cos_near_zero(x in -1e-7f64..1e-7) {
+            assert_sincos_bits(x);
+        }
+    }
+
+    proptest! {
+        /// [`Dynamics`] gives the bits of the formulas of (1) and (5)
+        /// evaluated as they were before it existed (written out here),
+        /// for heavy loads, any friction and wheel speeds up to the
+        /// divergence threshold.
+        #[test]
+        fn dynamics_is_bitwise_the_direct_formulas(
+            mass in 0.0f64..50.0, off in -0.5f64..0.5, fr in 0.0f64..1.0, fl in 0.0f64..1.0,
+            phi in -1e4f64..1e4, nr in -2500.0f64..2500.0, nl in -2500.0f64..2500.0,
+            tr in -50.0f64..50.0, tl in -50.0f64..50.0,
+        ) {
+            let robot = Robot { params: loaded(mass, off), friction: Friction::new(fr, fl).unwrap() };
+            let p = &robot.params;
+            let (nu, tau) = (Wheels::new(nr, nl), Wheels::new(tr, tl));
+            // The pose rate (1) and ν̇ of (5) as written before `Dynamics`.
+            let v = 0.5 * p.r * (nu[0] + nu[1]);
+            let w = 0.5 * p.r * (nu[0] - nu[1]) / p.b;
+            let pose_rate = Pose::new(v * cos(phi), v * sin(phi), w);
+            let m = p.mass_matrix();
+            let (a, c) = (m[(0, 0)], m[(0, 1)]);
+            let det = a * a - c * c;
+            let m_inv = Mat2::new(a / det, -c / det, -c / det, a / det);
+            let k = p.m_c * p.d * p.r * p.r * p.r / (4.0 * p.b * p.b);
+            let coriolis = Wheels::new(
+                k * (nu[0] * nu[1] - nu[1] * nu[1]),
+                k * (nu[0] * nu[1] - nu[0] * nu[0]),
+            );
+            let friction = Wheels::new(fr * nu[0], fl * nu[1]);
+            let acc = m_inv * (tau - coriolis - friction);
+
+            let same = |a: &[f64], b: &[f64]| {
+                a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+            };
+            let d = robot.dynamics();
+            let rate = d.pose_rate(phi, &nu);
+            prop_assert!(same(rate.as_slice(), pose_rate.as_slice()), "{rate} vs {pose_rate}");
+            let rate = p.pose_rate(&Pose::new(1.0, 2.0, phi), &nu);
+            prop_assert!(same(rate.as_slice(), pose_rate.as_slice()), "{rate} vs {pose_rate}");
+            let a = d.wheel_acceleration(&nu, &tau);
+            prop_assert!(same(a.as_slice(), acc.as_slice()), "{a} vs {acc}");
+            let a = robot.wheel_acceleration(&nu, &tau);
+            prop_assert!(same(a.as_slice(), acc.as_slice()), "{a} vs {acc}");
+            let v = p.coriolis(&nu);
+            prop_assert!(same(v.as_slice(), coriolis.as_slice()), "{v} vs {coriolis}");
+            prop_assert!(same(d.mass_matrix_inverse().as_slice(), m_inv.as_slice()));
         }
     }
 

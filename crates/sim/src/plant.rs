@@ -23,7 +23,7 @@
 //! a bound on the Jacobian's spectral radius, so that `h λ ≤ 0.2`.
 
 use dualctl_core::math::{wrap_angle, Pose, Wheels};
-use dualctl_core::Robot;
+use dualctl_core::{Dynamics, Robot};
 
 /// Wheel speed beyond which a run counts as diverged (rad/s).
 pub const MAX_WHEEL_SPEED: f64 = 2000.0;
@@ -76,11 +76,15 @@ impl Default for Integrator {
 
 type State5 = nalgebra::Vector5<f64>;
 
-fn rate(robot: &Robot, s: &State5, tau: &Wheels) -> State5 {
+/// The right-hand side of (1)+(5) at `s`: bit-identical to
+/// [`RobotParams::pose_rate`](dualctl_core::RobotParams::pose_rate) and
+/// [`Robot::wheel_acceleration`] (see [`Dynamics`]), with the robot's
+/// coefficients computed once per period instead of once per evaluation.
+#[inline]
+fn rate(dynamics: &Dynamics, s: &State5, tau: &Wheels) -> State5 {
     let nu = Wheels::new(s[3], s[4]);
-    let pose = Pose::new(s[0], s[1], s[2]);
-    let pr = robot.params.pose_rate(&pose, &nu);
-    let acc = robot.wheel_acceleration(&nu, tau);
+    let pr = dynamics.pose_rate(s[2], &nu);
+    let acc = dynamics.wheel_acceleration(&nu, tau);
     State5::new(pr[0], pr[1], pr[2], acc[0], acc[1])
 }
 
@@ -110,6 +114,8 @@ impl Integrator {
             .max(1)
             .max(Self::stiffness_steps(robot, state, dt));
         let h = dt / n as f64;
+        let (half_h, sixth_h) = (0.5 * h, h / 6.0);
+        let dynamics = robot.dynamics();
         let mut s = State5::new(
             state.pose[0],
             state.pose[1],
@@ -118,11 +124,11 @@ impl Integrator {
             state.nu[1],
         );
         for _ in 0..n {
-            let k1 = rate(robot, &s, tau);
-            let k2 = rate(robot, &(s + k1 * (0.5 * h)), tau);
-            let k3 = rate(robot, &(s + k2 * (0.5 * h)), tau);
-            let k4 = rate(robot, &(s + k3 * h), tau);
-            s += (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
+            let k1 = rate(&dynamics, &s, tau);
+            let k2 = rate(&dynamics, &(s + k1 * half_h), tau);
+            let k3 = rate(&dynamics, &(s + k2 * half_h), tau);
+            let k4 = rate(&dynamics, &(s + k3 * h), tau);
+            s += (k1 + (k2 + k3) * 2.0 + k4) * sixth_h;
         }
         PlantState {
             pose: Pose::new(s[0], s[1], wrap_angle(s[2])),
@@ -185,6 +191,66 @@ mod tests {
             err_rk4 < 1e-6 * err_euler,
             "RK4 {err_rk4} vs Euler {err_euler}"
         );
+    }
+
+    /// The period as integrated before [`Dynamics`]: each evaluation of
+    /// the right-hand side through `RobotParams::pose_rate` and
+    /// `Robot::wheel_acceleration`, every step size recomputed in place.
+    fn advance_direct(robot: &Robot, state: &PlantState, tau: &Wheels, dt: f64) -> PlantState {
+        let rate = |s: &State5| {
+            let nu = Wheels::new(s[3], s[4]);
+            let pr = robot.params.pose_rate(&Pose::new(s[0], s[1], s[2]), &nu);
+            let acc = robot.wheel_acceleration(&nu, tau);
+            State5::new(pr[0], pr[1], pr[2], acc[0], acc[1])
+        };
+        let n = 10usize.max(Integrator::stiffness_steps(robot, state, dt));
+        let h = dt / n as f64;
+        let mut s = State5::new(
+            state.pose[0],
+            state.pose[1],
+            state.pose[2],
+            state.nu[0],
+            state.nu[1],
+        );
+        for _ in 0..n {
+            let k1 = rate(&s);
+            let k2 = rate(&(s + k1 * (0.5 * h)));
+            let k3 = rate(&(s + k2 * (0.5 * h)));
+            let k4 = rate(&(s + k3 * h));
+            s += (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
+        }
+        PlantState {
+            pose: Pose::new(s[0], s[1], wrap_angle(s[2])),
+            nu: Wheels::new(s[3], s[4]),
+        }
+    }
+
+    proptest::proptest! {
+        /// `advance` gives the bits of the direct integration, from rest to
+        /// the stiff states where the step count is raised (|ν| up to the
+        /// divergence threshold).
+        #[test]
+        fn advance_is_bitwise_the_direct_integration(
+            mass in 0.0f64..10.0, off in -0.5f64..0.5, fr in 0.001f64..0.5, fl in 0.001f64..0.5,
+            x in -50.0f64..50.0, y in -50.0f64..50.0, phi in -3.2f64..3.2,
+            nr in -2000.0f64..2000.0, nl in -2000.0f64..2000.0, scale in 0u32..4,
+            tr in -20.0f64..20.0, tl in -20.0f64..20.0, dt in 0.001f64..0.1,
+        ) {
+            let robot = Robot {
+                params: RobotParams::neurobot().with_point_load(mass, off).unwrap(),
+                friction: Friction::new(fr, fl).unwrap(),
+            };
+            // Wheel speeds spread over decades: ≤ 2, 20, 200 and 2000 rad/s.
+            let f = 10f64.powi(scale as i32 - 3);
+            let state = PlantState { pose: Pose::new(x, y, phi), nu: Wheels::new(nr * f, nl * f) };
+            let tau = Wheels::new(tr, tl);
+            let got = Integrator::default().advance(&robot, &state, &tau, dt);
+            let want = advance_direct(&robot, &state, &tau, dt);
+            let bits = |s: &PlantState| {
+                [s.pose[0], s.pose[1], s.pose[2], s.nu[0], s.nu[1]].map(f64::to_bits)
+            };
+            proptest::prop_assert_eq!(bits(&got), bits(&want), "{:?} vs {:?}", got, want);
+        }
     }
 
     #[test]
