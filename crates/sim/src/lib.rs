@@ -40,5 +40,5 @@ pub use run::{
     simulate, simulate_observed, simulate_with, NoiseMode, SimConfig, SimResult, StepRecord,
 };
 pub use session::{Delivered, Hook, IdealPlant, Plant, RealisticLoop, Session};
-pub use trajectory::{Trajectory, TrajectoryKind};
+pub use trajectory::{SampledReference, Trajectory, TrajectoryKind};
 pub use trial::{TrialParams, TrialRanges, TrialSetup};

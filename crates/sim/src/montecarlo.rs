@@ -14,7 +14,7 @@
 
 use crate::controllers::{AnyController, ControllerKind, ControllerSettings};
 use crate::run::{simulate, SimConfig};
-use crate::trajectory::Trajectory;
+use crate::trajectory::{SampledReference, Trajectory};
 use crate::trial::{TrialParams, TrialRanges, TrialSetup};
 
 /// The header of `costs.csv`.
@@ -130,10 +130,12 @@ fn trial_rows<const L: usize, const N: usize>(
         &study.trajectory,
         &study.sim,
     )?;
+    // The eight runs read the reference at the same instants: sample it once.
+    let reference = SampledReference::new(&study.trajectory, t.sim.period, t.sim.duration)?;
     let mut rows = Vec::with_capacity(8);
     for kind in ControllerKind::ALL {
         let mut c = AnyController::<L, N>::build(kind, &study.settings, &t.robot, t.z0)?;
-        let r = simulate(&t.robot, &mut c, &study.trajectory, &t.sim)?;
+        let r = simulate(&t.robot, &mut c, &reference, &t.sim)?;
         rows.push(CostRow {
             trial: index,
             controller: kind,

@@ -456,9 +456,159 @@ impl ReferenceTrajectory for Trajectory {
     }
 }
 
+/// A reference sampled in advance at the instants a run on the closed-loop
+/// driver ([`Session`](crate::Session)) reads it: `t = kT` and `t = kT + T`
+/// for `k = 0..=k_end`, the two sums as the driver forms them. Runs that
+/// share a reference and a period (the eight controllers of a Monte Carlo
+/// trial) then sample it once instead of once each.
+///
+/// [`sample`](ReferenceTrajectory::sample) returns the stored sample when
+/// `t` has the bits of a stored instant, and otherwise samples the
+/// reference itself: since a reference is a function of `t`, results are
+/// bit-identical to running on the reference directly (tested).
+pub struct SampledReference<'a> {
+    reference: &'a dyn ReferenceTrajectory,
+    period: f64,
+    /// `[(kT, p_r(kT)), (kT + T, p_r(kT + T))]` for `k = 0..=k_end`.
+    samples: Vec<[(f64, RefSample); 2]>,
+}
+
+impl<'a> SampledReference<'a> {
+    /// `reference` sampled for a run of `duration` seconds at period
+    /// `period` (`k_end = round(duration / T)`); a bad period or duration
+    /// is the error of [`step_count`](crate::session::step_count).
+    pub fn new(
+        reference: &'a dyn ReferenceTrajectory,
+        period: f64,
+        duration: f64,
+    ) -> Result<Self, dualctl_core::ConfigError> {
+        let steps = crate::session::step_count(period, duration)?;
+        let samples = (0..=steps)
+            .map(|k| {
+                let t = k as f64 * period;
+                let next = t + period;
+                [(t, reference.sample(t)), (next, reference.sample(next))]
+            })
+            .collect();
+        Ok(Self {
+            reference,
+            period,
+            samples,
+        })
+    }
+
+    fn stored(&self, t: f64) -> Option<RefSample> {
+        let j = (t / self.period).round();
+        if !(j >= 0.0 && j <= self.samples.len() as f64) {
+            return None;
+        }
+        let j = j as usize;
+        let now = self.samples.get(j).map(|s| s[0]);
+        let next = j
+            .checked_sub(1)
+            .and_then(|i| self.samples.get(i))
+            .map(|s| s[1]);
+        [now, next]
+            .into_iter()
+            .flatten()
+            .find(|(ts, _)| ts.to_bits() == t.to_bits())
+            .map(|(_, sample)| sample)
+    }
+}
+
+impl ReferenceTrajectory for SampledReference<'_> {
+    fn sample(&self, t: f64) -> RefSample {
+        self.stored(t).unwrap_or_else(|| self.reference.sample(t))
+    }
+
+    fn duration(&self) -> f64 {
+        self.reference.duration()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A reference that counts its samples.
+    struct Counted<'a>(&'a Trajectory, core::cell::Cell<usize>);
+
+    impl ReferenceTrajectory for Counted<'_> {
+        fn sample(&self, t: f64) -> RefSample {
+            self.1.set(self.1.get() + 1);
+            self.0.sample(t)
+        }
+        fn duration(&self) -> f64 {
+            self.0.duration()
+        }
+    }
+
+    /// A pre-sampled reference returns the reference's own bits everywhere,
+    /// and a run on it never samples the reference again and gives the
+    /// same result as a run on the reference.
+    #[test]
+    fn sampled_reference_is_the_reference() {
+        use crate::{simulate, AnyController, ControllerKind, ControllerSettings, SimConfig};
+        let bits = |s: RefSample| [s.pose[0], s.pose[1], s.pose[2], s.v, s.omega].map(f64::to_bits);
+        for kind in TrajectoryKind::BUILTIN {
+            let tr = Trajectory::builtin(kind).with_duration(4.0);
+            // 0.05 and 0.03 both have instants where kT + T ≠ (k + 1)T.
+            for period in [0.05, 0.03, 0.1] {
+                let sampled = SampledReference::new(&tr, period, tr.duration()).unwrap();
+                assert!(
+                    sampled
+                        .samples
+                        .iter()
+                        .enumerate()
+                        .any(|(k, s)| { s[1].0 != (k + 1) as f64 * period })
+                        || period == 0.1
+                );
+                for k in 0..=(tr.duration() / period).round() as usize + 1 {
+                    let t = k as f64 * period;
+                    for t in [t, t + period, t + 0.4 * period, -t, t * (1.0 + 1e-15)] {
+                        assert_eq!(
+                            bits(sampled.sample(t)),
+                            bits(tr.sample(t)),
+                            "{kind} t = {t}"
+                        );
+                    }
+                }
+                for t in [f64::NAN, f64::INFINITY, -1.0, 1e9] {
+                    assert_eq!(
+                        bits(sampled.sample(t)),
+                        bits(tr.sample(t)),
+                        "{kind} t = {t}"
+                    );
+                }
+            }
+        }
+        let tr = Trajectory::builtin(TrajectoryKind::Demanding).with_duration(3.0);
+        let counted = Counted(&tr, core::cell::Cell::new(0));
+        let sim = SimConfig {
+            duration: 3.0,
+            ..SimConfig::default()
+        };
+        let sampled = SampledReference::new(&counted, sim.period, sim.duration).unwrap();
+        let robot = dualctl_core::Robot::nominal();
+        let settings = ControllerSettings::default();
+        for kind in [ControllerKind::UtDua, ControllerKind::Ntna] {
+            let build = || {
+                AnyController::<5, 27>::build(kind, &settings, &robot, settings.prior_draw(7))
+                    .unwrap()
+            };
+            let before = counted.1.get();
+            let on_sampled = simulate(&robot, &mut build(), &sampled, &sim).unwrap();
+            assert_eq!(
+                counted.1.get(),
+                before,
+                "{kind}: the run sampled the reference"
+            );
+            let direct = simulate(&robot, &mut build(), &tr, &sim).unwrap();
+            assert_eq!(on_sampled.cost.to_bits(), direct.cost.to_bits());
+            assert_eq!(on_sampled.records, direct.records);
+        }
+        assert!(SampledReference::new(&tr, 0.0, 3.0).is_err());
+    }
 
     /// Every trajectory is kinematically consistent: the pose derivative by
     /// central differences equals (v cos φ, v sin φ, ω).
