@@ -6,8 +6,9 @@
 //! - `estimator/<ukf|ekf>/...`: `ParameterEstimator::update` and
 //!   `ParameterEstimator::moments` alone;
 //! - `parts/*`: the Cholesky factorisation of a 27 × 27 `P` (nalgebra's
-//!   and the UKF's own `cholesky_lower`), the 95 `libm::exp` of one
-//!   sigma-point pass and one evaluation of the network,
+//!   and the UKF's own `cholesky_lower`), the 95 exponentials of one
+//!   sigma-point pass (`libm::exp` and `vexp::exp_in_place`, which the UKF
+//!   uses) and one evaluation of the network,
 //!   for the breakdown of the UKF's cost;
 //! - `plant/advance`: the RK4 plant over one period.
 //!
@@ -141,6 +142,15 @@ where
                     acc += libm::exp(a);
                 }
                 black_box(acc)
+            })
+        });
+        // The same 95 arguments through the vectorisable exp the UKF uses.
+        let mut buf = [0.0; 95];
+        parts.bench_function("vexp_95", |b| {
+            b.iter(|| {
+                buf.copy_from_slice(black_box(&args));
+                dualctl_core::vexp::exp_in_place(&mut buf);
+                black_box(buf.iter().sum::<f64>())
             })
         });
         let z = *mid.estimate();

@@ -104,6 +104,7 @@ pub mod mlp;
 pub mod robot;
 pub mod safety;
 pub mod tracking;
+pub mod vexp;
 
 pub use adaptive::{AdaptiveController, AdaptiveDynamics, EkfController, UtController};
 pub use computed_torque::ComputedTorque;
