@@ -50,11 +50,13 @@ pub fn wrap_angle(a: f64) -> f64 {
     w
 }
 
-/// The logistic sigmoid `1 / (1 + e^{−u})` of Definition III.2.
+/// The logistic sigmoid `1 / (1 + e^{−u})` of Definition III.2, with the
+/// exponential of [`crate::vexp`] (the one `exp` of every network
+/// evaluation: the MLP, the EKF, the UKF's sigma points).
 #[inline]
 #[must_use]
 pub fn sigmoid(u: f64) -> f64 {
-    1.0 / (1.0 + libm::exp(-u))
+    1.0 / (1.0 + crate::vexp::exp(-u))
 }
 
 /// `sin` from libm.

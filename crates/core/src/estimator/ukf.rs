@@ -210,8 +210,11 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
     /// activations need the single exponential `e^{δ_ij}`:
     /// `φ_i^± = 1 / (1 + E_i e^{∓δ_ij})`. Since `√P` is lower triangular,
     /// `δ_ij = 0` exactly for the neurons whose rows precede column `j`, and
-    /// for the two `g` columns; those need no exponential and give `φ_i`
-    /// unchanged (95 exponentials at `L = 5` besides the centre's 5). (Should
+    /// for the two `g` columns; those give `e^0 = 1` exactly and `φ_i`
+    /// unchanged (95 nontrivial exponentials at `L = 5` besides the
+    /// centre's 5; all are [`crate::vexp::exp`], the vectorised batch form
+    /// over the 27 directions of a neuron, which costs less than the 95
+    /// scalar calls of `libm::exp` it replaced). (Should
     /// a product overflow, the sigmoid is evaluated directly.) The pass is
     /// laid out over the sigma directions (structure of arrays) so that the
     /// divisions and sums vectorise; every `f̃` value is the per-point
@@ -233,7 +236,7 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
         for i in 0..L {
             let s = Mlp::<L, N>::s_index(i);
             u[i] = z[s] * x[0] + z[s + 1] * x[1] + z[s + 2] * x[2];
-            e[i] = libm::exp(-u[i]);
+            e[i] = crate::vexp::exp(-u[i]);
             phi[i] = 1.0 / (1.0 + e[i]);
             f0[0] += phi[i] * z[Mlp::<L, N>::w_index(0, i)];
             f0[1] += phi[i] * z[Mlp::<L, N>::w_index(1, i)];
@@ -254,15 +257,14 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
             }
         }
         // Per neuron, in order (each sum over i keeps the order of the
-        // per-point evaluation): e^{δ_ij} (1 exactly where δ_ij = 0, which
-        // gives φ_i^± = φ_i bit for bit), then φ_i^± and the sums.
+        // per-point evaluation): e^{δ_ij} for all directions at once (the
+        // vectorised exp; it gives exactly 1 where δ_ij = ±0, so that
+        // φ_i^± = φ_i bit for bit there), then φ_i^± and the sums.
         let (mut fp, mut fm) = ([[0.0; N]; 2], [[0.0; N]; 2]);
-        let mut ed = [1.0; N];
         let (mut pp, mut pm) = ([0.0; N], [0.0; N]);
         for i in 0..L {
-            for (d, &v) in ed.iter_mut().zip(&du[i]) {
-                *d = if v == 0.0 { 1.0 } else { libm::exp(v) };
-            }
+            let mut ed = du[i];
+            crate::vexp::exp_in_place(&mut ed);
             let ei = e[i];
             let mut finite = true;
             for ((a, b), &d) in pp.iter_mut().zip(pm.iter_mut()).zip(&ed) {
