@@ -14,7 +14,7 @@ fn main() -> std::io::Result<()> {
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     for (lo, hi) in [
         (-745.0, 710.0),
-        (-50.0, 50.0),
+        (-64.0, 64.0),
         (-2.0, 2.0),
         (-745.13, -708.4),
     ] {

@@ -37,21 +37,26 @@
 //!
 //! **Accuracy.** Against `libm::exp` (fdlibm's algorithm, documented below
 //! 1 ulp of the exact value), measured by the tests of this module over
-//! 10⁶ seeded uniform points each of `[−745, 710]`, `[−50, 50]` and
+//! 10⁶ seeded uniform points each of `[−745, 710]`, `[−64, 64]` and
 //! `[−2, 2]`, 2 · 10⁵ of `[−745.13, −708.4]` (subnormal results, in ulps of
 //! the subnormal spacing) and the edge cases: **at most 1 ulp apart**
 //! (the measured maximum; 9.4–10 % of the normal results differ from
 //! `libm`'s, 0.2 % of the subnormal ones). Against the exact value (40-digit
 //! `mpmath`, 10⁵ seeded points of each of those ranges,
 //! `cargo run --release -p dualctl-core --example vexp_points | python3
-//! scripts/vexp_accuracy.py`): max error **0.535 ulp** on `[−50, 50]`
-//! (0.532 on `[−2, 2]`), 0.75 ulp for subnormal results, 0.6 % of the normal
+//! scripts/vexp_accuracy.py`): max error **0.532 ulp** on `[−64, 64]` and
+//! on `[−2, 2]`, 0.75 ulp for subnormal results, 0.6 % of the normal
 //! results not correctly rounded; `libm::exp` measured the same way: max
-//! 0.87 ulp, 10 % not correctly rounded (it returns `e` 1 ulp high, this
-//! `exp` the correctly rounded `e`). So the differences to `libm` are
+//! 0.82–0.84 ulp, 10 % not correctly rounded (it returns `e` 1 ulp high,
+//! this `exp` the correctly rounded `e`). So the differences to `libm` are
 //! mostly `libm`'s rounding. `e^x` overflows to `+∞` for
 //! `x > 709.782712893384` and is `0` for `x < −745.1332191019412`, as in
 //! `libm`, up to the last ulp of the threshold.
+//!
+//! **The range that occurs.** In the 40-s UT-DUA run of trial 0 of the
+//! default Monte Carlo study (demanding trajectory, 800 steps), the
+//! arguments were `|δ_ij| ≤ 37.96` (sigma directions) and `|u_i| ≤ 60.35`
+//! (centre pre-activations): inside `[−64, 64]`.
 //!
 //! The UKF's sigma-point pass uses it for its 95 exponentials of the
 //! sigma directions and the 5 of the centre, and [`crate::math::sigmoid`]
@@ -125,7 +130,7 @@ const T_LO: [f64; 64] = [
 ];
 
 /// `e^x` (see the [module documentation](self) for the method and its
-/// accuracy: within 0.54 ulp of the exact value on `[−50, 50]`, within
+/// accuracy: within 0.54 ulp of the exact value on `[−64, 64]`, within
 /// 1 ulp of `libm::exp` everywhere, `exp(±0) = 1` exactly, `+∞` for
 /// `x > 709.78…`, `0` for `x < −745.13…`, NaN for NaN).
 #[inline(always)]
@@ -219,7 +224,7 @@ mod tests {
 
     #[test]
     fn within_one_ulp_of_libm_where_the_sigma_points_are() {
-        let (worst, differ) = max_ulps_uniform(20, -50.0, 50.0, 1_000_000);
+        let (worst, differ) = max_ulps_uniform(20, -64.0, 64.0, 1_000_000);
         assert!(worst <= 1 && differ < 150_000, "{worst} {differ}");
 
         let (worst, differ) = max_ulps_uniform(21, -2.0, 2.0, 1_000_000);
