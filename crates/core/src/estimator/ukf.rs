@@ -213,8 +213,7 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
     /// for the two `g` columns; those give `e^0 = 1` exactly and `φ_i`
     /// unchanged (95 nontrivial exponentials at `L = 5` besides the
     /// centre's 5; all are [`crate::vexp::exp`], the vectorised batch form
-    /// over the 27 directions of a neuron, which costs less than the 95
-    /// scalar calls of `libm::exp` it replaced). (Should
+    /// over the directions where `δ_ij` can be nonzero). (Should
     /// a product overflow, the sigmoid is evaluated directly.) The pass is
     /// laid out over the sigma directions (structure of arrays) so that the
     /// divisions and sums vectorise; every `f̃` value is the per-point
@@ -263,8 +262,15 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
         let (mut fp, mut fm) = ([[0.0; N]; 2], [[0.0; N]; 2]);
         let (mut pp, mut pm) = ([0.0; N], [0.0; N]);
         for i in 0..L {
-            let mut ed = du[i];
-            crate::vexp::exp_in_place(&mut ed);
+            // δ_ij = 0 exactly for j > s + 2 (√P is lower triangular, its
+            // rows s..s+3 of those columns are zero): e^0 = 1 there, and
+            // the exponentials of the first s + 3 directions in one batch
+            // (the same bits as the batch over all N, which gives exactly 1
+            // at δ = ±0).
+            let nz = Mlp::<L, N>::s_index(i) + 3;
+            let mut ed = [1.0; N];
+            ed[..nz].copy_from_slice(&du[i][..nz]);
+            crate::vexp::exp_in_place(&mut ed[..nz]);
             let ei = e[i];
             let mut finite = true;
             for ((a, b), &d) in pp.iter_mut().zip(pm.iter_mut()).zip(&ed) {
