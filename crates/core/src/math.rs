@@ -78,11 +78,28 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     libm::atan2(y, x)
 }
 
-/// `sqrt` from libm.
+/// The correctly rounded square root (IEEE 754 requires `sqrt` to be
+/// correctly rounded, so this is the same value on every platform, with or
+/// without `std`, and equal to `libm::sqrt` for every input: tested).
+///
+/// With the `std` feature this is `f64::sqrt`, which the compiler emits in
+/// the instruction set of the build (`sqrtsd`, or `vsqrtsd` in a
+/// `-C target-cpu=native` build); without it, `libm::sqrt`. `libm::sqrt` on
+/// x86-64 is an inline legacy-SSE `sqrtsd` that the compiler cannot
+/// re-encode: in an AVX build every call pays an SSE/AVX transition, which
+/// made the UKF's Cholesky factorisation 4–5× slower in a
+/// `target-cpu=native` build (measured, issue 19; `docs/perf/roofline.md`).
 #[inline]
 #[must_use]
 pub fn sqrt(a: f64) -> f64 {
-    libm::sqrt(a)
+    #[cfg(feature = "std")]
+    {
+        a.sqrt()
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        libm::sqrt(a)
+    }
 }
 
 /// Whether every entry of a matrix or vector is finite.
@@ -149,6 +166,40 @@ pub fn solve_sym2(h: &Mat2, b: &Vec2) -> Option<(Vec2, bool)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `sqrt` is `libm::sqrt` bit for bit: special values, subnormals, and
+    /// 10⁶ arbitrary bit patterns (every exponent and sign).
+    #[test]
+    fn sqrt_is_libm_sqrt_bit_for_bit() {
+        let special = [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 3.0,
+            f64::from_bits(1),
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -1.0,
+            2.0,
+            1e-300,
+        ];
+        let mut s = 0x9e37_79b9_7f4a_7c15_u64;
+        let patterns = (0..1_000_000).map(|_| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            f64::from_bits(s)
+        });
+        for x in special.into_iter().chain(patterns) {
+            let (a, b) = (sqrt(x), libm::sqrt(x));
+            assert!(
+                a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                "sqrt({x:e}): {a:e} vs {b:e}"
+            );
+        }
+        assert!(sqrt(f64::NAN).is_nan());
+    }
     use proptest::prelude::*;
 
     #[test]
@@ -174,7 +225,7 @@ mod tests {
         #[test]
         fn solve_sym2_is_minimiser(a in 0.01f64..10.0, d in 0.01f64..10.0, s in -0.99f64..0.99,
                                    b0 in -5.0f64..5.0, b1 in -5.0f64..5.0) {
-            let c = s * libm::sqrt(a * d);
+            let c = s * sqrt(a * d);
             let h = Mat2::new(a, c, c, d);
             let b = Vec2::new(b0, b1);
             let (x, _) = solve_sym2(&h, &b).unwrap();
@@ -258,7 +309,7 @@ pub fn cholesky_lower<const N: usize>(a: &SMatrix<f64, N, N>, l: &mut SMatrix<f6
         if !(pivot > 0.0 && pivot.is_finite()) {
             return false;
         }
-        let d = libm::sqrt(pivot);
+        let d = sqrt(pivot);
         col_k[k] = d;
         let inv = 1.0 / d;
         for v in &mut col_k[k + 1..] {
@@ -307,7 +358,7 @@ mod cholesky_tests {
             if !(pivot > 0.0 && pivot.is_finite()) {
                 return false;
             }
-            let d = libm::sqrt(pivot);
+            let d = sqrt(pivot);
             l[(j, j)] = d;
             let inv = 1.0 / d;
             for i in j + 1..N {

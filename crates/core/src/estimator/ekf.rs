@@ -63,12 +63,19 @@ impl<const L: usize, const N: usize> EkfPredictor<L, N> {
     }
 }
 
-/// `P ← sym(P − K Hᵀ) + Q_ρ` with `H = P∇ᵀ` (`N × 2`), `sym(A) = (A + Aᵀ)/2`
-/// off the diagonal: `P − K Hᵀ` column by column in place (without forming
-/// `K Hᵀ`; each entry `p − (k_r0 h_c0 + k_r1 h_c1)`, as nalgebra's product),
-/// then [`symmetrise_add`]; bit-identical to `P −= K Hᵀ` followed by
-/// `symmetrise_add` (tested).
-fn downdate_symmetrise<const N: usize>(
+/// `P ← P − K Hᵀ + Q_ρ` with `H = P∇ᵀ` (`N × 2`) on the lower triangle,
+/// mirrored to the upper one.
+///
+/// `K Hᵀ = H S⁻¹ Hᵀ` is symmetric, so the update keeps `P` symmetric in
+/// exact arithmetic; in floating point the two triangles of `P − K Hᵀ`
+/// differ by rounding. The lower triangle is formed column by column in
+/// place (contiguous, two entries per SSE2 instruction; each entry
+/// `p_ij − (k_i0 h_j0 + k_i1 h_j1)`, as nalgebra's product forms it) and
+/// copied to the upper one, so `P` stays exactly symmetric, as the UKF's
+/// update does. (Until issue 19 the full product was formed and the two
+/// triangles averaged, `sym(A) = (A + Aᵀ)/2`: twice the multiply–adds and a
+/// second pass; the two differ by rounding only, tested.)
+fn downdate_lower<const N: usize>(
     p: &mut ParamCov<N>,
     k: &SMatrix<f64, N, 2>,
     h: &SMatrix<f64, N, 2>,
@@ -76,12 +83,20 @@ fn downdate_symmetrise<const N: usize>(
 ) {
     let (k0, k1) = k.as_slice().split_at(N);
     let (h0, h1) = h.as_slice().split_at(N);
-    for (pc, (&a, &b)) in p.as_mut_slice().chunks_exact_mut(N).zip(h0.iter().zip(h1)) {
-        for ((v, &x0), &x1) in pc.iter_mut().zip(k0).zip(k1) {
+    let s = p.as_mut_slice();
+    for j in 0..N {
+        let (a, b) = (h0[j], h1[j]);
+        let col = &mut s[j * N + j..(j + 1) * N];
+        for ((v, &x0), &x1) in col.iter_mut().zip(&k0[j..]).zip(&k1[j..]) {
             *v -= x0 * a + x1 * b;
         }
+        col[0] += q;
     }
-    symmetrise_add(p, q);
+    for j in 0..N {
+        for i in j + 1..N {
+            s[i * N + j] = s[j * N + i];
+        }
+    }
 }
 
 impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N> {
@@ -96,12 +111,12 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N
         self.invalidate();
         Mlp::<L, N>::set_gamma_columns(&mut jac, tau_prev);
         let innovation = y - (f + Mlp::<L, N>::g(&self.state.z) * tau_prev);
-        let pht: SMatrix<f64, N, 2> = self.state.p * jac.transpose();
+        let pht: SMatrix<f64, N, 2> = &self.state.p * jac.transpose();
         let mut s = jac * pht;
         self.state.add_measurement_noise(&mut s);
         self.state
             .correct(innovation, &s, &pht, gate, |p, k, q_rho| {
-                downdate_symmetrise(p, k, &pht, q_rho);
+                downdate_lower(p, k, &pht, q_rho);
             })
     }
 
@@ -154,20 +169,29 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
-        /// Bit for bit `P −= K Hᵀ` then `symmetrise_add`.
+        /// Exactly symmetric, and `sym(P − K Hᵀ) + q I` (the previous
+        /// update) up to rounding, for `K = H S⁻¹` as the filter forms it
+        /// from a symmetric `P`.
         #[test]
-        fn fused_downdate_is_bit_identical(v in proptest::collection::vec(-1.0f64..1.0, 27 * 27 + 4 * 27),
-                                           q in 0.0f64..1e-6) {
-            let p0 = ParamCov::<27>::from_column_slice(&v[..27 * 27]);
-            let k = SMatrix::<f64, 27, 2>::from_column_slice(&v[27 * 27..27 * 29]);
-            let h = SMatrix::<f64, 27, 2>::from_column_slice(&v[27 * 29..]);
+        fn lower_downdate_is_the_symmetrised_update_to_rounding(
+            v in proptest::collection::vec(-1.0f64..1.0, 27 * 27 + 2 * 27),
+            q in 0.0f64..1e-6, r in 1e-4f64..1.0) {
+            let b = ParamCov::<27>::from_column_slice(&v[..27 * 27]);
+            let p0 = b * b.transpose() + ParamCov::<27>::identity();
+            let jac = SMatrix::<f64, 2, 27>::from_column_slice(&v[27 * 27..]);
+            let h = p0 * jac.transpose();
+            let s = jac * h + Mat2::identity() * r;
+            let k = h * crate::estimator::spd_inverse2(&s).unwrap();
             let mut reference = p0;
             reference -= k * h.transpose();
             symmetrise_add(&mut reference, q);
-            let mut fused = p0;
-            downdate_symmetrise(&mut fused, &k, &h, q);
-            let bits = |m: &ParamCov<27>| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            prop_assert_eq!(bits(&fused), bits(&reference));
+            let mut lower = p0;
+            downdate_lower(&mut lower, &k, &h, q);
+            prop_assert_eq!(lower, lower.transpose());
+            let scale = p0.amax();
+            for (a, b) in lower.iter().zip(reference.iter()) {
+                prop_assert!((a - b).abs() <= 64.0 * f64::EPSILON * scale, "{a} vs {b}");
+            }
         }
     }
 }
