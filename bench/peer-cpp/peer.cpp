@@ -24,7 +24,7 @@
 //   * the law (25)-(26): N_GG = sum W D_G^T Q4 D_G, n_Gf = sum W D_G^T Q4 D_f.
 // EKF-DUA (Algorithm III.1 and Definition III.9): f and its Jacobian (cached
 // between the law at k and the update at k + 1 in the same way), P h^T,
-// S, K, P <- P - K (P h^T)^T symmetrised + Q_rho, kappa and N of (18).
+// S, K, P <- P - K (P h^T)^T + Q_rho, kappa and N of (18).
 //
 // Usage:
 //   peer --ut TRACE_UT.json --ut-timing OURS_UT.json
@@ -417,10 +417,13 @@ struct EkfPeer {
     s.diagonal().array() += r_eps;
     const NxN2 k = pht * inverse2(s);
     z.noalias() += k * innov;
+    // P <- P - K (P h^T)^T + Q_rho, dense, as the UKF peer's update: the
+    // fastest of the variants tried (issue 19, median per step at load 4.5:
+    // this 0.66 us; the lower triangle mirrored, as dualctl, 0.73 (dense
+    // product) or 0.93 (Eigen's triangularView); the two triangles averaged,
+    // this peer until issue 19, 0.85). P then stays symmetric only up to
+    // rounding; the step-by-step check passes with every variant.
     p.noalias() -= k * pht.transpose();
-    // symmetrise and add Q_rho
-    Mat sym = 0.5 * (p + p.transpose());
-    p = sym;
     p.diagonal().array() += q_rho;
   }
 
