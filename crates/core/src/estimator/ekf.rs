@@ -1,9 +1,7 @@
 //! The EKF parameter predictor, Algorithm III.1, and the moments of the
 //! EKF-based law (Lemma III.2, Definition III.9).
 
-use super::{
-    symmetrise_add, EstimatorConfig, FilterState, Gate, ParameterEstimator, UpdateOutcome,
-};
+use super::{EstimatorConfig, FilterState, Gate, ParameterEstimator, UpdateOutcome};
 use crate::error::ConfigError;
 use crate::law::PredictiveMoments;
 use crate::math::{Jacobian, Mat2, NetInput, ParamCov, ParamVec, Vec2, Wheels};
@@ -21,7 +19,8 @@ use nalgebra::SMatrix;
 /// ```
 ///
 /// `P_{k+1}` is formed as `P − (P∇ᵀ) S⁻¹ (P∇ᵀ)ᵀ`, which equals (16) and is
-/// symmetric by construction; it is then explicitly symmetrised.
+/// symmetric by construction; its lower triangle is formed and mirrored, so
+/// it is exactly symmetric in floating point too (see `downdate_lower`).
 ///
 /// # Reference
 /// Bugeja & Fabri, Algorithm III.1; Maybeck (1979) for the EKF.
@@ -111,7 +110,9 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N
         self.invalidate();
         Mlp::<L, N>::set_gamma_columns(&mut jac, tau_prev);
         let innovation = y - (f + Mlp::<L, N>::g(&self.state.z) * tau_prev);
-        let pht: SMatrix<f64, N, 2> = &self.state.p * jac.transpose();
+        // `mul_to` reads P in place (`P * ∇ᵀ` by value copied its 5.8 kB).
+        let mut pht = SMatrix::<f64, N, 2>::zeros();
+        self.state.p.mul_to(&jac.transpose(), &mut pht);
         let mut s = jac * pht;
         self.state.add_measurement_noise(&mut s);
         self.state
@@ -166,6 +167,7 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::estimator::symmetrise_add;
     use proptest::prelude::*;
 
     proptest! {
