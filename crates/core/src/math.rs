@@ -269,14 +269,12 @@ mod tests {
 /// then scale by `1 / l_kk`), so the factor is bit-identical to it (tested
 /// against that algorithm); only the memory traffic differs.
 pub fn cholesky_lower<const N: usize>(a: &SMatrix<f64, N, N>, l: &mut SMatrix<f64, N, N>) -> bool {
+    // Copy `A` in one pass and zero the strict upper triangle (column-major:
+    // element (i, j) at j * N + i); only the lower triangle is read below.
+    l.copy_from(a);
     let s = l.as_mut_slice();
-    let src = a.as_slice();
-    // Copy the lower triangle (column-major: element (i, j) at j * N + i).
-    for j in 0..N {
-        for i in 0..j {
-            s[j * N + i] = 0.0;
-        }
-        s[j * N + j..(j + 1) * N].copy_from_slice(&src[j * N + j..(j + 1) * N]);
+    for j in 1..N {
+        s[j * N..j * N + j].fill(0.0);
     }
     let mut row_k = [0.0; N];
     for k in 0..N {

@@ -273,14 +273,20 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
             crate::vexp::exp_in_place(&mut ed[..nz]);
             let ei = e[i];
             let mut finite = true;
-            for ((a, b), &d) in pp.iter_mut().zip(pm.iter_mut()).zip(&ed) {
+            for ((a, b), &d) in pp[..nz].iter_mut().zip(pm[..nz].iter_mut()).zip(&ed[..nz]) {
                 let (ep, em) = (ei / d, ei * d);
                 finite &= ep.is_finite() & em.is_finite();
                 *a = 1.0 / (1.0 + ep);
                 *b = 1.0 / (1.0 + em);
             }
+            // Where δ_ij = 0 the activations are φ_i itself: `1 / (1 + E_i / 1)`
+            // and `1 / (1 + E_i · 1)` are `1 / (1 + E_i)` bit for bit, and so
+            // is the direct sigmoid of the fallback below, `σ(u_i ± 0)`; no
+            // divisions (270 of the 405 of a step at L = 5).
+            pp[nz..].fill(phi[i]);
+            pm[nz..].fill(phi[i]);
             if !finite {
-                for j in 0..N {
+                for j in 0..nz {
                     let (ep, em) = (ei / ed[j], ei * ed[j]);
                     if !(ep.is_finite() && em.is_finite()) {
                         pp[j] = crate::math::sigmoid(u[i] + du[i][j]);
