@@ -91,11 +91,7 @@ fn downdate_lower<const N: usize>(
         }
         col[0] += q;
     }
-    for j in 0..N {
-        for i in j + 1..N {
-            s[i * N + j] = s[j * N + i];
-        }
-    }
+    super::mirror_lower(s, N);
 }
 
 impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N> {
@@ -169,6 +165,23 @@ mod tests {
     use super::*;
     use crate::estimator::symmetrise_add;
     use proptest::prelude::*;
+
+    /// The blocked mirror equals the entry-by-entry copy, for odd and even
+    /// sizes (the lower triangle and diagonal untouched).
+    #[test]
+    fn mirror_lower_copies_every_lower_entry() {
+        for n in [1usize, 2, 5, 6, 27] {
+            let mut s: Vec<f64> = (0..n * n).map(|k| k as f64 + 0.5).collect();
+            let mut reference = s.clone();
+            for j in 0..n {
+                for i in j + 1..n {
+                    reference[i * n + j] = reference[j * n + i];
+                }
+            }
+            crate::estimator::mirror_lower(&mut s, n);
+            assert_eq!(s, reference, "n = {n}");
+        }
+    }
 
     proptest! {
         /// Exactly symmetric, and `sym(P − K Hᵀ) + q I` (the previous

@@ -415,6 +415,34 @@ pub(crate) fn symmetrise_add<const N: usize>(p: &mut ParamCov<N>, q: f64) {
     }
 }
 
+/// Copies the strict lower triangle of the column-major `n × n` matrix `s`
+/// to its upper one, on 2 × 2 blocks (two contiguous entries of two
+/// columns are read and written transposed) and the diagonal blocks'
+/// single entries.
+#[inline]
+pub(crate) fn mirror_lower(s: &mut [f64], n: usize) {
+    let mut j = 0;
+    while j + 1 < n {
+        // The diagonal block's one off-diagonal entry.
+        s[(j + 1) * n + j] = s[j * n + j + 1];
+        let mut i = j + 2;
+        while i + 1 < n {
+            let (a, b) = (s[j * n + i], s[j * n + i + 1]);
+            let (c, d) = (s[(j + 1) * n + i], s[(j + 1) * n + i + 1]);
+            s[i * n + j] = a;
+            s[i * n + j + 1] = c;
+            s[(i + 1) * n + j] = b;
+            s[(i + 1) * n + j + 1] = d;
+            i += 2;
+        }
+        if i < n {
+            s[i * n + j] = s[j * n + i];
+            s[i * n + j + 1] = s[(j + 1) * n + i];
+        }
+        j += 2;
+    }
+}
+
 /// Inverse of a 2 × 2 symmetric positive-definite matrix, or `None`.
 pub(crate) fn spd_inverse2(s: &nalgebra::Matrix2<f64>) -> Option<nalgebra::Matrix2<f64>> {
     let a = s[(0, 0)];

@@ -423,11 +423,7 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for UkfPredictor<L, N
                     *v = *v - (x0 * a + x1 * b) + 0.0;
                 }
             }
-            for col in 0..N {
-                for row in col + 1..N {
-                    ps[row * N + col] = ps[col * N + row];
-                }
-            }
+            super::mirror_lower(ps, N);
         })
     }
 
