@@ -91,7 +91,7 @@ fn downdate_lower<const N: usize>(
         }
         col[0] += q;
     }
-    super::mirror_lower(s, N);
+    super::mirror_lower(p);
 }
 
 impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N> {
@@ -170,17 +170,22 @@ mod tests {
     /// sizes (the lower triangle and diagonal untouched).
     #[test]
     fn mirror_lower_copies_every_lower_entry() {
-        for n in [1usize, 2, 5, 6, 27] {
-            let mut s: Vec<f64> = (0..n * n).map(|k| k as f64 + 0.5).collect();
-            let mut reference = s.clone();
-            for j in 0..n {
-                for i in j + 1..n {
-                    reference[i * n + j] = reference[j * n + i];
+        fn check<const N: usize>() {
+            let mut p = ParamCov::<N>::from_fn(|i, j| (j * N + i) as f64 + 0.5);
+            let mut reference = p;
+            for j in 0..N {
+                for i in j + 1..N {
+                    reference[(j, i)] = reference[(i, j)];
                 }
             }
-            crate::estimator::mirror_lower(&mut s, n);
-            assert_eq!(s, reference, "n = {n}");
+            crate::estimator::mirror_lower(&mut p);
+            assert_eq!(p, reference, "N = {N}");
         }
+        check::<1>();
+        check::<2>();
+        check::<5>();
+        check::<6>();
+        check::<27>();
     }
 
     proptest! {

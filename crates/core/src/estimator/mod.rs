@@ -415,12 +415,14 @@ pub(crate) fn symmetrise_add<const N: usize>(p: &mut ParamCov<N>, q: f64) {
     }
 }
 
-/// Copies the strict lower triangle of the column-major `n × n` matrix `s`
+/// Copies the strict lower triangle of the column-major `N × N` matrix `p`
 /// to its upper one, on 2 × 2 blocks (two contiguous entries of two
 /// columns are read and written transposed) and the diagonal blocks'
 /// single entries.
 #[inline]
-pub(crate) fn mirror_lower(s: &mut [f64], n: usize) {
+pub(crate) fn mirror_lower<const N: usize>(p: &mut ParamCov<N>) {
+    let n = N;
+    let s = p.as_mut_slice();
     let mut j = 0;
     while j + 1 < n {
         // The diagonal block's one off-diagonal entry.

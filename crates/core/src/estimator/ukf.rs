@@ -423,7 +423,7 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for UkfPredictor<L, N
                     *v = *v - (x0 * a + x1 * b) + 0.0;
                 }
             }
-            super::mirror_lower(ps, N);
+            super::mirror_lower(p);
         })
     }
 
