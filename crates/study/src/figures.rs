@@ -117,17 +117,64 @@ pub fn path_panel(title: &str, runs: &[(&str, &[StepRecord])]) -> LinePanel {
     p
 }
 
+/// Panels whose data spans differ by more than this factor keep their own y
+/// scales in [`share_y`]: on the larger one's scale the smaller would be
+/// drawn flat (a lost run beside settled ones, e.g. Fig. 9 (c′) when one
+/// controller of a scheme does not recover from the reset).
+pub const SHARE_Y_MAX_RATIO: f64 = 20.0;
+
 /// Gives every panel of `panels` the same y extent, the union of their data's
-/// (so that the columns of one row compare at a glance).
-pub fn share_y(panels: &mut [LinePanel]) {
-    let union = panels
+/// (so that the columns of one row compare at a glance), unless their data
+/// spans differ by more than [`SHARE_Y_MAX_RATIO`]: then each keeps its own
+/// scale and its title says so (" (own y scale)"). Returns whether the
+/// extent was shared.
+pub fn share_y(panels: &mut [LinePanel]) -> bool {
+    let extents: Vec<(f64, f64)> = panels.iter().filter_map(LinePanel::data_y_extent).collect();
+    let Some(union) = extents
         .iter()
-        .filter_map(LinePanel::data_y_extent)
-        .reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)));
-    if let Some((lo, hi)) = union {
+        .copied()
+        .reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)))
+    else {
+        return false;
+    };
+    let spans = extents.iter().map(|(lo, hi)| hi - lo).filter(|s| *s > 0.0);
+    let (min_span, max_span) =
+        spans.fold((f64::INFINITY, 0.0_f64), |(a, b), s| (a.min(s), b.max(s)));
+    if max_span > SHARE_Y_MAX_RATIO * min_span {
         for p in panels {
-            p.y_range = Some((lo, hi));
+            p.title.push_str(" (own y scale)");
         }
+        return false;
+    }
+    for p in panels {
+        p.y_range = Some(union);
+    }
+    true
+}
+
+#[cfg(test)]
+mod share_y_tests {
+    use super::*;
+
+    fn panel(hi: f64) -> LinePanel {
+        LinePanel::new("p", "t [s]", "y")
+            .with_series(Series::line("s", vec![(0.0, 0.0), (1.0, hi)]))
+    }
+
+    #[test]
+    fn comparable_panels_share_the_union_and_disparate_ones_keep_their_own() {
+        let mut row = vec![panel(1.0), panel(3.0)];
+        assert!(share_y(&mut row));
+        assert_eq!(row[0].y_range, Some((0.0, 3.0)));
+        assert_eq!(row[1].y_range, Some((0.0, 3.0)));
+        let mut row = vec![panel(1.0), panel(1.0 + SHARE_Y_MAX_RATIO)];
+        assert!(!share_y(&mut row));
+        assert_eq!(row[0].y_range, None);
+        assert!(row[1].title.ends_with("(own y scale)"));
+        // A flat panel (all zero) does not prevent sharing.
+        let mut row = vec![panel(0.0), panel(5.0)];
+        assert!(share_y(&mut row));
+        assert_eq!(row[0].y_range, Some((0.0, 5.0)));
     }
 }
 
