@@ -152,32 +152,6 @@ pub fn share_y(panels: &mut [LinePanel]) -> bool {
     true
 }
 
-#[cfg(test)]
-mod share_y_tests {
-    use super::*;
-
-    fn panel(hi: f64) -> LinePanel {
-        LinePanel::new("p", "t [s]", "y")
-            .with_series(Series::line("s", vec![(0.0, 0.0), (1.0, hi)]))
-    }
-
-    #[test]
-    fn comparable_panels_share_the_union_and_disparate_ones_keep_their_own() {
-        let mut row = vec![panel(1.0), panel(3.0)];
-        assert!(share_y(&mut row));
-        assert_eq!(row[0].y_range, Some((0.0, 3.0)));
-        assert_eq!(row[1].y_range, Some((0.0, 3.0)));
-        let mut row = vec![panel(1.0), panel(1.0 + SHARE_Y_MAX_RATIO)];
-        assert!(!share_y(&mut row));
-        assert_eq!(row[0].y_range, None);
-        assert!(row[1].title.ends_with("(own y scale)"));
-        // A flat panel (all zero) does not prevent sharing.
-        let mut row = vec![panel(0.0), panel(5.0)];
-        assert!(share_y(&mut row));
-        assert_eq!(row[0].y_range, Some((0.0, 5.0)));
-    }
-}
-
 /// Every text of a figure a reader sees as a label: the title, and each
 /// panel's title, axis labels, series names, marker and line labels.
 #[must_use]
@@ -251,4 +225,30 @@ pub fn errors_figure(name: &str, recs: &[StepRecord], faults: &[dualctl_sim::Fau
         f = f.with_panel(signal_panel(s.0, s, &[(name, recs, None)]).with_vlines_for(faults));
     }
     f
+}
+
+#[cfg(test)]
+mod share_y_tests {
+    use super::*;
+
+    fn panel(hi: f64) -> LinePanel {
+        LinePanel::new("p", "t [s]", "y")
+            .with_series(Series::line("s", vec![(0.0, 0.0), (1.0, hi)]))
+    }
+
+    #[test]
+    fn comparable_panels_share_the_union_and_disparate_ones_keep_their_own() {
+        let mut row = vec![panel(1.0), panel(3.0)];
+        assert!(share_y(&mut row));
+        assert_eq!(row[0].y_range, Some((0.0, 3.0)));
+        assert_eq!(row[1].y_range, Some((0.0, 3.0)));
+        let mut row = vec![panel(1.0), panel(1.0 + SHARE_Y_MAX_RATIO)];
+        assert!(!share_y(&mut row));
+        assert_eq!(row[0].y_range, None);
+        assert!(row[1].title.ends_with("(own y scale)"));
+        // A flat panel (all zero) does not prevent sharing.
+        let mut row = vec![panel(0.0), panel(5.0)];
+        assert!(share_y(&mut row));
+        assert_eq!(row[0].y_range, Some((0.0, 5.0)));
+    }
 }
