@@ -557,8 +557,9 @@ fn a_spike_beyond_the_bound_is_still_rejected() {
 /// rounding (issue 4): since issue 19's rounding-level changes (the
 /// vectorised `exp`, the EKF's lower-triangle update) EKF-DUA seed 16
 /// diverges 1.1 s after the reset with its relearning ungated, which it did
-/// not before; the fault bench's storm counts of EKF-DUA went from 4 to 3
-/// (moderate) and 17 to 16 (extreme) of 20 with the same changes.
+/// not before. Across the fault bench's storms the divergences went from 18
+/// to 21 (moderate) and 98 to 103 (extreme) of 120 runs with the same
+/// changes, each cell by at most two of 20 (EKF-DUA's: 4 to 3, 15 to 16).
 #[test]
 fn a_reset_after_a_plant_change_relearns_ungated() {
     let mut diverged = Vec::new();
