@@ -339,9 +339,18 @@ impl RobotParams {
     /// Pose rate `ṗ` from (1).
     #[must_use]
     pub fn pose_rate(&self, pose: &Pose, nu: &Wheels) -> Pose {
-        let (v, w) = self.body_velocity(nu);
-        Pose::new(v * cos(pose[2]), v * sin(pose[2]), w)
+        pose_rate(0.5 * self.r, self.b, pose[2], nu)
     }
+}
+
+/// `ṗ = [v cos φ, v sin φ, ω]` of (1) with `half_r = r/2` given: the one
+/// formula behind [`RobotParams::pose_rate`] and [`Dynamics::pose_rate`]
+/// (`libm::sincos`, one argument reduction; the bits of `sin` and `cos`).
+#[inline]
+fn pose_rate(half_r: f64, b: f64, phi: f64, nu: &Wheels) -> Pose {
+    let (v, w) = body_velocity(half_r, b, nu);
+    let (s, c) = libm::sincos(phi);
+    Pose::new(v * c, v * s, w)
 }
 
 /// `V̄(ν)` of (5) with its coefficient `k = m_c d r³/(4b²)` given: the one
@@ -558,9 +567,7 @@ impl Dynamics {
     #[must_use]
     #[inline]
     pub fn pose_rate(&self, phi: f64, nu: &Wheels) -> Pose {
-        let (v, w) = body_velocity(self.half_r, self.b, nu);
-        let (s, c) = libm::sincos(phi);
-        Pose::new(v * c, v * s, w)
+        pose_rate(self.half_r, self.b, phi, nu)
     }
 
     /// Wheel acceleration `ν̇ = M̄⁻¹ (τ − V̄(ν) − F̄(ν))` of (5), as

@@ -98,7 +98,7 @@ impl Integrator {
         if !nu_max.is_finite() {
             return 1;
         }
-        let kv = (p.m_c * p.d * p.r.powi(3) / (4.0 * p.b * p.b)).abs();
+        let kv = p.coriolis_coefficient().abs();
         let m = p.mass_matrix();
         let lambda_min = m[(0, 0)] - m[(0, 1)].abs();
         let f_max = robot.friction.right.max(robot.friction.left);
