@@ -131,15 +131,26 @@ pub fn name(v: impl std::fmt::Display) -> Value {
     Value::String(v.to_string())
 }
 
+/// The text of scenario file `p`, read with its size cap
+/// ([`dualctl_study::read`]); every error is bad input (exit 2).
+pub fn read_scenario(p: &Path) -> Result<String, CliError> {
+    dualctl_study::read::read_text(p, dualctl_study::read::SETTINGS_CAP, "scenario file").map_err(
+        |e| match e {
+            dualctl_study::StudyError::Io { source, .. } => {
+                CliError::Usage(format!("cannot read scenario '{}': {source}", p.display()))
+            }
+            e => CliError::Usage(e.to_string()),
+        },
+    )
+}
+
 /// Reads the scenario file (or the defaults), validates it alone (errors
 /// located in the file), applies `overrides` and validates again (an error
 /// on a key set by a flag names the flag).
 pub fn load(scenario: Option<&Path>, overrides: &Overrides) -> Result<Scenario, CliError> {
     let (sc, text) = match scenario {
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| {
-                CliError::Usage(format!("cannot read scenario '{}': {e}", p.display()))
-            })?;
+            let text = read_scenario(p)?;
             (load_scenario(p, &text)?, Some(text))
         }
         None => (Scenario::default(), None),

@@ -1,5 +1,6 @@
 //! `dualctl compare`: one trial of the eight controllers and the paper's Fig. 5.
 
+use crate::out::{out, outln};
 use crate::args::{apply, floats, load_overrides, parse_pair, parse_triple, RunArgs};
 use crate::error::CliError;
 use clap::Args;
@@ -58,11 +59,11 @@ pub fn run(a: &CompareArgs) -> Result<(), CliError> {
         &dir,
     )?;
     let r = &plan.scenario.robot;
-    println!(
+    outln!(
         "Fig. 5 trial (seed {}): load {:.3} kg at {:+.3} m, friction ({:.3}, {:.3})",
         plan.sim.seed, r.load_mass, r.load_offset, r.friction[0], r.friction[1]
-    );
-    print!("{}", c.table_text());
-    println!("wrote {}", dir.display());
+    )?;
+    out!("{}", c.table_text())?;
+    outln!("wrote {}", dir.display())?;
     Ok(())
 }

@@ -12,14 +12,21 @@ pub enum CliError {
     /// A failure after the input was accepted (I/O, plotting).
     #[error("{0}")]
     Runtime(String),
+    /// Standard output is a pipe whose reader has gone (`dualctl … |
+    /// head`): the command ends quietly (see [`crate::out`]).
+    #[error("standard output closed")]
+    BrokenPipe,
 }
 
 impl CliError {
-    /// The process exit code: 2 for bad input, 1 otherwise.
+    /// The process exit code: 2 for bad input, 1 for a failure, and for a
+    /// closed standard output 141 (128 + `SIGPIPE`, a shell's status of a
+    /// process killed by the signal, as `ls | head` leaves it).
     pub fn exit_code(&self) -> u8 {
         match self {
             CliError::Usage(_) => 2,
             CliError::Runtime(_) => 1,
+            CliError::BrokenPipe => 141,
         }
     }
 }
@@ -75,6 +82,14 @@ impl From<StudyError> for CliError {
                     } => format!(
                         "--resume: '{}' belongs to another run (settings hash {found}, this run {expected}) and its montecarlo.json is missing; nothing was changed (use --force to discard it)",
                         journal.display()
+                    ),
+                    Refusal::Changed(p) => format!(
+                        "'{}' was changed after dualctl wrote it (its checksum differs from the one dualctl recorded in .dualctl-manifest.json); nothing was changed (restore it, or use --force to run again)",
+                        p.display()
+                    ),
+                    Refusal::Damaged { path, why } => format!(
+                        "'{}' is unreadable or damaged: {why}; nothing was changed (use --force to discard the run)",
+                        path.display()
                     ),
                     other => format!("'{d}': refused ({other:?})"),
                 })

@@ -2,6 +2,7 @@
 //! Neurobot plant (`dualctl_sim::realistic`): the tracking test (Fig. 9 a, b)
 //! and the line test with an estimator reset (Fig. 9 c, d).
 
+use crate::out::{out, outln};
 use crate::args::{
     f, flagged, floats, int, load, name, named, parse_pair, parse_triple, Overrides,
 };
@@ -305,7 +306,7 @@ pub fn run(a: &ExperimentArgs) -> Result<(), CliError> {
             progress: &progress,
         },
     )?;
-    print!("{}", out.text);
-    println!("wrote {}", dir.display());
+    out!("{}", out.text)?;
+    outln!("wrote {}", dir.display())?;
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! `dualctl faultbench`: the fault matrix × the adaptive controllers under
 //! the robust layers (`dualctl_study::faultbench`).
 
+use crate::out::{out, outln};
 use crate::error::CliError;
 use crate::progress::Progress;
 use clap::Args;
@@ -63,15 +64,15 @@ pub fn run(a: &FaultbenchArgs) -> Result<(), CliError> {
     let bench = plan.run(&|d, t| progress.update(d, t))?;
     progress.finish();
     bench.write(&dir)?;
-    print!("{}", bench.table_markdown());
+    out!("{}", bench.table_markdown())?;
     let missed = bench
         .cells
         .iter()
         .filter(|c| c.level == Level::Moderate && !c.meets_goal())
         .count();
-    println!(
+    outln!(
         "moderate cells missing the goal (no divergence, every run flagged): {missed} -> {}",
         dir.display()
-    );
+    )?;
     Ok(())
 }

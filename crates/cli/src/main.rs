@@ -15,6 +15,7 @@ mod experiment;
 mod faultbench;
 mod merge;
 mod montecarlo;
+mod out;
 mod progress;
 mod reproduce;
 mod scenario_cmd;
@@ -22,6 +23,7 @@ mod simulate;
 mod study_cmd;
 mod sweep;
 
+use crate::out::errln;
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use error::CliError;
 use std::process::ExitCode;
@@ -140,17 +142,20 @@ fn parse() -> Result<Cli, ExitCode> {
     use clap::error::ErrorKind;
     match e.kind() {
         ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
-            let _ = e.print();
-            Err(ExitCode::SUCCESS)
+            // On standard output, checked like every other print.
+            match out::print(format_args!("{}", e.render())) {
+                Ok(()) => Err(ExitCode::SUCCESS),
+                Err(e) => Err(report(&e)),
+            }
         }
         ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
             // `dualctl` or `dualctl sweep` alone: the help, on stderr.
-            eprint!("{}", e.render());
+            out::eprint(format_args!("{}", e.render()));
             Err(ExitCode::from(2))
         }
         _ => {
             let text = e.render().to_string();
-            eprint!("dualctl: {text}");
+            out::eprint(format_args!("dualctl: {text}"));
             Err(ExitCode::from(2))
         }
     }
@@ -161,12 +166,17 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(code) => return code,
     };
-    let result = dispatch(cli.command);
-    match result {
+    match dispatch(cli.command) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("dualctl: error: {e}");
-            ExitCode::from(e.exit_code())
-        }
+        Err(e) => report(&e),
     }
+}
+
+/// Reports `e` on standard error (one line; nothing for a closed pipe,
+/// see [`out`]) and returns its exit code.
+fn report(e: &CliError) -> ExitCode {
+    if !matches!(e, CliError::BrokenPipe) {
+        errln!("dualctl: error: {e}");
+    }
+    ExitCode::from(e.exit_code())
 }

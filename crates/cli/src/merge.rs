@@ -2,6 +2,7 @@
 //! --shard I/N`, or of a study, `study --shard I/N`) joined into the
 //! outputs of the whole run.
 
+use crate::out::{out, outln};
 use crate::error::CliError;
 use clap::Args;
 use dualctl_study::write::{prepare_out, OutMode};
@@ -38,25 +39,25 @@ pub fn run(a: &MergeArgs) -> Result<(), CliError> {
         let out = dualctl_study::design::merge_checked(&a.dirs, &|| {
             prepare_out(Some(&a.out), "study", mode)
         })?;
-        print!("{}", out.text);
-        println!(
+        out!("{}", out.text)?;
+        outln!(
             "{} study shards, {} points merged -> {}",
             a.dirs.len(),
             out.points.len(),
             a.out.display()
-        );
+        )?;
         return Ok(());
     }
     let merged = dualctl_study::shard::check(&a.dirs)?;
     let dir = prepare_out(Some(&a.out), "montecarlo", mode)?;
     let out = merged.write(&dir)?;
-    print!("{}", out.analysis.table_text());
-    println!(
+    out!("{}", out.analysis.table_text())?;
+    outln!(
         "{} shards, {} trials x 8 controllers merged in {:.1} s -> {}",
         merged.shards.len(),
         merged.rows.len() / 8,
         out.wall_seconds,
         dir.display()
-    );
+    )?;
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! `dualctl montecarlo`: Section IV-A2 end to end.
 
+use crate::out::{out, outln};
 use crate::args::{int, RunArgs};
 use crate::error::CliError;
 use crate::progress::Progress;
@@ -83,11 +84,11 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
         )?;
         progress.finish();
         crate::progress::print_warnings(&out.warnings);
-        println!(
+        outln!(
             "shard {shard}: {n} of {trials} trials x 8 controllers in {:.1} s -> {} (join the shards with `dualctl merge`)",
             out.wall_seconds,
             dir.display()
-        );
+        )?;
         return Ok(());
     }
     let progress = Progress::new(trials, "montecarlo", "trials");
@@ -96,12 +97,12 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
     })?;
     progress.finish();
     crate::progress::print_warnings(&out.warnings);
-    print!("{}", out.analysis.table_text());
-    println!(
+    out!("{}", out.analysis.table_text())?;
+    outln!(
         "{} trials x 8 controllers in {:.1} s -> {}",
         trials,
         out.wall_seconds,
         dir.display()
-    );
+    )?;
     Ok(())
 }

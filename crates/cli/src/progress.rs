@@ -1,6 +1,7 @@
 //! Progress on the terminal: a bar on a terminal, plain lines (every 10 %)
 //! otherwise.
 
+use crate::out::{errln};
 use std::io::IsTerminal;
 use std::sync::Mutex;
 use std::time::Instant;
@@ -50,7 +51,7 @@ impl Progress {
         if *last != decile {
             *last = decile;
             let el = self.started.elapsed().as_secs_f64();
-            eprintln!(
+            errln!(
                 "{}: {done}/{total} {} ({:.0} %), {el:.1} s",
                 self.what,
                 self.unit,
@@ -72,10 +73,10 @@ impl Progress {
 pub fn print_warnings(warnings: &[dualctl_study::journal::JournalWarning]) {
     const SHOWN: usize = 20;
     for w in warnings.iter().take(SHOWN) {
-        eprintln!("dualctl: warning: {w}");
+        errln!("dualctl: warning: {w}");
     }
     if warnings.len() > SHOWN {
-        eprintln!(
+        errln!(
             "dualctl: warning: ... and {} more dropped journal lines",
             warnings.len() - SHOWN
         );

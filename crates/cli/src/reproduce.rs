@@ -1,6 +1,7 @@
 //! `dualctl reproduce`: every result of the paper, regenerated with the
 //! built-in defaults into one folder (`dualctl_study::reproduce`).
 
+use crate::out::{errln, out, outln};
 use crate::error::CliError;
 use crate::progress::Progress;
 use clap::Args;
@@ -36,7 +37,7 @@ pub fn run(a: &ReproduceArgs) -> Result<(), CliError> {
     let r = reproduce(
         a.out.as_deref(),
         &options,
-        &|label| eprintln!("reproduce: {label} ..."),
+        &|label| errln!("reproduce: {label} ..."),
         &|done, total| progress.update(done, total),
     )
     .map_err(|e| match e {
@@ -46,11 +47,11 @@ pub fn run(a: &ReproduceArgs) -> Result<(), CliError> {
         other => other.into(),
     })?;
     progress.finish();
-    print!("{}", r.text);
-    println!(
+    out!("{}", r.text)?;
+    outln!(
         "reproduced the paper's results in {:.1} s -> {}",
         r.total,
         r.dir.display()
-    );
+    )?;
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! `dualctl scenario default | check FILE`.
 
+use crate::out::{out, outln};
 use crate::args::load_scenario;
 use crate::error::CliError;
 use clap::Subcommand;
@@ -22,19 +23,17 @@ pub enum ScenarioCmd {
 pub fn run(cmd: &ScenarioCmd) -> Result<(), CliError> {
     match cmd {
         ScenarioCmd::Default => {
-            print!("{}", Scenario::default_toml());
+            out!("{}", Scenario::default_toml())?;
             Ok(())
         }
         ScenarioCmd::Check { file } => {
-            let text = std::fs::read_to_string(file).map_err(|e| {
-                CliError::Usage(format!("cannot read scenario '{}': {e}", file.display()))
-            })?;
+            let text = crate::args::read_scenario(file)?;
             let sc = load_scenario(file, &text)?;
             sc.build()?;
             let plural = |n: usize, one: &str, many: &str| {
                 format!("{n} {}", if n == 1 { one } else { many })
             };
-            println!(
+            outln!(
                 "{}: ok ({}, T = {} s, {} trajectory, {}, {})",
                 file.display(),
                 plural(sc.controller.neurons, "neuron", "neurons"),
@@ -42,7 +41,7 @@ pub fn run(cmd: &ScenarioCmd) -> Result<(), CliError> {
                 sc.trajectory.kind.name(),
                 plural(sc.montecarlo.trials as usize, "trial", "trials"),
                 plural(sc.faults.len(), "fault", "faults")
-            );
+            )?;
             Ok(())
         }
     }

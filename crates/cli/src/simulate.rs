@@ -1,5 +1,6 @@
 //! `dualctl simulate`.
 
+use crate::out::{outln};
 use crate::args::{floats, load_overrides, parse_pair, parse_triple, RunArgs};
 use crate::error::CliError;
 use clap::Args;
@@ -70,13 +71,13 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
         a.controller,
         &faults,
     )?;
-    println!(
+    outln!(
         "{}: cost {}, max pose error {:.4}, max |tau| {:.3} N m -> {}",
         a.controller.label(),
         dualctl_study::simulate::cost_text(&result),
         result.max_pose_error,
         result.max_torque,
         dir.display()
-    );
+    )?;
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! `dualctl study FILE.toml`: a what-if study (`dualctl_study::design`).
 
+use crate::out::{out, outln};
 use crate::error::CliError;
 use crate::progress::Progress;
 use clap::Args;
@@ -71,14 +72,14 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
         for o in &out {
             crate::progress::print_warnings(&o.warnings);
         }
-        println!(
+        outln!(
             "shard {shard}: {} points x {} of {} trials x 8 controllers in {:.1} s -> {} (join the shards with `dualctl merge`)",
             study.points.len(),
             shard.trials(study.file.trials).len(),
             study.file.trials,
             started.elapsed().as_secs_f64(),
             dir.display()
-        );
+        )?;
         return Ok(());
     }
     let out = dualctl_study::design::run(&study, &dir, &options, &|done, total| {
@@ -86,13 +87,13 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
     })?;
     progress.finish();
     crate::progress::print_warnings(&out.warnings);
-    print!("{}", out.text);
-    println!(
+    out!("{}", out.text)?;
+    outln!(
         "{} points x {} trials x 8 controllers in {:.1} s -> {}",
         study.points.len(),
         study.file.trials,
         started.elapsed().as_secs_f64(),
         dir.display()
-    );
+    )?;
     Ok(())
 }

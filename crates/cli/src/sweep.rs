@@ -1,6 +1,7 @@
 //! `dualctl sweep q3 | neurons | gains`: predefined studies of one factor
 //! (`dualctl_study::sweep`), with the files of `dualctl study`.
 
+use crate::out::{out, outln};
 use crate::args::{flagged, int, Overrides, RunArgs};
 use crate::error::CliError;
 use crate::progress::Progress;
@@ -129,13 +130,13 @@ pub fn run(cmd: &SweepCmd) -> Result<(), CliError> {
     )?;
     progress.finish();
     crate::progress::print_warnings(&out.warnings);
-    print!("{}", out.text);
-    println!(
+    out!("{}", out.text)?;
+    outln!(
         "sweep {name}: {} points x {} trials x 8 controllers in {:.1} s -> {}",
         study.points.len(),
         common.trials,
         started.elapsed().as_secs_f64(),
         dir.display()
-    );
+    )?;
     Ok(())
 }

@@ -310,9 +310,12 @@ impl Scenario {
     /// line, column, key and allowed range (the CLI's message).
     #[staticmethod]
     fn from_toml(path: PathBuf) -> PyResult<Self> {
-        let text = std::fs::read_to_string(&path).map_err(|e| {
-            PyOSError::new_err(format!("cannot read scenario '{}': {e}", path.display()))
-        })?;
+        let text = dualctl_study::read::read_text(
+            &path,
+            dualctl_study::read::SETTINGS_CAP,
+            "scenario file",
+        )
+        .map_err(|e| PyOSError::new_err(format!("cannot read scenario: {e}")))?;
         guard(|| {
             StudyScenario::from_file_text(&path, &text)
                 .map(|inner| Self { inner })

@@ -246,7 +246,7 @@ impl Study {
     /// every factor's key and every level (against the base scenario);
     /// errors name the file and line.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(StudyError::io(path))?;
+        let text = crate::read::read_text(path, crate::read::SETTINGS_CAP, "study file")?;
         Self::from_text(path, &text)
     }
 
@@ -278,16 +278,19 @@ impl Study {
             None => Scenario::default(),
             Some(b) => {
                 let p = path.parent().unwrap_or(Path::new(".")).join(b);
-                let btext = std::fs::read_to_string(&p).map_err(|e| {
+                let btext = crate::read::read_text(&p, crate::read::SETTINGS_CAP, "scenario file").map_err(|e| {
                     parse_error(
                         path,
                         text,
                         at("base"),
-                        format!(
-                            "base = \"{}\": cannot read '{}': {e}",
-                            b.display(),
-                            p.display()
-                        ),
+                        match e {
+                            StudyError::Io { source, .. } => format!(
+                                "base = \"{}\": cannot read '{}': {source}",
+                                b.display(),
+                                p.display()
+                            ),
+                            e => format!("base = \"{}\": {e}", b.display()),
+                        },
                     )
                 })?;
                 let sc = Scenario::from_toml(&btext).map_err(|e| {
@@ -596,7 +599,7 @@ pub fn open_study(study: &Study, dir: &Path, options: &StudyOptions) -> Result<E
         ],
     )?;
     if meta_path.exists() {
-        let old = std::fs::read_to_string(&meta_path).map_err(StudyError::io(&meta_path))?;
+        let old = crate::read::read_text(&meta_path, crate::read::SETTINGS_CAP, "settings file")?;
         let same = serde_json::from_str::<serde_json::Value>(&old).ok() == Some(meta_value.clone());
         if !options.resume && !options.force {
             return Err(StudyError::Refused {
@@ -614,7 +617,9 @@ pub fn open_study(study: &Study, dir: &Path, options: &StudyOptions) -> Result<E
             });
         }
         if options.force {
-            let _ = std::fs::remove_dir_all(dir.join("points"));
+            // Only what dualctl wrote there (the manifest's files, at any
+            // depth): a user's file under points/ stays.
+            crate::write::remove_listed(dir, "points")?;
         }
     }
     crate::write::set_identity(
@@ -685,7 +690,9 @@ pub fn finish(study: &Study, dir: &Path) -> Result<StudyOutcome> {
     let mut results = Vec::with_capacity(study.points.len());
     for i in 0..study.points.len() {
         let path = dir.join("points").join(format!("{i:03}")).join("costs.csv");
-        let text = std::fs::read_to_string(&path).map_err(StudyError::io(&path))?;
+        let bytes = crate::read::read_capped(&path, crate::read::TABLE_CAP, "costs.csv")?;
+        crate::write::verify_checksum(&path, &bytes)?;
+        let text = crate::read::utf8(&path, bytes)?;
         let rows: Vec<CostRow> = text.lines().skip(1).filter_map(CostRow::from_csv).collect();
         if rows.len() as u64 != study.file.trials * 8 {
             return Err(StudyError::Refused {
@@ -756,12 +763,14 @@ pub fn merge_checked(
     };
     let read = |d: &Path| -> Result<serde_json::Value> {
         let p = d.join("study.json");
-        let text = std::fs::read_to_string(&p).map_err(|_| {
-            refuse(format!(
-                "'{}' is not a study shard's folder (no readable study.json)",
-                d.display()
-            ))
-        })?;
+        let text = crate::read::read_text(&p, crate::read::SETTINGS_CAP, "settings file")
+            .map_err(|e| match e {
+                StudyError::Io { source, .. } => refuse(format!(
+                    "'{}' is not a study shard's folder (no readable study.json: {source})",
+                    d.display()
+                )),
+                e => e,
+            })?;
         serde_json::from_str(&text)
             .map_err(|e| refuse(format!("'{}' is not a study's settings: {e}", p.display())))
     };

@@ -57,6 +57,18 @@ pub enum Refusal {
         /// Its value in this run.
         this_run: String,
     },
+    /// A file dualctl wrote was changed since: its checksum differs from
+    /// the one in the folder's manifest (an edited `costs.csv`).
+    Changed(PathBuf),
+    /// A file dualctl needs to identify the folder's study (its
+    /// `montecarlo.json`) cannot be read as what it should be: the file
+    /// and why.
+    Damaged {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it (the parser's words).
+        why: String,
+    },
     /// The journal's rows belong to another study and the folder's
     /// settings file is missing, so the study cannot be identified.
     ForeignJournal {
@@ -95,6 +107,26 @@ pub enum StudyError {
         path: PathBuf,
         /// The error.
         source: std::io::Error,
+    },
+    /// A file is larger than dualctl reads ([`crate::read`]'s caps).
+    #[error("{}: {}", path.display(), too_large_text(*size, *cap, what))]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// Its size (bytes), when it has one (not a device or a pipe).
+        size: Option<u64>,
+        /// The cap (bytes).
+        cap: u64,
+        /// What the file is ("scenario file", "costs.csv").
+        what: &'static str,
+    },
+    /// A text file is not valid UTF-8.
+    #[error("{}:{line}: not valid UTF-8", path.display())]
+    NotUtf8 {
+        /// The file.
+        path: PathBuf,
+        /// The 1-based line of the first invalid byte.
+        line: usize,
     },
     /// The study refused to touch an output folder.
     #[error("'{}': {}", dir.display(), refusal_text(kind))]
@@ -148,10 +180,30 @@ fn refusal_text(kind: &Refusal) -> String {
         Refusal::SettingDiffers { key, journal, this_run } => format!(
             "the settings differ from those of the study there: {key}: journal has {journal}, this run {this_run} (nothing was changed)"
         ),
+        Refusal::Changed(p) => format!(
+            "'{}' was changed after dualctl wrote it (its checksum differs from the one in the folder's manifest; nothing was changed)",
+            p.display()
+        ),
+        Refusal::Damaged { path, why } => format!(
+            "'{}' is unreadable or damaged: {why} (nothing was changed)",
+            path.display()
+        ),
         Refusal::ForeignJournal { journal, found, expected } => format!(
             "'{}' belongs to another study (settings hash {found}, this run {expected}) and its settings file is missing (nothing was changed)",
             journal.display()
         ),
+    }
+}
+
+/// The words of [`StudyError::TooLarge`].
+fn too_large_text(size: Option<u64>, cap: u64, what: &str) -> String {
+    let limit = format!("the {} ({cap} bytes) a {what} may be", bytes_text(cap));
+    match size {
+        Some(s) => format!(
+            "{} ({s} bytes), more than {limit}; not read",
+            bytes_text(s)
+        ),
+        None => format!("more than {limit} (read up to there); not used"),
     }
 }
 
@@ -199,8 +251,31 @@ impl StudyError {
     pub fn is_input(&self) -> bool {
         matches!(
             self,
-            Self::Config(_) | Self::Parse { .. } | Self::Refused { .. } | Self::Merge(_)
+            Self::Config(_)
+                | Self::Parse { .. }
+                | Self::Refused { .. }
+                | Self::Merge(_)
+                | Self::TooLarge { .. }
+                | Self::NotUtf8 { .. }
         )
+    }
+
+    /// A read error on `path`: [`StudyError::TooLarge`] for a
+    /// [`crate::read`] reader past its cap, else [`StudyError::Io`].
+    #[must_use]
+    pub fn from_read(path: &std::path::Path, e: std::io::Error) -> Self {
+        match crate::read::as_too_large(&e) {
+            Some((cap, what)) => Self::TooLarge {
+                path: path.to_path_buf(),
+                size: None,
+                cap,
+                what,
+            },
+            None => Self::Io {
+                path: path.to_path_buf(),
+                source: e,
+            },
+        }
     }
 }
 

@@ -390,7 +390,7 @@ impl SeedJournal {
         let path = dir.join(SEED_JOURNAL);
         let mut done: std::collections::BTreeMap<u64, Vec<Summary>> = Default::default();
         if resume && path.exists() {
-            let text = std::fs::read_to_string(&path).map_err(StudyError::io(&path))?;
+            let text = crate::read::read_text(&path, crate::read::TABLE_CAP, "seed journal")?;
             let mut lines = text.lines();
             let header = lines.next().unwrap_or("");
             let hash = lines.next().unwrap_or("");

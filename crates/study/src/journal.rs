@@ -34,8 +34,8 @@ use rayon::prelude::*;
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fmt;
-use std::fs::{self, File, OpenOptions};
-use std::io::{BufRead, BufReader, Write};
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
@@ -139,6 +139,9 @@ pub enum RowProblem {
     /// The trial belongs to another shard of the study (this folder runs
     /// a shard that does not hold it).
     OtherShard(u64),
+    /// The last line has no end (a write cut short by a kill or a full
+    /// disk).
+    Torn,
 }
 
 /// A journal line dropped on resume (its trial is run again).
@@ -162,6 +165,7 @@ impl fmt::Display for JournalWarning {
                 format!("belongs to another study (settings hash {h})")
             }
             RowProblem::Invalid => "invalid value".to_string(),
+            RowProblem::Torn => "torn last line (a write cut short)".to_string(),
             RowProblem::BeyondTrials(t) => format!("trial {t} is beyond the study's trials"),
             RowProblem::OtherShard(t) => {
                 return write!(
@@ -234,15 +238,16 @@ fn parse_line(line: &str, identity: &str) -> std::result::Result<CostRow, RowPro
 /// warning.
 pub fn read_journal(path: &Path, identity: u64, trials: u64) -> Result<JournalRead> {
     let mut out = JournalRead::default();
-    let file = match File::open(path) {
-        Ok(f) => f,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(out),
-        Err(e) => return Err(StudyError::io(path)(e)),
+    let mut reader = match crate::read::open_capped(path, crate::read::TABLE_CAP, "journal") {
+        Ok(r) => r,
+        Err(StudyError::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
+            return Ok(out)
+        }
+        Err(e) => return Err(e),
     };
     let id = format!("{identity:016x}");
     let mut rows: BTreeMap<u64, Vec<CostRow>> = BTreeMap::new();
     let mut bad_trials: Vec<u64> = Vec::new();
-    let mut reader = BufReader::new(file);
     let mut buf = Vec::new();
     let mut n = 0;
     let mut header = false;
@@ -250,21 +255,29 @@ pub fn read_journal(path: &Path, identity: u64, trials: u64) -> Result<JournalRe
         buf.clear();
         let read = reader
             .read_until(b'\n', &mut buf)
-            .map_err(StudyError::io(path))?;
+            .map_err(|e| StudyError::from_read(path, e))?;
         if read == 0 {
             break;
         }
         n += 1;
-        if buf.last() != Some(&b'\n') {
-            // A torn last line (a kill mid-write): ignored.
-            out.needs_rewrite = true;
-            break;
-        }
         let warn = |problem| JournalWarning {
             path: path.to_path_buf(),
             line: n,
             problem,
         };
+        if buf.last() != Some(&b'\n') {
+            // A torn last line (a kill mid-write): dropped with a warning,
+            // its trial run again.
+            out.warnings.push(warn(RowProblem::Torn));
+            if let Some(t) = std::str::from_utf8(&buf)
+                .ok()
+                .and_then(|l| l.split(',').next())
+                .and_then(|t| t.parse::<u64>().ok())
+            {
+                bad_trials.push(t);
+            }
+            break;
+        }
         let Ok(line) = std::str::from_utf8(&buf[..buf.len() - 1]) else {
             out.warnings.push(warn(RowProblem::NotUtf8));
             continue;
@@ -511,9 +524,20 @@ impl Journal {
         }
         let identity = settings_hash(meta);
         let mut identified = false;
+        // Why the folder's montecarlo.json cannot identify its study (not
+        // UTF-8, not JSON), if it cannot.
+        let mut damaged: Option<String> = None;
         if existing == Existing::Resume && meta_path.exists() {
-            let old = fs::read_to_string(&meta_path).map_err(StudyError::io(&meta_path))?;
-            if old.trim() != meta.trim() {
+            let bytes =
+                crate::read::read_capped(&meta_path, crate::read::SETTINGS_CAP, "settings file")?;
+            let old = match crate::read::utf8(&meta_path, bytes) {
+                Ok(t) => t,
+                Err(e) => {
+                    damaged = Some(e.to_string());
+                    String::new()
+                }
+            };
+            if damaged.is_none() && old.trim() != meta.trim() {
                 match (
                     serde_json::from_str::<Value>(&old),
                     serde_json::from_str::<Value>(meta),
@@ -528,22 +552,33 @@ impl Journal {
                         }
                         None => identified = true,
                     },
-                    // An unreadable settings file: identify by the rows.
-                    (Err(_), Ok(_)) => {}
+                    // A damaged settings file: identify by the rows.
+                    (Err(e), Ok(_)) => damaged = Some(format!("not JSON ({e})")),
                     _ => {
                         return Err(refused(Refusal::SettingsDiffer(
                             "Monte Carlo run (see its montecarlo.json)",
                         )))
                     }
                 }
-            } else {
+            } else if damaged.is_none() {
                 identified = true;
             }
         }
+        let damaged_refusal = |why: String| {
+            refused(Refusal::Damaged {
+                path: meta_path.clone(),
+                why,
+            })
+        };
         let wanted: std::collections::BTreeSet<u64> = trials.iter().copied().collect();
         if existing == Existing::Resume && final_path.exists() {
-            // A finished run: re-use it.
-            let text = fs::read_to_string(&final_path).map_err(StudyError::io(&final_path))?;
+            // A finished run: re-use it, unless it was edited since.
+            if let Some(why) = damaged {
+                return Err(damaged_refusal(why));
+            }
+            let bytes = crate::read::read_capped(&final_path, crate::read::TABLE_CAP, "costs.csv")?;
+            crate::write::verify_checksum(&final_path, &bytes)?;
+            let text = crate::read::utf8(&final_path, bytes)?;
             let rows: Vec<CostRow> = text.lines().skip(1).filter_map(CostRow::from_csv).collect();
             if identified
                 && rows.len() == wanted.len() * 8
@@ -558,6 +593,9 @@ impl Journal {
         }
         let mut read = read_journal(&journal_path, identity, study_trials)?;
         if !identified && read.own_rows == 0 && read.foreign_rows > 0 {
+            if let Some(why) = damaged {
+                return Err(damaged_refusal(why));
+            }
             return Err(refused(Refusal::ForeignJournal {
                 journal: journal_path,
                 found: read.foreign_hash.unwrap_or_default(),
@@ -750,7 +788,7 @@ impl Journal {
             .unwrap_or_else(std::sync::PoisonError::into_inner);
         let mut all: Vec<CostRow> = done.into_values().flatten().collect();
         all.sort_by_key(|r| (r.trial, r.controller));
-        write_atomic(&self.dir.join("costs.csv"), costs_csv(&all).as_bytes())?;
+        crate::write::write_atomic_checked(&self.dir.join("costs.csv"), costs_csv(&all).as_bytes())?;
         remove(&self.path)?;
         Ok(StudyRun {
             rows: all,
@@ -786,6 +824,7 @@ pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::fs;
     use dualctl_sim::run::SimConfig;
     use dualctl_sim::trajectory::{Trajectory, TrajectoryKind};
     use dualctl_sim::trial::TrialRanges;

@@ -17,6 +17,7 @@
 //! | [`mujoco`] | the `[mujoco]` section and the Section IV-B setup of the Python MuJoCo plant |
 //! | [`reproduce`] | every result of the paper in one folder |
 //! | [`figures`], [`write`](mod@write) | the paper's figures; atomic CSV and JSON writers |
+//! | [`read`] | reading input files, each with a size cap |
 //! | [`error`] | one typed error, [`StudyError`] |
 //!
 //! ## What this crate owns, and what it must not do
@@ -40,6 +41,7 @@ pub mod figures;
 pub mod journal;
 pub mod montecarlo;
 pub mod mujoco;
+pub mod read;
 pub mod reproduce;
 pub mod shard;
 pub mod simulate;

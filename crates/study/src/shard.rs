@@ -36,7 +36,6 @@ use dualctl_sim::montecarlo::{CostRow, COSTS_HEADER};
 use dualctl_sim::ControllerKind;
 use serde::{Deserialize, Serialize};
 use std::fmt;
-use std::fs;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -187,7 +186,7 @@ fn read_shard(dir: &Path) -> Result<Read> {
             format!("'{d}' is not a shard's folder (no {SHARD_FILE})")
         }));
     }
-    let text = fs::read_to_string(&record_path).map_err(StudyError::io(&record_path))?;
+    let text = crate::read::read_text(&record_path, crate::read::SETTINGS_CAP, "shard record")?;
     let record: ShardRecord = serde_json::from_str(&text).map_err(|e| {
         merge_error(format!(
             "'{}' is not a shard record: {e}",
@@ -208,7 +207,7 @@ fn read_shard(dir: &Path) -> Result<Read> {
         )));
     }
     let meta_path = dir.join("montecarlo.json");
-    let meta_text = fs::read_to_string(&meta_path).map_err(StudyError::io(&meta_path))?;
+    let meta_text = crate::read::read_text(&meta_path, crate::read::SETTINGS_CAP, "settings file")?;
     let hash = format!("{:016x}", settings_hash(&meta_text));
     if hash != record.settings_hash {
         return Err(merge_error(format!(
@@ -218,15 +217,14 @@ fn read_shard(dir: &Path) -> Result<Read> {
         )));
     }
     let costs_path = dir.join("costs.csv");
-    let costs = fs::read(&costs_path).map_err(StudyError::io(&costs_path))?;
+    let costs = crate::read::read_capped(&costs_path, crate::read::TABLE_CAP, "costs.csv")?;
     if format!("{:016x}", fnv1a64(&costs)) != record.costs_fnv1a64 {
         return Err(merge_error(format!(
             "'{}' was changed after the shard finished (its checksum differs from {SHARD_FILE}'s)",
             costs_path.display()
         )));
     }
-    let text = String::from_utf8(costs)
-        .map_err(|_| merge_error(format!("'{}' is not UTF-8", costs_path.display())))?;
+    let text = crate::read::utf8(&costs_path, costs)?;
     let mut lines = text.lines();
     if lines.next() != Some(COSTS_HEADER) {
         return Err(merge_error(format!(
@@ -407,7 +405,7 @@ impl Merged {
             &out.join("montecarlo.json"),
             format!("{}\n", self.meta_text.trim()).as_bytes(),
         )?;
-        write_atomic(&out.join("costs.csv"), costs_csv(&self.rows).as_bytes())?;
+        crate::write::write_atomic_checked(&out.join("costs.csv"), costs_csv(&self.rows).as_bytes())?;
         write_outputs(out, &analysis, &meta)?;
         let wall_seconds = started.elapsed().as_secs_f64();
         write_json(

@@ -34,7 +34,7 @@ use crate::error::{Refusal, Result, StudyError};
 use dualctl_core::Robot;
 use dualctl_sim::StepRecord;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fs::{self, File};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -99,6 +99,64 @@ fn write_atomic_unchecked(path: &Path, bytes: &[u8]) -> Result<()> {
             source: e,
         }
     })
+}
+
+/// [`write_atomic`] for a file whose content dualctl checks before it
+/// re-uses it (`costs.csv`): its checksum (FNV-1a 64 of `bytes`) is
+/// recorded in the folder's manifest with the claim, in the same save,
+/// before the file is renamed into place; [`verify_checksum`] then
+/// refuses an edited file. A kill between the two leaves the file as it
+/// was (absent, for `costs.csv`, whose writers remove it first) under the
+/// new checksum.
+pub fn write_atomic_checked(path: &Path, bytes: &[u8]) -> Result<()> {
+    claim_with(path, Some(fnv1a64(bytes)))?;
+    write_atomic_unchecked(path, bytes)
+}
+
+/// The checksum recorded for `path` by [`write_atomic_checked`]: from the
+/// manifest of the folder this process holds, else from the manifest
+/// file of the nearest folder above `path` (at most three levels, a
+/// study's `points/NNN/`) that lists it. `None` if no manifest records
+/// one (a file of an older dualctl).
+#[must_use]
+pub fn recorded_checksum(path: &Path) -> Option<u64> {
+    let parse = |s: &String| u64::from_str_radix(s, 16).ok();
+    {
+        let mut held = lock_table();
+        if let Some((h, rel)) = find_held(&mut held, path) {
+            return h.manifest.checksums.get(&rel).and_then(parse);
+        }
+    }
+    let mut rel: Vec<String> = vec![path.file_name()?.to_string_lossy().to_string()];
+    let mut dir = path.parent()?;
+    for _ in 0..3 {
+        let m = dir.join(MANIFEST_FILE);
+        if let Ok(bytes) = crate::read::read_capped(&m, crate::read::SETTINGS_CAP, "manifest") {
+            let manifest: Manifest = serde_json::from_slice(&bytes).ok()?;
+            let key = rel.iter().rev().cloned().collect::<Vec<_>>().join("/");
+            return manifest.checksums.get(&key).and_then(parse);
+        }
+        rel.push(dir.file_name()?.to_string_lossy().to_string());
+        dir = dir.parent()?;
+    }
+    None
+}
+
+/// Checks `bytes`, just read from `path`, against the checksum its
+/// manifest records ([`recorded_checksum`]): refused with
+/// [`Refusal::Changed`] if they differ. A file with no recorded checksum
+/// (written by an older dualctl) passes unverified.
+pub fn verify_checksum(path: &Path, bytes: &[u8]) -> Result<()> {
+    match recorded_checksum(path) {
+        Some(sum) if sum != fnv1a64(bytes) => Err(StudyError::Refused {
+            dir: path
+                .parent()
+                .map(Path::to_path_buf)
+                .unwrap_or_default(),
+            kind: Refusal::Changed(path.to_path_buf()),
+        }),
+        _ => Ok(()),
+    }
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file beside it, synced,
@@ -275,11 +333,58 @@ pub fn remove(path: &Path) -> Result<()> {
     }
     let mut held = lock_table();
     if let Some((h, rel)) = find_held(&mut held, path) {
-        if h.manifest.files.remove(&rel) {
+        let listed = h.manifest.files.remove(&rel);
+        if h.manifest.checksums.remove(&rel).is_some() || listed {
             h.save()?;
         }
     }
     Ok(())
+}
+
+/// Removes, below `sub` of the locked folder `dir` (e.g. a study's
+/// `points`), every file the folder's manifest lists (at any depth), then
+/// every folder left empty; nothing else: a user's file there, and the
+/// folders holding it, stay. For [`OutMode::Force`], which may overwrite
+/// dualctl's files but never deletes anyone else's. Not a locked folder:
+/// nothing is removed.
+pub fn remove_listed(dir: &Path, sub: &str) -> Result<()> {
+    let listed: Vec<String> = {
+        let held = lock_table();
+        let Some(h) = held.iter().find(|h| h.root == dir) else {
+            return Ok(());
+        };
+        let prefix = format!("{sub}/");
+        h.manifest
+            .files
+            .iter()
+            .filter(|f| f.starts_with(&prefix))
+            .cloned()
+            .collect()
+    };
+    for rel in &listed {
+        let p = dir.join(rel);
+        if fs::symlink_metadata(&p).is_ok_and(|m| m.is_dir()) {
+            continue;
+        }
+        remove(&p)?;
+    }
+    remove_empty_dirs(&dir.join(sub));
+    Ok(())
+}
+
+/// Removes the empty folders below and including `dir`, deepest first
+/// (best effort: a folder that holds anything stays).
+fn remove_empty_dirs(dir: &Path) {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        if e.file_type().is_ok_and(|t| t.is_dir()) {
+            remove_empty_dirs(&e.path());
+        }
+    }
+    // Fails (and is left) when not empty.
+    let _ = fs::remove_dir(dir);
 }
 
 /// The manifest of an output folder, `.dualctl-manifest.json`.
@@ -296,6 +401,10 @@ pub struct Manifest {
     /// The files dualctl wrote, relative to the folder (`/`-separated).
     #[serde(default)]
     pub files: BTreeSet<String>,
+    /// The checksum (FNV-1a 64, 16 hex digits) of each file dualctl checks
+    /// before re-using it (`costs.csv`), by its path in [`files`](Self::files).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub checksums: BTreeMap<String, String>,
 }
 
 /// How an output folder may be used.
@@ -360,18 +469,38 @@ fn find_held<'a>(held: &'a mut [Held], path: &Path) -> Option<(&'a mut Held, Str
 /// written, so a kill never leaves a file of dualctl's unlisted. A path
 /// outside every locked folder is not checked.
 pub fn claim(path: &Path) -> Result<()> {
+    claim_with(path, None)
+}
+
+/// [`claim`], recording `checksum` for `path` (or, with `None`, dropping
+/// a checksum recorded before: the file is about to change) in the same
+/// save.
+fn claim_with(path: &Path, checksum: Option<u64>) -> Result<()> {
     let mut held = lock_table();
     let Some((h, rel)) = find_held(&mut held, path) else {
         return Ok(());
     };
-    if rel.is_empty() || h.manifest.files.contains(&rel) {
+    if rel.is_empty() {
         return Ok(());
     }
-    if h.strict && fs::symlink_metadata(path).is_ok() {
+    let sum = checksum.map(|s| format!("{s:016x}"));
+    let sum_unchanged = h.manifest.checksums.get(&rel) == sum.as_ref();
+    if h.manifest.files.contains(&rel) && sum_unchanged {
+        return Ok(());
+    }
+    if !h.manifest.files.contains(&rel) && h.strict && fs::symlink_metadata(path).is_ok() {
         return Err(StudyError::Refused {
             dir: h.root.clone(),
             kind: Refusal::NotOurs(path.to_path_buf()),
         });
+    }
+    match sum {
+        Some(s) => {
+            h.manifest.checksums.insert(rel.clone(), s);
+        }
+        None => {
+            h.manifest.checksums.remove(&rel);
+        }
     }
     h.manifest.files.insert(rel);
     h.save()
@@ -479,7 +608,7 @@ fn lock_dir(dir: &Path) -> Result<File> {
             // for it.
             let mut pid = None;
             for _ in 0..50 {
-                pid = fs::read_to_string(&path)
+                pid = crate::read::read_text(&path, crate::read::SETTINGS_CAP, "lock file")
                     .ok()
                     .and_then(|s| s.trim().parse::<u32>().ok());
                 if pid.is_some() {
@@ -579,9 +708,13 @@ pub fn prepare_out(out: Option<&Path>, default_name: &str, mode: OutMode) -> Res
     }
     write_pid(&dir, &mut lock)?;
     remove_stale_temps(&dir, 3);
-    let manifest = fs::read_to_string(dir.join(MANIFEST_FILE))
-        .ok()
-        .and_then(|s| serde_json::from_str(&s).ok())
+    let manifest = crate::read::read_capped(
+        &dir.join(MANIFEST_FILE),
+        crate::read::SETTINGS_CAP,
+        "manifest",
+    )
+    .ok()
+    .and_then(|s| serde_json::from_slice(&s).ok())
         .unwrap_or_default();
     let h = Held {
         root: dir.clone(),
