@@ -211,8 +211,9 @@ fn too_large_text(size: Option<u64>, cap: u64, what: &str) -> String {
 #[must_use]
 pub fn no_space_text(file: &str, needed: u64, available: u64) -> String {
     format!(
-        "{file} would take about {} but only {} are free there (nothing was written; shorten the run or lengthen the period)",
+        "{file} would take about {}, and {} is kept free beside a run's files, but only {} are free there (nothing was written; shorten the run or lengthen the period)",
         bytes_text(needed),
+        bytes_text(crate::space::SPACE_MARGIN),
         bytes_text(available)
     )
 }

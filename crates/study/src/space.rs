@@ -54,6 +54,23 @@ pub fn experiment_bytes(which: crate::experiment::Which, plan: &crate::config::P
 /// (or its nearest existing ancestor), where the platform tells.
 #[must_use]
 pub fn available_bytes(path: &Path) -> Option<u64> {
+    space_of(path).map(|s| s.available)
+}
+
+/// What the file system holding a folder offers a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Space {
+    /// Free bytes available to this user.
+    pub available: u64,
+    /// Whether it is mounted read-only (nothing can be written, whatever
+    /// [`available`](Self::available) says).
+    pub read_only: bool,
+}
+
+/// [`Space`] of the file system holding `path` (or its nearest existing
+/// ancestor), where the platform tells.
+#[must_use]
+pub fn space_of(path: &Path) -> Option<Space> {
     let mut probe = if path.as_os_str().is_empty() {
         Path::new(".")
     } else {
@@ -69,32 +86,46 @@ pub fn available_bytes(path: &Path) -> Option<u64> {
 }
 
 #[cfg(unix)]
-fn available_on(path: &Path) -> Option<u64> {
+fn available_on(path: &Path) -> Option<Space> {
     let s = rustix::fs::statvfs(path).ok()?;
-    Some(s.f_bavail.saturating_mul(s.f_frsize))
+    Some(Space {
+        available: s.f_bavail.saturating_mul(s.f_frsize),
+        read_only: s.f_flag.contains(rustix::fs::StatVfsMountFlags::RDONLY),
+    })
 }
 
 #[cfg(not(unix))]
-fn available_on(_path: &Path) -> Option<u64> {
+fn available_on(_path: &Path) -> Option<Space> {
     None
 }
 
-/// Refuses ([`Refusal::NoSpace`]) when `needed` bytes of `file` plus
-/// [`SPACE_MARGIN`] do not fit in the free space of `dir`'s file system.
-/// Where the free space cannot be read, the run goes ahead (a write that
-/// then fails still names its file and leaves no partial file).
+/// Refuses when `needed` bytes of `file` cannot be written in `dir`: its
+/// file system is read-only ([`Refusal::Unusable`], saying so), or
+/// `needed` plus [`SPACE_MARGIN`] do not fit in its free space
+/// ([`Refusal::NoSpace`], whose words state the margin). Where the file
+/// system cannot be read, the run goes ahead (a write that then fails
+/// still names its file and leaves no partial file).
 pub fn check_space(dir: &Path, file: &str, needed: u64) -> Result<()> {
-    match available_bytes(dir) {
-        Some(available) if needed.saturating_add(SPACE_MARGIN) > available => {
-            Err(StudyError::Refused {
-                dir: dir.to_path_buf(),
-                kind: Refusal::NoSpace {
-                    file: file.to_string(),
-                    needed,
-                    available,
-                },
-            })
-        }
+    check_space_in(dir, file, needed, space_of(dir))
+}
+
+/// [`check_space`] against `space`, the file system's [`Space`].
+fn check_space_in(dir: &Path, file: &str, needed: u64, space: Option<Space>) -> Result<()> {
+    let refuse = |kind| {
+        Err(StudyError::Refused {
+            dir: dir.to_path_buf(),
+            kind,
+        })
+    };
+    match space {
+        Some(s) if s.read_only => refuse(Refusal::Unusable(
+            "it is on a read-only file system (nothing was written)".into(),
+        )),
+        Some(s) if needed.saturating_add(SPACE_MARGIN) > s.available => refuse(Refusal::NoSpace {
+            file: file.to_string(),
+            needed,
+            available: s.available,
+        }),
         _ => Ok(()),
     }
 }
@@ -119,6 +150,33 @@ mod tests {
             }
             other => panic!("expected a refusal, got {other:?}"),
         }
+    }
+
+    /// Issue 25 #13: the refusal states the margin, and a read-only file
+    /// system is called read-only, whatever its free space.
+    #[test]
+    fn the_refusal_states_the_margin_and_read_only_is_read_only() {
+        let dir = Path::new("out");
+        let space = |available, read_only| {
+            Some(Space {
+                available,
+                read_only,
+            })
+        };
+        let e = check_space_in(dir, "timeseries.csv", 18_000, space(205_000, false)).unwrap_err();
+        let text = e.to_string();
+        assert!(
+            text.contains("18 kB") && text.contains("205 kB") && text.contains("1.0 MB"),
+            "{text}"
+        );
+        assert!(text.contains("kept free"), "{text}");
+        let e = check_space_in(dir, "timeseries.csv", 18_000, space(1 << 40, true)).unwrap_err();
+        assert!(
+            matches!(&e, StudyError::Refused { kind: Refusal::Unusable(w), .. } if w.contains("read-only file system")),
+            "{e}"
+        );
+        check_space_in(dir, "timeseries.csv", 18_000, space(18_000 + SPACE_MARGIN, false)).unwrap();
+        check_space_in(dir, "timeseries.csv", 18_000, None).unwrap();
     }
 
     #[test]
