@@ -6,11 +6,21 @@
 //!   ...` ([`JOURNAL_HEADER`]), then each finished trial's eight rows,
 //!   appended in one write, flushed and synced to disk, so a kill loses at
 //!   most the trials in flight. The journal is only ever appended to or
-//!   atomically replaced ([`write_atomic`]); a torn last line is ignored on
-//!   resume.
+//!   atomically replaced ([`write_atomic`]); a torn last line (a kill
+//!   mid-write) is dropped on resume with a [`JournalWarning`]
+//!   ([`RowProblem::Torn`]) and its trial run again.
 //! - `costs.csv`: written (atomically, sorted by trial) when every trial is
-//!   done; the journal is then removed. Its rows carry no checksum.
-//! - `montecarlo.json`: the study's settings, checked on resume.
+//!   done; the journal is then removed. Its rows carry no checksum; the
+//!   file's checksum is recorded in the folder's manifest
+//!   ([`write_atomic_checked`](crate::write::write_atomic_checked)), and a
+//!   resume that would re-use an edited `costs.csv` is refused
+//!   ([`Refusal::Changed`]). A `costs.csv` of an older dualctl, with no
+//!   checksum recorded, is re-used unverified, as before.
+//! - `montecarlo.json`: the study's settings, checked on resume. One that
+//!   is not UTF-8 or not JSON is damaged: the study is identified by the
+//!   journal's rows if they are its own, and refused
+//!   ([`Refusal::Damaged`], naming the file and the parser's reason)
+//!   otherwise.
 //!
 //! # Integrity
 //! Each journal row is the [`CostRow::to_csv`] text followed by two

@@ -21,15 +21,16 @@ use std::path::Path;
 /// stays under 1 MB).
 pub const SETTINGS_CAP: u64 = 16_000_000;
 
-/// The longest line of a Monte Carlo table dualctl writes, with margin:
-/// a `costs.csv` row is at most 221 bytes (eleven fields, seven of them
-/// floats of at most 24 characters), a journal row 34 more.
-pub const TABLE_LINE_MAX: u64 = 320;
+/// The bytes of a line of a Monte Carlo table allowed for in
+/// [`TABLE_CAP`]: a `costs.csv` row of real values (costs up to 10¹²,
+/// loads, frictions, torques and times to 17 significant digits, in
+/// shortest round-trip form) is under 250 bytes, a journal row 34 more.
+pub const TABLE_LINE_MAX: u64 = 512;
 
 /// The cap of a table of trials (`costs.csv`, the journals
 /// `costs.partial.csv` and `seeds.partial.csv`): the largest study's
 /// ([`TRIALS`], 10⁶ trials × 8 rows) at [`TABLE_LINE_MAX`] bytes a row,
-/// plus 4 kB of header: 2.56 GB.
+/// plus 4 kB of header: 4.1 GB.
 pub const TABLE_CAP: u64 = *TRIALS.end() * 8 * TABLE_LINE_MAX + 4096;
 
 /// Opens `path` (a `what`, e.g. "scenario file", for the message) for
@@ -233,25 +234,29 @@ mod tests {
         assert!(e.is_input());
     }
 
-    /// The caps hold what dualctl writes: the largest study's costs.csv.
+    /// The caps hold what dualctl writes: the largest study's costs.csv,
+    /// every value at 17 significant digits and its largest real
+    /// magnitude.
     #[test]
     fn the_table_cap_holds_the_largest_study() {
+        let small = -1.234_567_890_123_456_7e-3;
         let row = dualctl_sim::montecarlo::CostRow {
             trial: *TRIALS.end() - 1,
             controller: dualctl_sim::ControllerKind::ALL[0],
-            cost: -1.234_567_890_123_456_7e-300,
+            cost: 1.234_567_890_123_456_7e12,
             params: dualctl_sim::trial::TrialParams {
-                load_mass: -1.234_567_890_123_456_7e-300,
-                load_offset: -1.234_567_890_123_456_7e-300,
-                friction_r: -1.234_567_890_123_456_7e-300,
-                friction_l: -1.234_567_890_123_456_7e-300,
+                load_mass: small,
+                load_offset: small,
+                friction_r: small,
+                friction_l: small,
             },
-            max_torque: -1.234_567_890_123_456_7e-300,
+            max_torque: -1.234_567_890_123_456_7e3,
             diverged: false,
-            diverged_at: Some(-1.234_567_890_123_456_7e-300),
-            partial_cost: -1.234_567_890_123_456_7e-300,
+            diverged_at: Some(small),
+            partial_cost: 1.234_567_890_123_456_7e12,
         };
         let line = crate::journal::journal_line(&row, u64::MAX);
-        assert!((line.len() as u64) < TABLE_LINE_MAX, "{}", line.len());
+        assert!((line.len() as u64) < TABLE_LINE_MAX / 2 + 40, "{}", line.len());
+        assert_eq!(TABLE_CAP, 4_096_004_096);
     }
 }

@@ -17,7 +17,12 @@
 //! claims its file in the manifest before writing it; unless the folder was
 //! opened with [`OutMode::Force`], a file that exists and is not in the
 //! manifest (a user's `report.md`) is never overwritten: the write is
-//! refused with [`Refusal::NotOurs`] naming it. The lock and manifest are
+//! refused with [`Refusal::NotOurs`] naming it. [`OutMode::Force`] lifts
+//! that refusal for the files a command writes, and a forced command
+//! removes only files the manifest lists ([`remove_listed`]), never a
+//! user's. The manifest also records the checksum of each file dualctl
+//! checks before re-using it ([`write_atomic_checked`],
+//! [`verify_checksum`]: `costs.csv`). The lock and manifest are
 //! kept in a table of this process (the one piece of global state of the
 //! crate), so every writer sees them without a handle being passed around.
 //!

@@ -153,17 +153,31 @@ fn an_invalid_utf8_line_is_dropped_and_rerun() {
     resumes_clean(dir.path(), &p, &want, |w| *w == RowProblem::NotUtf8);
 }
 
+/// Issue 25 #16: a torn last line (a kill mid-write) is dropped with a
+/// warning naming the file and the line, and its trial is run again.
 #[test]
-fn a_torn_tail_is_ignored_without_warning() {
+fn a_torn_tail_is_dropped_with_a_warning_and_rerun() {
     let p = plan(0);
     let (want, _d) = clean(&p);
     let dir = interrupted(&p, |l| l.truncate(24));
     let path = dir.path().join("costs.partial.csv");
     let mut bytes = fs::read(&path).unwrap();
+    let torn_line = bytes.iter().filter(|&&b| b == b'\n').count() + 1;
     bytes.extend_from_slice(b"3,EKF-HCE,0.12");
     fs::write(&path, bytes).unwrap();
     let out = montecarlo::run(&p, dir.path(), Existing::Resume, Some(1), &|_, _| {}).unwrap();
-    assert!(out.warnings.is_empty(), "{:?}", out.warnings);
+    let torn: Vec<_> = out
+        .warnings
+        .iter()
+        .filter(|w| w.problem == RowProblem::Torn)
+        .collect();
+    assert_eq!(torn.len(), 1, "{:?}", out.warnings);
+    assert_eq!((torn[0].path.as_path(), torn[0].line), (path.as_path(), torn_line));
+    assert!(
+        torn[0].to_string().contains(&format!("costs.partial.csv:{torn_line}: torn last line")),
+        "{}",
+        torn[0]
+    );
     assert_eq!(fs::read(dir.path().join("costs.csv")).unwrap(), want);
 }
 
