@@ -366,12 +366,28 @@ pub fn remove_listed(dir: &Path, sub: &str) -> Result<()> {
             .cloned()
             .collect()
     };
-    for rel in &listed {
-        let p = dir.join(rel);
-        if fs::symlink_metadata(&p).is_ok_and(|m| m.is_dir()) {
-            continue;
+    // Every file first, then the manifest once (a study of many points
+    // lists thousands of files): a kill in between leaves entries of
+    // files that are gone, which a later write claims again.
+    let mut removed = Vec::with_capacity(listed.len());
+    for rel in listed {
+        let p = dir.join(&rel);
+        match fs::symlink_metadata(&p) {
+            Ok(m) if m.is_dir() => continue,
+            Ok(_) => fs::remove_file(&p).map_err(StudyError::io(&p))?,
+            Err(_) => {}
         }
-        remove(&p)?;
+        removed.push(rel);
+    }
+    {
+        let mut held = lock_table();
+        if let Some(h) = held.iter_mut().find(|h| h.root == dir) {
+            for rel in &removed {
+                h.manifest.files.remove(rel);
+                h.manifest.checksums.remove(rel);
+            }
+            h.save()?;
+        }
     }
     remove_empty_dirs(&dir.join(sub));
     Ok(())
@@ -1102,6 +1118,55 @@ mod tests {
                 ..
             }
         ));
+        release(&dir);
+    }
+
+    /// Issue 25 #1: a forced command removes only the manifest's files
+    /// (at any depth) and the folders left empty.
+    #[test]
+    fn remove_listed_keeps_a_users_files_and_their_folders() {
+        let d = tempfile::tempdir().unwrap();
+        let dir = prepare_out(Some(&d.path().join("s")), "t", OutMode::Fresh).unwrap();
+        for f in ["points/000/costs.csv", "points/001/deep/a.csv", "points/002/b.csv"] {
+            let p = dir.join(f);
+            fs::create_dir_all(p.parent().unwrap()).unwrap();
+            write_atomic_checked(&p, b"1\n").unwrap();
+        }
+        fs::write(dir.join("points/mine.txt"), "x").unwrap();
+        fs::write(dir.join("points/001/deep/notes.txt"), "x").unwrap();
+        remove_listed(&dir, "points").unwrap();
+        assert!(dir.join("points/mine.txt").exists());
+        assert!(dir.join("points/001/deep/notes.txt").exists());
+        assert!(!dir.join("points/001/deep/a.csv").exists());
+        assert!(!dir.join("points/000").exists() && !dir.join("points/002").exists());
+        let m = manifest(&dir).unwrap();
+        assert!(m.files.iter().all(|f| !f.starts_with("points/")), "{m:?}");
+        assert!(m.checksums.is_empty(), "{m:?}");
+        release(&dir);
+    }
+
+    /// Issue 25 #10: the checksum is recorded with the claim and an edit
+    /// is refused; a file with no checksum passes.
+    #[test]
+    fn an_edited_checked_file_is_refused() {
+        let d = tempfile::tempdir().unwrap();
+        let dir = prepare_out(Some(&d.path().join("c")), "t", OutMode::Fresh).unwrap();
+        let p = dir.join("costs.csv");
+        write_atomic_checked(&p, b"a,b\n1,2\n").unwrap();
+        verify_checksum(&p, &fs::read(&p).unwrap()).unwrap();
+        let e = verify_checksum(&p, b"a,b\n1,3\n").unwrap_err();
+        assert!(
+            matches!(&e, StudyError::Refused { kind: Refusal::Changed(q), .. } if *q == p),
+            "{e}"
+        );
+        // Read from the manifest file by a process that does not hold it.
+        release(&dir);
+        assert_eq!(recorded_checksum(&p), Some(fnv1a64(b"a,b\n1,2\n")));
+        // Rewritten without a checksum (an ordinary write): none recorded.
+        let dir = prepare_out(Some(&dir), "t", OutMode::Resume).unwrap();
+        write_atomic(&p, b"x\n").unwrap();
+        assert_eq!(recorded_checksum(&p), None);
+        verify_checksum(&p, b"anything").unwrap();
         release(&dir);
     }
 }
