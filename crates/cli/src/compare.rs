@@ -1,8 +1,8 @@
 //! `dualctl compare`: one trial of the eight controllers and the paper's Fig. 5.
 
-use crate::out::{out, outln};
 use crate::args::{apply, floats, load_overrides, parse_pair, parse_triple, RunArgs};
 use crate::error::CliError;
+use crate::out::{out, outln};
 use clap::Args;
 use dualctl_core::math::Pose;
 use dualctl_study::write::prepare_out_dir;
@@ -61,7 +61,11 @@ pub fn run(a: &CompareArgs) -> Result<(), CliError> {
     let r = &plan.scenario.robot;
     outln!(
         "Fig. 5 trial (seed {}): load {:.3} kg at {:+.3} m, friction ({:.3}, {:.3})",
-        plan.sim.seed, r.load_mass, r.load_offset, r.friction[0], r.friction[1]
+        plan.sim.seed,
+        r.load_mass,
+        r.load_offset,
+        r.friction[0],
+        r.friction[1]
     )?;
     out!("{}", c.table_text())?;
     outln!("wrote {}", dir.display())?;

@@ -2,11 +2,11 @@
 //! Neurobot plant (`dualctl_sim::realistic`): the tracking test (Fig. 9 a, b)
 //! and the line test with an estimator reset (Fig. 9 c, d).
 
-use crate::out::{out, outln};
 use crate::args::{
     f, flagged, floats, int, load, name, named, parse_pair, parse_triple, Overrides,
 };
 use crate::error::CliError;
+use crate::out::{out, outln};
 use crate::progress::Progress;
 use clap::Args;
 use dualctl_sim::experiment::AppliedTorqueReport;

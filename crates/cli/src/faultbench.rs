@@ -1,8 +1,8 @@
 //! `dualctl faultbench`: the fault matrix × the adaptive controllers under
 //! the robust layers (`dualctl_study::faultbench`).
 
-use crate::out::{out, outln};
 use crate::error::CliError;
+use crate::out::{out, outln};
 use crate::progress::Progress;
 use clap::Args;
 use dualctl_sim::ControllerKind;

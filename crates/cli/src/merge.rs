@@ -2,8 +2,8 @@
 //! --shard I/N`, or of a study, `study --shard I/N`) joined into the
 //! outputs of the whole run.
 
-use crate::out::{out, outln};
 use crate::error::CliError;
+use crate::out::{out, outln};
 use clap::Args;
 use dualctl_study::write::{prepare_out, OutMode};
 use std::path::PathBuf;

@@ -1,8 +1,8 @@
 //! `dualctl montecarlo`: Section IV-A2 end to end.
 
-use crate::out::{out, outln};
 use crate::args::{int, RunArgs};
 use crate::error::CliError;
+use crate::out::{out, outln};
 use crate::progress::Progress;
 use clap::Args;
 use dualctl_study::journal::Existing;

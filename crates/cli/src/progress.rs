@@ -1,7 +1,7 @@
 //! Progress on the terminal: a bar on a terminal, plain lines (every 10 %)
 //! otherwise.
 
-use crate::out::{errln};
+use crate::out::errln;
 use std::io::IsTerminal;
 use std::sync::Mutex;
 use std::time::Instant;

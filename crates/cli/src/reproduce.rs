@@ -1,8 +1,8 @@
 //! `dualctl reproduce`: every result of the paper, regenerated with the
 //! built-in defaults into one folder (`dualctl_study::reproduce`).
 
-use crate::out::{errln, out, outln};
 use crate::error::CliError;
+use crate::out::{errln, out, outln};
 use crate::progress::Progress;
 use clap::Args;
 use dualctl_study::reproduce::{reproduce, ReproduceOptions};

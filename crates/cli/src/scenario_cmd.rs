@@ -1,8 +1,8 @@
 //! `dualctl scenario default | check FILE`.
 
-use crate::out::{out, outln};
 use crate::args::load_scenario;
 use crate::error::CliError;
+use crate::out::{out, outln};
 use clap::Subcommand;
 use dualctl_study::Scenario;
 use std::path::PathBuf;

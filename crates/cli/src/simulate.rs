@@ -1,8 +1,8 @@
 //! `dualctl simulate`.
 
-use crate::out::{outln};
 use crate::args::{floats, load_overrides, parse_pair, parse_triple, RunArgs};
 use crate::error::CliError;
+use crate::out::outln;
 use clap::Args;
 use dualctl_sim::{ControllerKind, Fault};
 use dualctl_study::write::prepare_out_dir;

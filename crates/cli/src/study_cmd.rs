@@ -1,7 +1,7 @@
 //! `dualctl study FILE.toml`: a what-if study (`dualctl_study::design`).
 
-use crate::out::{out, outln};
 use crate::error::CliError;
+use crate::out::{out, outln};
 use crate::progress::Progress;
 use clap::Args;
 use dualctl_study::design::{Study, StudyOptions};

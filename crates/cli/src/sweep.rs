@@ -1,9 +1,9 @@
 //! `dualctl sweep q3 | neurons | gains`: predefined studies of one factor
 //! (`dualctl_study::sweep`), with the files of `dualctl study`.
 
-use crate::out::{out, outln};
 use crate::args::{flagged, int, Overrides, RunArgs};
 use crate::error::CliError;
+use crate::out::{out, outln};
 use crate::progress::Progress;
 use clap::{Args, Subcommand};
 use dualctl_study::design::StudyOptions;

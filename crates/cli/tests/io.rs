@@ -58,7 +58,11 @@ fn mc(dir: &Path, trials: u64, extra: &[&str]) -> Output {
 
 /// A user's files under `points/` of a study folder: beside dualctl's
 /// (`points/000/`), in a folder of their own and deeper.
-const USER_FILES: [&str; 3] = ["points/mine.txt", "points/000/notes.txt", "points/a/b/deep.txt"];
+const USER_FILES: [&str; 3] = [
+    "points/mine.txt",
+    "points/000/notes.txt",
+    "points/a/b/deep.txt",
+];
 
 fn plant_user_files(dir: &Path) {
     for f in USER_FILES {
@@ -171,7 +175,10 @@ fn a_full_stdout_is_a_one_line_error() {
     let msg = one_line_error(&o, 1);
     assert!(msg.contains("standard output"), "{msg}");
     // --help too.
-    let full = fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    let full = fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
     let o = bin().arg("--help").stdout(full).output().unwrap();
     one_line_error(&o, 1);
 }
@@ -192,7 +199,11 @@ fn a_closed_stdout_pipe_ends_quietly() {
         let o = bin().args(&args).stdout(writer).output().unwrap();
         assert_eq!(o.status.code(), Some(141), "{args:?}: {}", stderr(&o));
         // Nothing but progress: no error, no panic.
-        assert!(stderr(&o).lines().all(is_progress), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).lines().all(is_progress),
+            "{args:?}: {}",
+            stderr(&o)
+        );
     }
     assert!(out.join("costs.csv").exists() && out.join("report.md").exists());
 }
@@ -203,7 +214,13 @@ fn a_closed_stdout_pipe_ends_quietly() {
 fn an_endless_input_is_refused_at_its_cap() {
     for args in [
         vec!["scenario", "check", "/dev/zero"],
-        vec!["simulate", "--controller", "ut-dua", "--scenario", "/dev/zero"],
+        vec![
+            "simulate",
+            "--controller",
+            "ut-dua",
+            "--scenario",
+            "/dev/zero",
+        ],
         vec!["study", "/dev/zero"],
     ] {
         let o = bin().args(&args).output().unwrap();
@@ -469,7 +486,14 @@ fn the_disk_check_says_what_it_checks() {
     };
     let simulate = |dir: &Path| {
         bin()
-            .args(["simulate", "--controller", "ut-dua", "--duration", "1", "--out"])
+            .args([
+                "simulate",
+                "--controller",
+                "ut-dua",
+                "--duration",
+                "1",
+                "--out",
+            ])
             .arg(dir)
             .output()
             .unwrap()

@@ -278,21 +278,22 @@ impl Study {
             None => Scenario::default(),
             Some(b) => {
                 let p = path.parent().unwrap_or(Path::new(".")).join(b);
-                let btext = crate::read::read_text(&p, crate::read::SETTINGS_CAP, "scenario file").map_err(|e| {
-                    parse_error(
-                        path,
-                        text,
-                        at("base"),
-                        match e {
-                            StudyError::Io { source, .. } => format!(
-                                "base = \"{}\": cannot read '{}': {source}",
-                                b.display(),
-                                p.display()
-                            ),
-                            e => format!("base = \"{}\": {e}", b.display()),
-                        },
-                    )
-                })?;
+                let btext = crate::read::read_text(&p, crate::read::SETTINGS_CAP, "scenario file")
+                    .map_err(|e| {
+                        parse_error(
+                            path,
+                            text,
+                            at("base"),
+                            match e {
+                                StudyError::Io { source, .. } => format!(
+                                    "base = \"{}\": cannot read '{}': {source}",
+                                    b.display(),
+                                    p.display()
+                                ),
+                                e => format!("base = \"{}\": {e}", b.display()),
+                            },
+                        )
+                    })?;
                 let sc = Scenario::from_toml(&btext).map_err(|e| {
                     let offset = e.span().map_or(0, |s| s.start);
                     parse_error(&p, &btext, offset, e.message().trim().to_string())
@@ -763,14 +764,15 @@ pub fn merge_checked(
     };
     let read = |d: &Path| -> Result<serde_json::Value> {
         let p = d.join("study.json");
-        let text = crate::read::read_text(&p, crate::read::SETTINGS_CAP, "settings file")
-            .map_err(|e| match e {
+        let text = crate::read::read_text(&p, crate::read::SETTINGS_CAP, "settings file").map_err(
+            |e| match e {
                 StudyError::Io { source, .. } => refuse(format!(
                     "'{}' is not a study shard's folder (no readable study.json: {source})",
                     d.display()
                 )),
                 e => e,
-            })?;
+            },
+        )?;
         serde_json::from_str(&text)
             .map_err(|e| refuse(format!("'{}' is not a study's settings: {e}", p.display())))
     };

@@ -199,10 +199,7 @@ fn refusal_text(kind: &Refusal) -> String {
 fn too_large_text(size: Option<u64>, cap: u64, what: &str) -> String {
     let limit = format!("the {} ({cap} bytes) a {what} may be", bytes_text(cap));
     match size {
-        Some(s) => format!(
-            "{} ({s} bytes), more than {limit}; not read",
-            bytes_text(s)
-        ),
+        Some(s) => format!("{} ({s} bytes), more than {limit}; not read", bytes_text(s)),
         None => format!("more than {limit} (read up to there); not used"),
     }
 }

@@ -798,7 +798,10 @@ impl Journal {
             .unwrap_or_else(std::sync::PoisonError::into_inner);
         let mut all: Vec<CostRow> = done.into_values().flatten().collect();
         all.sort_by_key(|r| (r.trial, r.controller));
-        crate::write::write_atomic_checked(&self.dir.join("costs.csv"), costs_csv(&all).as_bytes())?;
+        crate::write::write_atomic_checked(
+            &self.dir.join("costs.csv"),
+            costs_csv(&all).as_bytes(),
+        )?;
         remove(&self.path)?;
         Ok(StudyRun {
             rows: all,
@@ -834,11 +837,11 @@ pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::fs;
     use dualctl_sim::run::SimConfig;
     use dualctl_sim::trajectory::{Trajectory, TrajectoryKind};
     use dualctl_sim::trial::TrialRanges;
     use dualctl_sim::ControllerSettings;
+    use std::fs;
 
     fn study(trials: u64) -> MonteCarlo {
         MonteCarlo {

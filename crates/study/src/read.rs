@@ -227,10 +227,7 @@ mod tests {
         std::fs::write(&p, b"a = 1\nb = 2\nc = \"\xff\"\n").unwrap();
         let e = read_text(&p, SETTINGS_CAP, "study file").unwrap_err();
         assert!(matches!(e, StudyError::NotUtf8 { line: 3, .. }), "{e}");
-        assert_eq!(
-            e.to_string(),
-            format!("{}:3: not valid UTF-8", p.display())
-        );
+        assert_eq!(e.to_string(), format!("{}:3: not valid UTF-8", p.display()));
         assert!(e.is_input());
     }
 
@@ -256,7 +253,11 @@ mod tests {
             partial_cost: 1.234_567_890_123_456_7e12,
         };
         let line = crate::journal::journal_line(&row, u64::MAX);
-        assert!((line.len() as u64) < TABLE_LINE_MAX / 2 + 40, "{}", line.len());
+        assert!(
+            (line.len() as u64) < TABLE_LINE_MAX / 2 + 40,
+            "{}",
+            line.len()
+        );
         assert_eq!(TABLE_CAP, 4_096_004_096);
     }
 }

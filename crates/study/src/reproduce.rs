@@ -142,7 +142,10 @@ pub fn reproduce(
 }
 
 fn read_json(path: &Path) -> Option<serde_json::Value> {
-    serde_json::from_slice(&crate::read::read_capped(path, crate::read::SETTINGS_CAP, "settings file").ok()?).ok()
+    serde_json::from_slice(
+        &crate::read::read_capped(path, crate::read::SETTINGS_CAP, "settings file").ok()?,
+    )
+    .ok()
 }
 
 /// The claims as a markdown list with their verdicts.
@@ -322,7 +325,11 @@ fn report(
             for p in pngs {
                 let _ = writeln!(s, "![{p}](experiments/{sub}/{p})\n");
             }
-            if let Ok(text) = crate::read::read_text(&base.join("summary.txt"), crate::read::SETTINGS_CAP, "summary") {
+            if let Ok(text) = crate::read::read_text(
+                &base.join("summary.txt"),
+                crate::read::SETTINGS_CAP,
+                "summary",
+            ) {
                 let _ = writeln!(s, "```\n{}\n```\n", text.trim_end());
             }
         }

@@ -405,7 +405,10 @@ impl Merged {
             &out.join("montecarlo.json"),
             format!("{}\n", self.meta_text.trim()).as_bytes(),
         )?;
-        crate::write::write_atomic_checked(&out.join("costs.csv"), costs_csv(&self.rows).as_bytes())?;
+        crate::write::write_atomic_checked(
+            &out.join("costs.csv"),
+            costs_csv(&self.rows).as_bytes(),
+        )?;
         write_outputs(out, &analysis, &meta)?;
         let wall_seconds = started.elapsed().as_secs_f64();
         write_json(

@@ -175,7 +175,13 @@ mod tests {
             matches!(&e, StudyError::Refused { kind: Refusal::Unusable(w), .. } if w.contains("read-only file system")),
             "{e}"
         );
-        check_space_in(dir, "timeseries.csv", 18_000, space(18_000 + SPACE_MARGIN, false)).unwrap();
+        check_space_in(
+            dir,
+            "timeseries.csv",
+            18_000,
+            space(18_000 + SPACE_MARGIN, false),
+        )
+        .unwrap();
         check_space_in(dir, "timeseries.csv", 18_000, None).unwrap();
     }
 

@@ -154,10 +154,7 @@ pub fn recorded_checksum(path: &Path) -> Option<u64> {
 pub fn verify_checksum(path: &Path, bytes: &[u8]) -> Result<()> {
     match recorded_checksum(path) {
         Some(sum) if sum != fnv1a64(bytes) => Err(StudyError::Refused {
-            dir: path
-                .parent()
-                .map(Path::to_path_buf)
-                .unwrap_or_default(),
+            dir: path.parent().map(Path::to_path_buf).unwrap_or_default(),
             kind: Refusal::Changed(path.to_path_buf()),
         }),
         _ => Ok(()),
@@ -736,7 +733,7 @@ pub fn prepare_out(out: Option<&Path>, default_name: &str, mode: OutMode) -> Res
     )
     .ok()
     .and_then(|s| serde_json::from_slice(&s).ok())
-        .unwrap_or_default();
+    .unwrap_or_default();
     let h = Held {
         root: dir.clone(),
         _lock: lock,
@@ -1127,7 +1124,11 @@ mod tests {
     fn remove_listed_keeps_a_users_files_and_their_folders() {
         let d = tempfile::tempdir().unwrap();
         let dir = prepare_out(Some(&d.path().join("s")), "t", OutMode::Fresh).unwrap();
-        for f in ["points/000/costs.csv", "points/001/deep/a.csv", "points/002/b.csv"] {
+        for f in [
+            "points/000/costs.csv",
+            "points/001/deep/a.csv",
+            "points/002/b.csv",
+        ] {
             let p = dir.join(f);
             fs::create_dir_all(p.parent().unwrap()).unwrap();
             write_atomic_checked(&p, b"1\n").unwrap();

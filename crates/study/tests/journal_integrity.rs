@@ -172,9 +172,14 @@ fn a_torn_tail_is_dropped_with_a_warning_and_rerun() {
         .filter(|w| w.problem == RowProblem::Torn)
         .collect();
     assert_eq!(torn.len(), 1, "{:?}", out.warnings);
-    assert_eq!((torn[0].path.as_path(), torn[0].line), (path.as_path(), torn_line));
+    assert_eq!(
+        (torn[0].path.as_path(), torn[0].line),
+        (path.as_path(), torn_line)
+    );
     assert!(
-        torn[0].to_string().contains(&format!("costs.partial.csv:{torn_line}: torn last line")),
+        torn[0]
+            .to_string()
+            .contains(&format!("costs.partial.csv:{torn_line}: torn last line")),
         "{}",
         torn[0]
     );
