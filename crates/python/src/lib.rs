@@ -15,6 +15,8 @@
 //! panic crosses into Python: every entry point runs under `guard` (a panic becomes a `RuntimeError`).
 #![deny(missing_docs)]
 
+mod memory;
+
 use dualctl_core::math::{Pose, Wheels};
 use dualctl_core::{
     Controller as _, Measurement, RefSample, ReferenceTrajectory, Robot as CoreRobot, RobotParams,
@@ -24,7 +26,7 @@ use dualctl_sim::plant::{Integrator, PlantState};
 use dualctl_sim::run::InitialSpeed;
 use dualctl_sim::{ControllerKind, DynController, Fault, SafetyPreset};
 use dualctl_study::config::{check_threads, parse_fault, FileError, Plan};
-use dualctl_study::write::{timeseries_cells, ColumnKind, TIMESERIES_HEADER, TIMESERIES_KINDS};
+use dualctl_study::write::{timeseries_values, Cell, ColumnKind, TIMESERIES_HEADER, TIMESERIES_KINDS};
 use dualctl_study::{ConfigError as StudyConfigError, Scenario as StudyScenario, StudyError};
 use numpy::{
     PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
@@ -118,18 +120,25 @@ fn named<T: std::str::FromStr<Err = dualctl_sim::names::UnknownName>>(s: &str) -
 fn reals(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<[f64; 3]> {
     let mut out = [0.0; 3];
     if let Ok(a) = obj.cast::<PyArray1<f64>>() {
+        let a = if a.readonly().as_slice().is_ok() {
+            a.clone()
+        } else {
+            // A strided view (a[::2]), a reversed or a misaligned array:
+            // read through a fresh (contiguous, aligned) copy.
+            let kw = PyDict::new(obj.py());
+            kw.set_item("copy", true)?;
+            kw.set_item("order", "C")?;
+            obj.py()
+                .import("numpy")?
+                .getattr("array")?
+                .call((obj, "float64"), Some(&kw))?
+                .cast_into::<PyArray1<f64>>()?
+        };
         let ro = a.readonly();
         let s = ro
             .as_slice()
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        if s.len() != n {
-            return Err(PyValueError::new_err(format!(
-                "{what}: expected shape ({n},), got shape ({},)",
-                s.len()
-            )));
-        }
-        out[..n].copy_from_slice(s);
-        return Ok(out);
+            .map_err(|e| PyValueError::new_err(format!("{what}: {e}")))?;
+        return fill(&mut out, s, n, what);
     }
     if let Ok(a) = obj.cast::<PyUntypedArray>() {
         let kind = a.dtype().kind();
@@ -170,6 +179,18 @@ fn reals(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<[f64; 3]> {
     }
     out[..n].copy_from_slice(&v);
     Ok(out)
+}
+
+/// `s` (shape (n,)) into `out`, or a ValueError naming the shape.
+fn fill(out: &mut [f64; 3], s: &[f64], n: usize, what: &str) -> PyResult<[f64; 3]> {
+    if s.len() != n {
+        return Err(PyValueError::new_err(format!(
+            "{what}: expected shape ({n},), got shape ({},)",
+            s.len()
+        )));
+    }
+    out[..n].copy_from_slice(s);
+    Ok(*out)
 }
 
 fn wheels(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Wheels> {
@@ -242,7 +263,13 @@ fn to_toml(obj: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
             .collect::<PyResult<Vec<_>>>()
             .map(toml::Value::Array);
     }
-    // numpy scalars and other numbers.
+    // numpy integer scalars (np.int64(5)) are integers, as an int is.
+    if obj.hasattr("__index__")? {
+        if let Ok(i) = obj.extract::<i64>() {
+            return Ok(toml::Value::Integer(i));
+        }
+    }
+    // numpy float scalars and other numbers.
     if let Ok(f) = obj.extract::<f64>() {
         return Ok(toml::Value::Float(f));
     }
@@ -416,8 +443,9 @@ impl Scenario {
     fn references<'py>(
         &self,
         py: Python<'py>,
-        times: Vec<f64>,
+        times: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let times = numbers(times, None, "times")?;
         for t in &times {
             finite(*t, "t", "a finite time in s")?;
         }
@@ -602,8 +630,11 @@ impl Robot {
         I_c: Option<f64>,
         I_w: Option<f64>,
         I_m: Option<f64>,
-        friction: Option<(f64, f64)>,
+        friction: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let friction = friction
+            .map(|f| wheels(f, "friction").map(|w| (w[0], w[1])))
+            .transpose()?;
         // A parameter left out is Neurobot's (the default scenario's robot):
         // Table I is written once, in the core and the scenario defaults.
         let base = Self::neurobot().inner;
@@ -1101,6 +1132,14 @@ fn reference_rows(r: &Bound<'_, PyAny>) -> PyResult<(RefSample, RefSample)> {
 
 /// `n` real numbers (any length check included).
 fn vector(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<f64>> {
+    numbers(obj, Some(n), what)
+}
+
+/// Real numbers from a 1-D array of any layout and real dtype, a list or
+/// a tuple; `n`: the length required, if any. A wrong dtype or type is a
+/// TypeError, a wrong shape or length a ValueError, each naming `what`.
+fn numbers(obj: &Bound<'_, PyAny>, n: Option<usize>, what: &str) -> PyResult<Vec<f64>> {
+    let want = n.map_or_else(|| "n".to_string(), |n| n.to_string());
     if let Ok(a) = obj.cast::<PyUntypedArray>() {
         let kind = a.dtype().kind();
         if !matches!(kind, b'f' | b'i' | b'u' | b'b') {
@@ -1109,21 +1148,27 @@ fn vector(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<f64>> {
                 a.dtype()
             )));
         }
-        if a.shape() != [n] {
+        if a.ndim() != 1 || n.is_some_and(|n| a.shape() != [n]) {
             return Err(PyValueError::new_err(format!(
-                "{what}: expected shape ({n},), got shape {:?}",
+                "{what}: expected shape ({want},), got shape {:?}",
                 a.shape()
             )));
         }
+        // tolist() reads any strides; astype converts any real dtype.
         return obj
             .call_method1("astype", ("float64",))?
             .call_method0("tolist")?
             .extract();
     }
+    if obj.is_instance_of::<PyString>() {
+        return Err(PyTypeError::new_err(format!(
+            "{what}: expected {want} real numbers, got a str"
+        )));
+    }
     let v: Vec<f64> = obj
         .extract()
-        .map_err(|_| PyTypeError::new_err(format!("{what}: expected {n} real numbers")))?;
-    if v.len() != n {
+        .map_err(|_| PyTypeError::new_err(format!("{what}: expected {want} real numbers")))?;
+    if let Some(n) = n.filter(|n| v.len() != *n) {
         return Err(PyValueError::new_err(format!(
             "{what}: expected {n} values, got {}",
             v.len()
@@ -1304,49 +1349,213 @@ pub struct Run {
     steps: usize,
     /// The simulated robot.
     robot: Robot,
-    /// Column -> numpy array.
-    timeseries: Py<PyDict>,
+    /// The last step's fault counters (run.json's fault_counters).
+    counters: Py<PyAny>,
+    /// Column -> numpy array (every `every`-th step), None for keep="summary".
+    timeseries: Option<Py<PyDict>>,
+    /// The timeseries.csv written (out=), or None.
+    out: Option<String>,
 }
 
-/// The timeseries columns of `records` as numpy arrays.
-fn timeseries_dict<'py>(
-    py: Python<'py>,
-    records: &[dualctl_sim::StepRecord],
-) -> PyResult<Bound<'py, PyDict>> {
-    let n = records.len();
-    let mut floats: Vec<Vec<f64>> = vec![Vec::with_capacity(n); TIMESERIES_HEADER.len()];
-    let mut ints: Vec<Vec<i64>> = vec![Vec::new(); TIMESERIES_HEADER.len()];
-    let mut texts: Vec<Vec<String>> = vec![Vec::new(); TIMESERIES_HEADER.len()];
-    for r in records {
-        for (i, cell) in timeseries_cells(r).into_iter().enumerate() {
-            match TIMESERIES_KINDS[i] {
-                ColumnKind::Float => floats[i].push(if cell.is_empty() {
-                    f64::NAN
-                } else {
-                    cell.parse().unwrap_or(f64::NAN)
-                }),
-                ColumnKind::Flag | ColumnKind::Count => ints[i].push(cell.parse().unwrap_or(-1)),
-                ColumnKind::Text => texts[i].push(cell),
-            }
+/// What `simulate` keeps of the time series in memory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Keep {
+    /// Every `every`-th step, in `Run.timeseries`.
+    All,
+    /// No time series: the cost, the divergence and the counters.
+    Summary,
+}
+
+/// The allowed values of `keep=`.
+const KEEP_ALLOWED: &str =
+    "\"all\" (the time series in Run.timeseries, every every-th step) or \"summary\" (no time series)";
+
+/// One column of `Run.timeseries` while the run goes: floats, integers
+/// (flags and counters) or the codes of a text column (indices into the
+/// names seen). Contiguous, one number a step.
+enum Column {
+    Real(Vec<f64>),
+    Int(Vec<i64>),
+    Code(Vec<u16>),
+}
+
+/// What `simulate` keeps of a run as its records stream by: every
+/// `every`-th step's cells as typed columns (none for keep="summary"),
+/// and the last step's counters.
+struct Kept {
+    every: usize,
+    k: usize,
+    columns: Vec<Column>,
+    names: Vec<&'static str>,
+    last: Option<dualctl_core::FaultCounters>,
+}
+
+impl Kept {
+    /// Room for `rows` kept steps when `keep` is all.
+    fn new(keep: Keep, every: usize, rows: usize) -> Self {
+        let columns = match keep {
+            Keep::Summary => Vec::new(),
+            Keep::All => TIMESERIES_KINDS
+                .iter()
+                .map(|k| match k {
+                    ColumnKind::Float => Column::Real(Vec::with_capacity(rows)),
+                    ColumnKind::Flag | ColumnKind::Count => Column::Int(Vec::with_capacity(rows)),
+                    ColumnKind::Text => Column::Code(Vec::with_capacity(rows)),
+                })
+                .collect(),
+        };
+        Self {
+            every,
+            k: 0,
+            columns,
+            names: Vec::new(),
+            last: None,
         }
     }
-    let d = PyDict::new(py);
-    let np = py.import("numpy")?;
-    for (i, name) in TIMESERIES_HEADER.iter().enumerate() {
-        match TIMESERIES_KINDS[i] {
-            ColumnKind::Float => {
-                d.set_item(name, PyArray1::from_vec(py, std::mem::take(&mut floats[i])))?
-            }
-            ColumnKind::Flag | ColumnKind::Count => {
-                d.set_item(name, PyArray1::from_vec(py, std::mem::take(&mut ints[i])))?
-            }
-            ColumnKind::Text => {
-                let list = PyList::new(py, std::mem::take(&mut texts[i]))?;
-                d.set_item(name, np.call_method1("array", (list, "U"))?)?
+
+    fn push(&mut self, r: &dualctl_sim::StepRecord) {
+        self.last = Some(r.diagnostics.counters);
+        if !self.columns.is_empty() && self.k % self.every == 0 {
+            for (col, cell) in self.columns.iter_mut().zip(timeseries_values(r)) {
+                match (col, cell) {
+                    (Column::Real(v), Cell::Real(x)) => v.push(x),
+                    (Column::Real(v), Cell::Opt(x)) => v.push(x.unwrap_or(f64::NAN)),
+                    (Column::Int(v), Cell::Flag(b)) => v.push(i64::from(b)),
+                    (Column::Int(v), Cell::Count(n)) => v.push(i64::try_from(n).unwrap_or(i64::MAX)),
+                    (Column::Code(v), Cell::Text(s)) => {
+                        let i = match self.names.iter().position(|n| *n == s) {
+                            Some(i) => i,
+                            None => {
+                                self.names.push(s);
+                                self.names.len() - 1
+                            }
+                        };
+                        v.push(u16::try_from(i).unwrap_or(u16::MAX));
+                    }
+                    // A cell not of its column's kind (TIMESERIES_KINDS and
+                    // timeseries_values agree: dualctl-study tests it).
+                    (Column::Real(v), _) => v.push(f64::NAN),
+                    (Column::Int(v), _) => v.push(-1),
+                    (Column::Code(v), _) => v.push(u16::MAX),
+                }
             }
         }
+        self.k += 1;
     }
-    Ok(d)
+
+    /// The kept columns as numpy arrays (moved, not copied), or None for
+    /// keep="summary".
+    fn into_dict(self, py: Python<'_>) -> PyResult<Option<Bound<'_, PyDict>>> {
+        if self.columns.is_empty() {
+            return Ok(None);
+        }
+        let d = PyDict::new(py);
+        let np = py.import("numpy")?;
+        let names = np.call_method1("array", (PyList::new(py, &self.names)?, "U"))?;
+        for (name, col) in TIMESERIES_HEADER.iter().zip(self.columns) {
+            match col {
+                Column::Real(mut v) => {
+                    v.shrink_to_fit();
+                    d.set_item(name, PyArray1::from_vec(py, v))?;
+                }
+                Column::Int(mut v) => {
+                    v.shrink_to_fit();
+                    d.set_item(name, PyArray1::from_vec(py, v))?;
+                }
+                Column::Code(v) => {
+                    let codes = PyArray1::from_vec(py, v);
+                    d.set_item(name, names.get_item(codes)?)?;
+                }
+            }
+        }
+        Ok(Some(d))
+    }
+}
+
+/// `every=`: None, or an integer >= 1 (a bool is not one).
+fn every_of(every: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    let Some(e) = every else {
+        return Ok(None);
+    };
+    let bad = || {
+        from_config(StudyConfigError {
+            key: "every".into(),
+            value: e
+                .repr()
+                .map(|r| r.to_string())
+                .unwrap_or_else(|_| "?".into()),
+            allowed: "an integer >= 1 (keep every N-th step: 1 keeps them all)".into(),
+        })
+    };
+    if e.is_instance_of::<PyBool>() {
+        return Err(bad());
+    }
+    let n: i128 = e.extract().map_err(|_| bad())?;
+    match usize::try_from(n) {
+        Ok(n) if n >= 1 => Ok(Some(n)),
+        _ => Err(bad()),
+    }
+}
+
+/// Refuses a run whose kept time series (`rows` steps of `per_step`
+/// bytes) would not fit in `available` bytes less [`memory::MEMORY_MARGIN`]:
+/// a ConfigError on `every` naming the numbers and the ways out.
+fn check_memory(
+    rows: u64,
+    instants: u64,
+    every: usize,
+    per_step: u64,
+    available: Option<u64>,
+) -> PyResult<()> {
+    use dualctl_study::error::bytes_text;
+    let Some(available) = available else {
+        return Ok(());
+    };
+    let needed = rows.saturating_mul(per_step);
+    if needed.saturating_add(memory::MEMORY_MARGIN) <= available {
+        return Ok(());
+    }
+    let room = available.saturating_sub(memory::MEMORY_MARGIN) / per_step.max(1);
+    let fits = if room == 0 {
+        "no every= fits".to_string()
+    } else {
+        format!("every >= {} fits", instants.div_ceil(room))
+    };
+    Err(from_config(StudyConfigError {
+        key: "every".into(),
+        value: every.to_string(),
+        allowed: format!(
+            "large enough for the kept time series to fit in memory: {rows} of the run's {instants} steps at {per_step} B a step take about {}, but only {} are available less a {} margin ({fits}; or pass out= to stream every step to a file, or keep=\"summary\"; nothing was run)",
+            bytes_text(needed),
+            bytes_text(available),
+            bytes_text(memory::MEMORY_MARGIN)
+        ),
+    }))
+}
+
+/// The output file of `out=`: refused if it is a folder, or a file that
+/// exists unless `force`; its folder must have room for the whole
+/// time series (the CLI's disk check).
+fn check_out(out: &Path, force: bool, steps: usize) -> PyResult<()> {
+    if out.is_dir() {
+        return Err(pyo3::exceptions::PyIsADirectoryError::new_err(format!(
+            "out = '{}': is a folder; must be the path of the timeseries CSV file to write (nothing was run)",
+            out.display()
+        )));
+    }
+    if !force && std::fs::symlink_metadata(out).is_ok() {
+        return Err(pyo3::exceptions::PyFileExistsError::new_err(format!(
+            "out = '{}': the file exists; must be a new file, or pass force=True to replace it (nothing was run or written)",
+            out.display()
+        )));
+    }
+    let dir = out.parent().unwrap_or(Path::new(""));
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    dualctl_study::space::check_space(dir, &name, dualctl_study::space::timeseries_bytes(steps))
+        .map_err(from_study)
 }
 
 /// `columns` as a pandas DataFrame (pandas imported only here).
@@ -1359,7 +1568,13 @@ fn data_frame<'py>(py: Python<'py>, columns: &Py<PyDict>) -> PyResult<Bound<'py,
 impl Run {
     /// timeseries as a pandas.DataFrame (pandas imported only here).
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        data_frame(py, &self.timeseries)
+        match &self.timeseries {
+            Some(ts) => data_frame(py, ts),
+            None => Err(PyValueError::new_err(match &self.out {
+                Some(f) => format!("this run kept no time series (keep=\"summary\"); it is in '{f}': pandas.read_csv reads it"),
+                None => "this run kept no time series (keep=\"summary\"); run it with keep=\"all\" or out=".to_string(),
+            })),
+        }
     }
 
     fn __repr__(&self) -> String {
@@ -1436,17 +1651,48 @@ fn run_detached<T: Send>(
 
 /// One run of controller `kind` on `scenario`, bit-identical to `dualctl
 /// simulate`; seed overrides simulation.seed; faults ("spike@10,magnitude=40",
-/// as --fault) are added to the scenario's. Releases the GIL.
+/// as --fault) are added to the scenario's. out: a path to stream every
+/// step to, as the CLI's timeseries.csv (atomically; an existing file only
+/// with force=True); every: keep every N-th step in Run.timeseries; keep:
+/// "all" or "summary" (default "all", or "summary" when out is given and
+/// every is not). A kept time series that would not fit in the memory
+/// available is refused before the run. Releases the GIL.
 #[pyfunction]
-#[pyo3(signature = (kind, scenario = None, seed = None, faults = Vec::new()))]
+#[pyo3(signature = (kind, scenario = None, seed = None, faults = Vec::new(), *, out = None, every = None, keep = None, force = false))]
+#[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
     kind: &str,
     scenario: Option<&Scenario>,
     seed: Option<u64>,
     faults: Vec<String>,
+    out: Option<PathBuf>,
+    every: Option<&Bound<'_, PyAny>>,
+    keep: Option<&str>,
+    force: bool,
 ) -> PyResult<Run> {
     let kind: ControllerKind = named(kind)?;
+    let every = every_of(every)?;
+    let keep = match keep {
+        None if out.is_some() && every.is_none() => Keep::Summary,
+        None | Some("all") => Keep::All,
+        Some("summary") => Keep::Summary,
+        Some(other) => {
+            return Err(from_config(StudyConfigError {
+                key: "keep".into(),
+                value: format!("{other:?}"),
+                allowed: KEEP_ALLOWED.into(),
+            }))
+        }
+    };
+    if let (Keep::Summary, Some(n)) = (keep, every) {
+        return Err(from_config(StudyConfigError {
+            key: "every".into(),
+            value: n.to_string(),
+            allowed: "left out with keep=\"summary\" (no time series is kept to decimate)".into(),
+        }));
+    }
+    let every = every.unwrap_or(1);
     let mut sc = Scenario::of(scenario);
     if let Some(s) = seed {
         sc.simulation.seed = s;
@@ -1460,13 +1706,34 @@ fn simulate(
         plan.scenario.check_faults(&all).map_err(from_config)?;
         dualctl_study::simulate::check(&plan, kind).map_err(from_study)
     })?;
+    let steps = dualctl_sim::session::step_count(plan.sim.period, plan.sim.duration)
+        .map_err(from_sim_config)?;
+    let instants = steps + 1;
+    let rows = match keep {
+        Keep::All => instants.div_ceil(every),
+        Keep::Summary => 0,
+    };
+    check_memory(
+        rows as u64,
+        instants as u64,
+        every,
+        memory::bytes_per_step(),
+        memory::available_bytes(),
+    )?;
+    if let Some(o) = &out {
+        check_out(o, force, steps)?;
+    }
+    let mut kept = Kept::new(keep, every, rows);
     let cancel = AtomicBool::new(false);
     let done = AtomicU64::new(0);
     let result = run_detached(py, &cancel, &done, None, || {
-        dualctl_study::simulate::run(&plan, kind, &all)
+        dualctl_study::simulate::run_streamed(&plan, kind, &all, out.as_deref(), &mut |r| {
+            kept.push(r)
+        })
     })?
     .map_err(from_study)?;
-    let ts = timeseries_dict(py, &result.records)?;
+    let counters = json_to_py(py, &kept.last.unwrap_or_default())?.unbind();
+    let ts = kept.into_dict(py)?;
     Ok(Run {
         kind: kind.name().into(),
         label: kind.label().into(),
@@ -1476,9 +1743,11 @@ fn simulate(
         diverged_at: result.diverged_at,
         max_pose_error: result.max_pose_error,
         max_torque: result.max_torque,
-        steps: result.records.len().saturating_sub(1),
+        steps: result.steps.saturating_sub(1),
         robot: Robot { inner: plan.robot },
-        timeseries: ts.unbind(),
+        counters,
+        timeseries: ts.map(Bound::unbind),
+        out: out.map(|o| o.display().to_string()),
     })
 }
 
@@ -2098,7 +2367,12 @@ fn _time_steps(
 ) -> PyResult<f64> {
     let kind: ControllerKind = named(kind)?;
     let plan = Scenario::of(scenario).build().map_err(from_config)?;
-    let rows: Vec<Vec<f64>> = inputs.call_method0("tolist")?.extract()?;
+    let rows: Vec<Vec<f64>> = py
+        .import("numpy")?
+        .call_method1("asarray", (inputs, "float64"))?
+        .call_method0("tolist")?
+        .extract()
+        .map_err(|_| PyValueError::new_err("inputs: expected shape (n, 6)"))?;
     if rows.iter().any(|r| r.len() != 6) || rows.is_empty() {
         return Err(PyValueError::new_err("inputs: expected shape (n, 6)"));
     }

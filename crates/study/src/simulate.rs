@@ -56,10 +56,11 @@ fn run_l<const L: usize, const N: usize>(
 pub const FIGURE_RECORDS: usize = 20_001;
 
 /// Runs `kind` like [`run`] and writes every output of a run into `dir`
-/// like [`write_outputs`], streaming `timeseries.csv` row by row: memory
-/// does not grow with the number of steps. The returned result's
-/// `records` are those kept for the figures ([`FIGURE_RECORDS`]); the
-/// cost, maxima and step count are the whole run's.
+/// like [`write_outputs`], streaming `timeseries.csv` row by row
+/// ([`run_streamed`]): memory does not grow with the number of steps. The
+/// returned result's `records` are those kept for the figures
+/// ([`FIGURE_RECORDS`]); the cost, maxima and step count are the whole
+/// run's.
 pub fn run_into(
     dir: &Path,
     plan: &Plan,
@@ -73,29 +74,70 @@ pub fn run_into(
         "simulate",
         Some(crate::journal::settings_hash(&scenario)),
     )?;
-    let result = with_neurons!(plan.settings.neurons, stream_l(plan, kind, faults, dir))??;
+    let steps = dualctl_sim::session::step_count(plan.sim.period, plan.sim.duration)?;
+    let stride = (steps + 1).div_ceil(FIGURE_RECORDS).max(1);
+    let mut kept: Vec<StepRecord> = Vec::with_capacity((steps + 1).min(FIGURE_RECORDS) + 1);
+    let mut last: Option<StepRecord> = None;
+    let mut k = 0usize;
+    let mut result = run_streamed(
+        plan,
+        kind,
+        faults,
+        Some(&dir.join("timeseries.csv")),
+        &mut |r: &StepRecord| {
+            if k.is_multiple_of(stride) {
+                kept.push(*r);
+            }
+            last = Some(*r);
+            k += 1;
+        },
+    )?;
+    if let Some(l) = last {
+        if kept.last().map(|r| r.t) != Some(l.t) {
+            kept.push(l);
+        }
+    }
+    result.records = kept;
     write_figures_and_json(dir, plan, scenario_file, kind, &plan.robot, faults, &result)?;
     Ok(result)
+}
+
+/// Runs `kind` like [`run`] without keeping its records: each instant's
+/// record is passed to `observe` as soon as it is made and, if
+/// `timeseries` is given, written to that file as a row of
+/// `timeseries.csv` ([`TimeseriesFile`]: under a temporary name, renamed
+/// into place once the run is complete; on an error no file is left and
+/// the target is as it was). Memory does not grow with the number of
+/// steps. The result's `records` are empty; its cost, maxima and step
+/// count are the whole run's. This is `dualctl simulate`'s writer (through
+/// [`run_into`]) and Python's `simulate(out=...)`.
+pub fn run_streamed(
+    plan: &Plan,
+    kind: ControllerKind,
+    faults: &[Fault],
+    timeseries: Option<&Path>,
+    observe: &mut dyn FnMut(&StepRecord),
+) -> Result<SimResult> {
+    with_neurons!(
+        plan.settings.neurons,
+        stream_l(plan, kind, faults, timeseries, observe)
+    )?
 }
 
 fn stream_l<const L: usize, const N: usize>(
     plan: &Plan,
     kind: ControllerKind,
     faults: &[Fault],
-    dir: &Path,
+    timeseries: Option<&Path>,
+    observe: &mut dyn FnMut(&StepRecord),
 ) -> Result<SimResult> {
     let z0 = plan.settings.prior_draw::<N>(plan.sim.seed);
     let mut controller = AnyController::<L, N>::build(kind, &plan.settings, &plan.robot, z0)?;
     let mut cfg = plan.sim;
     cfg.record = false;
-    let steps = dualctl_sim::session::step_count(cfg.period, cfg.duration)?;
-    let stride = (steps + 1).div_ceil(FIGURE_RECORDS).max(1);
-    let mut file = TimeseriesFile::create(&dir.join("timeseries.csv"))?;
+    let mut file = timeseries.map(TimeseriesFile::create).transpose()?;
     let mut failed = None;
-    let mut kept: Vec<StepRecord> = Vec::with_capacity((steps + 1).min(FIGURE_RECORDS) + 1);
-    let mut last: Option<StepRecord> = None;
-    let mut k = 0usize;
-    let mut result = simulate_observed(
+    let result = simulate_observed(
         &plan.robot,
         &mut controller,
         &plan.trajectory,
@@ -105,29 +147,21 @@ fn stream_l<const L: usize, const N: usize>(
             c.reset_to_prior(&plan.settings, rng);
         },
         &mut |r: &StepRecord, _: &AnyController<L, N>| {
-            if failed.is_none() {
-                if let Err(e) = file.push(r) {
+            if let (Some(f), None) = (file.as_mut(), failed.as_ref()) {
+                if let Err(e) = f.push(r) {
                     failed = Some(e);
                 }
             }
-            if k.is_multiple_of(stride) {
-                kept.push(*r);
-            }
-            last = Some(*r);
-            k += 1;
+            observe(r);
         },
     )?;
     if let Some(e) = failed {
         // The temporary file is removed when `file` drops.
         return Err(e);
     }
-    file.commit()?;
-    if let Some(l) = last {
-        if kept.last().map(|r| r.t) != Some(l.t) {
-            kept.push(l);
-        }
+    if let Some(f) = file {
+        f.commit()?;
     }
-    result.records = kept;
     Ok(result)
 }
 

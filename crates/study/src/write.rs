@@ -725,14 +725,52 @@ pub const TIMESERIES_KINDS: [ColumnKind; 51] = {
     ]
 };
 
+/// One typed cell of a `timeseries*.csv` row ([`timeseries_values`]); its
+/// variant is its column's [`ColumnKind`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cell {
+    /// A float, written in shortest round-trip form ([`ColumnKind::Float`]).
+    Real(f64),
+    /// A float that may be absent: an empty cell, NaN in an array
+    /// ([`ColumnKind::Float`]).
+    Opt(Option<f64>),
+    /// `0` or `1` ([`ColumnKind::Flag`]).
+    Flag(bool),
+    /// A counter ([`ColumnKind::Count`]).
+    Count(u64),
+    /// A name ([`ColumnKind::Text`]).
+    Text(&'static str),
+}
+
+impl Cell {
+    /// The kind of the column the cell belongs to.
+    #[must_use]
+    pub fn kind(&self) -> ColumnKind {
+        match self {
+            Self::Real(_) | Self::Opt(_) => ColumnKind::Float,
+            Self::Flag(_) => ColumnKind::Flag,
+            Self::Count(_) => ColumnKind::Count,
+            Self::Text(_) => ColumnKind::Text,
+        }
+    }
+
+    /// The cell as written in the CSV file.
+    #[must_use]
+    pub fn text(&self) -> String {
+        match self {
+            Self::Real(x) => x.to_string(),
+            Self::Opt(v) => v.map(|x| x.to_string()).unwrap_or_default(),
+            Self::Flag(b) => u8::from(*b).to_string(),
+            Self::Count(n) => n.to_string(),
+            Self::Text(s) => (*s).to_string(),
+        }
+    }
+}
+
 /// The cells of one `timeseries*.csv` row (see [`TIMESERIES_HEADER`]).
 #[must_use]
 pub fn timeseries_cells(r: &StepRecord) -> [String; 51] {
     timeseries_row(r)
-}
-
-fn opt(v: Option<f64>) -> String {
-    v.map(|x| x.to_string()).unwrap_or_default()
 }
 
 /// Writes the per-step records as CSV (floats in shortest round-trip form).
@@ -766,63 +804,70 @@ impl TimeseriesFile {
     }
 }
 
+/// The typed cells of one `timeseries*.csv` row, in the order of
+/// [`TIMESERIES_HEADER`]: the one mapping from a [`StepRecord`] to the
+/// columns, which the CSV text ([`timeseries_cells`]) and the typed arrays
+/// of a front-end (Python's `Run.timeseries`) are both made from.
+#[must_use]
+pub fn timeseries_values(r: &StepRecord) -> [Cell; 51] {
+    let d = &r.diagnostics;
+    [
+        Cell::Real(r.t),
+        Cell::Real(r.pose[0]),
+        Cell::Real(r.pose[1]),
+        Cell::Real(r.pose[2]),
+        Cell::Real(r.nu[0]),
+        Cell::Real(r.nu[1]),
+        Cell::Real(r.nu_meas[0]),
+        Cell::Real(r.nu_meas[1]),
+        Cell::Real(r.reference[0]),
+        Cell::Real(r.reference[1]),
+        Cell::Real(r.reference[2]),
+        Cell::Real(r.nu_command[0]),
+        Cell::Real(r.nu_command[1]),
+        Cell::Real(r.torque[0]),
+        Cell::Real(r.torque[1]),
+        Cell::Real(r.error[0]),
+        Cell::Real(r.error[1]),
+        Cell::Real(r.error[2]),
+        Cell::Opt(d.trace_p),
+        Cell::Opt(d.innovation.map(|i| i[0])),
+        Cell::Opt(d.innovation.map(|i| i[1])),
+        Cell::Real(r.torque_requested[0]),
+        Cell::Real(r.torque_requested[1]),
+        Cell::Real(r.torque_command[0]),
+        Cell::Real(r.torque_command[1]),
+        Cell::Flag(r.plant_saturated),
+        Cell::Real(r.pose_error),
+        Cell::Text(d.update.name()),
+        Cell::Opt(d.nis),
+        Cell::Opt(d.nis_gate),
+        Cell::Opt(d.p_min_pivot),
+        Cell::Opt(d.gain_condition),
+        Cell::Flag(d.gain_suspect),
+        Cell::Flag(d.saturated),
+        Cell::Flag(d.timing_fault),
+        Cell::Flag(d.measurement_fault),
+        Cell::Count(d.counters.bad_measurement),
+        Cell::Count(d.counters.dropped),
+        Cell::Count(d.counters.frozen),
+        Cell::Count(d.counters.gated),
+        Cell::Count(d.counters.gate_reopened),
+        Cell::Count(d.counters.numerical),
+        Cell::Count(d.counters.timing),
+        Cell::Count(d.counters.saturated),
+        Cell::Count(d.counters.covariance),
+        Cell::Count(d.counters.resets),
+        Cell::Count(d.counters.clipped),
+        Cell::Count(d.counters.pose_rejected),
+        Cell::Count(d.counters.estimate_resets),
+        Cell::Count(d.counters.resyncs),
+        Cell::Count(d.counters.hold_expired),
+    ]
+}
+
 fn timeseries_row(r: &StepRecord) -> [String; 51] {
-    {
-        let d = &r.diagnostics;
-        [
-            r.t.to_string(),
-            r.pose[0].to_string(),
-            r.pose[1].to_string(),
-            r.pose[2].to_string(),
-            r.nu[0].to_string(),
-            r.nu[1].to_string(),
-            r.nu_meas[0].to_string(),
-            r.nu_meas[1].to_string(),
-            r.reference[0].to_string(),
-            r.reference[1].to_string(),
-            r.reference[2].to_string(),
-            r.nu_command[0].to_string(),
-            r.nu_command[1].to_string(),
-            r.torque[0].to_string(),
-            r.torque[1].to_string(),
-            r.error[0].to_string(),
-            r.error[1].to_string(),
-            r.error[2].to_string(),
-            opt(d.trace_p),
-            opt(d.innovation.map(|i| i[0])),
-            opt(d.innovation.map(|i| i[1])),
-            r.torque_requested[0].to_string(),
-            r.torque_requested[1].to_string(),
-            r.torque_command[0].to_string(),
-            r.torque_command[1].to_string(),
-            u8::from(r.plant_saturated).to_string(),
-            r.pose_error.to_string(),
-            d.update.name().to_string(),
-            opt(d.nis),
-            opt(d.nis_gate),
-            opt(d.p_min_pivot),
-            opt(d.gain_condition),
-            u8::from(d.gain_suspect).to_string(),
-            u8::from(d.saturated).to_string(),
-            u8::from(d.timing_fault).to_string(),
-            u8::from(d.measurement_fault).to_string(),
-            d.counters.bad_measurement.to_string(),
-            d.counters.dropped.to_string(),
-            d.counters.frozen.to_string(),
-            d.counters.gated.to_string(),
-            d.counters.gate_reopened.to_string(),
-            d.counters.numerical.to_string(),
-            d.counters.timing.to_string(),
-            d.counters.saturated.to_string(),
-            d.counters.covariance.to_string(),
-            d.counters.resets.to_string(),
-            d.counters.clipped.to_string(),
-            d.counters.pose_rejected.to_string(),
-            d.counters.estimate_resets.to_string(),
-            d.counters.resyncs.to_string(),
-            d.counters.hold_expired.to_string(),
-        ]
-    }
+    timeseries_values(r).map(|c| c.text())
 }
 
 /// The robot as written in provenance JSON: the fields of
@@ -860,7 +905,8 @@ pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<()> {
 mod tests {
     use super::*;
 
-    /// Every cell of a real run parses as its column's kind.
+    /// Every cell of a real run parses as its column's kind, and every
+    /// typed value is of its column's kind.
     #[test]
     fn timeseries_cells_parse_as_their_kinds() {
         let plan = crate::Scenario::default()
@@ -874,6 +920,9 @@ mod tests {
         ] {
             let r = crate::simulate::run(&plan, kind, &[]).unwrap();
             for rec in &r.records {
+                for (value, k) in timeseries_values(rec).iter().zip(TIMESERIES_KINDS) {
+                    assert_eq!(value.kind(), k, "{value:?}");
+                }
                 for (cell, k) in timeseries_cells(rec).iter().zip(TIMESERIES_KINDS) {
                     match k {
                         ColumnKind::Float => {
