@@ -26,7 +26,9 @@ use dualctl_sim::plant::{Integrator, PlantState};
 use dualctl_sim::run::InitialSpeed;
 use dualctl_sim::{ControllerKind, DynController, Fault, SafetyPreset};
 use dualctl_study::config::{check_threads, parse_fault, FileError, Plan};
-use dualctl_study::write::{timeseries_values, Cell, ColumnKind, TIMESERIES_HEADER, TIMESERIES_KINDS};
+use dualctl_study::write::{
+    timeseries_values, Cell, ColumnKind, TIMESERIES_HEADER, TIMESERIES_KINDS,
+};
 use dualctl_study::{ConfigError as StudyConfigError, Scenario as StudyScenario, StudyError};
 use numpy::{
     PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
@@ -150,8 +152,8 @@ fn reals(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<[f64; 3]> {
         }
         if a.shape() != [n] {
             return Err(PyValueError::new_err(format!(
-                "{what}: expected shape ({n},), got shape {:?}",
-                a.shape()
+                "{what}: expected shape ({n},), got shape {}",
+                shape_text(a.shape())
             )));
         }
         let f = obj.call_method1("astype", ("float64",))?;
@@ -179,6 +181,21 @@ fn reals(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<[f64; 3]> {
     }
     out[..n].copy_from_slice(&v);
     Ok(out)
+}
+
+/// A shape as Python writes it: `(3,)`, `(2, 5)`.
+fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
 }
 
 /// `s` (shape (n,)) into `out`, or a ValueError naming the shape.
@@ -1150,8 +1167,8 @@ fn numbers(obj: &Bound<'_, PyAny>, n: Option<usize>, what: &str) -> PyResult<Vec
         }
         if a.ndim() != 1 || n.is_some_and(|n| a.shape() != [n]) {
             return Err(PyValueError::new_err(format!(
-                "{what}: expected shape ({want},), got shape {:?}",
-                a.shape()
+                "{what}: expected shape ({want},), got shape {}",
+                shape_text(a.shape())
             )));
         }
         // tolist() reads any strides; astype converts any real dtype.
@@ -1188,7 +1205,8 @@ fn matrix(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<Vec<f64>> {
     let shape: Vec<usize> = a.getattr("shape")?.extract()?;
     if shape != [n, n] {
         return Err(PyValueError::new_err(format!(
-            "{what}: expected shape ({n}, {n}), got shape {shape:?}"
+            "{what}: expected shape ({n}, {n}), got shape {}",
+            shape_text(&shape)
         )));
     }
     // Fortran order is column-major.
@@ -1421,7 +1439,9 @@ impl Kept {
                     (Column::Real(v), Cell::Real(x)) => v.push(x),
                     (Column::Real(v), Cell::Opt(x)) => v.push(x.unwrap_or(f64::NAN)),
                     (Column::Int(v), Cell::Flag(b)) => v.push(i64::from(b)),
-                    (Column::Int(v), Cell::Count(n)) => v.push(i64::try_from(n).unwrap_or(i64::MAX)),
+                    (Column::Int(v), Cell::Count(n)) => {
+                        v.push(i64::try_from(n).unwrap_or(i64::MAX))
+                    }
                     (Column::Code(v), Cell::Text(s)) => {
                         let i = match self.names.iter().position(|n| *n == s) {
                             Some(i) => i,
@@ -1543,11 +1563,21 @@ fn check_out(out: &Path, force: bool, steps: usize) -> PyResult<()> {
             out.display()
         )));
     }
-    if !force && std::fs::symlink_metadata(out).is_ok() {
-        return Err(pyo3::exceptions::PyFileExistsError::new_err(format!(
-            "out = '{}': the file exists; must be a new file, or pass force=True to replace it (nothing was run or written)",
-            out.display()
-        )));
+    if let Ok(m) = std::fs::symlink_metadata(out) {
+        if !m.file_type().is_file() {
+            // A device (/dev/null), a pipe or a symbolic link is never
+            // replaced by the file renamed over it.
+            return Err(PyValueError::new_err(format!(
+                "out = '{}': is not a regular file; must be the path of a new or an existing regular file (nothing was run or written)",
+                out.display()
+            )));
+        }
+        if !force {
+            return Err(pyo3::exceptions::PyFileExistsError::new_err(format!(
+                "out = '{}': the file exists; must be a new file, or pass force=True to replace it (nothing was run or written)",
+                out.display()
+            )));
+        }
     }
     let dir = out.parent().unwrap_or(Path::new(""));
     let name = out

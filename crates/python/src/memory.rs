@@ -49,11 +49,7 @@ pub fn available_bytes() -> Option<u64> {
 /// The value of a `Name:   123 kB` line of a `/proc` file, in bytes.
 fn kb_field(text: &str, name: &str) -> Option<u64> {
     let line = text.lines().find(|l| l.starts_with(name))?;
-    let kb: u64 = line[name.len()..]
-        .split_whitespace()
-        .next()?
-        .parse()
-        .ok()?;
+    let kb: u64 = line[name.len()..].split_whitespace().next()?.parse().ok()?;
     Some(kb.saturating_mul(1024))
 }
 
@@ -73,7 +69,10 @@ fn cgroup_available(read: &dyn Fn(&str) -> Option<String>) -> Option<u64> {
             continue;
         };
         let max: u64 = max.trim().parse().ok()?; // "max": no limit
-        let current: u64 = read(&format!("{dir}/memory.current"))?.trim().parse().ok()?;
+        let current: u64 = read(&format!("{dir}/memory.current"))?
+            .trim()
+            .parse()
+            .ok()?;
         let inactive = read(&format!("{dir}/memory.stat"))
             .and_then(|t| {
                 t.lines()
@@ -178,7 +177,9 @@ mod tests {
         assert_eq!(cgroup_available(&files), Some(1_000_000 - 600_000));
         let unlimited = |p: &str| -> Option<String> {
             match p {
-                "/proc/self/limits" => Some("Max address space         unlimited  unlimited  bytes\n".into()),
+                "/proc/self/limits" => {
+                    Some("Max address space         unlimited  unlimited  bytes\n".into())
+                }
                 "/proc/self/cgroup" => Some("0::/\n".into()),
                 "/sys/fs/cgroup/memory.max" => Some("max\n".into()),
                 _ => None,

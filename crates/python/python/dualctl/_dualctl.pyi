@@ -6,7 +6,12 @@ only the pure-Python conveniences ``to_pandas`` and the progress bar).
 
 Units are SI throughout: metres, radians, seconds, newton metres, rad/s for
 wheel speeds, kilograms. Poses are ``(x, y, phi)``; wheel pairs are
-``(right, left)``. Arrays are ``float64`` numpy arrays, always copies.
+``(right, left)``. Arrays returned are ``float64`` numpy arrays, always
+copies. Array arguments take any array-like of real numbers: a numpy array
+of any layout (a strided view such as ``a[::2]``, reversed, Fortran-ordered
+or misaligned) and any real dtype (float32, int, bool), a list, a tuple, or
+numpy scalars; what needs it is copied, the caller's array is never
+written.
 
 Every misuse raises a Python exception carrying the Rust core's message
 (``ConfigError`` -- a ``ValueError`` -- for a bad setting; ``ValueError`` for a
@@ -97,8 +102,9 @@ class Scenario:
     def reference(self, t: float) -> np.ndarray:
         """The reference trajectory at time ``t`` (s):
         ``[x_r m, y_r m, phi_r rad, v_r m/s, omega_r rad/s]``, shape ``(5,)``."""
-    def references(self, times: Sequence[float]) -> np.ndarray:
-        """The reference at each of ``times`` (s), shape ``(n, 5)`` (the trajectory built once)."""
+    def references(self, times: _Vec) -> np.ndarray:
+        """The reference at each of ``times`` (s, shape ``(n,)``), shape ``(n, 5)``
+        (the trajectory built once)."""
     @property
     def mujoco(self) -> dict[str, Any]:
         """The ``[mujoco]`` section with every key, defaults filled in (issue 16)."""
@@ -145,7 +151,7 @@ class Robot:
         I_c: Optional[float] = None,
         I_w: Optional[float] = None,
         I_m: Optional[float] = None,
-        friction: Optional[Tuple[float, float]] = None,
+        friction: Optional[_Vec] = None,
     ) -> None:
         """r, b, d in m; m_c, m_w in kg; I_c, I_w, I_m in kg m^2; friction
         (right, left) in N m s/rad. A parameter left out is Neurobot's
@@ -326,7 +332,8 @@ class Plant:
         """Whether the state is finite and plausible (``simulate``'s divergence test)."""
 
 class Run:
-    """One closed-loop run (``dualctl simulate``)."""
+    """One closed-loop run (``dualctl simulate``), as ``simulate`` kept it:
+    the outcome always, the time series as asked (``keep``, ``every``)."""
 
     kind: str
     label: str
@@ -341,15 +348,24 @@ class Run:
     max_pose_error: float
     #: Largest torque norm (N m).
     max_torque: float
-    #: ``k_end``.
+    #: ``k_end``: the run has ``steps + 1`` instants.
     steps: int
     #: The simulated robot.
     robot: Robot
-    #: Column name (as timeseries.csv) -> numpy array: float64 (NaN for an empty
-    #: cell), int64 for flags and counters, str for ``update``.
-    timeseries: dict[str, np.ndarray]
+    #: The last step's cumulative fault counters (``run.json``'s
+    #: ``fault_counters``; the ``n_*`` columns of the last row).
+    counters: dict[str, int]
+    #: Column name (as timeseries.csv) -> numpy array, one entry every
+    #: ``every`` steps (rows ``0, every, 2 every, ...``: ``full[::every]``):
+    #: float64 (NaN for an empty cell), int64 for flags and counters, str for
+    #: ``update``. ``None`` for ``keep="summary"``.
+    timeseries: Optional[dict[str, np.ndarray]]
+    #: The timeseries.csv written (``out=``), or ``None``.
+    out: Optional[str]
     def to_pandas(self) -> Any:
-        """``timeseries`` as a ``pandas.DataFrame`` (pandas imported only here)."""
+        """``timeseries`` as a ``pandas.DataFrame`` (pandas imported only here);
+        ``ValueError`` for a run kept as a summary (read ``out`` with
+        ``pandas.read_csv``)."""
 
 class MonteCarloResult:
     """A Monte Carlo study (``dualctl montecarlo``)."""
@@ -380,11 +396,44 @@ def simulate(
     scenario: Optional[Scenario] = None,
     seed: Optional[int] = None,
     faults: Sequence[str] = (),
+    *,
+    out: Optional[_Path] = None,
+    every: Optional[int] = None,
+    keep: Optional[str] = None,
+    force: bool = False,
 ) -> Run:
     """One run of controller ``kind`` on ``scenario`` (default: the defaults),
     bit-identical to ``dualctl simulate``. ``seed`` overrides ``simulation.seed``;
     ``faults`` are added to the scenario's (``"spike@10,magnitude=40"``, as
-    ``--fault``). Releases the GIL."""
+    ``--fault``). Releases the GIL.
+
+    What is kept of the time series (a run may have up to 10**7 steps):
+
+    - ``out``: a file to stream every step to, as it is computed: the CLI's
+      ``timeseries.csv``, byte for byte, written by the CLI's code
+      (atomically: under a temporary name, renamed into place when the run
+      is complete; on an error nothing is left). An existing file is
+      replaced only with ``force=True``; a folder or a non-regular file
+      (``/dev/null``) is refused. Its disk space is checked first, as the
+      CLI's.
+    - ``every``: keep every ``every``-th step in ``Run.timeseries`` (rows
+      ``0, every, 2 every, ...``, what ``full[::every]`` would be).
+    - ``keep``: ``"all"`` (the time series in ``Run.timeseries``, decimated
+      by ``every``) or ``"summary"`` (no time series: ``Run.timeseries`` is
+      ``None``; the cost, divergence, maxima and ``counters`` are the whole
+      run's). Default: ``"summary"`` when ``out`` is given without
+      ``every``, else ``"all"``.
+
+    A kept step takes about 470 bytes (50 numeric columns of 8 bytes and the
+    status); memory does not otherwise grow with the run. A kept time series
+    that would not fit in the memory available (``MemAvailable``, the
+    cgroup's and ``ulimit -v``'s room, less 64 MB) is refused before the
+    run with a ``ConfigError`` on ``every`` naming the bytes needed and
+    available and the smallest ``every`` that fits.
+
+    ``simulate(kind, sc, out="run.csv")`` runs a 10**7-step run in about
+    60 MB; ``pandas.read_csv("run.csv")`` reads it back.
+    """
 
 def montecarlo(
     scenario: Optional[Scenario] = None,
