@@ -1433,7 +1433,7 @@ impl Kept {
 
     fn push(&mut self, r: &dualctl_sim::StepRecord) {
         self.last = Some(r.diagnostics.counters);
-        if !self.columns.is_empty() && self.k % self.every == 0 {
+        if !self.columns.is_empty() && self.k.is_multiple_of(self.every) {
             for (col, cell) in self.columns.iter_mut().zip(timeseries_values(r)) {
                 match (col, cell) {
                     (Column::Real(v), Cell::Real(x)) => v.push(x),

@@ -12,7 +12,11 @@ copies. The API mirrors the Rust crates and the scenario keys of
 - ``Controller(kind, scenario=None)``: one of ``KINDS`` for your own loop;
   ``step(t, pose, nu_measured)`` -> ``(torque (2,), Diagnostics)``.
 - ``Plant(robot)``: the ideal plant (1)+(5); ``advance(torque, dt)``, ``state``.
-- ``simulate(kind, scenario=None, seed=None, faults=())`` -> ``Run``.
+- ``simulate(kind, scenario=None, seed=None, faults=(), *, out=None,
+  every=None, keep=None)`` -> ``Run``: the time series in memory
+  (``every``-th steps), streamed to a CSV file (``out``, the CLI's
+  ``timeseries.csv``) or not kept (``keep="summary"``); a 10**7-step run
+  fits in bounded memory with ``out``.
 - ``montecarlo(scenario=None, trials=None, ...)`` -> ``MonteCarloResult``.
 - ``study(file, out)`` -> ``StudyResult`` (the what-if studies).
 
