@@ -101,6 +101,7 @@ fn per_trajectory_length(c: &mut Criterion) {
             settings: ControllerSettings::default(),
             sim: SimConfig::default(),
             ranges: TrialRanges::default(),
+            faults: Vec::new(),
         };
         let rows = study.run_trial(0).expect("valid study");
         assert!(

@@ -19,7 +19,8 @@ pub struct FaultbenchArgs {
     /// Seeds per cell (seed s: the robot of Monte Carlo trial s) [default: 20].
     #[arg(long, default_value_t = faultbench::SEEDS, value_name = "N")]
     pub seeds: u64,
-    /// Scenario file the bench starts from (its safety is set to robust)
+    /// Scenario file the bench starts from (its safety is set to robust;
+    /// it may not have `faults`: the matrix sets every cell's own)
     /// [default: the built-in defaults: the demanding trajectory].
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,

@@ -21,6 +21,7 @@ fn main() {
             load_offset: [-0.2, 0.2],
             friction: [0.05, 0.3],
         },
+        faults: Vec::new(),
     };
     let mut costs: Vec<Vec<f64>> = vec![Vec::new(); 3];
     let kinds = [

@@ -214,6 +214,8 @@ pub fn summarize(
             peak_i = i;
         }
     }
+    let cost: f64 = after.iter().map(|r| r.pose_error * r.pose_error).sum();
+    let diverged = outcome.diverged || !cost.is_finite();
     let bound = 2.0 * steady;
     let recovery = after[peak_i.min(after.len().saturating_sub(1))..]
         .iter()
@@ -233,13 +235,10 @@ pub fn summarize(
             .map(|r| r.torque_requested.norm())
             .fold(0.0, f64::max),
         time_saturated: after.iter().filter(|r| r.plant_saturated).count() as f64 * period,
-        // A diverged run is never a cheap run.
-        cost: if outcome.diverged {
-            f64::INFINITY
-        } else {
-            after.iter().map(|r| r.pose_error * r.pose_error).sum()
-        },
-        diverged: outcome.diverged,
+        // A diverged run is never a cheap run; a non-finite cost is a
+        // diverged run.
+        cost: if diverged { f64::INFINITY } else { cost },
+        diverged,
     }
 }
 

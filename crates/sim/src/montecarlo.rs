@@ -9,11 +9,17 @@
 //! whether the study was interrupted and resumed: results are bit-identical
 //! for any thread count.
 //!
+//! A study may inject [`Fault`]s: the same schedule in every trial and for
+//! every controller, so the comparison keeps its common random numbers (the
+//! noise is drawn as without faults, see [`simulate_with`]; a `reset` fault
+//! redraws `ẑ` from the prior with the trial's events stream).
+//!
 //! This module only computes (no file I/O): the journal that makes a study
 //! resumable, `costs.csv` and the analysis live in `dualctl-study`.
 
 use crate::controllers::{AnyController, ControllerKind, ControllerSettings};
-use crate::run::{simulate, SimConfig};
+use crate::faults::{Fault, FaultKind, FaultScheduleError};
+use crate::run::{simulate_with, SimConfig};
 use crate::trajectory::{SampledReference, Trajectory};
 use crate::trial::{TrialParams, TrialRanges, TrialSetup};
 
@@ -108,6 +114,9 @@ pub struct MonteCarlo {
     pub sim: SimConfig,
     /// Randomisation ranges.
     pub ranges: TrialRanges,
+    /// Faults injected in every trial, for every controller (none: the
+    /// paper's study).
+    pub faults: Vec<Fault>,
 }
 
 impl MonteCarlo {
@@ -115,6 +124,58 @@ impl MonteCarlo {
     /// sequence and `ẑ₀`, with the network size of `settings.neurons`.
     pub fn run_trial(&self, index: u64) -> Result<Vec<CostRow>, dualctl_core::ConfigError> {
         crate::with_neurons!(self.settings.neurons, trial_rows(self, index))?
+    }
+
+    /// Checks the fault schedule against the robot of each of `trials`
+    /// (a payload removal depends on the trial's load; a fault's time on
+    /// the trajectory's duration, the same in every trial), so that a
+    /// schedule one trial cannot take is refused before any trial runs.
+    /// The error's `value` names the trial.
+    pub fn check_faults(
+        &self,
+        trials: impl IntoIterator<Item = u64>,
+    ) -> Result<(), FaultScheduleError> {
+        use dualctl_core::ReferenceTrajectory;
+        if self.faults.is_empty() {
+            return Ok(());
+        }
+        let duration = self.trajectory.duration();
+        let by_robot = self
+            .faults
+            .iter()
+            .any(|f| matches!(f.kind, FaultKind::Payload { .. }));
+        let check = |robot: &dualctl_core::Robot, trial: Option<u64>| {
+            crate::faults::check_schedule(&self.faults, robot, duration).map_err(|mut e| {
+                if let Some(t) = trial {
+                    e.value = format!("{} (trial {t}'s robot)", e.value);
+                    e.message = format!("trial {t}: {}", e.message);
+                }
+                e
+            })
+        };
+        for t in trials {
+            let params = TrialParams::draw(crate::rng::trial_seed(self.seed, t), &self.ranges);
+            let robot = params.robot().map_err(|e| config_schedule_error(&e))?;
+            check(&robot, by_robot.then_some(t))?;
+            if !by_robot {
+                // No payload change: the robot does not matter, one check is all.
+                break;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A trial robot that cannot be built, as a schedule error (the ranges
+/// are validated before a study is built, so this does not happen in a
+/// checked study).
+fn config_schedule_error(e: &dualctl_core::ConfigError) -> FaultScheduleError {
+    FaultScheduleError {
+        fault: String::new(),
+        message: e.to_string(),
+        value: e.to_string(),
+        allowed: "a valid trial robot".into(),
+        config: Box::new(e.clone()),
     }
 }
 
@@ -135,7 +196,16 @@ fn trial_rows<const L: usize, const N: usize>(
     let mut rows = Vec::with_capacity(8);
     for kind in ControllerKind::ALL {
         let mut c = AnyController::<L, N>::build(kind, &study.settings, &t.robot, t.z0)?;
-        let r = simulate(&t.robot, &mut c, &reference, &t.sim)?;
+        let r = simulate_with(
+            &t.robot,
+            &mut c,
+            &reference,
+            &t.sim,
+            &study.faults,
+            &mut |c: &mut AnyController<L, N>, rng| {
+                c.reset_to_prior(&study.settings, rng);
+            },
+        )?;
         rows.push(CostRow {
             trial: index,
             controller: kind,
@@ -164,6 +234,7 @@ mod tests {
             settings: ControllerSettings::default(),
             sim: SimConfig::default(),
             ranges: TrialRanges::default(),
+            faults: Vec::new(),
         };
         let rows = study.run_trial(0).unwrap();
         assert_eq!(rows.len(), 8);

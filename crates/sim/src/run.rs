@@ -131,14 +131,18 @@ pub struct SimResult {
     /// The sum up to the last instant taken (equal to `cost` unless the run
     /// diverged).
     pub partial_cost: f64,
-    /// When the plant state left the plausible set (s): `t_{k+1}` after the
-    /// period from the last instant `t_k` taken; `None` unless diverged.
+    /// When the run diverged (s): `t_{k+1}` after the period from the last
+    /// instant `t_k` taken when the plant state left the plausible set, or
+    /// `t_k` of the first instant whose term made the cost non-finite (a
+    /// NaN or infinite pose error, an overflowing sum); `None` unless
+    /// diverged.
     pub diverged_at: Option<f64>,
     /// Largest pose error norm over the run.
     pub max_pose_error: f64,
     /// Largest torque norm over the run (N m).
     pub max_torque: f64,
-    /// Whether the plant state became non-finite or implausible.
+    /// Whether the plant state became non-finite or implausible, or the
+    /// cost non-finite.
     pub diverged: bool,
     /// Number of control instants taken.
     pub steps: usize,

@@ -19,9 +19,13 @@
 //! The run has `k_end + 1 = round(duration / T) + 1` instants. It stops
 //! early, *diverged*, when the plant state leaves the plausible set
 //! ([`PlantState::is_sane`]) within the horizon (the advance after the
-//! last instant reaches beyond `t_end` and is not judged). The cost is
+//! last instant reaches beyond `t_end` and is not judged), or when the
+//! cost would become non-finite (a NaN or infinite pose error, or a sum
+//! that overflows): then at that instant `t_k`, the cost's partial sum
+//! being the finite sum before it. The cost is
 //! `C(k_end) = Σ_{k=1}^{k_end} ‖p_{r,k} − p_k‖²` (heading wrapped), and
-//! `+∞` for a run that diverged (its partial sum is kept apart).
+//! `+∞` for a run that diverged (its partial sum is kept apart): a run's
+//! cost is never NaN, and `+∞` only for a diverged run.
 
 use crate::experiment::AppliedTorqueReport;
 use crate::faults::{apply_to_robot, Fault, FaultInjector, FaultKind};
@@ -499,8 +503,16 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
             },
         );
         let perr = pose_error(&ref_now.pose, &now.pose).norm();
+        // A cost that would become NaN or infinite ends the run as
+        // diverged at this instant, the finite sum so far kept.
+        let mut cost_lost = false;
         if k >= 1 {
-            self.cost += perr * perr;
+            let cost = self.cost + perr * perr;
+            if cost.is_finite() {
+                self.cost = cost;
+            } else {
+                cost_lost = true;
+            }
         }
         self.max_pose_error = self.max_pose_error.max(perr);
         self.max_torque = self.max_torque.max(out.torque.norm());
@@ -522,7 +534,11 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
             pose_error: perr,
             diagnostics: out.diagnostics,
         };
-        if k == self.steps {
+        if cost_lost {
+            self.diverged = true;
+            self.diverged_at = Some(t);
+            self.finished = true;
+        } else if k == self.steps {
             self.finished = true;
         } else if !self.plant.is_sane(&self.state) {
             self.diverged = true;

@@ -34,6 +34,26 @@ use dualctl_core::{RefSample, ReferenceTrajectory};
 /// on when sampled (s); later samples are at rest (module docs).
 pub const EXTRAPOLATION_LIMIT: f64 = 60.0;
 
+/// The shortest time scale of a trajectory (s): the demanding
+/// trajectory's ramp, speed and curvature periods and the figure-eight's
+/// period. Ten of the demanding trajectory's 10 ms integration nodes: at
+/// 0.1 s its poses are still within 5e-7 m of a 1 ms integration over
+/// 10 s (measured at the default speed and curvature), while much shorter
+/// periods are aliased on the nodes, and a period of a few ulps
+/// (`speed_period = 5e-324`) makes `2πt/P` infinite and the reference NaN.
+pub const MIN_TIME_SCALE: f64 = 0.1;
+
+/// The smallest circle radius and figure-eight half width (m): 1 cm. A
+/// radius of a few ulps makes `ω = v/R` infinite (the reference NaN), a
+/// half width of a few ulps makes the figure-eight's speed underflow to 0
+/// (its `ω = …/v²` NaN).
+pub const MIN_SIZE: f64 = 0.01;
+
+/// The smallest time between consecutive waypoints (s): 1 ms. With
+/// `|x|, |y| <= 1e5` m the spline's coefficients then stay finite over any
+/// run (waypoints `1e-300` s apart make them infinite).
+pub const MIN_WAYPOINT_SPACING: f64 = 1e-3;
+
 crate::named_enum! {
     /// The kinds of reference trajectory: four built in, and a spline
     /// through waypoints (which needs its points, so it has no
@@ -230,7 +250,8 @@ impl Trajectory {
 }
 
 /// A natural cubic spline `x(t)`, `y(t)` through waypoints `(t_i, x_i, y_i)`
-/// (strictly increasing `t_i`, at least 3 points), C² in time. The pose is
+/// (increasing `t_i` at least [`MIN_WAYPOINT_SPACING`] apart, at least 3
+/// points), C² in time. The pose is
 /// `(x, y, atan2(ẏ, ẋ))`, `v = √(ẋ² + ẏ²)`, `ω = (ẋÿ − ẏẍ)/v²`; beyond the
 /// last waypoint the last cubic piece is extrapolated. Where `v = 0` the
 /// heading of the nearest moving instant is held.
@@ -268,6 +289,18 @@ pub enum SplineError {
         /// The previous waypoint's time.
         previous: f64,
     },
+    /// Two waypoints closer in time than [`MIN_WAYPOINT_SPACING`].
+    #[error(
+        "waypoint {index}: t = {t} must be at least {MIN_WAYPOINT_SPACING} s after the previous t = {previous}"
+    )]
+    TooClose {
+        /// Its index.
+        index: usize,
+        /// Its time.
+        t: f64,
+        /// The previous waypoint's time.
+        previous: f64,
+    },
 }
 
 impl Spline {
@@ -285,6 +318,13 @@ impl Spline {
             }
             if i > 0 && p[0] <= points[i - 1][0] {
                 return Err(SplineError::NotIncreasing {
+                    index: i,
+                    t: p[0],
+                    previous: points[i - 1][0],
+                });
+            }
+            if i > 0 && p[0] - points[i - 1][0] < MIN_WAYPOINT_SPACING {
+                return Err(SplineError::TooClose {
                     index: i,
                     t: p[0],
                     previous: points[i - 1][0],

@@ -310,3 +310,58 @@ fn initial_speed_divergence_speed_z0_mean_and_q3_ratio() {
         run(ControllerKind::UtHce, &settings).records
     );
 }
+
+/// The demanding trajectory, but from `from` s on its pose is `bad` (NaN
+/// or so large that its squared error overflows).
+struct Broken {
+    inner: Trajectory,
+    from: f64,
+    bad: f64,
+}
+
+impl ReferenceTrajectory for Broken {
+    fn sample(&self, t: f64) -> dualctl_core::RefSample {
+        let mut s = self.inner.sample(t);
+        if t >= self.from {
+            s.pose[0] = self.bad;
+        }
+        s
+    }
+    fn duration(&self) -> f64 {
+        self.inner.duration()
+    }
+}
+
+/// Issue 25, item 7: a cost that becomes NaN or infinite is a diverged
+/// run, stopped at the first instant whose term made it non-finite: cost
+/// `+∞`, `diverged_at` that instant, the finite sum before it kept as the
+/// partial cost. Every controller (the plant stays sane: only the
+/// reference is broken).
+#[test]
+fn a_non_finite_cost_is_a_diverged_run() {
+    let robot = loaded_robot(1.0, 0.0, Friction::new(0.1, 0.1).unwrap()).unwrap();
+    let settings = ControllerSettings::default();
+    for bad in [f64::NAN, 1e300, f64::INFINITY] {
+        let traj = Broken {
+            inner: Trajectory::builtin(TrajectoryKind::Demanding).with_duration(3.0),
+            from: 1.0,
+            bad,
+        };
+        for kind in ControllerKind::ALL {
+            let z0 = initial_estimate::<27>(3, settings.z0_variance);
+            let mut c = AnyController::<5, 27>::build(kind, &settings, &robot, z0).unwrap();
+            let cfg = SimConfig {
+                seed: 3,
+                ..SimConfig::default()
+            };
+            let r = simulate(&robot, &mut c, &traj, &cfg).unwrap();
+            assert!(r.diverged, "{kind:?} {bad}: {r:?}");
+            assert_eq!(r.cost, f64::INFINITY, "{kind:?} {bad}");
+            assert!(r.partial_cost.is_finite() && r.partial_cost > 0.0);
+            // The first instant at or after 1 s: k = 20, t = 20 T.
+            assert_eq!(r.diverged_at, Some(20.0 * cfg.period), "{kind:?} {bad}");
+            assert_eq!(r.steps, 21);
+            assert_eq!(r.records.last().unwrap().t, 20.0 * cfg.period);
+        }
+    }
+}

@@ -511,6 +511,7 @@ impl Analysis {
                 })
                 .collect(),
             conventions: Conventions::STATS,
+            faults: Vec::new(),
         }
     }
 
@@ -665,6 +666,15 @@ impl Analysis {
             meta["trials"], meta["seed"], meta["trajectory"].as_str().unwrap_or("?"), meta["duration"], meta["period"],
             meta["noise_std"], meta["noise_mode"].as_str().unwrap_or("?")
         );
+        let faults = faults_of(meta);
+        if !faults.is_empty() {
+            let list: Vec<String> = faults.iter().map(|f| format!("`{f}`")).collect();
+            let _ = writeln!(
+                s,
+                "Faults injected, the same schedule in every trial and for every controller: {}.\n",
+                list.join(", ")
+            );
+        }
         let _ = writeln!(s, "## Table II\n");
         let _ = writeln!(s, "Ours, with the paper's values in brackets. C(k_end) = Σₖ ‖pᵣ(k) − p(k)‖² over the run's control instants, in m² (the heading error, in rad, counts alike); its variance in m⁴. Quantiles are SPSS's HAVERAGE (R type 6); the variance uses n − 1; the rank orders the six adaptive controllers by the mean of ln C.\n");
         let _ = writeln!(
@@ -884,6 +894,10 @@ pub struct StatsJson<'a> {
     pub claims: Vec<ClaimJson>,
     /// How the statistics are computed.
     pub conventions: Conventions,
+    /// The faults injected in every trial, for every controller, as
+    /// written in the scenario (absent when none were).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<String>,
 }
 
 /// One Games–Howell pair of `stats.json` ([`PairTest`] with the
@@ -940,10 +954,25 @@ impl Conventions {
     };
 }
 
-/// Writes `summary.csv`, `stats.json`, the figures and `report.md`.
+/// The scenario's `faults` of a study's settings (`montecarlo.json`).
+fn faults_of(meta: &Value) -> Vec<String> {
+    meta["scenario"]["faults"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|f| f.as_str().map(str::to_string))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Writes `summary.csv`, `stats.json` (with the faults of `meta`'s
+/// scenario, when it has any), the figures and `report.md`.
 pub fn write_outputs(dir: &Path, a: &Analysis, meta: &Value) -> Result<()> {
     write_atomic(&dir.join("summary.csv"), a.summary_csv().as_bytes())?;
-    write_json(&dir.join("stats.json"), &a.to_json())?;
+    let mut stats = a.to_json();
+    stats.faults = faults_of(meta);
+    write_json(&dir.join("stats.json"), &stats)?;
     a.figures(dir)?;
     write_atomic(&dir.join("report.md"), a.report(meta).as_bytes())?;
     Ok(())

@@ -1,6 +1,7 @@
 //! Fig. 5 (`dualctl compare`): one trial of the eight controllers on the
 //! same robot, noise and initial estimate, and the two dual controllers
-//! from a non-zero initial error.
+//! from a non-zero initial error. The scenario's `faults` are injected in
+//! all ten runs (the same schedule for every controller).
 
 use crate::config::{Plan, Scenario};
 use crate::error::Result;
@@ -9,7 +10,9 @@ use crate::write::{write_json, write_timeseries, RobotJson};
 use dualctl_core::math::Pose;
 use dualctl_core::Robot;
 use dualctl_plot::Figure;
-use dualctl_sim::{simulate, with_neurons, AnyController, ControllerKind, SimResult, TrialParams};
+use dualctl_sim::{
+    simulate_with, with_neurons, AnyController, ControllerKind, SimResult, TrialParams,
+};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -97,10 +100,24 @@ fn run_l<const L: usize, const N: usize>(
     dir: &std::path::Path,
 ) -> Result<(Runs, Runs)> {
     let z0 = r.settings.prior_draw::<N>(r.sim.seed);
+    // Every run gets the scenario's faults; a reset fault redraws the
+    // estimate from the prior, as in `simulate`.
+    let run_one = |kind: ControllerKind, cfg: &dualctl_sim::SimConfig| -> Result<SimResult> {
+        let mut c = AnyController::<L, N>::build(kind, &r.settings, robot, z0)?;
+        Ok(simulate_with(
+            robot,
+            &mut c,
+            &r.trajectory,
+            cfg,
+            &r.faults,
+            &mut |c: &mut AnyController<L, N>, rng| {
+                c.reset_to_prior(&r.settings, rng);
+            },
+        )?)
+    };
     let mut results = Vec::new();
     for kind in ControllerKind::ALL {
-        let mut c = AnyController::<L, N>::build(kind, &r.settings, robot, z0)?;
-        let run = simulate(robot, &mut c, &r.trajectory, &r.sim)?;
+        let run = run_one(kind, &r.sim)?;
         write_timeseries(
             &dir.join(format!("timeseries-{}.csv", kind.name())),
             &run.records,
@@ -109,8 +126,7 @@ fn run_l<const L: usize, const N: usize>(
     }
     let mut path_runs = Vec::new();
     for kind in [ControllerKind::UtDua, ControllerKind::EkfDua] {
-        let mut c = AnyController::<L, N>::build(kind, &r.settings, robot, z0)?;
-        let run = simulate(robot, &mut c, &r.trajectory, cfg_a)?;
+        let run = run_one(kind, cfg_a)?;
         write_timeseries(
             &dir.join(format!("timeseries-{}-initial-error.csv", kind.name())),
             &run.records,
@@ -209,6 +225,7 @@ struct CompareJson<'a> {
     noise_std: f64,
     noise_mode: dualctl_sim::NoiseMode,
     robot: RobotJson,
+    faults: Vec<String>,
     costs: Vec<CostJson<'a>>,
     initial_error: [f64; 3],
     initial_error_runs: Vec<InitialErrorRunJson>,
@@ -231,6 +248,7 @@ fn compare_json<'a>(
         noise_std: plan.sim.noise_std,
         noise_mode: plan.sim.noise_mode,
         robot: (&plan.robot).into(),
+        faults: plan.faults.iter().map(ToString::to_string).collect(),
         costs: c
             .results
             .iter()

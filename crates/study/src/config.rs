@@ -719,19 +719,22 @@ pub const STUDY_BOUNDS: &[StudyBound] = &[
     ),
     bound("trajectory.v0", 0.0, 10.0, "in [0, 10] m/s"),
     bound("trajectory.v_max", 0.0, 10.0, "in (0, 10] m/s"),
-    bound("trajectory.ramp", 0.0, MAX_DURATION, "in (0, 36000] s"),
+    bound(
+        "trajectory.ramp",
+        dualctl_sim::trajectory::MIN_TIME_SCALE,
+        MAX_DURATION, "in [0.1, 36000] s"),
     bound(
         "trajectory.speed_period",
-        0.0,
+        dualctl_sim::trajectory::MIN_TIME_SCALE,
         MAX_DURATION,
-        "in (0, 36000] s",
+        "in [0.1, 36000] s",
     ),
     bound("trajectory.kappa_max", -100.0, 100.0, "in [-100, 100] 1/m"),
     bound(
         "trajectory.curvature_period",
-        0.0,
+        dualctl_sim::trajectory::MIN_TIME_SCALE,
         MAX_DURATION,
-        "in (0, 36000] s",
+        "in [0.1, 36000] s",
     ),
     bound(
         "trajectory.speed",
@@ -739,9 +742,14 @@ pub const STUDY_BOUNDS: &[StudyBound] = &[
         10.0,
         "in [0, 10] m/s (0 = the built-in speed)",
     ),
-    bound("trajectory.radius", 0.0, 1e4, "in (0, 1e4] m"),
-    bound("trajectory.size", 0.0, 1e4, "in (0, 1e4] m"),
-    bound("trajectory.period", 0.0, MAX_DURATION, "in (0, 36000] s"),
+    bound("trajectory.radius", dualctl_sim::trajectory::MIN_SIZE, 1e4, "in [0.01, 1e4] m"),
+    bound("trajectory.size", dualctl_sim::trajectory::MIN_SIZE, 1e4, "in [0.01, 1e4] m"),
+    bound(
+        "trajectory.period",
+        dualctl_sim::trajectory::MIN_TIME_SCALE,
+        MAX_DURATION,
+        "in [0.1, 36000] s",
+    ),
     bound("simulation.noise_std", 0.0, 10.0, "in [0, 10] rad/s"),
 ];
 
@@ -990,24 +998,13 @@ impl Scenario {
             TrajectoryKind::Demanding => {
                 need(nonneg(t.v0), "trajectory.v0", t.v0, ">= 0 m/s")?;
                 need(pos(t.v_max), "trajectory.v_max", t.v_max, "> 0 m/s")?;
-                need(pos(t.ramp), "trajectory.ramp", t.ramp, "> 0 s")?;
-                need(
-                    pos(t.speed_period),
-                    "trajectory.speed_period",
-                    t.speed_period,
-                    "> 0 s",
-                )?;
+                // ramp, speed_period, curvature_period: STUDY_BOUNDS
+                // (at least MIN_TIME_SCALE, for every kind).
                 need(
                     t.kappa_max.is_finite(),
                     "trajectory.kappa_max",
                     t.kappa_max,
                     "finite (1/m)",
-                )?;
-                need(
-                    pos(t.curvature_period),
-                    "trajectory.curvature_period",
-                    t.curvature_period,
-                    "> 0 s",
                 )?;
             }
             TrajectoryKind::Line | TrajectoryKind::Circle => {
@@ -1017,11 +1014,10 @@ impl Scenario {
                     t.speed,
                     ">= 0 m/s (0 = the built-in speed)",
                 )?;
-                need(pos(t.radius), "trajectory.radius", t.radius, "> 0 m")?;
+                // radius: STUDY_BOUNDS (at least MIN_SIZE).
             }
             TrajectoryKind::FigureEight => {
-                need(pos(t.size), "trajectory.size", t.size, "> 0 m")?;
-                need(pos(t.period), "trajectory.period", t.period, "> 0 s")?;
+                // size, period: STUDY_BOUNDS (at least MIN_SIZE, MIN_TIME_SCALE).
             }
             TrajectoryKind::Waypoints => {
                 for (i, w) in t.waypoints.iter().enumerate() {
@@ -1037,6 +1033,14 @@ impl Scenario {
                         format!("[{}, {}] (point {i})", w[1], w[2]),
                         "x, y in [-1e5, 1e5] m",
                     )?;
+                    if let Some(p) = i.checked_sub(1).map(|j| t.waypoints[j]) {
+                        need(
+                            w[0] - p[0] >= dualctl_sim::trajectory::MIN_WAYPOINT_SPACING,
+                            "trajectory.waypoints",
+                            format!("t = {} (point {i}) after t = {} (point {})", w[0], p[0], i - 1),
+                            "t increasing, each waypoint at least 0.001 s after the previous",
+                        )?;
+                    }
                 }
                 Spline::new(&t.waypoints, None).map_err(|e| {
                     err(
@@ -1958,6 +1962,76 @@ mod bound_tests {
                 .find(|b| key.starts_with(b.key))
                 .unwrap();
             assert_eq!(e.allowed, b.allowed);
+        }
+    }
+
+    /// Issue 25, item 7: values that make a trajectory degenerate (a NaN
+    /// or infinite reference) are refused, naming the key; the smallest
+    /// allowed ones give a finite reference over the whole run.
+    #[test]
+    fn degenerate_trajectories_are_refused_and_the_bounds_are_sane() {
+        use dualctl_sim::trajectory::{MIN_SIZE, MIN_TIME_SCALE, MIN_WAYPOINT_SPACING};
+        for (key, lo) in [
+            ("trajectory.ramp", MIN_TIME_SCALE),
+            ("trajectory.speed_period", MIN_TIME_SCALE),
+            ("trajectory.curvature_period", MIN_TIME_SCALE),
+            ("trajectory.period", MIN_TIME_SCALE),
+            ("trajectory.radius", MIN_SIZE),
+            ("trajectory.size", MIN_SIZE),
+        ] {
+            let b = STUDY_BOUNDS.iter().find(|b| b.key == key).unwrap();
+            assert_eq!(b.lo, lo, "{key}");
+            assert!(b.allowed.starts_with(&format!("in [{lo}, ")), "{key}: {}", b.allowed);
+        }
+        let kinds = [
+            ("demanding", "ramp"),
+            ("demanding", "speed_period"),
+            ("demanding", "curvature_period"),
+            ("circle", "radius"),
+            ("figure-eight", "size"),
+            ("figure-eight", "period"),
+        ];
+        for (kind, key) in kinds {
+            for bad in ["5e-324", "1e-300", "0.0", "-1.0", "nan"] {
+                let e = rejected(&format!("[trajectory]\nkind = \"{kind}\"\n{key} = {bad}\n"));
+                assert_eq!(e.key, format!("trajectory.{key}"), "{kind} {key} = {bad}: {e}");
+            }
+        }
+        for (gap, ok) in [(1e-300, false), (5e-4, false), (MIN_WAYPOINT_SPACING, true)] {
+            let text = format!(
+                "[trajectory]\nkind = \"waypoints\"\nwaypoints = [[0,0,0],[{gap:e},1,0],[1,2,1]]\n"
+            );
+            let s = Scenario::from_toml(&text).unwrap();
+            match s.validate() {
+                Ok(()) => assert!(ok, "{text}"),
+                Err(e) => {
+                    assert!(!ok, "{text}: {e}");
+                    assert_eq!(e.key, "trajectory.waypoints");
+                    assert!(e.allowed.contains("0.001 s"), "{e}");
+                }
+            }
+        }
+        // At the smallest allowed values the reference is finite at every
+        // instant of a run, and beyond.
+        let min = MIN_TIME_SCALE;
+        for text in [
+            format!("[trajectory]\nramp = {min}\nspeed_period = {min}\ncurvature_period = {min}\nv_max = 10.0\nkappa_max = 100.0\n"),
+            format!("[trajectory]\nkind = \"circle\"\nradius = {MIN_SIZE}\nspeed = 10.0\n"),
+            format!("[trajectory]\nkind = \"figure-eight\"\nsize = {MIN_SIZE}\nperiod = {min}\nduration = 30.0\n"),
+            format!("[trajectory]\nkind = \"figure-eight\"\nsize = 1e4\nperiod = {min}\nduration = 30.0\n"),
+            format!("[trajectory]\nkind = \"waypoints\"\nwaypoints = [[0,0,0],[{MIN_WAYPOINT_SPACING},1e5,-1e5],[{},-1e5,1e5],[1,0,0]]\nduration = 100.0\n", 2.0 * MIN_WAYPOINT_SPACING),
+        ] {
+            let plan = Scenario::from_toml(&text).unwrap().build().unwrap();
+            let d = dualctl_core::ReferenceTrajectory::duration(&plan.trajectory);
+            let n = (d / 0.01).round() as usize + 10;
+            for k in 0..=n {
+                let r = dualctl_core::ReferenceTrajectory::sample(&plan.trajectory, k as f64 * 0.01);
+                assert!(
+                    r.pose.iter().all(|v| v.is_finite()) && r.v.is_finite() && r.omega.is_finite(),
+                    "{text}: t = {}: {r:?}",
+                    k as f64 * 0.01
+                );
+            }
         }
     }
 

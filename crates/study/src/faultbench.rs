@@ -21,6 +21,11 @@
 //! | resets | `reset@1` | `reset@1`, `reset@2`, …, `reset@30` |
 //! | storm | the moderate faults of every row together, staggered over 25-35 s | the extreme ones (freeze 2 s, 10 resets over 25-34 s) |
 //!
+//! The bench starts from the built-in scenario or `--scenario FILE` (its
+//! safety set to `robust`); a scenario with `faults` is refused, naming
+//! `faults` (the matrix sets every cell's faults and its `none` row must
+//! stay fault-free; see [`prepare`]).
+//!
 //! # What a cell reports
 //! For each seed `s` the robot is the Monte Carlo trial `s` (load and
 //! friction drawn from the randomisation), `ẑ₀` and the noise are seed
@@ -440,6 +445,9 @@ fn seed_scenario(base: &Scenario, seed: u64) -> Result<Scenario> {
     crate::compare::trial_scenario(&s)
 }
 
+/// What a bench scenario's `faults` must be: none (see [`prepare`]).
+pub const FAULTS_ALLOWED: &str = "empty in a faultbench scenario: the bench's matrix sets every cell's faults, and its `none` row must stay fault-free as the reference the flags are measured against (run the scenario with `montecarlo`, `compare` or `simulate` to apply its faults)";
+
 /// A validated bench, ready to run: every case's faults parsed and every
 /// seed's plan built ([`prepare`]).
 #[derive(Debug, Clone)]
@@ -454,7 +462,10 @@ pub struct BenchPlan {
 /// Validates the bench: every case of [`ROWS`] at both levels for each of
 /// `controllers` on `seeds` seeds of `base` (the demanding trajectory and
 /// the defaults unless `base` says otherwise), on `threads` workers. Nothing
-/// runs and nothing is written.
+/// runs and nothing is written. A `base` with `faults` is refused (key
+/// `faults`, [`FAULTS_ALLOWED`]): adding them to every cell would put
+/// them in the fault-free row the flags are measured against and mix them
+/// into each row's own fault, so no cell would measure what its row says.
 pub fn prepare(
     base: &Scenario,
     controllers: &[ControllerKind],
@@ -462,6 +473,14 @@ pub fn prepare(
     threads: Option<usize>,
 ) -> Result<BenchPlan> {
     crate::config::check_threads(threads)?;
+    if !base.faults.is_empty() {
+        let list: Vec<String> = base.faults.iter().map(|f| format!("\"{f}\"")).collect();
+        return Err(StudyError::Config(crate::config::ConfigError {
+            key: "faults".into(),
+            value: format!("[{}]", list.join(", ")),
+            allowed: FAULTS_ALLOWED.into(),
+        }));
+    }
     if let Some(k) = controllers
         .iter()
         .find(|k| !ControllerKind::ADAPTIVE.contains(k))

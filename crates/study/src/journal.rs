@@ -799,6 +799,7 @@ mod tests {
             settings: ControllerSettings::default(),
             sim: SimConfig::default(),
             ranges: TrialRanges::default(),
+            faults: Vec::new(),
         }
     }
 

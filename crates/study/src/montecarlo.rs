@@ -50,7 +50,22 @@ pub const OUTPUT_FILES: [&str; 13] = [
     "normality.png",
 ];
 
-/// The study of `plan`: its trials, seed, trajectory and settings.
+/// Checks `study`'s fault schedule against the robot of each of `trials`
+/// ([`MonteCarlo::check_faults`]) before anything runs or is written; key
+/// `faults`, the value naming the fault and the trial.
+pub fn check_faults(study: &MonteCarlo, trials: impl IntoIterator<Item = u64>) -> Result<()> {
+    study.check_faults(trials).map_err(|e| {
+        crate::StudyError::Config(crate::config::ConfigError {
+            key: "faults".into(),
+            value: e.value,
+            allowed: e.allowed,
+        })
+    })
+}
+
+/// The study of `plan`: its trials, seed, trajectory, settings and faults
+/// (the scenario's `faults`, the same schedule in every trial and for
+/// every controller).
 #[must_use]
 pub fn study(plan: &Plan) -> MonteCarlo {
     MonteCarlo {
@@ -60,6 +75,7 @@ pub fn study(plan: &Plan) -> MonteCarlo {
         settings: plan.settings,
         sim: plan.sim,
         ranges: plan.ranges,
+        faults: plan.faults.clone(),
     }
 }
 
@@ -182,6 +198,11 @@ impl MonteCarloRun {
     /// settings, a foreign journal (see [`crate::journal`]).
     pub fn open(plan: &Plan, dir: &Path, existing: Existing, shard: Option<Shard>) -> Result<Self> {
         let study = study(plan);
+        let trials: Vec<u64> = match shard {
+            Some(s) => s.trials(study.trials),
+            None => (0..study.trials).collect(),
+        };
+        check_faults(&study, trials.iter().copied())?;
         let meta = fingerprint(plan)?;
         let meta_text = serde_json::to_string_pretty(&meta).unwrap_or_default();
         let hash = settings_hash(&meta_text);
@@ -190,10 +211,6 @@ impl MonteCarloRun {
             None => check_claimable(dir, &OUTPUT_FILES)?,
         }
         set_identity(dir, "montecarlo", Some(hash))?;
-        let trials: Vec<u64> = match shard {
-            Some(s) => s.trials(study.trials),
-            None => (0..study.trials).collect(),
-        };
         let opened = Journal::open(dir, &meta_text, study.trials, &trials, existing)?;
         Ok(Self {
             study,
@@ -409,6 +426,7 @@ pub fn run_rows(
 ) -> Result<Option<Vec<CostRow>>> {
     use rayon::prelude::*;
     let study = study(plan);
+    check_faults(&study, 0..study.trials)?;
     let done = AtomicU64::new(0);
     progress(0, study.trials);
     let pool = crate::journal::thread_pool(threads)?;
