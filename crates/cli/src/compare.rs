@@ -62,9 +62,8 @@ pub fn run(a: &CompareArgs) -> Result<(), CliError> {
         "Fig. 5 trial (seed {}): load {:.3} kg at {:+.3} m, friction ({:.3}, {:.3})",
         plan.sim.seed, r.load_mass, r.load_offset, r.friction[0], r.friction[1]
     );
-    if !plan.faults.is_empty() {
-        let faults: Vec<String> = plan.faults.iter().map(ToString::to_string).collect();
-        println!("faults (every run): {}", faults.join(" "));
+    if !plan.scenario.faults.is_empty() {
+        println!("faults (every run): {}", plan.scenario.faults.join(" "));
     }
     print!("{}", c.table_text());
     println!("wrote {}", dir.display());

@@ -51,6 +51,13 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
     let shard = parse_shard(a.shard.as_deref())?;
     let plan = a.run.resolve(extra)?.build()?;
     let trials = plan.scenario.montecarlo.trials;
+    // The scenario's faults against every trial's robot, before the
+    // folder is touched.
+    let study = dualctl_study::montecarlo::study(&plan);
+    match shard {
+        Some(s) => dualctl_study::montecarlo::check_faults(&study, s.trials(trials))?,
+        None => dualctl_study::montecarlo::check_faults(&study, 0..trials)?,
+    }
     let mode = if a.resume {
         OutMode::Resume
     } else if a.run.force {

@@ -13,5 +13,6 @@ mod faultbench;
 mod first_hour;
 mod montecarlo;
 mod scenario;
+mod scenario_faults;
 mod shard;
 mod study;

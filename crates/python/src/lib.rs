@@ -1667,6 +1667,7 @@ fn _run_trials(
             study.trials
         )));
     }
+    dualctl_study::montecarlo::check_faults(&study, indices.iter().copied()).map_err(from_study)?;
     let meta = dualctl_study::montecarlo::fingerprint(&plan).map_err(from_study)?;
     let hash = dualctl_study::journal::settings_hash(
         &serde_json::to_string_pretty(&meta).unwrap_or_default(),

@@ -248,7 +248,7 @@ fn compare_json<'a>(
         noise_std: plan.sim.noise_std,
         noise_mode: plan.sim.noise_mode,
         robot: (&plan.robot).into(),
-        faults: plan.faults.iter().map(ToString::to_string).collect(),
+        faults: plan.scenario.faults.clone(),
         costs: c
             .results
             .iter()

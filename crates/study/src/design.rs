@@ -18,7 +18,9 @@
 //! ```
 //! A full factorial runs every combination of levels; one-at-a-time runs
 //! the base point and each level of each factor with the others at the
-//! base. Every level is checked against the scenario schema before
+//! base. The scenario's `faults` are injected at every point (the same
+//! schedule in every trial and for every controller) and may be a factor:
+//! `key = "faults"`, `levels = [[], ["freeze@10,duration=2"]]`. Every level is checked against the scenario schema before
 //! anything runs (errors name the study file and the factor's line).
 //!
 //! # Files
@@ -379,6 +381,13 @@ impl Study {
             }
             let scenario = base.with_values(pairs.iter().map(|(k, v)| (k.as_str(), v.clone())))?;
             scenario.validate()?;
+            if !scenario.faults.is_empty() {
+                // The point's fault schedule against every trial's robot,
+                // before any point runs.
+                let plan = scenario.build()?;
+                let mc = crate::montecarlo::study(&plan);
+                crate::montecarlo::check_faults(&mc, 0..mc.trials)?;
+            }
             Ok(Point { values, scenario })
         };
         let base_values: Vec<(String, toml::Value)> = file
@@ -868,6 +877,14 @@ fn write_outputs(
         study.file.trials,
         study.file.seed
     );
+    if !study.base.faults.is_empty() {
+        let list: Vec<String> = study.base.faults.iter().map(|f| format!("`{f}`")).collect();
+        let _ = writeln!(
+            report,
+            "Faults of the base scenario, injected at every point where a factor does not set `faults` (the same schedule in every trial and for every controller): {}.\n",
+            list.join(", ")
+        );
+    }
     let _ = writeln!(
         report,
         "| point | {} | UT-HCE < EKF-HCE | UT-CAU < EKF-CAU | UT-DUA < EKF-DUA | claims holding |",
