@@ -225,6 +225,82 @@ mod tests {
     use super::*;
     use crate::trajectory::TrajectoryKind;
 
+    /// Issue 25, item 6: a study's faults are injected in every trial and
+    /// for every controller: each row is that controller's run on the
+    /// trial's robot, noise and `ẑ₀` with the faults, and differs from the
+    /// fault-free row; the robot draws are the fault-free study's.
+    #[test]
+    fn faults_apply_to_every_trial_and_controller() {
+        let faults: Vec<Fault> = ["freeze@1,duration=30", "reset@2"]
+            .iter()
+            .map(|f| f.parse().unwrap())
+            .collect();
+        let plain = MonteCarlo {
+            trials: 2,
+            seed: 42,
+            trajectory: Trajectory::builtin(TrajectoryKind::Demanding).with_duration(3.0),
+            settings: ControllerSettings::default(),
+            sim: SimConfig::default(),
+            ranges: TrialRanges::default(),
+            faults: Vec::new(),
+        };
+        let faulty = MonteCarlo {
+            faults: faults.clone(),
+            ..plain.clone()
+        };
+        faulty.check_faults(0..2).unwrap();
+        for index in 0..2 {
+            let (p, f) = (
+                plain.run_trial(index).unwrap(),
+                faulty.run_trial(index).unwrap(),
+            );
+            let t = TrialSetup::<27>::new(
+                42,
+                index,
+                &faulty.ranges,
+                &faulty.settings,
+                &faulty.trajectory,
+                &faulty.sim,
+            )
+            .unwrap();
+            for ((p, f), kind) in p.iter().zip(&f).zip(ControllerKind::ALL) {
+                assert_eq!(p.params, f.params);
+                let mut c = AnyController::<5, 27>::build(kind, &faulty.settings, &t.robot, t.z0)
+                    .unwrap();
+                let r = simulate_with(
+                    &t.robot,
+                    &mut c,
+                    &faulty.trajectory,
+                    &t.sim,
+                    &faults,
+                    &mut |c: &mut AnyController<5, 27>, rng| {
+                        c.reset_to_prior(&faulty.settings, rng);
+                    },
+                )
+                .unwrap();
+                assert_eq!((f.cost, f.max_torque), (r.cost, r.max_torque), "{kind:?}");
+                if kind.is_adaptive() {
+                    assert_ne!(p.cost, f.cost, "{kind:?}: the faults changed nothing");
+                }
+            }
+        }
+        // A payload removal is checked against each trial's robot.
+        let heavy = MonteCarlo {
+            faults: vec!["payload@1,mass=-25".parse().unwrap()],
+            ..plain
+        };
+        // The first trial whose robot cannot take it (21 kg + its load - 25 kg).
+        let first = (0..50u64)
+            .find(|&t| {
+                let p = TrialParams::draw(crate::rng::trial_seed(42, t), &heavy.ranges);
+                crate::faults::check_schedule(&heavy.faults, &p.robot().unwrap(), 3.0).is_err()
+            })
+            .unwrap();
+        let e = heavy.check_faults(0..50).unwrap_err();
+        assert!(e.value.contains(&format!("trial {first}'s robot")), "{e:?}");
+        assert!(heavy.check_faults(0..first).is_ok());
+    }
+
     #[test]
     fn csv_round_trip_and_reproducible_trials() {
         let study = MonteCarlo {

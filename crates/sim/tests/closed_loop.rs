@@ -311,18 +311,26 @@ fn initial_speed_divergence_speed_z0_mean_and_q3_ratio() {
     );
 }
 
-/// The demanding trajectory, but from `from` s on its pose is `bad` (NaN
-/// or so large that its squared error overflows).
+/// The demanding trajectory, but the reference of instant `at` as the
+/// driver reads it for the cost (its first sample of that instant: the
+/// session samples `t = 0` once when it starts, then `t_k` and `t_{k+1}`
+/// once each per instant) has pose
+/// `x = bad` (NaN, or so large that its squared error overflows); the
+/// sample of `t_{k+1}` one instant earlier stays sane, so the plant does
+/// not leave the plausible set before the cost breaks.
 struct Broken {
     inner: Trajectory,
-    from: f64,
+    at: usize,
     bad: f64,
+    calls: std::cell::Cell<usize>,
 }
 
 impl ReferenceTrajectory for Broken {
     fn sample(&self, t: f64) -> dualctl_core::RefSample {
+        let call = self.calls.get();
+        self.calls.set(call + 1);
         let mut s = self.inner.sample(t);
-        if t >= self.from {
+        if call == 1 + 2 * self.at {
             s.pose[0] = self.bad;
         }
         s
@@ -335,33 +343,51 @@ impl ReferenceTrajectory for Broken {
 /// Issue 25, item 7: a cost that becomes NaN or infinite is a diverged
 /// run, stopped at the first instant whose term made it non-finite: cost
 /// `+∞`, `diverged_at` that instant, the finite sum before it kept as the
-/// partial cost. Every controller (the plant stays sane: only the
-/// reference is broken).
+/// partial cost. Every controller.
 #[test]
 fn a_non_finite_cost_is_a_diverged_run() {
     let robot = loaded_robot(1.0, 0.0, Friction::new(0.1, 0.1).unwrap()).unwrap();
     let settings = ControllerSettings::default();
+    let cfg = SimConfig {
+        seed: 3,
+        duration: 3.0,
+        ..SimConfig::default()
+    };
+    let clean = |kind| {
+        let z0 = initial_estimate::<27>(3, settings.z0_variance);
+        let mut c = AnyController::<5, 27>::build(kind, &settings, &robot, z0).unwrap();
+        let traj = Trajectory::builtin(TrajectoryKind::Demanding).with_duration(3.0);
+        simulate(&robot, &mut c, &traj, &cfg).unwrap()
+    };
     for bad in [f64::NAN, 1e300, f64::INFINITY] {
-        let traj = Broken {
-            inner: Trajectory::builtin(TrajectoryKind::Demanding).with_duration(3.0),
-            from: 1.0,
-            bad,
-        };
         for kind in ControllerKind::ALL {
+            let traj = Broken {
+                inner: Trajectory::builtin(TrajectoryKind::Demanding).with_duration(3.0),
+                at: 20,
+                bad,
+                calls: std::cell::Cell::new(0),
+            };
             let z0 = initial_estimate::<27>(3, settings.z0_variance);
             let mut c = AnyController::<5, 27>::build(kind, &settings, &robot, z0).unwrap();
-            let cfg = SimConfig {
-                seed: 3,
-                ..SimConfig::default()
-            };
             let r = simulate(&robot, &mut c, &traj, &cfg).unwrap();
-            assert!(r.diverged, "{kind:?} {bad}: {r:?}");
+            assert!(r.diverged, "{kind:?} {bad}: cost {}", r.cost);
             assert_eq!(r.cost, f64::INFINITY, "{kind:?} {bad}");
-            assert!(r.partial_cost.is_finite() && r.partial_cost > 0.0);
-            // The first instant at or after 1 s: k = 20, t = 20 T.
+            // Stopped at instant 20, t = 20 T: 21 instants taken.
             assert_eq!(r.diverged_at, Some(20.0 * cfg.period), "{kind:?} {bad}");
-            assert_eq!(r.steps, 21);
-            assert_eq!(r.records.last().unwrap().t, 20.0 * cfg.period);
+            assert_eq!(r.steps, 21, "{kind:?} {bad}");
+            assert_eq!(r.records.len(), 21);
+            // The partial cost is the clean run's sum over instants 1..=19.
+            let c = clean(kind);
+            let before: f64 = c.records[1..20]
+                .iter()
+                .map(|s| s.pose_error * s.pose_error)
+                .sum();
+            assert!(r.partial_cost.is_finite());
+            assert!(
+                (r.partial_cost - before).abs() <= 1e-12 * before,
+                "{kind:?} {bad}: {} vs {before}",
+                r.partial_cost
+            );
         }
     }
 }

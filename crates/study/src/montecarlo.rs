@@ -480,6 +480,35 @@ mod tests {
         }
     }
 
+    /// Issue 25, item 6: the in-memory rows (Python's `montecarlo`) and the
+    /// journaled run inject the scenario's faults alike; a resume with
+    /// other faults is refused naming `faults`.
+    #[test]
+    fn faults_reach_the_rows_of_every_front_end() {
+        let faulty = Scenario::default()
+            .with_values([
+                ("montecarlo.trials", toml::Value::Integer(2)),
+                ("trajectory.duration", toml::Value::Float(2.0)),
+                (
+                    "faults",
+                    toml::Value::Array(vec![toml::Value::String("freeze@1,duration=30".into())]),
+                ),
+            ])
+            .unwrap()
+            .build()
+            .unwrap();
+        assert_eq!(faulty.faults.len(), 1);
+        let cancel = AtomicBool::new(false);
+        let rows = run_rows(&faulty, Some(1), &cancel, &|_, _| {}).unwrap().unwrap();
+        let plain = run_rows(&plan(2), Some(1), &cancel, &|_, _| {}).unwrap().unwrap();
+        assert_ne!(rows, plain);
+        let d = tempfile::tempdir().unwrap();
+        let out = run(&faulty, d.path(), Existing::Refuse, Some(2), &|_, _| {}).unwrap();
+        assert_eq!(out.rows, rows);
+        let e = MonteCarloRun::open(&plan(2), d.path(), Existing::Resume, None).unwrap_err();
+        assert!(e.to_string().contains("faults"), "{e}");
+    }
+
     /// A set cancel flag runs nothing and keeps nothing.
     #[test]
     fn run_rows_cancelled_returns_none() {
