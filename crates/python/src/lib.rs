@@ -471,8 +471,10 @@ impl Scenario {
     }
 
     /// The MuJoCo Monte Carlo's check: controller.period a whole number of
-    /// `[mujoco] timestep`s (ConfigError otherwise; the CLI does not need it).
+    /// `[mujoco] timestep`s, and no faults (the MuJoCo loop injects none);
+    /// ConfigError otherwise (the CLI does not need it).
     fn check_mujoco_period(&self) -> PyResult<()> {
+        dualctl_study::mujoco::check_no_faults(&self.inner).map_err(from_config)?;
         self.inner
             .mujoco
             .check_period(self.inner.controller.period)

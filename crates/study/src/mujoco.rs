@@ -332,6 +332,25 @@ impl MujocoSection {
     }
 }
 
+/// What a scenario's `faults` must be for the MuJoCo front-end
+/// (`python -m dualctl.mujoco`): its loop injects no faults.
+pub const FAULTS_ALLOWED: &str = "empty for the MuJoCo front-end (python -m dualctl.mujoco), whose loop injects no faults (dualctl simulate, compare, montecarlo, study and experiment apply them)";
+
+/// Refuses a scenario with `faults` for the MuJoCo front-end (key
+/// `faults`, [`FAULTS_ALLOWED`]): its experiment and Monte Carlo would
+/// otherwise run without them, silently.
+pub fn check_no_faults(sc: &Scenario) -> std::result::Result<(), ConfigError> {
+    if sc.faults.is_empty() {
+        return Ok(());
+    }
+    let list: Vec<String> = sc.faults.iter().map(|f| format!("\"{f}\"")).collect();
+    Err(ConfigError {
+        key: "faults".into(),
+        value: format!("[{}]", list.join(", ")),
+        allowed: FAULTS_ALLOWED.into(),
+    })
+}
+
 /// What the MuJoCo front-end needs to run one Section IV-B test of a
 /// scenario as `dualctl experiment` does (see [`experiment_setup`]).
 #[derive(Debug, Clone)]
@@ -373,6 +392,7 @@ pub struct MujocoExperiment {
 /// The Section IV-B test `which` (`tracking` or `line-reset`) of `sc` with
 /// seed `seed`, as the MuJoCo front-end needs it (see [`MujocoExperiment`]).
 pub fn experiment_setup(sc: &Scenario, which: Which, seed: u64) -> Result<MujocoExperiment> {
+    check_no_faults(sc)?;
     let mut sc = sc.clone();
     sc.simulation.seed = seed;
     let plan = sc.build()?;
@@ -385,7 +405,6 @@ pub fn experiment_setup(sc: &Scenario, which: Which, seed: u64) -> Result<Mujoco
     // The controller scenario: defaults, then the experiment's settings.
     let mut c = Scenario::default();
     c.simulation.seed = seed;
-    c.faults = plan.scenario.faults.clone();
     let cs = &s.controller;
     c.controller.period = cs.period;
     c.controller.neurons = cs.neurons;
@@ -481,6 +500,29 @@ mod tests {
             assert_eq!(e.key, "mujoco.contact_timeconst", "{bad}");
             assert!(e.allowed.contains("2 x timestep"), "{}", e.allowed);
         }
+    }
+
+    /// Issue 25, item 6: the MuJoCo front-end refuses a scenario with
+    /// faults by name (its loop would ignore them).
+    #[test]
+    fn the_mujoco_front_end_refuses_faults() {
+        let sc = crate::config::Scenario::from_toml("faults = [\"freeze@1,duration=2\"]\n").unwrap();
+        sc.validate().unwrap();
+        let e = check_no_faults(&sc).unwrap_err();
+        assert_eq!(
+            (e.key.as_str(), e.value.as_str()),
+            ("faults", "[\"freeze@1,duration=2\"]")
+        );
+        assert!(e.allowed.contains("MuJoCo"), "{e}");
+        for which in [Which::Tracking, Which::LineReset] {
+            match experiment_setup(&sc, which, 0) {
+                Err(crate::StudyError::Config(c)) => assert_eq!(c.key, "faults"),
+                other => panic!("{other:?}"),
+            }
+        }
+        let plain = crate::config::Scenario::default();
+        check_no_faults(&plain).unwrap();
+        experiment_setup(&plain, Which::Tracking, 0).unwrap();
     }
 
     #[test]

@@ -104,7 +104,8 @@ class Scenario:
         """The ``[mujoco]`` section with every key, defaults filled in (issue 16)."""
     def check_mujoco_period(self) -> None:
         """Raises ``ConfigError`` unless ``controller.period`` is a whole number of
-        ``[mujoco] timestep``s (the MuJoCo Monte Carlo's check; the CLI ignores ``[mujoco]``)."""
+        ``[mujoco] timestep``s and the scenario has no ``faults`` (the MuJoCo loop injects
+        none) (the MuJoCo Monte Carlo's check; the CLI ignores ``[mujoco]``)."""
     def experiment_setup(self, which: str, seed: Optional[int] = None) -> dict[str, Any]:
         """Section IV-B test ``which`` (``"tracking"``/``"line-reset"``) as the MuJoCo plant
         needs it: ``scenario`` (the controllers' settings and reference), ``controllers``,
