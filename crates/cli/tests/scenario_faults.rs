@@ -279,6 +279,31 @@ fn study_applies_faults_as_a_factor_and_from_the_base() {
 }
 
 #[test]
+fn sweep_applies_the_base_scenarios_faults() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    scenarios(d);
+    for (sc, out) in [("plain.toml", "plain"), ("freeze.toml", "freeze")] {
+        ok(&dualctl(
+            d,
+            &[
+                "sweep", "gains", "--values", "1", "--trials", "2", "--scenario", sc, "--out", out,
+            ],
+        ));
+    }
+    let read = |p: &str| fs::read_to_string(d.join(p)).unwrap();
+    let (p, f) = (
+        read("plain/points/000/costs.csv"),
+        read("freeze/points/000/costs.csv"),
+    );
+    assert_eq!(column(&p, 3), column(&f, 3));
+    assert_ne!(column(&p, 2), column(&f, 2));
+    assert!(read("freeze/report.md").contains("`freeze@1,duration=30`"));
+    assert!(read("freeze/points/000/report.md").contains("`freeze@1,duration=30`"));
+    assert!(!read("plain/report.md").contains("freeze"));
+}
+
+#[test]
 fn faultbench_refuses_a_scenario_with_faults_by_name() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
