@@ -197,7 +197,10 @@ fn compare_applies_the_scenarios_faults() {
     let (sf, jf) = run("freeze.toml", "freeze");
     assert!(sf.contains("faults (every run): freeze@1"), "{sf}");
     assert!(!sp.contains("faults"), "{sp}");
-    assert!(sf.contains("faults (every run): freeze@1,duration=30"), "{sf}");
+    assert!(
+        sf.contains("faults (every run): freeze@1,duration=30"),
+        "{sf}"
+    );
     assert_eq!(jf["faults"], serde_json::json!(["freeze@1,duration=30"]));
     assert_eq!(jp["faults"], serde_json::json!([]));
     let (cp, cf) = (
@@ -287,7 +290,16 @@ fn sweep_applies_the_base_scenarios_faults() {
         ok(&dualctl(
             d,
             &[
-                "sweep", "gains", "--values", "1", "--trials", "2", "--scenario", sc, "--out", out,
+                "sweep",
+                "gains",
+                "--values",
+                "1",
+                "--trials",
+                "2",
+                "--scenario",
+                sc,
+                "--out",
+                out,
             ],
         ));
     }
@@ -331,7 +343,10 @@ fn degenerate_trajectories_are_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     for (text, key) in [
-        ("[trajectory]\nspeed_period = 5e-324\n", "trajectory.speed_period"),
+        (
+            "[trajectory]\nspeed_period = 5e-324\n",
+            "trajectory.speed_period",
+        ),
         (
             "[trajectory]\nkind = \"waypoints\"\nwaypoints = [[0,0,0],[1e-300,1,0],[2,2,1]]\n",
             "trajectory.waypoints",
@@ -404,7 +419,10 @@ fn resume_and_merge_accept_runs_with_diverged_trials() {
     assert_eq!(fs::read(d.join("whole/costs.csv")).unwrap(), costs);
     for i in 0..3 {
         ok(&run(&format!("s{i}"), &["--shard", &format!("{i}/3")]));
-        ok(&run(&format!("s{i}"), &["--shard", &format!("{i}/3"), "--resume"]));
+        ok(&run(
+            &format!("s{i}"),
+            &["--shard", &format!("{i}/3"), "--resume"],
+        ));
     }
     ok(&dualctl(d, &["merge", "s2", "s0", "s1", "--out", "merged"]));
     for f in ["costs.csv", "stats.json", "summary.csv", "report.md"] {

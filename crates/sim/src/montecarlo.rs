@@ -175,7 +175,7 @@ fn config_schedule_error(e: &dualctl_core::ConfigError) -> FaultScheduleError {
         message: e.to_string(),
         value: e.to_string(),
         allowed: "a valid trial robot".into(),
-        config: Box::new(e.clone()),
+        config: Box::new(*e),
     }
 }
 
@@ -265,8 +265,8 @@ mod tests {
             .unwrap();
             for ((p, f), kind) in p.iter().zip(&f).zip(ControllerKind::ALL) {
                 assert_eq!(p.params, f.params);
-                let mut c = AnyController::<5, 27>::build(kind, &faulty.settings, &t.robot, t.z0)
-                    .unwrap();
+                let mut c =
+                    AnyController::<5, 27>::build(kind, &faulty.settings, &t.robot, t.z0).unwrap();
                 let r = simulate_with(
                     &t.robot,
                     &mut c,

@@ -722,7 +722,9 @@ pub const STUDY_BOUNDS: &[StudyBound] = &[
     bound(
         "trajectory.ramp",
         dualctl_sim::trajectory::MIN_TIME_SCALE,
-        MAX_DURATION, "in [0.1, 36000] s"),
+        MAX_DURATION,
+        "in [0.1, 36000] s",
+    ),
     bound(
         "trajectory.speed_period",
         dualctl_sim::trajectory::MIN_TIME_SCALE,
@@ -742,8 +744,18 @@ pub const STUDY_BOUNDS: &[StudyBound] = &[
         10.0,
         "in [0, 10] m/s (0 = the built-in speed)",
     ),
-    bound("trajectory.radius", dualctl_sim::trajectory::MIN_SIZE, 1e4, "in [0.01, 1e4] m"),
-    bound("trajectory.size", dualctl_sim::trajectory::MIN_SIZE, 1e4, "in [0.01, 1e4] m"),
+    bound(
+        "trajectory.radius",
+        dualctl_sim::trajectory::MIN_SIZE,
+        1e4,
+        "in [0.01, 1e4] m",
+    ),
+    bound(
+        "trajectory.size",
+        dualctl_sim::trajectory::MIN_SIZE,
+        1e4,
+        "in [0.01, 1e4] m",
+    ),
     bound(
         "trajectory.period",
         dualctl_sim::trajectory::MIN_TIME_SCALE,
@@ -1037,7 +1049,12 @@ impl Scenario {
                         need(
                             w[0] - p[0] >= dualctl_sim::trajectory::MIN_WAYPOINT_SPACING,
                             "trajectory.waypoints",
-                            format!("t = {} (point {i}) after t = {} (point {})", w[0], p[0], i - 1),
+                            format!(
+                                "t = {} (point {i}) after t = {} (point {})",
+                                w[0],
+                                p[0],
+                                i - 1
+                            ),
                             "t increasing, each waypoint at least 0.001 s after the previous",
                         )?;
                     }
@@ -1981,7 +1998,11 @@ mod bound_tests {
         ] {
             let b = STUDY_BOUNDS.iter().find(|b| b.key == key).unwrap();
             assert_eq!(b.lo, lo, "{key}");
-            assert!(b.allowed.starts_with(&format!("in [{lo}, ")), "{key}: {}", b.allowed);
+            assert!(
+                b.allowed.starts_with(&format!("in [{lo}, ")),
+                "{key}: {}",
+                b.allowed
+            );
         }
         let kinds = [
             ("demanding", "ramp"),
@@ -1994,7 +2015,11 @@ mod bound_tests {
         for (kind, key) in kinds {
             for bad in ["5e-324", "1e-300", "0.0", "-1.0", "nan"] {
                 let e = rejected(&format!("[trajectory]\nkind = \"{kind}\"\n{key} = {bad}\n"));
-                assert_eq!(e.key, format!("trajectory.{key}"), "{kind} {key} = {bad}: {e}");
+                assert_eq!(
+                    e.key,
+                    format!("trajectory.{key}"),
+                    "{kind} {key} = {bad}: {e}"
+                );
             }
         }
         for (gap, ok) in [(1e-300, false), (5e-4, false), (MIN_WAYPOINT_SPACING, true)] {

@@ -499,8 +499,12 @@ mod tests {
             .unwrap();
         assert_eq!(faulty.faults.len(), 1);
         let cancel = AtomicBool::new(false);
-        let rows = run_rows(&faulty, Some(1), &cancel, &|_, _| {}).unwrap().unwrap();
-        let plain = run_rows(&plan(2), Some(1), &cancel, &|_, _| {}).unwrap().unwrap();
+        let rows = run_rows(&faulty, Some(1), &cancel, &|_, _| {})
+            .unwrap()
+            .unwrap();
+        let plain = run_rows(&plan(2), Some(1), &cancel, &|_, _| {})
+            .unwrap()
+            .unwrap();
         assert_ne!(rows, plain);
         let d = tempfile::tempdir().unwrap();
         let out = run(&faulty, d.path(), Existing::Refuse, Some(2), &|_, _| {}).unwrap();

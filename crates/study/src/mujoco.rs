@@ -506,7 +506,8 @@ mod tests {
     /// faults by name (its loop would ignore them).
     #[test]
     fn the_mujoco_front_end_refuses_faults() {
-        let sc = crate::config::Scenario::from_toml("faults = [\"freeze@1,duration=2\"]\n").unwrap();
+        let sc =
+            crate::config::Scenario::from_toml("faults = [\"freeze@1,duration=2\"]\n").unwrap();
         sc.validate().unwrap();
         let e = check_no_faults(&sc).unwrap_err();
         assert_eq!(
