@@ -1596,6 +1596,7 @@ fn montecarlo(
         plan.scenario.montecarlo.trials,
         &rows,
         &analysis,
+        &plan.scenario.faults,
         wall_seconds,
     )
 }
@@ -1606,12 +1607,13 @@ fn mc_result(
     trials: u64,
     rows: &[dualctl_sim::montecarlo::CostRow],
     analysis: &dualctl_study::analysis::Analysis,
+    faults: &[String],
     wall_seconds: f64,
 ) -> PyResult<MonteCarloResult> {
     Ok(MonteCarloResult {
         trials,
         costs: costs_dict(py, rows)?.unbind(),
-        stats: json_to_py(py, &analysis.to_json())?.unbind(),
+        stats: json_to_py(py, &analysis.to_json_with_faults(faults))?.unbind(),
         table: analysis.table_text(),
         wall_seconds,
     })
@@ -1855,7 +1857,14 @@ impl MonteCarloJournal {
         dualctl_study::write::release(&self.dir);
         match finished? {
             dualctl_study::montecarlo::Finished::Study(out) => {
-                mc_result(py, self.trials, &out.rows, &out.analysis, out.wall_seconds)
+                mc_result(
+                    py,
+                    self.trials,
+                    &out.rows,
+                    &out.analysis,
+                    &out.faults,
+                    out.wall_seconds,
+                )
             }
             dualctl_study::montecarlo::Finished::Shard(_) => Err(PyRuntimeError::new_err(
                 "internal error in dualctl (please report): a journal opened as a study finished as a shard",
@@ -2072,7 +2081,10 @@ fn study_result(
             values.set_item(k, json_to_py(py, v)?)?;
         }
         d.set_item("values", values)?;
-        d.set_item("stats", json_to_py(py, &analysis.to_json())?)?;
+        d.set_item(
+            "stats",
+            json_to_py(py, &analysis.to_json_with_faults(&p.scenario.faults))?,
+        )?;
         d.set_item("costs", costs_dict(py, rows)?)?;
         points.append(d)?;
     }

@@ -89,3 +89,40 @@ def test_montecarlo_20_trials_equals_the_cli(cli, short, short_file, tmp_path):
     assert json.loads((out / "stats.json").read_text()) == mc.stats
     df = mc.to_pandas()
     assert list(df.columns) == list(dualctl.COSTS_COLUMNS) and len(df) == 160
+
+
+def test_montecarlo_with_faults_equals_the_cli(cli, tmp_path):
+    """Issue 25, item 6: a scenario's faults are injected by montecarlo as
+    by `dualctl montecarlo` (the same rows and stats.json, which names
+    them), and change the costs."""
+    text = '[trajectory]\nduration = 3.0\n'
+    faulty_file = tmp_path / "freeze.toml"
+    faulty_file.write_text('faults = ["freeze@1,duration=30"]\n' + text)
+    out = tmp_path / "mc"
+    subprocess.run(
+        [cli, "montecarlo", "--trials", "4", "--scenario", str(faulty_file),
+         "--seed", "5", "--threads", "2", "--out", str(out)],
+        check=True, capture_output=True,
+    )
+    faulty = dualctl.Scenario.from_toml(faulty_file)
+    mc = dualctl.montecarlo(faulty, trials=4, seed=5, threads=2)
+    plain = dualctl.montecarlo(dualctl.Scenario.from_toml_str(text), trials=4, seed=5, threads=2)
+    stats = json.loads((out / "stats.json").read_text())
+    assert stats["faults"] == ["freeze@1,duration=30"]
+    assert stats == mc.stats
+    with open(out / "costs.csv", newline="") as f:
+        rows = list(csv.reader(f))[1:]
+    assert [float(r[2]) for r in rows] == [c.item() for c in mc.costs["cost"]]
+    assert list(mc.costs["load_mass"]) == list(plain.costs["load_mass"])
+    assert list(mc.costs["cost"]) != list(plain.costs["cost"])
+    assert "faults" not in plain.stats
+
+
+def test_the_mujoco_front_end_refuses_faults():
+    """Issue 25, item 6: the MuJoCo loop injects no faults, so a scenario
+    with faults is refused by name rather than run without them."""
+    s = dualctl.Scenario.from_toml_str('faults = ["freeze@1,duration=2"]\n')
+    for call in (s.check_mujoco_period, lambda: s.experiment_setup("tracking")):
+        with pytest.raises(dualctl.ConfigError) as e:
+            call()
+        assert e.value.key == "faults" and "MuJoCo" in str(e.value)

@@ -515,6 +515,17 @@ impl Analysis {
         }
     }
 
+    /// [`to_json`](Self::to_json) of a study that injected `faults` (the
+    /// scenario's, as written): `stats.json` as every front-end writes or
+    /// returns it.
+    #[must_use]
+    pub fn to_json_with_faults(&self, faults: &[String]) -> StatsJson<'_> {
+        StatsJson {
+            faults: faults.to_vec(),
+            ..self.to_json()
+        }
+    }
+
     /// `summary.csv`.
     pub fn summary_csv(&self) -> String {
         let mut s = String::from("controller,n,median,iqr,mean,variance,log_mean,log_sd,log_skewness,log_kurtosis,rank,diverged,paper_median,paper_iqr,paper_mean,paper_variance,paper_rank\n");
@@ -955,7 +966,7 @@ impl Conventions {
 }
 
 /// The scenario's `faults` of a study's settings (`montecarlo.json`).
-fn faults_of(meta: &Value) -> Vec<String> {
+pub(crate) fn faults_of(meta: &Value) -> Vec<String> {
     meta["scenario"]["faults"]
         .as_array()
         .map(|a| {
@@ -970,9 +981,10 @@ fn faults_of(meta: &Value) -> Vec<String> {
 /// scenario, when it has any), the figures and `report.md`.
 pub fn write_outputs(dir: &Path, a: &Analysis, meta: &Value) -> Result<()> {
     write_atomic(&dir.join("summary.csv"), a.summary_csv().as_bytes())?;
-    let mut stats = a.to_json();
-    stats.faults = faults_of(meta);
-    write_json(&dir.join("stats.json"), &stats)?;
+    write_json(
+        &dir.join("stats.json"),
+        &a.to_json_with_faults(&faults_of(meta)),
+    )?;
     a.figures(dir)?;
     write_atomic(&dir.join("report.md"), a.report(meta).as_bytes())?;
     Ok(())

@@ -30,6 +30,9 @@ pub struct MonteCarloOutcome {
     /// Journal lines dropped on resume (their trials were run again), for
     /// the front-end to show.
     pub warnings: Vec<JournalWarning>,
+    /// The faults injected in every trial (the scenario's `faults`, as
+    /// written; `stats.json` names them).
+    pub faults: Vec<String>,
 }
 
 /// The files a Monte Carlo study writes into its folder (the figures as
@@ -189,6 +192,7 @@ pub struct MonteCarloRun {
     trials: u64,
     opened: Opened,
     started: Instant,
+    faults: Vec<String>,
 }
 
 impl MonteCarloRun {
@@ -221,6 +225,7 @@ impl MonteCarloRun {
             trials: trials.len() as u64,
             opened,
             started: Instant::now(),
+            faults: plan.scenario.faults.clone(),
         })
     }
 
@@ -359,6 +364,7 @@ impl MonteCarloRun {
             wall_seconds,
             threads,
             warnings: run.warnings,
+            faults: self.faults,
         }))
     }
 }

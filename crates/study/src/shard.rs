@@ -424,6 +424,7 @@ impl Merged {
             wall_seconds,
             threads: 1,
             warnings: Vec::new(),
+            faults: crate::analysis::faults_of(&meta),
         })
     }
 }
