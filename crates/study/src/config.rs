@@ -2044,6 +2044,7 @@ mod bound_tests {
             format!("[trajectory]\nkind = \"circle\"\nradius = {MIN_SIZE}\nspeed = 10.0\n"),
             format!("[trajectory]\nkind = \"figure-eight\"\nsize = {MIN_SIZE}\nperiod = {min}\nduration = 30.0\n"),
             format!("[trajectory]\nkind = \"figure-eight\"\nsize = 1e4\nperiod = {min}\nduration = 30.0\n"),
+            format!("[trajectory]\nkind = \"figure-eight\"\nsize = {MIN_SIZE}\nperiod = 36000.0\nduration = 100.0\n"),
             format!("[trajectory]\nkind = \"waypoints\"\nwaypoints = [[0,0,0],[{MIN_WAYPOINT_SPACING},1e5,-1e5],[{},-1e5,1e5],[1,0,0]]\nduration = 100.0\n", 2.0 * MIN_WAYPOINT_SPACING),
         ] {
             let plan = Scenario::from_toml(&text).unwrap().build().unwrap();
