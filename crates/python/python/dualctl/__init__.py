@@ -95,7 +95,9 @@ def montecarlo(
     """The Monte Carlo study of Section IV-A2, equal to ``dualctl montecarlo``.
 
     Every trial runs the eight controllers on one random robot (load mass kg,
-    offset m, friction N m s/rad drawn from ``[randomisation]``). ``trials``
+    offset m, friction N m s/rad drawn from ``[randomisation]``), with the
+    scenario's ``faults`` injected in every trial and for every controller
+    (``.stats["faults"]`` names them). ``trials``
     overrides ``montecarlo.trials`` (default 500), ``seed`` overrides
     ``simulation.seed`` (default 0); ``threads`` workers (default: all
     cores; results do not depend on it). Releases the GIL while it runs;
