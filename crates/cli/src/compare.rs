@@ -67,6 +67,9 @@ pub fn run(a: &CompareArgs) -> Result<(), CliError> {
         r.friction[0],
         r.friction[1]
     )?;
+    if !plan.scenario.faults.is_empty() {
+        outln!("faults (every run): {}", plan.scenario.faults.join(" "))?;
+    }
     out!("{}", c.table_text())?;
     outln!("wrote {}", dir.display())?;
     Ok(())

@@ -14,5 +14,6 @@ mod first_hour;
 mod io;
 mod montecarlo;
 mod scenario;
+mod scenario_faults;
 mod shard;
 mod study;

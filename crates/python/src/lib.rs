@@ -519,8 +519,10 @@ impl Scenario {
     }
 
     /// The MuJoCo Monte Carlo's check: controller.period a whole number of
-    /// `[mujoco] timestep`s (ConfigError otherwise; the CLI does not need it).
+    /// `[mujoco] timestep`s, and no faults (the MuJoCo loop injects none);
+    /// ConfigError otherwise (the CLI does not need it).
     fn check_mujoco_period(&self) -> PyResult<()> {
+        dualctl_study::mujoco::check_no_faults(&self.inner).map_err(from_config)?;
         self.inner
             .mujoco
             .check_period(self.inner.controller.period)
@@ -1896,6 +1898,7 @@ fn montecarlo(
         plan.scenario.montecarlo.trials,
         &rows,
         &analysis,
+        &plan.scenario.faults,
         wall_seconds,
     )
 }
@@ -1906,12 +1909,13 @@ fn mc_result(
     trials: u64,
     rows: &[dualctl_sim::montecarlo::CostRow],
     analysis: &dualctl_study::analysis::Analysis,
+    faults: &[String],
     wall_seconds: f64,
 ) -> PyResult<MonteCarloResult> {
     Ok(MonteCarloResult {
         trials,
         costs: costs_dict(py, rows)?.unbind(),
-        stats: json_to_py(py, &analysis.to_json())?.unbind(),
+        stats: json_to_py(py, &analysis.to_json_with_faults(faults))?.unbind(),
         table: analysis.table_text(),
         wall_seconds,
     })
@@ -1969,6 +1973,7 @@ fn _run_trials(
             study.trials
         )));
     }
+    dualctl_study::montecarlo::check_faults(&study, indices.iter().copied()).map_err(from_study)?;
     let meta = dualctl_study::montecarlo::fingerprint(&plan).map_err(from_study)?;
     let hash = dualctl_study::journal::settings_hash(
         &serde_json::to_string_pretty(&meta).unwrap_or_default(),
@@ -2154,7 +2159,14 @@ impl MonteCarloJournal {
         dualctl_study::write::release(&self.dir);
         match finished? {
             dualctl_study::montecarlo::Finished::Study(out) => {
-                mc_result(py, self.trials, &out.rows, &out.analysis, out.wall_seconds)
+                mc_result(
+                    py,
+                    self.trials,
+                    &out.rows,
+                    &out.analysis,
+                    &out.faults,
+                    out.wall_seconds,
+                )
             }
             dualctl_study::montecarlo::Finished::Shard(_) => Err(PyRuntimeError::new_err(
                 "internal error in dualctl (please report): a journal opened as a study finished as a shard",
@@ -2371,7 +2383,10 @@ fn study_result(
             values.set_item(k, json_to_py(py, v)?)?;
         }
         d.set_item("values", values)?;
-        d.set_item("stats", json_to_py(py, &analysis.to_json())?)?;
+        d.set_item(
+            "stats",
+            json_to_py(py, &analysis.to_json_with_faults(&p.scenario.faults))?,
+        )?;
         d.set_item("costs", costs_dict(py, rows)?)?;
         points.append(d)?;
     }

@@ -9,11 +9,17 @@
 //! whether the study was interrupted and resumed: results are bit-identical
 //! for any thread count.
 //!
+//! A study may inject [`Fault`]s: the same schedule in every trial and for
+//! every controller, so the comparison keeps its common random numbers (the
+//! noise is drawn as without faults, see [`simulate_with`]; a `reset` fault
+//! redraws `ẑ` from the prior with the trial's events stream).
+//!
 //! This module only computes (no file I/O): the journal that makes a study
 //! resumable, `costs.csv` and the analysis live in `dualctl-study`.
 
 use crate::controllers::{AnyController, ControllerKind, ControllerSettings};
-use crate::run::{simulate, SimConfig};
+use crate::faults::{Fault, FaultKind, FaultScheduleError};
+use crate::run::{simulate_with, SimConfig};
 use crate::trajectory::{SampledReference, Trajectory};
 use crate::trial::{TrialParams, TrialRanges, TrialSetup};
 
@@ -108,6 +114,9 @@ pub struct MonteCarlo {
     pub sim: SimConfig,
     /// Randomisation ranges.
     pub ranges: TrialRanges,
+    /// Faults injected in every trial, for every controller (none: the
+    /// paper's study).
+    pub faults: Vec<Fault>,
 }
 
 impl MonteCarlo {
@@ -115,6 +124,58 @@ impl MonteCarlo {
     /// sequence and `ẑ₀`, with the network size of `settings.neurons`.
     pub fn run_trial(&self, index: u64) -> Result<Vec<CostRow>, dualctl_core::ConfigError> {
         crate::with_neurons!(self.settings.neurons, trial_rows(self, index))?
+    }
+
+    /// Checks the fault schedule against the robot of each of `trials`
+    /// (a payload removal depends on the trial's load; a fault's time on
+    /// the trajectory's duration, the same in every trial), so that a
+    /// schedule one trial cannot take is refused before any trial runs.
+    /// The error's `value` names the trial.
+    pub fn check_faults(
+        &self,
+        trials: impl IntoIterator<Item = u64>,
+    ) -> Result<(), FaultScheduleError> {
+        use dualctl_core::ReferenceTrajectory;
+        if self.faults.is_empty() {
+            return Ok(());
+        }
+        let duration = self.trajectory.duration();
+        let by_robot = self
+            .faults
+            .iter()
+            .any(|f| matches!(f.kind, FaultKind::Payload { .. }));
+        let check = |robot: &dualctl_core::Robot, trial: Option<u64>| {
+            crate::faults::check_schedule(&self.faults, robot, duration).map_err(|mut e| {
+                if let Some(t) = trial {
+                    e.value = format!("{} (trial {t}'s robot)", e.value);
+                    e.message = format!("trial {t}: {}", e.message);
+                }
+                e
+            })
+        };
+        for t in trials {
+            let params = TrialParams::draw(crate::rng::trial_seed(self.seed, t), &self.ranges);
+            let robot = params.robot().map_err(|e| config_schedule_error(&e))?;
+            check(&robot, by_robot.then_some(t))?;
+            if !by_robot {
+                // No payload change: the robot does not matter, one check is all.
+                break;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A trial robot that cannot be built, as a schedule error (the ranges
+/// are validated before a study is built, so this does not happen in a
+/// checked study).
+fn config_schedule_error(e: &dualctl_core::ConfigError) -> FaultScheduleError {
+    FaultScheduleError {
+        fault: String::new(),
+        message: e.to_string(),
+        value: e.to_string(),
+        allowed: "a valid trial robot".into(),
+        config: Box::new(*e),
     }
 }
 
@@ -135,7 +196,16 @@ fn trial_rows<const L: usize, const N: usize>(
     let mut rows = Vec::with_capacity(8);
     for kind in ControllerKind::ALL {
         let mut c = AnyController::<L, N>::build(kind, &study.settings, &t.robot, t.z0)?;
-        let r = simulate(&t.robot, &mut c, &reference, &t.sim)?;
+        let r = simulate_with(
+            &t.robot,
+            &mut c,
+            &reference,
+            &t.sim,
+            &study.faults,
+            &mut |c: &mut AnyController<L, N>, rng| {
+                c.reset_to_prior(&study.settings, rng);
+            },
+        )?;
         rows.push(CostRow {
             trial: index,
             controller: kind,
@@ -155,6 +225,82 @@ mod tests {
     use super::*;
     use crate::trajectory::TrajectoryKind;
 
+    /// Issue 25, item 6: a study's faults are injected in every trial and
+    /// for every controller: each row is that controller's run on the
+    /// trial's robot, noise and `ẑ₀` with the faults, and differs from the
+    /// fault-free row; the robot draws are the fault-free study's.
+    #[test]
+    fn faults_apply_to_every_trial_and_controller() {
+        let faults: Vec<Fault> = ["freeze@1,duration=30", "reset@2"]
+            .iter()
+            .map(|f| f.parse().unwrap())
+            .collect();
+        let plain = MonteCarlo {
+            trials: 2,
+            seed: 42,
+            trajectory: Trajectory::builtin(TrajectoryKind::Demanding).with_duration(3.0),
+            settings: ControllerSettings::default(),
+            sim: SimConfig::default(),
+            ranges: TrialRanges::default(),
+            faults: Vec::new(),
+        };
+        let faulty = MonteCarlo {
+            faults: faults.clone(),
+            ..plain.clone()
+        };
+        faulty.check_faults(0..2).unwrap();
+        for index in 0..2 {
+            let (p, f) = (
+                plain.run_trial(index).unwrap(),
+                faulty.run_trial(index).unwrap(),
+            );
+            let t = TrialSetup::<27>::new(
+                42,
+                index,
+                &faulty.ranges,
+                &faulty.settings,
+                &faulty.trajectory,
+                &faulty.sim,
+            )
+            .unwrap();
+            for ((p, f), kind) in p.iter().zip(&f).zip(ControllerKind::ALL) {
+                assert_eq!(p.params, f.params);
+                let mut c =
+                    AnyController::<5, 27>::build(kind, &faulty.settings, &t.robot, t.z0).unwrap();
+                let r = simulate_with(
+                    &t.robot,
+                    &mut c,
+                    &faulty.trajectory,
+                    &t.sim,
+                    &faults,
+                    &mut |c: &mut AnyController<5, 27>, rng| {
+                        c.reset_to_prior(&faulty.settings, rng);
+                    },
+                )
+                .unwrap();
+                assert_eq!((f.cost, f.max_torque), (r.cost, r.max_torque), "{kind:?}");
+                if kind.is_adaptive() {
+                    assert_ne!(p.cost, f.cost, "{kind:?}: the faults changed nothing");
+                }
+            }
+        }
+        // A payload removal is checked against each trial's robot.
+        let heavy = MonteCarlo {
+            faults: vec!["payload@1,mass=-25".parse().unwrap()],
+            ..plain
+        };
+        // The first trial whose robot cannot take it (21 kg + its load - 25 kg).
+        let first = (0..50u64)
+            .find(|&t| {
+                let p = TrialParams::draw(crate::rng::trial_seed(42, t), &heavy.ranges);
+                crate::faults::check_schedule(&heavy.faults, &p.robot().unwrap(), 3.0).is_err()
+            })
+            .unwrap();
+        let e = heavy.check_faults(0..50).unwrap_err();
+        assert!(e.value.contains(&format!("trial {first}'s robot")), "{e:?}");
+        assert!(heavy.check_faults(0..first).is_ok());
+    }
+
     #[test]
     fn csv_round_trip_and_reproducible_trials() {
         let study = MonteCarlo {
@@ -164,6 +310,7 @@ mod tests {
             settings: ControllerSettings::default(),
             sim: SimConfig::default(),
             ranges: TrialRanges::default(),
+            faults: Vec::new(),
         };
         let rows = study.run_trial(0).unwrap();
         assert_eq!(rows.len(), 8);

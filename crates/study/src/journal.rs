@@ -851,6 +851,7 @@ mod tests {
             settings: ControllerSettings::default(),
             sim: SimConfig::default(),
             ranges: TrialRanges::default(),
+            faults: Vec::new(),
         }
     }
 

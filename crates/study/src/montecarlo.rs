@@ -30,6 +30,9 @@ pub struct MonteCarloOutcome {
     /// Journal lines dropped on resume (their trials were run again), for
     /// the front-end to show.
     pub warnings: Vec<JournalWarning>,
+    /// The faults injected in every trial (the scenario's `faults`, as
+    /// written; `stats.json` names them).
+    pub faults: Vec<String>,
 }
 
 /// The files a Monte Carlo study writes into its folder (the figures as
@@ -50,7 +53,22 @@ pub const OUTPUT_FILES: [&str; 13] = [
     "normality.png",
 ];
 
-/// The study of `plan`: its trials, seed, trajectory and settings.
+/// Checks `study`'s fault schedule against the robot of each of `trials`
+/// ([`MonteCarlo::check_faults`]) before anything runs or is written; key
+/// `faults`, the value naming the fault and the trial.
+pub fn check_faults(study: &MonteCarlo, trials: impl IntoIterator<Item = u64>) -> Result<()> {
+    study.check_faults(trials).map_err(|e| {
+        crate::StudyError::Config(crate::config::ConfigError {
+            key: "faults".into(),
+            value: e.value,
+            allowed: e.allowed,
+        })
+    })
+}
+
+/// The study of `plan`: its trials, seed, trajectory, settings and faults
+/// (the scenario's `faults`, the same schedule in every trial and for
+/// every controller).
 #[must_use]
 pub fn study(plan: &Plan) -> MonteCarlo {
     MonteCarlo {
@@ -60,6 +78,7 @@ pub fn study(plan: &Plan) -> MonteCarlo {
         settings: plan.settings,
         sim: plan.sim,
         ranges: plan.ranges,
+        faults: plan.faults.clone(),
     }
 }
 
@@ -173,6 +192,7 @@ pub struct MonteCarloRun {
     trials: u64,
     opened: Opened,
     started: Instant,
+    faults: Vec<String>,
 }
 
 impl MonteCarloRun {
@@ -182,6 +202,11 @@ impl MonteCarloRun {
     /// settings, a foreign journal (see [`crate::journal`]).
     pub fn open(plan: &Plan, dir: &Path, existing: Existing, shard: Option<Shard>) -> Result<Self> {
         let study = study(plan);
+        let trials: Vec<u64> = match shard {
+            Some(s) => s.trials(study.trials),
+            None => (0..study.trials).collect(),
+        };
+        check_faults(&study, trials.iter().copied())?;
         let meta = fingerprint(plan)?;
         let meta_text = serde_json::to_string_pretty(&meta).unwrap_or_default();
         let hash = settings_hash(&meta_text);
@@ -190,10 +215,6 @@ impl MonteCarloRun {
             None => check_claimable(dir, &OUTPUT_FILES)?,
         }
         set_identity(dir, "montecarlo", Some(hash))?;
-        let trials: Vec<u64> = match shard {
-            Some(s) => s.trials(study.trials),
-            None => (0..study.trials).collect(),
-        };
         let opened = Journal::open(dir, &meta_text, study.trials, &trials, existing)?;
         Ok(Self {
             study,
@@ -204,6 +225,7 @@ impl MonteCarloRun {
             trials: trials.len() as u64,
             opened,
             started: Instant::now(),
+            faults: plan.scenario.faults.clone(),
         })
     }
 
@@ -342,6 +364,7 @@ impl MonteCarloRun {
             wall_seconds,
             threads,
             warnings: run.warnings,
+            faults: self.faults,
         }))
     }
 }
@@ -409,6 +432,7 @@ pub fn run_rows(
 ) -> Result<Option<Vec<CostRow>>> {
     use rayon::prelude::*;
     let study = study(plan);
+    check_faults(&study, 0..study.trials)?;
     let done = AtomicU64::new(0);
     progress(0, study.trials);
     let pool = crate::journal::thread_pool(threads)?;
@@ -460,6 +484,39 @@ mod tests {
             let rows = run_rows(&p, threads, &cancel, &|_, _| {}).unwrap().unwrap();
             assert_eq!(rows, out.rows);
         }
+    }
+
+    /// Issue 25, item 6: the in-memory rows (Python's `montecarlo`) and the
+    /// journaled run inject the scenario's faults alike; a resume with
+    /// other faults is refused naming `faults`.
+    #[test]
+    fn faults_reach_the_rows_of_every_front_end() {
+        let faulty = Scenario::default()
+            .with_values([
+                ("montecarlo.trials", toml::Value::Integer(2)),
+                ("trajectory.duration", toml::Value::Float(2.0)),
+                (
+                    "faults",
+                    toml::Value::Array(vec![toml::Value::String("freeze@1,duration=30".into())]),
+                ),
+            ])
+            .unwrap()
+            .build()
+            .unwrap();
+        assert_eq!(faulty.faults.len(), 1);
+        let cancel = AtomicBool::new(false);
+        let rows = run_rows(&faulty, Some(1), &cancel, &|_, _| {})
+            .unwrap()
+            .unwrap();
+        let plain = run_rows(&plan(2), Some(1), &cancel, &|_, _| {})
+            .unwrap()
+            .unwrap();
+        assert_ne!(rows, plain);
+        let d = tempfile::tempdir().unwrap();
+        let out = run(&faulty, d.path(), Existing::Refuse, Some(2), &|_, _| {}).unwrap();
+        assert_eq!(out.rows, rows);
+        let e = MonteCarloRun::open(&plan(2), d.path(), Existing::Resume, None).unwrap_err();
+        assert!(e.to_string().contains("faults"), "{e}");
     }
 
     /// A set cancel flag runs nothing and keeps nothing.

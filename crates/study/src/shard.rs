@@ -425,6 +425,7 @@ impl Merged {
             wall_seconds,
             threads: 1,
             warnings: Vec::new(),
+            faults: crate::analysis::faults_of(&meta),
         })
     }
 }

@@ -110,7 +110,8 @@ class Scenario:
         """The ``[mujoco]`` section with every key, defaults filled in (issue 16)."""
     def check_mujoco_period(self) -> None:
         """Raises ``ConfigError`` unless ``controller.period`` is a whole number of
-        ``[mujoco] timestep``s (the MuJoCo Monte Carlo's check; the CLI ignores ``[mujoco]``)."""
+        ``[mujoco] timestep``s and the scenario has no ``faults`` (the MuJoCo loop injects
+        none) (the MuJoCo Monte Carlo's check; the CLI ignores ``[mujoco]``)."""
     def experiment_setup(self, which: str, seed: Optional[int] = None) -> dict[str, Any]:
         """Section IV-B test ``which`` (``"tracking"``/``"line-reset"``) as the MuJoCo plant
         needs it: ``scenario`` (the controllers' settings and reference), ``controllers``,
@@ -443,7 +444,8 @@ def montecarlo(
     progress: bool = False,
 ) -> MonteCarloResult:
     """The Monte Carlo study of Section IV-A2 (every trial runs the eight
-    controllers on one random robot), equal to ``dualctl montecarlo``.
+    controllers on one random robot, the scenario's ``faults`` injected in
+    every one), equal to ``dualctl montecarlo``.
     ``trials`` overrides ``montecarlo.trials`` (default 500), ``seed``
     ``simulation.seed``; ``threads`` workers (default: all cores; results do
     not depend on it). Releases the GIL; Ctrl-C stops between trials with
