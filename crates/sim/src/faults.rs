@@ -467,22 +467,34 @@ pub fn check_schedule(
             match changed {
                 Ok(p) => r.params = p,
                 Err(e) => {
+                    let (value, allowed) = if mass >= 0.0 {
+                        (
+                            format!("{f} (mass = {mass} kg)"),
+                            format!("a load that leaves a valid robot ({e})"),
+                        )
+                    } else {
+                        let most = removable_mass(&r.params, offset);
+                        (
+                            format!("{f} (mass = {mass} kg at offset {offset} m)"),
+                            format!(
+                                "mass > -{} kg here: taking a mass off at offset {offset} m must leave the platform's mass and its inertia I_c positive (the platform then has m_c = {} kg, d = {} m, I_c = {} kg m^2; the nearer the offset to d, the more can be taken off)",
+                                show(most),
+                                show(r.params.m_c),
+                                show(r.params.d),
+                                show(r.params.I_c)
+                            ),
+                        )
+                    };
                     return Err(FaultScheduleError {
                         fault: f.to_string(),
-                        message: format!(
-                            "fault '{f}': mass={mass} kg cannot be applied to the robot (platform mass {} kg then): {e}; a removed mass must leave the platform's mass and inertia positive (mass > -{} kg here)",
-                            r.params.m_c, r.params.m_c
-                        ),
-                        value: format!("{f} (mass = {mass} kg)"),
-                        allowed: format!(
-                            "a change that leaves the platform's mass and inertia positive (mass > -{} kg here)",
-                            r.params.m_c
-                        ),
+                        message: format!("fault '{f}': mass={mass} kg cannot be applied: {allowed}"),
+                        value,
+                        allowed,
                         config: Box::new(dualctl_core::ConfigError::keyed(
                             "faults",
                             "payload mass (kg)",
                             mass,
-                            "> -(the robot's platform mass at that time): the mass and inertia must stay positive",
+                            "> -(the largest mass that can be taken off at that offset): the platform's mass and inertia must stay positive",
                         )),
                     });
                 }
@@ -490,6 +502,23 @@ pub fn check_schedule(
         }
     }
     Ok(())
+}
+
+/// The largest point mass (kg) that can be taken off `params` at `offset`
+/// (m) leaving its platform a positive mass and inertia: removing `m`
+/// leaves `I_c' = I_c - m m_c (offset - d)^2 / (m_c - m)`, positive for
+/// `m < m_c I_c / (I_c + m_c (offset - d)^2)` (at most `m_c`, at `offset = d`).
+#[must_use]
+pub fn removable_mass(params: &dualctl_core::RobotParams, offset: f64) -> f64 {
+    let a = offset - params.d;
+    params.m_c * params.I_c / (params.I_c + params.m_c * a * a)
+}
+
+/// A number of an error message, to four significant digits.
+fn show(v: f64) -> String {
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
 }
 
 /// Applies a plant fault to a robot (payload added or removed, friction set).
@@ -665,6 +694,21 @@ mod tests {
         assert!(e.message.contains(&format!("> -{m_c} kg")), "{e}");
         assert_eq!((e.config.key, e.config.value), ("faults", -21.0));
         assert!(!e.message.contains('\n'));
+        // Issue 25, item 14: off the centre of mass less can be taken off
+        // (the inertia, not the mass, runs out first), and the message says
+        // the real limit: -1 kg at 1 m is refused with a bound above -1.
+        let most = removable_mass(&robot.params, 1.0);
+        assert!(most < 1.0 && most > 0.0, "{most}");
+        let e = check_schedule(&f("payload@10,mass=-1,offset=1"), &robot, 40.0).unwrap_err();
+        assert!(!e.message.contains("-21 kg"), "{e}");
+        assert!(e.message.contains(&format!("mass > -{} kg", show(most))), "{e}");
+        assert!(e.message.contains("inertia"), "{e}");
+        let bound: f64 = e.allowed["mass > -".len()..].split(' ').next().unwrap().parse().unwrap();
+        assert!(-1.0 < -bound, "the stated bound {bound} must exclude -1");
+        let just_inside = format!("payload@10,mass=-{},offset=1", most * 0.999);
+        check_schedule(&f(&just_inside), &robot, 40.0).unwrap();
+        let just_outside = format!("payload@10,mass=-{},offset=1", most * 1.001);
+        check_schedule(&f(&just_outside), &robot, 40.0).unwrap_err();
         // In time order: a load added first can be taken off again, but not
         // more than the robot then carries.
         let both = vec![
