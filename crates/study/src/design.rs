@@ -220,6 +220,37 @@ fn factor_offset(text: &str, i: usize) -> usize {
     0
 }
 
+/// Checks the keys of factor `f` (the `i`-th, 0-based): at least one, each
+/// a known leaf key of `base` (`section.key`, or a top-level key such as
+/// `faults`), not a section; the error names the factor and the key.
+fn check_keys(f: &Factor, i: usize, base: &Scenario) -> std::result::Result<(), String> {
+    let which = format!("[[factor]] number {}", i + 1);
+    let keys = f.key.list();
+    if keys.is_empty() {
+        return Err(format!(
+            "{which}: key = []: must be a scenario key (\"section.key\") or a non-empty array of them"
+        ));
+    }
+    for k in keys {
+        let known = match value_of(base, k) {
+            _ if k.trim().is_empty() => false,
+            Some(toml::Value::Table(_)) | None => false,
+            Some(_) => true,
+        };
+        if !known {
+            let name = if f.key.label().trim().is_empty() || k.trim().is_empty() {
+                which.clone()
+            } else {
+                format!("factor {}", f.key.label())
+            };
+            return Err(format!(
+                "{name}: key = \"{k}\": must be a known scenario key such as \"controller.alpha\" (see `dualctl scenario default`)"
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The level of factor `f` in `sc` (an array for several keys).
 fn level_of(sc: &Scenario, f: &Factor) -> Option<toml::Value> {
     match &f.key {
@@ -339,8 +370,11 @@ impl Study {
         for (i, f) in file.factors.iter().enumerate() {
             let label = f.key.label();
             let here = |message: String| locate(i, message);
+            check_keys(f, i, &base).map_err(here)?;
             if f.levels.is_empty() {
-                return Err(here(format!("factor {label}: no levels")));
+                return Err(here(format!(
+                    "factor {label}: levels = []: must be at least one level"
+                )));
             }
             for k in f.key.list() {
                 if seen.iter().any(|s| s == k) {
@@ -1104,6 +1138,53 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("trials = 1"), "{e}");
+    }
+
+    /// Issue 25, item 12: a factor with no key, an empty key, an unknown
+    /// key, a section for a key or no levels is refused, naming the factor
+    /// (by number when it has no name) and its line; nothing runs.
+    #[test]
+    fn factor_keys_and_levels_are_checked() {
+        for (factor, needle) in [
+            ("key = []\nlevels = [[]]", "[[factor]] number 1: key = []"),
+            ("key = []\nlevels = [[], []]", "[[factor]] number 1: key = []"),
+            ("key = \"\"\nlevels = [1]", "[[factor]] number 1: key = \"\""),
+            (
+                "key = [\"robot.r\", \"\"]\nlevels = [[0.1, 1]]",
+                "[[factor]] number 1: key = \"\"",
+            ),
+            (
+                "key = \"robot.nope\"\nlevels = [1]",
+                "factor robot.nope: key = \"robot.nope\": must be a known scenario key",
+            ),
+            (
+                "key = \"robot\"\nlevels = [1]",
+                "factor robot: key = \"robot\": must be a known scenario key",
+            ),
+            (
+                "key = \"robot.r\"\nlevels = []",
+                "factor robot.r: levels = []: must be at least one level",
+            ),
+        ] {
+            let text = format!("trials = 3\n[[factor]]\n{factor}\n");
+            let e = Study::from_text(Path::new("k.toml"), &text).unwrap_err();
+            let shown = e.to_string();
+            assert!(shown.starts_with("k.toml:3:1: "), "{factor}: {shown}");
+            assert!(shown.contains(needle), "{factor}: '{needle}' not in {shown}");
+        }
+        // The predefined studies' path names the factor too.
+        let file = StudyFile {
+            base: None,
+            trials: 3,
+            seed: 0,
+            design: Design::Full,
+            factors: vec![Factor {
+                key: Keys::Many(Vec::new()),
+                levels: vec![toml::Value::Array(Vec::new())],
+            }],
+        };
+        let e = Study::from_scenario(Scenario::default(), file).unwrap_err();
+        assert!(e.to_string().contains("key = []"), "{e}");
     }
 
     #[test]
