@@ -701,9 +701,17 @@ mod tests {
         assert!(most < 1.0 && most > 0.0, "{most}");
         let e = check_schedule(&f("payload@10,mass=-1,offset=1"), &robot, 40.0).unwrap_err();
         assert!(!e.message.contains("-21 kg"), "{e}");
-        assert!(e.message.contains(&format!("mass > -{} kg", show(most))), "{e}");
+        assert!(
+            e.message.contains(&format!("mass > -{} kg", show(most))),
+            "{e}"
+        );
         assert!(e.message.contains("inertia"), "{e}");
-        let bound: f64 = e.allowed["mass > -".len()..].split(' ').next().unwrap().parse().unwrap();
+        let bound: f64 = e.allowed["mass > -".len()..]
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
         assert!(-1.0 < -bound, "the stated bound {bound} must exclude -1");
         let just_inside = format!("payload@10,mass=-{},offset=1", most * 0.999);
         check_schedule(&f(&just_inside), &robot, 40.0).unwrap();

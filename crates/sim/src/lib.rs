@@ -20,6 +20,7 @@
 pub mod controllers;
 pub mod experiment;
 pub mod faults;
+pub mod fixed;
 pub mod montecarlo;
 pub mod names;
 pub mod overhead;

@@ -16,10 +16,13 @@ use rand::RngExt;
 #[serde(default, deny_unknown_fields)]
 pub struct TrialRanges {
     /// Load mass range (kg).
+    #[serde(deserialize_with = "crate::fixed::array")]
     pub load_mass: [f64; 2],
     /// Load offset range (m).
+    #[serde(deserialize_with = "crate::fixed::array")]
     pub load_offset: [f64; 2],
     /// Friction coefficient range (N m s/rad), each wheel.
+    #[serde(deserialize_with = "crate::fixed::array")]
     pub friction: [f64; 2],
 }
 

@@ -43,6 +43,281 @@ pub const MAX_DURATION: f64 = 36_000.0;
 pub const TRIALS: std::ops::RangeInclusive<u64> = 2..=1_000_000;
 /// The allowed-range text of [`TRIALS`].
 pub const TRIALS_ALLOWED: &str = "in [2, 1000000]";
+/// The largest seed (`simulation.seed`, a study's `seed`, every
+/// front-end's): `2^63 - 1`, the largest TOML integer, so that every seed
+/// a run accepts can be written in a scenario file and read back. A seed
+/// above it is refused everywhere with [`SEED_ALLOWED`] (never clamped).
+pub const MAX_SEED: u64 = i64::MAX as u64;
+/// The allowed-range text of a seed ([`MAX_SEED`]).
+pub const SEED_ALLOWED: &str =
+    "an integer in [0, 9223372036854775807] (2^63 - 1, the largest TOML integer)";
+
+/// Checks seed `seed` of key `key` against [`MAX_SEED`].
+pub fn check_seed(key: &str, seed: u64) -> Result<u64, ConfigError> {
+    need(seed <= MAX_SEED, key, seed, SEED_ALLOWED)?;
+    Ok(seed)
+}
+
+/// Integer `v` of scenario key `key` as a TOML value, as every front-end
+/// sets a count or a seed given as an unsigned number: a value above
+/// `i64::MAX` (no TOML integer) is refused with the key's own range
+/// ([`SEED_ALLOWED`] for a seed), never clamped.
+pub fn integer_value(key: &str, v: u64) -> Result<toml::Value, ConfigError> {
+    match i64::try_from(v) {
+        Ok(i) => Ok(toml::Value::Integer(i)),
+        Err(_) => Err(ConfigError {
+            key: key.to_string(),
+            value: v.to_string(),
+            allowed: if key.ends_with("seed") {
+                SEED_ALLOWED.to_string()
+            } else {
+                probe_allowed(key, toml::Value::Integer(i64::MAX))
+                    .unwrap_or_else(|| "at most 9223372036854775807".to_string())
+            },
+        }),
+    }
+}
+
+/// The allowed range of scenario key `key`, as the schema states it: the
+/// error of the default scenario with `key = probe` (`None` if that
+/// scenario is valid, does not deserialise, or fails on another key).
+fn probe_allowed(key: &str, probe: toml::Value) -> Option<String> {
+    let mut doc = toml::Value::try_from(Scenario::default()).ok()?;
+    let mut node = &mut doc;
+    let parts: Vec<&str> = key.split('.').collect();
+    for (i, part) in parts.iter().enumerate() {
+        let table = node.as_table_mut()?;
+        if i + 1 == parts.len() {
+            if !table.contains_key(*part) {
+                return None;
+            }
+            table.insert((*part).to_string(), probe);
+            break;
+        }
+        node = table.get_mut(*part)?;
+    }
+    let sc: Scenario = doc.try_into().ok()?;
+    let e = sc.validate().err()?;
+    let ours = e.key == key || e.key.starts_with(&format!("{key}["));
+    ours.then_some(e.allowed)
+}
+
+/// The one translator of toml/serde messages into the schema's words: a
+/// value of the wrong type, out of its type's range, of the wrong length,
+/// an unknown name or key becomes `key = value: must be allowed` (the
+/// key's own range when the schema has one: `controller.period = "x":
+/// must be a number in (0, 1] s`). `value` is the value as written, or
+/// empty when only the message knows it. `None` for a message that is not
+/// about a value (a TOML syntax error), which is shown as it is.
+#[must_use]
+pub fn translate_serde(key: &str, value: &str, message: &str) -> Option<ConfigError> {
+    let message = message.trim();
+    let quoted = |s: &str| -> Vec<String> {
+        s.split('`')
+            .skip(1)
+            .step_by(2)
+            .map(|w| format!("\"{w}\""))
+            .collect()
+    };
+    let (found, allowed) = if let Some(rest) = message
+        .strip_prefix("invalid type: ")
+        .or_else(|| message.strip_prefix("invalid value: "))
+    {
+        let (unexpected, expected) = rest.rsplit_once(", expected ")?;
+        (shown_unexpected(unexpected), expected_words(key, expected))
+    } else if let Some(rest) = message.strip_prefix("invalid length ") {
+        let (n, expected) = rest.split_once(", expected ")?;
+        let allowed = match expected.strip_prefix("an array of length ") {
+            Some(len) => format!("an array of exactly {len} numbers"),
+            None => expected.to_string(),
+        };
+        (format!("an array of {n}"), allowed)
+    } else if let Some(rest) = message.strip_prefix("unknown variant ") {
+        let (name, expected) = rest.split_once(", expected ")?;
+        let names = quoted(expected);
+        let allowed = if names.is_empty() {
+            expected.to_string()
+        } else {
+            format!("one of {}", names.join(", "))
+        };
+        (quoted(name).join(""), allowed)
+    } else if let Some(rest) = message.strip_prefix("unknown field ") {
+        let (_, expected) = rest.split_once(", expected ")?;
+        let section = key.rsplit_once('.').map_or("", |(s, _)| s);
+        let within = if section.is_empty() {
+            "a known key".to_string()
+        } else {
+            format!("a known key of [{section}]")
+        };
+        (
+            String::new(),
+            format!(
+                "{within}: {} (see `dualctl scenario default`)",
+                quoted(expected).join(", ")
+            ),
+        )
+    } else if message.ends_with("value was too large") || message.contains("out of range") {
+        (String::new(), expected_words(key, "u64"))
+    } else if message.starts_with("wanted string or table") {
+        // An option given as something else than its name: its names.
+        let names = Scenario::default()
+            .with_values([(key, toml::Value::String(String::new()))])
+            .err()
+            .filter(|e| e.key == key)
+            .map_or_else(|| "one of its names (a string)".to_string(), |e| e.allowed);
+        (String::new(), names)
+    } else if message.starts_with("data did not match any variant") {
+        (
+            String::new(),
+            "a value of the key's type (see `dualctl scenario default`)".to_string(),
+        )
+    } else {
+        return None;
+    };
+    let value = if value.is_empty() {
+        found
+    } else {
+        value.to_string()
+    };
+    Some(ConfigError {
+        key: key.to_string(),
+        value: if value.is_empty() { "?".into() } else { value },
+        allowed,
+    })
+}
+
+/// `string "x"` → `"x"`, ``integer `3` `` → `3`, `sequence` → `an array`.
+fn shown_unexpected(u: &str) -> String {
+    if let Some(s) = u.strip_prefix("string ") {
+        return s.to_string();
+    }
+    if let Some((_, v)) = u.split_once('`') {
+        return v.trim_end_matches('`').to_string();
+    }
+    match u {
+        "sequence" => "an array".into(),
+        "map" => "a table".into(),
+        other => other.to_string(),
+    }
+}
+
+/// What a serde `expected` names, in the schema's words, with the key's
+/// own range when the schema states one.
+fn expected_words(key: &str, expected: &str) -> String {
+    // (probe value, the type's name, its words without a range of the key)
+    let (probe, kind, words) = match expected {
+        "f64" | "f32" => (Some(toml::Value::Float(f64::NAN)), "a number", "a number"),
+        "u64" | "usize" | "i64" => {
+            if key.ends_with("seed") {
+                return SEED_ALLOWED.to_string();
+            }
+            (
+                Some(toml::Value::Integer(i64::MAX)),
+                "an integer",
+                "an integer in [0, 9223372036854775807]",
+            )
+        }
+        "u32" => (
+            Some(toml::Value::Integer(i64::from(u32::MAX))),
+            "an integer",
+            "an integer in [0, 4294967295]",
+        ),
+        "a boolean" => (None, "", "true or false"),
+        "a string" => (None, "", "a string"),
+        "a sequence" => (None, "", "an array"),
+        e if e.starts_with("struct ") => {
+            (None, "", "a table of keys (see `dualctl scenario default`)")
+        }
+        e => return e.to_string(),
+    };
+    match probe.and_then(|p| probe_allowed(key, p)) {
+        Some(range) if range.starts_with("an integer") || range.starts_with("a number") => range,
+        Some(range) => format!("{kind} {range}"),
+        None => words.to_string(),
+    }
+}
+
+/// The key at byte `offset` of TOML text `text` (where a toml error's span
+/// starts): the section of the nearest header above it and the name of the
+/// nearest `name = ` line at or above it (`controller.period`); `None`
+/// when no key line precedes the offset.
+#[must_use]
+pub fn key_at(text: &str, offset: usize) -> Option<String> {
+    let mut section = String::new();
+    let mut key = None;
+    let mut start = 0;
+    for line in text.split_inclusive('\n') {
+        if start > offset {
+            break;
+        }
+        let t = line.trim_start();
+        if let Some(h) = t.strip_prefix('[') {
+            section = h
+                .trim_start_matches('[')
+                .split(']')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_string();
+            key = None;
+        } else if let Some((name, _)) = t.split_once('=') {
+            let name = name.trim().trim_matches('"');
+            let plain = !name.is_empty()
+                && name
+                    .bytes()
+                    .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-' || b == b'.');
+            if plain {
+                key = Some(if section.is_empty() {
+                    name.to_string()
+                } else {
+                    format!("{section}.{name}")
+                });
+            }
+        }
+        start += line.len();
+    }
+    key
+}
+
+/// A toml parse error of file text `text` in the schema's words (see
+/// [`translate_serde`]): the key at the error's span, with the value as
+/// written there; `None` for a syntax error.
+#[must_use]
+pub fn translate_toml_error(text: &str, e: &toml::de::Error) -> Option<ConfigError> {
+    let span = e.span()?;
+    let key = key_at(text, span.start)?;
+    let written = text.get(span.clone()).unwrap_or("").trim();
+    let message = e.message();
+    // An unknown field's span is the key itself; its value is on its line.
+    if message.trim_start().starts_with("unknown field ") {
+        let name = message.split('`').nth(1).unwrap_or(written);
+        let section = key.rsplit_once('.').map_or("", |(s, _)| s);
+        let full = if key.ends_with(&format!(".{name}")) || key == name {
+            key.clone()
+        } else if section.is_empty() {
+            name.to_string()
+        } else {
+            format!("{section}.{name}")
+        };
+        return translate_serde(&full, "", message).map(|mut c| {
+            c.value = value_on_line(text, span.start).unwrap_or_else(|| "?".into());
+            c
+        });
+    }
+    let shown = if written.len() > 80 { "" } else { written };
+    translate_serde(&key, shown, message)
+}
+
+/// The value of the `key = value` line holding byte `offset`.
+fn value_on_line(text: &str, offset: usize) -> Option<String> {
+    let start = text[..offset.min(text.len())]
+        .rfind('\n')
+        .map_or(0, |i| i + 1);
+    let line = text[start..].lines().next()?;
+    let (_, v) = line.split_once('=')?;
+    let v = v.trim();
+    (!v.is_empty() && v.len() <= 80).then(|| v.to_string())
+}
 
 /// A rejected setting: its key path (`section.key`), its value as written
 /// and the allowed range.
@@ -84,6 +359,7 @@ pub struct RobotSection {
     pub I_w: f64,
     pub I_m: f64,
     /// Viscous friction `[F_r, F_l]` (N m s/rad).
+    #[serde(deserialize_with = "dualctl_sim::fixed::array")]
     pub friction: [f64; 2],
     /// Point load (kg) and its offset from `P_o` (m).
     pub load_mass: f64,
@@ -118,6 +394,7 @@ pub struct NominalSection {
     pub d: f64,
     pub m_c: f64,
     pub I_c: f64,
+    #[serde(deserialize_with = "dualctl_sim::fixed::array")]
     pub friction: [f64; 2],
 }
 
@@ -148,8 +425,10 @@ pub struct ControllerSection {
     /// `R_ε = r_eps I`.
     pub r_eps: f64,
     /// Diagonal of `Q₁`.
+    #[serde(deserialize_with = "dualctl_sim::fixed::array")]
     pub q1: [f64; 2],
     /// Diagonal of `Q₂`.
+    #[serde(deserialize_with = "dualctl_sim::fixed::array")]
     pub q2: [f64; 2],
     /// UKF `α`.
     pub alpha: f64,
@@ -240,6 +519,7 @@ pub struct TrajectorySection {
     /// Figure-eight: period (s).
     pub period: f64,
     /// Waypoints `[t, x, y]` (s, m, m), strictly increasing `t`.
+    #[serde(deserialize_with = "dualctl_sim::fixed::arrays")]
     pub waypoints: Vec<[f64; 3]>,
 }
 
@@ -277,6 +557,7 @@ pub struct SimulationSection {
     /// RK4 substeps per period.
     pub substeps: usize,
     /// Initial tracking error `[Δx, Δy, Δφ]`.
+    #[serde(deserialize_with = "dualctl_sim::fixed::array")]
     pub initial_error: [f64; 3],
     /// The robot's wheel speeds at `t = 0`.
     pub initial_speed: InitialSpeed,
@@ -395,6 +676,7 @@ pub struct ExperimentSection {
     /// Line test: variance of each entry of the reset `ẑ`.
     pub reset_variance: f64,
     /// Tracking test: `p_r(0) − p(0)` `[Δx, Δy, Δφ]` (m, m, rad).
+    #[serde(deserialize_with = "dualctl_sim::fixed::array")]
     pub initial_error: [f64; 3],
     /// Tracking test: peak speed of the scaled demanding trajectory (m/s).
     pub v_max: f64,
@@ -403,6 +685,7 @@ pub struct ExperimentSection {
     /// Time constant of the inner torque loop (ms).
     pub lag_ms: f64,
     /// Coulomb friction `[F_C,r, F_C,l]` (N m).
+    #[serde(deserialize_with = "dualctl_sim::fixed::array")]
     pub coulomb: [f64; 2],
     /// Encoder counting mode.
     pub encoder_mode: dualctl_sim::realistic::EncoderMode,
@@ -857,9 +1140,9 @@ impl Scenario {
         &self,
         values: impl IntoIterator<Item = (&'a str, toml::Value)>,
     ) -> Result<Self, ConfigError> {
-        let mut doc =
-            toml::Value::try_from(self).map_err(|e| err("scenario", "?", &e.to_string()))?;
-        for (path, value) in values {
+        let values: Vec<(&str, toml::Value)> = values.into_iter().collect();
+        let mut doc = self.to_doc()?;
+        for (path, value) in values.iter().cloned() {
             let shown = value.to_string();
             let mut node = &mut doc;
             let parts: Vec<&str> = path.split('.').collect();
@@ -885,8 +1168,24 @@ impl Scenario {
         }
         doc.try_into().map_err(|e: toml::de::Error| {
             let msg = e.message().trim().to_string();
-            let key = values_key(&msg).unwrap_or_else(|| "scenario".to_string());
-            err(&key, "?", &msg)
+            // The value that fails: the first that fails alone.
+            let failing = values.iter().find(|(path, value)| {
+                values.len() == 1 || self.with_values([(*path, value.clone())]).is_err()
+            });
+            let (key, shown) = failing.map_or(("scenario".to_string(), String::new()), |(p, v)| {
+                ((*p).to_string(), v.to_string())
+            });
+            translate_serde(&key, &shown, &msg).unwrap_or_else(|| err(&key, shown, &msg))
+        })
+    }
+
+    /// The scenario as a TOML document (its seed checked first: a seed
+    /// above [`MAX_SEED`] is no TOML integer).
+    fn to_doc(&self) -> Result<toml::Value, ConfigError> {
+        check_seed("simulation.seed", self.simulation.seed)?;
+        toml::Value::try_from(self).map_err(|e| {
+            let msg = e.to_string();
+            translate_serde("scenario", "", &msg).unwrap_or_else(|| err("scenario", "?", &msg))
         })
     }
 
@@ -909,6 +1208,7 @@ impl Scenario {
     /// [`MAX_LOAD_MASS`], [`MAX_LOAD_OFFSET`]) and the keys no core type
     /// holds.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        check_seed("simulation.seed", self.simulation.seed)?;
         self.validate_robot()?;
         self.validate_nominal()?;
         let rz = &self.randomisation;
@@ -1081,7 +1381,7 @@ impl Scenario {
             TRIALS_ALLOWED,
         )?;
         self.experiment.validate()?;
-        let doc = toml::Value::try_from(self).map_err(|e| err("scenario", "?", &e.to_string()))?;
+        let doc = self.to_doc()?;
         check_study_bounds(&doc)?;
         self.check_run_length()?;
         let mut faults = Vec::with_capacity(self.faults.len());
@@ -1397,12 +1697,15 @@ impl Scenario {
     pub fn from_file_text(path: &std::path::Path, text: &str) -> Result<Self, FileError> {
         let sc = Self::from_toml(text).map_err(|e| {
             let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
+            let config = translate_toml_error(text, &e);
             FileError {
                 path: path.to_path_buf(),
                 line,
                 column,
-                message: e.message().trim().to_string(),
-                config: None,
+                message: config
+                    .as_ref()
+                    .map_or_else(|| e.message().trim().to_string(), ToString::to_string),
+                config: config.map(Box::new),
             }
         })?;
         sc.validate().map_err(|e| locate(path, text, &e))?;
@@ -1480,19 +1783,162 @@ pub fn parse_fault(text: &str) -> Result<Fault, ConfigError> {
         })
 }
 
-/// The key a deserialisation message names, if any.
-fn values_key(msg: &str) -> Option<String> {
-    let start = msg.find('`')? + 1;
-    let end = msg[start..].find('`')? + start;
-    Some(msg[start..end].to_string())
-}
-
 /// The default scenario with every key documented (kept in sync by a test).
 const DEFAULT_TOML: &str = include_str!("default.toml");
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Issue 25, item 11: every fixed-length array key (found by walking
+    /// the default scenario: each array of numbers) refuses one element too
+    /// many and one too few, from a file and from `with_values`, naming
+    /// the length; the waypoints (a list of `[t, x, y]`) refuse a point of
+    /// two or four numbers.
+    #[test]
+    fn fixed_length_arrays_check_their_length() {
+        let doc = toml::Value::try_from(Scenario::default()).unwrap();
+        let mut keys = Vec::new();
+        for (section, table) in doc.as_table().unwrap() {
+            let Some(table) = table.as_table() else {
+                continue;
+            };
+            for (name, v) in table {
+                if let Some(items) = v.as_array() {
+                    if !items.is_empty() && items.iter().all(|i| number(i).is_some()) {
+                        keys.push((format!("{section}.{name}"), items.clone()));
+                    }
+                }
+            }
+        }
+        let names: Vec<&str> = keys.iter().map(|(k, _)| k.as_str()).collect();
+        for k in [
+            "robot.friction",
+            "nominal.friction",
+            "controller.q1",
+            "controller.q2",
+            "simulation.initial_error",
+            "experiment.initial_error",
+            "experiment.coulomb",
+            "randomisation.load_mass",
+            "randomisation.load_offset",
+            "randomisation.friction",
+        ] {
+            assert!(names.contains(&k), "{k} not found in {names:?}");
+        }
+        for (key, items) in &keys {
+            let n = items.len();
+            let (section, name) = key.split_once('.').unwrap();
+            let mut longer = items.clone();
+            longer.push(items[0].clone());
+            let shorter = items[..n - 1].to_vec();
+            for bad in [longer, shorter] {
+                let len = bad.len();
+                let value = toml::Value::Array(bad);
+                let text = format!("[{section}]\n{name} = {value}\n");
+                let e = Scenario::from_file_text(std::path::Path::new("a.toml"), &text)
+                    .expect_err(&text);
+                assert!(
+                    e.message.contains(&format!("{key} = {value}")),
+                    "{text}: {e}"
+                );
+                assert!(
+                    e.message.contains(&format!("exactly {n} numbers")),
+                    "{text}: {e}"
+                );
+                assert_ne!(len, n);
+                assert_eq!(e.line, 2, "{text}: {e}");
+                let e = Scenario::default()
+                    .with_values([(key.as_str(), value)])
+                    .expect_err(key);
+                assert_eq!(&e.key, key, "{e}");
+                assert!(e.allowed.contains(&format!("{n}")), "{e}");
+            }
+        }
+        for point in ["[0.0, 1.0]", "[0.0, 1.0, 2.0, 3.0]"] {
+            let text = format!(
+                "[trajectory]\nkind = \"waypoints\"\nwaypoints = [[0.0, 0.0, 0.0], {point}, [2.0, 2.0, 0.0]]\n"
+            );
+            let e =
+                Scenario::from_file_text(std::path::Path::new("w.toml"), &text).expect_err(&text);
+            assert!(e.message.contains("trajectory.waypoints"), "{e}");
+            assert!(e.message.contains("exactly 3 numbers"), "{e}");
+        }
+    }
+
+    /// Issue 25, item 15: every toml/serde message of a scenario file and
+    /// of `with_values` names the key (with its section), the value as
+    /// written and what is allowed, at the key's line; none says `?` or
+    /// serde's `invalid type`.
+    #[test]
+    fn serde_messages_name_key_value_and_allowed() {
+        let p = std::path::Path::new("s.toml");
+        for (text, line, shown) in [
+            ("[controller]\nperiod = \"x\"\n", 2, "controller.period = \"x\": must be a number in (0, 1] s"),
+            ("[controller]\nsafety = \"robustish\"\n", 2, "controller.safety = \"robustish\": must be one of \"paper\", \"robust\""),
+            ("[simulation]\nseed = 9223372036854775808\n", 2, "simulation.seed = 9223372036854775808: must be an integer in [0, 9223372036854775807]"),
+            ("[simulation]\nseed = -1\n", 2, "simulation.seed = -1: must be an integer in [0, 9223372036854775807]"),
+            ("[simulation]\n\nsubsteps = 2.5\n", 3, "simulation.substeps = 2.5: must be an integer in [1, 100000]"),
+            ("[montecarlo]\ntrials = true\n", 2, "montecarlo.trials = true: must be an integer in [2, 1000000]"),
+            ("[trajectory]\nkind = 3\n", 2, "trajectory.kind = 3: must be one of \"demanding\", \"line\""),
+            ("[controller]\nresync_after = 99999999999\n", 2, "controller.resync_after = 99999999999: must be an integer in [0, 4294967295]"),
+            ("robot = 3\n", 1, "robot = 3: must be a table of keys"),
+        ] {
+            let e = Scenario::from_file_text(p, text).unwrap_err();
+            let m = e.to_string();
+            assert!(m.starts_with(&format!("s.toml:{line}:")), "{text}: {m}");
+            assert!(m.contains(shown), "{text}: '{shown}' not in {m}");
+            assert!(!m.contains('?') && !m.contains("invalid type"), "{m}");
+            assert!(e.config.is_some(), "{m}");
+        }
+        let d = Scenario::default();
+        for (key, value, shown) in [
+            (
+                "controller.period",
+                toml::Value::String("x".into()),
+                "controller.period = \"x\": must be a number in (0, 1] s",
+            ),
+            (
+                "controller.safety",
+                toml::Value::String("robustish".into()),
+                "controller.safety = \"robustish\": must be one of \"paper\", \"robust\"",
+            ),
+            (
+                "robot.friction",
+                toml::Value::Float(0.1),
+                "robot.friction = 0.1: must be an array",
+            ),
+        ] {
+            let e = d
+                .with_values([("controller.k1", toml::Value::Float(1.0)), (key, value)])
+                .unwrap_err();
+            assert_eq!(e.key, key);
+            assert!(e.to_string().starts_with(shown), "'{shown}' vs {e}");
+        }
+        // A seed beyond 2^63 - 1 is refused by the schema, not clamped.
+        let mut sc = Scenario::default();
+        sc.simulation.seed = MAX_SEED + 1;
+        let e = sc.validate().unwrap_err();
+        assert_eq!(
+            (e.key.as_str(), e.allowed.as_str()),
+            ("simulation.seed", SEED_ALLOWED)
+        );
+        assert_eq!(e.value, "9223372036854775808");
+        sc.simulation.seed = MAX_SEED;
+        sc.validate().unwrap();
+        let e = integer_value("simulation.seed", u64::MAX).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            format!("simulation.seed = 18446744073709551615: must be {SEED_ALLOWED}")
+        );
+        let e = integer_value("montecarlo.trials", u64::MAX).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "montecarlo.trials = 18446744073709551615: must be in [2, 1000000]"
+        );
+        let e = integer_value("simulation.substeps", 1 << 63).unwrap_err();
+        assert!(e.to_string().ends_with("in [1, 100000]"), "{e}");
+    }
 
     /// A file's bad value is located at its key's line, keeps the
     /// [`ConfigError`], and shows as `FILE:LINE:COL: key = v: must be …`.
@@ -1505,10 +1951,14 @@ mod tests {
         assert_eq!(c.key, "controller.k_d");
         assert_eq!(e.to_string(), format!("s.toml:3:1: {c}"));
         let e = Scenario::from_file_text(p, "[controller]\nnope = 1\n").unwrap_err();
-        assert!(e.config.is_none());
+        // Issue 25, item 15: an unknown key is named with its section,
+        // its value and the known keys, in the schema's words.
+        let c = e.config.clone().unwrap();
+        assert_eq!((c.key.as_str(), c.value.as_str()), ("controller.nope", "1"));
         assert!(
-            e.to_string()
-                .starts_with("s.toml:2:1: unknown field `nope`"),
+            e.to_string().starts_with(
+                "s.toml:2:1: controller.nope = 1: must be a known key of [controller]: \"period\""
+            ),
             "{e}"
         );
         assert_eq!(parse_fault("boom@1").unwrap_err().key, "faults");

@@ -286,9 +286,33 @@ impl Study {
     pub fn from_text(path: &Path, text: &str) -> Result<Self> {
         let file: StudyFile = toml::from_str(text).map_err(|e| {
             let offset = e.span().map_or(0, |s| s.start);
-            parse_error(path, text, offset, e.message().trim().to_string())
+            let message = crate::config::translate_toml_error(text, &e).map_or_else(
+                || e.message().trim().to_string(),
+                |mut c| {
+                    // The study's own keys state their own ranges.
+                    match c.key.as_str() {
+                        "trials" => c.allowed = format!("an integer {TRIALS_ALLOWED}"),
+                        "seed" => c.allowed = crate::config::SEED_ALLOWED.into(),
+                        "design" => {
+                            let names: Vec<String> =
+                                Design::NAMES.iter().map(|n| format!("\"{n}\"")).collect();
+                            c.allowed = format!("one of {}", names.join(", "));
+                        }
+                        "factor.key" => {
+                            c.allowed =
+                                "a scenario key (\"section.key\") or an array of them".into();
+                        }
+                        _ => {}
+                    }
+                    c.to_string()
+                },
+            );
+            parse_error(path, text, offset, message)
         })?;
         let at = |needle: &str| text.find(needle).unwrap_or(0);
+        if let Err(e) = crate::config::check_seed("seed", file.seed) {
+            return Err(parse_error(path, text, at("seed"), e.to_string()));
+        }
         if !TRIALS.contains(&file.trials) {
             return Err(parse_error(
                 path,
@@ -321,13 +345,12 @@ impl Study {
                         ),
                     )
                 })?;
-                let sc = Scenario::from_toml(&btext).map_err(|e| {
-                    let offset = e.span().map_or(0, |s| s.start);
-                    parse_error(&p, &btext, offset, e.message().trim().to_string())
-                })?;
-                sc.validate()
-                    .map_err(|e| parse_error(&p, &btext, 0, e.to_string()))?;
-                sc
+                Scenario::from_file_text(&p, &btext).map_err(|e| StudyError::Parse {
+                    path: e.path,
+                    line: e.line,
+                    column: e.column,
+                    message: e.message,
+                })?
             }
         };
         Self::checked(file, base, &|i, message| {
@@ -1147,8 +1170,14 @@ mod tests {
     fn factor_keys_and_levels_are_checked() {
         for (factor, needle) in [
             ("key = []\nlevels = [[]]", "[[factor]] number 1: key = []"),
-            ("key = []\nlevels = [[], []]", "[[factor]] number 1: key = []"),
-            ("key = \"\"\nlevels = [1]", "[[factor]] number 1: key = \"\""),
+            (
+                "key = []\nlevels = [[], []]",
+                "[[factor]] number 1: key = []",
+            ),
+            (
+                "key = \"\"\nlevels = [1]",
+                "[[factor]] number 1: key = \"\"",
+            ),
             (
                 "key = [\"robot.r\", \"\"]\nlevels = [[0.1, 1]]",
                 "[[factor]] number 1: key = \"\"",
@@ -1170,7 +1199,10 @@ mod tests {
             let e = Study::from_text(Path::new("k.toml"), &text).unwrap_err();
             let shown = e.to_string();
             assert!(shown.starts_with("k.toml:3:1: "), "{factor}: {shown}");
-            assert!(shown.contains(needle), "{factor}: '{needle}' not in {shown}");
+            assert!(
+                shown.contains(needle),
+                "{factor}: '{needle}' not in {shown}"
+            );
         }
         // The predefined studies' path names the factor too.
         let file = StudyFile {
@@ -1185,6 +1217,28 @@ mod tests {
         };
         let e = Study::from_scenario(Scenario::default(), file).unwrap_err();
         assert!(e.to_string().contains("key = []"), "{e}");
+    }
+
+    /// Issue 25, item 15: a study file's serde messages name the key, the
+    /// value, what is allowed and the file's line (the study's own keys and
+    /// a factor's scenario keys alike), as a scenario file's do.
+    #[test]
+    fn study_file_messages_name_key_value_and_allowed() {
+        let factor = "[[factor]]\nkey = \"robot.r\"\nlevels = [0.1]\n";
+        for (text, shown) in [
+            (format!("trials = 3\nseed = 9223372036854775808\n{factor}"), "s.toml:2:1: seed = 9223372036854775808: must be an integer in [0, 9223372036854775807]"),
+            (format!("trials = 3\nseed = -2\n{factor}"), "s.toml:2:8: seed = -2: must be an integer in [0, 9223372036854775807]"),
+            (format!("trials = \"x\"\n{factor}"), "s.toml:1:10: trials = \"x\": must be an integer in [2, 1000000]"),
+            (format!("design = 3\n{factor}"), "s.toml:1:10: design = 3: must be one of"),
+            ("trials = 3\n[[factor]]\nkey = \"controller.safety\"\nlevels = [\"robustish\"]\n".into(), "s.toml:3:1: factor controller.safety: controller.safety = \"robustish\": must be one of \"paper\", \"robust\""),
+            ("trials = 3\n[[factor]]\nkey = \"robot.r\"\nlevels = [\"x\"]\n".into(), "s.toml:3:1: factor robot.r: robot.r = \"x\": must be a number"),
+            ("trials = 3\n[[factor]]\nkey = 5\nlevels = [1]\n".into(), "s.toml:3:7: factor.key = 5: must be a scenario key"),
+        ] {
+            let e = Study::from_text(Path::new("s.toml"), &text).unwrap_err();
+            let m = e.to_string();
+            assert!(m.starts_with(shown), "{text}\n'{shown}' vs\n{m}");
+            assert!(!m.contains(" ?") && !m.contains("invalid type"), "{m}");
+        }
     }
 
     #[test]
