@@ -346,7 +346,8 @@ typedef struct dualctl_config {
     double robot_b;
     /**
      * `simulation.seed`: the seed of the prior draw ẑ₀ (as in a simulated
-     * run with that seed).
+     * run with that seed), in [0, 2^63 - 1] as everywhere (a larger one is
+     * `DUALCTL_ERR_CONFIG`, the last error naming `simulation.seed`).
      */
     uint64_t seed;
 } dualctl_config;

@@ -37,6 +37,17 @@ fn parse_list(s: &str, n: usize) -> Result<Vec<f64>, String> {
         .collect()
 }
 
+/// Parses a seed (`--seed`): an integer in the schema's one seed range
+/// ([`SEED_ALLOWED`](dualctl_study::config::SEED_ALLOWED)), whatever the
+/// bad value (negative, above `2^63 - 1`, beyond 64 bits, not a number).
+pub fn seed(s: &str) -> Result<u64, String> {
+    s.trim()
+        .parse::<u64>()
+        .ok()
+        .filter(|v| *v <= dualctl_study::config::MAX_SEED)
+        .ok_or_else(|| format!("must be {}", dualctl_study::config::SEED_ALLOWED))
+}
+
 /// Parses an option enum by its one name, case-insensitively (`Robust`,
 /// `ROBUST` and `robust` are one value; every name is lower-case
 /// kebab-case); the error lists the allowed names.
@@ -64,7 +75,7 @@ pub struct RunArgs {
     pub trajectory: Option<TrajectoryKind>,
     /// Seed of the run: its measurement noise and initial estimate ẑ₀
     /// [default: 0] (each command words its own: see `seed_help` in main.rs).
-    #[arg(long)]
+    #[arg(long, value_parser = seed)]
     pub seed: Option<u64>,
     /// Control period T in seconds [default: 0.05].
     #[arg(long, value_name = "S")]
@@ -121,9 +132,18 @@ pub fn floats(v: &[f64]) -> Value {
     Value::Array(v.iter().map(|x| Value::Float(*x)).collect())
 }
 
-/// A count as a TOML value (saturating at `i64::MAX`, which every range rejects).
-pub fn int(v: u64) -> Value {
-    Value::Integer(i64::try_from(v).unwrap_or(i64::MAX))
+/// The override `key = v` of integer flag `flag`: a value above
+/// `i64::MAX` (no TOML integer) is refused with the key's range from the
+/// schema ([`integer_value`](dualctl_study::config::integer_value); a seed's
+/// is [`SEED_ALLOWED`](dualctl_study::config::SEED_ALLOWED)), never clamped.
+pub fn int(
+    key: &'static str,
+    v: u64,
+    flag: &'static str,
+) -> Result<(&'static str, Value, &'static str), CliError> {
+    let value =
+        dualctl_study::config::integer_value(key, v).map_err(|e| flag_error(&e, Some(flag)))?;
+    Ok((key, value, flag))
 }
 
 /// A name as a TOML value.
@@ -230,7 +250,7 @@ impl RunArgs {
             o.push(("trajectory.kind", name(t), "--trajectory"));
         }
         if let Some(v) = self.seed {
-            o.push(("simulation.seed", int(v), "--seed"));
+            o.push(int("simulation.seed", v, "--seed")?);
         }
         if let Some(v) = self.period {
             o.push(("controller.period", f(v), "--period"));
@@ -260,10 +280,10 @@ impl RunArgs {
             o.push(("controller.torque_limit", f(v), "--torque-limit"));
         }
         if let Some(v) = self.neurons {
-            o.push(("controller.neurons", int(v as u64), "--neurons"));
+            o.push(int("controller.neurons", v as u64, "--neurons")?);
         }
         if let Some(v) = self.substeps {
-            o.push(("simulation.substeps", int(v as u64), "--substeps"));
+            o.push(int("simulation.substeps", v as u64, "--substeps")?);
         }
         Ok(o)
     }

@@ -23,7 +23,7 @@ pub struct ExperimentArgs {
     pub which: Which,
     /// Seed: initial estimate ẑ₀, the reset values (events stream) and the
     /// optional speed noise [default: 0].
-    #[arg(long)]
+    #[arg(long, value_parser = crate::args::seed)]
     pub seed: Option<u64>,
     /// Also run seeds SEED..SEED+N−1 and write their summaries to seeds.csv
     /// with per-controller medians (figures and time series are of SEED)
@@ -134,15 +134,19 @@ pub struct ExperimentArgs {
 
 impl ExperimentArgs {
     /// The `[experiment]` keys and the seed these flags set.
-    fn overrides(&self) -> Overrides {
+    fn overrides(&self) -> Result<Overrides, CliError> {
         let mut o: Overrides = Vec::new();
+        if let Some(v) = self.seed {
+            o.push(int("simulation.seed", v, "--seed")?);
+        }
+        if let Some(v) = self.seeds {
+            o.push(int("experiment.seeds", v, "--seeds")?);
+        }
         let mut set = |key, v: Option<Value>, flag| {
             if let Some(v) = v {
                 o.push((key, v, flag));
             }
         };
-        set("simulation.seed", self.seed.map(int), "--seed");
-        set("experiment.seeds", self.seeds.map(int), "--seeds");
         set(
             "experiment.reset_time",
             self.reset_time.map(f),
@@ -187,7 +191,7 @@ impl ExperimentArgs {
             o.push(("experiment.torque_limit", f(l), "--torque-limit"));
         }
         if let Some(n) = self.neurons {
-            o.push(("experiment.neurons", int(n as u64), "--neurons"));
+            o.push(int("experiment.neurons", n as u64, "--neurons")?);
         }
         if self.robust {
             o.push(("experiment.safety", name(SafetyPreset::Robust), "--robust"));
@@ -228,7 +232,7 @@ impl ExperimentArgs {
                 o.push((key, on(off), flag));
             }
         }
-        o
+        Ok(o)
     }
 }
 
@@ -236,7 +240,7 @@ impl ExperimentArgs {
 pub fn run(a: &ExperimentArgs) -> Result<(), CliError> {
     // Validate everything before touching the file system.
     crate::args::nonzero_duration(a.duration)?;
-    let overrides = a.overrides();
+    let overrides = a.overrides()?;
     let sc = load(a.scenario.as_deref(), &overrides)?;
     if let Some(file) = &a.scenario {
         dualctl_study::experiment::check_unused_sections(&sc).map_err(|e| match e {

@@ -46,7 +46,7 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
     crate::args::threads(a.threads)?;
     let mut extra = Vec::new();
     if let Some(t) = a.trials {
-        extra.push(("montecarlo.trials", int(t), "--trials"));
+        extra.push(int("montecarlo.trials", t, "--trials")?);
     }
     let shard = parse_shard(a.shard.as_deref())?;
     let plan = a.run.resolve(extra)?.build()?;

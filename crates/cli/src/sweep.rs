@@ -1,7 +1,7 @@
 //! `dualctl sweep q3 | neurons | gains`: predefined studies of one factor
 //! (`dualctl_study::sweep`), with the files of `dualctl study`.
 
-use crate::args::{flagged, int, Overrides, RunArgs};
+use crate::args::{flagged, Overrides, RunArgs};
 use crate::error::CliError;
 use crate::progress::Progress;
 use clap::{Args, Subcommand};
@@ -89,7 +89,7 @@ pub fn run(cmd: &SweepCmd) -> Result<(), CliError> {
     }
     // The sweep's own keys, for naming the flag in an error.
     let flags: Overrides = vec![
-        ("study.trials", int(common.trials), "--trials"),
+        ("study.trials", Value::Integer(0), "--trials"),
         ("sweep.points", Value::Integer(0), "--points"),
         ("sweep.from", Value::Float(0.0), "--from"),
         ("sweep.to", Value::Float(0.0), "--to"),

@@ -156,3 +156,75 @@ fn absurd_values_are_refused() {
         refused(d, &["scenario", "check", name], needle);
     }
 }
+
+/// Issue 25, item 5: one seed range, [0, 2^63 - 1], refused above it by
+/// every command's `--seed` and by a scenario file, with the schema's one
+/// message (seeds were clamped to 2^63 - 1, so "different" seeds gave the
+/// same files); the other integer flags show the value given, not a clamp.
+#[test]
+fn seeds_beyond_the_one_range_are_refused_everywhere() {
+    const ALLOWED: &str =
+        "must be an integer in [0, 9223372036854775807] (2^63 - 1, the largest TOML integer)";
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    for seed in ["9223372036854775808", "18446744073709551615"] {
+        for cmd in [
+            &["simulate", "--controller", "ut-dua"][..],
+            &["compare"],
+            &["montecarlo", "--trials", "2"],
+            &["sweep", "q3"],
+            &["experiment", "tracking"],
+        ] {
+            let mut args = cmd.to_vec();
+            args.extend(["--seed", seed, "--out", "x"]);
+            let before = std::fs::read_dir(d).unwrap().count();
+            let out = dualctl(d, &args);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+            let first = err.lines().next().unwrap_or("");
+            assert!(first.contains("--seed"), "{args:?}: {err}");
+            assert!(first.contains(ALLOWED), "{args:?}: {err}");
+            assert_eq!(
+                std::fs::read_dir(d).unwrap().count(),
+                before,
+                "{args:?} wrote"
+            );
+        }
+    }
+    for (flag, value, needle) in [
+        (
+            "--trials",
+            "18446744073709551615",
+            "invalid --trials 18446744073709551615: must be in [2, 1000000]",
+        ),
+        (
+            "--substeps",
+            "18446744073709551615",
+            "invalid --substeps 18446744073709551615: must be in [1, 100000]",
+        ),
+    ] {
+        refused(d, &["montecarlo", flag, value, "--out", "x"], needle);
+    }
+    std::fs::write(
+        d.join("s.toml"),
+        "[simulation]\nseed = 9223372036854775808\n",
+    )
+    .unwrap();
+    refused(
+        d,
+        &["scenario", "check", "s.toml"],
+        &format!("s.toml:2:1: simulation.seed = 9223372036854775808: {ALLOWED}"),
+    );
+    std::fs::write(
+        d.join("s.toml"),
+        "[simulation]\nseed = 9223372036854775807\n",
+    )
+    .unwrap();
+    let out = dualctl(d, &["scenario", "check", "s.toml"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

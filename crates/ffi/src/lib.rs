@@ -281,7 +281,8 @@ pub struct dualctl_config {
     /// `robot.b`: half the axle length b (m).
     pub robot_b: f64,
     /// `simulation.seed`: the seed of the prior draw ẑ₀ (as in a simulated
-    /// run with that seed).
+    /// run with that seed), in [0, 2^63 - 1] as everywhere (a larger one is
+    /// `DUALCTL_ERR_CONFIG`, the last error naming `simulation.seed`).
     pub seed: u64,
 }
 

@@ -366,6 +366,29 @@ fn a_bad_field_gets_the_scenario_keys_message() {
     }
 }
 
+/// Issue 25, item 5: a seed above 2^63 - 1 is refused (not clamped) with
+/// the schema's one seed range, naming `simulation.seed`; the largest
+/// allowed seed is accepted.
+#[test]
+fn a_seed_beyond_the_one_seed_range_is_refused() {
+    for seed in [1u64 << 63, u64::MAX] {
+        let mut cfg = default_config();
+        cfg.seed = seed;
+        let (status, msg) = new(&cfg).unwrap_err();
+        assert_eq!(status, DUALCTL_ERR_CONFIG);
+        assert_eq!(
+            msg,
+            format!(
+                "simulation.seed = {seed}: must be {}",
+                dualctl_study::config::SEED_ALLOWED
+            )
+        );
+    }
+    let mut cfg = default_config();
+    cfg.seed = dualctl_study::config::MAX_SEED;
+    free(new(&cfg).unwrap());
+}
+
 /// NULL pointers and wrong sizes are error codes naming the argument, and
 /// nothing is written.
 #[test]

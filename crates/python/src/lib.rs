@@ -199,14 +199,23 @@ fn to_toml(obj: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
         return Ok(toml::Value::Boolean(obj.extract()?));
     }
     if obj.is_instance_of::<PyInt>() {
-        let i: i64 = obj.extract().map_err(|_| {
-            from_config(StudyConfigError {
-                key: key.into(),
-                value: obj.to_string(),
-                allowed: "an integer that fits in 64 bits".into(),
-            })
-        })?;
-        return Ok(toml::Value::Integer(i));
+        if let Ok(i) = obj.extract::<i64>() {
+            return Ok(toml::Value::Integer(i));
+        }
+        // Above i64::MAX: the key's own range (a seed's is 2^63 - 1).
+        let e = match obj.extract::<u64>() {
+            Ok(u) => dualctl_study::config::integer_value(key, u).err(),
+            Err(_) => None,
+        };
+        return Err(from_config(e.unwrap_or_else(|| StudyConfigError {
+            key: key.into(),
+            value: obj.to_string(),
+            allowed: if key.ends_with("seed") {
+                dualctl_study::config::SEED_ALLOWED.into()
+            } else {
+                "an integer that fits in 64 bits".into()
+            },
+        })));
     }
     if obj.is_instance_of::<PyFloat>() {
         return Ok(toml::Value::Float(obj.extract()?));
@@ -1620,17 +1629,14 @@ fn mc_result(
 /// simulation.seed.
 fn mc_plan(scenario: Option<&Scenario>, trials: Option<u64>, seed: Option<u64>) -> PyResult<Plan> {
     let mut values = Vec::new();
+    use dualctl_study::config::integer_value;
     if let Some(t) = trials {
-        values.push((
-            "montecarlo.trials",
-            toml::Value::Integer(t.min(i64::MAX as u64) as i64),
-        ));
+        let t = integer_value("montecarlo.trials", t).map_err(from_config)?;
+        values.push(("montecarlo.trials", t));
     }
     if let Some(s) = seed {
-        values.push((
-            "simulation.seed",
-            toml::Value::Integer(s.min(i64::MAX as u64) as i64),
-        ));
+        let s = integer_value("simulation.seed", s).map_err(from_config)?;
+        values.push(("simulation.seed", s));
     }
     guard(|| {
         let sc = Scenario::of(scenario)

@@ -1381,6 +1381,20 @@ impl Scenario {
             TRIALS_ALLOWED,
         )?;
         self.experiment.validate()?;
+        let last_seed = self
+            .simulation
+            .seed
+            .checked_add(self.experiment.seeds.saturating_sub(1));
+        need(
+            last_seed.is_some_and(|s| s <= MAX_SEED),
+            "experiment.seeds",
+            self.experiment.seeds,
+            &format!(
+                "at most {} with simulation.seed = {}: every seed seed..seed+seeds-1 is {SEED_ALLOWED}",
+                MAX_SEED - self.simulation.seed + 1,
+                self.simulation.seed
+            ),
+        )?;
         let doc = self.to_doc()?;
         check_study_bounds(&doc)?;
         self.check_run_length()?;
