@@ -93,15 +93,26 @@ fn dispatch(command: Command) -> Result<(), CliError> {
     }
 }
 
-/// `cmd` and all its subcommands with negative numbers accepted as values
-/// (`--period -0.05` is a value, refused by its range check, not an
-/// unknown flag `-0`).
+/// `cmd` and all its subcommands with every value of a flag taken as a
+/// value even when it starts with `-`, as getopt takes an option's
+/// argument: `--period -0.05`, `--period -inf`, `--shard -1/4` and
+/// `--friction -0.05,1` are values, refused by their range checks, not
+/// unknown flags `-0`, `-i` or `-1`. (A flag's value is the next word
+/// whatever it is: `--out --force` names a folder `--force`.)
 fn negative_numbers(cmd: clap::Command) -> clap::Command {
     let names: Vec<String> = cmd
         .get_subcommands()
         .map(|c| c.get_name().to_string())
         .collect();
+    let valued: Vec<clap::Id> = cmd
+        .get_arguments()
+        .filter(|a| !a.is_positional() && a.get_action().takes_values())
+        .map(|a| a.get_id().clone())
+        .collect();
     let mut cmd = cmd.allow_negative_numbers(true);
+    for id in valued {
+        cmd = cmd.mut_arg(id, |a| a.allow_hyphen_values(true));
+    }
     for n in names {
         cmd = cmd.mut_subcommand(n, negative_numbers);
     }
@@ -168,5 +179,84 @@ fn main() -> ExitCode {
             eprintln!("dualctl: error: {e}");
             ExitCode::from(e.exit_code())
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every (sub)command of the command line, with its path of names.
+    fn commands(
+        cmd: &clap::Command,
+        path: Vec<String>,
+        out: &mut Vec<(Vec<String>, clap::Command)>,
+    ) {
+        out.push((path.clone(), cmd.clone()));
+        for c in cmd.get_subcommands() {
+            let mut p = path.clone();
+            p.push(c.get_name().to_string());
+            commands(c, p, out);
+        }
+    }
+
+    /// Issue 25, item 18: every flag of every command that takes a value
+    /// takes one starting with `-` (`-1`, `-inf`, `-nan`, `-1/4`,
+    /// `-0.05,1`) as its value, for its own check to refuse, never as an
+    /// unknown flag; found by walking the clap definition, so a new flag
+    /// cannot miss it.
+    #[test]
+    fn every_value_flag_takes_a_leading_hyphen() {
+        let cli = negative_numbers(seed_help(Cli::command()));
+        let mut all = Vec::new();
+        commands(&cli, Vec::new(), &mut all);
+        let mut checked = 0;
+        for (path, cmd) in &all {
+            for arg in cmd.get_arguments() {
+                if arg.is_positional() || !arg.get_action().takes_values() {
+                    continue;
+                }
+                let Some(long) = arg.get_long() else { continue };
+                for value in ["-1", "-inf", "-nan", "-1/4", "-0.05,1"] {
+                    let mut argv = vec!["dualctl".to_string()];
+                    argv.extend(path.iter().cloned());
+                    argv.push(format!("--{long}"));
+                    argv.push(value.to_string());
+                    let m = cli.clone().ignore_errors(true).try_get_matches_from(&argv);
+                    let got = m.ok().and_then(|m| {
+                        let mut m = &m;
+                        for p in path {
+                            m = m.subcommand_matches(p)?;
+                        }
+                        m.get_raw(arg.get_id().as_str())
+                            .and_then(|mut v| v.next())
+                            .map(|v| v.to_string_lossy().to_string())
+                    });
+                    // Without ignore_errors: never an unknown argument.
+                    let e = cli.clone().try_get_matches_from(&argv).err();
+                    let unknown = e
+                        .as_ref()
+                        .is_some_and(|e| e.kind() == clap::error::ErrorKind::UnknownArgument);
+                    assert!(
+                        !unknown,
+                        "{argv:?}: {}",
+                        e.map(|e| e.to_string()).unwrap_or_default()
+                    );
+                    let ours = got.as_deref() == Some(value)
+                        || (arg.get_value_delimiter().is_some()
+                            && got.as_deref() == Some(value.split(',').next().unwrap_or("")));
+                    assert!(
+                        ours || e
+                            .as_ref()
+                            .is_some_and(|e| e.kind() == clap::error::ErrorKind::ValueValidation
+                                || e.kind() == clap::error::ErrorKind::InvalidValue),
+                        "{argv:?}: value {got:?}, {:?}",
+                        e.map(|e| e.to_string())
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 100, "only {checked} flag values checked");
     }
 }

@@ -130,6 +130,54 @@ fn negative_numbers_are_values_with_one_range() {
     assert!(!tmp.path().join("run").exists(), "an error wrote something");
 }
 
+/// Issue 25, item 18: values starting with `-` that are not plain numbers
+/// (`-inf`, `-nan`, `-1/4`, `-0.05,1`) reach their range checks too (clap
+/// read them as unknown flags `-i`, `-1`); each flag is covered by the
+/// unit test walking the clap definition.
+#[test]
+fn hyphen_values_reach_their_range_checks() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = tmp.path().join("run");
+    let o = o.to_str().unwrap();
+    for (args, needle) in [
+        (
+            &["montecarlo", "--shard", "-1/4"][..],
+            "--shard -1/4: must be",
+        ),
+        (
+            &["montecarlo", "--period", "-inf"][..],
+            "invalid --period -inf: must be in (0, 1] s",
+        ),
+        (
+            &["montecarlo", "--period", "-nan"][..],
+            "invalid --period NaN: must be in (0, 1] s",
+        ),
+        (
+            &[
+                "simulate",
+                "--controller",
+                "ut-dua",
+                "--friction",
+                "-0.05,1",
+            ][..],
+            "invalid --friction",
+        ),
+        (&["sweep", "q3", "--from", "-inf"][..], "--from"),
+    ] {
+        let mut a = args.to_vec();
+        a.extend(["--out", o]);
+        let out = dualctl(&a);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{a:?}: {err}");
+        assert!(!err.contains("unexpected argument"), "{a:?}: {err}");
+        assert!(
+            err.lines().next().unwrap_or("").contains(needle),
+            "{a:?}: '{needle}' not in {err}"
+        );
+    }
+    assert!(!tmp.path().join("run").exists(), "an error wrote something");
+}
+
 #[test]
 fn default_folders_do_not_clash() {
     let tmp = tempfile::tempdir().unwrap();

@@ -194,3 +194,41 @@ fn resume_after_sigkill_is_identical() {
         std::fs::read(killed.join("costs.csv")).unwrap()
     );
 }
+
+/// Issue 25, item 19: a resume whose duration differs says what a duration
+/// of 0 means (the trajectory's own), not a bare `0.0`.
+#[test]
+fn a_resume_names_what_the_default_duration_is() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path().join("mc");
+    let o = bin()
+        .args([
+            "montecarlo",
+            "--trials",
+            "2",
+            "--duration",
+            "3",
+            "--out",
+            d.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = bin()
+        .args([
+            "montecarlo",
+            "--trials",
+            "2",
+            "--resume",
+            "--out",
+            d.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("trajectory.duration: journal has 3.0, this run 0 (the trajectory's 40 s)"),
+        "{err}"
+    );
+}

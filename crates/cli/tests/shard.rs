@@ -119,6 +119,99 @@ fn four_shards_merged_equal_the_unsharded_run() {
     assert_eq!(table(&w), table(&o));
 }
 
+/// `montecarlo --trials N --duration 3 --seed 5` into `dir` with `extra`.
+fn mc_trials(dir: &Path, trials: &str, extra: &[&str]) -> Output {
+    let d = dir.to_str().unwrap();
+    let mut args = vec![
+        "montecarlo",
+        "--trials",
+        trials,
+        "--duration",
+        "3",
+        "--seed",
+        "5",
+        "--threads",
+        "2",
+        "--out",
+        d,
+    ];
+    args.extend_from_slice(extra);
+    dualctl(&args)
+}
+
+/// Issue 25, item 8: a finished run grows. `--trials 12 --resume` on a
+/// finished 6-trial shard runs only the new trials, and the grown shard
+/// is byte-identical to a fresh 12-trial run's shard; the merged grown
+/// shards and a grown unsharded run are byte-identical to a fresh 12-trial
+/// run. Fewer trials are refused (finished trials would be lost).
+#[test]
+fn finished_runs_and_shards_grow() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path();
+    let ok = |o: Output| {
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        o
+    };
+    let whole = root.join("whole");
+    ok(mc_trials(&whole, "12", &[]));
+    let mut grown = Vec::new();
+    for i in 0..2 {
+        let shard = format!("{i}/2");
+        let d = root.join(format!("grown{i}"));
+        ok(mc_trials(&d, "6", &["--shard", &shard]));
+        let o = ok(mc_trials(&d, "12", &["--shard", &shard, "--resume"]));
+        assert!(
+            String::from_utf8_lossy(&o.stdout).contains("6 of 12 trials"),
+            "{}",
+            String::from_utf8_lossy(&o.stdout)
+        );
+        let fresh = root.join(format!("fresh{i}"));
+        ok(mc_trials(&fresh, "12", &["--shard", &shard]));
+        for f in ["costs.csv", "shard.json", "montecarlo.json"] {
+            assert_eq!(
+                fs::read(d.join(f)).unwrap(),
+                fs::read(fresh.join(f)).unwrap(),
+                "shard {shard}: {f} differs from a fresh 12-trial shard"
+            );
+        }
+        assert!(!d.join("costs.partial.csv").exists());
+        grown.push(d);
+    }
+    let merged = root.join("merged");
+    let refs: Vec<&Path> = grown.iter().map(PathBuf::as_path).collect();
+    ok(merge(&refs, &merged));
+    let unsharded = root.join("unsharded");
+    ok(mc_trials(&unsharded, "6", &[]));
+    ok(mc_trials(&unsharded, "12", &["--resume"]));
+    for f in [
+        "costs.csv",
+        "stats.json",
+        "summary.csv",
+        "montecarlo.json",
+        "report.md",
+        "boxplot.svg",
+    ] {
+        let want = fs::read(whole.join(f)).unwrap();
+        assert_eq!(
+            want,
+            fs::read(merged.join(f)).unwrap(),
+            "merged {f} differs"
+        );
+        assert_eq!(
+            want,
+            fs::read(unsharded.join(f)).unwrap(),
+            "grown {f} differs"
+        );
+    }
+    let before = fs::read(unsharded.join("costs.csv")).unwrap();
+    let o = mc_trials(&unsharded, "6", &["--resume"]);
+    assert_usage_error(
+        &o,
+        "montecarlo.trials: journal has 12, this run 6 (a run can grow",
+    );
+    assert_eq!(fs::read(unsharded.join("costs.csv")).unwrap(), before);
+}
+
 #[test]
 fn merge_refuses_missing_duplicate_and_foreign_shards() {
     let tmp = tempfile::tempdir().unwrap();

@@ -111,3 +111,31 @@ fn bad_study_files_are_one_line_exit_2_with_file_and_line() {
         assert!(!out.exists(), "wrote output for a bad study");
     }
 }
+
+/// Issue 25, item 21: resuming a study whose file changed names the first
+/// differing setting with both values (it said only "the settings differ").
+#[test]
+fn a_resume_with_a_changed_study_names_the_setting() {
+    let (tmp, f) = setup();
+    let out = tmp.path().join("out");
+    let o = out.to_str().unwrap();
+    let r = dualctl(&["study", &f, "--out", o]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for (changed, needle) in [
+        (
+            STUDY.replace("seed = 5", "seed = 6"),
+            "seed: journal has 5, this run 6",
+        ),
+        (
+            STUDY.replace("[0.0, 1.0]", "[0.0, 2.0]"),
+            "factor[0].levels[1]: journal has 1.0, this run 2.0",
+        ),
+    ] {
+        std::fs::write(&f, &changed).unwrap();
+        let r = dualctl(&["study", &f, "--out", o, "--resume"]);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains(needle), "'{needle}' not in {err}");
+    }
+}

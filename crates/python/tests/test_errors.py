@@ -36,7 +36,7 @@ def test_unknown_and_out_of_range_keys():
     assert (e.value.key, e.value.value, e.value.allowed) == ("controller.k_d", "3", "in (-1, 1)")
     with pytest.raises(dualctl.ConfigError, match=r"controller\.k_d = NaN"):
         s.with_values({"controller.k_d": math.nan})
-    with pytest.raises(dualctl.ConfigError, match="unknown field `nope`"):
+    with pytest.raises(dualctl.ConfigError, match=r"controller\.nope = 1: must be a known key of \[controller\]"):
         dualctl.Scenario.from_dict({"controller": {"nope": 1}})
     with pytest.raises(dualctl.ConfigError, match="montecarlo.trials"):
         dualctl.montecarlo(trials=1)
@@ -50,10 +50,35 @@ def test_unknown_and_out_of_range_keys():
     assert dualctl.Scenario.from_dict(t.to_dict()) == t
 
 
+SEED_ALLOWED = "must be an integer in [0, 9223372036854775807] (2^63 - 1, the largest TOML integer)"
+
+
+def test_seeds_beyond_the_one_range_are_refused():
+    """Issue 25, item 5: a seed above 2^63 - 1 is refused by every
+    function taking one, with the schema's one range (it was clamped)."""
+    for seed in (2**63, 2**64 - 1):
+        for call in (
+            lambda: dualctl.simulate("ut-dua", seed=seed),
+            lambda: dualctl.montecarlo(trials=2, seed=seed),
+            lambda: dualctl.Controller("ut-dua", seed=seed),
+            lambda: dualctl.Scenario.from_dict({"simulation": {"seed": seed}}),
+            lambda: dualctl.Scenario.default().with_values({"simulation.seed": seed}),
+        ):
+            with pytest.raises(dualctl.ConfigError) as e:
+                call()
+            assert e.value.key == "simulation.seed", str(e.value)
+            assert SEED_ALLOWED in str(e.value)
+            assert str(seed) in str(e.value)
+    dualctl.Controller("ut-dua", seed=2**63 - 1)
+
+
 @pytest.mark.parametrize(
     "text",
     [
         "[controller]\nperiod = 0.05\nk_d = 3\n",
+        "[robot]\nfriction = [0.1, 0.2, 0.3]\n",
+        "[controller]\nperiod = \"x\"\n",
+        "[controller]\nsafety = \"robustish\"\n",
         "[robot]\nfriction = [0.1, -1.0]\n",
         "[controller]\nnope = 1\n",
         "[trajectory\n",

@@ -58,6 +58,28 @@ pub fn check_seed(key: &str, seed: u64) -> Result<u64, ConfigError> {
     Ok(seed)
 }
 
+/// A setting's value as a resume refusal shows it (`journal has X, this
+/// run Y`): a duration of `0` means the trajectory's (or the experiment
+/// test's) own, and says it: `0 (the trajectory's 40 s)`. `scenario` is
+/// the scenario the value belongs to, when known.
+#[must_use]
+pub fn shown_setting(key: &str, value: &str, scenario: Option<&Scenario>) -> String {
+    let zero = value.trim().parse::<f64>().is_ok_and(|v| v == 0.0);
+    match key {
+        "trajectory.duration" if zero => {
+            let own = scenario
+                .and_then(|sc| sc.trajectory().ok())
+                .map(|t| dualctl_core::ReferenceTrajectory::duration(&t));
+            match own {
+                Some(d) => format!("0 (the trajectory's {} s)", show_number(d)),
+                None => "0 (the trajectory's own duration)".to_string(),
+            }
+        }
+        "experiment.duration" if zero => "0 (40 s tracking, 20 s line test)".to_string(),
+        _ => value.to_string(),
+    }
+}
+
 /// Integer `v` of scenario key `key` as a TOML value, as every front-end
 /// sets a count or a seed given as an unsigned number: a value above
 /// `i64::MAX` (no TOML integer) is refused with the key's own range

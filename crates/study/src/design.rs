@@ -667,7 +667,7 @@ pub fn open_study(study: &Study, dir: &Path, options: &StudyOptions) -> Result<E
         if options.resume && !same {
             return Err(StudyError::Refused {
                 dir: dir.to_path_buf(),
-                kind: Refusal::SettingsDiffer("study"),
+                kind: study_difference(&old, &meta_value, study),
             });
         }
         if options.force {
@@ -685,6 +685,53 @@ pub fn open_study(study: &Study, dir: &Path, options: &StudyOptions) -> Result<E
     } else {
         Existing::Overwrite
     })
+}
+
+/// Why a resumed study's settings (`study.json` text `old`) are not this
+/// run's `new`: the first differing setting with both values, named as the
+/// study file names it (`trials`, `factor[0].levels[1]`) or, in the base
+/// scenario, `base controller.alpha`.
+fn study_difference(old: &str, new: &serde_json::Value, study: &Study) -> Refusal {
+    let Ok(old_value) = serde_json::from_str::<serde_json::Value>(old) else {
+        return Refusal::SettingsDiffer("study (its study.json cannot be read)");
+    };
+    // The study file's own keys first (its seed and trials are also in the
+    // base scenario and the points).
+    let in_file = match (old_value.get("file"), new.get("file")) {
+        (Some(a), Some(b)) => {
+            crate::journal::first_difference(a, b).map(|(k, x, y)| (format!("file.{k}"), x, y))
+        }
+        _ => None,
+    };
+    let Some((key, journal, this_run)) =
+        in_file.or_else(|| crate::journal::first_difference(&old_value, new))
+    else {
+        return Refusal::SettingsDiffer("study");
+    };
+    let (key, scenario_key) = if let Some(k) = key.strip_prefix("file.") {
+        (k.to_string(), None)
+    } else if let Some(k) = key.strip_prefix("base.") {
+        (format!("base {k}"), Some(k.to_string()))
+    } else {
+        (key, None)
+    };
+    let (journal, this_run) = match &scenario_key {
+        Some(k) => {
+            let old_base: Option<Scenario> = old_value
+                .get("base")
+                .and_then(|b| serde_json::from_value(b.clone()).ok());
+            (
+                crate::config::shown_setting(k, &journal, old_base.as_ref()),
+                crate::config::shown_setting(k, &this_run, Some(&study.base)),
+            )
+        }
+        None => (journal, this_run),
+    };
+    Refusal::SettingDiffers {
+        key,
+        journal,
+        this_run,
+    }
 }
 
 /// The folder of point `i` of the study in `dir`, created, and the journal

@@ -323,6 +323,32 @@ pub fn read_journal(path: &Path, identity: u64, trials: u64) -> Result<JournalRe
     Ok(out)
 }
 
+/// The trials of settings JSON `v` (`trials`, or the scenario's).
+fn trials_of(v: &Value) -> u64 {
+    v.get("trials")
+        .and_then(Value::as_u64)
+        .or_else(|| {
+            v.pointer("/scenario/montecarlo/trials")
+                .and_then(Value::as_u64)
+        })
+        .unwrap_or(0)
+}
+
+/// Settings JSON `v` without its number of trials (a run may grow).
+fn without_trials(v: &Value) -> Value {
+    let mut v = v.clone();
+    if let Some(o) = v.as_object_mut() {
+        o.remove("trials");
+    }
+    if let Some(mc) = v
+        .pointer_mut("/scenario/montecarlo")
+        .and_then(Value::as_object_mut)
+    {
+        mc.remove("trials");
+    }
+    v
+}
+
 /// The first setting in which `old` and `new` (settings JSON) differ: the
 /// scenario key (e.g. `simulation.seed`) when the difference is in the
 /// scenario, otherwise the field; with both values.
@@ -364,6 +390,11 @@ fn diff(a: &Value, b: &Value, path: &str) -> Option<(String, String, String)> {
             }
             None
         }
+        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => x
+            .iter()
+            .zip(y)
+            .enumerate()
+            .find_map(|(i, (u, v))| diff(u, v, &format!("{path}[{i}]"))),
         _ if a == b => None,
         _ => Some((
             if path.is_empty() {
@@ -518,16 +549,30 @@ impl Journal {
                     serde_json::from_str::<Value>(&old),
                     serde_json::from_str::<Value>(meta),
                 ) {
-                    (Ok(a), Ok(b)) => match first_difference(&a, &b) {
-                        Some((key, journal, this_run)) => {
-                            return Err(refused(Refusal::SettingDiffers {
-                                key,
-                                journal,
-                                this_run,
-                            }))
+                    // More trials grow the run (trial k's draws depend on
+                    // the seed and k only); fewer would drop finished ones.
+                    (Ok(a), Ok(b)) => {
+                        match first_difference(&without_trials(&a), &without_trials(&b)) {
+                            Some((key, journal, this_run)) => {
+                                return Err(refused(Refusal::SettingDiffers {
+                                    key,
+                                    journal,
+                                    this_run,
+                                }))
+                            }
+                            None if trials_of(&b) < trials_of(&a) => {
+                                return Err(refused(Refusal::SettingDiffers {
+                                    key: "montecarlo.trials".into(),
+                                    journal: trials_of(&a).to_string(),
+                                    this_run: format!(
+                                        "{} (a run can grow to more trials, not shrink)",
+                                        trials_of(&b)
+                                    ),
+                                }))
+                            }
+                            None => identified = true,
                         }
-                        None => identified = true,
-                    },
+                    }
                     // An unreadable settings file: identify by the rows.
                     (Err(_), Ok(_)) => {}
                     _ => {
@@ -541,22 +586,42 @@ impl Journal {
             }
         }
         let wanted: std::collections::BTreeSet<u64> = trials.iter().copied().collect();
+        let mut grown: Option<BTreeMap<u64, Vec<CostRow>>> = None;
         if existing == Existing::Resume && final_path.exists() {
             // A finished run: re-use it.
             let text = fs::read_to_string(&final_path).map_err(StudyError::io(&final_path))?;
             let rows: Vec<CostRow> = text.lines().skip(1).filter_map(CostRow::from_csv).collect();
-            if identified
-                && rows.len() == wanted.len() * 8
-                && rows.iter().all(|r| wanted.contains(&r.trial))
-            {
+            let ours = identified && rows.iter().all(|r| wanted.contains(&r.trial));
+            if ours && rows.len() == wanted.len() * 8 {
                 return Ok(Opened::Finished(StudyRun {
                     rows,
                     warnings: Vec::new(),
                 }));
             }
-            return Err(refused(Refusal::Incomplete(final_path)));
+            // A finished run grown to more trials: its whole trials join
+            // the journal, the new ones run.
+            let mut by_trial: BTreeMap<u64, Vec<CostRow>> = BTreeMap::new();
+            for r in rows {
+                by_trial.entry(r.trial).or_default().push(r);
+            }
+            let whole = by_trial.values().all(|rs| {
+                rs.len() == 8
+                    && ControllerKind::ALL
+                        .iter()
+                        .all(|k| rs.iter().filter(|r| r.controller == *k).count() == 1)
+            });
+            if !(ours && whole && by_trial.len() < wanted.len()) {
+                return Err(refused(Refusal::Incomplete(final_path)));
+            }
+            grown = Some(by_trial);
         }
         let mut read = read_journal(&journal_path, identity, study_trials)?;
+        if let Some(finished) = grown.as_mut() {
+            for (t, rs) in std::mem::take(finished) {
+                read.done.entry(t).or_insert(rs);
+            }
+            read.needs_rewrite = true;
+        }
         if !identified && read.own_rows == 0 && read.foreign_rows > 0 {
             return Err(refused(Refusal::ForeignJournal {
                 journal: journal_path,
@@ -603,6 +668,11 @@ impl Journal {
             write_atomic(&journal_path, text.as_bytes())?;
         } else {
             claim(&journal_path)?;
+        }
+        if grown.is_some() {
+            // Its trials are in the journal now: the finished file of fewer
+            // trials goes (the outputs are written again when the run ends).
+            remove(&final_path)?;
         }
         let file = OpenOptions::new()
             .append(true)

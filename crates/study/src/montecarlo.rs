@@ -4,7 +4,7 @@
 
 use crate::analysis::{analyse, write_outputs, Analysis};
 use crate::config::{Plan, Scenario};
-use crate::error::Result;
+use crate::error::{Result, StudyError};
 use crate::journal::{settings_hash, Existing, Journal, JournalWarning, Opened};
 use crate::shard::{Shard, ShardRecord};
 use crate::write::{check_claimable, set_identity, write_json};
@@ -60,6 +60,37 @@ pub fn study(plan: &Plan) -> MonteCarlo {
         settings: plan.settings,
         sim: plan.sim,
         ranges: plan.ranges,
+    }
+}
+
+/// A resume refused for a differing setting, with what each value means
+/// ([`shown_setting`](crate::config::shown_setting): a duration of 0 is the
+/// trajectory's own, named with it); the folder's scenario is read from its
+/// `montecarlo.json`.
+fn explain_difference(e: StudyError, dir: &Path, plan: &Plan) -> StudyError {
+    let StudyError::Refused {
+        dir: at,
+        kind:
+            crate::error::Refusal::SettingDiffers {
+                key,
+                journal,
+                this_run,
+            },
+    } = e
+    else {
+        return e;
+    };
+    let old: Option<Scenario> = std::fs::read_to_string(dir.join("montecarlo.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| serde_json::from_value(v.get("scenario")?.clone()).ok());
+    StudyError::Refused {
+        dir: at,
+        kind: crate::error::Refusal::SettingDiffers {
+            journal: crate::config::shown_setting(&key, &journal, old.as_ref()),
+            this_run: crate::config::shown_setting(&key, &this_run, Some(&plan.scenario)),
+            key,
+        },
     }
 }
 
@@ -194,7 +225,8 @@ impl MonteCarloRun {
             Some(s) => s.trials(study.trials),
             None => (0..study.trials).collect(),
         };
-        let opened = Journal::open(dir, &meta_text, study.trials, &trials, existing)?;
+        let opened = Journal::open(dir, &meta_text, study.trials, &trials, existing)
+            .map_err(|e| explain_difference(e, dir, plan))?;
         Ok(Self {
             study,
             meta,
