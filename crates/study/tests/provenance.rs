@@ -339,9 +339,9 @@ fn sweep_identity() {
         matches!(
             err,
             StudyError::Refused {
-                kind: Refusal::SettingsDiffer("study"),
+                kind: Refusal::SettingDiffers { ref key, ref journal, ref this_run },
                 ..
-            }
+            } if key == "trials" && journal == "3" && this_run == "4"
         ),
         "{err}"
     );
