@@ -1202,7 +1202,11 @@ impl Plant {
             .transpose()?
             .unwrap_or_else(Wheels::zeros);
         let sc = StudyScenario::default()
-            .with_values([("simulation.substeps", toml::Value::Integer(substeps as i64))])
+            .with_values([(
+                "simulation.substeps",
+                dualctl_study::config::integer_value("simulation.substeps", substeps as u64)
+                    .map_err(from_config)?,
+            )])
             .map_err(from_config)?;
         sc.validate().map_err(from_config)?;
         Ok(Self {

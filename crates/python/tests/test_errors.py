@@ -72,6 +72,18 @@ def test_seeds_beyond_the_one_range_are_refused():
     dualctl.Controller("ut-dua", seed=2**63 - 1)
 
 
+def test_fixed_length_arrays_check_their_length():
+    """Issue 25, item 11: a third friction value was silently dropped."""
+    for bad in ([0.1, 0.2, 0.3], [0.1]):
+        with pytest.raises(dualctl.ConfigError) as e:
+            dualctl.Scenario.from_dict({"robot": {"friction": bad}})
+        assert e.value.key == "robot.friction", str(e.value)
+        assert "exactly 2 numbers" in str(e.value)
+    with pytest.raises(dualctl.ConfigError) as e:
+        dualctl.Scenario.default().with_values({"controller.q1": [1.0, 1.0, 1.0]})
+    assert e.value.key == "controller.q1", str(e.value)
+
+
 @pytest.mark.parametrize(
     "text",
     [
