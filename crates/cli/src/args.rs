@@ -37,15 +37,23 @@ fn parse_list(s: &str, n: usize) -> Result<Vec<f64>, String> {
         .collect()
 }
 
-/// Parses a seed (`--seed`): an integer in the schema's one seed range
-/// ([`SEED_ALLOWED`](dualctl_study::config::SEED_ALLOWED)), whatever the
-/// bad value (negative, above `2^63 - 1`, beyond 64 bits, not a number).
-pub fn seed(s: &str) -> Result<u64, String> {
-    s.trim()
-        .parse::<u64>()
-        .ok()
-        .filter(|v| *v <= dualctl_study::config::MAX_SEED)
-        .ok_or_else(|| format!("must be {}", dualctl_study::config::SEED_ALLOWED))
+/// The override of `--seed TEXT`: an integer in the schema's one seed
+/// range ([`SEED_ALLOWED`](dualctl_study::config::SEED_ALLOWED)), refused
+/// with one message whatever the bad value (negative, above `2^63 - 1`,
+/// beyond 64 bits, not a number): `invalid --seed V: must be …`.
+pub fn seed(text: &str) -> Result<(&'static str, Value, &'static str), CliError> {
+    const KEY: &str = "simulation.seed";
+    match text.trim().parse::<u64>() {
+        Ok(v) => int(KEY, v, "--seed"),
+        Err(_) => Err(flag_error(
+            &ConfigError {
+                key: KEY.into(),
+                value: text.to_string(),
+                allowed: dualctl_study::config::SEED_ALLOWED.into(),
+            },
+            Some("--seed"),
+        )),
+    }
 }
 
 /// Parses an option enum by its one name, case-insensitively (`Robust`,
@@ -75,8 +83,8 @@ pub struct RunArgs {
     pub trajectory: Option<TrajectoryKind>,
     /// Seed of the run: its measurement noise and initial estimate ẑ₀
     /// [default: 0] (each command words its own: see `seed_help` in main.rs).
-    #[arg(long, value_parser = seed)]
-    pub seed: Option<u64>,
+    #[arg(long, value_name = "SEED")]
+    pub seed: Option<String>,
     /// Control period T in seconds [default: 0.05].
     #[arg(long, value_name = "S")]
     pub period: Option<f64>,
@@ -249,8 +257,8 @@ impl RunArgs {
         if let Some(t) = self.trajectory {
             o.push(("trajectory.kind", name(t), "--trajectory"));
         }
-        if let Some(v) = self.seed {
-            o.push(int("simulation.seed", v, "--seed")?);
+        if let Some(v) = &self.seed {
+            o.push(seed(v)?);
         }
         if let Some(v) = self.period {
             o.push(("controller.period", f(v), "--period"));

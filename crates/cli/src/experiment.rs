@@ -22,9 +22,9 @@ pub struct ExperimentArgs {
     #[arg(value_parser = named::<Which>)]
     pub which: Which,
     /// Seed: initial estimate ẑ₀, the reset values (events stream) and the
-    /// optional speed noise [default: 0].
-    #[arg(long, value_parser = crate::args::seed)]
-    pub seed: Option<u64>,
+    /// optional speed noise; an integer in [0, 2^63 - 1] [default: 0].
+    #[arg(long, value_name = "SEED")]
+    pub seed: Option<String>,
     /// Also run seeds SEED..SEED+N−1 and write their summaries to seeds.csv
     /// with per-controller medians (figures and time series are of SEED)
     /// [default: 1].
@@ -136,8 +136,8 @@ impl ExperimentArgs {
     /// The `[experiment]` keys and the seed these flags set.
     fn overrides(&self) -> Result<Overrides, CliError> {
         let mut o: Overrides = Vec::new();
-        if let Some(v) = self.seed {
-            o.push(int("simulation.seed", v, "--seed")?);
+        if let Some(v) = &self.seed {
+            o.push(crate::args::seed(v)?);
         }
         if let Some(v) = self.seeds {
             o.push(int("experiment.seeds", v, "--seeds")?);

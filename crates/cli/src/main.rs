@@ -122,9 +122,9 @@ fn negative_numbers(cmd: clap::Command) -> clap::Command {
 /// The `--seed` help of each command that shares [`args::RunArgs`]: what
 /// the seed draws differs between one run, one trial and many trials.
 fn seed_help(cmd: clap::Command) -> clap::Command {
-    const RUN: &str = "Seed of the run: its measurement noise and initial estimate ẑ₀ [default: 0]";
-    const TRIAL: &str = "Seed of the trial: the robot's random load and friction (unless given by the flags above), the measurement noise and the initial estimate ẑ₀, as in Monte Carlo trial 0 of this seed [default: 0]";
-    const TRIALS: &str = "Master seed of the trials: trial k's robot, noise and initial estimate are drawn from the seed and k, so a seed names one set of trials [default: 0]";
+    const RUN: &str = "Seed of the run: its measurement noise and initial estimate ẑ₀; an integer in [0, 2^63 - 1] [default: 0]";
+    const TRIAL: &str = "Seed of the trial: the robot's random load and friction (unless given by the flags above), the measurement noise and the initial estimate ẑ₀, as in Monte Carlo trial 0 of this seed; an integer in [0, 2^63 - 1] [default: 0]";
+    const TRIALS: &str = "Master seed of the trials: trial k's robot, noise and initial estimate are drawn from the seed and k, so a seed names one set of trials; an integer in [0, 2^63 - 1] [default: 0]";
     let set = |text: &'static str| move |c: clap::Command| c.mut_arg("seed", |a| a.help(text));
     cmd.mut_subcommand("simulate", set(RUN))
         .mut_subcommand("compare", set(TRIAL))

@@ -167,7 +167,13 @@ fn seeds_beyond_the_one_range_are_refused_everywhere() {
         "must be an integer in [0, 9223372036854775807] (2^63 - 1, the largest TOML integer)";
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    for seed in ["9223372036854775808", "18446744073709551615"] {
+    for seed in [
+        "9223372036854775808",
+        "18446744073709551615",
+        "18446744073709551616",
+        "-1",
+        "1.5",
+    ] {
         for cmd in [
             &["simulate", "--controller", "ut-dua"][..],
             &["compare"],
@@ -181,9 +187,11 @@ fn seeds_beyond_the_one_range_are_refused_everywhere() {
             let out = dualctl(d, &args);
             let err = String::from_utf8_lossy(&out.stderr);
             assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-            let first = err.lines().next().unwrap_or("");
-            assert!(first.contains("--seed"), "{args:?}: {err}");
-            assert!(first.contains(ALLOWED), "{args:?}: {err}");
+            assert_eq!(
+                err.trim_end(),
+                format!("dualctl: error: invalid --seed {seed}: {ALLOWED}"),
+                "{args:?}"
+            );
             assert_eq!(
                 std::fs::read_dir(d).unwrap().count(),
                 before,
