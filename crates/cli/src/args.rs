@@ -37,6 +37,25 @@ fn parse_list(s: &str, n: usize) -> Result<Vec<f64>, String> {
         .collect()
 }
 
+/// The override of `--seed TEXT`: an integer in the schema's one seed
+/// range ([`SEED_ALLOWED`](dualctl_study::config::SEED_ALLOWED)), refused
+/// with one message whatever the bad value (negative, above `2^63 - 1`,
+/// beyond 64 bits, not a number): `invalid --seed V: must be …`.
+pub fn seed(text: &str) -> Result<(&'static str, Value, &'static str), CliError> {
+    const KEY: &str = "simulation.seed";
+    match text.trim().parse::<u64>() {
+        Ok(v) => int(KEY, v, "--seed"),
+        Err(_) => Err(flag_error(
+            &ConfigError {
+                key: KEY.into(),
+                value: text.to_string(),
+                allowed: dualctl_study::config::SEED_ALLOWED.into(),
+            },
+            Some("--seed"),
+        )),
+    }
+}
+
 /// Parses an option enum by its one name, case-insensitively (`Robust`,
 /// `ROBUST` and `robust` are one value; every name is lower-case
 /// kebab-case); the error lists the allowed names.
@@ -64,8 +83,8 @@ pub struct RunArgs {
     pub trajectory: Option<TrajectoryKind>,
     /// Seed of the run: its measurement noise and initial estimate ẑ₀
     /// [default: 0] (each command words its own: see `seed_help` in main.rs).
-    #[arg(long)]
-    pub seed: Option<u64>,
+    #[arg(long, value_name = "SEED")]
+    pub seed: Option<String>,
     /// Control period T in seconds [default: 0.05].
     #[arg(long, value_name = "S")]
     pub period: Option<f64>,
@@ -121,9 +140,18 @@ pub fn floats(v: &[f64]) -> Value {
     Value::Array(v.iter().map(|x| Value::Float(*x)).collect())
 }
 
-/// A count as a TOML value (saturating at `i64::MAX`, which every range rejects).
-pub fn int(v: u64) -> Value {
-    Value::Integer(i64::try_from(v).unwrap_or(i64::MAX))
+/// The override `key = v` of integer flag `flag`: a value above
+/// `i64::MAX` (no TOML integer) is refused with the key's range from the
+/// schema ([`integer_value`](dualctl_study::config::integer_value); a seed's
+/// is [`SEED_ALLOWED`](dualctl_study::config::SEED_ALLOWED)), never clamped.
+pub fn int(
+    key: &'static str,
+    v: u64,
+    flag: &'static str,
+) -> Result<(&'static str, Value, &'static str), CliError> {
+    let value =
+        dualctl_study::config::integer_value(key, v).map_err(|e| flag_error(&e, Some(flag)))?;
+    Ok((key, value, flag))
 }
 
 /// A name as a TOML value.
@@ -240,8 +268,8 @@ impl RunArgs {
         if let Some(t) = self.trajectory {
             o.push(("trajectory.kind", name(t), "--trajectory"));
         }
-        if let Some(v) = self.seed {
-            o.push(("simulation.seed", int(v), "--seed"));
+        if let Some(v) = &self.seed {
+            o.push(seed(v)?);
         }
         if let Some(v) = self.period {
             o.push(("controller.period", f(v), "--period"));
@@ -271,10 +299,10 @@ impl RunArgs {
             o.push(("controller.torque_limit", f(v), "--torque-limit"));
         }
         if let Some(v) = self.neurons {
-            o.push(("controller.neurons", int(v as u64), "--neurons"));
+            o.push(int("controller.neurons", v as u64, "--neurons")?);
         }
         if let Some(v) = self.substeps {
-            o.push(("simulation.substeps", int(v as u64), "--substeps"));
+            o.push(int("simulation.substeps", v as u64, "--substeps")?);
         }
         Ok(o)
     }

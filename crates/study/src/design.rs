@@ -222,6 +222,37 @@ fn factor_offset(text: &str, i: usize) -> usize {
     0
 }
 
+/// Checks the keys of factor `f` (the `i`-th, 0-based): at least one, each
+/// a known leaf key of `base` (`section.key`, or a top-level key such as
+/// `faults`), not a section; the error names the factor and the key.
+fn check_keys(f: &Factor, i: usize, base: &Scenario) -> std::result::Result<(), String> {
+    let which = format!("[[factor]] number {}", i + 1);
+    let keys = f.key.list();
+    if keys.is_empty() {
+        return Err(format!(
+            "{which}: key = []: must be a scenario key (\"section.key\") or a non-empty array of them"
+        ));
+    }
+    for k in keys {
+        let known = match value_of(base, k) {
+            _ if k.trim().is_empty() => false,
+            Some(toml::Value::Table(_)) | None => false,
+            Some(_) => true,
+        };
+        if !known {
+            let name = if f.key.label().trim().is_empty() || k.trim().is_empty() {
+                which.clone()
+            } else {
+                format!("factor {}", f.key.label())
+            };
+            return Err(format!(
+                "{name}: key = \"{k}\": must be a known scenario key such as \"controller.alpha\" (see `dualctl scenario default`)"
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The level of factor `f` in `sc` (an array for several keys).
 fn level_of(sc: &Scenario, f: &Factor) -> Option<toml::Value> {
     match &f.key {
@@ -257,9 +288,33 @@ impl Study {
     pub fn from_text(path: &Path, text: &str) -> Result<Self> {
         let file: StudyFile = toml::from_str(text).map_err(|e| {
             let offset = e.span().map_or(0, |s| s.start);
-            parse_error(path, text, offset, e.message().trim().to_string())
+            let message = crate::config::translate_toml_error(text, &e).map_or_else(
+                || e.message().trim().to_string(),
+                |mut c| {
+                    // The study's own keys state their own ranges.
+                    match c.key.as_str() {
+                        "trials" => c.allowed = format!("an integer {TRIALS_ALLOWED}"),
+                        "seed" => c.allowed = crate::config::SEED_ALLOWED.into(),
+                        "design" => {
+                            let names: Vec<String> =
+                                Design::NAMES.iter().map(|n| format!("\"{n}\"")).collect();
+                            c.allowed = format!("one of {}", names.join(", "));
+                        }
+                        "factor.key" => {
+                            c.allowed =
+                                "a scenario key (\"section.key\") or an array of them".into();
+                        }
+                        _ => {}
+                    }
+                    c.to_string()
+                },
+            );
+            parse_error(path, text, offset, message)
         })?;
         let at = |needle: &str| text.find(needle).unwrap_or(0);
+        if let Err(e) = crate::config::check_seed("seed", file.seed) {
+            return Err(parse_error(path, text, at("seed"), e.to_string()));
+        }
         if !TRIALS.contains(&file.trials) {
             return Err(parse_error(
                 path,
@@ -296,13 +351,12 @@ impl Study {
                             },
                         )
                     })?;
-                let sc = Scenario::from_toml(&btext).map_err(|e| {
-                    let offset = e.span().map_or(0, |s| s.start);
-                    parse_error(&p, &btext, offset, e.message().trim().to_string())
-                })?;
-                sc.validate()
-                    .map_err(|e| parse_error(&p, &btext, 0, e.to_string()))?;
-                sc
+                Scenario::from_file_text(&p, &btext).map_err(|e| StudyError::Parse {
+                    path: e.path,
+                    line: e.line,
+                    column: e.column,
+                    message: e.message,
+                })?
             }
         };
         Self::checked(file, base, &|i, message| {
@@ -345,8 +399,11 @@ impl Study {
         for (i, f) in file.factors.iter().enumerate() {
             let label = f.key.label();
             let here = |message: String| locate(i, message);
+            check_keys(f, i, &base).map_err(here)?;
             if f.levels.is_empty() {
-                return Err(here(format!("factor {label}: no levels")));
+                return Err(here(format!(
+                    "factor {label}: levels = []: must be at least one level"
+                )));
             }
             for k in f.key.list() {
                 if seen.iter().any(|s| s == k) {
@@ -623,7 +680,7 @@ pub fn open_study(study: &Study, dir: &Path, options: &StudyOptions) -> Result<E
         if options.resume && !same {
             return Err(StudyError::Refused {
                 dir: dir.to_path_buf(),
-                kind: Refusal::SettingsDiffer("study"),
+                kind: study_difference(&old, &meta_value, study),
             });
         }
         if options.force {
@@ -643,6 +700,53 @@ pub fn open_study(study: &Study, dir: &Path, options: &StudyOptions) -> Result<E
     } else {
         Existing::Overwrite
     })
+}
+
+/// Why a resumed study's settings (`study.json` text `old`) are not this
+/// run's `new`: the first differing setting with both values, named as the
+/// study file names it (`trials`, `factor[0].levels[1]`) or, in the base
+/// scenario, `base controller.alpha`.
+fn study_difference(old: &str, new: &serde_json::Value, study: &Study) -> Refusal {
+    let Ok(old_value) = serde_json::from_str::<serde_json::Value>(old) else {
+        return Refusal::SettingsDiffer("study (its study.json cannot be read)");
+    };
+    // The study file's own keys first (its seed and trials are also in the
+    // base scenario and the points).
+    let in_file = match (old_value.get("file"), new.get("file")) {
+        (Some(a), Some(b)) => {
+            crate::journal::first_difference(a, b).map(|(k, x, y)| (format!("file.{k}"), x, y))
+        }
+        _ => None,
+    };
+    let Some((key, journal, this_run)) =
+        in_file.or_else(|| crate::journal::first_difference(&old_value, new))
+    else {
+        return Refusal::SettingsDiffer("study");
+    };
+    let (key, scenario_key) = if let Some(k) = key.strip_prefix("file.") {
+        (k.to_string(), None)
+    } else if let Some(k) = key.strip_prefix("base.") {
+        (format!("base {k}"), Some(k.to_string()))
+    } else {
+        (key, None)
+    };
+    let (journal, this_run) = match &scenario_key {
+        Some(k) => {
+            let old_base: Option<Scenario> = old_value
+                .get("base")
+                .and_then(|b| serde_json::from_value(b.clone()).ok());
+            (
+                crate::config::shown_setting(k, &journal, old_base.as_ref()),
+                crate::config::shown_setting(k, &this_run, Some(&study.base)),
+            )
+        }
+        None => (journal, this_run),
+    };
+    Refusal::SettingDiffers {
+        key,
+        journal,
+        this_run,
+    }
 }
 
 /// The folder of point `i` of the study in `dir`, created, and the journal
@@ -1132,6 +1236,84 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("trials = 1"), "{e}");
+    }
+
+    /// Issue 25, item 12: a factor with no key, an empty key, an unknown
+    /// key, a section for a key or no levels is refused, naming the factor
+    /// (by number when it has no name) and its line; nothing runs.
+    #[test]
+    fn factor_keys_and_levels_are_checked() {
+        for (factor, needle) in [
+            ("key = []\nlevels = [[]]", "[[factor]] number 1: key = []"),
+            (
+                "key = []\nlevels = [[], []]",
+                "[[factor]] number 1: key = []",
+            ),
+            (
+                "key = \"\"\nlevels = [1]",
+                "[[factor]] number 1: key = \"\"",
+            ),
+            (
+                "key = [\"robot.r\", \"\"]\nlevels = [[0.1, 1]]",
+                "[[factor]] number 1: key = \"\"",
+            ),
+            (
+                "key = \"robot.nope\"\nlevels = [1]",
+                "factor robot.nope: key = \"robot.nope\": must be a known scenario key",
+            ),
+            (
+                "key = \"robot\"\nlevels = [1]",
+                "factor robot: key = \"robot\": must be a known scenario key",
+            ),
+            (
+                "key = \"robot.r\"\nlevels = []",
+                "factor robot.r: levels = []: must be at least one level",
+            ),
+        ] {
+            let text = format!("trials = 3\n[[factor]]\n{factor}\n");
+            let e = Study::from_text(Path::new("k.toml"), &text).unwrap_err();
+            let shown = e.to_string();
+            assert!(shown.starts_with("k.toml:3:1: "), "{factor}: {shown}");
+            assert!(
+                shown.contains(needle),
+                "{factor}: '{needle}' not in {shown}"
+            );
+        }
+        // The predefined studies' path names the factor too.
+        let file = StudyFile {
+            base: None,
+            trials: 3,
+            seed: 0,
+            design: Design::Full,
+            factors: vec![Factor {
+                key: Keys::Many(Vec::new()),
+                levels: vec![toml::Value::Array(Vec::new())],
+            }],
+        };
+        let e = Study::from_scenario(Scenario::default(), file).unwrap_err();
+        assert!(e.to_string().contains("key = []"), "{e}");
+    }
+
+    /// Issue 25, item 15: a study file's serde messages name the key, the
+    /// value, what is allowed and the file's line (the study's own keys and
+    /// a factor's scenario keys alike), as a scenario file's do.
+    #[test]
+    fn study_file_messages_name_key_value_and_allowed() {
+        let factor = "[[factor]]\nkey = \"robot.r\"\nlevels = [0.1]\n";
+        for (text, shown) in [
+            (format!("trials = 3\nseed = 9223372036854775808\n{factor}"), "s.toml:2:1: seed = 9223372036854775808: must be an integer in [0, 9223372036854775807]"),
+            (format!("trials = 3\nseed = -2\n{factor}"), "s.toml:2:8: seed = -2: must be an integer in [0, 9223372036854775807]"),
+            (format!("trials = \"x\"\n{factor}"), "s.toml:1:10: trials = \"x\": must be an integer in [2, 1000000]"),
+            (format!("design = 3\n{factor}"), "s.toml:1:10: design = 3: must be one of"),
+            ("trials = 3\n[[factor]]\nkey = \"controller.safety\"\nlevels = [\"robustish\"]\n".into(), "s.toml:3:1: factor controller.safety: controller.safety = \"robustish\": must be one of \"paper\", \"robust\""),
+            ("trials = 3\n[[factor]]\nkey = \"robot.r\"\nlevels = [\"x\"]\n".into(), "s.toml:3:1: factor robot.r: robot.r = \"x\": must be a number"),
+            ("trials = 3\n[[factor]]\nkey = 5\nlevels = [1]\n".into(), "s.toml:3:7: factor.key = 5: must be a scenario key"),
+        ] {
+            let e = Study::from_text(Path::new("s.toml"), &text).unwrap_err();
+            let m = e.to_string();
+            assert!(m.starts_with(shown), "{text}\n'{shown}' vs\n{m}");
+            assert!(!m.contains(" ?") && !m.contains("invalid type"), "{m}");
+        }
     }
 
     #[test]
