@@ -23,6 +23,11 @@ pub struct FaultbenchArgs {
     /// [default: the built-in defaults: the demanding trajectory].
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
+    /// Run every controller with a blind stop of S seconds
+    /// (`controller.blind_stop`: zero torque after S s without a trusted
+    /// sample) [default: the scenario's, off].
+    #[arg(long, value_name = "S")]
+    pub blind_stop: Option<f64>,
     /// Worker threads [default: all cores]. Results do not depend on it.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
@@ -42,7 +47,11 @@ pub fn run(a: &FaultbenchArgs) -> Result<(), CliError> {
     } else {
         a.controllers.clone()
     };
-    let base = crate::args::load(a.scenario.as_deref(), &Vec::new())?;
+    let mut overrides: crate::args::Overrides = Vec::new();
+    if let Some(s) = a.blind_stop {
+        overrides.push(("controller.blind_stop", crate::args::f(s), "--blind-stop"));
+    }
+    let base = crate::args::load(a.scenario.as_deref(), &overrides)?;
     // The whole matrix (faults, plans) is checked before the folder is touched.
     let plan =
         faultbench::prepare(&base, &controllers, a.seeds, a.threads).map_err(|e| match e {

@@ -122,6 +122,7 @@ mod tests {
                 nu_c_next: Wheels::new(8.0, 4.0),
                 applied_torque: None,
                 timing_ok: true,
+                dt_ratio: None,
                 pose_nu: None,
             };
             let (tau, _) = ct.torque(&input);

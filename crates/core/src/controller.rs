@@ -174,6 +174,15 @@ pub struct StepDiagnostics {
     /// The step was rejected and the previous torque had been held for
     /// [`hold_timeout`](TrackingController::hold_timeout): the torque is zero.
     pub hold_expired: bool,
+    /// No trusted sample (a reading that was neither rejected, replaced,
+    /// dropped nor frozen, at a timestamp that was not rejected) for
+    /// [`blind_stop`](TrackingController::blind_stop): the torque is zero.
+    pub blind_stop: bool,
+    /// The gradual-change detector (a CUSUM on the gate's statistic, see
+    /// [`SafetyConfig::change_threshold`](crate::SafetyConfig::change_threshold))
+    /// raised an alarm at this step: the plant has likely changed (a
+    /// payload, wear). A flag only: the controller acts as before.
+    pub plant_change: bool,
     /// The pose reading was rejected (beyond
     /// [`max_position`](crate::SafetyConfig::max_position), or a jump larger
     /// than the robot can make in one period) and replaced by the
@@ -208,6 +217,8 @@ impl StepDiagnostics {
             timing_fault: false,
             resynced: false,
             hold_expired: false,
+            blind_stop: false,
+            plant_change: false,
             pose_rejected: false,
             estimate_reset: false,
             counters: crate::safety::FaultCounters {
@@ -226,6 +237,8 @@ impl StepDiagnostics {
                 resets: 0,
                 resyncs: 0,
                 hold_expired: 0,
+                blind_stops: 0,
+                plant_changes: 0,
                 pose_rejected: 0,
                 estimate_resets: 0,
                 clipped: 0,
@@ -275,8 +288,13 @@ pub struct DynamicInput {
     /// Torque actually applied over the last period, if known.
     pub applied_torque: Option<Wheels>,
     /// Whether this sample came one period after the last (the estimator
-    /// update is skipped otherwise).
+    /// update is skipped otherwise, unless
+    /// [`timing_noise`](crate::SafetyConfig::timing_noise)).
     pub timing_ok: bool,
+    /// `dt / T` of a sample that was not one period after the last but
+    /// after it (`dt > 0`, finite); `None` when on time, unknown or
+    /// re-anchored.
+    pub dt_ratio: Option<f64>,
     /// The wheel speeds the pose readings imply over the last period,
     /// `C [v, ω]ᵀ` with `(v, ω)` from the displacement between the last two
     /// accepted poses over `T` (the average over the period, not the speed
@@ -324,9 +342,16 @@ pub trait DynamicController {
 ///   its `dt` is unknown) and the next sample one period later updates
 ///   normally. One timestamp in the future (`t + 10⁹`) therefore costs `K`
 ///   samples, not the rest of the run.
+/// - Timestamps too coarse for the period: a finite `t` whose ulp exceeds
+///   [`TIMESTAMP_RESOLUTION`] `· T` (`t + T` might round to `t`) is
+///   rejected like `dt ≤ 0` and never re-anchored on (`timing_fault`,
+///   counted in `timing`).
 /// - Hold timeout: while samples are rejected the previous torque is held;
 ///   once it has been held for [`hold_timeout`](Self::hold_timeout)
-///   (default 0.5 s, measured as rejected samples × `T`) the torque is
+///   (default 0.5 s, measured as `T` × the samples since the last one at a
+///   trusted timestamp, so a re-anchoring does not restart it, and a
+///   re-anchored sample's own torque is zero too once that age is past the
+///   timeout) the torque is
 ///   **zero at once** (no ramp), as ros2_control's `diff_drive_controller`
 ///   sets its command to zero when the last one is older than its
 ///   `cmd_vel_timeout` (default 0.5 s): a command computed from a state
@@ -334,6 +359,14 @@ pub trait DynamicController {
 ///   that adds no energy (a ramp would keep pushing in a direction chosen
 ///   blind). Needs a valid [`period`](Self::period); flagged
 ///   [`hold_expired`](StepDiagnostics::hold_expired).
+/// - Blind stop (opt-in, [`blind_stop`](Self::blind_stop) = `S` s): after
+///   `S` s (`T` × samples) without a *trusted* sample (one at a timestamp
+///   that was not rejected whose wheel reading was not dropped, frozen,
+///   bad or gated, and whose pose was not rejected) the torque is zero
+///   until a trusted sample arrives; the controller keeps estimating.
+///   Flagged [`blind_stop`](StepDiagnostics::blind_stop), counted in
+///   `blind_stops`. Off by default: a controller running on its model
+///   through a short sensor fault tracks better than a stopped one.
 ///
 /// A public field set directly to a value outside its range never makes
 /// [`step`](Controller::step) panic: a torque limit that is NaN or `≤ 0`
@@ -364,8 +397,18 @@ pub struct TrackingController<D> {
     /// re-anchors on the new clock (default [`DEFAULT_RESYNC_AFTER`] = 5).
     /// Range: `resync_after >= 1`.
     pub resync_after: u32,
+    /// Blind stop (s): after this long without a trusted sample (see the
+    /// type docs) the torque is zero until one arrives; `None` (the
+    /// default): off. Range: `None`, or `Some(s)` with `s > 0` (`+∞`
+    /// allowed: off).
+    pub blind_stop: Option<f64>,
     previous_pose: Option<Pose>,
     rejected_run: u32,
+    /// Samples since the last one accepted at a trusted timestamp (not
+    /// rejected, not re-anchored on): the age of the torque being held.
+    stale_run: u32,
+    /// Samples since the last trusted one (for the blind stop).
+    blind_run: u32,
     pose_rejections: u32,
     predicted_pose: Option<Pose>,
     nu_c_now: Option<Wheels>,
@@ -386,8 +429,11 @@ impl<D: DynamicController> TrackingController<D> {
             timing_tolerance: 0.5,
             hold_timeout: DEFAULT_HOLD_TIMEOUT,
             resync_after: DEFAULT_RESYNC_AFTER,
+            blind_stop: None,
             previous_pose: None,
             rejected_run: 0,
+            stale_run: 0,
+            blind_run: 0,
             pose_rejections: 0,
             predicted_pose: None,
             nu_c_now: None,
@@ -402,7 +448,8 @@ impl<D: DynamicController> TrackingController<D> {
     /// [`period`](Self::period) (key `period`),
     /// [`timing_tolerance`](Self::timing_tolerance) (key `timing_tolerance`),
     /// [`hold_timeout`](Self::hold_timeout) (key `hold_timeout`) and
-    /// [`resync_after`](Self::resync_after) (key `resync_after`), in this
+    /// [`resync_after`](Self::resync_after) (key `resync_after`) and
+    /// [`blind_stop`](Self::blind_stop) (key `blind_stop`), in this
     /// order. The dynamic stage validates itself (e.g.
     /// [`ComputedTorque::validate`](crate::ComputedTorque::validate)).
     pub fn validate(&self) -> Result<(), ConfigError> {
@@ -421,16 +468,27 @@ impl<D: DynamicController> TrackingController<D> {
         )?;
         check_hold_timeout(self.hold_timeout)?;
         check_resync_after(self.resync_after)?;
+        if let Some(s) = self.blind_stop {
+            check_blind_stop(s)?;
+        }
         Ok(())
     }
 
     /// The ranges of the loop settings alone, for front-ends that hold
     /// them apart from a controller: [`hold_timeout`](Self::hold_timeout)
-    /// (key `hold_timeout`) then [`resync_after`](Self::resync_after) (key
-    /// `resync_after`).
-    pub fn validate_loop_settings(hold_timeout: f64, resync_after: u32) -> Result<(), ConfigError> {
+    /// (key `hold_timeout`), [`resync_after`](Self::resync_after) (key
+    /// `resync_after`) then [`blind_stop`](Self::blind_stop) (key
+    /// `blind_stop`).
+    pub fn validate_loop_settings(
+        hold_timeout: f64,
+        resync_after: u32,
+        blind_stop: Option<f64>,
+    ) -> Result<(), ConfigError> {
         check_hold_timeout(hold_timeout)?;
         check_resync_after(resync_after)?;
+        if let Some(s) = blind_stop {
+            check_blind_stop(s)?;
+        }
         Ok(())
     }
 
@@ -464,6 +522,24 @@ impl<D: DynamicController> TrackingController<D> {
     pub fn with_resync_after(mut self, k: u32) -> Result<Self, ConfigError> {
         self.resync_after = check_resync_after(k)?;
         Ok(self)
+    }
+
+    /// Sets the [`blind_stop`](Self::blind_stop) (s; `None`: off). Errors
+    /// (key `blind_stop`) unless `None` or `Some(s)` with `s > 0` (`+∞`
+    /// allowed).
+    pub fn with_blind_stop(mut self, stop: Option<f64>) -> Result<Self, ConfigError> {
+        if let Some(s) = stop {
+            check_blind_stop(s)?;
+        }
+        self.blind_stop = stop;
+        Ok(self)
+    }
+
+    /// Whether `run` samples of the period span at least `limit` (s); never
+    /// without a valid period.
+    fn spans(&self, run: u32, limit: f64) -> bool {
+        self.valid_period()
+            .is_some_and(|p| f64::from(run) * p >= limit)
     }
 
     /// The period if it is usable (finite, positive).
@@ -541,7 +617,7 @@ impl<D: DynamicController> TrackingController<D> {
         Wheels::new((v + b * w) / r, (v - b * w) / r)
     }
 
-    fn run_step(&mut self, input: &StepInput, timing_ok: bool) -> StepOutput {
+    fn run_step(&mut self, input: &StepInput, timing_ok: bool, dt_ratio: Option<f64>) -> StepOutput {
         let mut pose_fault = false;
         let mut pose_rejected = false;
         let last_pose_accepted = self.pose_rejections == 0;
@@ -596,6 +672,7 @@ impl<D: DynamicController> TrackingController<D> {
             nu_c_next,
             applied_torque: applied,
             timing_ok,
+            dt_ratio: dt_ratio.filter(|_| !timing_ok),
             pose_nu,
         });
         diagnostics.measurement_fault |= pose_fault;
@@ -615,6 +692,22 @@ impl<D: DynamicController> TrackingController<D> {
             );
             diagnostics.saturated = clamped != torque;
             torque = clamped;
+        }
+        // The blind stop: a reading that was replaced (bad, gated, pose
+        // rejected), dropped or frozen is not trusted.
+        let trusted = !diagnostics.measurement_fault
+            && !matches!(
+                diagnostics.update,
+                UpdateStatus::SkippedDropped | UpdateStatus::SkippedFrozen
+            );
+        self.blind_run = if trusted {
+            0
+        } else {
+            self.blind_run.saturating_add(1)
+        };
+        if self.blind_expired() {
+            torque = Wheels::zeros();
+            diagnostics.blind_stop = true;
         }
         self.count(&diagnostics);
         diagnostics.counters = self.counters;
@@ -654,6 +747,15 @@ impl<D: DynamicController> TrackingController<D> {
         inc(&mut c.covariance, d.covariance_bounded);
         inc(&mut c.pose_rejected, d.pose_rejected);
         inc(&mut c.estimate_resets, d.estimate_reset);
+        inc(&mut c.blind_stops, d.blind_stop);
+        inc(&mut c.plant_changes, d.plant_change);
+    }
+
+    /// Whether the blind stop is due: no trusted sample for
+    /// [`blind_stop`](Self::blind_stop).
+    fn blind_expired(&self) -> bool {
+        self.blind_stop
+            .is_some_and(|s| self.blind_run > 0 && self.spans(self.blind_run, s))
     }
 }
 
@@ -676,6 +778,24 @@ fn check_hold_timeout(t: f64) -> Result<f64, ConfigError> {
     check_bound(t > 0.0, "hold_timeout", t, "> 0 s (inf: hold forever)")
 }
 
+fn check_blind_stop(s: f64) -> Result<f64, ConfigError> {
+    check_bound(s > 0.0, "blind_stop", s, "> 0 s (none or 0: off)")
+}
+
+/// A timestamp `t` is refused when the spacing of doubles at `t` (its ulp)
+/// exceeds this fraction of the period `T`: `dt` could not be told to
+/// better than an eighth of a period (with `T = 50 ms`, from `|t| ≥ 2⁴⁵ s
+/// ≈ 3.5·10¹³ s`; a Unix time in seconds has an ulp of 2.4·10⁻⁷ s). Such a
+/// clock cannot be re-anchored on either: every sample is rejected, and the
+/// held torque becomes zero after the hold timeout.
+pub const TIMESTAMP_RESOLUTION: f64 = 0.125;
+
+/// The spacing of doubles at `t` (`+∞` at the largest finite magnitude).
+fn ulp(t: f64) -> f64 {
+    let a = t.abs();
+    f64::from_bits(a.to_bits() + 1) - a
+}
+
 fn check_resync_after(k: u32) -> Result<u32, ConfigError> {
     if k == 0 {
         return Err(ConfigError::keyed("resync_after", "K", 0.0, ">= 1"));
@@ -689,33 +809,48 @@ fn finite_ref(r: &RefSample) -> bool {
 
 impl<D: DynamicController> Controller for TrackingController<D> {
     fn step(&mut self, input: &StepInput) -> StepOutput {
-        self.run_step(input, true)
+        self.run_step(input, true, None)
     }
 
     fn step_at(&mut self, t: f64, input: &StepInput) -> StepOutput {
+        // A timestamp too coarse to resolve the period (see
+        // `TIMESTAMP_RESOLUTION`): `t + T` may round to `t`.
+        let coarse = t.is_finite()
+            && self
+                .valid_period()
+                .is_some_and(|p| ulp(t) > TIMESTAMP_RESOLUTION * p);
         let dt = self.last_time.map(|last| t - last);
-        let bad_order = !t.is_finite() || dt.is_some_and(|d| d <= 0.0 || !d.is_finite());
+        let bad_order =
+            !t.is_finite() || coarse || dt.is_some_and(|d| d <= 0.0 || !d.is_finite());
         let mut resynced = false;
         if bad_order {
             if let Some(mut out) = self.last_output {
                 self.rejected_run = self.rejected_run.saturating_add(1);
+                self.stale_run = self.stale_run.saturating_add(1);
+                self.blind_run = self.blind_run.saturating_add(1);
                 self.counters.timing += 1;
-                if t.is_finite() && self.rejected_run >= self.resync_after.max(1) {
+                if t.is_finite() && !coarse && self.rejected_run >= self.resync_after.max(1) {
                     // K rejections in a row: it is the clock that moved, not
                     // the samples. Re-anchor on this one.
                     resynced = true;
                     self.counters.resyncs += 1;
                 } else {
                     // Rejected: hold the previous torque, leave every state
-                    // untouched; past the hold timeout, zero torque.
-                    let held = self
-                        .valid_period()
-                        .map_or(0.0, |p| f64::from(self.rejected_run) * p);
+                    // untouched; once the torque is older than the hold
+                    // timeout (counted from the last sample at a trusted
+                    // timestamp, so re-anchorings do not restart it), or
+                    // with no trusted sample for the blind stop, zero.
                     out.diagnostics.hold_expired = false;
-                    if held >= self.hold_timeout {
+                    out.diagnostics.blind_stop = false;
+                    out.diagnostics.plant_change = false;
+                    if self.spans(self.stale_run, self.hold_timeout) {
                         out.torque = Wheels::zeros();
                         out.diagnostics.hold_expired = true;
                         self.counters.hold_expired += 1;
+                    } else if self.blind_expired() {
+                        out.torque = Wheels::zeros();
+                        out.diagnostics.blind_stop = true;
+                        self.counters.blind_stops += 1;
                     }
                     out.diagnostics.timing_fault = true;
                     out.diagnostics.resynced = false;
@@ -733,21 +868,36 @@ impl<D: DynamicController> Controller for TrackingController<D> {
             }
         }
         self.rejected_run = 0;
+        if !resynced {
+            self.stale_run = 0;
+        }
         let timing_ok = match (dt, self.valid_period()) {
             (Some(d), Some(p)) => (d - p).abs() <= self.timing_tolerance.max(0.0) * p,
             _ => true,
         };
-        if t.is_finite() {
+        if t.is_finite() && !coarse {
             self.last_time = Some(t);
         }
         // A re-anchored sample's `dt` is meaningless: the law runs, the
         // estimator update does not (counted as a timing fault above).
-        let mut out = self.run_step(input, timing_ok && !bad_order);
+        let dt_ratio = match (dt, self.valid_period()) {
+            (Some(d), Some(p)) if !bad_order && d > 0.0 && d.is_finite() => Some(d / p),
+            _ => None,
+        };
+        let mut out = self.run_step(input, timing_ok && !bad_order, dt_ratio);
         if resynced {
             out.diagnostics.resynced = true;
             out.diagnostics.timing_fault = true;
+            // A re-anchoring does not make the torque younger: without a
+            // sample at a trusted timestamp for the hold timeout, zero.
+            if self.spans(self.stale_run, self.hold_timeout) {
+                out.torque = Wheels::zeros();
+                out.diagnostics.hold_expired = true;
+                self.counters.hold_expired += 1;
+            }
             out.diagnostics.counters = self.counters;
             if let Some(o) = self.last_output.as_mut() {
+                o.torque = out.torque;
                 o.diagnostics = out.diagnostics;
             }
         }
@@ -757,6 +907,8 @@ impl<D: DynamicController> Controller for TrackingController<D> {
     fn reset(&mut self) {
         self.previous_pose = None;
         self.rejected_run = 0;
+        self.stale_run = 0;
+        self.blind_run = 0;
         self.pose_rejections = 0;
         self.predicted_pose = None;
         self.nu_c_now = None;

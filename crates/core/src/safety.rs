@@ -20,8 +20,11 @@
 //! | gradual real change (payload) | `gate_reopen_after` consecutive exceedances (clipped or rejected) | `P ← c · P`, `c = min(reopen_inflation, tr P₀ / tr P)`, then the update runs ungated | [`GateReopened`](crate::UpdateStatus::GateReopened) |
 //! | timing | `dt ≤ 0` | step rejected, previous torque held | `timing_fault` |
 //! | clock jump | `resync_after` (`K`) consecutive `dt ≤ 0` rejections ([`TrackingController`](crate::TrackingController)) | re-anchored on the new clock: that sample drives the law, the next updates | `resynced`, `resyncs` |
-//! | stale torque | a torque held for `hold_timeout` (default 0.5 s) | torque zero at once (as ros2_control's `diff_drive_controller` on `cmd_vel_timeout`) | `hold_expired` |
-//! | timing | `\|dt − T\| > timing_tolerance · T` | update skipped (the model assumes period `T`), law runs | [`SkippedTiming`](crate::UpdateStatus::SkippedTiming) |
+//! | stale torque | a torque held for `hold_timeout` (default 0.5 s), counted from the last sample at a trusted timestamp (re-anchorings do not restart it) | torque zero at once (as ros2_control's `diff_drive_controller` on `cmd_vel_timeout`) | `hold_expired` |
+//! | gradual plant change (payload, wear) | a CUSUM of the gate statistic's log-likelihood ratio against a fourfold rise exceeds `change_threshold` (see the field) | none (a flag; the clipped updates and the reopening learn the change) | `plant_change`, `plant_changes` |
+//! | timestamp too coarse | `ulp(t) > T/8` ([`TIMESTAMP_RESOLUTION`](crate::controller::TIMESTAMP_RESOLUTION)): `t + T` may round to `t` | rejected as `dt ≤ 0`, never re-anchored on; zero after `hold_timeout` | `timing_fault` |
+//! | blind | no trusted sample (one not rejected, replaced, dropped or frozen) for `blind_stop` (opt-in, [`TrackingController::blind_stop`](crate::TrackingController::blind_stop)) | torque zero until a trusted sample | `blind_stop`, `blind_stops` |
+//! | timing | `\|dt − T\| > timing_tolerance · T` | with `timing_noise` (robust): update with the timing's uncertainty as extra measurement noise (see the field); without: update skipped (the model assumes period `T`); the law runs | `timing_fault`; without `timing_noise` [`SkippedTiming`](crate::UpdateStatus::SkippedTiming) |
 //! | pose out of range | `\|x\|` or `\|y\|` beyond `max_position` | extrapolated pose used | `pose_rejected`, `measurement_fault` |
 //! | pose jump | farther from the last accepted pose than `pose_jump_margin · n · T · r · max(max_wheel_speed, \|ν_k\|∞)` (heading: that over `b`; the wheel reading, an independent sensor, widens the reach); accepted after `gate_reopen_after` in a row | extrapolated pose used | `pose_rejected`, `measurement_fault` |
 //! | estimate | an entry of `ẑ` beyond `max_estimate` or non-finite, or a non-finite diagonal of `P` | `(ẑ, P) ← (ẑ₀, P₀)`, gate warm-up restarted | `estimate_reset`, `estimate_resets` |
@@ -127,7 +130,42 @@ pub struct SafetyConfig {
     /// `+∞`: no check (the paper's setting).
     /// Range: `max_estimate > 0`; `+∞` allowed.
     pub max_estimate: f64,
+    /// Threshold `h` (nats) of the gradual-change detector: a CUSUM
+    /// `g ← max(0, g + ℓ)` of the log-likelihood ratio
+    /// `ℓ = ½ min(v, gate) (1 − 1/λ) − ln λ` of the gate's statistic `v`
+    /// (χ²₂, exponential with mean 2 when the filter matches the plant)
+    /// against a rise of its mean by `λ =` [`CHANGE_RATIO`] (4), over the
+    /// updates that ran or were clipped once the gate is armed. `v` is
+    /// capped at the gate, as the clipped update caps the innovation, so a
+    /// single outlier adds at most `½ · 13.8 · ¾ − ln 4 ≈ 3.8` nats. When
+    /// `g > h` the step is flagged
+    /// ([`plant_change`](crate::StepDiagnostics::plant_change), counted in
+    /// [`plant_changes`](FaultCounters::plant_changes)) and `g` restarts
+    /// from 0. A flag only; it needs the gate (`nis_gate`), so it is inert
+    /// under [`paper`](Self::paper). `+∞`: off.
+    /// Range: `change_threshold > 0`; `+∞` allowed.
+    pub change_threshold: f64,
+    /// A sample off its period by more than the timing tolerance
+    /// (`|dt − T| > timing_tolerance · T`, `dt > 0`) still updates the
+    /// estimator, with the increment's uncertainty from its timing as extra
+    /// measurement noise: `y_k` spans `dt`, not `T`, so it may differ from
+    /// the one-period model's `ŷ_k` by up to `(dt/T − 1) ŷ_k`, and
+    /// `R ← R_ε + e eᵀ`, `e = (dt/T − 1)(f̂ + Ĝ τ_{k−1})` (the model's
+    /// increment scaled by the timing error). Whether the sample was taken
+    /// late or only stamped late, the update weighs it by what its timing
+    /// leaves known, instead of not learning from it; a fresh estimate (a
+    /// reset) that must learn during timing jitter is not left to drive
+    /// the law uncorrected. `false`: the update is skipped (the model
+    /// assumes period `T`).
+    pub timing_noise: bool,
 }
+
+/// The rise of the gate statistic's mean the gradual-change detector tests
+/// for ([`SafetyConfig::change_threshold`]).
+pub const CHANGE_RATIO: f64 = 4.0;
+
+/// Default of [`SafetyConfig::change_threshold`] (nats).
+pub const DEFAULT_CHANGE_THRESHOLD: f64 = 40.0;
 
 /// `χ²₂` quantile at 99.9 %: `−2 ln(0.001)`.
 pub const CHI2_2_999: f64 = 13.815_510_557_964_274;
@@ -151,6 +189,8 @@ impl SafetyConfig {
             max_position: f64::INFINITY,
             pose_jump_margin: None,
             max_estimate: f64::INFINITY,
+            change_threshold: DEFAULT_CHANGE_THRESHOLD,
+            timing_noise: false,
         }
     }
 
@@ -184,6 +224,8 @@ impl SafetyConfig {
             max_position: 1e4,
             pose_jump_margin: Some(2.0),
             max_estimate: 1e3,
+            change_threshold: DEFAULT_CHANGE_THRESHOLD,
+            timing_noise: true,
         }
     }
 }
@@ -275,6 +317,12 @@ impl SafetyConfig {
             self.max_estimate,
             "> 0 (inf: no check)",
         )?;
+        check_bound(
+            self.change_threshold > 0.0,
+            "change_threshold",
+            self.change_threshold,
+            "> 0 nats (inf: off)",
+        )?;
         Ok(())
     }
 }
@@ -321,6 +369,12 @@ pub struct FaultCounters {
     /// Rejected steps whose held torque had passed the hold timeout (zero
     /// torque).
     pub hold_expired: u64,
+    /// Steps stopped (zero torque) by the blind stop: no trusted sample
+    /// for [`blind_stop`](crate::TrackingController::blind_stop).
+    pub blind_stops: u64,
+    /// Alarms of the gradual-change detector
+    /// ([`SafetyConfig::change_threshold`]).
+    pub plant_changes: u64,
     /// Pose readings rejected as out of range or as an impossible jump
     /// (finite ones; a non-finite pose counts in `bad_measurement` only).
     pub pose_rejected: u64,

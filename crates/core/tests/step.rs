@@ -542,3 +542,162 @@ mod hostile {
         assert!(!p.step(&inp).diagnostics.pose_rejected);
     }
 }
+
+/// Issue 25: the clock, the hold timeout, the blind stop, late samples.
+mod issue25 {
+    use super::*;
+    use dualctl_core::SafetyConfig;
+
+    const T: f64 = 0.05;
+
+    fn robust_ut() -> UtController<5, 27> {
+        let mut c = ut(Mode::Dual, UkfParams::SIMULATION);
+        c.dynamic.safety = SafetyConfig::robust();
+        c.with_period(T).unwrap()
+    }
+
+    fn nu(k: usize) -> Wheels {
+        Wheels::new(8.0 + 0.01 * (k as f64).sin(), 8.0 - 0.01 * (k as f64).cos())
+    }
+
+    fn warm(c: &mut UtController<5, 27>) -> Wheels {
+        let mut last = Wheels::zeros();
+        for k in 0..20 {
+            last = c.step_at(k as f64 * T, &input(k, nu(k))).torque;
+        }
+        last
+    }
+
+    /// Item 9: a clock offset of 1e300 s (`t + T` rounds to `t`) used to
+    /// re-anchor every 5th sample and hold the torque without end
+    /// (`hold_expired` stayed 0). Such timestamps are refused (never
+    /// re-anchored on) and the torque is zero after the hold timeout.
+    #[test]
+    fn a_timestamp_too_coarse_for_the_period_is_refused_and_the_hold_expires() {
+        let mut c = robust_ut();
+        let last = warm(&mut c);
+        assert!(last.amax() > 0.0);
+        let n = (c.hold_timeout / T).round() as usize;
+        for k in 20..60 {
+            let o = c.step_at(1e300 + k as f64 * T, &input(k, nu(k)));
+            assert!(o.diagnostics.timing_fault && !o.diagnostics.resynced);
+            let expired = k + 1 - 20 >= n;
+            assert_eq!(o.diagnostics.hold_expired, expired, "k = {k}");
+            if expired {
+                assert_eq!(o.torque, Wheels::zeros(), "k = {k}");
+            }
+        }
+        assert_eq!(c.counters().resyncs, 0);
+        assert_eq!(c.counters().hold_expired as usize, 40 - (n - 1));
+        // The same offset on a clock whose ulp still resolves T is accepted.
+        let mut c = robust_ut();
+        warm(&mut c);
+        for k in 20..40 {
+            c.step_at(1e9 + k as f64 * T, &input(k, nu(k)));
+        }
+        let o = c.step_at(1e9 + 40.0 * T, &input(40, nu(40)));
+        assert_eq!(o.diagnostics.update, UpdateStatus::Ran);
+        assert_eq!(c.counters().hold_expired, 0);
+    }
+
+    /// Item 9: re-anchorings do not restart the hold timeout. A clock stuck
+    /// at one value (every `dt = 0`) re-anchors every K-th sample; the torque
+    /// used to be held for ever (K × T = 0.25 s < 0.5 s each time).
+    #[test]
+    fn re_anchoring_on_a_stuck_clock_does_not_restart_the_hold() {
+        let mut c = robust_ut();
+        warm(&mut c);
+        let n = (c.hold_timeout / T).round() as usize;
+        let mut zero_from = None;
+        for k in 20..80 {
+            let o = c.step_at(20.0 * T, &input(k, nu(k)));
+            if o.diagnostics.hold_expired && zero_from.is_none() {
+                zero_from = Some(k);
+            }
+            if zero_from.is_some() {
+                assert_eq!(o.torque, Wheels::zeros(), "k = {k}");
+                assert!(o.diagnostics.hold_expired, "k = {k}");
+            }
+        }
+        // The first sample at 20 T is accepted (dt = T), the next ones are
+        // rejected: zero from the n-th rejection on.
+        assert_eq!(zero_from, Some(20 + n));
+        assert!(c.counters().resyncs >= 5);
+        // A good sample restores control.
+        let o = c.step_at(21.0 * T, &input(80, nu(80)));
+        assert!(!o.diagnostics.hold_expired && o.torque != Wheels::zeros());
+    }
+
+    /// Fault bench (c): the opt-in blind stop zeroes the torque after S s
+    /// without a trusted sample (here a frozen sensor), not before, and
+    /// lets go at the next trusted sample; off by default.
+    #[test]
+    fn the_blind_stop_zeroes_the_torque_after_s_without_a_trusted_sample() {
+        let frozen = |c: &mut UtController<5, 27>| -> Vec<(bool, Wheels, UpdateStatus)> {
+            warm(c);
+            (20..60)
+                .map(|k| {
+                    let o = c.step_at(k as f64 * T, &input(k, nu(20)));
+                    (o.diagnostics.blind_stop, o.torque, o.diagnostics.update)
+                })
+                .collect()
+        };
+        let mut off = robust_ut();
+        assert_eq!(off.blind_stop, None);
+        let runs = frozen(&mut off);
+        assert!(runs.iter().all(|(stop, tau, _)| !stop && *tau != Wheels::zeros()));
+        assert_eq!(off.counters().blind_stops, 0);
+        let mut on = robust_ut().with_blind_stop(Some(0.5)).unwrap();
+        let runs = frozen(&mut on);
+        let first_frozen = runs
+            .iter()
+            .position(|r| r.2 == UpdateStatus::SkippedFrozen)
+            .expect("the freeze is detected");
+        let n = (0.5 / T).round() as usize;
+        for (i, (stop, tau, _)) in runs.iter().enumerate() {
+            let due = i + 1 >= first_frozen + n;
+            assert_eq!(*stop, due, "sample {i}");
+            if due {
+                assert_eq!(*tau, Wheels::zeros());
+            }
+        }
+        assert!(on.counters().blind_stops > 0);
+        let o = on.step_at(60.0 * T, &input(60, nu(60)));
+        assert!(!o.diagnostics.blind_stop && o.torque != Wheels::zeros());
+        assert_eq!(
+            robust_ut().with_blind_stop(Some(0.0)).unwrap_err().key,
+            "blind_stop"
+        );
+        assert_eq!(
+            robust_ut().with_blind_stop(Some(f64::NAN)).unwrap_err().key,
+            "blind_stop"
+        );
+    }
+
+    /// Fault bench (a): a sample more than `timing_tolerance · T` off its
+    /// period updates the estimator under `robust` (its timing error as
+    /// extra measurement noise) instead of being skipped; `paper` skips it.
+    #[test]
+    fn a_late_sample_updates_with_its_timing_as_noise() {
+        let late = |c: &mut UtController<5, 27>| {
+            warm(c);
+            c.step_at(20.0 * T + 0.8 * T, &input(20, nu(20)))
+        };
+        let o = late(&mut robust_ut());
+        assert!(o.diagnostics.timing_fault);
+        assert_eq!(o.diagnostics.update, UpdateStatus::Ran);
+        let mut paper = ut(Mode::Dual, UkfParams::SIMULATION).with_period(T).unwrap();
+        assert!(!paper.dynamic.safety.timing_noise);
+        let o = late(&mut paper);
+        assert_eq!(o.diagnostics.update, UpdateStatus::SkippedTiming);
+        // The extra noise weakens the update: ẑ moves less than on time.
+        let moved = |dt: f64| {
+            let mut c = robust_ut();
+            warm(&mut c);
+            let z = *c.dynamic.estimator.estimate();
+            c.step_at(19.0 * T + dt, &input(20, nu(20)));
+            (c.dynamic.estimator.estimate() - z).norm()
+        };
+        assert!(moved(1.8 * T) < moved(T), "{} {}", moved(1.8 * T), moved(T));
+    }
+}

@@ -211,10 +211,15 @@ pub const DUALCTL_FLAG_POSE_REJECTED: u32 = 1 << 9;
 /// `dualctl_output.flags`: the estimate left its sane bounds and was reset
 /// to the prior.
 pub const DUALCTL_FLAG_ESTIMATE_RESET: u32 = 1 << 10;
+/// `dualctl_output.flags`: no trusted sample for `blind_stop`: zero torque.
+pub const DUALCTL_FLAG_BLIND_STOP: u32 = 1 << 11;
+/// `dualctl_output.flags`: the gradual-change detector alarmed (the plant
+/// has likely changed: a payload, wear).
+pub const DUALCTL_FLAG_PLANT_CHANGE: u32 = 1 << 12;
 
 /// The version of this C ABI: changes whenever a struct, a function or a
 /// value of the header changes incompatibly.
-pub const DUALCTL_ABI_VERSION: u32 = 1;
+pub const DUALCTL_ABI_VERSION: u32 = 2;
 
 // ----------------------------------------------------------------- structs
 
@@ -283,6 +288,13 @@ pub struct dualctl_config {
     /// `simulation.seed`: the seed of the prior draw ẑ₀ (as in a simulated
     /// run with that seed).
     pub seed: u64,
+    /// `controller.blind_stop`: zero torque after this long without a
+    /// trusted sample (s; 0 = off).
+    pub blind_stop: f64,
+    /// `controller.change_threshold`: threshold (nats) of the
+    /// gradual-change detector's CUSUM on the NIS (robust safety; `inf`:
+    /// off).
+    pub change_threshold: f64,
 }
 
 /// The measurements at a step.
@@ -373,6 +385,10 @@ pub struct dualctl_counters {
     pub estimate_resets: u64,
     /// Updates whose innovation was clipped onto the gate.
     pub clipped: u64,
+    /// Steps stopped (zero torque) by the blind stop.
+    pub blind_stops: u64,
+    /// Alarms of the gradual-change detector.
+    pub plant_changes: u64,
 }
 
 /// The result of a step: the torque and the health record.
@@ -570,6 +586,8 @@ fn scenario(cfg: &dualctl_config) -> Result<(ControllerKind, Scenario), ConfigEr
     c.torque_limit = cfg.torque_limit;
     c.hold_timeout = cfg.hold_timeout;
     c.resync_after = cfg.resync_after;
+    c.blind_stop = cfg.blind_stop;
+    c.change_threshold = cfg.change_threshold;
     sc.robot.r = cfg.robot_r;
     sc.robot.b = cfg.robot_b;
     sc.simulation.seed = cfg.seed;
@@ -619,6 +637,8 @@ fn config_of(kind: ControllerKind, sc: &Scenario) -> dualctl_config {
         robot_r: sc.robot.r,
         robot_b: sc.robot.b,
         seed: sc.simulation.seed,
+        blind_stop: c.blind_stop,
+        change_threshold: c.change_threshold,
     }
 }
 
@@ -745,6 +765,8 @@ fn flags(d: &StepDiagnostics) -> u32 {
         (d.hold_expired, DUALCTL_FLAG_HOLD_EXPIRED),
         (d.pose_rejected, DUALCTL_FLAG_POSE_REJECTED),
         (d.estimate_reset, DUALCTL_FLAG_ESTIMATE_RESET),
+        (d.blind_stop, DUALCTL_FLAG_BLIND_STOP),
+        (d.plant_change, DUALCTL_FLAG_PLANT_CHANGE),
     ]
     .iter()
     .filter(|(on, _)| *on)
@@ -771,6 +793,8 @@ fn counters(c: &dualctl_core::FaultCounters) -> dualctl_counters {
         pose_rejected: c.pose_rejected,
         estimate_resets: c.estimate_resets,
         clipped: c.clipped,
+        blind_stops: c.blind_stops,
+        plant_changes: c.plant_changes,
     }
 }
 

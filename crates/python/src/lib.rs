@@ -818,6 +818,16 @@ impl Diagnostics {
     fn hold_expired(&self) -> bool {
         self.d.hold_expired
     }
+    /// No trusted sample for `blind_stop` (zero torque).
+    #[getter]
+    fn blind_stop(&self) -> bool {
+        self.d.blind_stop
+    }
+    /// The gradual-change detector alarmed (the plant has likely changed).
+    #[getter]
+    fn plant_change(&self) -> bool {
+        self.d.plant_change
+    }
     /// The pose reading was rejected.
     #[getter]
     fn pose_rejected(&self) -> bool {

@@ -164,6 +164,10 @@ pub struct ControllerSettings {
     /// re-anchors on the new clock (default 5; see
     /// [`TrackingController::resync_after`](dualctl_core::TrackingController::resync_after)).
     pub resync_after: u32,
+    /// Zero torque after this long without a trusted sample (s; default
+    /// `None`: off; see
+    /// [`TrackingController::blind_stop`](dualctl_core::TrackingController::blind_stop)).
+    pub blind_stop: Option<f64>,
 }
 
 /// The network sizes `L` that are compiled in (`N = 5L + 2` must be a
@@ -220,6 +224,7 @@ impl Default for ControllerSettings {
             neurons: 5,
             hold_timeout: dualctl_core::controller::DEFAULT_HOLD_TIMEOUT,
             resync_after: dualctl_core::controller::DEFAULT_RESYNC_AFTER,
+            blind_stop: None,
         }
     }
 }
@@ -352,7 +357,7 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
     }
 
     /// Applies the loop settings every controller shares: torque limit,
-    /// period, hold timeout and re-synchronisation.
+    /// period, hold timeout, re-synchronisation and blind stop.
     fn configure(self, s: &ControllerSettings) -> Result<Self, ConfigError> {
         macro_rules! loop_settings {
             ($c:expr) => {
@@ -360,6 +365,7 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
                     .with_period(s.period)?
                     .with_hold_timeout(s.hold_timeout)?
                     .with_resync_after(s.resync_after)?
+                    .with_blind_stop(s.blind_stop)?
             };
         }
         Ok(match self {

@@ -180,6 +180,10 @@ pub struct ControllerSection {
     /// Consecutive rejected timestamps before the controller re-anchors on
     /// the new clock.
     pub resync_after: u32,
+    /// Zero torque after this long without a trusted sample (s; 0 = off).
+    pub blind_stop: f64,
+    /// Threshold (nats) of the gradual-change detector's CUSUM (`inf`: off).
+    pub change_threshold: f64,
 }
 
 impl Default for ControllerSection {
@@ -207,7 +211,17 @@ impl Default for ControllerSection {
             torque_limit: 0.0,
             hold_timeout: c.hold_timeout,
             resync_after: c.resync_after,
+            blind_stop: c.blind_stop.unwrap_or(0.0),
+            change_threshold: c.safety.change_threshold,
         }
+    }
+}
+
+impl ControllerSection {
+    /// `blind_stop` as the core takes it: 0 is off (`None`); a negative or
+    /// NaN value is kept, for the core's range check to name it.
+    fn blind_stop_setting(&self) -> Option<f64> {
+        (self.blind_stop != 0.0).then_some(self.blind_stop)
     }
 }
 
@@ -1213,7 +1227,17 @@ impl Scenario {
         dualctl_core::TrackingController::<ComputedTorque>::validate_loop_settings(
             c.hold_timeout,
             c.resync_after,
-        )
+            c.blind_stop_setting(),
+        )?;
+        self.safety_config().validate()
+    }
+
+    /// The protection layers: the preset's, with the scenario's
+    /// `change_threshold`.
+    fn safety_config(&self) -> dualctl_core::SafetyConfig {
+        let mut s = self.controller.safety.config();
+        s.change_threshold = self.controller.change_threshold;
+        s
     }
 
     /// The simulated robot.
@@ -1272,11 +1296,12 @@ impl Scenario {
             z0_mean: c.z0_mean,
             q3_ratio: c.q3_ratio,
             nominal,
-            safety: c.safety.config(),
+            safety: self.safety_config(),
             torque_limit: (c.torque_limit > 0.0).then_some(c.torque_limit),
             neurons: c.neurons,
             hold_timeout: c.hold_timeout,
             resync_after: c.resync_after,
+            blind_stop: c.blind_stop_setting(),
         })
     }
 

@@ -248,6 +248,11 @@ pub struct BenchRun {
     /// The counters of [`FLAG_COUNTERS`] that rose more from the onset to
     /// the end than in the fault-free run (`gated+gate_reopened`; empty: none).
     pub flags: String,
+    /// Alarms of the gradual-change detector from the onset to the end
+    /// (the fault-free row: the whole run).
+    pub plant_changes: u64,
+    /// Time from the onset to the first of them (s).
+    pub plant_change_delay: Option<f64>,
 }
 
 /// One cell of the bench: a row and level, one controller, every seed.
@@ -298,7 +303,7 @@ pub struct FaultBench {
 }
 
 /// The health counters that flag a fault (all but `saturated`), by name.
-pub const FLAG_COUNTERS: [&str; 17] = [
+pub const FLAG_COUNTERS: [&str; 19] = [
     "bad_measurement",
     "dropped",
     "frozen",
@@ -316,11 +321,13 @@ pub const FLAG_COUNTERS: [&str; 17] = [
     "pose_rejected",
     "estimate_resets",
     "clipped",
+    "blind_stops",
+    "plant_changes",
 ];
 
 /// The counts of [`FLAG_COUNTERS`], in order (an exhaustive destructuring:
 /// a new counter must be listed).
-fn flag_counts(c: &FaultCounters) -> [u64; 17] {
+fn flag_counts(c: &FaultCounters) -> [u64; 19] {
     let FaultCounters {
         bad_measurement,
         dropped,
@@ -340,6 +347,8 @@ fn flag_counts(c: &FaultCounters) -> [u64; 17] {
         pose_rejected,
         estimate_resets,
         clipped,
+        blind_stops,
+        plant_changes,
     } = *c;
     [
         bad_measurement,
@@ -359,17 +368,19 @@ fn flag_counts(c: &FaultCounters) -> [u64; 17] {
         pose_rejected,
         estimate_resets,
         clipped,
+        blind_stops,
+        plant_changes,
     ]
 }
 
 /// The rise of each of [`FLAG_COUNTERS`] from `onset` to the end of `r`.
-fn rise_after(r: &SimResult, onset: f64) -> [u64; 17] {
+fn rise_after(r: &SimResult, onset: f64) -> [u64; 19] {
     let at = |pred: &dyn Fn(f64) -> bool| {
         r.records
             .iter()
             .rev()
             .find(|s| pred(s.t))
-            .map_or([0; 17], |s| flag_counts(&s.diagnostics.counters))
+            .map_or([0; 19], |s| flag_counts(&s.diagnostics.counters))
     };
     let before = at(&|t| t < onset - 1e-9);
     let end = at(&|_| true);
@@ -377,7 +388,7 @@ fn rise_after(r: &SimResult, onset: f64) -> [u64; 17] {
 }
 
 /// The counters that rose more in `fault` than in `baseline`, joined by `+`.
-fn raised(fault: &[u64; 17], baseline: &[u64; 17]) -> String {
+fn raised(fault: &[u64; 19], baseline: &[u64; 19]) -> String {
     FLAG_COUNTERS
         .iter()
         .zip(fault.iter().zip(baseline))
@@ -385,6 +396,20 @@ fn raised(fault: &[u64; 17], baseline: &[u64; 17]) -> String {
         .map(|(name, _)| *name)
         .collect::<Vec<_>>()
         .join("+")
+}
+
+/// The gradual-change alarms of `r` from `onset` on, and the time from
+/// `onset` to the first.
+fn plant_alarms(r: &SimResult, onset: f64) -> (u64, Option<f64>) {
+    let after = r.records.iter().filter(|s| s.t >= onset - 1e-9);
+    let (mut n, mut first) = (0, None);
+    for s in after {
+        if s.diagnostics.plant_change {
+            n += 1;
+            first = first.or(Some(s.t - onset));
+        }
+    }
+    (n, first)
 }
 
 fn position_error(s: &dualctl_sim::StepRecord) -> f64 {
@@ -590,6 +615,7 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
     let fault_free = baselines.iter().zip(&base_runs).map(|(&(seed, kind), r)| {
         let end = plans[seed as usize].sim.duration;
         let (peak_error, recovery) = after_clearing(r, 0.0, end);
+        let (plant_changes, plant_change_delay) = plant_alarms(r, 0.0);
         BenchRun {
             row: "none",
             level: Level::FaultFree,
@@ -600,6 +626,8 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
             recovery,
             flagged: false,
             flags: String::new(),
+            plant_changes,
+            plant_change_delay,
         }
     });
     let runs: Vec<BenchRun> = fault_free.collect::<Vec<_>>();
@@ -612,6 +640,7 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
                 &rise_after(r, c.onset),
                 &rise_after(baseline(*seed, *kind), c.onset),
             );
+            let (plant_changes, plant_change_delay) = plant_alarms(r, c.onset);
             BenchRun {
                 row: c.row,
                 level: c.level,
@@ -622,6 +651,8 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
                 recovery,
                 flagged: !flags.is_empty(),
                 flags,
+                plant_changes,
+                plant_change_delay,
             }
         }))
         .collect();
@@ -675,7 +706,7 @@ pub const CELLS_HEADER: [&str; 10] = [
 ];
 
 /// The header of `faultbench-runs.csv`.
-pub const RUNS_HEADER: [&str; 9] = [
+pub const RUNS_HEADER: [&str; 11] = [
     "fault",
     "level",
     "controller",
@@ -685,6 +716,8 @@ pub const RUNS_HEADER: [&str; 9] = [
     "recovery_s",
     "flagged",
     "flags",
+    "plant_changes",
+    "plant_change_delay_s",
 ];
 
 /// The paper's name (`UT-DUA`) of a controller named `ut-dua`.
@@ -859,6 +892,8 @@ impl FaultBench {
                     opt(r.recovery),
                     u8::from(r.flagged).to_string(),
                     r.flags.clone(),
+                    r.plant_changes.to_string(),
+                    opt(r.plant_change_delay),
                 ]
             }),
         )?;
@@ -980,11 +1015,11 @@ mod tests {
         // Never cleared: whole run, no recovery.
         assert_eq!(after_clearing(&r, 20.0, 20.0), (0.2, None));
         assert_eq!(rise_after(&r, 11.0)[3], 1);
-        assert_eq!(rise_after(&r, 12.0), [0; 17]);
-        let mut more = [0; 17];
+        assert_eq!(rise_after(&r, 12.0), [0; 19]);
+        let mut more = [0; 19];
         more[3] = 2;
         more[11] = 1;
-        let mut base = [0; 17];
+        let mut base = [0; 19];
         base[3] = 2;
         assert_eq!(raised(&more, &base), "resets");
         assert_eq!(raised(&base, &base), "");

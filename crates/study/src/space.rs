@@ -9,7 +9,7 @@
 use crate::error::{Refusal, Result, StudyError};
 use std::path::Path;
 
-/// Upper bound of the bytes of one `timeseries.csv` row (51 columns): a
+/// Upper bound of the bytes of one `timeseries.csv` row (53 columns): a
 /// row of the default run is about 450 bytes, floats printed in their
 /// shortest round-trip form are at most 24 characters, and 30 of the
 /// columns are floats (the rest are counters and flags of a few digits).

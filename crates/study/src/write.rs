@@ -690,7 +690,7 @@ pub fn timestamp() -> String {
 /// plant the request is what was delivered), then the per-step health
 /// record.
 #[rustfmt::skip]
-pub const TIMESERIES_HEADER: [&str; 51] = [
+pub const TIMESERIES_HEADER: [&str; 53] = [
     "t", "x", "y", "phi", "nu_r", "nu_l", "nu_r_meas", "nu_l_meas", "x_ref", "y_ref", "phi_ref",
     "nu_c_r", "nu_c_l", "tau_r", "tau_l", "e1", "e2", "e3", "trace_p", "innov_r", "innov_l",
     "tau_req_r", "tau_req_l", "tau_cmd_r", "tau_cmd_l", "plant_saturated", "pose_error",
@@ -698,6 +698,7 @@ pub const TIMESERIES_HEADER: [&str; 51] = [
     "timing_fault", "measurement_fault", "n_bad", "n_dropped", "n_frozen", "n_gated",
     "n_reopened", "n_numerical", "n_timing", "n_saturated", "n_covariance", "n_resets",
     "n_clipped", "n_pose_rejected", "n_estimate_resets", "n_resyncs", "n_hold_expired",
+    "n_blind_stops", "n_plant_change",
 ];
 
 /// What a column of `timeseries*.csv` holds, for front-ends that load it
@@ -715,19 +716,19 @@ pub enum ColumnKind {
 }
 
 /// The kind of each column of [`TIMESERIES_HEADER`], in order.
-pub const TIMESERIES_KINDS: [ColumnKind; 51] = {
+pub const TIMESERIES_KINDS: [ColumnKind; 53] = {
     use ColumnKind::{Count as C, Flag as B, Float as F, Text as S};
     [
         F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, // the run
         F, F, F, F, B, F, // the plant
         S, F, F, F, F, B, B, B, B, // the step's health
-        C, C, C, C, C, C, C, C, C, C, C, C, C, C, C, // the counters
+        C, C, C, C, C, C, C, C, C, C, C, C, C, C, C, C, C, // the counters
     ]
 };
 
 /// The cells of one `timeseries*.csv` row (see [`TIMESERIES_HEADER`]).
 #[must_use]
-pub fn timeseries_cells(r: &StepRecord) -> [String; 51] {
+pub fn timeseries_cells(r: &StepRecord) -> [String; 53] {
     timeseries_row(r)
 }
 
@@ -766,7 +767,7 @@ impl TimeseriesFile {
     }
 }
 
-fn timeseries_row(r: &StepRecord) -> [String; 51] {
+fn timeseries_row(r: &StepRecord) -> [String; 53] {
     {
         let d = &r.diagnostics;
         [
@@ -821,6 +822,8 @@ fn timeseries_row(r: &StepRecord) -> [String; 51] {
             d.counters.estimate_resets.to_string(),
             d.counters.resyncs.to_string(),
             d.counters.hold_expired.to_string(),
+            d.counters.blind_stops.to_string(),
+            d.counters.plant_changes.to_string(),
         ]
     }
 }

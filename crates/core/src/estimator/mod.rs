@@ -42,6 +42,9 @@ macro_rules! shared_estimator_methods {
         fn last_nis(&self) -> Option<f64> {
             self.state.last_nis
         }
+        fn add_noise_once(&mut self, r: &$crate::math::Mat2) {
+            self.state.extra_noise = Some(*r).filter($crate::math::all_finite);
+        }
 
         fn inflate(&mut self, factor: f64) {
             if self.state.inflate(factor) {
@@ -177,6 +180,11 @@ pub trait ParameterEstimator<const N: usize> {
         y: &Wheels,
         gate: Option<Gate>,
     ) -> UpdateOutcome;
+    /// Adds `r` (symmetric PSD) to `R_ε` for the next update only: a
+    /// measurement less certain than the model assumes (a sample off its
+    /// period, see [`SafetyConfig::timing_noise`](crate::SafetyConfig::timing_noise)).
+    /// A non-finite `r` is ignored.
+    fn add_noise_once(&mut self, r: &Mat2);
     /// The normalised innovation squared of the last update attempt,
     /// `iᵀ (S + C)⁻¹ i` with the gate's `C` (0 without a gate); `None`
     /// before the first.
@@ -226,6 +234,9 @@ pub(crate) struct FilterState<const N: usize> {
     pub(crate) z: ParamVec<N>,
     pub(crate) p: ParamCov<N>,
     pub(crate) last_nis: Option<f64>,
+    /// Measurement noise added to `R_ε` for the next update only
+    /// ([`ParameterEstimator::add_noise_once`]).
+    pub(crate) extra_noise: Option<Mat2>,
 }
 
 impl<const N: usize> FilterState<N> {
@@ -239,13 +250,18 @@ impl<const N: usize> FilterState<N> {
             z: z0,
             p: config.initial_covariance(),
             last_nis: None,
+            extra_noise: None,
         })
     }
 
-    /// Adds `R_ε = r_eps · I₂` to the innovation covariance `s`.
-    pub(crate) fn add_measurement_noise(&self, s: &mut Mat2) {
+    /// Adds `R_ε = r_eps · I₂` to the innovation covariance `s`, and the
+    /// one-update extra noise if any (consumed).
+    pub(crate) fn add_measurement_noise(&mut self, s: &mut Mat2) {
         s[(0, 0)] += self.config.r_eps;
         s[(1, 1)] += self.config.r_eps;
+        if let Some(e) = self.extra_noise.take() {
+            *s += e;
+        }
     }
 
     /// The time update without measurement: `P ← sym(P) + Q_ρ`.

@@ -211,6 +211,8 @@ class Diagnostics:
     timing_fault: bool
     resynced: bool
     hold_expired: bool
+    blind_stop: bool
+    plant_change: bool
     pose_rejected: bool
     estimate_reset: bool
     #: The cumulative fault counters, by the field names of the core's
