@@ -76,10 +76,21 @@
 #define DUALCTL_FLAG_ESTIMATE_RESET (1 << 10)
 
 /**
+ * `dualctl_output.flags`: no trusted sample for `blind_stop`: zero torque.
+ */
+#define DUALCTL_FLAG_BLIND_STOP (1 << 11)
+
+/**
+ * `dualctl_output.flags`: the gradual-change detector alarmed (the plant
+ * has likely changed: a payload, wear).
+ */
+#define DUALCTL_FLAG_PLANT_CHANGE (1 << 12)
+
+/**
  * The version of this C ABI: changes whenever a struct, a function or a
  * value of the header changes incompatibly.
  */
-#define DUALCTL_ABI_VERSION 1
+#define DUALCTL_ABI_VERSION 2
 
 /**
  * The result of every fallible call.
@@ -349,6 +360,17 @@ typedef struct dualctl_config {
      * run with that seed).
      */
     uint64_t seed;
+    /**
+     * `controller.blind_stop`: zero torque after this long without a
+     * trusted sample (s; 0 = off).
+     */
+    double blind_stop;
+    /**
+     * `controller.change_threshold`: threshold (nats) of the
+     * gradual-change detector's CUSUM on the NIS (robust safety; `inf`:
+     * off).
+     */
+    double change_threshold;
 } dualctl_config;
 
 /**
@@ -501,6 +523,14 @@ typedef struct dualctl_counters {
      * Updates whose innovation was clipped onto the gate.
      */
     uint64_t clipped;
+    /**
+     * Steps stopped (zero torque) by the blind stop.
+     */
+    uint64_t blind_stops;
+    /**
+     * Alarms of the gradual-change detector.
+     */
+    uint64_t plant_changes;
 } dualctl_counters;
 
 /**

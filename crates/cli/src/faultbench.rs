@@ -26,7 +26,7 @@ pub struct FaultbenchArgs {
     /// Run every controller with a blind stop of S seconds
     /// (`controller.blind_stop`: zero torque after S s without a trusted
     /// sample) [default: the scenario's, off].
-    #[arg(long, value_name = "S")]
+    #[arg(long, allow_hyphen_values = true, value_name = "S")]
     pub blind_stop: Option<f64>,
     /// Worker threads [default: all cores]. Results do not depend on it.
     #[arg(long, value_name = "N")]

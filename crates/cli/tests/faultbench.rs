@@ -23,6 +23,10 @@ fn faultbench_writes_the_matrix_and_refuses_bad_input_before_any_file() {
             &["faultbench", "--threads", "0", "--out", o][..],
             "--threads 0",
         ),
+        (
+            &["faultbench", "--blind-stop", "-1", "--out", o][..],
+            "--blind-stop",
+        ),
     ] {
         let r = run(args);
         let err = String::from_utf8_lossy(&r.stderr);
@@ -57,11 +61,15 @@ fn faultbench_writes_the_matrix_and_refuses_bad_input_before_any_file() {
     assert_eq!(runs.lines().count(), 1 + (1 + 9 * 2) * 2);
     // Every run of a reset row raised the `resets` flag (the counter is
     // the controller's own record of the reset).
+    assert!(
+        runs.starts_with(
+            "fault,level,controller,seed,diverged,peak_error_m,recovery_s,flagged,flags,plant_changes,plant_change_delay_s\n"
+        ),
+        "{runs}"
+    );
     for line in runs.lines().filter(|l| l.starts_with("resets,")) {
-        assert!(
-            line.ends_with("resets") || line.contains("+resets"),
-            "{line}"
-        );
+        let flags = line.split(',').nth(8).unwrap();
+        assert!(flags.split('+').any(|f| f == "resets"), "{line}");
     }
     let md = std::fs::read_to_string(out.join("faultbench.md")).unwrap();
     assert!(md.contains("| storm | extreme |"), "{md}");

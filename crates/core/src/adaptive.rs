@@ -436,9 +436,17 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
                             };
                             self.open_for = if caught_up { 0 } else { self.open_for - 1 };
                         }
-                        if let (true, Some(v), Some(g), UpdateOutcome::Ran(_) | UpdateOutcome::Clipped(_)) =
-                            (armed && !reopen && !open, diag.nis, self.safety.nis_gate, &outcome)
-                        {
+                        if let (
+                            true,
+                            Some(v),
+                            Some(g),
+                            UpdateOutcome::Ran(_) | UpdateOutcome::Clipped(_),
+                        ) = (
+                            armed && !reopen && !open,
+                            diag.nis,
+                            self.safety.nis_gate,
+                            &outcome,
+                        ) {
                             diag.plant_change = self.detect_change(v, g);
                         }
                         match outcome {

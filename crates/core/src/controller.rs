@@ -617,7 +617,12 @@ impl<D: DynamicController> TrackingController<D> {
         Wheels::new((v + b * w) / r, (v - b * w) / r)
     }
 
-    fn run_step(&mut self, input: &StepInput, timing_ok: bool, dt_ratio: Option<f64>) -> StepOutput {
+    fn run_step(
+        &mut self,
+        input: &StepInput,
+        timing_ok: bool,
+        dt_ratio: Option<f64>,
+    ) -> StepOutput {
         let mut pose_fault = false;
         let mut pose_rejected = false;
         let last_pose_accepted = self.pose_rejections == 0;
@@ -820,8 +825,7 @@ impl<D: DynamicController> Controller for TrackingController<D> {
                 .valid_period()
                 .is_some_and(|p| ulp(t) > TIMESTAMP_RESOLUTION * p);
         let dt = self.last_time.map(|last| t - last);
-        let bad_order =
-            !t.is_finite() || coarse || dt.is_some_and(|d| d <= 0.0 || !d.is_finite());
+        let bad_order = !t.is_finite() || coarse || dt.is_some_and(|d| d <= 0.0 || !d.is_finite());
         let mut resynced = false;
         if bad_order {
             if let Some(mut out) = self.last_output {

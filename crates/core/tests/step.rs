@@ -645,7 +645,9 @@ mod issue25 {
         let mut off = robust_ut();
         assert_eq!(off.blind_stop, None);
         let runs = frozen(&mut off);
-        assert!(runs.iter().all(|(stop, tau, _)| !stop && *tau != Wheels::zeros()));
+        assert!(runs
+            .iter()
+            .all(|(stop, tau, _)| !stop && *tau != Wheels::zeros()));
         assert_eq!(off.counters().blind_stops, 0);
         let mut on = robust_ut().with_blind_stop(Some(0.5)).unwrap();
         let runs = frozen(&mut on);
@@ -686,7 +688,9 @@ mod issue25 {
         let o = late(&mut robust_ut());
         assert!(o.diagnostics.timing_fault);
         assert_eq!(o.diagnostics.update, UpdateStatus::Ran);
-        let mut paper = ut(Mode::Dual, UkfParams::SIMULATION).with_period(T).unwrap();
+        let mut paper = ut(Mode::Dual, UkfParams::SIMULATION)
+            .with_period(T)
+            .unwrap();
         assert!(!paper.dynamic.safety.timing_noise);
         let o = late(&mut paper);
         assert_eq!(o.diagnostics.update, UpdateStatus::SkippedTiming);

@@ -2,7 +2,7 @@
 //! (README, "Reliability"), each asserting the state, the flag and the
 //! recovery.
 
-use dualctl_core::math::ParamCov;
+use dualctl_core::math::{ParamCov, Wheels};
 use dualctl_core::{ParameterEstimator, SafetyConfig, UpdateStatus};
 use dualctl_sim::controllers::initial_estimate;
 use dualctl_sim::{
@@ -201,7 +201,8 @@ fn outliers_are_gated_and_payload_change_reopens_the_gate() {
 }
 
 /// Case 4: Timing: a duplicate timestamp (dt = 0) is rejected and the previous
-/// torque held; samples far from T skip the update but keep control.
+/// torque held; samples far from T keep control and (robust, issue 25)
+/// update with their timing error as measurement noise.
 #[test]
 fn timing_faults() {
     let (r, c) = run(
@@ -213,11 +214,17 @@ fn timing_faults() {
     let dup = &r.records[k];
     assert!(dup.diagnostics.timing_fault);
     assert_eq!(dup.torque, r.records[k - 1].torque, "torque not held");
-    let skipped = window(&r, 20.02, 21.0)
-        .filter(|x| x.diagnostics.update == UpdateStatus::SkippedTiming)
+    let late = window(&r, 20.02, 21.0)
+        .filter(|x| {
+            x.diagnostics.timing_fault
+                && matches!(
+                    x.diagnostics.update,
+                    UpdateStatus::Ran | UpdateStatus::Clipped
+                )
+        })
         .count();
-    assert!(skipped > 5, "{skipped} timing skips");
-    assert!(c.counters().timing as usize > skipped);
+    assert!(late > 5, "{late} late samples updated");
+    assert!(c.counters().timing as usize > late);
     assert!(max_err(&r, 20.0, 40.0) < 0.1);
 }
 
@@ -367,6 +374,26 @@ fn clock_jumps_resynchronise() {
             .count();
         assert_eq!(late, 0, "{fault}");
         assert!(max_err(&r, 20.0, 40.0) < 0.05, "{fault}");
+    }
+}
+
+/// Issue 25, item 9: `--fault clock@10,offset=1e300` made every run
+/// diverge (t + T rounds to t: every sample rejected with dt = 0, a
+/// re-anchoring every 5th, up to 523 N m held, `n_hold_expired` 0). The
+/// timestamps are refused as too coarse for the period, never re-anchored
+/// on, and the torque is zero from the hold timeout on: the robot stops.
+#[test]
+fn a_clock_offset_beyond_the_resolution_stops_the_robot() {
+    for fault in ["clock@10,offset=1e300", "clock@10,offset=1e15"] {
+        let (r, c) = run(ControllerKind::UtDua, &[fault], None);
+        assert!(!r.diverged, "{fault}: diverged at {:?}", r.diverged_at);
+        assert_eq!(c.counters().resyncs, 0, "{fault}");
+        assert!(c.counters().hold_expired > 0, "{fault}");
+        assert!(
+            window(&r, 10.5, 40.0).all(|x| x.torque == Wheels::zeros()),
+            "{fault}"
+        );
+        assert!(window(&r, 10.0, 10.5).all(|x| x.torque.amax() < 20.0));
     }
 }
 

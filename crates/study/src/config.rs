@@ -1872,6 +1872,47 @@ mod core_range_tests {
 mod override_tests {
     use super::*;
 
+    /// Issue 25, fault bench (b), (c): the detector's threshold and the
+    /// blind stop are scenario keys, defaulted, range-checked by the core
+    /// (named `controller.*`) and carried into the controller settings.
+    #[test]
+    fn blind_stop_and_change_threshold_are_controller_keys() {
+        let d = Scenario::default();
+        assert_eq!(d.controller.blind_stop, 0.0);
+        assert_eq!(
+            d.controller.change_threshold,
+            dualctl_core::safety::DEFAULT_CHANGE_THRESHOLD
+        );
+        let c = d.controller_settings().unwrap();
+        assert_eq!(c.blind_stop, None);
+        let set = |k: &str, v: f64| {
+            Scenario::default()
+                .with_values([(k, toml::Value::Float(v))])
+                .unwrap()
+        };
+        let s = set("controller.blind_stop", 2.0);
+        assert_eq!(s.controller_settings().unwrap().blind_stop, Some(2.0));
+        let s = set("controller.change_threshold", f64::INFINITY);
+        assert_eq!(
+            s.controller_settings().unwrap().safety.change_threshold,
+            f64::INFINITY
+        );
+        for (k, v, allowed) in [
+            ("controller.blind_stop", -1.0, "> 0 s (none or 0: off)"),
+            ("controller.blind_stop", f64::NAN, "> 0 s (none or 0: off)"),
+            ("controller.change_threshold", 0.0, "> 0 nats (inf: off)"),
+            (
+                "controller.change_threshold",
+                f64::NAN,
+                "> 0 nats (inf: off)",
+            ),
+        ] {
+            let e = set(k, v).validate().unwrap_err();
+            assert_eq!((e.key.as_str(), e.allowed.as_str()), (k, allowed), "{v}");
+            assert!(set(k, v).build().is_err());
+        }
+    }
+
     #[test]
     fn with_values_sets_keys_and_names_bad_ones() {
         let s = Scenario::default()

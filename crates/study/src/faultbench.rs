@@ -1023,6 +1023,12 @@ mod tests {
         base[3] = 2;
         assert_eq!(raised(&more, &base), "resets");
         assert_eq!(raised(&base, &base), "");
+        r.records[300].diagnostics.plant_change = true;
+        r.records[320].diagnostics.plant_change = true;
+        let (n, first) = plant_alarms(&r, 11.0);
+        assert_eq!(n, 2);
+        assert!((first.unwrap() - 4.0).abs() < 1e-9, "{first:?}");
+        assert_eq!(plant_alarms(&r, 16.5), (0, None));
         r.diverged = true;
         assert_eq!(after_clearing(&r, 11.0, 20.0), (f64::INFINITY, None));
         assert_eq!(median(vec![3.0, 1.0, 2.0, 10.0]), Some(2.5));
