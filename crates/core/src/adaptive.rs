@@ -211,7 +211,8 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
                 return Err(UpdateStatus::SkippedFrozen);
             }
         }
-        if !input.timing_ok && !(self.safety.timing_noise && input.dt_ratio.is_some()) {
+        let usable_late = self.safety.timing_noise && input.dt_ratio.is_some();
+        if !(input.timing_ok || usable_late) {
             return Err(UpdateStatus::SkippedTiming);
         }
         Ok(())

@@ -40,6 +40,17 @@
 //!   fault-free run do not count as a flag); `faultbench-runs.csv` names
 //!   the counters.
 //!
+//! - *plant changes*: the alarms of the gradual-change detector
+//!   ([`SafetyConfig::change_threshold`](dualctl_core::SafetyConfig::change_threshold))
+//!   from the onset to the end, and the time from the onset to the first
+//!   (`faultbench-runs.csv`, columns `plant_changes`,
+//!   `plant_change_delay_s`; the fault-free row counts the whole run: its
+//!   false alarms).
+//!
+//! With `dualctl faultbench --blind-stop S` every run (the fault-free ones
+//! too) has `controller.blind_stop = S`: the table then shows what the stop
+//! costs on the freeze rows and elsewhere.
+//!
 //! A cell (row, level, controller) aggregates its seeds: diverged runs, the
 //! median and largest peak error over the runs that did not diverge, the
 //! median recovery over the runs that recovered, the runs that recovered and
@@ -294,6 +305,9 @@ impl BenchCell {
 pub struct FaultBench {
     /// The controllers, in column order.
     pub controllers: Vec<&'static str>,
+    /// The blind stop every run had (`controller.blind_stop`, s; `None`:
+    /// off, the default).
+    pub blind_stop: Option<f64>,
     /// Seeds per cell.
     pub seeds: u64,
     /// Every run.
@@ -683,8 +697,13 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
             });
         }
     }
+    let blind_stop = plans
+        .first()
+        .map(|p| p.scenario.controller.blind_stop)
+        .filter(|s| *s != 0.0);
     Ok(FaultBench {
         controllers: controllers.iter().map(ControllerKind::name).collect(),
+        blind_stop,
         seeds,
         runs,
         cells,
@@ -730,6 +749,12 @@ fn opt(v: Option<f64>) -> String {
 }
 
 impl FaultBench {
+    /// ` with a blind stop of 0.5 s` when the runs had one, else nothing.
+    fn blind_stop_note(&self) -> String {
+        self.blind_stop
+            .map_or_else(String::new, |s| format!(" with a blind stop of {s} s"))
+    }
+
     /// The cell of `row`, `level` and `controller`.
     #[must_use]
     pub fn cell(&self, row: &str, level: Level, controller: &str) -> Option<&BenchCell> {
@@ -834,7 +859,8 @@ impl FaultBench {
             );
         }
         Figure::new(format!(
-            "Fault bench: robust layers, demanding trajectory, {} seeds per cell",
+            "Fault bench: robust layers{}, demanding trajectory, {} seeds per cell",
+            self.blind_stop_note(),
             self.seeds
         ))
         .with_columns(1)
@@ -900,7 +926,8 @@ impl FaultBench {
         let mut md = String::from("# Fault bench\n\n");
         let _ = writeln!(
             md,
-            "Six adaptive controllers under the robust protection layers on the demanding trajectory; {} seeds per cell (seed s: the robot of Monte Carlo trial s, its noise and initial estimate). Faults start at {ONSET} s unless the row says otherwise (the matrix: `dualctl_study::faultbench`). A cell gives the median peak position error from the instant the fault clears to the end, the median time from the clearing until the error stays within {} cm (`never`: fewer than half the runs settled), `k/{} div` when runs diverged, and `flag k/{}` when only k runs raised a health flag beyond the fault-free run's.\n",
+            "Six adaptive controllers under the robust protection layers{} on the demanding trajectory; {} seeds per cell (seed s: the robot of Monte Carlo trial s, its noise and initial estimate). Faults start at {ONSET} s unless the row says otherwise (the matrix: `dualctl_study::faultbench`). A cell gives the median peak position error from the instant the fault clears to the end, the median time from the clearing until the error stays within {} cm (`never`: fewer than half the runs settled), `k/{} div` when runs diverged, and `flag k/{}` when only k runs raised a health flag beyond the fault-free run's.\n",
+            self.blind_stop_note(),
             self.seeds,
             RECOVERY_BAND * 100.0,
             self.seeds,
