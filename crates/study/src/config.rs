@@ -481,6 +481,10 @@ pub struct ControllerSection {
     /// Consecutive rejected timestamps before the controller re-anchors on
     /// the new clock.
     pub resync_after: u32,
+    /// Zero torque after this long without a trusted sample (s; 0 = off).
+    pub blind_stop: f64,
+    /// Threshold (nats) of the gradual-change detector's CUSUM (`inf`: off).
+    pub change_threshold: f64,
 }
 
 impl Default for ControllerSection {
@@ -508,7 +512,17 @@ impl Default for ControllerSection {
             torque_limit: 0.0,
             hold_timeout: c.hold_timeout,
             resync_after: c.resync_after,
+            blind_stop: c.blind_stop.unwrap_or(0.0),
+            change_threshold: c.safety.change_threshold,
         }
+    }
+}
+
+impl ControllerSection {
+    /// `blind_stop` as the core takes it: 0 is off (`None`); a negative or
+    /// NaN value is kept, for the core's range check to name it.
+    fn blind_stop_setting(&self) -> Option<f64> {
+        (self.blind_stop != 0.0).then_some(self.blind_stop)
     }
 }
 
@@ -1570,7 +1584,17 @@ impl Scenario {
         dualctl_core::TrackingController::<ComputedTorque>::validate_loop_settings(
             c.hold_timeout,
             c.resync_after,
-        )
+            c.blind_stop_setting(),
+        )?;
+        self.safety_config().validate()
+    }
+
+    /// The protection layers: the preset's, with the scenario's
+    /// `change_threshold`.
+    fn safety_config(&self) -> dualctl_core::SafetyConfig {
+        let mut s = self.controller.safety.config();
+        s.change_threshold = self.controller.change_threshold;
+        s
     }
 
     /// The simulated robot.
@@ -1629,11 +1653,12 @@ impl Scenario {
             z0_mean: c.z0_mean,
             q3_ratio: c.q3_ratio,
             nominal,
-            safety: c.safety.config(),
+            safety: self.safety_config(),
             torque_limit: (c.torque_limit > 0.0).then_some(c.torque_limit),
             neurons: c.neurons,
             hold_timeout: c.hold_timeout,
             resync_after: c.resync_after,
+            blind_stop: c.blind_stop_setting(),
         })
     }
 
@@ -2353,6 +2378,47 @@ mod core_range_tests {
 #[cfg(test)]
 mod override_tests {
     use super::*;
+
+    /// Issue 25, fault bench (b), (c): the detector's threshold and the
+    /// blind stop are scenario keys, defaulted, range-checked by the core
+    /// (named `controller.*`) and carried into the controller settings.
+    #[test]
+    fn blind_stop_and_change_threshold_are_controller_keys() {
+        let d = Scenario::default();
+        assert_eq!(d.controller.blind_stop, 0.0);
+        assert_eq!(
+            d.controller.change_threshold,
+            dualctl_core::safety::DEFAULT_CHANGE_THRESHOLD
+        );
+        let c = d.controller_settings().unwrap();
+        assert_eq!(c.blind_stop, None);
+        let set = |k: &str, v: f64| {
+            Scenario::default()
+                .with_values([(k, toml::Value::Float(v))])
+                .unwrap()
+        };
+        let s = set("controller.blind_stop", 2.0);
+        assert_eq!(s.controller_settings().unwrap().blind_stop, Some(2.0));
+        let s = set("controller.change_threshold", f64::INFINITY);
+        assert_eq!(
+            s.controller_settings().unwrap().safety.change_threshold,
+            f64::INFINITY
+        );
+        for (k, v, allowed) in [
+            ("controller.blind_stop", -1.0, "> 0 s (none or 0: off)"),
+            ("controller.blind_stop", f64::NAN, "> 0 s (none or 0: off)"),
+            ("controller.change_threshold", 0.0, "> 0 nats (inf: off)"),
+            (
+                "controller.change_threshold",
+                f64::NAN,
+                "> 0 nats (inf: off)",
+            ),
+        ] {
+            let e = set(k, v).validate().unwrap_err();
+            assert_eq!((e.key.as_str(), e.allowed.as_str()), (k, allowed), "{v}");
+            assert!(set(k, v).build().is_err());
+        }
+    }
 
     #[test]
     fn with_values_sets_keys_and_names_bad_ones() {

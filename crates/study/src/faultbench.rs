@@ -45,6 +45,17 @@
 //!   fault-free run do not count as a flag); `faultbench-runs.csv` names
 //!   the counters.
 //!
+//! - *plant changes*: the alarms of the gradual-change detector
+//!   ([`SafetyConfig::change_threshold`](dualctl_core::SafetyConfig::change_threshold))
+//!   from the onset to the end, and the time from the onset to the first
+//!   (`faultbench-runs.csv`, columns `plant_changes`,
+//!   `plant_change_delay_s`; the fault-free row counts the whole run: its
+//!   false alarms).
+//!
+//! With `dualctl faultbench --blind-stop S` every run (the fault-free ones
+//! too) has `controller.blind_stop = S`: the table then shows what the stop
+//! costs on the freeze rows and elsewhere.
+//!
 //! A cell (row, level, controller) aggregates its seeds: diverged runs, the
 //! median and largest peak error over the runs that did not diverge, the
 //! median recovery over the runs that recovered, the runs that recovered and
@@ -253,6 +264,11 @@ pub struct BenchRun {
     /// The counters of [`FLAG_COUNTERS`] that rose more from the onset to
     /// the end than in the fault-free run (`gated+gate_reopened`; empty: none).
     pub flags: String,
+    /// Alarms of the gradual-change detector from the onset to the end
+    /// (the fault-free row: the whole run).
+    pub plant_changes: u64,
+    /// Time from the onset to the first of them (s).
+    pub plant_change_delay: Option<f64>,
 }
 
 /// One cell of the bench: a row and level, one controller, every seed.
@@ -294,6 +310,9 @@ impl BenchCell {
 pub struct FaultBench {
     /// The controllers, in column order.
     pub controllers: Vec<&'static str>,
+    /// The blind stop every run had (`controller.blind_stop`, s; `None`:
+    /// off, the default).
+    pub blind_stop: Option<f64>,
     /// Seeds per cell.
     pub seeds: u64,
     /// Every run.
@@ -303,7 +322,7 @@ pub struct FaultBench {
 }
 
 /// The health counters that flag a fault (all but `saturated`), by name.
-pub const FLAG_COUNTERS: [&str; 17] = [
+pub const FLAG_COUNTERS: [&str; 19] = [
     "bad_measurement",
     "dropped",
     "frozen",
@@ -321,11 +340,13 @@ pub const FLAG_COUNTERS: [&str; 17] = [
     "pose_rejected",
     "estimate_resets",
     "clipped",
+    "blind_stops",
+    "plant_changes",
 ];
 
 /// The counts of [`FLAG_COUNTERS`], in order (an exhaustive destructuring:
 /// a new counter must be listed).
-fn flag_counts(c: &FaultCounters) -> [u64; 17] {
+fn flag_counts(c: &FaultCounters) -> [u64; 19] {
     let FaultCounters {
         bad_measurement,
         dropped,
@@ -345,6 +366,8 @@ fn flag_counts(c: &FaultCounters) -> [u64; 17] {
         pose_rejected,
         estimate_resets,
         clipped,
+        blind_stops,
+        plant_changes,
     } = *c;
     [
         bad_measurement,
@@ -364,17 +387,19 @@ fn flag_counts(c: &FaultCounters) -> [u64; 17] {
         pose_rejected,
         estimate_resets,
         clipped,
+        blind_stops,
+        plant_changes,
     ]
 }
 
 /// The rise of each of [`FLAG_COUNTERS`] from `onset` to the end of `r`.
-fn rise_after(r: &SimResult, onset: f64) -> [u64; 17] {
+fn rise_after(r: &SimResult, onset: f64) -> [u64; 19] {
     let at = |pred: &dyn Fn(f64) -> bool| {
         r.records
             .iter()
             .rev()
             .find(|s| pred(s.t))
-            .map_or([0; 17], |s| flag_counts(&s.diagnostics.counters))
+            .map_or([0; 19], |s| flag_counts(&s.diagnostics.counters))
     };
     let before = at(&|t| t < onset - 1e-9);
     let end = at(&|_| true);
@@ -382,7 +407,7 @@ fn rise_after(r: &SimResult, onset: f64) -> [u64; 17] {
 }
 
 /// The counters that rose more in `fault` than in `baseline`, joined by `+`.
-fn raised(fault: &[u64; 17], baseline: &[u64; 17]) -> String {
+fn raised(fault: &[u64; 19], baseline: &[u64; 19]) -> String {
     FLAG_COUNTERS
         .iter()
         .zip(fault.iter().zip(baseline))
@@ -390,6 +415,20 @@ fn raised(fault: &[u64; 17], baseline: &[u64; 17]) -> String {
         .map(|(name, _)| *name)
         .collect::<Vec<_>>()
         .join("+")
+}
+
+/// The gradual-change alarms of `r` from `onset` on, and the time from
+/// `onset` to the first.
+fn plant_alarms(r: &SimResult, onset: f64) -> (u64, Option<f64>) {
+    let after = r.records.iter().filter(|s| s.t >= onset - 1e-9);
+    let (mut n, mut first) = (0, None);
+    for s in after {
+        if s.diagnostics.plant_change {
+            n += 1;
+            first = first.or(Some(s.t - onset));
+        }
+    }
+    (n, first)
 }
 
 fn position_error(s: &dualctl_sim::StepRecord) -> f64 {
@@ -609,6 +648,7 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
     let fault_free = baselines.iter().zip(&base_runs).map(|(&(seed, kind), r)| {
         let end = plans[seed as usize].sim.duration;
         let (peak_error, recovery) = after_clearing(r, 0.0, end);
+        let (plant_changes, plant_change_delay) = plant_alarms(r, 0.0);
         BenchRun {
             row: "none",
             level: Level::FaultFree,
@@ -619,6 +659,8 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
             recovery,
             flagged: false,
             flags: String::new(),
+            plant_changes,
+            plant_change_delay,
         }
     });
     let runs: Vec<BenchRun> = fault_free.collect::<Vec<_>>();
@@ -631,6 +673,7 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
                 &rise_after(r, c.onset),
                 &rise_after(baseline(*seed, *kind), c.onset),
             );
+            let (plant_changes, plant_change_delay) = plant_alarms(r, c.onset);
             BenchRun {
                 row: c.row,
                 level: c.level,
@@ -641,6 +684,8 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
                 recovery,
                 flagged: !flags.is_empty(),
                 flags,
+                plant_changes,
+                plant_change_delay,
             }
         }))
         .collect();
@@ -671,8 +716,13 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
             });
         }
     }
+    let blind_stop = plans
+        .first()
+        .map(|p| p.scenario.controller.blind_stop)
+        .filter(|s| *s != 0.0);
     Ok(FaultBench {
         controllers: controllers.iter().map(ControllerKind::name).collect(),
+        blind_stop,
         seeds,
         runs,
         cells,
@@ -694,7 +744,7 @@ pub const CELLS_HEADER: [&str; 10] = [
 ];
 
 /// The header of `faultbench-runs.csv`.
-pub const RUNS_HEADER: [&str; 9] = [
+pub const RUNS_HEADER: [&str; 11] = [
     "fault",
     "level",
     "controller",
@@ -704,6 +754,8 @@ pub const RUNS_HEADER: [&str; 9] = [
     "recovery_s",
     "flagged",
     "flags",
+    "plant_changes",
+    "plant_change_delay_s",
 ];
 
 /// The paper's name (`UT-DUA`) of a controller named `ut-dua`.
@@ -716,6 +768,12 @@ fn opt(v: Option<f64>) -> String {
 }
 
 impl FaultBench {
+    /// ` with a blind stop of 0.5 s` when the runs had one, else nothing.
+    fn blind_stop_note(&self) -> String {
+        self.blind_stop
+            .map_or_else(String::new, |s| format!(" with a blind stop of {s} s"))
+    }
+
     /// The cell of `row`, `level` and `controller`.
     #[must_use]
     pub fn cell(&self, row: &str, level: Level, controller: &str) -> Option<&BenchCell> {
@@ -820,7 +878,8 @@ impl FaultBench {
             );
         }
         Figure::new(format!(
-            "Fault bench: robust layers, demanding trajectory, {} seeds per cell",
+            "Fault bench: robust layers{}, demanding trajectory, {} seeds per cell",
+            self.blind_stop_note(),
             self.seeds
         ))
         .with_columns(1)
@@ -878,13 +937,16 @@ impl FaultBench {
                     opt(r.recovery),
                     u8::from(r.flagged).to_string(),
                     r.flags.clone(),
+                    r.plant_changes.to_string(),
+                    opt(r.plant_change_delay),
                 ]
             }),
         )?;
         let mut md = String::from("# Fault bench\n\n");
         let _ = writeln!(
             md,
-            "Six adaptive controllers under the robust protection layers on the demanding trajectory; {} seeds per cell (seed s: the robot of Monte Carlo trial s, its noise and initial estimate). Faults start at {ONSET} s unless the row says otherwise (the matrix: `dualctl_study::faultbench`). A cell gives the median peak position error from the instant the fault clears to the end, the median time from the clearing until the error stays within {} cm (`never`: fewer than half the runs settled), `k/{} div` when runs diverged, and `flag k/{}` when only k runs raised a health flag beyond the fault-free run's.\n",
+            "Six adaptive controllers under the robust protection layers{} on the demanding trajectory; {} seeds per cell (seed s: the robot of Monte Carlo trial s, its noise and initial estimate). Faults start at {ONSET} s unless the row says otherwise (the matrix: `dualctl_study::faultbench`). A cell gives the median peak position error from the instant the fault clears to the end, the median time from the clearing until the error stays within {} cm (`never`: fewer than half the runs settled), `k/{} div` when runs diverged, and `flag k/{}` when only k runs raised a health flag beyond the fault-free run's.\n",
+            self.blind_stop_note(),
             self.seeds,
             RECOVERY_BAND * 100.0,
             self.seeds,
@@ -999,14 +1061,20 @@ mod tests {
         // Never cleared: whole run, no recovery.
         assert_eq!(after_clearing(&r, 20.0, 20.0), (0.2, None));
         assert_eq!(rise_after(&r, 11.0)[3], 1);
-        assert_eq!(rise_after(&r, 12.0), [0; 17]);
-        let mut more = [0; 17];
+        assert_eq!(rise_after(&r, 12.0), [0; 19]);
+        let mut more = [0; 19];
         more[3] = 2;
         more[11] = 1;
-        let mut base = [0; 17];
+        let mut base = [0; 19];
         base[3] = 2;
         assert_eq!(raised(&more, &base), "resets");
         assert_eq!(raised(&base, &base), "");
+        r.records[300].diagnostics.plant_change = true;
+        r.records[320].diagnostics.plant_change = true;
+        let (n, first) = plant_alarms(&r, 11.0);
+        assert_eq!(n, 2);
+        assert!((first.unwrap() - 4.0).abs() < 1e-9, "{first:?}");
+        assert_eq!(plant_alarms(&r, 16.5), (0, None));
         r.diverged = true;
         assert_eq!(after_clearing(&r, 11.0, 20.0), (f64::INFINITY, None));
         assert_eq!(median(vec![3.0, 1.0, 2.0, 10.0]), Some(2.5));

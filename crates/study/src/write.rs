@@ -841,7 +841,7 @@ pub fn timestamp() -> String {
 /// plant the request is what was delivered), then the per-step health
 /// record.
 #[rustfmt::skip]
-pub const TIMESERIES_HEADER: [&str; 51] = [
+pub const TIMESERIES_HEADER: [&str; 53] = [
     "t", "x", "y", "phi", "nu_r", "nu_l", "nu_r_meas", "nu_l_meas", "x_ref", "y_ref", "phi_ref",
     "nu_c_r", "nu_c_l", "tau_r", "tau_l", "e1", "e2", "e3", "trace_p", "innov_r", "innov_l",
     "tau_req_r", "tau_req_l", "tau_cmd_r", "tau_cmd_l", "plant_saturated", "pose_error",
@@ -849,6 +849,7 @@ pub const TIMESERIES_HEADER: [&str; 51] = [
     "timing_fault", "measurement_fault", "n_bad", "n_dropped", "n_frozen", "n_gated",
     "n_reopened", "n_numerical", "n_timing", "n_saturated", "n_covariance", "n_resets",
     "n_clipped", "n_pose_rejected", "n_estimate_resets", "n_resyncs", "n_hold_expired",
+    "n_blind_stops", "n_plant_change",
 ];
 
 /// What a column of `timeseries*.csv` holds, for front-ends that load it
@@ -866,13 +867,13 @@ pub enum ColumnKind {
 }
 
 /// The kind of each column of [`TIMESERIES_HEADER`], in order.
-pub const TIMESERIES_KINDS: [ColumnKind; 51] = {
+pub const TIMESERIES_KINDS: [ColumnKind; 53] = {
     use ColumnKind::{Count as C, Flag as B, Float as F, Text as S};
     [
         F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, // the run
         F, F, F, F, B, F, // the plant
         S, F, F, F, F, B, B, B, B, // the step's health
-        C, C, C, C, C, C, C, C, C, C, C, C, C, C, C, // the counters
+        C, C, C, C, C, C, C, C, C, C, C, C, C, C, C, C, C, // the counters
     ]
 };
 
@@ -920,7 +921,7 @@ impl Cell {
 
 /// The cells of one `timeseries*.csv` row (see [`TIMESERIES_HEADER`]).
 #[must_use]
-pub fn timeseries_cells(r: &StepRecord) -> [String; 51] {
+pub fn timeseries_cells(r: &StepRecord) -> [String; 53] {
     timeseries_row(r)
 }
 
@@ -960,7 +961,7 @@ impl TimeseriesFile {
 /// columns, which the CSV text ([`timeseries_cells`]) and the typed arrays
 /// of a front-end (Python's `Run.timeseries`) are both made from.
 #[must_use]
-pub fn timeseries_values(r: &StepRecord) -> [Cell; 51] {
+pub fn timeseries_values(r: &StepRecord) -> [Cell; 53] {
     let d = &r.diagnostics;
     [
         Cell::Real(r.t),
@@ -1014,10 +1015,12 @@ pub fn timeseries_values(r: &StepRecord) -> [Cell; 51] {
         Cell::Count(d.counters.estimate_resets),
         Cell::Count(d.counters.resyncs),
         Cell::Count(d.counters.hold_expired),
+        Cell::Count(d.counters.blind_stops),
+        Cell::Count(d.counters.plant_changes),
     ]
 }
 
-fn timeseries_row(r: &StepRecord) -> [String; 51] {
+fn timeseries_row(r: &StepRecord) -> [String; 53] {
     timeseries_values(r).map(|c| c.text())
 }
 
