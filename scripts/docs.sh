@@ -9,6 +9,8 @@
 # and `<!-- end generated -->`):
 #   Table II             dualctl montecarlo      (montecarlo/report.md)
 #   Fig. 9's tables      dualctl experiment all --seeds 20 (experiment/report.md)
+#   the blind-stop rows  dualctl faultbench --blind-stop 0.5 (its faultbench.md:
+#                        the fault-free, spike, freeze and storm rows)
 #
 #   bash scripts/docs.sh           regenerate them in place
 #   bash scripts/docs.sh --check   fail (exit 1) if any is stale (CI runs this)
@@ -30,6 +32,7 @@ run compare --out "$tmp/compare"
 run experiment all --seeds 20 --out "$tmp/experiment"
 run montecarlo --out "$tmp/montecarlo"
 run faultbench --out "$tmp/faultbench"
+run faultbench --blind-stop 0.5 --out "$tmp/faultbench-blind"
 stale=0
 for pair in \
   "compare/fig5.png:docs/fig5.png" \
@@ -71,6 +74,13 @@ fresh = fresh[:a] + fb + fresh[b:]
 sources = {
     "montecarlo/report.md table-ii": lambda: table(
         open(f"{tmp}/montecarlo/report.md", encoding="utf-8").read(), "| Controller | Median"
+    ),
+    "faultbench-blind/faultbench.md rows": lambda: "\n".join(
+        line
+        for line in table(
+            open(f"{tmp}/faultbench-blind/faultbench.md", encoding="utf-8").read(), "| fault | level |"
+        ).splitlines()
+        if line.split("|")[1].strip() in ("fault", "---", "none", "spike", "freeze", "storm")
     ),
     "experiment/report.md": lambda: open(f"{tmp}/experiment/report.md", encoding="utf-8").read().rstrip("\n"),
 }
