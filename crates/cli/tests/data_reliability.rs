@@ -369,10 +369,14 @@ fn a_resume_keeps_its_own_files_and_a_users_other_files() {
 }
 
 /// A small tmpfs (root only; the test says so and passes vacuously
-/// elsewhere).
-struct SmallDisk(std::path::PathBuf, #[allow(dead_code)] tempfile::TempDir);
+/// elsewhere), unmounted on drop; `.0` is its mount point (also used by
+/// `io::`).
+pub(crate) struct SmallDisk(
+    pub(crate) std::path::PathBuf,
+    #[allow(dead_code)] tempfile::TempDir,
+);
 impl SmallDisk {
-    fn mount(size: &str) -> Option<Self> {
+    pub(crate) fn mount(size: &str) -> Option<Self> {
         let t = tempfile::tempdir().unwrap();
         let ok = Command::new("mount")
             .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])

@@ -7,7 +7,7 @@
 use dualctl_study::journal::{journal_line, settings_hash, JOURNAL_HEADER};
 use std::fs;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Output};
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_dualctl"))
@@ -451,30 +451,7 @@ fn damaged_files_are_named_damaged_with_file_and_line() {
     assert!(msg.contains("s.toml:2: not valid UTF-8"), "{msg}");
 }
 
-/// A small tmpfs (root only; the test says so and passes vacuously
-/// elsewhere), unmounted on drop.
-struct SmallDisk(std::path::PathBuf, #[allow(dead_code)] tempfile::TempDir);
-impl SmallDisk {
-    fn mount(size: &str) -> Option<Self> {
-        let t = tempfile::tempdir().unwrap();
-        let ok = Command::new("mount")
-            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
-            .arg(t.path())
-            .stderr(Stdio::null())
-            .status()
-            .is_ok_and(|s| s.success());
-        if !ok {
-            eprintln!("skipped: cannot mount a tmpfs here (needs root)");
-            return None;
-        }
-        Some(Self(t.path().to_path_buf(), t))
-    }
-}
-impl Drop for SmallDisk {
-    fn drop(&mut self) {
-        let _ = Command::new("umount").arg(&self.0).status();
-    }
-}
+use crate::data_reliability::SmallDisk;
 
 /// Item 13: on a small disk the refusal states the 1 MB margin; on a
 /// read-only one it says read-only. (The message function's own test is
