@@ -263,8 +263,65 @@ fn expected_words(key: &str, expected: &str) -> String {
 /// starts): the section of the nearest header above it and the name of the
 /// nearest `name = ` line at or above it (`controller.period`); `None`
 /// when no key line precedes the offset.
+///
+/// The key path is read from the parsed document's spans first, so a key
+/// inside an inline table (`simulation = { seed = "x" }`) or a dotted key
+/// (`simulation.seed = "x"`) is named in full (`simulation.seed`); text
+/// the parser cannot read falls back to the nearest `name =` line.
 #[must_use]
 pub fn key_at(text: &str, offset: usize) -> Option<String> {
+    if let Ok(doc) = toml::de::DeTable::parse(text) {
+        if let Some(key) = spanned_key(doc.get_ref(), "", offset) {
+            return Some(key);
+        }
+    }
+    key_at_line(text, offset)
+}
+
+/// The path of the entry of `table` (below `path`) whose key or scalar
+/// value spans `offset`; an array of scalars is one entry, an array of
+/// tables is searched element by element (its entries are named without
+/// an index, as the schema's keys are: `factor.key`).
+fn spanned_key(table: &toml::de::DeTable<'_>, path: &str, offset: usize) -> Option<String> {
+    use toml::de::DeValue;
+    for (key, value) in table {
+        let name = if path.is_empty() {
+            key.get_ref().to_string()
+        } else {
+            format!("{path}.{}", key.get_ref())
+        };
+        if key.span().contains(&offset) {
+            return Some(name);
+        }
+        match value.get_ref() {
+            DeValue::Table(t) => {
+                if let Some(k) = spanned_key(t, &name, offset) {
+                    return Some(k);
+                }
+            }
+            DeValue::Array(items)
+                if items
+                    .iter()
+                    .any(|v| matches!(v.get_ref(), DeValue::Table(_))) =>
+            {
+                for item in items {
+                    if let DeValue::Table(t) = item.get_ref() {
+                        if let Some(k) = spanned_key(t, &name, offset) {
+                            return Some(k);
+                        }
+                    }
+                }
+            }
+            _ if value.span().contains(&offset) => return Some(name),
+            _ => {}
+        }
+    }
+    None
+}
+
+/// [`key_at`] from the text's lines alone: the section of the nearest
+/// header above `offset` and the nearest `name = ` line at or above it.
+fn key_at_line(text: &str, offset: usize) -> Option<String> {
     let mut section = String::new();
     let mut key = None;
     let mut start = 0;
@@ -1952,6 +2009,27 @@ mod tests {
     /// of `with_values` names the key (with its section), the value as
     /// written and what is allowed, at the key's line; none says `?` or
     /// serde's `invalid type`.
+    #[test]
+    fn keys_inside_inline_tables_and_dotted_keys_are_named_in_full() {
+        for text in [
+            "simulation = { seed = \"x\" }\n",
+            "simulation.seed = \"x\"\n",
+            "[simulation]\nseed = \"x\"\n",
+        ] {
+            let e = Scenario::from_toml(text).unwrap_err();
+            let c = translate_toml_error(text, &e).unwrap();
+            assert_eq!(c.key, "simulation.seed", "{text}: {c}");
+            assert_eq!(c.value, "\"x\"", "{text}: {c}");
+            assert!(c.allowed.contains("9223372036854775807"), "{text}: {c}");
+        }
+        let text = "[controller]\nq1 = [1.0, \"a\"]\n";
+        let e = Scenario::from_toml(text).unwrap_err();
+        assert_eq!(
+            key_at(text, e.span().unwrap().start).as_deref(),
+            Some("controller.q1")
+        );
+    }
+
     #[test]
     fn serde_messages_name_key_value_and_allowed() {
         let p = std::path::Path::new("s.toml");
