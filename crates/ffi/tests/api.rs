@@ -389,6 +389,37 @@ fn a_seed_beyond_the_one_seed_range_is_refused() {
     free(new(&cfg).unwrap());
 }
 
+/// The issue-25 keys `blind_stop` and `change_threshold` through the C
+/// struct: NaN, ±∞, 0, negative and huge values get the scenario key's
+/// message (or are the documented "off"), as from a scenario file.
+#[test]
+fn blind_stop_and_change_threshold_are_checked_as_their_keys() {
+    for v in [f64::NAN, f64::NEG_INFINITY, -1.0] {
+        let mut cfg = default_config();
+        cfg.blind_stop = v;
+        let (status, msg) = new(&cfg).unwrap_err();
+        assert_eq!(status, DUALCTL_ERR_CONFIG);
+        assert!(msg.starts_with("controller.blind_stop = "), "{msg}");
+        let mut cfg = default_config();
+        cfg.change_threshold = v;
+        let (status, msg) = new(&cfg).unwrap_err();
+        assert_eq!(status, DUALCTL_ERR_CONFIG);
+        assert!(msg.starts_with("controller.change_threshold = "), "{msg}");
+    }
+    let mut cfg = default_config();
+    cfg.change_threshold = 0.0;
+    let (status, msg) = new(&cfg).unwrap_err();
+    assert_eq!(status, DUALCTL_ERR_CONFIG);
+    assert!(msg.starts_with("controller.change_threshold = 0"), "{msg}");
+    // 0 and +inf are "off", a huge value is a value.
+    for v in [0.0, f64::INFINITY, 1e300] {
+        let mut cfg = default_config();
+        cfg.blind_stop = v;
+        cfg.change_threshold = if v == 0.0 { f64::INFINITY } else { v };
+        free(new(&cfg).unwrap());
+    }
+}
+
 /// NULL pointers and wrong sizes are error codes naming the argument, and
 /// nothing is written.
 #[test]

@@ -84,6 +84,32 @@ def test_fixed_length_arrays_check_their_length():
     assert e.value.key == "controller.q1", str(e.value)
 
 
+def test_blind_stop_and_change_threshold_are_checked_as_their_keys():
+    """Issue 25: the new controller keys from Python, every bad kind of value."""
+    s = dualctl.Scenario.default()
+    for key in ("controller.blind_stop", "controller.change_threshold"):
+        for bad in (math.nan, -math.inf, -1.0, "x", [1.0], None):
+            with pytest.raises((dualctl.ConfigError, TypeError)) as e:
+                s.with_values({key: bad})
+            if isinstance(e.value, dualctl.ConfigError):
+                assert e.value.key == key, str(e.value)
+    with pytest.raises(dualctl.ConfigError) as e:
+        s.with_values({"controller.change_threshold": 0.0})
+    assert e.value.key == "controller.change_threshold"
+    for ok in (0.0, math.inf, 1e300, 2):
+        s.with_values({"controller.blind_stop": ok})
+    for ok in (math.inf, 1e300, 40):
+        s.with_values({"controller.change_threshold": ok})
+    # A blind stop of 0.2 s stops a robot whose sensor freezes for good.
+    r = dualctl.simulate(
+        "ekf-dua",
+        s.with_values({"controller.blind_stop": 0.2, "controller.safety": "robust",
+                       "trajectory.duration": 4.0}),
+        faults=["freeze@1,duration=2.5"],
+    )
+    assert r.counters["blind_stops"] > 0, r.counters
+
+
 @pytest.mark.parametrize(
     "text",
     [
