@@ -1532,7 +1532,10 @@ fn every_of(every: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
                 .repr()
                 .map(|r| r.to_string())
                 .unwrap_or_else(|_| "?".into()),
-            allowed: "an integer >= 1 (keep every N-th step: 1 keeps them all)".into(),
+            allowed: format!(
+                "an integer in [1, {}] (keep every N-th step: 1 keeps them all)",
+                usize::MAX
+            ),
         })
     };
     if e.is_instance_of::<PyBool>() {
@@ -1585,6 +1588,13 @@ fn check_memory(
 /// exists unless `force`; its folder must have room for the whole
 /// time series (the CLI's disk check).
 fn check_out(out: &Path, force: bool, steps: usize) -> PyResult<()> {
+    if out.as_os_str().is_empty() || out.file_name().is_none() {
+        return Err(from_config(StudyConfigError {
+            key: "out".into(),
+            value: format!("'{}'", out.display()),
+            allowed: "the path of the timeseries CSV file to write (nothing was run)".into(),
+        }));
+    }
     if out.is_dir() {
         return Err(pyo3::exceptions::PyIsADirectoryError::new_err(format!(
             "out = '{}': is a folder; must be the path of the timeseries CSV file to write (nothing was run)",

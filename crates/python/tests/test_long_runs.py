@@ -87,10 +87,14 @@ def test_bad_keep_every_and_out_are_refused(short, tmp_path):
     with pytest.raises(dualctl.ConfigError) as e:
         dualctl.simulate("ntna", short, keep="some")
     assert (e.value.key, e.value.value) == ("keep", '"some"') and '"summary"' in e.value.allowed
-    for bad in (0, -3, 1.5, True, "2"):
+    for bad in (0, -3, 1.5, True, "2", float("nan"), 2**64, 2**200):
         with pytest.raises(dualctl.ConfigError) as e:
             dualctl.simulate("ntna", short, every=bad)
-        assert e.value.key == "every" and ">= 1" in e.value.allowed, bad
+        assert e.value.key == "every" and "[1, 18446744073709551615]" in e.value.allowed, bad
+    for bad in ("", ".", "..", "/"):
+        with pytest.raises(dualctl.ConfigError) as e:
+            dualctl.simulate("ntna", short, out=bad)
+        assert e.value.key == "out", bad
     assert dualctl.simulate("ntna", short, every=np.int64(3)).timeseries["t"][1] == 3 * short.period
     with pytest.raises(dualctl.ConfigError, match='every = 2: must be left out with keep="summary"'):
         dualctl.simulate("ntna", short, every=2, keep="summary")
