@@ -353,6 +353,18 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
             Some(prev) => {
                 let tau_prev = input.applied_torque.filter(all_finite).unwrap_or(prev.tau);
                 let predicted = prev.nu + prev.f_hat + prev.g_hat * tau_prev;
+                // Fail safe: a late sample whose timing noise is not finite
+                // (an absurd `dt` or torque) is not learned from, as without
+                // `timing_noise`; never an update without its noise.
+                let late = input.dt_ratio.filter(|_| !input.timing_ok);
+                let verdict = match (verdict, late) {
+                    (Ok(()), Some(r))
+                        if !all_finite(&timing_noise(&(prev.f_hat + prev.g_hat * tau_prev), r)) =>
+                    {
+                        Err(UpdateStatus::SkippedTiming)
+                    }
+                    (v, _) => v,
+                };
                 let fallback = if measurement_ok(&predicted, self.safety.max_wheel_speed) {
                     predicted
                 } else {
@@ -422,11 +434,13 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
                             _ => None,
                         };
                         diag.nis_gate = gate.map(|g| g.threshold).filter(|g| g.is_finite());
-                        if let Some(r) = input.dt_ratio.filter(|_| !input.timing_ok) {
+                        if let Some(r) = late {
                             // Off its period: the increment spans `dt`, the
                             // model `T` (see `SafetyConfig::timing_noise`).
-                            let e = (prev.f_hat + prev.g_hat * tau_prev) * (r - 1.0);
-                            self.estimator.add_noise_once(&(e * e.transpose()));
+                            self.estimator.add_noise_once(&timing_noise(
+                                &(prev.f_hat + prev.g_hat * tau_prev),
+                                r,
+                            ));
                         }
                         let outcome = self.estimator.update_gated(&prev.x, &tau_prev, &y, gate);
                         diag.nis = self.estimator.last_nis();
@@ -629,6 +643,15 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveController<E, N> {
         self.dynamic.reset_estimate(z, p);
         self.count_reset();
     }
+}
+
+/// The measurement noise of a sample `dt = r·T` after the last
+/// ([`SafetyConfig::timing_noise`](crate::SafetyConfig::timing_noise)):
+/// the model's increment `Δν̂ = f̂ + Ĝτ` spans `T`, the reading `dt`, so
+/// the reading is off by about `e = (r − 1) Δν̂`, taken as `R_t = e eᵀ`.
+fn timing_noise(increment: &Wheels, r: f64) -> crate::math::Mat2 {
+    let e = increment * (r - 1.0);
+    e * e.transpose()
 }
 
 #[cfg(test)]

@@ -704,4 +704,25 @@ mod issue25 {
         };
         assert!(moved(1.8 * T) < moved(T), "{} {}", moved(1.8 * T), moved(T));
     }
+
+    /// A late sample whose timing noise `e eᵀ` overflows (a reported
+    /// applied torque of 1e200 N m) is never learned from without it: the
+    /// update is skipped as without `timing_noise`, `ẑ` is kept, and the
+    /// torque stays finite; on time, the same torque does not skip.
+    #[test]
+    fn a_late_sample_whose_timing_noise_overflows_is_not_learned_from() {
+        let mut c = robust_ut();
+        warm(&mut c);
+        let z = *c.dynamic.estimator.estimate();
+        let mut i = input(20, nu(20));
+        i.applied_torque = Some(Wheels::new(1e200, -1e200));
+        let o = c.step_at(20.0 * T + 0.8 * T, &i);
+        assert_eq!(o.diagnostics.update, UpdateStatus::SkippedTiming);
+        assert_eq!(*c.dynamic.estimator.estimate(), z);
+        assert!(o.torque.iter().all(|v| v.is_finite()));
+        let mut c = robust_ut();
+        warm(&mut c);
+        let o = c.step_at(20.0 * T, &i);
+        assert_ne!(o.diagnostics.update, UpdateStatus::SkippedTiming);
+    }
 }
