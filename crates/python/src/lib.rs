@@ -1795,8 +1795,11 @@ fn simulate(
     let cancel = AtomicBool::new(false);
     let done = AtomicU64::new(0);
     let result = run_detached(py, &cancel, &done, None, || {
+        // Ctrl-C (or any signal handler's exception) stops the run at the
+        // next step: no file is left, the exception is raised.
         dualctl_study::simulate::run_streamed(&plan, kind, &all, out.as_deref(), &mut |r| {
-            kept.push(r)
+            kept.push(r);
+            !cancel.load(Ordering::Relaxed)
         })
     })?
     .map_err(from_study)?;

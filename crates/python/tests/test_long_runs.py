@@ -180,3 +180,22 @@ def test_a_kept_series_costs_its_columns_not_more(tmp_path):
     assert rows == 200_001
     assert nbytes / rows < 50 * 8 + 4 * 16
     assert growth / rows < 600, f"{growth / rows:.0f} B a step"
+
+
+def test_ctrl_c_stops_a_long_simulate_and_leaves_no_file(tmp_path):
+    # A real SIGINT half a second into a 2*10^6-step run (about 20 s):
+    # KeyboardInterrupt at the next step, and no file, no temporary file.
+    # (Before, the run went on to its end and wrote the file, then raised.)
+    import signal
+    import threading
+
+    s = dualctl.Scenario.default().with_values(
+        {"controller.period": 0.001, "trajectory.duration": 2000.0}
+    )
+    out = tmp_path / "ts.csv"
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        dualctl.simulate("ntna", s, out=out)
+    timer.join()
+    assert os.listdir(tmp_path) == []

@@ -38,7 +38,8 @@ pub use controllers::{
 pub use faults::{Fault, FaultKind};
 pub use plant::{Integrator, PlantState};
 pub use run::{
-    simulate, simulate_observed, simulate_with, NoiseMode, SimConfig, SimResult, StepRecord,
+    simulate, simulate_observed, simulate_until, simulate_with, NoiseMode, SimConfig, SimResult,
+    StepRecord,
 };
 pub use session::{Delivered, Hook, IdealPlant, Plant, RealisticLoop, Session};
 pub use trajectory::{SampledReference, Trajectory, TrajectoryKind};

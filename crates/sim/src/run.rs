@@ -203,6 +203,33 @@ pub fn simulate_observed<C: Controller + ?Sized>(
     on_reset: &mut dyn FnMut(&mut C, &mut rand_chacha::ChaCha8Rng),
     observe: &mut dyn FnMut(&StepRecord, &C),
 ) -> Result<SimResult, ConfigError> {
+    let run = simulate_until(
+        robot,
+        controller,
+        reference,
+        cfg,
+        faults,
+        on_reset,
+        &mut |r, c| {
+            observe(r, c);
+            true
+        },
+    )?;
+    Ok(run.unwrap_or_else(|partial| partial))
+}
+
+/// [`simulate_observed`] while `observe` returns `true`: `Ok(Ok(run))`
+/// for the whole run, `Ok(Err(so_far))` when `observe` stopped it before
+/// the end (an interrupt; see [`Session::run_until`]).
+pub fn simulate_until<C: Controller + ?Sized>(
+    robot: &Robot,
+    controller: &mut C,
+    reference: &dyn ReferenceTrajectory,
+    cfg: &SimConfig,
+    faults: &[Fault],
+    on_reset: &mut dyn FnMut(&mut C, &mut rand_chacha::ChaCha8Rng),
+    observe: &mut dyn FnMut(&StepRecord, &C) -> bool,
+) -> Result<Result<SimResult, SimResult>, ConfigError> {
     let plant = IdealPlant::new(
         *robot,
         cfg.integrator,
@@ -222,7 +249,7 @@ pub fn simulate_observed<C: Controller + ?Sized>(
         faults,
     )?
     .with_initial_speed(cfg.initial_speed);
-    Ok(session.run(
+    Ok(session.run_until(
         cfg.record,
         &mut |h: Hook<'_, C>| {
             if h.reset_fault {

@@ -552,19 +552,38 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
     /// Runs to the end, keeping the records if `record`, calling `hook`
     /// before each control step and `observe` after each instant.
     pub fn run(
-        mut self,
+        self,
         record: bool,
         hook: &mut dyn FnMut(Hook<'_, C>),
         observe: &mut dyn FnMut(&StepRecord, &C),
     ) -> SimResult {
+        let run = self.run_until(record, hook, &mut |r, c| {
+            observe(r, c);
+            true
+        });
+        run.unwrap_or_else(|partial| partial)
+    }
+
+    /// [`run`](Self::run) while `observe` returns `true`: `Ok` with the
+    /// whole run, or `Err` with the outcome so far when `observe` returned
+    /// `false` before the end (a front-end's interrupt).
+    pub fn run_until(
+        mut self,
+        record: bool,
+        hook: &mut dyn FnMut(Hook<'_, C>),
+        observe: &mut dyn FnMut(&StepRecord, &C) -> bool,
+    ) -> Result<SimResult, SimResult> {
         let mut records = Vec::with_capacity(if record { self.steps + 1 } else { 0 });
         while let Some(r) = self.step_with(hook) {
-            observe(&r, self.controller);
+            let go_on = observe(&r, self.controller);
             if record {
                 records.push(r);
             }
+            if !go_on && !self.finished {
+                return Err(self.finish(records));
+            }
         }
-        self.finish(records)
+        Ok(self.finish(records))
     }
 
     /// The outcome so far, with `records`.

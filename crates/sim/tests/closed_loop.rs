@@ -391,3 +391,60 @@ fn a_non_finite_cost_is_a_diverged_run() {
         }
     }
 }
+
+/// `simulate_until` stops at the first step whose `observe` says no, with
+/// the outcome so far; to the end it is `simulate_observed` bit for bit.
+#[test]
+fn simulate_until_stops_where_observe_says_and_otherwise_equals_a_whole_run() {
+    use dualctl_sim::{simulate_observed, simulate_until};
+    let settings = ControllerSettings::default();
+    let robot = loaded_robot(6.0, 0.2, Friction::new(0.3, 0.2).unwrap()).unwrap();
+    let traj = Trajectory::builtin(TrajectoryKind::Demanding).with_duration(2.0);
+    let cfg = SimConfig::default();
+    let run = |stop_at: Option<usize>| {
+        let mut c = AnyController::<5, 27>::build(
+            ControllerKind::UtDua,
+            &settings,
+            &robot,
+            settings.prior_draw::<27>(0),
+        )
+        .unwrap();
+        let mut n = 0usize;
+        simulate_until(
+            &robot,
+            &mut c,
+            &traj,
+            &cfg,
+            &[],
+            &mut |_, _| {},
+            &mut |_, _| {
+                n += 1;
+                stop_at != Some(n)
+            },
+        )
+        .unwrap()
+    };
+    let stopped = run(Some(10)).unwrap_err();
+    assert_eq!(stopped.steps, 10);
+    let whole = run(None).unwrap();
+    let mut c = AnyController::<5, 27>::build(
+        ControllerKind::UtDua,
+        &settings,
+        &robot,
+        settings.prior_draw::<27>(0),
+    )
+    .unwrap();
+    let observed = simulate_observed(
+        &robot,
+        &mut c,
+        &traj,
+        &cfg,
+        &[],
+        &mut |_, _| {},
+        &mut |_, _| {},
+    )
+    .unwrap();
+    assert_eq!(whole.cost.to_bits(), observed.cost.to_bits());
+    assert_eq!(whole.steps, observed.steps);
+    assert!(stopped.steps < whole.steps);
+}

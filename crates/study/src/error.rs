@@ -153,6 +153,10 @@ pub enum StudyError {
     /// named is missing, duplicated or of another study.
     #[error("merge: {0}")]
     Merge(String),
+    /// A run stopped before its end by its front-end (Python's Ctrl-C):
+    /// nothing was written.
+    #[error("interrupted (nothing was written)")]
+    Interrupted,
 }
 
 fn refusal_text(kind: &Refusal) -> String {

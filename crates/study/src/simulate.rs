@@ -6,7 +6,7 @@ use crate::error::Result;
 use crate::figures::{errors_figure, trajectory_figure};
 use crate::write::{write_json, write_timeseries, RobotJson, TimeseriesFile};
 use dualctl_core::Robot;
-use dualctl_sim::run::simulate_observed;
+use dualctl_sim::run::simulate_until;
 use dualctl_sim::{
     simulate_with, with_neurons, AnyController, ControllerKind, Fault, SimResult, StepRecord,
 };
@@ -90,6 +90,7 @@ pub fn run_into(
             }
             last = Some(*r);
             k += 1;
+            true
         },
     )?;
     if let Some(l) = last {
@@ -110,13 +111,16 @@ pub fn run_into(
 /// the target is as it was). Memory does not grow with the number of
 /// steps. The result's `records` are empty; its cost, maxima and step
 /// count are the whole run's. This is `dualctl simulate`'s writer (through
-/// [`run_into`]) and Python's `simulate(out=...)`.
+/// [`run_into`]) and Python's `simulate(out=...)`. `observe` returning
+/// `false` stops the run before its end (an interrupt):
+/// [`StudyError::Interrupted`](crate::error::StudyError::Interrupted), and
+/// no file is left.
 pub fn run_streamed(
     plan: &Plan,
     kind: ControllerKind,
     faults: &[Fault],
     timeseries: Option<&Path>,
-    observe: &mut dyn FnMut(&StepRecord),
+    observe: &mut dyn FnMut(&StepRecord) -> bool,
 ) -> Result<SimResult> {
     with_neurons!(
         plan.settings.neurons,
@@ -129,7 +133,7 @@ fn stream_l<const L: usize, const N: usize>(
     kind: ControllerKind,
     faults: &[Fault],
     timeseries: Option<&Path>,
-    observe: &mut dyn FnMut(&StepRecord),
+    observe: &mut dyn FnMut(&StepRecord) -> bool,
 ) -> Result<SimResult> {
     let z0 = plan.settings.prior_draw::<N>(plan.sim.seed);
     let mut controller = AnyController::<L, N>::build(kind, &plan.settings, &plan.robot, z0)?;
@@ -137,7 +141,7 @@ fn stream_l<const L: usize, const N: usize>(
     cfg.record = false;
     let mut file = timeseries.map(TimeseriesFile::create).transpose()?;
     let mut failed = None;
-    let result = simulate_observed(
+    let result = simulate_until(
         &plan.robot,
         &mut controller,
         &plan.trajectory,
@@ -152,13 +156,18 @@ fn stream_l<const L: usize, const N: usize>(
                     failed = Some(e);
                 }
             }
-            observe(r);
+            observe(r)
         },
     )?;
     if let Some(e) = failed {
         // The temporary file is removed when `file` drops.
         return Err(e);
     }
+    let Ok(result) = result else {
+        // Stopped before the end: the temporary file is removed when
+        // `file` drops.
+        return Err(crate::error::StudyError::Interrupted);
+    };
     if let Some(f) = file {
         f.commit()?;
     }
