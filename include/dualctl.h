@@ -368,8 +368,8 @@ typedef struct dualctl_config {
     double blind_stop;
     /**
      * `controller.change_threshold`: threshold (nats) of the
-     * gradual-change detector's CUSUM on the NIS (robust safety; `inf`:
-     * off).
+     * gradual-change detector's CUSUM on the acceleration scale (robust
+     * safety; `inf`: off).
      */
     double change_threshold;
 } dualctl_config;

@@ -5,6 +5,7 @@
 //! HCE, cautious or dual. The six adaptive controllers of the paper are
 //! therefore six values of one type.
 
+use crate::change::ChangeDetector;
 use crate::computed_torque::measurement_ok;
 use crate::controller::{
     DynamicController, DynamicInput, StepDiagnostics, TrackingController, UpdateStatus,
@@ -76,8 +77,8 @@ pub struct AdaptiveDynamics<E, const N: usize> {
     pending: Option<Pending>,
     /// Updates left with the gate open after a confirmed plant change.
     open_for: u32,
-    /// The gradual-change detector's CUSUM `g` (nats).
-    change_cusum: f64,
+    /// The gradual-change detector.
+    change: ChangeDetector,
 }
 
 impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
@@ -100,7 +101,7 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
             resets: 0,
             pending: None,
             open_for: 0,
-            change_cusum: 0.0,
+            change: ChangeDetector::new(),
         }
     }
 
@@ -136,27 +137,6 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveDynamics<E, N> {
         self.innovation_cov = Mat2::zeros();
         self.pending = None;
         self.open_for = 0;
-        self.change_cusum = 0.0;
-    }
-
-    /// The gradual-change detector (see
-    /// [`SafetyConfig::change_threshold`]): folds the gate statistic `v` of
-    /// an armed update into the CUSUM; returns whether it alarmed (and
-    /// restarts it).
-    fn detect_change(&mut self, v: f64, gate: f64) -> bool {
-        let h = self.safety.change_threshold;
-        if !(h.is_finite() && v.is_finite() && gate.is_finite()) {
-            return false;
-        }
-        let lambda = crate::safety::CHANGE_RATIO;
-        let llr = 0.5 * v.min(gate) * (1.0 - 1.0 / lambda) - libm::log(lambda);
-        self.change_cusum = (self.change_cusum + llr).max(0.0);
-        if self.change_cusum > h {
-            self.change_cusum = 0.0;
-            true
-        } else {
-            false
-        }
     }
 
     /// How many times [`reset_estimate`](Self::reset_estimate) was called.
@@ -437,18 +417,21 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
                             };
                             self.open_for = if caught_up { 0 } else { self.open_for - 1 };
                         }
-                        if let (
-                            true,
-                            Some(v),
-                            Some(g),
-                            UpdateOutcome::Ran(_) | UpdateOutcome::Clipped(_),
-                        ) = (
-                            armed && !reopen && !open,
-                            diag.nis,
-                            self.safety.nis_gate,
-                            &outcome,
-                        ) {
-                            diag.plant_change = self.detect_change(v, g);
+                        // The gradual-change detector: on the readings and
+                        // the applied torque of a period that ran or was
+                        // clipped (not a rejected outlier), on time, with the
+                        // gate (so inert under the paper's setting).
+                        if self.safety.nis_gate.is_some()
+                            && input.timing_ok
+                            && prev.measured
+                            && matches!(outcome, UpdateOutcome::Ran(_) | UpdateOutcome::Clipped(_))
+                        {
+                            diag.plant_change = self.change.update(
+                                [prev.nu[0], prev.nu[1]],
+                                [tau_prev[0], tau_prev[1]],
+                                [y[0], y[1]],
+                                self.safety.change_threshold,
+                            );
                         }
                         match outcome {
                             UpdateOutcome::Ran(i) => {
@@ -590,7 +573,7 @@ impl<E: ParameterEstimator<N>, const N: usize> DynamicController for AdaptiveDyn
         self.innovation_cov = Mat2::zeros();
         self.pending = None;
         self.open_for = 0;
-        self.change_cusum = 0.0;
+        self.change = ChangeDetector::new();
     }
 }
 
@@ -628,52 +611,5 @@ impl<E: ParameterEstimator<N>, const N: usize> AdaptiveController<E, N> {
     pub fn reset_estimate(&mut self, z: &ParamVec<N>, p: &ParamCov<N>) {
         self.dynamic.reset_estimate(z, p);
         self.count_reset();
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::estimator::EstimatorConfig;
-    use crate::law::Mode;
-    use crate::safety::{CHI2_2_999, DEFAULT_CHANGE_THRESHOLD};
-
-    fn dynamics() -> AdaptiveDynamics<EkfPredictor<5, 27>, 27> {
-        let z0 = ParamVec::<27>::from_fn(|i, _| 0.1 * ((i as f64) * 1.7).sin());
-        let est = EkfPredictor::<5, 27>::new(EstimatorConfig::default(), z0).unwrap();
-        AdaptiveDynamics::new(est, DualLaw::paper(Mode::Dual).unwrap())
-            .with_safety(SafetyConfig::robust())
-    }
-
-    /// Fault bench (b): the gradual-change detector's CUSUM stays quiet on
-    /// a nominal χ²₂ statistic (deterministic exponential quantiles, mean
-    /// 2), never alarms on isolated outliers (one in 20: each adds at most
-    /// 3.8 nats, the 19 nominal ones take 12 off),
-    /// alarms on a sustained fourfold rise after `h / ℓ` updates, restarts
-    /// after an alarm, and is off at `+∞`.
-    #[test]
-    fn the_change_detector_alarms_on_a_sustained_rise_only() {
-        let mut d = dynamics();
-        let h = DEFAULT_CHANGE_THRESHOLD;
-        assert_eq!(d.safety.change_threshold, h);
-        let golden = 0.618_033_988_749_895_f64;
-        for k in 0..100_000 {
-            let u = (f64::from(k) * golden + 0.5 * golden).fract().max(1e-300);
-            assert!(!d.detect_change(-2.0 * libm::log(u), CHI2_2_999), "k = {k}");
-        }
-        for k in 0..10_000 {
-            let v = if k % 20 == 0 { 1e9 } else { 2.0 };
-            assert!(!d.detect_change(v, CHI2_2_999), "k = {k}");
-        }
-        let mut d = dynamics();
-        // v = 8: ℓ = ½ · 8 · ¾ − ln 4 ≈ 1.614 nats per update.
-        let llr = 0.5 * 8.0 * 0.75 - libm::log(4.0);
-        let n = (h / llr).floor() as usize + 1;
-        let alarms: Vec<usize> = (0..3 * n)
-            .filter(|_| d.detect_change(8.0, CHI2_2_999))
-            .collect();
-        assert_eq!(alarms, vec![n - 1, 2 * n - 1, 3 * n - 1]);
-        d.safety.change_threshold = f64::INFINITY;
-        assert!((0..1000).all(|_| !d.detect_change(1e9, CHI2_2_999)));
     }
 }

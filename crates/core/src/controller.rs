@@ -178,7 +178,7 @@ pub struct StepDiagnostics {
     /// dropped nor frozen, at a timestamp that was not rejected) for
     /// [`blind_stop`](TrackingController::blind_stop): the torque is zero.
     pub blind_stop: bool,
-    /// The gradual-change detector (a CUSUM on the gate's statistic, see
+    /// The gradual-change detector (a CUSUM of the acceleration scale, see
     /// [`SafetyConfig::change_threshold`](crate::SafetyConfig::change_threshold))
     /// raised an alarm at this step: the plant has likely changed (a
     /// payload, wear). A flag only: the controller acts as before.

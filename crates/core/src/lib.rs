@@ -93,6 +93,7 @@
 #![warn(clippy::std_instead_of_core, clippy::std_instead_of_alloc)]
 
 pub mod adaptive;
+pub mod change;
 pub mod computed_torque;
 pub mod controller;
 pub mod error;

@@ -21,7 +21,7 @@
 //! | timing | `dt ≤ 0` | step rejected, previous torque held | `timing_fault` |
 //! | clock jump | `resync_after` (`K`) consecutive `dt ≤ 0` rejections ([`TrackingController`](crate::TrackingController)) | re-anchored on the new clock: that sample drives the law, the next updates | `resynced`, `resyncs` |
 //! | stale torque | a torque held for `hold_timeout` (default 0.5 s), counted from the last sample at a trusted timestamp (re-anchorings do not restart it) | torque zero at once (as ros2_control's `diff_drive_controller` on `cmd_vel_timeout`) | `hold_expired` |
-//! | gradual plant change (payload, wear) | a CUSUM of the gate statistic's log-likelihood ratio against a fourfold rise exceeds `change_threshold` (see the field) | none (a flag; the clipped updates and the reopening learn the change) | `plant_change`, `plant_changes` |
+//! | gradual plant change (payload, wear) | a two-sided CUSUM of a ±20 % change of the acceleration scale, against a least-squares fit of the wheel dynamics on the readings and applied torques (not the network), exceeds `change_threshold` (see the field and [`crate::change`]) | none (a flag; the clipped updates and the reopening learn the change) | `plant_change`, `plant_changes` |
 //! | timestamp too coarse | `ulp(t) > T/8` ([`TIMESTAMP_RESOLUTION`](crate::controller::TIMESTAMP_RESOLUTION)): `t + T` may round to `t` | rejected as `dt ≤ 0`, never re-anchored on; zero after `hold_timeout` | `timing_fault` |
 //! | blind | no trusted sample (one not rejected, replaced, dropped or frozen) for `blind_stop` (opt-in, [`TrackingController::blind_stop`](crate::TrackingController::blind_stop)) | torque zero until a trusted sample | `blind_stop`, `blind_stops` |
 //! | timing | `\|dt − T\| > timing_tolerance · T` | with `timing_noise` (robust): update with the timing's uncertainty as extra measurement noise (see the field); without: update skipped (the model assumes period `T`); the law runs | `timing_fault`; without `timing_noise` [`SkippedTiming`](crate::UpdateStatus::SkippedTiming) |
@@ -130,19 +130,24 @@ pub struct SafetyConfig {
     /// `+∞`: no check (the paper's setting).
     /// Range: `max_estimate > 0`; `+∞` allowed.
     pub max_estimate: f64,
-    /// Threshold `h` (nats) of the gradual-change detector: a CUSUM
-    /// `g ← max(0, g + ℓ)` of the log-likelihood ratio
-    /// `ℓ = ½ min(v, gate) (1 − 1/λ) − ln λ` of the gate's statistic `v`
-    /// (χ²₂, exponential with mean 2 when the filter matches the plant)
-    /// against a rise of its mean by `λ =` [`CHANGE_RATIO`] (4), over the
-    /// updates that ran or were clipped once the gate is armed. `v` is
-    /// capped at the gate, as the clipped update caps the innovation, so a
-    /// single outlier adds at most `½ · 13.8 · ¾ − ln 4 ≈ 3.8` nats. When
-    /// `g > h` the step is flagged
+    /// Threshold `h` (nats) of the gradual-change detector
+    /// ([`crate::change`]): a recursive least-squares fit (window 400
+    /// updates) of the wheels' summed speed increment on the applied torque
+    /// and the wheel speeds, `y_s ≈ ŷ = θᵀφ`, and a two-sided CUSUM of the
+    /// log-likelihood ratio of its residual `e` against `e = ±ρ ŷ` (the
+    /// accelerations scaled by `1 ± ρ`, `ρ = 0.2`, as a payload put on or
+    /// taken off scales them), `ℓ = min(2, (±ρ ŷ e − ½ ρ² ŷ²) / σ²)`, `σ²`
+    /// the residual's running spread, `e` clipped at `±3σ`. It is armed
+    /// after 200 updates and folds the updates that ran or were clipped,
+    /// on time. When `g > h` the step is flagged
     /// ([`plant_change`](crate::StepDiagnostics::plant_change), counted in
     /// [`plant_changes`](FaultCounters::plant_changes)) and `g` restarts
-    /// from 0. A flag only; it needs the gate (`nis_gate`), so it is inert
-    /// under [`paper`](Self::paper). `+∞`: off.
+    /// from 0. A flag only (torques and estimates are unchanged); it runs
+    /// with the gate (`nis_gate`), so it is inert under
+    /// [`paper`](Self::paper). `+∞`: off. The default (120) is 1.5 × the
+    /// largest `g` of the 600 fault-free runs of Monte Carlo trials
+    /// 100-199 under `robust` (six adaptive controllers, the demanding
+    /// trajectory), a calibration set apart from the fault bench's seeds.
     /// Range: `change_threshold > 0`; `+∞` allowed.
     pub change_threshold: f64,
     /// A sample off its period by more than the timing tolerance
@@ -160,12 +165,9 @@ pub struct SafetyConfig {
     pub timing_noise: bool,
 }
 
-/// The rise of the gate statistic's mean the gradual-change detector tests
-/// for ([`SafetyConfig::change_threshold`]).
-pub const CHANGE_RATIO: f64 = 4.0;
-
-/// Default of [`SafetyConfig::change_threshold`] (nats).
-pub const DEFAULT_CHANGE_THRESHOLD: f64 = 40.0;
+/// Default of [`SafetyConfig::change_threshold`] (nats): 1.5 × the
+/// largest CUSUM of 600 fault-free calibration runs (see the field).
+pub const DEFAULT_CHANGE_THRESHOLD: f64 = 120.0;
 
 /// `χ²₂` quantile at 99.9 %: `−2 ln(0.001)`.
 pub const CHI2_2_999: f64 = 13.815_510_557_964_274;

@@ -293,8 +293,8 @@ pub struct dualctl_config {
     /// trusted sample (s; 0 = off).
     pub blind_stop: f64,
     /// `controller.change_threshold`: threshold (nats) of the
-    /// gradual-change detector's CUSUM on the NIS (robust safety; `inf`:
-    /// off).
+    /// gradual-change detector's CUSUM on the acceleration scale (robust
+    /// safety; `inf`: off).
     pub change_threshold: f64,
 }
 

@@ -622,3 +622,33 @@ fn a_reset_after_a_plant_change_relearns_ungated() {
     }
     assert!(diverged.len() <= 1, "diverged: {diverged:?}");
 }
+
+/// Issue 25, fault bench (b): the gradual-change detector (a CUSUM of the
+/// acceleration scale on a least-squares fit of the wheel dynamics)
+/// flags a 100 kg payload put on at 25 s, after the onset, and never
+/// flags the same robot, noise and `ẑ₀` without it. Before, the detector
+/// (a CUSUM on the gate's NIS) flagged none of the fault bench's payload
+/// runs: the network absorbs a payload within a few samples.
+#[test]
+fn the_change_detector_flags_a_payload_and_not_a_fault_free_run() {
+    for kind in [ControllerKind::EkfDua, ControllerKind::UtCau] {
+        for seed in [0u64, 7] {
+            let alarms = |r: &SimResult| -> Vec<f64> {
+                r.records
+                    .iter()
+                    .filter(|x| x.diagnostics.plant_change)
+                    .map(|x| x.t)
+                    .collect()
+            };
+            let clean = bench_run(kind, seed, &[]);
+            assert!(!clean.diverged);
+            assert_eq!(alarms(&clean), Vec::<f64>::new(), "{kind:?} seed {seed}");
+            let loaded = bench_run(kind, seed, &["payload@25,mass=100".to_string()]);
+            let a = alarms(&loaded);
+            assert!(
+                a.first().is_some_and(|&t| t >= 25.0),
+                "{kind:?} seed {seed}: alarms {a:?}"
+            );
+        }
+    }
+}
