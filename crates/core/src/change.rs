@@ -35,6 +35,19 @@
 //! move by about one noise σ while the residual of the fit above moves by
 //! ten).
 //!
+//! Why this signal (measured on the fault bench's 20 seeds × the six
+//! adaptive controllers, robust, before it was chosen): a CUSUM on the
+//! gate's NIS flagged 0 of 240 payload runs at a threshold with no false
+//! alarm; a regression of the innovations on `τ` reached 155 on the
+//! fault-free row and detected nothing at a false-alarm-free threshold; a
+//! residual against the nominal model's torque coefficient detected at
+//! most 3 of 20 runs at +100 kg; the fit above on both wheel coordinates
+//! doubled the fault-free tail (the turning coordinate's model error); a
+//! short-window normalisation of the residual lost the +100 kg detection.
+//! The threshold's rule is in
+//! [`SafetyConfig::change_threshold`](crate::SafetyConfig::change_threshold)
+//! (1.5 × the largest value of 600 held-out fault-free runs).
+//!
 //! Fixed-size, allocation-free; any non-finite input is skipped, and a
 //! non-finite fit restarts the detector.
 
