@@ -21,7 +21,7 @@ fn stderr(o: &Output) -> String {
 }
 
 /// Short Monte Carlo settings (the line trajectory for 0.05 s).
-const MC: [&str; 7] = [
+pub(crate) const MC: [&str; 7] = [
     "montecarlo",
     "--trajectory",
     "line",
@@ -31,7 +31,8 @@ const MC: [&str; 7] = [
     "1",
 ];
 
-fn mc(dir: &Path, trials: u64, extra: &[&str]) -> Output {
+/// `montecarlo` with [`MC`], `trials` trials into `dir` (also used by `io::`).
+pub(crate) fn mc(dir: &Path, trials: u64, extra: &[&str]) -> Output {
     bin()
         .args(MC)
         .args(["--trials", &trials.to_string(), "--out"])

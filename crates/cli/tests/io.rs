@@ -35,26 +35,7 @@ fn is_progress(line: &str) -> bool {
     line.ends_with(" s") && line.contains(" %), ")
 }
 
-/// Short Monte Carlo settings (the line trajectory for 0.05 s).
-const MC: [&str; 7] = [
-    "montecarlo",
-    "--trajectory",
-    "line",
-    "--duration",
-    "0.05",
-    "--threads",
-    "1",
-];
-
-fn mc(dir: &Path, trials: u64, extra: &[&str]) -> Output {
-    bin()
-        .args(MC)
-        .args(["--trials", &trials.to_string(), "--out"])
-        .arg(dir)
-        .args(extra)
-        .output()
-        .unwrap()
-}
+use crate::data_reliability::{mc, MC};
 
 /// A user's files under `points/` of a study folder: beside dualctl's
 /// (`points/000/`), in a folder of their own and deeper.
