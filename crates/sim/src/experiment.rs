@@ -48,8 +48,9 @@
 use crate::controllers::{AnyController, ControllerKind, ControllerSettings};
 use crate::faults::{Fault, FaultKind};
 use crate::realistic::{RealisticConfig, RealisticPlant};
+use crate::record::{SimResult, StepRecord};
 use crate::rng::{stream, Stream};
-use crate::run::{SimResult, StepRecord};
+pub use crate::session::AppliedTorqueReport;
 use crate::session::{Hook, RealisticLoop, Session};
 use crate::trajectory::{DemandingParams, Trajectory};
 use dualctl_core::math::{ParamCov, ParamVec, Pose};
@@ -63,27 +64,6 @@ pub const L: usize = 5;
 pub const N: usize = 27;
 /// The controller type of the experiments.
 pub type ExperimentController = AnyController<L, N>;
-
-crate::named_enum! {
-    /// What the controller is told about the torque applied over the last period
-    /// (`StepInput::applied_torque`).
-    #[derive(Default)]
-    pub enum AppliedTorqueReport ("applied-torque report") {
-        /// The mean torque actually delivered at the wheels over the period,
-        /// `(1/T) ∫ τ_a dt` (default). The estimator's model (13)/(6),
-        /// `ν_k − ν_{k−1} = f + G τ_{k−1}`, integrates the torque over the
-        /// period, so the mean delivered torque — saturation, back-EMF limit and
-        /// inner-loop lag included — is the value that makes it right; Neurobot
-        /// measures the motor currents at 10 kHz, so it is observable.
-        #[default]
-        MeanDelivered = "mean",
-        /// The saturated command fed to the inner loop (period mean), i.e. the
-        /// lag is ignored.
-        SaturatedCommand = "command",
-        /// Nothing: the controller assumes its own request was applied.
-        Omitted = "none",
-    }
-}
 
 /// Settings of one closed-loop run on the realistic plant.
 #[derive(Debug, Clone, PartialEq)]

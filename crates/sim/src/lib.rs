@@ -26,6 +26,7 @@ pub mod names;
 pub mod overhead;
 pub mod plant;
 pub mod realistic;
+pub mod record;
 pub mod rng;
 pub mod run;
 pub mod session;

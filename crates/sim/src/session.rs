@@ -27,17 +27,38 @@
 //! `+∞` for a run that diverged (its partial sum is kept apart): a run's
 //! cost is never NaN, and `+∞` only for a diverged run.
 
-use crate::experiment::AppliedTorqueReport;
 use crate::faults::{apply_to_robot, Fault, FaultInjector, FaultKind};
 use crate::plant::{Integrator, PlantState};
 use crate::realistic::{RealisticPlant, RealisticState};
+pub use crate::record::{step_count, MAX_STEPS};
+use crate::record::{NoiseMode, SimResult, StepRecord};
 use crate::rng::{stream, Stream};
-use crate::run::{NoiseMode, SimResult, StepRecord};
 use dualctl_core::math::{wrap_angle, Pose, Wheels};
 use dualctl_core::tracking::{pose_error, tracking_error};
 use dualctl_core::{ConfigError, Controller, Measurement, ReferenceTrajectory, Robot, StepInput};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
+
+crate::named_enum! {
+    /// What the controller is told about the torque applied over the last period
+    /// (`StepInput::applied_torque`).
+    #[derive(Default)]
+    pub enum AppliedTorqueReport ("applied-torque report") {
+        /// The mean torque actually delivered at the wheels over the period,
+        /// `(1/T) ∫ τ_a dt` (default). The estimator's model (13)/(6),
+        /// `ν_k − ν_{k−1} = f + G τ_{k−1}`, integrates the torque over the
+        /// period, so the mean delivered torque — saturation, back-EMF limit and
+        /// inner-loop lag included — is the value that makes it right; Neurobot
+        /// measures the motor currents at 10 kHz, so it is observable.
+        #[default]
+        MeanDelivered = "mean",
+        /// The saturated command fed to the inner loop (period mean), i.e. the
+        /// lag is ignored.
+        SaturatedCommand = "command",
+        /// Nothing: the controller assumes its own request was applied.
+        Omitted = "none",
+    }
+}
 
 /// What the plant did with the torque over one period.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -347,32 +368,6 @@ pub struct Session<'a, P: Plant, C: Controller + ?Sized> {
     finished: bool,
 }
 
-/// The most control steps a run may have: `10⁷` (at `T = 5 ms`, 13.9 hours;
-/// a 10⁷-step `timeseries.csv` is about 2.5 GB).
-pub const MAX_STEPS: usize = 10_000_000;
-
-/// The number of control steps `k_end = round(duration / T)` of a run, or
-/// an error naming the bad setting (a zero or non-finite period would make
-/// it unbounded; more than [`MAX_STEPS`] steps are refused, key `duration`).
-pub fn step_count(period: f64, duration: f64) -> Result<usize, ConfigError> {
-    if !(period > 0.0 && period.is_finite()) {
-        return Err(ConfigError::keyed("period", "T", period, "> 0 s"));
-    }
-    if !(duration >= 0.0 && duration.is_finite()) {
-        return Err(ConfigError::keyed("duration", "t_end", duration, ">= 0 s"));
-    }
-    let steps = (duration / period).round();
-    if steps > MAX_STEPS as f64 {
-        return Err(ConfigError::keyed(
-            "duration",
-            "t_end",
-            duration,
-            "at most 1e7 control periods",
-        ));
-    }
-    Ok(steps as usize)
-}
-
 impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
     /// A run of `controller` on `plant` along `reference` for `duration`
     /// seconds at period `period`, the robot at rest at
@@ -424,8 +419,8 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
     /// The same run starting with the wheel speeds of `initial` (at rest,
     /// or the reference's at `t = 0`). Only before the first step.
     #[must_use]
-    pub fn with_initial_speed(mut self, initial: crate::run::InitialSpeed) -> Self {
-        if self.k == 0 && initial == crate::run::InitialSpeed::Reference {
+    pub fn with_initial_speed(mut self, initial: crate::record::InitialSpeed) -> Self {
+        if self.k == 0 && initial == crate::record::InitialSpeed::Reference {
             let r0 = self.reference.sample(0.0);
             let nu = self.plant.robot().params.wheel_speeds(r0.v, r0.omega);
             let pose = P::kinematic_state(&self.state).pose;

@@ -516,13 +516,13 @@ pub struct SampledReference<'a> {
 impl<'a> SampledReference<'a> {
     /// `reference` sampled for a run of `duration` seconds at period
     /// `period` (`k_end = round(duration / T)`); a bad period or duration
-    /// is the error of [`step_count`](crate::session::step_count).
+    /// is the error of [`step_count`](crate::record::step_count).
     pub fn new(
         reference: &'a dyn ReferenceTrajectory,
         period: f64,
         duration: f64,
     ) -> Result<Self, dualctl_core::ConfigError> {
-        let steps = crate::session::step_count(period, duration)?;
+        let steps = crate::record::step_count(period, duration)?;
         let samples = (0..=steps)
             .map(|k| {
                 let t = k as f64 * period;
