@@ -2,7 +2,7 @@
 //! synthetic study of `MERGE_TRIALS` trials (default 10⁶, eight rows each:
 //! lognormal costs, random robots) written as `MERGE_SHARDS` (default 4)
 //! finished shards, then timed: the checks and parsing
-//! (`shard::check`), the statistics alone (`analysis::analyse`), and the
+//! (`merge::check`), the statistics alone (`analysis::analyse`), and the
 //! whole write (costs.csv, summary.csv, stats.json, figures, report.md).
 //!
 //! ```sh
@@ -103,7 +103,7 @@ fn main() {
         started.elapsed().as_secs_f64()
     );
     let t = Instant::now();
-    let merged = dualctl_study::shard::check(&dirs).expect("check");
+    let merged = dualctl_study::merge::check(&dirs).expect("check");
     println!(
         "merge: read + check {} rows: {:.2} s",
         merged.rows.len(),

@@ -48,7 +48,7 @@ pub fn run(a: &MergeArgs) -> Result<(), CliError> {
         )?;
         return Ok(());
     }
-    let merged = dualctl_study::shard::check(&a.dirs)?;
+    let merged = dualctl_study::merge::check(&a.dirs)?;
     let dir = prepare_out(Some(&a.out), "montecarlo", mode)?;
     let out = merged.write(&dir)?;
     out!("{}", out.analysis.table_text())?;

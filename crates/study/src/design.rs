@@ -863,7 +863,7 @@ pub fn is_study(dir: &Path) -> bool {
 
 /// The shards of one study (folders written by [`run_shard`]), checked
 /// (one `study.json`; at every point one Monte Carlo study, every trial
-/// exactly once, see [`crate::shard::check`]) before anything is written,
+/// exactly once, see [`crate::merge::check`]) before anything is written,
 /// then merged into the folder `prepare()` returns (called once every
 /// check has passed, e.g. [`crate::write::prepare_out`]): the same files as
 /// [`run`] writes, byte for byte but `timing.json`.
@@ -919,7 +919,7 @@ pub fn merge_checked(
             .iter()
             .map(|d| d.join("points").join(format!("{i:03}")))
             .collect();
-        merged.push(crate::shard::check(&pdirs)?);
+        merged.push(crate::merge::check(&pdirs)?);
     }
     let out_dir = prepare()?;
     let out = out_dir.as_path();

@@ -39,6 +39,7 @@ pub mod experiment;
 pub mod faultbench;
 pub mod figures;
 pub mod journal;
+pub mod merge;
 pub mod montecarlo;
 pub mod mujoco;
 pub mod read;

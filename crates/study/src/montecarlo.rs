@@ -431,7 +431,7 @@ pub fn run(
 
 /// Runs (or resumes) shard `shard` of the Monte Carlo study of `plan` into
 /// `dir`: its trials' `costs.csv` and `shard.json`, for
-/// [`crate::shard::check`] and [`crate::shard::Merged::write`]. `progress(done, total)` counts the shard's
+/// [`crate::merge::check`] and [`crate::merge::Merged::write`]. `progress(done, total)` counts the shard's
 /// trials.
 pub fn run_shard(
     plan: &Plan,
