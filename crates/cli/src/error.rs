@@ -55,10 +55,11 @@ impl From<StudyError> for CliError {
                     Refusal::NoSpace {
                         file,
                         needed,
+                        margin,
                         available,
                     } => format!(
                         "--out '{d}': {}",
-                        dualctl_study::error::no_space_text(&file, needed, available)
+                        dualctl_study::error::no_space_text(&file, needed, margin, available)
                     ),
                     Refusal::InUse(pid) => format!(
                         "{d} is in use by pid {} (another dualctl writes there; nothing was changed)",

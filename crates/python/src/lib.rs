@@ -531,7 +531,7 @@ impl Scenario {
     /// `[mujoco] timestep`s, and no faults (the MuJoCo loop injects none);
     /// ConfigError otherwise (the CLI does not need it).
     fn check_mujoco_period(&self) -> PyResult<()> {
-        dualctl_study::mujoco::check_no_faults(&self.inner).map_err(from_config)?;
+        dualctl_study::mujoco_setup::check_no_faults(&self.inner).map_err(from_config)?;
         self.inner
             .mujoco
             .check_period(self.inner.controller.period)
@@ -587,7 +587,7 @@ impl Scenario {
 }
 
 /// The dict of `Scenario.experiment_setup` (issue 16): the keys of
-/// `dualctl_study::mujoco::MujocoExperiment`, with `scenario` a Scenario,
+/// `dualctl_study::mujoco_setup::MujocoExperiment`, with `scenario` a Scenario,
 /// `controllers` kind names, `true_robot` a Robot and `reset_estimate` a
 /// numpy array (or None).
 fn mujoco_experiment_dict<'py>(
@@ -604,7 +604,7 @@ fn mujoco_experiment_dict<'py>(
         ));
     }
     let e = guard(|| {
-        dualctl_study::mujoco::experiment_setup(sc, w, seed.unwrap_or(sc.simulation.seed))
+        dualctl_study::mujoco_setup::experiment_setup(sc, w, seed.unwrap_or(sc.simulation.seed))
             .map_err(from_study)
     })?;
     let d = PyDict::new(py);

@@ -23,6 +23,7 @@
 //! does for its overrides; [`Scenario::build`] turns a valid scenario into a
 //! ready-to-run [`Plan`].
 
+pub use crate::error::{show_number, ConfigError};
 use dualctl_core::math::{Pose, Vec2};
 use dualctl_core::{
     ComputedTorque, DualLaw, EstimatorConfig, Friction, KinematicGains, Mode, Robot, RobotParams,
@@ -396,32 +397,6 @@ fn value_on_line(text: &str, offset: usize) -> Option<String> {
     let (_, v) = line.split_once('=')?;
     let v = v.trim();
     (!v.is_empty() && v.len() <= 80).then(|| v.to_string())
-}
-
-/// A rejected setting: its key path (`section.key`), its value as written
-/// and the allowed range.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{key} = {value}: must be {allowed}")]
-pub struct ConfigError {
-    /// The key path, `section.key` (e.g. `controller.k_d`).
-    pub key: String,
-    /// The rejected value, as written.
-    pub value: String,
-    /// The allowed range.
-    pub allowed: String,
-}
-
-impl ConfigError {
-    /// A core configuration error, keyed below `section` (the core names the
-    /// field: `q1[0]` in `controller` is `controller.q1[0]`).
-    #[must_use]
-    pub fn from_core(section: &str, e: dualctl_core::ConfigError) -> Self {
-        Self {
-            key: format!("{section}.{}", e.key),
-            value: show_number(e.value),
-            allowed: e.allowed.to_string(),
-        }
-    }
 }
 
 /// The simulated robot (Table I, SI units) and its load.
@@ -958,18 +933,6 @@ pub struct Plan {
     pub ranges: TrialRanges,
     /// The injected faults.
     pub faults: Vec<Fault>,
-}
-
-/// A rejected value as an error shows it: numbers beyond `[1e-4, 1e6)` in
-/// magnitude in exponent form (`1e300`, not three hundred digits), others
-/// as written (`0.05`, `40`).
-#[must_use]
-pub fn show_number(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-4..1e6).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        v.to_string()
-    }
 }
 
 /// How a rejected value is shown: [`show_number`] for floats, as written

@@ -37,6 +37,9 @@ pub enum Refusal {
         file: String,
         /// Its predicted size (bytes).
         needed: u64,
+        /// The space kept free beside a run's files (bytes,
+        /// [`crate::space::SPACE_MARGIN`]).
+        margin: u64,
         /// The free space (bytes).
         available: u64,
     },
@@ -87,7 +90,7 @@ pub enum Refusal {
 pub enum StudyError {
     /// A setting is out of range (the key path names it).
     #[error(transparent)]
-    Config(#[from] crate::config::ConfigError),
+    Config(#[from] ConfigError),
     /// A scenario file is not valid TOML or has an unknown key.
     #[error("{}:{line}:{column}: {message}", path.display())]
     Parse {
@@ -174,8 +177,9 @@ fn refusal_text(kind: &Refusal) -> String {
         Refusal::NoSpace {
             file,
             needed,
+            margin,
             available,
-        } => no_space_text(file, *needed, *available),
+        } => no_space_text(file, *needed, *margin, *available),
         Refusal::InUse(pid) => format!("is in use by pid {}", pid_text(*pid)),
         Refusal::NotOurs(p) => format!(
             "'{}' was not written by dualctl (it is not in the folder's manifest); it is left as it is and nothing is overwritten",
@@ -210,11 +214,11 @@ fn too_large_text(size: Option<u64>, cap: u64, what: &str) -> String {
 
 /// The words of [`Refusal::NoSpace`] (also the CLI's).
 #[must_use]
-pub fn no_space_text(file: &str, needed: u64, available: u64) -> String {
+pub fn no_space_text(file: &str, needed: u64, margin: u64, available: u64) -> String {
     format!(
         "{file} would take about {}, and {} is kept free beside a run's files, but only {} are free there (nothing was written; shorten the run or lengthen the period)",
         bytes_text(needed),
-        bytes_text(crate::space::SPACE_MARGIN),
+        bytes_text(margin),
         bytes_text(available)
     )
 }
@@ -261,35 +265,17 @@ impl StudyError {
                 | Self::NotUtf8 { .. }
         )
     }
-
-    /// A read error on `path`: [`StudyError::TooLarge`] for a
-    /// [`crate::read`] reader past its cap, else [`StudyError::Io`].
-    #[must_use]
-    pub fn from_read(path: &std::path::Path, e: std::io::Error) -> Self {
-        match crate::read::as_too_large(&e) {
-            Some((cap, what)) => Self::TooLarge {
-                path: path.to_path_buf(),
-                size: None,
-                cap,
-                what,
-            },
-            None => Self::Io {
-                path: path.to_path_buf(),
-                source: e,
-            },
-        }
-    }
 }
 
 /// A core error met while building from settings the schema has already
 /// checked (e.g. a controller of a validated plan): its key is the core's
 /// field name, with no section guessed for it. Where the section is known,
-/// [`ConfigError::from_core`](crate::config::ConfigError::from_core) names it.
+/// [`ConfigError::from_core`](ConfigError::from_core) names it.
 impl From<dualctl_core::ConfigError> for StudyError {
     fn from(e: dualctl_core::ConfigError) -> Self {
-        Self::Config(crate::config::ConfigError {
+        Self::Config(ConfigError {
             key: e.key.to_string(),
-            value: crate::config::show_number(e.value),
+            value: show_number(e.value),
             allowed: e.allowed.to_string(),
         })
     }
@@ -297,3 +283,41 @@ impl From<dualctl_core::ConfigError> for StudyError {
 
 /// The result type of the study layer.
 pub type Result<T, E = StudyError> = std::result::Result<T, E>;
+
+/// A rejected setting: its key path (`section.key`), its value as written
+/// and the allowed range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{key} = {value}: must be {allowed}")]
+pub struct ConfigError {
+    /// The key path, `section.key` (e.g. `controller.k_d`).
+    pub key: String,
+    /// The rejected value, as written.
+    pub value: String,
+    /// The allowed range.
+    pub allowed: String,
+}
+
+impl ConfigError {
+    /// A core configuration error, keyed below `section` (the core names the
+    /// field: `q1[0]` in `controller` is `controller.q1[0]`).
+    #[must_use]
+    pub fn from_core(section: &str, e: dualctl_core::ConfigError) -> Self {
+        Self {
+            key: format!("{section}.{}", e.key),
+            value: show_number(e.value),
+            allowed: e.allowed.to_string(),
+        }
+    }
+}
+
+/// A rejected value as an error shows it: numbers beyond `[1e-4, 1e6)` in
+/// magnitude in exponent form (`1e300`, not three hundred digits), others
+/// as written (`0.05`, `40`).
+#[must_use]
+pub fn show_number(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}

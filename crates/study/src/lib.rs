@@ -42,6 +42,7 @@ pub mod journal;
 pub mod merge;
 pub mod montecarlo;
 pub mod mujoco;
+pub mod mujoco_setup;
 pub mod read;
 pub mod reproduce;
 pub mod shard;

@@ -166,6 +166,26 @@ impl std::io::BufRead for CappedReader {
     }
 }
 
+impl StudyError {
+    /// A read error on `path`: [`StudyError::TooLarge`] for a
+    /// [`CappedReader`] past its cap, else [`StudyError::Io`].
+    #[must_use]
+    pub fn from_read(path: &Path, e: std::io::Error) -> Self {
+        match as_too_large(&e) {
+            Some((cap, what)) => Self::TooLarge {
+                path: path.to_path_buf(),
+                size: None,
+                cap,
+                what,
+            },
+            None => Self::Io {
+                path: path.to_path_buf(),
+                source: e,
+            },
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

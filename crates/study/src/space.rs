@@ -124,6 +124,7 @@ fn check_space_in(dir: &Path, file: &str, needed: u64, space: Option<Space>) -> 
         Some(s) if needed.saturating_add(SPACE_MARGIN) > s.available => refuse(Refusal::NoSpace {
             file: file.to_string(),
             needed,
+            margin: SPACE_MARGIN,
             available: s.available,
         }),
         _ => Ok(()),
