@@ -64,10 +64,15 @@ fn interrupt(dir: &Path, keep: u64) {
         text.push('\n');
     }
     text.push_str("9999,EKF-HCE,0.1");
+    leave_journal(dir, &text);
+}
+
+/// Turns the finished run in `dir` back into a killed one whose journal is
+/// `text`: `costs.csv` removed, `costs.partial.csv` written and listed in
+/// the manifest, as a killed run leaves it (also used by `io::`).
+pub(crate) fn leave_journal(dir: &Path, text: &str) {
     fs::write(dir.join("costs.partial.csv"), text).unwrap();
     fs::remove_file(dir.join("costs.csv")).unwrap();
-    // The journal is dualctl's: listed in the manifest, as a killed run
-    // leaves it.
     let mpath = dir.join(".dualctl-manifest.json");
     let mut m: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(&mpath).unwrap()).unwrap();

@@ -35,7 +35,7 @@ fn is_progress(line: &str) -> bool {
     line.ends_with(" s") && line.contains(" %), ")
 }
 
-use crate::data_reliability::{mc, MC};
+use crate::data_reliability::{leave_journal, mc, MC};
 
 /// A user's files under `points/` of a study folder: beside dualctl's
 /// (`points/000/`), in a folder of their own and deeper.
@@ -326,16 +326,7 @@ fn a_torn_journal_line_is_warned_about_and_its_trial_rerun() {
     }
     let torn = journal_line(&rows[16], id);
     text.push_str(&torn[..torn.len() / 2]);
-    fs::write(dir.join("costs.partial.csv"), text).unwrap();
-    fs::remove_file(dir.join("costs.csv")).unwrap();
-    let mpath = dir.join(".dualctl-manifest.json");
-    let mut m: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(&mpath).unwrap()).unwrap();
-    m["files"]
-        .as_array_mut()
-        .unwrap()
-        .push("costs.partial.csv".into());
-    fs::write(&mpath, serde_json::to_string(&m).unwrap()).unwrap();
+    leave_journal(&dir, &text);
     let o = mc(&dir, 4, &["--resume"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let msg = stderr(&o);
@@ -387,17 +378,8 @@ fn damaged_files_are_named_damaged_with_file_and_line() {
         text.push_str(&journal_line(r, 7));
         text.push('\n');
     }
-    fs::write(dir.join("costs.partial.csv"), text).unwrap();
-    fs::remove_file(dir.join("costs.csv")).unwrap();
+    leave_journal(&dir, &text);
     fs::write(dir.join("montecarlo.json"), "{\"trials\": ").unwrap();
-    let mpath = dir.join(".dualctl-manifest.json");
-    let mut m: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(&mpath).unwrap()).unwrap();
-    m["files"]
-        .as_array_mut()
-        .unwrap()
-        .push("costs.partial.csv".into());
-    fs::write(&mpath, serde_json::to_string(&m).unwrap()).unwrap();
     let msg = one_line_error(&mc(&dir, 2, &["--resume"]), 2);
     assert!(
         msg.contains("montecarlo.json") && msg.contains("damaged"),
