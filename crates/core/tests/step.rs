@@ -327,15 +327,15 @@ mod hostile {
     use dualctl_core::math::ParamCov;
     use dualctl_core::SafetyConfig;
 
-    const T: f64 = 0.05;
+    pub(super) const T: f64 = 0.05;
 
-    fn robust_ut() -> UtController<5, 27> {
+    pub(super) fn robust_ut() -> UtController<5, 27> {
         let mut c = ut(Mode::Dual, UkfParams::SIMULATION);
         c.dynamic.safety = SafetyConfig::robust();
         c.with_period(T).unwrap()
     }
 
-    fn nu(k: usize) -> Wheels {
+    pub(super) fn nu(k: usize) -> Wheels {
         Wheels::new(8.0 + 0.01 * (k as f64).sin(), 8.0 - 0.01 * (k as f64).cos())
     }
 
@@ -545,20 +545,8 @@ mod hostile {
 
 /// Issue 25: the clock, the hold timeout, the blind stop, late samples.
 mod issue25 {
+    use super::hostile::{nu, robust_ut, T};
     use super::*;
-    use dualctl_core::SafetyConfig;
-
-    const T: f64 = 0.05;
-
-    fn robust_ut() -> UtController<5, 27> {
-        let mut c = ut(Mode::Dual, UkfParams::SIMULATION);
-        c.dynamic.safety = SafetyConfig::robust();
-        c.with_period(T).unwrap()
-    }
-
-    fn nu(k: usize) -> Wheels {
-        Wheels::new(8.0 + 0.01 * (k as f64).sin(), 8.0 - 0.01 * (k as f64).cos())
-    }
 
     fn warm(c: &mut UtController<5, 27>) -> Wheels {
         let mut last = Wheels::zeros();
