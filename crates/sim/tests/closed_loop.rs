@@ -401,14 +401,17 @@ fn simulate_until_stops_where_observe_says_and_otherwise_equals_a_whole_run() {
     let robot = loaded_robot(6.0, 0.2, Friction::new(0.3, 0.2).unwrap()).unwrap();
     let traj = Trajectory::builtin(TrajectoryKind::Demanding).with_duration(2.0);
     let cfg = SimConfig::default();
-    let run = |stop_at: Option<usize>| {
-        let mut c = AnyController::<5, 27>::build(
+    let controller = || {
+        AnyController::<5, 27>::build(
             ControllerKind::UtDua,
             &settings,
             &robot,
             settings.prior_draw::<27>(0),
         )
-        .unwrap();
+        .unwrap()
+    };
+    let run = |stop_at: Option<usize>| {
+        let mut c = controller();
         let mut n = 0usize;
         simulate_until(
             &robot,
@@ -427,13 +430,7 @@ fn simulate_until_stops_where_observe_says_and_otherwise_equals_a_whole_run() {
     let stopped = run(Some(10)).unwrap_err();
     assert_eq!(stopped.steps, 10);
     let whole = run(None).unwrap();
-    let mut c = AnyController::<5, 27>::build(
-        ControllerKind::UtDua,
-        &settings,
-        &robot,
-        settings.prior_draw::<27>(0),
-    )
-    .unwrap();
+    let mut c = controller();
     let observed = simulate_observed(
         &robot,
         &mut c,
