@@ -225,6 +225,19 @@ mod tests {
     use super::*;
     use crate::trajectory::TrajectoryKind;
 
+    /// `trials` trials of a 3 s demanding trajectory, seed 42, no faults.
+    fn short_study(trials: u64) -> MonteCarlo {
+        MonteCarlo {
+            trials,
+            seed: 42,
+            trajectory: Trajectory::builtin(TrajectoryKind::Demanding).with_duration(3.0),
+            settings: ControllerSettings::default(),
+            sim: SimConfig::default(),
+            ranges: TrialRanges::default(),
+            faults: Vec::new(),
+        }
+    }
+
     /// Issue 25, item 6: a study's faults are injected in every trial and
     /// for every controller: each row is that controller's run on the
     /// trial's robot, noise and `ẑ₀` with the faults, and differs from the
@@ -235,15 +248,7 @@ mod tests {
             .iter()
             .map(|f| f.parse().unwrap())
             .collect();
-        let plain = MonteCarlo {
-            trials: 2,
-            seed: 42,
-            trajectory: Trajectory::builtin(TrajectoryKind::Demanding).with_duration(3.0),
-            settings: ControllerSettings::default(),
-            sim: SimConfig::default(),
-            ranges: TrialRanges::default(),
-            faults: Vec::new(),
-        };
+        let plain = short_study(2);
         let faulty = MonteCarlo {
             faults: faults.clone(),
             ..plain.clone()
@@ -303,15 +308,7 @@ mod tests {
 
     #[test]
     fn csv_round_trip_and_reproducible_trials() {
-        let study = MonteCarlo {
-            trials: 1,
-            seed: 42,
-            trajectory: Trajectory::builtin(TrajectoryKind::Demanding).with_duration(3.0),
-            settings: ControllerSettings::default(),
-            sim: SimConfig::default(),
-            ranges: TrialRanges::default(),
-            faults: Vec::new(),
-        };
+        let study = short_study(1);
         let rows = study.run_trial(0).unwrap();
         assert_eq!(rows.len(), 8);
         for r in &rows {
