@@ -88,11 +88,12 @@ def test_blind_stop_and_change_threshold_are_checked_as_their_keys():
     """Issue 25: the new controller keys from Python, every bad kind of value."""
     s = dualctl.Scenario.default()
     for key in ("controller.blind_stop", "controller.change_threshold"):
-        for bad in (math.nan, -math.inf, -1.0, "x", [1.0], None):
-            with pytest.raises((dualctl.ConfigError, TypeError)) as e:
+        for bad in (math.nan, -math.inf, -1.0, "x", [1.0]):
+            with pytest.raises(dualctl.ConfigError) as e:
                 s.with_values({key: bad})
-            if isinstance(e.value, dualctl.ConfigError):
-                assert e.value.key == key, str(e.value)
+            assert e.value.key == key, str(e.value)
+        with pytest.raises(TypeError):
+            s.with_values({key: None})  # None is no TOML value
     with pytest.raises(dualctl.ConfigError) as e:
         s.with_values({"controller.change_threshold": 0.0})
     assert e.value.key == "controller.change_threshold"
