@@ -1,7 +1,7 @@
 //! The computed-torque law (10) of Section III-B (NTNA and PTNA).
 
 use crate::controller::{DynamicController, DynamicInput, StepDiagnostics};
-use crate::error::{check, ConfigError};
+use crate::error::{check, RangeError};
 use crate::math::{all_finite, Wheels};
 use crate::robot::Robot;
 use crate::safety::check_max_wheel_speed;
@@ -37,7 +37,7 @@ pub struct ComputedTorque {
 impl ComputedTorque {
     /// Validated constructor: `T > 0`, `−1 < k_d < 1`, and a valid model
     /// (see [`validate`](Self::validate)); no wheel-speed bound.
-    pub fn new(model: Robot, period: f64, k_d: f64) -> Result<Self, ConfigError> {
+    pub fn new(model: Robot, period: f64, k_d: f64) -> Result<Self, RangeError> {
         let ct = Self {
             model,
             period,
@@ -52,7 +52,7 @@ impl ComputedTorque {
     /// Checks `period > 0` (key `period`), `-1 < k_d < 1` ([`validate_k_d`](Self::validate_k_d)),
     /// the model ([`Robot::validate`]) and `max_wheel_speed > 0` (`+∞`
     /// allowed), in this order.
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    pub fn validate(&self) -> Result<(), RangeError> {
         check(self.period > 0.0, "period", "period", self.period, "> 0 s")?;
         Self::validate_k_d(self.k_d)?;
         self.model.validate()?;
@@ -62,7 +62,7 @@ impl ComputedTorque {
 
     /// The range of the design parameter alone, for front-ends that hold
     /// `k_d` apart from a model: `-1 < k_d < 1` (key `k_d`).
-    pub fn validate_k_d(k_d: f64) -> Result<(), ConfigError> {
+    pub fn validate_k_d(k_d: f64) -> Result<(), RangeError> {
         check(k_d > -1.0 && k_d < 1.0, "k_d", "k_d", k_d, "in (-1, 1)").map(|_| ())
     }
 }

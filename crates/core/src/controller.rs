@@ -11,7 +11,7 @@
 //! At `k = 0` there is no `p_{−1}`: the robot is taken to be at rest, i.e.
 //! `p_{−1} = p_0`, and `ν_{c,0}` is computed from `e_0` directly.
 
-use crate::error::{check, check_bound, ConfigError};
+use crate::error::{check, check_bound, RangeError};
 use crate::kinematic::KinematicController;
 use crate::math::{all_finite, Pose, Wheels};
 use crate::tracking::{extrapolate_pose, tracking_error};
@@ -373,7 +373,7 @@ pub trait DynamicController {
 /// saturates to zero torque, a period that is not finite and positive is
 /// ignored (no timing check), a NaN or negative timing tolerance counts as
 /// 0. The builders ([`with_torque_limit`](Self::with_torque_limit), …)
-/// reject such values with a [`ConfigError`].
+/// reject such values with a [`RangeError`].
 #[derive(Debug, Clone)]
 pub struct TrackingController<D> {
     /// The kinematic law (9).
@@ -452,7 +452,7 @@ impl<D: DynamicController> TrackingController<D> {
     /// [`blind_stop`](Self::blind_stop) (key `blind_stop`), in this
     /// order. The dynamic stage validates itself (e.g.
     /// [`ComputedTorque::validate`](crate::ComputedTorque::validate)).
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    pub fn validate(&self) -> Result<(), RangeError> {
         self.kinematic.validate()?;
         if let Some(l) = self.torque_limit {
             check_torque_limit(l)?;
@@ -483,7 +483,7 @@ impl<D: DynamicController> TrackingController<D> {
         hold_timeout: f64,
         resync_after: u32,
         blind_stop: Option<f64>,
-    ) -> Result<(), ConfigError> {
+    ) -> Result<(), RangeError> {
         check_hold_timeout(hold_timeout)?;
         check_resync_after(resync_after)?;
         if let Some(s) = blind_stop {
@@ -495,7 +495,7 @@ impl<D: DynamicController> TrackingController<D> {
     /// Sets the per-wheel torque limit (N m; `None`: no saturation).
     /// Errors (key `torque_limit`) unless `None` or `Some(l)` with `l > 0`
     /// (`+∞` allowed).
-    pub fn with_torque_limit(mut self, limit: Option<f64>) -> Result<Self, ConfigError> {
+    pub fn with_torque_limit(mut self, limit: Option<f64>) -> Result<Self, RangeError> {
         if let Some(l) = limit {
             check_torque_limit(l)?;
         }
@@ -505,21 +505,21 @@ impl<D: DynamicController> TrackingController<D> {
 
     /// Sets the nominal period `T` for the timing checks. Errors (key
     /// `period`) unless `T > 0` and finite.
-    pub fn with_period(mut self, period: f64) -> Result<Self, ConfigError> {
+    pub fn with_period(mut self, period: f64) -> Result<Self, RangeError> {
         self.period = Some(check_period(period)?);
         Ok(self)
     }
 
     /// Sets the [`hold_timeout`](Self::hold_timeout) (s). Errors (key
     /// `hold_timeout`) unless `> 0` (`+∞` allowed).
-    pub fn with_hold_timeout(mut self, timeout: f64) -> Result<Self, ConfigError> {
+    pub fn with_hold_timeout(mut self, timeout: f64) -> Result<Self, RangeError> {
         self.hold_timeout = check_hold_timeout(timeout)?;
         Ok(self)
     }
 
     /// Sets [`resync_after`](Self::resync_after) (`K`). Errors (key
     /// `resync_after`) for 0.
-    pub fn with_resync_after(mut self, k: u32) -> Result<Self, ConfigError> {
+    pub fn with_resync_after(mut self, k: u32) -> Result<Self, RangeError> {
         self.resync_after = check_resync_after(k)?;
         Ok(self)
     }
@@ -527,7 +527,7 @@ impl<D: DynamicController> TrackingController<D> {
     /// Sets the [`blind_stop`](Self::blind_stop) (s; `None`: off). Errors
     /// (key `blind_stop`) unless `None` or `Some(s)` with `s > 0` (`+∞`
     /// allowed).
-    pub fn with_blind_stop(mut self, stop: Option<f64>) -> Result<Self, ConfigError> {
+    pub fn with_blind_stop(mut self, stop: Option<f64>) -> Result<Self, RangeError> {
         if let Some(s) = stop {
             check_blind_stop(s)?;
         }
@@ -771,19 +771,19 @@ pub const DEFAULT_HOLD_TIMEOUT: f64 = 0.5;
 /// Default of [`TrackingController::resync_after`] (`K`).
 pub const DEFAULT_RESYNC_AFTER: u32 = 5;
 
-fn check_torque_limit(l: f64) -> Result<f64, ConfigError> {
+fn check_torque_limit(l: f64) -> Result<f64, RangeError> {
     check_bound(l > 0.0, "torque_limit", l, "> 0 N m (or none)")
 }
 
-fn check_period(t: f64) -> Result<f64, ConfigError> {
+fn check_period(t: f64) -> Result<f64, RangeError> {
     check(t > 0.0, "period", "period", t, "> 0 s, finite")
 }
 
-fn check_hold_timeout(t: f64) -> Result<f64, ConfigError> {
+fn check_hold_timeout(t: f64) -> Result<f64, RangeError> {
     check_bound(t > 0.0, "hold_timeout", t, "> 0 s (inf: hold forever)")
 }
 
-fn check_blind_stop(s: f64) -> Result<f64, ConfigError> {
+fn check_blind_stop(s: f64) -> Result<f64, RangeError> {
     check_bound(s > 0.0, "blind_stop", s, "> 0 s (none or 0: off)")
 }
 
@@ -801,9 +801,9 @@ fn ulp(t: f64) -> f64 {
     f64::from_bits(a.to_bits() + 1) - a
 }
 
-fn check_resync_after(k: u32) -> Result<u32, ConfigError> {
+fn check_resync_after(k: u32) -> Result<u32, RangeError> {
     if k == 0 {
-        return Err(ConfigError::keyed("resync_after", "K", 0.0, ">= 1"));
+        return Err(RangeError::keyed("resync_after", "K", 0.0, ">= 1"));
     }
     Ok(k)
 }

@@ -7,13 +7,13 @@
 //! its `validate()` method, and its fallible constructors call that method.
 //! Front-ends (scenario files, command line, bindings) should call the same
 //! `validate()` rather than restate the ranges: the error's
-//! [`key`](ConfigError::key) names the offending field as they spell it.
+//! [`key`](RangeError::key) names the offending field as they spell it.
 
 use core::fmt;
 
 /// A rejected setting: which parameter, the offending value and the allowed range.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ConfigError {
+pub struct RangeError {
     /// The parameter's name, in the paper's terms (e.g. `"k_d"`, `"Q_1[0]"`).
     pub name: &'static str,
     /// The snake_case name of the configuration field as a front-end spells
@@ -27,7 +27,7 @@ pub struct ConfigError {
     pub allowed: &'static str,
 }
 
-impl ConfigError {
+impl RangeError {
     /// Builds an error for parameter `name` with rejected `value`; the
     /// [`key`](Self::key) is `name` (see [`with_key`](Self::with_key) and
     /// [`keyed`](Self::keyed)).
@@ -65,7 +65,7 @@ impl ConfigError {
     }
 }
 
-impl fmt::Display for ConfigError {
+impl fmt::Display for RangeError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
@@ -75,21 +75,21 @@ impl fmt::Display for ConfigError {
     }
 }
 
-impl core::error::Error for ConfigError {}
+impl core::error::Error for RangeError {}
 
 /// Returns `Ok(v)` when `ok` holds and `v` is finite, otherwise the matching
-/// [`ConfigError`] (field `key`, symbol `name`).
+/// [`RangeError`] (field `key`, symbol `name`).
 pub(crate) fn check(
     ok: bool,
     key: &'static str,
     name: &'static str,
     v: f64,
     allowed: &'static str,
-) -> Result<f64, ConfigError> {
+) -> Result<f64, RangeError> {
     if ok && v.is_finite() {
         Ok(v)
     } else {
-        Err(ConfigError::keyed(key, name, v, allowed))
+        Err(RangeError::keyed(key, name, v, allowed))
     }
 }
 
@@ -101,7 +101,7 @@ pub(crate) fn check_bound(
     key: &'static str,
     v: f64,
     allowed: &'static str,
-) -> Result<f64, ConfigError> {
+) -> Result<f64, RangeError> {
     if ok && v == f64::INFINITY {
         Ok(v)
     } else {
@@ -115,13 +115,13 @@ mod tests {
 
     #[test]
     fn display_and_keys() {
-        let e = ConfigError::new("Q_1[0]", -1.0, "> 0");
+        let e = RangeError::new("Q_1[0]", -1.0, "> 0");
         assert_eq!(e.key, "Q_1[0]");
         assert_eq!(format!("{e}"), "invalid Q_1[0] = -1: must be > 0");
         let k = e.with_key("q1[0]");
         assert_eq!((k.key, k.name), ("q1[0]", "Q_1[0]"));
         assert_eq!(format!("{k}"), format!("{e}"));
-        assert_eq!(ConfigError::keyed("q1[0]", "Q_1[0]", -1.0, "> 0"), k);
+        assert_eq!(RangeError::keyed("q1[0]", "Q_1[0]", -1.0, "> 0"), k);
         let _: &dyn core::error::Error = &k;
     }
 

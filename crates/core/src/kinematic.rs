@@ -1,6 +1,6 @@
 //! The Kanayama kinematic controller (9) of Section III-A.
 
-use crate::error::{check, ConfigError};
+use crate::error::{check, RangeError};
 use crate::math::{cos, sin, Pose, Wheels};
 use crate::robot::RobotParams;
 
@@ -28,14 +28,14 @@ pub struct KinematicGains {
 impl KinematicGains {
     /// Validated constructor: all three gains finite and positive (see
     /// [`validate`](Self::validate)).
-    pub fn new(k1: f64, k2: f64, k3: f64) -> Result<Self, ConfigError> {
+    pub fn new(k1: f64, k2: f64, k3: f64) -> Result<Self, RangeError> {
         let g = Self { k1, k2, k3 };
         g.validate()?;
         Ok(g)
     }
 
     /// Checks, in field order: `k1 > 0`, `k2 > 0`, `k3 > 0`, all finite.
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    pub fn validate(&self) -> Result<(), RangeError> {
         check(self.k1 > 0.0, "k1", "k1", self.k1, "> 0 1/s")?;
         check(self.k2 > 0.0, "k2", "k2", self.k2, "> 0 1/m^2")?;
         check(self.k3 > 0.0, "k3", "k3", self.k3, "> 0 1/m")?;
@@ -84,7 +84,7 @@ impl KinematicController {
 
     /// A law for wheel radius `r` and half axle `b` (m), validated
     /// ([`validate`](Self::validate): keys `k1`…`k3`, `r`, `b`).
-    pub fn with_geometry(gains: KinematicGains, r: f64, b: f64) -> Result<Self, ConfigError> {
+    pub fn with_geometry(gains: KinematicGains, r: f64, b: f64) -> Result<Self, RangeError> {
         let law = Self { gains, r, b };
         law.validate()?;
         Ok(law)
@@ -92,7 +92,7 @@ impl KinematicController {
 
     /// Checks the gains ([`KinematicGains::validate`]), then `r > 0` and
     /// `b > 0` (keys `r`, `b`, as for [`RobotParams`]).
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    pub fn validate(&self) -> Result<(), RangeError> {
         self.gains.validate()?;
         check(self.r > 0.0, "r", "r", self.r, "> 0 m")?;
         check(self.b > 0.0, "b", "b", self.b, "> 0 m")?;

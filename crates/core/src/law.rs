@@ -20,7 +20,7 @@
 //! τ_k = (Ĝᵀ Q₁ Ĝ + Q₂ + N)⁻¹ (Ĝᵀ Q₁ (y_d − f̂) − n).
 //! ```
 
-use crate::error::{check, ConfigError};
+use crate::error::{check, RangeError};
 use crate::math::{solve_sym2, Mat2, Vec2, Wheels};
 
 /// The moments of `p(y_{k+1} | Iᵏ)` as functions of `τ_k`:
@@ -97,7 +97,7 @@ impl DualLaw {
     /// Validated constructor (Definition III.8): `Q₁ = diag(q1) > 0`,
     /// `Q₂ = diag(q2) ≥ 0`, and `−Q₁ ≤ Q₃ ≤ 0` element-wise (see
     /// [`validate_weights`](Self::validate_weights)).
-    pub fn new(q1: Vec2, q2: Vec2, mode: Mode) -> Result<Self, ConfigError> {
+    pub fn new(q1: Vec2, q2: Vec2, mode: Mode) -> Result<Self, RangeError> {
         Self::validate_weights(q1, q2, mode)?;
         Ok(Self {
             q1,
@@ -118,7 +118,7 @@ impl DualLaw {
     ///
     /// A law with private, always-valid weights needs no `validate(&self)`;
     /// front-ends holding `q1`, `q2` and a mode call this.
-    pub fn validate_weights(q1: Vec2, q2: Vec2, mode: Mode) -> Result<(), ConfigError> {
+    pub fn validate_weights(q1: Vec2, q2: Vec2, mode: Mode) -> Result<(), RangeError> {
         check(q1[0] > 0.0, "q1[0]", "Q_1[0]", q1[0], "> 0")?;
         check(q1[1] > 0.0, "q1[1]", "Q_1[1]", q1[1], "> 0")?;
         check(q2[0] >= 0.0, "q2[0]", "Q_2[0]", q2[0], ">= 0")?;
@@ -151,7 +151,7 @@ impl DualLaw {
     }
 
     /// The paper's weights `Q₁ = I`, `Q₂ = 0` with the given mode.
-    pub fn paper(mode: Mode) -> Result<Self, ConfigError> {
+    pub fn paper(mode: Mode) -> Result<Self, RangeError> {
         Self::new(Vec2::new(1.0, 1.0), Vec2::zeros(), mode)
     }
 

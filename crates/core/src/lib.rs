@@ -62,7 +62,7 @@
 //! }
 //! let error = (reference(20.0).pose - pose).xy().norm();
 //! assert!(error < 0.05, "tracking error after 20 s: {error} m");
-//! # Ok::<(), dualctl_core::ConfigError>(())
+//! # Ok::<(), dualctl_core::RangeError>(())
 //! ```
 //!
 //! `cargo run -p dualctl-core --example own_loop` is the same loop with
@@ -84,7 +84,7 @@
 //! It owns the control mathematics of one step: the model, the network,
 //! the estimators, the laws, the protection layers and the configuration
 //! types with their ranges (`validate()` on each, the field named in
-//! [`ConfigError::key`]). It must not allocate, do I/O, draw random numbers
+//! [`RangeError::key`]). It must not allocate, do I/O, draw random numbers
 //! or know of files, scenarios or front-ends: it builds `no_std`, and its
 //! optional `serde` feature only derives (de)serialisation of the
 //! configuration and diagnostic types.
@@ -113,7 +113,7 @@ pub use controller::{
     Controller, DynamicController, DynamicInput, Measurement, RefSample, ReferenceTrajectory,
     StepDiagnostics, StepInput, StepOutput, TrackingController, UpdateStatus,
 };
-pub use error::ConfigError;
+pub use error::RangeError;
 pub use estimator::{
     EkfPredictor, EstimatorConfig, Gate, ParameterEstimator, UkfParams, UkfPredictor,
 };

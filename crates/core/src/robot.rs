@@ -16,7 +16,7 @@
 //! `ν_k − ν_{k−1} = f_{k−1} + G_{k−1} τ_{k−1}`, `f = −T M̄⁻¹ (V̄ + F̄)`,
 //! `G = T M̄⁻¹`.
 
-use crate::error::{check, ConfigError};
+use crate::error::{check, RangeError};
 use crate::math::{cos, sin, Mat2, Pose, Wheels};
 use nalgebra::{SMatrix, Vector5};
 
@@ -89,7 +89,7 @@ impl RobotParams {
     /// let robot = RobotParams { m_c: 30.0, I_c: 0.8, ..RobotParams::neurobot() }.checked()?;
     /// assert_eq!(robot.r, 0.0625);
     /// assert!(RobotParams { r: -1.0, ..RobotParams::neurobot() }.checked().is_err());
-    /// # Ok::<(), dualctl_core::ConfigError>(())
+    /// # Ok::<(), dualctl_core::RangeError>(())
     /// ```
     #[allow(clippy::too_many_arguments, non_snake_case)]
     pub fn new(
@@ -101,7 +101,7 @@ impl RobotParams {
         I_c: f64,
         I_w: f64,
         I_m: f64,
-    ) -> Result<Self, ConfigError> {
+    ) -> Result<Self, RangeError> {
         let p = Self {
             r,
             b,
@@ -118,14 +118,14 @@ impl RobotParams {
 
     /// `self` if it passes [`validate`](Self::validate): the named-field
     /// alternative to [`new`](Self::new).
-    pub fn checked(self) -> Result<Self, ConfigError> {
+    pub fn checked(self) -> Result<Self, RangeError> {
         self.validate()?;
         Ok(self)
     }
 
     /// Checks every field against the range in its documentation, in field
     /// order; the first bad value is returned, keyed by its field name.
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    pub fn validate(&self) -> Result<(), RangeError> {
         check(self.r > 0.0, "r", "r", self.r, "> 0 m")?;
         check(self.b > 0.0, "b", "b", self.b, "> 0 m")?;
         check(true, "d", "d", self.d, "finite (m)")?;
@@ -146,7 +146,7 @@ impl RobotParams {
     /// Returns an error for a negative or non-finite mass (key `load_mass`)
     /// or offset (key `load_offset`), and for parameters (`self` or the
     /// result) that fail [`validate`](Self::validate).
-    pub fn with_point_load(&self, mass: f64, offset: f64) -> Result<Self, ConfigError> {
+    pub fn with_point_load(&self, mass: f64, offset: f64) -> Result<Self, RangeError> {
         self.check_point_load(mass, "load mass", offset)?;
         let m_new = self.m_c + mass;
         let d_new = (self.m_c * self.d + mass * offset) / m_new;
@@ -161,7 +161,7 @@ impl RobotParams {
     /// remaining platform would have no mass or no inertia (key `load_mass`),
     /// for a non-finite offset (key `load_offset`), and for parameters
     /// (`self` or the result) that fail [`validate`](Self::validate).
-    pub fn without_point_load(&self, mass: f64, offset: f64) -> Result<Self, ConfigError> {
+    pub fn without_point_load(&self, mass: f64, offset: f64) -> Result<Self, RangeError> {
         self.check_point_load(mass, "removed mass", offset)?;
         let m_new = self.m_c - mass;
         check(
@@ -194,7 +194,7 @@ impl RobotParams {
         mass: f64,
         mass_name: &'static str,
         offset: f64,
-    ) -> Result<(), ConfigError> {
+    ) -> Result<(), RangeError> {
         check(mass >= 0.0, "load_mass", mass_name, mass, ">= 0 kg")?;
         check(true, "load_offset", "load offset", offset, "finite (m)")?;
         self.validate()
@@ -202,7 +202,7 @@ impl RobotParams {
 
     /// The robot with the platform's `m_c`, `d` and `I_c` replaced, if it
     /// passes [`validate`](Self::validate).
-    fn with_platform(&self, m_c: f64, d: f64, i_c: f64) -> Result<Self, ConfigError> {
+    fn with_platform(&self, m_c: f64, d: f64, i_c: f64) -> Result<Self, RangeError> {
         let out = Self {
             m_c,
             d,
@@ -393,7 +393,7 @@ pub struct Friction {
 impl Friction {
     /// Validated constructor: both coefficients finite and non-negative (see
     /// [`validate`](Self::validate)).
-    pub fn new(right: f64, left: f64) -> Result<Self, ConfigError> {
+    pub fn new(right: f64, left: f64) -> Result<Self, RangeError> {
         let f = Self { right, left };
         f.validate()?;
         Ok(f)
@@ -401,7 +401,7 @@ impl Friction {
 
     /// Checks both coefficients: finite and `>= 0` (keys `friction[0]` for
     /// `right`, `friction[1]` for `left`).
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    pub fn validate(&self) -> Result<(), RangeError> {
         check(
             self.right >= 0.0,
             "friction[0]",
@@ -458,7 +458,7 @@ impl Robot {
 
     /// [`RobotParams::validate`] then [`Friction::validate`] (keys as there:
     /// `"r"`, …, `"I_m"`, `"friction[0]"`, `"friction[1]"`).
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    pub fn validate(&self) -> Result<(), RangeError> {
         self.params.validate()?;
         self.friction.validate()
     }

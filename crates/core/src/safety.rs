@@ -36,14 +36,14 @@
 //! Configuration errors are caught at construction: the builders of
 //! [`TrackingController`](crate::TrackingController) and the predictors'
 //! constructors (including a zero `ẑ₀` gain, key `z0`) return a
-//! [`ConfigError`]; fields set directly to bad values never make a step
+//! [`RangeError`]; fields set directly to bad values never make a step
 //! panic.
 
-use crate::error::{check, check_bound, ConfigError};
+use crate::error::{check, check_bound, RangeError};
 
 /// The range of a wheel-speed bound (key `max_wheel_speed`): `> 0`, `+∞`
 /// (no bound) allowed.
-pub(crate) fn check_max_wheel_speed(v: f64) -> Result<f64, ConfigError> {
+pub(crate) fn check_max_wheel_speed(v: f64) -> Result<f64, RangeError> {
     check_bound(v > 0.0, "max_wheel_speed", v, "> 0 rad/s (inf: no bound)")
 }
 
@@ -235,21 +235,16 @@ impl SafetyConfig {
 impl SafetyConfig {
     /// Checks every field against the range in its documentation, in field
     /// order; the first bad value is returned, keyed by its field name.
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    pub fn validate(&self) -> Result<(), RangeError> {
         check_max_wheel_speed(self.max_wheel_speed)?;
         if let Some(g) = self.nis_gate {
             check(g > 0.0, "nis_gate", "nis_gate", g, "> 0 (or none)")?;
         }
         if self.gate_window == 0 {
-            return Err(ConfigError::keyed(
-                "gate_window",
-                "gate_window",
-                0.0,
-                ">= 1",
-            ));
+            return Err(RangeError::keyed("gate_window", "gate_window", 0.0, ">= 1"));
         }
         if self.gate_reopen_after == 0 {
-            return Err(ConfigError::keyed(
+            return Err(RangeError::keyed(
                 "gate_reopen_after",
                 "gate_reopen_after",
                 0.0,

@@ -6,7 +6,7 @@
 use dualctl_core::kinematic::KinematicController;
 use dualctl_core::math::Vec2;
 use dualctl_core::{
-    ComputedTorque, ConfigError, DualLaw, EstimatorConfig, Friction, KinematicGains, Mode, Robot,
+    ComputedTorque, DualLaw, EstimatorConfig, Friction, KinematicGains, Mode, RangeError, Robot,
     RobotParams, SafetyConfig, TrackingController, UkfParams,
 };
 use proptest::prelude::*;
@@ -14,8 +14,8 @@ use proptest::prelude::*;
 const NAN: f64 = f64::NAN;
 const INF: f64 = f64::INFINITY;
 
-fn key(r: Result<(), ConfigError>) -> &'static str {
-    r.expect_err("expected a ConfigError").key
+fn key(r: Result<(), RangeError>) -> &'static str {
+    r.expect_err("expected a RangeError").key
 }
 
 fn ct() -> ComputedTorque {
@@ -442,7 +442,7 @@ fn any_value() -> impl Strategy<Value = f64> {
 }
 
 /// Constructor and `validate()` give the same verdict and the same key.
-fn agree<T>(built: Result<T, ConfigError>, validated: Result<(), ConfigError>) -> bool {
+fn agree<T>(built: Result<T, RangeError>, validated: Result<(), RangeError>) -> bool {
     match (built, validated) {
         (Ok(_), Ok(())) => true,
         (Err(a), Err(b)) => a.key == b.key && a.name == b.name && a.allowed == b.allowed,

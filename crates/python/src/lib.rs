@@ -84,7 +84,7 @@ fn from_config(e: StudyConfigError) -> PyErr {
     config_error(e.to_string(), Some(&e), None)
 }
 
-fn from_core_config(e: dualctl_core::ConfigError) -> PyErr {
+fn from_core_config(e: dualctl_core::RangeError) -> PyErr {
     from_config(StudyConfigError::from_core("robot", e))
 }
 
@@ -108,7 +108,7 @@ fn from_study(e: StudyError) -> PyErr {
     }
 }
 
-fn from_sim_config(e: dualctl_core::ConfigError) -> PyErr {
+fn from_sim_config(e: dualctl_core::RangeError) -> PyErr {
     from_study(StudyError::from(e))
 }
 

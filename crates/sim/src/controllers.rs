@@ -3,8 +3,8 @@
 use dualctl_core::adaptive::AdaptiveDynamics;
 use dualctl_core::math::{ParamCov, ParamVec, Vec2};
 use dualctl_core::{
-    ComputedTorque, ConfigError, Controller, DualLaw, EkfController, EkfPredictor, EstimatorConfig,
-    KinematicController, KinematicGains, Mode, ParameterEstimator, Robot, RobotParams,
+    ComputedTorque, Controller, DualLaw, EkfController, EkfPredictor, EstimatorConfig,
+    KinematicController, KinematicGains, Mode, ParameterEstimator, RangeError, Robot, RobotParams,
     SafetyConfig, StepInput, StepOutput, TrackingController, UkfParams, UkfPredictor, UtController,
 };
 use rand_distr::{Distribution, Normal};
@@ -180,7 +180,7 @@ pub const SUPPORTED_NEURONS: [usize; 11] = [1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20]
 pub const NEURONS_ALLOWED: &str = "one of 1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20";
 
 /// Calls the generic function `$f::<L, N>(args…)` for the runtime network
-/// size `$n`, or returns a [`ConfigError`] for an unsupported size.
+/// size `$n`, or returns a [`RangeError`] for an unsupported size.
 #[macro_export]
 macro_rules! with_neurons {
     ($n:expr, $f:ident ( $($arg:expr),* $(,)? )) => {
@@ -196,7 +196,7 @@ macro_rules! with_neurons {
             12 => Ok($f::<12, 62>($($arg),*)),
             16 => Ok($f::<16, 82>($($arg),*)),
             20 => Ok($f::<20, 102>($($arg),*)),
-            other => Err(dualctl_core::ConfigError::new(
+            other => Err(dualctl_core::RangeError::new(
                 "neurons",
                 other as f64,
                 $crate::controllers::NEURONS_ALLOWED,
@@ -292,7 +292,7 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
         settings: &ControllerSettings,
         robot: &Robot,
         z0: ParamVec<N>,
-    ) -> Result<Self, ConfigError> {
+    ) -> Result<Self, RangeError> {
         let mode = kind.mode().map(|m| {
             if m == Mode::Dual {
                 settings.dual_mode()
@@ -311,7 +311,7 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
         settings: &ControllerSettings,
         robot: &Robot,
         z0: ParamVec<N>,
-    ) -> Result<Self, ConfigError> {
+    ) -> Result<Self, RangeError> {
         Self::build_inner(kind, kind.mode().map(|_| mode), settings, robot, z0)
     }
 
@@ -321,7 +321,7 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
         settings: &ControllerSettings,
         robot: &Robot,
         z0: ParamVec<N>,
-    ) -> Result<Self, ConfigError> {
+    ) -> Result<Self, RangeError> {
         let kin = KinematicController::new(settings.gains, &robot.params);
         let built = match kind {
             ControllerKind::Ntna => Self::ComputedTorque(TrackingController::new(
@@ -358,7 +358,7 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
 
     /// Applies the loop settings every controller shares: torque limit,
     /// period, hold timeout, re-synchronisation and blind stop.
-    fn configure(self, s: &ControllerSettings) -> Result<Self, ConfigError> {
+    fn configure(self, s: &ControllerSettings) -> Result<Self, RangeError> {
         macro_rules! loop_settings {
             ($c:expr) => {
                 $c.with_torque_limit(s.torque_limit)?
@@ -460,11 +460,11 @@ impl<const L: usize, const N: usize> Controller for AnyController<L, N> {
     }
 }
 
-fn check_positive(v: f64, name: &'static str) -> Result<f64, ConfigError> {
+fn check_positive(v: f64, name: &'static str) -> Result<f64, RangeError> {
     if v > 0.0 && v.is_finite() {
         Ok(v)
     } else {
-        Err(ConfigError::new(name, v, "> 0 N m"))
+        Err(RangeError::new(name, v, "> 0 N m"))
     }
 }
 
@@ -473,7 +473,7 @@ pub fn loaded_robot(
     mass: f64,
     offset: f64,
     friction: dualctl_core::Friction,
-) -> Result<Robot, ConfigError> {
+) -> Result<Robot, RangeError> {
     Ok(Robot {
         params: RobotParams::neurobot().with_point_load(mass, offset)?,
         friction,
@@ -534,10 +534,10 @@ macro_rules! network_sizes {
                 settings: &ControllerSettings,
                 robot: &Robot,
                 z0: &[f64],
-            ) -> Result<Self, ConfigError> {
+            ) -> Result<Self, RangeError> {
                 let n = 5 * settings.neurons + 2;
                 if z0.len() != n {
-                    return Err(ConfigError::keyed(
+                    return Err(RangeError::keyed(
                         "z0",
                         "ẑ₀",
                         z0.len() as f64,
@@ -551,7 +551,7 @@ macro_rules! network_sizes {
                         robot,
                         ParamVec::<$n>::from_column_slice(z0),
                     )?))),)+
-                    other => Err(ConfigError::new("neurons", other as f64, NEURONS_ALLOWED)),
+                    other => Err(RangeError::new("neurons", other as f64, NEURONS_ALLOWED)),
                 }
             }
 
@@ -563,7 +563,7 @@ macro_rules! network_sizes {
                 settings: &ControllerSettings,
                 robot: &Robot,
                 seed: u64,
-            ) -> Result<Self, ConfigError> {
+            ) -> Result<Self, RangeError> {
                 match settings.neurons {
                     $($l => Ok(Self::$V(Box::new(AnyController::build(
                         kind,
@@ -571,7 +571,7 @@ macro_rules! network_sizes {
                         robot,
                         settings.prior_draw::<$n>(seed),
                     )?))),)+
-                    other => Err(ConfigError::new("neurons", other as f64, NEURONS_ALLOWED)),
+                    other => Err(RangeError::new("neurons", other as f64, NEURONS_ALLOWED)),
                 }
             }
 
@@ -602,10 +602,10 @@ macro_rules! network_sizes {
 
             /// Resets `(ẑ, P)` of an adaptive controller (`P` column-major);
             /// `Ok(false)` for NTNA and PTNA, an error for wrong sizes.
-            pub fn reset_estimate(&mut self, z: &[f64], p: &[f64]) -> Result<bool, ConfigError> {
+            pub fn reset_estimate(&mut self, z: &[f64], p: &[f64]) -> Result<bool, RangeError> {
                 let n = 5 * self.neurons() + 2;
                 if z.len() != n || p.len() != n * n {
-                    return Err(ConfigError::keyed(
+                    return Err(RangeError::keyed(
                         "z",
                         "ẑ, P",
                         z.len() as f64,

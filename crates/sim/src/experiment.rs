@@ -54,7 +54,7 @@ pub use crate::session::AppliedTorqueReport;
 use crate::session::{Hook, RealisticLoop, Session};
 use crate::trajectory::{DemandingParams, Trajectory};
 use dualctl_core::math::{ParamCov, ParamVec, Pose};
-use dualctl_core::{ConfigError, Controller, ReferenceTrajectory, Robot, UkfParams};
+use dualctl_core::{Controller, RangeError, ReferenceTrajectory, Robot, UkfParams};
 use rand_distr::{Distribution, Normal};
 use rayon::prelude::*;
 
@@ -99,13 +99,13 @@ pub fn run_realistic<C, H>(
     reference: &dyn ReferenceTrajectory,
     settings: &RunSettings,
     mut hook: H,
-) -> Result<SimResult, ConfigError>
+) -> Result<SimResult, RangeError>
 where
     C: Controller + ?Sized,
     H: FnMut(usize, &mut C),
 {
     if let Some(f) = settings.faults.iter().find(|f| f.kind == FaultKind::Reset) {
-        return Err(ConfigError::keyed(
+        return Err(RangeError::keyed(
             "faults",
             "reset fault at t",
             f.at,
@@ -273,7 +273,7 @@ impl ExperimentSettings {
     }
 
     /// The validated plant.
-    pub fn build_plant(&self) -> Result<RealisticPlant, ConfigError> {
+    pub fn build_plant(&self) -> Result<RealisticPlant, RangeError> {
         RealisticPlant::new(self.plant, self.controller.period)
     }
 
@@ -287,9 +287,9 @@ impl ExperimentSettings {
     pub fn build_controller<const L: usize, const N: usize>(
         &self,
         kind: ControllerKind,
-    ) -> Result<AnyController<L, N>, ConfigError> {
+    ) -> Result<AnyController<L, N>, RangeError> {
         if self.controller.neurons != L {
-            return Err(ConfigError::new(
+            return Err(RangeError::new(
                 "neurons",
                 self.controller.neurons as f64,
                 "the network size the controller type is built for",
@@ -406,7 +406,7 @@ pub fn tracking_run<const L: usize, const N: usize, H>(
     cfg: &TrackingConfig,
     kind: ControllerKind,
     hook: H,
-) -> Result<ControllerRun, ConfigError>
+) -> Result<ControllerRun, RangeError>
 where
     H: FnMut(usize, &mut AnyController<L, N>),
 {
@@ -431,7 +431,7 @@ where
 
 /// The tracking experiment (Fig. 9 a, b): [`TRACKING_CONTROLLERS`] in
 /// parallel, summaries from `t = 0`, with `controller.neurons` neurons.
-pub fn tracking(cfg: &TrackingConfig) -> Result<ExperimentResult, ConfigError> {
+pub fn tracking(cfg: &TrackingConfig) -> Result<ExperimentResult, RangeError> {
     let plant = cfg.settings.build_plant()?;
     let runs = crate::with_neurons!(cfg.settings.controller.neurons, tracking_runs(cfg))??;
     Ok(ExperimentResult {
@@ -512,7 +512,7 @@ pub fn reset_estimate_draw<const N: usize>(seed: u64, variance: f64) -> ParamVec
 
 fn tracking_runs<const L: usize, const N: usize>(
     cfg: &TrackingConfig,
-) -> Result<Vec<ControllerRun>, ConfigError> {
+) -> Result<Vec<ControllerRun>, RangeError> {
     TRACKING_CONTROLLERS
         .par_iter()
         .map(|k| tracking_run::<L, N, _>(cfg, *k, |_, _| {}))
@@ -521,7 +521,7 @@ fn tracking_runs<const L: usize, const N: usize>(
 
 fn line_reset_runs<const L: usize, const N: usize>(
     cfg: &LineResetConfig,
-) -> Result<Vec<ControllerRun>, ConfigError> {
+) -> Result<Vec<ControllerRun>, RangeError> {
     LINE_RESET_CONTROLLERS
         .par_iter()
         .map(|k| line_reset_run::<L, N, _>(cfg, *k, |_, _| {}))
@@ -539,7 +539,7 @@ pub fn line_reset_run<const L: usize, const N: usize, H>(
     cfg: &LineResetConfig,
     kind: ControllerKind,
     mut hook: H,
-) -> Result<ControllerRun, ConfigError>
+) -> Result<ControllerRun, RangeError>
 where
     H: FnMut(usize, &mut AnyController<L, N>),
 {
@@ -581,10 +581,10 @@ where
 
 /// The line test (Fig. 9 c, d): [`LINE_RESET_CONTROLLERS`] in parallel,
 /// summaries from the reset.
-pub fn line_reset(cfg: &LineResetConfig) -> Result<ExperimentResult, ConfigError> {
+pub fn line_reset(cfg: &LineResetConfig) -> Result<ExperimentResult, RangeError> {
     let plant = cfg.settings.build_plant()?;
     if !(cfg.reset_time > 0.0 && cfg.reset_time < cfg.duration) {
-        return Err(ConfigError::new(
+        return Err(RangeError::new(
             "reset time",
             cfg.reset_time,
             "in (0, duration) s",
@@ -621,8 +621,8 @@ fn per_seed<C: Clone + Sync>(
     cfg: &C,
     seeds: &[u64],
     set_seed: fn(&mut C, u64),
-    experiment: fn(&C) -> Result<ExperimentResult, ConfigError>,
-) -> Result<Vec<SeedSummaries>, ConfigError> {
+    experiment: fn(&C) -> Result<ExperimentResult, RangeError>,
+) -> Result<Vec<SeedSummaries>, RangeError> {
     seeds
         .par_iter()
         .map(|&seed| {
@@ -645,7 +645,7 @@ fn per_seed<C: Clone + Sync>(
 pub fn tracking_seeds(
     cfg: &TrackingConfig,
     seeds: &[u64],
-) -> Result<Vec<SeedSummaries>, ConfigError> {
+) -> Result<Vec<SeedSummaries>, RangeError> {
     per_seed(cfg, seeds, |c, s| c.settings.seed = s, tracking)
 }
 
@@ -654,7 +654,7 @@ pub fn tracking_seeds(
 pub fn line_reset_seeds(
     cfg: &LineResetConfig,
     seeds: &[u64],
-) -> Result<Vec<SeedSummaries>, ConfigError> {
+) -> Result<Vec<SeedSummaries>, RangeError> {
     per_seed(cfg, seeds, |c, s| c.settings.seed = s, line_reset)
 }
 

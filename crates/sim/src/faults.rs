@@ -419,10 +419,10 @@ pub struct FaultScheduleError {
     /// What is allowed, phrased to follow "must be" (`before the end of
     /// the run (t < 40 s)`).
     pub allowed: String,
-    /// The same as a [`ConfigError`](dualctl_core::ConfigError) (key
+    /// The same as a [`RangeError`](dualctl_core::RangeError) (key
     /// `faults`), for callers that report those (boxed: the error stays
     /// small on the `Ok` path).
-    pub config: Box<dualctl_core::ConfigError>,
+    pub config: Box<dualctl_core::RangeError>,
 }
 
 /// Checks a fault schedule against the run it is for (see the module
@@ -445,7 +445,7 @@ pub fn check_schedule(
                 allowed: format!(
                     "before the end of the run (t < {duration} s; a fault at or after the end never fires)"
                 ),
-                config: Box::new(dualctl_core::ConfigError::keyed(
+                config: Box::new(dualctl_core::RangeError::keyed(
                     "faults",
                     "fault time (s)",
                     f.at,
@@ -490,7 +490,7 @@ pub fn check_schedule(
                         message: format!("fault '{f}': mass={mass} kg cannot be applied: {allowed}"),
                         value,
                         allowed,
-                        config: Box::new(dualctl_core::ConfigError::keyed(
+                        config: Box::new(dualctl_core::RangeError::keyed(
                             "faults",
                             "payload mass (kg)",
                             mass,

@@ -122,7 +122,7 @@ pub struct MonteCarlo {
 impl MonteCarlo {
     /// Runs trial `index`: the eight controllers on the same robot, noise
     /// sequence and `ẑ₀`, with the network size of `settings.neurons`.
-    pub fn run_trial(&self, index: u64) -> Result<Vec<CostRow>, dualctl_core::ConfigError> {
+    pub fn run_trial(&self, index: u64) -> Result<Vec<CostRow>, dualctl_core::RangeError> {
         crate::with_neurons!(self.settings.neurons, trial_rows(self, index))?
     }
 
@@ -169,7 +169,7 @@ impl MonteCarlo {
 /// A trial robot that cannot be built, as a schedule error (the ranges
 /// are validated before a study is built, so this does not happen in a
 /// checked study).
-fn config_schedule_error(e: &dualctl_core::ConfigError) -> FaultScheduleError {
+fn config_schedule_error(e: &dualctl_core::RangeError) -> FaultScheduleError {
     FaultScheduleError {
         fault: String::new(),
         message: e.to_string(),
@@ -182,7 +182,7 @@ fn config_schedule_error(e: &dualctl_core::ConfigError) -> FaultScheduleError {
 fn trial_rows<const L: usize, const N: usize>(
     study: &MonteCarlo,
     index: u64,
-) -> Result<Vec<CostRow>, dualctl_core::ConfigError> {
+) -> Result<Vec<CostRow>, dualctl_core::RangeError> {
     let t = TrialSetup::<N>::new(
         study.seed,
         index,

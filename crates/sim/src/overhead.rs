@@ -10,7 +10,7 @@ use crate::controllers::{AnyController, ControllerKind, ControllerSettings};
 use crate::run::{simulate_observed, SimConfig};
 use crate::trajectory::{Trajectory, TrajectoryKind};
 use crate::trial::{TrialRanges, TrialSetup};
-use dualctl_core::{ConfigError, SafetyConfig, UpdateStatus};
+use dualctl_core::{RangeError, SafetyConfig, UpdateStatus};
 
 /// One controller's fault-free runs under one protection setting.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -63,7 +63,7 @@ pub fn safety_tally(
     safety: SafetyConfig,
     seed: u64,
     trials: u64,
-) -> Result<SafetyTally, ConfigError> {
+) -> Result<SafetyTally, RangeError> {
     let settings = ControllerSettings {
         safety,
         ..ControllerSettings::default()

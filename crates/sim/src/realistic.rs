@@ -89,7 +89,7 @@
 
 use crate::plant::{Integrator, PlantState};
 use dualctl_core::math::{sigmoid, wrap_angle, Pose, Wheels, PI};
-use dualctl_core::{ConfigError, Friction, Robot, RobotParams};
+use dualctl_core::{Friction, RangeError, Robot, RobotParams};
 
 /// Electrical and mechanical data of one drive motor (at the motor shaft, SI).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -334,7 +334,7 @@ impl RealisticConfig {
 
     /// The true robot the plant integrates: the nominal model, changed by
     /// the [`ParameterMismatch`] when that effect is on.
-    pub fn true_robot(&self) -> Result<Robot, ConfigError> {
+    pub fn true_robot(&self) -> Result<Robot, RangeError> {
         if !self.effects.parameter_mismatch {
             return Ok(self.nominal);
         }
@@ -452,11 +452,11 @@ pub struct RealisticPlant {
     counts_per_rev: f64,
 }
 
-fn check(ok: bool, name: &'static str, v: f64, allowed: &'static str) -> Result<f64, ConfigError> {
+fn check(ok: bool, name: &'static str, v: f64, allowed: &'static str) -> Result<f64, RangeError> {
     if ok && v.is_finite() {
         Ok(v)
     } else {
-        Err(ConfigError::new(name, v, allowed))
+        Err(RangeError::new(name, v, allowed))
     }
 }
 
@@ -467,7 +467,7 @@ fn tanh(u: f64) -> f64 {
 
 impl RealisticPlant {
     /// Validates `config` for control period `period` (s).
-    pub fn new(config: RealisticConfig, period: f64) -> Result<Self, ConfigError> {
+    pub fn new(config: RealisticConfig, period: f64) -> Result<Self, RangeError> {
         check(period > 0.0, "period", period, "> 0 s")?;
         check(
             config.torque_limit > 0.0,

@@ -6,7 +6,7 @@
 //! ([`step_count`]).
 
 use dualctl_core::math::{Pose, Wheels};
-use dualctl_core::{ConfigError, StepDiagnostics};
+use dualctl_core::{RangeError, StepDiagnostics};
 
 crate::named_enum! {
     /// Where the velocity measurement noise enters (the paper is ambiguous;
@@ -111,16 +111,16 @@ pub const MAX_STEPS: usize = 10_000_000;
 /// The number of control steps `k_end = round(duration / T)` of a run, or
 /// an error naming the bad setting (a zero or non-finite period would make
 /// it unbounded; more than [`MAX_STEPS`] steps are refused, key `duration`).
-pub fn step_count(period: f64, duration: f64) -> Result<usize, ConfigError> {
+pub fn step_count(period: f64, duration: f64) -> Result<usize, RangeError> {
     if !(period > 0.0 && period.is_finite()) {
-        return Err(ConfigError::keyed("period", "T", period, "> 0 s"));
+        return Err(RangeError::keyed("period", "T", period, "> 0 s"));
     }
     if !(duration >= 0.0 && duration.is_finite()) {
-        return Err(ConfigError::keyed("duration", "t_end", duration, ">= 0 s"));
+        return Err(RangeError::keyed("duration", "t_end", duration, ">= 0 s"));
     }
     let steps = (duration / period).round();
     if steps > MAX_STEPS as f64 {
-        return Err(ConfigError::keyed(
+        return Err(RangeError::keyed(
             "duration",
             "t_end",
             duration,

@@ -7,7 +7,7 @@ use crate::plant::Integrator;
 pub use crate::record::{InitialSpeed, NoiseMode, SimResult, StepRecord};
 use crate::session::{Hook, IdealPlant, Session};
 use dualctl_core::math::Pose;
-use dualctl_core::{ConfigError, Controller, ReferenceTrajectory, Robot};
+use dualctl_core::{Controller, RangeError, ReferenceTrajectory, Robot};
 
 /// Settings of one run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,7 +67,7 @@ pub fn simulate<C: Controller + ?Sized>(
     controller: &mut C,
     reference: &dyn ReferenceTrajectory,
     cfg: &SimConfig,
-) -> Result<SimResult, ConfigError> {
+) -> Result<SimResult, RangeError> {
     simulate_with(robot, controller, reference, cfg, &[], &mut |_, _| {})
 }
 
@@ -84,7 +84,7 @@ pub fn simulate_with<C: Controller + ?Sized>(
     cfg: &SimConfig,
     faults: &[Fault],
     on_reset: &mut dyn FnMut(&mut C, &mut rand_chacha::ChaCha8Rng),
-) -> Result<SimResult, ConfigError> {
+) -> Result<SimResult, RangeError> {
     simulate_observed(
         robot,
         controller,
@@ -107,7 +107,7 @@ pub fn simulate_observed<C: Controller + ?Sized>(
     faults: &[Fault],
     on_reset: &mut dyn FnMut(&mut C, &mut rand_chacha::ChaCha8Rng),
     observe: &mut dyn FnMut(&StepRecord, &C),
-) -> Result<SimResult, ConfigError> {
+) -> Result<SimResult, RangeError> {
     let run = simulate_until(
         robot,
         controller,
@@ -134,7 +134,7 @@ pub fn simulate_until<C: Controller + ?Sized>(
     faults: &[Fault],
     on_reset: &mut dyn FnMut(&mut C, &mut rand_chacha::ChaCha8Rng),
     observe: &mut dyn FnMut(&StepRecord, &C) -> bool,
-) -> Result<Result<SimResult, SimResult>, ConfigError> {
+) -> Result<Result<SimResult, SimResult>, RangeError> {
     let plant = IdealPlant::new(
         *robot,
         cfg.integrator,

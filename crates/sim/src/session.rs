@@ -35,7 +35,7 @@ use crate::record::{NoiseMode, SimResult, StepRecord};
 use crate::rng::{stream, Stream};
 use dualctl_core::math::{wrap_angle, Pose, Wheels};
 use dualctl_core::tracking::{pose_error, tracking_error};
-use dualctl_core::{ConfigError, Controller, Measurement, ReferenceTrajectory, Robot, StepInput};
+use dualctl_core::{Controller, Measurement, RangeError, ReferenceTrajectory, Robot, StepInput};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
@@ -104,11 +104,11 @@ pub trait Plant {
 }
 
 /// Checks a divergence threshold (rad/s).
-fn divergence_speed(v: f64) -> Result<f64, ConfigError> {
+fn divergence_speed(v: f64) -> Result<f64, RangeError> {
     if v > 0.0 && !v.is_nan() {
         Ok(v)
     } else {
-        Err(ConfigError::keyed(
+        Err(RangeError::keyed(
             "divergence_speed",
             "ν_max",
             v,
@@ -141,16 +141,11 @@ impl IdealPlant {
         period: f64,
         noise_std: f64,
         noise_mode: NoiseMode,
-    ) -> Result<Self, ConfigError> {
+    ) -> Result<Self, RangeError> {
         let noise = Normal::new(0.0, noise_std)
             .ok()
             .filter(|_| noise_std >= 0.0 && noise_std.is_finite())
-            .ok_or(ConfigError::keyed(
-                "noise_std",
-                "σ",
-                noise_std,
-                ">= 0 rad/s",
-            ))?;
+            .ok_or(RangeError::keyed("noise_std", "σ", noise_std, ">= 0 rad/s"))?;
         Ok(Self {
             robot,
             integrator,
@@ -163,7 +158,7 @@ impl IdealPlant {
 
     /// The same plant with divergence declared beyond `speed` rad/s
     /// (default [`MAX_WHEEL_SPEED`](crate::plant::MAX_WHEEL_SPEED)).
-    pub fn with_divergence_speed(self, speed: f64) -> Result<Self, ConfigError> {
+    pub fn with_divergence_speed(self, speed: f64) -> Result<Self, RangeError> {
         Ok(Self {
             divergence_speed: divergence_speed(speed)?,
             ..self
@@ -248,9 +243,9 @@ impl RealisticLoop {
         plant: RealisticPlant,
         report: AppliedTorqueReport,
         speed_noise_std: f64,
-    ) -> Result<Self, ConfigError> {
+    ) -> Result<Self, RangeError> {
         if !(speed_noise_std >= 0.0 && speed_noise_std.is_finite()) {
-            return Err(ConfigError::keyed(
+            return Err(RangeError::keyed(
                 "speed_noise_std",
                 "σ",
                 speed_noise_std,
@@ -268,7 +263,7 @@ impl RealisticLoop {
     }
 
     /// The same plant with divergence declared beyond `speed` rad/s.
-    pub fn with_divergence_speed(self, speed: f64) -> Result<Self, ConfigError> {
+    pub fn with_divergence_speed(self, speed: f64) -> Result<Self, RangeError> {
         Ok(Self {
             divergence_speed: divergence_speed(speed)?,
             ..self
@@ -388,7 +383,7 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
         initial_error: Pose,
         seed: u64,
         faults: &'a [Fault],
-    ) -> Result<Self, ConfigError> {
+    ) -> Result<Self, RangeError> {
         let steps = step_count(period, duration)?;
         crate::faults::check_schedule(faults, plant.robot(), duration).map_err(|e| *e.config)?;
         let r0 = reference.sample(0.0);

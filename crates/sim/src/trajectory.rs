@@ -521,7 +521,7 @@ impl<'a> SampledReference<'a> {
         reference: &'a dyn ReferenceTrajectory,
         period: f64,
         duration: f64,
-    ) -> Result<Self, dualctl_core::ConfigError> {
+    ) -> Result<Self, dualctl_core::RangeError> {
         let steps = crate::record::step_count(period, duration)?;
         let samples = (0..=steps)
             .map(|k| {

@@ -7,7 +7,7 @@ use crate::controllers::{loaded_robot, ControllerSettings};
 use crate::rng::{stream, trial_seed, Stream};
 use crate::run::SimConfig;
 use dualctl_core::math::{ParamVec, Pose};
-use dualctl_core::{ConfigError, Friction, ReferenceTrajectory, Robot};
+use dualctl_core::{Friction, RangeError, ReferenceTrajectory, Robot};
 use rand::RngExt;
 
 /// Ranges `[lo, hi]` of the per-trial uniform draws (defaults: Section
@@ -68,7 +68,7 @@ impl TrialParams {
     }
 
     /// The loaded Table I robot of this trial.
-    pub fn robot(&self) -> Result<Robot, ConfigError> {
+    pub fn robot(&self) -> Result<Robot, RangeError> {
         loaded_robot(
             self.load_mass,
             self.load_offset,
@@ -104,7 +104,7 @@ impl<const N: usize> TrialSetup<N> {
         settings: &ControllerSettings,
         trajectory: &dyn ReferenceTrajectory,
         sim: &SimConfig,
-    ) -> Result<Self, ConfigError> {
+    ) -> Result<Self, RangeError> {
         let seed = trial_seed(master, index);
         let params = TrialParams::draw(seed, ranges);
         Ok(Self {

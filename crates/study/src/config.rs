@@ -1588,7 +1588,7 @@ impl Scenario {
     /// ([`UkfParams::validate`] for `N = 5 L + 2`; `neurons` must be valid),
     /// `k1`, `k2`, `k3` ([`KinematicGains::validate`]) and `k_d`
     /// ([`ComputedTorque::validate_k_d`]).
-    fn controller_checks(&self) -> Result<(), dualctl_core::ConfigError> {
+    fn controller_checks(&self) -> Result<(), dualctl_core::RangeError> {
         let c = &self.controller;
         EstimatorConfig::new(c.p0, c.q_rho, c.r_eps)?;
         // Every mode's `Q_3` is within `[-Q_1, 0]` once `Q_1 > 0` and
@@ -1623,7 +1623,7 @@ impl Scenario {
             .map_err(|e| ConfigError::from_core("robot", e))
     }
 
-    fn robot_core(&self) -> Result<Robot, dualctl_core::ConfigError> {
+    fn robot_core(&self) -> Result<Robot, dualctl_core::RangeError> {
         let r = &self.robot;
         let params = RobotParams::new(r.r, r.b, r.d, r.m_c, r.m_w, r.I_c, r.I_w, r.I_m)?
             .with_point_load(r.load_mass, r.load_offset)?;
@@ -1639,7 +1639,7 @@ impl Scenario {
             .map_err(|e| ConfigError::from_core("nominal", e))
     }
 
-    fn nominal_core(&self) -> Result<Robot, dualctl_core::ConfigError> {
+    fn nominal_core(&self) -> Result<Robot, dualctl_core::RangeError> {
         let r = &self.robot;
         let n = &self.nominal;
         Ok(Robot {
@@ -1658,7 +1658,7 @@ impl Scenario {
     fn controller_core(
         &self,
         nominal: Robot,
-    ) -> Result<ControllerSettings, dualctl_core::ConfigError> {
+    ) -> Result<ControllerSettings, dualctl_core::RangeError> {
         self.controller_checks()?;
         let c = &self.controller;
         Ok(ControllerSettings {
@@ -2179,7 +2179,7 @@ mod core_range_tests {
 
     /// The core's own verdict on the scenario's robot: its fields, friction
     /// and load, exactly as the core checks them.
-    fn core_robot(s: &Scenario) -> Result<(), dualctl_core::ConfigError> {
+    fn core_robot(s: &Scenario) -> Result<(), dualctl_core::RangeError> {
         let r = &s.robot;
         let p = RobotParams {
             r: r.r,
@@ -2200,7 +2200,7 @@ mod core_range_tests {
         p.with_point_load(r.load_mass, r.load_offset).map(|_| ())
     }
 
-    fn core_nominal(s: &Scenario) -> Result<(), dualctl_core::ConfigError> {
+    fn core_nominal(s: &Scenario) -> Result<(), dualctl_core::RangeError> {
         let (r, n) = (&s.robot, &s.nominal);
         Robot {
             params: RobotParams {
@@ -2221,7 +2221,7 @@ mod core_range_tests {
         .validate()
     }
 
-    fn core_controller(s: &Scenario) -> Result<(), dualctl_core::ConfigError> {
+    fn core_controller(s: &Scenario) -> Result<(), dualctl_core::RangeError> {
         let c = &s.controller;
         EstimatorConfig {
             p0: c.p0,

@@ -271,8 +271,8 @@ impl StudyError {
 /// checked (e.g. a controller of a validated plan): its key is the core's
 /// field name, with no section guessed for it. Where the section is known,
 /// [`ConfigError::from_core`](ConfigError::from_core) names it.
-impl From<dualctl_core::ConfigError> for StudyError {
-    fn from(e: dualctl_core::ConfigError) -> Self {
+impl From<dualctl_core::RangeError> for StudyError {
+    fn from(e: dualctl_core::RangeError) -> Self {
         Self::Config(ConfigError {
             key: e.key.to_string(),
             value: show_number(e.value),
@@ -301,7 +301,7 @@ impl ConfigError {
     /// A core configuration error, keyed below `section` (the core names the
     /// field: `q1[0]` in `controller` is `controller.q1[0]`).
     #[must_use]
-    pub fn from_core(section: &str, e: dualctl_core::ConfigError) -> Self {
+    pub fn from_core(section: &str, e: dualctl_core::RangeError) -> Self {
         Self {
             key: format!("{section}.{}", e.key),
             value: show_number(e.value),

@@ -442,7 +442,7 @@ fn run_seeds<C: Clone + Sync + SeedConfig>(
     cfg: &C,
     seeds: &[u64],
     runs: usize,
-    experiment: fn(&C) -> std::result::Result<ExperimentResult, dualctl_core::ConfigError>,
+    experiment: fn(&C) -> std::result::Result<ExperimentResult, dualctl_core::RangeError>,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<Vec<SeedSummaries>> {
     use rayon::prelude::*;

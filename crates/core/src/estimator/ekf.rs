@@ -2,7 +2,7 @@
 //! EKF-based law (Lemma III.2, Definition III.9).
 
 use super::{EstimatorConfig, FilterState, Gate, ParameterEstimator, UpdateOutcome};
-use crate::error::ConfigError;
+use crate::error::RangeError;
 use crate::law::PredictiveMoments;
 use crate::math::{Jacobian, Mat2, NetInput, ParamCov, ParamVec, Vec2, Wheels};
 use crate::mlp::Mlp;
@@ -37,7 +37,7 @@ impl<const L: usize, const N: usize> EkfPredictor<L, N> {
     /// The first bad setting: [`EstimatorConfig::validate`], then `z0`
     /// ([`check_initial_estimate`](super::check_initial_estimate), key `z0`:
     /// finite, and a gain part `ĝ` not zero).
-    pub fn new(config: EstimatorConfig, z0: ParamVec<N>) -> Result<Self, ConfigError> {
+    pub fn new(config: EstimatorConfig, z0: ParamVec<N>) -> Result<Self, RangeError> {
         Ok(Self {
             state: FilterState::new(config, z0)?,
             cache: None,

@@ -72,7 +72,7 @@ mod ukf;
 pub use ekf::EkfPredictor;
 pub use ukf::{unscented_transform, UkfParams, UkfPredictor, UkfWeights};
 
-use crate::error::{check, ConfigError};
+use crate::error::{check, RangeError};
 use crate::law::PredictiveMoments;
 use crate::math::{all_finite, sqrt, Mat2, NetInput, ParamCov, ParamVec, Vec2, Wheels};
 use nalgebra::SMatrix;
@@ -96,7 +96,7 @@ pub struct EstimatorConfig {
 impl EstimatorConfig {
     /// Validated constructor: `p0 > 0`, `q_rho ≥ 0`, `r_eps > 0` (see
     /// [`validate`](Self::validate)).
-    pub fn new(p0: f64, q_rho: f64, r_eps: f64) -> Result<Self, ConfigError> {
+    pub fn new(p0: f64, q_rho: f64, r_eps: f64) -> Result<Self, RangeError> {
         let c = Self { p0, q_rho, r_eps };
         c.validate()?;
         Ok(c)
@@ -105,7 +105,7 @@ impl EstimatorConfig {
     /// Checks, in field order: `p0 > 0` (key `p0`, symbol `P_0`),
     /// `q_rho >= 0` (`q_rho`, `Q_rho`), `r_eps > 0` (`r_eps`, `R_eps`), all
     /// finite.
-    pub fn validate(&self) -> Result<(), ConfigError> {
+    pub fn validate(&self) -> Result<(), RangeError> {
         check(self.p0 > 0.0, "p0", "P_0", self.p0, "> 0")?;
         check(self.q_rho >= 0.0, "q_rho", "Q_rho", self.q_rho, ">= 0")?;
         check(self.r_eps > 0.0, "r_eps", "R_eps", self.r_eps, "> 0")?;
@@ -242,7 +242,7 @@ pub(crate) struct FilterState<const N: usize> {
 impl<const N: usize> FilterState<N> {
     /// `ẑ₀ = z0`, `P₀ = config.p0 · I`, after [`EstimatorConfig::validate`]
     /// and [`check_initial_estimate`].
-    pub(crate) fn new(config: EstimatorConfig, z0: ParamVec<N>) -> Result<Self, ConfigError> {
+    pub(crate) fn new(config: EstimatorConfig, z0: ParamVec<N>) -> Result<Self, RangeError> {
         config.validate()?;
         check_initial_estimate(&z0)?;
         Ok(Self {
@@ -343,12 +343,12 @@ impl<const N: usize> FilterState<N> {
 /// `ĝ` makes `Ĝ = 0`: the law's torque is then zero, the Jacobian of the
 /// output in `ĝ` is the torque (zero), so `ĝ` never learns and the law stays
 /// inert for good (e.g. `ParamVec::zeros()`).
-pub fn check_initial_estimate<const N: usize>(z0: &ParamVec<N>) -> Result<(), ConfigError> {
+pub fn check_initial_estimate<const N: usize>(z0: &ParamVec<N>) -> Result<(), RangeError> {
     if let Some(v) = z0.iter().find(|v| !v.is_finite()) {
-        return Err(ConfigError::keyed("z0", "z_0", *v, "finite entries"));
+        return Err(RangeError::keyed("z0", "z_0", *v, "finite entries"));
     }
     if N >= 2 && z0[N - 2] == 0.0 && z0[N - 1] == 0.0 {
-        return Err(ConfigError::keyed(
+        return Err(RangeError::keyed(
             "z0",
             "z_0 gain entries (g_1, g_2)",
             0.0,

@@ -4,7 +4,7 @@
 use super::{
     symmetrise_add, EstimatorConfig, FilterState, Gate, ParameterEstimator, UpdateOutcome,
 };
-use crate::error::{check, ConfigError};
+use crate::error::{check, RangeError};
 use crate::law::PredictiveMoments;
 use crate::math::{all_finite, sqrt, Jacobian, Mat2, NetInput, ParamCov, ParamVec, Vec2, Wheels};
 use crate::mlp::Mlp;
@@ -58,7 +58,7 @@ impl UkfParams {
     /// Validated constructor for a state of dimension `n`: `α > 0`, `β ≥ 0`,
     /// `n + κ > 0` (so that `N + λ = α²(N + κ) > 0`).
     /// See [`validate`](Self::validate).
-    pub fn new(alpha: f64, beta: f64, kappa: f64, n: usize) -> Result<Self, ConfigError> {
+    pub fn new(alpha: f64, beta: f64, kappa: f64, n: usize) -> Result<Self, RangeError> {
         let p = Self { alpha, beta, kappa };
         p.validate(n)?;
         Ok(p)
@@ -67,7 +67,7 @@ impl UkfParams {
     /// Checks the parameters for a state of dimension `n`, in field order:
     /// `alpha > 0`, `beta >= 0`, `n + kappa > 0`, all finite (keys `alpha`,
     /// `beta`, `kappa`).
-    pub fn validate(&self, n: usize) -> Result<(), ConfigError> {
+    pub fn validate(&self, n: usize) -> Result<(), RangeError> {
         let Self { alpha, beta, kappa } = *self;
         check(alpha > 0.0, "alpha", "alpha", alpha, "> 0")?;
         check(beta >= 0.0, "beta", "beta", beta, ">= 0")?;
@@ -177,7 +177,7 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
         config: EstimatorConfig,
         params: UkfParams,
         z0: ParamVec<N>,
-    ) -> Result<Self, ConfigError> {
+    ) -> Result<Self, RangeError> {
         config.validate()?;
         params.validate(N)?;
         Ok(Self {
