@@ -32,7 +32,9 @@
 
 pub mod analysis;
 pub mod compare;
-pub mod config;
+/// The configuration layer: every scenario key, its schema, validation and
+/// the [`Plan`] a valid scenario builds (crate `dualctl-scenario`).
+pub use dualctl_scenario as config;
 pub mod design;
 pub mod error;
 pub mod experiment;
@@ -41,7 +43,7 @@ pub mod figures;
 pub mod journal;
 pub mod merge;
 pub mod montecarlo;
-pub mod mujoco;
+pub use dualctl_scenario::mujoco;
 pub mod mujoco_setup;
 pub mod read;
 pub mod reproduce;

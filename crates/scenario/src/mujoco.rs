@@ -7,7 +7,7 @@
 //! experiment`.
 //!
 //! What the MuJoCo front-end needs beyond the section (the controllers of
-//! Section IV-B, its refusal of `faults`) is [`crate::mujoco_setup`].
+//! Section IV-B, its refusal of `faults`) is `dualctl_study::mujoco_setup`.
 
 use crate::error::ConfigError;
 use serde::{Deserialize, Serialize};
@@ -184,7 +184,7 @@ impl MujocoSection {
 
     /// Checks every key (`mujoco.…`), the time step against the
     /// experiments' 5 ms control period included. Part of
-    /// [`Scenario::validate`](crate::config::Scenario::validate); `controller.period` is not checked here (the
+    /// [`Scenario::validate`](crate::Scenario::validate); `controller.period` is not checked here (the
     /// CLI ignores the section, so a period MuJoCo cannot hold must not
     /// refuse a CLI run): the MuJoCo Monte Carlo calls [`Self::check_period`].
     pub fn validate(&self) -> std::result::Result<(), ConfigError> {

@@ -23,6 +23,9 @@
 //! does for its overrides; [`Scenario::build`] turns a valid scenario into a
 //! ready-to-run [`Plan`].
 
+pub mod error;
+pub mod mujoco;
+
 pub use crate::error::{show_number, ConfigError};
 use dualctl_core::math::{Pose, Vec2};
 use dualctl_core::{
