@@ -39,3 +39,46 @@ pub fn show_number(v: f64) -> String {
         v.to_string()
     }
 }
+/// How a rejected value is shown: [`show_number`] for floats, as written
+/// otherwise.
+pub(crate) trait Shown {
+    fn shown(&self) -> String;
+}
+
+impl Shown for f64 {
+    fn shown(&self) -> String {
+        show_number(*self)
+    }
+}
+
+macro_rules! shown_as_display {
+    ($($t:ty),*) => {$(
+        impl Shown for $t {
+            fn shown(&self) -> String {
+                self.to_string()
+            }
+        }
+    )*};
+}
+shown_as_display!(u64, usize, u32, String, &str, &String);
+
+pub(crate) fn err(key: &str, value: impl Shown, allowed: &str) -> ConfigError {
+    ConfigError {
+        key: key.to_string(),
+        value: value.shown(),
+        allowed: allowed.to_string(),
+    }
+}
+
+pub(crate) fn need(
+    ok: bool,
+    key: &str,
+    value: impl Shown,
+    allowed: &str,
+) -> Result<(), ConfigError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(err(key, value, allowed))
+    }
+}

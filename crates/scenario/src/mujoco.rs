@@ -10,7 +10,19 @@
 //! Section IV-B, its refusal of `faults`) is `dualctl_study::mujoco_setup`.
 
 use crate::error::ConfigError;
+use crate::schema::{Allowed, CLOSED, OPEN};
+use crate::section;
 use serde::{Deserialize, Serialize};
+
+/// `in [lo, hi]`.
+const fn closed(lo: f64, hi: f64) -> Allowed {
+    Allowed::range(CLOSED, lo, hi, CLOSED)
+}
+
+/// `in (lo, hi]`.
+const fn open_closed(lo: f64, hi: f64) -> Allowed {
+    Allowed::range(OPEN, lo, hi, CLOSED)
+}
 
 dualctl_sim::named_enum! {
     /// Where the controllers' pose comes from on the MuJoCo plant.
@@ -51,104 +63,81 @@ dualctl_sim::named_enum! {
     }
 }
 
-/// The `[mujoco]` section (SI units). Defaults: a dry floor (μ = 1) on
-/// which the wheels roll without slip up to the motors' torque limit, two
-/// frictionless casters 0.3 m ahead of and behind the axle, a 1 ms time
-/// step, Newton with an elliptic cone, ground-truth pose, measured wheel
-/// speeds through the realistic plant's encoder in experiments, no slip
-/// patch, no bump.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct MujocoSection {
-    /// Sliding friction coefficient μ of the floor against the wheels
-    /// (in (0, 10]; default 1).
-    pub floor_friction: f64,
-    /// Number of passive casters: 1 (ahead of the axle) or 2 (ahead and
-    /// behind; default).
-    pub casters: u32,
-    /// Distance of each caster from the axle along the chassis (m; in
-    /// [0.05, 1]; default 0.3).
-    pub caster_offset: f64,
-    /// Sliding friction of the caster balls (in [0, 10]; default 0 =
-    /// frictionless, a swivel caster's drag neglected; the geom has
-    /// `priority` so that its friction, not the floor's, is used).
-    pub caster_friction: f64,
-    /// Vertical spring of each caster (N/m; in [0, 1e6]; default 0 = the
-    /// casters are rigid on the chassis). Rigid, two casters and two wheels
-    /// are four fixed supports: a front caster lifted by a step lifts the
-    /// wheels off the floor and the robot stalls at any torque
-    /// (docs/mujoco.md). Sprung: each caster ball is on a vertical slide
-    /// joint of this stiffness, damping 0.005 s x stiffness.
-    pub caster_stiffness: f64,
-    /// MuJoCo time step (s; in [1e-4, 5e-3], and every control period, 5 ms
-    /// in an experiment, `controller.period` in a Monte Carlo, must be a
-    /// whole number of steps; default 1e-3).
-    pub timestep: f64,
-    /// Constraint solver.
-    pub solver: MujocoSolver,
-    /// Solver iterations (in [1, 1000]; default 100).
-    pub iterations: u32,
-    /// Extra no-slip iterations (in [0, 1000]; default 0).
-    pub noslip_iterations: u32,
-    /// Friction cone.
-    pub cone: FrictionCone,
-    /// Ratio of frictional to normal constraint impedance (in [1, 1000];
-    /// default 1).
-    pub impratio: f64,
-    /// Time constant of the soft contacts (s): `solref = "contact_timeconst 1"`
-    /// on every geom (in [2 x timestep, 1] s; default 0.002, the stiffest
-    /// MuJoCo resolves at the 1 ms step). A MuJoCo setting the paper does not
-    /// fix: the default is the one at which MuJoCo agrees best with the rigid
-    /// rolling wheel of the model (1)+(5) (docs/mujoco.md: open loop 0.0014 m
-    /// against 0.018 m at MuJoCo's own 0.02 s). At 0.02 the wheels sink
-    /// 0.15 mm and roll on a radius 0.1 % short of `r`, and the adaptive
-    /// controllers' steady tracking error is 18x larger (2.6e-3 m against
-    /// 1.4e-4 m): a kinematic error they, learning dynamics only, cannot
-    /// remove.
-    pub contact_timeconst: f64,
-    /// Where the controllers' pose comes from.
-    pub pose: PoseSource,
-    /// Experiments only: measure wheel speeds through the realistic plant's
-    /// encoder model (when `experiment.effects.encoder` is on too; default
-    /// true). Off: the exact joint velocities.
-    pub encoder: bool,
-    /// A rectangle `[x0, y0, x1, y1]` (m) of floor with friction
-    /// `slip_friction`; empty (default) = none.
-    pub slip_patch: Vec<f64>,
-    /// Sliding friction μ inside the slip patch (in (0, 10]; default 0.1).
-    pub slip_friction: f64,
-    /// Where the bump starts along x (m; in [-100, 100]; default 1).
-    pub bump_x: f64,
-    /// Length of the bump along x (m; in (0, 100]; default 0.2).
-    pub bump_length: f64,
-    /// Height of the bump, a box across the floor (m; in [0, 0.03];
-    /// default 0 = no bump; the wheel radius is 0.0625 m).
-    pub bump_height: f64,
-}
-
-impl Default for MujocoSection {
-    fn default() -> Self {
-        Self {
-            floor_friction: 1.0,
-            casters: 2,
-            caster_offset: 0.3,
-            caster_friction: 0.0,
-            caster_stiffness: 0.0,
-            timestep: 1e-3,
-            solver: MujocoSolver::Newton,
-            iterations: 100,
-            noslip_iterations: 0,
-            cone: FrictionCone::Elliptic,
-            impratio: 1.0,
-            contact_timeconst: 0.002,
-            pose: PoseSource::GroundTruth,
-            encoder: true,
-            slip_patch: Vec::new(),
-            slip_friction: 0.1,
-            bump_x: 1.0,
-            bump_length: 0.2,
-            bump_height: 0.0,
-        }
+section! {
+    /// The `[mujoco]` section (SI units). Defaults: a dry floor (μ = 1) on
+    /// which the wheels roll without slip up to the motors' torque limit, two
+    /// frictionless casters 0.3 m ahead of and behind the axle, a 1 ms time
+    /// step, Newton with an elliptic cone, ground-truth pose, measured wheel
+    /// speeds through the realistic plant's encoder in experiments, no slip
+    /// patch, no bump.
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct MujocoSection in "mujoco";
+    {
+        /// sliding friction mu of the floor against the wheels
+        floor_friction: f64 = 1.0; open_closed(0.0, 10.0),
+        /// passive casters: 1 (ahead of the axle) or 2 (ahead and behind)
+        casters: u32 = 2; closed(1.0, 2.0).stated("1 or 2"),
+        /// distance of each caster from the axle along the chassis
+        caster_offset: f64 = 0.3; closed(0.05, 1.0).unit("m"),
+        /// sliding friction of the caster balls
+        ///
+        /// 0 = frictionless, a swivel caster's drag neglected; the geom has
+        /// `priority` so that its friction, not the floor's, is used.
+        caster_friction: f64 = 0.0; closed(0.0, 10.0).note("0 = frictionless"),
+        /// vertical spring of each caster
+        ///
+        /// 0 = the casters are rigid on the chassis. Rigid, two casters and
+        /// two wheels are four fixed supports: a front caster lifted by a
+        /// step lifts the wheels off the floor and the robot stalls at any
+        /// torque (docs/mujoco.md). Sprung: each caster ball is on a
+        /// vertical slide joint of this stiffness, damping 0.005 s x
+        /// stiffness.
+        caster_stiffness: f64 = 0.0; closed(0.0, 1e6).unit("N/m").note("0 = rigid"),
+        /// MuJoCo time step, a whole fraction of 5 ms and of controller.period
+        ///
+        /// Every control period (5 ms in an experiment, `controller.period`
+        /// in a Monte Carlo) must be a whole number of steps.
+        timestep: f64 = 1e-3; closed(1e-4, 5e-3).unit("s"),
+        /// constraint solver
+        solver: MujocoSolver = MujocoSolver::Newton; Allowed::Names(&MujocoSolver::NAMES),
+        /// solver iterations
+        iterations: u32 = 100; closed(1.0, 1000.0),
+        /// extra no-slip iterations
+        noslip_iterations: u32 = 0; closed(0.0, 1000.0),
+        /// friction cone
+        cone: FrictionCone = FrictionCone::Elliptic; Allowed::Names(&FrictionCone::NAMES),
+        /// ratio of frictional to normal constraint impedance
+        impratio: f64 = 1.0; closed(1.0, 1000.0),
+        /// time constant of the soft contacts (MuJoCo's own is 0.02)
+        ///
+        /// `solref = "contact_timeconst 1"` on every geom; 0.002, the
+        /// stiffest MuJoCo resolves at the 1 ms step. A MuJoCo setting the
+        /// paper does not fix: the default is the one at which MuJoCo
+        /// agrees best with the rigid rolling wheel of the model (1)+(5)
+        /// (docs/mujoco.md: open loop 0.0014 m against 0.018 m at MuJoCo's
+        /// own 0.02 s). At 0.02 the wheels sink 0.15 mm and roll on a
+        /// radius 0.1 % short of `r`, and the adaptive controllers' steady
+        /// tracking error is 18x larger (2.6e-3 m against 1.4e-4 m): a
+        /// kinematic error they, learning dynamics only, cannot remove.
+        contact_timeconst: f64 = 0.002;
+            Allowed::range(OPEN, 0.0, 1.0, CLOSED).stated("in [2 x timestep, 1]").unit("s"),
+        /// the controllers' pose: the chassis's, or wheel dead reckoning
+        pose: PoseSource = PoseSource::GroundTruth; Allowed::Names(&PoseSource::NAMES),
+        /// experiments: wheel speeds through the realistic plant's encoder (else exact joint velocities)
+        ///
+        /// Only when `experiment.effects.encoder` is on too.
+        encoder: bool = true; Allowed::Bool,
+        /// a rectangle [x0, y0, x1, y1] (m) of floor with slip_friction; [] = none
+        slip_patch: Vec<f64> = Vec::new();
+            Allowed::Rule("[] or [x0, y0, x1, y1] m with x0 < x1, y0 < y1, each within 100 m"),
+        /// sliding friction mu inside the slip patch
+        slip_friction: f64 = 0.1; open_closed(0.0, 10.0),
+        /// where the bump starts along x
+        bump_x: f64 = 1.0; closed(-100.0, 100.0).unit("m"),
+        /// length of the bump along x
+        bump_length: f64 = 0.2; open_closed(0.0, 100.0).unit("m"),
+        /// height of the bump, a box across the floor (the wheel radius is 0.0625 m)
+        bump_height: f64 = 0.0; closed(0.0, 0.03).unit("m").note("0 = no bump"),
     }
 }
 
@@ -189,42 +178,14 @@ impl MujocoSection {
     /// refuse a CLI run): the MuJoCo Monte Carlo calls [`Self::check_period`].
     pub fn validate(&self) -> std::result::Result<(), ConfigError> {
         let s = |v: f64| crate::error::show_number(v);
-        check(
-            self.floor_friction > 0.0 && self.floor_friction <= 10.0,
-            "floor_friction",
-            s(self.floor_friction),
-            "in (0, 10]",
-        )?;
-        check(
-            (1..=2).contains(&self.casters),
-            "casters",
-            self.casters.to_string(),
-            "1 or 2",
-        )?;
-        check(
-            (0.05..=1.0).contains(&self.caster_offset),
-            "caster_offset",
-            s(self.caster_offset),
-            "in [0.05, 1] m",
-        )?;
-        check(
-            (0.0..=10.0).contains(&self.caster_friction),
-            "caster_friction",
-            s(self.caster_friction),
-            "in [0, 10]",
-        )?;
-        check(
-            (0.0..=1e6).contains(&self.caster_stiffness),
-            "caster_stiffness",
-            s(self.caster_stiffness),
-            "in [0, 1000000] N/m (0 = rigid)",
-        )?;
-        check(
-            (1e-4..=5e-3).contains(&self.timestep),
-            "timestep",
-            s(self.timestep),
-            "in [0.0001, 0.005] s",
-        )?;
+        let mut doc = toml::Table::new();
+        let me = toml::Value::try_from(self).map_err(|e| ConfigError {
+            key: "mujoco".to_string(),
+            value: String::new(),
+            allowed: e.to_string(),
+        })?;
+        doc.insert("mujoco".to_string(), me);
+        crate::schema::check_keys(Self::KEYS, &toml::Value::Table(doc))?;
         let exp_period = dualctl_sim::experiment::section_iv_b_controller(
             dualctl_sim::realistic::RealisticConfig::nominal(),
         )
@@ -239,25 +200,7 @@ impl MujocoSection {
             ),
         )?;
         check(
-            (1..=1000).contains(&self.iterations),
-            "iterations",
-            self.iterations.to_string(),
-            "in [1, 1000]",
-        )?;
-        check(
-            self.noslip_iterations <= 1000,
-            "noslip_iterations",
-            self.noslip_iterations.to_string(),
-            "in [0, 1000]",
-        )?;
-        check(
-            (1.0..=1000.0).contains(&self.impratio),
-            "impratio",
-            s(self.impratio),
-            "in [1, 1000]",
-        )?;
-        check(
-            self.contact_timeconst >= 2.0 * self.timestep && self.contact_timeconst <= 1.0,
+            self.contact_timeconst >= 2.0 * self.timestep,
             "contact_timeconst",
             s(self.contact_timeconst),
             &format!(
@@ -275,30 +218,6 @@ impl MujocoSection {
             "slip_patch",
             format!("{p:?}"),
             "[] or [x0, y0, x1, y1] m with x0 < x1, y0 < y1, each within 100 m",
-        )?;
-        check(
-            self.slip_friction > 0.0 && self.slip_friction <= 10.0,
-            "slip_friction",
-            s(self.slip_friction),
-            "in (0, 10]",
-        )?;
-        check(
-            self.bump_x.is_finite() && self.bump_x.abs() <= 100.0,
-            "bump_x",
-            s(self.bump_x),
-            "in [-100, 100] m",
-        )?;
-        check(
-            self.bump_length > 0.0 && self.bump_length <= 100.0,
-            "bump_length",
-            s(self.bump_length),
-            "in (0, 100] m",
-        )?;
-        check(
-            (0.0..=0.03).contains(&self.bump_height),
-            "bump_height",
-            s(self.bump_height),
-            "in [0, 0.03] m",
         )
     }
 }

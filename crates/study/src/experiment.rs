@@ -39,10 +39,10 @@ dualctl_sim::named_enum! {
 }
 
 /// The shared Section IV-B settings of `plan` (its `[experiment]` section,
-/// its seed and faults), validated.
+/// validated with the plan by [`Scenario::build`](crate::config::Scenario::build),
+/// its seed and faults).
 pub fn settings(plan: &Plan) -> Result<ExperimentSettings> {
     let e = &plan.scenario.experiment;
-    e.validate()?;
     let mut s = ExperimentSettings::section_iv_b(plan.sim.seed);
     s.faults = plan.faults.clone();
     if let Some(f) = s.faults.iter().find(|f| f.kind == FaultKind::Reset) {
