@@ -24,9 +24,22 @@ pub struct FileError {
 
 impl Scenario {
     /// Parses and validates the text of scenario file `path`; an error names
-    /// the file, line, column, key and allowed range ([`FileError`]).
+    /// the file, line, column, key and allowed range ([`FileError`]). A
+    /// caller that goes on to [`build`](Self::build) the scenario (after its
+    /// own overrides) reads it with [`parse_file_text`](Self::parse_file_text)
+    /// instead, so that the scenario is validated once.
     pub fn from_file_text(path: &std::path::Path, text: &str) -> Result<Self, FileError> {
-        let sc = Self::from_toml(text).map_err(|e| {
+        let sc = Self::parse_file_text(path, text)?;
+        sc.validate().map_err(|e| locate(path, text, &e))?;
+        Ok(sc)
+    }
+
+    /// Parses the text of scenario file `path` without validating its
+    /// values (syntax, types, unknown keys); an error is located as in
+    /// [`from_file_text`](Self::from_file_text). A value error met later
+    /// (by [`build`](Self::build)) is located with [`locate`].
+    pub fn parse_file_text(path: &std::path::Path, text: &str) -> Result<Self, FileError> {
+        Self::from_toml(text).map_err(|e| {
             let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
             let config = translate_toml_error(text, &e);
             FileError {
@@ -38,9 +51,7 @@ impl Scenario {
                     .map_or_else(|| e.message().trim().to_string(), ToString::to_string),
                 config: config.map(Box::new),
             }
-        })?;
-        sc.validate().map_err(|e| locate(path, text, &e))?;
-        Ok(sc)
+        })
     }
 }
 

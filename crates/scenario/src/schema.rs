@@ -542,7 +542,7 @@ pub fn markdown() -> String {
         };
         out.push_str(&format!(
             "\n### `{title}`\n\n{}\n\n| key | default | allowed | unit | what it is |\n|---|---|---|---|---|\n",
-            section.doc.lines().next().unwrap_or("")
+            section.doc.replace('\n', " ")
         ));
         for key in section.keys {
             if matches!(key.allowed, Allowed::Table) {
@@ -566,4 +566,19 @@ pub fn markdown() -> String {
         }
     }
     out
+}
+
+/// The documentation's page of every key (`docs/scenario-keys.md`, kept
+/// equal by a test): a header and [`markdown`].
+#[must_use]
+pub fn key_page() -> String {
+    format!(
+        "# Scenario keys\n\n\
+         Every key of a scenario file, with its default, allowed values, unit and\n\
+         meaning. Generated from the schema (`crates/scenario/src/sections.rs`,\n\
+         `mujoco.rs`), where each key is stated once; `dualctl scenario default`\n\
+         prints the same as a commented TOML file. Do not edit by hand: run\n\
+         `DUALCTL_BLESS=1 cargo test -p dualctl-scenario`.\n{}",
+        markdown()
+    )
 }

@@ -310,3 +310,44 @@ fn rejects_unknown_keys_and_bad_values() {
     assert_eq!(s.validate().unwrap_err().key, "trajectory.waypoints");
     assert!(Scenario::from_toml("[trajectory]\nkind = \"spiral\"\n").is_err());
 }
+
+/// `docs/scenario-keys.md` is the schema's table ([`crate::schema::markdown`]):
+/// the documentation's key table cannot drift from the code.
+/// `DUALCTL_BLESS=1 cargo test -p dualctl-scenario` rewrites it.
+#[test]
+fn the_documented_key_table_is_the_schema() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scenario-keys.md");
+    let want = crate::schema::key_page();
+    if std::env::var_os("DUALCTL_BLESS").is_some() {
+        std::fs::write(&path, &want).unwrap();
+    }
+    let got = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        got == want,
+        "docs/scenario-keys.md is not the schema's table: run DUALCTL_BLESS=1 cargo test -p dualctl-scenario"
+    );
+}
+
+/// Every default of the schema is one of its key's allowed values, and the
+/// generated default file parses back to the default scenario.
+#[test]
+fn every_default_is_allowed_and_the_file_round_trips() {
+    let doc = crate::schema::default_doc();
+    crate::schema::check_ranges(&doc).unwrap();
+    let text = Scenario::default_toml();
+    assert_eq!(Scenario::from_toml(&text).unwrap(), Scenario::default());
+    // Each key's line carries its range as an error states it.
+    for key in SECTIONS.iter().flat_map(|s| s.keys.iter()) {
+        if matches!(key.allowed, crate::schema::Allowed::Range { .. }) {
+            let name = key.path.rsplit('.').next().unwrap();
+            assert!(
+                text.lines().any(
+                    |l| l.starts_with(&format!("{name} = ")) && l.contains(&key.allowed_text())
+                ),
+                "{}: {}",
+                key.path,
+                key.allowed_text()
+            );
+        }
+    }
+}
