@@ -104,3 +104,12 @@ def test_robot_defaults_are_neurobots():
     assert heavy.m_c == 30.0 and heavy.r == n.r and heavy.I_w == n.I_w
     with pytest.raises(ValueError, match="robot.r"):
         dualctl.Robot(r=-1.0)
+
+
+def test_plant_substeps_default_is_the_scenarios():
+    """Plant(robot)'s substeps default (the one literal its signature must
+    show) is simulation.substeps' default, not a second value."""
+    import inspect
+
+    default = inspect.signature(dualctl.Plant).parameters["substeps"].default
+    assert default == dualctl.Scenario.default().to_dict()["simulation"]["substeps"]

@@ -25,7 +25,7 @@ See ``help(dualctl.Controller)`` and the stub file ``_dualctl.pyi``.
 
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import Any, Callable, Optional
 
 from . import _dualctl
 from ._dualctl import (
@@ -89,6 +89,15 @@ class _Bar:
             self._bar.close()
 
 
+def _with_bar(bar: Optional[_Bar], call: Callable[[Optional[_Bar]], Any]) -> Any:
+    """``call(bar)``, closing ``bar`` (if any) however it ends."""
+    try:
+        return call(bar)
+    finally:
+        if bar is not None:
+            bar.close()
+
+
 def montecarlo(
     scenario: Optional[Scenario] = None,
     trials: Optional[int] = None,
@@ -118,11 +127,7 @@ def montecarlo(
         sc = scenario if scenario is not None else Scenario.default()
         total = trials if trials is not None else sc.to_dict()["montecarlo"]["trials"]
         bar = _Bar(int(total), "montecarlo", "trials")
-    try:
-        return _dualctl.montecarlo(scenario, trials, seed, threads, bar)
-    finally:
-        if bar is not None:
-            bar.close()
+    return _with_bar(bar, lambda b: _dualctl.montecarlo(scenario, trials, seed, threads, b))
 
 
 def study(
@@ -141,8 +146,4 @@ def study(
     ``.points`` (per point its factor values, stats.json dict and costs
     columns), ``.text`` (the CLI's summary), ``.out``."""
     bar = _Bar(0, "study", "points") if progress else None
-    try:
-        return _dualctl.study(file, out, threads, resume, force, bar)
-    finally:
-        if bar is not None:
-            bar.close()
+    return _with_bar(bar, lambda b: _dualctl.study(file, out, threads, resume, force, b))

@@ -40,6 +40,11 @@ from ._dualctl import MonteCarloResult, Scenario, StudyResult
 
 __all__ = ["montecarlo", "study", "main"]
 
+#: Trials per Ray task, and Ray's retries of a task whose worker died, when
+#: not given (the functions' and the command line's defaults).
+_CHUNK = 50
+_MAX_RETRIES = 3
+
 
 def _run_chunk(
     scenario: Optional[Scenario], trials: Optional[int], seed: Optional[int], indices: List[int]
@@ -64,11 +69,11 @@ def montecarlo(
     trials: Optional[int] = None,
     seed: Optional[int] = None,
     address: Optional[str] = None,
-    chunk: int = 50,
+    chunk: int = _CHUNK,
     out: Any = None,
     resume: bool = False,
     force: bool = False,
-    max_retries: int = 3,
+    max_retries: int = _MAX_RETRIES,
     num_cpus: Optional[int] = None,
     progress: bool = False,
 ) -> MonteCarloResult:
@@ -165,10 +170,10 @@ def study(
     file: Any,
     out: Any,
     address: Optional[str] = None,
-    chunk: int = 50,
+    chunk: int = _CHUNK,
     resume: bool = False,
     force: bool = False,
-    max_retries: int = 3,
+    max_retries: int = _MAX_RETRIES,
     num_cpus: Optional[int] = None,
     progress: bool = False,
 ) -> StudyResult:
@@ -251,10 +256,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             "--address",
             help="Ray cluster: auto or ray://host:port [default: start a local Ray]",
         )
-        q.add_argument("--chunk", type=int, default=50, metavar="N", help="trials per Ray task [default: 50]")
         q.add_argument(
-            "--max-retries", type=int, default=3, metavar="N",
-            help="retries of a task whose worker died [default: 3]",
+            "--chunk", type=int, default=_CHUNK, metavar="N", help=f"trials per Ray task [default: {_CHUNK}]"
+        )
+        q.add_argument(
+            "--max-retries", type=int, default=_MAX_RETRIES, metavar="N",
+            help=f"retries of a task whose worker died [default: {_MAX_RETRIES}]",
         )
         q.add_argument("--num-cpus", type=int, metavar="N", help="CPUs of the local Ray [default: all]")
         q.add_argument("--quiet", action="store_true", help="no progress bar")
