@@ -264,20 +264,16 @@ pub(crate) fn to_toml(obj: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value
         if let Ok(i) = obj.extract::<i64>() {
             return Ok(toml::Value::Integer(i));
         }
-        // Above i64::MAX: the key's own range (a seed's is 2^63 - 1).
-        let e = match obj.extract::<u64>() {
-            Ok(u) => dualctl_study::config::integer_value(key, u).err(),
-            Err(_) => None,
-        };
-        return Err(from_config(e.unwrap_or_else(|| StudyConfigError {
-            key: key.into(),
-            value: obj.to_string(),
-            allowed: if key.ends_with("seed") {
-                dualctl_study::config::SEED_ALLOWED.into()
-            } else {
-                "an integer that fits in 64 bits".into()
-            },
-        })));
+        // No TOML integer (above i64::MAX, or beyond 64 bits either way):
+        // the key's own range, as the study layer states it for any
+        // integer above i64::MAX (a seed's is 2^63 - 1).
+        let u = obj.extract::<u64>().unwrap_or(u64::MAX);
+        return dualctl_study::config::integer_value(key, u).map_err(|e| {
+            from_config(StudyConfigError {
+                value: obj.to_string(),
+                ..e
+            })
+        });
     }
     if obj.is_instance_of::<PyFloat>() {
         return Ok(toml::Value::Float(obj.extract()?));

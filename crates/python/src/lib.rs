@@ -9,7 +9,7 @@
 //! ## What this crate owns, and what it must not do
 //! It converts: Python objects to the study layer's types and back, study
 //! errors to Python exceptions. Every setting is built and validated by
-//! `dualctl_study` (the same [`Scenario`](scenario::Scenario) keys, ranges
+//! `dualctl_study` (the same [`Scenario`] keys, ranges
 //! and messages as the CLI); every run is `dualctl_study`'s or
 //! `dualctl_sim`'s. It keeps no second copy of a key, a range, a message or
 //! a column name. No Rust panic crosses into Python: every entry point runs

@@ -253,3 +253,17 @@ def test_progress_bar_and_help(short, capsys):
     assert "trials" in capsys.readouterr().err
     assert "pose: measured (x m, y m, phi rad)" in dualctl.Controller.step.__doc__
     assert "N m" in dualctl.Controller.__doc__ or "torque" in dualctl.Controller.__doc__
+
+
+def test_integers_beyond_64_bits_get_the_keys_own_range():
+    """An int no TOML integer holds is refused with the range the study
+    layer states for the key (as for 2^63), not a range of the binding's."""
+    base = dualctl.Scenario.default()
+    for key in ("simulation.seed", "montecarlo.trials", "simulation.substeps"):
+        with pytest.raises(dualctl.ConfigError) as at_2_63:
+            base.with_values({key: 2**63})
+        for big in (2**70, -(2**70)):
+            with pytest.raises(dualctl.ConfigError) as e:
+                base.with_values({key: big})
+            assert (e.value.key, e.value.value) == (key, str(big))
+            assert e.value.allowed == at_2_63.value.allowed
