@@ -237,12 +237,11 @@ impl ControllerSettings {
     /// (the initial-estimate stream; [`initial_estimate`] plus the mean).
     #[must_use]
     pub fn prior_draw<const N: usize>(&self, seed: u64) -> ParamVec<N> {
-        let z = initial_estimate::<N>(seed, self.z0_variance);
-        if self.z0_mean == 0.0 {
-            z
-        } else {
-            z.add_scalar(self.z0_mean)
-        }
+        prior_draw(
+            &mut stream(seed, Stream::InitialEstimate),
+            self.z0_mean,
+            self.z0_variance,
+        )
     }
 
     /// The mode of dual control with these settings' `Q₃` ratio:
@@ -257,12 +256,48 @@ impl ControllerSettings {
     }
 }
 
-/// Draws `ẑ₀ ~ N(0, σ² I)` from the run seed's initial-estimate stream.
+/// Draws `ẑ₀ ~ N(0, σ² I)` from the run seed's initial-estimate stream
+/// ([`prior_draw`] with mean 0).
 #[must_use]
 pub fn initial_estimate<const N: usize>(seed: u64, variance: f64) -> ParamVec<N> {
-    let mut rng = stream(seed, Stream::InitialEstimate);
+    prior_draw(&mut stream(seed, Stream::InitialEstimate), 0.0, variance)
+}
+
+/// The entries of a prior draw of the weight estimate,
+/// `ẑ ~ N(μ 1, σ² I)` with `μ = mean`, `σ² = variance`, one after another
+/// from `rng`: entry `i` is `σ xᵢ` (plus `μ` when `μ ≠ 0`), `xᵢ` the `i`-th
+/// standard normal of `rng`. Section IV-A of the paper draws the initial
+/// estimate `ẑ₀` this way (zero mean, variance 0.025, the same for every
+/// controller); the mean is this crate's extension (`controller.z0_mean`).
+/// Every draw of an initial or reset estimate is this one: the run's `ẑ₀`
+/// ([`ControllerSettings::prior_draw`], [`initial_estimate`]), the `reset`
+/// fault ([`AnyController::reset_to_prior`]) and the line test's reset
+/// ([`crate::experiment::reset_estimate_draw`]). A negative variance is
+/// taken as 0.
+pub fn prior_entries<'a, R: rand::Rng + ?Sized>(
+    rng: &'a mut R,
+    mean: f64,
+    variance: f64,
+) -> impl Iterator<Item = f64> + 'a {
     let normal = Normal::new(0.0, variance.max(0.0).sqrt()).expect("finite variance");
-    ParamVec::<N>::from_fn(|_, _| normal.sample(&mut rng))
+    std::iter::repeat_with(move || {
+        let x = normal.sample(rng);
+        if mean == 0.0 {
+            x
+        } else {
+            x + mean
+        }
+    })
+}
+
+/// [`prior_entries`] as an `N`-vector (entry 0 first).
+#[must_use]
+pub fn prior_draw<const N: usize, R: rand::Rng + ?Sized>(
+    rng: &mut R,
+    mean: f64,
+    variance: f64,
+) -> ParamVec<N> {
+    ParamVec::<N>::from_iterator(prior_entries(rng, mean, variance))
 }
 
 /// Any of the eight controllers, with `L` neurons and `N = 5L + 2`
@@ -401,8 +436,8 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
         }
     }
 
-    /// Resets an adaptive controller to a fresh prior draw:
-    /// `ẑ ~ N(μ, σ² I)` with `μ = settings.z0_mean`,
+    /// Resets an adaptive controller to a fresh prior draw
+    /// ([`prior_draw`]): `ẑ ~ N(μ, σ² I)` with `μ = settings.z0_mean`,
     /// `σ² = settings.z0_variance`, drawn from `rng`, and `P = P₀` (the
     /// `reset` fault and the line test); `false` for the others.
     pub fn reset_to_prior(
@@ -410,11 +445,7 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
         settings: &ControllerSettings,
         rng: &mut rand_chacha::ChaCha8Rng,
     ) -> bool {
-        let n = Normal::new(0.0, settings.z0_variance.max(0.0).sqrt()).expect("finite variance");
-        let mut z = ParamVec::<N>::from_fn(|_, _| n.sample(rng));
-        if settings.z0_mean != 0.0 {
-            z.add_scalar_mut(settings.z0_mean);
-        }
+        let z = prior_draw(rng, settings.z0_mean, settings.z0_variance);
         self.reset_estimate(&z, &settings.estimator.initial_covariance())
     }
 

@@ -45,7 +45,9 @@
 //! `‖τ_applied‖`, the time spent saturated and the cost `Σ ‖p_r − p‖²`.
 //! [`aggregate`] gives medians over several seeds.
 
-use crate::controllers::{AnyController, ControllerKind, ControllerSettings};
+use crate::controllers::{
+    prior_draw, prior_entries, AnyController, ControllerKind, ControllerSettings,
+};
 use crate::faults::{Fault, FaultKind};
 use crate::realistic::{RealisticConfig, RealisticPlant};
 use crate::record::{SimResult, StepRecord};
@@ -55,7 +57,6 @@ use crate::session::{Hook, RealisticLoop, Session};
 use crate::trajectory::{DemandingParams, Trajectory};
 use dualctl_core::math::{ParamCov, ParamVec, Pose};
 use dualctl_core::{Controller, RangeError, ReferenceTrajectory, Robot, UkfParams};
-use rand_distr::{Distribution, Normal};
 use rayon::prelude::*;
 
 /// Neurons `L` of the network.
@@ -497,17 +498,16 @@ impl LineResetConfig {
 /// [`reset_estimate_draw`] with `n` entries, as plain numbers.
 #[must_use]
 pub fn reset_estimate_values(seed: u64, variance: f64, n: usize) -> Vec<f64> {
-    let mut rng = stream(seed, Stream::Events);
-    let normal = Normal::new(0.0, variance.max(0.0).sqrt()).expect("finite variance");
-    (0..n).map(|_| normal.sample(&mut rng)).collect()
+    prior_entries(&mut stream(seed, Stream::Events), 0.0, variance)
+        .take(n)
+        .collect()
 }
 
-/// `ẑ ~ N(0, variance · I)` from [`Stream::Events`] of `seed`.
+/// `ẑ ~ N(0, variance · I)` from [`Stream::Events`] of `seed`
+/// ([`prior_draw`] with mean 0).
 #[must_use]
 pub fn reset_estimate_draw<const N: usize>(seed: u64, variance: f64) -> ParamVec<N> {
-    let mut rng = stream(seed, Stream::Events);
-    let normal = Normal::new(0.0, variance.max(0.0).sqrt()).expect("finite variance");
-    ParamVec::<N>::from_fn(|_, _| normal.sample(&mut rng))
+    prior_draw(&mut stream(seed, Stream::Events), 0.0, variance)
 }
 
 fn tracking_runs<const L: usize, const N: usize>(
