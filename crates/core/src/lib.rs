@@ -96,6 +96,7 @@ pub mod adaptive;
 pub mod change;
 pub mod computed_torque;
 pub mod controller;
+pub mod counters;
 pub mod error;
 pub mod estimator;
 pub mod kinematic;

@@ -39,6 +39,7 @@
 //! [`RangeError`]; fields set directly to bad values never make a step
 //! panic.
 
+pub use crate::counters::FaultCounters;
 use crate::error::{check, check_bound, RangeError};
 
 /// The range of a wheel-speed bound (key `max_wheel_speed`): `> 0`, `+∞`
@@ -328,56 +329,4 @@ impl Default for SafetyConfig {
     fn default() -> Self {
         Self::paper()
     }
-}
-
-/// Cumulative counts of each fault kind since the controller was built (or
-/// [`reset`](crate::Controller::reset)).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct FaultCounters {
-    /// Non-finite or out-of-bound wheel-speed or pose readings.
-    pub bad_measurement: u64,
-    /// Dropped samples (both wheel speeds NaN).
-    pub dropped: u64,
-    /// Steps with a frozen-sensor verdict.
-    pub frozen: u64,
-    /// Measurements rejected by the NIS gate.
-    pub gated: u64,
-    /// Gate reopenings (covariance inflated).
-    pub gate_reopened: u64,
-    /// Updates refused for numerical reasons.
-    pub numerical: u64,
-    /// Steps with bad timing (rejected or update skipped).
-    pub timing: u64,
-    /// Steps whose torque was saturated.
-    pub saturated: u64,
-    /// Steps whose gain estimate was not positive definite.
-    pub gain_suspect: u64,
-    /// Steps whose law was singular (minimum-norm solution used).
-    pub law_singular: u64,
-    /// Non-finite torques replaced by zero.
-    pub torque_fault: u64,
-    /// Covariance bounded or repaired.
-    pub covariance: u64,
-    /// Estimator resets.
-    pub resets: u64,
-    /// Re-anchorings on a new clock after consecutive rejected timestamps.
-    pub resyncs: u64,
-    /// Rejected steps whose held torque had passed the hold timeout (zero
-    /// torque).
-    pub hold_expired: u64,
-    /// Steps stopped (zero torque) by the blind stop: no trusted sample
-    /// for [`blind_stop`](crate::TrackingController::blind_stop).
-    pub blind_stops: u64,
-    /// Alarms of the gradual-change detector
-    /// ([`SafetyConfig::change_threshold`]).
-    pub plant_changes: u64,
-    /// Pose readings rejected as out of range or as an impossible jump
-    /// (finite ones; a non-finite pose counts in `bad_measurement` only).
-    pub pose_rejected: u64,
-    /// Resets of `(ẑ, P)` to the prior because they left their sane bounds.
-    pub estimate_resets: u64,
-    /// Updates whose innovation exceeded the gate moderately and was clipped
-    /// onto its boundary.
-    pub clipped: u64,
 }

@@ -12,6 +12,7 @@ fn the_checked_in_header_is_the_generated_one() {
     let bindings = cbindgen::Builder::new()
         .with_config(config)
         .with_src(dir.join("src/lib.rs"))
+        .with_src(dir.join("../core/src/counters.rs"))
         .generate()
         .expect("cbindgen generates the header");
     let mut generated = Vec::new();

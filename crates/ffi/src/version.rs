@@ -1,0 +1,14 @@
+//! The versions of the library and of its C ABI.
+
+use std::ffi::c_char;
+
+/// The version of this C ABI: changes whenever a struct, a function or a
+/// value of the header changes incompatibly.
+pub const DUALCTL_ABI_VERSION: u32 = 2;
+
+/// The library's version, `"MAJOR.MINOR.PATCH"` (a static string; never
+/// free it).
+#[no_mangle]
+pub extern "C" fn dualctl_version() -> *const c_char {
+    concat!(env!("CARGO_PKG_VERSION"), "\0").as_ptr().cast()
+}
