@@ -411,18 +411,48 @@ pub fn tracking_run<const L: usize, const N: usize, H>(
 where
     H: FnMut(usize, &mut AnyController<L, N>),
 {
-    let s = &cfg.settings;
+    controller_run(
+        &cfg.settings,
+        kind,
+        &Trajectory::demanding(cfg.trajectory),
+        (cfg.trajectory.duration, cfg.initial_error),
+        0,
+        hook,
+    )
+}
+
+/// One controller `kind` of an experiment with settings `s`: the realistic
+/// plant and the controller built from `s`, `reference` followed for
+/// `duration` s from the pose error `initial_error` ([`run_realistic`],
+/// `hook` as there), summarized from step `event_step` ([`summarize`]).
+fn controller_run<const L: usize, const N: usize, H>(
+    s: &ExperimentSettings,
+    kind: ControllerKind,
+    reference: &Trajectory,
+    (duration, initial_error): (f64, Pose),
+    event_step: usize,
+    hook: H,
+) -> Result<ControllerRun, RangeError>
+where
+    H: FnMut(usize, &mut AnyController<L, N>),
+{
     let plant = s.build_plant()?;
     let mut c = s.build_controller::<L, N>(kind)?;
-    let reference = Trajectory::demanding(cfg.trajectory);
     let outcome = run_realistic(
         &plant,
         &mut c,
-        &reference,
-        &s.run_settings(cfg.trajectory.duration, cfg.initial_error),
+        reference,
+        &s.run_settings(duration, initial_error),
         hook,
     )?;
-    let summary = summarize(kind.label(), &outcome, plant.period(), 0.0, s.steady_window);
+    let event = event_step as f64 * plant.period();
+    let summary = summarize(
+        kind.label(),
+        &outcome,
+        plant.period(),
+        event,
+        s.steady_window,
+    );
     Ok(ControllerRun {
         kind,
         outcome,
@@ -543,40 +573,25 @@ pub fn line_reset_run<const L: usize, const N: usize, H>(
 where
     H: FnMut(usize, &mut AnyController<L, N>),
 {
-    let s = &cfg.settings;
-    let plant = s.build_plant()?;
-    let mut c = s.build_controller::<L, N>(kind)?;
     let reference = Trajectory::Line {
         speed: cfg.speed,
         duration: cfg.duration,
     };
     let (z, p) = (cfg.reset_estimate::<N>(), cfg.reset_covariance::<N>());
     let k_reset = cfg.reset_step();
-    let outcome = run_realistic(
-        &plant,
-        &mut c,
+    controller_run(
+        &cfg.settings,
+        kind,
         &reference,
-        &s.run_settings(cfg.duration, cfg.initial_error),
+        (cfg.duration, cfg.initial_error),
+        k_reset,
         |k, c: &mut AnyController<L, N>| {
             if k == k_reset {
                 c.reset_estimate(&z, &p);
             }
             hook(k, c);
         },
-    )?;
-    let event = k_reset as f64 * plant.period();
-    let summary = summarize(
-        kind.label(),
-        &outcome,
-        plant.period(),
-        event,
-        s.steady_window,
-    );
-    Ok(ControllerRun {
-        kind,
-        outcome,
-        summary,
-    })
+    )
 }
 
 /// The line test (Fig. 9 c, d): [`LINE_RESET_CONTROLLERS`] in parallel,

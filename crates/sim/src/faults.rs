@@ -597,9 +597,19 @@ mod tests {
         assert_eq!("reset@5".parse::<Fault>().unwrap().kind, FaultKind::Reset);
     }
 
+    /// Each fault string of `cases` is rejected with a one-line message
+    /// containing its needle.
+    fn rejected(cases: &[(&str, &str)]) {
+        for (s, needle) in cases {
+            let e = s.parse::<Fault>().unwrap_err();
+            assert!(e.message.contains(needle), "{s}: {e}");
+            assert!(!e.message.contains('\n'));
+        }
+    }
+
     #[test]
     fn rejections_name_the_bad_token() {
-        for (s, needle) in [
+        rejected(&[
             ("boom@1", "'boom'"),
             ("nan", "KIND@T"),
             ("nan@x", "'x'"),
@@ -609,11 +619,7 @@ mod tests {
             ("payload@1,mass=-3000", "mass=-3000"),
             ("spike@1,magnitude", "'magnitude'"),
             ("reset@1,x=1", "'x'"),
-        ] {
-            let e = s.parse::<Fault>().unwrap_err();
-            assert!(e.message.contains(needle), "{s}: {e}");
-            assert!(!e.message.contains('\n'));
-        }
+        ]);
     }
 
     /// Issue 13, items 10 and 16: the clock kind, and a parameter given twice.
@@ -636,18 +642,14 @@ mod tests {
                 duration: 0.0
             }
         );
-        for (s, needle) in [
+        rejected(&[
             ("clock@3", "offset=S"),
             ("clock@3,offset=0", "offset=0"),
             ("clock@3,offset=inf", "offset=inf"),
             ("clock@3,amount=1", "'amount'"),
             ("freeze@1,duration=1,duration=2", "'duration' given twice"),
             ("nan@1,wheel=left,wheel=right", "wheel=left, wheel=right"),
-        ] {
-            let e = s.parse::<Fault>().unwrap_err();
-            assert!(e.message.contains(needle), "{s}: {e}");
-            assert!(!e.message.contains('\n'));
-        }
+        ]);
         // The jump acts on the timestamps, from its onset, for its duration.
         let faults = ["clock@1,offset=1e9,duration=0".parse::<Fault>().unwrap()];
         let mut inj = FaultInjector::new(&faults, 0.5);

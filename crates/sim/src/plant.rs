@@ -76,6 +76,26 @@ impl Default for Integrator {
 
 type State5 = nalgebra::Vector5<f64>;
 
+/// `(x, y, φ, ν_R, ν_L)` of `state`: the vector RK4 integrates.
+fn to_state5(state: &PlantState) -> State5 {
+    State5::new(
+        state.pose[0],
+        state.pose[1],
+        state.pose[2],
+        state.nu[0],
+        state.nu[1],
+    )
+}
+
+/// The plant state of an integrated vector, the heading wrapped
+/// ([`wrap_angle`]).
+fn from_state5(s: &State5) -> PlantState {
+    PlantState {
+        pose: Pose::new(s[0], s[1], wrap_angle(s[2])),
+        nu: Wheels::new(s[3], s[4]),
+    }
+}
+
 /// The right-hand side of (1)+(5) at `s`: bit-identical to
 /// [`RobotParams::pose_rate`](dualctl_core::RobotParams::pose_rate) and
 /// [`Robot::wheel_acceleration`] (see [`Dynamics`]), with the robot's
@@ -116,13 +136,7 @@ impl Integrator {
         let h = dt / n as f64;
         let (half_h, sixth_h) = (0.5 * h, h / 6.0);
         let dynamics = robot.dynamics();
-        let mut s = State5::new(
-            state.pose[0],
-            state.pose[1],
-            state.pose[2],
-            state.nu[0],
-            state.nu[1],
-        );
+        let mut s = to_state5(state);
         for _ in 0..n {
             let k1 = rate(&dynamics, &s, tau);
             let k2 = rate(&dynamics, &(s + k1 * half_h), tau);
@@ -130,10 +144,7 @@ impl Integrator {
             let k4 = rate(&dynamics, &(s + k3 * h), tau);
             s += (k1 + (k2 + k3) * 2.0 + k4) * sixth_h;
         }
-        PlantState {
-            pose: Pose::new(s[0], s[1], wrap_angle(s[2])),
-            nu: Wheels::new(s[3], s[4]),
-        }
+        from_state5(&s)
     }
 }
 
@@ -205,13 +216,7 @@ mod tests {
         };
         let n = 10usize.max(Integrator::stiffness_steps(robot, state, dt));
         let h = dt / n as f64;
-        let mut s = State5::new(
-            state.pose[0],
-            state.pose[1],
-            state.pose[2],
-            state.nu[0],
-            state.nu[1],
-        );
+        let mut s = to_state5(state);
         for _ in 0..n {
             let k1 = rate(&s);
             let k2 = rate(&(s + k1 * (0.5 * h)));
@@ -219,10 +224,7 @@ mod tests {
             let k4 = rate(&(s + k3 * h));
             s += (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
         }
-        PlantState {
-            pose: Pose::new(s[0], s[1], wrap_angle(s[2])),
-            nu: Wheels::new(s[3], s[4]),
-        }
+        from_state5(&s)
     }
 
     proptest::proptest! {

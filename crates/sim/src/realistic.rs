@@ -791,13 +791,18 @@ mod tests {
         assert!((p.speed_quantum() - 5.5603e-3).abs() < 1e-6);
     }
 
-    #[test]
-    fn everything_off_is_the_nominal_plant() {
+    /// The default plant (`T = 5 ms`) with only `effects` on.
+    fn plant_with(effects: RealisticEffects) -> RealisticPlant {
         let cfg = RealisticConfig {
-            effects: RealisticEffects::NONE,
+            effects,
             ..RealisticConfig::default()
         };
-        let p = RealisticPlant::new(cfg, 0.005).unwrap();
+        RealisticPlant::new(cfg, 0.005).unwrap()
+    }
+
+    #[test]
+    fn everything_off_is_the_nominal_plant() {
+        let p = plant_with(RealisticEffects::NONE);
         assert_eq!(*p.true_robot(), RealisticConfig::nominal());
         let mut s = p.initial_state(Pose::zeros());
         let tau = Wheels::new(1.0, 0.5);
@@ -820,14 +825,10 @@ mod tests {
     fn lag_mean_matches_closed_form() {
         // Only the lag on: from τ_a = 0 with a constant command u, the mean
         // over T is u (1 − (τ_lag/T)(1 − e^{−T/τ_lag})).
-        let cfg = RealisticConfig {
-            effects: RealisticEffects {
-                torque_lag: true,
-                ..RealisticEffects::NONE
-            },
-            ..RealisticConfig::default()
-        };
-        let p = RealisticPlant::new(cfg, 0.005).unwrap();
+        let p = plant_with(RealisticEffects {
+            torque_lag: true,
+            ..RealisticEffects::NONE
+        });
         let mut s = p.initial_state(Pose::zeros());
         let u = Wheels::new(2.0, -1.0);
         let out = p.advance(&mut s, &u);
@@ -838,14 +839,10 @@ mod tests {
 
     #[test]
     fn back_emf_stops_the_wheels_near_no_load_speed() {
-        let cfg = RealisticConfig {
-            effects: RealisticEffects {
-                back_emf: true,
-                ..RealisticEffects::NONE
-            },
-            ..RealisticConfig::default()
-        };
-        let p = RealisticPlant::new(cfg, 0.005).unwrap();
+        let p = plant_with(RealisticEffects {
+            back_emf: true,
+            ..RealisticEffects::NONE
+        });
         let mut s = p.initial_state(Pose::zeros());
         for _ in 0..2000 {
             p.advance(&mut s, &Wheels::new(100.0, 100.0));

@@ -73,6 +73,16 @@ fn grand_mean(st: &GroupStats) -> f64 {
     m0 + corr
 }
 
+/// The between-group sum of squares `Σ nᵢ (x̄ᵢ − x̄)²`, `x̄` the grand
+/// mean ([`grand_mean`]): the numerator of the ANOVA and Brown-Forsythe `F`.
+fn between_squares(st: &GroupStats) -> f64 {
+    let xbar = grand_mean(st);
+    st.n.iter()
+        .zip(&st.mean)
+        .map(|(n, m)| n * (m - xbar) * (m - xbar))
+        .sum()
+}
+
 fn ftest(test: &'static str, statistic: f64, df1: f64, df2: f64) -> Result<FTest> {
     finite(test, statistic)?;
     if df2.is_nan() || df2 <= 0.0 {
@@ -264,12 +274,7 @@ pub fn brown_forsythe_means(groups: &[&[f64]]) -> Result<FTest> {
     check_groups(TEST, groups, 2)?;
     with_safe_scale(groups, |groups, _scale| {
         let st = group_stats(groups);
-        let xbar = grand_mean(&st);
-        let num: f64 =
-            st.n.iter()
-                .zip(&st.mean)
-                .map(|(n, m)| n * (m - xbar) * (m - xbar))
-                .sum();
+        let num = between_squares(&st);
         let terms: Vec<f64> =
             st.n.iter()
                 .zip(&st.var)
@@ -317,12 +322,7 @@ pub fn one_way_anova(groups: &[&[f64]]) -> Result<FTest> {
     check_groups(TEST, groups, 2)?;
     with_safe_scale(groups, |groups, _scale| {
         let st = group_stats(groups);
-        let xbar = grand_mean(&st);
-        let ssb: f64 =
-            st.n.iter()
-                .zip(&st.mean)
-                .map(|(n, m)| n * (m - xbar) * (m - xbar))
-                .sum();
+        let ssb = between_squares(&st);
         let ssw: f64 = st.n.iter().zip(&st.var).map(|(n, v)| (n - 1.0) * v).sum();
         if ssw <= 0.0 {
             return Err(StatsError::Degenerate {

@@ -310,15 +310,7 @@ pub(super) fn draw_lines<DB: Backend>(
     let (pw, ph) = px.dim_in_pixel();
     let mut occ = Occupancy::default();
     let legend = entries;
-    let mut palette_i = 0;
-    for s in &p.series {
-        let color = match s.color {
-            Some(c) => rgb(c),
-            None => {
-                palette_i += 1;
-                rgb(PALETTE[(palette_i - 1) % PALETTE.len()])
-            }
-        };
+    for (s, color) in p.series.iter().zip(series_colors(p)) {
         let rs = runs(&s.points, &x_axis, &y_axis);
         let line = !matches!(s.style, SeriesStyle::Points);
         let dots = matches!(s.style, SeriesStyle::Points | SeriesStyle::LineAndPoints);
@@ -436,18 +428,23 @@ pub(super) fn draw_lines<DB: Backend>(
     Ok(())
 }
 
+/// The colour of each series of `p`, in order: its own, or the next of the
+/// palette for those without one.
+fn series_colors(p: &LinePanel) -> impl Iterator<Item = RGBColor> + '_ {
+    let mut palette_i = 0;
+    p.series.iter().map(move |s| match s.color {
+        Some(c) => rgb(c),
+        None => {
+            palette_i += 1;
+            rgb(PALETTE[(palette_i - 1) % PALETTE.len()])
+        }
+    })
+}
+
 /// The legend entries of a line panel's named series, coloured as they are drawn.
 fn legend_entries(p: &LinePanel) -> Vec<Entry> {
-    let mut palette_i = 0;
     let mut out = Vec::new();
-    for s in &p.series {
-        let color = match s.color {
-            Some(c) => rgb(c),
-            None => {
-                palette_i += 1;
-                rgb(PALETTE[(palette_i - 1) % PALETTE.len()])
-            }
-        };
+    for (s, color) in p.series.iter().zip(series_colors(p)) {
         if s.name.is_empty() {
             continue;
         }
