@@ -540,22 +540,28 @@ pub fn reset_estimate_draw<const N: usize>(seed: u64, variance: f64) -> ParamVec
     prior_draw(&mut stream(seed, Stream::Events), 0.0, variance)
 }
 
+/// `run` of each of `kinds`, in parallel, in the order of `kinds`.
+fn in_parallel(
+    kinds: &[ControllerKind],
+    run: impl Fn(ControllerKind) -> Result<ControllerRun, RangeError> + Sync,
+) -> Result<Vec<ControllerRun>, RangeError> {
+    kinds.par_iter().map(|k| run(*k)).collect()
+}
+
 fn tracking_runs<const L: usize, const N: usize>(
     cfg: &TrackingConfig,
 ) -> Result<Vec<ControllerRun>, RangeError> {
-    TRACKING_CONTROLLERS
-        .par_iter()
-        .map(|k| tracking_run::<L, N, _>(cfg, *k, |_, _| {}))
-        .collect()
+    in_parallel(&TRACKING_CONTROLLERS, |k| {
+        tracking_run::<L, N, _>(cfg, k, |_, _| {})
+    })
 }
 
 fn line_reset_runs<const L: usize, const N: usize>(
     cfg: &LineResetConfig,
 ) -> Result<Vec<ControllerRun>, RangeError> {
-    LINE_RESET_CONTROLLERS
-        .par_iter()
-        .map(|k| line_reset_run::<L, N, _>(cfg, *k, |_, _| {}))
-        .collect()
+    in_parallel(&LINE_RESET_CONTROLLERS, |k| {
+        line_reset_run::<L, N, _>(cfg, k, |_, _| {})
+    })
 }
 
 /// The controllers of the line test: the six adaptive ones.

@@ -791,20 +791,22 @@ mod tests {
         assert!((p.speed_quantum() - 5.5603e-3).abs() < 1e-6);
     }
 
-    /// The default plant (`T = 5 ms`) with only `effects` on.
-    fn plant_with(effects: RealisticEffects) -> RealisticPlant {
+    /// The default plant (`T = 5 ms`) with only `effects` on, and its state
+    /// at rest at the origin.
+    fn plant_with(effects: RealisticEffects) -> (RealisticPlant, RealisticState) {
         let cfg = RealisticConfig {
             effects,
             ..RealisticConfig::default()
         };
-        RealisticPlant::new(cfg, 0.005).unwrap()
+        let p = RealisticPlant::new(cfg, 0.005).unwrap();
+        let s = p.initial_state(Pose::zeros());
+        (p, s)
     }
 
     #[test]
     fn everything_off_is_the_nominal_plant() {
-        let p = plant_with(RealisticEffects::NONE);
+        let (p, mut s) = plant_with(RealisticEffects::NONE);
         assert_eq!(*p.true_robot(), RealisticConfig::nominal());
-        let mut s = p.initial_state(Pose::zeros());
         let tau = Wheels::new(1.0, 0.5);
         let mut reference = PlantState {
             pose: Pose::zeros(),
@@ -825,11 +827,10 @@ mod tests {
     fn lag_mean_matches_closed_form() {
         // Only the lag on: from τ_a = 0 with a constant command u, the mean
         // over T is u (1 − (τ_lag/T)(1 − e^{−T/τ_lag})).
-        let p = plant_with(RealisticEffects {
+        let (p, mut s) = plant_with(RealisticEffects {
             torque_lag: true,
             ..RealisticEffects::NONE
         });
-        let mut s = p.initial_state(Pose::zeros());
         let u = Wheels::new(2.0, -1.0);
         let out = p.advance(&mut s, &u);
         let f = 1.0 - (1e-3 / 0.005) * (1.0 - (-5.0f64).exp());
@@ -839,11 +840,10 @@ mod tests {
 
     #[test]
     fn back_emf_stops_the_wheels_near_no_load_speed() {
-        let p = plant_with(RealisticEffects {
+        let (p, mut s) = plant_with(RealisticEffects {
             back_emf: true,
             ..RealisticEffects::NONE
         });
-        let mut s = p.initial_state(Pose::zeros());
         for _ in 0..2000 {
             p.advance(&mut s, &Wheels::new(100.0, 100.0));
         }

@@ -103,6 +103,21 @@ pub trait Plant {
     fn is_sane(&self, state: &Self::State) -> bool;
 }
 
+/// `with_divergence_speed`, the builder of a plant's `divergence_speed`
+/// field (the same for every plant of this module).
+macro_rules! with_divergence_speed {
+    () => {
+        /// The same plant with divergence declared beyond `speed` rad/s
+        /// (default [`MAX_WHEEL_SPEED`](crate::plant::MAX_WHEEL_SPEED)).
+        pub fn with_divergence_speed(self, speed: f64) -> Result<Self, RangeError> {
+            Ok(Self {
+                divergence_speed: divergence_speed(speed)?,
+                ..self
+            })
+        }
+    };
+}
+
 /// Checks a divergence threshold (rad/s).
 fn divergence_speed(v: f64) -> Result<f64, RangeError> {
     if v > 0.0 && !v.is_nan() {
@@ -156,14 +171,7 @@ impl IdealPlant {
         })
     }
 
-    /// The same plant with divergence declared beyond `speed` rad/s
-    /// (default [`MAX_WHEEL_SPEED`](crate::plant::MAX_WHEEL_SPEED)).
-    pub fn with_divergence_speed(self, speed: f64) -> Result<Self, RangeError> {
-        Ok(Self {
-            divergence_speed: divergence_speed(speed)?,
-            ..self
-        })
-    }
+    with_divergence_speed!();
 }
 
 impl Plant for IdealPlant {
@@ -262,13 +270,7 @@ impl RealisticLoop {
         })
     }
 
-    /// The same plant with divergence declared beyond `speed` rad/s.
-    pub fn with_divergence_speed(self, speed: f64) -> Result<Self, RangeError> {
-        Ok(Self {
-            divergence_speed: divergence_speed(speed)?,
-            ..self
-        })
-    }
+    with_divergence_speed!();
 }
 
 impl Plant for RealisticLoop {

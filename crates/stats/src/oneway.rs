@@ -73,6 +73,18 @@ fn grand_mean(st: &GroupStats) -> f64 {
     m0 + corr
 }
 
+/// Checks `groups` (at least two, each of at least two finite values) for
+/// `test`, then runs `f` on their [`GroupStats`], computed on a safe scale
+/// ([`with_safe_scale`]).
+fn on_group_stats<T>(
+    test: &'static str,
+    groups: &[&[f64]],
+    f: impl FnOnce(&GroupStats) -> Result<T>,
+) -> Result<T> {
+    check_groups(test, groups, 2)?;
+    with_safe_scale(groups, |groups, _scale| f(&group_stats(groups)))
+}
+
 /// The between-group sum of squares `Σ nᵢ (x̄ᵢ − x̄)²`, `x̄` the grand
 /// mean ([`grand_mean`]): the numerator of the ANOVA and Brown-Forsythe `F`.
 fn between_squares(st: &GroupStats) -> f64 {
@@ -202,9 +214,7 @@ pub fn levene(groups: &[&[f64]]) -> Result<FTest> {
 ///   `nᵢ/sᵢ²` is infinite).
 pub fn welch_anova(groups: &[&[f64]]) -> Result<FTest> {
     const TEST: &str = "Welch ANOVA";
-    check_groups(TEST, groups, 2)?;
-    with_safe_scale(groups, |groups, _scale| {
-        let st = group_stats(groups);
+    on_group_stats(TEST, groups, |st| {
         if let Some(g) = st.var.iter().position(|&v| v <= 0.0) {
             return Err(StatsError::ZeroVariance {
                 test: TEST,
@@ -271,10 +281,8 @@ pub fn welch_anova(groups: &[&[f64]]) -> Result<FTest> {
 ///   group has zero variance.
 pub fn brown_forsythe_means(groups: &[&[f64]]) -> Result<FTest> {
     const TEST: &str = "Brown-Forsythe (means)";
-    check_groups(TEST, groups, 2)?;
-    with_safe_scale(groups, |groups, _scale| {
-        let st = group_stats(groups);
-        let num = between_squares(&st);
+    on_group_stats(TEST, groups, |st| {
+        let num = between_squares(st);
         let terms: Vec<f64> =
             st.n.iter()
                 .zip(&st.var)
@@ -319,10 +327,8 @@ pub fn brown_forsythe_means(groups: &[&[f64]]) -> Result<FTest> {
 /// * [`StatsError::Degenerate`] if every group is constant.
 pub fn one_way_anova(groups: &[&[f64]]) -> Result<FTest> {
     const TEST: &str = "one-way ANOVA";
-    check_groups(TEST, groups, 2)?;
-    with_safe_scale(groups, |groups, _scale| {
-        let st = group_stats(groups);
-        let ssb = between_squares(&st);
+    on_group_stats(TEST, groups, |st| {
+        let ssb = between_squares(st);
         let ssw: f64 = st.n.iter().zip(&st.var).map(|(n, v)| (n - 1.0) * v).sum();
         if ssw <= 0.0 {
             return Err(StatsError::Degenerate {
