@@ -468,85 +468,32 @@ fn tanh(u: f64) -> f64 {
 impl RealisticPlant {
     /// Validates `config` for control period `period` (s).
     pub fn new(config: RealisticConfig, period: f64) -> Result<Self, RangeError> {
-        check(period > 0.0, "period", period, "> 0 s")?;
-        check(
-            config.torque_limit > 0.0,
-            "torque limit",
-            config.torque_limit,
-            "> 0 N m",
-        )?;
-        check(
-            config.lag_time_constant > 0.0,
-            "lag time constant",
-            config.lag_time_constant,
-            "> 0 s",
-        )?;
-        check(
-            config.inner_rate > 0.0 && config.inner_rate * period <= 10_000.0,
-            "inner-loop rate",
-            config.inner_rate,
-            "> 0 Hz and at most 10000 ticks per period",
-        )?;
-        check(
-            config.coulomb.0 >= 0.0,
-            "Coulomb friction (right)",
-            config.coulomb.0,
-            ">= 0 N m",
-        )?;
-        check(
-            config.coulomb.1 >= 0.0,
-            "Coulomb friction (left)",
-            config.coulomb.1,
-            ">= 0 N m",
-        )?;
-        check(
-            config.coulomb_smoothing > 0.0,
-            "Coulomb smoothing speed",
-            config.coulomb_smoothing,
-            "> 0 rad/s",
-        )?;
-        let d = &config.drive;
-        check(d.gear_ratio > 0.0, "gear ratio", d.gear_ratio, "> 0")?;
-        check(
-            d.gear_efficiency > 0.0 && d.gear_efficiency <= 1.0,
-            "gear efficiency",
-            d.gear_efficiency,
-            "in (0, 1]",
-        )?;
-        check(
-            d.encoder_ppr > 0,
-            "encoder pulses per revolution",
-            f64::from(d.encoder_ppr),
-            "> 0",
-        )?;
+        let (d, mm) = (&config.drive, &config.mismatch);
         let m = &d.motor;
-        check(
-            m.torque_constant > 0.0,
-            "torque constant",
-            m.torque_constant,
-            "> 0 N m/A",
-        )?;
-        check(
-            m.terminal_resistance > 0.0,
-            "terminal resistance",
-            m.terminal_resistance,
-            "> 0 Ohm",
-        )?;
-        check(
-            m.supply_voltage > 0.0,
-            "supply voltage",
-            m.supply_voltage,
-            "> 0 V",
-        )?;
-        check(
-            m.rotor_inertia >= 0.0,
-            "rotor inertia",
-            m.rotor_inertia,
-            ">= 0 kg m^2",
-        )?;
-        let mm = &config.mismatch;
-        check(mm.m_c_scale > 0.0, "m_c scale", mm.m_c_scale, "> 0")?;
-        check(mm.i_c_scale > 0.0, "I_c scale", mm.i_c_scale, "> 0")?;
+        // (condition, name, value, allowed range), checked in order: the
+        // first failing one is the error.
+        #[rustfmt::skip]
+        let checks = [
+            (period > 0.0, "period", period, "> 0 s"),
+            (config.torque_limit > 0.0, "torque limit", config.torque_limit, "> 0 N m"),
+            (config.lag_time_constant > 0.0, "lag time constant", config.lag_time_constant, "> 0 s"),
+            (config.inner_rate > 0.0 && config.inner_rate * period <= 10_000.0, "inner-loop rate", config.inner_rate, "> 0 Hz and at most 10000 ticks per period"),
+            (config.coulomb.0 >= 0.0, "Coulomb friction (right)", config.coulomb.0, ">= 0 N m"),
+            (config.coulomb.1 >= 0.0, "Coulomb friction (left)", config.coulomb.1, ">= 0 N m"),
+            (config.coulomb_smoothing > 0.0, "Coulomb smoothing speed", config.coulomb_smoothing, "> 0 rad/s"),
+            (d.gear_ratio > 0.0, "gear ratio", d.gear_ratio, "> 0"),
+            (d.gear_efficiency > 0.0 && d.gear_efficiency <= 1.0, "gear efficiency", d.gear_efficiency, "in (0, 1]"),
+            (d.encoder_ppr > 0, "encoder pulses per revolution", f64::from(d.encoder_ppr), "> 0"),
+            (m.torque_constant > 0.0, "torque constant", m.torque_constant, "> 0 N m/A"),
+            (m.terminal_resistance > 0.0, "terminal resistance", m.terminal_resistance, "> 0 Ohm"),
+            (m.supply_voltage > 0.0, "supply voltage", m.supply_voltage, "> 0 V"),
+            (m.rotor_inertia >= 0.0, "rotor inertia", m.rotor_inertia, ">= 0 kg m^2"),
+            (mm.m_c_scale > 0.0, "m_c scale", mm.m_c_scale, "> 0"),
+            (mm.i_c_scale > 0.0, "I_c scale", mm.i_c_scale, "> 0"),
+        ];
+        for (ok, name, v, allowed) in checks {
+            check(ok, name, v, allowed)?;
+        }
         let robot = config.true_robot()?;
         let ticks = ((config.inner_rate * period).round() as usize).max(1);
         let counts_per_rev =
