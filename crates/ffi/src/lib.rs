@@ -3,8 +3,9 @@
 //! dualctl's C ABI: any of the paper's eight controllers (UT-DUA, …) in a C
 //! or C++ control loop — a ros2_control controller's `update()`, a
 //! micro-ROS node, a motor-controller firmware loop. The header
-//! `include/dualctl.h` is generated from this file by cbindgen
-//! (`scripts/header.sh`; CI fails when it differs), and
+//! `include/dualctl.h` is generated from this crate's modules (and the
+//! core's `counters.rs`) by cbindgen (`scripts/header.sh`; CI fails when
+//! it differs), and
 //! `include/dualctl.hpp` is a header-only C++17 wrapper over it.
 //!
 //! ## What this crate owns, and what it must not do
@@ -40,6 +41,20 @@
 //! call and run in a time bounded by the network size: they are safe on a
 //! real-time thread. [`dualctl_controller_new`] and
 //! [`dualctl_controller_free`] allocate: call them outside the loop.
+//!
+//! ## Modules
+//! `config` (`dualctl_config`, kinds, presets, defaults), `step` (the
+//! structs of a step and their conversions), `handle` (the calls on a
+//! handle), `error` (status codes, the thread-local last error, the panic
+//! guard), `version`.
+//!
+//! [`Scenario`]: dualctl_study::Scenario
+//! [`Scenario::build`]: dualctl_study::Scenario::build
+//! [`StepInput`]: dualctl_core::StepInput
+//! [`StepOutput`]: dualctl_core::StepOutput
+//! [`DynController`]: dualctl_sim::DynController
+//! [`DUALCTL_OK`]: dualctl_status::DUALCTL_OK
+//! [`DUALCTL_ERR_INTERNAL`]: dualctl_status::DUALCTL_ERR_INTERNAL
 #![deny(missing_docs)]
 #![allow(non_camel_case_types)]
 // The C ABI is unsafe by nature; every unsafe block states why it is sound.
@@ -48,19 +63,14 @@
 // The modules in the order of the header (cbindgen writes the constants
 // and the functions in the order it reads them; keep the blank lines, they
 // stop rustfmt from sorting the list).
-/// `dualctl_config`: the settings, the kinds, the presets, the defaults.
 mod config;
 
-/// The structs of a step: measurement, reference, output, flags, counters.
 mod step;
 
-/// The handle and the calls on it.
 mod handle;
 
-/// Status codes and the thread-local last error.
 mod error;
 
-/// The library's and the ABI's versions.
 mod version;
 
 pub use config::{dualctl_config, dualctl_config_default, dualctl_kind, dualctl_safety};

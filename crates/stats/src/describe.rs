@@ -308,26 +308,35 @@ mod tests {
         assert!((d.kurtosis.unwrap() + 1.2).abs() < 1e-13);
     }
 
+    /// R types 7 and 6 on `x = [10, 20, 30, 40]` (n = 4). Type 7: `h = 3p`,
+    /// `p = 0.25` between x1 and x2 at 0.75. Type 6: `h = 5p`, `p = 0.25`
+    /// gives `h = 1.25`, x1 + 0.25 (x2 − x1).
     #[test]
-    fn type7_interpolates() {
-        // n = 4: h = 3p; p = 0.25 → between x1 and x2 at 0.75.
+    fn type7_and_type6_examples() {
+        type Quantile = fn(&[f64], f64) -> Result<f64>;
         let x = [10.0, 20.0, 30.0, 40.0];
-        assert_eq!(quantile(&x, 0.25).unwrap(), 17.5);
-        assert_eq!(quantile(&x, 0.5).unwrap(), 25.0);
-        assert_eq!(quantile(&x, 1.0).unwrap(), 40.0);
-        assert_eq!(quantile(&x, 0.0).unwrap(), 10.0);
+        let cases: [(Quantile, &[(f64, f64)]); 2] = [
+            (
+                quantile,
+                &[(0.25, 17.5), (0.5, 25.0), (1.0, 40.0), (0.0, 10.0)],
+            ),
+            (
+                quantile_type6,
+                &[
+                    (0.25, 12.5),
+                    (0.75, 37.5),
+                    (0.1, 10.0),
+                    (0.9, 40.0),
+                    (0.5, 25.0),
+                ],
+            ),
+        ];
+        for (q, points) in cases {
+            for &(p, want) in points {
+                assert_eq!(q(&x, p).unwrap(), want, "p = {p}");
+            }
+        }
         assert!(quantile(&x, 1.5).is_err());
-    }
-
-    #[test]
-    fn type6_examples() {
-        // n = 4: h = 5p; p = 0.25 → h = 1.25 → x1 + 0.25 (x2 − x1).
-        let x = [10.0, 20.0, 30.0, 40.0];
-        assert_eq!(quantile_type6(&x, 0.25).unwrap(), 12.5);
-        assert_eq!(quantile_type6(&x, 0.75).unwrap(), 37.5);
-        assert_eq!(quantile_type6(&x, 0.1).unwrap(), 10.0);
-        assert_eq!(quantile_type6(&x, 0.9).unwrap(), 40.0);
-        assert_eq!(quantile_type6(&x, 0.5).unwrap(), 25.0);
     }
 
     #[test]
