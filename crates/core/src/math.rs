@@ -286,22 +286,22 @@ pub fn cholesky_lower<const N: usize>(a: &SMatrix<f64, N, N>, l: &mut SMatrix<f6
         }
         let row = &row_k[..k];
         let mut i = k;
+        // Rows i.. in blocks of 16 (as many as fit), then one each of 8, 4,
+        // 2 and 1 row where they fit: every row once, in order.
+        macro_rules! block {
+            ($b:literal) => {
+                if i + $b <= N {
+                    subtract_block::<$b, N>(done, row, col_k, i);
+                    i += $b;
+                }
+            };
+        }
         while i + 16 <= N {
-            subtract_block::<16, N>(done, row, col_k, i);
-            i += 16;
+            block!(16);
         }
-        if i + 8 <= N {
-            subtract_block::<8, N>(done, row, col_k, i);
-            i += 8;
-        }
-        if i + 4 <= N {
-            subtract_block::<4, N>(done, row, col_k, i);
-            i += 4;
-        }
-        if i + 2 <= N {
-            subtract_block::<2, N>(done, row, col_k, i);
-            i += 2;
-        }
+        block!(8);
+        block!(4);
+        block!(2);
         if i < N {
             subtract_block::<1, N>(done, row, col_k, i);
         }
