@@ -45,7 +45,9 @@
 //! `‖τ_applied‖`, the time spent saturated and the cost `Σ ‖p_r − p‖²`.
 //! [`aggregate`] gives medians over several seeds.
 
-use crate::controllers::{AnyController, ControllerKind, ControllerSettings};
+use crate::controllers::{
+    prior_draw, prior_entries, AnyController, ControllerKind, ControllerSettings,
+};
 use crate::faults::{Fault, FaultKind};
 use crate::realistic::{RealisticConfig, RealisticPlant};
 use crate::record::{SimResult, StepRecord};
@@ -55,7 +57,6 @@ use crate::session::{Hook, RealisticLoop, Session};
 use crate::trajectory::{DemandingParams, Trajectory};
 use dualctl_core::math::{ParamCov, ParamVec, Pose};
 use dualctl_core::{Controller, RangeError, ReferenceTrajectory, Robot, UkfParams};
-use rand_distr::{Distribution, Normal};
 use rayon::prelude::*;
 
 /// Neurons `L` of the network.
@@ -410,18 +411,48 @@ pub fn tracking_run<const L: usize, const N: usize, H>(
 where
     H: FnMut(usize, &mut AnyController<L, N>),
 {
-    let s = &cfg.settings;
+    controller_run(
+        &cfg.settings,
+        kind,
+        &Trajectory::demanding(cfg.trajectory),
+        (cfg.trajectory.duration, cfg.initial_error),
+        0,
+        hook,
+    )
+}
+
+/// One controller `kind` of an experiment with settings `s`: the realistic
+/// plant and the controller built from `s`, `reference` followed for
+/// `duration` s from the pose error `initial_error` ([`run_realistic`],
+/// `hook` as there), summarized from step `event_step` ([`summarize`]).
+fn controller_run<const L: usize, const N: usize, H>(
+    s: &ExperimentSettings,
+    kind: ControllerKind,
+    reference: &Trajectory,
+    (duration, initial_error): (f64, Pose),
+    event_step: usize,
+    hook: H,
+) -> Result<ControllerRun, RangeError>
+where
+    H: FnMut(usize, &mut AnyController<L, N>),
+{
     let plant = s.build_plant()?;
     let mut c = s.build_controller::<L, N>(kind)?;
-    let reference = Trajectory::demanding(cfg.trajectory);
     let outcome = run_realistic(
         &plant,
         &mut c,
-        &reference,
-        &s.run_settings(cfg.trajectory.duration, cfg.initial_error),
+        reference,
+        &s.run_settings(duration, initial_error),
         hook,
     )?;
-    let summary = summarize(kind.label(), &outcome, plant.period(), 0.0, s.steady_window);
+    let event = event_step as f64 * plant.period();
+    let summary = summarize(
+        kind.label(),
+        &outcome,
+        plant.period(),
+        event,
+        s.steady_window,
+    );
     Ok(ControllerRun {
         kind,
         outcome,
@@ -497,35 +528,40 @@ impl LineResetConfig {
 /// [`reset_estimate_draw`] with `n` entries, as plain numbers.
 #[must_use]
 pub fn reset_estimate_values(seed: u64, variance: f64, n: usize) -> Vec<f64> {
-    let mut rng = stream(seed, Stream::Events);
-    let normal = Normal::new(0.0, variance.max(0.0).sqrt()).expect("finite variance");
-    (0..n).map(|_| normal.sample(&mut rng)).collect()
+    prior_entries(&mut stream(seed, Stream::Events), 0.0, variance)
+        .take(n)
+        .collect()
 }
 
-/// `ẑ ~ N(0, variance · I)` from [`Stream::Events`] of `seed`.
+/// `ẑ ~ N(0, variance · I)` from [`Stream::Events`] of `seed`
+/// ([`prior_draw`] with mean 0).
 #[must_use]
 pub fn reset_estimate_draw<const N: usize>(seed: u64, variance: f64) -> ParamVec<N> {
-    let mut rng = stream(seed, Stream::Events);
-    let normal = Normal::new(0.0, variance.max(0.0).sqrt()).expect("finite variance");
-    ParamVec::<N>::from_fn(|_, _| normal.sample(&mut rng))
+    prior_draw(&mut stream(seed, Stream::Events), 0.0, variance)
+}
+
+/// `run` of each of `kinds`, in parallel, in the order of `kinds`.
+fn in_parallel(
+    kinds: &[ControllerKind],
+    run: impl Fn(ControllerKind) -> Result<ControllerRun, RangeError> + Sync,
+) -> Result<Vec<ControllerRun>, RangeError> {
+    kinds.par_iter().map(|k| run(*k)).collect()
 }
 
 fn tracking_runs<const L: usize, const N: usize>(
     cfg: &TrackingConfig,
 ) -> Result<Vec<ControllerRun>, RangeError> {
-    TRACKING_CONTROLLERS
-        .par_iter()
-        .map(|k| tracking_run::<L, N, _>(cfg, *k, |_, _| {}))
-        .collect()
+    in_parallel(&TRACKING_CONTROLLERS, |k| {
+        tracking_run::<L, N, _>(cfg, k, |_, _| {})
+    })
 }
 
 fn line_reset_runs<const L: usize, const N: usize>(
     cfg: &LineResetConfig,
 ) -> Result<Vec<ControllerRun>, RangeError> {
-    LINE_RESET_CONTROLLERS
-        .par_iter()
-        .map(|k| line_reset_run::<L, N, _>(cfg, *k, |_, _| {}))
-        .collect()
+    in_parallel(&LINE_RESET_CONTROLLERS, |k| {
+        line_reset_run::<L, N, _>(cfg, k, |_, _| {})
+    })
 }
 
 /// The controllers of the line test: the six adaptive ones.
@@ -543,40 +579,25 @@ pub fn line_reset_run<const L: usize, const N: usize, H>(
 where
     H: FnMut(usize, &mut AnyController<L, N>),
 {
-    let s = &cfg.settings;
-    let plant = s.build_plant()?;
-    let mut c = s.build_controller::<L, N>(kind)?;
     let reference = Trajectory::Line {
         speed: cfg.speed,
         duration: cfg.duration,
     };
     let (z, p) = (cfg.reset_estimate::<N>(), cfg.reset_covariance::<N>());
     let k_reset = cfg.reset_step();
-    let outcome = run_realistic(
-        &plant,
-        &mut c,
+    controller_run(
+        &cfg.settings,
+        kind,
         &reference,
-        &s.run_settings(cfg.duration, cfg.initial_error),
+        (cfg.duration, cfg.initial_error),
+        k_reset,
         |k, c: &mut AnyController<L, N>| {
             if k == k_reset {
                 c.reset_estimate(&z, &p);
             }
             hook(k, c);
         },
-    )?;
-    let event = k_reset as f64 * plant.period();
-    let summary = summarize(
-        kind.label(),
-        &outcome,
-        plant.period(),
-        event,
-        s.steady_window,
-    );
-    Ok(ControllerRun {
-        kind,
-        outcome,
-        summary,
-    })
+    )
 }
 
 /// The line test (Fig. 9 c, d): [`LINE_RESET_CONTROLLERS`] in parallel,
