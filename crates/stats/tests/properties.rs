@@ -25,8 +25,12 @@ fn as_slices(g: &[Vec<f64>]) -> Vec<&[f64]> {
     g.iter().map(Vec::as_slice).collect()
 }
 
+/// `a` and `b` agree to `tol` relatively, or both are zero to rounding: a
+/// statistic of groups with equal means is `~1e-32` and its shifted copy
+/// `~1e-29` (a shift of the data moves the rounding of the means), which
+/// no relative tolerance accepts.
 fn rel_close(a: f64, b: f64, tol: f64) -> bool {
-    (a - b).abs() <= tol * a.abs().max(b.abs()) + 1e-300
+    (a - b).abs() <= tol * a.abs().max(b.abs()) + 1e-12
 }
 
 type Stat = fn(&[&[f64]]) -> st::Result<f64>;
@@ -141,5 +145,27 @@ proptest! {
         let q = st::qtukey(p, k, df).unwrap();
         let back = st::ptukey(q, k, df).unwrap();
         prop_assert!((back - p).abs() < 1e-10, "p={} q={} back={}", p, q, back);
+    }
+}
+
+/// The case a random run once found: two groups with equal means (to
+/// rounding), shifted by 1: every statistic is zero to rounding on both.
+#[test]
+fn equal_means_shifted_stay_zero_to_rounding() {
+    let groups = vec![
+        vec![
+            15.25, 49.875, -30.875, 28.625, -15.25, -42.5, -34.5, 18.25, 23.0, -39.375, 18.0,
+            -44.25, -25.75, 11.375, 37.5,
+        ],
+        vec![10.25, -40.0, 6.375, -30.625, 31.375, 10.375],
+    ];
+    let shifted: Vec<Vec<f64>> = groups
+        .iter()
+        .map(|g| g.iter().map(|x| x + 1.0).collect())
+        .collect();
+    for (name, f) in statistics() {
+        if let (Ok(a), Ok(b)) = (f(&as_slices(&groups)), f(&as_slices(&shifted))) {
+            assert!(rel_close(a, b, 1e-8), "{name}: {a} vs {b}");
+        }
     }
 }
