@@ -124,7 +124,7 @@ impl SafetyPreset {
 /// Everything that configures a controller (defaults: Section IV-A).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControllerSettings {
-    /// Control period `T` (s), default 0.05.
+    /// Control period `T` (s), default [`SECTION_IV_A_PERIOD`].
     pub period: f64,
     /// Kinematic gains (see [`KinematicGains`]).
     pub gains: KinematicGains,
@@ -205,10 +205,16 @@ macro_rules! with_neurons {
     };
 }
 
+/// The control period of the simulations of Section IV-A, `T = 0.05 s`:
+/// the default of [`ControllerSettings::period`], of
+/// [`SimConfig::period`](crate::run::SimConfig::period) and, through
+/// them, of the scenario key `controller.period`.
+pub const SECTION_IV_A_PERIOD: f64 = 0.05;
+
 impl Default for ControllerSettings {
     fn default() -> Self {
         Self {
-            period: 0.05,
+            period: SECTION_IV_A_PERIOD,
             gains: KinematicGains::default(),
             k_d: 0.0,
             estimator: EstimatorConfig::default(),

@@ -39,7 +39,7 @@ pub struct SimConfig {
 impl Default for SimConfig {
     fn default() -> Self {
         Self {
-            period: 0.05,
+            period: crate::controllers::SECTION_IV_A_PERIOD,
             duration: 40.0,
             noise_std: 0.01,
             noise_mode: NoiseMode::WheelSpeeds,
