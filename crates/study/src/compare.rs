@@ -5,11 +5,10 @@
 
 use crate::config::{Plan, Scenario};
 use crate::error::Result;
-use crate::figures::{path_panel, share_y, signal_panel, MODE_COLOURS, SCHEMES, SIGNALS};
-use crate::write::{write_json, write_timeseries, RobotJson};
+use crate::output::figures::fig5;
+use crate::output::{write_json, write_timeseries, RobotJson};
 use dualctl_core::math::Pose;
 use dualctl_core::Robot;
-use dualctl_plot::Figure;
 use dualctl_sim::{
     simulate_with, with_neurons, AnyController, ControllerKind, SimResult, TrialParams,
 };
@@ -80,7 +79,7 @@ pub fn run(
     cfg_a.initial_error = initial_error;
     let (results, path_runs) =
         with_neurons!(plan.settings.neurons, run_l(plan, &plan.robot, &cfg_a, dir))??;
-    crate::write::save_figure(&fig5(&path_runs, &results), &dir.join("fig5"))?;
+    crate::output::save_figure(&fig5(&path_runs, &results), &dir.join("fig5"))?;
     let c = Comparison { results, path_runs };
     write_json(
         &dir.join("run.json"),
@@ -134,69 +133,6 @@ fn run_l<const L: usize, const N: usize>(
         path_runs.push((kind, run));
     }
     Ok((results, path_runs))
-}
-
-/// The reference controllers drawn with the three modes in Fig. 5 b-e:
-/// computed torque on the nominal model (NTNA) and on the true robot (PTNA).
-const REFERENCES: [(ControllerKind, (u8, u8, u8)); 2] = [
-    (ControllerKind::Ntna, (0, 0, 0)),
-    (ControllerKind::Ptna, (150, 150, 150)),
-];
-
-/// Fig. 5: (a) the two dual controllers' paths from the initial error,
-/// (b-e) the errors and torque of the three modes of each scheme with NTNA
-/// and PTNA, the two columns of a row on the same y scale.
-pub(crate) fn fig5(
-    path_runs: &[(ControllerKind, SimResult)],
-    results: &[(ControllerKind, SimResult)],
-) -> Figure {
-    let get = |k: ControllerKind| {
-        results
-            .iter()
-            .find(|(kk, _)| *kk == k)
-            .map_or(&[][..], |r| r.1.records.as_slice())
-    };
-    let mut fig = Figure::new(
-        "Fig. 5: (i) UT-based and (ii) EKF-based schemes, with computed torque on the nominal (NTNA) and true (PTNA) model",
-    )
-    .with_columns(2)
-    .with_panel_size(620, 360);
-    for (k, r) in path_runs {
-        let label = if *k == ControllerKind::UtDua {
-            "(a.i)"
-        } else {
-            "(a.ii)"
-        };
-        fig = fig.with_panel(path_panel(
-            &format!("{label} {} from a non-zero initial error", k.label()),
-            &[(k.label(), &r.records)],
-        ));
-    }
-    let schemes = SCHEMES;
-    for (si, s) in SIGNALS.iter().enumerate() {
-        let letter = ["b", "c", "d", "e"][si];
-        let mut row: Vec<_> = schemes
-            .iter()
-            .map(|(tag, kinds)| {
-                let runs: Vec<_> = REFERENCES
-                    .iter()
-                    .map(|(k, c)| (k.label(), get(*k), Some(*c)))
-                    .chain(
-                        kinds
-                            .iter()
-                            .enumerate()
-                            .map(|(i, k)| (k.label(), get(*k), Some(MODE_COLOURS[i]))),
-                    )
-                    .collect();
-                signal_panel(&format!("({letter}.{tag}) {}", s.0), s, &runs)
-            })
-            .collect();
-        share_y(&mut row);
-        for p in row {
-            fig = fig.with_panel(p);
-        }
-    }
-    fig
 }
 
 #[derive(Serialize)]
@@ -290,7 +226,7 @@ mod tests {
     #[test]
     fn fig5_labels_have_no_underscores_and_show_the_references() {
         let c = comparison();
-        let labels = crate::figures::figure_labels(&fig5(&c.path_runs, &c.results));
+        let labels = crate::output::figures::figure_labels(&fig5(&c.path_runs, &c.results));
         assert!(labels.len() > 20, "{labels:?}");
         for l in &labels {
             assert!(!l.contains('_'), "literal underscore in {l:?}");

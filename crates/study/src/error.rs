@@ -38,7 +38,7 @@ pub enum Refusal {
         /// Its predicted size (bytes).
         needed: u64,
         /// The space kept free beside a run's files (bytes,
-        /// [`crate::space::SPACE_MARGIN`]).
+        /// [`crate::design::space::SPACE_MARGIN`]).
         margin: u64,
         /// The free space (bytes).
         available: u64,
@@ -111,7 +111,7 @@ pub enum StudyError {
         /// The error.
         source: std::io::Error,
     },
-    /// A file is larger than dualctl reads ([`crate::read`]'s caps).
+    /// A file is larger than dualctl reads ([`crate::output::read`]'s caps).
     #[error("{}: {}", path.display(), too_large_text(*size, *cap, what))]
     TooLarge {
         /// The file.

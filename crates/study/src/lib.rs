@@ -4,21 +4,24 @@
 //! and the studies of the paper, as plain library calls that every
 //! front-end (the `dualctl` CLI today; Python and a C ABI next) shares.
 //!
-//! | module | what |
+//! The crate is a set of rooms; each owns one thing, says so in its own
+//! documentation, and no two rooms import each other (no circle between
+//! modules):
+//!
+//! | room | owns |
 //! |---|---|
 //! | [`config`] | the scenario schema (TOML, serde): every key once, with its range; [`Scenario::with_values`] for overrides; [`Scenario::build`] into a ready-to-run [`Plan`] |
+//! | [`mujoco`] | the `[mujoco]` section of the Python MuJoCo plant |
+//! | [`error`] | one typed error, [`StudyError`], and its [`Refusal`]s |
+//! | [`output`] | every file dualctl reads or writes: atomic writers, the output folder (claim, lock, manifest), the time-series format, capped reads, the composition of the run figures |
+//! | [`analysis`] | Table II and its statistics, `stats.json`, `report.md` ([`analysis::claims`]: the paper's claims about Figs. 5 and 9) |
 //! | [`simulate`], [`compare`] | one run; Fig. 5 |
-//! | [`montecarlo`], [`journal`] | Section IV-A2: the resumable, journaled trials |
-//! | [`shard`] | one Monte Carlo study split into shards (`t mod N = I`) and merged back, byte-identical |
-//! | [`analysis`] | Table II and its statistics, the paper's claims, `stats.json`, `report.md` |
-//! | [`sweep`] | sweeps beyond the paper |
-//! | [`design`] | what-if studies: points in scenario space, each a Monte Carlo on the same trials, with paired comparisons and the claims |
-//! | [`experiment`] | Section IV-B on the realistic plant (Fig. 9) |
-//! | [`mujoco`] | the `[mujoco]` section and the Section IV-B setup of the Python MuJoCo plant |
+//! | [`journal`] | the resumable, journaled trials of a Monte Carlo study |
+//! | [`montecarlo`] | Section IV-A2: the Monte Carlo study, split into shards ([`montecarlo::shard`]) and merged back byte-identical ([`montecarlo::merge`]) |
+//! | [`design`] | what-if studies: points in scenario space ([`design::space`]), each a Monte Carlo on the same trials, with paired comparisons and the claims; sweeps beyond the paper ([`design::sweep`]) |
+//! | [`experiment`] | Section IV-B on the realistic plant (Fig. 9), and its setup on the MuJoCo plant ([`experiment::mujoco_setup`]) |
+//! | [`faultbench`] | the fault bench: every controller under every fault |
 //! | [`reproduce`] | every result of the paper in one folder |
-//! | [`figures`], [`write`](mod@write) | the paper's figures; atomic CSV and JSON writers |
-//! | [`read`] | reading input files, each with a size cap |
-//! | [`error`] | one typed error, [`StudyError`] |
 //!
 //! ## What this crate owns, and what it must not do
 //! It owns configuration, provenance, result files and their formats,
@@ -37,19 +40,28 @@ pub mod design;
 pub mod error;
 pub mod experiment;
 pub mod faultbench;
-pub mod figures;
 pub mod journal;
-pub mod merge;
 pub mod montecarlo;
 pub mod mujoco;
-pub mod mujoco_setup;
-pub mod read;
+pub mod output;
 pub mod reproduce;
-pub mod shard;
 pub mod simulate;
-pub mod space;
-pub mod sweep;
-pub mod write;
 
 pub use config::{ConfigError, Plan, Scenario};
 pub use error::{Refusal, StudyError};
+
+// Paths the front-ends use: the modules of the rooms under the names they
+// had before the rooms, so that the CLI, Python and the C ABI compile
+// unchanged.
+pub use design::{space, sweep};
+pub use experiment::mujoco_setup;
+pub use montecarlo::{merge, shard};
+pub use output::{figures, read};
+
+/// The writers and the output folder under their former name: see
+/// [`output`] (atomic writers, folder, time-series format).
+pub mod write {
+    pub use crate::output::atomic::*;
+    pub use crate::output::folder::*;
+    pub use crate::output::timeseries::*;
+}

@@ -6,7 +6,7 @@ use crate::config::{ConfigError, Scenario, TRIALS, TRIALS_ALLOWED};
 use crate::error::{Result, StudyError};
 use crate::experiment::Which;
 use crate::journal::Existing;
-use crate::write::{prepare_out_dir, write_atomic};
+use crate::output::{prepare_out_dir, write_atomic};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -143,7 +143,8 @@ pub fn reproduce(
 
 fn read_json(path: &Path) -> Option<serde_json::Value> {
     serde_json::from_slice(
-        &crate::read::read_capped(path, crate::read::SETTINGS_CAP, "settings file").ok()?,
+        &crate::output::read::read_capped(path, crate::output::read::SETTINGS_CAP, "settings file")
+            .ok()?,
     )
     .ok()
 }
@@ -325,9 +326,9 @@ fn report(
             for p in pngs {
                 let _ = writeln!(s, "![{p}](experiments/{sub}/{p})\n");
             }
-            if let Ok(text) = crate::read::read_text(
+            if let Ok(text) = crate::output::read::read_text(
                 &base.join("summary.txt"),
-                crate::read::SETTINGS_CAP,
+                crate::output::read::SETTINGS_CAP,
                 "summary",
             ) {
                 let _ = writeln!(s, "```\n{}\n```\n", text.trim_end());

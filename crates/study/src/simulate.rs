@@ -3,8 +3,8 @@
 
 use crate::config::Plan;
 use crate::error::Result;
-use crate::figures::{errors_figure, trajectory_figure};
-use crate::write::{write_json, write_timeseries, RobotJson, TimeseriesFile};
+use crate::output::figures::{errors_figure, trajectory_figure};
+use crate::output::{write_json, write_timeseries, RobotJson, TimeseriesFile};
 use dualctl_core::Robot;
 use dualctl_sim::run::simulate_until;
 use dualctl_sim::{
@@ -69,7 +69,7 @@ pub fn run_into(
     faults: &[Fault],
 ) -> Result<SimResult> {
     let scenario = serde_json::to_string(&plan.scenario).unwrap_or_default();
-    crate::write::set_identity(
+    crate::output::set_identity(
         dir,
         "simulate",
         Some(crate::journal::settings_hash(&scenario)),
@@ -348,11 +348,11 @@ fn write_figures_and_json(
         Some(t) => format!("{name} (diverged at t = {t} s)"),
         None => name.to_string(),
     };
-    crate::write::save_figure(
+    crate::output::save_figure(
         &trajectory_figure(&title, &result.records),
         &dir.join("trajectory"),
     )?;
-    crate::write::save_figure(
+    crate::output::save_figure(
         &errors_figure(&title, &result.records, faults),
         &dir.join("errors"),
     )?;

@@ -3,12 +3,13 @@
 //! with an estimator reset (Fig. 9 c, d), configured by the scenario's
 //! `[experiment]` section, with their files and tables.
 
+pub mod mujoco_setup;
+
 use crate::config::{ConfigError, Plan};
 use crate::error::{Result, StudyError};
-use crate::figures::{path_panel, peak_signal, share_y, MarkFaults, MODE_COLOURS, SCHEMES};
-use crate::write::{write_csv, write_json, write_timeseries, RobotJson};
+use crate::output::figures::{fig9ab, fig9cd};
+use crate::output::{write_csv, write_json, write_timeseries, RobotJson};
 use dualctl_core::math::Pose;
-use dualctl_plot::{Figure, LinePanel, Series, VLine};
 use dualctl_sim::experiment::{
     aggregate, line_reset, tracking, tracking_trajectory, Aggregate, AppliedTorqueReport,
     ExperimentResult, ExperimentSettings, LineResetConfig, SeedSummaries, Summary, TrackingConfig,
@@ -18,8 +19,7 @@ use dualctl_sim::realistic::{
     DriveTrain, EncoderMode, ParameterMismatch, RealisticEffects, RealisticPlant,
 };
 use dualctl_sim::trajectory::DemandingParams;
-use dualctl_sim::StepRecord;
-use dualctl_sim::{ControllerKind, FaultKind};
+use dualctl_sim::FaultKind;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -217,7 +217,7 @@ pub fn run_with(
         let journal = SeedJournal::open(&sub, &cfg, seeds.len(), options.resume)?;
         let r = tracking(&cfg)?;
         write_runs(&sub, &r)?;
-        crate::write::save_figure(&fig9ab(&r, &settings.faults), &sub.join("fig9ab"))?;
+        crate::output::save_figure(&fig9ab(&r, &settings.faults), &sub.join("fig9ab"))?;
         let mut j = ExperimentJson::new(seed, &settings, &plant, &r);
         j.tracking = Some(TrackingJson {
             trajectory: DemandingJson {
@@ -255,7 +255,7 @@ pub fn run_with(
         let journal = SeedJournal::open(&sub, &cfg, seeds.len(), options.resume)?;
         let r = line_reset(&cfg)?;
         write_runs(&sub, &r)?;
-        crate::write::save_figure(&fig9cd(&r, &settings.faults), &sub.join("fig9cd"))?;
+        crate::output::save_figure(&fig9cd(&r, &settings.faults), &sub.join("fig9cd"))?;
         let mut j = ExperimentJson::new(seed, &settings, &plant, &r);
         j.line_reset = Some(LineResetJson {
             trajectory: LineJson {
@@ -295,10 +295,10 @@ pub fn run_with(
     }
     if which == Which::All {
         write_json(&dir.join("summary.json"), &all)?;
-        crate::write::write_atomic(&dir.join("report.md"), markdown.as_bytes())?;
+        crate::output::write_atomic(&dir.join("report.md"), markdown.as_bytes())?;
     }
     for j in finished_journals {
-        crate::write::remove(&j)?;
+        crate::output::remove(&j)?;
     }
     Ok(ExperimentOutcome { text })
 }
@@ -316,7 +316,7 @@ struct SeedJournal {
 /// The settings hash of a test's configuration: its `Debug` text with the
 /// seed set to 0 (each seed of the run differs only by it).
 fn config_identity<C: std::fmt::Debug>(cfg: &C) -> u64 {
-    crate::write::fnv1a64(format!("{cfg:?}").as_bytes())
+    crate::output::fnv1a64(format!("{cfg:?}").as_bytes())
 }
 
 fn summary_line(seed: u64, s: &Summary) -> String {
@@ -335,7 +335,7 @@ fn summary_line(seed: u64, s: &Summary) -> String {
         s.cost,
         s.diverged
     );
-    let sum = crate::write::fnv1a64(body.as_bytes());
+    let sum = crate::output::fnv1a64(body.as_bytes());
     format!("{body},{sum:016x}\n")
 }
 
@@ -344,7 +344,7 @@ fn summary_line(seed: u64, s: &Summary) -> String {
 /// which round-trips exactly.
 fn parse_summary_line(line: &str) -> Option<(u64, Summary)> {
     let (body, sum) = line.rsplit_once(',')?;
-    if format!("{:016x}", crate::write::fnv1a64(body.as_bytes())) != sum {
+    if format!("{:016x}", crate::output::fnv1a64(body.as_bytes())) != sum {
         return None;
     }
     let c: Vec<&str> = body.split(',').collect();
@@ -390,7 +390,11 @@ impl SeedJournal {
         let path = dir.join(SEED_JOURNAL);
         let mut done: std::collections::BTreeMap<u64, Vec<Summary>> = Default::default();
         if resume && path.exists() {
-            let text = crate::read::read_text(&path, crate::read::TABLE_CAP, "seed journal")?;
+            let text = crate::output::read::read_text(
+                &path,
+                crate::output::read::TABLE_CAP,
+                "seed journal",
+            )?;
             let mut lines = text.lines();
             let header = lines.next().unwrap_or("");
             let hash = lines.next().unwrap_or("");
@@ -412,7 +416,7 @@ impl SeedJournal {
                 text.push_str(&summary_line(*seed, s));
             }
         }
-        crate::write::write_atomic(&path, text.as_bytes())?;
+        crate::output::write_atomic(&path, text.as_bytes())?;
         Ok(Some(Self { path, done }))
     }
 }
@@ -606,7 +610,7 @@ fn report(dir: &Path, tables: &[Table], text: &mut String, markdown: &mut String
         markdown.push('\n');
     }
     markdown.push_str(&md);
-    crate::write::write_atomic(&dir.join("report.md"), md.as_bytes())
+    crate::output::write_atomic(&dir.join("report.md"), md.as_bytes())
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -920,149 +924,6 @@ fn run_table(title: &str, r: &ExperimentResult) -> Table {
     }
 }
 
-fn pose_err(r: &StepRecord) -> f64 {
-    r.pose_error
-}
-
-/// Fig. 9 a, b: the x-y paths of UT-DUA and EKF-DUA, and their pose error
-/// against that of the nominal computed torque, on a linear scale (b.i, b.ii)
-/// and a log scale (b.i′, b.ii′), each row on one y scale.
-pub(crate) fn fig9ab(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Figure {
-    let ntna = r
-        .run(ControllerKind::Ntna)
-        .map_or(&[][..], |c| c.outcome.records.as_slice());
-    let recs_of = |k: ControllerKind| r.run(k).map_or(&[][..], |c| c.outcome.records.as_slice());
-    let mut fig = Figure::new(
-        "Fig. 9 (a, b) in simulation: tracking on the realistic Neurobot plant (200 Hz)",
-    )
-    .with_columns(2)
-    .with_panel_size(640, 420);
-    let schemes = [("i", ControllerKind::UtDua), ("ii", ControllerKind::EkfDua)];
-    for (tag, k) in schemes {
-        fig = fig.with_panel(path_panel(
-            &format!("(a.{tag}) {}: reference and actual path", k.label()),
-            &[(k.label(), recs_of(k))],
-        ));
-    }
-    for log in [false, true] {
-        let mut row: Vec<LinePanel> = schemes
-            .iter()
-            .map(|&(tag, k)| {
-                LinePanel::new(
-                    format!(
-                        "(b.{tag}{}) pose error, {} vs computed torque{}",
-                        if log { "′" } else { "" },
-                        k.label(),
-                        if log { ", log scale" } else { "" }
-                    ),
-                    "t [s]",
-                    if log {
-                        "‖pᵣ − p‖ [m, rad], log scale"
-                    } else {
-                        "‖pᵣ − p‖ [m, rad]"
-                    },
-                )
-                .log_y(log)
-                .with_vlines_for(faults)
-                .with_series(
-                    Series::line(k.label(), peak_signal(recs_of(k), pose_err))
-                        .with_color((214, 39, 40)),
-                )
-                .with_series(
-                    Series::line(
-                        "NTNA: computed torque (Table I)",
-                        peak_signal(ntna, pose_err),
-                    )
-                    .with_color((0, 0, 0)),
-                )
-            })
-            .collect();
-        share_y(&mut row);
-        for p in row {
-            fig = fig.with_panel(p);
-        }
-    }
-    fig
-}
-
-/// Fig. 9 c, d: pose error and applied torque norm of the three modes of
-/// each scheme in the line test, over the whole run (the pose error's y axis
-/// zoomed on the reset's transient: the start-up transient is clipped) and
-/// zoomed on [t_r − 0.5, t_r + 3] s (c.i′ … d.ii′); each row on one y scale.
-pub(crate) fn fig9cd(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Figure {
-    let t_r = r.event_time;
-    let schemes = SCHEMES;
-    type Sig = (
-        &'static str,
-        &'static str,
-        &'static str,
-        fn(&StepRecord) -> f64,
-    );
-    let signals: [Sig; 2] = [
-        ("c", "pose error", "‖pᵣ − p‖ [m, rad]", pose_err),
-        ("d", "applied torque", "‖τ‖ applied [N m]", |r| {
-            r.torque.norm()
-        }),
-    ];
-    let (z0, z1) = (t_r - 0.5, t_r + 3.0);
-    let mut fig = Figure::new(format!(
-        "Fig. 9 (c, d) in simulation: line test at 0.1 m/s, estimate reset at t = {t_r} s"
-    ))
-    .with_columns(2)
-    .with_panel_size(640, 380);
-    for zoom in [false, true] {
-        for (letter, what, ylabel, f) in &signals {
-            let mut row: Vec<LinePanel> = Vec::new();
-            for (tag, kinds) in &schemes {
-                // The pose error of the whole run is scaled to what follows the
-                // reset: the start-up transient would hide it.
-                let clip_start = !zoom && *letter == "c";
-                let title = if zoom {
-                    format!("({letter}.{tag}′) {what}, zoom on [{z0:.1}, {z1:.1}] s")
-                } else if clip_start {
-                    format!("({letter}.{tag}) {what}, y scaled to t ≥ {z0:.1} s (start-up clipped)")
-                } else {
-                    format!("({letter}.{tag}) {what}")
-                };
-                let mut p = LinePanel::new(title, "t [s]", *ylabel)
-                    .with_vline(VLine::new(t_r, format!("reset, t = {t_r} s")))
-                    .with_vlines_for(faults);
-                let mut after = LinePanel::default();
-                for (i, k) in kinds.iter().enumerate() {
-                    let all = r.run(*k).map_or(&[][..], |c| c.outcome.records.as_slice());
-                    let recs: Vec<StepRecord> = if zoom {
-                        all.iter()
-                            .filter(|x| x.t >= z0 && x.t <= z1)
-                            .copied()
-                            .collect()
-                    } else {
-                        all.to_vec()
-                    };
-                    let pts = peak_signal(&recs, f);
-                    if clip_start {
-                        after = after.with_series(Series::line(
-                            "",
-                            pts.iter().copied().filter(|q| q.0 >= z0).collect(),
-                        ));
-                    }
-                    p = p.with_series(Series::line(k.label(), pts).with_color(MODE_COLOURS[i]));
-                }
-                if let Some((lo, hi)) = after.data_y_extent() {
-                    p.y_range = Some((lo.min(0.0), hi));
-                }
-                row.push(p);
-            }
-            if zoom || *letter != "c" {
-                share_y(&mut row);
-            }
-            for p in row {
-                fig = fig.with_panel(p);
-            }
-        }
-    }
-    fig
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1081,7 +942,7 @@ mod tests {
     }
 
     /// The panel titles of a figure, and every label of each line panel.
-    fn titles(fig: &Figure) -> Vec<String> {
+    fn titles(fig: &dualctl_plot::Figure) -> Vec<String> {
         fig.panels
             .iter()
             .map(|p| match p {
@@ -1113,7 +974,7 @@ mod tests {
             let n = tags.len();
             tags.dedup();
             assert_eq!(tags.len(), n, "{name}: a panel label appears twice: {t:?}");
-            for l in crate::figures::figure_labels(&fig) {
+            for l in crate::output::figures::figure_labels(&fig) {
                 assert!(!l.contains('_'), "{name}: literal underscore in {l:?}");
             }
         }

@@ -42,12 +42,15 @@
 //!   the median cost (and quartiles) per adaptive controller against the
 //!   level, the other factors at their base values.
 
+pub mod space;
+pub mod sweep;
+
 use crate::analysis::Analysis;
 use crate::config::{ConfigError, Scenario, TRIALS, TRIALS_ALLOWED};
 use crate::error::{Refusal, Result, StudyError};
 use crate::journal::Existing;
-use crate::shard::Shard;
-use crate::write::{write_atomic, write_json};
+use crate::montecarlo::shard::Shard;
+use crate::output::{write_atomic, write_json};
 use dualctl_plot::{Figure, LinePanel, Series};
 use dualctl_sim::montecarlo::CostRow;
 use dualctl_sim::ControllerKind;
@@ -279,7 +282,8 @@ impl Study {
     /// every factor's key and every level (against the base scenario);
     /// errors name the file and line.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = crate::read::read_text(path, crate::read::SETTINGS_CAP, "study file")?;
+        let text =
+            crate::output::read::read_text(path, crate::output::read::SETTINGS_CAP, "study file")?;
         Self::from_text(path, &text)
     }
 
@@ -335,22 +339,26 @@ impl Study {
             None => Scenario::default(),
             Some(b) => {
                 let p = path.parent().unwrap_or(Path::new(".")).join(b);
-                let btext = crate::read::read_text(&p, crate::read::SETTINGS_CAP, "scenario file")
-                    .map_err(|e| {
-                        parse_error(
-                            path,
-                            text,
-                            at("base"),
-                            match e {
-                                StudyError::Io { source, .. } => format!(
-                                    "base = \"{}\": cannot read '{}': {source}",
-                                    b.display(),
-                                    p.display()
-                                ),
-                                e => format!("base = \"{}\": {e}", b.display()),
-                            },
-                        )
-                    })?;
+                let btext = crate::output::read::read_text(
+                    &p,
+                    crate::output::read::SETTINGS_CAP,
+                    "scenario file",
+                )
+                .map_err(|e| {
+                    parse_error(
+                        path,
+                        text,
+                        at("base"),
+                        match e {
+                            StudyError::Io { source, .. } => format!(
+                                "base = \"{}\": cannot read '{}': {source}",
+                                b.display(),
+                                p.display()
+                            ),
+                            e => format!("base = \"{}\": {e}", b.display()),
+                        },
+                    )
+                })?;
                 Scenario::from_file_text(&p, &btext).map_err(|e| StudyError::Parse {
                     path: e.path,
                     line: e.line,
@@ -655,7 +663,7 @@ pub fn open_study(study: &Study, dir: &Path, options: &StudyOptions) -> Result<E
     let meta_path = dir.join("study.json");
     // Refuse before anything runs if an output would overwrite a file
     // dualctl did not write.
-    crate::write::check_claimable(
+    crate::output::check_claimable(
         dir,
         &[
             "study.json",
@@ -666,7 +674,11 @@ pub fn open_study(study: &Study, dir: &Path, options: &StudyOptions) -> Result<E
         ],
     )?;
     if meta_path.exists() {
-        let old = crate::read::read_text(&meta_path, crate::read::SETTINGS_CAP, "settings file")?;
+        let old = crate::output::read::read_text(
+            &meta_path,
+            crate::output::read::SETTINGS_CAP,
+            "settings file",
+        )?;
         let same = serde_json::from_str::<serde_json::Value>(&old).ok() == Some(meta_value.clone());
         if !options.resume && !options.force {
             return Err(StudyError::Refused {
@@ -686,10 +698,10 @@ pub fn open_study(study: &Study, dir: &Path, options: &StudyOptions) -> Result<E
         if options.force {
             // Only what dualctl wrote there (the manifest's files, at any
             // depth): a user's file under points/ stays.
-            crate::write::remove_listed(dir, "points")?;
+            crate::output::remove_listed(dir, "points")?;
         }
     }
-    crate::write::set_identity(
+    crate::output::set_identity(
         dir,
         "study",
         Some(crate::journal::settings_hash(&meta_value.to_string())),
@@ -804,9 +816,10 @@ pub fn finish(study: &Study, dir: &Path) -> Result<StudyOutcome> {
     let mut results = Vec::with_capacity(study.points.len());
     for i in 0..study.points.len() {
         let path = dir.join("points").join(format!("{i:03}")).join("costs.csv");
-        let bytes = crate::read::read_capped(&path, crate::read::TABLE_CAP, "costs.csv")?;
-        crate::write::verify_checksum(&path, &bytes)?;
-        let text = crate::read::utf8(&path, bytes)?;
+        let bytes =
+            crate::output::read::read_capped(&path, crate::output::read::TABLE_CAP, "costs.csv")?;
+        crate::output::verify_checksum(&path, &bytes)?;
+        let text = crate::output::read::utf8(&path, bytes)?;
         let rows: Vec<CostRow> = text.lines().skip(1).filter_map(CostRow::from_csv).collect();
         if rows.len() as u64 != study.file.trials * 8 {
             return Err(StudyError::Refused {
@@ -827,7 +840,7 @@ pub fn finish(study: &Study, dir: &Path) -> Result<StudyOutcome> {
 /// Runs shard `shard` of `study` into `dir` (`dualctl study --shard
 /// I/N`): `study.json`, and at every point the trials `t mod N = I` as a
 /// Monte Carlo shard (`points/NNN/`: its `costs.csv` and `shard.json`, see
-/// [`crate::shard`]); [`merge_checked`] joins the shards. `progress(point,
+/// [`crate::montecarlo::shard`]); [`merge_checked`] joins the shards. `progress(point,
 /// points)` after each point.
 pub fn run_shard(
     study: &Study,
@@ -863,9 +876,9 @@ pub fn is_study(dir: &Path) -> bool {
 
 /// The shards of one study (folders written by [`run_shard`]), checked
 /// (one `study.json`; at every point one Monte Carlo study, every trial
-/// exactly once, see [`crate::merge::check`]) before anything is written,
+/// exactly once, see [`crate::montecarlo::merge::check`]) before anything is written,
 /// then merged into the folder `prepare()` returns (called once every
-/// check has passed, e.g. [`crate::write::prepare_out`]): the same files as
+/// check has passed, e.g. [`crate::output::prepare_out`]): the same files as
 /// [`run`] writes, byte for byte but `timing.json`.
 pub fn merge_checked(
     dirs: &[std::path::PathBuf],
@@ -877,15 +890,15 @@ pub fn merge_checked(
     };
     let read = |d: &Path| -> Result<serde_json::Value> {
         let p = d.join("study.json");
-        let text = crate::read::read_text(&p, crate::read::SETTINGS_CAP, "settings file").map_err(
-            |e| match e {
-                StudyError::Io { source, .. } => refuse(format!(
-                    "'{}' is not a study shard's folder (no readable study.json: {source})",
-                    d.display()
-                )),
-                e => e,
-            },
-        )?;
+        let text =
+            crate::output::read::read_text(&p, crate::output::read::SETTINGS_CAP, "settings file")
+                .map_err(|e| match e {
+                    StudyError::Io { source, .. } => refuse(format!(
+                        "'{}' is not a study shard's folder (no readable study.json: {source})",
+                        d.display()
+                    )),
+                    e => e,
+                })?;
         serde_json::from_str(&text)
             .map_err(|e| refuse(format!("'{}' is not a study's settings: {e}", p.display())))
     };
@@ -919,11 +932,11 @@ pub fn merge_checked(
             .iter()
             .map(|d| d.join("points").join(format!("{i:03}")))
             .collect();
-        merged.push(crate::merge::check(&pdirs)?);
+        merged.push(crate::montecarlo::merge::check(&pdirs)?);
     }
     let out_dir = prepare()?;
     let out = out_dir.as_path();
-    crate::write::check_claimable(
+    crate::output::check_claimable(
         out,
         &[
             "study.json",
@@ -933,7 +946,7 @@ pub fn merge_checked(
             "report.md",
         ],
     )?;
-    crate::write::set_identity(
+    crate::output::set_identity(
         out,
         "study",
         Some(crate::journal::settings_hash(&meta.to_string())),
@@ -1137,7 +1150,7 @@ fn factor_figures(study: &Study, results: &[(Analysis, Vec<CostRow>)], dir: &Pat
         ))
         .with_columns(2)
         .with_panel_size(620, 460);
-        for (tag, kinds) in crate::figures::SCHEMES {
+        for (tag, kinds) in crate::output::figures::SCHEMES {
             let scheme = if tag == "i" { "UT-based" } else { "EKF-based" };
             let mut panel = LinePanel::new(
                 format!("({tag}) {scheme} scheme"),
@@ -1163,7 +1176,7 @@ fn factor_figures(study: &Study, results: &[(Analysis, Vec<CostRow>)], dir: &Pat
                         })
                         .collect()
                 };
-                let colour = crate::figures::MODE_COLOURS[ci];
+                let colour = crate::output::figures::MODE_COLOURS[ci];
                 panel = panel
                     .with_series(
                         Series::line_and_points(kind.label(), pick(0.5)).with_color(colour),
@@ -1179,7 +1192,7 @@ fn factor_figures(study: &Study, results: &[(Analysis, Vec<CostRow>)], dir: &Pat
             }
             fig = fig.with_panel(panel);
         }
-        crate::write::save_figure(&fig, &dir.join(figure_name(f)))?;
+        crate::output::save_figure(&fig, &dir.join(figure_name(f)))?;
     }
     Ok(())
 }

@@ -18,17 +18,17 @@
 //! only, then `costs.csv` (its rows, sorted) and the shard record
 //! [`SHARD_FILE`] ([`ShardRecord`]: the settings hash, `I`, `N`, the rule,
 //! the study's and the shard's number of trials, and the FNV-1a checksum
-//! of its `costs.csv`). [`check`](crate::merge::check) reads the folders of a study's shards
+//! of its `costs.csv`). [`check`](crate::montecarlo::merge::check) reads the folders of a study's shards
 //! and refuses, naming the folder or the trial, a folder that is not a
 //! finished shard, a shard of another study (its settings hash or number of
 //! trials differ), an edited `costs.csv`, a trial held twice and a trial
-//! held by none; [`Merged::write`](crate::merge::Merged::write) then writes the outputs of an unsharded
+//! held by none; [`Merged::write`](crate::montecarlo::merge::Merged::write) then writes the outputs of an unsharded
 //! run (`costs.csv`, `summary.csv`, `stats.json`, the figures,
 //! `report.md`), the same bytes but `timing.json`.
 
 use crate::config::ConfigError;
 use crate::journal::costs_csv;
-use crate::write::fnv1a64;
+use crate::output::fnv1a64;
 use dualctl_sim::montecarlo::CostRow;
 use serde::{Deserialize, Serialize};
 use std::fmt;

@@ -12,7 +12,7 @@
 //! - `costs.csv`: written (atomically, sorted by trial) when every trial is
 //!   done; the journal is then removed. Its rows carry no checksum; the
 //!   file's checksum is recorded in the folder's manifest
-//!   ([`write_atomic_checked`](crate::write::write_atomic_checked)), and a
+//!   ([`write_atomic_checked`](crate::output::write_atomic_checked)), and a
 //!   resume that would re-use an edited `costs.csv` is refused
 //!   ([`Refusal::Changed`]). A `costs.csv` of an older dualctl, with no
 //!   checksum recorded, is re-used unverified, as before.
@@ -37,7 +37,7 @@
 //! ([`Refusal::ForeignJournal`]) if no row belongs to this run.
 
 use crate::error::{Refusal, Result, StudyError};
-use crate::write::{claim, fnv1a64, remove, write_atomic};
+use crate::output::{claim, fnv1a64, remove, write_atomic};
 use dualctl_sim::montecarlo::{CostRow, MonteCarlo, COSTS_HEADER};
 use dualctl_sim::ControllerKind;
 use rayon::prelude::*;
@@ -248,13 +248,14 @@ fn parse_line(line: &str, identity: &str) -> std::result::Result<CostRow, RowPro
 /// warning.
 pub fn read_journal(path: &Path, identity: u64, trials: u64) -> Result<JournalRead> {
     let mut out = JournalRead::default();
-    let mut reader = match crate::read::open_capped(path, crate::read::TABLE_CAP, "journal") {
-        Ok(r) => r,
-        Err(StudyError::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
-            return Ok(out)
-        }
-        Err(e) => return Err(e),
-    };
+    let mut reader =
+        match crate::output::read::open_capped(path, crate::output::read::TABLE_CAP, "journal") {
+            Ok(r) => r,
+            Err(StudyError::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
+                return Ok(out)
+            }
+            Err(e) => return Err(e),
+        };
     let id = format!("{identity:016x}");
     let mut rows: BTreeMap<u64, Vec<CostRow>> = BTreeMap::new();
     let mut bad_trials: Vec<u64> = Vec::new();
@@ -457,7 +458,7 @@ pub fn run_study(
 }
 
 /// [`run_study`] for the trials `trials` of `study` only (a shard, see
-/// [`crate::shard`]): the same journal and checks, `costs.csv` holding
+/// [`crate::montecarlo::shard`]): the same journal and checks, `costs.csv` holding
 /// these trials' rows. `progress(done, total)` counts these trials.
 pub fn run_trials(
     study: &MonteCarlo,
@@ -569,9 +570,12 @@ impl Journal {
         // UTF-8, not JSON), if it cannot.
         let mut damaged: Option<String> = None;
         if existing == Existing::Resume && meta_path.exists() {
-            let bytes =
-                crate::read::read_capped(&meta_path, crate::read::SETTINGS_CAP, "settings file")?;
-            let old = match crate::read::utf8(&meta_path, bytes) {
+            let bytes = crate::output::read::read_capped(
+                &meta_path,
+                crate::output::read::SETTINGS_CAP,
+                "settings file",
+            )?;
+            let old = match crate::output::read::utf8(&meta_path, bytes) {
                 Ok(t) => t,
                 Err(e) => {
                     damaged = Some(e.to_string());
@@ -632,9 +636,13 @@ impl Journal {
             if let Some(why) = damaged {
                 return Err(damaged_refusal(why));
             }
-            let bytes = crate::read::read_capped(&final_path, crate::read::TABLE_CAP, "costs.csv")?;
-            crate::write::verify_checksum(&final_path, &bytes)?;
-            let text = crate::read::utf8(&final_path, bytes)?;
+            let bytes = crate::output::read::read_capped(
+                &final_path,
+                crate::output::read::TABLE_CAP,
+                "costs.csv",
+            )?;
+            crate::output::verify_checksum(&final_path, &bytes)?;
+            let text = crate::output::read::utf8(&final_path, bytes)?;
             let rows: Vec<CostRow> = text.lines().skip(1).filter_map(CostRow::from_csv).collect();
             let ours = identified && rows.iter().all(|r| wanted.contains(&r.trial));
             if ours && rows.len() == wanted.len() * 8 {
@@ -693,7 +701,7 @@ impl Journal {
                 problem: RowProblem::OtherShard(t),
             });
         }
-        crate::write::check_claimable(dir, &["costs.partial.csv", "costs.csv"])?;
+        crate::output::check_claimable(dir, &["costs.partial.csv", "costs.csv"])?;
         write_atomic(&meta_path, format!("{}\n", meta.trim()).as_bytes())?;
         let JournalRead {
             done,
@@ -868,7 +876,7 @@ impl Journal {
             .unwrap_or_else(std::sync::PoisonError::into_inner);
         let mut all: Vec<CostRow> = done.into_values().flatten().collect();
         all.sort_by_key(|r| (r.trial, r.controller));
-        crate::write::write_atomic_checked(
+        crate::output::write_atomic_checked(
             &self.dir.join("costs.csv"),
             costs_csv(&all).as_bytes(),
         )?;

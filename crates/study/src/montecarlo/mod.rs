@@ -2,12 +2,15 @@
 //! montecarlo`): the journaled trials, then Table II with its statistics,
 //! Figs. 6-7 and `report.md`.
 
+pub mod merge;
+pub mod shard;
+
 use crate::analysis::{analyse, write_outputs, Analysis};
 use crate::config::{Plan, Scenario};
 use crate::error::{Result, StudyError};
 use crate::journal::{settings_hash, Existing, Journal, JournalWarning, Opened};
-use crate::shard::{Shard, ShardRecord};
-use crate::write::{check_claimable, set_identity, write_json};
+use crate::montecarlo::shard::{Shard, ShardRecord};
+use crate::output::{check_claimable, set_identity, write_json};
 use dualctl_core::ReferenceTrajectory;
 use dualctl_sim::montecarlo::{CostRow, MonteCarlo};
 use dualctl_sim::{NoiseMode, TrajectoryKind};
@@ -175,12 +178,12 @@ struct Timing {
 
 /// The files a shard of a Monte Carlo study writes into its folder
 /// (`dualctl montecarlo --shard I/N`): the journal, its trials' `costs.csv`
-/// and the shard record [`crate::shard::SHARD_FILE`].
+/// and the shard record [`crate::montecarlo::shard::SHARD_FILE`].
 pub const SHARD_FILES: [&str; 5] = [
     "montecarlo.json",
     "costs.partial.csv",
     "costs.csv",
-    crate::shard::SHARD_FILE,
+    crate::montecarlo::shard::SHARD_FILE,
     "timing.json",
 ];
 
@@ -365,7 +368,10 @@ impl MonteCarloRun {
         let wall_seconds = self.started.elapsed().as_secs_f64();
         if let Some(shard) = self.shard {
             let record = ShardRecord::new(self.hash, shard, self.study.trials, &run.rows);
-            write_json(&self.dir.join(crate::shard::SHARD_FILE), &record)?;
+            write_json(
+                &self.dir.join(crate::montecarlo::shard::SHARD_FILE),
+                &record,
+            )?;
             write_json(
                 &self.dir.join("timing.json"),
                 &Timing {
@@ -431,7 +437,7 @@ pub fn run(
 
 /// Runs (or resumes) shard `shard` of the Monte Carlo study of `plan` into
 /// `dir`: its trials' `costs.csv` and `shard.json`, for
-/// [`crate::merge::check`] and [`crate::merge::Merged::write`]. `progress(done, total)` counts the shard's
+/// [`crate::montecarlo::merge::check`] and [`crate::montecarlo::merge::Merged::write`]. `progress(done, total)` counts the shard's
 /// trials.
 pub fn run_shard(
     plan: &Plan,

@@ -1,5 +1,5 @@
 //! `dualctl merge`: the finished shards of a Monte Carlo study
-//! ([`crate::shard`]) read, checked and joined into the outputs of the
+//! ([`crate::montecarlo::shard`]) read, checked and joined into the outputs of the
 //! unsharded run ([`check`], [`Merged::write`]), byte-identical to a run
 //! on one machine but `timing.json`. Above both the shard split and the
 //! Monte Carlo outputs it writes.
@@ -7,9 +7,9 @@
 use crate::analysis::{analyse, write_outputs};
 use crate::error::{Result, StudyError};
 use crate::journal::{costs_csv, first_difference, settings_hash};
+use crate::montecarlo::shard::{Shard, ShardRecord, RULE, SHARD_FILE};
 use crate::montecarlo::{MonteCarloOutcome, OUTPUT_FILES};
-use crate::shard::{Shard, ShardRecord, RULE, SHARD_FILE};
-use crate::write::{check_claimable, fnv1a64, set_identity, write_atomic, write_json};
+use crate::output::{check_claimable, fnv1a64, set_identity, write_atomic, write_json};
 use dualctl_sim::montecarlo::{CostRow, COSTS_HEADER};
 use dualctl_sim::ControllerKind;
 use serde::Serialize;
@@ -43,7 +43,11 @@ fn read_shard(dir: &Path) -> Result<Read> {
             format!("'{d}' is not a shard's folder (no {SHARD_FILE})")
         }));
     }
-    let text = crate::read::read_text(&record_path, crate::read::SETTINGS_CAP, "shard record")?;
+    let text = crate::output::read::read_text(
+        &record_path,
+        crate::output::read::SETTINGS_CAP,
+        "shard record",
+    )?;
     let record: ShardRecord = serde_json::from_str(&text).map_err(|e| {
         merge_error(format!(
             "'{}' is not a shard record: {e}",
@@ -64,7 +68,11 @@ fn read_shard(dir: &Path) -> Result<Read> {
         )));
     }
     let meta_path = dir.join("montecarlo.json");
-    let meta_text = crate::read::read_text(&meta_path, crate::read::SETTINGS_CAP, "settings file")?;
+    let meta_text = crate::output::read::read_text(
+        &meta_path,
+        crate::output::read::SETTINGS_CAP,
+        "settings file",
+    )?;
     let hash = format!("{:016x}", settings_hash(&meta_text));
     if hash != record.settings_hash {
         return Err(merge_error(format!(
@@ -74,14 +82,15 @@ fn read_shard(dir: &Path) -> Result<Read> {
         )));
     }
     let costs_path = dir.join("costs.csv");
-    let costs = crate::read::read_capped(&costs_path, crate::read::TABLE_CAP, "costs.csv")?;
+    let costs =
+        crate::output::read::read_capped(&costs_path, crate::output::read::TABLE_CAP, "costs.csv")?;
     if format!("{:016x}", fnv1a64(&costs)) != record.costs_fnv1a64 {
         return Err(merge_error(format!(
             "'{}' was changed after the shard finished (its checksum differs from {SHARD_FILE}'s)",
             costs_path.display()
         )));
     }
-    let text = crate::read::utf8(&costs_path, costs)?;
+    let text = crate::output::read::utf8(&costs_path, costs)?;
     let mut lines = text.lines();
     if lines.next() != Some(COSTS_HEADER) {
         return Err(merge_error(format!(
@@ -262,7 +271,7 @@ impl Merged {
             &out.join("montecarlo.json"),
             format!("{}\n", self.meta_text.trim()).as_bytes(),
         )?;
-        crate::write::write_atomic_checked(
+        crate::output::write_atomic_checked(
             &out.join("costs.csv"),
             costs_csv(&self.rows).as_bytes(),
         )?;

@@ -1,8 +1,5 @@
-//! Output folders and the writers of every result file: CSV time series,
-//! JSON provenance and figures, all written to a temporary name and renamed
-//! when complete (never a half-written file under its real name).
+//! Output folders: the claim, the lock and the manifest.
 //!
-//! # Output folders
 //! [`prepare_out`] (and its short form [`prepare_out_dir`]) takes an
 //! advisory lock on the folder (`.dualctl-lock`, holding the owner's pid)
 //! for the rest of the process or until [`release`]: a second process on
@@ -13,7 +10,7 @@
 //!
 //! Each locked folder carries a manifest, `.dualctl-manifest.json`
 //! ([`Manifest`]): the files dualctl wrote there (paths relative to the
-//! folder), the command and its settings hash. Every writer of this module
+//! folder), the command and its settings hash. Every writer of [`crate::output`]
 //! claims its file in the manifest before writing it; unless the folder was
 //! opened with [`OutMode::Force`], a file that exists and is not in the
 //! manifest (a user's `report.md`) is never overwritten: the write is
@@ -21,27 +18,17 @@
 //! that refusal for the files a command writes, and a forced command
 //! removes only files the manifest lists ([`remove_listed`]), never a
 //! user's. The manifest also records the checksum of each file dualctl
-//! checks before re-using it ([`write_atomic_checked`],
-//! [`verify_checksum`]: `costs.csv`). The lock and manifest are
+//! checks before re-using it ([`write_atomic_checked`](super::write_atomic_checked),
+//! [`verify_checksum`](super::verify_checksum): `costs.csv`). The lock and manifest are
 //! kept in a table of this process (the one piece of global state of the
 //! crate), so every writer sees them without a handle being passed around.
-//!
-//! # Atomic writes
-//! [`write_atomic`] and [`AtomicFile`] write to `.<name>.tmp-<pid>` beside
-//! the target, `fsync` it, rename it over the target and `fsync` the
-//! folder: the target holds its old content or the new, never a part. On
-//! an error (a full disk) the temporary file is removed, the target is left
-//! as it was, and the error ([`StudyError::Io`]) names the target. Temporary
-//! files left by a killed process are removed when the folder is next
-//! locked.
 
+use super::atomic::{fnv1a64, is_temp_name, write_atomic_unchecked};
 use crate::error::{Refusal, Result, StudyError};
-use dualctl_core::Robot;
-use dualctl_sim::StepRecord;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs::{self, File};
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -50,75 +37,7 @@ pub const LOCK_FILE: &str = ".dualctl-lock";
 /// The name of the manifest of an output folder.
 pub const MANIFEST_FILE: &str = ".dualctl-manifest.json";
 
-/// 64-bit FNV-1a of `bytes` (offset basis `0xcbf29ce484222325`, prime
-/// `0x100000001b3`, via the `fnv` crate): the deterministic, portable hash
-/// of the journal's rows and of a study's settings (identity, not
-/// security).
-#[must_use]
-pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    use std::hash::Hasher as _;
-    let mut h = fnv::FnvHasher::default();
-    h.write(bytes);
-    h.finish()
-}
-
-/// The temporary name beside `path` that the atomic writers use.
-fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
-}
-
-/// Whether `name` is a temporary file of the atomic writers.
-fn is_temp_name(name: &str) -> bool {
-    name.starts_with('.') && name.contains(".tmp-")
-}
-
-/// Syncs the folder of `path` so a rename or a new file in it is durable
-/// (best effort: not every platform can open a directory).
-fn sync_parent(path: &Path) {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        if let Ok(d) = File::open(dir) {
-            let _ = d.sync_all();
-        }
-    }
-}
-
-/// [`write_atomic`] without the manifest check (the manifest itself).
-fn write_atomic_unchecked(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = temp_path(path);
-    let write = || -> std::io::Result<()> {
-        let mut f = File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        fs::rename(&tmp, path)?;
-        sync_parent(path);
-        Ok(())
-    };
-    write().map_err(|e| {
-        let _ = fs::remove_file(&tmp);
-        StudyError::Io {
-            path: path.to_path_buf(),
-            source: e,
-        }
-    })
-}
-
-/// [`write_atomic`] for a file whose content dualctl checks before it
-/// re-uses it (`costs.csv`): its checksum (FNV-1a 64 of `bytes`) is
-/// recorded in the folder's manifest with the claim, in the same save,
-/// before the file is renamed into place; [`verify_checksum`] then
-/// refuses an edited file. A kill between the two leaves the file as it
-/// was (absent, for `costs.csv`, whose writers remove it first) under the
-/// new checksum.
-pub fn write_atomic_checked(path: &Path, bytes: &[u8]) -> Result<()> {
-    claim_with(path, Some(fnv1a64(bytes)))?;
-    write_atomic_unchecked(path, bytes)
-}
-
-/// The checksum recorded for `path` by [`write_atomic_checked`]: from the
+/// The checksum recorded for `path` by [`write_atomic_checked`](super::write_atomic_checked): from the
 /// manifest of the folder this process holds, else from the manifest
 /// file of the nearest folder above `path` (at most three levels, a
 /// study's `points/NNN/`) that lists it. `None` if no manifest records
@@ -159,171 +78,6 @@ pub fn verify_checksum(path: &Path, bytes: &[u8]) -> Result<()> {
         }),
         _ => Ok(()),
     }
-}
-
-/// Writes `bytes` to `path` atomically: a temporary file beside it, synced,
-/// then renamed over `path` and the folder synced, so `path` holds either
-/// its old content or the new, never a part. The file is first claimed in
-/// its output folder's manifest ([`claim`]); on an error the temporary file
-/// is removed and the error names `path`.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    claim(path)?;
-    write_atomic_unchecked(path, bytes)
-}
-
-/// A file being written under a temporary name, buffered, renamed over its
-/// real name by [`commit`](Self::commit). Dropped without a commit (an
-/// error, a panic), the temporary file is removed and the target is left as
-/// it was. Write errors name the target.
-#[derive(Debug)]
-pub struct AtomicFile {
-    path: PathBuf,
-    tmp: PathBuf,
-    file: Option<BufWriter<File>>,
-}
-
-impl AtomicFile {
-    /// Claims `path` ([`claim`]) and opens its temporary file.
-    pub fn create(path: &Path) -> Result<Self> {
-        claim(path)?;
-        let tmp = temp_path(path);
-        let file = File::create(&tmp).map_err(StudyError::io(path))?;
-        Ok(Self {
-            path: path.to_path_buf(),
-            tmp,
-            file: Some(BufWriter::with_capacity(1 << 16, file)),
-        })
-    }
-
-    /// The target path.
-    #[must_use]
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-
-    /// Flushes, syncs and renames the file over its target, then syncs the
-    /// folder.
-    pub fn commit(mut self) -> Result<()> {
-        let w = self.file.take().expect("not yet committed");
-        let done = (|| -> std::io::Result<()> {
-            let f = w
-                .into_inner()
-                .map_err(std::io::IntoInnerError::into_error)?;
-            f.sync_all()?;
-            drop(f);
-            fs::rename(&self.tmp, &self.path)?;
-            sync_parent(&self.path);
-            Ok(())
-        })();
-        done.map_err(|e| {
-            let _ = fs::remove_file(&self.tmp);
-            StudyError::Io {
-                path: self.path.clone(),
-                source: e,
-            }
-        })
-    }
-}
-
-impl Write for AtomicFile {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        match &mut self.file {
-            Some(f) => f.write(buf),
-            None => Err(std::io::Error::other("already committed")),
-        }
-    }
-
-    fn flush(&mut self) -> std::io::Result<()> {
-        match &mut self.file {
-            Some(f) => f.flush(),
-            None => Ok(()),
-        }
-    }
-}
-
-impl Drop for AtomicFile {
-    fn drop(&mut self) {
-        if let Some(f) = self.file.take() {
-            // Not committed: discard the buffer and the temporary file.
-            let (f, _) = f.into_parts();
-            drop(f);
-            let _ = fs::remove_file(&self.tmp);
-        }
-    }
-}
-
-/// Writes CSV rows (header first) atomically, streamed to the temporary
-/// file.
-pub fn write_csv<R, I>(path: &Path, header: &[&str], rows: I) -> Result<()>
-where
-    I: IntoIterator<Item = R>,
-    R: IntoIterator,
-    R::Item: AsRef<[u8]>,
-{
-    let mut w = CsvFile::create(path, header)?;
-    for r in rows {
-        w.row(r)?;
-    }
-    w.commit()
-}
-
-/// A CSV file written row by row under a temporary name
-/// ([`AtomicFile`]): memory does not grow with the rows.
-#[derive(Debug)]
-pub struct CsvFile {
-    w: csv::Writer<AtomicFile>,
-    path: PathBuf,
-}
-
-impl CsvFile {
-    /// Claims `path`, opens its temporary file and writes `header`.
-    pub fn create(path: &Path, header: &[&str]) -> Result<Self> {
-        let mut w = csv::Writer::from_writer(AtomicFile::create(path)?);
-        w.write_record(header).map_err(csv_io(path))?;
-        Ok(Self {
-            w,
-            path: path.to_path_buf(),
-        })
-    }
-
-    /// Writes one row.
-    pub fn row<R>(&mut self, row: R) -> Result<()>
-    where
-        R: IntoIterator,
-        R::Item: AsRef<[u8]>,
-    {
-        self.w.write_record(row).map_err(csv_io(&self.path))
-    }
-
-    /// Flushes and renames the file over its target.
-    pub fn commit(self) -> Result<()> {
-        let path = self.path;
-        let file = self.w.into_inner().map_err(|e| StudyError::Io {
-            path: path.clone(),
-            source: e.into_error(),
-        })?;
-        file.commit()
-    }
-}
-
-fn csv_io(path: &Path) -> impl FnOnce(csv::Error) -> StudyError + '_ {
-    move |e| StudyError::Io {
-        path: path.to_path_buf(),
-        source: e.into(),
-    }
-}
-
-/// Renders `fig` and writes `<stem>.svg` and `<stem>.png`
-/// ([`figure_paths`](dualctl_plot::figure_paths)) through [`write_atomic`],
-/// so that they are synced, renamed into place and entered in the folder's
-/// manifest. Returns the two paths.
-pub fn save_figure(fig: &dualctl_plot::Figure, stem: &Path) -> Result<Vec<PathBuf>> {
-    let svg = dualctl_plot::render_svg(fig)?;
-    let png = dualctl_plot::render_png(fig)?;
-    let (svg_path, png_path) = dualctl_plot::figure_paths(stem);
-    write_atomic(&svg_path, svg.as_bytes())?;
-    write_atomic(&png_path, &png)?;
-    Ok(vec![svg_path, png_path])
 }
 
 /// Removes `path` (if it exists) and its entry in its folder's manifest.
@@ -493,7 +247,7 @@ pub fn claim(path: &Path) -> Result<()> {
 /// [`claim`], recording `checksum` for `path` (or, with `None`, dropping
 /// a checksum recorded before: the file is about to change) in the same
 /// save.
-fn claim_with(path: &Path, checksum: Option<u64>) -> Result<()> {
+pub(super) fn claim_with(path: &Path, checksum: Option<u64>) -> Result<()> {
     let mut held = lock_table();
     let Some((h, rel)) = find_held(&mut held, path) else {
         return Ok(());
@@ -626,9 +380,13 @@ fn lock_dir(dir: &Path) -> Result<File> {
             // for it.
             let mut pid = None;
             for _ in 0..50 {
-                pid = crate::read::read_text(&path, crate::read::SETTINGS_CAP, "lock file")
-                    .ok()
-                    .and_then(|s| s.trim().parse::<u32>().ok());
+                pid = crate::output::read::read_text(
+                    &path,
+                    crate::output::read::SETTINGS_CAP,
+                    "lock file",
+                )
+                .ok()
+                .and_then(|s| s.trim().parse::<u32>().ok());
                 if pid.is_some() {
                     break;
                 }
@@ -726,9 +484,9 @@ pub fn prepare_out(out: Option<&Path>, default_name: &str, mode: OutMode) -> Res
     }
     write_pid(&dir, &mut lock)?;
     remove_stale_temps(&dir, 3);
-    let manifest = crate::read::read_capped(
+    let manifest = crate::output::read::read_capped(
         &dir.join(MANIFEST_FILE),
-        crate::read::SETTINGS_CAP,
+        crate::output::read::SETTINGS_CAP,
         "manifest",
     )
     .ok()
@@ -835,299 +593,10 @@ pub fn timestamp() -> String {
     )
 }
 
-/// The column header of every `timeseries*.csv`, on any plant: the run
-/// (21 columns), what the plant did with the torque (6: the request, the
-/// saturated command, whether it clipped, and `‖p_r − p‖`; on the ideal
-/// plant the request is what was delivered), then the per-step health
-/// record.
-#[rustfmt::skip]
-pub const TIMESERIES_HEADER: [&str; 53] = [
-    "t", "x", "y", "phi", "nu_r", "nu_l", "nu_r_meas", "nu_l_meas", "x_ref", "y_ref", "phi_ref",
-    "nu_c_r", "nu_c_l", "tau_r", "tau_l", "e1", "e2", "e3", "trace_p", "innov_r", "innov_l",
-    "tau_req_r", "tau_req_l", "tau_cmd_r", "tau_cmd_l", "plant_saturated", "pose_error",
-    "update", "nis", "nis_gate", "p_min_pivot", "gain_cond", "gain_suspect", "saturated",
-    "timing_fault", "measurement_fault", "n_bad", "n_dropped", "n_frozen", "n_gated",
-    "n_reopened", "n_numerical", "n_timing", "n_saturated", "n_covariance", "n_resets",
-    "n_clipped", "n_pose_rejected", "n_estimate_resets", "n_resyncs", "n_hold_expired",
-    "n_blind_stops", "n_plant_change",
-];
-
-/// What a column of `timeseries*.csv` holds, for front-ends that load it
-/// into typed arrays (Python): [`TIMESERIES_KINDS`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ColumnKind {
-    /// A float in shortest round-trip form; empty when absent (NaN).
-    Float,
-    /// `0` or `1`.
-    Flag,
-    /// A non-negative integer count.
-    Count,
-    /// A name (the `update` status).
-    Text,
-}
-
-/// The kind of each column of [`TIMESERIES_HEADER`], in order.
-pub const TIMESERIES_KINDS: [ColumnKind; 53] = {
-    use ColumnKind::{Count as C, Flag as B, Float as F, Text as S};
-    [
-        F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, F, // the run
-        F, F, F, F, B, F, // the plant
-        S, F, F, F, F, B, B, B, B, // the step's health
-        C, C, C, C, C, C, C, C, C, C, C, C, C, C, C, C, C, // the counters
-    ]
-};
-
-/// One typed cell of a `timeseries*.csv` row ([`timeseries_values`]); its
-/// variant is its column's [`ColumnKind`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Cell {
-    /// A float, written in shortest round-trip form ([`ColumnKind::Float`]).
-    Real(f64),
-    /// A float that may be absent: an empty cell, NaN in an array
-    /// ([`ColumnKind::Float`]).
-    Opt(Option<f64>),
-    /// `0` or `1` ([`ColumnKind::Flag`]).
-    Flag(bool),
-    /// A counter ([`ColumnKind::Count`]).
-    Count(u64),
-    /// A name ([`ColumnKind::Text`]).
-    Text(&'static str),
-}
-
-impl Cell {
-    /// The kind of the column the cell belongs to.
-    #[must_use]
-    pub fn kind(&self) -> ColumnKind {
-        match self {
-            Self::Real(_) | Self::Opt(_) => ColumnKind::Float,
-            Self::Flag(_) => ColumnKind::Flag,
-            Self::Count(_) => ColumnKind::Count,
-            Self::Text(_) => ColumnKind::Text,
-        }
-    }
-
-    /// The cell as written in the CSV file.
-    #[must_use]
-    pub fn text(&self) -> String {
-        match self {
-            Self::Real(x) => x.to_string(),
-            Self::Opt(v) => v.map(|x| x.to_string()).unwrap_or_default(),
-            Self::Flag(b) => u8::from(*b).to_string(),
-            Self::Count(n) => n.to_string(),
-            Self::Text(s) => (*s).to_string(),
-        }
-    }
-}
-
-/// The cells of one `timeseries*.csv` row (see [`TIMESERIES_HEADER`]).
-#[must_use]
-pub fn timeseries_cells(r: &StepRecord) -> [String; 53] {
-    timeseries_row(r)
-}
-
-/// Writes the per-step records as CSV (floats in shortest round-trip form).
-pub fn write_timeseries(path: &Path, records: &[StepRecord]) -> Result<()> {
-    let mut w = TimeseriesFile::create(path)?;
-    for r in records {
-        w.push(r)?;
-    }
-    w.commit()
-}
-
-/// A `timeseries*.csv` written step by step (memory does not grow with the
-/// steps), under a temporary name until [`commit`](Self::commit).
-#[derive(Debug)]
-pub struct TimeseriesFile(CsvFile);
-
-impl TimeseriesFile {
-    /// Claims `path` and writes the header ([`TIMESERIES_HEADER`]).
-    pub fn create(path: &Path) -> Result<Self> {
-        Ok(Self(CsvFile::create(path, &TIMESERIES_HEADER)?))
-    }
-
-    /// Writes the row of one step.
-    pub fn push(&mut self, r: &StepRecord) -> Result<()> {
-        self.0.row(timeseries_row(r))
-    }
-
-    /// Flushes and renames the file over its target.
-    pub fn commit(self) -> Result<()> {
-        self.0.commit()
-    }
-}
-
-/// The typed cells of one `timeseries*.csv` row, in the order of
-/// [`TIMESERIES_HEADER`]: the one mapping from a [`StepRecord`] to the
-/// columns, which the CSV text ([`timeseries_cells`]) and the typed arrays
-/// of a front-end (Python's `Run.timeseries`) are both made from.
-#[must_use]
-pub fn timeseries_values(r: &StepRecord) -> [Cell; 53] {
-    let d = &r.diagnostics;
-    [
-        Cell::Real(r.t),
-        Cell::Real(r.pose[0]),
-        Cell::Real(r.pose[1]),
-        Cell::Real(r.pose[2]),
-        Cell::Real(r.nu[0]),
-        Cell::Real(r.nu[1]),
-        Cell::Real(r.nu_meas[0]),
-        Cell::Real(r.nu_meas[1]),
-        Cell::Real(r.reference[0]),
-        Cell::Real(r.reference[1]),
-        Cell::Real(r.reference[2]),
-        Cell::Real(r.nu_command[0]),
-        Cell::Real(r.nu_command[1]),
-        Cell::Real(r.torque[0]),
-        Cell::Real(r.torque[1]),
-        Cell::Real(r.error[0]),
-        Cell::Real(r.error[1]),
-        Cell::Real(r.error[2]),
-        Cell::Opt(d.trace_p),
-        Cell::Opt(d.innovation.map(|i| i[0])),
-        Cell::Opt(d.innovation.map(|i| i[1])),
-        Cell::Real(r.torque_requested[0]),
-        Cell::Real(r.torque_requested[1]),
-        Cell::Real(r.torque_command[0]),
-        Cell::Real(r.torque_command[1]),
-        Cell::Flag(r.plant_saturated),
-        Cell::Real(r.pose_error),
-        Cell::Text(d.update.name()),
-        Cell::Opt(d.nis),
-        Cell::Opt(d.nis_gate),
-        Cell::Opt(d.p_min_pivot),
-        Cell::Opt(d.gain_condition),
-        Cell::Flag(d.gain_suspect),
-        Cell::Flag(d.saturated),
-        Cell::Flag(d.timing_fault),
-        Cell::Flag(d.measurement_fault),
-        Cell::Count(d.counters.bad_measurement),
-        Cell::Count(d.counters.dropped),
-        Cell::Count(d.counters.frozen),
-        Cell::Count(d.counters.gated),
-        Cell::Count(d.counters.gate_reopened),
-        Cell::Count(d.counters.numerical),
-        Cell::Count(d.counters.timing),
-        Cell::Count(d.counters.saturated),
-        Cell::Count(d.counters.covariance),
-        Cell::Count(d.counters.resets),
-        Cell::Count(d.counters.clipped),
-        Cell::Count(d.counters.pose_rejected),
-        Cell::Count(d.counters.estimate_resets),
-        Cell::Count(d.counters.resyncs),
-        Cell::Count(d.counters.hold_expired),
-        Cell::Count(d.counters.blind_stops),
-        Cell::Count(d.counters.plant_changes),
-    ]
-}
-
-fn timeseries_row(r: &StepRecord) -> [String; 53] {
-    timeseries_values(r).map(|c| c.text())
-}
-
-/// The robot as written in provenance JSON: the fields of
-/// [`RobotParams`](dualctl_core::RobotParams) (`r`, `b`, `d`, `m_c`, `m_w`,
-/// `I_c`, `I_w`, `I_m`) beside `"friction": [F_r, F_l]`.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct RobotJson {
-    /// The physical parameters, flattened into the object.
-    #[serde(flatten)]
-    pub params: dualctl_core::RobotParams,
-    /// `[F_r, F_l]`.
-    pub friction: [f64; 2],
-}
-
-impl From<&Robot> for RobotJson {
-    fn from(robot: &Robot) -> Self {
-        Self {
-            params: robot.params,
-            friction: [robot.friction.right, robot.friction.left],
-        }
-    }
-}
-
-/// Writes `value` as pretty JSON (with a final newline), atomically.
-pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<()> {
-    let mut s = serde_json::to_string_pretty(value).map_err(|e| StudyError::Io {
-        path: path.to_path_buf(),
-        source: e.into(),
-    })?;
-    s.push('\n');
-    write_atomic(path, s.as_bytes())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Every cell of a real run parses as its column's kind, and every
-    /// typed value is of its column's kind.
-    #[test]
-    fn timeseries_cells_parse_as_their_kinds() {
-        let plan = crate::Scenario::default()
-            .with_values([("trajectory.duration", toml::Value::Float(1.0))])
-            .unwrap()
-            .build()
-            .unwrap();
-        for kind in [
-            dualctl_sim::ControllerKind::UtDua,
-            dualctl_sim::ControllerKind::Ntna,
-        ] {
-            let r = crate::simulate::run(&plan, kind, &[]).unwrap();
-            for rec in &r.records {
-                for (value, k) in timeseries_values(rec).iter().zip(TIMESERIES_KINDS) {
-                    assert_eq!(value.kind(), k, "{value:?}");
-                }
-                for (cell, k) in timeseries_cells(rec).iter().zip(TIMESERIES_KINDS) {
-                    match k {
-                        ColumnKind::Float => {
-                            assert!(cell.is_empty() || cell.parse::<f64>().is_ok(), "{cell}")
-                        }
-                        ColumnKind::Flag => assert!(cell == "0" || cell == "1", "{cell}"),
-                        ColumnKind::Count => assert!(cell.parse::<u64>().is_ok(), "{cell}"),
-                        ColumnKind::Text => {
-                            assert!(!cell.is_empty() && cell.parse::<f64>().is_err(), "{cell}")
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn an_uncommitted_file_leaves_the_target_and_no_temporary() {
-        let d = tempfile::tempdir().unwrap();
-        let p = d.path().join("a.csv");
-        fs::write(&p, "old\n").unwrap();
-        {
-            let mut f = AtomicFile::create(&p).unwrap();
-            f.write_all(b"new, half").unwrap();
-            // Dropped without commit (an error on the way).
-        }
-        assert_eq!(fs::read_to_string(&p).unwrap(), "old\n");
-        assert_eq!(fs::read_dir(d.path()).unwrap().count(), 1);
-        let mut f = AtomicFile::create(&p).unwrap();
-        f.write_all(b"new\n").unwrap();
-        f.commit().unwrap();
-        assert_eq!(fs::read_to_string(&p).unwrap(), "new\n");
-        assert_eq!(fs::read_dir(d.path()).unwrap().count(), 1);
-    }
-
-    #[test]
-    fn a_failed_write_names_the_target_and_removes_the_temporary() {
-        let d = tempfile::tempdir().unwrap();
-        // The target is a directory: the rename fails after the data is
-        // written.
-        let p = d.path().join("x");
-        fs::create_dir(&p).unwrap();
-        fs::write(p.join("inner"), "").unwrap();
-        let e = write_atomic(&p, b"data").unwrap_err();
-        assert!(e.to_string().starts_with(&p.display().to_string()), "{e}");
-        let names: Vec<String> = fs::read_dir(d.path())
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
-            .collect();
-        assert_eq!(names, vec!["x".to_string()]);
-    }
+    use crate::output::{verify_checksum, write_atomic, write_atomic_checked};
 
     #[test]
     fn the_manifest_guards_files_dualctl_did_not_write() {

@@ -63,7 +63,7 @@
 
 use crate::config::Scenario;
 use crate::error::{Result, StudyError};
-use crate::write::{write_atomic, write_csv};
+use crate::output::{write_atomic, write_csv};
 use dualctl_core::FaultCounters;
 use dualctl_plot::{Figure, HeatmapPanel};
 use dualctl_sim::{ControllerKind, Fault, SimResult};
@@ -964,7 +964,7 @@ impl FaultBench {
             "\nModerate cells missing the goal (no divergence, every run flagged): {goal}.\n\n![heat map](faultbench.png)"
         );
         write_atomic(&dir.join("faultbench.md"), md.as_bytes())?;
-        crate::write::save_figure(&self.figure(), &dir.join("faultbench"))?;
+        crate::output::save_figure(&self.figure(), &dir.join("faultbench"))?;
         Ok(())
     }
 }

@@ -1,4 +1,17 @@
-//! The figures of `simulate` and `compare` (Fig. 5).
+//! The composition of the paper's run figures from the simulator's
+//! records: the shared panels (paths, error signals, the colours and
+//! schemes of Figs. 5 and 9), the figures of one run (`simulate`), Fig. 5
+//! ([`fig5`](fig5::fig5), `compare`) and Fig. 9 in simulation
+//! ([`fig9`], `experiment`). The figures of a study's own results (Table
+//! II's box plots, a design's factor plots, the fault bench's heat map)
+//! are composed beside the results they draw, in [`crate::analysis`],
+//! [`crate::design`] and [`crate::faultbench`].
+
+pub mod fig5;
+pub mod fig9;
+
+pub use fig5::fig5;
+pub use fig9::{fig9ab, fig9cd};
 
 use dualctl_core::math::wrap_angle;
 use dualctl_plot::{Figure, LinePanel, Marker, MarkerShape, Series};

@@ -215,7 +215,7 @@ mod tests {
             dualctl_sim::ControllerKind::EkfHce,
         ] {
             let result = crate::simulate::run(&plan, kind, &[]).unwrap();
-            crate::write::write_timeseries(&path, &result.records).unwrap();
+            crate::output::write_timeseries(&path, &result.records).unwrap();
             let text = std::fs::read_to_string(&path).unwrap();
             longest = longest.max(text.lines().map(str::len).max().unwrap());
         }

@@ -1,0 +1,327 @@
+//! Atomic writers of every result file: raw bytes, CSV, JSON and figures.
+//!
+//! # Atomic writes
+//! [`write_atomic`] and [`AtomicFile`] write to `.<name>.tmp-<pid>` beside
+//! the target, `fsync` it, rename it over the target and `fsync` the
+//! folder: the target holds its old content or the new, never a part. On
+//! an error (a full disk) the temporary file is removed, the target is left
+//! as it was, and the error ([`StudyError::Io`]) names the target. Temporary
+//! files left by a killed process are removed when the folder is next
+//! locked.
+//!
+//! Every writer claims its file in the folder's manifest first
+//! ([`super::folder`]), so a file dualctl did not write is never
+//! overwritten.
+
+use super::folder::{claim, claim_with};
+use crate::error::{Result, StudyError};
+use dualctl_core::Robot;
+use serde::Serialize;
+use std::fs::{self, File};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// 64-bit FNV-1a of `bytes` (offset basis `0xcbf29ce484222325`, prime
+/// `0x100000001b3`, via the `fnv` crate): the deterministic, portable hash
+/// of the journal's rows and of a study's settings (identity, not
+/// security).
+#[must_use]
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    use std::hash::Hasher as _;
+    let mut h = fnv::FnvHasher::default();
+    h.write(bytes);
+    h.finish()
+}
+
+/// The temporary name beside `path` that the atomic writers use.
+fn temp_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}
+
+/// Whether `name` is a temporary file of the atomic writers.
+pub(super) fn is_temp_name(name: &str) -> bool {
+    name.starts_with('.') && name.contains(".tmp-")
+}
+
+/// Syncs the folder of `path` so a rename or a new file in it is durable
+/// (best effort: not every platform can open a directory).
+fn sync_parent(path: &Path) {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if let Ok(d) = File::open(dir) {
+            let _ = d.sync_all();
+        }
+    }
+}
+
+/// [`write_atomic`] without the manifest check (the manifest itself).
+pub(super) fn write_atomic_unchecked(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = temp_path(path);
+    let write = || -> std::io::Result<()> {
+        let mut f = File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        fs::rename(&tmp, path)?;
+        sync_parent(path);
+        Ok(())
+    };
+    write().map_err(|e| {
+        let _ = fs::remove_file(&tmp);
+        StudyError::Io {
+            path: path.to_path_buf(),
+            source: e,
+        }
+    })
+}
+
+/// [`write_atomic`] for a file whose content dualctl checks before it
+/// re-uses it (`costs.csv`): its checksum (FNV-1a 64 of `bytes`) is
+/// recorded in the folder's manifest with the claim, in the same save,
+/// before the file is renamed into place; [`verify_checksum`](super::verify_checksum) then
+/// refuses an edited file. A kill between the two leaves the file as it
+/// was (absent, for `costs.csv`, whose writers remove it first) under the
+/// new checksum.
+pub fn write_atomic_checked(path: &Path, bytes: &[u8]) -> Result<()> {
+    claim_with(path, Some(fnv1a64(bytes)))?;
+    write_atomic_unchecked(path, bytes)
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file beside it, synced,
+/// then renamed over `path` and the folder synced, so `path` holds either
+/// its old content or the new, never a part. The file is first claimed in
+/// its output folder's manifest ([`claim`]); on an error the temporary file
+/// is removed and the error names `path`.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    claim(path)?;
+    write_atomic_unchecked(path, bytes)
+}
+
+/// A file being written under a temporary name, buffered, renamed over its
+/// real name by [`commit`](Self::commit). Dropped without a commit (an
+/// error, a panic), the temporary file is removed and the target is left as
+/// it was. Write errors name the target.
+#[derive(Debug)]
+pub struct AtomicFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    file: Option<BufWriter<File>>,
+}
+
+impl AtomicFile {
+    /// Claims `path` ([`claim`]) and opens its temporary file.
+    pub fn create(path: &Path) -> Result<Self> {
+        claim(path)?;
+        let tmp = temp_path(path);
+        let file = File::create(&tmp).map_err(StudyError::io(path))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            tmp,
+            file: Some(BufWriter::with_capacity(1 << 16, file)),
+        })
+    }
+
+    /// The target path.
+    #[must_use]
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Flushes, syncs and renames the file over its target, then syncs the
+    /// folder.
+    pub fn commit(mut self) -> Result<()> {
+        let w = self.file.take().expect("not yet committed");
+        let done = (|| -> std::io::Result<()> {
+            let f = w
+                .into_inner()
+                .map_err(std::io::IntoInnerError::into_error)?;
+            f.sync_all()?;
+            drop(f);
+            fs::rename(&self.tmp, &self.path)?;
+            sync_parent(&self.path);
+            Ok(())
+        })();
+        done.map_err(|e| {
+            let _ = fs::remove_file(&self.tmp);
+            StudyError::Io {
+                path: self.path.clone(),
+                source: e,
+            }
+        })
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match &mut self.file {
+            Some(f) => f.write(buf),
+            None => Err(std::io::Error::other("already committed")),
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        match &mut self.file {
+            Some(f) => f.flush(),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if let Some(f) = self.file.take() {
+            // Not committed: discard the buffer and the temporary file.
+            let (f, _) = f.into_parts();
+            drop(f);
+            let _ = fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Writes CSV rows (header first) atomically, streamed to the temporary
+/// file.
+pub fn write_csv<R, I>(path: &Path, header: &[&str], rows: I) -> Result<()>
+where
+    I: IntoIterator<Item = R>,
+    R: IntoIterator,
+    R::Item: AsRef<[u8]>,
+{
+    let mut w = CsvFile::create(path, header)?;
+    for r in rows {
+        w.row(r)?;
+    }
+    w.commit()
+}
+
+/// A CSV file written row by row under a temporary name
+/// ([`AtomicFile`]): memory does not grow with the rows.
+#[derive(Debug)]
+pub struct CsvFile {
+    w: csv::Writer<AtomicFile>,
+    path: PathBuf,
+}
+
+impl CsvFile {
+    /// Claims `path`, opens its temporary file and writes `header`.
+    pub fn create(path: &Path, header: &[&str]) -> Result<Self> {
+        let mut w = csv::Writer::from_writer(AtomicFile::create(path)?);
+        w.write_record(header).map_err(csv_io(path))?;
+        Ok(Self {
+            w,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// Writes one row.
+    pub fn row<R>(&mut self, row: R) -> Result<()>
+    where
+        R: IntoIterator,
+        R::Item: AsRef<[u8]>,
+    {
+        self.w.write_record(row).map_err(csv_io(&self.path))
+    }
+
+    /// Flushes and renames the file over its target.
+    pub fn commit(self) -> Result<()> {
+        let path = self.path;
+        let file = self.w.into_inner().map_err(|e| StudyError::Io {
+            path: path.clone(),
+            source: e.into_error(),
+        })?;
+        file.commit()
+    }
+}
+
+fn csv_io(path: &Path) -> impl FnOnce(csv::Error) -> StudyError + '_ {
+    move |e| StudyError::Io {
+        path: path.to_path_buf(),
+        source: e.into(),
+    }
+}
+
+/// Renders `fig` and writes `<stem>.svg` and `<stem>.png`
+/// ([`figure_paths`](dualctl_plot::figure_paths)) through [`write_atomic`],
+/// so that they are synced, renamed into place and entered in the folder's
+/// manifest. Returns the two paths.
+pub fn save_figure(fig: &dualctl_plot::Figure, stem: &Path) -> Result<Vec<PathBuf>> {
+    let svg = dualctl_plot::render_svg(fig)?;
+    let png = dualctl_plot::render_png(fig)?;
+    let (svg_path, png_path) = dualctl_plot::figure_paths(stem);
+    write_atomic(&svg_path, svg.as_bytes())?;
+    write_atomic(&png_path, &png)?;
+    Ok(vec![svg_path, png_path])
+}
+
+/// The robot as written in provenance JSON: the fields of
+/// [`RobotParams`](dualctl_core::RobotParams) (`r`, `b`, `d`, `m_c`, `m_w`,
+/// `I_c`, `I_w`, `I_m`) beside `"friction": [F_r, F_l]`.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct RobotJson {
+    /// The physical parameters, flattened into the object.
+    #[serde(flatten)]
+    pub params: dualctl_core::RobotParams,
+    /// `[F_r, F_l]`.
+    pub friction: [f64; 2],
+}
+
+impl From<&Robot> for RobotJson {
+    fn from(robot: &Robot) -> Self {
+        Self {
+            params: robot.params,
+            friction: [robot.friction.right, robot.friction.left],
+        }
+    }
+}
+
+/// Writes `value` as pretty JSON (with a final newline), atomically.
+pub fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<()> {
+    let mut s = serde_json::to_string_pretty(value).map_err(|e| StudyError::Io {
+        path: path.to_path_buf(),
+        source: e.into(),
+    })?;
+    s.push('\n');
+    write_atomic(path, s.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_uncommitted_file_leaves_the_target_and_no_temporary() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("a.csv");
+        fs::write(&p, "old\n").unwrap();
+        {
+            let mut f = AtomicFile::create(&p).unwrap();
+            f.write_all(b"new, half").unwrap();
+            // Dropped without commit (an error on the way).
+        }
+        assert_eq!(fs::read_to_string(&p).unwrap(), "old\n");
+        assert_eq!(fs::read_dir(d.path()).unwrap().count(), 1);
+        let mut f = AtomicFile::create(&p).unwrap();
+        f.write_all(b"new\n").unwrap();
+        f.commit().unwrap();
+        assert_eq!(fs::read_to_string(&p).unwrap(), "new\n");
+        assert_eq!(fs::read_dir(d.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn a_failed_write_names_the_target_and_removes_the_temporary() {
+        let d = tempfile::tempdir().unwrap();
+        // The target is a directory: the rename fails after the data is
+        // written.
+        let p = d.path().join("x");
+        fs::create_dir(&p).unwrap();
+        fs::write(p.join("inner"), "").unwrap();
+        let e = write_atomic(&p, b"data").unwrap_err();
+        assert!(e.to_string().starts_with(&p.display().to_string()), "{e}");
+        let names: Vec<String> = fs::read_dir(d.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+            .collect();
+        assert_eq!(names, vec!["x".to_string()]);
+    }
+}
