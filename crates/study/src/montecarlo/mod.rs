@@ -1,6 +1,10 @@
 //! The Monte Carlo comparison of Section IV-A2 end to end (`dualctl
 //! montecarlo`): the journaled trials, then Table II with its statistics,
 //! Figs. 6-7 and `report.md`.
+//!
+//! The Monte Carlo room: this file runs a study or one of its shards;
+//! [`shard`] splits a study into shards (`t mod N = I`) and [`merge`] joins
+//! them back into the outputs of the whole study, byte-identical.
 
 pub mod merge;
 pub mod shard;

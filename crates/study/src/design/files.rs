@@ -1,0 +1,238 @@
+//! The outputs of a finished study: `points.csv`, `study.json`, the
+//! factor figures and `report.md`.
+
+use super::*;
+
+pub(super) fn write_outputs(
+    study: &Study,
+    results: &[(Analysis, Vec<CostRow>)],
+    dir: &Path,
+) -> Result<String> {
+    let labels: Vec<String> = study.file.factors.iter().map(|f| f.key.label()).collect();
+    let keys: Vec<&str> = labels.iter().map(String::as_str).collect();
+    let head = |rest: &str| {
+        let mut h = String::from("point");
+        for k in &keys {
+            h.push(',');
+            h.push_str(k);
+        }
+        h.push(',');
+        h.push_str(rest);
+        h.push('\n');
+        h
+    };
+    let prefix = |i: usize, p: &Point| {
+        let mut s = i.to_string();
+        for (_, v) in &p.values {
+            s.push(',');
+            s.push_str(&csv_field(&csv_value(v)));
+        }
+        s
+    };
+    let mut study_csv = head("controller,n,diverged,median,iqr,mean_log");
+    let mut pairs_csv = head("first,second,wins_first,n,p_sign,median_ratio");
+    let mut claims_csv = head("claim,verdict,detail");
+    let mut report = String::from("# dualctl study\n\n");
+    let _ = writeln!(
+        report,
+        "{} points ({} design), {} trials each, master seed {} (the same trials at every point).\n",
+        study.points.len(),
+        study.file.design,
+        study.file.trials,
+        study.file.seed
+    );
+    if !study.base.faults.is_empty() {
+        let list: Vec<String> = study.base.faults.iter().map(|f| format!("`{f}`")).collect();
+        let _ = writeln!(
+            report,
+            "Faults of the base scenario, injected at every point where a factor does not set `faults` (the same schedule in every trial and for every controller): {}.\n",
+            list.join(", ")
+        );
+    }
+    let _ = writeln!(
+        report,
+        "| point | {} | UT-HCE < EKF-HCE | UT-CAU < EKF-CAU | UT-DUA < EKF-DUA | claims holding |",
+        keys.join(" | ")
+    );
+    let _ = writeln!(report, "|---|{}---|---|---|---|", "---|".repeat(keys.len()));
+    let mut text = String::new();
+    for (i, ((a, rows), p)) in results.iter().zip(&study.points).enumerate() {
+        let pre = prefix(i, p);
+        for c in &a.controllers {
+            let _ = writeln!(
+                study_csv,
+                "{pre},{},{},{},{},{},{}",
+                c.kind.label(),
+                c.n,
+                c.n_diverged,
+                c.median,
+                c.iqr,
+                c.log_mean
+            );
+        }
+        let mut cells = Vec::new();
+        for (x, y) in PAIRS {
+            let pr = paired(rows, x, y);
+            let _ = writeln!(
+                pairs_csv,
+                "{pre},{},{},{},{},{},{}",
+                x.label(),
+                y.label(),
+                pr.wins,
+                pr.n,
+                pr.p,
+                pr.median_ratio
+            );
+            if x.is_ekf() != y.is_ekf() {
+                cells.push(format!(
+                    "{}/{} (p = {:.2e}, ratio {:.3})",
+                    pr.wins, pr.n, pr.p, pr.median_ratio
+                ));
+            }
+        }
+        let claims = a.claims();
+        let holding = claims.iter().filter(|c| c.holds()).count();
+        for c in &claims {
+            let _ = writeln!(
+                claims_csv,
+                "{pre},\"{}\",{},\"{}\"",
+                c.claim,
+                c.verdict,
+                c.detail.replace('"', "'")
+            );
+        }
+        let vals: Vec<String> = p.values.iter().map(|(_, v)| csv_value(v)).collect();
+        let _ = writeln!(
+            report,
+            "| {i} | {} | {} | {holding} of {} |",
+            vals.join(" | "),
+            cells.join(" | "),
+            claims.len()
+        );
+        let _ = writeln!(
+            text,
+            "point {i} ({}): UT < EKF in {} ; {holding} of {} claims hold",
+            p.values
+                .iter()
+                .map(|(k, v)| format!("{k} = {}", csv_value(v)))
+                .collect::<Vec<_>>()
+                .join(", "),
+            cells.join(", "),
+            claims.len()
+        );
+    }
+    let _ = writeln!(report, "\nPer point and controller: `study.csv`; paired comparisons (wins of the first over the trials that are not ties, the two-sided sign test, the median paired cost ratio over trials in which neither diverged): `pairs.csv`; every claim's verdict: `claims.csv`.\n");
+    for f in &study.file.factors {
+        let name = figure_name(f);
+        let _ = writeln!(report, "![{}]({name}.png)\n", f.key.label());
+    }
+    write_atomic(&dir.join("study.csv"), study_csv.as_bytes())?;
+    write_atomic(&dir.join("pairs.csv"), pairs_csv.as_bytes())?;
+    write_atomic(&dir.join("claims.csv"), claims_csv.as_bytes())?;
+    write_atomic(&dir.join("report.md"), report.as_bytes())?;
+    factor_figures(study, results, dir)?;
+    Ok(text)
+}
+
+/// `study-<key>` (keys joined with `+`; `.` and brackets as `-`).
+pub(super) fn figure_name(f: &Factor) -> String {
+    format!("study-{}", f.key.label().replace(['.', '[', ']'], "-"))
+}
+
+/// One figure per factor: median and quartiles of each adaptive controller
+/// against the factor's level, the other factors at their base values
+/// (the first point with that level if the base value is not a level).
+pub(super) fn factor_figures(
+    study: &Study,
+    results: &[(Analysis, Vec<CostRow>)],
+    dir: &Path,
+) -> Result<()> {
+    let base_of = |key: &str| value_of(&study.base, key);
+    for (fi, f) in study.file.factors.iter().enumerate() {
+        let numeric: Option<Vec<f64>> = f
+            .levels
+            .iter()
+            .map(|l| l.as_float().or_else(|| l.as_integer().map(|i| i as f64)))
+            .collect();
+        let x_of = |li: usize| numeric.as_ref().map_or(li as f64, |v| v[li]);
+        let mut picks: Vec<(f64, usize)> = Vec::new();
+        for (li, level) in f.levels.iter().enumerate() {
+            let at_base = |p: &Point| {
+                p.values
+                    .iter()
+                    .enumerate()
+                    .all(|(j, (k, v))| j == fi || base_of(k).as_ref().is_none_or(|b| b == v))
+            };
+            let found = study
+                .points
+                .iter()
+                .position(|p| p.values[fi].1 == *level && at_base(p))
+                .or_else(|| study.points.iter().position(|p| p.values[fi].1 == *level));
+            if let Some(pi) = found {
+                picks.push((x_of(li), pi));
+            }
+        }
+        let levels_note = if numeric.is_none() {
+            format!(
+                " (levels: {})",
+                f.levels
+                    .iter()
+                    .map(csv_value)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        } else {
+            String::new()
+        };
+        let mut fig = Figure::new(format!(
+            "dualctl study: median cost and quartiles against {}{levels_note}",
+            f.key.label()
+        ))
+        .with_columns(2)
+        .with_panel_size(620, 460);
+        for (tag, kinds) in crate::output::figures::SCHEMES {
+            let scheme = if tag == "i" { "UT-based" } else { "EKF-based" };
+            let mut panel = LinePanel::new(
+                format!("({tag}) {scheme} scheme"),
+                f.key.label(),
+                "C(k_end) [m² + rad²], log scale",
+            )
+            .log_y(true);
+            for (ci, kind) in kinds.iter().enumerate() {
+                let pick = |q: f64| -> Vec<(f64, f64)> {
+                    picks
+                        .iter()
+                        .filter_map(|(x, pi)| {
+                            let costs: Vec<f64> = results[*pi]
+                                .1
+                                .iter()
+                                .filter(|r| r.controller == *kind)
+                                .map(|r| r.cost)
+                                .collect();
+                            crate::analysis::quantile_with_divergence(&costs, q)
+                                .ok()
+                                .filter(|v| v.is_finite() && *v > 0.0)
+                                .map(|v| (*x, v))
+                        })
+                        .collect()
+                };
+                let colour = crate::output::figures::MODE_COLOURS[ci];
+                panel = panel
+                    .with_series(
+                        Series::line_and_points(kind.label(), pick(0.5)).with_color(colour),
+                    )
+                    .with_series(
+                        Series::dashed(
+                            format!("{} lower, upper quartile", kind.label()),
+                            pick(0.25),
+                        )
+                        .with_color(colour),
+                    )
+                    .with_series(Series::dashed("", pick(0.75)).with_color(colour));
+            }
+            fig = fig.with_panel(panel);
+        }
+        crate::output::save_figure(&fig, &dir.join(figure_name(f)))?;
+    }
+    Ok(())
+}

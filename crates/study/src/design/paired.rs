@@ -1,0 +1,83 @@
+//! Paired comparisons between controllers over the same trials: wins and
+//! the sign test.
+
+use super::*;
+
+/// The pairs of `pairs.csv`: UT vs EKF per mode, then dual vs cautious and
+/// cautious vs HCE per scheme (the paper's claims).
+pub const PAIRS: [(ControllerKind, ControllerKind); 7] = {
+    use ControllerKind::*;
+    [
+        (UtHce, EkfHce),
+        (UtCau, EkfCau),
+        (UtDua, EkfDua),
+        (UtDua, UtCau),
+        (UtCau, UtHce),
+        (EkfDua, EkfCau),
+        (EkfCau, EkfHce),
+    ]
+};
+
+/// The two-sided exact sign test: `wins` successes in `n` trials under
+/// `H0: p = ½`, `p = min(1, 2 P(X ≤ min(wins, n − wins)))` (scipy's
+/// `binomtest` for `p = ½`); 1 for `n = 0`.
+#[must_use]
+pub fn sign_test(wins: u64, n: u64) -> f64 {
+    if n == 0 {
+        return 1.0;
+    }
+    let k = wins.min(n - wins);
+    match Binomial::new(0.5, n) {
+        Ok(b) => (2.0 * b.cdf(k)).min(1.0),
+        Err(_) => f64::NAN,
+    }
+}
+
+/// One paired comparison of two controllers over the same trials.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Paired {
+    /// Trials in which the first has the lower cost.
+    pub wins: u64,
+    /// Trials that are not ties.
+    pub n: u64,
+    /// Two-sided sign-test p.
+    pub p: f64,
+    /// Median of first / second over trials in which neither diverged
+    /// (`NaN` if none).
+    pub median_ratio: f64,
+}
+
+/// The paired comparison of `a` against `b` in `rows`.
+#[must_use]
+pub fn paired(rows: &[CostRow], a: ControllerKind, b: ControllerKind) -> Paired {
+    let cost = |k: ControllerKind| -> Vec<(u64, f64)> {
+        rows.iter()
+            .filter(|r| r.controller == k)
+            .map(|r| (r.trial, r.cost))
+            .collect()
+    };
+    let (ca, cb) = (cost(a), cost(b));
+    let (mut wins, mut n) = (0u64, 0u64);
+    let mut ratios = Vec::new();
+    for (t, x) in &ca {
+        let Some((_, y)) = cb.iter().find(|(u, _)| u == t) else {
+            continue;
+        };
+        if x != y {
+            n += 1;
+            if x < y {
+                wins += 1;
+            }
+        }
+        if x.is_finite() && y.is_finite() && *y > 0.0 {
+            ratios.push(x / y);
+        }
+    }
+    let median_ratio = dualctl_stats::quantile(&ratios, 0.5).unwrap_or(f64::NAN);
+    Paired {
+        wins,
+        n,
+        p: sign_test(wins, n),
+        median_ratio,
+    }
+}
