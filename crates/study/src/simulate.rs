@@ -4,7 +4,7 @@
 use crate::config::Plan;
 use crate::error::Result;
 use crate::output::figures::{errors_figure, trajectory_figure};
-use crate::output::{write_json, write_timeseries, RobotJson, TimeseriesFile};
+use crate::output::{write_json, RobotJson, TimeseriesFile};
 use dualctl_core::Robot;
 use dualctl_sim::run::simulate_until;
 use dualctl_sim::{
@@ -56,7 +56,8 @@ fn run_l<const L: usize, const N: usize>(
 pub const FIGURE_RECORDS: usize = 20_001;
 
 /// Runs `kind` like [`run`] and writes every output of a run into `dir`
-/// like [`write_outputs`], streaming `timeseries.csv` row by row
+/// (`timeseries.csv`, the `trajectory` and `errors` figures and
+/// `run.json`), streaming `timeseries.csv` row by row
 /// ([`run_streamed`]): memory does not grow with the number of steps. The
 /// returned result's `records` are those kept for the figures
 /// ([`FIGURE_RECORDS`]); the cost, maxima and step count are the whole
@@ -314,23 +315,8 @@ pub struct LoadJson {
     pub offset: f64,
 }
 
-/// Writes `timeseries.csv`, the `trajectory` and `errors` figures and
-/// `run.json` of a run into `dir`.
-#[allow(clippy::too_many_arguments)]
-pub fn write_outputs(
-    dir: &Path,
-    plan: &Plan,
-    scenario_file: Option<&Path>,
-    kind: ControllerKind,
-    robot: &Robot,
-    faults: &[Fault],
-    result: &SimResult,
-) -> Result<()> {
-    write_timeseries(&dir.join("timeseries.csv"), &result.records)?;
-    write_figures_and_json(dir, plan, scenario_file, kind, robot, faults, result)
-}
-
-/// The figures and `run.json` of [`write_outputs`].
+/// The `trajectory` and `errors` figures and `run.json` of a run into
+/// `dir` (its `timeseries.csv` is streamed by [`run_into`]).
 #[allow(clippy::too_many_arguments)]
 fn write_figures_and_json(
     dir: &Path,

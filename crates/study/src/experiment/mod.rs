@@ -215,20 +215,19 @@ pub fn run_with(
             Ok(dir.to_path_buf())
         }
     };
-    let mut text = String::new();
-    let mut markdown = String::new();
     let mut all = AllSummaries::default();
-    // Each test's seed journal is removed only when the whole run is done,
-    // so resuming `all` interrupted in the line test does not run the
-    // tracking seeds again.
-    let mut finished_journals = Vec::new();
+    let mut out = Tests {
+        options,
+        seeds,
+        faults: &settings.faults,
+        text: String::new(),
+        markdown: String::new(),
+        finished_journals: Vec::new(),
+    };
     if matches!(which, Which::Tracking | Which::All) {
         let cfg = tracking_config(plan, settings.clone());
         let sub = subdir("tracking")?;
-        let journal = SeedJournal::open(&sub, &cfg, seeds.len(), options.resume)?;
-        let r = tracking(&cfg)?;
-        write_runs(&sub, &r)?;
-        crate::output::save_figure(&fig9ab(&r, &settings.faults), &sub.join("fig9ab"))?;
+        let (journal, r) = out.start(&sub, &cfg, tracking, (fig9ab, "fig9ab"))?;
         let mut j = ExperimentJson::new(seed, &settings, &plant, &r);
         j.tracking = Some(TrackingJson {
             trajectory: DemandingJson {
@@ -237,36 +236,22 @@ pub fn run_with(
             },
             initial_error: pose_array(&cfg.initial_error),
         });
-        let mut tables = vec![run_table(
+        let tables = vec![run_table(
             &format!(
                 "Tracking (Fig. 9 a, b), seed {seed}, {} s, summaries from t = 0:",
                 cfg.trajectory.duration
             ),
             &r,
         )];
-        if let Some(journal) = journal {
-            let per = run_seeds(
-                journal,
-                &cfg,
-                &seeds,
-                r.runs.len(),
-                tracking,
-                &|done, total| (options.progress)("tracking", done, total),
-            )?;
-            j.seeds = Some(seeds_json(&sub, &per, &mut tables, Which::Tracking)?);
-            finished_journals.push(sub.join(SEED_JOURNAL));
-        }
-        report(&sub, &tables, &mut text, &mut markdown)?;
-        write_json(&sub.join("summary.json"), &j)?;
+        let test = (Which::Tracking, "tracking");
+        let seeded = (&cfg, tracking as Experiment<_>, r.runs.len());
+        out.finish(test, &sub, journal, seeded, &mut j, tables)?;
         all.tracking = Some(j);
     }
     if matches!(which, Which::LineReset | Which::All) {
         let cfg = line_config(plan, settings.clone());
         let sub = subdir("line-reset")?;
-        let journal = SeedJournal::open(&sub, &cfg, seeds.len(), options.resume)?;
-        let r = line_reset(&cfg)?;
-        write_runs(&sub, &r)?;
-        crate::output::save_figure(&fig9cd(&r, &settings.faults), &sub.join("fig9cd"))?;
+        let (journal, r) = out.start(&sub, &cfg, line_reset, (fig9cd, "fig9cd"))?;
         let mut j = ExperimentJson::new(seed, &settings, &plant, &r);
         j.line_reset = Some(LineResetJson {
             trajectory: LineJson {
@@ -281,37 +266,98 @@ pub fn run_with(
             reset_covariance: format!("P0 = {} I", settings.controller.estimator.p0),
             initial_error: pose_array(&cfg.initial_error),
         });
-        let mut tables = vec![run_table(
+        let tables = vec![run_table(
             &format!(
                 "Line test with estimator reset (Fig. 9 c, d), seed {seed}, {} s, summaries from the reset at t = {} s:",
                 cfg.duration, r.event_time
             ),
             &r,
         )];
-        if let Some(journal) = journal {
-            let per = run_seeds(
-                journal,
-                &cfg,
-                &seeds,
-                r.runs.len(),
-                line_reset,
-                &|done, total| (options.progress)("line-reset", done, total),
-            )?;
-            j.seeds = Some(seeds_json(&sub, &per, &mut tables, Which::LineReset)?);
-            finished_journals.push(sub.join(SEED_JOURNAL));
-        }
-        report(&sub, &tables, &mut text, &mut markdown)?;
-        write_json(&sub.join("summary.json"), &j)?;
+        let test = (Which::LineReset, "line-reset");
+        let seeded = (&cfg, line_reset as Experiment<_>, r.runs.len());
+        out.finish(test, &sub, journal, seeded, &mut j, tables)?;
         all.line_reset = Some(j);
     }
     if which == Which::All {
         write_json(&dir.join("summary.json"), &all)?;
-        crate::output::write_atomic(&dir.join("report.md"), markdown.as_bytes())?;
+        crate::output::write_atomic(&dir.join("report.md"), out.markdown.as_bytes())?;
     }
-    for j in finished_journals {
+    for j in out.finished_journals {
         crate::output::remove(&j)?;
     }
-    Ok(ExperimentOutcome { text })
+    Ok(ExperimentOutcome { text: out.text })
+}
+
+/// One test of Section IV-B: its configuration to its result.
+type Experiment<C> = fn(&C) -> std::result::Result<ExperimentResult, dualctl_core::RangeError>;
+
+/// One of Fig. 9's figures and its file stem.
+type Fig9 = (
+    fn(&ExperimentResult, &[dualctl_sim::Fault]) -> dualctl_plot::Figure,
+    &'static str,
+);
+
+/// What the tests of one [`run_with`] share and gather: the options, the
+/// seeds and faults, the console text, the markdown of `experiment all`,
+/// and the seed journals to remove once the whole run is done (so that
+/// resuming `all` interrupted in the line test does not run the tracking
+/// seeds again).
+struct Tests<'a> {
+    options: &'a RunOptions<'a>,
+    seeds: Vec<u64>,
+    faults: &'a [dualctl_sim::Fault],
+    text: String,
+    markdown: String,
+    finished_journals: Vec<PathBuf>,
+}
+
+impl Tests<'_> {
+    /// Opens the test's seed journal (a multi-seed run), runs the test's
+    /// first seed and writes its runs and its figure into `sub`.
+    fn start<C: Clone + std::fmt::Debug + SeedConfig>(
+        &self,
+        sub: &Path,
+        cfg: &C,
+        experiment: Experiment<C>,
+        (figure, stem): Fig9,
+    ) -> Result<(Option<SeedJournal>, ExperimentResult)> {
+        let journal = SeedJournal::open(sub, cfg, self.seeds.len(), self.options.resume)?;
+        let r = experiment(cfg)?;
+        write_runs(sub, &r)?;
+        crate::output::save_figure(&figure(&r, self.faults), &sub.join(stem))?;
+        Ok((journal, r))
+    }
+
+    /// Runs the other seeds (when the seed journal is open; `runs`: the
+    /// runs of one seed) and writes the test's `report.md` and
+    /// `summary.json` into `sub`.
+    fn finish<C: Clone + Sync + SeedConfig>(
+        &mut self,
+        (which, name): (Which, &str),
+        sub: &Path,
+        journal: Option<SeedJournal>,
+        (cfg, experiment, runs): (&C, Experiment<C>, usize),
+        j: &mut ExperimentJson,
+        mut tables: Vec<Table>,
+    ) -> Result<()> {
+        if let Some(journal) = journal {
+            let progress = self.options.progress;
+            let per = run_seeds(
+                journal,
+                cfg,
+                &self.seeds,
+                runs,
+                experiment,
+                &|done, total| {
+                    progress(name, done, total);
+                },
+            )?;
+            j.seeds = Some(seeds_json(sub, &per, &mut tables, which)?);
+            self.finished_journals.push(sub.join(SEED_JOURNAL));
+        }
+        report(sub, &tables, &mut self.text, &mut self.markdown)?;
+        write_json(&sub.join("summary.json"), j)
+    }
 }
 
 #[cfg(test)]

@@ -145,49 +145,56 @@ pub fn run_study(
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<StudyRun> {
     let all: Vec<u64> = (0..study.trials).collect();
-    run_trials(study, &all, dir, meta, existing, threads, progress)
-}
-
-/// [`run_study`] for the trials `trials` of `study` only (a shard, see
-/// [`crate::montecarlo::shard`]): the same journal and checks, `costs.csv` holding
-/// these trials' rows. `progress(done, total)` counts these trials.
-pub fn run_trials(
-    study: &MonteCarlo,
-    trials: &[u64],
-    dir: &Path,
-    meta: &str,
-    existing: Existing,
-    threads: Option<usize>,
-    progress: &(dyn Fn(u64, u64) + Sync),
-) -> Result<StudyRun> {
-    let total = trials.len() as u64;
-    let (journal, done) = match Journal::open(dir, meta, study.trials, trials, existing)? {
+    let journal = match Journal::open(dir, meta, study.trials, &all, existing)? {
         Opened::Finished(run) => {
-            progress(total, total);
+            progress(study.trials, study.trials);
             return Ok(run);
         }
-        Opened::Journal(j) => {
-            let done = j.done_trials().len() as u64;
-            (j, done)
-        }
+        Opened::Journal(j) => j,
     };
-    let missing = journal.missing();
-    let counter = AtomicU64::new(done);
-    progress(done, total);
+    let append = |rows: &[CostRow]| journal.append(rows);
+    run_missing(
+        study,
+        &journal.missing(),
+        study.trials,
+        threads,
+        &append,
+        progress,
+    )?;
+    journal.finish()
+}
+
+/// Runs the trials `missing` of `study` on `threads` workers (all cores
+/// when `None`), each trial's rows handed to `append` as it finishes;
+/// `progress(done, total)` first for the trials already done, then after
+/// each trial. The one loop of [`run_study`] and of
+/// [`MonteCarloRun::run_missing`](crate::montecarlo::MonteCarloRun::run_missing).
+pub(crate) fn run_missing(
+    study: &MonteCarlo,
+    missing: &[u64],
+    total: u64,
+    threads: Option<usize>,
+    append: &(dyn Fn(&[CostRow]) -> Result<()> + Sync),
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<()> {
+    let counter = AtomicU64::new(total - missing.len() as u64);
+    progress(counter.load(Ordering::SeqCst), total);
+    if missing.is_empty() {
+        return Ok(());
+    }
     let pool = thread_pool(threads)?;
     pool.install(|| {
         missing
             .par_iter()
             .map(|&t| {
                 let rows = study.run_trial(t).map_err(StudyError::from)?;
-                journal.append(&rows)?;
+                append(&rows)?;
                 let n = counter.fetch_add(1, Ordering::SeqCst) + 1;
                 progress(n, total);
                 Ok(())
             })
             .collect::<Result<()>>()
-    })?;
-    journal.finish()
+    })
 }
 
 /// What [`Journal::open`] found.
@@ -202,7 +209,7 @@ pub enum Opened {
 
 /// An open Monte Carlo journal (`costs.partial.csv`): the trials done so
 /// far, appended to by whoever runs the missing ones (the thread pool of
-/// [`run_trials`], or a front-end's own workers, e.g. Ray tasks), then
+/// [`run_study`], or a front-end's own workers, e.g. Ray tasks), then
 /// [`finish`](Journal::finish)ed into `costs.csv`. Appends from several
 /// threads are safe (one locked write per trial, synced to disk).
 #[derive(Debug)]
@@ -604,4 +611,122 @@ pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
 }
 
 #[cfg(test)]
-mod tests;
+mod tests {
+    use super::*;
+    use std::fs;
+
+    /// The Monte Carlo study of the default scenario with `trials` trials of
+    /// a 3 s trajectory (the study of [`crate::montecarlo::study`]).
+    fn study(trials: u64) -> MonteCarlo {
+        let plan = crate::Scenario::default()
+            .with_values([
+                ("montecarlo.trials", toml::Value::Integer(trials as i64)),
+                ("trajectory.duration", toml::Value::Float(3.0)),
+            ])
+            .unwrap()
+            .build()
+            .unwrap();
+        crate::montecarlo::study(&plan)
+    }
+
+    #[test]
+    fn identical_for_any_thread_count_and_after_resume() {
+        let s = study(6);
+        let a = tempfile::tempdir().unwrap();
+        let b = tempfile::tempdir().unwrap();
+        let ra = run_study(&s, a.path(), "{}", Existing::Refuse, Some(1), &|_, _| {})
+            .unwrap()
+            .rows;
+        let rb = run_study(&s, b.path(), "{}", Existing::Refuse, Some(2), &|_, _| {})
+            .unwrap()
+            .rows;
+        assert_eq!(ra, rb);
+        let ca = fs::read(a.path().join("costs.csv")).unwrap();
+        assert_eq!(ca, fs::read(b.path().join("costs.csv")).unwrap());
+        // Refuses to overwrite a finished run.
+        assert!(matches!(
+            run_study(&s, a.path(), "{}", Existing::Refuse, None, &|_, _| {}),
+            Err(StudyError::Refused { .. })
+        ));
+        // A partial journal (3 complete trials and a torn line) resumes to the same file.
+        let c = tempfile::tempdir().unwrap();
+        let mut journal = format!("{JOURNAL_HEADER}\n");
+        for r in ra.iter().filter(|r| r.trial < 3) {
+            journal.push_str(&journal_line(r, settings_hash("{}")));
+            journal.push('\n');
+        }
+        journal.push_str("3,EKF-HCE,0.12");
+        fs::write(c.path().join("costs.partial.csv"), journal).unwrap();
+        fs::write(c.path().join("montecarlo.json"), "{}\n").unwrap();
+        let ran = AtomicU64::new(0);
+        let rc = run_study(&s, c.path(), "{}", Existing::Resume, Some(2), &|_, _| {
+            ran.fetch_add(1, Ordering::SeqCst);
+        })
+        .unwrap()
+        .rows;
+        assert_eq!(rc, ra);
+        assert_eq!(fs::read(c.path().join("costs.csv")).unwrap(), ca);
+        // 1 initial report + 3 trials run.
+        assert_eq!(ran.load(Ordering::SeqCst), 4);
+        assert!(!c.path().join("costs.partial.csv").exists());
+        // Resume with other settings is refused.
+        assert!(matches!(
+            run_study(
+                &s,
+                c.path(),
+                "{\"x\":1}",
+                Existing::Resume,
+                None,
+                &|_, _| {}
+            ),
+            Err(StudyError::Refused { .. })
+        ));
+    }
+
+    /// A front-end's own workers (here: this thread, out of order, a trial
+    /// twice) appending to an open journal give the thread pool's file.
+    #[test]
+    fn external_appends_equal_the_pool_run() {
+        let s = study(5);
+        let a = tempfile::tempdir().unwrap();
+        let ra = run_study(&s, a.path(), "{}", Existing::Refuse, Some(2), &|_, _| {})
+            .unwrap()
+            .rows;
+        let b = tempfile::tempdir().unwrap();
+        let all: Vec<u64> = (0..5).collect();
+        let Opened::Journal(j) = Journal::open(b.path(), "{}", 5, &all, Existing::Refuse).unwrap()
+        else {
+            panic!("a fresh folder opens a journal");
+        };
+        let trial = |t: u64| s.run_trial(t).unwrap();
+        let (t4, t1, t0) = (trial(4), trial(1), trial(0));
+        j.append_many(&[&t4, &t1, &t4]).unwrap();
+        assert_eq!(j.missing(), vec![0, 2, 3]);
+        // Not a whole trial, or not this run's: refused, nothing written.
+        assert!(matches!(j.append(&t0[..7]), Err(StudyError::Rows(_))));
+        let mut beyond = t0.clone();
+        for r in &mut beyond {
+            r.trial = 9;
+        }
+        assert!(matches!(
+            j.append_many(&[&t0, &beyond]),
+            Err(StudyError::Rows(_))
+        ));
+        assert_eq!(j.missing(), vec![0, 2, 3]);
+        assert!(matches!(j.finish(), Err(StudyError::Rows(_))));
+        let Opened::Journal(j) = Journal::open(b.path(), "{}", 5, &all, Existing::Resume).unwrap()
+        else {
+            panic!("a partial folder opens its journal");
+        };
+        assert_eq!(j.missing(), vec![0, 2, 3]);
+        for t in [3, 0, 2] {
+            j.append(&trial(t)).unwrap();
+        }
+        let rb = j.finish().unwrap().rows;
+        assert_eq!(rb, ra);
+        assert_eq!(
+            fs::read(a.path().join("costs.csv")).unwrap(),
+            fs::read(b.path().join("costs.csv")).unwrap()
+        );
+    }
+}

@@ -213,6 +213,28 @@ pub enum Finished {
     Shard(ShardOutcome),
 }
 
+impl Finished {
+    /// The outcome of a whole study; refused for a shard's.
+    fn into_study(self) -> Result<MonteCarloOutcome> {
+        match self {
+            Self::Study(out) => Ok(out),
+            Self::Shard(_) => Err(StudyError::Rows(
+                "a run opened without a shard finished as one".into(),
+            )),
+        }
+    }
+
+    /// The outcome of a shard; refused for a whole study's.
+    fn into_shard(self) -> Result<ShardOutcome> {
+        match self {
+            Self::Shard(out) => Ok(out),
+            Self::Study(_) => Err(StudyError::Rows(
+                "a run opened as a shard finished as a whole study".into(),
+            )),
+        }
+    }
+}
+
 /// A Monte Carlo study (or one shard of it) open in its folder: the
 /// journal's trials done so far, the missing ones run by
 /// [`run_missing`](Self::run_missing) on this machine's threads or by a
@@ -335,27 +357,27 @@ impl MonteCarloRun {
         threads: Option<usize>,
         progress: &(dyn Fn(u64, u64) + Sync),
     ) -> Result<()> {
-        use rayon::prelude::*;
+        let append = |rows: &[CostRow]| self.append(rows);
         let missing = self.missing();
-        let total = self.trials;
-        let counter = AtomicU64::new(total - missing.len() as u64);
-        progress(counter.load(Ordering::SeqCst), total);
-        if missing.is_empty() {
-            return Ok(());
-        }
-        let pool = crate::journal::thread_pool(threads)?;
-        pool.install(|| {
-            missing
-                .par_iter()
-                .map(|&t| {
-                    let rows = self.study.run_trial(t)?;
-                    self.append(&rows)?;
-                    let n = counter.fetch_add(1, Ordering::SeqCst) + 1;
-                    progress(n, total);
-                    Ok(())
-                })
-                .collect::<Result<()>>()
-        })
+        crate::journal::run_missing(
+            &self.study,
+            &missing,
+            self.trials,
+            threads,
+            &append,
+            progress,
+        )
+    }
+
+    /// Runs the missing trials ([`run_missing`](Self::run_missing)), then
+    /// [`finish`](Self::finish)es on the same workers.
+    fn run_to_end(
+        self,
+        threads: Option<usize>,
+        progress: &(dyn Fn(u64, u64) + Sync),
+    ) -> Result<Finished> {
+        self.run_missing(threads, progress)?;
+        self.finish(threads_used(threads))
     }
 
     /// Once every trial is done: writes `costs.csv` and removes the
@@ -429,14 +451,9 @@ pub fn run(
     threads: Option<usize>,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<MonteCarloOutcome> {
-    let run = MonteCarloRun::open(plan, dir, existing, None)?;
-    run.run_missing(threads, progress)?;
-    match run.finish(threads_used(threads))? {
-        Finished::Study(out) => Ok(out),
-        Finished::Shard(_) => Err(crate::StudyError::Rows(
-            "a run opened without a shard finished as one".into(),
-        )),
-    }
+    MonteCarloRun::open(plan, dir, existing, None)?
+        .run_to_end(threads, progress)?
+        .into_study()
 }
 
 /// Runs (or resumes) shard `shard` of the Monte Carlo study of `plan` into
@@ -452,13 +469,7 @@ pub fn run_shard(
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<ShardOutcome> {
     let run = MonteCarloRun::open(plan, dir, existing, Some(shard))?;
-    run.run_missing(threads, progress)?;
-    match run.finish(threads_used(threads))? {
-        Finished::Shard(out) => Ok(out),
-        Finished::Study(_) => Err(crate::StudyError::Rows(
-            "a run opened as a shard finished as a whole study".into(),
-        )),
-    }
+    run.run_to_end(threads, progress)?.into_shard()
 }
 
 /// The trials of `plan`'s study in memory, without files (the journal-free
