@@ -134,6 +134,16 @@ fn study_json(study: &Study, dir: &Path) -> Result<serde_json::Value> {
     })
 }
 
+/// The files of a study's own (beside its points' folders), each claimed
+/// before the study writes anything.
+const STUDY_FILES: [&str; 5] = [
+    "study.json",
+    "study.csv",
+    "pairs.csv",
+    "claims.csv",
+    "report.md",
+];
+
 /// Checks `dir` for `study` under `options` (a folder holding a study is
 /// refused unless resumed with the same settings or forced) and writes
 /// `study.json`; the journal mode of its points (for [`point_dir`]). The
@@ -145,16 +155,7 @@ pub fn open_study(study: &Study, dir: &Path, options: &StudyOptions) -> Result<E
     let meta_path = dir.join("study.json");
     // Refuse before anything runs if an output would overwrite a file
     // dualctl did not write.
-    crate::output::check_claimable(
-        dir,
-        &[
-            "study.json",
-            "study.csv",
-            "pairs.csv",
-            "claims.csv",
-            "report.md",
-        ],
-    )?;
+    crate::output::check_claimable(dir, &STUDY_FILES)?;
     if meta_path.exists() {
         let old = crate::output::read::read_text(
             &meta_path,
@@ -418,16 +419,7 @@ pub fn merge_checked(
     }
     let out_dir = prepare()?;
     let out = out_dir.as_path();
-    crate::output::check_claimable(
-        out,
-        &[
-            "study.json",
-            "study.csv",
-            "pairs.csv",
-            "claims.csv",
-            "report.md",
-        ],
-    )?;
+    crate::output::check_claimable(out, &STUDY_FILES)?;
     crate::output::set_identity(
         out,
         "study",

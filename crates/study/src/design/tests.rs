@@ -3,6 +3,13 @@
 use super::*;
 
 /// scipy.stats.binomtest(k, n, 0.5).pvalue (scipy 1.17.1).
+/// The message of the refusal of study file `text` read as `path`.
+fn refusal(path: &str, text: &str) -> String {
+    Study::from_text(Path::new(path), text)
+        .unwrap_err()
+        .to_string()
+}
+
 #[test]
 fn sign_test_matches_scipy() {
     for (k, n, p) in [
@@ -34,14 +41,10 @@ fn layouts() {
     assert!(s.points.iter().all(|p| p.scenario.montecarlo.trials == 3));
     // A bad level is named with the factor's line.
     let bad = text.replace("[0.0, 0.5]", "[0.0, -1.0]");
-    let e = Study::from_text(Path::new("s.toml"), &bad)
-        .unwrap_err()
-        .to_string();
+    let e = refusal("s.toml", &bad);
     assert!(e.starts_with("s.toml:3:1: factor trajectory.v0"), "{e}");
     let bad = text.replace("controller.alpha", "controller.alfa");
-    let e = Study::from_text(Path::new("s.toml"), &bad)
-        .unwrap_err()
-        .to_string();
+    let e = refusal("s.toml", &bad);
     assert!(
         e.starts_with("s.toml:6:1:") && e.contains("controller.alfa"),
         "{e}"
@@ -143,14 +146,10 @@ fn factors_with_several_keys() {
     let c = &s.points[2].scenario.controller;
     assert_eq!((c.k1, c.k2, c.k3), (1.5, 8.0, 4.0));
     let bad = text.replace("[0.001, -24.0]", "[0.001]");
-    let e = Study::from_text(Path::new("m.toml"), &bad)
-        .unwrap_err()
-        .to_string();
+    let e = refusal("m.toml", &bad);
     assert!(e.contains("must be an array of 2 values"), "{e}");
     let bad = text.replace("-24.0]", "-27.0]");
-    let e = Study::from_text(Path::new("m.toml"), &bad)
-        .unwrap_err()
-        .to_string();
+    let e = refusal("m.toml", &bad);
     assert!(e.contains("controller.kappa"), "{e}");
     assert_eq!(csv_field("[1.5, 8.0]"), "\"[1.5, 8.0]\"");
 }

@@ -218,65 +218,21 @@ pub fn run_with(
     let mut all = AllSummaries::default();
     let mut out = Tests {
         options,
+        seed,
         seeds,
-        faults: &settings.faults,
+        settings: &settings,
+        plant: &plant,
         text: String::new(),
         markdown: String::new(),
         finished_journals: Vec::new(),
     };
     if matches!(which, Which::Tracking | Which::All) {
-        let cfg = tracking_config(plan, settings.clone());
         let sub = subdir("tracking")?;
-        let (journal, r) = out.start(&sub, &cfg, tracking, (fig9ab, "fig9ab"))?;
-        let mut j = ExperimentJson::new(seed, &settings, &plant, &r);
-        j.tracking = Some(TrackingJson {
-            trajectory: DemandingJson {
-                kind: "demanding (scaled to Neurobot's drive)",
-                params: cfg.trajectory,
-            },
-            initial_error: pose_array(&cfg.initial_error),
-        });
-        let tables = vec![run_table(
-            &format!(
-                "Tracking (Fig. 9 a, b), seed {seed}, {} s, summaries from t = 0:",
-                cfg.trajectory.duration
-            ),
-            &r,
-        )];
-        let test = (Which::Tracking, "tracking");
-        let seeded = (&cfg, tracking as Experiment<_>, r.runs.len());
-        out.finish(test, &sub, journal, seeded, &mut j, tables)?;
-        all.tracking = Some(j);
+        all.tracking = Some(out.run(&sub, &tracking_config(plan, settings.clone()))?);
     }
     if matches!(which, Which::LineReset | Which::All) {
-        let cfg = line_config(plan, settings.clone());
         let sub = subdir("line-reset")?;
-        let (journal, r) = out.start(&sub, &cfg, line_reset, (fig9cd, "fig9cd"))?;
-        let mut j = ExperimentJson::new(seed, &settings, &plant, &r);
-        j.line_reset = Some(LineResetJson {
-            trajectory: LineJson {
-                kind: "line along x",
-                speed: cfg.speed,
-                duration: cfg.duration,
-            },
-            reset_time: r.event_time,
-            reset_step: cfg.reset_step(),
-            reset_variance: cfg.reset_variance,
-            reset_estimate: r.reset_estimate.clone(),
-            reset_covariance: format!("P0 = {} I", settings.controller.estimator.p0),
-            initial_error: pose_array(&cfg.initial_error),
-        });
-        let tables = vec![run_table(
-            &format!(
-                "Line test with estimator reset (Fig. 9 c, d), seed {seed}, {} s, summaries from the reset at t = {} s:",
-                cfg.duration, r.event_time
-            ),
-            &r,
-        )];
-        let test = (Which::LineReset, "line-reset");
-        let seeded = (&cfg, line_reset as Experiment<_>, r.runs.len());
-        out.finish(test, &sub, journal, seeded, &mut j, tables)?;
-        all.line_reset = Some(j);
+        all.line_reset = Some(out.run(&sub, &line_config(plan, settings.clone()))?);
     }
     if which == Which::All {
         write_json(&dir.join("summary.json"), &all)?;
@@ -288,66 +244,123 @@ pub fn run_with(
     Ok(ExperimentOutcome { text: out.text })
 }
 
-/// One test of Section IV-B: its configuration to its result.
-type Experiment<C> = fn(&C) -> std::result::Result<ExperimentResult, dualctl_core::RangeError>;
-
 /// One of Fig. 9's figures and its file stem.
 type Fig9 = (
     fn(&ExperimentResult, &[dualctl_sim::Fault]) -> dualctl_plot::Figure,
     &'static str,
 );
 
+/// One test of Section IV-B, as [`Tests::run`] runs it.
+trait Test: Clone + Sync + std::fmt::Debug + SeedConfig {
+    /// The test and its name (its folder under `all`, its progress label).
+    const WHICH: (Which, &'static str);
+    /// Its figure.
+    const FIGURE: Fig9;
+    /// Runs the test.
+    fn experiment(&self) -> std::result::Result<ExperimentResult, dualctl_core::RangeError>;
+    /// Its own part of `summary.json`.
+    fn describe(&self, j: &mut ExperimentJson, r: &ExperimentResult, s: &ExperimentSettings);
+    /// The title of its table for `seed`.
+    fn title(&self, seed: u64, r: &ExperimentResult) -> String;
+}
+
+impl Test for TrackingConfig {
+    const WHICH: (Which, &'static str) = (Which::Tracking, "tracking");
+    const FIGURE: Fig9 = (fig9ab, "fig9ab");
+
+    fn experiment(&self) -> std::result::Result<ExperimentResult, dualctl_core::RangeError> {
+        tracking(self)
+    }
+
+    fn describe(&self, j: &mut ExperimentJson, _: &ExperimentResult, _: &ExperimentSettings) {
+        j.tracking = Some(TrackingJson {
+            trajectory: DemandingJson {
+                kind: "demanding (scaled to Neurobot's drive)",
+                params: self.trajectory,
+            },
+            initial_error: pose_array(&self.initial_error),
+        });
+    }
+
+    fn title(&self, seed: u64, _: &ExperimentResult) -> String {
+        format!(
+            "Tracking (Fig. 9 a, b), seed {seed}, {} s, summaries from t = 0:",
+            self.trajectory.duration
+        )
+    }
+}
+
+impl Test for LineResetConfig {
+    const WHICH: (Which, &'static str) = (Which::LineReset, "line-reset");
+    const FIGURE: Fig9 = (fig9cd, "fig9cd");
+
+    fn experiment(&self) -> std::result::Result<ExperimentResult, dualctl_core::RangeError> {
+        line_reset(self)
+    }
+
+    fn describe(&self, j: &mut ExperimentJson, r: &ExperimentResult, s: &ExperimentSettings) {
+        j.line_reset = Some(LineResetJson {
+            trajectory: LineJson {
+                kind: "line along x",
+                speed: self.speed,
+                duration: self.duration,
+            },
+            reset_time: r.event_time,
+            reset_step: self.reset_step(),
+            reset_variance: self.reset_variance,
+            reset_estimate: r.reset_estimate.clone(),
+            reset_covariance: format!("P0 = {} I", s.controller.estimator.p0),
+            initial_error: pose_array(&self.initial_error),
+        });
+    }
+
+    fn title(&self, seed: u64, r: &ExperimentResult) -> String {
+        format!(
+            "Line test with estimator reset (Fig. 9 c, d), seed {seed}, {} s, summaries from the reset at t = {} s:",
+            self.duration, r.event_time
+        )
+    }
+}
+
 /// What the tests of one [`run_with`] share and gather: the options, the
-/// seeds and faults, the console text, the markdown of `experiment all`,
-/// and the seed journals to remove once the whole run is done (so that
-/// resuming `all` interrupted in the line test does not run the tracking
-/// seeds again).
+/// seeds, settings and plant, the console text, the markdown of
+/// `experiment all`, and the seed journals to remove once the whole run is
+/// done (so that resuming `all` interrupted in the line test does not run
+/// the tracking seeds again).
 struct Tests<'a> {
     options: &'a RunOptions<'a>,
+    seed: u64,
     seeds: Vec<u64>,
-    faults: &'a [dualctl_sim::Fault],
+    settings: &'a ExperimentSettings,
+    plant: &'a RealisticPlant,
     text: String,
     markdown: String,
     finished_journals: Vec<PathBuf>,
 }
 
 impl Tests<'_> {
-    /// Opens the test's seed journal (a multi-seed run), runs the test's
-    /// first seed and writes its runs and its figure into `sub`.
-    fn start<C: Clone + std::fmt::Debug + SeedConfig>(
-        &self,
-        sub: &Path,
-        cfg: &C,
-        experiment: Experiment<C>,
-        (figure, stem): Fig9,
-    ) -> Result<(Option<SeedJournal>, ExperimentResult)> {
+    /// Runs the test `cfg` into `sub`: its first seed with its runs and
+    /// figure, the other seeds (a multi-seed run, through its seed
+    /// journal), its `report.md` and `summary.json`, which it returns.
+    fn run<C: Test>(&mut self, sub: &Path, cfg: &C) -> Result<ExperimentJson> {
+        let (which, name) = C::WHICH;
+        let (figure, stem) = C::FIGURE;
         let journal = SeedJournal::open(sub, cfg, self.seeds.len(), self.options.resume)?;
-        let r = experiment(cfg)?;
+        let r = cfg.experiment()?;
         write_runs(sub, &r)?;
-        crate::output::save_figure(&figure(&r, self.faults), &sub.join(stem))?;
-        Ok((journal, r))
-    }
-
-    /// Runs the other seeds (when the seed journal is open; `runs`: the
-    /// runs of one seed) and writes the test's `report.md` and
-    /// `summary.json` into `sub`.
-    fn finish<C: Clone + Sync + SeedConfig>(
-        &mut self,
-        (which, name): (Which, &str),
-        sub: &Path,
-        journal: Option<SeedJournal>,
-        (cfg, experiment, runs): (&C, Experiment<C>, usize),
-        j: &mut ExperimentJson,
-        mut tables: Vec<Table>,
-    ) -> Result<()> {
+        crate::output::save_figure(&figure(&r, &self.settings.faults), &sub.join(stem))?;
+        let mut j = ExperimentJson::new(self.seed, self.settings, self.plant, &r);
+        cfg.describe(&mut j, &r, self.settings);
+        let mut tables = vec![run_table(&cfg.title(self.seed, &r), &r)];
         if let Some(journal) = journal {
             let progress = self.options.progress;
+            let runs = r.runs.len();
             let per = run_seeds(
                 journal,
                 cfg,
                 &self.seeds,
                 runs,
-                experiment,
+                C::experiment,
                 &|done, total| {
                     progress(name, done, total);
                 },
@@ -356,7 +369,8 @@ impl Tests<'_> {
             self.finished_journals.push(sub.join(SEED_JOURNAL));
         }
         report(sub, &tables, &mut self.text, &mut self.markdown)?;
-        write_json(&sub.join("summary.json"), j)
+        write_json(&sub.join("summary.json"), &j)?;
+        Ok(j)
     }
 }
 

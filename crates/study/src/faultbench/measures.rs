@@ -27,52 +27,12 @@ pub const FLAG_COUNTERS: [&str; 19] = [
     "plant_changes",
 ];
 
-/// The counts of [`FLAG_COUNTERS`], in order (an exhaustive destructuring:
-/// a new counter must be listed).
+/// The counts of [`FLAG_COUNTERS`], in order, read by name from the
+/// counters' serialised form (the test `flag_counters_are_every_counter_but_saturated`
+/// keeps the names those of every counter but `saturated`).
 pub(super) fn flag_counts(c: &FaultCounters) -> [u64; 19] {
-    let FaultCounters {
-        bad_measurement,
-        dropped,
-        frozen,
-        gated,
-        gate_reopened,
-        numerical,
-        timing,
-        saturated: _,
-        gain_suspect,
-        law_singular,
-        torque_fault,
-        covariance,
-        resets,
-        resyncs,
-        hold_expired,
-        pose_rejected,
-        estimate_resets,
-        clipped,
-        blind_stops,
-        plant_changes,
-    } = *c;
-    [
-        bad_measurement,
-        dropped,
-        frozen,
-        gated,
-        gate_reopened,
-        numerical,
-        timing,
-        gain_suspect,
-        law_singular,
-        torque_fault,
-        covariance,
-        resets,
-        resyncs,
-        hold_expired,
-        pose_rejected,
-        estimate_resets,
-        clipped,
-        blind_stops,
-        plant_changes,
-    ]
+    let v = serde_json::to_value(c).expect("FaultCounters serialise");
+    FLAG_COUNTERS.map(|name| v[name].as_u64().expect("a counter of FaultCounters"))
 }
 
 /// The rise of each of [`FLAG_COUNTERS`] from `onset` to the end of `r`.

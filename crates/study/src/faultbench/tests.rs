@@ -108,3 +108,17 @@ fn recovery_is_the_time_back_within_the_band_for_good() {
     assert_eq!(after_clearing(&r, 11.0, 20.0), (f64::INFINITY, None));
     assert_eq!(median(vec![3.0, 1.0, 2.0, 10.0]), Some(2.5));
 }
+
+/// The flagging counters are every health counter but `saturated`, each
+/// once, so that a counter added to `FaultCounters` is flagged or
+/// excluded on purpose.
+#[test]
+fn flag_counters_are_every_counter_but_saturated() {
+    let v = serde_json::to_value(FaultCounters::default()).unwrap();
+    let mut all: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    all.retain(|k| *k != "saturated");
+    all.sort_unstable();
+    let mut flagged = FLAG_COUNTERS.to_vec();
+    flagged.sort_unstable();
+    assert_eq!(flagged, all);
+}

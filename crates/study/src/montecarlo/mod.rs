@@ -214,23 +214,12 @@ pub enum Finished {
 }
 
 impl Finished {
-    /// The outcome of a whole study; refused for a shard's.
-    fn into_study(self) -> Result<MonteCarloOutcome> {
+    /// The outcome of the whole study or of one shard, whichever the run
+    /// was opened as.
+    fn split(self) -> (Option<MonteCarloOutcome>, Option<ShardOutcome>) {
         match self {
-            Self::Study(out) => Ok(out),
-            Self::Shard(_) => Err(StudyError::Rows(
-                "a run opened without a shard finished as one".into(),
-            )),
-        }
-    }
-
-    /// The outcome of a shard; refused for a whole study's.
-    fn into_shard(self) -> Result<ShardOutcome> {
-        match self {
-            Self::Shard(out) => Ok(out),
-            Self::Study(_) => Err(StudyError::Rows(
-                "a run opened as a shard finished as a whole study".into(),
-            )),
+            Self::Study(out) => (Some(out), None),
+            Self::Shard(out) => (None, Some(out)),
         }
     }
 }
@@ -391,20 +380,23 @@ impl MonteCarloRun {
             Opened::Finished(run) => run,
             Opened::Journal(j) => j.finish()?,
         };
-        let wall_seconds = self.started.elapsed().as_secs_f64();
+        // `timing.json` last, with the time until then.
+        let timing = |dir: &Path| -> Result<f64> {
+            let wall_seconds = self.started.elapsed().as_secs_f64();
+            let timing = Timing {
+                wall_seconds,
+                threads,
+            };
+            write_json(&dir.join("timing.json"), &timing)?;
+            Ok(wall_seconds)
+        };
         if let Some(shard) = self.shard {
             let record = ShardRecord::new(self.hash, shard, self.study.trials, &run.rows);
             write_json(
                 &self.dir.join(crate::montecarlo::shard::SHARD_FILE),
                 &record,
             )?;
-            write_json(
-                &self.dir.join("timing.json"),
-                &Timing {
-                    wall_seconds,
-                    threads,
-                },
-            )?;
+            let wall_seconds = timing(&self.dir)?;
             return Ok(Finished::Shard(ShardOutcome {
                 rows: run.rows,
                 record,
@@ -414,14 +406,7 @@ impl MonteCarloRun {
         }
         let analysis = analyse(&run.rows)?;
         write_outputs(&self.dir, &analysis, &self.meta)?;
-        let wall_seconds = self.started.elapsed().as_secs_f64();
-        write_json(
-            &self.dir.join("timing.json"),
-            &Timing {
-                wall_seconds,
-                threads,
-            },
-        )?;
+        let wall_seconds = timing(&self.dir)?;
         Ok(Finished::Study(MonteCarloOutcome {
             rows: run.rows,
             analysis,
@@ -453,7 +438,9 @@ pub fn run(
 ) -> Result<MonteCarloOutcome> {
     MonteCarloRun::open(plan, dir, existing, None)?
         .run_to_end(threads, progress)?
-        .into_study()
+        .split()
+        .0
+        .ok_or_else(|| StudyError::Rows("a run opened without a shard finished as one".into()))
 }
 
 /// Runs (or resumes) shard `shard` of the Monte Carlo study of `plan` into
@@ -469,7 +456,9 @@ pub fn run_shard(
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<ShardOutcome> {
     let run = MonteCarloRun::open(plan, dir, existing, Some(shard))?;
-    run.run_to_end(threads, progress)?.into_shard()
+    let (_, shard) = run.run_to_end(threads, progress)?.split();
+    shard
+        .ok_or_else(|| StudyError::Rows("a run opened as a shard finished as a whole study".into()))
 }
 
 /// The trials of `plan`'s study in memory, without files (the journal-free
