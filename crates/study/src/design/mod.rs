@@ -43,8 +43,8 @@
 //!   level, the other factors at their base values.
 //!
 //! The design room owns the what-if studies: this file runs, resumes,
-//! shards and merges them; [`file`](self) parses the study file into its
-//! points, [`paired`](self) holds the paired comparisons and the sign test,
+//! shards and merges them; `file` parses the study file into its
+//! points, `paired` holds the paired comparisons and the sign test,
 //! `files` writes a finished study's outputs and factor figures,
 //! [`space`] sizes a study before it runs, and [`sweep`] the sweeps beyond
 //! the paper.

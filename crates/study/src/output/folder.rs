@@ -18,10 +18,11 @@
 //! that refusal for the files a command writes, and a forced command
 //! removes only files the manifest lists ([`remove_listed`]), never a
 //! user's. The manifest also records the checksum of each file dualctl
-//! checks before re-using it ([`write_atomic_checked`](super::write_atomic_checked),
-//! [`verify_checksum`](super::verify_checksum): `costs.csv`). The lock and manifest are
-//! kept in a table of this process (the one piece of global state of the
-//! crate), so every writer sees them without a handle being passed around.
+//! checks before re-using it
+//! ([`write_atomic_checked`](super::write_atomic_checked),
+//! [`verify_checksum`]: `costs.csv`). The lock and manifest are kept in a
+//! table of this process (the one piece of global state of the crate), so
+//! every writer sees them without a handle being passed around.
 
 use super::atomic::{fnv1a64, is_temp_name, write_atomic_unchecked};
 use crate::error::{Refusal, Result, StudyError};
