@@ -125,14 +125,14 @@ pub fn run_streamed(
 ) -> Result<SimResult> {
     with_neurons!(
         plan.settings.neurons,
-        stream_l(plan, kind, faults, timeseries, observe)
+        stream_l(plan, (kind, faults), timeseries, observe)
     )?
 }
 
+/// [`run_streamed`] for the network size `L`, `N` that `with_neurons!` picks.
 fn stream_l<const L: usize, const N: usize>(
     plan: &Plan,
-    kind: ControllerKind,
-    faults: &[Fault],
+    (kind, faults): (ControllerKind, &[Fault]),
     timeseries: Option<&Path>,
     observe: &mut dyn FnMut(&StepRecord) -> bool,
 ) -> Result<SimResult> {
