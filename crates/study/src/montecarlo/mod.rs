@@ -380,23 +380,22 @@ impl MonteCarloRun {
             Opened::Finished(run) => run,
             Opened::Journal(j) => j.finish()?,
         };
-        // `timing.json` last, with the time until then.
-        let timing = |dir: &Path| -> Result<f64> {
-            let wall_seconds = self.started.elapsed().as_secs_f64();
+        // `timing.json`, written last.
+        let timing = |wall_seconds: f64| {
             let timing = Timing {
                 wall_seconds,
                 threads,
             };
-            write_json(&dir.join("timing.json"), &timing)?;
-            Ok(wall_seconds)
+            write_json(&self.dir.join("timing.json"), &timing)
         };
+        let wall_seconds = self.started.elapsed().as_secs_f64();
         if let Some(shard) = self.shard {
             let record = ShardRecord::new(self.hash, shard, self.study.trials, &run.rows);
             write_json(
                 &self.dir.join(crate::montecarlo::shard::SHARD_FILE),
                 &record,
             )?;
-            let wall_seconds = timing(&self.dir)?;
+            timing(wall_seconds)?;
             return Ok(Finished::Shard(ShardOutcome {
                 rows: run.rows,
                 record,
@@ -406,7 +405,8 @@ impl MonteCarloRun {
         }
         let analysis = analyse(&run.rows)?;
         write_outputs(&self.dir, &analysis, &self.meta)?;
-        let wall_seconds = timing(&self.dir)?;
+        let wall_seconds = self.started.elapsed().as_secs_f64();
+        timing(wall_seconds)?;
         Ok(Finished::Study(MonteCarloOutcome {
             rows: run.rows,
             analysis,
