@@ -3,8 +3,8 @@
 
 use crate::config::Plan;
 use crate::error::Result;
-use crate::figures::{errors_figure, trajectory_figure};
-use crate::write::{write_json, write_timeseries, RobotJson, TimeseriesFile};
+use crate::output::figures::{errors_figure, trajectory_figure};
+use crate::output::{write_json, RobotJson, TimeseriesFile};
 use dualctl_core::Robot;
 use dualctl_sim::run::simulate_until;
 use dualctl_sim::{
@@ -56,7 +56,8 @@ fn run_l<const L: usize, const N: usize>(
 pub const FIGURE_RECORDS: usize = 20_001;
 
 /// Runs `kind` like [`run`] and writes every output of a run into `dir`
-/// like [`write_outputs`], streaming `timeseries.csv` row by row
+/// (`timeseries.csv`, the `trajectory` and `errors` figures and
+/// `run.json`), streaming `timeseries.csv` row by row
 /// ([`run_streamed`]): memory does not grow with the number of steps. The
 /// returned result's `records` are those kept for the figures
 /// ([`FIGURE_RECORDS`]); the cost, maxima and step count are the whole
@@ -69,7 +70,7 @@ pub fn run_into(
     faults: &[Fault],
 ) -> Result<SimResult> {
     let scenario = serde_json::to_string(&plan.scenario).unwrap_or_default();
-    crate::write::set_identity(
+    crate::output::set_identity(
         dir,
         "simulate",
         Some(crate::journal::settings_hash(&scenario)),
@@ -124,14 +125,14 @@ pub fn run_streamed(
 ) -> Result<SimResult> {
     with_neurons!(
         plan.settings.neurons,
-        stream_l(plan, kind, faults, timeseries, observe)
+        stream_l(plan, (kind, faults), timeseries, observe)
     )?
 }
 
+/// [`run_streamed`] for the network size `L`, `N` that `with_neurons!` picks.
 fn stream_l<const L: usize, const N: usize>(
     plan: &Plan,
-    kind: ControllerKind,
-    faults: &[Fault],
+    (kind, faults): (ControllerKind, &[Fault]),
     timeseries: Option<&Path>,
     observe: &mut dyn FnMut(&StepRecord) -> bool,
 ) -> Result<SimResult> {
@@ -314,23 +315,8 @@ pub struct LoadJson {
     pub offset: f64,
 }
 
-/// Writes `timeseries.csv`, the `trajectory` and `errors` figures and
-/// `run.json` of a run into `dir`.
-#[allow(clippy::too_many_arguments)]
-pub fn write_outputs(
-    dir: &Path,
-    plan: &Plan,
-    scenario_file: Option<&Path>,
-    kind: ControllerKind,
-    robot: &Robot,
-    faults: &[Fault],
-    result: &SimResult,
-) -> Result<()> {
-    write_timeseries(&dir.join("timeseries.csv"), &result.records)?;
-    write_figures_and_json(dir, plan, scenario_file, kind, robot, faults, result)
-}
-
-/// The figures and `run.json` of [`write_outputs`].
+/// The `trajectory` and `errors` figures and `run.json` of a run into
+/// `dir` (its `timeseries.csv` is streamed by [`run_into`]).
 #[allow(clippy::too_many_arguments)]
 fn write_figures_and_json(
     dir: &Path,
@@ -348,11 +334,11 @@ fn write_figures_and_json(
         Some(t) => format!("{name} (diverged at t = {t} s)"),
         None => name.to_string(),
     };
-    crate::write::save_figure(
+    crate::output::save_figure(
         &trajectory_figure(&title, &result.records),
         &dir.join("trajectory"),
     )?;
-    crate::write::save_figure(
+    crate::output::save_figure(
         &errors_figure(&title, &result.records, faults),
         &dir.join("errors"),
     )?;

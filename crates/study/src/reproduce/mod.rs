@@ -6,7 +6,7 @@ use crate::config::{ConfigError, Scenario, TRIALS, TRIALS_ALLOWED};
 use crate::error::{Result, StudyError};
 use crate::experiment::Which;
 use crate::journal::Existing;
-use crate::write::{prepare_out_dir, write_atomic};
+use crate::output::{prepare_out_dir, write_atomic};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -143,7 +143,8 @@ pub fn reproduce(
 
 fn read_json(path: &Path) -> Option<serde_json::Value> {
     serde_json::from_slice(
-        &crate::read::read_capped(path, crate::read::SETTINGS_CAP, "settings file").ok()?,
+        &crate::output::read::read_capped(path, crate::output::read::SETTINGS_CAP, "settings file")
+            .ok()?,
     )
     .ok()
 }
@@ -325,9 +326,9 @@ fn report(
             for p in pngs {
                 let _ = writeln!(s, "![{p}](experiments/{sub}/{p})\n");
             }
-            if let Ok(text) = crate::read::read_text(
+            if let Ok(text) = crate::output::read::read_text(
                 &base.join("summary.txt"),
-                crate::read::SETTINGS_CAP,
+                crate::output::read::SETTINGS_CAP,
                 "summary",
             ) {
                 let _ = writeln!(s, "```\n{}\n```\n", text.trim_end());
@@ -338,30 +339,4 @@ fn report(
 }
 
 #[cfg(test)]
-mod validation_tests {
-    use super::*;
-
-    /// Issue 13, item 8: a bad argument of any stage is refused before the
-    /// first file (the library call, not only the CLI's flag check).
-    #[test]
-    fn bad_arguments_are_refused_before_any_file() {
-        let tmp = tempfile::tempdir().unwrap();
-        let out = tmp.path().join("o");
-        for (trials, threads, key) in [
-            (2, Some(0), "threads"),
-            (2, Some(1_000_000_000), "threads"),
-            (1, None, "montecarlo.trials"),
-        ] {
-            let options = ReproduceOptions {
-                trials,
-                threads,
-                force: false,
-            };
-            match reproduce(Some(&out), &options, &|_| {}, &|_, _| {}) {
-                Err(StudyError::Config(e)) => assert_eq!(e.key, key),
-                other => panic!("expected a config error, got {:?}", other.map(|r| r.dir)),
-            }
-            assert!(!out.exists(), "{key}: wrote {}", out.display());
-        }
-    }
-}
+mod tests;

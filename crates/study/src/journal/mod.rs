@@ -12,7 +12,7 @@
 //! - `costs.csv`: written (atomically, sorted by trial) when every trial is
 //!   done; the journal is then removed. Its rows carry no checksum; the
 //!   file's checksum is recorded in the folder's manifest
-//!   ([`write_atomic_checked`](crate::write::write_atomic_checked)), and a
+//!   ([`write_atomic_checked`](crate::output::write_atomic_checked)), and a
 //!   resume that would re-use an edited `costs.csv` is refused
 //!   ([`Refusal::Changed`]). A `costs.csv` of an older dualctl, with no
 //!   checksum recorded, is re-used unverified, as before.
@@ -35,9 +35,20 @@
 //! ([`Refusal::SettingDiffers`]); one whose `montecarlo.json` is missing is
 //! identified by its rows' settings hash, and refused
 //! ([`Refusal::ForeignJournal`]) if no row belongs to this run.
+//!
+//! The journal room: this file opens, appends to and finishes a journal;
+//! `rows` holds the line format of its rows, reads a journal back and finds
+//! the first difference between two settings; `identity` holds the
+//! journal's header, a study's settings hash and a row's checksum.
+
+mod rows;
+pub use rows::*;
+
+mod identity;
+pub use identity::*;
 
 use crate::error::{Refusal, Result, StudyError};
-use crate::write::{claim, fnv1a64, remove, write_atomic};
+use crate::output::{claim, fnv1a64, remove, write_atomic};
 use dualctl_sim::montecarlo::{CostRow, MonteCarlo, COSTS_HEADER};
 use dualctl_sim::ControllerKind;
 use rayon::prelude::*;
@@ -59,376 +70,6 @@ pub enum Existing {
     Resume,
     /// Discard existing results.
     Overwrite,
-}
-
-/// The first line of a journal (format 2: rows with a settings hash and a
-/// checksum).
-pub const JOURNAL_HEADER: &str = "# dualctl journal 2: trial,controller,cost,load_mass,load_offset,friction_r,friction_l,max_torque,diverged,diverged_at,partial_cost,settings_hash,checksum";
-
-/// The settings hash of a study: 64-bit FNV-1a of its settings JSON
-/// (`montecarlo.json`'s text) in canonical form (keys sorted, no
-/// whitespace, serde_json's shortest round-trip numbers), with the number
-/// of trials left out (a trial's result does not depend on how many there
-/// are). Text that is not JSON is hashed as it is.
-#[must_use]
-pub fn settings_hash(meta: &str) -> u64 {
-    match serde_json::from_str::<Value>(meta) {
-        Ok(mut v) => {
-            if let Some(o) = v.as_object_mut() {
-                o.remove("trials");
-                if let Some(mc) = o
-                    .get_mut("scenario")
-                    .and_then(|s| s.get_mut("montecarlo"))
-                    .and_then(Value::as_object_mut)
-                {
-                    mc.remove("trials");
-                }
-            }
-            fnv1a64(canonical(&v).as_bytes())
-        }
-        Err(_) => fnv1a64(meta.trim().as_bytes()),
-    }
-}
-
-/// `v` as compact JSON with the keys of every object sorted.
-fn canonical(v: &Value) -> String {
-    match v {
-        Value::Object(o) => {
-            let mut keys: Vec<&String> = o.keys().collect();
-            keys.sort();
-            let inner: Vec<String> = keys
-                .iter()
-                .map(|k| format!("{}:{}", Value::String((*k).clone()), canonical(&o[*k])))
-                .collect();
-            format!("{{{}}}", inner.join(","))
-        }
-        Value::Array(a) => format!(
-            "[{}]",
-            a.iter().map(canonical).collect::<Vec<_>>().join(",")
-        ),
-        other => other.to_string(),
-    }
-}
-
-/// The checksum of a journal row: FNV-1a 64 of `<hash>,<row>` (the settings
-/// hash in 16 hex digits, then the row's CSV text).
-fn checksum(identity: &str, csv: &str) -> u64 {
-    fnv1a64(format!("{identity},{csv}").as_bytes())
-}
-
-/// The journal line of `row` (no newline): its CSV text, the settings hash
-/// and the checksum.
-#[must_use]
-pub fn journal_line(row: &CostRow, identity: u64) -> String {
-    let csv = row.to_csv();
-    let id = format!("{identity:016x}");
-    let sum = checksum(&id, &csv);
-    format!("{csv},{id},{sum:016x}")
-}
-
-/// What is wrong with a journal line that was dropped.
-#[derive(Debug, Clone, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum RowProblem {
-    /// Not valid UTF-8.
-    NotUtf8,
-    /// Not a journal row (wrong number of fields, no checksum: e.g. a row
-    /// of an older journal format).
-    Malformed,
-    /// The checksum does not match the row (the row was changed).
-    Checksum,
-    /// The row belongs to another study (its settings hash, 16 hex digits).
-    OtherStudy(String),
-    /// The checksum matches but a value is not valid (e.g. a cost `NaN`).
-    Invalid,
-    /// The trial is beyond the study's number of trials.
-    BeyondTrials(u64),
-    /// Another row of this trial was dropped, or the trial has a duplicate
-    /// or missing controller: the whole trial is run again.
-    IncompleteTrial(u64),
-    /// The trial belongs to another shard of the study (this folder runs
-    /// a shard that does not hold it).
-    OtherShard(u64),
-    /// The last line has no end (a write cut short by a kill or a full
-    /// disk).
-    Torn,
-}
-
-/// A journal line dropped on resume (its trial is run again).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct JournalWarning {
-    /// The journal.
-    pub path: PathBuf,
-    /// 1-based line number (0 for a trial as a whole).
-    pub line: usize,
-    /// What is wrong.
-    pub problem: RowProblem,
-}
-
-impl fmt::Display for JournalWarning {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let what = match &self.problem {
-            RowProblem::NotUtf8 => "not valid UTF-8".to_string(),
-            RowProblem::Malformed => "not a journal row (wrong fields or no checksum)".to_string(),
-            RowProblem::Checksum => "checksum mismatch (the row was changed)".to_string(),
-            RowProblem::OtherStudy(h) => {
-                format!("belongs to another study (settings hash {h})")
-            }
-            RowProblem::Invalid => "invalid value".to_string(),
-            RowProblem::Torn => "torn last line (a write cut short)".to_string(),
-            RowProblem::BeyondTrials(t) => format!("trial {t} is beyond the study's trials"),
-            RowProblem::OtherShard(t) => {
-                return write!(
-                    f,
-                    "{}: trial {t} belongs to another shard; dropped",
-                    self.path.display()
-                )
-            }
-            RowProblem::IncompleteTrial(t) => {
-                return write!(
-                    f,
-                    "{}: trial {t} is incomplete after dropping bad rows; it is run again",
-                    self.path.display()
-                )
-            }
-        };
-        write!(
-            f,
-            "{}:{}: {what}; dropped, its trial is run again",
-            self.path.display(),
-            self.line
-        )
-    }
-}
-
-/// What a journal holds.
-#[derive(Debug, Clone, Default)]
-pub struct JournalRead {
-    /// The complete trials (eight valid rows each), by trial.
-    pub done: BTreeMap<u64, Vec<CostRow>>,
-    /// The lines dropped.
-    pub warnings: Vec<JournalWarning>,
-    /// Rows with a valid checksum of this study.
-    pub own_rows: usize,
-    /// Rows with a valid checksum of another study.
-    pub foreign_rows: usize,
-    /// The settings hash of the first foreign row.
-    pub foreign_hash: Option<String>,
-    /// Whether the file must be rewritten (a torn tail, a dropped line, no
-    /// header).
-    pub needs_rewrite: bool,
-}
-
-/// Parses one journal line against `identity`.
-fn parse_line(line: &str, identity: &str) -> std::result::Result<CostRow, RowProblem> {
-    let mut parts = line.rsplitn(3, ',');
-    let (Some(sum), Some(id), Some(csv)) = (parts.next(), parts.next(), parts.next()) else {
-        return Err(RowProblem::Malformed);
-    };
-    let (Ok(sum), true) = (
-        u64::from_str_radix(sum, 16),
-        sum.len() == 16 && id.len() == 16,
-    ) else {
-        return Err(RowProblem::Malformed);
-    };
-    if csv.split(',').count() != 11 {
-        return Err(RowProblem::Malformed);
-    }
-    if checksum(id, csv) != sum {
-        return Err(RowProblem::Checksum);
-    }
-    if id != identity {
-        return Err(RowProblem::OtherStudy(id.to_string()));
-    }
-    CostRow::from_csv(csv).ok_or(RowProblem::Invalid)
-}
-
-/// Reads the journal at `path` for the study of settings hash `identity`
-/// with `trials` trials: complete trials only, every dropped line a
-/// warning.
-pub fn read_journal(path: &Path, identity: u64, trials: u64) -> Result<JournalRead> {
-    let mut out = JournalRead::default();
-    let mut reader = match crate::read::open_capped(path, crate::read::TABLE_CAP, "journal") {
-        Ok(r) => r,
-        Err(StudyError::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
-            return Ok(out)
-        }
-        Err(e) => return Err(e),
-    };
-    let id = format!("{identity:016x}");
-    let mut rows: BTreeMap<u64, Vec<CostRow>> = BTreeMap::new();
-    let mut bad_trials: Vec<u64> = Vec::new();
-    let mut buf = Vec::new();
-    let mut n = 0;
-    let mut header = false;
-    loop {
-        buf.clear();
-        let read = reader
-            .read_until(b'\n', &mut buf)
-            .map_err(|e| StudyError::from_read(path, e))?;
-        if read == 0 {
-            break;
-        }
-        n += 1;
-        let warn = |problem| JournalWarning {
-            path: path.to_path_buf(),
-            line: n,
-            problem,
-        };
-        if buf.last() != Some(&b'\n') {
-            // A torn last line (a kill mid-write): dropped with a warning,
-            // its trial run again.
-            out.warnings.push(warn(RowProblem::Torn));
-            if let Some(t) = std::str::from_utf8(&buf)
-                .ok()
-                .and_then(|l| l.split(',').next())
-                .and_then(|t| t.parse::<u64>().ok())
-            {
-                bad_trials.push(t);
-            }
-            break;
-        }
-        let Ok(line) = std::str::from_utf8(&buf[..buf.len() - 1]) else {
-            out.warnings.push(warn(RowProblem::NotUtf8));
-            continue;
-        };
-        let line = line.trim_end_matches('\r');
-        if n == 1 && line == JOURNAL_HEADER {
-            header = true;
-            continue;
-        }
-        if line.is_empty() {
-            continue;
-        }
-        match parse_line(line, &id) {
-            Ok(row) if row.trial >= trials => {
-                out.own_rows += 1;
-                out.warnings.push(warn(RowProblem::BeyondTrials(row.trial)));
-            }
-            Ok(row) => {
-                out.own_rows += 1;
-                rows.entry(row.trial).or_default().push(row);
-            }
-            Err(p) => {
-                if let RowProblem::OtherStudy(h) = &p {
-                    out.foreign_rows += 1;
-                    out.foreign_hash.get_or_insert_with(|| h.clone());
-                }
-                // The trial of a changed row, if its first field says.
-                if let Some(t) = line.split(',').next().and_then(|t| t.parse::<u64>().ok()) {
-                    bad_trials.push(t);
-                }
-                out.warnings.push(warn(p));
-            }
-        }
-    }
-    if !header || !out.warnings.is_empty() {
-        out.needs_rewrite = true;
-    }
-    for (t, rs) in rows {
-        let complete = rs.len() == 8
-            && ControllerKind::ALL
-                .iter()
-                .all(|k| rs.iter().filter(|r| r.controller == *k).count() == 1);
-        if complete {
-            out.done.insert(t, rs);
-        } else {
-            out.needs_rewrite = true;
-            if bad_trials.contains(&t) || rs.len() > 8 {
-                out.warnings.push(JournalWarning {
-                    path: path.to_path_buf(),
-                    line: 0,
-                    problem: RowProblem::IncompleteTrial(t),
-                });
-            }
-        }
-    }
-    Ok(out)
-}
-
-/// The trials of settings JSON `v` (`trials`, or the scenario's).
-fn trials_of(v: &Value) -> u64 {
-    v.get("trials")
-        .and_then(Value::as_u64)
-        .or_else(|| {
-            v.pointer("/scenario/montecarlo/trials")
-                .and_then(Value::as_u64)
-        })
-        .unwrap_or(0)
-}
-
-/// Settings JSON `v` without its number of trials (a run may grow).
-fn without_trials(v: &Value) -> Value {
-    let mut v = v.clone();
-    if let Some(o) = v.as_object_mut() {
-        o.remove("trials");
-    }
-    if let Some(mc) = v
-        .pointer_mut("/scenario/montecarlo")
-        .and_then(Value::as_object_mut)
-    {
-        mc.remove("trials");
-    }
-    v
-}
-
-/// The first setting in which `old` and `new` (settings JSON) differ: the
-/// scenario key (e.g. `simulation.seed`) when the difference is in the
-/// scenario, otherwise the field; with both values.
-#[must_use]
-pub fn first_difference(old: &Value, new: &Value) -> Option<(String, String, String)> {
-    if let (Some(a), Some(b)) = (old.get("scenario"), new.get("scenario")) {
-        if let Some(d) = diff(a, b, "") {
-            return Some(d);
-        }
-    }
-    diff(old, new, "")
-}
-
-fn diff(a: &Value, b: &Value, path: &str) -> Option<(String, String, String)> {
-    let show = |v: Option<&Value>| match v {
-        None => "(absent)".to_string(),
-        Some(Value::String(s)) => s.clone(),
-        Some(v) => v.to_string(),
-    };
-    match (a, b) {
-        (Value::Object(x), Value::Object(y)) => {
-            let mut keys: Vec<&String> = x.keys().chain(y.keys()).collect();
-            keys.sort();
-            keys.dedup();
-            for k in keys {
-                let p = if path.is_empty() {
-                    k.clone()
-                } else {
-                    format!("{path}.{k}")
-                };
-                match (x.get(k), y.get(k)) {
-                    (Some(u), Some(v)) => {
-                        if let Some(d) = diff(u, v, &p) {
-                            return Some(d);
-                        }
-                    }
-                    (u, v) => return Some((p, show(u), show(v))),
-                }
-            }
-            None
-        }
-        (Value::Array(x), Value::Array(y)) if x.len() == y.len() => x
-            .iter()
-            .zip(y)
-            .enumerate()
-            .find_map(|(i, (u, v))| diff(u, v, &format!("{path}[{i}]"))),
-        _ if a == b => None,
-        _ => Some((
-            if path.is_empty() {
-                "settings".into()
-            } else {
-                path.to_string()
-            },
-            show(Some(a)),
-            show(Some(b)),
-        )),
-    }
 }
 
 /// The rows of a study and the journal lines dropped on the way.
@@ -453,49 +94,56 @@ pub fn run_study(
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<StudyRun> {
     let all: Vec<u64> = (0..study.trials).collect();
-    run_trials(study, &all, dir, meta, existing, threads, progress)
-}
-
-/// [`run_study`] for the trials `trials` of `study` only (a shard, see
-/// [`crate::shard`]): the same journal and checks, `costs.csv` holding
-/// these trials' rows. `progress(done, total)` counts these trials.
-pub fn run_trials(
-    study: &MonteCarlo,
-    trials: &[u64],
-    dir: &Path,
-    meta: &str,
-    existing: Existing,
-    threads: Option<usize>,
-    progress: &(dyn Fn(u64, u64) + Sync),
-) -> Result<StudyRun> {
-    let total = trials.len() as u64;
-    let (journal, done) = match Journal::open(dir, meta, study.trials, trials, existing)? {
+    let journal = match Journal::open(dir, meta, study.trials, &all, existing)? {
         Opened::Finished(run) => {
-            progress(total, total);
+            progress(study.trials, study.trials);
             return Ok(run);
         }
-        Opened::Journal(j) => {
-            let done = j.done_trials().len() as u64;
-            (j, done)
-        }
+        Opened::Journal(j) => j,
     };
-    let missing = journal.missing();
-    let counter = AtomicU64::new(done);
-    progress(done, total);
+    let append = |rows: &[CostRow]| journal.append(rows);
+    run_missing(
+        study,
+        &journal.missing(),
+        study.trials,
+        threads,
+        &append,
+        progress,
+    )?;
+    journal.finish()
+}
+
+/// Runs the trials `missing` of `study` on `threads` workers (all cores
+/// when `None`), each trial's rows handed to `append` as it finishes;
+/// `progress(done, total)` first for the trials already done, then after
+/// each trial. The one loop of [`run_study`] and of
+/// [`MonteCarloRun::run_missing`](crate::montecarlo::MonteCarloRun::run_missing).
+pub(crate) fn run_missing(
+    study: &MonteCarlo,
+    missing: &[u64],
+    total: u64,
+    threads: Option<usize>,
+    append: &(dyn Fn(&[CostRow]) -> Result<()> + Sync),
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<()> {
+    let counter = AtomicU64::new(total - missing.len() as u64);
+    progress(counter.load(Ordering::SeqCst), total);
+    if missing.is_empty() {
+        return Ok(());
+    }
     let pool = thread_pool(threads)?;
     pool.install(|| {
         missing
             .par_iter()
             .map(|&t| {
                 let rows = study.run_trial(t).map_err(StudyError::from)?;
-                journal.append(&rows)?;
+                append(&rows)?;
                 let n = counter.fetch_add(1, Ordering::SeqCst) + 1;
                 progress(n, total);
                 Ok(())
             })
             .collect::<Result<()>>()
-    })?;
-    journal.finish()
+    })
 }
 
 /// What [`Journal::open`] found.
@@ -510,7 +158,7 @@ pub enum Opened {
 
 /// An open Monte Carlo journal (`costs.partial.csv`): the trials done so
 /// far, appended to by whoever runs the missing ones (the thread pool of
-/// [`run_trials`], or a front-end's own workers, e.g. Ray tasks), then
+/// [`run_study`], or a front-end's own workers, e.g. Ray tasks), then
 /// [`finish`](Journal::finish)ed into `costs.csv`. Appends from several
 /// threads are safe (one locked write per trial, synced to disk).
 #[derive(Debug)]
@@ -569,9 +217,12 @@ impl Journal {
         // UTF-8, not JSON), if it cannot.
         let mut damaged: Option<String> = None;
         if existing == Existing::Resume && meta_path.exists() {
-            let bytes =
-                crate::read::read_capped(&meta_path, crate::read::SETTINGS_CAP, "settings file")?;
-            let old = match crate::read::utf8(&meta_path, bytes) {
+            let bytes = crate::output::read::read_capped(
+                &meta_path,
+                crate::output::read::SETTINGS_CAP,
+                "settings file",
+            )?;
+            let old = match crate::output::read::utf8(&meta_path, bytes) {
                 Ok(t) => t,
                 Err(e) => {
                     damaged = Some(e.to_string());
@@ -632,9 +283,13 @@ impl Journal {
             if let Some(why) = damaged {
                 return Err(damaged_refusal(why));
             }
-            let bytes = crate::read::read_capped(&final_path, crate::read::TABLE_CAP, "costs.csv")?;
-            crate::write::verify_checksum(&final_path, &bytes)?;
-            let text = crate::read::utf8(&final_path, bytes)?;
+            let bytes = crate::output::read::read_capped(
+                &final_path,
+                crate::output::read::TABLE_CAP,
+                "costs.csv",
+            )?;
+            crate::output::verify_checksum(&final_path, &bytes)?;
+            let text = crate::output::read::utf8(&final_path, bytes)?;
             let rows: Vec<CostRow> = text.lines().skip(1).filter_map(CostRow::from_csv).collect();
             let ours = identified && rows.iter().all(|r| wanted.contains(&r.trial));
             if ours && rows.len() == wanted.len() * 8 {
@@ -693,7 +348,7 @@ impl Journal {
                 problem: RowProblem::OtherShard(t),
             });
         }
-        crate::write::check_claimable(dir, &["costs.partial.csv", "costs.csv"])?;
+        crate::output::check_claimable(dir, &["costs.partial.csv", "costs.csv"])?;
         write_atomic(&meta_path, format!("{}\n", meta.trim()).as_bytes())?;
         let JournalRead {
             done,
@@ -868,7 +523,7 @@ impl Journal {
             .unwrap_or_else(std::sync::PoisonError::into_inner);
         let mut all: Vec<CostRow> = done.into_values().flatten().collect();
         all.sort_by_key(|r| (r.trial, r.controller));
-        crate::write::write_atomic_checked(
+        crate::output::write_atomic_checked(
             &self.dir.join("costs.csv"),
             costs_csv(&all).as_bytes(),
         )?;
@@ -907,22 +562,20 @@ pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use dualctl_sim::run::SimConfig;
-    use dualctl_sim::trajectory::{Trajectory, TrajectoryKind};
-    use dualctl_sim::trial::TrialRanges;
-    use dualctl_sim::ControllerSettings;
     use std::fs;
 
+    /// The Monte Carlo study of the default scenario with `trials` trials of
+    /// a 3 s trajectory (the study of [`crate::montecarlo::study`]).
     fn study(trials: u64) -> MonteCarlo {
-        MonteCarlo {
-            trials,
-            seed: 42,
-            trajectory: Trajectory::builtin(TrajectoryKind::Demanding).with_duration(3.0),
-            settings: ControllerSettings::default(),
-            sim: SimConfig::default(),
-            ranges: TrialRanges::default(),
-            faults: Vec::new(),
-        }
+        let plan = crate::Scenario::default()
+            .with_values([
+                ("montecarlo.trials", toml::Value::Integer(trials as i64)),
+                ("trajectory.duration", toml::Value::Float(3.0)),
+            ])
+            .unwrap()
+            .build()
+            .unwrap();
+        crate::montecarlo::study(&plan)
     }
 
     #[test]

@@ -1,13 +1,20 @@
 //! The Monte Carlo comparison of Section IV-A2 end to end (`dualctl
 //! montecarlo`): the journaled trials, then Table II with its statistics,
 //! Figs. 6-7 and `report.md`.
+//!
+//! The Monte Carlo room: this file runs a study or one of its shards;
+//! [`shard`] splits a study into shards (`t mod N = I`) and [`merge`] joins
+//! them back into the outputs of the whole study, byte-identical.
+
+pub mod merge;
+pub mod shard;
 
 use crate::analysis::{analyse, write_outputs, Analysis};
 use crate::config::{Plan, Scenario};
 use crate::error::{Result, StudyError};
 use crate::journal::{settings_hash, Existing, Journal, JournalWarning, Opened};
-use crate::shard::{Shard, ShardRecord};
-use crate::write::{check_claimable, set_identity, write_json};
+use crate::montecarlo::shard::{Shard, ShardRecord};
+use crate::output::{check_claimable, set_identity, write_json};
 use dualctl_core::ReferenceTrajectory;
 use dualctl_sim::montecarlo::{CostRow, MonteCarlo};
 use dualctl_sim::{NoiseMode, TrajectoryKind};
@@ -175,12 +182,12 @@ struct Timing {
 
 /// The files a shard of a Monte Carlo study writes into its folder
 /// (`dualctl montecarlo --shard I/N`): the journal, its trials' `costs.csv`
-/// and the shard record [`crate::shard::SHARD_FILE`].
+/// and the shard record [`crate::montecarlo::shard::SHARD_FILE`].
 pub const SHARD_FILES: [&str; 5] = [
     "montecarlo.json",
     "costs.partial.csv",
     "costs.csv",
-    crate::shard::SHARD_FILE,
+    crate::montecarlo::shard::SHARD_FILE,
     "timing.json",
 ];
 
@@ -204,6 +211,17 @@ pub enum Finished {
     Study(MonteCarloOutcome),
     /// One shard: its `costs.csv` and `shard.json`.
     Shard(ShardOutcome),
+}
+
+impl Finished {
+    /// The outcome of the whole study or of one shard, whichever the run
+    /// was opened as.
+    fn split(self) -> (Option<MonteCarloOutcome>, Option<ShardOutcome>) {
+        match self {
+            Self::Study(out) => (Some(out), None),
+            Self::Shard(out) => (None, Some(out)),
+        }
+    }
 }
 
 /// A Monte Carlo study (or one shard of it) open in its folder: the
@@ -328,27 +346,27 @@ impl MonteCarloRun {
         threads: Option<usize>,
         progress: &(dyn Fn(u64, u64) + Sync),
     ) -> Result<()> {
-        use rayon::prelude::*;
+        let append = |rows: &[CostRow]| self.append(rows);
         let missing = self.missing();
-        let total = self.trials;
-        let counter = AtomicU64::new(total - missing.len() as u64);
-        progress(counter.load(Ordering::SeqCst), total);
-        if missing.is_empty() {
-            return Ok(());
-        }
-        let pool = crate::journal::thread_pool(threads)?;
-        pool.install(|| {
-            missing
-                .par_iter()
-                .map(|&t| {
-                    let rows = self.study.run_trial(t)?;
-                    self.append(&rows)?;
-                    let n = counter.fetch_add(1, Ordering::SeqCst) + 1;
-                    progress(n, total);
-                    Ok(())
-                })
-                .collect::<Result<()>>()
-        })
+        crate::journal::run_missing(
+            &self.study,
+            &missing,
+            self.trials,
+            threads,
+            &append,
+            progress,
+        )
+    }
+
+    /// Runs the missing trials ([`run_missing`](Self::run_missing)), then
+    /// [`finish`](Self::finish)es on the same workers.
+    fn run_to_end(
+        self,
+        threads: Option<usize>,
+        progress: &(dyn Fn(u64, u64) + Sync),
+    ) -> Result<Finished> {
+        self.run_missing(threads, progress)?;
+        self.finish(threads_used(threads))
     }
 
     /// Once every trial is done: writes `costs.csv` and removes the
@@ -362,17 +380,22 @@ impl MonteCarloRun {
             Opened::Finished(run) => run,
             Opened::Journal(j) => j.finish()?,
         };
+        // `timing.json`, written last.
+        let timing = |wall_seconds: f64| {
+            let timing = Timing {
+                wall_seconds,
+                threads,
+            };
+            write_json(&self.dir.join("timing.json"), &timing)
+        };
         let wall_seconds = self.started.elapsed().as_secs_f64();
         if let Some(shard) = self.shard {
             let record = ShardRecord::new(self.hash, shard, self.study.trials, &run.rows);
-            write_json(&self.dir.join(crate::shard::SHARD_FILE), &record)?;
             write_json(
-                &self.dir.join("timing.json"),
-                &Timing {
-                    wall_seconds,
-                    threads,
-                },
+                &self.dir.join(crate::montecarlo::shard::SHARD_FILE),
+                &record,
             )?;
+            timing(wall_seconds)?;
             return Ok(Finished::Shard(ShardOutcome {
                 rows: run.rows,
                 record,
@@ -383,13 +406,7 @@ impl MonteCarloRun {
         let analysis = analyse(&run.rows)?;
         write_outputs(&self.dir, &analysis, &self.meta)?;
         let wall_seconds = self.started.elapsed().as_secs_f64();
-        write_json(
-            &self.dir.join("timing.json"),
-            &Timing {
-                wall_seconds,
-                threads,
-            },
-        )?;
+        timing(wall_seconds)?;
         Ok(Finished::Study(MonteCarloOutcome {
             rows: run.rows,
             analysis,
@@ -419,19 +436,16 @@ pub fn run(
     threads: Option<usize>,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<MonteCarloOutcome> {
-    let run = MonteCarloRun::open(plan, dir, existing, None)?;
-    run.run_missing(threads, progress)?;
-    match run.finish(threads_used(threads))? {
-        Finished::Study(out) => Ok(out),
-        Finished::Shard(_) => Err(crate::StudyError::Rows(
-            "a run opened without a shard finished as one".into(),
-        )),
-    }
+    MonteCarloRun::open(plan, dir, existing, None)?
+        .run_to_end(threads, progress)?
+        .split()
+        .0
+        .ok_or_else(|| StudyError::Rows("a run opened without a shard finished as one".into()))
 }
 
 /// Runs (or resumes) shard `shard` of the Monte Carlo study of `plan` into
 /// `dir`: its trials' `costs.csv` and `shard.json`, for
-/// [`crate::merge::check`] and [`crate::merge::Merged::write`]. `progress(done, total)` counts the shard's
+/// [`crate::montecarlo::merge::check`] and [`crate::montecarlo::merge::Merged::write`]. `progress(done, total)` counts the shard's
 /// trials.
 pub fn run_shard(
     plan: &Plan,
@@ -442,13 +456,9 @@ pub fn run_shard(
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<ShardOutcome> {
     let run = MonteCarloRun::open(plan, dir, existing, Some(shard))?;
-    run.run_missing(threads, progress)?;
-    match run.finish(threads_used(threads))? {
-        Finished::Shard(out) => Ok(out),
-        Finished::Study(_) => Err(crate::StudyError::Rows(
-            "a run opened as a shard finished as a whole study".into(),
-        )),
-    }
+    let (_, shard) = run.run_to_end(threads, progress)?.split();
+    shard
+        .ok_or_else(|| StudyError::Rows("a run opened as a shard finished as a whole study".into()))
 }
 
 /// The trials of `plan`'s study in memory, without files (the journal-free
