@@ -1,7 +1,7 @@
 //! `dualctl_config` and its conversion to and from the study layer's
 //! [`Scenario`]: the kinds, the safety presets and the defaults.
 
-use crate::error::{checked, dualctl_status, guarded};
+use crate::error::{checked, dualctl_status, guarded, SizedStruct};
 use dualctl_sim::{ControllerKind, SafetyPreset};
 use dualctl_study::{ConfigError, Scenario};
 use std::fmt::Write as _;
@@ -239,6 +239,10 @@ pub unsafe extern "C" fn dualctl_config_default(out: *mut dualctl_config) -> dua
         unsafe { out.write_unaligned(cfg) };
         DUALCTL_OK
     })
+}
+
+impl SizedStruct for dualctl_config {
+    const NAME: &'static str = "dualctl_config";
 }
 
 #[cfg(test)]

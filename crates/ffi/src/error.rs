@@ -1,8 +1,6 @@
 //! Status codes, the thread-local last error, the panic guard and the
 //! check of a struct's `size` field: what every entry point shares.
 
-use crate::config::dualctl_config;
-use crate::step::{dualctl_measurement, dualctl_output, dualctl_reference};
 use dualctl_study::ConfigError;
 use std::cell::RefCell;
 use std::ffi::c_char;
@@ -95,21 +93,10 @@ pub(crate) fn guarded(what: &str, f: impl FnOnce() -> dualctl_status) -> dualctl
     }
 }
 
-/// A struct carrying `size` as its first field.
+/// A struct carrying `size` as its first field (implemented beside each
+/// struct, so that this module imports none of them).
 pub(crate) trait SizedStruct {
     const NAME: &'static str;
-}
-impl SizedStruct for dualctl_config {
-    const NAME: &'static str = "dualctl_config";
-}
-impl SizedStruct for dualctl_measurement {
-    const NAME: &'static str = "dualctl_measurement";
-}
-impl SizedStruct for dualctl_reference {
-    const NAME: &'static str = "dualctl_reference";
-}
-impl SizedStruct for dualctl_output {
-    const NAME: &'static str = "dualctl_output";
 }
 
 /// Checks `p` (non-NULL, `size` field equal to `sizeof(T)`), reading only

@@ -237,3 +237,14 @@ pub(crate) fn input(m: &dualctl_measurement, r: &dualctl_reference) -> StepInput
             .then(|| Wheels::new(m.applied_torque[0], m.applied_torque[1])),
     }
 }
+impl crate::error::SizedStruct for dualctl_measurement {
+    const NAME: &'static str = "dualctl_measurement";
+}
+
+impl crate::error::SizedStruct for dualctl_reference {
+    const NAME: &'static str = "dualctl_reference";
+}
+
+impl crate::error::SizedStruct for dualctl_output {
+    const NAME: &'static str = "dualctl_output";
+}
