@@ -1,16 +1,10 @@
 //! End-to-end tests of the `dualctl` binary.
 
+use crate::support::{all_exist, json, ok, Scratch};
 use dualctl_core::math::{Pose, Wheels};
 use dualctl_core::{Friction, Robot, RobotParams};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn dualctl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dualctl"))
-        .args(args)
-        .output()
-        .expect("run dualctl")
-}
+use std::process::Output;
 
 /// Exit 2, nothing on stdout, `needle` in the first line (what is wrong).
 /// Our own validation errors are that one line; clap's usage errors (an
@@ -38,138 +32,43 @@ pub(crate) fn assert_usage_error(out: &Output, needle: &str) {
 
 #[test]
 fn bad_input_is_one_line_exit_2_and_writes_nothing() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("run");
-    let o = out.to_str().unwrap();
-    assert_usage_error(
-        &dualctl(&["simulate", "--controller", "pid", "--out", o]),
-        "'pid'",
-    );
-    assert_usage_error(
-        &dualctl(&[
-            "simulate",
-            "--controller",
-            "ptna",
-            "--load-mass",
-            "-2",
-            "--out",
-            o,
-        ]),
-        "-2",
-    );
-    assert_usage_error(
-        &dualctl(&[
-            "simulate",
-            "--controller",
-            "ntna",
-            "--k-d",
-            "1.5",
-            "--out",
-            o,
-        ]),
-        "1.5",
-    );
-    assert_usage_error(
-        &dualctl(&[
-            "simulate",
-            "--controller",
-            "ntna",
-            "--k-d",
-            "-1",
-            "--out",
-            o,
-        ]),
-        "-1",
-    );
-    assert_usage_error(
-        &dualctl(&[
-            "simulate",
-            "--controller",
-            "ptna",
-            "--friction",
-            "0.1,nan",
-            "--out",
-            o,
-        ]),
-        "nan",
-    );
-    assert_usage_error(
-        &dualctl(&[
-            "simulate",
-            "--controller",
-            "ptna",
-            "--period",
-            "0",
-            "--out",
-            o,
-        ]),
-        "--period",
-    );
-    // An element of a vector flag is named by the flag.
-    assert_usage_error(
-        &dualctl(&[
-            "simulate",
-            "--controller",
-            "ptna",
-            "--friction=-1,0.25",
-            "--out",
-            o,
-        ]),
-        "invalid --friction -1",
-    );
-    assert!(!out.exists(), "an output directory was created");
+    let t = Scratch::new();
+    for (line, needle) in [
+        ("--controller pid", "'pid'"),
+        ("--controller ptna --load-mass -2", "-2"),
+        ("--controller ntna --k-d 1.5", "1.5"),
+        ("--controller ntna --k-d -1", "-1"),
+        ("--controller ptna --friction 0.1,nan", "nan"),
+        ("--controller ptna --period 0", "--period"),
+        // An element of a vector flag is named by the flag.
+        (
+            "--controller ptna --friction=-1,0.25",
+            "invalid --friction -1",
+        ),
+    ] {
+        assert_usage_error(&t.run(&format!("simulate {line} --out run")), needle);
+    }
+    assert!(!t.join("run").exists(), "an output directory was created");
     // Unwritable: a path below a regular file.
-    let file = tmp.path().join("file");
-    std::fs::write(&file, b"keep").unwrap();
-    let bad = file.join("sub");
-    assert_usage_error(
-        &dualctl(&[
-            "simulate",
-            "--controller",
-            "ptna",
-            "--out",
-            bad.to_str().unwrap(),
-        ]),
-        "sub",
-    );
+    let file = t.write("file", "keep");
+    assert_usage_error(&t.run("simulate --controller ptna --out file/sub"), "sub");
     assert_eq!(std::fs::read(&file).unwrap(), b"keep");
-    assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 1);
+    assert_eq!(std::fs::read_dir(t.path()).unwrap().count(), 1);
 }
 
 #[test]
 fn existing_results_are_never_overwritten_without_force() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("run");
+    let t = Scratch::new();
+    let dir = t.join("run");
     std::fs::create_dir(&dir).unwrap();
     std::fs::write(dir.join("timeseries.csv"), b"precious").unwrap();
-    let d = dir.to_str().unwrap();
-    assert_usage_error(
-        &dualctl(&[
-            "simulate",
-            "--controller",
-            "ptna",
-            "--duration",
-            "1",
-            "--out",
-            d,
-        ]),
-        "not empty",
-    );
+    let line = "simulate --controller ptna --duration 1 --out run";
+    assert_usage_error(&t.run(line), "not empty");
     assert_eq!(
         std::fs::read(dir.join("timeseries.csv")).unwrap(),
         b"precious"
     );
-    let ok = dualctl(&[
-        "simulate",
-        "--controller",
-        "ptna",
-        "--duration",
-        "1",
-        "--out",
-        d,
-        "--force",
-    ]);
-    assert!(ok.status.success());
+    ok(&t.run(&format!("{line} --force")));
 }
 
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
@@ -192,44 +91,25 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
 /// the robot in `run.json` reproduces the logged poses and wheel speeds.
 #[test]
 fn timeseries_replays() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("run");
-    let out = dualctl(&[
-        "simulate",
-        "--controller",
-        "ut-dua",
-        "--load-mass",
-        "4",
-        "--load-offset",
-        "0.3",
-        "--friction",
-        "0.2,0.4",
-        "--duration",
-        "8",
-        "--seed",
-        "5",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let t = Scratch::new();
+    let dir = t.join("run");
+    let stdout = ok(&t.run(
+        "simulate --controller ut-dua --load-mass 4 --load-offset 0.3 \
+         --friction 0.2,0.4 --duration 8 --seed 5 --out run",
+    ));
     assert!(stdout.contains("UT-DUA: cost C = "), "{stdout}");
-    for f in [
-        "timeseries.csv",
-        "run.json",
-        "trajectory.svg",
-        "trajectory.png",
-        "errors.svg",
-        "errors.png",
-    ] {
-        assert!(dir.join(f).exists(), "{f} missing");
-    }
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    all_exist(
+        &dir,
+        &[
+            "timeseries.csv",
+            "run.json",
+            "trajectory.svg",
+            "trajectory.png",
+            "errors.svg",
+            "errors.png",
+        ],
+    );
+    let json = json(&dir.join("run.json"));
     let rb = &json["robot"];
     let g = |k: &str| rb[k].as_f64().unwrap();
     let robot = Robot {
@@ -315,42 +195,18 @@ fn timeseries_replays() {
 
 #[test]
 fn nonadaptive_rows_leave_adaptive_columns_empty() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("run");
-    let out = dualctl(&[
-        "simulate",
-        "--controller",
-        "ntna",
-        "--duration",
-        "1",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(out.status.success());
-    let (header, rows) = read_csv(&dir.join("timeseries.csv"));
+    let t = Scratch::new();
+    ok(&t.run("simulate --controller ntna --duration 1 --out run"));
+    let (header, rows) = read_csv(&t.join("run/timeseries.csv"));
     let i = header.iter().position(|h| h == "trace_p").unwrap();
     assert!(rows.iter().all(|r| r[i].is_nan()));
 }
 
 #[test]
 fn compare_draws_fig5_and_prints_eight_costs() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("cmp");
-    let out = dualctl(&[
-        "compare",
-        "--seed",
-        "2",
-        "--duration",
-        "6",
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let t = Scratch::new();
+    let dir = t.join("cmp");
+    let stdout = ok(&t.run("compare --seed 2 --duration 6 --out cmp"));
     for name in [
         "EKF-HCE", "EKF-CAU", "EKF-DUA", "UT-HCE", "UT-CAU", "UT-DUA", "NTNA", "PTNA",
     ] {
@@ -372,29 +228,14 @@ fn compare_draws_fig5_and_prints_eight_costs() {
 /// first period; its cost is +∞, not the 0 summed so far.
 #[test]
 fn a_diverged_run_costs_infinity() {
-    let tmp = tempfile::tempdir().unwrap();
-    let sc = tmp.path().join("v0.toml");
-    std::fs::write(&sc, "[trajectory]\nv0 = 1.0\n").unwrap();
-    let out = tmp.path().join("run");
-    let o = dualctl(&[
-        "simulate",
-        "--controller",
-        "ekf-hce",
-        "--seed",
-        "32",
-        "--scenario",
-        sc.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let stdout = String::from_utf8_lossy(&o.stdout);
+    let t = Scratch::new();
+    t.write("v0.toml", "[trajectory]\nv0 = 1.0\n");
+    let stdout = ok(&t.run("simulate --controller ekf-hce --seed 32 --scenario v0.toml --out run"));
     assert!(
         stdout.contains("cost C = inf (diverged at t = 0.05 s)"),
         "{stdout}"
     );
-    let j: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let j = json(&t.join("run/run.json"));
     assert!(j["cost"].is_null());
     assert_eq!(j["diverged"], true);
     assert_eq!(j["diverged_at"], 0.05);

@@ -1,24 +1,8 @@
 //! End-to-end tests of `dualctl experiment` (Section IV-B in simulation).
 
 use crate::cli::assert_usage_error;
+use crate::support::{json as summary, ok, stderr, Scratch};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn dualctl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dualctl"))
-        .args(args)
-        .output()
-        .expect("run dualctl")
-}
-
-fn assert_ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
 
 fn csv_rows(path: &Path) -> (Vec<String>, usize) {
     let mut r = csv::Reader::from_path(path).unwrap();
@@ -29,10 +13,6 @@ fn csv_rows(path: &Path) -> (Vec<String>, usize) {
         n += 1;
     }
     (header, n)
-}
-
-fn summary(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
 fn check_figure(stem: &Path) {
@@ -47,20 +27,10 @@ fn check_figure(stem: &Path) {
 
 #[test]
 fn experiment_commands_write_their_files() {
-    let tmp = tempfile::tempdir().unwrap();
+    let t = Scratch::new();
 
-    let line = tmp.path().join("line");
-    let out = dualctl(&[
-        "experiment",
-        "line-reset",
-        "--duration",
-        "3",
-        "--reset-time",
-        "1",
-        "--out",
-        line.to_str().unwrap(),
-    ]);
-    let stdout = assert_ok(&out);
+    let line = t.join("line");
+    let stdout = ok(&t.run("experiment line-reset --duration 3 --reset-time 1 --out line"));
     assert!(
         stdout.contains("Line test with estimator reset"),
         "{stdout}"
@@ -88,18 +58,8 @@ fn experiment_commands_write_their_files() {
         27
     );
 
-    let track = tmp.path().join("track");
-    let out = dualctl(&[
-        "experiment",
-        "tracking",
-        "--duration",
-        "2",
-        "--no-encoder",
-        "--no-lag",
-        "--out",
-        track.to_str().unwrap(),
-    ]);
-    let stdout = assert_ok(&out);
+    let track = t.join("track");
+    let stdout = ok(&t.run("experiment tracking --duration 2 --no-encoder --no-lag --out track"));
     assert!(stdout.contains("NTNA"), "{stdout}");
     for name in ["ut-dua", "ekf-dua", "ntna"] {
         let (_, rows) = csv_rows(&track.join(format!("timeseries-{name}.csv")));
@@ -112,20 +72,8 @@ fn experiment_commands_write_their_files() {
     assert_eq!(j["plant"]["effects"]["torque_lag"], false);
     assert_eq!(j["plant"]["effects"]["coulomb_friction"], true);
 
-    let both = tmp.path().join("all");
-    let out = dualctl(&[
-        "experiment",
-        "all",
-        "--duration",
-        "2",
-        "--reset-time",
-        "1",
-        "--seeds",
-        "2",
-        "--out",
-        both.to_str().unwrap(),
-    ]);
-    let stdout = assert_ok(&out);
+    let both = t.join("all");
+    let stdout = ok(&t.run("experiment all --duration 2 --reset-time 1 --seeds 2 --out all"));
     assert!(stdout.contains("Medians over seeds 0..=1"), "{stdout}");
     let j = summary(&both.join("summary.json"));
     assert!(j["tracking"].is_object() && j["line_reset"].is_object());
@@ -177,62 +125,42 @@ fn report_tables_match_the_summaries(dir: &Path) {
 
 #[test]
 fn bad_experiment_input_is_exit_2_and_writes_nothing() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("run");
-    let o = out.to_str().unwrap();
-    let cases: [(&[&str], &str); 12] = [
-        (&["experiment", "bogus"], "bogus"),
-        (
-            &["experiment", "tracking", "--duration", "0"],
-            "--duration 0",
-        ),
-        (&["experiment", "tracking", "--duration=-3"], "-3"),
-        (
-            &["experiment", "line-reset", "--reset-time", "30"],
-            "--reset-time 30",
-        ),
-        (
-            &["experiment", "all", "--duration", "4", "--reset-time", "4"],
-            "--reset-time 4",
-        ),
-        (&["experiment", "tracking", "--encoder-mode", "x3"], "x3"),
-        (
-            &["experiment", "tracking", "--torque-limit", "0"],
-            "--torque-limit 0",
-        ),
-        (
-            &["experiment", "tracking", "--applied-torque", "foo"],
-            "foo",
-        ),
-        (&["experiment", "tracking", "--lag-ms", "nan"], "NaN"),
-        (&["experiment", "tracking", "--coulomb", "0.1"], "0.1"),
-        (&["experiment", "line-reset", "--seeds", "0"], "--seeds 0"),
-        (&["experiment", "tracking", "--v-max", "5"], "--v-max 5"),
-    ];
-    for (args, needle) in cases {
-        let mut a = args.to_vec();
-        a.extend(["--out", o]);
-        assert_usage_error(&dualctl(&a), needle);
-        assert!(!out.exists(), "{args:?} created the output directory");
+    let t = Scratch::new();
+    for (args, needle) in [
+        ("bogus", "bogus"),
+        ("tracking --duration 0", "--duration 0"),
+        ("tracking --duration=-3", "-3"),
+        ("line-reset --reset-time 30", "--reset-time 30"),
+        ("all --duration 4 --reset-time 4", "--reset-time 4"),
+        ("tracking --encoder-mode x3", "x3"),
+        ("tracking --torque-limit 0", "--torque-limit 0"),
+        ("tracking --applied-torque foo", "foo"),
+        ("tracking --lag-ms nan", "NaN"),
+        ("tracking --coulomb 0.1", "0.1"),
+        ("line-reset --seeds 0", "--seeds 0"),
+        ("tracking --v-max 5", "--v-max 5"),
+    ] {
+        assert_usage_error(&t.run(&format!("experiment {args} --out run")), needle);
+        assert!(
+            !t.join("run").exists(),
+            "{args:?} created the output directory"
+        );
     }
 }
 
 #[test]
 fn experiment_never_overwrites_without_force() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("run");
+    let t = Scratch::new();
+    let dir = t.join("run");
     std::fs::create_dir(&dir).unwrap();
     std::fs::write(dir.join("summary.json"), b"precious").unwrap();
-    let d = dir.to_str().unwrap();
-    let args = ["experiment", "tracking", "--duration", "0.5", "--out", d];
-    assert_usage_error(&dualctl(&args), "not empty");
+    let line = "experiment tracking --duration 0.5 --out run";
+    assert_usage_error(&t.run(line), "not empty");
     assert_eq!(
         std::fs::read(dir.join("summary.json")).unwrap(),
         b"precious"
     );
-    let mut forced = args.to_vec();
-    forced.push("--force");
-    assert_ok(&dualctl(&forced));
+    ok(&t.run(&format!("{line} --force")));
     assert_ne!(
         std::fs::read(dir.join("summary.json")).unwrap(),
         b"precious"
@@ -241,63 +169,25 @@ fn experiment_never_overwrites_without_force() {
 
 #[test]
 fn experiment_takes_faults_from_flags_and_scenarios() {
-    let tmp = tempfile::tempdir().unwrap();
-    let sc = tmp.path().join("s.toml");
-    std::fs::write(&sc, "faults = [\"friction@1,right=0.4\"]\n").unwrap();
-    let dir = tmp.path().join("t");
-    let out = dualctl(&[
-        "experiment",
-        "tracking",
-        "--duration",
-        "3",
-        "--fault",
-        "spike@1.5,magnitude=20",
-        "--scenario",
-        sc.to_str().unwrap(),
-        "--out",
-        dir.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let svg = std::fs::read_to_string(dir.join("fig9ab.svg")).unwrap();
+    let t = Scratch::new();
+    t.write("s.toml", "faults = [\"friction@1,right=0.4\"]\n");
+    ok(&t.run(
+        "experiment tracking --duration 3 --fault spike@1.5,magnitude=20 \
+         --scenario s.toml --out t",
+    ));
+    let svg = std::fs::read_to_string(t.join("t/fig9ab.svg")).unwrap();
     assert!(svg.contains("fault: spike") && svg.contains("fault: friction"));
-    let bad = dualctl(&[
-        "experiment",
-        "tracking",
-        "--fault",
-        "reset@1",
-        "--out",
-        tmp.path().join("x").to_str().unwrap(),
-    ]);
+    let bad = t.run("experiment tracking --fault reset@1 --out x");
     assert_eq!(bad.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("reset@1"));
-    assert!(!tmp.path().join("x").exists());
+    assert!(stderr(&bad).contains("reset@1"));
+    assert!(!t.join("x").exists());
 }
 
 #[test]
 fn experiments_take_the_network_size() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("n3");
-    let o = out.to_str().unwrap();
-    let args = [
-        "experiment",
-        "line-reset",
-        "--neurons",
-        "3",
-        "--duration",
-        "1",
-        "--reset-time",
-        "0.5",
-        "--out",
-        o,
-    ];
-    let r = dualctl(&args);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let j: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let t = Scratch::new();
+    ok(&t.run("experiment line-reset --neurons 3 --duration 1 --reset-time 0.5 --out n3"));
+    let j = summary(&t.join("n3/summary.json"));
     assert_eq!(j["controller_settings"]["neurons"], 3);
     // N = 5 L + 2 parameters, and the UKF's kappa = 3 - N.
     assert_eq!(
@@ -305,7 +195,7 @@ fn experiments_take_the_network_size() {
         17
     );
     assert_eq!(j["controller_settings"]["ukf"]["kappa"], -14.0);
-    let bad = dualctl(&["experiment", "tracking", "--neurons", "7", "--out", o]);
+    let bad = t.run("experiment tracking --neurons 7 --out n3");
     assert_eq!(bad.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("--neurons 7"));
+    assert!(stderr(&bad).contains("--neurons 7"));
 }

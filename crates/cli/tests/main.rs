@@ -17,3 +17,4 @@ mod scenario;
 mod scenario_faults;
 mod shard;
 mod study;
+mod support;
