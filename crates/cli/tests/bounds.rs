@@ -1,74 +1,38 @@
 //! Issue 13, items 5-9: bounds on the size of a run and on every value,
 //! checked before anything is written.
 
-use std::path::Path;
-use std::process::{Command, Output};
+use crate::support::{ok, stderr, Scratch};
 
-fn dualctl(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dualctl"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("run dualctl")
-}
-
-/// Exit 2, one line naming `needle`, and nothing in `dir` but what the
-/// test put there.
-fn refused(dir: &Path, args: &[&str], needle: &str) {
-    let before: Vec<_> = std::fs::read_dir(dir).unwrap().collect();
-    let out = dualctl(dir, args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
-    assert!(err.contains(needle), "'{needle}' not in: {err}");
-    let after: Vec<_> = std::fs::read_dir(dir).unwrap().collect();
-    assert_eq!(
-        before.len(),
-        after.len(),
-        "{args:?} wrote into {}",
-        dir.display()
-    );
+/// `dualctl LINE` in `t`: exit 2, one line naming `needle`, and nothing in
+/// the folder but what the test put there.
+fn refused(t: &Scratch, line: &str, needle: &str) {
+    let before = std::fs::read_dir(t.path()).unwrap().count();
+    crate::support::refused(&t.run(line), &[needle]);
+    let after = std::fs::read_dir(t.path()).unwrap().count();
+    assert_eq!(before, after, "{line} wrote into {}", t.path().display());
 }
 
 #[test]
 fn too_many_steps_are_refused_before_any_file() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path();
+    let t = Scratch::new();
     // Used to abort with a 14 TB allocation, leaving an empty folder.
     refused(
-        d,
-        &[
-            "simulate",
-            "--controller",
-            "ekf-dua",
-            "--period",
-            "1e-9",
-            "--out",
-            "o",
-        ],
+        &t,
+        "simulate --controller ekf-dua --period 1e-9 --out o",
         "--period 1e-9",
     );
     // 4e7 steps: beyond the 1e7 a run may have (1e-5 s, 4e6 steps, runs,
     // streamed: see the data tests).
     refused(
-        d,
-        &[
-            "simulate",
-            "--controller",
-            "ekf-dua",
-            "--period",
-            "1e-6",
-            "--out",
-            "o",
-        ],
+        &t,
+        "simulate --controller ekf-dua --period 1e-6 --out o",
         "at most 10000000 control periods",
     );
 }
 
 #[test]
 fn scenario_check_refuses_what_a_run_refuses() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path();
+    let t = Scratch::new();
     for (name, text, needle) in [
         (
             "eight.toml",
@@ -86,19 +50,11 @@ fn scenario_check_refuses_what_a_run_refuses() {
             "trajectory.waypoints",
         ),
     ] {
-        std::fs::write(d.join(name), text).unwrap();
-        refused(d, &["scenario", "check", name], needle);
+        t.write(name, text);
+        refused(&t, &format!("scenario check {name}"), needle);
         refused(
-            d,
-            &[
-                "simulate",
-                "--controller",
-                "ut-dua",
-                "--scenario",
-                name,
-                "--out",
-                "o",
-            ],
+            &t,
+            &format!("simulate --controller ut-dua --scenario {name} --out o"),
             needle,
         );
     }
@@ -106,39 +62,31 @@ fn scenario_check_refuses_what_a_run_refuses() {
 
 #[test]
 fn threads_beyond_the_machine_are_refused() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path();
+    let t = Scratch::new();
     refused(
-        d,
-        &[
-            "montecarlo",
-            "--trials",
-            "4",
-            "--threads",
-            "1000000000",
-            "--out",
-            "o",
-        ],
+        &t,
+        "montecarlo --trials 4 --threads 1000000000 --out o",
         "--threads 1000000000",
     );
     refused(
-        d,
-        &["reproduce", "--trials", "2", "--threads", "0", "--out", "o"],
+        &t,
+        "reproduce --trials 2 --threads 0 --out o",
         "--threads 0",
     );
 }
 
 #[test]
 fn absurd_values_are_refused() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path();
+    let t = Scratch::new();
     for (args, needle) in [
-        (&["--friction", "1e308,0.25"][..], "1e308"),
-        (&["--noise-std", "1e300"][..], "--noise-std 1e300"),
+        ("--friction 1e308,0.25", "1e308"),
+        ("--noise-std 1e300", "--noise-std 1e300"),
     ] {
-        let mut all = vec!["simulate", "--controller", "ut-dua", "--out", "o"];
-        all.extend_from_slice(args);
-        refused(d, &all, needle);
+        refused(
+            &t,
+            &format!("simulate --controller ut-dua --out o {args}"),
+            needle,
+        );
     }
     for (name, text, needle) in [
         (
@@ -152,8 +100,8 @@ fn absurd_values_are_refused() {
             "controller.p0 = 1e300",
         ),
     ] {
-        std::fs::write(d.join(name), text).unwrap();
-        refused(d, &["scenario", "check", name], needle);
+        t.write(name, text);
+        refused(&t, &format!("scenario check {name}"), needle);
     }
 }
 
@@ -165,8 +113,7 @@ fn absurd_values_are_refused() {
 fn seeds_beyond_the_one_range_are_refused_everywhere() {
     const ALLOWED: &str =
         "must be an integer in [0, 9223372036854775807] (2^63 - 1, the largest TOML integer)";
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path();
+    let t = Scratch::new();
     for seed in [
         "9223372036854775808",
         "18446744073709551615",
@@ -175,27 +122,26 @@ fn seeds_beyond_the_one_range_are_refused_everywhere() {
         "1.5",
     ] {
         for cmd in [
-            &["simulate", "--controller", "ut-dua"][..],
-            &["compare"],
-            &["montecarlo", "--trials", "2"],
-            &["sweep", "q3"],
-            &["experiment", "tracking"],
+            "simulate --controller ut-dua",
+            "compare",
+            "montecarlo --trials 2",
+            "sweep q3",
+            "experiment tracking",
         ] {
-            let mut args = cmd.to_vec();
-            args.extend(["--seed", seed, "--out", "x"]);
-            let before = std::fs::read_dir(d).unwrap().count();
-            let out = dualctl(d, &args);
-            let err = String::from_utf8_lossy(&out.stderr);
-            assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+            let line = format!("{cmd} --seed {seed} --out x");
+            let before = std::fs::read_dir(t.path()).unwrap().count();
+            let out = t.run(&line);
+            let err = stderr(&out);
+            assert_eq!(out.status.code(), Some(2), "{line}: {err}");
             assert_eq!(
                 err.trim_end(),
                 format!("dualctl: error: invalid --seed {seed}: {ALLOWED}"),
-                "{args:?}"
+                "{line}"
             );
             assert_eq!(
-                std::fs::read_dir(d).unwrap().count(),
+                std::fs::read_dir(t.path()).unwrap().count(),
                 before,
-                "{args:?} wrote"
+                "{line} wrote"
             );
         }
     }
@@ -211,28 +157,14 @@ fn seeds_beyond_the_one_range_are_refused_everywhere() {
             "invalid --substeps 18446744073709551615: must be in [1, 100000]",
         ),
     ] {
-        refused(d, &["montecarlo", flag, value, "--out", "x"], needle);
+        refused(&t, &format!("montecarlo {flag} {value} --out x"), needle);
     }
-    std::fs::write(
-        d.join("s.toml"),
-        "[simulation]\nseed = 9223372036854775808\n",
-    )
-    .unwrap();
+    t.write("s.toml", "[simulation]\nseed = 9223372036854775808\n");
     refused(
-        d,
-        &["scenario", "check", "s.toml"],
+        &t,
+        "scenario check s.toml",
         &format!("s.toml:2:1: simulation.seed = 9223372036854775808: {ALLOWED}"),
     );
-    std::fs::write(
-        d.join("s.toml"),
-        "[simulation]\nseed = 9223372036854775807\n",
-    )
-    .unwrap();
-    let out = dualctl(d, &["scenario", "check", "s.toml"]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    t.write("s.toml", "[simulation]\nseed = 9223372036854775807\n");
+    ok(&t.run("scenario check s.toml"));
 }

@@ -3,35 +3,12 @@
 //! interrupted runs, one spelling per option, no silently ignored option,
 //! per-command help.
 
-use std::path::Path;
-use std::process::{Command, Output, Stdio};
-
-fn dualctl_in(cwd: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dualctl"))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run dualctl")
-}
-
-fn dualctl(args: &[&str]) -> Output {
-    dualctl_in(Path::new("."), args)
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).to_string()
-}
+use crate::support::{bin, dualctl, ok, refused, stderr, stdout, words, Scratch};
+use std::process::{Output, Stdio};
 
 /// Our own validation error: one line naming the value, exit 2.
 fn assert_one_line(o: &Output, needle: &str) {
-    let err = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
-    assert!(err.contains(needle), "'{needle}' not in: {err}");
+    refused(o, &[needle]);
 }
 
 /// A clap usage error: exit 2, what is wrong first, then the fix.
@@ -93,29 +70,14 @@ fn clap_errors_keep_their_fix() {
 
 #[test]
 fn negative_numbers_are_values_with_one_range() {
-    let tmp = tempfile::tempdir().unwrap();
-    let o = tmp.path().join("run");
-    let o = o.to_str().unwrap();
+    let t = Scratch::new();
     assert_one_line(
-        &dualctl(&[
-            "simulate",
-            "--controller",
-            "ut-dua",
-            "--period",
-            "-0.05",
-            "--out",
-            o,
-        ]),
+        &t.run("simulate --controller ut-dua --period -0.05 --out run"),
         "invalid --period -0.05: must be",
     );
-    for cmd in [
-        &["simulate", "--controller", "ut-dua"][..],
-        &["experiment", "tracking"][..],
-    ] {
+    for cmd in ["simulate --controller ut-dua", "experiment tracking"] {
         for bad in ["-5", "0", "inf", "40000"] {
-            let mut args = cmd.to_vec();
-            args.extend(["--duration", bad, "--out", o]);
-            let out = dualctl(&args);
+            let out = t.run(&format!("{cmd} --duration {bad} --out run"));
             assert_one_line(
                 &out,
                 &format!("invalid --duration {bad}: must be in (0, 36000] s"),
@@ -127,7 +89,7 @@ fn negative_numbers_are_values_with_one_range() {
             );
         }
     }
-    assert!(!tmp.path().join("run").exists(), "an error wrote something");
+    assert!(!t.join("run").exists(), "an error wrote something");
 }
 
 /// Issue 25, item 18: values starting with `-` that are not plain numbers
@@ -136,67 +98,45 @@ fn negative_numbers_are_values_with_one_range() {
 /// unit test walking the clap definition.
 #[test]
 fn hyphen_values_reach_their_range_checks() {
-    let tmp = tempfile::tempdir().unwrap();
-    let o = tmp.path().join("run");
-    let o = o.to_str().unwrap();
+    let t = Scratch::new();
     for (args, needle) in [
+        ("montecarlo --shard -1/4", "--shard -1/4: must be"),
         (
-            &["montecarlo", "--shard", "-1/4"][..],
-            "--shard -1/4: must be",
-        ),
-        (
-            &["montecarlo", "--period", "-inf"][..],
+            "montecarlo --period -inf",
             "invalid --period -inf: must be in (0, 1] s",
         ),
         (
-            &["montecarlo", "--period", "-nan"][..],
+            "montecarlo --period -nan",
             "invalid --period NaN: must be in (0, 1] s",
         ),
         (
-            &[
-                "simulate",
-                "--controller",
-                "ut-dua",
-                "--friction",
-                "-0.05,1",
-            ][..],
+            "simulate --controller ut-dua --friction -0.05,1",
             "invalid --friction",
         ),
-        (&["sweep", "q3", "--from", "-inf"][..], "--from"),
+        ("sweep q3 --from -inf", "--from"),
     ] {
-        let mut a = args.to_vec();
-        a.extend(["--out", o]);
-        let out = dualctl(&a);
+        let out = t.run(&format!("{args} --out run"));
         let err = stderr(&out);
-        assert_eq!(out.status.code(), Some(2), "{a:?}: {err}");
-        assert!(!err.contains("unexpected argument"), "{a:?}: {err}");
+        assert_eq!(out.status.code(), Some(2), "{args}: {err}");
+        assert!(!err.contains("unexpected argument"), "{args}: {err}");
         assert!(
             err.lines().next().unwrap_or("").contains(needle),
-            "{a:?}: '{needle}' not in {err}"
+            "{args}: '{needle}' not in {err}"
         );
     }
-    assert!(!tmp.path().join("run").exists(), "an error wrote something");
+    assert!(!t.join("run").exists(), "an error wrote something");
 }
 
 #[test]
 fn default_folders_do_not_clash() {
-    let tmp = tempfile::tempdir().unwrap();
+    let t = Scratch::new();
     for seed in ["1", "2", "3"] {
-        let o = dualctl_in(
-            tmp.path(),
-            &[
-                "simulate",
-                "--controller",
-                "ut-dua",
-                "--seed",
-                seed,
-                "--duration",
-                "1",
-            ],
-        );
+        let o = t.run(&format!(
+            "simulate --controller ut-dua --seed {seed} --duration 1"
+        ));
         assert!(o.status.success(), "seed {seed}: {}", stderr(&o));
     }
-    let dirs: Vec<_> = std::fs::read_dir(tmp.path().join("runs"))
+    let dirs: Vec<_> = std::fs::read_dir(t.join("runs"))
         .unwrap()
         .map(|e| e.unwrap().path())
         .collect();
@@ -206,17 +146,19 @@ fn default_folders_do_not_clash() {
     }
 }
 
-/// Starts `args`, waits until `file` holds more than `lines` lines (an
-/// event, not a time), and kills the process.
-fn kill_when(args: &[&str], file: &Path, lines: usize) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_dualctl"))
-        .args(args)
+/// Starts `dualctl LINE` in `t`, waits until its `file` holds more than
+/// `lines` lines (an event, not a time), and kills the process.
+fn kill_when(t: &Scratch, line: &str, file: &str, lines: usize) {
+    let mut child = bin()
+        .current_dir(t.path())
+        .args(words(line))
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
+    let file = t.join(file);
     loop {
-        let n = std::fs::read_to_string(file).map_or(0, |t| t.lines().count());
+        let n = std::fs::read_to_string(&file).map_or(0, |t| t.lines().count());
         if n > lines {
             break;
         }
@@ -231,26 +173,12 @@ fn kill_when(args: &[&str], file: &Path, lines: usize) {
 
 #[test]
 fn an_interrupted_montecarlo_suggests_resume() {
-    let tmp = tempfile::tempdir().unwrap();
-    let m = tmp.path().join("m");
-    let ms = m.to_str().unwrap();
-    let args = [
-        "montecarlo",
-        "--trials",
-        "100000",
-        "--duration",
-        "1",
-        "--out",
-        ms,
-    ];
-    kill_when(&args, &m.join("costs.partial.csv"), 1);
-    let o = dualctl(&args);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("dualctl montecarlo --resume"), "{err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    let t = Scratch::new();
+    let line = "montecarlo --trials 100000 --duration 1 --out m";
+    kill_when(&t, line, "m/costs.partial.csv", 1);
+    refused(&t.run(line), &["dualctl montecarlo --resume"]);
     // A command that cannot resume it names the one that can.
-    let o = dualctl(&["compare", "--out", ms]);
+    let o = t.run("compare --out m");
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("`dualctl montecarlo --resume`"), "{err}");
@@ -258,50 +186,25 @@ fn an_interrupted_montecarlo_suggests_resume() {
 
 #[test]
 fn experiment_shows_progress_and_resumes_per_seed() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = |s: &str| tmp.path().join(s).to_string_lossy().to_string();
-    let base = [
-        "experiment",
-        "line-reset",
-        "--seeds",
-        "40",
-        "--duration",
-        "1",
-        "--reset-time",
-        "0.5",
-        "--out",
-    ];
-    let args = |out: &str| {
-        let mut a = base.to_vec();
-        a.push(out);
-        a.iter().map(|s| s.to_string()).collect::<Vec<_>>()
+    let t = Scratch::new();
+    let line = |out: &str| {
+        format!("experiment line-reset --seeds 40 --duration 1 --reset-time 0.5 --out {out}")
     };
-    let run = |a: &[String]| dualctl(&a.iter().map(String::as_str).collect::<Vec<_>>());
     // Uninterrupted, with progress on stderr.
-    let full = d("full");
-    let o = run(&args(&full));
+    let o = t.run(&line("full"));
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("experiment line-reset: 40/40 seeds"),
         "no progress: {}",
         stderr(&o)
     );
-    assert!(!Path::new(&full).join("seeds.partial.csv").exists());
+    assert!(!t.join("full/seeds.partial.csv").exists());
     // Interrupted once a few seeds are in the journal (2 header lines, 7 rows a seed).
-    let part = d("part");
-    let owned = args(&part);
-    let borrowed: Vec<&str> = owned.iter().map(String::as_str).collect();
-    kill_when(
-        &borrowed,
-        &tmp.path().join("part/seeds.partial.csv"),
-        2 + 3 * 7,
-    );
-    let o = run(&owned);
+    kill_when(&t, &line("part"), "part/seeds.partial.csv", 2 + 3 * 7);
+    let o = t.run(&line("part"));
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--resume"), "{}", stderr(&o));
-    let mut resume = owned.clone();
-    resume.push("--resume".into());
-    let o = run(&resume);
+    let o = t.run(&format!("{} --resume", line("part")));
     assert!(o.status.success(), "{}", stderr(&o));
     // The first progress line counts the journal's seeds as done.
     let first = stderr(&o)
@@ -316,33 +219,19 @@ fn experiment_shows_progress_and_resumes_per_seed() {
         .and_then(|n| n.parse().ok())
         .unwrap_or(0);
     assert!(done >= 3, "resume ran every seed again: {first}");
-    let read = |dir: &str| std::fs::read_to_string(Path::new(dir).join("seeds.csv")).unwrap();
-    assert_eq!(read(&full), read(&part), "resumed seeds.csv differs");
+    let read = |dir: &str| std::fs::read_to_string(t.join(dir).join("seeds.csv")).unwrap();
+    assert_eq!(read("full"), read("part"), "resumed seeds.csv differs");
 }
 
 /// `experiment all` interrupted in the line test resumes without running
 /// the tracking seeds again (its journal is kept until the run is done).
 #[test]
 fn experiment_all_resumed_in_the_line_test_keeps_the_tracking_seeds() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("all");
-    let o = out.to_str().unwrap();
-    let args = [
-        "experiment",
-        "all",
-        "--seeds",
-        "30",
-        "--duration",
-        "1",
-        "--reset-time",
-        "0.5",
-        "--out",
-        o,
-    ];
-    kill_when(&args, &out.join("line-reset/seeds.partial.csv"), 2 + 7);
-    let mut resume = args.to_vec();
-    resume.push("--resume");
-    let r = dualctl(&resume);
+    let t = Scratch::new();
+    let out = t.join("all");
+    let line = "experiment all --seeds 30 --duration 1 --reset-time 0.5 --out all";
+    kill_when(&t, line, "all/line-reset/seeds.partial.csv", 2 + 7);
+    let r = t.run(&format!("{line} --resume"));
     assert!(r.status.success(), "{}", stderr(&r));
     let first = stderr(&r)
         .lines()
@@ -362,19 +251,17 @@ fn experiment_all_resumed_in_the_line_test_keeps_the_tracking_seeds() {
 
 #[test]
 fn experiment_takes_safety_like_the_other_commands() {
-    let tmp = tempfile::tempdir().unwrap();
+    let t = Scratch::new();
     for (flags, dir) in [
-        (&["--safety", "Robust"][..], "a"),
-        (&["--safety", "ROBUST"][..], "b"),
-        (&["--robust"][..], "c"),
+        ("--safety Robust", "a"),
+        ("--safety ROBUST", "b"),
+        ("--robust", "c"),
     ] {
-        let out = tmp.path().join(dir);
-        let mut args = vec!["experiment", "tracking", "--duration", "0.2"];
-        args.extend(flags);
-        args.extend(["--out", out.to_str().unwrap()]);
-        let o = dualctl(&args);
+        let o = t.run(&format!(
+            "experiment tracking --duration 0.2 {flags} --out {dir}"
+        ));
         assert!(o.status.success(), "{flags:?}: {}", stderr(&o));
-        let j = std::fs::read_to_string(out.join("summary.json")).unwrap();
+        let j = std::fs::read_to_string(t.join(dir).join("summary.json")).unwrap();
         assert!(j.contains("\"safety\": \"robust\""), "{flags:?}: {j}");
     }
     let help = stdout(&dualctl(&["experiment", "--help"]));
@@ -384,45 +271,20 @@ fn experiment_takes_safety_like_the_other_commands() {
         "two spellings in the help: {help}"
     );
     // Other named values are case-insensitive too.
-    let out = tmp.path().join("sim");
-    let o = dualctl(&[
-        "simulate",
-        "--controller",
-        "UT-DUA",
-        "--trajectory",
-        "Line",
-        "--noise-mode",
-        "Output",
-        "--duration",
-        "0.5",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    ok(&t.run(
+        "simulate --controller UT-DUA --trajectory Line --noise-mode Output \
+         --duration 0.5 --out sim",
+    ));
 }
 
 #[test]
 fn line_test_columns_say_what_they_are_measured_from() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("e");
-    let o = dualctl(&[
-        "experiment",
-        "line-reset",
-        "--seeds",
-        "2",
-        "--duration",
-        "1",
-        "--reset-time",
-        "0.5",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let csv = std::fs::read_to_string(out.join("seeds.csv")).unwrap();
+    let t = Scratch::new();
+    let text = ok(&t.run("experiment line-reset --seeds 2 --duration 1 --reset-time 0.5 --out e"));
+    let csv = std::fs::read_to_string(t.join("e/seeds.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     assert!(header.contains(",peak_error_time_s,"), "{header}");
     assert!(header.contains(",recovery_after_reset_s,"), "{header}");
-    let text = stdout(&o);
     assert!(
         text.contains("[s, abs]") && text.contains("[s, after reset]"),
         "{text}"
@@ -431,68 +293,29 @@ fn line_test_columns_say_what_they_are_measured_from() {
 
 #[test]
 fn options_are_never_silently_ignored() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("o");
-    let o = out.to_str().unwrap();
-    assert_one_line(
-        &dualctl(&["sweep", "neurons", "--neurons", "8", "--out", o]),
-        "--neurons 8",
-    );
+    let t = Scratch::new();
+    assert_one_line(&t.run("sweep neurons --neurons 8 --out o"), "--neurons 8");
     for (section, text) in [
         ("robot", "[robot]\nload_mass = 2.0\n"),
         ("controller", "[controller]\nneurons = 8\n"),
     ] {
-        let sc = tmp.path().join(format!("{section}.toml"));
-        std::fs::write(&sc, text).unwrap();
-        let r = dualctl(&[
-            "experiment",
-            "tracking",
-            "--scenario",
-            sc.to_str().unwrap(),
-            "--out",
-            o,
-        ]);
+        let sc = format!("{section}.toml");
+        t.write(&sc, text);
+        let r = t.run(&format!("experiment tracking --scenario {sc} --out o"));
         assert_one_line(&r, &format!("[{section}]"));
-        assert!(stderr(&r).contains(sc.to_str().unwrap()), "{}", stderr(&r));
+        assert!(stderr(&r).contains(&sc), "{}", stderr(&r));
     }
     // An [experiment] section (and the default file's untouched sections) is fine.
-    let sc = tmp.path().join("experiment.toml");
-    std::fs::write(&sc, "[experiment]\nduration = 0.2\n").unwrap();
-    let r = dualctl(&[
-        "experiment",
-        "tracking",
-        "--scenario",
-        sc.to_str().unwrap(),
-        "--out",
-        o,
-    ]);
-    assert!(r.status.success(), "{}", stderr(&r));
+    t.write("experiment.toml", "[experiment]\nduration = 0.2\n");
+    ok(&t.run("experiment tracking --scenario experiment.toml --out o"));
     // A fault after the end of the run.
-    let o2 = tmp.path().join("o2");
-    assert_one_line(
-        &dualctl(&[
-            "experiment",
-            "tracking",
-            "--fault",
+    for cmd in ["experiment tracking", "simulate --controller ut-dua"] {
+        assert_one_line(
+            &t.run(&format!("{cmd} --fault spike@1000 --out o2")),
             "spike@1000",
-            "--out",
-            o2.to_str().unwrap(),
-        ]),
-        "spike@1000",
-    );
-    assert_one_line(
-        &dualctl(&[
-            "simulate",
-            "--controller",
-            "ut-dua",
-            "--fault",
-            "spike@1000",
-            "--out",
-            o2.to_str().unwrap(),
-        ]),
-        "spike@1000",
-    );
-    assert!(!o2.exists());
+        );
+    }
+    assert!(!t.join("o2").exists());
 }
 
 #[test]
@@ -513,16 +336,12 @@ fn help_and_summaries_read_right() {
     let h = stdout(&dualctl(&["reproduce", "--help"]));
     let trials = h.lines().find(|l| l.contains("--trials")).unwrap();
     assert_eq!(trials.matches("[default:").count(), 1, "{trials}");
-    let tmp = tempfile::tempdir().unwrap();
-    let sc = tmp.path().join("s.toml");
-    std::fs::write(
-        &sc,
+    let t = Scratch::new();
+    t.write(
+        "s.toml",
         "faults = [\"spike@1\"]\n[trajectory]\nkind = \"figure-eight\"\n",
-    )
-    .unwrap();
-    let o = dualctl(&["scenario", "check", sc.to_str().unwrap()]);
-    let text = stdout(&o);
-    assert!(o.status.success(), "{}", stderr(&o));
+    );
+    let text = ok(&t.run("scenario check s.toml"));
     assert!(text.contains("figure-eight trajectory"), "{text}");
     assert!(text.contains("1 fault)"), "{text}");
 }

@@ -5,68 +5,28 @@
 //! and `--resume` and `merge` accept every file dualctl writes, diverged
 //! trials included.
 
+use crate::support::{json, ok, refused, same_bytes, Scratch};
 use std::fs;
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn dualctl(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dualctl"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("run dualctl")
-}
-
-fn ok(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "exit {:?}: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-/// Exit 2, one line naming every one of `needles`.
-fn refused(o: &Output, needles: &[&str]) -> String {
-    let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-    for n in needles {
-        assert!(err.contains(n), "{n:?} not in {err}");
-    }
-    err
-}
+use std::process::Output;
 
 const FREEZE: &str = "faults = [\"freeze@1,duration=30\"]\n";
 
-/// `plain.toml` (a 3 s run) and `freeze.toml` (the same with a sensor
-/// frozen from 1 s on) in `d`.
-fn scenarios(d: &Path) {
-    fs::write(d.join("plain.toml"), "[trajectory]\nduration = 3.0\n").unwrap();
-    fs::write(
-        d.join("freeze.toml"),
-        format!("{FREEZE}[trajectory]\nduration = 3.0\n"),
-    )
-    .unwrap();
+/// A scratch folder with `plain.toml` (a 3 s run) and `freeze.toml` (the
+/// same with a sensor frozen from 1 s on).
+fn scenarios() -> Scratch {
+    let t = Scratch::new();
+    t.write("plain.toml", "[trajectory]\nduration = 3.0\n");
+    t.write(
+        "freeze.toml",
+        &format!("{FREEZE}[trajectory]\nduration = 3.0\n"),
+    );
+    t
 }
 
-fn mc(d: &Path, scenario: &str, out: &str, extra: &[&str]) -> Output {
-    let mut args = vec![
-        "montecarlo",
-        "--trials",
-        "4",
-        "--seed",
-        "3",
-        "--threads",
-        "2",
-        "--scenario",
-        scenario,
-        "--out",
-        out,
-    ];
-    args.extend_from_slice(extra);
-    dualctl(d, &args)
+fn mc(t: &Scratch, scenario: &str, out: &str, extra: &str) -> Output {
+    t.run(&format!(
+        "montecarlo --trials 4 --seed 3 --threads 2 --scenario {scenario} --out {out} {extra}"
+    ))
 }
 
 fn column(costs: &str, i: usize) -> Vec<String> {
@@ -79,11 +39,10 @@ fn column(costs: &str, i: usize) -> Vec<String> {
 
 #[test]
 fn montecarlo_applies_the_scenarios_faults_and_resume_names_them() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path();
-    scenarios(d);
-    ok(&mc(d, "plain.toml", "plain", &[]));
-    ok(&mc(d, "freeze.toml", "freeze", &[]));
+    let t = scenarios();
+    let d = t.path();
+    ok(&mc(&t, "plain.toml", "plain", ""));
+    ok(&mc(&t, "freeze.toml", "freeze", ""));
     let plain = fs::read_to_string(d.join("plain/costs.csv")).unwrap();
     let freeze = fs::read_to_string(d.join("freeze/costs.csv")).unwrap();
     // The same trials (robot columns: common random numbers), other costs.
@@ -100,18 +59,14 @@ fn montecarlo_applies_the_scenarios_faults_and_resume_names_them() {
         .count();
     assert_eq!(adaptive_differ, 24, "every adaptive run sees the freeze");
     // The settings, the statistics and the report name the faults.
-    let meta: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(d.join("freeze/montecarlo.json")).unwrap())
-            .unwrap();
+    let meta = json(&d.join("freeze/montecarlo.json"));
     assert_eq!(
         meta["scenario"]["faults"],
         serde_json::json!(["freeze@1,duration=30"])
     );
-    let stats: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(d.join("freeze/stats.json")).unwrap()).unwrap();
+    let stats = json(&d.join("freeze/stats.json"));
     assert_eq!(stats["faults"], serde_json::json!(["freeze@1,duration=30"]));
-    let plain_stats: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(d.join("plain/stats.json")).unwrap()).unwrap();
+    let plain_stats = json(&d.join("plain/stats.json"));
     assert!(plain_stats.get("faults").is_none());
     let report = fs::read_to_string(d.join("freeze/report.md")).unwrap();
     assert!(
@@ -123,26 +78,23 @@ fn montecarlo_applies_the_scenarios_faults_and_resume_names_them() {
         .contains("Faults injected"));
     // A resume with other faults is refused naming `faults`; nothing changes.
     let before = fs::read(d.join("freeze/costs.csv")).unwrap();
-    refused(&mc(d, "plain.toml", "freeze", &["--resume"]), &["faults"]);
+    refused(&mc(&t, "plain.toml", "freeze", "--resume"), &["faults"]);
     assert_eq!(fs::read(d.join("freeze/costs.csv")).unwrap(), before);
     // The same faults resume (a finished run is re-analysed).
-    ok(&mc(d, "freeze.toml", "freeze", &["--resume"]));
+    ok(&mc(&t, "freeze.toml", "freeze", "--resume"));
     assert_eq!(fs::read(d.join("freeze/costs.csv")).unwrap(), before);
     // Shards apply them too: merged, byte-identical to the whole run.
     for i in 0..2 {
         ok(&mc(
-            d,
+            &t,
             "freeze.toml",
             &format!("s{i}"),
-            &["--shard", &format!("{i}/2")],
+            &format!("--shard {i}/2"),
         ));
     }
-    ok(&dualctl(d, &["merge", "s0", "s1", "--out", "merged"]));
+    ok(&t.run("merge s0 s1 --out merged"));
     assert_eq!(fs::read(d.join("merged/costs.csv")).unwrap(), before);
-    assert_eq!(
-        fs::read(d.join("merged/report.md")).unwrap(),
-        fs::read(d.join("freeze/report.md")).unwrap()
-    );
+    same_bytes(&d.join("merged"), &d.join("freeze"), &["report.md"]);
 }
 
 /// A payload removal the scenario's robot can take but a trial's lighter
@@ -150,48 +102,25 @@ fn montecarlo_applies_the_scenarios_faults_and_resume_names_them() {
 /// the trial.
 #[test]
 fn montecarlo_checks_the_faults_against_every_trials_robot() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path();
+    let t = Scratch::new();
     // Table I's platform is 21 kg: 21 + 10 - 25 > 0 for the scenario's
     // robot, < 0 for a trial drawing less than 4 kg.
-    fs::write(
-        d.join("drop.toml"),
+    t.write(
+        "drop.toml",
         "faults = [\"payload@1,mass=-25\"]\n[robot]\nload_mass = 10.0\n[trajectory]\nduration = 3.0\n",
-    )
-    .unwrap();
-    ok(&dualctl(d, &["scenario", "check", "drop.toml"]));
-    let o = dualctl(
-        d,
-        &[
-            "montecarlo",
-            "--trials",
-            "8",
-            "--seed",
-            "11",
-            "--scenario",
-            "drop.toml",
-            "--out",
-            "out",
-        ],
     );
+    ok(&t.run("scenario check drop.toml"));
+    let o = t.run("montecarlo --trials 8 --seed 11 --scenario drop.toml --out out");
     refused(&o, &["faults", "trial", "robot"]);
-    assert!(!d.join("out").exists());
+    assert!(!t.join("out").exists());
 }
 
 #[test]
 fn compare_applies_the_scenarios_faults() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path();
-    scenarios(d);
+    let t = scenarios();
     let run = |sc: &str, out: &str| {
-        let stdout = ok(&dualctl(
-            d,
-            &["compare", "--scenario", sc, "--seed", "3", "--out", out],
-        ));
-        let j: serde_json::Value =
-            serde_json::from_str(&fs::read_to_string(d.join(out).join("run.json")).unwrap())
-                .unwrap();
-        (stdout, j)
+        let stdout = ok(&t.run(&format!("compare --scenario {sc} --seed 3 --out {out}")));
+        (stdout, json(&t.join(out).join("run.json")))
     };
     let (sp, jp) = run("plain.toml", "plain");
     let (sf, jf) = run("freeze.toml", "freeze");
@@ -224,15 +153,13 @@ fn compare_applies_the_scenarios_faults() {
 
 #[test]
 fn study_applies_faults_as_a_factor_and_from_the_base() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path();
-    scenarios(d);
-    fs::write(
-        d.join("f.toml"),
+    let t = scenarios();
+    let d = t.path();
+    t.write(
+        "f.toml",
         "base = \"plain.toml\"\ntrials = 2\nseed = 3\n[[factor]]\nkey = \"faults\"\nlevels = [[], [\"freeze@1,duration=30\"]]\n",
-    )
-    .unwrap();
-    ok(&dualctl(d, &["study", "f.toml", "--out", "by-factor"]));
+    );
+    ok(&t.run("study f.toml --out by-factor"));
     let csv = fs::read_to_string(d.join("by-factor/study.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert!(lines[0].starts_with("point,faults,controller,"), "{csv}");
@@ -242,22 +169,8 @@ fn study_applies_faults_as_a_factor_and_from_the_base() {
         "{csv}"
     );
     // Point 1's trials are those of a montecarlo with the faults.
-    let mc2 = dualctl(
-        d,
-        &[
-            "montecarlo",
-            "--trials",
-            "2",
-            "--seed",
-            "3",
-            "--scenario",
-            "freeze.toml",
-            "--out",
-            "mc",
-        ],
-    );
-    ok(&mc2);
-    let strip = |p: &Path| fs::read_to_string(p).unwrap();
+    ok(&t.run("montecarlo --trials 2 --seed 3 --scenario freeze.toml --out mc"));
+    let strip = |p: &std::path::Path| fs::read_to_string(p).unwrap();
     assert_eq!(
         strip(&d.join("by-factor/points/001/costs.csv")),
         strip(&d.join("mc/costs.csv"))
@@ -267,12 +180,11 @@ fn study_applies_faults_as_a_factor_and_from_the_base() {
         strip(&d.join("mc/costs.csv"))
     );
     // Faults in the base apply at every point, and the report says so.
-    fs::write(
-        d.join("b.toml"),
+    t.write(
+        "b.toml",
         "base = \"freeze.toml\"\ntrials = 2\nseed = 3\n[[factor]]\nkey = \"trajectory.v0\"\nlevels = [0.0]\n",
-    )
-    .unwrap();
-    ok(&dualctl(d, &["study", "b.toml", "--out", "by-base"]));
+    );
+    ok(&t.run("study b.toml --out by-base"));
     assert_eq!(
         strip(&d.join("by-base/points/000/costs.csv")),
         strip(&d.join("mc/costs.csv"))
@@ -283,27 +195,13 @@ fn study_applies_faults_as_a_factor_and_from_the_base() {
 
 #[test]
 fn sweep_applies_the_base_scenarios_faults() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path();
-    scenarios(d);
+    let t = scenarios();
     for (sc, out) in [("plain.toml", "plain"), ("freeze.toml", "freeze")] {
-        ok(&dualctl(
-            d,
-            &[
-                "sweep",
-                "gains",
-                "--values",
-                "1",
-                "--trials",
-                "2",
-                "--scenario",
-                sc,
-                "--out",
-                out,
-            ],
-        ));
+        ok(&t.run(&format!(
+            "sweep gains --values 1 --trials 2 --scenario {sc} --out {out}"
+        )));
     }
-    let read = |p: &str| fs::read_to_string(d.join(p)).unwrap();
+    let read = |p: &str| fs::read_to_string(t.join(p)).unwrap();
     let (p, f) = (
         read("plain/points/000/costs.csv"),
         read("freeze/points/000/costs.csv"),
@@ -317,31 +215,17 @@ fn sweep_applies_the_base_scenarios_faults() {
 
 #[test]
 fn faultbench_refuses_a_scenario_with_faults_by_name() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path();
-    scenarios(d);
-    let o = dualctl(
-        d,
-        &[
-            "faultbench",
-            "--scenario",
-            "freeze.toml",
-            "--seeds",
-            "1",
-            "--out",
-            "fb",
-        ],
-    );
+    let t = scenarios();
+    let o = t.run("faultbench --scenario freeze.toml --seeds 1 --out fb");
     refused(&o, &["faults", "freeze@1,duration=30", "faultbench"]);
-    assert!(!d.join("fb").exists());
+    assert!(!t.join("fb").exists());
 }
 
 /// Item 7: the degenerate trajectories of the probe are refused by name
 /// (they used to run to `cost C = NaN` and `inf`, not diverged).
 #[test]
 fn degenerate_trajectories_are_refused() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path();
+    let t = Scratch::new();
     for (text, key) in [
         (
             "[trajectory]\nspeed_period = 5e-324\n",
@@ -360,24 +244,13 @@ fn degenerate_trajectories_are_refused() {
             "trajectory.size",
         ),
     ] {
-        fs::write(d.join("t.toml"), text).unwrap();
-        refused(&dualctl(d, &["scenario", "check", "t.toml"]), &[key]);
+        t.write("t.toml", text);
+        refused(&t.run("scenario check t.toml"), &[key]);
         refused(
-            &dualctl(
-                d,
-                &[
-                    "simulate",
-                    "--controller",
-                    "ut-dua",
-                    "--scenario",
-                    "t.toml",
-                    "--out",
-                    "o",
-                ],
-            ),
+            &t.run("simulate --controller ut-dua --scenario t.toml --out o"),
             &[key],
         );
-        assert!(!d.join("o").exists());
+        assert!(!t.join("o").exists());
     }
 }
 
@@ -385,51 +258,33 @@ fn degenerate_trajectories_are_refused() {
 /// (re-analysed, unchanged) and its shards by `merge`, byte for byte.
 #[test]
 fn resume_and_merge_accept_runs_with_diverged_trials() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path();
+    let t = Scratch::new();
+    let d = t.path();
     // A low divergence threshold: trial 4 of seed 32 diverges under EKF-CAU.
-    fs::write(
-        d.join("v0.toml"),
+    t.write(
+        "v0.toml",
         "[trajectory]\nduration = 3.0\n[simulation]\ndivergence_speed = 18.0\n",
-    )
-    .unwrap();
-    let run = |out: &str, extra: &[&str]| {
-        let mut args = vec![
-            "montecarlo",
-            "--trials",
-            "6",
-            "--seed",
-            "32",
-            "--threads",
-            "2",
-            "--scenario",
-            "v0.toml",
-            "--out",
-            out,
-        ];
-        args.extend_from_slice(extra);
-        dualctl(d, &args)
+    );
+    let run = |out: &str, extra: &str| {
+        t.run(&format!(
+            "montecarlo --trials 6 --seed 32 --threads 2 --scenario v0.toml --out {out} {extra}"
+        ))
     };
-    ok(&run("whole", &[]));
+    ok(&run("whole", ""));
     let costs = fs::read(d.join("whole/costs.csv")).unwrap();
     let text = String::from_utf8_lossy(&costs).into_owned();
     let diverged = text.lines().filter(|l| l.contains(",inf,")).count();
     assert!(diverged > 0 && diverged < 48, "{text}");
-    ok(&run("whole", &["--resume"]));
+    ok(&run("whole", "--resume"));
     assert_eq!(fs::read(d.join("whole/costs.csv")).unwrap(), costs);
     for i in 0..3 {
-        ok(&run(&format!("s{i}"), &["--shard", &format!("{i}/3")]));
-        ok(&run(
-            &format!("s{i}"),
-            &["--shard", &format!("{i}/3"), "--resume"],
-        ));
+        ok(&run(&format!("s{i}"), &format!("--shard {i}/3")));
+        ok(&run(&format!("s{i}"), &format!("--shard {i}/3 --resume")));
     }
-    ok(&dualctl(d, &["merge", "s2", "s0", "s1", "--out", "merged"]));
-    for f in ["costs.csv", "stats.json", "summary.csv", "report.md"] {
-        assert_eq!(
-            fs::read(d.join("whole").join(f)).unwrap(),
-            fs::read(d.join("merged").join(f)).unwrap(),
-            "{f}"
-        );
-    }
+    ok(&t.run("merge s2 s0 s1 --out merged"));
+    same_bytes(
+        &d.join("whole"),
+        &d.join("merged"),
+        &["costs.csv", "stats.json", "summary.csv", "report.md"],
+    );
 }
