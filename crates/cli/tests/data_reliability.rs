@@ -12,13 +12,7 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_dualctl"))
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
+use crate::support::{bin, no_temp_files, same_bytes, stderr, Scratch};
 
 /// Short Monte Carlo settings (the line trajectory for 0.05 s).
 pub(crate) const MC: [&str; 7] = [
@@ -42,7 +36,8 @@ pub(crate) fn mc(dir: &Path, trials: u64, extra: &[&str]) -> Output {
         .unwrap()
 }
 
-fn rows_of(costs_csv: &Path) -> Vec<CostRow> {
+/// The rows of a `costs.csv` (also used by `io::`).
+pub(crate) fn rows_of(costs_csv: &Path) -> Vec<CostRow> {
     fs::read_to_string(costs_csv)
         .unwrap()
         .lines()
@@ -58,13 +53,20 @@ fn interrupt(dir: &Path, keep: u64) {
     let rows = rows_of(&dir.join("costs.csv"));
     let meta = fs::read_to_string(dir.join("montecarlo.json")).unwrap();
     let id = settings_hash(&meta);
+    let mut text = journal(rows.iter().filter(|r| r.trial < keep), id);
+    text.push_str("9999,EKF-HCE,0.1");
+    leave_journal(dir, &text);
+}
+
+/// A journal of `rows` under the settings hash `id`: its header, then a
+/// line a row (also used by `io::`).
+pub(crate) fn journal<'a>(rows: impl IntoIterator<Item = &'a CostRow>, id: u64) -> String {
     let mut text = format!("{JOURNAL_HEADER}\n");
-    for r in rows.iter().filter(|r| r.trial < keep) {
+    for r in rows {
         text.push_str(&journal_line(r, id));
         text.push('\n');
     }
-    text.push_str("9999,EKF-HCE,0.1");
-    leave_journal(dir, &text);
+    text
 }
 
 /// Turns the finished run in `dir` back into a killed one whose journal is
@@ -154,12 +156,7 @@ fn killing_a_resume_start_up_never_loses_a_finished_trial() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(fs::read(dir.join("costs.csv")).unwrap(), want);
     // No temporary file of a killed start-up is left behind.
-    let left: Vec<String> = fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
-        .filter(|n| n.contains(".tmp-"))
-        .collect();
-    assert!(left.is_empty(), "{left:?}");
+    no_temp_files(&dir);
 }
 
 /// A run of 6 trials interrupted after 4, from the CLI alone: the journal
@@ -190,10 +187,7 @@ fn a_damaged_journal_row_is_dropped_with_a_warning_and_rerun() {
         "{}",
         stderr(&o)
     );
-    assert_eq!(
-        fs::read(dir.join("costs.csv")).unwrap(),
-        fs::read(full.join("costs.csv")).unwrap()
-    );
+    same_bytes(&dir, &full, &["costs.csv"]);
 }
 
 #[test]
@@ -338,13 +332,8 @@ fn a_users_file_survives_sweep_and_study_resume() {
         "--duration",
         "0.1",
     ]);
-    let tmp = tempfile::tempdir().unwrap();
-    let file = tmp.path().join("s.toml");
-    fs::write(
-        &file,
-        "trials = 2\n[[factor]]\nkey = \"trajectory.duration\"\nlevels = [0.1, 0.2]\n",
-    )
-    .unwrap();
+    let t = Scratch::new();
+    let file = t.write("s.toml", crate::io::TWO_DURATIONS);
     user_file_survives(&["study", file.to_str().unwrap()]);
 }
 
@@ -357,9 +346,7 @@ fn a_resume_keeps_its_own_files_and_a_users_other_files() {
     let o = mc(&dir, 6, &["--resume"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(fs::read_to_string(dir.join("notes.txt")).unwrap(), "mine\n");
-    let manifest: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(dir.join(".dualctl-manifest.json")).unwrap())
-            .unwrap();
+    let manifest = crate::support::json(&dir.join(".dualctl-manifest.json"));
     let files: Vec<&str> = manifest["files"]
         .as_array()
         .unwrap()
@@ -465,10 +452,5 @@ fn a_full_disk_leaves_finished_files_untouched() {
     for (p, bytes) in &before {
         assert_eq!(&fs::read(p).unwrap(), bytes, "{p} changed");
     }
-    let temps: Vec<String> = fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
-        .filter(|n| n.contains(".tmp-"))
-        .collect();
-    assert!(temps.is_empty(), "{temps:?}");
+    no_temp_files(&dir);
 }

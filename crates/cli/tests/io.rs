@@ -4,17 +4,24 @@
 //! `costs.csv` is refused, the disk check says what it checks, a torn
 //! journal line is warned about, and damaged files are named as damaged.
 
-use dualctl_study::journal::{journal_line, settings_hash, JOURNAL_HEADER};
+use crate::support::{bin, ok, same_bytes, stderr, Scratch};
+use dualctl_study::journal::{journal_line, settings_hash};
 use std::fs;
 use std::path::Path;
 use std::process::{Command, Output};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_dualctl"))
-}
+/// A study of two points of two trials (also used by `data_reliability::`).
+pub(crate) const TWO_DURATIONS: &str =
+    "trials = 2\n[[factor]]\nkey = \"trajectory.duration\"\nlevels = [0.1, 0.2]\n";
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
+/// Removes the checksums from the manifest of `dir`, as an older dualctl
+/// wrote it.
+fn drop_checksums(dir: &Path) -> serde_json::Value {
+    let mpath = dir.join(".dualctl-manifest.json");
+    let mut m = crate::support::json(&mpath);
+    let was = m.as_object_mut().unwrap().remove("checksums");
+    fs::write(&mpath, serde_json::to_string(&m).unwrap()).unwrap();
+    was.unwrap_or_default()
 }
 
 /// A one-line error (the last line of standard error, after any
@@ -35,7 +42,7 @@ fn is_progress(line: &str) -> bool {
     line.ends_with(" s") && line.contains(" %), ")
 }
 
-use crate::data_reliability::{leave_journal, mc, MC};
+use crate::data_reliability::{journal, leave_journal, mc, rows_of, MC};
 
 /// A user's files under `points/` of a study folder: beside dualctl's
 /// (`points/000/`), in a folder of their own and deeper.
@@ -68,36 +75,20 @@ fn assert_user_files(dir: &Path) {
 /// user's files at any depth stay).
 #[test]
 fn study_force_keeps_a_users_files_under_points() {
-    let tmp = tempfile::tempdir().unwrap();
-    let a = tmp.path().join("a.toml");
-    let b = tmp.path().join("b.toml");
-    fs::write(
-        &a,
+    let t = Scratch::new();
+    t.write(
+        "a.toml",
         "trials = 2\n[[factor]]\nkey = \"trajectory.duration\"\nlevels = [0.1, 0.2, 0.3]\n",
-    )
-    .unwrap();
-    fs::write(
-        &b,
+    );
+    t.write(
+        "b.toml",
         "trials = 2\n[[factor]]\nkey = \"trajectory.duration\"\nlevels = [0.1, 0.15]\n",
-    )
-    .unwrap();
-    let d = tmp.path().join("d");
-    let run = |file: &Path, extra: &[&str]| {
-        bin()
-            .arg("study")
-            .arg(file)
-            .arg("--out")
-            .arg(&d)
-            .args(extra)
-            .output()
-            .unwrap()
-    };
-    let o = run(&a, &[]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    );
+    let d = t.join("d");
+    ok(&t.run("study a.toml --out d"));
     assert!(d.join("points/002/costs.csv").exists());
     plant_user_files(&d);
-    let o = run(&b, &["--force"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    ok(&t.run("study b.toml --out d --force"));
     assert_user_files(&d);
     // dualctl's own files of the old third point are gone, the new
     // study's are there.
@@ -110,33 +101,12 @@ fn study_force_keeps_a_users_files_under_points() {
 /// Item 1: the same for `sweep --force`.
 #[test]
 fn sweep_force_keeps_a_users_files_under_points() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path().join("s");
-    let sweep = |extra: &[&str]| {
-        bin()
-            .args([
-                "sweep",
-                "q3",
-                "--points",
-                "2",
-                "--trials",
-                "2",
-                "--trajectory",
-                "line",
-                "--duration",
-                "0.1",
-                "--out",
-            ])
-            .arg(&d)
-            .args(extra)
-            .output()
-            .unwrap()
-    };
-    let o = sweep(&[]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let t = Scratch::new();
+    let d = t.join("s");
+    let sweep = "sweep q3 --points 2 --trials 2 --trajectory line --duration 0.1 --out s";
+    ok(&t.run(sweep));
     plant_user_files(&d);
-    let o = sweep(&["--force", "--seed", "3"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    ok(&t.run(&format!("{sweep} --force --seed 3")));
     assert_user_files(&d);
     assert!(d.join("points/001/costs.csv").exists());
 }
@@ -262,12 +232,8 @@ fn an_edited_costs_csv_is_refused_on_resume() {
     assert_eq!(fs::read(dir.join("stats.json")).unwrap(), stats);
     // An older dualctl's folder: no checksum in its manifest; re-used
     // unverified, as it was.
-    let mpath = dir.join(".dualctl-manifest.json");
-    let mut m: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(&mpath).unwrap()).unwrap();
-    assert!(m["checksums"]["costs.csv"].is_string(), "{m}");
-    m.as_object_mut().unwrap().remove("checksums");
-    fs::write(&mpath, serde_json::to_string(&m).unwrap()).unwrap();
+    let checksums = drop_checksums(&dir);
+    assert!(checksums["costs.csv"].is_string(), "{checksums}");
     let o = mc(&dir, 3, &["--resume"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
@@ -276,29 +242,14 @@ fn an_edited_costs_csv_is_refused_on_resume() {
 /// folder's manifest).
 #[test]
 fn an_edited_point_costs_csv_is_refused_on_study_resume() {
-    let tmp = tempfile::tempdir().unwrap();
-    let file = tmp.path().join("s.toml");
-    fs::write(
-        &file,
-        "trials = 2\n[[factor]]\nkey = \"trajectory.duration\"\nlevels = [0.1, 0.2]\n",
-    )
-    .unwrap();
-    let d = tmp.path().join("d");
-    let study = |extra: &[&str]| {
-        bin()
-            .arg("study")
-            .arg(&file)
-            .arg("--out")
-            .arg(&d)
-            .args(extra)
-            .output()
-            .unwrap()
-    };
-    assert!(study(&[]).status.success());
-    let p = d.join("points/001/costs.csv");
+    let t = Scratch::new();
+    t.write("s.toml", TWO_DURATIONS);
+    let study = |extra: &str| t.run(&format!("study s.toml --out d {extra}"));
+    assert!(study("").status.success());
+    let p = t.join("d/points/001/costs.csv");
     let text = fs::read_to_string(&p).unwrap();
     fs::write(&p, text.replacen(",false,", ",true,", 1)).unwrap();
-    let msg = one_line_error(&study(&["--resume"]), 2);
+    let msg = one_line_error(&study("--resume"), 2);
     assert!(msg.contains("points/001/costs.csv"), "{msg}");
 }
 
@@ -312,18 +263,9 @@ fn a_torn_journal_line_is_warned_about_and_its_trial_rerun() {
     assert!(mc(&dir, 4, &[]).status.success());
     let meta = fs::read_to_string(dir.join("montecarlo.json")).unwrap();
     let id = settings_hash(&meta);
-    let rows: Vec<_> = fs::read_to_string(dir.join("costs.csv"))
-        .unwrap()
-        .lines()
-        .skip(1)
-        .filter_map(dualctl_sim::montecarlo::CostRow::from_csv)
-        .collect();
+    let rows = rows_of(&dir.join("costs.csv"));
     // Trials 0 and 1 whole, then half of trial 2's first row.
-    let mut text = format!("{JOURNAL_HEADER}\n");
-    for r in rows.iter().filter(|r| r.trial < 2) {
-        text.push_str(&journal_line(r, id));
-        text.push('\n');
-    }
+    let mut text = journal(rows.iter().filter(|r| r.trial < 2), id);
     let torn = journal_line(&rows[16], id);
     text.push_str(&torn[..torn.len() / 2]);
     leave_journal(&dir, &text);
@@ -340,10 +282,7 @@ fn a_torn_journal_line_is_warned_about_and_its_trial_rerun() {
             && warning[0].contains("costs.partial.csv:18:"),
         "{msg}"
     );
-    assert_eq!(
-        fs::read(dir.join("costs.csv")).unwrap(),
-        fs::read(full.join("costs.csv")).unwrap()
-    );
+    same_bytes(&dir, &full, &["costs.csv"]);
 }
 
 /// Item 20: a garbage `montecarlo.json` is "unreadable or damaged" with
@@ -367,18 +306,8 @@ fn damaged_files_are_named_damaged_with_file_and_line() {
     // not missing.
     let dir = tmp.path().join("j");
     assert!(mc(&dir, 2, &[]).status.success());
-    let rows: Vec<_> = String::from_utf8(costs.clone())
-        .unwrap()
-        .lines()
-        .skip(1)
-        .filter_map(dualctl_sim::montecarlo::CostRow::from_csv)
-        .collect();
-    let mut text = format!("{JOURNAL_HEADER}\n");
-    for r in &rows[..8] {
-        text.push_str(&journal_line(r, 7));
-        text.push('\n');
-    }
-    leave_journal(&dir, &text);
+    let rows = rows_of(&tmp.path().join("g/costs.csv"));
+    leave_journal(&dir, &journal(&rows[..8], 7));
     fs::write(dir.join("montecarlo.json"), "{\"trials\": ").unwrap();
     let msg = one_line_error(&mc(&dir, 2, &["--resume"]), 2);
     assert!(
@@ -388,11 +317,7 @@ fn damaged_files_are_named_damaged_with_file_and_line() {
     // Bad UTF-8 on line 3 of an older run's costs.csv (no checksum).
     let dir = tmp.path().join("u");
     assert!(mc(&dir, 2, &[]).status.success());
-    let mpath = dir.join(".dualctl-manifest.json");
-    let mut m: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(&mpath).unwrap()).unwrap();
-    m.as_object_mut().unwrap().remove("checksums");
-    fs::write(&mpath, serde_json::to_string(&m).unwrap()).unwrap();
+    drop_checksums(&dir);
     let mut bad = costs.clone();
     let third = bad
         .iter()
