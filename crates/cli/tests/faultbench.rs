@@ -1,49 +1,24 @@
 //! `dualctl faultbench` end to end, on one seed and two controllers.
 
-use std::process::Command;
+use crate::support::{ok, stderr, Scratch};
 
 #[test]
 fn faultbench_writes_the_matrix_and_refuses_bad_input_before_any_file() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("fb");
-    let o = out.to_str().unwrap();
-    let run = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_dualctl"))
-            .args(args)
-            .output()
-            .unwrap()
-    };
+    let t = Scratch::new();
+    let out = t.join("fb");
     for (args, needle) in [
-        (
-            &["faultbench", "--controllers", "ntna", "--out", o][..],
-            "--controllers ntna",
-        ),
-        (&["faultbench", "--seeds", "0", "--out", o][..], "--seeds 0"),
-        (
-            &["faultbench", "--threads", "0", "--out", o][..],
-            "--threads 0",
-        ),
-        (
-            &["faultbench", "--blind-stop", "-1", "--out", o][..],
-            "--blind-stop",
-        ),
+        ("--controllers ntna", "--controllers ntna"),
+        ("--seeds 0", "--seeds 0"),
+        ("--threads 0", "--threads 0"),
+        ("--blind-stop -1", "--blind-stop"),
     ] {
-        let r = run(args);
-        let err = String::from_utf8_lossy(&r.stderr);
+        let r = t.run(&format!("faultbench {args} --out fb"));
+        let err = stderr(&r);
         assert_eq!(r.status.code(), Some(2), "{err}");
         assert!(err.contains(needle), "{needle}: {err}");
         assert!(!out.exists());
     }
-    let r = run(&[
-        "faultbench",
-        "--seeds",
-        "1",
-        "--controllers",
-        "ekf-dua,ut-dua",
-        "--out",
-        o,
-    ]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    ok(&t.run("faultbench --seeds 1 --controllers ekf-dua,ut-dua --out fb"));
     for f in [
         "faultbench.csv",
         "faultbench-runs.csv",
@@ -75,6 +50,6 @@ fn faultbench_writes_the_matrix_and_refuses_bad_input_before_any_file() {
     assert!(md.contains("| storm | extreme |"), "{md}");
     assert!(md.contains("| none | fault-free |"), "{md}");
     // A second run into the same folder is refused.
-    let r = run(&["faultbench", "--seeds", "1", "--out", o]);
+    let r = t.run("faultbench --seeds 1 --out fb");
     assert_eq!(r.status.code(), Some(2));
 }

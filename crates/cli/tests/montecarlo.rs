@@ -1,44 +1,23 @@
 //! `dualctl montecarlo` end to end: outputs, determinism across thread
 //! counts, refusal to overwrite, and resume after SIGKILL.
 
-use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use crate::support::{all_exist, bin, json, ok, refused, same_bytes, words, Scratch};
+use std::process::{Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_dualctl"))
-}
-
-fn mc(dir: &Path, extra: &[&str]) -> Output {
-    bin()
-        .args([
-            "montecarlo",
-            "--trials",
-            "8",
-            "--duration",
-            "4",
-            "--seed",
-            "11",
-            "--out",
-        ])
-        .arg(dir)
-        .args(extra)
-        .output()
-        .unwrap()
+/// An 8-trial run of seed 11 into `out` of `t`, with `extra` flags.
+fn mc(t: &Scratch, out: &str, extra: &str) -> Output {
+    t.run(&format!(
+        "montecarlo --trials 8 --duration 4 --seed 11 --out {out} {extra}"
+    ))
 }
 
 #[test]
 fn outputs_thread_independence_and_no_overwrite() {
-    let tmp = tempfile::tempdir().unwrap();
-    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    let oa = mc(&a, &["--threads", "2"]);
-    assert!(
-        oa.status.success(),
-        "{}",
-        String::from_utf8_lossy(&oa.stderr)
-    );
-    let ob = mc(&b, &["--threads", "1"]);
-    assert!(ob.status.success());
+    let t = Scratch::new();
+    let (a, b) = (t.join("a"), t.join("b"));
+    let stdout = ok(&mc(&t, "a", "--threads 2"));
+    ok(&mc(&t, "b", "--threads 1"));
     let costs = std::fs::read_to_string(a.join("costs.csv")).unwrap();
     assert_eq!(costs, std::fs::read_to_string(b.join("costs.csv")).unwrap());
     let lines: Vec<&str> = costs.lines().collect();
@@ -55,42 +34,32 @@ fn outputs_thread_independence_and_no_overwrite() {
         names,
         ["EKF-HCE", "EKF-CAU", "EKF-DUA", "UT-HCE", "UT-CAU", "UT-DUA", "NTNA", "PTNA"]
     );
-    for f in [
-        "summary.csv",
-        "stats.json",
-        "report.md",
-        "boxplot.svg",
-        "boxplot.png",
-        "means.svg",
-        "means.png",
-        "normality.svg",
-        "normality.png",
-    ] {
-        assert!(a.join(f).exists(), "{f} missing");
-    }
+    all_exist(
+        &a,
+        &[
+            "summary.csv",
+            "stats.json",
+            "report.md",
+            "boxplot.svg",
+            "boxplot.png",
+            "means.svg",
+            "means.png",
+            "normality.svg",
+            "normality.png",
+        ],
+    );
     // Table II in report.md: the paper's "< 0.001" (PTNA's variance) is
     // printed as the paper prints it, not as 0.
     let report = std::fs::read_to_string(a.join("report.md")).unwrap();
     let ptna = report.lines().find(|l| l.starts_with("| PTNA |")).unwrap();
     assert!(ptna.contains("(<0.001)"), "{ptna}");
     assert!(!ptna.contains("(0)"), "{ptna}");
-    let stats: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(a.join("stats.json")).unwrap()).unwrap();
+    let stats = json(&a.join("stats.json"));
     let ctrl = stats["controllers"].as_array().unwrap();
     assert_eq!(ctrl.len(), 8);
-    for key in [
-        "name",
-        "n",
-        "median",
-        "iqr",
-        "mean",
-        "variance",
-        "log_mean",
-        "log_sd",
-        "log_skewness",
-        "log_kurtosis",
-        "rank",
-    ] {
+    for key in
+        words("name n median iqr mean variance log_mean log_sd log_skewness log_kurtosis rank")
+    {
         assert!(ctrl[0].get(key).is_some(), "controllers[].{key} missing");
     }
     for t in ["levene", "welch", "brown_forsythe"] {
@@ -114,21 +83,12 @@ fn outputs_thread_independence_and_no_overwrite() {
     assert!(
         (d - (lm(gh[0]["a"].as_str().unwrap()) - lm(gh[0]["b"].as_str().unwrap()))).abs() < 1e-12
     );
-    let stdout = String::from_utf8_lossy(&oa.stdout);
     assert!(stdout.contains("Table II") && stdout.contains("UT-DUA"));
     // A finished run is not overwritten.
-    let again = mc(&a, &[]);
-    assert_eq!(again.status.code(), Some(2));
-    assert_eq!(
-        String::from_utf8_lossy(&again.stderr)
-            .trim_end()
-            .lines()
-            .count(),
-        1
-    );
+    refused(&mc(&t, "a", ""), &[]);
     assert_eq!(std::fs::read_to_string(a.join("costs.csv")).unwrap(), costs);
     // --resume on a finished run re-analyses it without change.
-    assert!(mc(&a, &["--resume"]).status.success());
+    ok(&mc(&t, "a", "--resume"));
     assert_eq!(std::fs::read_to_string(a.join("costs.csv")).unwrap(), costs);
 }
 
@@ -136,25 +96,14 @@ fn outputs_thread_independence_and_no_overwrite() {
 /// identical to an uninterrupted run.
 #[test]
 fn resume_after_sigkill_is_identical() {
-    let tmp = tempfile::tempdir().unwrap();
-    let (full, killed) = (tmp.path().join("full"), tmp.path().join("killed"));
-    let args = [
-        "montecarlo",
-        "--trials",
-        "40",
-        "--duration",
-        "20",
-        "--seed",
-        "5",
-        "--threads",
-        "1",
-        "--out",
-    ];
-    let ok = bin().args(args).arg(&full).output().unwrap();
-    assert!(ok.status.success());
+    let t = Scratch::new();
+    let (full, killed) = (t.join("full"), t.join("killed"));
+    let line = "montecarlo --trials 40 --duration 20 --seed 5 --threads 1 --out";
+    ok(&t.run(&format!("{line} full")));
     let mut child = bin()
-        .args(args)
-        .arg(&killed)
+        .current_dir(t.path())
+        .args(words(line))
+        .arg("killed")
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
@@ -178,54 +127,18 @@ fn resume_after_sigkill_is_identical() {
         "the run finished before it was killed"
     );
     assert!(partial.lines().count() >= 24);
-    let resumed = bin()
-        .args(args)
-        .arg(&killed)
-        .arg("--resume")
-        .output()
-        .unwrap();
-    assert!(
-        resumed.status.success(),
-        "{}",
-        String::from_utf8_lossy(&resumed.stderr)
-    );
-    assert_eq!(
-        std::fs::read(full.join("costs.csv")).unwrap(),
-        std::fs::read(killed.join("costs.csv")).unwrap()
-    );
+    ok(&t.run(&format!("{line} killed --resume")));
+    same_bytes(&full, &killed, &["costs.csv"]);
 }
 
 /// Issue 25, item 19: a resume whose duration differs says what a duration
 /// of 0 means (the trajectory's own), not a bare `0.0`.
 #[test]
 fn a_resume_names_what_the_default_duration_is() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path().join("mc");
-    let o = bin()
-        .args([
-            "montecarlo",
-            "--trials",
-            "2",
-            "--duration",
-            "3",
-            "--out",
-            d.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = bin()
-        .args([
-            "montecarlo",
-            "--trials",
-            "2",
-            "--resume",
-            "--out",
-            d.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
+    let t = Scratch::new();
+    ok(&t.run("montecarlo --trials 2 --duration 3 --out mc"));
+    let o = t.run("montecarlo --trials 2 --resume --out mc");
+    let err = crate::support::stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
         err.contains("trajectory.duration: journal has 3.0, this run 0 (the trajectory's 40 s)"),

@@ -1,48 +1,35 @@
 //! `dualctl study`: a what-if study end to end.
 
-use std::process::{Command, Output};
-
-fn dualctl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dualctl"))
-        .args(args)
-        .output()
-        .expect("run dualctl")
-}
+use crate::support::{all_exist, ok, refused, Scratch};
 
 const STUDY: &str = "base = \"base.toml\"\ntrials = 3\nseed = 5\ndesign = \"full\"\n[[factor]]\nkey = \"trajectory.v0\"\nlevels = [0.0, 1.0]\n[[factor]]\nkey = \"simulation.initial_speed\"\nlevels = [\"rest\", \"reference\"]\n";
 
-fn setup() -> (tempfile::TempDir, String) {
-    let tmp = tempfile::tempdir().unwrap();
-    std::fs::write(
-        tmp.path().join("base.toml"),
-        "[trajectory]\nduration = 3.0\n",
-    )
-    .unwrap();
-    let f = tmp.path().join("s.toml");
-    std::fs::write(&f, STUDY).unwrap();
-    let f = f.to_string_lossy().to_string();
-    (tmp, f)
+/// A scratch folder with the study `s.toml` (of `STUDY`) and its base.
+fn setup() -> Scratch {
+    let t = Scratch::new();
+    t.write("base.toml", "[trajectory]\nduration = 3.0\n");
+    t.write("s.toml", STUDY);
+    t
 }
 
 #[test]
 fn a_full_factorial_writes_every_file_and_resumes() {
-    let (tmp, f) = setup();
-    let out = tmp.path().join("out");
-    let o = out.to_str().unwrap();
-    let r = dualctl(&["study", &f, "--out", o]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    for name in [
-        "study.csv",
-        "pairs.csv",
-        "claims.csv",
-        "report.md",
-        "study.json",
-        "study-trajectory-v0.svg",
-        "study-trajectory-v0.png",
-        "study-simulation-initial_speed.png",
-    ] {
-        assert!(out.join(name).exists(), "{name} missing");
-    }
+    let t = setup();
+    let out = t.join("out");
+    ok(&t.run("study s.toml --out out"));
+    all_exist(
+        &out,
+        &[
+            "study.csv",
+            "pairs.csv",
+            "claims.csv",
+            "report.md",
+            "study.json",
+            "study-trajectory-v0.svg",
+            "study-trajectory-v0.png",
+            "study-simulation-initial_speed.png",
+        ],
+    );
     let lines = |n: &str| {
         std::fs::read_to_string(out.join(n))
             .unwrap()
@@ -68,21 +55,16 @@ fn a_full_factorial_writes_every_file_and_resumes() {
     };
     assert_eq!(robot(&costs(0)), robot(&costs(3)));
     // Refused without --resume or --force; resumed without rerunning.
-    let again = dualctl(&["study", &f, "--out", o]);
-    assert_eq!(again.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
+    refused(&t.run("study s.toml --out out"), &["--resume"]);
     let before = costs(2);
-    let resumed = dualctl(&["study", &f, "--out", o, "--resume"]);
-    assert!(resumed.status.success());
+    ok(&t.run("study s.toml --out out --resume"));
     assert_eq!(costs(2), before);
     assert_eq!(lines("pairs.csv"), 1 + 4 * 7);
 }
 
 #[test]
 fn bad_study_files_are_one_line_exit_2_with_file_and_line() {
-    let (tmp, f) = setup();
-    let out = tmp.path().join("out");
-    let o = out.to_str().unwrap();
+    let t = setup();
     for (bad, needle) in [
         (
             STUDY.replace("[0.0, 1.0]", "[0.0, -1.0]"),
@@ -102,13 +84,9 @@ fn bad_study_files_are_one_line_exit_2_with_file_and_line() {
             "random",
         ),
     ] {
-        std::fs::write(&f, &bad).unwrap();
-        let r = dualctl(&["study", &f, "--out", o]);
-        let err = String::from_utf8_lossy(&r.stderr);
-        assert_eq!(r.status.code(), Some(2), "{err}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-        assert!(err.contains(needle), "'{needle}' not in {err}");
-        assert!(!out.exists(), "wrote output for a bad study");
+        t.write("s.toml", &bad);
+        refused(&t.run("study s.toml --out out"), &[needle]);
+        assert!(!t.join("out").exists(), "wrote output for a bad study");
     }
 }
 
@@ -116,11 +94,8 @@ fn bad_study_files_are_one_line_exit_2_with_file_and_line() {
 /// differing setting with both values (it said only "the settings differ").
 #[test]
 fn a_resume_with_a_changed_study_names_the_setting() {
-    let (tmp, f) = setup();
-    let out = tmp.path().join("out");
-    let o = out.to_str().unwrap();
-    let r = dualctl(&["study", &f, "--out", o]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let t = setup();
+    ok(&t.run("study s.toml --out out"));
     for (changed, needle) in [
         (
             STUDY.replace("seed = 5", "seed = 6"),
@@ -131,11 +106,7 @@ fn a_resume_with_a_changed_study_names_the_setting() {
             "factor[0].levels[1]: journal has 1.0, this run 2.0",
         ),
     ] {
-        std::fs::write(&f, &changed).unwrap();
-        let r = dualctl(&["study", &f, "--out", o, "--resume"]);
-        let err = String::from_utf8_lossy(&r.stderr);
-        assert_eq!(r.status.code(), Some(2), "{err}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-        assert!(err.contains(needle), "'{needle}' not in {err}");
+        t.write("s.toml", &changed);
+        refused(&t.run("study s.toml --out out --resume"), &[needle]);
     }
 }
