@@ -56,19 +56,26 @@ fn bad_input_is_one_line_exit_2_and_writes_nothing() {
     assert_eq!(std::fs::read_dir(t.path()).unwrap().count(), 1);
 }
 
+/// `dualctl LINE` (its `--out run`) is refused while `run/` holds a
+/// `file` of the user's, which it leaves as it was, and runs with `--force`
+/// (also used by `experiment::`).
+pub(crate) fn refuses_a_full_folder_but_with_force(line: &str, file: &str) -> Scratch {
+    let t = Scratch::new();
+    let path = t.join("run").join(file);
+    std::fs::create_dir(t.join("run")).unwrap();
+    std::fs::write(&path, b"precious").unwrap();
+    assert_usage_error(&t.run(line), "not empty");
+    assert_eq!(std::fs::read(&path).unwrap(), b"precious");
+    ok(&t.run(&format!("{line} --force")));
+    t
+}
+
 #[test]
 fn existing_results_are_never_overwritten_without_force() {
-    let t = Scratch::new();
-    let dir = t.join("run");
-    std::fs::create_dir(&dir).unwrap();
-    std::fs::write(dir.join("timeseries.csv"), b"precious").unwrap();
-    let line = "simulate --controller ptna --duration 1 --out run";
-    assert_usage_error(&t.run(line), "not empty");
-    assert_eq!(
-        std::fs::read(dir.join("timeseries.csv")).unwrap(),
-        b"precious"
+    refuses_a_full_folder_but_with_force(
+        "simulate --controller ptna --duration 1 --out run",
+        "timeseries.csv",
     );
-    ok(&t.run(&format!("{line} --force")));
 }
 
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {

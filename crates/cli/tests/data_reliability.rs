@@ -12,7 +12,7 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
-use crate::support::{bin, no_temp_files, same_bytes, stderr, Scratch};
+use crate::support::{bin, no_temp_files, refused, same_bytes, stderr, Scratch};
 
 /// Short Monte Carlo settings (the line trajectory for 0.05 s).
 pub(crate) const MC: [&str; 7] = [
@@ -195,12 +195,9 @@ fn a_resume_with_other_settings_names_the_setting() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("s");
     interrupted_cli(&dir);
-    let o = mc(&dir, 6, &["--resume", "--seed", "7"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("simulation.seed: journal has 0, this run 7"),
-        "{}",
-        stderr(&o)
+    refused(
+        &mc(&dir, 6, &["--resume", "--seed", "7"]),
+        &["simulation.seed: journal has 0, this run 7"],
     );
 }
 
@@ -211,14 +208,11 @@ fn a_deleted_montecarlo_json_does_not_mix_seeds() {
     interrupted_cli(&dir);
     fs::remove_file(dir.join("montecarlo.json")).unwrap();
     let journal = fs::read(dir.join("costs.partial.csv")).unwrap();
-    let o = mc(&dir, 6, &["--resume", "--seed", "7"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("belongs to another run"),
-        "{}",
-        stderr(&o)
+    // Exit 2, one line.
+    refused(
+        &mc(&dir, 6, &["--resume", "--seed", "7"]),
+        &["belongs to another run"],
     );
-    assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
     assert_eq!(fs::read(dir.join("costs.partial.csv")).unwrap(), journal);
     assert!(!dir.join("costs.csv").exists());
 }

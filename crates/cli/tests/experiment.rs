@@ -1,6 +1,6 @@
 //! End-to-end tests of `dualctl experiment` (Section IV-B in simulation).
 
-use crate::cli::assert_usage_error;
+use crate::cli::{assert_usage_error, refuses_a_full_folder_but_with_force};
 use crate::support::{json as summary, ok, stderr, Scratch};
 use std::path::Path;
 
@@ -150,19 +150,12 @@ fn bad_experiment_input_is_exit_2_and_writes_nothing() {
 
 #[test]
 fn experiment_never_overwrites_without_force() {
-    let t = Scratch::new();
-    let dir = t.join("run");
-    std::fs::create_dir(&dir).unwrap();
-    std::fs::write(dir.join("summary.json"), b"precious").unwrap();
-    let line = "experiment tracking --duration 0.5 --out run";
-    assert_usage_error(&t.run(line), "not empty");
-    assert_eq!(
-        std::fs::read(dir.join("summary.json")).unwrap(),
-        b"precious"
+    let t = refuses_a_full_folder_but_with_force(
+        "experiment tracking --duration 0.5 --out run",
+        "summary.json",
     );
-    ok(&t.run(&format!("{line} --force")));
     assert_ne!(
-        std::fs::read(dir.join("summary.json")).unwrap(),
+        std::fs::read(t.join("run/summary.json")).unwrap(),
         b"precious"
     );
 }

@@ -184,6 +184,15 @@ fn an_interrupted_montecarlo_suggests_resume() {
     assert!(err.contains("`dualctl montecarlo --resume`"), "{err}");
 }
 
+/// The first line of stderr that starts with `prefix` (or "").
+fn first_line(o: &Output, prefix: &str) -> String {
+    let err = stderr(o);
+    err.lines()
+        .find(|l| l.starts_with(prefix))
+        .unwrap_or_default()
+        .to_string()
+}
+
 #[test]
 fn experiment_shows_progress_and_resumes_per_seed() {
     let t = Scratch::new();
@@ -207,11 +216,7 @@ fn experiment_shows_progress_and_resumes_per_seed() {
     let o = t.run(&format!("{} --resume", line("part")));
     assert!(o.status.success(), "{}", stderr(&o));
     // The first progress line counts the journal's seeds as done.
-    let first = stderr(&o)
-        .lines()
-        .find(|l| l.starts_with("experiment line-reset: "))
-        .map(str::to_string)
-        .unwrap_or_default();
+    let first = first_line(&o, "experiment line-reset: ");
     let done: u64 = first
         .trim_start_matches("experiment line-reset: ")
         .split('/')
@@ -233,11 +238,7 @@ fn experiment_all_resumed_in_the_line_test_keeps_the_tracking_seeds() {
     kill_when(&t, line, "all/line-reset/seeds.partial.csv", 2 + 7);
     let r = t.run(&format!("{line} --resume"));
     assert!(r.status.success(), "{}", stderr(&r));
-    let first = stderr(&r)
-        .lines()
-        .find(|l| l.starts_with("experiment tracking: "))
-        .map(str::to_string)
-        .unwrap_or_default();
+    let first = first_line(&r, "experiment tracking: ");
     assert!(
         first.starts_with("experiment tracking: 30/30"),
         "the tracking seeds ran again: {first:?}\n{}",

@@ -101,10 +101,10 @@ fn study_force_keeps_a_users_files_under_points() {
 /// Item 1: the same for `sweep --force`.
 #[test]
 fn sweep_force_keeps_a_users_files_under_points() {
-    let t = Scratch::new();
-    let d = t.join("s");
     let sweep = "sweep q3 --points 2 --trials 2 --trajectory line --duration 0.1 --out s";
+    let t = Scratch::new();
     ok(&t.run(sweep));
+    let d = t.join("s");
     plant_user_files(&d);
     ok(&t.run(&format!("{sweep} --force --seed 3")));
     assert_user_files(&d);

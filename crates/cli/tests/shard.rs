@@ -16,6 +16,16 @@ fn mc(t: &Scratch, trials: &str, seed: &str, out: &str, extra: &str) -> Output {
     ))
 }
 
+/// Files of a Monte Carlo run that a merge of its shards writes the same.
+const RUN_FILES: [&str; 6] = [
+    "costs.csv",
+    "stats.json",
+    "summary.csv",
+    "montecarlo.json",
+    "report.md",
+    "boxplot.svg",
+];
+
 /// `merge` of the folders `dirs` of `t` into `out`.
 fn merge(t: &Scratch, dirs: &[&str], out: &str) -> Output {
     t.run(&format!("merge {} --out {out}", dirs.join(" ")))
@@ -57,16 +67,7 @@ fn four_shards_merged_equal_the_unsharded_run() {
     same_bytes(
         &t.join("whole"),
         &t.join("merged"),
-        &[
-            "costs.csv",
-            "stats.json",
-            "summary.csv",
-            "montecarlo.json",
-            "report.md",
-            "boxplot.svg",
-            "means.svg",
-            "normality.svg",
-        ],
+        &[&RUN_FILES[..], &["means.svg", "normality.svg"]].concat(),
     );
     // The printed Table II too.
     let table = |o: &Output| {
@@ -112,18 +113,7 @@ fn finished_runs_and_shards_grow() {
     run("6", "unsharded", "");
     run("12", "unsharded", "--resume");
     for out in ["merged", "unsharded"] {
-        same_bytes(
-            &t.join("whole"),
-            &t.join(out),
-            &[
-                "costs.csv",
-                "stats.json",
-                "summary.csv",
-                "montecarlo.json",
-                "report.md",
-                "boxplot.svg",
-            ],
-        );
+        same_bytes(&t.join("whole"), &t.join(out), &RUN_FILES);
     }
     let costs = t.join("unsharded/costs.csv");
     let before = fs::read(&costs).unwrap();
