@@ -9,20 +9,26 @@ use dualctl_sim::{
 };
 
 fn run(kind: ControllerKind, robot: &dualctl_core::Robot, seed: u64) -> dualctl_sim::SimResult {
+    run_keeping(kind, robot, seed).0
+}
+
+/// The default controller `kind` of seed `seed` on the demanding
+/// trajectory, run; its result and the controller as the run left it.
+fn run_keeping(
+    kind: ControllerKind,
+    robot: &dualctl_core::Robot,
+    seed: u64,
+) -> (dualctl_sim::SimResult, AnyController<5, 27>) {
     let settings = ControllerSettings::default();
     let traj = Trajectory::builtin(TrajectoryKind::Demanding);
     let z0 = initial_estimate::<27>(seed, settings.z0_variance);
     let mut c = AnyController::<5, 27>::build(kind, &settings, robot, z0).unwrap();
-    simulate(
-        robot,
-        &mut c,
-        &traj,
-        &SimConfig {
-            seed,
-            ..SimConfig::default()
-        },
-    )
-    .expect("valid run settings")
+    let cfg = SimConfig {
+        seed,
+        ..SimConfig::default()
+    };
+    let r = simulate(robot, &mut c, &traj, &cfg).expect("valid run settings");
+    (r, c)
 }
 
 /// PTNA cancels the dynamics exactly up to the Euler error of (6) and the
@@ -56,21 +62,8 @@ fn ptna_small_ntna_larger_on_loaded_high_friction_robot() {
 #[test]
 fn estimation_converges_in_closed_loop() {
     let robot = loaded_robot(6.0, 0.2, Friction::new(0.3, 0.2).unwrap()).unwrap();
-    let settings = ControllerSettings::default();
-    let traj = Trajectory::builtin(TrajectoryKind::Demanding);
     for kind in [ControllerKind::UtDua, ControllerKind::EkfDua] {
-        let z0 = initial_estimate::<27>(3, settings.z0_variance);
-        let mut c = AnyController::<5, 27>::build(kind, &settings, &robot, z0).unwrap();
-        let r = simulate(
-            &robot,
-            &mut c,
-            &traj,
-            &SimConfig {
-                seed: 3,
-                ..SimConfig::default()
-            },
-        )
-        .expect("valid run settings");
+        let (r, c) = run_keeping(kind, &robot, 3);
         let (z, _) = c.estimate().unwrap();
         let g_true = robot.discrete_g(0.05);
         let g_est = Mlp5::g(z);
@@ -212,13 +205,9 @@ fn bad_period_or_duration_is_an_error() {
         (0.05, -1.0, "duration"),
         (1e-12, 1e4, "duration"),
     ] {
-        let mut c = AnyController::<5, 27>::build(
-            ControllerKind::Ntna,
-            &settings,
-            &robot,
-            initial_estimate::<27>(0, 0.025),
-        )
-        .unwrap();
+        let z0 = initial_estimate::<27>(0, 0.025);
+        let mut c =
+            AnyController::<5, 27>::build(ControllerKind::Ntna, &settings, &robot, z0).unwrap();
         let e = simulate(
             &robot,
             &mut c,
@@ -430,10 +419,9 @@ fn simulate_until_stops_where_observe_says_and_otherwise_equals_a_whole_run() {
     let stopped = run(Some(10)).unwrap_err();
     assert_eq!(stopped.steps, 10);
     let whole = run(None).unwrap();
-    let mut c = controller();
     let observed = simulate_observed(
         &robot,
-        &mut c,
+        &mut controller(),
         &traj,
         &cfg,
         &[],

@@ -30,8 +30,7 @@ fn run(
         .robot()
         .unwrap();
     let s = settings(limit);
-    let mut c =
-        AnyController::<5, 27>::build(kind, &s, &robot, initial_estimate::<27>(4, 0.025)).unwrap();
+    let mut c = controller(kind, &s, &robot);
     let faults: Vec<Fault> = faults.iter().map(|f| f.parse().unwrap()).collect();
     let traj = Trajectory::builtin(TrajectoryKind::Demanding);
     let cfg = SimConfig {
@@ -39,18 +38,27 @@ fn run(
         seed: 4,
         ..SimConfig::default()
     };
-    let r = simulate_with(
-        &robot,
-        &mut c,
-        &traj,
-        &cfg,
-        &faults,
-        &mut |c: &mut AnyController<5, 27>, rng| {
-            c.reset_to_prior(&s, rng);
-        },
-    )
-    .expect("valid run settings");
+    let mut reset = |c: &mut AnyController<5, 27>, rng: &mut _| {
+        c.reset_to_prior(&s, rng);
+    };
+    let r = simulate_with(&robot, &mut c, &traj, &cfg, &faults, &mut reset)
+        .expect("valid run settings");
     (r, c)
+}
+
+/// The controller `kind` with the settings `s` for `robot`, from the
+/// initial estimate of seed 4.
+fn controller(
+    kind: ControllerKind,
+    s: &ControllerSettings,
+    robot: &dualctl_core::Robot,
+) -> AnyController<5, 27> {
+    AnyController::<5, 27>::build(kind, s, robot, initial_estimate::<27>(4, 0.025)).unwrap()
+}
+
+/// Whether the estimator's update of `x` was one of `statuses`.
+fn update_was(x: &StepRecord, statuses: &[UpdateStatus]) -> bool {
+    statuses.contains(&x.diagnostics.update)
 }
 
 fn pose_err(r: &StepRecord) -> f64 {
@@ -353,12 +361,7 @@ fn clock_jumps_resynchronise() {
         let (r, c) = run(ControllerKind::UtDua, &[fault], None);
         assert_eq!(c.counters().resyncs, 1, "{fault}: {:?}", c.counters());
         let updated_after = window(&r, 20.0, 40.0)
-            .position(|x| {
-                matches!(
-                    x.diagnostics.update,
-                    UpdateStatus::Ran | UpdateStatus::Clipped
-                )
-            })
+            .position(|x| update_was(x, &[UpdateStatus::Ran, UpdateStatus::Clipped]))
             .unwrap();
         // The jump, K − 1 = 4 held samples, the re-anchoring sample, then
         // the estimator updates again.
@@ -444,13 +447,7 @@ fn impossible_fault_schedules_are_refused() {
         ("nan@10", 10.0),
         ("spike@12", 12.0),
     ] {
-        let mut c = AnyController::<5, 27>::build(
-            ControllerKind::UtDua,
-            &s,
-            &robot,
-            initial_estimate::<27>(4, 0.025),
-        )
-        .unwrap();
+        let mut c = controller(ControllerKind::UtDua, &s, &robot);
         let faults = vec![fault.parse::<Fault>().unwrap()];
         let e = simulate_with(&robot, &mut c, &traj, &cfg, &faults, &mut |_, _| {}).unwrap_err();
         assert_eq!((e.key, e.value), ("faults", value), "{fault}: {e}");
@@ -610,12 +607,7 @@ fn a_reset_after_a_plant_change_relearns_ungated() {
                 diverged.push(format!("{kind:?} seed {seed}"));
             }
             let gated = window(&r, 33.0, 43.0)
-                .filter(|x| {
-                    matches!(
-                        x.diagnostics.update,
-                        UpdateStatus::Clipped | UpdateStatus::SkippedGated
-                    )
-                })
+                .filter(|x| update_was(x, &[UpdateStatus::Clipped, UpdateStatus::SkippedGated]))
                 .count();
             assert_eq!(gated, 0, "{kind:?} seed {seed}: the relearning was gated");
         }
