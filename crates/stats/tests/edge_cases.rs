@@ -7,6 +7,11 @@ const A: [f64; 5] = [1.0, 2.0, 3.0, 4.5, 6.0];
 const B: [f64; 4] = [2.0, 2.5, 5.0, 7.0];
 const C: [f64; 6] = [0.5, 1.5, 1.0, 3.0, 2.0, 2.5];
 
+/// The result is `StatsError::Degenerate`.
+fn assert_degenerate<T: std::fmt::Debug>(r: st::Result<T>) {
+    assert!(matches!(r, Err(StatsError::Degenerate { .. })), "{r:?}");
+}
+
 type GroupTest = fn(&[&[f64]]) -> st::Result<()>;
 
 fn all_group_tests() -> Vec<(&'static str, GroupTest)> {
@@ -136,23 +141,11 @@ fn all_groups_constant() {
     let c1 = [1.0, 1.0, 1.0];
     let c2 = [2.0, 2.0];
     let g: [&[f64]; 2] = [&c1, &c2];
-    assert!(matches!(
-        st::brown_forsythe_means(&g),
-        Err(StatsError::Degenerate { .. })
-    ));
-    assert!(matches!(
-        st::one_way_anova(&g),
-        Err(StatsError::Degenerate { .. })
-    ));
-    assert!(matches!(st::levene(&g), Err(StatsError::Degenerate { .. })));
-    assert!(matches!(
-        st::games_howell(&g),
-        Err(StatsError::Degenerate { .. })
-    ));
-    assert!(matches!(
-        st::welch_t(&c1, &c2),
-        Err(StatsError::Degenerate { .. })
-    ));
+    assert_degenerate(st::brown_forsythe_means(&g));
+    assert_degenerate(st::one_way_anova(&g));
+    assert_degenerate(st::levene(&g));
+    assert_degenerate(st::games_howell(&g));
+    assert_degenerate(st::welch_t(&c1, &c2));
     assert!(matches!(
         st::welch_anova(&g),
         Err(StatsError::ZeroVariance { group: 0, .. })
@@ -161,10 +154,7 @@ fn all_groups_constant() {
     assert!(st::kruskal_wallis(&g).is_ok());
     // … but not if every value is the same.
     let c3 = [1.0, 1.0];
-    assert!(matches!(
-        st::kruskal_wallis(&[&c1, &c3]),
-        Err(StatsError::Degenerate { .. })
-    ));
+    assert_degenerate(st::kruskal_wallis(&[&c1, &c3]));
 }
 
 #[test]
@@ -172,10 +162,7 @@ fn levene_with_pairs_only_is_degenerate() {
     // With n = 2, |x1 − m| = |x2 − m|: no within-group spread of deviations.
     let p1 = [1.0, 3.0];
     let p2 = [2.0, 7.0];
-    assert!(matches!(
-        st::levene(&[&p1, &p2]),
-        Err(StatsError::Degenerate { .. })
-    ));
+    assert_degenerate(st::levene(&[&p1, &p2]));
 }
 
 #[test]

@@ -41,6 +41,19 @@ fn statistics() -> [(&'static str, Stat); 5] {
     ]
 }
 
+/// Every statistic of `a` equals that of `b` to `tol` (relative), or both
+/// are the same error.
+fn same_statistics(a: &[Vec<f64>], b: &[Vec<f64>], tol: f64) -> Result<(), TestCaseError> {
+    for (name, f) in statistics() {
+        match (f(&as_slices(a)), f(&as_slices(b))) {
+            (Ok(x), Ok(y)) => prop_assert!(rel_close(x, y, tol), "{}: {} vs {}", name, x, y),
+            (Err(ex), Err(ey)) => prop_assert_eq!(ex, ey),
+            (rx, ry) => prop_assert!(false, "{}: {:?} vs {:?}", name, rx, ry),
+        }
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(96))]
 
@@ -50,13 +63,7 @@ proptest! {
             .iter()
             .map(|g| g.iter().map(|x| x + f64::from(c)).collect())
             .collect();
-        for (name, f) in statistics() {
-            match (f(&as_slices(&groups)), f(&as_slices(&shifted))) {
-                (Ok(a), Ok(b)) => prop_assert!(rel_close(a, b, 1e-8), "{}: {} vs {}", name, a, b),
-                (Err(ea), Err(eb)) => prop_assert_eq!(ea, eb),
-                (ra, rb) => prop_assert!(false, "{}: {:?} vs {:?}", name, ra, rb),
-            }
-        }
+        same_statistics(&groups, &shifted, 1e-8)?;
     }
 
     #[test]
@@ -65,13 +72,7 @@ proptest! {
             .iter()
             .map(|g| g.iter().map(|x| x * s).collect())
             .collect();
-        for (name, f) in statistics() {
-            match (f(&as_slices(&groups)), f(&as_slices(&scaled))) {
-                (Ok(a), Ok(b)) => prop_assert!(rel_close(a, b, 1e-9), "{}: {} vs {}", name, a, b),
-                (Err(ea), Err(eb)) => prop_assert_eq!(ea, eb),
-                (ra, rb) => prop_assert!(false, "{}: {:?} vs {:?}", name, ra, rb),
-            }
-        }
+        same_statistics(&groups, &scaled, 1e-9)?;
     }
 }
 
