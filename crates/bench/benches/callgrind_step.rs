@@ -19,9 +19,9 @@
 
 mod common;
 
-use common::{estimator_steps, record, EstimatorStep, Scenario};
+use common::{estimator_steps, record_default, EstimatorStep, Scenario};
 use dualctl_core::{Controller, DualLaw, ParameterEstimator, StepInput};
-use dualctl_sim::{AnyController, ControllerKind, ControllerSettings};
+use dualctl_sim::{ControllerKind, ControllerSettings};
 use std::hint::black_box;
 use std::process::ExitCode;
 
@@ -85,10 +85,7 @@ fn main() -> ExitCode {
     }
     let scenario = Scenario::trial(0);
     let settings = ControllerSettings::default();
-    let controller =
-        AnyController::<5, 27>::build(kind, &settings, &scenario.robot, scenario.z0::<27>())
-            .expect("valid settings");
-    let rec = record(controller, &scenario);
+    let rec = record_default(kind, &scenario);
     assert!(rec.replay_matches() && !rec.result.diverged);
     let n = rec.inputs.len() - 1;
     if full {

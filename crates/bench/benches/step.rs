@@ -20,23 +20,19 @@
 
 mod common;
 
-use common::{estimator_steps, plant_steps, record, EstimatorReplay, Scenario};
+use common::{estimator_steps, plant_steps, record_default, EstimatorReplay, Scenario};
 use criterion::{criterion_group, criterion_main, Criterion};
 use dualctl_core::math::ParamVec;
 use dualctl_core::mlp::Mlp;
 use dualctl_core::{DualLaw, EkfPredictor, ParameterEstimator, UkfPredictor};
-use dualctl_sim::{AnyController, ControllerKind, ControllerSettings, Integrator};
+use dualctl_sim::{ControllerKind, ControllerSettings, Integrator};
 use std::hint::black_box;
 
 fn control_step(c: &mut Criterion) {
     let scenario = Scenario::trial(0);
-    let settings = ControllerSettings::default();
     let mut group = c.benchmark_group("step");
     for kind in ControllerKind::ALL {
-        let controller =
-            AnyController::<5, 27>::build(kind, &settings, &scenario.robot, scenario.z0::<27>())
-                .expect("valid settings");
-        let rec = record(controller, &scenario);
+        let rec = record_default(kind, &scenario);
         assert!(rec.replay_matches(), "{kind}: replay differs from the run");
         assert!(!rec.result.diverged, "{kind} diverged on the bench trial");
         let mut replay = rec.replayer();
@@ -52,10 +48,7 @@ where
 {
     let scenario = Scenario::trial(0);
     let settings = ControllerSettings::default();
-    let controller =
-        AnyController::<5, 27>::build(kind, &settings, &scenario.robot, scenario.z0::<27>())
-            .expect("valid settings");
-    let rec = record(controller, &scenario);
+    let rec = record_default(kind, &scenario);
     let steps = estimator_steps(&rec.inputs, &rec.outputs);
     let law =
         DualLaw::new(settings.q1, settings.q2, kind.mode().expect("adaptive")).expect("valid law");
@@ -172,15 +165,7 @@ fn estimators(c: &mut Criterion) {
 
 fn plant(c: &mut Criterion) {
     let scenario = Scenario::trial(0);
-    let settings = ControllerSettings::default();
-    let controller = AnyController::<5, 27>::build(
-        ControllerKind::UtDua,
-        &settings,
-        &scenario.robot,
-        scenario.z0::<27>(),
-    )
-    .expect("valid settings");
-    let rec = record(controller, &scenario);
+    let rec = record_default(ControllerKind::UtDua, &scenario);
     let states = plant_steps(&rec.result);
     let integrator = Integrator::default();
     let period = scenario.sim.period;

@@ -56,6 +56,23 @@ impl Scenario {
     }
 }
 
+/// The controller `kind` with the default settings, run on `scenario` and
+/// recorded.
+pub fn record_default(
+    kind: dualctl_sim::ControllerKind,
+    scenario: &Scenario,
+) -> Recording<dualctl_sim::AnyController<5, 27>> {
+    let settings = dualctl_sim::ControllerSettings::default();
+    let controller = dualctl_sim::AnyController::<5, 27>::build(
+        kind,
+        &settings,
+        &scenario.robot,
+        scenario.z0::<27>(),
+    )
+    .expect("valid settings");
+    record(controller, scenario)
+}
+
 /// Wraps a controller and records what it was fed and what it returned.
 pub struct Recorder<'a, C> {
     /// The controller.
