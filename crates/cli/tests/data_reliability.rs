@@ -12,7 +12,7 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
-use crate::support::{bin, no_temp_files, refused, same_bytes, stderr, Scratch};
+use crate::support::{bin, no_temp_files, refused, same_bytes, stderr, words, Scratch};
 
 /// Short Monte Carlo settings (the line trajectory for 0.05 s).
 pub(crate) const MC: [&str; 7] = [
@@ -277,19 +277,19 @@ fn a_folder_locked_by_another_process_is_refused() {
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
-/// `report.md` written by the user in `dir` survives `args --resume`.
-fn user_file_survives(args: &[&str]) {
+/// `report.md` written by the user in `dir` survives `LINE --resume`.
+fn user_file_survives(line: &str) {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("u");
     fs::create_dir(&dir).unwrap();
     fs::write(dir.join("report.md"), "notes\n").unwrap();
     let o = bin()
-        .args(args)
+        .args(words(line))
         .args(["--resume", "--out"])
         .arg(&dir)
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    assert_eq!(o.status.code(), Some(2), "{line}: {}", stderr(&o));
     let msg = stderr(&o);
     assert_eq!(msg.lines().count(), 1, "{msg}");
     assert!(msg.contains("report.md"), "{msg}");
@@ -301,34 +301,15 @@ fn user_file_survives(args: &[&str]) {
 
 #[test]
 fn a_users_file_survives_montecarlo_resume() {
-    user_file_survives(&[
-        "montecarlo",
-        "--trials",
-        "2",
-        "--trajectory",
-        "line",
-        "--duration",
-        "0.1",
-    ]);
+    user_file_survives("montecarlo --trials 2 --trajectory line --duration 0.1");
 }
 
 #[test]
 fn a_users_file_survives_sweep_and_study_resume() {
-    user_file_survives(&[
-        "sweep",
-        "q3",
-        "--points",
-        "2",
-        "--trials",
-        "2",
-        "--trajectory",
-        "line",
-        "--duration",
-        "0.1",
-    ]);
+    user_file_survives("sweep q3 --points 2 --trials 2 --trajectory line --duration 0.1");
     let t = Scratch::new();
     let file = t.write("s.toml", crate::io::TWO_DURATIONS);
-    user_file_survives(&["study", file.to_str().unwrap()]);
+    user_file_survives(&format!("study {}", file.display()));
 }
 
 #[test]

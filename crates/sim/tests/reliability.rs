@@ -56,6 +56,14 @@ fn controller(
     AnyController::<5, 27>::build(kind, s, robot, initial_estimate::<27>(4, 0.025)).unwrap()
 }
 
+/// The first step whose estimator update was `status`.
+fn first_with(r: &SimResult, status: UpdateStatus) -> &StepRecord {
+    r.records
+        .iter()
+        .find(|x| x.diagnostics.update == status)
+        .unwrap_or_else(|| panic!("no {status:?} step"))
+}
+
 /// Whether the estimator's update of `x` was one of `statuses`.
 fn update_was(x: &StepRecord, statuses: &[UpdateStatus]) -> bool {
     statuses.contains(&x.diagnostics.update)
@@ -195,11 +203,7 @@ fn outliers_are_gated_and_payload_change_reopens_the_gate() {
     // after `gate_reopen_after` consecutive exceedances, with `P` inflated.)
     let (p, c) = run(ControllerKind::UtDua, &["friction@20,right=5,left=5"], None);
     assert!(c.counters().gate_reopened >= 1, "{:?}", c.counters());
-    let reopened = p
-        .records
-        .iter()
-        .find(|x| x.diagnostics.update == UpdateStatus::GateReopened)
-        .unwrap();
+    let reopened = first_with(&p, UpdateStatus::GateReopened);
     assert!(
         reopened.t >= 20.0 && reopened.t <= 20.0 + 3.0 * T + 1e-9,
         "reopened at {}",
@@ -409,11 +413,7 @@ fn a_sensor_frozen_from_the_start_is_detected() {
     for kind in [ControllerKind::UtDua, ControllerKind::EkfDua] {
         let (r, c) = run(kind, &["freeze@0,duration=40"], None);
         assert!(c.counters().frozen > 0, "{kind:?}: {:?}", c.counters());
-        let first = r
-            .records
-            .iter()
-            .find(|x| x.diagnostics.update == UpdateStatus::SkippedFrozen)
-            .unwrap();
+        let first = first_with(&r, UpdateStatus::SkippedFrozen);
         assert!(
             first.t < 1.0,
             "{kind:?}: first frozen verdict at {}",
