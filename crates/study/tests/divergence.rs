@@ -46,6 +46,11 @@ fn rows(r: &Value) -> Vec<CostRow> {
     out
 }
 
+/// `got` is the number `want` of the reference to `tol`.
+fn close_to(got: f64, want: &Value, tol: f64, what: &str) {
+    close(got, want.as_f64().unwrap(), tol, what);
+}
+
 fn close(a: f64, b: f64, rel: f64, what: &str) {
     assert!(
         (a - b).abs() <= rel * b.abs().max(1e-300),
@@ -84,56 +89,27 @@ fn statistics_with_divergences_match_the_reference_libraries() {
         } else {
             close(c.iqr, iqr, 1e-9, &format!("{name} IQR"));
         }
-        close(c.mean, e["mean"].as_f64().unwrap(), 1e-12, "mean");
-        close(
-            c.variance,
-            e["variance"].as_f64().unwrap(),
-            1e-10,
-            "variance",
-        );
-        close(
-            c.log_mean,
-            e["log_mean"].as_f64().unwrap(),
-            1e-12,
-            "log mean",
-        );
-        close(c.log_sd, e["log_sd"].as_f64().unwrap(), 1e-10, "log sd");
+        close_to(c.mean, &e["mean"], 1e-12, "mean");
+        close_to(c.variance, &e["variance"], 1e-10, "variance");
+        close_to(c.log_mean, &e["log_mean"], 1e-12, "log mean");
+        close_to(c.log_sd, &e["log_sd"], 1e-10, "log sd");
     }
-    let kw = a.kruskal_wallis.unwrap();
-    close(
-        kw.statistic,
-        r["kruskal_wallis"]["statistic"].as_f64().unwrap(),
-        1e-10,
-        "H",
+    let (kw, lv, w) = (
+        a.kruskal_wallis.unwrap(),
+        a.levene.unwrap(),
+        a.welch.unwrap(),
     );
-    close(
-        kw.p,
-        r["kruskal_wallis"]["p"].as_f64().unwrap(),
-        1e-6,
-        "KW p",
-    );
-    let lv = a.levene.unwrap();
-    close(
-        lv.statistic,
-        r["levene"]["statistic"].as_f64().unwrap(),
-        1e-10,
-        "Levene",
-    );
-    close(lv.p, r["levene"]["p"].as_f64().unwrap(), 1e-6, "Levene p");
-    let w = a.welch.unwrap();
-    close(
-        w.statistic,
-        r["welch"]["statistic"].as_f64().unwrap(),
-        1e-10,
-        "Welch F",
-    );
-    close(
-        w.df2,
-        r["welch"]["df2"].as_f64().unwrap(),
-        1e-10,
-        "Welch df2",
-    );
-    close(w.p, r["welch"]["p"].as_f64().unwrap(), 1e-6, "Welch p");
+    for (got, test, key, tol, what) in [
+        (kw.statistic, "kruskal_wallis", "statistic", 1e-10, "H"),
+        (kw.p, "kruskal_wallis", "p", 1e-6, "KW p"),
+        (lv.statistic, "levene", "statistic", 1e-10, "Levene"),
+        (lv.p, "levene", "p", 1e-6, "Levene p"),
+        (w.statistic, "welch", "statistic", 1e-10, "Welch F"),
+        (w.df2, "welch", "df2", 1e-10, "Welch df2"),
+        (w.p, "welch", "p", 1e-6, "Welch p"),
+    ] {
+        close_to(got, &r[test][key], tol, what);
+    }
     let gh = r["games_howell"].as_array().unwrap();
     assert_eq!(a.games_howell.len(), gh.len());
     for pair in &a.games_howell {
@@ -145,12 +121,7 @@ fn statistics_with_divergences_match_the_reference_libraries() {
             .iter()
             .find(|e| (e["a"] == x && e["b"] == y) || (e["a"] == y && e["b"] == x))
             .unwrap();
-        close(
-            pair.p,
-            e["p"].as_f64().unwrap(),
-            1e-5,
-            &format!("GH {x}-{y}"),
-        );
+        close_to(pair.p, &e["p"], 1e-5, &format!("GH {x}-{y}"));
     }
 }
 

@@ -80,11 +80,19 @@ fn resumes_clean(dir: &Path, plan: &Plan, want: &[u8], problem: fn(&RowProblem) 
     assert!(!dir.join("costs.partial.csv").exists());
 }
 
-#[test]
-fn a_cost_times_1000_is_dropped_and_rerun() {
+/// A run of `plan(0)` interrupted with its journal's lines edited by
+/// `edit`: the edited row fails its checksum, and the resume gives the
+/// clean run's `costs.csv`.
+fn fails_its_checksum_and_reruns(edit: impl FnOnce(&mut Vec<Vec<u8>>)) {
     let p = plan(0);
     let (want, _d) = clean(&p);
-    let dir = interrupted(&p, |l| {
+    let dir = interrupted(&p, edit);
+    resumes_clean(dir.path(), &p, &want, |w| *w == RowProblem::Checksum);
+}
+
+#[test]
+fn a_cost_times_1000_is_dropped_and_rerun() {
+    fails_its_checksum_and_reruns(|l| {
         let cost: f64 = String::from_utf8(l[9].clone())
             .unwrap()
             .split(',')
@@ -94,15 +102,11 @@ fn a_cost_times_1000_is_dropped_and_rerun() {
             .unwrap();
         set_field(&mut l[9], 2, &(cost * 1000.0).to_string());
     });
-    resumes_clean(dir.path(), &p, &want, |w| *w == RowProblem::Checksum);
 }
 
 #[test]
 fn a_changed_load_mass_is_dropped_and_rerun() {
-    let p = plan(0);
-    let (want, _d) = clean(&p);
-    let dir = interrupted(&p, |l| set_field(&mut l[17], 3, "3.5"));
-    resumes_clean(dir.path(), &p, &want, |w| *w == RowProblem::Checksum);
+    fails_its_checksum_and_reruns(|l| set_field(&mut l[17], 3, "3.5"));
 }
 
 #[test]
