@@ -30,25 +30,39 @@ pub(crate) fn assert_usage_error(out: &Output, needle: &str) {
     assert!(out.stdout.is_empty());
 }
 
+/// `dualctl CMD ARGS --out run` of each `(ARGS, needle)` in one scratch
+/// folder is a usage error naming `needle`, and none creates `run` (also
+/// used by `experiment::`); returns the folder.
+pub(crate) fn each_refused_writing_nothing(cmd: &str, cases: &[(&str, &str)]) -> Scratch {
+    let t = Scratch::new();
+    for (args, needle) in cases {
+        assert_usage_error(&t.run(&format!("{cmd} {args} --out run")), needle);
+        assert!(
+            !t.join("run").exists(),
+            "{args:?} created the output directory"
+        );
+    }
+    t
+}
+
 #[test]
 fn bad_input_is_one_line_exit_2_and_writes_nothing() {
-    let t = Scratch::new();
-    for (line, needle) in [
-        ("--controller pid", "'pid'"),
-        ("--controller ptna --load-mass -2", "-2"),
-        ("--controller ntna --k-d 1.5", "1.5"),
-        ("--controller ntna --k-d -1", "-1"),
-        ("--controller ptna --friction 0.1,nan", "nan"),
-        ("--controller ptna --period 0", "--period"),
-        // An element of a vector flag is named by the flag.
-        (
-            "--controller ptna --friction=-1,0.25",
-            "invalid --friction -1",
-        ),
-    ] {
-        assert_usage_error(&t.run(&format!("simulate {line} --out run")), needle);
-    }
-    assert!(!t.join("run").exists(), "an output directory was created");
+    let t = each_refused_writing_nothing(
+        "simulate",
+        &[
+            ("--controller pid", "'pid'"),
+            ("--controller ptna --load-mass -2", "-2"),
+            ("--controller ntna --k-d 1.5", "1.5"),
+            ("--controller ntna --k-d -1", "-1"),
+            ("--controller ptna --friction 0.1,nan", "nan"),
+            ("--controller ptna --period 0", "--period"),
+            // An element of a vector flag is named by the flag.
+            (
+                "--controller ptna --friction=-1,0.25",
+                "invalid --friction -1",
+            ),
+        ],
+    );
     // Unwritable: a path below a regular file.
     let file = t.write("file", "keep");
     assert_usage_error(&t.run("simulate --controller ptna --out file/sub"), "sub");

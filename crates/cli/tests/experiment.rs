@@ -1,6 +1,6 @@
 //! End-to-end tests of `dualctl experiment` (Section IV-B in simulation).
 
-use crate::cli::{assert_usage_error, refuses_a_full_folder_but_with_force};
+use crate::cli::{each_refused_writing_nothing, refuses_a_full_folder_but_with_force};
 use crate::support::{json as summary, ok, stderr, Scratch};
 use std::path::Path;
 
@@ -125,27 +125,23 @@ fn report_tables_match_the_summaries(dir: &Path) {
 
 #[test]
 fn bad_experiment_input_is_exit_2_and_writes_nothing() {
-    let t = Scratch::new();
-    for (args, needle) in [
-        ("bogus", "bogus"),
-        ("tracking --duration 0", "--duration 0"),
-        ("tracking --duration=-3", "-3"),
-        ("line-reset --reset-time 30", "--reset-time 30"),
-        ("all --duration 4 --reset-time 4", "--reset-time 4"),
-        ("tracking --encoder-mode x3", "x3"),
-        ("tracking --torque-limit 0", "--torque-limit 0"),
-        ("tracking --applied-torque foo", "foo"),
-        ("tracking --lag-ms nan", "NaN"),
-        ("tracking --coulomb 0.1", "0.1"),
-        ("line-reset --seeds 0", "--seeds 0"),
-        ("tracking --v-max 5", "--v-max 5"),
-    ] {
-        assert_usage_error(&t.run(&format!("experiment {args} --out run")), needle);
-        assert!(
-            !t.join("run").exists(),
-            "{args:?} created the output directory"
-        );
-    }
+    each_refused_writing_nothing(
+        "experiment",
+        &[
+            ("bogus", "bogus"),
+            ("tracking --duration 0", "--duration 0"),
+            ("tracking --duration=-3", "-3"),
+            ("line-reset --reset-time 30", "--reset-time 30"),
+            ("all --duration 4 --reset-time 4", "--reset-time 4"),
+            ("tracking --encoder-mode x3", "x3"),
+            ("tracking --torque-limit 0", "--torque-limit 0"),
+            ("tracking --applied-torque foo", "foo"),
+            ("tracking --lag-ms nan", "NaN"),
+            ("tracking --coulomb 0.1", "0.1"),
+            ("line-reset --seeds 0", "--seeds 0"),
+            ("tracking --v-max 5", "--v-max 5"),
+        ],
+    );
 }
 
 #[test]

@@ -253,16 +253,14 @@ fn experiment_all_resumed_in_the_line_test_keeps_the_tracking_seeds() {
 #[test]
 fn experiment_takes_safety_like_the_other_commands() {
     let t = Scratch::new();
-    for (flags, dir) in [
-        ("--safety Robust", "a"),
-        ("--safety ROBUST", "b"),
-        ("--robust", "c"),
-    ] {
+    let spellings = ["--safety Robust", "--safety ROBUST", "--robust"];
+    for (i, flags) in spellings.iter().enumerate() {
+        let dir = format!("s{i}");
         let o = t.run(&format!(
             "experiment tracking --duration 0.2 {flags} --out {dir}"
         ));
         assert!(o.status.success(), "{flags:?}: {}", stderr(&o));
-        let j = std::fs::read_to_string(t.join(dir).join("summary.json")).unwrap();
+        let j = std::fs::read_to_string(t.join(&dir).join("summary.json")).unwrap();
         assert!(j.contains("\"safety\": \"robust\""), "{flags:?}: {j}");
     }
     let help = stdout(&dualctl(&["experiment", "--help"]));
