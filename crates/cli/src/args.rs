@@ -326,21 +326,31 @@ fn located(path: &Path, text: &str, e: &ConfigError) -> CliError {
     CliError::Usage(dualctl_study::config::locate(path, text, e).to_string())
 }
 
-/// The overrides of a robot load given on the command line.
-pub fn load_overrides(
-    mass: Option<f64>,
-    offset: Option<f64>,
-    friction: Option<(f64, f64)>,
-) -> Overrides {
-    let mut o: Overrides = Vec::new();
-    if let Some(m) = mass {
-        o.push(("robot.load_mass", f(m), "--load-mass"));
+/// The robot's load and friction flags of `simulate` and `compare`. Their
+/// defaults differ, so each command words their help (its `mut_arg`s).
+#[derive(Debug, Clone, Args)]
+pub struct LoadArgs {
+    #[arg(long, allow_hyphen_values = true, value_name = "KG")]
+    pub load_mass: Option<f64>,
+    #[arg(long, allow_hyphen_values = true, value_name = "M")]
+    pub load_offset: Option<f64>,
+    #[arg(long, value_parser = parse_pair, allow_hyphen_values = true, value_name = "R,L")]
+    pub friction: Option<(f64, f64)>,
+}
+
+impl LoadArgs {
+    /// The overrides of the robot load given on the command line.
+    pub fn overrides(&self) -> Overrides {
+        let mut o: Overrides = Vec::new();
+        if let Some(m) = self.load_mass {
+            o.push(("robot.load_mass", f(m), "--load-mass"));
+        }
+        if let Some(v) = self.load_offset {
+            o.push(("robot.load_offset", f(v), "--load-offset"));
+        }
+        if let Some((r, l)) = self.friction {
+            o.push(("robot.friction", floats(&[r, l]), "--friction"));
+        }
+        o
     }
-    if let Some(v) = offset {
-        o.push(("robot.load_offset", f(v), "--load-offset"));
-    }
-    if let Some((r, l)) = friction {
-        o.push(("robot.friction", floats(&[r, l]), "--friction"));
-    }
-    o
 }

@@ -1,6 +1,6 @@
 //! `dualctl compare`: one trial of the eight controllers and the paper's Fig. 5.
 
-use crate::args::{apply, floats, load_overrides, parse_pair, parse_triple, RunArgs};
+use crate::args::{apply, floats, parse_triple, LoadArgs, RunArgs};
 use crate::error::CliError;
 use crate::out::{out, outln};
 use clap::Args;
@@ -9,16 +9,20 @@ use dualctl_study::write::prepare_out_dir;
 
 /// Arguments of `dualctl compare`.
 #[derive(Debug, Clone, Args)]
+#[command(
+    mut_arg("load_mass", |a| a.help(
+        "Load mass in kg [default: drawn from the seed as in a Monte Carlo trial, U(0, 10)]"
+    )),
+    mut_arg("load_offset", |a| a.help(
+        "Load offset in m [default: drawn from the seed, U(−0.5, 0.5)]"
+    )),
+    mut_arg("friction", |a| a.help(
+        "Friction F_r,F_l in N m s/rad [default: drawn from the seed, each U(0.001, 0.5)]"
+    ))
+)]
 pub struct CompareArgs {
-    /// Load mass in kg [default: drawn from the seed as in a Monte Carlo trial, U(0, 10)].
-    #[arg(long, allow_hyphen_values = true, value_name = "KG")]
-    pub load_mass: Option<f64>,
-    /// Load offset in m [default: drawn from the seed, U(−0.5, 0.5)].
-    #[arg(long, allow_hyphen_values = true, value_name = "M")]
-    pub load_offset: Option<f64>,
-    /// Friction F_r,F_l in N m s/rad [default: drawn from the seed, each U(0.001, 0.5)].
-    #[arg(long, value_parser = parse_pair, allow_hyphen_values = true, value_name = "R,L")]
-    pub friction: Option<(f64, f64)>,
+    #[command(flatten)]
+    pub load: LoadArgs,
     /// Initial tracking error of the Fig. 5a runs (UT-DUA and EKF-DUA), world
     /// frame (the other runs start on the trajectory).
     #[arg(long, default_value = "0.3,0.3,0.3", value_parser = parse_triple, allow_hyphen_values = true, value_name = "DX,DY,DPHI")]
@@ -36,7 +40,7 @@ pub fn run(a: &CompareArgs) -> Result<(), CliError> {
     let sc = apply(
         &sc,
         None,
-        &load_overrides(a.load_mass, a.load_offset, a.friction),
+        &a.load.overrides(),
     )?;
     let plan = sc.build()?;
     let e = a.initial_error;

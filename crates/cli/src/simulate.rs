@@ -1,6 +1,6 @@
 //! `dualctl simulate`.
 
-use crate::args::{floats, load_overrides, parse_pair, parse_triple, RunArgs};
+use crate::args::{floats, parse_triple, LoadArgs, RunArgs};
 use crate::error::CliError;
 use crate::out::outln;
 use clap::Args;
@@ -9,21 +9,24 @@ use dualctl_study::write::prepare_out_dir;
 
 /// Arguments of `dualctl simulate`.
 #[derive(Debug, Clone, Args)]
+#[command(
+    mut_arg("load_mass", |a| a.help(
+        "Point-mass load in kg, placed on the longitudinal axis [default: 0]"
+    )),
+    mut_arg("load_offset", |a| a.help(
+        "Signed distance of the load from the axle midpoint P_o, m (forward positive) [default: 0]"
+    )),
+    mut_arg("friction", |a| a.help(
+        "Viscous wheel friction coefficients F_r,F_l in N m s/rad [default: 0.25,0.25]"
+    ))
+)]
 pub struct SimulateArgs {
     /// Controller: ekf-hce, ekf-cau, ekf-dua, ut-hce, ut-cau, ut-dua (adaptive),
     /// ntna (computed torque on the nominal model) or ptna (on the exact model).
     #[arg(long, value_parser = crate::args::named::<ControllerKind>)]
     pub controller: ControllerKind,
-    /// Point-mass load in kg, placed on the longitudinal axis [default: 0].
-    #[arg(long, allow_hyphen_values = true, value_name = "KG")]
-    pub load_mass: Option<f64>,
-    /// Signed distance of the load from the axle midpoint P_o, m (forward
-    /// positive) [default: 0].
-    #[arg(long, allow_hyphen_values = true, value_name = "M")]
-    pub load_offset: Option<f64>,
-    /// Viscous wheel friction coefficients F_r,F_l in N m s/rad [default: 0.25,0.25].
-    #[arg(long, value_parser = parse_pair, allow_hyphen_values = true, value_name = "R,L")]
-    pub friction: Option<(f64, f64)>,
+    #[command(flatten)]
+    pub load: LoadArgs,
     /// Initial tracking error p_r(0) − p(0) in the world frame: Δx,Δy in m,
     /// Δφ in rad [default: 0,0,0].
     #[arg(long, value_parser = parse_triple, allow_hyphen_values = true, value_name = "DX,DY,DPHI")]
@@ -41,7 +44,7 @@ pub struct SimulateArgs {
 /// Runs `simulate`.
 pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     // Validate everything before touching the file system.
-    let mut extra = load_overrides(a.load_mass, a.load_offset, a.friction);
+    let mut extra = a.load.overrides();
     if let Some(e) = a.initial_error {
         extra.push((
             "simulation.initial_error",
