@@ -37,11 +37,7 @@ pub fn run(a: &CompareArgs) -> Result<(), CliError> {
     // ranges, the run seed) unless the load and friction flags are given.
     let sc = a.run.resolve(Vec::new())?;
     let sc = dualctl_study::compare::trial_scenario(&sc)?;
-    let sc = apply(
-        &sc,
-        None,
-        &a.load.overrides(),
-    )?;
+    let sc = apply(&sc, None, &a.load.overrides())?;
     let plan = sc.build()?;
     let e = a.initial_error;
     // The Fig. 5 a runs' initial error has the range of

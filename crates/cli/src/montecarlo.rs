@@ -71,12 +71,10 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
         None => "montecarlo".to_string(),
     };
     let dir = prepare_out(a.run.out.as_deref(), &default_name, mode)?;
-    let existing = if a.resume {
-        Existing::Resume
-    } else if a.run.force {
-        Existing::Overwrite
-    } else {
-        Existing::Refuse
+    let existing = match mode {
+        OutMode::Resume => Existing::Resume,
+        OutMode::Force => Existing::Overwrite,
+        OutMode::Fresh => Existing::Refuse,
     };
     if let Some(shard) = shard {
         let n = shard.trials(trials).len() as u64;

@@ -4,7 +4,7 @@ use crate::error::CliError;
 use crate::out::{out, outln};
 use crate::progress::Progress;
 use clap::Args;
-use dualctl_study::design::{Study, StudyOptions};
+use dualctl_study::design::{Study, StudyOptions, StudyOutcome};
 use dualctl_study::write::{prepare_out, OutMode};
 use std::path::PathBuf;
 
@@ -85,13 +85,28 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
     let out = dualctl_study::design::run(&study, &dir, &options, &|done, total| {
         progress.update(done as u64, total as u64)
     })?;
+    let ran = format!(
+        "{} points x {} trials",
+        study.points.len(),
+        study.file.trials
+    );
+    report(&progress, &out, &ran, started, &dir)
+}
+
+/// Ends a whole study's run (`study`, `sweep`): the progress, the journal
+/// warnings, the summary, then `RAN x 8 controllers in S s -> DIR`.
+pub(crate) fn report(
+    progress: &Progress,
+    out: &StudyOutcome,
+    ran: &str,
+    started: std::time::Instant,
+    dir: &std::path::Path,
+) -> Result<(), CliError> {
     progress.finish();
     crate::progress::print_warnings(&out.warnings);
     out!("{}", out.text)?;
     outln!(
-        "{} points x {} trials x 8 controllers in {:.1} s -> {}",
-        study.points.len(),
-        study.file.trials,
+        "{ran} x 8 controllers in {:.1} s -> {}",
         started.elapsed().as_secs_f64(),
         dir.display()
     )?;

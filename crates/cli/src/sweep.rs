@@ -3,7 +3,6 @@
 
 use crate::args::{flagged, Overrides, RunArgs};
 use crate::error::CliError;
-use crate::out::{out, outln};
 use crate::progress::Progress;
 use clap::{Args, Subcommand};
 use dualctl_study::design::StudyOptions;
@@ -128,15 +127,10 @@ pub fn run(cmd: &SweepCmd) -> Result<(), CliError> {
         },
         &|done, total| progress.update(done as u64, total as u64),
     )?;
-    progress.finish();
-    crate::progress::print_warnings(&out.warnings);
-    out!("{}", out.text)?;
-    outln!(
-        "sweep {name}: {} points x {} trials x 8 controllers in {:.1} s -> {}",
+    let ran = format!(
+        "sweep {name}: {} points x {} trials",
         study.points.len(),
-        common.trials,
-        started.elapsed().as_secs_f64(),
-        dir.display()
-    )?;
-    Ok(())
+        common.trials
+    );
+    crate::study_cmd::report(&progress, &out, &ran, started, &dir)
 }
