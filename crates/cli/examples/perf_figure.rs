@@ -216,28 +216,17 @@ fn run() -> Result<(), String> {
     let head = |v: &[(f64, f64)], n_max: f64| -> Vec<(f64, f64)> {
         v.iter().copied().filter(|p| p.0 <= n_max).collect()
     };
-    fit("EKF-DUA step vs N, L = 1..20", &ekf, &ekf_p10);
-    fit(
-        "EKF-DUA step vs N, L = 1..5",
-        &head(&ekf, 27.0),
-        &head(&ekf_p10, 27.0),
-    );
-    let ekf_tail = fit(
-        "EKF-DUA step vs N, L = 10..20",
-        &tail(&ekf, 52.0),
-        &tail(&ekf_p10, 52.0),
-    );
-    fit("UT-DUA step vs N, L = 1..20", &ukf, &ukf_p10);
-    fit(
-        "UT-DUA step vs N, L = 1..5",
-        &head(&ukf, 27.0),
-        &head(&ukf_p10, 27.0),
-    );
-    let ukf_tail = fit(
-        "UT-DUA step vs N, L = 10..20",
-        &tail(&ukf, 52.0),
-        &tail(&ukf_p10, 52.0),
-    );
+    // A controller's step against N: every L, L = 1..5 (N ≤ 27) and
+    // L = 10..20 (N ≥ 52), whose slope is returned.
+    let step_fits = |name: &str, v: &[(f64, f64)], w: &[(f64, f64)]| -> Option<f64> {
+        fit(&format!("{name} step vs N, L = 1..20"), v, w);
+        let (v5, w5) = (head(v, 27.0), head(w, 27.0));
+        fit(&format!("{name} step vs N, L = 1..5"), &v5, &w5);
+        let (v10, w10) = (tail(v, 52.0), tail(w, 52.0));
+        fit(&format!("{name} step vs N, L = 10..20"), &v10, &w10)
+    };
+    let ekf_tail = step_fits("EKF-DUA", &ekf, &ekf_p10);
+    let ukf_tail = step_fits("UT-DUA", &ukf, &ukf_p10);
     let trial_slope = fit("trial vs trajectory length, 10..80 s", &trial, &trial_p10);
     // The operation-count model: a constant, the O(N²) work (sigma points or
     // Jacobian, the rank-2 update of P) and the O(N³) Cholesky factorisation.

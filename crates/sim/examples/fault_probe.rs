@@ -101,32 +101,35 @@ fn main() {
         SafetyConfig::robust()
     };
     let env = |k: &str| std::env::var(k).ok().map(|v| v.parse::<f64>().expect(k));
-    if let Some(v) = env("REOPEN_AFTER") {
-        safety.gate_reopen_after = v as u32;
+    for (k, field) in [
+        ("REOPEN_INFLATION", &mut safety.reopen_inflation),
+        ("MAX_WHEEL_SPEED", &mut safety.max_wheel_speed),
+        ("P_CEILING", &mut safety.p_ceiling),
+        ("P_FLOOR", &mut safety.p_floor),
+    ] {
+        if let Some(v) = env(k) {
+            *field = v;
+        }
     }
-    if let Some(v) = env("REOPEN_INFLATION") {
-        safety.reopen_inflation = v;
+    for (k, field) in [
+        ("REOPEN_AFTER", &mut safety.gate_reopen_after),
+        ("FREEZE", &mut safety.freeze_samples),
+    ] {
+        if let Some(v) = env(k) {
+            *field = v as u32;
+        }
     }
-    if let Some(v) = env("MAX_WHEEL_SPEED") {
-        safety.max_wheel_speed = v;
+    // A positive value sets the guard, 0 turns it off.
+    for (k, field) in [
+        ("GAIN_FLOOR", &mut safety.gain_floor),
+        ("POSE_JUMP", &mut safety.pose_jump_margin),
+    ] {
+        if let Some(v) = env(k) {
+            *field = (v > 0.0).then_some(v);
+        }
     }
     if let Some(v) = env("NIS_GATE") {
         safety.nis_gate = Some(v);
-    }
-    if let Some(v) = env("FREEZE") {
-        safety.freeze_samples = v as u32;
-    }
-    if let Some(v) = env("P_CEILING") {
-        safety.p_ceiling = v;
-    }
-    if let Some(v) = env("P_FLOOR") {
-        safety.p_floor = v;
-    }
-    if let Some(v) = env("GAIN_FLOOR") {
-        safety.gain_floor = (v > 0.0).then_some(v);
-    }
-    if let Some(v) = env("POSE_JUMP") {
-        safety.pose_jump_margin = (v > 0.0).then_some(v);
     }
     let settings = ControllerSettings {
         safety,
