@@ -17,12 +17,10 @@
 # CARGO_TARGET_DIR and CXX. Outputs go to bench/peer-cpp/out/.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-steps="${STEPS:-400}"
+# shellcheck source=../peer/common.sh
+source "$here/../peer/common.sh"
 seconds="${SECONDS_PER_SIDE:-4}"
 cxx="${CXX:-g++}"
-out="$here/out"
-mkdir -p "$out"
 
 if [ ! -f /usr/include/eigen3/Eigen/Dense ]; then
     echo "== installing libeigen3-dev"
@@ -40,12 +38,9 @@ echo "== building the peer: $cxx -std=c++17 -O3 -march=native -DNDEBUG (Eigen $e
     -o "$out/peer" "$here/peer.cpp"
 
 for scheme in ut-dua ekf-dua; do
-    # export_trace (a harness-less bench target, optimised) splits --time
-    # between estimator + law (the peer's scope) and full steps.
-    echo "== dualctl: exporting $steps steps of $scheme and timing dualctl on them"
-    (cd "$root" && cargo bench -q -p dualctl-bench --bench export_trace -- \
-        --controller "$scheme" --steps "$steps" --out "$out/trace-$scheme.json" --time "$(awk "BEGIN { print 2 * $seconds }")") \
-        | tee "$out/dualctl-timing-$scheme.json"
+    # export_trace splits --time between estimator + law (the peer's scope)
+    # and full steps.
+    export_trace "$scheme" "$(awk "BEGIN { print 2 * $seconds }")" "dualctl-timing-$scheme.json"
 done
 
 # ROOFLINE=1: also this machine's floating-point throughput (throughput.cpp,

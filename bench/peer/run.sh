@@ -10,20 +10,13 @@
 # bench/peer/.venv, created on first use; outputs go to bench/peer/out/.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
-steps="${STEPS:-400}"
+# shellcheck source=common.sh
+source "$here/common.sh"
 seconds="${SECONDS_PER_VARIANT:-6}"
-out="$here/out"
-mkdir -p "$out"
 
 echo "== machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1)"
 
-echo "== dualctl: exporting $steps steps of UT-DUA and timing dualctl on them"
-# export_trace is a harness-less bench target of dualctl-bench (built in the
-# bench profile, i.e. optimised; `cargo test` does not build it).
-(cd "$root" && cargo bench -q -p dualctl-bench --bench export_trace -- \
-    --controller ut-dua --steps "$steps" --out "$out/trace-ut-dua.json" --time "$seconds") \
-    | tee "$out/dualctl-timing.json"
+export_trace ut-dua "$seconds" dualctl-timing.json
 
 if [ ! -x "$here/.venv/bin/python" ]; then
     echo "== creating the venv"
