@@ -44,78 +44,72 @@ double rate(const std::function<double(long)>& kernel, double ops_per_iter) {
   return best;
 }
 
-// add + mul, no FMA: x = x * m + c on K independent chains, as separate ops.
-double scalar_addmul(long n) {
-  __m128d x[16], m = _mm_set_sd(0.999999), c = _mm_set_sd(1e-7);
-  for (int k = 0; k < 16; ++k) x[k] = _mm_set_sd(1.0 + k);
+// The first lane of a vector.
+double first_lane(__m128d x) { return _mm_cvtsd_f64(x); }
+#ifdef __AVX2__
+double first_lane(__m256d x) { return _mm256_cvtsd_f64(x); }
+#endif
+#ifdef __AVX512F__
+double first_lane(__m512d x) { return _mm512_cvtsd_f64(x); }
+#endif
+
+// 16 independent chains of `x = step(x)` in the vector type V, from
+// `set(1 + k)`; the sum of their first lanes (so nothing is optimised out).
+template <class V, class Set, class Step>
+double chains(long n, Set set, Step step) {
+  V x[16];
+  for (int k = 0; k < 16; ++k) x[k] = set(1.0 + k);
   for (long i = 0; i < n; ++i)
-    for (int k = 0; k < 16; ++k) x[k] = _mm_add_sd(_mm_mul_sd(x[k], m), c);
+    for (int k = 0; k < 16; ++k) x[k] = step(x[k]);
   double s = 0;
-  for (int k = 0; k < 16; ++k) s += _mm_cvtsd_f64(x[k]);
+  for (int k = 0; k < 16; ++k) s += first_lane(x[k]);
   return s;
 }
 
+// add + mul, no FMA: x = x * m + c on K independent chains, as separate ops.
+double scalar_addmul(long n) {
+  const __m128d m = _mm_set_sd(0.999999), c = _mm_set_sd(1e-7);
+  return chains<__m128d>(n, [](double v) { return _mm_set_sd(v); },
+                         [=](__m128d x) { return _mm_add_sd(_mm_mul_sd(x, m), c); });
+}
+
 double sse2_addmul(long n) {
-  __m128d x[16], m = _mm_set1_pd(0.999999), c = _mm_set1_pd(1e-7);
-  for (int k = 0; k < 16; ++k) x[k] = _mm_set1_pd(1.0 + k);
-  for (long i = 0; i < n; ++i)
-    for (int k = 0; k < 16; ++k) x[k] = _mm_add_pd(_mm_mul_pd(x[k], m), c);
-  double s = 0;
-  for (int k = 0; k < 16; ++k) s += _mm_cvtsd_f64(x[k]);
-  return s;
+  const __m128d m = _mm_set1_pd(0.999999), c = _mm_set1_pd(1e-7);
+  return chains<__m128d>(n, [](double v) { return _mm_set1_pd(v); },
+                         [=](__m128d x) { return _mm_add_pd(_mm_mul_pd(x, m), c); });
 }
 
 #ifdef __AVX2__
 double avx2_addmul(long n) {
-  __m256d x[16], m = _mm256_set1_pd(0.999999), c = _mm256_set1_pd(1e-7);
-  for (int k = 0; k < 16; ++k) x[k] = _mm256_set1_pd(1.0 + k);
-  for (long i = 0; i < n; ++i)
-    for (int k = 0; k < 16; ++k) x[k] = _mm256_add_pd(_mm256_mul_pd(x[k], m), c);
-  double s = 0;
-  for (int k = 0; k < 16; ++k) s += _mm256_cvtsd_f64(x[k]);
-  return s;
+  const __m256d m = _mm256_set1_pd(0.999999), c = _mm256_set1_pd(1e-7);
+  return chains<__m256d>(n, [](double v) { return _mm256_set1_pd(v); },
+                         [=](__m256d x) { return _mm256_add_pd(_mm256_mul_pd(x, m), c); });
 }
 #endif
 
 #ifdef __AVX512F__
 double avx512_addmul(long n) {
-  __m512d x[16], m = _mm512_set1_pd(0.999999), c = _mm512_set1_pd(1e-7);
-  for (int k = 0; k < 16; ++k) x[k] = _mm512_set1_pd(1.0 + k);
-  for (long i = 0; i < n; ++i)
-    for (int k = 0; k < 16; ++k) x[k] = _mm512_add_pd(_mm512_mul_pd(x[k], m), c);
-  double s = 0;
-  for (int k = 0; k < 16; ++k) s += _mm512_cvtsd_f64(x[k]);
-  return s;
+  const __m512d m = _mm512_set1_pd(0.999999), c = _mm512_set1_pd(1e-7);
+  return chains<__m512d>(n, [](double v) { return _mm512_set1_pd(v); },
+                         [=](__m512d x) { return _mm512_add_pd(_mm512_mul_pd(x, m), c); });
 }
 double avx512_fma(long n) {
-  __m512d x[16], m = _mm512_set1_pd(0.999999), c = _mm512_set1_pd(1e-7);
-  for (int k = 0; k < 16; ++k) x[k] = _mm512_set1_pd(1.0 + k);
-  for (long i = 0; i < n; ++i)
-    for (int k = 0; k < 16; ++k) x[k] = _mm512_fmadd_pd(x[k], m, c);
-  double s = 0;
-  for (int k = 0; k < 16; ++k) s += _mm512_cvtsd_f64(x[k]);
-  return s;
+  const __m512d m = _mm512_set1_pd(0.999999), c = _mm512_set1_pd(1e-7);
+  return chains<__m512d>(n, [](double v) { return _mm512_set1_pd(v); },
+                         [=](__m512d x) { return _mm512_fmadd_pd(x, m, c); });
 }
 #endif
 
 double scalar_div(long n) {
-  __m128d x[16], d = _mm_set_sd(1.0000001);
-  for (int k = 0; k < 16; ++k) x[k] = _mm_set_sd(1.0 + k);
-  for (long i = 0; i < n; ++i)
-    for (int k = 0; k < 16; ++k) x[k] = _mm_div_sd(x[k], d);
-  double s = 0;
-  for (int k = 0; k < 16; ++k) s += _mm_cvtsd_f64(x[k]);
-  return s;
+  const __m128d d = _mm_set_sd(1.0000001);
+  return chains<__m128d>(n, [](double v) { return _mm_set_sd(v); },
+                         [=](__m128d x) { return _mm_div_sd(x, d); });
 }
 
 double sse2_div(long n) {
-  __m128d x[16], d = _mm_set1_pd(1.0000001);
-  for (int k = 0; k < 16; ++k) x[k] = _mm_set1_pd(1.0 + k);
-  for (long i = 0; i < n; ++i)
-    for (int k = 0; k < 16; ++k) x[k] = _mm_div_pd(x[k], d);
-  double s = 0;
-  for (int k = 0; k < 16; ++k) s += _mm_cvtsd_f64(x[k]);
-  return s;
+  const __m128d d = _mm_set1_pd(1.0000001);
+  return chains<__m128d>(n, [](double v) { return _mm_set1_pd(v); },
+                         [=](__m128d x) { return _mm_div_pd(x, d); });
 }
 
 // exp on independent arguments in [-2, 2] (the range of the sigma-point
