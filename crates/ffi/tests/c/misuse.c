@@ -45,6 +45,14 @@ static dualctl_config defaults(void) {
     return cfg;
 }
 
+/* An output record, zeroed, its size set. */
+static dualctl_output output(void) {
+    dualctl_output o;
+    memset(&o, 0, sizeof o);
+    o.size = sizeof o;
+    return o;
+}
+
 static void fill(dualctl_measurement *m, dualctl_reference *r, double t) {
     memset(m, 0, sizeof *m);
     memset(r, 0, sizeof *r);
@@ -81,9 +89,7 @@ static void test_nulls_and_sizes(void) {
     CHECK(dualctl_controller_new(&cfg, &c) == DUALCTL_OK && c != NULL);
     dualctl_measurement m;
     dualctl_reference r;
-    dualctl_output o;
-    memset(&o, 0, sizeof o);
-    o.size = sizeof o;
+    dualctl_output o = output();
     fill(&m, &r, 0.0);
     CHECK(dualctl_controller_step(NULL, 0.0, &m, &r, &o) == DUALCTL_ERR_NULL);
     CHECK(dualctl_controller_step(c, 0.0, NULL, &r, &o) == DUALCTL_ERR_NULL);
@@ -172,9 +178,7 @@ static void test_weird_numbers(void) {
         for (int k = 0; k < 700; ++k) {
             dualctl_measurement m;
             dualctl_reference r;
-            dualctl_output o;
-            memset(&o, 0, sizeof o);
-            o.size = sizeof o;
+            dualctl_output o = output();
             double t = k * 0.05;
             fill(&m, &r, t);
             double w = weird[k % 7];
@@ -219,9 +223,7 @@ static void *worker(void *arg) {
     for (int k = 0; k < 2000; ++k) {
         dualctl_measurement m;
         dualctl_reference r;
-        dualctl_output o;
-        memset(&o, 0, sizeof o);
-        o.size = sizeof o;
+        dualctl_output o = output();
         fill(&m, &r, k * 0.05);
         if (dualctl_controller_step(c, k * 0.05, &m, &r, &o) != DUALCTL_OK) bad = 1;
         /* errors are per thread */
@@ -256,9 +258,7 @@ static void test_million_steps(void) {
     long bad = 0;
     dualctl_measurement m;
     dualctl_reference r;
-    dualctl_output o;
-    memset(&o, 0, sizeof o);
-    o.size = sizeof o;
+    dualctl_output o = output();
     for (long k = 0; k < 1000000; ++k) {
         state ^= state << 13;
         state ^= state >> 7;
