@@ -327,7 +327,8 @@ fn located(path: &Path, text: &str, e: &ConfigError) -> CliError {
 }
 
 /// The robot's load and friction flags of `simulate` and `compare`. Their
-/// defaults differ, so each command words their help (its `mut_arg`s).
+/// defaults differ, so each command words their help: `load_help` with its
+/// texts of `--load-mass`, `--load-offset` and `--friction`.
 #[derive(Debug, Clone, Args)]
 pub struct LoadArgs {
     #[arg(long, allow_hyphen_values = true, value_name = "KG")]
@@ -337,6 +338,34 @@ pub struct LoadArgs {
     #[arg(long, value_parser = parse_pair, allow_hyphen_values = true, value_name = "R,L")]
     pub friction: Option<(f64, f64)>,
 }
+
+/// Sets the help of the [`LoadArgs`] flags of a command.
+pub trait LoadHelp {
+    /// The help of `--load-mass`, `--load-offset` and `--friction`.
+    fn load_help(self, help: [&'static str; 3]) -> Self;
+}
+
+impl LoadHelp for clap::Command {
+    fn load_help(self, [mass, offset, friction]: [&'static str; 3]) -> Self {
+        self.mut_arg("load_mass", |a| a.help(mass))
+            .mut_arg("load_offset", |a| a.help(offset))
+            .mut_arg("friction", |a| a.help(friction))
+    }
+}
+
+/// `simulate`'s load: fixed, the nominal robot's by default.
+pub const SIMULATE_LOAD_HELP: [&str; 3] = [
+    "Point-mass load in kg, placed on the longitudinal axis [default: 0]",
+    "Signed distance of the load from the axle midpoint P_o, m (forward positive) [default: 0]",
+    "Viscous wheel friction coefficients F_r,F_l in N m s/rad [default: 0.25,0.25]",
+];
+
+/// `compare`'s load: a Monte Carlo trial's draw by default.
+pub const COMPARE_LOAD_HELP: [&str; 3] = [
+    "Load mass in kg [default: drawn from the seed as in a Monte Carlo trial, U(0, 10)]",
+    "Load offset in m [default: drawn from the seed, U(−0.5, 0.5)]",
+    "Friction F_r,F_l in N m s/rad [default: drawn from the seed, each U(0.001, 0.5)]",
+];
 
 impl LoadArgs {
     /// The overrides of the robot load given on the command line.

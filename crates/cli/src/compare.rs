@@ -1,6 +1,6 @@
 //! `dualctl compare`: one trial of the eight controllers and the paper's Fig. 5.
 
-use crate::args::{apply, floats, parse_triple, LoadArgs, RunArgs};
+use crate::args::{apply, floats, parse_triple, LoadArgs, LoadHelp, RunArgs, COMPARE_LOAD_HELP};
 use crate::error::CliError;
 use crate::out::{out, outln};
 use clap::Args;
@@ -9,17 +9,7 @@ use dualctl_study::write::prepare_out_dir;
 
 /// Arguments of `dualctl compare`.
 #[derive(Debug, Clone, Args)]
-#[command(
-    mut_arg("load_mass", |a| a.help(
-        "Load mass in kg [default: drawn from the seed as in a Monte Carlo trial, U(0, 10)]"
-    )),
-    mut_arg("load_offset", |a| a.help(
-        "Load offset in m [default: drawn from the seed, U(−0.5, 0.5)]"
-    )),
-    mut_arg("friction", |a| a.help(
-        "Friction F_r,F_l in N m s/rad [default: drawn from the seed, each U(0.001, 0.5)]"
-    ))
-)]
+#[command(load_help(COMPARE_LOAD_HELP))]
 pub struct CompareArgs {
     #[command(flatten)]
     pub load: LoadArgs,

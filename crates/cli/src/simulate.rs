@@ -1,6 +1,6 @@
 //! `dualctl simulate`.
 
-use crate::args::{floats, parse_triple, LoadArgs, RunArgs};
+use crate::args::{floats, parse_triple, LoadArgs, LoadHelp, RunArgs, SIMULATE_LOAD_HELP};
 use crate::error::CliError;
 use crate::out::outln;
 use clap::Args;
@@ -9,17 +9,7 @@ use dualctl_study::write::prepare_out_dir;
 
 /// Arguments of `dualctl simulate`.
 #[derive(Debug, Clone, Args)]
-#[command(
-    mut_arg("load_mass", |a| a.help(
-        "Point-mass load in kg, placed on the longitudinal axis [default: 0]"
-    )),
-    mut_arg("load_offset", |a| a.help(
-        "Signed distance of the load from the axle midpoint P_o, m (forward positive) [default: 0]"
-    )),
-    mut_arg("friction", |a| a.help(
-        "Viscous wheel friction coefficients F_r,F_l in N m s/rad [default: 0.25,0.25]"
-    ))
-)]
+#[command(load_help(SIMULATE_LOAD_HELP))]
 pub struct SimulateArgs {
     /// Controller: ekf-hce, ekf-cau, ekf-dua, ut-hce, ut-cau, ut-dua (adaptive),
     /// ntna (computed torque on the nominal model) or ptna (on the exact model).
