@@ -66,51 +66,39 @@ double chains(long n, Set set, Step step) {
   return s;
 }
 
-// add + mul, no FMA: x = x * m + c on K independent chains, as separate ops.
-double scalar_addmul(long n) {
-  const __m128d m = _mm_set_sd(0.999999), c = _mm_set_sd(1e-7);
-  return chains<__m128d>(n, [](double v) { return _mm_set_sd(v); },
-                         [=](__m128d x) { return _mm_add_sd(_mm_mul_sd(x, m), c); });
-}
+// add + mul, no FMA: x = x * m + c on K independent chains, as separate ops
+// (`set` makes a vector, `add` and `mul` the intrinsics of its width).
+#define ADDMUL(name, V, set, add, mul)                                      \
+  double name(long n) {                                                    \
+    const V m = set(0.999999), c = set(1e-7);                              \
+    return chains<V>(n, [](double v) { return set(v); },                   \
+                     [=](V x) { return add(mul(x, m), c); });              \
+  }
 
-double sse2_addmul(long n) {
-  const __m128d m = _mm_set1_pd(0.999999), c = _mm_set1_pd(1e-7);
-  return chains<__m128d>(n, [](double v) { return _mm_set1_pd(v); },
-                         [=](__m128d x) { return _mm_add_pd(_mm_mul_pd(x, m), c); });
-}
+// Division: x = x / d on K independent chains.
+#define DIV(name, V, set, div)                                              \
+  double name(long n) {                                                    \
+    const V d = set(1.0000001);                                            \
+    return chains<V>(n, [](double v) { return set(v); },                   \
+                     [=](V x) { return div(x, d); });                      \
+  }
 
+ADDMUL(scalar_addmul, __m128d, _mm_set_sd, _mm_add_sd, _mm_mul_sd)
+ADDMUL(sse2_addmul, __m128d, _mm_set1_pd, _mm_add_pd, _mm_mul_pd)
 #ifdef __AVX2__
-double avx2_addmul(long n) {
-  const __m256d m = _mm256_set1_pd(0.999999), c = _mm256_set1_pd(1e-7);
-  return chains<__m256d>(n, [](double v) { return _mm256_set1_pd(v); },
-                         [=](__m256d x) { return _mm256_add_pd(_mm256_mul_pd(x, m), c); });
-}
+ADDMUL(avx2_addmul, __m256d, _mm256_set1_pd, _mm256_add_pd, _mm256_mul_pd)
 #endif
-
 #ifdef __AVX512F__
-double avx512_addmul(long n) {
-  const __m512d m = _mm512_set1_pd(0.999999), c = _mm512_set1_pd(1e-7);
-  return chains<__m512d>(n, [](double v) { return _mm512_set1_pd(v); },
-                         [=](__m512d x) { return _mm512_add_pd(_mm512_mul_pd(x, m), c); });
-}
+ADDMUL(avx512_addmul, __m512d, _mm512_set1_pd, _mm512_add_pd, _mm512_mul_pd)
+// The hardware's peak, for reference: one fused multiply-add.
 double avx512_fma(long n) {
   const __m512d m = _mm512_set1_pd(0.999999), c = _mm512_set1_pd(1e-7);
   return chains<__m512d>(n, [](double v) { return _mm512_set1_pd(v); },
                          [=](__m512d x) { return _mm512_fmadd_pd(x, m, c); });
 }
 #endif
-
-double scalar_div(long n) {
-  const __m128d d = _mm_set_sd(1.0000001);
-  return chains<__m128d>(n, [](double v) { return _mm_set_sd(v); },
-                         [=](__m128d x) { return _mm_div_sd(x, d); });
-}
-
-double sse2_div(long n) {
-  const __m128d d = _mm_set1_pd(1.0000001);
-  return chains<__m128d>(n, [](double v) { return _mm_set1_pd(v); },
-                         [=](__m128d x) { return _mm_div_pd(x, d); });
-}
+DIV(scalar_div, __m128d, _mm_set_sd, _mm_div_sd)
+DIV(sse2_div, __m128d, _mm_set1_pd, _mm_div_pd)
 
 // exp on independent arguments in [-2, 2] (the range of the sigma-point
 // exponentials, see the roofline note): libm's scalar exp, and Eigen's SIMD
