@@ -265,12 +265,12 @@ fn run() -> Result<(), String> {
             .map(|(x, _)| (x.log10(), y1 / scale * (x / x1).powf(power)))
             .collect()
     };
-    let mut steps = LinePanel::new(
+    let log_panel = |title, x, y| LinePanel::new(title, x, y).log_y(true);
+    let mut steps = log_panel(
         "Time per control step against N = 5L + 2 (L = 1…20)",
         "log10 N",
         "median time per step [µs]",
-    )
-    .log_y(true);
+    );
     if !ekf.is_empty() {
         steps = steps.with_series(Series::line_and_points(
             with_slope("EKF-DUA", ekf_tail, "for L ≥ 10"),
@@ -298,12 +298,11 @@ fn run() -> Result<(), String> {
             reference(&ekf, 2.0, 1e3),
         ));
     }
-    let mut trials = LinePanel::new(
+    let mut trials = log_panel(
         "Time per Monte Carlo trial (8 controllers + plant)",
         "log10 (trajectory length / s)",
         "median time per trial [ms]",
-    )
-    .log_y(true);
+    );
     if !trial.is_empty() {
         trials = trials
             .with_series(Series::line_and_points(

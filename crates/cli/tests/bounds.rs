@@ -88,19 +88,14 @@ fn absurd_values_are_refused() {
             needle,
         );
     }
-    for (name, text, needle) in [
-        (
-            "a.toml",
-            "[controller]\nalpha = 1e-300\n",
-            "controller.alpha = 1e-300",
-        ),
-        (
-            "p.toml",
-            "[controller]\np0 = 1e300\nq_rho = 1e300\n",
-            "controller.p0 = 1e300",
-        ),
-    ] {
-        t.write(name, text);
+    // Scenario values: each in a file of its own.
+    let absurd = [
+        ("alpha = 1e-300", "controller.alpha = 1e-300"),
+        ("p0 = 1e300\nq_rho = 1e300", "controller.p0 = 1e300"),
+    ];
+    for (i, (keys, needle)) in absurd.into_iter().enumerate() {
+        let name = format!("absurd{i}.toml");
+        t.write(&name, &format!("[controller]\n{keys}\n"));
         refused(&t, &format!("scenario check {name}"), needle);
     }
 }
