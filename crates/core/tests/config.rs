@@ -375,17 +375,20 @@ fn safety_keys() {
         set(&mut s);
         assert_eq!(key(s.validate()), k, "{s:?}");
     }
-    let mut s = ok;
-    s.nis_gate = None;
-    s.gain_floor = Some(1.0);
-    s.p_ceiling = INF;
-    s.p_floor = 0.0;
-    s.gate_warmup = 0;
-    s.freeze_samples = 0;
-    s.reopen_inflation = 1.0;
-    s.max_position = INF;
-    s.pose_jump_margin = None;
-    s.max_estimate = INF;
+    // The edges of the ranges are valid.
+    let s = SafetyConfig {
+        nis_gate: None,
+        gain_floor: Some(1.0),
+        p_ceiling: INF,
+        p_floor: 0.0,
+        gate_warmup: 0,
+        freeze_samples: 0,
+        reopen_inflation: 1.0,
+        max_position: INF,
+        pose_jump_margin: None,
+        max_estimate: INF,
+        ..ok
+    };
     s.validate().unwrap();
 }
 

@@ -11,6 +11,15 @@ use std::ptr::{null, null_mut};
 mod counting_alloc;
 use counting_alloc::allocations;
 
+/// A zeroed C struct of type `$t` with its `size` set (inside `unsafe`).
+macro_rules! sized {
+    ($t:ty) => {{
+        let mut v: $t = std::mem::zeroed();
+        v.size = std::mem::size_of::<$t>();
+        v
+    }};
+}
+
 #[test]
 fn step_reset_and_errors_allocate_nothing() {
     for kind in [
@@ -34,12 +43,9 @@ fn step_reset_and_errors_allocate_nothing() {
                     allocations() > building,
                     "the counter counts (new allocates)"
                 );
-                let mut m: dualctl_measurement = std::mem::zeroed();
-                m.size = std::mem::size_of::<dualctl_measurement>();
-                let mut r: dualctl_reference = std::mem::zeroed();
-                r.size = std::mem::size_of::<dualctl_reference>();
-                let mut o: dualctl_output = std::mem::zeroed();
-                o.size = std::mem::size_of::<dualctl_output>();
+                let mut m = sized!(dualctl_measurement);
+                let mut r = sized!(dualctl_reference);
+                let mut o = sized!(dualctl_output);
                 let mut bad = o;
                 bad.size = 3;
                 let mut buf = [0 as std::ffi::c_char; 64];

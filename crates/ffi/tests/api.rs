@@ -170,19 +170,8 @@ fn opt_bits(v: Option<f64>) -> u64 {
 #[test]
 fn the_c_api_returns_the_rust_apis_torques_bit_for_bit() {
     for safety in [SafetyPreset::Paper, SafetyPreset::Robust] {
-        for (i, kind) in [
-            ControllerKind::EkfHce,
-            ControllerKind::EkfCau,
-            ControllerKind::EkfDua,
-            ControllerKind::UtHce,
-            ControllerKind::UtCau,
-            ControllerKind::UtDua,
-            ControllerKind::Ntna,
-            ControllerKind::Ptna,
-        ]
-        .into_iter()
-        .enumerate()
-        {
+        // In the order of the C API's `dualctl_kind`.
+        for (i, kind) in ControllerKind::ALL.into_iter().enumerate() {
             let mut sc = Scenario::default();
             sc.controller.safety = safety;
             sc.controller.torque_limit = 8.0;
