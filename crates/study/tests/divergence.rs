@@ -13,13 +13,15 @@ fn reference() -> Value {
     serde_json::from_str(include_str!("data/divergence_reference.json")).unwrap()
 }
 
+/// The robot of every row (the analysis does not read it).
+const PARAMS: TrialParams = TrialParams {
+    load_mass: 1.0,
+    load_offset: 0.0,
+    friction_r: 0.1,
+    friction_l: 0.1,
+};
+
 fn rows(r: &Value) -> Vec<CostRow> {
-    let params = TrialParams {
-        load_mass: 1.0,
-        load_offset: 0.0,
-        friction_r: 0.1,
-        friction_l: 0.1,
-    };
     let mut out = Vec::new();
     for kind in ControllerKind::ALL {
         // NTNA and PTNA: finite costs (not part of the tests).
@@ -35,7 +37,7 @@ fn rows(r: &Value) -> Vec<CostRow> {
                 trial: trial as u64,
                 controller: kind,
                 cost,
-                params,
+                params: PARAMS,
                 max_torque: 1.0,
                 diverged,
                 diverged_at: diverged.then_some(0.05),
