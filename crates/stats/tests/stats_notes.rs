@@ -26,6 +26,70 @@ fn close(a: f64, b: f64, rel: f64, what: &str) {
     );
 }
 
+/// The values both fixtures are checked on, in the order of
+/// [`shared_values`]: `(what, raw value, its tolerance, log value, its
+/// tolerance)`.
+#[rustfmt::skip]
+const SHARED: [(&str, f64, f64, f64, f64); 16] = [
+    ("Levene W",    9.3750966029,    1e-9, 6.2818956995,    1e-9),
+    ("Levene p",    5.686247412e-06, 1e-8, 2.17368914e-04,  1e-7),
+    ("Welch F",     30.4866964031,   1e-9, 39.3529881085,   1e-9),
+    ("Welch df2",   15.8525955135,   1e-9, 16.3390204226,   1e-9),
+    ("Welch p",     1.352401418e-07, 1e-8, 1.509912127e-08, 1e-8),
+    ("BF F*",       14.6502216449,   1e-9, 21.0241028537,   1e-9),
+    ("BF df2",      10.1858810368,   1e-9, 12.5392476361,   1e-9),
+    ("BF p",        2.276197083e-04, 1e-8, 1.073921329e-05, 1e-8),
+    ("GH 1-2 diff", -3.6285714286,   1e-9, -0.2798829494,   1e-9),
+    ("GH 1-2 SE",   0.7939396300,    1e-9, 0.0568011277,    1e-9),
+    ("GH 1-2 t",    -4.5703367001,   1e-9, -4.9274188834,   1e-9),
+    ("GH 1-2 df",   7.8003898616,    1e-9, 9.1572333141,    1e-9),
+    ("GH 1-2 p",    0.0161808507,    1e-7, 0.00715521955,   1e-8),
+    ("GH 3-6 t",    -7.8064692711,   1e-9, -9.9587317670,   1e-9),
+    ("GH 3-6 df",   7.2037296661,    1e-9, 7.6734082212,    1e-9),
+    ("GH 3-6 p",    8.070890753e-04, 1e-7, 1.098700401e-04, 1e-7),
+];
+
+/// The Games–Howell pair of groups `a` and `b` (0-based) of `r`.
+fn pair(r: &[&[f64]], a: usize, b: usize) -> dualctl_stats::PairTest {
+    let gh = games_howell(r).unwrap();
+    gh.into_iter().find(|p| p.a == a && p.b == b).unwrap()
+}
+
+/// The [`SHARED`] values of the groups `r`: Levene, Welch and
+/// Brown–Forsythe, then the Games–Howell pairs 1-2 and 3-6.
+fn shared_values(r: &[&[f64]]) -> [f64; 16] {
+    let l = levene(r).unwrap();
+    let w = welch_anova(r).unwrap();
+    let b = brown_forsythe_means(r).unwrap();
+    let (p12, p36) = (pair(r, 0, 1), pair(r, 2, 5));
+    [
+        l.statistic,
+        l.p,
+        w.statistic,
+        w.df2,
+        w.p,
+        b.statistic,
+        b.df2,
+        b.p,
+        p12.mean_diff,
+        p12.se,
+        p12.t,
+        p12.df,
+        p12.p,
+        p36.t,
+        p36.df,
+        p36.p,
+    ]
+}
+
+/// Checks the [`SHARED`] values of `r`, the log fixture's if `log`.
+fn check_shared(r: &[&[f64]], log: bool) {
+    for (&(what, raw, raw_tol, ln, ln_tol), got) in SHARED.iter().zip(shared_values(r)) {
+        let (want, tol) = if log { (ln, ln_tol) } else { (raw, raw_tol) };
+        close(got, want, tol, what);
+    }
+}
+
 #[test]
 fn raw_fixture() {
     let g = fixture();
@@ -40,36 +104,14 @@ fn raw_fixture() {
     close(quantile_type6(r[0], 0.75).unwrap(), 11.725, 1e-12, "G1 Q3");
     close(quantile_type6(r[3], 0.25).unwrap(), 13.625, 1e-12, "G4 Q1");
     close(quantile_type6(r[3], 0.75).unwrap(), 23.475, 1e-12, "G4 Q3");
-    let l = levene(&r).unwrap();
-    close(l.statistic, 9.3750966029, 1e-9, "Levene W");
-    close(l.p, 5.686247412e-06, 1e-8, "Levene p");
-    let w = welch_anova(&r).unwrap();
-    close(w.statistic, 30.4866964031, 1e-9, "Welch F");
-    close(w.df2, 15.8525955135, 1e-9, "Welch df2");
-    close(w.p, 1.352401418e-07, 1e-8, "Welch p");
-    let b = brown_forsythe_means(&r).unwrap();
-    close(b.statistic, 14.6502216449, 1e-9, "BF F*");
-    close(b.df2, 10.1858810368, 1e-9, "BF df2");
-    close(b.p, 2.276197083e-04, 1e-8, "BF p");
+    check_shared(&r, false);
     let k = kruskal_wallis(&r).unwrap();
     close(k.statistic, 37.6110549254, 1e-9, "KW H");
     close(k.p, 4.516636629e-07, 1e-8, "KW p");
-    let gh = games_howell(&r).unwrap();
-    let pair = |a: usize, b: usize| gh.iter().find(|p| p.a == a && p.b == b).unwrap();
-    let p12 = pair(0, 1);
-    close(p12.mean_diff, -3.6285714286, 1e-9, "GH 1-2 diff");
-    close(p12.se, 0.7939396300, 1e-9, "GH 1-2 SE");
-    close(p12.t, -4.5703367001, 1e-9, "GH 1-2 t");
-    close(p12.df, 7.8003898616, 1e-9, "GH 1-2 df");
-    close(p12.p, 0.0161808507, 1e-7, "GH 1-2 p");
-    let p46 = pair(3, 5);
+    let p46 = pair(&r, 3, 5);
     close(p46.t, 0.7560606766, 1e-9, "GH 4-6 t");
     close(p46.df, 7.1478458596, 1e-9, "GH 4-6 df");
     close(p46.p, 0.9671793302, 1e-8, "GH 4-6 p");
-    let p36 = pair(2, 5);
-    close(p36.t, -7.8064692711, 1e-9, "GH 3-6 t");
-    close(p36.df, 7.2037296661, 1e-9, "GH 3-6 df");
-    close(p36.p, 8.070890753e-04, 1e-7, "GH 3-6 p");
 }
 
 #[test]
@@ -79,28 +121,7 @@ fn log_fixture() {
         .map(|v| v.iter().map(|x| x.ln()).collect())
         .collect();
     let r: Vec<&[f64]> = g.iter().map(Vec::as_slice).collect();
-    let l = levene(&r).unwrap();
-    close(l.statistic, 6.2818956995, 1e-9, "Levene W");
-    close(l.p, 2.17368914e-04, 1e-7, "Levene p");
-    let w = welch_anova(&r).unwrap();
-    close(w.statistic, 39.3529881085, 1e-9, "Welch F");
-    close(w.df2, 16.3390204226, 1e-9, "Welch df2");
-    close(w.p, 1.509912127e-08, 1e-8, "Welch p");
-    let b = brown_forsythe_means(&r).unwrap();
-    close(b.statistic, 21.0241028537, 1e-9, "BF F*");
-    close(b.df2, 12.5392476361, 1e-9, "BF df2");
-    close(b.p, 1.073921329e-05, 1e-8, "BF p");
-    let gh = games_howell(&r).unwrap();
-    let p12 = gh.iter().find(|p| p.a == 0 && p.b == 1).unwrap();
-    close(p12.mean_diff, -0.2798829494, 1e-9, "GH 1-2 diff");
-    close(p12.se, 0.0568011277, 1e-9, "GH 1-2 SE");
-    close(p12.t, -4.9274188834, 1e-9, "GH 1-2 t");
-    close(p12.df, 9.1572333141, 1e-9, "GH 1-2 df");
-    close(p12.p, 0.00715521955, 1e-8, "GH 1-2 p");
-    let p36 = gh.iter().find(|p| p.a == 2 && p.b == 5).unwrap();
-    close(p36.t, -9.9587317670, 1e-9, "GH 3-6 t");
-    close(p36.df, 7.6734082212, 1e-9, "GH 3-6 df");
-    close(p36.p, 1.098700401e-04, 1e-7, "GH 3-6 p");
+    check_shared(&r, true);
 }
 
 #[test]
