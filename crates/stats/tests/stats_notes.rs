@@ -145,30 +145,17 @@ fn studentized_range_tail_and_quantiles() {
             &format!("P(Q > {q}; {k}, {df})"),
         );
     }
-    close(
-        ptukey_sf(4.5, 6, 499.0).unwrap(),
-        1.9272314307e-02,
-        1e-8,
-        "P(Q > 4.5; 6, 499)",
-    );
-    close(
-        ptukey_sf(8.0, 6, 800.0).unwrap(),
-        3.20688299839e-07,
-        1e-8,
-        "mpmath 8",
-    );
-    close(
-        ptukey_sf(10.0, 6, 900.0).unwrap(),
-        4.62702002484e-11,
-        1e-8,
-        "mpmath 10",
-    );
-    close(
-        ptukey_sf(14.083774, 6, 7.6734082).unwrap(),
-        1.09870040127e-04,
-        1e-6,
-        "mpmath 14.08",
-    );
+    // Tails to more digits (the last three from mpmath).
+    #[rustfmt::skip]
+    let far = [
+        (4.5,       6, 499.0,     1.9272314307e-02,  1e-8, "P(Q > 4.5; 6, 499)"),
+        (8.0,       6, 800.0,     3.20688299839e-07, 1e-8, "mpmath 8"),
+        (10.0,      6, 900.0,     4.62702002484e-11, 1e-8, "mpmath 10"),
+        (14.083774, 6, 7.6734082, 1.09870040127e-04, 1e-6, "mpmath 14.08"),
+    ];
+    for (q, k, df, p, tol, what) in far {
+        close(ptukey_sf(q, k, df).unwrap(), p, tol, what);
+    }
     for (df, q) in [
         (10.0, 4.91201575483784),
         (20.0, 4.44523661932230),
