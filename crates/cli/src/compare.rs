@@ -1,6 +1,6 @@
 //! `dualctl compare`: one trial of the eight controllers and the paper's Fig. 5.
 
-use crate::args::{apply, floats, load_overrides, parse_pair, parse_triple, RunArgs};
+use crate::args::{apply, floats, parse_triple, LoadArgs, LoadHelp, RunArgs, COMPARE_LOAD_HELP};
 use crate::error::CliError;
 use crate::out::{out, outln};
 use clap::Args;
@@ -9,16 +9,10 @@ use dualctl_study::write::prepare_out_dir;
 
 /// Arguments of `dualctl compare`.
 #[derive(Debug, Clone, Args)]
+#[command(load_help(COMPARE_LOAD_HELP))]
 pub struct CompareArgs {
-    /// Load mass in kg [default: drawn from the seed as in a Monte Carlo trial, U(0, 10)].
-    #[arg(long, allow_hyphen_values = true, value_name = "KG")]
-    pub load_mass: Option<f64>,
-    /// Load offset in m [default: drawn from the seed, U(−0.5, 0.5)].
-    #[arg(long, allow_hyphen_values = true, value_name = "M")]
-    pub load_offset: Option<f64>,
-    /// Friction F_r,F_l in N m s/rad [default: drawn from the seed, each U(0.001, 0.5)].
-    #[arg(long, value_parser = parse_pair, allow_hyphen_values = true, value_name = "R,L")]
-    pub friction: Option<(f64, f64)>,
+    #[command(flatten)]
+    pub load: LoadArgs,
     /// Initial tracking error of the Fig. 5a runs (UT-DUA and EKF-DUA), world
     /// frame (the other runs start on the trajectory).
     #[arg(long, default_value = "0.3,0.3,0.3", value_parser = parse_triple, allow_hyphen_values = true, value_name = "DX,DY,DPHI")]
@@ -33,11 +27,7 @@ pub fn run(a: &CompareArgs) -> Result<(), CliError> {
     // ranges, the run seed) unless the load and friction flags are given.
     let sc = a.run.resolve(Vec::new())?;
     let sc = dualctl_study::compare::trial_scenario(&sc)?;
-    let sc = apply(
-        &sc,
-        None,
-        &load_overrides(a.load_mass, a.load_offset, a.friction),
-    )?;
+    let sc = apply(&sc, None, &a.load.overrides())?;
     let plan = sc.build()?;
     let e = a.initial_error;
     // The Fig. 5 a runs' initial error has the range of

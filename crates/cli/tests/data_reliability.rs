@@ -12,13 +12,7 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_dualctl"))
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
+use crate::support::{bin, no_temp_files, refused, same_bytes, stderr, words, Scratch};
 
 /// Short Monte Carlo settings (the line trajectory for 0.05 s).
 pub(crate) const MC: [&str; 7] = [
@@ -42,7 +36,8 @@ pub(crate) fn mc(dir: &Path, trials: u64, extra: &[&str]) -> Output {
         .unwrap()
 }
 
-fn rows_of(costs_csv: &Path) -> Vec<CostRow> {
+/// The rows of a `costs.csv` (also used by `io::`).
+pub(crate) fn rows_of(costs_csv: &Path) -> Vec<CostRow> {
     fs::read_to_string(costs_csv)
         .unwrap()
         .lines()
@@ -58,13 +53,20 @@ fn interrupt(dir: &Path, keep: u64) {
     let rows = rows_of(&dir.join("costs.csv"));
     let meta = fs::read_to_string(dir.join("montecarlo.json")).unwrap();
     let id = settings_hash(&meta);
+    let mut text = journal(rows.iter().filter(|r| r.trial < keep), id);
+    text.push_str("9999,EKF-HCE,0.1");
+    leave_journal(dir, &text);
+}
+
+/// A journal of `rows` under the settings hash `id`: its header, then a
+/// line a row (also used by `io::`).
+pub(crate) fn journal<'a>(rows: impl IntoIterator<Item = &'a CostRow>, id: u64) -> String {
     let mut text = format!("{JOURNAL_HEADER}\n");
-    for r in rows.iter().filter(|r| r.trial < keep) {
+    for r in rows {
         text.push_str(&journal_line(r, id));
         text.push('\n');
     }
-    text.push_str("9999,EKF-HCE,0.1");
-    leave_journal(dir, &text);
+    text
 }
 
 /// Turns the finished run in `dir` back into a killed one whose journal is
@@ -154,12 +156,7 @@ fn killing_a_resume_start_up_never_loses_a_finished_trial() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(fs::read(dir.join("costs.csv")).unwrap(), want);
     // No temporary file of a killed start-up is left behind.
-    let left: Vec<String> = fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
-        .filter(|n| n.contains(".tmp-"))
-        .collect();
-    assert!(left.is_empty(), "{left:?}");
+    no_temp_files(&dir);
 }
 
 /// A run of 6 trials interrupted after 4, from the CLI alone: the journal
@@ -190,10 +187,7 @@ fn a_damaged_journal_row_is_dropped_with_a_warning_and_rerun() {
         "{}",
         stderr(&o)
     );
-    assert_eq!(
-        fs::read(dir.join("costs.csv")).unwrap(),
-        fs::read(full.join("costs.csv")).unwrap()
-    );
+    same_bytes(&dir, &full, &["costs.csv"]);
 }
 
 #[test]
@@ -201,12 +195,9 @@ fn a_resume_with_other_settings_names_the_setting() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("s");
     interrupted_cli(&dir);
-    let o = mc(&dir, 6, &["--resume", "--seed", "7"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("simulation.seed: journal has 0, this run 7"),
-        "{}",
-        stderr(&o)
+    refused(
+        &mc(&dir, 6, &["--resume", "--seed", "7"]),
+        &["simulation.seed: journal has 0, this run 7"],
     );
 }
 
@@ -217,14 +208,11 @@ fn a_deleted_montecarlo_json_does_not_mix_seeds() {
     interrupted_cli(&dir);
     fs::remove_file(dir.join("montecarlo.json")).unwrap();
     let journal = fs::read(dir.join("costs.partial.csv")).unwrap();
-    let o = mc(&dir, 6, &["--resume", "--seed", "7"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("belongs to another run"),
-        "{}",
-        stderr(&o)
+    // Exit 2, one line.
+    refused(
+        &mc(&dir, 6, &["--resume", "--seed", "7"]),
+        &["belongs to another run"],
     );
-    assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
     assert_eq!(fs::read(dir.join("costs.partial.csv")).unwrap(), journal);
     assert!(!dir.join("costs.csv").exists());
 }
@@ -289,19 +277,19 @@ fn a_folder_locked_by_another_process_is_refused() {
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
-/// `report.md` written by the user in `dir` survives `args --resume`.
-fn user_file_survives(args: &[&str]) {
+/// `report.md` written by the user in `dir` survives `LINE --resume`.
+fn user_file_survives(line: &str) {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("u");
     fs::create_dir(&dir).unwrap();
     fs::write(dir.join("report.md"), "notes\n").unwrap();
     let o = bin()
-        .args(args)
+        .args(words(line))
         .args(["--resume", "--out"])
         .arg(&dir)
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    assert_eq!(o.status.code(), Some(2), "{line}: {}", stderr(&o));
     let msg = stderr(&o);
     assert_eq!(msg.lines().count(), 1, "{msg}");
     assert!(msg.contains("report.md"), "{msg}");
@@ -313,39 +301,15 @@ fn user_file_survives(args: &[&str]) {
 
 #[test]
 fn a_users_file_survives_montecarlo_resume() {
-    user_file_survives(&[
-        "montecarlo",
-        "--trials",
-        "2",
-        "--trajectory",
-        "line",
-        "--duration",
-        "0.1",
-    ]);
+    user_file_survives("montecarlo --trials 2 --trajectory line --duration 0.1");
 }
 
 #[test]
 fn a_users_file_survives_sweep_and_study_resume() {
-    user_file_survives(&[
-        "sweep",
-        "q3",
-        "--points",
-        "2",
-        "--trials",
-        "2",
-        "--trajectory",
-        "line",
-        "--duration",
-        "0.1",
-    ]);
-    let tmp = tempfile::tempdir().unwrap();
-    let file = tmp.path().join("s.toml");
-    fs::write(
-        &file,
-        "trials = 2\n[[factor]]\nkey = \"trajectory.duration\"\nlevels = [0.1, 0.2]\n",
-    )
-    .unwrap();
-    user_file_survives(&["study", file.to_str().unwrap()]);
+    user_file_survives("sweep q3 --points 2 --trials 2 --trajectory line --duration 0.1");
+    let t = Scratch::new();
+    let file = t.write("s.toml", crate::io::TWO_DURATIONS);
+    user_file_survives(&format!("study {}", file.display()));
 }
 
 #[test]
@@ -357,9 +321,7 @@ fn a_resume_keeps_its_own_files_and_a_users_other_files() {
     let o = mc(&dir, 6, &["--resume"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(fs::read_to_string(dir.join("notes.txt")).unwrap(), "mine\n");
-    let manifest: serde_json::Value =
-        serde_json::from_str(&fs::read_to_string(dir.join(".dualctl-manifest.json")).unwrap())
-            .unwrap();
+    let manifest = crate::support::json(&dir.join(".dualctl-manifest.json"));
     let files: Vec<&str> = manifest["files"]
         .as_array()
         .unwrap()
@@ -465,10 +427,5 @@ fn a_full_disk_leaves_finished_files_untouched() {
     for (p, bytes) in &before {
         assert_eq!(&fs::read(p).unwrap(), bytes, "{p} changed");
     }
-    let temps: Vec<String> = fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
-        .filter(|n| n.contains(".tmp-"))
-        .collect();
-    assert!(temps.is_empty(), "{temps:?}");
+    no_temp_files(&dir);
 }

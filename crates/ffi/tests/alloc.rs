@@ -5,39 +5,19 @@
 
 use dualctl_ffi::dualctl_status::*;
 use dualctl_ffi::*;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::ptr::{null, null_mut};
 
-/// Counts allocations made by the current thread.
-struct Counting;
+#[path = "../../core/tests/counting_alloc.rs"]
+mod counting_alloc;
+use counting_alloc::allocations;
 
-thread_local! {
-    static ALLOCS: Cell<u64> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> u64 {
-    ALLOCS.with(Cell::get)
+/// A zeroed C struct of type `$t` with its `size` set (inside `unsafe`).
+macro_rules! sized {
+    ($t:ty) => {{
+        let mut v: $t = std::mem::zeroed();
+        v.size = std::mem::size_of::<$t>();
+        v
+    }};
 }
 
 #[test]
@@ -63,12 +43,9 @@ fn step_reset_and_errors_allocate_nothing() {
                     allocations() > building,
                     "the counter counts (new allocates)"
                 );
-                let mut m: dualctl_measurement = std::mem::zeroed();
-                m.size = std::mem::size_of::<dualctl_measurement>();
-                let mut r: dualctl_reference = std::mem::zeroed();
-                r.size = std::mem::size_of::<dualctl_reference>();
-                let mut o: dualctl_output = std::mem::zeroed();
-                o.size = std::mem::size_of::<dualctl_output>();
+                let mut m = sized!(dualctl_measurement);
+                let mut r = sized!(dualctl_reference);
+                let mut o = sized!(dualctl_output);
                 let mut bad = o;
                 bad.size = 3;
                 let mut buf = [0 as std::ffi::c_char; 64];

@@ -13,13 +13,15 @@ fn reference() -> Value {
     serde_json::from_str(include_str!("data/divergence_reference.json")).unwrap()
 }
 
+/// The robot of every row (the analysis does not read it).
+const PARAMS: TrialParams = TrialParams {
+    load_mass: 1.0,
+    load_offset: 0.0,
+    friction_r: 0.1,
+    friction_l: 0.1,
+};
+
 fn rows(r: &Value) -> Vec<CostRow> {
-    let params = TrialParams {
-        load_mass: 1.0,
-        load_offset: 0.0,
-        friction_r: 0.1,
-        friction_l: 0.1,
-    };
     let mut out = Vec::new();
     for kind in ControllerKind::ALL {
         // NTNA and PTNA: finite costs (not part of the tests).
@@ -35,7 +37,7 @@ fn rows(r: &Value) -> Vec<CostRow> {
                 trial: trial as u64,
                 controller: kind,
                 cost,
-                params,
+                params: PARAMS,
                 max_torque: 1.0,
                 diverged,
                 diverged_at: diverged.then_some(0.05),
@@ -44,6 +46,11 @@ fn rows(r: &Value) -> Vec<CostRow> {
         }
     }
     out
+}
+
+/// `got` is the number `want` of the reference to `tol`.
+fn close_to(got: f64, want: &Value, tol: f64, what: &str) {
+    close(got, want.as_f64().unwrap(), tol, what);
 }
 
 fn close(a: f64, b: f64, rel: f64, what: &str) {
@@ -84,56 +91,27 @@ fn statistics_with_divergences_match_the_reference_libraries() {
         } else {
             close(c.iqr, iqr, 1e-9, &format!("{name} IQR"));
         }
-        close(c.mean, e["mean"].as_f64().unwrap(), 1e-12, "mean");
-        close(
-            c.variance,
-            e["variance"].as_f64().unwrap(),
-            1e-10,
-            "variance",
-        );
-        close(
-            c.log_mean,
-            e["log_mean"].as_f64().unwrap(),
-            1e-12,
-            "log mean",
-        );
-        close(c.log_sd, e["log_sd"].as_f64().unwrap(), 1e-10, "log sd");
+        close_to(c.mean, &e["mean"], 1e-12, "mean");
+        close_to(c.variance, &e["variance"], 1e-10, "variance");
+        close_to(c.log_mean, &e["log_mean"], 1e-12, "log mean");
+        close_to(c.log_sd, &e["log_sd"], 1e-10, "log sd");
     }
-    let kw = a.kruskal_wallis.unwrap();
-    close(
-        kw.statistic,
-        r["kruskal_wallis"]["statistic"].as_f64().unwrap(),
-        1e-10,
-        "H",
+    let (kw, lv, w) = (
+        a.kruskal_wallis.unwrap(),
+        a.levene.unwrap(),
+        a.welch.unwrap(),
     );
-    close(
-        kw.p,
-        r["kruskal_wallis"]["p"].as_f64().unwrap(),
-        1e-6,
-        "KW p",
-    );
-    let lv = a.levene.unwrap();
-    close(
-        lv.statistic,
-        r["levene"]["statistic"].as_f64().unwrap(),
-        1e-10,
-        "Levene",
-    );
-    close(lv.p, r["levene"]["p"].as_f64().unwrap(), 1e-6, "Levene p");
-    let w = a.welch.unwrap();
-    close(
-        w.statistic,
-        r["welch"]["statistic"].as_f64().unwrap(),
-        1e-10,
-        "Welch F",
-    );
-    close(
-        w.df2,
-        r["welch"]["df2"].as_f64().unwrap(),
-        1e-10,
-        "Welch df2",
-    );
-    close(w.p, r["welch"]["p"].as_f64().unwrap(), 1e-6, "Welch p");
+    for (got, test, key, tol, what) in [
+        (kw.statistic, "kruskal_wallis", "statistic", 1e-10, "H"),
+        (kw.p, "kruskal_wallis", "p", 1e-6, "KW p"),
+        (lv.statistic, "levene", "statistic", 1e-10, "Levene"),
+        (lv.p, "levene", "p", 1e-6, "Levene p"),
+        (w.statistic, "welch", "statistic", 1e-10, "Welch F"),
+        (w.df2, "welch", "df2", 1e-10, "Welch df2"),
+        (w.p, "welch", "p", 1e-6, "Welch p"),
+    ] {
+        close_to(got, &r[test][key], tol, what);
+    }
     let gh = r["games_howell"].as_array().unwrap();
     assert_eq!(a.games_howell.len(), gh.len());
     for pair in &a.games_howell {
@@ -145,12 +123,7 @@ fn statistics_with_divergences_match_the_reference_libraries() {
             .iter()
             .find(|e| (e["a"] == x && e["b"] == y) || (e["a"] == y && e["b"] == x))
             .unwrap();
-        close(
-            pair.p,
-            e["p"].as_f64().unwrap(),
-            1e-5,
-            &format!("GH {x}-{y}"),
-        );
+        close_to(pair.p, &e["p"], 1e-5, &format!("GH {x}-{y}"));
     }
 }
 
