@@ -170,3 +170,29 @@ fn equal_means_shifted_stay_zero_to_rounding() {
         }
     }
 }
+
+/// The Games-Howell case a random run once found: two groups with equal
+/// means, moved by `(x + 563) * 8.37…`: `t` is zero to rounding on both.
+#[test]
+fn games_howell_of_equal_means_moved_stays_zero_to_rounding() {
+    let groups = vec![
+        vec![
+            -24.625, 11.625, -18.25, -40.375, -46.875, 36.625, 30.25, 25.125, 15.125,
+        ],
+        vec![
+            3.375, -4.0, -27.375, 6.875, 12.25, 21.125, 4.75, 11.5, -39.875,
+        ],
+    ];
+    let (c, s) = (563.0, 8.37339882906739);
+    let moved: Vec<Vec<f64>> = groups
+        .iter()
+        .map(|g| g.iter().map(|x| (x + c) * s).collect())
+        .collect();
+    let a = st::games_howell(&as_slices(&groups)).unwrap();
+    let b = st::games_howell(&as_slices(&moved)).unwrap();
+    for (pa, pb) in a.iter().zip(&b) {
+        assert!(rel_close(pa.t, pb.t, 1e-8), "{} vs {}", pa.t, pb.t);
+        assert!(rel_close(pa.df, pb.df, 1e-8));
+        assert!(rel_close(pa.p, pb.p, 1e-6), "{} vs {}", pa.p, pb.p);
+    }
+}
