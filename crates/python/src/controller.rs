@@ -2,6 +2,7 @@
 //! in Python, and `_time_steps`, the Rust-only time of its step (for
 //! bench/python). Both step exactly as [`step_input`] says.
 
+use crate::built::{build, prior_estimate};
 use crate::convert::{json_to_py, matrix, named, pose, reference_rows, vector, wheels};
 use crate::diagnostics::Diagnostics;
 use crate::errors::{from_config, from_sim_config, guard};
@@ -13,18 +14,6 @@ use dualctl_study::config::Plan;
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-
-/// Controller `kind` of `plan` with the prior draw of `seed`.
-pub(crate) fn build(kind: ControllerKind, plan: &Plan, seed: u64) -> PyResult<DynController> {
-    DynController::build_seeded(kind, &plan.settings, &plan.robot, seed).map_err(from_sim_config)
-}
-
-/// The estimate (z, P) of `c` as built (empty for NTNA and PTNA).
-pub(crate) fn prior_estimate(c: &DynController) -> (Vec<f64>, Vec<f64>) {
-    c.estimate()
-        .map(|(z, p)| (z.to_vec(), p.to_vec()))
-        .unwrap_or_default()
-}
 
 /// The scenario's reference at t and t + T (T the control period).
 fn scenario_reference(plan: &Plan, t: f64) -> (RefSample, RefSample) {

@@ -2,6 +2,7 @@
 //! front-end's own workers run (dualctl.distributed), the one `dualctl
 //! montecarlo --out` writes.
 
+use crate::built::{hash_text, resume_or_force};
 use crate::errors::{from_study, guard, internal_error};
 use crate::montecarlo::{mc_plan, mc_result, MonteCarloResult};
 use crate::scenario::Scenario;
@@ -11,23 +12,6 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::path::PathBuf;
 use std::sync::{Mutex, PoisonError};
-
-/// A settings hash as `_run_trials` and `settings_hash` show it (16 hex
-/// digits).
-pub(crate) fn hash_text(hash: u64) -> String {
-    format!("{hash:016x}")
-}
-
-/// A ValueError unless at most one of `resume` and `force` is set;
-/// `what`: what resume continues ("run", "study").
-pub(crate) fn resume_or_force(resume: bool, force: bool, what: &str) -> PyResult<()> {
-    if resume && force {
-        return Err(PyValueError::new_err(format!(
-            "resume and force exclude each other (continue the folder's {what}, or discard it)"
-        )));
-    }
-    Ok(())
-}
 
 /// The journal of a Monte Carlo study in folder out, the one dualctl
 /// montecarlo --out OUT writes (costs.partial.csv, then every output): for

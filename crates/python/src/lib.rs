@@ -27,6 +27,7 @@
 #[macro_use]
 mod fields;
 
+mod built;
 mod controller;
 mod convert;
 mod detached;

@@ -218,7 +218,7 @@ pub(crate) fn _run_trials(
     }
     Ok((
         env!("CARGO_PKG_VERSION").to_string(),
-        crate::journal::hash_text(hash),
+        crate::built::hash_text(hash),
         text,
     ))
 }

@@ -2,7 +2,7 @@
 //! `dualctl_study::config` (the CLI's keys, ranges and messages), and the
 //! MuJoCo plant's view of it (`experiment_setup`).
 
-use crate::controller::prior_estimate;
+use crate::built::prior_estimate;
 use crate::convert::{finite, json_to_py, named, numbers, reference_row, to_toml};
 use crate::errors::{from_config, from_file, from_sim_config, from_study, guard};
 use crate::robot::Robot;
@@ -260,7 +260,7 @@ impl Scenario {
         // The trial's z0 (the prior draw of its seed, the same for every
         // adaptive controller): a seed above 2^63 - 1 is no TOML integer,
         // so `Controller(seed=...)` cannot take it.
-        let c = crate::controller::build(ControllerKind::UtDua, &plan, seed)?;
+        let c = crate::built::build(ControllerKind::UtDua, &plan, seed)?;
         let (z0, _) = prior_estimate(&c);
         d.set_item("z0", PyArray1::from_vec(py, z0))?;
         Ok(d)

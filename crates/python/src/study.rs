@@ -2,10 +2,11 @@
 //! its `StudyResult`, and `StudyJournal`, a study whose points' trials a
 //! front-end's own workers run (dualctl.distributed.study).
 
+use crate::built::resume_or_force;
 use crate::convert::json_to_py;
 use crate::detached::run_detached;
 use crate::errors::{from_config, from_study, guard};
-use crate::journal::{resume_or_force, MonteCarloJournal};
+use crate::journal::MonteCarloJournal;
 use crate::montecarlo::costs_dict;
 use crate::scenario::Scenario;
 use dualctl_study::config::check_threads;
