@@ -1,9 +1,15 @@
 #!/usr/bin/env python3
 """No import circle between the modules of a crate (issue 26).
 
-For every crate under crates/, each top-level module of src/ (a file
-`foo.rs` or a folder `foo/`) is a node, and `crate::foo` written in its
-code (comments and `#[cfg(test)]` modules left out) is an arrow to `foo`.
+For every crate under crates/, each module of src/ (a file `foo.rs`, or a
+folder's `foo/mod.rs`, at any depth) is a node, and a path to another
+module written in its code (`crate::a::b`, `super::x`, `self::x`, and the
+items of a `use super::{x, y}` group; comments and `#[cfg(test)]` items
+left out) is an arrow to the deepest module that path names. A module and
+the modules inside it are one room seen from two sides (a folder's
+`mod.rs` declares and re-exports its children, which use what it
+defines), so arrows between a module and its own descendants are not
+counted; every other pair is: siblings, cousins, and top-level modules.
 Prints each crate's circles (strongly connected components of more than
 one module) and exits 1 if there is any, 0 otherwise.
 
@@ -14,7 +20,9 @@ import re
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-REF = re.compile(r"\bcrate::([a-z_][a-z0-9_]*)")
+IDENT = r"[a-z_][a-z0-9_]*"
+REF = re.compile(r"\b(crate|super|self)((?:::" + IDENT + r")+)")
+GROUP = re.compile(r"\b(crate|super|self)((?:::" + IDENT + r")*)::\{([^{}]*)\}")
 
 
 def code_of(text: str) -> str:
@@ -24,29 +32,79 @@ def code_of(text: str) -> str:
     return "\n".join(line.split("//")[0] for line in text.splitlines())
 
 
-def module_of(src: pathlib.Path, f: pathlib.Path) -> str:
-    rel = f.relative_to(src)
-    name = rel.parts[0]
-    return name[:-3] if name.endswith(".rs") else name
+def module_path(src: pathlib.Path, f: pathlib.Path) -> tuple[str, ...]:
+    """`a/b.rs` and `a/b/mod.rs` are module `(a, b)`; `lib.rs` is `()`."""
+    parts = list(f.relative_to(src).parts)
+    last = parts.pop()
+    if last not in ("mod.rs", "lib.rs", "main.rs"):
+        parts.append(last[:-3])
+    return tuple(parts)
+
+
+def targets(me: tuple[str, ...], code: str, modules: set) -> set:
+    """The modules `code` of module `me` names."""
+    out = set()
+
+    def resolve(base: str, rest: list[str]) -> None:
+        if base == "crate":
+            start: tuple[str, ...] = ()
+        elif base == "super":
+            start = me[:-1]
+        else:
+            start = me
+        path = list(start)
+        while rest and rest[0] == "super":
+            rest.pop(0)
+            path = path[:-1]
+        best = None
+        for name in rest:
+            path.append(name)
+            if tuple(path) in modules:
+                best = tuple(path)
+            else:
+                break
+        if best is None and base == "super" and tuple(start) in modules:
+            best = tuple(start)
+        if best is not None:
+            out.add(best)
+
+    for m in REF.finditer(code):
+        resolve(m.group(1), [p for p in m.group(2).split("::") if p])
+    for m in GROUP.finditer(code):
+        prefix = [p for p in m.group(2).split("::") if p]
+        for item in m.group(3).split(","):
+            first = item.strip().split("::")[0].strip()
+            if re.fullmatch(IDENT, first or "-"):
+                resolve(m.group(1), prefix + [first])
+    return out
+
+
+def nested(a: tuple, b: tuple) -> bool:
+    """Whether one of `a`, `b` is inside the other (or they are one)."""
+    n = min(len(a), len(b))
+    return a[:n] == b[:n]
 
 
 def circles(src: pathlib.Path) -> list[list[str]]:
-    graph: dict[str, set[str]] = {}
-    for f in sorted(src.rglob("*.rs")):
-        m = module_of(src, f)
-        if m in ("lib", "main"):
+    files = sorted(src.rglob("*.rs"))
+    modules = {module_path(src, f) for f in files}
+    graph: dict[tuple, set] = {}
+    for f in files:
+        me = module_path(src, f)
+        if me == ():
             continue
-        graph.setdefault(m, set())
-        for target in REF.findall(code_of(f.read_text(encoding="utf-8"))):
-            if target != m:
-                graph[m].add(target)
-    nodes = set(graph)
-    for m in graph:
-        graph[m] &= nodes
+        code = code_of(f.read_text(encoding="utf-8"))
+        graph.setdefault(me, set())
+        for t in targets(me, code, modules):
+            if t != () and not nested(me, t):
+                graph[me].add(t)
+    for m in list(graph):
+        for t in graph[m]:
+            graph.setdefault(t, set())
     # Tarjan's strongly connected components.
     index, low, stack, on, out = {}, {}, [], set(), []
 
-    def visit(v: str) -> None:
+    def visit(v) -> None:
         index[v] = low[v] = len(index)
         stack.append(v)
         on.add(v)
@@ -65,7 +123,7 @@ def circles(src: pathlib.Path) -> list[list[str]]:
                 if w == v:
                     break
             if len(comp) > 1:
-                out.append(sorted(comp))
+                out.append(sorted("::".join(c) for c in comp))
 
     sys.setrecursionlimit(10000)
     for v in sorted(graph):

@@ -15,7 +15,7 @@ use dualctl_sim::montecarlo::CostRow;
 use dualctl_sim::trial::TrialParams;
 use dualctl_sim::ControllerKind;
 use dualctl_study::journal::{costs_csv, settings_hash};
-use dualctl_study::shard::{Shard, ShardRecord, SHARD_FILE};
+use dualctl_study::montecarlo::shard::{Shard, ShardRecord, SHARD_FILE};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -103,7 +103,7 @@ fn main() {
         started.elapsed().as_secs_f64()
     );
     let t = Instant::now();
-    let merged = dualctl_study::merge::check(&dirs).expect("check");
+    let merged = dualctl_study::montecarlo::merge::check(&dirs).expect("check");
     println!(
         "merge: read + check {} rows: {:.2} s",
         merged.rows.len(),

@@ -160,16 +160,19 @@ pub fn name(v: impl std::fmt::Display) -> Value {
 }
 
 /// The text of scenario file `p`, read with its size cap
-/// ([`dualctl_study::read`]); every error is bad input (exit 2).
+/// ([`dualctl_study::output::read`]); every error is bad input (exit 2).
 pub fn read_scenario(p: &Path) -> Result<String, CliError> {
-    dualctl_study::read::read_text(p, dualctl_study::read::SETTINGS_CAP, "scenario file").map_err(
-        |e| match e {
-            dualctl_study::StudyError::Io { source, .. } => {
-                CliError::Usage(format!("cannot read scenario '{}': {source}", p.display()))
-            }
-            e => CliError::Usage(e.to_string()),
-        },
+    dualctl_study::output::read::read_text(
+        p,
+        dualctl_study::output::read::SETTINGS_CAP,
+        "scenario file",
     )
+    .map_err(|e| match e {
+        dualctl_study::StudyError::Io { source, .. } => {
+            CliError::Usage(format!("cannot read scenario '{}': {source}", p.display()))
+        }
+        e => CliError::Usage(e.to_string()),
+    })
 }
 
 /// Reads the scenario file (or the defaults), validates it alone (errors

@@ -5,7 +5,7 @@ use crate::error::CliError;
 use crate::out::{out, outln};
 use clap::Args;
 use dualctl_core::math::Pose;
-use dualctl_study::write::prepare_out_dir;
+use dualctl_study::output::prepare_out_dir;
 
 /// Arguments of `dualctl compare`.
 #[derive(Debug, Clone, Args)]

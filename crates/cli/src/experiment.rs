@@ -13,7 +13,7 @@ use dualctl_sim::experiment::AppliedTorqueReport;
 use dualctl_sim::realistic::EncoderMode;
 use dualctl_sim::SafetyPreset;
 use dualctl_study::experiment::Which;
-use dualctl_study::write::{prepare_out, OutMode};
+use dualctl_study::output::{prepare_out, OutMode};
 use toml::Value;
 
 /// Arguments of `dualctl experiment`.
@@ -265,10 +265,10 @@ pub fn run(a: &ExperimentArgs) -> Result<(), CliError> {
                 .map_err(|e| crate::args::flag_error(&e, Some("--fault")))?;
         }
     }
-    dualctl_study::space::check_space(
+    dualctl_study::design::space::check_space(
         a.out.as_deref().unwrap_or(std::path::Path::new("runs")),
         "timeseries-*.csv",
-        dualctl_study::space::experiment_bytes(a.which, &plan),
+        dualctl_study::design::space::experiment_bytes(a.which, &plan),
     )?;
     let mode = if a.resume {
         OutMode::Resume

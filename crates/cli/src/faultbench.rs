@@ -7,7 +7,7 @@ use crate::progress::Progress;
 use clap::Args;
 use dualctl_sim::ControllerKind;
 use dualctl_study::faultbench::{self, Level};
-use dualctl_study::write::prepare_out_dir;
+use dualctl_study::output::prepare_out_dir;
 use std::path::PathBuf;
 
 /// Arguments of `dualctl faultbench`.

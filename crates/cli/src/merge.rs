@@ -5,7 +5,7 @@
 use crate::error::CliError;
 use crate::out::{out, outln};
 use clap::Args;
-use dualctl_study::write::{prepare_out, OutMode};
+use dualctl_study::output::{prepare_out, OutMode};
 use std::path::PathBuf;
 
 /// Arguments of `dualctl merge`.
@@ -48,7 +48,7 @@ pub fn run(a: &MergeArgs) -> Result<(), CliError> {
         )?;
         return Ok(());
     }
-    let merged = dualctl_study::merge::check(&a.dirs)?;
+    let merged = dualctl_study::montecarlo::merge::check(&a.dirs)?;
     let dir = prepare_out(Some(&a.out), "montecarlo", mode)?;
     let out = merged.write(&dir)?;
     out!("{}", out.analysis.table_text())?;

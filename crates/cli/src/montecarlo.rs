@@ -6,8 +6,8 @@ use crate::out::{out, outln};
 use crate::progress::Progress;
 use clap::Args;
 use dualctl_study::journal::Existing;
-use dualctl_study::shard::Shard;
-use dualctl_study::write::{prepare_out, OutMode};
+use dualctl_study::montecarlo::shard::Shard;
+use dualctl_study::output::{prepare_out, OutMode};
 
 /// Arguments of `dualctl montecarlo`.
 #[derive(Debug, Clone, Args)]

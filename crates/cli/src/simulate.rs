@@ -5,7 +5,7 @@ use crate::error::CliError;
 use crate::out::outln;
 use clap::Args;
 use dualctl_sim::{ControllerKind, Fault};
-use dualctl_study::write::prepare_out_dir;
+use dualctl_study::output::prepare_out_dir;
 
 /// Arguments of `dualctl simulate`.
 #[derive(Debug, Clone, Args)]
@@ -51,10 +51,10 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     dualctl_study::simulate::check(&plan, a.controller)?;
     let steps = dualctl_sim::session::step_count(plan.sim.period, plan.sim.duration)
         .map_err(dualctl_study::StudyError::from)?;
-    dualctl_study::space::check_space(
+    dualctl_study::design::space::check_space(
         a.run.out.as_deref().unwrap_or(std::path::Path::new("runs")),
         "timeseries.csv",
-        dualctl_study::space::timeseries_bytes(steps),
+        dualctl_study::design::space::timeseries_bytes(steps),
     )?;
     let dir = prepare_out_dir(a.run.out.as_deref(), a.controller.name(), a.run.force)?;
     let result = dualctl_study::simulate::run_into(

@@ -5,7 +5,7 @@ use crate::out::{out, outln};
 use crate::progress::Progress;
 use clap::Args;
 use dualctl_study::design::{Study, StudyOptions, StudyOutcome};
-use dualctl_study::write::{prepare_out, OutMode};
+use dualctl_study::output::{prepare_out, OutMode};
 use std::path::PathBuf;
 
 /// Arguments of `dualctl study`.

@@ -1,13 +1,13 @@
 //! `dualctl sweep q3 | neurons | gains`: predefined studies of one factor
-//! (`dualctl_study::sweep`), with the files of `dualctl study`.
+//! (`dualctl_study::design::sweep`), with the files of `dualctl study`.
 
 use crate::args::{flagged, Overrides, RunArgs};
 use crate::error::CliError;
 use crate::progress::Progress;
 use clap::{Args, Subcommand};
+use dualctl_study::design::sweep::Sweep;
 use dualctl_study::design::StudyOptions;
-use dualctl_study::sweep::Sweep;
-use dualctl_study::write::{prepare_out, OutMode};
+use dualctl_study::output::{prepare_out, OutMode};
 use toml::Value;
 
 /// The swept setting.

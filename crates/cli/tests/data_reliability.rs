@@ -262,7 +262,7 @@ fn a_folder_locked_by_another_process_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("held");
     // This test process holds the folder.
-    dualctl_study::write::prepare_out(Some(&dir), "x", dualctl_study::write::OutMode::Fresh)
+    dualctl_study::output::prepare_out(Some(&dir), "x", dualctl_study::output::OutMode::Fresh)
         .unwrap();
     let o = simulate(&dir, "1").output().unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
@@ -272,7 +272,7 @@ fn a_folder_locked_by_another_process_is_refused() {
         stderr(&o)
     );
     assert!(!dir.join("timeseries.csv").exists());
-    dualctl_study::write::release(&dir);
+    dualctl_study::output::release(&dir);
     let o = simulate(&dir, "1").output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
 }

@@ -185,7 +185,8 @@ fn an_endless_input_is_refused_at_its_cap() {
     let tmp = tempfile::tempdir().unwrap();
     let big = tmp.path().join("big.toml");
     let f = fs::File::create(&big).unwrap();
-    f.set_len(dualctl_study::read::SETTINGS_CAP + 1).unwrap();
+    f.set_len(dualctl_study::output::read::SETTINGS_CAP + 1)
+        .unwrap();
     let o = bin()
         .args(["scenario", "check"])
         .arg(&big)
@@ -343,7 +344,7 @@ use crate::data_reliability::SmallDisk;
 
 /// Item 13: on a small disk the refusal states the 1 MB margin; on a
 /// read-only one it says read-only. (The message function's own test is
-/// `dualctl_study::space`'s.)
+/// `dualctl_study::design::space`'s.)
 #[test]
 fn the_disk_check_says_what_it_checks() {
     let Some(disk) = SmallDisk::mount("200k") else {

@@ -72,7 +72,7 @@ impl MonteCarloJournal {
         force: bool,
     ) -> PyResult<Self> {
         use dualctl_study::journal::Existing;
-        use dualctl_study::write::{prepare_out, OutMode};
+        use dualctl_study::output::{prepare_out, OutMode};
         resume_or_force(resume, force, "run")?;
         let plan = mc_plan(scenario, trials, seed)?;
         let (mode, existing) = if resume {
@@ -85,7 +85,7 @@ impl MonteCarloJournal {
         guard(|| {
             let dir = prepare_out(Some(&out), "montecarlo", mode).map_err(from_study)?;
             let run = MonteCarloRun::open(&plan, &dir, existing, None).map_err(|e| {
-                dualctl_study::write::release(&dir);
+                dualctl_study::output::release(&dir);
                 from_study(e)
             })?;
             Ok(Self::of_run(run, dir))
@@ -157,7 +157,7 @@ impl MonteCarloJournal {
             .take()
             .ok_or_else(|| PyValueError::new_err("the journal is closed"))?;
         let finished = py.detach(|| guard(|| run.finish(threads).map_err(from_study)));
-        dualctl_study::write::release(&self.dir);
+        dualctl_study::output::release(&self.dir);
         match finished? {
             dualctl_study::montecarlo::Finished::Study(out) => mc_result(
                 py,
@@ -177,7 +177,7 @@ impl MonteCarloJournal {
     /// recorded trials for a resume).
     fn close(&self) {
         drop(self.take());
-        dualctl_study::write::release(&self.dir);
+        dualctl_study::output::release(&self.dir);
     }
 
     fn __repr__(&self) -> String {

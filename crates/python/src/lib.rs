@@ -43,7 +43,7 @@ mod scenario;
 mod study;
 
 use dualctl_sim::{ControllerKind, SafetyPreset};
-use dualctl_study::write::TIMESERIES_HEADER;
+use dualctl_study::output::TIMESERIES_HEADER;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 

@@ -3,7 +3,7 @@
 //! whose result would not fit is refused before it starts (as the CLI's
 //! disk check refuses a `timeseries.csv` that would not fit on the disk).
 
-use dualctl_study::write::{ColumnKind, TIMESERIES_KINDS};
+use dualctl_study::output::{ColumnKind, TIMESERIES_KINDS};
 
 /// The most characters of an estimator status name (the `update` column:
 /// `"bad-measurement"` has 15); numpy's fixed-width str stores 4 bytes a

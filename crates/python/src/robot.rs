@@ -142,6 +142,6 @@ robot_methods! {
 
     /// The robot as a dict (the fields of run.json's robot).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_to_py(py, &dualctl_study::write::RobotJson::from(&self.inner))
+        json_to_py(py, &dualctl_study::output::RobotJson::from(&self.inner))
     }
 }

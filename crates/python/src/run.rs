@@ -10,7 +10,7 @@ use crate::robot::Robot;
 use crate::scenario::{plan_steps, Scenario};
 use dualctl_sim::{ControllerKind, Fault};
 use dualctl_study::config::parse_fault;
-use dualctl_study::write::{
+use dualctl_study::output::{
     timeseries_values, Cell, ColumnKind, TIMESERIES_HEADER, TIMESERIES_KINDS,
 };
 use dualctl_study::ConfigError as StudyConfigError;
@@ -320,8 +320,12 @@ fn check_out(out: &Path, force: bool, steps: usize) -> PyResult<()> {
         .file_name()
         .map(|n| n.to_string_lossy().to_string())
         .unwrap_or_default();
-    dualctl_study::space::check_space(dir, &name, dualctl_study::space::timeseries_bytes(steps))
-        .map_err(from_study)
+    dualctl_study::design::space::check_space(
+        dir,
+        &name,
+        dualctl_study::design::space::timeseries_bytes(steps),
+    )
+    .map_err(from_study)
 }
 
 /// One run of controller `kind` on `scenario`, bit-identical to `dualctl

@@ -75,9 +75,9 @@ impl Scenario {
     /// line, column, key and allowed range (the CLI's message).
     #[staticmethod]
     fn from_toml(path: PathBuf) -> PyResult<Self> {
-        let text = dualctl_study::read::read_text(
+        let text = dualctl_study::output::read::read_text(
             &path,
-            dualctl_study::read::SETTINGS_CAP,
+            dualctl_study::output::read::SETTINGS_CAP,
             "scenario file",
         )
         .map_err(|e| PyOSError::new_err(format!("cannot read scenario: {e}")))?;
@@ -224,7 +224,8 @@ impl Scenario {
     /// `[mujoco] timestep`s, and no faults (the MuJoCo loop injects none);
     /// ConfigError otherwise (the CLI does not need it).
     fn check_mujoco_period(&self) -> PyResult<()> {
-        dualctl_study::mujoco_setup::check_no_faults(&self.inner).map_err(from_config)?;
+        dualctl_study::experiment::mujoco_setup::check_no_faults(&self.inner)
+            .map_err(from_config)?;
         self.inner
             .mujoco
             .check_period(self.inner.controller.period)
@@ -278,7 +279,7 @@ impl Scenario {
 }
 
 /// The dict of `Scenario.experiment_setup` (issue 16): the keys of
-/// `dualctl_study::mujoco_setup::MujocoExperiment`, with `scenario` a Scenario,
+/// `dualctl_study::experiment::mujoco_setup::MujocoExperiment`, with `scenario` a Scenario,
 /// `controllers` kind names, `true_robot` a Robot and `reset_estimate` a
 /// numpy array (or None).
 fn mujoco_experiment_dict<'py>(
@@ -295,8 +296,12 @@ fn mujoco_experiment_dict<'py>(
         ));
     }
     let e = guard(|| {
-        dualctl_study::mujoco_setup::experiment_setup(sc, w, seed.unwrap_or(sc.simulation.seed))
-            .map_err(from_study)
+        dualctl_study::experiment::mujoco_setup::experiment_setup(
+            sc,
+            w,
+            seed.unwrap_or(sc.simulation.seed),
+        )
+        .map_err(from_study)
     })?;
     let d = PyDict::new(py);
     d.set_item(

@@ -11,7 +11,7 @@ use crate::montecarlo::costs_dict;
 use crate::scenario::Scenario;
 use dualctl_study::config::check_threads;
 use dualctl_study::design::{Study, StudyOptions, StudyOutcome};
-use dualctl_study::write::{prepare_out, OutMode};
+use dualctl_study::output::{prepare_out, OutMode};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -115,7 +115,7 @@ impl StudyJournal {
             };
             let existing =
                 dualctl_study::design::open_study(&study, &dir, &options).map_err(|e| {
-                    dualctl_study::write::release(&dir);
+                    dualctl_study::output::release(&dir);
                     from_study(e)
                 })?;
             Ok(Self {
@@ -159,13 +159,13 @@ impl StudyJournal {
         let outcome = py.detach(|| {
             guard(|| dualctl_study::design::finish(&self.study, &self.dir).map_err(from_study))
         });
-        dualctl_study::write::release(&self.dir);
+        dualctl_study::output::release(&self.dir);
         study_result(py, &self.study, &outcome?, &self.dir)
     }
 
     /// Releases the folder without finishing (the points' journals stay).
     fn close(&self) {
-        dualctl_study::write::release(&self.dir);
+        dualctl_study::output::release(&self.dir);
     }
 }
 

@@ -7,7 +7,7 @@
 //! experiment`.
 //!
 //! What the MuJoCo front-end needs beyond the section (the controllers of
-//! Section IV-B, its refusal of `faults`) is `dualctl_study::mujoco_setup`.
+//! Section IV-B, its refusal of `faults`) is `dualctl_study::experiment::mujoco_setup`.
 
 use crate::error::ConfigError;
 use crate::schema::{Allowed, CLOSED, OPEN};

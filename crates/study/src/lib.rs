@@ -51,19 +51,3 @@ pub mod simulate;
 
 pub use config::{ConfigError, Plan, Scenario};
 pub use error::{Refusal, StudyError};
-
-// Paths the front-ends use: the modules of the rooms under the names they
-// had before the rooms, so that the CLI, Python and the C ABI compile
-// unchanged.
-pub use design::{space, sweep};
-pub use experiment::mujoco_setup;
-pub use montecarlo::{merge, shard};
-pub use output::{figures, read};
-
-/// The writers and the output folder under their former name: see
-/// [`output`] (atomic writers, folder, time-series format).
-pub mod write {
-    pub use crate::output::atomic::*;
-    pub use crate::output::folder::*;
-    pub use crate::output::timeseries::*;
-}

@@ -125,7 +125,7 @@ fn a_nan_cost_is_dropped_and_rerun() {
         let mut csv: Vec<String> = f[..11].iter().map(|s| s.to_string()).collect();
         csv[2] = "NaN".into();
         let csv = csv.join(",");
-        let sum = dualctl_study::write::fnv1a64(format!("{id},{csv}").as_bytes());
+        let sum = dualctl_study::output::fnv1a64(format!("{id},{csv}").as_bytes());
         l[2] = format!("{csv},{id},{sum:016x}").into_bytes();
     });
     resumes_clean(dir.path(), &p, &want, |w| *w == RowProblem::Invalid);

@@ -4,11 +4,11 @@
 //! `summary.json` files of `experiment all`, `sweep.json`, and the robot
 //! object of `RobotJson`. Small settings throughout (short runs, 3 trials).
 
+use dualctl_study::design::sweep::{self, Sweep};
 use dualctl_study::design::StudyOptions;
 use dualctl_study::experiment::{self, Which};
 use dualctl_study::journal::Existing;
-use dualctl_study::sweep::{self, Sweep};
-use dualctl_study::write::RobotJson;
+use dualctl_study::output::RobotJson;
 use dualctl_study::{montecarlo, Plan, Refusal, Scenario, StudyError};
 use serde_json::Value;
 use std::path::Path;

@@ -111,9 +111,9 @@ impl Analysis {
     }
 
     pub(super) fn figures(&self, dir: &Path) -> Result<()> {
-        crate::write::save_figure(&self.boxplot_figure(), &dir.join("boxplot"))?;
-        crate::write::save_figure(&self.means_figure(), &dir.join("means"))?;
-        crate::write::save_figure(&self.normality_figure(), &dir.join("normality"))?;
+        crate::output::save_figure(&self.boxplot_figure(), &dir.join("boxplot"))?;
+        crate::output::save_figure(&self.means_figure(), &dir.join("means"))?;
+        crate::output::save_figure(&self.normality_figure(), &dir.join("normality"))?;
         Ok(())
     }
 }

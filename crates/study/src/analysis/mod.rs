@@ -20,7 +20,7 @@ mod json;
 pub use json::*;
 
 use crate::error::{Result, StudyError};
-use crate::write::{write_atomic, write_json};
+use crate::output::{write_atomic, write_json};
 use dualctl_sim::montecarlo::CostRow;
 use dualctl_sim::ControllerKind;
 use dualctl_stats::{

@@ -24,7 +24,7 @@
 //! table of this process (the one piece of global state of the crate), so
 //! every writer sees them without a handle being passed around.
 
-use super::atomic::{fnv1a64, is_temp_name, write_atomic_unchecked};
+use super::temp::{fnv1a64, is_temp_name, write_atomic_unchecked};
 use crate::error::{Refusal, Result, StudyError};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
@@ -56,7 +56,9 @@ pub fn recorded_checksum(path: &Path) -> Option<u64> {
     let mut dir = path.parent()?;
     for _ in 0..3 {
         let m = dir.join(MANIFEST_FILE);
-        if let Ok(bytes) = crate::read::read_capped(&m, crate::read::SETTINGS_CAP, "manifest") {
+        if let Ok(bytes) =
+            crate::output::read::read_capped(&m, crate::output::read::SETTINGS_CAP, "manifest")
+        {
             let manifest: Manifest = serde_json::from_slice(&bytes).ok()?;
             let key = rel.iter().rev().cloned().collect::<Vec<_>>().join("/");
             return manifest.checksums.get(&key).and_then(parse);

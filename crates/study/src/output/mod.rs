@@ -5,6 +5,7 @@
 //! | [`atomic`] | the atomic writers: bytes, CSV, JSON, figures, each to a temporary name renamed when complete |
 //! | [`folder`] | the output folder: its claim, its lock and its manifest |
 //! | [`timeseries`] | the format of `timeseries*.csv` |
+//! | `temp` | the temporary-name-then-rename primitive and the checksum hash both share |
 //! | [`read`] | reading an input file, each with a size cap |
 //! | [`figures`] | the composition of the run figures (one run, Fig. 5, Fig. 9) |
 //!
@@ -16,8 +17,10 @@ pub mod atomic;
 pub mod figures;
 pub mod folder;
 pub mod read;
+mod temp;
 pub mod timeseries;
 
 pub use atomic::*;
 pub use folder::*;
+pub use temp::fnv1a64;
 pub use timeseries::*;
