@@ -27,7 +27,7 @@ const STEPS: usize = 400;
 /// robot (the discrete model (6), 5 substeps).
 fn trace(kind: ControllerKind) -> Vec<(f64, StepInput)> {
     let plan = Scenario::default().build().expect("default scenario");
-    let mut c = DynController::build_seeded(kind, &plan.settings, &plan.robot, plan.sim.seed)
+    let mut c = DynController::build_seeded(kind, &plan.settings, &plan.robot, plan.sim().seed)
         .expect("valid settings");
     let period = plan.settings.period;
     let (mut pose, mut nu) = (Pose::new(0.0, -0.05, 0.0), Wheels::zeros());
@@ -84,7 +84,7 @@ fn ffi_step(c: &mut Criterion) {
         let ctrace: Vec<_> = trace.iter().map(|(t, i)| (*t, c_structs(i))).collect();
         let plan = Scenario::default().build().expect("default scenario");
         let mut rust =
-            DynController::build_seeded(kind, &plan.settings, &plan.robot, plan.sim.seed)
+            DynController::build_seeded(kind, &plan.settings, &plan.robot, plan.sim().seed)
                 .expect("valid settings");
         let (z0, p0) = rust
             .estimate()

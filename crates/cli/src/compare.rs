@@ -51,7 +51,7 @@ pub fn run(a: &CompareArgs) -> Result<(), CliError> {
     let r = &plan.scenario.robot;
     outln!(
         "Fig. 5 trial (seed {}): load {:.3} kg at {:+.3} m, friction ({:.3}, {:.3})",
-        plan.sim.seed,
+        plan.sim().seed,
         r.load_mass,
         r.load_offset,
         r.friction[0],

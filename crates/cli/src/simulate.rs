@@ -49,7 +49,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
         .check_faults(&faults)
         .map_err(|e| crate::args::flag_error(&e, Some("--fault")))?;
     dualctl_study::simulate::check(&plan, a.controller)?;
-    let steps = dualctl_sim::session::step_count(plan.sim.period, plan.sim.duration)
+    let steps = dualctl_sim::session::step_count(plan.sim().period, plan.sim().duration)
         .map_err(dualctl_study::StudyError::from)?;
     dualctl_study::design::space::check_space(
         a.run.out.as_deref().unwrap_or(std::path::Path::new("runs")),

@@ -60,7 +60,7 @@ pub unsafe extern "C" fn dualctl_controller_new(
             Err(e) => return config_failed(&e),
         };
         let inner =
-            match DynController::build_seeded(kind, &plan.settings, &plan.robot, plan.sim.seed) {
+            match DynController::build_seeded(kind, &plan.settings, &plan.robot, plan.sim().seed) {
                 Ok(c) => c,
                 Err(e) => return config_failed(&ConfigError::from_core("controller", e)),
             };
@@ -355,7 +355,7 @@ mod tests {
             ControllerKind::UtDua,
             &plan.settings,
             &plan.robot,
-            plan.sim.seed,
+            plan.sim().seed,
         )
         .unwrap();
         let mut h = Box::into_raw(Box::new(dualctl_controller {

@@ -117,7 +117,7 @@ fn rust_closed_loop(
 ) -> Vec<(f64, StepInput, dualctl_core::StepOutput)> {
     let plan = sc.build().unwrap();
     let mut c =
-        DynController::build_seeded(kind, &plan.settings, &plan.robot, plan.sim.seed).unwrap();
+        DynController::build_seeded(kind, &plan.settings, &plan.robot, plan.sim().seed).unwrap();
     let mut robot = plan.robot;
     robot.params = robot.params.with_point_load(4.0, 0.1).unwrap();
     let period = plan.settings.period;

@@ -79,7 +79,7 @@ impl Controller {
         }
         guard(|| {
             let plan = sc.build().map_err(from_config)?;
-            let inner = build(kind, &plan, plan.sim.seed)?;
+            let inner = build(kind, &plan, plan.sim().seed)?;
             let (z0, p0) = prior_estimate(&inner);
             Ok(Self {
                 inner,
@@ -119,7 +119,7 @@ impl Controller {
                 // The scenario's reference is known over its run (sampling far
                 // beyond it integrates the trajectory up to t); a clock in
                 // other units (ms, epoch seconds) is an error, not a hang.
-                let end = self.plan.sim.duration + self.plan.settings.period;
+                let end = self.plan.sim().duration + self.plan.settings.period;
                 let slack = 1e-9 * end.max(1.0);
                 if !(t.is_finite() && t <= end + slack) {
                     return Err(PyValueError::new_err(format!(
@@ -273,7 +273,7 @@ pub(crate) fn _time_steps(
     }
     let mut times = Vec::with_capacity(repeats.max(1));
     for _ in 0..repeats.max(1) {
-        let mut c = build(kind, &plan, plan.sim.seed)?;
+        let mut c = build(kind, &plan, plan.sim().seed)?;
         let t = py.detach(|| {
             let started = std::time::Instant::now();
             let mut last: Option<Wheels> = None;

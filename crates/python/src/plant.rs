@@ -74,15 +74,15 @@ impl Plant {
     fn for_scenario(scenario: Option<&Scenario>) -> PyResult<Self> {
         let plan = Scenario::of(scenario).build().map_err(from_config)?;
         let r0 = plan.trajectory.sample(0.0);
-        let nu = match plan.sim.initial_speed {
+        let nu = match plan.sim().initial_speed {
             InitialSpeed::Rest => Wheels::zeros(),
             InitialSpeed::Reference => plan.robot.params.wheel_speeds(r0.v, r0.omega),
         };
         Ok(Self {
             robot: plan.robot,
-            integrator: plan.sim.integrator,
-            state: plant_state(r0.pose - plan.sim.initial_error, nu)?,
-            divergence_speed: plan.sim.divergence_speed,
+            integrator: plan.sim().integrator,
+            state: plant_state(r0.pose - plan.sim().initial_error, nu)?,
+            divergence_speed: plan.sim().divergence_speed,
         })
     }
 

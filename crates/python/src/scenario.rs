@@ -48,7 +48,7 @@ impl Scenario {
 
 /// k_end of `plan`: a run has steps + 1 control instants.
 pub(crate) fn plan_steps(plan: &Plan) -> PyResult<usize> {
-    dualctl_sim::session::step_count(plan.settings.period, plan.sim.duration)
+    dualctl_sim::session::step_count(plan.settings.period, plan.sim().duration)
         .map_err(from_sim_config)
 }
 
@@ -192,7 +192,7 @@ impl Scenario {
     /// The run's duration (s).
     #[getter]
     fn duration(&self) -> PyResult<f64> {
-        Ok(self.plan()?.sim.duration)
+        Ok(self.plan()?.sim().duration)
     }
 
     /// k_end: a run has steps + 1 control instants.
@@ -249,8 +249,8 @@ impl Scenario {
     /// and friction (keys of costs.csv), as `dualctl montecarlo` draws them.
     fn trial<'py>(&self, py: Python<'py>, index: u64) -> PyResult<Bound<'py, PyDict>> {
         let plan = self.plan()?;
-        let seed = dualctl_sim::rng::trial_seed(plan.sim.seed, index);
-        let t = dualctl_sim::TrialParams::draw(seed, &plan.ranges);
+        let seed = dualctl_sim::rng::trial_seed(plan.sim().seed, index);
+        let t = dualctl_sim::TrialParams::draw(seed, &plan.ranges());
         let d = PyDict::new(py);
         d.set_item("trial", index)?;
         d.set_item("seed", seed)?;

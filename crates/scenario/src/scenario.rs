@@ -56,7 +56,12 @@ pub struct Scenario {
 }
 
 /// A valid scenario turned into what the simulator needs: the ready-to-run
-/// settings of every command.
+/// objects of every command, each built once by
+/// [`Scenario::build`] (the one validation). The scenario is the one
+/// statement of every setting; the objects are views of it, and the run
+/// settings ([`sim`](Self::sim)) are derived on demand, so that no setting
+/// is held twice (the control period is `settings.period`, which `sim()`
+/// copies).
 #[derive(Debug, Clone)]
 pub struct Plan {
     /// The scenario it was built from.
@@ -67,12 +72,30 @@ pub struct Plan {
     pub settings: ControllerSettings,
     /// The reference trajectory.
     pub trajectory: Trajectory,
-    /// The run settings (duration: the trajectory's).
-    pub sim: SimConfig,
-    /// The Monte Carlo randomisation.
-    pub ranges: TrialRanges,
     /// The injected faults.
     pub faults: Vec<Fault>,
+}
+
+impl Plan {
+    /// The run settings: the scenario's `[simulation]` keys, the control
+    /// period of [`settings`](Self::settings) and the trajectory's
+    /// duration.
+    #[must_use]
+    pub fn sim(&self) -> SimConfig {
+        let mut sim = self
+            .scenario
+            .sim_config(dualctl_core::ReferenceTrajectory::duration(
+                &self.trajectory,
+            ));
+        sim.period = self.settings.period;
+        sim
+    }
+
+    /// The Monte Carlo randomisation (`[randomisation]`).
+    #[must_use]
+    pub fn ranges(&self) -> TrialRanges {
+        self.scenario.ranges()
+    }
 }
 
 impl Scenario {
@@ -94,15 +117,11 @@ impl Scenario {
     /// Validates the scenario and builds every object a run needs.
     pub fn build(&self) -> Result<Plan, ConfigError> {
         self.validate()?;
-        let trajectory = self.trajectory()?;
-        let sim = self.sim_config(dualctl_core::ReferenceTrajectory::duration(&trajectory));
         Ok(Plan {
             scenario: self.clone(),
             robot: self.robot()?,
             settings: self.controller_settings()?,
-            trajectory,
-            sim,
-            ranges: self.ranges(),
+            trajectory: self.trajectory()?,
             faults: self.faults()?,
         })
     }

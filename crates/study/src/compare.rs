@@ -75,7 +75,7 @@ pub fn run(
     scenario_file: Option<&Path>,
     dir: &Path,
 ) -> Result<Comparison> {
-    let mut cfg_a = plan.sim;
+    let mut cfg_a = plan.sim();
     cfg_a.initial_error = initial_error;
     let (results, path_runs) =
         with_neurons!(plan.settings.neurons, run_l(plan, &plan.robot, &cfg_a, dir))??;
@@ -98,7 +98,7 @@ fn run_l<const L: usize, const N: usize>(
     cfg_a: &dualctl_sim::SimConfig,
     dir: &std::path::Path,
 ) -> Result<(Runs, Runs)> {
-    let z0 = r.settings.prior_draw::<N>(r.sim.seed);
+    let z0 = r.settings.prior_draw::<N>(r.sim().seed);
     // Every run gets the scenario's faults; a reset fault redraws the
     // estimate from the prior, as in `simulate`.
     let run_one = |kind: ControllerKind, cfg: &dualctl_sim::SimConfig| -> Result<SimResult> {
@@ -116,7 +116,7 @@ fn run_l<const L: usize, const N: usize>(
     };
     let mut results = Vec::new();
     for kind in ControllerKind::ALL {
-        let run = run_one(kind, &r.sim)?;
+        let run = run_one(kind, &r.sim())?;
         write_timeseries(
             &dir.join(format!("timeseries-{}.csv", kind.name())),
             &run.records,
@@ -176,13 +176,13 @@ fn compare_json<'a>(
     CompareJson {
         dualctl_version: env!("CARGO_PKG_VERSION"),
         command: "compare",
-        seed: plan.sim.seed,
+        seed: plan.sim().seed,
         scenario: scenario_file.map(|p| p.display().to_string()),
         trajectory: plan.scenario.trajectory.kind,
-        period: plan.sim.period,
+        period: plan.sim().period,
         neurons: plan.settings.neurons,
-        noise_std: plan.sim.noise_std,
-        noise_mode: plan.sim.noise_mode,
+        noise_std: plan.sim().noise_std,
+        noise_mode: plan.sim().noise_mode,
         robot: (&plan.robot).into(),
         faults: plan.scenario.faults.clone(),
         costs: c

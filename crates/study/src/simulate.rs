@@ -20,7 +20,7 @@ pub fn check(plan: &Plan, kind: ControllerKind) -> Result<()> {
 }
 
 fn check_l<const L: usize, const N: usize>(plan: &Plan, kind: ControllerKind) -> Result<()> {
-    let z0 = plan.settings.prior_draw::<N>(plan.sim.seed);
+    let z0 = plan.settings.prior_draw::<N>(plan.sim().seed);
     AnyController::<L, N>::build(kind, &plan.settings, &plan.robot, z0)?;
     Ok(())
 }
@@ -36,13 +36,13 @@ fn run_l<const L: usize, const N: usize>(
     kind: ControllerKind,
     faults: &[Fault],
 ) -> Result<SimResult> {
-    let z0 = plan.settings.prior_draw::<N>(plan.sim.seed);
+    let z0 = plan.settings.prior_draw::<N>(plan.sim().seed);
     let mut controller = AnyController::<L, N>::build(kind, &plan.settings, &plan.robot, z0)?;
     Ok(simulate_with(
         &plan.robot,
         &mut controller,
         &plan.trajectory,
-        &plan.sim,
+        &plan.sim(),
         faults,
         &mut |c: &mut AnyController<L, N>, rng| {
             c.reset_to_prior(&plan.settings, rng);
@@ -75,7 +75,7 @@ pub fn run_into(
         "simulate",
         Some(crate::journal::settings_hash(&scenario)),
     )?;
-    let steps = dualctl_sim::session::step_count(plan.sim.period, plan.sim.duration)?;
+    let steps = dualctl_sim::session::step_count(plan.sim().period, plan.sim().duration)?;
     let stride = (steps + 1).div_ceil(FIGURE_RECORDS).max(1);
     let mut kept: Vec<StepRecord> = Vec::with_capacity((steps + 1).min(FIGURE_RECORDS) + 1);
     let mut last: Option<StepRecord> = None;
@@ -136,9 +136,9 @@ fn stream_l<const L: usize, const N: usize>(
     timeseries: Option<&Path>,
     observe: &mut dyn FnMut(&StepRecord) -> bool,
 ) -> Result<SimResult> {
-    let z0 = plan.settings.prior_draw::<N>(plan.sim.seed);
+    let z0 = plan.settings.prior_draw::<N>(plan.sim().seed);
     let mut controller = AnyController::<L, N>::build(kind, &plan.settings, &plan.robot, z0)?;
-    let mut cfg = plan.sim;
+    let mut cfg = plan.sim();
     cfg.record = false;
     let mut file = timeseries.map(TimeseriesFile::create).transpose()?;
     let mut failed = None;
@@ -328,7 +328,7 @@ fn write_figures_and_json(
     result: &SimResult,
 ) -> Result<()> {
     let settings = &plan.settings;
-    let cfg = &plan.sim;
+    let cfg = &plan.sim();
     let name = kind.label();
     let title = match result.diverged_at {
         Some(t) => format!("{name} (diverged at t = {t} s)"),

@@ -168,7 +168,7 @@ fn montecarlo_stats_and_identity() {
     assert_eq!(meta["trials"], 3);
     assert_eq!(meta["trajectory"], "line");
     assert_eq!(meta["duration"], 3.0);
-    assert_eq!(meta["noise_mode"], plan.sim.noise_mode.name());
+    assert_eq!(meta["noise_mode"], plan.sim().noise_mode.name());
     assert_eq!(
         meta["scenario"],
         serde_json::to_value(&plan.scenario).unwrap()

@@ -82,8 +82,8 @@ fn the_open_settings_are_keys() {
     )
     .unwrap();
     let plan = s.build().unwrap();
-    assert_eq!(plan.sim.initial_speed, InitialSpeed::Reference);
-    assert_eq!(plan.sim.divergence_speed, 500.0);
+    assert_eq!(plan.sim().initial_speed, InitialSpeed::Reference);
+    assert_eq!(plan.sim().divergence_speed, 500.0);
     assert_eq!(plan.settings.z0_mean, 0.1);
     assert_eq!(plan.settings.dual_mode(), dualctl_core::Mode::Weighted(0.5));
     assert_eq!(

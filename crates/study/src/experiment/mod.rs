@@ -54,7 +54,7 @@ dualctl_sim::named_enum! {
 /// its seed and faults).
 pub fn settings(plan: &Plan) -> Result<ExperimentSettings> {
     let e = &plan.scenario.experiment;
-    let mut s = ExperimentSettings::section_iv_b(plan.sim.seed);
+    let mut s = ExperimentSettings::section_iv_b(plan.sim().seed);
     s.faults = plan.faults.clone();
     if let Some(f) = s.faults.iter().find(|f| f.kind == FaultKind::Reset) {
         return Err(StudyError::Config(ConfigError {
@@ -97,7 +97,7 @@ pub fn line_config(plan: &Plan, s: ExperimentSettings) -> LineResetConfig {
         duration: e.line_duration(),
         reset_time: e.reset_time,
         reset_variance: e.reset_variance,
-        ..LineResetConfig::new(plan.sim.seed)
+        ..LineResetConfig::new(plan.sim().seed)
     }
 }
 
@@ -203,7 +203,7 @@ pub fn run_with(
     check(which, plan)?;
     let settings = settings(plan)?;
     let e = &plan.scenario.experiment;
-    let seed = plan.sim.seed;
+    let seed = plan.sim().seed;
     let seeds: Vec<u64> = (0..e.seeds).map(|i| seed.wrapping_add(i)).collect();
     let plant = settings.build_plant()?;
     let subdir = |name: &str| -> Result<PathBuf> {

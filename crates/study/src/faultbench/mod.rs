@@ -400,7 +400,7 @@ pub fn prepare(
     for seed in 0..seeds {
         let plan = seed_scenario(base, seed)?.build()?;
         let friction = [plan.robot.friction.right, plan.robot.friction.left];
-        let (period, duration) = (plan.sim.period, plan.sim.duration);
+        let (period, duration) = (plan.sim().period, plan.sim().duration);
         for row in ROWS {
             for level in [Level::Moderate, Level::Extreme] {
                 let c = case(row, level, friction, period, duration);
@@ -501,7 +501,7 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
         &base_runs[i]
     };
     let fault_free = baselines.iter().zip(&base_runs).map(|(&(seed, kind), r)| {
-        let end = plans[seed as usize].sim.duration;
+        let end = plans[seed as usize].sim().duration;
         let (peak_error, recovery) = after_clearing(r, 0.0, end);
         let (plant_changes, plant_change_delay) = plant_alarms(r, 0.0);
         BenchRun {
@@ -522,7 +522,7 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
     let runs: Vec<BenchRun> = runs
         .into_iter()
         .chain(jobs.iter().zip(&fault_runs).map(|((seed, c, _, kind), r)| {
-            let end = plans[*seed as usize].sim.duration;
+            let end = plans[*seed as usize].sim().duration;
             let (peak_error, recovery) = after_clearing(r, c.clears, end);
             let flags = raised(
                 &rise_after(r, c.onset),

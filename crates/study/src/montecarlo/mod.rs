@@ -80,11 +80,11 @@ pub fn check_faults(study: &MonteCarlo, trials: impl IntoIterator<Item = u64>) -
 pub fn study(plan: &Plan) -> MonteCarlo {
     MonteCarlo {
         trials: plan.scenario.montecarlo.trials,
-        seed: plan.sim.seed,
+        seed: plan.sim().seed,
         trajectory: plan.trajectory.clone(),
         settings: plan.settings,
-        sim: plan.sim,
-        ranges: plan.ranges,
+        sim: plan.sim(),
+        ranges: plan.ranges(),
         faults: plan.faults.clone(),
     }
 }
@@ -152,12 +152,12 @@ impl<'a> MonteCarloJson<'a> {
         Self {
             command: "montecarlo",
             trials: plan.scenario.montecarlo.trials,
-            seed: plan.sim.seed,
+            seed: plan.sim().seed,
             trajectory: plan.scenario.trajectory.kind,
             duration: plan.trajectory.duration(),
-            period: plan.sim.period,
-            noise_std: plan.sim.noise_std,
-            noise_mode: plan.sim.noise_mode,
+            period: plan.sim().period,
+            noise_std: plan.sim().noise_std,
+            noise_mode: plan.sim().noise_mode,
             neurons: plan.settings.neurons,
             scenario: &plan.scenario,
         }
