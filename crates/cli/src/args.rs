@@ -5,7 +5,8 @@
 use crate::error::CliError;
 use clap::Args;
 use dualctl_sim::{NoiseMode, SafetyPreset, TrajectoryKind};
-use dualctl_study::config::{ConfigError, Scenario};
+use dualctl_study::config::schema::key_help;
+use dualctl_study::config::{ConfigError, Plan, Scenario};
 use std::path::{Path, PathBuf};
 use toml::Value;
 
@@ -76,46 +77,48 @@ pub struct RunArgs {
     /// trajectory and simulation settings; flags override its values.
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,
-    /// Reference trajectory: demanding (from rest to ~1 m/s, curving both
-    /// ways, 40 s), line (0.1 m/s along x, 20 s), circle (r = 1.5 m, 0.5 m/s,
-    /// 30 s) or figure-eight (30 s) [default: demanding].
-    #[arg(long, value_parser = named::<TrajectoryKind>)]
+    /// Reference trajectory (`trajectory.kind`).
+    #[arg(long, value_parser = named::<TrajectoryKind>, help = key_help("trajectory.kind",
+        "Reference trajectory: demanding (from rest to ~1 m/s, curving both ways, 40 s), \
+         line (0.1 m/s along x, 20 s), circle (r = 1.5 m, 0.5 m/s, 30 s) or figure-eight (30 s)"))]
     pub trajectory: Option<TrajectoryKind>,
     /// Seed of the run: its measurement noise and initial estimate ẑ₀
     /// [default: 0] (each command words its own: see `seed_help` in main.rs).
     #[arg(long, value_name = "SEED")]
     pub seed: Option<String>,
-    /// Control period T in seconds [default: 0.05].
-    #[arg(long, value_name = "S")]
+    /// Control period T (`controller.period`).
+    #[arg(long, value_name = "S", help = key_help("controller.period", "Control period T"))]
     pub period: Option<f64>,
     /// Duration in seconds [default: the trajectory's].
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
-    /// k_d of the computed-torque law (10), in (−1, 1) [default: 0].
-    #[arg(long = "k-d", allow_hyphen_values = true, value_name = "KD")]
+    /// k_d of the computed-torque law (10) (`controller.k_d`).
+    #[arg(long = "k-d", allow_hyphen_values = true, value_name = "KD",
+        help = key_help("controller.k_d", "k_d of the computed-torque law (10)"))]
     pub k_d: Option<f64>,
-    /// Standard deviation σ of the wheel-speed measurement noise, rad/s
-    /// (the paper's N(0, 1e-4 I) is σ = 0.01) [default: 0.01].
-    #[arg(long, value_name = "RAD_PER_S")]
+    /// Standard deviation of the measurement noise (`simulation.noise_std`).
+    #[arg(long, value_name = "RAD_PER_S", help = key_help("simulation.noise_std",
+        "Standard deviation σ of the wheel-speed measurement noise (the paper's N(0, 1e-4 I) is σ = 0.01)"))]
     pub noise_std: Option<f64>,
-    /// Where the noise enters: wheel-speeds (on the measured ν_k) or output
-    /// (white ε_k on y_k, as in (13)) [default: wheel-speeds].
-    #[arg(long, value_parser = named::<NoiseMode>)]
+    /// Where the noise enters (`simulation.noise_mode`).
+    #[arg(long, value_parser = named::<NoiseMode>, help = key_help("simulation.noise_mode",
+        "Where the noise enters: wheel-speeds (on the measured ν_k) or output (white ε_k on y_k, as in (13))"))]
     pub noise_mode: Option<NoiseMode>,
-    /// Protection layers of the adaptive controllers: paper (the algorithms
-    /// unchanged) or robust (NIS gate at chi2_2 99.9 %, frozen-sensor
-    /// detection, covariance bounds, gain guard; see the README) [default: paper].
-    #[arg(long, value_parser = named::<SafetyPreset>)]
+    /// Protection layers of the adaptive controllers (`controller.safety`).
+    #[arg(long, value_parser = named::<SafetyPreset>, help = key_help("controller.safety",
+        "Protection layers of the adaptive controllers: paper (the algorithms unchanged) or robust \
+         (NIS gate at chi2_2 99.9 %, frozen-sensor detection, covariance bounds, gain guard; see the README)"))]
     pub safety: Option<SafetyPreset>,
     /// Per-wheel torque limit in N m (saturation; the estimator is told the
     /// applied torque) [default: none, as in the paper's simulation].
     #[arg(long, value_name = "NM")]
     pub torque_limit: Option<f64>,
-    /// Hidden neurons L of the MLP: 1, 2, 3, 4, 5, 6, 8, 10, 12, 16 or 20 [default: 5].
-    #[arg(long, value_name = "L")]
+    /// Hidden neurons L of the MLP (`controller.neurons`).
+    #[arg(long, value_name = "L", help = key_help("controller.neurons", "Hidden neurons L of the MLP"))]
     pub neurons: Option<usize>,
-    /// RK4 substeps of the plant integration per control period [default: 10].
-    #[arg(long, value_name = "N")]
+    /// RK4 substeps per control period (`simulation.substeps`).
+    #[arg(long, value_name = "N", help = key_help("simulation.substeps",
+        "RK4 substeps of the plant integration per control period"))]
     pub substeps: Option<usize>,
     /// Write into this directory (default: `runs/<timestamp>-<name>`).
     #[arg(long, value_name = "DIR")]
@@ -175,18 +178,39 @@ pub fn read_scenario(p: &Path) -> Result<String, CliError> {
     })
 }
 
-/// Reads the scenario file (or the defaults), validates it alone (errors
-/// located in the file), applies `overrides` and validates again (an error
-/// on a key set by a flag names the flag).
-pub fn load(scenario: Option<&Path>, overrides: &Overrides) -> Result<Scenario, CliError> {
-    let (sc, text) = match scenario {
+/// The scenario file's scenario, parsed but not yet validated (syntax,
+/// types and unknown keys are errors located in the file), with its text
+/// for locating a value error later; the defaults without a file.
+fn read_parsed(scenario: Option<&Path>) -> Result<(Scenario, Option<String>), CliError> {
+    match scenario {
         Some(p) => {
             let text = read_scenario(p)?;
-            (load_scenario(p, &text)?, Some(text))
+            let sc =
+                Scenario::parse_file_text(p, &text).map_err(|e| CliError::Usage(e.to_string()))?;
+            Ok((sc, Some(text)))
         }
-        None => (Scenario::default(), None),
-    };
+        None => Ok((Scenario::default(), None)),
+    }
+}
+
+/// Reads the scenario file (or the defaults), applies `overrides` and
+/// validates the result once (an error on a key set by a flag names the
+/// flag; others are located in the file).
+pub fn load(scenario: Option<&Path>, overrides: &Overrides) -> Result<Scenario, CliError> {
+    let (sc, text) = read_parsed(scenario)?;
     apply(&sc, scenario.zip(text.as_deref()), overrides)
+}
+
+/// [`load`], built into the command's [`Plan`]: the build is the one
+/// validation ([`Scenario::build`]).
+pub fn load_plan(scenario: Option<&Path>, overrides: &Overrides) -> Result<Plan, CliError> {
+    let (sc, text) = read_parsed(scenario)?;
+    checked(
+        &sc,
+        scenario.zip(text.as_deref()),
+        overrides,
+        Scenario::build,
+    )
 }
 
 /// Applies `overrides` to `sc` and validates (an error on a key set by a
@@ -196,20 +220,31 @@ pub fn apply(
     file: Option<(&Path, &str)>,
     overrides: &Overrides,
 ) -> Result<Scenario, CliError> {
+    checked(sc, file, overrides, |s| s.validate().map(|()| s.clone()))
+}
+
+/// `check` (a validation or a build) of `sc` with `overrides` applied; its
+/// error in the CLI's words: naming the flag that set the key, or located
+/// in `file`.
+fn checked<T>(
+    sc: &Scenario,
+    file: Option<(&Path, &str)>,
+    overrides: &Overrides,
+    check: impl FnOnce(&Scenario) -> Result<T, ConfigError>,
+) -> Result<T, CliError> {
     let flag_of = |key: &str| flag_for(overrides, key);
     let sc = sc
         .with_values(overrides.iter().map(|(k, v, _)| (*k, v.clone())))
         .map_err(|e| flag_error(&e, flag_of(&e.key)))?;
-    if let Err(e) = sc.validate() {
+    check(&sc).map_err(|e| {
         if let Some(flag) = flag_of(&e.key) {
-            return Err(flag_error(&e, Some(flag)));
+            return flag_error(&e, Some(flag));
         }
-        return Err(match file {
+        match file {
             Some((p, t)) => located(p, t, &e),
             None => CliError::Usage(e.to_string()),
-        });
-    }
-    Ok(sc)
+        }
+    })
 }
 
 /// The flag that set `key` (or the vector `key` is an element of:
@@ -310,19 +345,20 @@ impl RunArgs {
         Ok(o)
     }
 
-    /// The scenario with these flags and the command's `extra` overrides.
+    /// The scenario with these flags and the command's `extra` overrides,
+    /// validated.
     pub fn resolve(&self, extra: Overrides) -> Result<Scenario, CliError> {
         let mut o = self.overrides()?;
         o.extend(extra);
         load(self.scenario.as_deref(), &o)
     }
-}
 
-/// Parses and validates a scenario file; errors name the file, line,
-/// column, key and allowed range
-/// ([`Scenario::from_file_text`]).
-pub fn load_scenario(path: &Path, text: &str) -> Result<Scenario, CliError> {
-    Scenario::from_file_text(path, text).map_err(|e| CliError::Usage(e.to_string()))
+    /// [`resolve`](Self::resolve), built: the command's one validation.
+    pub fn plan(&self, extra: Overrides) -> Result<Plan, CliError> {
+        let mut o = self.overrides()?;
+        o.extend(extra);
+        load_plan(self.scenario.as_deref(), &o)
+    }
 }
 
 fn located(path: &Path, text: &str, e: &ConfigError) -> CliError {

@@ -3,7 +3,7 @@
 //! and the line test with an estimator reset (Fig. 9 c, d).
 
 use crate::args::{
-    f, flagged, floats, int, load, name, named, parse_pair, parse_triple, Overrides,
+    f, flagged, floats, int, load_plan, name, named, parse_pair, parse_triple, Overrides,
 };
 use crate::error::CliError;
 use crate::out::{out, outln};
@@ -242,16 +242,15 @@ pub fn run(a: &ExperimentArgs) -> Result<(), CliError> {
     // Validate everything before touching the file system.
     crate::args::nonzero_duration(a.duration)?;
     let overrides = a.overrides()?;
-    let sc = load(a.scenario.as_deref(), &overrides)?;
+    let mut plan = load_plan(a.scenario.as_deref(), &overrides)?;
     if let Some(file) = &a.scenario {
-        dualctl_study::experiment::check_unused_sections(&sc).map_err(|e| match e {
+        dualctl_study::experiment::check_unused_sections(&plan.scenario).map_err(|e| match e {
             dualctl_study::StudyError::Config(c) => {
                 CliError::Usage(format!("{}: {}", file.display(), c))
             }
             other => other.into(),
         })?;
     }
-    let mut plan = sc.build()?;
     plan.faults.extend(a.faults.iter().copied());
     dualctl_study::experiment::check(a.which, &plan).map_err(|e| flagged(e, &overrides))?;
     let e = &plan.scenario.experiment;

@@ -50,7 +50,7 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
         extra.push(int("montecarlo.trials", t, "--trials")?);
     }
     let shard = parse_shard(a.shard.as_deref())?;
-    let plan = a.run.resolve(extra)?.build()?;
+    let plan = a.run.plan(extra)?;
     let trials = plan.scenario.montecarlo.trials;
     // The scenario's faults against every trial's robot, before the
     // folder is touched.

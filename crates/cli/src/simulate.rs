@@ -42,7 +42,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
             "--initial-error",
         ));
     }
-    let plan = a.run.resolve(extra)?.build()?;
+    let plan = a.run.plan(extra)?;
     let mut faults = plan.faults.clone();
     faults.extend(a.faults.iter().copied());
     plan.scenario

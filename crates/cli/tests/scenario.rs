@@ -1,6 +1,6 @@
 //! Scenario files, sweeps and `reproduce` from the command line.
 
-use crate::support::{all_exist, json, ok, refused, Scratch};
+use crate::support::{all_exist, dualctl, json, ok, refused, Scratch};
 
 #[test]
 fn default_scenario_round_trips_and_bad_files_are_located() {
@@ -149,4 +149,35 @@ fn the_calibrated_scenario_file_is_the_library_reading() {
     assert_eq!(sc.nominal, d.nominal);
     assert_eq!(sc.simulation.noise_std, d.simulation.noise_std);
     assert_ne!(sc, d);
+}
+
+/// `scenario keys` prints the schema's key table, the one in
+/// docs/scenario-keys.md, with every key of `scenario default`.
+#[test]
+fn scenario_keys_prints_the_documented_table() {
+    let out = dualctl(&["scenario", "keys"]);
+    assert!(out.status.success());
+    let table = String::from_utf8(out.stdout).unwrap();
+    let doc = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scenario-keys.md"),
+    )
+    .unwrap();
+    assert_eq!(table.trim_end(), doc.trim_end());
+    let default = String::from_utf8(dualctl(&["scenario", "default"]).stdout).unwrap();
+    let mut section = String::new();
+    for line in default.lines() {
+        if let Some(h) = line.strip_prefix('[') {
+            section = h.split(']').next().unwrap().to_string();
+        } else if let Some((name, _)) = line.split_once(" = ") {
+            let key = if section.is_empty() {
+                name.trim().to_string()
+            } else {
+                format!("{section}.{}", name.trim())
+            };
+            assert!(
+                table.contains(&format!("| `{key}` |")),
+                "{key} not in the table"
+            );
+        }
+    }
 }

@@ -582,3 +582,22 @@ pub fn key_page() -> String {
         markdown()
     )
 }
+
+/// The help of the front-end option that sets key `path` (a CLI flag, a
+/// keyword argument): `what` it is, the key's allowed values unless they
+/// are names the text already lists, its default, and the key, all from
+/// the schema: `Control period T, in (0, 1] s [default: 0.05]
+/// (controller.period)`. Panics on a key the schema does not have.
+#[must_use]
+pub fn key_help(path: &str, what: &str) -> String {
+    let key = find(path).unwrap_or_else(|| panic!("{path} is no scenario key"));
+    let default = lookup(&default_doc(), path).map_or_else(String::new, |v| match v {
+        toml::Value::String(s) => s.clone(),
+        other => toml_text(other),
+    });
+    let allowed = match key.allowed {
+        Allowed::Names(_) | Allowed::Bool | Allowed::Table => String::new(),
+        _ => format!(", {}", key.allowed_text()),
+    };
+    format!("{what}{allowed} [default: {default}] ({path})")
+}

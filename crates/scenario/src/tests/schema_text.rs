@@ -351,3 +351,23 @@ fn every_default_is_allowed_and_the_file_round_trips() {
         }
     }
 }
+
+/// A flag's help states the schema's range and default, and names the key.
+#[test]
+fn key_help_is_the_schemas() {
+    assert_eq!(
+        crate::schema::key_help("controller.period", "Control period T"),
+        "Control period T, in (0, 1] s [default: 0.05] (controller.period)"
+    );
+    assert_eq!(
+        crate::schema::key_help("simulation.noise_mode", "Where the noise enters"),
+        "Where the noise enters [default: wheel-speeds] (simulation.noise_mode)"
+    );
+    assert_eq!(
+        crate::schema::key_help("controller.neurons", "Hidden neurons L"),
+        format!(
+            "Hidden neurons L, {} [default: 5] (controller.neurons)",
+            dualctl_sim::controllers::NEURONS_ALLOWED
+        )
+    );
+}
