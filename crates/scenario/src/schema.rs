@@ -37,28 +37,32 @@ pub const CLOSED: bool = false;
 /// Whether an end of a [`Allowed::Range`] is excluded.
 pub const OPEN: bool = true;
 
+/// A numeric key's range: a number, or each number of an array, in
+/// `lo .. hi`; an open end excludes its value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// Lower end.
+    pub lo: f64,
+    /// Whether `lo` is excluded.
+    pub lo_open: bool,
+    /// Upper end.
+    pub hi: f64,
+    /// Whether `hi` is excluded.
+    pub hi_open: bool,
+    /// Unit (SI), `""` for none.
+    pub unit: &'static str,
+    /// A note after the range: `0 = none`.
+    pub note: &'static str,
+    /// The range as an error states it when the numbers cannot say it
+    /// (`in (-N, 100]`, `N` depending on another key); `""` otherwise.
+    pub text: &'static str,
+}
+
 /// The allowed values of one key.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Allowed {
-    /// A number, or each number of an array, in `lo .. hi`; an open end
-    /// excludes its value. Checked by [`check_ranges`].
-    Range {
-        /// Lower end.
-        lo: f64,
-        /// Whether `lo` is excluded.
-        lo_open: bool,
-        /// Upper end.
-        hi: f64,
-        /// Whether `hi` is excluded.
-        hi_open: bool,
-        /// Unit (SI), `""` for none.
-        unit: &'static str,
-        /// A note after the range: `0 = none`.
-        note: &'static str,
-        /// The range as an error states it when the numbers cannot say it
-        /// (`in (-N, 100]`, `N` depending on another key); `""` otherwise.
-        text: &'static str,
-    },
+    /// A number in a [`Range`]; checked by [`check_ranges`].
+    Range(Range),
     /// One of these names (a named enum's `NAMES`); checked by serde.
     Names(&'static [&'static str]),
     /// `true` or `false`.
@@ -75,7 +79,7 @@ impl Allowed {
     /// A number in a range, `lo_open`/`hi_open` [`OPEN`] or [`CLOSED`].
     #[must_use]
     pub const fn range(lo_open: bool, lo: f64, hi: f64, hi_open: bool) -> Self {
-        Self::Range {
+        Self::Range(Range {
             lo,
             lo_open,
             hi,
@@ -83,95 +87,56 @@ impl Allowed {
             unit: "",
             note: "",
             text: "",
+        })
+    }
+
+    /// This range with the given unit, note or text (each `None`: kept).
+    const fn with(
+        self,
+        unit: Option<&'static str>,
+        note: Option<&'static str>,
+        text: Option<&'static str>,
+    ) -> Self {
+        match self {
+            Self::Range(r) => Self::Range(Range {
+                unit: or(unit, r.unit),
+                note: or(note, r.note),
+                text: or(text, r.text),
+                ..r
+            }),
+            other => other,
         }
     }
 
     /// This range with `unit`.
     #[must_use]
     pub const fn unit(self, unit: &'static str) -> Self {
-        match self {
-            Self::Range {
-                lo,
-                lo_open,
-                hi,
-                hi_open,
-                note,
-                text,
-                ..
-            } => Self::Range {
-                lo,
-                lo_open,
-                hi,
-                hi_open,
-                unit,
-                note,
-                text,
-            },
-            other => other,
-        }
+        self.with(Some(unit), None, None)
     }
 
     /// This range with a note (`0 = none`).
     #[must_use]
     pub const fn note(self, note: &'static str) -> Self {
-        match self {
-            Self::Range {
-                lo,
-                lo_open,
-                hi,
-                hi_open,
-                unit,
-                text,
-                ..
-            } => Self::Range {
-                lo,
-                lo_open,
-                hi,
-                hi_open,
-                unit,
-                note,
-                text,
-            },
-            other => other,
-        }
+        self.with(None, Some(note), None)
     }
 
     /// This range, stated as `text` (`in (-N, 100]`).
     #[must_use]
     pub const fn stated(self, text: &'static str) -> Self {
-        match self {
-            Self::Range {
-                lo,
-                lo_open,
-                hi,
-                hi_open,
-                unit,
-                note,
-                ..
-            } => Self::Range {
-                lo,
-                lo_open,
-                hi,
-                hi_open,
-                unit,
-                note,
-                text,
-            },
-            other => other,
-        }
+        self.with(None, None, Some(text))
     }
 
     /// Whether `v` is allowed (always true for what is not a range).
     #[must_use]
     pub fn admits(&self, v: f64) -> bool {
         match *self {
-            Self::Range {
+            Self::Range(Range {
                 lo,
                 lo_open,
                 hi,
                 hi_open,
                 ..
-            } => {
+            }) => {
                 let above = if lo_open { v > lo } else { v >= lo };
                 let below = if hi_open { v < hi } else { v <= hi };
                 above && below
@@ -184,7 +149,7 @@ impl Allowed {
     #[must_use]
     pub const fn unit_name(&self) -> &'static str {
         match self {
-            Self::Range { unit, .. } => unit,
+            Self::Range(r) => r.unit,
             _ => "",
         }
     }
@@ -194,14 +159,14 @@ impl Allowed {
     #[must_use]
     pub fn bare(&self, integer: bool) -> String {
         match *self {
-            Self::Range {
+            Self::Range(Range {
                 lo,
                 lo_open,
                 hi,
                 hi_open,
                 text,
                 ..
-            } => {
+            }) => {
                 if !text.is_empty() {
                     return text.to_string();
                 }
@@ -231,7 +196,7 @@ impl Allowed {
     #[must_use]
     pub fn text(&self, integer: bool) -> String {
         let mut s = self.bare(integer);
-        if let Self::Range { unit, note, .. } = *self {
+        if let Self::Range(Range { unit, note, .. }) = *self {
             if !unit.is_empty() {
                 s.push(' ');
                 s.push_str(unit);
@@ -241,6 +206,14 @@ impl Allowed {
             }
         }
         s
+    }
+}
+
+/// `new`, or `old` when `None` (`Option::unwrap_or` is not a `const fn`).
+const fn or(new: Option<&'static str>, old: &'static str) -> &'static str {
+    match new {
+        Some(s) => s,
+        None => old,
     }
 }
 
@@ -405,7 +378,7 @@ pub fn check_ranges(doc: &toml::Value) -> Result<(), ConfigError> {
 /// [`check_ranges`] for `keys` only.
 pub fn check_keys(keys: &[Key], doc: &toml::Value) -> Result<(), ConfigError> {
     for key in keys {
-        if !matches!(key.allowed, Allowed::Range { .. }) {
+        if !matches!(key.allowed, Allowed::Range(_)) {
             continue;
         }
         let mut node = Some(doc);
@@ -550,7 +523,7 @@ pub fn markdown() -> String {
             }
             let value = lookup(&doc, key.path).map_or_else(String::new, toml_text);
             let mut allowed = key.allowed.bare(key.integer());
-            if let Allowed::Range { note, .. } = key.allowed {
+            if let Allowed::Range(Range { note, .. }) = key.allowed {
                 if !note.is_empty() {
                     allowed.push_str(&format!(" ({note})"));
                 }

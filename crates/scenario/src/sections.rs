@@ -89,25 +89,32 @@ section! {
 /// [`TrialRanges`](dualctl_sim::trial::TrialRanges) (its defaults are
 /// there); its keys' rules are stated here.
 pub const RANDOMISATION_KEYS: &[Key] = &[
-    Key {
-        path: "randomisation.load_mass",
-        ty: "[f64; 2]",
-        doc: "the point load, drawn per trial",
-        allowed: Allowed::Rule("[lo, hi] with 0 <= lo <= hi <= 1000 kg"),
-    },
-    Key {
-        path: "randomisation.load_offset",
-        ty: "[f64; 2]",
-        doc: "the load's offset, drawn per trial",
-        allowed: Allowed::Rule("[lo, hi] with -10 <= lo <= hi <= 10 m"),
-    },
-    Key {
-        path: "randomisation.friction",
-        ty: "[f64; 2]",
-        doc: "each wheel's viscous friction, drawn per trial from [lo, hi]",
-        allowed: FRICTION,
-    },
+    pair(
+        "randomisation.load_mass",
+        "the point load, drawn per trial",
+        Allowed::Rule("[lo, hi] with 0 <= lo <= hi <= 1000 kg"),
+    ),
+    pair(
+        "randomisation.load_offset",
+        "the load's offset, drawn per trial",
+        Allowed::Rule("[lo, hi] with -10 <= lo <= hi <= 10 m"),
+    ),
+    pair(
+        "randomisation.friction",
+        "each wheel's viscous friction, drawn per trial from [lo, hi]",
+        FRICTION,
+    ),
 ];
+
+/// A `[lo, hi]` key of `[randomisation]`.
+const fn pair(path: &'static str, doc: &'static str, allowed: Allowed) -> Key {
+    Key {
+        path,
+        ty: "[f64; 2]",
+        doc,
+        allowed,
+    }
+}
 
 section! {
     /// Controller settings (Section IV-A).

@@ -132,7 +132,7 @@ fn every_range_admits_the_default_and_names_a_real_key() {
             node = node.and_then(|n| n.get(part));
         }
         let node = node.unwrap_or_else(|| panic!("{} is not a key", key.path));
-        let crate::schema::Allowed::Range { lo, hi, .. } = key.allowed else {
+        let crate::schema::Allowed::Range(crate::schema::Range { lo, hi, .. }) = key.allowed else {
             continue;
         };
         if key.integer() && hi >= f64::from(u32::MAX) {

@@ -20,7 +20,7 @@ mod prelude {
             .unwrap_or_else(|| panic!("{key}"))
             .allowed
         {
-            crate::schema::Allowed::Range { lo, hi, .. } => (lo, hi),
+            crate::schema::Allowed::Range(crate::schema::Range { lo, hi, .. }) => (lo, hi),
             other => panic!("{key}: {other:?}"),
         }
     }

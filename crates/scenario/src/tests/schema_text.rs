@@ -338,7 +338,7 @@ fn every_default_is_allowed_and_the_file_round_trips() {
     assert_eq!(Scenario::from_toml(&text).unwrap(), Scenario::default());
     // Each key's line carries its range as an error states it.
     for key in SECTIONS.iter().flat_map(|s| s.keys.iter()) {
-        if matches!(key.allowed, crate::schema::Allowed::Range { .. }) {
+        if matches!(key.allowed, crate::schema::Allowed::Range(_)) {
             let name = key.path.rsplit('.').next().unwrap();
             assert!(
                 text.lines().any(
