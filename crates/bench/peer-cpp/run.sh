@@ -8,13 +8,13 @@
 #   RESULT {"ut_dua": {"peer_us": …, "ours_us": …, "speedup": …}, "ekf_dua": {…}}
 # (speedup = peer time / our time, estimator + law per step).
 #
-#   bash bench/peer-cpp/run.sh            # 400 steps, ~4 s of timing per side
-#   STEPS=300 SECONDS_PER_SIDE=10 bash bench/peer-cpp/run.sh
-#   ROOFLINE=1 bash bench/peer-cpp/run.sh   # also the throughput of throughput.cpp
+#   bash crates/bench/peer-cpp/run.sh            # 400 steps, ~4 s of timing per side
+#   STEPS=300 SECONDS_PER_SIDE=10 bash crates/bench/peer-cpp/run.sh
+#   ROOFLINE=1 bash crates/bench/peer-cpp/run.sh   # also the throughput of throughput.cpp
 #
 # Needs g++ (C++17) and Eigen 3 (Debian's libeigen3-dev, installed here with
 # apt-get when /usr/include/eigen3 is missing and we may). Honours
-# CARGO_TARGET_DIR and CXX. Outputs go to bench/peer-cpp/out/.
+# CARGO_TARGET_DIR and CXX. Outputs go to crates/bench/peer-cpp/out/.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 # shellcheck source=../peer/common.sh

@@ -4,13 +4,13 @@
 # cores, statistics, figures, report) with hyperfine if installed
 # (`apt-get install hyperfine`), else with /usr/bin/time, and prints the wall time.
 #
-#   bash bench/montecarlo.sh                  # 500 trials, 3 runs (hyperfine) / 1 run
-#   TRIALS=100 RUNS=5 bash bench/montecarlo.sh
+#   bash crates/bench/montecarlo.sh                  # 500 trials, 3 runs (hyperfine) / 1 run
+#   TRIALS=100 RUNS=5 bash crates/bench/montecarlo.sh
 #
 # Honours CARGO_TARGET_DIR (default: the workspace's target/). Each run
 # writes into a fresh temporary directory, removed at the end.
 set -euo pipefail
-root="$(cd "$(dirname "$0")/.." && pwd)"
+root="$(cd "$(dirname "$0")/../.." && pwd)"
 trials="${TRIALS:-500}"
 runs="${RUNS:-3}"
 threads="$(nproc)"

@@ -3,11 +3,11 @@
 # exports a closed-loop trace from dualctl, times dualctl on it, then checks
 # the peer against it step by step and times the peer, printing the ratio.
 #
-#   bash bench/peer/run.sh            # 400 steps, ~6 s of timing per variant
-#   STEPS=300 SECONDS_PER_VARIANT=10 bash bench/peer/run.sh
+#   bash crates/bench/peer/run.sh            # 400 steps, ~6 s of timing per variant
+#   STEPS=300 SECONDS_PER_VARIANT=10 bash crates/bench/peer/run.sh
 #
 # Honours CARGO_TARGET_DIR (default: the workspace's target/). The venv is
-# bench/peer/.venv, created on first use; outputs go to bench/peer/out/.
+# crates/bench/peer/.venv, created on first use; outputs go to crates/bench/peer/out/.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 # shellcheck source=common.sh

@@ -1,6 +1,6 @@
 """Scale figures of dualctl.distributed (issue 18), printed as Markdown rows.
 
-    .venv/bin/python bench/distributed/ray_scale.py [--trials 120] [--repeats 3]
+    .venv/bin/python crates/bench/distributed/ray_scale.py [--trials 120] [--repeats 3]
 
 1. Throughput: trials per second per core of the default scenario (500-trial
    study's trials: eight controllers on the 40 s demanding trajectory) run

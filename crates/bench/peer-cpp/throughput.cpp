@@ -4,7 +4,7 @@
 //
 //   g++ -std=c++17 -O2 -march=native -I/usr/include/eigen3 throughput.cpp -o throughput && ./throughput
 //
-// (or `ROOFLINE=1 bash bench/peer-cpp/run.sh`). Each kernel runs
+// (or `ROOFLINE=1 bash crates/bench/peer-cpp/run.sh`). Each kernel runs
 // for at least 0.05 s, 5 times; the best run is reported (the least disturbed on a
 // shared machine). No FMA is used by the add/mul kernels (explicit
 // intrinsics), as in dualctl's Rust code; the "fma" line is the hardware's

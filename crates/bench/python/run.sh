@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# bench/python: dualctl's Controller.step from Python against the Rust step,
+# crates/bench/python: dualctl's Controller.step from Python against the Rust step,
 # and the filterpy peer's UT-DUA loop against dualctl's, with the figures
 # printed (see bench.py). Uses the repository's .venv (scripts/test.sh makes
 # it) and the peer's exported trace (built with cargo bench, optimised).
 #
-#   bash bench/python/run.sh
+#   bash crates/bench/python/run.sh
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
-root="$(cd "$here/../.." && pwd)"
+root="$(cd "$here/../../.." && pwd)"
 py="$root/.venv/bin/python"
 if [ ! -x "$py" ]; then
     python3 -m venv "$root/.venv"

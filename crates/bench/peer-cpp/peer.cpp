@@ -1,7 +1,7 @@
 // A C++17/Eigen peer of dualctl's UT-DUA and EKF-DUA estimator + law step.
 //
 // The computation of one control step in the scope of the filterpy peer
-// (bench/peer): the measurement update with y_k at (z_k, P_k), the time update
+// (crates/bench/peer): the measurement update with y_k at (z_k, P_k), the time update
 // (identity dynamics, Q_rho), the predictive moments at x_k and the dual law
 // (25) (UT) or (18) (EKF), on Eigen fixed-size matrices, written the way a
 // ros2_control controller would be and as fast as we could make it:
@@ -30,7 +30,7 @@
 //   peer --ut TRACE_UT.json --ut-timing OURS_UT.json
 //        --ekf TRACE_EKF.json --ekf-timing OURS_EKF.json
 //        [--seconds S] [--tol 1e-9] [--free-steps 150]
-// Checks, as bench/peer/peer.py: every step from dualctl's own (z_k, P_k)
+// Checks, as crates/bench/peer/peer.py: every step from dualctl's own (z_k, P_k)
 // (z_{k+1}, P_{k+1}, tau_k within --tol, relative max-norm), and the free run
 // from dualctl's (z_0, P_0) within --tol over its first --free-steps steps,
 // or fewer: only before the peer against itself, started from z_0 (1 + delta)

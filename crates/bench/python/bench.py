@@ -6,10 +6,10 @@
    controller, reference sampling and applied-torque handling, no Python):
    the difference is the binding's overhead per call (goal <= 1.5 us).
 2. A Python user's end-to-end UT-DUA loop: filterpy (the existing peer,
-   ``bench/peer/peer.py``, on its exported trace) against dualctl's
+   ``crates/bench/peer/peer.py``, on its exported trace) against dualctl's
    ``Controller.step`` from Python, time per step and ratio (goal >= 100x).
 
-    bash bench/python/run.sh
+    bash crates/bench/python/run.sh
 """
 
 import argparse
@@ -75,7 +75,7 @@ def main():
         result[kind] = {"python_us": py * 1e6, "rust_us": rs * 1e6, "overhead_us": (py - rs) * 1e6}
         print(f"{kind:8} {py * 1e6:10.2f} {rs * 1e6:9.2f} {(py - rs) * 1e6:12.2f}")
     if a.trace:
-        import peer  # bench/peer/peer.py
+        import peer  # crates/bench/peer/peer.py
 
         with open(a.trace) as fh:
             tr = json.load(fh)

@@ -1,8 +1,8 @@
-# Sourced by the peers' run.sh (bench/peer, bench/peer-cpp), which set
+# Sourced by the peers' run.sh (crates/bench/peer, crates/bench/peer-cpp), which set
 # `here` to their own folder first: the workspace root, the step count
 # (STEPS, default 400), the output folder `$here/out`, and `export_trace`.
 
-root="$(cd "$here/../.." && pwd)"
+root="$(cd "$here/../../.." && pwd)"
 steps="${STEPS:-400}"
 out="$here/out"
 mkdir -p "$out"
