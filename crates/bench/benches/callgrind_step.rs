@@ -14,8 +14,9 @@
 //! first `--passes` times inside `replay` (the only code callgrind collects
 //! with the toggle above): `--scope full` replays `Controller::step` of the
 //! controller, `--scope estimator` the estimator's update, moments and the
-//! law (the scope of the peers in `bench/`). It prints the number of steps
-//! replayed, so that `Ir / steps` is the instruction count of one step.
+//! law (the scope of the peers in `crates/bench/peer/` and
+//! `crates/bench/peer-cpp/`). It prints the number of steps replayed, so
+//! that `Ir / steps` is the instruction count of one step.
 
 mod common;
 

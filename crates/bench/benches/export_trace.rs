@@ -1,11 +1,14 @@
 //! Exports what the estimator and the dual law of UT-DUA (or EKF-DUA)
 //! consumed and produced at every step of a closed-loop run, for the Python
-//! peer in `bench/peer/` to replay, and times the same work in Rust.
+//! peer in `crates/bench/peer/` to replay, and times the same work in Rust.
 //!
 //! ```sh
 //! cargo bench -p dualctl-bench --bench export_trace -- \
-//!     [--controller ut-dua|ekf-dua] [--steps 400] [--out bench/peer/out/trace-ut-dua.json] [--time SECONDS]
+//!     [--controller ut-dua|ekf-dua] [--steps 400] [--out peer/out/trace-ut-dua.json] [--time SECONDS]
 //! ```
+//!
+//! (A relative `--out` is taken from `crates/bench`, the folder `cargo bench`
+//! runs its targets in; the peers' run.sh pass absolute paths.)
 //!
 //! (A `harness = false` bench target rather than an example, so that
 //! `cargo test` does not build it; the `--bench` flag that `cargo bench`

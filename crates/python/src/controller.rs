@@ -1,6 +1,6 @@
 //! `Controller`: one of the paper's eight controllers for a loop written
 //! in Python, and `_time_steps`, the Rust-only time of its step (for
-//! bench/python). Both step exactly as [`step_input`] says.
+//! crates/bench/python). Both step exactly as [`step_input`] says.
 
 use crate::built::{build, prior_estimate};
 use crate::convert::{json_to_py, matrix, named, pose, reference_rows, vector, wheels};
@@ -246,7 +246,7 @@ impl Controller {
     }
 }
 
-/// For bench/python: the Rust-only time of `Controller.step` (s per call,
+/// For crates/bench/python: the Rust-only time of `Controller.step` (s per call,
 /// the median over `repeats` passes) on `inputs`, shape (n, 6): rows
 /// [t, x, y, phi, nu_r, nu_l], each pass a fresh controller of `kind`
 /// (built outside the timing), the reference sampled from the scenario and
