@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Regenerates include/dualctl.h from crates/ffi/src/lib.rs with cbindgen (a
-# dev-dependency of dualctl-ffi, run by its test tests/header.rs).
+# Regenerates include/dualctl.h from the ffi crate's modules (crates/ffi/src/*.rs,
+# reached from lib.rs) and the core's counters struct (crates/core/src/counters.rs)
+# with cbindgen (a dev-dependency of dualctl-ffi, run by its test tests/header.rs).
 #   scripts/header.sh          rewrite the header if it changed
 #   scripts/header.sh --check  fail if the checked-in header is stale (CI)
 set -euo pipefail

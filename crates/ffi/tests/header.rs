@@ -1,7 +1,9 @@
-//! `include/dualctl.h` is what cbindgen generates from `src/lib.rs` with
-//! `cbindgen.toml`: the header is stable and generated. With
-//! `DUALCTL_BLESS_HEADER=1` (what `scripts/header.sh` sets) the test
-//! rewrites the header instead of failing.
+//! `include/dualctl.h` is what cbindgen generates from the crate's modules
+//! (`src/*.rs`, reached from `src/lib.rs`) and the core's counters struct
+//! (`crates/core/src/counters.rs`) with `cbindgen.toml`: the header is
+//! stable and generated. With `DUALCTL_BLESS_HEADER=1` (what
+//! `scripts/header.sh` sets) the test rewrites the header instead of
+//! failing.
 
 use std::path::Path;
 
@@ -30,6 +32,6 @@ fn the_checked_in_header_is_the_generated_one() {
     }
     assert!(
         current == generated,
-        "include/dualctl.h differs from what cbindgen generates from crates/ffi/src/lib.rs: run scripts/header.sh"
+        "include/dualctl.h differs from what cbindgen generates from crates/ffi/src and crates/core/src/counters.rs: run scripts/header.sh"
     );
 }

@@ -49,7 +49,7 @@ fn specs(case: &str, fr: [f64; 2]) -> Vec<String> {
     }
 }
 
-/// The bench's moderate storm (`crates/study/src/faultbench.rs`, `case`)
+/// The bench's moderate storm (`crates/study/src/faultbench/mod.rs`, `case`)
 /// from `t`, without the components named in `without` (`spike`, `drop`,
 /// `jitter`, `payload`, `friction`, `freeze`, `clock`, `reset`).
 fn storm(t: f64, fr: [f64; 2], without: &[&str]) -> Vec<String> {
