@@ -5,7 +5,7 @@
 
 use crate::config::{Plan, Scenario};
 use crate::error::Result;
-use crate::output::figures::fig5;
+use crate::figures::fig5;
 use crate::output::{write_json, write_timeseries, RobotJson};
 use dualctl_core::math::Pose;
 use dualctl_core::Robot;
@@ -226,7 +226,7 @@ mod tests {
     #[test]
     fn fig5_labels_have_no_underscores_and_show_the_references() {
         let c = comparison();
-        let labels = crate::output::figures::figure_labels(&fig5(&c.path_runs, &c.results));
+        let labels = crate::figures::figure_labels(&fig5(&c.path_runs, &c.results));
         assert!(labels.len() > 20, "{labels:?}");
         for l in &labels {
             assert!(!l.contains('_'), "literal underscore in {l:?}");

@@ -12,8 +12,9 @@
 //! |---|---|
 //! | [`config`] | the scenario schema (TOML, serde): every key once, with its range; [`Scenario::with_values`] for overrides; [`Scenario::build`] into a ready-to-run [`Plan`] |
 //! | [`mujoco`] | the `[mujoco]` section of the Python MuJoCo plant |
-//! | [`error`] | one typed error, [`StudyError`], and its [`Refusal`]s |
-//! | [`output`] | every file dualctl reads or writes: atomic writers, the output folder (claim, lock, manifest), the time-series format, capped reads, the composition of the run figures |
+//! | [`error`] | one typed error, [`StudyError`], and its [`Refusal`]s (crate `dualctl-output`) |
+//! | [`output`] | every file dualctl reads or writes: atomic writers, the output folder (claim, lock, manifest), the time-series format, capped reads (crate `dualctl-output`) |
+//! | [`figures`] | the composition of the run figures: one run, Fig. 5, Fig. 9 |
 //! | [`analysis`] | Table II and its statistics, `stats.json`, `report.md` ([`analysis::claims`]: the paper's claims about Figs. 5 and 9) |
 //! | [`simulate`], [`compare`] | one run; Fig. 5 |
 //! | [`journal`] | the resumable, journaled trials of a Monte Carlo study |
@@ -24,13 +25,14 @@
 //! | [`reproduce`] | every result of the paper in one folder |
 //!
 //! ## What this crate owns, and what it must not do
-//! It owns configuration, provenance, result files and their formats,
+//! It owns the studies: provenance, the result files and their contents,
 //! analysis and figures. It computes no dynamics or control itself (that is
-//! `dualctl-sim` and `dualctl-core`), parses no command line, prints
-//! nothing and shows no progress (callbacks report it), and its messages
-//! name keys, files and folders, never a command-line flag: a front-end
-//! maps a key to its own words. Every file it writes is written to a
-//! temporary name and renamed when complete.
+//! `dualctl-sim` and `dualctl-core`), reads and writes files only through
+//! `dualctl-output` (every file to a temporary name renamed when complete,
+//! in a folder whose manifest lists what dualctl wrote), parses no command
+//! line, prints nothing and shows no progress (callbacks report it), and
+//! its messages name keys, files and folders, never a command-line flag: a
+//! front-end maps a key to its own words.
 #![deny(missing_docs)]
 
 pub mod analysis;
@@ -39,13 +41,19 @@ pub mod compare;
 /// the [`Plan`] a valid scenario builds (crate `dualctl-scenario`).
 pub use dualctl_scenario as config;
 pub mod design;
-pub mod error;
+/// The one typed error of the library layer and its refusals (crate
+/// `dualctl-output`, which raises most of them).
+pub use dualctl_output::error;
 pub mod experiment;
 pub mod faultbench;
+pub mod figures;
 pub mod journal;
 pub mod montecarlo;
+/// Every file dualctl reads or writes: atomic writers, the output folder
+/// (claim, lock, manifest), the time-series format, capped reads (crate
+/// `dualctl-output`).
+pub use dualctl_output as output;
 pub use dualctl_scenario::mujoco;
-pub mod output;
 pub mod reproduce;
 pub mod simulate;
 

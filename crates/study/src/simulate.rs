@@ -3,7 +3,7 @@
 
 use crate::config::Plan;
 use crate::error::Result;
-use crate::output::figures::{errors_figure, trajectory_figure};
+use crate::figures::{errors_figure, trajectory_figure};
 use crate::output::{write_json, RobotJson, TimeseriesFile};
 use dualctl_core::Robot;
 use dualctl_sim::run::simulate_until;

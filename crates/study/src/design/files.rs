@@ -190,7 +190,7 @@ pub(super) fn factor_figures(
         ))
         .with_columns(2)
         .with_panel_size(620, 460);
-        for (tag, kinds) in crate::output::figures::SCHEMES {
+        for (tag, kinds) in crate::figures::SCHEMES {
             let scheme = if tag == "i" { "UT-based" } else { "EKF-based" };
             let mut panel = LinePanel::new(
                 format!("({tag}) {scheme} scheme"),
@@ -216,7 +216,7 @@ pub(super) fn factor_figures(
                         })
                         .collect()
                 };
-                let colour = crate::output::figures::MODE_COLOURS[ci];
+                let colour = crate::figures::MODE_COLOURS[ci];
                 panel = panel
                     .with_series(
                         Series::line_and_points(kind.label(), pick(0.5)).with_color(colour),

@@ -6,7 +6,7 @@
 //! The experiment room owns Section IV-B in simulation: this file runs the
 //! tests; `seeds` keeps the seed journal of a multi-seed run, `files` writes
 //! the tables, `seeds.csv` and `summary.json` (Fig. 9 itself is composed in
-//! [`crate::output::figures::fig9`]), and [`mujoco_setup`] sets the same
+//! [`crate::figures::fig9`]), and [`mujoco_setup`] sets the same
 //! tests up on the Python MuJoCo plant.
 
 pub mod mujoco_setup;
@@ -18,7 +18,7 @@ use files::*;
 
 use crate::config::{ConfigError, Plan};
 use crate::error::{Result, StudyError};
-use crate::output::figures::{fig9ab, fig9cd};
+use crate::figures::{fig9ab, fig9cd};
 use crate::output::{write_csv, write_json, write_timeseries, RobotJson};
 use dualctl_core::math::Pose;
 use dualctl_sim::experiment::{

@@ -48,7 +48,7 @@ fn fig9_panels_are_labelled_distinctly_and_mark_the_reset() {
         let n = tags.len();
         tags.dedup();
         assert_eq!(tags.len(), n, "{name}: a panel label appears twice: {t:?}");
-        for l in crate::output::figures::figure_labels(&fig) {
+        for l in crate::figures::figure_labels(&fig) {
             assert!(!l.contains('_'), "{name}: literal underscore in {l:?}");
         }
     }

@@ -678,4 +678,34 @@ mod tests {
             fs::read(b.path().join("costs.csv")).unwrap()
         );
     }
+
+    /// The caps hold what dualctl writes: a journal row of the largest
+    /// study (every value at 17 significant digits and its largest real
+    /// magnitude) fits in [`TABLE_LINE_MAX`](crate::output::read::TABLE_LINE_MAX).
+    #[test]
+    fn the_table_cap_holds_the_largest_study() {
+        use crate::output::read::TABLE_LINE_MAX;
+        let small = -1.234_567_890_123_456_7e-3;
+        let row = dualctl_sim::montecarlo::CostRow {
+            trial: *crate::config::TRIALS.end() - 1,
+            controller: dualctl_sim::ControllerKind::ALL[0],
+            cost: 1.234_567_890_123_456_7e12,
+            params: dualctl_sim::trial::TrialParams {
+                load_mass: small,
+                load_offset: small,
+                friction_r: small,
+                friction_l: small,
+            },
+            max_torque: -1.234_567_890_123_456_7e3,
+            diverged: false,
+            diverged_at: Some(small),
+            partial_cost: 1.234_567_890_123_456_7e12,
+        };
+        let line = journal_line(&row, u64::MAX);
+        assert!(
+            (line.len() as u64) < TABLE_LINE_MAX / 2 + 40,
+            "{}",
+            line.len()
+        );
+    }
 }

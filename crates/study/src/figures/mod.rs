@@ -5,7 +5,9 @@
 //! ([`fig9`], `experiment`). The figures of a study's own results (Table
 //! II's box plots, a design's factor plots, the fault bench's heat map)
 //! are composed beside the results they draw, in [`crate::analysis`],
-//! [`crate::design`] and [`crate::faultbench`].
+//! [`crate::design`] and [`crate::faultbench`]. A figure is composed here
+//! and written by [`crate::output::save_figure`]: this room draws, the file
+//! layer writes.
 
 pub mod fig5;
 pub mod fig9;

@@ -1,7 +1,7 @@
 //! Reading the files dualctl is given or left behind, each with a size cap:
 //! no input (`/dev/zero`, a runaway file) makes dualctl read without limit.
 //!
-//! Every file the study layer and its front-ends read goes through
+//! Every file the library and its front-ends read goes through
 //! [`read_capped`], [`read_text`] or [`open_capped`] with one of the two
 //! caps below, stated once here. A file over its cap is refused before it
 //! is read ([`StudyError::TooLarge`], naming the file, its size and the
@@ -9,8 +9,8 @@
 //! refused there. Text that is not UTF-8 is refused with its file and line
 //! ([`StudyError::NotUtf8`]).
 
-use crate::config::TRIALS;
 use crate::error::{Result, StudyError};
+use dualctl_scenario::TRIALS;
 use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::Path;
@@ -251,33 +251,11 @@ mod tests {
         assert!(e.is_input());
     }
 
-    /// The caps hold what dualctl writes: the largest study's costs.csv,
-    /// every value at 17 significant digits and its largest real
-    /// magnitude.
+    /// The cap of a table is the largest study's 8 rows a trial at
+    /// [`TABLE_LINE_MAX`] bytes a row, plus the header (that a journal row
+    /// fits in it is a test of `dualctl_study::journal`).
     #[test]
-    fn the_table_cap_holds_the_largest_study() {
-        let small = -1.234_567_890_123_456_7e-3;
-        let row = dualctl_sim::montecarlo::CostRow {
-            trial: *TRIALS.end() - 1,
-            controller: dualctl_sim::ControllerKind::ALL[0],
-            cost: 1.234_567_890_123_456_7e12,
-            params: dualctl_sim::trial::TrialParams {
-                load_mass: small,
-                load_offset: small,
-                friction_r: small,
-                friction_l: small,
-            },
-            max_torque: -1.234_567_890_123_456_7e3,
-            diverged: false,
-            diverged_at: Some(small),
-            partial_cost: 1.234_567_890_123_456_7e12,
-        };
-        let line = crate::journal::journal_line(&row, u64::MAX);
-        assert!(
-            (line.len() as u64) < TABLE_LINE_MAX / 2 + 40,
-            "{}",
-            line.len()
-        );
+    fn the_table_cap_is_the_largest_study_at_its_line_max() {
         assert_eq!(TABLE_CAP, 4_096_004_096);
     }
 }

@@ -10,7 +10,7 @@
 //!
 //! Each locked folder carries a manifest, `.dualctl-manifest.json`
 //! ([`Manifest`]): the files dualctl wrote there (paths relative to the
-//! folder), the command and its settings hash. Every writer of [`crate::output`]
+//! folder), the command and its settings hash. Every writer of this crate
 //! claims its file in the manifest before writing it; unless the folder was
 //! opened with [`OutMode::Force`], a file that exists and is not in the
 //! manifest (a user's `report.md`) is never overwritten: the write is
@@ -19,13 +19,14 @@
 //! removes only files the manifest lists ([`remove_listed`]), never a
 //! user's. The manifest also records the checksum of each file dualctl
 //! checks before re-using it
-//! ([`write_atomic_checked`](super::write_atomic_checked),
+//! ([`write_atomic_checked`](crate::write_atomic_checked),
 //! [`verify_checksum`]: `costs.csv`). The lock and manifest are kept in a
 //! table of this process (the one piece of global state of the crate), so
 //! every writer sees them without a handle being passed around.
 
-use super::temp::{fnv1a64, is_temp_name, write_atomic_unchecked};
 use crate::error::{Refusal, Result, StudyError};
+use crate::read::{read_capped, read_text, SETTINGS_CAP};
+use crate::temp::{fnv1a64, is_temp_name, write_atomic_unchecked};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs::{self, File};
@@ -38,7 +39,7 @@ pub const LOCK_FILE: &str = ".dualctl-lock";
 /// The name of the manifest of an output folder.
 pub const MANIFEST_FILE: &str = ".dualctl-manifest.json";
 
-/// The checksum recorded for `path` by [`write_atomic_checked`](super::write_atomic_checked): from the
+/// The checksum recorded for `path` by [`write_atomic_checked`](crate::write_atomic_checked): from the
 /// manifest of the folder this process holds, else from the manifest
 /// file of the nearest folder above `path` (at most three levels, a
 /// study's `points/NNN/`) that lists it. `None` if no manifest records
@@ -56,9 +57,7 @@ pub fn recorded_checksum(path: &Path) -> Option<u64> {
     let mut dir = path.parent()?;
     for _ in 0..3 {
         let m = dir.join(MANIFEST_FILE);
-        if let Ok(bytes) =
-            crate::output::read::read_capped(&m, crate::output::read::SETTINGS_CAP, "manifest")
-        {
+        if let Ok(bytes) = read_capped(&m, SETTINGS_CAP, "manifest") {
             let manifest: Manifest = serde_json::from_slice(&bytes).ok()?;
             let key = rel.iter().rev().cloned().collect::<Vec<_>>().join("/");
             return manifest.checksums.get(&key).and_then(parse);
@@ -250,7 +249,7 @@ pub fn claim(path: &Path) -> Result<()> {
 /// [`claim`], recording `checksum` for `path` (or, with `None`, dropping
 /// a checksum recorded before: the file is about to change) in the same
 /// save.
-pub(super) fn claim_with(path: &Path, checksum: Option<u64>) -> Result<()> {
+pub(crate) fn claim_with(path: &Path, checksum: Option<u64>) -> Result<()> {
     let mut held = lock_table();
     let Some((h, rel)) = find_held(&mut held, path) else {
         return Ok(());
@@ -383,13 +382,9 @@ fn lock_dir(dir: &Path) -> Result<File> {
             // for it.
             let mut pid = None;
             for _ in 0..50 {
-                pid = crate::output::read::read_text(
-                    &path,
-                    crate::output::read::SETTINGS_CAP,
-                    "lock file",
-                )
-                .ok()
-                .and_then(|s| s.trim().parse::<u32>().ok());
+                pid = read_text(&path, SETTINGS_CAP, "lock file")
+                    .ok()
+                    .and_then(|s| s.trim().parse::<u32>().ok());
                 if pid.is_some() {
                     break;
                 }
@@ -487,14 +482,10 @@ pub fn prepare_out(out: Option<&Path>, default_name: &str, mode: OutMode) -> Res
     }
     write_pid(&dir, &mut lock)?;
     remove_stale_temps(&dir, 3);
-    let manifest = crate::output::read::read_capped(
-        &dir.join(MANIFEST_FILE),
-        crate::output::read::SETTINGS_CAP,
-        "manifest",
-    )
-    .ok()
-    .and_then(|s| serde_json::from_slice(&s).ok())
-    .unwrap_or_default();
+    let manifest = read_capped(&dir.join(MANIFEST_FILE), SETTINGS_CAP, "manifest")
+        .ok()
+        .and_then(|s| serde_json::from_slice(&s).ok())
+        .unwrap_or_default();
     let h = Held {
         root: dir.clone(),
         _lock: lock,

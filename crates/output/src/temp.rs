@@ -1,7 +1,7 @@
 //! The primitive under every write: a temporary name beside the target,
 //! synced, renamed over it, the folder synced; and the FNV-1a hash of the
-//! checksums. Below both the writers ([`super::atomic`]) and the output
-//! folder ([`super::folder`], whose manifest it writes), so that neither
+//! checksums. Below both the writers ([`crate::atomic`]) and the output
+//! folder ([`crate::folder`], whose manifest it writes), so that neither
 //! imports the other's internals in a circle.
 
 use crate::error::{Result, StudyError};
@@ -22,7 +22,7 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
 }
 
 /// The temporary name beside `path` that the atomic writers use.
-pub(super) fn temp_path(path: &Path) -> PathBuf {
+pub(crate) fn temp_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().to_string())
@@ -31,13 +31,13 @@ pub(super) fn temp_path(path: &Path) -> PathBuf {
 }
 
 /// Whether `name` is a temporary file of the atomic writers.
-pub(super) fn is_temp_name(name: &str) -> bool {
+pub(crate) fn is_temp_name(name: &str) -> bool {
     name.starts_with('.') && name.contains(".tmp-")
 }
 
 /// Syncs the folder of `path` so a rename or a new file in it is durable
 /// (best effort: not every platform can open a directory).
-pub(super) fn sync_parent(path: &Path) {
+pub(crate) fn sync_parent(path: &Path) {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         if let Ok(d) = File::open(dir) {
             let _ = d.sync_all();
@@ -46,7 +46,7 @@ pub(super) fn sync_parent(path: &Path) {
 }
 
 /// [`write_atomic`] without the manifest check (the manifest itself).
-pub(super) fn write_atomic_unchecked(path: &Path, bytes: &[u8]) -> Result<()> {
+pub(crate) fn write_atomic_unchecked(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = temp_path(path);
     let write = || -> std::io::Result<()> {
         let mut f = File::create(&tmp)?;

@@ -10,12 +10,12 @@
 //! locked.
 //!
 //! Every writer claims its file in the folder's manifest first
-//! ([`super::folder`]), so a file dualctl did not write is never
+//! ([`crate::folder`]), so a file dualctl did not write is never
 //! overwritten.
 
-use super::folder::{claim, claim_with};
-use super::temp::{fnv1a64, sync_parent, temp_path, write_atomic_unchecked};
 use crate::error::{Result, StudyError};
+use crate::folder::{claim, claim_with};
+use crate::temp::{fnv1a64, sync_parent, temp_path, write_atomic_unchecked};
 use dualctl_core::Robot;
 use serde::Serialize;
 use std::fs::{self, File};
@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 /// [`write_atomic`] for a file whose content dualctl checks before it
 /// re-uses it (`costs.csv`): its checksum (FNV-1a 64 of `bytes`) is
 /// recorded in the folder's manifest with the claim, in the same save,
-/// before the file is renamed into place; [`verify_checksum`](super::verify_checksum) then
+/// before the file is renamed into place; [`verify_checksum`](crate::verify_checksum) then
 /// refuses an edited file. A kill between the two leaves the file as it
 /// was (absent, for `costs.csv`, whose writers remove it first) under the
 /// new checksum.

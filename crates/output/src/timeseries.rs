@@ -1,7 +1,7 @@
 //! The format of `timeseries*.csv`: the 53 columns of one step, their
 //! kinds, and the writers of a whole run or a streamed one.
 
-use super::atomic::CsvFile;
+use crate::atomic::CsvFile;
 use crate::error::Result;
 use dualctl_sim::StepRecord;
 use std::path::Path;
@@ -198,22 +198,34 @@ fn timeseries_row(r: &StepRecord) -> [String; 53] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use dualctl_scenario::Plan;
+    use dualctl_sim::{with_neurons, AnyController, ControllerKind};
+
+    /// The records of a run of `kind` on the plan (as `dualctl_study::simulate::run`
+    /// makes them, without faults).
+    fn records_of<const L: usize, const N: usize>(
+        plan: &Plan,
+        kind: ControllerKind,
+    ) -> Vec<StepRecord> {
+        let z0 = plan.settings.prior_draw::<N>(plan.sim.seed);
+        let mut c = AnyController::<L, N>::build(kind, &plan.settings, &plan.robot, z0).unwrap();
+        dualctl_sim::run::simulate(&plan.robot, &mut c, &plan.trajectory, &plan.sim)
+            .unwrap()
+            .records
+    }
 
     /// Every cell of a real run parses as its column's kind, and every
     /// typed value is of its column's kind.
     #[test]
     fn timeseries_cells_parse_as_their_kinds() {
-        let plan = crate::Scenario::default()
+        let plan = dualctl_scenario::Scenario::default()
             .with_values([("trajectory.duration", toml::Value::Float(1.0))])
             .unwrap()
             .build()
             .unwrap();
-        for kind in [
-            dualctl_sim::ControllerKind::UtDua,
-            dualctl_sim::ControllerKind::Ntna,
-        ] {
-            let r = crate::simulate::run(&plan, kind, &[]).unwrap();
-            for rec in &r.records {
+        for kind in [ControllerKind::UtDua, ControllerKind::Ntna] {
+            let records = with_neurons!(plan.settings.neurons, records_of(&plan, kind)).unwrap();
+            for rec in &records {
                 for (value, k) in timeseries_values(rec).iter().zip(TIMESERIES_KINDS) {
                     assert_eq!(value.kind(), k, "{value:?}");
                 }

@@ -1,10 +1,18 @@
-//! The one error type of the study layer.
+//! The one error type of dualctl's library layer: raised by the file
+//! layer here and by every study of `dualctl-study`, which re-exports it
+//! (`dualctl_study::error`, `dualctl_study::StudyError`).
 //!
 //! Modelled on `dualctl_stats::StatsError`: typed, `#[non_exhaustive]`,
 //! with the data a front-end needs to word its own message (the key of a
 //! bad setting, the path of a file, the kind of a refusal). Library
 //! messages name no command-line flag; the CLI maps each kind to its words
 //! (`--force`, `--resume`).
+//!
+//! Most variants are raised here, by the file layer (a file, a cap, a
+//! refused folder); a few are raised only by the studies and carry their
+//! message as text ([`StudyError::Pool`], [`StudyError::Rows`],
+//! [`StudyError::Merge`], [`StudyError::Interrupted`]), so that every
+//! library call of dualctl fails with the one type.
 
 pub use dualctl_scenario::{show_number, ConfigError};
 use std::path::PathBuf;
@@ -39,7 +47,7 @@ pub enum Refusal {
         /// Its predicted size (bytes).
         needed: u64,
         /// The space kept free beside a run's files (bytes,
-        /// [`crate::design::space::SPACE_MARGIN`]).
+        /// `dualctl_study::design::space::SPACE_MARGIN`).
         margin: u64,
         /// The free space (bytes).
         available: u64,
@@ -112,7 +120,7 @@ pub enum StudyError {
         /// The error.
         source: std::io::Error,
     },
-    /// A file is larger than dualctl reads ([`crate::output::read`]'s caps).
+    /// A file is larger than dualctl reads ([`crate::read`]'s caps).
     #[error("{}: {}", path.display(), too_large_text(*size, *cap, what))]
     TooLarge {
         /// The file.

@@ -1,7 +1,7 @@
 //! Unit tests of the output folder: its manifest and what a forced command removes.
 
 use super::*;
-use crate::output::{verify_checksum, write_atomic, write_atomic_checked};
+use crate::{verify_checksum, write_atomic, write_atomic_checked};
 
 #[test]
 fn the_manifest_guards_files_dualctl_did_not_write() {
