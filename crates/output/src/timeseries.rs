@@ -207,9 +207,9 @@ mod tests {
         plan: &Plan,
         kind: ControllerKind,
     ) -> Vec<StepRecord> {
-        let z0 = plan.settings.prior_draw::<N>(plan.sim.seed);
+        let z0 = plan.settings.prior_draw::<N>(plan.sim().seed);
         let mut c = AnyController::<L, N>::build(kind, &plan.settings, &plan.robot, z0).unwrap();
-        dualctl_sim::run::simulate(&plan.robot, &mut c, &plan.trajectory, &plan.sim)
+        dualctl_sim::run::simulate(&plan.robot, &mut c, &plan.trajectory, &plan.sim())
             .unwrap()
             .records
     }
