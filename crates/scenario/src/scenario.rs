@@ -114,15 +114,21 @@ impl Scenario {
         s
     }
 
-    /// Validates the scenario and builds every object a run needs.
+    /// Validates the scenario and builds every object a run needs: the one
+    /// validation of a command ([`validate`](Self::validate) runs once; the
+    /// objects are then made by the core's constructors, which keep their
+    /// own invariants).
     pub fn build(&self) -> Result<Plan, ConfigError> {
-        self.validate()?;
+        let (trajectory, faults) = self.checked()?;
+        let settings = self
+            .settings_of(self.nominal()?)
+            .map_err(|e| ConfigError::from_core("controller", e))?;
         Ok(Plan {
             scenario: self.clone(),
             robot: self.robot()?,
-            settings: self.controller_settings()?,
-            trajectory: self.trajectory()?,
-            faults: self.faults()?,
+            settings,
+            trajectory,
+            faults,
         })
     }
 
@@ -216,6 +222,13 @@ impl Scenario {
     /// (network sizes, `[lo, hi]` pairs, waypoints, the run's length, the
     /// faults, the seeds of an experiment).
     pub fn validate(&self) -> Result<(), ConfigError> {
+        self.checked().map(|_| ())
+    }
+
+    /// [`validate`](Self::validate), keeping what it had to build to check
+    /// the run: the trajectory (integrated once: a demanding trajectory of
+    /// a ten-hour run is 3.6 million RK4 steps) and the parsed faults.
+    fn checked(&self) -> Result<(Trajectory, Vec<Fault>), ConfigError> {
         check_seed("simulation.seed", self.simulation.seed)?;
         self.validate_robot()?;
         self.validate_nominal()?;
@@ -274,7 +287,9 @@ impl Scenario {
                 self.simulation.seed
             ),
         )?;
-        self.check_run_length()?;
+        let trajectory = self.trajectory()?;
+        let duration = dualctl_core::ReferenceTrajectory::duration(&trajectory);
+        self.check_run_length(duration)?;
         let mut faults = Vec::with_capacity(self.faults.len());
         for f in &self.faults {
             faults.push(
@@ -282,9 +297,9 @@ impl Scenario {
                     .map_err(|e| err("faults", format!("\"{f}\""), &e.message))?,
             );
         }
-        self.check_faults(&faults)?;
+        self.check_faults_within(&faults, duration)?;
         self.mujoco.validate()?;
-        Ok(())
+        Ok((trajectory, faults))
     }
 
     /// A network size of `key`: one of [`SUPPORTED_NEURONS`].
@@ -364,9 +379,7 @@ impl Scenario {
     /// [`MAX_STEPS`](dualctl_sim::session::MAX_STEPS) control periods, named
     /// by `controller.period`. Exactly what [`build`](Self::build) and every
     /// run check, so `scenario check` accepts only what runs.
-    fn check_run_length(&self) -> Result<(), ConfigError> {
-        let trajectory = self.trajectory()?;
-        let duration = dualctl_core::ReferenceTrajectory::duration(&trajectory);
+    fn check_run_length(&self, duration: f64) -> Result<(), ConfigError> {
         let key = match self.trajectory.kind {
             _ if self.trajectory.duration > 0.0 => "trajectory.duration",
             TrajectoryKind::FigureEight => "trajectory.period",
@@ -507,6 +520,12 @@ impl Scenario {
         nominal: Robot,
     ) -> Result<ControllerSettings, dualctl_core::RangeError> {
         self.controller_checks()?;
+        self.settings_of(nominal)
+    }
+
+    /// The controller settings of a scenario whose `[controller]` keys are
+    /// checked ([`controller_checks`](Self::controller_checks) ran).
+    fn settings_of(&self, nominal: Robot) -> Result<ControllerSettings, dualctl_core::RangeError> {
         let c = &self.controller;
         Ok(ControllerSettings {
             period: c.period,
