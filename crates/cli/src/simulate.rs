@@ -46,7 +46,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
     let mut faults = plan.faults.clone();
     faults.extend(a.faults.iter().copied());
     plan.scenario
-        .check_faults(&faults)
+        .check_faults_within(&faults, plan.sim().duration)
         .map_err(|e| crate::args::flag_error(&e, Some("--fault")))?;
     dualctl_study::simulate::check(&plan, a.controller)?;
     let steps = dualctl_sim::session::step_count(plan.sim().period, plan.sim().duration)

@@ -35,3 +35,71 @@ fn the_checked_in_header_is_the_generated_one() {
         "include/dualctl.h differs from what cbindgen generates from crates/ffi/src and crates/core/src/counters.rs: run scripts/header.sh"
     );
 }
+
+/// The C config struct is checked against the schema: each field but
+/// `size` and `kind` names, in its comment, the scenario key it sets, that
+/// key exists in the schema (`dualctl_study::config::schema`), and the
+/// field is named as the key (`period` sets `controller.period`,
+/// `robot_r` sets `robot.r`); the
+/// struct restates no default or range (they are the key's).
+#[test]
+fn the_c_config_fields_are_scenario_keys() {
+    let header = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../include/dualctl.h"),
+    )
+    .unwrap();
+    let start = header.find("typedef struct dualctl_config {").unwrap();
+    let end = start + header[start..].find("} dualctl_config;").unwrap();
+    let body = &header[start..end];
+    let mut fields = 0;
+    let mut comment = String::new();
+    for line in body.lines().skip(1) {
+        let t = line.trim();
+        if t.starts_with("/**") || t.starts_with('*') {
+            comment.push_str(t);
+            comment.push(' ');
+            continue;
+        }
+        let Some(decl) = t.strip_suffix(';') else {
+            continue;
+        };
+        let name = decl
+            .split_whitespace()
+            .last()
+            .unwrap()
+            .split('[')
+            .next()
+            .unwrap();
+        if name != "size" && name != "kind" {
+            let key = comment
+                .split('`')
+                .nth(1)
+                .unwrap_or_else(|| panic!("{name}: no key in its comment: {comment}"));
+            assert!(
+                dualctl_study::config::schema::find(key).is_some(),
+                "{name}: `{key}` is no scenario key"
+            );
+            // `[controller]` and `[simulation]` keys by their own name,
+            // others with their section (`robot_r` sets `robot.r`).
+            let (section, last) = key.split_once('.').unwrap();
+            let own = matches!(section, "controller" | "simulation");
+            assert!(
+                if own {
+                    name == last
+                } else {
+                    name == key.replace('.', "_")
+                },
+                "{name} sets `{key}`"
+            );
+            for restated in ["default", " in [", " in (", "0 = "] {
+                assert!(
+                    !comment.contains(restated),
+                    "{name}: the comment restates the key's {restated:?}: {comment}"
+                );
+            }
+            fields += 1;
+        }
+        comment.clear();
+    }
+    assert!(fields >= 20, "{fields} fields");
+}
