@@ -82,7 +82,7 @@ pub(crate) fn costs_dict<'py>(py: Python<'py>, rows: &[CostRow]) -> PyResult<Bou
 }
 
 /// The Monte Carlo study of Section IV-A2, equal to dualctl montecarlo.
-/// trials overrides montecarlo.trials (default 500), seed simulation.seed;
+/// trials overrides montecarlo.trials, seed simulation.seed;
 /// threads workers (default all cores). Releases the GIL; Ctrl-C stops
 /// between trials (KeyboardInterrupt, nothing kept); progress(done) is
 /// called with the number of finished trials.

@@ -113,3 +113,38 @@ def test_plant_substeps_default_is_the_scenarios():
 
     default = inspect.signature(dualctl.Plant).parameters["substeps"].default
     assert default == dualctl.Scenario.default().to_dict()["simulation"]["substeps"]
+
+
+def test_stub_defaults_are_the_schemas():
+    """Every keyword default in the stubs (`_dualctl.pyi`, the API contract)
+    whose name is a scenario key's is that key's default in the schema
+    (`Scenario.default()`), and no docstring of the stubs restates a key's
+    default as a number: the schema states each default once."""
+    import ast
+    import pathlib
+    import re
+
+    keys = {}
+    for section, table in dualctl.Scenario.default().to_dict().items():
+        if isinstance(table, dict):
+            for name, value in table.items():
+                keys.setdefault(name, set()).add(repr(value))
+    stub = pathlib.Path(dualctl.__file__).with_name("_dualctl.pyi")
+    tree = ast.parse(stub.read_text())
+    checked = 0
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            args = node.args.args + node.args.kwonlyargs
+            defaults = [None] * (len(node.args.args) - len(node.args.defaults))
+            defaults += node.args.defaults + node.args.kw_defaults
+            for arg, d in zip(args, defaults):
+                if d is None or arg.arg not in keys:
+                    continue
+                value = ast.literal_eval(d)
+                if value is None:
+                    continue
+                assert repr(value) in keys[arg.arg], (node.name, arg.arg, value, keys[arg.arg])
+                checked += 1
+        if isinstance(node, ast.Constant) and isinstance(node.value, str):
+            assert not re.search(r"\(default \d", node.value), node.value[:120]
+    assert checked >= 1

@@ -111,8 +111,8 @@ def montecarlo(
     offset m, friction N m s/rad drawn from ``[randomisation]``), with the
     scenario's ``faults`` injected in every trial and for every controller
     (``.stats["faults"]`` names them). ``trials``
-    overrides ``montecarlo.trials`` (default 500), ``seed`` overrides
-    ``simulation.seed`` (default 0); ``threads`` workers (default: all
+    overrides ``montecarlo.trials``, ``seed`` overrides
+    ``simulation.seed``; ``threads`` workers (default: all
     cores; results do not depend on it). Releases the GIL while it runs;
     Ctrl-C stops it between trials with ``KeyboardInterrupt`` (nothing is
     kept). ``progress=True`` shows a tqdm bar when tqdm is installed.

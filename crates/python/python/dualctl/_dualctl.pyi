@@ -448,7 +448,7 @@ def montecarlo(
     """The Monte Carlo study of Section IV-A2 (every trial runs the eight
     controllers on one random robot, the scenario's ``faults`` injected in
     every one), equal to ``dualctl montecarlo``.
-    ``trials`` overrides ``montecarlo.trials`` (default 500), ``seed``
+    ``trials`` overrides ``montecarlo.trials``, ``seed``
     ``simulation.seed``; ``threads`` workers (default: all cores; results do
     not depend on it). Releases the GIL; Ctrl-C stops between trials with
     ``KeyboardInterrupt`` (nothing kept); ``progress=True`` shows a tqdm bar
