@@ -2,6 +2,7 @@
 //! counts, refusal to overwrite, and resume after SIGKILL.
 
 use crate::support::{all_exist, bin, json, ok, refused, same_bytes, words, Scratch};
+use dualctl_study::montecarlo::OUTPUT_FILES;
 use std::process::{Output, Stdio};
 use std::time::{Duration, Instant};
 
@@ -34,20 +35,15 @@ fn outputs_thread_independence_and_no_overwrite() {
         names,
         ["EKF-HCE", "EKF-CAU", "EKF-DUA", "UT-HCE", "UT-CAU", "UT-DUA", "NTNA", "PTNA"]
     );
-    all_exist(
-        &a,
-        &[
-            "summary.csv",
-            "stats.json",
-            "report.md",
-            "boxplot.svg",
-            "boxplot.png",
-            "means.svg",
-            "means.png",
-            "normality.svg",
-            "normality.png",
-        ],
-    );
+    // Every file the study names is there but the journal, which a
+    // finished run removes.
+    let (journal, finished): (Vec<&str>, Vec<&str>) = OUTPUT_FILES
+        .iter()
+        .copied()
+        .partition(|f| *f == "costs.partial.csv");
+    all_exist(&a, &finished);
+    assert_eq!(journal.len(), 1);
+    assert!(!a.join(journal[0]).exists());
     // Table II in report.md: the paper's "< 0.001" (PTNA's variance) is
     // printed as the paper prints it, not as 0.
     let report = std::fs::read_to_string(a.join("report.md")).unwrap();
