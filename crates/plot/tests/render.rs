@@ -53,6 +53,14 @@ fn check_saved(fig: &Figure, texts: &[&str]) -> (String, usize) {
     (svg, ink)
 }
 
+/// [`check_saved`] on [`one_panel`]`(title, panel)`: the SVG must also hold
+/// the figure's `title`.
+fn check_one(title: &str, panel: impl Into<Panel>, texts: &[&str]) -> (String, usize) {
+    let (svg, ink) = check_saved(&one_panel(title, panel), texts);
+    assert!(svg.contains(title), "SVG lacks the title {title:?}");
+    (svg, ink)
+}
+
 fn sine(n: usize, f: f64) -> Vec<(f64, f64)> {
     (0..n)
         .map(|i| {
@@ -74,10 +82,10 @@ fn line_panel() {
         ))
         .with_vline(VLine::new(3.0, "fault: nan"))
         .with_marker(Marker::new(1.0, 0.5, "start", MarkerShape::Triangle));
-    let (_, ink) = check_saved(
-        &one_panel("Figure 3", p),
+    let (_, ink) = check_one(
+        "Figure 3",
+        p,
         &[
-            "Figure 3",
             "Step response",
             "t [s]",
             "θ [rad]",
@@ -111,7 +119,7 @@ fn line_panel_log_y_skips_non_positive_values() {
         .log_y(true)
         .with_series(Series::line("err", pts))
         .with_marker(Marker::new(5.0, 0.0, "not drawn", MarkerShape::Circle));
-    let (svg, ink) = check_saved(&one_panel("log", p), &["err", "|e|"]);
+    let (svg, ink) = check_one("log", p, &["err", "|e|"]);
     assert!(
         !svg.contains("not drawn"),
         "a marker at y = 0 cannot sit on a log axis"
@@ -160,8 +168,9 @@ fn box_panel() {
         .with_group("dual", a)
         .with_group("cautious", normal_sample(40, 2))
         .with_group("empty group", vec![]);
-    let (svg, ink) = check_saved(
-        &one_panel("Boxplots", p),
+    let (svg, ink) = check_one(
+        "Boxplots",
+        p,
         &[
             "Cost by controller",
             "J [-]",
@@ -180,7 +189,7 @@ fn box_panel_log_y() {
         .log_y(true)
         .with_group("a", vec![1e-3, 2e-3, 5e-3, 0.0, -1.0, 1e-2, 1.0])
         .with_group("b", vec![0.0, -2.0]);
-    let (_, ink) = check_saved(&one_panel("log box", p), &["Times", "a", "b"]);
+    let (_, ink) = check_one("log box", p, &["Times", "a", "b"]);
     assert!(ink > 3_000);
 }
 
@@ -191,8 +200,9 @@ fn means_panel() {
         .with_group(MeanCi::new("cautious", 1.5, 1.1, 1.9))
         .with_group(MeanCi::new("missing", f64::NAN, f64::NAN, f64::NAN))
         .with_group(MeanCi::new("no ci", 2.0, f64::NAN, 2.5));
-    let (_, ink) = check_saved(
-        &one_panel("Means", p),
+    let (_, ink) = check_one(
+        "Means",
+        p,
         &["Mean cost", "dual", "cautious", "missing", "no ci"],
     );
     assert!(ink > 5_000);
@@ -202,8 +212,9 @@ fn means_panel() {
 fn histogram_panel() {
     let p = HistogramPanel::new("Cost distribution", "J [-]", normal_sample(300, 7))
         .normal_overlay(true);
-    let (_, ink) = check_saved(
-        &one_panel("Hist", p),
+    let (_, ink) = check_one(
+        "Hist",
+        p,
         &[
             "Cost distribution",
             "J [-]",
@@ -214,14 +225,15 @@ fn histogram_panel() {
     );
     assert!(ink > 20_000);
     let p = HistogramPanel::new("fixed bins", "x", vec![1.0, 2.0, 2.0, 3.0]).with_bins(3);
-    check_saved(&one_panel("Hist2", p), &["fixed bins", "N = 4"]);
+    check_one("Hist2", p, &["fixed bins", "N = 4"]);
 }
 
 #[test]
 fn qq_panel() {
     let p = QqPanel::new("Normal Q-Q of J", normal_sample(100, 3));
-    let (_, ink) = check_saved(
-        &one_panel("QQ", p),
+    let (_, ink) = check_one(
+        "QQ",
+        p,
         &[
             "Normal Q-Q of J",
             "Theoretical normal quantile",
@@ -238,18 +250,16 @@ fn qq_panel() {
 fn qq_panel_of_a_huge_sample_draws_each_pixel_once() {
     let circles = |svg: &str| svg.matches("<circle").count();
     let big = normal_sample(100_000, 7);
-    let (svg, ink) = check_saved(&one_panel("QQ", QqPanel::new("big", big)), &["n = 100000"]);
+    let (svg, ink) = check_one("QQ", QqPanel::new("big", big), &["n = 100000"]);
     // A monotone path through a 640 x 400 panel visits at most w + h
     // pixels (plus the legend's dot).
     assert!(circles(&svg) < 640 + 400, "{} dots", circles(&svg));
     assert!(circles(&svg) > 100, "{} dots", circles(&svg));
     assert!(svg.len() < 1_000_000, "{} bytes", svg.len());
     assert!(ink > 5_000);
-    let (svg, _) = check_saved(
-        &one_panel(
-            "QQ",
-            QqPanel::new("at the threshold", normal_sample(10_000, 7)),
-        ),
+    let (svg, _) = check_one(
+        "QQ",
+        QqPanel::new("at the threshold", normal_sample(10_000, 7)),
         &["n = 10000"],
     );
     assert!(circles(&svg) >= 10_000, "{} dots", circles(&svg));
