@@ -97,9 +97,9 @@ fn statistics_with_divergences_match_the_reference_libraries() {
         close_to(c.log_sd, &e["log_sd"], 1e-10, "log sd");
     }
     let (kw, lv, w) = (
-        a.kruskal_wallis.unwrap(),
-        a.levene.unwrap(),
-        a.welch.unwrap(),
+        a.tests.kruskal_wallis.unwrap(),
+        a.tests.levene.unwrap(),
+        a.tests.welch.unwrap(),
     );
     for (got, test, key, tol, what) in [
         (kw.statistic, "kruskal_wallis", "statistic", 1e-10, "H"),

@@ -28,14 +28,11 @@ dualctl_sim::named_enum! {
 pub struct StatsJson<'a> {
     /// Per controller, in Table II order.
     pub controllers: &'a [ControllerStats],
-    /// Levene's test (mean-centred) on ln C.
-    pub levene: Option<FTest>,
-    /// Welch's F on ln C.
-    pub welch: Option<FTest>,
-    /// Brown–Forsythe F* on ln C.
-    pub brown_forsythe: Option<FTest>,
-    /// Kruskal–Wallis H on the raw costs.
-    pub kruskal_wallis: Option<ChiSquareTest>,
+    /// Levene's test, Welch's F and Brown–Forsythe F* on ln C, Kruskal–Wallis
+    /// H on the raw costs (keys `levene`, `welch`, `brown_forsythe`,
+    /// `kruskal_wallis`).
+    #[serde(flatten)]
+    pub tests: OmnibusTests,
     /// Games–Howell on ln C, the controllers by label.
     pub games_howell: Vec<PairJson>,
     /// The paper's claims ([`Analysis::claims`]).

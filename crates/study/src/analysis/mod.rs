@@ -107,11 +107,10 @@ pub struct ControllerStats {
     pub n_diverged: usize,
 }
 
-/// Everything `montecarlo` reports.
-#[derive(Debug, Clone)]
-pub struct Analysis {
-    /// Per controller, in Table II order.
-    pub controllers: Vec<ControllerStats>,
+/// The omnibus tests of Table II on the six adaptive controllers (the
+/// same fields in [`Analysis`] and in `stats.json`).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct OmnibusTests {
     /// Levene's test (mean-centred) on ln C of the six adaptive
     /// controllers' runs that did not diverge (`None` when a group has fewer
     /// than two).
@@ -122,6 +121,15 @@ pub struct Analysis {
     pub brown_forsythe: Option<FTest>,
     /// Kruskal–Wallis H on the raw costs, diverged runs tied as the worst.
     pub kruskal_wallis: Option<ChiSquareTest>,
+}
+
+/// Everything `montecarlo` reports.
+#[derive(Debug, Clone)]
+pub struct Analysis {
+    /// Per controller, in Table II order.
+    pub controllers: Vec<ControllerStats>,
+    /// The tests of all six adaptive controllers at once.
+    pub tests: OmnibusTests,
     /// Games–Howell on ln C (runs that did not diverge), 15 pairs (indices
     /// into the adaptive six; empty when not computable).
     pub games_howell: Vec<PairTest>,
@@ -307,10 +315,12 @@ pub fn analyse(rows: &[CostRow]) -> Result<Analysis> {
         Some(kruskal_wallis(&raw_refs).map_err(stats_err)?)
     };
     Ok(Analysis {
-        levene: levene(&log_refs).ok(),
-        welch: welch_anova(&log_refs).ok(),
-        brown_forsythe: brown_forsythe_means(&log_refs).ok(),
-        kruskal_wallis: kruskal,
+        tests: OmnibusTests {
+            levene: levene(&log_refs).ok(),
+            welch: welch_anova(&log_refs).ok(),
+            brown_forsythe: brown_forsythe_means(&log_refs).ok(),
+            kruskal_wallis: kruskal,
+        },
         games_howell: games_howell(&log_refs).unwrap_or_default(),
         controllers,
     })
@@ -355,6 +365,25 @@ impl Analysis {
         self.controllers[i].kind.label()
     }
 
+    /// Table II's rows: each controller with its median, IQR, mean and
+    /// variance beside the paper's (`(ours, paper)`), and the paper's rank.
+    fn table_ii_rows(
+        &self,
+    ) -> impl Iterator<Item = (&ControllerStats, [(f64, f64); 4], Option<u32>)> + '_ {
+        self.controllers
+            .iter()
+            .zip(PAPER_TABLE_II.iter())
+            .map(|(c, p)| {
+                let stats = [
+                    (c.median, p.1),
+                    (c.iqr, p.2),
+                    (c.mean, p.3),
+                    (c.variance, p.4),
+                ];
+                (c, stats, p.5)
+            })
+    }
+
     /// Table II, ours beside the paper's, as plain text.
     pub fn table_text(&self) -> String {
         let mut s = String::new();
@@ -367,22 +396,25 @@ impl Analysis {
             "{:<8} {:>21} {:>21} {:>21} {:>23} {:>9}",
             "", "median", "IQR", "mean", "variance", "rank"
         );
-        for (c, p) in self.controllers.iter().zip(PAPER_TABLE_II.iter()) {
-            let rank = |r: Option<usize>| r.map_or("-".to_string(), |r| r.to_string());
+        let rank = |r: Option<usize>| r.map_or("-".to_string(), |r| r.to_string());
+        for (c, stats, paper_rank) in self.table_ii_rows() {
+            let _ = write!(s, "{:<8}", c.kind.label());
+            for (i, (ours, paper)) in stats.into_iter().enumerate() {
+                // The variance's two columns are one wider.
+                let w = 10 + usize::from(i == 3);
+                let _ = write!(
+                    s,
+                    " {:>w$} | {:>pw$}",
+                    fmt_v(ours),
+                    paper_value_with(paper, fmt_v),
+                    pw = w - 2
+                );
+            }
             let _ = writeln!(
                 s,
-                "{:<8} {:>10} | {:>8} {:>10} | {:>8} {:>10} | {:>8} {:>11} | {:>9} {:>4}|{:<4}{}",
-                c.kind.label(),
-                fmt_v(c.median),
-                fmt_v(p.1),
-                fmt_v(c.iqr),
-                fmt_v(p.2),
-                fmt_v(c.mean),
-                fmt_v(p.3),
-                fmt_v(c.variance),
-                paper_value_with(p.4, fmt_v),
+                " {:>4}|{:<4}{}",
                 rank(c.rank),
-                rank(p.5.map(|r| r as usize)),
+                rank(paper_rank.map(|r| r as usize)),
                 if c.n_diverged > 0 {
                     format!("  ({} diverged)", c.n_diverged)
                 } else {
@@ -497,10 +529,7 @@ impl Analysis {
     pub fn to_json(&self) -> StatsJson<'_> {
         StatsJson {
             controllers: &self.controllers,
-            levene: self.levene,
-            welch: self.welch,
-            brown_forsythe: self.brown_forsythe,
-            kruskal_wallis: self.kruskal_wallis,
+            tests: self.tests,
             games_howell: self
                 .games_howell
                 .iter()

@@ -27,29 +27,24 @@ impl Analysis {
         }
         let _ = writeln!(s, "## Table II\n");
         let _ = writeln!(s, "Ours, with the paper's values in brackets. C(k_end) = Σₖ ‖pᵣ(k) − p(k)‖² over the run's control instants, in m² (the heading error, in rad, counts alike); its variance in m⁴. Quantiles are SPSS's HAVERAGE (R type 6); the variance uses n − 1; the rank orders the six adaptive controllers by the mean of ln C.\n");
-        let _ = writeln!(
-            s,
-            "| Controller | Median [m²] | IQR [m²] | Mean [m²] | Variance [m⁴] | Rank | diverged runs |"
+        let rank = |r: Option<usize>| r.map_or("-".into(), |r| r.to_string());
+        md_table(
+            &mut s,
+            "Controller | Median [m²] | IQR [m²] | Mean [m²] | Variance [m⁴] | Rank | diverged runs",
+            self.table_ii_rows().map(|(c, stats, paper_rank)| {
+                let mut cells = vec![c.kind.label().to_string()];
+                cells.extend(
+                    stats.map(|(ours, paper)| format!("{} ({})", fmt_v(ours), paper_value(paper))),
+                );
+                cells.push(format!(
+                    "{} ({})",
+                    rank(c.rank),
+                    rank(paper_rank.map(|r| r as usize))
+                ));
+                cells.push(c.n_diverged.to_string());
+                cells
+            }),
         );
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|");
-        for (c, p) in self.controllers.iter().zip(PAPER_TABLE_II.iter()) {
-            let _ = writeln!(
-                s,
-                "| {} | {} ({}) | {} ({}) | {} ({}) | {} ({}) | {} ({}) | {} |",
-                c.kind.label(),
-                fmt_v(c.median),
-                paper_value(p.1),
-                fmt_v(c.iqr),
-                paper_value(p.2),
-                fmt_v(c.mean),
-                paper_value(p.3),
-                fmt_v(c.variance),
-                paper_value(p.4),
-                c.rank.map_or("-".into(), |r| r.to_string()),
-                p.5.map_or("-".into(), |r| r.to_string()),
-                c.n_diverged
-            );
-        }
         let div: usize = self.controllers.iter().map(|c| c.n_diverged).sum();
         if div > 0 {
             let _ = writeln!(s, "\nA diverged run (wheel speed beyond the divergence threshold or the robot 10 km away) is stopped and marked; its cost is +∞ (∞ above). Medians, quartiles and the Kruskal–Wallis ranks count it as the worst cost; means, variances, the moments of ln C and the parametric tests use only the runs that did not diverge.");
@@ -57,23 +52,20 @@ impl Analysis {
         let _ = writeln!(s, "\n![boxplot](boxplot.png)\n\n*Fig. 6: boxplot of the cost distributions (log axis; ○ outliers beyond 1.5, ✱ extremes beyond 3 box lengths).*\n");
         let _ = writeln!(s, "## Normality of the log costs\n");
         let _ = writeln!(s, "As in the paper, the skewed costs are log-transformed before the parametric tests. Skewness and excess kurtosis of ln C (the paper found both within ±1):\n");
-        let _ = writeln!(
-            s,
-            "| Controller | mean ln C | sd ln C | skewness | excess kurtosis |"
+        let o = |v: Option<f64>| v.map_or("-".into(), |x| format!("{x:.3}"));
+        md_table(
+            &mut s,
+            "Controller | mean ln C | sd ln C | skewness | excess kurtosis",
+            self.controllers.iter().map(|c| {
+                vec![
+                    c.kind.label().to_string(),
+                    format!("{:.3}", c.log_mean),
+                    format!("{:.3}", c.log_sd),
+                    o(c.log_skewness),
+                    o(c.log_kurtosis),
+                ]
+            }),
         );
-        let _ = writeln!(s, "|---|---|---|---|---|");
-        for c in &self.controllers {
-            let o = |v: Option<f64>| v.map_or("-".into(), |x| format!("{x:.3}"));
-            let _ = writeln!(
-                s,
-                "| {} | {:.3} | {:.3} | {} | {} |",
-                c.kind.label(),
-                c.log_mean,
-                c.log_sd,
-                o(c.log_skewness),
-                o(c.log_kurtosis)
-            );
-        }
         let _ = writeln!(s, "\n![normality](normality.png)\n");
         let _ = writeln!(s, "## Tests on the six adaptive controllers (α = 0.05)\n");
         let ft = |name: &str, h0: &str, t: &Option<FTest>| {
@@ -94,19 +86,19 @@ impl Analysis {
         s.push_str(&ft(
             "Levene's test (mean-centred, on ln C)",
             "the six populations of ln C have equal variances",
-            &self.levene,
+            &self.tests.levene,
         ));
         s.push_str(&ft(
             "Welch's F (on ln C)",
             "the six controllers have the same mean ln C",
-            &self.welch,
+            &self.tests.welch,
         ));
         s.push_str(&ft(
             "Brown–Forsythe F* (on ln C)",
             "the six controllers have the same mean ln C",
-            &self.brown_forsythe,
+            &self.tests.brown_forsythe,
         ));
-        match &self.kruskal_wallis {
+        match &self.tests.kruskal_wallis {
             Some(kw) => {
                 let _ = writeln!(s, "- **Kruskal–Wallis H (on C)**. H0: the six cost distributions are identical. H({:.0}) = {:.4}, p = {}: {}.\n", kw.df, kw.statistic, fmt_p(kw.p), decision(kw.p));
             }
@@ -115,29 +107,27 @@ impl Analysis {
             }
         }
         let _ = writeln!(s, "### Games–Howell post hoc (on ln C)\n");
-        let _ = writeln!(
-            s,
-            "| A | B | mean ln C(A) − mean ln C(B) | SE | t | df | p | decision |"
-        );
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
-        for p in &self.games_howell {
-            let _ = writeln!(
-                s,
-                "| {} | {} | {:.4} | {:.4} | {:.3} | {:.1} | {} | {} |",
-                self.name(p.a),
-                self.name(p.b),
-                p.mean_diff,
-                p.se,
-                p.t,
-                p.df,
-                fmt_p(p.p),
-                if p.p < 0.05 {
+        md_table(
+            &mut s,
+            "A | B | mean ln C(A) − mean ln C(B) | SE | t | df | p | decision",
+            self.games_howell.iter().map(|p| {
+                let decision = if p.p < 0.05 {
                     "different"
                 } else {
                     "not different"
-                }
-            );
-        }
+                };
+                vec![
+                    self.name(p.a).to_string(),
+                    self.name(p.b).to_string(),
+                    format!("{:.4}", p.mean_diff),
+                    format!("{:.4}", p.se),
+                    format!("{:.3}", p.t),
+                    format!("{:.1}", p.df),
+                    fmt_p(p.p),
+                    decision.to_string(),
+                ]
+            }),
+        );
         let mut order: Vec<usize> = (0..6).collect();
         order.sort_by_key(|&i| self.controllers[i].rank);
         let _ = writeln!(
@@ -182,5 +172,16 @@ impl Analysis {
             );
         }
         s
+    }
+}
+
+/// Writes a Markdown table: the header row `| {columns} |` (the column
+/// names separated by ` | `), its rule (a `---` a column), then each row of
+/// cells.
+fn md_table(s: &mut String, columns: &str, rows: impl Iterator<Item = Vec<String>>) {
+    let _ = writeln!(s, "| {columns} |");
+    let _ = writeln!(s, "|{}", "---|".repeat(columns.split(" | ").count()));
+    for cells in rows {
+        let _ = writeln!(s, "| {} |", cells.join(" | "));
     }
 }
