@@ -78,7 +78,7 @@ pub fn run(a: &FaultbenchArgs) -> Result<(), CliError> {
     let missed = bench
         .cells
         .iter()
-        .filter(|c| c.level == Level::Moderate && !c.meets_goal())
+        .filter(|c| c.place.level == Level::Moderate && !c.meets_goal())
         .count();
     outln!(
         "moderate cells missing the goal (no divergence, every run flagged): {missed} -> {}",

@@ -53,7 +53,7 @@ impl FaultBench {
     pub fn cell(&self, row: &str, level: Level, controller: &str) -> Option<&BenchCell> {
         self.cells
             .iter()
-            .find(|c| c.row == row && c.level == level && c.controller == controller)
+            .find(|c| c.place.is(row, level, controller))
     }
 
     /// The short text of a cell: `3/20 div` or `0.12 m, 1.4 s` (peak error,
@@ -75,7 +75,7 @@ impl FaultBench {
             };
             format!("{peak}, {rec}")
         };
-        if c.flagged < c.seeds && c.level != Level::FaultFree {
+        if c.flagged < c.seeds && c.place.level != Level::FaultFree {
             let _ = write!(s, ", flag {}/{}", c.flagged, c.seeds);
         }
         s
@@ -87,7 +87,8 @@ impl FaultBench {
     pub fn severity(c: &BenchCell) -> f64 {
         if c.diverged > 0 {
             1.0
-        } else if (c.flagged < c.seeds && c.level != Level::FaultFree) || 2 * c.recovered < c.seeds
+        } else if (c.flagged < c.seeds && c.place.level != Level::FaultFree)
+            || 2 * c.recovered < c.seeds
         {
             0.5
         } else {
@@ -179,10 +180,7 @@ impl FaultBench {
             &dir.join("faultbench.csv"),
             &CELLS_HEADER,
             self.cells.iter().map(|c| {
-                [
-                    c.row.to_string(),
-                    c.level.name().to_string(),
-                    c.controller.to_string(),
+                c.place.fields().into_iter().chain([
                     c.seeds.to_string(),
                     c.diverged.to_string(),
                     opt(c.peak_error_median),
@@ -190,17 +188,14 @@ impl FaultBench {
                     opt(c.recovery_median),
                     c.recovered.to_string(),
                     c.flagged.to_string(),
-                ]
+                ])
             }),
         )?;
         write_csv(
             &dir.join("faultbench-runs.csv"),
             &RUNS_HEADER,
             self.runs.iter().map(|r| {
-                [
-                    r.row.to_string(),
-                    r.level.name().to_string(),
-                    r.controller.to_string(),
+                r.place.fields().into_iter().chain([
                     r.seed.to_string(),
                     u8::from(r.diverged).to_string(),
                     if r.peak_error.is_finite() {
@@ -213,7 +208,7 @@ impl FaultBench {
                     r.flags.clone(),
                     r.plant_changes.to_string(),
                     opt(r.plant_change_delay),
-                ]
+                ])
             }),
         )?;
         let mut md = String::from("# Fault bench\n\n");
@@ -230,7 +225,7 @@ impl FaultBench {
         let goal = self
             .cells
             .iter()
-            .filter(|c| c.level == Level::Moderate)
+            .filter(|c| c.place.level == Level::Moderate)
             .filter(|c| !c.meets_goal())
             .count();
         let _ = writeln!(

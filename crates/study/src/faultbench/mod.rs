@@ -251,15 +251,42 @@ pub fn case(
     }
 }
 
-/// The outcome of one run of the bench.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct BenchRun {
+/// Where a run or a cell stands in the bench: its row, level and
+/// controller.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct BenchPlace {
     /// The row.
     pub row: &'static str,
     /// The level.
     pub level: Level,
     /// The controller (`ut-dua`, …).
     pub controller: &'static str,
+}
+
+impl BenchPlace {
+    /// Whether this is the place of `row`, `level` and `controller`.
+    #[must_use]
+    pub fn is(&self, row: &str, level: Level, controller: &str) -> bool {
+        self.row == row && self.level == level && self.controller == controller
+    }
+
+    /// Its first three CSV fields: the row, the level's name, the
+    /// controller.
+    pub(crate) fn fields(&self) -> [String; 3] {
+        [
+            self.row.to_string(),
+            self.level.name().to_string(),
+            self.controller.to_string(),
+        ]
+    }
+}
+
+/// The outcome of one run of the bench.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BenchRun {
+    /// Its row, level and controller.
+    #[serde(flatten)]
+    pub place: BenchPlace,
     /// The seed (= the Monte Carlo trial of the robot).
     pub seed: u64,
     /// Whether the run diverged.
@@ -283,12 +310,9 @@ pub struct BenchRun {
 /// One cell of the bench: a row and level, one controller, every seed.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BenchCell {
-    /// The row.
-    pub row: &'static str,
-    /// The level.
-    pub level: Level,
-    /// The controller.
-    pub controller: &'static str,
+    /// Its row, level and controller.
+    #[serde(flatten)]
+    pub place: BenchPlace,
     /// Seeds run.
     pub seeds: u64,
     /// Runs that diverged.
@@ -310,7 +334,7 @@ impl BenchCell {
     /// flag on every seed.
     #[must_use]
     pub fn meets_goal(&self) -> bool {
-        self.diverged == 0 && (self.level == Level::FaultFree || self.flagged == self.seeds)
+        self.diverged == 0 && (self.place.level == Level::FaultFree || self.flagged == self.seeds)
     }
 }
 
@@ -505,9 +529,11 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
         let (peak_error, recovery) = after_clearing(r, 0.0, end);
         let (plant_changes, plant_change_delay) = plant_alarms(r, 0.0);
         BenchRun {
-            row: "none",
-            level: Level::FaultFree,
-            controller: kind.name(),
+            place: BenchPlace {
+                row: "none",
+                level: Level::FaultFree,
+                controller: kind.name(),
+            },
             seed,
             diverged: r.diverged,
             peak_error,
@@ -530,9 +556,11 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
             );
             let (plant_changes, plant_change_delay) = plant_alarms(r, c.onset);
             BenchRun {
-                row: c.row,
-                level: c.level,
-                controller: kind.name(),
+                place: BenchPlace {
+                    row: c.row,
+                    level: c.level,
+                    controller: kind.name(),
+                },
                 seed: *seed,
                 diverged: r.diverged,
                 peak_error,
@@ -549,7 +577,7 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
         for kind in controllers {
             let mine: Vec<&BenchRun> = runs
                 .iter()
-                .filter(|r| r.row == row && r.level == level && r.controller == kind.name())
+                .filter(|r| r.place.is(row, level, kind.name()))
                 .collect();
             let alive: Vec<f64> = mine
                 .iter()
@@ -558,9 +586,11 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
                 .collect();
             let recoveries: Vec<f64> = mine.iter().filter_map(|r| r.recovery).collect();
             cells.push(BenchCell {
-                row,
-                level,
-                controller: kind.name(),
+                place: BenchPlace {
+                    row,
+                    level,
+                    controller: kind.name(),
+                },
                 seeds: mine.len() as u64,
                 diverged: mine.iter().filter(|r| r.diverged).count() as u64,
                 peak_error_max: alive.iter().copied().reduce(f64::max),
