@@ -230,9 +230,9 @@ pub struct SettingsJson {
     pub integrator: IntegratorJson,
     pub initial_error: [f64; 3],
     pub k_d: f64,
-    pub kinematic_gains: GainsJson,
+    pub kinematic_gains: dualctl_core::KinematicGains,
     pub estimator: EstimatorJson,
-    pub ukf: UkfJson,
+    pub ukf: dualctl_core::UkfParams,
     pub Q1: [f64; 2],
     pub Q2: [f64; 2],
     pub Q3: Option<[f64; 2]>,
@@ -250,27 +250,9 @@ pub struct IntegratorJson {
     pub substeps: usize,
 }
 
-/// Kinematic gains in provenance JSON.
-#[derive(Debug, Serialize)]
-#[allow(missing_docs)]
-pub struct GainsJson {
-    pub k1: f64,
-    pub k2: f64,
-    pub k3: f64,
-}
-
-impl From<&dualctl_core::KinematicGains> for GainsJson {
-    fn from(g: &dualctl_core::KinematicGains) -> Self {
-        Self {
-            k1: g.k1,
-            k2: g.k2,
-            k3: g.k3,
-        }
-    }
-}
-
-/// `P₀`, `Q_ρ`, `R_ε` in provenance JSON.
-#[derive(Debug, Serialize)]
+/// `P₀`, `Q_ρ`, `R_ε` under the paper's symbols in provenance JSON
+/// (`run.json`, an experiment's `summary.json`).
+#[derive(Debug, Clone, Copy, Serialize)]
 #[allow(non_snake_case, missing_docs)]
 pub struct EstimatorJson {
     pub P0: f64,
@@ -284,25 +266,6 @@ impl From<&dualctl_core::EstimatorConfig> for EstimatorJson {
             P0: e.p0,
             Q_rho: e.q_rho,
             R_eps: e.r_eps,
-        }
-    }
-}
-
-/// The UKF scaling in provenance JSON.
-#[derive(Debug, Serialize)]
-#[allow(missing_docs)]
-pub struct UkfJson {
-    pub alpha: f64,
-    pub beta: f64,
-    pub kappa: f64,
-}
-
-impl From<&dualctl_core::UkfParams> for UkfJson {
-    fn from(u: &dualctl_core::UkfParams) -> Self {
-        Self {
-            alpha: u.alpha,
-            beta: u.beta,
-            kappa: u.kappa,
         }
     }
 }
@@ -366,9 +329,9 @@ fn write_figures_and_json(
                 cfg.initial_error[2],
             ],
             k_d: settings.k_d,
-            kinematic_gains: (&settings.gains).into(),
+            kinematic_gains: settings.gains,
             estimator: (&settings.estimator).into(),
-            ukf: (&settings.ukf).into(),
+            ukf: settings.ukf,
             Q1: [settings.q1[0], settings.q1[1]],
             Q2: [settings.q2[0], settings.q2[1]],
             Q3: kind.mode().map(|m| {

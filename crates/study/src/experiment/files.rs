@@ -169,7 +169,7 @@ pub(super) struct ControllerSettingsJson {
     pub(super) period: f64,
     pub(super) neurons: usize,
     pub(super) ukf: dualctl_core::UkfParams,
-    pub(super) estimator: EstimatorJson,
+    pub(super) estimator: crate::simulate::EstimatorJson,
     Q1: [f64; 2],
     Q2: [f64; 2],
     pub(super) k_d: f64,
@@ -180,15 +180,6 @@ pub(super) struct ControllerSettingsJson {
     pub(super) safety: &'static str,
     #[serde(rename = "nominal_robot (computed torque, labelled NTNA)")]
     pub(super) nominal_robot: RobotJson,
-}
-
-/// `P₀`, `Q_ρ`, `R_ε` under the paper's symbols.
-#[derive(Debug, Clone, Copy, Serialize)]
-#[allow(non_snake_case)]
-pub(super) struct EstimatorJson {
-    P0: f64,
-    Q_rho: f64,
-    R_eps: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -266,11 +257,7 @@ impl ExperimentJson {
                 period: c.period,
                 neurons: c.neurons,
                 ukf: c.ukf,
-                estimator: EstimatorJson {
-                    P0: c.estimator.p0,
-                    Q_rho: c.estimator.q_rho,
-                    R_eps: c.estimator.r_eps,
-                },
+                estimator: (&c.estimator).into(),
                 Q1: [c.q1[0], c.q1[1]],
                 Q2: [c.q2[0], c.q2[1]],
                 k_d: c.k_d,
