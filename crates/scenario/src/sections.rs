@@ -171,7 +171,7 @@ section! {
             Allowed::range(CLOSED, 1.0, u32::MAX as f64, CLOSED),
         /// zero torque after this long without a trusted sample
         blind_stop: f64 = c.blind_stop.unwrap_or(0.0);
-            Allowed::range(CLOSED, 0.0, f64::INFINITY, OPEN).unit("s").note("0 = off"),
+            Allowed::range(CLOSED, 0.0, f64::INFINITY, CLOSED).unit("s").note("0 = off"),
         /// gradual-change detector: CUSUM threshold on the acceleration scale (robust only)
         change_threshold: f64 = c.safety.change_threshold;
             Allowed::range(OPEN, 0.0, f64::INFINITY, CLOSED).unit("nats").note("inf: off"),

@@ -112,3 +112,19 @@ fn core_errors_carry_the_key_path() {
     assert_eq!(s.validate().unwrap_err().key, "robot.m_c");
     assert_eq!(s.robot().unwrap_err().key, "robot.m_c");
 }
+
+/// The keys whose range is open to infinity take `inf` (a blind stop,
+/// a hold or a detector that never fires), as the core does.
+#[test]
+fn infinite_settings_the_core_takes_are_in_range() {
+    for key in [
+        "controller.blind_stop",
+        "controller.hold_timeout",
+        "controller.change_threshold",
+    ] {
+        let s = Scenario::default()
+            .with_values([(key, toml::Value::Float(f64::INFINITY))])
+            .unwrap();
+        s.build().unwrap_or_else(|e| panic!("{key} = inf: {e}"));
+    }
+}
