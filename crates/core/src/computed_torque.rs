@@ -53,7 +53,7 @@ impl ComputedTorque {
     /// the model ([`Robot::validate`]) and `max_wheel_speed > 0` (`+∞`
     /// allowed), in this order.
     pub fn validate(&self) -> Result<(), RangeError> {
-        check(self.period > 0.0, "period", "period", self.period, "> 0 s")?;
+        crate::error::check_period(self.period)?;
         Self::validate_k_d(self.k_d)?;
         self.model.validate()?;
         check_max_wheel_speed(self.max_wheel_speed)?;

@@ -11,7 +11,7 @@
 //! At `k = 0` there is no `p_{−1}`: the robot is taken to be at rest, i.e.
 //! `p_{−1} = p_0`, and `ν_{c,0}` is computed from `e_0` directly.
 
-use crate::error::{check, check_bound, RangeError};
+use crate::error::{check_bound, check_period, RangeError};
 use crate::kinematic::KinematicController;
 use crate::math::{all_finite, Pose, Wheels};
 use crate::tracking::{extrapolate_pose, tracking_error};
@@ -752,10 +752,6 @@ pub const DEFAULT_RESYNC_AFTER: u32 = 5;
 
 fn check_torque_limit(l: f64) -> Result<f64, RangeError> {
     check_bound(l > 0.0, "torque_limit", l, "> 0 N m (or none)")
-}
-
-fn check_period(t: f64) -> Result<f64, RangeError> {
-    check(t > 0.0, "period", "period", t, "> 0 s, finite")
 }
 
 fn check_hold_timeout(t: f64) -> Result<f64, RangeError> {

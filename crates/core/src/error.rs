@@ -93,6 +93,15 @@ pub(crate) fn check(
     }
 }
 
+/// The one range of a control period `T` in the core and the simulator:
+/// `T > 0 s`, finite. Every type that holds a period (the tracking
+/// controller, computed torque, the realistic plant, a run's step count)
+/// checks it here, keyed `period`; a scenario's `controller.period` has
+/// its own, stricter range in the schema (`(0, 1] s`).
+pub fn check_period(period: f64) -> Result<f64, RangeError> {
+    check(period > 0.0, "period", "period", period, "> 0 s, finite")
+}
+
 /// Like [`check`] for a field whose key is also its symbol, but `v = +∞` is
 /// accepted when `ok` holds (for bounds where infinity means "no bound");
 /// NaN always fails.

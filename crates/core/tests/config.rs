@@ -243,7 +243,7 @@ fn computed_torque_keys() {
         ComputedTorque::new(Robot::nominal(), 0.0, 0.0)
             .unwrap_err()
             .to_string(),
-        "invalid period = 0: must be > 0 s"
+        "invalid period = 0: must be > 0 s, finite"
     );
 }
 

@@ -468,13 +468,13 @@ fn tanh(u: f64) -> f64 {
 impl RealisticPlant {
     /// Validates `config` for control period `period` (s).
     pub fn new(config: RealisticConfig, period: f64) -> Result<Self, RangeError> {
+        dualctl_core::error::check_period(period)?;
         let (d, mm) = (&config.drive, &config.mismatch);
         let m = &d.motor;
         // (condition, name, value, allowed range), checked in order: the
         // first failing one is the error.
         #[rustfmt::skip]
         let checks = [
-            (period > 0.0, "period", period, "> 0 s"),
             (config.torque_limit > 0.0, "torque limit", config.torque_limit, "> 0 N m"),
             (config.lag_time_constant > 0.0, "lag time constant", config.lag_time_constant, "> 0 s"),
             (config.inner_rate > 0.0 && config.inner_rate * period <= 10_000.0, "inner-loop rate", config.inner_rate, "> 0 Hz and at most 10000 ticks per period"),

@@ -112,9 +112,7 @@ pub const MAX_STEPS: usize = 10_000_000;
 /// an error naming the bad setting (a zero or non-finite period would make
 /// it unbounded; more than [`MAX_STEPS`] steps are refused, key `duration`).
 pub fn step_count(period: f64, duration: f64) -> Result<usize, RangeError> {
-    if !(period > 0.0 && period.is_finite()) {
-        return Err(RangeError::keyed("period", "T", period, "> 0 s"));
-    }
+    dualctl_core::error::check_period(period)?;
     if !(duration >= 0.0 && duration.is_finite()) {
         return Err(RangeError::keyed("duration", "t_end", duration, ">= 0 s"));
     }
