@@ -58,6 +58,24 @@ pub struct Range {
     pub text: &'static str,
 }
 
+impl Range {
+    /// Whether `v` is in the range (NaN never is).
+    #[must_use]
+    pub fn admits(&self, v: f64) -> bool {
+        let above = if self.lo_open {
+            v > self.lo
+        } else {
+            v >= self.lo
+        };
+        let below = if self.hi_open {
+            v < self.hi
+        } else {
+            v <= self.hi
+        };
+        above && below
+    }
+}
+
 /// The allowed values of one key.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Allowed {
@@ -129,18 +147,8 @@ impl Allowed {
     /// Whether `v` is allowed (always true for what is not a range).
     #[must_use]
     pub fn admits(&self, v: f64) -> bool {
-        match *self {
-            Self::Range(Range {
-                lo,
-                lo_open,
-                hi,
-                hi_open,
-                ..
-            }) => {
-                let above = if lo_open { v > lo } else { v >= lo };
-                let below = if hi_open { v < hi } else { v <= hi };
-                above && below
-            }
+        match self {
+            Self::Range(r) => r.admits(v),
             _ => true,
         }
     }
