@@ -360,23 +360,24 @@ impl ExperimentSection {
         )
     }
 
-    /// The tracking test's duration (s).
+    /// The tracking test's duration (s): `experiment.duration`, or 40 s.
     #[must_use]
     pub fn tracking_duration(&self) -> f64 {
-        if self.duration > 0.0 {
-            self.duration
-        } else {
-            40.0
-        }
+        self.duration_or(40.0)
     }
 
-    /// The line test's duration (s).
+    /// The line test's duration (s): `experiment.duration`, or 20 s.
     #[must_use]
     pub fn line_duration(&self) -> f64 {
+        self.duration_or(20.0)
+    }
+
+    /// `experiment.duration`, or a test's own duration `own` when it is 0.
+    fn duration_or(&self, own: f64) -> f64 {
         if self.duration > 0.0 {
             self.duration
         } else {
-            20.0
+            own
         }
     }
 
