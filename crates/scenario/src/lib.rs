@@ -155,9 +155,9 @@ pub const MAX_WAYPOINT_DISTANCE: f64 = 1e5;
 pub const SECTIONS: &[schema::Section] = &[
     schema::Section {
         path: "",
-        doc: "Injected faults, KIND@T[,param=value...]: nan, spike, freeze, drop, jitter,\n\
-              payload, friction, reset (docs/reliability.md), e.g. [\"spike@10,magnitude=40\", \"reset@20\"].\n\
-              (A top-level key: it must come before the first [section].)",
+        doc: "Injected faults, KIND@T[,param=value...] (README, \"The fault bench\"),\n\
+              e.g. [\"spike@10,magnitude=40\", \"reset@20\"]. (A top-level key: it must come\n\
+              before the first [section].)",
         keys: &[schema::Key {
             path: "faults",
             ty: "Vec<String>",

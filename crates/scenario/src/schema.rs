@@ -453,6 +453,39 @@ pub(crate) fn default_doc() -> toml::Value {
         .expect("the default serialises")
 }
 
+/// The fault kinds and their parameters, from the simulator's one list
+/// ([`dualctl_sim::faults::FAULT_KINDS`]), wrapped for a comment.
+fn fault_kinds() -> String {
+    let kinds: Vec<String> = dualctl_sim::faults::FAULT_KINDS
+        .iter()
+        .map(|(name, params)| {
+            if params.is_empty() {
+                (*name).to_string()
+            } else {
+                format!("{name} ({})", params.join(", "))
+            }
+        })
+        .collect();
+    let mut out = String::from("Kinds (parameters):");
+    let mut line_len = out.len();
+    for (i, k) in kinds.iter().enumerate() {
+        let word = if i + 1 < kinds.len() {
+            format!(" {k};")
+        } else {
+            format!(" {k}.")
+        };
+        if line_len + word.len() > 76 {
+            out.push('\n');
+            out.push_str(word.trim_start());
+            line_len = word.len() - 1;
+        } else {
+            out.push_str(&word);
+            line_len += word.len();
+        }
+    }
+    out
+}
+
 /// The value of `path` in `doc`.
 fn lookup<'a>(doc: &'a toml::Value, path: &str) -> Option<&'a toml::Value> {
     let mut node = Some(doc);
@@ -486,7 +519,7 @@ pub fn default_toml() -> String {
     for section in crate::SECTIONS {
         out.push('\n');
         if section.path.is_empty() {
-            for line in section.doc.lines() {
+            for line in section.doc.lines().chain(fault_kinds().lines()) {
                 out.push_str(&format!("# {line}\n"));
             }
         } else {
@@ -521,9 +554,13 @@ pub fn markdown() -> String {
         } else {
             format!("[{}]", section.path)
         };
+        let mut about = section.doc.replace('\n', " ");
+        if section.path.is_empty() {
+            about.push(' ');
+            about.push_str(&fault_kinds().replace('\n', " "));
+        }
         out.push_str(&format!(
-            "\n### `{title}`\n\n{}\n\n| key | default | allowed | unit | what it is |\n|---|---|---|---|---|\n",
-            section.doc.replace('\n', " ")
+            "\n### `{title}`\n\n{about}\n\n| key | default | allowed | unit | what it is |\n|---|---|---|---|---|\n"
         ));
         for key in section.keys {
             if matches!(key.allowed, Allowed::Table) {

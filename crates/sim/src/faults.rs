@@ -111,8 +111,34 @@ pub struct Fault {
     pub kind: FaultKind,
 }
 
+/// Every fault kind by its name, with the parameters it takes (in the
+/// order of `KIND@T[,param=value...]`'s documentation): the one list the
+/// parser, its messages and the scenario's documentation of `faults` use.
+pub const FAULT_KINDS: &[(&str, &[&str])] = &[
+    ("nan", &["duration", "wheel"]),
+    ("spike", &["magnitude", "duration", "wheel"]),
+    ("freeze", &["duration"]),
+    ("drop", &["duration"]),
+    ("jitter", &["amount", "duration", "duplicate"]),
+    ("payload", &["mass", "offset"]),
+    ("friction", &["right", "left"]),
+    ("reset", &[]),
+    ("clock", &["offset", "duration"]),
+];
+
+/// The names of [`FAULT_KINDS`] as a message lists them: `nan, spike, …
+/// or clock`.
+#[must_use]
+pub fn fault_kind_names() -> String {
+    let names: Vec<&str> = FAULT_KINDS.iter().map(|(n, _)| *n).collect();
+    match names.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+        _ => names.join(""),
+    }
+}
+
 impl FaultKind {
-    /// The kind's name.
+    /// The kind's name (one of [`FAULT_KINDS`]).
     #[must_use]
     pub fn name(&self) -> &'static str {
         match self {
@@ -214,18 +240,12 @@ fn parse_fault(s: &str) -> Result<Fault, String> {
             }
             params.push((k, v));
         }
-        let allowed: &[&str] = match kind {
-            "nan" => &["duration", "wheel"],
-            "spike" => &["magnitude", "duration", "wheel"],
-            "freeze" | "drop" => &["duration"],
-            "jitter" => &["amount", "duration", "duplicate"],
-            "payload" => &["mass", "offset"],
-            "friction" => &["right", "left"],
-            "reset" => &[],
-            "clock" => &["offset", "duration"],
-            _ => {
+        let allowed: &[&str] = match FAULT_KINDS.iter().find(|(name, _)| *name == kind) {
+            Some((_, allowed)) => allowed,
+            None => {
                 return Err(format!(
-                    "fault '{s}': unknown kind '{kind}' (expected nan, spike, freeze, drop, jitter, payload, friction, reset or clock)"
+                    "fault '{s}': unknown kind '{kind}' (expected {})",
+                    fault_kind_names()
                 ))
             }
         };
@@ -545,6 +565,26 @@ pub fn apply_to_robot(kind: &FaultKind, robot: &mut dualctl_core::Robot) {
 
 #[cfg(test)]
 mod tests {
+
+    /// Every kind of [`FAULT_KINDS`] parses with its defaults and names
+    /// itself as listed; a kind not in the list is refused naming them all.
+    #[test]
+    fn the_list_of_fault_kinds_is_the_parsers() {
+        for (name, _) in FAULT_KINDS {
+            // `clock` has no default jump: it needs its offset.
+            let text = if *name == "clock" {
+                "clock@1,offset=0.5".to_string()
+            } else {
+                format!("{name}@1")
+            };
+            let f: Fault = text.parse().unwrap_or_else(|e| panic!("{name}: {e:?}"));
+            assert_eq!(f.kind.name(), *name);
+        }
+        let e = "boom@1".parse::<Fault>().unwrap_err();
+        assert!(e.message.contains(&fault_kind_names()), "{}", e.message);
+        assert!(fault_kind_names().ends_with("reset or clock"));
+    }
+
     use super::*;
     use proptest::prelude::*;
 

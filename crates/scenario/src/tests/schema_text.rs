@@ -371,3 +371,23 @@ fn key_help_is_the_schemas() {
         )
     );
 }
+
+/// The default file and the key table list every fault kind the parser
+/// knows, with its parameters (issue 27, item 18: `clock` was missing).
+#[test]
+fn the_fault_kinds_are_documented_from_the_parsers_list() {
+    let text = Scenario::default_toml();
+    let table = crate::schema::markdown();
+    for (name, params) in dualctl_sim::faults::FAULT_KINDS {
+        let listed = if params.is_empty() {
+            (*name).to_string()
+        } else {
+            format!("{name} ({})", params.join(", "))
+        };
+        assert!(
+            text.replace("\n# ", " ").contains(&listed),
+            "{listed} not in the default file"
+        );
+        assert!(table.contains(&listed), "{listed} not in the key table");
+    }
+}
