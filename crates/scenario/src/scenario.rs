@@ -156,14 +156,24 @@ impl Scenario {
                         return Err(err(
                             path,
                             &shown,
-                            "a known key (see `dualctl scenario default`)",
+                            &format!(
+                                "a known key{} (see `dualctl scenario keys`)",
+                                schema::did_you_mean(path)
+                            ),
                         ));
                     }
                     table.insert((*part).to_string(), value.clone());
                     break;
                 }
                 node = table.get_mut(*part).ok_or_else(|| {
-                    err(path, &shown, "a known key (see `dualctl scenario default`)")
+                    err(
+                        path,
+                        &shown,
+                        &format!(
+                            "a known key{} (see `dualctl scenario keys`)",
+                            schema::did_you_mean(path)
+                        ),
+                    )
                 })?;
             }
         }

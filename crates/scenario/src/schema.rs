@@ -619,3 +619,60 @@ pub fn key_help(path: &str, what: &str) -> String {
     };
     format!("{what}{allowed} [default: {default}] ({path})")
 }
+
+/// The name of `names` closest to the unknown `name`, if one is close
+/// enough to be what was meant: at most one edit (insert, delete,
+/// substitute, swap) per three characters, at least one, by the
+/// Damerau-Levenshtein distance of the `strsim` crate clap uses; the
+/// closest without underscores first, ties to the more similar by
+/// Jaro-Winkler. `frction` → `friction`, `kd` → `k_d`,
+/// `vo` → `v0`; `nope` → none.
+#[must_use]
+pub fn nearest<'a>(name: &str, names: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let most = (name.chars().count() / 3).max(1);
+    // A missing or extra underscore is the commonest slip (`kd` for `k_d`):
+    // distances without them come first.
+    let bare = |s: &str| s.replace('_', "");
+    names
+        .into_iter()
+        .filter(|n| *n != name)
+        .map(|n| {
+            let rank = (
+                strsim::damerau_levenshtein(&bare(name), &bare(n)),
+                strsim::damerau_levenshtein(name, n),
+            );
+            (rank, strsim::jaro_winkler(name, n), n)
+        })
+        .filter(|((_, d), _, _)| *d <= most)
+        .min_by(|a, b| a.0.cmp(&b.0).then(b.1.total_cmp(&a.1)))
+        .map(|(_, _, n)| n)
+}
+
+/// `" (did you mean `x`?)"` for the key closest to the unknown `path`: a
+/// key of its section when the section is known (`controller.kd` →
+/// `controller.k_d`), else any key or section of the schema; or `""`.
+#[must_use]
+pub fn did_you_mean(path: &str) -> String {
+    let (section, name) = path.rsplit_once('.').unwrap_or(("", path));
+    let within = crate::SECTIONS
+        .iter()
+        .find(|s| s.path == section && !section.is_empty());
+    let found = match within {
+        Some(s) => nearest(
+            name,
+            s.keys
+                .iter()
+                .map(|k| k.path.rsplit('.').next().unwrap_or(k.path)),
+        )
+        .map(|n| format!("{section}.{n}")),
+        None => nearest(
+            path,
+            crate::SECTIONS
+                .iter()
+                .flat_map(|s| s.keys.iter().map(|k| k.path).chain([s.path]))
+                .filter(|p| !p.is_empty()),
+        )
+        .map(str::to_string),
+    };
+    found.map_or_else(String::new, |n| format!(" (did you mean `{n}`?)"))
+}

@@ -44,18 +44,22 @@ pub fn translate_serde(key: &str, value: &str, message: &str) -> Option<ConfigEr
         };
         (quoted(name).join(""), allowed)
     } else if let Some(rest) = message.strip_prefix("unknown field ") {
-        let (_, expected) = rest.split_once(", expected ")?;
+        let (name, expected) = rest.split_once(", expected ")?;
         let section = key.rsplit_once('.').map_or("", |(s, _)| s);
         let within = if section.is_empty() {
             "a known key".to_string()
         } else {
             format!("a known key of [{section}]")
         };
+        let known = quoted(expected);
+        let name = name.trim_matches('`');
+        let hint = crate::schema::nearest(name, known.iter().map(|q| q.trim_matches('"')))
+            .map_or_else(String::new, |n| format!(" (did you mean `{n}`?)"));
         (
             String::new(),
             format!(
-                "{within}: {} (see `dualctl scenario default`)",
-                quoted(expected).join(", ")
+                "{within}{hint}: {} (see `dualctl scenario default`)",
+                known.join(", ")
             ),
         )
     } else if message.ends_with("value was too large") || message.contains("out of range") {

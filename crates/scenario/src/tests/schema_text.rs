@@ -391,3 +391,48 @@ fn the_fault_kinds_are_documented_from_the_parsers_list() {
         assert!(table.contains(&listed), "{listed} not in the key table");
     }
 }
+
+/// A mistyped key gets the nearest real one (issue 27, item 12), from a
+/// file and from `with_values`; a name far from every key gets none.
+#[test]
+fn a_mistyped_key_is_answered_with_the_nearest_one() {
+    let p = std::path::Path::new("s.toml");
+    let e = Scenario::from_file_text(p, "[robot]\nfrction = [0.2, 0.2]\n").unwrap_err();
+    assert!(e.to_string().contains("did you mean `friction`?"), "{e}");
+    for (typo, meant) in [
+        ("controller.kd", "controller.k_d"),
+        ("trajectory.vo", "trajectory.v0"),
+        ("simulation.sead", "simulation.seed"),
+    ] {
+        let e = Scenario::default()
+            .with_values([(typo, toml::Value::Float(1.0))])
+            .unwrap_err();
+        assert_eq!(e.key, typo);
+        assert!(
+            e.allowed.contains(&format!("did you mean `{meant}`?")),
+            "{typo}: {}",
+            e.allowed
+        );
+    }
+    let e = Scenario::default()
+        .with_values([("zzzz.qqqq", toml::Value::Float(1.0))])
+        .unwrap_err();
+    assert!(!e.allowed.contains("did you mean"), "{}", e.allowed);
+}
+
+/// The suggestion is a key of the same section, and none for a name far
+/// from every key or for a section given as a key.
+#[test]
+fn suggestions_stay_in_their_section() {
+    use crate::schema::did_you_mean;
+    assert_eq!(did_you_mean("robot.nope"), "");
+    assert_eq!(did_you_mean("robot"), "");
+    assert_eq!(
+        did_you_mean("controller.k1x"),
+        " (did you mean `controller.k1`?)"
+    );
+    assert_eq!(
+        did_you_mean("contrller.period"),
+        " (did you mean `controller.period`?)"
+    );
+}

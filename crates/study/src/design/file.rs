@@ -193,7 +193,8 @@ pub(super) fn check_keys(f: &Factor, i: usize, base: &Scenario) -> std::result::
                 format!("factor {}", f.key.label())
             };
             return Err(format!(
-                "{name}: key = \"{k}\": must be a known scenario key such as \"controller.alpha\" (see `dualctl scenario default`)"
+                "{name}: key = \"{k}\": must be a known scenario key{} such as \"controller.alpha\" (see `dualctl scenario keys`)",
+                crate::config::schema::did_you_mean(k)
             ));
         }
     }
