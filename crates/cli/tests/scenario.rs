@@ -19,7 +19,7 @@ fn default_scenario_round_trips_and_bad_files_are_located() {
     // An unknown key.
     check(
         "[trajectory]\nkind = \"line\"\nsped = 0.2\n",
-        &["bad.toml:3:1:", "sped"],
+        &["bad.toml:3:1:", "sped", "did you mean `speed`?"],
     );
     // A syntax error.
     check("[controller\nperiod = 1\n", &["bad.toml:1:"]);
@@ -180,4 +180,19 @@ fn scenario_keys_prints_the_documented_table() {
             );
         }
     }
+}
+
+/// A mistyped key in a study's factor gets the nearest key (issue 27,
+/// item 12), as a scenario file's does.
+#[test]
+fn a_mistyped_factor_key_is_answered_with_the_nearest_one() {
+    let t = Scratch::new();
+    t.write(
+        "study.toml",
+        "trials = 2\n[[factor]]\nkey = \"trajectory.vo\"\nlevels = [0.0, 1.0]\n",
+    );
+    refused(
+        &t.run("study study.toml --out s"),
+        &["trajectory.vo", "did you mean `trajectory.v0`?"],
+    );
 }

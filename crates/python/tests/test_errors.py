@@ -267,3 +267,12 @@ def test_integers_beyond_64_bits_get_the_keys_own_range():
                 base.with_values({key: big})
             assert (e.value.key, e.value.value) == (key, str(big))
             assert e.value.allowed == at_2_63.value.allowed
+
+
+def test_a_mistyped_key_is_answered_with_the_nearest_one():
+    """Issue 27, item 12: a typo gets the nearest key, as clap does for flags."""
+    s = dualctl.Scenario.default()
+    with pytest.raises(dualctl.ConfigError, match=r"did you mean `controller\.k_d`\?"):
+        s.with_values({"controller.kd": 0.1})
+    with pytest.raises(dualctl.ConfigError, match=r"did you mean `friction`\?"):
+        dualctl.Scenario.from_toml_str("[robot]\nfrction = [0.2, 0.2]\n")
