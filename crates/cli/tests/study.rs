@@ -110,3 +110,39 @@ fn a_resume_with_a_changed_study_names_the_setting() {
         refused(&t.run("study s.toml --out out --resume"), &[needle]);
     }
 }
+
+/// The README's study example runs as the README says to save it: at the
+/// root of the checkout, its `base` relative to it (issue 27, item 11).
+/// (With 2 trials for the test's time; the file is otherwise as printed.)
+#[test]
+fn the_readmes_study_example_runs_where_the_readme_saves_it() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let block = readme
+        .split("<!-- readme-study -->")
+        .nth(1)
+        .and_then(|b| b.split("<!-- end readme-study -->").next())
+        .expect("the study example between its markers");
+    let toml = block
+        .trim()
+        .strip_prefix("```toml")
+        .and_then(|b| b.strip_suffix("```"))
+        .expect("a toml block");
+    assert!(toml.contains("trials = 200"), "{toml}");
+    let t = crate::support::Scratch::new();
+    std::fs::create_dir_all(t.join("examples/scenarios")).unwrap();
+    std::fs::copy(
+        root.join("examples/scenarios/paper-simulation.toml"),
+        t.join("examples/scenarios/paper-simulation.toml"),
+    )
+    .unwrap();
+    t.write("my-study.toml", &toml.replace("trials = 200", "trials = 2"));
+    crate::support::ok(&t.run("study my-study.toml --out study"));
+    // Saved elsewhere, the base is named with the path it resolved to.
+    std::fs::create_dir_all(t.join("elsewhere")).unwrap();
+    t.write("elsewhere/my-study.toml", toml);
+    crate::support::refused(
+        &t.run("study elsewhere/my-study.toml --out study2"),
+        &["base = \"examples/scenarios/paper-simulation.toml\"", "elsewhere/examples/scenarios"],
+    );
+}
