@@ -143,6 +143,9 @@ fn the_readmes_study_example_runs_where_the_readme_saves_it() {
     t.write("elsewhere/my-study.toml", toml);
     crate::support::refused(
         &t.run("study elsewhere/my-study.toml --out study2"),
-        &["base = \"examples/scenarios/paper-simulation.toml\"", "elsewhere/examples/scenarios"],
+        &[
+            "base = \"examples/scenarios/paper-simulation.toml\"",
+            "elsewhere/examples/scenarios",
+        ],
     );
 }

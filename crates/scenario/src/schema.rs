@@ -453,6 +453,25 @@ pub(crate) fn default_doc() -> toml::Value {
         .expect("the default serialises")
 }
 
+/// `text` wrapped at spaces into lines of at most `width` characters
+/// (a longer word stands alone).
+fn wrap(text: &str, width: usize) -> String {
+    let mut out = String::new();
+    let mut line = 0;
+    for word in text.split_whitespace() {
+        if line > 0 && line + 1 + word.len() > width {
+            out.push('\n');
+            line = 0;
+        } else if line > 0 {
+            out.push(' ');
+            line += 1;
+        }
+        out.push_str(word);
+        line += word.len();
+    }
+    out
+}
+
 /// The fault kinds and their parameters, from the simulator's one list
 /// ([`dualctl_sim::faults::FAULT_KINDS`]), wrapped for a comment.
 fn fault_kinds() -> String {
@@ -559,6 +578,7 @@ pub fn markdown() -> String {
             about.push(' ');
             about.push_str(&fault_kinds().replace('\n', " "));
         }
+        let about = wrap(&about, 76);
         out.push_str(&format!(
             "\n### `{title}`\n\n{about}\n\n| key | default | allowed | unit | what it is |\n|---|---|---|---|---|\n"
         ));

@@ -376,8 +376,14 @@ fn key_help_is_the_schemas() {
 /// knows, with its parameters (issue 27, item 18: `clock` was missing).
 #[test]
 fn the_fault_kinds_are_documented_from_the_parsers_list() {
-    let text = Scenario::default_toml();
-    let table = crate::schema::markdown();
+    let flat = |t: String| {
+        t.replace("\n# ", " ")
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let text = flat(Scenario::default_toml());
+    let table = flat(crate::schema::markdown());
     for (name, params) in dualctl_sim::faults::FAULT_KINDS {
         let listed = if params.is_empty() {
             (*name).to_string()
