@@ -7,7 +7,8 @@
 #   docs/faultbench.png  dualctl faultbench      (and the README's table)
 # and the README's generated tables (between `<!-- generated: FILE ... -->`
 # and `<!-- end generated -->`):
-#   Table II             dualctl montecarlo      (montecarlo/report.md)
+#   Table II             dualctl montecarlo      (montecarlo/report.md; the tests
+#                        beside it from its stats.json)
 #   Fig. 9's tables      dualctl experiment all --seeds 20 (experiment/report.md)
 #   the blind-stop rows  dualctl faultbench --blind-stop 0.5 (its faultbench.md:
 #                        the fault-free, spike, freeze and storm rows)
@@ -83,7 +84,33 @@ sources = {
         if line.split("|")[1].strip() in ("fault", "---", "none", "spike", "freeze", "storm")
     ),
     "experiment/report.md": lambda: open(f"{tmp}/experiment/report.md", encoding="utf-8").read().rstrip("\n"),
+    "montecarlo/stats.json tests": lambda: tests_text(f"{tmp}/montecarlo/stats.json"),
 }
+def tests_text(path):
+    """The prose beside Table II: its omnibus tests and the Games-Howell
+    pairs that are not significant, every number from stats.json."""
+    import json, textwrap
+    d = json.load(open(path, encoding="utf-8"))
+    g = lambda v: f"{v:.4g}"
+    lv, we, bf, kw = d["levene"], d["welch"], d["brown_forsythe"], d["kruskal_wallis"]
+    worst = max(t["p"] for t in (lv, we, bf, kw))
+    exp = int(__import__("math").floor(__import__("math").log10(worst))) + 1
+    pairs = d["games_howell"]
+    not_sig = [p for p in pairs if p["p"] >= 0.05]
+    text = (
+        "Tests on the six adaptive controllers (Levene, Welch, Brown-Forsythe and "
+        "Games-Howell on `ln C`, Kruskal-Wallis on `C`): "
+        f"Levene F({g(lv['df1'])}, {g(lv['df2'])}) = {g(lv['statistic'])}, "
+        f"Welch F({g(we['df1'])}, {g(we['df2'])}) = {g(we['statistic'])}, "
+        f"Brown-Forsythe F*({g(bf['df1'])}, {g(bf['df2'])}) = {g(bf['statistic'])}, "
+        f"Kruskal-Wallis H({g(kw['df'])}) = {g(kw['statistic'])}, all p < 1e{exp}: "
+        "equal variances rejected, equal means rejected. Games-Howell: "
+        f"{len(pairs) - len(not_sig)} of the {len(pairs)} pairs differ at the 5 % level"
+    )
+    if not_sig:
+        text += "; not " + ", ".join(f"{p['a']} vs {p['b']} (p = {p['p']:.3g})" for p in not_sig)
+    return "\n".join(textwrap.wrap(text + ".", 78, break_long_words=False, break_on_hyphens=False))
+
 def fill(m):
     name = m.group(1)
     if name not in sources:
