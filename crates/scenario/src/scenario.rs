@@ -292,10 +292,7 @@ impl Scenario {
         self.check_run_length(duration)?;
         let mut faults = Vec::with_capacity(self.faults.len());
         for f in &self.faults {
-            faults.push(
-                f.parse::<Fault>()
-                    .map_err(|e| err("faults", format!("\"{f}\""), &e.message))?,
-            );
+            faults.push(parse_fault(f)?);
         }
         self.check_faults_within(&faults, duration)?;
         self.mujoco.validate()?;
@@ -642,10 +639,18 @@ impl Scenario {
 }
 
 /// Parses one fault specification `KIND@T[,param=value...]` (a scenario's
-/// `faults` entry, the CLI's `--fault`); an error is keyed `faults`.
+/// `faults` entry, the CLI's `--fault`); an error is keyed `faults`, and
+/// names the text once (as its value: the parser's message starts with it
+/// too, `fault 'boom@1': ...`, which is dropped here).
 pub fn parse_fault(text: &str) -> Result<Fault, ConfigError> {
     text.parse()
         .map_err(|e: dualctl_sim::faults::FaultParseError| {
-            err("faults", format!("\"{text}\""), &e.message)
+            let prefix = format!("fault '{}': ", e.text);
+            let what = e.message.strip_prefix(&prefix).unwrap_or(&e.message);
+            err(
+                "faults",
+                format!("\"{text}\""),
+                &format!("a fault KIND@T[,param=value...]: {what}"),
+            )
         })
 }

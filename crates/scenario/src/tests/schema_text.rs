@@ -227,6 +227,11 @@ fn file_errors_are_located_and_keyed() {
     );
     assert_eq!(parse_fault("boom@1").unwrap_err().key, "faults");
     assert!(parse_fault("spike@10,magnitude=40").is_ok());
+    // The text is named once, as the value (issue 27).
+    assert_eq!(
+        parse_fault("spike@x").unwrap_err().to_string(),
+        "faults = \"spike@x\": must be a fault KIND@T[,param=value...]: time 'x' must be a finite number >= 0 (s)"
+    );
 }
 
 #[test]
@@ -304,6 +309,14 @@ fn rejects_unknown_keys_and_bad_values() {
     assert_eq!(s.validate().unwrap_err().key, "controller.neurons");
     let s = Scenario::from_toml("faults = [\"boom@1\"]\n").unwrap();
     assert_eq!(s.validate().unwrap_err().key, "faults");
+    assert_eq!(
+        s.validate()
+            .unwrap_err()
+            .to_string()
+            .matches("boom@1")
+            .count(),
+        1
+    );
     let s =
         Scenario::from_toml("[trajectory]\nkind = \"waypoints\"\nwaypoints = [[0,0,0],[1,1,1]]\n")
             .unwrap();
