@@ -17,7 +17,7 @@ rng = np.random.default_rng(0)                    # your own sensor noise
 T = ctrl.period                                   # 0.05 s
 
 cost = 0.0
-for k in range(scenario.steps + 1):
+for k in range(scenario.k_end + 1):
     t = k * T
     pose, nu = plant.state                        # m, m, rad; rad/s
     nu_measured = nu + rng.normal(0.0, 0.01, 2)   # sigma = 0.01 rad/s

@@ -267,9 +267,16 @@ pub(crate) fn _time_steps(
         .call_method1("asarray", (inputs, "float64"))?
         .call_method0("tolist")?
         .extract()
-        .map_err(|_| PyValueError::new_err("inputs: expected shape (n, 6)"))?;
-    if rows.iter().any(|r| r.len() != 6) || rows.is_empty() {
-        return Err(PyValueError::new_err("inputs: expected shape (n, 6)"));
+        .map_err(|_| PyValueError::new_err("inputs: expected shape (n, 6) of real numbers"))?;
+    if let Some(r) = rows.iter().find(|r| r.len() != 6) {
+        return Err(crate::convert::shape_error(
+            "inputs",
+            "(n, 6)",
+            &[rows.len(), r.len()],
+        ));
+    }
+    if rows.is_empty() {
+        return Err(crate::convert::shape_error("inputs", "(n, 6)", &[0]));
     }
     let mut times = Vec::with_capacity(repeats.max(1));
     for _ in 0..repeats.max(1) {

@@ -79,10 +79,7 @@ fn reals(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<[f64; 3]> {
     if let Ok(a) = obj.cast::<PyUntypedArray>() {
         real_dtype(a, what)?;
         if a.shape() != [n] {
-            return Err(PyValueError::new_err(format!(
-                "{what}: expected shape ({n},), got shape {}",
-                shape_text(a.shape())
-            )));
+            return Err(shape_error(what, &format!("({n},)"), a.shape()));
         }
         let f = obj.call_method1("astype", ("float64",))?;
         return reals(&f, n, what);
@@ -95,13 +92,20 @@ fn reals(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<[f64; 3]> {
         ))
     })?;
     if v.len() != n {
-        return Err(PyValueError::new_err(format!(
-            "{what}: expected {n} values, got {}",
-            v.len()
-        )));
+        return Err(shape_error(what, &format!("({n},)"), &[v.len()]));
     }
     out[..n].copy_from_slice(&v);
     Ok(out)
+}
+
+/// The one wording of a wrong shape or length, for arrays and lists alike
+/// (a list of 3 numbers has shape `(3,)`): `pose: expected shape (3,), got
+/// shape (2,)`.
+pub(crate) fn shape_error(what: &str, expected: &str, got: &[usize]) -> PyErr {
+    PyValueError::new_err(format!(
+        "{what}: expected shape {expected}, got shape {}",
+        shape_text(got)
+    ))
 }
 
 /// A shape as Python writes it: `(3,)`, `(2, 5)`.
@@ -122,10 +126,7 @@ fn shape_text(shape: &[usize]) -> String {
 /// `s` (shape (n,)) into `out`, or a ValueError naming the shape.
 fn fill(out: &mut [f64; 3], s: &[f64], n: usize, what: &str) -> PyResult<[f64; 3]> {
     if s.len() != n {
-        return Err(PyValueError::new_err(format!(
-            "{what}: expected shape ({n},), got shape ({},)",
-            s.len()
-        )));
+        return Err(shape_error(what, &format!("({n},)"), &[s.len()]));
     }
     out[..n].copy_from_slice(s);
     Ok(*out)
@@ -187,10 +188,15 @@ pub(crate) fn reference_rows(r: &Bound<'_, PyAny>) -> PyResult<(RefSample, RefSa
         PyTypeError::new_err("reference: expected shape (2, 5): rows t and t + T, columns x_r, y_r, phi_r, v_r, omega_r")
     })?;
     if rows.len() != 2 {
-        return Err(PyValueError::new_err(format!(
-            "reference: expected shape (2, 5), got {} rows",
-            rows.len()
-        )));
+        // The rows' own length, if they all have one and the same.
+        let lens: Vec<usize> = rows.iter().filter_map(|r| r.len().ok()).collect();
+        let got = match lens.first() {
+            Some(&w) if lens.len() == rows.len() && lens.iter().all(|&l| l == w) => {
+                vec![rows.len(), w]
+            }
+            _ => vec![rows.len()],
+        };
+        return Err(shape_error("reference", "(2, 5)", &got));
     }
     let row = |o: &Bound<'_, PyAny>| vector(o, 5, "reference row").map(|v| reference_of(&v));
     Ok((row(&rows[0])?, row(&rows[1])?))
@@ -209,10 +215,7 @@ pub(crate) fn numbers(obj: &Bound<'_, PyAny>, n: Option<usize>, what: &str) -> P
     if let Ok(a) = obj.cast::<PyUntypedArray>() {
         real_dtype(a, what)?;
         if a.ndim() != 1 || n.is_some_and(|n| a.shape() != [n]) {
-            return Err(PyValueError::new_err(format!(
-                "{what}: expected shape ({want},), got shape {}",
-                shape_text(a.shape())
-            )));
+            return Err(shape_error(what, &format!("({want},)"), a.shape()));
         }
         // tolist() reads any strides; astype converts any real dtype.
         return obj
@@ -225,10 +228,7 @@ pub(crate) fn numbers(obj: &Bound<'_, PyAny>, n: Option<usize>, what: &str) -> P
         .extract()
         .map_err(|_| PyTypeError::new_err(format!("{what}: expected {want} real numbers")))?;
     if let Some(n) = n.filter(|n| v.len() != *n) {
-        return Err(PyValueError::new_err(format!(
-            "{what}: expected {n} values, got {}",
-            v.len()
-        )));
+        return Err(shape_error(what, &format!("({n},)"), &[v.len()]));
     }
     Ok(v)
 }
@@ -243,10 +243,7 @@ pub(crate) fn matrix(obj: &Bound<'_, PyAny>, n: usize, what: &str) -> PyResult<V
     })?;
     let shape: Vec<usize> = a.getattr("shape")?.extract()?;
     if shape != [n, n] {
-        return Err(PyValueError::new_err(format!(
-            "{what}: expected shape ({n}, {n}), got shape {}",
-            shape_text(&shape)
-        )));
+        return Err(shape_error(what, &format!("({n}, {n})"), &shape));
     }
     // Fortran order is column-major.
     a.call_method1("flatten", ("F",))?

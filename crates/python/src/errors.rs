@@ -84,3 +84,18 @@ pub(crate) fn from_study(e: StudyError) -> PyErr {
 pub(crate) fn from_sim_config(e: dualctl_core::RangeError) -> PyErr {
     from_study(StudyError::from(e))
 }
+
+/// `steps` of a `Scenario` or a `Run`, kept for old code: `k_end`, with a
+/// `DeprecationWarning` (run.json's `steps` is the instants, `k_end + 1`,
+/// so the one name meant two numbers).
+pub(crate) fn deprecated_steps(py: Python<'_>, class: &str, k_end: usize) -> PyResult<usize> {
+    let message = format!(
+        "{class}.steps is deprecated: it is k_end ({k_end}), one less than run.json's steps \
+         ({}, the control instants); use .k_end or .instants",
+        k_end + 1
+    );
+    let message = std::ffi::CString::new(message).map_err(|e| internal_error(&e.to_string()))?;
+    let category = py.get_type::<pyo3::exceptions::PyDeprecationWarning>();
+    PyErr::warn(py, category.as_any(), &message, 1)?;
+    Ok(k_end)
+}

@@ -39,8 +39,10 @@ pub struct Run {
     max_pose_error: f64,
     /// Largest torque norm (N m).
     max_torque: f64,
-    /// k_end.
-    steps: usize,
+    /// k_end, the last step's index (the run has k_end + 1 instants).
+    k_end: usize,
+    /// The control instants taken, k_end + 1: run.json's `steps`.
+    instants: usize,
     /// The simulated robot.
     robot: Robot,
     /// The last step's fault counters (run.json's fault_counters).
@@ -64,13 +66,20 @@ impl Run {
         }
     }
 
+    /// Deprecated: k_end (run.json's steps is instants); use k_end or
+    /// instants.
+    #[getter]
+    fn steps(&self, py: Python<'_>) -> PyResult<usize> {
+        crate::errors::deprecated_steps(py, "Run", self.k_end)
+    }
+
     fn __repr__(&self) -> String {
         format!(
-            "Run({:?}, cost={}, diverged={}, steps={})",
+            "Run({:?}, cost={}, diverged={}, instants={})",
             self.kind,
             self.cost,
             if self.diverged { "True" } else { "False" },
-            self.steps
+            self.instants
         )
     }
 }
@@ -404,7 +413,8 @@ pub(crate) fn simulate(
         diverged_at: result.diverged_at,
         max_pose_error: result.max_pose_error,
         max_torque: result.max_torque,
-        steps: result.steps.saturating_sub(1),
+        k_end: result.steps.saturating_sub(1),
+        instants: result.steps,
         robot: Robot { inner: plan.robot },
         counters,
         timeseries: ts.map(Bound::unbind),

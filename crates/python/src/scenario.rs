@@ -195,10 +195,24 @@ impl Scenario {
         Ok(self.plan()?.sim().duration)
     }
 
-    /// k_end: a run has steps + 1 control instants.
+    /// k_end, the last step's index: a run has k_end + 1 control instants.
     #[getter]
-    fn steps(&self) -> PyResult<usize> {
+    fn k_end(&self) -> PyResult<usize> {
         plan_steps(&self.plan()?)
+    }
+
+    /// The control instants of a run, k_end + 1: run.json's
+    /// `settings.steps`.
+    #[getter]
+    fn instants(&self) -> PyResult<usize> {
+        Ok(plan_steps(&self.plan()?)? + 1)
+    }
+
+    /// Deprecated: k_end (run.json's steps is instants); use k_end or
+    /// instants.
+    #[getter]
+    fn steps(&self, py: Python<'_>) -> PyResult<usize> {
+        crate::errors::deprecated_steps(py, "Scenario", plan_steps(&self.plan()?)?)
     }
 
     /// simulation.seed.

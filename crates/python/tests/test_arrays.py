@@ -167,7 +167,7 @@ def test_what_cannot_be_converted_gets_the_clear_error():
         c.step(0.0, POSE, np.zeros(4, dtype=complex)[::2])
     with pytest.raises(TypeError, match="pose: expected 3 real numbers, got a str"):
         c.step(0.0, "abc", NU)
-    with pytest.raises(ValueError, match=r"reference: expected shape \(2, 5\), got 3 rows"):
+    with pytest.raises(ValueError, match=r"reference: expected shape \(2, 5\), got shape \(3, 5\)"):
         c.step(0.0, POSE, NU, np.zeros((6, 5))[::2])
     with pytest.raises(ValueError, match=r"reference row: expected shape \(5,\), got shape \(4,\)"):
         c.step(0.0, POSE, NU, np.zeros((2, 8))[:, ::2])
@@ -177,5 +177,47 @@ def test_what_cannot_be_converted_gets_the_clear_error():
         dualctl.Scenario.default().references("0.5")
     with pytest.raises(ValueError, match=r"friction: expected shape \(2,\), got shape \(3,\)"):
         dualctl.Robot(friction=np.zeros(6)[::2])
-    with pytest.raises(ValueError, match=r"torque: expected 2 values, got 3"):
+    with pytest.raises(ValueError, match=r"torque: expected shape \(2,\), got shape \(3,\)"):
         dualctl.Plant(dualctl.Robot.neurobot()).advance([1.0, 2.0, 3.0], 0.05)
+
+
+def test_a_wrong_shape_is_worded_one_way_for_arrays_and_lists():
+    """One wording, `WHAT: expected shape (..), got shape (..)`, whether the
+    argument is a numpy array, a strided view, a list or a tuple (issue 27:
+    lists said `expected 2 values, got 3`, the reference `got 3 rows`)."""
+    import re
+
+    wording = re.compile(r"[a-zA-Z_ ]+: expected shape \((\d+|n)(, \d+)*,?\), got shape \(\d+(, \d+)*,?\)")
+    c = dualctl.Controller("ut-dua")
+    plant = dualctl.Plant(dualctl.Robot.neurobot())
+    calls = [
+        lambda v: c.step(0.0, v(4), NU),                      # pose
+        lambda v: c.step(0.0, POSE, v(3)),                    # nu_measured
+        lambda v: plant.advance(v(3), 0.05),                  # torque
+        lambda v: dualctl.Plant(dualctl.Robot.neurobot(), pose=v(2)),
+        lambda v: dualctl.Robot(friction=v(3)),
+        lambda v: c.reset_estimate(v(3)),                     # z
+        lambda v: c.step(0.0, POSE, NU, [v(5)] * 3),          # reference rows
+        lambda v: c.step(0.0, POSE, NU, [v(4), v(4)]),        # a reference row
+    ]
+    makers = [
+        lambda n: np.zeros(n),
+        lambda n: np.zeros(2 * n)[::2],
+        lambda n: [0.0] * n,
+        lambda n: tuple([0.0] * n),
+    ]
+    seen = 0
+    for call in calls:
+        for make in makers:
+            with pytest.raises(ValueError) as e:
+                call(make)
+            assert wording.fullmatch(str(e.value)), str(e.value)
+            seen += 1
+    with pytest.raises(ValueError) as e:
+        c.reset_estimate(None, [[0.0] * 3] * 3)
+    assert wording.fullmatch(str(e.value)), str(e.value)
+    assert str(e.value) == "P: expected shape (27, 27), got shape (3, 3)"
+    with pytest.raises(ValueError) as e:
+        plant.advance([1.0, 2.0, 3.0], 0.05)
+    assert str(e.value) == "torque: expected shape (2,), got shape (3,)"
+    assert seen == len(calls) * len(makers)

@@ -42,7 +42,7 @@ def test_simulate_equals_the_cli(kind, cli, short, short_file, tmp_path):
     assert tuple(rows[0]) == dualctl.TIMESERIES_COLUMNS
     assert list(run.timeseries) == rows[0]
     body = rows[1:]
-    assert len(body) == run.steps + 1
+    assert len(body) == run.instants == run.k_end + 1
     for j, name in enumerate(rows[0]):
         col = run.timeseries[name]
         assert len(col) == len(body), name
@@ -126,3 +126,29 @@ def test_the_mujoco_front_end_refuses_faults():
         with pytest.raises(dualctl.ConfigError) as e:
             call()
         assert e.value.key == "faults" and "MuJoCo" in str(e.value)
+
+
+def test_k_end_and_instants_are_run_jsons_numbers(cli, short, short_file, tmp_path):
+    """One name, one number (issue 27: `Scenario.steps` was k_end, 600, where
+    run.json's `settings.steps` of the same run is the instants, 601):
+    `k_end` and `instants` agree with run.json; the old `steps` warns."""
+    import warnings
+
+    out = tmp_path / "run"
+    subprocess.run(
+        [cli, "simulate", "--controller", "ut-dua", "--scenario", str(short_file), "--out", str(out)],
+        check=True, capture_output=True,
+    )
+    meta = json.loads((out / "run.json").read_text())
+    run = dualctl.simulate("ut-dua", short)
+    assert short.instants == meta["settings"]["steps"] == meta["steps"] == run.instants
+    assert short.k_end == run.k_end == short.instants - 1
+    assert short.k_end == round(short.duration / short.period)
+    for obj, name in ((short, "Scenario"), (run, "Run")):
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            assert obj.steps == obj.k_end
+        assert len(w) == 1 and issubclass(w[0].category, DeprecationWarning), w
+        assert str(w[0].message).startswith(f"{name}.steps is deprecated: it is k_end ({obj.k_end}), "
+                                             f"one less than run.json's steps ({obj.instants}")
+    assert f"instants={run.instants}" in repr(run)

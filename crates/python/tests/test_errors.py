@@ -143,7 +143,7 @@ def test_wrong_shapes_and_dtypes():
         c.step(0.0, np.zeros(2), np.zeros(2))
     with pytest.raises(ValueError, match=r"pose: expected shape \(3,\)"):
         c.step(0.0, np.zeros((3, 1)), np.zeros(2))
-    with pytest.raises(ValueError, match="nu_measured: expected 2 values"):
+    with pytest.raises(ValueError, match=r"nu_measured: expected shape \(2,\), got shape \(3,\)"):
         c.step(0.0, [0, 0, 0], [0, 0, 0])
     with pytest.raises(TypeError, match="dtype complex128"):
         c.step(0.0, np.zeros(3, dtype=complex), np.zeros(2))
@@ -186,6 +186,26 @@ def test_bad_faults():
     assert e.value.key == "faults" and "boom@1" in str(e.value)
     with pytest.raises(dualctl.ConfigError, match="faults"):
         dualctl.simulate("ut-dua", faults=["spike@1000,magnitude=40"])
+
+
+@pytest.mark.parametrize("text", ["spike@x", "boom@1", "spike", "spike@1,magnitude=", "spike@1,magnitude=1,magnitude=2"])
+def test_a_bad_fault_is_named_once(text):
+    """The message names the fault text once, as the value (issue 27: it
+    said `faults = "spike@x": must be fault 'spike@x': time 'x' ...`)."""
+    with pytest.raises(dualctl.ConfigError) as e:
+        dualctl.simulate("ut-dua", faults=[text])
+    message = str(e.value)
+    assert message.count(text) == 1, message
+    assert message.startswith(f'faults = "{text}": must be a fault KIND@T[,param=value...]: '), message
+    with pytest.raises(dualctl.ConfigError) as e:
+        dualctl.Scenario.from_toml_str(f'faults = ["{text}"]\n').with_values({})
+    assert str(e.value).count(text) == 1, str(e.value)
+    with pytest.raises(dualctl.ConfigError) as e:
+        dualctl.simulate("ut-dua", faults=["spike@x"])
+    assert str(e.value) == (
+        "faults = \"spike@x\": must be a fault KIND@T[,param=value...]: "
+        "time 'x' must be a finite number >= 0 (s)"
+    )
 
 
 def test_fault_injected_loops_never_return_a_non_finite_torque(short):

@@ -45,7 +45,7 @@ def test_out_is_the_clis_timeseries_byte_for_byte(kind, cli, short, short_file, 
     # With out= and no every=, nothing of the series is kept in memory.
     assert run.timeseries is None and run.out == str(path)
     meta = json.loads((cli_out / "run.json").read_text())
-    assert meta["steps"] == run.steps + 1
+    assert meta["steps"] == run.instants == run.k_end + 1
     assert meta["max_torque"] == run.max_torque
     assert meta["fault_counters"] == run.counters
     cost = meta["cost"]
@@ -63,12 +63,12 @@ def test_every_keeps_every_nth_step_of_the_full_series(short, tmp_path):
             got = dec.timeseries[name]
             assert got.dtype == col.dtype, name
             np.testing.assert_array_equal(got, col[::n], err_msg=name)
-        assert (dec.cost, dec.steps, dec.counters) == (full.cost, full.steps, full.counters)
+        assert (dec.cost, dec.instants, dec.counters) == (full.cost, full.instants, full.counters)
     # out= and every= together: the whole series in the file, every 5th in memory.
     path = tmp_path / "ts.csv"
     both = dualctl.simulate("ut-dua", short, seed=1, out=path, every=5)
     np.testing.assert_array_equal(both.timeseries["t"], full.timeseries["t"][::5])
-    assert len(path.read_text().splitlines()) == full.steps + 2
+    assert len(path.read_text().splitlines()) == full.instants + 1
 
 
 def test_summary_keeps_the_cost_divergence_and_counters(short):
@@ -76,7 +76,7 @@ def test_summary_keeps_the_cost_divergence_and_counters(short):
     s = dualctl.simulate("ekf-dua", short, seed=2, faults=["nan@1,duration=0.5"], keep="summary")
     assert s.timeseries is None and s.out is None
     for a in ("cost", "partial_cost", "diverged", "diverged_at", "max_pose_error",
-              "max_torque", "steps", "counters"):
+              "max_torque", "k_end", "instants", "counters"):
         assert getattr(s, a) == getattr(full, a), a
     assert s.counters["bad_measurement"] == full.timeseries["n_bad"][-1] > 0
     with pytest.raises(ValueError, match='keep="summary"'):
@@ -131,7 +131,7 @@ def test_a_kept_series_that_would_not_fit_is_refused_before_the_run(tmp_path):
         except dualctl.ConfigError as e:
             print("REFUSED", e.key, e.value, "|", e)
         short = dualctl.Scenario.default().with_values({{"trajectory.duration": 1.0}})
-        print("SUMMARY", dualctl.simulate("ut-dua", short, keep="summary").steps)
+        print("SUMMARY", dualctl.simulate("ut-dua", short, keep="summary").k_end)
     """)
     refused = next(l for l in out.splitlines() if l.startswith("REFUSED"))
     assert refused.startswith("REFUSED every 1 | every = 1: must be large enough"), refused
@@ -155,7 +155,7 @@ def test_a_long_run_with_out_stays_in_bounded_memory(tmp_path):
         before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
         r = dualctl.simulate("ut-dua", sc, out={str(path)!r})
         after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        print(r.steps, (after - before) * 1024)
+        print(r.k_end, (after - before) * 1024)
     """)
     steps, growth = map(int, out.split())
     assert steps == 1_000_000

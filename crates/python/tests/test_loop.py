@@ -16,7 +16,7 @@ def python_loop(kind: str, sc: dualctl.Scenario):
     c = dualctl.Controller(kind, sc)
     T = sc.period
     poses, taus = [], []
-    for k in range(sc.steps + 1):
+    for k in range(sc.k_end + 1):
         t = k * T
         pose, nu = plant.state
         tau, _ = c.step(t, pose, nu)

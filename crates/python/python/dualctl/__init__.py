@@ -23,9 +23,11 @@ copies. The API mirrors the Rust crates and the scenario keys of
 See ``help(dualctl.Controller)`` and the stub file ``_dualctl.pyi``.
 """
 
-from __future__ import annotations
-
-from typing import Any, Callable, Optional
+# The namespace is the public API only (``__all__``; ``dir(dualctl)`` shows
+# nothing else that does not start with ``_``): typing names are imported
+# under private aliases, and no ``from __future__ import annotations``
+# (it would bind ``annotations``); annotations here are strings instead.
+from typing import Any as _Any, Callable as _Callable, Optional as _Optional
 
 from . import _dualctl
 from ._dualctl import (
@@ -89,7 +91,7 @@ class _Bar:
             self._bar.close()
 
 
-def _with_bar(bar: Optional[_Bar], call: Callable[[Optional[_Bar]], Any]) -> Any:
+def _with_bar(bar: "_Optional[_Bar]", call: "_Callable[[_Optional[_Bar]], _Any]") -> "_Any":
     """``call(bar)``, closing ``bar`` (if any) however it ends."""
     try:
         return call(bar)
@@ -99,12 +101,12 @@ def _with_bar(bar: Optional[_Bar], call: Callable[[Optional[_Bar]], Any]) -> Any
 
 
 def montecarlo(
-    scenario: Optional[Scenario] = None,
-    trials: Optional[int] = None,
-    seed: Optional[int] = None,
-    threads: Optional[int] = None,
+    scenario: "_Optional[Scenario]" = None,
+    trials: "_Optional[int]" = None,
+    seed: "_Optional[int]" = None,
+    threads: "_Optional[int]" = None,
     progress: bool = False,
-) -> MonteCarloResult:
+) -> "MonteCarloResult":
     """The Monte Carlo study of Section IV-A2, equal to ``dualctl montecarlo``.
 
     Every trial runs the eight controllers on one random robot (load mass kg,
@@ -131,13 +133,13 @@ def montecarlo(
 
 
 def study(
-    file: Any,
-    out: Any,
-    threads: Optional[int] = None,
+    file: "_Any",
+    out: "_Any",
+    threads: "_Optional[int]" = None,
     resume: bool = False,
     force: bool = False,
     progress: bool = False,
-) -> StudyResult:
+) -> "StudyResult":
     """A what-if study file (``examples/studies/*.toml``: factors over scenario
     keys, a Monte Carlo at each point on the same trials), run into folder
     ``out`` exactly as ``dualctl study FILE --out OUT`` (journaled;

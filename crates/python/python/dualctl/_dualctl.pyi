@@ -26,6 +26,7 @@ from typing import Any, Callable, List, Mapping, Optional, Sequence, Tuple, Unio
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import deprecated
 
 _Path = Union[str, "os.PathLike[str]"]
 _Vec = Union[npt.ArrayLike, Sequence[float]]
@@ -128,8 +129,18 @@ class Scenario:
     def duration(self) -> float:
         """The run's duration (s): ``trajectory.duration`` or the trajectory's own."""
     @property
+    def k_end(self) -> int:
+        """The last step's index: a run has ``k_end + 1`` control instants
+        (``for k in range(s.k_end + 1)``)."""
+    @property
+    def instants(self) -> int:
+        """The control instants of a run, ``k_end + 1``: run.json's
+        ``settings.steps``."""
+    @property
+    @deprecated("Scenario.steps is k_end, one less than run.json's steps: use .k_end or .instants")
     def steps(self) -> int:
-        """``k_end``: a run has ``steps + 1`` control instants."""
+        """Deprecated (``DeprecationWarning``): ``k_end``; use ``k_end`` or
+        ``instants``."""
     @property
     def seed(self) -> int:
         """``simulation.seed``."""
@@ -351,8 +362,15 @@ class Run:
     max_pose_error: float
     #: Largest torque norm (N m).
     max_torque: float
-    #: ``k_end``: the run has ``steps + 1`` instants.
-    steps: int
+    #: The last step's index (the run has ``k_end + 1`` instants).
+    k_end: int
+    #: The control instants taken, ``k_end + 1``: run.json's ``steps``.
+    instants: int
+    @property
+    @deprecated("Run.steps is k_end, one less than run.json's steps: use .k_end or .instants")
+    def steps(self) -> int:
+        """Deprecated (``DeprecationWarning``): ``k_end``; use ``k_end`` or
+        ``instants``."""
     #: The simulated robot.
     robot: Robot
     #: The last step's cumulative fault counters (``run.json``'s
