@@ -9,7 +9,7 @@ use dualctl_core::math::{Pose, Wheels};
 use dualctl_core::RefSample;
 use dualctl_study::ConfigError as StudyConfigError;
 use numpy::{PyArray1, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyImportError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
@@ -337,13 +337,26 @@ pub(crate) fn str_array<'py>(py: Python<'py>, names: &[&str]) -> PyResult<Bound<
         .call_method1("array", (PyList::new(py, names)?, "U"))
 }
 
-/// `columns` as a pandas DataFrame (pandas imported only here).
+/// `columns` as a pandas DataFrame (pandas imported only here: it is the
+/// `pandas` extra, not a dependency of the core install).
 pub(crate) fn data_frame<'py>(
     py: Python<'py>,
     columns: &Py<PyDict>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    py.import("pandas")?
-        .call_method1("DataFrame", (columns.bind(py).copy()?,))
+    let pandas = py.import("pandas").map_err(|e| {
+        if e.is_instance_of::<PyImportError>(py) {
+            let err = PyImportError::new_err(
+                "to_pandas() needs pandas, which dualctl does not install by default: \
+                 pip install 'dualctl[pandas]' (or pip install pandas); the columns are \
+                 numpy arrays without it",
+            );
+            err.set_cause(py, Some(e));
+            err
+        } else {
+            e
+        }
+    })?;
+    pandas.call_method1("DataFrame", (columns.bind(py).copy()?,))
 }
 
 /// An optional number as Python shows it (`None` or the number).

@@ -19,7 +19,7 @@ starts a local Ray for the call (and stops it after);
 a remote one through Ray Client. Every node needs the same ``dualctl``
 installed (a chunk's rows carry the settings hash; rows of another scenario
 or version are refused). Requires the ``ray`` extra: ``pip install
-'./crates/python[ray]'``.
+'dualctl[ray]'`` (from a clone: ``pip install './crates/python[ray]'``).
 
 ``study(file, out, ...)`` does the same for a what-if study: every point's
 missing trials (all points' chunks submitted at once), each point journaled

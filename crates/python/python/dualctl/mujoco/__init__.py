@@ -7,6 +7,14 @@ loops, the Section IV-B tests and the Monte Carlo trials; ``python -m
 dualctl.mujoco`` the commands (see docs/mujoco.md).
 """
 
+try:
+    import mujoco as _mujoco  # noqa: F401  (the extra's check; plant.py uses it)
+except ImportError as _e:  # pragma: no cover - depends on the install
+    raise ImportError(
+        "dualctl.mujoco needs MuJoCo (and matplotlib for its figures), which dualctl "
+        "does not install by default: pip install 'dualctl[mujoco]'"
+    ) from _e
+
 from .mjcf import neurobot_xml
 from .plant import MujocoPlant
 from .run import COLUMNS, LoopResult, experiment_runs, montecarlo_trial, run_loop, summarize
