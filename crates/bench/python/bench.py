@@ -32,7 +32,7 @@ def closed_loop_inputs(kind, scenario):
     plant = dualctl.Plant.for_scenario(scenario)
     c = dualctl.Controller(kind, scenario)
     rows = []
-    for k in range(scenario.steps + 1):
+    for k in range(scenario.instants):
         t = k * c.period
         pose, nu = plant.state
         rows.append([t, *pose, *nu])
@@ -65,7 +65,7 @@ def main():
     a = ap.parse_args()
     sc = dualctl.Scenario.default()
     result = {}
-    print(f"== Controller.step from Python vs the Rust step, {sc.steps + 1} steps, "
+    print(f"== Controller.step from Python vs the Rust step, {sc.instants} steps, "
           f"median of {a.repeats} passes")
     print(f"{'kind':8} {'python us':>10} {'rust us':>9} {'overhead us':>12}")
     for kind in ["ntna", "ekf-dua", "ut-dua"]:
