@@ -4,6 +4,7 @@
 
 use super::{Claim, Verdict};
 use dualctl_sim::ControllerKind;
+use std::fmt::Write as _;
 
 /// Steady state of a run for the figure claims: the mean `‖pᵣ − p‖` over its
 /// last quarter.
@@ -104,6 +105,28 @@ pub fn fig5_claims(results: &[(ControllerKind, dualctl_sim::SimResult)]) -> Vec<
     out
 }
 
+/// Whether a run of an experiment is *lost*: it diverged, or its
+/// steady-state error (the mean ‖pᵣ − p‖ over the summary's last window) is
+/// above [`LOST_ERROR`](dualctl_sim::experiment::LOST_ERROR), the
+/// controller did not recover: the one definition of the `lost` column of
+/// `experiment --seeds`, of the report's "lost" and of the runs Fig. 9 (c)
+/// draws off scale.
+#[must_use]
+pub fn is_lost(s: &dualctl_sim::experiment::Summary) -> bool {
+    s.diverged
+        || s.steady_state_error.is_nan()
+        || s.steady_state_error > dualctl_sim::experiment::LOST_ERROR
+}
+
+/// `value` formatted `{:.2e}`, followed by " (lost)" when `s` is lost.
+fn with_lost(value: f64, s: &dualctl_sim::experiment::Summary) -> String {
+    if is_lost(s) {
+        format!("{value:.2e} (lost)")
+    } else {
+        format!("{value:.2e}")
+    }
+}
+
 /// The Fig. 9 statements of the README ("What holds") checked on the drawn
 /// run (seed 0) of each experiment, from their summaries: the dual
 /// controllers beat the nominal computed torque (NTNA) in steady state in the
@@ -153,10 +176,31 @@ pub fn fig9_claims(
                 kinds[2].label()
             ),
             verdict: verdict(best_peak && best_cost),
-            detail: format!(
-                "peak error {:.2e} vs {:.2e}, {:.2e} m, rad; cost {:.2e} vs {:.2e}, {:.2e} m² + rad²",
-                s[2].peak_error, s[0].peak_error, s[1].peak_error, s[2].cost, s[0].cost, s[1].cost
-            ),
+            detail: {
+                let lost: Vec<&str> = s
+                    .iter()
+                    .filter(|x| is_lost(x))
+                    .map(|x| x.controller.as_str())
+                    .collect();
+                let mut d = format!(
+                    "peak error {} vs {}, {} m, rad; cost {} vs {}, {} m² + rad²",
+                    with_lost(s[2].peak_error, &s[2]),
+                    with_lost(s[0].peak_error, &s[0]),
+                    with_lost(s[1].peak_error, &s[1]),
+                    with_lost(s[2].cost, &s[2]),
+                    with_lost(s[0].cost, &s[0]),
+                    with_lost(s[1].cost, &s[1])
+                );
+                if !lost.is_empty() {
+                    let _ = write!(
+                        d,
+                        "; {} lost the robot (steady-state error above {} m, rad: it did not recover)",
+                        lost.join(" and "),
+                        dualctl_sim::experiment::LOST_ERROR
+                    );
+                }
+                d
+            },
         });
     }
     let pairs = [(UtHce, EkfHce), (UtCau, EkfCau), (UtDua, EkfDua)];
@@ -252,5 +296,49 @@ mod figure_claim_tests {
         assert_eq!(got[0].1, Verdict::Fails);
         assert_eq!(got[2].1, Verdict::Holds);
         assert_eq!(got[3].1, Verdict::Holds, "{got:?}");
+    }
+}
+
+#[cfg(test)]
+mod lost_tests {
+    use super::*;
+    use dualctl_sim::experiment::Summary;
+
+    fn summary(name: &str, peak: f64, steady: f64) -> Summary {
+        Summary {
+            controller: name.into(),
+            event_time: 10.0,
+            peak_error: peak,
+            peak_error_time: 12.0,
+            steady_state_error: steady,
+            steady_window: 5.0,
+            recovery_time: None,
+            peak_applied_torque: 1.0,
+            peak_requested_torque: 1.0,
+            time_saturated: 0.0,
+            cost: peak * peak,
+            diverged: false,
+        }
+    }
+
+    /// Issue 27, item 10: the report says a lost run (seed 0's EKF-HCE,
+    /// its error growing to 6.77 m) was lost, not only its peak.
+    #[test]
+    fn a_lost_run_is_said_to_be_lost() {
+        let line = vec![
+            summary("EKF-HCE", 6.77, 6.0),
+            summary("EKF-CAU", 5e-4, 1e-5),
+            summary("EKF-DUA", 4.47e-4, 1e-5),
+        ];
+        assert!(is_lost(&line[0]) && !is_lost(&line[1]));
+        let c = fig9_claims(&[], &line);
+        let d = &c
+            .iter()
+            .find(|c| c.claim.starts_with("EKF-DUA has the best transient"))
+            .unwrap()
+            .detail;
+        assert!(d.contains("6.77e0 (lost)"), "{d}");
+        assert!(d.contains("EKF-HCE lost the robot"), "{d}");
+        assert!(!d.contains("4.47e-4 (lost)"), "{d}");
     }
 }

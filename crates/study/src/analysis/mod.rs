@@ -14,7 +14,7 @@ pub mod claims;
 mod figures;
 mod report;
 
-pub use claims::{fig5_claims, fig9_claims, SAME_STEADY_STATE_RATIO};
+pub use claims::{fig5_claims, fig9_claims, is_lost, SAME_STEADY_STATE_RATIO};
 
 mod json;
 pub use json::*;

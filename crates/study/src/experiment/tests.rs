@@ -79,3 +79,53 @@ fn fig9_panels_are_labelled_distinctly_and_mark_the_reset() {
         assert!(starts.iter().any(|m| m == want), "{want}: {starts:?}");
     }
 }
+
+/// Issue 27, item 10: a lost run (EKF-HCE of seed 0) does not set Fig. 9
+/// (c.ii)'s and (c.ii′)'s y scale: the axes are the extent of the runs that
+/// were not lost, and the lost one is named so, off scale.
+#[test]
+fn fig9_lost_run_is_drawn_off_scale() {
+    let p = plan(2.0);
+    let s = settings(&p).unwrap();
+    let mut line = line_reset(&line_config(&p, s.clone())).unwrap();
+    let t_r = line.event_time;
+    // The short run has not settled: call every other run recovered.
+    for r in &mut line.runs {
+        r.summary.steady_state_error = 1e-4;
+    }
+    let run = line
+        .runs
+        .iter_mut()
+        .find(|r| r.kind == dualctl_sim::ControllerKind::EkfHce)
+        .unwrap();
+    for r in &mut run.outcome.records {
+        if r.t >= t_r {
+            r.pose_error = 6.77 * (r.t - t_r + 0.1);
+        }
+    }
+    run.summary.steady_state_error = 6.0;
+    assert!(crate::analysis::is_lost(&run.summary));
+    let fig = fig9cd(&line, &s.faults);
+    let c_panels: Vec<&dualctl_plot::LinePanel> = fig
+        .panels
+        .iter()
+        .filter_map(|p| match p {
+            Panel::Lines(l) if l.title.starts_with("(c.ii") => Some(l),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(c_panels.len(), 2, "{:?}", titles(&fig));
+    for l in c_panels {
+        let (_, hi) = l.y_range.expect("a y range");
+        assert!(hi < 1.0, "{}: y up to {hi}, set by the lost run", l.title);
+        assert!(l.title.contains("EKF-HCE lost"), "{}", l.title);
+        let names: Vec<&str> = l.series.iter().map(|s| s.name.as_str()).collect();
+        assert!(
+            names
+                .iter()
+                .any(|n| n.starts_with("EKF-HCE: lost, off scale")),
+            "{names:?}"
+        );
+        assert!(names.contains(&"EKF-DUA"), "{names:?}");
+    }
+}

@@ -1,6 +1,7 @@
 //! Fig. 9 in simulation: tracking and the line test on the realistic plant.
 
 use super::{path_panel, peak_signal, share_y, MarkFaults, MODE_COLOURS, SCHEMES};
+use crate::analysis::is_lost;
 use dualctl_plot::{Figure, LinePanel, Series, VLine};
 use dualctl_sim::experiment::ExperimentResult;
 use dualctl_sim::{ControllerKind, StepRecord};
@@ -74,6 +75,15 @@ pub fn fig9ab(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Figure {
 /// each scheme in the line test, over the whole run (the pose error's y axis
 /// zoomed on the reset's transient: the start-up transient is clipped) and
 /// zoomed on [t_r − 0.5, t_r + 3] s (c.i′ … d.ii′); each row on one y scale.
+///
+/// A *lost* run ([`is_lost`]) does not set the pose error's y scale: the
+/// axis is the extent of the runs that were not lost, the lost one is drawn
+/// clipped at the frame, its legend entry says "lost, off scale" with its
+/// peak and the panel's title names it. (A log axis would keep it on the
+/// figure, but the lost run's metres and the others' tenths of a millimetre
+/// lie four decades apart, and the log panels of (b′) already show decades;
+/// on a linear axis the recovered runs' transients, what (c) compares, stay
+/// readable.)
 pub fn fig9cd(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Figure {
     let t_r = r.event_time;
     let schemes = SCHEMES;
@@ -112,9 +122,14 @@ pub fn fig9cd(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Figure {
                 let mut p = LinePanel::new(title, "t [s]", *ylabel)
                     .with_vline(VLine::new(t_r, format!("reset, t = {t_r} s")))
                     .with_vlines_for(faults);
-                let mut after = LinePanel::default();
+                // The y extent of the pose error is set by the runs that were
+                // not lost: a lost run is drawn clipped at the frame, named so.
+                let mut kept = LinePanel::default();
+                let mut lost_names = Vec::new();
                 for (i, k) in kinds.iter().enumerate() {
-                    let all = r.run(*k).map_or(&[][..], |c| c.outcome.records.as_slice());
+                    let run = r.run(*k);
+                    let all = run.map_or(&[][..], |c| c.outcome.records.as_slice());
+                    let lost = *letter == "c" && run.is_some_and(|c| is_lost(&c.summary));
                     let recs: Vec<StepRecord> = if zoom {
                         all.iter()
                             .filter(|x| x.t >= z0 && x.t <= z1)
@@ -124,16 +139,30 @@ pub fn fig9cd(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Figure {
                         all.to_vec()
                     };
                     let pts = peak_signal(&recs, f);
-                    if clip_start {
-                        after = after.with_series(Series::line(
+                    let name = if lost {
+                        let peak = pts.iter().map(|q| q.1).fold(0.0, f64::max);
+                        lost_names.push(k.label());
+                        format!("{}: lost, off scale (up to {peak:.2} m, rad)", k.label())
+                    } else {
+                        kept = kept.with_series(Series::line(
                             "",
-                            pts.iter().copied().filter(|q| q.0 >= z0).collect(),
+                            pts.iter()
+                                .copied()
+                                .filter(|q| !clip_start || q.0 >= z0)
+                                .collect(),
                         ));
-                    }
-                    p = p.with_series(Series::line(k.label(), pts).with_color(MODE_COLOURS[i]));
+                        k.label().to_string()
+                    };
+                    p = p.with_series(Series::line(name, pts).with_color(MODE_COLOURS[i]));
                 }
-                if let Some((lo, hi)) = after.data_y_extent() {
-                    p.y_range = Some((lo.min(0.0), hi));
+                if !lost_names.is_empty() {
+                    p.title
+                        .push_str(&format!(", {} lost", lost_names.join(" and ")));
+                }
+                if clip_start || !lost_names.is_empty() {
+                    if let Some((lo, hi)) = kept.data_y_extent() {
+                        p.y_range = Some((lo.min(0.0), hi));
+                    }
                 }
                 row.push(p);
             }

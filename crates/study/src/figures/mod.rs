@@ -139,12 +139,16 @@ pub fn path_panel(title: &str, runs: &[(&str, &[StepRecord])]) -> LinePanel {
 pub const SHARE_Y_MAX_RATIO: f64 = 20.0;
 
 /// Gives every panel of `panels` the same y extent, the union of their data's
-/// (so that the columns of one row compare at a glance), unless their data
+/// (a panel's own `y_range` when it has one: e.g. Fig. 9 (c′)'s extent of
+/// the runs that were not lost) (so that the columns of one row compare at a glance), unless their data
 /// spans differ by more than [`SHARE_Y_MAX_RATIO`]: then each keeps its own
 /// scale and its title says so (" (own y scale)"). Returns whether the
 /// extent was shared.
 pub fn share_y(panels: &mut [LinePanel]) -> bool {
-    let extents: Vec<(f64, f64)> = panels.iter().filter_map(LinePanel::data_y_extent).collect();
+    let extents: Vec<(f64, f64)> = panels
+        .iter()
+        .filter_map(|p| p.y_range.or_else(|| p.data_y_extent()))
+        .collect();
     let Some(union) = extents
         .iter()
         .copied()
