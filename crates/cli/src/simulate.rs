@@ -57,7 +57,7 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
         dualctl_study::design::space::timeseries_bytes(steps),
     )?;
     let dir = prepare_out_dir(a.run.out.as_deref(), a.controller.name(), a.run.force)?;
-    let result = dualctl_study::simulate::run_into(
+    let run = dualctl_study::simulate::run_into(
         &dir,
         &plan,
         a.run.scenario.as_deref(),
@@ -65,11 +65,12 @@ pub fn run(a: &SimulateArgs) -> Result<(), CliError> {
         &faults,
     )?;
     outln!(
-        "{}: cost {}, max pose error {:.4}, max |tau| {:.3} N m -> {}",
-        a.controller.label(),
-        dualctl_study::simulate::cost_text(&result),
-        result.max_pose_error,
-        result.max_torque,
+        "{} -> {}",
+        dualctl_study::simulate::summary_line(
+            a.controller.label(),
+            &run,
+            plan.settings.torque_limit
+        ),
         dir.display()
     )?;
     Ok(())

@@ -11,6 +11,7 @@ mod data_reliability;
 mod experiment;
 mod faultbench;
 mod first_hour;
+mod first_hour_ii;
 mod io;
 mod montecarlo;
 mod scenario;

@@ -61,14 +61,14 @@ pub const FIGURE_RECORDS: usize = 20_001;
 /// ([`run_streamed`]): memory does not grow with the number of steps. The
 /// returned result's `records` are those kept for the figures
 /// ([`FIGURE_RECORDS`]); the cost, maxima and step count are the whole
-/// run's.
+/// run's, and so is [`Simulated::max_wheel_torque`].
 pub fn run_into(
     dir: &Path,
     plan: &Plan,
     scenario_file: Option<&Path>,
     kind: ControllerKind,
     faults: &[Fault],
-) -> Result<SimResult> {
+) -> Result<Simulated> {
     let scenario = serde_json::to_string(&plan.scenario).unwrap_or_default();
     crate::output::set_identity(
         dir,
@@ -80,6 +80,7 @@ pub fn run_into(
     let mut kept: Vec<StepRecord> = Vec::with_capacity((steps + 1).min(FIGURE_RECORDS) + 1);
     let mut last: Option<StepRecord> = None;
     let mut k = 0usize;
+    let mut max_wheel_torque = 0.0f64;
     let mut result = run_streamed(
         plan,
         kind,
@@ -90,6 +91,7 @@ pub fn run_into(
                 kept.push(*r);
             }
             last = Some(*r);
+            max_wheel_torque = max_wheel_torque.max(r.torque.amax());
             k += 1;
             true
         },
@@ -101,7 +103,36 @@ pub fn run_into(
     }
     result.records = kept;
     write_figures_and_json(dir, plan, scenario_file, kind, &plan.robot, faults, &result)?;
-    Ok(result)
+    Ok(Simulated {
+        result,
+        max_wheel_torque,
+    })
+}
+
+/// What [`run_into`] returns.
+#[derive(Debug, Clone)]
+pub struct Simulated {
+    /// The run (its `records` those kept for the figures).
+    pub result: SimResult,
+    /// The largest torque on one wheel over the whole run, `max_k
+    /// max(|τ_r|, |τ_l|)` (N m): what `controller.torque_limit` bounds
+    /// (`SimResult::max_torque` is the norm of both wheels, up to √2 times
+    /// the limit).
+    pub max_wheel_torque: f64,
+}
+
+/// The line `simulate` prints about a finished run (before ` -> DIR`):
+/// the cost, the largest pose error with its unit, and the largest torque
+/// on one wheel, with the limit that bounds it when there is one.
+#[must_use]
+pub fn summary_line(label: &str, run: &Simulated, torque_limit: Option<f64>) -> String {
+    let limit = torque_limit.map_or(String::new(), |l| format!(" (limit {l} N m)"));
+    format!(
+        "{label}: cost {}, max pose error {:.4} m, rad, max |tau| per wheel {:.3} N m{limit}",
+        cost_text(&run.result),
+        run.result.max_pose_error,
+        run.max_wheel_torque
+    )
 }
 
 /// Runs `kind` like [`run`] without keeping its records: each instant's
