@@ -48,10 +48,19 @@ pub fn run(a: &ReproduceArgs) -> Result<(), CliError> {
     })?;
     progress.finish();
     out!("{}", r.text)?;
+    // What was run, then what it says: the claims `report.md` checks,
+    // counted from the same objects (not "reproduced": some do not hold).
     outln!(
-        "reproduced the paper's results in {:.1} s -> {}",
+        "regenerated Fig. 5, Table II with Figs. 6-7 (default and calibrated readings) and Fig. 9 in {:.1} s -> {}",
         r.total,
         r.dir.display()
+    )?;
+    for line in r.claims.summary_lines() {
+        outln!("  {line}")?;
+    }
+    outln!(
+        "  each claim with its evidence: {}",
+        r.dir.join("report.md").display()
     )?;
     Ok(())
 }

@@ -29,3 +29,72 @@ fn simulate_prints_the_per_wheel_torque_and_units() {
     assert!(tau > 5.0, "the limit should be reached here: {out}");
     assert!(out.contains("N m (limit 6 N m)"), "{out}");
 }
+
+/// `k` and `n` of the line of `out` that starts (after blanks) with
+/// `prefix` and goes on `k of n claims hold`.
+fn hold_counts(out: &str, prefix: &str) -> (usize, usize) {
+    let line = out
+        .lines()
+        .map(str::trim)
+        .find(|l| l.starts_with(prefix))
+        .unwrap_or_else(|| panic!("no line {prefix:?} in: {out}"));
+    let rest = &line[prefix.len()..];
+    let mut w = rest.split_whitespace();
+    let k = w.next().and_then(|v| v.parse().ok());
+    assert_eq!(w.next(), Some("of"), "{line}");
+    let n = w.next().and_then(|v| v.parse().ok());
+    assert!(rest.contains("claims hold"), "{line}");
+    (k.unwrap(), n.unwrap())
+}
+
+/// Item 2: `reproduce` does not say "reproduced the paper's results"; it
+/// says what it regenerated and how many of the claims hold in each
+/// reading, the counts of report.md.
+#[test]
+fn reproduce_counts_the_claims_report_md_checks() {
+    let t = Scratch::new();
+    let o = t.run("reproduce --trials 4 --out paper");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(!out.contains("reproduced the paper's results"), "{out}");
+    assert!(out.contains("regenerated "), "{out}");
+    let report = std::fs::read_to_string(t.join("paper/report.md")).unwrap();
+    // The Fig. 5 and Fig. 9 lists, and Table II's default column.
+    let (mut k_def, mut n_def) = (0, 0);
+    let (mut k_cal, mut n_cal) = (0, 0);
+    for l in report.lines() {
+        if l.starts_with("- ") && l.contains(" — **") {
+            n_def += 1;
+            k_def += usize::from(l.contains(" — **holds**"));
+        } else if l.starts_with("| ") && l.matches("| **").count() == 2 {
+            let cells: Vec<&str> = l.split(" | ").collect();
+            n_def += 1;
+            n_cal += 1;
+            k_def += usize::from(cells[1].starts_with("**holds**"));
+            k_cal += usize::from(cells[2].starts_with("**holds**"));
+        }
+    }
+    assert!(n_def > 10 && n_cal >= 5, "{n_def} {n_cal}: {report}");
+    assert_eq!(
+        hold_counts(&out, "default reading: "),
+        (k_def, n_def),
+        "{out}"
+    );
+    assert_eq!(
+        hold_counts(&out, "calibrated reading: "),
+        (k_cal, n_cal),
+        "{out}"
+    );
+    assert!(out.contains("report.md"), "{out}");
+    // report.md says the same.
+    for line in out
+        .lines()
+        .map(str::trim)
+        .filter(|l| l.contains(" reading: "))
+    {
+        assert!(
+            report.contains(&format!("- {line}")),
+            "{line} not in report.md"
+        );
+    }
+}

@@ -33,6 +33,66 @@ pub struct Reproduction {
     pub total: f64,
     /// The printed tables of each stage.
     pub text: String,
+    /// The paper's claims checked, as `report.md` lists them.
+    pub claims: ReproducedClaims,
+}
+
+/// The paper's claims checked by a reproduction, the objects `report.md`
+/// lists (one source for the report and the console).
+#[derive(Debug, Clone, Default)]
+pub struct ReproducedClaims {
+    /// Fig. 5 (one run per controller, the default reading).
+    pub fig5: Vec<crate::analysis::Claim>,
+    /// Table II's claims (Remark IV.1) in the default reading.
+    pub table_ii: Vec<crate::analysis::Claim>,
+    /// Table II's claims in the calibrated reading.
+    pub table_ii_calibrated: Vec<crate::analysis::Claim>,
+    /// Fig. 9 (the drawn run, seed 0, the default reading).
+    pub fig9: Vec<crate::analysis::Claim>,
+}
+
+/// `k of n` of `claims` hold.
+fn hold_count(claims: &[crate::analysis::Claim]) -> (usize, usize) {
+    (claims.iter().filter(|c| c.holds()).count(), claims.len())
+}
+
+impl ReproducedClaims {
+    /// One line per reading: how many of the paper's claims hold in it,
+    /// in total and by result, e.g. `default reading: 7 of 17 claims hold
+    /// (Fig. 5: 6 of 10, Table II: 1 of 5, Fig. 9: 0 of 2)`; the
+    /// calibrated reading checks only Table II's.
+    #[must_use]
+    pub fn summary_lines(&self) -> Vec<String> {
+        let line = |reading: &str, parts: &[(&str, &[crate::analysis::Claim])]| {
+            let (k, n) = parts.iter().fold((0, 0), |(k, n), (_, c)| {
+                let (a, b) = hold_count(c);
+                (k + a, n + b)
+            });
+            let by: Vec<String> = parts
+                .iter()
+                .filter(|(_, c)| !c.is_empty())
+                .map(|(what, c)| {
+                    let (a, b) = hold_count(c);
+                    format!("{what}: {a} of {b}")
+                })
+                .collect();
+            format!(
+                "{reading} reading: {k} of {n} claims hold ({})",
+                by.join(", ")
+            )
+        };
+        vec![
+            line(
+                "default",
+                &[
+                    ("Fig. 5", &self.fig5),
+                    ("Table II", &self.table_ii),
+                    ("Fig. 9", &self.fig9),
+                ],
+            ),
+            line("calibrated", &[("Table II", &self.table_ii_calibrated)]),
+        ]
+    }
 }
 
 /// The stages of a reproduction, as reported to `on_stage`.
@@ -107,6 +167,7 @@ pub fn reproduce(
         progress,
     )?;
     text.push_str(&mc.analysis.table_text());
+    let table_ii_claims = mc.analysis.claims();
     timings.push((STAGES[1].to_string(), t0.elapsed().as_secs_f64()));
 
     on_stage(STAGES[2]);
@@ -120,6 +181,7 @@ pub fn reproduce(
     )?;
     text.push_str("Calibrated reading (examples/scenarios/paper-calibrated.toml):\n");
     text.push_str(&mc.analysis.table_text());
+    let calibrated_claims = mc.analysis.claims();
     timings.push((STAGES[2].to_string(), t0.elapsed().as_secs_f64()));
 
     on_stage(STAGES[3]);
@@ -128,16 +190,26 @@ pub fn reproduce(
     text.push_str(&e.text);
     timings.push((STAGES[3].to_string(), t0.elapsed().as_secs_f64()));
 
+    let claims = ReproducedClaims {
+        fig5: fig5_claims,
+        table_ii: table_ii_claims,
+        table_ii_calibrated: calibrated_claims,
+        fig9: crate::analysis::fig9_claims(
+            &summaries(&dir.join("experiments/tracking/summary.json")),
+            &summaries(&dir.join("experiments/line-reset/summary.json")),
+        ),
+    };
     let total = started.elapsed().as_secs_f64();
     write_atomic(
         &dir.join("report.md"),
-        report(&dir, &timings, total, &fig5_claims).as_bytes(),
+        report(&dir, &timings, total, &claims).as_bytes(),
     )?;
     Ok(Reproduction {
         dir,
         timings,
         total,
         text,
+        claims,
     })
 }
 
@@ -184,12 +256,7 @@ fn summaries(path: &Path) -> Vec<dualctl_sim::experiment::Summary> {
         .collect()
 }
 
-fn report(
-    dir: &Path,
-    timings: &[(String, f64)],
-    total: f64,
-    fig5_claims: &[crate::analysis::Claim],
-) -> String {
+fn report(dir: &Path, timings: &[(String, f64)], total: f64, claims: &ReproducedClaims) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -198,6 +265,10 @@ fn report(
     let _ = writeln!(s, "Everything below was regenerated with the built-in defaults (the paper's Section IV settings; the choices the paper leaves open are listed in the README) in {total:.1} s:\n");
     for (label, t) in timings {
         let _ = writeln!(s, "- {label}: {t:.1} s");
+    }
+    let _ = writeln!(s, "\nThe paper's claims checked below, how many hold:\n");
+    for line in claims.summary_lines() {
+        let _ = writeln!(s, "- {line}");
     }
     let _ = writeln!(
         s,
@@ -223,7 +294,7 @@ fn report(
         }
         let _ = writeln!(s, "\nThe paper's Fig. 5 story: HCE issues very high transient torques and has the largest transient errors; cautious is the most sluggish; dual strikes the balance; all modes converge to the same steady state. Checked on these runs (one run each: holds or fails, no significance; settling = the first time from which ‖pᵣ − p‖ stays within twice its steady state, the mean over the last quarter of the run):\n");
     }
-    claims_list(&mut s, fig5_claims);
+    claims_list(&mut s, &claims.fig5);
     let _ = writeln!(s, "## Table II and Figs. 6-7: the Monte Carlo comparison\n");
     let _ = writeln!(
         s,
@@ -275,37 +346,23 @@ fn report(
             "\n### The paper's claims (Remark IV.1), checked in both readings\n"
         );
         let _ = writeln!(s, "| claim | default | calibrated |\n|---|---|---|");
-        let verdict = |v: &serde_json::Value| {
+        let verdict = |v: &crate::analysis::Claim| {
             format!(
                 "**{}** ({})",
-                if v["holds"].as_bool() == Some(true) {
-                    "holds"
-                } else {
-                    "does not hold"
-                },
-                v["detail"].as_str().unwrap_or("")
+                if v.holds() { "holds" } else { "does not hold" },
+                v.detail
             )
         };
-        let claims = |j: &serde_json::Value| j["claims"].as_array().cloned().unwrap_or_default();
-        for (a, b) in claims(d).iter().zip(claims(c).iter()) {
-            let _ = writeln!(
-                s,
-                "| {} | {} | {} |",
-                a["claim"].as_str().unwrap_or("?"),
-                verdict(a),
-                verdict(b)
-            );
+        for (a, b) in claims.table_ii.iter().zip(&claims.table_ii_calibrated) {
+            let _ = writeln!(s, "| {} | {} | {} |", a.claim, verdict(a), verdict(b));
         }
     }
     let _ = writeln!(s, "\n## Fig. 9: Section IV-B on the simulated Neurobot\n");
     let _ = writeln!(s, "The realistic plant (torque lag, saturation, Coulomb friction, quantised encoders, parameter mismatch) and both experiments: [experiments/](experiments/).\n");
-    let fig9 = crate::analysis::fig9_claims(
-        &summaries(&dir.join("experiments/tracking/summary.json")),
-        &summaries(&dir.join("experiments/line-reset/summary.json")),
-    );
+    let fig9 = &claims.fig9;
     if !fig9.is_empty() {
         let _ = writeln!(s, "The README's Fig. 9 statements, checked on the drawn run (seed 0; the README's medians over seeds are `experiment --seeds 20`):\n");
-        claims_list(&mut s, &fig9);
+        claims_list(&mut s, fig9);
     }
     for (sub, title) in [
         ("tracking", "Fig. 9 a, b: tracking"),
