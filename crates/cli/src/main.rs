@@ -177,7 +177,11 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(code) => return code,
     };
-    match dispatch(cli.command) {
+    let done = dispatch(cli.command);
+    // A finished folder keeps no lock file, whether the command succeeded
+    // or failed (a killed run's stale one is taken over by the next).
+    dualctl_study::output::release_all();
+    match done {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => report(&e),
     }

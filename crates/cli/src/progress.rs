@@ -10,8 +10,8 @@ use std::time::Instant;
 pub struct Progress {
     bar: Option<indicatif::ProgressBar>,
     last_decile: Mutex<u64>,
-    started: Instant,
-    what: &'static str,
+    /// When the current phase started, and its name.
+    phase: Mutex<(Instant, &'static str)>,
     unit: &'static str,
 }
 
@@ -31,9 +31,25 @@ impl Progress {
         Self {
             bar,
             last_decile: Mutex::new(u64::MAX),
-            started: Instant::now(),
-            what,
+            phase: Mutex::new((Instant::now(), what)),
             unit,
+        }
+    }
+
+    /// Starts a new phase named `what` (e.g. `reproduce`'s second Monte
+    /// Carlo): its count and its clock start from 0 (not from the
+    /// command's start).
+    pub fn restart(&self, what: &'static str) {
+        *self
+            .phase
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner) = (Instant::now(), what);
+        *self
+            .last_decile
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner) = u64::MAX;
+        if let Some(b) = &self.bar {
+            b.reset();
         }
     }
 
@@ -50,10 +66,14 @@ impl Progress {
             .unwrap_or_else(std::sync::PoisonError::into_inner);
         if *last != decile {
             *last = decile;
-            let el = self.started.elapsed().as_secs_f64();
+            let (started, what) = *self
+                .phase
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            let el = started.elapsed().as_secs_f64();
             errln!(
                 "{}: {done}/{total} {} ({:.0} %), {el:.1} s",
-                self.what,
+                what,
                 self.unit,
                 100.0 * done as f64 / total.max(1) as f64
             );

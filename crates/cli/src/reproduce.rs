@@ -5,7 +5,7 @@ use crate::error::CliError;
 use crate::out::{errln, out, outln};
 use crate::progress::Progress;
 use clap::Args;
-use dualctl_study::reproduce::{reproduce, ReproduceOptions};
+use dualctl_study::reproduce::{reproduce, ReproduceOptions, STAGES};
 use std::path::PathBuf;
 
 /// Arguments of `dualctl reproduce`.
@@ -37,7 +37,15 @@ pub fn run(a: &ReproduceArgs) -> Result<(), CliError> {
     let r = reproduce(
         a.out.as_deref(),
         &options,
-        &|label| errln!("reproduce: {label} ..."),
+        &|label| {
+            errln!("reproduce: {label} ...");
+            // Each Monte Carlo's progress counts from its own start.
+            progress.restart(if label == STAGES[2] {
+                "montecarlo-calibrated"
+            } else {
+                "montecarlo"
+            });
+        },
         &|done, total| progress.update(done, total),
     )
     .map_err(|e| match e {

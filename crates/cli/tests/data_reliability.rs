@@ -419,7 +419,9 @@ fn a_full_disk_leaves_finished_files_untouched() {
     let _ = fs::write(&filler, vec![0u8; 4 << 20]);
     let o = mc(&dir, 2, &["--resume"]);
     let msg = stderr(&o);
-    assert_eq!(o.status.code(), Some(1), "{msg}");
+    // A finished folder keeps no lock file (issue 27, item 17): the resume
+    // may already be refused creating it (exit 2), or fail writing (exit 1).
+    assert!(matches!(o.status.code(), Some(1 | 2)), "{msg}");
     assert!(
         msg.contains("No space left on device") && msg.contains(&dir.display().to_string()),
         "{msg}"

@@ -98,3 +98,62 @@ fn reproduce_counts_the_claims_report_md_checks() {
         );
     }
 }
+
+/// The elapsed seconds of the first progress line `PHASE: 0/…`.
+fn first_clock(err: &str, phase: &str) -> f64 {
+    let line = err
+        .lines()
+        .find(|l| l.starts_with(&format!("{phase}: 0/")))
+        .unwrap_or_else(|| panic!("no {phase} progress from 0 in: {err}"));
+    line.rsplit(", ")
+        .next()
+        .and_then(|t| t.strip_suffix(" s"))
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no clock in {line}"))
+}
+
+/// Item 17: each Monte Carlo of `reproduce` counts its progress from its
+/// own start (the calibrated one started at the whole command's clock),
+/// and a finished folder, however the command ended, keeps no lock file.
+#[test]
+fn each_phase_has_its_clock_and_no_lock_is_left() {
+    let t = Scratch::new();
+    let o = t.run("reproduce --trials 4 --out paper");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(first_clock(&err, "montecarlo"), 0.0, "{err}");
+    assert_eq!(first_clock(&err, "montecarlo-calibrated"), 0.0, "{err}");
+    let lock = dualctl_study::output::LOCK_FILE;
+    let locks: Vec<_> = walk(&t.join("paper"))
+        .into_iter()
+        .filter(|p| p.ends_with(lock))
+        .collect();
+    assert!(locks.is_empty(), "{locks:?}");
+    let o = t.run("simulate --controller ut-dua --duration 1 --out run");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!t.join("run").join(lock).exists());
+    // A stale lock of a killed run (a dead pid) is taken over as before:
+    // refused (the folder holds results), the lock file goes.
+    std::fs::write(t.join("run").join(lock), "999999999\n").unwrap();
+    let o = t.run("simulate --controller ut-dua --duration 1 --out run");
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not empty"), "{}", stderr(&o));
+    assert!(!t.join("run").join(lock).exists(), "{}", stderr(&o));
+    std::fs::write(t.join("run").join(lock), "999999999\n").unwrap();
+    let o = t.run("simulate --controller ut-dua --duration 1 --out run --force");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!t.join("run").join(lock).exists());
+}
+
+fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
+}

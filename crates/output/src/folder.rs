@@ -3,9 +3,11 @@
 //! [`prepare_out`] (and its short form [`prepare_out_dir`]) takes an
 //! advisory lock on the folder (`.dualctl-lock`, holding the owner's pid)
 //! for the rest of the process or until [`release`]: a second process on
-//! the same folder is refused with [`Refusal::InUse`]. The operating system
-//! drops the lock when the process ends, however it ends (exit, panic,
-//! SIGKILL). A folder inside a locked one (e.g. `reproduce`'s `fig5/`)
+//! the same folder is refused with [`Refusal::InUse`]. [`release`] and
+//! [`release_all`] (what the CLI calls when a command ends, successfully
+//! or not) remove the lock file; the operating system drops the lock when
+//! the process ends, however it ends (exit, panic, SIGKILL), and the lock
+//! file a killed process leaves behind is taken over by the next command. A folder inside a locked one (e.g. `reproduce`'s `fig5/`)
 //! shares its lock.
 //!
 //! Each locked folder carries a manifest, `.dualctl-manifest.json`
@@ -323,10 +325,31 @@ pub fn manifest(dir: &Path) -> Option<Manifest> {
         .map(|h| h.manifest.clone())
 }
 
-/// Releases this process's lock on `dir` (a no-op if it holds none); the
-/// lock is otherwise held until the process ends.
+/// Releases this process's lock on `dir` (a no-op if it holds none) and
+/// removes its lock file: a finished folder keeps no `.dualctl-lock` (the
+/// lock is otherwise held until the process ends, and the file of a killed
+/// process is stale: the next command takes its lock, as the pid in it is
+/// no one's lock). The file is removed while the lock is still held, so no
+/// other process can have taken it in between.
 pub fn release(dir: &Path) {
-    lock_table().retain(|h| h.root != dir);
+    let mut held = lock_table();
+    let (gone, kept): (Vec<Held>, Vec<Held>) = held.drain(..).partition(|h| h.root == dir);
+    *held = kept;
+    drop(held);
+    gone.into_iter().for_each(unlock);
+}
+
+/// Releases every lock this process holds ([`release`] of each): what a
+/// command calls when it finishes, successfully or not.
+pub fn release_all() {
+    let gone: Vec<Held> = lock_table().drain(..).collect();
+    gone.into_iter().for_each(unlock);
+}
+
+/// Removes `h`'s lock file, then drops its lock.
+fn unlock(h: Held) {
+    let _ = fs::remove_file(h.root.join(LOCK_FILE));
+    drop(h);
 }
 
 /// Whether `dir` holds anything but dualctl's own bookkeeping files (lock,
@@ -474,13 +497,23 @@ pub fn prepare_out(out: Option<&Path>, default_name: &str, mode: OutMode) -> Res
     }
     fs::create_dir_all(&dir).map_err(unusable)?;
     let mut lock = lock_dir(&dir)?;
+    // Refused once locked (the lock file was a killed run's): the lock
+    // file goes with the lock.
+    let refused = |e: StudyError| {
+        let _ = fs::remove_file(dir.join(LOCK_FILE));
+        Err(e)
+    };
     if let Some(e) = journal() {
-        return Err(e);
+        return refused(e);
     }
-    if mode == OutMode::Fresh && has_results(&dir).map_err(unusable)? {
-        return Err(refuse(Refusal::NotEmpty));
+    match has_results(&dir) {
+        Ok(true) if mode == OutMode::Fresh => return refused(refuse(Refusal::NotEmpty)),
+        Ok(_) => {}
+        Err(e) => return refused(unusable(e)),
     }
-    write_pid(&dir, &mut lock)?;
+    if let Err(e) = write_pid(&dir, &mut lock) {
+        return refused(e);
+    }
     remove_stale_temps(&dir, 3);
     let manifest = read_capped(&dir.join(MANIFEST_FILE), SETTINGS_CAP, "manifest")
         .ok()
