@@ -157,3 +157,46 @@ fn walk(dir: &std::path::Path) -> Vec<std::path::PathBuf> {
     }
     out
 }
+
+/// Item 14: the study console names the mode of each UT < EKF count and
+/// says which points run the same plan (v0 = 0 makes the initial speed
+/// moot: the reference starts at rest either way).
+#[test]
+fn study_console_names_modes_and_equal_points() {
+    let t = Scratch::new();
+    t.write("base.toml", "[trajectory]\nduration = 3.0\n");
+    t.write(
+        "s.toml",
+        "base = \"base.toml\"\ntrials = 3\nseed = 5\ndesign = \"full\"\n[[factor]]\nkey = \"trajectory.v0\"\nlevels = [0.0, 1.0]\n[[factor]]\nkey = \"simulation.initial_speed\"\nlevels = [\"rest\", \"reference\"]\n",
+    );
+    let o = t.run("study s.toml --out out");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let point0 = out
+        .lines()
+        .find(|l| l.starts_with("point 0 "))
+        .unwrap_or_else(|| panic!("{out}"));
+    for m in ["UT < EKF in HCE ", ", CAU ", ", DUA "] {
+        assert!(point0.contains(m), "{m:?} not in {point0}");
+    }
+    // Points: (0, rest), (0, reference), (1, rest), (1, reference).
+    let same: Vec<&str> = out
+        .lines()
+        .filter(|l| l.contains("the same plan"))
+        .collect();
+    assert_eq!(same.len(), 1, "{out}");
+    assert!(
+        same[0].starts_with("point 1 runs the same plan as point 0")
+            && same[0].contains("simulation.initial_speed = reference vs rest"),
+        "{}",
+        same[0]
+    );
+    let report = std::fs::read_to_string(t.join("out/report.md")).unwrap();
+    assert!(report.contains(same[0]), "{report}");
+    // They are the same: the same costs.
+    let costs = |i: usize| {
+        std::fs::read_to_string(t.join(&format!("out/points/{i:03}/costs.csv"))).unwrap()
+    };
+    assert_eq!(costs(0), costs(1));
+    assert_ne!(costs(0), costs(3));
+}

@@ -71,6 +71,7 @@ pub(super) fn write_outputs(
             );
         }
         let mut cells = Vec::new();
+        let mut named = Vec::new();
         for (x, y) in PAIRS {
             let pr = paired(rows, x, y);
             let _ = writeln!(
@@ -86,6 +87,11 @@ pub(super) fn write_outputs(
             if x.is_ekf() != y.is_ekf() {
                 cells.push(format!(
                     "{}/{} (p = {:.2e}, ratio {:.3})",
+                    pr.wins, pr.n, pr.p, pr.median_ratio
+                ));
+                let mode = x.label().split_once('-').map_or(x.label(), |m| m.1);
+                named.push(format!(
+                    "{mode} {}/{} (p = {:.2e}, ratio {:.3})",
                     pr.wins, pr.n, pr.p, pr.median_ratio
                 ));
             }
@@ -111,15 +117,23 @@ pub(super) fn write_outputs(
         );
         let _ = writeln!(
             text,
-            "point {i} ({}): UT < EKF in {} ; {holding} of {} claims hold",
+            "point {i} ({}): UT < EKF in {}; {holding} of {} claims hold",
             p.values
                 .iter()
                 .map(|(k, v)| format!("{k} = {}", csv_value(v)))
                 .collect::<Vec<_>>()
                 .join(", "),
-            cells.join(", "),
+            named.join(", "),
             claims.len()
         );
+    }
+    let same = same_plans(&study.points);
+    if !same.is_empty() {
+        let _ = writeln!(report);
+    }
+    for line in &same {
+        let _ = writeln!(text, "{line}");
+        let _ = writeln!(report, "- {line}");
     }
     let _ = writeln!(report, "\nPer point and controller: `study.csv`; paired comparisons (wins of the first over the trials that are not ties, the two-sided sign test, the median paired cost ratio over trials in which neither diverged): `pairs.csv`; every claim's verdict: `claims.csv`.\n");
     for f in &study.file.factors {
@@ -235,4 +249,47 @@ pub(super) fn factor_figures(
         crate::output::save_figure(&fig, &dir.join(figure_name(f)))?;
     }
     Ok(())
+}
+
+/// What a point's runs depend on: its scenario with the settings that do
+/// not change the run brought to one form (`simulation.initial_speed =
+/// "reference"` on a reference that starts at rest is `"rest"`: both start
+/// the wheels at 0). Two points with the same text run the same plan.
+fn effective_plan(p: &Point) -> String {
+    use dualctl_core::ReferenceTrajectory as _;
+    let mut sc = p.scenario.clone();
+    if sc.simulation.initial_speed == dualctl_sim::run::InitialSpeed::Reference {
+        if let Ok(plan) = sc.build() {
+            let r0 = plan.trajectory.sample(0.0);
+            if r0.v == 0.0 && r0.omega == 0.0 {
+                sc.simulation.initial_speed = dualctl_sim::run::InitialSpeed::Rest;
+            }
+        }
+    }
+    format!("{sc:?}")
+}
+
+/// One line for each point whose plan equals an earlier point's
+/// ([`effective_plan`]): `point 2 runs the same plan as point 0
+/// (simulation.initial_speed = reference vs rest does not change the run)`.
+pub(super) fn same_plans(points: &[Point]) -> Vec<String> {
+    let plans: Vec<String> = points.iter().map(effective_plan).collect();
+    let mut out = Vec::new();
+    for (j, pj) in plans.iter().enumerate() {
+        let Some(i) = plans[..j].iter().position(|pi| pi == pj) else {
+            continue;
+        };
+        let moot: Vec<String> = points[j]
+            .values
+            .iter()
+            .zip(&points[i].values)
+            .filter(|(a, b)| a.1 != b.1)
+            .map(|(a, b)| format!("{} = {} vs {}", a.0, csv_value(&a.1), csv_value(&b.1)))
+            .collect();
+        out.push(format!(
+            "point {j} runs the same plan as point {i} ({} does not change the run): their results are the same",
+            moot.join(", ")
+        ));
+    }
+    out
 }
