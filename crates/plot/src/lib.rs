@@ -716,9 +716,128 @@ pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
     render::svg(fig)
 }
 
-/// Renders the figure as PNG file bytes (8-bit RGB, [`Figure::size_px`] pixels).
+/// Renders the figure as PNG file bytes (8-bit RGB, [`Figure::size_px`] pixels),
+/// every text as [`bitmap_text`] writes it (readable at 100 %).
 pub fn render_png(fig: &Figure) -> Result<Vec<u8>, PlotError> {
-    render::png(fig)
+    render::png(&fig.map_text(bitmap_text))
+}
+
+/// The subscript characters and what [`bitmap_text`] writes for them.
+const SUBSCRIPTS: [(char, char); 34] = [
+    ('₀', '0'),
+    ('₁', '1'),
+    ('₂', '2'),
+    ('₃', '3'),
+    ('₄', '4'),
+    ('₅', '5'),
+    ('₆', '6'),
+    ('₇', '7'),
+    ('₈', '8'),
+    ('₉', '9'),
+    ('₊', '+'),
+    ('₋', '-'),
+    ('₌', '='),
+    ('₍', '('),
+    ('₎', ')'),
+    ('ₐ', 'a'),
+    ('ₑ', 'e'),
+    ('ₒ', 'o'),
+    ('ₓ', 'x'),
+    ('ₕ', 'h'),
+    ('ₖ', 'k'),
+    ('ₗ', 'l'),
+    ('ₘ', 'm'),
+    ('ₙ', 'n'),
+    ('ₚ', 'p'),
+    ('ₛ', 's'),
+    ('ₜ', 't'),
+    ('ᵢ', 'i'),
+    ('ᵣ', 'r'),
+    ('ᵤ', 'u'),
+    ('ᵥ', 'v'),
+    ('ⱼ', 'j'),
+    ('ᵦ', 'β'),
+    ('ᵧ', 'γ'),
+];
+
+/// `text` as a bitmap (PNG) draws it readably at 100 %: the embedded font's
+/// subscript letters are a few pixels high (`pᵣ` read as `p`), so a run of
+/// subscripts is written `_` and the letters (`pᵣ` → `p_r`, `Σₖ` → `Σ_k`); the
+/// double bar `‖`, whose two strokes blur into one grey bar, is written `||`.
+/// SVG keeps the text as written (a browser's font draws both well).
+#[must_use]
+pub fn bitmap_text(text: &str) -> String {
+    let sub = |c: char| SUBSCRIPTS.iter().find(|(s, _)| *s == c).map(|p| p.1);
+    let mut out = String::with_capacity(text.len() + 4);
+    let mut in_sub = false;
+    for c in text.chars() {
+        match sub(c) {
+            Some(plain) => {
+                if !in_sub {
+                    out.push('_');
+                }
+                out.push(plain);
+                in_sub = true;
+            }
+            None => {
+                in_sub = false;
+                if c == '‖' {
+                    out.push_str("||");
+                } else {
+                    out.push(c);
+                }
+            }
+        }
+    }
+    out
+}
+
+impl Figure {
+    /// The figure with every text a reader sees (titles, axis labels, series,
+    /// group, marker and line labels, heat-map rows, columns, cells and
+    /// caption) passed through `f`.
+    #[must_use]
+    pub fn map_text(&self, f: impl Fn(&str) -> String) -> Figure {
+        let mut fig = self.clone();
+        let g = |s: &mut String| *s = f(s);
+        g(&mut fig.title);
+        for p in &mut fig.panels {
+            match p {
+                Panel::Lines(l) => {
+                    g(&mut l.title);
+                    g(&mut l.x_label);
+                    g(&mut l.y_label);
+                    l.series.iter_mut().for_each(|s| g(&mut s.name));
+                    l.markers.iter_mut().for_each(|m| g(&mut m.label));
+                    l.vlines.iter_mut().for_each(|v| g(&mut v.label));
+                }
+                Panel::Box(b) => {
+                    g(&mut b.title);
+                    g(&mut b.y_label);
+                    b.groups.iter_mut().for_each(|x| g(&mut x.0));
+                }
+                Panel::Means(m) => {
+                    g(&mut m.title);
+                    g(&mut m.x_label);
+                    g(&mut m.y_label);
+                    m.groups.iter_mut().for_each(|x| g(&mut x.name));
+                }
+                Panel::Histogram(h) => {
+                    g(&mut h.title);
+                    g(&mut h.x_label);
+                }
+                Panel::QQ(q) => g(&mut q.title),
+                Panel::Heatmap(h) => {
+                    g(&mut h.title);
+                    g(&mut h.caption);
+                    h.rows.iter_mut().for_each(|x| g(x));
+                    h.columns.iter_mut().for_each(|x| g(x));
+                    h.labels.iter_mut().flatten().for_each(|x| g(x));
+                }
+            }
+        }
+        fig
+    }
 }
 
 /// Writes `stem.svg` and `stem.png` and returns the two paths, SVG first.

@@ -438,3 +438,33 @@ fn save_leaves_no_temporary_file_and_replaces_whole_files() {
     let e = save(&fig, &missing).unwrap_err().to_string();
     assert!(e.contains("fig.svg"), "{e}");
 }
+
+/// Issue 27, item 15: a PNG draws `‖` as `||` and subscripts as `_` and
+/// the letters (the font's `‖` blurred into one grey bar, its `ᵣ` was
+/// 3 px high), every text of every panel kind; the SVG keeps the text.
+#[test]
+fn png_text_is_readable_at_full_size() {
+    assert_eq!(dualctl_plot::bitmap_text("‖pᵣ − p‖"), "||p_r − p||");
+    assert_eq!(
+        dualctl_plot::bitmap_text("Σₖ ‖pᵣ(k) − p(k)‖² |φᵣ − φ|"),
+        "Σ_k ||p_r(k) − p(k)||² |φ_r − φ|"
+    );
+    let fig = |t: &str| {
+        Figure::new(format!("{t} title"))
+            .with_columns(2)
+            .with_panel_size(400, 300)
+            .with_panel(
+                LinePanel::new(format!("{t} panel"), format!("{t} x"), format!("{t} y"))
+                    .with_series(Series::line(format!("{t} s"), vec![(0.0, 0.0), (1.0, 1.0)]))
+                    .with_vline(VLine::new(0.5, format!("{t} v"))),
+            )
+            .with_panel(
+                BoxPanel::new(format!("{t} box"), format!("{t} y"))
+                    .with_group(format!("{t} g"), vec![1.0, 2.0, 3.0, 4.0]),
+            )
+    };
+    let unicode = dualctl_plot::render_png(&fig("‖pᵣ‖")).unwrap();
+    let ascii = dualctl_plot::render_png(&fig("||p_r||")).unwrap();
+    assert!(unicode == ascii, "the PNG does not write ‖pᵣ‖ as ||p_r||");
+    assert!(render_svg(&fig("‖pᵣ‖")).unwrap().contains("‖pᵣ‖"));
+}

@@ -89,3 +89,41 @@ fn means_lines_stay_within_a_scheme() {
     // The figure title is not repeated as the panel title.
     assert!(b.title.is_empty() || b.title != fig.title);
 }
+
+/// Issue 27, item 15: the default and the calibrated boxplots (and means)
+/// each say their reading, in the title and with its settings.
+#[test]
+fn each_reading_has_its_own_title() {
+    use crate::config::Scenario;
+    let a = analyse(&rows([-2.0, -2.0, -2.0, -3.0, -1.0, -4.0, 0.0, -6.0])).unwrap();
+    let meta = |mut s: Scenario| {
+        s.montecarlo.trials = 40;
+        s.simulation.seed = 7;
+        serde_json::json!({ "scenario": s, "trials": 40 })
+    };
+    let d = Reading::of(&meta(Scenario::default()));
+    let c = Reading::of(&meta(Scenario::paper_calibrated()));
+    assert_eq!(d.name, Some("default reading"));
+    assert_eq!(c.name, Some("calibrated reading"));
+    assert!(
+        c.settings.contains("v0 = 2.0 m/s") && c.settings.contains("reference's speed"),
+        "{}",
+        c.settings
+    );
+    assert!(
+        d.settings.contains("v0 = 0.0 m/s") && d.settings.contains("at rest"),
+        "{}",
+        d.settings
+    );
+    let mut other = Scenario::default();
+    other.trajectory.v0 = 1.0;
+    assert_eq!(Reading::of(&meta(other)).name, None);
+    let (bd, bc) = (a.boxplot_figure_of(&d), a.boxplot_figure_of(&c));
+    assert_ne!(bd.title, bc.title);
+    assert!(bc.title.contains("calibrated reading"), "{}", bc.title);
+    let panel = |f: &dualctl_plot::Figure| crate::figures::figure_labels(f).join(" | ");
+    assert!(panel(&bc).contains(&c.settings), "{}", panel(&bc));
+    let (md, mc) = (a.means_figure_of(&d), a.means_figure_of(&c));
+    assert_ne!(md.title, mc.title);
+    assert!(panel(&mc).contains(&c.settings));
+}

@@ -24,17 +24,28 @@ impl Analysis {
     }
 
     /// Fig. 6: Tukey boxplots of C per controller on a log axis (the box statistics
-    /// on that scale, see [`dualctl_plot::box_stats_log10`]).
+    /// on that scale, see [`dualctl_plot::box_stats_log10`]), without its
+    /// reading ([`Analysis::boxplot_figure_of`]).
     #[must_use]
     pub fn boxplot_figure(&self) -> Figure {
+        self.boxplot_figure_of(&Reading::default())
+    }
+
+    /// Fig. 6 of the study of `reading`: its name in the title, its
+    /// settings as the panel's.
+    #[must_use]
+    pub fn boxplot_figure_of(&self, reading: &Reading) -> Figure {
         let diverged: usize = self.controllers.iter().map(|c| c.n_diverged).sum();
-        let title = if diverged > 0 {
-            "Fig. 6: boxplot of the cost distributions (a diverged run costs +∞: not drawn; \"div.\" counts them)"
-        } else {
-            "Fig. 6: boxplot of the cost distributions"
-        };
+        let title = format!("Fig. 6{}: boxplot of the cost distributions", reading.tag());
+        let mut panel = reading.settings.clone();
+        if diverged > 0 {
+            if !panel.is_empty() {
+                panel.push_str("; ");
+            }
+            panel.push_str("diverged runs (C = +∞) not drawn, \"div.\" counts them");
+        }
         let mut bx = BoxPanel::new(
-            "",
+            panel,
             "cost C(k_end) = Σₖ ‖pᵣ(k) − p(k)‖² [m² + rad²], log scale",
         )
         .log_y(true);
@@ -56,11 +67,22 @@ impl Analysis {
     }
 
     /// Fig. 7: the mean of ln C of the six adaptive controllers with its 95 %
-    /// confidence interval, one line per scheme (EKF-based, UT-based), none across.
+    /// confidence interval, one line per scheme (EKF-based, UT-based), none across;
+    /// without its reading ([`Analysis::means_figure_of`]).
     #[must_use]
     pub fn means_figure(&self) -> Figure {
-        let mut mp = MeansPanel::new("", "mean of ln C(k_end), C in m² + rad²")
-            .with_x_label("controller (a line joins the three modes of one scheme)");
+        self.means_figure_of(&Reading::default())
+    }
+
+    /// Fig. 7 of the study of `reading`: its name in the title, its
+    /// settings as the panel's.
+    #[must_use]
+    pub fn means_figure_of(&self, reading: &Reading) -> Figure {
+        let mut mp = MeansPanel::new(
+            reading.settings.clone(),
+            "mean of ln C(k_end), C in m² + rad²",
+        )
+        .with_x_label("controller (a line joins the three modes of one scheme)");
         for m in self.means_ci() {
             mp = mp.with_group(m);
         }
@@ -73,10 +95,13 @@ impl Analysis {
                 .collect();
             mp = mp.with_line(line);
         }
-        Figure::new("Fig. 7: mean of ln C with its 95 % confidence interval")
-            .with_columns(1)
-            .with_panel_size(900, 520)
-            .with_panel(mp)
+        Figure::new(format!(
+            "Fig. 7{}: mean of ln C with its 95 % confidence interval",
+            reading.tag()
+        ))
+        .with_columns(1)
+        .with_panel_size(900, 520)
+        .with_panel(mp)
     }
 
     /// Histograms with a normal fit and normal Q-Q plots of ln C per controller.
@@ -110,10 +135,71 @@ impl Analysis {
         fig
     }
 
-    pub(super) fn figures(&self, dir: &Path) -> Result<()> {
-        crate::output::save_figure(&self.boxplot_figure(), &dir.join("boxplot"))?;
-        crate::output::save_figure(&self.means_figure(), &dir.join("means"))?;
+    pub(super) fn figures(&self, dir: &Path, meta: &serde_json::Value) -> Result<()> {
+        let reading = Reading::of(meta);
+        crate::output::save_figure(&self.boxplot_figure_of(&reading), &dir.join("boxplot"))?;
+        crate::output::save_figure(&self.means_figure_of(&reading), &dir.join("means"))?;
         crate::output::save_figure(&self.normality_figure(), &dir.join("normality"))?;
         Ok(())
+    }
+}
+
+/// Which reading of the paper a Monte Carlo study is, as its figures say:
+/// the name of a built-in one and the settings that make it one.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Reading {
+    /// `default reading` (the built-in defaults) or `calibrated reading`
+    /// (`examples/scenarios/paper-calibrated.toml`); `None` for any other
+    /// scenario.
+    pub name: Option<&'static str>,
+    /// The trials and the settings that tell the readings apart: the
+    /// trajectory, its initial speed and the robot's, e.g. `500 trials,
+    /// demanding trajectory from v0 = 2 m/s, robot at the reference's
+    /// speed` (empty when unknown).
+    pub settings: String,
+}
+
+impl Reading {
+    /// The reading of the study whose settings (`montecarlo.json`) are
+    /// `meta`: named when its scenario is a built-in reading's (trials and
+    /// seeds aside).
+    #[must_use]
+    pub fn of(meta: &serde_json::Value) -> Self {
+        use crate::config::Scenario;
+        let sc = &meta["scenario"];
+        if sc.is_null() {
+            return Self::default();
+        }
+        let name = [
+            (Scenario::default(), "default reading"),
+            (Scenario::paper_calibrated(), "calibrated reading"),
+        ]
+        .into_iter()
+        .find_map(|(s, name)| {
+            let mut v = serde_json::to_value(&s).ok()?;
+            v["montecarlo"] = sc["montecarlo"].clone();
+            v["simulation"]["seed"] = sc["simulation"]["seed"].clone();
+            (&v == sc).then_some(name)
+        });
+        let t = &sc["trajectory"];
+        let kind = t["kind"].as_str().unwrap_or("?");
+        let trajectory = if kind == "demanding" {
+            format!("demanding trajectory from v0 = {} m/s", t["v0"])
+        } else {
+            format!("{kind} trajectory")
+        };
+        let start = match sc["simulation"]["initial_speed"].as_str() {
+            Some("reference") => "robot at the reference's speed",
+            _ => "robot at rest",
+        };
+        Self {
+            name,
+            settings: format!("{} trials, {trajectory}, {start}", meta["trials"]),
+        }
+    }
+
+    /// ` (calibrated reading)`, or nothing without a name.
+    fn tag(&self) -> String {
+        self.name.map_or(String::new(), |n| format!(" ({n})"))
     }
 }

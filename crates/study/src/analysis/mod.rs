@@ -12,6 +12,7 @@
 
 pub mod claims;
 mod figures;
+pub use figures::Reading;
 mod report;
 
 pub use claims::{fig5_claims, fig9_claims, is_lost, SAME_STEADY_STATE_RATIO};
@@ -637,7 +638,7 @@ pub fn write_outputs(dir: &Path, a: &Analysis, meta: &Value) -> Result<()> {
         &dir.join("stats.json"),
         &a.to_json_with_faults(&faults_of(meta)),
     )?;
-    a.figures(dir)?;
+    a.figures(dir, meta)?;
     write_atomic(&dir.join("report.md"), a.report(meta).as_bytes())?;
     Ok(())
 }

@@ -140,9 +140,10 @@ pub fn fig9cd(r: &ExperimentResult, faults: &[dualctl_sim::Fault]) -> Figure {
                     };
                     let pts = peak_signal(&recs, f);
                     let name = if lost {
-                        let peak = pts.iter().map(|q| q.1).fold(0.0, f64::max);
+                        // The peak after the reset (the summary's), in every panel.
+                        let peak = run.map_or(f64::NAN, |c| c.summary.peak_error);
                         lost_names.push(k.label());
-                        format!("{}: lost, off scale (up to {peak:.2} m, rad)", k.label())
+                        format!("{}: lost, off scale (peak {peak:.2} m, rad)", k.label())
                     } else {
                         kept = kept.with_series(Series::line(
                             "",
