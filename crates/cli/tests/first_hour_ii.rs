@@ -200,3 +200,37 @@ fn study_console_names_modes_and_equal_points() {
     assert_eq!(costs(0), costs(1));
     assert_ne!(costs(0), costs(3));
 }
+
+/// Item 14 (figure): a study draws what it asks, UT against EKF: the
+/// median paired cost ratio UT/EKF of each mode with its 95 % interval
+/// against the factor on one axis, the lines ratio = 1 and the paper's
+/// ~0.33 marked; the factor's axis has its unit and the figures say what
+/// the other factors are held at.
+#[test]
+fn study_draws_the_ut_ekf_ratio_against_the_factor() {
+    let t = Scratch::new();
+    t.write("base.toml", "[trajectory]\nduration = 3.0\n");
+    t.write(
+        "s.toml",
+        "base = \"base.toml\"\ntrials = 4\nseed = 5\ndesign = \"full\"\n[[factor]]\nkey = \"trajectory.v0\"\nlevels = [0.0, 1.0]\n[[factor]]\nkey = \"simulation.initial_speed\"\nlevels = [\"rest\", \"reference\"]\n",
+    );
+    let o = t.run("study s.toml --out out");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(t.join("out/study-trajectory-v0-ratio.svg")).unwrap();
+    for want in [
+        "paired cost ratio UT/EKF",
+        "HCE: UT-HCE / EKF-HCE",
+        "CAU: 95 % interval",
+        "DUA: UT-DUA / EKF-DUA",
+        "ratio 1: UT and EKF alike",
+        "about 0.33",
+        "trajectory.v0 [m/s]",
+        "other factors held at simulation.initial_speed = rest",
+    ] {
+        assert!(svg.contains(want), "{want:?} not in the ratio figure");
+    }
+    assert!(t.join("out/study-trajectory-v0-ratio.png").is_file());
+    let costs = std::fs::read_to_string(t.join("out/study-trajectory-v0.svg")).unwrap();
+    assert!(costs.contains("trajectory.v0 [m/s]"));
+    assert!(costs.contains("other factors held at simulation.initial_speed = rest"));
+}

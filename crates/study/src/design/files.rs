@@ -206,9 +206,14 @@ pub(super) fn factor_figures(
         .with_panel_size(620, 460);
         for (tag, kinds) in crate::figures::SCHEMES {
             let scheme = if tag == "i" { "UT-based" } else { "EKF-based" };
+            let held = held_note(study, fi, &picks);
             let mut panel = LinePanel::new(
-                format!("({tag}) {scheme} scheme"),
-                f.key.label(),
+                if held.is_empty() {
+                    format!("({tag}) {scheme} scheme")
+                } else {
+                    format!("({tag}) {scheme} scheme; {held}")
+                },
+                factor_axis(f),
                 "C(k_end) [m² + rad²], log scale",
             )
             .log_y(true);
@@ -247,8 +252,140 @@ pub(super) fn factor_figures(
             fig = fig.with_panel(panel);
         }
         crate::output::save_figure(&fig, &dir.join(figure_name(f)))?;
+        let held = held_note(study, fi, &picks);
+        crate::output::save_figure(
+            &ratio_figure(f, &picks, results, &held, &levels_note),
+            &dir.join(format!("{}-ratio", figure_name(f))),
+        )?;
     }
     Ok(())
+}
+
+/// The paper's UT/EKF cost ratio (Table II: UT-DUA's mean 0.15 against
+/// EKF-DUA's 0.91, medians 0.09 against 0.27): about a third.
+pub const PAPER_UT_EKF_RATIO: f64 = 0.33;
+
+/// The factor's axis label: its key with the unit of its range, when it
+/// has one (`trajectory.v0 [m/s]`).
+fn factor_axis(f: &Factor) -> String {
+    let label = f.key.label();
+    match crate::config::schema::find(&label).map(|k| k.allowed) {
+        Some(crate::config::schema::Allowed::Range(r)) if !r.unit.is_empty() => {
+            format!("{label} [{}]", r.unit)
+        }
+        _ => label,
+    }
+}
+
+/// What the figures of factor `fi` hold the other factors at: the levels
+/// of the points drawn (`picks`; those at the base's level of every other
+/// factor, where there is one), e.g. `other factors held at
+/// simulation.initial_speed = rest`; empty for a single factor.
+fn held_note(study: &Study, fi: usize, picks: &[(f64, usize)]) -> String {
+    let others: Vec<String> = study
+        .file
+        .factors
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| *j != fi)
+        .map(|(j, g)| {
+            let mut levels: Vec<String> = picks
+                .iter()
+                .map(|(_, pi)| csv_value(&study.points[*pi].values[j].1))
+                .collect();
+            levels.dedup();
+            format!("{} = {}", g.key.label(), levels.join(" / "))
+        })
+        .collect();
+    if others.is_empty() {
+        String::new()
+    } else {
+        format!("other factors held at {}", others.join(", "))
+    }
+}
+
+/// The study's question in one panel: the median paired cost ratio
+/// UT/EKF of each mode with its 95 % interval ([`ratio_interval`])
+/// against the factor, on one log axis, with the line ratio = 1 (UT and
+/// EKF alike) and the paper's ratio of about a third marked.
+fn ratio_figure(
+    f: &Factor,
+    picks: &[(f64, usize)],
+    results: &[(Analysis, Vec<CostRow>)],
+    held: &str,
+    levels_note: &str,
+) -> Figure {
+    use ControllerKind::*;
+    let title = if held.is_empty() {
+        "median paired cost ratio, 95 % interval".to_string()
+    } else {
+        format!("median paired cost ratio, 95 % interval; {held}")
+    };
+    let mut panel = LinePanel::new(
+        title,
+        factor_axis(f),
+        "C(UT) / C(EKF), same trial, log scale",
+    )
+    .log_y(true);
+    let (x0, x1) = picks
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (x, _)| {
+            (a.min(*x), b.max(*x))
+        });
+    for (ci, (ut, ekf, mode)) in [
+        (UtHce, EkfHce, "HCE"),
+        (UtCau, EkfCau, "CAU"),
+        (UtDua, EkfDua, "DUA"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let iv: Vec<(f64, (f64, f64, f64, usize))> = picks
+            .iter()
+            .filter_map(|(x, pi)| ratio_interval(&results[*pi].1, ut, ekf).map(|r| (*x, r)))
+            .filter(|(_, r)| r.0 > 0.0 && r.1 > 0.0)
+            .collect();
+        let colour = crate::figures::MODE_COLOURS[ci];
+        panel = panel
+            .with_series(
+                Series::line_and_points(
+                    format!("{mode}: {} / {}", ut.label(), ekf.label()),
+                    iv.iter().map(|(x, r)| (*x, r.0)).collect(),
+                )
+                .with_color(colour),
+            )
+            .with_series(
+                Series::dashed(
+                    format!("{mode}: 95 % interval"),
+                    iv.iter().map(|(x, r)| (*x, r.1)).collect(),
+                )
+                .with_color(colour),
+            )
+            .with_series(
+                Series::dashed("", iv.iter().map(|(x, r)| (*x, r.2)).collect()).with_color(colour),
+            );
+    }
+    if x0.is_finite() {
+        panel = panel
+            .with_series(
+                Series::line("ratio 1: UT and EKF alike", vec![(x0, 1.0), (x1, 1.0)])
+                    .with_color((0, 0, 0)),
+            )
+            .with_series(
+                Series::dashed(
+                    format!("the paper's ratio, about {PAPER_UT_EKF_RATIO}"),
+                    vec![(x0, PAPER_UT_EKF_RATIO), (x1, PAPER_UT_EKF_RATIO)],
+                )
+                .with_color((120, 120, 120)),
+            );
+    }
+    Figure::new(format!(
+        "dualctl study: paired cost ratio UT/EKF of each mode against {}{levels_note}",
+        f.key.label()
+    ))
+    .with_columns(1)
+    .with_panel_size(900, 520)
+    .with_panel(panel)
 }
 
 /// What a point's runs depend on: its scenario with the settings that do

@@ -81,3 +81,40 @@ pub fn paired(rows: &[CostRow], a: ControllerKind, b: ControllerKind) -> Paired 
         median_ratio,
     }
 }
+
+/// The median of `a`'s cost over `b`'s in the trials in which neither
+/// diverged, with its distribution-free 95 % interval (the order
+/// statistics of ranks `⌊(n − 1.96√n)/2⌋` and `⌈1 + (n + 1.96√n)/2⌉`, the
+/// sign test's interval for a median): `(median, lower, upper, n)`; `None`
+/// with no such trial.
+#[must_use]
+pub fn ratio_interval(
+    rows: &[CostRow],
+    a: ControllerKind,
+    b: ControllerKind,
+) -> Option<(f64, f64, f64, usize)> {
+    let cost = |k: ControllerKind| -> Vec<(u64, f64)> {
+        rows.iter()
+            .filter(|r| r.controller == k)
+            .map(|r| (r.trial, r.cost))
+            .collect()
+    };
+    let (ca, cb) = (cost(a), cost(b));
+    let mut ratios: Vec<f64> = ca
+        .iter()
+        .filter_map(|(t, x)| {
+            let (_, y) = cb.iter().find(|(u, _)| u == t)?;
+            (x.is_finite() && y.is_finite() && *y > 0.0).then(|| x / y)
+        })
+        .collect();
+    if ratios.is_empty() {
+        return None;
+    }
+    ratios.sort_by(f64::total_cmp);
+    let n = ratios.len();
+    let median = dualctl_stats::quantile(&ratios, 0.5).ok()?;
+    let h = 1.96 * (n as f64).sqrt();
+    let lo = (((n as f64 - h) / 2.0).floor() as usize).clamp(1, n);
+    let hi = ((1.0 + (n as f64 + h) / 2.0).ceil() as usize).clamp(1, n);
+    Some((median, ratios[lo - 1], ratios[hi - 1], n))
+}
