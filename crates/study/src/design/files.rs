@@ -139,6 +139,11 @@ pub(super) fn write_outputs(
     for f in &study.file.factors {
         let name = figure_name(f);
         let _ = writeln!(report, "![{}]({name}.png)\n", f.key.label());
+        let _ = writeln!(
+            report,
+            "![{}: the paired cost ratio UT/EKF]({name}-ratio.png)\n",
+            f.key.label()
+        );
     }
     write_atomic(&dir.join("study.csv"), study_csv.as_bytes())?;
     write_atomic(&dir.join("pairs.csv"), pairs_csv.as_bytes())?;
