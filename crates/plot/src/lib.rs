@@ -830,9 +830,9 @@ impl Figure {
                 Panel::Heatmap(h) => {
                     g(&mut h.title);
                     g(&mut h.caption);
-                    h.rows.iter_mut().for_each(|x| g(x));
-                    h.columns.iter_mut().for_each(|x| g(x));
-                    h.labels.iter_mut().flatten().for_each(|x| g(x));
+                    h.rows.iter_mut().for_each(&g);
+                    h.columns.iter_mut().for_each(&g);
+                    h.labels.iter_mut().flatten().for_each(&g);
                 }
             }
         }
