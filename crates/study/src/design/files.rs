@@ -71,6 +71,7 @@ pub(super) fn write_outputs(
             );
         }
         let mut cells = Vec::new();
+        let mut named = Vec::new();
         for (x, y) in PAIRS {
             let pr = paired(rows, x, y);
             let _ = writeln!(
@@ -86,6 +87,11 @@ pub(super) fn write_outputs(
             if x.is_ekf() != y.is_ekf() {
                 cells.push(format!(
                     "{}/{} (p = {:.2e}, ratio {:.3})",
+                    pr.wins, pr.n, pr.p, pr.median_ratio
+                ));
+                let mode = x.label().split_once('-').map_or(x.label(), |m| m.1);
+                named.push(format!(
+                    "{mode} {}/{} (p = {:.2e}, ratio {:.3})",
                     pr.wins, pr.n, pr.p, pr.median_ratio
                 ));
             }
@@ -111,20 +117,33 @@ pub(super) fn write_outputs(
         );
         let _ = writeln!(
             text,
-            "point {i} ({}): UT < EKF in {} ; {holding} of {} claims hold",
+            "point {i} ({}): UT < EKF in {}; {holding} of {} claims hold",
             p.values
                 .iter()
                 .map(|(k, v)| format!("{k} = {}", csv_value(v)))
                 .collect::<Vec<_>>()
                 .join(", "),
-            cells.join(", "),
+            named.join(", "),
             claims.len()
         );
+    }
+    let same = same_plans(&study.points);
+    if !same.is_empty() {
+        let _ = writeln!(report);
+    }
+    for line in &same {
+        let _ = writeln!(text, "{line}");
+        let _ = writeln!(report, "- {line}");
     }
     let _ = writeln!(report, "\nPer point and controller: `study.csv`; paired comparisons (wins of the first over the trials that are not ties, the two-sided sign test, the median paired cost ratio over trials in which neither diverged): `pairs.csv`; every claim's verdict: `claims.csv`.\n");
     for f in &study.file.factors {
         let name = figure_name(f);
         let _ = writeln!(report, "![{}]({name}.png)\n", f.key.label());
+        let _ = writeln!(
+            report,
+            "![{}: the paired cost ratio UT/EKF]({name}-ratio.png)\n",
+            f.key.label()
+        );
     }
     write_atomic(&dir.join("study.csv"), study_csv.as_bytes())?;
     write_atomic(&dir.join("pairs.csv"), pairs_csv.as_bytes())?;
@@ -192,9 +211,14 @@ pub(super) fn factor_figures(
         .with_panel_size(620, 460);
         for (tag, kinds) in crate::figures::SCHEMES {
             let scheme = if tag == "i" { "UT-based" } else { "EKF-based" };
+            let held = held_note(study, fi, &picks);
             let mut panel = LinePanel::new(
-                format!("({tag}) {scheme} scheme"),
-                f.key.label(),
+                if held.is_empty() {
+                    format!("({tag}) {scheme} scheme")
+                } else {
+                    format!("({tag}) {scheme} scheme; {held}")
+                },
+                factor_axis(f),
                 "C(k_end) [m² + rad²], log scale",
             )
             .log_y(true);
@@ -233,6 +257,181 @@ pub(super) fn factor_figures(
             fig = fig.with_panel(panel);
         }
         crate::output::save_figure(&fig, &dir.join(figure_name(f)))?;
+        let held = held_note(study, fi, &picks);
+        crate::output::save_figure(
+            &ratio_figure(f, &picks, results, &held, &levels_note),
+            &dir.join(format!("{}-ratio", figure_name(f))),
+        )?;
     }
     Ok(())
+}
+
+/// The paper's UT/EKF cost ratio (Table II: UT-DUA's mean 0.15 against
+/// EKF-DUA's 0.91, medians 0.09 against 0.27): about a third.
+pub const PAPER_UT_EKF_RATIO: f64 = 0.33;
+
+/// The factor's axis label: its key with the unit of its range, when it
+/// has one (`trajectory.v0 [m/s]`).
+fn factor_axis(f: &Factor) -> String {
+    let label = f.key.label();
+    match crate::config::schema::find(&label).map(|k| k.allowed) {
+        Some(crate::config::schema::Allowed::Range(r)) if !r.unit.is_empty() => {
+            format!("{label} [{}]", r.unit)
+        }
+        _ => label,
+    }
+}
+
+/// What the figures of factor `fi` hold the other factors at: the levels
+/// of the points drawn (`picks`; those at the base's level of every other
+/// factor, where there is one), e.g. `other factors held at
+/// simulation.initial_speed = rest`; empty for a single factor.
+fn held_note(study: &Study, fi: usize, picks: &[(f64, usize)]) -> String {
+    let others: Vec<String> = study
+        .file
+        .factors
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| *j != fi)
+        .map(|(j, g)| {
+            let mut levels: Vec<String> = picks
+                .iter()
+                .map(|(_, pi)| csv_value(&study.points[*pi].values[j].1))
+                .collect();
+            levels.dedup();
+            format!("{} = {}", g.key.label(), levels.join(" / "))
+        })
+        .collect();
+    if others.is_empty() {
+        String::new()
+    } else {
+        format!("other factors held at {}", others.join(", "))
+    }
+}
+
+/// The study's question in one panel: the median paired cost ratio
+/// UT/EKF of each mode with its 95 % interval ([`ratio_interval`])
+/// against the factor, on one log axis, with the line ratio = 1 (UT and
+/// EKF alike) and the paper's ratio of about a third marked.
+fn ratio_figure(
+    f: &Factor,
+    picks: &[(f64, usize)],
+    results: &[(Analysis, Vec<CostRow>)],
+    held: &str,
+    levels_note: &str,
+) -> Figure {
+    use ControllerKind::*;
+    let title = if held.is_empty() {
+        "median paired cost ratio, 95 % interval".to_string()
+    } else {
+        format!("median paired cost ratio, 95 % interval; {held}")
+    };
+    let mut panel = LinePanel::new(
+        title,
+        factor_axis(f),
+        "C(UT) / C(EKF), same trial, log scale",
+    )
+    .log_y(true);
+    let (x0, x1) = picks
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (x, _)| {
+            (a.min(*x), b.max(*x))
+        });
+    for (ci, (ut, ekf, mode)) in [
+        (UtHce, EkfHce, "HCE"),
+        (UtCau, EkfCau, "CAU"),
+        (UtDua, EkfDua, "DUA"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let iv: Vec<(f64, (f64, f64, f64, usize))> = picks
+            .iter()
+            .filter_map(|(x, pi)| ratio_interval(&results[*pi].1, ut, ekf).map(|r| (*x, r)))
+            .filter(|(_, r)| r.0 > 0.0 && r.1 > 0.0)
+            .collect();
+        let colour = crate::figures::MODE_COLOURS[ci];
+        panel = panel
+            .with_series(
+                Series::line_and_points(
+                    format!("{mode}: {} / {}", ut.label(), ekf.label()),
+                    iv.iter().map(|(x, r)| (*x, r.0)).collect(),
+                )
+                .with_color(colour),
+            )
+            .with_series(
+                Series::dashed(
+                    format!("{mode}: 95 % interval"),
+                    iv.iter().map(|(x, r)| (*x, r.1)).collect(),
+                )
+                .with_color(colour),
+            )
+            .with_series(
+                Series::dashed("", iv.iter().map(|(x, r)| (*x, r.2)).collect()).with_color(colour),
+            );
+    }
+    if x0.is_finite() {
+        panel = panel
+            .with_series(
+                Series::line("ratio 1: UT and EKF alike", vec![(x0, 1.0), (x1, 1.0)])
+                    .with_color((0, 0, 0)),
+            )
+            .with_series(
+                Series::dashed(
+                    format!("the paper's ratio, about {PAPER_UT_EKF_RATIO}"),
+                    vec![(x0, PAPER_UT_EKF_RATIO), (x1, PAPER_UT_EKF_RATIO)],
+                )
+                .with_color((120, 120, 120)),
+            );
+    }
+    Figure::new(format!(
+        "dualctl study: paired cost ratio UT/EKF of each mode against {}{levels_note}",
+        f.key.label()
+    ))
+    .with_columns(1)
+    .with_panel_size(900, 520)
+    .with_panel(panel)
+}
+
+/// What a point's runs depend on: its scenario with the settings that do
+/// not change the run brought to one form (`simulation.initial_speed =
+/// "reference"` on a reference that starts at rest is `"rest"`: both start
+/// the wheels at 0). Two points with the same text run the same plan.
+fn effective_plan(p: &Point) -> String {
+    use dualctl_core::ReferenceTrajectory as _;
+    let mut sc = p.scenario.clone();
+    if sc.simulation.initial_speed == dualctl_sim::run::InitialSpeed::Reference {
+        if let Ok(plan) = sc.build() {
+            let r0 = plan.trajectory.sample(0.0);
+            if r0.v == 0.0 && r0.omega == 0.0 {
+                sc.simulation.initial_speed = dualctl_sim::run::InitialSpeed::Rest;
+            }
+        }
+    }
+    format!("{sc:?}")
+}
+
+/// One line for each point whose plan equals an earlier point's
+/// ([`effective_plan`]): `point 2 runs the same plan as point 0
+/// (simulation.initial_speed = reference vs rest does not change the run)`.
+pub(super) fn same_plans(points: &[Point]) -> Vec<String> {
+    let plans: Vec<String> = points.iter().map(effective_plan).collect();
+    let mut out = Vec::new();
+    for (j, pj) in plans.iter().enumerate() {
+        let Some(i) = plans[..j].iter().position(|pi| pi == pj) else {
+            continue;
+        };
+        let moot: Vec<String> = points[j]
+            .values
+            .iter()
+            .zip(&points[i].values)
+            .filter(|(a, b)| a.1 != b.1)
+            .map(|(a, b)| format!("{} = {} vs {}", a.0, csv_value(&a.1), csv_value(&b.1)))
+            .collect();
+        out.push(format!(
+            "point {j} runs the same plan as point {i} ({} does not change the run): their results are the same",
+            moot.join(", ")
+        ));
+    }
+    out
 }
