@@ -162,6 +162,18 @@ pub struct Summary {
     pub diverged: bool,
 }
 
+impl Summary {
+    /// Whether the run is *lost*: it diverged, or its steady-state error
+    /// (the mean ‖pᵣ − p‖ over the summary's last window) is above
+    /// [`LOST_ERROR`] (or not a number): the controller did not recover.
+    /// The one definition of the `lost` count of [`aggregate`], of the
+    /// report's "lost" and of the runs Fig. 9 (c) draws off scale.
+    #[must_use]
+    pub fn is_lost(&self) -> bool {
+        self.diverged || self.steady_state_error.is_nan() || self.steady_state_error > LOST_ERROR
+    }
+}
+
 /// Computes the [`Summary`] of `records` (period `period`) from `event_time`,
 /// with the steady-state mean over the last `steady_window` seconds.
 #[must_use]
@@ -767,14 +779,7 @@ pub fn aggregate(per_seed: &[SeedSummaries]) -> Vec<Aggregate> {
                 median_cost: get(|s| s.cost),
                 median_peak_applied_torque: get(|s| s.peak_applied_torque),
                 median_time_saturated: get(|s| s.time_saturated),
-                lost: all
-                    .iter()
-                    .filter(|s| {
-                        s.diverged
-                            || s.steady_state_error.is_nan()
-                            || s.steady_state_error > LOST_ERROR
-                    })
-                    .count(),
+                lost: all.iter().filter(|s| s.is_lost()).count(),
                 best_peak_in_scheme: best,
             }
         })

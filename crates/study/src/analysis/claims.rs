@@ -105,17 +105,12 @@ pub fn fig5_claims(results: &[(ControllerKind, dualctl_sim::SimResult)]) -> Vec<
     out
 }
 
-/// Whether a run of an experiment is *lost*: it diverged, or its
-/// steady-state error (the mean ‖pᵣ − p‖ over the summary's last window) is
-/// above [`LOST_ERROR`](dualctl_sim::experiment::LOST_ERROR), the
-/// controller did not recover: the one definition of the `lost` column of
-/// `experiment --seeds`, of the report's "lost" and of the runs Fig. 9 (c)
-/// draws off scale.
+/// Whether a run of an experiment is *lost*
+/// ([`Summary::is_lost`](dualctl_sim::experiment::Summary::is_lost), the one
+/// definition).
 #[must_use]
 pub fn is_lost(s: &dualctl_sim::experiment::Summary) -> bool {
-    s.diverged
-        || s.steady_state_error.is_nan()
-        || s.steady_state_error > dualctl_sim::experiment::LOST_ERROR
+    s.is_lost()
 }
 
 /// `value` formatted `{:.2e}`, followed by " (lost)" when `s` is lost.
