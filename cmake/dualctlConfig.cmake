@@ -1,6 +1,12 @@
 # dualctl's CMake package: `find_package(dualctl)` gives the imported targets
 #   dualctl::dualctl         the static library (libdualctl_ffi.a, the default)
-#   dualctl::dualctl_shared  the shared library (libdualctl_ffi.so)
+#   dualctl::dualctl_shared  the shared library, under its SONAME libdualctl_ffi.so.N
+#                            (N = DUALCTL_ABI_VERSION of dualctl.h); defined when that
+#                            file exists: in an install (scripts/ffi-install.sh), or in
+#                            the source tree once `ln -s libdualctl_ffi.so
+#                            target/release/libdualctl_ffi.so.N` (cargo writes only
+#                            libdualctl_ffi.so). CMake gives the programs it builds an
+#                            rpath to it; see crates/ffi/README.md for installed ones.
 # with include/dualctl.h (C) and include/dualctl.hpp (C++17) on their include path.
 #
 # Two layouts are found:
@@ -43,11 +49,16 @@ if(NOT TARGET dualctl::dualctl)
     INTERFACE_INCLUDE_DIRECTORIES "${_dualctl_include}"
     INTERFACE_LINK_LIBRARIES "Threads::Threads;${CMAKE_DL_LIBS};m;rt;util;gcc_s")
 endif()
-if(NOT TARGET dualctl::dualctl_shared AND EXISTS "${_dualctl_libdir}/libdualctl_ffi.so")
+# The shared library's SONAME: libdualctl_ffi.so.<the header's DUALCTL_ABI_VERSION>
+# (crates/ffi/build.rs sets it from the same constant).
+file(STRINGS "${_dualctl_include}/dualctl.h" _dualctl_abi_line REGEX "^#define DUALCTL_ABI_VERSION [0-9]+$")
+string(REGEX REPLACE "^#define DUALCTL_ABI_VERSION ([0-9]+)$" "\\1" dualctl_ABI_VERSION "${_dualctl_abi_line}")
+set(_dualctl_soname "libdualctl_ffi.so.${dualctl_ABI_VERSION}")
+if(NOT TARGET dualctl::dualctl_shared AND EXISTS "${_dualctl_libdir}/${_dualctl_soname}")
   add_library(dualctl::dualctl_shared SHARED IMPORTED)
   set_target_properties(dualctl::dualctl_shared PROPERTIES
-    IMPORTED_LOCATION "${_dualctl_libdir}/libdualctl_ffi.so"
-    IMPORTED_NO_SONAME TRUE
+    IMPORTED_LOCATION "${_dualctl_libdir}/${_dualctl_soname}"
+    IMPORTED_SONAME "${_dualctl_soname}"
     INTERFACE_INCLUDE_DIRECTORIES "${_dualctl_include}")
 endif()
 set(dualctl_INCLUDE_DIR "${_dualctl_include}")

@@ -14,6 +14,16 @@ add_executable(ros2_like_controller ros2_like_controller.cpp)
 set_target_properties(ros2_like_controller PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
 target_link_libraries(ros2_like_controller PRIVATE dualctl::dualctl)
 
-foreach(t ut_dua_plant ros2_like_controller)
+set(_examples ut_dua_plant ros2_like_controller)
+# Against the shared library (libdualctl_ffi.so.N), when the package has it:
+# CMake gives the program an rpath to its directory, so it runs as built.
+if(TARGET dualctl::dualctl_shared)
+  add_executable(ut_dua_plant_shared ut_dua_plant.c)
+  set_target_properties(ut_dua_plant_shared PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON)
+  target_link_libraries(ut_dua_plant_shared PRIVATE dualctl::dualctl_shared m)
+  list(APPEND _examples ut_dua_plant_shared)
+endif()
+
+foreach(t ${_examples})
   target_compile_options(${t} PRIVATE -Wall -Wextra -Werror)
 endforeach()

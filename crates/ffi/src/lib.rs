@@ -1,8 +1,9 @@
 //! # dualctl-ffi
 //!
 //! dualctl's C ABI: any of the paper's eight controllers (UT-DUA, …) in a C
-//! or C++ control loop — a ros2_control controller's `update()`, a
-//! micro-ROS node, a motor-controller firmware loop. The header
+//! or C++ control loop on a host — a ros2_control controller's `update()`
+//! or any program with an operating system: it is built on `std` (not a
+//! firmware or micro-ROS library; only `dualctl-core` is `no_std`). The header
 //! `include/dualctl.h` is generated from this crate's modules (and the
 //! core's `counters.rs`) by cbindgen (`scripts/header.sh`; CI fails when
 //! it differs), and
