@@ -2,9 +2,10 @@
 //! counts are repeatable on a loaded machine, wall-clock times are not.
 //!
 //! ```sh
-//! cargo bench -p dualctl-bench --bench callgrind_step --no-run
+//! # the profiling profile (root Cargo.toml): release's code with symbols
+//! cargo bench --profile profiling -p dualctl-bench --bench callgrind_step --no-run
 //! valgrind --tool=callgrind --toggle-collect='*callgrind_step*replay*' \
-//!     --callgrind-out-file=/tmp/cg.out target/release/deps/callgrind_step-<hash> \
+//!     --callgrind-out-file=/tmp/cg.out target/profiling/deps/callgrind_step-<hash> \
 //!     --controller ut-dua --scope full --passes 3
 //! callgrind_annotate --inclusive=yes /tmp/cg.out
 //! ```
