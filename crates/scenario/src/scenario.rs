@@ -422,16 +422,15 @@ impl Scenario {
             RobotParams::new(r.r, r.b, r.d, r.m_c, r.m_w, r.I_c, r.I_w, r.I_m).map_err(core)?;
         schema::check_value("robot.d", r.d)?;
         Friction::new(r.friction[0], r.friction[1]).map_err(core)?;
-        // Study bounds first, so that an absurd load is named as such rather
-        // than by the loaded robot's overflowing `d` or `I_c`; NaN and
-        // negative values are left to the core.
-        for (key, v) in [
-            ("robot.load_mass", r.load_mass),
-            ("robot.load_offset", r.load_offset),
-        ] {
-            if !v.is_nan() && v >= 0.0 || key == "robot.load_offset" && !v.is_nan() {
-                schema::check_value(key, v)?;
-            }
+        // The schema's ranges of the load first, so that an absurd load is
+        // named as such rather than by the loaded robot's overflowing `d` or
+        // `I_c`; a NaN (either) or a negative mass is left to the core's own
+        // message.
+        if r.load_mass >= 0.0 {
+            schema::check_value("robot.load_mass", r.load_mass)?;
+        }
+        if !r.load_offset.is_nan() {
+            schema::check_value("robot.load_offset", r.load_offset)?;
         }
         params
             .with_point_load(r.load_mass, r.load_offset)
