@@ -5,7 +5,7 @@
 #   docs/fig9ab.png      dualctl experiment all  (tracking/fig9ab.png)
 #   docs/fig9cd.png      dualctl experiment all  (line-reset/fig9cd.png)
 #   docs/faultbench.png  dualctl faultbench      (and the README's table)
-# and the README's generated tables (between `<!-- generated: FILE ... -->`
+# and the generated tables of README.md and docs/*.md (between `<!-- generated: FILE ... -->`
 # and `<!-- end generated -->`):
 #   Table II             dualctl montecarlo      (montecarlo/report.md; the tests
 #                        beside it from its stats.json)
@@ -52,26 +52,19 @@ for pair in \
     fi
   fi
 done
-# The README's tables are those the runs wrote: the fault-bench table of
-# faultbench.md, Table II of montecarlo/report.md, the experiment tables of
-# experiment/report.md.
+# The tables of README.md and docs/*.md are those the runs wrote: the
+# fault-bench table of faultbench.md, Table II of montecarlo/report.md, the
+# experiment tables of experiment/report.md.
 python3 - "$tmp" "$check" <<'PY' || stale=1
 import re, sys
 tmp, check = sys.argv[1], sys.argv[2] == "1"
-readme = open("README.md", encoding="utf-8").read()
 
 def table(text, head):
     a = text.index(head)
     b = text.find("\n\n", a)
     return text[a : b if b >= 0 else len(text)].rstrip("\n")
 
-fresh = readme
-# The fault-bench table (it starts with its header; no markers).
-fb = table(open(f"{tmp}/faultbench/faultbench.md", encoding="utf-8").read(), "| fault | level |")
-a = fresh.index("| fault | level |")
-b = fresh.index("\n\n", a)
-fresh = fresh[:a] + fb + fresh[b:]
-# The marked blocks.
+# The marked blocks: their sources.
 sources = {
     "montecarlo/report.md table-ii": lambda: table(
         open(f"{tmp}/montecarlo/report.md", encoding="utf-8").read(), "| Controller | Median"
@@ -116,18 +109,39 @@ def fill(m):
     if name not in sources:
         sys.exit(f"README.md: unknown generated block {name!r}")
     return f"{m.group(0).splitlines()[0]}\n{sources[name]()}\n<!-- end generated -->"
-fresh = re.sub(
-    r"^<!-- generated: ([^\n>]+?) \(bash scripts/docs.sh\) -->\n(?:.*?\n)??<!-- end generated -->$",
-    fill, fresh, flags=re.S | re.M,
-)
-if fresh == readme:
-    sys.exit(0)
-if check:
-    print("stale: the generated tables in README.md (regenerate with: bash scripts/docs.sh)", file=sys.stderr)
+
+def regenerate(readme):
+    """`readme` (a page's text) with its generated tables filled in."""
+    fresh = readme
+    # The fault-bench table (it starts with its header; no markers).
+    unmarked = re.sub(r"<!-- generated:.*?<!-- end generated -->", "", fresh, flags=re.S)
+    if "| fault | level |" in unmarked:
+        fb = table(open(f"{tmp}/faultbench/faultbench.md", encoding="utf-8").read(), "| fault | level |")
+        a = fresh.index("| fault | level |")
+        while "<!-- generated:" in fresh[max(0, fresh.rfind("\n\n", 0, a)) : a]:
+            a = fresh.index("| fault | level |", a + 1)
+        b = fresh.index("\n\n", a)
+        fresh = fresh[:a] + fb + fresh[b:]
+    return re.sub(
+        r"^<!-- generated: ([^\n>]+?) \(bash scripts/docs.sh\) -->\n(?:.*?\n)??<!-- end generated -->$",
+        fill, fresh, flags=re.S | re.M,
+    )
+
+import glob, os
+stale_pages = []
+for page in ["README.md", *sorted(glob.glob("docs/*.md"))]:
+    readme = open(page, encoding="utf-8").read()
+    fresh = regenerate(readme)
+    if fresh == readme:
+        continue
+    if check:
+        stale_pages.append(page)
+        continue
+    open(page + ".tmp", "w", encoding="utf-8").write(fresh)
+    os.replace(page + ".tmp", page)
+    print(f"updated the generated tables in {page}")
+if stale_pages:
+    print(f"stale: the generated tables in {', '.join(stale_pages)} (regenerate with: bash scripts/docs.sh)", file=sys.stderr)
     sys.exit(1)
-open("README.md.tmp", "w", encoding="utf-8").write(fresh)
-import os
-os.replace("README.md.tmp", "README.md")
-print("updated the generated tables in README.md")
 PY
 exit "$stale"

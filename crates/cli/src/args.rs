@@ -107,7 +107,7 @@ pub struct RunArgs {
     /// Protection layers of the adaptive controllers (`controller.safety`).
     #[arg(long, value_parser = named::<SafetyPreset>, help = key_help("controller.safety",
         "Protection layers of the adaptive controllers: paper (the algorithms unchanged) or robust \
-         (NIS gate at chi2_2 99.9 %, frozen-sensor detection, covariance bounds, gain guard; see the README)"))]
+         (NIS gate at chi2_2 99.9 %, frozen-sensor detection, covariance bounds, gain guard; docs/reliability.md)"))]
     pub safety: Option<SafetyPreset>,
     /// Per-wheel torque limit in N m (saturation; the estimator is told the
     /// applied torque) [default: none, as in the paper's simulation].

@@ -23,7 +23,7 @@ pub struct SimulateArgs {
     pub initial_error: Option<(f64, f64, f64)>,
     /// Inject a fault: KIND@T[,param=value...], repeatable (added to the
     /// scenario's). Kinds: nan, spike, freeze, drop, jitter, payload,
-    /// friction, reset, clock (see the README's reliability section), e.g.
+    /// friction, reset, clock (docs/reliability.md), e.g.
     /// `--fault spike@10,magnitude=40 --fault reset@20`.
     #[arg(long = "fault", value_name = "KIND@T[,..]")]
     pub faults: Vec<Fault>,

@@ -12,8 +12,8 @@ use std::path::PathBuf;
 #[derive(Debug, Clone, Args)]
 pub struct StudyArgs {
     /// The study file (TOML): `base`, `trials`, `seed`, `design` and
-    /// `[[factor]]` tables with a scenario `key` and its `levels` (see the
-    /// README).
+    /// `[[factor]]` tables with a scenario `key` and its `levels` (see
+    /// docs/studies.md).
     #[arg(value_name = "FILE")]
     pub file: PathBuf,
     /// Worker threads [default: all cores]. Results do not depend on it.

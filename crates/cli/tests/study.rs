@@ -111,13 +111,13 @@ fn a_resume_with_a_changed_study_names_the_setting() {
     }
 }
 
-/// The README's study example runs as the README says to save it: at the
+/// The study example of docs/studies.md runs as the page says to save it: at the
 /// root of the checkout, its `base` relative to it (issue 27, item 11).
 /// (With 2 trials for the test's time; the file is otherwise as printed.)
 #[test]
-fn the_readmes_study_example_runs_where_the_readme_saves_it() {
+fn the_documented_study_example_runs_where_the_docs_save_it() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let readme = std::fs::read_to_string(root.join("docs/studies.md")).unwrap();
     let block = readme
         .split("<!-- readme-study -->")
         .nth(1)

@@ -155,7 +155,7 @@ pub const MAX_WAYPOINT_DISTANCE: f64 = 1e5;
 pub const SECTIONS: &[schema::Section] = &[
     schema::Section {
         path: "",
-        doc: "Injected faults, KIND@T[,param=value...] (README, \"The fault bench\"),\n\
+        doc: "Injected faults, KIND@T[,param=value...] (docs/reliability.md),\n\
               e.g. [\"spike@10,magnitude=40\", \"reset@20\"]. (A top-level key: it must come\n\
               before the first [section].)",
         keys: &[schema::Key {

@@ -104,7 +104,7 @@ impl Scenario {
     /// the defaults, with the demanding trajectory starting at
     /// `v0 = 2 m/s` and the robot at the reference's speed at `t = 0`.
     /// Only settings the paper leaves open differ from the defaults; the
-    /// calibration studies in `examples/studies/` chose them (README, "Why
+    /// calibration studies in `examples/studies/` chose them (docs/results.md, "Why
     /// UT does not beat EKF here, and when it does").
     #[must_use]
     pub fn paper_calibrated() -> Self {

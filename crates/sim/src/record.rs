@@ -10,7 +10,7 @@ use dualctl_core::{RangeError, StepDiagnostics};
 
 crate::named_enum! {
     /// Where the velocity measurement noise enters (the paper is ambiguous;
-    /// see the README's decisions).
+    /// see docs/decisions.md).
     #[derive(Default)]
     pub enum NoiseMode ("noise mode") {
         /// White noise `N(0, σ² I)` on the measured wheel speeds `ν_k` (default);

@@ -122,7 +122,7 @@ fn with_lost(value: f64, s: &dualctl_sim::experiment::Summary) -> String {
     }
 }
 
-/// The Fig. 9 statements of the README ("What holds") checked on the drawn
+/// The Fig. 9 statements of docs/results.md ("What holds") checked on the drawn
 /// run (seed 0) of each experiment, from their summaries: the dual
 /// controllers beat the nominal computed torque (NTNA) in steady state in the
 /// tracking test; dual has the best transient after the reset in each scheme

@@ -262,7 +262,7 @@ fn report(dir: &Path, timings: &[(String, f64)], total: f64, claims: &Reproduced
         s,
         "# dualctl reproduce: Bugeja & Fabri, UT-based dual adaptive control\n"
     );
-    let _ = writeln!(s, "Everything below was regenerated with the built-in defaults (the paper's Section IV settings; the choices the paper leaves open are listed in the README) in {total:.1} s:\n");
+    let _ = writeln!(s, "Everything below was regenerated with the built-in defaults (the paper's Section IV settings; the choices the paper leaves open are listed in docs/decisions.md) in {total:.1} s:\n");
     for (label, t) in timings {
         let _ = writeln!(s, "- {label}: {t:.1} s");
     }
@@ -361,7 +361,7 @@ fn report(dir: &Path, timings: &[(String, f64)], total: f64, claims: &Reproduced
     let _ = writeln!(s, "The realistic plant (torque lag, saturation, Coulomb friction, quantised encoders, parameter mismatch) and both experiments: [experiments/](experiments/).\n");
     let fig9 = &claims.fig9;
     if !fig9.is_empty() {
-        let _ = writeln!(s, "The README's Fig. 9 statements, checked on the drawn run (seed 0; the README's medians over seeds are `experiment --seeds 20`):\n");
+        let _ = writeln!(s, "The Fig. 9 statements of docs/results.md, checked on the drawn run (seed 0; its medians over seeds are `experiment --seeds 20`):\n");
         claims_list(&mut s, fig9);
     }
     for (sub, title) in [
