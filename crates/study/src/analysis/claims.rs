@@ -229,7 +229,7 @@ mod figure_claim_tests {
     use super::*;
     use dualctl_sim::experiment::Summary;
 
-    fn summary(name: &str, peak: f64, steady: f64, cost: f64) -> Summary {
+    pub(super) fn summary(name: &str, peak: f64, steady: f64, cost: f64) -> Summary {
         Summary {
             controller: name.into(),
             event_time: 0.0,
@@ -299,20 +299,12 @@ mod lost_tests {
     use super::*;
     use dualctl_sim::experiment::Summary;
 
+    /// A line-test summary: reset at 10 s, the peak at 12 s.
     fn summary(name: &str, peak: f64, steady: f64) -> Summary {
         Summary {
-            controller: name.into(),
             event_time: 10.0,
-            peak_error: peak,
             peak_error_time: 12.0,
-            steady_state_error: steady,
-            steady_window: 5.0,
-            recovery_time: None,
-            peak_applied_torque: 1.0,
-            peak_requested_torque: 1.0,
-            time_saturated: 0.0,
-            cost: peak * peak,
-            diverged: false,
+            ..super::figure_claim_tests::summary(name, peak, steady, peak * peak)
         }
     }
 

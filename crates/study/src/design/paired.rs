@@ -47,16 +47,18 @@ pub struct Paired {
     pub median_ratio: f64,
 }
 
+/// The `(trial, cost)` pairs of controller `k` in `rows`.
+fn trial_costs(rows: &[CostRow], k: ControllerKind) -> Vec<(u64, f64)> {
+    rows.iter()
+        .filter(|r| r.controller == k)
+        .map(|r| (r.trial, r.cost))
+        .collect()
+}
+
 /// The paired comparison of `a` against `b` in `rows`.
 #[must_use]
 pub fn paired(rows: &[CostRow], a: ControllerKind, b: ControllerKind) -> Paired {
-    let cost = |k: ControllerKind| -> Vec<(u64, f64)> {
-        rows.iter()
-            .filter(|r| r.controller == k)
-            .map(|r| (r.trial, r.cost))
-            .collect()
-    };
-    let (ca, cb) = (cost(a), cost(b));
+    let (ca, cb) = (trial_costs(rows, a), trial_costs(rows, b));
     let (mut wins, mut n) = (0u64, 0u64);
     let mut ratios = Vec::new();
     for (t, x) in &ca {
@@ -93,13 +95,7 @@ pub fn ratio_interval(
     a: ControllerKind,
     b: ControllerKind,
 ) -> Option<(f64, f64, f64, usize)> {
-    let cost = |k: ControllerKind| -> Vec<(u64, f64)> {
-        rows.iter()
-            .filter(|r| r.controller == k)
-            .map(|r| (r.trial, r.cost))
-            .collect()
-    };
-    let (ca, cb) = (cost(a), cost(b));
+    let (ca, cb) = (trial_costs(rows, a), trial_costs(rows, b));
     let mut ratios: Vec<f64> = ca
         .iter()
         .filter_map(|(t, x)| {
