@@ -360,16 +360,22 @@ impl ExperimentSection {
         )
     }
 
-    /// The tracking test's duration (s): `experiment.duration`, or 40 s.
+    /// The tracking test's duration (s): `experiment.duration`, or the
+    /// test's own (40 s, [`TrackingConfig`](dualctl_sim::experiment::TrackingConfig)).
     #[must_use]
     pub fn tracking_duration(&self) -> f64 {
-        self.duration_or(40.0)
+        self.duration_or(
+            dualctl_sim::experiment::TrackingConfig::new(0)
+                .trajectory
+                .duration,
+        )
     }
 
-    /// The line test's duration (s): `experiment.duration`, or 20 s.
+    /// The line test's duration (s): `experiment.duration`, or the test's
+    /// own (20 s, [`LineResetConfig`](dualctl_sim::experiment::LineResetConfig)).
     #[must_use]
     pub fn line_duration(&self) -> f64 {
-        self.duration_or(20.0)
+        self.duration_or(dualctl_sim::experiment::LineResetConfig::new(0).duration)
     }
 
     /// `experiment.duration`, or a test's own duration `own` when it is 0.

@@ -40,7 +40,7 @@ impl Default for SimConfig {
     fn default() -> Self {
         Self {
             period: crate::controllers::SECTION_IV_A_PERIOD,
-            duration: 40.0,
+            duration: crate::trajectory::DemandingParams::default().duration,
             noise_std: 0.01,
             noise_mode: NoiseMode::WheelSpeeds,
             integrator: Integrator::default(),
