@@ -12,6 +12,9 @@
 #   Fig. 9's tables      dualctl experiment all --seeds 20 (experiment/report.md)
 #   the blind-stop rows  dualctl faultbench --blind-stop 0.5 (its faultbench.md:
 #                        the fault-free, spike, freeze and storm rows)
+#   docs/results.md      the calibration studies (examples/studies/), the two
+#                        readings on seeds 0 and 1 (readings.toml), compare on
+#                        seeds 1-3 in both readings, experiment --safety robust
 #
 #   bash scripts/docs.sh           regenerate them in place
 #   bash scripts/docs.sh --check   fail (exit 1) if any is stale (CI runs this)
@@ -28,12 +31,26 @@ case "${1:-}" in
 esac
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-run() { cargo run -q -p dualctl -- "$@" > /dev/null; }
+# A run's progress goes to stderr; it is shown only if the run fails.
+run() { cargo run -q -p dualctl -- "$@" > /dev/null 2> "$tmp/stderr" || { cat "$tmp/stderr" >&2; return 1; }; }
 run compare --out "$tmp/compare"
 run experiment all --seeds 20 --out "$tmp/experiment"
 run montecarlo --out "$tmp/montecarlo"
 run faultbench --out "$tmp/faultbench"
 run faultbench --blind-stop 0.5 --out "$tmp/faultbench-blind"
+# docs/results.md: the calibration studies, the two readings on two seeds,
+# Section IV-B with the robust safety layers, and the mechanism's runs.
+run experiment all --seeds 20 --safety robust --out "$tmp/experiment-robust"
+run study examples/studies/calibration-oat.toml --out "$tmp/calibration-oat"
+run study examples/studies/calibration-full.toml --out "$tmp/calibration-full"
+run study examples/studies/readings.toml --out "$tmp/readings-0"
+sed 's/^seed = 0$/seed = 1/' examples/studies/readings.toml > "$tmp/readings-seed-1.toml"
+grep -q '^seed = 1$' "$tmp/readings-seed-1.toml"
+run study "$tmp/readings-seed-1.toml" --out "$tmp/readings-1"
+for s in 1 2 3; do
+  run compare --seed "$s" --out "$tmp/compare-rest-$s"
+  run compare --seed "$s" --scenario examples/scenarios/paper-calibrated.toml --out "$tmp/compare-speed-$s"
+done
 stale=0
 for pair in \
   "compare/fig5.png:docs/fig5.png" \
@@ -52,96 +69,8 @@ for pair in \
     fi
   fi
 done
-# The tables of README.md and docs/*.md are those the runs wrote: the
-# fault-bench table of faultbench.md, Table II of montecarlo/report.md, the
-# experiment tables of experiment/report.md.
-python3 - "$tmp" "$check" <<'PY' || stale=1
-import re, sys
-tmp, check = sys.argv[1], sys.argv[2] == "1"
-
-def table(text, head):
-    a = text.index(head)
-    b = text.find("\n\n", a)
-    return text[a : b if b >= 0 else len(text)].rstrip("\n")
-
-# The marked blocks: their sources.
-sources = {
-    "montecarlo/report.md table-ii": lambda: table(
-        open(f"{tmp}/montecarlo/report.md", encoding="utf-8").read(), "| Controller | Median"
-    ),
-    "faultbench-blind/faultbench.md rows": lambda: "\n".join(
-        line
-        for line in table(
-            open(f"{tmp}/faultbench-blind/faultbench.md", encoding="utf-8").read(), "| fault | level |"
-        ).splitlines()
-        if line.split("|")[1].strip() in ("fault", "---", "none", "spike", "freeze", "storm")
-    ),
-    "experiment/report.md": lambda: open(f"{tmp}/experiment/report.md", encoding="utf-8").read().rstrip("\n"),
-    "montecarlo/stats.json tests": lambda: tests_text(f"{tmp}/montecarlo/stats.json"),
-}
-def tests_text(path):
-    """The prose beside Table II: its omnibus tests and the Games-Howell
-    pairs that are not significant, every number from stats.json."""
-    import json, textwrap
-    d = json.load(open(path, encoding="utf-8"))
-    g = lambda v: f"{v:.4g}"
-    lv, we, bf, kw = d["levene"], d["welch"], d["brown_forsythe"], d["kruskal_wallis"]
-    worst = max(t["p"] for t in (lv, we, bf, kw))
-    exp = int(__import__("math").floor(__import__("math").log10(worst))) + 1
-    pairs = d["games_howell"]
-    not_sig = [p for p in pairs if p["p"] >= 0.05]
-    text = (
-        "Tests on the six adaptive controllers (Levene, Welch, Brown-Forsythe and "
-        "Games-Howell on `ln C`, Kruskal-Wallis on `C`): "
-        f"Levene F({g(lv['df1'])}, {g(lv['df2'])}) = {g(lv['statistic'])}, "
-        f"Welch F({g(we['df1'])}, {g(we['df2'])}) = {g(we['statistic'])}, "
-        f"Brown-Forsythe F*({g(bf['df1'])}, {g(bf['df2'])}) = {g(bf['statistic'])}, "
-        f"Kruskal-Wallis H({g(kw['df'])}) = {g(kw['statistic'])}, all p < 1e{exp}: "
-        "equal variances rejected, equal means rejected. Games-Howell: "
-        f"{len(pairs) - len(not_sig)} of the {len(pairs)} pairs differ at the 5 % level"
-    )
-    if not_sig:
-        text += "; not " + ", ".join(f"{p['a']} vs {p['b']} (p = {p['p']:.3g})" for p in not_sig)
-    return "\n".join(textwrap.wrap(text + ".", 78, break_long_words=False, break_on_hyphens=False))
-
-def fill(m):
-    name = m.group(1)
-    if name not in sources:
-        sys.exit(f"README.md: unknown generated block {name!r}")
-    return f"{m.group(0).splitlines()[0]}\n{sources[name]()}\n<!-- end generated -->"
-
-def regenerate(readme):
-    """`readme` (a page's text) with its generated tables filled in."""
-    fresh = readme
-    # The fault-bench table (it starts with its header; no markers).
-    unmarked = re.sub(r"<!-- generated:.*?<!-- end generated -->", "", fresh, flags=re.S)
-    if "| fault | level |" in unmarked:
-        fb = table(open(f"{tmp}/faultbench/faultbench.md", encoding="utf-8").read(), "| fault | level |")
-        a = fresh.index("| fault | level |")
-        while "<!-- generated:" in fresh[max(0, fresh.rfind("\n\n", 0, a)) : a]:
-            a = fresh.index("| fault | level |", a + 1)
-        b = fresh.index("\n\n", a)
-        fresh = fresh[:a] + fb + fresh[b:]
-    return re.sub(
-        r"^<!-- generated: ([^\n>]+?) \(bash scripts/docs.sh\) -->\n(?:.*?\n)??<!-- end generated -->$",
-        fill, fresh, flags=re.S | re.M,
-    )
-
-import glob, os
-stale_pages = []
-for page in ["README.md", *sorted(glob.glob("docs/*.md"))]:
-    readme = open(page, encoding="utf-8").read()
-    fresh = regenerate(readme)
-    if fresh == readme:
-        continue
-    if check:
-        stale_pages.append(page)
-        continue
-    open(page + ".tmp", "w", encoding="utf-8").write(fresh)
-    os.replace(page + ".tmp", page)
-    print(f"updated the generated tables in {page}")
-if stale_pages:
-    print(f"stale: the generated tables in {', '.join(stale_pages)} (regenerate with: bash scripts/docs.sh)", file=sys.stderr)
-    sys.exit(1)
-PY
+# The generated blocks of README.md and docs/*.md are filled from the
+# runs' files, and the findings docs/results.md states in words are tested on them
+# (scripts/docs-tables.py says which block reads which file).
+python3 scripts/docs-tables.py "$tmp" "$check" || stale=1
 exit "$stale"

@@ -1,0 +1,678 @@
+"""The generated blocks of README.md and docs/*.md, filled from the runs of
+scripts/docs.sh (which gives this script their folder).
+
+A page marks a block with
+
+    <!-- generated: NAME (bash scripts/docs.sh) -->
+    ...
+    <!-- end generated -->
+
+and NAME picks its source below. Every number in such a block is read from
+a file the run wrote. The prose around the blocks states no number; where it
+states a finding in words ("only the speed at the start moves the
+ordering"), `check_findings` tests it against the same files, so that a
+change in the code that makes a sentence false fails `docs.sh --check` with
+the sentence quoted.
+
+    python3 scripts/docs-tables.py RUNS 0|1     (1: check only, exit 1 if stale)
+"""
+
+import csv
+import glob
+import json
+import math
+import os
+import re
+import statistics
+import sys
+import textwrap
+
+tmp, check = sys.argv[1], sys.argv[2] == "1"
+
+ADAPTIVE = ["EKF-HCE", "EKF-CAU", "EKF-DUA", "UT-HCE", "UT-CAU", "UT-DUA"]
+UT_VS_EKF = [("UT-HCE", "EKF-HCE"), ("UT-CAU", "EKF-CAU"), ("UT-DUA", "EKF-DUA")]
+# The calibrated reading's folders: examples/studies/readings.toml on two
+# master seeds; its point 0 is the defaults, point 1 the calibrated reading.
+READING_SEEDS = (0, 1)
+
+
+def path(name):
+    return os.path.join(tmp, name)
+
+
+def rows(name):
+    with open(path(name), encoding="utf-8", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def load(name):
+    with open(path(name), encoding="utf-8") as f:
+        return json.load(f)
+
+
+def text(name):
+    with open(path(name), encoding="utf-8") as f:
+        return f.read()
+
+
+def table(body, head):
+    a = body.index(head)
+    b = body.find("\n\n", a)
+    return body[a : b if b >= 0 else len(body)].rstrip("\n")
+
+
+def wrap(paragraph):
+    return "\n".join(textwrap.wrap(paragraph, 78, break_long_words=False, break_on_hyphens=False))
+
+
+def sci(v):
+    """`v` in three significant digits, the exponent as the reports write it (1.00e-4)."""
+    return re.sub(r"e([+-])0*(\d)", lambda m: "e" + ("-" if m.group(1) == "-" else "") + m.group(2), f"{v:.2e}")
+
+
+def span(values, fmt="{:.2g}"):
+    """`a-b` (or `a` when they are equal as printed) over `values`."""
+    lo, hi = fmt.format(min(values)), fmt.format(max(values))
+    return lo if lo == hi else f"{lo}-{hi}"
+
+
+# ---------------------------------------------------------------- Table II
+
+
+def table_ii(folder):
+    return table(text(f"{folder}/report.md"), "| Controller | Median")
+
+
+def paper_table(folder):
+    """The paper's Table II as the run's report gives it, in brackets:
+    {controller: {"median": .., "rank": ..}}."""
+    out = {}
+    for line in table_ii(folder).splitlines()[2:]:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        paper = [re.search(r"\(([^)]*)\)", c).group(1) for c in cells[1:6]]
+        out[cells[0]] = {
+            "median": float(paper[0]),
+            "rank": None if paper[4] == "-" else int(paper[4]),
+        }
+    return out
+
+
+def tests_text(folder):
+    """The prose beside Table II: its omnibus tests and the Games-Howell
+    pairs that are not significant, every number from stats.json."""
+    d = load(f"{folder}/stats.json")
+    g = lambda v: f"{v:.4g}"
+    lv, we, bf, kw = d["levene"], d["welch"], d["brown_forsythe"], d["kruskal_wallis"]
+    worst = max(t["p"] for t in (lv, we, bf, kw))
+    exp = int(math.floor(math.log10(worst))) + 1
+    pairs = d["games_howell"]
+    not_sig = [p for p in pairs if p["p"] >= 0.05]
+    body = (
+        "Tests on the six adaptive controllers (Levene, Welch, Brown-Forsythe and "
+        "Games-Howell on `ln C`, Kruskal-Wallis on `C`): "
+        f"Levene F({g(lv['df1'])}, {g(lv['df2'])}) = {g(lv['statistic'])}, "
+        f"Welch F({g(we['df1'])}, {g(we['df2'])}) = {g(we['statistic'])}, "
+        f"Brown-Forsythe F*({g(bf['df1'])}, {g(bf['df2'])}) = {g(bf['statistic'])}, "
+        f"Kruskal-Wallis H({g(kw['df'])}) = {g(kw['statistic'])}, all p < 1e{exp}: "
+        "equal variances rejected, equal means rejected. Games-Howell: "
+        f"{len(pairs) - len(not_sig)} of the {len(pairs)} pairs differ at the 5 % level"
+    )
+    if not_sig:
+        body += "; not " + ", ".join(f"{p['a']} vs {p['b']} (p = {p['p']:.3g})" for p in not_sig)
+    return wrap(body + ".")
+
+
+def controllers(folder):
+    return {c["name"]: c for c in load(f"{folder}/stats.json")["controllers"]}
+
+
+def claims(folder):
+    return {c["claim"]: c for c in load(f"{folder}/stats.json")["claims"]}
+
+
+# ------------------------------------------------------------- the studies
+
+
+def study_points(folder):
+    """{point: {"levels": {factor: level}, "pairs": {(a, b): row}, "claims": {claim: row}}}."""
+    pairs = rows(f"{folder}/pairs.csv")
+    factors = list(pairs[0].keys())
+    factors = factors[factors.index("point") + 1 : factors.index("first")]
+    points = {}
+    for r in pairs:
+        p = points.setdefault(int(r["point"]), {"levels": {k: r[k] for k in factors}, "pairs": {}, "claims": {}})
+        p["pairs"][(r["first"], r["second"])] = r
+    for r in rows(f"{folder}/claims.csv"):
+        points[int(r["point"])]["claims"][r["claim"]] = r
+    return points
+
+
+def wins(r):
+    return int(r["wins_first"]), int(r["n"])
+
+
+def majority(r):
+    """The first wins more than half of the untied trials, sign test p < 0.05."""
+    w, n = wins(r)
+    return 2 * w > n and float(r["p_sign"]) < 0.05
+
+
+def pair_cell(r):
+    w, n = wins(r)
+    return f"{w}/{n}, {float(r['median_ratio']):.2f}"
+
+
+def holding(p):
+    return sum(c["verdict"] == "holds" for c in p["claims"].values())
+
+
+def level_text(factor, level):
+    keys = factor.split("+")
+    if len(keys) == 1:
+        return f"`{factor} = {level}`"
+    values = json.loads(level)
+    short = [keys[0]] + [k.split(".", 1)[1] for k in keys[1:]]
+    return f"`{', '.join(short)} = {', '.join(str(v) for v in values)}`"
+
+
+def oat_changed(points, i):
+    base = points[0]["levels"]
+    return [f for f, v in points[i]["levels"].items() if v != base[f]]
+
+
+def oat_table():
+    points = study_points("calibration-oat")
+    out = [
+        "| point | UT-HCE vs EKF-HCE | UT-CAU vs EKF-CAU | UT-DUA vs EKF-DUA | claims holding |",
+        "|---|---|---|---|---|",
+    ]
+    for i, p in sorted(points.items()):
+        changed = oat_changed(points, i)
+        label = "defaults" if not changed else ", ".join(level_text(f, p["levels"][f]) for f in changed)
+        cells = [pair_cell(p["pairs"][pair]) for pair in UT_VS_EKF]
+        out.append(f"| {label} | {' | '.join(cells)} | {holding(p)} of {len(p['claims'])} |")
+    return "\n".join(out)
+
+
+def full_table():
+    points = study_points("calibration-full")
+    out = [
+        "| `trajectory.v0` | robot at t = 0 | duration | UT-HCE vs EKF-HCE | UT-CAU vs EKF-CAU | UT-DUA vs EKF-DUA |",
+        "|---|---|---|---|---|---|",
+    ]
+    for _, p in sorted(points.items()):
+        lv = p["levels"]
+        cells = [pair_cell(p["pairs"][pair]) for pair in UT_VS_EKF]
+        out.append(
+            f"| {float(lv['trajectory.v0']):g} m/s | {lv['simulation.initial_speed']} "
+            f"| {float(lv['trajectory.duration']):g} s | {' | '.join(cells)} |"
+        )
+    winners = [p["levels"] for _, p in sorted(points.items()) if all(majority(p["pairs"][x]) for x in UT_VS_EKF)]
+    said = "; ".join(
+        f"`v0 = {float(w['trajectory.v0']):g}`, {w['simulation.initial_speed']}, "
+        f"{float(w['trajectory.duration']):g} s"
+        for w in winners
+    )
+    out += [
+        "",
+        wrap(
+            f"UT beats EKF in all three modes (more than half of the untied paired trials, "
+            f"sign test p < 0.05) at {len(winners)} of the {len(points)} points: {said}."
+        ),
+    ]
+    return "\n".join(out)
+
+
+def readings():
+    """{seed: (defaults point, calibrated point)} of examples/studies/readings.toml."""
+    out = {}
+    for s in READING_SEEDS:
+        pts = study_points(f"readings-{s}")
+        out[s] = (pts[0], pts[1])
+    return out
+
+
+def claim_cell(p, claim):
+    c = p["claims"][claim]
+    if c["verdict"] == "holds":
+        cell = "**yes**"
+    else:
+        d = c["detail"]
+        if " beats " in claim:
+            why = "EKF significantly lower" if "higher" in d and "; significant" in d else "n.s."
+        elif " of 15 pairs" in d:
+            why = d.split(" pairs")[0]
+        else:
+            why = "; ".join(
+                part.split(":")[0] + (" n.s." if "(n.s.)" in part else " reversed")
+                for part in d.split("; ")
+                if "lower (significant)" not in part
+            )
+        cell = f"no ({why})"
+    for a, b in UT_VS_EKF:
+        if claim == f"{a} beats {b}":
+            cell += f" {pair_cell(p['pairs'][(a, b)])}"
+    return cell
+
+
+def readings_claims():
+    rd = readings()
+    cols = [(f"defaults, seed {s}", rd[s][0]) for s in READING_SEEDS] + [
+        (f"calibrated, seed {s}", rd[s][1]) for s in READING_SEEDS
+    ]
+    names = list(rd[READING_SEEDS[0]][0]["claims"])
+    out = [
+        "| claim (Remark IV.1) | " + " | ".join(c for c, _ in cols) + " |",
+        "|---" * (len(cols) + 1) + "|",
+    ]
+    for n in names:
+        out.append(f"| {n} | " + " | ".join(claim_cell(p, n) for _, p in cols) + " |")
+    return "\n".join(out)
+
+
+def readings_findings():
+    rd = readings()
+    first = READING_SEEDS[0]
+    folder = f"readings-{first}/points/001"
+    paper = paper_table(folder)
+    ours = controllers(folder)
+    held_cal = " and ".join(str(holding(rd[s][1])) for s in READING_SEEDS)
+    held_def = " and ".join(str(holding(rd[s][0])) for s in READING_SEEDS)
+    n_claims = len(rd[first][1]["claims"])
+    seeds = " and ".join(str(s) for s in READING_SEEDS)
+    ratio = " and ".join(f"{float(rd[s][1]['pairs'][('UT-DUA', 'EKF-DUA')]['median_ratio']):.2f}" for s in READING_SEEDS)
+    paper_ratio = paper["UT-DUA"]["median"] / paper["EKF-DUA"]["median"]
+    scale = {k: ours[k]["median"] / paper[k]["median"] for k in paper}
+    groups = {
+        "dual and cautious": [k for k in ADAPTIVE if k.endswith(("DUA", "CAU"))],
+        "HCE": [k for k in ADAPTIVE if k.endswith("HCE")],
+    }
+    swapped = [k for k in ADAPTIVE if ours[k]["rank"] != paper[k]["rank"]]
+    div = {s: controllers(f"readings-{s}/points/001") for s in READING_SEEDS}
+    trials = ours["UT-DUA"]["n"]
+    hce = [div[s][k]["n_diverged"] for s in READING_SEEDS for k in groups["HCE"]]
+    rest = [div[s][k]["n_diverged"] for s in READING_SEEDS for k in groups["dual and cautious"]]
+    fixed = [div[s][k]["n_diverged"] for s in READING_SEEDS for k in ("NTNA", "PTNA")]
+    ranks = "the ranking matches the paper's" if not swapped else (
+        "the ranking matches the paper's except " + ", ".join(f"{k} ({ours[k]['rank']}, paper {paper[k]['rank']})" for k in swapped)
+    )
+    bullets = [
+        f"**Claims:** {held_cal} of the {n_claims} hold in the calibrated reading (seeds {seeds}), "
+        f"against {held_def} with the defaults.",
+        f"**Size of the advantage:** UT-DUA / EKF-DUA median paired cost ratio {ratio} "
+        f"(seeds {seeds}); the paper's medians give {paper_ratio:.2f}.",
+        "**Magnitudes** (seed "
+        f"{first}, our median / the paper's): dual and cautious "
+        f"{span([scale[k] for k in groups['dual and cautious']])}, HCE "
+        f"{span([scale[k] for k in groups['HCE']])}, NTNA {scale['NTNA']:.2g}, PTNA {scale['PTNA']:.2g}; "
+        f"{ranks}.",
+        f"**Divergence:** of {trials} trials per seed, the HCE runs diverge in {span(hce, '{}')}, "
+        f"the cautious and dual runs in {span(rest, '{}')}, NTNA and PTNA in {span(fixed, '{}')}. "
+        "A diverged run's cost counts as +∞ (*Diverged runs*); the paper reports no divergence.",
+    ]
+    return "\n".join(
+        "- " + textwrap.fill(b, 76, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False)
+        for b in bullets
+    )
+
+
+# --------------------------------------------------------------- mechanism
+
+MECHANISM_SEEDS = (1, 2, 3)
+MECHANISM_TIMES = (0.0, 2.0, 10.0)
+LATE = 5.0  # s: the cost after the learning transient
+
+
+def series(folder, kind):
+    out = {"t": [], "trace_p": [], "pose_error": []}
+    for r in rows(f"{folder}/timeseries-{kind}.csv"):
+        for k in out:
+            out[k].append(float(r[k]))
+    return out
+
+
+def mechanism_data():
+    """{reading: {kind: {"trace_p": {t: [per seed]}, "late_cost": [per seed]}}}."""
+    data = {}
+    for reading in ("rest", "speed"):
+        data[reading] = {}
+        for kind in ("ekf-dua", "ut-dua"):
+            d = {"trace_p": {t: [] for t in MECHANISM_TIMES}, "late_cost": []}
+            for s in MECHANISM_SEEDS:
+                ts = series(f"compare-{reading}-{s}", kind)
+                for t in MECHANISM_TIMES:
+                    d["trace_p"][t].append(ts["trace_p"][min(range(len(ts["t"])), key=lambda i: abs(ts["t"][i] - t))])
+                d["late_cost"].append(sum(e * e for t, e in zip(ts["t"], ts["pose_error"]) if t > LATE))
+            data[reading][kind] = d
+    return data
+
+
+def mechanism():
+    data = mechanism_data()
+    label = {"rest": "from rest (defaults)", "speed": "at speed (calibrated)"}
+    out = ["| reading | quantity | EKF-DUA | UT-DUA |", "|---|---|---|---|"]
+    for reading, d in data.items():
+        for t in MECHANISM_TIMES:
+            out.append(
+                f"| {label[reading]} | `trace P` at t = {t:g} s | {span(d['ekf-dua']['trace_p'][t], '{:.3g}')} "
+                f"| {span(d['ut-dua']['trace_p'][t], '{:.3g}')} |"
+            )
+        ratio = [e / u for e, u in zip(d["ekf-dua"]["late_cost"], d["ut-dua"]["late_cost"])]
+        out.append(
+            f"| {label[reading]} | cost after t = {LATE:g} s, EKF-DUA / UT-DUA | {span(ratio)} | |"
+        )
+    return "\n".join(out)
+
+
+# ------------------------------------------------------------- Section IV-B
+
+LOST = 0.01  # m: a run whose steady-state error exceeds it is lost
+
+
+def seeds_table(folder):
+    out = {}
+    for r in rows(f"{folder}/seeds.csv"):
+        out.setdefault(r["controller"], []).append(r)
+    return out
+
+
+def med(rs, key):
+    return statistics.median(float(r[key]) for r in rs)
+
+
+def lost(rs):
+    return sum(float(r["steady_state_error"]) > LOST for r in rs)
+
+
+def experiment_findings():
+    tr = seeds_table("experiment/tracking")
+    lr = seeds_table("experiment/line-reset")
+    robust = [seeds_table(f"experiment-robust/{t}") for t in ("tracking", "line-reset")]
+    n = len(tr["NTNA"])
+    steady = {k: med(tr[k], "steady_state_error") for k in tr}
+    adaptive = [k for k in tr if k != "NTNA"]
+    by_seed = []
+    for i, nt in enumerate(tr["NTNA"]):
+        for k in adaptive:
+            r = tr[k][i]
+            if float(r["steady_state_error"]) <= LOST:
+                by_seed.append(float(nt["steady_state_error"]) / float(r["steady_state_error"]))
+    tracking_lost = {k: lost(v) for k, v in tr.items() if lost(v)}
+
+    def best(scheme, key):
+        ks = [k for k in lr if k.startswith(scheme)]
+        return min(ks, key=lambda k: med(lr[k], key))
+
+    def dual_best_in(scheme):
+        ks = [k for k in lr if k.startswith(scheme)]
+        return sum(
+            min(ks, key=lambda k: float(lr[k][i]["peak_error"])) == f"{scheme}-DUA" for i in range(len(lr[ks[0]]))
+        )
+
+    lines = [
+        "| finding | measured | holds |",
+        "|---|---|---|",
+    ]
+    ratio_med = [steady["NTNA"] / steady[k] for k in adaptive]
+    lines.append(
+        "| adaptive below the nominal computed torque in steady state (tracking) | median steady error "
+        + ", ".join(f"{k} {sci(steady[k])}" for k in adaptive + ["NTNA"])
+        + f": NTNA {span(ratio_med)} times higher; at least {min(by_seed):.2g} times in every seed "
+        + ("" if not tracking_lost else "but the lost ones ")
+        + f"| {'yes' if min(by_seed) > 1 else 'no'} |"
+    )
+    duals = {s: (best(s, "peak_error"), best(s, "cost")) for s in ("EKF", "UT")}
+    dual_ok = all(b == (f"{s}-DUA", f"{s}-DUA") for s, b in duals.items())
+    lines.append(
+        "| dual has the best transient after the reset (line test) | lowest median peak error / cost: "
+        + "; ".join(f"{b[0]} / {b[1]} in {s}" for s, b in duals.items())
+        + "; dual has its scheme's lowest peak in "
+        + " and ".join(f"{dual_best_in(s)} ({s})" for s in ("EKF", "UT"))
+        + f" of {len(lr['EKF-DUA'])} seeds | {'yes' if dual_ok else 'no'} |"
+    )
+    between = all(
+        med(lr[f"{s}-DUA"], "peak_error") < med(lr[f"{s}-CAU"], "peak_error") < med(lr[f"{s}-HCE"], "peak_error")
+        for s in ("EKF", "UT")
+    )
+    lines.append(
+        "| cautious between HCE and dual in median peak error after the reset | "
+        + "; ".join(
+            f"{s}: " + ", ".join(f"{m} {sci(med(lr[f'{s}-{m}'], 'peak_error'))}" for m in ("HCE", "CAU", "DUA"))
+            for s in ("EKF", "UT")
+        )
+        + f" | {'yes' if between else 'no'} |"
+    )
+    lost_lr = {k: lost(v) for k, v in lr.items()}
+    lines.append(
+        "| only HCE loses runs after the reset | lost of "
+        + f"{len(lr['EKF-HCE'])}: "
+        + ", ".join(f"{k} {v}" for k, v in lost_lr.items())
+        + f"; tracking: {', '.join(f'{k} {v}' for k, v in tracking_lost.items()) or 'none'} "
+        + f"| {'yes' if all(v == 0 for k, v in lost_lr.items() if not k.endswith('HCE')) else 'no'} |"
+    )
+    ut_lower = []
+    for m in ("HCE", "CAU", "DUA"):
+        for key, name in (("peak_error", "peak"), ("cost", "cost")):
+            ut_lower.append((f"{m} {name}", med(lr[f"UT-{m}"], key) < med(lr[f"EKF-{m}"], key)))
+    ut_rule = all(v for _, v in ut_lower)
+    lines.append(
+        "| UT below EKF | tracking median steady error UT-DUA "
+        + f"{sci(steady['UT-DUA'])}, EKF-DUA {sci(steady['EKF-DUA'])}; line test, UT lower in "
+        + ", ".join(k for k, v in ut_lower if v)
+        + "; EKF lower in "
+        + ", ".join(k for k, v in ut_lower if not v)
+        + f" | {'yes' if ut_rule else 'no, not as a rule'} |"
+    )
+    recover = [med(v, "recovery_after_reset_s") for v in lr.values()]
+    lines.append(
+        "| the time to recover within twice the steady-state error after the reset | median "
+        f"{span(recover)} s across the six | |"
+    )
+    start = {}
+    for k in ("ekf-dua", "ut-dua"):
+        ts = series("experiment/line-reset", k)
+        before = max(e for t, e in zip(ts["t"], ts["pose_error"]) if t < 5.0)
+        start[k.upper()] = before
+    lines.append(
+        "| the start-up transient from `ẑ₀` is larger than the reset's (seed 0) | peak error before the "
+        "reset "
+        + ", ".join(f"{k} {v * 100:.2g} cm" for k, v in start.items())
+        + "; after it "
+        + ", ".join(f"{k} {float(lr[k][0]['peak_error']) * 100:.2g} cm" for k in start)
+        + f" | {'yes' if all(v > float(lr[k][0]['peak_error']) for k, v in start.items()) else 'no'} |"
+    )
+    rb = {t: {k: [r["seed"] for r in v if float(r["steady_state_error"]) > LOST] for k, v in robust[i].items()}
+          for i, t in enumerate(("tracking", "line test"))}
+    said = "; ".join(
+        f"{t}: " + (", ".join(f"{k} (seed {', '.join(v)})" for k, v in d.items() if v) or "none")
+        for t, d in rb.items()
+    )
+    none = all(not v for d in rb.values() for v in d.values())
+    lines.append(
+        f"| with `--safety robust` no run is lost ({n} seeds, both experiments) | lost: {said} "
+        f"| {'yes' if none else 'no'} |"
+    )
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------- the prose, checked
+
+
+def check_findings():
+    """The sentences of docs/results.md that state a finding in words, each
+    tested on the runs. Returns the ones that no longer hold."""
+    failed = []
+
+    def expect(ok, sentence):
+        if not ok:
+            failed.append(sentence)
+
+    mc = controllers("montecarlo")
+    cl = claims("montecarlo")
+    expect(all(c["n_diverged"] == 0 for c in mc.values()), "no run diverged")
+    expect(
+        all(10 <= mc["NTNA"]["median"] / mc[k]["median"] <= 1000 for k in ADAPTIVE),
+        "the adaptive controllers beat NTNA by one to two orders of magnitude",
+    )
+    expect(min(mc.values(), key=lambda c: c["median"])["name"] == "PTNA", "PTNA is the floor")
+    expect(
+        all(mc[f"{s}-HCE"]["mean"] > max(mc[f"{s}-CAU"]["mean"], mc[f"{s}-DUA"]["mean"]) for s in ("EKF", "UT")),
+        "HCE has ... the largest means in both schemes",
+    )
+    expect(cl["UT-DUA < UT-CAU < UT-HCE"]["holds"], "in the UT scheme dual < cautious < HCE, each step significant")
+    expect(
+        all(not cl[f"{a} beats {b}"]["holds"] and "higher" in cl[f"{a} beats {b}"]["detail"]
+            and "; significant" in cl[f"{a} beats {b}"]["detail"] for a, b in UT_VS_EKF),
+        "every EKF mode has a significantly lower mean `ln C` than its UT counterpart",
+    )
+    expect("dual vs cautious: lower (n.s.)" in cl["EKF-DUA < EKF-CAU < EKF-HCE"]["detail"],
+           "in the EKF scheme dual vs cautious is not significant")
+
+    oat = study_points("calibration-oat")
+    movers = {f for i in oat for f in oat_changed(oat, i) if all(majority(oat[i]["pairs"][x]) for x in UT_VS_EKF)}
+    expect(movers == {"trajectory.v0"}, "Only the speed at the start moves the ordering.")
+    alone = [i for i in oat if oat_changed(oat, i) == ["simulation.initial_speed"]]
+    same = lambda i: {k: (v["wins_first"], v["n"], v["median_ratio"]) for k, v in oat[i]["pairs"].items()}
+    expect(alone and all(same(i) == same(0) for i in alone), "`initial_speed` has no effect on its own")
+    alpha = [i for i in oat if oat_changed(oat, i) == ["controller.alpha+controller.kappa"]]
+    expect(
+        alpha and all(0.8 < float(oat[i]["pairs"][x]["median_ratio"]) < 1.25 for i in alpha for x in UT_VS_EKF)
+        and all(float(oat[0]["pairs"][x]["median_ratio"]) > 1.25 for x in UT_VS_EKF),
+        "Shrinking `α` makes the two schemes nearly coincide",
+    )
+
+    full = study_points("calibration-full")
+    win = {
+        (p["levels"]["trajectory.v0"], p["levels"]["simulation.initial_speed"], p["levels"]["trajectory.duration"])
+        for p in full.values() if all(majority(p["pairs"][x]) for x in UT_VS_EKF)
+    }
+    expect(
+        all(
+            (lv["trajectory.v0"], "reference", lv["trajectory.duration"]) in win
+            for lv in (p["levels"] for p in full.values())
+            if float(lv["trajectory.v0"]) >= 1
+        ),
+        "UT wins in all three modes whenever the robot starts at the reference's speed with `v0 ≥ 1`",
+    )
+    expect(
+        {(v, s) for v, s, _ in win} == {(v, s) for v, s, d in win if (v, s, "40.0") in win and (v, s, "80.0") in win},
+        "The duration does not change where UT wins",
+    )
+
+    data = mechanism_data()
+    r, s = data["rest"], data["speed"]
+    expect(all(e < u for e, u in zip(r["ekf-dua"]["trace_p"][2.0], r["ut-dua"]["trace_p"][2.0])),
+           "From rest: the EKF's `trace P` falls faster than the UKF's")
+    expect(all(e > u for e, u in zip(s["ekf-dua"]["trace_p"][10.0], s["ut-dua"]["trace_p"][10.0]))
+           and all(e > u for e, u in zip(s["ekf-dua"]["late_cost"], s["ut-dua"]["late_cost"])),
+           "At speed: the UKF's `trace P` falls below the EKF's and UT-DUA's later cost is lower")
+    # Section IV-B: the verdicts of the findings table the prose reads.
+    verdict = {
+        line.split(" | ")[0].lstrip("| "): line.rsplit(" | ", 1)[1].rstrip(" |")
+        for line in experiment_findings().splitlines()[2:]
+    }
+    for finding, said in (
+        ("adaptive below the nominal computed torque in steady state (tracking)", "yes"),
+        ("dual has the best transient after the reset (line test)", "yes"),
+        ("UT below EKF", "no, not as a rule"),
+        ("the start-up transient from `ẑ₀` is larger than the reset's (seed 0)", "yes"),
+    ):
+        expect(verdict.get(finding) == said, f"{finding}: {said}")
+    tr = seeds_table("experiment/tracking")
+    lr = seeds_table("experiment/line-reset")
+    rb = seeds_table("experiment-robust/line-reset")
+    expect(
+        any(
+            min((k for k in lr if k.startswith(sc)), key=lambda k: float(lr[k][i]["peak_error"])) != f"{sc}-DUA"
+            for sc in ("EKF", "UT")
+            for i in range(len(lr["EKF-DUA"]))
+        ),
+        "Dual mode has the best transient after the reset ..., but not in every seed",
+    )
+    expect(
+        {k for k, v in lr.items() if lost(v)} <= {"EKF-HCE", "UT-HCE"}
+        and {k: lost(v) for k, v in tr.items() if lost(v)} == {"UT-DUA": 1},
+        "seen in HCE after the reset and in one UT-DUA tracking run",
+    )
+    expect(
+        any(lost(lr[k]) for k in ("EKF-HCE", "UT-HCE")) and not any(lost(rb[k]) for k in ("EKF-HCE", "UT-HCE")),
+        "The core's protection layers (`--safety robust`, ...) save the HCE runs after the reset",
+    )
+    return failed
+
+
+sources = {
+    "faultbench-blind/faultbench.md rows": lambda: "\n".join(
+        line
+        for line in table(text("faultbench-blind/faultbench.md"), "| fault | level |").splitlines()
+        if line.split("|")[1].strip() in ("fault", "---", "none", "spike", "freeze", "storm")
+    ),
+    "experiment/report.md": lambda: text("experiment/report.md").rstrip("\n"),
+    "experiment findings": experiment_findings,
+    "calibration-oat/pairs.csv": oat_table,
+    "calibration-full/pairs.csv": full_table,
+    "readings claims": readings_claims,
+    "readings findings": readings_findings,
+    "compare mechanism": mechanism,
+}
+
+
+def source(name):
+    m = re.fullmatch(r"(.+)/report\.md table-ii", name)
+    if m:
+        return table_ii(m.group(1))
+    m = re.fullmatch(r"(.+)/stats\.json tests", name)
+    if m:
+        return tests_text(m.group(1))
+    if name not in sources:
+        sys.exit(f"unknown generated block {name!r}")
+    return sources[name]()
+
+
+def fill(m):
+    return f"{m.group(0).splitlines()[0]}\n{source(m.group(1))}\n<!-- end generated -->"
+
+
+def regenerate(page):
+    """`page` (a page's text) with its generated tables filled in."""
+    fresh = page
+    # The fault-bench table (it starts with its header; no markers).
+    unmarked = re.sub(r"<!-- generated:.*?<!-- end generated -->", "", fresh, flags=re.S)
+    if "| fault | level |" in unmarked:
+        fb = table(text("faultbench/faultbench.md"), "| fault | level |")
+        a = fresh.index("| fault | level |")
+        while "<!-- generated:" in fresh[max(0, fresh.rfind("\n\n", 0, a)) : a]:
+            a = fresh.index("| fault | level |", a + 1)
+        b = fresh.index("\n\n", a)
+        fresh = fresh[:a] + fb + fresh[b:]
+    return re.sub(
+        r"^<!-- generated: ([^\n>]+?) \(bash scripts/docs.sh\) -->\n(?:.*?\n)??<!-- end generated -->$",
+        fill,
+        fresh,
+        flags=re.S | re.M,
+    )
+
+
+stale_pages = []
+for page in ["README.md", *sorted(glob.glob("docs/*.md"))]:
+    with open(page, encoding="utf-8") as f:
+        old = f.read()
+    fresh = regenerate(old)
+    if fresh == old:
+        continue
+    if check:
+        stale_pages.append(page)
+        continue
+    with open(page + ".tmp", "w", encoding="utf-8") as f:
+        f.write(fresh)
+    os.replace(page + ".tmp", page)
+    print(f"updated the generated tables in {page}")
+failed = check_findings()
+for sentence in failed:
+    print(f"docs/results.md: no longer holds on the runs: {sentence!r}", file=sys.stderr)
+if stale_pages:
+    print(
+        f"stale: the generated tables in {', '.join(stale_pages)} (regenerate with: bash scripts/docs.sh)",
+        file=sys.stderr,
+    )
+sys.exit(1 if stale_pages or failed else 0)
