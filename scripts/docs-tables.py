@@ -8,11 +8,12 @@ A page marks a block with
     <!-- end generated -->
 
 and NAME picks its source below. Every number in such a block is read from
-a file the run wrote. The prose around the blocks states no number; where it
-states a finding in words ("only the speed at the start moves the
-ordering"), `check_findings` tests it against the same files, so that a
-change in the code that makes a sentence false fails `docs.sh --check` with
-the sentence quoted.
+a file the run wrote. The prose around the blocks of docs/results.md and
+docs/reliability.md states no number the runs give; where it states a
+finding in words ("only the speed at the start moves the ordering"),
+`check_findings` tests it against the same files, so that a change in the
+code that makes a sentence false fails `docs.sh --check` with the sentence
+quoted.
 
     python3 scripts/docs-tables.py RUNS 0|1     (1: check only, exit 1 if stale)
 """
@@ -495,11 +496,110 @@ def experiment_findings():
     return "\n".join(lines)
 
 
+# ------------------------------------------------------------ fault bench
+
+
+def bench_runs(folder):
+    """{(fault, level): {controller: [run rows]}} of faultbench-runs.csv."""
+    out = {}
+    for r in rows(f"{folder}/faultbench-runs.csv"):
+        out.setdefault((r["fault"], r["level"]), {}).setdefault(r["controller"].upper(), []).append(r)
+    return out
+
+
+def diverged(rs):
+    return sum(r["diverged"] == "1" for r in rs)
+
+
+def faultbench_findings():
+    """The counts docs/reliability.md's reading of the fault bench cites."""
+    fb, bl = bench_runs("faultbench"), bench_runs("faultbench-blind")
+    seeds = len(fb[("none", "fault-free")]["EKF-HCE"])
+    total = lambda cell: sum(diverged(v) for v in cell.values())
+    runs = lambda cell: sum(len(v) for v in cell.values())
+    per = lambda cell, ks=None: span([diverged(v) for k, v in cell.items() if ks is None or k in ks], "{}")
+    hce = ("EKF-HCE", "UT-HCE")
+    others = ("EKF-CAU", "EKF-DUA", "UT-CAU", "UT-DUA")
+    moderate = [k for k in fb if k[1] == "moderate" and k[0] != "storm"]
+    div_cells = [f"{f} {c} {diverged(v)}" for (f, lv) in moderate for c, v in fb[(f, lv)].items() if diverged(v)]
+    unflagged = [f for (f, lv) in moderate if any(r["flagged"] != "1" for v in fb[(f, lv)].values() for r in v)]
+
+    def detected(cell):
+        return [r for v in cell.values() for r in v if int(r["plant_changes"]) > 0]
+
+    def delays(cell):
+        return [
+            statistics.median(float(r["plant_change_delay_s"]) for r in v if int(r["plant_changes"]) > 0)
+            for v in cell.values()
+            if any(int(r["plant_changes"]) > 0 for r in v)
+        ]
+
+    pm, pe = fb[("payload", "moderate")], fb[("payload", "extreme")]
+    rows_ = [
+        ("moderate single faults: cells with a divergence", ", ".join(div_cells) or "none"),
+        ("moderate single faults: rows where not every run is flagged", ", ".join(unflagged) or "none"),
+        (
+            "gradual-change detector, extreme payload: runs flagged, median delay per controller",
+            f"{len(detected(pe))} of {runs(pe)}, {span(delays(pe))} s",
+        ),
+        (
+            "gradual-change detector, moderate payload: runs flagged per controller, median delay",
+            f"{span([sum(int(r['plant_changes']) > 0 for r in v) for v in pm.values()], '{}')} of {seeds}, "
+            f"{span(delays(pm))} s",
+        ),
+        (
+            "gradual-change detector, moderate friction: runs flagged",
+            f"{len(detected(fb[('friction', 'moderate')]))} of {runs(fb[('friction', 'moderate')])}",
+        ),
+        (
+            "gradual-change detector, fault-free: false alarms",
+            f"{len(detected(fb[('none', 'fault-free')]))} of {runs(fb[('none', 'fault-free')])}",
+        ),
+        ("moderate storm: diverged", f"{total(fb[('storm', 'moderate')])} of {runs(fb[('storm', 'moderate')])}"),
+        ("extreme storm: diverged", f"{total(fb[('storm', 'extreme')])} of {runs(fb[('storm', 'extreme')])}"),
+        (
+            "extreme spike, drop, clock: diverged",
+            ", ".join(f"{f} {total(fb[(f, 'extreme')])}" for f in ("spike", "drop", "clock")),
+        ),
+        (
+            "extreme jitter, friction, resets: diverged per controller",
+            ", ".join(f"{f} {per(fb[(f, 'extreme')])} of {seeds}" for f in ("jitter", "friction", "resets")),
+        ),
+        (
+            "extreme (whole-run) freeze: diverged per controller",
+            f"HCE {per(fb[('freeze', 'extreme')], hce)}, the others {per(fb[('freeze', 'extreme')], others)} "
+            f"of {seeds}",
+        ),
+        (
+            "blind stop 0.5 s, extreme freeze: diverged, median peak error",
+            f"HCE {per(bl[('freeze', 'extreme')], hce)}, the others {per(bl[('freeze', 'extreme')], others)} "
+            f"of {seeds}; the others "
+            + span([statistics.median(float(r["peak_error_m"]) for r in bl[("freeze", "extreme")][k]) for k in others],
+                   "{:.2f}")
+            + " m",
+        ),
+        (
+            "blind stop 0.5 s, moderate freeze and extreme spike: median peak error",
+            ", ".join(
+                f"{f} "
+                + span([statistics.median(float(r["peak_error_m"]) for r in v) for v in bl[(f, lv)].values()], "{:.2f}")
+                + " m"
+                for f, lv in (("freeze", "moderate"), ("spike", "extreme"))
+            ),
+        ),
+        (
+            "blind stop 0.5 s, moderate storm: diverged",
+            f"{total(bl[('storm', 'moderate')])} of {runs(bl[('storm', 'moderate')])}",
+        ),
+    ]
+    return "\n".join(["| reading | measured |", "|---|---|"] + [f"| {a} | {b} |" for a, b in rows_])
+
+
 # ------------------------------------------------------- the prose, checked
 
 
 def check_findings():
-    """The sentences of docs/results.md that state a finding in words, each
+    """The sentences of docs/results.md and docs/reliability.md that state a finding in words, each
     tested on the runs. Returns the ones that no longer hold."""
     failed = []
 
@@ -598,6 +698,39 @@ def check_findings():
         any(lost(lr[k]) for k in ("EKF-HCE", "UT-HCE")) and not any(lost(rb[k]) for k in ("EKF-HCE", "UT-HCE")),
         "The core's protection layers (`--safety robust`, ...) save the HCE runs after the reset",
     )
+    # docs/reliability.md's reading of the fault bench.
+    fb, bl = bench_runs("faultbench"), bench_runs("faultbench-blind")
+    total = lambda cell: sum(diverged(v) for v in cell.values())
+    flagged = lambda cell: sum(int(r["plant_changes"]) > 0 for v in cell.values() for r in v)
+    n = lambda cell: sum(len(v) for v in cell.values())
+    moderate = [k for k in fb if k[1] == "moderate" and k[0] != "storm"]
+    cautious_dual = ("EKF-CAU", "EKF-DUA", "UT-CAU", "UT-DUA")
+    expect(sum(total(fb[k]) for k in moderate) <= 2, "Moderate single faults hardly ever diverge")
+    expect(
+        [f for (f, lv) in moderate if any(r["flagged"] != "1" for v in fb[(f, lv)].values() for r in v)] == ["payload"],
+        "every run is flagged but in the payload row",
+    )
+    pm, pe = fb[("payload", "moderate")], fb[("payload", "extreme")]
+    expect(flagged(pe) == n(pe), "It flags +100 kg in every run")
+    expect(0.35 <= flagged(pm) / n(pm) <= 0.65, "+10 kg in about half")
+    expect(flagged(fb[("none", "fault-free")]) == 0, "raises no false alarm on the fault-free runs")
+    storm = fb[("storm", "moderate")]
+    expect(0.05 <= total(storm) / n(storm) <= 0.2, "The moderate storm ... diverges on about one run in ten")
+    expect(all(total(fb[(f, "extreme")]) == 0 for f in ("spike", "drop", "clock")),
+           "a spike ..., 90 % dropped samples and a clock jump ... are survived by every run")
+    expect(all(diverged(v) <= 5 for f in ("jitter", "friction", "resets") for v in fb[(f, "extreme")].values()),
+           "±2 T jitter, ×10 friction and 30 resets in 30 s by all but a few of 20")
+    fz, bfz = fb[("freeze", "extreme")], bl[("freeze", "extreme")]
+    expect(all(diverged(fz[k]) == len(fz[k]) for k in ("EKF-HCE", "UT-HCE"))
+           and all(0 < diverged(fz[k]) < len(fz[k]) for k in cautious_dual),
+           "the HCE laws diverge ... and the others ... on some of the seeds")
+    expect(all(diverged(bfz[k]) == 0 for k in cautious_dual)
+           and all(statistics.median(float(r["peak_error_m"]) for r in bfz[k]) > 1 for k in cautious_dual),
+           "with 0.5 s none of them diverges (the robot stops and stays where it was, metres from the reference)")
+    expect(all(0.5 <= statistics.median(float(r["peak_error_m"]) for r in v) <= 1.5
+               for f, lv in (("freeze", "moderate"), ("spike", "extreme")) for v in bl[(f, lv)].values()),
+           "peak errors of about a metre on the 2 s freeze and on the extreme spike")
+    expect(all(diverged(bfz[k]) == len(bfz[k]) for k in ("EKF-HCE", "UT-HCE")), "It cannot save HCE")
     return failed
 
 
@@ -609,6 +742,7 @@ sources = {
     ),
     "experiment/report.md": lambda: text("experiment/report.md").rstrip("\n"),
     "experiment findings": experiment_findings,
+    "faultbench findings": faultbench_findings,
     "calibration-oat/pairs.csv": oat_table,
     "calibration-full/pairs.csv": full_table,
     "readings claims": readings_claims,
@@ -669,7 +803,7 @@ for page in ["README.md", *sorted(glob.glob("docs/*.md"))]:
     print(f"updated the generated tables in {page}")
 failed = check_findings()
 for sentence in failed:
-    print(f"docs/results.md: no longer holds on the runs: {sentence!r}", file=sys.stderr)
+    print(f"docs: a finding no longer holds on the runs: {sentence!r}", file=sys.stderr)
 if stale_pages:
     print(
         f"stale: the generated tables in {', '.join(stale_pages)} (regenerate with: bash scripts/docs.sh)",
