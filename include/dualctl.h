@@ -15,6 +15,13 @@
 #include <stdint.h>
 
 /**
+ * `sizeof(dualctl_config)` of C ABI 1, whose struct ended at `seed`
+ * (`blind_stop` and `change_threshold` were appended in ABI 2): a config
+ * of that size is accepted, the two fields taking their defaults.
+ */
+#define DUALCTL_CONFIG_SIZE_V1 208
+
+/**
  * `dualctl_output.flags`: the pose or wheel-speed reading was rejected and
  * replaced by a prediction.
  */
@@ -106,7 +113,8 @@ typedef enum dualctl_status {
      */
     DUALCTL_ERR_NULL = 1,
     /**
-     * A struct's `size` field is not `sizeof` of this version's struct.
+     * A struct's `size` field is neither `sizeof` of this version's struct
+     * nor the size of an older version's (`DUALCTL_CONFIG_SIZE_V1`).
      */
     DUALCTL_ERR_SIZE = 2,
     /**
@@ -239,10 +247,43 @@ typedef enum dualctl_update {
 } dualctl_update;
 
 /**
+ * The reference trajectory kinds (values of
+ * `dualctl_trajectory_config.kind`; the scenario's `trajectory.kind`).
+ */
+typedef enum dualctl_trajectory_kind {
+    /**
+     * The demanding default (`demanding`).
+     */
+    DUALCTL_TRAJECTORY_DEMANDING = 0,
+    /**
+     * Straight line along x (`line`).
+     */
+    DUALCTL_TRAJECTORY_LINE = 1,
+    /**
+     * Circle, counter-clockwise from the origin (`circle`).
+     */
+    DUALCTL_TRAJECTORY_CIRCLE = 2,
+    /**
+     * Figure-eight, a Gerono lemniscate (`figure-eight`).
+     */
+    DUALCTL_TRAJECTORY_FIGURE_EIGHT = 3,
+    /**
+     * Natural cubic spline through `waypoints` (`waypoints`).
+     */
+    DUALCTL_TRAJECTORY_WAYPOINTS = 4,
+} dualctl_trajectory_kind;
+
+/**
  * A controller (opaque): built by `dualctl_controller_new`, released by
  * `dualctl_controller_free`.
  */
 typedef struct dualctl_controller dualctl_controller;
+
+/**
+ * A reference trajectory (opaque): built by `dualctl_trajectory_new`,
+ * released by `dualctl_trajectory_free`.
+ */
+typedef struct dualctl_trajectory dualctl_trajectory;
 
 /**
  * Every controller setting of a scenario's `[controller]` section, plus
@@ -590,6 +631,82 @@ typedef struct dualctl_output {
     struct dualctl_counters counters;
 } dualctl_output;
 
+/**
+ * Every key of a scenario's `[trajectory]` section. Each field but `size`,
+ * `waypoints` and `waypoints_len` sets the scenario key named in its
+ * comment: its meaning, unit, default and allowed range are that key's
+ * (`dualctl scenario default`), validated by the same code as a scenario
+ * file (a rejected value is `DUALCTL_ERR_CONFIG`, the last error naming the
+ * key, the value and the allowed range). Fill it with
+ * `dualctl_trajectory_default` (which needs `size` set first), then change
+ * what you need.
+ */
+typedef struct dualctl_trajectory_config {
+    /**
+     * `sizeof(dualctl_trajectory_config)`, set by the caller.
+     */
+    size_t size;
+    /**
+     * `trajectory.kind`, a `dualctl_trajectory_kind`.
+     */
+    uint32_t kind;
+    /**
+     * `trajectory.duration`.
+     */
+    double duration;
+    /**
+     * `trajectory.v0`.
+     */
+    double v0;
+    /**
+     * `trajectory.v_max`.
+     */
+    double v_max;
+    /**
+     * `trajectory.ramp`.
+     */
+    double ramp;
+    /**
+     * `trajectory.speed_period`.
+     */
+    double speed_period;
+    /**
+     * `trajectory.kappa_max`.
+     */
+    double kappa_max;
+    /**
+     * `trajectory.curvature_period`.
+     */
+    double curvature_period;
+    /**
+     * `trajectory.speed`.
+     */
+    double speed;
+    /**
+     * `trajectory.radius`.
+     */
+    double radius;
+    /**
+     * `trajectory.size` (the figure-eight's half width; `size` is the
+     * struct's size).
+     */
+    double figure_eight_size;
+    /**
+     * `trajectory.period`.
+     */
+    double period;
+    /**
+     * `trajectory.waypoints`: `waypoints_len` points of 3 doubles each,
+     * t (s), x (m), y (m), copied by `dualctl_trajectory_new` (read only
+     * when `waypoints_len` is not 0; NULL with `waypoints_len` 0: none).
+     */
+    const double *waypoints;
+    /**
+     * The number of points at `waypoints` (not of doubles).
+     */
+    size_t waypoints_len;
+} dualctl_trajectory_config;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -598,7 +715,9 @@ extern "C" {
  * Fills `*out` with the defaults: those of `Scenario::default()` (the
  * scenario of `dualctl scenario default`, Section IV-A of the paper), and
  * `kind` `DUALCTL_KIND_UT_DUA`.
- * Set `out->size = sizeof(dualctl_config)` first.
+ * Set `out->size = sizeof(dualctl_config)` first. A struct of an older
+ * header (`size` = `DUALCTL_CONFIG_SIZE_V1`) gets the fields it has and
+ * keeps its `size`; nothing past it is written.
  *
  * # Safety
  * `out` is NULL or points to a writable `dualctl_config` whose `size`
@@ -611,6 +730,12 @@ enum dualctl_status dualctl_config_default(struct dualctl_config *out);
  * released by `dualctl_controller_free`). A rejected setting is
  * `DUALCTL_ERR_CONFIG` with the scenario layer's message (the key, the
  * value and the allowed range), and `*out` is left as it was. Allocates: not for a real-time thread.
+ *
+ * `config->size` is `sizeof(dualctl_config)`, or the size of an older
+ * header's struct (`DUALCTL_CONFIG_SIZE_V1`, ABI 1, which ended at
+ * `seed`): then only that many bytes are read and the fields it lacks
+ * (`blind_stop`, `change_threshold`) take their defaults, so a program
+ * built against the older struct keeps working.
  *
  * The adaptive kinds model nothing of the robot but its geometry (`r`,
  * `b`); NTNA models the scenario's nominal robot with that geometry, PTNA
@@ -663,6 +788,29 @@ enum dualctl_status dualctl_controller_reset(struct dualctl_controller *c);
 enum dualctl_status dualctl_controller_parameters(struct dualctl_controller *c, size_t *n);
 
 /**
+ * Copies the current estimate of an adaptive controller out: ẑ (the MLP
+ * weights, N = 5 L + 2 entries) into `z` (`z_len` = N) and its covariance
+ * P (N × N) into `p` (`p_len` = N × N), row-major: entry (i, j) at
+ * `p[i * N + j]`. P is exactly symmetric (the estimators keep it so), so
+ * this is also the column-major layout `dualctl_controller_reset_estimate`
+ * reads: saving both at shutdown and passing them to `reset_estimate` in
+ * a new controller restores the estimate bit for bit. N is
+ * `dualctl_controller_parameters`'. `DUALCTL_ERR_NOT_ADAPTIVE` for NTNA
+ * and PTNA (they have no estimate), `DUALCTL_ERR_NULL` for a NULL `z` or
+ * `p`, `DUALCTL_ERR_ARGUMENT` for a wrong length; nothing is written then.
+ * Allocates nothing: real-time safe.
+ *
+ * # Safety
+ * `c` is NULL or a live handle not used by another thread during the
+ * call; `z` is NULL or points to `z_len` writable doubles, `p` to `p_len`.
+ */
+enum dualctl_status dualctl_controller_estimate(struct dualctl_controller *c,
+                                                double *z,
+                                                size_t z_len,
+                                                double *p,
+                                                size_t p_len);
+
+/**
  * Resets the estimate of an adaptive controller to ẑ = `z` (`z_len` = N
  * entries) and P = `p` (`p_len` = N × N entries, column-major, symmetric),
  * both finite; with `z` and `p` both NULL, to its initial (ẑ₀, P₀).
@@ -692,6 +840,88 @@ enum dualctl_status dualctl_controller_reset_estimate(struct dualctl_controller 
 enum dualctl_status dualctl_controller_free(struct dualctl_controller **handle);
 
 /**
+ * Fills `*out` with the defaults of the default scenario's `[trajectory]`
+ * (the demanding trajectory), `waypoints` NULL and `waypoints_len` 0.
+ * Set `out->size = sizeof(dualctl_trajectory_config)` first.
+ *
+ * # Safety
+ * `out` is NULL or points to a writable `dualctl_trajectory_config` whose
+ * `size` field is initialised.
+ */
+enum dualctl_status dualctl_trajectory_default(struct dualctl_trajectory_config *out);
+
+/**
+ * Builds the trajectory of `*config` into `*out` (a new handle, to be
+ * released by `dualctl_trajectory_free`; the waypoints are copied). A
+ * rejected setting is `DUALCTL_ERR_CONFIG` with the scenario layer's
+ * message (the key, the value and the allowed range), NULL `waypoints`
+ * with a non-zero `waypoints_len` `DUALCTL_ERR_NULL`; `*out` is left as
+ * it was. Allocates (and integrates the demanding trajectory once): not
+ * for a real-time thread.
+ *
+ * # Safety
+ * `config` is NULL or points to a readable `dualctl_trajectory_config`
+ * (its `size` field at least) whose `waypoints` is NULL or points to
+ * `3 * waypoints_len` readable doubles; `out` is NULL or points to a
+ * writable pointer.
+ */
+enum dualctl_status dualctl_trajectory_new(const struct dualctl_trajectory_config *config,
+                                           struct dualctl_trajectory **out);
+
+/**
+ * The reference at time `t` (s, finite) into `*out`: pose x_r, y_r, φ_r
+ * (m, m, rad), v_r (m/s) and ω_r (rad/s), exactly the
+ * simulator's sample. Before 0 it is the sample at 0; past the
+ * trajectory's duration it continues (module docs of the simulator's
+ * trajectories). A non-finite `t` is `DUALCTL_ERR_ARGUMENT`. Allocates
+ * nothing, takes no lock, runs in a bounded time: real-time safe. A
+ * trajectory is never changed by sampling: several threads may sample the
+ * same one at once.
+ *
+ * # Safety
+ * `tr` is NULL or a live handle; `out` is NULL or writable.
+ */
+enum dualctl_status dualctl_trajectory_sample(const struct dualctl_trajectory *tr,
+                                              double t,
+                                              struct dualctl_ref_sample *out);
+
+/**
+ * The reference of a step at time `t` with control period `period` into
+ * `*out`: `out->now` the sample at `t`, `out->next` the sample at
+ * `t + period` (Remark III.1), as the simulator forms them; ready for
+ * `dualctl_controller_step`. A non-finite `t` or a `period` not finite
+ * and positive is `DUALCTL_ERR_ARGUMENT`. Real-time safe, as
+ * `dualctl_trajectory_sample`.
+ *
+ * # Safety
+ * `tr` is NULL or a live handle; `out` is NULL or points to a writable
+ * `dualctl_reference` whose `size` field is initialised.
+ */
+enum dualctl_status dualctl_trajectory_reference(const struct dualctl_trajectory *tr,
+                                                 double t,
+                                                 double period,
+                                                 struct dualctl_reference *out);
+
+/**
+ * The trajectory's duration (s) into `*out`: `trajectory.duration`, or
+ * the kind's own when that is 0 (the length of a simulated run on it).
+ *
+ * # Safety
+ * `tr` is NULL or a live handle; `out` is NULL or writable.
+ */
+enum dualctl_status dualctl_trajectory_duration(const struct dualctl_trajectory *tr, double *out);
+
+/**
+ * Releases `*handle` and sets it to NULL (`handle` NULL or `*handle`
+ * NULL: nothing to do, `DUALCTL_OK`), as `dualctl_controller_free`.
+ *
+ * # Safety
+ * `handle` is NULL or points to a pointer that is NULL or a live handle
+ * of `dualctl_trajectory_new` not in use by another thread.
+ */
+enum dualctl_status dualctl_trajectory_free(struct dualctl_trajectory **handle);
+
+/**
  * Copies this thread's last error message into `buf` (at most `len - 1`
  * bytes and a NUL, cut at a UTF-8 character boundary) and returns the
  * full message's length in bytes (as `snprintf`: a result `>= len` means
@@ -708,6 +938,15 @@ size_t dualctl_last_error(char *buf, size_t len);
  * free it).
  */
 const char *dualctl_version(void);
+
+/**
+ * The C ABI version of the library loaded at run time: the header's
+ * `DUALCTL_ABI_VERSION` and the N of the shared library's SONAME
+ * `libdualctl_ffi.so.N` it was built with. A program can compare it with
+ * the `DUALCTL_ABI_VERSION` it was compiled against (equal: every struct
+ * and function of its header is this library's).
+ */
+uint32_t dualctl_abi_version(void);
 
 #ifdef __cplusplus
 }  // extern "C"

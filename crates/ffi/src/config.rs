@@ -1,7 +1,7 @@
 //! `dualctl_config` and its conversion to and from the study layer's
 //! [`Scenario`]: the kinds, the safety presets and the defaults.
 
-use crate::error::{checked, dualctl_status, guarded, SizedStruct};
+use crate::error::{checked, dualctl_status, guarded, read_prefix, write_prefix, SizedStruct};
 use dualctl_sim::{ControllerKind, SafetyPreset};
 use dualctl_study::{ConfigError, Scenario};
 use std::fmt::Write as _;
@@ -221,7 +221,9 @@ fn code<T: PartialEq>(all: &[T], v: &T) -> u32 {
 /// Fills `*out` with the defaults: those of `Scenario::default()` (the
 /// scenario of `dualctl scenario default`, Section IV-A of the paper), and
 /// `kind` `DUALCTL_KIND_UT_DUA`.
-/// Set `out->size = sizeof(dualctl_config)` first.
+/// Set `out->size = sizeof(dualctl_config)` first. A struct of an older
+/// header (`size` = `DUALCTL_CONFIG_SIZE_V1`) gets the fields it has and
+/// keeps its `size`; nothing past it is written.
 ///
 /// # Safety
 /// `out` is NULL or points to a writable `dualctl_config` whose `size`
@@ -230,19 +232,42 @@ fn code<T: PartialEq>(all: &[T], v: &T) -> u32 {
 pub unsafe extern "C" fn dualctl_config_default(out: *mut dualctl_config) -> dualctl_status {
     guarded("dualctl_config_default", || {
         // SAFETY: the caller's contract (NULL or a readable size field).
-        if let Err(s) = unsafe { checked(out, "out", "dualctl_config_default") } {
-            return s;
-        }
-        let cfg = config_of(ControllerKind::UtDua, &Scenario::default());
-        // SAFETY: `out` is non-NULL and, by its size field, a whole
-        // dualctl_config; `write_unaligned` assumes no alignment.
-        unsafe { out.write_unaligned(cfg) };
+        let size = match unsafe { checked(out, "out", "dualctl_config_default") } {
+            Ok(size) => size,
+            Err(s) => return s,
+        };
+        let cfg = defaults();
+        // SAFETY: `out` is non-NULL and, by its size field (checked: this
+        // version's or an older one), `size` writable bytes.
+        unsafe { write_prefix(out, size, &cfg) };
         DUALCTL_OK
     })
 }
 
+/// The defaults of `dualctl_config_default`.
+pub(crate) fn defaults() -> dualctl_config {
+    config_of(ControllerKind::UtDua, &Scenario::default())
+}
+
+/// `sizeof(dualctl_config)` of C ABI 1, whose struct ended at `seed`
+/// (`blind_stop` and `change_threshold` were appended in ABI 2): a config
+/// of that size is accepted, the two fields taking their defaults.
+pub const DUALCTL_CONFIG_SIZE_V1: usize = 208;
+
 impl SizedStruct for dualctl_config {
     const NAME: &'static str = "dualctl_config";
+    const SIZES: &'static [usize] = &[DUALCTL_CONFIG_SIZE_V1, std::mem::size_of::<Self>()];
+}
+
+/// `*p` as this version's config: an older caller's (a smaller `size`)
+/// with the fields it lacks at their defaults.
+///
+/// # Safety
+/// `p` is non-NULL and points to `size` readable bytes, `size` one that
+/// [`checked`] accepted for `dualctl_config`.
+pub(crate) unsafe fn read_config(p: *const dualctl_config, size: usize) -> dualctl_config {
+    // SAFETY: the caller's contract; a config is plain numbers.
+    unsafe { read_prefix(p, size, defaults()) }
 }
 
 #[cfg(test)]
@@ -273,6 +298,19 @@ mod tests {
         assert_eq!(dualctl_safety::DUALCTL_SAFETY_ROBUST as usize, 1);
         assert_eq!(SAFETIES[1].name(), "robust");
         assert_eq!(SAFETIES.len(), SafetyPreset::ALL.len());
+    }
+
+    #[test]
+    fn the_abi_1_config_ends_at_seed() {
+        assert_eq!(
+            DUALCTL_CONFIG_SIZE_V1,
+            std::mem::offset_of!(dualctl_config, blind_stop)
+        );
+        assert_eq!(
+            DUALCTL_CONFIG_SIZE_V1,
+            std::mem::offset_of!(dualctl_config, seed) + std::mem::size_of::<u64>()
+        );
+        assert!(DUALCTL_CONFIG_SIZE_V1 < std::mem::size_of::<dualctl_config>());
     }
 
     #[test]

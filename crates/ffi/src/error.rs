@@ -15,7 +15,8 @@ pub enum dualctl_status {
     DUALCTL_OK = 0,
     /// A required pointer was NULL.
     DUALCTL_ERR_NULL = 1,
-    /// A struct's `size` field is not `sizeof` of this version's struct.
+    /// A struct's `size` field is neither `sizeof` of this version's struct
+    /// nor the size of an older version's (`DUALCTL_CONFIG_SIZE_V1`).
     DUALCTL_ERR_SIZE = 2,
     /// A setting of `dualctl_config` was rejected (the message names the
     /// scenario key, the value and the allowed range).
@@ -95,21 +96,26 @@ pub(crate) fn guarded(what: &str, f: impl FnOnce() -> dualctl_status) -> dualctl
 
 /// A struct carrying `size` as its first field (implemented beside each
 /// struct, so that this module imports none of them).
-pub(crate) trait SizedStruct {
+pub(crate) trait SizedStruct: Sized {
     const NAME: &'static str;
+    /// The `size` values accepted, the oldest first and this version's
+    /// `sizeof` last: an older caller's struct is a prefix of this one
+    /// (fields are only ever appended), the missing fields take their
+    /// defaults. Only this version's size unless a struct says otherwise.
+    const SIZES: &'static [usize] = &[std::mem::size_of::<Self>()];
 }
 
-/// Checks `p` (non-NULL, `size` field equal to `sizeof(T)`), reading only
-/// its first field.
+/// Checks `p` (non-NULL, `size` field one of `T::SIZES`), reading only its
+/// first field; returns that size.
 ///
 /// # Safety
 /// `p` is NULL or points to at least a `size_t` that is readable, and, if
-/// that field equals `sizeof(T)`, to a whole readable `T`.
+/// that field is one of `T::SIZES`, to that many readable bytes.
 pub(crate) unsafe fn checked<T: SizedStruct>(
     p: *const T,
     arg: &str,
     call: &str,
-) -> Result<(), dualctl_status> {
+) -> Result<usize, dualctl_status> {
     if p.is_null() {
         return Err(fail(
             DUALCTL_ERR_NULL,
@@ -121,16 +127,66 @@ pub(crate) unsafe fn checked<T: SizedStruct>(
     // readable. `read_unaligned` does not assume the C side aligned it.
     let size = unsafe { p.cast::<usize>().read_unaligned() };
     let want = std::mem::size_of::<T>();
-    if size != want {
-        return Err(fail(
-            DUALCTL_ERR_SIZE,
-            format_args!(
-                "{call}: {arg}->size = {size}: must be sizeof({}) = {want} (set it to sizeof of the struct of the header you compiled against)",
-                T::NAME
-            ),
-        ));
+    if !T::SIZES.contains(&size) {
+        let older = &T::SIZES[..T::SIZES.len() - 1];
+        return Err(if older.is_empty() {
+            fail(
+                DUALCTL_ERR_SIZE,
+                format_args!(
+                    "{call}: {arg}->size = {size}: must be sizeof({}) = {want} (set it to sizeof of the struct of the header you compiled against)",
+                    T::NAME
+                ),
+            )
+        } else {
+            fail(
+                DUALCTL_ERR_SIZE,
+                format_args!(
+                    "{call}: {arg}->size = {size}: must be sizeof({}) = {want} or an older header's size {older:?} (set it to sizeof of the struct of the header you compiled against)",
+                    T::NAME
+                ),
+            )
+        });
     }
-    Ok(())
+    Ok(size)
+}
+
+/// `*p` read as a struct of `size` bytes (a size [`checked`] accepted):
+/// its first `size` bytes over `defaults`, so that the fields an older
+/// caller's struct lacks keep their defaults. `size` is set to this
+/// version's.
+///
+/// # Safety
+/// `p` is non-NULL and points to `size` readable bytes, `size <=
+/// sizeof(T)`, and `T` is plain data (any bytes are a valid `T`).
+pub(crate) unsafe fn read_prefix<T: SizedStruct + Copy>(p: *const T, size: usize, defaults: T) -> T {
+    debug_assert!(size <= std::mem::size_of::<T>());
+    let mut v = defaults;
+    // SAFETY: `size` readable bytes at `p` (the caller's contract), `size`
+    // writable bytes in `v` (size <= sizeof(T)); distinct objects.
+    unsafe {
+        std::ptr::copy_nonoverlapping(p.cast::<u8>(), (&raw mut v).cast::<u8>(), size);
+    }
+    // The first field is `size: usize` (see `checked`).
+    // SAFETY: `v` is a whole T, its first field a usize at offset 0.
+    unsafe { (&raw mut v).cast::<usize>().write(std::mem::size_of::<T>()) };
+    v
+}
+
+/// Writes the first `size` bytes of `v` to `out` (a size [`checked`]
+/// accepted), its `size` field `size`: an older caller's struct gets the
+/// fields it has, and keeps its size.
+///
+/// # Safety
+/// `out` is non-NULL and points to `size` writable bytes, `size <=
+/// sizeof(T)`.
+pub(crate) unsafe fn write_prefix<T: SizedStruct>(out: *mut T, size: usize, v: &T) {
+    debug_assert!(size <= std::mem::size_of::<T>());
+    // SAFETY: `size` readable bytes in `v`, `size` writable at `out` (the
+    // caller's contract); the caller's struct is not `v`.
+    unsafe {
+        std::ptr::copy_nonoverlapping((v as *const T).cast::<u8>(), out.cast::<u8>(), size);
+        out.cast::<usize>().write_unaligned(size);
+    }
 }
 
 /// Copies this thread's last error message into `buf` (at most `len - 1`

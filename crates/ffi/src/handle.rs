@@ -1,7 +1,7 @@
 //! The controller handle and the calls on it: build, step, reset, the
 //! estimate, free.
 
-use crate::config::{dualctl_config, scenario};
+use crate::config::{dualctl_config, read_config, scenario};
 use crate::error::{checked, config_failed, dualctl_status, fail, guarded};
 use crate::step::{dualctl_measurement, dualctl_output, dualctl_reference, input, output};
 use dualctl_core::Controller as _;
@@ -27,6 +27,12 @@ pub struct dualctl_controller {
 /// `DUALCTL_ERR_CONFIG` with the scenario layer's message (the key, the
 /// value and the allowed range), and `*out` is left as it was. Allocates: not for a real-time thread.
 ///
+/// `config->size` is `sizeof(dualctl_config)`, or the size of an older
+/// header's struct (`DUALCTL_CONFIG_SIZE_V1`, ABI 1, which ended at
+/// `seed`): then only that many bytes are read and the fields it lacks
+/// (`blind_stop`, `change_threshold`) take their defaults, so a program
+/// built against the older struct keeps working.
+///
 /// The adaptive kinds model nothing of the robot but its geometry (`r`,
 /// `b`); NTNA models the scenario's nominal robot with that geometry, PTNA
 /// the Neurobot of Table I with it.
@@ -42,15 +48,16 @@ pub unsafe extern "C" fn dualctl_controller_new(
     guarded("dualctl_controller_new", || {
         const CALL: &str = "dualctl_controller_new";
         // SAFETY: the caller's contract.
-        if let Err(s) = unsafe { checked(config, "config", CALL) } {
-            return s;
-        }
+        let size = match unsafe { checked(config, "config", CALL) } {
+            Ok(size) => size,
+            Err(s) => return s,
+        };
         if out.is_null() {
             return fail(DUALCTL_ERR_NULL, format_args!("{CALL}: out is NULL"));
         }
-        // SAFETY: non-NULL and, by its size field, a whole readable
-        // dualctl_config (plain numbers: any bit pattern is valid).
-        let cfg = unsafe { config.read_unaligned() };
+        // SAFETY: non-NULL and, by its size field (checked), `size`
+        // readable bytes of a dualctl_config of this or an older version.
+        let cfg = unsafe { read_config(config, size) };
         let (kind, sc) = match scenario(&cfg) {
             Ok(v) => v,
             Err(e) => return config_failed(&e),
@@ -210,6 +217,81 @@ pub unsafe extern "C" fn dualctl_controller_parameters(
     // SAFETY: non-NULL and writable by the contract.
     unsafe { n.write_unaligned(h.z0.len()) };
     DUALCTL_OK
+}
+
+/// Copies the current estimate of an adaptive controller out: ẑ (the MLP
+/// weights, N = 5 L + 2 entries) into `z` (`z_len` = N) and its covariance
+/// P (N × N) into `p` (`p_len` = N × N), row-major: entry (i, j) at
+/// `p[i * N + j]`. P is exactly symmetric (the estimators keep it so), so
+/// this is also the column-major layout `dualctl_controller_reset_estimate`
+/// reads: saving both at shutdown and passing them to `reset_estimate` in
+/// a new controller restores the estimate bit for bit. N is
+/// `dualctl_controller_parameters`'. `DUALCTL_ERR_NOT_ADAPTIVE` for NTNA
+/// and PTNA (they have no estimate), `DUALCTL_ERR_NULL` for a NULL `z` or
+/// `p`, `DUALCTL_ERR_ARGUMENT` for a wrong length; nothing is written then.
+/// Allocates nothing: real-time safe.
+///
+/// # Safety
+/// `c` is NULL or a live handle not used by another thread during the
+/// call; `z` is NULL or points to `z_len` writable doubles, `p` to `p_len`.
+#[no_mangle]
+pub unsafe extern "C" fn dualctl_controller_estimate(
+    c: *mut dualctl_controller,
+    z: *mut f64,
+    z_len: usize,
+    p: *mut f64,
+    p_len: usize,
+) -> dualctl_status {
+    const CALL: &str = "dualctl_controller_estimate";
+    // SAFETY: the caller's contract on `c`.
+    let h = match unsafe { handle(c, CALL) } {
+        Ok(h) => h,
+        Err(s) => return s,
+    };
+    if h.z0.is_empty() {
+        return fail(
+            DUALCTL_ERR_NOT_ADAPTIVE,
+            format_args!("{CALL}: NTNA and PTNA have no estimate (N = 0)"),
+        );
+    }
+    if z.is_null() || p.is_null() {
+        let which = if z.is_null() { "z" } else { "p" };
+        return fail(DUALCTL_ERR_NULL, format_args!("{CALL}: {which} is NULL"));
+    }
+    let n = h.z0.len();
+    if z_len != n || p_len != n * n {
+        return fail(
+            DUALCTL_ERR_ARGUMENT,
+            format_args!(
+                "{CALL}: z_len = {z_len}, p_len = {p_len}: must be N = {n} and N * N = {}",
+                n * n
+            ),
+        );
+    }
+    guarded(CALL, || {
+        let Some((ze, pe)) = h.inner.estimate() else {
+            return fail(
+                DUALCTL_ERR_NOT_ADAPTIVE,
+                format_args!("{CALL}: this controller has no estimate"),
+            );
+        };
+        // SAFETY: non-NULL, and the caller guarantees `z_len` = N and
+        // `p_len` = N × N writable doubles, distinct from the controller's.
+        let (zo, po) = unsafe {
+            (
+                std::slice::from_raw_parts_mut(z, z_len),
+                std::slice::from_raw_parts_mut(p, p_len),
+            )
+        };
+        zo.copy_from_slice(ze);
+        // `pe` is column-major: entry (i, j) at pe[j * n + i].
+        for i in 0..n {
+            for j in 0..n {
+                po[i * n + j] = pe[j * n + i];
+            }
+        }
+        DUALCTL_OK
+    })
 }
 
 /// Resets the estimate of an adaptive controller to ẑ = `z` (`z_len` = N

@@ -22,9 +22,10 @@
 //! - Every fallible call returns a [`dualctl_status`]; [`DUALCTL_OK`]
 //!   is 0. On an error, [`dualctl_last_error`] gives this thread's message
 //!   (thread-local; a successful call leaves it as it was).
-//! - A NULL pointer, a struct whose `size` is not `sizeof` of this
-//!   version's struct, or a rejected setting is an error code, never a
-//!   crash. No Rust panic crosses the boundary: a panic (a bug) becomes
+//! - A NULL pointer, a struct whose `size` is neither `sizeof` of this
+//!   version's struct nor an older version's (`dualctl_config` of ABI 1:
+//!   the fields it lacks take their defaults), or a rejected setting is an
+//!   error code, never a crash. No Rust panic crosses the boundary: a panic (a bug) becomes
 //!   [`DUALCTL_ERR_INTERNAL`], and the handle it happened on refuses
 //!   every later step.
 //! - Outputs are written only on `DUALCTL_OK`.
@@ -46,8 +47,9 @@
 //! ## Modules
 //! `config` (`dualctl_config`, kinds, presets, defaults), `step` (the
 //! structs of a step and their conversions), `handle` (the calls on a
-//! handle), `error` (status codes, the thread-local last error, the panic
-//! guard), `version`.
+//! handle), `trajectory` (the reference sampler: a scenario's
+//! `[trajectory]` as a handle), `error` (status codes, the thread-local
+//! last error, the panic guard, struct sizes and versions), `version`.
 //!
 //! [`Scenario`]: dualctl_study::Scenario
 //! [`Scenario::build`]: dualctl_study::Scenario::build
@@ -70,16 +72,25 @@ mod step;
 
 mod handle;
 
+mod trajectory;
+
 mod error;
 
 mod version;
 
-pub use config::{dualctl_config, dualctl_config_default, dualctl_kind, dualctl_safety};
+pub use config::{
+    dualctl_config, dualctl_config_default, dualctl_kind, dualctl_safety, DUALCTL_CONFIG_SIZE_V1,
+};
 pub use error::{dualctl_last_error, dualctl_status};
 pub use handle::{
-    dualctl_controller, dualctl_controller_free, dualctl_controller_new,
+    dualctl_controller, dualctl_controller_estimate, dualctl_controller_free, dualctl_controller_new,
     dualctl_controller_parameters, dualctl_controller_reset, dualctl_controller_reset_estimate,
     dualctl_controller_step,
 };
 pub use step::*;
-pub use version::{dualctl_version, DUALCTL_ABI_VERSION};
+pub use trajectory::{
+    dualctl_trajectory, dualctl_trajectory_config, dualctl_trajectory_default,
+    dualctl_trajectory_duration, dualctl_trajectory_free, dualctl_trajectory_kind,
+    dualctl_trajectory_new, dualctl_trajectory_reference, dualctl_trajectory_sample,
+};
+pub use version::{dualctl_abi_version, dualctl_version, DUALCTL_ABI_VERSION};
