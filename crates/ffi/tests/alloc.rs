@@ -1,5 +1,6 @@
-//! `dualctl_controller_step` (and reset, reset_estimate, and the error
-//! paths with their messages) allocates nothing: a counting global
+//! `dualctl_controller_step` (and reset, reset_estimate, estimate, the
+//! trajectory's sample and reference, and the error paths with their
+//! messages) allocates nothing: a counting global
 //! allocator, in a test binary of its own.
 #![allow(unsafe_code)]
 
@@ -49,14 +50,27 @@ fn step_reset_and_errors_allocate_nothing() {
                 let mut bad = o;
                 bad.size = 3;
                 let mut buf = [0 as std::ffi::c_char; 64];
+                let mut n = 0usize;
+                assert_eq!(dualctl_controller_parameters(c, &mut n), DUALCTL_OK);
+                let (mut z, mut p) = (vec![0.0; n], vec![0.0; n * n]);
+                let mut tcfg: dualctl_trajectory_config = std::mem::zeroed();
+                tcfg.size = std::mem::size_of::<dualctl_trajectory_config>();
+                assert_eq!(dualctl_trajectory_default(&mut tcfg), DUALCTL_OK);
+                let mut tr = null_mut();
+                assert_eq!(dualctl_trajectory_new(&tcfg, &mut tr), DUALCTL_OK);
+                let mut s: dualctl_ref_sample = std::mem::zeroed();
                 let before = allocations();
                 for k in 0..3000 {
                     let t = k as f64 * cfg.period;
-                    r.now.pose = [0.3 * t, 0.0, 0.0];
-                    r.now.v = 0.3;
-                    r.next = r.now;
-                    r.next.pose[0] += 0.3 * cfg.period;
-                    m.pose = [0.3 * t - 0.01, 0.01, 0.0];
+                    // The sampler, a little past its stored nodes too (42 s).
+                    let tt = t % 50.0;
+                    assert_eq!(dualctl_trajectory_reference(tr, tt, cfg.period, &mut r), DUALCTL_OK);
+                    assert_eq!(dualctl_trajectory_sample(tr, tt, &mut s), DUALCTL_OK);
+                    assert_eq!(
+                        dualctl_trajectory_sample(tr, f64::NAN, &mut s),
+                        DUALCTL_ERR_ARGUMENT
+                    );
+                    m.pose = [r.now.pose[0] - 0.01, r.now.pose[1] + 0.01, r.now.pose[2]];
                     m.nu = if k % 40 == 5 {
                         [f64::NAN, f64::NAN]
                     } else {
@@ -75,6 +89,18 @@ fn step_reset_and_errors_allocate_nothing() {
                         DUALCTL_ERR_NULL
                     );
                     assert!(dualctl_last_error(buf.as_mut_ptr(), buf.len()) > 0);
+                    if k % 100 == 0 {
+                        let e = dualctl_controller_estimate(c, z.as_mut_ptr(), n, p.as_mut_ptr(), n * n);
+                        assert!(e == DUALCTL_OK || e == DUALCTL_ERR_NOT_ADAPTIVE);
+                        if e == DUALCTL_OK {
+                            let s = dualctl_controller_reset_estimate(c, z.as_ptr(), n, p.as_ptr(), n * n);
+                            assert_eq!(s, DUALCTL_OK);
+                        }
+                        assert_eq!(
+                            dualctl_controller_estimate(c, z.as_mut_ptr(), n + 1, p.as_mut_ptr(), n * n),
+                            if n == 0 { DUALCTL_ERR_NOT_ADAPTIVE } else { DUALCTL_ERR_ARGUMENT }
+                        );
+                    }
                     if k % 1000 == 999 {
                         let s = dualctl_controller_reset_estimate(c, null(), 0, null(), 0);
                         assert!(s == DUALCTL_OK || s == DUALCTL_ERR_NOT_ADAPTIVE);
@@ -87,6 +113,7 @@ fn step_reset_and_errors_allocate_nothing() {
                     "kind {kind:?}, safety {safety}: the control loop allocated"
                 );
                 assert_eq!(dualctl_controller_free(&mut c), DUALCTL_OK);
+                assert_eq!(dualctl_trajectory_free(&mut tr), DUALCTL_OK);
             }
         }
     }

@@ -103,3 +103,89 @@ fn the_c_config_fields_are_scenario_keys() {
     }
     assert!(fields >= 20, "{fields} fields");
 }
+
+/// The fields of `typedef struct NAME { ... } NAME;` in the header, each
+/// with its doc comment.
+fn struct_fields(header: &str, name: &str) -> Vec<(String, String)> {
+    let start = header
+        .find(&format!("typedef struct {name} {{"))
+        .unwrap_or_else(|| panic!("no struct {name}"));
+    let end = start + header[start..].find(&format!("}} {name};")).unwrap();
+    let mut out = Vec::new();
+    let mut comment = String::new();
+    for line in header[start..end].lines().skip(1) {
+        let t = line.trim();
+        if t.starts_with("/**") || t.starts_with('*') {
+            comment.push_str(t);
+            comment.push(' ');
+            continue;
+        }
+        let Some(decl) = t.strip_suffix(';') else {
+            continue;
+        };
+        let field = decl
+            .split_whitespace()
+            .last()
+            .unwrap()
+            .trim_start_matches('*')
+            .split('[')
+            .next()
+            .unwrap();
+        out.push((field.to_string(), std::mem::take(&mut comment)));
+    }
+    out
+}
+
+/// The trajectory config struct is checked against the schema as the
+/// controller's: each field but `size` and `waypoints_len` names, first in
+/// its comment, the `[trajectory]` key it sets, that key exists, the field
+/// is named as the key (but `figure_eight_size`, `trajectory.size`: `size`
+/// is the struct's size), every key of the section has its field, and no
+/// comment restates a default or range.
+#[test]
+fn the_c_trajectory_fields_are_the_trajectory_keys() {
+    let header = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../include/dualctl.h"),
+    )
+    .unwrap();
+    let mut keys = Vec::new();
+    for (name, comment) in struct_fields(&header, "dualctl_trajectory_config") {
+        if name == "size" || name == "waypoints_len" {
+            continue;
+        }
+        let key = comment
+            .split('`')
+            .nth(1)
+            .unwrap_or_else(|| panic!("{name}: no key in its comment: {comment}"));
+        assert!(
+            dualctl_study::config::schema::find(key).is_some(),
+            "{name}: `{key}` is no scenario key"
+        );
+        let want = if name == "figure_eight_size" {
+            "trajectory.size".to_string()
+        } else {
+            format!("trajectory.{name}")
+        };
+        assert_eq!(key, want, "{name} sets `{key}`");
+        for restated in ["default", " in [", " in (", "0 = "] {
+            assert!(
+                !comment.contains(restated),
+                "{name}: the comment restates the key's {restated:?}: {comment}"
+            );
+        }
+        keys.push(key.to_string());
+    }
+    // Every key of the section has its field.
+    let section: Vec<String> = toml::Value::try_from(dualctl_study::Scenario::default())
+        .unwrap()
+        .get("trajectory")
+        .and_then(|t| t.as_table())
+        .unwrap()
+        .keys()
+        .map(|k| format!("trajectory.{k}"))
+        .collect();
+    for k in &section {
+        assert!(keys.contains(k), "`{k}` has no field in dualctl_trajectory_config");
+    }
+    assert_eq!(keys.len(), section.len(), "{keys:?}");
+}
