@@ -22,6 +22,21 @@
 #define DUALCTL_CONFIG_SIZE_V1 208
 
 /**
+ * The index of the right wheel in every wheel pair of this header (`nu`,
+ * `y`, `applied_torque`, `torque`, `nu_command`, `innovation`): pairs are
+ * [right, left], the core's order (ν = [ν_r, ν_l]ᵀ). ros2_control's
+ * diff_drive_controller lists the left wheels first: map joints by name,
+ * never by position.
+ */
+#define DUALCTL_WHEEL_RIGHT 0
+
+/**
+ * The index of the left wheel in every wheel pair (see
+ * `DUALCTL_WHEEL_RIGHT`).
+ */
+#define DUALCTL_WHEEL_LEFT 1
+
+/**
  * `dualctl_output.flags`: the pose or wheel-speed reading was rejected and
  * replaced by a prediction.
  */
@@ -424,17 +439,17 @@ typedef struct dualctl_measurement {
      */
     double pose[3];
     /**
-     * Measured wheel speeds ν (right, left) (rad/s); both NaN: no sample
+     * Measured wheel speeds ν [right, left] (rad/s); both NaN: no sample
      * (dropped).
      */
     double nu[2];
     /**
-     * The output y_k = ν_k − ν_{k−1} (rad/s) when a sensor gives it
-     * directly; read only if `has_y` is non-zero.
+     * The output y_k = ν_k − ν_{k−1} [right, left] (rad/s) when a sensor
+     * gives it directly; read only if `has_y` is non-zero.
      */
     double y[2];
     /**
-     * The torque really applied over the last period (N m, after any
+     * The torque really applied over the last period [right, left] (N m, after any
      * saturation downstream); read only if `has_applied_torque` is
      * non-zero, otherwise the controller assumes its own last command.
      */
@@ -585,12 +600,12 @@ typedef struct dualctl_output {
      */
     size_t size;
     /**
-     * The torque τ (right, left) (N m) to hold until the next step;
+     * The torque τ [right, left] (N m) to hold until the next step;
      * always finite.
      */
     double torque[2];
     /**
-     * The kinematic law's wheel-speed command ν_c (right, left) (rad/s).
+     * The kinematic law's wheel-speed command ν_c [right, left] (rad/s).
      */
     double nu_command[2];
     /**
@@ -614,7 +629,8 @@ typedef struct dualctl_output {
      */
     double trace_p;
     /**
-     * The innovation y − ŷ (rad/s) when the update ran (NaN otherwise).
+     * The innovation y − ŷ [right, left] (rad/s) when the update ran (NaN
+     * otherwise).
      */
     double innovation[2];
     /**

@@ -14,8 +14,17 @@
 // reset_estimate) are noexcept and return the dualctl_status instead: they
 // throw nothing and allocate nothing, so they are safe on a real-time thread.
 //
-// Controller owns its handle (RAII, move-only): the destructor frees it, a
-// moved-from Controller holds none. Threads: as the C API (one handle, one
+// Wheel pairs (std::array<double, 2>) are [right, left], as every array of
+// dualctl.h: index DUALCTL_WHEEL_RIGHT = 0, DUALCTL_WHEEL_LEFT = 1 (the
+// reverse of ros2_control's diff_drive_controller, which lists left then
+// right: map joints by name, as examples/c/ros2_like_controller.hpp does).
+//
+// dualctl::Trajectory samples a scenario's reference trajectory (the
+// simulator's own): trajectory.reference(t, period, r) fills the Reference
+// of a step.
+//
+// Controller and Trajectory own their handles (RAII, move-only): the destructor frees it, a
+// moved-from one holds none. Threads: as the C API (one handle, one
 // thread at a time; different Controllers on different threads freely).
 #ifndef DUALCTL_HPP
 #define DUALCTL_HPP
@@ -77,11 +86,11 @@ struct Config {
 struct Measurement {
     /// Measured pose: x (m), y (m), phi (rad).
     std::array<double, 3> pose{};
-    /// Measured wheel speeds (right, left) rad/s; both NaN: no sample.
+    /// Measured wheel speeds [right, left] rad/s; both NaN: no sample.
     std::array<double, 2> nu{};
-    /// y_k = nu_k - nu_{k-1} when a sensor gives it directly.
+    /// y_k = nu_k - nu_{k-1} [right, left] when a sensor gives it directly.
     std::optional<std::array<double, 2>> y{};
-    /// The torque really applied over the last period (N m).
+    /// The torque really applied over the last period [right, left] (N m).
     std::optional<std::array<double, 2>> applied_torque{};
 };
 
@@ -100,9 +109,9 @@ struct Reference {
 
 /// The result of a step: the torque, and the whole health record in `health`.
 struct Output {
-    /// The torque (right, left) N m to hold until the next step; always finite.
+    /// The torque [right, left] N m to hold until the next step; always finite.
     std::array<double, 2> torque{};
-    /// The kinematic law's wheel-speed command (right, left) rad/s.
+    /// The kinematic law's wheel-speed command [right, left] rad/s.
     std::array<double, 2> nu_command{};
     /// The C output: update status, NIS, trace P, flags, counters.
     dualctl_output health{};
@@ -174,6 +183,18 @@ class Controller {
         return dualctl_controller_reset_estimate(handle_, z.data(), z.size(), p.data(), p.size());
     }
 
+    /// Copies the estimate out: z (N entries) and P (N x N, row-major; P is
+    /// exactly symmetric, so also the column-major layout reset_estimate
+    /// reads), both resized to fit. Allocates when they are too small (call
+    /// it at shutdown, or with vectors sized once); throws Error (status
+    /// DUALCTL_ERR_NOT_ADAPTIVE for NTNA and PTNA).
+    void estimate(std::vector<double> &z, std::vector<double> &p) const {
+        std::size_t n = parameters();
+        z.resize(n);
+        p.resize(n * n);
+        check(dualctl_controller_estimate(handle_, z.data(), z.size(), p.data(), p.size()));
+    }
+
     /// N = 5 L + 2 estimated parameters (0 for NTNA and PTNA).
     std::size_t parameters() const {
         std::size_t n = 0;
@@ -195,6 +216,81 @@ class Controller {
 
     dualctl_controller *handle_ = nullptr;
 };
+
+/// A trajectory configuration: `raw` is the C struct, filled with the
+/// defaults of a scenario's [trajectory] (the demanding trajectory).
+struct TrajectoryConfig {
+    dualctl_trajectory_config raw{};
+    TrajectoryConfig() {
+        raw.size = sizeof raw;
+        check(dualctl_trajectory_default(&raw));
+    }
+    /// The defaults with trajectory `kind`.
+    explicit TrajectoryConfig(dualctl_trajectory_kind kind) : TrajectoryConfig() {
+        raw.kind = static_cast<uint32_t>(kind);
+    }
+};
+
+/// A reference trajectory (RAII owner of a dualctl_trajectory; move-only):
+/// the simulator's trajectory, sampled at any t.
+class Trajectory {
+  public:
+    /// Builds it (the waypoints of `config.raw` are copied); throws Error on
+    /// a rejected setting.
+    explicit Trajectory(const TrajectoryConfig &config) {
+        check(dualctl_trajectory_new(&config.raw, &handle_));
+    }
+    Trajectory(const Trajectory &) = delete;
+    Trajectory &operator=(const Trajectory &) = delete;
+    Trajectory(Trajectory &&other) noexcept : handle_(std::exchange(other.handle_, nullptr)) {}
+    Trajectory &operator=(Trajectory &&other) noexcept {
+        if (this != &other) {
+            dualctl_trajectory_free(&handle_);
+            handle_ = std::exchange(other.handle_, nullptr);
+        }
+        return *this;
+    }
+    ~Trajectory() { dualctl_trajectory_free(&handle_); }
+
+    /// The reference at t (s) into `out`. noexcept, allocation-free.
+    dualctl_status sample(double t, RefSample &out) const noexcept {
+        dualctl_ref_sample c{};
+        dualctl_status s = dualctl_trajectory_sample(handle_, t, &c);
+        if (s == DUALCTL_OK) out = of(c);
+        return s;
+    }
+
+    /// The reference of a step: at t and at t + period. noexcept,
+    /// allocation-free.
+    dualctl_status reference(double t, double period, Reference &out) const noexcept {
+        dualctl_reference c{};
+        c.size = sizeof c;
+        dualctl_status s = dualctl_trajectory_reference(handle_, t, period, &c);
+        if (s == DUALCTL_OK) out = {of(c.now), of(c.next)};
+        return s;
+    }
+
+    /// Its duration (s).
+    double duration() const {
+        double d = 0.0;
+        check(dualctl_trajectory_duration(handle_, &d));
+        return d;
+    }
+
+    /// The C handle; still owned here.
+    dualctl_trajectory *get() const noexcept { return handle_; }
+
+  private:
+    static RefSample of(const dualctl_ref_sample &c) noexcept {
+        return {{c.pose[0], c.pose[1], c.pose[2]}, c.v, c.omega};
+    }
+
+    dualctl_trajectory *handle_ = nullptr;
+};
+
+/// The C ABI version of the loaded library (DUALCTL_ABI_VERSION of the
+/// header it was built with, the N of libdualctl_ffi.so.N).
+inline uint32_t abi_version() noexcept { return dualctl_abi_version(); }
 
 }  // namespace dualctl
 

@@ -59,6 +59,16 @@ pub(crate) fn update_code(u: UpdateStatus) -> dualctl_update {
     }
 }
 
+/// The index of the right wheel in every wheel pair of this header (`nu`,
+/// `y`, `applied_torque`, `torque`, `nu_command`, `innovation`): pairs are
+/// [right, left], the core's order (ν = [ν_r, ν_l]ᵀ). ros2_control's
+/// diff_drive_controller lists the left wheels first: map joints by name,
+/// never by position.
+pub const DUALCTL_WHEEL_RIGHT: usize = 0;
+/// The index of the left wheel in every wheel pair (see
+/// `DUALCTL_WHEEL_RIGHT`).
+pub const DUALCTL_WHEEL_LEFT: usize = 1;
+
 /// `dualctl_output.flags`: the pose or wheel-speed reading was rejected and
 /// replaced by a prediction.
 pub const DUALCTL_FLAG_MEASUREMENT_FAULT: u32 = 1 << 0;
@@ -102,13 +112,13 @@ pub struct dualctl_measurement {
     pub size: usize,
     /// Measured pose: x (m), y (m), φ (rad).
     pub pose: [f64; 3],
-    /// Measured wheel speeds ν (right, left) (rad/s); both NaN: no sample
+    /// Measured wheel speeds ν [right, left] (rad/s); both NaN: no sample
     /// (dropped).
     pub nu: [f64; 2],
-    /// The output y_k = ν_k − ν_{k−1} (rad/s) when a sensor gives it
-    /// directly; read only if `has_y` is non-zero.
+    /// The output y_k = ν_k − ν_{k−1} [right, left] (rad/s) when a sensor
+    /// gives it directly; read only if `has_y` is non-zero.
     pub y: [f64; 2],
-    /// The torque really applied over the last period (N m, after any
+    /// The torque really applied over the last period [right, left] (N m, after any
     /// saturation downstream); read only if `has_applied_torque` is
     /// non-zero, otherwise the controller assumes its own last command.
     pub applied_torque: [f64; 2],
@@ -148,10 +158,10 @@ pub struct dualctl_reference {
 pub struct dualctl_output {
     /// `sizeof(dualctl_output)`, set by the caller.
     pub size: usize,
-    /// The torque τ (right, left) (N m) to hold until the next step;
+    /// The torque τ [right, left] (N m) to hold until the next step;
     /// always finite.
     pub torque: [f64; 2],
-    /// The kinematic law's wheel-speed command ν_c (right, left) (rad/s).
+    /// The kinematic law's wheel-speed command ν_c [right, left] (rad/s).
     pub nu_command: [f64; 2],
     /// What the estimator did, a `dualctl_update`.
     pub update: u32,
@@ -163,7 +173,8 @@ pub struct dualctl_output {
     pub nis_gate: f64,
     /// trace(P) after the step (NaN: not adaptive).
     pub trace_p: f64,
-    /// The innovation y − ŷ (rad/s) when the update ran (NaN otherwise).
+    /// The innovation y − ŷ [right, left] (rad/s) when the update ran (NaN
+    /// otherwise).
     pub innovation: [f64; 2],
     /// Smallest Cholesky pivot of P (UKF; NaN otherwise).
     pub p_min_pivot: f64,

@@ -3,7 +3,9 @@
  * (scripts/ffi.sh): NULL pointers, wrong struct sizes, bad configs, short
  * error buffers, repeated frees, NaN and infinite inputs, a clock that goes
  * backwards, create/free cycles, handles on concurrent threads and 10^6
- * steps with finite torques throughout. Every misuse must be an error code
+ * steps with finite torques throughout; the estimate's round trip and
+ * arguments, the trajectory sampler's, and a config of ABI 1's size
+ * (allocated at exactly that size). Every misuse must be an error code
  * (or, for numbers, a finite torque), never a crash or a sanitizer report.
  * Closes with "N passed, M failed"; exit status 0 when none failed.
  */
@@ -11,6 +13,7 @@
 #include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "dualctl.h"
@@ -281,8 +284,242 @@ static void test_million_steps(void) {
     CHECK(dualctl_controller_free(&c) == DUALCTL_OK);
 }
 
+/* dualctl_controller_estimate: NULLs, lengths, the non-adaptive kinds; and
+ * the round trip into a new controller, bit for bit (memcmp), then equal
+ * torques step by step. */
+static void test_estimate(void) {
+    dualctl_config cfg = defaults();
+    cfg.neurons = 2;
+    dualctl_controller *a = NULL, *b = NULL;
+    CHECK(dualctl_controller_new(&cfg, &a) == DUALCTL_OK);
+    CHECK(dualctl_controller_new(&cfg, &b) == DUALCTL_OK);
+    size_t n = 0;
+    CHECK(dualctl_controller_parameters(a, &n) == DUALCTL_OK && n == 12);
+    double z[12], p[144], z2[12], p2[144];
+    memset(z, 0x5a, sizeof z);
+    CHECK(dualctl_controller_estimate(NULL, z, 12, p, 144) == DUALCTL_ERR_NULL);
+    CHECK(dualctl_controller_estimate(a, NULL, 12, p, 144) == DUALCTL_ERR_NULL);
+    CHECK(strcmp(last(), "dualctl_controller_estimate: z is NULL") == 0);
+    CHECK(dualctl_controller_estimate(a, z, 12, NULL, 144) == DUALCTL_ERR_NULL);
+    CHECK(dualctl_controller_estimate(a, z, 11, p, 144) == DUALCTL_ERR_ARGUMENT);
+    CHECK(strcmp(last(), "dualctl_controller_estimate: z_len = 11, p_len = 144: must be N = 12 and N * N = 144") == 0);
+    CHECK(dualctl_controller_estimate(a, z, 12, p, 143) == DUALCTL_ERR_ARGUMENT);
+    CHECK(dualctl_controller_estimate(a, z, (size_t)-1, p, 144) == DUALCTL_ERR_ARGUMENT);
+    unsigned char untouched[sizeof z];
+    memset(untouched, 0x5a, sizeof untouched);
+    CHECK(memcmp(z, untouched, sizeof z) == 0); /* nothing written */
+    for (int k = 0; k < 200; ++k) {
+        dualctl_measurement m;
+        dualctl_reference r;
+        dualctl_output o = output();
+        fill(&m, &r, k * 0.05);
+        m.nu[0] += 0.01 * sin(k);
+        dualctl_controller_step(a, k * 0.05, &m, &r, &o);
+    }
+    CHECK(dualctl_controller_estimate(a, z, 12, p, 144) == DUALCTL_OK);
+    CHECK(dualctl_controller_reset_estimate(b, z, 12, p, 144) == DUALCTL_OK);
+    CHECK(dualctl_controller_estimate(b, z2, 12, p2, 144) == DUALCTL_OK);
+    CHECK(memcmp(z, z2, sizeof z) == 0 && memcmp(p, p2, sizeof p) == 0);
+    CHECK(dualctl_controller_reset(a) == DUALCTL_OK);
+    CHECK(dualctl_controller_reset_estimate(a, z, 12, p, 144) == DUALCTL_OK);
+    int same = 1;
+    for (int k = 200; k < 300; ++k) {
+        dualctl_measurement m;
+        dualctl_reference r;
+        dualctl_output oa = output(), ob = output();
+        fill(&m, &r, k * 0.05);
+        if (dualctl_controller_step(a, k * 0.05, &m, &r, &oa) != DUALCTL_OK) same = 0;
+        if (dualctl_controller_step(b, k * 0.05, &m, &r, &ob) != DUALCTL_OK) same = 0;
+        if (memcmp(oa.torque, ob.torque, sizeof oa.torque) != 0) same = 0;
+    }
+    CHECK(same);
+    dualctl_controller_free(&a);
+    dualctl_controller_free(&b);
+    for (uint32_t kind = DUALCTL_KIND_NTNA; kind <= DUALCTL_KIND_PTNA; ++kind) {
+        cfg.kind = kind;
+        CHECK(dualctl_controller_new(&cfg, &a) == DUALCTL_OK);
+        CHECK(dualctl_controller_parameters(a, &n) == DUALCTL_OK && n == 0);
+        CHECK(dualctl_controller_estimate(a, NULL, 0, NULL, 0) == DUALCTL_ERR_NOT_ADAPTIVE);
+        CHECK(dualctl_controller_estimate(a, z, 12, p, 144) == DUALCTL_ERR_NOT_ADAPTIVE);
+        CHECK(starts_with(last(), "dualctl_controller_estimate: NTNA and PTNA have no estimate"));
+        dualctl_controller_free(&a);
+    }
+}
+
+/* The trajectory sampler: NULLs, sizes, bad settings, non-finite times, the
+ * waypoints copied (the caller's array freed and overwritten after new),
+ * create/free cycles, samples as the formulas say. */
+static void test_trajectory(void) {
+    dualctl_trajectory_config tc;
+    memset(&tc, 0, sizeof tc);
+    tc.size = sizeof tc;
+    CHECK(dualctl_trajectory_default(NULL) == DUALCTL_ERR_NULL);
+    CHECK(dualctl_trajectory_default(&tc) == DUALCTL_OK);
+    CHECK(tc.kind == DUALCTL_TRAJECTORY_DEMANDING && tc.waypoints == NULL && tc.waypoints_len == 0);
+    dualctl_trajectory *tr = NULL;
+    CHECK(dualctl_trajectory_new(NULL, &tr) == DUALCTL_ERR_NULL && tr == NULL);
+    CHECK(dualctl_trajectory_new(&tc, NULL) == DUALCTL_ERR_NULL);
+    dualctl_trajectory_config bad = tc;
+    bad.size = sizeof bad - 8;
+    CHECK(dualctl_trajectory_new(&bad, &tr) == DUALCTL_ERR_SIZE && tr == NULL);
+    CHECK(dualctl_trajectory_default(&bad) == DUALCTL_ERR_SIZE);
+    bad = tc;
+    bad.kind = 5;
+    CHECK(dualctl_trajectory_new(&bad, &tr) == DUALCTL_ERR_CONFIG && tr == NULL);
+    CHECK(starts_with(last(), "trajectory.kind = 5: must be one of 0 (demanding)"));
+    bad = tc;
+    bad.kind = DUALCTL_TRAJECTORY_CIRCLE;
+    bad.radius = -1.0;
+    CHECK(dualctl_trajectory_new(&bad, &tr) == DUALCTL_ERR_CONFIG);
+    CHECK(starts_with(last(), "trajectory.radius = -1: "));
+    bad = tc;
+    bad.kind = DUALCTL_TRAJECTORY_WAYPOINTS;
+    bad.waypoints_len = 4;
+    CHECK(dualctl_trajectory_new(&bad, &tr) == DUALCTL_ERR_NULL && tr == NULL);
+    double two[] = {0, 0, 0, 1, 1, 0};
+    bad.waypoints = two;
+    bad.waypoints_len = 2;
+    CHECK(dualctl_trajectory_new(&bad, &tr) == DUALCTL_ERR_CONFIG && tr == NULL);
+    CHECK(starts_with(last(), "trajectory.waypoints"));
+
+    /* Waypoints from the heap, freed right after new: the handle has a copy. */
+    double *pts = malloc(4 * 3 * sizeof *pts);
+    const double init[12] = {0, 0, 0, 2, 1, 0.2, 4, 2, 1, 6, 2.5, 2.5};
+    memcpy(pts, init, sizeof init);
+    dualctl_trajectory_config wc = tc;
+    wc.kind = DUALCTL_TRAJECTORY_WAYPOINTS;
+    wc.waypoints = pts;
+    wc.waypoints_len = 4;
+    CHECK(dualctl_trajectory_new(&wc, &tr) == DUALCTL_OK && tr != NULL);
+    memset(pts, 0xff, 4 * 3 * sizeof *pts);
+    free(pts);
+    dualctl_ref_sample s;
+    CHECK(dualctl_trajectory_sample(tr, 4.0, &s) == DUALCTL_OK);
+    CHECK(fabs(s.pose[0] - 2.0) < 1e-12 && fabs(s.pose[1] - 1.0) < 1e-12); /* through the point */
+    double d = 0.0;
+    CHECK(dualctl_trajectory_duration(tr, &d) == DUALCTL_OK && d == 6.0);
+    CHECK(dualctl_trajectory_free(&tr) == DUALCTL_OK && tr == NULL);
+    CHECK(dualctl_trajectory_free(&tr) == DUALCTL_OK);
+    CHECK(dualctl_trajectory_free(NULL) == DUALCTL_OK);
+
+    /* A circle: on the circle, counter-clockwise, reference = (t, t + T). */
+    dualctl_trajectory_config cc = tc;
+    cc.kind = DUALCTL_TRAJECTORY_CIRCLE;
+    cc.radius = 2.0;
+    cc.speed = 0.5;
+    CHECK(dualctl_trajectory_new(&cc, &tr) == DUALCTL_OK);
+    int on = 1;
+    for (int k = -5; k < 2000; ++k) {
+        double t = k * 0.05;
+        dualctl_reference r;
+        memset(&r, 0, sizeof r);
+        r.size = sizeof r;
+        if (dualctl_trajectory_sample(tr, t, &s) != DUALCTL_OK) on = 0;
+        if (dualctl_trajectory_reference(tr, t, 0.05, &r) != DUALCTL_OK) on = 0;
+        if (memcmp(&r.now, &s, sizeof s) != 0) on = 0;
+        dualctl_ref_sample next;
+        dualctl_trajectory_sample(tr, t + 0.05, &next);
+        if (memcmp(&r.next, &next, sizeof next) != 0) on = 0;
+        if (fabs(hypot(s.pose[0], s.pose[1] - 2.0) - 2.0) > 1e-12) on = 0;
+        if (s.v != 0.5 || s.omega != 0.25) on = 0;
+    }
+    CHECK(on);
+    s.v = 42.0;
+    CHECK(dualctl_trajectory_sample(tr, NAN, &s) == DUALCTL_ERR_ARGUMENT && s.v == 42.0);
+    CHECK(dualctl_trajectory_sample(tr, INFINITY, &s) == DUALCTL_ERR_ARGUMENT);
+    CHECK(strcmp(last(), "dualctl_trajectory_sample: t = inf: must be finite") == 0);
+    CHECK(dualctl_trajectory_sample(NULL, 0.0, &s) == DUALCTL_ERR_NULL);
+    CHECK(dualctl_trajectory_sample(tr, 0.0, NULL) == DUALCTL_ERR_NULL);
+    dualctl_reference r;
+    memset(&r, 0, sizeof r);
+    r.size = sizeof r;
+    CHECK(dualctl_trajectory_reference(tr, 0.0, 0.0, &r) == DUALCTL_ERR_ARGUMENT);
+    CHECK(dualctl_trajectory_reference(tr, 0.0, -NAN, &r) == DUALCTL_ERR_ARGUMENT);
+    CHECK(dualctl_trajectory_reference(tr, 0.0, 0.05, NULL) == DUALCTL_ERR_NULL);
+    r.size = 1;
+    CHECK(dualctl_trajectory_reference(tr, 0.0, 0.05, &r) == DUALCTL_ERR_SIZE);
+    CHECK(dualctl_trajectory_duration(tr, NULL) == DUALCTL_ERR_NULL);
+    CHECK(dualctl_trajectory_duration(NULL, &d) == DUALCTL_ERR_NULL);
+    CHECK(dualctl_trajectory_free(&tr) == DUALCTL_OK);
+
+    /* Every kind, sampled far past its duration: finite, cycles clean. */
+    int finite = 1;
+    for (int i = 0; i < 40; ++i) {
+        dualctl_trajectory_config kc = tc;
+        kc.kind = (uint32_t)(i % 4);
+        if (dualctl_trajectory_new(&kc, &tr) != DUALCTL_OK) finite = 0;
+        const double ts[] = {-1e300, 0.0, 1e-300, 39.99, 1e3, 1e9};
+        for (int j = 0; j < 6; ++j) {
+            if (dualctl_trajectory_sample(tr, ts[j], &s) != DUALCTL_OK) finite = 0;
+            if (!isfinite(s.pose[0]) || !isfinite(s.pose[2]) || !isfinite(s.v)) finite = 0;
+        }
+        dualctl_trajectory_free(&tr);
+    }
+    CHECK(finite);
+}
+
+/* The config of ABI 1 (the struct ended at seed): accepted, the appended
+ * fields at their defaults; config_default writes only its bytes. An exact
+ * allocation of the old size, so that AddressSanitizer sees any read or
+ * write past it. */
+typedef struct {
+    size_t size;
+    uint32_t kind, neurons;
+    double period, p0, q_rho, r_eps, q1[2], q2[2], alpha, beta, kappa, k1, k2, k3, k_d;
+    double z0_variance, z0_mean, q3_ratio, torque_limit, hold_timeout;
+    uint32_t safety, resync_after;
+    double robot_r, robot_b;
+    uint64_t seed;
+} config_v1;
+
+static void test_old_config(void) {
+    CHECK(dualctl_abi_version() == DUALCTL_ABI_VERSION);
+    CHECK(sizeof(config_v1) == DUALCTL_CONFIG_SIZE_V1);
+    CHECK(DUALCTL_CONFIG_SIZE_V1 < sizeof(dualctl_config));
+    config_v1 *old = malloc(sizeof *old);
+    memset(old, 0, sizeof *old);
+    old->size = sizeof *old;
+    CHECK(dualctl_config_default((dualctl_config *)(void *)old) == DUALCTL_OK);
+    CHECK(old->size == DUALCTL_CONFIG_SIZE_V1 && old->kind == DUALCTL_KIND_UT_DUA);
+    dualctl_config cfg = defaults();
+    CHECK(old->period == cfg.period && old->seed == cfg.seed && old->robot_b == cfg.robot_b);
+    old->torque_limit = 5.0;
+    cfg.torque_limit = 5.0;
+    dualctl_controller *a = NULL, *b = NULL;
+    CHECK(dualctl_controller_new((const dualctl_config *)(const void *)old, &a) == DUALCTL_OK);
+    CHECK(dualctl_controller_new(&cfg, &b) == DUALCTL_OK);
+    int same = 1;
+    for (int k = 0; k < 300; ++k) {
+        dualctl_measurement m;
+        dualctl_reference r;
+        dualctl_output oa = output(), ob = output();
+        fill(&m, &r, k * 0.05);
+        m.nu[1] += 0.02 * cos(k);
+        if (dualctl_controller_step(a, k * 0.05, &m, &r, &oa) != DUALCTL_OK) same = 0;
+        if (dualctl_controller_step(b, k * 0.05, &m, &r, &ob) != DUALCTL_OK) same = 0;
+        if (memcmp(oa.torque, ob.torque, sizeof oa.torque) != 0) same = 0;
+    }
+    CHECK(same);
+    dualctl_controller_free(&a);
+    dualctl_controller_free(&b);
+    /* A bad value in the old struct is still the scenario's message. */
+    old->period = 2.0;
+    CHECK(dualctl_controller_new((const dualctl_config *)(const void *)old, &a) == DUALCTL_ERR_CONFIG);
+    CHECK(starts_with(last(), "controller.period = 2: "));
+    /* Sizes between the versions, or past the current one, are refused. */
+    old->period = cfg.period;
+    old->size = DUALCTL_CONFIG_SIZE_V1 - 8;
+    CHECK(dualctl_controller_new((const dualctl_config *)(const void *)old, &a) == DUALCTL_ERR_SIZE && a == NULL);
+    CHECK(dualctl_config_default((dualctl_config *)(void *)old) == DUALCTL_ERR_SIZE);
+    CHECK(strstr(last(), "or an older header's size [208]") != NULL);
+    free(old);
+}
+
 int main(void) {
     test_nulls_and_sizes();
+    test_estimate();
+    test_trajectory();
+    test_old_config();
     test_bad_configs();
     test_weird_numbers();
     test_cycles();
