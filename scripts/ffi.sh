@@ -9,12 +9,19 @@
 #     crates/ffi/README.md run as pasted (from a copy of the tree's layout);
 #     the C and C++ examples compile with -Wall -Wextra -Werror (gcc, g++)
 #     and run, against the static and the shared library;
-#  4. the examples and the misuse suite (crates/ffi/tests/c/misuse.c: NULLs,
-#     sizes, frees, NaN, threads, 10^6 steps) under AddressSanitizer + UBSan;
+#  4. the examples, the misuse suite (crates/ffi/tests/c/misuse.c: NULLs,
+#     sizes, frees, NaN, threads, 10^6 steps, the estimate's round trip, the
+#     trajectory sampler, a config of ABI 1's size) and the wheel-order test
+#     (crates/ffi/tests/c/wheel_order.cpp: the ros2-shaped controller tracks
+#     its circle with the joints mapped by name and detects them swapped)
+#     under AddressSanitizer + UBSan;
 #  5. the installed package: scripts/ffi-install.sh, then the examples built
 #     with pkg-config (static; shared with an rpath and run without
 #     LD_LIBRARY_PATH; shared without one and run with it) and with CMake's
-#     find_package(dualctl) (static and shared). CMake must be installed:
+#     find_package(dualctl) (static and shared); and `cmake --install` of
+#     crates/ffi/CMakeLists.txt into another prefix (the same files as the
+#     script's, a staged DESTDIR install, pkg-config and find_package(dualctl)
+#     from it). CMake must be installed:
 #     this script installs nothing (without it the CMake checks are skipped
 #     with a warning, and fail under CI=true).
 # The benchmark (C ABI against the Rust step) is not run here:
@@ -98,8 +105,10 @@ echo "== ffi: examples (gcc, g++, -Wall -Wextra -Werror)"
 gcc -std=c99 -pedantic $warn -Iinclude examples/c/ut_dua_plant.c "$lib/libdualctl_ffi.a" $syslibs -o "$tmp/ut_dua_plant"
 g++ -std=c++17 -pedantic $warn -Iinclude examples/c/ros2_like_controller.cpp "$lib/libdualctl_ffi.a" $syslibs -o "$tmp/ros2_like_controller"
 gcc -std=c99 $warn -Iinclude crates/ffi/tests/c/misuse.c "$lib/libdualctl_ffi.a" $syslibs -o "$tmp/misuse"
+g++ -std=c++17 -pedantic $warn -Iinclude -Iexamples/c crates/ffi/tests/c/wheel_order.cpp "$lib/libdualctl_ffi.a" $syslibs -o "$tmp/wheel_order"
 run ut_dua_plant "$tmp/ut_dua_plant"
 run ros2_like_controller "$tmp/ros2_like_controller"
+run wheel_order "$tmp/wheel_order"
 # The header also compiles as C++ (extern "C") and as C11.
 g++ -std=c++17 $warn -Iinclude -x c++ -c include/dualctl.h -o "$tmp/h.o"
 gcc -std=c11 $warn -Iinclude -x c -c include/dualctl.h -o "$tmp/h.o"
@@ -118,10 +127,13 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 gcc -std=c99 $warn $san -Iinclude examples/c/ut_dua_plant.c "$lib/libdualctl_ffi.a" $syslibs -o "$tmp/ut_dua_plant_san"
 g++ -std=c++17 $warn $san -Iinclude examples/c/ros2_like_controller.cpp "$lib/libdualctl_ffi.a" $syslibs -o "$tmp/ros2_san"
 gcc -std=c99 $warn $san -Iinclude crates/ffi/tests/c/misuse.c "$lib/libdualctl_ffi.a" $syslibs -o "$tmp/misuse_san"
+g++ -std=c++17 $warn $san -Iinclude -Iexamples/c crates/ffi/tests/c/wheel_order.cpp "$lib/libdualctl_ffi.a" $syslibs -o "$tmp/wheel_order_san"
 run ut_dua_plant_asan "$tmp/ut_dua_plant_san"
 run ros2_like_controller_asan "$tmp/ros2_san"
 run misuse_asan "$tmp/misuse_san"
 cat "$tmp/misuse_asan.log"
+run wheel_order_asan "$tmp/wheel_order_san"
+cat "$tmp/wheel_order_asan.log"
 unset ASAN_OPTIONS UBSAN_OPTIONS
 
 echo "== ffi: installed package (pkg-config, CMake)"
@@ -166,6 +178,41 @@ if command -v cmake > /dev/null; then
   needs "$tmp/cmake-installed/ut_dua_plant_shared"
   run ut_dua_plant_cmake_installed_shared env -u LD_LIBRARY_PATH "$tmp/cmake-installed/ut_dua_plant_shared"
   [ ! -e "$tmp/cmake-source/ut_dua_plant_shared" ]
+
+  echo "== ffi: cmake --install (crates/ffi/CMakeLists.txt)"
+  cprefix="$tmp/cmake-prefix"
+  cmake -S crates/ffi -B "$tmp/cmake-install" -DDUALCTL_LIBRARY_DIR="$lib" > "$tmp/cmake-install.log"
+  cmake --install "$tmp/cmake-install" --prefix "$cprefix" >> "$tmp/cmake-install.log"
+  # The same files, links and contents as scripts/ffi-install.sh's (but the
+  # pkg-config file's prefix).
+  listing() { (cd "$1" && find . -printf '%y %p %l\n' | sort); }
+  diff <(listing "$prefix") <(listing "$cprefix") || {
+    echo "ffi: cmake --install and scripts/ffi-install.sh install different files" >&2
+    exit 1
+  }
+  for f in include/dualctl.h include/dualctl.hpp lib/libdualctl_ffi.a "lib/$soname" \
+    lib/cmake/dualctl/dualctlConfig.cmake lib/cmake/dualctl/dualctlConfigVersion.cmake; do
+    cmp "$prefix/$f" "$cprefix/$f"
+  done
+  [ -x "$cprefix/lib/$soname" ]
+  diff <(sed "s|$prefix|PREFIX|" "$prefix/lib/pkgconfig/dualctl.pc") \
+    <(sed "s|$cprefix|PREFIX|" "$cprefix/lib/pkgconfig/dualctl.pc")
+  # A staged install (DESTDIR): the files under DESTDIR, the prefix without it.
+  DESTDIR="$tmp/stage" cmake --install "$tmp/cmake-install" --prefix /opt/dualctl >> "$tmp/cmake-install.log"
+  grep -qx "prefix=/opt/dualctl" "$tmp/stage/opt/dualctl/lib/pkgconfig/dualctl.pc"
+  [ "$(readlink "$tmp/stage/opt/dualctl/lib/libdualctl_ffi.so")" = "$soname" ]
+  # pkg-config and find_package(dualctl) from the cmake-installed prefix.
+  # shellcheck disable=SC2046
+  gcc -std=c99 $warn examples/c/ut_dua_plant.c $(PKG_CONFIG_PATH="$cprefix/lib/pkgconfig" pkg-config --cflags --libs dualctl) -lm \
+    -Wl,-rpath,"$cprefix/lib" -o "$tmp/ut_dua_plant_cmake_install_pc"
+  needs "$tmp/ut_dua_plant_cmake_install_pc"
+  run ut_dua_plant_cmake_install_pkg_config env -u LD_LIBRARY_PATH "$tmp/ut_dua_plant_cmake_install_pc"
+  cmake -S examples/c -B "$tmp/cmake-from-install" -DCMAKE_PREFIX_PATH="$cprefix" > "$tmp/cmake-from-install.log"
+  cmake --build "$tmp/cmake-from-install" >> "$tmp/cmake-from-install.log" 2>&1 || { cat "$tmp/cmake-from-install.log" >&2; exit 1; }
+  run ut_dua_plant_cmake_install "$tmp/cmake-from-install/ut_dua_plant"
+  run ros2_like_controller_cmake_install "$tmp/cmake-from-install/ros2_like_controller"
+  needs "$tmp/cmake-from-install/ut_dua_plant_shared"
+  run ut_dua_plant_cmake_install_shared env -u LD_LIBRARY_PATH "$tmp/cmake-from-install/ut_dua_plant_shared"
 elif [ "${CI:-}" = true ]; then
   echo "ffi: cmake is not installed (CI=true): install it (Debian: apt-get install cmake)" >&2
   exit 1
