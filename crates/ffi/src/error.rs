@@ -158,7 +158,11 @@ pub(crate) unsafe fn checked<T: SizedStruct>(
 /// # Safety
 /// `p` is non-NULL and points to `size` readable bytes, `size <=
 /// sizeof(T)`, and `T` is plain data (any bytes are a valid `T`).
-pub(crate) unsafe fn read_prefix<T: SizedStruct + Copy>(p: *const T, size: usize, defaults: T) -> T {
+pub(crate) unsafe fn read_prefix<T: SizedStruct + Copy>(
+    p: *const T,
+    size: usize,
+    defaults: T,
+) -> T {
     debug_assert!(size <= std::mem::size_of::<T>());
     let mut v = defaults;
     // SAFETY: `size` readable bytes at `p` (the caller's contract), `size`

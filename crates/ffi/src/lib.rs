@@ -83,9 +83,9 @@ pub use config::{
 };
 pub use error::{dualctl_last_error, dualctl_status};
 pub use handle::{
-    dualctl_controller, dualctl_controller_estimate, dualctl_controller_free, dualctl_controller_new,
-    dualctl_controller_parameters, dualctl_controller_reset, dualctl_controller_reset_estimate,
-    dualctl_controller_step,
+    dualctl_controller, dualctl_controller_estimate, dualctl_controller_free,
+    dualctl_controller_new, dualctl_controller_parameters, dualctl_controller_reset,
+    dualctl_controller_reset_estimate, dualctl_controller_step,
 };
 pub use step::*;
 pub use trajectory::{

@@ -8,7 +8,9 @@
 //! [`Scenario::trajectory`]: dualctl_study::Scenario::trajectory
 //! [`Scenario::build`]: dualctl_study::Scenario::build
 
-use crate::error::{checked, config_failed, dualctl_status, fail, guarded, read_prefix, SizedStruct};
+use crate::error::{
+    checked, config_failed, dualctl_status, fail, guarded, read_prefix, SizedStruct,
+};
 use crate::step::{dualctl_ref_sample, dualctl_reference};
 use dualctl_core::{RefSample, ReferenceTrajectory};
 use dualctl_sim::{Trajectory, TrajectoryKind};

@@ -64,7 +64,10 @@ fn step_reset_and_errors_allocate_nothing() {
                     let t = k as f64 * cfg.period;
                     // The sampler, a little past its stored nodes too (42 s).
                     let tt = t % 50.0;
-                    assert_eq!(dualctl_trajectory_reference(tr, tt, cfg.period, &mut r), DUALCTL_OK);
+                    assert_eq!(
+                        dualctl_trajectory_reference(tr, tt, cfg.period, &mut r),
+                        DUALCTL_OK
+                    );
                     assert_eq!(dualctl_trajectory_sample(tr, tt, &mut s), DUALCTL_OK);
                     assert_eq!(
                         dualctl_trajectory_sample(tr, f64::NAN, &mut s),
@@ -90,15 +93,37 @@ fn step_reset_and_errors_allocate_nothing() {
                     );
                     assert!(dualctl_last_error(buf.as_mut_ptr(), buf.len()) > 0);
                     if k % 100 == 0 {
-                        let e = dualctl_controller_estimate(c, z.as_mut_ptr(), n, p.as_mut_ptr(), n * n);
+                        let e = dualctl_controller_estimate(
+                            c,
+                            z.as_mut_ptr(),
+                            n,
+                            p.as_mut_ptr(),
+                            n * n,
+                        );
                         assert!(e == DUALCTL_OK || e == DUALCTL_ERR_NOT_ADAPTIVE);
                         if e == DUALCTL_OK {
-                            let s = dualctl_controller_reset_estimate(c, z.as_ptr(), n, p.as_ptr(), n * n);
+                            let s = dualctl_controller_reset_estimate(
+                                c,
+                                z.as_ptr(),
+                                n,
+                                p.as_ptr(),
+                                n * n,
+                            );
                             assert_eq!(s, DUALCTL_OK);
                         }
                         assert_eq!(
-                            dualctl_controller_estimate(c, z.as_mut_ptr(), n + 1, p.as_mut_ptr(), n * n),
-                            if n == 0 { DUALCTL_ERR_NOT_ADAPTIVE } else { DUALCTL_ERR_ARGUMENT }
+                            dualctl_controller_estimate(
+                                c,
+                                z.as_mut_ptr(),
+                                n + 1,
+                                p.as_mut_ptr(),
+                                n * n
+                            ),
+                            if n == 0 {
+                                DUALCTL_ERR_NOT_ADAPTIVE
+                            } else {
+                                DUALCTL_ERR_ARGUMENT
+                            }
                         );
                     }
                     if k % 1000 == 999 {

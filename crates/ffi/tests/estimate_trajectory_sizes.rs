@@ -94,7 +94,11 @@ fn output_bits(o: &dualctl_output) -> Vec<u64> {
 /// A closed loop on the Rust API (the scenario's robot loaded with 4 kg,
 /// the discrete model (6), some wheel-speed noise and a dropped sample
 /// now and then): the inputs it fed, with their times.
-fn closed_loop_inputs(kind: ControllerKind, cfg: &dualctl_config, steps: usize) -> Vec<(f64, StepInput)> {
+fn closed_loop_inputs(
+    kind: ControllerKind,
+    cfg: &dualctl_config,
+    steps: usize,
+) -> Vec<(f64, StepInput)> {
     let mut sc = Scenario::default();
     sc.controller.safety = dualctl_sim::SafetyPreset::ALL[cfg.safety as usize];
     sc.controller.neurons = cfg.neurons as usize;
@@ -192,7 +196,10 @@ fn the_estimate_round_trips_bit_for_bit() {
             let a = new(&cfg);
             let mut n = 0;
             // SAFETY: valid pointers.
-            assert_eq!(unsafe { dualctl_controller_parameters(a, &mut n) }, DUALCTL_OK);
+            assert_eq!(
+                unsafe { dualctl_controller_parameters(a, &mut n) },
+                DUALCTL_OK
+            );
             assert_eq!(n, 5 * neurons as usize + 2);
             let (z0, _) = estimate(a, n);
             for (t, input) in learn {
@@ -213,7 +220,8 @@ fn the_estimate_round_trips_bit_for_bit() {
             // Restored in a new controller: read back bit for bit.
             let b = new(&cfg);
             // SAFETY: n and n * n readable doubles.
-            let s = unsafe { dualctl_controller_reset_estimate(b, z.as_ptr(), n, p.as_ptr(), n * n) };
+            let s =
+                unsafe { dualctl_controller_reset_estimate(b, z.as_ptr(), n, p.as_ptr(), n * n) };
             assert_eq!(s, DUALCTL_OK, "{at}: {}", last_error());
             let (zb, pb) = estimate(b, n);
             assert_eq!(to_bits(&zb), to_bits(&z), "{at}: z");
@@ -228,7 +236,11 @@ fn the_estimate_round_trips_bit_for_bit() {
             let fresh = new(&cfg);
             let mut differs = false;
             for (k, (t, input)) in replay.iter().enumerate() {
-                let (oa, ob, of) = (c_step(a, *t, input), c_step(b, *t, input), c_step(fresh, *t, input));
+                let (oa, ob, of) = (
+                    c_step(a, *t, input),
+                    c_step(b, *t, input),
+                    c_step(fresh, *t, input),
+                );
                 assert_eq!(output_bits(&oa), output_bits(&ob), "{at}: step {k}");
                 // a: reset() (back to the prior) and the restore; b: the restore.
                 assert_eq!((oa.counters.resets, ob.counters.resets), (2, 1), "{at}");
@@ -237,7 +249,11 @@ fn the_estimate_round_trips_bit_for_bit() {
             assert!(differs, "{at}: the restored estimate changes the torques");
             let (za, pa) = estimate(a, n);
             let (zb, pb) = estimate(b, n);
-            assert_eq!((to_bits(&za), to_bits(&pa)), (to_bits(&zb), to_bits(&pb)), "{at}");
+            assert_eq!(
+                (to_bits(&za), to_bits(&pa)),
+                (to_bits(&zb), to_bits(&pb)),
+                "{at}"
+            );
             for c in [a, b, fresh] {
                 free(c);
             }
@@ -281,11 +297,17 @@ fn estimate_checks_its_arguments() {
             dualctl_controller_estimate(null_mut(), z.as_mut_ptr(), n, p.as_mut_ptr(), n * n),
             DUALCTL_ERR_NULL
         );
-        assert_eq!(last_error(), "dualctl_controller_estimate: controller is NULL");
+        assert_eq!(
+            last_error(),
+            "dualctl_controller_estimate: controller is NULL"
+        );
     }
     assert!(z.iter().chain(&p).all(|&x| x == 7.0), "nothing written");
     free(c);
-    for kind in [dualctl_kind::DUALCTL_KIND_NTNA, dualctl_kind::DUALCTL_KIND_PTNA] {
+    for kind in [
+        dualctl_kind::DUALCTL_KIND_NTNA,
+        dualctl_kind::DUALCTL_KIND_PTNA,
+    ] {
         let mut cfg = default_config();
         cfg.kind = kind as u32;
         let c = new(&cfg);
@@ -383,17 +405,27 @@ fn the_trajectory_samples_are_the_simulators_bit_for_bit() {
         cfg.figure_eight_size = t.size;
         cfg.period = t.period;
         let flat: Vec<f64> = t.waypoints.iter().flatten().copied().collect();
-        cfg.waypoints = if flat.is_empty() { null() } else { flat.as_ptr() };
+        cfg.waypoints = if flat.is_empty() {
+            null()
+        } else {
+            flat.as_ptr()
+        };
         cfg.waypoints_len = t.waypoints.len();
         let mut c = trajectory_new(&cfg).unwrap();
         let mut duration = f64::NAN;
         // SAFETY: a live handle, a writable double.
-        assert_eq!(unsafe { dualctl_trajectory_duration(c, &mut duration) }, DUALCTL_OK);
+        assert_eq!(
+            unsafe { dualctl_trajectory_duration(c, &mut duration) },
+            DUALCTL_OK
+        );
         assert_eq!(duration.to_bits(), rust.duration().to_bits(), "{kind:?}");
         let period = 0.05;
-        let times = (-20..2400)
-            .map(|k| k as f64 * period)
-            .chain([1e-9, 12.345678, rust.duration() + 59.99, rust.duration() + 200.0]);
+        let times = (-20..2400).map(|k| k as f64 * period).chain([
+            1e-9,
+            12.345678,
+            rust.duration() + 59.99,
+            rust.duration() + 200.0,
+        ]);
         let mut count = 0;
         for time in times {
             let mut s = dualctl_ref_sample {
@@ -402,7 +434,10 @@ fn the_trajectory_samples_are_the_simulators_bit_for_bit() {
                 omega: f64::NAN,
             };
             // SAFETY: a live handle and a writable sample.
-            assert_eq!(unsafe { dualctl_trajectory_sample(c, time, &mut s) }, DUALCTL_OK);
+            assert_eq!(
+                unsafe { dualctl_trajectory_sample(c, time, &mut s) },
+                DUALCTL_OK
+            );
             assert_eq!(
                 sample_bits(&s),
                 sample_bits(&sample(&rust.sample(time))),
@@ -422,7 +457,10 @@ fn the_trajectory_samples_are_the_simulators_bit_for_bit() {
                 sample_bits(&sample(&rust.sample(time + period))),
                 "{kind:?} t + T = {time} + {period}"
             );
-            assert!(s.pose.iter().all(|x| x.is_finite()) && s.v.is_finite(), "{kind:?}");
+            assert!(
+                s.pose.iter().all(|x| x.is_finite()) && s.v.is_finite(),
+                "{kind:?}"
+            );
             count += 1;
         }
         assert!(count > 2400);
@@ -453,19 +491,28 @@ fn the_reference_of_a_step_is_the_simulated_runs() {
             unsafe { dualctl_trajectory_reference(c, *t, cfg.period, &mut r) },
             DUALCTL_OK
         );
-        assert_eq!(sample_bits(&r.now), sample_bits(&sample(&input.reference_now)));
-        assert_eq!(sample_bits(&r.next), sample_bits(&sample(&input.reference_next)));
+        assert_eq!(
+            sample_bits(&r.now),
+            sample_bits(&sample(&input.reference_now))
+        );
+        assert_eq!(
+            sample_bits(&r.next),
+            sample_bits(&sample(&input.reference_next))
+        );
     }
     let mut c = c;
     // SAFETY: the live handle, freed once.
     assert_eq!(unsafe { dualctl_trajectory_free(&mut c) }, DUALCTL_OK);
 }
 
+/// A change to a trajectory config.
+type Setting = fn(&mut dualctl_trajectory_config);
+
 /// Bad settings get the scenario key's message, bad arguments their status;
 /// nothing is written.
 #[test]
 fn the_trajectory_refuses_bad_input() {
-    let cases: [(fn(&mut dualctl_trajectory_config), &str); 6] = [
+    let cases: [(Setting, &str); 6] = [
         (|c| c.kind = 9, "trajectory.kind = 9: must be one of 0 (demanding), 1 (line), 2 (circle), 3 (figure-eight), 4 (waypoints)"),
         (|c| { c.kind = 2; c.radius = 0.0 }, "trajectory.radius = 0: "),
         (|c| c.ramp = f64::NAN, "trajectory.ramp = NaN: "),
@@ -485,7 +532,10 @@ fn the_trajectory_refuses_bad_input() {
     cfg.waypoints_len = 3;
     let (s, msg) = trajectory_new(&cfg).unwrap_err();
     assert_eq!(s, DUALCTL_ERR_NULL);
-    assert_eq!(msg, "dualctl_trajectory_new: config->waypoints is NULL with waypoints_len = 3");
+    assert_eq!(
+        msg,
+        "dualctl_trajectory_new: config->waypoints is NULL with waypoints_len = 3"
+    );
     let too_close = [0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 1.0005, 2.0, 0.0];
     cfg.waypoints = too_close.as_ptr();
     let (s, msg) = trajectory_new(&cfg).unwrap_err();
@@ -503,34 +553,74 @@ fn the_trajectory_refuses_bad_input() {
     unsafe {
         assert_eq!(dualctl_trajectory_default(&mut bad), DUALCTL_ERR_SIZE);
         assert_eq!(dualctl_trajectory_default(null_mut()), DUALCTL_ERR_NULL);
-        assert_eq!(dualctl_trajectory_new(null(), &mut null_mut()), DUALCTL_ERR_NULL);
-        assert_eq!(dualctl_trajectory_new(&trajectory_default(), null_mut()), DUALCTL_ERR_NULL);
+        assert_eq!(
+            dualctl_trajectory_new(null(), &mut null_mut()),
+            DUALCTL_ERR_NULL
+        );
+        assert_eq!(
+            dualctl_trajectory_new(&trajectory_default(), null_mut()),
+            DUALCTL_ERR_NULL
+        );
         let mut c = trajectory_new(&trajectory_default()).unwrap();
-        let mut s = dualctl_ref_sample { pose: [1.0; 3], v: 1.0, omega: 1.0 };
+        let mut s = dualctl_ref_sample {
+            pose: [1.0; 3],
+            v: 1.0,
+            omega: 1.0,
+        };
         for t in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-            assert_eq!(dualctl_trajectory_sample(c, t, &mut s), DUALCTL_ERR_ARGUMENT);
+            assert_eq!(
+                dualctl_trajectory_sample(c, t, &mut s),
+                DUALCTL_ERR_ARGUMENT
+            );
         }
-        assert_eq!(last_error(), "dualctl_trajectory_sample: t = -inf: must be finite");
+        assert_eq!(
+            last_error(),
+            "dualctl_trajectory_sample: t = -inf: must be finite"
+        );
         assert_eq!(s.pose, [1.0; 3], "nothing written");
-        assert_eq!(dualctl_trajectory_sample(c, 0.0, null_mut()), DUALCTL_ERR_NULL);
-        assert_eq!(dualctl_trajectory_sample(null(), 0.0, &mut s), DUALCTL_ERR_NULL);
-        assert_eq!(last_error(), "dualctl_trajectory_sample: trajectory is NULL");
+        assert_eq!(
+            dualctl_trajectory_sample(c, 0.0, null_mut()),
+            DUALCTL_ERR_NULL
+        );
+        assert_eq!(
+            dualctl_trajectory_sample(null(), 0.0, &mut s),
+            DUALCTL_ERR_NULL
+        );
+        assert_eq!(
+            last_error(),
+            "dualctl_trajectory_sample: trajectory is NULL"
+        );
         let mut r: dualctl_reference = std::mem::zeroed();
         r.size = std::mem::size_of::<dualctl_reference>();
         for period in [0.0, -0.05, f64::NAN, f64::INFINITY] {
-            assert_eq!(dualctl_trajectory_reference(c, 1.0, period, &mut r), DUALCTL_ERR_ARGUMENT);
+            assert_eq!(
+                dualctl_trajectory_reference(c, 1.0, period, &mut r),
+                DUALCTL_ERR_ARGUMENT
+            );
         }
         assert_eq!(
             last_error(),
             "dualctl_trajectory_reference: period = inf: must be finite and > 0 s"
         );
-        assert_eq!(dualctl_trajectory_reference(c, f64::NAN, 0.05, &mut r), DUALCTL_ERR_ARGUMENT);
+        assert_eq!(
+            dualctl_trajectory_reference(c, f64::NAN, 0.05, &mut r),
+            DUALCTL_ERR_ARGUMENT
+        );
         assert_eq!(r.now.v, 0.0, "nothing written");
         r.size = 3;
-        assert_eq!(dualctl_trajectory_reference(c, 1.0, 0.05, &mut r), DUALCTL_ERR_SIZE);
-        assert_eq!(dualctl_trajectory_reference(c, 1.0, 0.05, null_mut()), DUALCTL_ERR_NULL);
+        assert_eq!(
+            dualctl_trajectory_reference(c, 1.0, 0.05, &mut r),
+            DUALCTL_ERR_SIZE
+        );
+        assert_eq!(
+            dualctl_trajectory_reference(c, 1.0, 0.05, null_mut()),
+            DUALCTL_ERR_NULL
+        );
         assert_eq!(dualctl_trajectory_duration(c, null_mut()), DUALCTL_ERR_NULL);
-        assert_eq!(dualctl_trajectory_duration(null(), &mut 0.0), DUALCTL_ERR_NULL);
+        assert_eq!(
+            dualctl_trajectory_duration(null(), &mut 0.0),
+            DUALCTL_ERR_NULL
+        );
         assert_eq!(dualctl_trajectory_free(&mut c), DUALCTL_OK);
     }
 }
@@ -544,7 +634,10 @@ fn the_trajectory_refuses_bad_input() {
 #[test]
 fn an_abi_1_config_is_accepted_with_defaults_for_the_rest() {
     assert_eq!(dualctl_abi_version(), DUALCTL_ABI_VERSION);
-    assert_eq!(DUALCTL_CONFIG_SIZE_V1, std::mem::offset_of!(dualctl_config, blind_stop));
+    assert_eq!(
+        DUALCTL_CONFIG_SIZE_V1,
+        std::mem::offset_of!(dualctl_config, blind_stop)
+    );
     let full = default_config();
     let mut old = full;
     old.size = DUALCTL_CONFIG_SIZE_V1;
@@ -554,10 +647,16 @@ fn an_abi_1_config_is_accepted_with_defaults_for_the_rest() {
     refused.size = std::mem::size_of::<dualctl_config>();
     let mut c = null_mut();
     // SAFETY: valid pointers.
-    assert_eq!(unsafe { dualctl_controller_new(&refused, &mut c) }, DUALCTL_ERR_CONFIG);
+    assert_eq!(
+        unsafe { dualctl_controller_new(&refused, &mut c) },
+        DUALCTL_ERR_CONFIG
+    );
     let (a, b) = (new(&old), new(&full));
     for (t, input) in &closed_loop_inputs(ControllerKind::UtDua, &full, 200) {
-        assert_eq!(output_bits(&c_step(a, *t, input)), output_bits(&c_step(b, *t, input)));
+        assert_eq!(
+            output_bits(&c_step(a, *t, input)),
+            output_bits(&c_step(b, *t, input))
+        );
     }
     free(a);
     free(b);
@@ -570,8 +669,15 @@ fn an_abi_1_config_is_accepted_with_defaults_for_the_rest() {
         unsafe { dualctl_config_default(buf.as_mut_ptr().cast()) },
         DUALCTL_OK
     );
-    assert_eq!(&buf[..8], &DUALCTL_CONFIG_SIZE_V1.to_ne_bytes(), "size kept");
-    assert!(buf[DUALCTL_CONFIG_SIZE_V1..].iter().all(|&b| b == 0xA5), "nothing past it written");
+    assert_eq!(
+        &buf[..8],
+        &DUALCTL_CONFIG_SIZE_V1.to_ne_bytes(),
+        "size kept"
+    );
+    assert!(
+        buf[DUALCTL_CONFIG_SIZE_V1..].iter().all(|&b| b == 0xA5),
+        "nothing past it written"
+    );
     // SAFETY: as above, the same bytes as a config.
     let read: dualctl_config = unsafe { buf.as_ptr().cast::<dualctl_config>().read_unaligned() };
     assert_eq!(read.period.to_bits(), full.period.to_bits());
@@ -584,7 +690,10 @@ fn an_abi_1_config_is_accepted_with_defaults_for_the_rest() {
         let mut bad = full;
         bad.size = size;
         // SAFETY: valid pointers.
-        assert_eq!(unsafe { dualctl_controller_new(&bad, &mut c) }, DUALCTL_ERR_SIZE);
+        assert_eq!(
+            unsafe { dualctl_controller_new(&bad, &mut c) },
+            DUALCTL_ERR_SIZE
+        );
         assert_eq!(
             last_error(),
             format!(

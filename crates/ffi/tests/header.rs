@@ -185,7 +185,10 @@ fn the_c_trajectory_fields_are_the_trajectory_keys() {
         .map(|k| format!("trajectory.{k}"))
         .collect();
     for k in &section {
-        assert!(keys.contains(k), "`{k}` has no field in dualctl_trajectory_config");
+        assert!(
+            keys.contains(k),
+            "`{k}` has no field in dualctl_trajectory_config"
+        );
     }
     assert_eq!(keys.len(), section.len(), "{keys:?}");
 }
