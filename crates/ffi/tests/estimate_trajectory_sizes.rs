@@ -705,3 +705,60 @@ fn an_abi_1_config_is_accepted_with_defaults_for_the_rest() {
     }
     assert!(c.is_null());
 }
+
+/// `DUALCTL_WHEEL_RIGHT` and `DUALCTL_WHEEL_LEFT` are the core's order: the
+/// core's kinematics turn the robot left (counter-clockwise, φ̇ > 0) when
+/// only the wheel at `DUALCTL_WHEEL_RIGHT` turns forward; and a controller
+/// asked to turn left commands the faster speed there.
+#[test]
+fn the_wheel_indices_are_the_cores() {
+    assert_eq!((DUALCTL_WHEEL_RIGHT, DUALCTL_WHEEL_LEFT), (0, 1));
+    let plan = Scenario::default().build().unwrap();
+    let mut nu = Wheels::zeros();
+    nu[DUALCTL_WHEEL_RIGHT] = 1.0;
+    let rate = plan.robot.params.pose_rate(&Pose::zeros(), &nu);
+    assert!(rate[2] > 0.0 && rate[0] > 0.0, "{rate:?}");
+    let mut cfg = default_config();
+    cfg.kind = dualctl_kind::DUALCTL_KIND_PTNA as u32;
+    let c = new(&cfg);
+    let mut tc = trajectory_default();
+    tc.kind = dualctl_trajectory_kind::DUALCTL_TRAJECTORY_CIRCLE as u32;
+    let mut tr = trajectory_new(&tc).unwrap();
+    // SAFETY: all-zero is a valid reference; size set.
+    let mut r: dualctl_reference = unsafe { std::mem::zeroed() };
+    r.size = std::mem::size_of::<dualctl_reference>();
+    // SAFETY: a live handle and a writable reference.
+    assert_eq!(
+        unsafe { dualctl_trajectory_reference(tr, 0.0, cfg.period, &mut r) },
+        DUALCTL_OK
+    );
+    assert!(r.now.omega > 0.0, "the circle turns left");
+    let w = r.now.v / plan.robot.params.r;
+    let input = StepInput {
+        measurement: Measurement {
+            pose: Pose::zeros(),
+            nu: Wheels::new(w, w),
+            y: None,
+        },
+        reference_now: RefSample {
+            pose: Pose::new(r.now.pose[0], r.now.pose[1], r.now.pose[2]),
+            v: r.now.v,
+            omega: r.now.omega,
+        },
+        reference_next: RefSample {
+            pose: Pose::new(r.next.pose[0], r.next.pose[1], r.next.pose[2]),
+            v: r.next.v,
+            omega: r.next.omega,
+        },
+        applied_torque: None,
+    };
+    let o = c_step(c, 0.0, &input);
+    assert!(
+        o.nu_command[DUALCTL_WHEEL_RIGHT] > o.nu_command[DUALCTL_WHEEL_LEFT],
+        "{:?}",
+        o.nu_command
+    );
+    free(c);
+    // SAFETY: the live handle, freed once.
+    assert_eq!(unsafe { dualctl_trajectory_free(&mut tr) }, DUALCTL_OK);
+}
