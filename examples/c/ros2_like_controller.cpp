@@ -1,7 +1,9 @@
 // A controller shaped like a ros2_control controller, without ROS: the class
 // in ros2_like_controller.hpp (joints mapped by name, the wheel-order check,
 // the reference from dualctl's trajectory sampler) driving a loaded Neurobot
-// along a 1 m circle; main() plays the controller manager and the hardware.
+// along a 1 m circle; main() plays the controller manager and the hardware,
+// and at the end saves the learned estimate and restores it into a new
+// controller.
 //
 // Build (after `cargo build --release -p dualctl-ffi`):
 //   g++ -std=c++17 -Wall -Wextra -Werror -Iinclude examples/c/ros2_like_controller.cpp
@@ -9,6 +11,7 @@
 // (one line), or with CMake / pkg-config (crates/ffi/README.md).
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "ros2_like_controller.hpp"
 
@@ -52,5 +55,32 @@ int main() {
     }
     std::printf("dualctl %s (C ABI %u): final tracking error %.4f m\n", dualctl::version().c_str(),
                 dualctl::abi_version(), error);
-    return error < 0.05 && !controller.wheel_order_fault() ? 0 : 1;
+
+    // Shutdown: the learned estimate saved, then restored into a new
+    // controller (the next start), where it reads back the same.
+    std::vector<double> z, p, z2, p2;
+    bool restored = false;
+    try {
+        controller.save_estimate(z, p);
+        dualctl::Config cfg(DUALCTL_KIND_UT_DUA);
+        cfg.raw.period = params.period;
+        cfg.raw.safety = DUALCTL_SAFETY_ROBUST;
+        cfg.raw.torque_limit = 6.0;
+        dualctl::Controller next(cfg);
+        restored = next.reset_estimate(z, p) == DUALCTL_OK;
+        next.estimate(z2, p2);
+        restored = restored && z2 == z && p2 == p;
+        // NTNA has no estimate: an Error with DUALCTL_ERR_NOT_ADAPTIVE.
+        dualctl::Controller ntna{dualctl::Config(DUALCTL_KIND_NTNA)};
+        try {
+            ntna.estimate(z2, p2);
+            restored = false;
+        } catch (const dualctl::Error &e) {
+            restored = restored && e.status() == DUALCTL_ERR_NOT_ADAPTIVE;
+        }
+    } catch (const dualctl::Error &e) {
+        std::fprintf(stderr, "estimate: %s\n", e.what());
+    }
+    std::printf("estimate saved and restored: %zu weights%s\n", z.size(), restored ? "" : " FAILED");
+    return error < 0.05 && !controller.wheel_order_fault() && restored ? 0 : 1;
 }

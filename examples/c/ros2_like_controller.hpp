@@ -145,6 +145,13 @@ class DualAdaptiveController {
         return ReturnType::OK;
     }
 
+    // At shutdown (ros2_control: on_deactivate or on_cleanup): the learned
+    // weights z and their covariance P, to be stored and given to a new
+    // controller's reset_estimate at the next start. Allocates.
+    void save_estimate(std::vector<double> &z, std::vector<double> &p) const {
+        controller_->estimate(z, p);
+    }
+
     const dualctl::Output &last_output() const { return out_; }
     const dualctl::Reference &last_reference() const { return ref_; }
     // The mapped wheel speeds turned the other way than the pose: the left
