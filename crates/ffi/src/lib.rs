@@ -37,12 +37,14 @@
 //! threads. [`dualctl_config_default`], [`dualctl_version`] and
 //! [`dualctl_last_error`] may be called from any thread at any time.
 //!
-//! [`dualctl_controller_step`], [`dualctl_controller_reset`] and
-//! [`dualctl_controller_reset_estimate`] allocate nothing (tested with a
-//! counting allocator, `tests/alloc.rs`), take no lock, make no system
-//! call and run in a time bounded by the network size: they are safe on a
-//! real-time thread. [`dualctl_controller_new`] and
-//! [`dualctl_controller_free`] allocate: call them outside the loop.
+//! [`dualctl_controller_step`], [`dualctl_controller_reset`],
+//! [`dualctl_controller_reset_estimate`], [`dualctl_controller_estimate`],
+//! [`dualctl_trajectory_sample`] and [`dualctl_trajectory_reference`]
+//! allocate nothing (tested with a counting allocator, `tests/alloc.rs`),
+//! take no lock, make no system call and run in a bounded time: they are
+//! safe on a real-time thread. [`dualctl_controller_new`],
+//! [`dualctl_controller_free`], [`dualctl_trajectory_new`] and
+//! [`dualctl_trajectory_free`] allocate: call them outside the loop.
 //!
 //! ## Modules
 //! `config` (`dualctl_config`, kinds, presets, defaults), `step` (the
