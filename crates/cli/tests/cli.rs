@@ -163,10 +163,10 @@ fn timeseries_replays() {
         "update",
         "nis",
         "p_min_pivot",
-        "gain_cond",
+        "gain_condition",
         "saturated",
-        "n_gated",
-        "n_resets",
+        "counters.gated",
+        "counters.resets",
     ] {
         assert!(header[21..].iter().any(|x| x == h), "{h} missing");
     }

@@ -10,17 +10,24 @@ use std::path::Path;
 /// (21 columns), what the plant did with the torque (6: the request, the
 /// saturated command, whether it clipped, and `‖p_r − p‖`; on the ideal
 /// plant the request is what was delivered), then the per-step health
-/// record.
+/// record under the core's names (one name per concept, issue 28): a
+/// value or flag of [`StepDiagnostics`](dualctl_core::StepDiagnostics) by
+/// its field name (`gain_condition`, `saturated`), a cumulative counter of
+/// [`FaultCounters`](dualctl_core::FaultCounters) by its path
+/// `counters.<field>` (`counters.saturated`, as `pandas.json_normalize`
+/// flattens the diagnostics' JSON): the names of Python's `Diagnostics`,
+/// `run.json`'s `fault_counters` and C's `dualctl_counters`.
 #[rustfmt::skip]
 pub const TIMESERIES_HEADER: [&str; 53] = [
     "t", "x", "y", "phi", "nu_r", "nu_l", "nu_r_meas", "nu_l_meas", "x_ref", "y_ref", "phi_ref",
     "nu_c_r", "nu_c_l", "tau_r", "tau_l", "e1", "e2", "e3", "trace_p", "innov_r", "innov_l",
     "tau_req_r", "tau_req_l", "tau_cmd_r", "tau_cmd_l", "plant_saturated", "pose_error",
-    "update", "nis", "nis_gate", "p_min_pivot", "gain_cond", "gain_suspect", "saturated",
-    "timing_fault", "measurement_fault", "n_bad", "n_dropped", "n_frozen", "n_gated",
-    "n_reopened", "n_numerical", "n_timing", "n_saturated", "n_covariance", "n_resets",
-    "n_clipped", "n_pose_rejected", "n_estimate_resets", "n_resyncs", "n_hold_expired",
-    "n_blind_stops", "n_plant_change",
+    "update", "nis", "nis_gate", "p_min_pivot", "gain_condition", "gain_suspect", "saturated",
+    "timing_fault", "measurement_fault", "counters.bad_measurement", "counters.dropped",
+    "counters.frozen", "counters.gated", "counters.gate_reopened", "counters.numerical",
+    "counters.timing", "counters.saturated", "counters.covariance", "counters.resets",
+    "counters.clipped", "counters.pose_rejected", "counters.estimate_resets", "counters.resyncs",
+    "counters.hold_expired", "counters.blind_stops", "counters.plant_changes",
 ];
 
 /// What a column of `timeseries*.csv` holds, for front-ends that load it
@@ -212,6 +219,58 @@ mod tests {
         dualctl_sim::run::simulate(&plan.robot, &mut c, &plan.trajectory, &plan.sim())
             .unwrap()
             .records
+    }
+
+    /// The health columns are named as the core's fields (issue 28): a
+    /// value or flag column holds the [`StepDiagnostics`] field of its
+    /// name, a `counters.<field>` column the [`FaultCounters`] field of
+    /// that name, checked on a record whose every counter differs.
+    ///
+    /// [`StepDiagnostics`]: dualctl_core::StepDiagnostics
+    /// [`FaultCounters`]: dualctl_core::FaultCounters
+    #[test]
+    fn health_columns_are_named_as_the_cores_fields() {
+        let plan = dualctl_scenario::Scenario::default()
+            .with_values([("trajectory.duration", toml::Value::Float(0.2))])
+            .unwrap()
+            .build()
+            .unwrap();
+        let mut rec = with_neurons!(plan.settings.neurons, records_of(&plan, ControllerKind::UtDua))
+            .unwrap()
+            .pop()
+            .unwrap();
+        let mut counters = serde_json::to_value(rec.diagnostics.counters).unwrap();
+        for (i, v) in counters.as_object_mut().unwrap().values_mut().enumerate() {
+            *v = serde_json::Value::from(100 + i as u64);
+        }
+        rec.diagnostics.counters = serde_json::from_value(counters.clone()).unwrap();
+        rec.diagnostics.saturated = true;
+        rec.diagnostics.gain_condition = Some(12.5);
+        let diagnostics = serde_json::to_value(rec.diagnostics).unwrap();
+        let start = TIMESERIES_HEADER.iter().position(|h| *h == "update").unwrap();
+        let mut seen = 0;
+        for ((name, kind), cell) in TIMESERIES_HEADER
+            .iter()
+            .zip(TIMESERIES_KINDS)
+            .zip(timeseries_values(&rec))
+            .skip(start)
+        {
+            let want = match name.strip_prefix("counters.") {
+                Some(field) => &counters[field],
+                None => &diagnostics[name],
+            };
+            let got = match cell {
+                Cell::Count(n) => serde_json::Value::from(n),
+                Cell::Flag(b) => serde_json::Value::from(b),
+                Cell::Opt(x) => serde_json::to_value(x).unwrap(),
+                Cell::Text(_) => continue, // `update`: the status's name
+                Cell::Real(_) => panic!("{name}: no float of the health record is always there"),
+            };
+            assert_eq!(&got, want, "{name}");
+            assert_eq!(kind == ColumnKind::Count, name.starts_with("counters."), "{name}");
+            seen += 1;
+        }
+        assert_eq!(seen, TIMESERIES_HEADER.len() - start - 1);
     }
 
     /// Every cell of a real run parses as its column's kind, and every
