@@ -386,7 +386,7 @@ fn clock_jumps_resynchronise() {
 
 /// Issue 25, item 9: `--fault clock@10,offset=1e300` made every run
 /// diverge (t + T rounds to t: every sample rejected with dt = 0, a
-/// re-anchoring every 5th, up to 523 N m held, `n_hold_expired` 0). The
+/// re-anchoring every 5th, up to 523 N m held, `counters.hold_expired` 0). The
 /// timestamps are refused as too coarse for the period, never re-anchored
 /// on, and the torque is zero from the hold timeout on: the robot stops.
 #[test]
@@ -405,7 +405,7 @@ fn a_clock_offset_beyond_the_resolution_stops_the_robot() {
 }
 
 /// Case 10 (issue 13, item 12): a sensor frozen from the first sample
-/// (`freeze@0,duration=40`) used to go undetected (`n_frozen = 0`): the
+/// (`freeze@0,duration=40`) used to go undetected (`counters.frozen = 0`): the
 /// model had not learned anything, so it predicted no change. The command
 /// moving away while the reading stays put is detected within a second.
 #[test]
