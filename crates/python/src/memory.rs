@@ -15,14 +15,16 @@ pub const UPDATE_NAME_CHARS: u64 = 16;
 pub const MEMORY_MARGIN: u64 = 64 * 1024 * 1024;
 
 /// The bytes of one step kept in `Run.timeseries`: 8 for each float
-/// (`float64`), flag and counter (`int64`) column; for the text column its
+/// (`float64`) and counter (`int64`) column, 1 for each flag (`bool`);
+/// for the text column its
 /// 2-byte code while the run goes plus numpy's fixed-width str at the end.
 #[must_use]
 pub fn bytes_per_step() -> u64 {
     TIMESERIES_KINDS
         .iter()
         .map(|k| match k {
-            ColumnKind::Float | ColumnKind::Flag | ColumnKind::Count => 8,
+            ColumnKind::Float | ColumnKind::Count => 8,
+            ColumnKind::Flag => 1,
             ColumnKind::Text => 2 + 4 * UPDATE_NAME_CHARS,
         })
         .sum()
@@ -106,9 +108,10 @@ mod tests {
 
     #[test]
     fn a_step_costs_about_its_fifty_numbers() {
-        // 50 numeric columns of 8 bytes and the status column: well under
-        // the 1 KB a step of the record-per-step representation.
-        assert_eq!(bytes_per_step(), 50 * 8 + 2 + 4 * UPDATE_NAME_CHARS);
+        // 47 numeric columns of 8 bytes (30 floats, 17 counters), 5 flags
+        // of 1 byte and the status column: well under the 1 KB a step of
+        // the record-per-step representation.
+        assert_eq!(bytes_per_step(), 47 * 8 + 5 + 2 + 4 * UPDATE_NAME_CHARS);
         assert!(bytes_per_step() < 500);
     }
 

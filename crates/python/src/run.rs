@@ -97,11 +97,12 @@ enum Keep {
 const KEEP_ALLOWED: &str =
     "\"all\" (the time series in Run.timeseries, every every-th step) or \"summary\" (no time series)";
 
-/// One column of `Run.timeseries` while the run goes: floats, integers
-/// (flags and counters) or the codes of a text column (indices into the
-/// names seen). Contiguous, one number a step.
+/// One column of `Run.timeseries` while the run goes: floats, flags,
+/// integers (counters) or the codes of a text column (indices into the
+/// names seen). Contiguous, one value a step.
 enum Column {
     Real(Vec<f64>),
+    Bool(Vec<bool>),
     Int(Vec<i64>),
     Code(Vec<u16>),
 }
@@ -126,7 +127,8 @@ impl Kept {
                 .iter()
                 .map(|k| match k {
                     ColumnKind::Float => Column::Real(Vec::with_capacity(rows)),
-                    ColumnKind::Flag | ColumnKind::Count => Column::Int(Vec::with_capacity(rows)),
+                    ColumnKind::Flag => Column::Bool(Vec::with_capacity(rows)),
+                    ColumnKind::Count => Column::Int(Vec::with_capacity(rows)),
                     ColumnKind::Text => Column::Code(Vec::with_capacity(rows)),
                 })
                 .collect(),
@@ -147,7 +149,7 @@ impl Kept {
                 match (col, cell) {
                     (Column::Real(v), Cell::Real(x)) => v.push(x),
                     (Column::Real(v), Cell::Opt(x)) => v.push(x.unwrap_or(f64::NAN)),
-                    (Column::Int(v), Cell::Flag(b)) => v.push(i64::from(b)),
+                    (Column::Bool(v), Cell::Flag(b)) => v.push(b),
                     (Column::Int(v), Cell::Count(n)) => {
                         v.push(i64::try_from(n).unwrap_or(i64::MAX))
                     }
@@ -164,6 +166,7 @@ impl Kept {
                     // A cell not of its column's kind (TIMESERIES_KINDS and
                     // timeseries_values agree: dualctl-study tests it).
                     (Column::Real(v), _) => v.push(f64::NAN),
+                    (Column::Bool(v), _) => v.push(false),
                     (Column::Int(v), _) => v.push(-1),
                     (Column::Code(v), _) => v.push(u16::MAX),
                 }
@@ -183,6 +186,10 @@ impl Kept {
         for (name, col) in TIMESERIES_HEADER.iter().zip(self.columns) {
             match col {
                 Column::Real(mut v) => {
+                    v.shrink_to_fit();
+                    d.set_item(name, PyArray1::from_vec(py, v))?;
+                }
+                Column::Bool(mut v) => {
                     v.shrink_to_fit();
                     d.set_item(name, PyArray1::from_vec(py, v))?;
                 }
@@ -346,7 +353,10 @@ fn check_out(out: &Path, force: bool, steps: usize) -> PyResult<()> {
 /// every is not). A kept time series that would not fit in the memory
 /// available is refused before the run. Releases the GIL.
 #[pyfunction]
-#[pyo3(signature = (kind, scenario = None, seed = None, faults = Vec::new(), *, out = None, every = None, keep = None, force = false))]
+#[pyo3(
+    signature = (kind, scenario = None, seed = None, faults = Vec::new(), *, out = None, every = None, keep = None, force = false),
+    text_signature = "(kind, scenario=None, seed=None, faults=(), *, out=None, every=None, keep=None, force=False)"
+)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate(
     py: Python<'_>,

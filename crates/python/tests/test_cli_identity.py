@@ -19,6 +19,9 @@ def _cell(text: str, like: np.ndarray):
         return text
     if like.dtype.kind == "f":
         return math.nan if text == "" else float(text)
+    if like.dtype.kind == "b":
+        assert text in ("0", "1"), text
+        return text == "1"
     return int(text)
 
 

@@ -78,7 +78,7 @@ def test_summary_keeps_the_cost_divergence_and_counters(short):
     for a in ("cost", "partial_cost", "diverged", "diverged_at", "max_pose_error",
               "max_torque", "k_end", "instants", "counters"):
         assert getattr(s, a) == getattr(full, a), a
-    assert s.counters["bad_measurement"] == full.timeseries["n_bad"][-1] > 0
+    assert s.counters["bad_measurement"] == full.timeseries["counters.bad_measurement"][-1] > 0
     with pytest.raises(ValueError, match='keep="summary"'):
         s.to_pandas()
 
