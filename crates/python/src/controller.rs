@@ -204,6 +204,20 @@ impl Controller {
             .map_err(|e| PyRuntimeError::new_err(e.to_string()))
     }
 
+    /// The estimate z as filterpy names it: an alias of `estimate`
+    /// (read-only; a copy, None for NTNA/PTNA).
+    #[getter]
+    fn x<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.estimate(py)
+    }
+
+    /// The covariance P as filterpy names it: an alias of `covariance`
+    /// (read-only; a copy, None for NTNA/PTNA).
+    #[getter(P)]
+    fn p_alias<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
+        self.covariance(py)
+    }
+
     /// The kind's name ("ut-dua").
     #[getter]
     fn kind(&self) -> &'static str {
