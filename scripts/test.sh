@@ -15,7 +15,7 @@
 # What it downloads from PyPI (from pip's cache after the first run): into
 # .venv the pinned crates/python/requirements-test.txt, about 1 GB installed
 # (ray 240 MB, scipy 113 MB with filterpy, pandas 85 MB, mujoco 60 MB,
-# numpy 45 MB, matplotlib 35 MB, pytest, maturin, nbclient, ipykernel); into
+# numpy 45 MB, matplotlib 35 MB, mypy, pytest, maturin, nbclient, ipykernel); into
 # the quick-start's throwaway venv only numpy (the core install).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -46,6 +46,10 @@ wheel="$(echo "$wheels"/dualctl-*-cp39-abi3-*.whl)"
 [ -f "$wheel" ] || { echo "no abi3 wheel in $wheels" >&2; exit 1; }
 .venv/bin/python -m pip install -q --force-reinstall --no-deps "$wheel"
 .venv/bin/python -m pytest -q crates/python/tests
+# Issue 28: the stubs (_dualctl.pyi, the API contract) and the package's .py
+# modules match the installed runtime, name for name and signature for
+# signature (mypy's stubtest; its settings in crates/python/pyproject.toml).
+.venv/bin/python -m mypy.stubtest dualctl --mypy-config-file crates/python/pyproject.toml
 # Issue 16: the MuJoCo commands from the command line, a few simulated
 # seconds each (MuJoCo comes with the package; ~10 s in all).
 MJ_OUT="$(mktemp -d)"

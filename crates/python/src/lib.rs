@@ -85,5 +85,14 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(montecarlo::montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(study::study, m)?)?;
     m.add_function(wrap_pyfunction!(controller::_time_steps, m)?)?;
+    // `__all__` (pyo3 lists every name added) is the public API only: not
+    // the helpers of dualctl.distributed and crates/bench (`_run_trials`,
+    // `_time_steps`).
+    let all: Vec<String> = m.index()?.extract()?;
+    let public: Vec<String> = all
+        .into_iter()
+        .filter(|n| n.starts_with("__") || !n.starts_with('_'))
+        .collect();
+    m.setattr("__all__", public)?;
     Ok(())
 }

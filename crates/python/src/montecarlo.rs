@@ -169,7 +169,10 @@ pub(crate) fn mc_plan(
 /// trials' costs.csv rows without header), for MonteCarloJournal.append.
 /// Releases the GIL.
 #[pyfunction]
-#[pyo3(signature = (scenario, trials, seed, indices, threads = Some(1)))]
+#[pyo3(
+    signature = (scenario, trials, seed, indices, threads = Some(1)),
+    text_signature = "(scenario, trials, seed, indices, threads=1)"
+)]
 pub(crate) fn _run_trials(
     py: Python<'_>,
     scenario: Option<&Scenario>,

@@ -1,8 +1,10 @@
 """Type stubs of dualctl's compiled core (``dualctl._dualctl``).
 
 This file is the API contract of the Python package: every public name of
-``dualctl`` is declared here (``dualctl/__init__.py`` re-exports them and adds
-only the pure-Python conveniences ``to_pandas`` and the progress bar).
+``dualctl`` is declared here (``dualctl/__init__.py`` re-exports them; its own
+``montecarlo`` and ``study`` wrap the ones here, turning ``progress=True``
+into a tqdm bar). CI checks it against the compiled module
+(``python -m mypy.stubtest dualctl``, in scripts/test.sh).
 
 Units are SI throughout: metres, radians, seconds, newton metres, rad/s for
 wheel speeds, kilograms. Poses are ``(x, y, phi)``; wheel pairs are
@@ -22,7 +24,7 @@ a wrong type or dtype). A Rust panic never crosses into Python.
 from __future__ import annotations
 
 import os
-from typing import Any, Callable, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, List, Mapping, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -31,6 +33,30 @@ from typing_extensions import deprecated
 _Path = Union[str, "os.PathLike[str]"]
 _Vec = Union[npt.ArrayLike, Sequence[float]]
 
+#: The public names (those of ``dualctl.__all__``, and the journals of
+#: ``dualctl.distributed``); not the helpers ``_run_trials``, ``_time_steps``.
+__all__ = [
+    "__version__",
+    "KINDS",
+    "SAFETY_PRESETS",
+    "TIMESERIES_COLUMNS",
+    "COSTS_COLUMNS",
+    "ConfigError",
+    "Scenario",
+    "Robot",
+    "Diagnostics",
+    "Controller",
+    "Plant",
+    "Run",
+    "MonteCarloResult",
+    "StudyResult",
+    "MonteCarloJournal",
+    "StudyJournal",
+    "simulate",
+    "montecarlo",
+    "study",
+]
+
 __version__: str
 
 #: The eight controller kinds, by their command-line / file names:
@@ -38,7 +64,11 @@ __version__: str
 KINDS: Tuple[str, ...]
 #: The protection presets of the adaptive controllers: ``("paper", "robust")``.
 SAFETY_PRESETS: Tuple[str, ...]
-#: The column names of ``timeseries.csv`` (and of ``Run.timeseries``), in order.
+#: The column names of ``timeseries.csv`` (and of ``Run.timeseries``), in order;
+#: the health columns by the core's names: a ``Diagnostics`` field's name for
+#: a per-step value or flag (``gain_condition``, ``saturated``),
+#: ``counters.<name>`` for a key of ``Diagnostics.counters``
+#: (``counters.bad_measurement``).
 TIMESERIES_COLUMNS: Tuple[str, ...]
 #: The column names of ``costs.csv`` (and of ``MonteCarloResult.costs``), in order.
 COSTS_COLUMNS: Tuple[str, ...]
@@ -59,6 +89,7 @@ class ConfigError(ValueError):
     #: The scenario file the setting came from (``None`` for a dict or overrides).
     file: Optional[str]
 
+@final
 class Scenario:
     """A scenario: every setting of a study (the TOML schema of ``dualctl scenario
     default``), validated with the same ranges and messages as the CLI.
@@ -147,14 +178,15 @@ class Scenario:
     @property
     def neurons(self) -> int:
         """Hidden neurons ``L`` (``controller.neurons``); ``N = 5 L + 2`` parameters."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, value: object, /) -> bool: ...
 
+@final
 class Robot:
     """A differential-drive robot: the parameters of Table I (SI units) and
     viscous wheel friction. Immutable."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         r: Optional[float] = None,
         b: Optional[float] = None,
         d: Optional[float] = None,
@@ -164,7 +196,7 @@ class Robot:
         I_w: Optional[float] = None,
         I_m: Optional[float] = None,
         friction: Optional[_Vec] = None,
-    ) -> None:
+    ) -> Robot:
         """r, b, d in m; m_c, m_w in kg; I_c, I_w, I_m in kg m^2; friction
         (right, left) in N m s/rad. A parameter left out is Neurobot's
         (``Robot.neurobot()``, Table I). Validated by the core
@@ -196,8 +228,9 @@ class Robot:
     #: Viscous friction ``(F_r, F_l)`` (N m s/rad).
     friction: Tuple[float, float]
     def to_dict(self) -> dict[str, Any]: ...
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, value: object, /) -> bool: ...
 
+@final
 class Diagnostics:
     """What one control step did (read-only; fields from the core's
     ``StepDiagnostics``)."""
@@ -235,10 +268,12 @@ class Diagnostics:
     estimate_reset: bool
     #: The cumulative fault counters, by the field names of the core's
     #: ``FaultCounters`` (``bad_measurement``, ``dropped``, ``frozen``, ``gated``,
-    #: ``gate_reopened``, ``numerical``, ``timing``, ``saturated``, ...).
+    #: ``gate_reopened``, ``numerical``, ``timing``, ``saturated``, ...): the
+    #: ``counters.<name>`` columns of timeseries.csv.
     counters: dict[str, int]
     def to_dict(self) -> dict[str, Any]: ...
 
+@final
 class Controller:
     """One of the paper's eight controllers, for a loop you write yourself
     (your plant, your clock). Not thread-safe to share; one per thread.
@@ -252,13 +287,13 @@ class Controller:
     ``seed`` (default ``simulation.seed``, 0), as in ``simulate``.
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         kind: str,
         scenario: Optional[Scenario] = None,
         safety: Optional[str] = None,
         seed: Optional[int] = None,
-    ) -> None: ...
+    ) -> Controller: ...
     def step(
         self,
         t: float,
@@ -298,6 +333,12 @@ class Controller:
     def covariance(self) -> Optional[np.ndarray]:
         """The covariance ``P`` (shape ``(N, N)``, a copy), ``None`` for NTNA/PTNA."""
     @property
+    def x(self) -> Optional[np.ndarray]:
+        """``estimate`` under filterpy's name (read-only; a copy, ``None`` for NTNA/PTNA)."""
+    @property
+    def P(self) -> Optional[np.ndarray]:
+        """``covariance`` under filterpy's name (read-only; a copy, ``None`` for NTNA/PTNA)."""
+    @property
     def kind(self) -> str: ...
     @property
     def label(self) -> str:
@@ -312,20 +353,22 @@ class Controller:
     @property
     def scenario(self) -> Scenario: ...
 
+@final
 class Plant:
     """The ideal Lagrangian plant (1)+(5) of the paper, integrated with RK4 and
     the torque held (zero-order hold), for a controller you write yourself.
 
-    ``Plant(robot, pose=(0, 0, 0), nu=(0, 0), substeps=10)``.
+    ``Plant(robot, pose=None, nu=None, substeps=10)``: ``pose`` (m, m, rad)
+    default the origin ``(0, 0, 0)``, ``nu`` (rad/s) default at rest ``(0, 0)``.
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         robot: Robot,
-        pose: _Vec = (0.0, 0.0, 0.0),
-        nu: _Vec = (0.0, 0.0),
+        pose: Optional[_Vec] = None,
+        nu: Optional[_Vec] = None,
         substeps: int = 10,
-    ) -> None: ...
+    ) -> Plant: ...
     @staticmethod
     def for_scenario(scenario: Optional[Scenario] = None) -> Plant:
         """The plant ``simulate`` runs: the scenario's robot, substeps, and the
@@ -341,10 +384,12 @@ class Plant:
     def nu(self) -> np.ndarray: ...
     @property
     def robot(self) -> Robot: ...
-    def reset(self, pose: _Vec, nu: _Vec = (0.0, 0.0)) -> None: ...
+    def reset(self, pose: _Vec, nu: Optional[_Vec] = None) -> None:
+        """Puts the robot at ``pose`` with wheel speeds ``nu`` (default: at rest)."""
     def is_sane(self) -> bool:
         """Whether the state is finite and plausible (``simulate``'s divergence test)."""
 
+@final
 class Run:
     """One closed-loop run (``dualctl simulate``), as ``simulate`` kept it:
     the outcome always, the time series as asked (``keep``, ``every``)."""
@@ -374,12 +419,12 @@ class Run:
     #: The simulated robot.
     robot: Robot
     #: The last step's cumulative fault counters (``run.json``'s
-    #: ``fault_counters``; the ``n_*`` columns of the last row).
+    #: ``fault_counters``; the ``counters.*`` columns of the last row).
     counters: dict[str, int]
     #: Column name (as timeseries.csv) -> numpy array, one entry every
     #: ``every`` steps (rows ``0, every, 2 every, ...``: ``full[::every]``):
-    #: float64 (NaN for an empty cell), int64 for flags and counters, str for
-    #: ``update``. ``None`` for ``keep="summary"``.
+    #: float64 (NaN for an empty cell), bool for flags, int64 for counters,
+    #: str for ``update``. ``None`` for ``keep="summary"``.
     timeseries: Optional[dict[str, np.ndarray]]
     #: The timeseries.csv written (``out=``), or ``None``.
     out: Optional[str]
@@ -388,6 +433,7 @@ class Run:
         ``ValueError`` for a run kept as a summary (read ``out`` with
         ``pandas.read_csv``)."""
 
+@final
 class MonteCarloResult:
     """A Monte Carlo study (``dualctl montecarlo``)."""
 
@@ -402,6 +448,7 @@ class MonteCarloResult:
     def to_pandas(self) -> Any:
         """``costs`` as a ``pandas.DataFrame``."""
 
+@final
 class StudyResult:
     """A what-if study (``dualctl study``)."""
 
@@ -445,8 +492,8 @@ def simulate(
       run's). Default: ``"summary"`` when ``out`` is given without
       ``every``, else ``"all"``.
 
-    A kept step takes about 470 bytes (50 numeric columns of 8 bytes and the
-    status); memory does not otherwise grow with the run. A kept time series
+    A kept step takes about 450 bytes (47 numeric columns of 8 bytes, 5
+    one-byte flags and the status); memory does not otherwise grow with the run. A kept time series
     that would not fit in the memory available (``MemAvailable``, the
     cgroup's and ``ulimit -v``'s room, less 64 MB) is refused before the
     run with a ``ConfigError`` on ``every`` naming the bytes needed and
@@ -461,7 +508,7 @@ def montecarlo(
     trials: Optional[int] = None,
     seed: Optional[int] = None,
     threads: Optional[int] = None,
-    progress: bool = False,
+    progress: Optional[Callable[[int], Any]] = None,
 ) -> MonteCarloResult:
     """The Monte Carlo study of Section IV-A2 (every trial runs the eight
     controllers on one random robot, the scenario's ``faults`` injected in
@@ -469,8 +516,9 @@ def montecarlo(
     ``trials`` overrides ``montecarlo.trials``, ``seed``
     ``simulation.seed``; ``threads`` workers (default: all cores; results do
     not depend on it). Releases the GIL; Ctrl-C stops between trials with
-    ``KeyboardInterrupt`` (nothing kept); ``progress=True`` shows a tqdm bar
-    if tqdm is installed."""
+    ``KeyboardInterrupt`` (nothing kept); ``progress(done)``, if given, is
+    called with the number of finished trials (``dualctl.montecarlo``'s
+    ``progress=True`` passes a tqdm bar)."""
 
 def study(
     file: _Path,
@@ -478,10 +526,11 @@ def study(
     threads: Optional[int] = None,
     resume: bool = False,
     force: bool = False,
-    progress: bool = False,
+    progress: Optional[Callable[[int], Any]] = None,
 ) -> StudyResult:
     """A what-if study file (``examples/studies/*.toml``), run into folder
-    ``out`` exactly as ``dualctl study FILE --out OUT``."""
+    ``out`` exactly as ``dualctl study FILE --out OUT``; ``progress(done)``,
+    if given, is called with the number of finished points."""
 
 # ------------------------------------------------ for dualctl.distributed
 
@@ -495,19 +544,27 @@ def _run_trials(
     """One Ray task: trials ``indices`` of the Monte Carlo study; returns
     (dualctl version, settings hash, the trials' costs.csv rows)."""
 
+def _time_steps(
+    kind: str, inputs: npt.ArrayLike, repeats: int = 5, scenario: Optional[Scenario] = None
+) -> float:
+    """For crates/bench/python: the Rust-only time of ``Controller.step`` (s per
+    call, the median of ``repeats`` passes) on ``inputs``, shape ``(n, 6)``: rows
+    ``[t, x, y, phi, nu_r, nu_l]``."""
+
+@final
 class MonteCarloJournal:
     """The CLI's Monte Carlo journal in folder ``out`` for trials run by a
     front-end's own workers; ``finish()`` writes the CLI's outputs."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         out: _Path,
         scenario: Optional[Scenario] = None,
         trials: Optional[int] = None,
         seed: Optional[int] = None,
         resume: bool = False,
         force: bool = False,
-    ) -> None: ...
+    ) -> MonteCarloJournal: ...
     @property
     def trials(self) -> int: ...
     @property
@@ -522,12 +579,13 @@ class MonteCarloJournal:
     def finish(self, threads: int = 1) -> MonteCarloResult: ...
     def close(self) -> None: ...
 
+@final
 class StudyJournal:
     """A what-if study in folder ``out`` whose points a front-end runs
     (each ``open_point(i)`` a MonteCarloJournal); ``finish()`` writes the
     CLI's study outputs."""
 
-    def __init__(self, file: _Path, out: _Path, resume: bool = False, force: bool = False) -> None: ...
+    def __new__(cls, file: _Path, out: _Path, resume: bool = False, force: bool = False) -> StudyJournal: ...
     @property
     def points(self) -> int: ...
     def point_scenario(self, i: int) -> Scenario: ...

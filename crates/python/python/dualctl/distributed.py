@@ -268,15 +268,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     a = p.parse_args(argv)
     if a.command == "study":
         try:
-            r = study(
+            done = study(
                 a.file, a.out, address=a.address, chunk=a.chunk, resume=a.resume, force=a.force,
                 max_retries=a.max_retries, num_cpus=a.num_cpus, progress=not a.quiet,
             )
         except (ValueError, OSError) as e:
             print(f"dualctl-ray: error: {e}", file=sys.stderr)
             return 2
-        print(r.text, end="")
-        print(f"{len(r.points)} points -> {r.out}")
+        print(done.text, end="")
+        print(f"{len(done.points)} points -> {done.out}")
         return 0
     try:
         sc = Scenario.from_toml(a.scenario) if a.scenario else Scenario.default()
