@@ -235,10 +235,13 @@ mod tests {
             .unwrap()
             .build()
             .unwrap();
-        let mut rec = with_neurons!(plan.settings.neurons, records_of(&plan, ControllerKind::UtDua))
-            .unwrap()
-            .pop()
-            .unwrap();
+        let mut rec = with_neurons!(
+            plan.settings.neurons,
+            records_of(&plan, ControllerKind::UtDua)
+        )
+        .unwrap()
+        .pop()
+        .unwrap();
         let mut counters = serde_json::to_value(rec.diagnostics.counters).unwrap();
         for (i, v) in counters.as_object_mut().unwrap().values_mut().enumerate() {
             *v = serde_json::Value::from(100 + i as u64);
@@ -247,7 +250,10 @@ mod tests {
         rec.diagnostics.saturated = true;
         rec.diagnostics.gain_condition = Some(12.5);
         let diagnostics = serde_json::to_value(rec.diagnostics).unwrap();
-        let start = TIMESERIES_HEADER.iter().position(|h| *h == "update").unwrap();
+        let start = TIMESERIES_HEADER
+            .iter()
+            .position(|h| *h == "update")
+            .unwrap();
         let mut seen = 0;
         for ((name, kind), cell) in TIMESERIES_HEADER
             .iter()
@@ -267,7 +273,11 @@ mod tests {
                 Cell::Real(_) => panic!("{name}: no float of the health record is always there"),
             };
             assert_eq!(&got, want, "{name}");
-            assert_eq!(kind == ColumnKind::Count, name.starts_with("counters."), "{name}");
+            assert_eq!(
+                kind == ColumnKind::Count,
+                name.starts_with("counters."),
+                "{name}"
+            );
             seen += 1;
         }
         assert_eq!(seen, TIMESERIES_HEADER.len() - start - 1);
