@@ -156,6 +156,7 @@ impl MonteCarloJournal {
         let run = self
             .take()
             .ok_or_else(|| PyValueError::new_err("the journal is closed"))?;
+        let meta = run.meta().clone();
         let finished = py.detach(|| guard(|| run.finish(threads).map_err(from_study)));
         dualctl_study::output::release(&self.dir);
         match finished? {
@@ -164,7 +165,7 @@ impl MonteCarloJournal {
                 self.trials,
                 &out.rows,
                 &out.analysis,
-                &out.faults,
+                (&out.faults, meta),
                 out.wall_seconds,
             ),
             dualctl_study::montecarlo::Finished::Shard(_) => Err(internal_error(

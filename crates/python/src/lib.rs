@@ -27,12 +27,14 @@
 #[macro_use]
 mod fields;
 
+mod analyse;
 mod built;
 mod controller;
 mod convert;
 mod detached;
 mod diagnostics;
 mod errors;
+mod figure;
 mod journal;
 mod memory;
 mod montecarlo;
@@ -80,6 +82,10 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<StudyResult>()?;
     m.add_class::<MonteCarloJournal>()?;
     m.add_class::<StudyJournal>()?;
+    m.add_class::<figure::Figure>()?;
+    m.add_class::<analyse::PyAnalysis>()?;
+    m.add_function(wrap_pyfunction!(analyse::analyse, m)?)?;
+    m.add_function(wrap_pyfunction!(analyse::write_montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo::_run_trials, m)?)?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo::montecarlo, m)?)?;

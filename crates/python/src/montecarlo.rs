@@ -15,18 +15,26 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// A Monte Carlo study (dualctl montecarlo).
-#[pyclass(module = "dualctl._dualctl", frozen, get_all)]
+#[pyclass(module = "dualctl._dualctl", frozen)]
 pub struct MonteCarloResult {
     /// Trials.
+    #[pyo3(get)]
     trials: u64,
     /// Column (as costs.csv) -> numpy array.
+    #[pyo3(get)]
     costs: Py<PyDict>,
     /// stats.json as a dict.
+    #[pyo3(get)]
     stats: Py<PyAny>,
     /// Table II as the CLI prints it.
+    #[pyo3(get)]
     table: String,
     /// Wall-clock seconds.
+    #[pyo3(get)]
     wall_seconds: f64,
+    /// The analysis and the study's settings (montecarlo.json) its
+    /// figures are drawn from (not a Python attribute).
+    drawn: std::sync::Arc<(dualctl_study::analysis::Analysis, serde_json::Value)>,
 }
 
 #[pymethods]
@@ -34,6 +42,19 @@ impl MonteCarloResult {
     /// costs as a pandas.DataFrame (the rows of costs.csv).
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         data_frame(py, &self.costs)
+    }
+
+    /// One of the figures `dualctl montecarlo` writes (boxplot, means,
+    /// normality), drawn by the same code: its PNG is the CLI's KIND.png
+    /// byte for byte. Releases the GIL while drawing.
+    #[pyo3(signature = (kind = "boxplot"))]
+    fn plot(&self, py: Python<'_>, kind: &str) -> PyResult<crate::figure::Figure> {
+        crate::figure::analysis_figure(py, &self.drawn.0, &self.drawn.1, kind)
+    }
+
+    /// The boxplot's PNG (Fig. 6): a notebook shows a study by evaluating it.
+    fn _repr_png_<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
+        self.plot(py, "boxplot").map(|f| f.png_bytes(py))
     }
 
     fn __repr__(&self) -> String {
@@ -113,26 +134,29 @@ pub(crate) fn montecarlo(
     }
     let analysis = guard(|| dualctl_study::analysis::analyse(&rows).map_err(from_study))?;
     let wall_seconds = started.elapsed().as_secs_f64();
+    let meta = dualctl_study::montecarlo::fingerprint(&plan).map_err(from_study)?;
     mc_result(
         py,
         plan.scenario.montecarlo.trials,
         &rows,
         &analysis,
-        &plan.scenario.faults,
+        (&plan.scenario.faults, meta),
         wall_seconds,
     )
 }
 
-/// The result object of a Monte Carlo study.
+/// The result object of a Monte Carlo study; `meta`: its settings
+/// (montecarlo.json), which its figures name.
 pub(crate) fn mc_result(
     py: Python<'_>,
     trials: u64,
     rows: &[CostRow],
     analysis: &dualctl_study::analysis::Analysis,
-    faults: &[String],
+    (faults, meta): (&[String], serde_json::Value),
     wall_seconds: f64,
 ) -> PyResult<MonteCarloResult> {
     Ok(MonteCarloResult {
+        drawn: std::sync::Arc::new((analysis.clone(), meta)),
         trials,
         costs: costs_dict(py, rows)?.unbind(),
         stats: json_to_py(py, &analysis.to_json_with_faults(faults))?.unbind(),

@@ -21,36 +21,52 @@ use pyo3::types::{PyBool, PyDict};
 use std::path::{Path, PathBuf};
 
 /// One closed-loop run (dualctl simulate).
-#[pyclass(module = "dualctl._dualctl", frozen, get_all)]
+#[pyclass(module = "dualctl._dualctl", frozen)]
 pub struct Run {
     /// The kind's name.
+    #[pyo3(get)]
     kind: String,
     /// The paper's name.
+    #[pyo3(get)]
     label: String,
     /// C(k_end), inf if diverged.
+    #[pyo3(get)]
     cost: f64,
     /// The cost up to the divergence.
+    #[pyo3(get)]
     partial_cost: f64,
     /// Whether the run diverged.
+    #[pyo3(get)]
     diverged: bool,
     /// When (s).
+    #[pyo3(get)]
     diverged_at: Option<f64>,
     /// Largest pose error norm.
+    #[pyo3(get)]
     max_pose_error: f64,
     /// Largest torque norm (N m).
+    #[pyo3(get)]
     max_torque: f64,
     /// k_end, the last step's index (the run has k_end + 1 instants).
+    #[pyo3(get)]
     k_end: usize,
     /// The control instants taken, k_end + 1: run.json's `steps`.
+    #[pyo3(get)]
     instants: usize,
     /// The simulated robot.
+    #[pyo3(get)]
     robot: Robot,
     /// The last step's fault counters (run.json's fault_counters).
+    #[pyo3(get)]
     counters: Py<PyAny>,
     /// Column -> numpy array (every `every`-th step), None for keep="summary".
+    #[pyo3(get)]
     timeseries: Option<Py<PyDict>>,
     /// The timeseries.csv written (out=), or None.
+    #[pyo3(get)]
     out: Option<String>,
+    /// What the run's figures are drawn from (not a Python attribute).
+    drawn: std::sync::Arc<Drawn>,
 }
 
 #[pymethods]
@@ -73,6 +89,23 @@ impl Run {
         crate::errors::deprecated_steps(py, "Run", self.k_end)
     }
 
+    /// One of the figures `dualctl simulate` writes for this run
+    /// (trajectory, errors, health), drawn by the same code: its PNG is
+    /// the CLI's KIND.png byte for byte. Releases the GIL while drawing.
+    #[pyo3(signature = (kind = "trajectory"))]
+    fn plot(&self, py: Python<'_>, kind: &str) -> PyResult<crate::figure::Figure> {
+        use dualctl_study::simulate::{run_figure, RUN_FIGURES};
+        let d = &self.drawn;
+        let fig = run_figure(kind, &d.plan, d.kind, &d.faults, &d.records, d.diverged_at)
+            .ok_or_else(|| crate::figure::bad_kind(kind, &RUN_FIGURES))?;
+        crate::figure::render(py, kind, fig)
+    }
+
+    /// The trajectory figure's PNG: a notebook shows a run by evaluating it.
+    fn _repr_png_<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
+        self.plot(py, "trajectory").map(|f| f.png_bytes(py))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Run({:?}, cost={}, diverged={}, instants={})",
@@ -82,6 +115,17 @@ impl Run {
             self.instants
         )
     }
+}
+
+/// What a `Run`'s figures are drawn from: the plan, the faults and the
+/// records `dualctl simulate` keeps for its figures
+/// ([`FigureRecords`](dualctl_study::simulate::FigureRecords)).
+pub(crate) struct Drawn {
+    plan: dualctl_study::config::Plan,
+    kind: ControllerKind,
+    faults: Vec<Fault>,
+    records: Vec<dualctl_sim::StepRecord>,
+    diverged_at: Option<f64>,
 }
 
 /// What `simulate` keeps of the time series in memory.
@@ -393,11 +437,13 @@ pub(crate) fn simulate(
         check_out(o, force, steps)?;
     }
     let mut kept = Kept::new(keep, every, rows);
+    let mut drawn = dualctl_study::simulate::FigureRecords::new(steps);
     let result = run_detached(py, None, |s| {
         // Ctrl-C (or any signal handler's exception) stops the run at the
         // next step: no file is left, the exception is raised.
         dualctl_study::simulate::run_streamed(&plan, kind, &all, out.as_deref(), &mut |r| {
             kept.push(r);
+            drawn.push(r);
             !s.cancelled()
         })
     })?
@@ -415,9 +461,18 @@ pub(crate) fn simulate(
         max_torque: result.max_torque,
         k_end: result.steps.saturating_sub(1),
         instants: result.steps,
-        robot: Robot { inner: plan.robot },
+        robot: Robot {
+            inner: plan.robot.clone(),
+        },
         counters,
         timeseries: ts.map(Bound::unbind),
         out: out.map(|o| o.display().to_string()),
+        drawn: std::sync::Arc::new(Drawn {
+            kind,
+            faults: all,
+            records: drawn.finish(),
+            diverged_at: result.diverged_at,
+            plan,
+        }),
     })
 }

@@ -1,9 +1,9 @@
 //! One run of one controller (`dualctl simulate`): `timeseries.csv`,
-//! `run.json` and the trajectory and error figures.
+//! `run.json` and the trajectory, error and estimator-health figures.
 
 use crate::config::Plan;
 use crate::error::Result;
-use crate::figures::{errors_figure, trajectory_figure};
+use crate::figures::{errors_figure, health_figure, trajectory_figure, HealthLimits};
 use crate::output::{write_json, RobotJson, TimeseriesFile};
 use dualctl_core::Robot;
 use dualctl_sim::run::simulate_until;
@@ -55,9 +55,95 @@ fn run_l<const L: usize, const N: usize>(
 /// one (all of them for a run of at most this many instants).
 pub const FIGURE_RECORDS: usize = 20_001;
 
+/// The step records a streamed run keeps for its figures
+/// ([`FIGURE_RECORDS`]): every `stride`-th and the last. `dualctl
+/// simulate` ([`run_into`]) and Python's `simulate` keep the same ones, so
+/// their figures are the same.
+#[derive(Debug, Clone)]
+pub struct FigureRecords {
+    stride: usize,
+    k: usize,
+    kept: Vec<StepRecord>,
+    last: Option<StepRecord>,
+}
+
+impl FigureRecords {
+    /// For a run of `steps` steps (`steps + 1` instants).
+    #[must_use]
+    pub fn new(steps: usize) -> Self {
+        Self {
+            stride: (steps + 1).div_ceil(FIGURE_RECORDS).max(1),
+            k: 0,
+            kept: Vec::with_capacity((steps + 1).min(FIGURE_RECORDS) + 1),
+            last: None,
+        }
+    }
+
+    /// The next instant's record.
+    pub fn push(&mut self, r: &StepRecord) {
+        if self.k.is_multiple_of(self.stride) {
+            self.kept.push(*r);
+        }
+        self.last = Some(*r);
+        self.k += 1;
+    }
+
+    /// The kept records, the last instant's included.
+    #[must_use]
+    pub fn finish(mut self) -> Vec<StepRecord> {
+        if let Some(l) = self.last {
+            if self.kept.last().map(|r| r.t) != Some(l.t) {
+                self.kept.push(l);
+            }
+        }
+        self.kept
+    }
+}
+
+/// The figures of one run, by the stem of their files: `trajectory`,
+/// `errors` and `health` ([`run_figure`]).
+pub const RUN_FIGURES: [&str; 3] = ["trajectory", "errors", "health"];
+
+/// Figure `name` (one of [`RUN_FIGURES`]) of a run of `kind` on `plan`
+/// with `faults`, from its kept records ([`FigureRecords`]) and its
+/// divergence time; `None` for another name. What `dualctl simulate`
+/// writes as `name.svg` and `name.png`.
+#[must_use]
+pub fn run_figure(
+    name: &str,
+    plan: &Plan,
+    kind: ControllerKind,
+    faults: &[Fault],
+    records: &[StepRecord],
+    diverged_at: Option<f64>,
+) -> Option<dualctl_plot::Figure> {
+    let label = kind.label();
+    let title = match diverged_at {
+        Some(t) => format!("{label} (diverged at t = {t} s)"),
+        None => label.to_string(),
+    };
+    Some(match name {
+        "trajectory" => trajectory_figure(&title, records),
+        "errors" => errors_figure(&title, records, faults),
+        "health" => {
+            let w = plan.settings.safety.max_wheel_speed;
+            health_figure(
+                &title,
+                records,
+                faults,
+                HealthLimits {
+                    torque: plan.settings.torque_limit,
+                    wheel_speed: w.is_finite().then_some(w),
+                },
+            )
+        }
+        _ => return None,
+    })
+}
+
 /// Runs `kind` like [`run`] and writes every output of a run into `dir`
-/// (`timeseries.csv`, the `trajectory` and `errors` figures and
-/// `run.json`), streaming `timeseries.csv` row by row
+/// (`timeseries.csv`, the `trajectory`, `errors` and `health` figures
+/// and `run.json`), streaming `timeseries.csv` row by row
 /// ([`run_streamed`]): memory does not grow with the number of steps. The
 /// returned result's `records` are those kept for the figures
 /// ([`FIGURE_RECORDS`]); the cost, maxima and step count are the whole
@@ -76,10 +162,7 @@ pub fn run_into(
         Some(crate::journal::settings_hash(&scenario)),
     )?;
     let steps = dualctl_sim::session::step_count(plan.sim().period, plan.sim().duration)?;
-    let stride = (steps + 1).div_ceil(FIGURE_RECORDS).max(1);
-    let mut kept: Vec<StepRecord> = Vec::with_capacity((steps + 1).min(FIGURE_RECORDS) + 1);
-    let mut last: Option<StepRecord> = None;
-    let mut k = 0usize;
+    let mut kept = FigureRecords::new(steps);
     let mut max_wheel_torque = 0.0f64;
     let mut result = run_streamed(
         plan,
@@ -87,21 +170,12 @@ pub fn run_into(
         faults,
         Some(&dir.join("timeseries.csv")),
         &mut |r: &StepRecord| {
-            if k.is_multiple_of(stride) {
-                kept.push(*r);
-            }
-            last = Some(*r);
+            kept.push(r);
             max_wheel_torque = max_wheel_torque.max(r.torque.amax());
-            k += 1;
             true
         },
     )?;
-    if let Some(l) = last {
-        if kept.last().map(|r| r.t) != Some(l.t) {
-            kept.push(l);
-        }
-    }
-    result.records = kept;
+    result.records = kept.finish();
     write_figures_and_json(dir, plan, scenario_file, kind, &plan.robot, faults, &result)?;
     Ok(Simulated {
         result,
@@ -309,7 +383,7 @@ pub struct LoadJson {
     pub offset: f64,
 }
 
-/// The `trajectory` and `errors` figures and `run.json` of a run into
+/// The figures ([`RUN_FIGURES`]) and `run.json` of a run into
 /// `dir` (its `timeseries.csv` is streamed by [`run_into`]).
 #[allow(clippy::too_many_arguments)]
 fn write_figures_and_json(
@@ -324,18 +398,11 @@ fn write_figures_and_json(
     let settings = &plan.settings;
     let cfg = &plan.sim();
     let name = kind.label();
-    let title = match result.diverged_at {
-        Some(t) => format!("{name} (diverged at t = {t} s)"),
-        None => name.to_string(),
-    };
-    crate::output::save_figure(
-        &trajectory_figure(&title, &result.records),
-        &dir.join("trajectory"),
-    )?;
-    crate::output::save_figure(
-        &errors_figure(&title, &result.records, faults),
-        &dir.join("errors"),
-    )?;
+    for stem in RUN_FIGURES {
+        if let Some(fig) = run_figure(stem, plan, kind, faults, &result.records, result.diverged_at) {
+            crate::output::save_figure(&fig, &dir.join(stem))?;
+        }
+    }
     let sc = &plan.scenario;
     let summary = RunJson {
         dualctl_version: env!("CARGO_PKG_VERSION"),

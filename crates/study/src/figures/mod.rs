@@ -246,6 +246,139 @@ pub fn errors_figure(name: &str, recs: &[StepRecord], faults: &[dualctl_sim::Fau
     f
 }
 
+/// The update statuses of the estimator in the order the `health`
+/// figure's status panel stacks them (the row of a status is its index):
+/// the updates that learned from the reading first, then the skips.
+pub const UPDATE_ROWS: [&str; 12] = [
+    "ran",
+    "clipped",
+    "gate-reopened",
+    "reanchored",
+    "first-step",
+    "gated",
+    "dropped",
+    "frozen",
+    "bad-measurement",
+    "numerical",
+    "timing",
+    "not-adaptive",
+];
+
+/// The limits the `health` figure draws against the wheel torques and
+/// speeds (`None`: no limit, nothing drawn).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HealthLimits {
+    /// `controller.torque_limit` (N m per wheel).
+    pub torque: Option<f64>,
+    /// The safety preset's `max_wheel_speed` (rad/s), when finite.
+    pub wheel_speed: Option<f64>,
+}
+
+/// `±limit` as two dashed grey lines across `recs`' time span.
+fn limit_lines(p: LinePanel, recs: &[StepRecord], limit: Option<f64>, what: &str) -> LinePanel {
+    let (Some(l), Some(a), Some(b)) = (limit, recs.first(), recs.last()) else {
+        return p;
+    };
+    [(l, format!("{what} limit ±{l}")), (-l, String::new())]
+        .into_iter()
+        .fold(p, |p, (y, name)| {
+            p.with_series(Series::dashed(name, vec![(a.t, y), (b.t, y)]).with_color((90, 90, 90)))
+        })
+}
+
+/// `health` figure of one run: the estimator's normalised innovation
+/// squared against its gate, `trace P`, the update status of every step,
+/// and the torque and speed of each wheel against their limits, with a
+/// dashed line at each injected fault. A run without an estimator (NTNA,
+/// PTNA) shows "no data" in the estimator's panels.
+pub fn health_figure(
+    name: &str,
+    recs: &[StepRecord],
+    faults: &[dualctl_sim::Fault],
+    limits: HealthLimits,
+) -> Figure {
+    let opt = |v: Option<f64>| v.unwrap_or(f64::NAN);
+    let nis = LinePanel::new("NIS against its gate", "t [s]", "NIS, log scale")
+        .log_y(true)
+        .with_series(
+            Series::line(
+                "NIS",
+                recs.iter().map(|r| (r.t, opt(r.diagnostics.nis))).collect(),
+            )
+            .with_color(MODE_COLOURS[0]),
+        )
+        .with_series(
+            Series::dashed(
+                "gate",
+                recs.iter()
+                    .map(|r| (r.t, opt(r.diagnostics.nis_gate)))
+                    .collect(),
+            )
+            .with_color(MODE_COLOURS[2]),
+        )
+        .with_vlines_for(faults);
+    let trace = LinePanel::new("Estimator covariance", "t [s]", "trace P, log scale")
+        .log_y(true)
+        .with_series(
+            Series::line(
+                "trace P",
+                recs.iter()
+                    .map(|r| (r.t, opt(r.diagnostics.trace_p)))
+                    .collect(),
+            )
+            .with_color(MODE_COLOURS[0]),
+        )
+        .with_vlines_for(faults);
+    let mut status = LinePanel::new(
+        "Estimator update status (one row a status, see legend)",
+        "t [s]",
+        "status row",
+    );
+    for (row, s) in UPDATE_ROWS.iter().enumerate() {
+        let pts: Vec<(f64, f64)> = recs
+            .iter()
+            .filter(|r| r.diagnostics.update.name() == *s)
+            .map(|r| (r.t, row as f64))
+            .collect();
+        if !pts.is_empty() {
+            status = status.with_series(Series::points(format!("{row}: {s}"), pts));
+        }
+    }
+    let status = status.with_vlines_for(faults);
+    let wheels = |title: &str, y: &str, f: fn(&StepRecord) -> dualctl_core::math::Wheels| {
+        LinePanel::new(title, "t [s]", y)
+            .with_series(
+                Series::line("right", recs.iter().map(|r| (r.t, f(r)[0])).collect())
+                    .with_color(MODE_COLOURS[0]),
+            )
+            .with_series(
+                Series::line("left", recs.iter().map(|r| (r.t, f(r)[1])).collect())
+                    .with_color(MODE_COLOURS[1]),
+            )
+    };
+    let torque = limit_lines(
+        wheels("Wheel torques", "τ [N m]", |r| r.torque),
+        recs,
+        limits.torque,
+        "torque",
+    )
+    .with_vlines_for(faults);
+    let speed = limit_lines(
+        wheels("Wheel speeds", "ν [rad/s]", |r| r.nu),
+        recs,
+        limits.wheel_speed,
+        "speed",
+    )
+    .with_vlines_for(faults);
+    Figure::new(format!("{name}: estimator health and wheel limits"))
+        .with_columns(2)
+        .with_panel(nis)
+        .with_panel(trace)
+        .with_panel(torque)
+        .with_panel(speed)
+        .with_panel(status)
+}
+
 #[cfg(test)]
 mod share_y_tests {
     use super::*;

@@ -285,6 +285,13 @@ impl MonteCarloRun {
         &self.study
     }
 
+    /// The study's settings identity ([`fingerprint`], `montecarlo.json`),
+    /// which its figures and report name.
+    #[must_use]
+    pub fn meta(&self) -> &serde_json::Value {
+        &self.meta
+    }
+
     /// The settings hash of the study ([`settings_hash`] of
     /// `montecarlo.json`).
     #[must_use]
