@@ -100,7 +100,7 @@ else:
     raise AssertionError("to_pandas() without pandas did not raise ImportError")
 PY
 echo "README.md: the Python quick-start ran in a fresh venv from $(basename "$wheel")"
-# The tour notebook runs top to bottom (it cannot rot).
+# The tour notebook runs top to bottom (it cannot rot), and shows figures.
 .venv/bin/python - <<'PY'
 import nbformat
 from nbclient import NotebookClient
@@ -108,5 +108,8 @@ from nbclient import NotebookClient
 nb = nbformat.read("examples/python/tour.ipynb", as_version=4)
 NotebookClient(nb, timeout=600, kernel_name="python3",
                resources={"metadata": {"path": "examples/python"}}).execute()
-print("examples/python/tour.ipynb: executed")
+# Issue 28: it shows the CLI's figures, drawn by plot() (at least three PNGs).
+pngs = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)
+assert pngs >= 3, f"examples/python/tour.ipynb: {pngs} image/png outputs, expected at least 3"
+print(f"examples/python/tour.ipynb: executed, {pngs} figures")
 PY

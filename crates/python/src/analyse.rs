@@ -376,13 +376,14 @@ impl PyAnalysis {
     }
 
     /// One of dualctl montecarlo's figures (boxplot, means, normality).
-    #[pyo3(signature = (kind = "boxplot"))]
-    fn plot(&self, py: Python<'_>, kind: &str) -> PyResult<crate::figure::Figure> {
+    #[pyo3(signature = (kind = None))]
+    fn plot(&self, py: Python<'_>, kind: Option<&str>) -> PyResult<crate::figure::Figure> {
+        let kind = kind.unwrap_or("boxplot");
         crate::figure::analysis_figure(py, &self.analysis, &self.meta, kind)
     }
 
     fn _repr_png_<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
-        self.plot(py, "boxplot").map(|f| f.png_bytes(py))
+        self.plot(py, Some("boxplot")).map(|f| f.png_bytes(py))
     }
 
     fn __repr__(&self) -> String {

@@ -47,14 +47,15 @@ impl MonteCarloResult {
     /// One of the figures `dualctl montecarlo` writes (boxplot, means,
     /// normality), drawn by the same code: its PNG is the CLI's KIND.png
     /// byte for byte. Releases the GIL while drawing.
-    #[pyo3(signature = (kind = "boxplot"))]
-    fn plot(&self, py: Python<'_>, kind: &str) -> PyResult<crate::figure::Figure> {
+    #[pyo3(signature = (kind = None))]
+    fn plot(&self, py: Python<'_>, kind: Option<&str>) -> PyResult<crate::figure::Figure> {
+        let kind = kind.unwrap_or("boxplot");
         crate::figure::analysis_figure(py, &self.drawn.0, &self.drawn.1, kind)
     }
 
     /// The boxplot's PNG (Fig. 6): a notebook shows a study by evaluating it.
     fn _repr_png_<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
-        self.plot(py, "boxplot").map(|f| f.png_bytes(py))
+        self.plot(py, Some("boxplot")).map(|f| f.png_bytes(py))
     }
 
     fn __repr__(&self) -> String {

@@ -92,8 +92,9 @@ impl Run {
     /// One of the figures `dualctl simulate` writes for this run
     /// (trajectory, errors, health), drawn by the same code: its PNG is
     /// the CLI's KIND.png byte for byte. Releases the GIL while drawing.
-    #[pyo3(signature = (kind = "trajectory"))]
-    fn plot(&self, py: Python<'_>, kind: &str) -> PyResult<crate::figure::Figure> {
+    #[pyo3(signature = (kind = None))]
+    fn plot(&self, py: Python<'_>, kind: Option<&str>) -> PyResult<crate::figure::Figure> {
+        let kind = kind.unwrap_or("trajectory");
         use dualctl_study::simulate::{run_figure, RUN_FIGURES};
         let d = &self.drawn;
         let fig = run_figure(kind, &d.plan, d.kind, &d.faults, &d.records, d.diverged_at)
@@ -103,7 +104,7 @@ impl Run {
 
     /// The trajectory figure's PNG: a notebook shows a run by evaluating it.
     fn _repr_png_<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyBytes>> {
-        self.plot(py, "trajectory").map(|f| f.png_bytes(py))
+        self.plot(py, Some("trajectory")).map(|f| f.png_bytes(py))
     }
 
     fn __repr__(&self) -> String {

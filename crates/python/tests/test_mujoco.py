@@ -165,9 +165,12 @@ def test_montecarlo_short(tmp_path):
     assert main(["montecarlo", "--trials", "2", "--duration", "2", "--threads", "1", "--out", str(out)]) == 0
     lines = (out / "costs.csv").read_text().splitlines()
     assert lines[0].startswith(",".join(dualctl.COSTS_COLUMNS)) and len(lines) == 1 + 16
+    # The CLI's outputs of those costs, by the CLI's analysis.
     stats = json.loads((out / "stats.json").read_text())
-    assert stats["trials"] == 2 and set(stats["controllers"]) == {dualctl.Controller(k).label for k in dualctl.KINDS}
-    assert (out / "table2.png").exists() and (out / "report.md").exists()
+    assert stats == dualctl.analyse(out / "costs.csv").to_dict()
+    assert {c["name"] for c in stats["controllers"]} == {dualctl.Controller(k).label for k in dualctl.KINDS}
+    for f in ("summary.csv", "report.md", "boxplot.png", "means.png", "normality.png", "timing.json"):
+        assert (out / f).exists(), f
 
 
 @pytest.mark.parametrize("line, key, allowed", [

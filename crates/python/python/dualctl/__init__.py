@@ -19,6 +19,11 @@ copies. The API mirrors the Rust crates and the scenario keys of
   fits in bounded memory with ``out``.
 - ``montecarlo(scenario=None, trials=None, ...)`` -> ``MonteCarloResult``.
 - ``study(file, out)`` -> ``StudyResult`` (the what-if studies).
+- ``Run.plot(kind)``, ``MonteCarloResult.plot(kind)`` -> ``Figure``: the
+  CLI's figures, drawn by its own renderer (PNG and SVG, no matplotlib).
+- ``analyse(costs)`` -> ``Analysis``: Table II's statistics (stats.json) of a
+  costs table (a DataFrame or a costs.csv path) by the CLI's analysis;
+  ``write_montecarlo(costs, out)`` writes the CLI's Monte Carlo outputs.
 
 See ``help(dualctl.Controller)`` and the stub file ``_dualctl.pyi``.
 """
@@ -32,6 +37,10 @@ from typing import Any as _Any, Callable as _Callable, Optional as _Optional
 from . import _dualctl
 from ._dualctl import (
     COSTS_COLUMNS,
+    Analysis,
+    Figure,
+    analyse,
+    write_montecarlo,
     KINDS,
     SAFETY_PRESETS,
     TIMESERIES_COLUMNS,
@@ -50,6 +59,10 @@ from ._dualctl import (
 
 __all__ = [
     "COSTS_COLUMNS",
+    "Analysis",
+    "Figure",
+    "analyse",
+    "write_montecarlo",
     "KINDS",
     "SAFETY_PRESETS",
     "TIMESERIES_COLUMNS",

@@ -388,6 +388,20 @@ class Run:
         ``ValueError`` for a run kept as a summary (read ``out`` with
         ``pandas.read_csv``)."""
 
+    def plot(self, kind: Optional[str] = None) -> Figure:
+        """One of the figures ``dualctl simulate`` writes for this run:
+        ``"trajectory"`` (``None``: this one; the x-y path against the reference),
+        ``"errors"`` (position, orientation and pose errors and the
+        control input over time) or ``"health"`` (NIS against its gate,
+        trace P, the update status of every step, each wheel's torque and
+        speed against ``controller.torque_limit`` and the safety preset's
+        ``max_wheel_speed``), drawn by the CLI's own code from the same
+        records: ``.png`` equals the CLI's ``KIND.png`` byte for byte.
+        Releases the GIL while drawing. Another kind: ``ConfigError`` (key
+        ``kind``) naming it and the kinds allowed."""
+    def _repr_png_(self) -> bytes:
+        """The trajectory figure's PNG (a notebook shows a run by evaluating it)."""
+
 class MonteCarloResult:
     """A Monte Carlo study (``dualctl montecarlo``)."""
 
@@ -401,6 +415,81 @@ class MonteCarloResult:
     wall_seconds: float
     def to_pandas(self) -> Any:
         """``costs`` as a ``pandas.DataFrame``."""
+    def plot(self, kind: Optional[str] = None) -> Figure:
+        """One of the figures ``dualctl montecarlo`` writes: ``"boxplot"``
+        (Fig. 6; ``None``: this one), ``"means"`` (Fig. 7) or ``"normality"``, drawn by the
+        CLI's own code: ``.png`` equals the CLI's ``KIND.png`` byte for
+        byte. Releases the GIL while drawing. Another kind:
+        ``ConfigError`` (key ``kind``)."""
+    def _repr_png_(self) -> bytes:
+        """The boxplot's PNG (Fig. 6)."""
+
+class Figure:
+    """A figure drawn by dualctl's own renderer (pure Rust, embedded font),
+    the one the CLI writes its figures with. A notebook shows it
+    (``_repr_png_``); no matplotlib is involved."""
+
+    #: The kind (the CLI's file stem: ``trajectory``, ``errors``,
+    #: ``health``, ``boxplot``, ``means``, ``normality``).
+    kind: str
+    #: The figure's title.
+    title: str
+    #: ``(width, height)`` in pixels.
+    size: Tuple[int, int]
+    #: The PNG file's bytes.
+    png: bytes
+    #: The SVG document.
+    svg: str
+    def _repr_png_(self) -> bytes: ...
+    def save(self, path: _Path) -> List[str]:
+        """Writes the figure atomically (a temporary file renamed into
+        place): a path ending in ``.png`` gets the PNG, in ``.svg`` the SVG,
+        any other path both, as ``path.svg`` and ``path.png`` (the CLI's
+        names). Returns the paths written."""
+
+class Analysis:
+    """Table II's statistics of a costs table (``analyse``), by the CLI's
+    own analysis."""
+
+    #: The number of trials in the table.
+    trials: int
+    #: Table II as ``dualctl montecarlo`` prints it.
+    table: str
+    #: ``summary.csv``'s text.
+    summary_csv: str
+    #: ``report.md``'s text.
+    report: str
+    def to_dict(self) -> dict[str, Any]:
+        """``stats.json`` as a dict (the CLI's schema: a diverged run's cost
+        is +inf, ``null`` in JSON)."""
+    def to_json(self) -> str:
+        """``stats.json``'s text, byte for byte as ``dualctl montecarlo``
+        writes it."""
+    def plot(self, kind: Optional[str] = None) -> Figure:
+        """As ``MonteCarloResult.plot`` (``None``: ``"boxplot"``)."""
+    def _repr_png_(self) -> bytes: ...
+
+def analyse(costs: Any, scenario: Optional[Scenario] = None) -> Analysis:
+    """Table II's statistics of ``costs``: the path of a ``costs.csv`` file
+    (str or path-like; more columns than the CLI's are allowed), a
+    ``pandas.DataFrame`` or a dict of columns (``MonteCarloResult.costs``)
+    with at least ``trial``, ``controller`` (the paper's names, e.g.
+    ``UT-DUA``, or the kinds), ``cost`` (``inf`` for a diverged run) and
+    ``diverged``; the other columns of costs.csv are read when present.
+    Computed by the CLI's analysis (the same Rust code): ``to_dict()`` of
+    a ``dualctl montecarlo``'s costs.csv equals its ``stats.json``.
+    ``scenario`` (default: the default one) gives the faults stats.json
+    names and the settings the figures and report name. A bad table (a
+    missing column, a NaN cost, a cell of the wrong type, no rows):
+    ``ValueError``, one line naming the column, row and value."""
+
+def write_montecarlo(costs: Any, out: _Path, scenario: Optional[Scenario] = None) -> Analysis:
+    """Writes ``dualctl montecarlo``'s outputs of ``costs`` (as ``analyse``)
+    into folder ``out`` (created if missing): ``summary.csv``,
+    ``stats.json``, the ``boxplot``, ``means`` and ``normality`` figures
+    (SVG and PNG) and ``report.md``, each atomically, by the CLI's code
+    (``costs.csv`` itself is the caller's). Returns the ``Analysis``.
+    ``python -m dualctl.mujoco montecarlo`` writes its outputs with it."""
 
 class StudyResult:
     """A what-if study (``dualctl study``)."""

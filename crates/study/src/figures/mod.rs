@@ -309,7 +309,11 @@ pub fn health_figure(
         )
         .with_series(
             Series::dashed(
-                "gate",
+                if recs.iter().any(|r| r.diagnostics.nis_gate.is_some()) {
+                    "gate"
+                } else {
+                    "gate (none in force)"
+                },
                 recs.iter()
                     .map(|r| (r.t, opt(r.diagnostics.nis_gate)))
                     .collect(),

@@ -14,13 +14,10 @@ writing nothing.
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
 import time
 from typing import Any, Dict, List, Optional
-
-import numpy as np
 
 import dualctl
 
@@ -129,69 +126,82 @@ def _trial(job):
     return montecarlo_trial(s, i)
 
 
+class _Progress:
+    """The CLI's progress lines on stderr: ``montecarlo: k/n trials (p %),
+    t s`` each time another tenth of the trials is done (as ``dualctl
+    montecarlo`` prints them when stderr is not a terminal)."""
+
+    def __init__(self, total: int, what: str = "montecarlo", unit: str = "trials") -> None:
+        self.total, self.what, self.unit = total, what, unit
+        self.started = time.perf_counter()
+        self.last = None
+
+    def __call__(self, done: int) -> None:
+        decile = done * 10 // max(self.total, 1)
+        if decile != self.last:
+            self.last = decile
+            el = time.perf_counter() - self.started
+            pct = 100.0 * done / max(self.total, 1)
+            print(f"{self.what}: {done}/{self.total} {self.unit} ({pct:.0f} %), {el:.1f} s",
+                  file=sys.stderr, flush=True)
+
+
 def montecarlo(args) -> int:
+    """The CLI's Monte Carlo on MuJoCo: costs.csv (with each row's MuJoCo
+    and controller seconds), then the CLI's own outputs of it through
+    ``dualctl.write_montecarlo`` (summary.csv, stats.json, the boxplot,
+    means and normality figures, report.md: the CLI's analysis, schema and
+    divergence convention), and timing.json."""
     s = _scenario(args)
     if args.duration is not None:
         s = s.with_values({"trajectory.duration": args.duration})
     trials = args.trials if args.trials is not None else s.to_dict()["montecarlo"]["trials"]
     if not (1 <= trials <= 1_000_000):
         raise dualctl.ConfigError(f"--trials = {trials}: must be in [1, 1000000]")
+    s = s.with_values({"montecarlo.trials": trials})
     s.trial(0)  # validates
     s.check_mujoco_period()
     t0 = time.perf_counter()
     jobs = [(s.to_toml(), i) for i in range(trials)]
     threads = args.threads or os.cpu_count() or 1
+    progress = _Progress(trials)
+    progress(0)
+    results = []
     if threads > 1 and trials > 1:
         import multiprocessing as mp
 
         with mp.get_context("fork").Pool(min(threads, trials)) as pool:
-            results = pool.map(_trial, jobs, chunksize=1)
+            for r in pool.imap(_trial, jobs, chunksize=1):
+                results.append(r)
+                progress(len(results))
     else:
-        results = [_trial(j) for j in jobs]
+        for j in jobs:
+            results.append(_trial(j))
+            progress(len(results))
     wall = time.perf_counter() - t0
     rows = [r for rs in results for r in rs]
     os.makedirs(args.out, exist_ok=True)
     header = list(dualctl.COSTS_COLUMNS) + ["mujoco_seconds", "controller_seconds"]
     report.write_rows(os.path.join(args.out, "costs.csv"), header,
-                      [[("" if r.get(h) is None else r.get(h)) for h in header] for r in rows])
-    labels = [dualctl.Controller(k).label for k in dualctl.KINDS]
-    costs = {l: [r["cost"] for r in rows if r["controller"] == l] for l in labels}
-    per = {}
-    for l, c in costs.items():
-        fin = np.array([x for x in c if math.isfinite(x)])
-        per[l] = {"trials": len(c), "diverged": len(c) - len(fin),
-                  "mean": float(fin.mean()) if len(fin) else None,
-                  "std": float(fin.std(ddof=1)) if len(fin) > 1 else None,
-                  "median": float(np.median(fin)) if len(fin) else None}
-
-    def paired(a, b):
-        x, y = np.array(costs[a]), np.array(costs[b])
-        return float(np.mean(x < y))
-
-    med = lambda l: per[l]["median"] if per[l]["median"] is not None else math.inf  # noqa: E731
-    claims = {
-        "dual beats cautious and certainty equivalence (median), UT": med("UT-DUA") < min(med("UT-CAU"), med("UT-HCE")),
-        "dual beats cautious and certainty equivalence (median), EKF": med("EKF-DUA") < min(med("EKF-CAU"), med("EKF-HCE")),
-        "every adaptive controller beats NTNA (median)": all(med(l) < med("NTNA") for l in labels if l not in ("NTNA", "PTNA")),
-        "fraction of trials UT-DUA < EKF-DUA": paired("UT-DUA", "EKF-DUA"),
-        "fraction of trials UT-DUA < NTNA": paired("UT-DUA", "NTNA"),
-    }
+                      [[_cell(r.get(h)) for h in header] for r in rows])
+    analysis = dualctl.write_montecarlo(os.path.join(args.out, "costs.csv"), args.out, scenario=s)
     timing = {"wall_seconds": wall, "threads": threads,
               "mujoco_seconds": sum(r["mujoco_seconds"] for r in rows),
               "controller_seconds": sum(r["controller_seconds"] for r in rows)}
-    stats = {"command": "mujoco montecarlo", "plant": "mujoco", "trials": trials, "seed": s.seed,
-             "duration": s.duration, "mujoco": s.mujoco, "controllers": per, "claims": claims, "timing": timing}
-    report.write_json(os.path.join(args.out, "stats.json"), stats)
-    report.table2(os.path.join(args.out, "table2.png"), costs, f"Table II on MuJoCo: {trials} trials, {s.duration:g} s")
-    text = (f"# Table II on MuJoCo ({trials} trials, {s.duration:g} s, seed {s.seed})\n\n"
-            + report.md_table(("controller", "trials", "diverged", "mean cost", "std", "median"),
-                              [[l, p["trials"], p["diverged"], p["mean"], p["std"], p["median"]] for l, p in per.items()])
-            + "\nClaims:\n\n" + "".join(f"- {k}: {v}\n" for k, v in claims.items())
-            + f"\nTiming: {timing}\n")
-    write_atomic(os.path.join(args.out, "report.md"), text)
-    print(text)
-    print(f"wrote {args.out}")
+    report.write_json(os.path.join(args.out, "timing.json"), timing)
+    print(analysis.table, end="")
+    print(f"{trials} trials x 8 controllers on MuJoCo in {wall:.1f} s -> {args.out}")
     return 0
+
+
+def _cell(v: Any) -> Any:
+    """A costs.csv cell as the CLI writes it: flags ``true``/``false``,
+    an absent value empty."""
+    if v is None:
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return v
 
 
 def model(args) -> int:

@@ -1,6 +1,8 @@
 """Result files of the MuJoCo commands, each written to a temporary name and
 renamed: summary.json, timeseries-<kind>.csv, seeds.csv, costs.csv,
-stats.json, report.md, fig9ab/fig9cd.png (Fig. 9 style) and table2.png."""
+report.md and fig9ab/fig9cd.png (Fig. 9 style). The Monte Carlo's
+summary.csv, stats.json, figures and report.md are the CLI's, written by
+``dualctl.write_montecarlo``."""
 
 from __future__ import annotations
 
@@ -103,24 +105,6 @@ def fig9(path: str, runs: Dict[str, Any], labels: Dict[str, str], title: str, ev
     a.set_xlabel("x [m]"); a.set_ylabel("y [m]"); a.axis("equal"); a.legend(fontsize=7)
     b.set_xlabel("t [s]"); b.set_ylabel("||p_r - p|| [m, rad]"); b.legend(fontsize=7)
     fig.suptitle(title)
-    fig.tight_layout()
-    _png(fig, path)
-    plt.close(fig)
-
-
-def table2(path: str, costs: Dict[str, List[float]], title: str) -> None:
-    """Table II / Fig. 6 style: the cost distribution of each controller (box plot, log scale)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    names = list(costs)
-    data = [[c for c in costs[n] if math.isfinite(c)] or [math.nan] for n in names]
-    fig, ax = plt.subplots(figsize=(9, 4))
-    ax.boxplot(data, showfliers=True)
-    ax.set_xticks(range(1, len(names) + 1), names)
-    ax.set_yscale("log"); ax.set_ylabel("cost C(k_end) [m², rad²]"); ax.set_title(title)
     fig.tight_layout()
     _png(fig, path)
     plt.close(fig)
