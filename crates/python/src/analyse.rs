@@ -54,7 +54,7 @@ impl Cell {
             Cell::Bool(b) => if *b { "True" } else { "False" }.into(),
             Cell::Int(i) => i.to_string(),
             Cell::Float(f) => f.to_string(),
-            Cell::Text(s) => format!("{s:?}"),
+            Cell::Text(s) => format!("'{s}'"),
         }
     }
 }
