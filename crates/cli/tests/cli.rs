@@ -128,6 +128,8 @@ fn timeseries_replays() {
             "trajectory.png",
             "errors.svg",
             "errors.png",
+            "health.svg",
+            "health.png",
         ],
     );
     let json = json(&dir.join("run.json"));

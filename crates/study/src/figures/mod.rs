@@ -408,3 +408,71 @@ mod share_y_tests {
         assert_eq!(row[0].y_range, Some((0.0, 5.0)));
     }
 }
+
+#[cfg(test)]
+mod health_tests {
+    use super::*;
+    use dualctl_plot::Panel;
+
+    fn lines(f: &Figure, i: usize) -> &LinePanel {
+        match &f.panels[i] {
+            Panel::Lines(l) => l,
+            other => panic!("panel {i} is not a line panel: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn health_draws_the_limits_that_are_set_and_every_status_seen() {
+        use dualctl_core::math::Pose;
+        let blank = StepRecord {
+            t: 0.0,
+            pose: Pose::zeros(),
+            nu: Default::default(),
+            nu_meas: Default::default(),
+            reference: Pose::zeros(),
+            nu_command: Default::default(),
+            torque: Default::default(),
+            torque_requested: Default::default(),
+            torque_command: Default::default(),
+            plant_saturated: false,
+            error: Pose::zeros(),
+            pose_error: 0.0,
+            diagnostics: dualctl_core::StepDiagnostics::not_adaptive(),
+        };
+        let mut recs = vec![blank; 4];
+        for (k, r) in recs.iter_mut().enumerate() {
+            r.t = k as f64 * 0.05;
+            r.torque = dualctl_core::math::Wheels::new(1.0, -2.0);
+            r.diagnostics.nis = Some(1.0 + k as f64);
+            r.diagnostics.nis_gate = Some(9.21);
+            r.diagnostics.update = if k == 0 {
+                dualctl_core::UpdateStatus::FirstStep
+            } else {
+                dualctl_core::UpdateStatus::Ran
+            };
+        }
+        let limits = HealthLimits {
+            torque: Some(6.24),
+            wheel_speed: None,
+        };
+        let f = health_figure("UT-DUA", &recs, &[], limits);
+        assert_eq!(f.panels.len(), 5);
+        assert_eq!(lines(&f, 0).series[1].name, "gate");
+        // Torque: right, left, +limit (named), -limit (no legend entry).
+        let torque = lines(&f, 2);
+        assert_eq!(torque.series.len(), 4);
+        assert_eq!(torque.series[2].points[0].1, 6.24);
+        assert_eq!(torque.series[3].points[1].1, -6.24);
+        assert!(torque.series[3].name.is_empty());
+        // No speed limit: the two wheels only.
+        assert_eq!(lines(&f, 3).series.len(), 2);
+        let status: Vec<&str> = lines(&f, 4).series.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(status, ["0: ran", "4: first-step"]);
+        for r in &mut recs {
+            r.diagnostics.nis_gate = None;
+        }
+        let f = health_figure("UT-DUA", &recs, &[], HealthLimits::default());
+        assert_eq!(lines(&f, 0).series[1].name, "gate (none in force)");
+        assert_eq!(lines(&f, 2).series.len(), 2);
+    }
+}
