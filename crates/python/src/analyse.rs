@@ -9,8 +9,8 @@ use crate::convert::json_to_py;
 use crate::errors::{from_study, guard};
 use crate::scenario::Scenario;
 use dualctl_sim::montecarlo::CostRow;
-use dualctl_sim::TrialParams;
 use dualctl_sim::ControllerKind;
+use dualctl_sim::TrialParams;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
@@ -80,9 +80,12 @@ impl Table {
         use dualctl_study::output::read::{read_text, TABLE_CAP};
         let text = read_text(path, TABLE_CAP, "costs table").map_err(from_study)?;
         let mut lines = text.lines();
-        let header = lines
-            .next()
-            .ok_or_else(|| bad(format!("'{}' is empty (no header, no rows)", path.display())))?;
+        let header = lines.next().ok_or_else(|| {
+            bad(format!(
+                "'{}' is empty (no header, no rows)",
+                path.display()
+            ))
+        })?;
         let names: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
         let mut columns = vec![Vec::new(); names.len()];
         for (i, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
@@ -195,9 +198,7 @@ impl Table {
             match v {
                 Cell::Float(f) => Ok(*f),
                 Cell::Int(k) => Ok(*k as f64),
-                Cell::Text(s) => s
-                    .parse::<f64>()
-                    .map_err(|_| at(name, i, "a number", v)),
+                Cell::Text(s) => s.parse::<f64>().map_err(|_| at(name, i, "a number", v)),
                 Cell::Missing => Ok(f64::NAN),
                 Cell::Bool(_) => Err(at(name, i, "a number", v)),
             }
@@ -421,7 +422,10 @@ fn analysis_of(costs: &Bound<'_, PyAny>, scenario: Option<&Scenario>) -> PyResul
 /// value.
 #[pyfunction]
 #[pyo3(signature = (costs, scenario = None))]
-pub(crate) fn analyse(costs: &Bound<'_, PyAny>, scenario: Option<&Scenario>) -> PyResult<PyAnalysis> {
+pub(crate) fn analyse(
+    costs: &Bound<'_, PyAny>,
+    scenario: Option<&Scenario>,
+) -> PyResult<PyAnalysis> {
     analysis_of(costs, scenario)
 }
 

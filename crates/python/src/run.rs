@@ -462,9 +462,7 @@ pub(crate) fn simulate(
         max_torque: result.max_torque,
         k_end: result.steps.saturating_sub(1),
         instants: result.steps,
-        robot: Robot {
-            inner: plan.robot.clone(),
-        },
+        robot: Robot { inner: plan.robot },
         counters,
         timeseries: ts.map(Bound::unbind),
         out: out.map(|o| o.display().to_string()),

@@ -399,7 +399,14 @@ fn write_figures_and_json(
     let cfg = &plan.sim();
     let name = kind.label();
     for stem in RUN_FIGURES {
-        if let Some(fig) = run_figure(stem, plan, kind, faults, &result.records, result.diverged_at) {
+        if let Some(fig) = run_figure(
+            stem,
+            plan,
+            kind,
+            faults,
+            &result.records,
+            result.diverged_at,
+        ) {
             crate::output::save_figure(&fig, &dir.join(stem))?;
         }
     }

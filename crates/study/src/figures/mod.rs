@@ -466,7 +466,11 @@ mod health_tests {
         assert!(torque.series[3].name.is_empty());
         // No speed limit: the two wheels only.
         assert_eq!(lines(&f, 3).series.len(), 2);
-        let status: Vec<&str> = lines(&f, 4).series.iter().map(|s| s.name.as_str()).collect();
+        let status: Vec<&str> = lines(&f, 4)
+            .series
+            .iter()
+            .map(|s| s.name.as_str())
+            .collect();
         assert_eq!(status, ["0: ran", "4: first-step"]);
         for r in &mut recs {
             r.diagnostics.nis_gate = None;
