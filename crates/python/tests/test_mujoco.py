@@ -171,6 +171,17 @@ def test_montecarlo_short(tmp_path):
     assert {c["name"] for c in stats["controllers"]} == {dualctl.Controller(k).label for k in dualctl.KINDS}
     for f in ("summary.csv", "report.md", "boxplot.png", "means.png", "normality.png", "timing.json"):
         assert (out / f).exists(), f
+    # The CLI's schema: the keys of a `dualctl montecarlo` stats.json, at every level.
+    cli = dualctl.montecarlo(dualctl.Scenario.default().with_values({"trajectory.duration": 2.0}), trials=2)
+
+    def keys(v):
+        if isinstance(v, dict):
+            return {k: keys(x) for k, x in v.items()}
+        if isinstance(v, list):
+            return [keys(x) for x in v[:1]]
+        return None
+
+    assert keys(stats) == keys(cli.stats)
 
 
 @pytest.mark.parametrize("line, key, allowed", [
