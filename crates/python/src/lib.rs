@@ -20,8 +20,10 @@
 //! `plant`, `run`, `montecarlo`, `journal`, `study`), `convert` (Python
 //! values, numpy arrays, pandas), `errors` (the exceptions and the one
 //! mapping of the study layer's errors), `detached` (work with the GIL
-//! released), `memory` (what a kept time series costs); this file only
-//! registers them.
+//! released), `memory` (what a kept time series costs), `figure` (a
+//! figure drawn by the CLI's renderer), `analyse` (Table II of a costs
+//! table, the CLI's Monte Carlo outputs of it); this file only registers
+//! them.
 #![deny(missing_docs)]
 
 #[macro_use]
