@@ -40,7 +40,8 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Run one controller on one robot along a reference trajectory; write
-    /// timeseries.csv, run.json and the trajectory and error figures.
+    /// timeseries.csv, run.json and the trajectory, error and estimator-health
+    /// figures.
     Simulate(simulate::SimulateArgs),
     /// One trial of the eight controllers on the same robot, noise and initial
     /// estimate; draw the paper's Fig. 5 and print the eight costs.
