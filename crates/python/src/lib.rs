@@ -20,19 +20,23 @@
 //! `plant`, `run`, `montecarlo`, `journal`, `study`), `convert` (Python
 //! values, numpy arrays, pandas), `errors` (the exceptions and the one
 //! mapping of the study layer's errors), `detached` (work with the GIL
-//! released), `memory` (what a kept time series costs); this file only
-//! registers them.
+//! released), `memory` (what a kept time series costs), `figure` (a
+//! figure drawn by the CLI's renderer), `analyse` (Table II of a costs
+//! table, the CLI's Monte Carlo outputs of it); this file only registers
+//! them.
 #![deny(missing_docs)]
 
 #[macro_use]
 mod fields;
 
+mod analyse;
 mod built;
 mod controller;
 mod convert;
 mod detached;
 mod diagnostics;
 mod errors;
+mod figure;
 mod journal;
 mod memory;
 mod montecarlo;
@@ -80,6 +84,10 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<StudyResult>()?;
     m.add_class::<MonteCarloJournal>()?;
     m.add_class::<StudyJournal>()?;
+    m.add_class::<figure::Figure>()?;
+    m.add_class::<analyse::PyAnalysis>()?;
+    m.add_function(wrap_pyfunction!(analyse::analyse, m)?)?;
+    m.add_function(wrap_pyfunction!(analyse::write_montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo::_run_trials, m)?)?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo::montecarlo, m)?)?;

@@ -165,9 +165,23 @@ def test_montecarlo_short(tmp_path):
     assert main(["montecarlo", "--trials", "2", "--duration", "2", "--threads", "1", "--out", str(out)]) == 0
     lines = (out / "costs.csv").read_text().splitlines()
     assert lines[0].startswith(",".join(dualctl.COSTS_COLUMNS)) and len(lines) == 1 + 16
+    # The CLI's outputs of those costs, by the CLI's analysis.
     stats = json.loads((out / "stats.json").read_text())
-    assert stats["trials"] == 2 and set(stats["controllers"]) == {dualctl.Controller(k).label for k in dualctl.KINDS}
-    assert (out / "table2.png").exists() and (out / "report.md").exists()
+    assert stats == dualctl.analyse(out / "costs.csv").to_dict()
+    assert {c["name"] for c in stats["controllers"]} == {dualctl.Controller(k).label for k in dualctl.KINDS}
+    for f in ("summary.csv", "report.md", "boxplot.png", "means.png", "normality.png", "timing.json"):
+        assert (out / f).exists(), f
+    # The CLI's schema: the keys of a `dualctl montecarlo` stats.json, at every level.
+    cli = dualctl.montecarlo(dualctl.Scenario.default().with_values({"trajectory.duration": 2.0}), trials=2)
+
+    def keys(v):
+        if isinstance(v, dict):
+            return {k: keys(x) for k, x in v.items()}
+        if isinstance(v, list):
+            return [keys(x) for x in v[:1]]
+        return None
+
+    assert keys(stats) == keys(cli.stats)
 
 
 @pytest.mark.parametrize("line, key, allowed", [

@@ -246,6 +246,143 @@ pub fn errors_figure(name: &str, recs: &[StepRecord], faults: &[dualctl_sim::Fau
     f
 }
 
+/// The update statuses of the estimator in the order the `health`
+/// figure's status panel stacks them (the row of a status is its index):
+/// the updates that learned from the reading first, then the skips.
+pub const UPDATE_ROWS: [&str; 12] = [
+    "ran",
+    "clipped",
+    "gate-reopened",
+    "reanchored",
+    "first-step",
+    "gated",
+    "dropped",
+    "frozen",
+    "bad-measurement",
+    "numerical",
+    "timing",
+    "not-adaptive",
+];
+
+/// The limits the `health` figure draws against the wheel torques and
+/// speeds (`None`: no limit, nothing drawn).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HealthLimits {
+    /// `controller.torque_limit` (N m per wheel).
+    pub torque: Option<f64>,
+    /// The safety preset's `max_wheel_speed` (rad/s), when finite.
+    pub wheel_speed: Option<f64>,
+}
+
+/// `±limit` as two dashed grey lines across `recs`' time span.
+fn limit_lines(p: LinePanel, recs: &[StepRecord], limit: Option<f64>, what: &str) -> LinePanel {
+    let (Some(l), Some(a), Some(b)) = (limit, recs.first(), recs.last()) else {
+        return p;
+    };
+    [(l, format!("{what} limit ±{l}")), (-l, String::new())]
+        .into_iter()
+        .fold(p, |p, (y, name)| {
+            p.with_series(Series::dashed(name, vec![(a.t, y), (b.t, y)]).with_color((90, 90, 90)))
+        })
+}
+
+/// `health` figure of one run: the estimator's normalised innovation
+/// squared against its gate, `trace P`, the update status of every step,
+/// and the torque and speed of each wheel against their limits, with a
+/// dashed line at each injected fault. A run without an estimator (NTNA,
+/// PTNA) shows "no data" in the estimator's panels.
+pub fn health_figure(
+    name: &str,
+    recs: &[StepRecord],
+    faults: &[dualctl_sim::Fault],
+    limits: HealthLimits,
+) -> Figure {
+    let opt = |v: Option<f64>| v.unwrap_or(f64::NAN);
+    let nis = LinePanel::new("NIS against its gate", "t [s]", "NIS, log scale")
+        .log_y(true)
+        .with_series(
+            Series::line(
+                "NIS",
+                recs.iter().map(|r| (r.t, opt(r.diagnostics.nis))).collect(),
+            )
+            .with_color(MODE_COLOURS[0]),
+        )
+        .with_series(
+            Series::dashed(
+                if recs.iter().any(|r| r.diagnostics.nis_gate.is_some()) {
+                    "gate"
+                } else {
+                    "gate (none in force)"
+                },
+                recs.iter()
+                    .map(|r| (r.t, opt(r.diagnostics.nis_gate)))
+                    .collect(),
+            )
+            .with_color(MODE_COLOURS[2]),
+        )
+        .with_vlines_for(faults);
+    let trace = LinePanel::new("Estimator covariance", "t [s]", "trace P, log scale")
+        .log_y(true)
+        .with_series(
+            Series::line(
+                "trace P",
+                recs.iter()
+                    .map(|r| (r.t, opt(r.diagnostics.trace_p)))
+                    .collect(),
+            )
+            .with_color(MODE_COLOURS[0]),
+        )
+        .with_vlines_for(faults);
+    let mut status = LinePanel::new(
+        "Estimator update status (one row a status, see legend)",
+        "t [s]",
+        "status row",
+    );
+    for (row, s) in UPDATE_ROWS.iter().enumerate() {
+        let pts: Vec<(f64, f64)> = recs
+            .iter()
+            .filter(|r| r.diagnostics.update.name() == *s)
+            .map(|r| (r.t, row as f64))
+            .collect();
+        if !pts.is_empty() {
+            status = status.with_series(Series::points(format!("{row}: {s}"), pts));
+        }
+    }
+    let status = status.with_vlines_for(faults);
+    let wheels = |title: &str, y: &str, f: fn(&StepRecord) -> dualctl_core::math::Wheels| {
+        LinePanel::new(title, "t [s]", y)
+            .with_series(
+                Series::line("right", recs.iter().map(|r| (r.t, f(r)[0])).collect())
+                    .with_color(MODE_COLOURS[0]),
+            )
+            .with_series(
+                Series::line("left", recs.iter().map(|r| (r.t, f(r)[1])).collect())
+                    .with_color(MODE_COLOURS[1]),
+            )
+    };
+    let torque = limit_lines(
+        wheels("Wheel torques", "τ [N m]", |r| r.torque),
+        recs,
+        limits.torque,
+        "torque",
+    )
+    .with_vlines_for(faults);
+    let speed = limit_lines(
+        wheels("Wheel speeds", "ν [rad/s]", |r| r.nu),
+        recs,
+        limits.wheel_speed,
+        "speed",
+    )
+    .with_vlines_for(faults);
+    Figure::new(format!("{name}: estimator health and wheel limits"))
+        .with_columns(2)
+        .with_panel(nis)
+        .with_panel(trace)
+        .with_panel(torque)
+        .with_panel(speed)
+        .with_panel(status)
+}
+
 #[cfg(test)]
 mod share_y_tests {
     use super::*;
@@ -269,5 +406,77 @@ mod share_y_tests {
         let mut row = vec![panel(0.0), panel(5.0)];
         assert!(share_y(&mut row));
         assert_eq!(row[0].y_range, Some((0.0, 5.0)));
+    }
+}
+
+#[cfg(test)]
+mod health_tests {
+    use super::*;
+    use dualctl_plot::Panel;
+
+    fn lines(f: &Figure, i: usize) -> &LinePanel {
+        match &f.panels[i] {
+            Panel::Lines(l) => l,
+            other => panic!("panel {i} is not a line panel: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn health_draws_the_limits_that_are_set_and_every_status_seen() {
+        use dualctl_core::math::Pose;
+        let blank = StepRecord {
+            t: 0.0,
+            pose: Pose::zeros(),
+            nu: Default::default(),
+            nu_meas: Default::default(),
+            reference: Pose::zeros(),
+            nu_command: Default::default(),
+            torque: Default::default(),
+            torque_requested: Default::default(),
+            torque_command: Default::default(),
+            plant_saturated: false,
+            error: Pose::zeros(),
+            pose_error: 0.0,
+            diagnostics: dualctl_core::StepDiagnostics::not_adaptive(),
+        };
+        let mut recs = vec![blank; 4];
+        for (k, r) in recs.iter_mut().enumerate() {
+            r.t = k as f64 * 0.05;
+            r.torque = dualctl_core::math::Wheels::new(1.0, -2.0);
+            r.diagnostics.nis = Some(1.0 + k as f64);
+            r.diagnostics.nis_gate = Some(9.21);
+            r.diagnostics.update = if k == 0 {
+                dualctl_core::UpdateStatus::FirstStep
+            } else {
+                dualctl_core::UpdateStatus::Ran
+            };
+        }
+        let limits = HealthLimits {
+            torque: Some(6.24),
+            wheel_speed: None,
+        };
+        let f = health_figure("UT-DUA", &recs, &[], limits);
+        assert_eq!(f.panels.len(), 5);
+        assert_eq!(lines(&f, 0).series[1].name, "gate");
+        // Torque: right, left, +limit (named), -limit (no legend entry).
+        let torque = lines(&f, 2);
+        assert_eq!(torque.series.len(), 4);
+        assert_eq!(torque.series[2].points[0].1, 6.24);
+        assert_eq!(torque.series[3].points[1].1, -6.24);
+        assert!(torque.series[3].name.is_empty());
+        // No speed limit: the two wheels only.
+        assert_eq!(lines(&f, 3).series.len(), 2);
+        let status: Vec<&str> = lines(&f, 4)
+            .series
+            .iter()
+            .map(|s| s.name.as_str())
+            .collect();
+        assert_eq!(status, ["0: ran", "4: first-step"]);
+        for r in &mut recs {
+            r.diagnostics.nis_gate = None;
+        }
+        let f = health_figure("UT-DUA", &recs, &[], HealthLimits::default());
+        assert_eq!(lines(&f, 0).series[1].name, "gate (none in force)");
+        assert_eq!(lines(&f, 2).series.len(), 2);
     }
 }
