@@ -16,7 +16,7 @@ use std::path::Path;
 /// [`FaultCounters`](dualctl_core::FaultCounters) by its path
 /// `counters.<field>` (`counters.saturated`, as `pandas.json_normalize`
 /// flattens the diagnostics' JSON): the names of Python's `Diagnostics`,
-/// `run.json`'s `fault_counters` and C's `dualctl_counters`.
+/// `run.json`'s `counters` and C's `dualctl_counters`.
 #[rustfmt::skip]
 pub const TIMESERIES_HEADER: [&str; 53] = [
     "t", "x", "y", "phi", "nu_r", "nu_l", "nu_r_meas", "nu_l_meas", "x_ref", "y_ref", "phi_ref",

@@ -56,7 +56,7 @@ pub struct Run {
     /// The simulated robot.
     #[pyo3(get)]
     robot: Robot,
-    /// The last step's fault counters (run.json's fault_counters).
+    /// The last step's fault counters (run.json's counters).
     #[pyo3(get)]
     counters: Py<PyAny>,
     /// Column -> numpy array (every `every`-th step), None for keep="summary".

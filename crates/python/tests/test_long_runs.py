@@ -47,7 +47,7 @@ def test_out_is_the_clis_timeseries_byte_for_byte(kind, cli, short, short_file, 
     meta = json.loads((cli_out / "run.json").read_text())
     assert meta["steps"] == run.instants == run.k_end + 1
     assert meta["max_torque"] == run.max_torque
-    assert meta["fault_counters"] == run.counters
+    assert meta["counters"] == run.counters
     cost = meta["cost"]
     assert (cost is None and math.isinf(run.cost)) or cost == run.cost
     with pytest.raises(ValueError, match="kept no time series.*read_csv"):

@@ -30,7 +30,7 @@ def _last_diagnostics(kind: str, scenario: dualctl.Scenario) -> dualctl.Diagnost
 def test_health_columns_are_the_diagnostics_names(short):
     """After ``update``, every column is a Diagnostics field or
     ``counters.<key>`` of Diagnostics.counters; the counters of the last
-    row are Run.counters (run.json's fault_counters), key for key."""
+    row are Run.counters (run.json's counters), key for key."""
     d = _last_diagnostics("ut-dua", short)
     cols = dualctl.TIMESERIES_COLUMNS
     health = cols[cols.index("update"):]

@@ -320,7 +320,7 @@ pub struct RunJson<'a> {
     #[serde(flatten)]
     pub outcome: &'a SimResult,
     /// The last step's fault counters.
-    pub fault_counters: Option<&'a dualctl_core::FaultCounters>,
+    pub counters: Option<&'a dualctl_core::FaultCounters>,
 }
 
 /// The run's settings in `run.json`.
@@ -456,7 +456,7 @@ fn write_figures_and_json(
         robot: robot.into(),
         nominal_robot: (&settings.nominal).into(),
         outcome: result,
-        fault_counters: result.records.last().map(|r| &r.diagnostics.counters),
+        counters: result.records.last().map(|r| &r.diagnostics.counters),
     };
     write_json(&dir.join("run.json"), &summary)
 }

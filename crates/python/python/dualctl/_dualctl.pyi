@@ -419,7 +419,7 @@ class Run:
     #: The simulated robot.
     robot: Robot
     #: The last step's cumulative fault counters (``run.json``'s
-    #: ``fault_counters``; the ``counters.*`` columns of the last row).
+    #: ``counters``; the ``counters.*`` columns of the last row).
     counters: dict[str, int]
     #: Column name (as timeseries.csv) -> numpy array, one entry every
     #: ``every`` steps (rows ``0, every, 2 every, ...``: ``full[::every]``):
