@@ -33,6 +33,7 @@ mod convert;
 mod detached;
 mod diagnostics;
 mod errors;
+mod ideal_loop;
 mod journal;
 mod memory;
 mod montecarlo;
@@ -80,6 +81,7 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<StudyResult>()?;
     m.add_class::<MonteCarloJournal>()?;
     m.add_class::<StudyJournal>()?;
+    m.add_class::<ideal_loop::IdealLoop>()?;
     m.add_function(wrap_pyfunction!(montecarlo::_run_trials, m)?)?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo::montecarlo, m)?)?;
