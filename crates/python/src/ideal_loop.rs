@@ -64,10 +64,7 @@ pub struct IdealLoop {
 /// `sc` with the robot of a Monte Carlo trial (`loaded_robot`: Neurobot's
 /// Table I with the trial's load and friction) and zero initial error,
 /// as `TrialSetup` runs it.
-fn trial_scenario(
-    sc: &dualctl_study::Scenario,
-    t: &TrialParams,
-) -> dualctl_study::Scenario {
+fn trial_scenario(sc: &dualctl_study::Scenario, t: &TrialParams) -> dualctl_study::Scenario {
     let mut s = sc.clone();
     let p = RobotParams::neurobot();
     let r = &mut s.robot;
@@ -239,6 +236,12 @@ impl IdealLoop {
             }
             self.k += 1;
             if self.finished {
+                // The diverged (or past-the-end) state at its instant: the
+                // reference and pose error of t_k, no noise drawn, no cost.
+                let t = self.t();
+                self.ref_now = self.plan.trajectory.sample(t);
+                self.ref_next = self.plan.trajectory.sample(t + self.period);
+                self.perr = pose_error(&self.ref_now.pose, &self.state.pose).norm();
                 return Ok(None);
             }
             self.begin();
@@ -384,8 +387,7 @@ impl IdealLoop {
     /// The torque the plant reports for the last period (N m), None at k = 0.
     #[getter]
     fn applied_torque<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
-        self.applied
-            .map(|a| PyArray1::from_slice(py, a.as_slice()))
+        self.applied.map(|a| PyArray1::from_slice(py, a.as_slice()))
     }
     /// Whether the plant state is finite and plausible.
     fn is_sane(&self) -> bool {

@@ -534,3 +534,62 @@ class StudyJournal:
     def open_point(self, i: int) -> MonteCarloJournal: ...
     def finish(self) -> StudyResult: ...
     def close(self) -> None: ...
+
+# ------------------------------------------------ for dualctl.gym
+
+class _IdealLoop:
+    """``simulate``'s closed loop on the ideal plant, one control instant at a
+    time, the torque chosen by the caller (``dualctl.gym.DiffDriveEnv``): the
+    same start, measurement-noise stream, cost and divergence rule, so that a
+    ``Controller`` of ``scenario`` driving it equals ``simulate`` (or a
+    ``montecarlo`` trial's row) bit for bit.
+
+    ``_IdealLoop(scenario=None, trial=None, seed=None)``: ``trial=None``: the
+    run of ``simulate(kind, scenario, seed)``; ``trial=i``: Monte Carlo trial
+    ``i`` of ``scenario`` (its robot, seed and ``z0``, zero initial error). A
+    scenario with ``faults`` is refused (``ConfigError`` on ``faults``).
+    """
+
+    def __init__(
+        self, scenario: Optional[Scenario] = None, trial: Optional[int] = None, seed: Optional[int] = None
+    ) -> None: ...
+    def step(self, torque: _Vec) -> Optional[float]:
+        """Holds ``torque`` (N m) over instant k's period and begins instant
+        k + 1: the squared pose error it adds to the cost, or ``None`` when
+        the run ended instead (diverged, or k was ``k_end``)."""
+    def is_sane(self) -> bool: ...
+    #: The instant (0 ..= ``k_end``), its time ``k T`` (s), the last instant.
+    k: int
+    t: float
+    k_end: int
+    period: float
+    finished: bool
+    diverged: bool
+    diverged_at: Optional[float]
+    #: ``C(k)`` so far (``inf`` once diverged); the finite sum.
+    cost: float
+    partial_cost: float
+    #: ``||p_r - p||`` at instant k; the largest so far; the largest torque norm (N m).
+    pose_error: float
+    max_pose_error: float
+    max_torque: float
+    #: The noise seed (a trial's own); the trial index and its draws, or ``None``.
+    seed: int
+    trial: Optional[int]
+    trial_params: Optional[Tuple[float, float, float, float]]
+    #: A trial's prior draw (``None`` otherwise: ``Controller(kind, scenario)``'s).
+    z0: Optional[np.ndarray]
+    #: The scenario of the run's controllers (a trial's robot, the seed set).
+    scenario: Scenario
+    robot: Robot
+    #: At instant k: the true pose (3,) and wheel speeds (2,), the measured
+    #: speeds (2,), ``y`` (2,) or ``None``, ``p_r - p`` (3,, heading wrapped),
+    #: the reference rows ``t``, ``t + T`` (2, 5), the torque the plant reports
+    #: for the last period (``None`` at k = 0).
+    pose: np.ndarray
+    nu: np.ndarray
+    nu_measured: np.ndarray
+    y: Optional[np.ndarray]
+    error: np.ndarray
+    reference: np.ndarray
+    applied_torque: Optional[np.ndarray]
