@@ -302,3 +302,48 @@ def test_float32_actions_are_accepted(short3):
     obs, r, term, trunc, info = env.step(np.array([0.1, 0.2], dtype=np.float32))
     assert obs.dtype == np.float64 and info["applied_torque"].tolist() == [
         float(np.float32(0.1)), float(np.float32(0.2))]
+
+
+def test_kinds_are_dualctl_kinds(monkeypatch, short3):
+    """policy() takes its names from dualctl.KINDS at call time: a kind added
+    to the core's list (e.g. "pi") passes its check and reaches Controller."""
+    env = dgym.DiffDriveEnv(short3)
+    monkeypatch.setattr(dualctl, "KINDS", tuple(dualctl.KINDS) + ("not-a-kind",))
+    with pytest.raises(ValueError) as e:
+        dgym.policy("not-a-kind", env)
+    assert "(dualctl.KINDS)" not in str(e.value)  # the core's message, not the list's
+
+
+def test_without_gymnasium_the_import_error_names_the_extra():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "sys.modules['gymnasium'] = None\n"
+        "import dualctl\n"
+        "try:\n"
+        "    import dualctl.gym\n"
+        "except ImportError as e:\n"
+        "    print(type(e).__name__, e)\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith("ImportError dualctl.gym needs Gymnasium"), r.stdout
+    assert "pip install 'dualctl[gym]'" in r.stdout
+
+
+def test_the_gym_extra_is_declared():
+    import importlib.metadata
+
+    meta = importlib.metadata.metadata("dualctl")
+    assert "gym" in set(meta.get_all("Provides-Extra") or [])
+    assert any(r.startswith("gymnasium") and "extra == 'gym'" in r.replace('"', "'")
+               for r in meta.get_all("Requires-Dist") or [])
+    # `import dualctl` alone does not import gymnasium.
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-c", "import sys, dualctl; print('gymnasium' in sys.modules)"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.stdout.strip() == "False", r.stderr
