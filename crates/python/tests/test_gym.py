@@ -347,3 +347,16 @@ def test_the_gym_extra_is_declared():
     r = subprocess.run([sys.executable, "-c", "import sys, dualctl; print('gymnasium' in sys.modules)"],
                        capture_output=True, text=True, timeout=120)
     assert r.stdout.strip() == "False", r.stderr
+
+
+def test_the_docs_snippet_runs(capsys):
+    """docs/python.md's Gymnasium snippet (between its gym:python markers), as pasted."""
+    import pathlib
+    import re
+
+    doc = (pathlib.Path(__file__).resolve().parents[3] / "docs" / "python.md").read_text()
+    block = re.search(r"<!-- gym:python -->\s*```python\n(.*?)```\s*<!-- /gym:python -->", doc, re.S)
+    assert block, "docs/python.md: no Python snippet between the gym:python markers"
+    exec(compile(block.group(1), "docs/python.md", "exec"), {})
+    out = capsys.readouterr().out
+    assert "UT-DUA cost" in out and "EKF-DUA cost" in out
