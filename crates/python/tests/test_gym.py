@@ -246,7 +246,7 @@ def test_mujoco_rollout_equals_run_loop(initial_error, short3):
                  divergence_speed=sim["divergence_speed"], z0=tr["z0"])
     err = r.columns["pose_error"]
     assert r.diverged == initial_error == infos[-1]["diverged"]
-    assert infos[-1]["diverged_at"] == r.diverged_at
+    assert infos[-1]["diverged_at"] == (math.inf if r.diverged_at is None else r.diverged_at)
     judged = rewards[:-1] if r.diverged else rewards
     assert len(judged) == len(err) - 1
     np.testing.assert_array_equal(-np.array(judged), err[1:] * err[1:])
@@ -279,8 +279,11 @@ def test_bad_scenario_settings(short3, tmp_path):
     with pytest.raises(dualctl.ConfigError, match="controller.k_d"):
         dgym.DiffDriveEnv(str(f))
     env = dgym.DiffDriveEnv(short3)
-    with pytest.raises(ValueError, match=r"seed = -1: must be an integer >= 0"):
-        env.reset(seed=-1)
+    for bad in (-1, 2**64, 1.5, True):
+        with pytest.raises(ValueError, match=r"seed = .*: must be an integer in \[0, 2\^64 - 1\] or None"):
+            env.reset(seed=bad)
+    with pytest.raises(ValueError, match="simulation.seed"):  # the scenario's seed range
+        dgym.DiffDriveEnv(short3, robot="scenario").reset(seed=2**63)
     with pytest.raises(ValueError, match=r"options = \{'x': 1\}: must be None or empty"):
         env.reset(options={"x": 1})
     env.reset(seed=0)
@@ -360,3 +363,25 @@ def test_the_docs_snippet_runs(capsys):
     exec(compile(block.group(1), "docs/python.md", "exec"), {})
     out = capsys.readouterr().out
     assert "UT-DUA cost" in out and "EKF-DUA cost" in out
+
+
+def test_output_noise_mode_rollout_equals_simulate(short3):
+    """noise_mode = "output": info["y"] is the simulator's y_k (none at k = 0)."""
+    sc = short3.with_values({"simulation.noise_mode": "output"})
+    env = dgym.DiffDriveEnv(sc, robot="scenario")
+    rewards, infos = rollout(env, "ekf-dua", seed=2)
+    assert "y" in infos[1] and "y" not in dgym.DiffDriveEnv(short3).reset(seed=0)[1]
+    assert minus_sum(rewards) == dualctl.simulate("ekf-dua", sc, seed=2).cost
+
+
+def test_vector_env_batches_info(short3):
+    """Every info value keeps its type over an episode (no None then an
+    array), so a vector env batches it, across an autoreset too."""
+    venv = gym.make_vec("dualctl/DiffDrive-v0", num_envs=2, vectorization_mode="sync",
+                        scenario=short3.with_values({"trajectory.duration": 0.2}))
+    obs, info = venv.reset(seed=0)
+    assert obs.shape == (2, 10) and info["trial"].tolist() == [0, 1]
+    for _ in range(6):  # 4 steps an episode: past an autoreset
+        obs, r, term, trunc, info = venv.step(np.zeros((2, 2)))
+    assert info["seed"].dtype == np.uint64
+    venv.close()

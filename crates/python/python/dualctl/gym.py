@@ -99,21 +99,28 @@ ROBOTS = ("trial", "scenario")
 #: The keys of ``info`` (reset and every step), each a fresh object:
 #:
 #: - ``k``, ``t``: the instant and its time (s); ``k_end``: the last one.
-#: - ``pose`` (3,), ``nu_measured`` (2,), ``y`` ((2,) or None: the output
-#:   measurement with ``noise_mode = "output"``), ``reference`` (2, 5): rows
-#:   ``t`` and ``t + T``, ``applied_torque`` ((2,) or None at k = 0): what
-#:   ``Controller.step`` takes, exactly as the simulator gives it.
+#: - ``pose`` (3,), ``nu_measured`` (2,), ``reference`` (2, 5): rows ``t``
+#:   and ``t + T``, ``applied_torque`` (2,): what ``Controller.step`` takes,
+#:   exactly as the simulator gives it (the simulator gives no applied
+#:   torque at k = 0: zeros there); with ``simulation.noise_mode =
+#:   "output"`` also ``y`` (2,), the output measurement (zeros at k = 0,
+#:   where the simulator gives none).
 #: - ``true_pose`` (3,), ``nu`` (2,): the plant's state; ``pose_error``:
 #:   ``||p_r - p||`` of the true pose at ``k``.
 #: - the run's diagnostics: ``cost`` (``C`` so far, inf once diverged),
-#:   ``partial_cost`` (the finite sum), ``diverged``, ``diverged_at`` (s or
-#:   None), ``max_pose_error``, ``max_torque`` (N m, the largest torque norm
-#:   applied so far).
-#: - the episode: ``seed`` (the noise seed),
-#:   ``trial`` (the trial index, or None), ``trial_params`` (``load_mass``,
-#:   ``load_offset``, ``friction_r``, ``friction_l``, or None).
+#:   ``partial_cost`` (the finite sum), ``diverged``, ``diverged_at`` (s,
+#:   ``inf`` while the run has not diverged), ``max_pose_error``,
+#:   ``max_torque`` (N m, the largest torque norm applied so far).
+#: - the episode: ``seed`` (the noise seed, a ``numpy.uint64``: a trial's
+#:   seed may exceed 2^63), ``trial`` (the trial index; None with
+#:   ``robot="scenario"``), ``trial_params`` (``load_mass``, ``load_offset``,
+#:   ``friction_r``, ``friction_l``; None with ``robot="scenario"``).
+#:
+#: A key's type is the same at every step of an environment (no value is
+#: None at one step and an array at another), so that Gymnasium's vector
+#: environments can batch ``info``.
 INFO_KEYS = (
-    "k", "t", "k_end", "pose", "nu_measured", "y", "reference", "applied_torque",
+    "k", "t", "k_end", "pose", "nu_measured", "reference", "applied_torque",
     "true_pose", "nu", "pose_error", "cost", "partial_cost", "diverged", "diverged_at",
     "max_pose_error", "max_torque", "seed", "trial", "trial_params",
 )
@@ -128,6 +135,14 @@ def _wrap(a: float) -> float:
 
 def _copy(a: Any) -> Any:
     return None if a is None else np.array(a, dtype=np.float64)
+
+
+def _zeros_if_none(a: Any) -> np.ndarray:
+    return np.zeros(2) if a is None else np.array(a, dtype=np.float64)
+
+
+def _inf_if_none(t: Optional[float]) -> float:
+    return math.inf if t is None else float(t)
 
 
 def _scenario_of(scenario: Any) -> "dualctl.Scenario":
@@ -186,6 +201,8 @@ class _Base(_gym.Env):
                 f"scenario: faults = {self.scenario.to_dict()['faults']!r}: must be empty "
                 "(the environments inject no faults; use dualctl.simulate or dualctl.montecarlo)"
             )
+        # info["y"]: the output measurement, with noise_mode = "output" only.
+        self._output = self.scenario.to_dict()["simulation"]["noise_mode"] == "output"
         limit = float(self.scenario.to_dict()["controller"]["torque_limit"])
         #: The torque limit (N m), None when the scenario sets none.
         self.torque_limit: Optional[float] = limit if limit > 0 else None
@@ -204,8 +221,8 @@ class _Base(_gym.Env):
             if self._next is not None:
                 return self._next
             return 0 if self.robot == "trial" else int(self.scenario.seed)
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"seed = {seed!r}: must be an integer >= 0 or None")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
+            raise ValueError(f"seed = {seed!r}: must be an integer in [0, 2^64 - 1] or None")
         return int(seed)
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
@@ -300,16 +317,19 @@ class DiffDriveEnv(_Base):
     def _info(self) -> Dict[str, Any]:
         lp = self._loop
         tp = lp.trial_params
-        return {
+        info = {
             "k": lp.k, "t": lp.t, "k_end": lp.k_end,
-            "pose": lp.pose, "nu_measured": lp.nu_measured, "y": lp.y,
-            "reference": lp.reference, "applied_torque": lp.applied_torque,
+            "pose": lp.pose, "nu_measured": lp.nu_measured,
+            "reference": lp.reference, "applied_torque": _zeros_if_none(lp.applied_torque),
             "true_pose": lp.pose, "nu": lp.nu, "pose_error": lp.pose_error,
             "cost": lp.cost, "partial_cost": lp.partial_cost, "diverged": lp.diverged,
-            "diverged_at": lp.diverged_at, "max_pose_error": lp.max_pose_error,
-            "max_torque": lp.max_torque, "seed": lp.seed,
+            "diverged_at": _inf_if_none(lp.diverged_at), "max_pose_error": lp.max_pose_error,
+            "max_torque": lp.max_torque, "seed": np.uint64(lp.seed),
             "trial": lp.trial, "trial_params": None if tp is None else dict(zip(_TRIAL_KEYS, tp)),
         }
+        if self._output:
+            info["y"] = _zeros_if_none(lp.y)
+        return info
 
 
 class DiffDriveMujocoEnv(_Base):
@@ -424,13 +444,13 @@ class DiffDriveMujocoEnv(_Base):
         k = self._k_now
         return {
             "k": k, "t": k * self._T, "k_end": self._steps,
-            "pose": _copy(self._pose_m), "nu_measured": _copy(self._nu_m), "y": None,
-            "reference": np.array(self._refs[k:k + 2]), "applied_torque": _copy(self._applied),
+            "pose": _copy(self._pose_m), "nu_measured": _copy(self._nu_m),
+            "reference": np.array(self._refs[k:k + 2]), "applied_torque": _zeros_if_none(self._applied),
             "true_pose": _copy(self._true), "nu": _copy(self._nu), "pose_error": self._err,
             "cost": math.inf if self._diverged() else self._cost,
             "partial_cost": self._cost, "diverged": self._diverged(),
-            "diverged_at": self._diverged_at, "max_pose_error": self._max_pose_error,
-            "max_torque": self._max_torque, "seed": self._seed,
+            "diverged_at": _inf_if_none(self._diverged_at), "max_pose_error": self._max_pose_error,
+            "max_torque": self._max_torque, "seed": np.uint64(self._seed),
             "trial": self._trial,
             "trial_params": None if self._trial_params is None else dict(self._trial_params),
         }
@@ -484,9 +504,12 @@ class ControllerPolicy:
         if info.get("k") == 0 or self.controller is None:
             self.reset()
         assert self.controller is not None
+        # At k = 0 the simulator gives its controller no applied torque and no y.
+        first = info["k"] == 0
         tau, self.diagnostics = self.controller.step(
             info["t"], info["pose"], info["nu_measured"], info["reference"],
-            applied_torque=info["applied_torque"], y=info["y"],
+            applied_torque=None if first else info["applied_torque"],
+            y=None if first else info.get("y"),
         )
         return tau
 
