@@ -17,7 +17,8 @@
 //!
 //! ## Rooms
 //! One module a class (`scenario`, `robot`, `diagnostics`, `controller`,
-//! `plant`, `run`, `montecarlo`, `journal`, `study`), `convert` (Python
+//! `plant`, `run`, `montecarlo`, `journal`, `study`, `ideal_loop`: `dualctl.gym`'s
+//! stepped loop), `convert` (Python
 //! values, numpy arrays, pandas), `errors` (the exceptions and the one
 //! mapping of the study layer's errors), `detached` (work with the GIL
 //! released), `memory` (what a kept time series costs); this file only
