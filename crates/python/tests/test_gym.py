@@ -60,15 +60,35 @@ def test_registered_ids_and_spaces():
     assert set(info) == set(dgym.INFO_KEYS)
 
 
+#: The checker's advice these environments take on purpose: unbounded boxes
+#: (the pose and the torque without a scenario limit are unbounded), torques
+#: in N m rather than [-1, 1], and no spec for an env made directly.
+_ADVICE = ("infinity", "symmetric and normalized", "alternative render modes")
+
+
+def checked(env) -> None:
+    """check_env passes, and warns of nothing but _ADVICE."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env)
+    other = [str(w.message) for w in caught if not any(a in str(w.message) for a in _ADVICE)]
+    assert not other, other
+
+
 def test_check_env_ideal(short3):
-    check_env(gym.make("dualctl/DiffDrive-v0", scenario=short3).unwrapped)
-    check_env(dgym.DiffDriveEnv(short3, robot="scenario"))
+    checked(gym.make("dualctl/DiffDrive-v0", scenario=short3).unwrapped)
+    checked(dgym.DiffDriveEnv(short3, robot="scenario"))
+    checked(dgym.DiffDriveEnv(short3.with_values({"controller.torque_limit": 2.0})))
 
 
 def test_check_env_mujoco(short3):
     pytest.importorskip("mujoco")
     env = gym.make("dualctl/DiffDriveMujoco-v0", scenario=short3.with_values({"trajectory.duration": 1.0}))
-    check_env(env.unwrapped)
+    checked(env.unwrapped)
+    checked(dgym.DiffDriveMujocoEnv(dualctl.Scenario.default().with_values(
+        {"trajectory.duration": 1.0}), robot="scenario"))
 
 
 def test_torque_limit_is_the_action_box(short3):
