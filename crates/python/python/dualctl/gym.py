@@ -261,7 +261,8 @@ class _Base(_gym.Env):
         ``reset_estimate(z0)`` when ``z0`` is not None (a trial's prior draw)."""
         if self._episode < 0:
             raise RuntimeError("no episode yet: call reset()")
-        return self._setup
+        sc, seed, z0 = self._setup
+        return sc, seed, _copy(z0)
 
     @property
     def episode(self) -> int:
