@@ -134,12 +134,20 @@ def test_ut_dua_rollout_equals_simulate_on_the_default_scenario():
     assert infos[0]["seed"] == sc.seed
 
 
-@pytest.mark.parametrize("kind", ["ut-dua", "ekf-cau", "ptna", "ntna"])
-def test_trial_rollout_equals_the_montecarlo_row(kind, short3):
+TRIALS = 3
+
+
+@pytest.fixture(scope="module")
+def mc3(short3) -> dualctl.MonteCarloResult:
+    return dualctl.montecarlo(short3, trials=TRIALS, threads=1)
+
+
+@pytest.mark.parametrize("kind", dualctl.KINDS)
+def test_trial_rollout_equals_the_montecarlo_row(kind, short3, mc3):
     """robot="trial" (the default): reset(seed=i) is Monte Carlo trial i
-    (its robot, noise and z0): -sum(rewards) is costs.csv's cost exactly."""
-    trials = 3
-    mc = dualctl.montecarlo(short3, trials=trials, threads=1)
+    (its robot, noise and z0; PTNA knows the trial's robot): -sum(rewards)
+    is costs.csv's cost exactly."""
+    trials, mc = TRIALS, mc3
     env = gym.make("dualctl/DiffDrive-v0", scenario=short3)
     label = dualctl.Controller(kind).label
     for i in range(trials):
