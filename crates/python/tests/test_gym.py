@@ -310,8 +310,14 @@ def test_bad_scenario_settings(short3, tmp_path):
     for bad in (-1, 2**64, 1.5, True):
         with pytest.raises(ValueError, match=r"seed = .*: must be an integer in \[0, 2\^64 - 1\] or None"):
             env.reset(seed=bad)
+    senv = dgym.DiffDriveEnv(short3, robot="scenario")
+    senv.reset(seed=1)
     with pytest.raises(ValueError, match="simulation.seed"):  # the scenario's seed range
-        dgym.DiffDriveEnv(short3, robot="scenario").reset(seed=2**63)
+        senv.reset(seed=2**63)
+    with pytest.raises(RuntimeError, match="call reset"):  # no episode is left half begun
+        senv.step([0.0, 0.0])
+    assert env.reset(seed=2**64 - 1)[1]["trial"] == 2**64 - 1
+    assert env.reset()[1]["trial"] == 0  # the next trial wraps
     with pytest.raises(ValueError, match=r"options = \{'x': 1\}: must be None or empty"):
         env.reset(options={"x": 1})
     env.reset(seed=0)

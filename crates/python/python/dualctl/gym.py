@@ -232,9 +232,10 @@ class _Base(_gym.Env):
             )
         s = self._seed_of(seed)
         super().reset(seed=seed)
-        self._episode += 1
+        self._done = True  # until the new episode has begun (a bad seed leaves none)
         self._begin(s)
-        self._next = s + 1
+        self._episode += 1
+        self._next = (s + 1) % 2**64
         self._done = False
         return self._observation(), self._info()
 
