@@ -17,7 +17,8 @@
 //!
 //! ## Rooms
 //! One module a class (`scenario`, `robot`, `diagnostics`, `controller`,
-//! `plant`, `run`, `montecarlo`, `journal`, `study`), `convert` (Python
+//! `plant`, `run`, `montecarlo`, `journal`, `study`, `ideal_loop`: `dualctl.gym`'s
+//! stepped loop), `convert` (Python
 //! values, numpy arrays, pandas), `errors` (the exceptions and the one
 //! mapping of the study layer's errors), `detached` (work with the GIL
 //! released), `memory` (what a kept time series costs), `figure` (a
@@ -37,6 +38,7 @@ mod detached;
 mod diagnostics;
 mod errors;
 mod figure;
+mod ideal_loop;
 mod journal;
 mod memory;
 mod montecarlo;
@@ -88,6 +90,7 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<analyse::PyAnalysis>()?;
     m.add_function(wrap_pyfunction!(analyse::analyse, m)?)?;
     m.add_function(wrap_pyfunction!(analyse::write_montecarlo, m)?)?;
+    m.add_class::<ideal_loop::IdealLoop>()?;
     m.add_function(wrap_pyfunction!(montecarlo::_run_trials, m)?)?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo::montecarlo, m)?)?;
