@@ -52,9 +52,13 @@ __all__ = [
     "StudyResult",
     "MonteCarloJournal",
     "StudyJournal",
+    "Figure",
+    "Analysis",
     "simulate",
     "montecarlo",
     "study",
+    "analyse",
+    "write_montecarlo",
 ]
 
 __version__: str
@@ -686,6 +690,7 @@ class StudyJournal:
 
 # ------------------------------------------------ for dualctl.gym
 
+@final
 class _IdealLoop:
     """``simulate``'s closed loop on the ideal plant, one control instant at a
     time, the torque chosen by the caller (``dualctl.gym.DiffDriveEnv``): the
@@ -699,9 +704,9 @@ class _IdealLoop:
     scenario with ``faults`` is refused (``ConfigError`` on ``faults``).
     """
 
-    def __init__(
-        self, scenario: Optional[Scenario] = None, trial: Optional[int] = None, seed: Optional[int] = None
-    ) -> None: ...
+    def __new__(
+        cls, scenario: Optional[Scenario] = None, trial: Optional[int] = None, seed: Optional[int] = None
+    ) -> "_IdealLoop": ...
     def step(self, torque: _Vec) -> Optional[float]:
         """Holds ``torque`` (N m) over instant k's period and begins instant
         k + 1: the squared pose error it adds to the cost, or ``None`` when

@@ -207,7 +207,7 @@ class _Base(_gym.Env):
         #: The torque limit (N m), None when the scenario sets none.
         self.torque_limit: Optional[float] = limit if limit > 0 else None
         bound = limit if limit > 0 else np.inf
-        self.action_space = _spaces.Box(-bound, bound, shape=(2,), dtype=np.float64)
+        self.action_space: _spaces.Box = _spaces.Box(-bound, bound, shape=(2,), dtype=np.float64)
         inf, pi = np.inf, np.pi
         low = np.array([-inf, -inf, -pi, -inf, -inf, -inf, -inf, -pi, -inf, -inf])
         self.observation_space = _spaces.Box(low, -low, dtype=np.float64)
@@ -254,6 +254,33 @@ class _Base(_gym.Env):
         self._done = terminated or truncated
         reward = -self.divergence_penalty if terminated else -added
         return self._observation(), float(reward), terminated, truncated, self._info()
+
+    # ------------------------------------- what each plant's env provides
+    #: ``(scenario, seed, z0)`` of the episode's controllers (set by ``_begin``).
+    _setup: Tuple["dualctl.Scenario", Optional[int], Optional[np.ndarray]]
+
+    def _begin(self, s: int) -> None:
+        """Starts the episode of seed ``s`` (instant 0 measured)."""
+        raise NotImplementedError
+
+    def _advance(self, a: np.ndarray) -> float:
+        """Applies torque ``a`` over one period; the cost term it adds."""
+        raise NotImplementedError
+
+    def _diverged(self) -> bool:
+        raise NotImplementedError
+
+    def _k(self) -> int:
+        raise NotImplementedError
+
+    def _k_end(self) -> int:
+        raise NotImplementedError
+
+    def _observation(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def _info(self) -> Dict[str, Any]:
+        raise NotImplementedError
 
     # ----------------------------------------------------------- for policies
     def controller_setup(self) -> Tuple["dualctl.Scenario", Optional[int], Optional[np.ndarray]]:
@@ -351,9 +378,8 @@ class DiffDriveMujocoEnv(_Base):
     def __init__(self, scenario: Any = None, robot: str = "trial",
                  divergence_penalty: float = 0.0, render_mode: Optional[str] = None) -> None:
         super().__init__(scenario, robot, divergence_penalty, render_mode)
-        from . import mujoco as _mj  # the mujoco extra's ImportError
+        from . import mujoco  # noqa: F401  (the mujoco extra's ImportError, here)
 
-        self._mj = _mj
         self.scenario.check_mujoco_period()
         self._T = self.scenario.period
         self._steps = self.scenario.k_end
@@ -381,7 +407,9 @@ class DiffDriveMujocoEnv(_Base):
         base = run.with_values({"robot.load_mass": 0.0, "robot.load_offset": 0.0,
                                 "robot.friction": friction}).robot()
         pose0, nu0 = dualctl.Plant.for_scenario(run).state
-        self._plant = self._mj.MujocoPlant(
+        from .mujoco import MujocoPlant
+
+        self._plant = MujocoPlant(
             base, run.mujoco, period=self._T, pose=pose0, nu=nu0, payload=load,
             torque_limit=self.torque_limit, speed_noise_std=self._noise_std,
             seed=noise_seed % 2**63,

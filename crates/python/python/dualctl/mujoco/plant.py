@@ -13,7 +13,7 @@ angles (``pose = "odometry"``; exact arcs with the nominal ``r``, ``b``).
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Optional, Sequence, Tuple
+from typing import Any, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -48,8 +48,8 @@ class MujocoPlant:
         mujoco_settings: Optional[Mapping[str, Any]] = None,
         *,
         period: float,
-        pose: Sequence[float] = (0.0, 0.0, 0.0),
-        nu: Sequence[float] = (0.0, 0.0),
+        pose: Union[Sequence[float], np.ndarray] = (0.0, 0.0, 0.0),
+        nu: Union[Sequence[float], np.ndarray] = (0.0, 0.0),
         payload: Tuple[float, float] = (0.0, 0.0),
         torque_limit: Optional[float] = None,
         coulomb: Sequence[float] = (0.0, 0.0),
@@ -175,7 +175,7 @@ class MujocoPlant:
         pose = self._odo.copy() if self.odometry else self.true_pose
         return pose, nu
 
-    def advance(self, torque: Sequence[float]) -> np.ndarray:
+    def advance(self, torque: Union[Sequence[float], np.ndarray]) -> np.ndarray:
         """Holds ``torque`` (N m) over one period; returns the torque applied
         (clipped to the actuators' range)."""
         import time
