@@ -20,6 +20,7 @@
 //! | EKF predictor (Algorithm III.1), UKF predictor (Algorithm III.2) | [`estimator`] |
 //! | dual laws (18), (25) and modes (Remark III.4) | [`law`] |
 //! | the composed adaptive controller | [`adaptive`], [`controller`] |
+//! | baselines beyond the paper: wheel-speed PI, CE computed torque with RLS (issue 29) | [`pi`], [`rls`] |
 //!
 //! ## Quick start
 //! A UT-DUA controller (Kanayama kinematics, the UKF predictor of
@@ -103,6 +104,8 @@ pub mod kinematic;
 pub mod law;
 pub mod math;
 pub mod mlp;
+pub mod pi;
+pub mod rls;
 pub mod robot;
 pub mod safety;
 pub mod tracking;
@@ -121,5 +124,7 @@ pub use estimator::{
 pub use kinematic::{KinematicController, KinematicGains};
 pub use law::{DualLaw, Mode, PredictiveMoments};
 pub use mlp::Mlp;
+pub use pi::{PiGains, WheelPi};
+pub use rls::{CeRls, RigidRegressor, Rls};
 pub use robot::{Dynamics, Friction, Robot, RobotParams};
 pub use safety::{FaultCounters, SafetyConfig};
