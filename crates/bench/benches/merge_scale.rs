@@ -69,7 +69,7 @@ fn main() {
                 friction_r: 0.1 + 0.05 * mix.next(),
                 friction_l: 0.1 + 0.05 * mix.next(),
             };
-            for (k, c) in ControllerKind::ALL.into_iter().enumerate() {
+            for (k, c) in ControllerKind::PAPER.into_iter().enumerate() {
                 let cost = (-4.0 + 0.3 * k as f64 + mix.normal()).exp();
                 rows.push(CostRow {
                     trial: t,

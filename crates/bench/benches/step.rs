@@ -31,7 +31,7 @@ use std::hint::black_box;
 fn control_step(c: &mut Criterion) {
     let scenario = Scenario::trial(0);
     let mut group = c.benchmark_group("step");
-    for kind in ControllerKind::ALL {
+    for kind in ControllerKind::PAPER {
         let rec = record_default(kind, &scenario);
         assert!(rec.replay_matches(), "{kind}: replay differs from the run");
         assert!(!rec.result.diverged, "{kind} diverged on the bench trial");

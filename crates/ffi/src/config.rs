@@ -28,11 +28,18 @@ pub enum dualctl_kind {
     DUALCTL_KIND_NTNA = 6,
     /// Perfectly tuned nonadaptive computed torque (`ptna`).
     DUALCTL_KIND_PTNA = 7,
+    /// Baseline beyond the paper: the Kanayama law plus a wheel-speed PI
+    /// loop with viscous feed-forward (`pi`; not adaptive, no estimate).
+    DUALCTL_KIND_PI = 8,
+    /// Baseline beyond the paper: certainty-equivalence computed torque on
+    /// a recursive-least-squares estimate of the physical parameters
+    /// (`ce-rls`; adaptive, but it has no MLP estimate to save or restore).
+    DUALCTL_KIND_CE_RLS = 9,
 }
 
 /// The controller kinds in the order of their `dualctl_kind` values
 /// (tested: the order of [`ControllerKind::ALL`]).
-const KINDS: [ControllerKind; 8] = ControllerKind::ALL;
+const KINDS: [ControllerKind; 10] = ControllerKind::ALL;
 
 /// The protection presets (values of `dualctl_config.safety`).
 #[repr(C)]
@@ -286,6 +293,8 @@ mod tests {
             DUALCTL_KIND_UT_DUA,
             DUALCTL_KIND_NTNA,
             DUALCTL_KIND_PTNA,
+            DUALCTL_KIND_PI,
+            DUALCTL_KIND_CE_RLS,
         ];
         for (i, k) in c.iter().enumerate() {
             assert_eq!(*k as usize, i);

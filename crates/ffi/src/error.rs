@@ -24,7 +24,8 @@ pub enum dualctl_status {
     /// An argument of a call was rejected (a wrong length, a non-finite
     /// estimate).
     DUALCTL_ERR_ARGUMENT = 4,
-    /// The controller has no estimate (NTNA and PTNA).
+    /// The controller has no MLP estimate (NTNA, PTNA and the baselines
+    /// `pi`, `ce-rls`).
     DUALCTL_ERR_NOT_ADAPTIVE = 5,
     /// An internal error (a bug; please report it). The handle it happened
     /// on is unusable from then on: free it.

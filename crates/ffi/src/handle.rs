@@ -226,8 +226,8 @@ pub unsafe extern "C" fn dualctl_controller_parameters(
 /// this is also the column-major layout `dualctl_controller_reset_estimate`
 /// reads: saving both at shutdown and passing them to `reset_estimate` in
 /// a new controller restores the estimate bit for bit. N is
-/// `dualctl_controller_parameters`'. `DUALCTL_ERR_NOT_ADAPTIVE` for NTNA
-/// and PTNA (they have no estimate), `DUALCTL_ERR_NULL` for a NULL `z` or
+/// `dualctl_controller_parameters`'. `DUALCTL_ERR_NOT_ADAPTIVE` for NTNA,
+/// PTNA and the baselines `pi`, `ce-rls` (they have no MLP estimate), `DUALCTL_ERR_NULL` for a NULL `z` or
 /// `p`, `DUALCTL_ERR_ARGUMENT` for a wrong length; nothing is written then.
 /// Allocates nothing: real-time safe.
 ///
@@ -251,7 +251,7 @@ pub unsafe extern "C" fn dualctl_controller_estimate(
     if h.z0.is_empty() {
         return fail(
             DUALCTL_ERR_NOT_ADAPTIVE,
-            format_args!("{CALL}: NTNA and PTNA have no estimate (N = 0)"),
+            format_args!("{CALL}: NTNA and PTNA have no estimate, nor have the baselines pi and ce-rls (N = 0)"),
         );
     }
     if z.is_null() || p.is_null() {
@@ -297,7 +297,7 @@ pub unsafe extern "C" fn dualctl_controller_estimate(
 /// Resets the estimate of an adaptive controller to ẑ = `z` (`z_len` = N
 /// entries) and P = `p` (`p_len` = N × N entries, column-major, symmetric),
 /// both finite; with `z` and `p` both NULL, to its initial (ẑ₀, P₀).
-/// `DUALCTL_ERR_NOT_ADAPTIVE` for NTNA and PTNA, `DUALCTL_ERR_ARGUMENT` for
+/// `DUALCTL_ERR_NOT_ADAPTIVE` for NTNA, PTNA, `pi` and `ce-rls`, `DUALCTL_ERR_ARGUMENT` for
 /// a wrong length or a non-finite entry (nothing changed). Real-time safe.
 ///
 /// # Safety
@@ -320,7 +320,7 @@ pub unsafe extern "C" fn dualctl_controller_reset_estimate(
     if h.z0.is_empty() {
         return fail(
             DUALCTL_ERR_NOT_ADAPTIVE,
-            format_args!("{CALL}: NTNA and PTNA have no estimate"),
+            format_args!("{CALL}: NTNA and PTNA have no estimate, nor have the baselines pi and ce-rls"),
         );
     }
     let (z, p): (&[f64], &[f64]) = match (z.is_null(), p.is_null()) {

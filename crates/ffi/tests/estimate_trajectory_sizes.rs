@@ -182,7 +182,7 @@ fn to_bits(v: &[f64]) -> Vec<u64> {
 #[test]
 fn the_estimate_round_trips_bit_for_bit() {
     for (i, kind) in ControllerKind::ALL.into_iter().enumerate() {
-        if matches!(kind, ControllerKind::Ntna | ControllerKind::Ptna) {
+        if !kind.is_adaptive() {
             continue;
         }
         for (safety, neurons) in [(0u32, 5u32), (1, 2)] {
@@ -319,7 +319,7 @@ fn estimate_checks_its_arguments() {
             );
             assert_eq!(
                 last_error(),
-                "dualctl_controller_estimate: NTNA and PTNA have no estimate (N = 0)"
+                "dualctl_controller_estimate: NTNA and PTNA have no estimate, nor have the baselines pi and ce-rls (N = 0)"
             );
             assert_eq!(
                 dualctl_controller_estimate(c, null_mut(), 0, null_mut(), 0),

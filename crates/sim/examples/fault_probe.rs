@@ -159,7 +159,9 @@ fn main() {
                 match &mut c {
                     AnyController::Ekf(t) => t.timing_tolerance = v,
                     AnyController::Ut(t) => t.timing_tolerance = v,
-                    AnyController::ComputedTorque(_) => {}
+                    AnyController::ComputedTorque(_)
+                    | AnyController::Pi(_)
+                    | AnyController::CeRls(_) => {}
                 }
             }
             let cfg = SimConfig {

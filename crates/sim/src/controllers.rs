@@ -1,11 +1,13 @@
-//! The eight controllers of the paper as configurations of the core types.
+//! The eight controllers of the paper, and two baselines beyond it (issue
+//! 29: `pi`, `ce-rls`), as configurations of the core types.
 
 use dualctl_core::adaptive::AdaptiveDynamics;
 use dualctl_core::math::{ParamCov, ParamVec, Vec2};
 use dualctl_core::{
     ComputedTorque, Controller, DualLaw, EkfController, EkfPredictor, EstimatorConfig,
     KinematicController, KinematicGains, Mode, ParameterEstimator, RangeError, Robot, RobotParams,
-    SafetyConfig, StepInput, StepOutput, TrackingController, UkfParams, UkfPredictor, UtController,
+    CeRls, SafetyConfig, StepInput, StepOutput, TrackingController, UkfParams, UkfPredictor,
+    UtController, WheelPi,
 };
 use rand_distr::{Distribution, Normal};
 
@@ -33,10 +35,42 @@ crate::named_enum! {
         Ntna = "ntna",
         /// Perfectly tuned nonadaptive computed torque.
         Ptna = "ptna",
+        /// Baseline (not in the paper): the Kanayama law plus a wheel-speed
+        /// PI loop with viscous feed-forward ([`WheelPi`], gains by pole
+        /// placement on the nominal wheel).
+        Pi = "pi",
+        /// Baseline (not in the paper): certainty-equivalence computed
+        /// torque on a recursive-least-squares estimate of the physical
+        /// parameters ([`CeRls`]).
+        CeRls = "ce-rls",
     }
 }
 
 impl ControllerKind {
+    /// The paper's eight controllers, in Table II's order: what a Monte
+    /// Carlo study, `compare` and the statistics run by default. The
+    /// baselines are not among them.
+    pub const PAPER: [ControllerKind; 8] = [
+        ControllerKind::EkfHce,
+        ControllerKind::EkfCau,
+        ControllerKind::EkfDua,
+        ControllerKind::UtHce,
+        ControllerKind::UtCau,
+        ControllerKind::UtDua,
+        ControllerKind::Ntna,
+        ControllerKind::Ptna,
+    ];
+
+    /// The baselines beyond the paper (issue 29), in their order after the
+    /// eight: `pi`, `ce-rls`.
+    pub const BASELINES: [ControllerKind; 2] = [ControllerKind::Pi, ControllerKind::CeRls];
+
+    /// Whether this is one of the [`BASELINES`](Self::BASELINES).
+    #[must_use]
+    pub fn is_baseline(&self) -> bool {
+        matches!(self, ControllerKind::Pi | ControllerKind::CeRls)
+    }
+
     /// The six adaptive controllers.
     pub const ADAPTIVE: [ControllerKind; 6] = [
         ControllerKind::EkfHce,
@@ -60,6 +94,8 @@ impl ControllerKind {
             ControllerKind::UtDua => "UT-DUA",
             ControllerKind::Ntna => "NTNA",
             ControllerKind::Ptna => "PTNA",
+            ControllerKind::Pi => "PI",
+            ControllerKind::CeRls => "CE-RLS",
         }
     }
 
@@ -78,18 +114,24 @@ impl ControllerKind {
         )
     }
 
-    /// The mode of an adaptive controller.
+    /// The mode of an adaptive controller (one of the paper's six; `None`
+    /// for NTNA, PTNA and the baselines).
     #[must_use]
     pub fn mode(&self) -> Option<Mode> {
         match self {
             ControllerKind::EkfHce | ControllerKind::UtHce => Some(Mode::Hce),
             ControllerKind::EkfCau | ControllerKind::UtCau => Some(Mode::Cautious),
             ControllerKind::EkfDua | ControllerKind::UtDua => Some(Mode::Dual),
-            ControllerKind::Ntna | ControllerKind::Ptna => None,
+            ControllerKind::Ntna
+            | ControllerKind::Ptna
+            | ControllerKind::Pi
+            | ControllerKind::CeRls => None,
         }
     }
 
-    /// Whether the controller is adaptive.
+    /// Whether the controller is one of the paper's six adaptive ones
+    /// (`ce-rls` adapts too, but is a baseline: not in Table II's six, no
+    /// MLP estimate `ẑ`).
     #[must_use]
     pub fn is_adaptive(&self) -> bool {
         self.mode().is_some()
@@ -306,12 +348,16 @@ pub fn prior_draw<const N: usize, R: rand::Rng + ?Sized>(
     ParamVec::<N>::from_iterator(prior_entries(rng, mean, variance))
 }
 
-/// Any of the eight controllers, with `L` neurons and `N = 5L + 2`
+/// Any of the ten controllers, with `L` neurons and `N = 5L + 2`
 /// parameters for the adaptive ones (static dispatch, no boxing).
 #[derive(Debug, Clone)]
 pub enum AnyController<const L: usize, const N: usize> {
     /// NTNA or PTNA.
     ComputedTorque(TrackingController<ComputedTorque>),
+    /// The `pi` baseline.
+    Pi(TrackingController<WheelPi>),
+    /// The `ce-rls` baseline.
+    CeRls(TrackingController<CeRls>),
     /// EKF-based scheme.
     Ekf(EkfController<L, N>),
     /// UT-based scheme.
@@ -327,7 +373,10 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
     /// for every kind: the geometry is measured, not estimated), and PTNA's
     /// model (all of it). NTNA models `settings.nominal` (a scenario makes
     /// it the robot's geometry with the nominal mass properties); the
-    /// adaptive kinds model nothing beyond `r` and `b`.
+    /// adaptive kinds model nothing beyond `r` and `b`. The `pi` baseline
+    /// designs its gains on `settings.nominal` and feeds its friction
+    /// forward; `ce-rls` starts its estimate at `settings.nominal` and
+    /// takes `r`, `b`, `I_w` from `robot` (measured geometry).
     pub fn build(
         kind: ControllerKind,
         settings: &ControllerSettings,
@@ -373,6 +422,20 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
                 kin,
                 ComputedTorque::new(*robot, settings.period, settings.k_d)?,
             )),
+            ControllerKind::Pi => Self::Pi(TrackingController::new(
+                kin,
+                WheelPi::new(settings.nominal, settings.period, settings.torque_limit)?,
+            )),
+            ControllerKind::CeRls => Self::CeRls(TrackingController::new(
+                kin,
+                CeRls::new(
+                    &settings.nominal,
+                    &robot.params,
+                    settings.period,
+                    settings.k_d,
+                    settings.estimator.r_eps,
+                )?,
+            )),
             _ => {
                 let mode = mode.expect("adaptive kinds have a mode");
                 let law = DualLaw::new(settings.q1, settings.q2, mode)?;
@@ -411,6 +474,8 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
         }
         Ok(match self {
             Self::ComputedTorque(c) => Self::ComputedTorque(loop_settings!(c)),
+            Self::Pi(c) => Self::Pi(loop_settings!(c)),
+            Self::CeRls(c) => Self::CeRls(loop_settings!(c)),
             Self::Ekf(c) => Self::Ekf(loop_settings!(c)),
             Self::Ut(c) => Self::Ut(loop_settings!(c)),
         })
@@ -421,6 +486,8 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
     pub fn counters(&self) -> &dualctl_core::FaultCounters {
         match self {
             Self::ComputedTorque(c) => c.counters(),
+            Self::Pi(c) => c.counters(),
+            Self::CeRls(c) => c.counters(),
             Self::Ekf(c) => c.counters(),
             Self::Ut(c) => c.counters(),
         }
@@ -430,7 +497,7 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
     #[must_use]
     pub fn estimate(&self) -> Option<(&ParamVec<N>, &ParamCov<N>)> {
         match self {
-            Self::ComputedTorque(_) => None,
+            Self::ComputedTorque(_) | Self::Pi(_) | Self::CeRls(_) => None,
             Self::Ekf(c) => Some((
                 c.dynamic.estimator.estimate(),
                 c.dynamic.estimator.covariance(),
@@ -445,20 +512,27 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
     /// Resets an adaptive controller to a fresh prior draw
     /// ([`prior_draw`]): `ẑ ~ N(μ, σ² I)` with `μ = settings.z0_mean`,
     /// `σ² = settings.z0_variance`, drawn from `rng`, and `P = P₀` (the
-    /// `reset` fault and the line test); `false` for the others.
+    /// `reset` fault and the line test); `ce-rls` goes back to its own
+    /// prior `(θ̂₀, P₀)` (no draw: its prior is the nominal robot), `true`;
+    /// `false` for the others.
     pub fn reset_to_prior(
         &mut self,
         settings: &ControllerSettings,
         rng: &mut rand_chacha::ChaCha8Rng,
     ) -> bool {
+        if let Self::CeRls(c) = self {
+            c.dynamic.rls.reset();
+            return true;
+        }
         let z = prior_draw(rng, settings.z0_mean, settings.z0_variance);
         self.reset_estimate(&z, &settings.estimator.initial_covariance())
     }
 
-    /// Resets `(ẑ, P)` of an adaptive controller; `false` for the others.
+    /// Resets `(ẑ, P)` of an adaptive controller; `false` for the others
+    /// (the baselines have no MLP estimate).
     pub fn reset_estimate(&mut self, z: &ParamVec<N>, p: &ParamCov<N>) -> bool {
         match self {
-            Self::ComputedTorque(_) => false,
+            Self::ComputedTorque(_) | Self::Pi(_) | Self::CeRls(_) => false,
             Self::Ekf(c) => {
                 c.reset_estimate(z, p);
                 true
@@ -475,6 +549,8 @@ impl<const L: usize, const N: usize> Controller for AnyController<L, N> {
     fn step(&mut self, input: &StepInput) -> StepOutput {
         match self {
             Self::ComputedTorque(c) => c.step(input),
+            Self::Pi(c) => c.step(input),
+            Self::CeRls(c) => c.step(input),
             Self::Ekf(c) => c.step(input),
             Self::Ut(c) => c.step(input),
         }
@@ -483,6 +559,8 @@ impl<const L: usize, const N: usize> Controller for AnyController<L, N> {
     fn step_at(&mut self, t: f64, input: &StepInput) -> StepOutput {
         match self {
             Self::ComputedTorque(c) => c.step_at(t, input),
+            Self::Pi(c) => c.step_at(t, input),
+            Self::CeRls(c) => c.step_at(t, input),
             Self::Ekf(c) => c.step_at(t, input),
             Self::Ut(c) => c.step_at(t, input),
         }
@@ -491,6 +569,8 @@ impl<const L: usize, const N: usize> Controller for AnyController<L, N> {
     fn reset(&mut self) {
         match self {
             Self::ComputedTorque(c) => c.reset(),
+            Self::Pi(c) => c.reset(),
+            Self::CeRls(c) => c.reset(),
             Self::Ekf(c) => c.reset(),
             Self::Ut(c) => c.reset(),
         }
@@ -548,7 +628,7 @@ mod tests {
 
 macro_rules! network_sizes {
     ($($V:ident => $l:literal, $n:literal;)+) => {
-        /// Any of the eight controllers with a network size chosen at run
+        /// Any of the ten controllers with a network size chosen at run
         /// time (one of [`SUPPORTED_NEURONS`]): what front-ends without const
         /// generics (Python, C) hold. Static dispatch inside; the controller
         /// is boxed once when built (the sizes differ by two orders of

@@ -194,7 +194,7 @@ fn trial_rows<const L: usize, const N: usize>(
     // The eight runs read the reference at the same instants: sample it once.
     let reference = SampledReference::new(&study.trajectory, t.sim.period, t.sim.duration)?;
     let mut rows = Vec::with_capacity(8);
-    for kind in ControllerKind::ALL {
+    for kind in ControllerKind::PAPER {
         let mut c = AnyController::<L, N>::build(kind, &study.settings, &t.robot, t.z0)?;
         let r = simulate_with(
             &t.robot,
@@ -268,7 +268,7 @@ mod tests {
                 &faulty.sim,
             )
             .unwrap();
-            for ((p, f), kind) in p.iter().zip(&f).zip(ControllerKind::ALL) {
+            for ((p, f), kind) in p.iter().zip(&f).zip(ControllerKind::PAPER) {
                 assert_eq!(p.params, f.params);
                 let mut c =
                     AnyController::<5, 27>::build(kind, &faulty.settings, &t.robot, t.z0).unwrap();

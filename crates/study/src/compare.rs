@@ -115,7 +115,7 @@ fn run_l<const L: usize, const N: usize>(
         )?)
     };
     let mut results = Vec::new();
-    for kind in ControllerKind::ALL {
+    for kind in ControllerKind::PAPER {
         let run = run_one(kind, &r.sim())?;
         write_timeseries(
             &dir.join(format!("timeseries-{}.csv", kind.name())),

@@ -23,7 +23,7 @@ const PARAMS: TrialParams = TrialParams {
 
 fn rows(r: &Value) -> Vec<CostRow> {
     let mut out = Vec::new();
-    for kind in ControllerKind::ALL {
+    for kind in ControllerKind::PAPER {
         // NTNA and PTNA: finite costs (not part of the tests).
         let source = if kind.is_adaptive() {
             kind.label()

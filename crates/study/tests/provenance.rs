@@ -94,7 +94,7 @@ fn montecarlo_stats_and_identity() {
         .iter()
         .map(|c| c["name"].as_str().unwrap())
         .collect();
-    let want: Vec<&str> = dualctl_sim::ControllerKind::ALL
+    let want: Vec<&str> = dualctl_sim::ControllerKind::PAPER
         .iter()
         .map(|k| k.label())
         .collect();

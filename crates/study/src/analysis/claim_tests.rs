@@ -12,7 +12,7 @@ fn rows(mu: [f64; 8]) -> Vec<CostRow> {
         friction_l: 0.1,
     };
     let mut out = Vec::new();
-    for (k, kind) in ControllerKind::ALL.into_iter().enumerate() {
+    for (k, kind) in ControllerKind::PAPER.into_iter().enumerate() {
         for t in 0..30u64 {
             let cost = (mu[k] + 0.1 * ((t * 7 + k as u64) % 11) as f64 - 0.5).exp();
             out.push(CostRow {

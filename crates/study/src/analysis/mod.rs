@@ -214,7 +214,7 @@ fn stats_err(e: dualctl_stats::StatsError) -> StudyError {
 /// Computes the analysis from all rows.
 pub fn analyse(rows: &[CostRow]) -> Result<Analysis> {
     let mut controllers = Vec::new();
-    for kind in ControllerKind::ALL {
+    for kind in ControllerKind::PAPER {
         let costs: Vec<f64> = rows
             .iter()
             .filter(|r| r.controller == kind)

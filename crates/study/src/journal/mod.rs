@@ -306,7 +306,7 @@ impl Journal {
             }
             let whole = by_trial.values().all(|rs| {
                 rs.len() == 8
-                    && ControllerKind::ALL
+                    && ControllerKind::PAPER
                         .iter()
                         .all(|k| rs.iter().filter(|r| r.controller == *k).count() == 1)
             });
@@ -457,7 +457,7 @@ impl Journal {
             let t = first.trial;
             if rows.len() != 8
                 || rows.iter().any(|r| r.trial != t)
-                || !ControllerKind::ALL
+                || !ControllerKind::PAPER
                     .iter()
                     .all(|k| rows.iter().filter(|r| r.controller == *k).count() == 1)
             {
@@ -688,7 +688,7 @@ mod tests {
         let small = -1.234_567_890_123_456_7e-3;
         let row = dualctl_sim::montecarlo::CostRow {
             trial: *crate::config::TRIALS.end() - 1,
-            controller: dualctl_sim::ControllerKind::ALL[0],
+            controller: dualctl_sim::ControllerKind::PAPER[0],
             cost: 1.234_567_890_123_456_7e12,
             params: dualctl_sim::trial::TrialParams {
                 load_mass: small,

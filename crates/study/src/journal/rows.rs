@@ -216,7 +216,7 @@ pub fn read_journal(path: &Path, identity: u64, trials: u64) -> Result<JournalRe
     }
     for (t, rs) in rows {
         let complete = rs.len() == 8
-            && ControllerKind::ALL
+            && ControllerKind::PAPER
                 .iter()
                 .all(|k| rs.iter().filter(|r| r.controller == *k).count() == 1);
         if complete {

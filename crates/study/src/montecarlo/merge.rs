@@ -207,7 +207,7 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
             }
             let group = &read.rows[k..end];
             let whole = group.len() == 8
-                && ControllerKind::ALL
+                && ControllerKind::PAPER
                     .iter()
                     .all(|c| group.iter().filter(|r| r.controller == *c).count() == 1);
             let slot = &mut owner[t as usize];
