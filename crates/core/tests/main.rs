@@ -4,6 +4,7 @@
 //! `cargo test`. Run one file's tests with
 //! `cargo test -p dualctl-core --test core <module>::`.
 
+mod baselines;
 mod config;
 mod estimators;
 mod laws;

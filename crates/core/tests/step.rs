@@ -260,6 +260,9 @@ mod properties {
                 .and_then(|c| c.with_period(0.05))
                 .unwrap(),
         ));
+        v.push(Box::new(super::baselines::pi(Some(10.0))));
+        v.push(Box::new(super::baselines::pi(None)));
+        v.push(Box::new(super::baselines::ce_rls()));
         v
     }
 
@@ -683,5 +686,97 @@ mod issue25 {
         warm(&mut c);
         let o = c.step_at(20.0 * T, &i);
         assert_ne!(o.diagnostics.update, UpdateStatus::SkippedTiming);
+    }
+}
+
+/// Issue 29: the baselines keep the same contract as the eight: no
+/// allocation in a step, a finite torque whatever the input, and bad
+/// readings never poison the integrator or the RLS estimate.
+mod baselines {
+    use super::*;
+    use dualctl_core::{CeRls, Robot, WheelPi};
+
+    pub(super) fn pi(limit: Option<f64>) -> TrackingController<WheelPi> {
+        let kin = KinematicController::new(KinematicGains::default(), &RobotParams::neurobot());
+        TrackingController::new(kin, WheelPi::new(Robot::nominal(), 0.05, limit).unwrap())
+            .with_torque_limit(limit)
+            .unwrap()
+    }
+
+    pub(super) fn ce_rls() -> TrackingController<CeRls> {
+        let kin = KinematicController::new(KinematicGains::default(), &RobotParams::neurobot());
+        let ce = CeRls::new(
+            &Robot::nominal(),
+            &RobotParams::neurobot(),
+            0.05,
+            0.0,
+            EstimatorConfig::default().r_eps,
+        )
+        .unwrap();
+        TrackingController::new(kin, ce)
+    }
+
+    #[test]
+    fn a_baseline_step_allocates_nothing() {
+        let mut p = pi(Some(10.0));
+        let mut q = pi(None);
+        let mut c = ce_rls();
+        assert_eq!(run_steps(&mut p, 0, 50), 0, "pi allocated");
+        assert_eq!(run_steps(&mut q, 0, 50), 0, "pi (no limit) allocated");
+        assert_eq!(run_steps(&mut c, 0, 50), 0, "ce-rls allocated");
+        assert_eq!(c.dynamic.rls.estimate().len(), 5);
+    }
+
+    /// NaN, ±∞ and absurd readings, references and applied torques: the
+    /// torque stays finite, the reading is flagged and replaced, and the
+    /// integrator and `(θ̂, P)` stay finite (the RLS skips the update).
+    #[test]
+    fn garbage_never_gives_a_nan_torque_nor_poisons_the_state() {
+        let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, -1e308];
+        let mut p = pi(Some(10.0));
+        let mut q = pi(None);
+        let mut c = ce_rls();
+        for k in 0..200 {
+            let v = bad[k % bad.len()];
+            let nu = if k % 3 == 0 {
+                Wheels::new(v, 8.0)
+            } else {
+                Wheels::new(8.0, 8.0 + 0.01 * k as f64)
+            };
+            let mut inp = input(k, nu);
+            if k % 7 == 0 {
+                inp.reference_next.v = v;
+            }
+            if k % 5 == 0 {
+                inp.applied_torque = Some(Wheels::new(v, 0.0));
+            }
+            if k % 11 == 0 {
+                inp.measurement.y = Some(Wheels::new(v, v));
+            }
+            let t = if k % 13 == 0 { v } else { k as f64 * 0.05 };
+            for out in [p.step_at(t, &inp), q.step_at(t, &inp), c.step_at(t, &inp)] {
+                assert!(out.torque.iter().all(|x| x.is_finite()), "k = {k}: {out:?}");
+                if k % 3 == 0 && v.is_nan() && k < 13 {
+                    assert!(out.diagnostics.measurement_fault, "k = {k}");
+                }
+            }
+            assert!(p.dynamic.integral().iter().all(|x| x.is_finite()));
+            assert!(q.dynamic.integral().iter().all(|x| x.is_finite()));
+            let rls = &c.dynamic.rls;
+            assert!(rls.estimate().iter().all(|x| x.is_finite()), "k = {k}");
+            assert!(rls.covariance().iter().all(|x| x.is_finite()), "k = {k}");
+        }
+        // A NaN reading after good ones is not learned from.
+        let mut c = ce_rls();
+        for k in 0..5 {
+            c.step(&input(k, Wheels::new(8.0, 8.0)));
+        }
+        let before = *c.dynamic.rls.estimate();
+        let out = c.step(&input(5, Wheels::new(f64::NAN, 8.0)));
+        assert_eq!(out.diagnostics.update, UpdateStatus::SkippedBadMeasurement);
+        assert_eq!(*c.dynamic.rls.estimate(), before);
+        let out = c.step(&input(6, Wheels::new(8.0, 8.0)));
+        assert_eq!(out.diagnostics.update, UpdateStatus::Reanchored);
+        assert_eq!(*c.dynamic.rls.estimate(), before);
     }
 }

@@ -433,3 +433,71 @@ fn simulate_until_stops_where_observe_says_and_otherwise_equals_a_whole_run() {
     assert_eq!(whole.steps, observed.steps);
     assert!(stopped.steps < whole.steps);
 }
+
+/// Issue 29: the regressor of `ce-rls` is the plant's physics. For the
+/// robot's true `θ`, `Y(ν, ν̇) θ + I_w ν̇ = τ` with `ν̇` the acceleration the
+/// simulator's plant integrates: read off `Integrator::advance` over a
+/// short interval (Richardson-extrapolated difference, error `O(h²)`), at
+/// random states, torques and loaded robots.
+#[test]
+fn the_rls_regressor_is_the_plant_physics() {
+    use dualctl_core::math::{Pose, Wheels};
+    use dualctl_core::RigidRegressor;
+    use dualctl_sim::plant::{Integrator, PlantState};
+    let ranges = TrialRanges::default();
+    for seed in 0..20u64 {
+        let robot = TrialParams::draw(seed, &ranges).robot().unwrap();
+        let g = RigidRegressor::of(&robot.params);
+        let theta = RigidRegressor::theta_of(&robot);
+        let s = seed as f64;
+        let state = PlantState {
+            pose: Pose::new(0.1 * s, -0.2, 0.3 * s),
+            nu: Wheels::new(12.0 * (s * 0.7).sin(), 9.0 * (s * 1.3).cos()),
+        };
+        let tau = Wheels::new(3.0 * (s * 2.1).cos(), -2.0 * (s * 0.4).sin());
+        let rk = Integrator { substeps: 1 };
+        let h = 1e-4;
+        let d = |dt: f64| (rk.advance(&robot, &state, &tau, dt).nu - state.nu) / dt;
+        let acc = d(h / 2.0) * 2.0 - d(h);
+        let back = g.torque(&theta, &state.nu, &acc);
+        assert!(
+            (back - tau).amax() < 1e-6 * (1.0 + tau.amax()),
+            "seed {seed}: {back} vs {tau}"
+        );
+        // And exactly (to rounding) with the plant's own right-hand side.
+        let exact = robot.dynamics().wheel_acceleration(&state.nu, &tau);
+        assert!((g.torque(&theta, &state.nu, &exact) - tau).amax() < 1e-12);
+    }
+}
+
+/// Issue 29: both baselines run the demanding trajectory on loaded Monte
+/// Carlo robots with measurement noise without diverging, with finite
+/// torques throughout; `ce-rls`'s estimate stays finite and inside its
+/// projection box. (With the measurement noise in the regressor, `Δν/T`,
+/// the estimate is biased, errors in variables: it is not claimed to reach
+/// the truth here; noise-free convergence is tested in the core.)
+#[test]
+fn the_baselines_track_loaded_robots() {
+    use dualctl_core::RigidRegressor;
+    let ranges = TrialRanges::default();
+    for seed in [1u64, 7, 12] {
+        let robot = TrialParams::draw(seed, &ranges).robot().unwrap();
+        for kind in ControllerKind::BASELINES {
+            let (r, c) = run_keeping(kind, &robot, seed);
+            assert!(!r.diverged && r.cost.is_finite(), "{kind} seed {seed}: {}", r.cost);
+            assert!(r.max_torque.is_finite());
+            if let AnyController::CeRls(c) = c {
+                let rls = &c.dynamic.rls;
+                for i in 0..5 {
+                    let v = rls.estimate()[i];
+                    assert!(v.is_finite() && rls.lower[i] <= v && v <= rls.upper[i]);
+                }
+                eprintln!(
+                    "seed {seed}: θ̂ {:?}, truth {:?}",
+                    rls.estimate().as_slice(),
+                    RigidRegressor::theta_of(&robot).as_slice()
+                );
+            }
+        }
+    }
+}
