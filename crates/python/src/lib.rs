@@ -62,7 +62,16 @@ pub use study::{StudyJournal, StudyResult};
 fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("KINDS", PyTuple::new(py, ControllerKind::NAMES)?)?;
+    // The paper's eight (what the Monte Carlo loops run); the baselines
+    // (issue 29) are kind strings too, listed apart so no default set grows.
+    m.add(
+        "KINDS",
+        PyTuple::new(py, ControllerKind::PAPER.map(|k| k.name()))?,
+    )?;
+    m.add(
+        "BASELINES",
+        PyTuple::new(py, ControllerKind::BASELINES.map(|k| k.name()))?,
+    )?;
     m.add("SAFETY_PRESETS", PyTuple::new(py, SafetyPreset::NAMES)?)?;
     m.add("TIMESERIES_COLUMNS", PyTuple::new(py, TIMESERIES_HEADER)?)?;
     m.add(

@@ -36,6 +36,8 @@ __version__: str
 #: The eight controller kinds, by their command-line / file names:
 #: ``("ekf-hce", "ekf-cau", "ekf-dua", "ut-hce", "ut-cau", "ut-dua", "ntna", "ptna")``.
 KINDS: Tuple[str, ...]
+#: The baselines beyond the paper (issue 29), also accepted as a kind: ``("pi", "ce-rls")``.
+BASELINES: Tuple[str, ...]
 #: The protection presets of the adaptive controllers: ``("paper", "robust")``.
 SAFETY_PRESETS: Tuple[str, ...]
 #: The column names of ``timeseries.csv`` (and of ``Run.timeseries``), in order.
