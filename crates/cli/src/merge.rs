@@ -52,10 +52,12 @@ pub fn run(a: &MergeArgs) -> Result<(), CliError> {
     let dir = prepare_out(Some(&a.out), "montecarlo", mode)?;
     let out = merged.write(&dir)?;
     out!("{}", out.analysis.table_text())?;
+    // The eight and any baselines: one row each per trial.
+    let controllers = out.analysis.controllers.len().max(1);
     outln!(
-        "{} shards, {} trials x 8 controllers merged in {:.1} s -> {}",
+        "{} shards, {} trials x {controllers} controllers merged in {:.1} s -> {}",
         merged.shards.len(),
-        merged.rows.len() / 8,
+        merged.rows.len() / controllers,
         out.wall_seconds,
         dir.display()
     )?;

@@ -12,7 +12,8 @@ use dualctl_study::output::{prepare_out, OutMode};
 /// Arguments of `dualctl montecarlo`.
 #[derive(Debug, Clone, Args)]
 pub struct MonteCarloArgs {
-    /// Number of trials (each runs all eight controllers on one random robot)
+    /// Number of trials (each runs the eight controllers, and any
+    /// --controllers baselines, on one random robot)
     /// [default: 500].
     #[arg(long, value_name = "N")]
     pub trials: Option<u64>,
@@ -31,6 +32,13 @@ pub struct MonteCarloArgs {
     /// trials in that shard (--resume runs only the new ones).
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
+    /// Controllers to run beside the paper's eight, which always run (Table
+    /// II ranks and tests the six adaptive ones and lists NTNA and PTNA): the
+    /// baselines pi and ce-rls, as extra rows with no rank
+    /// (`montecarlo.baselines`). The paper's names are accepted and add
+    /// nothing: `--controllers pi,ce-rls,ekf-dua` runs ten controllers.
+    #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = crate::args::named::<dualctl_sim::ControllerKind>)]
+    pub controllers: Vec<dualctl_sim::ControllerKind>,
     #[command(flatten)]
     pub run: RunArgs,
 }
@@ -49,9 +57,22 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
     if let Some(t) = a.trials {
         extra.push(int("montecarlo.trials", t, "--trials")?);
     }
+    if !a.controllers.is_empty() {
+        let baselines = dualctl_sim::ControllerKind::BASELINES
+            .into_iter()
+            .filter(|k| a.controllers.contains(k))
+            .map(crate::args::name)
+            .collect();
+        extra.push((
+            "montecarlo.baselines",
+            toml::Value::Array(baselines),
+            "--controllers",
+        ));
+    }
     let shard = parse_shard(a.shard.as_deref())?;
     let plan = a.run.plan(extra)?;
     let trials = plan.scenario.montecarlo.trials;
+    let controllers = 8 + plan.scenario.montecarlo.baselines.len();
     // The scenario's faults against every trial's robot, before the
     // folder is touched.
     let study = dualctl_study::montecarlo::study(&plan);
@@ -90,7 +111,7 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
         progress.finish();
         crate::progress::print_warnings(&out.warnings);
         outln!(
-            "shard {shard}: {n} of {trials} trials x 8 controllers in {:.1} s -> {} (join the shards with `dualctl merge`)",
+            "shard {shard}: {n} of {trials} trials x {controllers} controllers in {:.1} s -> {} (join the shards with `dualctl merge`)",
             out.wall_seconds,
             dir.display()
         )?;
@@ -104,7 +125,7 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
     crate::progress::print_warnings(&out.warnings);
     out!("{}", out.analysis.table_text())?;
     outln!(
-        "{} trials x 8 controllers in {:.1} s -> {}",
+        "{} trials x {controllers} controllers in {:.1} s -> {}",
         trials,
         out.wall_seconds,
         dir.display()

@@ -152,7 +152,9 @@ impl Scenario {
                     .as_table_mut()
                     .ok_or_else(|| err(path, &shown, "a known key"))?;
                 if i + 1 == parts.len() {
-                    if !table.contains_key(*part) {
+                    // A key the document leaves out when empty
+                    // (`montecarlo.baselines`) is known by the schema.
+                    if !table.contains_key(*part) && schema::find(path).is_none() {
                         return Err(err(
                             path,
                             &shown,
@@ -229,8 +231,8 @@ impl Scenario {
     /// the law's weights [`DualLaw::validate_weights`], keyed below the
     /// section: `controller.q1[0]`); then every numeric key's range in the
     /// schema ([`schema::check_ranges`]); then the rules no range states
-    /// (network sizes, `[lo, hi]` pairs, waypoints, the run's length, the
-    /// faults, the seeds of an experiment).
+    /// (network sizes, `[lo, hi]` pairs, waypoints, the Monte Carlo's
+    /// baselines, the run's length, the faults, the seeds of an experiment).
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.checked().map(|_| ())
     }
@@ -280,6 +282,15 @@ impl Scenario {
         }
         if self.trajectory.kind == TrajectoryKind::Waypoints {
             self.check_waypoints()?;
+        }
+        let baselines = &self.montecarlo.baselines;
+        for (i, k) in baselines.iter().enumerate() {
+            need(
+                k.is_baseline() && !baselines[..i].contains(k),
+                "montecarlo.baselines",
+                k.name(),
+                &sections::MonteCarloSection::KEYS[1].allowed_text(),
+            )?;
         }
         self.experiment.validate()?;
         self.check_neurons("experiment.neurons", self.experiment.neurons)?;

@@ -250,12 +250,16 @@ section! {
 
 section! {
     /// Monte Carlo settings.
-    #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
     pub struct MonteCarloSection in "montecarlo";
     {
         /// number of trials
         trials: u64 = 500;
             Allowed::range(CLOSED, *TRIALS.start() as f64, *TRIALS.end() as f64, CLOSED),
+        /// baselines run beside the paper's eight in every trial, as extra rows
+        #[serde(skip_serializing_if = "Vec::is_empty")]
+        baselines: Vec<dualctl_sim::ControllerKind> = Vec::new();
+            Allowed::Rule("a list of pi, ce-rls, each at most once (the paper's eight always run)"),
     }
 }
 

@@ -117,11 +117,16 @@ pub struct MonteCarlo {
     /// Faults injected in every trial, for every controller (none: the
     /// paper's study).
     pub faults: Vec<Fault>,
+    /// Baselines run after the eight in every trial, on the same robot,
+    /// noise and faults (issue 29: extra rows, like NTNA and PTNA; none: the
+    /// paper's study). Each at most once.
+    pub baselines: Vec<ControllerKind>,
 }
 
 impl MonteCarlo {
-    /// Runs trial `index`: the eight controllers on the same robot, noise
-    /// sequence and `ẑ₀`, with the network size of `settings.neurons`.
+    /// Runs trial `index`: the eight controllers, then the
+    /// [`baselines`](Self::baselines), on the same robot, noise sequence and
+    /// `ẑ₀`, with the network size of `settings.neurons`.
     pub fn run_trial(&self, index: u64) -> Result<Vec<CostRow>, dualctl_core::RangeError> {
         crate::with_neurons!(self.settings.neurons, trial_rows(self, index))?
     }
@@ -193,8 +198,11 @@ fn trial_rows<const L: usize, const N: usize>(
     )?;
     // The eight runs read the reference at the same instants: sample it once.
     let reference = SampledReference::new(&study.trajectory, t.sim.period, t.sim.duration)?;
-    let mut rows = Vec::with_capacity(8);
-    for kind in ControllerKind::PAPER {
+    let mut rows = Vec::with_capacity(8 + study.baselines.len());
+    for kind in ControllerKind::PAPER
+        .into_iter()
+        .chain(study.baselines.iter().copied())
+    {
         let mut c = AnyController::<L, N>::build(kind, &study.settings, &t.robot, t.z0)?;
         let r = simulate_with(
             &t.robot,
@@ -235,6 +243,7 @@ mod tests {
             sim: SimConfig::default(),
             ranges: TrialRanges::default(),
             faults: Vec::new(),
+            baselines: Vec::new(),
         }
     }
 

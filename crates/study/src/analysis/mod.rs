@@ -54,9 +54,12 @@ pub fn paper_value(v: f64) -> String {
     paper_value_with(v, |x| x.to_string())
 }
 
-/// [`paper_value`] with the number formatted by `f`.
+/// [`paper_value`] with the number formatted by `f`; `-` for a baseline's
+/// row, which the paper does not have (NaN).
 fn paper_value_with(v: f64, f: impl Fn(f64) -> String) -> String {
-    if v == 0.0 {
+    if v.is_nan() {
+        "-".into()
+    } else if v == 0.0 {
         "<0.001".into()
     } else {
         f(v)
@@ -211,10 +214,26 @@ fn stats_err(e: dualctl_stats::StatsError) -> StudyError {
     StudyError::Stats(e)
 }
 
-/// Computes the analysis from all rows.
+/// The paper's Table II row of `kind`, or a row of NaN (no values, no
+/// rank) for a baseline the paper does not have.
+fn paper_row(kind: ControllerKind) -> (ControllerKind, f64, f64, f64, f64, Option<u32>) {
+    PAPER_TABLE_II
+        .iter()
+        .copied()
+        .find(|p| p.0 == kind)
+        .unwrap_or((kind, f64::NAN, f64::NAN, f64::NAN, f64::NAN, None))
+}
+
+/// Computes the analysis from all rows: the paper's eight, in Table II's
+/// order, then any baselines the rows hold (issue 29: extra rows like NTNA
+/// and PTNA, with no rank; the tests and ranks are the six adaptive
+/// controllers' alone).
 pub fn analyse(rows: &[CostRow]) -> Result<Analysis> {
     let mut controllers = Vec::new();
-    for kind in ControllerKind::PAPER {
+    let baselines = ControllerKind::BASELINES
+        .into_iter()
+        .filter(|k| rows.iter().any(|r| r.controller == *k));
+    for kind in ControllerKind::PAPER.into_iter().chain(baselines) {
         let costs: Vec<f64> = rows
             .iter()
             .filter(|r| r.controller == kind)
@@ -373,7 +392,7 @@ impl Analysis {
     ) -> impl Iterator<Item = (&ControllerStats, [(f64, f64); 4], Option<u32>)> + '_ {
         self.controllers
             .iter()
-            .zip(PAPER_TABLE_II.iter())
+            .map(|c| (c, paper_row(c.kind)))
             .map(|(c, p)| {
                 let stats = [
                     (c.median, p.1),
@@ -572,8 +591,11 @@ impl Analysis {
     /// `summary.csv`.
     pub fn summary_csv(&self) -> String {
         let mut s = String::from("controller,n,median,iqr,mean,variance,log_mean,log_sd,log_skewness,log_kurtosis,rank,diverged,paper_median,paper_iqr,paper_mean,paper_variance,paper_rank\n");
-        for (c, p) in self.controllers.iter().zip(PAPER_TABLE_II.iter()) {
+        for c in &self.controllers {
+            let p = paper_row(c.kind);
             let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+            // A baseline has no paper values: empty cells.
+            let pv = |v: f64| if v.is_nan() { String::new() } else { v.to_string() };
             let _ = writeln!(
                 s,
                 "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
@@ -589,10 +611,10 @@ impl Analysis {
                 o(c.log_kurtosis),
                 c.rank.map(|r| r.to_string()).unwrap_or_default(),
                 c.n_diverged,
-                p.1,
-                p.2,
-                p.3,
-                p.4,
+                pv(p.1),
+                pv(p.2),
+                pv(p.3),
+                pv(p.4),
                 p.5.map(|r| r.to_string()).unwrap_or_default()
             );
         }

@@ -94,7 +94,14 @@ pub fn run_study(
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<StudyRun> {
     let all: Vec<u64> = (0..study.trials).collect();
-    let journal = match Journal::open(dir, meta, study.trials, &all, existing)? {
+    let journal = match Journal::open_with(
+        dir,
+        meta,
+        study.trials,
+        &all,
+        existing,
+        &study.baselines,
+    )? {
         Opened::Finished(run) => {
             progress(study.trials, study.trials);
             return Ok(run);
@@ -171,6 +178,18 @@ pub struct Journal {
     file: Mutex<File>,
     done: Mutex<BTreeMap<u64, Vec<CostRow>>>,
     warnings: Vec<JournalWarning>,
+    baselines: Vec<ControllerKind>,
+}
+
+/// Whether `rows` are one whole trial of a study running the paper's eight
+/// and `baselines`: one row of each, nothing else.
+#[must_use]
+pub fn whole_trial(rows: &[CostRow], baselines: &[ControllerKind]) -> bool {
+    rows.len() == 8 + baselines.len()
+        && ControllerKind::PAPER
+            .iter()
+            .chain(baselines)
+            .all(|k| rows.iter().filter(|r| r.controller == *k).count() == 1)
 }
 
 impl Journal {
@@ -186,6 +205,19 @@ impl Journal {
         study_trials: u64,
         trials: &[u64],
         existing: Existing,
+    ) -> Result<Opened> {
+        Self::open_with(dir, meta, study_trials, trials, existing, &[])
+    }
+
+    /// [`open`](Self::open) for a study whose trials also run `baselines`
+    /// (each trial then has `8 + baselines.len()` rows).
+    pub fn open_with(
+        dir: &Path,
+        meta: &str,
+        study_trials: u64,
+        trials: &[u64],
+        existing: Existing,
+        baselines: &[ControllerKind],
     ) -> Result<Opened> {
         let final_path = dir.join("costs.csv");
         let journal_path = dir.join("costs.partial.csv");
@@ -292,7 +324,7 @@ impl Journal {
             let text = crate::output::read::utf8(&final_path, bytes)?;
             let rows: Vec<CostRow> = text.lines().skip(1).filter_map(CostRow::from_csv).collect();
             let ours = identified && rows.iter().all(|r| wanted.contains(&r.trial));
-            if ours && rows.len() == wanted.len() * 8 {
+            if ours && rows.len() == wanted.len() * (8 + baselines.len()) {
                 return Ok(Opened::Finished(StudyRun {
                     rows,
                     warnings: Vec::new(),
@@ -304,18 +336,13 @@ impl Journal {
             for r in rows {
                 by_trial.entry(r.trial).or_default().push(r);
             }
-            let whole = by_trial.values().all(|rs| {
-                rs.len() == 8
-                    && ControllerKind::PAPER
-                        .iter()
-                        .all(|k| rs.iter().filter(|r| r.controller == *k).count() == 1)
-            });
+            let whole = by_trial.values().all(|rs| whole_trial(rs, baselines));
             if !(ours && whole && by_trial.len() < wanted.len()) {
                 return Err(refused(Refusal::Incomplete(final_path)));
             }
             grown = Some(by_trial);
         }
-        let mut read = read_journal(&journal_path, identity, study_trials)?;
+        let mut read = rows::read_journal_with(&journal_path, identity, study_trials, baselines)?;
         if let Some(finished) = grown.as_mut() {
             for (t, rs) in std::mem::take(finished) {
                 read.done.entry(t).or_insert(rs);
@@ -390,6 +417,7 @@ impl Journal {
             file: Mutex::new(file),
             done: Mutex::new(done),
             warnings,
+            baselines: baselines.to_vec(),
         }))
     }
 
@@ -455,15 +483,15 @@ impl Journal {
                 return Err(bad("no rows (a trial has eight)".into()));
             };
             let t = first.trial;
-            if rows.len() != 8
-                || rows.iter().any(|r| r.trial != t)
-                || !ControllerKind::PAPER
-                    .iter()
-                    .all(|k| rows.iter().filter(|r| r.controller == *k).count() == 1)
-            {
+            if rows.iter().any(|r| r.trial != t) || !whole_trial(rows, &self.baselines) {
                 return Err(bad(format!(
-                    "trial {t}: {} rows; a trial has one row of each of the eight controllers",
-                    rows.len()
+                    "trial {t}: {} rows; a trial has one row of each of the {} controllers",
+                    rows.len(),
+                    if self.baselines.is_empty() {
+                        "eight".to_string()
+                    } else {
+                        (8 + self.baselines.len()).to_string()
+                    }
                 )));
             }
             if t >= self.study_trials || self.trials.binary_search(&t).is_err() {

@@ -163,6 +163,13 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
     let mut shards = Vec::with_capacity(dirs.len());
     let mut all: Vec<CostRow> = Vec::with_capacity(n.saturating_mul(8));
     let first_meta: Option<serde_json::Value> = serde_json::from_str(&first.meta_text).ok();
+    // The baselines the study ran beside the eight (its scenario's
+    // `montecarlo.baselines`; the same in every shard: same settings hash).
+    let baselines: Vec<ControllerKind> = first_meta
+        .as_ref()
+        .and_then(|m| m.pointer("/scenario/montecarlo/baselines"))
+        .and_then(|v| serde_json::from_value(v.clone()).ok())
+        .unwrap_or_default();
     for (i, dir) in dirs.iter().enumerate() {
         let read = if i == 0 {
             first.clone()
@@ -206,10 +213,7 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
                 end += 1;
             }
             let group = &read.rows[k..end];
-            let whole = group.len() == 8
-                && ControllerKind::PAPER
-                    .iter()
-                    .all(|c| group.iter().filter(|r| r.controller == *c).count() == 1);
+            let whole = crate::journal::whole_trial(group, &baselines);
             let slot = &mut owner[t as usize];
             if *slot != u32::MAX {
                 let other = &shards
@@ -225,8 +229,13 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
             }
             if !whole {
                 return Err(merge_error(format!(
-                    "'{d}': trial {t} has {} rows, not one of each of the eight controllers; nothing was written",
-                    group.len()
+                    "'{d}': trial {t} has {} rows, not one of each of the {} controllers; nothing was written",
+                    group.len(),
+                    if baselines.is_empty() {
+                        "eight".to_string()
+                    } else {
+                        (8 + baselines.len()).to_string()
+                    }
                 )));
             }
             *slot = i as u32;

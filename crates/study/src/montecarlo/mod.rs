@@ -86,6 +86,7 @@ pub fn study(plan: &Plan) -> MonteCarlo {
         sim: plan.sim(),
         ranges: plan.ranges(),
         faults: plan.faults.clone(),
+        baselines: plan.scenario.montecarlo.baselines.clone(),
     }
 }
 
@@ -264,7 +265,14 @@ impl MonteCarloRun {
             None => check_claimable(dir, &OUTPUT_FILES)?,
         }
         set_identity(dir, "montecarlo", Some(hash))?;
-        let opened = Journal::open(dir, &meta_text, study.trials, &trials, existing)
+        let opened = Journal::open_with(
+            dir,
+            &meta_text,
+            study.trials,
+            &trials,
+            existing,
+            &study.baselines,
+        )
             .map_err(|e| explain_difference(e, dir, plan))?;
         Ok(Self {
             study,
