@@ -4,6 +4,7 @@
 //! `cargo test`. Run one file's tests with
 //! `cargo test -p dualctl --test cli <module>::`.
 
+mod baselines;
 mod bounds;
 mod byte_identity;
 mod cli;

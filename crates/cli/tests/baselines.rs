@@ -1,0 +1,88 @@
+//! Issue 29: the baselines `pi` and `ce-rls` from the command line. A
+//! Monte Carlo with `--controllers pi,ce-rls,ekf-dua` runs the paper's
+//! eight plus the two baselines as extra rows (no rank, no paper values),
+//! and leaves the eight's rows exactly as a run without them; every
+//! command that cannot take a baseline refuses it by name (exit 2).
+
+use crate::support::{json, ok, refused, Scratch};
+
+#[test]
+fn a_monte_carlo_with_the_baselines_runs_beside_the_eight() {
+    let t = Scratch::new();
+    let out = ok(&t.run(
+        "montecarlo --trials 3 --duration 4 --seed 5 --threads 1 --controllers pi,ce-rls,ekf-dua --out with",
+    ));
+    assert!(out.contains("3 trials x 10 controllers"), "{out}");
+    assert!(out.contains("\nPI ") && out.contains("\nCE-RLS "), "{out}");
+    ok(&t.run("montecarlo --trials 3 --duration 4 --seed 5 --threads 1 --out plain"));
+    let with = std::fs::read_to_string(t.join("with/costs.csv")).unwrap();
+    let plain = std::fs::read_to_string(t.join("plain/costs.csv")).unwrap();
+    let lines: Vec<&str> = with.lines().collect();
+    assert_eq!(lines.len(), 1 + 3 * 10);
+    let names: Vec<&str> = lines[1..11]
+        .iter()
+        .map(|l| l.split(',').nth(1).unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        ["EKF-HCE", "EKF-CAU", "EKF-DUA", "UT-HCE", "UT-CAU", "UT-DUA", "NTNA", "PTNA", "PI", "CE-RLS"]
+    );
+    // The eight's rows are the plain run's, byte for byte.
+    let eight: Vec<&str> = lines
+        .iter()
+        .copied()
+        .filter(|l| !l.contains(",PI,") && !l.contains(",CE-RLS,"))
+        .collect();
+    assert_eq!(eight, plain.lines().collect::<Vec<_>>());
+    for l in &lines[1..] {
+        let cost: f64 = l.split(',').nth(2).unwrap().parse().unwrap();
+        assert!(cost.is_finite() && cost > 0.0, "{l}");
+    }
+    // Table II: the baselines are extra rows with no rank and no paper values.
+    let summary = std::fs::read_to_string(t.join("with/summary.csv")).unwrap();
+    let pi = summary.lines().find(|l| l.starts_with("PI,")).unwrap();
+    let cells: Vec<&str> = pi.split(',').collect();
+    // rank (10) and the paper's five columns (12..17) are empty.
+    assert_eq!(cells.len(), 17, "{pi}");
+    assert!(cells[10].is_empty() && cells[12..].iter().all(|c| c.is_empty()), "{pi}");
+    let stats = json(&t.join("with/stats.json"));
+    let ctrl = stats["controllers"].as_array().unwrap();
+    assert_eq!(ctrl.len(), 10);
+    assert!(ctrl[8]["rank"].is_null() && ctrl[9]["rank"].is_null());
+    let ranks: Vec<u64> = ctrl[..6].iter().filter_map(|c| c["rank"].as_u64()).collect();
+    assert_eq!(ranks.len(), 6);
+    // Resuming with other baselines is refused, naming the key.
+    refused(
+        &t.run("montecarlo --trials 3 --duration 4 --seed 5 --threads 1 --controllers pi --out with --resume"),
+        &["montecarlo.baselines"],
+    );
+    // A finished run resumes as it is.
+    ok(&t.run(
+        "montecarlo --trials 3 --duration 4 --seed 5 --threads 1 --controllers ce-rls,pi --out with --resume",
+    ));
+}
+
+#[test]
+fn simulate_takes_the_baselines_and_other_commands_refuse_them_by_name() {
+    let t = Scratch::new();
+    for kind in ["pi", "ce-rls"] {
+        let out = ok(&t.run(&format!("simulate --controller {kind} --duration 3 --out s-{kind}")));
+        assert!(out.contains(&kind.to_uppercase()), "{out}");
+    }
+    let e = refused(&t.run("faultbench --controllers pi --seeds 1 --out fb"), &["pi"]);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    let bad = t.write("bad.toml", "[montecarlo]\nbaselines = [\"ut-dua\"]\n");
+    refused(
+        &t.run_args(&["montecarlo", "--scenario", bad.to_str().unwrap(), "--out", "m"]),
+        &["montecarlo.baselines = ut-dua"],
+    );
+    t.write("base.toml", "[montecarlo]\nbaselines = [\"pi\"]\n");
+    let study = t.write(
+        "study.toml",
+        "base = \"base.toml\"\ntrials = 2\nseed = 5\ndesign = \"full\"\n[[factor]]\nkey = \"trajectory.v0\"\nlevels = [0.0, 1.0]\n",
+    );
+    refused(
+        &t.run_args(&["study", study.to_str().unwrap(), "--out", "st"]),
+        &["montecarlo.baselines"],
+    );
+}
