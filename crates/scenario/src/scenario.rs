@@ -152,9 +152,7 @@ impl Scenario {
                     .as_table_mut()
                     .ok_or_else(|| err(path, &shown, "a known key"))?;
                 if i + 1 == parts.len() {
-                    // A key the document leaves out when empty
-                    // (`montecarlo.baselines`) is known by the schema.
-                    if !table.contains_key(*part) && schema::find(path).is_none() {
+                    if !table.contains_key(*part) {
                         return Err(err(
                             path,
                             &shown,
@@ -196,7 +194,8 @@ impl Scenario {
     /// above [`MAX_SEED`] is no TOML integer).
     ///
     /// Every section is in it, `[mujoco]` too (which the scenario does not
-    /// write when it is the default), so that every key can be set by path.
+    /// write when it is the default), and every key (`montecarlo.baselines`
+    /// too, not written when empty), so that every key can be set by path.
     pub(crate) fn to_doc(&self) -> Result<toml::Value, ConfigError> {
         check_seed("simulation.seed", self.simulation.seed)?;
         let serde = |e: toml::ser::Error| {
@@ -210,6 +209,13 @@ impl Scenario {
                     "mujoco".to_string(),
                     toml::Value::try_from(&self.mujoco).map_err(serde)?,
                 );
+            }
+            // `montecarlo.baselines` is not written when empty (so the
+            // settings JSON of a study without baselines, and its hash,
+            // are those from before the key existed); the document has it.
+            if let Some(mc) = t.get_mut("montecarlo").and_then(toml::Value::as_table_mut) {
+                mc.entry("baselines")
+                    .or_insert_with(|| toml::Value::Array(Vec::new()));
             }
         }
         Ok(doc)
