@@ -143,7 +143,8 @@ typedef enum dualctl_status {
      */
     DUALCTL_ERR_ARGUMENT = 4,
     /**
-     * The controller has no estimate (NTNA and PTNA).
+     * The controller has no MLP estimate (NTNA, PTNA and the baselines
+     * `pi`, `ce-rls`).
      */
     DUALCTL_ERR_NOT_ADAPTIVE = 5,
     /**
@@ -154,7 +155,8 @@ typedef enum dualctl_status {
 } dualctl_status;
 
 /**
- * The controller kinds of Section IV (values of `dualctl_config.kind`).
+ * The controller kinds of Section IV, then the two baselines of issue 29
+ * (values of `dualctl_config.kind`; new kinds are appended, codes never change).
  */
 typedef enum dualctl_kind {
     /**
@@ -189,6 +191,17 @@ typedef enum dualctl_kind {
      * Perfectly tuned nonadaptive computed torque (`ptna`).
      */
     DUALCTL_KIND_PTNA = 7,
+    /**
+     * Baseline beyond the paper: the Kanayama law plus a wheel-speed PI
+     * loop with viscous feed-forward (`pi`; not adaptive, no estimate).
+     */
+    DUALCTL_KIND_PI = 8,
+    /**
+     * Baseline beyond the paper: certainty-equivalence computed torque on
+     * a recursive-least-squares estimate of the physical parameters
+     * (`ce-rls`; adaptive, but it has no MLP estimate to save or restore).
+     */
+    DUALCTL_KIND_CE_RLS = 9,
 } dualctl_kind;
 
 /**
@@ -811,8 +824,9 @@ enum dualctl_status dualctl_controller_parameters(struct dualctl_controller *c, 
  * this is also the column-major layout `dualctl_controller_reset_estimate`
  * reads: saving both at shutdown and passing them to `reset_estimate` in
  * a new controller restores the estimate bit for bit. N is
- * `dualctl_controller_parameters`'. `DUALCTL_ERR_NOT_ADAPTIVE` for NTNA
- * and PTNA (they have no estimate), `DUALCTL_ERR_NULL` for a NULL `z` or
+ * `dualctl_controller_parameters`'. `DUALCTL_ERR_NOT_ADAPTIVE` for NTNA,
+ * PTNA and the baselines `pi`, `ce-rls` (they have no MLP estimate),
+ * `DUALCTL_ERR_NULL` for a NULL `z` or
  * `p`, `DUALCTL_ERR_ARGUMENT` for a wrong length; nothing is written then.
  * Allocates nothing: real-time safe.
  *
@@ -830,7 +844,7 @@ enum dualctl_status dualctl_controller_estimate(struct dualctl_controller *c,
  * Resets the estimate of an adaptive controller to ẑ = `z` (`z_len` = N
  * entries) and P = `p` (`p_len` = N × N entries, column-major, symmetric),
  * both finite; with `z` and `p` both NULL, to its initial (ẑ₀, P₀).
- * `DUALCTL_ERR_NOT_ADAPTIVE` for NTNA and PTNA, `DUALCTL_ERR_ARGUMENT` for
+ * `DUALCTL_ERR_NOT_ADAPTIVE` for NTNA, PTNA, `pi` and `ce-rls`, `DUALCTL_ERR_ARGUMENT` for
  * a wrong length or a non-finite entry (nothing changed). Real-time safe.
  *
  * # Safety

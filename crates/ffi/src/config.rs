@@ -8,7 +8,8 @@ use std::fmt::Write as _;
 
 use dualctl_status::*;
 
-/// The controller kinds of Section IV (values of `dualctl_config.kind`).
+/// The controller kinds of Section IV, then the two baselines of issue 29
+/// (values of `dualctl_config.kind`; new kinds are appended, codes never change).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum dualctl_kind {

@@ -227,7 +227,8 @@ pub unsafe extern "C" fn dualctl_controller_parameters(
 /// reads: saving both at shutdown and passing them to `reset_estimate` in
 /// a new controller restores the estimate bit for bit. N is
 /// `dualctl_controller_parameters`'. `DUALCTL_ERR_NOT_ADAPTIVE` for NTNA,
-/// PTNA and the baselines `pi`, `ce-rls` (they have no MLP estimate), `DUALCTL_ERR_NULL` for a NULL `z` or
+/// PTNA and the baselines `pi`, `ce-rls` (they have no MLP estimate),
+/// `DUALCTL_ERR_NULL` for a NULL `z` or
 /// `p`, `DUALCTL_ERR_ARGUMENT` for a wrong length; nothing is written then.
 /// Allocates nothing: real-time safe.
 ///

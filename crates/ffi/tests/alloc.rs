@@ -27,6 +27,8 @@ fn step_reset_and_errors_allocate_nothing() {
         dualctl_kind::DUALCTL_KIND_UT_DUA,
         dualctl_kind::DUALCTL_KIND_EKF_DUA,
         dualctl_kind::DUALCTL_KIND_NTNA,
+        dualctl_kind::DUALCTL_KIND_PI,
+        dualctl_kind::DUALCTL_KIND_CE_RLS,
     ] {
         for safety in [0, 1] {
             // SAFETY (all calls): valid pointers, sizes set.

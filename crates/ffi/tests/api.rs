@@ -329,12 +329,12 @@ fn a_bad_field_gets_the_scenario_keys_message() {
     }
     // The two enumerations, which a scenario spells by name.
     let mut cfg = default_config();
-    cfg.kind = 8;
+    cfg.kind = 10;
     let (s, msg) = new(&cfg).unwrap_err();
     assert_eq!(s, DUALCTL_ERR_CONFIG);
     assert_eq!(
         msg,
-        "kind = 8: must be one of 0 (ekf-hce), 1 (ekf-cau), 2 (ekf-dua), 3 (ut-hce), 4 (ut-cau), 5 (ut-dua), 6 (ntna), 7 (ptna)"
+        "kind = 10: must be one of 0 (ekf-hce), 1 (ekf-cau), 2 (ekf-dua), 3 (ut-hce), 4 (ut-cau), 5 (ut-dua), 6 (ntna), 7 (ptna), 8 (pi), 9 (ce-rls)"
     );
     let mut cfg = default_config();
     cfg.safety = 2;
@@ -343,8 +343,11 @@ fn a_bad_field_gets_the_scenario_keys_message() {
         msg,
         "controller.safety = 2: must be one of 0 (paper), 1 (robust)"
     );
-    // Every valid value of each is accepted.
-    for kind in 0..8 {
+    // Every valid value of each is accepted (the baselines' codes 8 and 9
+    // follow the eight's, unchanged).
+    assert_eq!(dualctl_kind::DUALCTL_KIND_PI as u32, 8);
+    assert_eq!(dualctl_kind::DUALCTL_KIND_CE_RLS as u32, 9);
+    for kind in 0..10 {
         for safety in 0..2 {
             let mut cfg = default_config();
             cfg.kind = kind;

@@ -172,7 +172,7 @@ static void test_bad_configs(void) {
 static void test_weird_numbers(void) {
     dualctl_config cfg = defaults();
     cfg.safety = DUALCTL_SAFETY_ROBUST;
-    for (uint32_t kind = 0; kind < 8; ++kind) {
+    for (uint32_t kind = 0; kind <= DUALCTL_KIND_CE_RLS; ++kind) {
         cfg.kind = kind;
         dualctl_controller *c = NULL;
         CHECK(dualctl_controller_new(&cfg, &c) == DUALCTL_OK);
@@ -207,7 +207,7 @@ static void test_cycles(void) {
     dualctl_config cfg = defaults();
     int ok = 1;
     for (int i = 0; i < 200; ++i) {
-        cfg.kind = (uint32_t)(i % 8);
+        cfg.kind = (uint32_t)(i % (DUALCTL_KIND_CE_RLS + 1));
         cfg.neurons = (i % 3 == 0) ? 20 : 1;
         dualctl_controller *c = NULL;
         if (dualctl_controller_new(&cfg, &c) != DUALCTL_OK) ok = 0;
