@@ -25,7 +25,10 @@ fn a_monte_carlo_with_the_baselines_runs_beside_the_eight() {
         .collect();
     assert_eq!(
         names,
-        ["EKF-HCE", "EKF-CAU", "EKF-DUA", "UT-HCE", "UT-CAU", "UT-DUA", "NTNA", "PTNA", "PI", "CE-RLS"]
+        [
+            "EKF-HCE", "EKF-CAU", "EKF-DUA", "UT-HCE", "UT-CAU", "UT-DUA", "NTNA", "PTNA", "PI",
+            "CE-RLS"
+        ]
     );
     // The eight's rows are the plain run's, byte for byte.
     let eight: Vec<&str> = lines
@@ -44,12 +47,18 @@ fn a_monte_carlo_with_the_baselines_runs_beside_the_eight() {
     let cells: Vec<&str> = pi.split(',').collect();
     // rank (10) and the paper's five columns (12..17) are empty.
     assert_eq!(cells.len(), 17, "{pi}");
-    assert!(cells[10].is_empty() && cells[12..].iter().all(|c| c.is_empty()), "{pi}");
+    assert!(
+        cells[10].is_empty() && cells[12..].iter().all(|c| c.is_empty()),
+        "{pi}"
+    );
     let stats = json(&t.join("with/stats.json"));
     let ctrl = stats["controllers"].as_array().unwrap();
     assert_eq!(ctrl.len(), 10);
     assert!(ctrl[8]["rank"].is_null() && ctrl[9]["rank"].is_null());
-    let ranks: Vec<u64> = ctrl[..6].iter().filter_map(|c| c["rank"].as_u64()).collect();
+    let ranks: Vec<u64> = ctrl[..6]
+        .iter()
+        .filter_map(|c| c["rank"].as_u64())
+        .collect();
     assert_eq!(ranks.len(), 6);
     // Resuming with other baselines is refused, naming the key.
     refused(
@@ -66,14 +75,25 @@ fn a_monte_carlo_with_the_baselines_runs_beside_the_eight() {
 fn simulate_takes_the_baselines_and_other_commands_refuse_them_by_name() {
     let t = Scratch::new();
     for kind in ["pi", "ce-rls"] {
-        let out = ok(&t.run(&format!("simulate --controller {kind} --duration 3 --out s-{kind}")));
+        let out = ok(&t.run(&format!(
+            "simulate --controller {kind} --duration 3 --out s-{kind}"
+        )));
         assert!(out.contains(&kind.to_uppercase()), "{out}");
     }
-    let e = refused(&t.run("faultbench --controllers pi --seeds 1 --out fb"), &["pi"]);
+    let e = refused(
+        &t.run("faultbench --controllers pi --seeds 1 --out fb"),
+        &["pi"],
+    );
     assert_eq!(e.lines().count(), 1, "{e}");
     let bad = t.write("bad.toml", "[montecarlo]\nbaselines = [\"ut-dua\"]\n");
     refused(
-        &t.run_args(&["montecarlo", "--scenario", bad.to_str().unwrap(), "--out", "m"]),
+        &t.run_args(&[
+            "montecarlo",
+            "--scenario",
+            bad.to_str().unwrap(),
+            "--out",
+            "m",
+        ]),
         &["montecarlo.baselines = ut-dua"],
     );
     t.write("base.toml", "[montecarlo]\nbaselines = [\"pi\"]\n");

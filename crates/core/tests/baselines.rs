@@ -1,6 +1,7 @@
 //! Issue 29's baselines: the PI loop's closed-loop poles are where its
 //! gain rule puts them, and the RLS of `ce-rls` converges to the true
 //! physical parameters on noise-free excitation.
+#![allow(clippy::needless_range_loop)]
 
 use dualctl_core::controller::{DynamicController, DynamicInput};
 use dualctl_core::math::Wheels;

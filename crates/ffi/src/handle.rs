@@ -321,7 +321,9 @@ pub unsafe extern "C" fn dualctl_controller_reset_estimate(
     if h.z0.is_empty() {
         return fail(
             DUALCTL_ERR_NOT_ADAPTIVE,
-            format_args!("{CALL}: NTNA and PTNA have no estimate, nor have the baselines pi and ce-rls"),
+            format_args!(
+                "{CALL}: NTNA and PTNA have no estimate, nor have the baselines pi and ce-rls"
+            ),
         );
     }
     let (z, p): (&[f64], &[f64]) = match (z.is_null(), p.is_null()) {

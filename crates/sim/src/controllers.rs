@@ -4,10 +4,10 @@
 use dualctl_core::adaptive::AdaptiveDynamics;
 use dualctl_core::math::{ParamCov, ParamVec, Vec2};
 use dualctl_core::{
-    ComputedTorque, Controller, DualLaw, EkfController, EkfPredictor, EstimatorConfig,
+    CeRls, ComputedTorque, Controller, DualLaw, EkfController, EkfPredictor, EstimatorConfig,
     KinematicController, KinematicGains, Mode, ParameterEstimator, RangeError, Robot, RobotParams,
-    CeRls, SafetyConfig, StepInput, StepOutput, TrackingController, UkfParams, UkfPredictor,
-    UtController, WheelPi,
+    SafetyConfig, StepInput, StepOutput, TrackingController, UkfParams, UkfPredictor, UtController,
+    WheelPi,
 };
 use rand_distr::{Distribution, Normal};
 

@@ -484,7 +484,11 @@ fn the_baselines_track_loaded_robots() {
         let robot = TrialParams::draw(seed, &ranges).robot().unwrap();
         for kind in ControllerKind::BASELINES {
             let (r, c) = run_keeping(kind, &robot, seed);
-            assert!(!r.diverged && r.cost.is_finite(), "{kind} seed {seed}: {}", r.cost);
+            assert!(
+                !r.diverged && r.cost.is_finite(),
+                "{kind} seed {seed}: {}",
+                r.cost
+            );
             assert!(r.max_torque.is_finite());
             if let AnyController::CeRls(c) = c {
                 let rls = &c.dynamic.rls;

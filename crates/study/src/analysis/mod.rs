@@ -595,7 +595,13 @@ impl Analysis {
             let p = paper_row(c.kind);
             let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
             // A baseline has no paper values: empty cells.
-            let pv = |v: f64| if v.is_nan() { String::new() } else { v.to_string() };
+            let pv = |v: f64| {
+                if v.is_nan() {
+                    String::new()
+                } else {
+                    v.to_string()
+                }
+            };
             let _ = writeln!(
                 s,
                 "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",

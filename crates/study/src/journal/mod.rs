@@ -94,20 +94,14 @@ pub fn run_study(
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<StudyRun> {
     let all: Vec<u64> = (0..study.trials).collect();
-    let journal = match Journal::open_with(
-        dir,
-        meta,
-        study.trials,
-        &all,
-        existing,
-        &study.baselines,
-    )? {
-        Opened::Finished(run) => {
-            progress(study.trials, study.trials);
-            return Ok(run);
-        }
-        Opened::Journal(j) => j,
-    };
+    let journal =
+        match Journal::open_with(dir, meta, study.trials, &all, existing, &study.baselines)? {
+            Opened::Finished(run) => {
+                progress(study.trials, study.trials);
+                return Ok(run);
+            }
+            Opened::Journal(j) => j,
+        };
     let append = |rows: &[CostRow]| journal.append(rows);
     run_missing(
         study,

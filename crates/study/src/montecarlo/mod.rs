@@ -273,7 +273,7 @@ impl MonteCarloRun {
             existing,
             &study.baselines,
         )
-            .map_err(|e| explain_difference(e, dir, plan))?;
+        .map_err(|e| explain_difference(e, dir, plan))?;
         Ok(Self {
             study,
             meta,
