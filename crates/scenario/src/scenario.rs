@@ -194,7 +194,8 @@ impl Scenario {
     /// above [`MAX_SEED`] is no TOML integer).
     ///
     /// Every section is in it, `[mujoco]` too (which the scenario does not
-    /// write when it is the default), so that every key can be set by path.
+    /// write when it is the default), and every key (`montecarlo.baselines`
+    /// too, not written when empty), so that every key can be set by path.
     pub(crate) fn to_doc(&self) -> Result<toml::Value, ConfigError> {
         check_seed("simulation.seed", self.simulation.seed)?;
         let serde = |e: toml::ser::Error| {
@@ -208,6 +209,13 @@ impl Scenario {
                     "mujoco".to_string(),
                     toml::Value::try_from(&self.mujoco).map_err(serde)?,
                 );
+            }
+            // `montecarlo.baselines` is not written when empty (so the
+            // settings JSON of a study without baselines, and its hash,
+            // are those from before the key existed); the document has it.
+            if let Some(mc) = t.get_mut("montecarlo").and_then(toml::Value::as_table_mut) {
+                mc.entry("baselines")
+                    .or_insert_with(|| toml::Value::Array(Vec::new()));
             }
         }
         Ok(doc)
@@ -229,8 +237,8 @@ impl Scenario {
     /// the law's weights [`DualLaw::validate_weights`], keyed below the
     /// section: `controller.q1[0]`); then every numeric key's range in the
     /// schema ([`schema::check_ranges`]); then the rules no range states
-    /// (network sizes, `[lo, hi]` pairs, waypoints, the run's length, the
-    /// faults, the seeds of an experiment).
+    /// (network sizes, `[lo, hi]` pairs, waypoints, the Monte Carlo's
+    /// baselines, the run's length, the faults, the seeds of an experiment).
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.checked().map(|_| ())
     }
@@ -280,6 +288,15 @@ impl Scenario {
         }
         if self.trajectory.kind == TrajectoryKind::Waypoints {
             self.check_waypoints()?;
+        }
+        let baselines = &self.montecarlo.baselines;
+        for (i, k) in baselines.iter().enumerate() {
+            need(
+                k.is_baseline() && !baselines[..i].contains(k),
+                "montecarlo.baselines",
+                k.name(),
+                &sections::MonteCarloSection::KEYS[1].allowed_text(),
+            )?;
         }
         self.experiment.validate()?;
         self.check_neurons("experiment.neurons", self.experiment.neurons)?;
