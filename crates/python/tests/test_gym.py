@@ -102,7 +102,7 @@ def test_torque_limit_is_the_action_box(short3):
     assert dgym.DiffDriveEnv(short3).torque_limit is None  # torque_limit = 0: none
 
 
-@pytest.mark.parametrize("kind", dualctl.KINDS)
+@pytest.mark.parametrize("kind", dualctl.KINDS + dualctl.BASELINES)
 def test_rollout_equals_simulate_bit_for_bit(kind, short3):
     """robot="scenario": reset(seed=s) is simulate(kind, scenario, seed=s)'s
     run; -sum(rewards) and info's cost are its cost, exactly."""
@@ -185,9 +185,9 @@ def test_trial_robot_and_reset_without_seed(short3):
 
 
 def test_every_kind_is_a_policy_by_name(short3):
-    """The kinds are dualctl.KINDS (no list of its own): each one runs."""
+    """The kinds are dualctl.KINDS and dualctl.BASELINES (no list of its own): each one runs."""
     env = dgym.DiffDriveEnv(short3)
-    for kind in dualctl.KINDS:
+    for kind in dualctl.KINDS + dualctl.BASELINES:
         pi = dgym.policy(kind, env)
         assert pi.label == dualctl.Controller(kind).label
         obs, info = env.reset(seed=2)

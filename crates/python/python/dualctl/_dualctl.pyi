@@ -37,6 +37,7 @@ _Vec = Union[npt.ArrayLike, Sequence[float]]
 #: ``dualctl.distributed``); not the helpers ``_run_trials``, ``_time_steps``.
 __all__ = [
     "__version__",
+    "BASELINES",
     "KINDS",
     "SAFETY_PRESETS",
     "TIMESERIES_COLUMNS",

@@ -44,7 +44,7 @@ seed=s)``'s run (``reset()``: ``simulation.seed``, then the next seed).
 - ``info``: what the controller needs and the run's diagnostics, see
   :data:`INFO_KEYS`.
 
-``policy(kind, env)`` is one of ``dualctl.KINDS`` as a policy: a
+``policy(kind, env)`` is one of ``dualctl.KINDS`` or ``dualctl.BASELINES`` as a policy: a
 ``dualctl.Controller`` of the episode's scenario (the trial's robot for
 PTNA, the trial's ``z0``), rebuilt at each new episode, mapping
 ``(observation, info)`` to the action; with it, an episode's
@@ -496,9 +496,11 @@ class ControllerPolicy:
     ``controller`` is the current one, ``diagnostics`` its last step's."""
 
     def __init__(self, kind: str, env: Any, safety: Optional[str] = None) -> None:
-        kinds = tuple(dualctl.KINDS)
+        kinds = tuple(dualctl.KINDS) + tuple(dualctl.BASELINES)
         if not (isinstance(kind, str) and kind in kinds):
-            raise ValueError(f"kind = {kind!r}: must be one of {', '.join(kinds)} (dualctl.KINDS)")
+            raise ValueError(
+                f"kind = {kind!r}: must be one of {', '.join(kinds)} (dualctl.KINDS, dualctl.BASELINES)"
+            )
         if safety is not None:
             _choice("safety", safety, tuple(dualctl.SAFETY_PRESETS))
         base = getattr(env, "unwrapped", env)
@@ -548,7 +550,7 @@ class ControllerPolicy:
 
 
 def policy(kind: str, env: Any, safety: Optional[str] = None) -> ControllerPolicy:
-    """Controller ``kind`` (one of ``dualctl.KINDS``) as a policy of ``env``
+    """Controller ``kind`` (one of ``dualctl.KINDS`` or ``dualctl.BASELINES``) as a policy of ``env``
     (a dualctl.gym environment, wrapped or not): see :class:`ControllerPolicy`.
     ``safety`` overrides ``controller.safety`` (one of ``dualctl.SAFETY_PRESETS``)."""
     return ControllerPolicy(kind, env, safety)
