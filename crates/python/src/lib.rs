@@ -37,6 +37,7 @@ mod convert;
 mod detached;
 mod diagnostics;
 mod errors;
+mod estimator;
 mod figure;
 mod ideal_loop;
 mod journal;
@@ -55,6 +56,7 @@ use pyo3::types::PyTuple;
 
 pub use controller::Controller;
 pub use diagnostics::Diagnostics;
+pub use estimator::Estimator;
 pub use journal::MonteCarloJournal;
 pub use montecarlo::MonteCarloResult;
 pub use plant::Plant;
@@ -80,6 +82,7 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Robot>()?;
     m.add_class::<Diagnostics>()?;
     m.add_class::<Controller>()?;
+    m.add_class::<Estimator>()?;
     m.add_class::<Plant>()?;
     m.add_class::<Run>()?;
     m.add_class::<MonteCarloResult>()?;
