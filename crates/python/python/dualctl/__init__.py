@@ -12,6 +12,9 @@ copies. The API mirrors the Rust crates and the scenario keys of
 - ``Controller(kind, scenario=None)``: one of ``KINDS`` for your own loop;
   ``step(t, pose, nu_measured)`` -> ``(torque (2,), Diagnostics)``.
 - ``Plant(robot)``: the ideal plant (1)+(5); ``advance(torque, dt)``, ``state``.
+- ``Estimator(kind, scenario=None, z0=None)``: a controller's EKF (``"ekf"``)
+  or UKF (``"ukf"``) estimator alone, for system identification;
+  ``update``, ``predict``, ``fit(nu, tau)`` of a recorded run, ``x``, ``P``.
 - ``simulate(kind, scenario=None, seed=None, faults=(), *, out=None,
   every=None, keep=None)`` -> ``Run``: the time series in memory
   (``every``-th steps), streamed to a CSV file (``out``, the CLI's
@@ -47,6 +50,7 @@ from ._dualctl import (
     ConfigError,
     Controller,
     Diagnostics,
+    Estimator,
     MonteCarloResult,
     Plant,
     Robot,
@@ -69,6 +73,7 @@ __all__ = [
     "ConfigError",
     "Controller",
     "Diagnostics",
+    "Estimator",
     "MonteCarloResult",
     "Plant",
     "Robot",
