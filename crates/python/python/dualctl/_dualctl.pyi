@@ -46,6 +46,7 @@ __all__ = [
     "Robot",
     "Diagnostics",
     "Controller",
+    "Estimator",
     "Plant",
     "Run",
     "MonteCarloResult",
@@ -354,6 +355,100 @@ class Controller:
     def neurons(self) -> int: ...
     @property
     def counters(self) -> dict[str, int]: ...
+    @property
+    def scenario(self) -> Scenario: ...
+
+@final
+class Estimator:
+    """A controller's estimator of the unknown dynamics alone (Section III,
+    prediction mode), for system identification from a recorded run; the
+    core's own filter, so it steps bit for bit as a ``Controller``'s.
+
+    ``Estimator(kind, scenario=None, z0=None, *, seed=None)``: ``kind``
+    ``"ekf"`` (Algorithm III.1, the EKF-* controllers' estimator) or
+    ``"ukf"`` (Algorithm III.2, the UT-* controllers'); the settings
+    (``controller.neurons``, ``p0``, ``q_rho``, ``r_eps``, ``alpha``,
+    ``beta``, ``kappa``) from ``scenario`` (default ``Scenario.default()``);
+    ``z0`` (shape ``(N,)``, ``N = 5 neurons + 2``) default the scenario's
+    prior draw for ``seed`` (default ``simulation.seed``), as a
+    ``Controller``'s.
+
+    The network input is ``x = (nu_r, nu_l, 1)`` (rad/s), the output
+    ``y_k = nu_k - nu_{k-1}``. Update statuses are the names of
+    ``Run.timeseries``' ``update`` column: ``"ran"``, ``"numerical"`` (the
+    update was refused for numerical reasons: ``z`` kept, ``P += Q_rho``),
+    and ``"first-step"`` for the first row of ``fit``.
+    """
+
+    def __new__(
+        cls,
+        kind: str,
+        scenario: Optional[Scenario] = None,
+        z0: Optional[_Vec] = None,
+        *,
+        seed: Optional[int] = None,
+    ) -> Estimator: ...
+    def predict(self) -> None:
+        """A step without measurement: ``z`` kept, ``P += Q_rho``."""
+    def update(
+        self, x_prev: _Vec, tau_prev: _Vec, y: _Vec
+    ) -> Tuple[str, Optional[np.ndarray]]:
+        """One step of a controller's estimator: the measurement update with
+        ``y`` (``y_k``, shape ``(2,)``, rad/s), the input ``x_prev``
+        (``x_{k-1}``, shape ``(3,)``) and ``tau_prev`` (``tau_{k-1}``, the
+        torque applied over the last period, N m), then the time update.
+        Returns ``(status, innovation)``: ``("ran", y - y_hat)`` or
+        ``("numerical", None)``."""
+    def update_from(
+        self, nu_prev: _Vec, nu: _Vec, tau_prev: _Vec
+    ) -> Tuple[str, Optional[np.ndarray]]:
+        """``update((nu_prev, 1), tau_prev, nu - nu_prev)``, formed as a
+        controller forms them."""
+    def moments(self, x: _Vec, q4: _Vec) -> dict[str, Any]:
+        """The moments of the prediction of ``y_{k+1}`` at ``x`` (shape
+        ``(3,)``) for ``Q4 = diag(q4)``: ``f_hat`` (2,), ``g_hat`` (2, 2)
+        (``E{y} = f_hat + g_hat tau``), ``n_gg`` (2, 2), ``n_gf`` (2,)
+        (``tr(Q4 Cov{y}) = tau' n_gg tau + 2 n_gf' tau + const``), ``exact``."""
+    def fit(self, nu: npt.ArrayLike, tau: npt.ArrayLike) -> dict[str, np.ndarray]:
+        """Runs over a recorded run: ``nu`` the measured wheel speeds
+        (rad/s), ``tau`` the torque applied from each instant to the next
+        (N m), shape ``(K, 2)`` each (e.g. ``Run.timeseries``' ``nu_r_meas``,
+        ``nu_l_meas``, ``tau_r``, ``tau_l``); row ``k >= 1`` is
+        ``update_from(nu[k-1], nu[k], tau[k-1])``. Returns arrays aligned
+        with the rows (row 0 NaN, ``"first-step"``): ``innovation`` (K, 2),
+        ``nis`` (K,), ``trace_p`` (K,), ``update`` (K,, str): the run's own
+        ``innov_r``/``innov_l``, ``nis``, ``trace_p``, ``update`` columns.
+        The GIL is released; Ctrl-C leaves the estimator unchanged."""
+    def reset(self, z: Optional[_Vec] = None, P: Optional[npt.ArrayLike] = None) -> None:
+        """Replaces ``(z, P)`` (default: ``z_0`` and ``P_0 = p0 I``)."""
+    @property
+    def estimate(self) -> np.ndarray:
+        """``z_hat`` (shape ``(N,)``, a copy)."""
+    @property
+    def covariance(self) -> np.ndarray:
+        """``P`` (shape ``(N, N)``, a copy)."""
+    @property
+    def x(self) -> np.ndarray:
+        """``estimate`` under filterpy's name (read-only; a copy)."""
+    @property
+    def P(self) -> np.ndarray:
+        """``covariance`` under filterpy's name (read-only; a copy)."""
+    @property
+    def Q(self) -> np.ndarray:
+        """``Q_rho = q_rho I`` (shape ``(N, N)``, filterpy's ``Q``; a copy)."""
+    @property
+    def R(self) -> np.ndarray:
+        """``R_eps = r_eps I`` (shape ``(2, 2)``, filterpy's ``R``; a copy)."""
+    @property
+    def nis(self) -> Optional[float]:
+        """The normalised innovation squared of the last update, or ``None``."""
+    @property
+    def kind(self) -> str: ...
+    @property
+    def neurons(self) -> int: ...
+    @property
+    def dim(self) -> int:
+        """``N = 5 neurons + 2``."""
     @property
     def scenario(self) -> Scenario: ...
 
