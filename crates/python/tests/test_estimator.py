@@ -7,6 +7,8 @@ reproduces the run's estimator columns and the controller's final (z, P);
 
 from __future__ import annotations
 
+import _thread
+import pathlib
 import threading
 
 import numpy as np
@@ -242,3 +244,30 @@ def test_fit_releases_the_gil(short):
     assert np.all(np.isfinite(out["nis"][1:]))
     # The other thread ran while fit was busy (about 0.15 s of UKF steps).
     assert len(ticks) > 10
+
+
+def test_ctrl_c_stops_fit_with_the_estimator_unchanged(short):
+    sc = scenario(short, 1.0)
+    rng = np.random.default_rng(1)
+    nu = np.cumsum(rng.normal(0, 0.01, (2_000_000, 2)), 0)
+    tau = rng.normal(0, 0.05, (2_000_000, 2))
+    e = dualctl.Estimator("ukf", sc)
+    e.update_from([0.1, 0.2], [0.15, 0.1], [0.05, -0.02])
+    before_x, before_p = e.x, e.P
+    timer = threading.Timer(0.2, _thread.interrupt_main)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            e.fit(nu, tau)
+    finally:
+        timer.cancel()
+    np.testing.assert_array_equal(e.x, before_x)
+    np.testing.assert_array_equal(e.P, before_p)
+
+
+def test_the_docs_snippet_runs():
+    """docs/python.md's Estimator snippet, as pasted (it cannot rot)."""
+    doc = (pathlib.Path(__file__).resolve().parents[3] / "docs" / "python.md").read_text()
+    section = doc.split("## System identification: `Estimator`", 1)[1].split("\n## ", 1)[0]
+    code = section.split("```python\n", 1)[1].split("```", 1)[0]
+    exec(compile(code, "docs/python.md", "exec"), {})
