@@ -17,6 +17,7 @@
 //!
 //! ## Rooms
 //! One module a class (`scenario`, `robot`, `diagnostics`, `controller`,
+//! `estimator` (a controller's estimator alone),
 //! `plant`, `run`, `montecarlo`, `journal`, `study`, `ideal_loop`: `dualctl.gym`'s
 //! stepped loop), `convert` (Python
 //! values, numpy arrays, pandas), `errors` (the exceptions and the one
