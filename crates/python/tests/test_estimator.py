@@ -271,3 +271,15 @@ def test_the_docs_snippet_runs():
     section = doc.split("## System identification: `Estimator`", 1)[1].split("\n## ", 1)[0]
     code = section.split("```python\n", 1)[1].split("```", 1)[0]
     exec(compile(code, "docs/python.md", "exec"), {})
+
+
+@pytest.mark.parametrize("est_kind", ["ekf", "ukf"])
+def test_a_refused_update_keeps_z_and_adds_q_rho(est_kind, short):
+    # Finite but absurd inputs overflow the innovation covariance: the core
+    # refuses the update (the controller's "numerical" status).
+    e = dualctl.Estimator(est_kind, scenario(short, 1.0))
+    p, z = e.P, e.x
+    assert e.update([1e200, 1e200, 1.0], [1e200, 1e200], [0.0, 0.0]) == ("numerical", None)
+    np.testing.assert_array_equal(e.P, p + e.Q)
+    np.testing.assert_array_equal(e.x, z)
+    assert e.nis is None
