@@ -362,7 +362,8 @@ class Controller:
 class Estimator:
     """A controller's estimator of the unknown dynamics alone (Section III,
     prediction mode), for system identification from a recorded run; the
-    core's own filter, so it steps bit for bit as a ``Controller``'s.
+    core's own filter, so it steps bit for bit as a ``Controller``'s. Not
+    thread-safe to share; one per thread.
 
     ``Estimator(kind, scenario=None, z0=None, *, seed=None)``: ``kind``
     ``"ekf"`` (Algorithm III.1, the EKF-* controllers' estimator) or
