@@ -17,6 +17,7 @@
 //!
 //! ## Rooms
 //! One module a class (`scenario`, `robot`, `diagnostics`, `controller`,
+//! `estimator` (a controller's estimator alone),
 //! `plant`, `run`, `montecarlo`, `journal`, `study`, `ideal_loop`: `dualctl.gym`'s
 //! stepped loop), `convert` (Python
 //! values, numpy arrays, pandas), `errors` (the exceptions and the one
@@ -37,6 +38,7 @@ mod convert;
 mod detached;
 mod diagnostics;
 mod errors;
+mod estimator;
 mod figure;
 mod ideal_loop;
 mod journal;
@@ -55,6 +57,7 @@ use pyo3::types::PyTuple;
 
 pub use controller::Controller;
 pub use diagnostics::Diagnostics;
+pub use estimator::Estimator;
 pub use journal::MonteCarloJournal;
 pub use montecarlo::MonteCarloResult;
 pub use plant::Plant;
@@ -89,6 +92,7 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Robot>()?;
     m.add_class::<Diagnostics>()?;
     m.add_class::<Controller>()?;
+    m.add_class::<Estimator>()?;
     m.add_class::<Plant>()?;
     m.add_class::<Run>()?;
     m.add_class::<MonteCarloResult>()?;
