@@ -96,13 +96,40 @@ fn simulate_takes_the_baselines_and_other_commands_refuse_them_by_name() {
         ]),
         &["montecarlo.baselines = ut-dua"],
     );
-    t.write("base.toml", "[montecarlo]\nbaselines = [\"pi\"]\n");
-    let study = t.write(
-        "study.toml",
-        "base = \"base.toml\"\ntrials = 2\nseed = 5\ndesign = \"full\"\n[[factor]]\nkey = \"trajectory.v0\"\nlevels = [0.0, 1.0]\n",
-    );
-    refused(
-        &t.run_args(&["study", study.to_str().unwrap(), "--out", "st"]),
-        &["montecarlo.baselines"],
+}
+
+/// A study runs the baselines of its base scenario at every point: each
+/// is a row of `study.csv`, `pairs.csv` adds UT-DUA and EKF-DUA against
+/// it, and the eight's rows are those of the same study without them.
+#[test]
+fn a_study_runs_the_baselines_beside_the_eight_and_pairs_the_dual_laws_with_them() {
+    let t = Scratch::new();
+    t.write("base.toml", "[montecarlo]\nbaselines = [\"pi\", \"ce-rls\"]\n");
+    let factor = "trials = 3\nseed = 5\ndesign = \"full\"\n[[factor]]\nkey = \"trajectory.v0\"\nlevels = [0.0, 1.0]\n";
+    let with = t.write("with.toml", &format!("base = \"base.toml\"\n{factor}"));
+    let without = t.write("without.toml", factor);
+    ok(&t.run_args(&["study", with.to_str().unwrap(), "--out", "st"]));
+    ok(&t.run_args(&["study", without.to_str().unwrap(), "--out", "st0"]));
+    let read = |p: &str| std::fs::read_to_string(t.path().join(p)).unwrap();
+    let (study, study0) = (read("st/study.csv"), read("st0/study.csv"));
+    let baseline_row = |l: &&str| l.contains(",PI,") || l.contains(",CE-RLS,");
+    assert_eq!(study.lines().filter(baseline_row).count(), 2 * 2, "{study}");
+    let eight: Vec<&str> = study.lines().filter(|l| !baseline_row(l)).collect();
+    assert_eq!(eight, study0.lines().collect::<Vec<_>>());
+    let pairs = read("st/pairs.csv");
+    for (a, b) in [("UT-DUA", "PI"), ("EKF-DUA", "PI"), ("UT-DUA", "CE-RLS"), ("EKF-DUA", "CE-RLS")] {
+        let rows: Vec<&str> = pairs.lines().filter(|l| l.contains(&format!(",{a},{b},"))).collect();
+        assert_eq!(rows.len(), 2, "{a} vs {b} at each point: {pairs}");
+        // wins_first, n: integers with wins <= n <= trials.
+        for r in rows {
+            let f: Vec<&str> = r.rsplitn(5, ',').collect();
+            let (n, wins): (u64, u64) = (f[2].parse().unwrap(), f[3].parse().unwrap());
+            assert!(wins <= n && n <= 3, "{r}");
+        }
+    }
+    let pairs0 = read("st0/pairs.csv");
+    assert_eq!(
+        pairs.lines().filter(|l| !l.contains(",PI,") && !l.contains(",CE-RLS,")).collect::<Vec<_>>(),
+        pairs0.lines().collect::<Vec<_>>()
     );
 }

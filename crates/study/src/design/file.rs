@@ -395,14 +395,6 @@ impl Study {
             }
             let scenario = base.with_values(pairs.iter().map(|(k, v)| (k.as_str(), v.clone())))?;
             scenario.validate()?;
-            if let Some(k) = scenario.montecarlo.baselines.first() {
-                // A study's points, pairs and claims are the paper's eight.
-                return Err(crate::StudyError::Config(crate::config::ConfigError {
-                    key: "montecarlo.baselines".into(),
-                    value: k.name().into(),
-                    allowed: "empty in a study (its points compare the paper's eight; run the baselines with `dualctl montecarlo --controllers`)".into(),
-                }));
-            }
             if !scenario.faults.is_empty() {
                 // The point's fault schedule against every trial's robot,
                 // before any point runs.

@@ -72,7 +72,7 @@ pub(super) fn write_outputs(
         }
         let mut cells = Vec::new();
         let mut named = Vec::new();
-        for (x, y) in PAIRS {
+        for (x, y) in pairs_with(&p.scenario.montecarlo.baselines) {
             let pr = paired(rows, x, y);
             let _ = writeln!(
                 pairs_csv,
@@ -84,7 +84,7 @@ pub(super) fn write_outputs(
                 pr.p,
                 pr.median_ratio
             );
-            if x.is_ekf() != y.is_ekf() {
+            if x.is_ekf() != y.is_ekf() && !ControllerKind::BASELINES.contains(&y) {
                 cells.push(format!(
                     "{}/{} (p = {:.2e}, ratio {:.3})",
                     pr.wins, pr.n, pr.p, pr.median_ratio
@@ -135,7 +135,7 @@ pub(super) fn write_outputs(
         let _ = writeln!(text, "{line}");
         let _ = writeln!(report, "- {line}");
     }
-    let _ = writeln!(report, "\nPer point and controller: `study.csv`; paired comparisons (wins of the first over the trials that are not ties, the two-sided sign test, the median paired cost ratio over trials in which neither diverged): `pairs.csv`; every claim's verdict: `claims.csv`.\n");
+    let _ = writeln!(report, "\nPer point and controller: `study.csv`; paired comparisons (wins of the first over the trials that are not ties, the two-sided sign test, the median paired cost ratio over trials in which neither diverged; with `montecarlo.baselines`, UT-DUA and EKF-DUA against each baseline too): `pairs.csv`; every claim's verdict: `claims.csv`.\n");
     for f in &study.file.factors {
         let name = figure_name(f);
         let _ = writeln!(report, "![{}]({name}.png)\n", f.key.label());

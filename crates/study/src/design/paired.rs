@@ -18,6 +18,20 @@ pub const PAIRS: [(ControllerKind, ControllerKind); 7] = {
     ]
 };
 
+/// The pairs of `pairs.csv` at a point whose scenario runs `baselines`
+/// (`montecarlo.baselines`, issue 29): [`PAIRS`], then each dual law
+/// against each baseline (UT-DUA, then EKF-DUA, against it): whether dual
+/// control beats what one would use instead, on the same trials.
+#[must_use]
+pub fn pairs_with(baselines: &[ControllerKind]) -> Vec<(ControllerKind, ControllerKind)> {
+    let mut out = PAIRS.to_vec();
+    for &b in baselines {
+        out.push((ControllerKind::UtDua, b));
+        out.push((ControllerKind::EkfDua, b));
+    }
+    out
+}
+
 /// The two-sided exact sign test: `wins` successes in `n` trials under
 /// `H0: p = ½`, `p = min(1, 2 P(X ≤ min(wins, n − wins)))` (scipy's
 /// `binomtest` for `p = ½`); 1 for `n = 0`.
