@@ -496,6 +496,70 @@ def experiment_findings():
     return "\n".join(lines)
 
 
+# ------------------------------------------------------ dual vs baselines
+
+DUALS = ("UT-DUA", "EKF-DUA")
+BASELINES = ("PI", "CE-RLS")
+
+
+def when_points():
+    """{point: {"levels", "pairs", "medians": {controller: (median, diverged)}}}
+    of examples/studies/when-dual-helps.toml."""
+    points = study_points("when-dual-helps")
+    for r in rows("when-dual-helps/study.csv"):
+        points[int(r["point"])].setdefault("medians", {})[r["controller"]] = (float(r["median"]), int(r["diverged"]))
+    return points
+
+
+def setting(lv):
+    period = float(lv["controller.period"]) * 1000
+    load = "paper loads" if json.loads(lv["randomisation.load_mass+randomisation.load_offset"])[0][1] > 0 else "no load"
+    start = "at speed" if json.loads(lv["trajectory.v0+simulation.initial_speed"])[1] == "reference" else "from rest"
+    ramp = "step" if float(lv["trajectory.ramp"]) < 1 else "smooth"
+    return f"{period:g} ms", load, start, ramp
+
+
+def beats(p, a, b):
+    return majority(p["pairs"][(a, b)])
+
+
+def when_table():
+    points = when_points()
+    ks = ("UT-DUA", "EKF-DUA", "PI", "CE-RLS", "PTNA")
+    out = [
+        "| T | loads | start | reference speed | "
+        + " | ".join(f"median {k}" for k in ks)
+        + " | "
+        + " | ".join(f"{a} vs {b}" for b in BASELINES for a in DUALS)
+        + " |",
+        "|---" * (4 + len(ks) + 4) + "|",
+    ]
+    for _, p in sorted(points.items()):
+        med = []
+        for k in ks:
+            m, d = p["medians"][k]
+            med.append(f"{sci(m)}" + (f" ({d} div)" if d else ""))
+        pairs = [pair_cell(p["pairs"][(a, b)]) for b in BASELINES for a in DUALS]
+        out.append("| " + " | ".join(setting(p["levels"])) + " | " + " | ".join(med) + " | " + " | ".join(pairs) + " |")
+    dual_wins = [p for p in points.values() if all(any(beats(p, a, b) for a in DUALS) for b in BASELINES)]
+    base_wins = [p for p in points.values() if any(all(beats_b(p, b, a) for a in DUALS) for b in BASELINES)]
+    out += [
+        "",
+        wrap(
+            f"A dual law beats both baselines (more than half of the untied paired trials, sign test "
+            f"p < 0.05) at {len(dual_wins)} of the {len(points)} settings; a baseline beats both dual "
+            f"laws at {len(base_wins)}."
+        ),
+    ]
+    return "\n".join(out)
+
+
+def beats_b(p, b, a):
+    """Baseline `b` beats dual law `a` at point `p` (the pair is `a` vs `b`)."""
+    w, n = wins(p["pairs"][(a, b)])
+    return 2 * w < n and float(p["pairs"][(a, b)]["p_sign"]) < 0.05
+
+
 # ------------------------------------------------------------ fault bench
 
 
@@ -731,6 +795,26 @@ def check_findings():
                for f, lv in (("freeze", "moderate"), ("spike", "extreme")) for v in bl[(f, lv)].values()),
            "peak errors of about a metre on the 2 s freeze and on the extreme spike")
     expect(all(diverged(bfz[k]) == len(bfz[k]) for k in ("EKF-HCE", "UT-HCE")), "It cannot save HCE")
+    # docs/baselines.md's reading of examples/studies/when-dual-helps.toml.
+    when = when_points()
+    slow = [p for p in when.values() if float(p["levels"]["controller.period"]) == 0.05]
+    fast = [p for p in when.values() if float(p["levels"]["controller.period"]) == 0.005]
+    expect(slow and all(beats_b(p, "CE-RLS", a) for p in slow for a in DUALS),
+           "At the paper's T = 50 ms the certainty-equivalence baseline beats both dual laws in every setting.")
+    rest = [p for p in fast if setting(p["levels"])[2] == "from rest"]
+    speed = [p for p in fast if setting(p["levels"])[2] == "at speed"]
+    expect(
+        fast and all(beats(p, "EKF-DUA", "PI") for p in fast)
+        and all(beats(p, "EKF-DUA", "CE-RLS") for p in rest)
+        and not any(beats_b(p, "CE-RLS", "EKF-DUA") for p in speed)
+        and not all(beats(p, "EKF-DUA", "CE-RLS") for p in speed),
+        "At T = 5 ms EKF-DUA beats the PI stack in every setting, and CE-RLS whenever the robot starts "
+        "from rest; at speed CE-RLS never beats it, but nor does it beat CE-RLS as a rule.",
+    )
+    expect(all(beats(p, "EKF-DUA", "UT-DUA") if ("EKF-DUA", "UT-DUA") in p["pairs"]
+               else not beats(p, "UT-DUA", "EKF-DUA") and 2 * wins(p["pairs"][("UT-DUA", "EKF-DUA")])[0]
+               < wins(p["pairs"][("UT-DUA", "EKF-DUA")])[1] for p in fast),
+           "UT-DUA is behind EKF-DUA at 5 ms in every setting")
     return failed
 
 
@@ -748,6 +832,7 @@ sources = {
     "readings claims": readings_claims,
     "readings findings": readings_findings,
     "compare mechanism": mechanism,
+    "when-dual-helps/pairs.csv": when_table,
 }
 
 

@@ -15,6 +15,7 @@
 #   docs/results.md      the calibration studies (examples/studies/), the two
 #                        readings on seeds 0 and 1 (readings.toml), compare on
 #                        seeds 1-3 in both readings, experiment --safety robust
+#   docs/baselines.md    the baselines study (examples/studies/when-dual-helps.toml)
 #
 #   bash scripts/docs.sh           regenerate them in place
 #   bash scripts/docs.sh --check   fail (exit 1) if any is stale (CI runs this)
@@ -47,6 +48,7 @@ run study examples/studies/readings.toml --out "$tmp/readings-0"
 sed 's/^seed = 0$/seed = 1/' examples/studies/readings.toml > "$tmp/readings-seed-1.toml"
 grep -q '^seed = 1$' "$tmp/readings-seed-1.toml"
 run study "$tmp/readings-seed-1.toml" --out "$tmp/readings-1"
+run study examples/studies/when-dual-helps.toml --out "$tmp/when-dual-helps"
 for s in 1 2 3; do
   run compare --seed "$s" --out "$tmp/compare-rest-$s"
   run compare --seed "$s" --scenario examples/scenarios/paper-calibrated.toml --out "$tmp/compare-speed-$s"

@@ -73,10 +73,11 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
             crate::progress::print_warnings(&o.warnings);
         }
         outln!(
-            "shard {shard}: {} points x {} of {} trials x 8 controllers in {:.1} s -> {} (join the shards with `dualctl merge`)",
+            "shard {shard}: {} points x {} of {} trials x {} controllers in {:.1} s -> {} (join the shards with `dualctl merge`)",
             study.points.len(),
             shard.trials(study.file.trials).len(),
             study.file.trials,
+            controllers(&study.points),
             started.elapsed().as_secs_f64(),
             dir.display()
         )?;
@@ -86,15 +87,31 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
         progress.update(done as u64, total as u64)
     })?;
     let ran = format!(
-        "{} points x {} trials",
+        "{} points x {} trials x {} controllers",
         study.points.len(),
-        study.file.trials
+        study.file.trials,
+        controllers(&study.points)
     );
     report(&progress, &out, &ran, started, &dir)
 }
 
+/// The controllers a point runs: the paper's eight and its scenario's
+/// baselines (`montecarlo.baselines`), as `N` or, when points differ,
+/// `MIN-MAX`.
+pub(crate) fn controllers(points: &[dualctl_study::design::Point]) -> String {
+    let n = |p: &dualctl_study::design::Point| 8 + p.scenario.montecarlo.baselines.len();
+    let lo = points.iter().map(n).min().unwrap_or(8);
+    let hi = points.iter().map(n).max().unwrap_or(8);
+    if lo == hi {
+        lo.to_string()
+    } else {
+        format!("{lo}-{hi}")
+    }
+}
+
 /// Ends a whole study's run (`study`, `sweep`): the progress, the journal
-/// warnings, the summary, then `RAN x 8 controllers in S s -> DIR`.
+/// warnings, the summary, then `RAN in S s -> DIR` (`RAN`: what ran, e.g.
+/// `16 points x 100 trials x 10 controllers`).
 pub(crate) fn report(
     progress: &Progress,
     out: &StudyOutcome,
@@ -106,7 +123,7 @@ pub(crate) fn report(
     crate::progress::print_warnings(&out.warnings);
     out!("{}", out.text)?;
     outln!(
-        "{ran} x 8 controllers in {:.1} s -> {}",
+        "{ran} in {:.1} s -> {}",
         started.elapsed().as_secs_f64(),
         dir.display()
     )?;

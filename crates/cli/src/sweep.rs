@@ -128,9 +128,10 @@ pub fn run(cmd: &SweepCmd) -> Result<(), CliError> {
         &|done, total| progress.update(done as u64, total as u64),
     )?;
     let ran = format!(
-        "sweep {name}: {} points x {} trials",
+        "sweep {name}: {} points x {} trials x {} controllers",
         study.points.len(),
-        common.trials
+        common.trials,
+        crate::study_cmd::controllers(&study.points)
     );
     crate::study_cmd::report(&progress, &out, &ran, started, &dir)
 }

@@ -104,7 +104,10 @@ fn simulate_takes_the_baselines_and_other_commands_refuse_them_by_name() {
 #[test]
 fn a_study_runs_the_baselines_beside_the_eight_and_pairs_the_dual_laws_with_them() {
     let t = Scratch::new();
-    t.write("base.toml", "[montecarlo]\nbaselines = [\"pi\", \"ce-rls\"]\n");
+    t.write(
+        "base.toml",
+        "[montecarlo]\nbaselines = [\"pi\", \"ce-rls\"]\n",
+    );
     let factor = "trials = 3\nseed = 5\ndesign = \"full\"\n[[factor]]\nkey = \"trajectory.v0\"\nlevels = [0.0, 1.0]\n";
     let with = t.write("with.toml", &format!("base = \"base.toml\"\n{factor}"));
     let without = t.write("without.toml", factor);
@@ -117,8 +120,16 @@ fn a_study_runs_the_baselines_beside_the_eight_and_pairs_the_dual_laws_with_them
     let eight: Vec<&str> = study.lines().filter(|l| !baseline_row(l)).collect();
     assert_eq!(eight, study0.lines().collect::<Vec<_>>());
     let pairs = read("st/pairs.csv");
-    for (a, b) in [("UT-DUA", "PI"), ("EKF-DUA", "PI"), ("UT-DUA", "CE-RLS"), ("EKF-DUA", "CE-RLS")] {
-        let rows: Vec<&str> = pairs.lines().filter(|l| l.contains(&format!(",{a},{b},"))).collect();
+    for (a, b) in [
+        ("UT-DUA", "PI"),
+        ("EKF-DUA", "PI"),
+        ("UT-DUA", "CE-RLS"),
+        ("EKF-DUA", "CE-RLS"),
+    ] {
+        let rows: Vec<&str> = pairs
+            .lines()
+            .filter(|l| l.contains(&format!(",{a},{b},")))
+            .collect();
         assert_eq!(rows.len(), 2, "{a} vs {b} at each point: {pairs}");
         // wins_first, n: integers with wins <= n <= trials.
         for r in rows {
@@ -129,7 +140,10 @@ fn a_study_runs_the_baselines_beside_the_eight_and_pairs_the_dual_laws_with_them
     }
     let pairs0 = read("st0/pairs.csv");
     assert_eq!(
-        pairs.lines().filter(|l| !l.contains(",PI,") && !l.contains(",CE-RLS,")).collect::<Vec<_>>(),
+        pairs
+            .lines()
+            .filter(|l| !l.contains(",PI,") && !l.contains(",CE-RLS,"))
+            .collect::<Vec<_>>(),
         pairs0.lines().collect::<Vec<_>>()
     );
 }

@@ -299,7 +299,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"dualctl-ray: error: {e}", file=sys.stderr)
         return 2
     print(r.table, end="")
-    print(f"{r.trials} trials x 8 controllers in {r.wall_seconds:.1f} s -> {a.out}")
+    controllers = len(set(r.costs["controller"]))  # the eight and any baselines
+    print(f"{r.trials} trials x {controllers} controllers in {r.wall_seconds:.1f} s -> {a.out}")
     return 0
 
 
