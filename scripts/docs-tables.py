@@ -507,7 +507,10 @@ def when_points():
     of examples/studies/when-dual-helps.toml."""
     points = study_points("when-dual-helps")
     for r in rows("when-dual-helps/study.csv"):
-        points[int(r["point"])].setdefault("medians", {})[r["controller"]] = (float(r["median"]), int(r["diverged"]))
+        ci = (float(r["median_lo"]), float(r["median_hi"])) if r["median_lo"] else None
+        points[int(r["point"])].setdefault("medians", {})[r["controller"]] = (
+            float(r["median"]), int(r["diverged"]), ci
+        )
     return points
 
 
@@ -537,8 +540,9 @@ def when_table():
     for _, p in sorted(points.items()):
         med = []
         for k in ks:
-            m, d = p["medians"][k]
-            med.append(f"{sci(m)}" + (f" ({d} div)" if d else ""))
+            m, d, ci = p["medians"][k]
+            cell = sci(m) + (f" [{ci[0]:.2g}, {ci[1]:.2g}]" if ci else "")
+            med.append(cell.replace("inf", "∞") + (f" ({d} div)" if d else ""))
         pairs = [pair_cell(p["pairs"][(a, b)]) for b in BASELINES for a in DUALS]
         out.append("| " + " | ".join(setting(p["levels"])) + " | " + " | ".join(med) + " | " + " | ".join(pairs) + " |")
     dual_wins = [p for p in points.values() if all(any(beats(p, a, b) for a in DUALS) for b in BASELINES)]

@@ -42,8 +42,10 @@ fn a_full_factorial_writes_every_file_and_resumes() {
     assert_eq!(lines("claims.csv"), 1 + 4 * 6);
     let head = std::fs::read_to_string(out.join("study.csv")).unwrap();
     assert!(head.starts_with(
-        "point,trajectory.v0,simulation.initial_speed,controller,n,diverged,median,iqr,mean_log\n0,0.0,rest,EKF-HCE,3,"
+        "point,trajectory.v0,simulation.initial_speed,controller,n,diverged,median,iqr,mean_log,median_lo,median_hi\n0,0.0,rest,EKF-HCE,3,"
     ), "{head}");
+    // Three trials give no 95 % interval of the median (6 are needed): empty.
+    assert!(head.lines().skip(1).all(|l| l.ends_with(",,")), "{head}");
     // The same trials at every point: the first point's robots are the last's.
     let costs =
         |i: usize| std::fs::read_to_string(out.join(format!("points/{i:03}/costs.csv"))).unwrap();

@@ -62,6 +62,7 @@
 mod describe;
 pub mod dist;
 mod error;
+mod median_ci;
 mod oneway;
 mod posthoc;
 pub mod tukey;
@@ -70,6 +71,7 @@ mod validate;
 pub use describe::{describe, quantile, quantile_type6, Describe};
 pub use dist::{chi2_sf, f_sf, t_sf};
 pub use error::{Result, StatsError};
+pub use median_ci::{median_ci, median_ci_ranks};
 pub use oneway::{
     brown_forsythe_means, kruskal_wallis, levene, one_way_anova, welch_anova, ChiSquareTest, FTest,
 };

@@ -29,7 +29,7 @@ pub(super) fn write_outputs(
         }
         s
     };
-    let mut study_csv = head("controller,n,diverged,median,iqr,mean_log");
+    let mut study_csv = head("controller,n,diverged,median,iqr,mean_log,median_lo,median_hi");
     let mut pairs_csv = head("first,second,wins_first,n,p_sign,median_ratio");
     let mut claims_csv = head("claim,verdict,detail");
     let mut report = String::from("# dualctl study\n\n");
@@ -59,9 +59,21 @@ pub(super) fn write_outputs(
     for (i, ((a, rows), p)) in results.iter().zip(&study.points).enumerate() {
         let pre = prefix(i, p);
         for c in &a.controllers {
+            // The median's distribution-free 95 % interval (order
+            // statistics; a diverged run's cost +∞ counts as the worst, as
+            // in the median): empty when too few trials give one.
+            let costs: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.controller == c.kind)
+                .map(|r| r.cost)
+                .collect();
+            let (lo, hi) = dualctl_stats::median_ci(&costs, MEDIAN_CI_LEVEL)
+                .map_or((String::new(), String::new()), |(l, h)| {
+                    (l.to_string(), h.to_string())
+                });
             let _ = writeln!(
                 study_csv,
-                "{pre},{},{},{},{},{},{}",
+                "{pre},{},{},{},{},{},{},{lo},{hi}",
                 c.kind.label(),
                 c.n,
                 c.n_diverged,
@@ -135,7 +147,7 @@ pub(super) fn write_outputs(
         let _ = writeln!(text, "{line}");
         let _ = writeln!(report, "- {line}");
     }
-    let _ = writeln!(report, "\nPer point and controller: `study.csv`; paired comparisons (wins of the first over the trials that are not ties, the two-sided sign test, the median paired cost ratio over trials in which neither diverged; with `montecarlo.baselines`, UT-DUA and EKF-DUA against each baseline too): `pairs.csv`; every claim's verdict: `claims.csv`.\n");
+    let _ = writeln!(report, "\nPer point and controller: `study.csv` (with the median's distribution-free 95 % interval, `median_lo`, `median_hi`); paired comparisons (wins of the first over the trials that are not ties, the two-sided sign test, the median paired cost ratio over trials in which neither diverged; with `montecarlo.baselines`, UT-DUA and EKF-DUA against each baseline too): `pairs.csv`; every claim's verdict: `claims.csv`.\n");
     for f in &study.file.factors {
         let name = figure_name(f);
         let _ = writeln!(report, "![{}]({name}.png)\n", f.key.label());
@@ -269,6 +281,10 @@ pub(super) fn factor_figures(
 /// The paper's UT/EKF cost ratio (Table II: UT-DUA's mean 0.15 against
 /// EKF-DUA's 0.91, medians 0.09 against 0.27): about a third.
 pub const PAPER_UT_EKF_RATIO: f64 = 0.33;
+
+/// The level of `study.csv`'s interval of each median (`median_lo`,
+/// `median_hi`).
+pub const MEDIAN_CI_LEVEL: f64 = 0.95;
 
 /// The factor's axis label: its key with the unit of its range, when it
 /// has one (`trajectory.v0 [m/s]`).
