@@ -237,3 +237,26 @@ def test_plant_refuses_a_period_of_no_whole_steps():
     with pytest.raises(dualctl.ConfigError, match=r"^mujoco.timestep = 0.001: must be a whole fraction"):
         MujocoPlant(s.robot(), s.mujoco, period=0.0036)
     assert MujocoPlant(s.robot(), s.mujoco, period=0.005).nstep == 5
+
+
+def test_montecarlo_runs_the_scenarios_baselines(tmp_path):
+    """A scenario's montecarlo.baselines run on MuJoCo beside the eight, as
+    `dualctl montecarlo` runs them: extra rows of costs.csv and of the CLI's
+    analysis, the eight's rows those of a run without them."""
+    base = tmp_path / "b.toml"
+    base.write_text('[montecarlo]\nbaselines = ["pi", "ce-rls"]\n')
+    out, out0 = tmp_path / "mc", tmp_path / "mc0"
+    args = ["montecarlo", "--trials", "2", "--duration", "1", "--threads", "1"]
+    assert main(args + ["--scenario", str(base), "--out", str(out)]) == 0
+    assert main(args + ["--out", str(out0)]) == 0
+    import csv
+    rows = list(csv.DictReader(open(out / "costs.csv")))
+    rows0 = list(csv.DictReader(open(out0 / "costs.csv")))
+    assert len(rows) == 2 * 10 and {r["controller"] for r in rows} >= {"PI", "CE-RLS"}
+    keep = ("trial", "controller", "cost", "diverged")
+    assert [tuple(r[k] for k in keep) for r in rows if r["controller"] not in ("PI", "CE-RLS")] == [
+        tuple(r[k] for k in keep) for r in rows0
+    ]
+    stats = json.loads((out / "stats.json").read_text())
+    assert [c["name"] for c in stats["controllers"]][-2:] == ["PI", "CE-RLS"]
+    assert all(math.isfinite(float(r["cost"])) for r in rows if r["controller"] in ("PI", "CE-RLS"))

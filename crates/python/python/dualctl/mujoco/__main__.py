@@ -108,8 +108,9 @@ def experiment(args) -> int:
         s.experiment_setup(w, s.seed)
     if args.controllers:
         for k in args.controllers.split(","):
-            if k not in dualctl.KINDS:
-                raise dualctl.ConfigError(f"--controllers = {k}: must be one of {', '.join(dualctl.KINDS)}")
+            kinds = tuple(dualctl.KINDS) + tuple(dualctl.BASELINES)
+            if k not in kinds:
+                raise dualctl.ConfigError(f"--controllers = {k}: must be one of {', '.join(kinds)}")
     out = {}
     for w in whiches:
         d = os.path.join(args.out, w) if args.which == "all" else args.out
@@ -190,7 +191,8 @@ def montecarlo(args) -> int:
               "controller_seconds": sum(r["controller_seconds"] for r in rows)}
     report.write_json(os.path.join(args.out, "timing.json"), timing)
     print(analysis.table, end="")
-    print(f"{trials} trials x 8 controllers on MuJoCo in {wall:.1f} s -> {args.out}")
+    controllers = len({r["controller"] for r in rows})  # the eight and any baselines
+    print(f"{trials} trials x {controllers} controllers on MuJoCo in {wall:.1f} s -> {args.out}")
     return 0
 
 

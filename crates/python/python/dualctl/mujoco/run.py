@@ -229,9 +229,11 @@ def experiment_runs(scenario: "dualctl.Scenario", which: str, seed: int, *, reco
 
 
 def montecarlo_trial(scenario: "dualctl.Scenario", index: int) -> List[Dict[str, Any]]:
-    """Trial ``index``: the eight controllers on the trial's robot (payload
-    and friction as ``dualctl montecarlo`` draws them) in MuJoCo, from the
-    start ``dualctl.Plant.for_scenario`` gives; rows of costs.csv."""
+    """Trial ``index``: the eight controllers, then the scenario's baselines
+    (``montecarlo.baselines``, as ``dualctl montecarlo`` runs them), on the
+    trial's robot (payload and friction as ``dualctl montecarlo`` draws
+    them) in MuJoCo, from the start ``dualctl.Plant.for_scenario`` gives;
+    rows of costs.csv."""
     tr = scenario.trial(index)
     s = scenario.with_values({
         "robot.load_mass": tr["load_mass"], "robot.load_offset": tr["load_offset"],
@@ -242,7 +244,8 @@ def montecarlo_trial(scenario: "dualctl.Scenario", index: int) -> List[Dict[str,
     pose0, nu0 = dualctl.Plant.for_scenario(s).state
     sim = s.to_dict()["simulation"]
     rows = []
-    for kind in dualctl.KINDS:
+    kinds = tuple(dualctl.KINDS) + tuple(scenario.to_dict()["montecarlo"].get("baselines", ()))
+    for kind in kinds:
         plant = MujocoPlant(base, s.mujoco, period=s.period, pose=pose0, nu=nu0,
                             payload=(tr["load_mass"], tr["load_offset"]),
                             speed_noise_std=sim["noise_std"], seed=tr["seed"] % 2**63)
