@@ -102,6 +102,7 @@ fn per_trajectory_length(c: &mut Criterion) {
             sim: SimConfig::default(),
             ranges: TrialRanges::default(),
             faults: Vec::new(),
+            custom: Default::default(),
         };
         let rows = study.run_trial(0).expect("valid study");
         assert!(

@@ -22,6 +22,7 @@ fn main() {
             friction: [0.05, 0.3],
         },
         faults: Vec::new(),
+        custom: Default::default(),
     };
     let mut costs: Vec<Vec<f64>> = vec![Vec::new(); 3];
     let kinds = [

@@ -18,6 +18,7 @@
 #![deny(missing_docs)]
 
 pub mod controllers;
+pub mod custom;
 pub mod experiment;
 pub mod faults;
 pub mod fixed;
@@ -36,6 +37,7 @@ pub mod trial;
 pub use controllers::{
     AnyController, ControllerKind, ControllerSettings, DynController, SafetyPreset,
 };
+pub use custom::{ControllerFactory, ControllerId, CustomControllers, TrialContext};
 pub use faults::{Fault, FaultKind};
 pub use plant::{Integrator, PlantState};
 pub use run::{

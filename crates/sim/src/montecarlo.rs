@@ -18,6 +18,7 @@
 //! resumable, `costs.csv` and the analysis live in `dualctl-study`.
 
 use crate::controllers::{AnyController, ControllerKind, ControllerSettings};
+use crate::custom::{ControllerId, CustomControllers, TrialContext};
 use crate::faults::{Fault, FaultKind, FaultScheduleError};
 use crate::run::{simulate_with, SimConfig};
 use crate::trajectory::{SampledReference, Trajectory};
@@ -32,8 +33,9 @@ pub const COSTS_HEADER: &str =
 pub struct CostRow {
     /// Trial index.
     pub trial: u64,
-    /// Controller.
-    pub controller: ControllerKind,
+    /// Controller: a built-in kind or a registered one
+    /// ([`crate::custom`]).
+    pub controller: ControllerId,
     /// `C(k_end)`, `+∞` (written `inf`) for a diverged run.
     pub cost: f64,
     /// The trial's robot.
@@ -77,7 +79,7 @@ impl CostRow {
         let num = |i: usize| f[i].parse::<f64>().ok();
         Some(Self {
             trial: f[0].parse().ok()?,
-            controller: ControllerKind::from_label(f[1])?,
+            controller: ControllerId::from_label(f[1])?,
             cost: num(2)?,
             params: TrialParams {
                 load_mass: num(3)?,
@@ -117,11 +119,17 @@ pub struct MonteCarlo {
     /// Faults injected in every trial, for every controller (none: the
     /// paper's study).
     pub faults: Vec<Fault>,
+    /// Controllers registered from outside dualctl, run in every trial
+    /// after the eight (none: the paper's study; see [`crate::custom`]).
+    pub custom: CustomControllers,
 }
 
 impl MonteCarlo {
-    /// Runs trial `index`: the eight controllers on the same robot, noise
-    /// sequence and `ẑ₀`, with the network size of `settings.neurons`.
+    /// Runs trial `index`: the eight controllers, then the registered ones
+    /// ([`custom`](Self::custom)), on the same robot, noise sequence,
+    /// sampled reference and `ẑ₀`, with the network size of
+    /// `settings.neurons`. Rows in run order (the eight, then the
+    /// registered ones in registration order).
     pub fn run_trial(&self, index: u64) -> Result<Vec<CostRow>, dualctl_core::RangeError> {
         crate::with_neurons!(self.settings.neurons, trial_rows(self, index))?
     }
@@ -208,7 +216,7 @@ fn trial_rows<const L: usize, const N: usize>(
         )?;
         rows.push(CostRow {
             trial: index,
-            controller: kind,
+            controller: kind.into(),
             cost: r.cost,
             params: t.params,
             max_torque: r.max_torque,
@@ -216,6 +224,40 @@ fn trial_rows<const L: usize, const N: usize>(
             diverged_at: r.diverged_at,
             partial_cost: r.partial_cost,
         });
+    }
+    if !study.custom.is_empty() {
+        let ctx = TrialContext {
+            trial: index,
+            seed: t.seed,
+            robot: &t.robot,
+            nominal: &study.settings.nominal,
+            settings: &study.settings,
+            period: t.sim.period,
+            z0: t.z0.as_slice(),
+        };
+        for (id, factory) in study.custom.iter() {
+            let mut c = factory.build(&ctx);
+            // A `reset` fault does not reach a custom controller (dualctl
+            // knows no estimate of it).
+            let r = simulate_with(
+                &t.robot,
+                c.as_mut(),
+                &reference,
+                &t.sim,
+                &study.faults,
+                &mut |_, _| {},
+            )?;
+            rows.push(CostRow {
+                trial: index,
+                controller: id,
+                cost: r.cost,
+                params: t.params,
+                max_torque: r.max_torque,
+                diverged: r.diverged,
+                diverged_at: r.diverged_at,
+                partial_cost: r.partial_cost,
+            });
+        }
     }
     Ok(rows)
 }
@@ -235,6 +277,7 @@ mod tests {
             sim: SimConfig::default(),
             ranges: TrialRanges::default(),
             faults: Vec::new(),
+            custom: CustomControllers::new(),
         }
     }
 

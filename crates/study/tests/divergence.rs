@@ -35,7 +35,7 @@ fn rows(r: &Value) -> Vec<CostRow> {
             let diverged = cost.is_infinite();
             out.push(CostRow {
                 trial: trial as u64,
-                controller: kind,
+                controller: kind.into(),
                 cost,
                 params: PARAMS,
                 max_torque: 1.0,

@@ -4,6 +4,7 @@
 //! `cargo test`. Run one file's tests with
 //! `cargo test -p dualctl-study --test study <module>::`.
 
+mod custom;
 mod divergence;
 mod journal_integrity;
 mod provenance;

@@ -17,7 +17,7 @@ fn rows(mu: [f64; 8]) -> Vec<CostRow> {
             let cost = (mu[k] + 0.1 * ((t * 7 + k as u64) % 11) as f64 - 0.5).exp();
             out.push(CostRow {
                 trial: t,
-                controller: kind,
+                controller: kind.into(),
                 cost,
                 params,
                 max_torque: 0.0,

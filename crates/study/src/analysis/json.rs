@@ -3,7 +3,7 @@
 use super::*;
 
 pub(super) fn serialize_label<S: serde::Serializer>(
-    kind: &ControllerKind,
+    kind: &ControllerId,
     serializer: S,
 ) -> std::result::Result<S::Ok, S::Error> {
     serializer.serialize_str(kind.label())

@@ -22,6 +22,7 @@ pub use json::*;
 
 use crate::error::{Result, StudyError};
 use crate::output::{write_atomic, write_json};
+use dualctl_sim::custom::ControllerId;
 use dualctl_sim::montecarlo::CostRow;
 use dualctl_sim::ControllerKind;
 use dualctl_stats::{
@@ -47,6 +48,15 @@ pub const PAPER_TABLE_II: [(ControllerKind, f64, f64, f64, f64, Option<u32>); 8]
     (ControllerKind::Ptna, 0.003, 0.004, 0.004, 0.0, None),
 ];
 
+/// The paper's Table II row of `id` (median, IQR, mean, variance, rank);
+/// `None` for a registered controller.
+fn paper_row(id: ControllerId) -> Option<(f64, f64, f64, f64, Option<u32>)> {
+    PAPER_TABLE_II
+        .iter()
+        .find(|p| id == p.0)
+        .map(|p| (p.1, p.2, p.3, p.4, p.5))
+}
+
 /// A value of [`PAPER_TABLE_II`] as the paper prints it: `<0.001` for the
 /// 0.0 that stands for it, the number otherwise.
 #[must_use]
@@ -58,6 +68,9 @@ pub fn paper_value(v: f64) -> String {
 fn paper_value_with(v: f64, f: impl Fn(f64) -> String) -> String {
     if v == 0.0 {
         "<0.001".into()
+    } else if v.is_nan() {
+        // No paper value (a registered controller's row).
+        "-".into()
     } else {
         f(v)
     }
@@ -75,9 +88,10 @@ fn paper_value_with(v: f64, f: impl Fn(f64) -> String) -> String {
 /// did not diverge (`NaN`, `null` in JSON, when fewer than two did not).
 #[derive(Debug, Clone, Serialize)]
 pub struct ControllerStats {
-    /// The controller.
+    /// The controller: a built-in kind, or a registered one (its row after
+    /// the eight, with no rank: it takes no part in the tests).
     #[serde(rename = "name", serialize_with = "serialize_label")]
-    pub kind: ControllerKind,
+    pub kind: ControllerId,
     /// Its costs, by trial.
     #[serde(skip)]
     pub costs: Vec<f64>,
@@ -127,7 +141,8 @@ pub struct OmnibusTests {
 /// Everything `montecarlo` reports.
 #[derive(Debug, Clone)]
 pub struct Analysis {
-    /// Per controller, in Table II order.
+    /// Per controller, in Table II order, then the registered controllers
+    /// by name (extra rows like NTNA's and PTNA's: no rank, in no test).
     pub controllers: Vec<ControllerStats>,
     /// The tests of all six adaptive controllers at once.
     pub tests: OmnibusTests,
@@ -214,7 +229,19 @@ fn stats_err(e: dualctl_stats::StatsError) -> StudyError {
 /// Computes the analysis from all rows.
 pub fn analyse(rows: &[CostRow]) -> Result<Analysis> {
     let mut controllers = Vec::new();
-    for kind in ControllerKind::ALL {
+    // The eight, then the registered controllers the rows hold, by name.
+    let mut custom: Vec<ControllerId> = rows
+        .iter()
+        .map(|r| r.controller)
+        .filter(|c| c.builtin().is_none())
+        .collect();
+    custom.sort_unstable();
+    custom.dedup();
+    let ids = ControllerKind::ALL
+        .iter()
+        .map(|&k| ControllerId::from(k))
+        .chain(custom);
+    for kind in ids {
         let costs: Vec<f64> = rows
             .iter()
             .filter(|r| r.controller == kind)
@@ -371,18 +398,19 @@ impl Analysis {
     fn table_ii_rows(
         &self,
     ) -> impl Iterator<Item = (&ControllerStats, [(f64, f64); 4], Option<u32>)> + '_ {
-        self.controllers
-            .iter()
-            .zip(PAPER_TABLE_II.iter())
-            .map(|(c, p)| {
-                let stats = [
-                    (c.median, p.1),
-                    (c.iqr, p.2),
-                    (c.mean, p.3),
-                    (c.variance, p.4),
-                ];
-                (c, stats, p.5)
-            })
+        // A registered controller has no paper value (`NaN`: `-`).
+        const NONE: (f64, f64, f64, f64, Option<u32>) =
+            (f64::NAN, f64::NAN, f64::NAN, f64::NAN, None);
+        self.controllers.iter().map(|c| {
+            let p = paper_row(c.kind).unwrap_or(NONE);
+            let stats = [
+                (c.median, p.0),
+                (c.iqr, p.1),
+                (c.mean, p.2),
+                (c.variance, p.3),
+            ];
+            (c, stats, p.4)
+        })
     }
 
     /// Table II, ours beside the paper's, as plain text.
@@ -572,8 +600,11 @@ impl Analysis {
     /// `summary.csv`.
     pub fn summary_csv(&self) -> String {
         let mut s = String::from("controller,n,median,iqr,mean,variance,log_mean,log_sd,log_skewness,log_kurtosis,rank,diverged,paper_median,paper_iqr,paper_mean,paper_variance,paper_rank\n");
-        for (c, p) in self.controllers.iter().zip(PAPER_TABLE_II.iter()) {
+        for c in &self.controllers {
             let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+            // A registered controller: the paper's columns empty.
+            let p = paper_row(c.kind);
+            let po = |f: fn(&(f64, f64, f64, f64, Option<u32>)) -> f64| o(p.as_ref().map(f));
             let _ = writeln!(
                 s,
                 "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
@@ -589,11 +620,13 @@ impl Analysis {
                 o(c.log_kurtosis),
                 c.rank.map(|r| r.to_string()).unwrap_or_default(),
                 c.n_diverged,
-                p.1,
-                p.2,
-                p.3,
-                p.4,
-                p.5.map(|r| r.to_string()).unwrap_or_default()
+                po(|p| p.0),
+                po(|p| p.1),
+                po(|p| p.2),
+                po(|p| p.3),
+                p.and_then(|p| p.4)
+                    .map(|r| r.to_string())
+                    .unwrap_or_default()
             );
         }
         s

@@ -16,6 +16,22 @@ impl Analysis {
             meta["trials"], meta["seed"], meta["trajectory"].as_str().unwrap_or("?"), meta["duration"], meta["period"],
             meta["noise_std"], meta["noise_mode"].as_str().unwrap_or("?")
         );
+        let custom: Vec<String> = meta[crate::montecarlo::CUSTOM_KEY]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .filter_map(|n| n.as_str().map(|n| format!("`{n}`")))
+                    .collect()
+            })
+            .unwrap_or_default();
+        if !custom.is_empty() {
+            let _ = writeln!(
+                s,
+                "Controllers registered from outside dualctl, run in every trial on the same robot, noise, reference and ẑ₀ as the eight: {}. \
+                 Their rows follow the eight's; like NTNA and PTNA they have no rank and take no part in the tests on the six adaptive controllers.\n",
+                custom.join(", ")
+            );
+        }
         let faults = faults_of(meta);
         if !faults.is_empty() {
             let list: Vec<String> = faults.iter().map(|f| format!("`{f}`")).collect();

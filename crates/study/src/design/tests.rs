@@ -162,9 +162,9 @@ fn paired_counts_ties_and_divergence() {
         friction_r: 0.1,
         friction_l: 0.1,
     };
-    let row = |trial, controller, cost: f64| CostRow {
+    let row = |trial, controller: dualctl_sim::ControllerKind, cost: f64| CostRow {
         trial,
-        controller,
+        controller: controller.into(),
         cost,
         params: p,
         max_torque: 0.0,

@@ -49,6 +49,7 @@ pub use identity::*;
 
 use crate::error::{Refusal, Result, StudyError};
 use crate::output::{claim, fnv1a64, remove, write_atomic};
+use dualctl_sim::custom::{is_whole_trial, ControllerId};
 use dualctl_sim::montecarlo::{CostRow, MonteCarlo, COSTS_HEADER};
 use dualctl_sim::ControllerKind;
 use rayon::prelude::*;
@@ -171,6 +172,14 @@ pub struct Journal {
     file: Mutex<File>,
     done: Mutex<BTreeMap<u64, Vec<CostRow>>>,
     warnings: Vec<JournalWarning>,
+    roster: Vec<ControllerId>,
+}
+
+/// The eight built-in kinds: the roster of a study with no registered
+/// controller.
+#[must_use]
+pub fn builtin_roster() -> Vec<ControllerId> {
+    ControllerKind::ALL.iter().map(|&k| k.into()).collect()
 }
 
 impl Journal {
@@ -186,6 +195,20 @@ impl Journal {
         study_trials: u64,
         trials: &[u64],
         existing: Existing,
+    ) -> Result<Opened> {
+        Self::open_with_roster(dir, meta, study_trials, trials, existing, &builtin_roster())
+    }
+
+    /// [`open`](Self::open) for a study whose trials each have one row of
+    /// every controller of `roster` (the eight and the registered ones,
+    /// [`CustomControllers::roster`](dualctl_sim::CustomControllers::roster)).
+    pub fn open_with_roster(
+        dir: &Path,
+        meta: &str,
+        study_trials: u64,
+        trials: &[u64],
+        existing: Existing,
+        roster: &[ControllerId],
     ) -> Result<Opened> {
         let final_path = dir.join("costs.csv");
         let journal_path = dir.join("costs.partial.csv");
@@ -292,7 +315,10 @@ impl Journal {
             let text = crate::output::read::utf8(&final_path, bytes)?;
             let rows: Vec<CostRow> = text.lines().skip(1).filter_map(CostRow::from_csv).collect();
             let ours = identified && rows.iter().all(|r| wanted.contains(&r.trial));
-            if ours && rows.len() == wanted.len() * 8 {
+            if ours
+                && rows.len() == wanted.len() * roster.len()
+                && rows.iter().all(|r| roster.contains(&r.controller))
+            {
                 return Ok(Opened::Finished(StudyRun {
                     rows,
                     warnings: Vec::new(),
@@ -304,18 +330,15 @@ impl Journal {
             for r in rows {
                 by_trial.entry(r.trial).or_default().push(r);
             }
-            let whole = by_trial.values().all(|rs| {
-                rs.len() == 8
-                    && ControllerKind::ALL
-                        .iter()
-                        .all(|k| rs.iter().filter(|r| r.controller == *k).count() == 1)
-            });
+            let whole = by_trial
+                .values()
+                .all(|rs| is_whole_trial(rs.iter().map(|r| r.controller), roster));
             if !(ours && whole && by_trial.len() < wanted.len()) {
                 return Err(refused(Refusal::Incomplete(final_path)));
             }
             grown = Some(by_trial);
         }
-        let mut read = read_journal(&journal_path, identity, study_trials)?;
+        let mut read = read_journal_with(&journal_path, identity, study_trials, roster)?;
         if let Some(finished) = grown.as_mut() {
             for (t, rs) in std::mem::take(finished) {
                 read.done.entry(t).or_insert(rs);
@@ -390,6 +413,7 @@ impl Journal {
             file: Mutex::new(file),
             done: Mutex::new(done),
             warnings,
+            roster: roster.to_vec(),
         }))
     }
 
@@ -455,15 +479,17 @@ impl Journal {
                 return Err(bad("no rows (a trial has eight)".into()));
             };
             let t = first.trial;
-            if rows.len() != 8
-                || rows.iter().any(|r| r.trial != t)
-                || !ControllerKind::ALL
-                    .iter()
-                    .all(|k| rows.iter().filter(|r| r.controller == *k).count() == 1)
+            if rows.iter().any(|r| r.trial != t)
+                || !is_whole_trial(rows.iter().map(|r| r.controller), &self.roster)
             {
                 return Err(bad(format!(
-                    "trial {t}: {} rows; a trial has one row of each of the eight controllers",
-                    rows.len()
+                    "trial {t}: {} rows; a trial has one row of each of the {}",
+                    rows.len(),
+                    if self.roster.len() == ControllerKind::ALL.len() {
+                        "eight controllers".to_string()
+                    } else {
+                        format!("{} controllers", self.roster.len())
+                    }
                 )));
             }
             if t >= self.study_trials || self.trials.binary_search(&t).is_err() {
@@ -688,7 +714,7 @@ mod tests {
         let small = -1.234_567_890_123_456_7e-3;
         let row = dualctl_sim::montecarlo::CostRow {
             trial: *crate::config::TRIALS.end() - 1,
-            controller: dualctl_sim::ControllerKind::ALL[0],
+            controller: dualctl_sim::ControllerKind::ALL[0].into(),
             cost: 1.234_567_890_123_456_7e12,
             params: dualctl_sim::trial::TrialParams {
                 load_mass: small,

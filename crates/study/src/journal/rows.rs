@@ -135,6 +135,17 @@ pub(super) fn parse_line(line: &str, identity: &str) -> std::result::Result<Cost
 /// with `trials` trials: complete trials only, every dropped line a
 /// warning.
 pub fn read_journal(path: &Path, identity: u64, trials: u64) -> Result<JournalRead> {
+    read_journal_with(path, identity, trials, &builtin_roster())
+}
+
+/// [`read_journal`] for a study whose trials each have one row of every
+/// controller of `roster`.
+pub fn read_journal_with(
+    path: &Path,
+    identity: u64,
+    trials: u64,
+    roster: &[ControllerId],
+) -> Result<JournalRead> {
     let mut out = JournalRead::default();
     let mut reader =
         match crate::output::read::open_capped(path, crate::output::read::TABLE_CAP, "journal") {
@@ -215,15 +226,12 @@ pub fn read_journal(path: &Path, identity: u64, trials: u64) -> Result<JournalRe
         out.needs_rewrite = true;
     }
     for (t, rs) in rows {
-        let complete = rs.len() == 8
-            && ControllerKind::ALL
-                .iter()
-                .all(|k| rs.iter().filter(|r| r.controller == *k).count() == 1);
+        let complete = is_whole_trial(rs.iter().map(|r| r.controller), roster);
         if complete {
             out.done.insert(t, rs);
         } else {
             out.needs_rewrite = true;
-            if bad_trials.contains(&t) || rs.len() > 8 {
+            if bad_trials.contains(&t) || rs.len() > roster.len() {
                 out.warnings.push(JournalWarning {
                     path: path.to_path_buf(),
                     line: 0,

@@ -197,7 +197,10 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
             )));
         }
         let shard = read.record.shard();
-        // Eight rows per trial, one per controller.
+        // One row per controller and trial: the eight and those the
+        // study registered (the settings identity, the same for every
+        // shard, names them).
+        let roster = dualctl_sim::custom::roster_of(read.rows.iter().map(|r| r.controller));
         let mut k = 0;
         while k < read.rows.len() {
             let t = read.rows[k].trial;
@@ -206,10 +209,8 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
                 end += 1;
             }
             let group = &read.rows[k..end];
-            let whole = group.len() == 8
-                && ControllerKind::ALL
-                    .iter()
-                    .all(|c| group.iter().filter(|r| r.controller == *c).count() == 1);
+            let whole =
+                dualctl_sim::custom::is_whole_trial(group.iter().map(|r| r.controller), &roster);
             let slot = &mut owner[t as usize];
             if *slot != u32::MAX {
                 let other = &shards
@@ -225,8 +226,9 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
             }
             if !whole {
                 return Err(merge_error(format!(
-                    "'{d}': trial {t} has {} rows, not one of each of the eight controllers; nothing was written",
-                    group.len()
+                    "'{d}': trial {t} has {} rows, not one of each of the {} controllers; nothing was written",
+                    group.len(),
+                    if roster.len() == ControllerKind::ALL.len() { "eight".to_string() } else { roster.len().to_string() }
                 )));
             }
             *slot = i as u32;

@@ -17,6 +17,7 @@ use crate::montecarlo::shard::{Shard, ShardRecord};
 use crate::output::{check_claimable, set_identity, write_json};
 use dualctl_core::ReferenceTrajectory;
 use dualctl_sim::montecarlo::{CostRow, MonteCarlo};
+use dualctl_sim::CustomControllers;
 use dualctl_sim::{NoiseMode, TrajectoryKind};
 use serde::Serialize;
 use std::path::Path;
@@ -86,6 +87,7 @@ pub fn study(plan: &Plan) -> MonteCarlo {
         sim: plan.sim(),
         ranges: plan.ranges(),
         faults: plan.faults.clone(),
+        custom: dualctl_sim::CustomControllers::new(),
     }
 }
 
@@ -174,6 +176,23 @@ pub fn fingerprint(plan: &Plan) -> Result<serde_json::Value> {
     })
 }
 
+/// [`fingerprint`] of the study of `plan` with the controllers `custom`
+/// registered: with none, `fingerprint(plan)` itself; otherwise that with
+/// `custom_controllers`, their names sorted (a resume with other
+/// registered controllers is refused naming it).
+pub fn fingerprint_with(plan: &Plan, custom: &CustomControllers) -> Result<serde_json::Value> {
+    let mut v = fingerprint(plan)?;
+    if !custom.is_empty() {
+        if let Some(m) = v.as_object_mut() {
+            m.insert(CUSTOM_KEY.into(), serde_json::Value::from(custom.names()));
+        }
+    }
+    Ok(v)
+}
+
+/// The key of `montecarlo.json` naming the registered controllers.
+pub const CUSTOM_KEY: &str = "custom_controllers";
+
 #[derive(Serialize)]
 struct Timing {
     wall_seconds: f64,
@@ -250,13 +269,27 @@ impl MonteCarloRun {
     /// would overwrite a file dualctl did not write, a resume with other
     /// settings, a foreign journal (see [`crate::journal`]).
     pub fn open(plan: &Plan, dir: &Path, existing: Existing, shard: Option<Shard>) -> Result<Self> {
-        let study = study(plan);
+        Self::open_with(plan, dir, existing, shard, &CustomControllers::new())
+    }
+
+    /// [`open`](Self::open) with the controllers `custom` registered: each
+    /// trial runs them after the eight (on the same robot, noise, reference
+    /// and `ẑ₀`), and `montecarlo.json` names them ([`fingerprint_with`]).
+    pub fn open_with(
+        plan: &Plan,
+        dir: &Path,
+        existing: Existing,
+        shard: Option<Shard>,
+        custom: &CustomControllers,
+    ) -> Result<Self> {
+        let mut study = study(plan);
+        study.custom = custom.clone();
         let trials: Vec<u64> = match shard {
             Some(s) => s.trials(study.trials),
             None => (0..study.trials).collect(),
         };
         check_faults(&study, trials.iter().copied())?;
-        let meta = fingerprint(plan)?;
+        let meta = fingerprint_with(plan, custom)?;
         let meta_text = serde_json::to_string_pretty(&meta).unwrap_or_default();
         let hash = settings_hash(&meta_text);
         match shard {
@@ -264,8 +297,15 @@ impl MonteCarloRun {
             None => check_claimable(dir, &OUTPUT_FILES)?,
         }
         set_identity(dir, "montecarlo", Some(hash))?;
-        let opened = Journal::open(dir, &meta_text, study.trials, &trials, existing)
-            .map_err(|e| explain_difference(e, dir, plan))?;
+        let opened = Journal::open_with_roster(
+            dir,
+            &meta_text,
+            study.trials,
+            &trials,
+            existing,
+            &custom.roster(),
+        )
+        .map_err(|e| explain_difference(e, dir, plan))?;
         Ok(Self {
             study,
             meta,
@@ -443,7 +483,28 @@ pub fn run(
     threads: Option<usize>,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<MonteCarloOutcome> {
-    MonteCarloRun::open(plan, dir, existing, None)?
+    run_with(
+        plan,
+        &CustomControllers::new(),
+        dir,
+        existing,
+        threads,
+        progress,
+    )
+}
+
+/// [`run`] with the controllers `custom` registered (see
+/// [`MonteCarloRun::open_with`]): their rows join `costs.csv`, Table II,
+/// the figures and `report.md`.
+pub fn run_with(
+    plan: &Plan,
+    custom: &CustomControllers,
+    dir: &Path,
+    existing: Existing,
+    threads: Option<usize>,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<MonteCarloOutcome> {
+    MonteCarloRun::open_with(plan, dir, existing, None, custom)?
         .run_to_end(threads, progress)?
         .split()
         .0
@@ -479,8 +540,21 @@ pub fn run_rows(
     cancel: &AtomicBool,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<Option<Vec<CostRow>>> {
+    run_rows_with(plan, &CustomControllers::new(), threads, cancel, progress)
+}
+
+/// [`run_rows`] with the controllers `custom` registered (their rows
+/// after the eight's in each trial, sorted as [`run_with`] writes them).
+pub fn run_rows_with(
+    plan: &Plan,
+    custom: &CustomControllers,
+    threads: Option<usize>,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(u64, u64) + Sync),
+) -> Result<Option<Vec<CostRow>>> {
     use rayon::prelude::*;
-    let study = study(plan);
+    let mut study = study(plan);
+    study.custom = custom.clone();
     check_faults(&study, 0..study.trials)?;
     let done = AtomicU64::new(0);
     progress(0, study.trials);
