@@ -420,14 +420,22 @@ impl Analysis {
             s,
             "Table II: statistics of the cost C(k_end) [m^2; heading errors in rad count alike] (ours | paper)"
         );
+        // The label column: 8 wide, wider for a longer registered name.
+        let lw = self
+            .controllers
+            .iter()
+            .map(|c| c.kind.label().chars().count())
+            .max()
+            .unwrap_or(0)
+            .max(8);
         let _ = writeln!(
             s,
-            "{:<8} {:>21} {:>21} {:>21} {:>23} {:>9}",
+            "{:<lw$} {:>21} {:>21} {:>21} {:>23} {:>9}",
             "", "median", "IQR", "mean", "variance", "rank"
         );
         let rank = |r: Option<usize>| r.map_or("-".to_string(), |r| r.to_string());
         for (c, stats, paper_rank) in self.table_ii_rows() {
-            let _ = write!(s, "{:<8}", c.kind.label());
+            let _ = write!(s, "{:<lw$}", c.kind.label());
             for (i, (ours, paper)) in stats.into_iter().enumerate() {
                 // The variance's two columns are one wider.
                 let w = 10 + usize::from(i == 3);

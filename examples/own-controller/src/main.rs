@@ -1,0 +1,114 @@
+//! Bring your own controller (issue 29, docs/own-controller.md): a
+//! controller written outside dualctl — the Kanayama kinematic law (9)
+//! followed by a PD law on the wheel speeds through the nominal mass
+//! matrix — registered by name and run in a small Monte Carlo study beside
+//! the eight, on the same robot, noise, reference and ẑ₀ in every trial;
+//! then its Table II row.
+//!
+//! Run: `cargo run -p dualctl-example-own-controller [TRIALS]`.
+
+use dualctl_core::math::{Mat2, Wheels};
+use dualctl_core::tracking::tracking_error;
+use dualctl_core::{
+    Controller, KinematicController, StepDiagnostics, StepInput, StepOutput,
+};
+use dualctl_sim::custom::{ControllerFactory, TrialContext};
+use dualctl_sim::CustomControllers;
+use dualctl_study::analysis::analyse;
+use dualctl_study::montecarlo::run_rows_with;
+use dualctl_study::Scenario;
+use std::sync::atomic::AtomicBool;
+
+/// Kanayama (9) + PD torque: `τ = M̄ (k_p (ν_c − ν) + k_d (e − e_prev)) / T`,
+/// `M̄` the nominal model's mass matrix.
+struct KanayamaPd {
+    kinematic: KinematicController,
+    mass: Mat2,
+    period: f64,
+    kp: f64,
+    kd: f64,
+    last_error: Option<Wheels>,
+}
+
+impl Controller for KanayamaPd {
+    fn step(&mut self, input: &StepInput) -> StepOutput {
+        let m = &input.measurement;
+        let r = &input.reference_next;
+        // The command for k + 1 from the pose error at k (Remark III.1).
+        let e = tracking_error(&input.reference_now.pose, &m.pose);
+        let nu_c = self.kinematic.command(r.v, r.omega, &e);
+        let err = nu_c - m.nu;
+        let d = self.last_error.map_or(Wheels::zeros(), |p| err - p);
+        self.last_error = Some(err);
+        let torque = self.mass * (self.kp * err + self.kd * d) / self.period;
+        StepOutput {
+            torque,
+            nu_command: nu_c,
+            diagnostics: StepDiagnostics::not_adaptive(),
+        }
+    }
+
+    fn reset(&mut self) {
+        self.last_error = None;
+    }
+}
+
+/// Builds one [`KanayamaPd`] per run: the trial's measured geometry
+/// (`r`, `b`, as the built-in kinematic law), the nominal mass matrix.
+struct KanayamaPdFactory;
+
+impl ControllerFactory for KanayamaPdFactory {
+    fn name(&self) -> &str {
+        "kanayama-pd"
+    }
+
+    fn build(&self, t: &TrialContext<'_>) -> Box<dyn Controller + Send> {
+        Box::new(KanayamaPd {
+            kinematic: KinematicController::new(t.settings.gains, &t.robot.params),
+            mass: t.nominal.params.mass_matrix(),
+            period: t.period,
+            kp: 0.5,
+            kd: 0.1,
+            last_error: None,
+        })
+    }
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let trials: i64 = std::env::args()
+        .nth(1)
+        .map(|a| a.parse())
+        .transpose()?
+        .unwrap_or(20);
+    let plan = Scenario::default()
+        .with_values([
+            ("montecarlo.trials", toml::Value::Integer(trials)),
+            ("trajectory.duration", toml::Value::Float(10.0)),
+        ])?
+        .build()?;
+    let custom = CustomControllers::new().with(KanayamaPdFactory)?;
+    let cancel = AtomicBool::new(false);
+    let rows = run_rows_with(&plan, &custom, None, &cancel, &|_, _| {})?
+        .expect("not cancelled");
+    let analysis = analyse(&rows)?;
+    let table = analysis.table_text();
+    // The table's title and header, two built-ins for comparison, and our
+    // row (after the eight's, no paper value, no rank).
+    for (i, line) in table.lines().enumerate() {
+        if i < 2 || ["UT-DUA ", "PTNA ", "kanayama-pd "].iter().any(|p| line.starts_with(p)) {
+            println!("{line}");
+        }
+    }
+    let ours = analysis
+        .controllers
+        .iter()
+        .find(|c| c.kind.label() == "kanayama-pd")
+        .expect("its row");
+    assert_eq!(ours.n, trials as usize);
+    assert_eq!(ours.rank, None);
+    println!(
+        "kanayama-pd: {} trials, median cost {:.4}, {} diverged",
+        ours.n, ours.median, ours.n_diverged
+    );
+    Ok(())
+}
