@@ -272,7 +272,7 @@ impl Table {
             };
             rows.push(CostRow {
                 trial,
-                controller,
+                controller: controller.into(),
                 cost,
                 params: TrialParams {
                     load_mass: optional("load_mass", i)?,

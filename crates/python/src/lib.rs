@@ -34,6 +34,7 @@ mod analyse;
 mod built;
 mod controller;
 mod convert;
+mod custom;
 mod detached;
 mod diagnostics;
 mod errors;
@@ -76,6 +77,7 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
         PyTuple::new(py, montecarlo::costs_columns())?,
     )?;
     m.add("ConfigError", py.get_type::<errors::ConfigError>())?;
+    m.add("ControllerError", py.get_type::<custom::ControllerError>())?;
     m.add_class::<Scenario>()?;
     m.add_class::<Robot>()?;
     m.add_class::<Diagnostics>()?;

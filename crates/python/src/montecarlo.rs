@@ -108,8 +108,13 @@ pub(crate) fn costs_dict<'py>(py: Python<'py>, rows: &[CostRow]) -> PyResult<Bou
 /// threads workers (default all cores). Releases the GIL; Ctrl-C stops
 /// between trials (KeyboardInterrupt, nothing kept); progress(done) is
 /// called with the number of finished trials.
+///
+/// controllers: {name: factory} of controllers written in Python, each
+/// run in every trial after the eight on the same robot, noise,
+/// reference and z0 (see crate::custom); a failure raises
+/// ControllerError once the study is done.
 #[pyfunction]
-#[pyo3(signature = (scenario = None, trials = None, seed = None, threads = None, progress = None))]
+#[pyo3(signature = (scenario = None, trials = None, seed = None, threads = None, progress = None, controllers = None))]
 pub(crate) fn montecarlo(
     py: Python<'_>,
     scenario: Option<&Scenario>,
@@ -117,12 +122,16 @@ pub(crate) fn montecarlo(
     seed: Option<u64>,
     threads: Option<usize>,
     progress: Option<&Bound<'_, PyAny>>,
+    controllers: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<MonteCarloResult> {
     let plan = mc_plan(scenario, trials, seed)?;
     let threads = check_threads(threads).map_err(from_config)?;
+    let (custom, failures) = crate::custom::register(py, controllers, &plan.scenario)?;
     let started = std::time::Instant::now();
     let rows = run_detached(py, progress, |s| {
-        dualctl_study::montecarlo::run_rows(&plan, threads, &s.cancel, &|n, _| s.report(n))
+        dualctl_study::montecarlo::run_rows_with(&plan, &custom, threads, &s.cancel, &|n, _| {
+            s.report(n)
+        })
     })?
     .map_err(from_study)?;
     let Some(rows) = rows else {
@@ -135,15 +144,19 @@ pub(crate) fn montecarlo(
     }
     let analysis = guard(|| dualctl_study::analysis::analyse(&rows).map_err(from_study))?;
     let wall_seconds = started.elapsed().as_secs_f64();
-    let meta = dualctl_study::montecarlo::fingerprint(&plan).map_err(from_study)?;
-    mc_result(
+    let meta = dualctl_study::montecarlo::fingerprint_with(&plan, &custom).map_err(from_study)?;
+    let result = mc_result(
         py,
         plan.scenario.montecarlo.trials,
         &rows,
         &analysis,
         (&plan.scenario.faults, meta),
         wall_seconds,
-    )
+    )?;
+    if failures.is_empty() {
+        return Ok(result);
+    }
+    Err(failures.error(py, Py::new(py, result)?.into_any()))
 }
 
 /// The result object of a Monte Carlo study; `meta`: its settings

@@ -281,6 +281,18 @@ impl Scenario {
         Ok(d)
     }
 
+    /// The prior draw z0 (N = 5 L + 2 entries) of a run seeded `seed`, any
+    /// 64-bit seed (a Monte Carlo trial's, as a Python controller's
+    /// `reset(scenario, seed)` gets it): the adaptive controllers' initial
+    /// estimate, as `Controller(kind, scenario, seed=seed)` draws it for a
+    /// seed up to 2^63 - 1.
+    fn prior_draw<'py>(&self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let plan = self.plan()?;
+        let c = crate::built::build(ControllerKind::UtDua, &plan, seed)?;
+        let (z0, _) = prior_estimate(&c);
+        Ok(PyArray1::from_vec(py, z0))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Scenario(trajectory={}, period={}, neurons={}, seed={})",

@@ -296,3 +296,22 @@ fn bad_names_are_refused() {
     let e = c.register(Arc::new(Named("x"))).unwrap_err().to_string();
     assert_eq!(e, "controller name \"x\": is registered twice");
 }
+
+/// docs/own-controller.md's Rust block is the example crate's code (which
+/// CI builds and runs).
+#[test]
+fn the_docs_rust_recipe_is_the_example() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let doc = std::fs::read_to_string(root.join("docs/own-controller.md")).unwrap();
+    let block = doc
+        .split("<!-- own-controller:rust -->\n```rust\n")
+        .nth(1)
+        .and_then(|b| b.split("```\n<!-- /own-controller:rust -->").next())
+        .expect("the Rust block between its markers");
+    let example =
+        std::fs::read_to_string(root.join("examples/own-controller/src/main.rs")).unwrap();
+    assert!(
+        example.contains(block),
+        "docs/own-controller.md's Rust block differs from examples/own-controller/src/main.rs"
+    );
+}

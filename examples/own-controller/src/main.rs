@@ -9,9 +9,7 @@
 
 use dualctl_core::math::{Mat2, Wheels};
 use dualctl_core::tracking::tracking_error;
-use dualctl_core::{
-    Controller, KinematicController, StepDiagnostics, StepInput, StepOutput,
-};
+use dualctl_core::{Controller, KinematicController, StepDiagnostics, StepInput, StepOutput};
 use dualctl_sim::custom::{ControllerFactory, TrialContext};
 use dualctl_sim::CustomControllers;
 use dualctl_study::analysis::analyse;
@@ -19,6 +17,8 @@ use dualctl_study::montecarlo::run_rows_with;
 use dualctl_study::Scenario;
 use std::sync::atomic::AtomicBool;
 
+// docs/own-controller.md shows the code from here to `docs: end` (a test
+// checks that it is this text).
 /// Kanayama (9) + PD torque: `τ = M̄ (k_p (ν_c − ν) + k_d (e − e_prev)) / T`,
 /// `M̄` the nominal model's mass matrix.
 struct KanayamaPd {
@@ -74,6 +74,8 @@ impl ControllerFactory for KanayamaPdFactory {
     }
 }
 
+// docs: end
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let trials: i64 = std::env::args()
         .nth(1)
@@ -88,14 +90,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .build()?;
     let custom = CustomControllers::new().with(KanayamaPdFactory)?;
     let cancel = AtomicBool::new(false);
-    let rows = run_rows_with(&plan, &custom, None, &cancel, &|_, _| {})?
-        .expect("not cancelled");
+    let rows = run_rows_with(&plan, &custom, None, &cancel, &|_, _| {})?.expect("not cancelled");
     let analysis = analyse(&rows)?;
     let table = analysis.table_text();
     // The table's title and header, two built-ins for comparison, and our
     // row (after the eight's, no paper value, no rank).
     for (i, line) in table.lines().enumerate() {
-        if i < 2 || ["UT-DUA ", "PTNA ", "kanayama-pd "].iter().any(|p| line.starts_with(p)) {
+        if i < 2
+            || ["UT-DUA ", "PTNA ", "kanayama-pd "]
+                .iter()
+                .any(|p| line.starts_with(p))
+        {
             println!("{line}");
         }
     }

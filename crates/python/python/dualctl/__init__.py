@@ -17,7 +17,9 @@ copies. The API mirrors the Rust crates and the scenario keys of
   (``every``-th steps), streamed to a CSV file (``out``, the CLI's
   ``timeseries.csv``) or not kept (``keep="summary"``); a 10**7-step run
   fits in bounded memory with ``out``.
-- ``montecarlo(scenario=None, trials=None, ...)`` -> ``MonteCarloResult``.
+- ``montecarlo(scenario=None, trials=None, ..., controllers=None)`` ->
+  ``MonteCarloResult``; ``controllers={"mine": Mine}`` runs your own
+  controllers (``PythonController``) beside the eight.
 - ``study(file, out)`` -> ``StudyResult`` (the what-if studies).
 - ``Run.plot(kind)``, ``MonteCarloResult.plot(kind)`` -> ``Figure``: the
   CLI's figures, drawn by its own renderer (PNG and SVG, no matplotlib).
@@ -32,7 +34,15 @@ See ``help(dualctl.Controller)`` and the stub file ``_dualctl.pyi``.
 # nothing else that does not start with ``_``): typing names are imported
 # under private aliases, and no ``from __future__ import annotations``
 # (it would bind ``annotations``); annotations here are strings instead.
-from typing import Any as _Any, Callable as _Callable, Optional as _Optional
+from typing import (
+    Any as _Any,
+    Callable as _Callable,
+    Mapping as _Mapping,
+    Optional as _Optional,
+    Protocol as _Protocol,
+    Sequence as _Sequence,
+    Tuple as _Tuple,
+)
 
 from . import _dualctl
 from ._dualctl import (
@@ -46,6 +56,7 @@ from ._dualctl import (
     TIMESERIES_COLUMNS,
     ConfigError,
     Controller,
+    ControllerError,
     Diagnostics,
     MonteCarloResult,
     Plant,
@@ -68,9 +79,11 @@ __all__ = [
     "TIMESERIES_COLUMNS",
     "ConfigError",
     "Controller",
+    "ControllerError",
     "Diagnostics",
     "MonteCarloResult",
     "Plant",
+    "PythonController",
     "Robot",
     "Run",
     "Scenario",
@@ -80,6 +93,39 @@ __all__ = [
     "simulate",
     "study",
 ]
+
+
+class PythonController(_Protocol):
+    """A controller written in Python, for ``montecarlo(...,
+    controllers={"name": Factory})`` (docs/own-controller.md).
+
+    ``Factory`` (a class, or any callable returning such an object) is
+    called once per run, so that runs share no state; then ``reset`` once
+    and ``step`` at every control instant. Units SI, wheel pairs
+    ``(right, left)``.
+    """
+
+    def reset(self, scenario: "Scenario", seed: int) -> None:
+        """Before the run: the study's scenario and the trial's seed (a
+        64-bit integer, the seed of its noise and of the built-ins' ``z_0``:
+        ``Controller(kind, scenario)`` then
+        ``reset_estimate(scenario.prior_draw(seed))`` is the built-in kind
+        exactly as the study runs it)."""
+
+    def step(
+        self,
+        t: float,
+        pose: "_Tuple[float, float, float]",
+        nu: "_Tuple[float, float]",
+        reference: "_Tuple[_Tuple[float, float, float, float, float], _Tuple[float, float, float, float, float]]",
+    ) -> "_Sequence[float]":
+        """One control step at ``t`` (s): the measured ``pose`` ``(x, y,
+        phi)`` and wheel speeds ``nu`` (rad/s, with the trial's noise), the
+        ``reference`` rows at ``t`` and ``t + T`` (``x_r, y_r, phi_r, v_r,
+        omega_r``; the shape ``Controller.step`` takes). Returns the torque
+        ``(tau_r, tau_l)`` (N m) to hold until the next step; a non-finite
+        torque is a divergence, an exception fails the run
+        (``ControllerError``)."""
 
 
 class _Bar:
@@ -119,6 +165,7 @@ def montecarlo(
     seed: "_Optional[int]" = None,
     threads: "_Optional[int]" = None,
     progress: bool = False,
+    controllers: "_Optional[_Mapping[str, _Callable[[], PythonController]]]" = None,
 ) -> "MonteCarloResult":
     """The Monte Carlo study of Section IV-A2, equal to ``dualctl montecarlo``.
 
@@ -136,13 +183,26 @@ def montecarlo(
     numpy arrays; cost is the sum of squared pose errors, ``inf`` when
     diverged), ``.stats`` (the dict of stats.json), ``.table`` (Table II),
     ``.to_pandas()``.
+
+    ``controllers={"mine": Mine}``: your own controllers
+    (``PythonController``), each run in every trial after the eight on the
+    same robot, noise sequence, reference and ``z_0`` seed; their rows join
+    ``.costs``, ``.stats`` (Table II's extra rows, like NTNA's: no rank, in
+    no test) and the figures. A name may not be a built-in's, empty or hold
+    a comma (``ValueError``). They run on the worker threads, each holding
+    the GIL only for its Python call (docs/own-controller.md has the cost).
+    If one raises, the study still finishes, then ``ControllerError``
+    names the first failed trial and the message (``.failures`` every one,
+    ``.result`` the whole result, the failed runs marked diverged).
     """
     bar = None
     if progress:
         sc = scenario if scenario is not None else Scenario.default()
         total = trials if trials is not None else sc.to_dict()["montecarlo"]["trials"]
         bar = _Bar(int(total), "montecarlo", "trials")
-    return _with_bar(bar, lambda b: _dualctl.montecarlo(scenario, trials, seed, threads, b))
+    return _with_bar(
+        bar, lambda b: _dualctl.montecarlo(scenario, trials, seed, threads, b, controllers)
+    )
 
 
 def study(

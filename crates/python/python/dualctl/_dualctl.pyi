@@ -73,6 +73,20 @@ TIMESERIES_COLUMNS: Tuple[str, ...]
 #: The column names of ``costs.csv`` (and of ``MonteCarloResult.costs``), in order.
 COSTS_COLUMNS: Tuple[str, ...]
 
+class ControllerError(RuntimeError):
+    """A Python controller of ``montecarlo(..., controllers=...)`` raised:
+    ``str(e)`` names the controller, the first failed trial and the
+    message; the exception is its ``__cause__``."""
+
+    #: The controller's name (of the first failure).
+    controller: str
+    #: The trial of the first failure (the lowest index).
+    trial: int
+    #: Every failure: ``(controller, trial, message)``, by trial.
+    failures: List[Tuple[str, int, str]]
+    #: The whole study's result, the failed runs marked diverged.
+    result: MonteCarloResult
+
 class ConfigError(ValueError):
     """A rejected setting, with the study layer's message.
 
@@ -153,6 +167,13 @@ class Scenario:
     def trial(self, index: int) -> dict[str, Any]:
         """Monte Carlo trial ``index``: ``trial``, ``seed``, ``load_mass``, ``load_offset``,
         ``friction_r``, ``friction_l`` and its prior draw ``z0``, as ``dualctl montecarlo``."""
+    def prior_draw(self, seed: int) -> np.ndarray:
+        """The prior draw ``z0`` (shape ``(N,)``) of a run seeded ``seed``,
+        any 64-bit seed (a Monte Carlo trial's, as a Python controller's
+        ``reset(scenario, seed)`` gets it): the adaptive controllers'
+        initial estimate. ``Controller(kind, scenario)`` then
+        ``reset_estimate(scenario.prior_draw(seed))`` is the built-in as
+        that run builds it."""
     @property
     def period(self) -> float:
         """The control period ``T`` (s), ``controller.period``."""
@@ -600,6 +621,7 @@ def montecarlo(
     seed: Optional[int] = None,
     threads: Optional[int] = None,
     progress: Optional[Callable[[int], Any]] = None,
+    controllers: Optional[Mapping[str, Callable[[], Any]]] = None,
 ) -> MonteCarloResult:
     """The Monte Carlo study of Section IV-A2 (every trial runs the eight
     controllers on one random robot, the scenario's ``faults`` injected in
@@ -609,7 +631,10 @@ def montecarlo(
     not depend on it). Releases the GIL; Ctrl-C stops between trials with
     ``KeyboardInterrupt`` (nothing kept); ``progress(done)``, if given, is
     called with the number of finished trials (``dualctl.montecarlo``'s
-    ``progress=True`` passes a tqdm bar)."""
+    ``progress=True`` passes a tqdm bar). ``controllers``: ``{name:
+    factory}`` of ``dualctl.PythonController``s, each run after the eight in
+    every trial; a failure raises ``ControllerError`` when the study is
+    done."""
 
 def study(
     file: _Path,
