@@ -73,7 +73,7 @@ fn main() {
                 let cost = (-4.0 + 0.3 * k as f64 + mix.normal()).exp();
                 rows.push(CostRow {
                     trial: t,
-                    controller: c,
+                    controller: c.into(),
                     cost,
                     params,
                     max_torque: 2.0 + mix.next(),

@@ -48,9 +48,12 @@ pub const PAPER_TABLE_II: [(ControllerKind, f64, f64, f64, f64, Option<u32>); 8]
     (ControllerKind::Ptna, 0.003, 0.004, 0.004, 0.0, None),
 ];
 
+/// A row of [`PAPER_TABLE_II`] without its controller.
+type PaperRow = (f64, f64, f64, f64, Option<u32>);
+
 /// The paper's Table II row of `id` (median, IQR, mean, variance, rank);
 /// `None` for a registered controller.
-fn paper_row(id: ControllerId) -> Option<(f64, f64, f64, f64, Option<u32>)> {
+fn paper_row(id: ControllerId) -> Option<PaperRow> {
     PAPER_TABLE_II
         .iter()
         .find(|p| id == p.0)
@@ -399,7 +402,7 @@ impl Analysis {
         &self,
     ) -> impl Iterator<Item = (&ControllerStats, [(f64, f64); 4], Option<u32>)> + '_ {
         // A registered controller has no paper value (`NaN`: `-`).
-        const NONE: (f64, f64, f64, f64, Option<u32>) =
+        const NONE: PaperRow =
             (f64::NAN, f64::NAN, f64::NAN, f64::NAN, None);
         self.controllers.iter().map(|c| {
             let p = paper_row(c.kind).unwrap_or(NONE);
@@ -612,7 +615,7 @@ impl Analysis {
             let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
             // A registered controller: the paper's columns empty.
             let p = paper_row(c.kind);
-            let po = |f: fn(&(f64, f64, f64, f64, Option<u32>)) -> f64| o(p.as_ref().map(f));
+            let po = |f: fn(&PaperRow) -> f64| o(p.as_ref().map(f));
             let _ = writeln!(
                 s,
                 "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
