@@ -315,3 +315,50 @@ fn the_docs_rust_recipe_is_the_example() {
         "docs/own-controller.md's Rust block differs from examples/own-controller/src/main.rs"
     );
 }
+
+/// A what-if study runs a registered controller at every point: each
+/// point's costs have its rows (equal to UT-DUA's for the delegate), and
+/// `study.csv` its row; the rest is the built-ins' study.
+#[test]
+fn a_what_if_study_runs_it_at_every_point() {
+    use dualctl_study::design::{run, run_with, Study, StudyOptions};
+    let text = "trials = 2\n[[factor]]\nkey = \"trajectory.duration\"\nlevels = [2.0, 3.0]\n";
+    let study = Study::from_text(std::path::Path::new("s.toml"), text).unwrap();
+    let options = StudyOptions {
+        threads: Some(2),
+        resume: false,
+        force: false,
+    };
+    let c = CustomControllers::new().with(Delegate).unwrap();
+    let d = tempfile::tempdir().unwrap();
+    let out = run_with(&study, &c, d.path(), &options, &|_, _| {}).unwrap();
+    let plain_dir = tempfile::tempdir().unwrap();
+    let plain = run(&study, plain_dir.path(), &options, &|_, _| {}).unwrap();
+    assert_eq!(out.points.len(), 2);
+    for ((_, rows), (_, plain_rows)) in out.points.iter().zip(&plain.points) {
+        let ut: Vec<u64> = of(rows, "UT-DUA")
+            .iter()
+            .map(|r| r.cost.to_bits())
+            .collect();
+        let mine: Vec<u64> = of(rows, "my-ut-dua")
+            .iter()
+            .map(|r| r.cost.to_bits())
+            .collect();
+        assert_eq!((ut.len(), &ut), (2, &mine));
+        let builtin: Vec<CostRow> = rows
+            .iter()
+            .filter(|r| r.controller.builtin().is_some())
+            .copied()
+            .collect();
+        assert_eq!(&builtin, plain_rows);
+    }
+    let csv = std::fs::read_to_string(d.path().join("study.csv")).unwrap();
+    assert_eq!(
+        csv.lines().filter(|l| l.contains(",my-ut-dua,")).count(),
+        2,
+        "{csv}"
+    );
+    // The finish of a front-end that ran the points itself reads them back.
+    let again = dualctl_study::design::finish(&study, d.path()).unwrap();
+    assert_eq!(again.points.len(), 2);
+}

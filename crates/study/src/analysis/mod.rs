@@ -402,8 +402,7 @@ impl Analysis {
         &self,
     ) -> impl Iterator<Item = (&ControllerStats, [(f64, f64); 4], Option<u32>)> + '_ {
         // A registered controller has no paper value (`NaN`: `-`).
-        const NONE: PaperRow =
-            (f64::NAN, f64::NAN, f64::NAN, f64::NAN, None);
+        const NONE: PaperRow = (f64::NAN, f64::NAN, f64::NAN, f64::NAN, None);
         self.controllers.iter().map(|c| {
             let p = paper_row(c.kind).unwrap_or(NONE);
             let stats = [

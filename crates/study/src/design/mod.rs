@@ -272,13 +272,35 @@ pub fn run(
     options: &StudyOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<StudyOutcome> {
+    run_with(
+        study,
+        &dualctl_sim::CustomControllers::new(),
+        dir,
+        options,
+        progress,
+    )
+}
+
+/// [`run`] with the controllers `custom` registered (docs/own-controller.md):
+/// every point's Monte Carlo runs them after the eight
+/// ([`crate::montecarlo::run_with`]), so each point's files carry them, and
+/// `study.csv` has their rows; the pairs, the claims and the per-scheme
+/// figures are the built-ins'.
+pub fn run_with(
+    study: &Study,
+    custom: &dualctl_sim::CustomControllers,
+    dir: &Path,
+    options: &StudyOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<StudyOutcome> {
     let existing = open_study(study, dir, options)?;
     let mut results = Vec::new();
     let mut warnings = Vec::new();
     for (i, p) in study.points.iter().enumerate() {
         let (pdir, mode) = point_dir(dir, i, existing)?;
         let plan = p.scenario.build()?;
-        let out = crate::montecarlo::run(&plan, &pdir, mode, options.threads, &|_, _| {})?;
+        let out =
+            crate::montecarlo::run_with(&plan, custom, &pdir, mode, options.threads, &|_, _| {})?;
         warnings.extend(out.warnings);
         results.push((out.analysis, out.rows));
         progress(i + 1, study.points.len());
@@ -304,7 +326,10 @@ pub fn finish(study: &Study, dir: &Path) -> Result<StudyOutcome> {
         crate::output::verify_checksum(&path, &bytes)?;
         let text = crate::output::read::utf8(&path, bytes)?;
         let rows: Vec<CostRow> = text.lines().skip(1).filter_map(CostRow::from_csv).collect();
-        if rows.len() as u64 != study.file.trials * 8 {
+        // One row per trial of each controller: the eight and any the
+        // point's run registered.
+        let per_trial = dualctl_sim::custom::roster_of(rows.iter().map(|r| r.controller)).len();
+        if rows.len() as u64 != study.file.trials * per_trial as u64 {
             return Err(StudyError::Refused {
                 dir: dir.to_path_buf(),
                 kind: Refusal::Incomplete(path),
