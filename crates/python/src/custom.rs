@@ -35,16 +35,16 @@ create_exception!(
     "A Python controller raised in a Monte Carlo study (attributes controller, trial, failures: [(controller, trial, message)], result: the MonteCarloResult, the failed runs marked diverged)."
 );
 
-/// One failure: the controller's name, the trial, the message, the
-/// exception itself.
-type Failure = (String, u64, String, PyErr);
+/// One failure: the controller's name, the point of a what-if study
+/// (`None` in a Monte Carlo study), the trial, the message, the exception.
+type Failure = (String, Option<usize>, u64, String, PyErr);
 
 /// The failures of a study, shared by its factories.
 #[derive(Default, Clone)]
 pub(crate) struct Failures(Arc<Mutex<Vec<Failure>>>);
 
 impl Failures {
-    fn push(&self, name: &str, trial: u64, e: PyErr, py: Python<'_>) {
+    fn push(&self, name: &str, point: Option<usize>, trial: u64, e: PyErr, py: Python<'_>) {
         let msg = format!(
             "{}: {}",
             e.get_type(py)
@@ -56,7 +56,7 @@ impl Failures {
         self.0
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner)
-            .push((name.to_string(), trial, msg, e));
+            .push((name.to_string(), point, trial, msg, e));
     }
 
     /// Whether no run failed.
@@ -77,24 +77,34 @@ impl Failures {
                 .lock()
                 .unwrap_or_else(std::sync::PoisonError::into_inner),
         );
-        list.sort_by(|a, b| (a.1, &a.0).cmp(&(b.1, &b.0)));
-        let Some((name, trial, msg, cause)) = list.first() else {
+        list.sort_by(|a, b| (a.1, a.2, &a.0).cmp(&(b.1, b.2, &b.0)));
+        let Some((name, point, trial, msg, cause)) = list.first() else {
             return crate::errors::internal_error("no controller failure to report");
         };
         let more = match list.len() {
             1 => String::new(),
             n => format!(" ({n} failed runs in all: see .failures)"),
         };
-        let e = ControllerError::new_err(format!(
-            "controller {name:?} failed in trial {trial}: {msg}{more}"
-        ));
+        let at = match point {
+            Some(p) => format!("point {p}, trial {trial}"),
+            None => format!("trial {trial}"),
+        };
+        let e =
+            ControllerError::new_err(format!("controller {name:?} failed in {at}: {msg}{more}"));
         let v = e.value(py);
-        let failures: Vec<(String, u64, String)> = list
-            .iter()
-            .map(|(n, t, m, _)| (n.clone(), *t, m.clone()))
-            .collect();
         let _ = v.setattr("controller", name);
         let _ = v.setattr("trial", trial);
+        let _ = v.setattr("point", point);
+        let failures: Vec<Py<PyAny>> = list
+            .iter()
+            .filter_map(|(n, p, t, m, _)| {
+                match p {
+                    Some(p) => (n.clone(), *p, *t, m.clone()).into_pyobject(py).ok(),
+                    None => (n.clone(), *t, m.clone()).into_pyobject(py).ok(),
+                }
+                .map(|o| o.into_any().unbind())
+            })
+            .collect();
         let _ = v.setattr("failures", failures);
         let _ = v.setattr("result", result);
         e.set_cause(py, Some(cause.clone_ref(py)));
@@ -107,6 +117,7 @@ struct PyFactory {
     name: String,
     factory: Py<PyAny>,
     scenario: Py<Scenario>,
+    point: Option<usize>,
     failures: Failures,
 }
 
@@ -121,12 +132,13 @@ impl ControllerFactory for PyFactory {
                 o.call_method1("reset", (self.scenario.clone_ref(py), t.seed))?;
                 Ok(o.unbind())
             });
-            made.map_err(|e| self.failures.push(&self.name, t.trial, e, py))
+            made.map_err(|e| self.failures.push(&self.name, self.point, t.trial, e, py))
                 .ok()
         });
         Box::new(PyController {
             obj,
             name: self.name.clone(),
+            point: self.point,
             trial: t.trial,
             period: t.period,
             k: 0,
@@ -140,6 +152,7 @@ impl ControllerFactory for PyFactory {
 struct PyController {
     obj: Option<Py<PyAny>>,
     name: String,
+    point: Option<usize>,
     trial: u64,
     period: f64,
     k: u64,
@@ -170,7 +183,10 @@ impl PyController {
                     ),
                 )
                 .and_then(|tau| torque(&tau));
-            r.map_err(|e| self.failures.push(&self.name, self.trial, e, py))
+            r.map_err(|e| {
+                self.failures
+                    .push(&self.name, self.point, self.trial, e, py)
+            })
         });
         match out {
             Ok(w) => w,
@@ -233,16 +249,18 @@ impl Controller for PyController {
 }
 
 /// The registered controllers of `controllers` ({name: factory}), for a
-/// study of `scenario`; names are checked (a ValueError in one line).
+/// study of `scenario` (point `point` of a what-if study), their failures
+/// recorded in `failures`; names are checked (a ValueError in one line).
 pub(crate) fn register(
     py: Python<'_>,
     controllers: Option<&Bound<'_, PyDict>>,
     scenario: &dualctl_study::Scenario,
-) -> PyResult<(CustomControllers, Failures)> {
-    let failures = Failures::default();
+    point: Option<usize>,
+    failures: &Failures,
+) -> PyResult<CustomControllers> {
     let mut custom = CustomControllers::new();
     let Some(d) = controllers else {
-        return Ok((custom, failures));
+        return Ok(custom);
     };
     let sc = Py::new(
         py,
@@ -264,9 +282,10 @@ pub(crate) fn register(
                 name,
                 factory: v.unbind(),
                 scenario: sc.clone_ref(py),
+                point,
                 failures: failures.clone(),
             }))
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
     }
-    Ok((custom, failures))
+    Ok(custom)
 }

@@ -126,7 +126,8 @@ pub(crate) fn montecarlo(
 ) -> PyResult<MonteCarloResult> {
     let plan = mc_plan(scenario, trials, seed)?;
     let threads = check_threads(threads).map_err(from_config)?;
-    let (custom, failures) = crate::custom::register(py, controllers, &plan.scenario)?;
+    let failures = crate::custom::Failures::default();
+    let custom = crate::custom::register(py, controllers, &plan.scenario, None, &failures)?;
     let started = std::time::Instant::now();
     let rows = run_detached(py, progress, |s| {
         dualctl_study::montecarlo::run_rows_with(&plan, &custom, threads, &s.cancel, &|n, _| {

@@ -50,7 +50,12 @@ fn study_dir(out: &Path, resume: bool, force: bool) -> PyResult<PathBuf> {
 /// OUT (journaled: resume=True continues it). Releases the GIL; Ctrl-C is
 /// seen when the study returns (its journal keeps the finished trials).
 #[pyfunction]
-#[pyo3(signature = (file, out, threads = None, resume = false, force = false, progress = None))]
+///
+/// controllers: {name: factory} of Python controllers, run at every point
+/// (reset gets the point's scenario); a failure raises ControllerError
+/// (naming the point and trial) once the study is done.
+#[pyo3(signature = (file, out, threads = None, resume = false, force = false, progress = None, controllers = None))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn study(
     py: Python<'_>,
     file: PathBuf,
@@ -59,20 +64,43 @@ pub(crate) fn study(
     resume: bool,
     force: bool,
     progress: Option<&Bound<'_, PyAny>>,
-) -> PyResult<StudyResult> {
+    controllers: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Py<PyAny>> {
     let threads = check_threads(threads).map_err(from_config)?;
     let st = load(&file)?;
+    // The names and factories, checked before anything runs or is written.
+    let failures = crate::custom::Failures::default();
+    crate::custom::register(py, controllers, &st.base, None, &failures)?;
+    let controllers: Option<Py<PyDict>> = controllers.map(|d| d.clone().unbind());
     let dir = guard(|| study_dir(&out, resume, force))?;
     let options = StudyOptions {
         threads,
         resume,
         force,
     };
+    let per_point = |i: usize, p: &dualctl_study::design::Point| {
+        Python::attach(|py| {
+            crate::custom::register(
+                py,
+                controllers.as_ref().map(|d| d.bind(py)),
+                &p.scenario,
+                Some(i),
+                &failures,
+            )
+        })
+        // Checked above: the same names and factories at every point.
+        .unwrap_or_default()
+    };
     let outcome = run_detached(py, progress, |s| {
-        dualctl_study::design::run(&st, &dir, &options, &|n, _| s.report(n as u64))
+        dualctl_study::design::run_with(&st, &per_point, &dir, &options, &|n, _| s.report(n as u64))
     })?
     .map_err(from_study)?;
-    study_result(py, &st, &outcome, &dir)
+    let result = study_result(py, &st, &outcome, &dir)?;
+    let result = Py::new(py, result)?.into_any();
+    if failures.is_empty() {
+        return Ok(result);
+    }
+    Err(failures.error(py, result))
 }
 
 /// A what-if study in folder out whose points' trials a front-end runs on

@@ -201,3 +201,33 @@ def test_the_docs_python_recipe_runs_as_written():
     block = text.split("<!-- own-controller:python -->")[1].split("<!-- /own-controller:python -->")[0]
     code = block.split("```python\n")[1].split("```")[0]
     exec(compile(code, "docs/own-controller.md", "exec"), {"__name__": "docs"})
+
+
+def test_a_what_if_study_runs_them_at_every_point(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text('trials = 2\n[[factor]]\nkey = "trajectory.duration"\nlevels = [2.0, 3.0]\n')
+    r = dualctl.study(f, tmp_path / "out", threads=2, controllers={"py-ut-dua": UtDua})
+    assert len(r.points) == 2
+    for p in r.points:
+        c = p["costs"]
+        ours = c["cost"][c["controller"] == "py-ut-dua"]
+        assert len(ours) == 2
+        assert ours.tobytes() == c["cost"][c["controller"] == "UT-DUA"].tobytes()
+        assert p["stats"]["controllers"][8]["name"] == "py-ut-dua"
+    assert (tmp_path / "out" / "study.csv").read_text().count(",py-ut-dua,") == 2
+
+    class Fails:
+        def reset(self, scenario, seed):
+            self.duration = scenario.duration
+
+        def step(self, t, pose, nu, reference):
+            if self.duration == 3.0:
+                raise KeyError("the long point")
+            return (0.0, 0.0)
+
+    with pytest.raises(dualctl.ControllerError) as info:
+        dualctl.study(f, tmp_path / "out2", threads=1, controllers={"f": Fails})
+    assert str(info.value).startswith('controller "f" failed in point 1, trial 0: KeyError')
+    assert info.value.point == 1
+    assert [x[:3] for x in info.value.failures] == [("f", 1, 0), ("f", 1, 1)]
+    assert len(info.value.result.points) == 2

@@ -331,7 +331,7 @@ fn a_what_if_study_runs_it_at_every_point() {
     };
     let c = CustomControllers::new().with(Delegate).unwrap();
     let d = tempfile::tempdir().unwrap();
-    let out = run_with(&study, &c, d.path(), &options, &|_, _| {}).unwrap();
+    let out = run_with(&study, &|_, _| c.clone(), d.path(), &options, &|_, _| {}).unwrap();
     let plain_dir = tempfile::tempdir().unwrap();
     let plain = run(&study, plain_dir.path(), &options, &|_, _| {}).unwrap();
     assert_eq!(out.points.len(), 2);

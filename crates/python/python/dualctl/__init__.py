@@ -212,6 +212,7 @@ def study(
     resume: bool = False,
     force: bool = False,
     progress: bool = False,
+    controllers: "_Optional[_Mapping[str, _Callable[[], PythonController]]]" = None,
 ) -> "StudyResult":
     """A what-if study file (``examples/studies/*.toml``: factors over scenario
     keys, a Monte Carlo at each point on the same trials), run into folder
@@ -219,6 +220,14 @@ def study(
     ``resume=True`` continues an interrupted study, ``force=True`` discards
     the folder's earlier one). Releases the GIL. Returns a ``StudyResult``:
     ``.points`` (per point its factor values, stats.json dict and costs
-    columns), ``.text`` (the CLI's summary), ``.out``."""
+    columns), ``.text`` (the CLI's summary), ``.out``.
+
+    ``controllers``: your own controllers, as for ``montecarlo``, run at
+    every point (``reset`` gets the point's scenario); their rows join each
+    point's files, ``.points[i]["costs"]``, ``["stats"]`` and study.csv.
+    A failure raises ``ControllerError`` naming the point and the trial
+    once the study is done (``.result`` the ``StudyResult``)."""
     bar = _Bar(0, "study", "points") if progress else None
-    return _with_bar(bar, lambda b: _dualctl.study(file, out, threads, resume, force, b))
+    return _with_bar(
+        bar, lambda b: _dualctl.study(file, out, threads, resume, force, b, controllers)
+    )

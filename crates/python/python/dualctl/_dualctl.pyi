@@ -42,6 +42,7 @@ __all__ = [
     "TIMESERIES_COLUMNS",
     "COSTS_COLUMNS",
     "ConfigError",
+    "ControllerError",
     "Scenario",
     "Robot",
     "Diagnostics",
@@ -82,10 +83,14 @@ class ControllerError(RuntimeError):
     controller: str
     #: The trial of the first failure (the lowest index).
     trial: int
-    #: Every failure: ``(controller, trial, message)``, by trial.
-    failures: List[Tuple[str, int, str]]
-    #: The whole study's result, the failed runs marked diverged.
-    result: MonteCarloResult
+    #: The what-if study's point of the first failure (``None`` in ``montecarlo``).
+    point: Optional[int]
+    #: Every failure: ``(controller, trial, message)`` (``(controller, point,
+    #: trial, message)`` in ``study``), by point and trial.
+    failures: List[Tuple[Any, ...]]
+    #: The whole result (``MonteCarloResult`` or ``StudyResult``), the failed
+    #: runs marked diverged.
+    result: Any
 
 class ConfigError(ValueError):
     """A rejected setting, with the study layer's message.
@@ -643,10 +648,12 @@ def study(
     resume: bool = False,
     force: bool = False,
     progress: Optional[Callable[[int], Any]] = None,
+    controllers: Optional[Mapping[str, Callable[[], Any]]] = None,
 ) -> StudyResult:
     """A what-if study file (``examples/studies/*.toml``), run into folder
     ``out`` exactly as ``dualctl study FILE --out OUT``; ``progress(done)``,
-    if given, is called with the number of finished points."""
+    if given, is called with the number of finished points; ``controllers``
+    as ``montecarlo``'s, run at every point."""
 
 # ------------------------------------------------ for dualctl.distributed
 

@@ -274,21 +274,22 @@ pub fn run(
 ) -> Result<StudyOutcome> {
     run_with(
         study,
-        &dualctl_sim::CustomControllers::new(),
+        &|_, _| dualctl_sim::CustomControllers::new(),
         dir,
         options,
         progress,
     )
 }
 
-/// [`run`] with the controllers `custom` registered (docs/own-controller.md):
-/// every point's Monte Carlo runs them after the eight
-/// ([`crate::montecarlo::run_with`]), so each point's files carry them, and
-/// `study.csv` has their rows; the pairs, the claims and the per-scheme
-/// figures are the built-ins'.
+/// [`run`] with the controllers `custom(i, point)` registered at point `i`
+/// (docs/own-controller.md; the same for every point in most uses:
+/// `&|_, _| custom.clone()`): every point's Monte Carlo runs them after the
+/// eight ([`crate::montecarlo::run_with`]), so each point's files carry
+/// them, and `study.csv` has their rows; the pairs, the claims and the
+/// per-scheme figures are the built-ins'.
 pub fn run_with(
     study: &Study,
-    custom: &dualctl_sim::CustomControllers,
+    custom: &dyn Fn(usize, &Point) -> dualctl_sim::CustomControllers,
     dir: &Path,
     options: &StudyOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
@@ -299,8 +300,9 @@ pub fn run_with(
     for (i, p) in study.points.iter().enumerate() {
         let (pdir, mode) = point_dir(dir, i, existing)?;
         let plan = p.scenario.build()?;
+        let custom = custom(i, p);
         let out =
-            crate::montecarlo::run_with(&plan, custom, &pdir, mode, options.threads, &|_, _| {})?;
+            crate::montecarlo::run_with(&plan, &custom, &pdir, mode, options.threads, &|_, _| {})?;
         warnings.extend(out.warnings);
         results.push((out.analysis, out.rows));
         progress(i + 1, study.points.len());
