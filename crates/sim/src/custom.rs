@@ -105,9 +105,10 @@ impl fmt::Display for NameError {
 impl std::error::Error for NameError {}
 
 /// Checks a custom controller's name: not empty, at most 64 bytes, no
-/// comma, quote or control character (it is a CSV field and a table row),
-/// no leading or trailing space, and not a built-in kind's name or label
-/// in any case (`ut-dua`, `UT-DUA`, `Ut-Dua` are UT-DUA's).
+/// comma, quote, slash or control character and no leading dot (it is a
+/// CSV field, a table row and part of a file name), no leading or trailing
+/// space, and not a built-in kind's name or label in any case (`ut-dua`,
+/// `UT-DUA`, `Ut-Dua` are UT-DUA's).
 pub fn check_name(name: &str) -> Result<(), NameError> {
     let err = |why| {
         Err(NameError {
@@ -121,8 +122,11 @@ pub fn check_name(name: &str) -> Result<(), NameError> {
     if name.len() > 64 {
         return err("longer than 64 bytes");
     }
-    if name.contains([',', '"']) || name.chars().any(char::is_control) {
-        return err("holds a comma, a quote or a control character");
+    if name.contains([',', '"', '/', '\\']) || name.chars().any(char::is_control) {
+        return err("holds a comma, a quote, a slash or a control character");
+    }
+    if name.starts_with('.') {
+        return err("starts with a dot");
     }
     if name.trim() != name {
         return err("starts or ends with a space");
@@ -334,7 +338,9 @@ mod tests {
 
     #[test]
     fn names_are_checked_and_ordered_after_the_builtins() {
-        for bad in ["", "a,b", "UT-DUA", "ut-dua", "Ptna", " x", "a\nb", "q\""] {
+        for bad in [
+            "", "a,b", "UT-DUA", "ut-dua", "Ptna", " x", "a\nb", "q\"", "a/b", ".x",
+        ] {
             assert!(ControllerId::custom(bad).is_err(), "{bad:?}");
         }
         let e = ControllerId::custom("ntna").unwrap_err();

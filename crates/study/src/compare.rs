@@ -9,6 +9,7 @@ use crate::figures::fig5;
 use crate::output::{write_json, write_timeseries, RobotJson};
 use dualctl_core::math::Pose;
 use dualctl_core::Robot;
+use dualctl_sim::custom::{ControllerId, CustomControllers, TrialContext};
 use dualctl_sim::{
     simulate_with, with_neurons, AnyController, ControllerKind, SimResult, TrialParams,
 };
@@ -39,6 +40,10 @@ pub struct Comparison {
     pub results: Runs,
     /// UT-DUA and EKF-DUA from the initial error (Fig. 5 a).
     pub path_runs: Runs,
+    /// The registered controllers' runs from zero initial error, on the
+    /// eight's robot, noise, reference and `ẑ₀` (none: the paper's
+    /// comparison; see [`run_with`]).
+    pub custom_runs: Vec<(ControllerId, SimResult)>,
 }
 
 impl Comparison {
@@ -49,7 +54,12 @@ impl Comparison {
             "{:<8} {:>12} {:>14} {:>12}\n{:<8} {:>12} {:>14} {:>12}\n",
             "", "cost C", "max pose err", "max |tau|", "", "[m^2]", "[m, rad]", "[N m]"
         );
-        for (k, r) in &self.results {
+        let rows = self
+            .results
+            .iter()
+            .map(|(k, r)| (ControllerId::from(*k), r))
+            .chain(self.custom_runs.iter().map(|(k, r)| (*k, r)));
+        for (k, r) in rows {
             let _ = writeln!(
                 s,
                 "{:<8} {:>12.5} {:>14.5} {:>12.3}{}",
@@ -75,12 +85,39 @@ pub fn run(
     scenario_file: Option<&Path>,
     dir: &Path,
 ) -> Result<Comparison> {
+    run_with(
+        plan,
+        &CustomControllers::new(),
+        initial_error,
+        scenario_file,
+        dir,
+    )
+}
+
+/// [`run`] with the controllers `custom` registered (docs/own-controller.md):
+/// each runs after the eight from zero initial error on the same robot,
+/// noise, reference and `ẑ₀` (its [`TrialContext`] is trial 0 with the
+/// scenario's seed), into `timeseries-<name>.csv`, the printed table and
+/// `run.json`'s `costs`; Fig. 5 draws the paper's controllers only.
+pub fn run_with(
+    plan: &Plan,
+    custom: &CustomControllers,
+    initial_error: Pose,
+    scenario_file: Option<&Path>,
+    dir: &Path,
+) -> Result<Comparison> {
     let mut cfg_a = plan.sim();
     cfg_a.initial_error = initial_error;
-    let (results, path_runs) =
-        with_neurons!(plan.settings.neurons, run_l(plan, &plan.robot, &cfg_a, dir))??;
+    let (results, path_runs, custom_runs) = with_neurons!(
+        plan.settings.neurons,
+        run_l(plan, &plan.robot, &cfg_a, dir, custom)
+    )??;
     crate::output::save_figure(&fig5(&path_runs, &results), &dir.join("fig5"))?;
-    let c = Comparison { results, path_runs };
+    let c = Comparison {
+        results,
+        path_runs,
+        custom_runs,
+    };
     write_json(
         &dir.join("run.json"),
         &compare_json(plan, initial_error, scenario_file, &c),
@@ -97,7 +134,8 @@ fn run_l<const L: usize, const N: usize>(
     robot: &Robot,
     cfg_a: &dualctl_sim::SimConfig,
     dir: &std::path::Path,
-) -> Result<(Runs, Runs)> {
+    custom: &CustomControllers,
+) -> Result<(Runs, Runs, Vec<(ControllerId, SimResult)>)> {
     let z0 = r.settings.prior_draw::<N>(r.sim().seed);
     // Every run gets the scenario's faults; a reset fault redraws the
     // estimate from the prior, as in `simulate`.
@@ -132,7 +170,35 @@ fn run_l<const L: usize, const N: usize>(
         )?;
         path_runs.push((kind, run));
     }
-    Ok((results, path_runs))
+    let mut custom_runs = Vec::new();
+    let ctx = TrialContext {
+        trial: 0,
+        seed: r.sim().seed,
+        robot,
+        nominal: &r.settings.nominal,
+        settings: &r.settings,
+        period: r.settings.period,
+        z0: z0.as_slice(),
+    };
+    for (id, factory) in custom.iter() {
+        let mut c = factory.build(&ctx);
+        // A reset fault does not reach a custom controller (as in the
+        // Monte Carlo study).
+        let run = simulate_with(
+            robot,
+            c.as_mut(),
+            &r.trajectory,
+            &r.sim(),
+            &r.faults,
+            &mut |_, _| {},
+        )?;
+        write_timeseries(
+            &dir.join(format!("timeseries-{}.csv", id.label())),
+            &run.records,
+        )?;
+        custom_runs.push((id, run));
+    }
+    Ok((results, path_runs, custom_runs))
 }
 
 #[derive(Serialize)]
@@ -192,6 +258,10 @@ fn compare_json<'a>(
                 controller: k.label(),
                 outcome: r,
             })
+            .chain(c.custom_runs.iter().map(|(k, r)| CostJson {
+                controller: k.label(),
+                outcome: r,
+            }))
             .collect(),
         initial_error: [initial_error[0], initial_error[1], initial_error[2]],
         initial_error_runs: c

@@ -362,3 +362,44 @@ fn a_what_if_study_runs_it_at_every_point() {
     let again = dualctl_study::design::finish(&study, d.path()).unwrap();
     assert_eq!(again.points.len(), 2);
 }
+
+/// `compare` runs a registered controller beside the eight on the same
+/// robot, noise, reference and ẑ₀: the delegate's run is UT-DUA's, its
+/// time series and cost are written; Fig. 5 is the paper's.
+#[test]
+fn compare_runs_it_beside_the_eight() {
+    use dualctl_study::compare::{run as compare, run_with, trial_scenario, DEFAULT_INITIAL_ERROR};
+    let sc = Scenario::default()
+        .with_values([("trajectory.duration", toml::Value::Float(3.0))])
+        .unwrap();
+    let plan = trial_scenario(&sc).unwrap().build().unwrap();
+    let c = CustomControllers::new().with(Delegate).unwrap();
+    let d = tempfile::tempdir().unwrap();
+    let out = run_with(&plan, &c, DEFAULT_INITIAL_ERROR, None, d.path()).unwrap();
+    let plain_dir = tempfile::tempdir().unwrap();
+    let plain = compare(&plan, DEFAULT_INITIAL_ERROR, None, plain_dir.path()).unwrap();
+    let ut = &out
+        .results
+        .iter()
+        .find(|(k, _)| *k == ControllerKind::UtDua)
+        .unwrap()
+        .1;
+    let (id, mine) = &out.custom_runs[0];
+    assert_eq!(id.label(), "my-ut-dua");
+    assert_eq!(mine.cost.to_bits(), ut.cost.to_bits());
+    assert_eq!(mine.records.len(), ut.records.len());
+    assert!(out.table_text().contains("my-ut-dua"));
+    let read = |dir: &std::path::Path, f: &str| std::fs::read(dir.join(f)).unwrap();
+    assert_eq!(
+        read(d.path(), "timeseries-my-ut-dua.csv"),
+        read(d.path(), "timeseries-ut-dua.csv")
+    );
+    assert_eq!(
+        read(d.path(), "fig5.png"),
+        read(plain_dir.path(), "fig5.png")
+    );
+    let run: serde_json::Value = serde_json::from_slice(&read(d.path(), "run.json")).unwrap();
+    assert_eq!(run["costs"].as_array().unwrap().len(), 9);
+    assert_eq!(run["costs"][8]["controller"], "my-ut-dua");
+    assert_eq!(plain.custom_runs.len(), 0);
+}
