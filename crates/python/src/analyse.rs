@@ -220,8 +220,13 @@ impl Table {
             }
             .ok_or_else(|| at("trial", i, "a trial number (an integer >= 0)", t))?;
             let c = &col("controller")[i];
+            // A built-in's label or name, else a registered controller's
+            // name (docs/own-controller.md: an extra row of Table II).
             let controller = match c {
-                Cell::Text(s) => ControllerKind::from_label(s).or_else(|| s.parse().ok()),
+                Cell::Text(s) => ControllerKind::from_label(s)
+                    .or_else(|| s.parse().ok())
+                    .map(dualctl_sim::ControllerId::from)
+                    .or_else(|| dualctl_sim::ControllerId::custom(s).ok()),
                 _ => None,
             }
             .ok_or_else(|| {
@@ -229,7 +234,10 @@ impl Table {
                 at(
                     "controller",
                     i,
-                    &format!("a controller (one of {})", labels.join(", ")),
+                    &format!(
+                        "a controller (one of {}, or a registered controller's name)",
+                        labels.join(", ")
+                    ),
                     c,
                 )
             })?;
@@ -272,7 +280,7 @@ impl Table {
             };
             rows.push(CostRow {
                 trial,
-                controller: controller.into(),
+                controller,
                 cost,
                 params: TrialParams {
                     load_mass: optional("load_mass", i)?,

@@ -231,3 +231,34 @@ def test_a_what_if_study_runs_them_at_every_point(tmp_path):
     assert info.value.point == 1
     assert [x[:3] for x in info.value.failures] == [("f", 1, 0), ("f", 1, 1)]
     assert len(info.value.result.points) == 2
+
+
+def test_the_mujoco_montecarlo_trial_runs_them():
+    pytest.importorskip("mujoco")
+    from dualctl.mujoco import montecarlo_trial
+
+    sc = short(1.0)
+    rows = montecarlo_trial(sc, 0, controllers={"py-ut-dua": UtDua, "nan": NanLater})
+    assert [r["controller"] for r in rows[8:]] == ["py-ut-dua", "nan"]
+    by = {r["controller"]: r for r in rows}
+    # The same plant draw, noise seed and start: the delegate is UT-DUA.
+    assert by["py-ut-dua"]["cost"] == by["UT-DUA"]["cost"]
+    assert by["nan"]["diverged"] and by["nan"]["cost"] == math.inf
+    # The analysis takes the rows (two trials: Table II needs them).
+    rows += montecarlo_trial(sc, 1, controllers={"py-ut-dua": UtDua, "nan": NanLater})
+    import pandas as pd
+
+    a = dualctl.analyse(pd.DataFrame(rows)).to_dict()
+    assert [c["name"] for c in a["controllers"]][8:] == ["nan", "py-ut-dua"]
+
+    class Raises:
+        def reset(self, scenario, seed):
+            pass
+
+        def step(self, t, pose, nu, reference):
+            raise OSError("sensor gone")
+
+    with pytest.raises(dualctl.ControllerError) as info:
+        montecarlo_trial(sc, 3, controllers={"r": Raises})
+    assert str(info.value) == 'controller "r" failed in trial 3: OSError: sensor gone'
+    assert len(info.value.result) == 9 and info.value.result[8]["diverged"]

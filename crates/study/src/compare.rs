@@ -43,7 +43,7 @@ pub struct Comparison {
     /// The registered controllers' runs from zero initial error, on the
     /// eight's robot, noise, reference and `ẑ₀` (none: the paper's
     /// comparison; see [`run_with`]).
-    pub custom_runs: Vec<(ControllerId, SimResult)>,
+    pub custom_runs: CustomRuns,
 }
 
 impl Comparison {
@@ -128,6 +128,9 @@ pub fn run_with(
 /// Runs by controller.
 pub type Runs = Vec<(ControllerKind, SimResult)>;
 
+/// The registered controllers' runs, by controller.
+pub type CustomRuns = Vec<(ControllerId, SimResult)>;
+
 /// The eight runs from zero initial error and the two Fig. 5a runs.
 fn run_l<const L: usize, const N: usize>(
     r: &Plan,
@@ -135,7 +138,7 @@ fn run_l<const L: usize, const N: usize>(
     cfg_a: &dualctl_sim::SimConfig,
     dir: &std::path::Path,
     custom: &CustomControllers,
-) -> Result<(Runs, Runs, Vec<(ControllerId, SimResult)>)> {
+) -> Result<(Runs, Runs, CustomRuns)> {
     let z0 = r.settings.prior_draw::<N>(r.sim().seed);
     // Every run gets the scenario's faults; a reset fault redraws the
     // estimate from the prior, as in `simulate`.

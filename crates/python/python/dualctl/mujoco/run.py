@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, Callable, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -47,6 +47,21 @@ class LoopResult:
         self.steps = 0
 
 
+class _Own:
+    """A ``dualctl.PythonController`` with ``Controller``'s ``step`` and
+    ``period`` (no diagnostics; the applied torque is not passed on)."""
+
+    def __init__(self, c: Any, period: float) -> None:
+        self.c, self.period = c, period
+
+    def step(self, t, pose, nu, reference, applied_torque=None):
+        ref = tuple(tuple(float(x) for x in row) for row in reference)
+        tau = np.asarray(self.c.step(t, tuple(pose), tuple(nu), ref), dtype=float)
+        if tau.shape != (2,):
+            raise ValueError(f"step must return the torque (tau_r, tau_l): two numbers, not shape {tau.shape}")
+        return tau, None
+
+
 def run_loop(
     kind: str,
     scenario: "dualctl.Scenario",
@@ -58,14 +73,21 @@ def run_loop(
     record: bool = True,
     divergence_speed: float = 1e3,
     z0: Optional[np.ndarray] = None,
+    controller: Any = None,
 ) -> LoopResult:
     """Controller ``kind`` (settings and reference from ``scenario``, prior
     draw of ``seed``) on ``plant`` for ``duration`` s: ``round(duration/T)+1``
     control instants; at each, ``hook(k, controller)`` runs first (the line
     test's reset), the controller sees ``plant.measure()`` and is told the
     torque MuJoCo applied over the last period. Cost ``sum ||p_r - p||^2``
-    over the instants (true pose, angle wrapped), as the CLI's."""
-    if z0 is None:
+    over the instants (true pose, angle wrapped), as the CLI's.
+
+    ``controller``: a ``dualctl.PythonController`` (already ``reset``) run
+    instead of ``kind`` (docs/own-controller.md); it is told nothing of the
+    applied torque, and a non-finite torque is a divergence."""
+    if controller is not None:
+        ctrl = _Own(controller, scenario.period)
+    elif z0 is None:
         ctrl = dualctl.Controller(kind, scenario, seed=seed)
     else:  # a Monte Carlo trial's seed (> 2^63) as its prior draw
         ctrl = dualctl.Controller(kind, scenario)
@@ -95,7 +117,7 @@ def run_loop(
         e = (ref[0] - true[0], ref[1] - true[1], _wrap(ref[2] - true[2]))
         err = math.sqrt(e[0] ** 2 + e[1] ** 2 + e[2] ** 2)
         sane = plant.is_sane() and abs(nu[0]) < divergence_speed and abs(nu[1]) < divergence_speed
-        if not sane:
+        if not sane or not np.all(np.isfinite(tau)):
             out.diverged, out.diverged_at = True, t
             break
         out.partial_cost += err * err
@@ -228,10 +250,18 @@ def experiment_runs(scenario: "dualctl.Scenario", which: str, seed: int, *, reco
     return setup, runs, sums
 
 
-def montecarlo_trial(scenario: "dualctl.Scenario", index: int) -> List[Dict[str, Any]]:
+def montecarlo_trial(scenario: "dualctl.Scenario", index: int,
+                     controllers: Optional[Mapping[str, Callable[[], Any]]] = None) -> List[Dict[str, Any]]:
     """Trial ``index``: the eight controllers on the trial's robot (payload
     and friction as ``dualctl montecarlo`` draws them) in MuJoCo, from the
-    start ``dualctl.Plant.for_scenario`` gives; rows of costs.csv."""
+    start ``dualctl.Plant.for_scenario`` gives; rows of costs.csv.
+
+    ``controllers``: ``{name: factory}`` of ``dualctl.PythonController``s
+    (docs/own-controller.md), each run after the eight on the same plant
+    draw, noise seed and start (``reset`` gets the trial's scenario and seed);
+    their rows follow the eight's. If one raises, the trial still finishes
+    (that run marked diverged), then ``dualctl.ControllerError`` names the
+    trial and the message (``.result``: the trial's rows)."""
     tr = scenario.trial(index)
     s = scenario.with_values({
         "robot.load_mass": tr["load_mass"], "robot.load_offset": tr["load_offset"],
@@ -242,18 +272,41 @@ def montecarlo_trial(scenario: "dualctl.Scenario", index: int) -> List[Dict[str,
     pose0, nu0 = dualctl.Plant.for_scenario(s).state
     sim = s.to_dict()["simulation"]
     rows = []
-    for kind in dualctl.KINDS:
+    runs: List[Tuple[str, Any]] = [(k, None) for k in dualctl.KINDS]
+    runs += [(name, factory) for name, factory in (controllers or {}).items()]
+    failures: List[Tuple[str, int, str, BaseException]] = []
+    for kind, factory in runs:
         plant = MujocoPlant(base, s.mujoco, period=s.period, pose=pose0, nu=nu0,
                             payload=(tr["load_mass"], tr["load_offset"]),
                             speed_noise_std=sim["noise_std"], seed=tr["seed"] % 2**63)
-        r = run_loop(kind, s, plant, seed=0, duration=s.duration, record=False,
-                     divergence_speed=sim["divergence_speed"], z0=tr["z0"])
+        if factory is None:
+            label = dualctl.Controller(kind, s).label
+            r = run_loop(kind, s, plant, seed=0, duration=s.duration, record=False,
+                         divergence_speed=sim["divergence_speed"], z0=tr["z0"])
+        else:
+            label = kind
+            try:
+                own = factory()
+                own.reset(s, tr["seed"])
+                r = run_loop("ut-dua", s, plant, seed=0, duration=s.duration, record=False,
+                             divergence_speed=sim["divergence_speed"], controller=own)
+            except Exception as e:  # the run fails; the trial goes on
+                failures.append((kind, index, f"{type(e).__name__}: {e}", e))
+                r = LoopResult()
+                r.cost, r.diverged, r.diverged_at = math.inf, True, 0.0
         rows.append({
-            "trial": index, "controller": dualctl.Controller(kind, s).label, "cost": r.cost,
+            "trial": index, "controller": label, "cost": r.cost,
             "load_mass": tr["load_mass"], "load_offset": tr["load_offset"],
             "friction_r": tr["friction_r"], "friction_l": tr["friction_l"],
             "max_torque": r.max_torque, "diverged": r.diverged,
             "diverged_at": r.diverged_at, "partial_cost": r.partial_cost,
             "mujoco_seconds": r.mujoco_seconds, "controller_seconds": r.controller_seconds,
         })
+    if failures:
+        name, trial, msg, cause = failures[0]
+        err = dualctl.ControllerError(f'controller "{name}" failed in trial {trial}: {msg}')
+        err.controller, err.trial, err.point = name, trial, None
+        err.failures = [f[:3] for f in failures]
+        err.result = rows
+        raise err from cause
     return rows
