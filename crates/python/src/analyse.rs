@@ -162,8 +162,9 @@ impl Table {
             .map(|i| self.columns[i].as_slice())
     }
 
-    /// The study layer's rows, each cell checked.
-    fn rows(&self) -> PyResult<Vec<CostRow>> {
+    /// The study layer's rows, each cell checked; `custom`: the registered
+    /// controllers' names the table may hold besides the built-ins.
+    fn rows(&self, custom: &[dualctl_sim::ControllerId]) -> PyResult<Vec<CostRow>> {
         for r in REQUIRED {
             if self.column(r).is_none() {
                 return Err(bad(format!(
@@ -226,7 +227,7 @@ impl Table {
                 Cell::Text(s) => ControllerKind::from_label(s)
                     .or_else(|| s.parse().ok())
                     .map(dualctl_sim::ControllerId::from)
-                    .or_else(|| dualctl_sim::ControllerId::custom(s).ok()),
+                    .or_else(|| custom.iter().find(|c| c.label() == s.as_str()).copied()),
                 _ => None,
             }
             .ok_or_else(|| {
@@ -235,8 +236,14 @@ impl Table {
                     "controller",
                     i,
                     &format!(
-                        "a controller (one of {}, or a registered controller's name)",
-                        labels.join(", ")
+                        "a controller (one of {}{})",
+                        labels.join(", "),
+                        if custom.is_empty() {
+                            String::new()
+                        } else {
+                            let names: Vec<&str> = custom.iter().map(|c| c.label()).collect();
+                            format!(", or of controllers= {}", names.join(", "))
+                        }
                     ),
                     c,
                 )
@@ -323,14 +330,30 @@ const OPTIONAL: [&str; 7] = [
 
 /// The rows of `costs`: a path (str or os.PathLike) of a costs.csv file,
 /// a pandas DataFrame or a dict of columns.
-fn rows_of(costs: &Bound<'_, PyAny>) -> PyResult<Vec<CostRow>> {
+fn rows_of(
+    costs: &Bound<'_, PyAny>,
+    custom: &[dualctl_sim::ControllerId],
+) -> PyResult<Vec<CostRow>> {
     let table = if costs.is_instance_of::<PyString>() || costs.hasattr("__fspath__")? {
         let path: PathBuf = costs.extract()?;
         Table::read(&path)?
     } else {
         Table::of(costs)?
     };
-    table.rows()
+    table.rows(custom)
+}
+
+/// The names of `controllers=` (registered controllers a costs table may
+/// hold), checked as a registration checks them (a ValueError).
+fn custom_ids(controllers: Option<Vec<String>>) -> PyResult<Vec<dualctl_sim::ControllerId>> {
+    controllers
+        .unwrap_or_default()
+        .iter()
+        .map(|n| {
+            dualctl_sim::ControllerId::custom(n)
+                .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("controllers: {e}")))
+        })
+        .collect()
 }
 
 /// Table II's statistics of a costs table (dualctl.analyse).
@@ -402,8 +425,12 @@ impl PyAnalysis {
 
 /// The analysis of `costs` for the study of `scenario` (its faults and
 /// settings, as montecarlo.json, with the table's trials).
-fn analysis_of(costs: &Bound<'_, PyAny>, scenario: Option<&Scenario>) -> PyResult<PyAnalysis> {
-    let rows = rows_of(costs)?;
+fn analysis_of(
+    costs: &Bound<'_, PyAny>,
+    scenario: Option<&Scenario>,
+    controllers: Option<Vec<String>>,
+) -> PyResult<PyAnalysis> {
+    let rows = rows_of(costs, &custom_ids(controllers)?)?;
     let trials = rows
         .iter()
         .map(|r| r.trial)
@@ -429,12 +456,13 @@ fn analysis_of(costs: &Bound<'_, PyAny>, scenario: Option<&Scenario>) -> PyResul
 /// and report name. A bad table: ValueError naming the column, row and
 /// value.
 #[pyfunction]
-#[pyo3(signature = (costs, scenario = None))]
+#[pyo3(signature = (costs, scenario = None, *, controllers = None))]
 pub(crate) fn analyse(
     costs: &Bound<'_, PyAny>,
     scenario: Option<&Scenario>,
+    controllers: Option<Vec<String>>,
 ) -> PyResult<PyAnalysis> {
-    analysis_of(costs, scenario)
+    analysis_of(costs, scenario, controllers)
 }
 
 /// Writes dualctl montecarlo's outputs of costs into folder out (created
@@ -443,14 +471,15 @@ pub(crate) fn analyse(
 /// (costs.csv itself is the caller's). Returns the Analysis. Releases
 /// the GIL while writing.
 #[pyfunction]
-#[pyo3(signature = (costs, out, scenario = None))]
+#[pyo3(signature = (costs, out, scenario = None, *, controllers = None))]
 pub(crate) fn write_montecarlo(
     py: Python<'_>,
     costs: &Bound<'_, PyAny>,
     out: PathBuf,
     scenario: Option<&Scenario>,
+    controllers: Option<Vec<String>>,
 ) -> PyResult<PyAnalysis> {
-    let a = analysis_of(costs, scenario)?;
+    let a = analysis_of(costs, scenario, controllers)?;
     py.detach(|| {
         guard(|| {
             std::fs::create_dir_all(&out).map_err(|e| {

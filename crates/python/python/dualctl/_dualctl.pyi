@@ -543,7 +543,9 @@ class Analysis:
         """As ``MonteCarloResult.plot`` (``None``: ``"boxplot"``)."""
     def _repr_png_(self) -> bytes: ...
 
-def analyse(costs: Any, scenario: Optional[Scenario] = None) -> Analysis:
+def analyse(
+    costs: Any, scenario: Optional[Scenario] = None, *, controllers: Optional[Sequence[str]] = None
+) -> Analysis:
     """Table II's statistics of ``costs``: the path of a ``costs.csv`` file
     (str or path-like; more columns than the CLI's are allowed), a
     ``pandas.DataFrame`` or a dict of columns (``MonteCarloResult.costs``)
@@ -552,12 +554,20 @@ def analyse(costs: Any, scenario: Optional[Scenario] = None) -> Analysis:
     ``diverged``; the other columns of costs.csv are read when present.
     Computed by the CLI's analysis (the same Rust code): ``to_dict()`` of
     a ``dualctl montecarlo``'s costs.csv equals its ``stats.json``.
+    ``controllers``: names of registered controllers (docs/own-controller.md)
+    the table may hold besides the built-ins; each is an extra row.
     ``scenario`` (default: the default one) gives the faults stats.json
     names and the settings the figures and report name. A bad table (a
     missing column, a NaN cost, a cell of the wrong type, no rows):
     ``ValueError``, one line naming the column, row and value."""
 
-def write_montecarlo(costs: Any, out: _Path, scenario: Optional[Scenario] = None) -> Analysis:
+def write_montecarlo(
+    costs: Any,
+    out: _Path,
+    scenario: Optional[Scenario] = None,
+    *,
+    controllers: Optional[Sequence[str]] = None,
+) -> Analysis:
     """Writes ``dualctl montecarlo``'s outputs of ``costs`` (as ``analyse``)
     into folder ``out`` (created if missing): ``summary.csv``,
     ``stats.json``, the ``boxplot``, ``means`` and ``normality`` figures
