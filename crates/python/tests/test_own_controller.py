@@ -248,7 +248,7 @@ def test_the_mujoco_montecarlo_trial_runs_them():
     rows += montecarlo_trial(sc, 1, controllers={"py-ut-dua": UtDua, "nan": NanLater})
     import pandas as pd
 
-    with pytest.raises(ValueError, match="nan"):
+    with pytest.raises(ValueError, match="py-ut-dua. is not a controller"):
         dualctl.analyse(pd.DataFrame(rows))  # names it was not told of
     a = dualctl.analyse(pd.DataFrame(rows), controllers=["py-ut-dua", "nan"]).to_dict()
     assert [c["name"] for c in a["controllers"]][8:] == ["nan", "py-ut-dua"]
