@@ -403,3 +403,29 @@ fn compare_runs_it_beside_the_eight() {
     assert_eq!(run["costs"][8]["controller"], "my-ut-dua");
     assert_eq!(plain.custom_runs.len(), 0);
 }
+
+/// The journal of a study with a registered controller: a trial is whole
+/// with its rows too (the eight alone are refused), and a resume keeps
+/// the whole trials and runs the rest.
+#[test]
+fn the_journal_counts_the_custom_rows() {
+    let p = plan(3);
+    let c = CustomControllers::new().with(Delegate).unwrap();
+    let d = tempfile::tempdir().unwrap();
+    let run = MonteCarloRun::open_with(&p, d.path(), Existing::Refuse, None, &c).unwrap();
+    let rows = run.study().run_trial(0).unwrap();
+    assert_eq!(rows.len(), 9);
+    let e = run.append(&rows[..8]).unwrap_err().to_string();
+    assert!(e.contains("one row of each of the 9 controllers"), "{e}");
+    run.append(&rows).unwrap();
+    drop(run);
+    let again = MonteCarloRun::open_with(&p, d.path(), Existing::Resume, None, &c).unwrap();
+    assert_eq!(again.missing(), vec![1, 2]);
+    again.run_missing(Some(1), &|_, _| {}).unwrap();
+    let whole = tempfile::tempdir().unwrap();
+    let out = run_with(&p, &c, whole.path(), Existing::Refuse, Some(2), &|_, _| {}).unwrap();
+    let dualctl_study::montecarlo::Finished::Study(done) = again.finish(1).unwrap() else {
+        panic!("a whole study")
+    };
+    assert_eq!(done.rows, out.rows);
+}
