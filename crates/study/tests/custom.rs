@@ -429,3 +429,46 @@ fn the_journal_counts_the_custom_rows() {
     };
     assert_eq!(done.rows, out.rows);
 }
+
+/// A study's faults reach a registered controller as they reach the
+/// eight (the delegate equals UT-DUA under a sensor freeze), except a
+/// `reset` fault, which redraws only the built-ins' estimates.
+#[test]
+fn faults_reach_it_except_a_reset() {
+    let with_faults = |faults: &[&str]| {
+        Scenario::default()
+            .with_values([
+                ("montecarlo.trials", toml::Value::Integer(2)),
+                ("trajectory.duration", toml::Value::Float(3.0)),
+                (
+                    "faults",
+                    toml::Value::Array(
+                        faults
+                            .iter()
+                            .map(|f| toml::Value::String((*f).into()))
+                            .collect(),
+                    ),
+                ),
+            ])
+            .unwrap()
+            .build()
+            .unwrap()
+    };
+    let cancel = AtomicBool::new(false);
+    let c = CustomControllers::new().with(Delegate).unwrap();
+    let rows = |p: &Plan| {
+        run_rows_with(p, &c, Some(1), &cancel, &|_, _| {})
+            .unwrap()
+            .unwrap()
+    };
+    let plain = rows(&plan(2));
+    let frozen = rows(&with_faults(&["freeze@1,duration=30"]));
+    let costs = |rows: &[CostRow], l: &str| -> Vec<u64> {
+        of(rows, l).iter().map(|r| r.cost.to_bits()).collect()
+    };
+    assert_eq!(costs(&frozen, "my-ut-dua"), costs(&frozen, "UT-DUA"));
+    assert_ne!(costs(&frozen, "my-ut-dua"), costs(&plain, "my-ut-dua"));
+    let reset = rows(&with_faults(&["reset@1"]));
+    assert_ne!(costs(&reset, "UT-DUA"), costs(&plain, "UT-DUA"));
+    assert_eq!(costs(&reset, "my-ut-dua"), costs(&plain, "my-ut-dua"));
+}
