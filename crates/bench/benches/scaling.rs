@@ -103,6 +103,7 @@ fn per_trajectory_length(c: &mut Criterion) {
             ranges: TrialRanges::default(),
             faults: Vec::new(),
             baselines: Vec::new(),
+            custom: Default::default(),
         };
         let rows = study.run_trial(0).expect("valid study");
         assert!(

@@ -23,6 +23,7 @@ fn main() {
         },
         faults: Vec::new(),
         baselines: Vec::new(),
+        custom: Default::default(),
     };
     let mut costs: Vec<Vec<f64>> = vec![Vec::new(); 3];
     let kinds = [

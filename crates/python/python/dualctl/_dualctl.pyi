@@ -43,6 +43,7 @@ __all__ = [
     "TIMESERIES_COLUMNS",
     "COSTS_COLUMNS",
     "ConfigError",
+    "ControllerError",
     "Scenario",
     "Robot",
     "Diagnostics",
@@ -80,6 +81,24 @@ SAFETY_PRESETS: Tuple[str, ...]
 TIMESERIES_COLUMNS: Tuple[str, ...]
 #: The column names of ``costs.csv`` (and of ``MonteCarloResult.costs``), in order.
 COSTS_COLUMNS: Tuple[str, ...]
+
+class ControllerError(RuntimeError):
+    """A Python controller of ``montecarlo(..., controllers=...)`` raised:
+    ``str(e)`` names the controller, the first failed trial and the
+    message; the exception is its ``__cause__``."""
+
+    #: The controller's name (of the first failure).
+    controller: str
+    #: The trial of the first failure (the lowest index).
+    trial: int
+    #: The what-if study's point of the first failure (``None`` in ``montecarlo``).
+    point: Optional[int]
+    #: Every failure: ``(controller, trial, message)`` (``(controller, point,
+    #: trial, message)`` in ``study``), by point and trial.
+    failures: List[Tuple[Any, ...]]
+    #: The whole result (``MonteCarloResult`` or ``StudyResult``), the failed
+    #: runs marked diverged.
+    result: Any
 
 class ConfigError(ValueError):
     """A rejected setting, with the study layer's message.
@@ -161,6 +180,13 @@ class Scenario:
     def trial(self, index: int) -> dict[str, Any]:
         """Monte Carlo trial ``index``: ``trial``, ``seed``, ``load_mass``, ``load_offset``,
         ``friction_r``, ``friction_l`` and its prior draw ``z0``, as ``dualctl montecarlo``."""
+    def prior_draw(self, seed: int) -> np.ndarray:
+        """The prior draw ``z0`` (shape ``(N,)``) of a run seeded ``seed``,
+        any 64-bit seed (a Monte Carlo trial's, as a Python controller's
+        ``reset(scenario, seed)`` gets it): the adaptive controllers'
+        initial estimate. ``Controller(kind, scenario)`` then
+        ``reset_estimate(scenario.prior_draw(seed))`` is the built-in as
+        that run builds it."""
     @property
     def period(self) -> float:
         """The control period ``T`` (s), ``controller.period``."""
@@ -620,7 +646,9 @@ class Analysis:
         """As ``MonteCarloResult.plot`` (``None``: ``"boxplot"``)."""
     def _repr_png_(self) -> bytes: ...
 
-def analyse(costs: Any, scenario: Optional[Scenario] = None) -> Analysis:
+def analyse(
+    costs: Any, scenario: Optional[Scenario] = None, *, controllers: Optional[Sequence[str]] = None
+) -> Analysis:
     """Table II's statistics of ``costs``: the path of a ``costs.csv`` file
     (str or path-like; more columns than the CLI's are allowed), a
     ``pandas.DataFrame`` or a dict of columns (``MonteCarloResult.costs``)
@@ -629,12 +657,20 @@ def analyse(costs: Any, scenario: Optional[Scenario] = None) -> Analysis:
     ``diverged``; the other columns of costs.csv are read when present.
     Computed by the CLI's analysis (the same Rust code): ``to_dict()`` of
     a ``dualctl montecarlo``'s costs.csv equals its ``stats.json``.
+    ``controllers``: names of registered controllers (docs/own-controller.md)
+    the table may hold besides the built-ins; each is an extra row.
     ``scenario`` (default: the default one) gives the faults stats.json
     names and the settings the figures and report name. A bad table (a
     missing column, a NaN cost, a cell of the wrong type, no rows):
     ``ValueError``, one line naming the column, row and value."""
 
-def write_montecarlo(costs: Any, out: _Path, scenario: Optional[Scenario] = None) -> Analysis:
+def write_montecarlo(
+    costs: Any,
+    out: _Path,
+    scenario: Optional[Scenario] = None,
+    *,
+    controllers: Optional[Sequence[str]] = None,
+) -> Analysis:
     """Writes ``dualctl montecarlo``'s outputs of ``costs`` (as ``analyse``)
     into folder ``out`` (created if missing): ``summary.csv``,
     ``stats.json``, the ``boxplot``, ``means`` and ``normality`` figures
@@ -703,6 +739,7 @@ def montecarlo(
     seed: Optional[int] = None,
     threads: Optional[int] = None,
     progress: Optional[Callable[[int], Any]] = None,
+    controllers: Optional[Mapping[str, Callable[[], Any]]] = None,
 ) -> MonteCarloResult:
     """The Monte Carlo study of Section IV-A2 (every trial runs the eight
     controllers on one random robot, the scenario's ``faults`` injected in
@@ -712,7 +749,10 @@ def montecarlo(
     not depend on it). Releases the GIL; Ctrl-C stops between trials with
     ``KeyboardInterrupt`` (nothing kept); ``progress(done)``, if given, is
     called with the number of finished trials (``dualctl.montecarlo``'s
-    ``progress=True`` passes a tqdm bar)."""
+    ``progress=True`` passes a tqdm bar). ``controllers``: ``{name:
+    factory}`` of ``dualctl.PythonController``s, each run after the eight in
+    every trial; a failure raises ``ControllerError`` when the study is
+    done."""
 
 def study(
     file: _Path,
@@ -721,10 +761,12 @@ def study(
     resume: bool = False,
     force: bool = False,
     progress: Optional[Callable[[int], Any]] = None,
+    controllers: Optional[Mapping[str, Callable[[], Any]]] = None,
 ) -> StudyResult:
     """A what-if study file (``examples/studies/*.toml``), run into folder
     ``out`` exactly as ``dualctl study FILE --out OUT``; ``progress(done)``,
-    if given, is called with the number of finished points."""
+    if given, is called with the number of finished points; ``controllers``
+    as ``montecarlo``'s, run at every point."""
 
 # ------------------------------------------------ for dualctl.distributed
 

@@ -22,6 +22,7 @@ pub use json::*;
 
 use crate::error::{Result, StudyError};
 use crate::output::{write_atomic, write_json};
+use dualctl_sim::custom::ControllerId;
 use dualctl_sim::montecarlo::CostRow;
 use dualctl_sim::ControllerKind;
 use dualctl_stats::{
@@ -47,6 +48,18 @@ pub const PAPER_TABLE_II: [(ControllerKind, f64, f64, f64, f64, Option<u32>); 8]
     (ControllerKind::Ptna, 0.003, 0.004, 0.004, 0.0, None),
 ];
 
+/// A row of [`PAPER_TABLE_II`] without its controller.
+type PaperRow = (f64, f64, f64, f64, Option<u32>);
+
+/// The paper's Table II row of `id` (median, IQR, mean, variance, rank);
+/// `None` for a baseline or a registered controller.
+fn paper_row(id: ControllerId) -> Option<PaperRow> {
+    PAPER_TABLE_II
+        .iter()
+        .find(|p| id == p.0)
+        .map(|p| (p.1, p.2, p.3, p.4, p.5))
+}
+
 /// A value of [`PAPER_TABLE_II`] as the paper prints it: `<0.001` for the
 /// 0.0 that stands for it, the number otherwise.
 #[must_use]
@@ -58,6 +71,7 @@ pub fn paper_value(v: f64) -> String {
 /// row, which the paper does not have (NaN).
 fn paper_value_with(v: f64, f: impl Fn(f64) -> String) -> String {
     if v.is_nan() {
+        // No paper value (a baseline's or a registered controller's row).
         "-".into()
     } else if v == 0.0 {
         "<0.001".into()
@@ -78,9 +92,10 @@ fn paper_value_with(v: f64, f: impl Fn(f64) -> String) -> String {
 /// did not diverge (`NaN`, `null` in JSON, when fewer than two did not).
 #[derive(Debug, Clone, Serialize)]
 pub struct ControllerStats {
-    /// The controller.
+    /// The controller: a built-in kind, or a registered one (its row after
+    /// the eight, with no rank: it takes no part in the tests).
     #[serde(rename = "name", serialize_with = "serialize_label")]
-    pub kind: ControllerKind,
+    pub kind: ControllerId,
     /// Its costs, by trial.
     #[serde(skip)]
     pub costs: Vec<f64>,
@@ -130,7 +145,8 @@ pub struct OmnibusTests {
 /// Everything `montecarlo` reports.
 #[derive(Debug, Clone)]
 pub struct Analysis {
-    /// Per controller, in Table II order.
+    /// Per controller, in Table II order, then the registered controllers
+    /// by name (extra rows like NTNA's and PTNA's: no rank, in no test).
     pub controllers: Vec<ControllerStats>,
     /// The tests of all six adaptive controllers at once.
     pub tests: OmnibusTests,
@@ -214,26 +230,29 @@ fn stats_err(e: dualctl_stats::StatsError) -> StudyError {
     StudyError::Stats(e)
 }
 
-/// The paper's Table II row of `kind`, or a row of NaN (no values, no
-/// rank) for a baseline the paper does not have.
-fn paper_row(kind: ControllerKind) -> (ControllerKind, f64, f64, f64, f64, Option<u32>) {
-    PAPER_TABLE_II
-        .iter()
-        .copied()
-        .find(|p| p.0 == kind)
-        .unwrap_or((kind, f64::NAN, f64::NAN, f64::NAN, f64::NAN, None))
-}
-
 /// Computes the analysis from all rows: the paper's eight, in Table II's
-/// order, then any baselines the rows hold (issue 29: extra rows like NTNA
-/// and PTNA, with no rank; the tests and ranks are the six adaptive
-/// controllers' alone).
+/// order, then any baselines and registered controllers the rows hold
+/// (issue 29: extra rows like NTNA and PTNA, with no rank; the tests and
+/// ranks are the six adaptive controllers' alone).
 pub fn analyse(rows: &[CostRow]) -> Result<Analysis> {
     let mut controllers = Vec::new();
-    let baselines = ControllerKind::BASELINES
-        .into_iter()
-        .filter(|k| rows.iter().any(|r| r.controller == *k));
-    for kind in ControllerKind::PAPER.into_iter().chain(baselines) {
+    // The paper's eight, then the baselines the rows hold (in kind order),
+    // then the registered controllers the rows hold, by name.
+    let mut others: Vec<ControllerId> = rows
+        .iter()
+        .map(|r| r.controller)
+        .filter(|c| {
+            c.builtin()
+                .is_none_or(|k| !ControllerKind::PAPER.contains(&k))
+        })
+        .collect();
+    others.sort_unstable();
+    others.dedup();
+    let ids = ControllerKind::PAPER
+        .iter()
+        .map(|&k| ControllerId::from(k))
+        .chain(others);
+    for kind in ids {
         let costs: Vec<f64> = rows
             .iter()
             .filter(|r| r.controller == kind)
@@ -390,18 +409,18 @@ impl Analysis {
     fn table_ii_rows(
         &self,
     ) -> impl Iterator<Item = (&ControllerStats, [(f64, f64); 4], Option<u32>)> + '_ {
-        self.controllers
-            .iter()
-            .map(|c| (c, paper_row(c.kind)))
-            .map(|(c, p)| {
-                let stats = [
-                    (c.median, p.1),
-                    (c.iqr, p.2),
-                    (c.mean, p.3),
-                    (c.variance, p.4),
-                ];
-                (c, stats, p.5)
-            })
+        // A registered controller has no paper value (`NaN`: `-`).
+        const NONE: PaperRow = (f64::NAN, f64::NAN, f64::NAN, f64::NAN, None);
+        self.controllers.iter().map(|c| {
+            let p = paper_row(c.kind).unwrap_or(NONE);
+            let stats = [
+                (c.median, p.0),
+                (c.iqr, p.1),
+                (c.mean, p.2),
+                (c.variance, p.3),
+            ];
+            (c, stats, p.4)
+        })
     }
 
     /// Table II, ours beside the paper's, as plain text.
@@ -411,14 +430,22 @@ impl Analysis {
             s,
             "Table II: statistics of the cost C(k_end) [m^2; heading errors in rad count alike] (ours | paper)"
         );
+        // The label column: 8 wide, wider for a longer registered name.
+        let lw = self
+            .controllers
+            .iter()
+            .map(|c| c.kind.label().chars().count())
+            .max()
+            .unwrap_or(0)
+            .max(8);
         let _ = writeln!(
             s,
-            "{:<8} {:>21} {:>21} {:>21} {:>23} {:>9}",
+            "{:<lw$} {:>21} {:>21} {:>21} {:>23} {:>9}",
             "", "median", "IQR", "mean", "variance", "rank"
         );
         let rank = |r: Option<usize>| r.map_or("-".to_string(), |r| r.to_string());
         for (c, stats, paper_rank) in self.table_ii_rows() {
-            let _ = write!(s, "{:<8}", c.kind.label());
+            let _ = write!(s, "{:<lw$}", c.kind.label());
             for (i, (ours, paper)) in stats.into_iter().enumerate() {
                 // The variance's two columns are one wider.
                 let w = 10 + usize::from(i == 3);
@@ -592,16 +619,10 @@ impl Analysis {
     pub fn summary_csv(&self) -> String {
         let mut s = String::from("controller,n,median,iqr,mean,variance,log_mean,log_sd,log_skewness,log_kurtosis,rank,diverged,paper_median,paper_iqr,paper_mean,paper_variance,paper_rank\n");
         for c in &self.controllers {
-            let p = paper_row(c.kind);
             let o = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
-            // A baseline has no paper values: empty cells.
-            let pv = |v: f64| {
-                if v.is_nan() {
-                    String::new()
-                } else {
-                    v.to_string()
-                }
-            };
+            // A registered controller: the paper's columns empty.
+            let p = paper_row(c.kind);
+            let po = |f: fn(&PaperRow) -> f64| o(p.as_ref().map(f));
             let _ = writeln!(
                 s,
                 "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
@@ -617,11 +638,13 @@ impl Analysis {
                 o(c.log_kurtosis),
                 c.rank.map(|r| r.to_string()).unwrap_or_default(),
                 c.n_diverged,
-                pv(p.1),
-                pv(p.2),
-                pv(p.3),
-                pv(p.4),
-                p.5.map(|r| r.to_string()).unwrap_or_default()
+                po(|p| p.0),
+                po(|p| p.1),
+                po(|p| p.2),
+                po(|p| p.3),
+                p.and_then(|p| p.4)
+                    .map(|r| r.to_string())
+                    .unwrap_or_default()
             );
         }
         s

@@ -49,6 +49,7 @@ pub use identity::*;
 
 use crate::error::{Refusal, Result, StudyError};
 use crate::output::{claim, fnv1a64, remove, write_atomic};
+use dualctl_sim::custom::{is_whole_trial, ControllerId};
 use dualctl_sim::montecarlo::{CostRow, MonteCarlo, COSTS_HEADER};
 use dualctl_sim::ControllerKind;
 use rayon::prelude::*;
@@ -94,14 +95,20 @@ pub fn run_study(
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<StudyRun> {
     let all: Vec<u64> = (0..study.trials).collect();
-    let journal =
-        match Journal::open_with(dir, meta, study.trials, &all, existing, &study.baselines)? {
-            Opened::Finished(run) => {
-                progress(study.trials, study.trials);
-                return Ok(run);
-            }
-            Opened::Journal(j) => j,
-        };
+    let journal = match Journal::open_with_roster(
+        dir,
+        meta,
+        study.trials,
+        &all,
+        existing,
+        &study.custom.roster(&study.baselines),
+    )? {
+        Opened::Finished(run) => {
+            progress(study.trials, study.trials);
+            return Ok(run);
+        }
+        Opened::Journal(j) => j,
+    };
     let append = |rows: &[CostRow]| journal.append(rows);
     run_missing(
         study,
@@ -172,18 +179,14 @@ pub struct Journal {
     file: Mutex<File>,
     done: Mutex<BTreeMap<u64, Vec<CostRow>>>,
     warnings: Vec<JournalWarning>,
-    baselines: Vec<ControllerKind>,
+    roster: Vec<ControllerId>,
 }
 
-/// Whether `rows` are one whole trial of a study running the paper's eight
-/// and `baselines`: one row of each, nothing else.
+/// The paper's eight: the roster of a study with no baseline and no
+/// registered controller.
 #[must_use]
-pub fn whole_trial(rows: &[CostRow], baselines: &[ControllerKind]) -> bool {
-    rows.len() == 8 + baselines.len()
-        && ControllerKind::PAPER
-            .iter()
-            .chain(baselines)
-            .all(|k| rows.iter().filter(|r| r.controller == *k).count() == 1)
+pub fn builtin_roster() -> Vec<ControllerId> {
+    ControllerKind::PAPER.iter().map(|&k| k.into()).collect()
 }
 
 impl Journal {
@@ -200,18 +203,19 @@ impl Journal {
         trials: &[u64],
         existing: Existing,
     ) -> Result<Opened> {
-        Self::open_with(dir, meta, study_trials, trials, existing, &[])
+        Self::open_with_roster(dir, meta, study_trials, trials, existing, &builtin_roster())
     }
 
-    /// [`open`](Self::open) for a study whose trials also run `baselines`
-    /// (each trial then has `8 + baselines.len()` rows).
-    pub fn open_with(
+    /// [`open`](Self::open) for a study whose trials each have one row of
+    /// every controller of `roster` (the eight and the registered ones,
+    /// [`CustomControllers::roster`](dualctl_sim::CustomControllers::roster)).
+    pub fn open_with_roster(
         dir: &Path,
         meta: &str,
         study_trials: u64,
         trials: &[u64],
         existing: Existing,
-        baselines: &[ControllerKind],
+        roster: &[ControllerId],
     ) -> Result<Opened> {
         let final_path = dir.join("costs.csv");
         let journal_path = dir.join("costs.partial.csv");
@@ -318,7 +322,10 @@ impl Journal {
             let text = crate::output::read::utf8(&final_path, bytes)?;
             let rows: Vec<CostRow> = text.lines().skip(1).filter_map(CostRow::from_csv).collect();
             let ours = identified && rows.iter().all(|r| wanted.contains(&r.trial));
-            if ours && rows.len() == wanted.len() * (8 + baselines.len()) {
+            if ours
+                && rows.len() == wanted.len() * roster.len()
+                && rows.iter().all(|r| roster.contains(&r.controller))
+            {
                 return Ok(Opened::Finished(StudyRun {
                     rows,
                     warnings: Vec::new(),
@@ -330,13 +337,15 @@ impl Journal {
             for r in rows {
                 by_trial.entry(r.trial).or_default().push(r);
             }
-            let whole = by_trial.values().all(|rs| whole_trial(rs, baselines));
+            let whole = by_trial
+                .values()
+                .all(|rs| is_whole_trial(rs.iter().map(|r| r.controller), roster));
             if !(ours && whole && by_trial.len() < wanted.len()) {
                 return Err(refused(Refusal::Incomplete(final_path)));
             }
             grown = Some(by_trial);
         }
-        let mut read = rows::read_journal_with(&journal_path, identity, study_trials, baselines)?;
+        let mut read = read_journal_with(&journal_path, identity, study_trials, roster)?;
         if let Some(finished) = grown.as_mut() {
             for (t, rs) in std::mem::take(finished) {
                 read.done.entry(t).or_insert(rs);
@@ -411,7 +420,7 @@ impl Journal {
             file: Mutex::new(file),
             done: Mutex::new(done),
             warnings,
-            baselines: baselines.to_vec(),
+            roster: roster.to_vec(),
         }))
     }
 
@@ -477,14 +486,16 @@ impl Journal {
                 return Err(bad("no rows (a trial has eight)".into()));
             };
             let t = first.trial;
-            if rows.iter().any(|r| r.trial != t) || !whole_trial(rows, &self.baselines) {
+            if rows.iter().any(|r| r.trial != t)
+                || !is_whole_trial(rows.iter().map(|r| r.controller), &self.roster)
+            {
                 return Err(bad(format!(
-                    "trial {t}: {} rows; a trial has one row of each of the {} controllers",
+                    "trial {t}: {} rows; a trial has one row of each of the {}",
                     rows.len(),
-                    if self.baselines.is_empty() {
-                        "eight".to_string()
+                    if self.roster.len() == ControllerKind::PAPER.len() {
+                        "eight controllers".to_string()
                     } else {
-                        (8 + self.baselines.len()).to_string()
+                        format!("{} controllers", self.roster.len())
                     }
                 )));
             }
@@ -710,7 +721,7 @@ mod tests {
         let small = -1.234_567_890_123_456_7e-3;
         let row = dualctl_sim::montecarlo::CostRow {
             trial: *crate::config::TRIALS.end() - 1,
-            controller: dualctl_sim::ControllerKind::PAPER[0],
+            controller: dualctl_sim::ControllerKind::PAPER[0].into(),
             cost: 1.234_567_890_123_456_7e12,
             params: dualctl_sim::trial::TrialParams {
                 load_mass: small,

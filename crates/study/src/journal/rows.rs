@@ -135,15 +135,16 @@ pub(super) fn parse_line(line: &str, identity: &str) -> std::result::Result<Cost
 /// with `trials` trials: complete trials only, every dropped line a
 /// warning.
 pub fn read_journal(path: &Path, identity: u64, trials: u64) -> Result<JournalRead> {
-    read_journal_with(path, identity, trials, &[])
+    read_journal_with(path, identity, trials, &builtin_roster())
 }
 
-/// [`read_journal`] of a study whose trials also run `baselines`.
+/// [`read_journal`] for a study whose trials each have one row of every
+/// controller of `roster`.
 pub fn read_journal_with(
     path: &Path,
     identity: u64,
     trials: u64,
-    baselines: &[ControllerKind],
+    roster: &[ControllerId],
 ) -> Result<JournalRead> {
     let mut out = JournalRead::default();
     let mut reader =
@@ -225,12 +226,12 @@ pub fn read_journal_with(
         out.needs_rewrite = true;
     }
     for (t, rs) in rows {
-        let complete = super::whole_trial(&rs, baselines);
+        let complete = is_whole_trial(rs.iter().map(|r| r.controller), roster);
         if complete {
             out.done.insert(t, rs);
         } else {
             out.needs_rewrite = true;
-            if bad_trials.contains(&t) || rs.len() > 8 + baselines.len() {
+            if bad_trials.contains(&t) || rs.len() > roster.len() {
                 out.warnings.push(JournalWarning {
                     path: path.to_path_buf(),
                     line: 0,

@@ -204,7 +204,15 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
             )));
         }
         let shard = read.record.shard();
-        // Eight rows per trial, one per controller.
+        // One row per controller and trial: the eight, the baselines of
+        // the settings (the same for every shard) and those the study
+        // registered (the settings identity names them).
+        let roster = dualctl_sim::custom::roster_of(
+            read.rows
+                .iter()
+                .map(|r| r.controller)
+                .chain(baselines.iter().map(|&k| k.into())),
+        );
         let mut k = 0;
         while k < read.rows.len() {
             let t = read.rows[k].trial;
@@ -213,7 +221,8 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
                 end += 1;
             }
             let group = &read.rows[k..end];
-            let whole = crate::journal::whole_trial(group, &baselines);
+            let whole =
+                dualctl_sim::custom::is_whole_trial(group.iter().map(|r| r.controller), &roster);
             let slot = &mut owner[t as usize];
             if *slot != u32::MAX {
                 let other = &shards
@@ -231,11 +240,7 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
                 return Err(merge_error(format!(
                     "'{d}': trial {t} has {} rows, not one of each of the {} controllers; nothing was written",
                     group.len(),
-                    if baselines.is_empty() {
-                        "eight".to_string()
-                    } else {
-                        (8 + baselines.len()).to_string()
-                    }
+                    if roster.len() == ControllerKind::PAPER.len() { "eight".to_string() } else { roster.len().to_string() }
                 )));
             }
             *slot = i as u32;
