@@ -35,8 +35,8 @@ pub struct MonteCarloArgs {
     /// Controllers to run beside the paper's eight, which always run (Table
     /// II ranks and tests the six adaptive ones and lists NTNA and PTNA): the
     /// baselines pi and ce-rls, as extra rows with no rank
-    /// (`montecarlo.baselines`). The paper's names are accepted and add
-    /// nothing: `--controllers pi,ce-rls,ekf-dua` runs ten controllers.
+    /// (`montecarlo.baselines`), each at most once; a paper kind is refused
+    /// (it always runs).
     #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = crate::args::named::<dualctl_sim::ControllerKind>)]
     pub controllers: Vec<dualctl_sim::ControllerKind>,
     #[command(flatten)]
@@ -58,11 +58,12 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
         extra.push(int("montecarlo.trials", t, "--trials")?);
     }
     if !a.controllers.is_empty() {
-        let baselines = dualctl_sim::ControllerKind::BASELINES
-            .into_iter()
-            .filter(|k| a.controllers.contains(k))
-            .map(crate::args::name)
-            .collect();
+        // In kind order (the order they run and resume in), duplicates and
+        // paper kinds kept: the key's own check refuses those, by the
+        // flag's name.
+        let mut kinds = a.controllers.clone();
+        kinds.sort();
+        let baselines = kinds.into_iter().map(crate::args::name).collect();
         extra.push((
             "montecarlo.baselines",
             toml::Value::Array(baselines),

@@ -1,5 +1,5 @@
 //! Issue 29: the baselines `pi` and `ce-rls` from the command line. A
-//! Monte Carlo with `--controllers pi,ce-rls,ekf-dua` runs the paper's
+//! Monte Carlo with `--controllers pi,ce-rls` runs the paper's
 //! eight plus the two baselines as extra rows (no rank, no paper values),
 //! and leaves the eight's rows exactly as a run without them; every
 //! command that cannot take a baseline refuses it by name (exit 2).
@@ -9,8 +9,23 @@ use crate::support::{json, ok, refused, Scratch};
 #[test]
 fn a_monte_carlo_with_the_baselines_runs_beside_the_eight() {
     let t = Scratch::new();
+    // A paper kind (it always runs) or a baseline twice is refused by name,
+    // and nothing is written.
+    for bad in ["pi,ce-rls,ekf-dua", "pi,pi"] {
+        let e = refused(
+            &t.run(&format!(
+                "montecarlo --trials 3 --controllers {bad} --out bad"
+            )),
+            &[
+                "--controllers",
+                "each at most once (the paper's eight always run)",
+            ],
+        );
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(!t.join("bad").exists());
+    }
     let out = ok(&t.run(
-        "montecarlo --trials 3 --duration 4 --seed 5 --threads 1 --controllers pi,ce-rls,ekf-dua --out with",
+        "montecarlo --trials 3 --duration 4 --seed 5 --threads 1 --controllers pi,ce-rls --out with",
     ));
     assert!(out.contains("3 trials x 10 controllers"), "{out}");
     assert!(out.contains("\nPI ") && out.contains("\nCE-RLS "), "{out}");
