@@ -5,6 +5,7 @@
 #   docs/fig9ab.png      dualctl experiment all  (tracking/fig9ab.png)
 #   docs/fig9cd.png      dualctl experiment all  (line-reset/fig9cd.png)
 #   docs/faultbench.png  dualctl faultbench      (and the README's table)
+#   docs/baselines-period.png  dualctl study examples/studies/when-dual-helps.toml
 # and the generated tables of README.md and docs/*.md (between `<!-- generated: FILE ... -->`
 # and `<!-- end generated -->`):
 #   Table II             dualctl montecarlo      (montecarlo/report.md; the tests
@@ -58,7 +59,8 @@ for pair in \
   "compare/fig5.png:docs/fig5.png" \
   "experiment/tracking/fig9ab.png:docs/fig9ab.png" \
   "experiment/line-reset/fig9cd.png:docs/fig9cd.png" \
-  "faultbench/faultbench.png:docs/faultbench.png"; do
+  "faultbench/faultbench.png:docs/faultbench.png" \
+  "when-dual-helps/study-controller-period.png:docs/baselines-period.png"; do
   new="$tmp/${pair%%:*}"
   doc="${pair##*:}"
   if ! cmp -s "$new" "$doc"; then

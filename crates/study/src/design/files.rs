@@ -221,55 +221,85 @@ pub(super) fn factor_figures(
         ))
         .with_columns(2)
         .with_panel_size(620, 460);
+        // Median and quartiles of `kind` at each picked level, in `colour`.
+        let with_kind = |panel: LinePanel, kind: ControllerKind, colour: (u8, u8, u8)| {
+            let pick = |q: f64| -> Vec<(f64, f64)> {
+                picks
+                    .iter()
+                    .filter_map(|(x, pi)| {
+                        let costs: Vec<f64> = results[*pi]
+                            .1
+                            .iter()
+                            .filter(|r| r.controller == kind)
+                            .map(|r| r.cost)
+                            .collect();
+                        crate::analysis::quantile_with_divergence(&costs, q)
+                            .ok()
+                            .filter(|v| v.is_finite() && *v > 0.0)
+                            .map(|v| (*x, v))
+                    })
+                    .collect()
+            };
+            panel
+                .with_series(Series::line_and_points(kind.label(), pick(0.5)).with_color(colour))
+                .with_series(
+                    Series::dashed(
+                        format!("{} lower, upper quartile", kind.label()),
+                        pick(0.25),
+                    )
+                    .with_color(colour),
+                )
+                .with_series(Series::dashed("", pick(0.75)).with_color(colour))
+        };
+        let held = held_note(study, fi, &picks);
+        let title = |what: String| {
+            if held.is_empty() {
+                what
+            } else {
+                format!("{what}; {held}")
+            }
+        };
         for (tag, kinds) in crate::figures::SCHEMES {
             let scheme = if tag == "i" { "UT-based" } else { "EKF-based" };
-            let held = held_note(study, fi, &picks);
             let mut panel = LinePanel::new(
-                if held.is_empty() {
-                    format!("({tag}) {scheme} scheme")
-                } else {
-                    format!("({tag}) {scheme} scheme; {held}")
-                },
+                title(format!("({tag}) {scheme} scheme")),
                 factor_axis(f),
                 "C(k_end) [m² + rad²], log scale",
             )
             .log_y(true);
             for (ci, kind) in kinds.iter().enumerate() {
-                let pick = |q: f64| -> Vec<(f64, f64)> {
-                    picks
-                        .iter()
-                        .filter_map(|(x, pi)| {
-                            let costs: Vec<f64> = results[*pi]
-                                .1
-                                .iter()
-                                .filter(|r| r.controller == *kind)
-                                .map(|r| r.cost)
-                                .collect();
-                            crate::analysis::quantile_with_divergence(&costs, q)
-                                .ok()
-                                .filter(|v| v.is_finite() && *v > 0.0)
-                                .map(|v| (*x, v))
-                        })
-                        .collect()
-                };
-                let colour = crate::figures::MODE_COLOURS[ci];
-                panel = panel
-                    .with_series(
-                        Series::line_and_points(kind.label(), pick(0.5)).with_color(colour),
-                    )
-                    .with_series(
-                        Series::dashed(
-                            format!("{} lower, upper quartile", kind.label()),
-                            pick(0.25),
-                        )
-                        .with_color(colour),
-                    )
-                    .with_series(Series::dashed("", pick(0.75)).with_color(colour));
+                panel = with_kind(panel, *kind, crate::figures::MODE_COLOURS[ci]);
+            }
+            fig = fig.with_panel(panel);
+        }
+        // With baselines (`montecarlo.baselines`): the two dual laws against
+        // them, on the same trials.
+        let baselines: Vec<ControllerKind> = ControllerKind::BASELINES
+            .into_iter()
+            .filter(|b| {
+                picks
+                    .iter()
+                    .any(|(_, pi)| results[*pi].1.iter().any(|r| r.controller == *b))
+            })
+            .collect();
+        if !baselines.is_empty() {
+            let mut panel = LinePanel::new(
+                title("(iii) the dual laws against the baselines".into()),
+                factor_axis(f),
+                "C(k_end) [m² + rad²], log scale",
+            )
+            .log_y(true);
+            let duals = [ControllerKind::UtDua, ControllerKind::EkfDua];
+            for (ci, kind) in duals.into_iter().chain(baselines).enumerate() {
+                panel = with_kind(
+                    panel,
+                    kind,
+                    BASELINE_PANEL_COLOURS[ci % BASELINE_PANEL_COLOURS.len()],
+                );
             }
             fig = fig.with_panel(panel);
         }
         crate::output::save_figure(&fig, &dir.join(figure_name(f)))?;
-        let held = held_note(study, fi, &picks);
         crate::output::save_figure(
             &ratio_figure(f, &picks, results, &held, &levels_note),
             &dir.join(format!("{}-ratio", figure_name(f))),
@@ -277,6 +307,15 @@ pub(super) fn factor_figures(
     }
     Ok(())
 }
+
+/// Colours of the dual laws and baselines panel: UT-DUA red (as the dual
+/// mode's), EKF-DUA purple, then the baselines orange and grey.
+const BASELINE_PANEL_COLOURS: [(u8, u8, u8); 4] = [
+    (214, 39, 40),
+    (148, 103, 189),
+    (255, 127, 14),
+    (127, 127, 127),
+];
 
 /// The paper's UT/EKF cost ratio (Table II: UT-DUA's mean 0.15 against
 /// EKF-DUA's 0.91, medians 0.09 against 0.27): about a third.
