@@ -58,12 +58,14 @@ pub fn run(a: &MonteCarloArgs) -> Result<(), CliError> {
         extra.push(int("montecarlo.trials", t, "--trials")?);
     }
     if !a.controllers.is_empty() {
-        // In kind order (the order they run and resume in), duplicates and
-        // paper kinds kept: the key's own check refuses those, by the
-        // flag's name.
-        let mut kinds = a.controllers.clone();
-        kinds.sort();
-        let baselines = kinds.into_iter().map(crate::args::name).collect();
+        // As given: the key puts them in kind order and its check refuses
+        // a paper kind or a baseline named twice, by the flag's name.
+        let baselines = a
+            .controllers
+            .iter()
+            .copied()
+            .map(crate::args::name)
+            .collect();
         extra.push((
             "montecarlo.baselines",
             toml::Value::Array(baselines),

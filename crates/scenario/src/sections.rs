@@ -257,7 +257,7 @@ section! {
         trials: u64 = 500;
             Allowed::range(CLOSED, *TRIALS.start() as f64, *TRIALS.end() as f64, CLOSED),
         /// baselines run beside the paper's eight in every trial, as extra rows
-        #[serde(skip_serializing_if = "Vec::is_empty")]
+        #[serde(skip_serializing_if = "Vec::is_empty", deserialize_with = "kinds_in_order")]
         baselines: Vec<dualctl_sim::ControllerKind> = Vec::new();
             Allowed::Rule("a list of pi, ce-rls, each at most once (the paper's eight always run)"),
     }
@@ -404,4 +404,16 @@ impl ExperimentSection {
             parameter_mismatch: e.mismatch,
         }
     }
+}
+
+/// `montecarlo.baselines` in kind order, whatever order the file or flag
+/// gives (duplicates kept for the check to refuse): `["ce-rls", "pi"]` and
+/// `["pi", "ce-rls"]` are one scenario, with one settings hash, and run in
+/// the same order.
+fn kinds_in_order<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<Vec<dualctl_sim::ControllerKind>, D::Error> {
+    let mut v = <Vec<dualctl_sim::ControllerKind> as Deserialize>::deserialize(d)?;
+    v.sort();
+    Ok(v)
 }

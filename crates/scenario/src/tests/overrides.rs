@@ -128,3 +128,31 @@ fn infinite_settings_the_core_takes_are_in_range() {
         s.build().unwrap_or_else(|e| panic!("{key} = inf: {e}"));
     }
 }
+
+/// Issue 29: `montecarlo.baselines` is one scenario whatever the order it
+/// is listed in (so one settings hash, one run order), from a file and
+/// from an override; a duplicate stays for the check to refuse.
+#[test]
+fn baselines_are_in_kind_order_whatever_the_order_given() {
+    use dualctl_sim::ControllerKind::{CeRls, Pi};
+    let a = Scenario::from_toml("[montecarlo]\nbaselines = [\"ce-rls\", \"pi\"]\n").unwrap();
+    let b = Scenario::from_toml("[montecarlo]\nbaselines = [\"pi\", \"ce-rls\"]\n").unwrap();
+    assert_eq!(a.montecarlo.baselines, [Pi, CeRls]);
+    assert_eq!(a, b);
+    let o = Scenario::default()
+        .with_values([(
+            "montecarlo.baselines",
+            toml::Value::Array(vec!["ce-rls".into(), "pi".into()]),
+        )])
+        .unwrap();
+    assert_eq!(o.montecarlo.baselines, [Pi, CeRls]);
+    let d =
+        Scenario::from_toml("[montecarlo]\nbaselines = [\"pi\", \"ce-rls\", \"pi\"]\n").unwrap();
+    assert_eq!(d.montecarlo.baselines, [Pi, Pi, CeRls]);
+    assert!(d.validate().is_err());
+    assert!(Scenario::from_toml("")
+        .unwrap()
+        .montecarlo
+        .baselines
+        .is_empty());
+}
