@@ -219,6 +219,38 @@ pub unsafe extern "C" fn dualctl_controller_parameters(
     DUALCTL_OK
 }
 
+/// `DUALCTL_ERR_NOT_ADAPTIVE` for `call` on a controller without an MLP
+/// estimate (N = 0: NTNA, PTNA and the baselines), one text for both
+/// estimate calls.
+fn no_estimate(call: &str) -> dualctl_status {
+    fail(
+        DUALCTL_ERR_NOT_ADAPTIVE,
+        format_args!(
+            "{call}: NTNA and PTNA have no estimate, nor have the baselines pi and ce-rls (N = 0)"
+        ),
+    )
+}
+
+/// `DUALCTL_ERR_ARGUMENT` unless `z_len = n` and `p_len = n * n`: the
+/// lengths of ẑ and P for both estimate calls.
+fn check_estimate_lengths(
+    call: &str,
+    n: usize,
+    z_len: usize,
+    p_len: usize,
+) -> Result<(), dualctl_status> {
+    if z_len != n || p_len != n * n {
+        return Err(fail(
+            DUALCTL_ERR_ARGUMENT,
+            format_args!(
+                "{call}: z_len = {z_len}, p_len = {p_len}: must be N = {n} and N * N = {}",
+                n * n
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Copies the current estimate of an adaptive controller out: ẑ (the MLP
 /// weights, N = 5 L + 2 entries) into `z` (`z_len` = N) and its covariance
 /// P (N × N) into `p` (`p_len` = N × N), row-major: entry (i, j) at
@@ -250,24 +282,15 @@ pub unsafe extern "C" fn dualctl_controller_estimate(
         Err(s) => return s,
     };
     if h.z0.is_empty() {
-        return fail(
-            DUALCTL_ERR_NOT_ADAPTIVE,
-            format_args!("{CALL}: NTNA and PTNA have no estimate, nor have the baselines pi and ce-rls (N = 0)"),
-        );
+        return no_estimate(CALL);
     }
     if z.is_null() || p.is_null() {
         let which = if z.is_null() { "z" } else { "p" };
         return fail(DUALCTL_ERR_NULL, format_args!("{CALL}: {which} is NULL"));
     }
     let n = h.z0.len();
-    if z_len != n || p_len != n * n {
-        return fail(
-            DUALCTL_ERR_ARGUMENT,
-            format_args!(
-                "{CALL}: z_len = {z_len}, p_len = {p_len}: must be N = {n} and N * N = {}",
-                n * n
-            ),
-        );
+    if let Err(s) = check_estimate_lengths(CALL, n, z_len, p_len) {
+        return s;
     }
     guarded(CALL, || {
         let Some((ze, pe)) = h.inner.estimate() else {
@@ -319,12 +342,7 @@ pub unsafe extern "C" fn dualctl_controller_reset_estimate(
         Err(s) => return s,
     };
     if h.z0.is_empty() {
-        return fail(
-            DUALCTL_ERR_NOT_ADAPTIVE,
-            format_args!(
-                "{CALL}: NTNA and PTNA have no estimate, nor have the baselines pi and ce-rls"
-            ),
-        );
+        return no_estimate(CALL);
     }
     let (z, p): (&[f64], &[f64]) = match (z.is_null(), p.is_null()) {
         (true, true) => {
@@ -336,15 +354,8 @@ pub unsafe extern "C" fn dualctl_controller_reset_estimate(
             });
         }
         (false, false) => {
-            let n = h.z0.len();
-            if z_len != n || p_len != n * n {
-                return fail(
-                    DUALCTL_ERR_ARGUMENT,
-                    format_args!(
-                        "{CALL}: z_len = {z_len}, p_len = {p_len}: must be N = {n} and N * N = {}",
-                        n * n
-                    ),
-                );
+            if let Err(s) = check_estimate_lengths(CALL, h.z0.len(), z_len, p_len) {
+                return s;
             }
             // SAFETY: non-NULL, and the caller guarantees `z_len` and
             // `p_len` readable doubles (checked equal to N and N × N).
