@@ -262,13 +262,20 @@ impl CustomControllers {
     }
 
     /// Registers `factory` under its name: an error for a name
-    /// [`check_name`] refuses or one registered already.
+    /// [`check_name`] refuses or one registered already, in any case
+    /// (`ok` and `OK` would name one `timeseries-ok.csv` on a
+    /// case-insensitive file system, as the built-ins' names are refused in
+    /// any case).
     pub fn register(&mut self, factory: Arc<dyn ControllerFactory>) -> Result<(), NameError> {
         let id = ControllerId::custom(factory.name())?;
-        if self.list.iter().any(|(i, _)| *i == id) {
+        if self
+            .list
+            .iter()
+            .any(|(i, _)| i.label().eq_ignore_ascii_case(id.label()))
+        {
             return Err(NameError {
                 name: factory.name().to_string(),
-                why: "is registered twice",
+                why: "is registered twice (names are compared in any case)",
             });
         }
         self.list.push((id, factory));

@@ -293,8 +293,15 @@ fn bad_names_are_refused() {
     }
     let mut c = CustomControllers::new();
     c.register(Arc::new(Named("x"))).unwrap();
-    let e = c.register(Arc::new(Named("x"))).unwrap_err().to_string();
-    assert_eq!(e, "controller name \"x\": is registered twice");
+    for again in ["x", "X"] {
+        let e = c.register(Arc::new(Named(again))).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            format!(
+                "controller name \"{again}\": is registered twice (names are compared in any case)"
+            )
+        );
+    }
 }
 
 /// docs/own-controller.md's Rust block is the example crate's code (which
