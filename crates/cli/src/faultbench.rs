@@ -13,8 +13,9 @@ use std::path::PathBuf;
 /// Arguments of `dualctl faultbench`.
 #[derive(Debug, Clone, Args)]
 pub struct FaultbenchArgs {
-    /// Controllers, comma-separated (adaptive ones: ekf-hce, ekf-cau,
-    /// ekf-dua, ut-hce, ut-cau, ut-dua) [default: all six].
+    /// Controllers, comma-separated: the adaptive ones (ekf-hce, ekf-cau,
+    /// ekf-dua, ut-hce, ut-cau, ut-dua) and the baselines (pi, ce-rls),
+    /// each once [default: the six adaptive ones].
     #[arg(long, value_delimiter = ',', value_parser = crate::args::named::<ControllerKind>)]
     pub controllers: Vec<ControllerKind>,
     /// Seeds per cell (seed s: the robot of Monte Carlo trial s) [default: 20].

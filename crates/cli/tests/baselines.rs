@@ -87,7 +87,7 @@ fn a_monte_carlo_with_the_baselines_runs_beside_the_eight() {
 }
 
 #[test]
-fn simulate_takes_the_baselines_and_other_commands_refuse_them_by_name() {
+fn simulate_and_faultbench_take_the_baselines_and_bad_lists_are_refused_by_name() {
     let t = Scratch::new();
     for kind in ["pi", "ce-rls"] {
         let out = ok(&t.run(&format!(
@@ -95,11 +95,24 @@ fn simulate_takes_the_baselines_and_other_commands_refuse_them_by_name() {
         )));
         assert!(out.contains(&kind.to_uppercase()), "{out}");
     }
-    let e = refused(
-        &t.run("faultbench --controllers pi --seeds 1 --out fb"),
-        &["pi"],
+    // The fault bench runs them as its columns; a baseline twice, or a
+    // controller that learns nothing, is refused before any file.
+    for (list, needle) in [("pi,pi", "each controller once"), ("ptna", "ptna")] {
+        let e = refused(
+            &t.run(&format!(
+                "faultbench --controllers {list} --seeds 1 --out fb"
+            )),
+            &["--controllers", needle],
+        );
+        assert_eq!(e.lines().count(), 1, "{e}");
+    }
+    let table = ok(&t.run("faultbench --controllers pi,ce-rls --seeds 1 --out fb"));
+    assert!(table.contains("| fault | level | PI | CE-RLS |"), "{table}");
+    let md = std::fs::read_to_string(t.join("fb").join("faultbench.md")).unwrap();
+    assert!(
+        md.contains("PI and CE-RLS (a baseline has no estimator layers"),
+        "{md}"
     );
-    assert_eq!(e.lines().count(), 1, "{e}");
     let bad = t.write("bad.toml", "[montecarlo]\nbaselines = [\"ut-dua\"]\n");
     refused(
         &t.run_args(&[

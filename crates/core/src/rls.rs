@@ -480,6 +480,16 @@ impl DynamicController for CeRls {
     }
 }
 
+impl crate::controller::TrackingController<CeRls> {
+    /// Sends the estimate back to its prior `(θ̂₀, P₀)` mid-run (the
+    /// `reset` fault), counted in the fault counters' `resets` as the
+    /// adaptive controllers' estimate resets are.
+    pub fn reset_estimate_to_prior(&mut self) {
+        self.dynamic.rls.reset();
+        self.count_reset();
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

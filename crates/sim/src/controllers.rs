@@ -521,7 +521,7 @@ impl<const L: usize, const N: usize> AnyController<L, N> {
         rng: &mut rand_chacha::ChaCha8Rng,
     ) -> bool {
         if let Self::CeRls(c) = self {
-            c.dynamic.rls.reset();
+            c.reset_estimate_to_prior();
             return true;
         }
         let z = prior_draw(rng, settings.z0_mean, settings.z0_variance);

@@ -5,6 +5,7 @@
 //! `cargo test -p dualctl-study --test study <module>::`.
 
 mod custom;
+mod custom_faultbench;
 mod divergence;
 mod journal_integrity;
 mod provenance;

@@ -42,6 +42,33 @@ pub(super) fn opt(v: Option<f64>) -> String {
 }
 
 impl FaultBench {
+    /// The controllers in words: `The six adaptive controllers`, or their
+    /// labels (`UT-DUA, PI and kanayama-pd`), with what a baseline or a
+    /// registered controller lacks.
+    pub(super) fn controllers_note(&self) -> String {
+        let labels: Vec<&str> = self.controllers.iter().map(|c| label(c)).collect();
+        let adaptive = ControllerKind::ADAPTIVE.map(|k| k.name());
+        if self.controllers.len() == adaptive.len()
+            && self.controllers.iter().zip(adaptive).all(|(a, b)| *a == b)
+        {
+            return "The six adaptive controllers".into();
+        }
+        let mut s = match labels.split_last() {
+            Some((last, [])) => format!("{last}"),
+            Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+            None => String::new(),
+        };
+        let others = self
+            .controllers
+            .iter()
+            .filter(|c| !ControllerKind::ADAPTIVE.iter().any(|k| k.name() == **c))
+            .count();
+        if others > 0 {
+            s.push_str(" (a baseline has no estimator layers, the NIS gate, gain guard or change detector, and a registered controller only the counters it reports itself; either is flagged only by a counter it raises, a reset fault sends CE-RLS back to its prior and does not reach a registered controller)");
+        }
+        s
+    }
+
     /// ` with a blind stop of 0.5 s` when the runs had one, else nothing.
     pub(super) fn blind_stop_note(&self) -> String {
         self.blind_stop
@@ -214,7 +241,8 @@ impl FaultBench {
         let mut md = String::from("# Fault bench\n\n");
         let _ = writeln!(
             md,
-            "Six adaptive controllers under the robust protection layers{} on the demanding trajectory; {} seeds per cell (seed s: the robot of Monte Carlo trial s, its noise and initial estimate). Faults start at {ONSET} s unless the row says otherwise (the matrix: `dualctl_study::faultbench`). A cell gives the median peak position error from the instant the fault clears to the end, the median time from the clearing until the error stays within {} cm (`never`: fewer than half the runs settled), `k/{} div` when runs diverged, and `flag k/{}` when only k runs raised a health flag beyond the fault-free run's.\n",
+            "{} under the robust protection layers{} on the demanding trajectory; {} seeds per cell (seed s: the robot of Monte Carlo trial s, its noise and initial estimate). Faults start at {ONSET} s unless the row says otherwise (the matrix: `dualctl_study::faultbench`). A cell gives the median peak position error from the instant the fault clears to the end, the median time from the clearing until the error stays within {} cm (`never`: fewer than half the runs settled), `k/{} div` when runs diverged, and `flag k/{}` when only k runs raised a health flag beyond the fault-free run's.\n",
+            self.controllers_note(),
             self.blind_stop_note(),
             self.seeds,
             RECOVERY_BAND * 100.0,

@@ -1,6 +1,8 @@
 //! The fault bench (`dualctl faultbench`): a fixed, documented matrix of
-//! faults × the six adaptive controllers under the `robust` protection
-//! layers, on the demanding trajectory, each cell run on [`SEEDS`] seeds.
+//! faults × the six adaptive controllers (by default; the baselines and
+//! registered controllers too, [`BENCH_KINDS`], [`prepare_with`]) under the
+//! `robust` protection layers, on the demanding trajectory, each cell run
+//! on [`SEEDS`] seeds.
 //!
 //! # The matrix
 //! Every fault kind of `--fault` at a *moderate* and an *extreme* parameter,
@@ -75,12 +77,14 @@ use crate::error::{Result, StudyError};
 use crate::output::{write_atomic, write_csv};
 use dualctl_core::FaultCounters;
 use dualctl_plot::{Figure, HeatmapPanel};
-use dualctl_sim::{ControllerKind, Fault, SimResult};
+use dualctl_sim::custom::{ControllerFactory, TrialContext};
+use dualctl_sim::{ControllerId, ControllerKind, CustomControllers, Fault, SimResult};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 
 /// When the faults start (s), unless a row says otherwise.
 pub const ONSET: f64 = 25.0;
@@ -370,11 +374,38 @@ pub const FAULTS_ALLOWED: &str = "empty in a faultbench scenario: the bench's ma
 /// seed's plan built ([`prepare`]).
 #[derive(Debug, Clone)]
 pub struct BenchPlan {
-    controllers: Vec<ControllerKind>,
+    controllers: Vec<ControllerId>,
+    custom: CustomControllers,
     seeds: u64,
     threads: Option<usize>,
     plans: Vec<crate::config::Plan>,
-    jobs: Vec<(u64, Case, Vec<Fault>, ControllerKind)>,
+    jobs: Vec<(u64, Case, Vec<Fault>, ControllerId)>,
+}
+
+/// The built-in kinds the bench runs: the six adaptive ones and the
+/// baselines (`pi`, `ce-rls`), each behind the same protection layers.
+/// NTNA and PTNA are not: they learn nothing, so the bench's question
+/// (does a fault corrupt what the controller learns, and is it flagged)
+/// has no subject in them.
+pub const BENCH_KINDS: [ControllerKind; 8] = [
+    ControllerKind::EkfHce,
+    ControllerKind::EkfCau,
+    ControllerKind::EkfDua,
+    ControllerKind::UtHce,
+    ControllerKind::UtCau,
+    ControllerKind::UtDua,
+    ControllerKind::Pi,
+    ControllerKind::CeRls,
+];
+
+/// A run's controller as the bench names it: a built-in's kind name
+/// (`ut-dua`), a registered controller's name.
+#[must_use]
+pub fn bench_name(id: ControllerId) -> &'static str {
+    match id {
+        ControllerId::Builtin(k) => k.name(),
+        ControllerId::Custom(n) => n,
+    }
 }
 
 /// Validates the bench: every case of [`ROWS`] at both levels for each of
@@ -390,6 +421,28 @@ pub fn prepare(
     seeds: u64,
     threads: Option<usize>,
 ) -> Result<BenchPlan> {
+    prepare_with(base, controllers, &CustomControllers::new(), seeds, threads)
+}
+
+/// [`prepare`] with the controllers `custom` registered: each runs every
+/// case after the built-in `controllers` (its column after theirs, the
+/// custom names sorted), on the same robot, noise, reference and `ẑ₀` as
+/// they do (its [`TrialContext`]: trial and seed `s`, the seed's robot).
+///
+/// The bench treats it as it treats a built-in, with two differences that
+/// follow from dualctl knowing nothing inside it: a `reset` fault does not
+/// reach it (the `resets` rows then measure a fault-free run), and it is
+/// *flagged* only through the health counters it reports itself in
+/// [`StepDiagnostics::counters`](dualctl_core::StepDiagnostics) (a
+/// controller that reports none, `StepDiagnostics::not_adaptive()`, is
+/// never flagged: its cells then show `flag 0/n`).
+pub fn prepare_with(
+    base: &Scenario,
+    controllers: &[ControllerKind],
+    custom: &CustomControllers,
+    seeds: u64,
+    threads: Option<usize>,
+) -> Result<BenchPlan> {
     crate::config::check_threads(threads)?;
     if !base.faults.is_empty() {
         let list: Vec<String> = base.faults.iter().map(|f| format!("\"{f}\"")).collect();
@@ -399,19 +452,39 @@ pub fn prepare(
             allowed: FAULTS_ALLOWED.into(),
         }));
     }
-    if let Some(k) = controllers
-        .iter()
-        .find(|k| !ControllerKind::ADAPTIVE.contains(k))
-    {
+    if let Some(k) = controllers.iter().find(|k| !BENCH_KINDS.contains(k)) {
         return Err(StudyError::Config(crate::config::ConfigError {
             key: "controllers".into(),
             value: k.name().into(),
             allowed: format!(
-                "adaptive ({})",
-                ControllerKind::ADAPTIVE.map(|k| k.name()).join(", ")
+                "adaptive ({}) or a baseline ({})",
+                ControllerKind::ADAPTIVE.map(|k| k.name()).join(", "),
+                ControllerKind::BASELINES.map(|k| k.name()).join(", ")
             ),
         }));
     }
+    if let Some(k) = controllers
+        .iter()
+        .enumerate()
+        .find_map(|(i, k)| controllers[..i].contains(k).then_some(k))
+    {
+        return Err(StudyError::Config(crate::config::ConfigError {
+            key: "controllers".into(),
+            value: k.name().into(),
+            allowed: "each controller once".into(),
+        }));
+    }
+    if controllers.is_empty() && custom.is_empty() {
+        return Err(StudyError::Config(crate::config::ConfigError {
+            key: "controllers".into(),
+            value: "[]".into(),
+            allowed: "at least one controller".into(),
+        }));
+    }
+    let mut ids: Vec<ControllerId> = controllers.iter().map(|&k| k.into()).collect();
+    let mut names: Vec<ControllerId> = custom.iter().map(|(id, _)| id).collect();
+    names.sort_unstable();
+    ids.extend(names);
     if !(1..=1000).contains(&seeds) {
         return Err(StudyError::Config(crate::config::ConfigError {
             key: "seeds".into(),
@@ -441,15 +514,16 @@ pub fn prepare(
                         })
                     })
                     .collect::<Result<Vec<_>>>()?;
-                for &kind in controllers {
-                    jobs.push((seed, c.clone(), faults.clone(), kind));
+                for &id in &ids {
+                    jobs.push((seed, c.clone(), faults.clone(), id));
                 }
             }
         }
         plans.push(plan);
     }
     Ok(BenchPlan {
-        controllers: controllers.to_vec(),
+        controllers: ids,
+        custom: custom.clone(),
         seeds,
         threads,
         plans,
@@ -471,6 +545,60 @@ impl BenchPlan {
     }
 }
 
+/// The run of `id` on the plan of one seed with `faults` (a `reset` fault
+/// redraws a built-in's estimate; it does not reach a custom controller).
+fn run_one(
+    plan: &crate::config::Plan,
+    id: ControllerId,
+    custom: &CustomControllers,
+    faults: &[Fault],
+) -> Result<SimResult> {
+    match id {
+        ControllerId::Builtin(kind) => crate::simulate::run(plan, kind, faults),
+        ControllerId::Custom(_) => {
+            let factory = custom
+                .iter()
+                .find(|(i, _)| *i == id)
+                .map(|(_, f)| Arc::clone(f))
+                .ok_or_else(|| {
+                    StudyError::Config(crate::config::ConfigError {
+                        key: "controllers".into(),
+                        value: id.label().into(),
+                        allowed: "a registered controller".into(),
+                    })
+                })?;
+            dualctl_sim::with_neurons!(plan.settings.neurons, run_custom(plan, &*factory, faults))?
+        }
+    }
+}
+
+fn run_custom<const L: usize, const N: usize>(
+    plan: &crate::config::Plan,
+    factory: &dyn ControllerFactory,
+    faults: &[Fault],
+) -> Result<SimResult> {
+    let sim = plan.sim();
+    let z0 = plan.settings.prior_draw::<N>(sim.seed);
+    let ctx = TrialContext {
+        trial: sim.seed,
+        seed: sim.seed,
+        robot: &plan.robot,
+        nominal: &plan.settings.nominal,
+        settings: &plan.settings,
+        period: sim.period,
+        z0: z0.as_slice(),
+    };
+    let mut c = factory.build(&ctx);
+    Ok(dualctl_sim::simulate_with(
+        &plan.robot,
+        c.as_mut(),
+        &plan.trajectory,
+        &sim,
+        faults,
+        &mut |_, _| {},
+    )?)
+}
+
 /// [`prepare`] and [`BenchPlan::run`] in one call.
 pub fn run(
     base: &Scenario,
@@ -485,13 +613,14 @@ pub fn run(
 fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<FaultBench> {
     let BenchPlan {
         controllers,
+        custom,
         seeds,
         threads,
         plans,
         jobs,
     } = bench;
     let (seeds, threads) = (*seeds, *threads);
-    let baselines: Vec<(u64, ControllerKind)> = (0..seeds)
+    let baselines: Vec<(u64, ControllerId)> = (0..seeds)
         .flat_map(|s| controllers.iter().map(move |&k| (s, k)))
         .collect();
     let total = (jobs.len() + baselines.len()) as u64;
@@ -502,7 +631,7 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
         let base_runs: Vec<SimResult> = baselines
             .par_iter()
             .map(|&(seed, kind)| {
-                let r = crate::simulate::run(&plans[seed as usize], kind, &[]);
+                let r = run_one(&plans[seed as usize], kind, custom, &[]);
                 tick();
                 r
             })
@@ -510,14 +639,14 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
         let fault_runs: Vec<SimResult> = jobs
             .par_iter()
             .map(|(seed, _, faults, kind)| {
-                let r = crate::simulate::run(&plans[*seed as usize], *kind, faults);
+                let r = run_one(&plans[*seed as usize], *kind, custom, faults);
                 tick();
                 r
             })
             .collect::<Result<_>>()?;
         Ok((base_runs, fault_runs))
     })?;
-    let baseline = |seed: u64, kind: ControllerKind| {
+    let baseline = |seed: u64, kind: ControllerId| {
         let i = baselines
             .iter()
             .position(|&(s, k)| s == seed && k == kind)
@@ -532,7 +661,7 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
             place: BenchPlace {
                 row: "none",
                 level: Level::FaultFree,
-                controller: kind.name(),
+                controller: bench_name(kind),
             },
             seed,
             diverged: r.diverged,
@@ -559,7 +688,7 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
                 place: BenchPlace {
                     row: c.row,
                     level: c.level,
-                    controller: kind.name(),
+                    controller: bench_name(*kind),
                 },
                 seed: *seed,
                 diverged: r.diverged,
@@ -577,7 +706,7 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
         for kind in controllers {
             let mine: Vec<&BenchRun> = runs
                 .iter()
-                .filter(|r| r.place.is(row, level, kind.name()))
+                .filter(|r| r.place.is(row, level, bench_name(*kind)))
                 .collect();
             let alive: Vec<f64> = mine
                 .iter()
@@ -589,7 +718,7 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
                 place: BenchPlace {
                     row,
                     level,
-                    controller: kind.name(),
+                    controller: bench_name(*kind),
                 },
                 seeds: mine.len() as u64,
                 diverged: mine.iter().filter(|r| r.diverged).count() as u64,
@@ -606,7 +735,7 @@ fn run_plan(bench: &BenchPlan, progress: &(dyn Fn(u64, u64) + Sync)) -> Result<F
         .map(|p| p.scenario.controller.blind_stop)
         .filter(|s| *s != 0.0);
     Ok(FaultBench {
-        controllers: controllers.iter().map(ControllerKind::name).collect(),
+        controllers: controllers.iter().copied().map(bench_name).collect(),
         blind_stop,
         seeds,
         runs,
