@@ -54,7 +54,7 @@ impl FaultBench {
             return "The six adaptive controllers".into();
         }
         let mut s = match labels.split_last() {
-            Some((last, [])) => format!("{last}"),
+            Some((last, [])) => (*last).to_string(),
             Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
             None => String::new(),
         };
