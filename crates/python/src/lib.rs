@@ -40,6 +40,7 @@ mod detached;
 mod diagnostics;
 mod errors;
 mod estimator;
+mod faultbench;
 mod figure;
 mod ideal_loop;
 mod journal;
@@ -110,6 +111,8 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo::montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(study::study, m)?)?;
+    m.add_class::<faultbench::FaultBenchResult>()?;
+    m.add_function(wrap_pyfunction!(faultbench::faultbench, m)?)?;
     m.add_function(wrap_pyfunction!(controller::_time_steps, m)?)?;
     // `__all__` (pyo3 lists every name added) is the public API only: not
     // the helpers of dualctl.distributed and crates/bench (`_run_trials`,

@@ -24,6 +24,9 @@ copies. The API mirrors the Rust crates and the scenario keys of
   ``MonteCarloResult``; ``controllers={"mine": Mine}`` runs your own
   controllers (``PythonController``) beside the eight.
 - ``study(file, out)`` -> ``StudyResult`` (the what-if studies).
+- ``faultbench(scenario=None, kinds=None, seeds=20, ..., controllers=None)``
+  -> ``FaultBenchResult``: the fault bench of ``dualctl faultbench``, your
+  own controllers as its columns.
 - ``Run.plot(kind)``, ``MonteCarloResult.plot(kind)`` -> ``Figure``: the
   CLI's figures, drawn by its own renderer (PNG and SVG, no matplotlib).
 - ``analyse(costs)`` -> ``Analysis``: Table II's statistics (stats.json) of a
@@ -63,6 +66,7 @@ from ._dualctl import (
     ControllerError,
     Diagnostics,
     Estimator,
+    FaultBenchResult,
     MonteCarloResult,
     Plant,
     Robot,
@@ -88,6 +92,7 @@ __all__ = [
     "ControllerError",
     "Diagnostics",
     "Estimator",
+    "FaultBenchResult",
     "MonteCarloResult",
     "Plant",
     "PythonController",
@@ -96,6 +101,7 @@ __all__ = [
     "Scenario",
     "StudyResult",
     "__version__",
+    "faultbench",
     "montecarlo",
     "simulate",
     "study",
@@ -237,4 +243,54 @@ def study(
     bar = _Bar(0, "study", "points") if progress else None
     return _with_bar(
         bar, lambda b: _dualctl.study(file, out, threads, resume, force, b, controllers)
+    )
+
+
+def faultbench(
+    scenario: "_Optional[Scenario]" = None,
+    kinds: "_Optional[_Sequence[str]]" = None,
+    seeds: int = 20,
+    blind_stop: "_Optional[float]" = None,
+    threads: "_Optional[int]" = None,
+    out: "_Any" = None,
+    force: bool = False,
+    progress: bool = False,
+    controllers: "_Optional[_Mapping[str, _Callable[[], PythonController]]]" = None,
+) -> "FaultBenchResult":
+    """The fault bench, equal to ``dualctl faultbench``: a fixed matrix of
+    faults (each kind at a moderate and an extreme level, and a storm) x
+    the controllers under the robust protection layers, ``seeds`` seeds
+    per cell (seed ``s``: the robot of Monte Carlo trial ``s``, its noise
+    and ``z_0``). ``kinds``: built-in kinds (default the six adaptive ones;
+    ``"pi"`` and ``"ce-rls"`` too; NTNA and PTNA are refused: they learn
+    nothing); ``blind_stop`` sets ``controller.blind_stop`` (s) for every
+    run; ``out`` writes the CLI's files (faultbench.csv,
+    faultbench-runs.csv, faultbench.md, the heat map) into a new or empty
+    folder (``force=True`` replaces a folder's results). Releases the GIL;
+    ``progress=True`` shows a tqdm bar when tqdm is installed.
+
+    Returns a ``FaultBenchResult``: ``.cells`` and ``.runs`` (the columns
+    of faultbench.csv and faultbench-runs.csv as numpy arrays; NaN where
+    the CSV field is empty), ``.table`` (the Markdown table the CLI
+    prints), ``.controllers``, ``.to_pandas("cells" | "runs")``.
+
+    ``controllers={"mine": Mine}``: your own controllers
+    (``PythonController``), each a column after the kinds, on the same
+    robots, noise, references and ``z_0`` seeds. A reset fault does not
+    reach them (dualctl knows no estimate of theirs), and a cell flags a
+    run only by a health counter the controller reports, which a Python
+    controller does not: its cells show what the faults cost it (peak
+    error, recovery, divergence) and ``flag 0/n``. A failure raises
+    ``ControllerError`` once the bench is done (``.result`` the
+    ``FaultBenchResult``, the failed runs marked diverged)."""
+    bar = None
+    if progress:
+        n_kinds = len(kinds) if kinds is not None else 6
+        per_seed = 19 * (n_kinds + len(controllers or {}))
+        bar = _Bar(int(seeds) * per_seed, "faultbench", "runs")
+    return _with_bar(
+        bar,
+        lambda b: _dualctl.faultbench(
+            scenario, kinds, seeds, blind_stop, threads, out, force, b, controllers
+        ),
     )

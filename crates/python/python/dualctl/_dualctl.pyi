@@ -53,6 +53,7 @@ __all__ = [
     "Run",
     "MonteCarloResult",
     "StudyResult",
+    "FaultBenchResult",
     "MonteCarloJournal",
     "StudyJournal",
     "Figure",
@@ -60,6 +61,7 @@ __all__ = [
     "simulate",
     "montecarlo",
     "study",
+    "faultbench",
     "analyse",
     "write_montecarlo",
 ]
@@ -600,6 +602,28 @@ class MonteCarloResult:
         """The boxplot's PNG (Fig. 6)."""
 
 @final
+class FaultBenchResult:
+    """The fault bench (``dualctl faultbench``)."""
+
+    #: The controllers in column order (kind names, registered names).
+    controllers: list[str]
+    seeds: int
+    #: The blind stop every run had (s), or None.
+    blind_stop: Optional[float]
+    #: Column name (as faultbench.csv) -> numpy array, one row per cell.
+    cells: dict[str, np.ndarray]
+    #: Column name (as faultbench-runs.csv) -> numpy array, one row per run.
+    runs: dict[str, np.ndarray]
+    #: The Markdown table the CLI prints.
+    table: str
+    #: The output folder, or None.
+    out: Optional[str]
+    wall_seconds: float
+    def to_pandas(self, which: str = "cells") -> Any:
+        """``cells`` (``"cells"``) or ``runs`` (``"runs"``) as a
+        ``pandas.DataFrame``."""
+
+@final
 class Figure:
     """A figure drawn by dualctl's own renderer (pure Rust, embedded font),
     the one the CLI writes its figures with. A notebook shows it
@@ -767,6 +791,24 @@ def study(
     ``out`` exactly as ``dualctl study FILE --out OUT``; ``progress(done)``,
     if given, is called with the number of finished points; ``controllers``
     as ``montecarlo``'s, run at every point."""
+
+def faultbench(
+    scenario: Optional[Scenario] = None,
+    kinds: Optional[Sequence[str]] = None,
+    seeds: int = 20,
+    blind_stop: Optional[float] = None,
+    threads: Optional[int] = None,
+    out: Optional[_Path] = None,
+    force: bool = False,
+    progress: Optional[Callable[[int], Any]] = None,
+    controllers: Optional[Mapping[str, Callable[[], Any]]] = None,
+) -> FaultBenchResult:
+    """The fault bench, equal to ``dualctl faultbench``: the faults x
+    ``kinds`` (default the six adaptive ones) and ``controllers`` (``{name:
+    factory}`` of ``dualctl.PythonController``s) under the robust layers,
+    ``seeds`` per cell; ``out`` writes the CLI's files; ``progress(done)``
+    is called with the number of finished runs; a controller's failure
+    raises ``ControllerError`` once the bench is done."""
 
 # ------------------------------------------------ for dualctl.distributed
 
