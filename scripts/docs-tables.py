@@ -819,6 +819,20 @@ def check_findings():
                else not beats(p, "UT-DUA", "EKF-DUA") and 2 * wins(p["pairs"][("UT-DUA", "EKF-DUA")])[0]
                < wins(p["pairs"][("UT-DUA", "EKF-DUA")])[1] for p in fast),
            "UT-DUA is behind EKF-DUA at 5 ms in every setting")
+    # docs/baselines.md's reading of the fault bench with the baselines.
+    fbb = bench_runs("faultbench-baselines")
+    duals, bases = ("EKF-DUA", "UT-DUA"), ("PI", "CE-RLS")
+    n = len(fbb[("none", "fault-free")]["PI"])
+    div = lambda cell, ks: [diverged(fbb[cell][k]) for k in ks]
+    expect(all(d == n for d in div(("spike", "extreme"), bases)) and not any(div(("spike", "extreme"), duals)),
+           "an extreme spike diverges PI and CE-RLS in every seed and neither dual law in any")
+    expect(not any(div(("storm", "moderate"), bases)) and all(div(("storm", "moderate"), duals)),
+           "Under the moderate storm neither baseline diverges in any seed, while both dual laws lose some")
+    expect(all(div(("friction", "extreme"), duals)) and not any(div(("friction", "extreme"), ("PI",))),
+           "a ten-fold friction diverges some of the dual laws' runs while PI's fixed gains never diverge")
+    expect(not any(div(("freeze", "extreme"), ("CE-RLS",)))
+           and all(div(("freeze", "extreme"), ("PI", *duals))),
+           "When the measurement freezes for the whole run, CE-RLS never diverges")
     return failed
 
 
@@ -831,6 +845,9 @@ sources = {
     "experiment/report.md": lambda: text("experiment/report.md").rstrip("\n"),
     "experiment findings": experiment_findings,
     "faultbench findings": faultbench_findings,
+    "faultbench-baselines/faultbench.md": lambda: table(
+        text("faultbench-baselines/faultbench.md"), "| fault | level |"
+    ),
     "calibration-oat/pairs.csv": oat_table,
     "calibration-full/pairs.csv": full_table,
     "readings claims": readings_claims,

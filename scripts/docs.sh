@@ -40,6 +40,7 @@ run experiment all --seeds 20 --out "$tmp/experiment"
 run montecarlo --out "$tmp/montecarlo"
 run faultbench --out "$tmp/faultbench"
 run faultbench --blind-stop 0.5 --out "$tmp/faultbench-blind"
+run faultbench --controllers ekf-dua,ut-dua,pi,ce-rls --out "$tmp/faultbench-baselines"
 # docs/results.md: the calibration studies, the two readings on two seeds,
 # Section IV-B with the robust safety layers, and the mechanism's runs.
 run experiment all --seeds 20 --safety robust --out "$tmp/experiment-robust"

@@ -3,7 +3,7 @@
 //! followed by a PD law on the wheel speeds through the nominal mass
 //! matrix — registered by name and run in a small Monte Carlo study beside
 //! the eight, on the same robot, noise, reference and ẑ₀ in every trial;
-//! then its Table II row.
+//! then its Table II row, and its column of the fault bench.
 //!
 //! Run: `cargo run -p dualctl-example-own-controller [TRIALS]`.
 
@@ -114,6 +114,41 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!(
         "kanayama-pd: {} trials, median cost {:.4}, {} diverged",
         ours.n, ours.median, ours.n_diverged
+    );
+    faultbench_part(&custom)?;
+    Ok(())
+}
+
+/// The fault bench on one seed: UT-DUA and kanayama-pd under every fault
+/// of the matrix, on the same robot, noise and `ẑ₀`; the table's rows
+/// of two faults. kanayama-pd reports no health counter, so its cells say
+/// `flag 0/1`: the bench shows what the faults cost it.
+fn faultbench_part(custom: &CustomControllers) -> Result<(), Box<dyn std::error::Error>> {
+    use dualctl_sim::ControllerKind;
+    use dualctl_study::faultbench::{prepare_with, Level};
+    let bench = prepare_with(
+        &Scenario::default(),
+        &[ControllerKind::UtDua],
+        custom,
+        1,
+        None,
+    )?
+    .run(&|_, _| {})?;
+    assert_eq!(bench.controllers, ["ut-dua", "kanayama-pd"]);
+    for line in bench.table_markdown().lines() {
+        if line.starts_with("| fault ")
+            || line.starts_with("| spike ")
+            || line.starts_with("| payload ")
+        {
+            println!("{line}");
+        }
+    }
+    let cell = bench
+        .cell("payload", Level::Extreme, "kanayama-pd")
+        .expect("its payload cell");
+    println!(
+        "kanayama-pd under a 100 kg payload: {} of {} runs diverged",
+        cell.diverged, cell.seeds
     );
     Ok(())
 }
