@@ -162,6 +162,18 @@ pub fn name(v: impl std::fmt::Display) -> Value {
     Value::String(v.to_string())
 }
 
+/// An error loading an input file (a study or calibration file and the
+/// base scenario it names): a file that cannot be read is bad input
+/// (exit 2), as a scenario file is ([`read_scenario`]).
+pub fn input_error(e: dualctl_study::StudyError, what: &str) -> CliError {
+    match e {
+        dualctl_study::StudyError::Io { path, source } => {
+            CliError::Usage(format!("cannot read {what} '{}': {source}", path.display()))
+        }
+        e => e.into(),
+    }
+}
+
 /// The text of scenario file `p`, read with its size cap
 /// ([`dualctl_study::output::read`]); every error is bad input (exit 2).
 pub fn read_scenario(p: &Path) -> Result<String, CliError> {

@@ -9,6 +9,7 @@
 //! file format and no figure.
 
 mod args;
+mod calibrate;
 mod compare;
 mod error;
 mod experiment;
@@ -76,9 +77,15 @@ enum Command {
     Experiment(experiment::ExperimentArgs),
     /// The fault bench: spikes, freezes, drops, jitter, payload and friction
     /// changes, clock jumps, resets and a storm, each moderate and extreme,
-    /// against the six adaptive controllers under the robust layers;
+    /// against the six adaptive controllers (or those named, the baselines
+    /// too) under the robust layers;
     /// faultbench.csv, a heat map and faultbench.md.
     Faultbench(faultbench::FaultbenchArgs),
+    /// Fit the scenario keys a paper leaves open to its Table II (targets,
+    /// claims, ranks, constraints) by Nelder-Mead on common trials,
+    /// journaled; then a confirmation on fresh trials. calibrated.toml,
+    /// evaluations.csv, fit.json and report.md.
+    Calibrate(calibrate::CalibrateArgs),
 }
 
 fn dispatch(command: Command) -> Result<(), CliError> {
@@ -93,6 +100,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Experiment(a) => experiment::run(&a),
         Command::Study(a) => study_cmd::run(&a),
         Command::Faultbench(a) => faultbench::run(&a),
+        Command::Calibrate(a) => calibrate::run(&a),
     }
 }
 

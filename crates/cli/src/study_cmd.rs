@@ -41,7 +41,7 @@ pub struct StudyArgs {
 pub fn run(a: &StudyArgs) -> Result<(), CliError> {
     crate::args::threads(a.threads)?;
     let shard = crate::montecarlo::parse_shard(a.shard.as_deref())?;
-    let study = Study::load(&a.file)?;
+    let study = Study::load(&a.file).map_err(|e| crate::args::input_error(e, "study file"))?;
     // A folder holding a study is left to the study's own refusal, which
     // names --resume and --force.
     let holds_study = a

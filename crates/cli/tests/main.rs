@@ -7,6 +7,7 @@
 mod baselines;
 mod bounds;
 mod byte_identity;
+mod calibrate;
 mod cli;
 mod data_reliability;
 mod experiment;

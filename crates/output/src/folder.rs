@@ -547,8 +547,13 @@ pub fn prepare_out_dir(out: Option<&Path>, default_name: &str, force: bool) -> R
 /// The journals of the resumable commands (the file and what it holds):
 /// [`prepare_out`] refuses a fresh run in a folder holding one with
 /// [`Refusal::HoldsStudy`], whose words name resuming.
-const JOURNALS: [(&str, &str, &str); 4] = [
+const JOURNALS: [(&str, &str, &str); 5] = [
     ("costs.partial.csv", "partial Monte Carlo run", "montecarlo"),
+    (
+        "evaluations.partial.csv",
+        "partial calibration",
+        "calibrate",
+    ),
     (
         "seeds.partial.csv",
         "partial multi-seed experiment",

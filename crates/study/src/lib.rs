@@ -23,6 +23,7 @@
 //! | [`experiment`] | Section IV-B on the realistic plant (Fig. 9), and its setup on the MuJoCo plant ([`experiment::mujoco_setup`]) |
 //! | [`faultbench`] | the fault bench: every controller under every fault |
 //! | [`reproduce`] | every result of the paper in one folder |
+//! | [`calibrate`] | fitting the parameters a paper leaves open to its table, with a confirmation on fresh trials |
 //!
 //! ## What this crate owns, and what it must not do
 //! It owns the studies: provenance, the result files and their contents,
@@ -36,6 +37,7 @@
 #![deny(missing_docs)]
 
 pub mod analysis;
+pub mod calibrate;
 pub mod compare;
 /// The configuration layer: every scenario key, its schema, validation and
 /// the [`Plan`] a valid scenario builds (crate `dualctl-scenario`).

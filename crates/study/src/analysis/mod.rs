@@ -571,6 +571,25 @@ impl Analysis {
         out
     }
 
+    /// Whether each of the paper's claims ([`claims`](Self::claims), in
+    /// that order) points the paper's way here, significant or not: the
+    /// UT mode's mean ln C below its EKF counterpart's; dual below
+    /// cautious below HCE in the scheme; all 15 pairwise differences
+    /// significant (the last has no direction but its significance).
+    #[must_use]
+    pub fn claim_directions(&self) -> [bool; 6] {
+        use ControllerKind::*;
+        let lower = |a, b| self.better(a, b).0;
+        [
+            lower(UtHce, EkfHce),
+            lower(UtCau, EkfCau),
+            lower(UtDua, EkfDua),
+            lower(UtDua, UtCau) && lower(UtCau, UtHce),
+            lower(EkfDua, EkfCau) && lower(EkfCau, EkfHce),
+            self.games_howell.iter().all(|p| p.p < 0.05) && !self.games_howell.is_empty(),
+        ]
+    }
+
     /// `stats.json`.
     #[must_use]
     pub fn to_json(&self) -> StatsJson<'_> {
