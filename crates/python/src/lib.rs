@@ -33,6 +33,7 @@ mod fields;
 
 mod analyse;
 mod built;
+mod calibrate;
 mod controller;
 mod convert;
 mod custom;
@@ -112,6 +113,7 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(montecarlo::montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(study::study, m)?)?;
     m.add_class::<faultbench::FaultBenchResult>()?;
+    m.add_function(wrap_pyfunction!(calibrate::calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(faultbench::faultbench, m)?)?;
     m.add_function(wrap_pyfunction!(controller::_time_steps, m)?)?;
     // `__all__` (pyo3 lists every name added) is the public API only: not

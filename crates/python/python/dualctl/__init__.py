@@ -27,6 +27,9 @@ copies. The API mirrors the Rust crates and the scenario keys of
 - ``faultbench(scenario=None, kinds=None, seeds=20, ..., controllers=None)``
   -> ``FaultBenchResult``: the fault bench of ``dualctl faultbench``, your
   own controllers as its columns.
+- ``calibrate(file, out)`` -> ``dict``: fit the scenario keys a paper leaves
+  open to its Table II (``dualctl calibrate``), with a confirmation on
+  fresh trials.
 - ``Run.plot(kind)``, ``MonteCarloResult.plot(kind)`` -> ``Figure``: the
   CLI's figures, drawn by its own renderer (PNG and SVG, no matplotlib).
 - ``analyse(costs)`` -> ``Analysis``: Table II's statistics (stats.json) of a
@@ -101,6 +104,7 @@ __all__ = [
     "Scenario",
     "StudyResult",
     "__version__",
+    "calibrate",
     "faultbench",
     "montecarlo",
     "simulate",
@@ -294,3 +298,32 @@ def faultbench(
             scenario, kinds, seeds, blind_stop, threads, out, force, b, controllers
         ),
     )
+
+
+def calibrate(
+    file: "_Any",
+    out: "_Any",
+    threads: "_Optional[int]" = None,
+    resume: bool = False,
+    force: bool = False,
+    progress: bool = False,
+) -> "dict":
+    """A calibration file (``examples/calibrations/*.toml``: the ``[[fit]]``
+    keys with their bounds, the ``[[target]]`` statistics of Table II, the
+    claims' and ranks' weights, ``[[constraint]]``s, the ``fixed`` keys),
+    run into folder ``out`` exactly as ``dualctl calibrate FILE --out OUT``
+    (docs/calibrate.md): Nelder-Mead over the keys, each evaluation a Monte
+    Carlo on the same trials, journaled (``resume=True`` continues an
+    interrupted calibration, ``force=True`` discards the folder's earlier
+    one), then a confirmation on fresh trials. Releases the GIL;
+    ``progress=True`` shows a tqdm bar of the evaluations when tqdm is
+    installed.
+
+    Returns the contents of fit.json as a dict: ``"keys"``, ``"fitted"``
+    (their values), ``"fit"`` and ``"confirmation"`` (the loss and its
+    parts in sample and out of sample), ``"table_ii"`` (per controller the
+    paper's, the fit's and the confirmation's statistics), ``"claims"``;
+    with ``"report"`` (report.md) and ``"out"`` (the folder, which also
+    holds calibrated.toml, the fitted scenario)."""
+    bar = _Bar(0, "calibrate", "evaluations") if progress else None
+    return _with_bar(bar, lambda b: _dualctl.calibrate(file, out, threads, resume, force, b))

@@ -62,6 +62,7 @@ __all__ = [
     "montecarlo",
     "study",
     "faultbench",
+    "calibrate",
     "analyse",
     "write_montecarlo",
 ]
@@ -809,6 +810,19 @@ def faultbench(
     ``seeds`` per cell; ``out`` writes the CLI's files; ``progress(done)``
     is called with the number of finished runs; a controller's failure
     raises ``ControllerError`` once the bench is done."""
+
+def calibrate(
+    file: _Path,
+    out: _Path,
+    threads: Optional[int] = None,
+    resume: bool = False,
+    force: bool = False,
+    progress: Optional[Callable[[int], Any]] = None,
+) -> dict[str, Any]:
+    """A calibration file run into folder ``out`` exactly as ``dualctl
+    calibrate FILE --out OUT``; returns fit.json as a dict with
+    ``"report"`` and ``"out"``; ``progress(done)``, if given, is called
+    with the number of evaluations done."""
 
 # ------------------------------------------------ for dualctl.distributed
 
