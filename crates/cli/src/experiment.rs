@@ -119,6 +119,14 @@ pub struct ExperimentArgs {
     /// scripts run).
     #[arg(long, hide = true, conflicts_with = "safety")]
     pub robust: bool,
+    /// Controllers to run in both tests beside the test's own (tracking:
+    /// UT-DUA, EKF-DUA, NTNA; line-reset: the six adaptive): the baselines
+    /// pi and ce-rls, as extra rows (`experiment.baselines`), each at most
+    /// once; a paper kind is refused (the test's own always run). In the
+    /// line test ce-rls's estimate returns to its own prior at the reset;
+    /// pi has none.
+    #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = named::<dualctl_sim::ControllerKind>)]
+    pub controllers: Vec<dualctl_sim::ControllerKind>,
     /// Continue an interrupted multi-seed run in --out: the seeds in its
     /// seeds.partial.csv are not run again (results identical to an
     /// uninterrupted run).
@@ -199,6 +207,17 @@ impl ExperimentArgs {
         }
         if let Some(v) = self.safety {
             o.push(("experiment.safety", name(v), "--safety"));
+        }
+        if !self.controllers.is_empty() {
+            // As given: the key puts them in kind order and its check
+            // refuses a paper kind or a baseline named twice, by the
+            // flag's name.
+            let baselines = self.controllers.iter().copied().map(name).collect();
+            o.push((
+                "experiment.baselines",
+                Value::Array(baselines),
+                "--controllers",
+            ));
         }
         let on = |off: bool| Value::Boolean(!(off || self.ideal));
         for (key, off, flag) in [
@@ -307,6 +326,7 @@ pub fn run(a: &ExperimentArgs) -> Result<(), CliError> {
         &dualctl_study::experiment::RunOptions {
             resume: a.resume,
             progress: &progress,
+            ..Default::default()
         },
     )?;
     out!("{}", out.text)?;

@@ -213,9 +213,11 @@ impl Scenario {
             // `montecarlo.baselines` is not written when empty (so the
             // settings JSON of a study without baselines, and its hash,
             // are those from before the key existed); the document has it.
-            if let Some(mc) = t.get_mut("montecarlo").and_then(toml::Value::as_table_mut) {
-                mc.entry("baselines")
-                    .or_insert_with(|| toml::Value::Array(Vec::new()));
+            for section in ["montecarlo", "experiment"] {
+                if let Some(mc) = t.get_mut(section).and_then(toml::Value::as_table_mut) {
+                    mc.entry("baselines")
+                        .or_insert_with(|| toml::Value::Array(Vec::new()));
+                }
             }
         }
         Ok(doc)
@@ -289,14 +291,26 @@ impl Scenario {
         if self.trajectory.kind == TrajectoryKind::Waypoints {
             self.check_waypoints()?;
         }
-        let baselines = &self.montecarlo.baselines;
-        for (i, k) in baselines.iter().enumerate() {
-            need(
-                k.is_baseline() && !baselines[..i].contains(k),
+        for (key, baselines, allowed) in [
+            (
                 "montecarlo.baselines",
-                k.name(),
-                &sections::MonteCarloSection::KEYS[1].allowed_text(),
-            )?;
+                &self.montecarlo.baselines,
+                sections::MonteCarloSection::KEYS[1].allowed_text(),
+            ),
+            (
+                "experiment.baselines",
+                &self.experiment.baselines,
+                schema::find("experiment.baselines").map_or_else(String::new, |k| k.allowed_text()),
+            ),
+        ] {
+            for (i, k) in baselines.iter().enumerate() {
+                need(
+                    k.is_baseline() && !baselines[..i].contains(k),
+                    key,
+                    k.name(),
+                    &allowed,
+                )?;
+            }
         }
         self.experiment.validate()?;
         self.check_neurons("experiment.neurons", self.experiment.neurons)?;

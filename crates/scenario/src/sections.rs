@@ -290,7 +290,7 @@ section! {
     /// settings (`T = 5 ms`, the experiment's UKF weights, see
     /// `dualctl_sim::experiment`) with the network size and protection
     /// layers given here.
-    #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
     pub struct ExperimentSection in "experiment";
     let p = dualctl_sim::realistic::RealisticConfig::default();
     let line = dualctl_sim::experiment::LineResetConfig::new(0);
@@ -337,6 +337,10 @@ section! {
         speed_noise_std: f64 = 0.0; closed(0.0, 1.0).unit("rad/s"),
         /// which realistic effects are on
         effects: EffectsSection = EffectsSection::default(); Allowed::Table,
+        /// baselines run in both tests beside the test's own controllers, as extra rows
+        #[serde(skip_serializing_if = "Vec::is_empty", deserialize_with = "kinds_in_order")]
+        baselines: Vec<dualctl_sim::ControllerKind> = Vec::new();
+            Allowed::Rule("a list of pi, ce-rls, each at most once (the test's own controllers always run)"),
     }
 }
 impl ExperimentSection {
@@ -406,7 +410,7 @@ impl ExperimentSection {
     }
 }
 
-/// `montecarlo.baselines` in kind order, whatever order the file or flag
+/// `montecarlo.baselines` (and `experiment.baselines`) in kind order, whatever order the file or flag
 /// gives (duplicates kept for the check to refuse): `["ce-rls", "pi"]` and
 /// `["pi", "ce-rls"]` are one scenario, with one settings hash, and run in
 /// the same order.

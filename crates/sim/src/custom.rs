@@ -257,8 +257,8 @@ impl fmt::Debug for CustomControllers {
 impl CustomControllers {
     /// None registered: the paper's eight alone.
     #[must_use]
-    pub fn new() -> Self {
-        Self::default()
+    pub const fn new() -> Self {
+        Self { list: Vec::new() }
     }
 
     /// Registers `factory` under its name: an error for a name

@@ -44,10 +44,35 @@
 //! factor of two along a curving trajectory), the peak applied torque norm
 //! `‖τ_applied‖`, the time spent saturated and the cost `Σ ‖p_r − p‖²`.
 //! [`aggregate`] gives medians over several seeds.
+//!
+//! # Baselines and your own controllers ([`ExtraControllers`])
+//! [`tracking_with`] and [`line_reset_with`] also run the baselines `pi`
+//! and `ce-rls` (the scenario's `experiment.baselines`) and registered
+//! [`CustomControllers`] (issue 29) beside the test's own controllers,
+//! with common random numbers: the same realistic plant (the same true
+//! robot), the same speed-noise and events streams (the same seed), the
+//! same reference and initial error. A custom controller is built per run
+//! by its [`ControllerFactory`](crate::custom::ControllerFactory) from a
+//! [`TrialContext`] of the experiment: `trial` and `seed` are the
+//! experiment's seed, `robot` the plant's true robot, `nominal` the
+//! nominal robot ([`RealisticConfig::nominal`]), `settings` the Section
+//! IV-B controller settings, `period` `T = 5 ms` and `z0` the seed's prior
+//! draw `ẑ₀` (the adaptive built-ins' initial estimate).
+//!
+//! In the line test the estimator reset reaches the controllers as the
+//! Monte Carlo's `reset` fault does: the six adaptive ones get the reset
+//! draw and `P₀`; `ce-rls` goes back to its own prior `(θ̂₀, P₀)` (its RLS
+//! estimate of the nominal robot, no draw); `pi` and NTNA have no estimate
+//! and are not touched; a custom controller is not touched either (dualctl
+//! knows no estimate of it, and `Controller::reset` would also clear its
+//! filters' memory, which the reset of Fig. 9 c does not). Their summaries
+//! are measured from the reset instant like the six's, so a custom or `pi`
+//! row of the line test shows a run with no disturbance at that instant.
 
 use crate::controllers::{
     prior_draw, prior_entries, AnyController, ControllerKind, ControllerSettings,
 };
+use crate::custom::{ControllerFactory, ControllerId, CustomControllers, TrialContext};
 use crate::faults::{Fault, FaultKind};
 use crate::realistic::{RealisticConfig, RealisticPlant};
 use crate::record::{SimResult, StepRecord};
@@ -331,8 +356,9 @@ impl ExperimentSettings {
 /// One controller's run and summary.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerRun {
-    /// The controller.
-    pub kind: ControllerKind,
+    /// The controller: a built-in kind (the test's own or a baseline) or a
+    /// registered custom controller.
+    pub kind: ControllerId,
     /// Its run.
     pub outcome: SimResult,
     /// Its summary.
@@ -355,10 +381,11 @@ pub struct ExperimentResult {
 }
 
 impl ExperimentResult {
-    /// The run of `kind`.
+    /// The run of `kind` (a [`ControllerKind`] or a [`ControllerId`]).
     #[must_use]
-    pub fn run(&self, kind: ControllerKind) -> Option<&ControllerRun> {
-        self.runs.iter().find(|r| r.kind == kind)
+    pub fn run(&self, kind: impl Into<ControllerId>) -> Option<&ControllerRun> {
+        let id = kind.into();
+        self.runs.iter().find(|r| r.kind == id)
     }
 }
 
@@ -466,17 +493,165 @@ where
         s.steady_window,
     );
     Ok(ControllerRun {
-        kind,
+        kind: kind.into(),
         outcome,
         summary,
     })
 }
 
+/// The controllers an experiment runs beside the test's own (see the
+/// module docs): the baselines (`experiment.baselines`, in kind order,
+/// each at most once; a kind the test runs already is refused) and the
+/// registered custom controllers (run in name order, after the
+/// built-ins).
+#[derive(Debug, Clone, Copy)]
+pub struct ExtraControllers<'a> {
+    /// Baselines: `pi`, `ce-rls`.
+    pub baselines: &'a [ControllerKind],
+    /// Registered controllers.
+    pub custom: &'a CustomControllers,
+}
+
+static NO_CUSTOM: CustomControllers = CustomControllers::new();
+
+impl ExtraControllers<'static> {
+    /// None: the test's own controllers alone (Fig. 9).
+    #[must_use]
+    pub fn none() -> Self {
+        Self {
+            baselines: &[],
+            custom: &NO_CUSTOM,
+        }
+    }
+}
+
+impl Default for ExtraControllers<'static> {
+    fn default() -> Self {
+        Self::none()
+    }
+}
+
+impl ExtraControllers<'_> {
+    /// Whether there is none.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.baselines.is_empty() && self.custom.is_empty()
+    }
+
+    /// The labels of the extra controllers, baselines then custom names
+    /// (sorted), as their rows follow the test's own.
+    #[must_use]
+    pub fn labels(&self) -> Vec<&'static str> {
+        let mut v: Vec<&'static str> = self.baselines.iter().map(|k| k.label()).collect();
+        v.extend(self.custom.names());
+        v
+    }
+
+    /// The built-in controllers of a test whose own are `own`: `own`, then
+    /// the baselines; an error for a baseline that is not one of
+    /// [`ControllerKind::BASELINES`], or named twice, or one of `own`.
+    fn builtins(&self, own: &[ControllerKind]) -> Result<Vec<ControllerKind>, RangeError> {
+        let mut v = own.to_vec();
+        for (i, k) in self.baselines.iter().enumerate() {
+            if !k.is_baseline() || self.baselines[..i].contains(k) || own.contains(k) {
+                return Err(RangeError::keyed(
+                    "experiment.baselines",
+                    "baseline at index",
+                    i as f64,
+                    "a list of pi, ce-rls, each at most once (the test's own controllers always run)",
+                ));
+            }
+            v.push(*k);
+        }
+        Ok(v)
+    }
+
+    /// The custom controllers in name order.
+    fn custom_sorted(&self) -> Vec<(ControllerId, &std::sync::Arc<dyn ControllerFactory>)> {
+        let mut v: Vec<_> = self.custom.iter().collect();
+        v.sort_unstable_by_key(|(id, _)| *id);
+        v
+    }
+}
+
+/// One registered controller of an experiment with settings `s`, built by
+/// `factory` from the experiment's [`TrialContext`] (see the module docs)
+/// and run as [`controller_run`] runs a built-in, with no hook: the line
+/// test's reset does not reach it.
+fn custom_run<const N: usize>(
+    s: &ExperimentSettings,
+    (id, factory): (ControllerId, &std::sync::Arc<dyn ControllerFactory>),
+    reference: &Trajectory,
+    (duration, initial_error): (f64, Pose),
+    event_step: usize,
+) -> Result<ControllerRun, RangeError> {
+    let plant = s.build_plant()?;
+    let z0 = s.controller.prior_draw::<N>(s.seed);
+    let settings = ControllerSettings {
+        ukf: UkfParams::experiment(N),
+        ..s.controller
+    };
+    let ctx = TrialContext {
+        trial: s.seed,
+        seed: s.seed,
+        robot: plant.true_robot(),
+        nominal: &s.plant.nominal,
+        settings: &settings,
+        period: plant.period(),
+        z0: z0.as_slice(),
+    };
+    let mut c = factory.build(&ctx);
+    let outcome = run_realistic(
+        &plant,
+        c.as_mut(),
+        reference,
+        &s.run_settings(duration, initial_error),
+        |_, _| {},
+    )?;
+    let event = event_step as f64 * plant.period();
+    let summary = summarize(id.label(), &outcome, plant.period(), event, s.steady_window);
+    Ok(ControllerRun {
+        kind: id,
+        outcome,
+        summary,
+    })
+}
+
+/// The runs of a test: `builtin` of each built-in kind, then `custom` of
+/// each registered controller (in name order), each list in parallel.
+fn all_runs(
+    own: &[ControllerKind],
+    extra: &ExtraControllers<'_>,
+    builtin: impl Fn(ControllerKind) -> Result<ControllerRun, RangeError> + Sync,
+    custom: impl Fn(
+            (ControllerId, &std::sync::Arc<dyn ControllerFactory>),
+        ) -> Result<ControllerRun, RangeError>
+        + Sync,
+) -> Result<Vec<ControllerRun>, RangeError> {
+    let kinds = extra.builtins(own)?;
+    let mut runs = in_parallel(&kinds, builtin)?;
+    let customs = extra.custom_sorted();
+    let more: Result<Vec<ControllerRun>, RangeError> =
+        customs.par_iter().map(|&c| custom(c)).collect();
+    runs.extend(more?);
+    Ok(runs)
+}
+
 /// The tracking experiment (Fig. 9 a, b): [`TRACKING_CONTROLLERS`] in
 /// parallel, summaries from `t = 0`, with `controller.neurons` neurons.
 pub fn tracking(cfg: &TrackingConfig) -> Result<ExperimentResult, RangeError> {
+    tracking_with(cfg, &ExtraControllers::none())
+}
+
+/// [`tracking`] with `extra` controllers after [`TRACKING_CONTROLLERS`]
+/// (the baselines, then the custom ones in name order; see the module
+/// docs).
+pub fn tracking_with(
+    cfg: &TrackingConfig,
+    extra: &ExtraControllers<'_>,
+) -> Result<ExperimentResult, RangeError> {
     let plant = cfg.settings.build_plant()?;
-    let runs = crate::with_neurons!(cfg.settings.controller.neurons, tracking_runs(cfg))??;
+    let runs = crate::with_neurons!(cfg.settings.controller.neurons, tracking_runs(cfg, extra))??;
     Ok(ExperimentResult {
         name: "tracking",
         event_time: 0.0,
@@ -562,18 +737,47 @@ fn in_parallel(
 
 fn tracking_runs<const L: usize, const N: usize>(
     cfg: &TrackingConfig,
+    extra: &ExtraControllers<'_>,
 ) -> Result<Vec<ControllerRun>, RangeError> {
-    in_parallel(&TRACKING_CONTROLLERS, |k| {
-        tracking_run::<L, N, _>(cfg, k, |_, _| {})
-    })
+    let reference = Trajectory::demanding(cfg.trajectory);
+    all_runs(
+        &TRACKING_CONTROLLERS,
+        extra,
+        |k| tracking_run::<L, N, _>(cfg, k, |_, _| {}),
+        |c| {
+            custom_run::<N>(
+                &cfg.settings,
+                c,
+                &reference,
+                (cfg.trajectory.duration, cfg.initial_error),
+                0,
+            )
+        },
+    )
 }
 
 fn line_reset_runs<const L: usize, const N: usize>(
     cfg: &LineResetConfig,
+    extra: &ExtraControllers<'_>,
 ) -> Result<Vec<ControllerRun>, RangeError> {
-    in_parallel(&LINE_RESET_CONTROLLERS, |k| {
-        line_reset_run::<L, N, _>(cfg, k, |_, _| {})
-    })
+    let reference = Trajectory::Line {
+        speed: cfg.speed,
+        duration: cfg.duration,
+    };
+    all_runs(
+        &LINE_RESET_CONTROLLERS,
+        extra,
+        |k| line_reset_run::<L, N, _>(cfg, k, |_, _| {}),
+        |c| {
+            custom_run::<N>(
+                &cfg.settings,
+                c,
+                &reference,
+                (cfg.duration, cfg.initial_error),
+                cfg.reset_step(),
+            )
+        },
+    )
 }
 
 /// The controllers of the line test: the six adaptive ones.
@@ -581,7 +785,9 @@ pub const LINE_RESET_CONTROLLERS: [ControllerKind; 6] = ControllerKind::ADAPTIVE
 
 /// One controller of the line test with `L` neurons (as for
 /// [`tracking_run`]). At step [`LineResetConfig::reset_step`] the estimate
-/// is reset, then `hook` is called (at every step, after any reset, before
+/// is reset (an adaptive controller's `(ẑ, P)` to the reset draw and
+/// `P₀`; `ce-rls`'s RLS estimate to its own prior; nothing for `pi` and
+/// NTNA), then `hook` is called (at every step, after any reset, before
 /// the control step).
 pub fn line_reset_run<const L: usize, const N: usize, H>(
     cfg: &LineResetConfig,
@@ -604,8 +810,10 @@ where
         (cfg.duration, cfg.initial_error),
         k_reset,
         |k, c: &mut AnyController<L, N>| {
-            if k == k_reset {
-                c.reset_estimate(&z, &p);
+            if k == k_reset && !c.reset_estimate(&z, &p) {
+                if let AnyController::CeRls(c) = c {
+                    c.dynamic.rls.reset();
+                }
             }
             hook(k, c);
         },
@@ -615,6 +823,16 @@ where
 /// The line test (Fig. 9 c, d): [`LINE_RESET_CONTROLLERS`] in parallel,
 /// summaries from the reset.
 pub fn line_reset(cfg: &LineResetConfig) -> Result<ExperimentResult, RangeError> {
+    line_reset_with(cfg, &ExtraControllers::none())
+}
+
+/// [`line_reset`] with `extra` controllers after
+/// [`LINE_RESET_CONTROLLERS`] (the baselines, then the custom ones in
+/// name order; what the reset does to them: see the module docs).
+pub fn line_reset_with(
+    cfg: &LineResetConfig,
+    extra: &ExtraControllers<'_>,
+) -> Result<ExperimentResult, RangeError> {
     let plant = cfg.settings.build_plant()?;
     if !(cfg.reset_time > 0.0 && cfg.reset_time < cfg.duration) {
         return Err(RangeError::new(
@@ -624,7 +842,7 @@ pub fn line_reset(cfg: &LineResetConfig) -> Result<ExperimentResult, RangeError>
         ));
     }
     let neurons = cfg.settings.controller.neurons;
-    let runs = crate::with_neurons!(neurons, line_reset_runs(cfg))??;
+    let runs = crate::with_neurons!(neurons, line_reset_runs(cfg, extra))??;
     let n = 5 * neurons + 2;
     Ok(ExperimentResult {
         name: "line-reset",

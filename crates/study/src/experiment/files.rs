@@ -124,11 +124,20 @@ pub(super) fn opt(v: Option<f64>) -> String {
 pub(super) fn write_runs(dir: &Path, r: &ExperimentResult) -> Result<()> {
     for run in &r.runs {
         write_timeseries(
-            &dir.join(format!("timeseries-{}.csv", run.kind.name())),
+            &dir.join(format!("timeseries-{}.csv", file_name(run.kind))),
             &run.outcome.records,
         )?;
     }
     Ok(())
+}
+
+/// A run's name in its file name: a built-in's (`ut-dua`, `ce-rls`), a
+/// custom controller's as registered.
+pub(super) fn file_name(id: ControllerId) -> &'static str {
+    match id {
+        ControllerId::Builtin(k) => k.name(),
+        ControllerId::Custom(n) => n,
+    }
 }
 
 pub(super) fn pose_array(p: &Pose) -> [f64; 3] {
@@ -146,6 +155,10 @@ pub(super) struct ExperimentJson {
     pub(super) plant: PlantJson,
     pub(super) steady_window: f64,
     pub(super) summaries: Vec<Summary>,
+    /// The custom controllers' names (issue 29), sorted; not written when
+    /// none ran.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub(super) custom_controllers: Vec<&'static str>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(super) tracking: Option<TrackingJson>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -290,6 +303,7 @@ impl ExperimentJson {
             },
             steady_window: s.steady_window,
             summaries: r.runs.iter().map(|run| run.summary.clone()).collect(),
+            custom_controllers: Vec::new(),
             tracking: None,
             line_reset: None,
             seeds: None,

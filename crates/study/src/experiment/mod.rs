@@ -8,6 +8,15 @@
 //! the tables, `seeds.csv` and `summary.json` (Fig. 9 itself is composed in
 //! [`crate::figures::fig9`]), and [`mujoco_setup`] sets the same
 //! tests up on the Python MuJoCo plant.
+//!
+//! Beside the test's own controllers, both tests run the scenario's
+//! `experiment.baselines` (`pi`, `ce-rls`) and the custom controllers of
+//! [`RunOptions::custom`] (issue 29), with common random numbers; their
+//! rows follow the test's own in the tables, `seeds.csv` and
+//! `summary.json`, each with its `timeseries-<name>.csv`; Fig. 9 draws the
+//! paper's controllers only. What the line test's reset does to them:
+//! [`dualctl_sim::experiment`] (a custom controller is not touched, as by
+//! the Monte Carlo's `reset` fault; `ce-rls` returns to its own prior).
 
 pub mod mujoco_setup;
 
@@ -21,10 +30,11 @@ use crate::error::{Result, StudyError};
 use crate::figures::{fig9ab, fig9cd};
 use crate::output::{write_csv, write_json, write_timeseries, RobotJson};
 use dualctl_core::math::Pose;
+use dualctl_sim::custom::{ControllerId, CustomControllers};
 use dualctl_sim::experiment::{
-    aggregate, line_reset, tracking, tracking_trajectory, Aggregate, AppliedTorqueReport,
-    ExperimentResult, ExperimentSettings, LineResetConfig, SeedSummaries, Summary, TrackingConfig,
-    LOST_ERROR,
+    aggregate, line_reset_with, tracking_trajectory, tracking_with, Aggregate, AppliedTorqueReport,
+    ExperimentResult, ExperimentSettings, ExtraControllers, LineResetConfig, SeedSummaries,
+    Summary, TrackingConfig, LOST_ERROR,
 };
 use dualctl_sim::realistic::{
     DriveTrain, EncoderMode, ParameterMismatch, RealisticEffects, RealisticPlant,
@@ -165,15 +175,23 @@ pub struct RunOptions<'a> {
     /// Called with the test (`tracking`, `line-reset`), the seeds done and
     /// their number, after each seed of a multi-seed run.
     pub progress: &'a (dyn Fn(&str, u64, u64) + Sync),
+    /// Controllers brought from outside dualctl (issue 29), run in both
+    /// tests after the test's own and the baselines, on the same plant,
+    /// seed and streams; a resume with other custom controllers is refused
+    /// (their names are part of the seed journal's settings hash).
+    pub custom: &'a CustomControllers,
 }
 
 fn no_progress(_: &str, _: u64, _: u64) {}
+
+static NO_CUSTOM: CustomControllers = CustomControllers::new();
 
 impl Default for RunOptions<'static> {
     fn default() -> Self {
         Self {
             resume: false,
             progress: &no_progress,
+            custom: &NO_CUSTOM,
         }
     }
 }
@@ -182,6 +200,7 @@ impl std::fmt::Debug for RunOptions<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("RunOptions")
             .field("resume", &self.resume)
+            .field("custom", &self.custom)
             .finish_non_exhaustive()
     }
 }
@@ -216,8 +235,13 @@ pub fn run_with(
         }
     };
     let mut all = AllSummaries::default();
+    let extra = ExtraControllers {
+        baselines: &e.baselines,
+        custom: options.custom,
+    };
     let mut out = Tests {
         options,
+        extra,
         seed,
         seeds,
         settings: &settings,
@@ -256,8 +280,11 @@ trait Test: Clone + Sync + std::fmt::Debug + SeedConfig {
     const WHICH: (Which, &'static str);
     /// Its figure.
     const FIGURE: Fig9;
-    /// Runs the test.
-    fn experiment(&self) -> std::result::Result<ExperimentResult, dualctl_core::RangeError>;
+    /// Runs the test with `extra` controllers beside its own.
+    fn experiment(
+        &self,
+        extra: &ExtraControllers<'_>,
+    ) -> std::result::Result<ExperimentResult, dualctl_core::RangeError>;
     /// Its own part of `summary.json`.
     fn describe(&self, j: &mut ExperimentJson, r: &ExperimentResult, s: &ExperimentSettings);
     /// The title of its table for `seed`.
@@ -268,8 +295,11 @@ impl Test for TrackingConfig {
     const WHICH: (Which, &'static str) = (Which::Tracking, "tracking");
     const FIGURE: Fig9 = (fig9ab, "fig9ab");
 
-    fn experiment(&self) -> std::result::Result<ExperimentResult, dualctl_core::RangeError> {
-        tracking(self)
+    fn experiment(
+        &self,
+        extra: &ExtraControllers<'_>,
+    ) -> std::result::Result<ExperimentResult, dualctl_core::RangeError> {
+        tracking_with(self, extra)
     }
 
     fn describe(&self, j: &mut ExperimentJson, _: &ExperimentResult, _: &ExperimentSettings) {
@@ -294,8 +324,11 @@ impl Test for LineResetConfig {
     const WHICH: (Which, &'static str) = (Which::LineReset, "line-reset");
     const FIGURE: Fig9 = (fig9cd, "fig9cd");
 
-    fn experiment(&self) -> std::result::Result<ExperimentResult, dualctl_core::RangeError> {
-        line_reset(self)
+    fn experiment(
+        &self,
+        extra: &ExtraControllers<'_>,
+    ) -> std::result::Result<ExperimentResult, dualctl_core::RangeError> {
+        line_reset_with(self, extra)
     }
 
     fn describe(&self, j: &mut ExperimentJson, r: &ExperimentResult, s: &ExperimentSettings) {
@@ -329,6 +362,7 @@ impl Test for LineResetConfig {
 /// the tracking seeds again).
 struct Tests<'a> {
     options: &'a RunOptions<'a>,
+    extra: ExtraControllers<'a>,
     seed: u64,
     seeds: Vec<u64>,
     settings: &'a ExperimentSettings,
@@ -345,11 +379,13 @@ impl Tests<'_> {
     fn run<C: Test>(&mut self, sub: &Path, cfg: &C) -> Result<ExperimentJson> {
         let (which, name) = C::WHICH;
         let (figure, stem) = C::FIGURE;
-        let journal = SeedJournal::open(sub, cfg, self.seeds.len(), self.options.resume)?;
-        let r = cfg.experiment()?;
+        let extra = &self.extra;
+        let journal = SeedJournal::open(sub, cfg, extra, self.seeds.len(), self.options.resume)?;
+        let r = cfg.experiment(extra)?;
         write_runs(sub, &r)?;
         crate::output::save_figure(&figure(&r, &self.settings.faults), &sub.join(stem))?;
         let mut j = ExperimentJson::new(self.seed, self.settings, self.plant, &r);
+        j.custom_controllers = extra.custom.names();
         cfg.describe(&mut j, &r, self.settings);
         let mut tables = vec![run_table(&cfg.title(self.seed, &r), &r)];
         if let Some(journal) = journal {
@@ -360,7 +396,7 @@ impl Tests<'_> {
                 cfg,
                 &self.seeds,
                 runs,
-                C::experiment,
+                &|c: &C| c.experiment(extra),
                 &|done, total| {
                     progress(name, done, total);
                 },

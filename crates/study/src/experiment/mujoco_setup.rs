@@ -82,7 +82,7 @@ pub fn experiment_setup(sc: &Scenario, which: Which, seed: u64) -> Result<Mujoco
     sc.simulation.seed = seed;
     let plan = sc.build()?;
     let s = settings(&plan)?;
-    let e = plan.scenario.experiment;
+    let e = &plan.scenario.experiment;
     let plant = s.build_plant()?;
     let nominal = s.plant.nominal;
     let n = 5 * e.neurons + 2;

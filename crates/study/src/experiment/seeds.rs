@@ -15,9 +15,16 @@ pub(super) struct SeedJournal {
 }
 
 /// The settings hash of a test's configuration: its `Debug` text with the
-/// seed set to 0 (each seed of the run differs only by it).
-pub(super) fn config_identity<C: std::fmt::Debug>(cfg: &C) -> u64 {
-    crate::output::fnv1a64(format!("{cfg:?}").as_bytes())
+/// seed set to 0 (each seed of the run differs only by it) and, when the
+/// test runs baselines or custom controllers, their labels (so a resume
+/// with other ones is refused; with none the hash is the one from before
+/// they existed).
+pub(super) fn config_identity<C: std::fmt::Debug>(cfg: &C, extra: &ExtraControllers<'_>) -> u64 {
+    let mut text = format!("{cfg:?}");
+    if !extra.is_empty() {
+        let _ = write!(text, "\ncontrollers={:?}", extra.labels());
+    }
+    crate::output::fnv1a64(text.as_bytes())
 }
 
 pub(super) fn summary_line(seed: u64, s: &Summary) -> String {
@@ -79,6 +86,7 @@ impl SeedJournal {
     pub(super) fn open<C: Clone + std::fmt::Debug + SeedConfig>(
         dir: &Path,
         cfg: &C,
+        extra: &ExtraControllers<'_>,
         seeds: usize,
         resume: bool,
     ) -> Result<Option<Self>> {
@@ -87,7 +95,7 @@ impl SeedJournal {
         }
         let mut zero = cfg.clone();
         zero.set_seed(0);
-        let identity = config_identity(&zero);
+        let identity = config_identity(&zero, extra);
         let path = dir.join(SEED_JOURNAL);
         let mut done: std::collections::BTreeMap<u64, Vec<Summary>> = Default::default();
         if resume && path.exists() {
@@ -147,7 +155,8 @@ pub(super) fn run_seeds<C: Clone + Sync + SeedConfig>(
     cfg: &C,
     seeds: &[u64],
     runs: usize,
-    experiment: fn(&C) -> std::result::Result<ExperimentResult, dualctl_core::RangeError>,
+    experiment: &(dyn Fn(&C) -> std::result::Result<ExperimentResult, dualctl_core::RangeError>
+          + Sync),
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<Vec<SeedSummaries>> {
     use rayon::prelude::*;
