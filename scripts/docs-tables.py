@@ -564,6 +564,124 @@ def beats_b(p, b, a):
     return 2 * w < n and float(p["pairs"][(a, b)]["p_sign"]) < 0.05
 
 
+# ------------------------------------------ baselines on the realistic plant
+# docs/baselines.md, "On the realistic plant (Section IV-B)": `dualctl
+# experiment all --seeds 20 --controllers pi,ce-rls` (folder
+# experiment-baselines), per controller the medians of its summaries over
+# the seeds (summary.json's seeds.medians) and the paired seeds of
+# seeds.csv.
+
+EXP_BASE = "experiment-baselines"
+EXP_DUALS = ("UT-DUA", "EKF-DUA")
+
+
+def exp_base_medians(test):
+    """{controller: medians} of one test of the baselines run."""
+    j = load(f"{EXP_BASE}/{test}/summary.json")
+    return {m["controller"]: m for m in j["seeds"]["medians"]}
+
+
+def exp_base_seeds(test):
+    """{controller: [seeds.csv rows, in seed order]} of one test."""
+    return seeds_table(f"{EXP_BASE}/{test}")
+
+
+def exp_base_wins(test, a, b, key):
+    """Seeds on which `a` has a lower `key` than `b`, and the seeds."""
+    s = exp_base_seeds(test)
+    pairs = list(zip(s[a], s[b]))
+    return sum(float(x[key]) < float(y[key]) for x, y in pairs), len(pairs)
+
+
+def exp_base_table():
+    tr, lr = exp_base_medians("tracking"), exp_base_medians("line-reset")
+    names = list(tr) + [k for k in lr if k not in tr]
+    n = len(exp_base_seeds("tracking")["NTNA"])
+
+    def cells(m, keys):
+        if m is None:
+            return ["–"] * (len(keys) + 1)
+        fmt = {"median_time_saturated": "{:.2f}", "median_cost_tracking": "{:.4g}"}
+        return [fmt.get(k, "").format(m[k.removesuffix("_tracking")]) or sci(m[k]) for k in keys] + [str(m["lost"])]
+
+    # The tracking cost is the initial error's transient: four digits.
+    keys_t = ("median_steady_state_error", "median_cost_tracking", "median_time_saturated")
+    keys_l = ("median_peak_error", "median_steady_state_error", "median_cost")
+    out = [
+        "| controller | tracking: steady err [m, rad] | tracking: cost [m², rad²] | tracking: saturated [s] | tracking: lost "
+        "| line: peak err after reset | line: steady err | line: cost after reset | line: lost |",
+        "|---" * 9 + "|",
+    ]
+    for k in names:
+        out.append("| " + " | ".join([k, *cells(tr.get(k), keys_t), *cells(lr.get(k), keys_l)]) + " |")
+    wins = [
+        f"{a} {exp_base_wins('tracking', a, b, 'steady_state_error')[0]}/{n} against {b}"
+        for a in EXP_DUALS
+        for b in BASELINES
+    ]
+    out += [
+        "",
+        wrap(
+            f"Medians over {n} seeds (lost: steady-state error above {LOST} m). Seeds on which a dual law "
+            f"has the lower steady-state error in the tracking test: " + ", ".join(wins) + "."
+        ),
+    ]
+    return "\n".join(out)
+
+
+def exp_base_findings(expect):
+    """The sentences of docs/baselines.md's Section IV-B part, tested on the runs."""
+    tr, lr = exp_base_medians("tracking"), exp_base_medians("line-reset")
+    ts, ls = exp_base_seeds("tracking"), exp_base_seeds("line-reset")
+    n = len(ts["NTNA"])
+    steady = {k: m["median_steady_state_error"] for k, m in tr.items()}
+    expect(
+        all(steady[a] < steady[b] for a in EXP_DUALS for b in (*BASELINES, "NTNA")),
+        "both dual laws track with a lower median steady-state error than PI, CE-RLS and NTNA",
+    )
+    expect(
+        all(
+            2 * exp_base_wins("tracking", a, b, "steady_state_error")[0] > n
+            for a in EXP_DUALS
+            for b in BASELINES
+        ),
+        "on most seeds, not only in the median",
+    )
+    expect(
+        min(steady[b] for b in BASELINES) < steady["NTNA"] / 5,
+        "both baselines already remove most of NTNA's steady-state error",
+    )
+    costs = [m["median_cost"] for m in tr.values()]
+    expect(max(costs) < 1.02 * min(costs), "the tracking cost of every controller lies within 2 %")
+    expect(
+        tr["CE-RLS"]["median_cost"] == min(costs),
+        "CE-RLS has the lowest median tracking cost",
+    )
+    expect(
+        all(tr[b]["lost"] == 0 and lr[b]["lost"] == 0 for b in BASELINES),
+        "no baseline run is lost in either test",
+    )
+    expect(tr["UT-DUA"]["lost"] > 0, "UT-DUA loses a tracking run to its `ẑ₀` draw")
+    expect(
+        all(
+            len({(r["cost"], r["steady_state_error"]) for r in rows_}) == 1
+            for rows_ in (ts["PI"], ts["CE-RLS"], ts["NTNA"], ls["PI"], ls["CE-RLS"])
+        ),
+        "the baselines and NTNA give the same run on every seed",
+    )
+    best = min(lr.values(), key=lambda m: m["median_cost"])["controller"]
+    expect(
+        best == "CE-RLS"
+        and lr["CE-RLS"]["median_peak_error"] == min(m["median_peak_error"] for m in lr.values()),
+        "in the line test CE-RLS has the lowest median peak error and cost",
+    )
+    expect(
+        lr["PI"]["median_cost"] > min(lr[a]["median_cost"] for a in EXP_DUALS)
+        and lr["PI"]["median_steady_state_error"] > max(lr[a]["median_steady_state_error"] for a in EXP_DUALS),
+        "PI's line-test cost is above the better dual law's: its steady error along the line is larger",
+    )
+
+
 # ------------------------------------------------------------ fault bench
 
 
@@ -819,6 +937,8 @@ def check_findings():
                else not beats(p, "UT-DUA", "EKF-DUA") and 2 * wins(p["pairs"][("UT-DUA", "EKF-DUA")])[0]
                < wins(p["pairs"][("UT-DUA", "EKF-DUA")])[1] for p in fast),
            "UT-DUA is behind EKF-DUA at 5 ms in every setting")
+    # docs/baselines.md, Section IV-B on the realistic plant.
+    exp_base_findings(expect)
     return failed
 
 
@@ -837,6 +957,8 @@ sources = {
     "readings findings": readings_findings,
     "compare mechanism": mechanism,
     "when-dual-helps/pairs.csv": when_table,
+    # docs/baselines.md, Section IV-B on the realistic plant.
+    "experiment-baselines/summary.json": exp_base_table,
 }
 
 

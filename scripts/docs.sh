@@ -17,6 +17,7 @@
 #                        readings on seeds 0 and 1 (readings.toml), compare on
 #                        seeds 1-3 in both readings, experiment --safety robust
 #   docs/baselines.md    the baselines study (examples/studies/when-dual-helps.toml)
+#                        and experiment all --seeds 20 --controllers pi,ce-rls
 #
 #   bash scripts/docs.sh           regenerate them in place
 #   bash scripts/docs.sh --check   fail (exit 1) if any is stale (CI runs this)
@@ -43,6 +44,8 @@ run faultbench --blind-stop 0.5 --out "$tmp/faultbench-blind"
 # docs/results.md: the calibration studies, the two readings on two seeds,
 # Section IV-B with the robust safety layers, and the mechanism's runs.
 run experiment all --seeds 20 --safety robust --out "$tmp/experiment-robust"
+# docs/baselines.md: Section IV-B with the baselines beside the tests' own.
+run experiment all --seeds 20 --controllers pi,ce-rls --out "$tmp/experiment-baselines"
 run study examples/studies/calibration-oat.toml --out "$tmp/calibration-oat"
 run study examples/studies/calibration-full.toml --out "$tmp/calibration-full"
 run study examples/studies/readings.toml --out "$tmp/readings-0"
