@@ -556,7 +556,7 @@ impl ExtraControllers<'_> {
             if !k.is_baseline() || self.baselines[..i].contains(k) || own.contains(k) {
                 return Err(RangeError::keyed(
                     "experiment.baselines",
-                    "baseline at index",
+                    "experiment.baselines entry",
                     i as f64,
                     "a list of pi, ce-rls, each at most once (the test's own controllers always run)",
                 ));

@@ -6,5 +6,6 @@
 
 mod custom;
 mod divergence;
+mod experiment_custom;
 mod journal_integrity;
 mod provenance;

@@ -41,8 +41,12 @@ pub fn experiment_bytes(which: crate::experiment::Which, plan: &crate::config::P
     let bytes = |duration: f64, runs: usize| {
         timeseries_bytes((duration / period).round() as usize).saturating_mul(runs as u64)
     };
-    let tracking = bytes(e.tracking_duration(), TRACKING_CONTROLLERS.len());
-    let line = bytes(e.line_duration(), LINE_RESET_CONTROLLERS.len());
+    // The baselines add a time series each to both tests (the custom
+    // controllers of a library call are not counted: the command line has
+    // none).
+    let extra = e.baselines.len();
+    let tracking = bytes(e.tracking_duration(), TRACKING_CONTROLLERS.len() + extra);
+    let line = bytes(e.line_duration(), LINE_RESET_CONTROLLERS.len() + extra);
     match which {
         Which::Tracking => tracking,
         Which::LineReset => line,

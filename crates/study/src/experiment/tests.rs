@@ -3,6 +3,7 @@
 use super::*;
 use crate::config::Scenario;
 use dualctl_plot::Panel;
+use dualctl_sim::experiment::{line_reset, tracking};
 
 fn plan(duration: f64) -> Plan {
     Scenario::default()
