@@ -10,6 +10,7 @@ mod byte_identity;
 mod cli;
 mod data_reliability;
 mod experiment;
+mod experiment_baselines;
 mod faultbench;
 mod first_hour;
 mod first_hour_ii;
