@@ -59,6 +59,11 @@
 //! IV-B controller settings, `period` `T = 5 ms` and `z0` the seed's prior
 //! draw `ẑ₀` (the adaptive built-ins' initial estimate).
 //!
+//! A custom controller's run ends as *diverged* at its first non-finite
+//! torque request (the realistic plant would deliver it as zero torque; on
+//! the Monte Carlo's ideal plant it makes the state non-finite): a failed
+//! controller is never read as one that holds still.
+//!
 //! In the line test the estimator reset reaches the controllers as the
 //! Monte Carlo's `reset` fault does: the six adaptive ones get the reset
 //! draw and `P₀`; `ce-rls` goes back to its own prior `(θ̂₀, P₀)` (its RLS
@@ -159,7 +164,8 @@ where
 /// The per-controller figures of merit (see the module docs).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Summary {
-    /// Controller name (`UT-DUA`, …, `NTNA`).
+    /// Controller name (`UT-DUA`, …, `NTNA`; a baseline's label `PI`,
+    /// `CE-RLS`; a custom controller's registered name).
     pub controller: String,
     /// The event the transient figures are measured from (s): the reset
     /// time, or 0.
@@ -372,7 +378,9 @@ pub struct ExperimentResult {
     pub name: &'static str,
     /// The event the summaries are measured from (s).
     pub event_time: f64,
-    /// The runs, in the order of the experiment's controller list.
+    /// The runs, in the order of the experiment's controller list, then
+    /// the baselines, then the custom controllers in name order
+    /// ([`ExtraControllers`]).
     pub runs: Vec<ControllerRun>,
     /// The reset value of `ẑ` (line test), `N = 5L + 2` entries.
     pub reset_estimate: Option<Vec<f64>>,
@@ -600,14 +608,21 @@ fn custom_run<const N: usize>(
         period: plant.period(),
         z0: z0.as_slice(),
     };
-    let mut c = factory.build(&ctx);
-    let outcome = run_realistic(
+    let mut c = Checked {
+        inner: factory.build(&ctx),
+        k: 0,
+        first_bad: None,
+    };
+    let mut outcome = run_realistic(
         &plant,
-        c.as_mut(),
+        &mut c,
         reference,
         &s.run_settings(duration, initial_error),
         |_, _| {},
     )?;
+    if let Some(k) = c.first_bad {
+        end_as_diverged(&mut outcome, k);
+    }
     let event = event_step as f64 * plant.period();
     let summary = summarize(id.label(), &outcome, plant.period(), event, s.steady_window);
     Ok(ControllerRun {
@@ -615,6 +630,66 @@ fn custom_run<const N: usize>(
         outcome,
         summary,
     })
+}
+
+/// A custom controller, watched for its first non-finite torque: the
+/// realistic plant delivers a non-finite request as zero torque (as a
+/// motor drive would), so without this a failed controller (a Python
+/// exception gives NaN) would go on as a controller that holds zero
+/// torque; on the ideal plant of the Monte Carlo the same torque makes the
+/// state non-finite and the run diverges.
+struct Checked {
+    inner: Box<dyn Controller + Send>,
+    k: usize,
+    first_bad: Option<usize>,
+}
+
+impl Checked {
+    fn watch(&mut self, out: dualctl_core::StepOutput) -> dualctl_core::StepOutput {
+        if self.first_bad.is_none() && !out.torque.iter().all(|v| v.is_finite()) {
+            self.first_bad = Some(self.k);
+        }
+        self.k += 1;
+        out
+    }
+}
+
+impl Controller for Checked {
+    fn step(&mut self, input: &dualctl_core::StepInput) -> dualctl_core::StepOutput {
+        let out = self.inner.step(input);
+        self.watch(out)
+    }
+
+    fn step_at(&mut self, t: f64, input: &dualctl_core::StepInput) -> dualctl_core::StepOutput {
+        let out = self.inner.step_at(t, input);
+        self.watch(out)
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+}
+
+/// Ends `outcome` as diverged at instant `k` (a non-finite torque request,
+/// see [`Checked`]): its records up to `k`, the cost `+∞`, the partial
+/// sum `Σ_{j=1}^{k} ‖p_r − p‖²`, `diverged_at = t_k`.
+fn end_as_diverged(outcome: &mut SimResult, k: usize) {
+    outcome.records.truncate(k + 1);
+    let recs = &outcome.records;
+    outcome.partial_cost = recs
+        .iter()
+        .skip(1)
+        .map(|r| r.pose_error * r.pose_error)
+        .sum();
+    outcome.cost = f64::INFINITY;
+    outcome.diverged = true;
+    outcome.diverged_at = recs.last().map(|r| r.t);
+    outcome.max_pose_error = recs.iter().map(|r| r.pose_error).fold(0.0, f64::max);
+    outcome.max_torque = recs
+        .iter()
+        .map(|r| r.torque_requested.norm())
+        .fold(0.0, f64::max);
+    outcome.steps = recs.len();
 }
 
 /// The runs of a test: `builtin` of each built-in kind, then `custom` of

@@ -251,3 +251,63 @@ fn the_files_hold_them_and_a_resume_with_other_custom_controllers_is_refused() {
     }
     assert_eq!(read(&d.join("seeds.csv")), seeds);
 }
+
+/// Zero torque, then NaN from step 50.
+struct NanAt50;
+
+struct NanCtl(usize);
+
+impl Controller for NanCtl {
+    fn step(&mut self, _: &dualctl_core::StepInput) -> dualctl_core::StepOutput {
+        self.0 += 1;
+        let v = if self.0 > 50 { f64::NAN } else { 0.0 };
+        dualctl_core::StepOutput {
+            torque: dualctl_core::math::Wheels::new(v, 0.0),
+            nu_command: dualctl_core::math::Wheels::zeros(),
+            diagnostics: dualctl_core::StepDiagnostics::not_adaptive(),
+        }
+    }
+    fn reset(&mut self) {
+        self.0 = 0;
+    }
+}
+
+impl ControllerFactory for NanAt50 {
+    fn name(&self) -> &str {
+        "nan-at-50"
+    }
+    fn build(&self, _: &TrialContext<'_>) -> Box<dyn Controller + Send> {
+        Box::new(NanCtl(0))
+    }
+}
+
+/// The realistic plant delivers a NaN request as zero torque; a custom
+/// controller's NaN still ends its run as diverged, at that instant.
+#[test]
+fn a_non_finite_torque_ends_a_custom_run_as_diverged() {
+    let p = plan(&[]);
+    let s = settings(&p).unwrap();
+    let custom = CustomControllers::new().with(NanAt50).unwrap();
+    let extra = ExtraControllers {
+        baselines: &[],
+        custom: &custom,
+    };
+    for r in [
+        tracking_with(&tracking_config(&p, s.clone()), &extra).unwrap(),
+        line_reset_with(&line_config(&p, s.clone()), &extra).unwrap(),
+    ] {
+        let run = r.run(ControllerId::custom("nan-at-50").unwrap()).unwrap();
+        let o = &run.outcome;
+        assert!(o.diverged && run.summary.diverged, "{}", r.name);
+        assert_eq!(o.records.len(), 51);
+        assert_eq!(o.diverged_at, Some(o.records[50].t));
+        assert!(o.cost.is_infinite() && o.partial_cost.is_finite());
+        assert!(run.summary.cost.is_infinite() && run.summary.is_lost());
+        // The built-ins are not affected.
+        assert!(r
+            .runs
+            .iter()
+            .filter(|x| x.kind.builtin().is_some())
+            .all(|x| !x.summary.diverged));
+    }
+}

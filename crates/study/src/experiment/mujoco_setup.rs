@@ -8,7 +8,7 @@
 //! [`crate::mujoco`], part of the scenario's schema.
 
 use crate::config::{ConfigError, Scenario};
-use crate::error::Result;
+use crate::error::{Result, StudyError};
 use crate::experiment::{line_config, settings, tracking_config, Which};
 use dualctl_core::Robot;
 use dualctl_sim::experiment::{
@@ -78,6 +78,15 @@ pub struct MujocoExperiment {
 /// seed `seed`, as the MuJoCo front-end needs it (see [`MujocoExperiment`]).
 pub fn experiment_setup(sc: &Scenario, which: Which, seed: u64) -> Result<MujocoExperiment> {
     check_no_faults(sc)?;
+    if let Some(k) = sc.experiment.baselines.first() {
+        // Refused rather than ignored: the MuJoCo front-end runs the
+        // tests' own controllers.
+        return Err(StudyError::Config(ConfigError {
+            key: "experiment.baselines".into(),
+            value: k.name().into(),
+            allowed: "empty on the MuJoCo plant (the baselines run in dualctl experiment, on the realistic plant)".into(),
+        }));
+    }
     let mut sc = sc.clone();
     sc.simulation.seed = seed;
     let plan = sc.build()?;
