@@ -40,6 +40,8 @@ mod detached;
 mod diagnostics;
 mod errors;
 mod estimator;
+// Section IV-B (`dualctl experiment`) with baselines and Python controllers.
+mod experiment;
 mod figure;
 mod ideal_loop;
 mod journal;
@@ -110,6 +112,8 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(montecarlo::montecarlo, m)?)?;
     m.add_function(wrap_pyfunction!(study::study, m)?)?;
+    // `dualctl experiment` (Section IV-B, issue 29's controllers in it).
+    m.add_function(wrap_pyfunction!(experiment::experiment, m)?)?;
     m.add_function(wrap_pyfunction!(controller::_time_steps, m)?)?;
     // `__all__` (pyo3 lists every name added) is the public API only: not
     // the helpers of dualctl.distributed and crates/bench (`_run_trials`,

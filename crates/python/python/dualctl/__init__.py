@@ -102,6 +102,14 @@ __all__ = [
 ]
 
 
+# ``experiment(which, out, ...)`` -> the summary.json dict of ``dualctl
+# experiment`` (Section IV-B on the realistic plant), with the baselines
+# and your own controllers (``controllers=``) beside the test's own.
+from ._dualctl import experiment  # noqa: E402
+
+__all__ += ["experiment"]
+
+
 class PythonController(_Protocol):
     """A controller written in Python, for ``montecarlo(...,
     controllers={"name": Factory})`` (docs/own-controller.md).

@@ -63,6 +63,8 @@ __all__ = [
     "analyse",
     "write_montecarlo",
 ]
+# dualctl experiment (Section IV-B).
+__all__ += ["experiment"]
 
 __version__: str
 
@@ -767,6 +769,39 @@ def study(
     ``out`` exactly as ``dualctl study FILE --out OUT``; ``progress(done)``,
     if given, is called with the number of finished points; ``controllers``
     as ``montecarlo``'s, run at every point."""
+
+# ------------------------------------------------ dualctl experiment (Section IV-B)
+
+def experiment(
+    which: str,
+    out: _Path,
+    scenario: Optional[Scenario] = None,
+    seed: Optional[int] = None,
+    seeds: Optional[int] = None,
+    resume: bool = False,
+    force: bool = False,
+    controllers: Optional[Mapping[str, Callable[[], Any]]] = None,
+) -> dict[str, Any]:
+    """Section IV-B in simulation on the realistic Neurobot plant, run into
+    folder ``out`` exactly as ``dualctl experiment WHICH --out OUT``:
+    ``which`` is ``"tracking"`` (Fig. 9 a, b: UT-DUA, EKF-DUA, NTNA),
+    ``"line-reset"`` (Fig. 9 c, d: the six adaptive, estimate reset) or
+    ``"all"``. The scenario's ``[experiment]`` section, ``simulation.seed``
+    and ``faults`` apply (any other section set is a ``ConfigError``);
+    ``seed`` and ``seeds`` override ``simulation.seed`` and
+    ``experiment.seeds``; ``experiment.baselines`` (``["pi", "ce-rls"]``)
+    adds the baselines. ``resume=True`` continues an interrupted multi-seed
+    run, ``force=True`` writes into a non-empty folder. Releases the GIL.
+    Returns ``summary.json`` as a dict (for ``"all"``: ``{"tracking": ...,
+    "line_reset": ...}``; per test ``"summaries"``, one per controller,
+    and with several seeds ``"seeds"["medians"]``).
+
+    ``controllers``: ``{name: factory}`` of ``dualctl.PythonController``s,
+    run in each test after the test's own and the baselines on the same
+    plant, seed and streams (``reset`` gets the scenario and the seed); the
+    line test's estimator reset does not reach them. If one raises, the
+    experiment finishes, then ``ControllerError`` names the seed (as
+    ``.trial``) and the message (``.result``: the summary dict)."""
 
 # ------------------------------------------------ for dualctl.distributed
 
