@@ -3,7 +3,9 @@
 //! followed by a PD law on the wheel speeds through the nominal mass
 //! matrix — registered by name and run in a small Monte Carlo study beside
 //! the eight, on the same robot, noise, reference and ẑ₀ in every trial;
-//! then its Table II row.
+//! then its Table II row; then a short tracking test of Section IV-B
+//! (`dualctl experiment tracking`) on the realistic Neurobot plant with it
+//! beside UT-DUA, EKF-DUA and NTNA ([`experiment_part`]).
 //!
 //! Run: `cargo run -p dualctl-example-own-controller [TRIALS]`.
 
@@ -13,6 +15,7 @@ use dualctl_core::{Controller, KinematicController, StepDiagnostics, StepInput, 
 use dualctl_sim::custom::{ControllerFactory, TrialContext};
 use dualctl_sim::CustomControllers;
 use dualctl_study::analysis::analyse;
+use dualctl_study::experiment::{self, Which};
 use dualctl_study::montecarlo::run_rows_with;
 use dualctl_study::Scenario;
 use std::sync::atomic::AtomicBool;
@@ -115,5 +118,32 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "kanayama-pd: {} trials, median cost {:.4}, {} diverged",
         ours.n, ours.median, ours.n_diverged
     );
+    experiment_part(&custom)?;
+    Ok(())
+}
+
+/// The tracking test of Section IV-B (Fig. 9 a, b) on the realistic plant,
+/// 10 s, with `custom` beside UT-DUA, EKF-DUA and NTNA on the same plant,
+/// seed and streams: its table, written with the test's files into a
+/// temporary folder (removed after).
+fn experiment_part(custom: &CustomControllers) -> Result<(), Box<dyn std::error::Error>> {
+    let plan = Scenario::default()
+        .with_values([("experiment.duration", toml::Value::Float(10.0))])?
+        .build()?;
+    let dir = std::env::temp_dir().join(format!("dualctl-own-controller-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    let out = experiment::run_with(
+        Which::Tracking,
+        &plan,
+        &dir,
+        &experiment::RunOptions {
+            custom,
+            ..experiment::RunOptions::default()
+        },
+    );
+    let summary = std::fs::read_to_string(dir.join("summary.json"));
+    std::fs::remove_dir_all(&dir)?;
+    print!("{}", out?.text);
+    assert!(summary?.contains("\"controller\": \"kanayama-pd\""));
     Ok(())
 }
