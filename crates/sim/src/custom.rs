@@ -45,7 +45,9 @@ use std::fmt;
 use std::sync::{Arc, Mutex};
 
 /// What a [`ControllerFactory`] builds a run's controller from: one trial
-/// of a Monte Carlo study (the same for every controller of the trial).
+/// of a Monte Carlo study (the same for every controller of the trial), or
+/// one seed of a Section IV-B experiment ([`crate::experiment`]: `trial`
+/// and `seed` are the seed, `robot` the realistic plant's true robot).
 #[derive(Debug, Clone, Copy)]
 pub struct TrialContext<'a> {
     /// The trial's index.
