@@ -52,7 +52,7 @@
 //! with common random numbers: the same realistic plant (the same true
 //! robot), the same speed-noise and events streams (the same seed), the
 //! same reference and initial error. A custom controller is built per run
-//! by its [`ControllerFactory`](crate::custom::ControllerFactory) from a
+//! by its [`ControllerFactory`] from a
 //! [`TrialContext`] of the experiment: `trial` and `seed` are the
 //! experiment's seed, `robot` the plant's true robot, `nominal` the
 //! nominal robot ([`RealisticConfig::nominal`]), `settings` the Section
