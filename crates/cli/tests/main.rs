@@ -11,6 +11,7 @@ mod calibrate;
 mod cli;
 mod data_reliability;
 mod experiment;
+mod experiment_baselines;
 mod faultbench;
 mod first_hour;
 mod first_hour_ii;

@@ -42,6 +42,8 @@ mod diagnostics;
 mod errors;
 mod estimator;
 mod faultbench;
+// Section IV-B (`dualctl experiment`) with baselines and Python controllers.
+mod experiment;
 mod figure;
 mod ideal_loop;
 mod journal;
@@ -115,6 +117,8 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<faultbench::FaultBenchResult>()?;
     m.add_function(wrap_pyfunction!(calibrate::calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(faultbench::faultbench, m)?)?;
+    // `dualctl experiment` (Section IV-B, issue 29's controllers in it).
+    m.add_function(wrap_pyfunction!(experiment::experiment, m)?)?;
     m.add_function(wrap_pyfunction!(controller::_time_steps, m)?)?;
     // `__all__` (pyo3 lists every name added) is the public API only: not
     // the helpers of dualctl.distributed and crates/bench (`_run_trials`,

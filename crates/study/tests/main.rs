@@ -7,5 +7,6 @@
 mod custom;
 mod custom_faultbench;
 mod divergence;
+mod experiment_custom;
 mod journal_integrity;
 mod provenance;
