@@ -3,9 +3,18 @@ on the MuJoCo plant.
 
     python -m dualctl.mujoco experiment tracking|line-reset|all --out DIR
            [--scenario FILE] [--seed S] [--seeds N] [--duration S] [--controllers a,b]
+           [--controller NAME=module:attr ...]
     python -m dualctl.mujoco montecarlo --trials N --out DIR [--scenario FILE]
-           [--seed S] [--duration S] [--threads N]
+           [--seed S] [--duration S] [--threads N] [--controller NAME=module:attr ...]
     python -m dualctl.mujoco model [--scenario FILE] --out neurobot.xml
+
+``--controller NAME=module:attr`` (repeatable) runs your own controller
+(docs/own-controller.md) beside the built-ins under NAME: ``module`` is
+imported (the current directory first, as ``python -m`` does), its ``attr``
+is the factory (a class or a callable returning an object with
+``reset(scenario, seed)`` and ``step(t, pose, nu, reference) -> torque``).
+A controller that raises fails its run only; the outputs are written, then
+the first failure is printed and the exit code is 1.
 
 Bad settings print the scenario layer's one-line message and exit with 2,
 writing nothing.
@@ -14,16 +23,77 @@ writing nothing.
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
 import time
-from typing import Any, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import dualctl
 
 from . import report
 from .mjcf import neurobot_xml, write_atomic
-from .run import aggregate, experiment_runs, montecarlo_trial
+from .plant import SLIP_THRESHOLD
+from .run import aggregate, check_names, experiment_runs, montecarlo_trial
+
+_SPEC_FORM = "NAME=module:attr (e.g. mine=my_controllers:Mine)"
+
+
+def _load(spec: str) -> Tuple[str, Callable[[], Any]]:
+    """``NAME=module:attr`` -> ``(NAME, factory)``; a ``ConfigError`` in
+    one line naming ``spec`` and what is allowed."""
+    def bad(why: str) -> "dualctl.ConfigError":
+        return dualctl.ConfigError(f"--controller = {spec!r}: {why}")
+
+    name, eq, target = spec.partition("=")
+    if not eq:
+        raise bad(f"must be {_SPEC_FORM}")
+    if not name.strip():
+        raise bad(f"the name is empty; must be {_SPEC_FORM}")
+    mod, colon, attr = target.partition(":")
+    if not colon or not mod.strip() or not attr.strip():
+        raise bad(f"the factory must be module:attr; must be {_SPEC_FORM}")
+    try:
+        check_names([name])
+    except ValueError as e:
+        raise bad(str(e).removeprefix("controllers: ")) from None
+    if os.getcwd() not in sys.path and "" not in sys.path:
+        sys.path.insert(0, os.getcwd())  # as python -m does
+    try:
+        m = importlib.import_module(mod)
+    except Exception as e:  # ImportError, or the module raised on import
+        raise bad(f"cannot import module {mod!r} ({type(e).__name__}: {e}); it must be importable "
+                  f"from the current directory or sys.path") from None
+    obj: Any = m
+    for part in attr.split("."):
+        if not hasattr(obj, part):
+            raise bad(f"module {mod!r} has no attribute {attr!r}")
+        obj = getattr(obj, part)
+    if not callable(obj):
+        raise bad(f"{mod}:{attr} is a {type(obj).__name__}, not a factory "
+                  f"(a class or a callable returning the controller)")
+    return name, obj
+
+
+def _own(specs: Optional[Sequence[str]]) -> Dict[str, Callable[[], Any]]:
+    """The factories of the ``--controller`` values, their names checked
+    together (two that differ only in case are refused)."""
+    own: Dict[str, Callable[[], Any]] = {}
+    for spec in specs or ():
+        name, f = _load(spec)
+        low = {n.lower(): n for n in own}
+        if name.lower() in low:
+            raise dualctl.ConfigError(
+                f"--controller = {spec!r}: the name {name!r} is given twice (names differing only in case are one)")
+        own[name] = f
+    return own
+
+
+def _failure_text(fails: Sequence[Tuple[str, Any, str]], where: str) -> str:
+    name, at, msg = fails[0]
+    more = f" (and {len(fails) - 1} more failed runs)" if len(fails) > 1 else ""
+    at = f"{where} {at}" if where else at
+    return f'error: controller "{name}" failed in {at}: {msg}{more}'
 
 
 def _scenario(args) -> dualctl.Scenario:
@@ -36,15 +106,24 @@ def _scenario(args) -> dualctl.Scenario:
 def _experiment_one(s: dualctl.Scenario, which: str, out: str, args) -> Dict[str, Any]:
     seed = s.seed
     kinds = args.controllers.split(",") if args.controllers else None
+    own = args.own
+
+    def one(sd):
+        try:
+            return experiment_runs(s, which, sd, controllers=kinds, duration=args.duration, own=own)
+        except dualctl.ControllerError as e:  # the other runs finished
+            args.failures.extend((n, f"{which}, seed {sd}", m) for n, _, m in e.failures)
+            return e.result
+
     t0 = time.perf_counter()
-    setup, runs, sums = experiment_runs(s, which, seed, controllers=kinds, duration=args.duration)
+    setup, runs, sums = one(seed)
     wall = time.perf_counter() - t0
-    labels = {k: dualctl.Controller(k, setup["scenario"]).label for k in runs}
+    labels = {k: (k if k in own else dualctl.Controller(k, setup["scenario"]).label) for k in runs}
     per_seed = [sums]
     extra = []
     n_seeds = args.seeds or s.to_dict()["experiment"]["seeds"]
     for sd in range(seed + 1, seed + n_seeds):
-        _, _, ss = experiment_runs(s, which, sd, controllers=kinds, duration=args.duration)
+        _, _, ss = one(sd)
         per_seed.append(ss)
         extra.append(sd)
     os.makedirs(out, exist_ok=True)
@@ -87,9 +166,12 @@ def _experiment_one(s: dualctl.Scenario, which: str, out: str, args) -> Dict[str
     if len(per_seed) > 1:
         md.append(f"\nMedians over seeds {seed}..{seed + n_seeds - 1}:\n\n")
         md.append(report.md_table(
-            ("controller", "runs", "median peak err", "median steady err", "median cost", "median peak |tau|", "median saturated [s]", "lost"),
+            ("controller", "runs", "median peak err", "median steady err", "median cost", "median peak |tau|",
+             "median saturated [s]", "median peak slip [m/s]", "median slipping [s]", "lost"),
             [[a["controller"], a["runs"], a["median_peak_error"], a["median_steady_state_error"], a["median_cost"],
-              a["median_peak_applied_torque"], a["median_time_saturated"], a["lost"]] for a in agg]))
+              a["median_peak_applied_torque"], a["median_time_saturated"], a["median_peak_slip_speed"],
+              a["median_time_slipping"], a["lost"]] for a in agg]))
+    md.append(f"\nWheel slip: |s| = |r omega - v_c| > {SLIP_THRESHOLD} m/s on either wheel (1 ms samples).\n")
     md.append(f"\nTiming: {timing}\n")
     text = "".join(md)
     write_atomic(os.path.join(out, "report.md"), text)
@@ -111,6 +193,8 @@ def experiment(args) -> int:
             kinds = tuple(dualctl.KINDS) + tuple(dualctl.BASELINES)
             if k not in kinds:
                 raise dualctl.ConfigError(f"--controllers = {k}: must be one of {', '.join(kinds)}")
+    args.own = _own(args.controller)
+    args.failures = []
     out = {}
     for w in whiches:
         d = os.path.join(args.out, w) if args.which == "all" else args.out
@@ -118,13 +202,22 @@ def experiment(args) -> int:
     if args.which == "all":
         report.write_json(os.path.join(args.out, "summary.json"), out)
     print(f"wrote {args.out}")
+    if args.failures:
+        print(_failure_text(args.failures, ""), file=sys.stderr)
+        return 1
     return 0
 
 
 def _trial(job):
-    s_toml, i = job
+    """One trial in a worker: ``(rows, failures)``; the ``--controller``
+    factories are imported again from their values (cached by Python)."""
+    s_toml, i, specs = job
     s = dualctl.Scenario.from_toml_str(s_toml)
-    return montecarlo_trial(s, i)
+    own = _own(specs)
+    try:
+        return montecarlo_trial(s, i, controllers=own), []
+    except dualctl.ControllerError as e:
+        return e.result, [(n, t, m) for n, t, m in e.failures]
 
 
 class _Progress:
@@ -162,8 +255,9 @@ def montecarlo(args) -> int:
     s = s.with_values({"montecarlo.trials": trials})
     s.trial(0)  # validates
     s.check_mujoco_period()
+    own = _own(args.controller)  # validates (imports) them before anything runs
     t0 = time.perf_counter()
-    jobs = [(s.to_toml(), i) for i in range(trials)]
+    jobs = [(s.to_toml(), i, list(args.controller or ())) for i in range(trials)]
     threads = args.threads or os.cpu_count() or 1
     progress = _Progress(trials)
     progress(0)
@@ -180,12 +274,13 @@ def montecarlo(args) -> int:
             results.append(_trial(j))
             progress(len(results))
     wall = time.perf_counter() - t0
-    rows = [r for rs in results for r in rs]
+    rows = [r for rs, _ in results for r in rs]
+    failures = [f for _, fs in results for f in fs]
     os.makedirs(args.out, exist_ok=True)
-    header = list(dualctl.COSTS_COLUMNS) + ["mujoco_seconds", "controller_seconds"]
-    report.write_rows(os.path.join(args.out, "costs.csv"), header,
-                      [[_cell(r.get(h)) for h in header] for r in rows])
-    analysis = dualctl.write_montecarlo(os.path.join(args.out, "costs.csv"), args.out, scenario=s)
+    report.write_rows(os.path.join(args.out, "costs.csv"), COSTS_HEADER,
+                      [[_cell(r.get(h)) for h in COSTS_HEADER] for r in rows])
+    analysis = dualctl.write_montecarlo(os.path.join(args.out, "costs.csv"), args.out, scenario=s,
+                                        controllers=list(own))
     timing = {"wall_seconds": wall, "threads": threads,
               "mujoco_seconds": sum(r["mujoco_seconds"] for r in rows),
               "controller_seconds": sum(r["controller_seconds"] for r in rows)}
@@ -193,7 +288,20 @@ def montecarlo(args) -> int:
     print(analysis.table, end="")
     controllers = len({r["controller"] for r in rows})  # the eight and any baselines
     print(f"{trials} trials x {controllers} controllers on MuJoCo in {wall:.1f} s -> {args.out}")
+    if failures:
+        print(_failure_text(failures, "trial"), file=sys.stderr)
+        return 1
     return 0
+
+
+#: The MuJoCo Monte Carlo's costs.csv: the CLI's columns, then each run's
+#: wall seconds of MuJoCo steps and controller steps, and its wheel slip
+#: (plant.py; 1 ms samples): ``slip_peak`` the largest |s| of either wheel
+#: (m/s), ``slip_time`` the seconds with |s| > SLIP_THRESHOLD, ``slip_first``
+#: the first such time (s; empty: never). The analysis reads the CLI's
+#: columns and ignores the others.
+COSTS_HEADER = list(dualctl.COSTS_COLUMNS) + [
+    "mujoco_seconds", "controller_seconds", "slip_peak", "slip_time", "slip_first"]
 
 
 def _cell(v: Any) -> Any:
@@ -233,6 +341,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         q.add_argument("--duration", type=float, help="override the run's duration (s)")
     e.add_argument("--seeds", type=int, help="seeds seed..seed+N-1 (default experiment.seeds)")
     e.add_argument("--controllers", help="comma-separated kinds (default: the CLI's)")
+    for q in (e, m):
+        q.add_argument("--controller", action="append", metavar="NAME=module:attr",
+                       help="your own controller's factory, run beside the built-ins under NAME (repeatable)")
     args = p.parse_args(argv)
     try:
         return {"experiment": experiment, "montecarlo": montecarlo, "model": model}[args.cmd](args)

@@ -8,6 +8,18 @@ encoder model (``counts_per_rev``), the counts ``floor(theta C / 2 pi)``
 differenced over the period times ``2 pi / (C T)`` (``c_{-1} = c_0``). The
 pose is the chassis body's (ground truth) or dead reckoning from the wheel
 angles (``pose = "odometry"``; exact arcs with the nominal ``r``, ``b``).
+
+Wheel slip (issue 29): per wheel the longitudinal slip speed
+``s = r omega - v_c`` (m/s), ``omega`` the hinge's speed, ``r`` the robot's
+wheel radius and ``v_c`` the wheel centre's velocity along the chassis
+heading (the free joint's linear velocity plus the yaw rate times the
+wheel's lateral offset ``-/+ b``, right/left). Rolling without slip gives
+``s = 0``; ``s > 0`` is a spinning wheel (traction), ``s < 0`` a skidding
+one (braking). It is evaluated after every MuJoCo step (1 ms) of
+``advance``: ``period_slip`` is the largest-magnitude ``s`` of each wheel
+over the last period (signed), ``slip_peak`` the largest ``|s|`` since the
+start, ``slip_time`` the seconds with ``|s| > SLIP_THRESHOLD`` on either
+wheel and ``slip_first`` the first such time (s, ``None`` if never).
 """
 
 from __future__ import annotations
@@ -22,6 +34,14 @@ import mujoco
 import dualctl
 
 from .mjcf import neurobot_xml
+
+
+#: m/s: a wheel "slips" when ``|s|`` exceeds it. MuJoCo's soft contacts creep
+#: on the default floor (friction 1): a few um/s rolling at constant speed,
+#: about 1.4 mm/s when both motors start the robot from rest with their full
+#: 6.24 N m (``test_slip_*``); 0.02 m/s is 2 % of the trajectories' 1 m/s
+#: top speed and ten times that creep.
+SLIP_THRESHOLD = 0.02
 
 
 def _yaw(xmat: np.ndarray) -> float:
@@ -86,7 +106,9 @@ class MujocoPlant:
         self._ql = mj.jnt_qposadr[mj.joint("left").id]
         self._vr = mj.jnt_dofadr[mj.joint("right").id]
         self._vl = mj.jnt_dofadr[mj.joint("left").id]
-        self.mujoco_seconds = 0.0  # wall time inside mj_step (s)
+        # The free joint's velocity dofs (linear in the world frame, angular in the chassis frame).
+        self._vf = mj.jnt_dofadr[mj.joint("base").id]
+        self.mujoco_seconds = 0.0  # wall time of the MuJoCo steps and their slip evaluation (s)
         self.reset(pose, nu, settle=settle)
 
     # ------------------------------------------------------------ state
@@ -114,6 +136,10 @@ class MujocoPlant:
         self._odo = np.array([x, y, phi])
         self._theta_prev = self._theta0.copy()
         self.applied = np.zeros(2)
+        self.period_slip = self.slip()
+        self.slip_peak = float(np.max(np.abs(self.period_slip)))
+        self.slip_time = 0.0
+        self.slip_first: Optional[float] = 0.0 if self.slip_peak > SLIP_THRESHOLD else None
 
     def _place(self, x, y, phi, z, nu, tilt=None) -> None:
         m, d = self.model, self.data
@@ -163,6 +189,24 @@ class MujocoPlant:
     def state(self) -> Tuple[np.ndarray, np.ndarray]:
         return self.true_pose, self.nu
 
+    def slip(self) -> np.ndarray:
+        """The slip speeds ``(s_r, s_l)`` now (m/s; see the module docs)."""
+        return np.array(self._slip())
+
+    def _slip(self) -> Tuple[float, float]:
+        d = self.data
+        R = d.xmat[self._chassis]
+        hx, hy, hz = R[0], R[3], R[6]  # the chassis x axis (heading) in the world
+        n = math.sqrt(hx * hx + hy * hy + hz * hz)
+        q = d.qvel
+        f = self._vf
+        v = (q[f] * hx + q[f + 1] * hy + q[f + 2] * hz) / n
+        # omega x (0, y, 0) in the chassis frame is (-w_z y, 0, w_x y); its
+        # component along the chassis x axis is -w_z y (y = -b right, +b left).
+        wb = q[f + 5] * self.robot.b
+        r = self.robot.r
+        return r * q[self._vr] - (v + wb), r * q[self._vl] - (v - wb)
+
     def measure(self) -> Tuple[np.ndarray, np.ndarray]:
         """What the controller sees: ``(pose, nu_measured)``."""
         if self.counts_per_rev is None:
@@ -183,9 +227,27 @@ class MujocoPlant:
         d = self.data
         d.ctrl[0] = torque[0]
         d.ctrl[1] = torque[1]
+        m, dt, lim = self.model, self.model.opt.timestep, SLIP_THRESHOLD
+        pr = pl = 0.0
+        peak = self.slip_peak
         t0 = time.perf_counter()
-        mujoco.mj_step(self.model, d, nstep=self.nstep)
+        for _ in range(self.nstep):
+            mujoco.mj_step(m, d)
+            sr, sl = self._slip()
+            if abs(sr) > abs(pr):
+                pr = sr
+            if abs(sl) > abs(pl):
+                pl = sl
+            a = max(abs(sr), abs(sl))
+            if a > lim:
+                self.slip_time += dt
+                if self.slip_first is None:
+                    self.slip_first = float(d.time)
+            if a > peak:
+                peak = a
         self.mujoco_seconds += time.perf_counter() - t0
+        self.slip_peak = peak
+        self.period_slip = np.array([pr, pl])
         self.applied = np.array(d.actuator_force[:2])
         self._counts_prev = self._counts
         self._counts = self._count()

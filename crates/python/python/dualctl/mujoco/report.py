@@ -69,13 +69,15 @@ def md_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
 
 
 SUMMARY_HEADER = ("controller", "peak err [m, rad]", "t_peak [s]", "recover [s]",
-                  "steady err [m, rad]", "cost [m², rad²]", "peak |tau| [N m]", "saturated [s]", "diverged")
+                  "steady err [m, rad]", "cost [m², rad²]", "peak |tau| [N m]", "saturated [s]", "diverged",
+                  "peak slip [m/s]", "slipping [s]", "first slip [s]")
 
 
 def summary_rows(sums: List[Dict[str, Any]]) -> List[List[Any]]:
+    """A row per run; the wheel slip's three (run.py's ``summarize``) last."""
     return [[s["controller"], s["peak_error"], s["peak_error_time"], s["recovery_time"],
              s["steady_state_error"], s["cost"], s["peak_applied_torque"], s["time_saturated"],
-             s["diverged"]] for s in sums]
+             s["diverged"], s["peak_slip_speed"], s["time_slipping"], s["first_slip_time"]] for s in sums]
 
 
 def _png(fig, path: str) -> None:

@@ -16,12 +16,14 @@ from .plant import MujocoPlant
 
 #: Columns of the MuJoCo timeseries CSVs: the CLI's names where they exist,
 #: then ``x_true, y_true, phi_true`` (ground truth, differs from x, y, phi
-#: with odometry) and ``diverged``.
+#: with odometry) and ``slip_r, slip_l``: each wheel's longitudinal slip
+#: speed ``s = r omega - v_c`` (m/s, plant.py) of largest magnitude over the
+#: period that ends at ``t`` (1 ms samples; at ``t = 0`` the start's).
 COLUMNS = (
     "t", "x", "y", "phi", "nu_r", "nu_l", "nu_r_meas", "nu_l_meas",
     "x_ref", "y_ref", "phi_ref", "tau_r", "tau_l", "trace_p",
     "tau_req_r", "tau_req_l", "plant_saturated", "pose_error", "update", "nis",
-    "x_true", "y_true", "phi_true",
+    "x_true", "y_true", "phi_true", "slip_r", "slip_l",
 )
 
 
@@ -33,7 +35,10 @@ class LoopResult:
     """One controller's run: ``columns`` (name -> numpy array), ``diverged``,
     ``diverged_at``, ``cost`` (``inf`` when diverged), ``partial_cost``,
     ``max_torque``, the wall time of the MuJoCo steps and of the controller
-    steps (s)."""
+    steps (s), and the wheel slip (plant.py, 1 ms samples up to the end or
+    the divergence): ``slip_peak`` the largest ``|s|`` of either wheel
+    (m/s), ``slip_time`` the seconds with ``|s| > SLIP_THRESHOLD`` on
+    either wheel, ``slip_first`` the first such time (s, ``None``: never)."""
 
     def __init__(self) -> None:
         self.columns: Dict[str, np.ndarray] = {}
@@ -45,6 +50,9 @@ class LoopResult:
         self.mujoco_seconds = 0.0
         self.controller_seconds = 0.0
         self.steps = 0
+        self.slip_peak = 0.0
+        self.slip_time = 0.0
+        self.slip_first: Optional[float] = None
 
 
 class _Own:
@@ -60,6 +68,35 @@ class _Own:
         if tau.shape != (2,):
             raise ValueError(f"step must return the torque (tau_r, tau_l): two numbers, not shape {tau.shape}")
         return tau, None
+
+    def reset_estimate(self, z: Any) -> None:
+        """The line test's estimator reset: passed on if the controller has
+        ``reset_estimate``; a controller without one is not reset."""
+        f = getattr(self.c, "reset_estimate", None)
+        if callable(f):
+            f(z)
+
+
+def check_names(names: Sequence[str]) -> None:
+    """Refuses custom controller names as ``dualctl.montecarlo`` does (the
+    Rust ``check_name``: not empty, no comma, quote, slash or control
+    character, not a built-in's name or label in any case), and two names
+    that differ only in case; a ``ValueError`` in one line."""
+    seen: Dict[str, str] = {}
+    for n in names:
+        if not isinstance(n, str):
+            raise TypeError("controllers: keys must be str (the names)")
+        low = n.lower()
+        if low in seen:
+            raise ValueError(f"controllers: controller names {seen[low]!r} and {n!r} differ only in case")
+        seen[low] = n
+    if not names:
+        return
+    try:  # the names are checked before the (empty) table
+        dualctl.analyse({"trial": [], "controller": [], "cost": [], "diverged": []}, controllers=list(names))
+    except ValueError as e:
+        if str(e).startswith("controllers:"):
+            raise ValueError(str(e)) from None
 
 
 def run_loop(
@@ -128,16 +165,18 @@ def run_loop(
             rows.append((
                 t, pose_m[0], pose_m[1], pose_m[2], nu[0], nu[1], nu_m[0], nu_m[1],
                 ref[0], ref[1], ref[2], tau_c[0], tau_c[1],
-                diag.trace_p if diag.trace_p is not None else math.nan,
+                diag.trace_p if diag is not None and diag.trace_p is not None else math.nan,
                 tau[0], tau[1], int(lim is not None and bool(np.any(np.abs(tau) > lim))),
-                err, diag.update, diag.nis if diag.nis is not None else math.nan,
-                true[0], true[1], true[2],
+                err, diag.update if diag is not None else "",
+                diag.nis if diag is not None and diag.nis is not None else math.nan,
+                true[0], true[1], true[2], plant.period_slip[0], plant.period_slip[1],
             ))
         if k < steps:
             applied = plant.advance(tau)
     out.cost = math.inf if out.diverged else out.partial_cost
     out.mujoco_seconds = plant.mujoco_seconds
     out.controller_seconds = tc
+    out.slip_peak, out.slip_time, out.slip_first = plant.slip_peak, plant.slip_time, plant.slip_first
     if record:
         cols = list(zip(*rows)) if rows else [[] for _ in COLUMNS]
         for name, c in zip(COLUMNS, cols):
@@ -177,6 +216,10 @@ def summarize(name: str, r: LoopResult, period: float, event_time: float, steady
         "time_saturated": float(c["plant_saturated"].astype(float)[after].sum() * period),
         "cost": math.inf if r.diverged else float(np.sum(ea * ea)),
         "diverged": r.diverged,
+        # Wheel slip over the whole run (1 ms samples; plant.py).
+        "peak_slip_speed": r.slip_peak,
+        "time_slipping": r.slip_time,
+        "first_slip_time": r.slip_first,
     }
 
 
@@ -202,6 +245,8 @@ def aggregate(per_seed: List[List[Dict[str, Any]]]) -> List[Dict[str, Any]]:
             "median_cost": med("cost"),
             "median_peak_applied_torque": med("peak_applied_torque"),
             "median_time_saturated": med("time_saturated"),
+            "median_peak_slip_speed": med("peak_slip_speed"),
+            "median_time_slipping": med("time_slipping"),
             "lost": sum(
                 1 for s in mine
                 if s["diverged"] or not (s["steady_state_error"] <= LOST_ERROR)
@@ -228,25 +273,57 @@ def experiment_plant(scenario: "dualctl.Scenario", setup: Dict[str, Any], *, see
 
 
 def experiment_runs(scenario: "dualctl.Scenario", which: str, seed: int, *, record: bool = True,
-                    controllers: Optional[Sequence[str]] = None, duration: Optional[float] = None):
-    """One seed of test ``which``: ``(setup, {kind: LoopResult}, [summary])``."""
+                    controllers: Optional[Sequence[str]] = None, duration: Optional[float] = None,
+                    own: Optional[Mapping[str, Callable[[], Any]]] = None):
+    """One seed of test ``which``: ``(setup, {kind: LoopResult}, [summary])``.
+
+    ``own``: ``{name: factory}`` of ``dualctl.PythonController``s run after
+    the built-ins on the same plant (``reset`` gets the test's scenario and
+    ``seed``; the line test's estimator reset calls the controller's
+    ``reset_estimate(z)`` if it has one); keyed and labelled by their names.
+    One that raises fails its run only (marked diverged at ``t = 0``, no
+    time series); then ``dualctl.ControllerError`` names the test and seed
+    and the message, ``.result`` the ``(setup, runs, summaries)``."""
     setup = scenario.experiment_setup(which, seed)
     cs = setup["scenario"]
     dur = setup["duration"] if duration is None else duration
     kinds = list(controllers) if controllers else setup["controllers"]
+    check_names(list(own or {}))
     runs, sums = {}, []
     k_reset, z = setup["reset_step"], setup["reset_estimate"]
+    failures: List[Tuple[str, str, BaseException]] = []
 
     def hook(k, c):
         if k_reset is not None and k == k_reset:
             c.reset_estimate(z)
 
-    for kind in kinds:
+    jobs: List[Tuple[str, Any]] = [(k, None) for k in kinds] + list((own or {}).items())
+    for kind, factory in jobs:
         plant = experiment_plant(scenario, setup, seed=seed)
-        r = run_loop(kind, cs, plant, seed=seed, duration=dur, hook=hook, record=True)
+        if factory is None:
+            label = dualctl.Controller(kind, cs).label
+            r = run_loop(kind, cs, plant, seed=seed, duration=dur, hook=hook, record=True)
+        else:
+            label = kind
+            try:
+                c = factory()
+                c.reset(cs, seed)
+                r = run_loop("ut-dua", cs, plant, seed=seed, duration=dur, hook=hook, record=True,
+                             controller=c)
+            except Exception as e:  # the run fails; the test goes on
+                failures.append((kind, f"{type(e).__name__}: {e}", e))
+                r = LoopResult()
+                r.cost, r.diverged, r.diverged_at = math.inf, True, 0.0
+                r.columns = {c: np.array([], dtype=float) for c in COLUMNS}
         runs[kind] = r
-        sums.append(summarize(dualctl.Controller(kind, cs).label, r, setup["period"],
-                              setup["event_time"], setup["steady_window"]))
+        sums.append(summarize(label, r, setup["period"], setup["event_time"], setup["steady_window"]))
+    if failures:
+        name, msg, cause = failures[0]
+        err = dualctl.ControllerError(f'controller "{name}" failed in {which}, seed {seed}: {msg}')
+        err.controller, err.trial, err.point = name, seed, None
+        err.failures = [(n, seed, m) for n, m, _ in failures]
+        err.result = (setup, runs, sums)
+        raise err from cause
     return setup, runs, sums
 
 
@@ -263,7 +340,9 @@ def montecarlo_trial(scenario: "dualctl.Scenario", index: int,
     the same plant draw, noise seed and start (``reset`` gets the trial's
     scenario and seed); their rows follow. If one raises, the trial still
     finishes (that run marked diverged), then ``dualctl.ControllerError``
-    names the trial and the message (``.result``: the trial's rows)."""
+    names the trial and the message (``.result``: the trial's rows). The
+    names are checked as ``dualctl.montecarlo`` checks them (``check_names``)."""
+    check_names(list(controllers or {}))
     tr = scenario.trial(index)
     s = scenario.with_values({
         "robot.load_mass": tr["load_mass"], "robot.load_offset": tr["load_offset"],
@@ -304,6 +383,7 @@ def montecarlo_trial(scenario: "dualctl.Scenario", index: int,
             "max_torque": r.max_torque, "diverged": r.diverged,
             "diverged_at": r.diverged_at, "partial_cost": r.partial_cost,
             "mujoco_seconds": r.mujoco_seconds, "controller_seconds": r.controller_seconds,
+            "slip_peak": r.slip_peak, "slip_time": r.slip_time, "slip_first": r.slip_first,
         })
     if failures:
         name, trial, msg, cause = failures[0]
