@@ -1,0 +1,218 @@
+"""The MuJoCo part of docs/baselines.md ("## On MuJoCo"), generated outside
+CI: MuJoCo Monte Carlos are too slow for it (about 20 minutes on one core).
+
+    .venv/bin/python scripts/mujoco-docs.py [--trials N] [--out RUNS]
+
+runs, for each setting, the command users run,
+
+    python -m dualctl.mujoco montecarlo --scenario S.toml --trials N --threads 1 --out RUNS/SETTING
+
+where S.toml is examples/scenarios/baselines.toml (the paper's eight, `pi`
+and `ce-rls`; T = 50 ms, the paper's randomised loads, from rest, the
+demanding trajectory's 40 s) with `trajectory.ramp` = 5.0 s (a smooth
+start) or 0.1 s (a step in the reference speed), and reduces the runs'
+costs.csv into three small files committed under docs/data/:
+
+    mujoco-baselines.csv        per setting and controller: trials, diverged,
+                                the median cost with its distribution-free
+                                95 % interval (a diverged run's cost +inf, the
+                                worst), and the wheel slip (costs.csv's
+                                slip_peak, slip_time, slip_first)
+    mujoco-baselines-pairs.csv  per setting, UT-DUA and EKF-DUA against each
+                                of PI, CE-RLS, NTNA and PTNA: paired wins,
+                                untied trials, sign-test p, median ratio
+    mujoco-baselines.json       the date, commit, commands, sizes, wall times
+
+scripts/docs-tables.py fills docs/baselines.md's "## On MuJoCo" blocks from
+those files (`bash scripts/docs.sh --check` checks them without MuJoCo).
+Every file is written to a temporary name and renamed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime
+import io
+import json
+import math
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DATA = os.path.join(ROOT, "docs", "data")
+BASE = "examples/scenarios/baselines.toml"
+#: (name, trajectory.ramp in s)
+SETTINGS = (("smooth", 5.0), ("step", 0.1))
+CONTROLLERS = ("EKF-HCE", "EKF-CAU", "EKF-DUA", "UT-HCE", "UT-CAU", "UT-DUA", "NTNA", "PTNA", "PI", "CE-RLS")
+DUALS = ("UT-DUA", "EKF-DUA")
+OPPONENTS = ("PI", "CE-RLS", "NTNA", "PTNA")
+LEVEL = 0.95
+
+
+def write_atomic(path: str, text: str) -> None:
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), prefix=".tmp-")
+    with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def csv_text(header, rows) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+def binom_cdf(k: int, n: int) -> float:
+    """P(X <= k), X ~ Bin(n, 1/2)."""
+    return sum(math.comb(n, i) for i in range(k + 1)) / 2**n if k >= 0 else 0.0
+
+
+def median_ci(values, level=LEVEL):
+    """dualctl_stats::median_ci: the order statistics x_(l), x_(u) with l the
+    largest rank such that P(X <= l - 1) <= (1 - level)/2, u = n + 1 - l;
+    None when n is too small."""
+    n = len(values)
+    tail = (1 - level) / 2
+    l = 0
+    while l < (n + 1) // 2 and binom_cdf(l, n) <= tail:
+        l += 1
+    if l < 1:
+        return None
+    s = sorted(values)
+    return s[l - 1], s[n - l]
+
+
+def sign_p(wins: int, n: int) -> float:
+    """The study's two-sided sign test (crates/study/src/design/paired.rs)."""
+    if n == 0:
+        return 1.0
+    return min(1.0, 2 * binom_cdf(min(wins, n - wins), n))
+
+
+def g(v: float) -> str:
+    """A number in six significant digits (inf as inf; None/NaN empty)."""
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return ""
+    if math.isinf(v):
+        return "inf"
+    return f"{v:.6g}"
+
+
+def read_costs(folder):
+    with open(os.path.join(folder, "costs.csv"), encoding="utf-8", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def reduce(setting, rows, threshold):
+    by = {}
+    for r in rows:
+        by.setdefault(r["controller"], {})[int(r["trial"])] = r
+    med_rows, pair_rows = [], []
+    for k in CONTROLLERS:
+        rs = list(by[k].values())
+        cost = [float(r["cost"]) for r in rs]
+        ci = median_ci(cost)
+        peak = [float(r["slip_peak"]) for r in rs]
+        stime = [float(r["slip_time"]) for r in rs]
+        first = [float(r["slip_first"]) for r in rs if r["slip_first"] != ""]
+        med_rows.append([
+            setting, k, len(rs), sum(r["diverged"] == "true" for r in rs),
+            g(statistics.median(cost)), g(ci[0]) if ci else "", g(ci[1]) if ci else "",
+            g(statistics.median(peak)), g(max(peak)), len(first),
+            g(statistics.median(stime)), g(max(stime)),
+            g(statistics.median(first)) if first else "", g(min(first)) if first else "",
+            g(max(first)) if first else "",
+        ])
+    for a in DUALS:
+        for b in OPPONENTS:
+            wins = n = 0
+            ratios = []
+            for t, ra in by[a].items():
+                x, y = float(ra["cost"]), float(by[b][t]["cost"])
+                if x != y:
+                    n += 1
+                    wins += x < y
+                if math.isfinite(x) and math.isfinite(y) and y > 0:
+                    ratios.append(x / y)
+            pair_rows.append([setting, a, b, wins, n, g(sign_p(wins, n)),
+                              g(statistics.median(ratios)) if ratios else ""])
+    return med_rows, pair_rows
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--trials", type=int, default=50)
+    p.add_argument("--out", default=os.path.join(ROOT, "runs", "mujoco-baselines"))
+    p.add_argument("--duration", type=float, help="the runs' duration (s; default the trajectory's 40 s)")
+    p.add_argument("--data", default=DATA, help="where the three files go (default docs/data)")
+    args = p.parse_args()
+    if args.trials < 6:
+        print(f"error: --trials = {args.trials}: must be at least 6 (the median's 95 % interval)", file=sys.stderr)
+        return 2
+    import dualctl
+    from dualctl.mujoco.plant import SLIP_THRESHOLD
+
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                            text=True, check=True).stdout.strip()
+    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+                           capture_output=True, text=True, check=True).stdout.strip()
+    base = dualctl.Scenario.from_toml(os.path.join(ROOT, BASE))
+    meds, pairs, runs = [], [], []
+    for name, ramp in SETTINGS:
+        folder = os.path.join(args.out, name)
+        os.makedirs(folder, exist_ok=True)
+        sc = os.path.join(args.out, f"{name}.toml")
+        write_atomic(sc, base.with_values({"trajectory.ramp": ramp}).to_toml())
+        dur = [] if args.duration is None else ["--duration", str(args.duration)]
+        cmd = [sys.executable, "-m", "dualctl.mujoco", "montecarlo", "--scenario", sc,
+               "--trials", str(args.trials), "--threads", "1", *dur, "--out", folder]
+        t0 = time.perf_counter()
+        subprocess.run(cmd, cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+        wall = time.perf_counter() - t0
+        m, pr = reduce(name, read_costs(folder), SLIP_THRESHOLD)
+        meds += m
+        pairs += pr
+        rel = os.path.relpath(sc, ROOT)
+        runs.append({"setting": name, "trajectory.ramp": ramp, "wall_seconds": round(wall, 1),
+                     "command": f"python -m dualctl.mujoco montecarlo --scenario {rel} --trials "
+                                f"{args.trials} --threads 1 {' '.join(dur) + ' ' if dur else ''}"
+                                f"--out {os.path.relpath(folder, ROOT)}"})
+        print(f"{name}: {args.trials} trials in {wall:.0f} s", file=sys.stderr, flush=True)
+    s = base.to_dict()
+    meta = {
+        "generated": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d"),
+        "commit": commit + ("+uncommitted" if dirty else ""),
+        "dualctl_version": dualctl.__version__,
+        "mujoco_version": __import__("mujoco").__version__,
+        "generator": f"python scripts/mujoco-docs.py --trials {args.trials}"
+                     + (f" --duration {args.duration}" if args.duration is not None else ""),
+        "base": BASE,
+        "trials": args.trials,
+        "seed": s["simulation"]["seed"],
+        "period": s["controller"]["period"],
+        "duration": base.duration if args.duration is None else args.duration,
+        "slip_threshold": SLIP_THRESHOLD,
+        "level": LEVEL,
+        "runs": runs,
+    }
+    write_atomic(os.path.join(args.data, "mujoco-baselines.csv"), csv_text(
+        ["setting", "controller", "trials", "diverged", "median", "median_lo", "median_hi",
+         "slip_peak_median", "slip_peak_max", "runs_slipping", "slip_time_median", "slip_time_max",
+         "slip_first_median", "slip_first_min", "slip_first_max"], meds))
+    write_atomic(os.path.join(args.data, "mujoco-baselines-pairs.csv"), csv_text(
+        ["setting", "first", "second", "wins_first", "n", "p_sign", "median_ratio"], pairs))
+    write_atomic(os.path.join(args.data, "mujoco-baselines.json"), json.dumps(meta, indent=2) + "\n")
+    print(f"wrote {os.path.relpath(args.data, ROOT)}/mujoco-baselines*.{{csv,json}}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
