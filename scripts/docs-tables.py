@@ -564,6 +564,133 @@ def beats_b(p, b, a):
     return 2 * w < n and float(p["pairs"][(a, b)]["p_sign"]) < 0.05
 
 
+# ------------------------------------------- docs/baselines.md: On MuJoCo
+# Read from the small files scripts/mujoco-docs.py writes and commits under
+# docs/data/ (a MuJoCo Monte Carlo is too slow for docs.sh), not from the
+# runs' folder: `docs.sh --check` checks the page against them.
+
+MJ_DATA = "docs/data"
+MJ_SETTINGS = (("smooth", "smooth start (5 s ramp)"), ("step", "step in the reference speed (0.1 s ramp)"))
+MJ_CONTROLLERS = ("EKF-HCE", "EKF-CAU", "EKF-DUA", "UT-HCE", "UT-CAU", "UT-DUA", "NTNA", "PTNA", "PI", "CE-RLS")
+MJ_OPPONENTS = ("PI", "CE-RLS", "NTNA", "PTNA")
+
+
+def mj_rows(name):
+    with open(os.path.join(MJ_DATA, name), encoding="utf-8", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def mj_meta():
+    with open(os.path.join(MJ_DATA, "mujoco-baselines.json"), encoding="utf-8") as f:
+        return json.load(f)
+
+
+def mj_medians():
+    """{(setting, controller): row of mujoco-baselines.csv}."""
+    return {(r["setting"], r["controller"]): r for r in mj_rows("mujoco-baselines.csv")}
+
+
+def mj_pairs():
+    """{(setting, first, second): row of mujoco-baselines-pairs.csv}."""
+    return {(r["setting"], r["first"], r["second"]): r for r in mj_rows("mujoco-baselines-pairs.csv")}
+
+
+def mj_num(v):
+    return "∞" if v == "inf" else f"{float(v):.2g}"
+
+
+def mj_median_cell(r):
+    cell = sci(float(r["median"])).replace("inf", "∞")
+    if r["median_lo"]:
+        cell += f" [{mj_num(r['median_lo'])}, {mj_num(r['median_hi'])}]"
+    return cell + (f" ({r['diverged']} div)" if int(r["diverged"]) else "")
+
+
+def mj_slip_cell(r):
+    n, k = int(r["trials"]), int(r["runs_slipping"])
+    if k == 0:
+        return f"0/{n}, peak {float(r['slip_peak_max']):.1g} m/s"
+    first = (f"{float(r['slip_first_min']):.3g}-{float(r['slip_first_max']):.3g} s"
+             if r["slip_first_min"] != r["slip_first_max"] else f"{float(r['slip_first_min']):.3g} s")
+    return (f"{k}/{n}, peak {float(r['slip_peak_median']):.2g} m/s, "
+            f"{float(r['slip_time_median']):.2g} s, first at {first}")
+
+
+def mujoco_setup():
+    """The sizes, date, commit and commands of the committed MuJoCo runs."""
+    m = mj_meta()
+    walls = ", ".join(f"{r['setting']} {r['wall_seconds']:.0f} s" for r in m["runs"])
+    cmds = "\n".join(r["command"] for r in m["runs"])
+    return (
+        wrap(
+            f"Generated on {m['generated']} from commit {m['commit']} (dualctl {m['dualctl_version']}, "
+            f"MuJoCo {m['mujoco_version']}) by `{m['generator']}`, which ran, one core each ({walls}):"
+        )
+        + f"\n\n```sh\n{cmds}\n```\n\n"
+        + wrap(
+            f"{m['trials']} trials per setting (seed {m['seed']}: the ideal-plant study's first "
+            f"{m['trials']} trial robots and initial estimates), T = {m['period'] * 1000:g} ms, "
+            f"{m['duration']:g} s runs of the demanding trajectory from rest, the paper's randomised loads, "
+            f"no torque limit (as the paper's simulation and the ideal-plant study); slip threshold "
+            f"{m['slip_threshold']} m/s, intervals at {m['level'] * 100:g} %."
+        )
+    )
+
+
+def mujoco_table():
+    med, pairs = mj_medians(), mj_pairs()
+    out = [
+        "| controller | " + " | ".join(f"median C, {t}" for _, t in MJ_SETTINGS) + " |",
+        "|---" * (1 + len(MJ_SETTINGS)) + "|",
+    ]
+    for k in MJ_CONTROLLERS:
+        out.append(f"| {k} | " + " | ".join(mj_median_cell(med[(s, k)]) for s, _ in MJ_SETTINGS) + " |")
+    out += [
+        "",
+        wrap(
+            "Paired comparisons on the same trials: the trials the dual law wins, of those that are not "
+            "ties, and the median paired cost ratio dual / other over the trials in which neither diverged "
+            "(below 1: dual is better); **bold** where one side wins more than half of the untied trials "
+            "with sign test p < 0.05 (the dual law: bold count; the other: bold ratio):"
+        ),
+        "",
+        "| dual law vs | " + " | ".join(t.split(" (")[0] for _, t in MJ_SETTINGS) + " |",
+        "|---" * (1 + len(MJ_SETTINGS)) + "|",
+    ]
+    for a in DUALS:
+        for b in MJ_OPPONENTS:
+            cells = []
+            for s, _ in MJ_SETTINGS:
+                r = pairs[(s, a, b)]
+                w, n = wins(r)
+                ratio = f"{float(r['median_ratio']):.2f}" if r["median_ratio"] else "-"
+                if majority(r):
+                    cells.append(f"**{w}/{n}**, {ratio}")
+                elif mj_loses(r):
+                    cells.append(f"{w}/{n}, **{ratio}**")
+                else:
+                    cells.append(f"{w}/{n}, {ratio}")
+            out.append(f"| {a} vs {b} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def mj_loses(r):
+    """The second wins more than half of the untied trials, sign test p < 0.05."""
+    w, n = wins(r)
+    return 2 * w < n and float(r["p_sign"]) < 0.05
+
+
+def mujoco_slip():
+    med = mj_medians()
+    out = [
+        "| controller | " + " | ".join(t.split(" (")[0] for _, t in MJ_SETTINGS) + " |",
+        "|---" * (1 + len(MJ_SETTINGS)) + "|",
+    ]
+    for k in MJ_CONTROLLERS:
+        out.append(f"| {k} | " + " | ".join(mj_slip_cell(med[(s, k)]) for s, _ in MJ_SETTINGS) + " |")
+    return "\n".join(out)
+
+
 # ------------------------------------------------------------ fault bench
 
 
@@ -837,6 +964,9 @@ sources = {
     "readings findings": readings_findings,
     "compare mechanism": mechanism,
     "when-dual-helps/pairs.csv": when_table,
+    "docs/data/mujoco-baselines.json setup": mujoco_setup,
+    "docs/data/mujoco-baselines.csv": mujoco_table,
+    "docs/data/mujoco-baselines.csv slip": mujoco_slip,
 }
 
 
