@@ -25,6 +25,21 @@ costs.csv into three small files committed under docs/data/:
 
 scripts/docs-tables.py fills docs/baselines.md's "## On MuJoCo" blocks from
 those files (`bash scripts/docs.sh --check` checks them without MuJoCo).
+
+    .venv/bin/python scripts/mujoco-docs.py --part mujoco-md [--out RUNS]
+
+runs docs/mujoco.md's two MuJoCo columns instead (about 25 minutes on one
+core): `python -m dualctl.mujoco experiment all` on 20 seeds (Section IV-B)
+and `python -m dualctl.mujoco montecarlo --trials 200 --threads 1` (Section
+IV-A), reduced to docs/data/mujoco-section4b.csv (per test and controller:
+runs, medians of the peak error after the event, steady error, cost and
+slip, lost runs) and docs/data/mujoco-mc200.csv (per controller: runs,
+diverged, median C and mean ln C over the runs that did not diverge, the
+slip), with docs/data/mujoco-md.json. The other columns of those tables (the
+realistic plant, the ideal plant) are docs.sh's own runs (`dualctl
+experiment all --seeds 20`; `dualctl montecarlo`'s first 200 trials, which
+are `--trials 200`'s), so CI keeps them current.
+
 Every file is written to a temporary name and renamed.
 """
 
@@ -147,9 +162,78 @@ def reduce(setting, rows, threshold):
     return med_rows, pair_rows
 
 
+def _median(xs):
+    return statistics.median(xs) if xs else math.nan
+
+
+def mujoco_md(args, meta_base) -> None:
+    """docs/mujoco.md's MuJoCo columns (see the module docs)."""
+    import dualctl
+
+    base = dualctl.Scenario.default()
+    runs = []
+    sc = os.path.join(args.out, "seeds20.toml")
+    write_atomic(sc, base.with_values({"experiment.seeds": args.seeds}).to_toml())
+    ex = os.path.join(args.out, "mj20")
+    mc = os.path.join(args.out, "mc200")
+    for cmd, out in (
+        (["experiment", "all", "--scenario", sc, "--out", ex], ex),
+        (["montecarlo", "--trials", str(args.mc_trials), "--threads", "1", "--out", mc], mc),
+    ):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "dualctl.mujoco", *cmd], cwd=ROOT, check=True,
+                       stdout=subprocess.DEVNULL)
+        wall = time.perf_counter() - t0
+        runs.append({"wall_seconds": round(wall, 1), "command": "python -m dualctl.mujoco " + " ".join(
+            os.path.relpath(c, ROOT) if os.path.isabs(c) else c for c in cmd)})
+        print(f"{cmd[0]}: {wall:.0f} s", file=sys.stderr, flush=True)
+    rows4b = []
+    for test in ("tracking", "line-reset"):
+        with open(os.path.join(ex, test, "seeds.csv"), encoding="utf-8", newline="") as f:
+            per = {}
+            for r in csv.DictReader(f):
+                per.setdefault(r["controller"], []).append(r)
+        for k, rs in per.items():
+            num = lambda key: [float(r[key]) for r in rs if r[key] not in ("", "inf")]  # noqa: E731
+            lost = sum(r["diverged"] == "True" or r["diverged"] == "yes" or not (
+                r["steady err [m, rad]"] not in ("", "nan") and float(r["steady err [m, rad]"]) <= 0.01)
+                for r in rs)
+            rows4b.append([test, k, len(rs), g(_median(num("peak err [m, rad]"))),
+                           g(_median(num("steady err [m, rad]"))), g(_median(num("cost [m², rad²]"))), lost,
+                           g(_median(num("peak slip [m/s]"))), g(_median(num("slipping [s]")))])
+    by = {}
+    for r in read_costs(mc):
+        by.setdefault(r["controller"], []).append(r)
+    rows_mc = []
+    for k in CONTROLLERS[:8]:
+        rs = by[k]
+        fin = [float(r["cost"]) for r in rs if r["diverged"] != "true"]
+        first = [float(r["slip_first"]) for r in rs if r["slip_first"] != ""]
+        rows_mc.append([k, len(rs), len(rs) - len(fin), g(_median(fin)),
+                        g(statistics.fmean(math.log(c) for c in fin) if fin else math.nan),
+                        g(_median([float(r["slip_peak"]) for r in rs])), len(first),
+                        g(_median([float(r["slip_time"]) for r in rs]))])
+    meta = dict(meta_base, generator="python scripts/mujoco-docs.py --part mujoco-md"
+                + (f" --seeds {args.seeds}" if args.seeds != 20 else "")
+                + (f" --mc-trials {args.mc_trials}" if args.mc_trials != 200 else ""),
+                seeds=args.seeds, trials=args.mc_trials, runs=runs)
+    write_atomic(os.path.join(args.data, "mujoco-section4b.csv"), csv_text(
+        ["test", "controller", "runs", "peak_error_median", "steady_error_median", "cost_median", "lost",
+         "slip_peak_median", "slip_time_median"], rows4b))
+    write_atomic(os.path.join(args.data, "mujoco-mc200.csv"), csv_text(
+        ["controller", "trials", "diverged", "median", "mean_log", "slip_peak_median", "runs_slipping",
+         "slip_time_median"], rows_mc))
+    write_atomic(os.path.join(args.data, "mujoco-md.json"), json.dumps(meta, indent=2) + "\n")
+    print(f"wrote {os.path.relpath(args.data, ROOT)}/mujoco-{{section4b,mc200}}.csv, mujoco-md.json",
+          file=sys.stderr)
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--trials", type=int, default=50)
+    p.add_argument("--part", choices=["baselines", "mujoco-md"], default="baselines")
+    p.add_argument("--trials", type=int, default=100)
+    p.add_argument("--seeds", type=int, default=20, help="--part mujoco-md: the experiments' seeds")
+    p.add_argument("--mc-trials", type=int, default=200, help="--part mujoco-md: the Monte Carlo's trials")
     p.add_argument("--out", default=os.path.join(ROOT, "runs", "mujoco-baselines"))
     p.add_argument("--duration", type=float, help="the runs' duration (s; default the trajectory's 40 s)")
     p.add_argument("--data", default=DATA, help="where the three files go (default docs/data)")
@@ -164,6 +248,15 @@ def main() -> int:
                             text=True, check=True).stdout.strip()
     dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
                            capture_output=True, text=True, check=True).stdout.strip()
+    if args.part == "mujoco-md":
+        mujoco_md(args, {
+            "generated": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d"),
+            "commit": commit + ("+uncommitted" if dirty else ""),
+            "dualctl_version": dualctl.__version__,
+            "mujoco_version": __import__("mujoco").__version__,
+            "slip_threshold": SLIP_THRESHOLD,
+        })
+        return 0
     base = dualctl.Scenario.from_toml(os.path.join(ROOT, BASE))
     meds, pairs, runs = [], [], []
     for name, ramp in SETTINGS:
