@@ -596,7 +596,14 @@ def mj_pairs():
 
 
 def mj_num(v):
-    return "∞" if v == "inf" else f"{float(v):.2g}"
+    return "∞" if v == "inf" else re.sub(r"e\+0*(\d)", r"e\1", f"{float(v):.2g}")
+
+
+def mj_ratio(v):
+    if not v:
+        return "-"
+    x = float(v)
+    return f"{x:.2f}" if x < 100 else f"{x:.3g}".replace("e+0", "e").replace("e+", "e")
 
 
 def mj_median_cell(r):
@@ -663,7 +670,7 @@ def mujoco_table():
             for s, _ in MJ_SETTINGS:
                 r = pairs[(s, a, b)]
                 w, n = wins(r)
-                ratio = f"{float(r['median_ratio']):.2f}" if r["median_ratio"] else "-"
+                ratio = mj_ratio(r["median_ratio"])
                 if majority(r):
                     cells.append(f"**{w}/{n}**, {ratio}")
                 elif mj_loses(r):
@@ -688,6 +695,146 @@ def mujoco_slip():
     ]
     for k in MJ_CONTROLLERS:
         out.append(f"| {k} | " + " | ".join(mj_slip_cell(med[(s, k)]) for s, _ in MJ_SETTINGS) + " |")
+    return "\n".join(out)
+
+
+def mujoco_findings():
+    """The counts the prose of "On MuJoCo" reads, per setting."""
+    med, pairs = mj_medians(), mj_pairs()
+    out = []
+    for s_, title in MJ_SETTINGS:
+        dual = [a for a in DUALS if all(majority(pairs[(s_, a, b)]) for b in BASELINES)]
+        base = [b for b in BASELINES if all(mj_loses(pairs[(s_, a, b)]) for a in DUALS)]
+        slipping = [k for k in MJ_CONTROLLERS if int(med[(s_, k)]["runs_slipping"])]
+        n = int(med[(s_, "UT-DUA")]["trials"])
+        most = [k for k in slipping if 2 * int(med[(s_, k)]["runs_slipping"]) > n]
+        out.append(wrap(
+            f"{title[0].upper() + title[1:]}: "
+            + (f"{' and '.join(dual)} beat{'s' if len(dual) == 1 else ''} both baselines"
+               if dual else "no dual law beats both baselines")
+            + "; "
+            + (f"{' and '.join(base)} beat{'s' if len(base) == 1 else ''} both dual laws"
+               if base else "no baseline beats both dual laws")
+            + f" (more than half of the untied paired trials, sign test p < 0.05). "
+            + f"{len(slipping)} of the {len(MJ_CONTROLLERS)} controllers slip in some run"
+            + (f", in most runs: {', '.join(most)}" if most else ", none in most runs")
+            + "."
+        ))
+    return "\n\n".join(out)
+
+
+# --------------------------- docs/mujoco.md: MuJoCo beside the other plants
+# The MuJoCo columns from docs/data/mujoco-section4b.csv and mujoco-mc200.csv
+# (scripts/mujoco-docs.py --part mujoco-md, committed); the realistic plant's
+# from this run's `experiment all --seeds 20`, the ideal plant's from this
+# run's `montecarlo` restricted to its first 200 trials (those of
+# `--trials 200`: a trial's draws depend on its index only).
+
+MJ_MC_TRIALS = 200
+MJ_TRIADS = (("EKF-HCE", "EKF-CAU", "EKF-DUA"), ("UT-HCE", "UT-CAU", "UT-DUA"))
+
+
+def mj_md_meta():
+    with open(os.path.join(MJ_DATA, "mujoco-md.json"), encoding="utf-8") as f:
+        return json.load(f)
+
+
+def mj_4b():
+    return {(r["test"], r["controller"]): r for r in mj_rows("mujoco-section4b.csv")}
+
+
+def mj_e(v):
+    return f"{v:.2e}".replace("e-0", "e-").replace("e+0", "e+")
+
+
+def mj_e1(v):
+    """Two significant digits, the exponent as the page writes it (4.5e-4)."""
+    return re.sub(r"e([+-])0*(\d)", lambda m: "e" + ("-" if m.group(1) == "-" else "") + m.group(2), f"{v:.1e}")
+
+
+def mj_real_4b():
+    """{(test, controller): (median peak error, median steady error, lost, runs)} of
+    the realistic plant (this run's experiment/*/seeds.csv)."""
+    out = {}
+    for test in ("tracking", "line-reset"):
+        for k, rs in seeds_table(f"experiment/{test}").items():
+            lost_n = sum(r["diverged"] == "true" or not float(r["steady_state_error"]) <= LOST for r in rs)
+            out[(test, k)] = (med(rs, "peak_error"), med(rs, "steady_state_error"), lost_n, len(rs))
+    return out
+
+
+def mujoco_md_4b():
+    m, real = mj_4b(), mj_real_4b()
+    meta = mj_md_meta()
+    out = ["| test / controller | MuJoCo | realistic plant |", "|---|---|---|"]
+    for k in ("UT-DUA", "EKF-DUA", "NTNA"):
+        out.append(f"| tracking, steady err {k} | {mj_e(float(m[('tracking', k)]['steady_error_median']))} m "
+                   f"| {mj_e(real[('tracking', k)][1])} m |")
+    for triad in MJ_TRIADS:
+        cells = []
+        for side in ("mujoco", "real"):
+            if side == "mujoco":
+                vals = [(float(m[("line-reset", k)]["peak_error_median"]), int(m[("line-reset", k)]["lost"]))
+                        for k in triad]
+            else:
+                vals = [(real[("line-reset", k)][0], real[("line-reset", k)][2]) for k in triad]
+            best = min(v for v, _ in vals)
+            peaks = " / ".join(f"**{mj_e1(v)}**" if v == best else mj_e1(v) for v, _ in vals)
+            cells.append(f"{peaks} (lost {' / '.join(str(n) for _, n in vals)})")
+        name = triad[0].split("-")[0]
+        out.append(f"| line, peak err after reset {name}-HCE / CAU / DUA | {cells[0]} | {cells[1]} |")
+    n_mj = int(m[("tracking", "NTNA")]["runs"])
+    n_real = real[("tracking", "NTNA")][3]
+    out += ["", wrap(f"MuJoCo: {n_mj} seeds, generated on {meta['generated']} from commit {meta['commit']} "
+                     f"by `{meta['generator']}`; the realistic plant: {n_real} seeds, `dualctl experiment all "
+                     f"--seeds 20` of this page's docs.sh run. Medians; lost = diverged or steady error "
+                     f"> {LOST} m.")]
+    return "\n".join(out)
+
+
+def mj_ideal_mc():
+    """{controller: (median C, mean ln C over the runs that did not diverge, diverged)} of
+    this run's `montecarlo`, its first 200 trials."""
+    per = {}
+    for r in rows("montecarlo/costs.csv"):
+        if int(r["trial"]) < MJ_MC_TRIALS:
+            per.setdefault(r["controller"], []).append(r)
+    out = {}
+    for k, rs in per.items():
+        fin = [float(r["cost"]) for r in rs if r["diverged"] != "true"]
+        out[k] = (statistics.median(fin), statistics.fmean(math.log(c) for c in fin), len(rs) - len(fin), len(rs))
+    return out
+
+
+def mujoco_md_mc():
+    m = {r["controller"]: r for r in mj_rows("mujoco-mc200.csv")}
+    ideal = mj_ideal_mc()
+    meta = mj_md_meta()
+    six = ADAPTIVE
+    best_mj_med = min(float(m[k]["median"]) for k in six)
+    best_mj_log = min(float(m[k]["mean_log"]) for k in six)
+    best_id_med = min(ideal[k][0] for k in six)
+    best_id_log = min(ideal[k][1] for k in six)
+
+    def b(v, best, text):
+        return f"**{text}**" if v == best else text
+
+    out = ["| controller | median C MuJoCo / ideal [m²] | mean ln C MuJoCo / ideal | diverged MuJoCo / ideal "
+           "| MuJoCo: runs slipping, median time slipping |", "|---|---|---|---|---|"]
+    for k in (*ADAPTIVE, "NTNA", "PTNA"):
+        r, (im, il, idv, _) = m[k], ideal[k]
+        mm, ml = float(r["median"]), float(r["mean_log"])
+        out.append(
+            f"| {k} | {b(mm, best_mj_med, f'{mm:.2g}')} / {b(im, best_id_med, f'{im:.2g}')} "
+            f"| {b(ml, best_mj_log, f'{ml:.2f}'.replace('-', '−'))} / {b(il, best_id_log, f'{il:.2f}'.replace('-', '−'))} "
+            f"| {r['diverged']} / {idv} | {r['runs_slipping']}/{r['trials']}, {float(r['slip_time_median']):.2g} s |"
+        )
+    run = next(x for x in meta["runs"] if "montecarlo" in x["command"])
+    out += ["", wrap(f"MuJoCo: generated on {meta['generated']} from commit {meta['commit']} by "
+                     f"`{meta['generator']}` (`{run['command']}`, {run['wall_seconds']:.0f} s on one core of the "
+                     f"shared machine); the ideal plant: the first {MJ_MC_TRIALS} trials of this page's docs.sh "
+                     f"`dualctl montecarlo` (the same trial robots, seeds and `z0`). Bold: the best of the six "
+                     f"adaptive laws; a run slips when |s| > {meta['slip_threshold']} m/s on either wheel.")]
     return "\n".join(out)
 
 
@@ -967,6 +1114,9 @@ sources = {
     "docs/data/mujoco-baselines.json setup": mujoco_setup,
     "docs/data/mujoco-baselines.csv": mujoco_table,
     "docs/data/mujoco-baselines.csv slip": mujoco_slip,
+    "mujoco findings": mujoco_findings,
+    "docs/data/mujoco-section4b.csv": mujoco_md_4b,
+    "docs/data/mujoco-mc200.csv": mujoco_md_mc,
 }
 
 
