@@ -199,6 +199,17 @@ def test_a_failing_controller_fails_its_runs_the_rest_is_written(here, capsys):
     rows = [r for r in _costs(out) if r["controller"] == "boom"]
     assert len(rows) == 2 and all(r["diverged"] == "true" and r["cost"] == "inf" for r in rows)
     assert (out / "stats.json").exists()
+    # In the experiment: the other runs and the outputs, no time series of it.
+    sc = here / "short.toml"
+    sc.write_text("[experiment]\nduration = 1.0\nreset_time = 0.5\n")
+    ex = here / "ex"
+    assert main(["experiment", "tracking", "--scenario", str(sc), "--controllers", "ntna",
+                 "--controller", "boom=mj_own_ctl:Boom", "--out", str(ex)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err == 'error: controller "boom" failed in tracking, seed 0: RuntimeError: sensor gone'
+    summ = json.loads((ex / "summary.json").read_text())
+    assert [(s["controller"], s["diverged"]) for s in summ["summaries"]] == [("NTNA", False), ("boom", True)]
+    assert (ex / "timeseries-ntna.csv").exists() and not (ex / "timeseries-boom.csv").exists()
 
 
 @pytest.mark.parametrize("value, words", [

@@ -128,7 +128,8 @@ def _experiment_one(s: dualctl.Scenario, which: str, out: str, args) -> Dict[str
         extra.append(sd)
     os.makedirs(out, exist_ok=True)
     for k, r in runs.items():
-        report.write_timeseries(os.path.join(out, f"timeseries-{k}.csv"), r.columns)
+        if len(r.columns["t"]):  # a controller that raised has none
+            report.write_timeseries(os.path.join(out, f"timeseries-{k}.csv"), r.columns)
     agg = aggregate(per_seed)
     steps = sum(r.steps for r in runs.values())
     timing = {
