@@ -21,7 +21,13 @@ costs.csv into three small files committed under docs/data/:
     mujoco-baselines-pairs.csv  per setting, UT-DUA and EKF-DUA against each
                                 of PI, CE-RLS, NTNA and PTNA: paired wins,
                                 untied trials, sign-test p, median ratio
-    mujoco-baselines.json       the date, commit, commands, sizes, wall times
+    mujoco-baselines.json       the date, the runs' commit, commands, sizes,
+                                wall times (the runs' timing.json), and the
+                                reference's peak accelerations against
+                                friction x g
+
+`--reduce-only` reduces the runs already in RUNS again (the commit they ran
+at is in each RUNS/SETTING/generator.json, written before the run).
 
 scripts/docs-tables.py fills docs/baselines.md's "## On MuJoCo" blocks from
 those files (`bash scripts/docs.sh --check` checks them without MuJoCo).
@@ -126,7 +132,21 @@ def read_costs(folder):
         return list(csv.DictReader(f))
 
 
-def reduce(setting, rows, threshold):
+def reference_kinematics(scenario, duration):
+    """The reference's speed (m/s) on a 1 ms grid, and its peak tangential and
+    centripetal accelerations (m/s^2), by central differences."""
+    import numpy as np
+
+    ts = np.arange(0.0, duration + 5e-4, 0.001)
+    ref = np.array(scenario.references(list(ts)))
+    v = np.hypot(np.gradient(ref[:, 0], ts), np.gradient(ref[:, 1], ts))
+    w = np.gradient(np.unwrap(ref[:, 2]), ts)
+    return v, float(np.max(np.abs(np.gradient(v, ts)))), float(np.max(v * np.abs(w)))
+
+
+def reduce(setting, rows, threshold, speed=None):
+    """The two tables' rows of one setting; ``speed``: the reference speed on
+    a 1 ms grid (for the speed at each first slip)."""
     by = {}
     for r in rows:
         by.setdefault(r["controller"], {})[int(r["trial"])] = r
@@ -145,6 +165,8 @@ def reduce(setting, rows, threshold):
             g(statistics.median(stime)), g(max(stime)),
             g(statistics.median(first)) if first else "", g(min(first)) if first else "",
             g(max(first)) if first else "",
+            g(statistics.median(float(speed[min(int(round(t / 0.001)), len(speed) - 1)]) for t in first))
+            if first and speed is not None else "",
         ])
     for a in DUALS:
         for b in OPPONENTS:
@@ -231,6 +253,8 @@ def mujoco_md(args, meta_base) -> None:
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--part", choices=["baselines", "mujoco-md"], default="baselines")
+    p.add_argument("--reduce-only", action="store_true",
+                   help="reduce the runs already in --out (their commit from their generator.json)")
     p.add_argument("--trials", type=int, default=100)
     p.add_argument("--seeds", type=int, default=20, help="--part mujoco-md: the experiments' seeds")
     p.add_argument("--mc-trials", type=int, default=200, help="--part mujoco-md: the Monte Carlo's trials")
@@ -267,14 +291,27 @@ def main() -> int:
         dur = [] if args.duration is None else ["--duration", str(args.duration)]
         cmd = [sys.executable, "-m", "dualctl.mujoco", "montecarlo", "--scenario", sc,
                "--trials", str(args.trials), "--threads", "1", *dur, "--out", folder]
-        t0 = time.perf_counter()
-        subprocess.run(cmd, cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
-        wall = time.perf_counter() - t0
-        m, pr = reduce(name, read_costs(folder), SLIP_THRESHOLD)
+        record = os.path.join(folder, "generator.json")
+        if args.reduce_only:  # the runs of an earlier call, their commit in generator.json
+            with open(record, encoding="utf-8") as f:
+                run_commit = json.load(f)["commit"]
+        else:
+            run_commit = commit + ("+uncommitted" if dirty else "")
+            write_atomic(record, json.dumps({"commit": run_commit}) + "\n")
+            subprocess.run(cmd, cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+        with open(os.path.join(folder, "timing.json"), encoding="utf-8") as f:
+            wall = json.load(f)["wall_seconds"]
+        sce = dualctl.Scenario.from_toml(sc)
+        speed, acc, cen = reference_kinematics(sce, sce.duration if args.duration is None else args.duration)
+        m, pr = reduce(name, read_costs(folder), SLIP_THRESHOLD, speed)
         meds += m
         pairs += pr
         rel = os.path.relpath(sc, ROOT)
         runs.append({"setting": name, "trajectory.ramp": ramp, "wall_seconds": round(wall, 1),
+                     "commit": run_commit,
+                     "reference_peak_acceleration": round(acc, 3),
+                     "reference_peak_centripetal": round(cen, 3),
+                     "floor_friction_times_g": round(sce.mujoco["floor_friction"] * 9.81, 3),
                      "command": f"python -m dualctl.mujoco montecarlo --scenario {rel} --trials "
                                 f"{args.trials} --threads 1 {' '.join(dur) + ' ' if dur else ''}"
                                 f"--out {os.path.relpath(folder, ROOT)}"})
@@ -282,7 +319,8 @@ def main() -> int:
     s = base.to_dict()
     meta = {
         "generated": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d"),
-        "commit": commit + ("+uncommitted" if dirty else ""),
+        "commit": runs[0]["commit"],
+        "reduced_at": commit + ("+uncommitted" if dirty else ""),
         "dualctl_version": dualctl.__version__,
         "mujoco_version": __import__("mujoco").__version__,
         "generator": f"python scripts/mujoco-docs.py --trials {args.trials}"
@@ -299,7 +337,7 @@ def main() -> int:
     write_atomic(os.path.join(args.data, "mujoco-baselines.csv"), csv_text(
         ["setting", "controller", "trials", "diverged", "median", "median_lo", "median_hi",
          "slip_peak_median", "slip_peak_max", "runs_slipping", "slip_time_median", "slip_time_max",
-         "slip_first_median", "slip_first_min", "slip_first_max"], meds))
+         "slip_first_median", "slip_first_min", "slip_first_max", "ref_speed_at_first_slip_median"], meds))
     write_atomic(os.path.join(args.data, "mujoco-baselines-pairs.csv"), csv_text(
         ["setting", "first", "second", "wins_first", "n", "p_sign", "median_ratio"], pairs))
     write_atomic(os.path.join(args.data, "mujoco-baselines.json"), json.dumps(meta, indent=2) + "\n")
