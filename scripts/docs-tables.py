@@ -616,11 +616,11 @@ def mj_median_cell(r):
 def mj_slip_cell(r):
     n, k = int(r["trials"]), int(r["runs_slipping"])
     if k == 0:
-        return f"0/{n}, peak {float(r['slip_peak_max']):.1g} m/s"
-    first = (f"{float(r['slip_first_min']):.3g}-{float(r['slip_first_max']):.3g} s"
-             if r["slip_first_min"] != r["slip_first_max"] else f"{float(r['slip_first_min']):.3g} s")
-    return (f"{k}/{n}, peak {float(r['slip_peak_median']):.2g} m/s, "
-            f"{float(r['slip_time_median']):.2g} s, first at {first}")
+        return f"0/{n} (largest peak {float(r['slip_peak_max']):.1g} m/s)"
+    f = lambda key: mj_num(r[key])  # noqa: E731
+    return (f"{k}/{n}: {f('slip_peak_median')} m/s, {f('slip_time_median')} s; "
+            f"first at {f('slip_first_median')} s ({f('slip_first_min')}-{f('slip_first_max')}), "
+            f"{float(r['ref_speed_at_first_slip_median']):.2f} m/s")
 
 
 def mujoco_setup():
@@ -639,7 +639,13 @@ def mujoco_setup():
             f"{m['trials']} trial robots and initial estimates), T = {m['period'] * 1000:g} ms, "
             f"{m['duration']:g} s runs of the demanding trajectory from rest, the paper's randomised loads, "
             f"no torque limit (as the paper's simulation and the ideal-plant study); slip threshold "
-            f"{m['slip_threshold']} m/s, intervals at {m['level'] * 100:g} %."
+            f"{m['slip_threshold']} m/s, intervals at {m['level'] * 100:g} %. The reference's peak "
+            f"tangential / centripetal acceleration: "
+            + ", ".join(
+                f"{r['setting']} {r['reference_peak_acceleration']:.2g} / {r['reference_peak_centripetal']:.2g} m/s²"
+                for r in m["runs"]
+            )
+            + f", against the floor's friction times g, {m['runs'][0]['floor_friction_times_g']:.3g} m/s²."
         )
     )
 

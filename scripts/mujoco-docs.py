@@ -17,7 +17,11 @@ costs.csv into three small files committed under docs/data/:
                                 the median cost with its distribution-free
                                 95 % interval (a diverged run's cost +inf, the
                                 worst), and the wheel slip (costs.csv's
-                                slip_peak, slip_time, slip_first)
+                                slip_peak, slip_time, slip_first): the runs
+                                that slip, the medians over them of the peak
+                                slip speed, the time slipping, the first slip
+                                and the reference speed then; the largest
+                                peak of any run
     mujoco-baselines-pairs.csv  per setting, UT-DUA and EKF-DUA against each
                                 of PI, CE-RLS, NTNA and PTNA: paired wins,
                                 untied trials, sign-test p, median ratio
@@ -156,13 +160,16 @@ def reduce(setting, rows, threshold, speed=None):
         cost = [float(r["cost"]) for r in rs]
         ci = median_ci(cost)
         peak = [float(r["slip_peak"]) for r in rs]
-        stime = [float(r["slip_time"]) for r in rs]
-        first = [float(r["slip_first"]) for r in rs if r["slip_first"] != ""]
+        slipping = [r for r in rs if r["slip_first"] != ""]
+        # The medians of the peak and of the time slipping over the runs that slip.
+        speak = [float(r["slip_peak"]) for r in slipping]
+        stime = [float(r["slip_time"]) for r in slipping]
+        first = [float(r["slip_first"]) for r in slipping]
         med_rows.append([
             setting, k, len(rs), sum(r["diverged"] == "true" for r in rs),
             g(statistics.median(cost)), g(ci[0]) if ci else "", g(ci[1]) if ci else "",
-            g(statistics.median(peak)), g(max(peak)), len(first),
-            g(statistics.median(stime)), g(max(stime)),
+            g(statistics.median(speak)) if speak else "", g(max(peak)), len(first),
+            g(statistics.median(stime)) if stime else "", g(max(stime)) if stime else "",
             g(statistics.median(first)) if first else "", g(min(first)) if first else "",
             g(max(first)) if first else "",
             g(statistics.median(float(speed[min(int(round(t / 0.001)), len(speed) - 1)]) for t in first))
