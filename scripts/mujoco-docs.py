@@ -277,7 +277,8 @@ def main() -> int:
 
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
                             text=True, check=True).stdout.strip()
-    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+    # Uncommitted changes to what the runs execute (not to the pages they fill).
+    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", "crates", "scripts", "examples"], cwd=ROOT,
                            capture_output=True, text=True, check=True).stdout.strip()
     if args.part == "mujoco-md":
         mujoco_md(args, {
