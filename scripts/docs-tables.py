@@ -729,6 +729,79 @@ def mujoco_findings():
     return "\n\n".join(out)
 
 
+def check_mujoco_findings():
+    """The sentences of docs/baselines.md's "On MuJoCo" that state a finding in
+    words, each tested on the committed MuJoCo summaries (and, where they
+    compare, on this run's when-dual-helps study). Returns those that fail."""
+    failed = []
+
+    def expect(ok, sentence):
+        if not ok:
+            failed.append(sentence)
+
+    med, pairs, meta = mj_medians(), mj_pairs(), mj_meta()
+    T = meta["period"]
+    runs = {r["setting"]: r for r in meta["runs"]}
+    four = ("UT-DUA", "EKF-DUA", "PI", "CE-RLS")
+    ideal = {setting(p["levels"]): p for p in when_points().values()}
+    i_smooth = ideal[("50 ms", "paper loads", "from rest", "smooth")]
+    i_step = ideal[("50 ms", "paper loads", "from rest", "step")]
+
+    def ratio(s_, k, p):
+        return float(med[(s_, k)]["median"]) / p["medians"][k][0]
+
+    def beats_mj(s_, a, b):
+        return majority(pairs[(s_, a, b)])
+
+    def loses_mj(s_, a, b):
+        return mj_loses(pairs[(s_, a, b)])
+
+    expect(all(0.8 <= ratio("smooth", k, i_smooth) <= 1.25 for k in four),
+           "The medians of UT-DUA, EKF-DUA, PI and CE-RLS are within a fifth of the ideal plant's at the same setting")
+    expect(all(beats_b(i_smooth, "CE-RLS", a) and loses_mj("smooth", a, "CE-RLS") for a in DUALS)
+           and beats_b(i_smooth, "PI", "UT-DUA") and loses_mj("smooth", "UT-DUA", "PI"),
+           "On both plants CE-RLS beats both dual laws and PI beats UT-DUA")
+    expect(beats(i_smooth, "EKF-DUA", "PI") and not beats_mj("smooth", "EKF-DUA", "PI")
+           and not loses_mj("smooth", "EKF-DUA", "PI"),
+           "EKF-DUA, which beats PI on the ideal plant, is only level with it on MuJoCo.")
+    expect(all(beats_mj("smooth", a, "NTNA") and not any(beats_mj("smooth", a, b) for b in ("PI", "CE-RLS", "PTNA"))
+               and loses_mj("smooth", a, "PTNA") for a in DUALS),
+           "Here dual control beats only the nominal computed torque, NTNA; PTNA beats both dual laws too.")
+    sm = runs["smooth"]
+    expect(max(sm["reference_peak_acceleration"], sm["reference_peak_centripetal"])
+           <= 0.2 * sm["floor_friction_times_g"],
+           "The reference never asks for more than traction allows (its accelerations are a small fraction of the friction's)")
+    expect(all(int(med[("smooth", k)]["runs_slipping"]) == 0 for k in ("NTNA", "PTNA", "PI", "CE-RLS")),
+           "the four model-based controllers (NTNA, PTNA, PI, CE-RLS) never slip")
+    expect(all(3 * int(med[("smooth", k)]["runs_slipping"]) >= int(med[("smooth", k)]["trials"]) for k in ADAPTIVE),
+           "The six network laws slip in a third or more of the runs")
+    expect(all(float(med[("smooth", k)]["slip_first_median"]) <= 2 * T
+               and float(med[("smooth", k)]["ref_speed_at_first_slip_median"]) < 0.01 for k in ("EKF-HCE", "UT-HCE")),
+           "the HCE laws mostly at once, in the first control periods while the reference is still at rest")
+    expect(all(float(med[("smooth", k)]["slip_first_median"]) > 1.0
+               and float(med[("smooth", k)]["ref_speed_at_first_slip_median"]) >= 0.75
+               for k in ("EKF-CAU", "EKF-DUA", "UT-CAU", "UT-DUA")),
+           "the cautious and dual laws seconds later, near the reference's top speed")
+    st = runs["step"]
+    expect(st["reference_peak_acceleration"] > st["floor_friction_times_g"]
+           and all(int(med[("step", k)]["runs_slipping"]) == int(med[("step", k)]["trials"])
+                   and float(med[("step", k)]["slip_first_max"]) <= 3 * T for k in MJ_CONTROLLERS),
+           "A step in the reference speed asks for more acceleration than the floor's friction allows, and every "
+           "controller slips in every run, from the first control periods on.")
+    expect(all(4 * int(med[("step", k)]["diverged"]) >= int(med[("step", k)]["trials"]) for k in MJ_CONTROLLERS),
+           "a quarter or more of the runs of every controller diverge, the baselines' included")
+    expect(all(ratio("step", k, i_step) >= 10 for k in four),
+           "the medians of UT-DUA, EKF-DUA, PI and CE-RLS are at least ten times the ideal plant's for the same setting")
+    step_med = {k: float(med[("step", k)]["median"]) for k in MJ_CONTROLLERS}
+    expect(min(step_med, key=step_med.get) == "CE-RLS" and all(loses_mj("step", a, "CE-RLS") for a in DUALS)
+           and loses_mj("step", "UT-DUA", "PI")
+           and not beats_mj("step", "EKF-DUA", "PI") and not loses_mj("step", "EKF-DUA", "PI")
+           and not any(beats_mj("step", a, b) for a in DUALS for b in MJ_OPPONENTS),
+           "CE-RLS keeps the lowest median and beats both dual laws, PI beats UT-DUA, and EKF-DUA against PI is not "
+           "significant; no dual law wins a majority against any controller.")
+    return failed
+
+
 # --------------------------- docs/mujoco.md: MuJoCo beside the other plants
 # The MuJoCo columns from docs/data/mujoco-section4b.csv and mujoco-mc200.csv
 # (scripts/mujoco-docs.py --part mujoco-md, committed); the realistic plant's
@@ -1176,7 +1249,7 @@ for page in ["README.md", *sorted(glob.glob("docs/*.md"))]:
         f.write(fresh)
     os.replace(page + ".tmp", page)
     print(f"updated the generated tables in {page}")
-failed = check_findings()
+failed = check_findings() + check_mujoco_findings()
 for sentence in failed:
     print(f"docs: a finding no longer holds on the runs: {sentence!r}", file=sys.stderr)
 if stale_pages:
