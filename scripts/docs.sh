@@ -17,6 +17,10 @@
 #                        readings on seeds 0 and 1 (readings.toml), compare on
 #                        seeds 1-3 in both readings, experiment --safety robust
 #   docs/baselines.md    the baselines study (examples/studies/when-dual-helps.toml)
+#   On MuJoCo (docs/baselines.md) and docs/mujoco.md's two tables: their MuJoCo
+#                        numbers from the committed docs/data/mujoco-*.csv/json,
+#                        written outside CI by scripts/mujoco-docs.py (MuJoCo
+#                        runs take about 20 minutes each); checked, not rerun
 #
 #   bash scripts/docs.sh           regenerate them in place
 #   bash scripts/docs.sh --check   fail (exit 1) if any is stale (CI runs this)
