@@ -899,14 +899,16 @@ def mujoco_md_mc():
         return f"**{text}**" if v == best else text
 
     out = ["| controller | median C MuJoCo / ideal [m²] | mean ln C MuJoCo / ideal | diverged MuJoCo / ideal "
-           "| MuJoCo: runs slipping, median time slipping |", "|---|---|---|---|---|"]
+           "| MuJoCo: runs slipping; over them, median time slipping and first slip |", "|---|---|---|---|---|"]
     for k in (*ADAPTIVE, "NTNA", "PTNA"):
         r, (im, il, idv, _) = m[k], ideal[k]
         mm, ml = float(r["median"]), float(r["mean_log"])
         out.append(
             f"| {k} | {b(mm, best_mj_med, f'{mm:.2g}')} / {b(im, best_id_med, f'{im:.2g}')} "
             f"| {b(ml, best_mj_log, f'{ml:.2f}'.replace('-', '−'))} / {b(il, best_id_log, f'{il:.2f}'.replace('-', '−'))} "
-            f"| {r['diverged']} / {idv} | {r['runs_slipping']}/{r['trials']}, {float(r['slip_time_median']):.2g} s |"
+            f"| {r['diverged']} / {idv} | {r['runs_slipping']}/{r['trials']}"
+            + (f"; {mj_num(r['slip_time_median'])} s, at {mj_num(r['slip_first_median'])} s |"
+               if int(r["runs_slipping"]) else " |")
         )
     run = next(x for x in meta["runs"] if "montecarlo" in x["command"])
     out += ["", wrap(f"MuJoCo: generated on {meta['generated']} from commit {meta['commit']} by "

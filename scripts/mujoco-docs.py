@@ -45,7 +45,9 @@ IV-A), reduced to docs/data/mujoco-section4b.csv (per test and controller:
 runs, medians of the peak error after the event, steady error, cost and
 slip, lost runs) and docs/data/mujoco-mc200.csv (per controller: runs,
 diverged, median C and mean ln C over the runs that did not diverge, the
-slip), with docs/data/mujoco-md.json. The other columns of those tables (the
+slip: the runs that slip and, over them, the medians of the peak slip
+speed, the time slipping and the first slip), with docs/data/mujoco-md.json
+(`--reduce-only` reduces its runs again). The other columns of those tables (the
 realistic plant, the ideal plant) are docs.sh's own runs (`dualctl
 experiment all --seeds 20`; `dualctl montecarlo`'s first 200 trials, which
 are `--trials 200`'s), so CI keeps them current.
@@ -202,13 +204,21 @@ def mujoco_md(args, meta_base) -> None:
     base = dualctl.Scenario.default()
     runs = []
     sc = os.path.join(args.out, "seeds20.toml")
-    write_atomic(sc, base.with_values({"experiment.seeds": args.seeds}).to_toml())
+    if not args.reduce_only:
+        write_atomic(sc, base.with_values({"experiment.seeds": args.seeds}).to_toml())
     ex = os.path.join(args.out, "mj20")
     mc = os.path.join(args.out, "mc200")
+    if args.reduce_only:  # the runs of an earlier call, as its mujoco-md.json records them
+        with open(os.path.join(args.data, "mujoco-md.json"), encoding="utf-8") as f:
+            old = json.load(f)
+        runs = old["runs"]
+        meta_base = dict(meta_base, commit=old["commit"], reduced_at=meta_base["commit"])
     for cmd, out in (
         (["experiment", "all", "--scenario", sc, "--out", ex], ex),
         (["montecarlo", "--trials", str(args.mc_trials), "--threads", "1", "--out", mc], mc),
     ):
+        if args.reduce_only:
+            break
         t0 = time.perf_counter()
         subprocess.run([sys.executable, "-m", "dualctl.mujoco", *cmd], cwd=ROOT, check=True,
                        stdout=subprocess.DEVNULL)
@@ -237,11 +247,13 @@ def mujoco_md(args, meta_base) -> None:
     for k in CONTROLLERS[:8]:
         rs = by[k]
         fin = [float(r["cost"]) for r in rs if r["diverged"] != "true"]
-        first = [float(r["slip_first"]) for r in rs if r["slip_first"] != ""]
+        slipping = [r for r in rs if r["slip_first"] != ""]
+        # The slip's medians over the runs that slip (empty: none does).
         rows_mc.append([k, len(rs), len(rs) - len(fin), g(_median(fin)),
                         g(statistics.fmean(math.log(c) for c in fin) if fin else math.nan),
-                        g(_median([float(r["slip_peak"]) for r in rs])), len(first),
-                        g(_median([float(r["slip_time"]) for r in rs]))])
+                        g(_median([float(r["slip_peak"]) for r in slipping])), len(slipping),
+                        g(_median([float(r["slip_time"]) for r in slipping])),
+                        g(_median([float(r["slip_first"]) for r in slipping]))])
     meta = dict(meta_base, generator="python scripts/mujoco-docs.py --part mujoco-md"
                 + (f" --seeds {args.seeds}" if args.seeds != 20 else "")
                 + (f" --mc-trials {args.mc_trials}" if args.mc_trials != 200 else ""),
@@ -251,7 +263,7 @@ def mujoco_md(args, meta_base) -> None:
          "slip_peak_median", "slip_time_median"], rows4b))
     write_atomic(os.path.join(args.data, "mujoco-mc200.csv"), csv_text(
         ["controller", "trials", "diverged", "median", "mean_log", "slip_peak_median", "runs_slipping",
-         "slip_time_median"], rows_mc))
+         "slip_time_median", "slip_first_median"], rows_mc))
     write_atomic(os.path.join(args.data, "mujoco-md.json"), json.dumps(meta, indent=2) + "\n")
     print(f"wrote {os.path.relpath(args.data, ROOT)}/mujoco-{{section4b,mc200}}.csv, mujoco-md.json",
           file=sys.stderr)
