@@ -681,6 +681,360 @@ def exp_base_findings(expect):
         "PI's line-test cost is above the better dual law's: its steady error along the line is larger",
     )
 
+# ------------------------------------------- docs/baselines.md: On MuJoCo
+# Read from the small files scripts/mujoco-docs.py writes and commits under
+# docs/data/ (a MuJoCo Monte Carlo is too slow for docs.sh), not from the
+# runs' folder: `docs.sh --check` checks the page against them.
+
+MJ_DATA = "docs/data"
+MJ_SETTINGS = (("smooth", "smooth start (5 s ramp)"), ("step", "step in the reference speed (0.1 s ramp)"))
+MJ_CONTROLLERS = ("EKF-HCE", "EKF-CAU", "EKF-DUA", "UT-HCE", "UT-CAU", "UT-DUA", "NTNA", "PTNA", "PI", "CE-RLS")
+MJ_OPPONENTS = ("PI", "CE-RLS", "NTNA", "PTNA")
+
+
+def mj_rows(name):
+    with open(os.path.join(MJ_DATA, name), encoding="utf-8", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def mj_meta():
+    with open(os.path.join(MJ_DATA, "mujoco-baselines.json"), encoding="utf-8") as f:
+        return json.load(f)
+
+
+def mj_medians():
+    """{(setting, controller): row of mujoco-baselines.csv}."""
+    return {(r["setting"], r["controller"]): r for r in mj_rows("mujoco-baselines.csv")}
+
+
+def mj_pairs():
+    """{(setting, first, second): row of mujoco-baselines-pairs.csv}."""
+    return {(r["setting"], r["first"], r["second"]): r for r in mj_rows("mujoco-baselines-pairs.csv")}
+
+
+def mj_num(v):
+    return "∞" if v == "inf" else re.sub(r"e\+0*(\d)", r"e\1", f"{float(v):.2g}")
+
+
+def mj_ratio(v):
+    if not v:
+        return "-"
+    x = float(v)
+    return f"{x:.2f}" if x < 100 else f"{x:.3g}".replace("e+0", "e").replace("e+", "e")
+
+
+def mj_median_cell(r):
+    cell = sci(float(r["median"])).replace("inf", "∞")
+    if r["median_lo"]:
+        cell += f" [{mj_num(r['median_lo'])}, {mj_num(r['median_hi'])}]"
+    return cell + (f" ({r['diverged']} div)" if int(r["diverged"]) else "")
+
+
+def mj_slip_cell(r):
+    n, k = int(r["trials"]), int(r["runs_slipping"])
+    if k == 0:
+        return f"0/{n} (largest peak {float(r['slip_peak_max']):.1g} m/s)"
+    f = lambda key: mj_num(r[key])  # noqa: E731
+    return (f"{k}/{n}: {f('slip_peak_median')} m/s, {f('slip_time_median')} s; "
+            f"first at {f('slip_first_median')} s ({f('slip_first_min')}-{f('slip_first_max')}), "
+            f"{float(r['ref_speed_at_first_slip_median']):.2f} m/s")
+
+
+def mujoco_setup():
+    """The sizes, date, commit and commands of the committed MuJoCo runs."""
+    m = mj_meta()
+    walls = ", ".join(f"{r['setting']} {r['wall_seconds']:.0f} s" for r in m["runs"])
+    cmds = "\n".join(r["command"] for r in m["runs"])
+    return (
+        wrap(
+            f"Generated on {m['generated']} from commit {m['commit']} (dualctl {m['dualctl_version']}, "
+            f"MuJoCo {m['mujoco_version']}) by `{m['generator']}`, which ran, one core each ({walls}):"
+        )
+        + f"\n\n```sh\n{cmds}\n```\n\n"
+        + wrap(
+            f"{m['trials']} trials per setting (seed {m['seed']}: the ideal-plant study's first "
+            f"{m['trials']} trial robots and initial estimates), T = {m['period'] * 1000:g} ms, "
+            f"{m['duration']:g} s runs of the demanding trajectory from rest, the paper's randomised loads, "
+            f"no torque limit (as the paper's simulation and the ideal-plant study); slip threshold "
+            f"{m['slip_threshold']} m/s, intervals at {m['level'] * 100:g} %. The reference's peak "
+            f"tangential / centripetal acceleration: "
+            + ", ".join(
+                f"{r['setting']} {r['reference_peak_acceleration']:.2g} / {r['reference_peak_centripetal']:.2g} m/s²"
+                for r in m["runs"]
+            )
+            + f", against the floor's friction times g, {m['runs'][0]['floor_friction_times_g']:.3g} m/s²."
+        )
+    )
+
+
+def mujoco_table():
+    med, pairs = mj_medians(), mj_pairs()
+    out = [
+        "| controller | " + " | ".join(f"median C, {t}" for _, t in MJ_SETTINGS) + " |",
+        "|---" * (1 + len(MJ_SETTINGS)) + "|",
+    ]
+    for k in MJ_CONTROLLERS:
+        out.append(f"| {k} | " + " | ".join(mj_median_cell(med[(s, k)]) for s, _ in MJ_SETTINGS) + " |")
+    out += [
+        "",
+        wrap(
+            "Paired comparisons on the same trials: the trials the dual law wins, of those that are not "
+            "ties, and the median paired cost ratio dual / other over the trials in which neither diverged "
+            "(below 1: dual is better); **bold** where one side wins more than half of the untied trials "
+            "with sign test p < 0.05 (the dual law: bold count; the other: bold ratio):"
+        ),
+        "",
+        "| dual law vs | " + " | ".join(t.split(" (")[0] for _, t in MJ_SETTINGS) + " |",
+        "|---" * (1 + len(MJ_SETTINGS)) + "|",
+    ]
+    for a in DUALS:
+        for b in MJ_OPPONENTS:
+            cells = []
+            for s, _ in MJ_SETTINGS:
+                r = pairs[(s, a, b)]
+                w, n = wins(r)
+                ratio = mj_ratio(r["median_ratio"])
+                if majority(r):
+                    cells.append(f"**{w}/{n}**, {ratio}")
+                elif mj_loses(r):
+                    cells.append(f"{w}/{n}, **{ratio}**")
+                else:
+                    cells.append(f"{w}/{n}, {ratio}")
+            out.append(f"| {a} vs {b} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def mj_loses(r):
+    """The second wins more than half of the untied trials, sign test p < 0.05."""
+    w, n = wins(r)
+    return 2 * w < n and float(r["p_sign"]) < 0.05
+
+
+def mujoco_slip():
+    med = mj_medians()
+    out = [
+        "| controller | " + " | ".join(t.split(" (")[0] for _, t in MJ_SETTINGS) + " |",
+        "|---" * (1 + len(MJ_SETTINGS)) + "|",
+    ]
+    for k in MJ_CONTROLLERS:
+        out.append(f"| {k} | " + " | ".join(mj_slip_cell(med[(s, k)]) for s, _ in MJ_SETTINGS) + " |")
+    return "\n".join(out)
+
+
+def mujoco_findings():
+    """The counts the prose of "On MuJoCo" reads, per setting."""
+    med, pairs = mj_medians(), mj_pairs()
+    out = []
+    for s_, title in MJ_SETTINGS:
+        dual = [a for a in DUALS if all(majority(pairs[(s_, a, b)]) for b in BASELINES)]
+        base = [b for b in BASELINES if all(mj_loses(pairs[(s_, a, b)]) for a in DUALS)]
+        slipping = [k for k in MJ_CONTROLLERS if int(med[(s_, k)]["runs_slipping"])]
+        n = int(med[(s_, "UT-DUA")]["trials"])
+        most = [k for k in slipping if 2 * int(med[(s_, k)]["runs_slipping"]) > n]
+        out.append(wrap(
+            f"{title[0].upper() + title[1:]}: "
+            + (f"{' and '.join(dual)} beat{'s' if len(dual) == 1 else ''} both baselines"
+               if dual else "no dual law beats both baselines")
+            + "; "
+            + (f"{' and '.join(base)} beat{'s' if len(base) == 1 else ''} both dual laws"
+               if base else "no baseline beats both dual laws")
+            + f" (more than half of the untied paired trials, sign test p < 0.05). "
+            + f"{len(slipping)} of the {len(MJ_CONTROLLERS)} controllers slip in some run"
+            + (f", in most runs: {', '.join(most)}" if most else ", none in most runs")
+            + "."
+        ))
+    return "\n\n".join(out)
+
+
+def check_mujoco_findings():
+    """The sentences of docs/baselines.md's "On MuJoCo" that state a finding in
+    words, each tested on the committed MuJoCo summaries (and, where they
+    compare, on this run's when-dual-helps study). Returns those that fail."""
+    failed = []
+
+    def expect(ok, sentence):
+        if not ok:
+            failed.append(sentence)
+
+    med, pairs, meta = mj_medians(), mj_pairs(), mj_meta()
+    T = meta["period"]
+    runs = {r["setting"]: r for r in meta["runs"]}
+    four = ("UT-DUA", "EKF-DUA", "PI", "CE-RLS")
+    ideal = {setting(p["levels"]): p for p in when_points().values()}
+    i_smooth = ideal[("50 ms", "paper loads", "from rest", "smooth")]
+    i_step = ideal[("50 ms", "paper loads", "from rest", "step")]
+
+    def ratio(s_, k, p):
+        return float(med[(s_, k)]["median"]) / p["medians"][k][0]
+
+    def beats_mj(s_, a, b):
+        return majority(pairs[(s_, a, b)])
+
+    def loses_mj(s_, a, b):
+        return mj_loses(pairs[(s_, a, b)])
+
+    expect(all(0.8 <= ratio("smooth", k, i_smooth) <= 1.25 for k in four),
+           "The medians of UT-DUA, EKF-DUA, PI and CE-RLS are within a fifth of the ideal plant's at the same setting")
+    expect(all(beats_b(i_smooth, "CE-RLS", a) and loses_mj("smooth", a, "CE-RLS") for a in DUALS)
+           and beats_b(i_smooth, "PI", "UT-DUA") and loses_mj("smooth", "UT-DUA", "PI"),
+           "On both plants CE-RLS beats both dual laws and PI beats UT-DUA")
+    expect(beats(i_smooth, "EKF-DUA", "PI") and not beats_mj("smooth", "EKF-DUA", "PI")
+           and not loses_mj("smooth", "EKF-DUA", "PI"),
+           "EKF-DUA, which beats PI on the ideal plant, is only level with it on MuJoCo.")
+    expect(all(beats_mj("smooth", a, "NTNA") and not any(beats_mj("smooth", a, b) for b in ("PI", "CE-RLS", "PTNA"))
+               and loses_mj("smooth", a, "PTNA") for a in DUALS),
+           "Here dual control beats only the nominal computed torque, NTNA; PTNA beats both dual laws too.")
+    sm = runs["smooth"]
+    expect(max(sm["reference_peak_acceleration"], sm["reference_peak_centripetal"])
+           <= 0.2 * sm["floor_friction_times_g"],
+           "The reference never asks for more than traction allows (its accelerations are a small fraction of the friction's)")
+    expect(all(int(med[("smooth", k)]["runs_slipping"]) == 0 for k in ("NTNA", "PTNA", "PI", "CE-RLS")),
+           "the four model-based controllers (NTNA, PTNA, PI, CE-RLS) never slip")
+    expect(all(3 * int(med[("smooth", k)]["runs_slipping"]) >= int(med[("smooth", k)]["trials"]) for k in ADAPTIVE),
+           "The six network laws slip in a third or more of the runs")
+    expect(all(float(med[("smooth", k)]["slip_first_median"]) <= 2 * T
+               and float(med[("smooth", k)]["ref_speed_at_first_slip_median"]) < 0.01 for k in ("EKF-HCE", "UT-HCE")),
+           "the HCE laws mostly at once, in the first control periods while the reference is still at rest")
+    expect(all(float(med[("smooth", k)]["slip_first_median"]) > 1.0
+               and float(med[("smooth", k)]["ref_speed_at_first_slip_median"]) >= 0.75
+               for k in ("EKF-CAU", "EKF-DUA", "UT-CAU", "UT-DUA")),
+           "the cautious and dual laws seconds later, near the reference's top speed")
+    st = runs["step"]
+    expect(st["reference_peak_acceleration"] > st["floor_friction_times_g"]
+           and all(int(med[("step", k)]["runs_slipping"]) == int(med[("step", k)]["trials"])
+                   and float(med[("step", k)]["slip_first_max"]) <= 3 * T for k in MJ_CONTROLLERS),
+           "A step in the reference speed asks for more acceleration than the floor's friction allows, and every "
+           "controller slips in every run, from the first control periods on.")
+    expect(all(4 * int(med[("step", k)]["diverged"]) >= int(med[("step", k)]["trials"]) for k in MJ_CONTROLLERS),
+           "a quarter or more of the runs of every controller diverge, the baselines' included")
+    expect(all(ratio("step", k, i_step) >= 10 for k in four),
+           "the medians of UT-DUA, EKF-DUA, PI and CE-RLS are at least ten times the ideal plant's for the same setting")
+    step_med = {k: float(med[("step", k)]["median"]) for k in MJ_CONTROLLERS}
+    expect(min(step_med, key=step_med.get) == "CE-RLS" and all(loses_mj("step", a, "CE-RLS") for a in DUALS)
+           and loses_mj("step", "UT-DUA", "PI")
+           and not beats_mj("step", "EKF-DUA", "PI") and not loses_mj("step", "EKF-DUA", "PI")
+           and not any(beats_mj("step", a, b) for a in DUALS for b in MJ_OPPONENTS),
+           "CE-RLS keeps the lowest median and beats both dual laws, PI beats UT-DUA, and EKF-DUA against PI is not "
+           "significant; no dual law wins a majority against any controller.")
+    return failed
+
+
+# --------------------------- docs/mujoco.md: MuJoCo beside the other plants
+# The MuJoCo columns from docs/data/mujoco-section4b.csv and mujoco-mc200.csv
+# (scripts/mujoco-docs.py --part mujoco-md, committed); the realistic plant's
+# from this run's `experiment all --seeds 20`, the ideal plant's from this
+# run's `montecarlo` restricted to its first 200 trials (those of
+# `--trials 200`: a trial's draws depend on its index only).
+
+MJ_MC_TRIALS = 200
+MJ_TRIADS = (("EKF-HCE", "EKF-CAU", "EKF-DUA"), ("UT-HCE", "UT-CAU", "UT-DUA"))
+
+
+def mj_md_meta():
+    with open(os.path.join(MJ_DATA, "mujoco-md.json"), encoding="utf-8") as f:
+        return json.load(f)
+
+
+def mj_4b():
+    return {(r["test"], r["controller"]): r for r in mj_rows("mujoco-section4b.csv")}
+
+
+def mj_e(v):
+    return f"{v:.2e}".replace("e-0", "e-").replace("e+0", "e+")
+
+
+def mj_e1(v):
+    """Two significant digits, the exponent as the page writes it (4.5e-4)."""
+    return re.sub(r"e([+-])0*(\d)", lambda m: "e" + ("-" if m.group(1) == "-" else "") + m.group(2), f"{v:.1e}")
+
+
+def mj_real_4b():
+    """{(test, controller): (median peak error, median steady error, lost, runs)} of
+    the realistic plant (this run's experiment/*/seeds.csv)."""
+    out = {}
+    for test in ("tracking", "line-reset"):
+        for k, rs in seeds_table(f"experiment/{test}").items():
+            lost_n = sum(r["diverged"] == "true" or not float(r["steady_state_error"]) <= LOST for r in rs)
+            out[(test, k)] = (med(rs, "peak_error"), med(rs, "steady_state_error"), lost_n, len(rs))
+    return out
+
+
+def mujoco_md_4b():
+    m, real = mj_4b(), mj_real_4b()
+    meta = mj_md_meta()
+    out = ["| test / controller | MuJoCo | realistic plant |", "|---|---|---|"]
+    for k in ("UT-DUA", "EKF-DUA", "NTNA"):
+        out.append(f"| tracking, steady err {k} | {mj_e(float(m[('tracking', k)]['steady_error_median']))} m "
+                   f"| {mj_e(real[('tracking', k)][1])} m |")
+    for triad in MJ_TRIADS:
+        cells = []
+        for side in ("mujoco", "real"):
+            if side == "mujoco":
+                vals = [(float(m[("line-reset", k)]["peak_error_median"]), int(m[("line-reset", k)]["lost"]))
+                        for k in triad]
+            else:
+                vals = [(real[("line-reset", k)][0], real[("line-reset", k)][2]) for k in triad]
+            best = min(v for v, _ in vals)
+            peaks = " / ".join(f"**{mj_e1(v)}**" if v == best else mj_e1(v) for v, _ in vals)
+            cells.append(f"{peaks} (lost {' / '.join(str(n) for _, n in vals)})")
+        name = triad[0].split("-")[0]
+        out.append(f"| line, peak err after reset {name}-HCE / CAU / DUA | {cells[0]} | {cells[1]} |")
+    n_mj = int(m[("tracking", "NTNA")]["runs"])
+    n_real = real[("tracking", "NTNA")][3]
+    out += ["", wrap(f"MuJoCo: {n_mj} seeds, generated on {meta['generated']} from commit {meta['commit']} "
+                     f"by `{meta['generator']}`; the realistic plant: {n_real} seeds, `dualctl experiment all "
+                     f"--seeds 20` of this page's docs.sh run. Medians; lost = diverged or steady error "
+                     f"> {LOST} m.")]
+    return "\n".join(out)
+
+
+def mj_ideal_mc():
+    """{controller: (median C, mean ln C over the runs that did not diverge, diverged)} of
+    this run's `montecarlo`, its first 200 trials."""
+    per = {}
+    for r in rows("montecarlo/costs.csv"):
+        if int(r["trial"]) < MJ_MC_TRIALS:
+            per.setdefault(r["controller"], []).append(r)
+    out = {}
+    for k, rs in per.items():
+        fin = [float(r["cost"]) for r in rs if r["diverged"] != "true"]
+        out[k] = (statistics.median(fin), statistics.fmean(math.log(c) for c in fin), len(rs) - len(fin), len(rs))
+    return out
+
+
+def mujoco_md_mc():
+    m = {r["controller"]: r for r in mj_rows("mujoco-mc200.csv")}
+    ideal = mj_ideal_mc()
+    meta = mj_md_meta()
+    six = ADAPTIVE
+    best_mj_med = min(float(m[k]["median"]) for k in six)
+    best_mj_log = min(float(m[k]["mean_log"]) for k in six)
+    best_id_med = min(ideal[k][0] for k in six)
+    best_id_log = min(ideal[k][1] for k in six)
+
+    def b(v, best, text):
+        return f"**{text}**" if v == best else text
+
+    out = ["| controller | median C MuJoCo / ideal [m²] | mean ln C MuJoCo / ideal | diverged MuJoCo / ideal "
+           "| MuJoCo: runs slipping; over them, median time slipping and first slip |", "|---|---|---|---|---|"]
+    for k in (*ADAPTIVE, "NTNA", "PTNA"):
+        r, (im, il, idv, _) = m[k], ideal[k]
+        mm, ml = float(r["median"]), float(r["mean_log"])
+        out.append(
+            f"| {k} | {b(mm, best_mj_med, f'{mm:.2g}')} / {b(im, best_id_med, f'{im:.2g}')} "
+            f"| {b(ml, best_mj_log, f'{ml:.2f}'.replace('-', '−'))} / {b(il, best_id_log, f'{il:.2f}'.replace('-', '−'))} "
+            f"| {r['diverged']} / {idv} | {r['runs_slipping']}/{r['trials']}"
+            + (f"; {mj_num(r['slip_time_median'])} s, at {mj_num(r['slip_first_median'])} s |"
+               if int(r["runs_slipping"]) else " |")
+        )
+    run = next(x for x in meta["runs"] if "montecarlo" in x["command"])
+    out += ["", wrap(f"MuJoCo: generated on {meta['generated']} from commit {meta['commit']} by "
+                     f"`{meta['generator']}` (`{run['command']}`, {run['wall_seconds']:.0f} s on one core of the "
+                     f"shared machine); the ideal plant: the first {MJ_MC_TRIALS} trials of this page's docs.sh "
+                     f"`dualctl montecarlo` (the same trial robots, seeds and `z0`). Bold: the best of the six "
+                     f"adaptive laws; a run slips when |s| > {meta['slip_threshold']} m/s on either wheel.")]
+    return "\n".join(out)
+
 
 # ------------------------------------------------------------ fault bench
 
@@ -976,6 +1330,12 @@ sources = {
     "when-dual-helps/pairs.csv": when_table,
     # docs/baselines.md, Section IV-B on the realistic plant.
     "experiment-baselines/summary.json": exp_base_table,
+    "docs/data/mujoco-baselines.json setup": mujoco_setup,
+    "docs/data/mujoco-baselines.csv": mujoco_table,
+    "docs/data/mujoco-baselines.csv slip": mujoco_slip,
+    "mujoco findings": mujoco_findings,
+    "docs/data/mujoco-section4b.csv": mujoco_md_4b,
+    "docs/data/mujoco-mc200.csv": mujoco_md_mc,
 }
 
 
@@ -1029,7 +1389,7 @@ for page in ["README.md", *sorted(glob.glob("docs/*.md"))]:
         f.write(fresh)
     os.replace(page + ".tmp", page)
     print(f"updated the generated tables in {page}")
-failed = check_findings()
+failed = check_findings() + check_mujoco_findings()
 for sentence in failed:
     print(f"docs: a finding no longer holds on the runs: {sentence!r}", file=sys.stderr)
 if stale_pages:
