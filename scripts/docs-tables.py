@@ -1310,6 +1310,215 @@ def check_findings():
     return failed
 
 
+# ------------------------------------------------ docs/calibrate.md (issue 30)
+# The full-size calibrations are too slow for CI: scripts/calibrate-docs.sh
+# runs them and commits fit.json, report.md and evaluations.csv under
+# docs/data/calibrate-{rest,at-speed}/ and the fitted scenarios as
+# examples/scenarios/paper-fitted-{rest,at-speed}.toml. docs.sh reruns each
+# fitted scenario's confirmation (`montecarlo --seed 1`) with the code of
+# the day (folders fitted-rest, fitted-at-speed): the out-of-sample columns
+# are read from those runs, and `check_calibrate_findings` fails when they
+# differ from the committed fit.json's (then rerun calibrate-docs.sh).
+
+CAL_READINGS = (("rest", "from rest"), ("at-speed", "at speed"))
+PAPER8 = ["EKF-HCE", "EKF-CAU", "EKF-DUA", "UT-HCE", "UT-CAU", "UT-DUA", "NTNA", "PTNA"]
+PAPER_MEDIANS = dict(zip(PAPER8, [1.20, 0.37, 0.27, 0.44, 0.12, 0.09, 6.36, 0.003]))
+PAPER_RANKS = dict(zip(ADAPTIVE, [6, 4, 3, 5, 2, 1]))
+
+
+def cal_fit(reading):
+    with open(f"docs/data/calibrate-{reading}/fit.json", encoding="utf-8") as f:
+        return json.load(f)
+
+
+def cal_evaluations(reading):
+    with open(f"docs/data/calibrate-{reading}/evaluations.csv", encoding="utf-8", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def cal_out(reading):
+    """{controller: stats.json row} of this run's confirmation of the fitted reading."""
+    return controllers(f"fitted-{reading}")
+
+
+def cal_factor(ours, paper):
+    return max(ours / paper, paper / ours) if 0 < ours < math.inf else math.inf
+
+
+def cal_goal(reading):
+    """The issue's goal, out of sample: (medians within 2x, ranks equal, claims the paper's way,
+    largest diverged fraction, peak speed)."""
+    out, fit = cal_out(reading), cal_fit(reading)
+    far = [k for k in PAPER8 if cal_factor(out[k]["median"], PAPER_MEDIANS[k]) > 2]
+    ranks = all(out[k]["rank"] == PAPER_RANKS[k] for k in ADAPTIVE)
+    div = max(out[k]["n_diverged"] / out[k]["n"] for k in PAPER8)
+    return far, ranks, fit["confirmation"]["claims_in_direction"], div, fit["confirmation"]["peak_speed"]
+
+
+def calibrate_fitted():
+    fits = {r: cal_fit(r) for r, _ in CAL_READINGS}
+    keys = fits["rest"]["keys"]
+    out = ["| key | bounds | " + " | ".join(f"fitted, {t}" for _, t in CAL_READINGS) + " |", "|---|---|---|---|"]
+    for i, k in enumerate(keys):
+        lo, hi = fits["rest"]["bounds"][i]
+        out.append(f"| `{k}` | [{lo:g}, {hi:g}] | " + " | ".join(f"{fits[r]['fitted'][i]:.4g}" for r, _ in CAL_READINGS) + " |")
+    out.append("")
+    out.append(wrap(
+        "Fitted in " + ", ".join(
+            f"{fits[r]['evaluations']} evaluations ({t}; {fits[r]['iterations']} Nelder-Mead iterations)"
+            for r, t in CAL_READINGS
+        ) + f", each a Monte Carlo of {fits['rest']['trials']} trials at seed {fits['rest']['seed']}; "
+        f"confirmed on {fits['rest']['confirm_trials']} fresh trials at seed {fits['rest']['confirm_seed']}."
+    ))
+    return "\n".join(out)
+
+
+def calibrate_table():
+    head = "| controller | paper | " + " | ".join(
+        f"{t}: fit | {t}: out of sample" for _, t in CAL_READINGS
+    ) + " |"
+    out = [head, "|---" * (2 + 2 * len(CAL_READINGS)) + "|"]
+    fits = {r: {row["controller"]: row for row in cal_fit(r)["table_ii"]} for r, _ in CAL_READINGS}
+    outs = {r: cal_out(r) for r, _ in CAL_READINGS}
+
+    def cell(m, div, rank):
+        c = sci(m).replace("inf", "∞")
+        if rank is not None:
+            c += f", rank {rank}"
+        return c + (f" ({div} div)" if div else "")
+
+    for k in PAPER8:
+        cells = [k, f"{PAPER_MEDIANS[k]:g}" + (f", rank {PAPER_RANKS[k]}" if k in PAPER_RANKS else "")]
+        for r, _ in CAL_READINGS:
+            f, o = fits[r][k], outs[r][k]
+            cells.append(cell(f["fit"][0], f["fit_diverged"], f["fit_rank"]))
+            cells.append(cell(o["median"], o["n_diverged"], o["rank"]))
+        out.append("| " + " | ".join(cells) + " |")
+    out.append("")
+    out.append("| | " + " | ".join(f"{t}: fit | {t}: out of sample" for _, t in CAL_READINGS) + " |")
+    out.append("|---" * (1 + 2 * len(CAL_READINGS)) + "|")
+    fit_of = {r: cal_fit(r) for r, _ in CAL_READINGS}
+    for label, key, fmt in [
+        ("loss", "loss", "{:.3g}"),
+        ("its statistics' part", "statistics_loss", "{:.3g}"),
+        ("claims the paper's way, of 6", "claims_in_direction", "{}"),
+        ("claims that hold (significant), of 6", "claims_held", "{}"),
+        ("ranks' distance from the paper's", "rank_distance", "{}"),
+        ("largest diverged fraction", "diverged_fraction", "{:.3g}"),
+        ("reference peak speed (m/s)", "peak_speed", "{:.3g}"),
+    ]:
+        cells = []
+        for r, _ in CAL_READINGS:
+            cells += [fmt.format(fit_of[r]["fit"][key]), fmt.format(fit_of[r]["confirmation"][key])]
+        out.append(f"| {label} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def calibrate_claims():
+    out = ["| claim | " + " | ".join(f"{t}: fit | {t}: out of sample" for _, t in CAL_READINGS) + " |",
+           "|---" * (1 + 2 * len(CAL_READINGS)) + "|"]
+    fits = {r: cal_fit(r)["claims"] for r, _ in CAL_READINGS}
+    way = lambda ok: "the paper's way" if ok else "against"  # noqa: E731
+    for i, c in enumerate(fits["rest"]):
+        cells = [c["claim"]]
+        for r, _ in CAL_READINGS:
+            x = fits[r][i]
+            cells += [f"{x['fit']} ({way(x['fit_in_direction'])})",
+                      f"{x['confirmation']} ({way(x['confirmation_in_direction'])})"]
+        out.append("| " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def calibrate_goal():
+    out = ["| reading | medians beyond 2x the paper's | ranks equal | claims the paper's way | "
+           "largest diverged fraction | peak speed (m/s) | goal |", "|---|---|---|---|---|---|---|"]
+    for r, t in CAL_READINGS:
+        far, ranks, claims_, div, peak = cal_goal(r)
+        met = not far and ranks and claims_ == 6 and div <= 0.01 and 0.9 <= peak <= 1.2
+        out.append(f"| {t} | {', '.join(far) or 'none'} | {'yes' if ranks else 'no'} | {claims_} of 6 | "
+                   f"{div:.3g} | {peak:.3g} | {'reached' if met else 'not reached'} |")
+    return "\n".join(out)
+
+
+def cal_front():
+    """The Pareto front of the evaluations of both fits (in sample): the largest factor between an
+    eight's median and the paper's against the claims the paper's way, each point's reading."""
+    pts = []
+    for r, t in CAL_READINGS:
+        for e in cal_evaluations(r):
+            meds = [float(e[f"median_{k.lower()}"]) for k in PAPER8]
+            worst = max(cal_factor(m, PAPER_MEDIANS[k]) for m, k in zip(meds, PAPER8))
+            pts.append((worst, int(e["claims_in_direction"]), float(e["diverged_fraction"]),
+                        float(e["peak_speed_m_s"]), t, int(e["evaluation"])))
+    front = []
+    for c in range(6, -1, -1):
+        ok = [p for p in pts if p[1] >= c and p[2] <= 0.01 and 0.9 <= p[3] <= 1.2]
+        if ok:
+            best = min(ok, key=lambda p: (p[0], -p[1]))
+            if not front or best[0] < front[-1][0]:
+                front.append(best)
+    return front, len(pts)
+
+
+def calibrate_pareto():
+    front, n = cal_front()
+    out = ["| claims the paper's way (at least) | largest factor between a median and the paper's | reading | "
+           "evaluation | largest diverged fraction |", "|---|---|---|---|---|"]
+    for worst, c, div, _peak, t, i in front:
+        out.append(f"| {c} | {worst:.3g} | {t} | {i} | {div:.3g} |")
+    out.append("")
+    out.append(wrap(
+        f"Over the {n} evaluations of both fits (in sample: {cal_fit('rest')['trials']} trials each), "
+        "those within the constraints (peak speed in [0.9, 1.2] m/s, at most 1 % diverged); a row is an "
+        "evaluation no other beats on both counts."
+    ))
+    return "\n".join(out)
+
+
+def check_calibrate_findings():
+    """The committed fits against today's code, and the page's sentences."""
+    failed = []
+
+    def expect(ok, sentence):
+        if not ok:
+            failed.append(sentence)
+
+    for r, t in CAL_READINGS:
+        fit, out = cal_fit(r), cal_out(r)
+        same = all(out[k]["median"] == fit["confirmation"]["medians"][i] for i, k in enumerate(PAPER8))
+        expect(same, f"the committed calibration ({t}) is today's code's: its confirmation medians equal "
+                     f"montecarlo --scenario examples/scenarios/paper-fitted-{r}.toml --seed 1 "
+                     f"(rerun bash scripts/calibrate-docs.sh)")
+    goals = {r: cal_goal(r) for r, _ in CAL_READINGS}
+    expect(not any(not g[0] and g[1] and g[2] == 6 and g[3] <= 0.01 for g in goals.values()),
+           "Neither reading reaches the goal out of sample")
+    fits = {r: cal_fit(r) for r, _ in CAL_READINGS}
+    expect(all(f["confirmation"]["claims_in_direction"] < f["fit"]["claims_in_direction"]
+               or f["confirmation"]["diverged_fraction"] > f["fit"]["diverged_fraction"] for f in fits.values()),
+           "in both readings the fresh trials undo part of the fit")
+    rest, speed = fits["rest"], fits["at-speed"]
+    front, _ = cal_front()
+    expect(max(c for _, c, *_ in front) == 4 and round(min(w for w, *_ in front), 1) == 2.8,
+           "The closest evaluation of both fits (in sample) has four claims the paper's way and its worst "
+           "median within a factor of 2.8 of the paper's; no evaluation within the constraints has five.")
+    rt = {row["controller"]: row for row in rest["table_ii"]}
+    expect(round(rt["UT-DUA"]["fit"][0], 3) == 0.092 and rt["UT-DUA"]["fit_rank"] == 1
+           and round(cal_out("rest")["UT-DUA"]["median"], 3) == 0.136 and cal_out("rest")["UT-DUA"]["rank"] == 3
+           and rest["fit"]["claims_in_direction"] - rest["confirmation"]["claims_in_direction"] == 2
+           and round(cal_out("rest")["UT-HCE"]["n_diverged"] / cal_out("rest")["UT-HCE"]["n"], 3) == 0.022,
+           "from rest, UT-DUA's in-sample median of 0.092 (the paper's 0.09, rank 1) is 0.136 and rank 3 on "
+           "fresh trials, two claims turn against the paper and 2.2 % of UT-HCE's runs diverge")
+    expect(speed["fitted"][speed["keys"].index("trajectory.v0")] == 0.0,
+           "the fit at speed moved the start to rest (v0 = 0)")
+    expect(not any(c["confirmation_in_direction"] for c in speed["claims"][:3]),
+           "UT loses all three comparisons with EKF")
+    expect(cal_factor(cal_out("at-speed")["NTNA"]["median"], PAPER_MEDIANS["NTNA"]) < 1.1,
+           "NTNA's median out of sample is within 10 % of the paper's 6.36")
+    expect(all(not f["claims"][5]["confirmation_in_direction"] for f in fits.values()),
+           "The paper's \"all 15 pairwise differences significant\" fails in every reading here")
+    return failed
+
+
 sources = {
     "faultbench-blind/faultbench.md rows": lambda: "\n".join(
         line
@@ -1330,6 +1539,11 @@ sources = {
     "when-dual-helps/pairs.csv": when_table,
     # docs/baselines.md, Section IV-B on the realistic plant.
     "experiment-baselines/summary.json": exp_base_table,
+    "calibrate fitted": calibrate_fitted,
+    "calibrate table-ii": calibrate_table,
+    "calibrate claims": calibrate_claims,
+    "calibrate goal": calibrate_goal,
+    "calibrate pareto": calibrate_pareto,
     "docs/data/mujoco-baselines.json setup": mujoco_setup,
     "docs/data/mujoco-baselines.csv": mujoco_table,
     "docs/data/mujoco-baselines.csv slip": mujoco_slip,
@@ -1389,7 +1603,7 @@ for page in ["README.md", *sorted(glob.glob("docs/*.md"))]:
         f.write(fresh)
     os.replace(page + ".tmp", page)
     print(f"updated the generated tables in {page}")
-failed = check_findings() + check_mujoco_findings()
+failed = check_findings() + check_mujoco_findings() + check_calibrate_findings()
 for sentence in failed:
     print(f"docs: a finding no longer holds on the runs: {sentence!r}", file=sys.stderr)
 if stale_pages:

@@ -58,6 +58,11 @@ sed 's/^seed = 0$/seed = 1/' examples/studies/readings.toml > "$tmp/readings-see
 grep -q '^seed = 1$' "$tmp/readings-seed-1.toml"
 run study "$tmp/readings-seed-1.toml" --out "$tmp/readings-1"
 run study examples/studies/when-dual-helps.toml --out "$tmp/when-dual-helps"
+# docs/calibrate.md: each committed fitted reading's confirmation, rerun
+# with today's code (scripts/calibrate-docs.sh runs the fits themselves).
+for r in rest at-speed; do
+  run montecarlo --scenario "examples/scenarios/paper-fitted-$r.toml" --seed 1 --out "$tmp/fitted-$r"
+done
 for s in 1 2 3; do
   run compare --seed "$s" --out "$tmp/compare-rest-$s"
   run compare --seed "$s" --scenario examples/scenarios/paper-calibrated.toml --out "$tmp/compare-speed-$s"

@@ -374,11 +374,16 @@ pub fn report(cal: &Calibration, o: &Outcome) -> String {
     let mut s = String::from("# Calibration\n\n");
     let _ = writeln!(
         s,
-        "{} evaluations in {} Nelder-Mead iterations ({} points run, {} taken from the journal, the rest repeats of a point evaluated already), each a Monte Carlo of {} trials at seed {}; the confirmation: {} fresh trials at seed {}.\n",
+        "{} evaluations in {} Nelder-Mead iterations ({} points run, {} taken from the journal{}), each a Monte Carlo of {} trials at seed {}; the confirmation: {} fresh trials at seed {}.\n",
         o.evaluations.len(),
         o.iterations,
         o.runs,
         o.replayed,
+        if o.runs + o.replayed < o.evaluations.len() {
+            ", the rest repeats of a point evaluated already"
+        } else {
+            ""
+        },
         cal.file.trials,
         cal.file.seed,
         cal.confirm_trials(),
