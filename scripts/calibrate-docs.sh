@@ -8,7 +8,9 @@
 # table-ii-at-speed.toml (at the reference's speed), and commits what the
 # page reads: each run's fit.json, report.md and evaluations.csv under
 # docs/data/calibrate-{rest,at-speed}/, and its calibrated.toml as
-# examples/scenarios/paper-fitted-{rest,at-speed}.toml. `bash
+# examples/scenarios/paper-fitted-{rest,at-speed}.toml (the first also as
+# crates/scenario/src/readings/, the library's Scenario::paper_fitted that
+# `dualctl reproduce` runs). `bash
 # scripts/docs.sh` (CI) then reruns each fitted scenario's confirmation
 # (`montecarlo --seed 1`, the confirmation's seed and trials) with the
 # code of the day and checks it equals the committed fit.json's, so the
@@ -33,5 +35,10 @@ for name in rest at-speed; do
     cat "$tmp/$name/calibrated.toml"
   } > "examples/scenarios/paper-fitted-$name.toml.tmp"
   mv "examples/scenarios/paper-fitted-$name.toml.tmp" "examples/scenarios/paper-fitted-$name.toml"
+  if [ "$name" = rest ]; then
+    # The library's built-in fitted reading (Scenario::paper_fitted, which
+    # `reproduce` runs) is this file, byte for byte (a test checks it).
+    cp "examples/scenarios/paper-fitted-$name.toml" crates/scenario/src/readings/paper-fitted-rest.toml
+  fi
   echo "updated docs/data/calibrate-$name and examples/scenarios/paper-fitted-$name.toml"
 done

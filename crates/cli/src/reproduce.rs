@@ -42,6 +42,8 @@ pub fn run(a: &ReproduceArgs) -> Result<(), CliError> {
             // Each Monte Carlo's progress counts from its own start.
             progress.restart(if label == STAGES[2] {
                 "montecarlo-calibrated"
+            } else if label == STAGES[3] {
+                "montecarlo-fitted"
             } else {
                 "montecarlo"
             });
@@ -59,7 +61,7 @@ pub fn run(a: &ReproduceArgs) -> Result<(), CliError> {
     // What was run, then what it says: the claims `report.md` checks,
     // counted from the same objects (not "reproduced": some do not hold).
     outln!(
-        "regenerated Fig. 5, Table II with Figs. 6-7 (default and calibrated readings) and Fig. 9 in {:.1} s -> {}",
+        "regenerated Fig. 5, Table II with Figs. 6-7 (default, calibrated and fitted readings) and Fig. 9 in {:.1} s -> {}",
         r.total,
         r.dir.display()
     )?;

@@ -62,19 +62,30 @@ fn reproduce_counts_the_claims_report_md_checks() {
     // The Fig. 5 and Fig. 9 lists, and Table II's default column.
     let (mut k_def, mut n_def) = (0, 0);
     let (mut k_cal, mut n_cal) = (0, 0);
+    let (mut k_fit, mut n_fit) = (0, 0);
     for l in report.lines() {
         if l.starts_with("- ") && l.contains(" — **") {
             n_def += 1;
             k_def += usize::from(l.contains(" — **holds**"));
-        } else if l.starts_with("| ") && l.matches("| **").count() == 2 {
+        } else if l.starts_with("| ") && l.matches("| **").count() == 3 {
             let cells: Vec<&str> = l.split(" | ").collect();
             n_def += 1;
             n_cal += 1;
+            n_fit += 1;
             k_def += usize::from(cells[1].starts_with("**holds**"));
             k_cal += usize::from(cells[2].starts_with("**holds**"));
+            k_fit += usize::from(cells[3].starts_with("**holds**"));
         }
     }
-    assert!(n_def > 10 && n_cal >= 5, "{n_def} {n_cal}: {report}");
+    assert!(
+        n_def > 10 && n_cal >= 5 && n_fit == n_cal,
+        "{n_def} {n_cal} {n_fit}: {report}"
+    );
+    assert_eq!(
+        hold_counts(&out, "fitted reading: "),
+        (k_fit, n_fit),
+        "{out}"
+    );
     assert_eq!(
         hold_counts(&out, "default reading: "),
         (k_def, n_def),
@@ -123,6 +134,7 @@ fn each_phase_has_its_clock_and_no_lock_is_left() {
     let err = stderr(&o);
     assert_eq!(first_clock(&err, "montecarlo"), 0.0, "{err}");
     assert_eq!(first_clock(&err, "montecarlo-calibrated"), 0.0, "{err}");
+    assert_eq!(first_clock(&err, "montecarlo-fitted"), 0.0, "{err}");
     let lock = dualctl_study::output::LOCK_FILE;
     let locks: Vec<_> = walk(&t.join("paper"))
         .into_iter()

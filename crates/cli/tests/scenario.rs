@@ -130,6 +130,46 @@ fn element_errors_of_vector_keys_are_located_at_the_vector() {
     );
 }
 
+/// The fitted reading (docs/calibrate.md) is its scenario file, byte for
+/// byte the one built into the library, and moves only keys the paper
+/// leaves open: Section IV-A's stated settings are the defaults'.
+#[test]
+fn the_fitted_reading_is_its_scenario_file() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let example =
+        std::fs::read(format!("{root}/examples/scenarios/paper-fitted-rest.toml")).unwrap();
+    let built_in = std::fs::read(format!(
+        "{root}/crates/scenario/src/readings/paper-fitted-rest.toml"
+    ))
+    .unwrap();
+    assert!(example == built_in, "crates/scenario/src/readings/paper-fitted-rest.toml differs from examples/scenarios/ (bash scripts/calibrate-docs.sh writes both)");
+    let sc = dualctl_study::Scenario::from_toml(std::str::from_utf8(&example).unwrap()).unwrap();
+    let fitted = dualctl_study::Scenario::paper_fitted();
+    assert_eq!(sc, fitted);
+    let d = dualctl_study::Scenario::default();
+    assert_eq!(fitted.randomisation, d.randomisation);
+    assert_eq!(fitted.robot, d.robot);
+    assert_eq!(fitted.nominal, d.nominal);
+    assert_eq!(fitted.simulation.noise_std, d.simulation.noise_std);
+    assert_eq!(fitted.controller.period, d.controller.period);
+    assert_eq!(fitted.controller.q3_ratio, d.controller.q3_ratio);
+    assert_ne!(fitted.trajectory, d.trajectory);
+    // The fit is the committed calibration's (docs/data/calibrate-rest).
+    let fit: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(format!("{root}/docs/data/calibrate-rest/fit.json")).unwrap(),
+    )
+    .unwrap();
+    let keys = fit["keys"].as_array().unwrap();
+    let at = |k: &str| {
+        fit["fitted"][keys.iter().position(|x| x == k).unwrap()]
+            .as_f64()
+            .unwrap()
+    };
+    assert_eq!(fitted.trajectory.v0, at("trajectory.v0"));
+    assert_eq!(fitted.controller.k1, at("controller.k1"));
+    assert_eq!(fitted.controller.z0_mean, at("controller.z0_mean"));
+}
+
 /// The calibrated reading's scenario file is `Scenario::paper_calibrated()`
 /// and differs from the defaults only in settings the paper leaves open.
 #[test]

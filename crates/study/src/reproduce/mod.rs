@@ -47,6 +47,8 @@ pub struct ReproducedClaims {
     pub table_ii: Vec<crate::analysis::Claim>,
     /// Table II's claims in the calibrated reading.
     pub table_ii_calibrated: Vec<crate::analysis::Claim>,
+    /// Table II's claims in the fitted reading ([`Scenario::paper_fitted`]).
+    pub table_ii_fitted: Vec<crate::analysis::Claim>,
     /// Fig. 9 (the drawn run, seed 0, the default reading).
     pub fig9: Vec<crate::analysis::Claim>,
 }
@@ -60,7 +62,7 @@ impl ReproducedClaims {
     /// One line per reading: how many of the paper's claims hold in it,
     /// in total and by result, e.g. `default reading: 7 of 17 claims hold
     /// (Fig. 5: 6 of 10, Table II: 1 of 5, Fig. 9: 0 of 2)`; the
-    /// calibrated reading checks only Table II's.
+    /// calibrated and fitted readings check only Table II's.
     #[must_use]
     pub fn summary_lines(&self) -> Vec<String> {
         let line = |reading: &str, parts: &[(&str, &[crate::analysis::Claim])]| {
@@ -91,15 +93,17 @@ impl ReproducedClaims {
                 ],
             ),
             line("calibrated", &[("Table II", &self.table_ii_calibrated)]),
+            line("fitted", &[("Table II", &self.table_ii_fitted)]),
         ]
     }
 }
 
 /// The stages of a reproduction, as reported to `on_stage`.
-pub const STAGES: [&str; 4] = [
+pub const STAGES: [&str; 5] = [
     "Fig. 5 (compare)",
     "Table II, Figs. 6-7 (montecarlo)",
     "Table II, the calibrated reading (montecarlo-calibrated)",
+    "Table II, the fitted reading (montecarlo-fitted)",
     "Fig. 9 (experiment all)",
 ];
 
@@ -130,6 +134,9 @@ pub fn reproduce(
     let mut sc = Scenario::paper_calibrated();
     sc.montecarlo.trials = options.trials;
     let calibrated_plan = sc.build()?;
+    let mut sc = Scenario::paper_fitted();
+    sc.montecarlo.trials = options.trials;
+    let fitted_plan = sc.build()?;
     let experiment_plan = Scenario::default().build()?;
     let dir = prepare_out_dir(out, "reproduce", options.force)?;
     let started = Instant::now();
@@ -186,14 +193,29 @@ pub fn reproduce(
 
     on_stage(STAGES[3]);
     let t0 = Instant::now();
+    let mc = crate::montecarlo::run(
+        &fitted_plan,
+        &sub("montecarlo-fitted")?,
+        existing,
+        options.threads,
+        progress,
+    )?;
+    text.push_str("Fitted reading (examples/scenarios/paper-fitted-rest.toml):\n");
+    text.push_str(&mc.analysis.table_text());
+    let fitted_claims = mc.analysis.claims();
+    timings.push((STAGES[3].to_string(), t0.elapsed().as_secs_f64()));
+
+    on_stage(STAGES[4]);
+    let t0 = Instant::now();
     let e = crate::experiment::run(Which::All, &experiment_plan, &sub("experiments")?)?;
     text.push_str(&e.text);
-    timings.push((STAGES[3].to_string(), t0.elapsed().as_secs_f64()));
+    timings.push((STAGES[4].to_string(), t0.elapsed().as_secs_f64()));
 
     let claims = ReproducedClaims {
         fig5: fig5_claims,
         table_ii: table_ii_claims,
         table_ii_calibrated: calibrated_claims,
+        table_ii_fitted: fitted_claims,
         fig9: crate::analysis::fig9_claims(
             &summaries(&dir.join("experiments/tracking/summary.json")),
             &summaries(&dir.join("experiments/line-reset/summary.json")),
@@ -306,14 +328,15 @@ fn report(dir: &Path, timings: &[(String, f64)], total: f64, claims: &Reproduced
     );
     let default = read_json(&dir.join("montecarlo/stats.json"));
     let calibrated = read_json(&dir.join("montecarlo-calibrated/stats.json"));
-    if let (Some(d), Some(c)) = (&default, &calibrated) {
+    let fitted = read_json(&dir.join("montecarlo-fitted/stats.json"));
+    if let (Some(d), Some(c), Some(f)) = (&default, &calibrated, &fitted) {
         let _ = writeln!(
             s,
-            "Two readings of what the paper leaves open: the built-in defaults (a demanding trajectory from rest) and the calibrated reading (`examples/scenarios/paper-calibrated.toml`: the trajectory starts at 2 m/s and the robot at the reference's speed; the analysis of [montecarlo-calibrated/report.md](montecarlo-calibrated/report.md)). Medians (∞ where half the runs diverged), rank by mean ln C, diverged runs:\n"
+            "Three readings of what the paper leaves open: the built-in defaults (a demanding trajectory from rest), the calibrated reading (`examples/scenarios/paper-calibrated.toml`: the trajectory starts at 2 m/s and the robot at the reference's speed; the analysis of [montecarlo-calibrated/report.md](montecarlo-calibrated/report.md)) and the fitted reading (`examples/scenarios/paper-fitted-rest.toml`: every open key fitted by `dualctl calibrate` to the whole of Table II with the peak speed of about 1 m/s the paper states, docs/calibrate.md; [montecarlo-fitted/report.md](montecarlo-fitted/report.md)). Medians (∞ where half the runs diverged), rank by mean ln C, diverged runs:\n"
         );
         let _ = writeln!(
             s,
-            "| Controller | median [m²], default | median [m²], calibrated | median [m²], paper | rank, default | rank, calibrated | rank, paper | diverged, default | diverged, calibrated |\n|---|---|---|---|---|---|---|---|---|"
+            "| Controller | median [m²], default | median [m²], calibrated | median [m²], fitted | median [m²], paper | rank, default | rank, calibrated | rank, fitted | rank, paper | diverged, default | diverged, calibrated | diverged, fitted |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
         );
         let cs = |j: &serde_json::Value| j["controllers"].as_array().cloned().unwrap_or_default();
         let med = |v: &serde_json::Value| {
@@ -322,30 +345,37 @@ fn report(dir: &Path, timings: &[(String, f64)], total: f64, claims: &Reproduced
                 .map_or("∞".into(), crate::analysis::fmt_v)
         };
         let rank = |v: &serde_json::Value| v["rank"].as_u64().map_or("-".into(), |r| r.to_string());
-        for ((a, b), p) in cs(d)
+        for (((a, b), g), p) in cs(d)
             .iter()
             .zip(cs(c).iter())
+            .zip(cs(f).iter())
             .zip(crate::analysis::PAPER_TABLE_II.iter())
         {
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 a["name"].as_str().unwrap_or("?"),
                 med(a),
                 med(b),
+                med(g),
                 p.1,
                 rank(a),
                 rank(b),
+                rank(g),
                 p.5.map_or("-".into(), |r| r.to_string()),
                 a["n_diverged"],
-                b["n_diverged"]
+                b["n_diverged"],
+                g["n_diverged"]
             );
         }
         let _ = writeln!(
             s,
-            "\n### The paper's claims (Remark IV.1), checked in both readings\n"
+            "\n### The paper's claims (Remark IV.1), checked in the three readings\n"
         );
-        let _ = writeln!(s, "| claim | default | calibrated |\n|---|---|---|");
+        let _ = writeln!(
+            s,
+            "| claim | default | calibrated | fitted |\n|---|---|---|---|"
+        );
         let verdict = |v: &crate::analysis::Claim| {
             format!(
                 "**{}** ({})",
@@ -353,8 +383,20 @@ fn report(dir: &Path, timings: &[(String, f64)], total: f64, claims: &Reproduced
                 v.detail
             )
         };
-        for (a, b) in claims.table_ii.iter().zip(&claims.table_ii_calibrated) {
-            let _ = writeln!(s, "| {} | {} | {} |", a.claim, verdict(a), verdict(b));
+        for ((a, b), g) in claims
+            .table_ii
+            .iter()
+            .zip(&claims.table_ii_calibrated)
+            .zip(&claims.table_ii_fitted)
+        {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} |",
+                a.claim,
+                verdict(a),
+                verdict(b),
+                verdict(g)
+            );
         }
     }
     let _ = writeln!(s, "\n## Fig. 9: Section IV-B on the simulated Neurobot\n");
