@@ -149,6 +149,17 @@ impl Scenario {
         })
     }
 
+    /// The value of `key` (`section.key`, as in a scenario file), or
+    /// `None` for a key the scenario does not have.
+    #[must_use]
+    pub fn value(&self, key: &str) -> Option<toml::Value> {
+        let mut v = toml::Value::try_from(self).ok()?;
+        for part in key.split('.') {
+            v = v.as_table()?.get(part)?.clone();
+        }
+        Some(v)
+    }
+
     /// This scenario with the keys `path = value` set (paths as in the file,
     /// `section.key`, or `key` for top-level keys), as every front-end's
     /// overrides are applied; the result is *not* validated (see

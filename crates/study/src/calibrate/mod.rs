@@ -332,14 +332,6 @@ fn config_error(key: &str, value: impl ToString, allowed: impl Into<String>) -> 
     })
 }
 
-fn value_of(sc: &Scenario, key: &str) -> Option<toml::Value> {
-    let mut v = toml::Value::try_from(sc).ok()?;
-    for part in key.split('.') {
-        v = v.as_table()?.get(part)?.clone();
-    }
-    Some(v)
-}
-
 /// The built-in kind a target names (`ut-dua` or `UT-DUA`), one of the
 /// eight.
 fn paper_kind(name: &str) -> Option<ControllerKind> {
@@ -460,7 +452,7 @@ impl Calibration {
             .clone()
             .unwrap_or_else(|| STATED_KEYS.iter().map(|k| (*k).to_string()).collect());
         for k in &fixed {
-            if value_of(&base, k).is_none() {
+            if base.value(k).is_none() {
                 return Err(config_error(
                     "fixed",
                     format!("\"{k}\""),
@@ -474,7 +466,7 @@ impl Calibration {
         let mut start = Vec::new();
         for (i, f) in file.fit.iter().enumerate() {
             let key = format!("fit.{}", f.key);
-            let Some(v) = value_of(&base, &f.key).filter(|v| !v.is_table()) else {
+            let Some(v) = base.value(&f.key).filter(|v| !v.is_table()) else {
                 return Err(config_error(
                     "fit.key",
                     format!("\"{}\"", f.key),
@@ -640,7 +632,7 @@ impl Calibration {
     pub fn scenario_at(&self, values: &[f64], trials: u64, seed: u64) -> Result<Scenario> {
         let mut s = self.base.clone();
         for (f, &x) in self.file.fit.iter().zip(values) {
-            let integer = value_of(&self.base, &f.key).is_some_and(|v| now_is_integer(&v));
+            let integer = self.base.value(&f.key).is_some_and(|v| now_is_integer(&v));
             set_value(&mut s, &f.key, x, integer)?;
         }
         s.montecarlo.trials = trials;

@@ -181,7 +181,7 @@ pub(super) fn check_keys(f: &Factor, i: usize, base: &Scenario) -> std::result::
         ));
     }
     for k in keys {
-        let known = match value_of(base, k) {
+        let known = match base.value(k) {
             _ if k.trim().is_empty() => false,
             Some(toml::Value::Table(_)) | None => false,
             Some(_) => true,
@@ -204,23 +204,16 @@ pub(super) fn check_keys(f: &Factor, i: usize, base: &Scenario) -> std::result::
 /// The level of factor `f` in `sc` (an array for several keys).
 pub(super) fn level_of(sc: &Scenario, f: &Factor) -> Option<toml::Value> {
     match &f.key {
-        Keys::One(k) => value_of(sc, k),
+        Keys::One(k) => sc.value(k),
         Keys::Many(keys) => keys
             .iter()
-            .map(|k| value_of(sc, k))
+            .map(|k| sc.value(k))
             .collect::<Option<Vec<_>>>()
             .map(toml::Value::Array),
     }
 }
 
 /// The value of scenario `key` in `sc`.
-pub(super) fn value_of(sc: &Scenario, key: &str) -> Option<toml::Value> {
-    let mut v = toml::Value::try_from(sc).ok()?;
-    for part in key.split('.') {
-        v = v.as_table()?.get(part)?.clone();
-    }
-    Some(v)
-}
 
 impl Study {
     /// Reads and validates a study file: syntax, unknown keys, `trials`,

@@ -178,7 +178,7 @@ pub(super) fn factor_figures(
     results: &[(Analysis, Vec<CostRow>)],
     dir: &Path,
 ) -> Result<()> {
-    let base_of = |key: &str| value_of(&study.base, key);
+    let base_of = |key: &str| study.base.value(key);
     for (fi, f) in study.file.factors.iter().enumerate() {
         let numeric: Option<Vec<f64>> = f
             .levels

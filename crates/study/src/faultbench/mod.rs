@@ -1,6 +1,6 @@
 //! The fault bench (`dualctl faultbench`): a fixed, documented matrix of
 //! faults × the six adaptive controllers (by default; the baselines and
-//! registered controllers too, [`BENCH_KINDS`], [`prepare_with`]) under the
+//! registered controllers too, [`in_bench`], [`prepare_with`]) under the
 //! `robust` protection layers, on the demanding trajectory, each cell run
 //! on [`SEEDS`] seeds.
 //!
@@ -382,21 +382,16 @@ pub struct BenchPlan {
     jobs: Vec<(u64, Case, Vec<Fault>, ControllerId)>,
 }
 
-/// The built-in kinds the bench runs: the six adaptive ones and the
-/// baselines (`pi`, `ce-rls`), each behind the same protection layers.
+/// Whether the bench runs the built-in `kind`: the six adaptive ones
+/// ([`ControllerKind::ADAPTIVE`]) and the baselines
+/// ([`ControllerKind::BASELINES`]), each behind the same protection layers.
 /// NTNA and PTNA are not: they learn nothing, so the bench's question
 /// (does a fault corrupt what the controller learns, and is it flagged)
 /// has no subject in them.
-pub const BENCH_KINDS: [ControllerKind; 8] = [
-    ControllerKind::EkfHce,
-    ControllerKind::EkfCau,
-    ControllerKind::EkfDua,
-    ControllerKind::UtHce,
-    ControllerKind::UtCau,
-    ControllerKind::UtDua,
-    ControllerKind::Pi,
-    ControllerKind::CeRls,
-];
+#[must_use]
+pub fn in_bench(kind: ControllerKind) -> bool {
+    ControllerKind::ADAPTIVE.contains(&kind) || ControllerKind::BASELINES.contains(&kind)
+}
 
 /// A run's controller as the bench names it: a built-in's kind name
 /// (`ut-dua`), a registered controller's name.
@@ -452,7 +447,7 @@ pub fn prepare_with(
             allowed: FAULTS_ALLOWED.into(),
         }));
     }
-    if let Some(k) = controllers.iter().find(|k| !BENCH_KINDS.contains(k)) {
+    if let Some(k) = controllers.iter().find(|k| !in_bench(**k)) {
         return Err(StudyError::Config(crate::config::ConfigError {
             key: "controllers".into(),
             value: k.name().into(),
