@@ -213,8 +213,6 @@ pub(super) fn level_of(sc: &Scenario, f: &Factor) -> Option<toml::Value> {
     }
 }
 
-/// The value of scenario `key` in `sc`.
-
 impl Study {
     /// Reads and validates a study file: syntax, unknown keys, `trials`,
     /// every factor's key and every level (against the base scenario);
