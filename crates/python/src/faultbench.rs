@@ -159,7 +159,8 @@ fn kinds_of(kinds: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<ControllerKind>> {
 
 /// The fault bench, equal to dualctl faultbench: a fixed matrix of faults
 /// x the controllers under the robust protection layers, seeds seeds per
-/// cell (seed s: the robot of Monte Carlo trial s, its noise and z0).
+/// cell (None: the bench's 20; seed s: the robot of Monte Carlo trial s,
+/// its noise and z0).
 /// kinds: built-in kinds (default the six adaptive ones; pi and ce-rls
 /// too); controllers: {name: factory} of Python controllers, each a column
 /// after the kinds (flagged only by counters they report, which a Python
@@ -170,18 +171,14 @@ fn kinds_of(kinds: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<ControllerKind>> {
 /// a new or empty folder (force=True: replace a folder's results).
 /// Releases the GIL; a controller's failure raises ControllerError once
 /// the bench is done (its run marked diverged).
-// The signature's literal default is the bench's (a constant would show as
-// `...` in the text signature).
-const _: () = assert!(bench::SEEDS == 20);
-
 #[pyfunction]
-#[pyo3(signature = (scenario = None, kinds = None, seeds = 20, blind_stop = None, threads = None, out = None, force = false, progress = None, controllers = None))]
+#[pyo3(signature = (scenario = None, kinds = None, seeds = None, blind_stop = None, threads = None, out = None, force = false, progress = None, controllers = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn faultbench(
     py: Python<'_>,
     scenario: Option<&Scenario>,
     kinds: Option<&Bound<'_, PyAny>>,
-    seeds: u64,
+    seeds: Option<u64>,
     blind_stop: Option<f64>,
     threads: Option<usize>,
     out: Option<PathBuf>,
@@ -204,8 +201,16 @@ pub(crate) fn faultbench(
     let failures = crate::custom::Failures::default();
     let custom = crate::custom::register(py, controllers, &theirs, None, &failures)?;
     // The whole matrix is checked before the folder is touched.
-    let plan =
-        guard(|| bench::prepare_with(&base, &kinds, &custom, seeds, threads).map_err(from_study))?;
+    let plan = guard(|| {
+        bench::prepare_with(
+            &base,
+            &kinds,
+            &custom,
+            seeds.unwrap_or(bench::SEEDS),
+            threads,
+        )
+        .map_err(from_study)
+    })?;
     let dir = match &out {
         Some(o) => Some(guard(|| {
             prepare_out_dir(Some(o), "faultbench", force).map_err(from_study)

@@ -261,7 +261,7 @@ def study(
 def faultbench(
     scenario: "_Optional[Scenario]" = None,
     kinds: "_Optional[_Sequence[str]]" = None,
-    seeds: int = 20,
+    seeds: "_Optional[int]" = None,
     blind_stop: "_Optional[float]" = None,
     threads: "_Optional[int]" = None,
     out: "_Any" = None,
@@ -272,7 +272,7 @@ def faultbench(
     """The fault bench, equal to ``dualctl faultbench``: a fixed matrix of
     faults (each kind at a moderate and an extreme level, and a storm) x
     the controllers under the robust protection layers, ``seeds`` seeds
-    per cell (seed ``s``: the robot of Monte Carlo trial ``s``, its noise
+    per cell (``None``: the bench's 20; seed ``s``: the robot of Monte Carlo trial ``s``, its noise
     and ``z_0``). ``kinds``: built-in kinds (default the six adaptive ones;
     ``"pi"`` and ``"ce-rls"`` too; NTNA and PTNA are refused: they learn
     nothing); ``blind_stop`` sets ``controller.blind_stop`` (s) for every
@@ -299,7 +299,7 @@ def faultbench(
     if progress:
         n_kinds = len(kinds) if kinds is not None else 6
         per_seed = 19 * (n_kinds + len(controllers or {}))
-        bar = _Bar(int(seeds) * per_seed, "faultbench", "runs")
+        bar = _Bar(int(20 if seeds is None else seeds) * per_seed, "faultbench", "runs")
     return _with_bar(
         bar,
         lambda b: _dualctl.faultbench(

@@ -798,7 +798,7 @@ def study(
 def faultbench(
     scenario: Optional[Scenario] = None,
     kinds: Optional[Sequence[str]] = None,
-    seeds: int = 20,
+    seeds: Optional[int] = None,
     blind_stop: Optional[float] = None,
     threads: Optional[int] = None,
     out: Optional[_Path] = None,
@@ -809,7 +809,7 @@ def faultbench(
     """The fault bench, equal to ``dualctl faultbench``: the faults x
     ``kinds`` (default the six adaptive ones) and ``controllers`` (``{name:
     factory}`` of ``dualctl.PythonController``s) under the robust layers,
-    ``seeds`` per cell; ``out`` writes the CLI's files; ``progress(done)``
+    ``seeds`` per cell (``None``: the bench's 20); ``out`` writes the CLI's files; ``progress(done)``
     is called with the number of finished runs; a controller's failure
     raises ``ControllerError`` once the bench is done."""
 
