@@ -1519,6 +1519,99 @@ def check_calibrate_findings():
     return failed
 
 
+# --------------------------- docs/calibrate.md: EKF's dual mode vs cautious
+# examples/studies/dual-vs-cautious.toml (folder dual-vs-cautious): Q3/Q1
+# swept in both readings; per point the paired sign test of dual against
+# cautious in each scheme (pairs.csv), the claims' Games-Howell verdict on
+# that step (claims.csv) and the unpaired Welch t of the mean ln C (the
+# points' stats.json).
+
+DVC = "dual-vs-cautious"
+DVC_READING = "trajectory.v0+simulation.initial_speed"
+
+
+def dvc_points():
+    """[(q3, reading, {(first, second): pairs row}, {claim: claims row}, {name: stats row})], in point order."""
+    pairs, claims_ = rows(f"{DVC}/pairs.csv"), rows(f"{DVC}/claims.csv")
+    out = []
+    for i in sorted({int(r["point"]) for r in pairs}):
+        pr = [r for r in pairs if int(r["point"]) == i]
+        cr = [r for r in claims_ if int(r["point"]) == i]
+        st = {c["name"]: c for c in load(f"{DVC}/points/{i:03d}/stats.json")["controllers"]}
+        reading = "from rest" if '"rest"' in pr[0][DVC_READING] else "at speed"
+        out.append((float(pr[0]["controller.q3_ratio"]), reading, {(r["first"], r["second"]): r for r in pr},
+                    {r["claim"]: r for r in cr}, st))
+    return out
+
+
+def dvc_welch(st, a, b):
+    x, y = st[a], st[b]
+    return (x["log_mean"] - y["log_mean"]) / math.sqrt(x["log_sd"] ** 2 / x["n"] + y["log_sd"] ** 2 / y["n"])
+
+
+def dvc_gh(claims_, scheme):
+    """The Games-Howell verdict on dual vs cautious in `scheme`, from the claim's detail."""
+    c = claims_[f"{scheme}-DUA < {scheme}-CAU < {scheme}-HCE"]
+    m = re.search(r"dual vs cautious: (lower|higher) \(([^)]*)\)", c["detail"])
+    return f"{m.group(1)}, {m.group(2)}"
+
+
+def dual_vs_cautious_table():
+    out = ["| Q3/Q1 | reading | EKF: dual wins, sign p, median ratio | EKF: Welch t of mean ln C | "
+           "EKF: Games-Howell | UT: dual wins, sign p, median ratio | UT: Games-Howell |", "|---" * 7 + "|"]
+    pts = dvc_points()
+    for q3, reading, pairs, claims_, st in pts:
+        cells = [f"{q3:g}", reading]
+        for scheme in ("EKF", "UT"):
+            r = pairs[(f"{scheme}-DUA", f"{scheme}-CAU")]
+            w, n = wins(r)
+            p = float(r["p_sign"])
+            mark = "**" if p < 0.05 else ""
+            cells.append(f"{mark}{w}/{n}, p = {p:.2g}{mark}, {float(r['median_ratio']):.2f}")
+            if scheme == "EKF":
+                cells.append(f"{dvc_welch(st, 'EKF-DUA', 'EKF-CAU'):.2f}")
+            cells.append(dvc_gh(claims_, scheme))
+        out.append("| " + " | ".join(cells) + " |")
+    diffs = [abs(st["EKF-DUA"]["log_mean"] - st["EKF-CAU"]["log_mean"]) for *_, st in pts]
+    sds = [st[k]["log_sd"] for *_, st in pts for k in ("EKF-DUA", "EKF-CAU")]
+    ekf = [float(p[("EKF-DUA", "EKF-CAU")]["median_ratio"]) for _, _, p, _, _ in pts]
+    ut = [float(p[("UT-DUA", "UT-CAU")]["median_ratio"]) for _, _, p, _, _ in pts]
+    n = int(pts[0][4]["EKF-DUA"]["n"])
+    out += ["", wrap(
+        f"{n} trials per point (the same at every point); bold: the dual mode wins more than half of the "
+        f"untied paired trials with sign test p < 0.05. Over the sweep, EKF's median paired ratio dual / "
+        f"cautious lies in {min(ekf):.2f}-{max(ekf):.2f}, UT's in {min(ut):.2f}-{max(ut):.2f}; the "
+        f"difference of EKF's mean ln C between the modes is at most {max(diffs):.2f}, while the standard "
+        f"deviation of ln C between trials is {min(sds):.2f}-{max(sds):.2f}."
+    )]
+    return "\n".join(out)
+
+
+def check_dvc_findings():
+    failed = []
+
+    def expect(ok, sentence):
+        if not ok:
+            failed.append(sentence)
+
+    pts = dvc_points()
+    sig = lambda p, scheme: majority(p[(f"{scheme}-DUA", f"{scheme}-CAU")])  # noqa: E731
+    paper = [p for q3, _, p, _, _ in pts if q3 == -0.8]
+    expect(len(paper) == 2 and all(sig(p, "EKF") for p in paper),
+           "At the paper's Q3 = -0.8 Q1 EKF-DUA beats EKF-CAU on the same trials in both readings")
+    expect(not any("significant" == dvc_gh(c, "EKF").split(", ")[1] for _, _, _, c, _ in pts),
+           "the Games-Howell comparison the claims use finds no significant difference between EKF's dual "
+           "and cautious modes at any Q3 in either reading")
+    expect(all(abs(dvc_welch(st, "EKF-DUA", "EKF-CAU")) < 1.96 for *_, st in pts),
+           "even an unpaired Welch t on the two modes alone stays below 1.96 everywhere")
+    diffs = [abs(st["EKF-DUA"]["log_mean"] - st["EKF-CAU"]["log_mean"]) for *_, st in pts]
+    sds = [st[k]["log_sd"] for *_, st in pts for k in ("EKF-DUA", "EKF-CAU")]
+    expect(3 * max(diffs) < min(sds), "the spread of ln C between trials is several times the dual mode's effect")
+    expect(sum(sig(p, "UT") for _, _, p, _, _ in pts) > sum(sig(p, "EKF") for _, _, p, _, _ in pts),
+           "UT's dual mode wins its paired comparison at more points of the sweep than EKF's")
+    return failed
+
+
 sources = {
     "faultbench-blind/faultbench.md rows": lambda: "\n".join(
         line
@@ -1544,6 +1637,7 @@ sources = {
     "calibrate claims": calibrate_claims,
     "calibrate goal": calibrate_goal,
     "calibrate pareto": calibrate_pareto,
+    "dual-vs-cautious/pairs.csv": dual_vs_cautious_table,
     "docs/data/mujoco-baselines.json setup": mujoco_setup,
     "docs/data/mujoco-baselines.csv": mujoco_table,
     "docs/data/mujoco-baselines.csv slip": mujoco_slip,
@@ -1603,7 +1697,7 @@ for page in ["README.md", *sorted(glob.glob("docs/*.md"))]:
         f.write(fresh)
     os.replace(page + ".tmp", page)
     print(f"updated the generated tables in {page}")
-failed = check_findings() + check_mujoco_findings() + check_calibrate_findings()
+failed = check_findings() + check_mujoco_findings() + check_calibrate_findings() + check_dvc_findings()
 for sentence in failed:
     print(f"docs: a finding no longer holds on the runs: {sentence!r}", file=sys.stderr)
 if stale_pages:

@@ -58,6 +58,8 @@ sed 's/^seed = 0$/seed = 1/' examples/studies/readings.toml > "$tmp/readings-see
 grep -q '^seed = 1$' "$tmp/readings-seed-1.toml"
 run study "$tmp/readings-seed-1.toml" --out "$tmp/readings-1"
 run study examples/studies/when-dual-helps.toml --out "$tmp/when-dual-helps"
+# docs/calibrate.md: EKF's dual mode against its cautious mode (Q3 sweep).
+run study examples/studies/dual-vs-cautious.toml --out "$tmp/dual-vs-cautious"
 # docs/calibrate.md: each committed fitted reading's confirmation, rerun
 # with today's code (scripts/calibrate-docs.sh runs the fits themselves).
 for r in rest at-speed; do
