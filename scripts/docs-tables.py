@@ -1519,6 +1519,112 @@ def check_calibrate_findings():
     return failed
 
 
+# ------------------------------ docs/calibrate.md: Section IV-B's open parts
+# `experiment tracking --seeds 20` in each reading of IVB_READINGS and
+# `experiment line-reset --seeds 20` with two reset draws (folders ivb-*,
+# docs.sh): UT-DUA against EKF-DUA per seed, and how close their torques
+# are on seed 0 (the time series).
+
+IVB_READINGS = (
+    ("default", "the defaults (Fig. 9 a: 0.2 m/s, initial error (0.2 m, 0.2 m, 0.3 rad))"),
+    ("v05", "tracking reference at 0.5 m/s (`--v-max 0.5`)"),
+    ("v1", "tracking reference at 1 m/s (`--v-max 1.0`)"),
+    ("no-error", "no initial error (`--initial-error 0,0,0`)"),
+    ("lag10", "inner torque loop 10 ms (`--lag-ms 10`)"),
+    ("x1", "encoder x1 (`--encoder-mode x1`)"),
+    ("command", "the estimator told the commanded torque (`--applied-torque command`)"),
+    ("ideal", "every realistic effect off (`--ideal`)"),
+)
+
+
+def sign_p(w, n):
+    """Two-sided sign test (binomial, 1/2) of `w` wins in `n`."""
+    k = min(w, n - w)
+    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2 ** n
+    return min(1.0, 2 * tail)
+
+
+def ivb_pair(folder, a, b, key):
+    s = seeds_table(folder)
+    pairs = list(zip(s[a], s[b]))
+    w = sum(float(x[key]) < float(y[key]) for x, y in pairs)
+    ratio = statistics.median(float(x[key]) / float(y[key]) for x, y in pairs)
+    return w, len(pairs), ratio
+
+
+def ivb_torque_gap(folder):
+    """RMS of tau_UT - tau_EKF over RMS of tau_EKF, seed 0."""
+    tu, te = rows(f"{folder}/timeseries-ut-dua.csv"), rows(f"{folder}/timeseries-ekf-dua.csv")
+    d = sum((float(a["tau_r"]) - float(b["tau_r"])) ** 2 + (float(a["tau_l"]) - float(b["tau_l"])) ** 2
+            for a, b in zip(tu, te))
+    m = sum(float(b["tau_r"]) ** 2 + float(b["tau_l"]) ** 2 for b in te)
+    return math.sqrt(d / m)
+
+
+def ivb_lost(folder, k):
+    rs = seeds_table(folder)[k]
+    return sum(r["diverged"] == "true" or not float(r["steady_state_error"]) <= LOST for r in rs)
+
+
+def ivb_table():
+    out = ["| reading | UT-DUA's steady error below EKF-DUA's | median ratio UT / EKF | UT-DUA's cost below "
+           "EKF-DUA's | median ratio | lost UT / EKF | torque gap, seed 0 |", "|---" * 7 + "|"]
+    for name, title in IVB_READINGS:
+        f = f"ivb-{name}"
+        ws, n, rs_ = ivb_pair(f, "UT-DUA", "EKF-DUA", "steady_state_error")
+        wc, _, rc = ivb_pair(f, "UT-DUA", "EKF-DUA", "cost")
+        cell = lambda w: f"{w}/{n} (p = {sign_p(w, n):.2g})"  # noqa: E731
+        out.append(f"| {title} | {cell(ws)} | {rs_:.2f} | {cell(wc)} | {rc:.4f} | "
+                   f"{ivb_lost(f, 'UT-DUA')} / {ivb_lost(f, 'EKF-DUA')} | {ivb_torque_gap(f):.3f} |")
+    out += ["", "| line test, reset draw | mode | UT's peak error after the reset below EKF's | median ratio UT / EKF |",
+            "|---|---|---|---|"]
+    for name, title in (("line", "σ² = 0.025 (the default)"), ("line-var01", "σ² = 0.1 (`--reset-variance 0.1`)")):
+        for mode in ("HCE", "CAU", "DUA"):
+            w, n, r = ivb_pair(f"ivb-{name}", f"UT-{mode}", f"EKF-{mode}", "peak_error")
+            out.append(f"| {title} | {mode} | {w}/{n} (p = {sign_p(w, n):.2g}) | {r:.2f} |")
+    out += ["", wrap(
+        "Seeds out of 20 on which UT's figure is below EKF's, with the two-sided sign test's p; lost: steady "
+        f"error above {LOST} m or diverged; the torque gap: the RMS of the difference of the two laws' "
+        "applied torques over the RMS of EKF-DUA's, on the seed-0 run."
+    )]
+    return "\n".join(out)
+
+
+def check_ivb_findings():
+    failed = []
+
+    def expect(ok, sentence):
+        if not ok:
+            failed.append(sentence)
+
+    sig_ut = []
+    for name, _ in IVB_READINGS:
+        for key in ("steady_state_error", "cost"):
+            w, n, _ = ivb_pair(f"ivb-{name}", "UT-DUA", "EKF-DUA", key)
+            sig_ut.append(2 * w > n and sign_p(w, n) < 0.05)
+    expect(not any(sig_ut), "In no reading does UT-DUA beat EKF-DUA on a significant majority of the seeds")
+    expect(all(ivb_lost(f"ivb-{v}", k) == 20 for v in ("v05", "v1") for k in ("UT-DUA", "EKF-DUA")),
+           "at 0.5 and 1 m/s the tracking test loses every run of both laws")
+    w, n, r = ivb_pair("ivb-no-error", "UT-DUA", "EKF-DUA", "steady_state_error")
+    expect(2 * w > n and r < 1 and sign_p(w, n) >= 0.05,
+           "Without the initial error UT-DUA has the lower steady error on most seeds, not significantly")
+    wi, ni, _ = ivb_pair("ivb-ideal", "UT-DUA", "EKF-DUA", "steady_state_error")
+    gaps = {name: ivb_torque_gap(f"ivb-{name}") for name, _ in IVB_READINGS}
+    expect(gaps["ideal"] < 0.1 and 2 * wi < ni and sign_p(wi, ni) < 0.05,
+           "With every realistic effect off the two laws' torques are within a tenth of each other, and EKF-DUA "
+           "still has the lower steady error on most seeds, significantly")
+    realistic = [ivb_pair(f"ivb-{name}", "UT-DUA", "EKF-DUA", key)
+                 for name, _ in IVB_READINGS if name != "ideal" for key in ("steady_state_error", "cost")]
+    expect(all(sign_p(w, n) >= 0.05 for w, n, _ in realistic),
+           "no realistic reading's count is significant either way")
+    expect(all(g > 5 * gaps["ideal"] for k, g in gaps.items() if k != "ideal"),
+           "on the realistic plant the gap is many times larger")
+    line = [ivb_pair(f"ivb-{v}", "UT-DUA", "EKF-DUA", "peak_error") for v in ("line", "line-var01")]
+    expect(all(2 * w < n and r > 1 for w, n, r in line),
+           "in the line test, after either reset draw, UT-DUA has the larger peak error on most seeds")
+    return failed
+
+
 # --------------------------- docs/calibrate.md: EKF's dual mode vs cautious
 # examples/studies/dual-vs-cautious.toml (folder dual-vs-cautious): Q3/Q1
 # swept in both readings; per point the paired sign test of dual against
@@ -1638,6 +1744,7 @@ sources = {
     "calibrate goal": calibrate_goal,
     "calibrate pareto": calibrate_pareto,
     "dual-vs-cautious/pairs.csv": dual_vs_cautious_table,
+    "section iv-b readings": ivb_table,
     "docs/data/mujoco-baselines.json setup": mujoco_setup,
     "docs/data/mujoco-baselines.csv": mujoco_table,
     "docs/data/mujoco-baselines.csv slip": mujoco_slip,
@@ -1697,7 +1804,7 @@ for page in ["README.md", *sorted(glob.glob("docs/*.md"))]:
         f.write(fresh)
     os.replace(page + ".tmp", page)
     print(f"updated the generated tables in {page}")
-failed = check_findings() + check_mujoco_findings() + check_calibrate_findings() + check_dvc_findings()
+failed = check_findings() + check_mujoco_findings() + check_calibrate_findings() + check_dvc_findings() + check_ivb_findings()
 for sentence in failed:
     print(f"docs: a finding no longer holds on the runs: {sentence!r}", file=sys.stderr)
 if stale_pages:

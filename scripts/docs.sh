@@ -58,6 +58,14 @@ sed 's/^seed = 0$/seed = 1/' examples/studies/readings.toml > "$tmp/readings-see
 grep -q '^seed = 1$' "$tmp/readings-seed-1.toml"
 run study "$tmp/readings-seed-1.toml" --out "$tmp/readings-1"
 run study examples/studies/when-dual-helps.toml --out "$tmp/when-dual-helps"
+# docs/calibrate.md: Section IV-B's open parts, one at a time (20 seeds each).
+for spec in "default:" "v05:--v-max 0.5" "v1:--v-max 1.0" "no-error:--initial-error 0,0,0" \
+            "lag10:--lag-ms 10" "x1:--encoder-mode x1" "command:--applied-torque command" "ideal:--ideal"; do
+  # shellcheck disable=SC2086 # the flags of a reading, split into words
+  run experiment tracking --seeds 20 ${spec#*:} --out "$tmp/ivb-${spec%%:*}"
+done
+run experiment line-reset --seeds 20 --out "$tmp/ivb-line"
+run experiment line-reset --seeds 20 --reset-variance 0.1 --out "$tmp/ivb-line-var01"
 # docs/calibrate.md: EKF's dual mode against its cautious mode (Q3 sweep).
 run study examples/studies/dual-vs-cautious.toml --out "$tmp/dual-vs-cautious"
 # docs/calibrate.md: each committed fitted reading's confirmation, rerun
