@@ -4,11 +4,12 @@
 #
 #   bash scripts/calibrate-docs.sh
 #
-# runs examples/calibrations/table-ii.toml (from rest) and
-# table-ii-at-speed.toml (at the reference's speed), and commits what the
+# runs examples/calibrations/table-ii.toml (from rest),
+# table-ii-at-speed.toml (at the reference's speed) and
+# table-ii-output-noise.toml (the noise white on y_k), and commits what the
 # page reads: each run's fit.json, report.md and evaluations.csv under
-# docs/data/calibrate-{rest,at-speed}/, and its calibrated.toml as
-# examples/scenarios/paper-fitted-{rest,at-speed}.toml (the first also as
+# docs/data/calibrate-{rest,at-speed,output-noise}/, and its calibrated.toml as
+# examples/scenarios/paper-fitted-{rest,at-speed,output-noise}.toml (the first also as
 # crates/scenario/src/readings/, the library's Scenario::paper_fitted that
 # `dualctl reproduce` runs). `bash
 # scripts/docs.sh` (CI) then reruns each fitted scenario's confirmation
@@ -20,9 +21,10 @@ cd "$(dirname "$0")/.."
 cargo build -q --release -p dualctl
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-for name in rest at-speed; do
+for name in rest at-speed output-noise; do
   file=examples/calibrations/table-ii.toml
   [ "$name" = at-speed ] && file=examples/calibrations/table-ii-at-speed.toml
+  [ "$name" = output-noise ] && file=examples/calibrations/table-ii-output-noise.toml
   target/release/dualctl calibrate "$file" --out "$tmp/$name" > /dev/null
   mkdir -p "docs/data/calibrate-$name"
   for f in fit.json report.md evaluations.csv; do

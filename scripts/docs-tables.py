@@ -1320,7 +1320,7 @@ def check_findings():
 # are read from those runs, and `check_calibrate_findings` fails when they
 # differ from the committed fit.json's (then rerun calibrate-docs.sh).
 
-CAL_READINGS = (("rest", "from rest"), ("at-speed", "at speed"))
+CAL_READINGS = (("rest", "from rest"), ("at-speed", "at speed"), ("output-noise", "noise on y_k"))
 PAPER8 = ["EKF-HCE", "EKF-CAU", "EKF-DUA", "UT-HCE", "UT-CAU", "UT-DUA", "NTNA", "PTNA"]
 PAPER_MEDIANS = dict(zip(PAPER8, [1.20, 0.37, 0.27, 0.44, 0.12, 0.09, 6.36, 0.003]))
 PAPER_RANKS = dict(zip(ADAPTIVE, [6, 4, 3, 5, 2, 1]))
@@ -1358,7 +1358,8 @@ def cal_goal(reading):
 def calibrate_fitted():
     fits = {r: cal_fit(r) for r, _ in CAL_READINGS}
     keys = fits["rest"]["keys"]
-    out = ["| key | bounds | " + " | ".join(f"fitted, {t}" for _, t in CAL_READINGS) + " |", "|---|---|---|---|"]
+    out = ["| key | bounds | " + " | ".join(f"fitted, {t}" for _, t in CAL_READINGS) + " |",
+           "|---" * (2 + len(CAL_READINGS)) + "|"]
     for i, k in enumerate(keys):
         lo, hi = fits["rest"]["bounds"][i]
         out.append(f"| `{k}` | [{lo:g}, {hi:g}] | " + " | ".join(f"{fits[r]['fitted'][i]:.4g}" for r, _ in CAL_READINGS) + " |")
@@ -1441,7 +1442,7 @@ def calibrate_goal():
 
 
 def cal_front():
-    """The Pareto front of the evaluations of both fits (in sample): the largest factor between an
+    """The Pareto front of the evaluations of every fit (in sample): the largest factor between an
     eight's median and the paper's against the claims the paper's way, each point's reading."""
     pts = []
     for r, t in CAL_READINGS:
@@ -1468,7 +1469,7 @@ def calibrate_pareto():
         out.append(f"| {c} | {worst:.3g} | {t} | {i} | {div:.3g} |")
     out.append("")
     out.append(wrap(
-        f"Over the {n} evaluations of both fits (in sample: {cal_fit('rest')['trials']} trials each), "
+        f"Over the {n} evaluations of the {len(CAL_READINGS)} fits (in sample: {cal_fit('rest')['trials']} trials each), "
         "those within the constraints (peak speed in [0.9, 1.2] m/s, at most 1 % diverged); a row is an "
         "evaluation no other beats on both counts."
     ))
@@ -1491,16 +1492,20 @@ def check_calibrate_findings():
                      f"(rerun bash scripts/calibrate-docs.sh)")
     goals = {r: cal_goal(r) for r, _ in CAL_READINGS}
     expect(not any(not g[0] and g[1] and g[2] == 6 and g[3] <= 0.01 for g in goals.values()),
-           "Neither reading reaches the goal out of sample")
+           "No reading reaches the goal out of sample")
     fits = {r: cal_fit(r) for r, _ in CAL_READINGS}
     expect(all(f["confirmation"]["claims_in_direction"] < f["fit"]["claims_in_direction"]
                or f["confirmation"]["diverged_fraction"] > f["fit"]["diverged_fraction"] for f in fits.values()),
-           "in both readings the fresh trials undo part of the fit")
+           "In every reading the fresh trials undo part of the fit")
     rest, speed = fits["rest"], fits["at-speed"]
     front, _ = cal_front()
-    expect(max(c for _, c, *_ in front) == 4 and round(min(w for w, *_ in front), 1) == 2.8,
-           "The closest evaluation of both fits (in sample) has four claims the paper's way and its worst "
-           "median within a factor of 2.8 of the paper's; no evaluation within the constraints has five.")
+    by_claims = {c: (round(w, 1), t) for w, c, _d, _p, t, _i in front}
+    expect(by_claims == {4: (2.8, "from rest"), 5: (4.6, "noise on y_k")}
+           and cal_factor(cal_out("output-noise")["NTNA"]["median"], PAPER_MEDIANS["NTNA"]) > 2,
+           "The front of the three fits' evaluations (in sample) has two points: four claims the paper's way with "
+           "the worst median within a factor of 2.8 of the paper's (from rest), and five claims with the worst "
+           "within 4.6 (noise on y_k, where NTNA's median moves far above the paper's); no evaluation within the "
+           "constraints has all six.")
     rt = {row["controller"]: row for row in rest["table_ii"]}
     expect(round(rt["UT-DUA"]["fit"][0], 3) == 0.092 and rt["UT-DUA"]["fit_rank"] == 1
            and round(cal_out("rest")["UT-DUA"]["median"], 3) == 0.136 and cal_out("rest")["UT-DUA"]["rank"] == 3

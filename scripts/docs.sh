@@ -70,7 +70,7 @@ run experiment line-reset --seeds 20 --reset-variance 0.1 --out "$tmp/ivb-line-v
 run study examples/studies/dual-vs-cautious.toml --out "$tmp/dual-vs-cautious"
 # docs/calibrate.md: each committed fitted reading's confirmation, rerun
 # with today's code (scripts/calibrate-docs.sh runs the fits themselves).
-for r in rest at-speed; do
+for r in rest at-speed output-noise; do
   run montecarlo --scenario "examples/scenarios/paper-fitted-$r.toml" --seed 1 --out "$tmp/fitted-$r"
 done
 for s in 1 2 3; do
