@@ -209,7 +209,14 @@ pub(crate) fn faultbench(
             seeds.unwrap_or(bench::SEEDS),
             threads,
         )
-        .map_err(from_study)
+        .map_err(|e| match e {
+            // The bench's list of built-in kinds is this function's `kinds`.
+            dualctl_study::StudyError::Config(mut c) if c.key == "controllers" => {
+                c.key = "kinds".into();
+                from_study(dualctl_study::StudyError::Config(c))
+            }
+            e => from_study(e),
+        })
     })?;
     let dir = match &out {
         Some(o) => Some(guard(|| {

@@ -93,10 +93,10 @@ def test_the_files_equal_the_cli_byte_for_byte(cli, tmp_path):
     [
         ({"kinds": "ut-dua"}, TypeError, "not a str"),
         ({"kinds": [1]}, TypeError, "kinds"),
-        ({"kinds": ["ntna"]}, dualctl.ConfigError, "ntna"),
+        ({"kinds": ["ntna"]}, dualctl.ConfigError, "kinds = ntna"),
         ({"kinds": ["nope"]}, ValueError, "nope"),
         ({"kinds": ["pi", "pi"]}, dualctl.ConfigError, "each controller once"),
-        ({"kinds": []}, dualctl.ConfigError, "at least one controller"),
+        ({"kinds": []}, dualctl.ConfigError, "kinds = []: must be at least one controller"),
         ({"seeds": 0}, dualctl.ConfigError, "seeds"),
         ({"seeds": 10**6}, dualctl.ConfigError, "seeds"),
         ({"blind_stop": math.nan}, dualctl.ConfigError, "controller.blind_stop"),

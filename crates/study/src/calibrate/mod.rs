@@ -981,8 +981,7 @@ pub fn run(
         evaluations.len(),
         &best.values,
     );
-    let mut scenario = cal.scenario_at(&best.values, cal.base.montecarlo.trials, 0)?;
-    scenario.simulation.seed = 0;
+    let scenario = cal.scenario_at(&best.values, cal.base.montecarlo.trials, 0)?;
     let outcome = Outcome {
         replayed: journal.replayed(),
         runs: journal.runs(),

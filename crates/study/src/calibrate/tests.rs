@@ -243,3 +243,22 @@ fn a_bad_file_is_refused_by_key() {
         .iter()
         .all(|t| t.controller != ControllerKind::Ptna));
 }
+
+#[test]
+fn every_calibration_file_of_examples_is_valid() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/calibrations");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        let text = std::fs::read_to_string(&p).unwrap();
+        // The calibration files hold [[fit]]; the others are their bases.
+        if text.contains("[[fit]]") {
+            Calibration::load(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            n += 1;
+        }
+    }
+    assert_eq!(
+        n, 4,
+        "toy, table-ii, table-ii-at-speed, table-ii-output-noise"
+    );
+}
