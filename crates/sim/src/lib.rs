@@ -26,6 +26,7 @@ pub mod montecarlo;
 pub mod names;
 pub mod overhead;
 pub mod plant;
+pub mod probing;
 pub mod realistic;
 pub mod record;
 pub mod rng;
