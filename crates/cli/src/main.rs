@@ -17,6 +17,7 @@ mod faultbench;
 mod merge;
 mod montecarlo;
 mod out;
+mod probing;
 mod progress;
 mod reproduce;
 mod scenario_cmd;
@@ -86,6 +87,11 @@ enum Command {
     /// journaled; then a confirmation on fresh trials. calibrated.toml,
     /// evaluations.csv, fit.json and report.md.
     Calibrate(calibrate::CalibrateArgs),
+    /// How much the dual laws probe, and when: at every instant of each
+    /// trial's EKF-DUA and UT-DUA run, the torque beside the cautious and
+    /// HCE laws' torques from the same state; probing.csv (per time bin),
+    /// probing-trials.csv, probing.json, probing.md and a figure.
+    Probing(probing::ProbingArgs),
 }
 
 fn dispatch(command: Command) -> Result<(), CliError> {
@@ -101,6 +107,7 @@ fn dispatch(command: Command) -> Result<(), CliError> {
         Command::Study(a) => study_cmd::run(&a),
         Command::Faultbench(a) => faultbench::run(&a),
         Command::Calibrate(a) => calibrate::run(&a),
+        Command::Probing(a) => probing::run(&a),
     }
 }
 

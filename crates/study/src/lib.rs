@@ -24,6 +24,7 @@
 //! | [`faultbench`] | the fault bench: every controller under every fault |
 //! | [`reproduce`] | every result of the paper in one folder |
 //! | [`calibrate`] | fitting the parameters a paper leaves open to its table, with a confirmation on fresh trials |
+//! | [`probing`] | how much the dual laws probe, and when: each dual run beside the cautious and HCE laws' torques from the same state |
 //!
 //! ## What this crate owns, and what it must not do
 //! It owns the studies: provenance, the result files and their contents,
@@ -56,6 +57,7 @@ pub mod montecarlo;
 /// `dualctl-output`).
 pub use dualctl_output as output;
 pub use dualctl_scenario::mujoco;
+pub mod probing;
 pub mod reproduce;
 pub mod simulate;
 
