@@ -17,6 +17,7 @@ mod first_hour;
 mod first_hour_ii;
 mod io;
 mod montecarlo;
+mod probing;
 mod scenario;
 mod scenario_faults;
 mod shard;

@@ -81,12 +81,18 @@ pub const TRIALS_HEADER: [&str; 11] = [
     "diverged_cautious",
 ];
 
+/// A controller as `costs.csv` and `stats.json` spell it (`EKF-DUA`).
+fn label<S: serde::Serializer>(k: &ControllerKind, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.serialize_str(k.label())
+}
+
 /// One trial's probed run of one dual controller.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TrialProbing {
     /// The trial.
     pub trial: u64,
-    /// The dual controller.
+    /// The dual controller (its label in the files, `EKF-DUA`, as in `costs.csv`).
+    #[serde(serialize_with = "label")]
     pub controller: ControllerKind,
     /// Whether the dual run diverged.
     pub diverged: bool,
@@ -114,7 +120,8 @@ pub struct TrialProbing {
 /// One time bin of one controller, over the trials that did not diverge.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ProbingBin {
-    /// The dual controller.
+    /// The dual controller (its label in the files, `EKF-DUA`, as in `costs.csv`).
+    #[serde(serialize_with = "label")]
     pub controller: ControllerKind,
     /// The bin's start (s).
     pub t_start: f64,
@@ -141,9 +148,11 @@ pub struct ProbingBin {
 /// One controller over the whole study.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ProbingSummary {
-    /// The dual controller.
+    /// The dual controller (its label in the files, `EKF-DUA`, as in `costs.csv`).
+    #[serde(serialize_with = "label")]
     pub controller: ControllerKind,
     /// Its cautious counterpart (the paired comparison).
+    #[serde(serialize_with = "label")]
     pub cautious: ControllerKind,
     /// Trials whose dual run did not diverge.
     pub runs: u64,
@@ -632,7 +641,7 @@ impl Probing {
             &BINS_HEADER,
             self.bins.iter().map(|b| {
                 [
-                    b.controller.name().to_string(),
+                    b.controller.label().to_string(),
                     field(b.t_start),
                     field(b.t_end),
                     b.runs.to_string(),
@@ -652,7 +661,7 @@ impl Probing {
             self.per_trial.iter().map(|t| {
                 [
                     t.trial.to_string(),
-                    t.controller.name().to_string(),
+                    t.controller.label().to_string(),
                     u8::from(t.diverged).to_string(),
                     field(t.probing_rms),
                     field(t.caution_rms),

@@ -146,7 +146,8 @@ fn the_files_hold_the_bins_and_trials() {
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("probing.json")).unwrap())
             .unwrap();
     assert_eq!(json["summaries"].as_array().unwrap().len(), 2);
-    assert_eq!(json["summaries"][1]["controller"], "ut-dua");
+    assert_eq!(json["summaries"][1]["controller"], "UT-DUA");
+    assert_eq!(json["summaries"][1]["cautious"], "UT-CAU");
     for f in ["probing.md", "probing.svg", "probing.png"] {
         assert!(dir.path().join(f).exists(), "{f}");
     }
