@@ -42,6 +42,7 @@ mod diagnostics;
 mod errors;
 mod estimator;
 mod faultbench;
+mod probing;
 // Section IV-B (`dualctl experiment`) with baselines and Python controllers.
 mod experiment;
 mod figure;
@@ -117,6 +118,8 @@ fn _dualctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<faultbench::FaultBenchResult>()?;
     m.add_function(wrap_pyfunction!(calibrate::calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(faultbench::faultbench, m)?)?;
+    m.add_class::<probing::ProbingResult>()?;
+    m.add_function(wrap_pyfunction!(probing::probing, m)?)?;
     // `dualctl experiment` (Section IV-B, issue 29's controllers in it).
     m.add_function(wrap_pyfunction!(experiment::experiment, m)?)?;
     m.add_function(wrap_pyfunction!(controller::_time_steps, m)?)?;

@@ -27,6 +27,9 @@ copies. The API mirrors the Rust crates and the scenario keys of
 - ``faultbench(scenario=None, kinds=None, seeds=20, ..., controllers=None)``
   -> ``FaultBenchResult``: the fault bench of ``dualctl faultbench``, your
   own controllers as its columns.
+- ``probing(scenario=None, trials=None, ..., bin=1.0, out=None)`` ->
+  ``ProbingResult``: how much EKF-DUA and UT-DUA probe, and when
+  (``dualctl probing``).
 - ``calibrate(file, out)`` -> ``dict``: fit the scenario keys a paper leaves
   open to its Table II (``dualctl calibrate``), with a confirmation on
   fresh trials.
@@ -72,6 +75,7 @@ from ._dualctl import (
     FaultBenchResult,
     MonteCarloResult,
     Plant,
+    ProbingResult,
     Robot,
     Run,
     Scenario,
@@ -98,6 +102,7 @@ __all__ = [
     "FaultBenchResult",
     "MonteCarloResult",
     "Plant",
+    "ProbingResult",
     "PythonController",
     "Robot",
     "Run",
@@ -107,6 +112,7 @@ __all__ = [
     "calibrate",
     "faultbench",
     "montecarlo",
+    "probing",
     "simulate",
     "study",
 ]
@@ -335,3 +341,38 @@ def calibrate(
     holds calibrated.toml, the fitted scenario)."""
     bar = _Bar(0, "calibrate", "evaluations") if progress else None
     return _with_bar(bar, lambda b: _dualctl.calibrate(file, out, threads, resume, force, b))
+
+
+def probing(
+    scenario: "_Optional[Scenario]" = None,
+    trials: "_Optional[int]" = None,
+    seed: "_Optional[int]" = None,
+    bin: float = 1.0,
+    threads: "_Optional[int]" = None,
+    out: "_Any" = None,
+    force: bool = False,
+    progress: bool = False,
+) -> "ProbingResult":
+    """How much the dual laws probe, and when, equal to ``dualctl
+    probing``: at every instant of each trial's EKF-DUA and UT-DUA run (the
+    Monte Carlo's runs, bit for bit) the torque beside the cautious law's
+    (``Q3 = 0``) and the HCE law's (``Q3 = -Q1``) from the same state;
+    probing ``|tau_dual - tau_CAU|``, caution ``|tau_CAU - tau_HCE|`` (N m).
+    ``trials`` overrides ``montecarlo.trials``, ``seed``
+    ``simulation.seed``; ``bin``: the time bin (s, > 0, at most the run's
+    duration). ``out`` writes the CLI's files (probing.csv,
+    probing-trials.csv, probing.json, probing.md, the figure) into a new or
+    empty folder (``force=True`` replaces a folder's results). Releases the
+    GIL; ``progress=True`` shows a tqdm bar when tqdm is installed.
+
+    Returns a ``ProbingResult``: ``.summaries`` (per dual controller, as
+    probing.json), ``.bins`` and ``.per_trial`` (the columns of probing.csv
+    and probing-trials.csv as numpy arrays), ``.table``,
+    ``.to_pandas("bins" | "trials")``."""
+    n = trials
+    if n is None:
+        n = (scenario if scenario is not None else Scenario.default()).to_dict()["montecarlo"]["trials"]
+    bar = _Bar(int(n), "probing", "trials") if progress else None
+    return _with_bar(
+        bar, lambda b: _dualctl.probing(scenario, trials, seed, bin, threads, out, force, b)
+    )

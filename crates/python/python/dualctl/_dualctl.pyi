@@ -54,6 +54,7 @@ __all__ = [
     "MonteCarloResult",
     "StudyResult",
     "FaultBenchResult",
+    "ProbingResult",
     "MonteCarloJournal",
     "StudyJournal",
     "Figure",
@@ -62,6 +63,7 @@ __all__ = [
     "montecarlo",
     "study",
     "faultbench",
+    "probing",
     "calibrate",
     "analyse",
     "write_montecarlo",
@@ -627,6 +629,31 @@ class FaultBenchResult:
         ``pandas.DataFrame``."""
 
 @final
+class ProbingResult:
+    """How much the dual laws probe, and when (``dualctl probing``)."""
+
+    trials: int
+    seed: int
+    #: The bin width (s).
+    bin: float
+    #: Q3 / Q1 of the dual mode (``controller.q3_ratio``).
+    q3_ratio: float
+    #: Per dual controller, as probing.json's ``"summaries"``.
+    summaries: list[dict[str, Any]]
+    #: Column name (as probing.csv) -> numpy array, one row per controller and bin.
+    bins: dict[str, np.ndarray]
+    #: Column name (as probing-trials.csv) -> numpy array, one row per trial and controller.
+    per_trial: dict[str, np.ndarray]
+    #: The Markdown table the CLI prints.
+    table: str
+    #: The output folder, or None.
+    out: Optional[str]
+    wall_seconds: float
+    def to_pandas(self, which: str = "bins") -> Any:
+        """``bins`` (``"bins"``) or ``per_trial`` (``"trials"``) as a
+        ``pandas.DataFrame``."""
+
+@final
 class Figure:
     """A figure drawn by dualctl's own renderer (pure Rust, embedded font),
     the one the CLI writes its figures with. A notebook shows it
@@ -812,6 +839,23 @@ def faultbench(
     ``seeds`` per cell (``None``: the bench's 20); ``out`` writes the CLI's files; ``progress(done)``
     is called with the number of finished runs; a controller's failure
     raises ``ControllerError`` once the bench is done."""
+
+def probing(
+    scenario: Optional[Scenario] = None,
+    trials: Optional[int] = None,
+    seed: Optional[int] = None,
+    bin: Optional[float] = None,
+    threads: Optional[int] = None,
+    out: Optional[_Path] = None,
+    force: bool = False,
+    progress: Optional[Callable[[int], Any]] = None,
+) -> ProbingResult:
+    """How much the dual laws probe, and when, equal to ``dualctl
+    probing``: each trial's EKF-DUA and UT-DUA run beside the cautious and
+    HCE laws' torques from the same state, in time bins of ``bin`` s
+    (``None``: 1 s);
+    ``out`` writes the CLI's files; ``progress(done)`` is called with the
+    number of finished trials."""
 
 def calibrate(
     file: _Path,
