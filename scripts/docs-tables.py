@@ -1723,6 +1723,81 @@ def check_dvc_findings():
     return failed
 
 
+# --------------------------- docs/calibrate.md: how much each scheme probes
+# `dualctl probing` in the default reading (probing-rest) and the calibrated
+# one (probing-speed): probing.csv (per 1 s bin, the median over the trials
+# of the RMS probing |tau_dual - tau_CAU| and caution |tau_CAU - tau_HCE|),
+# probing.json (per controller).
+
+PROBING = (("probing-rest", "from rest"), ("probing-speed", "at speed"))
+PROBING_BINS = (0, 1, 4, 9, 19, 39)
+
+
+def probing_bins(folder, label):
+    """{t_start: row} of probing.csv for controller `label`."""
+    return {int(float(r["t_start_s"])): r for r in rows(f"{folder}/probing.csv") if r["controller"] == label}
+
+
+def probing_summary(folder, label):
+    return next(s for s in load(f"{folder}/probing.json")["summaries"] if s["controller"] == label)
+
+
+def probing_table():
+    head = " | ".join(f"{b}-{b + 1} s" for b in PROBING_BINS)
+    out = [f"| reading | controller | RMS probing, N m: {head} | probing / caution: 0-1 s, 1-10 s | "
+           "half / 90 % of the probing by, s | dual < cautious | median ratio dual / cautious |",
+           "|---" * (6 + len(PROBING_BINS)) + "|"]
+    for folder, reading in PROBING:
+        for label in ("EKF-DUA", "UT-DUA"):
+            b, s = probing_bins(folder, label), probing_summary(folder, label)
+            levels = " | ".join(sci(float(b[t]["probing_median_nm"])) for t in PROBING_BINS)
+            later = [float(b[t]["probing_over_caution_median"]) for t in range(1, 10)]
+            out.append(
+                f"| {reading} | {label} | {levels} | {float(b[0]['probing_over_caution_median']):.2f}, "
+                f"{min(later):.3f}-{max(later):.3f} | {s['probing_half_median']:.2f} / {s['probing_ninety_median']:.2f} | "
+                f"{s['dual_wins']}/{s['pairs']} | {s['median_ratio']:.2f} |")
+    n = load("probing-rest/probing.json")["trials"]
+    out += ["", wrap(
+        f"{n} trials per reading, Q3 = -0.8 Q1; per 1 s bin the median over the trials of the RMS probing "
+        "|τ_dual − τ_CAU| in the bin (the cautious law's torque from the same state); probing / caution: the "
+        "median of the bin's RMS probing over its RMS caution |τ_CAU − τ_HCE| (in 1-10 s the range of the "
+        "nine bins); half / 90 %: the median time by which that share of a run's Σ p² was spent; dual < "
+        "cautious: the trials in which the dual run costs less than the same trial's cautious run, of those "
+        "not tied."
+    )]
+    return "\n".join(out)
+
+
+def check_probing_findings():
+    failed = []
+
+    def expect(ok, sentence):
+        if not ok:
+            failed.append(sentence)
+
+    sums = {(f, l): probing_summary(f, l) for f, _ in PROBING for l in ("EKF-DUA", "UT-DUA")}
+    expect(all(s["probing_half_median"] <= 0.1 for s in sums.values()),
+           "half of a run's probing is spent in its first two instants")
+    ratio = [min(float(probing_bins(f, "UT-DUA")[t]["probing_median_nm"])
+                 / float(probing_bins(f, "EKF-DUA")[t]["probing_median_nm"]) for t in range(1, 5))
+             for f, _ in PROBING]
+    expect(all(r >= 10 for r in ratio),
+           "From the first second to the fifth UT-DUA probes at least ten times as much as EKF-DUA")
+    expect(sums[("probing-rest", "UT-DUA")]["probing_ninety_median"]
+           > 10 * sums[("probing-rest", "EKF-DUA")]["probing_ninety_median"],
+           "from rest UT takes more than ten times as long as EKF to spend nine tenths of its probing")
+    later = [float(probing_bins(f, l)[t]["probing_over_caution_median"])
+             for f, _ in PROBING for l in ("EKF-DUA", "UT-DUA") for t in range(1, 40)]
+    first = [float(probing_bins(f, l)[0]["probing_over_caution_median"])
+             for f, _ in PROBING for l in ("EKF-DUA", "UT-DUA")]
+    expect(all(abs(r - 0.8) < 0.016 for r in later),
+           "after the first second both laws give back four fifths of their caution")
+    expect(all(r < 0.2 for r in first), "in the first second about a tenth")
+    expect(all(sums[(f, "UT-DUA")]["dual_wins"] > sums[(f, "EKF-DUA")]["dual_wins"] for f, _ in PROBING),
+           "UT's dual mode beats its cautious mode on more trials than EKF's in both readings")
+    return failed
+
+
 sources = {
     "faultbench-blind/faultbench.md rows": lambda: "\n".join(
         line
@@ -1749,6 +1824,7 @@ sources = {
     "calibrate goal": calibrate_goal,
     "calibrate pareto": calibrate_pareto,
     "dual-vs-cautious/pairs.csv": dual_vs_cautious_table,
+    "probing": probing_table,
     "section iv-b readings": ivb_table,
     "docs/data/mujoco-baselines.json setup": mujoco_setup,
     "docs/data/mujoco-baselines.csv": mujoco_table,
@@ -1809,7 +1885,8 @@ for page in ["README.md", *sorted(glob.glob("docs/*.md"))]:
         f.write(fresh)
     os.replace(page + ".tmp", page)
     print(f"updated the generated tables in {page}")
-failed = check_findings() + check_mujoco_findings() + check_calibrate_findings() + check_dvc_findings() + check_ivb_findings()
+failed = (check_findings() + check_mujoco_findings() + check_calibrate_findings() + check_dvc_findings() + check_ivb_findings()
+          + check_probing_findings())
 for sentence in failed:
     print(f"docs: a finding no longer holds on the runs: {sentence!r}", file=sys.stderr)
 if stale_pages:

@@ -68,6 +68,9 @@ run experiment line-reset --seeds 20 --out "$tmp/ivb-line"
 run experiment line-reset --seeds 20 --reset-variance 0.1 --out "$tmp/ivb-line-var01"
 # docs/calibrate.md: EKF's dual mode against its cautious mode (Q3 sweep).
 run study examples/studies/dual-vs-cautious.toml --out "$tmp/dual-vs-cautious"
+# docs/calibrate.md: how much each scheme probes, in both readings.
+run probing --out "$tmp/probing-rest"
+run probing --scenario examples/scenarios/paper-calibrated.toml --out "$tmp/probing-speed"
 # docs/calibrate.md: each committed fitted reading's confirmation, rerun
 # with today's code (scripts/calibrate-docs.sh runs the fits themselves).
 for r in rest at-speed output-noise; do
@@ -83,6 +86,7 @@ for pair in \
   "experiment/tracking/fig9ab.png:docs/fig9ab.png" \
   "experiment/line-reset/fig9cd.png:docs/fig9cd.png" \
   "faultbench/faultbench.png:docs/faultbench.png" \
+  "probing-rest/probing.png:docs/probing.png" \
   "when-dual-helps/study-controller-period.png:docs/baselines-period.png"; do
   new="$tmp/${pair%%:*}"
   doc="${pair##*:}"

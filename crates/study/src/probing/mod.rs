@@ -566,7 +566,7 @@ impl Probing {
             "t (s)",
             "RMS probing / RMS caution",
         );
-        for m in &self.summaries {
+        for (i, m) in self.summaries.iter().enumerate() {
             let b: Vec<&ProbingBin> = self
                 .bins
                 .iter()
@@ -579,15 +579,21 @@ impl Probing {
                     .filter(|p| p.1.is_finite() && p.1 > 0.0)
                     .collect()
             };
+            // One colour per controller, its quartiles dashed in it.
+            let colour = dualctl_plot::PALETTE[i % dualctl_plot::PALETTE.len()];
             let name = m.controller.label();
             level = level
-                .with_series(Series::line(name, pts(&|b| b.probing_median)))
-                .with_series(Series::dashed(
-                    format!("{name} quartiles"),
-                    pts(&|b| b.probing_q1),
-                ))
-                .with_series(Series::dashed(String::new(), pts(&|b| b.probing_q3)));
-            share = share.with_series(Series::line(name, pts(&|b| b.probing_over_caution_median)));
+                .with_series(Series::line(name, pts(&|b| b.probing_median)).with_color(colour))
+                .with_series(
+                    Series::dashed(format!("{name} quartiles"), pts(&|b| b.probing_q1))
+                        .with_color(colour),
+                )
+                .with_series(
+                    Series::dashed(String::new(), pts(&|b| b.probing_q3)).with_color(colour),
+                );
+            share = share.with_series(
+                Series::line(name, pts(&|b| b.probing_over_caution_median)).with_color(colour),
+            );
         }
         Figure::new(format!(
             "The dual laws' probing along the run: {} trials, Q3 = {} Q1",
