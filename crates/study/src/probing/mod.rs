@@ -213,8 +213,9 @@ pub struct ProbingPlan {
 /// Checks `bin` and the scenario's faults before anything runs.
 ///
 /// # Errors
-/// `bin` not finite and positive or longer than the run (keyed `bin`); a
-/// fault schedule a trial cannot take.
+/// `bin` not finite and positive or longer than the run (keyed `bin`);
+/// `montecarlo.baselines` not empty (a baseline has no dual law to probe);
+/// a fault schedule a trial cannot take.
 pub fn prepare(plan: &Plan, bin: f64, threads: Option<usize>) -> Result<ProbingPlan> {
     let study = crate::montecarlo::study(plan);
     let duration = dualctl_core::ReferenceTrajectory::duration(&study.trajectory);
@@ -225,6 +226,15 @@ pub fn prepare(plan: &Plan, bin: f64, threads: Option<usize>) -> Result<ProbingP
             allowed: format!(
                 "a bin width in seconds, > 0 and <= the run's duration ({duration} s)"
             ),
+        }));
+    }
+    if !study.baselines.is_empty() {
+        // A baseline has no dual law to probe: refused rather than dropped.
+        let names: Vec<&str> = study.baselines.iter().map(|k| k.name()).collect();
+        return Err(StudyError::Config(ConfigError {
+            key: "montecarlo.baselines".into(),
+            value: format!("[{}]", names.join(", ")),
+            allowed: "[] for probing (it runs the dual laws and their cautious modes only; a baseline has no dual law to probe)".into(),
         }));
     }
     crate::montecarlo::check_faults(&study, 0..study.trials)?;

@@ -152,3 +152,51 @@ fn the_files_hold_the_bins_and_trials() {
         assert!(dir.path().join(f).exists(), "{f}");
     }
 }
+
+/// A scenario's baselines are refused by name, not dropped; its faults are
+/// honoured (a reset redraws the estimate, as in the Monte Carlo).
+#[test]
+fn baselines_are_refused_and_faults_honoured() {
+    let with = |k: &str, v: toml::Value| {
+        Scenario::default()
+            .with_values([
+                ("montecarlo.trials", toml::Value::Integer(2)),
+                ("trajectory.duration", toml::Value::Float(3.0)),
+                (k, v),
+            ])
+            .unwrap()
+            .build()
+            .unwrap()
+    };
+    let p = with(
+        "montecarlo.baselines",
+        toml::Value::Array(vec![toml::Value::String("pi".into())]),
+    );
+    match prepare(&p, 1.0, None) {
+        Err(StudyError::Config(c)) => {
+            assert_eq!(c.key, "montecarlo.baselines");
+            assert_eq!(c.value, "[pi]");
+        }
+        other => panic!("{other:?}"),
+    }
+    let p = with(
+        "faults",
+        toml::Value::Array(vec![toml::Value::String("reset@1".into())]),
+    );
+    let rows = crate::montecarlo::run_rows(&p, Some(1), &AtomicBool::new(false), &|_, _| {})
+        .unwrap()
+        .unwrap();
+    let r = prepare(&p, 1.0, Some(1)).unwrap().run(&|_, _| {}).unwrap();
+    let plain = prepare(&plan(2, 3.0), 1.0, Some(1))
+        .unwrap()
+        .run(&|_, _| {})
+        .unwrap();
+    for (t, q) in r.per_trial.iter().zip(&plain.per_trial) {
+        let row = rows
+            .iter()
+            .find(|r| r.trial == t.trial && r.controller == t.controller)
+            .unwrap();
+        assert_eq!(t.cost.to_bits(), row.cost.to_bits());
+        assert_ne!(t.cost, q.cost, "the reset changed the run");
+    }
+}
