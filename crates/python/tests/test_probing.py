@@ -93,3 +93,10 @@ def test_a_folder_with_results_is_not_overwritten(tmp_path):
     r = dualctl.probing(short(2.0), trials=2, bin=0.5, out=a, force=True)
     assert len(r.bins["t_start_s"]) == 8
     assert (a / "probing.csv").read_bytes() != before
+
+
+def test_a_scenarios_baselines_are_refused_by_name(tmp_path):
+    sc = short().with_values({"montecarlo.baselines": ["pi"]})
+    with pytest.raises(dualctl.ConfigError, match=r"montecarlo.baselines = \[pi\]: must be \[\] for probing"):
+        dualctl.probing(sc, trials=2, out=tmp_path / "pr")
+    assert not (tmp_path / "pr").exists()
