@@ -104,26 +104,45 @@ fn main() {
     );
     let t = Instant::now();
     let merged = dualctl_study::montecarlo::merge::check(&dirs).expect("check");
+    let check_s = t.elapsed().as_secs_f64();
     println!(
-        "merge: read + check {} rows: {:.2} s",
-        merged.rows.len(),
-        t.elapsed().as_secs_f64()
+        "merge: read + check {} rows: {check_s:.2} s",
+        merged.rows.len()
     );
     let t = Instant::now();
     let analysis = dualctl_study::analysis::analyse(&merged.rows).expect("analyse");
+    let stats_s = t.elapsed().as_secs_f64();
     println!(
-        "statistics (analyse: Table II, Levene, Welch, Brown-Forsythe, Kruskal-Wallis, Games-Howell): {:.2} s",
-        t.elapsed().as_secs_f64()
+        "statistics (analyse: Table II, Levene, Welch, Brown-Forsythe, Kruskal-Wallis, Games-Howell): {stats_s:.2} s"
     );
     drop(analysis);
     let out = root.join("merged");
     std::fs::create_dir_all(&out).expect("out");
     let t = Instant::now();
     merged.write(&out).expect("write");
+    let write_s = t.elapsed().as_secs_f64();
     println!(
-        "merge: write (costs.csv, statistics, figures, report.md): {:.2} s",
-        t.elapsed().as_secs_f64()
+        "merge: write (costs.csv, statistics, figures, report.md): {write_s:.2} s; read + check + write {:.2} s",
+        check_s + write_s
     );
+    // MERGE_OUT=FILE: the timings as JSON (docs/data/perf-merge.json).
+    if let Some(path) = std::env::var_os("MERGE_OUT") {
+        let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+        let json = serde_json::json!({
+            "trials": trials,
+            "shards": count,
+            "costs_mb": bytes as f64 / 1e6,
+            "read_check_s": check_s,
+            "statistics_s": stats_s,
+            "write_s": write_s,
+            "total_s": check_s + write_s,
+            "threads": std::thread::available_parallelism().map_or(1, |n| n.get()),
+            "load": load.split_whitespace().next().unwrap_or("?"),
+        });
+        let tmp = std::path::PathBuf::from(&path).with_extension("json.tmp");
+        std::fs::write(&tmp, format!("{json:#}\n")).expect("write the timings");
+        std::fs::rename(&tmp, &path).expect("rename the timings");
+    }
     if keep.is_none() {
         drop(tmp);
     }

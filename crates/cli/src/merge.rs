@@ -49,6 +49,7 @@ pub fn run(a: &MergeArgs) -> Result<(), CliError> {
         return Ok(());
     }
     let merged = dualctl_study::montecarlo::merge::check(&a.dirs)?;
+    let (shards, rows) = (merged.shards.len(), merged.rows.len());
     let dir = prepare_out(Some(&a.out), "montecarlo", mode)?;
     let out = merged.write(&dir)?;
     out!("{}", out.analysis.table_text())?;
@@ -56,8 +57,8 @@ pub fn run(a: &MergeArgs) -> Result<(), CliError> {
     let controllers = out.analysis.controllers.len().max(1);
     outln!(
         "{} shards, {} trials x {controllers} controllers merged in {:.1} s -> {}",
-        merged.shards.len(),
-        merged.rows.len() / controllers,
+        shards,
+        rows / controllers,
         out.wall_seconds,
         dir.display()
     )?;

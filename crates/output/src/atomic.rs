@@ -125,6 +125,56 @@ impl Drop for AtomicFile {
     }
 }
 
+/// An [`AtomicFile`] whose checksum (FNV-1a 64 of every byte written) is
+/// recorded in the folder's manifest when it is committed, before the
+/// rename: the streamed form of [`write_atomic_checked`], for a file too
+/// large to hold in memory (`costs.csv` of 10⁶ trials). The bytes and the
+/// checksum are those `write_atomic_checked` writes and records for the
+/// same content.
+pub struct CheckedFile {
+    file: AtomicFile,
+    hash: fnv::FnvHasher,
+}
+
+impl std::fmt::Debug for CheckedFile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CheckedFile")
+            .field("file", &self.file)
+            .finish_non_exhaustive()
+    }
+}
+
+impl CheckedFile {
+    /// Claims `path` and opens its temporary file ([`AtomicFile::create`]).
+    pub fn create(path: &Path) -> Result<Self> {
+        Ok(Self {
+            file: AtomicFile::create(path)?,
+            hash: fnv::FnvHasher::default(),
+        })
+    }
+
+    /// Records the checksum with the claim, then commits
+    /// ([`AtomicFile::commit`]).
+    pub fn commit(self) -> Result<()> {
+        use std::hash::Hasher as _;
+        claim_with(&self.file.path, Some(self.hash.finish()))?;
+        self.file.commit()
+    }
+}
+
+impl Write for CheckedFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        use std::hash::Hasher as _;
+        let n = self.file.write(buf)?;
+        self.hash.write(&buf[..n]);
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
 /// Writes CSV rows (header first) atomically, streamed to the temporary
 /// file.
 pub fn write_csv<R, I>(path: &Path, header: &[&str], rows: I) -> Result<()>
@@ -189,10 +239,14 @@ fn csv_io(path: &Path) -> impl FnOnce(csv::Error) -> StudyError + '_ {
 /// Renders `fig` and writes `<stem>.svg` and `<stem>.png`
 /// ([`figure_paths`](dualctl_plot::figure_paths)) through [`write_atomic`],
 /// so that they are synced, renamed into place and entered in the folder's
-/// manifest. Returns the two paths.
+/// manifest. Returns the two paths. The two renderings run on two workers
+/// (each is the same bytes either way).
 pub fn save_figure(fig: &dualctl_plot::Figure, stem: &Path) -> Result<Vec<PathBuf>> {
-    let svg = dualctl_plot::render_svg(fig)?;
-    let png = dualctl_plot::render_png(fig)?;
+    let (svg, png) = rayon::join(
+        || dualctl_plot::render_svg(fig),
+        || dualctl_plot::render_png(fig),
+    );
+    let (svg, png) = (svg?, png?);
     let (svg_path, png_path) = dualctl_plot::figure_paths(stem);
     write_atomic(&svg_path, svg.as_bytes())?;
     write_atomic(&png_path, &png)?;

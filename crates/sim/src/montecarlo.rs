@@ -54,8 +54,17 @@ impl CostRow {
     /// The CSV line (no newline), floats in shortest round-trip form.
     #[must_use]
     pub fn to_csv(&self) -> String {
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{}",
+        let mut s = String::with_capacity(128);
+        self.write_csv(&mut s);
+        s
+    }
+
+    /// Appends [`to_csv`](Self::to_csv)'s line (without a newline) to `out`.
+    pub fn write_csv(&self, out: &mut String) {
+        use std::fmt::Write as _;
+        let _ = write!(
+            out,
+            "{},{},{},{},{},{},{},{},{},",
             self.trial,
             self.controller.label(),
             self.cost,
@@ -65,15 +74,23 @@ impl CostRow {
             self.params.friction_l,
             self.max_torque,
             self.diverged,
-            self.diverged_at.map(|t| t.to_string()).unwrap_or_default(),
-            self.partial_cost
-        )
+        );
+        if let Some(t) = self.diverged_at {
+            let _ = write!(out, "{t}");
+        }
+        let _ = write!(out, ",{}", self.partial_cost);
     }
 
     /// Parses a CSV line written by [`to_csv`](Self::to_csv).
     pub fn from_csv(line: &str) -> Option<Self> {
-        let f: Vec<&str> = line.trim_end().split(',').collect();
-        if f.len() != 11 {
+        // The eleven fields without an allocation (merging 10⁶ trials
+        // parses 8·10⁶ lines).
+        let mut parts = line.trim_end().split(',');
+        let mut f = [""; 11];
+        for slot in &mut f {
+            *slot = parts.next()?;
+        }
+        if parts.next().is_some() {
             return None;
         }
         let num = |i: usize| f[i].parse::<f64>().ok();

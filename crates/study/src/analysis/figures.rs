@@ -137,9 +137,24 @@ impl Analysis {
 
     pub(super) fn figures(&self, dir: &Path, meta: &serde_json::Value) -> Result<()> {
         let reading = Reading::of(meta);
-        crate::output::save_figure(&self.boxplot_figure_of(&reading), &dir.join("boxplot"))?;
-        crate::output::save_figure(&self.means_figure_of(&reading), &dir.join("means"))?;
-        crate::output::save_figure(&self.normality_figure(), &dir.join("normality"))?;
+        // The three figures on the workers (each file the same either way).
+        let (boxplot, (means, normality)) = rayon::join(
+            || crate::output::save_figure(&self.boxplot_figure_of(&reading), &dir.join("boxplot")),
+            || {
+                rayon::join(
+                    || {
+                        crate::output::save_figure(
+                            &self.means_figure_of(&reading),
+                            &dir.join("means"),
+                        )
+                    },
+                    || crate::output::save_figure(&self.normality_figure(), &dir.join("normality")),
+                )
+            },
+        );
+        boxplot?;
+        means?;
+        normality?;
         Ok(())
     }
 }

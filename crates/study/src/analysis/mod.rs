@@ -235,7 +235,6 @@ fn stats_err(e: dualctl_stats::StatsError) -> StudyError {
 /// (issue 29: extra rows like NTNA and PTNA, with no rank; the tests and
 /// ranks are the six adaptive controllers' alone).
 pub fn analyse(rows: &[CostRow]) -> Result<Analysis> {
-    let mut controllers = Vec::new();
     // The paper's eight, then the baselines the rows hold (in kind order),
     // then the registered controllers the rows hold, by name.
     let mut others: Vec<ControllerId> = rows
@@ -252,69 +251,15 @@ pub fn analyse(rows: &[CostRow]) -> Result<Analysis> {
         .iter()
         .map(|&k| ControllerId::from(k))
         .chain(others);
-    for kind in ids {
-        let costs: Vec<f64> = rows
-            .iter()
-            .filter(|r| r.controller == kind)
-            .map(|r| r.cost)
-            .collect();
-        let n_diverged = rows
-            .iter()
-            .filter(|r| r.controller == kind && r.diverged)
-            .count();
-        if costs.is_empty() {
-            return Err(StudyError::Stats(
-                dualctl_stats::StatsError::GroupTooSmall {
-                    test: "Table II",
-                    group: controllers.len(),
-                    n: 0,
-                    required: 1,
-                },
-            ));
-        }
-        // SPSS Explore's HAVERAGE quartiles (R type 6), as in Table II;
-        // diverged runs count as +∞.
-        let q1 = quantile_with_divergence(&costs, 0.25)?;
-        let q3 = quantile_with_divergence(&costs, 0.75)?;
-        // The moments: the runs that did not diverge.
-        let finite: Vec<f64> = costs.iter().copied().filter(|c| c.is_finite()).collect();
-        let d = describe(&finite).ok();
-        let logs: Vec<f64> = finite
-            .iter()
-            .map(|c| c.max(f64::MIN_POSITIVE).ln())
-            .collect();
-        let ld = describe(&logs).ok();
-        let get = |d: &Option<dualctl_stats::Describe>, f: fn(&dualctl_stats::Describe) -> f64| {
-            d.as_ref().map_or(f64::NAN, f)
-        };
-        // The usual median (R type 7 at ½); with divergences the order
-        // statistics it averages may be +∞.
-        let median = match (&d, n_diverged) {
-            (Some(d), 0) => d.median,
-            _ => finite_or_infinite(&costs, costs.len() / 2, |x| dualctl_stats::quantile(x, 0.5))?,
-        };
-        controllers.push(ControllerStats {
-            kind,
-            n: costs.len(),
-            median,
-            // An infinite upper quartile makes the spread unbounded.
-            iqr: if q3.is_infinite() {
-                f64::INFINITY
-            } else {
-                q3 - q1
-            },
-            mean: get(&d, |d| d.mean),
-            variance: get(&d, |d| d.variance),
-            log_mean: get(&ld, |d| d.mean),
-            log_sd: get(&ld, |d| d.sd),
-            log_skewness: ld.as_ref().and_then(|d| d.skewness),
-            log_kurtosis: ld.as_ref().and_then(|d| d.kurtosis),
-            rank: None,
-            median_rank: None,
-            n_diverged,
-            costs,
-        });
-    }
+    // Each controller's statistics on its own worker (the sorts of 10⁶
+    // costs dominate a large study); the result is the sequential one.
+    use rayon::prelude::*;
+    let ids: Vec<ControllerId> = ids.collect();
+    let mut controllers = ids
+        .par_iter()
+        .enumerate()
+        .map(|(group, &kind)| controller_stats(rows, group, kind))
+        .collect::<Result<Vec<ControllerStats>>>()?;
     let adaptive: Vec<usize> = (0..6).collect();
     let mut order = adaptive.clone();
     // NaN (no run survived) sorts last.
@@ -353,15 +298,90 @@ pub fn analyse(rows: &[CostRow]) -> Result<Analysis> {
     } else {
         Some(kruskal_wallis(&raw_refs).map_err(stats_err)?)
     };
+    // The tests are independent: each on its own worker.
+    let ((levene, welch), (brown_forsythe, games_howell)) = rayon::join(
+        || rayon::join(|| levene(&log_refs).ok(), || welch_anova(&log_refs).ok()),
+        || {
+            rayon::join(
+                || brown_forsythe_means(&log_refs).ok(),
+                || games_howell(&log_refs).unwrap_or_default(),
+            )
+        },
+    );
     Ok(Analysis {
         tests: OmnibusTests {
-            levene: levene(&log_refs).ok(),
-            welch: welch_anova(&log_refs).ok(),
-            brown_forsythe: brown_forsythe_means(&log_refs).ok(),
+            levene,
+            welch,
+            brown_forsythe,
             kruskal_wallis: kruskal,
         },
-        games_howell: games_howell(&log_refs).unwrap_or_default(),
+        games_howell,
         controllers,
+    })
+}
+
+/// The statistics of controller `kind` (the `group`-th) over `rows`.
+fn controller_stats(rows: &[CostRow], group: usize, kind: ControllerId) -> Result<ControllerStats> {
+    let costs: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.controller == kind)
+        .map(|r| r.cost)
+        .collect();
+    let n_diverged = rows
+        .iter()
+        .filter(|r| r.controller == kind && r.diverged)
+        .count();
+    if costs.is_empty() {
+        return Err(StudyError::Stats(
+            dualctl_stats::StatsError::GroupTooSmall {
+                test: "Table II",
+                group,
+                n: 0,
+                required: 1,
+            },
+        ));
+    }
+    // SPSS Explore's HAVERAGE quartiles (R type 6), as in Table II;
+    // diverged runs count as +∞.
+    let q1 = quantile_with_divergence(&costs, 0.25)?;
+    let q3 = quantile_with_divergence(&costs, 0.75)?;
+    // The moments: the runs that did not diverge.
+    let finite: Vec<f64> = costs.iter().copied().filter(|c| c.is_finite()).collect();
+    let d = describe(&finite).ok();
+    let logs: Vec<f64> = finite
+        .iter()
+        .map(|c| c.max(f64::MIN_POSITIVE).ln())
+        .collect();
+    let ld = describe(&logs).ok();
+    let get = |d: &Option<dualctl_stats::Describe>, f: fn(&dualctl_stats::Describe) -> f64| {
+        d.as_ref().map_or(f64::NAN, f)
+    };
+    // The usual median (R type 7 at ½); with divergences the order
+    // statistics it averages may be +∞.
+    let median = match (&d, n_diverged) {
+        (Some(d), 0) => d.median,
+        _ => finite_or_infinite(&costs, costs.len() / 2, |x| dualctl_stats::quantile(x, 0.5))?,
+    };
+    Ok(ControllerStats {
+        kind,
+        n: costs.len(),
+        median,
+        // An infinite upper quartile makes the spread unbounded.
+        iqr: if q3.is_infinite() {
+            f64::INFINITY
+        } else {
+            q3 - q1
+        },
+        mean: get(&d, |d| d.mean),
+        variance: get(&d, |d| d.variance),
+        log_mean: get(&ld, |d| d.mean),
+        log_sd: get(&ld, |d| d.sd),
+        log_skewness: ld.as_ref().and_then(|d| d.skewness),
+        log_kurtosis: ld.as_ref().and_then(|d| d.kurtosis),
+        rank: None,
+        median_rank: None,
+        n_diverged,
+        costs,
     })
 }
 

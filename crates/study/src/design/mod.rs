@@ -454,7 +454,7 @@ pub fn merge_checked(
     )?;
     write_json(&out.join("study.json"), &meta)?;
     let mut results = Vec::with_capacity(merged.len());
-    for (i, m) in merged.iter().enumerate() {
+    for (i, m) in merged.into_iter().enumerate() {
         let pdir = out.join("points").join(format!("{i:03}"));
         std::fs::create_dir_all(&pdir).map_err(StudyError::io(&pdir))?;
         let o = m.write(&pdir)?;

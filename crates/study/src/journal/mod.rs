@@ -556,10 +556,7 @@ impl Journal {
             .unwrap_or_else(std::sync::PoisonError::into_inner);
         let mut all: Vec<CostRow> = done.into_values().flatten().collect();
         all.sort_by_key(|r| (r.trial, r.controller));
-        crate::output::write_atomic_checked(
-            &self.dir.join("costs.csv"),
-            costs_csv(&all).as_bytes(),
-        )?;
+        write_costs_csv(&self.dir.join("costs.csv"), &all)?;
         remove(&self.path)?;
         Ok(StudyRun {
             rows: all,
@@ -576,10 +573,75 @@ pub fn costs_csv(rows: &[CostRow]) -> String {
     text.push_str(COSTS_HEADER);
     text.push('\n');
     for r in rows {
-        text.push_str(&r.to_csv());
+        r.write_csv(&mut text);
         text.push('\n');
     }
     text
+}
+
+/// Rows formatted per task of [`write_costs_csv`].
+const COSTS_CHUNK: usize = 1 << 14;
+
+/// Writes [`costs_csv`]`(rows)` to `path` atomically with its checksum
+/// recorded ([`CheckedFile`](crate::output::CheckedFile): the bytes and
+/// checksum of [`write_atomic_checked`](crate::output::write_atomic_checked)
+/// of the same text), streamed: the rows are formatted in chunks on the
+/// worker threads and written in order, so 10⁶ trials never hold the whole
+/// text (about 1 GB) in memory. The bytes do not depend on the threads.
+pub fn write_costs_csv(path: &Path, rows: &[CostRow]) -> Result<()> {
+    use rayon::prelude::*;
+    use std::io::Write as _;
+    let mut f = crate::output::CheckedFile::create(path)?;
+    let io = |e: std::io::Error| StudyError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    };
+    f.write_all(COSTS_HEADER.as_bytes()).map_err(io)?;
+    f.write_all(b"\n").map_err(io)?;
+    // Two sets of buffers, kept from batch to batch (fresh memory for each,
+    // a gigabyte in all page by page, cost more than the formatting): one
+    // batch is written while the next is formatted on the other workers.
+    let format = |batch: &[CostRow], buffers: &mut Vec<String>| {
+        let chunks: Vec<&[CostRow]> = batch.chunks(COSTS_CHUNK).collect();
+        buffers.resize_with(chunks.len(), String::new);
+        buffers
+            .par_iter_mut()
+            .zip(chunks.par_iter())
+            .for_each(|(s, c)| {
+                s.clear();
+                for r in *c {
+                    r.write_csv(s);
+                    s.push('\n');
+                }
+            });
+    };
+    let mut batches = rows.chunks(COSTS_CHUNK * 16);
+    let (mut ready, mut spare) = (Vec::new(), Vec::new());
+    if let Some(b) = batches.next() {
+        format(b, &mut ready);
+    }
+    loop {
+        let next = batches.next();
+        let (written, ()) = rayon::join(
+            || -> std::io::Result<()> {
+                for s in &ready {
+                    f.write_all(s.as_bytes())?;
+                }
+                Ok(())
+            },
+            || {
+                if let Some(b) = next {
+                    format(b, &mut spare);
+                }
+            },
+        );
+        written.map_err(io)?;
+        if next.is_none() {
+            break;
+        }
+        std::mem::swap(&mut ready, &mut spare);
+    }
+    f.commit()
 }
 
 /// A pool of `threads` workers (all cores when `None`), for the studies'
@@ -596,6 +658,49 @@ pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
 mod tests {
     use super::*;
     use std::fs;
+
+    /// The streamed `costs.csv` is the text of [`costs_csv`] byte for byte,
+    /// over several batches of chunks and a diverged row, and its recorded
+    /// checksum is that text's FNV-1a.
+    #[test]
+    fn streamed_costs_csv_is_the_text_and_its_checksum() {
+        use dualctl_sim::trial::TrialParams;
+        let params = TrialParams {
+            load_mass: 1.25,
+            load_offset: -0.1,
+            friction_r: 0.2,
+            friction_l: 0.3,
+        };
+        let n = 2 * COSTS_CHUNK * 16 + 1234;
+        let rows: Vec<CostRow> = (0..n)
+            .map(|i| CostRow {
+                trial: (i / 8) as u64,
+                controller: ControllerKind::PAPER[i % 8].into(),
+                cost: if i == 77 {
+                    f64::INFINITY
+                } else {
+                    1.0 / (i as f64 + 3.0)
+                },
+                params,
+                max_torque: i as f64 * 1e-3,
+                diverged: i == 77,
+                diverged_at: (i == 77).then_some(12.5),
+                partial_cost: 0.5,
+            })
+            .collect();
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        crate::output::prepare_out_dir(Some(&out), "montecarlo", false).unwrap();
+        let path = out.join("costs.csv");
+        write_costs_csv(&path, &rows).unwrap();
+        let text = costs_csv(&rows);
+        assert_eq!(fs::read(&path).unwrap(), text.as_bytes());
+        assert_eq!(
+            crate::output::recorded_checksum(&path),
+            Some(crate::output::fnv1a64(text.as_bytes()))
+        );
+        crate::output::release(&out);
+    }
 
     /// The Monte Carlo study of the default scenario with `trials` trials of
     /// a 3 s trajectory (the study of [`crate::montecarlo::study`]).

@@ -6,7 +6,7 @@
 
 use crate::analysis::{analyse, write_outputs};
 use crate::error::{Result, StudyError};
-use crate::journal::{costs_csv, first_difference, settings_hash};
+use crate::journal::{first_difference, settings_hash};
 use crate::montecarlo::shard::{Shard, ShardRecord, RULE, SHARD_FILE};
 use crate::montecarlo::{MonteCarloOutcome, OUTPUT_FILES};
 use crate::output::{check_claimable, fnv1a64, set_identity, write_atomic, write_json};
@@ -152,17 +152,30 @@ struct MergeTiming<'a> {
 /// ([`StudyError::Merge`]) names the folder or the trial and what is
 /// wrong.
 pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
-    let Some(first_dir) = dirs.first() else {
+    use rayon::prelude::*;
+    if dirs.is_empty() {
         return Err(merge_error("no shard folders given".into()));
-    };
-    let first = read_shard(first_dir)?;
-    let study_trials = first.record.study_trials;
+    }
+    // The shards are read and parsed in parallel; a refusal is the first
+    // in the order given, as if they had been read one after another.
+    let mut reads = Vec::with_capacity(dirs.len());
+    for r in dirs
+        .par_iter()
+        .map(|d| read_shard(d))
+        .collect::<Vec<Result<Read>>>()
+    {
+        reads.push(r?);
+    }
+    let first_meta_text = reads[0].meta_text.clone();
+    let first_dir = reads[0].dir.clone();
+    let first_record = reads[0].record.clone();
+    let study_trials = first_record.study_trials;
     let n = usize::try_from(study_trials).unwrap_or(usize::MAX);
     // The shard (position in `dirs`) holding each trial.
     let mut owner: Vec<u32> = vec![u32::MAX; n];
     let mut shards = Vec::with_capacity(dirs.len());
     let mut all: Vec<CostRow> = Vec::with_capacity(n.saturating_mul(8));
-    let first_meta: Option<serde_json::Value> = serde_json::from_str(&first.meta_text).ok();
+    let first_meta: Option<serde_json::Value> = serde_json::from_str(&first_meta_text).ok();
     // The baselines the study ran beside the eight (its scenario's
     // `montecarlo.baselines`; the same in every shard: same settings hash).
     let baselines: Vec<ControllerKind> = first_meta
@@ -170,21 +183,16 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
         .and_then(|m| m.pointer("/scenario/montecarlo/baselines"))
         .and_then(|v| serde_json::from_value(v.clone()).ok())
         .unwrap_or_default();
-    for (i, dir) in dirs.iter().enumerate() {
-        let read = if i == 0 {
-            first.clone()
-        } else {
-            read_shard(dir)?
-        };
-        let d = read.dir.display();
-        if read.record.settings_hash != first.record.settings_hash {
+    for (i, mut read) in reads.into_iter().enumerate() {
+        let d = read.dir.display().to_string();
+        if read.record.settings_hash != first_record.settings_hash {
             let what = match (
                 &first_meta,
                 serde_json::from_str::<serde_json::Value>(&read.meta_text).ok(),
             ) {
                 (Some(a), Some(b)) => first_difference(a, &b)
                     .map(|(k, x, y)| {
-                        format!(": {k} is {y} there, {x} in '{}'", first.dir.display())
+                        format!(": {k} is {y} there, {x} in '{}'", first_dir.display())
                     })
                     .unwrap_or_default(),
                 _ => String::new(),
@@ -192,15 +200,15 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
             return Err(merge_error(format!(
                 "'{d}' is a shard of another study (settings hash {}, '{}' has {}){what}; nothing was written",
                 read.record.settings_hash,
-                first.dir.display(),
-                first.record.settings_hash
+                first_dir.display(),
+                first_record.settings_hash
             )));
         }
         if read.record.study_trials != study_trials {
             return Err(merge_error(format!(
                 "'{d}' is a shard of a study of {} trials, '{}' of {study_trials}; nothing was written",
                 read.record.study_trials,
-                first.dir.display()
+                first_dir.display()
             )));
         }
         let shard = read.record.shard();
@@ -246,22 +254,24 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
             *slot = i as u32;
             k = end;
         }
-        all.extend_from_slice(&read.rows);
+        all.append(&mut read.rows);
         shards.push((read.dir, read.record));
     }
     let missing = owner.iter().filter(|o| **o == u32::MAX).count();
     if let Some(t) = owner.iter().position(|o| *o == u32::MAX) {
-        let count = first.record.count;
+        let count = first_record.count;
         return Err(merge_error(format!(
             "trial {t} is in none of the shards given ({missing} trials missing; trial {t} is shard {}/{count}'s); nothing was written",
             t as u64 % count
         )));
     }
-    all.sort_by_key(|r| (r.trial, r.controller));
+    // Each (trial, controller) is one row (checked above): the unstable
+    // sort's order is the only one.
+    all.par_sort_unstable_by_key(|r| (r.trial, r.controller));
     Ok(Merged {
         rows: all,
-        settings_hash: settings_hash(&first.meta_text),
-        meta_text: first.meta_text,
+        settings_hash: settings_hash(&first_meta_text),
+        meta_text: first_meta_text,
         shards,
     })
 }
@@ -271,7 +281,7 @@ impl Merged {
     /// `out`: `montecarlo.json`, `costs.csv`, `summary.csv`, `stats.json`,
     /// the figures and `report.md` as `dualctl montecarlo` writes them, and
     /// `timing.json` (the merge's time and its shards).
-    pub fn write(&self, out: &Path) -> Result<MonteCarloOutcome> {
+    pub fn write(self, out: &Path) -> Result<MonteCarloOutcome> {
         let started = Instant::now();
         check_claimable(out, &OUTPUT_FILES)?;
         let analysis = analyse(&self.rows)?;
@@ -285,25 +295,31 @@ impl Merged {
             &out.join("montecarlo.json"),
             format!("{}\n", self.meta_text.trim()).as_bytes(),
         )?;
-        crate::output::write_atomic_checked(
-            &out.join("costs.csv"),
-            costs_csv(&self.rows).as_bytes(),
-        )?;
-        write_outputs(out, &analysis, &meta)?;
+        // costs.csv (mostly the kernel's copy of a gigabyte at 10⁶ trials)
+        // beside the statistics' files and figures (each file the same
+        // either way; the first error in this order is reported).
+        let (costs, outputs) = rayon::join(
+            || crate::journal::write_costs_csv(&out.join("costs.csv"), &self.rows),
+            || write_outputs(out, &analysis, &meta),
+        );
+        costs?;
+        outputs?;
         let wall_seconds = started.elapsed().as_secs_f64();
         write_json(
             &out.join("timing.json"),
             &MergeTiming {
                 wall_seconds,
-                threads: 1,
+                threads: rayon::current_num_threads(),
                 merged_from: self.shards.iter().map(|(p, _)| p.as_path()).collect(),
             },
         )?;
+        // The rows move into the outcome: 10⁶ trials are 8·10⁶ rows, not
+        // copied once more.
         Ok(MonteCarloOutcome {
-            rows: self.rows.clone(),
+            rows: self.rows,
             analysis,
             wall_seconds,
-            threads: 1,
+            threads: rayon::current_num_threads(),
             warnings: Vec::new(),
             faults: crate::analysis::faults_of(&meta),
         })
