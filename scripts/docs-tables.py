@@ -1798,6 +1798,180 @@ def check_probing_findings():
     return failed
 
 
+# --------------------------- docs/performance.md, README: issue 31's measurements
+# Committed files under docs/data/, written by the benchmarks (outside CI:
+# they need a quiet, pinned core): perf-tail.csv (cargo bench --bench tail),
+# perf-realtime.txt (crates/bench/realtime/run.sh's output),
+# perf-realtime.txt (its output), perf-merge.json and perf-merge-before.txt (cargo bench --bench merge_scale,
+# today's and the code before issue 31's).
+
+
+def perf_tail():
+    """(rows of perf-tail.csv, {setting: value} of its comment lines)."""
+    with open("docs/data/perf-tail.csv", encoding="utf-8") as f:
+        lines = f.read().splitlines()
+    meta = dict(l[2:].split(" ", 1) for l in lines if l.startswith("# "))
+    data = list(csv.DictReader([l for l in lines if not l.startswith("#")]))
+    return data, meta
+
+
+def perf_realtime():
+    """The RESULT lines of crates/bench/realtime/run.sh's output (unedited), each with the run's load."""
+    with open("docs/data/perf-realtime.txt", encoding="utf-8") as f:
+        text = f.read()
+    load = re.search(r"^== machine: .*; load ([\d.]+)", text, re.M).group(1)
+    return [dict(json.loads(m), load=load) for m in re.findall(r"^RESULT (.*)$", text, re.M)]
+
+
+def perf_merge():
+    with open("docs/data/perf-merge.json", encoding="utf-8") as f:
+        after = json.load(f)
+    with open("docs/data/perf-merge-before.txt", encoding="utf-8") as f:
+        text = f.read()
+    num = lambda pat: float(re.search(pat, text).group(1))  # noqa: E731
+    before = {"read_check_s": num(r"read \+ check \d+ rows: ([\d.]+) s"),
+              "statistics_s": num(r"Games-Howell\): ([\d.]+) s"),
+              "write_s": num(r"report\.md\): ([\d.]+) s")}
+    before["total_s"] = before["read_check_s"] + before["write_s"]
+    return before, after
+
+
+def us(ns):
+    return f"{float(ns) / 1000:.2f}"
+
+
+def perf_tail_table():
+    data, meta = perf_tail()
+    out = ["| controller | median, µs | p99 | p99.9 | p99.99 | max | p99.99 / median | slowest step's own median / median |",
+           "|---|---|---|---|---|---|---|---|"]
+    for r in data:
+        out.append(f"| {r['controller']} | {us(r['median_ns'])} | {us(r['p99_ns'])} | {us(r['p999_ns'])} | "
+                   f"{us(r['p9999_ns'])} | {us(r['max_ns'])} | {float(r['p9999_over_median']):.1f} | "
+                   f"{float(r['data_slowest_over_median']):.2f} |")
+    n = int(data[0]["steps"])
+    out += ["", wrap(
+        f"{n:,} steps per controller, each timed alone, on core "
+        f"{meta['cpu']} under {meta['policy']} (load {meta['load']}; the clock's own cost {meta['timer_ns']} ns, "
+        f"not subtracted). The machine alone, before the steps: {meta['interruptions_per_s']} interruptions "
+        f"of more than 2 µs per second, median {us(meta['interruption_median_ns'])} µs, the longest "
+        f"{us(meta['interruption_max_ns'])} µs."
+    )]
+    return "\n".join(out)
+
+
+def perf_realtime_table():
+    out = ["| controller | rate | wall time | steps | deadlines missed | wake-up latency p50 / p99.99 / max, µs | "
+           "step p50 / p99.99 / max, µs | worst release to torque, µs |",
+           "|---|---|---|---|---|---|---|---|"]
+    for r in perf_realtime():
+        out.append(f"| {r['kind'].upper()} | {r['rate_hz']:g} Hz | {r['seconds']:g} s | {r['steps']} | {r['missed']} | "
+                   f"{us(r['wake_p50_ns'])} / {us(r['wake_p9999_ns'])} / {us(r['wake_max_ns'])} | "
+                   f"{us(r['step_p50_ns'])} / {us(r['step_p9999_ns'])} / {us(r['step_max_ns'])} | {us(r['worst_ns'])} |")
+    r0 = perf_realtime()[0]
+    out += ["", wrap(f"Load {r0['load']} at the start. The controller thread: {r0['controller']}; the plant thread (1 kHz): {r0['plant']}; memory "
+                     f"{'locked' if r0['memory_locked'] else 'not locked'}. A deadline is missed when the torque "
+                     "is published after the next release.")]
+    return "\n".join(out)
+
+
+def perf_merge_table():
+    before, after = perf_merge()
+    out = ["| phase | before | now |", "|---|---|---|"]
+    for key, name in (("read_check_s", "read and check the shards"),
+                      ("statistics_s", "the statistics alone (inside the write)"),
+                      ("write_s", "write: costs.csv, statistics, figures, report.md"),
+                      ("total_s", "read, check and write")):
+        out.append(f"| {name} | {before[key]:.1f} s | **{after[key]:.1f} s** |")
+    out += ["", wrap(f"{after['trials']:,} synthetic trials in {after['shards']} shards ({after['costs_mb']:.0f} MB of "
+                     f"costs.csv), {after['threads']} threads, load {after['load']}.")]
+    return "\n".join(out)
+
+
+def perf_rt_max_rate():
+    """The highest rate at which no run missed a deadline, per controller."""
+    best = {}
+    for r in perf_realtime():
+        if r["missed"] == 0:
+            best[r["kind"]] = max(best.get(r["kind"], 0), r["rate_hz"])
+    return best
+
+
+def perf_summary_table():
+    data, meta = perf_tail()
+    t = {r["controller"]: r for r in data}
+    # The outputs of crates/bench/peer-cpp/run.sh and crates/bench/montecarlo.sh, unedited.
+    with open("docs/data/perf-peer-cpp.txt", encoding="utf-8") as f:
+        peer_text = f.read()
+    peer = json.loads(re.search(r"^RESULT (.*)$", peer_text, re.M).group(1))
+    peer["load"] = re.search(r"^== machine: .*; load ([\d.]+)", peer_text, re.M).group(1)
+    with open("docs/data/perf-montecarlo.txt", encoding="utf-8") as f:
+        mc_text = f.read()
+    mc = float(re.search(r"wall time: (?:median )?([\d.]+) s", mc_text).group(1))
+    mc_load = re.search(r"^== machine: .*; load ([\d.]+)", mc_text, re.M).group(1)
+    _, merge = perf_merge()
+    rt = perf_realtime()
+    at200 = [r for r in rt if r["rate_hz"] == 200]
+    best = perf_rt_max_rate()
+    ok = lambda c: "met" if c else "**not met**"  # noqa: E731
+    ut, ekf = t["UT-DUA"], t["EKF-DUA"]
+    rows = [
+        ("UT-DUA full step, median", f"{us(ut['median_ns'])} µs", "≤ 2.0 µs", ok(float(ut["median_ns"]) <= 2000),
+         "`cargo bench -p dualctl-bench --bench tail` (pinned, SCHED_FIFO)", meta["load"]),
+        ("EKF-DUA full step, median", f"{us(ekf['median_ns'])} µs", "≤ 0.6 µs", ok(float(ekf["median_ns"]) <= 600),
+         "the same", meta["load"]),
+        ("UT-DUA estimator + law against the C++/Eigen peer", f"{peer['ut_dua']['speedup']:.2f}× "
+         f"({peer['ut_dua']['ours_us']:.2f} against {peer['ut_dua']['peer_us']:.2f} µs)", "≥ 1.2×",
+         ok(peer["ut_dua"]["speedup"] >= 1.2), "`bash crates/bench/peer-cpp/run.sh`", peer.get("load", "?")),
+        ("EKF-DUA estimator + law against the peer", f"{peer['ekf_dua']['speedup']:.2f}× "
+         f"({peer['ekf_dua']['ours_us']:.3f} against {peer['ekf_dua']['peer_us']:.3f} µs)", "≥ 1.2×",
+         ok(peer["ekf_dua"]["speedup"] >= 1.2), "the same", peer.get("load", "?")),
+        ("UT-DUA step, p99.99 / median", f"{float(ut['p9999_over_median']):.1f}", "≤ 2", ok(float(ut["p9999_over_median"]) <= 2),
+         "`cargo bench -p dualctl-bench --bench tail`", meta["load"]),
+        ("200 Hz loop through the C ABI, 10 min each law: deadlines missed",
+         " and ".join(str(r["missed"]) for r in at200), "0", ok(all(r["missed"] == 0 for r in at200)),
+         "`bash crates/bench/realtime/run.sh`", at200[0]["load"]),
+        ("highest rate with no miss in its 30 s run (every miss a late wake-up: the hypervisor's)",
+         ", ".join(f"{k.upper()} {v:g} Hz" for k, v in sorted(best.items())), "", "", "the same", at200[0]["load"]),
+        ("`dualctl merge` of 10⁶ trials", f"{merge['total_s']:.1f} s", "≤ 10 s", ok(merge["total_s"] <= 10),
+         "`cargo bench -p dualctl-bench --bench merge_scale`", merge["load"]),
+        ("`dualctl montecarlo --trials 500`, wall", f"{mc:.2f} s", "≤ 3.0 s", ok(mc <= 3.0),
+         "`bash crates/bench/montecarlo.sh`", mc_load),
+    ]
+    out = ["| figure | measured | target | | command | load |", "|---|---|---|---|---|---|"]
+    out += [f"| {a} | {b} | {c} | {d} | {e} | {f} |" for a, b, c, d, e, f in rows]
+    return "\n".join(out)
+
+
+def check_perf_findings():
+    failed = []
+
+    def expect(ok, sentence):
+        if not ok:
+            failed.append(sentence)
+
+    data, meta = perf_tail()
+    adaptive = [r for r in data if r["controller"] not in ("NTNA", "PTNA")]
+    expect(all(float(r["data_slowest_over_median"]) < 1.1 for r in adaptive),
+           "no step of the recorded runs is slow by itself")
+    ut = [r for r in data if r["controller"].startswith("UT-")]
+    rate = float(meta["interruptions_per_s"])
+    # The share of UT steps an interruption lands in: rate x step time.
+    share = rate * float(ut[0]["median_ns"]) * 1e-9
+    expect(share > 1e-4 and all(float(r["p999_ns"]) > float(meta["interruption_median_ns"]) for r in ut),
+           "the UT steps' p99.9 is an interrupted step")
+    rt = perf_realtime()
+    at200 = [r for r in rt if r["rate_hz"] == 200]
+    expect(len(at200) == 2 and all(r["missed"] == 0 and r["seconds"] >= 600 for r in at200),
+           "no deadline was missed in ten minutes at 200 Hz")
+    missed = [r for r in rt if r["missed"] > 0]
+    expect(all(r["wake_max_ns"] > 1e9 / r["rate_hz"] for r in missed),
+           "in every run that missed a deadline, the longest wake-up alone was longer than the period")
+    before, after = perf_merge()
+    expect(after["total_s"] < before["total_s"] / 2,
+           "less than half the time it took before")
+    return failed
+
+
 sources = {
     "faultbench-blind/faultbench.md rows": lambda: "\n".join(
         line
@@ -1825,6 +1999,10 @@ sources = {
     "calibrate pareto": calibrate_pareto,
     "dual-vs-cautious/pairs.csv": dual_vs_cautious_table,
     "probing": probing_table,
+    "docs/data/perf-tail.csv": perf_tail_table,
+    "docs/data/perf-realtime.txt": perf_realtime_table,
+    "docs/data/perf-merge.json": perf_merge_table,
+    "performance summary": perf_summary_table,
     "section iv-b readings": ivb_table,
     "docs/data/mujoco-baselines.json setup": mujoco_setup,
     "docs/data/mujoco-baselines.csv": mujoco_table,
@@ -1886,7 +2064,7 @@ for page in ["README.md", *sorted(glob.glob("docs/*.md"))]:
     os.replace(page + ".tmp", page)
     print(f"updated the generated tables in {page}")
 failed = (check_findings() + check_mujoco_findings() + check_calibrate_findings() + check_dvc_findings() + check_ivb_findings()
-          + check_probing_findings())
+          + check_probing_findings() + check_perf_findings())
 for sentence in failed:
     print(f"docs: a finding no longer holds on the runs: {sentence!r}", file=sys.stderr)
 if stale_pages:

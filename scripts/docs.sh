@@ -6,6 +6,7 @@
 #   docs/fig9cd.png      dualctl experiment all  (line-reset/fig9cd.png)
 #   docs/faultbench.png  dualctl faultbench      (and the README's table)
 #   docs/baselines-period.png  dualctl study examples/studies/when-dual-helps.toml
+#   docs/probing.png     dualctl probing         (and docs/calibrate.md's probing table)
 # and the generated tables of README.md and docs/*.md (between `<!-- generated: FILE ... -->`
 # and `<!-- end generated -->`):
 #   Table II             dualctl montecarlo      (montecarlo/report.md; the tests
@@ -22,6 +23,9 @@
 #                        numbers from the committed docs/data/mujoco-*.csv/json,
 #                        written outside CI by scripts/mujoco-docs.py (MuJoCo
 #                        runs take about 20 minutes each); checked, not rerun
+#   docs/performance.md and the README's performance table: from the committed
+#                        docs/data/perf-*, written outside CI by the benchmarks
+#                        (they need a quiet, pinned core); checked, not rerun
 #
 #   bash scripts/docs.sh           regenerate them in place
 #   bash scripts/docs.sh --check   fail (exit 1) if any is stale (CI runs this)

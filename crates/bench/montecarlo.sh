@@ -15,7 +15,7 @@ trials="${TRIALS:-500}"
 runs="${RUNS:-3}"
 threads="$(nproc)"
 
-echo "== machine: $threads cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1)"
+echo "== machine: $threads cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1); load $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "== building the release binary"
 (cd "$root" && cargo build --release -q -p dualctl)
 bin="${CARGO_TARGET_DIR:-$root/target}/release/dualctl"

@@ -27,10 +27,15 @@
 //! TAIL_OUT=docs/data/perf-tail.csv ...   # also write the table as CSV
 //! ```
 //!
+//! Before the steps, the machine alone: 5 s of back-to-back clock reads on
+//! the same core, every gap over 2 µs counted (timer ticks, interrupts,
+//! the hypervisor taking the core): the floor under any step's tail.
+//!
 //! The CSV's columns: `controller,steps,median_ns,p99_ns,p999_ns,p9999_ns,
 //! max_ns,p9999_over_median,data_slowest_over_median,slowest_trial,slowest_k`,
 //! then one comment line per setting (`# timer_ns`, `# cpu`, `# policy`,
-//! `# load`).
+//! `# load`, `# interruptions_per_s`, `# interruption_median_ns`,
+//! `# interruption_max_ns`).
 
 mod common;
 
@@ -131,6 +136,34 @@ fn run(kind: ControllerKind, recs: &[Recording<C>], steps: usize) -> Tail {
     }
 }
 
+/// The machine's own interruptions, with no step in the way: `seconds` s
+/// of back-to-back clock reads on this thread, every gap over 2 µs counted
+/// (a timer tick, an interrupt, the hypervisor taking the core). Returns
+/// (gaps per second, their median, their maximum) in ns.
+fn interruptions(seconds: f64) -> (f64, u64, u64) {
+    let start = Instant::now();
+    let mut last = start;
+    let mut gaps: Vec<u64> = Vec::new();
+    loop {
+        let now = Instant::now();
+        let gap = now.duration_since(last).as_nanos() as u64;
+        if gap > 2_000 {
+            gaps.push(gap);
+        }
+        last = now;
+        if now.duration_since(start).as_secs_f64() >= seconds {
+            break;
+        }
+    }
+    gaps.sort_unstable();
+    let n = gaps.len();
+    (
+        n as f64 / seconds,
+        gaps.get(n / 2).copied().unwrap_or(0),
+        gaps.last().copied().unwrap_or(0),
+    )
+}
+
 fn policy() -> String {
     std::fs::read_to_string("/proc/self/sched")
         .ok()
@@ -161,8 +194,9 @@ fn main() {
         .unwrap_or_default();
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     let load = load.split_whitespace().next().unwrap_or("?").to_string();
+    let (rate, gap_median, gap_max) = interruptions(5.0);
     println!(
-        "tail: {steps} steps per controller over trials 0..{trials}, cpus {cpus}, {}, load {load}, timer {timer} ns",
+        "tail: {steps} steps per controller over trials 0..{trials}, cpus {cpus}, {}, load {load}, timer {timer} ns; the machine alone: {rate:.0} interruptions over 2 us per second, median {gap_median} ns, max {gap_max} ns",
         policy()
     );
     let mut rows = Vec::new();
@@ -203,7 +237,7 @@ fn main() {
             text.push('\n');
         }
         text.push_str(&format!(
-            "# timer_ns {timer}\n# cpu {cpus}\n# policy {}\n# load {load}\n",
+            "# timer_ns {timer}\n# cpu {cpus}\n# policy {}\n# load {load}\n# interruptions_per_s {rate:.0}\n# interruption_median_ns {gap_median}\n# interruption_max_ns {gap_max}\n",
             policy()
         ));
         let tmp = std::path::PathBuf::from(&path).with_extension("csv.tmp");

@@ -35,7 +35,8 @@ use dualctl_core::{Controller, DualLaw, Mode, RangeError, StepInput, StepOutput}
 /// and the two it would have emitted in the other modes from the same state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ProbingSample {
-    /// The controller's time of the step (s).
+    /// The controller's time of the step (s; the step's index for a
+    /// controller stepped without a time, [`Controller::step`]).
     pub t: f64,
     /// `τ_dual`: the torque the wrapped controller emitted (N m).
     pub torque: Wheels,
@@ -103,38 +104,48 @@ impl<const L: usize, const N: usize> Probed<L, N> {
         &mut self.inner
     }
 
-    /// The torques of the cautious and HCE laws from the current state.
-    fn counterfactuals(&self, t: f64, input: &StepInput) -> (Wheels, Wheels) {
-        macro_rules! other {
-            ($c:expr, $law:expr) => {{
-                let mut c = $c.clone();
-                c.dynamic.law = $law;
-                c.step_at(t, input).torque
-            }};
-        }
-        match &self.inner {
-            AnyController::Ekf(c) => (other!(c, self.cautious), other!(c, self.hce)),
-            AnyController::Ut(c) => (other!(c, self.cautious), other!(c, self.hce)),
-            // `new` admits only the two adaptive schemes.
-            _ => unreachable!("a probed controller is EKF or UT"),
-        }
-    }
-}
-
-impl<const L: usize, const N: usize> Controller for Probed<L, N> {
-    fn step(&mut self, input: &StepInput) -> StepOutput {
-        self.step_at(f64::NAN, input)
+    /// The torques of the cautious and HCE laws from the current state, each
+    /// a clone of the controller with the other law stepped by `step`.
+    fn counterfactuals(
+        &self,
+        step: &dyn Fn(&mut AnyController<L, N>) -> StepOutput,
+    ) -> (Wheels, Wheels) {
+        let other = |law: DualLaw| {
+            let mut c = self.inner.clone();
+            match &mut c {
+                AnyController::Ekf(c) => c.dynamic.law = law,
+                AnyController::Ut(c) => c.dynamic.law = law,
+                // `new` admits only the two adaptive schemes.
+                _ => unreachable!("a probed controller is EKF or UT"),
+            }
+            step(&mut c).torque
+        };
+        (other(self.cautious), other(self.hce))
     }
 
-    fn step_at(&mut self, t: f64, input: &StepInput) -> StepOutput {
-        let (cautious, hce) = self.counterfactuals(t, input);
-        let out = self.inner.step_at(t, input);
+    fn record(&mut self, t: f64, out: &StepOutput, (cautious, hce): (Wheels, Wheels)) {
         self.samples.push(ProbingSample {
             t,
             torque: out.torque,
             cautious,
             hce,
         });
+    }
+}
+
+impl<const L: usize, const N: usize> Controller for Probed<L, N> {
+    fn step(&mut self, input: &StepInput) -> StepOutput {
+        let other = self.counterfactuals(&|c| c.step(input));
+        let out = self.inner.step(input);
+        let t = self.samples.len() as f64;
+        self.record(t, &out, other);
+        out
+    }
+
+    fn step_at(&mut self, t: f64, input: &StepInput) -> StepOutput {
+        let other = self.counterfactuals(&|c| c.step_at(t, input));
+        let out = self.inner.step_at(t, input);
+        self.record(t, &out, other);
         out
     }
 
@@ -281,6 +292,45 @@ mod tests {
                 .fold((0.0, 0.0), |(p, k), s| (p + s.probing(), k + s.caution()));
             assert!(p > 0.0 && p < k, "{dua:?}: probing {p}, caution {k}");
         }
+    }
+
+    /// Stepped without a time ([`Controller::step`]), a probed controller
+    /// is the plain one too, and its samples are indexed by step.
+    #[test]
+    fn a_probed_controller_stepped_without_a_time_is_the_plain_one() {
+        use dualctl_core::{Measurement, ReferenceTrajectory};
+        let s = study();
+        let setup = TrialSetup::<27>::new(s.seed, 2, &s.ranges, &s.settings, &s.trajectory, &s.sim)
+            .unwrap();
+        let build = || {
+            AnyController::<5, 27>::build(
+                ControllerKind::UtDua,
+                &s.settings,
+                &setup.robot,
+                setup.z0,
+            )
+            .unwrap()
+        };
+        let mut plain = build();
+        let mut probed = Probed::new(build(), 40).unwrap();
+        for k in 0..40 {
+            let t = k as f64 * 0.05;
+            let (now, next) = (s.trajectory.sample(t), s.trajectory.sample(t + 0.05));
+            let input = StepInput {
+                measurement: Measurement {
+                    pose: now.pose,
+                    nu: Wheels::new(0.1 * k as f64, 0.09 * k as f64),
+                    y: None,
+                },
+                reference_now: now,
+                reference_next: next,
+                applied_torque: None,
+            };
+            assert_eq!(probed.step(&input), plain.step(&input), "step {k}");
+        }
+        assert_eq!(probed.samples.len(), 40);
+        assert_eq!(probed.samples[39].t, 39.0);
+        assert!(probed.samples.iter().any(|s| s.probing() > 0.0));
     }
 
     /// Only the adaptive kinds have a dual law to probe.

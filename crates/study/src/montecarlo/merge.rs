@@ -156,19 +156,19 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
     if dirs.is_empty() {
         return Err(merge_error("no shard folders given".into()));
     }
-    // The shards are read and parsed in parallel; a refusal is the first
-    // in the order given, as if they had been read one after another.
-    let mut reads = Vec::with_capacity(dirs.len());
-    for r in dirs
+    // The shards are read and parsed in parallel, then checked in the
+    // order given: a refusal is the one reading them one after another
+    // would give (a shard's read error only once the shards before it
+    // passed their checks).
+    let mut reads = dirs
         .par_iter()
         .map(|d| read_shard(d))
         .collect::<Vec<Result<Read>>>()
-    {
-        reads.push(r?);
-    }
-    let first_meta_text = reads[0].meta_text.clone();
-    let first_dir = reads[0].dir.clone();
-    let first_record = reads[0].record.clone();
+        .into_iter();
+    let first = reads.next().expect("at least one shard")?;
+    let first_meta_text = first.meta_text.clone();
+    let first_dir = first.dir.clone();
+    let first_record = first.record.clone();
     let study_trials = first_record.study_trials;
     let n = usize::try_from(study_trials).unwrap_or(usize::MAX);
     // The shard (position in `dirs`) holding each trial.
@@ -183,7 +183,8 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
         .and_then(|m| m.pointer("/scenario/montecarlo/baselines"))
         .and_then(|v| serde_json::from_value(v.clone()).ok())
         .unwrap_or_default();
-    for (i, mut read) in reads.into_iter().enumerate() {
+    for (i, read) in std::iter::once(Ok(first)).chain(reads).enumerate() {
+        let mut read = read?;
         let d = read.dir.display().to_string();
         if read.record.settings_hash != first_record.settings_hash {
             let what = match (
