@@ -288,24 +288,31 @@ fn trial_rows<const L: usize, const N: usize>(
     Ok(rows)
 }
 
+/// `trials` trials of a demanding trajectory of `duration` s with master
+/// seed `seed`, the default settings, no faults (the unit tests' study).
+#[cfg(test)]
+pub(crate) fn test_study(trials: u64, seed: u64, duration: f64) -> MonteCarlo {
+    use crate::trajectory::TrajectoryKind;
+    MonteCarlo {
+        trials,
+        seed,
+        trajectory: Trajectory::builtin(TrajectoryKind::Demanding).with_duration(duration),
+        settings: ControllerSettings::default(),
+        sim: SimConfig::default(),
+        ranges: TrialRanges::default(),
+        faults: Vec::new(),
+        baselines: Vec::new(),
+        custom: CustomControllers::new(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::trajectory::TrajectoryKind;
 
     /// `trials` trials of a 3 s demanding trajectory, seed 42, no faults.
     fn short_study(trials: u64) -> MonteCarlo {
-        MonteCarlo {
-            trials,
-            seed: 42,
-            trajectory: Trajectory::builtin(TrajectoryKind::Demanding).with_duration(3.0),
-            settings: ControllerSettings::default(),
-            sim: SimConfig::default(),
-            ranges: TrialRanges::default(),
-            faults: Vec::new(),
-            baselines: Vec::new(),
-            custom: CustomControllers::new(),
-        }
+        test_study(trials, 42, 3.0)
     }
 
     /// Issue 25, item 6: a study's faults are injected in every trial and

@@ -192,23 +192,9 @@ pub fn probed_trial<const L: usize, const N: usize>(
 mod tests {
     use super::*;
     use crate::montecarlo::MonteCarlo;
-    use crate::run::SimConfig;
-    use crate::trajectory::{Trajectory, TrajectoryKind};
-    use crate::trial::TrialRanges;
-    use crate::CustomControllers;
 
     fn study() -> MonteCarlo {
-        MonteCarlo {
-            trials: 3,
-            seed: 7,
-            trajectory: Trajectory::builtin(TrajectoryKind::Demanding).with_duration(4.0),
-            settings: ControllerSettings::default(),
-            sim: SimConfig::default(),
-            ranges: TrialRanges::default(),
-            faults: Vec::new(),
-            baselines: Vec::new(),
-            custom: CustomControllers::new(),
-        }
+        crate::montecarlo::test_study(3, 7, 4.0)
     }
 
     fn probed(kind: ControllerKind, index: u64) -> (SimResult, Vec<ProbingSample>) {
