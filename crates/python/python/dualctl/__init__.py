@@ -369,10 +369,13 @@ def probing(
     probing.json), ``.bins`` and ``.per_trial`` (the columns of probing.csv
     and probing-trials.csv as numpy arrays), ``.table``,
     ``.to_pandas("bins" | "trials")``."""
-    n = trials
-    if n is None:
-        n = (scenario if scenario is not None else Scenario.default()).to_dict()["montecarlo"]["trials"]
-    bar = _Bar(int(n), "probing", "trials") if progress else None
+    bar = None
+    if progress:
+        n = trials
+        if n is None and (scenario is None or isinstance(scenario, Scenario)):
+            sc = scenario if scenario is not None else Scenario.default()
+            n = sc.to_dict()["montecarlo"]["trials"]
+        bar = _Bar(int(n) if isinstance(n, int) else 0, "probing", "trials")
     return _with_bar(
         bar, lambda b: _dualctl.probing(scenario, trials, seed, bin, threads, out, force, b)
     )

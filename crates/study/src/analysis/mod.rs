@@ -255,10 +255,14 @@ pub fn analyse(rows: &[CostRow]) -> Result<Analysis> {
     // costs dominate a large study); the result is the sequential one.
     use rayon::prelude::*;
     let ids: Vec<ControllerId> = ids.collect();
+    // Collected in order, then the first error in that order (a parallel
+    // `collect` into a `Result` would report any one of them).
     let mut controllers = ids
         .par_iter()
         .enumerate()
         .map(|(group, &kind)| controller_stats(rows, group, kind))
+        .collect::<Vec<Result<ControllerStats>>>()
+        .into_iter()
         .collect::<Result<Vec<ControllerStats>>>()?;
     let adaptive: Vec<usize> = (0..6).collect();
     let mut order = adaptive.clone();

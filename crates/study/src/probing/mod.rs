@@ -261,18 +261,22 @@ impl ProbingPlan {
         let done = AtomicU64::new(0);
         progress(0, total);
         let pool = crate::journal::thread_pool(self.threads)?;
-        let per: Vec<Vec<TrialProbing>> = pool.install(|| {
-            (0..total)
-                .into_par_iter()
-                .map(|t| {
-                    let rows =
-                        dualctl_sim::with_neurons!(self.study.settings.neurons, trial(self, t))
-                            .map_err(StudyError::from)??;
-                    progress(done.fetch_add(1, Ordering::SeqCst) + 1, total);
-                    Ok(rows)
-                })
-                .collect::<Result<_>>()
-        })?;
+        let per: Vec<Vec<TrialProbing>> = pool
+            .install(|| {
+                (0..total)
+                    .into_par_iter()
+                    .map(|t| {
+                        let rows =
+                            dualctl_sim::with_neurons!(self.study.settings.neurons, trial(self, t))
+                                .map_err(StudyError::from)??;
+                        progress(done.fetch_add(1, Ordering::SeqCst) + 1, total);
+                        Ok(rows)
+                    })
+                    .collect::<Vec<Result<Vec<TrialProbing>>>>()
+            })
+            // The first failing trial's error, whatever the threads.
+            .into_iter()
+            .collect::<Result<_>>()?;
         let per_trial: Vec<TrialProbing> = per.into_iter().flatten().collect();
         Ok(Probing {
             trials: total,
