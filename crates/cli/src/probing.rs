@@ -16,8 +16,7 @@ pub struct ProbingArgs {
     /// and UT-DUA probed, and EKF-CAU and UT-CAU) [default: 500].
     #[arg(long, value_name = "N")]
     pub trials: Option<u64>,
-    /// Width of a time bin in seconds (> 0, at most the run's duration)
-    /// [default: 1].
+    /// Width of a time bin in seconds (> 0, at most the run's duration).
     #[arg(long, allow_hyphen_values = true, value_name = "S", default_value_t = probing::BIN)]
     pub bin: f64,
     /// Worker threads [default: all cores]. Results do not depend on it.
