@@ -20,7 +20,7 @@ use nalgebra::SMatrix;
 ///
 /// `P_{k+1}` is formed as `P − (P∇ᵀ) S⁻¹ (P∇ᵀ)ᵀ`, which equals (16) and is
 /// symmetric by construction; its lower triangle is formed and mirrored, so
-/// it is exactly symmetric in floating point too (see `downdate_lower`).
+/// it is exactly symmetric in floating point too (see `downdate`).
 ///
 /// # Reference
 /// Bugeja & Fabri, Algorithm III.1; Maybeck (1979) for the EKF.
@@ -48,33 +48,85 @@ impl<const L: usize, const N: usize> EkfPredictor<L, N> {
     fn invalidate(&mut self) {
         self.cache = None;
     }
-
-    /// `f̃(x, ẑ)` and `∇_f` at `(x, ẑ)`, from the cache when it is for `x`.
-    fn f_jac(&mut self, x: &NetInput) -> (Vec2, Jacobian<N>) {
-        if let Some((cx, f, j)) = &self.cache {
-            if cx == x {
-                return (*f, *j);
-            }
-        }
-        let (f, j) = Mlp::<L, N>::f_and_jacobian(&self.state.z, x);
-        self.cache = Some((*x, f, j));
-        (f, j)
-    }
 }
 
-/// `P ← P − K Hᵀ + Q_ρ` with `H = P∇ᵀ` (`N × 2`) on the lower triangle,
-/// mirrored to the upper one.
+/// `f̃(x, ẑ)` and `∇_f` at `(x, ẑ)`, from `cache` when it is for `x`
+/// (in place: the Jacobian's 432 bytes are not copied out).
+fn cached_f_jac<'a, const L: usize, const N: usize>(
+    cache: &'a mut Option<(NetInput, Vec2, Jacobian<N>)>,
+    z: &ParamVec<N>,
+    x: &NetInput,
+) -> &'a mut (NetInput, Vec2, Jacobian<N>) {
+    if !matches!(cache, Some((cx, _, _)) if cx == x) {
+        *cache = None;
+    }
+    cache.get_or_insert_with(|| {
+        let (f, j) = Mlp::<L, N>::f_and_jacobian(z, x);
+        (*x, f, j)
+    })
+}
+
+/// `H = P ∇_hᵀ` (`N × 2`), reading `P` in place and each of its columns
+/// once for both columns of `H`, and skipping the structural zeros of (15):
+/// `∂f̃₁/∂ŵ₂ = ∂f̃₂/∂ŵ₁ = 0` (the first row of `∇_h` is zero on the `ŵ₂`
+/// block, the second on the `ŵ₁` block; 5L of the 2N products, 19 % at
+/// `L = 5`).
+///
+/// Every remaining term is taken in the order of nalgebra's `P * ∇ᵀ`
+/// (`gemv`: `h = P_{:,c₀} v_{c₀}`, then `h ← P_{:,c} v_c + h` for
+/// `c = c₀ + 1, …`), and adding a product `P_ic · 0 = ±0` leaves a sum
+/// unchanged, so `H` equals the dense product bit for bit up to the sign of
+/// an exact zero (tested).
+#[inline(always)]
+fn p_jac_t<const L: usize, const N: usize>(
+    p: &ParamCov<N>,
+    jac: &Jacobian<N>,
+) -> SMatrix<f64, N, 2> {
+    let ps = p.as_slice();
+    let col = |c: usize| &ps[c * N..(c + 1) * N];
+    let mut h = SMatrix::<f64, N, 2>::zeros();
+    let (h0, h1) = h.as_mut_slice().split_at_mut(N);
+    // `ŵ₁` (columns 0..L): only the first row of `∇_h` is nonzero; `ŵ₂`
+    // (L..2L): only the second.
+    for (out, first) in [(&mut *h0, 0), (&mut *h1, L)] {
+        let row = first / L;
+        let v = jac[(row, first)];
+        for (y, &pc) in out.iter_mut().zip(col(first)) {
+            *y = pc * v;
+        }
+        for c in first + 1..first + L {
+            let v = jac[(row, c)];
+            for (y, &pc) in out.iter_mut().zip(col(c)) {
+                *y += pc * v;
+            }
+        }
+    }
+    // `ŝ_i` and `ĝ` (2L..N): both rows.
+    for c in 2 * L..N {
+        let (a, b) = (jac[(0, c)], jac[(1, c)]);
+        for ((y0, y1), &pc) in h0.iter_mut().zip(h1.iter_mut()).zip(col(c)) {
+            *y0 += pc * a;
+            *y1 += pc * b;
+        }
+    }
+    h
+}
+
+/// `P ← P − K Hᵀ + Q_ρ` with `H = P∇ᵀ` (`N × 2`), kept exactly symmetric.
 ///
 /// `K Hᵀ = H S⁻¹ Hᵀ` is symmetric, so the update keeps `P` symmetric in
 /// exact arithmetic; in floating point the two triangles of `P − K Hᵀ`
-/// differ by rounding. The lower triangle is formed column by column in
-/// place (contiguous, two entries per SSE2 instruction; each entry
-/// `p_ij − (k_i0 h_j0 + k_i1 h_j1)`, as nalgebra's product forms it) and
-/// copied to the upper one, so `P` stays exactly symmetric, as the UKF's
-/// update does. (Until issue 19 the full product was formed and the two
-/// triangles averaged, `sym(A) = (A + Aᵀ)/2`: twice the multiply–adds and a
-/// second pass; the two differ by rounding only, tested.)
-fn downdate_lower<const N: usize>(
+/// differ by rounding. Every entry on and below the diagonal is
+/// `p_ij − (k_i0 h_j0 + k_i1 h_j1)` (`i ≥ j`, as nalgebra's product forms
+/// it), and every entry above it is the value of its mirror image,
+/// `p_ij − (k_j0 h_i0 + k_j1 h_i1)` (`i < j`; `p_ij = p_ji` since `P` is
+/// exactly symmetric on entry), so `P` stays exactly symmetric, as the UKF's
+/// update keeps it. Both parts of a column are contiguous (two entries per
+/// SSE2 instruction) and formed in one pass over `P`. (Issue 19 formed the
+/// lower triangle and then copied it to the upper one; the result is the
+/// same bit for bit, tested. Until then the full product was formed and the
+/// triangles averaged, `sym(A) = (A + Aᵀ)/2`, which differs by rounding.)
+fn downdate<const N: usize>(
     p: &mut ParamCov<N>,
     k: &SMatrix<f64, N, 2>,
     h: &SMatrix<f64, N, 2>,
@@ -84,14 +136,19 @@ fn downdate_lower<const N: usize>(
     let (h0, h1) = h.as_slice().split_at(N);
     let s = p.as_mut_slice();
     for j in 0..N {
+        let (upper, lower) = s[j * N..(j + 1) * N].split_at_mut(j);
+        // Rows i < j: entry (j, i) of the lower triangle.
+        let (a, b) = (k0[j], k1[j]);
+        for ((v, &y0), &y1) in upper.iter_mut().zip(&h0[..j]).zip(&h1[..j]) {
+            *v -= a * y0 + b * y1;
+        }
+        // Rows i ≥ j.
         let (a, b) = (h0[j], h1[j]);
-        let col = &mut s[j * N + j..(j + 1) * N];
-        for ((v, &x0), &x1) in col.iter_mut().zip(&k0[j..]).zip(&k1[j..]) {
+        for ((v, &x0), &x1) in lower.iter_mut().zip(&k0[j..]).zip(&k1[j..]) {
             *v -= x0 * a + x1 * b;
         }
-        col[0] += q;
+        lower[0] += q;
     }
-    super::mirror_lower(p);
 }
 
 impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N> {
@@ -102,18 +159,18 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N
         y: &Wheels,
         gate: Option<Gate>,
     ) -> UpdateOutcome {
-        let (f, mut jac) = self.f_jac(x_prev);
-        self.invalidate();
-        Mlp::<L, N>::set_gamma_columns(&mut jac, tau_prev);
+        let (_, f, jac) = cached_f_jac::<L, N>(&mut self.cache, &self.state.z, x_prev);
+        Mlp::<L, N>::set_gamma_columns(jac, tau_prev);
+        let (f, jac) = (*f, &*jac);
         let innovation = y - (f + Mlp::<L, N>::g(&self.state.z) * tau_prev);
-        // `mul_to` reads P in place (`P * ∇ᵀ` by value copied its 5.8 kB).
-        let mut pht = SMatrix::<f64, N, 2>::zeros();
-        self.state.p.mul_to(&jac.transpose(), &mut pht);
+        let pht = p_jac_t::<L, N>(&self.state.p, jac);
         let mut s = jac * pht;
+        // The cache holds ∇_h at the old ẑ: emptied before (ẑ, P) change.
+        self.cache = None;
         self.state.add_measurement_noise(&mut s);
         self.state
             .correct(innovation, &s, &pht, gate, |p, k, q_rho| {
-                downdate_lower(p, k, &pht, q_rho);
+                downdate(p, k, &pht, q_rho);
             })
     }
 
@@ -123,19 +180,30 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N
     /// `n₁₁ = q₄₁₁ p_GG₁₁ + q₄₂₂ p_GG₂₂`, `n₂₂ = q₄₁₁ p_GG₂₂ + q₄₂₂ p_GG₁₁`,
     /// `n₁₂ = n₂₁ = ½ (q₄₁₁ + q₄₂₂)(p_GG₁₂ + p_GG₂₁)`.
     fn moments(&mut self, x: &NetInput, q4: &Vec2) -> PredictiveMoments {
-        let (f, jac) = self.f_jac(x);
-        let nf = Mlp::<L, N>::F_PARAMS;
+        let p = &self.state.p;
+        let (_, f, jac) = cached_f_jac::<L, N>(&mut self.cache, &self.state.z, x);
         let g1 = Mlp::<L, N>::G1;
-        // M = P_Gf ∇_fᵀ (2 × 2), then B = M Q₄.
+        // M = P_Gf ∇_fᵀ (2 × 2), m_ab = Σ_c p_{g_a, c} (∇_f)_{b c} over the
+        // `f̃` parameters c in order, read down columns `g_a` of `P` (its
+        // rows, as `P` is exactly symmetric) and skipping the structural
+        // zeros of (15) (row 1 of `∇_f` is zero on `ŵ₂`, row 2 on `ŵ₁`):
+        // the same value bit for bit up to the sign of an exact zero.
         let mut m = Mat2::zeros();
         for a in 0..2 {
-            for b in 0..2 {
-                let mut acc = 0.0;
-                for c in 0..nf {
-                    acc += self.state.p[(g1 + a, c)] * jac[(b, c)];
-                }
-                m[(a, b)] = acc;
+            let pg = &p.as_slice()[(g1 + a) * N..(g1 + a + 1) * N];
+            let (mut m0, mut m1) = (0.0, 0.0);
+            for c in 0..L {
+                m0 += pg[c] * jac[(0, c)];
             }
+            for c in L..2 * L {
+                m1 += pg[c] * jac[(1, c)];
+            }
+            for c in 2 * L..Mlp::<L, N>::F_PARAMS {
+                m0 += pg[c] * jac[(0, c)];
+                m1 += pg[c] * jac[(1, c)];
+            }
+            m[(a, 0)] = m0;
+            m[(a, 1)] = m1;
         }
         let bm = Mat2::new(
             m[(0, 0)] * q4[0],
@@ -149,7 +217,7 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N
         let n22 = q4[0] * pgg[(1, 1)] + q4[1] * pgg[(0, 0)];
         let n12 = 0.5 * (q4[0] + q4[1]) * (pgg[(0, 1)] + pgg[(1, 0)]);
         PredictiveMoments {
-            f_hat: f,
+            f_hat: *f,
             g_hat: Mlp::<L, N>::g(&self.state.z),
             n_gg: Mat2::new(n11, n12, n12, n22),
             n_gf: kappa,
@@ -188,6 +256,68 @@ mod tests {
         check::<27>();
     }
 
+    /// Issue 19's downdate: the lower triangle, then copied to the upper.
+    fn downdate_lower_then_mirror<const N: usize>(
+        p: &mut ParamCov<N>,
+        k: &SMatrix<f64, N, 2>,
+        h: &SMatrix<f64, N, 2>,
+        q: f64,
+    ) {
+        for j in 0..N {
+            for i in j..N {
+                p[(i, j)] -= k[(i, 0)] * h[(j, 0)] + k[(i, 1)] * h[(j, 1)];
+            }
+            p[(j, j)] += q;
+        }
+        crate::estimator::mirror_lower(p);
+    }
+
+    proptest! {
+        /// The one-pass downdate is the lower triangle mirrored, bit for
+        /// bit, for an exactly symmetric `P` (odd and even sizes).
+        #[test]
+        fn one_pass_downdate_is_the_mirrored_lower_triangle(
+            v in proptest::collection::vec(-1.0f64..1.0, 27 * 27 + 4 * 27),
+            q in 0.0f64..1e-6) {
+            fn check<const N: usize>(v: &[f64], q: f64) -> Result<(), TestCaseError> {
+                let b = ParamCov::<N>::from_column_slice(&v[..N * N]);
+                let p0 = b * b.transpose() + ParamCov::<N>::identity();
+                let k = SMatrix::<f64, N, 2>::from_column_slice(&v[N * N..N * N + 2 * N]);
+                let h = SMatrix::<f64, N, 2>::from_column_slice(&v[N * N + 2 * N..N * N + 4 * N]);
+                let mut a = p0;
+                downdate(&mut a, &k, &h, q);
+                let mut reference = p0;
+                downdate_lower_then_mirror(&mut reference, &k, &h, q);
+                for (x, y) in a.iter().zip(reference.iter()) {
+                    prop_assert_eq!(x.to_bits(), y.to_bits());
+                }
+                Ok(())
+            }
+            check::<27>(&v, q)?;
+            check::<12>(&v, q)?;
+            check::<7>(&v, q)?;
+        }
+
+        /// `P ∇ᵀ` with the structural zeros skipped is nalgebra's dense
+        /// product bit for bit, for a symmetric `P` and a Jacobian of (15).
+        #[test]
+        fn sparse_p_jac_t_is_the_dense_product(
+            v in proptest::collection::vec(-1.0f64..1.0, 27 * 27 + 27 + 5),
+            nr in -2.0f64..2.0, nl in -2.0f64..2.0) {
+            let b = ParamCov::<27>::from_column_slice(&v[..27 * 27]);
+            let p = b * b.transpose() + ParamCov::<27>::identity();
+            let z = ParamVec::<27>::from_column_slice(&v[27 * 27..27 * 28]);
+            let x = NetInput::new(nr, nl, 1.0);
+            let tau = Wheels::new(v[27 * 28], v[27 * 28 + 1]);
+            let jac = Mlp::<5, 27>::jacobian(&z, &x, &tau);
+            let dense = p * jac.transpose();
+            let sparse = p_jac_t::<5, 27>(&p, &jac);
+            for (a, b) in sparse.iter().zip(dense.iter()) {
+                prop_assert_eq!(a.to_bits(), b.to_bits());
+            }
+        }
+    }
+
     proptest! {
         /// Exactly symmetric, and `sym(P − K Hᵀ) + q I` (the previous
         /// update) up to rounding, for `K = H S⁻¹` as the filter forms it
@@ -206,7 +336,7 @@ mod tests {
             reference -= k * h.transpose();
             symmetrise_add(&mut reference, q);
             let mut lower = p0;
-            downdate_lower(&mut lower, &k, &h, q);
+            downdate(&mut lower, &k, &h, q);
             prop_assert_eq!(lower, lower.transpose());
             let scale = p0.amax();
             for (a, b) in lower.iter().zip(reference.iter()) {

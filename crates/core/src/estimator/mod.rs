@@ -217,7 +217,10 @@ pub trait ParameterEstimator<const N: usize> {
     fn estimate(&self) -> &ParamVec<N>;
     /// Its covariance `P_{k+1}`.
     fn covariance(&self) -> &ParamCov<N>;
-    /// Replaces `(ẑ, P)` (the line test of Section IV-B resets them).
+    /// Replaces `(ẑ, P)` (the line test of Section IV-B resets them). `P`
+    /// is a covariance, so symmetric: its lower triangle is taken, and the
+    /// strict upper one is replaced by its mirror (the filters keep `P`
+    /// exactly symmetric and rely on it).
     fn reset(&mut self, z: &ParamVec<N>, p: &ParamCov<N>);
     /// The noise settings.
     fn config(&self) -> &EstimatorConfig;
@@ -314,10 +317,13 @@ impl<const N: usize> FilterState<N> {
         }
     }
 
-    /// See [`ParameterEstimator::reset`].
+    /// See [`ParameterEstimator::reset`]: `P` is taken as symmetric, its
+    /// strict upper triangle replaced by the mirror of the lower one, so that
+    /// `P` is exactly symmetric from here on, as every update keeps it.
     pub(crate) fn reset(&mut self, z: &ParamVec<N>, p: &ParamCov<N>) {
         self.z = *z;
         self.p = *p;
+        mirror_lower(&mut self.p);
     }
 
     /// See [`ParameterEstimator::inflate`]; whether `P` changed.
