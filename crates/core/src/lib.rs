@@ -108,6 +108,7 @@ pub mod pi;
 pub mod rls;
 pub mod robot;
 pub mod safety;
+pub mod simd;
 pub mod tracking;
 pub mod vexp;
 

@@ -268,6 +268,7 @@ mod tests {
 /// algorithm (subtract `l_ij l_kj` for `j = 0, 1, …`, skipping `l_kj = 0`,
 /// then scale by `1 / l_kk`), so the factor is bit-identical to it (tested
 /// against that algorithm); only the memory traffic differs.
+#[inline(always)]
 pub fn cholesky_lower<const N: usize>(a: &SMatrix<f64, N, N>, l: &mut SMatrix<f64, N, N>) -> bool {
     // Copy `A` in one pass and zero the strict upper triangle (column-major:
     // element (i, j) at j * N + i); only the lower triangle is read below.

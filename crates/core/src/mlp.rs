@@ -55,6 +55,7 @@ impl<const L: usize, const N: usize> Mlp<L, N> {
 
     /// The hidden activations `φ(x, â)`.
     #[must_use]
+    #[inline(always)]
     pub fn activations(z: &ParamVec<N>, x: &NetInput) -> SVector<f64, L> {
         let () = Self::SHAPE_OK;
         SVector::<f64, L>::from_fn(|i, _| {
@@ -102,6 +103,7 @@ impl<const L: usize, const N: usize> Mlp<L, N> {
     ///       [ 0ᵀ  φᵀ  … ŵ_{2,i} (φ_i − φ_i²) xᵀ … ]
     /// ```
     #[must_use]
+    #[inline(always)]
     pub fn f_and_jacobian(z: &ParamVec<N>, x: &NetInput) -> (Vec2, Jacobian<N>) {
         let phi = Self::activations(z, x);
         let mut jac = Jacobian::<N>::zeros();

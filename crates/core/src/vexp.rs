@@ -164,7 +164,7 @@ pub fn exp(x: f64) -> f64 {
 /// `xs[j] ← e^{xs[j]}` for every `j`, bit-identical to [`exp`] applied to
 /// each element; the loop is branch-free and vectorises (two lanes on
 /// SSE2).
-#[inline]
+#[inline(always)]
 pub fn exp_in_place(xs: &mut [f64]) {
     for x in xs.iter_mut() {
         *x = exp(*x);

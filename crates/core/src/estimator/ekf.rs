@@ -52,6 +52,7 @@ impl<const L: usize, const N: usize> EkfPredictor<L, N> {
 
 /// `f̃(x, ẑ)` and `∇_f` at `(x, ẑ)`, from `cache` when it is for `x`
 /// (in place: the Jacobian's 432 bytes are not copied out).
+#[inline(always)]
 fn cached_f_jac<'a, const L: usize, const N: usize>(
     cache: &'a mut Option<(NetInput, Vec2, Jacobian<N>)>,
     z: &ParamVec<N>,
@@ -126,6 +127,7 @@ fn p_jac_t<const L: usize, const N: usize>(
 /// lower triangle and then copied it to the upper one; the result is the
 /// same bit for bit, tested. Until then the full product was formed and the
 /// triangles averaged, `sym(A) = (A + Aᵀ)/2`, which differs by rounding.)
+#[inline(always)]
 fn downdate<const N: usize>(
     p: &mut ParamCov<N>,
     k: &SMatrix<f64, N, 2>,
@@ -151,8 +153,12 @@ fn downdate<const N: usize>(
     }
 }
 
-impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N> {
-    fn update_gated(
+/// The bodies of [`ParameterEstimator::update_gated`] and
+/// [`ParameterEstimator::moments`], and their copies compiled for AVX2
+/// (the same bits; see [`crate::simd`]).
+impl<const L: usize, const N: usize> EkfPredictor<L, N> {
+    #[inline(always)]
+    pub(super) fn update_body(
         &mut self,
         x_prev: &NetInput,
         tau_prev: &Wheels,
@@ -173,13 +179,8 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N
                 downdate(p, k, &pht, q_rho);
             })
     }
-
-    /// Lemma III.2 and Definition III.9 at `(x_k, ẑ_{k+1}, P_{k+1})`:
-    /// `f̂ = f̃(x_k, ẑ)`, `Ĝ = G̃(ĝ)`, `B = P_Gf ∇_fᵀ Q₄`,
-    /// `κ = [b₁₁ + b₂₂, b₁₂ + b₂₁]ᵀ`, and
-    /// `n₁₁ = q₄₁₁ p_GG₁₁ + q₄₂₂ p_GG₂₂`, `n₂₂ = q₄₁₁ p_GG₂₂ + q₄₂₂ p_GG₁₁`,
-    /// `n₁₂ = n₂₁ = ½ (q₄₁₁ + q₄₂₂)(p_GG₁₂ + p_GG₂₁)`.
-    fn moments(&mut self, x: &NetInput, q4: &Vec2) -> PredictiveMoments {
+    #[inline(always)]
+    pub(super) fn moments_body(&mut self, x: &NetInput, q4: &Vec2) -> PredictiveMoments {
         let p = &self.state.p;
         let (_, f, jac) = cached_f_jac::<L, N>(&mut self.cache, &self.state.z, x);
         let g1 = Mlp::<L, N>::G1;
@@ -223,6 +224,44 @@ impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N
             n_gf: kappa,
             exact: true,
         }
+    }
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    #[target_feature(enable = "avx2")]
+    pub(super) fn update_avx2(
+        &mut self,
+        x_prev: &NetInput,
+        tau_prev: &Wheels,
+        y: &Wheels,
+        gate: Option<Gate>,
+    ) -> UpdateOutcome {
+        self.update_body(x_prev, tau_prev, y, gate)
+    }
+
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    #[target_feature(enable = "avx2")]
+    pub(super) fn moments_avx2(&mut self, x: &NetInput, q4: &Vec2) -> PredictiveMoments {
+        self.moments_body(x, q4)
+    }
+}
+
+impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N> {
+    fn update_gated(
+        &mut self,
+        x_prev: &NetInput,
+        tau_prev: &Wheels,
+        y: &Wheels,
+        gate: Option<Gate>,
+    ) -> UpdateOutcome {
+        crate::simd::dispatch!(self, update_body, update_avx2, (x_prev, tau_prev, y, gate))
+    }
+
+    /// Lemma III.2 and Definition III.9 at `(x_k, ẑ_{k+1}, P_{k+1})`:
+    /// `f̂ = f̃(x_k, ẑ)`, `Ĝ = G̃(ĝ)`, `B = P_Gf ∇_fᵀ Q₄`,
+    /// `κ = [b₁₁ + b₂₂, b₁₂ + b₂₁]ᵀ`, and
+    /// `n₁₁ = q₄₁₁ p_GG₁₁ + q₄₂₂ p_GG₂₂`, `n₂₂ = q₄₁₁ p_GG₂₂ + q₄₂₂ p_GG₁₁`,
+    /// `n₁₂ = n₂₁ = ½ (q₄₁₁ + q₄₂₂)(p_GG₁₂ + p_GG₂₁)`.
+    fn moments(&mut self, x: &NetInput, q4: &Vec2) -> PredictiveMoments {
+        crate::simd::dispatch!(self, moments_body, moments_avx2, (x, q4))
     }
 
     shared_estimator_methods!();

@@ -375,17 +375,26 @@ pub(crate) fn bound_cov<const N: usize>(
     // A non-finite entry cannot appear off the diagonal alone: every update
     // is refused unless its gain is finite, so checking the diagonal suffices
     // (and keeps this O(N) per step).
-    let mut max_d = f64::NEG_INFINITY;
-    let mut min_d = f64::INFINITY;
+    //
+    // The extremes over four interleaved accumulators rather than one chain
+    // of `max`/`min`: both are exact and, on finite values, associative and
+    // commutative, so any order gives the same numbers (the finiteness test
+    // is one sum: finite iff the sum of `d · 0` is 0, NaN otherwise).
+    let mut max_d = [f64::NEG_INFINITY; 4];
+    let mut min_d = [f64::INFINITY; 4];
+    let mut nan = [0.0f64; 4];
     for i in 0..N {
         let d = p[(i, i)];
-        if !d.is_finite() {
-            *p = fallback();
-            return true;
-        }
-        max_d = max_d.max(d);
-        min_d = min_d.min(d);
+        nan[i % 4] += d * 0.0;
+        max_d[i % 4] = max_d[i % 4].max(d);
+        min_d[i % 4] = min_d[i % 4].min(d);
     }
+    if nan.iter().sum::<f64>() != 0.0 {
+        *p = fallback();
+        return true;
+    }
+    let max_d = max_d[0].max(max_d[1]).max(max_d[2].max(max_d[3]));
+    let mut min_d = min_d[0].min(min_d[1]).min(min_d[2].min(min_d[3]));
     let mut changed = false;
     if max_d > ceiling && ceiling > 0.0 {
         *p *= ceiling / max_d;
@@ -477,4 +486,141 @@ pub(crate) fn spd_inverse2(s: &nalgebra::Matrix2<f64>) -> Option<nalgebra::Matri
         return None;
     }
     Some(nalgebra::Matrix2::new(d / det, -c / det, -c / det, a / det))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Issue 19's bound: one chain of `max`/`min`, returning at the first
+    /// non-finite diagonal entry.
+    fn bound_cov_chain<const N: usize>(p: &mut ParamCov<N>, floor: f64, ceiling: f64) -> bool {
+        let mut max_d = f64::NEG_INFINITY;
+        let mut min_d = f64::INFINITY;
+        for i in 0..N {
+            let d = p[(i, i)];
+            if !d.is_finite() {
+                *p = ParamCov::<N>::identity() * 0.5;
+                return true;
+            }
+            max_d = max_d.max(d);
+            min_d = min_d.min(d);
+        }
+        let mut changed = false;
+        if max_d > ceiling && ceiling > 0.0 {
+            *p *= ceiling / max_d;
+            changed = true;
+            min_d *= ceiling / max_d;
+        }
+        if min_d < floor {
+            for i in 0..N {
+                if p[(i, i)] < floor {
+                    p[(i, i)] = floor;
+                }
+            }
+            changed = true;
+        }
+        changed
+    }
+
+    proptest! {
+        /// The interleaved extremes give the chain's result bit for bit,
+        /// with a non-finite entry (NaN, ±∞) anywhere on the diagonal or none.
+        #[test]
+        fn bound_cov_is_the_chain(diag in proptest::collection::vec(1e-12f64..10.0, 27),
+                                  bad in 0usize..40, kind in 0usize..3,
+                                  floor in 0.0f64..1e-3, ceiling in -1.0f64..8.0) {
+            let mut p = ParamCov::<27>::from_fn(|i, j| if i == j { diag[i] } else { 1e-3 * (i + j) as f64 });
+            if bad < 27 {
+                p[(bad, bad)] = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][kind];
+            }
+            let mut a = p;
+            let mut b = p;
+            let ca = bound_cov(&mut a, floor, ceiling, || ParamCov::<27>::identity() * 0.5);
+            let cb = bound_cov_chain(&mut b, floor, ceiling);
+            prop_assert_eq!(ca, cb);
+            for (x, y) in a.iter().zip(b.iter()) {
+                prop_assert_eq!(x.to_bits(), y.to_bits());
+            }
+        }
+    }
+
+    /// The AVX2 copies of both estimators' update and moments
+    /// ([`crate::simd`]) give the portable copies' results bit for bit,
+    /// along 400 steps of inputs, torques and noisy measurements of a random
+    /// network, in the controller's order (the moments at `x_k`, then the
+    /// update at `x_k` with the next measurement: the cache hit), with and
+    /// without the gate.
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    #[test]
+    #[allow(unsafe_code)]
+    fn avx2_copies_compute_the_same_bits() {
+        use crate::mlp::Mlp5;
+        use rand::SeedableRng;
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("this CPU has no AVX2: there is no second copy to compare");
+            return;
+        }
+        fn bits<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> [u64; 729] {
+            let mut out = [0; 729];
+            for (o, v) in out.iter_mut().zip(m.iter()) {
+                *o = v.to_bits();
+            }
+            out
+        }
+        fn same_moments(a: &PredictiveMoments, b: &PredictiveMoments) {
+            assert_eq!(bits(&a.f_hat), bits(&b.f_hat));
+            assert_eq!(bits(&a.g_hat), bits(&b.g_hat));
+            assert_eq!(bits(&a.n_gg), bits(&b.n_gg));
+            assert_eq!(bits(&a.n_gf), bits(&b.n_gf));
+            assert_eq!(a.exact, b.exact);
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2026);
+        let z_true = ParamVec::<27>::from_fn(|_, _| rng.random_range(-1.5..1.5));
+        let z0 = ParamVec::<27>::from_fn(|i, _| z_true[i] + rng.random_range(-0.5..0.5));
+        let config = EstimatorConfig::default();
+        let mut ekf = EkfPredictor::<5, 27>::new(config, z0).unwrap();
+        let mut ekf_avx = ekf.clone();
+        let mut ukf = UkfPredictor::<5, 27>::new(config, UkfParams::SIMULATION, z0).unwrap();
+        let mut ukf_avx = ukf.clone();
+        let q4 = Vec2::new(0.3, 0.7);
+        let mut x = NetInput::new(0.0, 0.0, 1.0);
+        for k in 0..400 {
+            let ma = ekf.moments_body(&x, &q4);
+            let mb = unsafe { ekf_avx.moments_avx2(&x, &q4) };
+            same_moments(&ma, &mb);
+            let ma = ukf.moments_body(&x, &q4);
+            let mb = unsafe { ukf_avx.moments_avx2(&x, &q4) };
+            same_moments(&ma, &mb);
+            let tau = Wheels::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+            let y = Mlp5::h(&z_true, &x, &tau)
+                + Wheels::new(rng.random_range(-0.01..0.01), rng.random_range(-0.01..0.01));
+            let gate = (k % 3 == 0).then_some(Gate {
+                threshold: 6.0,
+                extra: Mat2::identity() * 1e-4,
+                clip: 4.0,
+            });
+            assert_eq!(ekf.update_body(&x, &tau, &y, gate), unsafe {
+                ekf_avx.update_avx2(&x, &tau, &y, gate)
+            });
+            assert_eq!(ukf.update_body(&x, &tau, &y, gate), unsafe {
+                ukf_avx.update_avx2(&x, &tau, &y, gate)
+            });
+            for (a, b) in [
+                (ekf.estimate(), ekf_avx.estimate()),
+                (ukf.estimate(), ukf_avx.estimate()),
+            ] {
+                assert_eq!(bits(a), bits(b), "z at step {k}");
+            }
+            for (a, b) in [
+                (ekf.covariance(), ekf_avx.covariance()),
+                (ukf.covariance(), ukf_avx.covariance()),
+            ] {
+                assert_eq!(bits(a), bits(b), "P at step {k}");
+            }
+            let nu = Wheels::new(rng.random_range(-4.0..4.0), rng.random_range(-4.0..4.0));
+            x = NetInput::new(nu[0], nu[1], 1.0);
+        }
+    }
 }
