@@ -27,7 +27,7 @@ use nalgebra::SMatrix;
 #[derive(Debug, Clone)]
 pub struct EkfPredictor<const L: usize, const N: usize> {
     state: FilterState<N>,
-    cache: Option<(NetInput, Vec2, Jacobian<N>)>,
+    cache: JacobianCache<N>,
 }
 
 impl<const L: usize, const N: usize> EkfPredictor<L, N> {
@@ -40,31 +40,49 @@ impl<const L: usize, const N: usize> EkfPredictor<L, N> {
     pub fn new(config: EstimatorConfig, z0: ParamVec<N>) -> Result<Self, RangeError> {
         Ok(Self {
             state: FilterState::new(config, z0)?,
-            cache: None,
+            cache: JacobianCache {
+                valid: false,
+                x: NetInput::zeros(),
+                f: Vec2::zeros(),
+                jac: Jacobian::<N>::zeros(),
+            },
         })
     }
 
     /// Empties the cache (after every change of `(ẑ, P)`).
     fn invalidate(&mut self) {
-        self.cache = None;
+        self.cache.valid = false;
     }
+}
+
+/// `f̃(x, ẑ)` and `∇_f` at the input `x` of the last evaluation, while
+/// `valid` (emptied by every change of `(ẑ, P)`).
+#[derive(Debug, Clone)]
+struct JacobianCache<const N: usize> {
+    valid: bool,
+    x: NetInput,
+    f: Vec2,
+    jac: Jacobian<N>,
 }
 
 /// `f̃(x, ẑ)` and `∇_f` at `(x, ẑ)`, from `cache` when it is for `x`
 /// (in place: the Jacobian's 432 bytes are not copied out).
 #[inline(always)]
 fn cached_f_jac<'a, const L: usize, const N: usize>(
-    cache: &'a mut Option<(NetInput, Vec2, Jacobian<N>)>,
+    cache: &'a mut JacobianCache<N>,
     z: &ParamVec<N>,
     x: &NetInput,
-) -> &'a mut (NetInput, Vec2, Jacobian<N>) {
-    if !matches!(cache, Some((cx, _, _)) if cx == x) {
-        *cache = None;
+) -> &'a mut JacobianCache<N> {
+    if !(cache.valid && cache.x == *x) {
+        let (f, jac) = Mlp::<L, N>::f_and_jacobian(z, x);
+        *cache = JacobianCache {
+            valid: true,
+            x: *x,
+            f,
+            jac,
+        };
     }
-    cache.get_or_insert_with(|| {
-        let (f, j) = Mlp::<L, N>::f_and_jacobian(z, x);
-        (*x, f, j)
-    })
+    cache
 }
 
 /// `H = P ∇_hᵀ` (`N × 2`), reading `P` in place and each of its columns
@@ -165,14 +183,15 @@ impl<const L: usize, const N: usize> EkfPredictor<L, N> {
         y: &Wheels,
         gate: Option<Gate>,
     ) -> UpdateOutcome {
-        let (_, f, jac) = cached_f_jac::<L, N>(&mut self.cache, &self.state.z, x_prev);
+        let JacobianCache { f, jac, .. } =
+            cached_f_jac::<L, N>(&mut self.cache, &self.state.z, x_prev);
         Mlp::<L, N>::set_gamma_columns(jac, tau_prev);
         let (f, jac) = (*f, &*jac);
         let innovation = y - (f + Mlp::<L, N>::g(&self.state.z) * tau_prev);
         let pht = p_jac_t::<L, N>(&self.state.p, jac);
         let mut s = jac * pht;
         // The cache holds ∇_h at the old ẑ: emptied before (ẑ, P) change.
-        self.cache = None;
+        self.cache.valid = false;
         self.state.add_measurement_noise(&mut s);
         self.state
             .correct(innovation, &s, &pht, gate, |p, k, q_rho| {
@@ -182,7 +201,7 @@ impl<const L: usize, const N: usize> EkfPredictor<L, N> {
     #[inline(always)]
     pub(super) fn moments_body(&mut self, x: &NetInput, q4: &Vec2) -> PredictiveMoments {
         let p = &self.state.p;
-        let (_, f, jac) = cached_f_jac::<L, N>(&mut self.cache, &self.state.z, x);
+        let JacobianCache { f, jac, .. } = cached_f_jac::<L, N>(&mut self.cache, &self.state.z, x);
         let g1 = Mlp::<L, N>::G1;
         // M = P_Gf ∇_fᵀ (2 × 2), m_ab = Σ_c p_{g_a, c} (∇_f)_{b c} over the
         // `f̃` parameters c in order, read down columns `g_a` of `P` (its

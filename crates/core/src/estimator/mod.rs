@@ -286,7 +286,7 @@ impl<const N: usize> FilterState<N> {
         gate: Option<Gate>,
         update_p: impl FnOnce(&mut ParamCov<N>, &SMatrix<f64, N, 2>, f64),
     ) -> UpdateOutcome {
-        let (nis_value, rejected) = gate_test(&innovation, s, gate);
+        let (nis_value, rejected, s_inv) = gate_test(&innovation, s, gate);
         self.last_nis = nis_value;
         let mut used = innovation;
         if rejected {
@@ -300,7 +300,13 @@ impl<const N: usize> FilterState<N> {
                 }
             }
         }
-        match spd_inverse2(s).map(|si| cross * si) {
+        // Without a gate, the test inverted `s` itself: the same inverse.
+        let s_inv = if gate.is_none() {
+            s_inv
+        } else {
+            spd_inverse2(s)
+        };
+        match s_inv.map(|si| cross * si) {
             Some(k) if all_finite(&k) && all_finite(&used) => {
                 self.z += k * used;
                 update_p(&mut self.p, &k, self.config.q_rho);
@@ -383,11 +389,20 @@ pub(crate) fn bound_cov<const N: usize>(
     let mut max_d = [f64::NEG_INFINITY; 4];
     let mut min_d = [f64::INFINITY; 4];
     let mut nan = [0.0f64; 4];
-    for i in 0..N {
-        let d = p[(i, i)];
-        nan[i % 4] += d * 0.0;
-        max_d[i % 4] = max_d[i % 4].max(d);
-        min_d[i % 4] = min_d[i % 4].min(d);
+    let s = p.as_slice();
+    let mut lanes = |i: usize, lane: usize| {
+        let d = s[i * (N + 1)];
+        nan[lane] += d * 0.0;
+        max_d[lane] = max_d[lane].max(d);
+        min_d[lane] = min_d[lane].min(d);
+    };
+    for block in 0..N / 4 {
+        for lane in 0..4 {
+            lanes(4 * block + lane, lane);
+        }
+    }
+    for i in N / 4 * 4..N {
+        lanes(i, i % 4);
     }
     if nan.iter().sum::<f64>() != 0.0 {
         *p = fallback();
@@ -413,18 +428,24 @@ pub(crate) fn bound_cov<const N: usize>(
 }
 
 /// The gate test of [`ParameterEstimator::update_gated`]: the normalised
-/// innovation squared against `S` (or `S + C` under a gate) and whether the
-/// gate rejects the measurement.
+/// innovation squared against `S` (or `S + C` under a gate), whether the
+/// gate rejects the measurement, and the inverse the test used (of `S`
+/// without a gate, of `S + C` with one).
+#[inline(always)]
 pub(crate) fn gate_test(
     innovation: &Vec2,
     s: &nalgebra::Matrix2<f64>,
     gate: Option<Gate>,
-) -> (Option<f64>, bool) {
+) -> (Option<f64>, bool, Option<nalgebra::Matrix2<f64>>) {
     match gate {
-        None => (spd_inverse2(s).map(|si| nis(innovation, &si)), false),
+        None => {
+            let si = spd_inverse2(s);
+            (si.map(|si| nis(innovation, &si)), false, si)
+        }
         Some(g) => {
-            let v = spd_inverse2(&(s + g.extra)).map(|si| nis(innovation, &si));
-            (v, v.is_some_and(|x| x > g.threshold))
+            let si = spd_inverse2(&(s + g.extra));
+            let v = si.map(|si| nis(innovation, &si));
+            (v, v.is_some_and(|x| x > g.threshold), si)
         }
     }
 }
