@@ -285,17 +285,21 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
         // divisions and sums below run on all directions at once (SIMD):
         // du[i][j] = δ_ij and dw[o][i][j] = γ (√P_j)[ŵ_{o,i}].
         let c = &mut self.cache;
-        let mut du = [[0.0; N]; L];
-        let mut dw = [[[0.0; N]; L]; 2];
-        for (j, col) in c.sqrt_p.as_slice().chunks_exact(N).enumerate() {
-            for i in 0..L {
-                let s = Mlp::<L, N>::s_index(i);
-                du[i][j] = gamma * (col[s] * x[0] + col[s + 1] * x[1] + col[s + 2] * x[2]);
-                for (o, dwo) in dw.iter_mut().enumerate() {
-                    dwo[i][j] = gamma * col[Mlp::<L, N>::w_index(o, i)];
-                }
-            }
-        }
+        // Built in place (`from_fn`: no zeroing pass before the writes).
+        let sp = c.sqrt_p.as_slice();
+        let du: [[f64; N]; L] = core::array::from_fn(|i| {
+            let s = Mlp::<L, N>::s_index(i);
+            core::array::from_fn(|j| {
+                let col = &sp[j * N..(j + 1) * N];
+                gamma * (col[s] * x[0] + col[s + 1] * x[1] + col[s + 2] * x[2])
+            })
+        });
+        let dw: [[[f64; N]; L]; 2] = core::array::from_fn(|o| {
+            core::array::from_fn(|i| {
+                let w = Mlp::<L, N>::w_index(o, i);
+                core::array::from_fn(|j| gamma * sp[j * N + w])
+            })
+        });
         // Per neuron, in order (each sum over i keeps the order of the
         // per-point evaluation): e^{δ_ij} for all directions at once (the
         // vectorised exp; it gives exactly 1 where δ_ij = ±0, so that
@@ -309,8 +313,8 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
             // (the same bits as the batch over all N, which gives exactly 1
             // at δ = ±0).
             let nz = Mlp::<L, N>::s_index(i) + 3;
-            let mut ed = [1.0; N];
-            ed[..nz].copy_from_slice(&du[i][..nz]);
+            // Only the first nz entries are read.
+            let mut ed = du[i];
             crate::vexp::exp_in_place(&mut ed[..nz]);
             let ei = e[i];
             let mut finite = true;
