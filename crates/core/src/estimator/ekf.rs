@@ -193,10 +193,14 @@ impl<const L: usize, const N: usize> EkfPredictor<L, N> {
         // The cache holds ∇_h at the old ẑ: emptied before (ẑ, P) change.
         self.cache.valid = false;
         self.state.add_measurement_noise(&mut s);
-        self.state
-            .correct(innovation, &s, &pht, gate, |p, k, q_rho| {
-                downdate(p, k, &pht, q_rho);
-            })
+        self.state.correct(
+            innovation,
+            &s,
+            &pht,
+            gate,
+            #[inline(always)]
+            |p, k, q_rho| downdate(p, k, &pht, q_rho),
+        )
     }
     #[inline(always)]
     pub(super) fn moments_body(&mut self, x: &NetInput, q4: &Vec2) -> PredictiveMoments {

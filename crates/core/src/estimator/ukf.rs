@@ -285,21 +285,17 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
         // divisions and sums below run on all directions at once (SIMD):
         // du[i][j] = δ_ij and dw[o][i][j] = γ (√P_j)[ŵ_{o,i}].
         let c = &mut self.cache;
-        // Built in place (`from_fn`: no zeroing pass before the writes).
-        let sp = c.sqrt_p.as_slice();
-        let du: [[f64; N]; L] = core::array::from_fn(|i| {
-            let s = Mlp::<L, N>::s_index(i);
-            core::array::from_fn(|j| {
-                let col = &sp[j * N..(j + 1) * N];
-                gamma * (col[s] * x[0] + col[s + 1] * x[1] + col[s + 2] * x[2])
-            })
-        });
-        let dw: [[[f64; N]; L]; 2] = core::array::from_fn(|o| {
-            core::array::from_fn(|i| {
-                let w = Mlp::<L, N>::w_index(o, i);
-                core::array::from_fn(|j| gamma * sp[j * N + w])
-            })
-        });
+        let mut du = [[0.0; N]; L];
+        let mut dw = [[[0.0; N]; L]; 2];
+        for (j, col) in c.sqrt_p.as_slice().chunks_exact(N).enumerate() {
+            for i in 0..L {
+                let s = Mlp::<L, N>::s_index(i);
+                du[i][j] = gamma * (col[s] * x[0] + col[s + 1] * x[1] + col[s + 2] * x[2]);
+                for (o, dwo) in dw.iter_mut().enumerate() {
+                    dwo[i][j] = gamma * col[Mlp::<L, N>::w_index(o, i)];
+                }
+            }
+        }
         // Per neuron, in order (each sum over i keeps the order of the
         // per-point evaluation): e^{δ_ij} for all directions at once (the
         // vectorised exp; it gives exactly 1 where δ_ij = ±0, so that
@@ -453,9 +449,14 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
             }
         }
         let innovation = y - y_hat;
-        self.state.correct(innovation, &pyy, &pzy, gate, |p, k, q| {
-            downdate(p, k, &pzy, q)
-        })
+        self.state.correct(
+            innovation,
+            &pyy,
+            &pzy,
+            gate,
+            #[inline(always)]
+            |p, k, q| downdate(p, k, &pzy, q),
+        )
     }
     #[inline(always)]
     pub(super) fn moments_body(&mut self, x: &NetInput, q4: &Vec2) -> PredictiveMoments {
