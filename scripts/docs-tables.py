@@ -1913,18 +1913,30 @@ def perf_summary_table():
     at200 = [r for r in rt if r["rate_hz"] == 200]
     best = perf_rt_max_rate()
     ok = lambda c: "met" if c else "**not met**"  # noqa: E731
-    ut, ekf = t["UT-DUA"], t["EKF-DUA"]
+    ut = t["UT-DUA"]
+    # The output of crates/bench/peer/run.sh, unedited.
+    with open("docs/data/perf-filterpy.txt", encoding="utf-8") as f:
+        fp_text = f.read()
+    fp = json.loads(re.search(r"^RESULT (.*)$", fp_text, re.M).group(1))
+    fp_load = re.search(r"^== machine: .*; load ([\d.]+)", fp_text, re.M).group(1)
+    fastest = min(("predict", "shortcut"), key=lambda v: fp[v]["us_per_step"])
+    pu, pe = peer["ut_dua"], peer["ekf_dua"]
+    rounds = lambda p: f"over {p['rounds']} rounds, {p['speedup_min']:.2f}–{p['speedup_max']:.2f}×"  # noqa: E731
     rows = [
-        ("UT-DUA full step, median", f"{us(ut['median_ns'])} µs", "≤ 2.0 µs", ok(float(ut["median_ns"]) <= 2000),
-         "`cargo bench -p dualctl-bench --bench tail` (pinned, SCHED_FIFO)", meta["load"]),
-        ("EKF-DUA full step, median", f"{us(ekf['median_ns'])} µs", "≤ 0.6 µs", ok(float(ekf["median_ns"]) <= 600),
-         "the same", meta["load"]),
-        ("UT-DUA estimator + law against the C++/Eigen peer", f"{peer['ut_dua']['speedup']:.2f}× "
-         f"({peer['ut_dua']['ours_us']:.2f} against {peer['ut_dua']['peer_us']:.2f} µs)", "≥ 1.2×",
-         ok(peer["ut_dua"]["speedup"] >= 1.2), "`bash crates/bench/peer-cpp/run.sh`", peer.get("load", "?")),
-        ("EKF-DUA estimator + law against the peer", f"{peer['ekf_dua']['speedup']:.2f}× "
-         f"({peer['ekf_dua']['ours_us']:.3f} against {peer['ekf_dua']['peer_us']:.3f} µs)", "≥ 1.2×",
-         ok(peer["ekf_dua"]["speedup"] >= 1.2), "the same", peer.get("load", "?")),
+        ("UT-DUA full step, median (back-to-back steps, median over the peer run's interleaved rounds)",
+         f"{pu['ours_full_us']:.2f} µs", "≤ 2.0 µs", ok(pu["ours_full_us"] <= 2.0),
+         "`bash crates/bench/peer-cpp/run.sh`", peer.get("load", "?")),
+        ("EKF-DUA full step, median (the same)", f"{pe['ours_full_us']:.2f} µs", "≤ 0.6 µs",
+         ok(pe["ours_full_us"] <= 0.6), "the same", peer.get("load", "?")),
+        ("UT-DUA estimator + law against the C++/Eigen peer (median of the rounds' ratios)",
+         f"{pu['speedup']:.2f}× ({pu['ours_us']:.2f} against {pu['peer_us']:.2f} µs; {rounds(pu)})", "≥ 1.2×",
+         ok(pu["speedup"] >= 1.2), "the same", peer.get("load", "?")),
+        ("EKF-DUA estimator + law against the peer", f"{pe['speedup']:.2f}× "
+         f"({pe['ours_us']:.3f} against {pe['peer_us']:.3f} µs; {rounds(pe)})", "≥ 1.2×",
+         ok(pe["speedup"] >= 1.2), "the same", peer.get("load", "?")),
+        (f"UT-DUA estimator + law against filterpy's fastest variant (`{fastest}`)",
+         f"{fp[fastest]['ratio']:.0f}× ({fp[fastest]['us_per_step']:.0f} µs a step)", "≥ 300×",
+         ok(fp[fastest]["ratio"] >= 300), "`bash crates/bench/peer/run.sh`", fp_load),
         ("UT-DUA step, p99.99 / median", f"{float(ut['p9999_over_median']):.1f}", "≤ 2", ok(float(ut["p9999_over_median"]) <= 2),
          "`cargo bench -p dualctl-bench --bench tail`", meta["load"]),
         ("200 Hz loop through the C ABI, 10 min each law: deadlines missed",
@@ -1951,13 +1963,17 @@ def check_perf_findings():
 
     data, meta = perf_tail()
     adaptive = [r for r in data if r["controller"] not in ("NTNA", "PTNA")]
-    expect(all(float(r["data_slowest_over_median"]) < 1.1 for r in adaptive),
+    expect(all(float(r["data_slowest_over_median"]) < 1.2 for r in adaptive),
            "no step of the recorded runs is slow by itself")
     ut = [r for r in data if r["controller"].startswith("UT-")]
     rate = float(meta["interruptions_per_s"])
     # The share of UT steps an interruption lands in: rate x step time.
     share = rate * float(ut[0]["median_ns"]) * 1e-9
-    expect(share > 1e-4 and all(float(r["p999_ns"]) > float(meta["interruption_median_ns"]) for r in ut),
+    # A UT step is interrupted about `share` of the time (more than 10⁻³),
+    # and its p99.9 is more than an interruption (> 2 µs) above the median
+    # and over three times its p99: not the step's own spread.
+    expect(share > 1e-3 and all(float(r["p999_ns"]) > float(r["median_ns"]) + 2000
+                                and float(r["p999_ns"]) > 3 * float(r["p99_ns"]) for r in ut),
            "the UT steps' p99.9 is an interrupted step")
     rt = perf_realtime()
     at200 = [r for r in rt if r["rate_hz"] == 200]

@@ -25,6 +25,7 @@
 //! cargo bench -p dualctl-bench --bench tail --no-run
 //! taskset -c 1 chrt -f 50 cargo bench -p dualctl-bench --bench tail
 //! TAIL_OUT=docs/data/perf-tail.csv ...   # also write the table as CSV
+//! TAIL_PORTABLE=1 ...   # the estimators' portable copy even with AVX2 (dualctl_core::simd)
 //! ```
 //!
 //! Before the steps, the machine alone: 5 s of back-to-back clock reads on
@@ -34,6 +35,7 @@
 //! The CSV's columns: `controller,steps,median_ns,p99_ns,p999_ns,p9999_ns,
 //! max_ns,p9999_over_median,data_slowest_over_median,slowest_trial,slowest_k`,
 //! then one comment line per setting (`# timer_ns`, `# cpu`, `# policy`,
+//! `# estimators` (`avx2` or `portable`, see `TAIL_PORTABLE`),
 //! `# load`, `# interruptions_per_s`, `# interruption_median_ns`,
 //! `# interruption_max_ns`).
 
@@ -183,6 +185,10 @@ fn policy() -> String {
 fn main() {
     let steps = env("TAIL_STEPS", 10_000_000) as usize;
     let trials = env("TAIL_TRIALS", 5).max(1);
+    // TAIL_PORTABLE=1: the estimators' portable copy even on a CPU with
+    // AVX2 (dualctl_core::simd; the same bits, so the same runs).
+    let portable = env("TAIL_PORTABLE", 0) == 1;
+    dualctl_core::simd::force_portable(portable);
     let timer = timer_ns();
     let cpus = std::fs::read_to_string("/proc/self/status")
         .ok()
@@ -196,8 +202,9 @@ fn main() {
     let load = load.split_whitespace().next().unwrap_or("?").to_string();
     let (rate, gap_median, gap_max) = interruptions(5.0);
     println!(
-        "tail: {steps} steps per controller over trials 0..{trials}, cpus {cpus}, {}, load {load}, timer {timer} ns; the machine alone: {rate:.0} interruptions over 2 us per second, median {gap_median} ns, max {gap_max} ns",
-        policy()
+        "tail: {steps} steps per controller over trials 0..{trials}, cpus {cpus}, {}, load {load}, timer {timer} ns, estimators {}; the machine alone: {rate:.0} interruptions over 2 us per second, median {gap_median} ns, max {gap_max} ns",
+        policy(),
+        if dualctl_core::simd::avx2_in_use() { "AVX2 copy" } else { "portable copy" }
     );
     let mut rows = Vec::new();
     for kind in ControllerKind::PAPER {
@@ -237,8 +244,9 @@ fn main() {
             text.push('\n');
         }
         text.push_str(&format!(
-            "# timer_ns {timer}\n# cpu {cpus}\n# policy {}\n# load {load}\n# interruptions_per_s {rate:.0}\n# interruption_median_ns {gap_median}\n# interruption_max_ns {gap_max}\n",
-            policy()
+            "# timer_ns {timer}\n# cpu {cpus}\n# policy {}\n# load {load}\n# interruptions_per_s {rate:.0}\n# interruption_median_ns {gap_median}\n# interruption_max_ns {gap_max}\n# estimators {}\n",
+            policy(),
+            if dualctl_core::simd::avx2_in_use() { "avx2" } else { "portable" }
         ));
         let tmp = std::path::PathBuf::from(&path).with_extension("csv.tmp");
         std::fs::write(&tmp, text).expect("write the table");

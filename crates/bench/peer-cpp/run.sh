@@ -13,7 +13,8 @@
 # line is
 #   RESULT {"ut_dua": {"peer_us": …, "ours_us": …, "speedup": …, "rounds": …}, "ekf_dua": {…}}
 # (speedup = peer time / our time, estimator + law per step; peer_us and
-# ours_us the medians over rounds of each side's per-round median).
+# ours_us the medians over rounds of each side's per-round median, and
+# ours_full_us the same of dualctl's full controller step).
 #
 #   bash crates/bench/peer-cpp/run.sh            # 400 steps, 7 rounds, ~4 s of timing per side
 #   STEPS=300 SECONDS_PER_SIDE=10 ROUNDS=11 bash crates/bench/peer-cpp/run.sh
@@ -82,7 +83,16 @@ for round in $(seq 1 "$rounds"); do
         grep -v '^RESULT' "$out/peer-round.txt"
     fi
     grep -q '^check: PASS' "$out/peer-round.txt" || { echo "round $round: the peer's check failed" >&2; exit 1; }
-    echo "round $round: $(grep '^RESULT' "$out/peer-round.txt")" | tee -a "$out/rounds.txt"
+    # The round's line: the peer's RESULT with dualctl's full step added.
+    python3 - "$out/peer-round.txt" "$out/dualctl-timing-ut-dua.json" "$out/dualctl-timing-ekf-dua.json" "$round" \
+        <<'PY' | tee -a "$out/rounds.txt"
+import json, sys
+text = open(sys.argv[1], encoding="utf-8").read()
+r = json.loads(text.split("RESULT ", 1)[1])
+for scheme, path in (("ut_dua", sys.argv[2]), ("ekf_dua", sys.argv[3])):
+    r[scheme]["ours_full_us"] = json.loads(open(path, encoding="utf-8").read())["full_step_us_per_step"]
+print(f"round {sys.argv[4]}: RESULT " + json.dumps(r))
+PY
 done
 
 python3 - "$out/rounds.txt" <<'PY'
@@ -94,6 +104,7 @@ for scheme in ("ut_dua", "ekf_dua"):
     result[scheme] = {
         "peer_us": round(statistics.median(r["peer_us"] for r in rs), 4),
         "ours_us": round(statistics.median(r["ours_us"] for r in rs), 4),
+        "ours_full_us": round(statistics.median(r["ours_full_us"] for r in rs), 4),
         "speedup": round(statistics.median(r["peer_us"] / r["ours_us"] for r in rs), 3),
         "speedup_min": round(min(r["peer_us"] / r["ours_us"] for r in rs), 3),
         "speedup_max": round(max(r["peer_us"] / r["ours_us"] for r in rs), 3),

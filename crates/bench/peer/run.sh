@@ -14,7 +14,7 @@ here="$(cd "$(dirname "$0")" && pwd)"
 source "$here/common.sh"
 seconds="${SECONDS_PER_VARIANT:-6}"
 
-echo "== machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1)"
+echo "== machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1); load $(cut -d' ' -f1-3 /proc/loadavg)"
 
 export_trace ut-dua "$seconds" dualctl-timing.json
 
