@@ -105,9 +105,14 @@ pub fn sqrt(a: f64) -> f64 {
 }
 
 /// Whether every entry of a matrix or vector is finite.
+///
+/// Over the contiguous storage as a slice (nalgebra's matrix iterator tests
+/// for the end of a column at every entry: 700 instructions a step for the
+/// EKF's gain alone).
 #[must_use]
+#[inline]
 pub fn all_finite<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> bool {
-    m.iter().all(|v| v.is_finite())
+    m.as_slice().iter().all(|v| v.is_finite())
 }
 
 /// Solves the symmetric 2 × 2 system `H τ = b` for the exact minimiser of

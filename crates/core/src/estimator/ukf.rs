@@ -283,19 +283,10 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
         }
         // Structure of arrays over the sigma directions j, so that the
         // divisions and sums below run on all directions at once (SIMD):
-        // du[i][j] = δ_ij and dw[o][i][j] = γ (√P_j)[ŵ_{o,i}].
+        // per neuron i, du[j] = δ_ij and dw[o][j] = γ (√P_j)[ŵ_{o,i}]
+        // (formed per neuron: no zeroed 3 kB arrays for all of them).
         let c = &mut self.cache;
-        let mut du = [[0.0; N]; L];
-        let mut dw = [[[0.0; N]; L]; 2];
-        for (j, col) in c.sqrt_p.as_slice().chunks_exact(N).enumerate() {
-            for i in 0..L {
-                let s = Mlp::<L, N>::s_index(i);
-                du[i][j] = gamma * (col[s] * x[0] + col[s + 1] * x[1] + col[s + 2] * x[2]);
-                for (o, dwo) in dw.iter_mut().enumerate() {
-                    dwo[i][j] = gamma * col[Mlp::<L, N>::w_index(o, i)];
-                }
-            }
-        }
+        let sp = c.sqrt_p.as_slice();
         // Per neuron, in order (each sum over i keeps the order of the
         // per-point evaluation): e^{δ_ij} for all directions at once (the
         // vectorised exp; it gives exactly 1 where δ_ij = ±0, so that
@@ -303,14 +294,23 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
         let (mut fp, mut fm) = ([[0.0; N]; 2], [[0.0; N]; 2]);
         let (mut pp, mut pm) = ([0.0; N], [0.0; N]);
         for i in 0..L {
+            let s = Mlp::<L, N>::s_index(i);
+            let mut du = [0.0; N];
+            let mut dw = [[0.0; N]; 2];
+            for (j, col) in sp.chunks_exact(N).enumerate() {
+                du[j] = gamma * (col[s] * x[0] + col[s + 1] * x[1] + col[s + 2] * x[2]);
+                for (o, dwo) in dw.iter_mut().enumerate() {
+                    dwo[j] = gamma * col[Mlp::<L, N>::w_index(o, i)];
+                }
+            }
             // δ_ij = 0 exactly for j > s + 2 (√P is lower triangular, its
             // rows s..s+3 of those columns are zero): e^0 = 1 there, and
             // the exponentials of the first s + 3 directions in one batch
             // (the same bits as the batch over all N, which gives exactly 1
             // at δ = ±0).
-            let nz = Mlp::<L, N>::s_index(i) + 3;
+            let nz = s + 3;
             // Only the first nz entries are read.
-            let mut ed = du[i];
+            let mut ed = du;
             crate::vexp::exp_in_place(&mut ed[..nz]);
             let ei = e[i];
             let mut finite = true;
@@ -330,14 +330,13 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
                 for j in 0..nz {
                     let (ep, em) = (ei / ed[j], ei * ed[j]);
                     if !(ep.is_finite() && em.is_finite()) {
-                        pp[j] = crate::math::sigmoid(u[i] + du[i][j]);
-                        pm[j] = crate::math::sigmoid(u[i] - du[i][j]);
+                        pp[j] = crate::math::sigmoid(u[i] + du[j]);
+                        pm[j] = crate::math::sigmoid(u[i] - du[j]);
                     }
                 }
             }
-            for o in 0..2 {
+            for (o, dwi) in dw.iter().enumerate() {
                 let zw = z[Mlp::<L, N>::w_index(o, i)];
-                let dwi = &dw[o][i];
                 for j in 0..N {
                     fp[o][j] += pp[j] * (zw + dwi[j]);
                     fm[o][j] += pm[j] * (zw - dwi[j]);
