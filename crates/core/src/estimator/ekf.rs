@@ -20,7 +20,7 @@ use nalgebra::SMatrix;
 ///
 /// `P_{k+1}` is formed as `P − (P∇ᵀ) S⁻¹ (P∇ᵀ)ᵀ`, which equals (16) and is
 /// symmetric by construction; its lower triangle is formed and mirrored, so
-/// it is exactly symmetric in floating point too (see `downdate`).
+/// it is exactly symmetric in floating point too (see `symmetric_downdate`).
 ///
 /// # Reference
 /// Bugeja & Fabri, Algorithm III.1; Maybeck (1979) for the EKF.
@@ -131,46 +131,6 @@ fn p_jac_t<const L: usize, const N: usize>(
     h
 }
 
-/// `P ← P − K Hᵀ + Q_ρ` with `H = P∇ᵀ` (`N × 2`), kept exactly symmetric.
-///
-/// `K Hᵀ = H S⁻¹ Hᵀ` is symmetric, so the update keeps `P` symmetric in
-/// exact arithmetic; in floating point the two triangles of `P − K Hᵀ`
-/// differ by rounding. Every entry on and below the diagonal is
-/// `p_ij − (k_i0 h_j0 + k_i1 h_j1)` (`i ≥ j`, as nalgebra's product forms
-/// it), and every entry above it is the value of its mirror image,
-/// `p_ij − (k_j0 h_i0 + k_j1 h_i1)` (`i < j`; `p_ij = p_ji` since `P` is
-/// exactly symmetric on entry), so `P` stays exactly symmetric, as the UKF's
-/// update keeps it. Both parts of a column are contiguous (two entries per
-/// SSE2 instruction) and formed in one pass over `P`. (Issue 19 formed the
-/// lower triangle and then copied it to the upper one; the result is the
-/// same bit for bit, tested. Until then the full product was formed and the
-/// triangles averaged, `sym(A) = (A + Aᵀ)/2`, which differs by rounding.)
-#[inline(always)]
-fn downdate<const N: usize>(
-    p: &mut ParamCov<N>,
-    k: &SMatrix<f64, N, 2>,
-    h: &SMatrix<f64, N, 2>,
-    q: f64,
-) {
-    let (k0, k1) = k.as_slice().split_at(N);
-    let (h0, h1) = h.as_slice().split_at(N);
-    let s = p.as_mut_slice();
-    for j in 0..N {
-        let (upper, lower) = s[j * N..(j + 1) * N].split_at_mut(j);
-        // Rows i < j: entry (j, i) of the lower triangle.
-        let (a, b) = (k0[j], k1[j]);
-        for ((v, &y0), &y1) in upper.iter_mut().zip(&h0[..j]).zip(&h1[..j]) {
-            *v -= a * y0 + b * y1;
-        }
-        // Rows i ≥ j.
-        let (a, b) = (h0[j], h1[j]);
-        for ((v, &x0), &x1) in lower.iter_mut().zip(&k0[j..]).zip(&k1[j..]) {
-            *v -= x0 * a + x1 * b;
-        }
-        lower[0] += q;
-    }
-}
-
 /// The bodies of [`ParameterEstimator::update_gated`] and
 /// [`ParameterEstimator::moments`], and their copies compiled for AVX2
 /// (the same bits; see [`crate::simd`]).
@@ -199,9 +159,14 @@ impl<const L: usize, const N: usize> EkfPredictor<L, N> {
             &pht,
             gate,
             #[inline(always)]
-            |p, k, q_rho| downdate(p, k, &pht, q_rho),
+            |p, k, q_rho| super::symmetric_downdate::<N, false>(p, k, &pht, q_rho),
         )
     }
+    /// Lemma III.2 and Definition III.9 at `(x_k, ẑ_{k+1}, P_{k+1})`:
+    /// `f̂ = f̃(x_k, ẑ)`, `Ĝ = G̃(ĝ)`, `B = P_Gf ∇_fᵀ Q₄`,
+    /// `κ = [b₁₁ + b₂₂, b₁₂ + b₂₁]ᵀ`, and
+    /// `n₁₁ = q₄₁₁ p_GG₁₁ + q₄₂₂ p_GG₂₂`, `n₂₂ = q₄₁₁ p_GG₂₂ + q₄₂₂ p_GG₁₁`,
+    /// `n₁₂ = n₂₁ = ½ (q₄₁₁ + q₄₂₂)(p_GG₁₂ + p_GG₂₁)`.
     #[inline(always)]
     pub(super) fn moments_body(&mut self, x: &NetInput, q4: &Vec2) -> PredictiveMoments {
         let p = &self.state.p;
@@ -248,44 +213,12 @@ impl<const L: usize, const N: usize> EkfPredictor<L, N> {
             exact: true,
         }
     }
-    #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    #[target_feature(enable = "avx2")]
-    pub(super) fn update_avx2(
-        &mut self,
-        x_prev: &NetInput,
-        tau_prev: &Wheels,
-        y: &Wheels,
-        gate: Option<Gate>,
-    ) -> UpdateOutcome {
-        self.update_body(x_prev, tau_prev, y, gate)
-    }
 
-    #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    #[target_feature(enable = "avx2")]
-    pub(super) fn moments_avx2(&mut self, x: &NetInput, q4: &Vec2) -> PredictiveMoments {
-        self.moments_body(x, q4)
-    }
+    avx2_copies!();
 }
 
 impl<const L: usize, const N: usize> ParameterEstimator<N> for EkfPredictor<L, N> {
-    fn update_gated(
-        &mut self,
-        x_prev: &NetInput,
-        tau_prev: &Wheels,
-        y: &Wheels,
-        gate: Option<Gate>,
-    ) -> UpdateOutcome {
-        crate::simd::dispatch!(self, update_body, update_avx2, (x_prev, tau_prev, y, gate))
-    }
-
-    /// Lemma III.2 and Definition III.9 at `(x_k, ẑ_{k+1}, P_{k+1})`:
-    /// `f̂ = f̃(x_k, ẑ)`, `Ĝ = G̃(ĝ)`, `B = P_Gf ∇_fᵀ Q₄`,
-    /// `κ = [b₁₁ + b₂₂, b₁₂ + b₂₁]ᵀ`, and
-    /// `n₁₁ = q₄₁₁ p_GG₁₁ + q₄₂₂ p_GG₂₂`, `n₂₂ = q₄₁₁ p_GG₂₂ + q₄₂₂ p_GG₁₁`,
-    /// `n₁₂ = n₂₁ = ½ (q₄₁₁ + q₄₂₂)(p_GG₁₂ + p_GG₂₁)`.
-    fn moments(&mut self, x: &NetInput, q4: &Vec2) -> PredictiveMoments {
-        crate::simd::dispatch!(self, moments_body, moments_avx2, (x, q4))
-    }
+    dispatched_estimator_methods!();
 
     shared_estimator_methods!();
 }
@@ -318,48 +251,7 @@ mod tests {
         check::<27>();
     }
 
-    /// Issue 19's downdate: the lower triangle, then copied to the upper.
-    fn downdate_lower_then_mirror<const N: usize>(
-        p: &mut ParamCov<N>,
-        k: &SMatrix<f64, N, 2>,
-        h: &SMatrix<f64, N, 2>,
-        q: f64,
-    ) {
-        for j in 0..N {
-            for i in j..N {
-                p[(i, j)] -= k[(i, 0)] * h[(j, 0)] + k[(i, 1)] * h[(j, 1)];
-            }
-            p[(j, j)] += q;
-        }
-        crate::estimator::mirror_lower(p);
-    }
-
     proptest! {
-        /// The one-pass downdate is the lower triangle mirrored, bit for
-        /// bit, for an exactly symmetric `P` (odd and even sizes).
-        #[test]
-        fn one_pass_downdate_is_the_mirrored_lower_triangle(
-            v in proptest::collection::vec(-1.0f64..1.0, 27 * 27 + 4 * 27),
-            q in 0.0f64..1e-6) {
-            fn check<const N: usize>(v: &[f64], q: f64) -> Result<(), TestCaseError> {
-                let b = ParamCov::<N>::from_column_slice(&v[..N * N]);
-                let p0 = b * b.transpose() + ParamCov::<N>::identity();
-                let k = SMatrix::<f64, N, 2>::from_column_slice(&v[N * N..N * N + 2 * N]);
-                let h = SMatrix::<f64, N, 2>::from_column_slice(&v[N * N + 2 * N..N * N + 4 * N]);
-                let mut a = p0;
-                downdate(&mut a, &k, &h, q);
-                let mut reference = p0;
-                downdate_lower_then_mirror(&mut reference, &k, &h, q);
-                for (x, y) in a.iter().zip(reference.iter()) {
-                    prop_assert_eq!(x.to_bits(), y.to_bits());
-                }
-                Ok(())
-            }
-            check::<27>(&v, q)?;
-            check::<12>(&v, q)?;
-            check::<7>(&v, q)?;
-        }
-
         /// `P ∇ᵀ` with the structural zeros skipped is nalgebra's dense
         /// product bit for bit, for a symmetric `P` and a Jacobian of (15).
         #[test]
@@ -398,7 +290,7 @@ mod tests {
             reference -= k * h.transpose();
             symmetrise_add(&mut reference, q);
             let mut lower = p0;
-            downdate(&mut lower, &k, &h, q);
+            crate::estimator::symmetric_downdate::<27, false>(&mut lower, &k, &h, q);
             prop_assert_eq!(lower, lower.transpose());
             let scale = p0.amax();
             for (a, b) in lower.iter().zip(reference.iter()) {

@@ -66,6 +66,62 @@ macro_rules! shared_estimator_methods {
     };
 }
 
+/// The two [`ParameterEstimator`] methods that run through an AVX2 copy
+/// when the CPU has one ([`crate::simd`]), expanded inside both predictors'
+/// `impl ParameterEstimator<N>` blocks: `update_gated` runs the predictor's
+/// `update_body` (or `update_avx2`), `moments` its `moments_body` (or
+/// `moments_avx2`).
+macro_rules! dispatched_estimator_methods {
+    () => {
+        fn update_gated(
+            &mut self,
+            x_prev: &$crate::math::NetInput,
+            tau_prev: &$crate::math::Wheels,
+            y: &$crate::math::Wheels,
+            gate: Option<$crate::estimator::Gate>,
+        ) -> $crate::estimator::UpdateOutcome {
+            $crate::simd::dispatch!(self, update_body, update_avx2, (x_prev, tau_prev, y, gate))
+        }
+
+        fn moments(
+            &mut self,
+            x: &$crate::math::NetInput,
+            q4: &$crate::math::Vec2,
+        ) -> $crate::law::PredictiveMoments {
+            $crate::simd::dispatch!(self, moments_body, moments_avx2, (x, q4))
+        }
+    };
+}
+
+/// `update_avx2` and `moments_avx2`: `update_body` and `moments_body`
+/// compiled for AVX2 (the same bits, see [`crate::simd`]), expanded inside
+/// both predictors' inherent `impl` blocks.
+macro_rules! avx2_copies {
+    () => {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        #[target_feature(enable = "avx2")]
+        pub(super) fn update_avx2(
+            &mut self,
+            x_prev: &$crate::math::NetInput,
+            tau_prev: &$crate::math::Wheels,
+            y: &$crate::math::Wheels,
+            gate: Option<$crate::estimator::Gate>,
+        ) -> $crate::estimator::UpdateOutcome {
+            self.update_body(x_prev, tau_prev, y, gate)
+        }
+
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        #[target_feature(enable = "avx2")]
+        pub(super) fn moments_avx2(
+            &mut self,
+            x: &$crate::math::NetInput,
+            q4: &$crate::math::Vec2,
+        ) -> $crate::law::PredictiveMoments {
+            self.moments_body(x, q4)
+        }
+    };
+}
+
 mod ekf;
 mod ukf;
 
@@ -467,6 +523,48 @@ pub(crate) fn symmetrise_add<const N: usize>(p: &mut ParamCov<N>, q: f64) {
     }
 }
 
+/// `P ← P − K Cᵀ + Q_ρ` for a gain `K = C S⁻¹` and cross covariance `C`
+/// (`N × 2`; the EKF's `P∇ᵀ`, the UKF's `P_zy`), kept exactly symmetric.
+///
+/// `K Cᵀ = C S⁻¹ Cᵀ` is symmetric, so the update keeps `P` symmetric in
+/// exact arithmetic; in floating point the two triangles of `P − K Cᵀ`
+/// differ by rounding. Every entry on and below the diagonal is
+/// `p_ij − (k_i0 c_j0 + k_i1 c_j1)` (`i ≥ j`, as nalgebra's product forms
+/// it; `+ q` on the diagonal), and every entry above it the value of its
+/// mirror image, `p_ij − (k_j0 c_i0 + k_j1 c_i1)` (`i < j`; `p_ij = p_ji`
+/// since `P` is exactly symmetric on entry). Both parts of a column are
+/// contiguous (one pass over `P`, vectorised). Until issue 31 the lower
+/// triangle was formed and then copied to the upper one: the same bits,
+/// tested. `PLUS_ZERO` adds `+ 0` to every off-diagonal entry, the UKF's
+/// form since issue 19 (it turns a `−0` into `+0`; the EKF's form has no
+/// such term), so that each filter keeps its bits.
+#[inline(always)]
+pub(crate) fn symmetric_downdate<const N: usize, const PLUS_ZERO: bool>(
+    p: &mut ParamCov<N>,
+    k: &SMatrix<f64, N, 2>,
+    c: &SMatrix<f64, N, 2>,
+    q: f64,
+) {
+    let zero = |v: f64| if PLUS_ZERO { v + 0.0 } else { v };
+    let (k0, k1) = k.as_slice().split_at(N);
+    let (c0, c1) = c.as_slice().split_at(N);
+    let s = p.as_mut_slice();
+    for j in 0..N {
+        let (upper, lower) = s[j * N..(j + 1) * N].split_at_mut(j);
+        // Rows i < j: entry (j, i) of the lower triangle.
+        let (a, b) = (k0[j], k1[j]);
+        for ((v, &y0), &y1) in upper.iter_mut().zip(&c0[..j]).zip(&c1[..j]) {
+            *v = zero(*v - (a * y0 + b * y1));
+        }
+        // Rows i ≥ j.
+        let (a, b) = (c0[j], c1[j]);
+        lower[0] = lower[0] - (k0[j] * a + k1[j] * b) + q;
+        for ((v, &x0), &x1) in lower[1..].iter_mut().zip(&k0[j + 1..]).zip(&k1[j + 1..]) {
+            *v = zero(*v - (x0 * a + x1 * b));
+        }
+    }
+}
+
 /// Copies the strict lower triangle of the column-major `N × N` matrix `p`
 /// to its upper one, on 2 × 2 blocks (two contiguous entries of two
 /// columns are read and written transposed) and the diagonal blocks'
@@ -642,6 +740,48 @@ mod tests {
             }
             let nu = Wheels::new(rng.random_range(-4.0..4.0), rng.random_range(-4.0..4.0));
             x = NetInput::new(nu[0], nu[1], 1.0);
+        }
+    }
+
+    proptest! {
+        /// The one-pass downdate is the lower triangle mirrored, bit for
+        /// bit, for an exactly symmetric `P`, in both filters' forms (odd
+        /// and even sizes).
+        #[test]
+        fn one_pass_downdate_is_the_mirrored_lower_triangle(
+            v in proptest::collection::vec(-1.0f64..1.0, 27 * 27 + 4 * 27),
+            q in 0.0f64..1e-6) {
+            fn check<const N: usize, const PLUS_ZERO: bool>(v: &[f64], q: f64) -> Result<(), TestCaseError> {
+                let b = ParamCov::<N>::from_column_slice(&v[..N * N]);
+                let p0 = b * b.transpose() + ParamCov::<N>::identity();
+                let k = SMatrix::<f64, N, 2>::from_column_slice(&v[N * N..N * N + 2 * N]);
+                let c = SMatrix::<f64, N, 2>::from_column_slice(&v[N * N + 2 * N..N * N + 4 * N]);
+                let mut a = p0;
+                symmetric_downdate::<N, PLUS_ZERO>(&mut a, &k, &c, q);
+                // Issue 19's forms: the lower triangle, then the mirror.
+                let mut r = p0;
+                for j in 0..N {
+                    for i in j..N {
+                        let d = k[(i, 0)] * c[(j, 0)] + k[(i, 1)] * c[(j, 1)];
+                        r[(i, j)] = if i == j {
+                            r[(i, j)] - d + q
+                        } else if PLUS_ZERO {
+                            r[(i, j)] - d + 0.0
+                        } else {
+                            r[(i, j)] - d
+                        };
+                    }
+                }
+                mirror_lower(&mut r);
+                for (x, y) in a.iter().zip(r.iter()) {
+                    prop_assert_eq!(x.to_bits(), y.to_bits());
+                }
+                Ok(())
+            }
+            check::<27, false>(&v, q)?;
+            check::<27, true>(&v, q)?;
+            check::<12, false>(&v, q)?;
+            check::<7, true>(&v, q)?;
         }
     }
 }

@@ -20,45 +20,6 @@ fn factorise<const N: usize>(p: &ParamCov<N>, l: &mut ParamCov<N>) -> bool {
     crate::math::cholesky_lower(p, l)
 }
 
-/// `P ← P − K P_zyᵀ + Q_ρ` (`= P − K P_yy Kᵀ + Q_ρ`), kept exactly
-/// symmetric (see the comments).
-#[inline(always)]
-fn downdate<const N: usize>(
-    p: &mut ParamCov<N>,
-    k: &SMatrix<f64, N, 2>,
-    pzy: &SMatrix<f64, N, 2>,
-    q: f64,
-) {
-    // P ← P − K P_zyᵀ (= P − K P_yy Kᵀ) + Q_ρ, kept exactly
-    // symmetric: entry (r, c), r ≥ c, is
-    // `p − (k_r0 pzy_c0 + k_r1 pzy_c1) + (q if r = c else 0)`, and
-    // entry (r, c), r < c, the value of its mirror image (c, r),
-    // `p − (k_c0 pzy_r0 + k_c1 pzy_r1) + 0` (`p_rc = p_cr`: P is
-    // exactly symmetric on entry). Both parts of a column are
-    // contiguous and formed in one pass (until issue 31 the lower
-    // triangle was formed and then copied to the upper one: the same
-    // bits, tested).
-    let (k0, k1) = k.as_slice().split_at(N);
-    let (z0, z1) = pzy.as_slice().split_at(N);
-    let ps = p.as_mut_slice();
-    for col in 0..N {
-        let (upper, lower) = ps[col * N..(col + 1) * N].split_at_mut(col);
-        let (a, b) = (k0[col], k1[col]);
-        for ((v, &y0), &y1) in upper.iter_mut().zip(&z0[..col]).zip(&z1[..col]) {
-            *v = *v - (a * y0 + b * y1) + 0.0;
-        }
-        let (a, b) = (z0[col], z1[col]);
-        lower[0] = lower[0] - (k0[col] * a + k1[col] * b) + q;
-        for ((v, &x0), &x1) in lower[1..]
-            .iter_mut()
-            .zip(&k0[col + 1..])
-            .zip(&k1[col + 1..])
-        {
-            *v = *v - (x0 * a + x1 * b) + 0.0;
-        }
-    }
-}
-
 /// The scaling parameters `(α, β, κ)` of the scaled unscented transform.
 ///
 /// The range of `κ` depends on the state dimension `N`, so
@@ -454,9 +415,13 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
             &pzy,
             gate,
             #[inline(always)]
-            |p, k, q| downdate(p, k, &pzy, q),
+            |p, k, q| super::symmetric_downdate::<N, true>(p, k, &pzy, q),
         )
     }
+    /// Lemma III.4 and (26) at `(x_k, ẑ_{k+1}, P_{k+1})`:
+    /// `f̂ = Σ W_mi 𝔽_i`, `Ĝ = G̃(ĝ)`, `N_GG = Σ W_ci D_Giᵀ Q₄ D_Gi`,
+    /// `n_Gf = Σ W_ci D_Giᵀ Q₄ D_fi`, evaluated in centred-difference form
+    /// (`D_G0 = 0` since `G̃` is linear in `g`).
     #[inline(always)]
     pub(super) fn moments_body(&mut self, x: &NetInput, q4: &Vec2) -> PredictiveMoments {
         let g_hat = Mlp::<L, N>::g(&self.state.z);
@@ -492,43 +457,12 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
             exact: true,
         }
     }
-    #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    #[target_feature(enable = "avx2")]
-    pub(super) fn update_avx2(
-        &mut self,
-        x_prev: &NetInput,
-        tau_prev: &Wheels,
-        y: &Wheels,
-        gate: Option<Gate>,
-    ) -> UpdateOutcome {
-        self.update_body(x_prev, tau_prev, y, gate)
-    }
 
-    #[cfg(all(feature = "std", target_arch = "x86_64"))]
-    #[target_feature(enable = "avx2")]
-    pub(super) fn moments_avx2(&mut self, x: &NetInput, q4: &Vec2) -> PredictiveMoments {
-        self.moments_body(x, q4)
-    }
+    avx2_copies!();
 }
 
 impl<const L: usize, const N: usize> ParameterEstimator<N> for UkfPredictor<L, N> {
-    fn update_gated(
-        &mut self,
-        x_prev: &NetInput,
-        tau_prev: &Wheels,
-        y: &Wheels,
-        gate: Option<Gate>,
-    ) -> UpdateOutcome {
-        crate::simd::dispatch!(self, update_body, update_avx2, (x_prev, tau_prev, y, gate))
-    }
-
-    /// Lemma III.4 and (26) at `(x_k, ẑ_{k+1}, P_{k+1})`:
-    /// `f̂ = Σ W_mi 𝔽_i`, `Ĝ = G̃(ĝ)`, `N_GG = Σ W_ci D_Giᵀ Q₄ D_Gi`,
-    /// `n_Gf = Σ W_ci D_Giᵀ Q₄ D_fi`, evaluated in centred-difference form
-    /// (`D_G0 = 0` since `G̃` is linear in `g`).
-    fn moments(&mut self, x: &NetInput, q4: &Vec2) -> PredictiveMoments {
-        crate::simd::dispatch!(self, moments_body, moments_avx2, (x, q4))
-    }
+    dispatched_estimator_methods!();
 
     fn min_pivot(&self) -> Option<f64> {
         let l = &self.cache.sqrt_p;
@@ -574,37 +508,4 @@ pub fn unscented_transform<const N: usize, const M: usize>(
     delta *= w.wi;
     let pyy = syy * w.wi + delta * delta.transpose() * (params.beta - params.alpha * params.alpha);
     Some((y0 + delta, pyy, pxy * w.wi))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use proptest::prelude::*;
-
-    proptest! {
-        /// The one-pass update is issue 19's lower triangle copied to the
-        /// upper one, bit for bit, for an exactly symmetric `P`.
-        #[test]
-        fn one_pass_downdate_is_the_mirrored_lower_triangle(
-            v in proptest::collection::vec(-1.0f64..1.0, 27 * 27 + 4 * 27),
-            q in 0.0f64..1e-6) {
-            let b = ParamCov::<27>::from_column_slice(&v[..27 * 27]);
-            let p0 = b * b.transpose() + ParamCov::<27>::identity();
-            let k = SMatrix::<f64, 27, 2>::from_column_slice(&v[27 * 27..27 * 29]);
-            let pzy = SMatrix::<f64, 27, 2>::from_column_slice(&v[27 * 29..27 * 31]);
-            let mut a = p0;
-            downdate(&mut a, &k, &pzy, q);
-            let mut r = p0;
-            for c in 0..27 {
-                for i in c..27 {
-                    let add = if i == c { q } else { 0.0 };
-                    r[(i, c)] = r[(i, c)] - (k[(i, 0)] * pzy[(c, 0)] + k[(i, 1)] * pzy[(c, 1)]) + add;
-                }
-            }
-            crate::estimator::mirror_lower(&mut r);
-            for (x, y) in a.iter().zip(r.iter()) {
-                prop_assert_eq!(x.to_bits(), y.to_bits());
-            }
-        }
-    }
 }
