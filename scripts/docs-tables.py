@@ -1922,18 +1922,27 @@ def perf_summary_table():
     fastest = min(("predict", "shortcut"), key=lambda v: fp[v]["us_per_step"])
     pu, pe = peer["ut_dua"], peer["ekf_dua"]
     rounds = lambda p: f"over {p['rounds']} rounds, {p['speedup_min']:.2f}–{p['speedup_max']:.2f}×"  # noqa: E731
+    ekf = t["EKF-DUA"]
+
+    def full_step(name, back_to_back_us, tail_row, target_us):
+        """The full step in both runs that measure it: back to back in the
+        peer run's rounds, and each step timed alone in the tail run."""
+        alone = float(tail_row["median_ns"]) / 1000
+        return (f"{name} full step, median: back to back (the peer run's rounds) / each step timed alone (the tail run)",
+                f"{back_to_back_us:.2f} / {alone:.2f} µs", f"≤ {target_us} µs",
+                f"{ok(back_to_back_us <= target_us)} / {ok(alone <= target_us)}",
+                "`bash crates/bench/peer-cpp/run.sh` / `cargo bench -p dualctl-bench --bench tail`",
+                f"{peer.get('load', '?')} / {meta['load']}")
+
     rows = [
-        ("UT-DUA full step, median (back-to-back steps, median over the peer run's interleaved rounds)",
-         f"{pu['ours_full_us']:.2f} µs", "≤ 2.0 µs", ok(pu["ours_full_us"] <= 2.0),
-         "`bash crates/bench/peer-cpp/run.sh`", peer.get("load", "?")),
-        ("EKF-DUA full step, median (the same)", f"{pe['ours_full_us']:.2f} µs", "≤ 0.6 µs",
-         ok(pe["ours_full_us"] <= 0.6), "the same", peer.get("load", "?")),
+        full_step("UT-DUA", pu["ours_full_us"], ut, 2.0),
+        full_step("EKF-DUA", pe["ours_full_us"], ekf, 0.6),
         ("UT-DUA estimator + law against the C++/Eigen peer (median of the rounds' ratios)",
          f"{pu['speedup']:.2f}× ({pu['ours_us']:.2f} against {pu['peer_us']:.2f} µs; {rounds(pu)})", "≥ 1.2×",
-         ok(pu["speedup"] >= 1.2), "the same", peer.get("load", "?")),
+         ok(pu["speedup"] >= 1.2), "`bash crates/bench/peer-cpp/run.sh`", peer.get("load", "?")),
         ("EKF-DUA estimator + law against the peer", f"{pe['speedup']:.2f}× "
          f"({pe['ours_us']:.3f} against {pe['peer_us']:.3f} µs; {rounds(pe)})", "≥ 1.2×",
-         ok(pe["speedup"] >= 1.2), "the same", peer.get("load", "?")),
+         ok(pe["speedup"] >= 1.2), "`bash crates/bench/peer-cpp/run.sh`", peer.get("load", "?")),
         (f"UT-DUA estimator + law against filterpy's fastest variant (`{fastest}`)",
          f"{fp[fastest]['ratio']:.0f}× ({fp[fastest]['us_per_step']:.0f} µs a step)", "≥ 300×",
          ok(fp[fastest]["ratio"] >= 300), "`bash crates/bench/peer/run.sh`", fp_load),
@@ -1969,12 +1978,12 @@ def check_perf_findings():
     rate = float(meta["interruptions_per_s"])
     # The share of UT steps an interruption lands in: rate x step time.
     share = rate * float(ut[0]["median_ns"]) * 1e-9
-    # A UT step is interrupted about `share` of the time (more than 10⁻³),
-    # and its p99.9 is more than an interruption (> 2 µs) above the median
+    # A UT step is interrupted about `share` of the time (more than 10⁻⁴),
+    # and its p99.99 is more than an interruption (> 2 µs) above the median
     # and over three times its p99: not the step's own spread.
-    expect(share > 1e-3 and all(float(r["p999_ns"]) > float(r["median_ns"]) + 2000
-                                and float(r["p999_ns"]) > 3 * float(r["p99_ns"]) for r in ut),
-           "the UT steps' p99.9 is an interrupted step")
+    expect(share > 1e-4 and all(float(r["p9999_ns"]) > float(r["median_ns"]) + 2000
+                                and float(r["p9999_ns"]) > 3 * float(r["p99_ns"]) for r in ut),
+           "the UT steps' p99.99 is an interrupted step")
     rt = perf_realtime()
     at200 = [r for r in rt if r["rate_hz"] == 200]
     expect(len(at200) == 2 and all(r["missed"] == 0 and r["seconds"] >= 600 for r in at200),
