@@ -19,8 +19,9 @@ use nalgebra::SMatrix;
 /// ```
 ///
 /// `P_{k+1}` is formed as `P − (P∇ᵀ) S⁻¹ (P∇ᵀ)ᵀ`, which equals (16) and is
-/// symmetric by construction; its lower triangle is formed and mirrored, so
-/// it is exactly symmetric in floating point too (see `symmetric_downdate`).
+/// symmetric by construction; each entry above the diagonal is formed as
+/// the value of its mirror image below it, so it is exactly symmetric in
+/// floating point too (see `symmetric_downdate`).
 ///
 /// # Reference
 /// Bugeja & Fabri, Algorithm III.1; Maybeck (1979) for the EKF.
@@ -162,6 +163,7 @@ impl<const L: usize, const N: usize> EkfPredictor<L, N> {
             |p, k, q_rho| super::symmetric_downdate::<N, false>(p, k, &pht, q_rho),
         )
     }
+
     /// Lemma III.2 and Definition III.9 at `(x_k, ẑ_{k+1}, P_{k+1})`:
     /// `f̂ = f̃(x_k, ẑ)`, `Ĝ = G̃(ĝ)`, `B = P_Gf ∇_fᵀ Q₄`,
     /// `κ = [b₁₁ + b₂₂, b₁₂ + b₂₁]ᵀ`, and

@@ -418,6 +418,7 @@ impl<const L: usize, const N: usize> UkfPredictor<L, N> {
             |p, k, q| super::symmetric_downdate::<N, true>(p, k, &pzy, q),
         )
     }
+
     /// Lemma III.4 and (26) at `(x_k, ẑ_{k+1}, P_{k+1})`:
     /// `f̂ = Σ W_mi 𝔽_i`, `Ĝ = G̃(ĝ)`, `N_GG = Σ W_ci D_Giᵀ Q₄ D_Gi`,
     /// `n_Gf = Σ W_ci D_Giᵀ Q₄ D_fi`, evaluated in centred-difference form
