@@ -187,7 +187,14 @@ fn main() {
     let trials = env("TAIL_TRIALS", 5).max(1);
     // TAIL_PORTABLE=1: the estimators' portable copy even on a CPU with
     // AVX2 (dualctl_core::simd; the same bits, so the same runs).
-    let portable = env("TAIL_PORTABLE", 0) == 1;
+    let portable = match std::env::var("TAIL_PORTABLE").as_deref() {
+        Err(_) | Ok("0") => false,
+        Ok("1") => true,
+        Ok(v) => {
+            eprintln!("tail: TAIL_PORTABLE={v:?}: 0 or 1");
+            std::process::exit(2);
+        }
+    };
     dualctl_core::simd::force_portable(portable);
     let timer = timer_ns();
     let cpus = std::fs::read_to_string("/proc/self/status")
