@@ -27,11 +27,19 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 # shellcheck source=../peer/common.sh
 source "$here/../peer/common.sh"
-seconds="${SECONDS_PER_SIDE:-4}"
-rounds="${ROUNDS:-7}"
+seconds="${SECONDS_PER_SIDE-4}"
+rounds="${ROUNDS-7}"
 case "$rounds" in
-    '' | *[!0-9]* | 0) echo "ROUNDS=$rounds: a whole number >= 1" >&2; exit 2 ;;
+    '' | *[!0-9]*) echo "ROUNDS='$rounds': a whole number from 1 to 9999" >&2; exit 2 ;;
 esac
+if ! awk -v s="$seconds" 'BEGIN { exit !(s ~ /^[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?$/ && s + 0 > 0 && s + 0 <= 3600) }'; then
+    echo "SECONDS_PER_SIDE='$seconds': a number of seconds in (0, 3600]" >&2
+    exit 2
+fi
+if [ "${#rounds}" -gt 4 ] || [ "$((10#$rounds))" -lt 1 ]; then
+    echo "ROUNDS='$rounds': a whole number from 1 to 9999" >&2
+    exit 2
+fi
 cxx="${CXX:-g++}"
 
 if [ ! -f /usr/include/eigen3/Eigen/Dense ]; then
