@@ -12,9 +12,10 @@
 //! into a fused multiply–add without an explicit `mul_add`, and never
 //! reassociates a floating-point sum; the vectoriser only runs more of the
 //! same lane-wise operations at once. Every result is therefore the
-//! portable code's, bit for bit (tested: both copies over closed-loop runs
-//! of both estimators, and the golden runs pass under either; FMA is not
-//! enabled, so not even an explicit `mul_add` would differ).
+//! portable code's, bit for bit (tested: both copies of both estimators
+//! compared bit for bit over 400 steps, and the golden runs, made with the
+//! portable code, pass with the AVX2 copy; FMA is not enabled, so not even
+//! an explicit `mul_add` would differ).
 //!
 //! Hand-written rather than from a crate (`multiversion`, `pulp`): the
 //! dispatch is four methods and one cached test, and it must build
