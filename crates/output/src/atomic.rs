@@ -53,19 +53,45 @@ pub struct AtomicFile {
     path: PathBuf,
     tmp: PathBuf,
     file: Option<BufWriter<File>>,
+    /// Whether `path` is claimed yet ([`create_unclaimed`](Self::create_unclaimed)).
+    claimed: bool,
 }
 
 impl AtomicFile {
     /// Claims `path` ([`claim`]) and opens its temporary file.
     pub fn create(path: &Path) -> Result<Self> {
         claim(path)?;
+        Self::open(path, true)
+    }
+
+    /// Opens the temporary file of `path` without claiming it: the claim
+    /// is made by [`commit`](Self::commit) (or
+    /// [`commit_checked`](Self::commit_checked)), so a file can be written
+    /// before its folder is set up and dropped, leaving nothing, if what
+    /// should accompany it fails (`dualctl merge` writes `costs.csv`
+    /// while it computes the statistics).
+    pub fn create_unclaimed(path: &Path) -> Result<Self> {
+        Self::open(path, false)
+    }
+
+    fn open(path: &Path, claimed: bool) -> Result<Self> {
         let tmp = temp_path(path);
         let file = File::create(&tmp).map_err(StudyError::io(path))?;
         Ok(Self {
             path: path.to_path_buf(),
             tmp,
             file: Some(BufWriter::with_capacity(1 << 16, file)),
+            claimed,
         })
+    }
+
+    /// Records `checksum` (FNV-1a 64 of every byte written: the caller's
+    /// promise, as [`write_atomic_checked`] computes it) with the claim of
+    /// the target, then commits ([`commit`](Self::commit)).
+    pub fn commit_checked(mut self, checksum: u64) -> Result<()> {
+        claim_with(&self.path, Some(checksum))?;
+        self.claimed = true;
+        self.commit()
     }
 
     /// The target path.
@@ -75,8 +101,12 @@ impl AtomicFile {
     }
 
     /// Flushes, syncs and renames the file over its target, then syncs the
-    /// folder.
+    /// folder (claiming the target first if it was
+    /// [created unclaimed](Self::create_unclaimed)).
     pub fn commit(mut self) -> Result<()> {
+        if !self.claimed {
+            claim(&self.path)?;
+        }
         let w = self.file.take().expect("not yet committed");
         let done = (|| -> std::io::Result<()> {
             let f = w
@@ -153,12 +183,28 @@ impl CheckedFile {
         })
     }
 
+    /// Opens the temporary file of `path` unclaimed
+    /// ([`AtomicFile::create_unclaimed`]).
+    pub fn create_unclaimed(path: &Path) -> Result<Self> {
+        Ok(Self {
+            file: AtomicFile::create_unclaimed(path)?,
+            hash: fnv::FnvHasher::default(),
+        })
+    }
+
     /// Records the checksum with the claim, then commits
-    /// ([`AtomicFile::commit`]).
+    /// ([`AtomicFile::commit_checked`]).
     pub fn commit(self) -> Result<()> {
+        let (file, checksum) = self.into_parts();
+        file.commit_checked(checksum)
+    }
+
+    /// The file, not committed, and the checksum of what was written to
+    /// it, for [`AtomicFile::commit_checked`] later.
+    #[must_use]
+    pub fn into_parts(self) -> (AtomicFile, u64) {
         use std::hash::Hasher as _;
-        claim_with(&self.file.path, Some(self.hash.finish()))?;
-        self.file.commit()
+        (self.file, self.hash.finish())
     }
 }
 

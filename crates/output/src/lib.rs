@@ -43,5 +43,5 @@ pub mod timeseries;
 pub use atomic::*;
 pub use error::{Refusal, StudyError};
 pub use folder::*;
-pub use temp::fnv1a64;
+pub use temp::{fnv1a64, fnv1a64_parts};
 pub use timeseries::*;

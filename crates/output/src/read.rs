@@ -52,6 +52,7 @@ pub fn open_capped(path: &Path, cap: u64, what: &'static str) -> Result<CappedRe
     }
     Ok(CappedReader {
         inner: BufReader::with_capacity(1 << 16, file),
+        size: meta.is_file().then_some(meta.len()),
         left: cap,
         cap,
         what,
@@ -61,7 +62,9 @@ pub fn open_capped(path: &Path, cap: u64, what: &'static str) -> Result<CappedRe
 /// The bytes of `path`, at most `cap` of them (see [`open_capped`]).
 pub fn read_capped(path: &Path, cap: u64, what: &'static str) -> Result<Vec<u8>> {
     let mut r = open_capped(path, cap, what)?;
-    let mut bytes = Vec::new();
+    // A regular file's size reserved at once: a gigabyte read into a
+    // growing vector is copied again at every doubling.
+    let mut bytes = Vec::with_capacity(r.size.map_or(0, |n| usize::try_from(n).unwrap_or(0)));
     r.read_to_end(&mut bytes)
         .map_err(|e| StudyError::from_read(path, e))?;
     Ok(bytes)
@@ -92,6 +95,8 @@ pub fn utf8(path: &Path, bytes: Vec<u8>) -> Result<String> {
 #[derive(Debug)]
 pub struct CappedReader {
     inner: BufReader<File>,
+    /// A regular file's size when opened (at most the cap).
+    size: Option<u64>,
     left: u64,
     cap: u64,
     what: &'static str,

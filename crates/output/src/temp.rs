@@ -21,6 +21,17 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     h.finish()
 }
 
+/// [`fnv1a64`] of the concatenation of `parts` (a file written in pieces).
+#[must_use]
+pub fn fnv1a64_parts<'a>(parts: impl IntoIterator<Item = &'a [u8]>) -> u64 {
+    use std::hash::Hasher as _;
+    let mut h = fnv::FnvHasher::default();
+    for p in parts {
+        h.write(p);
+    }
+    h.finish()
+}
+
 /// The temporary name beside `path` that the atomic writers use.
 pub(crate) fn temp_path(path: &Path) -> PathBuf {
     let name = path

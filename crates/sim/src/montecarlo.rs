@@ -83,17 +83,38 @@ impl CostRow {
 
     /// Parses a CSV line written by [`to_csv`](Self::to_csv).
     pub fn from_csv(line: &str) -> Option<Self> {
-        // The eleven fields without an allocation (merging 10⁶ trials
-        // parses 8·10⁶ lines).
-        let mut parts = line.trim_end().split(',');
+        // The eleven fields without an allocation, in one pass over the
+        // bytes (a `split(',')` searches for each comma afresh): ten
+        // commas exactly.
+        let line = line.trim_end();
         let mut f = [""; 11];
-        for slot in &mut f {
-            *slot = parts.next()?;
+        let (mut k, mut start) = (0, 0);
+        for (i, &c) in line.as_bytes().iter().enumerate() {
+            if c == b',' {
+                if k == 10 {
+                    return None;
+                }
+                f[k] = &line[start..i];
+                k += 1;
+                start = i + 1;
+            }
         }
-        if parts.next().is_some() {
+        if k != 10 {
             return None;
         }
-        let num = |i: usize| f[i].parse::<f64>().ok();
+        f[10] = &line[start..];
+        Self::from_fields(&f)
+    }
+
+    /// Parses the eleven fields of a [`to_csv`](Self::to_csv) line, split
+    /// at its commas ([`from_csv`](Self::from_csv) is this on the split
+    /// line; a reader that finds the commas itself, as `dualctl merge`
+    /// does for a whole file at once, calls it directly). White space
+    /// after the last field is ignored, as `from_csv` ignores it.
+    #[must_use]
+    pub fn from_fields(f: &[&str; 11]) -> Option<Self> {
+        let last = f[10].trim_end();
+        let num = |i: usize| if i == 10 { last } else { f[i] }.parse::<f64>().ok();
         Some(Self {
             trial: f[0].parse().ok()?,
             controller: ControllerId::from_label(f[1])?,
@@ -408,6 +429,11 @@ mod tests {
             "{line}"
         );
         assert_eq!(CostRow::from_csv(&line), Some(d));
+        // Eleven fields exactly: one more or one fewer is not a row.
+        assert!(CostRow::from_csv(&format!("{line},0")).is_none());
+        let fewer = line.rsplit_once(',').unwrap().0;
+        assert!(CostRow::from_csv(fewer).is_none());
+        assert!(CostRow::from_csv("").is_none());
         // Inconsistent rows are refused: a finite cost marked diverged, an
         // infinite cost not marked.
         let bad = CostRow {

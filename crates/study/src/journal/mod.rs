@@ -589,9 +589,30 @@ const COSTS_CHUNK: usize = 1 << 14;
 /// worker threads and written in order, so 10⁶ trials never hold the whole
 /// text (about 1 GB) in memory. The bytes do not depend on the threads.
 pub fn write_costs_csv(path: &Path, rows: &[CostRow]) -> Result<()> {
+    costs_csv_into(crate::output::CheckedFile::create(path)?, path, rows)?.commit()
+}
+
+/// [`write_costs_csv`] but not committed: `rows` written to the
+/// temporary file of `path`, which is not claimed yet
+/// ([`CheckedFile::create_unclaimed`](crate::output::CheckedFile::create_unclaimed));
+/// [`CheckedFile::commit`](crate::output::CheckedFile::commit) claims it
+/// and renames it into place, and dropping it leaves nothing.
+pub fn stage_costs_csv(path: &Path, rows: &[CostRow]) -> Result<crate::output::CheckedFile> {
+    costs_csv_into(
+        crate::output::CheckedFile::create_unclaimed(path)?,
+        path,
+        rows,
+    )
+}
+
+/// Writes [`costs_csv`]`(rows)` into `f` (the temporary file of `path`).
+fn costs_csv_into(
+    mut f: crate::output::CheckedFile,
+    path: &Path,
+    rows: &[CostRow],
+) -> Result<crate::output::CheckedFile> {
     use rayon::prelude::*;
     use std::io::Write as _;
-    let mut f = crate::output::CheckedFile::create(path)?;
     let io = |e: std::io::Error| StudyError::Io {
         path: path.to_path_buf(),
         source: e,
@@ -641,7 +662,7 @@ pub fn write_costs_csv(path: &Path, rows: &[CostRow]) -> Result<()> {
         }
         std::mem::swap(&mut ready, &mut spare);
     }
-    f.commit()
+    Ok(f)
 }
 
 /// A pool of `threads` workers (all cores when `None`), for the studies'

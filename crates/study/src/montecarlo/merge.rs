@@ -22,7 +22,58 @@ struct Read {
     dir: PathBuf,
     record: ShardRecord,
     meta_text: String,
+    /// Its `costs.csv`, verified against the record's checksum.
+    text: String,
     rows: Vec<CostRow>,
+    /// Its runs of consecutive rows of one trial, in the file's order.
+    groups: Vec<Group>,
+    /// Whether every line ends in a newline with no white space before it
+    /// (as dualctl writes them): its lines can be copied as they are.
+    bare: bool,
+}
+
+/// The fields of the line being read (see [`read_shard`]).
+struct LineFields<'a> {
+    /// Its first byte.
+    start: usize,
+    /// The first byte of its field being read.
+    field: usize,
+    /// Its commas so far.
+    commas: usize,
+    /// Its first ten fields.
+    fields: [&'a str; 11],
+}
+
+impl LineFields<'_> {
+    fn new(start: usize) -> Self {
+        Self {
+            start,
+            field: start,
+            commas: 0,
+            fields: [""; 11],
+        }
+    }
+}
+
+/// A run of consecutive rows of one trial in a shard's `costs.csv`.
+#[derive(Debug, Clone, Copy)]
+struct Group {
+    trial: u64,
+    /// Its rows (indices into [`Read::rows`]).
+    rows: (usize, usize),
+    /// Its lines, each with its newline (byte offsets into [`Read::text`]).
+    bytes: (usize, usize),
+}
+
+/// The merged `costs.csv` as the shards' own lines: each trial's lines
+/// copied from the shard that holds it, in trial order (see
+/// [`Merged::write`]).
+#[derive(Debug, Clone)]
+struct Lines {
+    texts: Vec<String>,
+    /// Per trial, in order: the shard (index into `texts`) and the byte
+    /// range of its lines.
+    spans: Vec<(u32, usize, usize)>,
 }
 
 fn merge_error(text: String) -> StudyError {
@@ -91,8 +142,9 @@ fn read_shard(dir: &Path) -> Result<Read> {
         )));
     }
     let text = crate::output::read::utf8(&costs_path, costs)?;
-    let mut lines = text.lines();
-    if lines.next() != Some(COSTS_HEADER) {
+    let bytes = text.as_bytes();
+    let end = memchr::memchr(b'\n', bytes).unwrap_or(bytes.len());
+    if text[..end].strip_suffix('\r').unwrap_or(&text[..end]) != COSTS_HEADER {
         return Err(merge_error(format!(
             "'{}' does not start with the costs.csv header",
             costs_path.display()
@@ -100,14 +152,30 @@ fn read_shard(dir: &Path) -> Result<Read> {
     }
     let shard = record.shard();
     let mut rows = Vec::with_capacity(record.trials as usize * 8);
-    for (n, line) in lines.enumerate() {
-        let row = CostRow::from_csv(line).ok_or_else(|| {
-            merge_error(format!(
-                "'{}':{}: not a costs.csv row",
-                costs_path.display(),
-                n + 2
-            ))
-        })?;
+    let mut groups: Vec<Group> = Vec::with_capacity(record.trials as usize);
+    let mut bare = true;
+    // The lines as `str::lines` splits them, each split at its commas as
+    // `CostRow::from_csv` splits it: one SIMD pass over the whole file for
+    // both (8·10⁶ lines at 10⁶ trials).
+    let mut line = LineFields::new(end + 1);
+    let mut finish = |line: &LineFields, end: usize, n: usize| -> Result<()> {
+        let start = line.start;
+        let next = (end + 1).min(bytes.len());
+        let last = &text[line.field..end];
+        bare &= end < bytes.len() && last.trim_end().len() == last.len();
+        let row = (line.commas == 10)
+            .then(|| {
+                let mut f = line.fields;
+                f[10] = last;
+                CostRow::from_fields(&f)
+            })
+            .flatten()
+            .ok_or_else(|| {
+                merge_error(format!(
+                    "'{}':{n}: not a costs.csv row",
+                    costs_path.display()
+                ))
+            })?;
         if row.trial >= record.study_trials || !shard.holds(row.trial) {
             return Err(merge_error(format!(
                 "'{}': trial {} is not one of shard {shard}'s of a study of {} trials",
@@ -116,13 +184,49 @@ fn read_shard(dir: &Path) -> Result<Read> {
                 record.study_trials
             )));
         }
+        match groups.last_mut() {
+            Some(g) if g.trial == row.trial => {
+                g.rows.1 += 1;
+                g.bytes.1 = next;
+            }
+            _ => groups.push(Group {
+                trial: row.trial,
+                rows: (rows.len(), rows.len() + 1),
+                bytes: (start, next),
+            }),
+        }
         rows.push(row);
+        Ok(())
+    };
+    let mut n = 2;
+    let body = line.start;
+    if body < bytes.len() {
+        for at in memchr::memchr2_iter(b',', b'\n', &bytes[body..]) {
+            let at = body + at;
+            if bytes[at] == b',' {
+                if line.commas < 10 {
+                    line.fields[line.commas] = &text[line.field..at];
+                }
+                line.commas += 1;
+                line.field = at + 1;
+            } else {
+                finish(&line, at, n)?;
+                n += 1;
+                line = LineFields::new(at + 1);
+            }
+        }
+        if line.start < bytes.len() {
+            finish(&line, bytes.len(), n)?;
+        }
     }
     Ok(Read {
         dir: dir.to_path_buf(),
         record,
         meta_text,
+        text,
         rows,
+        groups,
+        bare,
     })
 }
 
@@ -138,6 +242,9 @@ pub struct Merged {
     pub settings_hash: u64,
     /// The shards' folders and records, in the order given.
     pub shards: Vec<(PathBuf, ShardRecord)>,
+    /// `costs.csv` as the shards' lines, when every trial's lines are in
+    /// controller order and bare (always, for shards dualctl wrote).
+    lines: Option<Lines>,
 }
 
 #[derive(Serialize)]
@@ -171,10 +278,12 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
     let first_record = first.record.clone();
     let study_trials = first_record.study_trials;
     let n = usize::try_from(study_trials).unwrap_or(usize::MAX);
-    // The shard (position in `dirs`) holding each trial.
+    // The shard (position in `dirs`) holding each trial, and its run of
+    // rows there.
     let mut owner: Vec<u32> = vec![u32::MAX; n];
+    let mut run: Vec<u32> = vec![0; n];
     let mut shards = Vec::with_capacity(dirs.len());
-    let mut all: Vec<CostRow> = Vec::with_capacity(n.saturating_mul(8));
+    let mut held: Vec<Read> = Vec::with_capacity(dirs.len());
     let first_meta: Option<serde_json::Value> = serde_json::from_str(&first_meta_text).ok();
     // The baselines the study ran beside the eight (its scenario's
     // `montecarlo.baselines`; the same in every shard: same settings hash).
@@ -184,7 +293,7 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
         .and_then(|v| serde_json::from_value(v.clone()).ok())
         .unwrap_or_default();
     for (i, read) in std::iter::once(Ok(first)).chain(reads).enumerate() {
-        let mut read = read?;
+        let read = read?;
         let d = read.dir.display().to_string();
         if read.record.settings_hash != first_record.settings_hash {
             let what = match (
@@ -222,14 +331,8 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
                 .map(|r| r.controller)
                 .chain(baselines.iter().map(|&k| k.into())),
         );
-        let mut k = 0;
-        while k < read.rows.len() {
-            let t = read.rows[k].trial;
-            let mut end = k;
-            while end < read.rows.len() && read.rows[end].trial == t {
-                end += 1;
-            }
-            let group = &read.rows[k..end];
+        for (g, &Group { trial: t, rows, .. }) in read.groups.iter().enumerate() {
+            let group = &read.rows[rows.0..rows.1];
             let whole =
                 dualctl_sim::custom::is_whole_trial(group.iter().map(|r| r.controller), &roster);
             let slot = &mut owner[t as usize];
@@ -253,10 +356,10 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
                 )));
             }
             *slot = i as u32;
-            k = end;
+            run[t as usize] = u32::try_from(g).unwrap_or(u32::MAX);
         }
-        all.append(&mut read.rows);
-        shards.push((read.dir, read.record));
+        shards.push((read.dir.clone(), read.record.clone()));
+        held.push(read);
     }
     let missing = owner.iter().filter(|o| **o == u32::MAX).count();
     if let Some(t) = owner.iter().position(|o| *o == u32::MAX) {
@@ -266,14 +369,38 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
             t as u64 % count
         )));
     }
-    // Each (trial, controller) is one row (checked above): the unstable
-    // sort's order is the only one.
-    all.par_sort_unstable_by_key(|r| (r.trial, r.controller));
+    // The rows in trial order, gathered from the shards' runs (no sort:
+    // the owner of each trial is known); each trial's rows in controller
+    // order, as a shard's `costs.csv` has them.
+    let mut all: Vec<CostRow> = Vec::with_capacity(held.iter().map(|r| r.rows.len()).sum());
+    let mut spans = Vec::with_capacity(n);
+    let mut in_order = held.iter().all(|r| r.bare);
+    for (&s, &g) in owner.iter().zip(&run) {
+        let read = &held[s as usize];
+        let group = read.groups[g as usize];
+        let rows = &read.rows[group.rows.0..group.rows.1];
+        in_order &= rows.windows(2).all(|w| w[0].controller < w[1].controller);
+        all.extend_from_slice(rows);
+        spans.push((s, group.bytes.0, group.bytes.1));
+    }
+    let lines = if in_order {
+        Some(Lines {
+            texts: held.into_iter().map(|r| r.text).collect(),
+            spans,
+        })
+    } else {
+        // Each (trial, controller) is one row (checked above): the
+        // unstable sort's order is the only one.
+        drop(held);
+        all.par_sort_unstable_by_key(|r| (r.trial, r.controller));
+        None
+    };
     Ok(Merged {
         rows: all,
         settings_hash: settings_hash(&first_meta_text),
         meta_text: first_meta_text,
         shards,
+        lines,
     })
 }
 
@@ -285,7 +412,21 @@ impl Merged {
     pub fn write(self, out: &Path) -> Result<MonteCarloOutcome> {
         let started = Instant::now();
         check_claimable(out, &OUTPUT_FILES)?;
-        let analysis = analyse(&self.rows)?;
+        // costs.csv (mostly the kernel's copy of a gigabyte at 10⁶ trials)
+        // is written under its temporary name while the statistics are
+        // computed, and renamed into place only once they are: a refusal
+        // of the statistics leaves nothing.
+        let costs_path = out.join("costs.csv");
+        let (staged, analysis) = rayon::join(
+            || match &self.lines {
+                Some(lines) => stage_lines(&costs_path, lines),
+                None => crate::journal::stage_costs_csv(&costs_path, &self.rows)
+                    .map(crate::output::CheckedFile::into_parts),
+            },
+            || analyse(&self.rows),
+        );
+        let analysis = analysis?;
+        let (costs, checksum) = staged?;
         set_identity(out, "montecarlo", Some(self.settings_hash))?;
         let meta: serde_json::Value =
             serde_json::from_str(&self.meta_text).map_err(|e| StudyError::Io {
@@ -296,11 +437,11 @@ impl Merged {
             &out.join("montecarlo.json"),
             format!("{}\n", self.meta_text.trim()).as_bytes(),
         )?;
-        // costs.csv (mostly the kernel's copy of a gigabyte at 10⁶ trials)
-        // beside the statistics' files and figures (each file the same
-        // either way; the first error in this order is reported).
+        // costs.csv synced and renamed beside the statistics' files and
+        // figures (each file the same either way; the first error in this
+        // order is reported).
         let (costs, outputs) = rayon::join(
-            || crate::journal::write_costs_csv(&out.join("costs.csv"), &self.rows),
+            || costs.commit_checked(checksum),
             || write_outputs(out, &analysis, &meta),
         );
         costs?;
@@ -324,5 +465,228 @@ impl Merged {
             warnings: Vec::new(),
             faults: crate::analysis::faults_of(&meta),
         })
+    }
+}
+
+/// Writes `costs.csv` from the shards' own lines ([`Lines`]) to the
+/// temporary file of `path`, unclaimed and not committed
+/// ([`AtomicFile::create_unclaimed`](crate::output::AtomicFile::create_unclaimed)),
+/// with the FNV-1a 64 checksum of its bytes computed beside the writes:
+/// the header, then each trial's lines in trial order, each with its
+/// newline (every shard [`Read::bare`]). The bytes are those
+/// [`write_costs_csv`](crate::journal::write_costs_csv) writes for the
+/// merged rows: each shard's text is verified to be the one its writer
+/// formatted (the record's checksum), and a value's shortest round-trip
+/// form parses back to the value and formats again the same; no float is
+/// formatted again.
+fn stage_lines(path: &Path, lines: &Lines) -> Result<(crate::output::AtomicFile, u64)> {
+    use std::io::Write as _;
+    let mut f = crate::output::AtomicFile::create_unclaimed(path)?;
+    let parts = || {
+        std::iter::once(COSTS_HEADER.as_bytes())
+            .chain(std::iter::once(&b"\n"[..]))
+            .chain(
+                lines
+                    .spans
+                    .iter()
+                    .map(|&(s, a, b)| &lines.texts[s as usize].as_bytes()[a..b]),
+            )
+    };
+    // The hash (a serial chain, a byte at a time) on one worker, the
+    // writes (the kernel's copies) on the other.
+    let (written, checksum) = rayon::join(
+        || parts().try_for_each(|p| f.write_all(p)),
+        || crate::output::fnv1a64_parts(parts()),
+    );
+    written.map_err(|e| StudyError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    Ok((f, checksum))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::journal::costs_csv;
+    use crate::output::{prepare_out, recorded_checksum, verify_checksum, OutMode};
+    use dualctl_sim::trial::TrialParams;
+
+    const TRIALS: u64 = 23;
+    const META: &str = "{\n  \"command\": \"montecarlo\",\n  \"synthetic\": true\n}";
+
+    /// The rows of `shard` of a synthetic study of [`TRIALS`] trials
+    /// (costs `cost(trial, controller)`).
+    fn rows(shard: Shard, cost: impl Fn(u64, usize) -> f64) -> Vec<CostRow> {
+        let mut rows = Vec::new();
+        for t in shard.trials(TRIALS) {
+            let x = t as f64;
+            for (k, c) in ControllerKind::PAPER.into_iter().enumerate() {
+                rows.push(CostRow {
+                    trial: t,
+                    controller: c.into(),
+                    cost: cost(t, k),
+                    params: TrialParams {
+                        load_mass: 0.1 / (x + 1.0),
+                        load_offset: 0.01 * x.sin(),
+                        friction_r: 0.1 + 1e-9 * x,
+                        friction_l: 0.15 - 1e-7 / (x + 3.0),
+                    },
+                    max_torque: 2.0 + 1.0 / (x + 7.0),
+                    diverged: false,
+                    diverged_at: None,
+                    partial_cost: cost(t, k),
+                });
+            }
+        }
+        rows
+    }
+
+    fn varied(t: u64, k: usize) -> f64 {
+        ((t as f64 + 1.0) * 0.37 + k as f64).ln_1p() / 3.0
+    }
+
+    /// Writes shard `i` of `count` into `dir` with `text` as its costs.csv
+    /// (the record's checksum is `text`'s: as a writer that formats rows
+    /// another way would record it).
+    fn write_shard(dir: &Path, i: u64, count: u64, text: &str, rows: &[CostRow]) {
+        std::fs::create_dir_all(dir).unwrap();
+        let shard = Shard::new(i, count).unwrap();
+        let mut record = ShardRecord::new(settings_hash(META), shard, TRIALS, rows);
+        record.costs_fnv1a64 = format!("{:016x}", fnv1a64(text.as_bytes()));
+        std::fs::write(dir.join("costs.csv"), text).unwrap();
+        std::fs::write(dir.join("montecarlo.json"), format!("{META}\n")).unwrap();
+        std::fs::write(
+            dir.join(SHARD_FILE),
+            serde_json::to_string_pretty(&record).unwrap(),
+        )
+        .unwrap();
+    }
+
+    /// A shard's costs.csv made from its rows.
+    type Edit = dyn Fn(&[CostRow]) -> String;
+
+    /// Three shards, shard 1's text made by `edit` from its rows' text.
+    fn shards(root: &Path, edit: impl Fn(&[CostRow]) -> String) -> Vec<PathBuf> {
+        (0..3)
+            .map(|i| {
+                let dir = root.join(format!("s{i}"));
+                let rows = rows(Shard::new(i, 3).unwrap(), varied);
+                let text = if i == 1 {
+                    edit(&rows)
+                } else {
+                    costs_csv(&rows)
+                };
+                write_shard(&dir, i, 3, &text, &rows);
+                dir
+            })
+            .collect()
+    }
+
+    /// Merges `dirs` into a fresh folder under `root`: its costs.csv.
+    fn merge_into(root: &Path, dirs: &[PathBuf]) -> (Vec<CostRow>, bool, Vec<u8>) {
+        let merged = check(dirs).unwrap();
+        let copied = merged.lines.is_some();
+        let out = prepare_out(Some(&root.join("out")), "montecarlo", OutMode::Fresh).unwrap();
+        let outcome = merged.write(&out).unwrap();
+        let bytes = std::fs::read(out.join("costs.csv")).unwrap();
+        // The recorded checksum is the file's, and an edit is refused.
+        let path = out.join("costs.csv");
+        assert_eq!(recorded_checksum(&path), Some(fnv1a64(&bytes)));
+        verify_checksum(&path, &bytes).unwrap();
+        let mut edited = bytes.clone();
+        *edited.last_mut().unwrap() = b' ';
+        assert!(verify_checksum(&path, &edited).is_err());
+        (outcome.rows, copied, bytes)
+    }
+
+    /// Shards as dualctl writes them: the lines are copied, and the bytes
+    /// are those of formatting the merged rows, sorted by trial and
+    /// controller; the rows are the shards' rows.
+    #[test]
+    fn copied_lines_are_the_formatted_rows() {
+        let root = tempfile::tempdir().unwrap();
+        let dirs = shards(root.path(), costs_csv);
+        let (rows, copied, bytes) = merge_into(root.path(), &dirs);
+        assert!(copied);
+        assert_eq!(bytes, costs_csv(&rows).into_bytes());
+        let mut expected: Vec<CostRow> = (0..3)
+            .flat_map(|i| super::tests::rows(Shard::new(i, 3).unwrap(), varied))
+            .collect();
+        expected.sort_by_key(|r| (r.trial, r.controller));
+        assert_eq!(rows, expected);
+    }
+
+    /// A shard whose lines are not as dualctl writes them (CRLF, white
+    /// space after the last field, a trial's rows out of controller order,
+    /// no final newline), with a matching checksum: its rows are read, and
+    /// the merged costs.csv is formatted from the rows, as dualctl writes
+    /// it; the same bytes as from the shards dualctl would write.
+    #[test]
+    fn lines_not_as_written_are_formatted_again() {
+        let canonical = {
+            let root = tempfile::tempdir().unwrap();
+            let dirs = shards(root.path(), costs_csv);
+            merge_into(root.path(), &dirs).2
+        };
+        let crlf = |r: &[CostRow]| costs_csv(r).replace('\n', "\r\n");
+        // (The header must be the header, white space and all.)
+        let spaces = |r: &[CostRow]| {
+            let text = costs_csv(r);
+            let (header, body) = text.split_once('\n').unwrap();
+            format!("{header}\n{}", body.replace('\n', " \t\n"))
+        };
+        let unterminated = |r: &[CostRow]| costs_csv(r).trim_end().to_string();
+        let reversed = |r: &[CostRow]| {
+            let mut r = r.to_vec();
+            r.sort_by_key(|r| (r.trial, std::cmp::Reverse(r.controller)));
+            costs_csv(&r)
+        };
+        let edits: [(&str, &Edit); 4] = [
+            ("crlf", &crlf),
+            ("spaces", &spaces),
+            ("unterminated", &unterminated),
+            ("reversed", &reversed),
+        ];
+        for (name, edit) in edits {
+            let root = tempfile::tempdir().unwrap();
+            let dirs = shards(root.path(), edit);
+            let (rows, copied, bytes) = merge_into(root.path(), &dirs);
+            assert!(!copied, "{name}");
+            assert_eq!(bytes, canonical, "{name}");
+            assert_eq!(bytes, costs_csv(&rows).into_bytes(), "{name}");
+        }
+    }
+
+    /// Statistics that cannot be computed (every cost equal: Kruskal-Wallis
+    /// is degenerate) are refused, and the folder is left as it was:
+    /// costs.csv, written beside them, is neither renamed into place nor
+    /// left as a temporary file.
+    #[test]
+    fn refused_statistics_leave_nothing() {
+        let root = tempfile::tempdir().unwrap();
+        let dirs: Vec<PathBuf> = (0..2)
+            .map(|i| {
+                let dir = root.path().join(format!("s{i}"));
+                let rows = rows(Shard::new(i, 2).unwrap(), |_, _| 0.5);
+                write_shard(&dir, i, 2, &costs_csv(&rows), &rows);
+                dir
+            })
+            .collect();
+        let merged = check(&dirs).unwrap();
+        assert!(merged.lines.is_some());
+        let out =
+            prepare_out(Some(&root.path().join("out")), "montecarlo", OutMode::Fresh).unwrap();
+        let before: Vec<_> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        let e = merged.write(&out).unwrap_err();
+        assert!(e.to_string().contains("Kruskal"), "{e}");
+        let after: Vec<_> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(before, after);
     }
 }
