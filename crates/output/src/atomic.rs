@@ -288,15 +288,21 @@ fn csv_io(path: &Path) -> impl FnOnce(csv::Error) -> StudyError + '_ {
 /// manifest. Returns the two paths. The two renderings run on two workers
 /// (each is the same bytes either way).
 pub fn save_figure(fig: &dualctl_plot::Figure, stem: &Path) -> Result<Vec<PathBuf>> {
-    let (svg, png) = rayon::join(
-        || dualctl_plot::render_svg(fig),
-        || dualctl_plot::render_png(fig),
-    );
-    let (svg, png) = (svg?, png?);
+    let (svg, png) = render_figure(fig)?;
     let (svg_path, png_path) = dualctl_plot::figure_paths(stem);
     write_atomic(&svg_path, svg.as_bytes())?;
     write_atomic(&png_path, &png)?;
     Ok(vec![svg_path, png_path])
+}
+
+/// `fig` rendered as [`save_figure`] writes it: the SVG text and the PNG
+/// bytes (the two on the workers).
+pub fn render_figure(fig: &dualctl_plot::Figure) -> Result<(String, Vec<u8>)> {
+    let (svg, png) = rayon::join(
+        || dualctl_plot::render_svg(fig),
+        || dualctl_plot::render_png(fig),
+    );
+    Ok((svg?, png?))
 }
 
 /// The robot as written in provenance JSON: the fields of

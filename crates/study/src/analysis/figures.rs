@@ -5,7 +5,6 @@ use super::{Analysis, ControllerStats};
 use crate::error::Result;
 use dualctl_plot::{BoxPanel, Figure, HistogramPanel, MeanCi, MeansPanel, QqPanel};
 use statrs::distribution::{ContinuousCDF, StudentsT};
-use std::path::Path;
 
 impl Analysis {
     fn means_ci(&self) -> Vec<MeanCi> {
@@ -135,27 +134,36 @@ impl Analysis {
         fig
     }
 
-    pub(super) fn figures(&self, dir: &Path, meta: &serde_json::Value) -> Result<()> {
+    /// The three figures' files, rendered on the workers (each file the
+    /// same either way): `boxplot`, `means` and `normality`, each `.svg`
+    /// then `.png`, as [`save_figure`](crate::output::save_figure) names
+    /// them.
+    pub(super) fn figure_files(
+        &self,
+        meta: &serde_json::Value,
+    ) -> Result<Vec<(&'static str, Vec<u8>)>> {
+        use crate::output::render_figure;
         let reading = Reading::of(meta);
-        // The three figures on the workers (each file the same either way).
         let (boxplot, (means, normality)) = rayon::join(
-            || crate::output::save_figure(&self.boxplot_figure_of(&reading), &dir.join("boxplot")),
+            || render_figure(&self.boxplot_figure_of(&reading)),
             || {
                 rayon::join(
-                    || {
-                        crate::output::save_figure(
-                            &self.means_figure_of(&reading),
-                            &dir.join("means"),
-                        )
-                    },
-                    || crate::output::save_figure(&self.normality_figure(), &dir.join("normality")),
+                    || render_figure(&self.means_figure_of(&reading)),
+                    || render_figure(&self.normality_figure()),
                 )
             },
         );
-        boxplot?;
-        means?;
-        normality?;
-        Ok(())
+        let mut files = Vec::with_capacity(6);
+        for (svg_name, png_name, figure) in [
+            ("boxplot.svg", "boxplot.png", boxplot),
+            ("means.svg", "means.png", means),
+            ("normality.svg", "normality.png", normality),
+        ] {
+            let (svg, png) = figure?;
+            files.push((svg_name, svg.into_bytes()));
+            files.push((png_name, png));
+        }
+        Ok(files)
     }
 }
 

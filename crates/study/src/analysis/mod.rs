@@ -21,7 +21,7 @@ mod json;
 pub use json::*;
 
 use crate::error::{Result, StudyError};
-use crate::output::{write_atomic, write_json};
+use crate::output::write_atomic;
 use dualctl_sim::custom::ControllerId;
 use dualctl_sim::montecarlo::CostRow;
 use dualctl_sim::ControllerKind;
@@ -727,16 +727,43 @@ pub(crate) fn faults_of(meta: &Value) -> Vec<String> {
 }
 
 /// Writes `summary.csv`, `stats.json` (with the faults of `meta`'s
-/// scenario, when it has any), the figures and `report.md`.
+/// scenario, when it has any), the figures and `report.md`: the files of
+/// [`render_outputs`], rendered first.
 pub fn write_outputs(dir: &Path, a: &Analysis, meta: &Value) -> Result<()> {
-    write_atomic(&dir.join("summary.csv"), a.summary_csv().as_bytes())?;
-    write_json(
-        &dir.join("stats.json"),
-        &a.to_json_with_faults(&faults_of(meta)),
-    )?;
-    a.figures(dir, meta)?;
-    write_atomic(&dir.join("report.md"), a.report(meta).as_bytes())?;
-    Ok(())
+    render_outputs(a, meta)?.write(dir)
+}
+
+/// The files of [`write_outputs`], rendered and not yet written (a run
+/// that must set up its folder first renders them beside other work):
+/// each file's name and bytes, in the order they are written.
+#[derive(Debug, Clone)]
+pub struct RenderedOutputs(Vec<(&'static str, Vec<u8>)>);
+
+/// Renders the files [`write_outputs`] writes.
+pub fn render_outputs(a: &Analysis, meta: &Value) -> Result<RenderedOutputs> {
+    let mut stats = serde_json::to_string_pretty(&a.to_json_with_faults(&faults_of(meta)))
+        .map_err(|e| StudyError::Io {
+            path: "stats.json".into(),
+            source: e.into(),
+        })?;
+    stats.push('\n');
+    let mut files = vec![
+        ("summary.csv", a.summary_csv().into_bytes()),
+        ("stats.json", stats.into_bytes()),
+    ];
+    files.extend(a.figure_files(meta)?);
+    files.push(("report.md", a.report(meta).into_bytes()));
+    Ok(RenderedOutputs(files))
+}
+
+impl RenderedOutputs {
+    /// Writes each file into `dir` atomically ([`write_atomic`]).
+    pub fn write(self, dir: &Path) -> Result<()> {
+        for (name, bytes) in self.0 {
+            write_atomic(&dir.join(name), &bytes)?;
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]

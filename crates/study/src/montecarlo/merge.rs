@@ -4,7 +4,7 @@
 //! on one machine but `timing.json`. Above both the shard split and the
 //! Monte Carlo outputs it writes.
 
-use crate::analysis::{analyse, write_outputs};
+use crate::analysis::{analyse, render_outputs};
 use crate::error::{Result, StudyError};
 use crate::journal::{first_difference, settings_hash};
 use crate::montecarlo::shard::{Shard, ShardRecord, RULE, SHARD_FILE};
@@ -414,8 +414,14 @@ impl Merged {
         check_claimable(out, &OUTPUT_FILES)?;
         // costs.csv (mostly the kernel's copy of a gigabyte at 10⁶ trials)
         // is written under its temporary name while the statistics are
-        // computed, and renamed into place only once they are: a refusal
-        // of the statistics leaves nothing.
+        // computed and their files rendered; it is renamed into place, and
+        // they are written, only once all succeeded: a refusal of the
+        // statistics leaves nothing.
+        let meta: serde_json::Value =
+            serde_json::from_str(&self.meta_text).map_err(|e| StudyError::Io {
+                path: out.join("montecarlo.json"),
+                source: e.into(),
+            })?;
         let costs_path = out.join("costs.csv");
         let (staged, analysis) = rayon::join(
             || match &self.lines {
@@ -423,27 +429,23 @@ impl Merged {
                 None => crate::journal::stage_costs_csv(&costs_path, &self.rows)
                     .map(crate::output::CheckedFile::into_parts),
             },
-            || analyse(&self.rows),
+            || {
+                let analysis = analyse(&self.rows)?;
+                let rendered = render_outputs(&analysis, &meta)?;
+                Ok::<_, StudyError>((analysis, rendered))
+            },
         );
-        let analysis = analysis?;
+        let (analysis, rendered) = analysis?;
         let (costs, checksum) = staged?;
         set_identity(out, "montecarlo", Some(self.settings_hash))?;
-        let meta: serde_json::Value =
-            serde_json::from_str(&self.meta_text).map_err(|e| StudyError::Io {
-                path: out.join("montecarlo.json"),
-                source: e.into(),
-            })?;
         write_atomic(
             &out.join("montecarlo.json"),
             format!("{}\n", self.meta_text.trim()).as_bytes(),
         )?;
-        // costs.csv synced and renamed beside the statistics' files and
-        // figures (each file the same either way; the first error in this
-        // order is reported).
-        let (costs, outputs) = rayon::join(
-            || costs.commit_checked(checksum),
-            || write_outputs(out, &analysis, &meta),
-        );
+        // costs.csv synced and renamed beside the writes of the statistics'
+        // files and figures (the first error in this order is reported).
+        let (costs, outputs) =
+            rayon::join(|| costs.commit_checked(checksum), || rendered.write(out));
         costs?;
         outputs?;
         let wall_seconds = started.elapsed().as_secs_f64();
