@@ -87,7 +87,12 @@ fn main() {
         std::fs::create_dir_all(&dir).expect("shard folder");
         let text = costs_csv(&rows);
         bytes += text.len();
-        std::fs::write(dir.join("costs.csv"), text).expect("costs.csv");
+        // Synced: the timed merge does not share the disk with the
+        // write-back of a gigabyte of shards (as `sync` before timing the
+        // CLI).
+        let mut f = std::fs::File::create(dir.join("costs.csv")).expect("costs.csv");
+        std::io::Write::write_all(&mut f, text.as_bytes()).expect("costs.csv");
+        f.sync_all().expect("costs.csv synced");
         std::fs::write(dir.join("montecarlo.json"), format!("{meta}\n")).expect("montecarlo.json");
         let record = ShardRecord::new(hash, shard, trials, &rows);
         std::fs::write(

@@ -32,9 +32,7 @@ pub fn quantile_sorted(sorted: &[f64], p: f64) -> f64 {
 /// The finite values of `data`, sorted ascending.
 pub fn finite_sorted(data: &[f64]) -> Vec<f64> {
     let mut v: Vec<f64> = data.iter().copied().filter(|x| x.is_finite()).collect();
-    // Unstable: values equal under `total_cmp` are the same bits, so the
-    // result is the stable sort's (and faster).
-    v.sort_unstable_by(f64::total_cmp);
+    dualctl_stats::sort_total(&mut v);
     v
 }
 

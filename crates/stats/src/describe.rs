@@ -115,9 +115,7 @@ pub fn describe(data: &[f64]) -> Result<Describe> {
     m4 /= nf;
 
     let mut sorted = data.to_vec();
-    // Unstable: values equal under `total_cmp` are the same bits, so the
-    // result is the stable sort's (and faster).
-    sorted.sort_unstable_by(f64::total_cmp);
+    crate::sort_total(&mut sorted);
     let min = sorted[0];
     let max = sorted[n - 1];
     let constant = min == max;
@@ -202,9 +200,7 @@ fn sorted_for_quantile(test: &'static str, data: &[f64], p: f64) -> Result<Vec<f
         });
     }
     let mut sorted = data.to_vec();
-    // Unstable: values equal under `total_cmp` are the same bits, so the
-    // result is the stable sort's (and faster).
-    sorted.sort_unstable_by(f64::total_cmp);
+    crate::sort_total(&mut sorted);
     Ok(sorted)
 }
 

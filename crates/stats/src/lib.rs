@@ -65,6 +65,7 @@ mod error;
 mod median_ci;
 mod oneway;
 mod posthoc;
+mod sort;
 pub mod tukey;
 mod validate;
 
@@ -76,4 +77,5 @@ pub use oneway::{
     brown_forsythe_means, kruskal_wallis, levene, one_way_anova, welch_anova, ChiSquareTest, FTest,
 };
 pub use posthoc::{games_howell, welch_t, PairTest, TTest};
+pub use sort::{sort_by_total_key, sort_total};
 pub use tukey::{ptukey, ptukey_sf, qtukey};

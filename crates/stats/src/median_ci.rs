@@ -38,9 +38,7 @@ pub fn median_ci(data: &[f64], level: f64) -> Option<(f64, f64)> {
     }
     let (l, u) = median_ci_ranks(data.len(), level)?;
     let mut sorted = data.to_vec();
-    // Unstable: values equal under `total_cmp` are the same bits, so the
-    // result is the stable sort's (and faster).
-    sorted.sort_unstable_by(f64::total_cmp);
+    crate::sort_total(&mut sorted);
     Some((sorted[l - 1], sorted[u - 1]))
 }
 

@@ -375,9 +375,9 @@ pub fn kruskal_wallis(groups: &[&[f64]]) -> Result<ChiSquareTest> {
             .enumerate()
             .flat_map(|(g, d)| d.iter().map(move |&x| (x, g)))
             .collect();
-        // Unstable: a run of equal values shares one rank whichever order
-        // its members are in, so each group's rank sum is the same bits.
-        pooled.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        // A run of equal values shares one rank whichever order its members
+        // are in, so each group's rank sum is the same bits.
+        crate::sort_by_total_key(&mut pooled, |p| p.0);
         let n_total = pooled.len();
         let nf = n_total as f64;
         let mut rank_sum = vec![0.0; groups.len()];

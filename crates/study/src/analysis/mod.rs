@@ -209,9 +209,9 @@ fn pooled_ranks(groups: &[&[f64]]) -> Vec<Vec<f64>> {
             all.push((*x, g, i));
         }
     }
-    // Unstable: a run of equal values shares one rank whichever order its
-    // members are in.
-    all.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    // A run of equal values shares one rank whichever order its members
+    // are in.
+    dualctl_stats::sort_by_total_key(&mut all, |e| e.0);
     let mut out: Vec<Vec<f64>> = groups.iter().map(|g| vec![0.0; g.len()]).collect();
     let mut i = 0;
     while i < all.len() {
