@@ -13,7 +13,12 @@
 /// Below this length the standard library's sort is used.
 const RADIX_FROM: usize = 512;
 
-/// Sorts `v` in [`f64::total_cmp`]'s order (see the [module docs](self)).
+/// Sorts `v` in [`f64::total_cmp`]'s order: the result of
+/// `v.sort_unstable_by(f64::total_cmp)`, bit for bit (values equal under
+/// `total_cmp` are the same bits, so any correct sort gives the one
+/// order), by the `radsort` crate's LSB radix sort from 512 values (a few
+/// times faster than a comparison sort there) and by the standard
+/// library's sort below.
 pub fn sort_total(v: &mut [f64]) {
     if v.len() < RADIX_FROM {
         v.sort_unstable_by(f64::total_cmp);
