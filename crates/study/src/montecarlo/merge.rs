@@ -24,7 +24,10 @@ struct Read {
     meta_text: String,
     /// Its `costs.csv`, verified against the record's checksum.
     text: String,
-    rows: Vec<CostRow>,
+    /// Its rows in the file's order, in chunks of about [`CHUNK_ROWS`]
+    /// (each trial's rows in one chunk), so that the merge frees each
+    /// chunk once its rows are gathered.
+    rows: Vec<Vec<CostRow>>,
     /// Its runs of consecutive rows of one trial, in the file's order.
     groups: Vec<Group>,
     /// Whether every line ends in a newline with no white space before it
@@ -55,12 +58,21 @@ impl LineFields<'_> {
     }
 }
 
+/// The rows of a chunk of [`Read::rows`] (6.8 MB): large enough to be
+/// its own mapping, given back to the system when freed. (A few trials in
+/// the unit tests, so that they cross chunks.)
+const CHUNK_ROWS: usize = if cfg!(test) { 40 } else { 1 << 16 };
+
+/// A trial's rows start a new chunk when fewer than this are left in the
+/// current one.
+const CHUNK_SLACK: usize = if cfg!(test) { 8 } else { 64 };
+
 /// A run of consecutive rows of one trial in a shard's `costs.csv`.
 #[derive(Debug, Clone, Copy)]
 struct Group {
     trial: u64,
-    /// Its rows (indices into [`Read::rows`]).
-    rows: (usize, usize),
+    /// Its chunk of [`Read::rows`] and its rows there.
+    rows: (usize, usize, usize),
     /// Its lines, each with its newline (byte offsets into [`Read::text`]).
     bytes: (usize, usize),
 }
@@ -151,7 +163,7 @@ fn read_shard(dir: &Path) -> Result<Read> {
         )));
     }
     let shard = record.shard();
-    let mut rows = Vec::with_capacity(record.trials as usize * 8);
+    let mut rows: Vec<Vec<CostRow>> = Vec::new();
     let mut groups: Vec<Group> = Vec::with_capacity(record.trials as usize);
     let mut bare = true;
     // The lines as `str::lines` splits them, each split at its commas as
@@ -186,16 +198,26 @@ fn read_shard(dir: &Path) -> Result<Read> {
         }
         match groups.last_mut() {
             Some(g) if g.trial == row.trial => {
-                g.rows.1 += 1;
+                g.rows.2 += 1;
                 g.bytes.1 = next;
             }
-            _ => groups.push(Group {
-                trial: row.trial,
-                rows: (rows.len(), rows.len() + 1),
-                bytes: (start, next),
-            }),
+            _ => {
+                // A new trial: a new chunk when this one is (nearly) full.
+                if rows
+                    .last()
+                    .is_none_or(|c| c.len() + CHUNK_SLACK > CHUNK_ROWS)
+                {
+                    rows.push(Vec::with_capacity(CHUNK_ROWS));
+                }
+                let (chunk, at) = (rows.len() - 1, rows[rows.len() - 1].len());
+                groups.push(Group {
+                    trial: row.trial,
+                    rows: (chunk, at, at + 1),
+                    bytes: (start, next),
+                });
+            }
         }
-        rows.push(row);
+        rows.last_mut().expect("a chunk").push(row);
         Ok(())
     };
     let mut n = 2;
@@ -328,11 +350,12 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
         let roster = dualctl_sim::custom::roster_of(
             read.rows
                 .iter()
+                .flatten()
                 .map(|r| r.controller)
                 .chain(baselines.iter().map(|&k| k.into())),
         );
         for (g, &Group { trial: t, rows, .. }) in read.groups.iter().enumerate() {
-            let group = &read.rows[rows.0..rows.1];
+            let group = &read.rows[rows.0][rows.1..rows.2];
             let whole =
                 dualctl_sim::custom::is_whole_trial(group.iter().map(|r| r.controller), &roster);
             let slot = &mut owner[t as usize];
@@ -371,17 +394,30 @@ pub fn check(dirs: &[PathBuf]) -> Result<Merged> {
     }
     // The rows in trial order, gathered from the shards' runs (no sort:
     // the owner of each trial is known); each trial's rows in controller
-    // order, as a shard's `costs.csv` has them.
-    let mut all: Vec<CostRow> = Vec::with_capacity(held.iter().map(|r| r.rows.len()).sum());
+    // order, as a shard's `costs.csv` has them. A shard read in its file's
+    // order (always, for one dualctl wrote: its trials ascend) frees each
+    // chunk once its last run is gathered, so the rows are not held twice.
+    let total = held.iter().flat_map(|r| &r.rows).map(Vec::len).sum();
+    let mut all: Vec<CostRow> = Vec::with_capacity(total);
     let mut spans = Vec::with_capacity(n);
     let mut in_order = held.iter().all(|r| r.bare);
+    // Per shard: the run its file's order reads next (`None` once the
+    // merge reads it in another order: then nothing of it is freed early).
+    let mut next_run: Vec<Option<usize>> = vec![Some(0); held.len()];
     for (&s, &g) in owner.iter().zip(&run) {
-        let read = &held[s as usize];
-        let group = read.groups[g as usize];
-        let rows = &read.rows[group.rows.0..group.rows.1];
+        let (s, g) = (s as usize, g as usize);
+        let read = &mut held[s];
+        let group = read.groups[g];
+        let (chunk, a, b) = group.rows;
+        let rows = &read.rows[chunk][a..b];
         in_order &= rows.windows(2).all(|w| w[0].controller < w[1].controller);
         all.extend_from_slice(rows);
-        spans.push((s, group.bytes.0, group.bytes.1));
+        spans.push((s as u32, group.bytes.0, group.bytes.1));
+        next_run[s] = next_run[s].filter(|&r| r == g).map(|r| r + 1);
+        let chunk_done = read.groups.get(g + 1).is_none_or(|n| n.rows.0 != chunk);
+        if next_run[s].is_some() && chunk_done {
+            read.rows[chunk] = Vec::new();
+        }
     }
     let lines = if in_order {
         Some(Lines {
@@ -617,6 +653,31 @@ mod tests {
             .collect();
         expected.sort_by_key(|r| (r.trial, r.controller));
         assert_eq!(rows, expected);
+    }
+
+    /// A shard whose trials descend (its lines as dualctl writes them, its
+    /// record rewritten to match): its lines are copied all the same, and
+    /// none of its rows is freed before it is gathered (the merge reads it
+    /// against its file's order).
+    #[test]
+    fn a_shard_read_against_its_order_is_merged_whole() {
+        let canonical = {
+            let root = tempfile::tempdir().unwrap();
+            let dirs = shards(root.path(), costs_csv);
+            merge_into(root.path(), &dirs).2
+        };
+        let root = tempfile::tempdir().unwrap();
+        let dirs = shards(root.path(), |r| {
+            let mut r = r.to_vec();
+            r.sort_by_key(|r| (std::cmp::Reverse(r.trial), r.controller));
+            costs_csv(&r)
+        });
+        // Several chunks in every shard (CHUNK_ROWS in the tests).
+        assert!(rows(Shard::new(1, 3).unwrap(), varied).len() > CHUNK_ROWS);
+        let (rows, copied, bytes) = merge_into(root.path(), &dirs);
+        assert!(copied);
+        assert_eq!(bytes, canonical);
+        assert_eq!(bytes, costs_csv(&rows).into_bytes());
     }
 
     /// A shard whose lines are not as dualctl writes them (CRLF, white
