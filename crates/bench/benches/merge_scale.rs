@@ -112,10 +112,10 @@ fn main() {
     let check_s = t.elapsed().as_secs_f64();
     println!(
         "merge: read + check {} rows: {check_s:.2} s",
-        merged.rows.len()
+        merged.rows().len()
     );
     let t = Instant::now();
-    let analysis = dualctl_study::analysis::analyse(&merged.rows).expect("analyse");
+    let analysis = dualctl_study::analysis::analyse(merged.rows()).expect("analyse");
     let stats_s = t.elapsed().as_secs_f64();
     println!(
         "statistics (analyse: Table II, Levene, Welch, Brown-Forsythe, Kruskal-Wallis, Games-Howell): {stats_s:.2} s"

@@ -49,7 +49,7 @@ pub fn run(a: &MergeArgs) -> Result<(), CliError> {
         return Ok(());
     }
     let merged = dualctl_study::montecarlo::merge::check(&a.dirs)?;
-    let (shards, rows) = (merged.shards.len(), merged.rows.len());
+    let (shards, rows) = (merged.shards().len(), merged.rows().len());
     let dir = prepare_out(Some(&a.out), "montecarlo", mode)?;
     let out = merged.write(&dir)?;
     out!("{}", out.analysis.table_text())?;

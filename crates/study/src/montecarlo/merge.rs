@@ -252,21 +252,50 @@ fn read_shard(dir: &Path) -> Result<Read> {
     })
 }
 
-/// The shards of one study, checked and merged (nothing written yet).
+/// The shards of one study, checked and merged (nothing written yet). Its
+/// parts are read through its methods: `costs.csv` is written from the
+/// shards' lines, which must stay those of [`rows`](Self::rows).
 #[derive(Debug, Clone)]
 pub struct Merged {
     /// Every row, sorted by trial and controller (the unsharded
     /// `costs.csv`'s).
-    pub rows: Vec<CostRow>,
+    rows: Vec<CostRow>,
     /// The study's `montecarlo.json` text.
-    pub meta_text: String,
+    meta_text: String,
     /// The study's settings hash.
-    pub settings_hash: u64,
+    settings_hash: u64,
     /// The shards' folders and records, in the order given.
-    pub shards: Vec<(PathBuf, ShardRecord)>,
+    shards: Vec<(PathBuf, ShardRecord)>,
     /// `costs.csv` as the shards' lines, when every trial's lines are in
     /// controller order and bare (always, for shards dualctl wrote).
     lines: Option<Lines>,
+}
+
+impl Merged {
+    /// Every row, sorted by trial and controller (the unsharded
+    /// `costs.csv`'s).
+    #[must_use]
+    pub fn rows(&self) -> &[CostRow] {
+        &self.rows
+    }
+
+    /// The study's `montecarlo.json` text.
+    #[must_use]
+    pub fn meta_text(&self) -> &str {
+        &self.meta_text
+    }
+
+    /// The study's settings hash.
+    #[must_use]
+    pub fn settings_hash(&self) -> u64 {
+        self.settings_hash
+    }
+
+    /// The shards' folders and records, in the order given.
+    #[must_use]
+    pub fn shards(&self) -> &[(PathBuf, ShardRecord)] {
+        &self.shards
+    }
 }
 
 #[derive(Serialize)]
