@@ -1882,8 +1882,11 @@ def perf_merge_table():
                       ("write_s", "write: costs.csv, statistics, figures, report.md"),
                       ("total_s", "read, check and write")):
         out.append(f"| {name} | {before[key]:.1f} s | **{after[key]:.1f} s** |")
+    runs = after.get("runs", 1)
+    each = ", ".join(f"{t:.1f}" for t in after.get("total_s_runs", [after["total_s"]]))
     out += ["", wrap(f"{after['trials']:,} synthetic trials in {after['shards']} shards ({after['costs_mb']:.0f} MB of "
-                     f"costs.csv), {after['threads']} threads, load {after['load']}.")]
+                     f"costs.csv), {after['threads']} threads, load {after['load']}. Now: the median of {runs} "
+                     f"run{'s' if runs != 1 else ''} on the same shards (read, check and write: {each} s).")]
     return "\n".join(out)
 
 

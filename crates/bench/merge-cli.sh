@@ -7,24 +7,57 @@
 #   MERGE_KEEP=/tmp/merge1e6 cargo bench -p dualctl-bench --bench merge_scale
 #   bash crates/bench/merge-cli.sh /tmp/merge1e6 > docs/data/perf-merge-cli.txt
 #
-# The merged outputs go to DIR/cli, replaced at each run.
+# With OTHER=/path/to/another/dualctl (e.g. built from an older commit), the
+# two binaries are timed in turn, ROUNDS times (default 3), on the same
+# shards, and each round's ratio of wall times (this one / OTHER) is
+# printed: a comparison that holds while the host's speed drifts.
+#
+# The merged outputs go to DIR/cli (and DIR/cli-other), replaced at each run.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 dir="${1:-/tmp/merge1e6}"
+rounds="${ROUNDS-3}"
 if [ ! -f "$dir/shard-0/shard.json" ]; then
     echo "merge-cli.sh: '$dir' holds no finished shard-0 (run MERGE_KEEP=$dir cargo bench -p dualctl-bench --bench merge_scale first)" >&2
+    exit 2
+fi
+if ! [[ "$rounds" =~ ^[0-9]+$ ]] || [ "$rounds" -lt 1 ] || [ "$rounds" -gt 20 ]; then
+    echo "merge-cli.sh: ROUNDS = '$rounds' is not allowed: an integer in 1..=20" >&2
+    exit 2
+fi
+if [ -n "${OTHER+x}" ] && [ ! -x "${OTHER}" ]; then
+    echo "merge-cli.sh: OTHER = '${OTHER}' is not an executable dualctl" >&2
     exit 2
 fi
 echo "== machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1); load $(cut -d' ' -f1-3 /proc/loadavg)"
 (cd "$root" && cargo build --release -q -p dualctl)
 bin="${CARGO_TARGET_DIR:-$root/target}/release/dualctl"
-rm -rf "$dir/cli"
-sync
-echo "== sync; /usr/bin/time dualctl merge $dir/shard-* --out $dir/cli"
-/usr/bin/time -o "$dir/time.txt" \
-    -f "wall time: %e s (user %U s, system %S s, max RSS %M KiB)" \
-    "$bin" merge "$dir"/shard-* --out "$dir/cli" >/dev/null
-cat "$dir/time.txt"
-echo "== the merge's own timing.json:"
-cat "$dir/cli/timing.json"
-echo
+# Times `$1 merge` into $2; prints the /usr/bin/time line, leaves the wall
+# time in $dir/wall.txt.
+run() {
+    rm -rf "$2"
+    sync
+    /usr/bin/time -o "$dir/time.txt" \
+        -f "wall time: %e s (user %U s, system %S s, max RSS %M KiB)" \
+        "$1" merge "$dir"/shard-* --out "$2" >/dev/null
+    sed -n 's/^wall time: \([0-9.]*\) s.*/\1/p' "$dir/time.txt" > "$dir/wall.txt"
+    cat "$dir/time.txt"
+}
+if [ -z "${OTHER+x}" ]; then
+    echo "== sync; /usr/bin/time dualctl merge $dir/shard-* --out $dir/cli"
+    run "$bin" "$dir/cli"
+    echo "== the merge's own timing.json:"
+    cat "$dir/cli/timing.json"
+    echo
+    exit 0
+fi
+echo "== $rounds rounds, each: this dualctl, then OTHER ($OTHER), after a sync each"
+for r in $(seq 1 "$rounds"); do
+    echo "-- round $r: this"
+    run "$bin" "$dir/cli"
+    this=$(cat "$dir/wall.txt")
+    echo "-- round $r: other"
+    run "$OTHER" "$dir/cli-other"
+    other=$(cat "$dir/wall.txt")
+    echo "ROUND $r this ${this} s other ${other} s ratio $(python3 -c "print(f'{$this / $other:.3f}')")"
+done

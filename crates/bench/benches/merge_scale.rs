@@ -3,7 +3,10 @@
 //! lognormal costs, random robots) written as `MERGE_SHARDS` (default 4)
 //! finished shards, then timed: the checks and parsing
 //! (`merge::check`), the statistics alone (`analysis::analyse`), and the
-//! whole write (costs.csv, summary.csv, stats.json, figures, report.md).
+//! whole write (costs.csv, summary.csv, stats.json, figures, report.md),
+//! `MERGE_RUNS` times (default 3) on the same shards: the median of each
+//! phase over the runs is reported (the host's speed drifts), with each
+//! run's total. A setting outside its range is refused with exit 2.
 //!
 //! ```sh
 //! MERGE_KEEP=/tmp/merge1e6 cargo bench -p dualctl-bench --bench merge_scale
@@ -38,16 +41,42 @@ impl Mix {
     }
 }
 
-fn env(name: &str, default: u64) -> u64 {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
+/// The setting `name` from the environment (`default` when unset), in
+/// `range`; anything else is refused with exit 2, naming the value.
+fn env(name: &str, default: u64, range: std::ops::RangeInclusive<u64>) -> u64 {
+    let Some(v) = std::env::var_os(name) else {
+        return default;
+    };
+    let v = v.to_string_lossy();
+    match v.parse::<u64>() {
+        Ok(n) if range.contains(&n) => n,
+        _ => {
+            eprintln!(
+                "merge_scale: {name} = '{v}' is not allowed: an integer in {}..={}",
+                range.start(),
+                range.end()
+            );
+            std::process::exit(2);
+        }
+    }
+}
+
+/// The median of `v` (the mean of the middle two for an even count).
+fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
 }
 
 fn main() {
-    let trials = env("MERGE_TRIALS", 1_000_000);
-    let count = env("MERGE_SHARDS", 4);
+    let trials = env("MERGE_TRIALS", 1_000_000, 1..=1_000_000);
+    let count = env("MERGE_SHARDS", 4, 1..=64);
+    let runs = env("MERGE_RUNS", 3, 1..=20) as usize;
     let keep = std::env::var_os("MERGE_KEEP").map(PathBuf::from);
     let tmp = tempfile::tempdir().expect("temporary folder");
     let root = keep.clone().unwrap_or_else(|| tmp.path().to_path_buf());
@@ -107,28 +136,42 @@ fn main() {
         bytes as f64 / 1e6,
         started.elapsed().as_secs_f64()
     );
-    let t = Instant::now();
-    let merged = dualctl_study::montecarlo::merge::check(&dirs).expect("check");
-    let check_s = t.elapsed().as_secs_f64();
+    // The merge `runs` times on the same shards (the host's speed drifts:
+    // the median of the runs is reported, and each run's total).
+    let (mut check, mut stats, mut write, mut total) = (vec![], vec![], vec![], vec![]);
+    for run in 0..runs {
+        let t = Instant::now();
+        let merged = dualctl_study::montecarlo::merge::check(&dirs).expect("check");
+        let check_s = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let analysis = dualctl_study::analysis::analyse(merged.rows()).expect("analyse");
+        let stats_s = t.elapsed().as_secs_f64();
+        drop(analysis);
+        // Each run into a fresh folder; the last run's is kept.
+        let out = root.join("merged");
+        let _ = std::fs::remove_dir_all(&out);
+        std::fs::create_dir_all(&out).expect("out");
+        let t = Instant::now();
+        let rows = merged.rows().len();
+        merged.write(&out).expect("write");
+        let write_s = t.elapsed().as_secs_f64();
+        println!(
+            "run {}/{runs}: read + check {rows} rows {check_s:.2} s; statistics (analyse: Table II, Levene, \
+             Welch, Brown-Forsythe, Kruskal-Wallis, Games-Howell) {stats_s:.2} s; write (costs.csv, \
+             statistics, figures, report.md) {write_s:.2} s; read + check + write {:.2} s",
+            run + 1,
+            check_s + write_s
+        );
+        check.push(check_s);
+        stats.push(stats_s);
+        write.push(write_s);
+        total.push(check_s + write_s);
+    }
+    let (check_s, stats_s, write_s) = (median(&check), median(&stats), median(&write));
     println!(
-        "merge: read + check {} rows: {check_s:.2} s",
-        merged.rows().len()
-    );
-    let t = Instant::now();
-    let analysis = dualctl_study::analysis::analyse(merged.rows()).expect("analyse");
-    let stats_s = t.elapsed().as_secs_f64();
-    println!(
-        "statistics (analyse: Table II, Levene, Welch, Brown-Forsythe, Kruskal-Wallis, Games-Howell): {stats_s:.2} s"
-    );
-    drop(analysis);
-    let out = root.join("merged");
-    std::fs::create_dir_all(&out).expect("out");
-    let t = Instant::now();
-    merged.write(&out).expect("write");
-    let write_s = t.elapsed().as_secs_f64();
-    println!(
-        "merge: write (costs.csv, statistics, figures, report.md): {write_s:.2} s; read + check + write {:.2} s",
-        check_s + write_s
+        "median of {runs} runs: read + check {check_s:.2} s, statistics {stats_s:.2} s, write {write_s:.2} s; \
+         read + check + write {:.2} s",
+        median(&total)
     );
     // MERGE_OUT=FILE: the timings as JSON (docs/data/perf-merge.json).
     if let Some(path) = std::env::var_os("MERGE_OUT") {
@@ -140,7 +183,9 @@ fn main() {
             "read_check_s": check_s,
             "statistics_s": stats_s,
             "write_s": write_s,
-            "total_s": check_s + write_s,
+            "total_s": median(&total),
+            "runs": runs,
+            "total_s_runs": total,
             "threads": std::thread::available_parallelism().map_or(1, |n| n.get()),
             "load": load.split_whitespace().next().unwrap_or("?"),
         });
