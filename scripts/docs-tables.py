@@ -1882,11 +1882,21 @@ def perf_merge_table():
                       ("write_s", "write: costs.csv, statistics, figures, report.md"),
                       ("total_s", "read, check and write")):
         out.append(f"| {name} | {before[key]:.1f} s | **{after[key]:.1f} s** |")
+    # crates/bench/merge-cli.sh with OTHER= the binary of the commit before
+    # this session's merge work, its output unedited.
+    ab_text = open("docs/data/perf-merge-ab.txt", encoding="utf-8").read()
+    ab = [float(r) for r in re.findall(r"^ROUND \d+ this [\d.]+ s other [\d.]+ s ratio ([\d.]+)$", ab_text, re.M)]
+    ab_load = re.search(r"^== machine: .*; load ([\d.]+)", ab_text, re.M).group(1)
+    ab_other = re.search(r"then OTHER \((.*)\), after", ab_text).group(1)
     runs = after.get("runs", 1)
     each = ", ".join(f"{t:.1f}" for t in after.get("total_s_runs", [after["total_s"]]))
     out += ["", wrap(f"{after['trials']:,} synthetic trials in {after['shards']} shards ({after['costs_mb']:.0f} MB of "
                      f"costs.csv), {after['threads']} threads, load {after['load']}. Now: the median of {runs} "
-                     f"run{'s' if runs != 1 else ''} on the same shards (read, check and write: {each} s).")]
+                     f"run{'s' if runs != 1 else ''} on the same shards (read, check and write: {each} s)."),
+            "", wrap(f"`dualctl merge` end to end against another build, `{ab_other}` "
+                     f"(`OTHER={ab_other} bash crates/bench/merge-cli.sh DIR`, {len(ab)} rounds alternated on the same shards, "
+                     f"load {ab_load}): wall time ratios {', '.join(f'{r:.2f}' for r in ab)}, "
+                     f"median {sorted(ab)[len(ab) // 2]:.2f}.")]
     return "\n".join(out)
 
 
