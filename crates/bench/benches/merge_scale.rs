@@ -61,16 +61,9 @@ fn env(name: &str, default: u64, range: std::ops::RangeInclusive<u64>) -> u64 {
     }
 }
 
-/// The median of `v` (the mean of the middle two for an even count).
+/// The median of the runs' times (the stats crate's type-7 quantile).
 fn median(v: &[f64]) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
+    dualctl_stats::quantile(v, 0.5).expect("at least one finite run time")
 }
 
 fn main() {

@@ -667,6 +667,13 @@ mod tests {
         (outcome.rows, copied, bytes)
     }
 
+    /// The merged costs.csv of the shards as dualctl writes them.
+    fn canonical_costs() -> Vec<u8> {
+        let root = tempfile::tempdir().unwrap();
+        let dirs = shards(root.path(), costs_csv);
+        merge_into(root.path(), &dirs).2
+    }
+
     /// Shards as dualctl writes them: the lines are copied, and the bytes
     /// are those of formatting the merged rows, sorted by trial and
     /// controller; the rows are the shards' rows.
@@ -690,11 +697,7 @@ mod tests {
     /// against its file's order).
     #[test]
     fn a_shard_read_against_its_order_is_merged_whole() {
-        let canonical = {
-            let root = tempfile::tempdir().unwrap();
-            let dirs = shards(root.path(), costs_csv);
-            merge_into(root.path(), &dirs).2
-        };
+        let canonical = canonical_costs();
         let root = tempfile::tempdir().unwrap();
         let dirs = shards(root.path(), |r| {
             let mut r = r.to_vec();
@@ -716,11 +719,7 @@ mod tests {
     /// it; the same bytes as from the shards dualctl would write.
     #[test]
     fn lines_not_as_written_are_formatted_again() {
-        let canonical = {
-            let root = tempfile::tempdir().unwrap();
-            let dirs = shards(root.path(), costs_csv);
-            merge_into(root.path(), &dirs).2
-        };
+        let canonical = canonical_costs();
         let crlf = |r: &[CostRow]| costs_csv(r).replace('\n', "\r\n");
         // (The header must be the header, white space and all.)
         let spaces = |r: &[CostRow]| {
