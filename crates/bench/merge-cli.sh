@@ -25,6 +25,10 @@ if ! [[ "$rounds" =~ ^[0-9]+$ ]] || [ "$rounds" -lt 1 ] || [ "$rounds" -gt 20 ];
     echo "merge-cli.sh: ROUNDS = '$rounds' is not allowed: an integer in 1..=20" >&2
     exit 2
 fi
+if [ -n "${ROUNDS+x}" ] && [ -z "${OTHER+x}" ]; then
+    echo "merge-cli.sh: ROUNDS = '$rounds' applies only with OTHER (the rounds alternate two builds); without OTHER the merge runs once" >&2
+    exit 2
+fi
 if [ -n "${OTHER+x}" ] && [ ! -x "${OTHER}" ]; then
     echo "merge-cli.sh: OTHER = '${OTHER}' is not an executable dualctl" >&2
     exit 2
