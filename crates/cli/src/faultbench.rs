@@ -18,11 +18,15 @@ pub struct FaultbenchArgs {
     /// each once [default: the six adaptive ones].
     #[arg(long, value_delimiter = ',', value_parser = crate::args::named::<ControllerKind>)]
     pub controllers: Vec<ControllerKind>,
-    /// Seeds per cell (seed s: the robot of Monte Carlo trial s) [default: 20].
+    /// Seeds per cell (seed s: simulation.seed = s, the robot `compare --seed s`
+    /// draws, its noise and initial estimate) [default: 20].
     #[arg(long, default_value_t = faultbench::SEEDS, value_name = "N")]
     pub seeds: u64,
     /// Scenario file the bench starts from (its safety is set to robust;
-    /// it may not have `faults`: the matrix sets every cell's own)
+    /// it may not have `faults`: the matrix sets every cell's own; nor set
+    /// what each seed replaces, simulation.seed, simulation.initial_error,
+    /// the robot's load and friction, nor [montecarlo] or [experiment];
+    /// its run must outlast the last fault, at 34.95 s)
     /// [default: the built-in defaults: the demanding trajectory].
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,

@@ -221,6 +221,71 @@ fn faultbench_refuses_a_scenario_with_faults_by_name() {
     assert!(!t.join("fb").exists());
 }
 
+/// The keys `faultbench` replaces and the sections it ignores are refused
+/// by name when a scenario sets them, before any file; keys it applies
+/// (the trajectory's, the controller's but its safety) run.
+#[test]
+fn faultbench_refuses_what_it_would_ignore_by_name() {
+    let t = scenarios();
+    for (i, (text, needles)) in [
+        (
+            "[montecarlo]\ntrials = 3\n",
+            &["montecarlo = [montecarlo]", "controllers"][..],
+        ),
+        (
+            "[montecarlo]\nbaselines = [\"pi\"]\n",
+            &["montecarlo = [montecarlo]"][..],
+        ),
+        (
+            "[experiment]\nseeds = 2\n",
+            &["experiment = [experiment]", "dualctl experiment"][..],
+        ),
+        (
+            "[simulation]\nseed = 7\n",
+            &["simulation.seed = 7", "must be 0"][..],
+        ),
+        (
+            "[simulation]\ninitial_error = [0.1, 0, 0]\n",
+            &["simulation.initial_error = [0.1, 0.0, 0.0]"][..],
+        ),
+        (
+            "[robot]\nload_mass = 2.5\n",
+            &["robot.load_mass = 2.5", "drawn"][..],
+        ),
+        (
+            "[robot]\nload_offset = 0.2\n",
+            &["robot.load_offset = 0.2"][..],
+        ),
+        (
+            "[robot]\nfriction = [0.1, 0.2]\n",
+            &["robot.friction = [0.1, 0.2]"][..],
+        ),
+        // Too short for the matrix: refused before the first run (it
+        // used to fail part-way, after the folder was made).
+        (
+            "[trajectory]\nduration = 2.0\n",
+            &["trajectory.duration = 2", "more than 34.95 s"][..],
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        t.write(&format!("unused{i}.toml"), text);
+        let o = t.run(&format!(
+            "faultbench --scenario unused{i}.toml --seeds 1 --controllers ekf-dua --out fb"
+        ));
+        let err = refused(&o, needles);
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(!t.join("fb").exists(), "{text}");
+    }
+    t.write(
+        "applied.toml",
+        "[trajectory]\nduration = 36.0\n[controller]\nsafety = \"robust\"\n[robot]\nload_offset = -0.0\n",
+    );
+    ok(&t.run("faultbench --scenario applied.toml --seeds 1 --controllers ekf-dua --out fb"));
+    assert!(t.join("fb").join("faultbench.csv").exists());
+}
+
 /// Item 7: the degenerate trajectories of the probe are refused by name
 /// (they used to run to `cost C = NaN` and `inf`, not diverged).
 #[test]

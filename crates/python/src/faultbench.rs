@@ -159,8 +159,8 @@ fn kinds_of(kinds: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<ControllerKind>> {
 
 /// The fault bench, equal to dualctl faultbench: a fixed matrix of faults
 /// x the controllers under the robust protection layers, seeds seeds per
-/// cell (None: the bench's 20; seed s: the robot of Monte Carlo trial s,
-/// its noise and z0).
+/// cell (None: the bench's 20; seed s: simulation.seed = s, the robot
+/// compare draws from it, its noise and z0).
 /// kinds: built-in kinds (default the six adaptive ones; pi and ce-rls
 /// too); controllers: {name: factory} of Python controllers, each a column
 /// after the kinds (flagged only by counters they report, which a Python

@@ -104,6 +104,11 @@ def test_the_files_equal_the_cli_byte_for_byte(cli, tmp_path):
         ({"threads": 0}, dualctl.ConfigError, "threads"),
         ({"controllers": {"UT-DUA": UtDua}}, ValueError, "built-in"),
         ({"controllers": {"x": 3}}, TypeError, "factory"),
+        # What the bench replaces or ignores, set in its scenario.
+        ({"scenario": dualctl.Scenario.from_dict({"montecarlo": {"trials": 3}})}, dualctl.ConfigError, "montecarlo = [montecarlo]"),
+        ({"scenario": dualctl.Scenario.from_dict({"experiment": {"seeds": 2}})}, dualctl.ConfigError, "experiment = [experiment]"),
+        ({"scenario": dualctl.Scenario.from_dict({"simulation": {"seed": 7}})}, dualctl.ConfigError, "simulation.seed = 7"),
+        ({"scenario": dualctl.Scenario.from_dict({"robot": {"load_mass": 2.5}})}, dualctl.ConfigError, "robot.load_mass = 2.5"),
     ],
 )
 def test_bad_input_is_refused_in_one_line_before_anything_runs(kwargs, exc, needle, tmp_path):

@@ -278,7 +278,7 @@ def faultbench(
     """The fault bench, equal to ``dualctl faultbench``: a fixed matrix of
     faults (each kind at a moderate and an extreme level, and a storm) x
     the controllers under the robust protection layers, ``seeds`` seeds
-    per cell (``None``: the bench's 20; seed ``s``: the robot of Monte Carlo trial ``s``, its noise
+    per cell (``None``: the bench's 20; seed ``s``: ``simulation.seed = s``, the robot ``compare`` draws from it, its noise
     and ``z_0``). ``kinds``: built-in kinds (default the six adaptive ones;
     ``"pi"`` and ``"ce-rls"`` too; NTNA and PTNA are refused: they learn
     nothing); ``blind_stop`` sets ``controller.blind_stop`` (s) for every

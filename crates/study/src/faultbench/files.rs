@@ -241,7 +241,7 @@ impl FaultBench {
         let mut md = String::from("# Fault bench\n\n");
         let _ = writeln!(
             md,
-            "{} under the robust protection layers{} on the demanding trajectory; {} seeds per cell (seed s: the robot of Monte Carlo trial s, its noise and initial estimate). Faults start at {ONSET} s unless the row says otherwise (the matrix: `dualctl_study::faultbench`). A cell gives the median peak position error from the instant the fault clears to the end, the median time from the clearing until the error stays within {} cm (`never`: fewer than half the runs settled), `k/{} div` when runs diverged, and `flag k/{}` when only k runs raised a health flag beyond the fault-free run's.\n",
+            "{} under the robust protection layers{} on the demanding trajectory; {} seeds per cell (seed s: simulation.seed = s, the robot `compare --seed s` draws, its noise and initial estimate). Faults start at {ONSET} s unless the row says otherwise (the matrix: `dualctl_study::faultbench`). A cell gives the median peak position error from the instant the fault clears to the end, the median time from the clearing until the error stays within {} cm (`never`: fewer than half the runs settled), `k/{} div` when runs diverged, and `flag k/{}` when only k runs raised a health flag beyond the fault-free run's.\n",
             self.controllers_note(),
             self.blind_stop_note(),
             self.seeds,

@@ -370,6 +370,155 @@ fn seed_scenario(base: &Scenario, seed: u64) -> Result<Scenario> {
 /// What a bench scenario's `faults` must be: none (see [`prepare`]).
 pub const FAULTS_ALLOWED: &str = "empty in a faultbench scenario: the bench's matrix sets every cell's faults, and its `none` row must stay fault-free as the reference the flags are measured against (run the scenario with `montecarlo`, `compare` or `simulate` to apply its faults)";
 
+/// Checks that `base` sets nothing the bench would ignore or replace. Each
+/// seed `s` of the bench runs with `simulation.seed = s`, the robot drawn
+/// from that seed (`robot.load_mass`, `robot.load_offset` and
+/// `robot.friction` replaced by the draw from `[randomisation]`), zero
+/// initial error and the robust protection layers (whatever
+/// `controller.safety` says: the bench is about them); its controllers and
+/// seeds are its own arguments, not `[montecarlo]`, and `[experiment]`
+/// configures another command. A `base` whose value of any of the keys
+/// replaced or sections ignored differs from the default is refused,
+/// naming the key, rather than silently run without it (a value equal to
+/// the default cannot be told from an unset one, and changes nothing).
+/// Every other key of `[robot]`, `[nominal]`, `[randomisation]`,
+/// `[controller]`, `[trajectory]` and `[simulation]` applies to every
+/// cell.
+pub fn check_unused_settings(base: &Scenario) -> Result<()> {
+    let d = Scenario::default();
+    let refuse = |key: &str, value: String, allowed: String, why: &str| {
+        Err(StudyError::Config(crate::config::ConfigError {
+            key: key.into(),
+            value,
+            allowed: format!("{allowed} in a faultbench scenario: {why}"),
+        }))
+    };
+    const DEFAULTS: &str = "left at its defaults";
+    if base.montecarlo != d.montecarlo {
+        return refuse(
+            "montecarlo",
+            "[montecarlo]".into(),
+            DEFAULTS.into(),
+            "the bench's controllers (baselines included) and seeds are its own `controllers` and `seeds` arguments",
+        );
+    }
+    if base.experiment != d.experiment {
+        return refuse(
+            "experiment",
+            "[experiment]".into(),
+            DEFAULTS.into(),
+            "[experiment] configures `dualctl experiment`",
+        );
+    }
+    if base.simulation.seed != d.simulation.seed {
+        return refuse(
+            "simulation.seed",
+            base.simulation.seed.to_string(),
+            format!("{} (the default)", d.simulation.seed),
+            "seed s of the bench runs with simulation.seed = s, for s = 0 .. seeds - 1",
+        );
+    }
+    let text = |v: &[f64]| match v {
+        [x] => format!("{x:?}"),
+        _ => {
+            let items: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
+            format!("[{}]", items.join(", "))
+        }
+    };
+    const DRAWN: &str =
+        "each seed's robot is drawn from the seed and [randomisation], which replaces it";
+    for (key, value, default, why) in [
+        (
+            "simulation.initial_error",
+            &base.simulation.initial_error[..],
+            &d.simulation.initial_error[..],
+            "every run of the bench starts on the reference",
+        ),
+        (
+            "robot.load_mass",
+            core::slice::from_ref(&base.robot.load_mass),
+            core::slice::from_ref(&d.robot.load_mass),
+            DRAWN,
+        ),
+        (
+            "robot.load_offset",
+            core::slice::from_ref(&base.robot.load_offset),
+            core::slice::from_ref(&d.robot.load_offset),
+            DRAWN,
+        ),
+        (
+            "robot.friction",
+            &base.robot.friction[..],
+            &d.robot.friction[..],
+            DRAWN,
+        ),
+    ] {
+        if value != default {
+            return refuse(
+                key,
+                text(value),
+                format!("{} (the default)", text(default)),
+                why,
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Checks `faults`, the faults of case `c`, against one seed's `plan` (a
+/// run of `duration` s) as every run checks its own schedule, so that a
+/// bench that cannot run is refused before the first run, not part-way.
+/// A fault at or after the end means the scenario's run is too short for
+/// the matrix (key `trajectory.duration`, with the start of the matrix's
+/// last fault); a payload change that leaves an invalid robot is named as
+/// the case's fault.
+fn check_case(c: &Case, faults: &[Fault], plan: &crate::config::Plan, duration: f64) -> Result<()> {
+    let Err(e) = dualctl_sim::faults::check_schedule(faults, &plan.robot, duration) else {
+        return Ok(());
+    };
+    let config = |key: &str, value: String, allowed: String| {
+        Err(StudyError::Config(crate::config::ConfigError {
+            key: key.into(),
+            value,
+            allowed,
+        }))
+    };
+    if !faults.iter().any(|f| f.at >= duration - 1e-9) {
+        return config(
+            "faults",
+            e.value,
+            format!(
+                "{} (the bench's row `{}` at level {})",
+                e.allowed,
+                c.row,
+                c.level.name()
+            ),
+        );
+    }
+    // The start of the matrix's last fault, for this run's length.
+    let friction = [plan.robot.friction.right, plan.robot.friction.left];
+    let latest = ROWS
+        .iter()
+        .flat_map(|row| {
+            [Level::Moderate, Level::Extreme]
+                .map(|level| case(row, level, friction, plan.sim().period, duration))
+        })
+        .flat_map(|c| c.specs)
+        .filter_map(|spec| spec.parse::<Fault>().ok())
+        .map(|f| f.at)
+        .fold(ONSET, f64::max);
+    config(
+        "trajectory.duration",
+        format!("{duration}"),
+        format!(
+            "more than {latest} s in a faultbench scenario, when the bench's last fault starts (this run ends before `{}`, row `{}` at level {})",
+            e.fault,
+            c.row,
+            c.level.name()
+        ),
+    )
+}
+
 /// A validated bench, ready to run: every case's faults parsed and every
 /// seed's plan built ([`prepare`]).
 #[derive(Debug, Clone)]
@@ -439,6 +588,7 @@ pub fn prepare_with(
     threads: Option<usize>,
 ) -> Result<BenchPlan> {
     crate::config::check_threads(threads)?;
+    check_unused_settings(base)?;
     if !base.faults.is_empty() {
         let list: Vec<String> = base.faults.iter().map(|f| format!("\"{f}\"")).collect();
         return Err(StudyError::Config(crate::config::ConfigError {
@@ -509,6 +659,7 @@ pub fn prepare_with(
                         })
                     })
                     .collect::<Result<Vec<_>>>()?;
+                check_case(&c, &faults, &plan, duration)?;
                 for &id in &ids {
                     jobs.push((seed, c.clone(), faults.clone(), id));
                 }

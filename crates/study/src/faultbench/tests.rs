@@ -122,3 +122,66 @@ fn flag_counters_are_every_counter_but_saturated() {
     flagged.sort_unstable();
     assert_eq!(flagged, all);
 }
+
+/// `prepare` refuses, by key, each key the bench replaces and each section
+/// it ignores when the scenario sets it, and nothing else: the same
+/// scenario with the key back at its default is accepted.
+#[test]
+fn keys_the_bench_replaces_or_ignores_are_refused_by_name() {
+    let kinds = [ControllerKind::EkfDua];
+    let base = Scenario::default();
+    prepare(&base, &kinds, 1, Some(1)).unwrap();
+    type Set = fn(&mut Scenario);
+    let cases: [(&str, Set); 7] = [
+        ("montecarlo", |s| s.montecarlo.trials = 3),
+        ("montecarlo", |s| {
+            s.montecarlo.baselines = vec![ControllerKind::Pi]
+        }),
+        ("experiment", |s| s.experiment.seeds = 2),
+        ("simulation.seed", |s| s.simulation.seed = 1),
+        ("simulation.initial_error", |s| {
+            s.simulation.initial_error[2] = 0.1
+        }),
+        ("robot.load_mass", |s| s.robot.load_mass = 1.0),
+        ("robot.friction", |s| s.robot.friction[1] = 0.3),
+    ];
+    for (key, set) in cases {
+        let mut s = base.clone();
+        set(&mut s);
+        match prepare(&s, &kinds, 1, Some(1)) {
+            Err(StudyError::Config(c)) => {
+                assert_eq!(c.key, key);
+                assert!(c.allowed.contains("faultbench scenario"), "{c}");
+            }
+            other => panic!("{key}: {other:?}"),
+        }
+    }
+    let mut s = base.clone();
+    s.robot.load_offset = 0.25;
+    assert!(matches!(
+        prepare(&s, &kinds, 1, Some(1)),
+        Err(StudyError::Config(c)) if c.key == "robot.load_offset" && c.value == "0.25"
+    ));
+    // A run too short for the matrix, refused before anything runs, with
+    // the start of its last fault.
+    let mut s = base.clone();
+    s.trajectory.duration = 30.0;
+    match prepare(&s, &kinds, 1, Some(1)) {
+        Err(StudyError::Config(c)) => {
+            assert_eq!(
+                (c.key.as_str(), c.value.as_str()),
+                ("trajectory.duration", "30")
+            );
+            assert!(c.allowed.starts_with("more than 34.95 s"), "{c}");
+        }
+        other => panic!("{other:?}"),
+    }
+    s.trajectory.duration = 35.0;
+    prepare(&s, &kinds, 1, Some(1)).unwrap();
+    // The keys it applies and the safety it sets anyway pass.
+    let mut s = base;
+    s.controller.safety = dualctl_sim::SafetyPreset::Robust;
+    s.controller.neurons = 4;
+    s.trajectory.duration = 36.0;
+    prepare(&s, &kinds, 1, Some(1)).unwrap();
+}
