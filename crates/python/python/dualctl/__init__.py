@@ -285,7 +285,11 @@ def faultbench(
     run; ``out`` writes the CLI's files (faultbench.csv,
     faultbench-runs.csv, faultbench.md, the heat map) into a new or empty
     folder (``force=True`` replaces a folder's results). Releases the GIL;
-    ``progress=True`` shows a tqdm bar when tqdm is installed.
+    ``progress=True`` shows a tqdm bar when tqdm is installed. A
+    ``scenario`` with ``faults``, or setting what each seed replaces
+    (``simulation.seed``, ``simulation.initial_error``, the robot's load
+    and friction) or ``[montecarlo]`` / ``[experiment]``, or too short for
+    the matrix's last fault (near 35 s) is refused by key (ConfigError).
 
     Returns a ``FaultBenchResult``: ``.cells`` and ``.runs`` (the columns
     of faultbench.csv and faultbench-runs.csv as numpy arrays; NaN where
