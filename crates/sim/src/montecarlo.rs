@@ -20,7 +20,7 @@
 use crate::controllers::{AnyController, ControllerKind, ControllerSettings};
 use crate::custom::{ControllerId, CustomControllers, TrialContext};
 use crate::faults::{Fault, FaultKind, FaultScheduleError};
-use crate::run::{simulate_with, SimConfig};
+use crate::run::{simulate_pair_with, simulate_with, SimConfig};
 use crate::trajectory::{SampledReference, Trajectory};
 use crate::trial::{TrialParams, TrialRanges, TrialSetup};
 
@@ -245,22 +245,47 @@ fn trial_rows<const L: usize, const N: usize>(
     )?;
     // The eight runs read the reference at the same instants: sample it once.
     let reference = SampledReference::new(&study.trajectory, t.sim.period, t.sim.duration)?;
-    let mut rows = Vec::with_capacity(8 + study.baselines.len());
-    for kind in ControllerKind::PAPER
+    let kinds: Vec<ControllerKind> = ControllerKind::PAPER
         .into_iter()
         .chain(study.baselines.iter().copied())
-    {
-        let mut c = AnyController::<L, N>::build(kind, &study.settings, &t.robot, t.z0)?;
-        let r = simulate_with(
-            &t.robot,
-            &mut c,
-            &reference,
-            &t.sim,
-            &study.faults,
-            &mut |c: &mut AnyController<L, N>, rng| {
-                c.reset_to_prior(&study.settings, rng);
-            },
-        )?;
+        .collect();
+    let mut controllers = kinds
+        .iter()
+        .map(|&kind| AnyController::<L, N>::build(kind, &study.settings, &t.robot, t.z0))
+        .collect::<Result<Vec<_>, _>>()?;
+    let on_reset = |c: &mut AnyController<L, N>, rng: &mut rand_chacha::ChaCha8Rng| {
+        c.reset_to_prior(&study.settings, rng);
+    };
+    // The runs two at a time in lockstep (the plants integrated side by
+    // side, each run's bits its own: `simulate_pair_with`), a last odd one
+    // alone; the rows in the kinds' order.
+    let mut results = Vec::with_capacity(kinds.len());
+    for pair in controllers.chunks_mut(2) {
+        match pair {
+            [a, b] => {
+                let (ra, rb) = simulate_pair_with(
+                    &t.robot,
+                    (a, b),
+                    &reference,
+                    &t.sim,
+                    &study.faults,
+                    &on_reset,
+                )?;
+                results.extend([ra, rb]);
+            }
+            [a] => results.push(simulate_with(
+                &t.robot,
+                a,
+                &reference,
+                &t.sim,
+                &study.faults,
+                &mut |c, rng| on_reset(c, rng),
+            )?),
+            _ => unreachable!("chunks of two"),
+        }
+    }
+    let mut rows = Vec::with_capacity(kinds.len());
+    for (&kind, r) in kinds.iter().zip(&results) {
         rows.push(CostRow {
             trial: index,
             controller: kind.into(),
@@ -330,10 +355,102 @@ pub(crate) fn test_study(trials: u64, seed: u64, duration: f64) -> MonteCarlo {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::record::SimResult;
 
     /// `trials` trials of a 3 s demanding trajectory, seed 42, no faults.
     fn short_study(trials: u64) -> MonteCarlo {
         test_study(trials, 42, 3.0)
+    }
+
+    /// Every field of a [`SimResult`] as bits.
+    fn result_bits(r: &SimResult) -> [u64; 8] {
+        [
+            r.cost.to_bits(),
+            r.partial_cost.to_bits(),
+            r.diverged_at.map_or(u64::MAX, f64::to_bits),
+            r.max_pose_error.to_bits(),
+            r.max_torque.to_bits(),
+            u64::from(r.diverged),
+            r.steps as u64,
+            r.records.len() as u64,
+        ]
+    }
+
+    /// Two runs in lockstep are the two runs alone, bit for bit, in every
+    /// field: every pair of the eight controllers (each with itself too),
+    /// under a reset and a plant fault, from the reference's speed, with a
+    /// divergence threshold low enough that some runs end early while the
+    /// other of their pair goes on (checked: the case is exercised).
+    #[test]
+    fn runs_in_lockstep_are_each_run_alone_bit_for_bit() {
+        let study = test_study(1, 7, 6.0);
+        let faults: Vec<Fault> = ["reset@1.5", "friction@2,right=0.9,left=0.05"]
+            .iter()
+            .map(|f| f.parse().unwrap())
+            .collect();
+        let t = TrialSetup::<27>::new(
+            study.seed,
+            0,
+            &study.ranges,
+            &study.settings,
+            &study.trajectory,
+            &study.sim,
+        )
+        .unwrap();
+        let sim = SimConfig {
+            initial_speed: crate::record::InitialSpeed::Reference,
+            divergence_speed: 30.0,
+            ..t.sim
+        };
+        let on_reset = |c: &mut AnyController<5, 27>, rng: &mut rand_chacha::ChaCha8Rng| {
+            c.reset_to_prior(&study.settings, rng);
+        };
+        let build =
+            |kind| AnyController::<5, 27>::build(kind, &study.settings, &t.robot, t.z0).unwrap();
+        let alone: Vec<SimResult> = ControllerKind::PAPER
+            .iter()
+            .map(|&kind| {
+                simulate_with(
+                    &t.robot,
+                    &mut build(kind),
+                    &study.trajectory,
+                    &sim,
+                    &faults,
+                    &mut |c, r| on_reset(c, r),
+                )
+                .unwrap()
+            })
+            .collect();
+        let mut one_ended_first = false;
+        for (i, &a) in ControllerKind::PAPER.iter().enumerate() {
+            for (j, &b) in ControllerKind::PAPER.iter().enumerate().skip(i) {
+                let (ra, rb) = simulate_pair_with(
+                    &t.robot,
+                    (&mut build(a), &mut build(b)),
+                    &study.trajectory,
+                    &sim,
+                    &faults,
+                    &on_reset,
+                )
+                .unwrap();
+                assert_eq!(
+                    result_bits(&ra),
+                    result_bits(&alone[i]),
+                    "{a:?} beside {b:?}"
+                );
+                assert_eq!(
+                    result_bits(&rb),
+                    result_bits(&alone[j]),
+                    "{b:?} beside {a:?}"
+                );
+                one_ended_first |= ra.steps != rb.steps;
+            }
+        }
+        assert!(
+            alone.iter().any(|r| r.diverged) && alone.iter().any(|r| !r.diverged),
+            "the threshold should end some runs early and not others"
+        );
+        assert!(one_ended_first);
     }
 
     /// Issue 25, item 6: a study's faults are injected in every trial and

@@ -96,6 +96,56 @@ pub fn simulate_with<C: Controller + ?Sized>(
     )
 }
 
+/// [`simulate_with`] of two controllers on the same robot, reference,
+/// settings and faults, stepped in lockstep ([`Session::run_pair`]): the
+/// two results are bit-identical to two calls of [`simulate_with`] (tested;
+/// the Monte Carlo's trials run their controllers this way), faster because
+/// the two plants are integrated side by side. No records are kept
+/// (`cfg.record` is not read); `on_reset` is called for either run with
+/// its own controller and events stream.
+pub fn simulate_pair_with<C: Controller>(
+    robot: &Robot,
+    controllers: (&mut C, &mut C),
+    reference: &dyn ReferenceTrajectory,
+    cfg: &SimConfig,
+    faults: &[Fault],
+    on_reset: &dyn Fn(&mut C, &mut rand_chacha::ChaCha8Rng),
+) -> Result<(SimResult, SimResult), RangeError> {
+    let session = |controller| -> Result<Session<'_, IdealPlant, C>, RangeError> {
+        let plant = IdealPlant::new(
+            *robot,
+            cfg.integrator,
+            cfg.period,
+            cfg.noise_std,
+            cfg.noise_mode,
+        )?
+        .with_divergence_speed(cfg.divergence_speed)?;
+        Ok(Session::new(
+            plant,
+            controller,
+            reference,
+            cfg.period,
+            cfg.duration,
+            cfg.initial_error,
+            cfg.seed,
+            faults,
+        )?
+        .with_initial_speed(cfg.initial_speed))
+    };
+    let (a, b) = (session(controllers.0)?, session(controllers.1)?);
+    let mut hook = |h: Hook<'_, C>| {
+        if h.reset_fault {
+            on_reset(h.controller, h.events);
+        }
+    };
+    let mut other_hook = |h: Hook<'_, C>| {
+        if h.reset_fault {
+            on_reset(h.controller, h.events);
+        }
+    };
+    Ok(a.run_pair(b, &mut hook, &mut other_hook))
+}
+
 /// [`simulate_with`] calling `observe(record, controller)` after every
 /// step (whether or not records are kept), for long runs that check
 /// invariants on the fly.

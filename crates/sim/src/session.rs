@@ -35,7 +35,9 @@ use crate::record::{NoiseMode, SimResult, StepRecord};
 use crate::rng::{stream, Stream};
 use dualctl_core::math::{wrap_angle, Pose, Wheels};
 use dualctl_core::tracking::{pose_error, tracking_error};
-use dualctl_core::{Controller, Measurement, RangeError, ReferenceTrajectory, Robot, StepInput};
+use dualctl_core::{
+    Controller, Measurement, RangeError, ReferenceTrajectory, Robot, StepInput, StepOutput,
+};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
@@ -93,6 +95,19 @@ pub trait Plant {
     ) -> (Wheels, Option<Wheels>);
     /// Advances the plant over one period with `torque` held.
     fn advance(&self, state: &mut Self::State, torque: &Wheels) -> Delivered;
+    /// [`advance`](Self::advance) of two plants over the same period, for
+    /// two runs in lockstep ([`Session::run_pair`]): each result must be
+    /// bit-identical to that plant's own `advance`. The default advances
+    /// one after the other.
+    fn advance_pair(
+        a: (&Self, &mut Self::State, &Wheels),
+        b: (&Self, &mut Self::State, &Wheels),
+    ) -> (Delivered, Delivered)
+    where
+        Self: Sized,
+    {
+        (a.0.advance(a.1, a.2), b.0.advance(b.1, b.2))
+    }
     /// What the controller is told about the torque of the last period.
     fn report(&self, delivered: &Delivered) -> Option<Wheels>;
     /// The simulated robot.
@@ -174,6 +189,16 @@ impl IdealPlant {
     with_divergence_speed!();
 }
 
+/// What an ideal plant does with `torque`: applies it as requested.
+fn ideal_delivered(torque: &Wheels) -> Delivered {
+    Delivered {
+        requested: *torque,
+        command: *torque,
+        applied: *torque,
+        saturated: false,
+    }
+}
+
 impl Plant for IdealPlant {
     type State = PlantState;
 
@@ -206,12 +231,23 @@ impl Plant for IdealPlant {
         *state = self
             .integrator
             .advance(&self.robot, state, torque, self.period);
-        Delivered {
-            requested: *torque,
-            command: *torque,
-            applied: *torque,
-            saturated: false,
+        ideal_delivered(torque)
+    }
+
+    /// Both plants in one loop ([`Integrator::advance_pair`]) when they
+    /// share the integrator and the period; one after the other otherwise.
+    fn advance_pair(
+        a: (&Self, &mut PlantState, &Wheels),
+        b: (&Self, &mut PlantState, &Wheels),
+    ) -> (Delivered, Delivered) {
+        if a.0.integrator != b.0.integrator || a.0.period.to_bits() != b.0.period.to_bits() {
+            return (a.0.advance(a.1, a.2), b.0.advance(b.1, b.2));
         }
+        let (next_a, next_b) =
+            a.0.integrator
+                .advance_pair((&a.0.robot, a.1, a.2), (&b.0.robot, b.1, b.2), a.0.period);
+        (*a.1, *b.1) = (next_a, next_b);
+        (ideal_delivered(a.2), ideal_delivered(b.2))
     }
 
     fn report(&self, delivered: &Delivered) -> Option<Wheels> {
@@ -343,6 +379,19 @@ pub struct Hook<'h, C: ?Sized> {
     pub events: &'h mut ChaCha8Rng,
 }
 
+/// What the control half of an instant ([`Session::control`]) hands to
+/// the plant and to its second half ([`Session::complete`]).
+#[derive(Clone, Copy)]
+struct Controlled {
+    t: f64,
+    now: PlantState,
+    nu_meas: Wheels,
+    reference: Pose,
+    out: StepOutput,
+    perr: f64,
+    cost_lost: bool,
+}
+
 /// A closed-loop run in progress.
 pub struct Session<'a, P: Plant, C: Controller + ?Sized> {
     plant: P,
@@ -456,6 +505,16 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
 
     /// [`step`](Self::step) calling `hook` just before the control step.
     pub fn step_with(&mut self, hook: &mut dyn FnMut(Hook<'_, C>)) -> Option<StepRecord> {
+        let c = self.control(hook)?;
+        let delivered = self.plant.advance(&mut self.state, &c.out.torque);
+        Some(self.complete(&c, &delivered))
+    }
+
+    /// The first half of a control instant: the measurement, the faults,
+    /// `hook`, the control step and the cost; `None` once the run is over.
+    /// The plant is then advanced with the step's torque and the instant
+    /// finished by [`complete`](Self::complete).
+    fn control(&mut self, hook: &mut dyn FnMut(Hook<'_, C>)) -> Option<Controlled> {
         if self.finished {
             return None;
         }
@@ -509,20 +568,43 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
         self.max_pose_error = self.max_pose_error.max(perr);
         self.max_torque = self.max_torque.max(out.torque.norm());
         self.previous_nu = now.nu;
-        let delivered = self.plant.advance(&mut self.state, &out.torque);
-        self.applied = self.plant.report(&delivered);
+        Some(Controlled {
+            t,
+            now,
+            nu_meas,
+            reference: ref_now.pose,
+            out,
+            perr,
+            cost_lost,
+        })
+    }
+
+    /// The second half of a control instant, once the plant has been
+    /// advanced with `c`'s torque and did `delivered`: the report of the
+    /// torque, the record and the end of the run.
+    fn complete(&mut self, c: &Controlled, delivered: &Delivered) -> StepRecord {
+        let Controlled {
+            t,
+            now,
+            nu_meas,
+            reference,
+            out,
+            perr,
+            cost_lost,
+        } = *c;
+        self.applied = self.plant.report(delivered);
         let record = StepRecord {
             t,
             pose: now.pose,
             nu: now.nu,
             nu_meas,
-            reference: ref_now.pose,
+            reference,
             nu_command: out.nu_command,
             torque: delivered.applied,
             torque_requested: delivered.requested,
             torque_command: delivered.command,
             plant_saturated: delivered.saturated,
-            error: tracking_error(&ref_now.pose, &now.pose),
+            error: tracking_error(&reference, &now.pose),
             pose_error: perr,
             diagnostics: out.diagnostics,
         };
@@ -530,7 +612,7 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
             self.diverged = true;
             self.diverged_at = Some(t);
             self.finished = true;
-        } else if k == self.steps {
+        } else if self.k == self.steps {
             self.finished = true;
         } else if !self.plant.is_sane(&self.state) {
             self.diverged = true;
@@ -538,7 +620,7 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
             self.finished = true;
         }
         self.k += 1;
-        Some(record)
+        record
     }
 
     /// Runs to the end, keeping the records if `record`, calling `hook`
@@ -576,6 +658,45 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
             }
         }
         Ok(self.finish(records))
+    }
+
+    /// This run and `other` to their ends in lockstep, without records:
+    /// at each instant the control half of each (`hook` and `other_hook`
+    /// called just before its control step), then both plants advanced
+    /// together ([`Plant::advance_pair`]), then the rest of each instant.
+    /// Each run computes exactly what [`run`](Self::run) computes for it
+    /// alone (the two share nothing but the reference, which they only
+    /// read); once one run is over the other goes on alone. For two runs
+    /// of the ideal plant, stepping them together lets the plants' RK4
+    /// chains run side by side.
+    pub fn run_pair<C2: Controller + ?Sized>(
+        mut self,
+        mut other: Session<'_, P, C2>,
+        hook: &mut dyn FnMut(Hook<'_, C>),
+        other_hook: &mut dyn FnMut(Hook<'_, C2>),
+    ) -> (SimResult, SimResult) {
+        loop {
+            match (self.control(hook), other.control(other_hook)) {
+                (Some(a), Some(b)) => {
+                    let (da, db) = P::advance_pair(
+                        (&self.plant, &mut self.state, &a.out.torque),
+                        (&other.plant, &mut other.state, &b.out.torque),
+                    );
+                    self.complete(&a, &da);
+                    other.complete(&b, &db);
+                }
+                (Some(a), None) => {
+                    let d = self.plant.advance(&mut self.state, &a.out.torque);
+                    self.complete(&a, &d);
+                }
+                (None, Some(b)) => {
+                    let d = other.plant.advance(&mut other.state, &b.out.torque);
+                    other.complete(&b, &d);
+                }
+                (None, None) => break,
+            }
+        }
+        (self.finish(Vec::new()), other.finish(Vec::new()))
     }
 
     /// The outcome so far, with `records`.
