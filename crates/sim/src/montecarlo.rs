@@ -20,9 +20,14 @@
 use crate::controllers::{AnyController, ControllerKind, ControllerSettings};
 use crate::custom::{ControllerId, CustomControllers, TrialContext};
 use crate::faults::{Fault, FaultKind, FaultScheduleError};
-use crate::run::{simulate_pair_with, simulate_with, SimConfig};
+use crate::run::{simulate_lockstep_with, simulate_with, SimConfig};
+
 use crate::trajectory::{SampledReference, Trajectory};
 use crate::trial::{TrialParams, TrialRanges, TrialSetup};
+
+/// How many of a trial's runs step in lockstep (see
+/// [`simulate_lockstep_with`]): the eight of the paper as two groups.
+const LOCKSTEP: usize = 4;
 
 /// The header of `costs.csv`.
 pub const COSTS_HEADER: &str =
@@ -256,32 +261,46 @@ fn trial_rows<const L: usize, const N: usize>(
     let on_reset = |c: &mut AnyController<L, N>, rng: &mut rand_chacha::ChaCha8Rng| {
         c.reset_to_prior(&study.settings, rng);
     };
-    // The runs two at a time in lockstep (the plants integrated side by
-    // side, each run's bits its own: `simulate_pair_with`), a last odd one
-    // alone; the rows in the kinds' order.
+    // The runs four at a time in lockstep (the plants integrated side by
+    // side, each run's bits its own: `simulate_lockstep_with`); the rows
+    // in the kinds' order.
     let mut results = Vec::with_capacity(kinds.len());
-    for pair in controllers.chunks_mut(2) {
-        match pair {
-            [a, b] => {
-                let (ra, rb) = simulate_pair_with(
-                    &t.robot,
-                    (a, b),
-                    &reference,
-                    &t.sim,
-                    &study.faults,
-                    &on_reset,
-                )?;
-                results.extend([ra, rb]);
-            }
+    for group in controllers.chunks_mut(LOCKSTEP) {
+        let (robot, reference, sim, faults) = (&t.robot, &reference, &t.sim, &study.faults);
+        match group {
+            [a, b, c, d] => results.extend(simulate_lockstep_with(
+                robot,
+                [a, b, c, d],
+                reference,
+                sim,
+                faults,
+                &on_reset,
+            )?),
+            [a, b, c] => results.extend(simulate_lockstep_with(
+                robot,
+                [a, b, c],
+                reference,
+                sim,
+                faults,
+                &on_reset,
+            )?),
+            [a, b] => results.extend(simulate_lockstep_with(
+                robot,
+                [a, b],
+                reference,
+                sim,
+                faults,
+                &on_reset,
+            )?),
             [a] => results.push(simulate_with(
-                &t.robot,
+                robot,
                 a,
-                &reference,
-                &t.sim,
-                &study.faults,
+                reference,
+                sim,
+                faults,
                 &mut |c, rng| on_reset(c, rng),
             )?),
-            _ => unreachable!("chunks of two"),
+            _ => unreachable!("chunks of at most LOCKSTEP = 4"),
         }
     }
     let mut rows = Vec::with_capacity(kinds.len());
@@ -424,9 +443,9 @@ mod tests {
         let mut one_ended_first = false;
         for (i, &a) in ControllerKind::PAPER.iter().enumerate() {
             for (j, &b) in ControllerKind::PAPER.iter().enumerate().skip(i) {
-                let (ra, rb) = simulate_pair_with(
+                let [ra, rb] = simulate_lockstep_with(
                     &t.robot,
-                    (&mut build(a), &mut build(b)),
+                    [&mut build(a), &mut build(b)],
                     &study.trajectory,
                     &sim,
                     &faults,
@@ -444,6 +463,32 @@ mod tests {
                     "{b:?} beside {a:?}"
                 );
                 one_ended_first |= ra.steps != rb.steps;
+            }
+        }
+        // Groups of four and three, as the trials run them.
+        let group = |kinds: &[usize]| -> Vec<SimResult> {
+            let mut cs: Vec<AnyController<5, 27>> = kinds
+                .iter()
+                .map(|&i| build(ControllerKind::PAPER[i]))
+                .collect();
+            let (robot, reference) = (&t.robot, &study.trajectory);
+            match &mut cs[..] {
+                [a, b, c, d] => {
+                    simulate_lockstep_with(robot, [a, b, c, d], reference, &sim, &faults, &on_reset)
+                        .unwrap()
+                        .to_vec()
+                }
+                [a, b, c] => {
+                    simulate_lockstep_with(robot, [a, b, c], reference, &sim, &faults, &on_reset)
+                        .unwrap()
+                        .to_vec()
+                }
+                _ => unreachable!(),
+            }
+        };
+        for kinds in [&[0, 1, 2, 3][..], &[4, 5, 6, 7], &[7, 0, 5], &[2, 6, 3, 3]] {
+            for (&i, r) in kinds.iter().zip(group(kinds)) {
+                assert_eq!(result_bits(&r), result_bits(&alone[i]), "{kinds:?}");
             }
         }
         assert!(

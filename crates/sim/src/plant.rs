@@ -147,52 +147,55 @@ impl Integrator {
         from_state5(&s)
     }
 
-    /// [`advance`](Self::advance) of two plants over the same `dt`, in one
+    /// [`advance`](Self::advance) of `M` plants over the same `dt`, in one
     /// loop: each plant's operations are the ones `advance` performs, in
     /// its order, so each result is bit-identical to its own `advance`
     /// (tested). The RK4 stages of one plant are a chain (each stage's
     /// `sin` and `cos` wait for the last stage), so one plant runs at the
-    /// latency of that chain; two chains side by side fill the time the
-    /// other waits. When the two need different numbers of steps (see
+    /// latency of that chain; `M` chains side by side fill the time each
+    /// waits. When the plants need different numbers of steps (see
     /// [`stiffness_steps`](Self::stiffness_steps)) they are advanced one
     /// after the other.
     #[must_use]
-    pub fn advance_pair(
+    pub fn advance_lanes<const M: usize>(
         &self,
-        a: (&Robot, &PlantState, &Wheels),
-        b: (&Robot, &PlantState, &Wheels),
+        lanes: [(&Robot, &PlantState, &Wheels); M],
         dt: f64,
-    ) -> (PlantState, PlantState) {
+    ) -> [PlantState; M] {
         let steps = |robot: &Robot, state: &PlantState| {
             self.substeps
                 .max(1)
                 .max(Self::stiffness_steps(robot, state, dt))
         };
-        let n = steps(a.0, a.1);
-        if steps(b.0, b.1) != n {
-            return (
-                self.advance(a.0, a.1, a.2, dt),
-                self.advance(b.0, b.1, b.2, dt),
-            );
+        let n = match lanes.first() {
+            Some((robot, state, _)) => steps(robot, state),
+            None => return lanes.map(|(_, state, _)| *state),
+        };
+        if lanes
+            .iter()
+            .any(|(robot, state, _)| steps(robot, state) != n)
+        {
+            return lanes.map(|(robot, state, tau)| self.advance(robot, state, tau, dt));
         }
         let h = dt / n as f64;
         let (half_h, sixth_h) = (0.5 * h, h / 6.0);
-        let (da, db) = (a.0.dynamics(), b.0.dynamics());
-        let (ta, tb) = (a.2, b.2);
-        let (mut sa, mut sb) = (to_state5(a.1), to_state5(b.1));
+        let dynamics = lanes.map(|(robot, _, _)| robot.dynamics());
+        let tau = lanes.map(|(_, _, tau)| tau);
+        let mut s = lanes.map(|(_, state, _)| to_state5(state));
         for _ in 0..n {
-            let a1 = rate(&da, &sa, ta);
-            let b1 = rate(&db, &sb, tb);
-            let a2 = rate(&da, &(sa + a1 * half_h), ta);
-            let b2 = rate(&db, &(sb + b1 * half_h), tb);
-            let a3 = rate(&da, &(sa + a2 * half_h), ta);
-            let b3 = rate(&db, &(sb + b2 * half_h), tb);
-            let a4 = rate(&da, &(sa + a3 * h), ta);
-            let b4 = rate(&db, &(sb + b3 * h), tb);
-            sa += (a1 + (a2 + a3) * 2.0 + a4) * sixth_h;
-            sb += (b1 + (b2 + b3) * 2.0 + b4) * sixth_h;
+            // Stage by stage, every plant's stage before the next stage.
+            let k1: [State5; M] = core::array::from_fn(|l| rate(&dynamics[l], &s[l], tau[l]));
+            let k2: [State5; M] =
+                core::array::from_fn(|l| rate(&dynamics[l], &(s[l] + k1[l] * half_h), tau[l]));
+            let k3: [State5; M] =
+                core::array::from_fn(|l| rate(&dynamics[l], &(s[l] + k2[l] * half_h), tau[l]));
+            let k4: [State5; M] =
+                core::array::from_fn(|l| rate(&dynamics[l], &(s[l] + k3[l] * h), tau[l]));
+            for l in 0..M {
+                s[l] += (k1[l] + (k2[l] + k3[l]) * 2.0 + k4[l]) * sixth_h;
+            }
         }
-        (from_state5(&sa), from_state5(&sb))
+        s.map(|s| from_state5(&s))
     }
 }
 
@@ -302,36 +305,54 @@ mod tests {
             proptest::prop_assert_eq!(bits(&got), bits(&want), "{:?} vs {:?}", got, want);
         }
 
-        /// `advance_pair` is each plant's own `advance`, bit for bit: two
-        /// robots, states and torques drawn apart, with wheel speeds whose
-        /// decades differ in about half the cases, so that both the
-        /// interleaved loop (the same number of steps) and the fallback
+        /// `advance_lanes` is each plant's own `advance`, bit for bit, for
+        /// one to four plants: robots, states and torques drawn apart, with
+        /// wheel speeds whose decades differ in most cases, so that both the
+        /// loop over the lanes (the same number of steps) and the fallback
         /// (different numbers) run.
         #[test]
-        fn advance_pair_is_bitwise_each_advance(
-            ma in 0.0f64..10.0, mb in 0.0f64..10.0, off in -0.5f64..0.5, fr in 0.001f64..0.5,
-            phi_a in -3.2f64..3.2, phi_b in -3.2f64..3.2,
-            na in -2000.0f64..2000.0, nb in -2000.0f64..2000.0, sa in 0u32..4, sb in 0u32..4,
+        fn advance_lanes_is_bitwise_each_advance(
+            mass in proptest::collection::vec(0.0f64..10.0, 4),
+            phi in proptest::collection::vec(-3.2f64..3.2, 4),
+            nu in proptest::collection::vec(-2000.0f64..2000.0, 4),
+            scale in proptest::collection::vec(0u32..4, 4),
+            off in -0.5f64..0.5, fr in 0.001f64..0.5,
             tr in -20.0f64..20.0, tl in -20.0f64..20.0, dt in 0.001f64..0.1, substeps in 1usize..12,
         ) {
-            let robot = |mass: f64| Robot {
-                params: RobotParams::neurobot().with_point_load(mass, off).unwrap(),
+            let robot = |l: usize| Robot {
+                params: RobotParams::neurobot().with_point_load(mass[l], off).unwrap(),
                 friction: Friction::new(fr, 0.5 * fr).unwrap(),
             };
-            let (ra, rb) = (robot(ma), robot(mb));
-            let state = |phi: f64, nu: f64, scale: u32| {
-                let f = 10f64.powi(scale as i32 - 3);
-                PlantState { pose: Pose::new(1.0, -2.0, phi), nu: Wheels::new(nu * f, -0.7 * nu * f) }
-            };
-            let (xa, xb) = (state(phi_a, na, sa), state(phi_b, nb, sb));
-            let (ta, tb) = (Wheels::new(tr, tl), Wheels::new(-tl, 0.5 * tr));
+            let robots: [Robot; 4] = core::array::from_fn(robot);
+            let states: [PlantState; 4] = core::array::from_fn(|l| {
+                let f = 10f64.powi(scale[l] as i32 - 3);
+                PlantState {
+                    pose: Pose::new(1.0, -2.0, phi[l]),
+                    nu: Wheels::new(nu[l] * f, -0.7 * nu[l] * f),
+                }
+            });
+            let taus: [Wheels; 4] = core::array::from_fn(|l| Wheels::new(tr - l as f64, tl * 0.5 * l as f64));
             let integ = Integrator { substeps };
-            let (ga, gb) = integ.advance_pair((&ra, &xa, &ta), (&rb, &xb, &tb), dt);
             let bits = |s: &PlantState| {
                 [s.pose[0], s.pose[1], s.pose[2], s.nu[0], s.nu[1]].map(f64::to_bits)
             };
-            proptest::prop_assert_eq!(bits(&ga), bits(&integ.advance(&ra, &xa, &ta, dt)));
-            proptest::prop_assert_eq!(bits(&gb), bits(&integ.advance(&rb, &xb, &tb, dt)));
+            let alone: [PlantState; 4] =
+                core::array::from_fn(|l| integ.advance(&robots[l], &states[l], &taus[l], dt));
+            let lane = |l: usize| (&robots[l], &states[l], &taus[l]);
+            let four = integ.advance_lanes(core::array::from_fn::<_, 4, _>(lane), dt);
+            let three = integ.advance_lanes(core::array::from_fn::<_, 3, _>(lane), dt);
+            let two = integ.advance_lanes(core::array::from_fn::<_, 2, _>(lane), dt);
+            let one = integ.advance_lanes([lane(0)], dt);
+            for (l, want) in alone.iter().enumerate() {
+                proptest::prop_assert_eq!(bits(&four[l]), bits(want));
+                if l < 3 {
+                    proptest::prop_assert_eq!(bits(&three[l]), bits(want));
+                }
+                if l < 2 {
+                    proptest::prop_assert_eq!(bits(&two[l]), bits(want));
+                }
+            }
+            proptest::prop_assert_eq!(bits(&one[0]), bits(&alone[0]));
         }
     }
 

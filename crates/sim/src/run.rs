@@ -96,22 +96,23 @@ pub fn simulate_with<C: Controller + ?Sized>(
     )
 }
 
-/// [`simulate_with`] of two controllers on the same robot, reference,
-/// settings and faults, stepped in lockstep ([`Session::run_pair`]): the
-/// two results are bit-identical to two calls of [`simulate_with`] (tested;
+/// [`simulate_with`] of `M` controllers on the same robot, reference,
+/// settings and faults, stepped in lockstep ([`Session::run_lockstep`]):
+/// the results are bit-identical to `M` calls of [`simulate_with`] (tested;
 /// the Monte Carlo's trials run their controllers this way), faster because
-/// the two plants are integrated side by side. No records are kept
-/// (`cfg.record` is not read); `on_reset` is called for either run with
-/// its own controller and events stream.
-pub fn simulate_pair_with<C: Controller>(
+/// the plants are integrated side by side. No records are kept
+/// (`cfg.record` is not read); `on_reset` is called for each run with its
+/// own controller and events stream.
+pub fn simulate_lockstep_with<C: Controller, const M: usize>(
     robot: &Robot,
-    controllers: (&mut C, &mut C),
+    controllers: [&mut C; M],
     reference: &dyn ReferenceTrajectory,
     cfg: &SimConfig,
     faults: &[Fault],
     on_reset: &dyn Fn(&mut C, &mut rand_chacha::ChaCha8Rng),
-) -> Result<(SimResult, SimResult), RangeError> {
-    let session = |controller| -> Result<Session<'_, IdealPlant, C>, RangeError> {
+) -> Result<[SimResult; M], RangeError> {
+    let mut sessions = Vec::with_capacity(M);
+    for controller in controllers {
         let plant = IdealPlant::new(
             *robot,
             cfg.integrator,
@@ -120,30 +121,28 @@ pub fn simulate_pair_with<C: Controller>(
             cfg.noise_mode,
         )?
         .with_divergence_speed(cfg.divergence_speed)?;
-        Ok(Session::new(
-            plant,
-            controller,
-            reference,
-            cfg.period,
-            cfg.duration,
-            cfg.initial_error,
-            cfg.seed,
-            faults,
-        )?
-        .with_initial_speed(cfg.initial_speed))
+        sessions.push(
+            Session::new(
+                plant,
+                controller,
+                reference,
+                cfg.period,
+                cfg.duration,
+                cfg.initial_error,
+                cfg.seed,
+                faults,
+            )?
+            .with_initial_speed(cfg.initial_speed),
+        );
+    }
+    let Ok(sessions) = <[_; M]>::try_from(sessions) else {
+        unreachable!("one session per controller")
     };
-    let (a, b) = (session(controllers.0)?, session(controllers.1)?);
-    let mut hook = |h: Hook<'_, C>| {
+    Ok(Session::run_lockstep(sessions, &mut |h: Hook<'_, C>| {
         if h.reset_fault {
             on_reset(h.controller, h.events);
         }
-    };
-    let mut other_hook = |h: Hook<'_, C>| {
-        if h.reset_fault {
-            on_reset(h.controller, h.events);
-        }
-    };
-    Ok(a.run_pair(b, &mut hook, &mut other_hook))
+    }))
 }
 
 /// [`simulate_with`] calling `observe(record, controller)` after every

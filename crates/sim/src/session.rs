@@ -95,18 +95,17 @@ pub trait Plant {
     ) -> (Wheels, Option<Wheels>);
     /// Advances the plant over one period with `torque` held.
     fn advance(&self, state: &mut Self::State, torque: &Wheels) -> Delivered;
-    /// [`advance`](Self::advance) of two plants over the same period, for
-    /// two runs in lockstep ([`Session::run_pair`]): each result must be
+    /// [`advance`](Self::advance) of `M` plants over the same period, for
+    /// runs in lockstep ([`Session::run_lockstep`]): each result must be
     /// bit-identical to that plant's own `advance`. The default advances
     /// one after the other.
-    fn advance_pair(
-        a: (&Self, &mut Self::State, &Wheels),
-        b: (&Self, &mut Self::State, &Wheels),
-    ) -> (Delivered, Delivered)
+    fn advance_lanes<const M: usize>(
+        lanes: [(&Self, &mut Self::State, &Wheels); M],
+    ) -> [Delivered; M]
     where
         Self: Sized,
     {
-        (a.0.advance(a.1, a.2), b.0.advance(b.1, b.2))
+        lanes.map(|(plant, state, torque)| plant.advance(state, torque))
     }
     /// What the controller is told about the torque of the last period.
     fn report(&self, delivered: &Delivered) -> Option<Wheels>;
@@ -234,20 +233,32 @@ impl Plant for IdealPlant {
         ideal_delivered(torque)
     }
 
-    /// Both plants in one loop ([`Integrator::advance_pair`]) when they
+    /// The plants in one loop ([`Integrator::advance_lanes`]) when they
     /// share the integrator and the period; one after the other otherwise.
-    fn advance_pair(
-        a: (&Self, &mut PlantState, &Wheels),
-        b: (&Self, &mut PlantState, &Wheels),
-    ) -> (Delivered, Delivered) {
-        if a.0.integrator != b.0.integrator || a.0.period.to_bits() != b.0.period.to_bits() {
-            return (a.0.advance(a.1, a.2), b.0.advance(b.1, b.2));
+    fn advance_lanes<const M: usize>(
+        lanes: [(&Self, &mut PlantState, &Wheels); M],
+    ) -> [Delivered; M] {
+        let Some(first) = lanes
+            .first()
+            .map(|l| (l.0.integrator, l.0.period.to_bits()))
+        else {
+            return lanes.map(|(p, s, t)| p.advance(s, t));
+        };
+        if lanes
+            .iter()
+            .any(|l| (l.0.integrator, l.0.period.to_bits()) != first)
+        {
+            return lanes.map(|(p, s, t)| p.advance(s, t));
         }
-        let (next_a, next_b) =
-            a.0.integrator
-                .advance_pair((&a.0.robot, a.1, a.2), (&b.0.robot, b.1, b.2), a.0.period);
-        (*a.1, *b.1) = (next_a, next_b);
-        (ideal_delivered(a.2), ideal_delivered(b.2))
+        let next: [PlantState; M] = first.0.advance_lanes(
+            core::array::from_fn(|l| (&lanes[l].0.robot, &*lanes[l].1, lanes[l].2)),
+            lanes[0].0.period,
+        );
+        let delivered = core::array::from_fn(|l| ideal_delivered(lanes[l].2));
+        for (lane, next) in lanes.into_iter().zip(next) {
+            *lane.1 = next;
+        }
+        delivered
     }
 
     fn report(&self, delivered: &Delivered) -> Option<Wheels> {
@@ -660,43 +671,48 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
         Ok(self.finish(records))
     }
 
-    /// This run and `other` to their ends in lockstep, without records:
-    /// at each instant the control half of each (`hook` and `other_hook`
-    /// called just before its control step), then both plants advanced
-    /// together ([`Plant::advance_pair`]), then the rest of each instant.
-    /// Each run computes exactly what [`run`](Self::run) computes for it
-    /// alone (the two share nothing but the reference, which they only
-    /// read); once one run is over the other goes on alone. For two runs
-    /// of the ideal plant, stepping them together lets the plants' RK4
-    /// chains run side by side.
-    pub fn run_pair<C2: Controller + ?Sized>(
-        mut self,
-        mut other: Session<'_, P, C2>,
+    /// `M` runs to their ends in lockstep, without records: at each
+    /// instant the control half of each (`hook` called just before its
+    /// control step, with its controller and events stream), then the
+    /// plants advanced together ([`Plant::advance_lanes`]), then the rest of
+    /// each instant. Each run computes exactly what [`run`](Self::run)
+    /// computes for it alone (the runs share nothing but what they only
+    /// read, the reference); once a run is over the others go on, each
+    /// plant then advanced alone. For runs of the ideal plant, stepping
+    /// them together lets the plants' RK4 chains run side by side.
+    pub fn run_lockstep<const M: usize>(
+        sessions: [Self; M],
         hook: &mut dyn FnMut(Hook<'_, C>),
-        other_hook: &mut dyn FnMut(Hook<'_, C2>),
-    ) -> (SimResult, SimResult) {
+    ) -> [SimResult; M] {
+        let mut sessions = sessions;
         loop {
-            match (self.control(hook), other.control(other_hook)) {
-                (Some(a), Some(b)) => {
-                    let (da, db) = P::advance_pair(
-                        (&self.plant, &mut self.state, &a.out.torque),
-                        (&other.plant, &mut other.state, &b.out.torque),
-                    );
-                    self.complete(&a, &da);
-                    other.complete(&b, &db);
+            let controlled: [Option<Controlled>; M] =
+                core::array::from_fn(|l| sessions[l].control(hook));
+            if controlled.iter().all(Option::is_some) {
+                let torques: [&Wheels; M] = core::array::from_fn(|l| {
+                    &controlled[l].as_ref().expect("all active").out.torque
+                });
+                let mut l = 0;
+                let delivered = P::advance_lanes(sessions.each_mut().map(|s| {
+                    let lane = (&s.plant, &mut s.state, torques[l]);
+                    l += 1;
+                    lane
+                }));
+                for ((s, c), d) in sessions.iter_mut().zip(&controlled).zip(&delivered) {
+                    s.complete(c.as_ref().expect("all active"), d);
                 }
-                (Some(a), None) => {
-                    let d = self.plant.advance(&mut self.state, &a.out.torque);
-                    self.complete(&a, &d);
+            } else if controlled.iter().any(Option::is_some) {
+                for (s, c) in sessions.iter_mut().zip(&controlled) {
+                    if let Some(c) = c {
+                        let d = s.plant.advance(&mut s.state, &c.out.torque);
+                        s.complete(c, &d);
+                    }
                 }
-                (None, Some(b)) => {
-                    let d = other.plant.advance(&mut other.state, &b.out.torque);
-                    other.complete(&b, &d);
-                }
-                (None, None) => break,
+            } else {
+                break;
             }
         }
-        (self.finish(Vec::new()), other.finish(Vec::new()))
+        sessions.map(|s| s.finish(Vec::new()))
     }
 
     /// The outcome so far, with `records`.
