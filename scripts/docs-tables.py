@@ -1900,6 +1900,27 @@ def perf_merge_table():
     return "\n".join(out)
 
 
+def perf_montecarlo_ab():
+    """crates/bench/montecarlo.sh with OTHER= the build before the runs'
+    lockstep, its output unedited: each round's wall times and ratio."""
+    text = open("docs/data/perf-montecarlo.txt", encoding="utf-8").read()
+    rounds = re.findall(r"^ROUND (\d+) this ([\d.]+) s other ([\d.]+) s ratio ([\d.]+) \(costs\.csv, summary\.csv, "
+                        r"stats\.json, report\.md byte-identical\)$", text, re.M)
+    if not rounds:
+        sys.exit("docs/data/perf-montecarlo.txt: no ROUND lines (make it with OTHER=, see docs/performance.md)")
+    load = re.search(r"^== machine: .*; load ([\d.]+)", text, re.M).group(1)
+    other = re.search(r"then OTHER \((.*)\)$", text, re.M).group(1)
+    trials = re.search(r"rounds of montecarlo --trials (\d+) --threads (\d+)", text)
+    median = statistics.median(float(r[3]) for r in rounds)
+    each = "; ".join(f"{float(r[1]):.2f} s against {float(r[2]):.2f} s" for r in rounds)
+    return wrap(f"`dualctl montecarlo --trials {trials.group(1)} --threads {trials.group(2)}` against the build "
+                f"before, `{other}` (`OTHER={other} bash crates/bench/montecarlo.sh`, {len(rounds)} rounds "
+                f"alternated, load {load}): {each}; wall time ratios "
+                f"{', '.join(f'{float(r[3]):.2f}' for r in rounds)}, median {median:.2f}. "
+                f"In every round `costs.csv`, `summary.csv`, `stats.json` and `report.md` of the two builds "
+                f"are byte-identical (the script compares them).")
+
+
 def perf_rt_max_rate():
     """The highest rate at which no run missed a deadline, per controller."""
     best = {}
@@ -1919,7 +1940,9 @@ def perf_summary_table():
     peer["load"] = re.search(r"^== machine: .*; load ([\d.]+)", peer_text, re.M).group(1)
     with open("docs/data/perf-montecarlo.txt", encoding="utf-8") as f:
         mc_text = f.read()
-    mc = float(re.search(r"wall time: (?:median )?([\d.]+) s", mc_text).group(1))
+    # The median line of a run with OTHER= (its rounds), else the one run's.
+    mc = float((re.search(r"^wall time: median ([\d.]+) s", mc_text, re.M)
+                or re.search(r"wall time: ([\d.]+) s", mc_text)).group(1))
     mc_load = re.search(r"^== machine: .*; load ([\d.]+)", mc_text, re.M).group(1)
     _, merge = perf_merge()
     rt = perf_realtime()
@@ -1968,8 +1991,11 @@ def perf_summary_table():
          ", ".join(f"{k.upper()} {v:g} Hz" for k, v in sorted(best.items())), "", "", "the same", at200[0]["load"]),
         ("`dualctl merge` of 10⁶ trials", f"{merge['total_s']:.1f} s", "≤ 10 s", ok(merge["total_s"] <= 10),
          "`cargo bench -p dualctl-bench --bench merge_scale`", merge["load"]),
-        ("`dualctl montecarlo --trials 500`, wall", f"{mc:.2f} s", "≤ 3.0 s", ok(mc <= 3.0),
-         "`bash crates/bench/montecarlo.sh`", mc_load),
+        ("`dualctl montecarlo --trials 500`, wall" + (", the median of the rounds alternated with the build before"
+                                                       if "ROUND " in mc_text else ""),
+         f"{mc:.2f} s", "≤ 3.0 s", ok(mc <= 3.0),
+         "`OTHER=… bash crates/bench/montecarlo.sh`" if "ROUND " in mc_text else "`bash crates/bench/montecarlo.sh`",
+         mc_load),
     ]
     out = ["| figure | measured | target | | command | load |", "|---|---|---|---|---|---|"]
     out += [f"| {a} | {b} | {c} | {d} | {e} | {f} |" for a, b, c, d, e, f in rows]
@@ -2040,6 +2066,7 @@ sources = {
     "docs/data/perf-tail.csv": perf_tail_table,
     "docs/data/perf-realtime.txt": perf_realtime_table,
     "docs/data/perf-merge.json": perf_merge_table,
+    "docs/data/perf-montecarlo.txt": perf_montecarlo_ab,
     "performance summary": perf_summary_table,
     "section iv-b readings": ivb_table,
     "docs/data/mujoco-baselines.json setup": mujoco_setup,

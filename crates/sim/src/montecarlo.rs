@@ -26,8 +26,10 @@ use crate::trajectory::{SampledReference, Trajectory};
 use crate::trial::{TrialParams, TrialRanges, TrialSetup};
 
 /// How many of a trial's runs step in lockstep (see
-/// [`simulate_lockstep_with`]): the eight of the paper as two groups.
-const LOCKSTEP: usize = 4;
+/// [`simulate_lockstep_with`]). Two: the plant's RK4 chain is then no
+/// longer what it waits on, and four measured no faster than two
+/// (`crates/bench/montecarlo.sh` with `OTHER=` the other build).
+const LOCKSTEP: usize = 2;
 
 /// The header of `costs.csv`.
 pub const COSTS_HEADER: &str =
@@ -261,29 +263,13 @@ fn trial_rows<const L: usize, const N: usize>(
     let on_reset = |c: &mut AnyController<L, N>, rng: &mut rand_chacha::ChaCha8Rng| {
         c.reset_to_prior(&study.settings, rng);
     };
-    // The runs four at a time in lockstep (the plants integrated side by
+    // The runs two at a time in lockstep (the plants integrated side by
     // side, each run's bits its own: `simulate_lockstep_with`); the rows
     // in the kinds' order.
     let mut results = Vec::with_capacity(kinds.len());
     for group in controllers.chunks_mut(LOCKSTEP) {
         let (robot, reference, sim, faults) = (&t.robot, &reference, &t.sim, &study.faults);
         match group {
-            [a, b, c, d] => results.extend(simulate_lockstep_with(
-                robot,
-                [a, b, c, d],
-                reference,
-                sim,
-                faults,
-                &on_reset,
-            )?),
-            [a, b, c] => results.extend(simulate_lockstep_with(
-                robot,
-                [a, b, c],
-                reference,
-                sim,
-                faults,
-                &on_reset,
-            )?),
             [a, b] => results.extend(simulate_lockstep_with(
                 robot,
                 [a, b],
@@ -300,7 +286,7 @@ fn trial_rows<const L: usize, const N: usize>(
                 faults,
                 &mut |c, rng| on_reset(c, rng),
             )?),
-            _ => unreachable!("chunks of at most LOCKSTEP = 4"),
+            _ => unreachable!("chunks of at most LOCKSTEP = 2"),
         }
     }
     let mut rows = Vec::with_capacity(kinds.len());
