@@ -518,7 +518,9 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
     pub fn step_with(&mut self, hook: &mut dyn FnMut(Hook<'_, C>)) -> Option<StepRecord> {
         let c = self.control(hook)?;
         let delivered = self.plant.advance(&mut self.state, &c.out.torque);
-        Some(self.complete(&c, &delivered))
+        let record = self.record(&c, &delivered);
+        self.complete(&c, &delivered);
+        Some(record)
     }
 
     /// The first half of a control instant: the measurement, the faults,
@@ -590,35 +592,33 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
         })
     }
 
-    /// The second half of a control instant, once the plant has been
-    /// advanced with `c`'s torque and did `delivered`: the report of the
-    /// torque, the record and the end of the run.
-    fn complete(&mut self, c: &Controlled, delivered: &Delivered) -> StepRecord {
-        let Controlled {
-            t,
-            now,
-            nu_meas,
-            reference,
-            out,
-            perr,
-            cost_lost,
-        } = *c;
-        self.applied = self.plant.report(delivered);
-        let record = StepRecord {
-            t,
-            pose: now.pose,
-            nu: now.nu,
-            nu_meas,
-            reference,
-            nu_command: out.nu_command,
+    /// The record of an instant: what [`control`](Self::control) saw and
+    /// did (`c`) and what the plant did with the torque (`delivered`).
+    fn record(&self, c: &Controlled, delivered: &Delivered) -> StepRecord {
+        StepRecord {
+            t: c.t,
+            pose: c.now.pose,
+            nu: c.now.nu,
+            nu_meas: c.nu_meas,
+            reference: c.reference,
+            nu_command: c.out.nu_command,
             torque: delivered.applied,
             torque_requested: delivered.requested,
             torque_command: delivered.command,
             plant_saturated: delivered.saturated,
-            error: tracking_error(&reference, &now.pose),
-            pose_error: perr,
-            diagnostics: out.diagnostics,
-        };
+            error: tracking_error(&c.reference, &c.now.pose),
+            pose_error: c.perr,
+            diagnostics: c.out.diagnostics,
+        }
+    }
+
+    /// The second half of a control instant, once the plant has been
+    /// advanced with `c`'s torque and did `delivered`: the report of the
+    /// torque and the end of the run ([`record`](Self::record) is the
+    /// instant's record, for the runs that keep or observe it).
+    fn complete(&mut self, c: &Controlled, delivered: &Delivered) {
+        let (t, cost_lost) = (c.t, c.cost_lost);
+        self.applied = self.plant.report(delivered);
         if cost_lost {
             self.diverged = true;
             self.diverged_at = Some(t);
@@ -631,7 +631,6 @@ impl<'a, P: Plant, C: Controller + ?Sized> Session<'a, P, C> {
             self.finished = true;
         }
         self.k += 1;
-        record
     }
 
     /// Runs to the end, keeping the records if `record`, calling `hook`
