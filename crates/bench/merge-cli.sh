@@ -16,23 +16,13 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 dir="${1:-/tmp/merge1e6}"
-rounds="${ROUNDS-3}"
 if [ ! -f "$dir/shard-0/shard.json" ]; then
     echo "merge-cli.sh: '$dir' holds no finished shard-0 (run MERGE_KEEP=$dir cargo bench -p dualctl-bench --bench merge_scale first)" >&2
     exit 2
 fi
-if ! [[ "$rounds" =~ ^[0-9]+$ ]] || [ "$rounds" -lt 1 ] || [ "$rounds" -gt 20 ]; then
-    echo "merge-cli.sh: ROUNDS = '$rounds' is not allowed: an integer in 1..=20" >&2
-    exit 2
-fi
-if [ -n "${ROUNDS+x}" ] && [ -z "${OTHER+x}" ]; then
-    echo "merge-cli.sh: ROUNDS = '$rounds' applies only with OTHER (the rounds alternate two builds); without OTHER the merge runs once" >&2
-    exit 2
-fi
-if [ -n "${OTHER+x}" ] && [ ! -x "${OTHER}" ]; then
-    echo "merge-cli.sh: OTHER = '${OTHER}' is not an executable dualctl" >&2
-    exit 2
-fi
+# shellcheck source=ab-args.sh
+. "$(dirname "$0")/ab-args.sh"
+check_ab merge-cli.sh "without OTHER the merge runs once"
 echo "== machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1); load $(cut -d' ' -f1-3 /proc/loadavg)"
 (cd "$root" && cargo build --release -q -p dualctl)
 bin="${CARGO_TARGET_DIR:-$root/target}/release/dualctl"

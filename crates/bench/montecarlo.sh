@@ -20,7 +20,6 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 trials="${TRIALS:-500}"
 runs="${RUNS:-3}"
-rounds="${ROUNDS-3}"
 threads="$(nproc)"
 if ! [[ "$trials" =~ ^[0-9]+$ ]] || [ "$trials" -lt 1 ] || [ "$trials" -gt 1000000 ]; then
     echo "montecarlo.sh: TRIALS = '$trials' is not allowed: an integer in 1..=1000000" >&2
@@ -30,18 +29,9 @@ if ! [[ "$runs" =~ ^[0-9]+$ ]] || [ "$runs" -lt 1 ] || [ "$runs" -gt 100 ]; then
     echo "montecarlo.sh: RUNS = '$runs' is not allowed: an integer in 1..=100" >&2
     exit 2
 fi
-if ! [[ "$rounds" =~ ^[0-9]+$ ]] || [ "$rounds" -lt 1 ] || [ "$rounds" -gt 20 ]; then
-    echo "montecarlo.sh: ROUNDS = '$rounds' is not allowed: an integer in 1..=20" >&2
-    exit 2
-fi
-if [ -n "${ROUNDS+x}" ] && [ -z "${OTHER+x}" ]; then
-    echo "montecarlo.sh: ROUNDS = '$rounds' applies only with OTHER (the rounds alternate two builds); without OTHER use RUNS" >&2
-    exit 2
-fi
-if [ -n "${OTHER+x}" ] && [ ! -x "${OTHER}" ]; then
-    echo "montecarlo.sh: OTHER = '${OTHER}' is not an executable dualctl" >&2
-    exit 2
-fi
+# shellcheck source=ab-args.sh
+. "$(dirname "$0")/ab-args.sh"
+check_ab montecarlo.sh "without OTHER use RUNS"
 
 echo "== machine: $threads cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1); load $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "== building the release binary"

@@ -113,27 +113,7 @@ pub fn simulate_lockstep_with<C: Controller, const M: usize>(
 ) -> Result<[SimResult; M], RangeError> {
     let mut sessions = Vec::with_capacity(M);
     for controller in controllers {
-        let plant = IdealPlant::new(
-            *robot,
-            cfg.integrator,
-            cfg.period,
-            cfg.noise_std,
-            cfg.noise_mode,
-        )?
-        .with_divergence_speed(cfg.divergence_speed)?;
-        sessions.push(
-            Session::new(
-                plant,
-                controller,
-                reference,
-                cfg.period,
-                cfg.duration,
-                cfg.initial_error,
-                cfg.seed,
-                faults,
-            )?
-            .with_initial_speed(cfg.initial_speed),
-        );
+        sessions.push(ideal_session(robot, controller, reference, cfg, faults)?);
     }
     let Ok(sessions) = <[_; M]>::try_from(sessions) else {
         unreachable!("one session per controller")
@@ -184,25 +164,7 @@ pub fn simulate_until<C: Controller + ?Sized>(
     on_reset: &mut dyn FnMut(&mut C, &mut rand_chacha::ChaCha8Rng),
     observe: &mut dyn FnMut(&StepRecord, &C) -> bool,
 ) -> Result<Result<SimResult, SimResult>, RangeError> {
-    let plant = IdealPlant::new(
-        *robot,
-        cfg.integrator,
-        cfg.period,
-        cfg.noise_std,
-        cfg.noise_mode,
-    )?
-    .with_divergence_speed(cfg.divergence_speed)?;
-    let session = Session::new(
-        plant,
-        controller,
-        reference,
-        cfg.period,
-        cfg.duration,
-        cfg.initial_error,
-        cfg.seed,
-        faults,
-    )?
-    .with_initial_speed(cfg.initial_speed);
+    let session = ideal_session(robot, controller, reference, cfg, faults)?;
     Ok(session.run_until(
         cfg.record,
         &mut |h: Hook<'_, C>| {
@@ -212,4 +174,35 @@ pub fn simulate_until<C: Controller + ?Sized>(
         },
         observe,
     ))
+}
+
+/// The run of `controller` on the ideal plant of `robot` that `cfg` and
+/// `faults` describe, not yet started: the one construction behind
+/// [`simulate_until`] and [`simulate_lockstep_with`].
+fn ideal_session<'a, C: Controller + ?Sized>(
+    robot: &Robot,
+    controller: &'a mut C,
+    reference: &'a dyn ReferenceTrajectory,
+    cfg: &SimConfig,
+    faults: &'a [Fault],
+) -> Result<Session<'a, IdealPlant, C>, RangeError> {
+    let plant = IdealPlant::new(
+        *robot,
+        cfg.integrator,
+        cfg.period,
+        cfg.noise_std,
+        cfg.noise_mode,
+    )?
+    .with_divergence_speed(cfg.divergence_speed)?;
+    Ok(Session::new(
+        plant,
+        controller,
+        reference,
+        cfg.period,
+        cfg.duration,
+        cfg.initial_error,
+        cfg.seed,
+        faults,
+    )?
+    .with_initial_speed(cfg.initial_speed))
 }
