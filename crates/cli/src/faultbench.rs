@@ -26,7 +26,7 @@ pub struct FaultbenchArgs {
     /// it may not have `faults`: the matrix sets every cell's own; nor set
     /// what each seed replaces, simulation.seed, simulation.initial_error,
     /// the robot's load and friction, nor [montecarlo] or [experiment];
-    /// its run must outlast the matrix's last fault, near 35 s)
+    /// its run must outlast the matrix's last fault, which a refusal names)
     /// [default: the built-in defaults: the demanding trajectory].
     #[arg(long, value_name = "FILE")]
     pub scenario: Option<PathBuf>,

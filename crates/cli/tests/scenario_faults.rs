@@ -246,7 +246,10 @@ fn faultbench_refuses_what_it_would_ignore_by_name() {
         ),
         (
             "[simulation]\ninitial_error = [0.1, 0, 0]\n",
-            &["simulation.initial_error = [0.1, 0.0, 0.0]"][..],
+            &[
+                "simulation.initial_error = [0.1, 0, 0]",
+                "must be [0, 0, 0] (the default)",
+            ][..],
         ),
         (
             "[robot]\nload_mass = 2.5\n",

@@ -21,7 +21,6 @@ use crate::controllers::{AnyController, ControllerKind, ControllerSettings};
 use crate::custom::{ControllerId, CustomControllers, TrialContext};
 use crate::faults::{Fault, FaultKind, FaultScheduleError};
 use crate::run::{simulate_lockstep_with, simulate_with, SimConfig};
-
 use crate::trajectory::{SampledReference, Trajectory};
 use crate::trial::{TrialParams, TrialRanges, TrialSetup};
 
@@ -267,13 +266,13 @@ fn trial_rows<const L: usize, const N: usize>(
     // side, each run's bits its own: `simulate_lockstep_with`); the rows
     // in the kinds' order.
     let mut results = Vec::with_capacity(kinds.len());
+    let (robot, sim, faults) = (&t.robot, &t.sim, &study.faults);
     for group in controllers.chunks_mut(LOCKSTEP) {
-        let (robot, reference, sim, faults) = (&t.robot, &reference, &t.sim, &study.faults);
         match group {
             [a, b] => results.extend(simulate_lockstep_with(
                 robot,
                 [a, b],
-                reference,
+                &reference,
                 sim,
                 faults,
                 &on_reset,
@@ -281,7 +280,7 @@ fn trial_rows<const L: usize, const N: usize>(
             [a] => results.push(simulate_with(
                 robot,
                 a,
-                reference,
+                &reference,
                 sim,
                 faults,
                 &mut |c, rng| on_reset(c, rng),

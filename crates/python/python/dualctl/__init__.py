@@ -289,7 +289,8 @@ def faultbench(
     ``scenario`` with ``faults``, or setting what each seed replaces
     (``simulation.seed``, ``simulation.initial_error``, the robot's load
     and friction) or ``[montecarlo]`` / ``[experiment]``, or too short for
-    the matrix's last fault (near 35 s) is refused by key (ConfigError).
+    the matrix's last fault (the refusal names it) is refused by key
+    (ConfigError).
 
     Returns a ``FaultBenchResult``: ``.cells`` and ``.runs`` (the columns
     of faultbench.csv and faultbench-runs.csv as numpy arrays; NaN where

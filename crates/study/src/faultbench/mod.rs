@@ -72,7 +72,7 @@ pub use measures::*;
 mod files;
 pub use files::*;
 
-use crate::config::Scenario;
+use crate::config::{show_number, Scenario};
 use crate::error::{Result, StudyError};
 use crate::output::{write_atomic, write_csv};
 use dualctl_core::FaultCounters;
@@ -393,22 +393,21 @@ pub fn check_unused_settings(base: &Scenario) -> Result<()> {
             allowed: format!("{allowed} in a faultbench scenario: {why}"),
         }))
     };
-    const DEFAULTS: &str = "left at its defaults";
-    if base.montecarlo != d.montecarlo {
-        return refuse(
+    for (section, set, why) in [
+        (
             "montecarlo",
-            "[montecarlo]".into(),
-            DEFAULTS.into(),
+            base.montecarlo != d.montecarlo,
             "the bench's controllers (baselines included) and seeds are its own `controllers` and `seeds` arguments",
-        );
-    }
-    if base.experiment != d.experiment {
-        return refuse(
+        ),
+        (
             "experiment",
-            "[experiment]".into(),
-            DEFAULTS.into(),
+            base.experiment != d.experiment,
             "[experiment] configures `dualctl experiment`",
-        );
+        ),
+    ] {
+        if set {
+            return refuse(section, format!("[{section}]"), "left at its defaults".into(), why);
+        }
     }
     if base.simulation.seed != d.simulation.seed {
         return refuse(
@@ -418,10 +417,11 @@ pub fn check_unused_settings(base: &Scenario) -> Result<()> {
             "seed s of the bench runs with simulation.seed = s, for s = 0 .. seeds - 1",
         );
     }
+    // Each value as the schema's errors show it.
     let text = |v: &[f64]| match v {
-        [x] => format!("{x:?}"),
+        [x] => show_number(*x),
         _ => {
-            let items: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
+            let items: Vec<String> = v.iter().map(|&x| show_number(x)).collect();
             format!("[{}]", items.join(", "))
         }
     };
@@ -509,9 +509,10 @@ fn check_case(c: &Case, faults: &[Fault], plan: &crate::config::Plan, duration: 
         .fold(ONSET, f64::max);
     config(
         "trajectory.duration",
-        format!("{duration}"),
+        show_number(duration),
         format!(
-            "more than {latest} s in a faultbench scenario, when the bench's last fault starts (this run ends before `{}`, row `{}` at level {})",
+            "more than {} s in a faultbench scenario, when the bench's last fault starts (this run ends before `{}`, row `{}` at level {})",
+            show_number(latest),
             e.fault,
             c.row,
             c.level.name()
